@@ -1,1 +1,1044 @@
-//! placeholder
+//! Quantities with units for freepiston.
+//!
+//! Design files and command lines give physical quantities as strings such as `"7 mm"`,
+//! `"3.5 MPa"`, `"8.314 J/(mol K)"` or `3548kPa`. This crate parses them into SI values
+//! with a checked [`Dimension`], and formats SI values back into readable strings.
+//!
+//! No well-kept crate parses engineering unit strings into SI with dimension checking;
+//! `uom` types quantities at compile time but does not parse them. Hence this small
+//! hand-written parser.
+//!
+//! # Grammar
+//!
+//! `number [space] [unit expression]`. The number uses Rust `f64` syntax (optional sign,
+//! exponent); `nan` and `inf` are rejected. A string that is only a number is taken as SI
+//! (see [`parse_as`]). A unit expression is a product of factors separated by spaces, `*`
+//! or `·`, with at most one `/`; everything after the `/` is the denominator, which may be
+//! parenthesised (`J/(kg K)`). Factors take exponents `^2`, `^-1`, `²`, `³`, `⁻¹`.
+//!
+//! Units: `m g s K mol N Pa bar J cal W Hz L l` (these take SI prefixes `Y`…`y`, with `µ`,
+//! `μ` or `u` for micro, but no hecto/deca), and `min h in inch ft lb lbm lbf psi atm rpm
+//! cc % ppm`. `cal` is the thermochemical calorie (4.184 J); `rpm` is one cycle per minute.
+//! `degC`/`°C` is an offset unit, accepted only alone (`"25 degC"` is 298.15 K).
+//!
+//! ```
+//! use freepiston_units::{format_si, parse_as, Dimension};
+//! let p = parse_as("3.5 MPa", Dimension::PRESSURE).unwrap();
+//! assert_eq!(p, 3.5e6);
+//! assert_eq!(format_si(p, Dimension::PRESSURE), "3.5 MPa");
+//! assert!(parse_as("7 mm", Dimension::PRESSURE).is_err());
+//! ```
+#![warn(missing_docs)]
+
+use std::fmt;
+use std::ops::{Div, Mul};
+use std::str::FromStr;
+
+/// Exponents of the SI base dimensions (length, mass, time, temperature, amount).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Dimension {
+    /// Exponent of length (m).
+    pub length: i8,
+    /// Exponent of mass (kg).
+    pub mass: i8,
+    /// Exponent of time (s).
+    pub time: i8,
+    /// Exponent of thermodynamic temperature (K).
+    pub temperature: i8,
+    /// Exponent of amount of substance (mol).
+    pub amount: i8,
+}
+
+type D = Dimension;
+
+impl Dimension {
+    /// Pure number (ratios, efficiencies, `%`).
+    pub const DIMENSIONLESS: D = D::new(0, 0, 0, 0, 0);
+    /// m
+    pub const LENGTH: D = D::new(1, 0, 0, 0, 0);
+    /// m²
+    pub const AREA: D = D::new(2, 0, 0, 0, 0);
+    /// m³
+    pub const VOLUME: D = D::new(3, 0, 0, 0, 0);
+    /// kg
+    pub const MASS: D = D::new(0, 1, 0, 0, 0);
+    /// s
+    pub const TIME: D = D::new(0, 0, 1, 0, 0);
+    /// Hz = 1/s
+    pub const FREQUENCY: D = D::new(0, 0, -1, 0, 0);
+    /// m/s
+    pub const VELOCITY: D = D::new(1, 0, -1, 0, 0);
+    /// m/s²
+    pub const ACCELERATION: D = D::new(1, 0, -2, 0, 0);
+    /// N
+    pub const FORCE: D = D::new(1, 1, -2, 0, 0);
+    /// Pa
+    pub const PRESSURE: D = D::new(-1, 1, -2, 0, 0);
+    /// J
+    pub const ENERGY: D = D::new(2, 1, -2, 0, 0);
+    /// W
+    pub const POWER: D = D::new(2, 1, -3, 0, 0);
+    /// K
+    pub const TEMPERATURE: D = D::new(0, 0, 0, 1, 0);
+    /// mol
+    pub const AMOUNT: D = D::new(0, 0, 0, 0, 1);
+    /// N/m (spring stiffness)
+    pub const STIFFNESS: D = D::new(0, 1, -2, 0, 0);
+    /// N s/m (viscous damping). Note: the same dimension as [`Dimension::MASS_FLOW`].
+    pub const DAMPING: D = D::new(0, 1, -1, 0, 0);
+    /// kg/s. Note: the same dimension as [`Dimension::DAMPING`].
+    pub const MASS_FLOW: D = D::new(0, 1, -1, 0, 0);
+    /// J/kg
+    pub const SPECIFIC_ENERGY: D = D::new(2, 0, -2, 0, 0);
+    /// J/(kg K)
+    pub const SPECIFIC_HEAT: D = D::new(2, 0, -2, -1, 0);
+    /// kg/m³
+    pub const DENSITY: D = D::new(-3, 1, 0, 0, 0);
+    /// kg/mol
+    pub const MOLAR_MASS: D = D::new(0, 1, 0, 0, -1);
+    /// J/mol
+    pub const MOLAR_ENERGY: D = D::new(2, 1, -2, 0, -1);
+    /// J/(mol K)
+    pub const MOLAR_HEAT_CAPACITY: D = D::new(2, 1, -2, -1, -1);
+    /// Pa s
+    pub const DYNAMIC_VISCOSITY: D = D::new(-1, 1, -1, 0, 0);
+    /// W/(m K)
+    pub const THERMAL_CONDUCTIVITY: D = D::new(1, 1, -3, -1, 0);
+    /// W/(m² K)
+    pub const HEAT_TRANSFER_COEFFICIENT: D = D::new(0, 1, -3, -1, 0);
+
+    /// Build from exponents of length, mass, time, temperature and amount.
+    pub const fn new(length: i8, mass: i8, time: i8, temperature: i8, amount: i8) -> D {
+        D {
+            length,
+            mass,
+            time,
+            temperature,
+            amount,
+        }
+    }
+
+    fn to_array(self) -> [i8; 5] {
+        [
+            self.length,
+            self.mass,
+            self.time,
+            self.temperature,
+            self.amount,
+        ]
+    }
+
+    fn from_array(a: [i8; 5]) -> D {
+        D::new(a[0], a[1], a[2], a[3], a[4])
+    }
+
+    /// `self` to the integer power `n` (exponents saturate at the `i8` range).
+    pub fn powi(self, n: i8) -> D {
+        D::from_array(self.to_array().map(|e| e.saturating_mul(n)))
+    }
+
+    /// SI unit written for people (`"Pa"`, `"m^3"`, `"kg/s"`, `"J/(kg K)"`); `"1"` if
+    /// dimensionless. Every result parses back with [`parse_quantity`].
+    pub fn si_unit(&self) -> String {
+        if let Some(n) = named(*self) {
+            return n.unit.to_string();
+        }
+        let a = self.to_array();
+        let part = |sign: i32| -> Vec<String> {
+            [(1, "kg"), (0, "m"), (2, "s"), (3, "K"), (4, "mol")]
+                .iter()
+                .filter_map(|&(i, sym)| match i32::from(a[i]) * sign {
+                    1 => Some(sym.to_string()),
+                    e if e > 1 => Some(format!("{sym}^{e}")),
+                    _ => None,
+                })
+                .collect()
+        };
+        let (num, den) = (part(1), part(-1));
+        let num = if num.is_empty() {
+            "1".to_string()
+        } else {
+            num.join(" ")
+        };
+        match den.len() {
+            0 => num,
+            1 => format!("{num}/{}", den[0]),
+            _ => format!("{num}/({})", den.join(" ")),
+        }
+    }
+
+    /// Name of the quantity (`"pressure"`, `"length"`, …), if it is one freepiston names.
+    pub fn name(&self) -> Option<&'static str> {
+        named(*self).map(|n| n.name)
+    }
+}
+
+impl Mul for Dimension {
+    type Output = D;
+    /// Product of quantities: exponents add (saturating).
+    fn mul(self, o: D) -> D {
+        let (a, b) = (self.to_array(), o.to_array());
+        D::from_array(std::array::from_fn(|i| a[i].saturating_add(b[i])))
+    }
+}
+
+impl Div for Dimension {
+    type Output = D;
+    /// Quotient of quantities: exponents subtract (saturating).
+    fn div(self, o: D) -> D {
+        let (a, b) = (self.to_array(), o.to_array());
+        D::from_array(std::array::from_fn(|i| a[i].saturating_sub(b[i])))
+    }
+}
+
+impl fmt::Display for Dimension {
+    /// Writes [`Dimension::si_unit`].
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.si_unit())
+    }
+}
+
+struct Named {
+    dim: D,
+    name: &'static str,
+    unit: &'static str,
+    example: &'static str,
+}
+
+const fn nd(dim: D, name: &'static str, unit: &'static str, example: &'static str) -> Named {
+    Named {
+        dim,
+        name,
+        unit,
+        example,
+    }
+}
+
+/// One entry per distinct dimension (DAMPING is MASS_FLOW, so it shares an entry).
+#[rustfmt::skip]
+const NAMED: &[Named] = &[
+    nd(D::DIMENSIONLESS, "dimensionless", "1", "0.15"),
+    nd(D::LENGTH, "length", "m", "7 mm"),
+    nd(D::AREA, "area", "m^2", "5.07 cm^2"),
+    nd(D::VOLUME, "volume", "m^3", "186.6 mL"),
+    nd(D::MASS, "mass", "kg", "250 g"),
+    nd(D::TIME, "time", "s", "0.3 ms"),
+    nd(D::FREQUENCY, "frequency", "Hz", "300 Hz"),
+    nd(D::VELOCITY, "velocity", "m/s", "20 m/s"),
+    nd(D::ACCELERATION, "acceleration", "m/s^2", "9.81 m/s^2"),
+    nd(D::FORCE, "force", "N", "1.2 kN"),
+    nd(D::PRESSURE, "pressure", "Pa", "3.5 MPa"),
+    nd(D::ENERGY, "energy", "J", "1.5 kJ"),
+    nd(D::POWER, "power", "W", "2.5 kW"),
+    nd(D::TEMPERATURE, "temperature", "K", "2903 K"),
+    nd(D::AMOUNT, "amount of substance", "mol", "2 mol"),
+    nd(D::STIFFNESS, "stiffness", "N/m", "1800 N/m"),
+    nd(D::MASS_FLOW, "mass flow rate or damping coefficient", "kg/s", "1.5 N s/m"),
+    nd(D::SPECIFIC_ENERGY, "specific energy", "J/kg", "46.35 MJ/kg"),
+    nd(D::SPECIFIC_HEAT, "specific heat capacity", "J/(kg K)", "1005 J/(kg K)"),
+    nd(D::DENSITY, "density", "kg/m^3", "1.2 kg/m^3"),
+    nd(D::MOLAR_MASS, "molar mass", "kg/mol", "28.97 g/mol"),
+    nd(D::MOLAR_ENERGY, "molar energy", "J/mol", "30 kcal/mol"),
+    nd(D::MOLAR_HEAT_CAPACITY, "molar heat capacity", "J/(mol K)", "8.314 J/(mol K)"),
+    nd(D::DYNAMIC_VISCOSITY, "dynamic viscosity", "Pa s", "1.8e-5 Pa s"),
+    nd(D::THERMAL_CONDUCTIVITY, "thermal conductivity", "W/(m K)", "0.7 W/(m K)"),
+    nd(D::HEAT_TRANSFER_COEFFICIENT, "heat transfer coefficient", "W/(m^2 K)", "250 W/(m^2 K)"),
+];
+
+fn named(d: D) -> Option<&'static Named> {
+    NAMED.iter().find(|n| n.dim == d)
+}
+
+/// An SI value with its dimension.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quantity {
+    /// Value in SI base units (m, kg, s, K, mol and their products).
+    pub value: f64,
+    /// Dimension of the value.
+    pub dimension: Dimension,
+}
+
+impl Quantity {
+    /// A quantity from an SI value and its dimension.
+    pub fn new(value: f64, dimension: Dimension) -> Self {
+        Quantity { value, dimension }
+    }
+}
+
+impl fmt::Display for Quantity {
+    /// Writes [`format_si`].
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&format_si(self.value, self.dimension))
+    }
+}
+
+impl FromStr for Quantity {
+    type Err = UnitError;
+    /// Same as [`parse_quantity`].
+    fn from_str(s: &str) -> Result<Self, UnitError> {
+        parse_quantity(s)
+    }
+}
+
+/// Why a quantity string could not be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum UnitError {
+    /// The string was empty or only whitespace.
+    #[error("empty quantity: expected a number with an optional unit, e.g. \"3.5 MPa\"")]
+    Empty,
+    /// The string does not start with a number.
+    #[error("{text:?} does not start with a number (expected e.g. \"3.5 MPa\")")]
+    BadNumber {
+        /// The whole input.
+        text: String,
+    },
+    /// The number is NaN or infinite, or overflows once converted to SI.
+    #[error("{text:?} is not a finite number")]
+    NotFinite {
+        /// The whole input.
+        text: String,
+    },
+    /// A unit factor is not known.
+    #[error("unknown unit {unit:?} in {text:?}{}", did_you_mean(.suggestion))]
+    UnknownUnit {
+        /// The whole input.
+        text: String,
+        /// The unknown unit name (without exponent).
+        unit: String,
+        /// Close known spellings, joined by `" or "` (e.g. `"MPa or mPa"`, `"cm^2"`).
+        suggestion: Option<String>,
+    },
+    /// The quantity has a different dimension than required.
+    #[error("{}", wrong_dimension(.text, .found, .expected))]
+    WrongDimension {
+        /// The whole input.
+        text: String,
+        /// Dimension of the input.
+        found: Dimension,
+        /// Dimension that was required.
+        expected: Dimension,
+    },
+    /// `°C`/`degC` used other than alone (it is an offset unit).
+    #[error("{text:?}: degC/°C is only allowed alone, as an absolute temperature (\"25 degC\"); write temperature differences in K")]
+    OffsetUnit {
+        /// The whole input.
+        text: String,
+    },
+    /// Malformed unit expression (exponent, `/`, parentheses).
+    #[error("{text:?}: {reason}")]
+    BadSyntax {
+        /// The whole input.
+        text: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+fn did_you_mean(s: &Option<String>) -> String {
+    s.as_ref()
+        .map(|s| format!(" (did you mean {s}?)"))
+        .unwrap_or_default()
+}
+
+fn with_article(name: &str) -> String {
+    let vowel = name.starts_with(['a', 'e', 'i', 'o', 'u']);
+    format!("{} {name}", if vowel { "an" } else { "a" })
+}
+
+fn wrong_dimension(text: &str, found: &D, expected: &D) -> String {
+    let found = match found.name() {
+        Some("dimensionless") => "is dimensionless".to_string(),
+        Some(n) => format!("is {}", with_article(n)),
+        None => format!("has unit {}", found.si_unit()),
+    };
+    let expected = match expected.name() {
+        Some("dimensionless") => {
+            format!("a dimensionless number (e.g. {:?})", example_for(*expected))
+        }
+        Some(n) => format!("{} (e.g. {:?})", with_article(n), example_for(*expected)),
+        None => format!("a quantity in {}", expected.si_unit()),
+    };
+    format!("{text:?} {found}, expected {expected}")
+}
+
+/// A typical input for dimension `d` (`"3.5 MPa"`, `"7 mm"`, …) for error messages;
+/// empty for dimensions without a [`Dimension::name`].
+pub fn example_for(d: Dimension) -> &'static str {
+    named(d).map_or("", |n| n.example)
+}
+
+struct Unit {
+    name: &'static str,
+    scale: f64,
+    dim: D,
+    prefixable: bool,
+}
+
+const fn u(name: &'static str, scale: f64, dim: D, prefixable: bool) -> Unit {
+    Unit {
+        name,
+        scale,
+        dim,
+        prefixable,
+    }
+}
+
+const INCH: f64 = 0.0254;
+const POUND: f64 = 0.453_592_37;
+const LBF: f64 = POUND * 9.806_65;
+
+#[rustfmt::skip]
+const UNITS: &[Unit] = &[
+    u("m", 1.0, D::LENGTH, true), u("g", 1e-3, D::MASS, true), u("s", 1.0, D::TIME, true),
+    u("K", 1.0, D::TEMPERATURE, true), u("mol", 1.0, D::AMOUNT, true), u("N", 1.0, D::FORCE, true),
+    u("Pa", 1.0, D::PRESSURE, true), u("bar", 1e5, D::PRESSURE, true), u("J", 1.0, D::ENERGY, true),
+    u("cal", 4.184, D::ENERGY, true), u("W", 1.0, D::POWER, true), u("Hz", 1.0, D::FREQUENCY, true),
+    u("L", 1e-3, D::VOLUME, true), u("l", 1e-3, D::VOLUME, true), u("min", 60.0, D::TIME, false),
+    u("h", 3600.0, D::TIME, false), u("degC", 1.0, D::TEMPERATURE, false),
+    u("°C", 1.0, D::TEMPERATURE, false), u("℃", 1.0, D::TEMPERATURE, false),
+    u("atm", 101_325.0, D::PRESSURE, false), u("psi", LBF / (INCH * INCH), D::PRESSURE, false),
+    u("lbf", LBF, D::FORCE, false), u("rpm", 1.0 / 60.0, D::FREQUENCY, false),
+    u("cc", 1e-6, D::VOLUME, false), u("in", INCH, D::LENGTH, false),
+    u("inch", INCH, D::LENGTH, false), u("ft", 0.3048, D::LENGTH, false),
+    u("lb", POUND, D::MASS, false), u("lbm", POUND, D::MASS, false),
+    u("%", 0.01, D::DIMENSIONLESS, false), u("ppm", 1e-6, D::DIMENSIONLESS, false),
+];
+
+#[rustfmt::skip]
+const PREFIXES: &[(&str, f64)] = &[
+    ("Y", 1e24), ("Z", 1e21), ("E", 1e18), ("P", 1e15), ("T", 1e12), ("G", 1e9),
+    ("M", 1e6), ("k", 1e3), ("d", 1e-1), ("c", 1e-2), ("m", 1e-3), ("µ", 1e-6),
+    ("μ", 1e-6), ("u", 1e-6), ("n", 1e-9), ("p", 1e-12), ("f", 1e-15), ("a", 1e-18),
+    ("z", 1e-21), ("y", 1e-24),
+];
+
+fn is_celsius(name: &str) -> bool {
+    matches!(name, "degC" | "°C" | "℃")
+}
+
+/// Scale to SI and dimension of a unit name, with optional prefix.
+fn lookup(name: &str) -> Option<(f64, D)> {
+    if let Some(u) = UNITS.iter().find(|u| u.name == name) {
+        return Some((u.scale, u.dim));
+    }
+    PREFIXES.iter().find_map(|&(p, f)| {
+        let rest = name.strip_prefix(p)?;
+        let u = UNITS.iter().find(|u| u.prefixable && u.name == rest)?;
+        Some((f * u.scale, u.dim))
+    })
+}
+
+fn levenshtein(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let up = row[j + 1];
+            row[j + 1] = (diag + usize::from(ca != cb)).min(row[j] + 1).min(up + 1);
+            diag = up;
+        }
+    }
+    row[b.len()]
+}
+
+/// Close known spellings of an unknown unit, best first.
+fn suggest(unit: &str) -> Option<String> {
+    let stem = unit.trim_end_matches(|c: char| c.is_ascii_digit());
+    if !stem.is_empty() && stem.len() < unit.len() && lookup(stem).is_some() {
+        return Some(format!("{stem}^{}", &unit[stem.len()..]));
+    }
+    let n = unit.chars().count();
+    let limit = match n {
+        0..=2 => 0,
+        3 => 1,
+        4..=20 => 2,
+        _ => return None,
+    };
+    let mut cands: Vec<String> = UNITS.iter().map(|u| u.name.to_string()).collect();
+    for p in ["M", "k", "G", "m", "µ", "n", "c"] {
+        cands.extend(
+            UNITS
+                .iter()
+                .filter(|u| u.prefixable)
+                .map(|u| format!("{p}{}", u.name)),
+        );
+    }
+    let lower = unit.to_lowercase();
+    let mut scored: Vec<(usize, usize, String)> = cands
+        .into_iter()
+        .map(|c| {
+            (
+                levenshtein(&lower, &c.to_lowercase()),
+                levenshtein(unit, &c),
+                c,
+            )
+        })
+        .collect();
+    scored.sort();
+    let best = scored.first()?.0;
+    let close: Vec<String> = scored
+        .into_iter()
+        .take_while(|s| s.0 == best)
+        .take(3)
+        .map(|s| s.2)
+        .collect();
+    (best <= limit).then(|| close.join(" or "))
+}
+
+fn sup_digit(c: char) -> Option<u32> {
+    match c {
+        '⁰' => Some(0),
+        '¹' => Some(1),
+        '²' => Some(2),
+        '³' => Some(3),
+        '⁴'..='⁹' => Some(c as u32 - '⁴' as u32 + 4),
+        _ => None,
+    }
+}
+
+fn ascii_digit(c: char) -> Option<u32> {
+    c.to_digit(10)
+}
+
+/// Split `cm^2`, `s⁻¹` into name and exponent; `None` if malformed.
+fn split_factor(f: &str) -> Option<(&str, i32)> {
+    let is_exp = |c: char| matches!(c, '^' | '⁻' | '⁺') || sup_digit(c).is_some();
+    let (name, exp) = f.split_at(f.find(is_exp).unwrap_or(f.len()));
+    if name.is_empty() {
+        return None;
+    }
+    if exp.is_empty() {
+        return Some((name, 1));
+    }
+    let (digits, digit): (&str, fn(char) -> Option<u32>) = match exp.strip_prefix('^') {
+        Some(r) => (r, ascii_digit),
+        None => (exp, sup_digit),
+    };
+    let (neg, digits) = match digits.strip_prefix(['-', '−', '⁻']) {
+        Some(r) => (true, r),
+        None => (false, digits.strip_prefix(['+', '⁺']).unwrap_or(digits)),
+    };
+    if digits.is_empty() || digits.chars().count() > 2 {
+        return None;
+    }
+    let v = digits
+        .chars()
+        .try_fold(0i32, |a, c| Some(a * 10 + digit(c)? as i32))?;
+    Some((name, if neg { -v } else { v }))
+}
+
+struct ParsedUnit {
+    scale: f64,
+    dim: D,
+    celsius: bool,
+}
+
+fn parse_unit(unit: &str, text: &str) -> Result<ParsedUnit, UnitError> {
+    let syntax = |reason: String| UnitError::BadSyntax {
+        text: text.to_string(),
+        reason,
+    };
+    let (num, den) = match unit.split_once('/') {
+        None => (unit, ""),
+        Some((_, d)) if d.contains('/') => {
+            return Err(syntax(
+                "more than one '/'; parenthesise the denominator, e.g. \"W/(m^2 K)\"".into(),
+            ))
+        }
+        Some((n, d)) => {
+            let d = d.trim();
+            let d = match d.strip_prefix('(') {
+                Some(inner) => inner
+                    .strip_suffix(')')
+                    .ok_or_else(|| syntax("unclosed '('".into()))?,
+                None => d,
+            };
+            if d.trim().is_empty() {
+                return Err(syntax("nothing after '/'".into()));
+            }
+            (n.trim(), d)
+        }
+    };
+    let num = if num == "1" { "" } else { num };
+    if num.contains(['(', ')']) || den.contains(['(', ')']) {
+        return Err(syntax(
+            "parentheses are only allowed around the whole denominator".into(),
+        ));
+    }
+    let (mut scale, mut exps, mut count) = (1.0, [0i32; 5], 0);
+    let (mut celsius, mut celsius_alone) = (false, false);
+    for (side, part) in [(1, num), (-1, den)] {
+        let seps = |c: char| c.is_whitespace() || matches!(c, '*' | '·' | '⋅');
+        for factor in part.split(seps).filter(|f| !f.is_empty()) {
+            let (name, exp) = split_factor(factor).ok_or_else(|| {
+                syntax(format!(
+                    "cannot read {factor:?} (write exponents as m^2, m^-1 or m²)"
+                ))
+            })?;
+            let (s, d) = lookup(name).ok_or_else(|| UnitError::UnknownUnit {
+                text: text.to_string(),
+                unit: name.to_string(),
+                suggestion: suggest(name),
+            })?;
+            count += 1;
+            if is_celsius(name) {
+                celsius = true;
+                celsius_alone = side == 1 && exp == 1;
+            }
+            let e = side * exp;
+            scale *= s.powi(e);
+            for (acc, d) in exps.iter_mut().zip(d.to_array()) {
+                *acc = acc.saturating_add(e * i32::from(d));
+            }
+        }
+    }
+    if celsius && !(count == 1 && celsius_alone) {
+        return Err(UnitError::OffsetUnit {
+            text: text.to_string(),
+        });
+    }
+    let mut a = [0i8; 5];
+    for (o, e) in a.iter_mut().zip(exps) {
+        *o = i8::try_from(e).map_err(|_| syntax("exponent out of range".into()))?;
+    }
+    Ok(ParsedUnit {
+        scale,
+        dim: D::from_array(a),
+        celsius,
+    })
+}
+
+/// Byte length of the leading number (Rust `f64` syntax without inf/nan).
+fn number_end(t: &str) -> Option<usize> {
+    let b = t.as_bytes();
+    let digits = |mut i: usize| {
+        while b.get(i).is_some_and(u8::is_ascii_digit) {
+            i += 1;
+        }
+        i
+    };
+    let start = usize::from(matches!(b.first(), Some(b'+' | b'-')));
+    let mut i = digits(start);
+    let mut n = i - start;
+    if b.get(i) == Some(&b'.') {
+        let j = digits(i + 1);
+        n += j - i - 1;
+        i = j;
+    }
+    if n == 0 {
+        return None;
+    }
+    if matches!(b.get(i), Some(b'e' | b'E')) {
+        let s = i + 1 + usize::from(matches!(b.get(i + 1), Some(b'+' | b'-')));
+        let j = digits(s);
+        if j > s {
+            i = j;
+        }
+    }
+    Some(i)
+}
+
+/// Parse, also telling whether a unit was written.
+fn parse_inner(text: &str) -> Result<(Quantity, bool), UnitError> {
+    let t = text.trim();
+    if t.is_empty() {
+        return Err(UnitError::Empty);
+    }
+    let owned = || t.to_string();
+    let unsigned = t.strip_prefix(['+', '-']).unwrap_or(t);
+    let word = unsigned.get(..3).unwrap_or("");
+    if word.eq_ignore_ascii_case("inf") || word.eq_ignore_ascii_case("nan") {
+        return Err(UnitError::NotFinite { text: owned() });
+    }
+    let end = number_end(t).ok_or_else(|| UnitError::BadNumber { text: owned() })?;
+    let value: f64 = t[..end]
+        .parse()
+        .map_err(|_| UnitError::BadNumber { text: owned() })?;
+    let unit = t[end..].trim();
+    let (si, dim) = if unit.is_empty() {
+        (value, D::DIMENSIONLESS)
+    } else {
+        let p = parse_unit(unit, t)?;
+        let offset = if p.celsius { 273.15 } else { 0.0 };
+        (value * p.scale + offset, p.dim)
+    };
+    if !si.is_finite() {
+        return Err(UnitError::NotFinite { text: owned() });
+    }
+    Ok((Quantity::new(si, dim), !unit.is_empty()))
+}
+
+/// Parse `"3.5 MPa"`, `"8.314 J/(mol K)"`, `"3548kPa"` into an SI [`Quantity`].
+/// A string that is only a number is dimensionless here (but see [`parse_as`]).
+pub fn parse_quantity(text: &str) -> Result<Quantity, UnitError> {
+    parse_inner(text).map(|(q, _)| q)
+}
+
+/// Parse `text` and check it has dimension `expected`; returns the SI value.
+/// A string that is only a number is taken as SI in `expected` (`"0.007"` as a length is 7 mm).
+pub fn parse_as(text: &str, expected: Dimension) -> Result<f64, UnitError> {
+    let (q, has_unit) = parse_inner(text)?;
+    if has_unit && q.dimension != expected {
+        return Err(UnitError::WrongDimension {
+            text: text.trim().to_string(),
+            found: q.dimension,
+            expected,
+        });
+    }
+    Ok(q.value)
+}
+
+/// Sign, four significant digits and decimal exponent of `x` (`3548`, `6` for 3.548e6).
+fn sig4(x: f64) -> (bool, String, i32) {
+    let s = format!("{:.3e}", x.abs());
+    let (m, e) = s.split_once('e').unwrap_or((s.as_str(), "0"));
+    (x < 0.0, m.replace('.', ""), e.parse().unwrap_or(0))
+}
+
+/// Write `d.ddd × 10^e` in decimal (or `d.ddde{e}` if far from 1), trailing zeros trimmed.
+fn render(neg: bool, digits: &str, e: i32) -> String {
+    let trim = |i: &str, f: &str| {
+        let f = f.trim_end_matches('0');
+        if f.is_empty() {
+            i.to_string()
+        } else {
+            format!("{i}.{f}")
+        }
+    };
+    let n = digits.len() as i32;
+    let s = if !(-4..=6).contains(&e) {
+        let (i, f) = digits.split_at(1.min(digits.len()));
+        format!("{}e{e}", trim(i, f))
+    } else if e >= n - 1 {
+        format!("{digits}{}", "0".repeat((e - n + 1) as usize))
+    } else if e >= 0 {
+        let (i, f) = digits.split_at(e as usize + 1);
+        trim(i, f)
+    } else {
+        trim("0", &format!("{}{digits}", "0".repeat((-e - 1) as usize)))
+    };
+    if neg {
+        format!("-{s}")
+    } else {
+        s
+    }
+}
+
+fn plain(x: f64) -> String {
+    let (neg, digits, e) = sig4(x);
+    render(neg, &digits, e)
+}
+
+/// `x` (in `unit`) with an engineering prefix between 10^`min_p` and 10^`max_p`.
+fn prefixed(x: f64, unit: &str, min_p: i32, max_p: i32) -> String {
+    const SYMBOLS: [&str; 17] = [
+        "y", "z", "a", "f", "p", "n", "µ", "m", "", "k", "M", "G", "T", "P", "E", "Z", "Y",
+    ];
+    let (neg, digits, e) = sig4(x);
+    let p = (e.div_euclid(3) * 3).clamp(min_p.max(-24), max_p.min(24));
+    let sym = SYMBOLS.get(((p + 24) / 3) as usize).unwrap_or(&"");
+    format!("{} {sym}{unit}", render(neg, &digits, e - p))
+}
+
+/// Dimensions whose SI unit takes an engineering prefix on its leading symbol.
+#[rustfmt::skip]
+const PREFIXED: [D; 12] = [
+    D::FREQUENCY, D::FORCE, D::PRESSURE, D::ENERGY, D::POWER, D::AMOUNT, D::STIFFNESS,
+    D::SPECIFIC_ENERGY, D::SPECIFIC_HEAT, D::MOLAR_ENERGY, D::MOLAR_HEAT_CAPACITY,
+    D::DYNAMIC_VISCOSITY,
+];
+
+/// Format an SI value for people with 4 significant digits: `"3.548 MPa"`, `"186.6 mL"`.
+///
+/// Engineering prefixes keep the mantissa in [1, 1000) for single units and for compound
+/// units led by N, Pa, J, W, Hz, mol (`"1.8 kN/m"`, `"46.35 MJ/kg"`, `"18 µPa s"`); mass and
+/// molar mass use grams up to kg; time and length are capped at s and km. Volumes are mL
+/// from 1e-9 to 1e-3 m³ and L above; areas are mm^2, cm^2 (from 1 cm²) or m^2 (from 1 m²);
+/// temperature is always K without prefix; dimensionless values are plain numbers; other
+/// dimensions are a plain number with [`Dimension::si_unit`]. The output parses back with
+/// [`parse_quantity`].
+pub fn format_si(value: f64, d: Dimension) -> String {
+    if !value.is_finite() || value == 0.0 {
+        let v = if value == 0.0 { 0.0 } else { value }; // no "-0"
+        let unit = if d == D::DIMENSIONLESS {
+            String::new()
+        } else {
+            format!(" {d}")
+        };
+        return format!("{v}{unit}");
+    }
+    let a = value.abs();
+    match d {
+        D::DIMENSIONLESS => plain(value),
+        D::VOLUME if a >= 1e-3 => prefixed(value * 1e3, "L", 0, 0),
+        D::VOLUME if a >= 1e-9 => prefixed(value * 1e3, "L", -3, -3),
+        D::VOLUME => prefixed(value * 1e3, "L", -24, -6),
+        D::AREA if a < 1e-4 => format!("{} mm^2", plain(value * 1e6)),
+        D::AREA if a < 1.0 => format!("{} cm^2", plain(value * 1e4)),
+        D::MASS => prefixed(value * 1e3, "g", -24, 3),
+        D::MOLAR_MASS => prefixed(value * 1e3, "g/mol", -24, 3),
+        D::LENGTH => prefixed(value, "m", -24, 3),
+        D::TIME => prefixed(value, "s", -24, 0),
+        _ if PREFIXED.contains(&d) => prefixed(value, &d.si_unit(), -24, 24),
+        _ => format!("{} {}", plain(value), d.si_unit()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Parsing multiplies a handful of f64 factors (each rounded to within 1.1e-16
+    /// relative), so results agree with the decimal expectation to ~1e-15; 1e-12 leaves a
+    /// wide margin yet catches any wrong conversion factor (errors there are >= 1e-9).
+    fn close(a: f64, b: f64, rel: f64) -> bool {
+        (a - b).abs() <= rel * b.abs().max(f64::MIN_POSITIVE)
+    }
+
+    #[test]
+    fn examples_parse_to_si() {
+        let psi = 6_894.757_293_168;
+        #[rustfmt::skip]
+        let cases: &[(&str, f64, D)] = &[
+            ("7 mm", 7e-3, D::LENGTH), ("3.5 MPa", 3.5e6, D::PRESSURE),
+            ("186.6 mL", 186.6e-6, D::VOLUME), ("2903 K", 2903.0, D::TEMPERATURE),
+            ("250 g", 0.25, D::MASS), ("5.07 cm^2", 5.07e-4, D::AREA),
+            ("5.07 cm²", 5.07e-4, D::AREA), ("1800 N/m", 1800.0, D::STIFFNESS),
+            ("300 Hz", 300.0, D::FREQUENCY), ("20000 rpm", 20000.0 / 60.0, D::FREQUENCY),
+            ("0.3 ms", 3e-4, D::TIME), ("4 in", 0.1016, D::LENGTH),
+            ("2.3 kPa", 2300.0, D::PRESSURE), ("46.35 MJ/kg", 46.35e6, D::SPECIFIC_ENERGY),
+            ("1.2e-5 kg/s", 1.2e-5, D::MASS_FLOW), ("15 %", 0.15, D::DIMENSIONLESS),
+            ("30 kcal/mol", 125_520.0, D::MOLAR_ENERGY),
+            ("8.314 J/(mol K)", 8.314, D::MOLAR_HEAT_CAPACITY), ("25 degC", 298.15, D::TEMPERATURE),
+            ("25 °C", 298.15, D::TEMPERATURE), ("-40 ℃", 233.15, D::TEMPERATURE),
+            ("0.5 bar", 5e4, D::PRESSURE), ("1 atm", 101_325.0, D::PRESSURE),
+            ("14.7 psi", 14.7 * psi, D::PRESSURE), ("1 L", 1e-3, D::VOLUME),
+            ("6.4 mL", 6.4e-6, D::VOLUME), ("6.4 cc", 6.4e-6, D::VOLUME),
+            ("1.82 kg", 1.82, D::MASS), ("2 µm", 2e-6, D::LENGTH), ("2 μm", 2e-6, D::LENGTH),
+            ("2 um", 2e-6, D::LENGTH), ("20 m/s", 20.0, D::VELOCITY),
+            ("1e-5 Pa s", 1e-5, D::DYNAMIC_VISCOSITY),
+            ("0.7 W/(m K)", 0.7, D::THERMAL_CONDUCTIVITY), ("1.5 N s/m", 1.5, D::DAMPING),
+            ("1.5 N·s/m", 1.5, D::DAMPING), ("1.5 N*s/m", 1.5, D::DAMPING),
+            ("3548kPa", 3.548e6, D::PRESSURE),
+            ("250 W/(m^2 K)", 250.0, D::HEAT_TRANSFER_COEFFICIENT),
+            ("1.2 kg m^-3", 1.2, D::DENSITY), ("1.2 kg·m⁻³", 1.2, D::DENSITY),
+            ("9.81 m/s^2", 9.81, D::ACCELERATION), ("28.97 g/mol", 0.028_97, D::MOLAR_MASS),
+            ("2 h", 7200.0, D::TIME), ("2 min", 120.0, D::TIME), ("1 ft", 0.3048, D::LENGTH),
+            ("1 lb", 0.453_592_37, D::MASS), ("10 mbar", 1000.0, D::PRESSURE),
+            ("50 ppm", 5e-5, D::DIMENSIONLESS), ("+.5 kmol", 500.0, D::AMOUNT),
+            ("1 /s", 1.0, D::FREQUENCY), ("7", 7.0, D::DIMENSIONLESS),
+        ];
+        for &(text, si, dim) in cases {
+            let q = parse_quantity(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert!(close(q.value, si, 1e-12), "{text}: {} != {si}", q.value);
+            assert_eq!(q.dimension, dim, "{text}");
+            assert_eq!(parse_as(text, dim), Ok(q.value), "{text}");
+        }
+    }
+
+    #[test]
+    fn bare_numbers_are_si() {
+        assert_eq!(parse_as("0.007", D::LENGTH), Ok(0.007));
+        assert_eq!(parse_as("  -1.5e3 ", D::PRESSURE), Ok(-1500.0));
+        assert_eq!(parse_as("300", D::TEMPERATURE), Ok(300.0));
+        assert_eq!(
+            parse_quantity("7").map(|q| q.dimension),
+            Ok(D::DIMENSIONLESS)
+        );
+    }
+
+    #[test]
+    fn dimension_mismatch() {
+        let e = parse_as("7 mm", D::PRESSURE).unwrap_err();
+        assert_eq!(
+            e,
+            UnitError::WrongDimension {
+                text: "7 mm".into(),
+                found: D::LENGTH,
+                expected: D::PRESSURE
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            r#""7 mm" is a length, expected a pressure (e.g. "3.5 MPa")"#
+        );
+        let e = parse_as("15 %", D::AREA).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            r#""15 %" is dimensionless, expected an area (e.g. "5.07 cm^2")"#
+        );
+        let e = parse_as("1 kg m", D::ENERGY).unwrap_err().to_string();
+        assert!(e.contains("has unit kg m"), "{e}");
+    }
+
+    #[test]
+    fn typos_get_suggestions() {
+        let sugg = |t: &str| match parse_quantity(t) {
+            Err(UnitError::UnknownUnit { suggestion, .. }) => suggestion,
+            other => panic!("{t}: {other:?}"),
+        };
+        assert_eq!(sugg("3.5 Mpa").as_deref(), Some("MPa or mPa"));
+        assert_eq!(sugg("3.5 kpa").as_deref(), Some("kPa"));
+        assert_eq!(sugg("25 degc").as_deref(), Some("degC"));
+        assert_eq!(sugg("5 cm2").as_deref(), Some("cm^2"));
+        assert_eq!(sugg("300 hz").as_deref(), Some("Hz"));
+        assert_eq!(sugg("1 xyzzy"), None);
+        assert_eq!(sugg("1e"), None);
+        let msg = parse_quantity("3.5 kpa").unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            r#"unknown unit "kpa" in "3.5 kpa" (did you mean kPa?)"#
+        );
+    }
+
+    #[test]
+    fn celsius_only_alone() {
+        for t in ["1 J/(kg degC)", "25 degC^2", "25 degC m", "1 /°C"] {
+            assert_eq!(
+                parse_quantity(t),
+                Err(UnitError::OffsetUnit { text: t.into() }),
+                "{t}"
+            );
+        }
+        assert!(close(
+            parse_as("0 °C", D::TEMPERATURE).unwrap(),
+            273.15,
+            1e-12
+        ));
+    }
+
+    #[test]
+    fn format_examples() {
+        #[rustfmt::skip]
+        let cases: &[(f64, D, &str)] = &[
+            (3.548e6, D::PRESSURE, "3.548 MPa"), (101_325.0, D::PRESSURE, "101.3 kPa"),
+            (-2.3e3, D::PRESSURE, "-2.3 kPa"), (999.96, D::PRESSURE, "1 kPa"),
+            (186.6e-6, D::VOLUME, "186.6 mL"), (2.5, D::VOLUME, "2500 L"),
+            (5.07e-4, D::AREA, "5.07 cm^2"), (2e-5, D::AREA, "20 mm^2"),
+            (2903.0, D::TEMPERATURE, "2903 K"), (0.25, D::MASS, "250 g"),
+            (1.82, D::MASS, "1.82 kg"), (0.15, D::DIMENSIONLESS, "0.15"), (3e-4, D::TIME, "300 µs"),
+            (3600.0, D::TIME, "3600 s"), (7e-3, D::LENGTH, "7 mm"),
+            (1800.0, D::STIFFNESS, "1.8 kN/m"), (1.2e-5, D::MASS_FLOW, "1.2e-5 kg/s"),
+            (1005.0, D::SPECIFIC_HEAT, "1.005 kJ/(kg K)"), (0.028_97, D::MOLAR_MASS, "28.97 g/mol"),
+            (1.8e-5, D::DYNAMIC_VISCOSITY, "18 µPa s"), (0.0, D::PRESSURE, "0 Pa"),
+        ];
+        for &(v, d, s) in cases {
+            assert_eq!(format_si(v, d), s);
+        }
+        assert_eq!(format_si(f64::NAN, D::PRESSURE), "NaN Pa");
+        assert_eq!(format_si(-0.0, D::new(-1, 0, 0, 0, 0)), "0 1/m");
+        assert_eq!(format_si(0.0, D::DIMENSIONLESS), "0");
+    }
+
+    #[test]
+    fn format_round_trips_to_4_significant_digits() {
+        let dims: Vec<D> = NAMED
+            .iter()
+            .map(|n| n.dim)
+            .chain([D::new(2, 1, -3, -1, 0)])
+            .collect();
+        for d in dims {
+            for k in -30..=30 {
+                for m in [1.0, 1.234_56, 3.548, 9.999_6, -4.2] {
+                    let v = m * 10f64.powi(k);
+                    let s = format_si(v, d);
+                    let q = parse_quantity(&s).unwrap_or_else(|e| panic!("{v} {d}: {s}: {e}"));
+                    assert_eq!(q.dimension, d, "{s}");
+                    assert!(
+                        close(q.value, v, 5.0001e-4),
+                        "{v} {d} -> {s} -> {}",
+                        q.value
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn dimension_algebra_and_names() {
+        assert_eq!(D::MASS * D::ACCELERATION, D::FORCE);
+        assert_eq!(D::FORCE / D::AREA, D::PRESSURE);
+        assert_eq!(D::LENGTH.powi(3), D::VOLUME);
+        assert_eq!(D::DAMPING, D::FORCE * D::TIME / D::LENGTH);
+        assert_eq!(D::PRESSURE.name(), Some("pressure"));
+        assert_eq!(D::SPECIFIC_HEAT.si_unit(), "J/(kg K)");
+        assert_eq!(D::new(2, 1, -3, -1, 0).si_unit(), "kg m^2/(s^3 K)");
+        assert_eq!(D::new(-1, 0, 0, 0, 0).si_unit(), "1/m");
+        assert_eq!(example_for(D::new(5, 0, 0, 0, 0)), "");
+        for n in NAMED {
+            let q = parse_quantity(&format!("1 {}", n.unit)).unwrap();
+            assert_eq!((q.value, q.dimension), (1.0, n.dim), "{}", n.unit);
+            assert_eq!(
+                parse_quantity(n.example).unwrap().dimension,
+                n.dim,
+                "{}",
+                n.example
+            );
+        }
+    }
+
+    #[test]
+    fn prefixed_names_do_not_shadow_units() {
+        for (p, _) in PREFIXES {
+            for unit in UNITS.iter().filter(|u| u.prefixable) {
+                let name = format!("{p}{}", unit.name);
+                assert!(UNITS.iter().all(|u| u.name != name), "{name}");
+            }
+        }
+    }
+
+    #[test]
+    fn odd_inputs_do_not_panic() {
+        use UnitError::*;
+        #[rustfmt::skip]
+        let odd = [
+            "", " ", "mm", "1e",
+            "1 m^", "1 /s", "--1 m", "1 m/",
+            "1 /", "1 ^2", "1 (m)", "1 m^999",
+            "1e999 m", "nan", "-inf K", "1 m^-",
+            "°", "1 µ", "1 m²²²", "1 m/s/s",
+            "1 J/(kg K", "1 m^99 m^99", "1..2 m", ".",
+            "+", "1e308 km", "\u{0}", "1 ²",
+            "1 ⁻", "é", "1 m^+", "0x10",
+            "1 ))", "1 /()", "1 m^-1^2", "½ in",
+            "1 Pa s s s s", "1 кг",
+        ];
+        for t in odd {
+            let _ = parse_quantity(t).map_err(|e| e.to_string());
+            let _ = parse_as(t, D::LENGTH).map_err(|e| e.to_string());
+        }
+        let kind = |t: &str| parse_quantity(t).map_err(|e| std::mem::discriminant(&e));
+        let d = |e: UnitError| Err(std::mem::discriminant(&e));
+        let s = || String::new();
+        assert_eq!(kind(""), d(Empty));
+        assert_eq!(kind(" "), d(Empty));
+        assert_eq!(kind("mm"), d(BadNumber { text: s() }));
+        assert_eq!(kind("--1 m"), d(BadNumber { text: s() }));
+        assert_eq!(
+            kind("1e"),
+            d(UnknownUnit {
+                text: s(),
+                unit: s(),
+                suggestion: None
+            })
+        );
+        assert_eq!(
+            kind("1 m^"),
+            d(BadSyntax {
+                text: s(),
+                reason: s()
+            })
+        );
+        assert_eq!(
+            kind("1 m^99 m^99"),
+            d(BadSyntax {
+                text: s(),
+                reason: s()
+            })
+        );
+        assert_eq!(kind("nan"), d(NotFinite { text: s() }));
+        assert_eq!(kind("1e308 km"), d(NotFinite { text: s() }));
+    }
+}
