@@ -1,0 +1,400 @@
+//! Thermally perfect ideal-gas mixture: NASA-7 polynomials per species, mass-weighted.
+//!
+//! ```text
+//! R  = Σ Y_k R_k,      R_k = R_U / M_k
+//! cp = Σ Y_k cp_k(T),  h = Σ Y_k h_k(T),   cv = cp − R,   u = h − R T
+//! s  = Σ Y_k [s°_k(T) − R_k ln(X_k p / P_REF)]
+//! ```
+//! (models.md §8 "Mixture rules"; Cantera `IdealGasPhase`.)
+//!
+//! **Performance.** [`Medium::props`] is called millions of times per simulation. The
+//! constructor therefore stores, per species and per temperature range, the polynomial
+//! coefficients already multiplied by `R_k` (and divided by the integration constants), next
+//! to `R_k` itself, in one 12-number row. `props` then picks each species' row with a
+//! branch-free index, accumulates `Σ Y_k row_k` into 12 sums (independent multiply–adds that
+//! the compiler vectorises) and evaluates the two mixture polynomials once with Horner's rule.
+//! No allocation, one pass over the species.
+
+use crate::medium::Medium;
+use crate::{Props, SpeciesSet, P_REF};
+
+/// Columns of a precomputed row: `[R_k, cp0..cp4, h1..h5, h0]`.
+const NCOL: usize = 12;
+
+/// Per-species precomputed constants.
+#[derive(Clone, Debug)]
+struct Row {
+    /// Range boundary \[K\]; row `rows[0]` applies for `T <= t_mid`, `rows[1]` above.
+    t_mid: f64,
+    /// `[R_k, R_k a1, R_k a2, R_k a3, R_k a4, R_k a5,
+    ///   R_k a1, R_k a2/2, R_k a3/3, R_k a4/4, R_k a5/5, R_k a6]` for both ranges, so that
+    /// `cp_k = Σ_{j<5} c[1+j] T^j` and `h_k = c[11] + T (c[6] + T (c[7] + …))`.
+    rows: [[f64; NCOL]; 2],
+}
+
+impl Row {
+    fn new(r_k: f64, t_mid: f64, low: &[f64; 7], high: &[f64; 7]) -> Row {
+        let row = |a: &[f64; 7]| {
+            [
+                r_k,
+                r_k * a[0],
+                r_k * a[1],
+                r_k * a[2],
+                r_k * a[3],
+                r_k * a[4],
+                r_k * a[0],
+                r_k * a[1] / 2.0,
+                r_k * a[2] / 3.0,
+                r_k * a[3] / 4.0,
+                r_k * a[4] / 5.0,
+                r_k * a[5],
+            ]
+        };
+        Row {
+            t_mid,
+            rows: [row(low), row(high)],
+        }
+    }
+
+    /// Row for temperature `t`: index 0 for `t <= t_mid` (Cantera's rule), 1 otherwise.
+    #[inline(always)]
+    fn at(&self, t: f64) -> &[f64; NCOL] {
+        &self.rows[usize::from(t > self.t_mid)]
+    }
+}
+
+/// Evaluate `(R, cp, h)` from accumulated mixture coefficients at `t`.
+#[inline(always)]
+fn eval(acc: &[f64; NCOL], t: f64) -> (f64, f64, f64) {
+    let cp = acc[1] + t * (acc[2] + t * (acc[3] + t * (acc[4] + t * acc[5])));
+    let h = acc[11] + t * (acc[6] + t * (acc[7] + t * (acc[8] + t * (acc[9] + t * acc[10]))));
+    (acc[0], cp, h)
+}
+
+/// Ideal-gas mixture with temperature-dependent NASA-7 properties for every species.
+#[derive(Clone, Debug)]
+pub struct IdealGasMixture {
+    set: SpeciesSet,
+    rows: Vec<Row>,
+}
+
+impl IdealGasMixture {
+    /// Mixture over the species of `set` (precomputes per-species constants).
+    pub fn new(set: SpeciesSet) -> IdealGasMixture {
+        let rows = set
+            .species()
+            .iter()
+            .map(|s| {
+                Row::new(
+                    s.gas_constant(),
+                    s.thermo.t_mid,
+                    &s.thermo.low,
+                    &s.thermo.high,
+                )
+            })
+            .collect();
+        IdealGasMixture { set, rows }
+    }
+
+    /// Mixture over [`SpeciesSet::builtin`].
+    pub fn builtin() -> IdealGasMixture {
+        IdealGasMixture::new(SpeciesSet::builtin())
+    }
+}
+
+impl Medium for IdealGasMixture {
+    fn species_set(&self) -> &SpeciesSet {
+        &self.set
+    }
+
+    fn gas_constant(&self, y: &[f64]) -> f64 {
+        self.rows
+            .iter()
+            .zip(y)
+            .map(|(r, yk)| yk * r.rows[0][0])
+            .sum()
+    }
+
+    #[inline]
+    fn props(&self, y: &[f64], t: f64) -> Props {
+        let mut acc = [0.0; NCOL];
+        for (row, &yk) in self.rows.iter().zip(y) {
+            let c = row.at(t);
+            for j in 0..NCOL {
+                acc[j] += yk * c[j];
+            }
+        }
+        let (r, cp, h) = eval(&acc, t);
+        Props {
+            r,
+            cp,
+            cv: cp - r,
+            h,
+            u: h - r * t,
+        }
+    }
+
+    fn s(&self, y: &[f64], t: f64, p: f64) -> f64 {
+        // Σ Y_k/M_k, for the mole fractions X_k = (Y_k/M_k) / Σ.
+        let species = self.set.species();
+        let moles: f64 = species.iter().zip(y).map(|(s, yk)| yk / s.molar_mass).sum();
+        let ln_p = (p / P_REF).ln();
+        species
+            .iter()
+            .zip(y)
+            .filter(|(_, &yk)| yk > 0.0)
+            .map(|(s, &yk)| {
+                let ln_x = (yk / s.molar_mass / moles).ln();
+                yk * (s.s0_mass(t) - s.gas_constant() * (ln_x + ln_p))
+            })
+            .sum()
+    }
+
+    fn species_h(&self, k: usize, t: f64) -> f64 {
+        self.rows.get(k).map_or(f64::NAN, |row| {
+            let mut acc = [0.0; NCOL];
+            acc.copy_from_slice(row.at(t));
+            eval(&acc, t).2
+        })
+    }
+
+    fn species_u(&self, k: usize, t: f64) -> f64 {
+        self.rows
+            .get(k)
+            .map_or(f64::NAN, |row| self.species_h(k, t) - row.rows[0][0] * t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{dry_air_mole_fractions, parse_composition, R_U, T_REF};
+
+    fn air(set: &SpeciesSet) -> Vec<f64> {
+        set.mass_fractions_from_moles(&dry_air_mole_fractions())
+            .unwrap()
+    }
+
+    /// Temperatures covering both ranges of every species, the 1000 K and 1391 K boundaries'
+    /// neighbourhoods, and mild extrapolation.
+    const TEMPS: [f64; 9] = [
+        250.0, 300.0, 600.0, 999.0, 1200.0, 1500.0, 2200.0, 3000.0, 3400.0,
+    ];
+
+    #[test]
+    fn precomputed_rows_match_species_functions() {
+        // Same polynomials arranged differently: agreement to 1e-12 relative (round-off of
+        // ~10 multiply-adds on numbers of order 1e7 J/kg).
+        let gas = IdealGasMixture::builtin();
+        for (k, sp) in gas.species_set().species().iter().enumerate() {
+            let mut y = vec![0.0; gas.species_set().len()];
+            y[k] = 1.0;
+            for t in TEMPS {
+                let p = gas.props(&y, t);
+                let scale = sp.h_mass(t).abs().max(sp.cp_mass(t) * t);
+                assert!(
+                    (p.h - sp.h_mass(t)).abs() < 1e-12 * scale,
+                    "{} {t}",
+                    sp.name
+                );
+                assert!(
+                    (p.u - sp.u_mass(t)).abs() < 1e-12 * scale,
+                    "{} {t}",
+                    sp.name
+                );
+                assert!((p.cp - sp.cp_mass(t)).abs() < 1e-12 * sp.cp_mass(t));
+                assert!((gas.species_h(k, t) - sp.h_mass(t)).abs() < 1e-12 * scale);
+                assert!((gas.species_u(k, t) - sp.u_mass(t)).abs() < 1e-12 * scale);
+                assert_eq!(p.r, sp.gas_constant());
+            }
+        }
+        assert!(gas.species_h(99, 300.0).is_nan());
+    }
+
+    #[test]
+    fn h_equals_u_plus_rt_per_species_and_mixture() {
+        let gas = IdealGasMixture::builtin();
+        let set = gas.species_set();
+        for sp in set.species() {
+            for t in TEMPS {
+                // Molar: h − u = R_U T exactly in exact arithmetic; round-off of h ~ 1e6 J/mol.
+                let d = sp.h_molar(t) - sp.u_molar(t) - R_U * t;
+                assert!(
+                    d.abs() < 1e-8 * sp.h_molar(t).abs().max(R_U * t),
+                    "{}",
+                    sp.name
+                );
+            }
+        }
+        let y = air(set);
+        for t in TEMPS {
+            let p = gas.props(&y, t);
+            assert!((p.h - p.u - p.r * t).abs() < 1e-9 * p.h.abs().max(p.r * t));
+        }
+    }
+
+    #[test]
+    fn cp_is_dh_dt_and_cv_is_du_dt() {
+        // Central difference, step 1e-3 K: truncation error ~ h'''·δ²/6 ~ 1e-9 relative and
+        // round-off ~ eps·|h|/δ ~ 1e-9 relative, so 1e-6 relative is a safe bound. Points are
+        // kept away from T_mid so the difference does not straddle the range boundary.
+        let gas = IdealGasMixture::builtin();
+        let set = gas.species_set();
+        let mut cases: Vec<Vec<f64>> = (0..set.len())
+            .map(|k| {
+                let mut y = vec![0.0; set.len()];
+                y[k] = 1.0;
+                y
+            })
+            .collect();
+        cases.push(air(set));
+        let d = 1e-3;
+        for y in &cases {
+            for t in TEMPS {
+                let p = gas.props(y, t);
+                let dh = (gas.h(y, t + d) - gas.h(y, t - d)) / (2.0 * d);
+                let du = (gas.u(y, t + d) - gas.u(y, t - d)) / (2.0 * d);
+                assert!(
+                    (dh - p.cp).abs() < 1e-6 * p.cp,
+                    "{y:?} {t}: {dh} vs {}",
+                    p.cp
+                );
+                assert!(
+                    (du - p.cv).abs() < 1e-6 * p.cv,
+                    "{y:?} {t}: {du} vs {}",
+                    p.cv
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn cp_and_h_are_continuous_at_t_mid() {
+        // models.md §12: the cp jump at T_mid is at most 4e-4 R (measured: 4.2e-4 R for
+        // NC12H26, 2.9e-4 for NC7H16, < 1e-4 for the GRI species); h/R jumps by at most
+        // 0.013 K (C3H8) and s/R by 2e-5. Bounds 5e-4, 0.02 K and 1e-4 pin those values; the
+        // h step is 0.1 J/mol, far below anything a simulation could notice.
+        for sp in SpeciesSet::builtin().species() {
+            let p = &sp.thermo;
+            let (lo, hi) = (&p.low, &p.high);
+            let tm = p.t_mid;
+            let cp = |a: &[f64; 7]| a[0] + tm * (a[1] + tm * (a[2] + tm * (a[3] + tm * a[4])));
+            let h = |a: &[f64; 7]| {
+                a[5] + tm
+                    * (a[0]
+                        + tm * (a[1] / 2.0
+                            + tm * (a[2] / 3.0 + tm * (a[3] / 4.0 + tm * a[4] / 5.0))))
+            };
+            let s = |a: &[f64; 7]| {
+                a[0] * tm.ln()
+                    + tm * (a[1] + tm * (a[2] / 2.0 + tm * (a[3] / 3.0 + tm * a[4] / 4.0)))
+                    + a[6]
+            };
+            assert!(
+                (cp(lo) - cp(hi)).abs() < 5e-4,
+                "{} cp jump {}",
+                sp.name,
+                cp(lo) - cp(hi)
+            );
+            assert!(
+                (h(lo) - h(hi)).abs() < 0.02,
+                "{} h jump {}",
+                sp.name,
+                h(lo) - h(hi)
+            );
+            assert!(
+                (s(lo) - s(hi)).abs() < 1e-4,
+                "{} s jump {}",
+                sp.name,
+                s(lo) - s(hi)
+            );
+        }
+    }
+
+    #[test]
+    fn formation_enthalpies_match_models_md() {
+        // models.md §12 (from the same polynomials), quoted to 0.01 kJ/mol, C7 and C12 to
+        // 0.1 kJ/mol: tolerance = half the last quoted digit plus margin.
+        let set = SpeciesSet::builtin();
+        let cases = [
+            ("N2", 0.0, 0.01),
+            ("O2", 0.0, 0.01),
+            ("CO2", -393.51, 0.01),
+            ("H2O", -241.82, 0.01),
+            ("C3H8", -103.85, 0.01),
+            ("NC7H16", -188.5, 0.1),
+            ("NC12H26", -291.7, 0.1),
+        ];
+        for (name, hf, tol) in cases {
+            let sp = set.get(set.require(name).unwrap());
+            let h = sp.h_molar(T_REF) / 1e3;
+            assert!((h - hf).abs() < tol, "{name}: {h}");
+        }
+    }
+
+    #[test]
+    fn entropy_mixing_and_pressure_terms() {
+        let gas = IdealGasMixture::builtin();
+        let set = gas.species_set();
+        // Pure N2 at P_REF: s = s°.
+        let mut y = vec![0.0; set.len()];
+        y[0] = 1.0;
+        let s0 = set.get(0).s0_mass(500.0);
+        assert!((gas.s(&y, 500.0, P_REF) - s0).abs() < 1e-9 * s0);
+        // Isothermal doubling of pressure lowers s by R ln 2 (exact in exact arithmetic).
+        let ya = air(set);
+        let r = gas.gas_constant(&ya);
+        let ds = gas.s(&ya, 400.0, 2.0 * P_REF) - gas.s(&ya, 400.0, P_REF);
+        assert!((ds + r * 2f64.ln()).abs() < 1e-9);
+        // Equimolar N2/O2: mixing entropy per kg = (R_U / M) ln 2 above the pure-species sum.
+        let y = set
+            .mass_fractions_from_moles(&parse_composition("N2:1, O2:1").unwrap())
+            .unwrap();
+        let unmixed: f64 = (0..2).map(|k| y[k] * set.get(k).s0_mass(300.0)).sum();
+        let m = set.mean_molar_mass(&y);
+        let mix = gas.s(&y, 300.0, P_REF) - unmixed;
+        assert!((mix - R_U / m * 2f64.ln()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn isentropic_compression_of_air_at_constant_gamma_limit() {
+        // For small pressure ratios, an isentrope follows T2/T1 = (p2/p1)^((γ−1)/γ) to second
+        // order in Δp/p; with p2/p1 = 1.01 the error is ~ 1e-7 relative, hence 1e-6.
+        let gas = IdealGasMixture::builtin();
+        let y = air(gas.species_set());
+        let s1 = gas.s(&y, 300.0, P_REF);
+        let g = gas.gamma(&y, 300.0);
+        // Find T2 with s(T2, 1.01 p) = s1 by Newton on ds/dT = cp/T.
+        let mut t2 = 300.0;
+        for _ in 0..20 {
+            let f = gas.s(&y, t2, 1.01 * P_REF) - s1;
+            t2 -= f / (gas.cp(&y, t2) / t2);
+        }
+        let expected = 300.0 * 1.01f64.powf((g - 1.0) / g);
+        assert!(
+            (t2 - expected).abs() < 1e-6 * expected,
+            "{t2} vs {expected}"
+        );
+    }
+
+    #[test]
+    fn temperature_from_u_and_h_invert_props() {
+        let gas = IdealGasMixture::builtin();
+        let y = air(gas.species_set());
+        for t in [30.0, 300.0, 999.0, 1000.5, 2500.0, 5500.0] {
+            let p = gas.props(&y, t);
+            for guess in [300.0, 3000.0] {
+                // Solver tolerance 1e-10 relative; allow 1e-8 relative.
+                let tu = gas.temperature_from_u(&y, p.u, guess).unwrap();
+                let th = gas.temperature_from_h(&y, p.h, guess).unwrap();
+                assert!((tu - t).abs() < 1e-8 * t, "{t} {guess}: {tu}");
+                assert!((th - t).abs() < 1e-8 * t, "{t} {guess}: {th}");
+            }
+        }
+        let hot = gas.u(&y, 7000.0);
+        assert!(matches!(
+            gas.temperature_from_u(&y, hot, 300.0),
+            Err(crate::GasError::TemperatureOutOfRange { .. })
+        ));
+    }
+}
