@@ -1,0 +1,929 @@
+//! Figures: panels of x–y series, written as PNG and SVG.
+
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+
+use plotters::coord::combinators::LogCoord;
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use crate::error::ReportError;
+use crate::font;
+use crate::raster::Raster;
+use crate::ticks::{self, TickFormat};
+
+/// Width used when [`Figure::width`] is 0.
+pub const DEFAULT_WIDTH: u32 = 1600;
+/// Height used when [`Figure::height`] is 0 (for up to two rows of panels;
+/// more rows get 420 px each).
+pub const DEFAULT_HEIGHT: u32 = 1000;
+/// Smallest width and height drawn; smaller requests are raised to these.
+pub const MIN_SIZE: (u32, u32) = (320, 240);
+/// Largest width or height drawn; larger requests are lowered to this.
+pub const MAX_SIDE: u32 = 8_192;
+
+/// The PNG is drawn at this many times its size and then averaged down,
+/// which anti-aliases lines and markers (plotters' bitmap backend draws them
+/// without anti-aliasing).
+const SUPERSAMPLE: u32 = 2;
+/// Images with more pixels than this are drawn without supersampling.
+const SUPERSAMPLE_MAX_PIXELS: u64 = 16_000_000;
+
+/// The Okabe–Ito colour-blind-safe palette, ordered so that the first
+/// colours are the most distinct on white (yellow, weak on white, is last).
+pub const PALETTE: [(u8, u8, u8); 8] = [
+    (0, 114, 178),   // blue
+    (213, 94, 0),    // vermillion
+    (0, 158, 115),   // bluish green
+    (204, 121, 167), // reddish purple
+    (230, 159, 0),   // orange
+    (86, 180, 233),  // sky blue
+    (0, 0, 0),       // black
+    (240, 228, 66),  // yellow
+];
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum SeriesStyle {
+    /// A solid line through the points (broken where a point is not finite).
+    #[default]
+    Line,
+    /// A filled circle at every point, no line.
+    Points,
+    /// A dashed line (broken where a point is not finite).
+    Dashed,
+}
+
+/// One x–y data series.
+///
+/// `x` and `y` must have the same length ([`write_figure`] returns
+/// [`ReportError::LengthMismatch`] otherwise). Points where `x` or `y` is NaN
+/// or infinite (or not positive, on a log axis) are left out; lines are
+/// broken there.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Series {
+    /// Legend text; may be empty (a panel with several series then shows
+    /// "series N").
+    pub label: String,
+    /// Abscissae.
+    pub x: Vec<f64>,
+    /// Ordinates.
+    pub y: Vec<f64>,
+    /// Line, points or dashed line.
+    pub style: SeriesStyle,
+}
+
+impl Series {
+    /// A solid-line series.
+    pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self {
+            label: label.into(),
+            x,
+            y,
+            style: SeriesStyle::Line,
+        }
+    }
+
+    /// A series drawn as points.
+    pub fn points(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self::new(label, x, y).with_style(SeriesStyle::Points)
+    }
+
+    /// A dashed-line series.
+    pub fn dashed(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self::new(label, x, y).with_style(SeriesStyle::Dashed)
+    }
+
+    /// The same series with another style.
+    pub fn with_style(mut self, style: SeriesStyle) -> Self {
+        self.style = style;
+        self
+    }
+}
+
+/// One plot: axes, series and horizontal reference lines.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Panel {
+    /// Panel title (drawn above the plot; may be empty).
+    pub title: String,
+    /// x-axis label with unit, e.g. `"time [ms]"` (may be empty).
+    pub x_label: String,
+    /// y-axis label with unit, e.g. `"pressure [bar]"` (may be empty).
+    pub y_label: String,
+    /// The data; each series gets the next palette colour.
+    pub series: Vec<Series>,
+    /// Logarithmic x axis (non-positive x values are left out).
+    pub log_x: bool,
+    /// Logarithmic y axis (non-positive y values are left out).
+    pub log_y: bool,
+    /// Horizontal reference lines `(y, label)`, e.g. atmospheric pressure,
+    /// drawn dashed grey across the panel and listed in the legend when the
+    /// label is not empty. They are included in the y range.
+    pub hlines: Vec<(f64, String)>,
+}
+
+impl Panel {
+    /// A panel with a title and axis labels and no data yet.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            ..Self::default()
+        }
+    }
+
+    /// Adds a series.
+    pub fn with_series(mut self, series: Series) -> Self {
+        self.series.push(series);
+        self
+    }
+
+    /// Adds a horizontal reference line.
+    pub fn with_hline(mut self, y: f64, label: impl Into<String>) -> Self {
+        self.hlines.push((y, label.into()));
+        self
+    }
+}
+
+/// A figure: an optional title above one or more panels.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Figure {
+    /// Figure title (drawn centred at the top; may be empty).
+    pub title: String,
+    /// The panels, filled into the grid row by row.
+    pub panels: Vec<Panel>,
+    /// Panels per row: 1 (or 0) stacks them vertically, 2 makes a grid of
+    /// two columns, and so on.
+    pub columns: usize,
+    /// Image width in pixels; 0 means [`DEFAULT_WIDTH`]. Font sizes and line
+    /// widths scale with `width / 1600`.
+    pub width: u32,
+    /// Image height in pixels; 0 means [`DEFAULT_HEIGHT`] (or 420 px per row
+    /// for more than two rows).
+    pub height: u32,
+}
+
+impl Figure {
+    /// An empty figure of default size with one column.
+    pub fn new(title: impl Into<String>) -> Self {
+        Self {
+            title: title.into(),
+            columns: 1,
+            ..Self::default()
+        }
+    }
+
+    /// Adds a panel.
+    pub fn with_panel(mut self, panel: Panel) -> Self {
+        self.panels.push(panel);
+        self
+    }
+
+    /// Number of (columns, rows) of the panel grid.
+    fn grid(&self) -> (usize, usize) {
+        let n = self.panels.len().max(1);
+        let cols = self.columns.clamp(1, n);
+        (cols, n.div_ceil(cols))
+    }
+
+    /// The pixel size actually drawn.
+    fn size(&self) -> (u32, u32) {
+        let (_, rows) = self.grid();
+        let w = if self.width == 0 {
+            DEFAULT_WIDTH
+        } else {
+            self.width
+        };
+        let h = if self.height == 0 {
+            DEFAULT_HEIGHT.max(420 * rows as u32)
+        } else {
+            self.height
+        };
+        (w.clamp(MIN_SIZE.0, MAX_SIDE), h.clamp(MIN_SIZE.1, MAX_SIDE))
+    }
+}
+
+/// Draws `fig` and writes it as `stem.png` and `stem.svg` (a `.png` or
+/// `.svg` extension on `stem` is dropped first; missing parent folders are
+/// created). Returns the two paths, PNG first.
+///
+/// Text uses the embedded DejaVu Sans, so no system font is needed. Points
+/// that are not finite (or not positive on a log axis) are skipped; a series
+/// without any point left is skipped, a panel without data is drawn empty
+/// with a "no finite data" note, and if no panel has data nothing is
+/// written and [`ReportError::EmptyData`] is returned. Series whose `x` and
+/// `y` differ in length give [`ReportError::LengthMismatch`].
+pub fn write_figure(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, ReportError> {
+    let (png, svg) = output_paths(stem);
+    font::ensure_registered().map_err(|message| ReportError::Plot {
+        path: png.clone(),
+        message,
+    })?;
+    let what = || {
+        if fig.title.is_empty() {
+            format!("figure {}", stem.display())
+        } else {
+            format!("figure \"{}\"", fig.title)
+        }
+    };
+    let prepared = fig
+        .panels
+        .iter()
+        .map(prepare_panel)
+        .collect::<Result<Vec<_>, _>>()?;
+    if !prepared.iter().any(|p| p.has_data) {
+        return Err(ReportError::EmptyData { what: what() });
+    }
+    crate::create_parent(&png)?;
+    let size = fig.size();
+    let plot_err = |path: &Path| {
+        let path = path.to_path_buf();
+        move |e: String| ReportError::Plot { path, message: e }
+    };
+    write_png(&png, size, fig, &prepared).map_err(plot_err(&png))?;
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        render(&root, fig, &prepared)
+            .and_then(|()| root.present())
+            .map_err(|e| e.to_string())
+            .map_err(plot_err(&svg))?;
+    }
+    Ok(vec![png, svg])
+}
+
+/// Draws the figure into an RGB buffer (supersampled if not too large),
+/// averages it down to `size` and encodes it as PNG.
+fn write_png(
+    path: &Path,
+    (w, h): (u32, u32),
+    fig: &Figure,
+    prepared: &[PreparedPanel<'_>],
+) -> Result<(), String> {
+    let k = if u64::from(w) * u64::from(h) <= SUPERSAMPLE_MAX_PIXELS {
+        SUPERSAMPLE
+    } else {
+        1
+    };
+    let (bw, bh) = (w * k, h * k);
+    let mut big = vec![255u8; bw as usize * bh as usize * 3];
+    {
+        let root = Raster(BitMapBackend::with_buffer(&mut big, (bw, bh))).into_drawing_area();
+        render(&root, fig, prepared)
+            .and_then(|()| root.present())
+            .map_err(|e| e.to_string())?;
+    }
+    let small = downsample(&big, (bw, bh), k);
+    let mut backend = BitMapBackend::new(path, (w, h));
+    backend
+        .blit_bitmap((0, 0), (w, h), &small)
+        .map_err(|e| e.to_string())?;
+    backend.present().map_err(|e| e.to_string())
+}
+
+/// Averages `k`×`k` blocks of an RGB image of size `(bw, bh)`.
+fn downsample(src: &[u8], (bw, bh): (u32, u32), k: u32) -> Vec<u8> {
+    if k == 1 {
+        return src.to_vec();
+    }
+    let (w, h, k, bw) = (
+        (bw / k) as usize,
+        (bh / k) as usize,
+        k as usize,
+        bw as usize,
+    );
+    let mut out = vec![0u8; w * h * 3];
+    let n = (k * k) as u32;
+    for y in 0..h {
+        for x in 0..w {
+            let mut acc = [0u32; 3];
+            for dy in 0..k {
+                let row = (y * k + dy) * bw;
+                for dx in 0..k {
+                    let i = (row + x * k + dx) * 3;
+                    for (a, &v) in acc.iter_mut().zip(&src[i..i + 3]) {
+                        *a += u32::from(v);
+                    }
+                }
+            }
+            let o = (y * w + x) * 3;
+            for (c, a) in acc.iter().enumerate() {
+                out[o + c] = ((a + n / 2) / n) as u8;
+            }
+        }
+    }
+    out
+}
+
+/// `stem.png` and `stem.svg`; an existing `.png`/`.svg` extension is
+/// replaced, any other one (`run.1`) is kept.
+fn output_paths(stem: &Path) -> (PathBuf, PathBuf) {
+    let base = match stem.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("png") || e.eq_ignore_ascii_case("svg") => {
+            stem.with_extension("")
+        }
+        _ => stem.to_path_buf(),
+    };
+    let with = |ext: &str| {
+        let mut s: OsString = base.clone().into_os_string();
+        s.push(ext);
+        PathBuf::from(s)
+    };
+    (with(".png"), with(".svg"))
+}
+
+/// One axis as drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Axis {
+    lo: f64,
+    hi: f64,
+    log: bool,
+}
+
+impl Axis {
+    fn from_data(minmax: Option<(f64, f64)>, log: bool) -> Self {
+        let (lo, hi) = match (minmax, log) {
+            (Some((a, b)), false) => ticks::linear_range(a, b),
+            (Some((a, b)), true) => ticks::log_range(a, b),
+            (None, false) => (0.0, 1.0),
+            (None, true) => (1.0, 10.0),
+        };
+        Self { lo, hi, log }
+    }
+
+    fn mid(&self) -> f64 {
+        if self.log {
+            (self.lo * self.hi).sqrt()
+        } else {
+            0.5 * self.lo + 0.5 * self.hi
+        }
+    }
+
+    /// At most `max_points` ticks and the format of their labels.
+    fn ticks(&self, max_points: usize) -> (Vec<f64>, TickFormat) {
+        if self.log {
+            let t = ticks::log_ticks(self.lo, self.hi, max_points);
+            let fmt = TickFormat::log(&t);
+            (t, fmt)
+        } else {
+            let (t, step) = ticks::linear_ticks(self.lo, self.hi, max_points);
+            (t, TickFormat::linear(self.lo, self.hi, step))
+        }
+    }
+}
+
+/// A series reduced to what is drawn.
+struct PreparedSeries {
+    label: Option<String>,
+    style: SeriesStyle,
+    color: RGBColor,
+    /// Runs of consecutive valid points.
+    segments: Vec<Vec<(f64, f64)>>,
+}
+
+/// A panel reduced to what is drawn.
+struct PreparedPanel<'a> {
+    panel: &'a Panel,
+    series: Vec<PreparedSeries>,
+    hlines: Vec<(f64, &'a str)>,
+    x: Axis,
+    y: Axis,
+    has_data: bool,
+}
+
+fn prepare_panel(panel: &Panel) -> Result<PreparedPanel<'_>, ReportError> {
+    let valid = |x: f64, y: f64| {
+        x.is_finite() && y.is_finite() && (!panel.log_x || x > 0.0) && (!panel.log_y || y > 0.0)
+    };
+    let mut series = Vec::new();
+    for (i, s) in panel.series.iter().enumerate() {
+        if s.x.len() != s.y.len() {
+            return Err(ReportError::LengthMismatch {
+                column: format!("y of series \"{}\" in panel \"{}\"", s.label, panel.title),
+                expected: s.x.len(),
+                found: s.y.len(),
+            });
+        }
+        let mut segments: Vec<Vec<(f64, f64)>> = Vec::new();
+        let mut current = Vec::new();
+        for (&x, &y) in s.x.iter().zip(&s.y) {
+            if valid(x, y) {
+                current.push((x, y));
+            } else if s.style != SeriesStyle::Points && !current.is_empty() {
+                segments.push(std::mem::take(&mut current));
+            }
+        }
+        if !current.is_empty() {
+            segments.push(current);
+        }
+        if segments.is_empty() {
+            continue;
+        }
+        let (r, g, b) = PALETTE[i % PALETTE.len()];
+        series.push(PreparedSeries {
+            label: (!s.label.trim().is_empty()).then(|| s.label.clone()),
+            style: s.style,
+            color: RGBColor(r, g, b),
+            segments,
+        });
+    }
+    let has_data = !series.is_empty();
+    if series.len() > 1 {
+        for (n, s) in series.iter_mut().enumerate() {
+            if s.label.is_none() {
+                s.label = Some(format!("series {}", n + 1));
+            }
+        }
+    }
+    let hlines: Vec<(f64, &str)> = panel
+        .hlines
+        .iter()
+        .filter(|(y, _)| y.is_finite() && (!panel.log_y || *y > 0.0))
+        .map(|(y, l)| (*y, l.as_str()))
+        .collect();
+    let points = || series.iter().flat_map(|s| s.segments.iter().flatten());
+    let x = Axis::from_data(ticks::finite_min_max(points().map(|p| p.0)), panel.log_x);
+    let y = Axis::from_data(
+        ticks::finite_min_max(points().map(|p| p.1).chain(hlines.iter().map(|h| h.0))),
+        panel.log_y,
+    );
+    Ok(PreparedPanel {
+        panel,
+        series,
+        hlines,
+        x,
+        y,
+        has_data,
+    })
+}
+
+/// plotters' font "size" is about 1.2 em (the SVG backend writes
+/// `font-size = size / 1.24`; the bitmap backend scales the font so that
+/// ascent + descent, 1.16 em for DejaVu Sans, equals the size).
+const PLOTTERS_SIZE_PER_EM: f64 = 1.2;
+
+/// The text style of the embedded font with an em size of `px` pixels.
+fn text_style(px: f64) -> TextStyle<'static> {
+    TextStyle::from(FontDesc::new(
+        FontFamily::Name(font::FAMILY),
+        (px * PLOTTERS_SIZE_PER_EM).max(6.0),
+        FontStyle::Normal,
+    ))
+    .color(&BLACK)
+}
+
+type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+/// Draws the whole figure.
+fn render<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fig: &Figure,
+    panels: &[PreparedPanel<'_>],
+) -> DrawResult<DB> {
+    let (w, h) = root.dim_in_pixel();
+    let s = f64::from(w) / 1600.0;
+    root.fill(&WHITE)?;
+    let body = if fig.title.trim().is_empty() {
+        root.clone()
+    } else {
+        let style = text_style(32.0 * s);
+        let (_, th) = root.estimate_text_size(&fig.title, &style)?;
+        let band = (f64::from(th) + 36.0 * s).round() as u32;
+        let (top, rest) = root.split_vertically(band.min(h / 3));
+        let centred = style.pos(Pos::new(HPos::Center, VPos::Center));
+        top.draw_text(&fig.title, &centred, ((w / 2) as i32, (band / 2) as i32))?;
+        rest
+    };
+    let (cols, rows) = fig.grid();
+    let areas = body.split_evenly((rows, cols));
+    for (panel, area) in panels.iter().zip(&areas) {
+        draw_panel(area, panel, s)?;
+    }
+    Ok(())
+}
+
+/// Pixel sizes and ticks of one panel, worked out before drawing it.
+struct Layout {
+    /// `width / 1600`: the scale of every size.
+    s: f64,
+    tick_style: TextStyle<'static>,
+    label_style: TextStyle<'static>,
+    legend_style: TextStyle<'static>,
+    margins: [i32; 4],
+    x_area: i32,
+    y_area: i32,
+    tick_mark: i32,
+    x_ticks: Vec<f64>,
+    x_fmt: TickFormat,
+    y_ticks: Vec<f64>,
+    y_fmt: TickFormat,
+}
+
+impl Layout {
+    /// `v` pixels at 1600 px image width, scaled, at least 1.
+    fn px(&self, v: f64) -> f64 {
+        (v * self.s).round().max(1.0)
+    }
+}
+
+/// The width in pixels of the widest of these tick labels.
+fn widest_label<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    ticks: &[f64],
+    fmt: &TickFormat,
+    style: &TextStyle<'_>,
+) -> Result<f64, DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut widest = 0;
+    for &v in ticks {
+        widest = widest.max(area.estimate_text_size(&fmt.format(v), style)?.0);
+    }
+    Ok(f64::from(widest))
+}
+
+/// Draws a panel: its title band, then the chart below it.
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &PreparedPanel<'_>,
+    s: f64,
+) -> DrawResult<DB> {
+    let px = |v: f64| (v * s).round().max(1.0);
+    let tick_style = text_style(22.0 * s);
+    let label_style = text_style(26.0 * s);
+    let title_style = text_style(28.0 * s);
+    let legend_style = text_style(22.0 * s);
+
+    let title = p.panel.title.trim();
+    let chart_area = if title.is_empty() {
+        area.clone()
+    } else {
+        let (aw, ah) = area.dim_in_pixel();
+        let (_, th) = area.estimate_text_size(title, &title_style)?;
+        let band = (f64::from(th) + px(22.0)).min(f64::from(ah) / 3.0) as u32;
+        let (top, rest) = area.split_vertically(band);
+        let centred = title_style.pos(Pos::new(HPos::Center, VPos::Center));
+        top.draw_text(
+            title,
+            &centred,
+            ((aw / 2) as i32, (band / 2 + band / 8) as i32),
+        )?;
+        rest
+    };
+    let area = &chart_area;
+
+    let (aw, ah) = area.dim_in_pixel();
+    let (aw, ah) = (f64::from(aw), f64::from(ah));
+    let (_, tick_h) = area.estimate_text_size("0.9", &tick_style)?;
+    let (_, desc_h) = area.estimate_text_size("Ag", &label_style)?;
+    let (tick_h, desc_h) = (f64::from(tick_h), f64::from(desc_h));
+    let tick_mark = px(8.0);
+    let label_dist = 2.0 * tick_mark; // plotters puts tick labels there
+    let gap = px(14.0);
+    let (m_left, m_right, m_top, m_bottom) = (px(12.0), px(36.0), px(14.0), px(18.0));
+    let desc = |label: &str| if label.is_empty() { 0.0 } else { desc_h + gap };
+    let x_area = label_dist + tick_h + desc(&p.panel.x_label) + px(8.0);
+    let plot_h = (ah - x_area - m_top - m_bottom).max(20.0);
+    let n_y = ((plot_h / (tick_h * 2.6)) as usize).clamp(2, 10);
+    let (y_ticks, y_fmt) = p.y.ticks(n_y);
+    let y_tick_w = widest_label(area, &y_ticks, &y_fmt, &tick_style)?;
+    let y_area = label_dist + y_tick_w + desc(&p.panel.y_label) + px(8.0);
+    let plot_w = (aw - y_area - m_left - m_right).max(20.0);
+    // As many x ticks as fit side by side with some space between labels.
+    let mut n_x = 10;
+    let (x_ticks, x_fmt) = loop {
+        let (t, fmt) = p.x.ticks(n_x);
+        let widest = widest_label(area, &t, &fmt, &tick_style)?;
+        if n_x <= 2 || t.len() as f64 * (widest + 1.5 * tick_h) <= plot_w {
+            break (t, fmt);
+        }
+        n_x -= 1;
+    };
+    let layout = Layout {
+        s,
+        tick_style,
+        label_style,
+        legend_style,
+        margins: [m_left, m_right, m_top, m_bottom].map(|m| m as i32),
+        x_area: x_area as i32,
+        y_area: y_area as i32,
+        tick_mark: tick_mark as i32,
+        x_ticks,
+        x_fmt,
+        y_ticks,
+        y_fmt,
+    };
+
+    let xr = p.x.lo..p.x.hi;
+    let yr = p.y.lo..p.y.hi;
+    let xk = layout.x_ticks.clone();
+    let yk = layout.y_ticks.clone();
+    let lin = |r: std::ops::Range<f64>, t| Ticked::new(RangedCoordf64::from(r), t);
+    let log = |r: std::ops::Range<f64>, t| Ticked::new(LogCoord::from(r.log_scale()), t);
+    match (p.x.log, p.y.log) {
+        (false, false) => draw_chart(area, p, &layout, lin(xr, xk), lin(yr, yk)),
+        (true, false) => draw_chart(area, p, &layout, log(xr, xk), lin(yr, yk)),
+        (false, true) => draw_chart(area, p, &layout, lin(xr, xk), log(yr, yk)),
+        (true, true) => draw_chart(area, p, &layout, log(xr, xk), log(yr, yk)),
+    }
+}
+
+/// An axis (linear or log) with our own tick positions. plotters'
+/// `with_key_points` would do, but loses the default value formatter that
+/// `MeshStyle::draw` requires even when label formatters are given.
+struct Ticked<R> {
+    inner: R,
+    ticks: Vec<f64>,
+}
+
+impl<R: Ranged<ValueType = f64>> Ticked<R> {
+    fn new(inner: R, ticks: Vec<f64>) -> Self {
+        Self { inner, ticks }
+    }
+}
+
+impl<R: Ranged<ValueType = f64>> Ranged for Ticked<R> {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            // No light grid lines.
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+
+    fn axis_pixel_range(&self, limit: (i32, i32)) -> std::ops::Range<i32> {
+        self.inner.axis_pixel_range(limit)
+    }
+}
+
+/// Draws the chart of one panel with the given axis kinds.
+fn draw_chart<DB, XR, YR>(
+    area: &DrawingArea<DB, Shift>,
+    p: &PreparedPanel<'_>,
+    l: &Layout,
+    x_spec: Ticked<XR>,
+    y_spec: Ticked<YR>,
+) -> DrawResult<DB>
+where
+    DB: DrawingBackend,
+    XR: Ranged<ValueType = f64>,
+    YR: Ranged<ValueType = f64>,
+{
+    let px = |v: f64| l.px(v);
+    let [m_left, m_right, m_top, m_bottom] = l.margins;
+    let (x_fmt, y_fmt) = (l.x_fmt, l.y_fmt);
+    let (tick_style, label_style, legend_style) =
+        (&l.tick_style, &l.label_style, l.legend_style.clone());
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin_left(m_left)
+        .margin_right(m_right)
+        .margin_top(m_top)
+        .margin_bottom(m_bottom)
+        .x_label_area_size(l.x_area)
+        .y_label_area_size(l.y_area);
+    let mut chart = builder.build_cartesian_2d(x_spec, y_spec)?;
+
+    let axis_style = ShapeStyle {
+        color: BLACK.to_rgba(),
+        filled: false,
+        stroke_width: px(1.5) as u32,
+    };
+    let grid_style = ShapeStyle {
+        color: BLACK.mix(0.12),
+        filled: false,
+        stroke_width: px(1.0) as u32,
+    };
+    let xf = |v: &f64| x_fmt.format(*v);
+    let yf = |v: &f64| y_fmt.format(*v);
+    {
+        let mut mesh = chart.configure_mesh();
+        mesh.x_labels(l.x_ticks.len())
+            .y_labels(l.y_ticks.len())
+            .x_label_formatter(&xf)
+            .y_label_formatter(&yf)
+            .label_style(tick_style.clone())
+            .axis_desc_style(label_style.clone())
+            .bold_line_style(grid_style)
+            .light_line_style(TRANSPARENT)
+            .axis_style(axis_style)
+            .set_all_tick_mark_size(l.tick_mark);
+        if !p.panel.x_label.is_empty() {
+            mesh.x_desc(p.panel.x_label.as_str());
+        }
+        if !p.panel.y_label.is_empty() {
+            mesh.y_desc(p.panel.y_label.as_str());
+        }
+        mesh.draw()?;
+    }
+    // Close the frame (top and right edges).
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(p.x.lo, p.y.lo), (p.x.hi, p.y.hi)],
+        axis_style,
+    )))?;
+
+    let stroke = px(3.0) as u32;
+    let icon = px(44.0) as i32;
+    let dash = px(14.0) as i32;
+    let dash_gap = px(9.0) as i32;
+    let radius = px(5.0) as i32;
+    let mut legend_labels: Vec<&str> = Vec::new();
+    for ps in &p.series {
+        let style = ShapeStyle {
+            color: ps.color.to_rgba(),
+            filled: false,
+            stroke_width: stroke,
+        };
+        let fill = style.filled();
+        for (k, seg) in ps.segments.iter().enumerate() {
+            let anno = if ps.style == SeriesStyle::Points || seg.len() == 1 {
+                chart.draw_series(seg.iter().map(|&pt| Circle::new(pt, radius, fill)))?
+            } else {
+                // Both backends draw at whole pixels: drop points that land
+                // on the pixel of the previous one (keeps the SVG of a
+                // million-step trajectory small).
+                let mut pts: Vec<(f64, f64)> = Vec::with_capacity(seg.len().min(1 << 16));
+                let mut last = None;
+                for &pt in seg {
+                    let b = chart.backend_coord(&pt);
+                    if last != Some(b) {
+                        pts.push(pt);
+                        last = Some(b);
+                    }
+                }
+                if let Some(&end) = seg.last() {
+                    if pts.last() != Some(&end) {
+                        pts.push(end);
+                    }
+                }
+                if ps.style == SeriesStyle::Dashed {
+                    chart.draw_series(DashedLineSeries::new(pts, dash, dash_gap, style))?
+                } else {
+                    chart.draw_series(LineSeries::new(pts, style))?
+                }
+            };
+            let Some(label) = ps.label.as_deref().filter(|_| k == 0) else {
+                continue;
+            };
+            legend_labels.push(label);
+            let anno = anno.label(label);
+            match ps.style {
+                SeriesStyle::Line => {
+                    anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + icon, y)], style));
+                }
+                SeriesStyle::Dashed => {
+                    anno.legend(move |(x, y)| dashed_icon((x, y), icon, style));
+                }
+                SeriesStyle::Points => {
+                    anno.legend(move |(x, y)| {
+                        EmptyElement::at((x + icon / 2, y)) + Circle::new((0, 0), radius, fill)
+                    });
+                }
+            }
+        }
+    }
+
+    let ref_style = ShapeStyle {
+        color: RGBColor(90, 90, 90).to_rgba(),
+        filled: false,
+        stroke_width: px(2.0) as u32,
+    };
+    for &(y, label) in &p.hlines {
+        let anno = chart.draw_series(DashedLineSeries::new(
+            [(p.x.lo, y), (p.x.hi, y)],
+            dash,
+            dash_gap,
+            ref_style,
+        ))?;
+        if !label.trim().is_empty() {
+            legend_labels.push(label);
+            anno.label(label)
+                .legend(move |(x, y)| dashed_icon((x, y), icon, ref_style));
+        }
+    }
+
+    if !p.has_data {
+        let note = text_style(26.0 * l.s)
+            .color(&RGBColor(120, 120, 120))
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        chart.draw_series(std::iter::once(Text::new(
+            "no finite data",
+            (p.x.mid(), p.y.mid()),
+            note,
+        )))?;
+    }
+
+    if !legend_labels.is_empty() {
+        // Upper right, inset from the frame. plotters' own `UpperRight` puts
+        // the box flush against the frame, so compute its width (as plotters
+        // does: widest label + icon area + 2 margins) and place it.
+        let margin = px(12.0) as i32;
+        let icon_area = icon + px(12.0) as i32;
+        let mut text_w = 0;
+        for label in &legend_labels {
+            text_w = text_w.max(area.estimate_text_size(label, &legend_style)?.0);
+        }
+        let box_w = text_w as i32 + icon_area + 2 * margin;
+        let (plot_w, _) = chart.plotting_area().dim_in_pixel();
+        let inset = px(10.0) as i32;
+        let x = (plot_w as i32 - box_w - inset).max(0);
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::Coordinate(x, inset))
+            .margin(margin)
+            .legend_area_size(icon_area)
+            .label_font(legend_style)
+            .background_style(WHITE)
+            .border_style(ShapeStyle {
+                color: RGBColor(90, 90, 90).to_rgba(),
+                filled: false,
+                stroke_width: px(1.0) as u32,
+            })
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// A legend icon of two dashes, `width` pixels wide, starting at `(x, y)`.
+fn dashed_icon<'a, DB: DrawingBackend + 'a>(
+    (x, y): (i32, i32),
+    width: i32,
+    style: ShapeStyle,
+) -> impl IntoDynElement<'a, DB, (i32, i32)> {
+    let d = width * 2 / 5;
+    EmptyElement::at((x, y))
+        + PathElement::new(vec![(0, 0), (d, 0)], style)
+        + PathElement::new(vec![(width - d, 0), (width, 0)], style)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stem_extensions() {
+        let (p, s) = output_paths(Path::new("out/pv"));
+        assert_eq!(p, PathBuf::from("out/pv.png"));
+        assert_eq!(s, PathBuf::from("out/pv.svg"));
+        let (p, s) = output_paths(Path::new("out/pv.PNG"));
+        assert_eq!((p, s), ("out/pv.png".into(), "out/pv.svg".into()));
+        let (p, _) = output_paths(Path::new("out/run.1"));
+        assert_eq!(p, PathBuf::from("out/run.1.png"));
+    }
+
+    #[test]
+    fn segments_break_at_nan_and_colours_follow_series_index() {
+        let panel = Panel::new("t", "x", "y")
+            .with_series(Series::new("", vec![], vec![]))
+            .with_series(Series::new(
+                "",
+                vec![0.0, 1.0, 2.0, 3.0, 4.0],
+                vec![1.0, f64::NAN, 2.0, 3.0, f64::INFINITY],
+            ))
+            .with_series(Series::points("p", vec![0.0, 1.0], vec![f64::NAN, 5.0]));
+        let p = prepare_panel(&panel).unwrap();
+        assert!(p.has_data);
+        assert_eq!(p.series.len(), 2);
+        assert_eq!(p.series[0].segments.len(), 2);
+        assert_eq!(p.series[0].label.as_deref(), Some("series 1"));
+        assert_eq!(p.series[0].color, {
+            let (r, g, b) = PALETTE[1];
+            RGBColor(r, g, b)
+        });
+        assert_eq!(p.series[1].segments, vec![vec![(1.0, 5.0)]]);
+        assert!(p.y.lo < 1.0 && p.y.hi > 5.0);
+    }
+
+    #[test]
+    fn log_axes_drop_non_positive_values() {
+        let mut panel = Panel::new("", "", "").with_series(Series::new(
+            "a",
+            vec![-1.0, 0.0, 1.0, 10.0],
+            vec![1.0, 1.0, 100.0, 1000.0],
+        ));
+        panel.log_x = true;
+        let p = prepare_panel(&panel).unwrap();
+        assert_eq!(
+            p.series[0].segments,
+            vec![vec![(1.0, 100.0), (10.0, 1000.0)]]
+        );
+        assert!(p.x.lo > 0.0);
+    }
+}
