@@ -1,1 +1,22 @@
-//! placeholder
+//! freepiston: simulation of free-piston engine compressors from first principles.
+//!
+//! - [`network`]: chambers, boundaries, bodies and connectors assembled into one ODE system,
+//!   with events and an energy audit;
+//! - [`solver`]: the diffsol driver (root finding, state resets, failure handling);
+//! - [`scenario`]: TOML design files with units, validation and presets;
+//! - [`fpc`]: the Riofrio–Barth free piston compressor;
+//! - [`timeseries`]: named output columns.
+//!
+//! The library does no I/O; the `freepiston` binary reads files and writes reports.
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod fpc;
+pub mod network;
+pub mod scenario;
+pub mod solver;
+pub mod timeseries;
+
+pub use error::{ParameterError, SimError};
+pub use scenario::{Scenario, ScenarioError};

@@ -1,0 +1,888 @@
+//! The Riofrio–Barth free piston compressor: from a scenario to a network, shots, metrics.
+//!
+//! Efficiency definitions follow Riofrio & Barth (models.md §10):
+//! - `eta_ke = W_e / (m_fuel LHV)`, with `W_e = ∫ (p_e − p_atm) dV_e` up to full expansion
+//!   (the first time `p_e` falls to `p_atm`), Eq. 2;
+//! - `energy_stored`: Eq. 5 — on the whole finite reservoir after cooling to ambient,
+//!   `E(p₂,V) − E(p₁,V)`, or on the delivered mass at the held pressure (`V_f = m R T_amb/P_s`);
+//! - `eta_pe = energy_stored / W_e` (Eq. 7), `eta_total = energy_stored/(m_fuel LHV)` (Eq. 24);
+//! - `eta_invest = (m_c − k m_e0)/m_c` (Eq. 8/25) with `m_c` the air delivered and `k m_e0` the
+//!   air of the charge; `eta_sys = eta_total · eta_invest`.
+
+use std::sync::Arc;
+
+use freepiston_analysis::riofrio_barth as rb;
+use freepiston_gas::{
+    adiabatic_flame_temperature, complete_combustion, dry_air_mole_fractions, lower_heating_value,
+    parse_composition, reaction_mass_coefficients, stoichiometric_air_fuel_ratio, Constraint,
+    IdealGasMixture, Medium, PerfectGas, SpeciesSet,
+};
+use serde::Serialize;
+
+use crate::error::SimError;
+use crate::network::*;
+use crate::scenario::fpc::{GasModel, ReservoirModel, Start, Until, Valve};
+use crate::scenario::quantity::Auto;
+use crate::scenario::{FpcScenario, ScenarioError};
+use crate::solver::{run, RunOutput, SolverOptions, StopReason, StopRule};
+use crate::timeseries::{self, Columns};
+
+/// Everything derived from a scenario before the first shot.
+#[derive(Clone, Debug)]
+pub struct FpcModel {
+    /// Species carried by every chamber.
+    pub species: SpeciesSet,
+    /// Fuel index.
+    pub fuel: usize,
+    /// Air mass fractions.
+    pub air: Vec<f64>,
+    /// Unburned charge mass fractions.
+    pub charge: Vec<f64>,
+    /// Complete-combustion products of the charge.
+    pub products: Vec<f64>,
+    /// Fuel lower heating value [J/kg].
+    pub lhv: f64,
+    /// Stoichiometric air–fuel ratio [-].
+    pub afr_stoich: f64,
+    /// Medium of the combustion chamber.
+    pub combustion_medium: Arc<dyn Medium>,
+    /// Medium of the compressor, reservoir and atmosphere.
+    pub air_medium: Arc<dyn Medium>,
+    /// `A_e` [m²].
+    pub a_e: f64,
+    /// `A_c` [m²] (0 without compressor).
+    pub a_c: f64,
+    /// Stroke `L` [m].
+    pub stroke: f64,
+    /// Starting position `x0` [m].
+    pub x0: f64,
+    /// Combustion dead volume [m³].
+    pub dead_e: f64,
+    /// Compressor dead volume [m³].
+    pub dead_c: f64,
+    /// Initial combustion-chamber state.
+    pub combustion_initial: GasState,
+    /// Adiabatic constant-volume flame temperature of the charge [K].
+    pub flame_temperature: f64,
+    /// The peak pressure the start aims at (`P_e0`) [Pa].
+    pub target_pressure: f64,
+    /// Whether the chamber starts burned.
+    pub burned_start: bool,
+    /// The scenario.
+    pub scenario: FpcScenario,
+}
+
+/// Per-shot results.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct ShotMetrics {
+    /// Shot number, from 1.
+    pub shot: usize,
+    /// Mass of the combustion charge `m_e0` [kg].
+    pub charge_mass: f64,
+    /// Fuel in the charge [kg].
+    pub fuel_mass: f64,
+    /// `m_fuel · LHV` [J].
+    pub fuel_energy: f64,
+    /// Peak combustion pressure [Pa].
+    pub peak_combustion_pressure: f64,
+    /// Peak combustion temperature [K].
+    pub peak_combustion_temperature: f64,
+    /// Time of full expansion (`p_e = p_atm`), or of the end of the shot if never reached [s].
+    pub full_expansion_time: f64,
+    /// Whether full expansion was reached.
+    pub full_expansion_reached: bool,
+    /// Expansion work `W_e = ∫ (p_e − p_atm) dV_e` to full expansion [J].
+    pub expansion_work: f64,
+    /// Piston kinetic energy at full expansion [J].
+    pub kinetic_energy_at_full_expansion: f64,
+    /// `V_ef / V_e0` at full expansion [-].
+    pub expansion_ratio: f64,
+    /// Peak piston speed [m/s].
+    pub peak_piston_speed: f64,
+    /// Piston speed when the shot ended [m/s].
+    pub end_speed: f64,
+    /// Speed with which the piston reached the compressor end, 0 if it turned back [m/s].
+    pub arrival_speed: f64,
+    /// Piston position when the shot ended [m].
+    pub end_position: f64,
+    /// End position as a fraction of the travel from `x0` to the compressor head [-].
+    pub stroke_fraction: f64,
+    /// Whether the piston reached the compressor end.
+    pub reached_end: bool,
+    /// Air delivered to the reservoir `m_c` [kg].
+    pub delivered_mass: f64,
+    /// Air breathed into the combustion chamber [kg].
+    pub breathed_in_mass: f64,
+    /// Stored pneumatic energy, Eq. 5 [J].
+    pub energy_stored: f64,
+    /// Stored energy by Tian's definition, `(p − p_a)/p · m R T_a` [J].
+    pub energy_stored_tian: f64,
+    /// Eq. 2 [-].
+    pub eta_ke: f64,
+    /// Eq. 7 [-].
+    pub eta_pe: f64,
+    /// Eq. 24 [-].
+    pub eta_total: f64,
+    /// Eq. 8 / 25 [-].
+    pub eta_invest: f64,
+    /// `eta_total · eta_invest` [-].
+    pub eta_sys: f64,
+    /// Reservoir pressure at the start [Pa].
+    pub reservoir_pressure_start: f64,
+    /// Reservoir pressure at the end, hot [Pa].
+    pub reservoir_pressure_end: f64,
+    /// Reservoir pressure after cooling to ambient at constant volume [Pa].
+    pub reservoir_pressure_cooled: f64,
+    /// Largest relative energy-balance residual over the shot [-].
+    pub energy_balance_residual: f64,
+    /// Largest relative mass-balance residual over the shot [-].
+    pub mass_balance_residual: f64,
+    /// The energy audit of the shot.
+    pub energy_audit: EnergyAudit,
+    /// Why the shot ended.
+    pub end_reason: String,
+    /// Simulated time [s].
+    pub simulated_time: f64,
+    /// Wall-clock time [s].
+    pub wall_time: f64,
+    /// Accepted integration steps.
+    pub steps: usize,
+}
+
+/// Where the energy of a shot went [J]. Conventions: work and heat positive into the gas;
+/// `residual = Δstored − (inputs − losses)`.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct EnergyAudit {
+    /// Chemical energy of the fuel burned, `LHV × m_burned` (informational: it is inside `U`).
+    pub fuel_energy_released: f64,
+    /// Work done by the combustion gas on the piston, `∫ p_e dV_e`.
+    pub combustion_work: f64,
+    /// Work done by the piston on the compressor gas, `−∫ p_c dV_c`.
+    pub compressor_work: f64,
+    /// Work done by the atmosphere on the piston's other faces.
+    pub atmosphere_work: f64,
+    /// Net enthalpy brought in from boundaries (intake, inlet) minus that sent to a held
+    /// reservoir.
+    pub boundary_enthalpy: f64,
+    /// Friction dissipation.
+    pub friction_loss: f64,
+    /// Kinetic energy lost in impacts.
+    pub impact_loss: f64,
+    /// Change of gas internal energy.
+    pub delta_internal_energy: f64,
+    /// Change of piston kinetic energy.
+    pub delta_kinetic_energy: f64,
+    /// Change of magnet and spring potential energy.
+    pub delta_potential_energy: f64,
+    /// Closing error.
+    pub residual: f64,
+}
+
+/// A run: one or more shots.
+#[derive(Clone, Debug)]
+pub struct FpcRun {
+    /// The model the shots were built from.
+    pub model: FpcModel,
+    /// Metrics per shot.
+    pub shots: Vec<ShotMetrics>,
+    /// Time series of the first shot (and of the last, when there are several).
+    pub first: Option<(Columns, RunOutput)>,
+    /// Time series of the last shot, when there are several.
+    pub last: Option<(Columns, RunOutput)>,
+    /// The error that stopped the run, if any (what was computed before is kept).
+    pub failure: Option<SimError>,
+}
+
+fn medium(
+    model: GasModel,
+    set: &SpeciesSet,
+    gamma: Option<f64>,
+    r: Option<f64>,
+    y: &[f64],
+    t: f64,
+    path: &str,
+) -> Result<Arc<dyn Medium>, ScenarioError> {
+    Ok(match model {
+        GasModel::Nasa7 => Arc::new(IdealGasMixture::new(set.clone())),
+        GasModel::Perfect => {
+            let fitted = PerfectGas::fitted(set.clone(), y, t)
+                .map_err(|e| ScenarioError::invalid(path, "perfect", e.to_string()))?;
+            let g = gamma.unwrap_or(fitted.constant_gamma());
+            let r = r.unwrap_or(fitted.constant_r());
+            Arc::new(
+                PerfectGas::new(set.clone(), g, r).map_err(|e| {
+                    ScenarioError::invalid(format!("{path}.gamma"), g, e.to_string())
+                })?,
+            )
+        }
+    })
+}
+
+/// Temperature at which `s(y, T, p) = s_target` (bisection; `s` rises with `T` at fixed `p`).
+fn isentropic_temperature(m: &dyn Medium, y: &[f64], s_target: f64, p: f64) -> f64 {
+    let (mut lo, mut hi) = (20.0_f64, 6000.0_f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if m.s(y, mid, p) < s_target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-10 * mid {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Eq. 9 generalised to any gas model: the ratio `V_e0/V_c0` for which the expansion work to
+/// full expansion equals the work of adiabatic compression to `p_s` plus isobaric delivery,
+/// `m_e [(u0 − u_f) − p_atm (v_f − v0)] = m_c [h(T_i) − h(T_amb)]`. With a perfect gas this is
+/// exactly Eq. 9.
+#[allow(clippy::too_many_arguments)]
+pub fn matched_volume_ratio(
+    me: &dyn Medium,
+    ye: &[f64],
+    t_e0: f64,
+    p_e0: f64,
+    mc: &dyn Medium,
+    yc: &[f64],
+    t_amb: f64,
+    p_atm: f64,
+    p_s: f64,
+) -> f64 {
+    let pe = me.props(ye, t_e0);
+    let v0 = pe.r * t_e0 / p_e0;
+    let tf = isentropic_temperature(me, ye, me.s(ye, t_e0, p_e0), p_atm);
+    let pf = me.props(ye, tf);
+    let vf = pf.r * tf / p_atm;
+    let w_e = (pe.u - pf.u) - p_atm * (vf - v0);
+    let pc = mc.props(yc, t_amb);
+    let ti = isentropic_temperature(mc, yc, mc.s(yc, t_amb, p_atm), p_s);
+    let w_c = mc.props(yc, ti).h - pc.h;
+    let vc0 = pc.r * t_amb / p_atm;
+    (w_c / vc0) / (w_e / v0)
+}
+
+impl FpcModel {
+    /// Derive the model (composition, media, geometry, initial state) from a scenario.
+    pub fn new(s: &FpcScenario) -> Result<Self, ScenarioError> {
+        s.validate()?;
+        let c = &s.combustion;
+        let builtin = SpeciesSet::builtin();
+        let fuel_name = builtin.require(&c.fuel).map_err(|e| {
+            ScenarioError::invalid("combustion.fuel", format!("\"{}\"", c.fuel), e.to_string())
+        })?;
+        let fuel_canon = builtin.get(fuel_name).name.clone();
+        let mut names: Vec<&str> = vec!["N2", "O2", "AR", "CO2", "H2O"];
+        if !names.contains(&fuel_canon.as_str()) {
+            names.push(&fuel_canon);
+        }
+        let species = builtin
+            .subset(&names)
+            .map_err(|e| ScenarioError::invalid("combustion.fuel", &c.fuel, e.to_string()))?;
+        let fuel = species
+            .require(&fuel_canon)
+            .map_err(|e| ScenarioError::invalid("combustion.fuel", &c.fuel, e.to_string()))?;
+        let air_moles = if s.ambient.air.trim() == "dry-air" {
+            dry_air_mole_fractions()
+        } else {
+            parse_composition(&s.ambient.air)
+                .map_err(|e| ScenarioError::invalid("ambient.air", &s.ambient.air, e.to_string()))?
+        };
+        let air = species
+            .mass_fractions_from_moles(&air_moles)
+            .map_err(|e| ScenarioError::invalid("ambient.air", &s.ambient.air, e.to_string()))?;
+        let afr_stoich = stoichiometric_air_fuel_ratio(&species, fuel, &air)
+            .map_err(|e| ScenarioError::invalid("combustion.fuel", &c.fuel, e.to_string()))?;
+        let lhv = lower_heating_value(&species, fuel)
+            .map_err(|e| ScenarioError::invalid("combustion.fuel", &c.fuel, e.to_string()))?;
+        // Charge: fuel/air mass ratio φ / AFR_st.
+        let far = c.equivalence_ratio / afr_stoich;
+        let mut charge: Vec<f64> = air.iter().map(|a| a / (1.0 + far)).collect();
+        charge[fuel] += far / (1.0 + far);
+        let products = complete_combustion(&species, &charge)
+            .map_err(|e| ScenarioError::invalid("combustion.fuel", &c.fuel, e.to_string()))?;
+        let t_amb = s.ambient.temperature.si;
+        let p_atm = s.ambient.pressure.si;
+        let t_charge = c.charge_temperature.map_or(t_amb, |q| q.si);
+        let burned_start = c.start == Start::Burned;
+        let nasa = IdealGasMixture::new(species.clone());
+        let flame =
+            adiabatic_flame_temperature(&nasa, &charge, t_charge, p_atm, Constraint::Volume)
+                .map_err(|e| ScenarioError::invalid("combustion", "charge", e.to_string()))?;
+        let t_flame = flame.temperature;
+        let (y0, t0) = if burned_start {
+            let t = match c.initial_temperature {
+                Some(Auto::Given(q)) => q.si,
+                _ => t_flame,
+            };
+            (products.clone(), t)
+        } else {
+            (charge.clone(), t_charge)
+        };
+        let combustion_medium = medium(
+            c.gas,
+            &species,
+            c.gamma,
+            c.gas_constant.map(|q| q.si),
+            &y0,
+            t0,
+            "combustion",
+        )?;
+        let air_medium = medium(
+            s.compressor.gas,
+            &species,
+            s.compressor.gamma,
+            None,
+            &air,
+            t_amb,
+            "compressor",
+        )?;
+        let r_mix = combustion_medium.gas_constant(&charge);
+        let r_e = combustion_medium.gas_constant(&products);
+        let (p0, target) = match (c.start, c.initial_pressure) {
+            (Start::Burned, Auto::Given(q)) => (q.si, q.si),
+            (Start::Spark, Auto::Given(q)) => (q.si, q.si * r_e * t_flame / (r_mix * t_charge)),
+            (Start::Spark, Auto::Auto) => {
+                let target = c.target_pressure.map_or(0.0, |q| q.si);
+                (
+                    rb::injection_pressure(target, r_mix, t_charge, r_e, t_flame),
+                    target,
+                )
+            }
+            (Start::Burned, Auto::Auto) => unreachable!("rejected by validate"),
+        };
+        let a_e = s.combustion_area()?;
+        let a_c = if s.compressor.enabled {
+            s.compressor_area()?
+        } else {
+            0.0
+        };
+        let stroke = s.piston.stroke.si;
+        let dead_e = c.dead_volume.map_or(0.0, |q| q.si);
+        let dead_c = s.compressor.dead_volume.si;
+        let p_s = s.reservoir.pressure.si;
+        let x0 = match s.piston.initial_position {
+            Auto::Given(q) => q.si,
+            Auto::Auto => {
+                if a_c == 0.0 {
+                    return Err(ScenarioError::invalid(
+                        "piston.initial_position",
+                        "\"matched\"",
+                        "matching needs a compressor (compressor.enabled = true)",
+                    ));
+                }
+                // The match is made for the burned state at the target pressure.
+                let ratio = matched_volume_ratio(
+                    combustion_medium.as_ref(),
+                    &products,
+                    if burned_start { t0 } else { t_flame },
+                    target,
+                    air_medium.as_ref(),
+                    &air,
+                    t_amb,
+                    p_atm,
+                    p_s,
+                );
+                let x = (ratio * (dead_c + a_c * stroke) - dead_e) / (a_e + ratio * a_c);
+                if !(x >= 0.0 && x < stroke) {
+                    return Err(ScenarioError::invalid(
+                        "piston.initial_position",
+                        format!("\"matched\" → {:.3} mm", x * 1e3),
+                        "the matched start lies outside the travel: reduce combustion.dead_volume or raise the pressure",
+                    ));
+                }
+                x
+            }
+        };
+        if dead_e + a_e * x0 <= 0.0 {
+            return Err(ScenarioError::invalid(
+                "piston.initial_position",
+                x0,
+                "the combustion chamber has no volume at the start",
+            ));
+        }
+        if p0 <= 0.0 || !p0.is_finite() {
+            return Err(ScenarioError::invalid(
+                "combustion.initial_pressure",
+                p0,
+                "must be positive",
+            ));
+        }
+        Ok(Self {
+            species,
+            fuel,
+            air,
+            charge,
+            products,
+            lhv,
+            afr_stoich,
+            combustion_medium,
+            air_medium,
+            a_e,
+            a_c,
+            stroke,
+            x0,
+            dead_e,
+            dead_c,
+            combustion_initial: GasState {
+                pressure: p0,
+                temperature: t0,
+                mass_fractions: y0,
+            },
+            flame_temperature: t_flame,
+            target_pressure: target,
+            burned_start,
+            scenario: s.clone(),
+        })
+    }
+
+    /// Mass fraction of fuel in the charge [-].
+    pub fn fuel_fraction(&self) -> f64 {
+        self.charge[self.fuel]
+    }
+
+    /// Build the network of one shot, with the reservoir at `(p, T)`.
+    pub fn network(&self, reservoir: (f64, f64)) -> Result<Network, SimError> {
+        let s = &self.scenario;
+        let p_atm = s.ambient.pressure.si;
+        let t_amb = s.ambient.temperature.si;
+        let mut net = Network::new(self.species.clone());
+        let piston = net.add_body(Body::new("piston", s.piston.mass.si, self.x0, 0.0)?);
+        let comb = net.add_chamber(Chamber::new(
+            "combustion",
+            self.combustion_medium.clone(),
+            VolumeLaw {
+                v0: self.dead_e,
+                terms: vec![(piston, self.a_e)],
+            },
+            self.combustion_initial.clone(),
+        )?);
+        let atm_state = GasState {
+            pressure: p_atm,
+            temperature: t_amb,
+            mass_fractions: self.air.clone(),
+        };
+        let atm = net.add_boundary(Boundary::new(
+            "atmosphere",
+            self.air_medium.clone(),
+            atm_state.clone(),
+            vec![(piston, self.a_c - self.a_e)],
+        )?);
+        let valve = |name: &str, v: &Valve| {
+            CheckValve::new(
+                name,
+                v.area.si,
+                v.discharge_coefficient,
+                v.cracking_pressure.map_or(0.0, |q| q.si),
+                v.opening_range.map_or(1e3, |q| q.si),
+                0.0,
+            )
+        };
+        if s.combustion.intake_valve.enabled {
+            net.add_flow(
+                "intake",
+                atm,
+                comb,
+                valve("intake", &s.combustion.intake_valve)?,
+            );
+        }
+        if s.compressor.enabled {
+            let comp = net.add_chamber(Chamber::new(
+                "compressor",
+                self.air_medium.clone(),
+                VolumeLaw {
+                    v0: self.dead_c + self.a_c * self.stroke,
+                    terms: vec![(piston, -self.a_c)],
+                },
+                atm_state.clone(),
+            )?);
+            let res_state = GasState {
+                pressure: reservoir.0,
+                temperature: reservoir.1,
+                mass_fractions: self.air.clone(),
+            };
+            let res = match s.reservoir.model {
+                ReservoirModel::Held => net.add_boundary(Boundary::new(
+                    "reservoir",
+                    self.air_medium.clone(),
+                    res_state,
+                    vec![],
+                )?),
+                ReservoirModel::Finite => net.add_chamber(Chamber::new(
+                    "reservoir",
+                    self.air_medium.clone(),
+                    VolumeLaw::fixed(s.reservoir.volume.map_or(0.0, |q| q.si)),
+                    res_state,
+                )?),
+            };
+            if s.compressor.inlet_valve.enabled {
+                net.add_flow(
+                    "inlet",
+                    atm,
+                    comp,
+                    valve("inlet", &s.compressor.inlet_valve)?,
+                );
+            }
+            if s.compressor.delivery_valve.enabled {
+                net.add_flow(
+                    "delivery",
+                    comp,
+                    res,
+                    valve("delivery", &s.compressor.delivery_valve)?,
+                );
+            }
+        }
+        if let Some(f) = s.piston.viscous_friction.filter(|q| q.si > 0.0) {
+            net.add_force("viscous", piston, ViscousDamper { coefficient: f.si });
+        }
+        if let Some(f) = s.piston.coulomb_friction.filter(|q| q.si > 0.0) {
+            net.add_force(
+                "coulomb",
+                piston,
+                CoulombFriction::new("coulomb", f.si, 1e-3)?,
+            );
+        }
+        if let Some(f) = s.magnets.hold_force.filter(|q| q.si > 0.0) {
+            let d0 = s.magnets.decay_length.map_or(1e-3, |q| q.si);
+            net.add_force(
+                "magnet_start",
+                piston,
+                Magnet::new("magnet_start", self.x0, f.si, d0)?,
+            );
+            net.add_force(
+                "magnet_end",
+                piston,
+                Magnet::new("magnet_end", self.stroke, f.si, d0)?,
+            );
+        }
+        let e = s.piston.restitution;
+        net.stops.push(EndStop::new(
+            "start",
+            piston,
+            self.x0,
+            StopSide::Lower,
+            e,
+            1e-3,
+        )?);
+        net.stops.push(EndStop::new(
+            "end",
+            piston,
+            self.stroke,
+            StopSide::Upper,
+            e,
+            1e-3,
+        )?);
+        if !self.burned_start {
+            let c = &s.combustion;
+            let coefficients = reaction_mass_coefficients(&self.species, self.fuel)?;
+            let oxygen = self.species.require("O2")?;
+            net.combustions.push(SparkWiebe {
+                name: "spark".into(),
+                chamber: 0,
+                fuel: self.fuel,
+                oxygen,
+                coefficients,
+                lhv: self.lhv,
+                ignition: Ignition::SparkAt(c.spark_time.map_or(0.0, |q| q.si)),
+                wiebe: Wiebe::new(
+                    c.burn_duration.map_or(0.0, |q| q.si),
+                    c.wiebe_a.unwrap_or(6.908),
+                    c.wiebe_m.unwrap_or(2.0),
+                )?,
+            });
+        }
+        net.observers.push(Observer::ChamberPressure {
+            name: "full-expansion".into(),
+            chamber: 0,
+            level: p_atm,
+        });
+        net.observers.push(Observer::TurningPoint {
+            name: "stroke-end".into(),
+            body: piston,
+        });
+        net.finalize()?;
+        Ok(net)
+    }
+
+    fn solver_options(&self) -> SolverOptions {
+        let s = &self.scenario.simulation;
+        let mut stop_rules = Vec::new();
+        if s.until == Until::StrokeEnd {
+            stop_rules.push(StopRule {
+                element: "stroke-end".into(),
+                kinds: vec![],
+            });
+            stop_rules.push(StopRule {
+                element: "end".into(),
+                kinds: vec![EventKind::Latch, EventKind::Impact],
+            });
+        }
+        SolverOptions {
+            t_end: s.end_time.map_or(0.2, |q| q.si),
+            rtol: s.rtol,
+            h0: 1e-9,
+            stop_rules,
+            ..Default::default()
+        }
+    }
+}
+
+/// Run every shot of a scenario.
+pub fn simulate(s: &FpcScenario) -> Result<FpcRun, ScenarioError> {
+    let model = FpcModel::new(s)?;
+    let t_amb = s.ambient.temperature.si;
+    let mut reservoir = (
+        s.reservoir.pressure.si,
+        s.reservoir.temperature.map_or(t_amb, |q| q.si),
+    );
+    let mut out = FpcRun {
+        model: model.clone(),
+        shots: Vec::new(),
+        first: None,
+        last: None,
+        failure: None,
+    };
+    let n = s.simulation.shots;
+    for shot in 1..=n {
+        let result = model
+            .network(reservoir)
+            .and_then(|net| run(&net, &model.solver_options()).map(|o| (net, o)));
+        let (net, output) = match result {
+            Ok(v) => v,
+            Err(e) => {
+                out.failure = Some(e);
+                break;
+            }
+        };
+        let metrics = shot_metrics(&model, &net, &output, shot);
+        let columns = timeseries::columns(&net, &output);
+        let failed = output.failure.clone();
+        // Carry the reservoir state over to the next shot.
+        if let Some(ri) = net.chambers.iter().position(|c| c.name == "reservoir") {
+            let (_, y) = output.last();
+            net.eval(
+                output.times[output.times.len() - 1],
+                y,
+                output.modes.last().unwrap_or(&Modes::default()),
+                None,
+            )
+            .ok();
+            let ev = net.last_eval();
+            let ce = &ev.chambers[ri];
+            reservoir = if s.reservoir.cools_between_shots {
+                (ce.mass * ce.props.r * t_amb / ce.volume, t_amb)
+            } else {
+                (ce.pressure, ce.temperature)
+            };
+        }
+        out.shots.push(metrics);
+        if shot == 1 {
+            out.first = Some((columns, output));
+        } else if shot == n || failed.is_some() {
+            out.last = Some((columns, output));
+        }
+        if let Some(e) = failed {
+            out.failure = Some(e);
+            break;
+        }
+    }
+    Ok(out)
+}
+
+/// Energy and mass balance at one state: the energy residual [J], the energy scale it is
+/// measured against (the sum of the magnitudes of every term) [J], the relative mass residual,
+/// and the audit terms.
+pub fn balance(net: &Network, y0: &[f64], y: &[f64]) -> (f64, f64, f64, EnergyAudit) {
+    let e0 = net.stored_energy(y0);
+    let e1 = net.stored_energy(y);
+    let be = net.boundary_energy(y);
+    let d_u = e1.internal - e0.internal;
+    let d_k = e1.kinetic - e0.kinetic;
+    let d_p = e1.potential - e0.potential;
+    let res = (d_u + d_k + d_p) - be.net_input();
+    let scale = d_u.abs() + d_k.abs() + d_p.abs() + be.magnitude();
+    let (m0, _) = net.mass_account(y0);
+    let (m1, inflow) = net.mass_account(y);
+    let l = net.layout();
+    let flows: f64 = l.flow.iter().map(|&o| y[o].abs()).sum();
+    let mres = (m1 - m0 - inflow).abs() / (m0 + flows);
+    let mut audit = EnergyAudit {
+        delta_internal_energy: d_u,
+        delta_kinetic_energy: d_k,
+        delta_potential_energy: d_p,
+        atmosphere_work: be.face_work,
+        boundary_enthalpy: be.flow_in,
+        friction_loss: be.dissipated,
+        impact_loss: be.impact,
+        residual: res,
+        ..Default::default()
+    };
+    for (i, c) in net.chambers.iter().enumerate() {
+        let w = y[l.chamber_work[i]];
+        match c.name.as_str() {
+            "combustion" => audit.combustion_work = w,
+            "compressor" => audit.compressor_work = -w,
+            _ => {}
+        }
+    }
+    for (k, cm) in net.combustions.iter().enumerate() {
+        audit.fuel_energy_released += cm.lhv * y[l.burn[k]];
+    }
+    (res, scale, mres, audit)
+}
+
+fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> ShotMetrics {
+    let s = &m.scenario;
+    let l = net.layout();
+    let p_atm = s.ambient.pressure.si;
+    let t_amb = s.ambient.temperature.si;
+    let y0 = &out.states[0];
+    let (t_end, y_end) = out.last();
+    let ns = l.species;
+    let oc = l.chamber[0];
+    let charge_mass: f64 = y0[oc..oc + ns].iter().sum();
+    let fuel_mass = if m.burned_start {
+        // the burned charge was made of fuel and air in the charge proportions
+        charge_mass * m.fuel_fraction()
+    } else {
+        y0[oc + m.fuel]
+    };
+    let fuel_energy = fuel_mass * m.lhv;
+    let ob = l.body[0];
+    let mut mt = ShotMetrics {
+        shot,
+        charge_mass,
+        fuel_mass,
+        fuel_energy,
+        simulated_time: t_end,
+        wall_time: out.wall_time,
+        steps: out.stats.steps,
+        ..Default::default()
+    };
+    // Residuals and peaks over the recorded states. The relative energy residual is the
+    // largest closing error over the shot divided by the largest energy scale of the shot (the
+    // sum of the magnitudes of all audit terms), so an early state with little energy moved
+    // does not inflate it.
+    let (mut res_max, mut scale_max) = (0.0_f64, 0.0_f64);
+    for (i, y) in out.states.iter().enumerate() {
+        let (er, scale, mr, _) = balance(net, y0, y);
+        res_max = res_max.max(er.abs());
+        scale_max = scale_max.max(scale);
+        mt.mass_balance_residual = mt.mass_balance_residual.max(mr);
+        mt.peak_piston_speed = mt.peak_piston_speed.max(y[ob + 1].abs());
+        if net.eval(out.times[i], y, &out.modes[i], None).is_ok() {
+            let e = net.last_eval();
+            mt.peak_combustion_pressure = mt.peak_combustion_pressure.max(e.chambers[0].pressure);
+            mt.peak_combustion_temperature = mt
+                .peak_combustion_temperature
+                .max(e.chambers[0].temperature);
+        }
+    }
+    mt.energy_balance_residual = res_max / scale_max.max(1e-300);
+    let (_, _, _, audit) = balance(net, y0, y_end);
+    mt.energy_audit = audit;
+    // Full expansion: the first crossing of p_atm after the peak pressure.
+    let fe = out
+        .events
+        .iter()
+        .zip(0..)
+        .find(|(e, _)| e.element == "full-expansion");
+    let ve0 = m.dead_e + m.a_e * m.x0;
+    // Without full expansion (the chamber is still above p_atm at the end of the stroke, as in
+    // the prototype), W_e is the work done up to the end of the shot.
+    let i_fe = fe
+        .and_then(|(ev, _)| out.times.iter().position(|&t| t == ev.time))
+        .unwrap_or(out.times.len() - 1);
+    {
+        let i = i_fe;
+        {
+            let y = &out.states[i];
+            let x = y[ob];
+            let ve = m.dead_e + m.a_e * x;
+            mt.full_expansion_reached = fe.is_some();
+            mt.full_expansion_time = out.times[i];
+            mt.expansion_work = y[l.chamber_work[0]] - p_atm * (ve - ve0);
+            mt.kinetic_energy_at_full_expansion = 0.5 * s.piston.mass.si * y[ob + 1].powi(2);
+            mt.expansion_ratio = ve / ve0;
+        }
+    }
+    mt.end_speed = y_end[ob + 1];
+    mt.end_position = y_end[ob];
+    mt.stroke_fraction = (y_end[ob] - m.x0) / (m.stroke - m.x0);
+    if let Some(e) = out
+        .events
+        .iter()
+        .find(|e| e.element == "end" && matches!(e.kind, EventKind::Latch | EventKind::Impact))
+    {
+        mt.reached_end = true;
+        mt.arrival_speed = e.value.abs();
+    }
+    mt.end_reason = match &out.stop_reason {
+        StopReason::EndTime => "end-time".into(),
+        StopReason::Event { element, kind } => format!("{element} ({kind:?})").to_lowercase(),
+        StopReason::Failed => "failed".into(),
+    };
+    for (f, fc) in net.flows.iter().enumerate() {
+        match fc.name.as_str() {
+            "delivery" => mt.delivered_mass = y_end[l.flow[f]],
+            "intake" => mt.breathed_in_mass = y_end[l.flow[f]],
+            _ => {}
+        }
+    }
+    let gamma_air = m.air_medium.gamma(&m.air, t_amb);
+    let r_air = m.air_medium.gas_constant(&m.air);
+    match s.reservoir.model {
+        ReservoirModel::Held => {
+            let ps = s.reservoir.pressure.si;
+            let vf = mt.delivered_mass * r_air * t_amb / ps;
+            mt.energy_stored = rb::stored_energy(ps, vf, p_atm, gamma_air);
+            mt.energy_stored_tian =
+                rb::tian_stored_energy(ps, mt.delivered_mass, r_air, t_amb, p_atm);
+            mt.reservoir_pressure_start = ps;
+            mt.reservoir_pressure_end = ps;
+            mt.reservoir_pressure_cooled = ps;
+        }
+        ReservoirModel::Finite => {
+            if let Some(ri) = net.chambers.iter().position(|c| c.name == "reservoir") {
+                let o = l.chamber[ri];
+                let v = net.chambers[ri].volume.v0;
+                let m0: f64 = y0[o..o + ns].iter().sum();
+                let m1: f64 = y_end[o..o + ns].iter().sum();
+                let p_start = m0 * r_air * t_amb / v;
+                let p_cool = m1 * r_air * t_amb / v;
+                mt.reservoir_pressure_start = net.chambers[ri].initial.pressure;
+                if net
+                    .eval(
+                        t_end,
+                        y_end,
+                        out.modes.last().unwrap_or(&Modes::default()),
+                        None,
+                    )
+                    .is_ok()
+                {
+                    mt.reservoir_pressure_end = net.last_eval().chambers[ri].pressure;
+                }
+                mt.reservoir_pressure_cooled = p_cool;
+                mt.energy_stored =
+                    rb::reservoir_energy_change(v, p_start, p_cool, p_atm, gamma_air);
+                mt.energy_stored_tian = rb::tian_stored_energy(p_cool, m1, r_air, t_amb, p_atm)
+                    - rb::tian_stored_energy(p_start, m0, r_air, t_amb, p_atm);
+            }
+        }
+    }
+    if fuel_energy > 0.0 {
+        mt.eta_ke = mt.expansion_work / fuel_energy;
+        mt.eta_total = mt.energy_stored / fuel_energy;
+    }
+    if mt.expansion_work > 0.0 {
+        mt.eta_pe = mt.energy_stored / mt.expansion_work;
+    }
+    if mt.delivered_mass > 0.0 {
+        let k_air = 1.0 - m.fuel_fraction();
+        mt.eta_invest = (mt.delivered_mass - k_air * charge_mass) / mt.delivered_mass;
+    }
+    mt.eta_sys = mt.eta_total * mt.eta_invest;
+    mt
+}

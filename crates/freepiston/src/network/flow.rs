@@ -1,0 +1,226 @@
+//! Flow connectors: elements that return a mass flow [kg/s] from the states of their two sides.
+//!
+//! Sign convention: a positive flow goes from side `a` to side `b`. The enthalpy carried is that
+//! of the upstream gas, `ṁ h_up` [W] (models.md §7).
+
+use crate::error::{non_negative, positive, within, ParameterError};
+
+use super::chamber::PortState;
+
+/// A flow element between two gas nodes.
+pub trait FlowElement: Send + Sync + std::fmt::Debug {
+    /// Mass flow from `a` to `b` [kg/s], negative when the gas flows from `b` to `a`.
+    fn mass_flow(&self, a: &PortState, b: &PortState) -> f64;
+    /// Effective flow area `Cd·A` [m²] at this instant (for output); zero when closed.
+    fn effective_area(&self, a: &PortState, b: &PortState) -> f64;
+}
+
+/// Pressure ratio above which the nozzle law is replaced by a linear (laminar-like) law, so that
+/// the flow is smooth and finite-slope as `Δp → 0` (models.md §7).
+const PI_LINEAR: f64 = 0.999;
+
+/// Mass flow [kg/s] through an isentropic nozzle of effective area `cda` [m²] from `up` to a
+/// downstream pressure `p_dn` [Pa], choked below the critical pressure ratio:
+///
+/// `π = max(p_dn/p_up, π_cr)`, `π_cr = (2/(γ+1))^(γ/(γ−1))`,
+/// `ṁ = Cd A p_up √(2γ/((γ−1) R T_up)) √(π^(2/γ) − π^((γ+1)/γ))`,
+/// with the linear continuation `ṁ(π) = ṁ(π_l)(1−π)/(1−π_l)` for `π > π_l = 0.999`.
+/// Source: Heywood, *ICE Fundamentals*, App. C; models.md §7.
+#[inline]
+pub fn nozzle_flow(cda: f64, up: &PortState, p_dn: f64) -> f64 {
+    if cda <= 0.0 || up.p <= 0.0 {
+        return 0.0;
+    }
+    let g = up.gamma;
+    let pi_cr = (2.0 / (g + 1.0)).powf(g / (g - 1.0));
+    let pi = (p_dn / up.p).clamp(0.0, 1.0);
+    let core = |pi: f64| -> f64 {
+        let psi = (pi.powf(2.0 / g) - pi.powf((g + 1.0) / g)).max(0.0);
+        cda * up.p * (2.0 * g / ((g - 1.0) * up.r * up.t)).sqrt() * psi.sqrt()
+    };
+    if pi <= pi_cr {
+        core(pi_cr)
+    } else if pi <= PI_LINEAR {
+        core(pi)
+    } else {
+        core(PI_LINEAR) * (1.0 - pi) / (1.0 - PI_LINEAR)
+    }
+}
+
+/// A fixed, reversible compressible orifice with discharge coefficient `Cd` and area `A`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IsentropicOrifice {
+    /// Geometric area [m²].
+    pub area: f64,
+    /// Discharge coefficient [-].
+    pub discharge_coefficient: f64,
+}
+
+impl IsentropicOrifice {
+    /// Validate and build. `area > 0`, `0 < Cd ≤ 1`.
+    pub fn new(name: &str, area: f64, discharge_coefficient: f64) -> Result<Self, ParameterError> {
+        let el = format!("orifice \"{name}\"");
+        positive(&el, "area", area)?;
+        within(
+            &el,
+            "discharge_coefficient",
+            discharge_coefficient,
+            1e-6,
+            1.0,
+        )?;
+        Ok(Self {
+            area,
+            discharge_coefficient,
+        })
+    }
+}
+
+impl FlowElement for IsentropicOrifice {
+    fn mass_flow(&self, a: &PortState, b: &PortState) -> f64 {
+        let cda = self.area * self.discharge_coefficient;
+        if a.p >= b.p {
+            nozzle_flow(cda, a, b.p)
+        } else {
+            -nozzle_flow(cda, b, a.p)
+        }
+    }
+    fn effective_area(&self, _a: &PortState, _b: &PortState) -> f64 {
+        self.area * self.discharge_coefficient
+    }
+}
+
+/// A check valve that lets gas flow from `a` to `b` only, opening smoothly above its cracking
+/// pressure (the Simscape *Check Valve (G)* formulation, models.md §7):
+///
+/// `λ = smoothstep((Δp − Δp_crack)/Δp_open)`, `Δp = p_a − p_b`, effective area
+/// `Cd A (f_leak + (1 − f_leak) λ)`. The smoothstep `3s² − 2s³` keeps the flow C¹ so the
+/// integrator does not stall on a kink. With a leakage fraction `f_leak > 0` a closed valve
+/// leaks in both directions through `Cd A f_leak`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckValve {
+    /// Full-open geometric area [m²].
+    pub area: f64,
+    /// Discharge coefficient [-].
+    pub discharge_coefficient: f64,
+    /// Cracking pressure difference [Pa].
+    pub cracking_pressure: f64,
+    /// Pressure rise above cracking to open fully [Pa].
+    pub opening_pressure_range: f64,
+    /// Leakage area as a fraction of the full area [-].
+    pub leakage_fraction: f64,
+}
+
+impl CheckValve {
+    /// Validate and build.
+    pub fn new(
+        name: &str,
+        area: f64,
+        discharge_coefficient: f64,
+        cracking_pressure: f64,
+        opening_pressure_range: f64,
+        leakage_fraction: f64,
+    ) -> Result<Self, ParameterError> {
+        let el = format!("check valve \"{name}\"");
+        positive(&el, "area", area)?;
+        within(
+            &el,
+            "discharge_coefficient",
+            discharge_coefficient,
+            1e-6,
+            1.0,
+        )?;
+        non_negative(&el, "cracking_pressure", cracking_pressure)?;
+        positive(&el, "opening_pressure_range", opening_pressure_range)?;
+        within(&el, "leakage_fraction", leakage_fraction, 0.0, 1.0)?;
+        Ok(Self {
+            area,
+            discharge_coefficient,
+            cracking_pressure,
+            opening_pressure_range,
+            leakage_fraction,
+        })
+    }
+
+    /// Opening fraction `λ ∈ [0, 1]` at a pressure difference `Δp = p_a − p_b` [Pa].
+    #[inline]
+    pub fn opening(&self, dp: f64) -> f64 {
+        let s = ((dp - self.cracking_pressure) / self.opening_pressure_range).clamp(0.0, 1.0);
+        s * s * (3.0 - 2.0 * s)
+    }
+}
+
+impl FlowElement for CheckValve {
+    fn mass_flow(&self, a: &PortState, b: &PortState) -> f64 {
+        let cda = self.effective_area(a, b);
+        if a.p >= b.p {
+            nozzle_flow(cda, a, b.p)
+        } else if self.leakage_fraction > 0.0 {
+            -nozzle_flow(
+                self.area * self.discharge_coefficient * self.leakage_fraction,
+                b,
+                a.p,
+            )
+        } else {
+            0.0
+        }
+    }
+    fn effective_area(&self, a: &PortState, b: &PortState) -> f64 {
+        let f = self.leakage_fraction + (1.0 - self.leakage_fraction) * self.opening(a.p - b.p);
+        self.area * self.discharge_coefficient * f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn air(p: f64, t: f64) -> PortState {
+        PortState {
+            p,
+            t,
+            r: 287.0,
+            gamma: 1.4,
+            h: 1004.5 * t,
+            rho: p / (287.0 * t),
+        }
+    }
+
+    #[test]
+    fn choked_flow_matches_the_closed_form_constant() {
+        // models.md §7: choked ṁ = 0.04041 Cd A p/√T for air (γ = 1.4, R = 287). The exact
+        // constant is 0.040418, quoted truncated to 4 digits, so allow 3e-4 relative.
+        let up = air(1.0e6, 300.0);
+        let m = nozzle_flow(1e-6, &up, 1.0e5);
+        let expected = 0.04041 * 1e-6 * 1.0e6 / 300f64.sqrt();
+        assert!((m / expected - 1.0).abs() < 3e-4, "{m} vs {expected}");
+        // Any downstream pressure below critical gives the same flow.
+        assert_eq!(m, nozzle_flow(1e-6, &up, 2.0e5));
+    }
+
+    #[test]
+    fn flow_is_continuous_and_reverses_with_the_pressure_difference() {
+        let o = IsentropicOrifice::new("o", 1e-6, 0.8).unwrap();
+        let a = air(2.0e5, 300.0);
+        // Continuity at the linear switch: across Δπ = 2e-12 the flow may change by at most its
+        // slope there, |dṁ/dπ| ≈ ṁ/(2(1 − π_l)) = 500 ṁ, i.e. 1e-9 ṁ; allow 1e-8.
+        let lo = nozzle_flow(1e-6, &a, a.p * (PI_LINEAR - 1e-12));
+        let hi = nozzle_flow(1e-6, &a, a.p * (PI_LINEAR + 1e-12));
+        assert!((lo - hi).abs() <= 1e-8 * lo);
+        // Zero at equal pressure, antisymmetric when the sides are swapped.
+        assert_eq!(o.mass_flow(&a, &a), 0.0);
+        let b = air(1.5e5, 300.0);
+        assert_eq!(o.mass_flow(&a, &b), -o.mass_flow(&b, &a));
+        assert!(o.mass_flow(&a, &b) > 0.0);
+    }
+
+    #[test]
+    fn check_valve_opens_above_cracking_and_blocks_backflow() {
+        let v = CheckValve::new("v", 1e-5, 0.7, 2300.0, 1000.0, 0.0).unwrap();
+        let atm = air(101_325.0, 300.0);
+        assert_eq!(v.mass_flow(&air(101_325.0 - 2000.0, 300.0), &atm), 0.0);
+        assert_eq!(v.mass_flow(&atm, &air(101_325.0 - 2000.0, 300.0)), 0.0);
+        assert!(v.mass_flow(&atm, &air(101_325.0 - 3000.0, 300.0)) > 0.0);
+        assert_eq!(v.opening(2300.0 + 1000.0), 1.0);
+        assert!(CheckValve::new("v", -1.0, 0.7, 0.0, 1.0, 0.0).is_err());
+    }
+}

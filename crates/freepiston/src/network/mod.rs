@@ -1,0 +1,970 @@
+//! The network engine: chambers, boundaries, bodies and connectors assembled into one ODE system.
+//!
+//! The network owns the state vector and its layout (named offsets such as
+//! `chamber.compressor.mass.N2`), so every output column has a name. Each chamber and body
+//! assembles its derivatives from its connectors; events (end stops, ignition, observers) are
+//! roots of smooth functions, handled by [`crate::solver`].
+//!
+//! State vector, in order:
+//! - per chamber: the mass of every species [kg], then the internal energy `U` [J];
+//! - per body: position `x` [m], velocity `v` [m/s];
+//! - audit accumulators: per flow connector the mass [kg] and energy [J] carried from side `a`
+//!   to side `b`; per force element its work on the body [J]; per boundary face its work [J];
+//!   per chamber the work done by its gas on the bodies, `∫ p dV` [J]; per end stop the kinetic
+//!   energy lost in impacts [J]; per combustion model the fuel burned [kg].
+
+pub mod body;
+pub mod chamber;
+pub mod combustion;
+pub mod flow;
+pub mod force;
+
+use std::cell::RefCell;
+
+use freepiston_gas::{Props, SpeciesSet};
+
+use crate::error::SimError;
+
+pub use body::{Body, EndStop, StopSide};
+pub use chamber::{Boundary, Chamber, GasState, PortState, VolumeLaw};
+pub use combustion::{Ignition, SparkWiebe, Wiebe};
+pub use flow::{CheckValve, FlowElement, IsentropicOrifice};
+pub use force::{CoulombFriction, ForceElement, LinearSpring, Magnet, ViscousDamper};
+
+/// A gas node: a chamber (state in the vector) or a boundary (held state).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Node {
+    /// Index into [`Network::chambers`].
+    Chamber(usize),
+    /// Index into [`Network::boundaries`].
+    Boundary(usize),
+}
+
+/// A flow element placed between two nodes.
+#[derive(Debug)]
+pub struct FlowConnector {
+    /// Name, used in output columns (`flow.<name>.mass_flow`).
+    pub name: String,
+    /// Side `a` (positive flow leaves `a`).
+    pub a: Node,
+    /// Side `b`.
+    pub b: Node,
+    /// The flow law.
+    pub element: Box<dyn FlowElement>,
+}
+
+/// A force element acting on a body.
+#[derive(Debug)]
+pub struct ForceConnector {
+    /// Name (`force.<name>.work`).
+    pub name: String,
+    /// Index of the body.
+    pub body: usize,
+    /// The force law.
+    pub element: Box<dyn ForceElement>,
+}
+
+/// Passive events: recorded when they happen, optionally ending the run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Observer {
+    /// A chamber's pressure crosses a level [Pa].
+    ChamberPressure {
+        /// Name of the event.
+        name: String,
+        /// Chamber index.
+        chamber: usize,
+        /// Level [Pa].
+        level: f64,
+    },
+    /// A body's velocity crosses zero (a turning point, the end of a stroke).
+    TurningPoint {
+        /// Name of the event.
+        name: String,
+        /// Body index.
+        body: usize,
+    },
+}
+
+/// Discrete modes of a running network, changed only at events.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Modes {
+    /// Per body: the stop it is held at, if any.
+    pub latched: Vec<Option<usize>>,
+    /// Per combustion model: ignition time [s] and burnable fuel mass [kg] once ignited.
+    pub ignited: Vec<Option<(f64, f64)>>,
+}
+
+/// Offsets of every part of the state vector.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Layout {
+    /// Number of species.
+    pub species: usize,
+    /// Offset of each chamber's first species mass (its `U` follows the masses).
+    pub chamber: Vec<usize>,
+    /// Offset of each body's position (velocity follows).
+    pub body: Vec<usize>,
+    /// Offset of each flow connector's accumulators (mass, energy).
+    pub flow: Vec<usize>,
+    /// Offset of each force element's work.
+    pub force: Vec<usize>,
+    /// Offset of each boundary's face works (one per face).
+    pub face: Vec<usize>,
+    /// Offset of each chamber's `∫ p dV`.
+    pub chamber_work: Vec<usize>,
+    /// Offset of each stop's impact loss.
+    pub stop: Vec<usize>,
+    /// Offset of each combustion model's fuel burned.
+    pub burn: Vec<usize>,
+    /// Length of the state vector.
+    pub len: usize,
+}
+
+/// Instantaneous derived state of one chamber.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ChamberEval {
+    /// Total mass [kg].
+    pub mass: f64,
+    /// Mass fractions [-].
+    pub y: Vec<f64>,
+    /// Volume [m³].
+    pub volume: f64,
+    /// Rate of volume change [m³/s].
+    pub dvdt: f64,
+    /// Temperature [K].
+    pub temperature: f64,
+    /// Pressure [Pa].
+    pub pressure: f64,
+    /// Properties at the current state.
+    pub props: Props,
+}
+
+/// Scratch space and derived quantities of one evaluation.
+#[derive(Clone, Debug, Default)]
+pub struct Eval {
+    /// Per chamber.
+    pub chambers: Vec<ChamberEval>,
+    /// Port state of every node: chambers first, then boundaries.
+    pub ports: Vec<PortState>,
+    /// Body positions [m].
+    pub x: Vec<f64>,
+    /// Body velocities [m/s].
+    pub v: Vec<f64>,
+    /// Net force on each body [N] (before any latch).
+    pub force: Vec<f64>,
+    /// Force of each force element [N].
+    pub element_force: Vec<f64>,
+    /// Mass flow of each connector, `a → b` [kg/s].
+    pub mass_flow: Vec<f64>,
+    /// Fuel burn rate of each combustion model [kg/s].
+    pub burn_rate: Vec<f64>,
+}
+
+/// A free-piston machine as a network of gas nodes, bodies and connectors.
+#[derive(Debug)]
+pub struct Network {
+    /// The species every chamber carries.
+    pub species: SpeciesSet,
+    /// Chambers.
+    pub chambers: Vec<Chamber>,
+    /// Boundaries.
+    pub boundaries: Vec<Boundary>,
+    /// Bodies.
+    pub bodies: Vec<Body>,
+    /// Flow connectors.
+    pub flows: Vec<FlowConnector>,
+    /// Force elements.
+    pub forces: Vec<ForceConnector>,
+    /// End stops.
+    pub stops: Vec<EndStop>,
+    /// Combustion models.
+    pub combustions: Vec<SparkWiebe>,
+    /// Passive events.
+    pub observers: Vec<Observer>,
+    layout: Layout,
+    /// Last evaluation (its temperatures are the Newton guesses of the next one).
+    scratch: RefCell<Eval>,
+}
+
+/// Huge but finite derivative returned for a state the models cannot evaluate, so that the
+/// integrator rejects the trial step and shrinks it instead of accepting NaN.
+const REJECT: f64 = 1e30;
+
+/// A force below which a held body stays held [N] (keeps the unlatch root function off zero).
+const LATCH_EPS: f64 = 1e-9;
+
+impl Network {
+    /// An empty network over a species set.
+    pub fn new(species: SpeciesSet) -> Self {
+        Self {
+            species,
+            chambers: Vec::new(),
+            boundaries: Vec::new(),
+            bodies: Vec::new(),
+            flows: Vec::new(),
+            forces: Vec::new(),
+            stops: Vec::new(),
+            combustions: Vec::new(),
+            observers: Vec::new(),
+            layout: Layout::default(),
+            scratch: RefCell::new(Eval::default()),
+        }
+    }
+
+    /// Add a chamber, returning its node.
+    pub fn add_chamber(&mut self, c: Chamber) -> Node {
+        self.chambers.push(c);
+        Node::Chamber(self.chambers.len() - 1)
+    }
+    /// Add a boundary, returning its node.
+    pub fn add_boundary(&mut self, b: Boundary) -> Node {
+        self.boundaries.push(b);
+        Node::Boundary(self.boundaries.len() - 1)
+    }
+    /// Add a body, returning its index.
+    pub fn add_body(&mut self, b: Body) -> usize {
+        self.bodies.push(b);
+        self.bodies.len() - 1
+    }
+    /// Add a flow connector.
+    pub fn add_flow(
+        &mut self,
+        name: impl Into<String>,
+        a: Node,
+        b: Node,
+        element: impl FlowElement + 'static,
+    ) {
+        self.flows.push(FlowConnector {
+            name: name.into(),
+            a,
+            b,
+            element: Box::new(element),
+        });
+    }
+    /// Add a force element on a body.
+    pub fn add_force(
+        &mut self,
+        name: impl Into<String>,
+        body: usize,
+        element: impl ForceElement + 'static,
+    ) {
+        self.forces.push(ForceConnector {
+            name: name.into(),
+            body,
+            element: Box::new(element),
+        });
+    }
+
+    /// Check every reference and compute the state layout. Called by the solver.
+    pub fn finalize(&mut self) -> Result<(), SimError> {
+        let nb = self.bodies.len();
+        let bad_body = |el: String, b: usize| SimError::UnknownReference {
+            element: el,
+            kind: "body".into(),
+            name: format!("#{b}"),
+        };
+        for c in &self.chambers {
+            for &(b, _) in &c.volume.terms {
+                if b >= nb {
+                    return Err(bad_body(format!("chamber \"{}\"", c.name), b));
+                }
+            }
+        }
+        for bd in &self.boundaries {
+            for &(b, _) in &bd.faces {
+                if b >= nb {
+                    return Err(bad_body(format!("boundary \"{}\"", bd.name), b));
+                }
+            }
+        }
+        for f in &self.forces {
+            if f.body >= nb {
+                return Err(bad_body(format!("force \"{}\"", f.name), f.body));
+            }
+        }
+        for s in &self.stops {
+            if s.body >= nb {
+                return Err(bad_body(format!("stop \"{}\"", s.name), s.body));
+            }
+        }
+        for f in &self.flows {
+            for n in [f.a, f.b] {
+                let ok = match n {
+                    Node::Chamber(i) => i < self.chambers.len(),
+                    Node::Boundary(i) => i < self.boundaries.len(),
+                };
+                if !ok {
+                    return Err(SimError::UnknownReference {
+                        element: format!("flow \"{}\"", f.name),
+                        kind: "node".into(),
+                        name: format!("{n:?}"),
+                    });
+                }
+            }
+        }
+        let ns = self.species.len();
+        let mut off = 0;
+        let mut l = Layout {
+            species: ns,
+            ..Default::default()
+        };
+        for _ in &self.chambers {
+            l.chamber.push(off);
+            off += ns + 1;
+        }
+        for _ in &self.bodies {
+            l.body.push(off);
+            off += 2;
+        }
+        for _ in &self.flows {
+            l.flow.push(off);
+            off += 2;
+        }
+        for _ in &self.forces {
+            l.force.push(off);
+            off += 1;
+        }
+        for b in &self.boundaries {
+            l.face.push(off);
+            off += b.faces.len();
+        }
+        for _ in &self.chambers {
+            l.chamber_work.push(off);
+            off += 1;
+        }
+        for _ in &self.stops {
+            l.stop.push(off);
+            off += 1;
+        }
+        for _ in &self.combustions {
+            l.burn.push(off);
+            off += 1;
+        }
+        l.len = off;
+        self.layout = l;
+        let mut e = Eval {
+            chambers: vec![ChamberEval::default(); self.chambers.len()],
+            ports: vec![PortState::default(); self.chambers.len() + self.boundaries.len()],
+            x: vec![0.0; nb],
+            v: vec![0.0; nb],
+            force: vec![0.0; nb],
+            element_force: vec![0.0; self.forces.len()],
+            mass_flow: vec![0.0; self.flows.len()],
+            burn_rate: vec![0.0; self.combustions.len()],
+        };
+        for (i, c) in self.chambers.iter().enumerate() {
+            e.chambers[i].y = vec![0.0; ns];
+            e.chambers[i].temperature = c.initial.temperature;
+        }
+        for (j, b) in self.boundaries.iter().enumerate() {
+            let y = &b.state.mass_fractions;
+            let pr = b.medium.props(y, b.state.temperature);
+            e.ports[self.chambers.len() + j] = PortState {
+                p: b.state.pressure,
+                t: b.state.temperature,
+                r: pr.r,
+                gamma: pr.cp / pr.cv,
+                h: pr.h,
+                rho: b.state.pressure / (pr.r * b.state.temperature),
+            };
+        }
+        *self.scratch.borrow_mut() = e;
+        Ok(())
+    }
+
+    /// The state layout (valid after [`Network::finalize`]).
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// Names of every state, in order.
+    pub fn state_names(&self) -> Vec<String> {
+        let mut n = Vec::with_capacity(self.layout.len);
+        for c in &self.chambers {
+            for s in self.species.names() {
+                n.push(format!("chamber.{}.mass.{}", c.name, s));
+            }
+            n.push(format!("chamber.{}.internal_energy", c.name));
+        }
+        for b in &self.bodies {
+            n.push(format!("body.{}.position", b.name));
+            n.push(format!("body.{}.velocity", b.name));
+        }
+        for f in &self.flows {
+            n.push(format!("flow.{}.mass", f.name));
+            n.push(format!("flow.{}.energy", f.name));
+        }
+        for f in &self.forces {
+            n.push(format!("force.{}.work", f.name));
+        }
+        for b in &self.boundaries {
+            for &(body, _) in &b.faces {
+                n.push(format!(
+                    "boundary.{}.face.{}.work",
+                    b.name, self.bodies[body].name
+                ));
+            }
+        }
+        for c in &self.chambers {
+            n.push(format!("chamber.{}.work", c.name));
+        }
+        for s in &self.stops {
+            n.push(format!("stop.{}.loss", s.name));
+        }
+        for c in &self.combustions {
+            n.push(format!("combustion.{}.fuel_burned", c.name));
+        }
+        n
+    }
+
+    /// The initial state vector and modes.
+    pub fn initial_state(&self) -> Result<(Vec<f64>, Modes), SimError> {
+        let l = &self.layout;
+        let mut y = vec![0.0; l.len];
+        let x: Vec<f64> = self.bodies.iter().map(|b| b.x0).collect();
+        for (i, c) in self.chambers.iter().enumerate() {
+            let v = c.volume.volume(&x);
+            if !(v > 0.0) {
+                return Err(SimError::NonPhysical {
+                    element: format!("chamber \"{}\"", c.name),
+                    time: 0.0,
+                    detail: format!("initial volume {v:.4e} m^3 is not positive"),
+                });
+            }
+            let st = &c.initial;
+            let pr = c.medium.props(&st.mass_fractions, st.temperature);
+            let m = st.pressure * v / (pr.r * st.temperature);
+            for k in 0..l.species {
+                y[l.chamber[i] + k] = m * st.mass_fractions[k];
+            }
+            y[l.chamber[i] + l.species] = m * pr.u;
+        }
+        for (i, b) in self.bodies.iter().enumerate() {
+            y[l.body[i]] = b.x0;
+            y[l.body[i] + 1] = b.v0;
+        }
+        let mut modes = Modes {
+            latched: vec![None; self.bodies.len()],
+            ignited: vec![None; self.combustions.len()],
+        };
+        // Bodies that start at a stop with the net force pushing into it are held there.
+        self.eval(0.0, &y, &modes, None)?;
+        let force = self.scratch.borrow().force.clone();
+        for (s, stop) in self.stops.iter().enumerate() {
+            let b = stop.body;
+            if (y[l.body[b]] - stop.position).abs() <= 1e-12 * (1.0 + stop.position.abs())
+                && self.bodies[b].v0 == 0.0
+                && force[b] * stop.side.away() <= LATCH_EPS
+            {
+                modes.latched[b] = Some(s);
+            }
+        }
+        Ok((y, modes))
+    }
+
+    /// Evaluate derived quantities and, if `dy` is given, the time derivatives.
+    ///
+    /// Returns an error for a state the models cannot evaluate (a non-positive mass or volume,
+    /// a temperature outside the gas data).
+    pub fn eval(
+        &self,
+        t: f64,
+        y: &[f64],
+        modes: &Modes,
+        dy: Option<&mut [f64]>,
+    ) -> Result<(), SimError> {
+        let l = &self.layout;
+        let ns = l.species;
+        let mut guard = self.scratch.borrow_mut();
+        let e = &mut *guard;
+        for (i, &o) in l.body.iter().enumerate() {
+            e.x[i] = y[o];
+            e.v[i] = y[o + 1];
+        }
+        for (i, c) in self.chambers.iter().enumerate() {
+            let o = l.chamber[i];
+            let ce = &mut e.chambers[i];
+            let m: f64 = y[o..o + ns].iter().sum();
+            let el = || format!("chamber \"{}\"", c.name);
+            if !(m > 0.0) || !m.is_finite() {
+                return Err(SimError::NonPhysical {
+                    element: el(),
+                    time: t,
+                    detail: format!("gas mass {m:.4e} kg is not positive"),
+                });
+            }
+            for k in 0..ns {
+                ce.y[k] = (y[o + k] / m).max(0.0);
+            }
+            let vol = c.volume.volume(&e.x);
+            if !(vol > 0.0) {
+                return Err(SimError::NonPhysical {
+                    element: el(),
+                    time: t,
+                    detail: format!(
+                        "volume {vol:.4e} m^3 is not positive (a body went through its head)"
+                    ),
+                });
+            }
+            let u = y[o + ns] / m;
+            let temp = c
+                .medium
+                .temperature_from_u(&ce.y, u, ce.temperature)
+                .map_err(|err| SimError::Gas {
+                    element: el(),
+                    time: t,
+                    message: err.to_string(),
+                })?;
+            let pr = c.medium.props(&ce.y, temp);
+            ce.mass = m;
+            ce.volume = vol;
+            ce.dvdt = c.volume.rate(&e.v);
+            ce.temperature = temp;
+            ce.pressure = m * pr.r * temp / vol;
+            ce.props = pr;
+            e.ports[i] = PortState {
+                p: ce.pressure,
+                t: temp,
+                r: pr.r,
+                gamma: pr.cp / pr.cv,
+                h: pr.h,
+                rho: m / vol,
+            };
+        }
+        let nc = self.chambers.len();
+        let port = |n: Node| match n {
+            Node::Chamber(i) => i,
+            Node::Boundary(j) => nc + j,
+        };
+        for (f, fc) in self.flows.iter().enumerate() {
+            e.mass_flow[f] = fc
+                .element
+                .mass_flow(&e.ports[port(fc.a)], &e.ports[port(fc.b)]);
+        }
+        for b in 0..self.bodies.len() {
+            e.force[b] = 0.0;
+        }
+        for (i, c) in self.chambers.iter().enumerate() {
+            let p = e.chambers[i].pressure;
+            for &(b, a) in &c.volume.terms {
+                e.force[b] += p * a;
+            }
+        }
+        for bd in &self.boundaries {
+            for &(b, a) in &bd.faces {
+                e.force[b] += bd.state.pressure * a;
+            }
+        }
+        for (k, fc) in self.forces.iter().enumerate() {
+            let f = fc.element.force(e.x[fc.body], e.v[fc.body]);
+            e.element_force[k] = f;
+            e.force[fc.body] += f;
+        }
+        for (k, cm) in self.combustions.iter().enumerate() {
+            e.burn_rate[k] = match modes.ignited[k] {
+                Some((t0, burnable)) if cm.wiebe.duration > 0.0 => {
+                    let o = l.chamber[cm.chamber];
+                    // Stop smoothly if fuel or oxygen run out (e.g. leaked away).
+                    let avail = cm.burnable(&y[o..o + ns]);
+                    let lim = (avail / (1e-6 * burnable).max(1e-300)).clamp(0.0, 1.0);
+                    burnable * cm.wiebe.rate(t - t0) * lim
+                }
+                _ => 0.0,
+            };
+        }
+        let Some(dy) = dy else {
+            return Ok(());
+        };
+        dy.fill(0.0);
+        for (f, fc) in self.flows.iter().enumerate() {
+            let md = e.mass_flow[f];
+            let (up, up_port) = if md >= 0.0 {
+                (fc.a, port(fc.a))
+            } else {
+                (fc.b, port(fc.b))
+            };
+            let h_up = e.ports[up_port].h;
+            let y_up: &[f64] = match up {
+                Node::Chamber(i) => &e.chambers[i].y,
+                Node::Boundary(j) => &self.boundaries[j].state.mass_fractions,
+            };
+            // md > 0: leaves a, enters b.
+            for (node, sign) in [(fc.a, -1.0), (fc.b, 1.0)] {
+                if let Node::Chamber(i) = node {
+                    let o = l.chamber[i];
+                    for k in 0..ns {
+                        dy[o + k] += sign * md * y_up[k];
+                    }
+                    dy[o + ns] += sign * md * h_up;
+                }
+            }
+            dy[l.flow[f]] = md;
+            dy[l.flow[f] + 1] = md * h_up;
+        }
+        for (i, ce) in e.chambers.iter().enumerate() {
+            let o = l.chamber[i];
+            dy[o + ns] -= ce.pressure * ce.dvdt;
+            dy[l.chamber_work[i]] = ce.pressure * ce.dvdt;
+        }
+        for (k, cm) in self.combustions.iter().enumerate() {
+            let rate = e.burn_rate[k];
+            if rate != 0.0 {
+                let o = l.chamber[cm.chamber];
+                for s in 0..ns {
+                    dy[o + s] += cm.coefficients[s] * rate;
+                }
+            }
+            dy[l.burn[k]] = rate;
+        }
+        for (b, body) in self.bodies.iter().enumerate() {
+            let o = l.body[b];
+            if modes.latched[b].is_some() {
+                dy[o] = 0.0;
+                dy[o + 1] = 0.0;
+            } else {
+                dy[o] = e.v[b];
+                dy[o + 1] = e.force[b] / body.mass;
+            }
+        }
+        let moving = |b: usize| {
+            if modes.latched[b].is_some() {
+                0.0
+            } else {
+                e.v[b]
+            }
+        };
+        for (k, fc) in self.forces.iter().enumerate() {
+            dy[l.force[k]] = e.element_force[k] * moving(fc.body);
+        }
+        for (j, bd) in self.boundaries.iter().enumerate() {
+            for (q, &(b, a)) in bd.faces.iter().enumerate() {
+                dy[l.face[j] + q] = bd.state.pressure * a * moving(b);
+            }
+        }
+        Ok(())
+    }
+
+    /// Right-hand side for the integrator: like [`Network::eval`] but never fails; a state the
+    /// models cannot evaluate gets a huge derivative so the trial step is rejected, and the
+    /// error is returned for the driver to report if the integrator cannot avoid it.
+    pub fn rhs(&self, t: f64, y: &[f64], modes: &Modes, dy: &mut [f64]) -> Option<SimError> {
+        match self.eval(t, y, modes, Some(dy)) {
+            Ok(()) => {
+                if dy.iter().all(|v| v.is_finite()) {
+                    None
+                } else {
+                    dy.fill(REJECT);
+                    Some(SimError::NonPhysical {
+                        element: "network".into(),
+                        time: t,
+                        detail: "a derivative is not finite".into(),
+                    })
+                }
+            }
+            Err(err) => {
+                dy.fill(REJECT);
+                Some(err)
+            }
+        }
+    }
+
+    /// A read-only view of the last evaluation.
+    pub fn last_eval(&self) -> std::cell::Ref<'_, Eval> {
+        self.scratch.borrow()
+    }
+
+    /// Number of root functions.
+    pub fn n_roots(&self) -> usize {
+        self.stops.len() + self.combustions.len() + self.observers.len()
+    }
+
+    /// Root functions: events happen where one changes sign.
+    pub fn roots(&self, t: f64, y: &[f64], modes: &Modes, g: &mut [f64]) {
+        let l = &self.layout;
+        let ok = self.eval(t, y, modes, None).is_ok();
+        let e = self.scratch.borrow();
+        let mut i = 0;
+        for (s, stop) in self.stops.iter().enumerate() {
+            let b = stop.body;
+            g[i] = match modes.latched[b] {
+                Some(h) if h == s => e.force[b] * stop.side.away() - LATCH_EPS,
+                Some(_) => 1.0,
+                None => (y[l.body[b]] - stop.position) * stop.side.away(),
+            };
+            i += 1;
+        }
+        for (k, cm) in self.combustions.iter().enumerate() {
+            g[i] = match (modes.ignited[k], cm.ignition) {
+                (None, Ignition::SparkAt(ts)) => t - ts,
+                _ => 1.0,
+            };
+            i += 1;
+        }
+        for o in &self.observers {
+            g[i] = match o {
+                Observer::ChamberPressure { chamber, level, .. } => {
+                    if ok {
+                        e.chambers[*chamber].pressure - level
+                    } else {
+                        1.0
+                    }
+                }
+                Observer::TurningPoint { body, .. } => {
+                    if modes.latched[*body].is_some() {
+                        1.0
+                    } else {
+                        y[l.body[*body] + 1]
+                    }
+                }
+            };
+            i += 1;
+        }
+        if !ok {
+            // Keep the stop and time roots, which need no gas evaluation; neutralise the rest.
+            for v in g.iter_mut() {
+                if !v.is_finite() {
+                    *v = 1.0;
+                }
+            }
+        }
+    }
+
+    /// Handle root `idx` at time `t`: reset the state and modes as the event requires.
+    pub fn handle_event(
+        &self,
+        idx: usize,
+        t: f64,
+        y: &mut [f64],
+        modes: &mut Modes,
+    ) -> Result<EventRecord, SimError> {
+        let l = &self.layout;
+        let ns = l.species;
+        let nstop = self.stops.len();
+        let ncomb = self.combustions.len();
+        if idx < nstop {
+            let stop = &self.stops[idx];
+            let b = stop.body;
+            let o = l.body[b];
+            let mass = self.bodies[b].mass;
+            if modes.latched[b] == Some(idx) {
+                modes.latched[b] = None;
+                return Ok(EventRecord::new(t, &stop.name, EventKind::Release, 0.0));
+            }
+            let v = y[o + 1];
+            if v * stop.side.away() >= 0.0 {
+                return Ok(EventRecord::new(t, &stop.name, EventKind::Ignored, v));
+            }
+            y[o] = stop.position;
+            let mut v_new = -stop.restitution * v;
+            let mut kind = EventKind::Impact;
+            if v_new.abs() <= stop.latch_speed {
+                self.eval(t, y, modes, None)?;
+                let f = self.scratch.borrow().force[b];
+                v_new = 0.0;
+                if f * stop.side.away() <= LATCH_EPS {
+                    modes.latched[b] = Some(idx);
+                    kind = EventKind::Latch;
+                }
+            }
+            y[o + 1] = v_new;
+            y[l.stop[idx]] += 0.5 * mass * (v * v - v_new * v_new);
+            return Ok(EventRecord::new(t, &stop.name, kind, v));
+        }
+        if idx < nstop + ncomb {
+            let k = idx - nstop;
+            let cm = &self.combustions[k];
+            let o = l.chamber[cm.chamber];
+            let burnable = cm.burnable(&y[o..o + ns]);
+            modes.ignited[k] = Some((t, burnable));
+            if cm.wiebe.duration == 0.0 {
+                for s in 0..ns {
+                    y[o + s] += cm.coefficients[s] * burnable;
+                    y[o + s] = y[o + s].max(0.0);
+                }
+                y[l.burn[k]] += burnable;
+            }
+            return Ok(EventRecord::new(t, &cm.name, EventKind::Ignition, burnable));
+        }
+        let obs = &self.observers[idx - nstop - ncomb];
+        Ok(match obs {
+            Observer::ChamberPressure { name, level, .. } => {
+                EventRecord::new(t, name, EventKind::Crossing, *level)
+            }
+            Observer::TurningPoint { name, .. } => {
+                EventRecord::new(t, name, EventKind::TurningPoint, 0.0)
+            }
+        })
+    }
+
+    /// Ignite every combustion model whose spark time is at or before `t0` (called at start).
+    pub fn ignite_due(
+        &self,
+        t0: f64,
+        y: &mut [f64],
+        modes: &mut Modes,
+    ) -> Result<Vec<EventRecord>, SimError> {
+        let mut out = Vec::new();
+        for (k, cm) in self.combustions.iter().enumerate() {
+            let Ignition::SparkAt(ts) = cm.ignition;
+            if modes.ignited[k].is_none() && ts <= t0 {
+                out.push(self.handle_event(self.stops.len() + k, t0, y, modes)?);
+            }
+        }
+        Ok(out)
+    }
+
+    /// The mechanical and thermal energy stored in the system [J]: `Σ U + Σ ½ m v² + Σ E_pot`.
+    pub fn stored_energy(&self, y: &[f64]) -> EnergyParts {
+        let l = &self.layout;
+        let mut p = EnergyParts::default();
+        for (i, _) in self.chambers.iter().enumerate() {
+            p.internal += y[l.chamber[i] + l.species];
+        }
+        for (b, body) in self.bodies.iter().enumerate() {
+            let v = y[l.body[b] + 1];
+            p.kinetic += 0.5 * body.mass * v * v;
+        }
+        for fc in &self.forces {
+            if let Some(e) = fc.element.potential(y[l.body[fc.body]]) {
+                p.potential += e;
+            }
+        }
+        p
+    }
+
+    /// Energy that crossed the system boundary up to this state [J], by kind.
+    pub fn boundary_energy(&self, y: &[f64]) -> BoundaryEnergy {
+        let l = &self.layout;
+        let mut be = BoundaryEnergy::default();
+        for (f, fc) in self.flows.iter().enumerate() {
+            let e = y[l.flow[f] + 1];
+            if matches!(fc.a, Node::Boundary(_)) {
+                be.flow_in += e;
+            }
+            if matches!(fc.b, Node::Boundary(_)) {
+                be.flow_in -= e;
+            }
+        }
+        for (j, bd) in self.boundaries.iter().enumerate() {
+            for q in 0..bd.faces.len() {
+                be.face_work += y[l.face[j] + q];
+            }
+        }
+        for (k, fc) in self.forces.iter().enumerate() {
+            if fc.element.potential(0.0).is_none() {
+                be.dissipated -= y[l.force[k]];
+            }
+        }
+        for s in 0..self.stops.len() {
+            be.impact += y[l.stop[s]];
+        }
+        be
+    }
+
+    /// Total gas mass in the chambers [kg] and the net mass that entered from boundaries [kg].
+    pub fn mass_account(&self, y: &[f64]) -> (f64, f64) {
+        let l = &self.layout;
+        let mut m = 0.0;
+        for i in 0..self.chambers.len() {
+            m += y[l.chamber[i]..l.chamber[i] + l.species]
+                .iter()
+                .sum::<f64>();
+        }
+        let mut inflow = 0.0;
+        for (f, fc) in self.flows.iter().enumerate() {
+            let dm = y[l.flow[f]];
+            if matches!(fc.a, Node::Boundary(_)) {
+                inflow += dm;
+            }
+            if matches!(fc.b, Node::Boundary(_)) {
+                inflow -= dm;
+            }
+        }
+        (m, inflow)
+    }
+}
+
+/// Stored energy by kind [J].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyParts {
+    /// `Σ U` of the chambers (formation-inclusive).
+    pub internal: f64,
+    /// `Σ ½ m v²`.
+    pub kinetic: f64,
+    /// Potential energy of springs and magnets.
+    pub potential: f64,
+}
+
+impl EnergyParts {
+    /// Sum.
+    pub fn total(&self) -> f64 {
+        self.internal + self.kinetic + self.potential
+    }
+}
+
+/// Energy across the system boundary [J].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BoundaryEnergy {
+    /// Enthalpy that flowed in from boundaries (net).
+    pub flow_in: f64,
+    /// Work done on the bodies by boundary pressures (the atmosphere on the piston's back).
+    pub face_work: f64,
+    /// Energy dissipated by friction (positive).
+    pub dissipated: f64,
+    /// Kinetic energy lost in impacts (positive).
+    pub impact: f64,
+}
+
+impl BoundaryEnergy {
+    /// Net energy input: inflows and work in, minus losses.
+    pub fn net_input(&self) -> f64 {
+        self.flow_in + self.face_work - self.dissipated - self.impact
+    }
+    /// Sum of magnitudes, the scale of the energy residual.
+    pub fn magnitude(&self) -> f64 {
+        self.flow_in.abs() + self.face_work.abs() + self.dissipated.abs() + self.impact.abs()
+    }
+}
+
+/// What kind of event happened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EventKind {
+    /// A body hit a stop and rebounded.
+    Impact,
+    /// A body hit a stop and is held there.
+    Latch,
+    /// A held body was released.
+    Release,
+    /// A root that needed no action (a body leaving a stop).
+    Ignored,
+    /// Combustion started.
+    Ignition,
+    /// A pressure crossed a level.
+    Crossing,
+    /// A body's velocity crossed zero.
+    TurningPoint,
+}
+
+/// One event of a run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct EventRecord {
+    /// Time [s].
+    pub time: f64,
+    /// Element name.
+    pub element: String,
+    /// Kind.
+    pub kind: EventKind,
+    /// A value: impact speed [m/s], fuel mass ignited [kg], or crossing level [Pa].
+    pub value: f64,
+}
+
+impl EventRecord {
+    fn new(time: f64, element: &str, kind: EventKind, value: f64) -> Self {
+        Self {
+            time,
+            element: element.to_string(),
+            kind,
+            value,
+        }
+    }
+}

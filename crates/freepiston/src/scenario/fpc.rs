@@ -1,0 +1,620 @@
+//! Scenario schema of the Riofrio–Barth free piston compressor (`kind = "free-piston-compressor"`).
+//!
+//! One free piston between a combustion chamber (`V_e = V_dead,e + A_e x`) and a compressor
+//! chamber (`V_c = V_dead,c + A_c (L − x)`), as in Riofrio & Barth Eqs 17–19; the remaining piston
+//! faces see the atmosphere. The combustion side breathes in through an intake check valve once
+//! over-expansion pulls it below atmospheric; the compressor takes air through an inlet check
+//! valve and delivers it through a delivery check valve into a reservoir, which is either held at
+//! a set pressure or a finite volume. Magnets hold the piston at both ends.
+//! Every field is documented with its unit, default and range in `docs/scenario.md`.
+
+use serde::{Deserialize, Serialize};
+
+use super::quantity::{Area, Auto, Damping, Force, Length, Mass, Pressure, SpecificHeat};
+use super::quantity::{Temperature, Time, Volume, Q};
+use super::ScenarioError;
+
+fn one() -> f64 {
+    1.0
+}
+fn default_ambient_p() -> Q<Pressure> {
+    Q::new(101_325.0)
+}
+fn default_ambient_t() -> Q<Temperature> {
+    Q::new(298.15)
+}
+fn dry_air() -> String {
+    "dry-air".into()
+}
+fn nasa7() -> GasModel {
+    GasModel::Nasa7
+}
+
+/// The free-piston-compressor scenario.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FpcScenario {
+    /// Always `"free-piston-compressor"`.
+    pub kind: String,
+    /// Short name (used in reports).
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The surroundings.
+    #[serde(default)]
+    pub ambient: Ambient,
+    /// The free piston.
+    pub piston: Piston,
+    /// The combustion (engine) side.
+    pub combustion: Combustion,
+    /// The compressor (pumping) side.
+    pub compressor: Compressor,
+    /// Where the compressed air goes.
+    pub reservoir: Reservoir,
+    /// Magnets holding the piston at the ends of its travel.
+    #[serde(default)]
+    pub magnets: Magnets,
+    /// Integration and run control.
+    #[serde(default)]
+    pub simulation: Simulation,
+}
+
+/// The surroundings: pressure, temperature and composition of the air.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ambient {
+    /// Atmospheric pressure. Default 101.325 kPa.
+    #[serde(default = "default_ambient_p")]
+    pub pressure: Q<Pressure>,
+    /// Ambient temperature. Default 298.15 K.
+    #[serde(default = "default_ambient_t")]
+    pub temperature: Q<Temperature>,
+    /// Air composition: `"dry-air"` or mole fractions such as `"N2:0.79, O2:0.21"`.
+    #[serde(default = "dry_air")]
+    pub air: String,
+}
+
+impl Default for Ambient {
+    fn default() -> Self {
+        Self {
+            pressure: default_ambient_p(),
+            temperature: default_ambient_t(),
+            air: dry_air(),
+        }
+    }
+}
+
+/// The free piston.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Piston {
+    /// Moving mass.
+    pub mass: Q<Mass>,
+    /// Travel `L` from the combustion head (`x = 0`) to the compressor head.
+    pub stroke: Q<Length>,
+    /// Starting position `x0`, or `"matched"`: solve the energy match of Eq. 9 (generalised to
+    /// the gas model) with the actual initial compressor volume.
+    pub initial_position: Auto<Length>,
+    /// Viscous friction coefficient. Default 0.
+    #[serde(default)]
+    pub viscous_friction: Option<Q<Damping>>,
+    /// Coulomb friction force. Default 0.
+    #[serde(default)]
+    pub coulomb_friction: Option<Q<Force>>,
+    /// Coefficient of restitution at the ends. Default 0 (the piston is caught).
+    #[serde(default)]
+    pub restitution: f64,
+}
+
+/// Gas model of a chamber.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GasModel {
+    /// Ideal-gas mixture with NASA-7 species data.
+    Nasa7,
+    /// Calorically perfect gas: constant `gamma` and gas constant.
+    Perfect,
+}
+
+/// How a shot starts.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Start {
+    /// From the burned state at `initial_pressure` (Riofrio & Barth's simulation).
+    Burned,
+    /// From the injected, unburned charge, ignited by a spark.
+    Spark,
+}
+
+/// A check valve.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Valve {
+    /// Whether the valve exists. Default true.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Full-open flow area.
+    pub area: Q<Area>,
+    /// Discharge coefficient, 0 to 1. Default 0.8.
+    #[serde(default = "default_cd")]
+    pub discharge_coefficient: f64,
+    /// Cracking pressure difference. Default 0.
+    #[serde(default)]
+    pub cracking_pressure: Option<Q<Pressure>>,
+    /// Pressure rise over cracking to open fully. Default 1 kPa.
+    #[serde(default)]
+    pub opening_range: Option<Q<Pressure>>,
+}
+
+fn yes() -> bool {
+    true
+}
+fn default_cd() -> f64 {
+    0.8
+}
+
+/// The combustion side.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Combustion {
+    /// Piston area on the combustion side `A_e` (or give `bore`).
+    #[serde(default)]
+    pub area: Option<Q<Area>>,
+    /// Bore (alternative to `area`).
+    #[serde(default)]
+    pub bore: Option<Q<Length>>,
+    /// Volume at `x = 0`. Default 0.
+    #[serde(default)]
+    pub dead_volume: Option<Q<Volume>>,
+    /// Gas model. Default nasa7.
+    #[serde(default = "nasa7")]
+    pub gas: GasModel,
+    /// Perfect gas only: ratio of specific heats (default: fitted at the initial state).
+    #[serde(default)]
+    pub gamma: Option<f64>,
+    /// Perfect gas only: gas constant (default: that of the initial composition).
+    #[serde(default)]
+    pub gas_constant: Option<Q<SpecificHeat>>,
+    /// Fuel species name (mechanism spelling, e.g. `"C3H8"`).
+    pub fuel: String,
+    /// Equivalence ratio of the charge. Default 1.
+    #[serde(default = "one")]
+    pub equivalence_ratio: f64,
+    /// `"burned"` or `"spark"`.
+    pub start: Start,
+    /// Burned start: the initial combustion pressure `P_e0`. Spark start: the charge pressure,
+    /// or `"eq20"` for the injection pressure of Eq. 20 that reaches `target_pressure`.
+    pub initial_pressure: Auto<Pressure>,
+    /// Burned start: initial temperature, or `"flame"` for the constant-volume adiabatic flame
+    /// temperature of the charge. Default flame.
+    #[serde(default)]
+    pub initial_temperature: Option<Auto<Temperature>>,
+    /// Temperature of the unburned charge. Default: ambient.
+    #[serde(default)]
+    pub charge_temperature: Option<Q<Temperature>>,
+    /// Spark start with `initial_pressure = "eq20"`: the peak pressure `P_e0` aimed at.
+    #[serde(default)]
+    pub target_pressure: Option<Q<Pressure>>,
+    /// Spark time. Default 0.
+    #[serde(default)]
+    pub spark_time: Option<Q<Time>>,
+    /// Wiebe burn duration; 0 burns at constant volume at the spark. Default 0.
+    #[serde(default)]
+    pub burn_duration: Option<Q<Time>>,
+    /// Wiebe `a`. Default 6.908.
+    #[serde(default)]
+    pub wiebe_a: Option<f64>,
+    /// Wiebe `m`. Default 2.
+    #[serde(default)]
+    pub wiebe_m: Option<f64>,
+    /// The breathe-in check valve from the atmosphere.
+    pub intake_valve: Valve,
+}
+
+/// The compressor side.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Compressor {
+    /// Whether there is a compressor at all (false: a purely inertial load). Default true.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Pumping area `A_c` (or give `bore` and `rod_diameter`).
+    #[serde(default)]
+    pub area: Option<Q<Area>>,
+    /// Bore (alternative to `area`).
+    #[serde(default)]
+    pub bore: Option<Q<Length>>,
+    /// Rod diameter, with `bore` (the annulus `π/4 (B² − d²)` pumps). Default 0.
+    #[serde(default)]
+    pub rod_diameter: Option<Q<Length>>,
+    /// Volume left at the compressor head (`x = L`); must be positive.
+    pub dead_volume: Q<Volume>,
+    /// Gas model. Default nasa7.
+    #[serde(default = "nasa7")]
+    pub gas: GasModel,
+    /// Perfect gas only: ratio of specific heats (default: fitted to air at ambient).
+    #[serde(default)]
+    pub gamma: Option<f64>,
+    /// Inlet check valve from the atmosphere.
+    pub inlet_valve: Valve,
+    /// Delivery check valve into the reservoir.
+    pub delivery_valve: Valve,
+}
+
+/// Reservoir model.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReservoirModel {
+    /// Held at a set pressure (a large supply tank).
+    Held,
+    /// A finite volume whose pressure rises.
+    Finite,
+}
+
+/// Where the compressed air goes.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Reservoir {
+    /// `"held"` or `"finite"`.
+    pub model: ReservoirModel,
+    /// Held pressure, or the initial pressure of a finite reservoir.
+    pub pressure: Q<Pressure>,
+    /// Finite reservoir volume.
+    #[serde(default)]
+    pub volume: Option<Q<Volume>>,
+    /// Gas temperature. Default ambient.
+    #[serde(default)]
+    pub temperature: Option<Q<Temperature>>,
+    /// Between shots the reservoir cools back to ambient temperature. Default true.
+    #[serde(default = "yes")]
+    pub cools_between_shots: bool,
+}
+
+/// Magnets at the ends of the travel (force–distance law `F_hold/(1 + d/d0)²`).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Magnets {
+    /// Break-away force in contact. Default 0 (no magnets).
+    #[serde(default)]
+    pub hold_force: Option<Q<Force>>,
+    /// Decay length `d0`. Default 1 mm.
+    #[serde(default)]
+    pub decay_length: Option<Q<Length>>,
+}
+
+impl Default for Magnets {
+    fn default() -> Self {
+        Self {
+            hold_force: None,
+            decay_length: None,
+        }
+    }
+}
+
+/// When a shot ends.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Until {
+    /// At the end of the stroke: the piston is caught at an end, or turns back.
+    StrokeEnd,
+    /// At `end_time`.
+    EndTime,
+}
+
+/// Integration and run control.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Simulation {
+    /// Longest simulated time per shot. Default 200 ms.
+    #[serde(default)]
+    pub end_time: Option<Q<Time>>,
+    /// `"stroke-end"` (default) or `"end-time"`.
+    #[serde(default = "stroke_end")]
+    pub until: Until,
+    /// Relative tolerance. Default 1e-9.
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// Number of shots (more than one needs a finite reservoir). Default 1.
+    #[serde(default = "one_u")]
+    pub shots: usize,
+}
+
+fn stroke_end() -> Until {
+    Until::StrokeEnd
+}
+fn default_rtol() -> f64 {
+    1e-9
+}
+fn one_u() -> usize {
+    1
+}
+
+impl Default for Simulation {
+    fn default() -> Self {
+        Self {
+            end_time: None,
+            until: Until::StrokeEnd,
+            rtol: default_rtol(),
+            shots: 1,
+        }
+    }
+}
+
+fn pos(path: &str, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(ScenarioError::invalid(path, v, "must be greater than zero"))
+    }
+}
+
+fn nonneg(path: &str, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(ScenarioError::invalid(path, v, "must be zero or greater"))
+    }
+}
+
+fn area_of(
+    path: &str,
+    area: Option<Q<Area>>,
+    bore: Option<Q<Length>>,
+    rod: Option<Q<Length>>,
+) -> Result<f64, ScenarioError> {
+    match (area, bore) {
+        (Some(_), Some(_)) => Err(ScenarioError::invalid(
+            format!("{path}.bore"),
+            "given together with area",
+            "give either `area` or `bore`, not both",
+        )),
+        (None, None) => Err(ScenarioError::Missing {
+            path: format!("{path}.area"),
+        }),
+        (Some(a), None) => {
+            if rod.is_some() {
+                return Err(ScenarioError::invalid(
+                    format!("{path}.rod_diameter"),
+                    "given with area",
+                    "a rod diameter goes with `bore`, not with `area`",
+                ));
+            }
+            pos(&format!("{path}.area"), a.si)
+        }
+        (None, Some(b)) => {
+            let b = pos(&format!("{path}.bore"), b.si)?;
+            let d = nonneg(&format!("{path}.rod_diameter"), rod.map_or(0.0, |r| r.si))?;
+            if d >= b {
+                return Err(ScenarioError::invalid(
+                    format!("{path}.rod_diameter"),
+                    format!("{} mm", d * 1e3),
+                    format!("must be smaller than the bore ({} mm)", b * 1e3),
+                ));
+            }
+            Ok(std::f64::consts::FRAC_PI_4 * (b * b - d * d))
+        }
+    }
+}
+
+impl Valve {
+    fn validate(&self, path: &str) -> Result<(), ScenarioError> {
+        pos(&format!("{path}.area"), self.area.si)?;
+        let cd = self.discharge_coefficient;
+        if !(cd > 0.0 && cd <= 1.0) {
+            return Err(ScenarioError::invalid(
+                format!("{path}.discharge_coefficient"),
+                cd,
+                "must be greater than 0 and at most 1",
+            ));
+        }
+        nonneg(
+            &format!("{path}.cracking_pressure"),
+            self.cracking_pressure.map_or(0.0, |q| q.si),
+        )?;
+        pos(
+            &format!("{path}.opening_range"),
+            self.opening_range.map_or(1e3, |q| q.si),
+        )?;
+        Ok(())
+    }
+}
+
+impl FpcScenario {
+    /// Combustion-side piston area `A_e` [m²].
+    pub fn combustion_area(&self) -> Result<f64, ScenarioError> {
+        area_of(
+            "combustion",
+            self.combustion.area,
+            self.combustion.bore,
+            None,
+        )
+    }
+
+    /// Compressor pumping area `A_c` [m²].
+    pub fn compressor_area(&self) -> Result<f64, ScenarioError> {
+        area_of(
+            "compressor",
+            self.compressor.area,
+            self.compressor.bore,
+            self.compressor.rod_diameter,
+        )
+    }
+
+    /// Check every field that can be checked without the gas model.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let a = &self.ambient;
+        pos("ambient.pressure", a.pressure.si)?;
+        pos("ambient.temperature", a.temperature.si)?;
+        let p = &self.piston;
+        pos("piston.mass", p.mass.si)?;
+        let stroke = pos("piston.stroke", p.stroke.si)?;
+        if let Auto::Given(x0) = p.initial_position {
+            if !(x0.si >= 0.0 && x0.si < stroke) {
+                return Err(ScenarioError::invalid(
+                    "piston.initial_position",
+                    format!("{} mm", x0.si * 1e3),
+                    format!("must lie in [0, stroke) = [0, {} mm)", stroke * 1e3),
+                ));
+            }
+        }
+        nonneg(
+            "piston.viscous_friction",
+            p.viscous_friction.map_or(0.0, |q| q.si),
+        )?;
+        nonneg(
+            "piston.coulomb_friction",
+            p.coulomb_friction.map_or(0.0, |q| q.si),
+        )?;
+        if !(0.0..=1.0).contains(&p.restitution) {
+            return Err(ScenarioError::invalid(
+                "piston.restitution",
+                p.restitution,
+                "must lie between 0 and 1",
+            ));
+        }
+        let c = &self.combustion;
+        self.combustion_area()?;
+        nonneg(
+            "combustion.dead_volume",
+            c.dead_volume.map_or(0.0, |q| q.si),
+        )?;
+        if let Auto::Given(x0) = p.initial_position {
+            if c.dead_volume.map_or(0.0, |q| q.si) + self.combustion_area()? * x0.si <= 0.0 {
+                return Err(ScenarioError::invalid(
+                    "piston.initial_position",
+                    "0 mm",
+                    "the combustion chamber needs a volume at the start: give a dead_volume or a position > 0",
+                ));
+            }
+        }
+        if let Some(g) = c.gamma {
+            if !(g > 1.0 && g < 2.0) {
+                return Err(ScenarioError::invalid(
+                    "combustion.gamma",
+                    g,
+                    "must lie in (1, 2)",
+                ));
+            }
+            if c.gas != GasModel::Perfect {
+                return Err(ScenarioError::invalid(
+                    "combustion.gamma",
+                    g,
+                    "only with gas = \"perfect\" (the NASA-7 mixture computes its own)",
+                ));
+            }
+        }
+        if let Some(r) = c.gas_constant {
+            pos("combustion.gas_constant", r.si)?;
+        }
+        if !(c.equivalence_ratio > 0.0 && c.equivalence_ratio <= 3.0) {
+            return Err(ScenarioError::invalid(
+                "combustion.equivalence_ratio",
+                c.equivalence_ratio,
+                "must lie in (0, 3]",
+            ));
+        }
+        match (c.start, c.initial_pressure) {
+            (_, Auto::Given(q)) => {
+                pos("combustion.initial_pressure", q.si)?;
+            }
+            (Start::Burned, Auto::Auto) => {
+                return Err(ScenarioError::invalid(
+                    "combustion.initial_pressure",
+                    "\"eq20\"",
+                    "a burned start needs the initial combustion pressure P_e0 (e.g. \"3548 kPa\")",
+                ))
+            }
+            (Start::Spark, Auto::Auto) => {
+                let t = c.target_pressure.ok_or(ScenarioError::Missing {
+                    path: "combustion.target_pressure".into(),
+                })?;
+                pos("combustion.target_pressure", t.si)?;
+            }
+        }
+        if let Some(Auto::Given(t)) = c.initial_temperature {
+            pos("combustion.initial_temperature", t.si)?;
+        }
+        if let Some(t) = c.charge_temperature {
+            pos("combustion.charge_temperature", t.si)?;
+        }
+        nonneg("combustion.spark_time", c.spark_time.map_or(0.0, |q| q.si))?;
+        nonneg(
+            "combustion.burn_duration",
+            c.burn_duration.map_or(0.0, |q| q.si),
+        )?;
+        pos("combustion.wiebe_a", c.wiebe_a.unwrap_or(6.908))?;
+        nonneg("combustion.wiebe_m", c.wiebe_m.unwrap_or(2.0))?;
+        c.intake_valve.validate("combustion.intake_valve")?;
+        let k = &self.compressor;
+        if k.enabled {
+            self.compressor_area()?;
+        }
+        pos("compressor.dead_volume", k.dead_volume.si)?;
+        if let Some(g) = k.gamma {
+            if !(g > 1.0 && g < 2.0) {
+                return Err(ScenarioError::invalid(
+                    "compressor.gamma",
+                    g,
+                    "must lie in (1, 2)",
+                ));
+            }
+        }
+        k.inlet_valve.validate("compressor.inlet_valve")?;
+        k.delivery_valve.validate("compressor.delivery_valve")?;
+        let r = &self.reservoir;
+        pos("reservoir.pressure", r.pressure.si)?;
+        if let Some(t) = r.temperature {
+            pos("reservoir.temperature", t.si)?;
+        }
+        match r.model {
+            ReservoirModel::Finite => {
+                let v = r.volume.ok_or(ScenarioError::Missing {
+                    path: "reservoir.volume".into(),
+                })?;
+                pos("reservoir.volume", v.si)?;
+            }
+            ReservoirModel::Held => {
+                if r.volume.is_some() {
+                    return Err(ScenarioError::invalid(
+                        "reservoir.volume",
+                        "given",
+                        "a held reservoir has no volume; use model = \"finite\"",
+                    ));
+                }
+            }
+        }
+        nonneg(
+            "magnets.hold_force",
+            self.magnets.hold_force.map_or(0.0, |q| q.si),
+        )?;
+        pos(
+            "magnets.decay_length",
+            self.magnets.decay_length.map_or(1e-3, |q| q.si),
+        )?;
+        let s = &self.simulation;
+        pos("simulation.end_time", s.end_time.map_or(0.2, |q| q.si))?;
+        if !(s.rtol >= 1e-13 && s.rtol <= 1e-3) {
+            return Err(ScenarioError::invalid(
+                "simulation.rtol",
+                s.rtol,
+                "must lie in [1e-13, 1e-3]",
+            ));
+        }
+        if s.shots == 0 || s.shots > 10_000 {
+            return Err(ScenarioError::invalid(
+                "simulation.shots",
+                s.shots,
+                "must lie in [1, 10000]",
+            ));
+        }
+        if s.shots > 1 && r.model != ReservoirModel::Finite {
+            return Err(ScenarioError::invalid(
+                "simulation.shots",
+                s.shots,
+                "repeated shots need reservoir.model = \"finite\" (a held reservoir does not change)",
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,216 @@
+//! Scenario files: readable TOML design files with units, validated into networks.
+//!
+//! A scenario names its machine `kind`; each kind has its own schema (see `docs/scenario.md`).
+//! Reading reports the first problem as a [`ScenarioError`] naming the field path, the value and
+//! what is allowed, and suggests the nearest field name for a typo.
+
+pub mod fpc;
+pub mod presets;
+pub mod quantity;
+
+use serde::de::DeserializeOwned;
+use thiserror::Error;
+
+pub use fpc::FpcScenario;
+
+/// A problem with a scenario file.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ScenarioError {
+    /// The file is not valid TOML.
+    #[error("not a valid TOML file: {message}")]
+    Syntax {
+        /// The parser's message (with line and column).
+        message: String,
+    },
+    /// A field has a value that is not allowed.
+    #[error("`{path}` = {value}: {allowed}")]
+    Invalid {
+        /// Dotted path of the field (`combustion.area`).
+        path: String,
+        /// The value as written or as understood.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// A field that this kind of scenario does not have.
+    #[error("unknown field `{path}`{}; allowed here: {}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default(), allowed.join(", "))]
+    UnknownField {
+        /// Dotted path of the unknown field.
+        path: String,
+        /// The nearest allowed name, if one is close.
+        suggestion: Option<String>,
+        /// The allowed names at that level.
+        allowed: Vec<String>,
+    },
+    /// A required field is missing.
+    #[error("missing field `{path}`")]
+    Missing {
+        /// Dotted path of the missing field.
+        path: String,
+    },
+    /// An unknown preset name.
+    #[error("unknown preset \"{name}\"{}; available: {}", suggestion.as_ref().map(|s| format!(" (did you mean \"{s}\"?)")).unwrap_or_default(), available.join(", "))]
+    UnknownPreset {
+        /// The name asked for.
+        name: String,
+        /// The nearest preset name.
+        suggestion: Option<String>,
+        /// All preset names.
+        available: Vec<String>,
+    },
+}
+
+impl ScenarioError {
+    /// Shorthand for an invalid value.
+    pub fn invalid(
+        path: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        ScenarioError::Invalid {
+            path: path.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
+/// The nearest candidate to `word` by Levenshtein distance, if it is reasonably close.
+pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+    let mut best: Option<(usize, &str)> = None;
+    for c in candidates {
+        let d = strsim::levenshtein(word, c);
+        if best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, c));
+        }
+    }
+    best.filter(|(d, c)| *d <= (c.len().max(word.len()) / 2).max(2))
+        .map(|(_, c)| c.to_string())
+}
+
+/// Deserialize TOML text into `T`, turning serde's messages into path-naming errors.
+pub fn from_toml<T: DeserializeOwned>(text: &str) -> Result<T, ScenarioError> {
+    let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError::Syntax {
+        message: e.to_string(),
+    })?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let msg = inner.message().to_string();
+        classify(&path, &msg)
+    })
+}
+
+/// Turn a serde message at `path` into a structured error.
+fn classify(path: &str, msg: &str) -> ScenarioError {
+    let path_of = |leaf: &str| {
+        let base = path.trim_end_matches(leaf).trim_end_matches('.');
+        let base = if base == "." { "" } else { base };
+        if base.is_empty() {
+            leaf.to_string()
+        } else {
+            format!("{base}.{leaf}")
+        }
+    };
+    if let Some(rest) = msg.strip_prefix("unknown field `") {
+        let (field, tail) = rest.split_once('`').unwrap_or((rest, ""));
+        let allowed: Vec<String> = tail
+            .split('`')
+            .skip(1)
+            .step_by(2)
+            .map(|s| s.to_string())
+            .collect();
+        let suggestion = nearest(field, allowed.iter().map(|s| s.as_str()));
+        let full = if path.ends_with(field) {
+            path.to_string()
+        } else {
+            path_of(field)
+        };
+        return ScenarioError::UnknownField {
+            path: full,
+            suggestion,
+            allowed,
+        };
+    }
+    if let Some(rest) = msg.strip_prefix("missing field `") {
+        let field = rest.split('`').next().unwrap_or(rest);
+        let p = if path == "." || path.is_empty() {
+            field.to_string()
+        } else {
+            format!("{path}.{field}")
+        };
+        return ScenarioError::Missing { path: p };
+    }
+    if let Some(rest) = msg.strip_prefix("unknown variant `") {
+        let (v, tail) = rest.split_once('`').unwrap_or((rest, ""));
+        let allowed: Vec<&str> = tail.split('`').skip(1).step_by(2).collect();
+        let hint = nearest(v, allowed.iter().copied())
+            .map(|s| format!(" (did you mean \"{s}\"?)"))
+            .unwrap_or_default();
+        return ScenarioError::invalid(
+            path,
+            format!("\"{v}\""),
+            format!("one of {}{hint}", allowed.join(", ")),
+        );
+    }
+    ScenarioError::invalid(path, "(as written)", msg.to_string())
+}
+
+/// The `kind` of a scenario file, read before the full schema.
+pub fn kind_of(text: &str) -> Result<String, ScenarioError> {
+    let v: toml::Table = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
+        message: e.to_string(),
+    })?;
+    match v.get("kind") {
+        Some(toml::Value::String(s)) => Ok(s.clone()),
+        Some(other) => Err(ScenarioError::invalid(
+            "kind",
+            other,
+            format!("a string, one of {KINDS:?}"),
+        )),
+        None => Err(ScenarioError::Missing {
+            path: "kind".into(),
+        }),
+    }
+}
+
+/// Machine kinds freepiston can simulate.
+pub const KINDS: &[&str] = &["free-piston-compressor"];
+
+/// A scenario of any kind.
+#[derive(Clone, Debug)]
+pub enum Scenario {
+    /// The Riofrio–Barth free piston compressor.
+    Fpc(Box<FpcScenario>),
+}
+
+impl Scenario {
+    /// Read and validate a scenario from TOML text.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        let kind = kind_of(text)?;
+        match kind.as_str() {
+            "free-piston-compressor" => {
+                let s: FpcScenario = from_toml(text)?;
+                s.validate()?;
+                Ok(Scenario::Fpc(Box::new(s)))
+            }
+            other => Err(ScenarioError::invalid(
+                "kind",
+                format!("\"{other}\""),
+                format!(
+                    "one of {KINDS:?}{}",
+                    nearest(other, KINDS.iter().copied())
+                        .map(|s| format!(" (did you mean \"{s}\"?)"))
+                        .unwrap_or_default()
+                ),
+            )),
+        }
+    }
+
+    /// The scenario's name.
+    pub fn name(&self) -> &str {
+        match self {
+            Scenario::Fpc(s) => &s.name,
+        }
+    }
+}

@@ -1,0 +1,73 @@
+//! Built-in scenarios, embedded as commented TOML files (`crates/freepiston/presets/`).
+
+use super::{nearest, Scenario, ScenarioError};
+
+/// A built-in scenario.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Preset {
+    /// Name (`--preset NAME`).
+    pub name: &'static str,
+    /// One line.
+    pub summary: &'static str,
+    /// The TOML text.
+    pub toml: &'static str,
+}
+
+/// All presets.
+pub const PRESETS: &[Preset] = &[
+    Preset {
+        name: "riofrio-barth",
+        summary: "Riofrio & Barth's simulated design: M = 250 g, Pe0 = 3548 kPa, Ps = 653 kPa, matched by Eq. 9",
+        toml: include_str!("../../presets/riofrio-barth.toml"),
+    },
+    Preset {
+        name: "riofrio-barth-experiment",
+        summary: "The bench-top prototype, one efficient shot into the 187 mL reservoir at 222.75 kPa",
+        toml: include_str!("../../presets/riofrio-barth-experiment.toml"),
+    },
+    Preset {
+        name: "riofrio-barth-experiment-run",
+        summary: "The prototype fired repeatedly from atmospheric pressure: the reservoir climbs to its limit",
+        toml: include_str!("../../presets/riofrio-barth-experiment-run.toml"),
+    },
+];
+
+/// Look a preset up by name.
+pub fn find(name: &str) -> Result<&'static Preset, ScenarioError> {
+    PRESETS
+        .iter()
+        .find(|p| p.name == name)
+        .ok_or_else(|| ScenarioError::UnknownPreset {
+            name: name.to_string(),
+            suggestion: nearest(name, PRESETS.iter().map(|p| p.name)),
+            available: PRESETS.iter().map(|p| p.name.to_string()).collect(),
+        })
+}
+
+/// Load and validate a preset.
+pub fn load(name: &str) -> Result<Scenario, ScenarioError> {
+    Scenario::from_toml(find(name)?.toml)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_preset_parses_and_validates() {
+        for p in PRESETS {
+            let s = Scenario::from_toml(p.toml).unwrap_or_else(|e| panic!("{}: {e}", p.name));
+            assert_eq!(s.name(), p.name);
+        }
+    }
+
+    #[test]
+    fn unknown_preset_suggests_the_nearest() {
+        match find("riofrio-bart") {
+            Err(ScenarioError::UnknownPreset { suggestion, .. }) => {
+                assert_eq!(suggestion.as_deref(), Some("riofrio-barth"))
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}

@@ -1,0 +1,357 @@
+//! The integration driver: diffsol's explicit Tsitouras 5(4) method with root finding, state
+//! resets at events, recording, and failure handling that keeps what was computed.
+//!
+//! The network's gas dynamics are mildly stiff only where a small chamber exchanges gas through a
+//! large valve; the adaptive explicit method handles that with small steps and is several times
+//! cheaper per step than an implicit one for these ~20-state systems. Events are roots of smooth
+//! functions found by diffsol (the SUNDIALS secant/Illinois method); at a root the driver moves
+//! the solver back to the root time (`state_mut_back`), lets the network reset the state and
+//! modes, and continues.
+
+use std::cell::RefCell;
+use std::time::Instant;
+
+use diffsol::{OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
+
+use crate::error::SimError;
+use crate::network::{EventKind, EventRecord, Modes, Network};
+
+type M = diffsol::NalgebraMat<f64>;
+type V = diffsol::NalgebraVec<f64>;
+
+/// When a run should end before its end time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StopRule {
+    /// Element name of the event (stop, observer, combustion model).
+    pub element: String,
+    /// Event kinds that end the run; empty means any kind (except `Ignored`).
+    pub kinds: Vec<EventKind>,
+}
+
+/// Integration settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverOptions {
+    /// Start time [s].
+    pub t0: f64,
+    /// End time [s].
+    pub t_end: f64,
+    /// Relative tolerance [-].
+    pub rtol: f64,
+    /// Absolute tolerance per state (`None`: derived from `rtol` and the initial state scales).
+    pub atol: Option<Vec<f64>>,
+    /// Initial step [s].
+    pub h0: f64,
+    /// Largest number of steps.
+    pub max_steps: usize,
+    /// Record every `record_every`-th accepted step (events and the end are always recorded).
+    pub record_every: usize,
+    /// Rules that end the run early.
+    pub stop_rules: Vec<StopRule>,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self {
+            t0: 0.0,
+            t_end: 1.0,
+            rtol: 1e-8,
+            atol: None,
+            h0: 1e-8,
+            max_steps: 2_000_000,
+            record_every: 1,
+            stop_rules: Vec::new(),
+        }
+    }
+}
+
+/// Why a run ended.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(tag = "reason", rename_all = "kebab-case")]
+pub enum StopReason {
+    /// The end time was reached.
+    EndTime,
+    /// A stop rule fired.
+    Event {
+        /// Element.
+        element: String,
+        /// Kind.
+        kind: EventKind,
+    },
+    /// The run failed (see `failure`).
+    Failed,
+}
+
+/// Solver statistics.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SolverStats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Events handled.
+    pub events: usize,
+}
+
+/// Everything a run produced, including a partial run that failed.
+#[derive(Clone, Debug)]
+pub struct RunOutput {
+    /// Recorded times [s].
+    pub times: Vec<f64>,
+    /// Recorded states (one vector per time).
+    pub states: Vec<Vec<f64>>,
+    /// Modes at each recorded time.
+    pub modes: Vec<Modes>,
+    /// Events, in order.
+    pub events: Vec<EventRecord>,
+    /// Why the run ended.
+    pub stop_reason: StopReason,
+    /// The error that ended a failed run.
+    pub failure: Option<SimError>,
+    /// Statistics.
+    pub stats: SolverStats,
+    /// Wall-clock time of the integration [s].
+    pub wall_time: f64,
+}
+
+impl RunOutput {
+    /// The last recorded time and state.
+    pub fn last(&self) -> (f64, &[f64]) {
+        let n = self.times.len() - 1;
+        (self.times[n], &self.states[n])
+    }
+}
+
+/// Default absolute tolerances: `rtol` times a scale per state (chamber masses by the chamber's
+/// initial mass, energies by that mass times 1 MJ/kg, positions by 1 mm, velocities by 1 m/s).
+fn default_atol(net: &Network, y0: &[f64], rtol: f64) -> Vec<f64> {
+    let l = net.layout();
+    let ns = l.species;
+    let mut m_tot = 0.0;
+    let mut atol = vec![0.0; l.len];
+    for &o in &l.chamber {
+        let m: f64 = y0[o..o + ns].iter().sum();
+        m_tot += m;
+        for k in 0..ns {
+            atol[o + k] = rtol * m;
+        }
+        atol[o + ns] = rtol * m * 1e6;
+    }
+    for &o in &l.body {
+        atol[o] = rtol * 1e-3;
+        atol[o + 1] = rtol * 1.0;
+    }
+    let e_scale = m_tot * 1e6;
+    for (i, a) in atol.iter_mut().enumerate() {
+        if *a == 0.0 {
+            // accumulators: mass ones sit at even offsets of flows, but a common energy scale is
+            // safe for all (they never feed back into the dynamics).
+            let _ = i;
+            *a = rtol * e_scale.max(1e-12);
+        }
+    }
+    for &o in &l.flow {
+        atol[o] = rtol * m_tot.max(1e-300);
+    }
+    for &o in &l.burn {
+        atol[o] = rtol * m_tot.max(1e-300);
+    }
+    atol
+}
+
+/// Integrate a finalized network from its initial state.
+pub fn run(net: &Network, opts: &SolverOptions) -> Result<RunOutput, SimError> {
+    let (mut y0, mut modes0) = net.initial_state()?;
+    let mut events = net.ignite_due(opts.t0, &mut y0, &mut modes0)?;
+    let n = y0.len();
+    let atol = match &opts.atol {
+        Some(a) => a.clone(),
+        None => default_atol(net, &y0, opts.rtol),
+    };
+    let modes = RefCell::new(modes0);
+    let rhs_error: RefCell<Option<SimError>> = RefCell::new(None);
+    let nroots = net.n_roots().max(1);
+    let y_init = y0.clone();
+    let start = Instant::now();
+
+    let problem = OdeBuilder::<M>::new()
+        .t0(opts.t0)
+        .h0(opts.h0)
+        .rtol(opts.rtol)
+        .atol(atol)
+        .rhs(|x: &[f64], _p: &[f64], t: f64, dy: &mut [f64]| {
+            if let Some(e) = net.rhs(t, x, &modes.borrow(), dy) {
+                *rhs_error.borrow_mut() = Some(e);
+            }
+        })
+        .init(
+            move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init),
+            n,
+        )
+        .root(
+            |x: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
+                if net.n_roots() == 0 {
+                    g[0] = 1.0;
+                } else {
+                    net.roots(t, x, &modes.borrow(), g);
+                }
+            },
+            nroots,
+        )
+        .build()
+        .map_err(|e| SimError::Solver {
+            time: opts.t0,
+            message: e.to_string(),
+        })?;
+    let mut solver = problem.tsit45().map_err(|e| SimError::Solver {
+        time: opts.t0,
+        message: e.to_string(),
+    })?;
+    solver.config_mut().maximum_number_timesteps = opts.max_steps;
+    solver
+        .set_stop_time(opts.t_end)
+        .map_err(|e| SimError::Solver {
+            time: opts.t0,
+            message: e.to_string(),
+        })?;
+
+    let mut out = RunOutput {
+        times: vec![opts.t0],
+        states: vec![y0.clone()],
+        modes: vec![modes.borrow().clone()],
+        events: Vec::new(),
+        stop_reason: StopReason::EndTime,
+        failure: None,
+        stats: SolverStats::default(),
+        wall_time: 0.0,
+    };
+    out.stats.events = events.len();
+    out.events.append(&mut events);
+    let mut since_record = 0usize;
+    let mut dy = vec![0.0; n];
+
+    loop {
+        let step = solver.step();
+        let t_now = solver.state().t;
+        match step {
+            Err(e) => {
+                let detail = rhs_error.borrow_mut().take();
+                out.failure = Some(detail.unwrap_or(SimError::Solver {
+                    time: t_now,
+                    message: e.to_string(),
+                }));
+                out.stop_reason = StopReason::Failed;
+                break;
+            }
+            Ok(reason) => {
+                out.stats.steps += 1;
+                let mut root = None;
+                if let OdeSolverStopReason::RootFound(t_root, idx) = reason {
+                    if let Err(e) = solver.state_mut_back(t_root) {
+                        out.failure = Some(SimError::Solver {
+                            time: t_root,
+                            message: e.to_string(),
+                        });
+                        out.stop_reason = StopReason::Failed;
+                        break;
+                    }
+                    root = Some((t_root, idx));
+                }
+                let t = solver.state().t;
+                let mut y = solver.state().y.clone_as_vec();
+                // Validate the accepted state: the models must be able to evaluate it.
+                if let Err(e) = validate(net, t, &y, &modes.borrow()) {
+                    out.failure = Some(e);
+                    out.stop_reason = StopReason::Failed;
+                    break;
+                }
+                rhs_error.borrow_mut().take();
+                let mut stop = None;
+                if let Some((t_root, idx)) = root {
+                    let rec = {
+                        let mut m = modes.borrow_mut();
+                        net.handle_event(idx, t_root, &mut y, &mut m)
+                    };
+                    match rec {
+                        Err(e) => {
+                            out.failure = Some(e);
+                            out.stop_reason = StopReason::Failed;
+                            break;
+                        }
+                        Ok(rec) => {
+                            if rec.kind != EventKind::Ignored {
+                                for rule in &opts.stop_rules {
+                                    if rule.element == rec.element
+                                        && (rule.kinds.is_empty() || rule.kinds.contains(&rec.kind))
+                                    {
+                                        stop = Some(StopReason::Event {
+                                            element: rec.element.clone(),
+                                            kind: rec.kind,
+                                        });
+                                    }
+                                }
+                                out.stats.events += 1;
+                                out.events.push(rec);
+                            }
+                        }
+                    }
+                    let ctx = *solver.state().y.context();
+                    solver.state_mut().y.copy_from(&V::from_slice(&y, ctx));
+                    if let Some(e) = net.rhs(t_root, &y, &modes.borrow(), &mut dy) {
+                        out.failure = Some(e);
+                        out.stop_reason = StopReason::Failed;
+                        break;
+                    }
+                    solver.state_mut().dy.copy_from(&V::from_slice(&dy, ctx));
+                }
+                since_record += 1;
+                let finished =
+                    matches!(reason, OdeSolverStopReason::TstopReached) || stop.is_some();
+                if root.is_some() || finished || since_record >= opts.record_every {
+                    since_record = 0;
+                    out.times.push(t);
+                    out.states.push(y);
+                    out.modes.push(modes.borrow().clone());
+                }
+                if let Some(s) = stop {
+                    out.stop_reason = s;
+                    break;
+                }
+                if finished {
+                    out.stop_reason = StopReason::EndTime;
+                    break;
+                }
+            }
+        }
+    }
+    out.wall_time = start.elapsed().as_secs_f64();
+    Ok(out)
+}
+
+/// Check that a state is finite and that the models can evaluate it.
+fn validate(net: &Network, t: f64, y: &[f64], modes: &Modes) -> Result<(), SimError> {
+    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+        let names = net.state_names();
+        return Err(SimError::NonPhysical {
+            element: names.get(i).cloned().unwrap_or_default(),
+            time: t,
+            detail: "the state is not finite".into(),
+        });
+    }
+    let l = net.layout();
+    for (i, c) in net.chambers.iter().enumerate() {
+        let o = l.chamber[i];
+        let m: f64 = y[o..o + l.species].iter().sum();
+        for k in 0..l.species {
+            if y[o + k] < -1e-9 * m {
+                return Err(SimError::NonPhysical {
+                    element: format!("chamber \"{}\"", c.name),
+                    time: t,
+                    detail: format!(
+                        "mass of {} is negative ({:.3e} kg)",
+                        net.species.get(k).name,
+                        y[o + k]
+                    ),
+                });
+            }
+        }
+    }
+    net.eval(t, y, modes, None)
+}
