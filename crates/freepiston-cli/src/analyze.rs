@@ -1,0 +1,297 @@
+//! `freepiston analyze`: the Riofrio–Barth closed forms as commands.
+
+use clap::{Args as ClapArgs, Subcommand};
+use freepiston_analysis::riofrio_barth::{self as rb, FpcDesign};
+use freepiston_gas::{
+    adiabatic_flame_temperature, complete_combustion, dry_air_mole_fractions, lower_heating_value,
+    stoichiometric_air_fuel_ratio, Constraint, IdealGasMixture, Medium, SpeciesSet,
+};
+use freepiston_units::{format_si, parse_as, Dimension};
+use serde_json::json;
+
+use crate::Failure;
+
+/// Closed-form analyses.
+#[derive(Subcommand, Debug)]
+pub enum Analyze {
+    /// Efficiencies of a free piston compressor from its pressures (Eqs 1–10, 20).
+    Fpc(FpcArgs),
+    /// Pneumatic energy stored in a fixed-volume reservoir (Eq. 5) and the conversion efficiency (Eq. 24).
+    Reservoir(ReservoirArgs),
+}
+
+/// Arguments of `analyze fpc`. Every quantity accepts units (`3548kPa`, `2903 K`).
+#[derive(ClapArgs, Debug)]
+pub struct FpcArgs {
+    /// Initial combustion pressure P_e0.
+    #[arg(long)]
+    pe0: String,
+    /// Reservoir (supply) pressure P_s.
+    #[arg(long)]
+    ps: String,
+    /// Adiabatic flame temperature T_AFT [default: constant-volume, complete combustion, from the gas model].
+    #[arg(long)]
+    t_aft: Option<String>,
+    /// Ratio of specific heats of air [default: gas model at T_amb].
+    #[arg(long)]
+    gamma: Option<f64>,
+    /// Effective ratio of specific heats of the products [default: the NASA-7 isentrope from (T_AFT, P_e0) to P_atm].
+    #[arg(long)]
+    gamma_e: Option<f64>,
+    /// Atmospheric pressure [default: 101.325 kPa].
+    #[arg(long, default_value = "101.325 kPa")]
+    patm: String,
+    /// Ambient temperature [default: 298.15 K].
+    #[arg(long, default_value = "298.15 K")]
+    t_amb: String,
+    /// Fuel species [default: C3H8].
+    #[arg(long, default_value = "C3H8")]
+    fuel: String,
+    /// Print JSON (SI units, fractions) instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Arguments of `analyze reservoir`.
+#[derive(ClapArgs, Debug)]
+pub struct ReservoirArgs {
+    /// Reservoir volume.
+    #[arg(long)]
+    volume: String,
+    /// Pressure before.
+    #[arg(long)]
+    from: String,
+    /// Pressure after (cooled to ambient).
+    #[arg(long)]
+    to: String,
+    /// Ratio of specific heats of air [default: 1.4].
+    #[arg(long, default_value_t = 1.4)]
+    gamma: f64,
+    /// Atmospheric pressure.
+    #[arg(long, default_value = "101.325 kPa")]
+    patm: String,
+    /// Fuel burned, for the conversion efficiency (Eq. 24).
+    #[arg(long)]
+    fuel_mass: Option<String>,
+    /// Fuel lower heating value [default: propane from the gas model].
+    #[arg(long)]
+    lhv: Option<String>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn q(name: &str, text: &str, d: Dimension) -> Result<f64, Failure> {
+    parse_as(text, d).map_err(|e| Failure::input(format!("--{name}: {e}")))
+}
+
+fn check_gamma(name: &str, g: f64) -> Result<f64, Failure> {
+    if g.is_finite() && g > 1.0 && g < 2.0 {
+        Ok(g)
+    } else {
+        Err(Failure::input(format!(
+            "--{name} = {g}: must lie in (1, 2)"
+        )))
+    }
+}
+
+/// Gas-model values for a stoichiometric charge of `fuel` in dry air at `t_amb`.
+struct GasDefaults {
+    gamma_air: f64,
+    r_air: f64,
+    r_mix: f64,
+    r_e: f64,
+    t_aft: f64,
+    lhv: f64,
+    afr: f64,
+    nasa: IdealGasMixture,
+    products: Vec<f64>,
+}
+
+fn gas_defaults(fuel: &str, t_amb: f64, patm: f64) -> Result<GasDefaults, Failure> {
+    let set = SpeciesSet::builtin();
+    let f = set
+        .require(fuel)
+        .map_err(|e| Failure::input(format!("--fuel {fuel}: {e}")))?;
+    let gas_err = |e: freepiston_gas::GasError| Failure::run(format!("gas model: {e}"));
+    let air = set
+        .mass_fractions_from_moles(&dry_air_mole_fractions())
+        .map_err(gas_err)?;
+    let afr = stoichiometric_air_fuel_ratio(&set, f, &air).map_err(gas_err)?;
+    let lhv = lower_heating_value(&set, f).map_err(gas_err)?;
+    let mut charge: Vec<f64> = air.iter().map(|a| a * afr / (afr + 1.0)).collect();
+    charge[f] += 1.0 / (afr + 1.0);
+    let products = complete_combustion(&set, &charge).map_err(gas_err)?;
+    let nasa = IdealGasMixture::new(set);
+    let flame = adiabatic_flame_temperature(&nasa, &charge, t_amb, patm, Constraint::Volume)
+        .map_err(gas_err)?;
+    Ok(GasDefaults {
+        gamma_air: nasa.gamma(&air, t_amb),
+        r_air: nasa.gas_constant(&air),
+        r_mix: nasa.gas_constant(&charge),
+        r_e: nasa.gas_constant(&products),
+        t_aft: flame.temperature,
+        lhv,
+        afr,
+        nasa,
+        products,
+    })
+}
+
+/// Effective isentropic exponent of the products from `(t0, p0)` to `p1`:
+/// `γ_eff = ln(p0/p1) / ln(v1/v0)` along the NASA-7 isentrope, so that `p v^γ_eff` joins the
+/// two end states exactly.
+fn effective_gamma(m: &dyn Medium, y: &[f64], t0: f64, p0: f64, p1: f64) -> f64 {
+    let s0 = m.s(y, t0, p0);
+    let (mut lo, mut hi) = (20.0_f64, t0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if m.s(y, mid, p1) < s0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let t1 = 0.5 * (lo + hi);
+    let v0 = t0 / p0;
+    let v1 = t1 / p1;
+    (p0 / p1).ln() / (v1 / v0).ln()
+}
+
+fn fpc(a: FpcArgs) -> Result<(), Failure> {
+    use Dimension as D;
+    let pe0 = q("pe0", &a.pe0, D::PRESSURE)?;
+    let ps = q("ps", &a.ps, D::PRESSURE)?;
+    let patm = q("patm", &a.patm, D::PRESSURE)?;
+    let t_amb = q("t-amb", &a.t_amb, D::TEMPERATURE)?;
+    let g = gas_defaults(&a.fuel, t_amb, patm)?;
+    let t_aft = match &a.t_aft {
+        Some(t) => q("t-aft", t, D::TEMPERATURE)?,
+        None => g.t_aft,
+    };
+    let gamma = match a.gamma {
+        Some(v) => check_gamma("gamma", v)?,
+        None => g.gamma_air,
+    };
+    let gamma_e = match a.gamma_e {
+        Some(v) => check_gamma("gamma-e", v)?,
+        None => effective_gamma(&g.nasa, &g.products, t_aft, pe0, patm),
+    };
+    let design = FpcDesign {
+        pe0,
+        ps,
+        patm,
+        t_amb,
+        gamma,
+        gamma_e,
+        r_air: g.r_air,
+        r_e: g.r_e,
+        r_mix: g.r_mix,
+        t_aft,
+        e: rb::specific_energy_of_mixture(g.lhv, g.afr),
+        k: g.afr / (g.afr + 1.0),
+    };
+    let res = design.analyze().map_err(Failure::input)?;
+    if a.json {
+        let mut v = serde_json::to_value(&res).map_err(Failure::run)?;
+        v["inputs"] = serde_json::to_value(&design).map_err(Failure::run)?;
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&v).map_err(Failure::run)?
+        );
+    } else {
+        let p = |v: f64| format_si(v, D::PRESSURE);
+        println!("Riofrio & Barth closed forms (models.md §10)");
+        println!(
+            "  inputs: P_e0 = {}, P_s = {}, P_atm = {}, T_amb = {:.2} K",
+            p(pe0),
+            p(ps),
+            p(patm),
+            t_amb
+        );
+        println!(
+            "          T_AFT = {t_aft:.1} K, gamma = {gamma:.4}, gamma_e = {gamma_e:.4}, R_air = {:.2}, R_e = {:.2}, R_mix = {:.2} J/(kg K)",
+            g.r_air, g.r_e, g.r_mix
+        );
+        println!(
+            "          e = {:.1} kJ/kg mixture (LHV {:.2} MJ/kg, AFR {:.2})",
+            design.e / 1e3,
+            g.lhv / 1e6,
+            g.afr
+        );
+        println!("  eta_ke      (Eq. 2)  {:>8.2} %", res.eta_ke * 100.0);
+        println!("  eta_pe      (Eq. 7)  {:>8.2} %", res.eta_pe * 100.0);
+        println!("  eta_invest  (Eq. 8)  {:>8.2} %", res.eta_invest * 100.0);
+        println!("  eta_sys     (Eq. 10) {:>8.2} %", res.eta_sys * 100.0);
+        println!("  V_e0/V_c0   (Eq. 9)  {:>10.5}", res.volume_ratio);
+        println!("  V_ef/V_e0            {:>10.3}", res.expansion_ratio);
+        println!(
+            "  P_inj       (Eq. 20) {:>12} (T_inj = T_amb)",
+            p(res.p_inj)
+        );
+    }
+    Ok(())
+}
+
+fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
+    use Dimension as D;
+    let v = q("volume", &a.volume, D::VOLUME)?;
+    let p1 = q("from", &a.from, D::PRESSURE)?;
+    let p2 = q("to", &a.to, D::PRESSURE)?;
+    let patm = q("patm", &a.patm, D::PRESSURE)?;
+    let gamma = check_gamma("gamma", a.gamma)?;
+    for (n, x) in [("volume", v), ("from", p1), ("to", p2), ("patm", patm)] {
+        if !(x > 0.0) {
+            return Err(Failure::input(format!(
+                "--{n} = {x}: must be greater than zero"
+            )));
+        }
+    }
+    let e = rb::reservoir_energy_change(v, p1, p2, patm, gamma);
+    let mut out = json!({ "energy_stored": e, "volume": v, "p_from": p1, "p_to": p2, "patm": patm, "gamma": gamma });
+    let mut eta = None;
+    if let Some(m) = &a.fuel_mass {
+        let m = q("fuel-mass", m, D::MASS)?;
+        if !(m > 0.0) {
+            return Err(Failure::input(format!(
+                "--fuel-mass = {m}: must be greater than zero"
+            )));
+        }
+        let lhv = match &a.lhv {
+            Some(l) => q("lhv", l, D::SPECIFIC_ENERGY)?,
+            None => gas_defaults("C3H8", 298.15, patm)?.lhv,
+        };
+        let et = rb::eta_total(e, m, lhv);
+        out["eta_total"] = json!(et);
+        out["fuel_mass"] = json!(m);
+        out["lhv"] = json!(lhv);
+        eta = Some(et);
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).map_err(Failure::run)?
+        );
+    } else {
+        println!(
+            "Reservoir of {} from {} to {} (gamma = {gamma}, P_atm = {}):",
+            format_si(v, D::VOLUME),
+            format_si(p1, D::PRESSURE),
+            format_si(p2, D::PRESSURE),
+            format_si(patm, D::PRESSURE)
+        );
+        println!("  energy stored (Eq. 5)      {e:.6} J");
+        if let Some(et) = eta {
+            println!("  eta_total (Eq. 24)         {:.3} %", et * 100.0);
+        }
+    }
+    Ok(())
+}
+
+/// Run an `analyze` subcommand.
+pub fn run(a: Analyze) -> Result<(), Failure> {
+    match a {
+        Analyze::Fpc(a) => fpc(a),
+        Analyze::Reservoir(a) => reservoir(a),
+    }
+}

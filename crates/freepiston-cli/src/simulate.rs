@@ -1,0 +1,346 @@
+//! `freepiston simulate`: run a scenario and write `summary.json`, `timeseries.csv`,
+//! `events.csv`, `shots.csv` (repeated shots) and PNG/SVG plots into the output folder.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args as ClapArgs;
+use freepiston::fpc::{self, FpcRun, ShotMetrics};
+use freepiston::scenario::presets;
+use freepiston::Scenario;
+use freepiston_analysis::riofrio_barth::FpcDesign;
+use freepiston_report::{write_csv_rows, Table};
+use serde_json::{json, Value};
+
+use crate::{plots, Failure};
+
+/// Arguments of `simulate`.
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    /// A scenario file (TOML).
+    #[arg(conflicts_with = "preset")]
+    file: Option<PathBuf>,
+    /// A built-in scenario (see `freepiston presets`).
+    #[arg(long)]
+    preset: Option<String>,
+    /// Output folder (created if missing).
+    #[arg(long, required_unless_present = "print_scenario")]
+    out: Option<PathBuf>,
+    /// Print the scenario as an editable TOML file and exit.
+    #[arg(long)]
+    print_scenario: bool,
+    /// Override the number of shots.
+    #[arg(long)]
+    shots: Option<usize>,
+    /// Print only errors.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn scenario_text(a: &Args) -> Result<(String, String), Failure> {
+    match (&a.file, &a.preset) {
+        (Some(f), None) => std::fs::read_to_string(f)
+            .map(|t| (t, f.display().to_string()))
+            .map_err(|e| Failure::input(format!("cannot read {}: {e}", f.display()))),
+        (None, Some(p)) => presets::find(p)
+            .map(|p| (p.toml.to_string(), format!("preset {}", p.name)))
+            .map_err(Failure::input),
+        _ => Err(Failure::input(
+            "give a scenario file or --preset NAME (see `freepiston presets`)",
+        )),
+    }
+}
+
+/// Run the command.
+pub fn run(a: Args) -> Result<(), Failure> {
+    let (text, source) = scenario_text(&a)?;
+    if a.print_scenario {
+        print!("{text}");
+        return Ok(());
+    }
+    let scenario =
+        Scenario::from_toml(&text).map_err(|e| Failure::input(format!("{source}: {e}")))?;
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("out"));
+    std::fs::create_dir_all(&out)
+        .map_err(|e| Failure::run(format!("cannot create {}: {e}", out.display())))?;
+    match scenario {
+        Scenario::Fpc(mut s) => {
+            if let Some(n) = a.shots {
+                s.simulation.shots = n;
+                s.validate()
+                    .map_err(|e| Failure::input(format!("--shots: {e}")))?;
+            }
+            if !a.quiet {
+                eprintln!(
+                    "running {} ({} shot{}) ...",
+                    s.name,
+                    s.simulation.shots,
+                    if s.simulation.shots == 1 { "" } else { "s" }
+                );
+            }
+            let run = fpc::simulate(&s).map_err(|e| Failure::input(format!("{source}: {e}")))?;
+            let summary = write_fpc(&run, &out)?;
+            if !a.quiet {
+                print_fpc(&run, &summary, &out);
+            }
+            if let Some(e) = &run.failure {
+                return Err(Failure::run(format!(
+                    "the simulation failed: {e}\n  (the results computed before the failure are in {})",
+                    out.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn io<E: std::fmt::Display>(e: E) -> Failure {
+    Failure::run(e)
+}
+
+/// The closed forms evaluated with this model's gas values, for comparison with the simulation.
+fn closed_form(run: &FpcRun) -> Option<Value> {
+    let m = &run.model;
+    let s = &m.scenario;
+    let t_amb = s.ambient.temperature.si;
+    let gamma = m.air_medium.gamma(&m.air, t_amb);
+    let r_e = m.combustion_medium.gas_constant(&m.products);
+    // the effective exponent of the first shot's expansion is not known in closed form; use the
+    // products' gamma at the geometric mean of the flame and full-expansion temperatures
+    let g_e = m.combustion_medium.gamma(
+        &m.products,
+        (m.flame_temperature * t_amb).sqrt().max(1500.0),
+    );
+    let design = FpcDesign {
+        pe0: m.target_pressure,
+        ps: s.reservoir.pressure.si.max(s.ambient.pressure.si * 1.0001),
+        patm: s.ambient.pressure.si,
+        t_amb,
+        gamma,
+        gamma_e: g_e,
+        r_air: m.air_medium.gas_constant(&m.air),
+        r_e,
+        r_mix: m.combustion_medium.gas_constant(&m.charge),
+        t_aft: m.flame_temperature,
+        e: m.lhv / (1.0 + m.afr_stoich / s.combustion.equivalence_ratio),
+        k: 1.0 - m.fuel_fraction(),
+    };
+    let a = design.analyze().ok()?;
+    let mut v = serde_json::to_value(&a).ok()?;
+    v["inputs"] = serde_json::to_value(&design).ok()?;
+    Some(v)
+}
+
+fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
+    let m = &run.model;
+    let mut summary = json!({
+        "scenario": m.scenario.name,
+        "kind": m.scenario.kind,
+        "freepiston_version": env!("CARGO_PKG_VERSION"),
+        "status": if run.failure.is_some() { "failed" } else { "ok" },
+        "failure": run.failure.as_ref().map(|e| e.to_string()),
+        "design": {
+            "initial_position": m.x0,
+            "combustion_area": m.a_e,
+            "compressor_area": m.a_c,
+            "stroke": m.stroke,
+            "combustion_volume_initial": m.dead_e + m.a_e * m.x0,
+            "compressor_volume_initial": m.dead_c + m.a_c * (m.stroke - m.x0),
+            "initial_combustion_pressure": m.combustion_initial.pressure,
+            "initial_combustion_temperature": m.combustion_initial.temperature,
+            "target_pressure": m.target_pressure,
+            "flame_temperature": m.flame_temperature,
+            "lhv": m.lhv,
+            "stoichiometric_afr": m.afr_stoich,
+        },
+        "units": "SI (Pa, K, m, m^3, kg, J, s); efficiencies are fractions",
+    });
+    let first = run.shots.first().cloned().unwrap_or_default();
+    let top: &ShotMetrics = &first;
+    if let Value::Object(o) = serde_json::to_value(top).map_err(io)? {
+        for (k, v) in o {
+            summary[k] = v;
+        }
+    }
+    if run.shots.len() > 1 {
+        let fuel: f64 = run.shots.iter().map(|s| s.fuel_energy).sum();
+        let stored: f64 = run.shots.iter().map(|s| s.energy_stored).sum();
+        let last = run.shots.last().cloned().unwrap_or_default();
+        summary["run"] = json!({
+            "shots": run.shots.len(),
+            "reservoir_pressure_initial": first.reservoir_pressure_start,
+            "reservoir_pressure_final": last.reservoir_pressure_cooled,
+            "fuel_energy": fuel,
+            "energy_stored": stored,
+            "eta_total": if fuel > 0.0 { stored / fuel } else { 0.0 },
+            "energy_balance_residual": run.shots.iter().map(|s| s.energy_balance_residual).fold(0.0, f64::max),
+            "mass_balance_residual": run.shots.iter().map(|s| s.mass_balance_residual).fold(0.0, f64::max),
+            "simulated_time": run.shots.iter().map(|s| s.simulated_time).sum::<f64>(),
+            "wall_time": run.shots.iter().map(|s| s.wall_time).sum::<f64>(),
+        });
+        summary["shots"] = serde_json::to_value(&run.shots).map_err(io)?;
+        let headers: Vec<String> = [
+            "shot",
+            "fuel_energy [J]",
+            "delivered_mass [kg]",
+            "energy_stored [J]",
+            "eta_total [-]",
+            "eta_invest [-]",
+            "eta_sys [-]",
+            "reservoir_pressure_start [Pa]",
+            "reservoir_pressure_cooled [Pa]",
+            "arrival_speed [m/s]",
+            "reached_end",
+            "energy_balance_residual [-]",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let rows: Vec<Vec<String>> = run
+            .shots
+            .iter()
+            .map(|s| {
+                vec![
+                    s.shot.to_string(),
+                    s.fuel_energy.to_string(),
+                    s.delivered_mass.to_string(),
+                    s.energy_stored.to_string(),
+                    s.eta_total.to_string(),
+                    s.eta_invest.to_string(),
+                    s.eta_sys.to_string(),
+                    s.reservoir_pressure_start.to_string(),
+                    s.reservoir_pressure_cooled.to_string(),
+                    s.arrival_speed.to_string(),
+                    s.reached_end.to_string(),
+                    s.energy_balance_residual.to_string(),
+                ]
+            })
+            .collect();
+        write_csv_rows(&out.join("shots.csv"), &headers, &rows).map_err(io)?;
+    }
+    if let Some(cf) = closed_form(run) {
+        summary["closed_form"] = cf;
+    }
+    if let Some((c, o)) = &run.first {
+        let mut t = Table::new();
+        for (n, d) in c.names.iter().zip(&c.data) {
+            t.push(n.clone(), d.clone()).map_err(io)?;
+        }
+        t.write_csv(&out.join("timeseries.csv")).map_err(io)?;
+        summary["events"] = serde_json::to_value(&o.events).map_err(io)?;
+        let rows: Vec<Vec<String>> = o
+            .events
+            .iter()
+            .map(|e| {
+                vec![
+                    e.time.to_string(),
+                    e.element.clone(),
+                    serde_json::to_value(e.kind)
+                        .map(|v| v.as_str().unwrap_or("").to_string())
+                        .unwrap_or_default(),
+                    e.value.to_string(),
+                ]
+            })
+            .collect();
+        write_csv_rows(
+            &out.join("events.csv"),
+            &[
+                "time [s]".into(),
+                "element".into(),
+                "kind".into(),
+                "value [SI]".into(),
+            ],
+            &rows,
+        )
+        .map_err(io)?;
+    }
+    let text = serde_json::to_string_pretty(&summary).map_err(io)?;
+    std::fs::write(out.join("summary.json"), text).map_err(io)?;
+    plots::write_all(run, out).map_err(io)?;
+    Ok(summary)
+}
+
+fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
+    let s = &run.model.scenario;
+    let f = |k: &str| summary[k].as_f64().unwrap_or(f64::NAN);
+    println!("{} — {}", s.name, s.description);
+    println!(
+        "  start x0 = {:.3} mm, P = {:.1} kPa, T = {:.0} K; charge {:.4} mg with {:.4} mg fuel ({:.2} J)",
+        run.model.x0 * 1e3,
+        run.model.combustion_initial.pressure * 1e-3,
+        run.model.combustion_initial.temperature,
+        f("charge_mass") * 1e6,
+        f("fuel_mass") * 1e6,
+        f("fuel_energy")
+    );
+    println!(
+        "  full expansion {}: W_e = {:.4} J at V/V0 = {:.2}, t = {:.3} ms",
+        if summary["full_expansion_reached"].as_bool() == Some(true) {
+            "reached"
+        } else {
+            "not reached (work to the end of the stroke)"
+        },
+        f("expansion_work"),
+        f("expansion_ratio"),
+        f("full_expansion_time") * 1e3
+    );
+    println!(
+        "  peak piston speed {:.3} m/s; ended at {:.3} mm ({:.1} % of the travel), {}",
+        f("peak_piston_speed"),
+        f("end_position") * 1e3,
+        f("stroke_fraction") * 100.0,
+        summary["end_reason"].as_str().unwrap_or("")
+    );
+    println!(
+        "  delivered {:.4} mg of air; energy stored (Eq. 5) {:.4} J",
+        f("delivered_mass") * 1e6,
+        f("energy_stored")
+    );
+    println!(
+        "  eta_ke {:.2} %  eta_pe {:.2} %  eta_total {:.2} %  eta_invest {:.2} %  eta_sys {:.2} %",
+        f("eta_ke") * 100.0,
+        f("eta_pe") * 100.0,
+        f("eta_total") * 100.0,
+        f("eta_invest") * 100.0,
+        f("eta_sys") * 100.0
+    );
+    if let Some(cf) = summary.get("closed_form") {
+        println!(
+            "  closed forms (Eqs 2, 7, 8, 10): eta_ke {:.2} %  eta_pe {:.2} %  eta_invest {:.2} %  eta_sys {:.2} %",
+            cf["eta_ke"].as_f64().unwrap_or(f64::NAN) * 100.0,
+            cf["eta_pe"].as_f64().unwrap_or(f64::NAN) * 100.0,
+            cf["eta_invest"].as_f64().unwrap_or(f64::NAN) * 100.0,
+            cf["eta_sys"].as_f64().unwrap_or(f64::NAN) * 100.0
+        );
+    }
+    if let Some(r) = summary.get("run") {
+        println!(
+            "  {} shots: reservoir {:.1} → {:.1} kPa, {:.3} J stored of {:.2} J fuel ({:.2} %)",
+            r["shots"],
+            r["reservoir_pressure_initial"].as_f64().unwrap_or(0.0) * 1e-3,
+            r["reservoir_pressure_final"].as_f64().unwrap_or(0.0) * 1e-3,
+            r["energy_stored"].as_f64().unwrap_or(0.0),
+            r["fuel_energy"].as_f64().unwrap_or(0.0),
+            r["eta_total"].as_f64().unwrap_or(0.0) * 100.0
+        );
+    } else if run.model.scenario.reservoir.model
+        == freepiston::scenario::fpc::ReservoirModel::Finite
+    {
+        println!(
+            "  reservoir {:.2} → {:.2} kPa (cooled to ambient)",
+            f("reservoir_pressure_start") * 1e-3,
+            f("reservoir_pressure_cooled") * 1e-3
+        );
+    }
+    println!(
+        "  energy balance residual {:.2e}, mass balance residual {:.2e}; {:.2} ms simulated in {:.1} ms ({} steps)",
+        f("energy_balance_residual"),
+        f("mass_balance_residual"),
+        f("simulated_time") * 1e3,
+        f("wall_time") * 1e3,
+        summary["steps"]
+    );
+    println!(
+        "  wrote {}/summary.json, timeseries.csv, events.csv and plots (PNG + SVG)",
+        out.display()
+    );
+}
