@@ -623,6 +623,7 @@ impl FpcModel {
             t_end: s.end_time.map_or(0.2, |q| q.si),
             rtol: s.rtol,
             h0: 1e-9,
+            max_steps: s.max_steps,
             stop_rules,
             ..Default::default()
         }

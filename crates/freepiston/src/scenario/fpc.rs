@@ -318,6 +318,13 @@ pub struct Simulation {
     /// Number of shots (more than one needs a finite reservoir). Default 1.
     #[serde(default = "one_u")]
     pub shots: usize,
+    /// Largest number of integration steps per shot. Default 2,000,000.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: usize,
+}
+
+fn default_max_steps() -> usize {
+    2_000_000
 }
 
 fn stroke_end() -> Until {
@@ -337,6 +344,7 @@ impl Default for Simulation {
             until: Until::StrokeEnd,
             rtol: default_rtol(),
             shots: 1,
+            max_steps: default_max_steps(),
         }
     }
 }
@@ -346,6 +354,33 @@ fn pos(path: &str, v: f64) -> Result<f64, ScenarioError> {
         Ok(v)
     } else {
         Err(ScenarioError::invalid(path, v, "must be greater than zero"))
+    }
+}
+
+/// `pos` for a quantity: the message shows the value with its unit.
+fn pos_q<D: super::quantity::Dim>(path: &str, q: Q<D>) -> Result<f64, ScenarioError> {
+    if q.si.is_finite() && q.si > 0.0 {
+        Ok(q.si)
+    } else {
+        Err(ScenarioError::invalid(
+            path,
+            freepiston_units::format_si(q.si, D::DIM),
+            "must be greater than zero",
+        ))
+    }
+}
+
+/// `nonneg` for an optional quantity (absent = 0).
+fn nonneg_q<D: super::quantity::Dim>(path: &str, q: Option<Q<D>>) -> Result<f64, ScenarioError> {
+    let v = q.map_or(0.0, |q| q.si);
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(ScenarioError::invalid(
+            path,
+            freepiston_units::format_si(v, D::DIM),
+            "must be zero or greater",
+        ))
     }
 }
 
@@ -380,11 +415,11 @@ fn area_of(
                     "a rod diameter goes with `bore`, not with `area`",
                 ));
             }
-            pos(&format!("{path}.area"), a.si)
+            pos_q(&format!("{path}.area"), a)
         }
         (None, Some(b)) => {
-            let b = pos(&format!("{path}.bore"), b.si)?;
-            let d = nonneg(&format!("{path}.rod_diameter"), rod.map_or(0.0, |r| r.si))?;
+            let b = pos_q(&format!("{path}.bore"), b)?;
+            let d = nonneg_q(&format!("{path}.rod_diameter"), rod)?;
             if d >= b {
                 return Err(ScenarioError::invalid(
                     format!("{path}.rod_diameter"),
@@ -399,7 +434,7 @@ fn area_of(
 
 impl Valve {
     fn validate(&self, path: &str) -> Result<(), ScenarioError> {
-        pos(&format!("{path}.area"), self.area.si)?;
+        pos_q(&format!("{path}.area"), self.area)?;
         let cd = self.discharge_coefficient;
         if !(cd > 0.0 && cd <= 1.0) {
             return Err(ScenarioError::invalid(
@@ -408,13 +443,10 @@ impl Valve {
                 "must be greater than 0 and at most 1",
             ));
         }
-        nonneg(
-            &format!("{path}.cracking_pressure"),
-            self.cracking_pressure.map_or(0.0, |q| q.si),
-        )?;
-        pos(
+        nonneg_q(&format!("{path}.cracking_pressure"), self.cracking_pressure)?;
+        pos_q(
             &format!("{path}.opening_range"),
-            self.opening_range.map_or(1e3, |q| q.si),
+            self.opening_range.unwrap_or(Q::new(1e3)),
         )?;
         Ok(())
     }
@@ -444,11 +476,11 @@ impl FpcScenario {
     /// Check every field that can be checked without the gas model.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let a = &self.ambient;
-        pos("ambient.pressure", a.pressure.si)?;
-        pos("ambient.temperature", a.temperature.si)?;
+        pos_q("ambient.pressure", a.pressure)?;
+        pos_q("ambient.temperature", a.temperature)?;
         let p = &self.piston;
-        pos("piston.mass", p.mass.si)?;
-        let stroke = pos("piston.stroke", p.stroke.si)?;
+        pos_q("piston.mass", p.mass)?;
+        let stroke = pos_q("piston.stroke", p.stroke)?;
         if let Auto::Given(x0) = p.initial_position {
             if !(x0.si >= 0.0 && x0.si < stroke) {
                 return Err(ScenarioError::invalid(
@@ -458,14 +490,8 @@ impl FpcScenario {
                 ));
             }
         }
-        nonneg(
-            "piston.viscous_friction",
-            p.viscous_friction.map_or(0.0, |q| q.si),
-        )?;
-        nonneg(
-            "piston.coulomb_friction",
-            p.coulomb_friction.map_or(0.0, |q| q.si),
-        )?;
+        nonneg_q("piston.viscous_friction", p.viscous_friction)?;
+        nonneg_q("piston.coulomb_friction", p.coulomb_friction)?;
         if !(0.0..=1.0).contains(&p.restitution) {
             return Err(ScenarioError::invalid(
                 "piston.restitution",
@@ -475,10 +501,7 @@ impl FpcScenario {
         }
         let c = &self.combustion;
         self.combustion_area()?;
-        nonneg(
-            "combustion.dead_volume",
-            c.dead_volume.map_or(0.0, |q| q.si),
-        )?;
+        nonneg_q("combustion.dead_volume", c.dead_volume)?;
         if let Auto::Given(x0) = p.initial_position {
             if c.dead_volume.map_or(0.0, |q| q.si) + self.combustion_area()? * x0.si <= 0.0 {
                 return Err(ScenarioError::invalid(
@@ -505,7 +528,7 @@ impl FpcScenario {
             }
         }
         if let Some(r) = c.gas_constant {
-            pos("combustion.gas_constant", r.si)?;
+            pos_q("combustion.gas_constant", r)?;
         }
         if !(c.equivalence_ratio > 0.0 && c.equivalence_ratio <= 3.0) {
             return Err(ScenarioError::invalid(
@@ -516,7 +539,7 @@ impl FpcScenario {
         }
         match (c.start, c.initial_pressure) {
             (_, Auto::Given(q)) => {
-                pos("combustion.initial_pressure", q.si)?;
+                pos_q("combustion.initial_pressure", q)?;
             }
             (Start::Burned, Auto::Auto) => {
                 return Err(ScenarioError::invalid(
@@ -529,20 +552,17 @@ impl FpcScenario {
                 let t = c.target_pressure.ok_or(ScenarioError::Missing {
                     path: "combustion.target_pressure".into(),
                 })?;
-                pos("combustion.target_pressure", t.si)?;
+                pos_q("combustion.target_pressure", t)?;
             }
         }
         if let Some(Auto::Given(t)) = c.initial_temperature {
-            pos("combustion.initial_temperature", t.si)?;
+            pos_q("combustion.initial_temperature", t)?;
         }
         if let Some(t) = c.charge_temperature {
-            pos("combustion.charge_temperature", t.si)?;
+            pos_q("combustion.charge_temperature", t)?;
         }
-        nonneg("combustion.spark_time", c.spark_time.map_or(0.0, |q| q.si))?;
-        nonneg(
-            "combustion.burn_duration",
-            c.burn_duration.map_or(0.0, |q| q.si),
-        )?;
+        nonneg_q("combustion.spark_time", c.spark_time)?;
+        nonneg_q("combustion.burn_duration", c.burn_duration)?;
         pos("combustion.wiebe_a", c.wiebe_a.unwrap_or(6.908))?;
         nonneg("combustion.wiebe_m", c.wiebe_m.unwrap_or(2.0))?;
         c.intake_valve.validate("combustion.intake_valve")?;
@@ -550,7 +570,7 @@ impl FpcScenario {
         if k.enabled {
             self.compressor_area()?;
         }
-        pos("compressor.dead_volume", k.dead_volume.si)?;
+        pos_q("compressor.dead_volume", k.dead_volume)?;
         if let Some(g) = k.gamma {
             if !(g > 1.0 && g < 2.0) {
                 return Err(ScenarioError::invalid(
@@ -563,16 +583,16 @@ impl FpcScenario {
         k.inlet_valve.validate("compressor.inlet_valve")?;
         k.delivery_valve.validate("compressor.delivery_valve")?;
         let r = &self.reservoir;
-        pos("reservoir.pressure", r.pressure.si)?;
+        pos_q("reservoir.pressure", r.pressure)?;
         if let Some(t) = r.temperature {
-            pos("reservoir.temperature", t.si)?;
+            pos_q("reservoir.temperature", t)?;
         }
         match r.model {
             ReservoirModel::Finite => {
                 let v = r.volume.ok_or(ScenarioError::Missing {
                     path: "reservoir.volume".into(),
                 })?;
-                pos("reservoir.volume", v.si)?;
+                pos_q("reservoir.volume", v)?;
             }
             ReservoirModel::Held => {
                 if r.volume.is_some() {
@@ -584,16 +604,13 @@ impl FpcScenario {
                 }
             }
         }
-        nonneg(
-            "magnets.hold_force",
-            self.magnets.hold_force.map_or(0.0, |q| q.si),
-        )?;
-        pos(
+        nonneg_q("magnets.hold_force", self.magnets.hold_force)?;
+        pos_q(
             "magnets.decay_length",
-            self.magnets.decay_length.map_or(1e-3, |q| q.si),
+            self.magnets.decay_length.unwrap_or(Q::new(1e-3)),
         )?;
         let s = &self.simulation;
-        pos("simulation.end_time", s.end_time.map_or(0.2, |q| q.si))?;
+        pos_q("simulation.end_time", s.end_time.unwrap_or(Q::new(0.2)))?;
         if !(s.rtol >= 1e-13 && s.rtol <= 1e-3) {
             return Err(ScenarioError::invalid(
                 "simulation.rtol",
@@ -606,6 +623,13 @@ impl FpcScenario {
                 "simulation.shots",
                 s.shots,
                 "must lie in [1, 10000]",
+            ));
+        }
+        if s.max_steps < 10 {
+            return Err(ScenarioError::invalid(
+                "simulation.max_steps",
+                s.max_steps,
+                "must be at least 10",
             ));
         }
         if s.shots > 1 && r.model != ReservoirModel::Finite {

@@ -23,7 +23,7 @@ pub enum ScenarioError {
         message: String,
     },
     /// A field has a value that is not allowed.
-    #[error("`{path}` = {value}: {allowed}")]
+    #[error("`{path}`{}: {allowed}", if value.is_empty() { String::new() } else { format!(" = {value}") })]
     Invalid {
         /// Dotted path of the field (`combustion.area`).
         path: String,
@@ -153,7 +153,7 @@ fn classify(path: &str, msg: &str) -> ScenarioError {
             format!("one of {}{hint}", allowed.join(", ")),
         );
     }
-    ScenarioError::invalid(path, "(as written)", msg.to_string())
+    ScenarioError::invalid(path, "", msg.to_string())
 }
 
 /// The `kind` of a scenario file, read before the full schema.

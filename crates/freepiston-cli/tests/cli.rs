@@ -1,0 +1,336 @@
+//! Runs the real `freepiston` binary in temporary folders, as a user would.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_freepiston"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("freepiston-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn preset_text(name: &str) -> String {
+    let o = bin()
+        .args(["simulate", "--preset", name, "--print-scenario"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// Run `simulate` on an edited copy of the riofrio-barth preset; return exit code and message.
+fn simulate_edited(tag: &str, from: &str, to: &str) -> (i32, String) {
+    let dir = tmp(tag);
+    let base = preset_text("riofrio-barth");
+    assert!(base.contains(from), "preset has no line {from:?}");
+    let file = dir.join("s.toml");
+    std::fs::write(&file, base.replacen(from, to, 1)).unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    (o.status.code().unwrap_or(-1), text(&o))
+}
+
+#[test]
+fn presets_lists_the_built_in_scenarios() {
+    let o = bin().arg("presets").output().unwrap();
+    assert!(o.status.success());
+    let t = text(&o);
+    for p in [
+        "riofrio-barth",
+        "riofrio-barth-experiment",
+        "riofrio-barth-experiment-run",
+    ] {
+        assert!(t.contains(p), "{t}");
+    }
+}
+
+fn check_outputs(dir: &Path) -> serde_json::Value {
+    for f in [
+        "summary.json",
+        "timeseries.csv",
+        "events.csv",
+        "pressures.png",
+        "pressures.svg",
+        "pv_combustion.png",
+        "pv_compressor.svg",
+        "piston.png",
+        "reservoir.png",
+    ] {
+        let p = dir.join(f);
+        assert!(
+            p.metadata().map(|m| m.len() > 100).unwrap_or(false),
+            "{f} missing or empty"
+        );
+    }
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    assert!(!csv.to_lowercase().contains("nan"), "NaN in timeseries.csv");
+    let header = csv.lines().next().unwrap();
+    for c in [
+        "time [s]",
+        "chamber.combustion.pressure [Pa]",
+        "body.piston.velocity [m/s]",
+    ] {
+        assert!(header.contains(c), "{c} not in the header");
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for k in [
+        "energy_balance_residual",
+        "mass_balance_residual",
+        "peak_piston_speed",
+        "eta_ke",
+        "energy_stored",
+        "eta_total",
+        "eta_invest",
+        "eta_sys",
+        "simulated_time",
+        "wall_time",
+    ] {
+        let v = s[k]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{k} missing or not a number"));
+        assert!(v.is_finite(), "{k}");
+    }
+    assert!(s["energy_balance_residual"].as_f64().unwrap() < 1e-6);
+    assert!(s["mass_balance_residual"].as_f64().unwrap() < 1e-6);
+    s
+}
+
+#[test]
+fn simulate_preset_writes_summary_timeseries_and_plots() {
+    let dir = tmp("preset");
+    let o = bin()
+        .args(["simulate", "--preset", "riofrio-barth", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let s = check_outputs(&dir);
+    assert_eq!(s["status"], "ok");
+    assert!(text(&o).contains("eta_sys"));
+}
+
+#[test]
+fn a_printed_scenario_runs_as_a_file() {
+    let dir = tmp("file");
+    let file = dir.join("experiment.toml");
+    std::fs::write(&file, preset_text("riofrio-barth-experiment")).unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    check_outputs(&dir.join("out"));
+}
+
+#[test]
+fn a_typo_gets_exit_2_and_the_nearest_field_name() {
+    let (code, msg) = simulate_edited("typo", "mass = \"250 g\"", "masss = \"250 g\"");
+    assert_eq!(code, 2, "{msg}");
+    assert!(
+        msg.contains("piston.masss") && msg.contains("did you mean `mass`"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_missing_field_is_named() {
+    let (code, msg) = simulate_edited("missing", "mass = \"250 g\"\n", "");
+    assert_eq!(code, 2, "{msg}");
+    assert!(msg.contains("missing field `piston.mass`"), "{msg}");
+}
+
+#[test]
+fn a_negative_mass_is_refused_with_value_and_range() {
+    let (code, msg) = simulate_edited("negative", "mass = \"250 g\"", "mass = \"-250 g\"");
+    assert_eq!(code, 2, "{msg}");
+    assert!(
+        msg.contains("piston.mass") && msg.contains("-250 g") && msg.contains("greater than zero"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_unit_that_does_not_fit_is_refused() {
+    let (code, msg) = simulate_edited("unit", "mass = \"250 g\"", "mass = \"250 mm\"");
+    assert_eq!(code, 2, "{msg}");
+    assert!(
+        msg.contains("piston.mass") && msg.contains("is a length, expected a mass"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn an_impossible_geometry_is_refused() {
+    let (code, msg) = simulate_edited(
+        "geometry",
+        "initial_position = \"matched\"",
+        "initial_position = \"150 mm\"",
+    );
+    assert_eq!(code, 2, "{msg}");
+    assert!(
+        msg.contains("piston.initial_position") && msg.contains("101.6 mm"),
+        "{msg}"
+    );
+    let (code, msg) = simulate_edited(
+        "rod",
+        "area = \"2.85 cm^2\"           # a 3/4 in bore",
+        "bore = \"10 mm\"\nrod_diameter = \"12 mm\"",
+    );
+    assert_eq!(code, 2, "{msg}");
+    assert!(
+        msg.contains("compressor.rod_diameter") && msg.contains("smaller than the bore"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn an_unknown_preset_suggests_the_nearest() {
+    let o = bin()
+        .args(["simulate", "--preset", "riofrio-bart", "--out", "x"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("did you mean \"riofrio-barth\""),
+        "{}",
+        text(&o)
+    );
+}
+
+#[test]
+fn a_solver_failure_exits_1_and_keeps_what_was_computed() {
+    let dir = tmp("fail");
+    let base = preset_text("riofrio-barth");
+    let file = dir.join("s.toml");
+    std::fs::write(
+        &file,
+        base.replacen("rtol = 1e-9", "rtol = 1e-9\nmax_steps = 50", 1),
+    )
+    .unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("t = "), "{}", text(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["status"], "failed");
+    assert!(s["failure"].as_str().unwrap().contains("t = "));
+    let csv = std::fs::read_to_string(dir.join("out/timeseries.csv")).unwrap();
+    assert!(
+        csv.lines().count() > 10,
+        "the partial time series is written"
+    );
+}
+
+#[test]
+fn analyze_fpc_json_has_the_documented_keys() {
+    let o = bin()
+        .args([
+            "analyze",
+            "fpc",
+            "--pe0",
+            "3548kPa",
+            "--ps",
+            "653 kPa",
+            "--t-aft",
+            "2903 K",
+            "--gamma",
+            "1.398",
+            "--gamma-e",
+            "1.249",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in [
+        "eta_ke",
+        "eta_pe",
+        "eta_invest",
+        "eta_sys",
+        "volume_ratio",
+        "p_inj",
+    ] {
+        assert!(v[k].as_f64().is_some(), "{k}");
+    }
+    // models.md §10: η_PE = 0.4208 at 653 kPa with γ = 1.398 (4 digits); V_e0/V_c0 = 0.04454
+    // with the paper's gas values (R_e here comes from dry air, 292.4 vs 293.6, which does not
+    // enter Eq. 9); η_sys at T_AFT = 2903 K is 17.3 %, within 0.3 % with dry-air gas constants.
+    assert!((v["eta_pe"].as_f64().unwrap() - 0.4208).abs() < 1e-4);
+    assert!((v["volume_ratio"].as_f64().unwrap() - 0.04454).abs() < 1e-4);
+    assert!((v["eta_sys"].as_f64().unwrap() - 0.173).abs() < 0.003);
+}
+
+#[test]
+fn analyze_reservoir_reproduces_the_published_shot() {
+    // models.md §10: 2.48337 J with γ = 1.4 and P_atm = 101.0 kPa; η_total 5.103 %.
+    let o = bin()
+        .args([
+            "analyze",
+            "reservoir",
+            "--volume",
+            "186.6 mL",
+            "--from",
+            "222.75 kPa",
+            "--to",
+            "235 kPa",
+            "--gamma",
+            "1.4",
+            "--patm",
+            "101.0 kPa",
+            "--fuel-mass",
+            "1.05e-6 kg",
+            "--lhv",
+            "46.35 MJ/kg",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((v["energy_stored"].as_f64().unwrap() / 2.48337 - 1.0).abs() < 1e-5);
+    assert!((v["eta_total"].as_f64().unwrap() - 0.05103).abs() < 1e-5);
+}
+
+#[test]
+fn analyze_refuses_a_unit_that_does_not_fit() {
+    let o = bin()
+        .args(["analyze", "fpc", "--pe0", "3548 mm", "--ps", "653 kPa"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("--pe0") && text(&o).contains("expected a pressure"),
+        "{}",
+        text(&o)
+    );
+}

@@ -1,0 +1,230 @@
+//! Physical checks of the network engine against analytic solutions.
+
+use std::sync::Arc;
+
+use freepiston::network::*;
+use freepiston::solver::{run, SolverOptions};
+use freepiston_gas::{dry_air_mole_fractions, Medium, PerfectGas, SpeciesSet};
+
+fn air_set() -> (SpeciesSet, Vec<f64>) {
+    let set = SpeciesSet::builtin()
+        .subset(&["N2", "O2", "AR", "CO2"])
+        .unwrap();
+    let y = set
+        .mass_fractions_from_moles(&dry_air_mole_fractions())
+        .unwrap();
+    (set, y)
+}
+
+/// A body on a linear spring oscillates at `f = √(k/m)/2π`. The period is measured between
+/// successive turning points found by the root finder; with rtol 1e-10 the event times are
+/// accurate to ~1e-10 relative, so 1e-7 leaves margin. Energy is conserved to the tolerance.
+#[test]
+fn spring_mass_oscillates_at_its_natural_frequency() {
+    let (set, _) = air_set();
+    let mut net = Network::new(set);
+    let (k, m) = (1800.0, 0.005);
+    let b = net.add_body(Body::new("piston", m, 0.003, 0.0).unwrap());
+    net.add_force("spring", b, LinearSpring::new("spring", k, 0.0).unwrap());
+    net.observers.push(Observer::TurningPoint {
+        name: "tp".into(),
+        body: b,
+    });
+    net.finalize().unwrap();
+    let f0 = (k / m).sqrt() / (2.0 * std::f64::consts::PI);
+    let opts = SolverOptions {
+        t_end: 5.2 / f0,
+        rtol: 1e-10,
+        ..Default::default()
+    };
+    let out = run(&net, &opts).unwrap();
+    assert!(out.failure.is_none());
+    let tps: Vec<f64> = out
+        .events
+        .iter()
+        .filter(|e| e.element == "tp")
+        .map(|e| e.time)
+        .collect();
+    assert!(tps.len() >= 9, "{tps:?}");
+    // turning points come every half period
+    let period = 2.0 * (tps[tps.len() - 1] - tps[0]) / (tps.len() - 1) as f64;
+    let f = 1.0 / period;
+    assert!((f / f0 - 1.0).abs() < 1e-7, "f = {f} Hz, expected {f0} Hz");
+    assert!((f0 - 95.49).abs() < 0.01, "models.md §11: 95.49 Hz");
+    let (_, y) = out.last();
+    let e0 = net.stored_energy(&out.states[0]).total();
+    let e1 = net.stored_energy(y).total();
+    assert!(((e1 - e0) / e0).abs() < 1e-7);
+}
+
+/// Two rigid chambers of a calorically perfect gas joined by an orifice end at equal pressure.
+/// With constant `cv`, `Σ p V/(γ−1)` is the sensible internal energy and is conserved, so the
+/// final pressure is `Σ p_i V_i / Σ V_i` whatever the temperatures (an exact result). The
+/// integration is tight (rtol 1e-10), so 1e-7 relative is a safe bound; the pressures must agree
+/// to 1e-6 once the flow has died out (the linearised flow decays exponentially).
+#[test]
+fn two_chambers_joined_by_an_orifice_end_at_equal_pressure() {
+    let (set, y) = air_set();
+    let gas: Arc<dyn Medium> = Arc::new(PerfectGas::new(set.clone(), 1.4, 287.0).unwrap());
+    let mut net = Network::new(set);
+    let (va, vb) = (1e-4, 3e-4);
+    let a = net.add_chamber(
+        Chamber::new(
+            "a",
+            gas.clone(),
+            VolumeLaw::fixed(va),
+            GasState {
+                pressure: 4e5,
+                temperature: 300.0,
+                mass_fractions: y.clone(),
+            },
+        )
+        .unwrap(),
+    );
+    let b = net.add_chamber(
+        Chamber::new(
+            "b",
+            gas.clone(),
+            VolumeLaw::fixed(vb),
+            GasState {
+                pressure: 1e5,
+                temperature: 450.0,
+                mass_fractions: y.clone(),
+            },
+        )
+        .unwrap(),
+    );
+    net.add_flow(
+        "orifice",
+        a,
+        b,
+        IsentropicOrifice::new("orifice", 2e-6, 0.8).unwrap(),
+    );
+    net.finalize().unwrap();
+    let out = run(
+        &net,
+        &SolverOptions {
+            t_end: 2.0,
+            rtol: 1e-10,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    let (t, yend) = out.last();
+    net.eval(t, yend, out.modes.last().unwrap(), None).unwrap();
+    let e = net.last_eval();
+    let (pa, pb) = (e.chambers[0].pressure, e.chambers[1].pressure);
+    let expected = (4e5 * va + 1e5 * vb) / (va + vb);
+    assert!(((pa - pb) / pb).abs() < 1e-6, "pa = {pa}, pb = {pb}");
+    assert!((pa / expected - 1.0).abs() < 1e-7, "{pa} vs {expected}");
+    // mass and energy are conserved exactly by construction (linear invariants of RK)
+    let (m0, _) = net.mass_account(&out.states[0]);
+    let (m1, _) = net.mass_account(yend);
+    assert!(((m1 - m0) / m0).abs() < 1e-13);
+    let u0 = net.stored_energy(&out.states[0]).internal;
+    let u1 = net.stored_energy(yend).internal;
+    assert!(((u1 - u0) / u0).abs() < 1e-12);
+}
+
+/// A sealed gas spring (piston on a chamber of perfect gas) conserves energy and returns to its
+/// start: a check of the pressure force `F = p ∂V/∂x` against the first law `dU = −p dV`.
+#[test]
+fn sealed_gas_spring_conserves_energy() {
+    let (set, y) = air_set();
+    let gas: Arc<dyn Medium> = Arc::new(PerfectGas::new(set.clone(), 1.4, 287.0).unwrap());
+    let mut net = Network::new(set);
+    let body = net.add_body(Body::new("piston", 0.01, 0.0, 5.0).unwrap());
+    let area = 5e-5;
+    let atm = net.add_boundary(
+        Boundary::new(
+            "atm",
+            gas.clone(),
+            GasState {
+                pressure: 1e5,
+                temperature: 300.0,
+                mass_fractions: y.clone(),
+            },
+            vec![(body, area)],
+        )
+        .unwrap(),
+    );
+    let _ = atm;
+    net.add_chamber(
+        Chamber::new(
+            "spring",
+            gas,
+            VolumeLaw {
+                v0: 1e-6,
+                terms: vec![(body, -area)],
+            },
+            GasState {
+                pressure: 1e5,
+                temperature: 300.0,
+                mass_fractions: y,
+            },
+        )
+        .unwrap(),
+    );
+    net.finalize().unwrap();
+    let out = run(
+        &net,
+        &SolverOptions {
+            t_end: 0.02,
+            rtol: 1e-10,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(out.failure.is_none());
+    for y in &out.states {
+        let e0 = net.stored_energy(&out.states[0]).total();
+        let res = net.stored_energy(y).total() - e0 - net.boundary_energy(y).net_input();
+        // the kinetic energy is 0.125 J; 1e-8 J is 1e-7 of it (rtol 1e-10 per step)
+        assert!(res.abs() < 1e-8, "{res}");
+    }
+}
+
+/// A piston driven into a gas cushion hard enough to heat it beyond the gas data fails with an
+/// error that names the chamber and the time, and keeps the states computed before.
+#[test]
+fn a_non_physical_state_is_reported_with_element_and_time() {
+    let (set, y) = air_set();
+    let gas: Arc<dyn Medium> = Arc::new(freepiston_gas::IdealGasMixture::new(set.clone()));
+    let mut net = Network::new(set);
+    let body = net.add_body(Body::new("piston", 0.01, 0.0, 50.0).unwrap());
+    let area = 1e-4;
+    net.add_chamber(
+        Chamber::new(
+            "cushion",
+            gas,
+            VolumeLaw {
+                v0: 1e-6,
+                terms: vec![(body, -area)],
+            },
+            GasState {
+                pressure: 1e5,
+                temperature: 300.0,
+                mass_fractions: y,
+            },
+        )
+        .unwrap(),
+    );
+    net.finalize().unwrap();
+    let out = run(
+        &net,
+        &SolverOptions {
+            t_end: 0.01,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let err = out.failure.expect("the run must fail");
+    let msg = err.to_string();
+    assert!(msg.contains("cushion") && msg.contains("t = "), "{msg}");
+    assert!(
+        out.times.len() > 3,
+        "the states before the failure are kept"
+    );
+    assert!(out.states.iter().all(|s| s.iter().all(|v| v.is_finite())));
+}

@@ -1,0 +1,198 @@
+//! Checks of the free-piston-compressor simulation against Riofrio & Barth's closed forms.
+
+use freepiston::fpc::{simulate, ShotMetrics};
+use freepiston::scenario::presets;
+use freepiston::Scenario;
+use freepiston_analysis::riofrio_barth as rb;
+
+fn fpc(text: &str) -> Box<freepiston::scenario::FpcScenario> {
+    match Scenario::from_toml(text).unwrap() {
+        Scenario::Fpc(s) => s,
+    }
+}
+
+/// A purely inertial load: no compressor, no valves, no magnets, no friction; the atmosphere
+/// acts on the back of the piston. `gas` selects the medium of the products.
+fn inertial(gas: &str) -> String {
+    format!(
+        r#"
+kind = "free-piston-compressor"
+name = "inertial"
+[ambient]
+pressure = "101.325 kPa"
+temperature = "298.15 K"
+[piston]
+mass = "250 g"
+stroke = "200 mm"
+initial_position = "2.48 mm"
+[combustion]
+area = "5.07 cm^2"
+{gas}
+fuel = "C3H8"
+start = "burned"
+initial_pressure = "3548 kPa"
+initial_temperature = "2903 K"
+[combustion.intake_valve]
+enabled = false
+area = "30 mm^2"
+[compressor]
+enabled = false
+dead_volume = "1 mL"
+[compressor.inlet_valve]
+area = "30 mm^2"
+[compressor.delivery_valve]
+area = "30 mm^2"
+[reservoir]
+model = "held"
+pressure = "653 kPa"
+[simulation]
+end_time = "30 ms"
+until = "end-time"
+rtol = 1e-10
+"#
+    )
+}
+
+fn one_shot(
+    text: &str,
+) -> (
+    Box<freepiston::scenario::FpcScenario>,
+    ShotMetrics,
+    freepiston::fpc::FpcRun,
+) {
+    let s = fpc(text);
+    let run = simulate(&s).unwrap();
+    assert!(run.failure.is_none(), "{:?}", run.failure);
+    let m = run.shots[0].clone();
+    (s, m, run)
+}
+
+/// With the calorically perfect gas (γ_e = 1.249) the kinetic energy at full expansion equals
+/// Eq. 1, and the simulated η_KE equals Eq. 2. Both are the same integral evaluated two ways
+/// (a 10⁻¹⁰ integration against a closed form), so the issue's 0.1 % bound is loose; the event
+/// time of full expansion is found to ~1e-12 s.
+#[test]
+fn inertial_load_kinetic_energy_equals_eq1_and_eta_ke_equals_eq2() {
+    let (_, m, run) = one_shot(&inertial("gas = \"perfect\"\ngamma = 1.249"));
+    assert!(m.full_expansion_reached);
+    let md = &run.model;
+    let ve0 = md.a_e * md.x0;
+    let pe0 = 3548e3;
+    let patm = 101_325.0;
+    let w1 = rb::expansion_work_full(pe0, ve0, 1.249, patm);
+    let ke = m.kinetic_energy_at_full_expansion;
+    assert!((ke / w1 - 1.0).abs() < 1e-3, "KE {ke} J vs Eq. 1 {w1} J");
+    assert!(
+        (ke / w1 - 1.0).abs() < 1e-6,
+        "tighter: KE {ke} J vs Eq. 1 {w1} J"
+    );
+    // Eq. 2 with this run's own gas constant, flame temperature and e = m_fuel LHV / m_e0
+    let r_e = md.combustion_medium.gas_constant(&md.products);
+    let e = m.fuel_energy / m.charge_mass;
+    let eta2 = rb::eta_ke(pe0, patm, 1.249, r_e, 2903.0, e);
+    assert!(
+        (m.eta_ke / eta2 - 1.0).abs() < 1e-3,
+        "eta_ke {} vs Eq. 2 {}",
+        m.eta_ke,
+        eta2
+    );
+    assert!(
+        m.energy_balance_residual < 1e-6,
+        "{}",
+        m.energy_balance_residual
+    );
+    assert!(m.mass_balance_residual < 1e-12);
+    // V_ef/V_e0 = (P_e0/P_atm)^(1/γ_e) = 17.23 (models.md §10 prints 17.24, the rounding of 17.2347)
+    assert!((m.expansion_ratio - (pe0 / patm).powf(1.0 / 1.249)).abs() < 1e-6);
+}
+
+/// The same shot with NASA-7 products: the temperature-dependent γ changes the work. Measured:
+/// η_KE = 0.4820 against Eq. 2's 0.4814 with γ_e = 1.249, a shift of +0.11 % — the paper's
+/// γ_e is an apt effective exponent for an expansion from 2903 K to 1 atm. The bound (2 %)
+/// catches a regression of the gas model; the audit must still close.
+#[test]
+fn inertial_load_with_nasa7_products_moves_eta_ke_by_about_a_tenth_of_a_percent() {
+    let (_, m, run) = one_shot(&inertial("gas = \"nasa7\""));
+    let md = &run.model;
+    let r_e = md.combustion_medium.gas_constant(&md.products);
+    let e = m.fuel_energy / m.charge_mass;
+    let eta2 = rb::eta_ke(3548e3, 101_325.0, 1.249, r_e, 2903.0, e);
+    let shift = m.eta_ke / eta2 - 1.0;
+    eprintln!(
+        "NASA-7 eta_ke = {:.4}, Eq. 2 (gamma_e 1.249) = {:.4}, shift {:+.2} %",
+        m.eta_ke,
+        eta2,
+        shift * 100.0
+    );
+    assert!(shift.abs() < 0.02, "{shift}");
+    assert!((m.kinetic_energy_at_full_expansion / m.expansion_work - 1.0).abs() < 1e-6);
+    assert!(m.energy_balance_residual < 1e-6);
+}
+
+/// The matched design (Eq. 9 with the actual initial compressor volume) uses up its kinetic
+/// energy on the compressor: it reaches the far end of its travel with almost no speed. The
+/// breathe-in and delivery valves cost a little work, so the piston stops just short of the
+/// end (or arrives slowly); both are "almost no speed" against a peak of ~7 m/s.
+#[test]
+fn matched_design_arrives_with_almost_no_speed() {
+    let s = match presets::load("riofrio-barth").unwrap() {
+        Scenario::Fpc(s) => s,
+    };
+    let run = simulate(&s).unwrap();
+    let m = &run.shots[0];
+    assert!(run.failure.is_none());
+    assert!(
+        m.stroke_fraction > 0.97,
+        "stopped at {:.3} of the travel",
+        m.stroke_fraction
+    );
+    assert!(
+        m.arrival_speed < 0.05 * m.peak_piston_speed,
+        "arrived at {} m/s",
+        m.arrival_speed
+    );
+    assert!(
+        m.energy_balance_residual < 1e-6,
+        "{}",
+        m.energy_balance_residual
+    );
+    assert!(m.mass_balance_residual < 1e-12);
+    // published ranges (models.md §10): η_KE 0.38–0.48 and η_sys 13.1–17.3 % over
+    // T_AFT = 2300–2903 K; the NASA-7 run sits at the hot end.
+    assert!(m.eta_ke > 0.38 && m.eta_ke < 0.50, "{}", m.eta_ke);
+    assert!(m.eta_sys > 0.12 && m.eta_sys < 0.18, "{}", m.eta_sys);
+    // A mismatched start (V_c0 = A_c l_c, the common mistake models.md warns of) arrives fast.
+    let mut wrong = s.clone();
+    wrong.piston.initial_position = freepiston::scenario::quantity::Auto::Given(
+        freepiston::scenario::quantity::Q::new(run.model.x0 * 1.3),
+    );
+    let w = simulate(&wrong).unwrap();
+    assert!(
+        w.shots[0].reached_end && w.shots[0].arrival_speed > 0.2 * w.shots[0].peak_piston_speed
+    );
+}
+
+/// The bench-top prototype's efficient shot: the reservoir pressure rise and efficiencies land
+/// near the paper's (222.75 → 235 kPa, η_total 5.10 %, η_invest 39 %, η_sys 1.99 %). The model
+/// has no heat loss or leakage, so it is not expected to match closely; the bands below are
+/// ±25 % of the published values.
+#[test]
+fn prototype_shot_is_near_the_published_measurement() {
+    let s = match presets::load("riofrio-barth-experiment").unwrap() {
+        Scenario::Fpc(s) => s,
+    };
+    let run = simulate(&s).unwrap();
+    assert!(run.failure.is_none());
+    let m = &run.shots[0];
+    // 1.05e-6 kg of propane (Eq. 23 with the Eq. 20 injection pressure)
+    assert!(
+        (m.fuel_mass / 1.05e-6 - 1.0).abs() < 0.01,
+        "{}",
+        m.fuel_mass
+    );
+    let rise = m.reservoir_pressure_cooled - 222.75e3;
+    assert!((rise / 12.25e3 - 1.0).abs() < 0.25, "rise {rise} Pa");
+    assert!((m.eta_total / 0.0510 - 1.0).abs() < 0.25, "{}", m.eta_total);
+    assert!((m.eta_invest / 0.39 - 1.0).abs() < 0.25, "{}", m.eta_invest);
+    assert!(m.energy_balance_residual < 1e-6);
+}
