@@ -35,7 +35,7 @@ pub struct FpcArgs {
     /// Ratio of specific heats of air [default: gas model at T_amb].
     #[arg(long)]
     gamma: Option<f64>,
-    /// Effective ratio of specific heats of the products [default: the NASA-7 isentrope from (T_AFT, P_e0) to P_atm].
+    /// Ratio of specific heats of the products [default: the constant value that reproduces the NASA-7 expansion work from (T_AFT, P_e0) to P_atm].
     #[arg(long)]
     gamma_e: Option<f64>,
     /// Atmospheric pressure [default: 101.325 kPa].
@@ -138,26 +138,6 @@ fn gas_defaults(fuel: &str, t_amb: f64, patm: f64) -> Result<GasDefaults, Failur
     })
 }
 
-/// Effective isentropic exponent of the products from `(t0, p0)` to `p1`:
-/// `γ_eff = ln(p0/p1) / ln(v1/v0)` along the NASA-7 isentrope, so that `p v^γ_eff` joins the
-/// two end states exactly.
-fn effective_gamma(m: &dyn Medium, y: &[f64], t0: f64, p0: f64, p1: f64) -> f64 {
-    let s0 = m.s(y, t0, p0);
-    let (mut lo, mut hi) = (20.0_f64, t0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if m.s(y, mid, p1) < s0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let t1 = 0.5 * (lo + hi);
-    let v0 = t0 / p0;
-    let v1 = t1 / p1;
-    (p0 / p1).ln() / (v1 / v0).ln()
-}
-
 fn fpc(a: FpcArgs) -> Result<(), Failure> {
     use Dimension as D;
     let pe0 = q("pe0", &a.pe0, D::PRESSURE)?;
@@ -175,7 +155,7 @@ fn fpc(a: FpcArgs) -> Result<(), Failure> {
     };
     let gamma_e = match a.gamma_e {
         Some(v) => check_gamma("gamma-e", v)?,
-        None => effective_gamma(&g.nasa, &g.products, t_aft, pe0, patm),
+        None => freepiston::fpc::work_equivalent_exponent(&g.nasa, &g.products, t_aft, pe0, patm),
     };
     let design = FpcDesign {
         pe0,
@@ -241,7 +221,7 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
     let patm = q("patm", &a.patm, D::PRESSURE)?;
     let gamma = check_gamma("gamma", a.gamma)?;
     for (n, x) in [("volume", v), ("from", p1), ("to", p2), ("patm", patm)] {
-        if !(x > 0.0) {
+        if x.is_nan() || x <= 0.0 {
             return Err(Failure::input(format!(
                 "--{n} = {x}: must be greater than zero"
             )));
@@ -252,7 +232,7 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
     let mut eta = None;
     if let Some(m) = &a.fuel_mass {
         let m = q("fuel-mass", m, D::MASS)?;
-        if !(m > 0.0) {
+        if m.is_nan() || m <= 0.0 {
             return Err(Failure::input(format!(
                 "--fuel-mass = {m}: must be greater than zero"
             )));

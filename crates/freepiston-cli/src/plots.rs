@@ -12,6 +12,17 @@ fn col(c: &Columns, name: &str, scale: f64) -> Vec<f64> {
         .unwrap_or_default()
 }
 
+/// The highest pressure the compressor can deliver against: adiabatic compression of the whole
+/// compressor volume into its dead volume, `p_atm ((V_dead + V_swept)/V_dead)^γ` [Pa].
+pub fn reservoir_limit(run: &FpcRun) -> f64 {
+    let m = &run.model;
+    let s = &m.scenario;
+    let t = s.ambient.temperature.si;
+    let g = m.air_medium.gamma(&m.air, t);
+    let swept = m.a_c * (m.stroke - m.x0);
+    s.ambient.pressure.si * ((m.dead_c + swept) / m.dead_c).powf(g)
+}
+
 /// Write every plot of the run into `dir`; returns the files written.
 pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
     let mut files = Vec::new();
@@ -101,7 +112,11 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
         let fig = Figure::new(format!("{name}: reservoir pressure over repeated shots"))
             .with_panel(
                 Panel::new("", "shot", "reservoir pressure after cooling [kPa]")
-                    .with_series(Series::points("", n.clone(), pc)),
+                    .with_series(Series::points("simulated", n.clone(), pc))
+                    .with_hline(
+                        reservoir_limit(run) * 1e-3,
+                        "dead-volume limit p_atm (V_total/V_dead)^gamma",
+                    ),
             )
             .with_panel(
                 Panel::new("", "shot", "eta_total [%]").with_series(Series::points(

@@ -104,15 +104,28 @@ fn closed_form(run: &FpcRun) -> Option<Value> {
     let t_amb = s.ambient.temperature.si;
     let gamma = m.air_medium.gamma(&m.air, t_amb);
     let r_e = m.combustion_medium.gas_constant(&m.products);
-    // the effective exponent of the first shot's expansion is not known in closed form; use the
-    // products' gamma at the geometric mean of the flame and full-expansion temperatures
-    let g_e = m.combustion_medium.gamma(
+    // the constant gamma_e that gives the gas model's expansion work in Eq. 1
+    let g_e = fpc::work_equivalent_exponent(
+        m.combustion_medium.as_ref(),
         &m.products,
-        (m.flame_temperature * t_amb).sqrt().max(1500.0),
+        m.flame_temperature,
+        m.target_pressure,
+        s.ambient.pressure.si,
     );
+    // The supply pressure: the held one, or the mean over the first shot of a finite reservoir.
+    let ps = match s.reservoir.model {
+        freepiston::scenario::fpc::ReservoirModel::Held => s.reservoir.pressure.si,
+        freepiston::scenario::fpc::ReservoirModel::Finite => {
+            let sh = run.shots.first()?;
+            0.5 * (sh.reservoir_pressure_start + sh.reservoir_pressure_cooled)
+        }
+    };
+    if ps < 1.05 * s.ambient.pressure.si {
+        return None;
+    }
     let design = FpcDesign {
         pe0: m.target_pressure,
-        ps: s.reservoir.pressure.si.max(s.ambient.pressure.si * 1.0001),
+        ps,
         patm: s.ambient.pressure.si,
         t_amb,
         gamma,
@@ -151,6 +164,7 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             "flame_temperature": m.flame_temperature,
             "lhv": m.lhv,
             "stoichiometric_afr": m.afr_stoich,
+            "reservoir_limit": plots::reservoir_limit(run),
         },
         "units": "SI (Pa, K, m, m^3, kg, J, s); efficiencies are fractions",
     });

@@ -235,6 +235,36 @@ fn isentropic_temperature(m: &dyn Medium, y: &[f64], s_target: f64, p: f64) -> f
     0.5 * (lo + hi)
 }
 
+/// Expansion work per unit initial volume [J/m³] of a gas expanding adiabatically from
+/// `(t0, p0)` until its pressure is `p_atm`, net of the atmosphere on the piston's back:
+/// `[(u0 − u_f) − p_atm (v_f − v0)] / v0` (Eq. 1 for any gas model).
+pub fn expansion_work_per_volume(m: &dyn Medium, y: &[f64], t0: f64, p0: f64, p_atm: f64) -> f64 {
+    let pr0 = m.props(y, t0);
+    let v0 = pr0.r * t0 / p0;
+    let tf = isentropic_temperature(m, y, m.s(y, t0, p0), p_atm);
+    let prf = m.props(y, tf);
+    let vf = prf.r * tf / p_atm;
+    ((pr0.u - prf.u) - p_atm * (vf - v0)) / v0
+}
+
+/// The constant `γ_e` for which Eq. 1's full-expansion work equals the gas model's
+/// (bisection on `P_e0 C_e/(1 − γ_e)`, which falls as `γ_e` rises). This is the exponent that
+/// makes the closed forms (Eqs 2, 9, 10) agree with a NASA-7 expansion; for propane products
+/// from 2903 K at 3.5 MPa it is about 1.249, the paper's value.
+pub fn work_equivalent_exponent(m: &dyn Medium, y: &[f64], t0: f64, p0: f64, p_atm: f64) -> f64 {
+    let w = expansion_work_per_volume(m, y, t0, p0, p_atm);
+    let (mut lo, mut hi) = (1.01_f64, 1.8_f64);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if rb::expansion_work_full(p0, 1.0, mid, p_atm) > w {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// Eq. 9 generalised to any gas model: the ratio `V_e0/V_c0` for which the expansion work to
 /// full expansion equals the work of adiabatic compression to `p_s` plus isobaric delivery,
 /// `m_e [(u0 − u_f) − p_atm (v_f − v0)] = m_c [h(T_i) − h(T_amb)]`. With a perfect gas this is
@@ -251,17 +281,12 @@ pub fn matched_volume_ratio(
     p_atm: f64,
     p_s: f64,
 ) -> f64 {
-    let pe = me.props(ye, t_e0);
-    let v0 = pe.r * t_e0 / p_e0;
-    let tf = isentropic_temperature(me, ye, me.s(ye, t_e0, p_e0), p_atm);
-    let pf = me.props(ye, tf);
-    let vf = pf.r * tf / p_atm;
-    let w_e = (pe.u - pf.u) - p_atm * (vf - v0);
+    let w_e = expansion_work_per_volume(me, ye, t_e0, p_e0, p_atm);
     let pc = mc.props(yc, t_amb);
     let ti = isentropic_temperature(mc, yc, mc.s(yc, t_amb, p_atm), p_s);
     let w_c = mc.props(yc, ti).h - pc.h;
     let vc0 = pc.r * t_amb / p_atm;
-    (w_c / vc0) / (w_e / v0)
+    (w_c / vc0) / w_e
 }
 
 impl FpcModel {
@@ -822,7 +847,13 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
     }
     mt.end_reason = match &out.stop_reason {
         StopReason::EndTime => "end-time".into(),
-        StopReason::Event { element, kind } => format!("{element} ({kind:?})").to_lowercase(),
+        StopReason::Event { element, kind } => format!(
+            "{element} ({})",
+            serde_json::to_value(kind)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default()
+        ),
         StopReason::Failed => "failed".into(),
     };
     for (f, fc) in net.flows.iter().enumerate() {

@@ -423,7 +423,7 @@ impl Network {
         let x: Vec<f64> = self.bodies.iter().map(|b| b.x0).collect();
         for (i, c) in self.chambers.iter().enumerate() {
             let v = c.volume.volume(&x);
-            if !(v > 0.0) {
+            if v.is_nan() || v <= 0.0 {
                 return Err(SimError::NonPhysical {
                     element: format!("chamber \"{}\"", c.name),
                     time: 0.0,
@@ -485,7 +485,7 @@ impl Network {
             let ce = &mut e.chambers[i];
             let m: f64 = y[o..o + ns].iter().sum();
             let el = || format!("chamber \"{}\"", c.name);
-            if !(m > 0.0) || !m.is_finite() {
+            if m.is_nan() || m <= 0.0 || !m.is_finite() {
                 return Err(SimError::NonPhysical {
                     element: el(),
                     time: t,
@@ -496,7 +496,7 @@ impl Network {
                 ce.y[k] = (y[o + k] / m).max(0.0);
             }
             let vol = c.volume.volume(&e.x);
-            if !(vol > 0.0) {
+            if vol.is_nan() || vol <= 0.0 {
                 return Err(SimError::NonPhysical {
                     element: el(),
                     time: t,

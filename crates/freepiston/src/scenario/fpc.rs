@@ -272,7 +272,7 @@ pub struct Reservoir {
 }
 
 /// Magnets at the ends of the travel (force–distance law `F_hold/(1 + d/d0)²`).
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Magnets {
     /// Break-away force in contact. Default 0 (no magnets).
@@ -281,15 +281,6 @@ pub struct Magnets {
     /// Decay length `d0`. Default 1 mm.
     #[serde(default)]
     pub decay_length: Option<Q<Length>>,
-}
-
-impl Default for Magnets {
-    fn default() -> Self {
-        Self {
-            hold_force: None,
-            decay_length: None,
-        }
-    }
 }
 
 /// When a shot ends.
