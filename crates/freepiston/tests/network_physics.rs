@@ -228,3 +228,138 @@ fn a_non_physical_state_is_reported_with_element_and_time() {
     );
     assert!(out.states.iter().all(|s| s.iter().all(|v| v.is_finite())));
 }
+
+fn propane_charge() -> (SpeciesSet, Vec<f64>, usize) {
+    let set = SpeciesSet::builtin()
+        .subset(&["N2", "O2", "AR", "CO2", "H2O", "C3H8"])
+        .unwrap();
+    let air = set
+        .mass_fractions_from_moles(&dry_air_mole_fractions())
+        .unwrap();
+    let f = set.require("C3H8").unwrap();
+    let afr = freepiston_gas::stoichiometric_air_fuel_ratio(&set, f, &air).unwrap();
+    let mut y: Vec<f64> = air.iter().map(|a| a * afr / (1.0 + afr)).collect();
+    y[f] += 1.0 / (1.0 + afr);
+    (set, y, f)
+}
+
+fn spark(set: &SpeciesSet, fuel: usize, ignition: Ignition, duration: f64) -> SparkWiebe {
+    SparkWiebe {
+        name: "spark".into(),
+        chamber: 0,
+        fuel,
+        oxygen: set.require("O2").unwrap(),
+        coefficients: freepiston_gas::reaction_mass_coefficients(set, fuel).unwrap(),
+        lhv: freepiston_gas::lower_heating_value(set, fuel).unwrap(),
+        ignition,
+        wiebe: Wiebe::new(duration, 6.908, 2.0).unwrap(),
+    }
+}
+
+/// Constant-volume combustion in a rigid chamber ends at the gas model's constant-volume
+/// adiabatic flame temperature: the Wiebe burn conserves U exactly and converts the species to
+/// complete-combustion products. With a 1 ms burn, 0.1 % of the fuel (e^-6.908) is still
+/// unburned at 1 ms but ~0 by 3 ms; the flame solver converges to 1e-10 K, so 0.01 K is safe.
+#[test]
+fn constant_volume_combustion_reaches_the_adiabatic_flame_temperature() {
+    let (set, y, f) = propane_charge();
+    let gas: Arc<dyn Medium> = Arc::new(freepiston_gas::IdealGasMixture::new(set.clone()));
+    let flame = freepiston_gas::adiabatic_flame_temperature(
+        gas.as_ref(),
+        &y,
+        298.15,
+        2.3e5,
+        freepiston_gas::Constraint::Volume,
+    )
+    .unwrap();
+    for duration in [0.0, 1e-3] {
+        let mut net = Network::new(set.clone());
+        net.add_chamber(
+            Chamber::new(
+                "bomb",
+                gas.clone(),
+                VolumeLaw::fixed(6.4e-6),
+                GasState {
+                    pressure: 2.3e5,
+                    temperature: 298.15,
+                    mass_fractions: y.clone(),
+                },
+            )
+            .unwrap(),
+        );
+        net.combustions
+            .push(spark(&set, f, Ignition::SparkAt(1e-4), duration));
+        net.finalize().unwrap();
+        let out = run(
+            &net,
+            &SolverOptions {
+                t_end: 5e-3,
+                rtol: 1e-10,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert!(out.failure.is_none(), "{:?}", out.failure);
+        let (t, yend) = out.last();
+        net.eval(t, yend, out.modes.last().unwrap(), None).unwrap();
+        let tf = net.last_eval().chambers[0].temperature;
+        assert!(
+            (tf - flame.temperature).abs() < 0.01,
+            "{duration}: {tf} vs {}",
+            flame.temperature
+        );
+        let ign = out.events.iter().find(|e| e.element == "spark").unwrap();
+        assert!((ign.time - 1e-4).abs() < 1e-12);
+    }
+}
+
+/// A spark can be an event of the motion: it fires when the piston passes a position. A heavy
+/// piston coasting at 2 m/s passes 3 mm after 1.5 ms (the root finder locates it to ~1e-12 s).
+#[test]
+fn spark_fires_when_the_piston_passes_a_position() {
+    let (set, y, f) = propane_charge();
+    let gas: Arc<dyn Medium> = Arc::new(freepiston_gas::IdealGasMixture::new(set.clone()));
+    let mut net = Network::new(set.clone());
+    let b = net.add_body(Body::new("piston", 1e6, 0.0, 2.0).unwrap());
+    net.add_chamber(
+        Chamber::new(
+            "c",
+            gas,
+            VolumeLaw {
+                v0: 1e-5,
+                terms: vec![(b, 1e-4)],
+            },
+            GasState {
+                pressure: 1e5,
+                temperature: 300.0,
+                mass_fractions: y,
+            },
+        )
+        .unwrap(),
+    );
+    net.combustions.push(spark(
+        &set,
+        f,
+        Ignition::SparkAtPosition {
+            body: b,
+            position: 0.003,
+        },
+        0.0,
+    ));
+    net.finalize().unwrap();
+    let out = run(
+        &net,
+        &SolverOptions {
+            t_end: 3e-3,
+            rtol: 1e-10,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let ign = out
+        .events
+        .iter()
+        .find(|e| e.element == "spark")
+        .expect("spark");
+    assert!((ign.time - 1.5e-3).abs() < 1e-9, "{}", ign.time);
+}

@@ -63,6 +63,13 @@ impl Wiebe {
 pub enum Ignition {
     /// A spark at a given time [s].
     SparkAt(f64),
+    /// A spark when a body passes a position (an event of the motion).
+    SparkAtPosition {
+        /// Body index.
+        body: usize,
+        /// Position [m].
+        position: f64,
+    },
 }
 
 /// Spark ignition of a premixed charge, burned by a Wiebe law.

@@ -286,6 +286,20 @@ impl Network {
                 return Err(bad_body(format!("stop \"{}\"", s.name), s.body));
             }
         }
+        for c in &self.combustions {
+            if let Ignition::SparkAtPosition { body, .. } = c.ignition {
+                if body >= nb {
+                    return Err(bad_body(format!("combustion \"{}\"", c.name), body));
+                }
+            }
+            if c.chamber >= self.chambers.len() {
+                return Err(SimError::UnknownReference {
+                    element: format!("combustion \"{}\"", c.name),
+                    kind: "chamber".into(),
+                    name: format!("#{}", c.chamber),
+                });
+            }
+        }
         for f in &self.flows {
             for n in [f.a, f.b] {
                 let ok = match n {
@@ -695,6 +709,7 @@ impl Network {
         for (k, cm) in self.combustions.iter().enumerate() {
             g[i] = match (modes.ignited[k], cm.ignition) {
                 (None, Ignition::SparkAt(ts)) => t - ts,
+                (None, Ignition::SparkAtPosition { body, position }) => y[l.body[body]] - position,
                 _ => 1.0,
             };
             i += 1;
@@ -804,8 +819,11 @@ impl Network {
     ) -> Result<Vec<EventRecord>, SimError> {
         let mut out = Vec::new();
         for (k, cm) in self.combustions.iter().enumerate() {
-            let Ignition::SparkAt(ts) = cm.ignition;
-            if modes.ignited[k].is_none() && ts <= t0 {
+            let due = match cm.ignition {
+                Ignition::SparkAt(ts) => ts <= t0,
+                Ignition::SparkAtPosition { .. } => false,
+            };
+            if modes.ignited[k].is_none() && due {
                 out.push(self.handle_event(self.stops.len() + k, t0, y, modes)?);
             }
         }
