@@ -4,8 +4,10 @@
 //! 2 bad input (a scenario field, a unit, an argument).
 
 mod analyze;
+mod kinetics;
 mod plots;
 mod simulate;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -13,7 +15,12 @@ use clap::{Parser, Subcommand};
 
 /// Simulate and analyse free-piston engine compressors.
 #[derive(Parser, Debug)]
-#[command(name = "freepiston", version, about, long_about = None)]
+#[command(
+    name = "freepiston",
+    version,
+    about = "Simulate and analyse free-piston engine compressors",
+    long_about = None
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -28,6 +35,18 @@ enum Command {
     /// Closed-form analyses (Riofrio & Barth).
     #[command(subcommand)]
     Analyze(analyze::Analyze),
+    /// Constant-volume ignition delay of a fuel–oxidizer mixture from a Cantera YAML mechanism.
+    IgnitionDelay(kinetics::IgnitionDelayArgs),
+    /// Compression ratio needed to ignite over engine speed (Tian et al. Fig. 6).
+    IgnitionCurve(kinetics::IgnitionCurveArgs),
+    /// Fit the engine's ignition-integral coefficients to detailed kinetics.
+    FitIgnition(kinetics::FitIgnitionArgs),
+    /// Sweep scenario fields over a grid or a Latin hypercube, in parallel, with resume.
+    Sweep(sweep::SweepArgs),
+    /// Optimise a summary metric over scenario fields.
+    Optimize(sweep::OptimizeArgs),
+    /// Regenerate the papers' figures from the simulator.
+    Figures(sweep::FiguresArgs),
 }
 
 /// An error with the exit code it maps to.
@@ -70,6 +89,12 @@ fn main() -> ExitCode {
         }
         Command::Simulate(args) => simulate::run(args),
         Command::Analyze(a) => analyze::run(a),
+        Command::IgnitionDelay(a) => kinetics::ignition_delay(a),
+        Command::IgnitionCurve(a) => kinetics::ignition_curve(a),
+        Command::FitIgnition(a) => kinetics::fit_ignition(a),
+        Command::Sweep(a) => sweep::sweep(a),
+        Command::Optimize(a) => sweep::optimize(a),
+        Command::Figures(a) => sweep::figures(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,13 +5,15 @@
 //! - [`solver`]: the diffsol driver (root finding, state resets, failure handling);
 //! - [`scenario`]: TOML design files with units, validation and presets;
 //! - [`fpc`]: the Riofrio–Barth free piston compressor;
-//! - [`timeseries`]: named output columns.
+//! - [`timeseries`]: named output columns;
+//! - [`evaluate`]: any scenario to a flat map of metrics (for sweeps and optimisers).
 //!
 //! The library does no I/O; the `freepiston` binary reads files and writes reports.
 
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod evaluate;
 pub mod fpc;
 pub mod network;
 pub mod scenario;

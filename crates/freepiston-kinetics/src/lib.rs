@@ -1,0 +1,1 @@
+//! Detailed chemical kinetics (work in progress).

@@ -1,0 +1,1 @@
+//! Design-space exploration (work in progress).

@@ -1,0 +1,135 @@
+//! Run any scenario and get its results as a flat map of named numbers — the interface that
+//! sweeps and optimisers use, whatever the machine kind.
+
+use std::collections::BTreeMap;
+
+use crate::scenario::{Scenario, ScenarioError};
+
+/// The flat result of one run.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Evaluation {
+    /// Every numeric summary metric, by its `summary.json` key (nested keys joined by `.`,
+    /// e.g. `energy_audit.residual`). Booleans are 0/1.
+    pub metrics: BTreeMap<String, f64>,
+    /// Why the run failed, if it did (metrics then hold what was computed).
+    pub failure: Option<String>,
+}
+
+fn flatten(prefix: &str, v: &serde_json::Value, out: &mut BTreeMap<String, f64>) {
+    match v {
+        serde_json::Value::Number(n) => {
+            if let Some(x) = n.as_f64() {
+                out.insert(prefix.to_string(), x);
+            }
+        }
+        serde_json::Value::Bool(b) => {
+            out.insert(prefix.to_string(), if *b { 1.0 } else { 0.0 });
+        }
+        serde_json::Value::Object(m) => {
+            for (k, v) in m {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten(&key, v, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Run a scenario and collect its metrics. Set-up errors (an invalid design) are returned as
+/// errors; a run that fails part-way returns what it computed with `failure` set.
+pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
+    match s {
+        Scenario::Fpc(f) => {
+            let run = crate::fpc::simulate(f)?;
+            let mut metrics = BTreeMap::new();
+            if let Some(first) = run.shots.first() {
+                if let Ok(v) = serde_json::to_value(first) {
+                    flatten("", &v, &mut metrics);
+                }
+            }
+            if run.shots.len() > 1 {
+                let fuel: f64 = run.shots.iter().map(|s| s.fuel_energy).sum();
+                let stored: f64 = run.shots.iter().map(|s| s.energy_stored).sum();
+                metrics.insert("run.energy_stored".into(), stored);
+                metrics.insert("run.fuel_energy".into(), fuel);
+                metrics.insert(
+                    "run.eta_total".into(),
+                    if fuel > 0.0 { stored / fuel } else { 0.0 },
+                );
+                if let Some(l) = run.shots.last() {
+                    metrics.insert(
+                        "run.reservoir_pressure_final".into(),
+                        l.reservoir_pressure_cooled,
+                    );
+                }
+            }
+            metrics.insert("initial_position".into(), run.model.x0);
+            Ok(Evaluation {
+                metrics,
+                failure: run.failure.map(|e| e.to_string()),
+            })
+        }
+    }
+}
+
+/// Set a field of a scenario's TOML text by its dotted path (`piston.mass`), creating tables
+/// as needed. The value may be a number or a string with units. The result is re-validated by
+/// [`Scenario::from_toml`], so an unknown path is reported there with a suggestion.
+pub fn set_field(text: &str, path: &str, value: toml::Value) -> Result<String, ScenarioError> {
+    let mut doc: toml::Table = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
+        message: e.to_string(),
+    })?;
+    let parts: Vec<&str> = path.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(ScenarioError::invalid(
+            path,
+            "",
+            "a dotted path such as piston.mass",
+        ));
+    }
+    let mut table = &mut doc;
+    for p in &parts[..parts.len() - 1] {
+        let entry = table
+            .entry((*p).to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        table = match entry {
+            toml::Value::Table(t) => t,
+            _ => {
+                return Err(ScenarioError::invalid(
+                    path,
+                    "",
+                    format!("`{p}` is a value, not a table"),
+                ))
+            }
+        };
+    }
+    table.insert(parts[parts.len() - 1].to_string(), value);
+    toml::to_string(&doc).map_err(|e| ScenarioError::Syntax {
+        message: e.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_field_set_by_path_changes_the_run() {
+        let text = crate::scenario::presets::find("riofrio-barth")
+            .unwrap()
+            .toml;
+        let edited = set_field(text, "piston.mass", toml::Value::String("300 g".into())).unwrap();
+        let Scenario::Fpc(s) = Scenario::from_toml(&edited).unwrap();
+        assert!((s.piston.mass.si - 0.3).abs() < 1e-12);
+        let e = evaluate(&Scenario::Fpc(s)).unwrap();
+        assert!(e.metrics["eta_sys"] > 0.0 && e.metrics.contains_key("energy_audit.residual"));
+        // a typo in the path is caught by the schema, with a suggestion
+        let bad = set_field(text, "piston.mas", toml::Value::Float(0.3)).unwrap();
+        let err = Scenario::from_toml(&bad).unwrap_err().to_string();
+        assert!(err.contains("did you mean `mass`"), "{err}");
+    }
+}
