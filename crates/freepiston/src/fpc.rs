@@ -603,7 +603,7 @@ impl FpcModel {
             let c = &s.combustion;
             let coefficients = reaction_mass_coefficients(&self.species, self.fuel)?;
             let oxygen = self.species.require("O2")?;
-            net.combustions.push(SparkWiebe {
+            net.combustions.push(WiebeCombustion {
                 name: "spark".into(),
                 chamber: 0,
                 fuel: self.fuel,

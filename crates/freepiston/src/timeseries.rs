@@ -30,8 +30,14 @@ impl Columns {
 }
 
 fn unit_of_state(name: &str) -> &'static str {
-    if name.contains(".mass.") || name.ends_with(".fuel_burned") || name.ends_with(".mass") {
+    if name.contains(".mass.")
+        || name.ends_with(".fuel_burned")
+        || name.ends_with(".mass")
+        || name.ends_with(".fresh_mass")
+    {
         "kg"
+    } else if name.ends_with(".ignition_integral") {
+        "mol/m^3"
     } else if name.ends_with(".position") {
         "m"
     } else if name.ends_with(".velocity") {

@@ -243,8 +243,8 @@ fn propane_charge() -> (SpeciesSet, Vec<f64>, usize) {
     (set, y, f)
 }
 
-fn spark(set: &SpeciesSet, fuel: usize, ignition: Ignition, duration: f64) -> SparkWiebe {
-    SparkWiebe {
+fn spark(set: &SpeciesSet, fuel: usize, ignition: Ignition, duration: f64) -> WiebeCombustion {
+    WiebeCombustion {
         name: "spark".into(),
         chamber: 0,
         fuel,

@@ -66,6 +66,8 @@ pub struct Chamber {
     pub volume: VolumeLaw,
     /// Initial state.
     pub initial: GasState,
+    /// Share of the initial gas that counts as fresh charge (for scavenging bookkeeping) [-].
+    pub initial_fresh_fraction: f64,
 }
 
 impl Chamber {
@@ -94,6 +96,7 @@ impl Chamber {
             medium,
             volume,
             initial,
+            initial_fresh_fraction: 0.0,
         })
     }
 }
@@ -112,6 +115,9 @@ pub struct Boundary {
     pub state: GasState,
     /// `(body index, area coefficient [m²])` pairs.
     pub faces: Vec<(usize, f64)>,
+    /// Share of the gas drawn from it that counts as fresh charge (1 for a carburettor, 0 for
+    /// the atmosphere) [-].
+    pub fresh: f64,
 }
 
 impl Boundary {
@@ -132,6 +138,7 @@ impl Boundary {
             medium,
             state,
             faces,
+            fresh: 0.0,
         })
     }
 }
@@ -175,4 +182,45 @@ pub struct PortState {
     pub h: f64,
     /// Density [kg/m³].
     pub rho: f64,
+}
+
+/// Positions and velocities of every body, for elements that depend on the motion (ports
+/// uncovered by a piston, a reed's lift, the piston speed in a leakage gap).
+#[derive(Clone, Copy, Debug)]
+pub struct Kinematics<'a> {
+    /// Body positions [m].
+    pub x: &'a [f64],
+    /// Body velocities [m/s].
+    pub v: &'a [f64],
+}
+
+impl Kinematics<'_> {
+    /// No bodies (for tests of elements that do not use them).
+    pub const NONE: Kinematics<'static> = Kinematics { x: &[], v: &[] };
+}
+
+/// The port states of every node (chambers first, then boundaries), for elements that depend
+/// on pressures (the gas force on a reed).
+#[derive(Clone, Copy, Debug)]
+pub struct Ports<'a> {
+    /// States.
+    pub states: &'a [PortState],
+    /// Number of chambers (boundary `j` is at `n_chambers + j`).
+    pub n_chambers: usize,
+}
+
+impl Ports<'_> {
+    /// No nodes.
+    pub const NONE: Ports<'static> = Ports {
+        states: &[],
+        n_chambers: 0,
+    };
+
+    /// The state of a node.
+    pub fn of(&self, n: super::Node) -> &PortState {
+        match n {
+            super::Node::Chamber(i) => &self.states[i],
+            super::Node::Boundary(j) => &self.states[self.n_chambers + j],
+        }
+    }
 }

@@ -58,9 +58,47 @@ impl Wiebe {
     }
 }
 
+/// The HCCI ignition integral (Shaver et al. 2003, as generalised by Tian et al. 2009;
+/// models.md §3.1): `I(t) = ∫ C1 T^n exp(C2/T) [fuel]^a [O2]^b dt` from the moment the charge is
+/// trapped, ignition when `I ≥ threshold`; `[X]` in mol/m³, `T` in K, `C2 = −E_a/R_u < 0`.
+/// The integral is armed when the body passes `arm_position` towards smaller `x` (the exhaust
+/// port closes) and the cycle ends when it passes it back (the port opens).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IgnitionIntegral {
+    /// Pre-factor `C1` [(mol/m³)^(1−a−b) K^(−n) / s].
+    pub c1: f64,
+    /// `C2` [K], negative.
+    pub c2: f64,
+    /// Temperature exponent `n` [-].
+    pub n: f64,
+    /// Fuel concentration exponent `a` [-].
+    pub a: f64,
+    /// O₂ concentration exponent `b` [-].
+    pub b: f64,
+    /// Threshold [mol/m³].
+    pub threshold: f64,
+    /// Body whose position traps the charge.
+    pub arm_body: usize,
+    /// Trapping position [m] (exhaust port edge).
+    pub arm_position: f64,
+}
+
+impl IgnitionIntegral {
+    /// Integrand `C1 T^n exp(C2/T) [fuel]^a [O2]^b` [mol/(m³ s)].
+    #[inline]
+    pub fn integrand(&self, t: f64, c_fuel: f64, c_o2: f64) -> f64 {
+        if c_fuel <= 0.0 || c_o2 <= 0.0 || t <= 0.0 {
+            return 0.0;
+        }
+        self.c1 * t.powf(self.n) * (self.c2 / t).exp() * c_fuel.powf(self.a) * c_o2.powf(self.b)
+    }
+}
+
 /// When a combustion model ignites.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Ignition {
+    /// Compression ignition by the ignition integral, once per cycle.
+    Integral(IgnitionIntegral),
     /// A spark at a given time [s].
     SparkAt(f64),
     /// A spark when a body passes a position (an event of the motion).
@@ -72,9 +110,9 @@ pub enum Ignition {
     },
 }
 
-/// Spark ignition of a premixed charge, burned by a Wiebe law.
+/// Ignition (by spark or the HCCI integral) of a premixed charge, burned by a Wiebe law.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SparkWiebe {
+pub struct WiebeCombustion {
     /// Name.
     pub name: String,
     /// Index of the chamber.
@@ -93,7 +131,7 @@ pub struct SparkWiebe {
     pub wiebe: Wiebe,
 }
 
-impl SparkWiebe {
+impl WiebeCombustion {
     /// Fuel mass [kg] that can burn completely given the fuel and O₂ present: the smaller of the
     /// fuel mass and the fuel the oxygen can burn.
     pub fn burnable(&self, masses: &[f64]) -> f64 {

@@ -5,14 +5,15 @@
 
 use crate::error::{non_negative, positive, within, ParameterError};
 
-use super::chamber::PortState;
+use super::chamber::{Kinematics, PortState};
 
 /// A flow element between two gas nodes.
 pub trait FlowElement: Send + Sync + std::fmt::Debug {
     /// Mass flow from `a` to `b` [kg/s], negative when the gas flows from `b` to `a`.
-    fn mass_flow(&self, a: &PortState, b: &PortState) -> f64;
+    /// `k` gives the body positions and velocities for elements that depend on the motion.
+    fn mass_flow(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64;
     /// Effective flow area `Cd·A` [m²] at this instant (for output); zero when closed.
-    fn effective_area(&self, a: &PortState, b: &PortState) -> f64;
+    fn effective_area(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64;
 }
 
 /// Pressure ratio above which the nozzle law is replaced by a linear (laminar-like) law, so that
@@ -76,7 +77,7 @@ impl IsentropicOrifice {
 }
 
 impl FlowElement for IsentropicOrifice {
-    fn mass_flow(&self, a: &PortState, b: &PortState) -> f64 {
+    fn mass_flow(&self, a: &PortState, b: &PortState, _k: &Kinematics) -> f64 {
         let cda = self.area * self.discharge_coefficient;
         if a.p >= b.p {
             nozzle_flow(cda, a, b.p)
@@ -84,7 +85,7 @@ impl FlowElement for IsentropicOrifice {
             -nozzle_flow(cda, b, a.p)
         }
     }
-    fn effective_area(&self, _a: &PortState, _b: &PortState) -> f64 {
+    fn effective_area(&self, _a: &PortState, _b: &PortState, _k: &Kinematics) -> f64 {
         self.area * self.discharge_coefficient
     }
 }
@@ -150,8 +151,8 @@ impl CheckValve {
 }
 
 impl FlowElement for CheckValve {
-    fn mass_flow(&self, a: &PortState, b: &PortState) -> f64 {
-        let cda = self.effective_area(a, b);
+    fn mass_flow(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64 {
+        let cda = self.effective_area(a, b, k);
         if a.p >= b.p {
             nozzle_flow(cda, a, b.p)
         } else if self.leakage_fraction > 0.0 {
@@ -164,7 +165,7 @@ impl FlowElement for CheckValve {
             0.0
         }
     }
-    fn effective_area(&self, a: &PortState, b: &PortState) -> f64 {
+    fn effective_area(&self, a: &PortState, b: &PortState, _k: &Kinematics) -> f64 {
         let f = self.leakage_fraction + (1.0 - self.leakage_fraction) * self.opening(a.p - b.p);
         self.area * self.discharge_coefficient * f
     }
@@ -173,6 +174,8 @@ impl FlowElement for CheckValve {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const K: Kinematics<'static> = Kinematics::NONE;
 
     fn air(p: f64, t: f64) -> PortState {
         PortState {
@@ -207,19 +210,19 @@ mod tests {
         let hi = nozzle_flow(1e-6, &a, a.p * (PI_LINEAR + 1e-12));
         assert!((lo - hi).abs() <= 1e-8 * lo);
         // Zero at equal pressure, antisymmetric when the sides are swapped.
-        assert_eq!(o.mass_flow(&a, &a), 0.0);
+        assert_eq!(o.mass_flow(&a, &a, &K), 0.0);
         let b = air(1.5e5, 300.0);
-        assert_eq!(o.mass_flow(&a, &b), -o.mass_flow(&b, &a));
-        assert!(o.mass_flow(&a, &b) > 0.0);
+        assert_eq!(o.mass_flow(&a, &b, &K), -o.mass_flow(&b, &a, &K));
+        assert!(o.mass_flow(&a, &b, &K) > 0.0);
     }
 
     #[test]
     fn check_valve_opens_above_cracking_and_blocks_backflow() {
         let v = CheckValve::new("v", 1e-5, 0.7, 2300.0, 1000.0, 0.0).unwrap();
         let atm = air(101_325.0, 300.0);
-        assert_eq!(v.mass_flow(&air(101_325.0 - 2000.0, 300.0), &atm), 0.0);
-        assert_eq!(v.mass_flow(&atm, &air(101_325.0 - 2000.0, 300.0)), 0.0);
-        assert!(v.mass_flow(&atm, &air(101_325.0 - 3000.0, 300.0)) > 0.0);
+        assert_eq!(v.mass_flow(&air(101_325.0 - 2000.0, 300.0), &atm, &K), 0.0);
+        assert_eq!(v.mass_flow(&atm, &air(101_325.0 - 2000.0, 300.0), &K), 0.0);
+        assert!(v.mass_flow(&atm, &air(101_325.0 - 3000.0, 300.0), &K) > 0.0);
         assert_eq!(v.opening(2300.0 + 1000.0), 1.0);
         assert!(CheckValve::new("v", -1.0, 0.7, 0.0, 1.0, 0.0).is_err());
     }

@@ -5,10 +5,13 @@
 
 use crate::error::{non_negative, positive, ParameterError};
 
+use super::chamber::Ports;
+
 /// A force element acting on one body.
 pub trait ForceElement: Send + Sync + std::fmt::Debug {
-    /// Force on the body [N] at position `x` [m] and velocity `v` [m/s].
-    fn force(&self, x: f64, v: f64) -> f64;
+    /// Force on the body [N] at position `x` [m] and velocity `v` [m/s]; `p` gives the node
+    /// pressures for elements driven by gas (a reed valve).
+    fn force(&self, x: f64, v: f64, p: &Ports) -> f64;
     /// Potential energy [J] for a conservative element (`F = −dE/dx`), `None` for a dissipative one.
     fn potential(&self, x: f64) -> Option<f64>;
 }
@@ -44,7 +47,7 @@ impl LinearSpring {
 
 impl ForceElement for LinearSpring {
     #[inline]
-    fn force(&self, x: f64, _v: f64) -> f64 {
+    fn force(&self, x: f64, _v: f64, _p: &Ports) -> f64 {
         -self.stiffness * (x - self.free_position)
     }
     fn potential(&self, x: f64) -> Option<f64> {
@@ -91,7 +94,7 @@ impl Magnet {
 
 impl ForceElement for Magnet {
     #[inline]
-    fn force(&self, x: f64, _v: f64) -> f64 {
+    fn force(&self, x: f64, _v: f64, _p: &Ports) -> f64 {
         let d = x - self.position;
         let s = 1.0 + d.abs() / self.decay_length;
         -d.signum() * self.hold_force / (s * s)
@@ -111,7 +114,7 @@ pub struct ViscousDamper {
 
 impl ForceElement for ViscousDamper {
     #[inline]
-    fn force(&self, _x: f64, v: f64) -> f64 {
+    fn force(&self, _x: f64, v: f64, _p: &Ports) -> f64 {
         -self.coefficient * v
     }
     fn potential(&self, _x: f64) -> Option<f64> {
@@ -146,7 +149,7 @@ impl CoulombFriction {
 
 impl ForceElement for CoulombFriction {
     #[inline]
-    fn force(&self, _x: f64, v: f64) -> f64 {
+    fn force(&self, _x: f64, v: f64, _p: &Ports) -> f64 {
         -self.force * (v / self.smoothing_speed).tanh()
     }
     fn potential(&self, _x: f64) -> Option<f64> {
@@ -170,7 +173,7 @@ mod tests {
             for &x in &[0.0, 0.05, 0.0995, 0.1005, 0.2] {
                 let h = 1e-7;
                 let fd = -(e.potential(x + h).unwrap() - e.potential(x - h).unwrap()) / (2.0 * h);
-                let f = e.force(x, 0.0);
+                let f = e.force(x, 0.0, &Ports::NONE);
                 assert!(
                     (fd - f).abs() <= 1e-6 * f.abs().max(1.0),
                     "{e:?} x={x}: {fd} vs {f}"
@@ -182,9 +185,11 @@ mod tests {
     #[test]
     fn magnet_pulls_towards_contact_and_holds_with_its_hold_force() {
         let m = Magnet::new("m", 0.0, 40.0, 0.001).unwrap();
-        assert!(m.force(0.002, 0.0) < 0.0 && m.force(-0.002, 0.0) > 0.0);
+        assert!(
+            m.force(0.002, 0.0, &Ports::NONE) < 0.0 && m.force(-0.002, 0.0, &Ports::NONE) > 0.0
+        );
         // at d = d0 the force is a quarter of the holding force
-        assert!((m.force(0.001, 0.0) + 10.0).abs() < 1e-12);
+        assert!((m.force(0.001, 0.0, &Ports::NONE) + 10.0).abs() < 1e-12);
         assert!(Magnet::new("m", 0.0, 40.0, 0.0).is_err());
     }
 }

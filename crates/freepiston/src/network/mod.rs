@@ -18,6 +18,10 @@ pub mod chamber;
 pub mod combustion;
 pub mod flow;
 pub mod force;
+pub mod heat;
+pub mod leakage;
+pub mod ports;
+pub mod reed;
 
 use std::cell::RefCell;
 
@@ -26,10 +30,14 @@ use freepiston_gas::{Props, SpeciesSet};
 use crate::error::SimError;
 
 pub use body::{Body, EndStop, StopSide};
-pub use chamber::{Boundary, Chamber, GasState, PortState, VolumeLaw};
-pub use combustion::{Ignition, SparkWiebe, Wiebe};
+pub use chamber::{Boundary, Chamber, GasState, Kinematics, PortState, Ports, VolumeLaw};
+pub use combustion::{Ignition, IgnitionIntegral, Wiebe, WiebeCombustion};
 pub use flow::{CheckValve, FlowElement, IsentropicOrifice};
 pub use force::{CoulombFriction, ForceElement, LinearSpring, Magnet, ViscousDamper};
+pub use heat::{AnnandHeatTransfer, HeatElement};
+pub use leakage::GapLeakage;
+pub use ports::UncoveredPort;
+pub use reed::{ReedBeam, ReedFlow, ReedPressureForce};
 
 /// A gas node: a chamber (state in the vector) or a boundary (held state).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -51,6 +59,40 @@ pub struct FlowConnector {
     pub b: Node,
     /// The flow law.
     pub element: Box<dyn FlowElement>,
+    /// Scavenging model of an exhaust port (what leaves side `a`), if any.
+    pub scavenging: Option<Scavenging>,
+}
+
+/// How a cylinder's exhaust outflow differs from its mixed contents during scavenging: a blend
+/// of perfect displacement and perfect mixing with a short-circuit fraction (Heywood §7.3;
+/// Blair). With purity `π = m_fresh/m` of the cylinder, the fresh share of the outflow is
+/// `f = s + (1 − s)[(1 − δ) π + δ π⁸]`, where `δ` weighs displacement (the outflow is burned gas
+/// until the cylinder is nearly all fresh; `π⁸` is a smooth stand-in for that step) against
+/// mixing (`π`), and `s = σ ṁ_transfer/ṁ_out` is the share of the outflow that is fresh charge
+/// short-circuited straight from the transfer port, `σ` the short-circuit fraction. The fresh
+/// share leaves with the fresh-charge composition, the rest with the cylinder's non-fresh
+/// composition, all at the cylinder temperature.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scavenging {
+    /// Displacement weight `δ` (0: perfect mixing, 1: perfect displacement) [-].
+    pub displacement: f64,
+    /// Short-circuit fraction `σ` of the transfer flow [-].
+    pub short_circuit: f64,
+    /// Index of the transfer connector (flowing into side `a`).
+    pub transfer: usize,
+    /// Mass fractions of the fresh charge.
+    pub fresh_composition: Vec<f64>,
+}
+
+/// A heat element placed on a chamber.
+#[derive(Debug)]
+pub struct HeatConnector {
+    /// Name (`heat.<name>.heat`).
+    pub name: String,
+    /// Chamber index.
+    pub chamber: usize,
+    /// The heat law.
+    pub element: Box<dyn HeatElement>,
 }
 
 /// A force element acting on a body.
@@ -92,6 +134,8 @@ pub struct Modes {
     pub latched: Vec<Option<usize>>,
     /// Per combustion model: ignition time [s] and burnable fuel mass [kg] once ignited.
     pub ignited: Vec<Option<(f64, f64)>>,
+    /// Per combustion model: the ignition integral is running (the charge is trapped).
+    pub armed: Vec<bool>,
 }
 
 /// Offsets of every part of the state vector.
@@ -99,7 +143,8 @@ pub struct Modes {
 pub struct Layout {
     /// Number of species.
     pub species: usize,
-    /// Offset of each chamber's first species mass (its `U` follows the masses).
+    /// Offset of each chamber's first species mass (its `U` and then its fresh-charge mass
+    /// follow the species masses).
     pub chamber: Vec<usize>,
     /// Offset of each body's position (velocity follows).
     pub body: Vec<usize>,
@@ -115,6 +160,10 @@ pub struct Layout {
     pub stop: Vec<usize>,
     /// Offset of each combustion model's fuel burned.
     pub burn: Vec<usize>,
+    /// Offset of each heat element's heat into the gas.
+    pub heat: Vec<usize>,
+    /// Offset of each combustion model's ignition integral.
+    pub integral: Vec<usize>,
     /// Length of the state vector.
     pub len: usize,
 }
@@ -157,6 +206,12 @@ pub struct Eval {
     pub mass_flow: Vec<f64>,
     /// Fuel burn rate of each combustion model [kg/s].
     pub burn_rate: Vec<f64>,
+    /// Heat rate of each heat element into its gas [W].
+    pub heat_rate: Vec<f64>,
+    /// Ignition-integral rate of each combustion model [mol/(m³ s)].
+    pub integral_rate: Vec<f64>,
+    /// Scratch: outflow composition of a scavenged connector.
+    y_out: Vec<f64>,
 }
 
 /// A free-piston machine as a network of gas nodes, bodies and connectors.
@@ -177,7 +232,9 @@ pub struct Network {
     /// End stops.
     pub stops: Vec<EndStop>,
     /// Combustion models.
-    pub combustions: Vec<SparkWiebe>,
+    pub combustions: Vec<WiebeCombustion>,
+    /// Heat elements.
+    pub heats: Vec<HeatConnector>,
     /// Passive events.
     pub observers: Vec<Observer>,
     layout: Layout,
@@ -204,6 +261,7 @@ impl Network {
             forces: Vec::new(),
             stops: Vec::new(),
             combustions: Vec::new(),
+            heats: Vec::new(),
             observers: Vec::new(),
             layout: Layout::default(),
             scratch: RefCell::new(Eval::default()),
@@ -237,6 +295,21 @@ impl Network {
             name: name.into(),
             a,
             b,
+            element: Box::new(element),
+            scavenging: None,
+        });
+    }
+
+    /// Add a heat element on a chamber.
+    pub fn add_heat(
+        &mut self,
+        name: impl Into<String>,
+        chamber: usize,
+        element: impl HeatElement + 'static,
+    ) {
+        self.heats.push(HeatConnector {
+            name: name.into(),
+            chamber,
             element: Box::new(element),
         });
     }
@@ -286,8 +359,22 @@ impl Network {
                 return Err(bad_body(format!("stop \"{}\"", s.name), s.body));
             }
         }
+        for h in &self.heats {
+            if h.chamber >= self.chambers.len() {
+                return Err(SimError::UnknownReference {
+                    element: format!("heat \"{}\"", h.name),
+                    kind: "chamber".into(),
+                    name: format!("#{}", h.chamber),
+                });
+            }
+        }
         for c in &self.combustions {
-            if let Ignition::SparkAtPosition { body, .. } = c.ignition {
+            let body = match c.ignition {
+                Ignition::SparkAtPosition { body, .. } => Some(body),
+                Ignition::Integral(ig) => Some(ig.arm_body),
+                Ignition::SparkAt(_) => None,
+            };
+            if let Some(body) = body {
                 if body >= nb {
                     return Err(bad_body(format!("combustion \"{}\"", c.name), body));
                 }
@@ -323,7 +410,7 @@ impl Network {
         };
         for _ in &self.chambers {
             l.chamber.push(off);
-            off += ns + 1;
+            off += ns + 2;
         }
         for _ in &self.bodies {
             l.body.push(off);
@@ -353,6 +440,14 @@ impl Network {
             l.burn.push(off);
             off += 1;
         }
+        for _ in &self.heats {
+            l.heat.push(off);
+            off += 1;
+        }
+        for _ in &self.combustions {
+            l.integral.push(off);
+            off += 1;
+        }
         l.len = off;
         self.layout = l;
         let mut e = Eval {
@@ -364,6 +459,9 @@ impl Network {
             element_force: vec![0.0; self.forces.len()],
             mass_flow: vec![0.0; self.flows.len()],
             burn_rate: vec![0.0; self.combustions.len()],
+            heat_rate: vec![0.0; self.heats.len()],
+            integral_rate: vec![0.0; self.combustions.len()],
+            y_out: vec![0.0; ns],
         };
         for (i, c) in self.chambers.iter().enumerate() {
             e.chambers[i].y = vec![0.0; ns];
@@ -398,6 +496,7 @@ impl Network {
                 n.push(format!("chamber.{}.mass.{}", c.name, s));
             }
             n.push(format!("chamber.{}.internal_energy", c.name));
+            n.push(format!("chamber.{}.fresh_mass", c.name));
         }
         for b in &self.bodies {
             n.push(format!("body.{}.position", b.name));
@@ -427,6 +526,12 @@ impl Network {
         for c in &self.combustions {
             n.push(format!("combustion.{}.fuel_burned", c.name));
         }
+        for h in &self.heats {
+            n.push(format!("heat.{}.heat", h.name));
+        }
+        for c in &self.combustions {
+            n.push(format!("combustion.{}.ignition_integral", c.name));
+        }
         n
     }
 
@@ -451,6 +556,7 @@ impl Network {
                 y[l.chamber[i] + k] = m * st.mass_fractions[k];
             }
             y[l.chamber[i] + l.species] = m * pr.u;
+            y[l.chamber[i] + l.species + 1] = m * c.initial_fresh_fraction;
         }
         for (i, b) in self.bodies.iter().enumerate() {
             y[l.body[i]] = b.x0;
@@ -459,7 +565,14 @@ impl Network {
         let mut modes = Modes {
             latched: vec![None; self.bodies.len()],
             ignited: vec![None; self.combustions.len()],
+            armed: vec![false; self.combustions.len()],
         };
+        // An ignition integral starts armed if the charge is already trapped.
+        for (k, c) in self.combustions.iter().enumerate() {
+            if let Ignition::Integral(ig) = c.ignition {
+                modes.armed[k] = self.bodies[ig.arm_body].x0 < ig.arm_position;
+            }
+        }
         // Bodies that start at a stop with the net force pushing into it are held there.
         self.eval(0.0, &y, &modes, None)?;
         let force = self.scratch.borrow().force.clone();
@@ -549,10 +662,13 @@ impl Network {
             Node::Chamber(i) => i,
             Node::Boundary(j) => nc + j,
         };
-        for (f, fc) in self.flows.iter().enumerate() {
-            e.mass_flow[f] = fc
-                .element
-                .mass_flow(&e.ports[port(fc.a)], &e.ports[port(fc.b)]);
+        {
+            let kin = Kinematics { x: &e.x, v: &e.v };
+            for (f, fc) in self.flows.iter().enumerate() {
+                e.mass_flow[f] =
+                    fc.element
+                        .mass_flow(&e.ports[port(fc.a)], &e.ports[port(fc.b)], &kin);
+            }
         }
         for b in 0..self.bodies.len() {
             e.force[b] = 0.0;
@@ -568,10 +684,16 @@ impl Network {
                 e.force[b] += bd.state.pressure * a;
             }
         }
-        for (k, fc) in self.forces.iter().enumerate() {
-            let f = fc.element.force(e.x[fc.body], e.v[fc.body]);
-            e.element_force[k] = f;
-            e.force[fc.body] += f;
+        {
+            let ports = Ports {
+                states: &e.ports,
+                n_chambers: nc,
+            };
+            for (k, fc) in self.forces.iter().enumerate() {
+                let f = fc.element.force(e.x[fc.body], e.v[fc.body], &ports);
+                e.element_force[k] = f;
+                e.force[fc.body] += f;
+            }
         }
         for (k, cm) in self.combustions.iter().enumerate() {
             e.burn_rate[k] = match modes.ignited[k] {
@@ -584,6 +706,24 @@ impl Network {
                 }
                 _ => 0.0,
             };
+            e.integral_rate[k] = match cm.ignition {
+                Ignition::Integral(ig) if modes.armed[k] && modes.ignited[k].is_none() => {
+                    let ce = &e.chambers[cm.chamber];
+                    let rho = ce.mass / ce.volume;
+                    let c_fuel = rho * ce.y[cm.fuel] / self.species.get(cm.fuel).molar_mass;
+                    let c_o2 = rho * ce.y[cm.oxygen] / self.species.get(cm.oxygen).molar_mass;
+                    ig.integrand(ce.temperature, c_fuel, c_o2)
+                }
+                _ => 0.0,
+            };
+        }
+        for (k, hc) in self.heats.iter().enumerate() {
+            let burning = self
+                .combustions
+                .iter()
+                .zip(&modes.ignited)
+                .any(|(c, ig)| c.chamber == hc.chamber && ig.is_some());
+            e.heat_rate[k] = hc.element.heat_rate(&e.chambers[hc.chamber], burning);
         }
         let Some(dy) = dy else {
             return Ok(());
@@ -596,10 +736,55 @@ impl Network {
             } else {
                 (fc.b, port(fc.b))
             };
-            let h_up = e.ports[up_port].h;
-            let y_up: &[f64] = match up {
-                Node::Chamber(i) => &e.chambers[i].y,
-                Node::Boundary(j) => &self.boundaries[j].state.mass_fractions,
+            let mut h_up = e.ports[up_port].h;
+            // fresh-charge share of the gas carried
+            let mut fresh_up = match up {
+                Node::Chamber(i) => {
+                    let ce = &e.chambers[i];
+                    (y[l.chamber[i] + ns + 1] / ce.mass).clamp(0.0, 1.0)
+                }
+                Node::Boundary(j) => self.boundaries[j].fresh,
+            };
+            let mut scavenged = false;
+            if let (Some(sc), Node::Chamber(i), true) = (&fc.scavenging, fc.a, md > 0.0) {
+                // exhaust outflow of a scavenged cylinder
+                let ce = &e.chambers[i];
+                let o = l.chamber[i];
+                let m_fresh = y[o + ns + 1].clamp(0.0, ce.mass);
+                let purity = m_fresh / ce.mass;
+                let m_tr = e.mass_flow[sc.transfer].max(0.0);
+                let s_c = (sc.short_circuit * m_tr / md).clamp(0.0, 1.0);
+                let f_out = (s_c
+                    + (1.0 - s_c)
+                        * ((1.0 - sc.displacement) * purity + sc.displacement * purity.powi(8)))
+                .clamp(0.0, 1.0);
+                let m_stale = ce.mass - m_fresh;
+                let mut norm = 0.0;
+                for k in 0..ns {
+                    let stale = if m_stale > 1e-12 * ce.mass {
+                        ((y[o + k] - m_fresh * sc.fresh_composition[k]) / m_stale).max(0.0)
+                    } else {
+                        sc.fresh_composition[k]
+                    };
+                    e.y_out[k] = f_out * sc.fresh_composition[k] + (1.0 - f_out) * stale;
+                    norm += e.y_out[k];
+                }
+                let c = &self.chambers[i];
+                h_up = 0.0;
+                for k in 0..ns {
+                    e.y_out[k] /= norm;
+                    h_up += e.y_out[k] * c.medium.species_h(k, ce.temperature);
+                }
+                fresh_up = f_out;
+                scavenged = true;
+            }
+            let y_up: &[f64] = if scavenged {
+                &e.y_out
+            } else {
+                match up {
+                    Node::Chamber(i) => &e.chambers[i].y,
+                    Node::Boundary(j) => &self.boundaries[j].state.mass_fractions,
+                }
             };
             // md > 0: leaves a, enters b.
             for (node, sign) in [(fc.a, -1.0), (fc.b, 1.0)] {
@@ -609,6 +794,7 @@ impl Network {
                         dy[o + k] += sign * md * y_up[k];
                     }
                     dy[o + ns] += sign * md * h_up;
+                    dy[o + ns + 1] += sign * md * fresh_up;
                 }
             }
             dy[l.flow[f]] = md;
@@ -619,6 +805,11 @@ impl Network {
             dy[o + ns] -= ce.pressure * ce.dvdt;
             dy[l.chamber_work[i]] = ce.pressure * ce.dvdt;
         }
+        for (k, hc) in self.heats.iter().enumerate() {
+            let q = e.heat_rate[k];
+            dy[l.chamber[hc.chamber] + ns] += q;
+            dy[l.heat[k]] = q;
+        }
         for (k, cm) in self.combustions.iter().enumerate() {
             let rate = e.burn_rate[k];
             if rate != 0.0 {
@@ -628,6 +819,7 @@ impl Network {
                 }
             }
             dy[l.burn[k]] = rate;
+            dy[l.integral[k]] = e.integral_rate[k];
         }
         for (b, body) in self.bodies.iter().enumerate() {
             let o = l.body[b];
@@ -688,7 +880,7 @@ impl Network {
 
     /// Number of root functions.
     pub fn n_roots(&self) -> usize {
-        self.stops.len() + self.combustions.len() + self.observers.len()
+        self.stops.len() + 2 * self.combustions.len() + self.observers.len()
     }
 
     /// Root functions: events happen where one changes sign.
@@ -710,6 +902,14 @@ impl Network {
             g[i] = match (modes.ignited[k], cm.ignition) {
                 (None, Ignition::SparkAt(ts)) => t - ts,
                 (None, Ignition::SparkAtPosition { body, position }) => y[l.body[body]] - position,
+                (None, Ignition::Integral(ig)) if modes.armed[k] => y[l.integral[k]] - ig.threshold,
+                _ => 1.0,
+            };
+            i += 1;
+        }
+        for cm in &self.combustions {
+            g[i] = match cm.ignition {
+                Ignition::Integral(ig) => y[l.body[ig.arm_body]] - ig.arm_position,
                 _ => 1.0,
             };
             i += 1;
@@ -790,6 +990,9 @@ impl Network {
             let o = l.chamber[cm.chamber];
             let burnable = cm.burnable(&y[o..o + ns]);
             modes.ignited[k] = Some((t, burnable));
+            modes.armed[k] = false;
+            // the charge is no longer fresh once it burns
+            y[o + ns + 1] = 0.0;
             if cm.wiebe.duration == 0.0 {
                 for s in 0..ns {
                     y[o + s] += cm.coefficients[s] * burnable;
@@ -799,7 +1002,39 @@ impl Network {
             }
             return Ok(EventRecord::new(t, &cm.name, EventKind::Ignition, burnable));
         }
-        let obs = &self.observers[idx - nstop - ncomb];
+        if idx < nstop + 2 * ncomb {
+            let k = idx - nstop - ncomb;
+            let cm = &self.combustions[k];
+            let Ignition::Integral(ig) = cm.ignition else {
+                return Ok(EventRecord::new(t, &cm.name, EventKind::Ignored, 0.0));
+            };
+            let v = y[l.body[ig.arm_body] + 1];
+            if v < 0.0 {
+                // the port closes: the charge is trapped, a new ignition integral starts
+                modes.armed[k] = true;
+                y[l.integral[k]] = 0.0;
+                let fired_before = modes.ignited[k].is_some();
+                modes.ignited[k] = None;
+                return Ok(EventRecord::new(
+                    t,
+                    &cm.name,
+                    EventKind::Trapped,
+                    if fired_before { 1.0 } else { 0.0 },
+                ));
+            }
+            // the port opens: the cycle ends (value 1 if the charge ignited, 0 for a misfire)
+            let fired = modes.ignited[k].is_some();
+            modes.armed[k] = false;
+            modes.ignited[k] = None;
+            y[l.integral[k]] = 0.0;
+            return Ok(EventRecord::new(
+                t,
+                &cm.name,
+                EventKind::Opened,
+                if fired { 1.0 } else { 0.0 },
+            ));
+        }
+        let obs = &self.observers[idx - nstop - 2 * ncomb];
         Ok(match obs {
             Observer::ChamberPressure { name, level, .. } => {
                 EventRecord::new(t, name, EventKind::Crossing, *level)
@@ -821,7 +1056,7 @@ impl Network {
         for (k, cm) in self.combustions.iter().enumerate() {
             let due = match cm.ignition {
                 Ignition::SparkAt(ts) => ts <= t0,
-                Ignition::SparkAtPosition { .. } => false,
+                Ignition::SparkAtPosition { .. } | Ignition::Integral(_) => false,
             };
             if modes.ignited[k].is_none() && due {
                 out.push(self.handle_event(self.stops.len() + k, t0, y, modes)?);
@@ -875,6 +1110,9 @@ impl Network {
         for s in 0..self.stops.len() {
             be.impact += y[l.stop[s]];
         }
+        for &o in &l.heat {
+            be.heat_in += y[o];
+        }
         be
     }
 
@@ -926,20 +1164,27 @@ pub struct BoundaryEnergy {
     pub flow_in: f64,
     /// Work done on the bodies by boundary pressures (the atmosphere on the piston's back).
     pub face_work: f64,
-    /// Energy dissipated by friction (positive).
+    /// Energy dissipated by friction, net of the work of other non-conservative forces such as
+    /// the gas force on a reed (positive for a loss).
     pub dissipated: f64,
     /// Kinetic energy lost in impacts (positive).
     pub impact: f64,
+    /// Heat into the gas from the walls (negative for a loss).
+    pub heat_in: f64,
 }
 
 impl BoundaryEnergy {
     /// Net energy input: inflows and work in, minus losses.
     pub fn net_input(&self) -> f64 {
-        self.flow_in + self.face_work - self.dissipated - self.impact
+        self.flow_in + self.face_work - self.dissipated - self.impact + self.heat_in
     }
     /// Sum of magnitudes, the scale of the energy residual.
     pub fn magnitude(&self) -> f64 {
-        self.flow_in.abs() + self.face_work.abs() + self.dissipated.abs() + self.impact.abs()
+        self.flow_in.abs()
+            + self.face_work.abs()
+            + self.dissipated.abs()
+            + self.impact.abs()
+            + self.heat_in.abs()
     }
 }
 
@@ -961,6 +1206,10 @@ pub enum EventKind {
     Crossing,
     /// A body's velocity crossed zero.
     TurningPoint,
+    /// A port closed and trapped the charge (value: 1 if the previous cycle had fired).
+    Trapped,
+    /// A port opened and ended the cycle (value: 1 if the charge ignited, 0 for a misfire).
+    Opened,
 }
 
 /// One event of a run.
