@@ -1,0 +1,71 @@
+//! The error type of sweeps and optimisations.
+
+use std::path::PathBuf;
+
+/// Everything that can stop a sweep or an optimisation before it starts, or while it writes
+/// its results. (A case that fails is not an error: it is recorded with its reason.)
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// A `--vary` specification could not be read.
+    #[error("--vary {text:?}: {reason}")]
+    Vary {
+        /// The specification as given.
+        text: String,
+        /// What is wrong and what is allowed.
+        reason: String,
+    },
+    /// A `--constraint` could not be read.
+    #[error("--constraint {text:?}: {reason}")]
+    Constraint {
+        /// The constraint as given.
+        text: String,
+        /// What is wrong and what is allowed.
+        reason: String,
+    },
+    /// Other options that do not fit together (no variable, `--lhs 0`, ...).
+    #[error("{0}")]
+    Options(String),
+    /// The scenario refuses a varied field (unknown path, wrong unit, wrong type).
+    #[error("--vary {path}: {message}")]
+    Field {
+        /// The dotted path.
+        path: String,
+        /// The scenario's message.
+        message: String,
+    },
+    /// The base scenario itself is invalid.
+    #[error("{source_name}: {message}")]
+    Scenario {
+        /// Where the scenario came from (file name or preset).
+        source_name: String,
+        /// The scenario's message.
+        message: String,
+    },
+    /// The output folder holds a different sweep, or nothing to resume.
+    #[error("{0}")]
+    Resume(String),
+    /// Reading or writing a file failed.
+    #[error("{}: {message}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+impl SweepError {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, e: impl std::fmt::Display) -> Self {
+        SweepError::Io {
+            path: path.into(),
+            message: e.to_string(),
+        }
+    }
+
+    /// Whether the error is the user's input (exit code 2) rather than a failure to write
+    /// results (exit code 1).
+    pub fn is_input(&self) -> bool {
+        !matches!(self, SweepError::Io { .. })
+    }
+}

@@ -1,0 +1,488 @@
+//! Case results, the journal they are appended to as they finish, the manifest that names
+//! the sweep, and the results tables (CSV and Parquet) rebuilt from the journal.
+//!
+//! A sweep folder holds:
+//!
+//! * `sweep.json`, the manifest: the scenario's source and hash, the variables and the
+//!   sampling. `--resume` refuses a folder whose manifest differs from the sweep asked for.
+//! * `scenario.toml`, the base scenario text.
+//! * `journal.jsonl`, one JSON object per finished case, appended and flushed as each case
+//!   finishes (a kill loses only the cases in flight; a line cut short by the kill is dropped
+//!   on resume).
+//! * `results.csv` and `results.parquet`, rebuilt from the journal when the sweep ends: one
+//!   row per case, sorted by case number.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::cases::Sampling;
+use crate::spec::Variable;
+use crate::SweepError;
+
+/// The manifest file name.
+pub const MANIFEST: &str = "sweep.json";
+/// The journal file name.
+pub const JOURNAL: &str = "journal.jsonl";
+/// The CSV table.
+pub const RESULTS_CSV: &str = "results.csv";
+/// The Parquet table.
+pub const RESULTS_PARQUET: &str = "results.parquet";
+/// The base scenario, as run.
+pub const SCENARIO: &str = "scenario.toml";
+
+/// Whether a case ran to the end.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// The run finished.
+    Ok,
+    /// The design was refused or the run failed; `error` says why.
+    Failed,
+}
+
+impl Status {
+    /// `ok` or `failed`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// The result of one case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaseResult {
+    /// Case number.
+    pub case: usize,
+    /// The value of each variable [SI].
+    pub inputs: Vec<f64>,
+    /// ok or failed.
+    pub status: Status,
+    /// Why the case failed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// The summary metrics (finite values only; a failed run keeps what it computed).
+    #[serde(default)]
+    pub metrics: BTreeMap<String, f64>,
+}
+
+impl CaseResult {
+    /// A metric, if the case has it.
+    pub fn metric(&self, key: &str) -> Option<f64> {
+        self.metrics.get(key).copied()
+    }
+}
+
+/// What names a sweep; stored as `sweep.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// `freepiston-sweep/1`.
+    pub format: String,
+    /// Where the scenario came from.
+    pub scenario: String,
+    /// FNV-1a hash of the scenario text.
+    pub scenario_hash: String,
+    /// The varied fields.
+    pub variables: Vec<Variable>,
+    /// Grid or Latin hypercube.
+    pub sampling: Sampling,
+    /// Number of cases.
+    pub cases: usize,
+    /// Version of freepiston that started the sweep.
+    pub freepiston_version: String,
+}
+
+/// The manifest format tag.
+pub const FORMAT: &str = "freepiston-sweep/1";
+
+impl Manifest {
+    /// What differs between the sweep in a folder (`self`) and the one asked for, in words;
+    /// empty if they are the same sweep.
+    pub fn differences(&self, asked: &Manifest) -> Vec<String> {
+        let mut d = Vec::new();
+        if self.format != asked.format {
+            d.push(format!(
+                "the folder's format is {:?}, this freepiston writes {:?}",
+                self.format, asked.format
+            ));
+        }
+        if self.scenario_hash != asked.scenario_hash {
+            d.push(format!(
+                "the scenario differs (folder: {} with hash {}, asked: {} with hash {})",
+                self.scenario, self.scenario_hash, asked.scenario, asked.scenario_hash
+            ));
+        }
+        let describe = |v: &[Variable]| {
+            v.iter()
+                .map(|v| format!("--vary {}", v.describe()))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let same_vars = self.variables.len() == asked.variables.len()
+            && self.variables.iter().zip(&asked.variables).all(|(a, b)| {
+                a.path == b.path
+                    && a.start == b.start
+                    && a.end == b.end
+                    && a.steps == b.steps
+                    && a.spacing == b.spacing
+            });
+        if !same_vars {
+            d.push(format!(
+                "the varied fields differ (folder: {}; asked: {})",
+                describe(&self.variables),
+                describe(&asked.variables)
+            ));
+        }
+        if self.sampling != asked.sampling {
+            let s = |s: &Sampling| match s {
+                Sampling::Grid => "a full grid".to_string(),
+                Sampling::Lhs { samples, seed } => format!("--lhs {samples} --seed {seed}"),
+            };
+            d.push(format!(
+                "the sampling differs (folder: {}; asked: {})",
+                s(&self.sampling),
+                s(&asked.sampling)
+            ));
+        }
+        d
+    }
+}
+
+/// Reads the manifest of a folder, if it has one.
+pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, SweepError> {
+    let p = dir.join(MANIFEST);
+    if !p.exists() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&p).map_err(|e| SweepError::io(&p, e))?;
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(|e| SweepError::Resume(format!("{}: not a sweep manifest ({e})", p.display())))
+}
+
+/// Writes the manifest.
+pub fn write_manifest(dir: &Path, m: &Manifest) -> Result<(), SweepError> {
+    let p = dir.join(MANIFEST);
+    let text = serde_json::to_string_pretty(m).map_err(|e| SweepError::io(&p, e))?;
+    std::fs::write(&p, text + "\n").map_err(|e| SweepError::io(&p, e))
+}
+
+/// The finished cases of a journal, and how many lines were dropped (cut short by a kill,
+/// unreadable, or repeating a case). The journal is rewritten without the dropped lines, so
+/// that appending to it continues cleanly.
+pub fn read_journal(dir: &Path) -> Result<(Vec<CaseResult>, usize), SweepError> {
+    let p = dir.join(JOURNAL);
+    if !p.exists() {
+        return Ok((Vec::new(), 0));
+    }
+    let f = File::open(&p).map_err(|e| SweepError::io(&p, e))?;
+    let mut seen = BTreeSet::new();
+    let mut good = Vec::new();
+    let mut dropped = 0;
+    for line in BufReader::new(f).split(b'\n') {
+        let line = line.map_err(|e| SweepError::io(&p, e))?;
+        if line.iter().all(u8::is_ascii_whitespace) {
+            continue;
+        }
+        match serde_json::from_slice::<CaseResult>(&line) {
+            Ok(r) if seen.insert(r.case) => good.push(r),
+            _ => dropped += 1,
+        }
+    }
+    if dropped > 0 {
+        let mut text = String::new();
+        for r in &good {
+            text.push_str(&serde_json::to_string(r).map_err(|e| SweepError::io(&p, e))?);
+            text.push('\n');
+        }
+        std::fs::write(&p, text).map_err(|e| SweepError::io(&p, e))?;
+    }
+    Ok((good, dropped))
+}
+
+/// The journal, open for appending.
+pub struct Journal {
+    path: PathBuf,
+    file: File,
+}
+
+impl Journal {
+    /// Opens (creating) the journal of `dir` for appending.
+    pub fn open(dir: &Path) -> Result<Self, SweepError> {
+        let path = dir.join(JOURNAL);
+        let file = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .map_err(|e| SweepError::io(&path, e))?;
+        Ok(Journal { path, file })
+    }
+
+    /// Appends one result as one line, written with a single `write` and flushed.
+    pub fn append(&mut self, r: &CaseResult) -> Result<(), SweepError> {
+        let mut line = serde_json::to_vec(r).map_err(|e| SweepError::io(&self.path, e))?;
+        line.push(b'\n');
+        self.file
+            .write_all(&line)
+            .and_then(|()| self.file.flush())
+            .map_err(|e| SweepError::io(&self.path, e))
+    }
+}
+
+/// The columns of a results table: case, the inputs, status, error and the union of the
+/// metric keys (sorted).
+pub fn metric_keys(results: &[CaseResult]) -> Vec<String> {
+    let mut keys = BTreeSet::new();
+    for r in results {
+        keys.extend(r.metrics.keys().cloned());
+    }
+    keys.into_iter().collect()
+}
+
+/// Writes `results.csv`: `case`, one column per variable (`piston.mass [kg]`), `status`,
+/// `error`, then every metric (SI units, as in `summary.json`); a missing value is empty.
+pub fn write_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Result<(), SweepError> {
+    let keys = metric_keys(results);
+    let mut w = csv::Writer::from_path(path).map_err(|e| SweepError::io(path, e))?;
+    let mut header = vec!["case".to_string()];
+    header.extend(vars.iter().map(Variable::column));
+    header.push("status".into());
+    header.push("error".into());
+    header.extend(keys.iter().cloned());
+    w.write_record(&header)
+        .map_err(|e| SweepError::io(path, e))?;
+    for r in results {
+        let mut row = vec![r.case.to_string()];
+        row.extend(r.inputs.iter().map(|x| format!("{x:?}")));
+        row.push(r.status.as_str().into());
+        row.push(r.error.clone().unwrap_or_default());
+        row.extend(
+            keys.iter()
+                .map(|k| r.metric(k).map(|x| format!("{x:?}")).unwrap_or_default()),
+        );
+        w.write_record(&row).map_err(|e| SweepError::io(path, e))?;
+    }
+    w.flush().map_err(|e| SweepError::io(path, e))
+}
+
+/// Writes `results.parquet` with the same columns as the CSV: `case` INT64, inputs DOUBLE,
+/// `status` and `error` UTF-8 strings, metrics optional DOUBLE (null where missing).
+/// Uncompressed, one row group.
+pub fn write_parquet(
+    path: &Path,
+    vars: &[Variable],
+    results: &[CaseResult],
+) -> Result<(), SweepError> {
+    use parquet::basic::{LogicalType, Repetition, Type as Physical};
+    use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
+    use parquet::file::properties::WriterProperties;
+    use parquet::file::writer::SerializedFileWriter;
+    use parquet::schema::types::Type;
+
+    let err = |e: parquet::errors::ParquetError| SweepError::io(path, e);
+    let keys = metric_keys(results);
+    let prim = |name: &str, t: Physical, rep: Repetition| {
+        Type::primitive_type_builder(name, t)
+            .with_repetition(rep)
+            .build()
+            .map(Arc::new)
+    };
+    let text = |name: &str, rep: Repetition| {
+        Type::primitive_type_builder(name, Physical::BYTE_ARRAY)
+            .with_repetition(rep)
+            .with_logical_type(Some(LogicalType::String))
+            .build()
+            .map(Arc::new)
+    };
+    let mut fields = vec![prim("case", Physical::INT64, Repetition::REQUIRED).map_err(err)?];
+    for v in vars {
+        fields.push(prim(&v.column(), Physical::DOUBLE, Repetition::REQUIRED).map_err(err)?);
+    }
+    fields.push(text("status", Repetition::REQUIRED).map_err(err)?);
+    fields.push(text("error", Repetition::OPTIONAL).map_err(err)?);
+    for k in &keys {
+        fields.push(prim(k, Physical::DOUBLE, Repetition::OPTIONAL).map_err(err)?);
+    }
+    let schema = Arc::new(
+        Type::group_type_builder("freepiston_sweep")
+            .with_fields(fields)
+            .build()
+            .map_err(err)?,
+    );
+    let file = File::create(path).map_err(|e| SweepError::io(path, e))?;
+    let props = Arc::new(WriterProperties::builder().build());
+    let mut writer = SerializedFileWriter::new(file, schema, props).map_err(err)?;
+    let mut rg = writer.next_row_group().map_err(err)?;
+    let mut column = 0usize;
+    while let Some(mut col) = rg.next_column().map_err(err)? {
+        let nv = vars.len();
+        if column == 0 {
+            let v: Vec<i64> = results.iter().map(|r| r.case as i64).collect();
+            col.typed::<Int64Type>()
+                .write_batch(&v, None, None)
+                .map_err(err)?;
+        } else if column <= nv {
+            let v: Vec<f64> = results.iter().map(|r| r.inputs[column - 1]).collect();
+            col.typed::<DoubleType>()
+                .write_batch(&v, None, None)
+                .map_err(err)?;
+        } else if column == nv + 1 {
+            let v: Vec<ByteArray> = results
+                .iter()
+                .map(|r| ByteArray::from(r.status.as_str()))
+                .collect();
+            col.typed::<ByteArrayType>()
+                .write_batch(&v, None, None)
+                .map_err(err)?;
+        } else if column == nv + 2 {
+            let v: Vec<ByteArray> = results
+                .iter()
+                .filter_map(|r| r.error.as_deref().map(ByteArray::from))
+                .collect();
+            let def: Vec<i16> = results.iter().map(|r| r.error.is_some() as i16).collect();
+            col.typed::<ByteArrayType>()
+                .write_batch(&v, Some(&def), None)
+                .map_err(err)?;
+        } else {
+            let k = &keys[column - nv - 3];
+            let v: Vec<f64> = results.iter().filter_map(|r| r.metric(k)).collect();
+            let def: Vec<i16> = results
+                .iter()
+                .map(|r| r.metric(k).is_some() as i16)
+                .collect();
+            col.typed::<DoubleType>()
+                .write_batch(&v, Some(&def), None)
+                .map_err(err)?;
+        }
+        col.close().map_err(err)?;
+        column += 1;
+    }
+    rg.close().map_err(err)?;
+    writer.close().map_err(err)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::parse_vary;
+
+    fn sample() -> (Vec<Variable>, Vec<CaseResult>) {
+        let vars = vec![parse_vary("piston.mass=200g..300g:2", true).unwrap()];
+        let results = vec![
+            CaseResult {
+                case: 0,
+                inputs: vec![0.2],
+                status: Status::Ok,
+                error: None,
+                metrics: [("eta_sys".to_string(), 0.16), ("a.b".to_string(), 1.5)].into(),
+            },
+            CaseResult {
+                case: 1,
+                inputs: vec![0.3],
+                status: Status::Failed,
+                error: Some("non-physical state, \"quoted\"".into()),
+                metrics: [("eta_sys".to_string(), 0.1)].into(),
+            },
+        ];
+        (vars, results)
+    }
+
+    #[test]
+    fn parquet_round_trip() {
+        use parquet::file::reader::{FileReader, SerializedFileReader};
+        use parquet::record::Field;
+        let (vars, results) = sample();
+        let dir = std::env::temp_dir().join(format!("fp-sweep-pq-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("r.parquet");
+        write_parquet(&p, &vars, &results).unwrap();
+        let reader = SerializedFileReader::new(File::open(&p).unwrap()).unwrap();
+        assert_eq!(reader.metadata().file_metadata().num_rows(), 2);
+        let rows: Vec<Vec<(String, Field)>> = reader
+            .get_row_iter(None)
+            .unwrap()
+            .map(|r| {
+                r.unwrap()
+                    .get_column_iter()
+                    .map(|(n, f)| (n.clone(), f.clone()))
+                    .collect()
+            })
+            .collect();
+        let names: Vec<&str> = rows[0].iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "case",
+                "piston.mass [kg]",
+                "status",
+                "error",
+                "a.b",
+                "eta_sys"
+            ]
+        );
+        assert_eq!(rows[0][0].1, Field::Long(0));
+        assert_eq!(rows[0][1].1, Field::Double(0.2));
+        assert_eq!(rows[0][2].1, Field::Str("ok".into()));
+        assert_eq!(rows[0][3].1, Field::Null);
+        assert_eq!(rows[0][4].1, Field::Double(1.5));
+        assert_eq!(rows[1][2].1, Field::Str("failed".into()));
+        assert_eq!(
+            rows[1][3].1,
+            Field::Str("non-physical state, \"quoted\"".into())
+        );
+        assert_eq!(rows[1][4].1, Field::Null);
+        assert_eq!(rows[1][5].1, Field::Double(0.1));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn csv_has_units_and_empty_missing_values() {
+        let (vars, results) = sample();
+        let dir = std::env::temp_dir().join(format!("fp-sweep-csv-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("r.csv");
+        write_csv(&p, &vars, &results).unwrap();
+        let t = std::fs::read_to_string(&p).unwrap();
+        let lines: Vec<&str> = t.lines().collect();
+        assert_eq!(lines[0], "case,piston.mass [kg],status,error,a.b,eta_sys");
+        assert_eq!(lines[1], "0,0.2,ok,,1.5,0.16");
+        assert_eq!(
+            lines[2],
+            "1,0.3,failed,\"non-physical state, \"\"quoted\"\"\",,0.1"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn journal_drops_a_line_cut_short() {
+        let (_, results) = sample();
+        let dir = std::env::temp_dir().join(format!("fp-sweep-j-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::remove_file(dir.join(JOURNAL)).ok();
+        let mut j = Journal::open(&dir).unwrap();
+        j.append(&results[0]).unwrap();
+        j.append(&results[1]).unwrap();
+        j.append(&results[0]).unwrap(); // a repeat is dropped
+        drop(j);
+        let mut f = OpenOptions::new()
+            .append(true)
+            .open(dir.join(JOURNAL))
+            .unwrap();
+        f.write_all(b"{\"case\":7,\"inp").unwrap();
+        drop(f);
+        let (good, dropped) = read_journal(&dir).unwrap();
+        assert_eq!(good, results);
+        assert_eq!(dropped, 2);
+        // rewritten clean: appending continues on a fresh line
+        let (again, d2) = read_journal(&dir).unwrap();
+        assert_eq!((again.len(), d2), (2, 0));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

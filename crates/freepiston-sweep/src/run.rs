@@ -1,0 +1,365 @@
+//! Running cases in parallel (rayon), with progress, into a sweep folder that can be resumed.
+
+use std::io::IsTerminal;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use rayon::prelude::*;
+
+use crate::cases::{generate, Case, Sampling};
+use crate::results::{
+    read_journal, read_manifest, write_csv, write_manifest, write_parquet, CaseResult, Journal,
+    Manifest, Status, FORMAT, MANIFEST, RESULTS_CSV, RESULTS_PARQUET, SCENARIO,
+};
+use crate::spec::{Base, Variable};
+use crate::SweepError;
+
+/// Runs one case: builds its scenario, validates it and evaluates it. Never fails: an invalid
+/// design, a solver failure or even a panic is recorded as a failed case with its reason.
+pub fn run_case(base: &Base, vars: &[Variable], case: &Case) -> CaseResult {
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        let text = base.case_text(vars, &case.values)?;
+        let s = freepiston::Scenario::from_toml(&text)?;
+        freepiston::evaluate::evaluate(&s)
+    }));
+    let (status, error, metrics) = match outcome {
+        Ok(Ok(e)) => (
+            if e.failure.is_some() {
+                Status::Failed
+            } else {
+                Status::Ok
+            },
+            e.failure,
+            e.metrics
+                .into_iter()
+                .filter(|(_, v)| v.is_finite())
+                .collect(),
+        ),
+        Ok(Err(e)) => (Status::Failed, Some(e.to_string()), Default::default()),
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown panic".into());
+            (
+                Status::Failed,
+                Some(format!("internal error (panic): {msg}")),
+                Default::default(),
+            )
+        }
+    };
+    CaseResult {
+        case: case.index,
+        inputs: case.values.clone(),
+        status,
+        error,
+        metrics,
+    }
+}
+
+/// How progress is shown.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Progress {
+    /// A bar with ETA if standard error is a terminal, plain lines otherwise.
+    #[default]
+    Auto,
+    /// Always the bar (indicatif).
+    Bar,
+    /// Always plain lines on standard error.
+    Lines,
+    /// Nothing.
+    Quiet,
+}
+
+/// Progress reporting shared by the worker threads.
+struct Reporter {
+    bar: Option<indicatif::ProgressBar>,
+    lines: bool,
+    total: usize,
+    already: usize,
+    start: Instant,
+    state: Mutex<(usize, usize, Instant)>, // done, failed, last line printed
+}
+
+impl Reporter {
+    fn new(mode: Progress, total: usize, already: usize) -> Self {
+        let mode = match mode {
+            Progress::Auto if std::io::stderr().is_terminal() => Progress::Bar,
+            Progress::Auto => Progress::Lines,
+            m => m,
+        };
+        let todo = (total - already) as u64;
+        let bar = (mode == Progress::Bar).then(|| {
+            let b = indicatif::ProgressBar::with_draw_target(
+                Some(todo),
+                indicatif::ProgressDrawTarget::stderr(),
+            );
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} cases ({per_sec}, ETA {eta}) {msg}",
+            ) {
+                b.set_style(style);
+            }
+            b.enable_steady_tick(Duration::from_millis(200));
+            b
+        });
+        Reporter {
+            bar,
+            lines: mode == Progress::Lines,
+            total,
+            already,
+            start: Instant::now(),
+            state: Mutex::new((0, 0, Instant::now())),
+        }
+    }
+
+    fn case_done(&self, failed: bool) {
+        let Ok(mut st) = self.state.lock() else {
+            return;
+        };
+        st.0 += 1;
+        st.1 += failed as usize;
+        let (done, nfailed) = (st.0, st.1);
+        if let Some(b) = &self.bar {
+            b.inc(1);
+            if nfailed > 0 {
+                b.set_message(format!("{nfailed} failed"));
+            }
+        } else if self.lines {
+            let todo = self.total - self.already;
+            let step = (todo / 10).max(1);
+            let now = Instant::now();
+            if done == todo || done % step == 0 || now.duration_since(st.2) > Duration::from_secs(5)
+            {
+                st.2 = now;
+                let el = self.start.elapsed().as_secs_f64();
+                let eta = el / done as f64 * (todo - done) as f64;
+                eprintln!(
+                    "sweep: {}/{} cases done ({:.0} %), {nfailed} failed, {:.1} s elapsed, ETA {:.1} s",
+                    done + self.already,
+                    self.total,
+                    100.0 * (done + self.already) as f64 / self.total as f64,
+                    el,
+                    eta
+                );
+            }
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish();
+        }
+    }
+}
+
+/// Runs `cases` on a pool of `threads` workers (all cores if `None`) and hands every result to
+/// `sink` as it finishes (from the worker threads). Returns the first error of `sink`, if any;
+/// the other cases still run.
+pub fn run_cases<F>(
+    base: &Base,
+    vars: &[Variable],
+    cases: &[Case],
+    threads: Option<usize>,
+    sink: F,
+) -> Result<(), SweepError>
+where
+    F: Fn(CaseResult) -> Result<(), SweepError> + Sync,
+{
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        b = b.num_threads(n.max(1));
+    }
+    let pool = b
+        .build()
+        .map_err(|e| SweepError::Options(format!("cannot start the worker threads: {e}")))?;
+    let first_error = Mutex::new(None);
+    pool.install(|| {
+        cases.par_iter().with_max_len(1).for_each(|c| {
+            if let Err(e) = sink(run_case(base, vars, c)) {
+                if let Ok(mut fe) = first_error.lock() {
+                    fe.get_or_insert(e);
+                }
+            }
+        })
+    });
+    match first_error.into_inner() {
+        Ok(Some(e)) => Err(e),
+        _ => Ok(()),
+    }
+}
+
+/// A sweep: the base scenario, what is varied and how the cases are chosen.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    /// The base scenario.
+    pub base: Base,
+    /// The varied fields (checked with [`Base::check`] by [`Sweep::new`]).
+    pub vars: Vec<Variable>,
+    /// Grid or Latin hypercube.
+    pub sampling: Sampling,
+}
+
+/// Options of [`Sweep::run`].
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Worker threads (all cores if `None`).
+    pub threads: Option<usize>,
+    /// Continue the sweep already in the folder.
+    pub resume: bool,
+    /// How progress is shown.
+    pub progress: Progress,
+}
+
+/// What [`Sweep::run`] did.
+#[derive(Clone, Debug)]
+pub struct SweepOutcome {
+    /// All cases of the sweep.
+    pub total: usize,
+    /// Cases found finished in the folder (resume).
+    pub already_done: usize,
+    /// Journal lines dropped on resume (cut short by a kill).
+    pub dropped_lines: usize,
+    /// Cases run now.
+    pub computed: usize,
+    /// Failed cases among all.
+    pub failed: usize,
+    /// Wall time of this run [s].
+    pub elapsed: f64,
+    /// Every result, sorted by case number.
+    pub results: Vec<CaseResult>,
+    /// The tables written.
+    pub files: Vec<PathBuf>,
+}
+
+impl Sweep {
+    /// A sweep; checks the variables against the scenario and the sampling.
+    pub fn new(
+        base: Base,
+        mut vars: Vec<Variable>,
+        sampling: Sampling,
+    ) -> Result<Self, SweepError> {
+        base.check(&mut vars)?;
+        let s = Sweep {
+            base,
+            vars,
+            sampling,
+        };
+        s.cases()?;
+        Ok(s)
+    }
+
+    /// The cases, in order.
+    pub fn cases(&self) -> Result<Vec<Case>, SweepError> {
+        generate(&self.vars, &self.sampling)
+    }
+
+    /// The manifest of this sweep.
+    pub fn manifest(&self) -> Result<Manifest, SweepError> {
+        Ok(Manifest {
+            format: FORMAT.into(),
+            scenario: self.base.source.clone(),
+            scenario_hash: self.base.hash(),
+            variables: self.vars.clone(),
+            sampling: self.sampling.clone(),
+            cases: self.cases()?.len(),
+            freepiston_version: env!("CARGO_PKG_VERSION").into(),
+        })
+    }
+
+    /// Runs the sweep into `dir`: writes the manifest and the base scenario, appends each
+    /// result to the journal as it finishes, then rebuilds `results.csv` and
+    /// `results.parquet`. With `resume`, continues the sweep in `dir` (refusing a folder made
+    /// by a different sweep) and runs only the cases not in its journal. Without it, refuses a
+    /// folder that already holds a sweep.
+    pub fn run(&self, dir: &Path, opts: &RunOptions) -> Result<SweepOutcome, SweepError> {
+        let start = Instant::now();
+        let cases = self.cases()?;
+        let manifest = self.manifest()?;
+        std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
+        let existing = read_manifest(dir)?;
+        let (mut done, dropped) = match (&existing, opts.resume) {
+            (Some(m), true) => {
+                let d = m.differences(&manifest);
+                if !d.is_empty() {
+                    return Err(SweepError::Resume(format!(
+                        "cannot resume into {}: it holds a different sweep ({}). Resume with the same scenario and options, or choose another --out folder",
+                        dir.display(),
+                        d.join("; ")
+                    )));
+                }
+                read_journal(dir)?
+            }
+            (None, true) => {
+                return Err(SweepError::Resume(format!(
+                    "nothing to resume in {}: it has no {MANIFEST} (start the sweep without --resume)",
+                    dir.display()
+                )))
+            }
+            (Some(_), false) => {
+                return Err(SweepError::Resume(format!(
+                    "{} already holds a sweep ({MANIFEST}); add --resume to continue it, or choose another --out folder",
+                    dir.display()
+                )))
+            }
+            (None, false) => {
+                if dir.join(crate::results::JOURNAL).exists() {
+                    return Err(SweepError::Resume(format!(
+                        "{} has a journal but no {MANIFEST}; choose another --out folder",
+                        dir.display()
+                    )));
+                }
+                write_manifest(dir, &manifest)?;
+                let sp = dir.join(SCENARIO);
+                std::fs::write(&sp, &self.base.text).map_err(|e| SweepError::io(&sp, e))?;
+                (Vec::new(), 0)
+            }
+        };
+        // keep only journal entries that are cases of this sweep with the same inputs
+        done.retain(|r| cases.get(r.case).is_some_and(|c| c.values == r.inputs));
+        let finished: std::collections::BTreeSet<usize> = done.iter().map(|r| r.case).collect();
+        let todo: Vec<Case> = cases
+            .iter()
+            .filter(|c| !finished.contains(&c.index))
+            .cloned()
+            .collect();
+        let reporter = Reporter::new(opts.progress, cases.len(), done.len());
+        let journal = Mutex::new(Journal::open(dir)?);
+        let fresh = Mutex::new(Vec::with_capacity(todo.len()));
+        run_cases(&self.base, &self.vars, &todo, opts.threads, |r| {
+            reporter.case_done(r.status == Status::Failed);
+            let res = journal
+                .lock()
+                .map_err(|_| SweepError::io(dir, "journal lock poisoned"))?
+                .append(&r);
+            if let Ok(mut f) = fresh.lock() {
+                f.push(r);
+            }
+            res
+        })?;
+        reporter.finish();
+        let computed = todo.len();
+        let mut results = done;
+        results.extend(fresh.into_inner().unwrap_or_default());
+        results.sort_by_key(|r| r.case);
+        let csv = dir.join(RESULTS_CSV);
+        write_csv(&csv, &self.vars, &results)?;
+        let pq = dir.join(RESULTS_PARQUET);
+        write_parquet(&pq, &self.vars, &results)?;
+        Ok(SweepOutcome {
+            total: cases.len(),
+            already_done: cases.len() - computed,
+            dropped_lines: dropped,
+            computed,
+            failed: results
+                .iter()
+                .filter(|r| r.status == Status::Failed)
+                .count(),
+            elapsed: start.elapsed().as_secs_f64(),
+            results,
+            files: vec![csv, pq],
+        })
+    }
+}

@@ -1,0 +1,519 @@
+//! What is varied: `--vary PATH=START..END[:STEPS[:log]]`, checked against the scenario.
+
+use freepiston::evaluate::set_field;
+use freepiston::scenario::ScenarioError;
+use freepiston::Scenario;
+use freepiston_units::{format_si, parse_quantity, Dimension, Quantity};
+use serde::{Deserialize, Serialize};
+
+use crate::SweepError;
+
+/// The syntax, for error messages.
+pub const VARY_SYNTAX: &str =
+    "PATH=START..END:STEPS, e.g. piston.mass=200g..300g:5 (add :log for log spacing; \
+     a bare number is SI; with --lhs or in optimize the :STEPS may be left out)";
+
+/// Spacing of grid values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Spacing {
+    /// Evenly spaced values.
+    Linear,
+    /// Evenly spaced logarithms (both ends must be positive).
+    Log,
+}
+
+/// One varied scenario field.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Variable {
+    /// Dotted path of the field (`piston.mass`).
+    pub path: String,
+    /// First value [SI].
+    pub start: f64,
+    /// Last value [SI].
+    pub end: f64,
+    /// Number of grid values (`None` if not given: allowed for LHS and optimisation).
+    pub steps: Option<usize>,
+    /// Linear or logarithmic spacing.
+    pub spacing: Spacing,
+    /// SI unit of the field (`kg`, `Pa`, `m^2`), empty if dimensionless, `None` if unknown.
+    pub unit: Option<String>,
+    /// Whether the field takes whole numbers (`simulation.shots`).
+    pub integer: bool,
+}
+
+impl Variable {
+    /// The column name in results tables: `piston.mass [kg]`.
+    pub fn column(&self) -> String {
+        match self.unit.as_deref() {
+            Some("") => format!("{} [-]", self.path),
+            Some(u) => format!("{} [{u}]", self.path),
+            None => format!("{} [SI]", self.path),
+        }
+    }
+
+    /// The grid values (`steps` of them from `start` to `end`).
+    pub fn grid(&self) -> Vec<f64> {
+        let n = self.steps.unwrap_or(1).max(1);
+        let v: Vec<f64> = (0..n)
+            .map(|i| {
+                if n == 1 {
+                    return self.start;
+                }
+                let t = i as f64 / (n - 1) as f64;
+                match self.spacing {
+                    Spacing::Linear => self.start + t * (self.end - self.start),
+                    Spacing::Log => (self.start.ln() + t * (self.end.ln() - self.start.ln())).exp(),
+                }
+            })
+            .collect();
+        v.into_iter().map(|x| self.snap(x)).collect()
+    }
+
+    /// The value at the fraction `u` in [0, 1] of the range (in log space for log spacing).
+    pub fn at(&self, u: f64) -> f64 {
+        let x = match self.spacing {
+            Spacing::Linear => self.start + u * (self.end - self.start),
+            Spacing::Log => (self.start.ln() + u * (self.end.ln() - self.start.ln())).exp(),
+        };
+        self.snap(x)
+    }
+
+    /// Rounds to a whole number for integer fields; exact ends stay exact.
+    fn snap(&self, x: f64) -> f64 {
+        if self.integer {
+            x.round()
+        } else {
+            x
+        }
+    }
+
+    /// The value as it is written into the scenario: an SI number (a bare number is SI).
+    pub fn toml_value(&self, x: f64) -> toml::Value {
+        if self.integer {
+            toml::Value::Integer(x.round() as i64)
+        } else {
+            toml::Value::Float(x)
+        }
+    }
+
+    /// A readable value with the field's unit (`250 g`).
+    pub fn display(&self, x: f64) -> String {
+        match self.unit.as_deref().and_then(dimension_of_unit) {
+            Some(d) => format_si(x, d),
+            None => format!("{x}"),
+        }
+    }
+
+    /// The range as written back (`piston.mass=200 g..300 g:5`), for messages and manifests.
+    pub fn describe(&self) -> String {
+        let mut s = format!(
+            "{}={}..{}",
+            self.path,
+            self.display(self.start),
+            self.display(self.end)
+        );
+        if let Some(n) = self.steps {
+            s.push_str(&format!(":{n}"));
+        }
+        if self.spacing == Spacing::Log {
+            s.push_str(":log");
+        }
+        s
+    }
+}
+
+/// The dimension named by an SI unit string produced by [`Dimension::si_unit`].
+fn dimension_of_unit(unit: &str) -> Option<Dimension> {
+    if unit.is_empty() {
+        return Some(Dimension::DIMENSIONLESS);
+    }
+    parse_quantity(&format!("1 {unit}"))
+        .ok()
+        .map(|q| q.dimension)
+}
+
+fn unit_of(d: Dimension) -> String {
+    if d == Dimension::DIMENSIONLESS {
+        String::new()
+    } else {
+        d.si_unit()
+    }
+}
+
+/// A range end as written: its quantity and whether it carried a unit.
+struct End {
+    text: String,
+    q: Quantity,
+    has_unit: bool,
+}
+
+fn split_number(t: &str) -> (&str, &str) {
+    // the number is the longest prefix that parses as f64
+    let mut best = 0;
+    for (i, _) in t.char_indices().chain(std::iter::once((t.len(), ' '))) {
+        if t[..i].trim().parse::<f64>().is_ok() {
+            best = i;
+        }
+    }
+    (&t[..best], t[best..].trim())
+}
+
+fn parse_end(spec: &str, t: &str, which: &str) -> Result<End, SweepError> {
+    let t = t.trim();
+    if t.is_empty() {
+        return Err(SweepError::Vary {
+            text: spec.into(),
+            reason: format!("the {which} value is missing; expected {VARY_SYNTAX}"),
+        });
+    }
+    let q = parse_quantity(t).map_err(|e| SweepError::Vary {
+        text: spec.into(),
+        reason: format!("the {which} value: {e}"),
+    })?;
+    let (_, unit) = split_number(t);
+    Ok(End {
+        text: t.to_string(),
+        q,
+        has_unit: !unit.is_empty(),
+    })
+}
+
+/// Reads `PATH=START..END[:STEPS][:log]`. Units are checked against each other here and
+/// against the scenario in [`Base::check`]. A unit written on one end only applies to both
+/// (`200..300g`). `steps_required` makes a missing `:STEPS` an error (full grids).
+pub fn parse_vary(spec: &str, steps_required: bool) -> Result<Variable, SweepError> {
+    let err = |reason: String| SweepError::Vary {
+        text: spec.into(),
+        reason,
+    };
+    let (path, rest) = spec
+        .split_once('=')
+        .ok_or_else(|| err(format!("no `=`; expected {VARY_SYNTAX}")))?;
+    let path = path.trim();
+    if path.is_empty()
+        || path.split('.').any(|p| p.is_empty())
+        || !path
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.' || c == '-')
+    {
+        return Err(err(format!(
+            "`{path}` is not a dotted field path such as piston.mass; expected {VARY_SYNTAX}"
+        )));
+    }
+    let (range, opts) = match rest.split_once(':') {
+        Some((r, o)) => (r, Some(o)),
+        None => (rest, None),
+    };
+    let (a, b) = range.split_once("..").ok_or_else(|| {
+        err(format!(
+            "no `..` between the two ends; expected {VARY_SYNTAX}"
+        ))
+    })?;
+    let (mut start, mut end) = (parse_end(spec, a, "start")?, parse_end(spec, b, "end")?);
+    // a unit on one end only applies to both
+    if start.has_unit != end.has_unit {
+        let (with, without) = if start.has_unit {
+            (&start, &mut end)
+        } else {
+            (&end, &mut start)
+        };
+        let (_, unit) = split_number(&with.text);
+        let text = format!("{} {unit}", without.text);
+        without.q = parse_quantity(&text).map_err(|e| err(e.to_string()))?;
+        without.text = text;
+        without.has_unit = true;
+    }
+    if start.q.dimension != end.q.dimension {
+        return Err(err(format!(
+            "the ends have different units ({:?} and {:?})",
+            start.text, end.text
+        )));
+    }
+    let mut steps = None;
+    let mut spacing = Spacing::Linear;
+    if let Some(o) = opts {
+        for (k, part) in o.split(':').enumerate() {
+            let part = part.trim();
+            if part.eq_ignore_ascii_case("log") {
+                spacing = Spacing::Log;
+            } else if part.eq_ignore_ascii_case("lin") || part.eq_ignore_ascii_case("linear") {
+                spacing = Spacing::Linear;
+            } else if k == 0 {
+                let n: usize = part.parse().map_err(|_| {
+                    err(format!(
+                        "STEPS {part:?} is not a whole number of at least 1; expected {VARY_SYNTAX}"
+                    ))
+                })?;
+                if n == 0 {
+                    return Err(err("STEPS must be at least 1".into()));
+                }
+                steps = Some(n);
+            } else {
+                return Err(err(format!(
+                    "unknown option {part:?} after the range; allowed: a number of steps, then `log` or `lin`"
+                )));
+            }
+        }
+    }
+    if steps_required && steps.is_none() {
+        return Err(err(format!(
+            "give the number of values, e.g. {path}={}..{}:5 (or sample with --lhs N)",
+            start.text, end.text
+        )));
+    }
+    if steps == Some(1) && start.q.value != end.q.value {
+        return Err(err(
+            "one step cannot span two different ends; use START..START:1 or more steps".into(),
+        ));
+    }
+    if spacing == Spacing::Log && (start.q.value <= 0.0 || end.q.value <= 0.0) {
+        return Err(err("log spacing needs both ends greater than zero".into()));
+    }
+    let unit = start.has_unit.then(|| unit_of(start.q.dimension));
+    Ok(Variable {
+        path: path.to_string(),
+        start: start.q.value,
+        end: end.q.value,
+        steps,
+        spacing,
+        unit,
+        integer: false,
+    })
+}
+
+/// The scenario a sweep starts from, and its varied fields checked against it.
+#[derive(Clone, Debug)]
+pub struct Base {
+    /// Where it came from (`preset riofrio-barth`, a file name).
+    pub source: String,
+    /// The TOML text.
+    pub text: String,
+}
+
+impl Base {
+    /// A base scenario; validates it.
+    pub fn new(source: impl Into<String>, text: impl Into<String>) -> Result<Self, SweepError> {
+        let b = Base {
+            source: source.into(),
+            text: text.into(),
+        };
+        Scenario::from_toml(&b.text).map_err(|e| SweepError::Scenario {
+            source_name: b.source.clone(),
+            message: e.to_string(),
+        })?;
+        Ok(b)
+    }
+
+    /// A preset as the base.
+    pub fn preset(name: &str) -> Result<Self, SweepError> {
+        let p = freepiston::scenario::presets::find(name).map_err(|e| SweepError::Scenario {
+            source_name: "--preset".into(),
+            message: e.to_string(),
+        })?;
+        Base::new(format!("preset {}", p.name), p.toml)
+    }
+
+    /// The current value at a dotted path, if any.
+    fn current(&self, path: &str) -> Option<toml::Value> {
+        let doc: toml::Table = toml::from_str(&self.text).ok()?;
+        let mut v: &toml::Value = doc.get(path.split('.').next()?)?;
+        for p in path.split('.').skip(1) {
+            v = v.as_table()?.get(p)?;
+        }
+        Some(v.clone())
+    }
+
+    /// Checks every variable against the scenario and completes it: the unit (from the range,
+    /// else from the field's current value), whether the field is an integer, and that the
+    /// scenario accepts the field (an unknown path is refused with the nearest name, a unit of
+    /// the wrong kind with the expected one). A value the scenario refuses at only one end (a
+    /// range that leaves the allowed one) is not an error here: those cases fail and are
+    /// recorded.
+    pub fn check(&self, vars: &mut [Variable]) -> Result<(), SweepError> {
+        for (k, v) in vars.iter().enumerate() {
+            if vars[..k].iter().any(|w| w.path == v.path) {
+                return Err(SweepError::Options(format!(
+                    "--vary {} is given twice",
+                    v.path
+                )));
+            }
+        }
+        for v in vars.iter_mut() {
+            let current = self.current(&v.path);
+            let current_dim = match &current {
+                Some(toml::Value::String(s)) => parse_quantity(s)
+                    .ok()
+                    .filter(|_| !split_number(s).1.is_empty())
+                    .map(|q| q.dimension),
+                _ => None,
+            };
+            if let (Some(cd), Some(u)) = (current_dim, v.unit.as_deref()) {
+                let vd = dimension_of_unit(u).unwrap_or(Dimension::DIMENSIONLESS);
+                if cd != vd {
+                    let what = |d: Dimension| {
+                        d.name()
+                            .map(|n| format!("{n} (e.g. {:?})", freepiston_units::example_for(d)))
+                            .unwrap_or_else(|| format!("in {}", d.si_unit()))
+                    };
+                    return Err(SweepError::Field {
+                        path: v.path.clone(),
+                        message: format!(
+                            "the range is {}, but the field is {}",
+                            what(vd),
+                            what(cd)
+                        ),
+                    });
+                }
+            }
+            if v.unit.is_none() {
+                v.unit = current_dim.map(unit_of);
+            }
+            v.integer = matches!(current, Some(toml::Value::Integer(_)));
+            // Probe both ends: refuse if the scenario rejects the field for both of them
+            // (unknown field, wrong type or unit), or for either when the field is unknown.
+            let probe_with = |v: &Variable, x: f64| -> Result<(), ScenarioError> {
+                let text = set_field(&self.text, &v.path, v.toml_value(x))?;
+                Scenario::from_toml(&text).map(|_| ())
+            };
+            let structural = |e: &ScenarioError| {
+                matches!(
+                    e,
+                    ScenarioError::UnknownField { .. } | ScenarioError::Syntax { .. }
+                ) || e.to_string().contains("invalid type")
+                    || e.to_string().contains("is a value, not a table")
+            };
+            let (mut a, mut b) = (probe_with(v, v.start), probe_with(v, v.end));
+            let float_refused = |r: &Result<(), ScenarioError>| matches!(r, Err(e) if e.to_string().contains("invalid type: floating point"));
+            if !v.integer && float_refused(&a) && float_refused(&b) {
+                // a whole-number field that the base does not set
+                v.integer = true;
+                (a, b) = (probe_with(v, v.start), probe_with(v, v.end));
+            }
+            let refuse = match (&a, &b) {
+                (Err(e), _) | (_, Err(e)) if structural(e) => Some(e.clone()),
+                (Err(e), Err(_)) => Some(e.clone()),
+                _ => None,
+            };
+            if let Some(e) = refuse {
+                let hint = if a.is_err() && b.is_err() && !structural(&e) {
+                    " (both ends of the range are refused)"
+                } else {
+                    ""
+                };
+                return Err(SweepError::Field {
+                    path: v.path.clone(),
+                    message: format!("{e}{hint}"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The scenario text of one case: the base with each variable set to its value.
+    pub fn case_text(&self, vars: &[Variable], values: &[f64]) -> Result<String, ScenarioError> {
+        let mut t = self.text.clone();
+        for (v, &x) in vars.iter().zip(values) {
+            t = set_field(&t, &v.path, v.toml_value(x))?;
+        }
+        Ok(t)
+    }
+
+    /// A stable 64-bit FNV-1a hash of the text, as 16 hex digits (manifests compare it).
+    pub fn hash(&self) -> String {
+        fnv1a(self.text.as_bytes())
+    }
+}
+
+/// FNV-1a, 64 bit, as 16 hex digits: stable across Rust versions and platforms.
+pub fn fnv1a(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_with_units_steps_and_log() {
+        let v = parse_vary("piston.mass=200g..300g:5", true).unwrap();
+        assert_eq!(v.path, "piston.mass");
+        assert!((v.start - 0.2).abs() < 1e-15 && (v.end - 0.3).abs() < 1e-15);
+        assert_eq!(v.steps, Some(5));
+        assert_eq!(v.unit.as_deref(), Some("kg"));
+        assert_eq!(v.column(), "piston.mass [kg]");
+        let g = v.grid();
+        assert_eq!(g.len(), 5);
+        assert!((g[2] - 0.25).abs() < 1e-15);
+        // a unit on one end applies to both; log spacing
+        let v = parse_vary("combustion.initial_pressure=1..10 MPa:3:log", true).unwrap();
+        assert_eq!(v.spacing, Spacing::Log);
+        let g = v.grid();
+        assert!((g[0] - 1e6).abs() < 1e-6 && (g[1] - 10f64.sqrt() * 1e6).abs() < 1e-3);
+        assert!((g[2] - 1e7).abs() < 1e-6);
+        // a bare number is SI, unit unknown until checked against the scenario
+        let v = parse_vary("piston.restitution=0..1:3", true).unwrap();
+        assert_eq!(v.unit, None);
+        assert_eq!(v.grid(), vec![0.0, 0.5, 1.0]);
+    }
+
+    #[test]
+    fn bad_syntax_is_explained() {
+        let cases = [
+            ("piston.mass", "no `=`"),
+            ("piston.mass=200g", "no `..`"),
+            ("piston.mass=200g..300g", "give the number of values"),
+            ("piston.mass=200g..300g:0", "at least 1"),
+            ("piston.mass=200g..300g:five", "not a whole number"),
+            ("piston.mass=200g..3mm:5", "different units"),
+            ("piston.mass=200gg..300g:5", "unknown unit"),
+            ("piston.mass=-1g..300g:3:log", "greater than zero"),
+            ("piston..mass=1..2:2", "dotted field path"),
+            ("piston.mass=200g..300g:5:cubic", "unknown option"),
+        ];
+        for (spec, want) in cases {
+            let e = parse_vary(spec, true).unwrap_err().to_string();
+            assert!(e.contains(want), "{spec}: {e}");
+            assert!(e.starts_with("--vary"), "{e}");
+        }
+        assert!(parse_vary("piston.mass=200g..300g", false).is_ok());
+    }
+
+    #[test]
+    fn fields_are_checked_against_the_scenario() {
+        let base = Base::preset("riofrio-barth").unwrap();
+        let mut v = vec![parse_vary("piston.mas=200g..300g:3", true).unwrap()];
+        let e = base.check(&mut v).unwrap_err().to_string();
+        assert!(e.contains("did you mean `mass`"), "{e}");
+        let mut v = vec![parse_vary("piston.mass=200mm..300mm:3", true).unwrap()];
+        let e = base.check(&mut v).unwrap_err().to_string();
+        assert!(e.contains("length") && e.contains("mass"), "{e}");
+        // bare numbers take the unit of the field's current value
+        let mut v = vec![parse_vary("piston.mass=0.2..0.3:3", true).unwrap()];
+        base.check(&mut v).unwrap();
+        assert_eq!(v[0].unit.as_deref(), Some("kg"));
+        // an integer field is set as an integer
+        let mut v = vec![parse_vary("simulation.max_steps=1000..2000:2", true).unwrap()];
+        base.check(&mut v).unwrap();
+        let t = base.case_text(&v, &[1500.0]).unwrap();
+        assert!(t.contains("max_steps = 1500"), "{t}");
+        // a range leaving the allowed one at one end is fine (those cases fail)
+        let mut v = vec![parse_vary("piston.mass=-1g..300g:3", true).unwrap()];
+        base.check(&mut v).unwrap();
+        // ... but not at both ends
+        let mut v = vec![parse_vary("piston.mass=-2g..-1g:3", true).unwrap()];
+        let e = base.check(&mut v).unwrap_err().to_string();
+        assert!(e.contains("both ends"), "{e}");
+    }
+
+    #[test]
+    fn hash_is_stable() {
+        assert_eq!(fnv1a(b""), "cbf29ce484222325");
+        assert_eq!(fnv1a(b"a"), "af63dc4c8601ec8c");
+    }
+}
