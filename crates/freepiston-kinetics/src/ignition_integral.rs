@@ -1,0 +1,456 @@
+//! The engine's reduced ignition model (Shaver et al. 2003 in the time-based form of Tian et al.
+//! 2009) and its fit to detailed kinetics.
+//!
+//! ```text
+//! RR(t) = ∫_{t_trap}^{t} C₁ Tⁿ exp(C₂/T) [fuel]^a [O₂]^b dt'        ignition when RR ≥ RR_th
+//! ```
+//!
+//! with `T` in K, concentrations in mol/m³, `t` in s, so `C₁` is in (mol/m³)^(1−a−b)/(s Kⁿ) and
+//! `RR_th` in mol/m³; `C₂ = −E_a/R_u` is negative. Only `C₁/RR_th` matters, so the fit keeps
+//! `RR_th = 1 mol/m³` and fits `C₁`.
+//!
+//! **Fit.** The targets come from piston compressions with detailed kinetics (see
+//! [`crate::ignition`]): for each speed and intake state the compression ratio `r*` needed to
+//! ignite, where the model must give `RR(1/f) = RR_th` at `r*` over the cycle, and the
+//! ignition times at ratios above `r*`. The model is evaluated on the motored (frozen) charge:
+//! `T` from the isentrope, concentrations `[X] = [X]₀ V₀/V`. The objective is
+//! `Σ ln²(RR(1/f; r*)/RR_th) + Σ ((t_model − t_kin) f / 0.02)²` (a timing error of 2 % of a cycle,
+//! 7.2°, weighs as much as a factor e in the integral), minimised by Nelder–Mead over
+//! `(ln C₁, C₂, n, a, b)` within `C₂ ∈ [−80 000, 0] K`, `n ∈ [−6, 6]`, `a, b ∈ [0, 3]`.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+use crate::ignition::Isentrope;
+
+/// Coefficients of the ignition integral, as the engine scenario's
+/// `[combustion.ignition]` block (`model = "arrhenius-integral"`) takes them.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IgnitionIntegralCoefficients {
+    /// Pre-factor `C₁` [(mol/m³)^(1−a−b) K^(−n) / s].
+    pub c1: f64,
+    /// `C₂ = −E_a/R_u` [K] (negative).
+    pub c2: f64,
+    /// Temperature exponent `n` [-].
+    pub n: f64,
+    /// Fuel-concentration exponent `a` [-].
+    pub a: f64,
+    /// O₂-concentration exponent `b` [-].
+    pub b: f64,
+    /// Threshold `RR_th` [mol/m³].
+    pub threshold: f64,
+}
+
+impl IgnitionIntegralCoefficients {
+    /// Westbrook & Dryer's (1981) one-step n-decane rate in SI (models.md §3.1): a flame-speed
+    /// fit, the fit's starting point.
+    pub fn westbrook_dryer_decane() -> Self {
+        IgnitionIntegralCoefficients {
+            c1: 1.20e7,
+            c2: -15_098.0,
+            n: 0.0,
+            a: 0.25,
+            b: 1.5,
+            threshold: 1.0,
+        }
+    }
+}
+
+/// The integrand `C₁ Tⁿ exp(C₂/T) [fuel]^a [O₂]^b` [(mol/m³)/s] at temperature `t` [K] and
+/// concentrations `c_fuel`, `c_o2` [mol/m³] (negative concentrations count as 0).
+#[inline]
+pub fn ignition_integrand(c: &IgnitionIntegralCoefficients, t: f64, c_fuel: f64, c_o2: f64) -> f64 {
+    let mut v = c.c1 * (c.c2 / t).exp();
+    if c.n != 0.0 {
+        v *= t.powf(c.n);
+    }
+    v * c_fuel.max(0.0).powf(c.a) * c_o2.max(0.0).powf(c.b)
+}
+
+/// A trapped charge for the model: its motored isentrope and intake concentrations.
+#[derive(Clone, Debug)]
+pub struct Charge {
+    /// Frozen isentrope from the intake state.
+    pub isentrope: Isentrope,
+    /// Fuel concentration at bottom dead centre [mol/m³].
+    pub c_fuel0: f64,
+    /// O₂ concentration at bottom dead centre [mol/m³].
+    pub c_o20: f64,
+}
+
+/// Points per cycle of the model's quadrature (trapezoidal).
+pub const CYCLE_POINTS: usize = 720;
+
+/// `RR` over one cycle `t = 0 … 1/f` at compression ratio `r`, and the time it first reaches the
+/// threshold [s] (linear within a quadrature interval), on the motored charge.
+pub fn cycle_integral(
+    c: &IgnitionIntegralCoefficients,
+    charge: &Charge,
+    frequency: f64,
+    r: f64,
+) -> (f64, Option<f64>) {
+    let n = CYCLE_POINTS;
+    let dt = 1.0 / (frequency * n as f64);
+    let amp = (r - 1.0) / (2.0 * r);
+    let g = |i: usize| {
+        let v = 1.0 / r + amp * (1.0 + (2.0 * PI * i as f64 / n as f64).cos());
+        let t = charge.isentrope.temperature(v);
+        ignition_integrand(c, t, charge.c_fuel0 / v, charge.c_o20 / v)
+    };
+    let mut sum = 0.0;
+    let mut crossing = None;
+    let mut g0 = g(0);
+    for i in 1..=n {
+        let g1 = g(i);
+        let inc = 0.5 * (g0 + g1) * dt;
+        if crossing.is_none() && sum + inc >= c.threshold {
+            let frac = if inc > 0.0 {
+                (c.threshold - sum) / inc
+            } else {
+                0.0
+            };
+            crossing = Some((i as f64 - 1.0 + frac) * dt);
+        }
+        sum += inc;
+        g0 = g1;
+    }
+    (sum, crossing)
+}
+
+/// The model's needed compression ratio (bisection in `[1.2, 200]` to 1e-4 relative), if any.
+pub fn model_needed_ratio(
+    c: &IgnitionIntegralCoefficients,
+    charge: &Charge,
+    frequency: f64,
+) -> Option<f64> {
+    let (mut lo, mut hi) = (1.2, 200.0);
+    if cycle_integral(c, charge, frequency, hi).0 < c.threshold {
+        return None;
+    }
+    if cycle_integral(c, charge, frequency, lo).0 >= c.threshold {
+        return Some(lo);
+    }
+    while hi / lo - 1.0 > 1e-4 {
+        let mid = (lo * hi).sqrt();
+        if cycle_integral(c, charge, frequency, mid).0 >= c.threshold {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(hi)
+}
+
+/// One fit target.
+#[derive(Clone, Debug)]
+pub struct FitTarget {
+    /// Index of the charge (intake state) in the fit's charge list.
+    pub charge: usize,
+    /// Engine frequency [Hz].
+    pub frequency: f64,
+    /// Compression ratio [-].
+    pub compression_ratio: f64,
+    /// `None`: `r` is the needed ratio (threshold target); `Some(t)`: the kinetics ignited at
+    /// time `t` [s] from bottom dead centre (timing target).
+    pub ignition_time: Option<f64>,
+}
+
+/// Errors of a fitted model against its targets.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct FitReport {
+    /// Root-mean-square relative error of the model's needed compression ratio [-].
+    pub rms_ratio_error: f64,
+    /// Largest relative error of the needed compression ratio [-].
+    pub max_ratio_error: f64,
+    /// Root-mean-square ignition-time error over the timing targets [s].
+    pub rms_time_error: f64,
+    /// The same in crank-angle-equivalent degrees of the cycle (360° per cycle) [deg].
+    pub rms_time_error_deg: f64,
+    /// Number of threshold targets.
+    pub threshold_targets: usize,
+    /// Number of timing targets.
+    pub timing_targets: usize,
+    /// Objective value.
+    pub objective: f64,
+}
+
+fn objective(c: &IgnitionIntegralCoefficients, charges: &[Charge], targets: &[FitTarget]) -> f64 {
+    let mut s = 0.0;
+    for tg in targets {
+        let ch = &charges[tg.charge];
+        let (total, cross) = cycle_integral(c, ch, tg.frequency, tg.compression_ratio);
+        match tg.ignition_time {
+            None => {
+                let l = (total.max(1e-300) / c.threshold).ln();
+                s += l * l;
+            }
+            Some(t_kin) => {
+                let t_model = cross.unwrap_or(1.0 / tg.frequency);
+                let e = (t_model - t_kin) * tg.frequency / 0.02;
+                s += e * e;
+            }
+        }
+    }
+    s
+}
+
+fn coefficients(p: &[f64; 5]) -> IgnitionIntegralCoefficients {
+    IgnitionIntegralCoefficients {
+        c1: p[0].exp(),
+        c2: p[1] * 1e4,
+        n: p[2],
+        a: p[3],
+        b: p[4],
+        threshold: 1.0,
+    }
+}
+
+fn penalised(p: &[f64; 5], charges: &[Charge], targets: &[FitTarget]) -> f64 {
+    let inside = (-8.0..=0.0).contains(&p[1])
+        && (-6.0..=6.0).contains(&p[2])
+        && (0.0..=3.0).contains(&p[3])
+        && (0.0..=3.0).contains(&p[4]);
+    if !inside {
+        return f64::INFINITY;
+    }
+    let v = objective(&coefficients(p), charges, targets);
+    if v.is_finite() {
+        v
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Nelder–Mead minimisation from `x0` with initial steps `step`.
+fn nelder_mead(
+    f: &dyn Fn(&[f64; 5]) -> f64,
+    x0: [f64; 5],
+    step: [f64; 5],
+    iters: usize,
+) -> ([f64; 5], f64) {
+    let mut simplex: Vec<([f64; 5], f64)> = Vec::with_capacity(6);
+    simplex.push((x0, f(&x0)));
+    for i in 0..5 {
+        let mut x = x0;
+        x[i] += step[i];
+        simplex.push((x, f(&x)));
+    }
+    for _ in 0..iters {
+        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let best = simplex[0].1;
+        let worst = simplex[5].1;
+        if (worst - best).abs() <= 1e-10 * (1.0 + best.abs()) && worst.is_finite() {
+            break;
+        }
+        let mut centroid = [0.0; 5];
+        for (x, _) in &simplex[..5] {
+            for i in 0..5 {
+                centroid[i] += x[i] / 5.0;
+            }
+        }
+        let along = |t: f64| {
+            let mut x = [0.0; 5];
+            for i in 0..5 {
+                x[i] = centroid[i] + t * (simplex[5].0[i] - centroid[i]);
+            }
+            x
+        };
+        let xr = along(-1.0);
+        let fr = f(&xr);
+        if fr < simplex[0].1 {
+            let xe = along(-2.0);
+            let fe = f(&xe);
+            simplex[5] = if fe < fr { (xe, fe) } else { (xr, fr) };
+        } else if fr < simplex[4].1 {
+            simplex[5] = (xr, fr);
+        } else {
+            let xc = if fr < simplex[5].1 {
+                along(-0.5)
+            } else {
+                along(0.5)
+            };
+            let fc = f(&xc);
+            if fc < simplex[5].1.min(fr) {
+                simplex[5] = (xc, fc);
+            } else {
+                let x0 = simplex[0].0;
+                for s in simplex.iter_mut().skip(1) {
+                    for i in 0..5 {
+                        s.0[i] = x0[i] + 0.5 * (s.0[i] - x0[i]);
+                    }
+                    s.1 = f(&s.0);
+                }
+            }
+        }
+    }
+    simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+    simplex[0]
+}
+
+/// Fit the coefficients to the targets, starting from `start` (its threshold is reset to 1).
+/// Returns the coefficients and their errors against the targets.
+pub fn fit(
+    start: &IgnitionIntegralCoefficients,
+    charges: &[Charge],
+    targets: &[FitTarget],
+) -> (IgnitionIntegralCoefficients, FitReport) {
+    let mut x0 = [
+        (start.c1 / start.threshold).ln(),
+        start.c2 / 1e4,
+        start.n,
+        start.a,
+        start.b,
+    ];
+    // shift ln C1 so the threshold targets are met on average
+    let th: Vec<&FitTarget> = targets
+        .iter()
+        .filter(|t| t.ignition_time.is_none())
+        .collect();
+    if !th.is_empty() {
+        let c = coefficients(&x0);
+        let mean: f64 = th
+            .iter()
+            .map(|t| {
+                cycle_integral(&c, &charges[t.charge], t.frequency, t.compression_ratio)
+                    .0
+                    .max(1e-300)
+                    .ln()
+            })
+            .sum::<f64>()
+            / th.len() as f64;
+        x0[0] -= mean;
+    }
+    let f = |p: &[f64; 5]| penalised(p, charges, targets);
+    let mut best = nelder_mead(&f, x0, [1.0, 0.3, 0.5, 0.1, 0.2], 3000);
+    for _ in 0..3 {
+        let next = nelder_mead(&f, best.0, [0.5, 0.1, 0.2, 0.05, 0.1], 3000);
+        if next.1 >= best.1 * (1.0 - 1e-6) {
+            best = next;
+            break;
+        }
+        best = next;
+    }
+    let c = coefficients(&best.0);
+    let report = evaluate(&c, charges, targets);
+    (c, report)
+}
+
+/// Errors of `c` against the targets (see [`FitReport`]).
+pub fn evaluate(
+    c: &IgnitionIntegralCoefficients,
+    charges: &[Charge],
+    targets: &[FitTarget],
+) -> FitReport {
+    let mut r = FitReport {
+        objective: objective(c, charges, targets),
+        ..FitReport::default()
+    };
+    let (mut sr, mut st, mut sd) = (0.0, 0.0, 0.0);
+    for tg in targets {
+        let ch = &charges[tg.charge];
+        match tg.ignition_time {
+            None => {
+                r.threshold_targets += 1;
+                let e = match model_needed_ratio(c, ch, tg.frequency) {
+                    Some(rm) => rm / tg.compression_ratio - 1.0,
+                    None => 1.0,
+                };
+                sr += e * e;
+                r.max_ratio_error = r.max_ratio_error.max(e.abs());
+            }
+            Some(t_kin) => {
+                r.timing_targets += 1;
+                let t_model = cycle_integral(c, ch, tg.frequency, tg.compression_ratio)
+                    .1
+                    .unwrap_or(1.0 / tg.frequency);
+                let e = t_model - t_kin;
+                st += e * e;
+                let d = e * tg.frequency * 360.0;
+                sd += d * d;
+            }
+        }
+    }
+    if r.threshold_targets > 0 {
+        r.rms_ratio_error = (sr / r.threshold_targets as f64).sqrt();
+    }
+    if r.timing_targets > 0 {
+        r.rms_time_error = (st / r.timing_targets as f64).sqrt();
+        r.rms_time_error_deg = (sd / r.timing_targets as f64).sqrt();
+    }
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn charge() -> Charge {
+        // a perfect diatomic gas isentrope: T = 350 (V0/V)^0.4
+        let ln_v: Vec<f64> = (0..=400).map(|i| -(i as f64) * 0.0125).collect();
+        let t = ln_v.iter().map(|l| 350.0 * (-0.4 * l).exp()).collect();
+        Charge {
+            isentrope: Isentrope { ln_v, t },
+            c_fuel0: 0.5,
+            c_o20: 8.0,
+        }
+    }
+
+    #[test]
+    fn integrand_is_the_formula() {
+        let c = IgnitionIntegralCoefficients {
+            c1: 2.0e8,
+            c2: -12_000.0,
+            n: 1.5,
+            a: 0.25,
+            b: 1.5,
+            threshold: 1.0,
+        };
+        let v = ignition_integrand(&c, 900.0, 0.3, 5.0);
+        let e = 2.0e8
+            * 900f64.powf(1.5)
+            * (-12_000.0f64 / 900.0).exp()
+            * 0.3f64.powf(0.25)
+            * 5f64.powf(1.5);
+        assert!((v / e - 1.0).abs() < 1e-14);
+        assert_eq!(ignition_integrand(&c, 900.0, -1.0, 5.0), 0.0);
+        // round trip through TOML-like serde
+        let s = serde_yaml_ng::to_string(&c).unwrap();
+        let back: IgnitionIntegralCoefficients = serde_yaml_ng::from_str(&s).unwrap();
+        assert_eq!(back, c);
+    }
+
+    #[test]
+    fn fit_recovers_a_known_model() {
+        let truth = IgnitionIntegralCoefficients {
+            c1: 5.0e9,
+            c2: -18_000.0,
+            n: 0.0,
+            a: 0.25,
+            b: 1.5,
+            threshold: 1.0,
+        };
+        let charges = vec![charge()];
+        let mut targets = Vec::new();
+        for f in [150.0, 250.0, 400.0, 600.0] {
+            let r = model_needed_ratio(&truth, &charges[0], f).unwrap();
+            targets.push(FitTarget {
+                charge: 0,
+                frequency: f,
+                compression_ratio: r,
+                ignition_time: None,
+            });
+            let r2 = r * 1.2;
+            let t = cycle_integral(&truth, &charges[0], f, r2).1.unwrap();
+            targets.push(FitTarget {
+                charge: 0,
+                frequency: f,
+                compression_ratio: r2,
+                ignition_time: Some(t),
+            });
+        }
+        let start = IgnitionIntegralCoefficients::westbrook_dryer_decane();
+        let (c, rep) = fit(&start, &charges, &targets);
+        assert!(rep.rms_ratio_error < 0.01, "{rep:?} {c:?}");
+        assert!(rep.rms_time_error_deg < 1.0, "{rep:?}");
+    }
+}
