@@ -288,6 +288,40 @@ fn write_png(
     backend.present().map_err(|e| e.to_string())
 }
 
+/// Something that draws itself on any plotters backend (used by [`write_png_with`]).
+pub(crate) trait Draw {
+    /// Draws onto `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB>;
+}
+
+/// Like [`write_png`], for anything that implements [`Draw`]: draws supersampled, averages
+/// down and encodes as PNG.
+pub(crate) fn write_png_with<T: Draw>(
+    path: &Path,
+    (w, h): (u32, u32),
+    what: &T,
+) -> Result<(), String> {
+    let k = if u64::from(w) * u64::from(h) <= SUPERSAMPLE_MAX_PIXELS {
+        SUPERSAMPLE
+    } else {
+        1
+    };
+    let (bw, bh) = (w * k, h * k);
+    let mut big = vec![255u8; bw as usize * bh as usize * 3];
+    {
+        let root = Raster(BitMapBackend::with_buffer(&mut big, (bw, bh))).into_drawing_area();
+        what.draw(&root)
+            .and_then(|()| root.present())
+            .map_err(|e| e.to_string())?;
+    }
+    let small = downsample(&big, (bw, bh), k);
+    let mut backend = BitMapBackend::new(path, (w, h));
+    backend
+        .blit_bitmap((0, 0), (w, h), &small)
+        .map_err(|e| e.to_string())?;
+    backend.present().map_err(|e| e.to_string())
+}
+
 /// Averages `k`×`k` blocks of an RGB image of size `(bw, bh)`.
 fn downsample(src: &[u8], (bw, bh): (u32, u32), k: u32) -> Vec<u8> {
     if k == 1 {
@@ -324,7 +358,7 @@ fn downsample(src: &[u8], (bw, bh): (u32, u32), k: u32) -> Vec<u8> {
 
 /// `stem.png` and `stem.svg`; an existing `.png`/`.svg` extension is
 /// replaced, any other one (`run.1`) is kept.
-fn output_paths(stem: &Path) -> (PathBuf, PathBuf) {
+pub(crate) fn output_paths(stem: &Path) -> (PathBuf, PathBuf) {
     let base = match stem.extension().and_then(|e| e.to_str()) {
         Some(e) if e.eq_ignore_ascii_case("png") || e.eq_ignore_ascii_case("svg") => {
             stem.with_extension("")
@@ -470,7 +504,7 @@ fn prepare_panel(panel: &Panel) -> Result<PreparedPanel<'_>, ReportError> {
 const PLOTTERS_SIZE_PER_EM: f64 = 1.2;
 
 /// The text style of the embedded font with an em size of `px` pixels.
-fn text_style(px: f64) -> TextStyle<'static> {
+pub(crate) fn text_style(px: f64) -> TextStyle<'static> {
     TextStyle::from(FontDesc::new(
         FontFamily::Name(font::FAMILY),
         (px * PLOTTERS_SIZE_PER_EM).max(6.0),
@@ -479,7 +513,8 @@ fn text_style(px: f64) -> TextStyle<'static> {
     .color(&BLACK)
 }
 
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+pub(crate) type DrawResult<DB> =
+    Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// Draws the whole figure.
 fn render<DB: DrawingBackend>(
@@ -636,13 +671,13 @@ fn draw_panel<DB: DrawingBackend>(
 /// An axis (linear or log) with our own tick positions. plotters'
 /// `with_key_points` would do, but loses the default value formatter that
 /// `MeshStyle::draw` requires even when label formatters are given.
-struct Ticked<R> {
+pub(crate) struct Ticked<R> {
     inner: R,
     ticks: Vec<f64>,
 }
 
 impl<R: Ranged<ValueType = f64>> Ticked<R> {
-    fn new(inner: R, ticks: Vec<f64>) -> Self {
+    pub(crate) fn new(inner: R, ticks: Vec<f64>) -> Self {
         Self { inner, ticks }
     }
 }

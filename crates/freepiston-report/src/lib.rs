@@ -10,6 +10,8 @@
 //! * [`Table`] writes numeric columns as CSV that `pandas.read_csv` loads
 //!   directly (full round-trip precision, NaN as an empty field);
 //!   [`write_csv_rows`] writes tables with text cells.
+//! * [`write_heatmap`] draws a [`HeatMap`]: a value over a grid of two parameters, in the
+//!   viridis colour map with a colour bar and labelled contour lines.
 //!
 //! ```no_run
 //! use freepiston_report::{write_figure, Figure, Panel, Series};
@@ -28,6 +30,7 @@
 mod error;
 mod figure;
 mod font;
+mod heatmap;
 mod raster;
 mod table;
 mod ticks;
@@ -37,6 +40,7 @@ pub use figure::{
     write_figure, Figure, Panel, Series, SeriesStyle, DEFAULT_HEIGHT, DEFAULT_WIDTH, MAX_SIDE,
     MIN_SIZE, PALETTE,
 };
+pub use heatmap::{contour_segments, viridis, write_heatmap, Contours, HeatMap, Segment};
 pub use table::{format_csv_f64, write_csv_rows, Table};
 
 /// Creates the parent folder of `path` if it has one and it is missing.
