@@ -4,7 +4,7 @@
 Reads a JSON list of cases on stdin, writes a JSON list of results on stdout. Each case:
   {"mechanism": path, "phase": name or null, "fuel": "H2:1", "oxidizer": "O2:1, N2:3.76",
    "phi": 1.0, "temperature": K, "pressure": Pa, "t_end": s, "rtol": 1e-9, "atol": 1e-15,
-   "repeat": 1}
+   "repeat": 1, "reactor": "const-v" (default) or "const-p"}
 Each result: {"ignition_delay": s (time of the largest dT/dt, parabola through the three steps
 around it, dT/dt from CVODES' interpolating polynomial), "final_temperature": K (at t_end),
 "wall_time_steps": s (the step loop that finds the delay, best of `repeat`),
@@ -26,10 +26,11 @@ def reactor(case):
     gas = ct.Solution(case["mechanism"], case.get("phase") or "")
     gas.TP = case["temperature"], case["pressure"]
     gas.set_equivalence_ratio(case["phi"], case["fuel"], case["oxidizer"])
+    cls = ct.IdealGasConstPressureReactor if case.get("reactor") == "const-p" else ct.IdealGasReactor
     try:
-        r = ct.IdealGasReactor(gas, clone=False)
+        r = cls(gas, clone=False)
     except TypeError:  # Cantera before 3.2 has no `clone`
-        r = ct.IdealGasReactor(gas)
+        r = cls(gas)
     net = ct.ReactorNet([r])
     net.rtol = case.get("rtol", 1e-9)
     net.atol = case.get("atol", 1e-15)
