@@ -73,6 +73,34 @@ pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
                 failure: run.failure.map(|e| e.to_string()),
             })
         }
+        Scenario::Hcci(h) => {
+            let run = crate::hcci::simulate(h)?;
+            let net = run
+                .model
+                .network()
+                .map_err(|e| ScenarioError::invalid("(network)", "", e.to_string()))?;
+            let summary = crate::hcci::summarize(&run, &net);
+            let mut metrics = BTreeMap::new();
+            if let Ok(v) = serde_json::to_value(&summary) {
+                flatten("", &v, &mut metrics);
+            }
+            let failure = match (&run.failure, &run.status) {
+                (Some(e), _) => Some(e.to_string()),
+                (None, crate::hcci::RunStatus::Converged) => None,
+                (None, st) => Some(format!(
+                    "{} at cycle {}",
+                    summary.status,
+                    run.status_cycle.map_or("?".into(), |c| c.to_string())
+                ))
+                .filter(|_| {
+                    !matches!(
+                        st,
+                        crate::hcci::RunStatus::CycleLimit | crate::hcci::RunStatus::EndTime
+                    )
+                }),
+            };
+            Ok(Evaluation { metrics, failure })
+        }
     }
 }
 

@@ -610,6 +610,7 @@ impl FpcModel {
                 oxygen,
                 coefficients,
                 lhv: self.lhv,
+                heat_release_adjust: 0.0,
                 ignition: Ignition::SparkAt(c.spark_time.map_or(0.0, |q| q.si)),
                 wiebe: Wiebe::new(
                     c.burn_duration.map_or(0.0, |q| q.si),

@@ -5,6 +5,7 @@
 //! - [`solver`]: the diffsol driver (root finding, state resets, failure handling);
 //! - [`scenario`]: TOML design files with units, validation and presets;
 //! - [`fpc`]: the Riofrio–Barth free piston compressor;
+//! - [`hcci`]: the Tian et al. miniature HCCI free-piston engine compressor;
 //! - [`timeseries`]: named output columns;
 //! - [`evaluate`]: any scenario to a flat map of metrics (for sweeps and optimisers).
 //!
@@ -15,6 +16,7 @@
 pub mod error;
 pub mod evaluate;
 pub mod fpc;
+pub mod hcci;
 pub mod network;
 pub mod scenario;
 pub mod solver;

@@ -45,6 +45,23 @@ impl Wiebe {
         1.0 - (-self.a * s.powf(self.m + 1.0)).exp()
     }
 
+    /// Hazard rate `(dx_b/dt)/(1 − x_b) = a (m+1)/Δt (τ/Δt)^m` [1/s]: the share of the remaining
+    /// charge that burns per second. The burn is applied as `ṁ = m_remaining · hazard`, which is
+    /// the Wiebe law for a closed charge and can never burn more fuel than is left (if some of
+    /// the charge leaks away, the rest still burns by the same law). It is cut off once
+    /// `x_b > 1 − 10⁻⁶`, where it would only make the equations stiff.
+    #[inline]
+    pub fn hazard(&self, tau: f64) -> f64 {
+        if tau <= 0.0 || self.duration == 0.0 {
+            return 0.0;
+        }
+        let s = tau / self.duration;
+        if self.a * s.powf(self.m + 1.0) > 1e6_f64.ln() {
+            return 0.0;
+        }
+        self.a * (self.m + 1.0) / self.duration * s.powf(self.m)
+    }
+
     /// Burn rate `dx_b/dt` [1/s] at `tau = t − t0` [s].
     #[inline]
     pub fn rate(&self, tau: f64) -> f64 {
@@ -125,6 +142,9 @@ pub struct WiebeCombustion {
     pub coefficients: Vec<f64>,
     /// Lower heating value of the fuel [J/kg], for the audit.
     pub lhv: f64,
+    /// Heat added per kg of fuel burned on top of the species' heat of reaction [J/kg], so that
+    /// a surrogate releases a chosen heating value (`LHV_chosen − LHV_species`); 0 normally.
+    pub heat_release_adjust: f64,
     /// Ignition.
     pub ignition: Ignition,
     /// Burn law.

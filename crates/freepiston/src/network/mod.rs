@@ -66,19 +66,20 @@ pub struct FlowConnector {
 /// How a cylinder's exhaust outflow differs from its mixed contents during scavenging: a blend
 /// of perfect displacement and perfect mixing with a short-circuit fraction (Heywood §7.3;
 /// Blair). With purity `π = m_fresh/m` of the cylinder, the fresh share of the outflow is
-/// `f = s + (1 − s)[(1 − δ) π + δ π⁸]`, where `δ` weighs displacement (the outflow is burned gas
-/// until the cylinder is nearly all fresh; `π⁸` is a smooth stand-in for that step) against
-/// mixing (`π`), and `s = σ ṁ_transfer/ṁ_out` is the share of the outflow that is fresh charge
-/// short-circuited straight from the transfer port, `σ` the short-circuit fraction. The fresh
-/// share leaves with the fresh-charge composition, the rest with the cylinder's non-fresh
-/// composition, all at the cylinder temperature.
+/// `f = (1 − δ) π + δ π⁸`, where `δ` weighs displacement (the outflow is burned gas until the
+/// cylinder is nearly all fresh; `π⁸` is a smooth stand-in for that step) against mixing (`π`).
+/// The fresh share leaves with the fresh-charge composition, the rest with the cylinder's
+/// non-fresh composition, all at the cylinder temperature. Short-circuiting: while the exhaust
+/// flows out, a fraction `σ · min(1, ṁ_exhaust/ṁ_transfer)` of the transfer flow passes straight
+/// to the exhaust's far side without entering the cylinder (so it can never take more than
+/// arrives).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scavenging {
     /// Displacement weight `δ` (0: perfect mixing, 1: perfect displacement) [-].
     pub displacement: f64,
     /// Short-circuit fraction `σ` of the transfer flow [-].
     pub short_circuit: f64,
-    /// Index of the transfer connector (flowing into side `a`).
+    /// Index of the transfer connector (flowing into side `a`), which is short-circuited.
     pub transfer: usize,
     /// Mass fractions of the fresh charge.
     pub fresh_composition: Vec<f64>,
@@ -164,6 +165,9 @@ pub struct Layout {
     pub heat: Vec<usize>,
     /// Offset of each combustion model's ignition integral.
     pub integral: Vec<usize>,
+    /// Per flow connector: offset of the mass and energy it short-circuited past its
+    /// downstream side (only for connectors some exhaust short-circuits), else `usize::MAX`.
+    pub bypass: Vec<usize>,
     /// Length of the state vector.
     pub len: usize,
 }
@@ -448,6 +452,15 @@ impl Network {
             l.integral.push(off);
             off += 1;
         }
+        l.bypass = vec![usize::MAX; self.flows.len()];
+        for fc in &self.flows {
+            if let Some(sc) = &fc.scavenging {
+                if sc.transfer < self.flows.len() && l.bypass[sc.transfer] == usize::MAX {
+                    l.bypass[sc.transfer] = off;
+                    off += 2;
+                }
+            }
+        }
         l.len = off;
         self.layout = l;
         let mut e = Eval {
@@ -531,6 +544,12 @@ impl Network {
         }
         for c in &self.combustions {
             n.push(format!("combustion.{}.ignition_integral", c.name));
+        }
+        for (f, fc) in self.flows.iter().enumerate() {
+            if self.layout.bypass.get(f).is_some_and(|&o| o != usize::MAX) {
+                n.push(format!("flow.{}.short_circuit.mass", fc.name));
+                n.push(format!("flow.{}.short_circuit.energy", fc.name));
+            }
         }
         n
     }
@@ -697,12 +716,9 @@ impl Network {
         }
         for (k, cm) in self.combustions.iter().enumerate() {
             e.burn_rate[k] = match modes.ignited[k] {
-                Some((t0, burnable)) if cm.wiebe.duration > 0.0 => {
+                Some((t0, _)) if cm.wiebe.duration > 0.0 => {
                     let o = l.chamber[cm.chamber];
-                    // Stop smoothly if fuel or oxygen run out (e.g. leaked away).
-                    let avail = cm.burnable(&y[o..o + ns]);
-                    let lim = (avail / (1e-6 * burnable).max(1e-300)).clamp(0.0, 1.0);
-                    burnable * cm.wiebe.rate(t - t0) * lim
+                    cm.burnable(&y[o..o + ns]) * cm.wiebe.hazard(t - t0)
                 }
                 _ => 0.0,
             };
@@ -729,6 +745,20 @@ impl Network {
             return Ok(());
         };
         dy.fill(0.0);
+        // short-circuit bypasses: (transfer connector, destination, fraction)
+        let mut bypass: [(usize, Node, f64); 2] = [(usize::MAX, Node::Chamber(0), 0.0); 2];
+        let mut nb_used = 0;
+        for (f, fc) in self.flows.iter().enumerate() {
+            if let Some(sc) = &fc.scavenging {
+                let m_tr = e.mass_flow[sc.transfer];
+                let m_ex = e.mass_flow[f];
+                if nb_used < 2 && m_tr > 0.0 && m_ex > 0.0 {
+                    bypass[nb_used] =
+                        (sc.transfer, fc.b, sc.short_circuit * (m_ex / m_tr).min(1.0));
+                    nb_used += 1;
+                }
+            }
+        }
         for (f, fc) in self.flows.iter().enumerate() {
             let md = e.mass_flow[f];
             let (up, up_port) = if md >= 0.0 {
@@ -752,12 +782,8 @@ impl Network {
                 let o = l.chamber[i];
                 let m_fresh = y[o + ns + 1].clamp(0.0, ce.mass);
                 let purity = m_fresh / ce.mass;
-                let m_tr = e.mass_flow[sc.transfer].max(0.0);
-                let s_c = (sc.short_circuit * m_tr / md).clamp(0.0, 1.0);
-                let f_out = (s_c
-                    + (1.0 - s_c)
-                        * ((1.0 - sc.displacement) * purity + sc.displacement * purity.powi(8)))
-                .clamp(0.0, 1.0);
+                let f_out = ((1.0 - sc.displacement) * purity + sc.displacement * purity.powi(8))
+                    .clamp(0.0, 1.0);
                 let m_stale = ce.mass - m_fresh;
                 let mut norm = 0.0;
                 for k in 0..ns {
@@ -786,8 +812,21 @@ impl Network {
                     Node::Boundary(j) => &self.boundaries[j].state.mass_fractions,
                 }
             };
-            // md > 0: leaves a, enters b.
-            for (node, sign) in [(fc.a, -1.0), (fc.b, 1.0)] {
+            // md > 0: leaves a, enters b (less any short-circuited share, which goes on to the
+            // bypass destination).
+            let by = bypass[..nb_used]
+                .iter()
+                .find(|b| b.0 == f)
+                .map(|b| (b.1, b.2));
+            let share_b = by.map_or(1.0, |(_, frac)| 1.0 - frac);
+            let mut targets = [(fc.a, -1.0), (fc.b, share_b), (fc.b, 0.0)];
+            if let Some((dest, frac)) = by {
+                targets[2] = (dest, frac);
+            }
+            for (node, sign) in targets {
+                if sign == 0.0 {
+                    continue;
+                }
                 if let Node::Chamber(i) = node {
                     let o = l.chamber[i];
                     for k in 0..ns {
@@ -799,6 +838,11 @@ impl Network {
             }
             dy[l.flow[f]] = md;
             dy[l.flow[f] + 1] = md * h_up;
+            if let Some((_, frac)) = by {
+                let ob = l.bypass[f];
+                dy[ob] = frac * md;
+                dy[ob + 1] = frac * md * h_up;
+            }
         }
         for (i, ce) in e.chambers.iter().enumerate() {
             let o = l.chamber[i];
@@ -817,6 +861,7 @@ impl Network {
                 for s in 0..ns {
                     dy[o + s] += cm.coefficients[s] * rate;
                 }
+                dy[o + ns] += cm.heat_release_adjust * rate;
             }
             dy[l.burn[k]] = rate;
             dy[l.integral[k]] = e.integral_rate[k];
@@ -998,6 +1043,7 @@ impl Network {
                     y[o + s] += cm.coefficients[s] * burnable;
                     y[o + s] = y[o + s].max(0.0);
                 }
+                y[o + ns] += cm.heat_release_adjust * burnable;
                 y[l.burn[k]] += burnable;
             }
             return Ok(EventRecord::new(t, &cm.name, EventKind::Ignition, burnable));
@@ -1090,11 +1136,18 @@ impl Network {
         let mut be = BoundaryEnergy::default();
         for (f, fc) in self.flows.iter().enumerate() {
             let e = y[l.flow[f] + 1];
+            let (by_m, by_e) = self.bypassed(f, y);
             if matches!(fc.a, Node::Boundary(_)) {
                 be.flow_in += e;
             }
             if matches!(fc.b, Node::Boundary(_)) {
-                be.flow_in -= e;
+                be.flow_in -= e - by_e;
+            }
+            let _ = by_m;
+            if let Some(dest) = self.bypass_destination(f) {
+                if matches!(dest, Node::Boundary(_)) {
+                    be.flow_in -= by_e;
+                }
             }
         }
         for (j, bd) in self.boundaries.iter().enumerate() {
@@ -1113,6 +1166,9 @@ impl Network {
         for &o in &l.heat {
             be.heat_in += y[o];
         }
+        for (k, cm) in self.combustions.iter().enumerate() {
+            be.heat_in += cm.heat_release_adjust * y[l.burn[k]];
+        }
         be
     }
 
@@ -1128,14 +1184,36 @@ impl Network {
         let mut inflow = 0.0;
         for (f, fc) in self.flows.iter().enumerate() {
             let dm = y[l.flow[f]];
+            let (by_m, _) = self.bypassed(f, y);
             if matches!(fc.a, Node::Boundary(_)) {
                 inflow += dm;
             }
             if matches!(fc.b, Node::Boundary(_)) {
-                inflow -= dm;
+                inflow -= dm - by_m;
+            }
+            if let Some(dest) = self.bypass_destination(f) {
+                if matches!(dest, Node::Boundary(_)) {
+                    inflow -= by_m;
+                }
             }
         }
         (m, inflow)
+    }
+
+    /// Mass [kg] and energy [J] connector `f` has short-circuited past its downstream side.
+    fn bypassed(&self, f: usize, y: &[f64]) -> (f64, f64) {
+        match self.layout.bypass.get(f) {
+            Some(&o) if o != usize::MAX => (y[o], y[o + 1]),
+            _ => (0.0, 0.0),
+        }
+    }
+
+    /// Where connector `f`'s short-circuited share goes.
+    fn bypass_destination(&self, f: usize) -> Option<Node> {
+        self.flows
+            .iter()
+            .find(|fc| fc.scavenging.as_ref().is_some_and(|s| s.transfer == f))
+            .map(|fc| fc.b)
     }
 }
 
@@ -1169,7 +1247,8 @@ pub struct BoundaryEnergy {
     pub dissipated: f64,
     /// Kinetic energy lost in impacts (positive).
     pub impact: f64,
-    /// Heat into the gas from the walls (negative for a loss).
+    /// Heat into the gas from the walls (negative for a loss), plus any heating-value
+    /// adjustment of a surrogate fuel.
     pub heat_in: f64,
 }
 

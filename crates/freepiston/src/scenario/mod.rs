@@ -5,6 +5,7 @@
 //! what is allowed, and suggests the nearest field name for a typo.
 
 pub mod fpc;
+pub mod hcci;
 pub mod presets;
 pub mod quantity;
 
@@ -12,6 +13,7 @@ use serde::de::DeserializeOwned;
 use thiserror::Error;
 
 pub use fpc::FpcScenario;
+pub use hcci::HcciScenario;
 
 /// A problem with a scenario file.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -175,13 +177,15 @@ pub fn kind_of(text: &str) -> Result<String, ScenarioError> {
 }
 
 /// Machine kinds freepiston can simulate.
-pub const KINDS: &[&str] = &["free-piston-compressor"];
+pub const KINDS: &[&str] = &["free-piston-compressor", "hcci-free-piston-engine"];
 
 /// A scenario of any kind.
 #[derive(Clone, Debug)]
 pub enum Scenario {
     /// The Riofrio–Barth free piston compressor.
     Fpc(Box<FpcScenario>),
+    /// The Tian et al. miniature HCCI free-piston engine compressor.
+    Hcci(Box<HcciScenario>),
 }
 
 impl Scenario {
@@ -193,6 +197,11 @@ impl Scenario {
                 let s: FpcScenario = from_toml(text)?;
                 s.validate()?;
                 Ok(Scenario::Fpc(Box::new(s)))
+            }
+            "hcci-free-piston-engine" => {
+                let s: HcciScenario = from_toml(text)?;
+                s.validate()?;
+                Ok(Scenario::Hcci(Box::new(s)))
             }
             other => Err(ScenarioError::invalid(
                 "kind",
@@ -211,6 +220,7 @@ impl Scenario {
     pub fn name(&self) -> &str {
         match self {
             Scenario::Fpc(s) => &s.name,
+            Scenario::Hcci(s) => &s.name,
         }
     }
 }

@@ -30,6 +30,11 @@ pub const PRESETS: &[Preset] = &[
         summary: "The prototype fired repeatedly from atmospheric pressure: the reservoir climbs to its limit",
         toml: include_str!("../../presets/riofrio-barth-experiment-run.toml"),
     },
+    Preset {
+        name: "tian2009",
+        summary: "Tian, Kittelson & Durfee's miniature HCCI free-piston engine compressor: 7 mm bore, 5 g, 1800 N/m, ~300 Hz",
+        toml: include_str!("../../presets/tian2009.toml"),
+    },
 ];
 
 /// Look a preset up by name.

@@ -1,0 +1,1245 @@
+//! The miniature HCCI free-piston engine compressor of Tian, Kittelson & Durfee (2009): from a
+//! scenario to a network, a run from start to limit cycle, per-cycle metrics and an energy
+//! audit.
+//!
+//! A cycle runs from one trapping of the charge (the exhaust port closes on the compression
+//! stroke) to the next: compression, HCCI ignition by the integral, Wiebe burn, expansion while
+//! the compressor delivers, blow-down through the exhaust port, scavenging through the transfer
+//! port, and the rebound towards the head. Frequency is emergent and is measured between
+//! successive top dead centres (the turning points nearest the head).
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use freepiston_analysis::riofrio_barth as rb;
+use freepiston_gas::{
+    dry_air_mole_fractions, lower_heating_value, parse_composition, reaction_mass_coefficients,
+    stoichiometric_air_fuel_ratio, IdealGasMixture, Medium, PerfectGas, SpeciesSet,
+};
+use serde::Serialize;
+
+use crate::error::SimError;
+use crate::network::*;
+use crate::scenario::fpc::{GasModel, ReservoirModel, Valve};
+use crate::scenario::hcci::HeatModel;
+use crate::scenario::quantity::Auto;
+use crate::scenario::{HcciScenario, ScenarioError};
+use crate::solver::{run_from, RunOutput, SolverOptions};
+
+/// Indices of the network's parts.
+pub mod ix {
+    /// Body: the piston.
+    pub const PISTON: usize = 0;
+    /// Body: the reed tip.
+    pub const REED: usize = 1;
+    /// Chamber: the cylinder.
+    pub const CYLINDER: usize = 0;
+    /// Chamber: the crankcase.
+    pub const CRANKCASE: usize = 1;
+    /// Chamber: the compressor.
+    pub const COMPRESSOR: usize = 2;
+    /// Flow: reed valve.
+    pub const REED_FLOW: usize = 0;
+    /// Flow: transfer port.
+    pub const TRANSFER: usize = 1;
+    /// Flow: exhaust port.
+    pub const EXHAUST: usize = 2;
+    /// Flow: compressor inlet.
+    pub const INLET: usize = 3;
+    /// Flow: compressor delivery.
+    pub const DELIVERY: usize = 4;
+}
+
+/// Everything derived from a scenario before the run.
+#[derive(Clone, Debug)]
+pub struct HcciModel {
+    /// Species carried by every chamber.
+    pub species: SpeciesSet,
+    /// Fuel index.
+    pub fuel: usize,
+    /// Air mass fractions.
+    pub air: Vec<f64>,
+    /// Fresh charge (carburettor mixture) mass fractions.
+    pub charge: Vec<f64>,
+    /// The fuel species' own LHV [J/kg].
+    pub lhv_species: f64,
+    /// The heating value released and used in efficiencies [J/kg].
+    pub lhv: f64,
+    /// Stoichiometric air–fuel ratio.
+    pub afr_stoich: f64,
+    /// Cylinder medium.
+    pub cylinder_medium: Arc<dyn Medium>,
+    /// Crankcase and intake medium (NASA-7).
+    pub charge_medium: Arc<dyn Medium>,
+    /// Compressor, reservoir and atmosphere medium.
+    pub air_medium: Arc<dyn Medium>,
+    /// Engine piston area [m²].
+    pub a_e: f64,
+    /// Compressor piston area [m²].
+    pub a_c: f64,
+    /// Travel `x_max` [m].
+    pub travel: f64,
+    /// The scenario.
+    pub scenario: HcciScenario,
+}
+
+fn gas(
+    model: GasModel,
+    set: &SpeciesSet,
+    y: &[f64],
+    t: f64,
+    path: &str,
+) -> Result<Arc<dyn Medium>, ScenarioError> {
+    Ok(match model {
+        GasModel::Nasa7 => Arc::new(IdealGasMixture::new(set.clone())),
+        GasModel::Perfect => Arc::new(
+            PerfectGas::fitted(set.clone(), y, t)
+                .map_err(|e| ScenarioError::invalid(path, "perfect", e.to_string()))?,
+        ),
+    })
+}
+
+fn valve(name: &str, v: &Valve) -> Result<CheckValve, SimError> {
+    Ok(CheckValve::new(
+        name,
+        v.area.si,
+        v.discharge_coefficient,
+        v.cracking_pressure.map_or(0.0, |q| q.si),
+        v.opening_range.map_or(1e3, |q| q.si),
+        0.0,
+    )?)
+}
+
+impl HcciModel {
+    /// Derive the model from a scenario.
+    pub fn new(s: &HcciScenario) -> Result<Self, ScenarioError> {
+        s.validate()?;
+        let k = &s.carburettor;
+        let builtin = SpeciesSet::builtin();
+        let f0 = builtin.require(&k.fuel).map_err(|e| {
+            ScenarioError::invalid("carburettor.fuel", format!("\"{}\"", k.fuel), e.to_string())
+        })?;
+        let fuel_name = builtin.get(f0).name.clone();
+        let mut names: Vec<&str> = vec!["N2", "O2", "AR", "CO2", "H2O"];
+        if !names.contains(&fuel_name.as_str()) {
+            names.push(&fuel_name);
+        }
+        let err = |e: freepiston_gas::GasError| {
+            ScenarioError::invalid("carburettor.fuel", &k.fuel, e.to_string())
+        };
+        let species = builtin.subset(&names).map_err(err)?;
+        let fuel = species.require(&fuel_name).map_err(err)?;
+        let air_moles = if s.ambient.air.trim() == "dry-air" {
+            dry_air_mole_fractions()
+        } else {
+            parse_composition(&s.ambient.air)
+                .map_err(|e| ScenarioError::invalid("ambient.air", &s.ambient.air, e.to_string()))?
+        };
+        let air = species
+            .mass_fractions_from_moles(&air_moles)
+            .map_err(|e| ScenarioError::invalid("ambient.air", &s.ambient.air, e.to_string()))?;
+        let afr_stoich = stoichiometric_air_fuel_ratio(&species, fuel, &air).map_err(err)?;
+        let lhv_species = lower_heating_value(&species, fuel).map_err(err)?;
+        let lhv = k.lhv.map_or(lhv_species, |q| q.si);
+        if !(lhv > 0.0) {
+            return Err(ScenarioError::invalid(
+                "carburettor.lhv",
+                lhv,
+                "must be greater than zero",
+            ));
+        }
+        let far = k.equivalence_ratio / afr_stoich;
+        let mut charge: Vec<f64> = air.iter().map(|a| a / (1.0 + far)).collect();
+        charge[fuel] += far / (1.0 + far);
+        let t_amb = s.ambient.temperature.si;
+        let cylinder_medium = gas(s.cylinder.gas, &species, &charge, t_amb, "cylinder.gas")?;
+        let charge_medium: Arc<dyn Medium> = Arc::new(IdealGasMixture::new(species.clone()));
+        let air_medium = gas(s.compressor.gas, &species, &air, t_amb, "compressor.gas")?;
+        let a_e = s.engine_area();
+        let a_c = std::f64::consts::FRAC_PI_4 * s.compressor.bore.si.powi(2);
+        Ok(Self {
+            species,
+            fuel,
+            air,
+            charge,
+            lhv_species,
+            lhv,
+            afr_stoich,
+            cylinder_medium,
+            charge_medium,
+            air_medium,
+            a_e,
+            a_c,
+            travel: s.piston.travel.si,
+            scenario: s.clone(),
+        })
+    }
+
+    /// Cylinder volume [m³] at piston position `x`.
+    pub fn cylinder_volume(&self, x: f64) -> f64 {
+        self.scenario.cylinder.clearance_volume.si + self.a_e * x
+    }
+
+    /// The mean piston speed used by Annand's correlation [m/s].
+    pub fn mean_piston_speed(&self) -> f64 {
+        let s = &self.scenario;
+        match s
+            .cylinder
+            .heat_transfer
+            .as_ref()
+            .and_then(|h| h.mean_piston_speed)
+        {
+            Some(Auto::Given(q)) => q.si,
+            _ => 2.0 * s.cylinder.exhaust_port.open_position.si * s.simulation.nominal_frequency,
+        }
+    }
+
+    /// Build the network.
+    pub fn network(&self) -> Result<Network, SimError> {
+        let s = &self.scenario;
+        let p_atm = s.ambient.pressure.si;
+        let t_amb = s.ambient.temperature.si;
+        let mut net = Network::new(self.species.clone());
+        let p = &s.piston;
+        let piston = net.add_body(Body::new(
+            "piston",
+            p.mass.si,
+            p.initial_position.si,
+            p.initial_velocity.map_or(0.0, |q| q.si),
+        )?);
+        let r = &s.crankcase.reed;
+        let beam = ReedBeam::new(
+            r.length.si,
+            r.width.si,
+            r.thickness.si,
+            r.youngs_modulus.map_or(200e9, |q| q.si),
+            r.density.unwrap_or(7850.0),
+        )?;
+        let reed = net.add_body(Body::new("reed", beam.equivalent_mass(), 0.0, 0.0)?);
+        debug_assert_eq!((piston, reed), (ix::PISTON, ix::REED));
+        let fresh = |p: f64| GasState {
+            pressure: p,
+            temperature: t_amb,
+            mass_fractions: self.charge.clone(),
+        };
+        let mut cyl = Chamber::new(
+            "cylinder",
+            self.cylinder_medium.clone(),
+            VolumeLaw {
+                v0: s.cylinder.clearance_volume.si,
+                terms: vec![(piston, self.a_e)],
+            },
+            fresh(p_atm),
+        )?;
+        cyl.initial_fresh_fraction = 1.0;
+        let cyl = net.add_chamber(cyl);
+        let mut cc = Chamber::new(
+            "crankcase",
+            self.charge_medium.clone(),
+            VolumeLaw {
+                v0: s.crankcase.volume_at_head.si,
+                terms: vec![(piston, -self.a_e)],
+            },
+            fresh(p_atm),
+        )?;
+        cc.initial_fresh_fraction = 1.0;
+        let cc = net.add_chamber(cc);
+        let x_max = self.travel;
+        let comp = net.add_chamber(Chamber::new(
+            "compressor",
+            self.air_medium.clone(),
+            VolumeLaw {
+                v0: s.compressor.clearance_volume.si + self.a_c * x_max,
+                terms: vec![(piston, -self.a_c)],
+            },
+            GasState {
+                pressure: s.compressor.initial_pressure.map_or(p_atm, |q| q.si),
+                temperature: t_amb,
+                mass_fractions: self.air.clone(),
+            },
+        )?);
+        let atm = net.add_boundary(Boundary::new(
+            "atmosphere",
+            self.air_medium.clone(),
+            GasState {
+                pressure: p_atm,
+                temperature: t_amb,
+                mass_fractions: self.air.clone(),
+            },
+            vec![(piston, self.a_c)],
+        )?);
+        let mut carb = Boundary::new(
+            "carburettor",
+            self.charge_medium.clone(),
+            GasState {
+                pressure: s.carburettor.pressure.map_or(p_atm, |q| q.si),
+                temperature: t_amb,
+                mass_fractions: self.charge.clone(),
+            },
+            vec![],
+        )?;
+        carb.fresh = 1.0;
+        let carb = net.add_boundary(carb);
+        let res_state = GasState {
+            pressure: s.reservoir.pressure.si,
+            temperature: t_amb,
+            mass_fractions: self.air.clone(),
+        };
+        let res = match s.reservoir.model {
+            ReservoirModel::Held => net.add_boundary(Boundary::new(
+                "reservoir",
+                self.air_medium.clone(),
+                res_state,
+                vec![],
+            )?),
+            ReservoirModel::Finite => net.add_chamber(Chamber::new(
+                "reservoir",
+                self.air_medium.clone(),
+                VolumeLaw::fixed(s.reservoir.volume.map_or(0.0, |q| q.si)),
+                res_state,
+            )?),
+        };
+        // flows, in the order of `ix`
+        net.add_flow(
+            "reed",
+            carb,
+            cc,
+            ReedFlow::new(
+                reed,
+                r.port_width.si,
+                r.port_length.si,
+                r.discharge_coefficient.unwrap_or(0.7),
+            )?,
+        );
+        let port = |name: &str, q: &crate::scenario::hcci::Port| {
+            UncoveredPort::new(
+                name,
+                piston,
+                q.open_position.si,
+                q.width.si,
+                q.height.si,
+                q.discharge_coefficient.unwrap_or(0.7),
+            )
+        };
+        net.add_flow(
+            "transfer",
+            cc,
+            cyl,
+            port("transfer", &s.cylinder.transfer_port)?,
+        );
+        net.add_flow(
+            "exhaust",
+            cyl,
+            atm,
+            port("exhaust", &s.cylinder.exhaust_port)?,
+        );
+        let sc = s.cylinder.scavenging.clone();
+        net.flows[ix::EXHAUST].scavenging = Some(Scavenging {
+            displacement: sc.as_ref().and_then(|s| s.displacement).unwrap_or(0.5),
+            short_circuit: sc.as_ref().and_then(|s| s.short_circuit).unwrap_or(0.1),
+            transfer: ix::TRANSFER,
+            fresh_composition: self.charge.clone(),
+        });
+        net.add_flow(
+            "inlet",
+            atm,
+            comp,
+            valve("inlet", &s.compressor.inlet_valve)?,
+        );
+        net.add_flow(
+            "delivery",
+            comp,
+            res,
+            valve("delivery", &s.compressor.delivery_valve)?,
+        );
+        let t_wall = s.cylinder.wall_temperature.map_or(450.0, |q| q.si);
+        if let Some(l) = s.cylinder.leakage.as_ref().filter(|l| l.enabled) {
+            net.add_flow(
+                "leakage",
+                cyl,
+                cc,
+                GapLeakage::new(
+                    "leakage",
+                    piston,
+                    p.bore.si,
+                    l.length.si,
+                    l.gap_tdc.si,
+                    l.gap_bdc.unwrap_or(l.gap_tdc).si,
+                    x_max,
+                    l.oil_sealing.unwrap_or(0.0),
+                    t_wall,
+                    1.0,
+                )?,
+            );
+        }
+        if let Some(l) = s.compressor.leakage.as_ref().filter(|l| l.enabled) {
+            net.add_flow(
+                "compressor_leakage",
+                comp,
+                atm,
+                GapLeakage::new(
+                    "compressor_leakage",
+                    piston,
+                    s.compressor.bore.si,
+                    l.length.si,
+                    l.gap_tdc.si,
+                    l.gap_bdc.unwrap_or(l.gap_tdc).si,
+                    x_max,
+                    l.oil_sealing.unwrap_or(0.0),
+                    t_amb,
+                    -1.0,
+                )?,
+            );
+        }
+        // forces
+        net.add_force(
+            "spring",
+            piston,
+            LinearSpring::new("spring", s.spring.stiffness.si, s.spring.free_position.si)?,
+        );
+        if let Some(c) = p.viscous_friction.filter(|q| q.si > 0.0) {
+            net.add_force("friction", piston, ViscousDamper { coefficient: c.si });
+        }
+        let k_eq = beam.stiffness();
+        net.add_force(
+            "reed_stiffness",
+            reed,
+            LinearSpring::new("reed", k_eq, 0.0)?,
+        );
+        let zeta = r.damping_ratio.unwrap_or(0.05);
+        net.add_force(
+            "reed_damping",
+            reed,
+            ViscousDamper {
+                coefficient: 2.0 * zeta * (k_eq * beam.equivalent_mass()).sqrt(),
+            },
+        );
+        net.add_force(
+            "reed_pressure",
+            reed,
+            ReedPressureForce::tian(carb, cc, beam.area()),
+        );
+        let e = p.restitution.unwrap_or(0.3);
+        net.stops
+            .push(EndStop::new("head", piston, 0.0, StopSide::Lower, e, 1e-4)?);
+        net.stops.push(EndStop::new(
+            "end",
+            piston,
+            x_max,
+            StopSide::Upper,
+            e,
+            1e-4,
+        )?);
+        let er = r.restitution.unwrap_or(0.3);
+        net.stops.push(EndStop::new(
+            "reed_seat",
+            reed,
+            0.0,
+            StopSide::Lower,
+            er,
+            1e-3,
+        )?);
+        net.stops.push(EndStop::new(
+            "reed_retainer",
+            reed,
+            r.max_lift.si,
+            StopSide::Upper,
+            er,
+            1e-3,
+        )?);
+        if let Some(h) = s
+            .cylinder
+            .heat_transfer
+            .as_ref()
+            .filter(|h| h.model == HeatModel::Annand)
+        {
+            net.add_heat(
+                "annand",
+                ix::CYLINDER,
+                AnnandHeatTransfer {
+                    bore: p.bore.si,
+                    a: h.a.unwrap_or(0.49),
+                    b: h.b.unwrap_or(0.7),
+                    c_burning: h.c_burning.unwrap_or(0.576),
+                    c_other: h.c_other.unwrap_or(0.0),
+                    wall_temperature: t_wall,
+                    mean_piston_speed: self.mean_piston_speed(),
+                    prandtl: 0.7,
+                },
+            );
+        }
+        let ig = &s.combustion.ignition;
+        let burn = &s.combustion.burn;
+        net.combustions.push(WiebeCombustion {
+            name: "hcci".into(),
+            chamber: ix::CYLINDER,
+            fuel: self.fuel,
+            oxygen: self.species.require("O2")?,
+            coefficients: reaction_mass_coefficients(&self.species, self.fuel)?,
+            lhv: self.lhv,
+            heat_release_adjust: self.lhv - self.lhv_species,
+            ignition: Ignition::Integral(IgnitionIntegral {
+                c1: ig.c1,
+                c2: ig.c2,
+                n: ig.n,
+                a: ig.a,
+                b: ig.b,
+                threshold: ig.threshold,
+                arm_body: piston,
+                arm_position: s.cylinder.exhaust_port.open_position.si,
+            }),
+            wiebe: Wiebe::new(
+                burn.duration.si,
+                burn.a.unwrap_or(5.0),
+                burn.m.unwrap_or(2.0),
+            )?,
+        });
+        net.observers.push(Observer::TurningPoint {
+            name: "turn".into(),
+            body: piston,
+        });
+        net.finalize()?;
+        Ok(net)
+    }
+}
+
+/// Where the energy of one cycle went [J].
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct CycleAudit {
+    /// Fuel energy inducted through the reed valve, `m_fuel LHV`.
+    pub fuel_energy: f64,
+    /// Chemical energy released by combustion, `LHV × fuel burned`.
+    pub heat_released: f64,
+    /// Indicated work `∮ p dV` of the cylinder.
+    pub indicated_work: f64,
+    /// Heat lost to the cylinder walls (positive for a loss).
+    pub heat_loss: f64,
+    /// Enthalpy carried from the cylinder to the crankcase through the gap (net).
+    pub leakage_enthalpy: f64,
+    /// Net enthalpy out of the exhaust port.
+    pub exhaust_enthalpy: f64,
+    /// Net enthalpy in through the reed (the fresh charge, formation-inclusive).
+    pub intake_enthalpy: f64,
+    /// Work done on the compressor gas, `−∮ p_c dV_c`.
+    pub compressor_work: f64,
+    /// Enthalpy delivered to the reservoir.
+    pub delivered_enthalpy: f64,
+    /// Change of spring (and reed) potential energy.
+    pub spring_energy_change: f64,
+    /// Friction and non-conservative force losses.
+    pub friction_loss: f64,
+    /// Impact losses at the stops.
+    pub impact_loss: f64,
+    /// Closing error of the whole-system balance over the cycle.
+    pub residual: f64,
+    /// `|residual|` over the sum of the magnitudes of all terms.
+    pub relative_residual: f64,
+}
+
+/// Metrics of one engine cycle (trapping to trapping).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct CycleMetrics {
+    /// Cycle number, from 1.
+    pub cycle: usize,
+    /// Start time [s].
+    pub t_start: f64,
+    /// End time [s].
+    pub t_end: f64,
+    /// Frequency between this cycle's TDC and the next [Hz] (0 if unknown).
+    pub frequency_hz: f64,
+    /// Stroke, BDC − TDC [m].
+    pub stroke: f64,
+    /// TDC position [m].
+    pub x_tdc: f64,
+    /// BDC position [m].
+    pub x_bdc: f64,
+    /// Trapped geometric compression ratio `V(x_exhaust)/V(x_TDC)` [-].
+    pub compression_ratio_geometric: f64,
+    /// Compression ratio from pressure, `(p_c/p_trap)^(1/γ)` at ignition or TDC [-].
+    pub compression_ratio_actual: f64,
+    /// Peak cylinder pressure [Pa].
+    pub peak_pressure: f64,
+    /// Peak cylinder temperature [K].
+    pub peak_temperature: f64,
+    /// Whether the charge ignited.
+    pub ignited: bool,
+    /// Ignition time relative to TDC [s] (negative: before TDC).
+    pub ignition_before_tdc: f64,
+    /// Indicated work [J].
+    pub indicated_work: f64,
+    /// Indicated power [W].
+    pub indicated_power: f64,
+    /// Fuel inducted [kg].
+    pub fuel_inducted: f64,
+    /// Fuel burned [kg].
+    pub fuel_burned: f64,
+    /// Indicated efficiency, indicated work over inducted fuel energy [-].
+    pub indicated_efficiency: f64,
+    /// Air delivered to the reservoir [kg].
+    pub delivered_air: f64,
+    /// Stored energy per cycle, Tian's definition `(p − p_a)/p · m R T_a` [J].
+    pub energy_stored_tian: f64,
+    /// Stored energy per cycle, Riofrio & Barth Eq. 5 [J].
+    pub energy_stored_eq5: f64,
+    /// Air power, Tian's definition [W].
+    pub air_power_tian: f64,
+    /// Air power, Eq. 5 [W].
+    pub air_power_eq5: f64,
+    /// Overall efficiency, Tian's stored energy over fuel energy [-].
+    pub overall_efficiency_tian: f64,
+    /// Overall efficiency, Eq. 5 stored energy over fuel energy [-].
+    pub overall_efficiency_eq5: f64,
+    /// Delivery ratio: fresh mass through the transfer port over `ρ_amb A_e × stroke` [-].
+    pub delivery_ratio: f64,
+    /// Trapping efficiency: fresh mass trapped over fresh mass delivered [-].
+    pub trapping_efficiency: f64,
+    /// Charging efficiency: fresh mass trapped over `ρ_amb A_e × stroke` [-].
+    pub charging_efficiency: f64,
+    /// Fuel retention: fuel burned over fuel inducted [-].
+    pub fuel_retention: f64,
+    /// Energy audit.
+    pub audit: CycleAudit,
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RunStatus {
+    /// The cycle converged.
+    Converged,
+    /// The cycle limit was reached first.
+    CycleLimit,
+    /// The end time was reached first.
+    EndTime,
+    /// Several consecutive misfires stopped the engine.
+    Misfire,
+    /// The piston hit the cylinder head.
+    HitHead,
+    /// The piston hit the end of its travel and did not return.
+    FailedToReturn,
+    /// The piston stopped moving.
+    Stalled,
+    /// The solver failed (see `failure`).
+    Failed,
+}
+
+/// A run of the engine.
+#[derive(Clone, Debug)]
+pub struct HcciRun {
+    /// The model.
+    pub model: HcciModel,
+    /// Metrics per cycle.
+    pub cycles: Vec<CycleMetrics>,
+    /// Whether the limit cycle converged.
+    pub converged: bool,
+    /// The first cycle of the converged streak.
+    pub converged_at: Option<usize>,
+    /// How the run ended.
+    pub status: RunStatus,
+    /// The cycle at which the run ended abnormally (misfire, impact), if any.
+    pub status_cycle: Option<usize>,
+    /// First misfire, if any.
+    pub first_misfire: Option<usize>,
+    /// Cycles in which the piston struck the cylinder head.
+    pub head_impacts: Vec<usize>,
+    /// Cycles in which the piston struck the end of its travel.
+    pub end_impacts: Vec<usize>,
+    /// The whole run's states (the network needed to interpret them is rebuilt by `network()`).
+    pub output: RunOutput,
+    /// Solver failure, if any.
+    pub failure: Option<SimError>,
+    /// Wall time [s].
+    pub wall_time: f64,
+    /// Simulated time [s].
+    pub simulated_time: f64,
+    /// Integration steps.
+    pub steps: usize,
+}
+
+/// Run an engine scenario from its documented initial state to its limit cycle.
+pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
+    let model = HcciModel::new(s)?;
+    let start = Instant::now();
+    let net = model
+        .network()
+        .map_err(|e| ScenarioError::invalid("(network)", "", e.to_string()))?;
+    let sim = &s.simulation;
+    let t_max = sim.end_time.map_or(2.0, |q| q.si);
+    let seg = 20.0 / sim.nominal_frequency;
+    let mut total: Option<RunOutput> = None;
+    let mut state: Option<(Vec<f64>, Modes)> = None;
+    let mut t0 = 0.0;
+    let mut result = HcciRun {
+        model: model.clone(),
+        cycles: Vec::new(),
+        converged: false,
+        converged_at: None,
+        status: RunStatus::CycleLimit,
+        status_cycle: None,
+        first_misfire: None,
+        head_impacts: Vec::new(),
+        end_impacts: Vec::new(),
+        output: RunOutput {
+            times: vec![],
+            states: vec![],
+            modes: vec![],
+            events: vec![],
+            stop_reason: crate::solver::StopReason::EndTime,
+            failure: None,
+            stats: Default::default(),
+            wall_time: 0.0,
+        },
+        failure: None,
+        wall_time: 0.0,
+        simulated_time: 0.0,
+        steps: 0,
+    };
+    loop {
+        let t_end = (t0 + seg).min(t_max);
+        let opts = SolverOptions {
+            t0,
+            t_end,
+            rtol: sim.rtol,
+            h0: 1e-9,
+            max_steps: 5_000_000,
+            ..Default::default()
+        };
+        let out = match run_from(&net, &opts, state.take()) {
+            Ok(o) => o,
+            Err(e) => {
+                result.failure = Some(e);
+                result.status = RunStatus::Failed;
+                break;
+            }
+        };
+        let failed = out.failure.clone();
+        let (tl, yl) = out.last();
+        let (tl, yl) = (tl, yl.to_vec());
+        let ml = out.modes.last().cloned().unwrap_or_default();
+        total = Some(match total.take() {
+            None => out,
+            Some(mut acc) => {
+                acc.times.extend_from_slice(&out.times[1..]);
+                acc.states.extend(out.states.into_iter().skip(1));
+                acc.modes.extend(out.modes.into_iter().skip(1));
+                acc.events.extend(out.events);
+                acc.stats.steps += out.stats.steps;
+                acc.stats.events += out.stats.events;
+                acc.failure = out.failure;
+                acc.stop_reason = out.stop_reason;
+                acc
+            }
+        });
+        let acc = total.as_ref().unwrap_or_else(|| unreachable!());
+        let (cycles, status) = analyse(&model, &net, acc);
+        result.cycles = cycles;
+        if let Some(e) = failed {
+            result.failure = Some(e);
+            result.status = RunStatus::Failed;
+            break;
+        }
+        if let Some((st, c)) = status {
+            result.status = st;
+            result.status_cycle = Some(c);
+            break;
+        }
+        result.first_misfire = result.cycles.iter().find(|c| !c.ignited).map(|c| c.cycle);
+        let cycle_of = |t: f64| {
+            result
+                .cycles
+                .iter()
+                .position(|c| t <= c.t_end)
+                .map_or(result.cycles.len() + 1, |i| i + 1)
+        };
+        let impacts = |name: &str| {
+            let mut v: Vec<usize> = acc
+                .events
+                .iter()
+                .filter(|e| {
+                    e.element == name && matches!(e.kind, EventKind::Impact | EventKind::Latch)
+                })
+                .map(|e| cycle_of(e.time))
+                .collect();
+            v.dedup();
+            v
+        };
+        result.head_impacts = impacts("head");
+        result.end_impacts = impacts("end");
+        // convergence over the complete cycles
+        let n = result.cycles.len();
+        let mut streak = 0;
+        for i in 1..n {
+            let (a, b) = (&result.cycles[i - 1], &result.cycles[i]);
+            let rel = |x: f64, y: f64| ((x - y) / y.abs().max(1e-300)).abs();
+            // Frequency and work are integrals and event times, smooth to the tolerance; the peak
+            // pressure is sampled at the integration steps, so it gets a looser bound.
+            let ok = b.frequency_hz > 0.0
+                && a.frequency_hz > 0.0
+                && rel(a.frequency_hz, b.frequency_hz) < sim.convergence_tolerance
+                && rel(a.indicated_work, b.indicated_work) < sim.convergence_tolerance
+                && rel(a.peak_pressure, b.peak_pressure) < sim.convergence_tolerance.max(5e-3);
+            let clean =
+                !result.head_impacts.contains(&b.cycle) && !result.end_impacts.contains(&b.cycle);
+            streak = if ok && clean { streak + 1 } else { 0 };
+            if streak >= sim.converged_cycles {
+                result.converged = true;
+                result.converged_at = Some(b.cycle + 1 - streak);
+                break;
+            }
+        }
+        if result.converged {
+            result.status = RunStatus::Converged;
+            break;
+        }
+        if n >= sim.max_cycles {
+            result.status = RunStatus::CycleLimit;
+            break;
+        }
+        if tl >= t_max - 1e-15 {
+            result.status = RunStatus::EndTime;
+            break;
+        }
+        t0 = tl;
+        state = Some((yl, ml));
+    }
+    if let Some(o) = total {
+        result.simulated_time = o.times.last().copied().unwrap_or(0.0);
+        result.steps = o.stats.steps;
+        result.output = o;
+    }
+    result.wall_time = start.elapsed().as_secs_f64();
+    result.output.wall_time = result.wall_time;
+    Ok(result)
+}
+
+/// Index of the recorded state at time `t` (recorded exactly at events).
+fn at(out: &RunOutput, t: f64) -> usize {
+    match out
+        .times
+        .binary_search_by(|v| v.partial_cmp(&t).unwrap_or(std::cmp::Ordering::Less))
+    {
+        Ok(i) => i,
+        Err(i) => i.min(out.times.len() - 1),
+    }
+}
+
+/// Split a run into cycles and compute their metrics; also detect abnormal ends.
+pub fn analyse(
+    m: &HcciModel,
+    net: &Network,
+    out: &RunOutput,
+) -> (Vec<CycleMetrics>, Option<(RunStatus, usize)>) {
+    let l = net.layout();
+    let ns = l.species;
+    let s = &m.scenario;
+    let p_atm = s.ambient.pressure.si;
+    let t_amb = s.ambient.temperature.si;
+    let ob = l.body[ix::PISTON];
+    // cycle boundaries: trapping events (and the start, if the charge starts trapped)
+    let mut bounds: Vec<f64> = Vec::new();
+    if out
+        .modes
+        .first()
+        .is_some_and(|md| md.armed.first() == Some(&true))
+    {
+        bounds.push(out.times[0]);
+    }
+    for e in &out.events {
+        if e.element == "hcci" && e.kind == EventKind::Trapped {
+            bounds.push(e.time);
+        }
+    }
+    // TDC of each cycle: the state nearest the head between successive trappings
+    let mut tdcs: Vec<(f64, f64)> = Vec::new();
+    for w in bounds.windows(2) {
+        let (ia, ib) = (at(out, w[0]), at(out, w[1]));
+        let mut best = (out.times[ia], f64::MAX);
+        for i in ia..=ib {
+            if out.states[i][ob] < best.1 {
+                best = (out.times[i], out.states[i][ob]);
+            }
+        }
+        tdcs.push(best);
+    }
+    let mut status = None;
+    let rho_amb = p_atm / (m.air_medium.gas_constant(&m.air) * t_amb);
+    let r_air = m.air_medium.gas_constant(&m.air);
+    let gamma_air = m.air_medium.gamma(&m.air, t_amb);
+    let p_del = s.reservoir.pressure.si;
+    let mut cycles = Vec::new();
+    let mut misfires = 0;
+    for w in bounds.windows(2) {
+        let (ta, tb) = (w[0], w[1]);
+        let (ia, ib) = (at(out, ta), at(out, tb));
+        if ib <= ia {
+            continue;
+        }
+        let (ya, yb) = (&out.states[ia], &out.states[ib]);
+        let mut c = CycleMetrics {
+            cycle: cycles.len() + 1,
+            t_start: ta,
+            t_end: tb,
+            ..Default::default()
+        };
+        let mut x_min = f64::MAX;
+        let mut x_max = f64::MIN;
+        for y in &out.states[ia..=ib] {
+            x_min = x_min.min(y[ob]);
+            x_max = x_max.max(y[ob]);
+        }
+        for i in ia..=ib {
+            if net
+                .eval(out.times[i], &out.states[i], &out.modes[i], None)
+                .is_ok()
+            {
+                let e = net.last_eval();
+                c.peak_pressure = c.peak_pressure.max(e.chambers[ix::CYLINDER].pressure);
+                c.peak_temperature = c.peak_temperature.max(e.chambers[ix::CYLINDER].temperature);
+            }
+        }
+        c.x_tdc = x_min;
+        c.x_bdc = x_max;
+        c.stroke = x_max - x_min;
+        c.compression_ratio_geometric =
+            m.cylinder_volume(s.cylinder.exhaust_port.open_position.si) / m.cylinder_volume(x_min);
+        // TDC of this cycle and the next
+        let tdc = tdcs.iter().position(|&(t, _)| t >= ta && t <= tb);
+        if let Some(k) = tdc {
+            if let Some(&(t_next, _)) = tdcs.get(k + 1) {
+                c.frequency_hz = 1.0 / (t_next - tdcs[k].0);
+            }
+        }
+        let ign = out.events.iter().find(|e| {
+            e.element == "hcci" && e.kind == EventKind::Ignition && e.time > ta && e.time < tb
+        });
+        c.ignited = ign.is_some();
+        let t_tdc = tdc.map(|k| tdcs[k].0);
+        if let (Some(e), Some(tt)) = (ign, t_tdc) {
+            c.ignition_before_tdc = e.time - tt;
+        }
+        // actual compression ratio from the pressure rise of the trapped charge
+        let t_c = match (ign.map(|e| e.time), t_tdc) {
+            (Some(a), Some(b)) => a.min(b),
+            (Some(a), None) => a,
+            (None, Some(b)) => b,
+            _ => tb,
+        };
+        let ic = at(out, t_c);
+        if net.eval(out.times[ia], ya, &out.modes[ia], None).is_ok() {
+            let (p_trap, g_trap) = {
+                let e = net.last_eval();
+                let ce = &e.chambers[ix::CYLINDER];
+                (ce.pressure, ce.props.cp / ce.props.cv)
+            };
+            if net
+                .eval(out.times[ic], &out.states[ic], &out.modes[ic], None)
+                .is_ok()
+            {
+                let pc = net.last_eval().chambers[ix::CYLINDER].pressure;
+                c.compression_ratio_actual = (pc / p_trap).powf(1.0 / g_trap);
+            }
+        }
+        let d = |o: usize| yb[o] - ya[o];
+        c.indicated_work = d(l.chamber_work[ix::CYLINDER]);
+        let y_fuel = m.charge[m.fuel];
+        let reed_mass = d(l.flow[ix::REED_FLOW]);
+        c.fuel_inducted = reed_mass * y_fuel;
+        c.fuel_burned = d(l.burn[0]);
+        let fuel_energy = c.fuel_inducted * m.lhv;
+        c.delivered_air = d(l.flow[ix::DELIVERY]);
+        c.energy_stored_tian = rb::tian_stored_energy(p_del, c.delivered_air, r_air, t_amb, p_atm);
+        let vf = c.delivered_air * r_air * t_amb / p_del;
+        c.energy_stored_eq5 = rb::stored_energy(p_del, vf, p_atm, gamma_air);
+        if c.frequency_hz > 0.0 {
+            c.indicated_power = c.indicated_work * c.frequency_hz;
+            c.air_power_tian = c.energy_stored_tian * c.frequency_hz;
+            c.air_power_eq5 = c.energy_stored_eq5 * c.frequency_hz;
+        }
+        if fuel_energy > 0.0 {
+            c.indicated_efficiency = c.indicated_work / fuel_energy;
+            c.overall_efficiency_tian = c.energy_stored_tian / fuel_energy;
+            c.overall_efficiency_eq5 = c.energy_stored_eq5 / fuel_energy;
+        }
+        if c.fuel_inducted > 0.0 {
+            c.fuel_retention = c.fuel_burned / c.fuel_inducted;
+        }
+        let swept = m.a_e * c.stroke;
+        // fresh charge delivered through the transfer port this cycle: its mass times the
+        // crankcase purity (the crankcase holds fresh charge plus leaked gas)
+        let transfer = d(l.flow[ix::TRANSFER]);
+        let occ = l.chamber[ix::CRANKCASE];
+        let purity_cc = {
+            let mcc: f64 = ya[occ..occ + ns].iter().sum();
+            (ya[occ + ns + 1] / mcc).clamp(0.0, 1.0)
+        };
+        let delivered_fresh = transfer * purity_cc;
+        let ocy = l.chamber[ix::CYLINDER];
+        let fresh_trapped = yb[ocy + ns + 1];
+        if swept > 0.0 {
+            c.delivery_ratio = transfer / (rho_amb * swept);
+            c.charging_efficiency = fresh_trapped / (rho_amb * swept);
+        }
+        if delivered_fresh > 0.0 {
+            c.trapping_efficiency = (fresh_trapped / delivered_fresh).min(1.0);
+        }
+        // energy audit over the cycle
+        let e0 = net.stored_energy(ya);
+        let e1 = net.stored_energy(yb);
+        let b0 = net.boundary_energy(ya);
+        let b1 = net.boundary_energy(yb);
+        let d_stored = e1.total() - e0.total();
+        let d_in = b1.net_input() - b0.net_input();
+        let a = &mut c.audit;
+        a.fuel_energy = fuel_energy;
+        a.heat_released = c.fuel_burned * m.lhv;
+        a.indicated_work = c.indicated_work;
+        a.heat_loss = -(b1.heat_in - b0.heat_in) + (m.lhv - m.lhv_species) * c.fuel_burned;
+        for (f, fc) in net.flows.iter().enumerate() {
+            let de = d(l.flow[f] + 1);
+            match fc.name.as_str() {
+                "leakage" => a.leakage_enthalpy = de,
+                "exhaust" => a.exhaust_enthalpy = de,
+                "reed" => a.intake_enthalpy = de,
+                "delivery" => a.delivered_enthalpy = de,
+                _ => {}
+            }
+        }
+        a.compressor_work = -d(l.chamber_work[ix::COMPRESSOR]);
+        a.spring_energy_change = e1.potential - e0.potential;
+        a.friction_loss = b1.dissipated - b0.dissipated;
+        a.impact_loss = b1.impact - b0.impact;
+        a.residual = d_stored - d_in;
+        let scale = (e1.internal - e0.internal).abs()
+            + (e1.kinetic - e0.kinetic).abs()
+            + (e1.potential - e0.potential).abs()
+            + (b1.flow_in - b0.flow_in).abs()
+            + (b1.face_work - b0.face_work).abs()
+            + (b1.heat_in - b0.heat_in).abs()
+            + a.indicated_work.abs()
+            + a.compressor_work.abs()
+            + a.heat_released;
+        a.relative_residual = a.residual.abs() / scale.max(1e-300);
+        if !c.ignited {
+            misfires += 1;
+            if misfires >= 3 && status.is_none() {
+                status = Some((RunStatus::Misfire, c.cycle));
+            }
+        } else {
+            misfires = 0;
+        }
+        cycles.push(c);
+    }
+    let cycle_at = |t: f64| {
+        cycles
+            .iter()
+            .position(|c| t <= c.t_end)
+            .map_or(cycles.len() + 1, |i| i + 1)
+    };
+    for e in &out.events {
+        if status.is_some() {
+            break;
+        }
+        // a bounce off the head is reported (head_impacts) but ends the run only if the piston
+        // stays there
+        if e.element == "head" && e.kind == EventKind::Latch {
+            status = Some((RunStatus::HitHead, cycle_at(e.time)));
+        }
+        if e.element == "end" && e.kind == EventKind::Latch {
+            status = Some((RunStatus::FailedToReturn, cycle_at(e.time)));
+        }
+    }
+    // stalled: the piston has not turned for a long time at the end of the record
+    if status.is_none() {
+        let t_last = out.times.last().copied().unwrap_or(0.0);
+        let last_turn = out
+            .events
+            .iter()
+            .filter(|e| e.element == "turn")
+            .map(|e| e.time)
+            .fold(0.0, f64::max);
+        if t_last - last_turn > 20.0 / s.simulation.nominal_frequency {
+            status = Some((RunStatus::Stalled, cycles.len() + 1));
+        }
+    }
+    (cycles, status)
+}
+
+/// The summary of a run (the top level of `summary.json`): the metrics of the reported cycle
+/// (the last converged one, or the last complete one) plus the run's status and balances.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct HcciSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// How the run ended.
+    pub status: String,
+    /// Whether the limit cycle converged.
+    pub converged: bool,
+    /// First cycle of the converged streak.
+    pub converged_at: Option<usize>,
+    /// Cycle where the run ended abnormally.
+    pub status_cycle: Option<usize>,
+    /// First misfiring cycle.
+    pub first_misfire: Option<usize>,
+    /// Cycles in which the piston struck the cylinder head (a design fault to fix).
+    pub head_impacts: Vec<usize>,
+    /// Cycles in which the piston struck the end of its travel.
+    pub end_impacts: Vec<usize>,
+    /// Complete cycles simulated.
+    pub cycles: usize,
+    /// The cycle the metrics below describe.
+    pub reported_cycle: usize,
+    /// Frequency [Hz].
+    pub frequency_hz: f64,
+    /// Stroke [m].
+    pub stroke: f64,
+    /// TDC position [m].
+    pub x_tdc: f64,
+    /// Actual compression ratio [-].
+    pub compression_ratio_actual: f64,
+    /// Geometric (trapped) compression ratio [-].
+    pub compression_ratio_geometric: f64,
+    /// Peak cylinder pressure [Pa].
+    pub peak_pressure: f64,
+    /// Indicated work per cycle [J].
+    pub indicated_work: f64,
+    /// Indicated power [W].
+    pub indicated_power: f64,
+    /// Indicated efficiency [-] (paper: 0.244).
+    pub indicated_efficiency: f64,
+    /// Air power by both stored-energy definitions [W].
+    pub air_power: EnergyPair,
+    /// Overall efficiency by both definitions [-] (paper: 0.059, Tian's).
+    pub overall_efficiency: EnergyPair,
+    /// Delivery ratio [-].
+    pub delivery_ratio: f64,
+    /// Trapping efficiency [-].
+    pub trapping_efficiency: f64,
+    /// Charging efficiency [-].
+    pub charging_efficiency: f64,
+    /// Fuel retention [-].
+    pub fuel_retention: f64,
+    /// Fuel inducted per cycle [kg].
+    pub fuel_per_cycle: f64,
+    /// Air delivered per cycle [kg].
+    pub air_per_cycle: f64,
+    /// Energy audit of the reported cycle.
+    pub energy_audit: CycleAudit,
+    /// Largest relative energy residual of any cycle.
+    pub cycle_energy_residual: f64,
+    /// Relative energy balance residual of the whole run.
+    pub energy_balance_residual: f64,
+    /// Relative mass balance residual of the whole run.
+    pub mass_balance_residual: f64,
+    /// Simulated time [s].
+    pub simulated_time: f64,
+    /// Wall time [s].
+    pub wall_time: f64,
+    /// Engine cycles simulated per wall-clock second.
+    pub cycles_per_second: f64,
+    /// Integration steps.
+    pub steps: usize,
+    /// The solver failure, if any.
+    pub failure: Option<String>,
+}
+
+/// A quantity by Tian's and by Riofrio & Barth's stored-energy definitions.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct EnergyPair {
+    /// `(p − p_a)/p · m R T_a` (Tian et al.).
+    pub tian: f64,
+    /// Eq. 5 (Riofrio & Barth).
+    pub riofrio_eq5: f64,
+}
+
+/// Summarise a run.
+pub fn summarize(run: &HcciRun, net: &Network) -> HcciSummary {
+    let mut s = HcciSummary {
+        scenario: run.model.scenario.name.clone(),
+        status: serde_json::to_value(&run.status)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default(),
+        converged: run.converged,
+        converged_at: run.converged_at,
+        status_cycle: run.status_cycle,
+        first_misfire: run.first_misfire,
+        head_impacts: run.head_impacts.clone(),
+        end_impacts: run.end_impacts.clone(),
+        cycles: run.cycles.len(),
+        simulated_time: run.simulated_time,
+        wall_time: run.wall_time,
+        steps: run.steps,
+        failure: run.failure.as_ref().map(|e| e.to_string()),
+        ..Default::default()
+    };
+    if run.wall_time > 0.0 {
+        s.cycles_per_second = run.cycles.len() as f64 / run.wall_time;
+    }
+    // the reported cycle: the last one with a known frequency
+    if let Some(c) = run
+        .cycles
+        .iter()
+        .rev()
+        .find(|c| c.frequency_hz > 0.0)
+        .or(run.cycles.last())
+    {
+        s.reported_cycle = c.cycle;
+        s.frequency_hz = c.frequency_hz;
+        s.stroke = c.stroke;
+        s.x_tdc = c.x_tdc;
+        s.compression_ratio_actual = c.compression_ratio_actual;
+        s.compression_ratio_geometric = c.compression_ratio_geometric;
+        s.peak_pressure = c.peak_pressure;
+        s.indicated_work = c.indicated_work;
+        s.indicated_power = c.indicated_power;
+        s.indicated_efficiency = c.indicated_efficiency;
+        s.air_power = EnergyPair {
+            tian: c.air_power_tian,
+            riofrio_eq5: c.air_power_eq5,
+        };
+        s.overall_efficiency = EnergyPair {
+            tian: c.overall_efficiency_tian,
+            riofrio_eq5: c.overall_efficiency_eq5,
+        };
+        s.delivery_ratio = c.delivery_ratio;
+        s.trapping_efficiency = c.trapping_efficiency;
+        s.charging_efficiency = c.charging_efficiency;
+        s.fuel_retention = c.fuel_retention;
+        s.fuel_per_cycle = c.fuel_inducted;
+        s.air_per_cycle = c.delivered_air;
+        s.energy_audit = c.audit.clone();
+    }
+    s.cycle_energy_residual = run
+        .cycles
+        .iter()
+        .map(|c| c.audit.relative_residual)
+        .fold(0.0, f64::max);
+    let out = &run.output;
+    if let Some(y0) = out.states.first() {
+        let (mut res_max, mut scale_max, mut mres) = (0.0_f64, 0.0_f64, 0.0_f64);
+        let (m0, _) = net.mass_account(y0);
+        let e0 = net.stored_energy(y0);
+        let l = net.layout();
+        for y in out
+            .states
+            .iter()
+            .step_by(((out.states.len() / 2000).max(1)).min(50))
+        {
+            let e1 = net.stored_energy(y);
+            let be = net.boundary_energy(y);
+            let res = e1.total() - e0.total() - be.net_input();
+            let scale = (e1.internal - e0.internal).abs()
+                + (e1.kinetic - e0.kinetic).abs()
+                + (e1.potential - e0.potential).abs()
+                + be.magnitude();
+            res_max = res_max.max(res.abs());
+            scale_max = scale_max.max(scale);
+            let (m1, inflow) = net.mass_account(y);
+            let flows: f64 = l.flow.iter().map(|&o| y[o].abs()).sum();
+            mres = mres.max((m1 - m0 - inflow).abs() / (m0 + flows));
+        }
+        s.energy_balance_residual = res_max / scale_max.max(1e-300);
+        s.mass_balance_residual = mres;
+    }
+    s
+}

@@ -1,0 +1,678 @@
+//! Scenario schema of the miniature HCCI free-piston engine compressor of Tian, Kittelson &
+//! Durfee (2009) (`kind = "hcci-free-piston-engine"`).
+//!
+//! One moving part: the engine piston (bore `B`) and the compressor piston on one rod, with a
+//! metal rebound spring. `x` is measured from the cylinder head towards bottom dead centre:
+//! - cylinder `V = V_clearance + A_e x`, with piston-uncovered exhaust and transfer ports;
+//! - crankcase below the engine piston `V = V_crankcase(x=0) − A_e x`, fed through a reed valve
+//!   from the carburettor, which mixes the fuel into the intake air;
+//! - compressor `V = V_clearance,c + A_c (x_max − x)`, compressing on the power stroke through
+//!   inlet and delivery check valves into the reservoir; the back of the compressor piston sees
+//!   the atmosphere;
+//! - end stops at the head (`x = 0`) and at the end of travel (`x_max`).
+//!
+//! Every field is documented with its unit, default and range in `docs/scenario.md`.
+
+use serde::{Deserialize, Serialize};
+
+use super::fpc::{Ambient, GasModel, ReservoirModel, Valve};
+use super::quantity::{Auto, Damping, Length, Mass, Pressure, Stiffness, Temperature, Time, Q};
+use super::quantity::{SpecificEnergy, Velocity, Volume};
+use super::ScenarioError;
+
+fn nasa7() -> GasModel {
+    GasModel::Nasa7
+}
+
+/// The HCCI engine-compressor scenario.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HcciScenario {
+    /// Always `"hcci-free-piston-engine"`.
+    pub kind: String,
+    /// Short name.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Surroundings.
+    #[serde(default)]
+    pub ambient: Ambient,
+    /// The moving part.
+    pub piston: HcciPiston,
+    /// The combustion cylinder.
+    pub cylinder: Cylinder,
+    /// The crankcase and its reed valve.
+    pub crankcase: Crankcase,
+    /// Fuel mixed into the intake air.
+    pub carburettor: Carburettor,
+    /// Ignition and burn.
+    pub combustion: HcciCombustion,
+    /// The rebound spring.
+    pub spring: Spring,
+    /// The compressor.
+    pub compressor: HcciCompressor,
+    /// Where the compressed air goes.
+    pub reservoir: HcciReservoir,
+    /// Run control.
+    #[serde(default)]
+    pub simulation: HcciSimulation,
+}
+
+/// The moving part.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HcciPiston {
+    /// Moving mass (engine piston, rod, compressor piston).
+    pub mass: Q<Mass>,
+    /// Engine bore `B`.
+    pub bore: Q<Length>,
+    /// Travel from the head (`x = 0`) to the end stop `x_max`.
+    pub travel: Q<Length>,
+    /// Start position.
+    pub initial_position: Q<Length>,
+    /// Start velocity (positive towards BDC). Default 0.
+    #[serde(default)]
+    pub initial_velocity: Option<Q<Velocity>>,
+    /// Viscous friction. Default 0.
+    #[serde(default)]
+    pub viscous_friction: Option<Q<Damping>>,
+    /// Coefficient of restitution at the head and the end stop. Default 0.3.
+    #[serde(default)]
+    pub restitution: Option<f64>,
+}
+
+/// A piston-uncovered port.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Port {
+    /// Position of the port's edge (it opens for `x` beyond it).
+    pub open_position: Q<Length>,
+    /// Total window width.
+    pub width: Q<Length>,
+    /// Window height.
+    pub height: Q<Length>,
+    /// Discharge coefficient. Default 0.7.
+    #[serde(default)]
+    pub discharge_coefficient: Option<f64>,
+}
+
+/// Scavenging model.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScavengingSpec {
+    /// Weight of perfect displacement against perfect mixing, 0–1. Default 0.5.
+    #[serde(default)]
+    pub displacement: Option<f64>,
+    /// Short-circuit fraction of the transfer flow, 0–1. Default 0.1.
+    #[serde(default)]
+    pub short_circuit: Option<f64>,
+}
+
+/// Heat-transfer model.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HeatModel {
+    /// Annand's correlation with radiation.
+    Annand,
+    /// No heat transfer.
+    Adiabatic,
+}
+
+/// Heat transfer in the cylinder.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeatTransferSpec {
+    /// `"annand"` or `"adiabatic"`. Default annand.
+    #[serde(default = "annand")]
+    pub model: HeatModel,
+    /// Annand `a`. Default 0.49.
+    #[serde(default)]
+    pub a: Option<f64>,
+    /// Annand `b`. Default 0.7.
+    #[serde(default)]
+    pub b: Option<f64>,
+    /// Radiation coefficient while burning, multiple of σ. Default 0.576.
+    #[serde(default)]
+    pub c_burning: Option<f64>,
+    /// Radiation coefficient otherwise. Default 0.
+    #[serde(default)]
+    pub c_other: Option<f64>,
+    /// Mean piston speed `2 S N`, or `"auto"` (from the nominal stroke and frequency). Default auto.
+    #[serde(default)]
+    pub mean_piston_speed: Option<Auto<Velocity>>,
+}
+
+fn annand() -> HeatModel {
+    HeatModel::Annand
+}
+
+/// Piston–cylinder gap leakage.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LeakageSpec {
+    /// Whether there is leakage. Default true.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Radial clearance at the head end.
+    pub gap_tdc: Q<Length>,
+    /// Radial clearance at the end of travel (taper). Default = gap_tdc.
+    #[serde(default)]
+    pub gap_bdc: Option<Q<Length>>,
+    /// Sealing length of the land.
+    pub length: Q<Length>,
+    /// Oil-sealing parameter φ, 0 (dry) to 1 (sealed). Default 0.
+    #[serde(default)]
+    pub oil_sealing: Option<f64>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// The combustion cylinder.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cylinder {
+    /// Volume at the head (`x = 0`).
+    pub clearance_volume: Q<Volume>,
+    /// Gas model. Default nasa7.
+    #[serde(default = "nasa7")]
+    pub gas: GasModel,
+    /// Wall temperature. Default 450 K.
+    #[serde(default)]
+    pub wall_temperature: Option<Q<Temperature>>,
+    /// Exhaust port (to the atmosphere through the silencer).
+    pub exhaust_port: Port,
+    /// Transfer port (from the crankcase).
+    pub transfer_port: Port,
+    /// Scavenging model. Default δ = 0.5, σ = 0.1.
+    #[serde(default)]
+    pub scavenging: Option<ScavengingSpec>,
+    /// Heat transfer. Default Annand.
+    #[serde(default)]
+    pub heat_transfer: Option<HeatTransferSpec>,
+    /// Gap leakage to the crankcase.
+    #[serde(default)]
+    pub leakage: Option<LeakageSpec>,
+}
+
+/// The reed valve.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReedSpec {
+    /// Free length of the cantilever.
+    pub length: Q<Length>,
+    /// Width.
+    pub width: Q<Length>,
+    /// Thickness.
+    pub thickness: Q<Length>,
+    /// Young's modulus. Default 200 GPa (steel).
+    #[serde(default)]
+    pub youngs_modulus: Option<Q<Pressure>>,
+    /// Density [kg/m³]. Default 7850.
+    #[serde(default)]
+    pub density: Option<f64>,
+    /// Damping ratio ζ. Default 0.05.
+    #[serde(default)]
+    pub damping_ratio: Option<f64>,
+    /// Lift at the retainer.
+    pub max_lift: Q<Length>,
+    /// Port width under the reed (tip curtain).
+    pub port_width: Q<Length>,
+    /// Port length under the reed (side gaps).
+    pub port_length: Q<Length>,
+    /// Discharge coefficient. Default 0.7.
+    #[serde(default)]
+    pub discharge_coefficient: Option<f64>,
+    /// Coefficient of restitution at seat and retainer. Default 0.3.
+    #[serde(default)]
+    pub restitution: Option<f64>,
+}
+
+/// The crankcase.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Crankcase {
+    /// Volume when the piston is at the head (`x = 0`); it shrinks by `A_e x`.
+    pub volume_at_head: Q<Volume>,
+    /// The reed valve.
+    pub reed: ReedSpec,
+}
+
+/// The carburettor.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Carburettor {
+    /// Fuel species (`"NC12H26"` stands in for kerosene-based model diesel fuel, `"NC7H16"`).
+    pub fuel: String,
+    /// Equivalence ratio of the mixture.
+    pub equivalence_ratio: f64,
+    /// Heating value to release per kg of fuel (default: the species' own LHV).
+    #[serde(default)]
+    pub lhv: Option<Q<SpecificEnergy>>,
+    /// Intake pressure. Default ambient.
+    #[serde(default)]
+    pub pressure: Option<Q<Pressure>>,
+}
+
+/// The ignition integral's coefficients (the block `fit-ignition` writes).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IgnitionSpec {
+    /// Always `"arrhenius-integral"`.
+    pub model: String,
+    /// Pre-factor `C1`, with concentrations in mol/m³ and the integrand in mol/(m³ s).
+    pub c1: f64,
+    /// `C2` [K], negative.
+    pub c2: f64,
+    /// Temperature exponent.
+    pub n: f64,
+    /// Fuel exponent.
+    pub a: f64,
+    /// O₂ exponent.
+    pub b: f64,
+    /// Threshold [mol/m³].
+    pub threshold: f64,
+    /// Where the coefficients came from.
+    #[serde(default)]
+    pub source: String,
+}
+
+/// The Wiebe burn.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BurnSpec {
+    /// Burn duration.
+    pub duration: Q<Time>,
+    /// Wiebe `a`. Default 5.
+    #[serde(default)]
+    pub a: Option<f64>,
+    /// Wiebe `m`. Default 2.
+    #[serde(default)]
+    pub m: Option<f64>,
+}
+
+/// Ignition and burn.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HcciCombustion {
+    /// The ignition integral.
+    pub ignition: IgnitionSpec,
+    /// The burn after ignition.
+    pub burn: BurnSpec,
+}
+
+/// The rebound spring `F = −k (x − x_free)`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spring {
+    /// Stiffness.
+    pub stiffness: Q<Stiffness>,
+    /// Position at which the spring is relaxed (negative: preloaded towards the head).
+    pub free_position: Q<Length>,
+}
+
+/// The compressor.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HcciCompressor {
+    /// Compressor bore.
+    pub bore: Q<Length>,
+    /// Volume left at the end of travel (`x_max`).
+    pub clearance_volume: Q<Volume>,
+    /// Gas model. Default nasa7.
+    #[serde(default = "nasa7")]
+    pub gas: GasModel,
+    /// Inlet check valve.
+    pub inlet_valve: Valve,
+    /// Delivery check valve.
+    pub delivery_valve: Valve,
+    /// Gap leakage to the atmosphere (optional).
+    #[serde(default)]
+    pub leakage: Option<LeakageSpec>,
+    /// Initial pressure (the starting valves can pre-charge it). Default ambient.
+    #[serde(default)]
+    pub initial_pressure: Option<Q<Pressure>>,
+}
+
+/// The reservoir.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HcciReservoir {
+    /// `"held"` or `"finite"`.
+    pub model: ReservoirModel,
+    /// Held (delivery) pressure, or the initial pressure of a finite reservoir.
+    pub pressure: Q<Pressure>,
+    /// Finite reservoir volume.
+    #[serde(default)]
+    pub volume: Option<Q<Volume>>,
+}
+
+/// Run control.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HcciSimulation {
+    /// Most cycles to run. Default 300.
+    #[serde(default = "max_cycles")]
+    pub max_cycles: usize,
+    /// Relative cycle-to-cycle change of frequency, peak pressure and indicated work below
+    /// which a cycle counts as converged. Default 1e-3.
+    #[serde(default = "conv_tol")]
+    pub convergence_tolerance: f64,
+    /// Consecutive converged cycles needed. Default 5.
+    #[serde(default = "conv_cycles")]
+    pub converged_cycles: usize,
+    /// Longest simulated time. Default 2 s.
+    #[serde(default)]
+    pub end_time: Option<Q<Time>>,
+    /// Relative tolerance. Default 1e-7.
+    #[serde(default = "rtol")]
+    pub rtol: f64,
+    /// Frequency used only to size the first integration segment and the default mean piston
+    /// speed [Hz]. Default 300.
+    #[serde(default = "nominal_f")]
+    pub nominal_frequency: f64,
+}
+
+fn max_cycles() -> usize {
+    300
+}
+fn conv_tol() -> f64 {
+    1e-3
+}
+fn conv_cycles() -> usize {
+    5
+}
+fn rtol() -> f64 {
+    1e-7
+}
+fn nominal_f() -> f64 {
+    300.0
+}
+
+impl Default for HcciSimulation {
+    fn default() -> Self {
+        Self {
+            max_cycles: max_cycles(),
+            convergence_tolerance: conv_tol(),
+            converged_cycles: conv_cycles(),
+            end_time: None,
+            rtol: rtol(),
+            nominal_frequency: nominal_f(),
+        }
+    }
+}
+
+fn pos(path: &str, v: f64, unit: &str) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(ScenarioError::invalid(
+            path,
+            format!("{v} {unit}"),
+            "must be greater than zero",
+        ))
+    }
+}
+
+fn frac(path: &str, v: f64) -> Result<f64, ScenarioError> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(ScenarioError::invalid(path, v, "must lie between 0 and 1"))
+    }
+}
+
+impl HcciScenario {
+    /// Engine piston area [m²].
+    pub fn engine_area(&self) -> f64 {
+        std::f64::consts::FRAC_PI_4 * self.piston.bore.si.powi(2)
+    }
+
+    /// Check every field that can be checked without the gas model, including the geometry.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        pos("ambient.pressure", self.ambient.pressure.si, "Pa")?;
+        pos("ambient.temperature", self.ambient.temperature.si, "K")?;
+        let p = &self.piston;
+        pos("piston.mass", p.mass.si, "kg")?;
+        let bore = pos("piston.bore", p.bore.si, "m")?;
+        let travel = pos("piston.travel", p.travel.si, "m")?;
+        if bore > 0.1 {
+            return Err(ScenarioError::invalid(
+                "piston.bore",
+                format!("{} mm", bore * 1e3),
+                "at most 100 mm: this model is for miniature engines",
+            ));
+        }
+        let x0 = p.initial_position.si;
+        if !(x0 > 0.0 && x0 < travel) {
+            return Err(ScenarioError::invalid(
+                "piston.initial_position",
+                format!("{} mm", x0 * 1e3),
+                format!(
+                    "must lie strictly inside the travel (0, {} mm)",
+                    travel * 1e3
+                ),
+            ));
+        }
+        if let Some(e) = p.restitution {
+            frac("piston.restitution", e)?;
+        }
+        if let Some(c) = p.viscous_friction {
+            if !(c.si >= 0.0) {
+                return Err(ScenarioError::invalid(
+                    "piston.viscous_friction",
+                    c.si,
+                    "must be zero or greater",
+                ));
+            }
+        }
+        let c = &self.cylinder;
+        pos("cylinder.clearance_volume", c.clearance_volume.si, "m^3")?;
+        if let Some(t) = c.wall_temperature {
+            pos("cylinder.wall_temperature", t.si, "K")?;
+        }
+        for (name, port) in [
+            ("exhaust_port", &c.exhaust_port),
+            ("transfer_port", &c.transfer_port),
+        ] {
+            let path = format!("cylinder.{name}");
+            pos(&format!("{path}.width"), port.width.si, "m")?;
+            pos(&format!("{path}.height"), port.height.si, "m")?;
+            let o = port.open_position.si;
+            if !(o > 0.0 && o < travel) {
+                return Err(ScenarioError::invalid(
+                    format!("{path}.open_position"),
+                    format!("{} mm", o * 1e3),
+                    format!("must lie inside the travel (0, {} mm)", travel * 1e3),
+                ));
+            }
+            if port.width.si > std::f64::consts::PI * bore {
+                return Err(ScenarioError::invalid(
+                    format!("{path}.width"),
+                    format!("{} mm", port.width.si * 1e3),
+                    format!(
+                        "cannot exceed the bore's circumference ({:.2} mm)",
+                        std::f64::consts::PI * bore * 1e3
+                    ),
+                ));
+            }
+            if let Some(cd) = port.discharge_coefficient {
+                if !(cd > 0.0 && cd <= 1.0) {
+                    return Err(ScenarioError::invalid(
+                        format!("{path}.discharge_coefficient"),
+                        cd,
+                        "must lie in (0, 1]",
+                    ));
+                }
+            }
+        }
+        if c.transfer_port.open_position.si < c.exhaust_port.open_position.si {
+            return Err(ScenarioError::invalid(
+                "cylinder.transfer_port.open_position",
+                format!("{} mm", c.transfer_port.open_position.si * 1e3),
+                format!(
+                    "the transfer port must open after the exhaust port ({} mm), as in a loop-scavenged two-stroke",
+                    c.exhaust_port.open_position.si * 1e3
+                ),
+            ));
+        }
+        if let Some(s) = &c.scavenging {
+            frac(
+                "cylinder.scavenging.displacement",
+                s.displacement.unwrap_or(0.5),
+            )?;
+            frac(
+                "cylinder.scavenging.short_circuit",
+                s.short_circuit.unwrap_or(0.1),
+            )?;
+        }
+        if let Some(l) = &c.leakage {
+            check_leakage("cylinder.leakage", l)?;
+        }
+        let cc = &self.crankcase;
+        let vcc_min = cc.volume_at_head.si - self.engine_area() * travel;
+        if !(vcc_min > 0.0) {
+            return Err(ScenarioError::invalid(
+                "crankcase.volume_at_head",
+                format!("{:.4} cm^3", cc.volume_at_head.si * 1e6),
+                format!(
+                    "must exceed the engine's swept volume over the travel ({:.4} cm^3) so the crankcase keeps a volume at the end of travel",
+                    self.engine_area() * travel * 1e6
+                ),
+            ));
+        }
+        let r = &cc.reed;
+        for (f, v) in [
+            ("length", r.length.si),
+            ("width", r.width.si),
+            ("thickness", r.thickness.si),
+            ("max_lift", r.max_lift.si),
+            ("port_width", r.port_width.si),
+            ("port_length", r.port_length.si),
+        ] {
+            pos(&format!("crankcase.reed.{f}"), v, "m")?;
+        }
+        if r.port_width.si > r.width.si || r.port_length.si > r.length.si {
+            return Err(ScenarioError::invalid(
+                "crankcase.reed.port_width",
+                format!(
+                    "{} mm x {} mm",
+                    r.port_width.si * 1e3,
+                    r.port_length.si * 1e3
+                ),
+                "the port must fit under the reed (port_width <= width, port_length <= length)",
+            ));
+        }
+        let k = &self.carburettor;
+        if !(k.equivalence_ratio > 0.0 && k.equivalence_ratio <= 3.0) {
+            return Err(ScenarioError::invalid(
+                "carburettor.equivalence_ratio",
+                k.equivalence_ratio,
+                "must lie in (0, 3]",
+            ));
+        }
+        let ig = &self.combustion.ignition;
+        if ig.model != "arrhenius-integral" {
+            return Err(ScenarioError::invalid(
+                "combustion.ignition.model",
+                format!("\"{}\"", ig.model),
+                "\"arrhenius-integral\"",
+            ));
+        }
+        if !(ig.c1 > 0.0 && ig.c1.is_finite()) {
+            return Err(ScenarioError::invalid(
+                "combustion.ignition.c1",
+                ig.c1,
+                "must be greater than zero",
+            ));
+        }
+        if !(ig.c2 <= 0.0) {
+            return Err(ScenarioError::invalid(
+                "combustion.ignition.c2",
+                ig.c2,
+                "must be negative (C2 = -Ea/Ru, models.md §3.1)",
+            ));
+        }
+        pos("combustion.ignition.threshold", ig.threshold, "mol/m^3")?;
+        pos(
+            "combustion.burn.duration",
+            self.combustion.burn.duration.si,
+            "s",
+        )?;
+        if !(self.spring.stiffness.si >= 0.0) {
+            return Err(ScenarioError::invalid(
+                "spring.stiffness",
+                self.spring.stiffness.si,
+                "must be zero or greater",
+            ));
+        }
+        let cp = &self.compressor;
+        pos("compressor.bore", cp.bore.si, "m")?;
+        pos("compressor.clearance_volume", cp.clearance_volume.si, "m^3")?;
+        if let Some(l) = &cp.leakage {
+            check_leakage("compressor.leakage", l)?;
+        }
+        pos("reservoir.pressure", self.reservoir.pressure.si, "Pa")?;
+        if self.reservoir.model == ReservoirModel::Finite {
+            let v = self.reservoir.volume.ok_or(ScenarioError::Missing {
+                path: "reservoir.volume".into(),
+            })?;
+            pos("reservoir.volume", v.si, "m^3")?;
+        }
+        let s = &self.simulation;
+        if s.max_cycles < 3 || s.max_cycles > 100_000 {
+            return Err(ScenarioError::invalid(
+                "simulation.max_cycles",
+                s.max_cycles,
+                "must lie in [3, 100000]",
+            ));
+        }
+        if !(s.convergence_tolerance > 0.0 && s.convergence_tolerance < 0.5) {
+            return Err(ScenarioError::invalid(
+                "simulation.convergence_tolerance",
+                s.convergence_tolerance,
+                "must lie in (0, 0.5)",
+            ));
+        }
+        if s.converged_cycles == 0 {
+            return Err(ScenarioError::invalid(
+                "simulation.converged_cycles",
+                0,
+                "must be at least 1",
+            ));
+        }
+        if !(s.rtol >= 1e-12 && s.rtol <= 1e-3) {
+            return Err(ScenarioError::invalid(
+                "simulation.rtol",
+                s.rtol,
+                "must lie in [1e-12, 1e-3]",
+            ));
+        }
+        pos("simulation.nominal_frequency", s.nominal_frequency, "Hz")?;
+        Ok(())
+    }
+}
+
+fn check_leakage(path: &str, l: &LeakageSpec) -> Result<(), ScenarioError> {
+    if !(l.gap_tdc.si >= 0.0 && l.gap_tdc.si < 1e-3) {
+        return Err(ScenarioError::invalid(
+            format!("{path}.gap_tdc"),
+            l.gap_tdc.si,
+            "must lie in [0, 1 mm)",
+        ));
+    }
+    if let Some(g) = l.gap_bdc {
+        if !(g.si >= 0.0 && g.si < 1e-3) {
+            return Err(ScenarioError::invalid(
+                format!("{path}.gap_bdc"),
+                g.si,
+                "must lie in [0, 1 mm)",
+            ));
+        }
+    }
+    pos(&format!("{path}.length"), l.length.si, "m")?;
+    frac(&format!("{path}.oil_sealing"), l.oil_sealing.unwrap_or(0.0))?;
+    Ok(())
+}
