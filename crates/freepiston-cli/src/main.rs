@@ -4,6 +4,7 @@
 //! 2 bad input (a scenario field, a unit, an argument).
 
 mod analyze;
+mod hcci_report;
 mod kinetics;
 mod plots;
 mod simulate;

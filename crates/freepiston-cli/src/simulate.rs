@@ -89,6 +89,35 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 )));
             }
         }
+        Scenario::Hcci(s) => {
+            if a.shots.is_some() {
+                return Err(Failure::input(
+                    "--shots applies to free-piston-compressor scenarios",
+                ));
+            }
+            if !a.quiet {
+                eprintln!(
+                    "running {} from its start to the limit cycle (at most {} cycles) ...",
+                    s.name, s.simulation.max_cycles
+                );
+            }
+            let run = freepiston::hcci::simulate(&s)
+                .map_err(|e| Failure::input(format!("{source}: {e}")))?;
+            let net = run
+                .model
+                .network()
+                .map_err(|e| Failure::input(format!("{source}: {e}")))?;
+            let summary = crate::hcci_report::write(&run, &net, &out)?;
+            if !a.quiet {
+                crate::hcci_report::print(&run, &summary, &out);
+            }
+            if let Some(e) = &run.failure {
+                return Err(Failure::run(format!(
+                    "the simulation failed: {e}\n  (the results computed before the failure are in {})",
+                    out.display()
+                )));
+            }
+        }
     }
     Ok(())
 }

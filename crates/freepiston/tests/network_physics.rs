@@ -251,6 +251,7 @@ fn spark(set: &SpeciesSet, fuel: usize, ignition: Ignition, duration: f64) -> Wi
         oxygen: set.require("O2").unwrap(),
         coefficients: freepiston_gas::reaction_mass_coefficients(set, fuel).unwrap(),
         lhv: freepiston_gas::lower_heating_value(set, fuel).unwrap(),
+        heat_release_adjust: 0.0,
         ignition,
         wiebe: Wiebe::new(duration, 6.908, 2.0).unwrap(),
     }

@@ -1,0 +1,374 @@
+//! Reports of an HCCI engine run: `summary.json`, `cycles.csv`, `timeseries.csv` (the last
+//! cycles), and plots (the pressure trace of one converged cycle, P-V, piston motion, reed lift,
+//! cycle-by-cycle frequency and peak pressure).
+
+use std::path::Path;
+
+use freepiston::hcci::{summarize, CycleMetrics, HcciRun};
+use freepiston::network::Network;
+use freepiston::solver::RunOutput;
+use freepiston::timeseries::{columns, Columns};
+use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, Table};
+use serde_json::{json, Value};
+
+use crate::Failure;
+
+fn io<E: std::fmt::Display>(e: E) -> Failure {
+    Failure::run(e)
+}
+
+/// The recorded part of a run between two times.
+fn slice(out: &RunOutput, t0: f64, t1: f64) -> RunOutput {
+    let i0 = out.times.iter().position(|&t| t >= t0).unwrap_or(0);
+    let i1 = out
+        .times
+        .iter()
+        .rposition(|&t| t <= t1)
+        .unwrap_or(out.times.len() - 1)
+        .max(i0);
+    RunOutput {
+        times: out.times[i0..=i1].to_vec(),
+        states: out.states[i0..=i1].to_vec(),
+        modes: out.modes[i0..=i1].to_vec(),
+        events: out
+            .events
+            .iter()
+            .filter(|e| e.time >= t0 && e.time <= t1)
+            .cloned()
+            .collect(),
+        stop_reason: out.stop_reason.clone(),
+        failure: None,
+        stats: Default::default(),
+        wall_time: 0.0,
+    }
+}
+
+fn col(c: &Columns, name: &str, scale: f64) -> Vec<f64> {
+    c.get(name)
+        .map(|v| v.iter().map(|x| x * scale).collect())
+        .unwrap_or_default()
+}
+
+/// The cycle the report shows: the summary's reported cycle.
+fn shown(run: &HcciRun, n: usize) -> Option<&CycleMetrics> {
+    run.cycles
+        .iter()
+        .find(|c| c.cycle == n)
+        .or(run.cycles.last())
+}
+
+/// Write everything; returns the summary JSON.
+pub fn write(run: &HcciRun, net: &Network, out: &Path) -> Result<Value, Failure> {
+    let m = &run.model;
+    let sm = summarize(run, net);
+    let mut summary = serde_json::to_value(&sm).map_err(io)?;
+    summary["kind"] = json!(m.scenario.kind);
+    summary["freepiston_version"] = json!(env!("CARGO_PKG_VERSION"));
+    summary["units"] = json!("SI (Pa, K, m, m^3, kg, J, W, s, Hz); efficiencies are fractions");
+    summary["design"] = json!({
+        "engine_area": m.a_e,
+        "compressor_area": m.a_c,
+        "travel": m.travel,
+        "lhv": m.lhv,
+        "lhv_of_the_surrogate_species": m.lhv_species,
+        "stoichiometric_afr": m.afr_stoich,
+        "mean_piston_speed_for_annand": m.mean_piston_speed(),
+        "spring_mass_frequency": (m.scenario.spring.stiffness.si / m.scenario.piston.mass.si).sqrt() / (2.0 * std::f64::consts::PI),
+    });
+    summary["paper"] = json!({
+        "frequency_hz": 300.0, "indicated_power": 30.0, "indicated_efficiency": 0.244,
+        "overall_efficiency_tian": 0.059,
+    });
+    // cycles.csv
+    let headers: Vec<String> = [
+        "cycle",
+        "t_start [s]",
+        "frequency [Hz]",
+        "stroke [m]",
+        "x_tdc [m]",
+        "x_bdc [m]",
+        "compression_ratio_geometric [-]",
+        "compression_ratio_actual [-]",
+        "peak_pressure [Pa]",
+        "peak_temperature [K]",
+        "ignited",
+        "ignition_minus_tdc [s]",
+        "indicated_work [J]",
+        "indicated_power [W]",
+        "indicated_efficiency [-]",
+        "fuel_inducted [kg]",
+        "fuel_burned [kg]",
+        "fuel_retention [-]",
+        "delivery_ratio [-]",
+        "trapping_efficiency [-]",
+        "charging_efficiency [-]",
+        "delivered_air [kg]",
+        "air_power_tian [W]",
+        "air_power_eq5 [W]",
+        "overall_efficiency_tian [-]",
+        "overall_efficiency_eq5 [-]",
+        "heat_loss [J]",
+        "leakage_enthalpy [J]",
+        "exhaust_enthalpy [J]",
+        "compressor_work [J]",
+        "energy_residual_relative [-]",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let rows: Vec<Vec<String>> = run
+        .cycles
+        .iter()
+        .map(|c| {
+            let f = |v: f64| freepiston_report::format_csv_f64(v);
+            vec![
+                c.cycle.to_string(),
+                f(c.t_start),
+                f(c.frequency_hz),
+                f(c.stroke),
+                f(c.x_tdc),
+                f(c.x_bdc),
+                f(c.compression_ratio_geometric),
+                f(c.compression_ratio_actual),
+                f(c.peak_pressure),
+                f(c.peak_temperature),
+                c.ignited.to_string(),
+                f(c.ignition_before_tdc),
+                f(c.indicated_work),
+                f(c.indicated_power),
+                f(c.indicated_efficiency),
+                f(c.fuel_inducted),
+                f(c.fuel_burned),
+                f(c.fuel_retention),
+                f(c.delivery_ratio),
+                f(c.trapping_efficiency),
+                f(c.charging_efficiency),
+                f(c.delivered_air),
+                f(c.air_power_tian),
+                f(c.air_power_eq5),
+                f(c.overall_efficiency_tian),
+                f(c.overall_efficiency_eq5),
+                f(c.audit.heat_loss),
+                f(c.audit.leakage_enthalpy),
+                f(c.audit.exhaust_enthalpy),
+                f(c.audit.compressor_work),
+                f(c.audit.relative_residual),
+            ]
+        })
+        .collect();
+    if !rows.is_empty() {
+        write_csv_rows(&out.join("cycles.csv"), &headers, &rows).map_err(io)?;
+    }
+    let o = &run.output;
+    if o.times.is_empty() {
+        std::fs::write(
+            out.join("summary.json"),
+            serde_json::to_string_pretty(&summary).map_err(io)?,
+        )
+        .map_err(io)?;
+        return Ok(summary);
+    }
+    // the last five cycles as a time series
+    let t_last = *o.times.last().unwrap_or(&0.0);
+    let t_from = run
+        .cycles
+        .iter()
+        .rev()
+        .nth(4)
+        .map_or(o.times[0], |c| c.t_start);
+    let tail = slice(o, t_from, t_last);
+    let tc = columns(net, &tail);
+    let mut t = Table::new();
+    for (n, d) in tc.names.iter().zip(&tc.data) {
+        t.push(n.clone(), d.clone()).map_err(io)?;
+    }
+    t.write_csv(&out.join("timeseries.csv")).map_err(io)?;
+    summary["timeseries_from"] = json!(t_from);
+    std::fs::write(
+        out.join("summary.json"),
+        serde_json::to_string_pretty(&summary).map_err(io)?,
+    )
+    .map_err(io)?;
+    plots(run, net, &sm.reported_cycle, &tc, out)?;
+    Ok(summary)
+}
+
+fn plots(
+    run: &HcciRun,
+    net: &Network,
+    reported: &usize,
+    tail: &Columns,
+    out: &Path,
+) -> Result<(), Failure> {
+    let name = &run.model.scenario.name;
+    let p_atm = run.model.scenario.ambient.pressure.si;
+    if let Some(c) = shown(run, *reported) {
+        let cyc = columns(net, &slice(&run.output, c.t_start, c.t_end));
+        let t: Vec<f64> = col(&cyc, "time", 1e3)
+            .iter()
+            .map(|x| x - c.t_start * 1e3)
+            .collect();
+        let mut p = Panel::new("", "time from trapping [ms]", "pressure [kPa]")
+            .with_hline(p_atm * 1e-3, "atmosphere");
+        p.log_y = true;
+        for (n, lbl) in [
+            ("cylinder", "combustion chamber"),
+            ("crankcase", "crankcase"),
+            ("compressor", "compressor"),
+        ] {
+            p = p.with_series(Series::new(
+                lbl,
+                t.clone(),
+                col(&cyc, &format!("chamber.{n}.pressure"), 1e-3),
+            ));
+        }
+        write_figure(
+            &Figure::new(format!(
+                "{name}: pressures over cycle {} (cf. Tian et al. Fig. 15)",
+                c.cycle
+            ))
+            .with_panel(p),
+            &out.join("pressure_cycle"),
+        )
+        .map_err(io)?;
+        let mut pv = Panel::new("", "volume [mm^3]", "pressure [kPa]").with_series(Series::new(
+            "combustion chamber",
+            col(&cyc, "chamber.cylinder.volume", 1e9),
+            col(&cyc, "chamber.cylinder.pressure", 1e-3),
+        ));
+        pv.log_x = true;
+        pv.log_y = true;
+        write_figure(
+            &Figure::new(format!(
+                "{name}: P-V of the combustion chamber, cycle {}",
+                c.cycle
+            ))
+            .with_panel(pv),
+            &out.join("pv_cylinder"),
+        )
+        .map_err(io)?;
+    }
+    let t = col(tail, "time", 1e3);
+    let fig = Figure::new(format!("{name}: piston motion (last cycles)"))
+        .with_panel(
+            Panel::new("", "time [ms]", "position from head [mm]").with_series(Series::new(
+                "",
+                t.clone(),
+                col(tail, "body.piston.position", 1e3),
+            )),
+        )
+        .with_panel(
+            Panel::new("", "time [ms]", "velocity [m/s]").with_series(Series::new(
+                "",
+                t.clone(),
+                col(tail, "body.piston.velocity", 1.0),
+            )),
+        );
+    write_figure(&fig, &out.join("piston")).map_err(io)?;
+    let fig = Figure::new(format!("{name}: reed valve lift (last cycles)")).with_panel(
+        Panel::new("", "time [ms]", "lift [mm]").with_series(Series::new(
+            "",
+            t,
+            col(tail, "body.reed.position", 1e3),
+        )),
+    );
+    write_figure(&fig, &out.join("reed")).map_err(io)?;
+    let n: Vec<f64> = run.cycles.iter().map(|c| c.cycle as f64).collect();
+    let (nf, f): (Vec<f64>, Vec<f64>) = run
+        .cycles
+        .iter()
+        .filter(|c| c.frequency_hz > 0.0)
+        .map(|c| (c.cycle as f64, c.frequency_hz))
+        .unzip();
+    let fig = Figure::new(format!("{name}: from start to limit cycle"))
+        .with_panel(
+            Panel::new("", "cycle", "frequency [Hz]").with_series(Series::points("", nf, f)),
+        )
+        .with_panel(
+            Panel::new("", "cycle", "peak cylinder pressure [kPa]").with_series(Series::points(
+                "",
+                n,
+                run.cycles.iter().map(|c| c.peak_pressure * 1e-3).collect(),
+            )),
+        );
+    write_figure(&fig, &out.join("cycles")).map_err(io)?;
+    Ok(())
+}
+
+/// Print the summary for a person.
+pub fn print(run: &HcciRun, s: &Value, out: &Path) {
+    let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+    let m = &run.model.scenario;
+    println!("{} — {}", m.name, m.description);
+    println!(
+        "  status {}{}; {} cycles, converged {}{}",
+        s["status"].as_str().unwrap_or(""),
+        s["status_cycle"]
+            .as_u64()
+            .map(|c| format!(" at cycle {c}"))
+            .unwrap_or_default(),
+        s["cycles"],
+        s["converged"],
+        s["converged_at"]
+            .as_u64()
+            .map(|c| format!(" (from cycle {c})"))
+            .unwrap_or_default()
+    );
+    if let Some(h) = s["head_impacts"].as_array().filter(|a| !a.is_empty()) {
+        println!(
+            "  warning: the piston struck the head in {} cycle(s), first in cycle {}",
+            h.len(),
+            h[0]
+        );
+    }
+    if let Some(c) = s["first_misfire"].as_u64() {
+        println!("  warning: first misfire in cycle {c}");
+    }
+    println!(
+        "  cycle {}: {:.1} Hz (paper 300), stroke {:.3} mm, TDC {:.3} mm from the head, CR {:.1} geometric / {:.1} actual, peak {:.2} MPa",
+        s["reported_cycle"],
+        f("frequency_hz"),
+        f("stroke") * 1e3,
+        f("x_tdc") * 1e3,
+        f("compression_ratio_geometric"),
+        f("compression_ratio_actual"),
+        f("peak_pressure") * 1e-6
+    );
+    println!(
+        "  indicated {:.4} J/cycle = {:.1} W (paper 30 W), efficiency {:.1} % (paper 24.4 %)",
+        f("indicated_work"),
+        f("indicated_power"),
+        f("indicated_efficiency") * 100.0
+    );
+    println!(
+        "  air power {:.2} W (Tian) / {:.2} W (Eq. 5); overall efficiency {:.2} % (Tian, paper 5.9 %) / {:.2} % (Eq. 5)",
+        s["air_power"]["tian"].as_f64().unwrap_or(0.0),
+        s["air_power"]["riofrio_eq5"].as_f64().unwrap_or(0.0),
+        s["overall_efficiency"]["tian"].as_f64().unwrap_or(0.0) * 100.0,
+        s["overall_efficiency"]["riofrio_eq5"].as_f64().unwrap_or(0.0) * 100.0
+    );
+    println!(
+        "  delivery ratio {:.3}, trapping {:.3}, charging {:.3}, fuel retention {:.3}",
+        f("delivery_ratio"),
+        f("trapping_efficiency"),
+        f("charging_efficiency"),
+        f("fuel_retention")
+    );
+    println!(
+        "  energy residual: run {:.1e}, worst cycle {:.1e}; mass residual {:.1e}",
+        f("energy_balance_residual"),
+        f("cycle_energy_residual"),
+        f("mass_balance_residual")
+    );
+    println!(
+        "  {:.1} ms simulated in {:.2} s ({:.0} cycles/s, {} steps)",
+        f("simulated_time") * 1e3,
+        f("wall_time"),
+        f("cycles_per_second"),
+        s["steps"]
+    );
+    println!(
+        "  wrote {}/summary.json, cycles.csv, timeseries.csv (last cycles) and plots (PNG + SVG)",
+        out.display()
+    );
+}

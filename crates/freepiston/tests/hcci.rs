@@ -1,0 +1,225 @@
+//! Checks of the miniature HCCI engine (Tian et al. 2009) and of its sub-models.
+
+use std::sync::Arc;
+
+use freepiston::evaluate::set_field;
+use freepiston::hcci::{simulate, summarize, RunStatus};
+use freepiston::network::*;
+use freepiston::scenario::presets;
+use freepiston::solver::{run, SolverOptions};
+use freepiston::Scenario;
+use freepiston_gas::{dry_air_mole_fractions, Medium, PerfectGas, SpeciesSet};
+
+fn tian(edits: &[(&str, toml::Value)]) -> Box<freepiston::scenario::HcciScenario> {
+    let mut text = presets::find("tian2009").unwrap().toml.to_string();
+    for (p, v) in edits {
+        text = set_field(&text, p, v.clone()).unwrap();
+    }
+    match Scenario::from_toml(&text).unwrap() {
+        Scenario::Hcci(s) => s,
+        _ => unreachable!(),
+    }
+}
+
+/// The preset starts, settles into its limit cycle and runs at 300 Hz within 5 % (the issue's
+/// calibration target). Every cycle's energy audit closes to 1e-6 (the integration runs at
+/// rtol 1e-7 and the audit terms are state integrals, so this is a real check of the
+/// bookkeeping), and mass is conserved to round-off.
+#[test]
+fn tian2009_converges_to_a_300_hz_limit_cycle_whose_audit_closes() {
+    let s = tian(&[]);
+    let r = simulate(&s).unwrap();
+    assert!(r.failure.is_none(), "{:?}", r.failure);
+    assert_eq!(r.status, RunStatus::Converged, "status {:?}", r.status);
+    let net = r.model.network().unwrap();
+    let sm = summarize(&r, &net);
+    assert!(
+        (sm.frequency_hz / 300.0 - 1.0).abs() < 0.05,
+        "f = {} Hz",
+        sm.frequency_hz
+    );
+    assert!(
+        sm.cycle_energy_residual < 1e-6,
+        "{}",
+        sm.cycle_energy_residual
+    );
+    assert!(
+        sm.energy_balance_residual < 1e-6,
+        "{}",
+        sm.energy_balance_residual
+    );
+    assert!(
+        sm.mass_balance_residual < 1e-10,
+        "{}",
+        sm.mass_balance_residual
+    );
+    assert!(sm.head_impacts.is_empty() || *sm.head_impacts.last().unwrap() < sm.reported_cycle);
+    // physically sensible ranges around the paper's design point
+    assert!(
+        sm.indicated_power > 5.0 && sm.indicated_power < 60.0,
+        "{}",
+        sm.indicated_power
+    );
+    assert!(sm.indicated_efficiency > 0.05 && sm.indicated_efficiency < 0.45);
+    assert!(
+        sm.fuel_retention > 0.3 && sm.fuel_retention <= 1.0 + 1e-9,
+        "{}",
+        sm.fuel_retention
+    );
+    assert!(sm.delivery_ratio > 0.1 && sm.delivery_ratio < 2.0);
+    assert!(sm.compression_ratio_geometric > 8.0 && sm.compression_ratio_geometric < 25.0);
+    // frequency is emergent: far above the spring-mass value √(k/m)/2π = 95.5 Hz
+    assert!(sm.frequency_hz > 2.5 * 95.5);
+}
+
+/// An ignition threshold that is never reached: the engine misfires and stops; the run says
+/// so, with the cycle, instead of failing.
+#[test]
+fn a_charge_that_never_ignites_is_reported_not_a_crash() {
+    let s = tian(&[("combustion.ignition.threshold", toml::Value::Float(1e6))]);
+    let r = simulate(&s).unwrap();
+    assert!(r.failure.is_none());
+    assert!(
+        matches!(r.status, RunStatus::Misfire | RunStatus::Stalled),
+        "{:?}",
+        r.status
+    );
+    assert!(r.status_cycle.is_some());
+}
+
+/// Geometry that cannot be built is refused with the field, value and range.
+#[test]
+fn impossible_engine_geometry_is_refused() {
+    let text = presets::find("tian2009").unwrap().toml;
+    let bad = set_field(
+        text,
+        "cylinder.exhaust_port.width",
+        toml::Value::String("30 mm".into()),
+    )
+    .unwrap();
+    let e = Scenario::from_toml(&bad).unwrap_err().to_string();
+    assert!(
+        e.contains("cylinder.exhaust_port.width") && e.contains("circumference"),
+        "{e}"
+    );
+    let bad = set_field(
+        text,
+        "crankcase.volume_at_head",
+        toml::Value::String("0.2 cm^3".into()),
+    )
+    .unwrap();
+    let e = Scenario::from_toml(&bad).unwrap_err().to_string();
+    assert!(
+        e.contains("crankcase.volume_at_head") && e.contains("swept"),
+        "{e}"
+    );
+    let bad = set_field(
+        text,
+        "piston.initial_position",
+        toml::Value::String("12 mm".into()),
+    )
+    .unwrap();
+    let e = Scenario::from_toml(&bad).unwrap_err().to_string();
+    assert!(e.contains("piston.initial_position"), "{e}");
+}
+
+fn air() -> (SpeciesSet, Vec<f64>) {
+    let set = SpeciesSet::builtin()
+        .subset(&["N2", "O2", "AR", "CO2"])
+        .unwrap();
+    let y = set
+        .mass_fractions_from_moles(&dry_air_mole_fractions())
+        .unwrap();
+    (set, y)
+}
+
+fn frequency_of(net: &Network, t_end: f64) -> f64 {
+    let out = run(
+        net,
+        &SolverOptions {
+            t_end,
+            rtol: 1e-11,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(out.failure.is_none());
+    let tps: Vec<f64> = out
+        .events
+        .iter()
+        .filter(|e| e.element == "tp")
+        .map(|e| e.time)
+        .collect();
+    assert!(tps.len() >= 5);
+    let half = (tps[tps.len() - 1] - tps[0]) / (tps.len() - 1) as f64;
+    1.0 / (2.0 * half)
+}
+
+/// A piston between two sealed chambers of perfect gas, on a spring, oscillating with a small
+/// amplitude, runs at the linearised frequency `√((k + γ p A² (1/V₁ + 1/V₂))/m)/2π` (adiabatic
+/// gas springs). The amplitude is 1e-4 of the chamber length, so the nonlinear correction is
+/// ~1e-8; the event times are resolved to ~1e-11, so 1e-4 is a safe bound (issue: 0.1 %).
+#[test]
+fn sealed_chambers_at_small_amplitude_give_the_linearised_gas_spring_frequency() {
+    let (set, y) = air();
+    let gas: Arc<dyn Medium> = Arc::new(PerfectGas::new(set.clone(), 1.4, 287.0).unwrap());
+    let mut net = Network::new(set);
+    let (m, k, a, v1, v2, p) = (5e-3, 1800.0, 38.5e-6, 0.2e-6, 0.6e-6, 2e5);
+    let b = net.add_body(Body::new("piston", m, 1e-7, 0.0).unwrap());
+    for (name, v, sign) in [("above", v1, 1.0), ("below", v2, -1.0)] {
+        net.add_chamber(
+            Chamber::new(
+                name,
+                gas.clone(),
+                VolumeLaw {
+                    v0: v,
+                    terms: vec![(b, sign * a)],
+                },
+                GasState {
+                    pressure: p,
+                    temperature: 300.0,
+                    mass_fractions: y.clone(),
+                },
+            )
+            .unwrap(),
+        );
+    }
+    net.add_force("spring", b, LinearSpring::new("spring", k, 0.0).unwrap());
+    net.observers.push(Observer::TurningPoint {
+        name: "tp".into(),
+        body: b,
+    });
+    net.finalize().unwrap();
+    let k_gas = 1.4 * p * a * a * (1.0 / v1 + 1.0 / v2);
+    let f_lin = ((k + k_gas) / m).sqrt() / (2.0 * std::f64::consts::PI);
+    let f = frequency_of(&net, 6.0 / f_lin);
+    assert!(
+        (f / f_lin - 1.0).abs() < 1e-4,
+        "f = {f}, linearised {f_lin}"
+    );
+}
+
+/// The reed tip (first-mode mass and stiffness of the cantilever) vibrates freely at the beam's
+/// first natural frequency ω₁/2π (1274 Hz for the models.md §6 steel reed): m_eq = k_eq/ω₁² by
+/// construction, so the check is of the body–spring dynamics, to the event resolution (1e-6).
+#[test]
+fn reed_free_vibration_is_at_its_first_mode_frequency() {
+    let (set, _) = air();
+    let beam = ReedBeam::new(8e-3, 6e-3, 0.1e-3, 200e9, 7850.0).unwrap();
+    let mut net = Network::new(set);
+    let b = net.add_body(Body::new("reed", beam.equivalent_mass(), 1e-4, 0.0).unwrap());
+    net.add_force(
+        "stiffness",
+        b,
+        LinearSpring::new("reed", beam.stiffness(), 0.0).unwrap(),
+    );
+    net.observers.push(Observer::TurningPoint {
+        name: "tp".into(),
+        body: b,
+    });
+    net.finalize().unwrap();
+    let f1 = beam.omega1() / (2.0 * std::f64::consts::PI);
+    let f = frequency_of(&net, 6.0 / f1);
+    assert!((f / f1 - 1.0).abs() < 1e-6, "{f} vs {f1}");
+    assert!((f1 - 1274.0).abs() < 7.0);
+}
