@@ -1,26 +1,577 @@
-//! `sweep`, `optimize`, `figures` (in progress).
+//! `sweep`, `optimize` and `figures`: design-space exploration on top of
+//! [`freepiston_sweep`], for any machine kind (everything goes through
+//! `freepiston::evaluate`).
+
+mod figures;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::Args;
+use freepiston_sweep::optimize::{self as opt, Sense, Settings, Trial};
+use freepiston_sweep::results::{metric_keys, Status};
+use freepiston_sweep::{
+    parse_vary, plot, run_case, Base, Progress, RunOptions, Sampling, Sweep, SweepError,
+};
 
 use crate::Failure;
 
 /// Arguments of `sweep`.
-#[derive(clap::Args, Debug)]
-pub struct SweepArgs {}
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// A scenario file (TOML).
+    #[arg(conflicts_with = "preset")]
+    file: Option<PathBuf>,
+    /// A built-in scenario (see `freepiston presets`).
+    #[arg(long)]
+    preset: Option<String>,
+    /// A field to vary: PATH=START..END:STEPS, e.g. piston.mass=200g..300g:5; add :log for
+    /// log spacing; a bare number is SI. Repeat for a grid (the Cartesian product).
+    #[arg(long, value_name = "PATH=START..END:STEPS", required = true)]
+    vary: Vec<String>,
+    /// Sample N cases from a Latin hypercube instead of the full grid (:STEPS not needed).
+    #[arg(long, value_name = "N")]
+    lhs: Option<usize>,
+    /// Seed of the Latin hypercube.
+    #[arg(long, default_value_t = 1, requires = "lhs")]
+    seed: u64,
+    /// Output folder: sweep.json, journal.jsonl, results.csv, results.parquet, plots.
+    #[arg(long)]
+    out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Continue the interrupted sweep in --out without recomputing its finished cases.
+    #[arg(long)]
+    resume: bool,
+    /// A metric to plot (repeatable; default: eta_sys, energy_stored, peak_piston_speed, ...).
+    #[arg(long, value_name = "KEY")]
+    plot: Vec<String>,
+    /// Write no plots.
+    #[arg(long)]
+    no_plots: bool,
+    /// Print only errors (no progress).
+    #[arg(long)]
+    quiet: bool,
+}
+
 /// Arguments of `optimize`.
-#[derive(clap::Args, Debug)]
-pub struct OptimizeArgs {}
+#[derive(Args, Debug)]
+#[command(group(clap::ArgGroup::new("sense").required(true).args(["maximize", "minimize"])))]
+pub struct OptimizeArgs {
+    /// A scenario file (TOML).
+    #[arg(conflicts_with = "preset")]
+    file: Option<PathBuf>,
+    /// A built-in scenario (see `freepiston presets`).
+    #[arg(long)]
+    preset: Option<String>,
+    /// The summary metric to optimise (a key of summary.json, nested keys joined by `.`).
+    #[arg(long, value_name = "KEY")]
+    objective: String,
+    /// Look for the largest value.
+    #[arg(long)]
+    maximize: bool,
+    /// Look for the smallest value.
+    #[arg(long)]
+    minimize: bool,
+    /// A field and its bounds: PATH=LO..HI, e.g. piston.mass=200g..300g (:log for a log
+    /// scale). Repeatable.
+    #[arg(long, value_name = "PATH=LO..HI", required = true)]
+    vary: Vec<String>,
+    /// A constraint on a metric, KEY>=VALUE or KEY<=VALUE (units allowed). Repeatable.
+    #[arg(long, value_name = "KEY>=VALUE")]
+    constraint: Vec<String>,
+    /// Most simulations to run.
+    #[arg(long, default_value_t = 200)]
+    max_evals: usize,
+    /// Stop when the merits over the simplex vary by less than this (relative).
+    #[arg(long, default_value_t = 1e-7)]
+    tolerance: f64,
+    /// Output folder: history.csv, optimum.toml, optimum.json, optimum/ (the optimum's run).
+    #[arg(long)]
+    out: PathBuf,
+    /// Print only errors.
+    #[arg(long)]
+    quiet: bool,
+}
+
 /// Arguments of `figures`.
-#[derive(clap::Args, Debug)]
-pub struct FiguresArgs {}
+#[derive(Args, Debug)]
+pub struct FiguresArgs {
+    /// Output folder: the figures (PNG + SVG), their data and figures.md.
+    #[arg(long)]
+    out: PathBuf,
+    /// Only these figures (repeatable), e.g. riofrio-barth-fig3; see --list.
+    #[arg(long, value_name = "ID")]
+    only: Vec<String>,
+    /// List the figures and exit.
+    #[arg(long)]
+    list: bool,
+    /// Worker threads for the sweeps (default: all cores).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Print only errors.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn fail(e: SweepError) -> Failure {
+    if e.is_input() {
+        Failure::input(e)
+    } else {
+        Failure::run(e)
+    }
+}
+
+/// The base scenario from a file or a preset.
+fn base(file: &Option<PathBuf>, preset: &Option<String>) -> Result<Base, Failure> {
+    match (file, preset) {
+        (Some(f), None) => {
+            let text = std::fs::read_to_string(f)
+                .map_err(|e| Failure::input(format!("cannot read {}: {e}", f.display())))?;
+            Base::new(f.display().to_string(), text).map_err(fail)
+        }
+        (None, Some(p)) => Base::preset(p).map_err(fail),
+        _ => Err(Failure::input(
+            "give a scenario file or --preset NAME (see `freepiston presets`)",
+        )),
+    }
+}
+
+fn threads_ok(t: Option<usize>) -> Result<(), Failure> {
+    if t == Some(0) {
+        return Err(Failure::input("--threads 0: give at least 1 thread"));
+    }
+    Ok(())
+}
+
+fn file_list(dir: &Path, files: &[PathBuf]) -> String {
+    files
+        .iter()
+        .map(|f| f.strip_prefix(dir).unwrap_or(f).display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
 
 /// Run `sweep`.
-pub fn sweep(_a: SweepArgs) -> Result<(), Failure> {
-    Err(Failure::input("sweep is not available yet"))
+pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
+    threads_ok(a.threads)?;
+    let base = base(&a.file, &a.preset)?;
+    let vars = a
+        .vary
+        .iter()
+        .map(|v| parse_vary(v, a.lhs.is_none()))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(fail)?;
+    let sampling = match a.lhs {
+        Some(n) => Sampling::Lhs {
+            samples: n,
+            seed: a.seed,
+        },
+        None => Sampling::Grid,
+    };
+    let sweep = Sweep::new(base, vars, sampling).map_err(fail)?;
+    let total = sweep.cases().map_err(fail)?.len();
+    let threads = a
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if !a.quiet {
+        let how = match &sweep.sampling {
+            Sampling::Grid => "full grid".to_string(),
+            Sampling::Lhs { samples, seed } => {
+                format!("Latin hypercube of {samples}, seed {seed}")
+            }
+        };
+        println!(
+            "sweep of {}: {} case{} ({how}) on {threads} thread{} into {}",
+            sweep.base.source,
+            total,
+            if total == 1 { "" } else { "s" },
+            if threads == 1 { "" } else { "s" },
+            a.out.display()
+        );
+        for v in &sweep.vars {
+            println!("  {}", v.describe());
+        }
+    }
+    let opts = RunOptions {
+        threads: a.threads,
+        resume: a.resume,
+        progress: if a.quiet {
+            Progress::Quiet
+        } else {
+            Progress::Auto
+        },
+    };
+    let out = sweep.run(&a.out, &opts).map_err(fail)?;
+    let mut files = out.files.clone();
+    if !a.no_plots {
+        let metrics = plot::choose_metrics(&a.plot, &out.results).map_err(fail)?;
+        let title = format!("{} sweep", sweep.base.source.trim_start_matches("preset "));
+        files.extend(
+            plot::write_sweep_plots(
+                &a.out,
+                &title,
+                &sweep.vars,
+                &sweep.sampling,
+                &out.results,
+                &metrics,
+            )
+            .map_err(fail)?,
+        );
+    }
+    if !a.quiet {
+        if a.resume {
+            println!(
+                "resumed: {} of {} cases were already done; computed the other {}",
+                out.already_done, out.total, out.computed
+            );
+        }
+        println!(
+            "done: {} case{} computed in {:.2} s ({:.1} cases/s), {} of {} failed",
+            out.computed,
+            if out.computed == 1 { "" } else { "s" },
+            out.elapsed,
+            out.computed as f64 / out.elapsed.max(1e-9),
+            out.failed,
+            out.total
+        );
+        if out.dropped_lines > 0 {
+            println!(
+                "  ({} journal line(s) cut short by the interruption were dropped and recomputed)",
+                out.dropped_lines
+            );
+        }
+        print_best(&sweep, &out.results);
+        if let Some(r) = out.results.iter().find(|r| r.status == Status::Failed) {
+            println!(
+                "  first failed case {}: {}",
+                r.case,
+                r.error.as_deref().unwrap_or("")
+            );
+        }
+        println!("wrote {}/{}", a.out.display(), file_list(&a.out, &files));
+    }
+    if out.failed == out.total && out.total > 0 {
+        let why = out
+            .results
+            .first()
+            .and_then(|r| r.error.clone())
+            .unwrap_or_default();
+        return Err(Failure::run(format!(
+            "every case of the sweep failed; the first: {why}"
+        )));
+    }
+    Ok(())
 }
+
+/// Prints the range of the main metrics and where the best eta_sys is.
+fn print_best(sweep: &Sweep, results: &[freepiston_sweep::CaseResult]) {
+    let keys = metric_keys(results);
+    for k in plot::DEFAULT_METRICS
+        .iter()
+        .filter(|k| keys.iter().any(|x| x == *k))
+        .take(3)
+    {
+        let ok: Vec<&freepiston_sweep::CaseResult> = results
+            .iter()
+            .filter(|r| r.status == Status::Ok && r.metric(k).is_some())
+            .collect();
+        let Some(best) = ok.iter().max_by(|a, b| {
+            a.metric(k)
+                .unwrap_or(0.0)
+                .total_cmp(&b.metric(k).unwrap_or(0.0))
+        }) else {
+            continue;
+        };
+        let lo = ok
+            .iter()
+            .filter_map(|r| r.metric(k))
+            .fold(f64::INFINITY, f64::min);
+        let at: Vec<String> = sweep
+            .vars
+            .iter()
+            .zip(&best.inputs)
+            .map(|(v, &x)| format!("{} = {}", v.path, v.display(x)))
+            .collect();
+        println!(
+            "  {k}: {} .. {} (largest at case {}: {})",
+            fmt_metric(k, lo),
+            fmt_metric(k, best.metric(k).unwrap_or(f64::NAN)),
+            best.case,
+            at.join(", ")
+        );
+    }
+}
+
+fn fmt_metric(key: &str, x: f64) -> String {
+    match plot::metric_unit(key) {
+        Some(d) if d == freepiston_units::Dimension::DIMENSIONLESS && key.starts_with("eta") => {
+            format!("{:.2} %", 100.0 * x)
+        }
+        Some(d) => freepiston_units::format_si(x, d),
+        None => format!("{x:.6}"),
+    }
+}
+
+/// Writes the optimisation history as CSV.
+fn write_history(
+    path: &Path,
+    vars: &[freepiston_sweep::Variable],
+    objective: &str,
+    history: &[Trial],
+) -> Result<(), Failure> {
+    let results: Vec<freepiston_sweep::CaseResult> =
+        history.iter().map(|t| t.result.clone()).collect();
+    let keys = metric_keys(&results);
+    let mut header = vec!["eval".to_string()];
+    header.extend(vars.iter().map(|v| v.column()));
+    header.extend(
+        [
+            "status",
+            "error",
+            &format!("objective ({objective})"),
+            "violation",
+            "feasible",
+            "merit",
+        ]
+        .iter()
+        .map(|s| s.to_string()),
+    );
+    header.extend(keys.iter().cloned());
+    let rows: Vec<Vec<String>> = history
+        .iter()
+        .map(|t| {
+            let mut row = vec![t.eval.to_string()];
+            row.extend(t.result.inputs.iter().map(|x| format!("{x:?}")));
+            row.push(t.result.status.as_str().into());
+            row.push(t.result.error.clone().unwrap_or_default());
+            row.push(t.objective.map(|x| format!("{x:?}")).unwrap_or_default());
+            row.push(format!("{:?}", t.violation));
+            row.push(t.feasible.to_string());
+            row.push(format!("{:?}", t.merit));
+            row.extend(keys.iter().map(|k| {
+                t.result
+                    .metric(k)
+                    .map(|x| format!("{x:?}"))
+                    .unwrap_or_default()
+            }));
+            row
+        })
+        .collect();
+    freepiston_report::write_csv_rows(path, &header, &rows).map_err(Failure::run)
+}
+
+/// `simulate FILE --out DIR --quiet`, in this process.
+fn simulate_into(file: &Path, out: &Path) -> Result<(), Failure> {
+    use clap::Parser;
+    #[derive(Parser)]
+    struct Simulate {
+        #[command(flatten)]
+        args: crate::simulate::Args,
+    }
+    let parsed = Simulate::try_parse_from([
+        std::ffi::OsStr::new("simulate"),
+        file.as_os_str(),
+        std::ffi::OsStr::new("--out"),
+        out.as_os_str(),
+        std::ffi::OsStr::new("--quiet"),
+    ])
+    .map_err(|e| Failure::run(format!("internal: {e}")))?;
+    crate::simulate::run(parsed.args)
+}
+
 /// Run `optimize`.
-pub fn optimize(_a: OptimizeArgs) -> Result<(), Failure> {
-    Err(Failure::input("optimize is not available yet"))
+pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
+    let base = base(&a.file, &a.preset)?;
+    let mut vars = a
+        .vary
+        .iter()
+        .map(|v| parse_vary(v, false))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(fail)?;
+    base.check(&mut vars).map_err(fail)?;
+    let constraints = a
+        .constraint
+        .iter()
+        .map(|c| opt::parse_constraint(c))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(fail)?;
+    let sense = if a.maximize {
+        Sense::Maximize
+    } else {
+        Sense::Minimize
+    };
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| Failure::run(format!("cannot create {}: {e}", a.out.display())))?;
+    if !a.quiet {
+        println!(
+            "optimize {} of {}: {} {} over {}{}",
+            a.objective,
+            base.source,
+            if a.maximize { "maximize" } else { "minimize" },
+            a.objective,
+            vars.iter()
+                .map(|v| v.describe())
+                .collect::<Vec<_>>()
+                .join(", "),
+            if constraints.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    " subject to {}",
+                    constraints
+                        .iter()
+                        .map(|c| c.text.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            }
+        );
+    }
+    let start = Instant::now();
+    let settings = Settings {
+        max_evals: a.max_evals,
+        tolerance: a.tolerance,
+    };
+    let mut best: Option<f64> = None;
+    let quiet = a.quiet;
+    let objective = a.objective.clone();
+    let vars_ref = &vars;
+    let base_ref = &base;
+    let constraints_ref = &constraints;
+    let report = opt::optimize(&vars, &a.objective, sense, &constraints, &settings, |c| {
+        let r = run_case(base_ref, vars_ref, c);
+        if !quiet {
+            let f = r.metric(&objective);
+            let feasible = r.status == Status::Ok
+                && constraints_ref
+                    .iter()
+                    .all(|k| r.metric(&k.key).is_some_and(|v| k.violation(v) == 0.0));
+            if let (Some(f), true) = (f, feasible) {
+                let better = match (best, sense) {
+                    (None, _) => true,
+                    (Some(b), Sense::Maximize) => f > b,
+                    (Some(b), Sense::Minimize) => f < b,
+                };
+                if better {
+                    best = Some(f);
+                    let at: Vec<String> = vars_ref
+                        .iter()
+                        .zip(&c.values)
+                        .map(|(v, &x)| format!("{} = {}", v.path, v.display(x)))
+                        .collect();
+                    eprintln!(
+                        "  eval {:>3}: {objective} = {} at {}",
+                        c.index,
+                        fmt_metric(&objective, f),
+                        at.join(", ")
+                    );
+                }
+            }
+        }
+        r
+    })
+    .map_err(fail)?;
+    let elapsed = start.elapsed().as_secs_f64();
+    let hist = a.out.join("history.csv");
+    write_history(&hist, &vars, &a.objective, &report.history)?;
+    let Some(optimum) = report.optimum() else {
+        return Err(Failure::run(format!(
+            "no evaluated design satisfies the constraints and runs ({} evaluations; {}); see {}",
+            report.history.len(),
+            report.stop,
+            hist.display()
+        )));
+    };
+    let text = base
+        .case_text(&vars, &optimum.result.inputs)
+        .map_err(|e| Failure::run(format!("internal: {e}")))?;
+    let header = format!(
+        "# The optimum found by `freepiston optimize` ({} {} of {}).\n# {}\n",
+        if a.maximize { "maximize" } else { "minimize" },
+        a.objective,
+        base.source,
+        vars.iter()
+            .zip(&optimum.result.inputs)
+            .map(|(v, &x)| format!("{} = {}", v.path, v.display(x)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let toml_path = a.out.join("optimum.toml");
+    std::fs::write(&toml_path, header + &text)
+        .map_err(|e| Failure::run(format!("cannot write {}: {e}", toml_path.display())))?;
+    let summary = serde_json::json!({
+        "scenario": base.source,
+        "objective": a.objective,
+        "sense": sense,
+        "optimum": vars.iter().zip(&optimum.result.inputs).map(|(v, &x)| (v.column(), x)).collect::<std::collections::BTreeMap<_, _>>(),
+        "objective_value": optimum.objective,
+        "constraints": constraints.iter().map(|c| serde_json::json!({
+            "constraint": c.text,
+            "value": optimum.result.metric(&c.key),
+            "satisfied": optimum.result.metric(&c.key).is_some_and(|v| c.violation(v) == 0.0),
+        })).collect::<Vec<_>>(),
+        "at_bound": vars.iter().zip(&optimum.result.inputs).filter(|(v, &x)| {
+            let u = opt::unit_position(v, x);
+            !(1e-6..=1.0 - 1e-6).contains(&u)
+        }).map(|(v, _)| v.path.clone()).collect::<Vec<_>>(),
+        "evaluations": report.history.len(),
+        "stop": report.stop,
+        "wall_time": elapsed,
+        "metrics": optimum.result.metrics,
+    });
+    let json_path = a.out.join("optimum.json");
+    std::fs::write(
+        &json_path,
+        serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n",
+    )
+    .map_err(|e| Failure::run(format!("cannot write {}: {e}", json_path.display())))?;
+    let run_dir = a.out.join("optimum");
+    let run = simulate_into(&toml_path, &run_dir);
+    if !a.quiet {
+        let at: Vec<String> = vars
+            .iter()
+            .zip(&optimum.result.inputs)
+            .map(|(v, &x)| format!("{} = {}", v.path, v.display(x)))
+            .collect();
+        println!(
+            "optimum after {} evaluations ({:.2} s; {}): {} = {} at {}",
+            report.history.len(),
+            elapsed,
+            report.stop,
+            a.objective,
+            fmt_metric(&a.objective, optimum.objective.unwrap_or(f64::NAN)),
+            at.join(", ")
+        );
+        for c in &constraints {
+            if let Some(v) = optimum.result.metric(&c.key) {
+                println!(
+                    "  constraint {}: {} = {}",
+                    c.text,
+                    c.key,
+                    fmt_metric(&c.key, v)
+                );
+            }
+        }
+        if let Some(b) = summary["at_bound"].as_array().filter(|b| !b.is_empty()) {
+            println!(
+                "  note: the optimum is at the bound of {} — widen the range to look further",
+                b.iter()
+                    .filter_map(|x| x.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        println!(
+            "wrote {}/history.csv, optimum.toml, optimum.json and the optimum's run in optimum/",
+            a.out.display()
+        );
+    }
+    run
 }
+
 /// Run `figures`.
-pub fn figures(_a: FiguresArgs) -> Result<(), Failure> {
-    Err(Failure::input("figures is not available yet"))
+pub fn figures(a: FiguresArgs) -> Result<(), Failure> {
+    figures::run(a)
 }

@@ -30,3 +30,5 @@ pub use error::SweepError;
 pub use results::{CaseResult, Status};
 pub use run::{run_case, run_cases, Progress, RunOptions, Sweep, SweepOutcome};
 pub use spec::{parse_vary, Base, Spacing, Variable};
+/// The TOML crate the scenario texts are edited with (for `set_field` values).
+pub use toml;

@@ -1,1 +1,336 @@
-//! placeholder
+//! Plots of a sweep, written next to its table: line plots of a 1-D sweep (one line per value
+//! of the second variable for a 2-D grid), heat maps with contours of a 2-D grid, and scatter
+//! plots of Latin hypercube samples and grids of more than two variables.
+//!
+//! Axes are in engineering units chosen from the values (`MPa`, `g`, `mL`). Metrics carry no
+//! unit in the results; their axis label is the SI unit implied by the name where the name is
+//! unambiguous (see [`metric_unit`]), else `[SI]`.
+
+use std::path::{Path, PathBuf};
+
+use freepiston_report::{write_figure, write_heatmap, Figure, HeatMap, Panel, Series};
+use freepiston_units::{format_si, parse_quantity, Dimension};
+
+use crate::cases::Sampling;
+use crate::results::{metric_keys, CaseResult};
+use crate::spec::Variable;
+use crate::SweepError;
+
+/// The metrics plotted when none are asked for, those the results have, in this order.
+pub const DEFAULT_METRICS: &[&str] = &[
+    "eta_sys",
+    "energy_stored",
+    "peak_piston_speed",
+    "eta_ke",
+    "eta_total",
+    "delivered_mass",
+    // the HCCI engine's
+    "indicated_power",
+    "frequency",
+    "efficiency",
+];
+
+/// At most this many default metrics are plotted.
+pub const MAX_DEFAULT_METRICS: usize = 4;
+
+/// At most this many lines per panel for the second variable of a 2-D grid.
+const MAX_LINES: usize = 8;
+
+/// The metrics to plot: `asked` if given (each must be in the results, with a suggestion
+/// otherwise), else the first [`MAX_DEFAULT_METRICS`] of the [`DEFAULT_METRICS`] present,
+/// else the first four metrics.
+pub fn choose_metrics(asked: &[String], results: &[CaseResult]) -> Result<Vec<String>, SweepError> {
+    let keys = metric_keys(results);
+    if !asked.is_empty() {
+        for a in asked {
+            if !keys.contains(a) && !results.is_empty() {
+                let hint = freepiston::scenario::nearest(a, keys.iter().map(String::as_str))
+                    .map(|s| format!(" (did you mean `{s}`?)"))
+                    .unwrap_or_default();
+                return Err(SweepError::Options(format!(
+                    "--plot {a}: no case has this metric{hint}; the metrics are: {}",
+                    keys.join(", ")
+                )));
+            }
+        }
+        return Ok(asked.to_vec());
+    }
+    let d: Vec<String> = DEFAULT_METRICS
+        .iter()
+        .filter(|m| keys.iter().any(|k| k == *m))
+        .take(MAX_DEFAULT_METRICS)
+        .map(|s| s.to_string())
+        .collect();
+    if d.is_empty() {
+        Ok(keys.into_iter().take(4).collect())
+    } else {
+        Ok(d)
+    }
+}
+
+/// The SI unit of a metric, from its name: `eta_*`, `*_residual`, `*_fraction`, `*_ratio` are
+/// dimensionless; `*energy*`/`*_work` J; `*_mass` kg; `*pressure*` Pa; `*_speed`/`*velocity*`
+/// m/s; `*_time` s; `*_position`/`*_length` m; `*temperature*` K; `*power*` W;
+/// `*frequency*` Hz; otherwise unknown.
+pub fn metric_unit(key: &str) -> Option<Dimension> {
+    let k = key.rsplit('.').next().unwrap_or(key);
+    let has = |s: &str| k.contains(s);
+    let ends = |s: &str| k.ends_with(s);
+    Some(
+        if k.starts_with("eta_") || ends("_residual") || ends("_fraction") || ends("_ratio") {
+            Dimension::DIMENSIONLESS
+        } else if has("energy") || ends("_work") {
+            Dimension::ENERGY
+        } else if ends("_mass") {
+            Dimension::MASS
+        } else if has("pressure") {
+            Dimension::PRESSURE
+        } else if ends("_speed") || has("velocity") {
+            Dimension::VELOCITY
+        } else if ends("_time") {
+            Dimension::TIME
+        } else if ends("_position") || ends("_length") {
+            Dimension::LENGTH
+        } else if has("temperature") {
+            Dimension::TEMPERATURE
+        } else if has("power") {
+            Dimension::POWER
+        } else if has("frequency") {
+            Dimension::FREQUENCY
+        } else {
+            return None;
+        },
+    )
+}
+
+/// A display unit for values of dimension `d`: the factor to multiply SI values by and the
+/// unit text (`(1e-3, "kPa")`), chosen from the largest magnitude.
+pub fn display_unit(d: Option<Dimension>, values: &[f64]) -> (f64, String) {
+    let Some(d) = d else {
+        return (1.0, "SI".into());
+    };
+    if d == Dimension::DIMENSIONLESS {
+        return (1.0, "-".into());
+    }
+    let big = values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |a, v| a.max(v.abs()));
+    if big == 0.0 {
+        return (1.0, d.si_unit());
+    }
+    let text = format_si(big, d);
+    let unit = text
+        .split_once(' ')
+        .map(|(_, u)| u.to_string())
+        .unwrap_or_default();
+    match parse_quantity(&format!("1 {unit}")) {
+        Ok(q) if q.value > 0.0 && q.dimension == d => (1.0 / q.value, unit),
+        _ => (1.0, d.si_unit()),
+    }
+}
+
+fn var_dimension(v: &Variable) -> Option<Dimension> {
+    match v.unit.as_deref() {
+        Some("") => Some(Dimension::DIMENSIONLESS),
+        Some(u) => parse_quantity(&format!("1 {u}")).ok().map(|q| q.dimension),
+        None => None,
+    }
+}
+
+/// Up to 4 significant digits, no trailing zeros.
+fn sig4(x: f64) -> String {
+    format_si(x, Dimension::DIMENSIONLESS)
+}
+
+fn label(name: &str, unit: &str) -> String {
+    format!("{name} [{unit}]")
+}
+
+fn file_stem(metric: &str) -> String {
+    metric
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// One metric over all results (NaN where missing), in case order.
+fn column(results: &[CaseResult], key: &str) -> Vec<f64> {
+    results
+        .iter()
+        .map(|r| r.metric(key).unwrap_or(f64::NAN))
+        .collect()
+}
+
+/// Writes the plots of a sweep into `dir`; returns the files written. Metrics that no case
+/// has are skipped.
+pub fn write_sweep_plots(
+    dir: &Path,
+    title: &str,
+    vars: &[Variable],
+    sampling: &Sampling,
+    results: &[CaseResult],
+    metrics: &[String],
+) -> Result<Vec<PathBuf>, SweepError> {
+    let mut files = Vec::new();
+    let mut results: Vec<CaseResult> = results.to_vec();
+    results.sort_by_key(|r| r.case);
+    let io = |e: freepiston_report::ReportError| SweepError::io(dir, e);
+    let metrics: Vec<&String> = metrics
+        .iter()
+        .filter(|m| results.iter().any(|r| r.metric(m).is_some()))
+        .collect();
+    if metrics.is_empty() || vars.is_empty() {
+        return Ok(files);
+    }
+    let xs = |k: usize| -> Vec<f64> { results.iter().map(|r| r.inputs[k]).collect() };
+    let (fx0, ux0) = display_unit(var_dimension(&vars[0]), &xs(0));
+    let grid = *sampling == Sampling::Grid;
+    if grid && vars.len() <= 2 {
+        // lines: x = first variable, one line per value of the second
+        let mut fig = Figure::new(if vars.len() == 2 {
+            format!("{title}: one line per {}", vars[1].path)
+        } else {
+            title.to_string()
+        });
+        fig.columns = if metrics.len() > 1 { 2 } else { 1 };
+        let second: Vec<f64> = if vars.len() == 2 {
+            vars[1].grid()
+        } else {
+            vec![f64::NAN]
+        };
+        let pick: Vec<usize> = if second.len() <= MAX_LINES {
+            (0..second.len()).collect()
+        } else {
+            (0..MAX_LINES)
+                .map(|i| i * (second.len() - 1) / (MAX_LINES - 1))
+                .collect()
+        };
+        let (fy1, uy1) = if vars.len() == 2 {
+            display_unit(var_dimension(&vars[1]), &second)
+        } else {
+            (1.0, String::new())
+        };
+        for m in &metrics {
+            let all = column(&results, m);
+            let (fm, um) = display_unit(metric_unit(m), &all);
+            let mut panel = Panel::new("", label(&vars[0].path, &ux0), label(m, &um));
+            for &j in &pick {
+                let rows: Vec<&CaseResult> = results
+                    .iter()
+                    .filter(|r| vars.len() == 1 || r.inputs[1] == second[j])
+                    .collect();
+                let x: Vec<f64> = rows.iter().map(|r| r.inputs[0] * fx0).collect();
+                let y: Vec<f64> = rows
+                    .iter()
+                    .map(|r| r.metric(m).unwrap_or(f64::NAN) * fm)
+                    .collect();
+                let name = if vars.len() == 2 {
+                    let unit = if uy1 == "-" { "" } else { uy1.as_str() };
+                    format!("{} {unit}", sig4(second[j] * fy1))
+                        .trim_end()
+                        .to_string()
+                } else {
+                    String::new()
+                };
+                panel = panel.with_series(Series::new(name, x, y));
+            }
+            fig = fig.with_panel(panel);
+        }
+        match write_figure(&fig, &dir.join("lines")) {
+            Ok(f) => files.extend(f),
+            Err(freepiston_report::ReportError::EmptyData { .. }) => {}
+            Err(e) => return Err(io(e)),
+        }
+        if vars.len() == 2 && vars[0].grid().len() >= 2 && second.len() >= 2 {
+            let gx = vars[0].grid();
+            let (fy, uy) = display_unit(var_dimension(&vars[1]), &second);
+            for m in &metrics {
+                let all = column(&results, m);
+                let (fm, um) = display_unit(metric_unit(m), &all);
+                // z[j * nx + i] at (x_i, y_j); the case index is i * ny + j
+                let (nx, ny) = (gx.len(), second.len());
+                let mut z = vec![f64::NAN; nx * ny];
+                for r in &results {
+                    let (i, j) = (r.case / ny, r.case % ny);
+                    if i < nx {
+                        z[j * nx + i] = r.metric(m).unwrap_or(f64::NAN) * fm;
+                    }
+                }
+                let mut hm = HeatMap::new(
+                    format!("{title}: {m}"),
+                    label(&vars[0].path, &ux0),
+                    label(&vars[1].path, &uy),
+                    label(m, &um),
+                    gx.iter().map(|x| x * fx0).collect(),
+                    second.iter().map(|y| y * fy).collect(),
+                    z,
+                );
+                hm.log_x = vars[0].spacing == crate::Spacing::Log;
+                hm.log_y = vars[1].spacing == crate::Spacing::Log;
+                match write_heatmap(&hm, &dir.join(format!("map_{}", file_stem(m)))) {
+                    Ok(f) => files.extend(f),
+                    Err(freepiston_report::ReportError::EmptyData { .. }) => {}
+                    Err(e) => return Err(io(e)),
+                }
+            }
+        }
+    } else {
+        // scatter: each metric against each variable
+        for m in &metrics {
+            let all = column(&results, m);
+            let (fm, um) = display_unit(metric_unit(m), &all);
+            let mut fig = Figure::new(format!("{title}: {m}"));
+            fig.columns = vars.len().min(2);
+            for (k, v) in vars.iter().enumerate() {
+                let x = xs(k);
+                let (fx, ux) = display_unit(var_dimension(v), &x);
+                let mut panel =
+                    Panel::new("", label(&v.path, &ux), label(m, &um)).with_series(Series::points(
+                        "",
+                        x.iter().map(|x| x * fx).collect(),
+                        all.iter().map(|y| y * fm).collect(),
+                    ));
+                panel.log_x = v.spacing == crate::Spacing::Log;
+                fig = fig.with_panel(panel);
+            }
+            match write_figure(&fig, &dir.join(format!("scatter_{}", file_stem(m)))) {
+                Ok(f) => files.extend(f),
+                Err(freepiston_report::ReportError::EmptyData { .. }) => {}
+                Err(e) => return Err(io(e)),
+            }
+        }
+    }
+    Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn units_of_metrics_and_display_units() {
+        assert_eq!(metric_unit("eta_sys"), Some(Dimension::DIMENSIONLESS));
+        assert_eq!(metric_unit("energy_stored"), Some(Dimension::ENERGY));
+        assert_eq!(
+            metric_unit("energy_audit.combustion_work"),
+            Some(Dimension::ENERGY)
+        );
+        assert_eq!(metric_unit("delivered_mass"), Some(Dimension::MASS));
+        assert_eq!(metric_unit("peak_piston_speed"), Some(Dimension::VELOCITY));
+        assert_eq!(metric_unit("steps"), None);
+        let (f, u) = display_unit(Some(Dimension::PRESSURE), &[2e6, 3.5e6]);
+        assert_eq!(u, "MPa");
+        assert!((f - 1e-6).abs() < 1e-20);
+        let (f, u) = display_unit(Some(Dimension::MASS), &[3e-5]);
+        assert_eq!(u, "mg");
+        assert!((3e-5 * f - 30.0).abs() < 1e-9);
+        assert_eq!(display_unit(None, &[1.0]).1, "SI");
+    }
+}

@@ -1,0 +1,596 @@
+//! `freepiston figures`: the papers' figures regenerated from the simulator, each written as
+//! PNG + SVG with its data (CSV), and `figures.md` putting each beside the numbers the paper
+//! reports.
+//!
+//! **Extension point**: [`FIGURES`] is the list of figures. A figure is an id, the paper, a
+//! caption and a function that makes it in a [`Context`] and returns its files and the
+//! markdown section for `figures.md`. Tian, Kittelson & Durfee (2009) Figs 3, 5, 12 and 15
+//! are to be added there once the HCCI engine (kind `hcci-free-piston-engine`, preset
+//! `tian2009`) exists; [`sweep_cases`] runs any scenario over explicit cases in parallel.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use freepiston::evaluate::set_field;
+use freepiston::fpc::{self, FpcModel, FpcRun};
+use freepiston::scenario::presets;
+use freepiston::scenario::FpcScenario;
+use freepiston::Scenario;
+use freepiston_analysis::riofrio_barth::FpcDesign;
+use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series};
+use freepiston_sweep::results::write_csv;
+use freepiston_sweep::toml;
+use freepiston_sweep::{parse_vary, run_cases, Base, Case, CaseResult, Status, Variable};
+
+use super::FiguresArgs;
+use crate::Failure;
+
+/// Where and how figures are made.
+pub struct Context<'a> {
+    /// The output folder.
+    pub out: &'a Path,
+    /// Worker threads for sweeps.
+    pub threads: Option<usize>,
+    /// Print nothing but errors.
+    pub quiet: bool,
+}
+
+/// A figure made: its files and its section of `figures.md`.
+pub struct Made {
+    /// Files written (figures first).
+    pub files: Vec<PathBuf>,
+    /// Markdown: the figure, and a table of the paper's numbers beside ours.
+    pub section: String,
+}
+
+/// One figure of a paper.
+pub struct PaperFigure {
+    /// Id (`riofrio-barth-fig3`), also the file stem.
+    pub id: &'static str,
+    /// The paper and figure number.
+    pub paper: &'static str,
+    /// What it shows.
+    pub caption: &'static str,
+    /// Makes it.
+    pub make: fn(&Context<'_>) -> Result<Made, Failure>,
+}
+
+/// The figures `freepiston figures` regenerates, in order. Add Tian et al. (2009) Figs 3, 5,
+/// 12 and 15 here once the HCCI engine exists.
+pub const FIGURES: &[PaperFigure] = &[
+    PaperFigure {
+        id: "riofrio-barth-fig3",
+        paper: "Riofrio & Barth, Fig. 3",
+        caption:
+            "System efficiency against initial combustion pressure for several reservoir pressures",
+        make: rb_fig3,
+    },
+    PaperFigure {
+        id: "riofrio-barth-fig4",
+        paper: "Riofrio & Barth, Fig. 4",
+        caption: "Pressure drop in the combustion chamber right after combustion",
+        make: rb_fig4,
+    },
+    PaperFigure {
+        id: "riofrio-barth-fig11",
+        paper: "Riofrio & Barth, Fig. 11",
+        caption: "P-V curve of the combustion chamber of the prototype, with the adiabat",
+        make: rb_fig11,
+    },
+];
+
+/// The free piston compressor of a scenario, if it is one.
+#[allow(unreachable_patterns)] // more machine kinds are coming
+fn as_fpc(s: Scenario) -> Option<Box<FpcScenario>> {
+    match s {
+        Scenario::Fpc(f) => Some(f),
+        _ => None,
+    }
+}
+
+fn run_err(e: impl std::fmt::Display) -> Failure {
+    Failure::run(e)
+}
+
+/// Runs `cases` of `base` (with `vars` naming the inputs) on all cores through the sweep
+/// machinery, writes them as `out/<id>.csv` and returns them sorted by case.
+pub fn sweep_cases(
+    cx: &Context<'_>,
+    id: &str,
+    base: &Base,
+    vars: &[Variable],
+    cases: &[Case],
+) -> Result<Vec<CaseResult>, Failure> {
+    let results = Mutex::new(Vec::with_capacity(cases.len()));
+    run_cases(base, vars, cases, cx.threads, |r| {
+        if let Ok(mut v) = results.lock() {
+            v.push(r);
+        }
+        Ok(())
+    })
+    .map_err(run_err)?;
+    let mut results = results.into_inner().unwrap_or_default();
+    results.sort_by_key(|r| r.case);
+    write_csv(&cx.out.join(format!("{id}.csv")), vars, &results).map_err(run_err)?;
+    Ok(results)
+}
+
+/// Eq. 10 with the gas model's values for this design (as `simulate` reports it under
+/// `closed_form`): γ of air at ambient, R_e of the products, the work-equivalent γ_e of the
+/// expansion from P_e0 to P_atm, T_AFT of the charge.
+fn eq10(m: &FpcModel) -> Option<f64> {
+    let s = &m.scenario;
+    let t_amb = s.ambient.temperature.si;
+    let patm = s.ambient.pressure.si;
+    let design = FpcDesign {
+        pe0: m.target_pressure,
+        ps: s.reservoir.pressure.si,
+        patm,
+        t_amb,
+        gamma: m.air_medium.gamma(&m.air, t_amb),
+        gamma_e: fpc::work_equivalent_exponent(
+            m.combustion_medium.as_ref(),
+            &m.products,
+            m.flame_temperature,
+            m.target_pressure,
+            patm,
+        ),
+        r_air: m.air_medium.gas_constant(&m.air),
+        r_e: m.combustion_medium.gas_constant(&m.products),
+        r_mix: m.combustion_medium.gas_constant(&m.charge),
+        t_aft: m.flame_temperature,
+        e: m.lhv / (1.0 + m.afr_stoich / s.combustion.equivalence_ratio),
+        k: 1.0 - m.fuel_fraction(),
+    };
+    design.analyze().ok().map(|a| a.eta_sys)
+}
+
+fn pct(x: Option<f64>) -> String {
+    x.map_or("–".into(), |v| format!("{:.1} %", 100.0 * v))
+}
+
+/// Fig. 3: η_sys over P_e0 for several P_s, simulated (matched start, Eq. 9) and Eq. 10.
+fn rb_fig3(cx: &Context<'_>) -> Result<Made, Failure> {
+    let id = "riofrio-barth-fig3";
+    let preset = presets::find("riofrio-barth").map_err(run_err)?;
+    let text = set_field(
+        preset.toml,
+        "piston.initial_position",
+        toml::Value::String("matched".into()),
+    )
+    .map_err(run_err)?;
+    let base = Base::new(
+        "preset riofrio-barth (initial_position = \"matched\")",
+        text,
+    )
+    .map_err(run_err)?;
+    let mut vars = vec![
+        parse_vary("combustion.initial_pressure=1MPa..7MPa:2", true).map_err(run_err)?,
+        parse_vary("reservoir.pressure=300kPa..1000kPa:2", true).map_err(run_err)?,
+    ];
+    base.check(&mut vars).map_err(run_err)?;
+    let design_pe0 = 3.548e6;
+    let mut pe0: Vec<f64> = (0..=12).map(|i| 1e6 + 0.5e6 * i as f64).collect();
+    pe0.push(design_pe0);
+    pe0.sort_by(f64::total_cmp);
+    let ps = [300e3, 500e3, 653e3, 800e3, 1000e3];
+    let mut cases = Vec::new();
+    for &s in &ps {
+        for &p in &pe0 {
+            cases.push(Case {
+                index: cases.len(),
+                values: vec![p, s],
+            });
+        }
+    }
+    if !cx.quiet {
+        eprintln!("{id}: {} simulations ...", cases.len());
+    }
+    let results = sweep_cases(cx, id, &base, &vars, &cases)?;
+    let sim = |p: f64, s: f64| -> Option<f64> {
+        results
+            .iter()
+            .find(|r| r.inputs == [p, s] && r.status == Status::Ok)
+            .and_then(|r| r.metric("eta_sys"))
+    };
+    // Eq. 10 on a finer grid of P_e0, with the gas model's values of each design
+    let fine: Vec<f64> = (0..=48).map(|i| 1e6 + 0.125e6 * i as f64).collect();
+    let closed = |p: f64, s: f64| -> Option<f64> {
+        let t = base.case_text(&vars, &[p, s]).ok()?;
+        let sc = as_fpc(Scenario::from_toml(&t).ok()?)?;
+        eq10(&FpcModel::new(&sc).ok()?)
+    };
+    let mut panel = Panel::new(
+        "",
+        "initial combustion pressure P_e0 [MPa]",
+        "system efficiency eta_sys [%]",
+    );
+    let mut closed_rows = Vec::new();
+    for &s in &ps {
+        let (x, y): (Vec<f64>, Vec<f64>) = pe0
+            .iter()
+            .map(|&p| (p * 1e-6, sim(p, s).map_or(f64::NAN, |v| 100.0 * v)))
+            .unzip();
+        panel = panel.with_series(Series::new(
+            format!("simulated, P_s = {:.0} kPa", s * 1e-3),
+            x,
+            y,
+        ));
+    }
+    // The palette follows the series index: three empty series (skipped when drawn) put each
+    // closed form in the colour of its simulation, eight series on.
+    for _ in ps.len()..8 {
+        panel = panel.with_series(Series::new("", vec![], vec![]));
+    }
+    for &s in &ps {
+        let y: Vec<f64> = fine
+            .iter()
+            .map(|&p| {
+                let v = closed(p, s);
+                closed_rows.push(vec![
+                    format!("{p:?}"),
+                    format!("{s:?}"),
+                    v.map(|v| format!("{v:?}")).unwrap_or_default(),
+                ]);
+                v.map_or(f64::NAN, |v| 100.0 * v)
+            })
+            .collect();
+        panel = panel.with_series(Series::dashed(
+            format!("Eq. 10, P_s = {:.0} kPa", s * 1e-3),
+            fine.iter().map(|p| p * 1e-6).collect(),
+            y,
+        ));
+    }
+    write_csv_rows(
+        &cx.out.join(format!("{id}-eq10.csv")),
+        &[
+            "combustion.initial_pressure [Pa]".into(),
+            "reservoir.pressure [Pa]".into(),
+            "eta_sys_eq10 [-]".into(),
+        ],
+        &closed_rows,
+    )
+    .map_err(run_err)?;
+    let mut fig = Figure::new(
+        "Riofrio & Barth Fig. 3: system efficiency vs initial combustion pressure (matched start)",
+    )
+    .with_panel(panel);
+    fig.height = 1100;
+    let mut files = write_figure(&fig, &cx.out.join(id)).map_err(run_err)?;
+    files.push(cx.out.join(format!("{id}.csv")));
+    files.push(cx.out.join(format!("{id}-eq10.csv")));
+
+    let failed = results
+        .iter()
+        .filter(|r| r.status == Status::Failed)
+        .count();
+    let max_sim = results
+        .iter()
+        .filter(|r| r.status == Status::Ok)
+        .filter_map(|r| r.metric("eta_sys").map(|v| (v, r.inputs.clone())))
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    let mut md = String::new();
+    md.push_str(
+        "The `riofrio-barth` preset (M = 250 g, A_e = 5.07 cm², A_c = 2.85 cm², NASA-7 gases, \
+         start matched by Eq. 9) run at every (P_e0, P_s) through the sweep machinery \
+         (solid), against the closed form Eq. 10 with the same gas model's values (dashed). \
+         The paper plots Eq. 10 only.\n\n",
+    );
+    md.push_str("| P_s | η_sys at P_e0 = 3.548 MPa: simulated / Eq. 10 | at 7 MPa: simulated / Eq. 10 |\n|---|---|---|\n");
+    for &s in &ps {
+        md.push_str(&format!(
+            "| {:.0} kPa | {} / {} | {} / {} |\n",
+            s * 1e-3,
+            pct(sim(design_pe0, s)),
+            pct(closed(design_pe0, s)),
+            pct(sim(7e6, s)),
+            pct(closed(7e6, s))
+        ));
+    }
+    md.push_str("\n| quantity | paper / models.md §10 | freepiston |\n|---|---|---|\n");
+    md.push_str(&format!(
+        "| η_sys at the design point (P_e0 = 3548 kPa, P_s = 653 kPa) | 13.1–17.3 % (Eq. 10, T_AFT 2300–2903 K) | {} simulated, {} Eq. 10 (T_AFT {:.0} K) |\n",
+        pct(sim(design_pe0, 653e3)),
+        pct(closed(design_pe0, 653e3)),
+        design_flame_temperature(&base, &vars).unwrap_or(f64::NAN)
+    ));
+    md.push_str(&format!(
+        "| η_sys at high P_e0 | \"up to 20 %\" (text); 19–21 % for P_e0 up to 5–7 MPa (models.md) | {} simulated, {} Eq. 10 at 7 MPa and 653 kPa |\n",
+        pct(sim(7e6, 653e3)),
+        pct(closed(7e6, 653e3))
+    ));
+    if let Some((v, at)) = max_sim {
+        md.push_str(&format!(
+            "| largest simulated η_sys in the sweep | – | {} at P_e0 = {:.2} MPa, P_s = {:.0} kPa |\n",
+            pct(Some(v)),
+            at[0] * 1e-6,
+            at[1] * 1e-3
+        ));
+    }
+    md.push_str(&format!(
+        "\nη_sys rises with P_e0 and falls with P_s, as in the paper. The simulation stays a \
+         little below Eq. 10 because the valves and the breathe-in cost work that the closed \
+         form ignores. {} of {} simulations failed{}.\n",
+        failed,
+        results.len(),
+        if failed > 0 {
+            " (gaps in the solid lines; see the CSV for the reasons)"
+        } else {
+            ""
+        }
+    ));
+    Ok(Made { files, section: md })
+}
+
+fn design_flame_temperature(base: &Base, vars: &[Variable]) -> Option<f64> {
+    let t = base.case_text(vars, &[3.548e6, 653e3]).ok()?;
+    let s = as_fpc(Scenario::from_toml(&t).ok()?)?;
+    FpcModel::new(&s).ok().map(|m| m.flame_temperature)
+}
+
+/// Runs a preset of the free piston compressor.
+fn run_preset(name: &str) -> Result<FpcRun, Failure> {
+    let s = as_fpc(presets::load(name).map_err(run_err)?)
+        .ok_or_else(|| Failure::run(format!("{name} is not a free piston compressor")))?;
+    let run = fpc::simulate(&s).map_err(run_err)?;
+    if let Some(e) = &run.failure {
+        return Err(Failure::run(format!("{name}: the simulation failed: {e}")));
+    }
+    Ok(run)
+}
+
+fn column(run: &FpcRun, name: &str, scale: f64) -> Result<Vec<f64>, Failure> {
+    let (c, _) = run
+        .first
+        .as_ref()
+        .ok_or_else(|| Failure::run("the run recorded no time series"))?;
+    c.get(name)
+        .map(|v| v.iter().map(|x| x * scale).collect())
+        .ok_or_else(|| Failure::run(format!("the run has no column {name}")))
+}
+
+/// Fig. 4: the combustion pressure after combustion, from the `riofrio-barth` run.
+fn rb_fig4(cx: &Context<'_>) -> Result<Made, Failure> {
+    let id = "riofrio-barth-fig4";
+    let run = run_preset("riofrio-barth")?;
+    let sh = run.shots.first().cloned().unwrap_or_default();
+    let t = column(&run, "time", 1e3)?;
+    let p = column(&run, "chamber.combustion.pressure", 1e-3)?;
+    let s = &run.model.scenario;
+    let patm = s.ambient.pressure.si * 1e-3;
+    let crack = s
+        .combustion
+        .intake_valve
+        .cracking_pressure
+        .map_or(0.0, |q| q.si)
+        * 1e-3;
+    let tfe = sh.full_expansion_time * 1e3;
+    let mark = || {
+        Series::points(
+            format!(
+                "full expansion, V/V0 = {:.2} at {:.2} ms",
+                sh.expansion_ratio, tfe
+            ),
+            vec![tfe],
+            vec![patm],
+        )
+    };
+    let lin = Panel::new("", "time [ms]", "combustion pressure [kPa]")
+        .with_series(Series::new("simulated", t.clone(), p.clone()))
+        .with_series(mark())
+        .with_hline(patm, "atmosphere")
+        .with_hline(patm - crack, "intake valve cracks (P_atm - P_cvd)");
+    let mut log = Panel::new("", "time [ms]", "combustion pressure [kPa] (log)")
+        .with_series(Series::new("simulated", t.clone(), p.clone()))
+        .with_series(mark())
+        .with_hline(patm, "atmosphere");
+    log.log_y = true;
+    let fig = Figure::new(
+        "Riofrio & Barth Fig. 4: pressure drop in the combustion chamber after combustion",
+    )
+    .with_panel(lin)
+    .with_panel(log);
+    let mut files = write_figure(&fig, &cx.out.join(id)).map_err(run_err)?;
+    let rows: Vec<Vec<String>> = t
+        .iter()
+        .zip(&p)
+        .map(|(a, b)| vec![format!("{:?}", a * 1e-3), format!("{:?}", b * 1e3)])
+        .collect();
+    let csv = cx.out.join(format!("{id}.csv"));
+    write_csv_rows(
+        &csv,
+        &["time [s]".into(), "chamber.combustion.pressure [Pa]".into()],
+        &rows,
+    )
+    .map_err(run_err)?;
+    files.push(csv);
+    let pmin = p.iter().copied().fold(f64::INFINITY, f64::min);
+    let md = format!(
+        "The combustion-side pressure of the `riofrio-barth` preset (P_e0 = 3548 kPa burned \
+         charge, M = 250 g, P_cvd = 2.3 kPa, P_s = 653 kPa).\n\n\
+         | quantity | paper / models.md §10 | freepiston |\n|---|---|---|\n\
+         | initial pressure | 3548 kPa | {:.0} kPa |\n\
+         | expansion | \"all the way down to atmospheric pressure, whereupon the intake check valve opens\" | reaches {:.1} kPa at {:.2} ms, lowest {:.1} kPa (P_atm − P_cvd = {:.1} kPa), then breathes in |\n\
+         | full-expansion volume ratio V_ef/V_e0 | 17.24 (closed form, γ_e = 1.249) | {:.2} (NASA-7 products) |\n\
+         | expansion work W_e | Eq. 1 | {:.3} J |\n\
+         | duration | \"a very short duration of time\" | {:.2} ms to full expansion; stroke ends at {:.2} ms |\n",
+        p.first().copied().unwrap_or(f64::NAN),
+        patm,
+        tfe,
+        pmin,
+        patm - crack,
+        sh.expansion_ratio,
+        sh.expansion_work,
+        tfe,
+        sh.simulated_time * 1e3,
+    );
+    Ok(Made { files, section: md })
+}
+
+/// Fig. 11: the P-V curve of the prototype's combustion chamber with the adiabat.
+fn rb_fig11(cx: &Context<'_>) -> Result<Made, Failure> {
+    let id = "riofrio-barth-fig11";
+    let run = run_preset("riofrio-barth-experiment")?;
+    let sh = run.shots.first().cloned().unwrap_or_default();
+    let v = column(&run, "chamber.combustion.volume", 1e6)?;
+    let p = column(&run, "chamber.combustion.pressure", 1e-3)?;
+    let g = column(&run, "chamber.combustion.gamma", 1.0)?;
+    let patm = run.model.scenario.ambient.pressure.si * 1e-3;
+    // the adiabat p V^γ = const through the peak (end of the burn), γ of the gas there
+    let k = p
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(i, _)| i)
+        .unwrap_or(0);
+    let (v0, p0, g0) = (v[k], p[k], g[k]);
+    let vmax = v.iter().copied().fold(f64::MIN, f64::max);
+    let va: Vec<f64> = (0..=200)
+        .map(|i| v0 + (vmax - v0) * i as f64 / 200.0)
+        .collect();
+    let pa: Vec<f64> = va.iter().map(|x| p0 * (v0 / x).powf(g0)).collect();
+    let adiabat = format!("adiabat pV^{g0:.3} = const through the peak");
+    let lin = Panel::new("", "volume [cm^3]", "combustion pressure [kPa]")
+        .with_series(Series::new("simulated", v.clone(), p.clone()))
+        .with_series(Series::dashed(adiabat.clone(), va.clone(), pa.clone()))
+        .with_hline(patm, "atmosphere");
+    let mut log = Panel::new("", "volume [cm^3] (log)", "combustion pressure [kPa] (log)")
+        .with_series(Series::new("simulated", v.clone(), p.clone()))
+        .with_series(Series::dashed(adiabat, va, pa))
+        .with_hline(patm, "atmosphere");
+    log.log_x = true;
+    log.log_y = true;
+    let mut fig = Figure::new(
+        "Riofrio & Barth Fig. 11: P-V curve in the combustion chamber (prototype shot)",
+    )
+    .with_panel(lin)
+    .with_panel(log);
+    fig.columns = 2;
+    fig.height = 800;
+    let mut files = write_figure(&fig, &cx.out.join(id)).map_err(run_err)?;
+    let rows: Vec<Vec<String>> = v
+        .iter()
+        .zip(&p)
+        .map(|(a, b)| vec![format!("{:?}", a * 1e-6), format!("{:?}", b * 1e3)])
+        .collect();
+    let csv = cx.out.join(format!("{id}.csv"));
+    write_csv_rows(
+        &csv,
+        &[
+            "chamber.combustion.volume [m^3]".into(),
+            "chamber.combustion.pressure [Pa]".into(),
+        ],
+        &rows,
+    )
+    .map_err(run_err)?;
+    files.push(csv);
+    let p_end = p.last().copied().unwrap_or(f64::NAN);
+    let md = format!(
+        "The `riofrio-barth-experiment` preset: the bench-top prototype's efficient shot \
+         (6.4 mL combustion volume, spark ignition with a Wiebe burn, magnets, 187 mL reservoir \
+         at 222.75 kPa). No heat loss or leakage is modelled, so the simulated expansion follows \
+         the adiabat through the peak; with a volume ratio of only {:.1} over the 4 in stroke \
+         it cannot reach atmospheric pressure. The paper's measured curve (the cold first \
+         firing) falls below the adiabat and flattens at atmospheric pressure: heat loss and \
+         leakage, which the paper calls non-negligible, make that difference.\n\n\
+         | quantity | paper | freepiston |\n|---|---|---|\n\
+         | expansion | below PV^γ, \"becomes flat at atmospheric pressure\" | on the adiabat pV^{:.3}: peak {:.0} kPa at {:.2} cm³, {:.1} kPa at the end of the stroke ({:.1} cm³; P_atm = {:.1} kPa) |\n\
+         | reservoir | 222.75 → 235 kPa | {:.2} → {:.1} kPa (cooled) |\n\
+         | energy stored (Eq. 5) | 2.48 J | {:.2} J |\n\
+         | η_total (Eq. 24) | 5.10 % | {:.2} % |\n\
+         | η_invest (Eq. 25) | 39 % | {:.0} % |\n\
+         | η_sys | 1.99 % | {:.2} % |\n",
+        vmax / v0,
+        g0,
+        p0,
+        v0,
+        p_end,
+        vmax,
+        patm,
+        sh.reservoir_pressure_start * 1e-3,
+        sh.reservoir_pressure_cooled * 1e-3,
+        sh.energy_stored,
+        sh.eta_total * 100.0,
+        sh.eta_invest * 100.0,
+        sh.eta_sys * 100.0,
+    );
+    Ok(Made { files, section: md })
+}
+
+/// Run `figures`.
+pub fn run(a: FiguresArgs) -> Result<(), Failure> {
+    if a.list {
+        for f in FIGURES {
+            println!("  {:<24} {}: {}", f.id, f.paper, f.caption);
+        }
+        return Ok(());
+    }
+    if a.threads == Some(0) {
+        return Err(Failure::input("--threads 0: give at least 1 thread"));
+    }
+    for o in &a.only {
+        if !FIGURES.iter().any(|f| f.id == o) {
+            let hint = freepiston::scenario::nearest(o, FIGURES.iter().map(|f| f.id))
+                .map(|s| format!(" (did you mean {s}?)"))
+                .unwrap_or_default();
+            return Err(Failure::input(format!(
+                "--only {o}: no such figure{hint}; the figures are: {}",
+                FIGURES.iter().map(|f| f.id).collect::<Vec<_>>().join(", ")
+            )));
+        }
+    }
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| Failure::run(format!("cannot create {}: {e}", a.out.display())))?;
+    let cx = Context {
+        out: &a.out,
+        threads: a.threads,
+        quiet: a.quiet,
+    };
+    let mut md = String::from(
+        "# The papers' figures, regenerated by freepiston\n\n\
+         Made by `freepiston figures --out DIR` from the simulator itself (nothing is digitised \
+         from the papers); each figure is written as PNG and SVG with its data as CSV. The \
+         tables put the numbers the papers report (and the checks of `models.md` §10) beside \
+         freepiston's.\n\n",
+    );
+    let mut all = Vec::new();
+    for f in FIGURES
+        .iter()
+        .filter(|f| a.only.is_empty() || a.only.iter().any(|o| o == f.id))
+    {
+        let start = std::time::Instant::now();
+        let made = (f.make)(&cx).map_err(|e| Failure {
+            code: e.code,
+            message: format!("{}: {}", f.id, e.message),
+        })?;
+        if !a.quiet {
+            println!(
+                "{:<22} {} ({:.1} s): {}",
+                f.id,
+                f.paper,
+                start.elapsed().as_secs_f64(),
+                made.files
+                    .iter()
+                    .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().to_string()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        md.push_str(&format!(
+            "## {} — {}\n\n![{}]({}.png)\n\n{}\n",
+            f.paper, f.caption, f.paper, f.id, made.section
+        ));
+        all.extend(made.files);
+    }
+    md.push_str(
+        "## Still to come\n\nTian, Kittelson & Durfee (2009) Figs 3, 5, 12 and 15, once the HCCI \
+         free-piston engine (kind `hcci-free-piston-engine`, preset `tian2009`) exists.\n",
+    );
+    let p = a.out.join("figures.md");
+    std::fs::write(&p, md)
+        .map_err(|e| Failure::run(format!("cannot write {}: {e}", p.display())))?;
+    if !a.quiet {
+        println!("wrote {} and {} files", p.display(), all.len());
+    }
+    Ok(())
+}
