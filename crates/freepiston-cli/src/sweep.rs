@@ -99,8 +99,8 @@ pub struct OptimizeArgs {
 #[derive(Args, Debug)]
 pub struct FiguresArgs {
     /// Output folder: the figures (PNG + SVG), their data and figures.md.
-    #[arg(long)]
-    out: PathBuf,
+    #[arg(long, required_unless_present = "list")]
+    out: Option<PathBuf>,
     /// Only these figures (repeatable), e.g. riofrio-barth-fig3; see --list.
     #[arg(long, value_name = "ID")]
     only: Vec<String>,
@@ -449,10 +449,12 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
                     .iter()
                     .all(|k| r.metric(&k.key).is_some_and(|v| k.violation(v) == 0.0));
             if let (Some(f), true) = (f, feasible) {
+                // print clear improvements only
+                let step = 1e-6 * f.abs().max(1e-300);
                 let better = match (best, sense) {
                     (None, _) => true,
-                    (Some(b), Sense::Maximize) => f > b,
-                    (Some(b), Sense::Minimize) => f < b,
+                    (Some(b), Sense::Maximize) => f > b + step,
+                    (Some(b), Sense::Minimize) => f < b - step,
                 };
                 if better {
                     best = Some(f);

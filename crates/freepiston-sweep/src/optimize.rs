@@ -273,7 +273,8 @@ impl<F: FnMut(&Case) -> CaseResult> Search<'_, F> {
             .constraints
             .iter()
             .map(|c| result.metric(&c.key).map_or(1.0, |v| c.violation(v)))
-            .sum();
+            .sum::<f64>()
+            + 0.0; // an empty sum is -0.0
         let mut t = Trial {
             eval,
             objective,

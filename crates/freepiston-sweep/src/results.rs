@@ -185,23 +185,24 @@ pub fn read_journal(dir: &Path) -> Result<(Vec<CaseResult>, usize), SweepError> 
     let mut seen = BTreeSet::new();
     let mut good = Vec::new();
     let mut dropped = 0;
+    let mut kept: Vec<u8> = Vec::new();
     for line in BufReader::new(f).split(b'\n') {
         let line = line.map_err(|e| SweepError::io(&p, e))?;
         if line.iter().all(u8::is_ascii_whitespace) {
             continue;
         }
         match serde_json::from_slice::<CaseResult>(&line) {
-            Ok(r) if seen.insert(r.case) => good.push(r),
+            Ok(r) if seen.insert(r.case) => {
+                good.push(r);
+                kept.extend_from_slice(&line);
+                kept.push(b'\n');
+            }
             _ => dropped += 1,
         }
     }
     if dropped > 0 {
-        let mut text = String::new();
-        for r in &good {
-            text.push_str(&serde_json::to_string(r).map_err(|e| SweepError::io(&p, e))?);
-            text.push('\n');
-        }
-        std::fs::write(&p, text).map_err(|e| SweepError::io(&p, e))?;
+        // keep the good lines byte for byte
+        std::fs::write(&p, kept).map_err(|e| SweepError::io(&p, e))?;
     }
     Ok((good, dropped))
 }

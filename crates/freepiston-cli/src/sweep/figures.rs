@@ -539,10 +539,11 @@ pub fn run(a: FiguresArgs) -> Result<(), Failure> {
             )));
         }
     }
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| Failure::run(format!("cannot create {}: {e}", a.out.display())))?;
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("figures"));
+    std::fs::create_dir_all(&out)
+        .map_err(|e| Failure::run(format!("cannot create {}: {e}", out.display())))?;
     let cx = Context {
-        out: &a.out,
+        out: &out,
         threads: a.threads,
         quiet: a.quiet,
     };
@@ -586,7 +587,7 @@ pub fn run(a: FiguresArgs) -> Result<(), Failure> {
         "## Still to come\n\nTian, Kittelson & Durfee (2009) Figs 3, 5, 12 and 15, once the HCCI \
          free-piston engine (kind `hcci-free-piston-engine`, preset `tian2009`) exists.\n",
     );
-    let p = a.out.join("figures.md");
+    let p = out.join("figures.md");
     std::fs::write(&p, md)
         .map_err(|e| Failure::run(format!("cannot write {}: {e}", p.display())))?;
     if !a.quiet {

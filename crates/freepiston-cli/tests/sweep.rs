@@ -1,0 +1,633 @@
+//! `freepiston sweep`, `optimize` and `figures`, run as the real binary in temporary folders.
+//! Small sweeps of the `riofrio-barth` preset (about 7 ms a case) keep each test to a second
+//! or two.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_freepiston"))
+}
+
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> Self {
+        let d = std::env::temp_dir().join(format!("fp-cli-sweep-{name}-{}", std::process::id()));
+        std::fs::remove_dir_all(&d).ok();
+        std::fs::create_dir_all(&d).unwrap();
+        TempDir(d)
+    }
+    fn join(&self, p: &str) -> PathBuf {
+        self.0.join(p)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        std::fs::remove_dir_all(&self.0).ok();
+    }
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("run freepiston")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The CSV as rows of cells, header first.
+fn csv(p: &Path) -> Vec<Vec<String>> {
+    let t = std::fs::read_to_string(p).unwrap();
+    let mut rows = Vec::new();
+    for line in t.lines() {
+        // the tests' tables have no quoted commas except in `error`, checked separately
+        rows.push(line.split(',').map(|c| c.to_string()).collect());
+    }
+    rows
+}
+
+fn col(rows: &[Vec<String>], name: &str) -> usize {
+    rows[0]
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {:?}", rows[0]))
+}
+
+fn journal_lines(dir: &Path) -> Vec<String> {
+    std::fs::read_to_string(dir.join("journal.jsonl"))
+        .unwrap_or_default()
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn a_grid_sweep_writes_the_tables_the_journal_and_plots() {
+    let d = TempDir::new("grid");
+    let out = d.join("sw");
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:3",
+        "--vary",
+        "reservoir.pressure=500kPa..800kPa:2",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("6 cases (full grid)"), "{t}");
+    assert!(t.contains("0 of 6 failed"), "{t}");
+    // plain progress lines when standard error is not a terminal
+    assert!(t.contains("sweep: 6/6 cases done (100 %)"), "{t}");
+    let rows = csv(&out.join("results.csv"));
+    assert_eq!(rows.len(), 7);
+    assert_eq!(
+        &rows[0][..5],
+        [
+            "case",
+            "piston.mass [kg]",
+            "reservoir.pressure [Pa]",
+            "status",
+            "error"
+        ]
+    );
+    let (m, p, st, eta) = (
+        col(&rows, "piston.mass [kg]"),
+        col(&rows, "reservoir.pressure [Pa]"),
+        col(&rows, "status"),
+        col(&rows, "eta_sys"),
+    );
+    // first variable slowest, SI values
+    let inputs: Vec<(f64, f64)> = rows[1..]
+        .iter()
+        .map(|r| (r[m].parse().unwrap(), r[p].parse().unwrap()))
+        .collect();
+    assert_eq!(inputs[0], (0.2, 500e3));
+    assert_eq!(inputs[1], (0.2, 800e3));
+    assert!((inputs[2].0 - 0.25).abs() < 1e-12);
+    for r in &rows[1..] {
+        assert_eq!(r[st], "ok");
+        let e: f64 = r[eta].parse().unwrap();
+        assert!(e > 0.1 && e < 0.25, "{e}");
+    }
+    // eta_sys falls with the reservoir pressure
+    let e = |i: usize| rows[i][eta].parse::<f64>().unwrap();
+    assert!(e(1) > e(2));
+    assert_eq!(journal_lines(&out).len(), 6);
+    let pq = std::fs::read(out.join("results.parquet")).unwrap();
+    assert_eq!(&pq[..4], b"PAR1");
+    assert_eq!(&pq[pq.len() - 4..], b"PAR1");
+    for f in [
+        "sweep.json",
+        "scenario.toml",
+        "lines.png",
+        "lines.svg",
+        "map_eta_sys.png",
+        "map_eta_sys.svg",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing: {t}");
+    }
+    // the same folder again without --resume is refused
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:3",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("already holds a sweep"), "{}", text(&o));
+}
+
+#[test]
+fn resume_computes_only_the_missing_cases() {
+    let d = TempDir::new("resume");
+    let out = d.join("sw");
+    let args = [
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:6",
+        "--out",
+        s(&out),
+        "--threads",
+        "2",
+        "--no-plots",
+    ];
+    let o = run(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    // Simulate an interruption: two cases lost, one line cut short by the kill, no tables.
+    let lines = journal_lines(&out);
+    assert_eq!(lines.len(), 6);
+    let kept: Vec<&String> = lines
+        .iter()
+        .filter(|l| !l.starts_with("{\"case\":1,") && !l.starts_with("{\"case\":4,"))
+        .collect();
+    assert_eq!(kept.len(), 4);
+    let mut j = kept.iter().map(|l| format!("{l}\n")).collect::<String>();
+    j.push_str("{\"case\":4,\"inputs\":[0.28");
+    std::fs::write(out.join("journal.jsonl"), j).unwrap();
+    std::fs::remove_file(out.join("results.csv")).unwrap();
+    std::fs::remove_file(out.join("results.parquet")).unwrap();
+    let before: Vec<String> = kept.iter().map(|l| l.to_string()).collect();
+
+    let mut resumed = args.to_vec();
+    resumed.push("--resume");
+    let o = run(&resumed);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("resumed: 4 of 6 cases were already done; computed the other 2"),
+        "{t}"
+    );
+    assert!(t.contains("cut short"), "{t}");
+    let after = journal_lines(&out);
+    assert_eq!(after.len(), 6, "{after:?}");
+    // the finished cases were not recomputed (their wall time would differ)
+    for l in &before {
+        assert!(after.contains(l), "case recomputed: {l}");
+    }
+    let rows = csv(&out.join("results.csv"));
+    assert_eq!(rows.len(), 7);
+    let cases: Vec<&str> = rows[1..].iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(cases, ["0", "1", "2", "3", "4", "5"]);
+    assert!(out.join("results.parquet").exists());
+    // resuming a finished sweep computes nothing and rebuilds the tables
+    let o = run(&resumed);
+    assert!(
+        text(&o).contains("resumed: 6 of 6 cases were already done; computed the other 0"),
+        "{}",
+        text(&o)
+    );
+}
+
+#[test]
+fn resume_after_a_kill() {
+    let d = TempDir::new("kill");
+    let out = d.join("sw");
+    let args = [
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:200",
+        "--out",
+        s(&out),
+        "--threads",
+        "1",
+        "--no-plots",
+    ];
+    let mut child = bin()
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while journal_lines(&out).len() < 10 && start.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let done = journal_lines(&out)
+        .iter()
+        .filter(|l| l.ends_with('}'))
+        .count();
+    assert!(done >= 10, "{done}");
+    if done == 200 {
+        return; // the machine finished before the kill; nothing left to test
+    }
+    assert!(!out.join("results.csv").exists());
+    let mut resumed = args.to_vec();
+    resumed.push("--resume");
+    let o = run(&resumed);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains(&format!(
+            "resumed: {done} of 200 cases were already done; computed the other {}",
+            200 - done
+        )),
+        "{t}"
+    );
+    assert_eq!(journal_lines(&out).len(), 200);
+    assert_eq!(csv(&out.join("results.csv")).len(), 201);
+}
+
+#[test]
+fn resume_refuses_a_different_sweep() {
+    let d = TempDir::new("refuse");
+    let out = d.join("sw");
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--out",
+        s(&out),
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let refused = |extra: &[&str], want: &str| {
+        let mut a = vec!["sweep", "--out", s(&out), "--resume", "--no-plots"];
+        a.extend_from_slice(extra);
+        let o = run(&a);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{t}");
+        assert!(
+            t.contains("holds a different sweep") && t.contains(want),
+            "{t}"
+        );
+    };
+    refused(
+        &[
+            "--preset",
+            "riofrio-barth",
+            "--vary",
+            "piston.mass=200g..300g:3",
+        ],
+        "the varied fields differ",
+    );
+    refused(
+        &[
+            "--preset",
+            "riofrio-barth-experiment",
+            "--vary",
+            "piston.mass=200g..300g:2",
+        ],
+        "the scenario differs",
+    );
+    refused(
+        &[
+            "--preset",
+            "riofrio-barth",
+            "--vary",
+            "piston.mass=200g..300g",
+            "--lhs",
+            "2",
+        ],
+        "the sampling differs",
+    );
+    // nothing to resume in an empty folder
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--out",
+        s(&d.join("empty")),
+        "--resume",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("nothing to resume"), "{}", text(&o));
+}
+
+#[test]
+fn failing_cases_are_recorded_and_do_not_stop_the_sweep() {
+    let d = TempDir::new("fail");
+    let out = d.join("sw");
+    // an invalid design (negative mass) and a solver failure (too few steps)
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=-100g..300g:3",
+        "--vary",
+        "simulation.max_steps=10..100000:2",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("4 of 6 failed"), "{t}");
+    let body = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let lines: Vec<&str> = body.lines().collect();
+    assert_eq!(lines.len(), 7);
+    assert!(lines[1].contains(",failed,") && lines[1].contains("must be greater than zero"));
+    assert!(lines[2].contains(",failed,") && lines[2].contains("piston.mass"));
+    assert!(lines[3].contains(",failed,") && lines[3].contains("maximum number of timesteps"));
+    assert!(lines[4].contains(",ok,"), "{}", lines[4]);
+    assert!(lines[5].contains(",failed,"), "{}", lines[5]);
+    assert!(lines[6].contains(",ok,"), "{}", lines[6]);
+    // every case failing is a failed sweep (exit 1), still with its table
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "simulation.max_steps=10..12:2",
+        "--out",
+        s(&d.join("all")),
+        "--no-plots",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("every case of the sweep failed"));
+    assert!(d.join("all/results.csv").exists());
+}
+
+#[test]
+fn bad_arguments_name_the_problem() {
+    let d = TempDir::new("bad");
+    let out = d.join("sw");
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--vary", "piston.mas=200g..300g:3"],
+            "unknown field `piston.mas` (did you mean `mass`?)",
+        ),
+        (
+            &["--vary", "piston.mass=200mm..300mm:3"],
+            "the range is length (e.g. \"7 mm\"), but the field is mass",
+        ),
+        (
+            &["--vary", "piston.mass=200g..300g"],
+            "give the number of values",
+        ),
+        (&["--vary", "piston.mass=200g:3"], "no `..`"),
+        (&["--vary", "piston.mass=2x..3x:3"], "unknown unit"),
+        (
+            &["--vary", "piston.mass=200g..300g:3", "--threads", "0"],
+            "--threads 0",
+        ),
+        (
+            &["--vary", "piston.mass=200g..300g:3", "--plot", "eta_sy"],
+            "did you mean `eta_sys`?",
+        ),
+    ];
+    for (extra, want) in cases {
+        let mut a = vec!["sweep", "--preset", "riofrio-barth", "--out", s(&out)];
+        a.extend_from_slice(extra);
+        let o = run(&a);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {t}");
+        assert!(t.contains(want), "{extra:?}: {t}");
+        std::fs::remove_dir_all(&out).ok();
+    }
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-bart",
+        "--vary",
+        "piston.mass=200g..300g:3",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("did you mean \"riofrio-barth\""),
+        "{}",
+        text(&o)
+    );
+}
+
+#[test]
+fn latin_hypercube_is_seeded() {
+    let d = TempDir::new("lhs");
+    let inputs = |name: &str, seed: &str| {
+        let out = d.join(name);
+        let o = run(&[
+            "sweep",
+            "--preset",
+            "riofrio-barth",
+            "--vary",
+            "piston.mass=200g..300g",
+            "--vary",
+            "combustion.initial_pressure=2MPa..5MPa:log",
+            "--lhs",
+            "6",
+            "--seed",
+            seed,
+            "--out",
+            s(&out),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        assert!(out.join("scatter_eta_sys.png").exists());
+        let rows = csv(&out.join("results.csv"));
+        assert_eq!(rows.len(), 7);
+        rows[1..]
+            .iter()
+            .map(|r| (r[1].clone(), r[2].clone()))
+            .collect::<Vec<_>>()
+    };
+    let a = inputs("a", "3");
+    assert_eq!(a, inputs("b", "3"));
+    assert_ne!(a, inputs("c", "4"));
+    for (m, p) in &a {
+        let (m, p): (f64, f64) = (m.parse().unwrap(), p.parse().unwrap());
+        assert!((0.2..=0.3).contains(&m) && (2e6..=5e6).contains(&p));
+    }
+}
+
+#[test]
+fn optimize_finds_the_start_that_just_reaches_the_end() {
+    // With the valves' losses, the matched start (Eq. 9, x0 = 2.486 mm) leaves the piston
+    // 1.2 % short of the far end; the best eta_sys is where it just arrives, a little
+    // further out. Too far and the surplus kinetic energy is lost at the end stop.
+    let d = TempDir::new("opt");
+    let out = d.join("opt");
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.initial_position=1.5mm..4mm",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("optimum after"), "{t}");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("optimum.json")).unwrap()).unwrap();
+    let x0 = j["optimum"]["piston.initial_position [m]"]
+        .as_f64()
+        .unwrap();
+    assert!(x0 > 2.49e-3 && x0 < 2.65e-3, "{x0}");
+    let m = &j["metrics"];
+    assert!(m["eta_sys"].as_f64().unwrap() > 0.1609, "{m}");
+    assert!(m["stroke_fraction"].as_f64().unwrap() > 0.999, "{m}");
+    assert!(j["evaluations"].as_u64().unwrap() <= 200);
+    // the optimum's run, written by the simulate machinery
+    for f in [
+        "history.csv",
+        "optimum.toml",
+        "optimum/summary.json",
+        "optimum/pressures.png",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let sum: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("optimum/summary.json")).unwrap())
+            .unwrap();
+    assert!((sum["eta_sys"].as_f64().unwrap() - m["eta_sys"].as_f64().unwrap()).abs() < 1e-9);
+    let hist = csv(&out.join("history.csv"));
+    assert_eq!(hist.len() as u64, j["evaluations"].as_u64().unwrap() + 1);
+
+    // an active constraint (with a unit) moves the optimum onto it
+    let out = d.join("opt2");
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.initial_position=1.5mm..4mm",
+        "--constraint",
+        "initial_position<=2.4 mm",
+        "--out",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("optimum.json")).unwrap()).unwrap();
+    let x0 = j["optimum"]["piston.initial_position [m]"]
+        .as_f64()
+        .unwrap();
+    assert!(x0 <= 2.4e-3 && x0 > 2.38e-3, "{x0}");
+    assert_eq!(j["constraints"][0]["satisfied"], true);
+
+    // bad objective and constraint
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sy",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g..300g",
+        "--out",
+        s(&d.join("bad")),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("did you mean `eta_sys`?"), "{}", text(&o));
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--minimize",
+        "--vary",
+        "piston.mass=200g..300g",
+        "--constraint",
+        "eta_sys=3",
+        "--out",
+        s(&d.join("bad")),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("KEY>=VALUE"), "{}", text(&o));
+}
+
+#[test]
+fn figures_regenerates_the_papers_figures() {
+    let d = TempDir::new("figs");
+    let out = d.join("figs");
+    let o = run(&["figures", "--out", s(&out)]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    for id in [
+        "riofrio-barth-fig3",
+        "riofrio-barth-fig4",
+        "riofrio-barth-fig11",
+    ] {
+        for ext in ["png", "svg", "csv"] {
+            assert!(out.join(format!("{id}.{ext}")).exists(), "{id}.{ext}: {t}");
+        }
+    }
+    let md = std::fs::read_to_string(out.join("figures.md")).unwrap();
+    assert!(md.contains("![Riofrio & Barth, Fig. 3](riofrio-barth-fig3.png)"));
+    assert!(md.contains("up to 20 %"), "{md}");
+    assert!(md.contains("| 653 kPa | 16.1 % / 17.2 %"), "{md}");
+    assert!(md.contains("Tian"));
+    // the simulated Fig. 3 rises with P_e0 at P_s = 653 kPa and every case ran
+    let rows = csv(&out.join("riofrio-barth-fig3.csv"));
+    let (p, ps, st, eta) = (
+        col(&rows, "combustion.initial_pressure [Pa]"),
+        col(&rows, "reservoir.pressure [Pa]"),
+        col(&rows, "status"),
+        col(&rows, "eta_sys"),
+    );
+    let mut curve: Vec<(f64, f64)> = rows[1..]
+        .iter()
+        .filter(|r| r[ps] == "653000.0")
+        .map(|r| {
+            assert_eq!(r[st], "ok");
+            (r[p].parse().unwrap(), r[eta].parse().unwrap())
+        })
+        .collect();
+    curve.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert!(curve.len() >= 10);
+    assert!(curve.windows(2).all(|w| w[1].1 > w[0].1), "{curve:?}");
+    assert!(curve.last().unwrap().1 > 0.18 && curve.last().unwrap().1 < 0.22);
+
+    let o = run(&["figures", "--list"]);
+    assert!(text(&o).contains("riofrio-barth-fig11"));
+    let o = run(&["figures", "--only", "riofrio-barth-fig5", "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("no such figure"), "{}", text(&o));
+}
