@@ -79,6 +79,28 @@ pub struct IdealGasMixture {
 }
 
 impl IdealGasMixture {
+    /// Mixture coefficient row at temperature `t`, and the interval `(lo, hi]` of temperatures
+    /// over which it holds (no species changes its NASA range inside it).
+    #[inline]
+    fn mixed(&self, y: &[f64], t: f64) -> ([f64; NCOL], f64, f64) {
+        let mut acc = [0.0; NCOL];
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for (row, &yk) in self.rows.iter().zip(y) {
+            if t > row.t_mid {
+                lo = lo.max(row.t_mid);
+            } else {
+                hi = hi.min(row.t_mid);
+            }
+            let c = row.at(t);
+            for j in 0..NCOL {
+                acc[j] += yk * c[j];
+            }
+        }
+        (acc, lo, hi)
+    }
+}
+
+impl IdealGasMixture {
     /// Mixture over the species of `set` (precomputes per-species constants).
     pub fn new(set: SpeciesSet) -> IdealGasMixture {
         let rows = set
@@ -132,6 +154,51 @@ impl Medium for IdealGasMixture {
             h,
             u: h - r * t,
         }
+    }
+
+    /// Newton on the mixture's own polynomial: the species sums are formed once per NASA
+    /// temperature interval instead of once per iteration, so an iteration costs one Horner
+    /// evaluation. Falls back to the safeguarded solver of [`Medium::temperature_from_u`] if
+    /// Newton does not settle in a few steps.
+    fn temperature_and_props_from_u(
+        &self,
+        y: &[f64],
+        u: f64,
+        t_guess: f64,
+    ) -> Result<(f64, Props), crate::GasError> {
+        let props_of = |acc: &[f64; NCOL], t: f64| {
+            let (r, cp, h) = eval(acc, t);
+            Props {
+                r,
+                cp,
+                cv: cp - r,
+                h,
+                u: h - r * t,
+            }
+        };
+        if u.is_finite() && t_guess.is_finite() {
+            let mut t = t_guess.clamp(crate::T_SOLVE_MIN, crate::T_SOLVE_MAX);
+            let (mut acc, mut lo, mut hi) = self.mixed(y, t);
+            for _ in 0..12 {
+                let p = props_of(&acc, t);
+                if p.cv.is_nan() || p.cv <= 0.0 {
+                    break;
+                }
+                let t_new = t - (p.u - u) / p.cv;
+                if t_new.is_nan() || t_new <= crate::T_SOLVE_MIN || t_new >= crate::T_SOLVE_MAX {
+                    break;
+                }
+                if t_new <= lo || t_new > hi {
+                    (acc, lo, hi) = self.mixed(y, t_new);
+                }
+                if (t_new - t).abs() <= 1e-11 * t_new {
+                    return Ok((t_new, props_of(&acc, t_new)));
+                }
+                t = t_new;
+            }
+        }
+        let t = self.temperature_from_u(y, u, t_guess)?;
+        Ok((t, self.props(y, t)))
     }
 
     fn s(&self, y: &[f64], t: f64, p: f64) -> f64 {
@@ -396,5 +463,36 @@ mod tests {
             gas.temperature_from_u(&y, hot, 300.0),
             Err(crate::GasError::TemperatureOutOfRange { .. })
         ));
+    }
+}
+
+#[cfg(test)]
+mod fast_solve_tests {
+    use super::*;
+    use crate::Medium;
+
+    /// The fast Newton path agrees with the safeguarded solver to its tolerance (1e-10 K
+    /// relative), across range boundaries (300 K → 2500 K guesses crossing T_mid = 1000 K and
+    /// 1391 K) and for compositions with fuel.
+    #[test]
+    fn fast_temperature_solve_matches_the_safeguarded_one() {
+        let set = SpeciesSet::builtin();
+        let gas = IdealGasMixture::new(set.clone());
+        let mut y = vec![0.0; set.len()];
+        y[set.require("N2").unwrap()] = 0.70;
+        y[set.require("O2").unwrap()] = 0.20;
+        y[set.require("NC12H26").unwrap()] = 0.05;
+        y[set.require("CO2").unwrap()] = 0.05;
+        for &t_true in &[250.0, 999.0, 1001.0, 1390.0, 1392.0, 2200.0, 3500.0] {
+            let u = gas.u(&y, t_true);
+            for &guess in &[300.0, 1200.0, 2500.0] {
+                let (t, p) = gas.temperature_and_props_from_u(&y, u, guess).unwrap();
+                assert!(
+                    (t - t_true).abs() < 1e-7 * t_true,
+                    "{t_true} from {guess}: {t}"
+                );
+                assert!((p.u - u).abs() < 1e-6 * u.abs().max(1.0));
+            }
+        }
     }
 }

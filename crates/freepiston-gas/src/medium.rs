@@ -106,6 +106,18 @@ pub trait Medium: Send + Sync + std::fmt::Debug {
         })
     }
 
+    /// [`Medium::temperature_from_u`] and the properties at that temperature, in one call (the
+    /// hot path of a simulation: media may override it to share work between the two).
+    fn temperature_and_props_from_u(
+        &self,
+        y: &[f64],
+        u: f64,
+        t_guess: f64,
+    ) -> Result<(f64, Props), GasError> {
+        let t = self.temperature_from_u(y, u, t_guess)?;
+        Ok((t, self.props(y, t)))
+    }
+
     /// Temperature \[K\] at which the mixture `y` has enthalpy `h` [J/kg]; as
     /// [`Medium::temperature_from_u`] with slope `cp`.
     fn temperature_from_h(&self, y: &[f64], h: f64, t_guess: f64) -> Result<f64, GasError> {

@@ -8,7 +8,9 @@ use freepiston::Scenario;
 
 fn shots(c: &mut Criterion) {
     for name in ["riofrio-barth", "riofrio-barth-experiment"] {
-        let Scenario::Fpc(s) = presets::load(name).expect("preset");
+        let Scenario::Fpc(s) = presets::load(name).expect("preset") else {
+            panic!("{name} is a free-piston-compressor preset")
+        };
         c.bench_function(&format!("{name} shot"), |b| {
             b.iter(|| {
                 let run = simulate(&s).expect("run");

@@ -151,7 +151,9 @@ mod tests {
             .unwrap()
             .toml;
         let edited = set_field(text, "piston.mass", toml::Value::String("300 g".into())).unwrap();
-        let Scenario::Fpc(s) = Scenario::from_toml(&edited).unwrap();
+        let Scenario::Fpc(s) = Scenario::from_toml(&edited).unwrap() else {
+            panic!("not an FPC")
+        };
         assert!((s.piston.mass.si - 0.3).abs() < 1e-12);
         let e = evaluate(&Scenario::Fpc(s)).unwrap();
         assert!(e.metrics["eta_sys"] > 0.0 && e.metrics.contains_key("energy_audit.residual"));

@@ -338,8 +338,10 @@ pub fn run_from(
     Ok(out)
 }
 
-/// Check that a state is finite and that the models can evaluate it.
-fn validate(net: &Network, t: f64, y: &[f64], modes: &Modes) -> Result<(), SimError> {
+/// Check that a state is finite and has no clearly negative species mass. (Whether the models
+/// can evaluate it is known from the integrator's last stage, which is evaluated at this very
+/// state: a failure there makes the step rejected, and is reported if it cannot be avoided.)
+fn validate(net: &Network, t: f64, y: &[f64], _modes: &Modes) -> Result<(), SimError> {
     if let Some(i) = y.iter().position(|v| !v.is_finite()) {
         let names = net.state_names();
         return Err(SimError::NonPhysical {
@@ -352,9 +354,16 @@ fn validate(net: &Network, t: f64, y: &[f64], modes: &Modes) -> Result<(), SimEr
     for (i, c) in net.chambers.iter().enumerate() {
         let o = l.chamber[i];
         let m: f64 = y[o..o + l.species].iter().sum();
+        if m.is_nan() || m <= 0.0 {
+            return Err(SimError::NonPhysical {
+                element: format!("chamber \"{}\"", c.name),
+                time: t,
+                detail: format!("gas mass {m:.4e} kg is not positive"),
+            });
+        }
         // Round-off and the stiff tail of a burn can leave a species a hair below zero (within
-        // the absolute tolerance, ~1e-7 of the chamber mass); the models
-        // clip mass fractions at zero, so only a clearly negative mass is an error.
+        // the absolute tolerance, ~1e-7 of the chamber mass); the models clip mass fractions at
+        // zero, so only a clearly negative mass is an error.
         for k in 0..l.species {
             if y[o + k] < -1e-4 * m {
                 return Err(SimError::NonPhysical {
@@ -369,5 +378,5 @@ fn validate(net: &Network, t: f64, y: &[f64], modes: &Modes) -> Result<(), SimEr
             }
         }
     }
-    net.eval(t, y, modes, None)
+    Ok(())
 }

@@ -6,7 +6,9 @@ use freepiston::Scenario;
 use freepiston_analysis::riofrio_barth as rb;
 
 fn fpc(text: &str) -> Box<freepiston::scenario::FpcScenario> {
-    let Scenario::Fpc(s) = Scenario::from_toml(text).unwrap();
+    let Scenario::Fpc(s) = Scenario::from_toml(text).unwrap() else {
+        panic!("not a free-piston-compressor scenario")
+    };
     s
 }
 
@@ -134,7 +136,9 @@ fn inertial_load_with_nasa7_products_moves_eta_ke_by_about_a_tenth_of_a_percent(
 /// end (or arrives slowly); both are "almost no speed" against a peak of ~7 m/s.
 #[test]
 fn matched_design_arrives_with_almost_no_speed() {
-    let Scenario::Fpc(s) = presets::load("riofrio-barth").unwrap();
+    let Scenario::Fpc(s) = presets::load("riofrio-barth").unwrap() else {
+        panic!("not a free-piston-compressor scenario")
+    };
     let run = simulate(&s).unwrap();
     let m = &run.shots[0];
     assert!(run.failure.is_none());
@@ -175,7 +179,9 @@ fn matched_design_arrives_with_almost_no_speed() {
 /// ±25 % of the published values.
 #[test]
 fn prototype_shot_is_near_the_published_measurement() {
-    let Scenario::Fpc(s) = presets::load("riofrio-barth-experiment").unwrap();
+    let Scenario::Fpc(s) = presets::load("riofrio-barth-experiment").unwrap() else {
+        panic!("not a free-piston-compressor scenario")
+    };
     let run = simulate(&s).unwrap();
     assert!(run.failure.is_none());
     let m = &run.shots[0];

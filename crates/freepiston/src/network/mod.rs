@@ -216,6 +216,8 @@ pub struct Eval {
     pub integral_rate: Vec<f64>,
     /// Scratch: outflow composition of a scavenged connector.
     y_out: Vec<f64>,
+    /// Time and state of the last successful evaluation (to skip repeating it).
+    key: (f64, Vec<f64>),
 }
 
 /// A free-piston machine as a network of gas nodes, bodies and connectors.
@@ -475,6 +477,7 @@ impl Network {
             heat_rate: vec![0.0; self.heats.len()],
             integral_rate: vec![0.0; self.combustions.len()],
             y_out: vec![0.0; ns],
+            key: (f64::NAN, Vec::new()),
         };
         for (i, c) in self.chambers.iter().enumerate() {
             e.chambers[i].y = vec![0.0; ns];
@@ -622,6 +625,7 @@ impl Network {
         let ns = l.species;
         let mut guard = self.scratch.borrow_mut();
         let e = &mut *guard;
+        e.key.0 = f64::NAN;
         for (i, &o) in l.body.iter().enumerate() {
             e.x[i] = y[o];
             e.v[i] = y[o + 1];
@@ -652,15 +656,14 @@ impl Network {
                 });
             }
             let u = y[o + ns] / m;
-            let temp = c
+            let (temp, pr) = c
                 .medium
-                .temperature_from_u(&ce.y, u, ce.temperature)
+                .temperature_and_props_from_u(&ce.y, u, ce.temperature)
                 .map_err(|err| SimError::Gas {
                     element: el(),
                     time: t,
                     message: err.to_string(),
                 })?;
-            let pr = c.medium.props(&ce.y, temp);
             ce.mass = m;
             ce.volume = vol;
             ce.dvdt = c.volume.rate(&e.v);
@@ -741,6 +744,9 @@ impl Network {
                 .any(|(c, ig)| c.chamber == hc.chamber && ig.is_some());
             e.heat_rate[k] = hc.element.heat_rate(&e.chambers[hc.chamber], burning);
         }
+        e.key.0 = t;
+        e.key.1.clear();
+        e.key.1.extend_from_slice(y);
         let Some(dy) = dy else {
             return Ok(());
         };
@@ -931,7 +937,13 @@ impl Network {
     /// Root functions: events happen where one changes sign.
     pub fn roots(&self, t: f64, y: &[f64], modes: &Modes, g: &mut [f64]) {
         let l = &self.layout;
-        let ok = self.eval(t, y, modes, None).is_ok();
+        // The integrator usually asks for the roots at a state it has just evaluated (the last
+        // stage of a step); the derived quantities the roots need do not depend on the modes.
+        let cached = {
+            let e = self.scratch.borrow();
+            e.key.0 == t && e.key.1 == y
+        };
+        let ok = cached || self.eval(t, y, modes, None).is_ok();
         let e = self.scratch.borrow();
         let mut i = 0;
         for (s, stop) in self.stops.iter().enumerate() {
