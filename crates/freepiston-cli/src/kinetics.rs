@@ -1,26 +1,650 @@
-//! `ignition-delay`, `ignition-curve`, `fit-ignition` (in progress).
+//! Detailed chemical kinetics: `ignition-delay`, `ignition-curve`, `fit-ignition`
+//! (docs/kinetics.md).
+
+use std::path::{Path, PathBuf};
+
+use freepiston_kinetics::builtin;
+use freepiston_kinetics::ignition::{self, NeededRatio};
+use freepiston_kinetics::ignition_integral::{
+    self, Charge, FitTarget, IgnitionIntegralCoefficients,
+};
+use freepiston_kinetics::mixture::{mass_fractions, mole_fractions_at_phi};
+use freepiston_kinetics::reactor::{self, ReactorKind};
+use freepiston_kinetics::{GasState, Kinetics, Mechanism, ReactorOptions};
+use freepiston_report::{write_figure, Figure, Panel, Series, Table};
+use freepiston_units::{parse_as, Dimension};
 
 use crate::Failure;
 
+/// Mechanism selection shared by the commands.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MechanismArgs {
+    /// Cantera YAML mechanism file (default: the built-in nDodecane_Reitz.yaml).
+    #[arg(long, value_name = "FILE")]
+    pub mechanism: Option<PathBuf>,
+    /// Phase of the file (default: the first; nDodecane_IG for the built-in file).
+    #[arg(long, value_name = "NAME")]
+    pub phase: Option<String>,
+    /// Fuel composition in the mechanism's species names, e.g. "c12h26:1" or "H2:1"
+    /// (default c12h26:1 for the built-in file).
+    #[arg(long, value_name = "SPEC")]
+    pub fuel: Option<String>,
+    /// Oxidizer composition.
+    #[arg(long, value_name = "SPEC", default_value = "O2:1, N2:3.76")]
+    pub oxidizer: String,
+}
+
 /// Arguments of `ignition-delay`.
 #[derive(clap::Args, Debug)]
-pub struct IgnitionDelayArgs {}
+pub struct IgnitionDelayArgs {
+    #[command(flatten)]
+    mech: MechanismArgs,
+    /// Equivalence ratio.
+    #[arg(long, default_value_t = 1.0)]
+    phi: f64,
+    /// Initial temperature, e.g. "800 K".
+    #[arg(long, value_name = "T")]
+    temperature: String,
+    /// Initial pressure, e.g. "20 atm".
+    #[arg(long, value_name = "P")]
+    pressure: String,
+    /// End of the integration (the final temperature is taken there).
+    #[arg(long, value_name = "TIME", default_value = "0.1 s")]
+    end_time: String,
+    /// Relative tolerance.
+    #[arg(long, default_value_t = 1e-9)]
+    rtol: f64,
+    /// Absolute tolerance (on T and the mass fractions).
+    #[arg(long, default_value_t = 1e-15)]
+    atol: f64,
+    /// Constant-pressure reactor instead of constant volume.
+    #[arg(long)]
+    constant_pressure: bool,
+    /// Print JSON (keys ignition_delay [s], final_temperature [K], wall_time [s], …).
+    #[arg(long)]
+    json: bool,
+}
+
+/// Engine-cycle settings shared by `ignition-curve` and `fit-ignition`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CycleArgs {
+    /// Engine speeds (two-stroke: one cycle per revolution), comma-separated, each with a unit
+    /// or in rpm.
+    #[arg(
+        long,
+        value_name = "LIST",
+        default_value = "10000,15000,20000,25000,30000,35000,40000"
+    )]
+    speeds: String,
+    /// Intake pressure at bottom dead centre.
+    #[arg(long, value_name = "P", default_value = "1 atm")]
+    intake_pressure: String,
+    /// Lowest compression ratio of the search.
+    #[arg(long, default_value_t = 3.0)]
+    r_min: f64,
+    /// Highest compression ratio of the search.
+    #[arg(long, default_value_t = 60.0)]
+    r_max: f64,
+    /// Bisection tolerance on the compression ratio (absolute).
+    #[arg(long, default_value_t = 0.05)]
+    tolerance: f64,
+    /// Relative tolerance of the kinetics integration.
+    #[arg(long, default_value_t = 1e-6)]
+    rtol: f64,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
 /// Arguments of `ignition-curve`.
 #[derive(clap::Args, Debug)]
-pub struct IgnitionCurveArgs {}
+pub struct IgnitionCurveArgs {
+    #[command(flatten)]
+    mech: MechanismArgs,
+    #[command(flatten)]
+    cycle: CycleArgs,
+    /// Equivalence ratio.
+    #[arg(long, default_value_t = 0.5)]
+    phi: f64,
+    /// Intake temperature at bottom dead centre.
+    #[arg(long, value_name = "T", default_value = "350 K")]
+    intake_temperature: String,
+}
+
 /// Arguments of `fit-ignition`.
 #[derive(clap::Args, Debug)]
-pub struct FitIgnitionArgs {}
+pub struct FitIgnitionArgs {
+    #[command(flatten)]
+    mech: MechanismArgs,
+    #[command(flatten)]
+    cycle: CycleArgs,
+    /// Equivalence ratios of the intake states, comma-separated.
+    #[arg(long, value_name = "LIST", default_value = "0.5")]
+    phis: String,
+    /// Intake temperatures, comma-separated (K unless a unit is given).
+    #[arg(long, value_name = "LIST", default_value = "300,350,400")]
+    intake_temperatures: String,
+}
+
+/// A loaded mechanism with the names the commands print.
+struct Loaded {
+    mech: Mechanism,
+    kin: Kinetics,
+    file: String,
+    fuel: String,
+}
+
+fn load(a: &MechanismArgs) -> Result<Loaded, Failure> {
+    let (text, file, phase, fuel) = match &a.mechanism {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| {
+                Failure::input(format!("cannot read mechanism {}: {e}", p.display()))
+            })?;
+            let fuel = a.fuel.clone().ok_or_else(|| {
+                Failure::input("--fuel is required with --mechanism (species names as the file spells them, e.g. --fuel \"H2:1\")")
+            })?;
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            (text, name, a.phase.clone(), fuel)
+        }
+        None => (
+            builtin::N_DODECANE_REITZ.to_string(),
+            "nDodecane_Reitz.yaml (built-in)".to_string(),
+            Some(
+                a.phase
+                    .clone()
+                    .unwrap_or_else(|| builtin::N_DODECANE_PHASE.to_string()),
+            ),
+            a.fuel.clone().unwrap_or_else(|| "c12h26:1".to_string()),
+        ),
+    };
+    let mech = Mechanism::from_yaml(&text, phase.as_deref())
+        .map_err(|e| Failure::input(format!("{file}: {e}")))?;
+    let kin = Kinetics::new(&mech);
+    Ok(Loaded {
+        mech,
+        kin,
+        file,
+        fuel,
+    })
+}
+
+fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, Failure> {
+    parse_as(text, dim).map_err(|e| Failure::input(format!("--{what} `{text}`: {e}")))
+}
+
+/// A comma-separated list of quantities; bare numbers take `default_unit`.
+fn quantity_list(
+    text: &str,
+    dim: Dimension,
+    default_unit: &str,
+    what: &str,
+) -> Result<Vec<f64>, Failure> {
+    let mut out = Vec::new();
+    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let s = if item.parse::<f64>().is_ok() {
+            format!("{item} {default_unit}")
+        } else {
+            item.to_string()
+        };
+        out.push(quantity(&s, dim, what)?);
+    }
+    if out.is_empty() {
+        return Err(Failure::input(format!("--{what} is empty")));
+    }
+    Ok(out)
+}
+
+fn number_list(text: &str, what: &str) -> Result<Vec<f64>, Failure> {
+    let v: Result<Vec<f64>, _> = text
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(str::parse)
+        .collect();
+    match v {
+        Ok(v) if !v.is_empty() => Ok(v),
+        _ => Err(Failure::input(format!(
+            "--{what} `{text}` must be comma-separated numbers"
+        ))),
+    }
+}
+
+fn intake(l: &Loaded, oxidizer: &str, phi: f64, t: f64, p: f64) -> Result<GasState, Failure> {
+    let x = mole_fractions_at_phi(&l.mech, &l.fuel, oxidizer, phi).map_err(Failure::input)?;
+    Ok(GasState {
+        temperature: t,
+        pressure: p,
+        mass_fractions: mass_fractions(&l.mech, &x),
+    })
+}
+
+fn print_json(v: &serde_json::Value) -> Result<(), Failure> {
+    println!("{}", serde_json::to_string_pretty(v).map_err(Failure::run)?);
+    Ok(())
+}
 
 /// Run `ignition-delay`.
-pub fn ignition_delay(_a: IgnitionDelayArgs) -> Result<(), Failure> {
-    Err(Failure::input("ignition-delay is not available yet"))
+pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
+    let l = load(&a.mech)?;
+    let t = quantity(&a.temperature, Dimension::TEMPERATURE, "temperature")?;
+    let p = quantity(&a.pressure, Dimension::PRESSURE, "pressure")?;
+    let t_end = quantity(&a.end_time, Dimension::TIME, "end-time")?;
+    let init = intake(&l, &a.mech.oxidizer, a.phi, t, p)?;
+    let opts = ReactorOptions {
+        t_end,
+        rtol: a.rtol,
+        atol: a.atol,
+        ..ReactorOptions::default()
+    };
+    let (delay, run) = if a.constant_pressure {
+        let run = reactor::run(&l.kin, &ReactorKind::ConstantPressure, &init, &opts)
+            .map_err(input_or_run)?;
+        let ignited = run.max_temperature - t > ignition::IGNITION_RISE;
+        (ignited.then_some(run.peak.time), run)
+    } else {
+        let d = ignition::ignition_delay(&l.kin, &init, &opts).map_err(input_or_run)?;
+        (d.delay, d.run)
+    };
+    let reactor = if a.constant_pressure {
+        "constant-pressure"
+    } else {
+        "constant-volume"
+    };
+    if a.json {
+        return print_json(&serde_json::json!({
+            "mechanism": l.file,
+            "phase": l.mech.phase,
+            "species": l.mech.n_species(),
+            "reactions": l.mech.reactions.len(),
+            "reactor": reactor,
+            "fuel": l.fuel,
+            "oxidizer": a.mech.oxidizer,
+            "phi": a.phi,
+            "temperature": t,
+            "pressure": p,
+            "end_time": t_end,
+            "ignition_delay": delay,
+            "final_temperature": run.final_state.temperature,
+            "final_pressure": run.final_state.pressure,
+            "max_dtdt": run.peak.dtdt,
+            "wall_time": run.wall_time,
+            "steps": run.steps,
+            "rtol": a.rtol,
+            "atol": a.atol,
+        }));
+    }
+    println!(
+        "{} (phase {}, {} species, {} reactions), {reactor}, {} in {} at phi = {}, {t} K, {p} Pa",
+        l.file,
+        l.mech.phase,
+        l.mech.n_species(),
+        l.mech.reactions.len(),
+        l.fuel,
+        a.mech.oxidizer,
+        a.phi
+    );
+    match delay {
+        Some(d) => println!(
+            "ignition delay (largest dT/dt): {:.6e} s = {:.4} ms",
+            d,
+            d * 1e3
+        ),
+        None => println!(
+            "no ignition before {t_end} s (temperature rose {:.1} K, less than {} K)",
+            run.max_temperature - t,
+            ignition::IGNITION_RISE
+        ),
+    }
+    println!(
+        "final temperature at {t_end} s: {:.2} K, pressure {:.6e} Pa",
+        run.final_state.temperature, run.final_state.pressure
+    );
+    println!(
+        "wall time {:.2} ms, {} steps (rtol {}, atol {})",
+        run.wall_time * 1e3,
+        run.steps,
+        a.rtol,
+        a.atol
+    );
+    Ok(())
 }
+
+fn input_or_run(e: freepiston_kinetics::KineticsError) -> Failure {
+    match e {
+        freepiston_kinetics::KineticsError::Solver { .. } => Failure::run(e),
+        _ => Failure::input(e),
+    }
+}
+
+struct Cycle {
+    speeds_hz: Vec<f64>,
+    p: f64,
+    opts: ReactorOptions,
+    out: PathBuf,
+}
+
+fn cycle(c: &CycleArgs, default_out: &str) -> Result<Cycle, Failure> {
+    let speeds_hz = quantity_list(&c.speeds, Dimension::FREQUENCY, "rpm", "speeds")?;
+    if speeds_hz.iter().any(|f| f.is_nan() || *f <= 0.0) {
+        return Err(Failure::input("--speeds must be positive"));
+    }
+    let p = quantity(&c.intake_pressure, Dimension::PRESSURE, "intake-pressure")?;
+    if !(c.r_min > 1.0 && c.r_max > c.r_min && c.tolerance > 0.0) {
+        return Err(Failure::input(format!(
+            "need 1 < --r-min < --r-max and --tolerance > 0 (got {}, {}, {})",
+            c.r_min, c.r_max, c.tolerance
+        )));
+    }
+    Ok(Cycle {
+        speeds_hz,
+        p,
+        opts: ReactorOptions {
+            rtol: c.rtol,
+            atol: 1e-12,
+            ..ReactorOptions::default()
+        },
+        out: c.out.clone().unwrap_or_else(|| PathBuf::from(default_out)),
+    })
+}
+
+fn write_outputs(dir: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Failure::run(format!("cannot create {}: {e}", dir.display())))
+}
+
+fn ratio_or_nan(n: &NeededRatio) -> f64 {
+    n.value().unwrap_or(f64::NAN)
+}
+
 /// Run `ignition-curve`.
-pub fn ignition_curve(_a: IgnitionCurveArgs) -> Result<(), Failure> {
-    Err(Failure::input("ignition-curve is not available yet"))
+pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
+    let l = load(&a.mech)?;
+    let c = cycle(&a.cycle, "ignition-curve")?;
+    let t = quantity(
+        &a.intake_temperature,
+        Dimension::TEMPERATURE,
+        "intake-temperature",
+    )?;
+    let init = intake(&l, &a.mech.oxidizer, a.phi, t, c.p)?;
+    let start = std::time::Instant::now();
+    let curve = ignition::ignition_curve(
+        &l.kin,
+        &init,
+        &c.speeds_hz,
+        (a.cycle.r_min, a.cycle.r_max),
+        a.cycle.tolerance,
+        &c.opts,
+    )
+    .map_err(input_or_run)?;
+    let wall = start.elapsed().as_secs_f64();
+    write_outputs(&c.out)?;
+    let rpm: Vec<f64> = curve.iter().map(|p| p.frequency * 60.0).collect();
+    let r: Vec<f64> = curve.iter().map(|p| ratio_or_nan(&p.needed)).collect();
+    let tign: Vec<f64> = curve
+        .iter()
+        .map(|p| p.ignition_time.map_or(f64::NAN, |t| t * 1e3))
+        .collect();
+    let deg: Vec<f64> = curve
+        .iter()
+        .map(|p| {
+            p.ignition_time
+                .map_or(f64::NAN, |t| t * p.frequency * 360.0 - 180.0)
+        })
+        .collect();
+    let mut table = Table::new();
+    table
+        .push("speed_rpm", rpm.clone())
+        .and_then(|t| t.push("compression_ratio_needed", r.clone()))
+        .and_then(|t| t.push("ignition_time_ms", tign.clone()))
+        .and_then(|t| t.push("ignition_deg_after_tdc", deg.clone()))
+        .map_err(Failure::run)?;
+    let csv = c.out.join("ignition_curve.csv");
+    table.write_csv(&csv).map_err(Failure::run)?;
+    let label = format!("{} φ={} {} K", l.fuel, a.phi, t);
+    let (px, py): (Vec<f64>, Vec<f64>) = rpm
+        .iter()
+        .zip(&r)
+        .filter(|(_, r)| r.is_finite())
+        .map(|(a, b)| (*a, *b))
+        .unzip();
+    let fig = Figure::new(format!(
+        "Compression ratio needed to ignite ({}, phase {})",
+        l.file, l.mech.phase
+    ))
+    .with_panel(
+        Panel::new("", "engine speed [rpm]", "compression ratio needed [-]")
+            .with_series(Series::new(label, px, py)),
+    );
+    let stem = c.out.join("ignition_curve");
+    write_figure(&fig, &stem).map_err(Failure::run)?;
+    if a.cycle.json {
+        let points: Vec<serde_json::Value> = curve
+            .iter()
+            .map(|p| {
+                serde_json::json!({
+                    "speed_rpm": p.frequency * 60.0,
+                    "compression_ratio_needed": p.needed.value(),
+                    "below_range": matches!(p.needed, NeededRatio::BelowRange(_)),
+                    "above_range": matches!(p.needed, NeededRatio::AboveRange(_)),
+                    "ignition_time": p.ignition_time,
+                })
+            })
+            .collect();
+        return print_json(&serde_json::json!({
+            "mechanism": l.file, "phase": l.mech.phase, "fuel": l.fuel, "phi": a.phi,
+            "intake_temperature": t, "intake_pressure": c.p, "tolerance": a.cycle.tolerance,
+            "points": points, "wall_time": wall, "csv": csv, "plot": stem.with_extension("png"),
+        }));
+    }
+    println!(
+        "{} (phase {}), {} at phi = {}, intake {t} K and {} Pa at BDC; bisection on r to ±{}",
+        l.file, l.mech.phase, l.fuel, a.phi, c.p, a.cycle.tolerance
+    );
+    println!(
+        "{:>10}  {:>10}  {:>14}  {:>12}",
+        "speed rpm", "r needed", "ignition [ms]", "deg aTDC"
+    );
+    for (i, p) in curve.iter().enumerate() {
+        let rs = match p.needed {
+            NeededRatio::Found(r) => format!("{r:.2}"),
+            NeededRatio::BelowRange(r) => format!("<{r}"),
+            NeededRatio::AboveRange(r) => format!(">{r}"),
+        };
+        println!(
+            "{:>10.0}  {:>10}  {:>14.4}  {:>12.1}",
+            rpm[i], rs, tign[i], deg[i]
+        );
+    }
+    println!(
+        "wrote {}, {}.png/.svg ({:.1} s)",
+        csv.display(),
+        stem.display(),
+        wall
+    );
+    Ok(())
 }
+
 /// Run `fit-ignition`.
-pub fn fit_ignition(_a: FitIgnitionArgs) -> Result<(), Failure> {
-    Err(Failure::input("fit-ignition is not available yet"))
+pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
+    let l = load(&a.mech)?;
+    let c = cycle(&a.cycle, "ignition-fit")?;
+    let phis = number_list(&a.phis, "phis")?;
+    let temps = quantity_list(
+        &a.intake_temperatures,
+        Dimension::TEMPERATURE,
+        "K",
+        "intake-temperatures",
+    )?;
+    let fuel_idx: Vec<usize> = freepiston_gas::parse_composition(&l.fuel)
+        .map_err(Failure::input)?
+        .iter()
+        .map(|(n, _)| {
+            l.mech
+                .species_index(n)
+                .or_else(|| l.mech.species.index(n))
+                .ok_or_else(|| Failure::input(format!("fuel species `{n}` not in the mechanism")))
+        })
+        .collect::<Result<_, _>>()?;
+    let o2 = l
+        .mech
+        .species_index("O2")
+        .or_else(|| l.mech.species.index("O2"))
+        .ok_or_else(|| Failure::input("the mechanism has no O2"))?;
+    let start = std::time::Instant::now();
+    let mut charges = Vec::new();
+    let mut states = Vec::new();
+    let mut targets: Vec<FitTarget> = Vec::new();
+    for &phi in &phis {
+        for &t in &temps {
+            let init = intake(&l, &a.mech.oxidizer, phi, t, c.p)?;
+            let k = charges.len();
+            charges.push(Charge::new(
+                &l.kin,
+                &init,
+                &fuel_idx,
+                o2,
+                1.0 / (a.cycle.r_max * 1.5),
+            ));
+            states.push((phi, t));
+            let tg = ignition_integral::kinetics_targets(
+                &l.kin,
+                &init,
+                k,
+                &c.speeds_hz,
+                (a.cycle.r_min, a.cycle.r_max),
+                a.cycle.tolerance,
+                &c.opts,
+            )
+            .map_err(input_or_run)?;
+            targets.extend(tg);
+        }
+    }
+    if targets.iter().filter(|t| t.ignition_time.is_none()).count() < 2 {
+        return Err(Failure::run(
+            "fewer than two speeds ignite within --r-min … --r-max: nothing to fit",
+        ));
+    }
+    let kin_wall = start.elapsed().as_secs_f64();
+    let start_c = IgnitionIntegralCoefficients::westbrook_dryer_decane();
+    let (coef, rep) = ignition_integral::fit(&start_c, &charges, &targets);
+    write_outputs(&c.out)?;
+
+    // targets and model side by side
+    let mut rows: Vec<[f64; 7]> = Vec::new();
+    for tg in &targets {
+        let (phi, t) = states[tg.charge];
+        let ch = &charges[tg.charge];
+        let (model_r, model_t) = match tg.ignition_time {
+            None => (
+                ignition_integral::model_needed_ratio(&coef, ch, tg.frequency).unwrap_or(f64::NAN),
+                f64::NAN,
+            ),
+            Some(_) => (
+                f64::NAN,
+                ignition_integral::cycle_integral(&coef, ch, tg.frequency, tg.compression_ratio)
+                    .1
+                    .map_or(f64::NAN, |x| x * 1e3),
+            ),
+        };
+        rows.push([
+            tg.frequency * 60.0,
+            phi,
+            t,
+            tg.compression_ratio,
+            tg.ignition_time.map_or(f64::NAN, |x| x * 1e3),
+            model_r,
+            model_t,
+        ]);
+    }
+    let col = |i: usize| rows.iter().map(|r| r[i]).collect::<Vec<f64>>();
+    let mut table = Table::new();
+    table
+        .push("speed_rpm", col(0))
+        .and_then(|t| t.push("phi", col(1)))
+        .and_then(|t| t.push("intake_temperature_K", col(2)))
+        .and_then(|t| t.push("compression_ratio", col(3)))
+        .and_then(|t| t.push("kinetics_ignition_time_ms", col(4)))
+        .and_then(|t| t.push("model_needed_ratio", col(5)))
+        .and_then(|t| t.push("model_ignition_time_ms", col(6)))
+        .map_err(Failure::run)?;
+    let csv = c.out.join("fit_targets.csv");
+    table.write_csv(&csv).map_err(Failure::run)?;
+
+    // plot: needed ratio vs speed, kinetics (points) and model (lines), per intake state
+    let mut panel = Panel::new("", "engine speed [rpm]", "compression ratio needed [-]");
+    for (k, (phi, t)) in states.iter().enumerate() {
+        let th: Vec<&FitTarget> = targets
+            .iter()
+            .filter(|x| x.charge == k && x.ignition_time.is_none())
+            .collect();
+        if th.is_empty() {
+            continue;
+        }
+        let x: Vec<f64> = th.iter().map(|x| x.frequency * 60.0).collect();
+        let y: Vec<f64> = th.iter().map(|x| x.compression_ratio).collect();
+        panel = panel.with_series(Series::points(
+            format!("kinetics φ={phi} {t} K"),
+            x.clone(),
+            y,
+        ));
+        let ym: Vec<f64> = th
+            .iter()
+            .map(|x| {
+                ignition_integral::model_needed_ratio(&coef, &charges[k], x.frequency)
+                    .unwrap_or(f64::NAN)
+            })
+            .collect();
+        panel = panel.with_series(Series::new(format!("fit φ={phi} {t} K"), x, ym));
+    }
+    let stem = c.out.join("ignition_fit");
+    write_figure(
+        &Figure::new(format!(
+            "Ignition integral fitted to {} ({})",
+            l.file, l.mech.phase
+        ))
+        .with_panel(panel),
+        &stem,
+    )
+    .map_err(Failure::run)?;
+
+    let speeds_rpm: Vec<String> = c
+        .speeds_hz
+        .iter()
+        .map(|f| format!("{:.0}", f * 60.0))
+        .collect();
+    let source = format!(
+        "fit-ignition, {} phase {}, fuel {}, oxidizer {}, phi {:?}, intake {:?} K at {} Pa, {} rpm; rms error in needed compression ratio {:.2} % (max {:.2} %), rms error in ignition time {:.3} ms ({:.1} deg) over {} timing targets",
+        l.file, l.mech.phase, l.fuel, a.mech.oxidizer, phis, temps, c.p, speeds_rpm.join("/"),
+        rep.rms_ratio_error * 100.0, rep.max_ratio_error * 100.0, rep.rms_time_error * 1e3, rep.rms_time_error_deg, rep.timing_targets
+    );
+    let toml = format!(
+        "[combustion.ignition]\nmodel = \"arrhenius-integral\"\nc1 = {:e}\nc2 = {:.1}\nn = {:.4}\na = {:.4}\nb = {:.4}\nthreshold = {:.1}\nsource = \"{}\"\n",
+        coef.c1, coef.c2, coef.n, coef.a, coef.b, coef.threshold, source.replace('"', "'")
+    );
+    let toml_path = c.out.join("ignition_fit.toml");
+    std::fs::write(&toml_path, &toml)
+        .map_err(|e| Failure::run(format!("cannot write {}: {e}", toml_path.display())))?;
+    if a.cycle.json {
+        return print_json(&serde_json::json!({
+            "coefficients": coef, "report": rep, "source": source, "toml": toml_path, "csv": csv,
+            "plot": stem.with_extension("png"), "kinetics_wall_time": kin_wall,
+        }));
+    }
+    print!("{toml}");
+    println!(
+        "# {} threshold targets, {} timing targets; kinetics {:.1} s; wrote {}, {}, {}.png/.svg",
+        rep.threshold_targets,
+        rep.timing_targets,
+        kin_wall,
+        toml_path.display(),
+        csv.display(),
+        stem.display()
+    );
+    Ok(())
 }

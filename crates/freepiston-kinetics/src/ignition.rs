@@ -129,7 +129,8 @@ pub struct Compression {
     pub run: ReactorRun,
 }
 
-/// One cycle (`t = 0 … 1/f`) of the piston compression at `frequency` [Hz] and compression
+/// One cycle (`t = 0 … 1/f`; negative concentrations clipped, see
+/// [`ReactorOptions::clip_negative`]) of the piston compression at `frequency` [Hz] and compression
 /// ratio `r` from the intake state at bottom dead centre.
 pub fn compression(
     kin: &Kinetics,
@@ -144,6 +145,7 @@ pub fn compression(
     });
     let o = ReactorOptions {
         t_end: 1.0 / frequency,
+        clip_negative: true,
         ..opts.clone()
     };
     let run = reactor::run(kin, &kind, intake, &o)?;
@@ -230,4 +232,70 @@ mod tests {
         let exact = 300.0 * 10f64.powf(2.0 / 3.0);
         assert!((t / exact - 1.0).abs() < 1e-9, "{t} {exact}");
     }
+}
+
+/// One point of an ignition curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurvePoint {
+    /// Engine frequency [Hz].
+    pub frequency: f64,
+    /// Needed compression ratio.
+    pub needed: NeededRatio,
+    /// Ignition time at the needed ratio [s from bottom dead centre], if found.
+    pub ignition_time: Option<f64>,
+}
+
+/// Run `f` over `items` on up to `available_parallelism` threads, keeping the order.
+pub fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let workers = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+        .min(items.len().max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<std::sync::Mutex<Option<R>>> =
+        items.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if i >= items.len() {
+                    break;
+                }
+                let r = f(&items[i]);
+                if let Ok(mut slot) = results[i].lock() {
+                    *slot = Some(r);
+                }
+            });
+        }
+    });
+    results
+        .into_iter()
+        .filter_map(|m| m.into_inner().ok().flatten())
+        .collect()
+}
+
+/// The compression ratio needed to ignite at each frequency [Hz] (Tian et al. Fig. 6), by
+/// [`needed_compression_ratio`], the speeds in parallel.
+pub fn ignition_curve(
+    kin: &Kinetics,
+    intake: &GasState,
+    frequencies: &[f64],
+    bracket: (f64, f64),
+    tol: f64,
+    opts: &ReactorOptions,
+) -> Result<Vec<CurvePoint>, KineticsError> {
+    parallel_map(frequencies, |&f| {
+        let needed = needed_compression_ratio(kin, intake, f, bracket, tol, opts)?;
+        let ignition_time = match needed {
+            NeededRatio::Found(r) => compression(kin, intake, f, r, opts)?.ignition_time,
+            _ => None,
+        };
+        Ok(CurvePoint {
+            frequency: f,
+            needed,
+            ignition_time,
+        })
+    })
+    .into_iter()
+    .collect()
 }

@@ -21,7 +21,9 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use crate::ignition::Isentrope;
+use crate::ignition::{self, Isentrope, NeededRatio};
+use crate::reactor::{GasState, ReactorOptions};
+use crate::{Kinetics, KineticsError};
 
 /// Coefficients of the ignition integral, as the engine scenario's
 /// `[combustion.ignition]` block (`model = "arrhenius-integral"`) takes them.
@@ -378,6 +380,71 @@ pub fn evaluate(
         r.rms_time_error_deg = (sd / r.timing_targets as f64).sqrt();
     }
     r
+}
+
+impl Charge {
+    /// The charge of an intake state for the model: isentrope down to `V/V₀ = v_min` and the
+    /// concentrations of `fuel` and `o2` (species indices) at bottom dead centre.
+    pub fn new(kin: &Kinetics, intake: &GasState, fuel: &[usize], o2: usize, v_min: f64) -> Charge {
+        let mm = kin.molar_masses();
+        let y = &intake.mass_fractions;
+        let inv_m: f64 = y.iter().zip(mm).map(|(y, m)| y / m).sum();
+        let rho = intake.pressure / (freepiston_gas::R_U * intake.temperature * inv_m);
+        Charge {
+            isentrope: Isentrope::new(kin, y, intake.temperature, v_min, 400),
+            c_fuel0: fuel.iter().map(|&k| rho * y[k] / mm[k]).sum(),
+            c_o20: rho * y[o2] / mm[o2],
+        }
+    }
+}
+
+/// Ratios above the needed one (as factors) at which the fit takes ignition times.
+pub const TIMING_FACTORS: [f64; 2] = [1.1, 1.3];
+
+/// Kinetics targets for one intake state over frequencies [Hz]: the needed compression ratio
+/// at each (bisection to `tol`) and the ignition times at [`TIMING_FACTORS`] times it. Speeds
+/// run in parallel. Speeds where the bracket holds no needed ratio are left out.
+pub fn kinetics_targets(
+    kin: &Kinetics,
+    intake: &GasState,
+    charge: usize,
+    frequencies: &[f64],
+    bracket: (f64, f64),
+    tol: f64,
+    opts: &ReactorOptions,
+) -> Result<Vec<FitTarget>, KineticsError> {
+    let per_speed =
+        ignition::parallel_map(frequencies, |&f| -> Result<Vec<FitTarget>, KineticsError> {
+            let mut out = Vec::new();
+            if let NeededRatio::Found(r) =
+                ignition::needed_compression_ratio(kin, intake, f, bracket, tol, opts)?
+            {
+                out.push(FitTarget {
+                    charge,
+                    frequency: f,
+                    compression_ratio: r,
+                    ignition_time: None,
+                });
+                for fac in TIMING_FACTORS {
+                    let rr = r * fac;
+                    if let Some(t) = ignition::compression(kin, intake, f, rr, opts)?.ignition_time
+                    {
+                        out.push(FitTarget {
+                            charge,
+                            frequency: f,
+                            compression_ratio: rr,
+                            ignition_time: Some(t),
+                        });
+                    }
+                }
+            }
+            Ok(out)
+        });
+    let mut all = Vec::new();
+    for r in per_speed {
+        all.extend(r?);
+    }
+    Ok(all)
 }
 
 #[cfg(test)]

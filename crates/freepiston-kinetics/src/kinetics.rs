@@ -10,7 +10,8 @@
 //! ω_k   = Σ_j (ν''_kj − ν'_kj) q_j                                [mol/(m³ s)]
 //! ```
 //!
-//! The Jacobian `∂ω_i/∂C_k` is analytic (including the third-body and falloff dependence on
+//! With [`Workspace::clip_negative`], negative concentrations (integrator round-off) count as
+//! zero in the mass-action products (used for piston compressions). The Jacobian `∂ω_i/∂C_k` is analytic (including the third-body and falloff dependence on
 //! `[M]`; the Troe/SRI broadening factor's own dependence on `P_r` by a difference).
 
 use crate::mechanism::{Mechanism, Rate, ThirdBody};
@@ -24,8 +25,12 @@ struct Term {
     order: f64,
 }
 
+/// `c^o`; with `clip`, negative concentrations (round-off of the integrator, at the level of
+/// its absolute tolerance) count as 0: otherwise an even power of a slightly negative
+/// concentration consumes it further, which can run away in a cold, expanding charge.
 #[inline]
-fn pow_order(c: f64, o: f64) -> f64 {
+fn pow_order(c: f64, o: f64, clip: bool) -> f64 {
+    let c = if clip { c.max(0.0) } else { c };
     if o == 1.0 {
         c
     } else if o == 2.0 {
@@ -39,7 +44,10 @@ fn pow_order(c: f64, o: f64) -> f64 {
 
 /// `d(c^o)/dc`.
 #[inline]
-fn dpow_order(c: f64, o: f64) -> f64 {
+fn dpow_order(c: f64, o: f64, clip: bool) -> f64 {
+    if clip && c < 0.0 {
+        return 0.0;
+    }
     if o == 1.0 {
         1.0
     } else if o == 2.0 {
@@ -86,6 +94,8 @@ pub struct Workspace {
     /// Rates of progress [mol/(m³ s)].
     pub q: Vec<f64>,
     dq: Vec<(usize, f64)>,
+    /// Count negative concentrations as zero in the mass-action products.
+    pub clip_negative: bool,
 }
 
 impl Kinetics {
@@ -167,6 +177,7 @@ impl Kinetics {
             pr: vec![0.0; m],
             q: vec![0.0; m],
             dq: Vec::with_capacity(16),
+            clip_negative: false,
         }
     }
 
@@ -183,6 +194,7 @@ impl Kinetics {
         let ln_c0 = (P_REF / (R_U * t)).ln();
         wdot.iter_mut().for_each(|w| *w = 0.0);
         let g = &ws.thermo.g_rt;
+        let clip = ws.clip_negative;
         for (j, r) in self.reactions.iter().enumerate() {
             let mut mult = 1.0;
             let mut dkf_dm = 0.0;
@@ -208,7 +220,7 @@ impl Kinetics {
             };
             let mut pf = 1.0;
             for term in &r.fwd {
-                pf *= pow_order(c[term.k], term.order);
+                pf *= pow_order(c[term.k], term.order, clip);
             }
             let (pr, inv_kc) = if r.reversible {
                 let mut dg = 0.0;
@@ -219,7 +231,7 @@ impl Kinetics {
                 let inv_kc = (dg - r.dnu * ln_c0).exp();
                 let mut pr = 1.0;
                 for term in &r.rev {
-                    pr *= pow_order(c[term.k], term.order);
+                    pr *= pow_order(c[term.k], term.order, clip);
                 }
                 (pr, inv_kc)
             } else {
@@ -253,16 +265,17 @@ impl Kinetics {
         col0: usize,
     ) {
         let mut dq = std::mem::take(&mut ws.dq);
+        let clip = ws.clip_negative;
         for (j, r) in self.reactions.iter().enumerate() {
             dq.clear();
             let kf = ws.kf[j];
             let mult = ws.mult[j];
             // forward law
             for (s, term) in r.fwd.iter().enumerate() {
-                let mut d = dpow_order(c[term.k], term.order);
+                let mut d = dpow_order(c[term.k], term.order, clip);
                 for (u, other) in r.fwd.iter().enumerate() {
                     if u != s {
-                        d *= pow_order(c[other.k], other.order);
+                        d *= pow_order(c[other.k], other.order, clip);
                     }
                 }
                 dq.push((term.k, mult * kf * d));
@@ -270,10 +283,10 @@ impl Kinetics {
             if r.reversible {
                 let kr = kf * ws.inv_kc[j];
                 for (s, term) in r.rev.iter().enumerate() {
-                    let mut d = dpow_order(c[term.k], term.order);
+                    let mut d = dpow_order(c[term.k], term.order, clip);
                     for (u, other) in r.rev.iter().enumerate() {
                         if u != s {
-                            d *= pow_order(c[other.k], other.order);
+                            d *= pow_order(c[other.k], other.order, clip);
                         }
                     }
                     dq.push((term.k, -mult * kr * d));

@@ -15,6 +15,7 @@
 // Index loops mirror the equations (species i, k) in the numeric kernels.
 #![allow(clippy::needless_range_loop)]
 
+pub mod builtin;
 pub mod error;
 pub mod ignition;
 pub mod ignition_integral;

@@ -125,6 +125,9 @@ pub struct ReactorOptions {
     pub chemistry: bool,
     /// Record the trajectory (every accepted step).
     pub record: bool,
+    /// Count negative concentrations as zero in the rates (see [`crate::kinetics`]); the
+    /// piston compressions use it, the ignition-delay runs do not (as Cantera).
+    pub clip_negative: bool,
 }
 
 impl Default for ReactorOptions {
@@ -137,6 +140,7 @@ impl Default for ReactorOptions {
             h0: 1e-10,
             chemistry: true,
             record: false,
+            clip_negative: false,
         }
     }
 }
@@ -486,7 +490,11 @@ pub fn run(
         p0,
         chemistry: opts.chemistry,
         scratch: RefCell::new(Scratch {
-            ws: kin.workspace(),
+            ws: {
+                let mut ws = kin.workspace();
+                ws.clip_negative = opts.clip_negative;
+                ws
+            },
             c: vec![0.0; ns],
             wdot: vec![0.0; ns],
             dwdc: vec![0.0; ns * ns],
