@@ -555,7 +555,9 @@ pub struct CycleMetrics {
     pub x_bdc: f64,
     /// Trapped geometric compression ratio `V(x_exhaust)/V(x_TDC)` [-].
     pub compression_ratio_geometric: f64,
-    /// Compression ratio from pressure, `(p_c/p_trap)^(1/γ)` at ignition or TDC [-].
+    /// Compression ratio from pressure: `(p_c/p_trap)^(1/γ)` up to ignition (or TDC), carried
+    /// on to TDC with the geometric ratio `V_c/V_TDC`; it equals the geometric ratio without
+    /// leakage or heat loss [-].
     pub compression_ratio_actual: f64,
     /// Peak cylinder pressure [Pa].
     pub peak_pressure: f64,
@@ -935,8 +937,14 @@ pub fn analyse(
                 .eval(out.times[ic], &out.states[ic], &out.modes[ic], None)
                 .is_ok()
             {
+                // the effective ratio from the pressure rise up to the end of the unfired
+                // compression (ignition or TDC), carried on to TDC geometrically: equal to the
+                // geometric ratio without leakage or heat loss, lower with them
                 let pc = net.last_eval().chambers[ix::CYLINDER].pressure;
-                c.compression_ratio_actual = (pc / p_trap).powf(1.0 / g_trap);
+                let v_trap = m.cylinder_volume(s.cylinder.exhaust_port.open_position.si);
+                let v_c = m.cylinder_volume(out.states[ic][ob]);
+                c.compression_ratio_actual = (pc / p_trap).powf(1.0 / g_trap) / (v_trap / v_c)
+                    * c.compression_ratio_geometric;
             }
         }
         let d = |o: usize| yb[o] - ya[o];
