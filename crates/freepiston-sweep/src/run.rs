@@ -98,9 +98,14 @@ impl Reporter {
                 indicatif::ProgressDrawTarget::stderr(),
             );
             if let Ok(style) = indicatif::ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} cases ({per_sec}, ETA {eta}) {msg}",
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} cases ({rate}, ETA {eta}) {msg}",
             ) {
-                b.set_style(style);
+                b.set_style(style.with_key(
+                    "rate",
+                    |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                        let _ = write!(w, "{:.1} cases/s", s.per_sec());
+                    },
+                ));
             }
             b.enable_steady_tick(Duration::from_millis(200));
             b
@@ -150,7 +155,7 @@ impl Reporter {
 
     fn finish(&self) {
         if let Some(b) = &self.bar {
-            b.finish();
+            b.finish_and_clear();
         }
     }
 }
