@@ -18,6 +18,34 @@ pub enum Analyze {
     Fpc(FpcArgs),
     /// Pneumatic energy stored in a fixed-volume reservoir (Eq. 5) and the conversion efficiency (Eq. 24).
     Reservoir(ReservoirArgs),
+    /// Bore needed for a target power over speed and compression ratio (Aichlmayr's estimate, Tian et al. Fig. 3).
+    PerformanceMap(PerformanceMapArgs),
+}
+
+/// Arguments of `analyze performance-map`.
+#[derive(ClapArgs, Debug)]
+pub struct PerformanceMapArgs {
+    /// Target indicated power.
+    #[arg(long, default_value = "30 W")]
+    power: String,
+    /// Stroke-to-bore ratio S/B.
+    #[arg(long, default_value_t = 1.0)]
+    aspect_ratio: f64,
+    /// Indicated fuel-conversion efficiency.
+    #[arg(long, default_value_t = 0.244)]
+    eta_indicated: f64,
+    /// Compression ratios, comma-separated.
+    #[arg(long, default_value = "6,8,10,15,20")]
+    compression_ratios: String,
+    /// Lowest speed.
+    #[arg(long, default_value = "50 Hz")]
+    speed_min: String,
+    /// Highest speed.
+    #[arg(long, default_value = "1000 Hz")]
+    speed_max: String,
+    /// Output folder for performance_map.csv and .png/.svg.
+    #[arg(long)]
+    out: std::path::PathBuf,
 }
 
 /// Arguments of `analyze fpc`. Every quantity accepts units (`3548kPa`, `2903 K`).
@@ -273,5 +301,97 @@ pub fn run(a: Analyze) -> Result<(), Failure> {
     match a {
         Analyze::Fpc(a) => fpc(a),
         Analyze::Reservoir(a) => reservoir(a),
+        Analyze::PerformanceMap(a) => performance_map(a),
     }
+}
+
+/// Fig. 3 of Tian et al.: the bore that gives the target power at each speed, for several
+/// compression ratios, from the corrected performance estimate (models.md §1) with kerosene
+/// (F_S = 1/14.8, e_c = 43.1 MJ/kg), Φ = 1, η_m = 1 and Taylor's charging efficiency.
+fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
+    use freepiston_analysis::tian::{bore_for_power, PerformanceInputs};
+    use freepiston_report::{write_figure, Figure, Panel, Series, Table};
+    let power = q("power", &a.power, Dimension::POWER)?;
+    let f_lo = q("speed-min", &a.speed_min, Dimension::FREQUENCY)?;
+    let f_hi = q("speed-max", &a.speed_max, Dimension::FREQUENCY)?;
+    if !(power > 0.0 && f_lo > 0.0 && f_hi > f_lo) {
+        return Err(Failure::input(
+            "--power must be positive and --speed-min < --speed-max, both positive",
+        ));
+    }
+    if !(a.aspect_ratio > 0.0 && a.eta_indicated > 0.0 && a.eta_indicated <= 1.0) {
+        return Err(Failure::input(
+            "--aspect-ratio must be positive and --eta-indicated in (0, 1]",
+        ));
+    }
+    let mut rs = Vec::new();
+    for part in a.compression_ratios.split(',') {
+        let r: f64 = part.trim().parse().map_err(|_| {
+            Failure::input(format!(
+                "--compression-ratios: `{part}` is not a number (e.g. 6,8,10,15)"
+            ))
+        })?;
+        if r.is_nan() || r <= 1.0 {
+            return Err(Failure::input(format!(
+                "--compression-ratios: {r} must be greater than 1"
+            )));
+        }
+        rs.push(r);
+    }
+    let n = 60;
+    let speeds: Vec<f64> = (0..n)
+        .map(|i| f_lo * (f_hi / f_lo).powf(i as f64 / (n - 1) as f64))
+        .collect();
+    let mut table = Table::new();
+    table
+        .push("speed [Hz]", speeds.clone())
+        .map_err(Failure::run)?;
+    table
+        .push("speed [rpm]", speeds.iter().map(|f| f * 60.0).collect())
+        .map_err(Failure::run)?;
+    let mut panel = Panel::new("", "speed [Hz]", "bore for the target power [mm]");
+    panel.log_x = true;
+    panel.log_y = true;
+    for &r in &rs {
+        let mut base = PerformanceInputs::tian_design_point(r);
+        base.aspect_ratio = a.aspect_ratio;
+        base.eta_indicated = a.eta_indicated;
+        let bores: Vec<f64> = speeds
+            .iter()
+            .map(|&f| bore_for_power(power, f, r, &base))
+            .collect();
+        table
+            .push(format!("bore r={r} [m]"), bores.clone())
+            .map_err(Failure::run)?;
+        panel = panel.with_series(Series::new(
+            format!("r = {r}"),
+            speeds.clone(),
+            bores.iter().map(|b| b * 1e3).collect(),
+        ));
+    }
+    std::fs::create_dir_all(&a.out).map_err(Failure::run)?;
+    table
+        .write_csv(&a.out.join("performance_map.csv"))
+        .map_err(Failure::run)?;
+    write_figure(
+        &Figure::new(format!(
+            "Bore for {} W indicated, S/B = {}, eta_i = {} (cf. Tian et al. Fig. 3)",
+            power, a.aspect_ratio, a.eta_indicated
+        ))
+        .with_panel(panel),
+        &a.out.join("performance_map"),
+    )
+    .map_err(Failure::run)?;
+    let mut base = PerformanceInputs::tian_design_point(10.0);
+    base.aspect_ratio = a.aspect_ratio;
+    base.eta_indicated = a.eta_indicated;
+    println!(
+        "bore for {power} W at 333.3 Hz (20 000 rpm), r = 10: {:.2} mm (paper: about 7 mm)",
+        bore_for_power(power, 1e6 / 3000.0, 10.0, &base) * 1e3
+    );
+    println!(
+        "wrote {}/performance_map.csv, .png and .svg",
+        a.out.display()
+    );
+    Ok(())
 }

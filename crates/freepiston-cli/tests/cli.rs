@@ -334,3 +334,71 @@ fn analyze_refuses_a_unit_that_does_not_fit() {
         text(&o)
     );
 }
+
+#[test]
+fn performance_map_reproduces_the_7_mm_design_point() {
+    let dir = tmp("pmap");
+    let o = bin()
+        .args(["analyze", "performance-map", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    // models.md §1: 30 W at 20 000 rpm with r = 10 and η_i = 0.244 needs a 6.95 mm bore
+    assert!(text(&o).contains("6.95 mm"), "{}", text(&o));
+    let csv = std::fs::read_to_string(dir.join("performance_map.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("bore r=10 [m]"));
+    assert!(dir.join("performance_map.png").exists());
+}
+
+#[test]
+fn simulate_tian2009_reports_a_converged_300_hz_cycle() {
+    let dir = tmp("tian");
+    let o = bin()
+        .args(["simulate", "--preset", "tian2009", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for k in [
+        "frequency_hz",
+        "stroke",
+        "compression_ratio_actual",
+        "compression_ratio_geometric",
+        "indicated_work",
+        "indicated_power",
+        "indicated_efficiency",
+        "delivery_ratio",
+        "fuel_retention",
+        "simulated_time",
+        "wall_time",
+    ] {
+        assert!(s[k].as_f64().is_some_and(f64::is_finite), "{k}");
+    }
+    assert!(
+        s["air_power"]["tian"].as_f64().is_some()
+            && s["overall_efficiency"]["riofrio_eq5"].as_f64().is_some()
+    );
+    assert_eq!(s["converged"], true);
+    assert!(s["cycles"].as_u64().unwrap() > 5);
+    assert!((s["frequency_hz"].as_f64().unwrap() / 300.0 - 1.0).abs() < 0.05);
+    for f in [
+        "cycles.csv",
+        "timeseries.csv",
+        "pressure_cycle.png",
+        "pv_cylinder.svg",
+        "reed.png",
+        "cycles.png",
+        "piston.png",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    // no NaN among the values (a NaN would be written as an empty field)
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    assert!(csv
+        .lines()
+        .skip(1)
+        .all(|l| !l.contains(",,") && !l.ends_with(',')));
+}
