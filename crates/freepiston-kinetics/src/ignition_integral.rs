@@ -14,8 +14,8 @@
 //! ignite, where the model must give `RR(1/f) = RR_th` at `r*` over the cycle, and the
 //! ignition times at ratios above `r*`. The model is evaluated on the motored (frozen) charge:
 //! `T` from the isentrope, concentrations `[X] = [X]₀ V₀/V`. The objective is
-//! `Σ ln²(RR(1/f; r*)/RR_th) + Σ ((t_model − t_kin) f / 0.02)²` (a timing error of 2 % of a cycle,
-//! 7.2°, weighs as much as a factor e in the integral), minimised by Nelder–Mead over
+//! `Σ (ln(r_model/r*)/0.01)² + Σ ((t_model − t_kin) f / 0.02)²` (a 1 % error in the needed
+//! compression ratio weighs as much as a timing error of 2 % of a cycle, 7.2°), minimised by Nelder–Mead over
 //! `(ln C₁, C₂, n, a, b)` within `C₂ ∈ [−80 000, 0] K`, `n ∈ [−6, 6]`, `a, b ∈ [0, 3]`.
 
 use serde::{Deserialize, Serialize};
@@ -176,17 +176,48 @@ pub struct FitReport {
     pub objective: f64,
 }
 
+/// `ln(r_model/r*)`: Newton iterations in `ln r` on `ln RR(1/f; r) = ln RR_th` from `r*`
+/// (`ln RR` is smooth and monotone in `ln r`); `None` if the model cannot get there.
+fn ratio_error(c: &IgnitionIntegralCoefficients, ch: &Charge, f: f64, r_star: f64) -> Option<f64> {
+    let g = |lr: f64| (cycle_integral(c, ch, f, lr.exp()).0.max(1e-300) / c.threshold).ln();
+    let mut lr = r_star.ln();
+    for _ in 0..6 {
+        let g0 = g(lr);
+        if g0.abs() < 1e-6 {
+            break;
+        }
+        let h = 0.01;
+        let slope = (g(lr + h) - g0) / h;
+        if slope.is_nan() || slope <= 1e-6 {
+            return None;
+        }
+        let step = (-g0 / slope).clamp(-0.7, 0.7);
+        lr += step;
+        if !(0.05..=6.0).contains(&lr) {
+            return None;
+        }
+    }
+    Some(lr - r_star.ln())
+}
+
 fn objective(c: &IgnitionIntegralCoefficients, charges: &[Charge], targets: &[FitTarget]) -> f64 {
     let mut s = 0.0;
     for tg in targets {
         let ch = &charges[tg.charge];
-        let (total, cross) = cycle_integral(c, ch, tg.frequency, tg.compression_ratio);
         match tg.ignition_time {
             None => {
-                let l = (total.max(1e-300) / c.threshold).ln();
-                s += l * l;
+                // 1 % in the needed compression ratio weighs 1
+                let e = match ratio_error(c, ch, tg.frequency, tg.compression_ratio) {
+                    Some(e) => e / 0.01,
+                    None => {
+                        let total = cycle_integral(c, ch, tg.frequency, tg.compression_ratio).0;
+                        100.0 + (total.max(1e-300) / c.threshold).ln().abs()
+                    }
+                };
+                s += e * e;
             }
             Some(t_kin) => {
+                let (_, cross) = cycle_integral(c, ch, tg.frequency, tg.compression_ratio);
                 let t_model = cross.unwrap_or(1.0 / tg.frequency);
                 let e = (t_model - t_kin) * tg.frequency / 0.02;
                 s += e * e;
