@@ -219,7 +219,7 @@ fn medium(
 }
 
 /// Temperature at which `s(y, T, p) = s_target` (bisection; `s` rises with `T` at fixed `p`).
-fn isentropic_temperature(m: &dyn Medium, y: &[f64], s_target: f64, p: f64) -> f64 {
+pub fn isentropic_temperature(m: &dyn Medium, y: &[f64], s_target: f64, p: f64) -> f64 {
     let (mut lo, mut hi) = (20.0_f64, 6000.0_f64);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
@@ -233,6 +233,13 @@ fn isentropic_temperature(m: &dyn Medium, y: &[f64], s_target: f64, p: f64) -> f
         }
     }
     0.5 * (lo + hi)
+}
+
+/// Volume ratio `v1/v2` of an isentropic compression of the gas model from `(t1, p1)` to
+/// `p2`: the "actual" compression ratio that a measured pressure rise corresponds to.
+pub fn isentropic_volume_ratio(m: &dyn Medium, y: &[f64], t1: f64, p1: f64, p2: f64) -> f64 {
+    let t2 = isentropic_temperature(m, y, m.s(y, t1, p1), p2);
+    (t1 / p1) / (t2 / p2)
 }
 
 /// Expansion work per unit initial volume [J/m³] of a gas expanding adiabatically from

@@ -141,7 +141,7 @@ impl HcciModel {
         let afr_stoich = stoichiometric_air_fuel_ratio(&species, fuel, &air).map_err(err)?;
         let lhv_species = lower_heating_value(&species, fuel).map_err(err)?;
         let lhv = k.lhv.map_or(lhv_species, |q| q.si);
-        if !(lhv > 0.0) {
+        if lhv.is_nan() || lhv <= 0.0 {
             return Err(ScenarioError::invalid(
                 "carburettor.lhv",
                 lhv,
@@ -555,9 +555,9 @@ pub struct CycleMetrics {
     pub x_bdc: f64,
     /// Trapped geometric compression ratio `V(x_exhaust)/V(x_TDC)` [-].
     pub compression_ratio_geometric: f64,
-    /// Compression ratio from pressure: `(p_c/p_trap)^(1/γ)` up to ignition (or TDC), carried
-    /// on to TDC with the geometric ratio `V_c/V_TDC`; it equals the geometric ratio without
-    /// leakage or heat loss [-].
+    /// Compression ratio from pressure: the isentropic volume ratio of the pressure rise from
+    /// trapping up to ignition (or TDC), carried on to TDC with the geometric ratio
+    /// `V_c/V_TDC`; it equals the geometric ratio without leakage or heat loss [-].
     pub compression_ratio_actual: f64,
     /// Peak cylinder pressure [Pa].
     pub peak_pressure: f64,
@@ -928,10 +928,10 @@ pub fn analyse(
         };
         let ic = at(out, t_c);
         if net.eval(out.times[ia], ya, &out.modes[ia], None).is_ok() {
-            let (p_trap, g_trap) = {
+            let (p_trap, t_trap, y_trap) = {
                 let e = net.last_eval();
                 let ce = &e.chambers[ix::CYLINDER];
-                (ce.pressure, ce.props.cp / ce.props.cv)
+                (ce.pressure, ce.temperature, ce.y.clone())
             };
             if net
                 .eval(out.times[ic], &out.states[ic], &out.modes[ic], None)
@@ -943,8 +943,15 @@ pub fn analyse(
                 let pc = net.last_eval().chambers[ix::CYLINDER].pressure;
                 let v_trap = m.cylinder_volume(s.cylinder.exhaust_port.open_position.si);
                 let v_c = m.cylinder_volume(out.states[ic][ob]);
-                c.compression_ratio_actual = (pc / p_trap).powf(1.0 / g_trap) / (v_trap / v_c)
-                    * c.compression_ratio_geometric;
+                let effective = crate::fpc::isentropic_volume_ratio(
+                    m.cylinder_medium.as_ref(),
+                    &y_trap,
+                    t_trap,
+                    p_trap,
+                    pc,
+                );
+                c.compression_ratio_actual =
+                    effective / (v_trap / v_c) * c.compression_ratio_geometric;
             }
         }
         let d = |o: usize| yb[o] - ya[o];
@@ -1231,7 +1238,7 @@ pub fn summarize(run: &HcciRun, net: &Network) -> HcciSummary {
         for y in out
             .states
             .iter()
-            .step_by(((out.states.len() / 2000).max(1)).min(50))
+            .step_by((out.states.len() / 2000).clamp(1, 50))
         {
             let e1 = net.stored_energy(y);
             let be = net.boundary_energy(y);

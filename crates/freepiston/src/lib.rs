@@ -6,6 +6,7 @@
 //! - [`scenario`]: TOML design files with units, validation and presets;
 //! - [`fpc`]: the Riofrio–Barth free piston compressor;
 //! - [`hcci`]: the Tian et al. miniature HCCI free-piston engine compressor;
+//! - [`motored`]: a motored engine for leakage studies (Tian et al. Figs 4–5);
 //! - [`timeseries`]: named output columns;
 //! - [`evaluate`]: any scenario to a flat map of metrics (for sweeps and optimisers).
 //!
@@ -17,6 +18,7 @@ pub mod error;
 pub mod evaluate;
 pub mod fpc;
 pub mod hcci;
+pub mod motored;
 pub mod network;
 pub mod scenario;
 pub mod solver;

@@ -13,6 +13,48 @@ pub struct Body {
     pub x0: f64,
     /// Initial velocity [m/s].
     pub v0: f64,
+    /// A prescribed motion (a motored engine), or `None` for a free body.
+    pub motion: Option<Motion>,
+}
+
+/// A prescribed motion: the body follows it whatever the forces, and the work the drive must
+/// supply is booked in the energy audit (as an input across the boundary).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Motion {
+    /// `x(t) = centre − amplitude cos(2π f t + phase)`: a sinusoid starting (phase 0) at
+    /// `centre − amplitude`.
+    Sinusoid {
+        /// Mean position [m].
+        centre: f64,
+        /// Half the stroke [m].
+        amplitude: f64,
+        /// Frequency [Hz].
+        frequency: f64,
+        /// Phase [rad].
+        phase: f64,
+    },
+}
+
+impl Motion {
+    /// Position [m], velocity [m/s] and acceleration [m/s²] at time `t` [s].
+    pub fn at(&self, t: f64) -> (f64, f64, f64) {
+        match *self {
+            Motion::Sinusoid {
+                centre,
+                amplitude,
+                frequency,
+                phase,
+            } => {
+                let w = 2.0 * std::f64::consts::PI * frequency;
+                let th = w * t + phase;
+                (
+                    centre - amplitude * th.cos(),
+                    amplitude * w * th.sin(),
+                    amplitude * w * w * th.cos(),
+                )
+            }
+        }
+    }
 }
 
 impl Body {
@@ -31,7 +73,25 @@ impl Body {
                 return Err(ParameterError::new(&el, p, v, "it must be finite"));
             }
         }
-        Ok(Self { name, mass, x0, v0 })
+        Ok(Self {
+            name,
+            mass,
+            x0,
+            v0,
+            motion: None,
+        })
+    }
+
+    /// A body that follows a prescribed motion from `t = 0`.
+    pub fn driven(
+        name: impl Into<String>,
+        mass: f64,
+        motion: Motion,
+    ) -> Result<Self, ParameterError> {
+        let (x0, v0, _) = motion.at(0.0);
+        let mut b = Self::new(name, mass, x0, v0)?;
+        b.motion = Some(motion);
+        Ok(b)
     }
 }
 

@@ -29,7 +29,7 @@ use freepiston_gas::{Props, SpeciesSet};
 
 use crate::error::SimError;
 
-pub use body::{Body, EndStop, StopSide};
+pub use body::{Body, EndStop, Motion, StopSide};
 pub use chamber::{Boundary, Chamber, GasState, Kinematics, PortState, Ports, VolumeLaw};
 pub use combustion::{Ignition, IgnitionIntegral, Wiebe, WiebeCombustion};
 pub use flow::{CheckValve, FlowElement, IsentropicOrifice};
@@ -147,7 +147,8 @@ pub struct Layout {
     /// Offset of each chamber's first species mass (its `U` and then its fresh-charge mass
     /// follow the species masses).
     pub chamber: Vec<usize>,
-    /// Offset of each body's position (velocity follows).
+    /// Offset of each body's position (velocity follows, then the work of its drive, zero for
+    /// a free body).
     pub body: Vec<usize>,
     /// Offset of each flow connector's accumulators (mass, energy).
     pub flow: Vec<usize>,
@@ -420,7 +421,7 @@ impl Network {
         }
         for _ in &self.bodies {
             l.body.push(off);
-            off += 2;
+            off += 3;
         }
         for _ in &self.flows {
             l.flow.push(off);
@@ -517,6 +518,7 @@ impl Network {
         for b in &self.bodies {
             n.push(format!("body.{}.position", b.name));
             n.push(format!("body.{}.velocity", b.name));
+            n.push(format!("body.{}.drive_work", b.name));
         }
         for f in &self.flows {
             n.push(format!("flow.{}.mass", f.name));
@@ -600,7 +602,8 @@ impl Network {
         let force = self.scratch.borrow().force.clone();
         for (s, stop) in self.stops.iter().enumerate() {
             let b = stop.body;
-            if (y[l.body[b]] - stop.position).abs() <= 1e-12 * (1.0 + stop.position.abs())
+            if self.bodies[b].motion.is_none()
+                && (y[l.body[b]] - stop.position).abs() <= 1e-12 * (1.0 + stop.position.abs())
                 && self.bodies[b].v0 == 0.0
                 && force[b] * stop.side.away() <= LATCH_EPS
             {
@@ -874,7 +877,13 @@ impl Network {
         }
         for (b, body) in self.bodies.iter().enumerate() {
             let o = l.body[b];
-            if modes.latched[b].is_some() {
+            if let Some(m) = body.motion {
+                // follow the prescribed motion; the drive supplies m a − F
+                let (_, _, acc) = m.at(t);
+                dy[o] = e.v[b];
+                dy[o + 1] = acc;
+                dy[o + 2] = (body.mass * acc - e.force[b]) * e.v[b];
+            } else if modes.latched[b].is_some() {
                 dy[o] = 0.0;
                 dy[o + 1] = 0.0;
             } else {
@@ -1167,6 +1176,9 @@ impl Network {
                 be.face_work += y[l.face[j] + q];
             }
         }
+        for &o in &l.body {
+            be.face_work += y[o + 2];
+        }
         for (k, fc) in self.forces.iter().enumerate() {
             if fc.element.potential(0.0).is_none() {
                 be.dissipated -= y[l.force[k]];
@@ -1252,7 +1264,8 @@ impl EnergyParts {
 pub struct BoundaryEnergy {
     /// Enthalpy that flowed in from boundaries (net).
     pub flow_in: f64,
-    /// Work done on the bodies by boundary pressures (the atmosphere on the piston's back).
+    /// Work done on the bodies by boundary pressures (the atmosphere on the piston's back) and
+    /// by the drives of bodies with a prescribed motion.
     pub face_work: f64,
     /// Energy dissipated by friction, net of the work of other non-conservative forces such as
     /// the gas force on a reed (positive for a loss).

@@ -460,7 +460,7 @@ impl HcciScenario {
             frac("piston.restitution", e)?;
         }
         if let Some(c) = p.viscous_friction {
-            if !(c.si >= 0.0) {
+            if c.si.is_nan() || c.si < 0.0 {
                 return Err(ScenarioError::invalid(
                     "piston.viscous_friction",
                     c.si,
@@ -533,7 +533,7 @@ impl HcciScenario {
         }
         let cc = &self.crankcase;
         let vcc_min = cc.volume_at_head.si - self.engine_area() * travel;
-        if !(vcc_min > 0.0) {
+        if vcc_min.is_nan() || vcc_min <= 0.0 {
             return Err(ScenarioError::invalid(
                 "crankcase.volume_at_head",
                 format!("{:.4} cm^3", cc.volume_at_head.si * 1e6),
@@ -588,7 +588,7 @@ impl HcciScenario {
                 "must be greater than zero",
             ));
         }
-        if !(ig.c2 <= 0.0) {
+        if ig.c2.is_nan() || ig.c2 > 0.0 {
             return Err(ScenarioError::invalid(
                 "combustion.ignition.c2",
                 ig.c2,
@@ -601,7 +601,7 @@ impl HcciScenario {
             self.combustion.burn.duration.si,
             "s",
         )?;
-        if !(self.spring.stiffness.si >= 0.0) {
+        if self.spring.stiffness.si.is_nan() || self.spring.stiffness.si < 0.0 {
             return Err(ScenarioError::invalid(
                 "spring.stiffness",
                 self.spring.stiffness.si,

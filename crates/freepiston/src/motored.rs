@@ -1,0 +1,321 @@
+//! A motored engine: the piston follows a prescribed sinusoidal motion at a given speed, the
+//! charge leaks through the piston–cylinder gap and loses heat to the walls, and a port near
+//! bottom dead centre refills the cylinder from the atmosphere every cycle. This is the set-up
+//! of Tian et al.'s leakage validation (an AP Hornet .09 motored at 4900 rpm, their Fig. 4) and
+//! of their actual-versus-geometric compression ratio over speed (Fig. 5).
+
+use std::sync::Arc;
+
+use freepiston_gas::{dry_air_mole_fractions, IdealGasMixture, Medium, SpeciesSet};
+use serde::Serialize;
+
+use crate::error::{positive, within, SimError};
+use crate::network::*;
+use crate::solver::{run, SolverOptions};
+
+/// A motored engine.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MotoredEngine {
+    /// Bore [m].
+    pub bore: f64,
+    /// Stroke [m].
+    pub stroke: f64,
+    /// Geometric compression ratio `(V_c + V_d)/V_c` [-].
+    pub compression_ratio: f64,
+    /// Speed [Hz] (one cycle per revolution).
+    pub speed: f64,
+    /// Radial clearance at TDC [m].
+    pub gap_tdc: f64,
+    /// Radial clearance at BDC [m].
+    pub gap_bdc: f64,
+    /// Sealing length [m].
+    pub land_length: f64,
+    /// Oil-sealing parameter [-].
+    pub oil_sealing: f64,
+    /// Wall temperature [K].
+    pub wall_temperature: f64,
+    /// Annand heat transfer on (else adiabatic).
+    pub heat_transfer: bool,
+    /// Ambient pressure [Pa].
+    pub ambient_pressure: f64,
+    /// Ambient temperature [K].
+    pub ambient_temperature: f64,
+    /// Cycles to run (the last one is reported).
+    pub cycles: usize,
+}
+
+impl MotoredEngine {
+    /// Check the parameters.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let el = "motored engine";
+        for (p, v) in [
+            ("bore", self.bore),
+            ("stroke", self.stroke),
+            ("speed", self.speed),
+            ("land_length", self.land_length),
+            ("wall_temperature", self.wall_temperature),
+            ("ambient_pressure", self.ambient_pressure),
+            ("ambient_temperature", self.ambient_temperature),
+        ] {
+            positive(el, p, v)?;
+        }
+        within(el, "compression_ratio", self.compression_ratio, 1.01, 100.0)?;
+        within(el, "gap_tdc", self.gap_tdc, 0.0, 1e-3)?;
+        within(el, "gap_bdc", self.gap_bdc, 0.0, 1e-3)?;
+        within(el, "oil_sealing", self.oil_sealing, 0.0, 1.0)?;
+        Ok(())
+    }
+}
+
+/// The last cycle of a motored run.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct MotoredCycle {
+    /// Crank angle from TDC [deg], one value per recorded step.
+    pub crank_angle: Vec<f64>,
+    /// Cylinder pressure [Pa].
+    pub pressure: Vec<f64>,
+    /// Cylinder volume [m³].
+    pub volume: Vec<f64>,
+    /// Peak pressure [Pa].
+    pub peak_pressure: f64,
+    /// Pressure when the port closes [Pa].
+    pub trapped_pressure: f64,
+    /// Trapped geometric compression ratio `V(port closing)/V_c` [-].
+    pub compression_ratio_geometric: f64,
+    /// Actual compression ratio: the volume ratio of the isentrope (of the gas model) that
+    /// rises from the trapped to the peak pressure [-].
+    pub compression_ratio_actual: f64,
+    /// Mass leaked per cycle as a fraction of the trapped mass [-].
+    pub leaked_fraction: f64,
+    /// Relative energy balance residual of the run.
+    pub energy_balance_residual: f64,
+}
+
+/// Run a motored engine and return its last cycle.
+pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
+    e.validate()?;
+    let set = SpeciesSet::builtin().subset(&["N2", "O2", "AR", "CO2"])?;
+    let air = set.mass_fractions_from_moles(&dry_air_mole_fractions())?;
+    let gas: Arc<dyn Medium> = Arc::new(IdealGasMixture::new(set.clone()));
+    let area = std::f64::consts::FRAC_PI_4 * e.bore * e.bore;
+    let v_c = area * e.stroke / (e.compression_ratio - 1.0);
+    let mut net = Network::new(set);
+    let motion = Motion::Sinusoid {
+        centre: 0.5 * e.stroke,
+        amplitude: 0.5 * e.stroke,
+        frequency: e.speed,
+        phase: std::f64::consts::PI,
+    };
+    let piston = net.add_body(Body::driven("piston", 1e-3, motion)?);
+    let atm_state = GasState {
+        pressure: e.ambient_pressure,
+        temperature: e.ambient_temperature,
+        mass_fractions: air.clone(),
+    };
+    let cyl = net.add_chamber(Chamber::new(
+        "cylinder",
+        gas.clone(),
+        VolumeLaw {
+            v0: v_c,
+            terms: vec![(piston, area)],
+        },
+        atm_state.clone(),
+    )?);
+    let atm = net.add_boundary(Boundary::new("crankcase", gas, atm_state, vec![])?);
+    // a port over the last 10 % of the stroke refills the cylinder every cycle
+    let port_edge = 0.9 * e.stroke;
+    net.add_flow(
+        "port",
+        cyl,
+        atm,
+        UncoveredPort::new(
+            "port",
+            piston,
+            port_edge,
+            std::f64::consts::PI * e.bore / 2.0,
+            0.1 * e.stroke,
+            0.7,
+        )?,
+    );
+    if e.gap_tdc > 0.0 || e.gap_bdc > 0.0 {
+        net.add_flow(
+            "leakage",
+            cyl,
+            atm,
+            GapLeakage::new(
+                "leakage",
+                piston,
+                e.bore,
+                e.land_length,
+                e.gap_tdc,
+                e.gap_bdc,
+                e.stroke,
+                e.oil_sealing,
+                e.wall_temperature,
+                1.0,
+            )?,
+        );
+    }
+    if e.heat_transfer {
+        net.add_heat(
+            "annand",
+            0,
+            AnnandHeatTransfer {
+                bore: e.bore,
+                a: 0.49,
+                b: 0.7,
+                c_burning: 0.0,
+                c_other: 0.0,
+                wall_temperature: e.wall_temperature,
+                mean_piston_speed: 2.0 * e.stroke * e.speed,
+                prandtl: 0.7,
+            },
+        );
+    }
+    net.finalize()?;
+    let period = 1.0 / e.speed;
+    let cycles = e.cycles.max(2);
+    let out = run(
+        &net,
+        &SolverOptions {
+            t_end: cycles as f64 * period,
+            rtol: 1e-8,
+            h0: period * 1e-6,
+            ..Default::default()
+        },
+    )?;
+    if let Some(err) = out.failure {
+        return Err(err);
+    }
+    let t0 = (cycles - 1) as f64 * period;
+    let l = net.layout();
+    let mut c = MotoredCycle {
+        compression_ratio_geometric: (v_c + area * port_edge) / v_c,
+        ..Default::default()
+    };
+    let mut trapped_mass = 0.0;
+    let mut t_trap = 0.0;
+    let mut v_trap = 0.0;
+    let mut v_peak = v_c;
+    let mut y_trap: Vec<f64> = Vec::new();
+    let leak = net.flows.iter().position(|f| f.name == "leakage");
+    let (mut leak0, mut leak1) = (0.0, 0.0);
+    for (i, y) in out.states.iter().enumerate() {
+        let t = out.times[i];
+        if t < t0 - 1e-12 {
+            continue;
+        }
+        net.eval(t, y, &out.modes[i], None)?;
+        let ev = net.last_eval();
+        let ch = &ev.chambers[0];
+        let theta = ((t - t0) / period * 360.0 + 180.0) % 360.0;
+        c.crank_angle.push(theta);
+        c.pressure.push(ch.pressure);
+        c.volume.push(ch.volume);
+        if ch.pressure > c.peak_pressure {
+            c.peak_pressure = ch.pressure;
+            v_peak = ch.volume;
+        }
+        // the port closes on the way up at x = port_edge (the first step past it is taken as
+        // the trapped state, and the ratio is carried back to the edge geometrically; likewise
+        // the step nearest TDC is carried on to the clearance volume)
+        if c.trapped_pressure == 0.0 && ev.v[0] < 0.0 && ev.x[0] < port_edge {
+            c.trapped_pressure = ch.pressure;
+            trapped_mass = ch.mass;
+            t_trap = ch.temperature;
+            v_trap = ch.volume;
+            y_trap = ch.y.clone();
+            if let Some(f) = leak {
+                leak0 = y[l.flow[f]];
+            }
+        }
+        if let Some(f) = leak {
+            leak1 = y[l.flow[f]];
+        }
+    }
+    if c.trapped_pressure > 0.0 {
+        c.compression_ratio_actual = crate::fpc::isentropic_volume_ratio(
+            net.chambers[0].medium.as_ref(),
+            &y_trap,
+            t_trap,
+            c.trapped_pressure,
+            c.peak_pressure,
+        ) * (v_c + area * port_edge)
+            / v_trap
+            * v_peak
+            / v_c;
+        c.leaked_fraction = (leak1 - leak0) / trapped_mass;
+    }
+    let y0 = &out.states[0];
+    let (_, yl) = out.last();
+    let e0 = net.stored_energy(y0);
+    let e1 = net.stored_energy(yl);
+    let be = net.boundary_energy(yl);
+    let res = e1.total() - e0.total() - be.net_input();
+    let scale =
+        (e1.internal - e0.internal).abs() + (e1.kinetic - e0.kinetic).abs() + be.magnitude();
+    c.energy_balance_residual = res.abs() / scale.max(1e-300);
+    Ok(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn engine() -> MotoredEngine {
+        MotoredEngine {
+            bore: 7e-3,
+            stroke: 7e-3,
+            compression_ratio: 15.0,
+            speed: 20_000.0 / 60.0,
+            gap_tdc: 0.0,
+            gap_bdc: 0.0,
+            land_length: 4e-3,
+            oil_sealing: 0.0,
+            wall_temperature: 400.0,
+            heat_transfer: false,
+            ambient_pressure: 101_325.0,
+            ambient_temperature: 298.15,
+            cycles: 3,
+        }
+    }
+
+    /// Sealed and adiabatic, the motored compression is isentropic: the actual compression
+    /// ratio inferred from the pressure rise equals the trapped geometric one. The peak is
+    /// sampled at the integration steps around TDC, where dp/dt = 0, so the error is second
+    /// order in the step; 1e-3 is ample. The energy audit (the drive's work as an input)
+    /// closes to the tolerance.
+    #[test]
+    fn sealed_adiabatic_motoring_reaches_the_geometric_ratio() {
+        let c = motored_cycle(&engine()).unwrap();
+        let rel = c.compression_ratio_actual / c.compression_ratio_geometric - 1.0;
+        assert!(
+            rel.abs() < 1e-3,
+            "{} vs {}",
+            c.compression_ratio_actual,
+            c.compression_ratio_geometric
+        );
+        assert!(c.leaked_fraction.abs() < 1e-12);
+        assert!(
+            c.energy_balance_residual < 1e-6,
+            "{}",
+            c.energy_balance_residual
+        );
+    }
+
+    /// Leakage lowers the actual ratio, and more so at low speed (more time to leak per cycle)
+    /// — the trend of Tian et al.'s Fig. 5.
+    #[test]
+    fn leakage_lowers_the_actual_ratio_more_at_low_speed() {
+        let mut e = engine();
+        e.gap_tdc = 5e-6;
+        e.gap_bdc = 5e-6;
+        e.speed = 5000.0 / 60.0;
+        let slow = motored_cycle(&e).unwrap();
+        e.speed = 40_000.0 / 60.0;
+        let fast = motored_cycle(&e).unwrap();
+        assert!(slow.compression_ratio_actual < fast.compression_ratio_actual);
+        assert!(slow.leaked_fraction > fast.leaked_fraction && fast.leaked_fraction > 0.0);
+        assert!(fast.compression_ratio_actual < fast.compression_ratio_geometric);
+    }
+}
