@@ -55,8 +55,8 @@ pub struct PaperFigure {
     pub make: fn(&Context<'_>) -> Result<Made, Failure>,
 }
 
-/// The figures `freepiston figures` regenerates, in order. Add Tian et al. (2009) Figs 3, 5,
-/// 12 and 15 here once the HCCI engine exists.
+/// The figures `freepiston figures` regenerates, in order. Tian et al. (2009) Fig. 12 (the
+/// speed map) is still to come.
 pub const FIGURES: &[PaperFigure] = &[
     PaperFigure {
         id: "riofrio-barth-fig3",
@@ -77,7 +77,218 @@ pub const FIGURES: &[PaperFigure] = &[
         caption: "P-V curve of the combustion chamber of the prototype, with the adiabat",
         make: rb_fig11,
     },
+    PaperFigure {
+        id: "tian-fig3",
+        paper: "Tian et al. 2009, Fig. 3",
+        caption: "Speed, compression ratio and bore for 30 W (aspect ratio 1)",
+        make: tian_fig3,
+    },
+    PaperFigure {
+        id: "tian-fig5",
+        paper: "Tian et al. 2009, Fig. 5",
+        caption: "Actual against geometric compression ratio over speed, motored, with leakage",
+        make: tian_fig5,
+    },
+    PaperFigure {
+        id: "tian-fig15",
+        paper: "Tian et al. 2009, Fig. 15",
+        caption: "Pressure trace of one cycle at 300 Hz (the tian2009 preset's converged cycle)",
+        make: tian_fig15,
+    },
 ];
+
+/// Tian Fig. 3 from the corrected Aichlmayr estimate (models.md §1).
+fn tian_fig3(cx: &Context<'_>) -> Result<Made, Failure> {
+    use freepiston_analysis::tian::{bore_for_power, PerformanceInputs};
+    let id = "tian-fig3";
+    let speeds: Vec<f64> = (0..60)
+        .map(|i| 50.0 * (20.0f64).powf(i as f64 / 59.0))
+        .collect();
+    let mut panel = Panel::new("", "speed [Hz]", "bore for 30 W [mm]");
+    panel.log_x = true;
+    panel.log_y = true;
+    for r in [6.0, 8.0, 10.0, 15.0, 20.0] {
+        let base = PerformanceInputs::tian_design_point(r);
+        let b: Vec<f64> = speeds
+            .iter()
+            .map(|&f| bore_for_power(30.0, f, r, &base) * 1e3)
+            .collect();
+        panel = panel.with_series(Series::new(format!("r = {r}"), speeds.clone(), b));
+    }
+    let files = write_figure(
+        &Figure::new("Tian et al. Fig. 3: bore for 30 W over speed and compression ratio")
+            .with_panel(panel),
+        &cx.out.join(id),
+    )
+    .map_err(run_err)?;
+    let b7 = bore_for_power(
+        30.0,
+        1e6 / 3000.0,
+        10.0,
+        &PerformanceInputs::tian_design_point(10.0),
+    ) * 1e3;
+    let section = format!(
+        "The corrected performance estimate (`(π/4)^(1/3)`, models.md §1) with kerosene, Φ = 1, \
+         η_fc,i = 0.244, η_m = 1 and Taylor's charging efficiency.\n\n\
+         | quantity | paper | freepiston |\n|---|---|---|\n\
+         | bore for 30 W at 20 000 rpm, r = 10 | about 7 mm | {b7:.2} mm |\n"
+    );
+    Ok(Made { files, section })
+}
+
+/// Tian Fig. 5 from the motored engine (prescribed sinusoidal piston motion, leakage, Annand).
+fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
+    use freepiston::motored::{motored_cycle, MotoredEngine};
+    let id = "tian-fig5";
+    let rpm: Vec<f64> = (0..8).map(|i| 5000.0 + 5000.0 * i as f64).collect();
+    let mut panel = Panel::new("", "speed [rpm]", "compression ratio [-]");
+    let mut rows = Vec::new();
+    let mut geometric = 0.0;
+    for (label, gap) in [("gap 3 um", 3e-6), ("gap 5 um", 5e-6), ("gap 8 um", 8e-6)] {
+        let mut actual = Vec::new();
+        for &n in &rpm {
+            let e = MotoredEngine {
+                bore: 7e-3,
+                stroke: 7e-3,
+                compression_ratio: 15.0,
+                speed: n / 60.0,
+                gap_tdc: gap,
+                gap_bdc: gap,
+                land_length: 4e-3,
+                oil_sealing: 0.0,
+                wall_temperature: 400.0,
+                heat_transfer: true,
+                ambient_pressure: 101_325.0,
+                ambient_temperature: 298.15,
+                cycles: 3,
+            };
+            let c = motored_cycle(&e).map_err(run_err)?;
+            geometric = c.compression_ratio_geometric;
+            actual.push(c.compression_ratio_actual);
+            rows.push(vec![
+                label.to_string(),
+                format!("{n}"),
+                format!("{}", c.compression_ratio_geometric),
+                format!("{}", c.compression_ratio_actual),
+                format!("{}", c.leaked_fraction),
+            ]);
+        }
+        panel = panel.with_series(Series::new(format!("actual, {label}"), rpm.clone(), actual));
+    }
+    panel = panel.with_hline(geometric, "geometric (trapped)");
+    let mut files = write_figure(
+        &Figure::new(
+            "Tian et al. Fig. 5: actual against geometric compression ratio, motored 7 mm engine",
+        )
+        .with_panel(panel),
+        &cx.out.join(id),
+    )
+    .map_err(run_err)?;
+    let csv = cx.out.join(format!("{id}.csv"));
+    write_csv_rows(
+        &csv,
+        &[
+            "case".into(),
+            "speed [rpm]".into(),
+            "compression_ratio_geometric [-]".into(),
+            "compression_ratio_actual [-]".into(),
+            "leaked_fraction [-]".into(),
+        ],
+        &rows,
+    )
+    .map_err(run_err)?;
+    files.push(csv);
+    let section = "A motored 7 mm bore, 7 mm stroke engine (geometric ratio 15 with the piston at TDC; \
+        trapped when a port over the last 10 % of the stroke closes), with Annand heat transfer and \
+        the gap leakage of models.md §2. The paper's trend holds: the actual ratio falls below the \
+        geometric one, more at low speed (more time per cycle to leak and lose heat). The paper \
+        gives no numbers for this figure.\n"
+        .to_string();
+    Ok(Made { files, section })
+}
+
+/// Tian Fig. 15: the tian2009 preset's converged cycle.
+fn tian_fig15(cx: &Context<'_>) -> Result<Made, Failure> {
+    let id = "tian-fig15";
+    let text = freepiston::scenario::presets::find("tian2009")
+        .map_err(Failure::input)?
+        .toml;
+    let Scenario::Hcci(s) = Scenario::from_toml(text).map_err(Failure::input)? else {
+        return Err(Failure::run("tian2009 is not an HCCI scenario"));
+    };
+    let run = freepiston::hcci::simulate(&s).map_err(Failure::input)?;
+    let net = run.model.network().map_err(run_err)?;
+    let sm = freepiston::hcci::summarize(&run, &net);
+    let c = run
+        .cycles
+        .iter()
+        .find(|c| c.cycle == sm.reported_cycle)
+        .ok_or_else(|| Failure::run("the run has no complete cycle"))?;
+    let i0 = run
+        .output
+        .times
+        .iter()
+        .position(|&t| t >= c.t_start)
+        .unwrap_or(0);
+    let i1 = run
+        .output
+        .times
+        .iter()
+        .rposition(|&t| t <= c.t_end)
+        .unwrap_or(i0);
+    let mut t = Vec::new();
+    let mut p = [Vec::new(), Vec::new(), Vec::new()];
+    for i in i0..=i1 {
+        if net
+            .eval(
+                run.output.times[i],
+                &run.output.states[i],
+                &run.output.modes[i],
+                None,
+            )
+            .is_ok()
+        {
+            let e = net.last_eval();
+            t.push((run.output.times[i] - c.t_start) * 1e3);
+            for (k, pk) in p.iter_mut().enumerate() {
+                pk.push(e.chambers[k].pressure * 1e-3);
+            }
+        }
+    }
+    let mut panel = Panel::new("", "time from trapping [ms]", "pressure [kPa]");
+    panel.log_y = true;
+    for (k, label) in ["combustion chamber", "crankcase", "compressor"]
+        .iter()
+        .enumerate()
+    {
+        panel = panel.with_series(Series::new(*label, t.clone(), p[k].clone()));
+    }
+    let files = write_figure(
+        &Figure::new(format!(
+            "Tian et al. Fig. 15: one converged cycle at {:.0} Hz",
+            c.frequency_hz
+        ))
+        .with_panel(panel),
+        &cx.out.join(id),
+    )
+    .map_err(run_err)?;
+    let section = format!(
+        "The `tian2009` preset from its start to its limit cycle (cycle {}).\n\n\
+         | quantity | paper | freepiston |\n|---|---|---|\n\
+         | frequency | 300 Hz | {:.1} Hz |\n\
+         | indicated power | 30 W | {:.1} W |\n\
+         | indicated efficiency | 24.4 % | {:.1} % |\n\
+         | overall efficiency (Tian's stored energy) | 5.9 % | {:.2} % |\n\n\
+         The differences are explained in docs/presets/tian2009.md (placeholder ignition coefficients \
+         make the charge ignite ~180 µs before TDC).\n",
+        c.cycle,
+        c.frequency_hz,
+        c.indicated_power,
+        c.indicated_efficiency * 100.0,
+        c.overall_efficiency_tian * 100.0
+    );
+    Ok(Made { files, section })
+}
 
 /// The free piston compressor of a scenario, if it is one.
 #[allow(unreachable_patterns)] // more machine kinds are coming
