@@ -55,8 +55,7 @@ pub struct PaperFigure {
     pub make: fn(&Context<'_>) -> Result<Made, Failure>,
 }
 
-/// The figures `freepiston figures` regenerates, in order. Tian et al. (2009) Fig. 12 (the
-/// speed map) is still to come.
+/// The figures `freepiston figures` regenerates, in order.
 pub const FIGURES: &[PaperFigure] = &[
     PaperFigure {
         id: "riofrio-barth-fig3",
@@ -88,6 +87,12 @@ pub const FIGURES: &[PaperFigure] = &[
         paper: "Tian et al. 2009, Fig. 5",
         caption: "Actual against geometric compression ratio over speed, motored, with leakage",
         make: tian_fig5,
+    },
+    PaperFigure {
+        id: "tian-fig12",
+        paper: "Tian et al. 2009, Fig. 12",
+        caption: "Power density and efficiency over speed (the free engine's speed set by its piston mass)",
+        make: tian_fig12,
     },
     PaperFigure {
         id: "tian-fig15",
@@ -203,6 +208,79 @@ fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
         the gap leakage of models.md §2. The paper's trend holds: the actual ratio falls below the \
         geometric one, more at low speed (more time per cycle to leak and lose heat). The paper \
         gives no numbers for this figure.\n"
+        .to_string();
+    Ok(Made { files, section })
+}
+
+/// Tian Fig. 12, for the free-piston engine: its speed is emergent, so the speed is varied
+/// through the piston mass (3–9 g) of the `tian2009` preset, and each converged limit cycle gives
+/// the indicated power density (per cm³ swept) and the indicated and overall efficiencies.
+fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
+    let id = "tian-fig12";
+    let base = freepiston::scenario::presets::find("tian2009")
+        .map_err(Failure::input)?
+        .toml;
+    let mut rows = Vec::new();
+    let (mut f, mut dens, mut eta_i, mut eta_o) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for grams in [3.0, 4.0, 5.0, 6.0, 7.0, 9.0] {
+        let text =
+            freepiston::evaluate::set_field(base, "piston.mass", toml::Value::Float(grams * 1e-3))
+                .map_err(Failure::input)?;
+        let sc = Scenario::from_toml(&text).map_err(Failure::input)?;
+        let e = freepiston::evaluate::evaluate(&sc).map_err(Failure::input)?;
+        let g = |k: &str| e.metrics.get(k).copied().unwrap_or(f64::NAN);
+        let converged = g("converged") == 1.0;
+        let swept = std::f64::consts::FRAC_PI_4 * 7e-3 * 7e-3 * g("stroke");
+        rows.push(vec![
+            format!("{grams}"),
+            format!("{}", g("frequency_hz")),
+            format!("{}", g("indicated_power")),
+            format!("{}", g("indicated_power") / (swept * 1e6)),
+            format!("{}", g("indicated_efficiency")),
+            format!("{}", g("overall_efficiency.tian")),
+            converged.to_string(),
+        ]);
+        if converged && g("frequency_hz") > 0.0 {
+            f.push(g("frequency_hz") * 60.0);
+            dens.push(g("indicated_power") / (swept * 1e6));
+            eta_i.push(g("indicated_efficiency") * 100.0);
+            eta_o.push(g("overall_efficiency.tian") * 100.0);
+        }
+    }
+    let fig = Figure::new(
+        "Tian et al. Fig. 12 (free-piston form): power density and efficiency over speed",
+    )
+    .with_panel(
+        Panel::new("", "speed [rpm]", "indicated power density [W/cm^3]")
+            .with_series(Series::points("", f.clone(), dens)),
+    )
+    .with_panel(
+        Panel::new("", "speed [rpm]", "efficiency [%]")
+            .with_series(Series::points("indicated", f.clone(), eta_i))
+            .with_series(Series::points("overall (Tian)", f, eta_o)),
+    );
+    let mut files = write_figure(&fig, &cx.out.join(id)).map_err(run_err)?;
+    let csv = cx.out.join(format!("{id}.csv"));
+    write_csv_rows(
+        &csv,
+        &[
+            "piston mass [g]".into(),
+            "frequency [Hz]".into(),
+            "indicated_power [W]".into(),
+            "power_density [W/cm^3]".into(),
+            "indicated_efficiency [-]".into(),
+            "overall_efficiency_tian [-]".into(),
+            "converged".into(),
+        ],
+        &rows,
+    )
+    .map_err(run_err)?;
+    files.push(csv);
+    let section = "The paper's Fig. 12 combines its leakage, kinetics and reed results over the speed \
+        of a crank-like engine and finds the optimum between 20 000 and 40 000 rpm. In the free-piston \
+        engine the speed is emergent, so here it is varied through the piston mass of the `tian2009` \
+        preset (3–9 g) and each point is a converged limit cycle of the full model (designs that do \
+        not converge are listed in the CSV and left out of the plot).\n"
         .to_string();
     Ok(Made { files, section })
 }
