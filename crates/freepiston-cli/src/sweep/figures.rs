@@ -872,10 +872,6 @@ pub fn run(a: FiguresArgs) -> Result<(), Failure> {
         ));
         all.extend(made.files);
     }
-    md.push_str(
-        "## Still to come\n\nTian, Kittelson & Durfee (2009) Figs 3, 5, 12 and 15, once the HCCI \
-         free-piston engine (kind `hcci-free-piston-engine`, preset `tian2009`) exists.\n",
-    );
     let p = out.join("figures.md");
     std::fs::write(&p, md)
         .map_err(|e| Failure::run(format!("cannot write {}: {e}", p.display())))?;
