@@ -193,7 +193,7 @@ pub struct FpcRun {
     pub failure: Option<SimError>,
 }
 
-fn medium(
+pub(crate) fn medium(
     model: GasModel,
     set: &SpeciesSet,
     gamma: Option<f64>,
@@ -502,16 +502,7 @@ impl FpcModel {
             atm_state.clone(),
             vec![(piston, self.a_c - self.a_e)],
         )?);
-        let valve = |name: &str, v: &Valve| {
-            CheckValve::new(
-                name,
-                v.area.si,
-                v.discharge_coefficient,
-                v.cracking_pressure.map_or(0.0, |q| q.si),
-                v.opening_range.map_or(1e3, |q| q.si),
-                0.0,
-            )
-        };
+        let valve = |name: &str, v: &Valve| v.check_valve(name);
         if s.combustion.intake_valve.enabled {
             net.add_flow(
                 "intake",

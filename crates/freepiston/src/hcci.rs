@@ -14,13 +14,13 @@ use std::time::Instant;
 use freepiston_analysis::riofrio_barth as rb;
 use freepiston_gas::{
     dry_air_mole_fractions, lower_heating_value, parse_composition, reaction_mass_coefficients,
-    stoichiometric_air_fuel_ratio, IdealGasMixture, Medium, PerfectGas, SpeciesSet,
+    stoichiometric_air_fuel_ratio, IdealGasMixture, Medium, SpeciesSet,
 };
 use serde::Serialize;
 
 use crate::error::SimError;
 use crate::network::*;
-use crate::scenario::fpc::{GasModel, ReservoirModel, Valve};
+use crate::scenario::fpc::ReservoirModel;
 use crate::scenario::hcci::HeatModel;
 use crate::scenario::quantity::Auto;
 use crate::scenario::{HcciScenario, ScenarioError};
@@ -83,33 +83,6 @@ pub struct HcciModel {
     pub scenario: HcciScenario,
 }
 
-fn gas(
-    model: GasModel,
-    set: &SpeciesSet,
-    y: &[f64],
-    t: f64,
-    path: &str,
-) -> Result<Arc<dyn Medium>, ScenarioError> {
-    Ok(match model {
-        GasModel::Nasa7 => Arc::new(IdealGasMixture::new(set.clone())),
-        GasModel::Perfect => Arc::new(
-            PerfectGas::fitted(set.clone(), y, t)
-                .map_err(|e| ScenarioError::invalid(path, "perfect", e.to_string()))?,
-        ),
-    })
-}
-
-fn valve(name: &str, v: &Valve) -> Result<CheckValve, SimError> {
-    Ok(CheckValve::new(
-        name,
-        v.area.si,
-        v.discharge_coefficient,
-        v.cracking_pressure.map_or(0.0, |q| q.si),
-        v.opening_range.map_or(1e3, |q| q.si),
-        0.0,
-    )?)
-}
-
 impl HcciModel {
     /// Derive the model from a scenario.
     pub fn new(s: &HcciScenario) -> Result<Self, ScenarioError> {
@@ -152,9 +125,25 @@ impl HcciModel {
         let mut charge: Vec<f64> = air.iter().map(|a| a / (1.0 + far)).collect();
         charge[fuel] += far / (1.0 + far);
         let t_amb = s.ambient.temperature.si;
-        let cylinder_medium = gas(s.cylinder.gas, &species, &charge, t_amb, "cylinder.gas")?;
+        let cylinder_medium = crate::fpc::medium(
+            s.cylinder.gas,
+            &species,
+            None,
+            None,
+            &charge,
+            t_amb,
+            "cylinder.gas",
+        )?;
         let charge_medium: Arc<dyn Medium> = Arc::new(IdealGasMixture::new(species.clone()));
-        let air_medium = gas(s.compressor.gas, &species, &air, t_amb, "compressor.gas")?;
+        let air_medium = crate::fpc::medium(
+            s.compressor.gas,
+            &species,
+            None,
+            None,
+            &air,
+            t_amb,
+            "compressor.gas",
+        )?;
         let a_e = s.engine_area();
         let a_c = std::f64::consts::FRAC_PI_4 * s.compressor.bore.si.powi(2);
         Ok(Self {
@@ -344,13 +333,13 @@ impl HcciModel {
             "inlet",
             atm,
             comp,
-            valve("inlet", &s.compressor.inlet_valve)?,
+            s.compressor.inlet_valve.check_valve("inlet")?,
         );
         net.add_flow(
             "delivery",
             comp,
             res,
-            valve("delivery", &s.compressor.delivery_valve)?,
+            s.compressor.delivery_valve.check_valve("delivery")?,
         );
         let t_wall = s.cylinder.wall_temperature.map_or(450.0, |q| q.si);
         if let Some(l) = s.cylinder.leakage.as_ref().filter(|l| l.enabled) {

@@ -48,6 +48,19 @@ pub fn nozzle_flow(cda: f64, up: &PortState, p_dn: f64) -> f64 {
     }
 }
 
+/// Nozzle flow through `cda` [m²] in whichever direction the pressures drive it, positive from
+/// `a` to `b` [kg/s]; the shared law of every reversible opening (orifices, ports, reeds).
+#[inline]
+pub fn reversible_flow(cda: f64, a: &PortState, b: &PortState) -> f64 {
+    if cda <= 0.0 {
+        0.0
+    } else if a.p >= b.p {
+        nozzle_flow(cda, a, b.p)
+    } else {
+        -nozzle_flow(cda, b, a.p)
+    }
+}
+
 /// A fixed, reversible compressible orifice with discharge coefficient `Cd` and area `A`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IsentropicOrifice {
@@ -78,12 +91,7 @@ impl IsentropicOrifice {
 
 impl FlowElement for IsentropicOrifice {
     fn mass_flow(&self, a: &PortState, b: &PortState, _k: &Kinematics) -> f64 {
-        let cda = self.area * self.discharge_coefficient;
-        if a.p >= b.p {
-            nozzle_flow(cda, a, b.p)
-        } else {
-            -nozzle_flow(cda, b, a.p)
-        }
+        reversible_flow(self.area * self.discharge_coefficient, a, b)
     }
     fn effective_area(&self, _a: &PortState, _b: &PortState, _k: &Kinematics) -> f64 {
         self.area * self.discharge_coefficient

@@ -9,7 +9,7 @@
 use crate::error::{positive, within, ParameterError};
 
 use super::chamber::{Kinematics, PortState};
-use super::flow::{nozzle_flow, FlowElement};
+use super::flow::{reversible_flow, FlowElement};
 
 /// A piston-uncovered port.
 #[derive(Clone, Debug, PartialEq)]
@@ -72,14 +72,7 @@ impl UncoveredPort {
 
 impl FlowElement for UncoveredPort {
     fn mass_flow(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64 {
-        let cda = self.effective_area(a, b, k);
-        if cda <= 0.0 {
-            0.0
-        } else if a.p >= b.p {
-            nozzle_flow(cda, a, b.p)
-        } else {
-            -nozzle_flow(cda, b, a.p)
-        }
+        reversible_flow(self.effective_area(a, b, k), a, b)
     }
     fn effective_area(&self, _a: &PortState, _b: &PortState, k: &Kinematics) -> f64 {
         self.discharge_coefficient * self.area(k.x[self.body])

@@ -12,7 +12,7 @@
 use crate::error::{non_negative, positive, within, ParameterError};
 
 use super::chamber::{Kinematics, PortState, Ports};
-use super::flow::{nozzle_flow, FlowElement};
+use super::flow::{reversible_flow, FlowElement};
 use super::force::ForceElement;
 use super::Node;
 
@@ -180,14 +180,7 @@ impl ReedFlow {
 
 impl FlowElement for ReedFlow {
     fn mass_flow(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64 {
-        let cda = self.area_at(k.x[self.body]);
-        if cda <= 0.0 {
-            0.0
-        } else if a.p >= b.p {
-            nozzle_flow(cda, a, b.p)
-        } else {
-            -nozzle_flow(cda, b, a.p)
-        }
+        reversible_flow(self.area_at(k.x[self.body]), a, b)
     }
     fn effective_area(&self, _a: &PortState, _b: &PortState, k: &Kinematics) -> f64 {
         self.area_at(k.x[self.body])

@@ -424,6 +424,21 @@ fn area_of(
 }
 
 impl Valve {
+    /// The check valve this describes (the opening range defaults to 1 kPa).
+    pub fn check_valve(
+        &self,
+        name: &str,
+    ) -> Result<crate::network::CheckValve, crate::error::ParameterError> {
+        crate::network::CheckValve::new(
+            name,
+            self.area.si,
+            self.discharge_coefficient,
+            self.cracking_pressure.map_or(0.0, |q| q.si),
+            self.opening_range.map_or(1e3, |q| q.si),
+            0.0,
+        )
+    }
+
     fn validate(&self, path: &str) -> Result<(), ScenarioError> {
         pos_q(&format!("{path}.area"), self.area)?;
         let cd = self.discharge_coefficient;
