@@ -20,6 +20,53 @@ pub enum Analyze {
     Reservoir(ReservoirArgs),
     /// Bore needed for a target power over speed and compression ratio (Aichlmayr's estimate, Tian et al. Fig. 3).
     PerformanceMap(PerformanceMapArgs),
+    /// A motored engine with gap leakage: actual against geometric compression ratio over speed
+    /// (Tian et al. Fig. 5) and the pressure trace at one speed (Fig. 4, e.g. the AP Hornet .09).
+    Leakage(LeakageArgs),
+}
+
+/// Arguments of `analyze leakage`. The defaults are the AP Hornet .09 of Tian et al. Fig. 4.
+#[derive(ClapArgs, Debug)]
+pub struct LeakageArgs {
+    /// Bore.
+    #[arg(long, default_value = "12.5 mm")]
+    bore: String,
+    /// Stroke.
+    #[arg(long, default_value = "12 mm")]
+    stroke: String,
+    /// Geometric compression ratio.
+    #[arg(long, default_value_t = 12.0)]
+    compression_ratio: f64,
+    /// Radial clearance at TDC.
+    #[arg(long, default_value = "5 um")]
+    gap: String,
+    /// Radial clearance at BDC (taper) [default: = --gap].
+    #[arg(long)]
+    gap_bdc: Option<String>,
+    /// Sealing length of the land.
+    #[arg(long, default_value = "5 mm")]
+    land: String,
+    /// Oil-sealing parameter φ (0 dry, 1 sealed).
+    #[arg(long, default_value_t = 0.0)]
+    oil_sealing: f64,
+    /// Wall temperature.
+    #[arg(long, default_value = "350 K")]
+    wall_temperature: String,
+    /// Speed of the pressure trace.
+    #[arg(long, default_value = "4900 rpm")]
+    speed: String,
+    /// Lowest speed of the sweep.
+    #[arg(long, default_value = "2000 rpm")]
+    speed_min: String,
+    /// Highest speed of the sweep.
+    #[arg(long, default_value = "40000 rpm")]
+    speed_max: String,
+    /// Leave out heat transfer (Annand is on by default).
+    #[arg(long)]
+    adiabatic: bool,
+    /// Output folder.
+    #[arg(long)]
+    out: std::path::PathBuf,
 }
 
 /// Arguments of `analyze performance-map`.
@@ -302,6 +349,7 @@ pub fn run(a: Analyze) -> Result<(), Failure> {
         Analyze::Fpc(a) => fpc(a),
         Analyze::Reservoir(a) => reservoir(a),
         Analyze::PerformanceMap(a) => performance_map(a),
+        Analyze::Leakage(a) => leakage(a),
     }
 }
 
@@ -391,6 +439,138 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
     );
     println!(
         "wrote {}/performance_map.csv, .png and .svg",
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// Tian et al. Figs 4 and 5 from the motored engine of `freepiston::motored`.
+fn leakage(a: LeakageArgs) -> Result<(), Failure> {
+    use freepiston::motored::{motored_cycle, MotoredEngine};
+    use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, Table};
+    use Dimension as D;
+    let gap = q("gap", &a.gap, D::LENGTH)?;
+    let engine = |speed: f64, gap: f64, gap_bdc: f64| -> Result<MotoredEngine, Failure> {
+        Ok(MotoredEngine {
+            bore: q("bore", &a.bore, D::LENGTH)?,
+            stroke: q("stroke", &a.stroke, D::LENGTH)?,
+            compression_ratio: a.compression_ratio,
+            speed,
+            gap_tdc: gap,
+            gap_bdc,
+            land_length: q("land", &a.land, D::LENGTH)?,
+            oil_sealing: a.oil_sealing,
+            wall_temperature: q("wall-temperature", &a.wall_temperature, D::TEMPERATURE)?,
+            heat_transfer: !a.adiabatic,
+            ambient_pressure: 101_325.0,
+            ambient_temperature: 298.15,
+            cycles: 3,
+        })
+    };
+    let gap_bdc = match &a.gap_bdc {
+        Some(g) => q("gap-bdc", g, D::LENGTH)?,
+        None => gap,
+    };
+    let bad = |e: freepiston::SimError| match e {
+        freepiston::SimError::Parameter(p) => {
+            Failure::input(format!("--{}: {p}", p.parameter.replace('_', "-")))
+        }
+        other => Failure::run(other),
+    };
+    std::fs::create_dir_all(&a.out).map_err(Failure::run)?;
+    // Fig. 4: one trace with the leakage model and one sealed
+    let speed = q("speed", &a.speed, D::FREQUENCY)?;
+    let with = motored_cycle(&engine(speed, gap, gap_bdc)?).map_err(bad)?;
+    let sealed = motored_cycle(&engine(speed, 0.0, 0.0)?).map_err(bad)?;
+    let mut t = Table::new();
+    t.push("crank_angle [deg]", with.crank_angle.clone())
+        .map_err(Failure::run)?;
+    t.push("pressure_with_leakage [Pa]", with.pressure.clone())
+        .map_err(Failure::run)?;
+    t.push("volume [m^3]", with.volume.clone())
+        .map_err(Failure::run)?;
+    t.write_csv(&a.out.join("leakage_trace.csv"))
+        .map_err(Failure::run)?;
+    let fig = Figure::new(format!(
+        "Motored pressure, bore {}, {:.0} rpm (cf. Tian et al. Fig. 4)",
+        a.bore,
+        speed * 60.0
+    ))
+    .with_panel(
+        Panel::new("", "crank angle from TDC [deg]", "cylinder pressure [kPa]")
+            .with_series(Series::new(
+                "with leakage",
+                with.crank_angle.clone(),
+                with.pressure.iter().map(|p| p * 1e-3).collect(),
+            ))
+            .with_series(Series::dashed(
+                "sealed",
+                sealed.crank_angle.clone(),
+                sealed.pressure.iter().map(|p| p * 1e-3).collect(),
+            )),
+    );
+    write_figure(&fig, &a.out.join("leakage_trace")).map_err(Failure::run)?;
+    // Fig. 5: actual against geometric compression ratio over speed
+    let lo = q("speed-min", &a.speed_min, D::FREQUENCY)?;
+    let hi = q("speed-max", &a.speed_max, D::FREQUENCY)?;
+    if !(lo > 0.0 && hi > lo) {
+        return Err(Failure::input(
+            "--speed-min must be positive and below --speed-max",
+        ));
+    }
+    let n = 12;
+    let mut rows = Vec::new();
+    let (mut rpm, mut act) = (Vec::new(), Vec::new());
+    let mut geo = 0.0;
+    for i in 0..n {
+        let f = lo * (hi / lo).powf(i as f64 / (n - 1) as f64);
+        let c = motored_cycle(&engine(f, gap, gap_bdc)?).map_err(bad)?;
+        geo = c.compression_ratio_geometric;
+        rpm.push(f * 60.0);
+        act.push(c.compression_ratio_actual);
+        rows.push(vec![
+            format!("{}", f * 60.0),
+            format!("{}", c.compression_ratio_geometric),
+            format!("{}", c.compression_ratio_actual),
+            format!("{}", c.leaked_fraction),
+            format!("{}", c.peak_pressure),
+        ]);
+    }
+    write_csv_rows(
+        &a.out.join("leakage_speed.csv"),
+        &[
+            "speed [rpm]".into(),
+            "compression_ratio_geometric [-]".into(),
+            "compression_ratio_actual [-]".into(),
+            "leaked_fraction [-]".into(),
+            "peak_pressure [Pa]".into(),
+        ],
+        &rows,
+    )
+    .map_err(Failure::run)?;
+    let mut panel = Panel::new("", "speed [rpm]", "compression ratio [-]")
+        .with_series(Series::new("actual", rpm, act))
+        .with_hline(geo, "geometric (trapped)");
+    panel.log_x = true;
+    write_figure(
+        &Figure::new(
+            "Actual against geometric compression ratio, motored (cf. Tian et al. Fig. 5)",
+        )
+        .with_panel(panel),
+        &a.out.join("leakage_speed"),
+    )
+    .map_err(Failure::run)?;
+    println!(
+        "at {:.0} rpm: peak {:.0} kPa with leakage, {:.0} kPa sealed; actual compression ratio {:.2} of {:.2} geometric; {:.2} % of the charge leaks per cycle",
+        speed * 60.0,
+        with.peak_pressure * 1e-3,
+        sealed.peak_pressure * 1e-3,
+        with.compression_ratio_actual,
+        with.compression_ratio_geometric,
+        with.leaked_fraction * 100.0
+    );
+    println!(
+        "wrote {}/leakage_trace.csv/.png/.svg and leakage_speed.csv/.png/.svg",
         a.out.display()
     );
     Ok(())

@@ -402,3 +402,46 @@ fn simulate_tian2009_reports_a_converged_300_hz_cycle() {
         .skip(1)
         .all(|l| !l.contains(",,") && !l.ends_with(',')));
 }
+
+#[test]
+fn analyze_leakage_writes_the_trace_and_the_speed_sweep() {
+    let dir = tmp("leak");
+    let o = bin()
+        .args(["analyze", "leakage", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("4900 rpm"), "{}", text(&o));
+    for f in [
+        "leakage_trace.csv",
+        "leakage_trace.png",
+        "leakage_speed.csv",
+        "leakage_speed.svg",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    // leakage lowers the actual ratio below the geometric one, more at low speed
+    let csv = std::fs::read_to_string(dir.join("leakage_speed.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let (first, last) = (&rows[0], &rows[rows.len() - 1]);
+    assert!(
+        first[2] < last[2] && last[2] < last[1],
+        "{first:?} {last:?}"
+    );
+    let o = bin()
+        .args(["analyze", "leakage", "--gap", "3 kPa", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("--gap") && text(&o).contains("expected a length"),
+        "{}",
+        text(&o)
+    );
+}

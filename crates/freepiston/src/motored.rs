@@ -70,7 +70,7 @@ impl MotoredEngine {
 /// The last cycle of a motored run.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct MotoredCycle {
-    /// Crank angle from TDC [deg], one value per recorded step.
+    /// Crank angle from TDC [deg], −180 (BDC) to 180, one value per recorded step.
     pub crank_angle: Vec<f64>,
     /// Cylinder pressure [Pa].
     pub pressure: Vec<f64>,
@@ -208,7 +208,7 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
         net.eval(t, y, &out.modes[i], None)?;
         let ev = net.last_eval();
         let ch = &ev.chambers[0];
-        let theta = ((t - t0) / period * 360.0 + 180.0) % 360.0;
+        let theta = (t - t0) / period * 360.0 - 180.0;
         c.crank_angle.push(theta);
         c.pressure.push(ch.pressure);
         c.volume.push(ch.volume);
