@@ -526,20 +526,9 @@ impl FpcModel {
                 temperature: reservoir.1,
                 mass_fractions: self.air.clone(),
             };
-            let res = match s.reservoir.model {
-                ReservoirModel::Held => net.add_boundary(Boundary::new(
-                    "reservoir",
-                    self.air_medium.clone(),
-                    res_state,
-                    vec![],
-                )?),
-                ReservoirModel::Finite => net.add_chamber(Chamber::new(
-                    "reservoir",
-                    self.air_medium.clone(),
-                    VolumeLaw::fixed(s.reservoir.volume.map_or(0.0, |q| q.si)),
-                    res_state,
-                )?),
-            };
+            let volume = (s.reservoir.model == ReservoirModel::Finite)
+                .then(|| s.reservoir.volume.map_or(0.0, |q| q.si));
+            let res = net.add_reservoir("reservoir", self.air_medium.clone(), res_state, volume)?;
             if s.compressor.inlet_valve.enabled {
                 net.add_flow(
                     "inlet",

@@ -285,6 +285,21 @@ impl Network {
         self.boundaries.push(b);
         Node::Boundary(self.boundaries.len() - 1)
     }
+    /// Add a reservoir: a boundary held at `state` when `volume` is `None`, else a chamber of
+    /// that fixed volume [m³] starting at `state`.
+    pub fn add_reservoir(
+        &mut self,
+        name: &str,
+        medium: std::sync::Arc<dyn freepiston_gas::Medium>,
+        state: GasState,
+        volume: Option<f64>,
+    ) -> Result<Node, crate::error::ParameterError> {
+        Ok(match volume {
+            None => self.add_boundary(Boundary::new(name, medium, state, vec![])?),
+            Some(v) => self.add_chamber(Chamber::new(name, medium, VolumeLaw::fixed(v), state)?),
+        })
+    }
+
     /// Add a body, returning its index.
     pub fn add_body(&mut self, b: Body) -> usize {
         self.bodies.push(b);
