@@ -370,11 +370,12 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path) {
         f("mass_balance_residual")
     );
     println!(
-        "  {:.1} ms simulated in {:.2} s ({:.0} cycles/s, {} steps)",
+        "  {:.1} ms simulated in {:.2} s ({:.0} cycles/s, {} steps, {} right-hand-side evaluations)",
         f("simulated_time") * 1e3,
         f("wall_time"),
         f("cycles_per_second"),
-        s["steps"]
+        s["steps"],
+        s["rhs_evaluations"]
     );
     println!(
         "  wrote {}/summary.json, {}timeseries.csv (last cycles) and plots (PNG + SVG)",

@@ -8,31 +8,46 @@ use freepiston::hcci::simulate;
 use freepiston::scenario::presets;
 use freepiston::Scenario;
 
+/// Engine cycles per second of one scenario (the fastest of several runs: this machine's timing
+/// noise only ever adds time), printed with the machine-independent work per cycle.
+fn throughput(label: &str, s: &freepiston::scenario::HcciScenario) {
+    let probe = simulate(s).expect("run");
+    let cycles = probe.cycles.len();
+    let per_run = (0..7)
+        .map(|_| {
+            let t0 = std::time::Instant::now();
+            std::hint::black_box(simulate(s).expect("run"));
+            t0.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min);
+    let per_cycle = |n: usize| n as f64 / cycles as f64;
+    println!(
+        "{label}: {cycles} cycles, {:.0} steps/cycle ({:.0} rejected), {:.0} RHS evaluations/cycle ({:.2} us each with the solver's share), {:.1} ms per run = {:.0} engine cycles per second (goal 3000)",
+        per_cycle(probe.steps),
+        per_cycle(probe.rejected_steps),
+        per_cycle(probe.rhs_evaluations),
+        per_run / probe.rhs_evaluations as f64 * 1e6,
+        per_run * 1e3,
+        cycles as f64 / per_run
+    );
+}
+
 fn tian2009(c: &mut Criterion) {
     let Scenario::Hcci(s) = presets::load("tian2009").expect("preset") else {
         panic!("tian2009 is an HCCI scenario");
     };
-    let probe = simulate(&s).expect("run");
-    let cycles = probe.cycles.len();
-    let steps = probe.steps;
     let mut g = c.benchmark_group("tian2009");
     g.sample_size(10);
     g.bench_function("start to limit cycle", |b| {
         b.iter(|| std::hint::black_box(simulate(&s).expect("run").cycles.len()))
     });
     g.finish();
-    let t0 = std::time::Instant::now();
-    let n = 5;
-    for _ in 0..n {
-        std::hint::black_box(simulate(&s).expect("run"));
-    }
-    let per_run = t0.elapsed().as_secs_f64() / n as f64;
-    println!(
-        "tian2009: {cycles} cycles, {steps} steps ({:.0} steps/cycle) in {:.1} ms per run = {:.0} engine cycles per second (goal 3000)",
-        steps as f64 / cycles as f64,
-        per_run * 1e3,
-        cycles as f64 / per_run
-    );
+    throughput("tian2009", &s);
+    // the same engine with the nozzle laws' linear branch widened to 0.995 (the faster end of
+    // the accepted range; docs/performance.md gives its effect on the results)
+    let mut wide = s.clone();
+    wide.simulation.laminar_pressure_ratio = 0.995;
+    throughput("tian2009, laminar_pressure_ratio 0.995", &wide);
 }
 
 criterion_group!(benches, tian2009);

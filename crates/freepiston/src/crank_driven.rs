@@ -255,7 +255,7 @@ pub fn simulate_crank(s: &HcciScenario, d: &CrankDrive) -> Result<CrankRun, Cran
         out.states.extend(more.states.into_iter().skip(1));
         out.modes.extend(more.modes.into_iter().skip(1));
         out.events.extend(more.events);
-        out.stats.steps += more.stats.steps;
+        out.stats.add(&more.stats);
         out.failure = more.failure;
     }
 }

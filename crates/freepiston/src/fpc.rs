@@ -615,6 +615,7 @@ impl FpcModel {
             name: "stroke-end".into(),
             body: piston,
         });
+        net.set_laminar_ratio(s.simulation.laminar_pressure_ratio);
         net.finalize()?;
         Ok(net)
     }

@@ -487,6 +487,7 @@ impl HcciModel {
             name: "turn".into(),
             body: piston,
         });
+        net.set_laminar_ratio(s.simulation.laminar_pressure_ratio);
         net.finalize()?;
         Ok(net)
     }
@@ -645,6 +646,10 @@ pub struct HcciRun {
     pub simulated_time: f64,
     /// Integration steps.
     pub steps: usize,
+    /// Steps rejected by the integrator's error test.
+    pub rejected_steps: usize,
+    /// Right-hand-side evaluations (the machine-independent measure of the work).
+    pub rhs_evaluations: usize,
 }
 
 /// Run an engine scenario from its documented initial state to its limit cycle.
@@ -685,6 +690,8 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         wall_time: 0.0,
         simulated_time: 0.0,
         steps: 0,
+        rejected_steps: 0,
+        rhs_evaluations: 0,
     };
     loop {
         let t_end = (t0 + seg).min(t_max);
@@ -715,8 +722,7 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
                 acc.states.extend(out.states.into_iter().skip(1));
                 acc.modes.extend(out.modes.into_iter().skip(1));
                 acc.events.extend(out.events);
-                acc.stats.steps += out.stats.steps;
-                acc.stats.events += out.stats.events;
+                acc.stats.add(&out.stats);
                 acc.failure = out.failure;
                 acc.stop_reason = out.stop_reason;
                 acc
@@ -800,6 +806,8 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
     if let Some(o) = total {
         result.simulated_time = o.times.last().copied().unwrap_or(0.0);
         result.steps = o.stats.steps;
+        result.rejected_steps = o.stats.rejected_steps;
+        result.rhs_evaluations = o.stats.rhs_evaluations;
         result.output = o;
     }
     result.wall_time = start.elapsed().as_secs_f64();
@@ -1149,6 +1157,10 @@ pub struct HcciSummary {
     pub cycles_per_second: f64,
     /// Integration steps.
     pub steps: usize,
+    /// Steps rejected by the integrator's error test.
+    pub rejected_steps: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: usize,
     /// The solver failure, if any.
     pub failure: Option<String>,
 }
@@ -1180,6 +1192,8 @@ pub fn summarize(run: &HcciRun, net: &Network) -> HcciSummary {
         simulated_time: run.simulated_time,
         wall_time: run.wall_time,
         steps: run.steps,
+        rejected_steps: run.rejected_steps,
+        rhs_evaluations: run.rhs_evaluations,
         failure: run.failure.as_ref().map(|e| e.to_string()),
         ..Default::default()
     };

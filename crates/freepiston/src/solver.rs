@@ -86,8 +86,22 @@ pub enum StopReason {
 pub struct SolverStats {
     /// Accepted steps.
     pub steps: usize,
+    /// Steps rejected by the error test (each cost as much as an accepted one).
+    pub rejected_steps: usize,
+    /// Right-hand-side evaluations: the machine-independent measure of the work done.
+    pub rhs_evaluations: usize,
     /// Events handled.
     pub events: usize,
+}
+
+impl SolverStats {
+    /// Add another segment's statistics.
+    pub fn add(&mut self, o: &SolverStats) {
+        self.steps += o.steps;
+        self.rejected_steps += o.rejected_steps;
+        self.rhs_evaluations += o.rhs_evaluations;
+        self.events += o.events;
+    }
 }
 
 /// Everything a run produced, including a partial run that failed.
@@ -180,6 +194,7 @@ pub fn run_from(
     };
     let modes = RefCell::new(modes0);
     let rhs_error: RefCell<Option<SimError>> = RefCell::new(None);
+    let rhs_count = std::cell::Cell::new(0usize);
     let nroots = net.n_roots().max(1);
     let y_init = y0.clone();
     let start = Instant::now();
@@ -190,6 +205,7 @@ pub fn run_from(
         .rtol(opts.rtol)
         .atol(atol)
         .rhs(|x: &[f64], _p: &[f64], t: f64, dy: &mut [f64]| {
+            rhs_count.set(rhs_count.get() + 1);
             if let Some(e) = net.rhs(t, x, &modes.borrow(), dy) {
                 *rhs_error.borrow_mut() = Some(e);
             }
@@ -358,6 +374,9 @@ pub fn run_from(
         }
     }
     out.wall_time = start.elapsed().as_secs_f64();
+    out.stats.rejected_steps = solver.get_statistics().number_of_error_test_failures;
+    // the integrator's evaluations plus the driver's own (one after each event)
+    out.stats.rhs_evaluations = rhs_count.get() + out.stats.events;
     Ok(out)
 }
 

@@ -86,6 +86,72 @@ fn tian2009_converges_to_a_300_hz_limit_cycle_whose_audit_closes() {
     assert!(sm.x_tdc > 0.0, "{}", sm.x_tdc);
     // frequency is emergent: far above the spring-mass value √(k/m)/2π = 95.5 Hz
     assert!(sm.frequency_hz > 2.5 * 95.5);
+    // the work is counted: tsit5 evaluates the right-hand side 6 times per accepted step
+    // (first-same-as-last) and as often per rejected one
+    assert!(
+        sm.rhs_evaluations >= 6 * (sm.steps + sm.rejected_steps),
+        "{} RHS for {} + {} steps",
+        sm.rhs_evaluations,
+        sm.steps,
+        sm.rejected_steps
+    );
+}
+
+/// The nozzle laws' linear branch is a regularisation near `Δp → 0` (models.md §7): moving its
+/// start from the default `π_l = 0.999` to the faster 0.995 (the other end of the ISO 6358
+/// practice) must leave the limit cycle nearly unchanged. Measured: −0.45 % indicated power,
+/// +0.06 % frequency, −0.7 % delivery ratio, +0.4 % overall efficiency, 28 % fewer right-hand-side
+/// evaluations (and narrowing it to 0.9999 moves every metric by less than 0.1 %). The bound of 1 % on each is twice the largest measured change: a wider change
+/// would mean the equalising flows depend on the regularisation, not on the physics.
+#[test]
+fn widening_the_linear_branch_leaves_the_limit_cycle_and_saves_work() {
+    let base = simulate(&tian(&[])).unwrap();
+    let wide = simulate(&tian(&[(
+        "simulation.laminar_pressure_ratio",
+        toml::Value::Float(0.995),
+    )]))
+    .unwrap();
+    let (nb, nw) = (base.model.network().unwrap(), wide.model.network().unwrap());
+    let (b, w) = (summarize(&base, &nb), summarize(&wide, &nw));
+    assert_eq!(w.status, "converged");
+    for (name, x, y) in [
+        ("frequency", b.frequency_hz, w.frequency_hz),
+        ("indicated power", b.indicated_power, w.indicated_power),
+        ("delivery ratio", b.delivery_ratio, w.delivery_ratio),
+        ("fuel retention", b.fuel_retention, w.fuel_retention),
+        (
+            "overall efficiency",
+            b.overall_efficiency.tian,
+            w.overall_efficiency.tian,
+        ),
+    ] {
+        assert!((y / x - 1.0).abs() < 0.01, "{name}: {x} vs {y}");
+    }
+    assert!(
+        w.cycle_energy_residual < 1e-6,
+        "{}",
+        w.cycle_energy_residual
+    );
+    let per_cycle = |s: &freepiston::hcci::HcciSummary| s.rhs_evaluations as f64 / s.cycles as f64;
+    assert!(
+        per_cycle(&w) < 0.9 * per_cycle(&b),
+        "{} vs {} RHS per cycle",
+        per_cycle(&w),
+        per_cycle(&b)
+    );
+    // and the setting is checked
+    let text = presets::find("tian2009").unwrap().toml;
+    let bad = set_field(
+        text,
+        "simulation.laminar_pressure_ratio",
+        toml::Value::Float(0.9),
+    )
+    .unwrap();
+    let e = Scenario::from_toml(&bad).unwrap_err().to_string();
+    assert!(
+        e.contains("simulation.laminar_pressure_ratio") && e.contains("0.9") && e.contains("0.99"),
+        "{e}"
+    );
 }
 
 /// An ignition threshold that is never reached: the engine misfires and stops; the run says

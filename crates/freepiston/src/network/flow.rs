@@ -14,25 +14,36 @@ pub trait FlowElement: Send + Sync + std::fmt::Debug {
     fn mass_flow(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64;
     /// Effective flow area `Cd·A` [m²] at this instant (for output); zero when closed.
     fn effective_area(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64;
+    /// Set the pressure ratio above which the element's nozzle law turns linear (see
+    /// [`nozzle_flow`]); elements without that law ignore it.
+    fn set_laminar_ratio(&mut self, _ratio: f64) {}
 }
 
-/// Pressure ratio above which the nozzle law is replaced by a linear (laminar-like) law, so that
-/// the flow is smooth and finite-slope as `Δp → 0` (models.md §7).
-const PI_LINEAR: f64 = 0.999;
+/// Default pressure ratio `π_l` above which the nozzle law is replaced by a linear
+/// (laminar-like) law, so that the flow is smooth and finite-slope as `Δp → 0`: the upper end of
+/// the ISO 6358 practice 0.995–0.999 (models.md §7) and Simscape's default. The physical
+/// transition to laminar flow in millimetre ports lies closer still to `π = 1`, so the linear
+/// branch is a regularisation: the larger `1 − π_l`, the less stiff the equalising chambers and
+/// the faster the simulation, at some cost in fidelity (docs/performance.md measures both).
+pub const DEFAULT_LAMINAR_RATIO: f64 = 0.999;
+
+/// Smallest and largest accepted `π_l`.
+pub const LAMINAR_RATIO_RANGE: (f64, f64) = (0.99, 0.9999);
 
 /// Mass flow [kg/s] through an isentropic nozzle of effective area `cda` [m²] from `up` to a
 /// downstream pressure `p_dn` [Pa], choked below the critical pressure ratio:
 ///
 /// `π = max(p_dn/p_up, π_cr)`, `π_cr = (2/(γ+1))^(γ/(γ−1))`,
 /// `ṁ = Cd A p_up √(2γ/((γ−1) R T_up)) √(π^(2/γ) − π^((γ+1)/γ))`,
-/// with the linear continuation `ṁ(π) = ṁ(π_l)(1−π)/(1−π_l)` for `π > π_l = 0.999`.
+/// with the linear continuation `ṁ(π) = ṁ(π_l)(1−π)/(1−π_l)` for `π > π_l` (`pi_l`, by default
+/// [`DEFAULT_LAMINAR_RATIO`]).
 /// Source: Heywood, *ICE Fundamentals*, App. C; models.md §7.
 ///
 /// Evaluated with one power per call (this is the innermost loop of every simulation): with
 /// `w = π^((γ−1)/γ)` the flow function is `ψ = π^(2/γ) − π^((γ+1)/γ) = (π/w)² (1 − w)`, the
 /// flow is choked exactly when `w ≤ w_cr = 2/(γ+1)`, and then `π_cr/w_cr = w_cr^(1/(γ−1))`.
 #[inline]
-pub fn nozzle_flow(cda: f64, up: &PortState, p_dn: f64) -> f64 {
+pub fn nozzle_flow(cda: f64, up: &PortState, p_dn: f64, pi_l: f64) -> f64 {
     if cda <= 0.0 || up.p <= 0.0 {
         return 0.0;
     }
@@ -42,11 +53,8 @@ pub fn nozzle_flow(cda: f64, up: &PortState, p_dn: f64) -> f64 {
     let w_cr = 2.0 / (g + 1.0);
     // ψ at a pressure ratio `pi` with `w = pi^e`
     let psi_at = |pi: f64, w: f64| ((pi / w) * (pi / w) * (1.0 - w)).max(0.0);
-    let (psi, linear) = if pi > PI_LINEAR {
-        (
-            psi_at(PI_LINEAR, PI_LINEAR.powf(e)),
-            (1.0 - pi) / (1.0 - PI_LINEAR),
-        )
+    let (psi, linear) = if pi > pi_l {
+        (psi_at(pi_l, pi_l.powf(e)), (1.0 - pi) / (1.0 - pi_l))
     } else {
         // (π = 0, a discharge into vacuum such as the leakage cap, is choked: w = 0)
         let w = if pi > 0.0 { pi.powf(e) } else { 0.0 };
@@ -63,14 +71,21 @@ pub fn nozzle_flow(cda: f64, up: &PortState, p_dn: f64) -> f64 {
 /// Nozzle flow through `cda` [m²] in whichever direction the pressures drive it, positive from
 /// `a` to `b` [kg/s]; the shared law of every reversible opening (orifices, ports, reeds).
 #[inline]
-pub fn reversible_flow(cda: f64, a: &PortState, b: &PortState) -> f64 {
+pub fn reversible_flow(cda: f64, a: &PortState, b: &PortState, pi_l: f64) -> f64 {
     if cda <= 0.0 {
         0.0
     } else if a.p >= b.p {
-        nozzle_flow(cda, a, b.p)
+        nozzle_flow(cda, a, b.p, pi_l)
     } else {
-        -nozzle_flow(cda, b, a.p)
+        -nozzle_flow(cda, b, a.p, pi_l)
     }
+}
+
+/// Check a laminar ratio against [`LAMINAR_RATIO_RANGE`].
+pub fn check_laminar_ratio(element: &str, ratio: f64) -> Result<f64, ParameterError> {
+    let (lo, hi) = LAMINAR_RATIO_RANGE;
+    within(element, "laminar_pressure_ratio", ratio, lo, hi)?;
+    Ok(ratio)
 }
 
 /// A fixed, reversible compressible orifice with discharge coefficient `Cd` and area `A`.
@@ -80,6 +95,8 @@ pub struct IsentropicOrifice {
     pub area: f64,
     /// Discharge coefficient [-].
     pub discharge_coefficient: f64,
+    /// Pressure ratio where the nozzle law turns linear [-].
+    pub laminar_ratio: f64,
 }
 
 impl IsentropicOrifice {
@@ -97,16 +114,25 @@ impl IsentropicOrifice {
         Ok(Self {
             area,
             discharge_coefficient,
+            laminar_ratio: DEFAULT_LAMINAR_RATIO,
         })
     }
 }
 
 impl FlowElement for IsentropicOrifice {
     fn mass_flow(&self, a: &PortState, b: &PortState, _k: &Kinematics) -> f64 {
-        reversible_flow(self.area * self.discharge_coefficient, a, b)
+        reversible_flow(
+            self.area * self.discharge_coefficient,
+            a,
+            b,
+            self.laminar_ratio,
+        )
     }
     fn effective_area(&self, _a: &PortState, _b: &PortState, _k: &Kinematics) -> f64 {
         self.area * self.discharge_coefficient
+    }
+    fn set_laminar_ratio(&mut self, ratio: f64) {
+        self.laminar_ratio = ratio;
     }
 }
 
@@ -129,6 +155,8 @@ pub struct CheckValve {
     pub opening_pressure_range: f64,
     /// Leakage area as a fraction of the full area [-].
     pub leakage_fraction: f64,
+    /// Pressure ratio where the nozzle law turns linear [-].
+    pub laminar_ratio: f64,
 }
 
 impl CheckValve {
@@ -159,6 +187,7 @@ impl CheckValve {
             cracking_pressure,
             opening_pressure_range,
             leakage_fraction,
+            laminar_ratio: DEFAULT_LAMINAR_RATIO,
         })
     }
 
@@ -174,12 +203,13 @@ impl FlowElement for CheckValve {
     fn mass_flow(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64 {
         let cda = self.effective_area(a, b, k);
         if a.p >= b.p {
-            nozzle_flow(cda, a, b.p)
+            nozzle_flow(cda, a, b.p, self.laminar_ratio)
         } else if self.leakage_fraction > 0.0 {
             -nozzle_flow(
                 self.area * self.discharge_coefficient * self.leakage_fraction,
                 b,
                 a.p,
+                self.laminar_ratio,
             )
         } else {
             0.0
@@ -188,6 +218,9 @@ impl FlowElement for CheckValve {
     fn effective_area(&self, a: &PortState, b: &PortState, _k: &Kinematics) -> f64 {
         let f = self.leakage_fraction + (1.0 - self.leakage_fraction) * self.opening(a.p - b.p);
         self.area * self.discharge_coefficient * f
+    }
+    fn set_laminar_ratio(&mut self, ratio: f64) {
+        self.laminar_ratio = ratio;
     }
 }
 
@@ -213,11 +246,11 @@ mod tests {
         // models.md §7: choked ṁ = 0.04041 Cd A p/√T for air (γ = 1.4, R = 287). The exact
         // constant is 0.040418, quoted truncated to 4 digits, so allow 3e-4 relative.
         let up = air(1.0e6, 300.0);
-        let m = nozzle_flow(1e-6, &up, 1.0e5);
+        let m = nozzle_flow(1e-6, &up, 1.0e5, DEFAULT_LAMINAR_RATIO);
         let expected = 0.04041 * 1e-6 * 1.0e6 / 300f64.sqrt();
         assert!((m / expected - 1.0).abs() < 3e-4, "{m} vs {expected}");
         // Any downstream pressure below critical gives the same flow.
-        assert_eq!(m, nozzle_flow(1e-6, &up, 2.0e5));
+        assert_eq!(m, nozzle_flow(1e-6, &up, 2.0e5, DEFAULT_LAMINAR_RATIO));
     }
 
     /// The one-power evaluation equals the textbook three-power form to round-off, in the
@@ -234,10 +267,10 @@ mod tests {
             };
             if pi <= pi_cr {
                 core(pi_cr)
-            } else if pi <= PI_LINEAR {
+            } else if pi <= DEFAULT_LAMINAR_RATIO {
                 core(pi)
             } else {
-                core(PI_LINEAR) * (1.0 - pi) / (1.0 - PI_LINEAR)
+                core(DEFAULT_LAMINAR_RATIO) * (1.0 - pi) / (1.0 - DEFAULT_LAMINAR_RATIO)
             }
         };
         for g in [1.05, 1.25, 1.3, 1.4, 1.667] {
@@ -248,7 +281,7 @@ mod tests {
             for pi in [
                 0.0, 0.1, 0.45, 0.5, 0.53, 0.6, 0.9, 0.99, 0.9989, 0.9991, 0.99999, 1.0,
             ] {
-                let a = nozzle_flow(2e-6, &up, pi * up.p);
+                let a = nozzle_flow(2e-6, &up, pi * up.p, DEFAULT_LAMINAR_RATIO);
                 let b = textbook(2e-6, &up, pi * up.p);
                 // round-off: the (1 − w) and π^(2/γ) − π^((γ+1)/γ) differences lose up to
                 // ~4 digits near π = 1
@@ -266,9 +299,11 @@ mod tests {
         let a = air(2.0e5, 300.0);
         // Continuity at the linear switch: across Δπ = 2e-12 the flow may change by at most its
         // slope there, |dṁ/dπ| ≈ ṁ/(2(1 − π_l)) = 500 ṁ, i.e. 1e-9 ṁ; allow 1e-8.
-        let lo = nozzle_flow(1e-6, &a, a.p * (PI_LINEAR - 1e-12));
-        let hi = nozzle_flow(1e-6, &a, a.p * (PI_LINEAR + 1e-12));
-        assert!((lo - hi).abs() <= 1e-8 * lo);
+        for pi_l in [DEFAULT_LAMINAR_RATIO, 0.995, 0.99] {
+            let lo = nozzle_flow(1e-6, &a, a.p * (pi_l - 1e-12), pi_l);
+            let hi = nozzle_flow(1e-6, &a, a.p * (pi_l + 1e-12), pi_l);
+            assert!((lo - hi).abs() <= 1e-8 * lo, "π_l {pi_l}");
+        }
         // Zero at equal pressure, antisymmetric when the sides are swapped.
         assert_eq!(o.mass_flow(&a, &a, &K), 0.0);
         let b = air(1.5e5, 300.0);

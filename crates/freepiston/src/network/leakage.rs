@@ -16,7 +16,7 @@
 use crate::error::{non_negative, positive, within, ParameterError};
 
 use super::chamber::{Kinematics, PortState};
-use super::flow::{nozzle_flow, FlowElement};
+use super::flow::{nozzle_flow, FlowElement, DEFAULT_LAMINAR_RATIO};
 
 /// Prefactor of [`viscosity`] [Pa s K^-0.7].
 const MU_REF: f64 = 3.3e-7;
@@ -192,7 +192,8 @@ impl FlowElement for GapLeakage {
         if m.abs() <= 0.6 * area * up.p / (up.r * up.t).sqrt() {
             return m;
         }
-        let cap = nozzle_flow(area, up, 0.0);
+        // (a discharge into vacuum is choked: the linear branch never applies)
+        let cap = nozzle_flow(area, up, 0.0, DEFAULT_LAMINAR_RATIO);
         m.clamp(-cap, cap)
     }
     fn effective_area(&self, _a: &PortState, _b: &PortState, k: &Kinematics) -> f64 {

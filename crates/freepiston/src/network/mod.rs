@@ -32,7 +32,7 @@ use crate::error::SimError;
 pub use body::{Body, EndStop, Motion, StopSide};
 pub use chamber::{Boundary, Chamber, GasState, Kinematics, PortState, Ports, VolumeLaw};
 pub use combustion::{Ignition, IgnitionIntegral, Wiebe, WiebeCombustion};
-pub use flow::{CheckValve, FlowElement, IsentropicOrifice};
+pub use flow::{CheckValve, FlowElement, IsentropicOrifice, DEFAULT_LAMINAR_RATIO};
 pub use force::{CoulombFriction, ForceElement, LinearSpring, Magnet, ViscousDamper};
 pub use heat::{AnnandHeatTransfer, HeatElement};
 pub use leakage::GapLeakage;
@@ -347,6 +347,14 @@ impl Network {
             body,
             element: Box::new(element),
         });
+    }
+
+    /// Set the pressure ratio above which every nozzle-law element's flow turns linear
+    /// (`π_l` of [`flow::nozzle_flow`]; validated by [`flow::check_laminar_ratio`]).
+    pub fn set_laminar_ratio(&mut self, ratio: f64) {
+        for f in &mut self.flows {
+            f.element.set_laminar_ratio(ratio);
+        }
     }
 
     /// Check every reference and compute the state layout. Called by the solver.

@@ -9,7 +9,7 @@
 use crate::error::{positive, within, ParameterError};
 
 use super::chamber::{Kinematics, PortState};
-use super::flow::{reversible_flow, FlowElement};
+use super::flow::{reversible_flow, FlowElement, DEFAULT_LAMINAR_RATIO};
 
 /// A piston-uncovered port.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,6 +24,8 @@ pub struct UncoveredPort {
     pub height: f64,
     /// Discharge coefficient [-].
     pub discharge_coefficient: f64,
+    /// Pressure ratio where the nozzle law turns linear [-].
+    pub laminar_ratio: f64,
 }
 
 impl UncoveredPort {
@@ -60,6 +62,7 @@ impl UncoveredPort {
             width,
             height,
             discharge_coefficient,
+            laminar_ratio: DEFAULT_LAMINAR_RATIO,
         })
     }
 
@@ -72,10 +75,13 @@ impl UncoveredPort {
 
 impl FlowElement for UncoveredPort {
     fn mass_flow(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64 {
-        reversible_flow(self.effective_area(a, b, k), a, b)
+        reversible_flow(self.effective_area(a, b, k), a, b, self.laminar_ratio)
     }
     fn effective_area(&self, _a: &PortState, _b: &PortState, k: &Kinematics) -> f64 {
         self.discharge_coefficient * self.area(k.x[self.body])
+    }
+    fn set_laminar_ratio(&mut self, ratio: f64) {
+        self.laminar_ratio = ratio;
     }
 }
 

@@ -12,7 +12,7 @@
 use crate::error::{non_negative, positive, within, ParameterError};
 
 use super::chamber::{Kinematics, PortState, Ports};
-use super::flow::{reversible_flow, FlowElement};
+use super::flow::{reversible_flow, FlowElement, DEFAULT_LAMINAR_RATIO};
 use super::force::ForceElement;
 use super::Node;
 
@@ -140,6 +140,8 @@ pub struct ReedFlow {
     pub port_length: f64,
     /// Discharge coefficient [-].
     pub discharge_coefficient: f64,
+    /// Pressure ratio where the nozzle law turns linear [-].
+    pub laminar_ratio: f64,
 }
 
 impl ReedFlow {
@@ -165,6 +167,7 @@ impl ReedFlow {
             port_width,
             port_length,
             discharge_coefficient,
+            laminar_ratio: DEFAULT_LAMINAR_RATIO,
         })
     }
 
@@ -180,10 +183,13 @@ impl ReedFlow {
 
 impl FlowElement for ReedFlow {
     fn mass_flow(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64 {
-        reversible_flow(self.area_at(k.x[self.body]), a, b)
+        reversible_flow(self.area_at(k.x[self.body]), a, b, self.laminar_ratio)
     }
     fn effective_area(&self, _a: &PortState, _b: &PortState, k: &Kinematics) -> f64 {
         self.area_at(k.x[self.body])
+    }
+    fn set_laminar_ratio(&mut self, ratio: f64) {
+        self.laminar_ratio = ratio;
     }
 }
 

@@ -312,6 +312,14 @@ pub struct Simulation {
     /// Largest number of integration steps per shot. Default 2,000,000.
     #[serde(default = "default_max_steps")]
     pub max_steps: usize,
+    /// Pressure ratio `p_down/p_up` above which every valve's nozzle law turns linear (the
+    /// regularisation near `Δp → 0`, models.md §7) [-]. Default 0.999; in [0.99, 0.9999].
+    #[serde(default = "laminar_ratio")]
+    pub laminar_pressure_ratio: f64,
+}
+
+fn laminar_ratio() -> f64 {
+    crate::network::DEFAULT_LAMINAR_RATIO
 }
 
 fn default_max_steps() -> usize {
@@ -336,6 +344,7 @@ impl Default for Simulation {
             rtol: default_rtol(),
             shots: 1,
             max_steps: default_max_steps(),
+            laminar_pressure_ratio: laminar_ratio(),
         }
     }
 }
@@ -624,6 +633,7 @@ impl FpcScenario {
                 "must lie in [1e-13, 1e-3]",
             ));
         }
+        super::hcci::check_laminar_ratio(s.laminar_pressure_ratio)?;
         if s.shots == 0 || s.shots > 10_000 {
             return Err(ScenarioError::invalid(
                 "simulation.shots",

@@ -398,6 +398,12 @@ pub struct HcciSimulation {
     /// speed [Hz]. Default 300.
     #[serde(default = "nominal_f")]
     pub nominal_frequency: f64,
+    /// Pressure ratio `p_down/p_up` above which every port's, valve's and reed's nozzle law
+    /// turns linear (the regularisation near `Δp → 0`, models.md §7) [-]. Default 0.999; in
+    /// [0.99, 0.9999]. Lower values make the equalising chambers less stiff and the run faster,
+    /// at some cost in fidelity (docs/performance.md).
+    #[serde(default = "laminar_ratio")]
+    pub laminar_pressure_ratio: f64,
 }
 
 fn max_cycles() -> usize {
@@ -415,6 +421,9 @@ fn rtol() -> f64 {
 fn nominal_f() -> f64 {
     300.0
 }
+fn laminar_ratio() -> f64 {
+    crate::network::DEFAULT_LAMINAR_RATIO
+}
 
 impl Default for HcciSimulation {
     fn default() -> Self {
@@ -425,6 +434,7 @@ impl Default for HcciSimulation {
             end_time: None,
             rtol: rtol(),
             nominal_frequency: nominal_f(),
+            laminar_pressure_ratio: laminar_ratio(),
         }
     }
 }
@@ -692,7 +702,22 @@ impl HcciScenario {
         if let Some(t) = s.end_time {
             pos("simulation.end_time", t.si, "s")?;
         }
+        check_laminar_ratio(s.laminar_pressure_ratio)?;
         Ok(())
+    }
+}
+
+/// `simulation.laminar_pressure_ratio` must lie in the accepted range.
+pub(crate) fn check_laminar_ratio(r: f64) -> Result<(), ScenarioError> {
+    let (lo, hi) = crate::network::flow::LAMINAR_RATIO_RANGE;
+    if r.is_finite() && (lo..=hi).contains(&r) {
+        Ok(())
+    } else {
+        Err(ScenarioError::invalid(
+            "simulation.laminar_pressure_ratio",
+            r,
+            format!("must lie in [{lo}, {hi}] (ISO 6358 practice: 0.995 to 0.999)"),
+        ))
     }
 }
 
