@@ -41,6 +41,27 @@ fn tian2009(c: &mut Criterion) {
     g.bench_function("start to limit cycle", |b| {
         b.iter(|| std::hint::black_box(simulate(&s).expect("run").cycles.len()))
     });
+    // The right-hand side alone, over the states of one converged cycle as the integrator
+    // visited them (the per-evaluation cost without the integrator's share).
+    let run = simulate(&s).expect("run");
+    let net = run.model.network().expect("network");
+    let last = run.cycles.last().expect("a cycle");
+    let o = &run.output;
+    let visits: Vec<usize> = (0..o.times.len())
+        .filter(|&i| o.times[i] >= last.t_start && o.times[i] < last.t_end)
+        .collect();
+    let mut dy = vec![0.0; o.states[0].len()];
+    g.bench_function(
+        format!("rhs over one cycle ({} states)", visits.len()),
+        |b| {
+            b.iter(|| {
+                for &i in &visits {
+                    net.rhs(o.times[i], &o.states[i], &o.modes[i], &mut dy);
+                }
+                std::hint::black_box(dy[0])
+            })
+        },
+    );
     g.finish();
     throughput("tian2009", &s);
     // the same engine with the nozzle laws' linear branch widened to 0.995 (the faster end of

@@ -302,7 +302,8 @@ pub fn run_from(
                     root = Some((t_root, idx));
                 }
                 let t = solver.state().t;
-                let mut y = solver.state().y.clone_as_vec();
+                // (a plain copy of the one batch: `clone_as_vec` goes element by element)
+                let mut y = solver.state().y.batch_as_slice(0).to_vec();
                 // Validate the accepted state: the models must be able to evaluate it.
                 if let Err(e) = validate(net, t, &y, &modes.borrow()) {
                     out.failure = Some(e);

@@ -889,13 +889,12 @@ impl Network {
                     e.y_out[k] = f_out * sc.fresh_composition[k] + (1.0 - f_out) * stale;
                     norm += e.y_out[k];
                 }
-                let c = &self.chambers[i];
                 let inv_norm = 1.0 / norm;
-                h_up = 0.0;
                 for k in 0..ns {
                     e.y_out[k] *= inv_norm;
-                    h_up += e.y_out[k] * c.medium.species_h(k, ce.temperature);
                 }
+                // h = Σ Y_k h_k(T) of the outflow, as one mixture evaluation
+                h_up = self.chambers[i].medium.props(&e.y_out, ce.temperature).h;
                 fresh_up = f_out;
                 scavenged = true;
             }
