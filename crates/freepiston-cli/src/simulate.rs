@@ -375,12 +375,13 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
         );
     }
     println!(
-        "  energy balance residual {:.2e}, mass balance residual {:.2e}; {:.2} ms simulated in {:.1} ms ({} steps)",
+        "  energy balance residual {:.2e}, mass balance residual {:.2e}; {:.2} ms simulated in {:.1} ms ({} steps, {} right-hand-side evaluations)",
         f("energy_balance_residual"),
         f("mass_balance_residual"),
         f("simulated_time") * 1e3,
         f("wall_time") * 1e3,
-        summary["steps"]
+        summary["steps"],
+        summary["rhs_evaluations"]
     );
     println!(
         "  wrote {}/summary.json, timeseries.csv, events.csv and plots (PNG + SVG)",

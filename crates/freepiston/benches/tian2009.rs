@@ -64,8 +64,8 @@ fn tian2009(c: &mut Criterion) {
     );
     g.finish();
     throughput("tian2009", &s);
-    // the same engine with the nozzle laws' linear branch widened to 0.995 (the faster end of
-    // the accepted range; docs/performance.md gives its effect on the results)
+    // the same engine with the nozzle laws' linear branch widened to 0.995 (the other end of the
+    // ISO 6358 practice; docs/performance.md gives its effect on the results)
     let mut wide = s.clone();
     wide.simulation.laminar_pressure_ratio = 0.995;
     throughput("tian2009, laminar_pressure_ratio 0.995", &wide);

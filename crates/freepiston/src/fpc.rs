@@ -147,6 +147,10 @@ pub struct ShotMetrics {
     pub wall_time: f64,
     /// Accepted integration steps.
     pub steps: usize,
+    /// Steps rejected by the integrator's error test.
+    pub rejected_steps: usize,
+    /// Right-hand-side evaluations (the machine-independent measure of the work).
+    pub rhs_evaluations: usize,
 }
 
 /// Where the energy of a shot went [J]. Conventions: work and heat positive into the gas;
@@ -774,6 +778,8 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
         simulated_time: t_end,
         wall_time: out.wall_time,
         steps: out.stats.steps,
+        rejected_steps: out.stats.rejected_steps,
+        rhs_evaluations: out.stats.rhs_evaluations,
         ..Default::default()
     };
     // Residuals and peaks over the recorded states. The relative energy residual is the

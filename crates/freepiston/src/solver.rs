@@ -342,6 +342,7 @@ pub fn run_from(
                     }
                     let ctx = *solver.state().y.context();
                     solver.state_mut().y.copy_from(&V::from_slice(&y, ctx));
+                    rhs_count.set(rhs_count.get() + 1);
                     if let Some(e) = net.rhs(t_root, &y, &modes.borrow(), &mut dy) {
                         out.failure = Some(e);
                         out.stop_reason = StopReason::Failed;
@@ -376,8 +377,8 @@ pub fn run_from(
     }
     out.wall_time = start.elapsed().as_secs_f64();
     out.stats.rejected_steps = solver.get_statistics().number_of_error_test_failures;
-    // the integrator's evaluations plus the driver's own (one after each event)
-    out.stats.rhs_evaluations = rhs_count.get() + out.stats.events;
+    // the integrator's evaluations and the driver's own (one after each root)
+    out.stats.rhs_evaluations = rhs_count.get();
     Ok(out)
 }
 

@@ -81,13 +81,6 @@ pub fn reversible_flow(cda: f64, a: &PortState, b: &PortState, pi_l: f64) -> f64
     }
 }
 
-/// Check a laminar ratio against [`LAMINAR_RATIO_RANGE`].
-pub fn check_laminar_ratio(element: &str, ratio: f64) -> Result<f64, ParameterError> {
-    let (lo, hi) = LAMINAR_RATIO_RANGE;
-    within(element, "laminar_pressure_ratio", ratio, lo, hi)?;
-    Ok(ratio)
-}
-
 /// A fixed, reversible compressible orifice with discharge coefficient `Cd` and area `A`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IsentropicOrifice {

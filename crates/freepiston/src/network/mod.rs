@@ -350,7 +350,8 @@ impl Network {
     }
 
     /// Set the pressure ratio above which every nozzle-law element's flow turns linear
-    /// (`π_l` of [`flow::nozzle_flow`]; validated by [`flow::check_laminar_ratio`]).
+    /// (`π_l` of [`flow::nozzle_flow`]; scenarios check it against
+    /// [`flow::LAMINAR_RATIO_RANGE`]).
     pub fn set_laminar_ratio(&mut self, ratio: f64) {
         for f in &mut self.flows {
             f.element.set_laminar_ratio(ratio);

@@ -716,7 +716,10 @@ pub(crate) fn check_laminar_ratio(r: f64) -> Result<(), ScenarioError> {
         Err(ScenarioError::invalid(
             "simulation.laminar_pressure_ratio",
             r,
-            format!("must lie in [{lo}, {hi}] (ISO 6358 practice: 0.995 to 0.999)"),
+            format!(
+                "must lie in [{lo}, {hi}]; the default is 0.999, and 0.995 to 0.999 is the usual \
+                 ISO 6358 range"
+            ),
         ))
     }
 }
