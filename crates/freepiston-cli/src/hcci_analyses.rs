@@ -688,12 +688,16 @@ pub(crate) fn crank_runs(
         None => lc.as_ref().map_or(f64::NAN, |l| l.x_bdc),
     };
     let travel = s.piston.travel.si;
+    // the value as given, or the limit cycle's
+    let bdc_text = || {
+        c.bdc
+            .clone()
+            .unwrap_or_else(|| format!("{:.4} mm", x_bdc * 1e3))
+    };
     if !(x_bdc > x_tdc && x_bdc <= travel) {
         return Err(bad(
             "bdc",
-            c.bdc
-                .clone()
-                .unwrap_or_else(|| format!("{:.4} mm", x_bdc * 1e3)),
+            bdc_text(),
             format!(
                 "must lie above --tdc ({:.4} mm) and within the piston's travel ({:.3} mm)",
                 x_tdc * 1e3,
@@ -705,9 +709,7 @@ pub(crate) fn crank_runs(
     if x_bdc <= transfer {
         return Err(bad(
             "bdc",
-            c.bdc
-                .clone()
-                .unwrap_or_else(|| format!("{:.4} mm", x_bdc * 1e3)),
+            bdc_text(),
             format!(
                 "must lie beyond the transfer port's edge ({:.3} mm), or the cylinder is never scavenged",
                 transfer * 1e3

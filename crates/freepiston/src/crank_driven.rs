@@ -250,13 +250,7 @@ pub fn simulate_crank(s: &HcciScenario, d: &CrankDrive) -> Result<CrankRun, Cran
         let start = (yl.to_vec(), out.modes.last().cloned().unwrap_or_default());
         opts.t0 = tl;
         opts.t_end = tl + period;
-        let more = crate::solver::run_from(&net, &opts, Some(start)).map_err(sim_err)?;
-        out.times.extend_from_slice(&more.times[1..]);
-        out.states.extend(more.states.into_iter().skip(1));
-        out.modes.extend(more.modes.into_iter().skip(1));
-        out.events.extend(more.events);
-        out.stats.add(&more.stats);
-        out.failure = more.failure;
+        out.append(crate::solver::run_from(&net, &opts, Some(start)).map_err(sim_err)?);
     }
 }
 

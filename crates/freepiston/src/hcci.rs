@@ -718,13 +718,7 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         total = Some(match total.take() {
             None => out,
             Some(mut acc) => {
-                acc.times.extend_from_slice(&out.times[1..]);
-                acc.states.extend(out.states.into_iter().skip(1));
-                acc.modes.extend(out.modes.into_iter().skip(1));
-                acc.events.extend(out.events);
-                acc.stats.add(&out.stats);
-                acc.failure = out.failure;
-                acc.stop_reason = out.stop_reason;
+                acc.append(out);
                 acc
             }
         });

@@ -126,6 +126,20 @@ pub struct RunOutput {
 }
 
 impl RunOutput {
+    /// Append a run continued from this one's last state (its first record, that state, is
+    /// dropped); the continuation's failure and stop reason become the whole run's.
+    pub fn append(&mut self, more: RunOutput) {
+        self.times
+            .extend_from_slice(more.times.get(1..).unwrap_or_default());
+        self.states.extend(more.states.into_iter().skip(1));
+        self.modes.extend(more.modes.into_iter().skip(1));
+        self.events.extend(more.events);
+        self.stats.add(&more.stats);
+        self.failure = more.failure;
+        self.stop_reason = more.stop_reason;
+        self.wall_time += more.wall_time;
+    }
+
     /// The last recorded time and state.
     pub fn last(&self) -> (f64, &[f64]) {
         let n = self.times.len() - 1;
