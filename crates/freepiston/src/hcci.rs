@@ -609,7 +609,8 @@ pub enum RunStatus {
     HitHead,
     /// The piston hit the end of its travel and did not return.
     FailedToReturn,
-    /// The piston stopped moving.
+    /// The piston stopped completing cycles: for 20 nominal periods it has not turned, or not
+    /// closed the exhaust port on a new charge (it rests, or moves without reaching the ports).
     Stalled,
     /// The solver failed (see `failure`).
     Failed,
@@ -1059,16 +1060,23 @@ pub fn analyse(
             status = Some((RunStatus::FailedToReturn, cycle_at(e.time)));
         }
     }
-    // stalled: the piston has not turned for a long time at the end of the record
+    // stalled: at the end of the record the piston has not turned, or has not completed a
+    // cycle (closed the exhaust port on a new charge), for 20 nominal periods. The second test
+    // catches a piston that still moves but no longer reaches the ports: bouncing on an
+    // unignited charge's gas spring, or creeping towards the head as its charge leaks away
+    // (whose velocity crosses zero at the integrator's noise level, a turning point each time).
     if status.is_none() {
+        let t_first = out.times.first().copied().unwrap_or(0.0);
         let t_last = out.times.last().copied().unwrap_or(0.0);
         let last_turn = out
             .events
             .iter()
             .filter(|e| e.element == "turn")
             .map(|e| e.time)
-            .fold(0.0, f64::max);
-        if t_last - last_turn > 20.0 / s.simulation.nominal_frequency {
+            .fold(t_first, f64::max);
+        let last_cycle = bounds.last().copied().unwrap_or(t_first).max(t_first);
+        let patience = 20.0 / s.simulation.nominal_frequency;
+        if t_last - last_turn > patience || t_last - last_cycle > patience {
             status = Some((RunStatus::Stalled, cycles.len() + 1));
         }
     }

@@ -171,6 +171,35 @@ fn a_charge_that_never_ignites_is_reported_not_a_crash() {
     assert!(r.status_cycle.is_some());
 }
 
+/// An unignited charge stays trapped: the piston keeps oscillating on its gas spring short of
+/// the ports (0.2 mm about 1.6 mm from the head; it still turns twice a period) but never
+/// completes another cycle. That engine has stopped: the run says "stalled" at cycle 1 about
+/// 20 nominal periods later, instead of integrating the oscillation to its end time (1 s).
+#[test]
+fn a_piston_oscillating_short_of_the_ports_is_a_stalled_engine() {
+    let s = tian(&[("combustion.ignition.threshold", toml::Value::Float(1e6))]);
+    let r = simulate(&s).unwrap();
+    assert!(r.failure.is_none(), "{:?}", r.failure);
+    assert_eq!(r.status, RunStatus::Stalled);
+    assert_eq!(r.status_cycle, Some(1));
+    assert!(r.cycles.is_empty());
+    let o = &r.output;
+    let t_last = *o.times.last().unwrap();
+    let period = 1.0 / s.simulation.nominal_frequency;
+    // still turning at the end, so a rule that waits for the turns to stop would not end it
+    let late_turns = o
+        .events
+        .iter()
+        .filter(|e| e.element == "turn" && e.time > t_last - 20.0 * period)
+        .count();
+    assert!(
+        late_turns >= 10,
+        "{late_turns} turns in the last 20 periods"
+    );
+    // stopped after 20 periods without a cycle plus at most one 20-period segment
+    assert!(t_last <= 41.0 * period + 1e-9, "ran to {t_last} s");
+}
+
 /// Geometry that cannot be built is refused with the field, value and range.
 #[test]
 fn impossible_engine_geometry_is_refused() {
