@@ -21,7 +21,7 @@ use crate::network::{Body, Ignition, Motion, Network};
 use crate::scenario::hcci::HeatTransferSpec;
 use crate::scenario::quantity::{Auto, Q};
 use crate::scenario::{HcciScenario, ScenarioError};
-use crate::solver::{run, SolverOptions};
+use crate::solver::{run, SolverOptions, StepControl};
 
 /// Why a crank-driven run could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -212,6 +212,7 @@ pub fn simulate_crank(s: &HcciScenario, d: &CrankDrive) -> Result<CrankRun, Cran
         rtol: s.simulation.rtol,
         h0: period * 1e-6,
         max_steps: 5_000_000,
+        step_control: StepControl::Pi,
         ..Default::default()
     };
     let mut out = run(&net, &opts).map_err(sim_err)?;

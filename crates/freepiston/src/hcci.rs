@@ -24,7 +24,7 @@ use crate::scenario::fpc::ReservoirModel;
 use crate::scenario::hcci::HeatModel;
 use crate::scenario::quantity::Auto;
 use crate::scenario::{HcciScenario, ScenarioError};
-use crate::solver::{run_from, RunOutput, SolverOptions};
+use crate::solver::{run_from, RunOutput, SolverOptions, StepControl};
 
 /// Indices of the network's parts.
 pub mod ix {
@@ -702,6 +702,7 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
             rtol: sim.rtol,
             h0: 1e-9,
             max_steps: 5_000_000,
+            step_control: StepControl::Pi,
             ..Default::default()
         };
         let out = match run_from(&net, &opts, state.take()) {

@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::error::{positive, within, SimError};
 use crate::network::*;
-use crate::solver::{run, SolverOptions};
+use crate::solver::{run, SolverOptions, StepControl};
 
 /// A motored engine.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -187,6 +187,7 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
             t_end: cycles as f64 * period,
             rtol: 1e-8,
             h0: period * 1e-6,
+            step_control: StepControl::Pi,
             ..Default::default()
         },
     )?;

@@ -28,6 +28,37 @@ pub struct StopRule {
     pub kinds: Vec<EventKind>,
 }
 
+/// How the integrator picks its next step size from its error estimates (diffsol's controller,
+/// in the form `h_new = 0.9 h err^−(kI+kP)/6 err_prev^(kP/6)` with `err` the mean *squared*
+/// scaled error of Tsitouras 5(4)).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum StepControl {
+    /// diffsol's default, the integral controller `kI = 0.5, kP = 0`: `h ∝ err_rms^−1/6`.
+    /// Kept for the free-piston compressor, whose short shots it integrates with an energy
+    /// audit 10–60× tighter than the PI controller below happens to (the same tolerance, a
+    /// different step sequence; docs/performance.md).
+    #[default]
+    Integral,
+    /// The PI controller of Gustafsson (1991), `kI = 0.3, kP = 0.15`: `h ∝ err_rms^−0.15
+    /// err_prev,rms^0.05`, the gains Hairer & Wanner use in DOPRI5 (`α = 0.2 − 0.75 β`,
+    /// `β ≈ 0.04–0.05`). The integral controller's step sizes oscillate where the step is
+    /// bounded by stability rather than accuracy, as in a ported engine's scavenging dwell,
+    /// and every second step or so is rejected there; PI control damps the oscillation. On
+    /// `tian2009` it cuts the rejected steps per converged cycle from 128 to 77 and the
+    /// right-hand-side evaluations by 9 %, with the same results to the printed digits.
+    Pi,
+}
+
+impl StepControl {
+    /// diffsol's `(kI, kP)`.
+    fn gains(self) -> (f64, f64) {
+        match self {
+            StepControl::Integral => (0.5, 0.0),
+            StepControl::Pi => (0.3, 0.15),
+        }
+    }
+}
+
 /// Integration settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverOptions {
@@ -47,6 +78,8 @@ pub struct SolverOptions {
     pub record_every: usize,
     /// Rules that end the run early.
     pub stop_rules: Vec<StopRule>,
+    /// Step-size controller.
+    pub step_control: StepControl,
 }
 
 impl Default for SolverOptions {
@@ -60,6 +93,7 @@ impl Default for SolverOptions {
             max_steps: 2_000_000,
             record_every: 1,
             stop_rules: Vec::new(),
+            step_control: StepControl::Integral,
         }
     }
 }
@@ -243,6 +277,10 @@ pub fn run_from(
             time: opts.t0,
             message: e.to_string(),
         })?;
+    let mut problem = problem;
+    let (k_i, k_p) = opts.step_control.gains();
+    problem.ode_options.pi_control_integral = k_i;
+    problem.ode_options.pi_control_proportional = k_p;
     let mut solver = problem.tsit45().map_err(|e| SimError::Solver {
         time: opts.t0,
         message: e.to_string(),
@@ -269,6 +307,9 @@ pub fn run_from(
     out.events.append(&mut events);
     let mut since_record = 0usize;
     let mut dy = vec![0.0; n];
+    // the state the last accepted step started from (see the static-state guard below)
+    let mut y_prev = y0.clone();
+    let mut t_prev = opts.t0;
 
     loop {
         // diffsol 0.19 can panic inside its root finder (an `unwrap` on an interpolation
@@ -318,6 +359,18 @@ pub fn run_from(
                 let t = solver.state().t;
                 // (a plain copy of the one batch: `clone_as_vec` goes element by element)
                 let mut y = solver.state().y.batch_as_slice(0).to_vec();
+                // Static-state guard. A network at rest (nothing moves, nothing flows) has every
+                // derivative exactly zero, so two successive error norms are exactly zero, and
+                // diffsol's PI controller then computes `0^−k · 0^k = NaN` and halves the step
+                // instead of growing it, step after step, until the run stalls where it began.
+                // Such a step changes no state at all: grow it by the controller's largest
+                // factor instead, as the integral controller does.
+                if root.is_none() && y == y_prev {
+                    let h_used = t - t_prev;
+                    if h_used > 0.0 && solver.state().h < 2.0 * h_used {
+                        *solver.state_mut().h = 2.0 * h_used;
+                    }
+                }
                 // Validate the accepted state: the models must be able to evaluate it.
                 if let Err(e) = validate(net, t, &y, &modes.borrow()) {
                     out.failure = Some(e);
@@ -364,6 +417,9 @@ pub fn run_from(
                     }
                     solver.state_mut().dy.copy_from(&V::from_slice(&dy, ctx));
                 }
+                // (after any event's reset: the next step starts from this state)
+                y_prev.copy_from_slice(&y);
+                t_prev = t;
                 since_record += 1;
                 // an event exactly at the end time (a turning point on a whole period, say)
                 // ends the run there: the integrator has nothing left to step

@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use freepiston::network::*;
-use freepiston::solver::{run, SolverOptions};
+use freepiston::solver::{run, SolverOptions, StepControl};
 use freepiston_gas::{dry_air_mole_fractions, Medium, PerfectGas, SpeciesSet};
 
 fn air_set() -> (SpeciesSet, Vec<f64>) {
@@ -101,30 +101,72 @@ fn two_chambers_joined_by_an_orifice_end_at_equal_pressure() {
         IsentropicOrifice::new("orifice", 2e-6, 0.8).unwrap(),
     );
     net.finalize().unwrap();
-    let out = run(
-        &net,
-        &SolverOptions {
-            t_end: 2.0,
-            rtol: 1e-10,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    assert!(out.failure.is_none(), "{:?}", out.failure);
-    let (t, yend) = out.last();
-    net.eval(t, yend, out.modes.last().unwrap(), None).unwrap();
-    let e = net.last_eval();
-    let (pa, pb) = (e.chambers[0].pressure, e.chambers[1].pressure);
-    let expected = (4e5 * va + 1e5 * vb) / (va + vb);
-    assert!(((pa - pb) / pb).abs() < 1e-6, "pa = {pa}, pb = {pb}");
-    assert!((pa / expected - 1.0).abs() < 1e-7, "{pa} vs {expected}");
-    // mass and energy are conserved exactly by construction (linear invariants of RK)
-    let (m0, _) = net.mass_account(&out.states[0]);
-    let (m1, _) = net.mass_account(yend);
-    assert!(((m1 - m0) / m0).abs() < 1e-13);
-    let u0 = net.stored_energy(&out.states[0]).internal;
-    let u1 = net.stored_energy(yend).internal;
-    assert!(((u1 - u0) / u0).abs() < 1e-12);
+    // under both step-size controllers: the result is the controller's business only to the
+    // tolerance
+    for step_control in [StepControl::Integral, StepControl::Pi] {
+        let out = run(
+            &net,
+            &SolverOptions {
+                t_end: 2.0,
+                rtol: 1e-10,
+                step_control,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert!(out.failure.is_none(), "{:?}", out.failure);
+        let (t, yend) = out.last();
+        net.eval(t, yend, out.modes.last().unwrap(), None).unwrap();
+        let e = net.last_eval();
+        let (pa, pb) = (e.chambers[0].pressure, e.chambers[1].pressure);
+        let expected = (4e5 * va + 1e5 * vb) / (va + vb);
+        assert!(((pa - pb) / pb).abs() < 1e-6, "pa = {pa}, pb = {pb}");
+        assert!((pa / expected - 1.0).abs() < 1e-7, "{pa} vs {expected}");
+        // mass and energy are conserved exactly by construction (linear invariants of RK)
+        let (m0, _) = net.mass_account(&out.states[0]);
+        let (m1, _) = net.mass_account(yend);
+        assert!(((m1 - m0) / m0).abs() < 1e-13);
+        let u0 = net.stored_energy(&out.states[0]).internal;
+        let u1 = net.stored_energy(yend).internal;
+        assert!(((u1 - u0) / u0).abs() < 1e-12);
+    }
+}
+
+/// A network at rest (a sealed rigid chamber) has every derivative exactly zero, so every
+/// error estimate is exactly zero. diffsol's PI controller turns two zero error norms into a
+/// NaN factor and halves the step each time; the driver's static-state guard doubles it
+/// instead. From h0 = 1e-8 s, doubling reaches a 1 s end time in about 27 steps; the bound of
+/// 60 catches a controller that shrinks or stalls (without the guard the run used up its
+/// 2 000 000 steps before t = 1e-5 s). A real case: `riofrio-barth-experiment-run`, whose
+/// piston waits at rest for its first spark, stalled so when it was tried under PI control.
+#[test]
+fn a_network_at_rest_runs_to_its_end_time_under_pi_control() {
+    let (set, y) = air_set();
+    let gas: Arc<dyn Medium> = Arc::new(PerfectGas::new(set.clone(), 1.4, 287.0).unwrap());
+    let mut net = Network::new(set);
+    let state = GasState {
+        pressure: 2e5,
+        temperature: 300.0,
+        mass_fractions: y,
+    };
+    net.add_chamber(Chamber::new("a", gas, VolumeLaw::fixed(1e-4), state).unwrap());
+    net.finalize().unwrap();
+    for step_control in [StepControl::Integral, StepControl::Pi] {
+        let out = run(
+            &net,
+            &SolverOptions {
+                t_end: 1.0,
+                step_control,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert!(out.failure.is_none(), "{:?}", out.failure);
+        let (t, yend) = out.last();
+        assert_eq!(t, 1.0, "{step_control:?}");
+        assert!(out.stats.steps < 60, "{step_control:?}: {:?}", out.stats);
+        assert_eq!(yend, &out.states[0][..], "nothing may change");
+    }
 }
 
 /// A sealed gas spring (piston on a chamber of perfect gas) conserves energy and returns to its
