@@ -29,23 +29,24 @@ pub struct StopRule {
 }
 
 /// How the integrator picks its next step size from its error estimates (diffsol's controller,
-/// in the form `h_new = 0.9 h err^−(kI+kP)/6 err_prev^(kP/6)` with `err` the mean *squared*
-/// scaled error of Tsitouras 5(4)).
+/// in the form `h_new = 0.9 h err^−(kI+kP)/5 err_prev^(kP/5)` with `err` the mean *squared*
+/// scaled error of Tsitouras 5(4), whose embedded order is 4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum StepControl {
-    /// diffsol's default, the integral controller `kI = 0.5, kP = 0`: `h ∝ err_rms^−1/6`.
+    /// diffsol's default, the integral controller `kI = 0.5, kP = 0`: `h ∝ err_rms^−1/5`.
     /// Kept for the free-piston compressor, whose short shots it integrates with an energy
     /// audit 10–60× tighter than the PI controller below happens to (the same tolerance, a
     /// different step sequence; docs/performance.md).
     #[default]
     Integral,
-    /// The PI controller of Gustafsson (1991), `kI = 0.3, kP = 0.15`: `h ∝ err_rms^−0.15
-    /// err_prev,rms^0.05`, the gains Hairer & Wanner use in DOPRI5 (`α = 0.2 − 0.75 β`,
-    /// `β ≈ 0.04–0.05`). The integral controller's step sizes oscillate where the step is
+    /// The PI controller of Gustafsson (1991), `kI = 0.3, kP = 0.15`: `h ∝ err_rms^−0.18
+    /// err_prev,rms^0.06`, close to the gains Hairer & Wanner use in DOPRI5 (`α = 0.2 − 0.75 β`,
+    /// `β = 0.04`). The integral controller's step sizes oscillate where the step is
     /// bounded by stability rather than accuracy, as in a ported engine's scavenging dwell,
     /// and every second step or so is rejected there; PI control damps the oscillation. On
-    /// `tian2009` it cuts the rejected steps per converged cycle from 128 to 77 and the
-    /// right-hand-side evaluations by 9 %, with the same results to the printed digits.
+    /// `tian2009` it cuts the rejected steps of a converged cycle from 161 to 77 (of the whole
+    /// run, 4342 to 2327) and the right-hand-side evaluations by 9 %, with the same results to
+    /// the printed digits.
     Pi,
 }
 

@@ -81,6 +81,22 @@ pub fn reversible_flow(cda: f64, a: &PortState, b: &PortState, pi_l: f64) -> f64
     }
 }
 
+/// [`reversible_flow`] continued to a negative effective area `cda` as `cda · (the flow per
+/// unit area)`, odd and linear in `cda` through zero. A negative area is not physical: it exists
+/// only in a trial stage of a step that carries an opening's edge past its closing event (a reed
+/// below its seat, say) before the event moves the state back to the edge. Continuing the law
+/// smoothly there, rather than clipping the area at zero, keeps the right-hand side free of a
+/// kink inside such a step, which would otherwise be rejected until it is a few microseconds
+/// long.
+#[inline]
+pub fn signed_area_flow(cda: f64, a: &PortState, b: &PortState, pi_l: f64) -> f64 {
+    if cda < 0.0 {
+        -reversible_flow(-cda, a, b, pi_l)
+    } else {
+        reversible_flow(cda, a, b, pi_l)
+    }
+}
+
 /// A fixed, reversible compressible orifice with discharge coefficient `Cd` and area `A`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IsentropicOrifice {

@@ -12,7 +12,7 @@
 use crate::error::{non_negative, positive, within, ParameterError};
 
 use super::chamber::{Kinematics, PortState, Ports};
-use super::flow::{reversible_flow, FlowElement, DEFAULT_LAMINAR_RATIO};
+use super::flow::{signed_area_flow, FlowElement, DEFAULT_LAMINAR_RATIO};
 use super::force::ForceElement;
 use super::Node;
 
@@ -115,7 +115,9 @@ impl ReedPressureForce {
 impl ForceElement for ReedPressureForce {
     fn force(&self, x: f64, _v: f64, p: &Ports) -> f64 {
         let dp = p.of(self.intake).p - p.of(self.crankcase).p;
-        let lift = x.max(0.0);
+        // The fits are linear in the lift and continue below the seat (x < 0), where only a
+        // trial stage before the seat's impact event ever goes; see [`ReedFlow::area_at`].
+        let lift = x;
         if dp >= 0.0 {
             (self.inflow.0 * lift + self.inflow.1) * self.reed_area * dp
         } else {
@@ -172,8 +174,13 @@ impl ReedFlow {
     }
 
     /// Effective area at lift `x` [m²].
+    ///
+    /// Below the seat (`x < 0`) the area continues linearly and turns negative, and the flow
+    /// with it ([`signed_area_flow`]). No accepted state lies there: the seat is an end stop
+    /// whose impact event moves the state back onto the seat. Only a trial stage of the step
+    /// that crosses it does, and clipping the area at zero would put a kink inside that step
+    /// (measured on `tian2009`: 3 % more evaluations, 246 more rejected steps in a run).
     pub fn area_at(&self, x: f64) -> f64 {
-        let x = x.max(0.0);
         self.discharge_coefficient
             * self
                 .port_area
@@ -183,10 +190,10 @@ impl ReedFlow {
 
 impl FlowElement for ReedFlow {
     fn mass_flow(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64 {
-        reversible_flow(self.area_at(k.x[self.body]), a, b, self.laminar_ratio)
+        signed_area_flow(self.area_at(k.x[self.body]), a, b, self.laminar_ratio)
     }
     fn effective_area(&self, _a: &PortState, _b: &PortState, k: &Kinematics) -> f64 {
-        self.area_at(k.x[self.body])
+        self.area_at(k.x[self.body]).max(0.0)
     }
     fn set_laminar_ratio(&mut self, ratio: f64) {
         self.laminar_ratio = ratio;
@@ -243,5 +250,39 @@ mod tests {
             n_chambers: 1,
         };
         assert!(f.force(1e-4, 0.0, &p) < 0.0);
+    }
+
+    /// Through the seat (lift 0) the flow is smooth: the area and the flow are odd and linear in
+    /// the lift there (the continuation below the seat that only a trial stage sees), so the
+    /// centred second difference of the flow across the seat vanishes to round-off, where the
+    /// old clip at zero left a kink of the flow's full slope.
+    #[test]
+    fn reed_flow_continues_smoothly_below_its_seat() {
+        let r = ReedFlow::new(0, 4e-3, 5e-3, 0.7).unwrap();
+        let a = PortState {
+            p: 1.0e5,
+            t: 300.0,
+            r: 287.0,
+            gamma: 1.4,
+            ..Default::default()
+        };
+        let b = PortState { p: 0.9e5, ..a };
+        let flow = |x: f64| {
+            let xs = [x];
+            let k = Kinematics { x: &xs, v: &[0.0] };
+            r.mass_flow(&a, &b, &k)
+        };
+        let h = 1e-6;
+        let (m_lo, m_0, m_hi) = (flow(-h), flow(0.0), flow(h));
+        assert_eq!(m_0, 0.0);
+        assert!(m_hi > 0.0);
+        assert!((m_lo + m_hi).abs() <= 1e-12 * m_hi, "{m_lo} {m_hi}");
+        assert!((m_hi - 2.0 * m_0 + m_lo).abs() <= 1e-12 * m_hi);
+        // output never shows a negative area
+        let k = Kinematics {
+            x: &[-h],
+            v: &[0.0],
+        };
+        assert_eq!(r.effective_area(&a, &b, &k), 0.0);
     }
 }
