@@ -100,7 +100,7 @@ fn tian2009_converges_to_a_300_hz_limit_cycle_whose_audit_closes() {
 /// The nozzle laws' linear branch is a regularisation near `Δp → 0` (models.md §7): moving its
 /// start from the default `π_l = 0.999` to the faster 0.995 (the other end of the ISO 6358
 /// practice) must leave the limit cycle nearly unchanged. Measured: −0.45 % indicated power,
-/// +0.06 % frequency, −0.7 % delivery ratio, +0.4 % overall efficiency, 28 % fewer right-hand-side
+/// +0.06 % frequency, −0.6 % delivery ratio, +0.4 % overall efficiency, 25 % fewer right-hand-side
 /// evaluations (and narrowing it to 0.9999 moves every metric by about 0.1 % at most). The bound of 1 % on each is twice the largest measured change: a wider change
 /// would mean the equalising flows depend on the regularisation, not on the physics.
 #[test]
