@@ -662,8 +662,12 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         .map_err(|e| ScenarioError::invalid("(network)", "", e.to_string()))?;
     let sim = &s.simulation;
     let t_max = sim.end_time.map_or(2.0, |q| q.si);
-    // segments of 20 nominal periods (fewer when the cycle limit is lower, so it is kept)
-    let seg = (sim.max_cycles.min(20) as f64) / sim.nominal_frequency;
+    // A first segment of 20 nominal periods (fewer when the cycle limit is lower, so it is
+    // kept) takes the engine through its start; after it, each segment is just long enough for
+    // the convergence streak to complete (one period more than the cycles it still lacks), so
+    // the run stops within about two cycles of converging instead of running out a segment.
+    let first_seg = (sim.max_cycles.min(20) as f64) / sim.nominal_frequency;
+    let mut seg = first_seg;
     let mut total: Option<RunOutput> = None;
     let mut state: Option<(Vec<f64>, Modes)> = None;
     let mut t0 = 0.0;
@@ -725,7 +729,7 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
             }
         });
         let acc = total.as_ref().unwrap_or_else(|| unreachable!());
-        let (cycles, status) = analyse(&model, &net, acc);
+        let (cycles, status) = analyse_from(&model, &net, acc, &result.cycles);
         result.cycles = cycles;
         if let Some(e) = failed {
             result.failure = Some(e);
@@ -781,6 +785,10 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
                 break;
             }
         }
+        // the last complete cycle has no frequency yet (it waits for the next TDC): one more
+        // cycle than the streak lacks, and one period of margin
+        let lacking = sim.converged_cycles.saturating_sub(streak).max(1);
+        seg = ((lacking + 2) as f64 / sim.nominal_frequency).min(first_seg);
         if result.converged {
             result.status = RunStatus::Converged;
             break;
@@ -828,6 +836,19 @@ pub fn analyse(
     net: &Network,
     out: &RunOutput,
 ) -> (Vec<CycleMetrics>, Option<(RunStatus, usize)>) {
+    analyse_from(m, net, out, &[])
+}
+
+/// [`analyse`] of a record that continues one already analysed into `known`: a known cycle is
+/// taken as it is when the record still bounds it at the same times, except the last known
+/// one, whose frequency (and so its powers) waited for the next cycle's TDC. The result is
+/// that of [`analyse`]; a run analysed after each of its segments pays for each cycle once.
+pub fn analyse_from(
+    m: &HcciModel,
+    net: &Network,
+    out: &RunOutput,
+    known: &[CycleMetrics],
+) -> (Vec<CycleMetrics>, Option<(RunStatus, usize)>) {
     let l = net.layout();
     let ns = l.species;
     let s = &m.scenario;
@@ -865,12 +886,32 @@ pub fn analyse(
     let r_air = m.air_medium.gas_constant(&m.air);
     let gamma_air = m.air_medium.gamma(&m.air, t_amb);
     let p_del = s.reservoir.pressure.si;
-    let mut cycles = Vec::new();
+    let mut cycles: Vec<CycleMetrics> = Vec::new();
     let mut misfires = 0;
+    // three misfires in a row end the run
+    let mut tally = |c: &CycleMetrics, status: &mut Option<(RunStatus, usize)>| {
+        if !c.ignited {
+            misfires += 1;
+            if misfires >= 3 && status.is_none() {
+                *status = Some((RunStatus::Misfire, c.cycle));
+            }
+        } else {
+            misfires = 0;
+        }
+    };
+    let reusable = known.len().saturating_sub(1);
     for w in bounds.windows(2) {
         let (ta, tb) = (w[0], w[1]);
         let (ia, ib) = (at(out, ta), at(out, tb));
         if ib <= ia {
+            continue;
+        }
+        if let Some(k) = known[..reusable]
+            .get(cycles.len())
+            .filter(|k| k.t_start == ta && k.t_end == tb)
+        {
+            tally(k, &mut status);
+            cycles.push(k.clone());
             continue;
         }
         let (ya, yb) = (&out.states[ia], &out.states[ib]);
@@ -1032,14 +1073,7 @@ pub fn analyse(
             + a.compressor_work.abs()
             + a.heat_released;
         a.relative_residual = a.residual.abs() / scale.max(1e-300);
-        if !c.ignited {
-            misfires += 1;
-            if misfires >= 3 && status.is_none() {
-                status = Some((RunStatus::Misfire, c.cycle));
-            }
-        } else {
-            misfires = 0;
-        }
+        tally(&c, &mut status);
         cycles.push(c);
     }
     let cycle_at = |t: f64| {

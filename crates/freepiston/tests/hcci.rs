@@ -95,6 +95,24 @@ fn tian2009_converges_to_a_300_hz_limit_cycle_whose_audit_closes() {
         sm.steps,
         sm.rejected_steps
     );
+    // The run stops soon after it converges: after its first 20-period segment each segment
+    // is only as long as the convergence streak still needs (plus a cycle whose frequency
+    // waits for the next TDC and a period of margin), so at most three cycles follow the
+    // streak's last one.
+    let streak_end = r.converged_at.unwrap() + s.simulation.converged_cycles - 1;
+    assert!(
+        r.cycles.len() <= streak_end + 3,
+        "{} cycles for a streak ending at cycle {streak_end}",
+        r.cycles.len()
+    );
+    // The cycles were analysed segment by segment, each once; a fresh analysis of the whole
+    // record gives the same metrics, bit for bit.
+    let (fresh, status) = freepiston::hcci::analyse(&r.model, &net, &r.output);
+    assert!(status.is_none());
+    assert_eq!(fresh.len(), r.cycles.len());
+    for (a, b) in fresh.iter().zip(&r.cycles) {
+        assert_eq!(format!("{a:?}"), format!("{b:?}"), "cycle {}", a.cycle);
+    }
 }
 
 /// The nozzle laws' linear branch is a regularisation near `Δp → 0` (models.md §7): moving its
