@@ -361,7 +361,7 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path) {
     if run.cycles.is_empty() {
         println!("  no complete cycle (trapping to trapping): nothing to report per cycle");
     } else {
-        print_cycle(s);
+        print!("{}", cycle_lines(s));
     }
     println!(
         "  energy residual: run {:.1e}, worst cycle {:.1e}; mass residual {:.1e}",
@@ -388,37 +388,106 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path) {
     );
 }
 
-/// The reported cycle's lines of [`print`].
-fn print_cycle(s: &Value) {
-    let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
-    println!(
-        "  cycle {}: {:.1} Hz (paper 300), stroke {:.3} mm, TDC {:.3} mm from the head, CR {:.1} geometric / {:.1} actual, peak {:.2} MPa",
+/// The reported cycle's lines of [`print`]. A metric the run could not measure (the frequency
+/// of a cycle without a next TDC, say) prints as "–", never as NaN; the paper's figures are
+/// quoted only beside the `tian2009` preset's.
+fn cycle_lines(s: &Value) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
+    let num = |k: &str, scale: f64, prec: usize| match s[k].as_f64() {
+        Some(v) if v.is_finite() => format!("{:.*}", prec, v * scale),
+        _ => "–".to_string(),
+    };
+    let paper = |text: &str| {
+        if s["scenario"].as_str() == Some("tian2009") {
+            format!(" (paper {text})")
+        } else {
+            String::new()
+        }
+    };
+    let _ = writeln!(
+        o,
+        "  cycle {}: {} Hz{}, stroke {} mm, TDC {} mm from the head, CR {} geometric / {} actual, peak {} MPa",
         s["reported_cycle"],
-        f("frequency_hz"),
-        f("stroke") * 1e3,
-        f("x_tdc") * 1e3,
-        f("compression_ratio_geometric"),
-        f("compression_ratio_actual"),
-        f("peak_pressure") * 1e-6
+        num("frequency_hz", 1.0, 1),
+        paper("300"),
+        num("stroke", 1e3, 3),
+        num("x_tdc", 1e3, 3),
+        num("compression_ratio_geometric", 1.0, 1),
+        num("compression_ratio_actual", 1.0, 1),
+        num("peak_pressure", 1e-6, 2)
     );
-    println!(
-        "  indicated {:.4} J/cycle = {:.1} W (paper 30 W), efficiency {:.1} % (paper 24.4 %)",
-        f("indicated_work"),
-        f("indicated_power"),
-        f("indicated_efficiency") * 100.0
+    let _ = writeln!(
+        o,
+        "  indicated {} J/cycle = {} W{}, efficiency {} %{}",
+        num("indicated_work", 1.0, 4),
+        num("indicated_power", 1.0, 1),
+        paper("30 W"),
+        num("indicated_efficiency", 100.0, 1),
+        paper("24.4 %")
     );
-    println!(
-        "  air power {:.2} W (Tian) / {:.2} W (Eq. 5); overall efficiency {:.2} % (Tian, paper 5.9 %) / {:.2} % (Eq. 5)",
-        s["air_power"]["tian"].as_f64().unwrap_or(0.0),
-        s["air_power"]["riofrio_eq5"].as_f64().unwrap_or(0.0),
-        s["overall_efficiency"]["tian"].as_f64().unwrap_or(0.0) * 100.0,
-        s["overall_efficiency"]["riofrio_eq5"].as_f64().unwrap_or(0.0) * 100.0
+    let pair = |k: &str, scale: f64| {
+        let one = |q: &str| match s[k][q].as_f64() {
+            Some(v) if v.is_finite() => format!("{:.2}", v * scale),
+            _ => "–".to_string(),
+        };
+        (one("tian"), one("riofrio_eq5"))
+    };
+    let (air_t, air_e) = pair("air_power", 1.0);
+    let (eff_t, eff_e) = pair("overall_efficiency", 100.0);
+    let _ = writeln!(
+        o,
+        "  air power {air_t} W (Tian) / {air_e} W (Eq. 5); overall efficiency {eff_t} % (Tian{}) / {eff_e} % (Eq. 5)",
+        if s["scenario"].as_str() == Some("tian2009") { ", paper 5.9 %" } else { "" }
     );
-    println!(
-        "  delivery ratio {:.3}, trapping {:.3}, charging {:.3}, fuel retention {:.3}",
-        f("delivery_ratio"),
-        f("trapping_efficiency"),
-        f("charging_efficiency"),
-        f("fuel_retention")
+    let _ = writeln!(
+        o,
+        "  delivery ratio {}, trapping {}, charging {}, fuel retention {}",
+        num("delivery_ratio", 1.0, 3),
+        num("trapping_efficiency", 1.0, 3),
+        num("charging_efficiency", 1.0, 3),
+        num("fuel_retention", 1.0, 3)
     );
+    o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reported cycle whose frequency (and so its powers) could not be measured, as in a run
+    /// that stalls after its first cycle, prints a dash where the value would be, never NaN;
+    /// the paper's figures are quoted beside the `tian2009` preset only.
+    #[test]
+    fn unmeasured_metrics_print_as_a_dash_and_the_paper_only_beside_its_preset() {
+        let mut s = serde_json::json!({
+            "scenario": "design-hcci",
+            "reported_cycle": 1,
+            "frequency_hz": null,
+            "stroke": 5.556e-3,
+            "x_tdc": 1.54e-4,
+            "compression_ratio_geometric": 27.7,
+            "compression_ratio_actual": 26.4,
+            "peak_pressure": 8.65e6,
+            "indicated_work": -0.024,
+            "indicated_power": null,
+            "indicated_efficiency": -0.043,
+            "air_power": {"tian": null, "riofrio_eq5": null},
+            "overall_efficiency": {"tian": null, "riofrio_eq5": null},
+            "delivery_ratio": 0.0,
+            "trapping_efficiency": 0.0,
+            "charging_efficiency": 0.969,
+            "fuel_retention": 0.0
+        });
+        let text = cycle_lines(&s);
+        assert!(!text.contains("NaN"), "{text}");
+        assert!(text.contains("cycle 1: – Hz, stroke 5.556 mm"), "{text}");
+        assert!(text.contains("= – W"), "{text}");
+        assert!(!text.contains("paper"), "{text}");
+        s["scenario"] = "tian2009".into();
+        s["frequency_hz"] = 301.6.into();
+        let text = cycle_lines(&s);
+        assert!(text.contains("301.6 Hz (paper 300)"), "{text}");
+        assert!(text.contains("(Tian, paper 5.9 %)"), "{text}");
+    }
 }
