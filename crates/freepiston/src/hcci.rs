@@ -664,8 +664,9 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
     let t_max = sim.end_time.map_or(2.0, |q| q.si);
     // A first segment of 20 nominal periods (fewer when the cycle limit is lower, so it is
     // kept) takes the engine through its start; after it, each segment is just long enough for
-    // the convergence streak to complete (one period more than the cycles it still lacks), so
-    // the run stops within about two cycles of converging instead of running out a segment.
+    // the convergence streak to complete (two periods more than the cycles it still lacks; see
+    // below), so the run stops within about two cycles of converging instead of running out a
+    // segment.
     let first_seg = (sim.max_cycles.min(20) as f64) / sim.nominal_frequency;
     let mut seg = first_seg;
     let mut total: Option<RunOutput> = None;
