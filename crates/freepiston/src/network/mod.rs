@@ -829,8 +829,11 @@ impl Network {
             e.heat_rate[k] = hc.element.heat_rate(&e.chambers[hc.chamber], burning);
         }
         e.key.0 = t;
-        e.key.1.clear();
-        e.key.1.extend_from_slice(y);
+        if e.key.1.len() == y.len() {
+            e.key.1.copy_from_slice(y);
+        } else {
+            e.key.1 = y.to_vec();
+        }
         let Some(dy) = dy else {
             return Ok(());
         };
@@ -1001,7 +1004,7 @@ impl Network {
     pub fn rhs(&self, t: f64, y: &[f64], modes: &Modes, dy: &mut [f64]) -> Option<SimError> {
         match self.eval(t, y, modes, Some(dy)) {
             Ok(()) => {
-                if dy.iter().all(|v| v.is_finite()) {
+                if all_finite(dy) {
                     None
                 } else {
                     dy.fill(REJECT);
@@ -1434,6 +1437,41 @@ impl EventRecord {
             element: element.to_string(),
             kind,
             value,
+        }
+    }
+}
+
+/// Whether every value is finite: the OR of the exponent fields' all-ones test, without a
+/// branch per element (this runs after every right-hand-side evaluation; `Iterator::all` with
+/// `f64::is_finite` costs several instructions per element).
+#[inline]
+fn all_finite(v: &[f64]) -> bool {
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    !v.iter()
+        .fold(false, |bad, x| bad | (x.to_bits() & EXP == EXP))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    #[test]
+    fn all_finite_refuses_exactly_the_infinities_and_nans() {
+        assert!(all_finite(&[]));
+        assert!(all_finite(&[
+            0.0,
+            -0.0,
+            1.0,
+            -1e308,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324
+        ]));
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN] {
+            let mut v = vec![1.0; 61];
+            v[37] = bad;
+            assert!(!all_finite(&v), "{bad} passed");
+            assert_eq!(all_finite(&v), v.iter().all(|x| x.is_finite()));
         }
     }
 }
