@@ -488,6 +488,7 @@ impl HcciModel {
             body: piston,
         });
         net.set_laminar_ratio(s.simulation.laminar_pressure_ratio);
+        net.set_port_relaxation(s.simulation.port_relaxation_time.si);
         net.finalize()?;
         Ok(net)
     }
@@ -967,12 +968,16 @@ pub fn analyse_from(
             _ => tb,
         };
         let ic = at(out, t_c);
+        // (from fixed Newton guesses: a cycle's figures must not depend on what the network
+        // evaluated before it)
+        net.reset_guesses();
         if net.eval(out.times[ia], ya, &out.modes[ia], None).is_ok() {
             let (p_trap, t_trap, y_trap) = {
                 let e = net.last_eval();
                 let ce = &e.chambers[ix::CYLINDER];
                 (ce.pressure, ce.temperature, ce.y.clone())
             };
+            net.reset_guesses();
             if net
                 .eval(out.times[ic], &out.states[ic], &out.modes[ic], None)
                 .is_ok()

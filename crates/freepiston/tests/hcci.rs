@@ -115,19 +115,171 @@ fn tian2009_converges_to_a_300_hz_limit_cycle_whose_audit_closes() {
     }
 }
 
+/// The port relaxation (`simulation.port_relaxation_time`, network/relaxation.rs) replaces the
+/// microsecond pressure equalisation of the open ports by a relaxation over `τ`; it must
+/// converge to the plain laws as `τ → 0`, to first order, and save work. Measured against the
+/// plain laws (relative change of the indicated power, the largest of the metrics'): +0.8e-4 at
+/// 2.5 µs, +1.8e-4 at 5 µs (the default), +3.1e-4 at 10 µs, with 32 to 37 % fewer right-hand-side
+/// evaluations. The default must stay within 1e-3 of the plain laws on every metric (5× the
+/// largest change measured, and a tenth of the 1 % the π_l regularisation is held to below),
+/// halving τ must shrink the change in power, and the default must save at least a quarter of
+/// the evaluations.
+#[test]
+fn relaxing_the_port_flows_converges_to_the_plain_laws_and_saves_work() {
+    let run = |tau: f64| {
+        let r = simulate(&tian(&[(
+            "simulation.port_relaxation_time",
+            toml::Value::Float(tau),
+        )]))
+        .unwrap();
+        let net = r.model.network().unwrap();
+        summarize(&r, &net)
+    };
+    let plain = run(0.0);
+    let [quarter, half, full] = [2.5e-6, 5e-6, 1e-5].map(run);
+    assert_eq!(half.status, "converged");
+    let metrics = |s: &freepiston::hcci::HcciSummary| {
+        [
+            ("frequency", s.frequency_hz),
+            ("indicated power", s.indicated_power),
+            ("indicated efficiency", s.indicated_efficiency),
+            ("delivery ratio", s.delivery_ratio),
+            ("fuel retention", s.fuel_retention),
+            ("overall efficiency", s.overall_efficiency.tian),
+        ]
+    };
+    for ((name, x), (_, y)) in metrics(&plain).into_iter().zip(metrics(&half)) {
+        assert!(
+            (y / x - 1.0).abs() < 1e-3,
+            "{name}: {x} plain vs {y} relaxed"
+        );
+    }
+    let dev =
+        |s: &freepiston::hcci::HcciSummary| (s.indicated_power / plain.indicated_power - 1.0).abs();
+    assert!(
+        dev(&quarter) < dev(&half) && dev(&half) < dev(&full),
+        "not converging: {:.2e}, {:.2e}, {:.2e} at 2.5, 5, 10 us",
+        dev(&quarter),
+        dev(&half),
+        dev(&full)
+    );
+    assert!(
+        half.cycle_energy_residual < 1e-6,
+        "{}",
+        half.cycle_energy_residual
+    );
+    let per_cycle = |s: &freepiston::hcci::HcciSummary| s.rhs_evaluations as f64 / s.cycles as f64;
+    assert!(
+        per_cycle(&half) < 0.75 * per_cycle(&plain),
+        "{} relaxed vs {} plain RHS per cycle",
+        per_cycle(&half),
+        per_cycle(&plain)
+    );
+    // and the setting is checked, by name
+    let text = presets::find("tian2009").unwrap().toml;
+    let bad = set_field(
+        text,
+        "simulation.port_relaxation_time",
+        toml::Value::String("1 ms".into()),
+    )
+    .unwrap();
+    let e = Scenario::from_toml(&bad).unwrap_err().to_string();
+    assert!(e.contains("simulation.port_relaxation_time"), "{e}");
+}
+
+/// At every recorded state of a converged cycle where both ports are on their linear branch,
+/// the flows the network uses satisfy the relaxation law `d(Δp)/dt = −(Δp − ṁ/G)/τ` for each
+/// port. The rate of `Δp` is taken independently of the network's own formula: by central
+/// differences of the chambers' pressures along the derivative, `p(y ± h ẏ)`, h = 0.1 µs
+/// (the pressures' round-off, ~2e-11 Pa, then adds ~2e-4 Pa/s; at 1 ns it would add 2e-2 Pa/s).
+/// Measured: the law holds to 6.5e-7 of the terms' scale at the 45 states of the preset's last
+/// cycle; the bound is 1e-5, which a missing term of the pressure rate (a species' enthalpy, the
+/// short-circuited share) would exceed by orders of magnitude.
+#[test]
+fn relaxed_port_flows_follow_the_relaxation_law() {
+    let s = tian(&[]);
+    let tau = s.simulation.port_relaxation_time.si;
+    let r = simulate(&s).unwrap();
+    let net = r.model.network().unwrap();
+    let last = r.cycles.last().unwrap();
+    let o = &r.output;
+    let find = |name: &str| net.flows.iter().position(|f| f.name == name).unwrap();
+    let ports = [find("transfer"), find("exhaust")];
+    let nc = net.chambers.len();
+    let node = |n: Node| match n {
+        Node::Chamber(i) => i,
+        Node::Boundary(j) => nc + j,
+    };
+    let mut dy = vec![0.0; o.states[0].len()];
+    let mut checked = 0;
+    for i in (0..o.times.len()).filter(|&i| o.times[i] >= last.t_start) {
+        let (t, y) = (o.times[i], &o.states[i]);
+        assert!(net.rhs(t, y, &o.modes[i], &mut dy).is_none());
+        let e = net.last_eval();
+        let kin = Kinematics { x: &e.x, v: &e.v };
+        let g: Vec<Option<f64>> = ports
+            .iter()
+            .map(|&f| {
+                let fc = &net.flows[f];
+                fc.element
+                    .linear_conductance(&e.ports[node(fc.a)], &e.ports[node(fc.b)], &kin)
+            })
+            .collect();
+        if g.iter().any(Option::is_none) {
+            continue;
+        }
+        let h = 1e-7;
+        let pressure_at = |n: Node, sign: f64| match n {
+            Node::Boundary(j) => net.boundaries[j].state.pressure,
+            Node::Chamber(c) => {
+                let yh: Vec<f64> = y.iter().zip(&dy).map(|(a, b)| a + sign * h * b).collect();
+                let mut ce = ChamberEval::default();
+                net.chamber_state(c, t, &yh, &mut ce).unwrap();
+                ce.pressure
+            }
+        };
+        for (k, &f) in ports.iter().enumerate() {
+            let fc = &net.flows[f];
+            let dp = e.ports[node(fc.a)].p - e.ports[node(fc.b)].p;
+            let rate = ((pressure_at(fc.a, 1.0) - pressure_at(fc.b, 1.0))
+                - (pressure_at(fc.a, -1.0) - pressure_at(fc.b, -1.0)))
+                / (2.0 * h);
+            let pull = -(dp - e.mass_flow[f] / g[k].unwrap()) / tau;
+            let scale = rate.abs() + pull.abs() + 1e-3 * dp.abs() / tau + 1.0;
+            assert!(
+                (rate - pull).abs() <= 1e-5 * scale,
+                "{} at t = {t}: dΔp/dt = {rate:.6e} Pa/s, the law asks {pull:.6e}",
+                fc.name
+            );
+        }
+        checked += 1;
+    }
+    // (the dwell of a converged cycle has several dozen recorded states)
+    assert!(
+        checked >= 10,
+        "only {checked} states with both ports relaxed"
+    );
+}
+
 /// The nozzle laws' linear branch is a regularisation near `Δp → 0` (models.md §7): moving its
 /// start from the default `π_l = 0.999` to the faster 0.995 (the other end of the ISO 6358
-/// practice) must leave the limit cycle nearly unchanged. Measured: −0.45 % indicated power,
-/// +0.06 % frequency, −0.6 % delivery ratio, +0.4 % overall efficiency, 25 % fewer right-hand-side
-/// evaluations (and narrowing it to 0.9999 moves every metric by about 0.1 % at most). The bound of 1 % on each is twice the largest measured change: a wider change
-/// would mean the equalising flows depend on the regularisation, not on the physics.
+/// practice) must leave the limit cycle nearly unchanged. Measured on the plain laws (the port
+/// relaxation off, so that the branch's width sets the ports' stiffness): −0.45 % indicated
+/// power, +0.06 % frequency, −0.6 % delivery ratio, +0.4 % overall efficiency, 25 % fewer
+/// right-hand-side evaluations (and narrowing it to 0.9999 moves every metric by about 0.1 % at
+/// most). The bound of 1 % on each is twice the largest measured change: a wider change would
+/// mean the equalising flows depend on the regularisation, not on the physics.
 #[test]
 fn widening_the_linear_branch_leaves_the_limit_cycle_and_saves_work() {
-    let base = simulate(&tian(&[])).unwrap();
-    let wide = simulate(&tian(&[(
-        "simulation.laminar_pressure_ratio",
-        toml::Value::Float(0.995),
-    )]))
+    let plain = ("simulation.port_relaxation_time", toml::Value::Float(0.0));
+    let base = simulate(&tian(std::slice::from_ref(&plain))).unwrap();
+    let wide = simulate(&tian(&[
+        plain,
+        (
+            "simulation.laminar_pressure_ratio",
+            toml::Value::Float(0.995),
+        ),
+    ]))
     .unwrap();
     let (nb, nw) = (base.model.network().unwrap(), wide.model.network().unwrap());
     let (b, w) = (summarize(&base, &nb), summarize(&wide, &nw));

@@ -17,6 +17,27 @@ pub trait FlowElement: Send + Sync + std::fmt::Debug {
     /// Set the pressure ratio above which the element's nozzle law turns linear (see
     /// [`nozzle_flow`]); elements without that law ignore it.
     fn set_laminar_ratio(&mut self, _ratio: f64) {}
+    /// The conductance `G = dṁ/dΔp` [kg/(s·Pa)] if the element's law is on its linear branch
+    /// at these states, else `None`. An element that returns it lets the network relax its
+    /// flow there (see [`super::Network::set_port_relaxation`]); the default, `None`, keeps the
+    /// law as it is.
+    fn linear_conductance(&self, _a: &PortState, _b: &PortState, _k: &Kinematics) -> Option<f64> {
+        None
+    }
+}
+
+/// The conductance of the linear branch of [`nozzle_flow`] through `cda` [m²] between `a` and
+/// `b`, if their pressure ratio lies on it (`p_down/p_up > π_l`): `G = ṁ(π_l) / ((1 − π_l)
+/// p_up)` [kg/(s·Pa)], so that the branch's flow is `G (p_a − p_b)`.
+pub fn linear_branch_conductance(cda: f64, a: &PortState, b: &PortState, pi_l: f64) -> Option<f64> {
+    if cda <= 0.0 {
+        return None;
+    }
+    let (up, dn) = if a.p >= b.p { (a, b) } else { (b, a) };
+    if up.p <= 0.0 || dn.p / up.p <= pi_l {
+        return None;
+    }
+    Some(nozzle_flow(cda, up, pi_l * up.p, pi_l) / ((1.0 - pi_l) * up.p))
 }
 
 /// Default pressure ratio `π_l` above which the nozzle law is replaced by a linear

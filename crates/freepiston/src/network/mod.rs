@@ -22,6 +22,7 @@ pub mod heat;
 pub mod leakage;
 pub mod ports;
 pub mod reed;
+mod relaxation;
 
 use std::cell::RefCell;
 
@@ -217,6 +218,10 @@ pub struct Eval {
     pub integral_rate: Vec<f64>,
     /// Scratch: outflow composition of a scavenged connector.
     y_out: Vec<f64>,
+    /// Scratch: derivatives of a probe assembly (relaxed port flows).
+    dy_probe: Vec<f64>,
+    /// Scratch: per chamber, the coefficients of dp/dt in its rows of dy.
+    pcoef: Vec<f64>,
     /// Time and state of the last successful evaluation (to skip repeating it).
     key: (f64, Vec<f64>),
 }
@@ -245,9 +250,43 @@ pub struct Network {
     /// Passive events.
     pub observers: Vec<Observer>,
     layout: Layout,
+    /// Relaxation time of the port flows on their linear branch [s] (0: off); see
+    /// [`Network::set_port_relaxation`].
+    port_relaxation: f64,
     /// Last evaluation (its temperatures are the Newton guesses of the next one).
     scratch: RefCell<Eval>,
 }
+
+/// Where the gas a connector carries comes from (see [`Network::carried`]).
+#[derive(Clone, Copy, Debug)]
+enum Source {
+    /// A scavenged exhaust outflow (`Eval::y_out`).
+    Outflow,
+    /// The mixed contents of a chamber.
+    Chamber(usize),
+    /// A boundary's held state.
+    Boundary(usize),
+}
+
+/// The gas a connector carries.
+#[derive(Clone, Copy, Debug)]
+struct Carried {
+    /// Specific enthalpy [J/kg].
+    h: f64,
+    /// Fresh-charge share [-].
+    fresh: f64,
+    /// Mass fractions.
+    source: Source,
+}
+
+/// Default port relaxation time [s] (`simulation.port_relaxation_time`): docs/performance.md
+/// gives the convergence study behind it.
+pub const DEFAULT_PORT_RELAXATION: f64 = 5e-6;
+
+/// Longest accepted port relaxation time [s] (0, the shortest, turns it off): well below the
+/// ~0.1 ms over which anything in a cycle of these engines changes, so that the pressure lag
+/// it leaves (`τ dΔp/dt`) stays small.
+pub const PORT_RELAXATION_RANGE: (f64, f64) = (0.0, 5e-5);
 
 /// Huge but finite derivative returned for a state the models cannot evaluate, so that the
 /// integrator rejects the trial step and shrinks it instead of accepting NaN.
@@ -271,6 +310,7 @@ impl Network {
             heats: Vec::new(),
             observers: Vec::new(),
             layout: Layout::default(),
+            port_relaxation: 0.0,
             scratch: RefCell::new(Eval::default()),
         }
     }
@@ -356,6 +396,14 @@ impl Network {
         for f in &mut self.flows {
             f.element.set_laminar_ratio(ratio);
         }
+    }
+
+    /// Relax the flows of the ports on their linear branch with time constant `tau` [s] (see
+    /// the `relaxation` module: the stiff pressure equalisation of open ports becomes a
+    /// relaxation over `tau`); 0 keeps every flow on its own law. Scenarios check `tau`
+    /// against [`PORT_RELAXATION_RANGE`].
+    pub fn set_port_relaxation(&mut self, tau: f64) {
+        self.port_relaxation = tau;
     }
 
     /// Check every reference and compute the state layout. Called by the solver.
@@ -502,6 +550,8 @@ impl Network {
             heat_rate: vec![0.0; self.heats.len()],
             integral_rate: vec![0.0; self.combustions.len()],
             y_out: vec![0.0; ns],
+            dy_probe: vec![0.0; self.layout.len],
+            pcoef: Vec::new(),
             key: (f64::NAN, Vec::new()),
         };
         for (i, c) in self.chambers.iter().enumerate() {
@@ -828,6 +878,9 @@ impl Network {
                 .any(|(c, ig)| c.chamber == hc.chamber && ig.is_some());
             e.heat_rate[k] = hc.element.heat_rate(&e.chambers[hc.chamber], burning);
         }
+        if self.port_relaxation > 0.0 {
+            self.relax_port_flows(e, t, y, modes);
+        }
         e.key.0 = t;
         if e.key.1.len() == y.len() {
             e.key.1.copy_from_slice(y);
@@ -837,6 +890,86 @@ impl Network {
         let Some(dy) = dy else {
             return Ok(());
         };
+        self.assemble(e, t, y, modes, dy);
+        Ok(())
+    }
+
+    /// The gas connector `f` carries when its flow is `md` (its sign picks the upstream side):
+    /// specific enthalpy [J/kg], fresh-charge share [-] and where its mass fractions are (a
+    /// scavenged exhaust outflow is blended into `e.y_out`).
+    fn carried(&self, e: &mut Eval, y: &[f64], f: usize, md: f64) -> Carried {
+        let l = &self.layout;
+        let ns = l.species;
+        let nc = self.chambers.len();
+        let fc = &self.flows[f];
+        let up = if md >= 0.0 { fc.a } else { fc.b };
+        let up_port = match up {
+            Node::Chamber(i) => i,
+            Node::Boundary(j) => nc + j,
+        };
+        if let (Some(sc), Node::Chamber(i), true) = (&fc.scavenging, fc.a, md > 0.0) {
+            // exhaust outflow of a scavenged cylinder
+            let ce = &e.chambers[i];
+            let o = l.chamber[i];
+            let m_fresh = y[o + ns + 1].clamp(0.0, ce.mass);
+            let purity = m_fresh / ce.mass;
+            let f_out = ((1.0 - sc.displacement) * purity + sc.displacement * purity.powi(8))
+                .clamp(0.0, 1.0);
+            let m_stale = ce.mass - m_fresh;
+            let inv_stale = 1.0 / m_stale;
+            let mut norm = 0.0;
+            for k in 0..ns {
+                let stale = if m_stale > 1e-12 * ce.mass {
+                    ((y[o + k] - m_fresh * sc.fresh_composition[k]) * inv_stale).max(0.0)
+                } else {
+                    sc.fresh_composition[k]
+                };
+                e.y_out[k] = f_out * sc.fresh_composition[k] + (1.0 - f_out) * stale;
+                norm += e.y_out[k];
+            }
+            let inv_norm = 1.0 / norm;
+            for k in 0..ns {
+                e.y_out[k] *= inv_norm;
+            }
+            // h = Σ Y_k h_k(T) of the outflow, as one mixture evaluation
+            let h = self.chambers[i].medium.props(&e.y_out, ce.temperature).h;
+            return Carried {
+                h,
+                fresh: f_out,
+                source: Source::Outflow,
+            };
+        }
+        let h = e.ports[up_port].h;
+        match up {
+            Node::Chamber(i) => {
+                let ce = &e.chambers[i];
+                Carried {
+                    h,
+                    fresh: (y[l.chamber[i] + ns + 1] / ce.mass).clamp(0.0, 1.0),
+                    source: Source::Chamber(i),
+                }
+            }
+            Node::Boundary(j) => Carried {
+                h,
+                fresh: self.boundaries[j].fresh,
+                source: Source::Boundary(j),
+            },
+        }
+    }
+
+    /// The mass fractions of a [`Carried`] gas.
+    fn carried_fractions<'a>(&'a self, e: &'a Eval, source: Source) -> &'a [f64] {
+        match source {
+            Source::Outflow => &e.y_out,
+            Source::Chamber(i) => &e.chambers[i].y,
+            Source::Boundary(j) => &self.boundaries[j].state.mass_fractions,
+        }
+    }
+
+    /// The derivatives from the evaluated quantities in `e`.
+    fn assemble(&self, e: &mut Eval, t: f64, y: &[f64], modes: &Modes, dy: &mut [f64]) {
+        let l = &self.layout;
+        let ns = l.species;
         dy.fill(0.0);
         // short-circuit bypasses: (transfer connector, destination, fraction)
         let mut bypass: [(usize, Node, f64); 2] = [(usize::MAX, Node::Chamber(0), 0.0); 2];
@@ -858,58 +991,9 @@ impl Network {
                 // a closed element carries nothing (its accumulators stay at the zero above)
                 continue;
             }
-            let (up, up_port) = if md >= 0.0 {
-                (fc.a, port(fc.a))
-            } else {
-                (fc.b, port(fc.b))
-            };
-            let mut h_up = e.ports[up_port].h;
-            // fresh-charge share of the gas carried
-            let mut fresh_up = match up {
-                Node::Chamber(i) => {
-                    let ce = &e.chambers[i];
-                    (y[l.chamber[i] + ns + 1] / ce.mass).clamp(0.0, 1.0)
-                }
-                Node::Boundary(j) => self.boundaries[j].fresh,
-            };
-            let mut scavenged = false;
-            if let (Some(sc), Node::Chamber(i), true) = (&fc.scavenging, fc.a, md > 0.0) {
-                // exhaust outflow of a scavenged cylinder
-                let ce = &e.chambers[i];
-                let o = l.chamber[i];
-                let m_fresh = y[o + ns + 1].clamp(0.0, ce.mass);
-                let purity = m_fresh / ce.mass;
-                let f_out = ((1.0 - sc.displacement) * purity + sc.displacement * purity.powi(8))
-                    .clamp(0.0, 1.0);
-                let m_stale = ce.mass - m_fresh;
-                let inv_stale = 1.0 / m_stale;
-                let mut norm = 0.0;
-                for k in 0..ns {
-                    let stale = if m_stale > 1e-12 * ce.mass {
-                        ((y[o + k] - m_fresh * sc.fresh_composition[k]) * inv_stale).max(0.0)
-                    } else {
-                        sc.fresh_composition[k]
-                    };
-                    e.y_out[k] = f_out * sc.fresh_composition[k] + (1.0 - f_out) * stale;
-                    norm += e.y_out[k];
-                }
-                let inv_norm = 1.0 / norm;
-                for k in 0..ns {
-                    e.y_out[k] *= inv_norm;
-                }
-                // h = Σ Y_k h_k(T) of the outflow, as one mixture evaluation
-                h_up = self.chambers[i].medium.props(&e.y_out, ce.temperature).h;
-                fresh_up = f_out;
-                scavenged = true;
-            }
-            let y_up: &[f64] = if scavenged {
-                &e.y_out
-            } else {
-                match up {
-                    Node::Chamber(i) => &e.chambers[i].y,
-                    Node::Boundary(j) => &self.boundaries[j].state.mass_fractions,
-                }
-            };
+            let carried = self.carried(e, y, f, md);
+            let (h_up, fresh_up) = (carried.h, carried.fresh);
+            let y_up = self.carried_fractions(e, carried.source);
             // md > 0: leaves a, enters b (less any short-circuited share, which goes on to the
             // bypass destination).
             let by = bypass[..nb_used]
@@ -995,7 +1079,6 @@ impl Network {
                 dy[l.face[j] + q] = bd.state.pressure * a * moving(b);
             }
         }
-        Ok(())
     }
 
     /// Right-hand side for the integrator: like [`Network::eval`] but never fails; a state the
@@ -1020,6 +1103,20 @@ impl Network {
                 Some(err)
             }
         }
+    }
+
+    /// Forget the temperatures the last evaluation left as Newton guesses, so that the next
+    /// [`Network::eval`] starts from each chamber's initial temperature. The temperature solve
+    /// is exact to 1e-12 whatever the guess, but its last bits depend on it: post-processing
+    /// that must give the same figures however the record was evaluated before (a cycle
+    /// analysed during the run and again afterwards) calls this first.
+    pub fn reset_guesses(&self) {
+        let mut e = self.scratch.borrow_mut();
+        for (ce, c) in e.chambers.iter_mut().zip(&self.chambers) {
+            ce.temperature = c.initial.temperature;
+            ce.props = Props::default();
+        }
+        e.key.0 = f64::NAN;
     }
 
     /// A read-only view of the last evaluation.

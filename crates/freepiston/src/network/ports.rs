@@ -83,6 +83,14 @@ impl FlowElement for UncoveredPort {
     fn set_laminar_ratio(&mut self, ratio: f64) {
         self.laminar_ratio = ratio;
     }
+    fn linear_conductance(&self, a: &PortState, b: &PortState, k: &Kinematics) -> Option<f64> {
+        super::flow::linear_branch_conductance(
+            self.effective_area(a, b, k),
+            a,
+            b,
+            self.laminar_ratio,
+        )
+    }
 }
 
 #[cfg(test)]

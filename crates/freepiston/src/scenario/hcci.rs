@@ -404,6 +404,12 @@ pub struct HcciSimulation {
     /// at some cost in fidelity (docs/performance.md).
     #[serde(default = "laminar_ratio")]
     pub laminar_pressure_ratio: f64,
+    /// Time constant over which a port flow on its linear branch relaxes the pressure
+    /// difference towards its law, instead of equalising it within a microsecond (the
+    /// stiffness of the open ports; `network/relaxation.rs`, docs/performance.md) [s].
+    /// Default 5 µs; in [0, 50 µs]; 0 keeps every port on its plain law.
+    #[serde(default = "port_relaxation")]
+    pub port_relaxation_time: Q<Time>,
 }
 
 fn max_cycles() -> usize {
@@ -424,6 +430,9 @@ fn nominal_f() -> f64 {
 fn laminar_ratio() -> f64 {
     crate::network::DEFAULT_LAMINAR_RATIO
 }
+fn port_relaxation() -> Q<Time> {
+    Q::new(crate::network::DEFAULT_PORT_RELAXATION)
+}
 
 impl Default for HcciSimulation {
     fn default() -> Self {
@@ -435,6 +444,7 @@ impl Default for HcciSimulation {
             rtol: rtol(),
             nominal_frequency: nominal_f(),
             laminar_pressure_ratio: laminar_ratio(),
+            port_relaxation_time: port_relaxation(),
         }
     }
 }
@@ -703,6 +713,18 @@ impl HcciScenario {
             pos("simulation.end_time", t.si, "s")?;
         }
         check_laminar_ratio(s.laminar_pressure_ratio)?;
+        let tau = s.port_relaxation_time.si;
+        let (lo, hi) = crate::network::PORT_RELAXATION_RANGE;
+        if !(tau.is_finite() && (lo..=hi).contains(&tau)) {
+            return Err(ScenarioError::invalid(
+                "simulation.port_relaxation_time",
+                tau,
+                format!(
+                    "must lie in [{lo}, {} us] (0 turns the relaxation off; the default is 5 us)",
+                    hi * 1e6
+                ),
+            ));
+        }
         Ok(())
     }
 }
