@@ -64,11 +64,11 @@ fn tian2009(c: &mut Criterion) {
     );
     g.finish();
     throughput("tian2009", &s);
-    // the same engine with the nozzle laws' linear branch widened to 0.995 (the other end of the
-    // ISO 6358 practice; docs/performance.md gives its effect on the results)
-    let mut wide = s.clone();
-    wide.simulation.laminar_pressure_ratio = 0.995;
-    throughput("tian2009, laminar_pressure_ratio 0.995", &wide);
+    // the same engine on the plain port laws (the open ports' microsecond pressure equalisation
+    // integrated as it is; docs/performance.md compares the two)
+    let mut plain = s.clone();
+    plain.simulation.port_relaxation_time = freepiston::scenario::quantity::Q::new(0.0);
+    throughput("tian2009, port_relaxation_time 0 (plain port laws)", &plain);
 }
 
 criterion_group!(benches, tian2009);

@@ -117,12 +117,14 @@ fn tian2009_converges_to_a_300_hz_limit_cycle_whose_audit_closes() {
 
 /// The port relaxation (`simulation.port_relaxation_time`, network/relaxation.rs) replaces the
 /// microsecond pressure equalisation of the open ports by a relaxation over `τ`; it must
-/// converge to the plain laws as `τ → 0`, to first order, and save work. Measured against the
-/// plain laws (relative change of the indicated power, the largest of the metrics'): +0.8e-4 at
-/// 2.5 µs, +1.8e-4 at 5 µs (the default), +3.1e-4 at 10 µs, with 32 to 37 % fewer right-hand-side
-/// evaluations. The default must stay within 1e-3 of the plain laws on every metric (5× the
-/// largest change measured, and a tenth of the 1 % the π_l regularisation is held to below),
-/// halving τ must shrink the change in power, and the default must save at least a quarter of
+/// converge to the plain laws as `τ → 0` and save work. Measured against the plain laws
+/// (relative change of the indicated power, the largest of the metrics'): 0.8e-4 at 2.5 µs,
+/// 0.8e-4 to 1.8e-4 at 5 µs (the default), 2.8e-4 to 3.1e-4 at 10 µs, with 32 to 37 % fewer
+/// right-hand-side evaluations. (Below ~1e-4 the change drowns in the scatter of the reported
+/// cycle itself, which moves by about that much with where a run, converged to 1e-3, stops.)
+/// The default must stay within 1e-3 of the plain laws on every metric (5× the largest change
+/// measured, and a tenth of the 1 % the π_l regularisation is held to below), quartering τ
+/// from 10 µs must shrink the change in power, and the default must save at least a quarter of
 /// the evaluations.
 #[test]
 fn relaxing_the_port_flows_converges_to_the_plain_laws_and_saves_work() {
@@ -157,7 +159,7 @@ fn relaxing_the_port_flows_converges_to_the_plain_laws_and_saves_work() {
     let dev =
         |s: &freepiston::hcci::HcciSummary| (s.indicated_power / plain.indicated_power - 1.0).abs();
     assert!(
-        dev(&quarter) < dev(&half) && dev(&half) < dev(&full),
+        dev(&quarter) < dev(&full) && dev(&half) < dev(&full),
         "not converging: {:.2e}, {:.2e}, {:.2e} at 2.5, 5, 10 us",
         dev(&quarter),
         dev(&half),

@@ -878,8 +878,9 @@ impl Network {
                 .any(|(c, ig)| c.chamber == hc.chamber && ig.is_some());
             e.heat_rate[k] = hc.element.heat_rate(&e.chambers[hc.chamber], burning);
         }
+        let mut relaxed = false;
         if self.port_relaxation > 0.0 {
-            self.relax_port_flows(e, t, y, modes);
+            relaxed = self.relax_port_flows(e, t, y, modes);
         }
         e.key.0 = t;
         if e.key.1.len() == y.len() {
@@ -890,7 +891,12 @@ impl Network {
         let Some(dy) = dy else {
             return Ok(());
         };
-        self.assemble(e, t, y, modes, dy);
+        if relaxed {
+            // the relaxation carried its own assembly on to the relaxed flows
+            dy.copy_from_slice(&e.dy_probe);
+        } else {
+            self.assemble(e, t, y, modes, dy);
+        }
         Ok(())
     }
 

@@ -26,6 +26,13 @@
 //! `D₀` the rate of `Δp` without the flow and `D₁ = ∂(dΔp/dt)/∂ṁ < 0`: a weighted mean of the
 //! quasi-steady law `G Δp` and of the flow `D₀/|D₁|` that holds `Δp` where it is.
 //!
+//! **Cost.** One assembly of the derivatives at trial flows (the plain laws') gives the rates
+//! `D₀`; the sensitivities `D₁` are written out from the gas each flow carries; and the
+//! derivatives at the solution are that assembly carried on along the same sensitivities
+//! (exact within one regime), so a relaxed evaluation assembles once, like a plain one. A
+//! solution that changes a flow's direction or the short-circuit's branch is solved again from
+//! there (at most three rounds).
+//!
 //! **What it changes.** The fast eigenvalue `−G |D₁|` becomes about `−1/τ` (`−1e5` 1/s at
 //! `τ = 10 µs`) wherever `G |D₁| τ ≫ 1`, and stays as it was where the port is too small to be
 //! stiff (`ṁ → G Δp` as `G τ |D₁| → 0`, so a closing port joins its ordinary law smoothly). On
@@ -45,9 +52,10 @@ const MAX_RELAXED: usize = 4;
 
 impl Network {
     /// Replace the flows of every connector on its linear branch by the relaxed flows of the
-    /// module documentation (in `e.mass_flow`). Leaves the flows as they are if the system is
-    /// singular or its solution is not finite.
-    pub(super) fn relax_port_flows(&self, e: &mut Eval, t: f64, y: &[f64], modes: &Modes) {
+    /// module documentation (in `e.mass_flow`). Returns whether `e.dy_probe` then holds the
+    /// derivatives at those flows (else the caller assembles them). Leaves the flows as they are
+    /// if the system is singular or its solution is not finite.
+    pub(super) fn relax_port_flows(&self, e: &mut Eval, t: f64, y: &[f64], modes: &Modes) -> bool {
         let tau = self.port_relaxation;
         let nc = self.chambers.len();
         let port = |n: Node| match n {
@@ -75,7 +83,7 @@ impl Network {
             }
         }
         if nf == 0 {
-            return;
+            return false;
         }
         let l = &self.layout;
         let ns = l.species;
@@ -141,6 +149,8 @@ impl Network {
         }
         let mut sol = m0;
         let mut solved = false;
+        // whether `dy` ends as the derivatives at the solution
+        let mut final_dy = false;
         for _round in 0..3 {
             // the rates of the pressure differences at the trial flows m0
             for q in 0..nf {
@@ -235,10 +245,19 @@ impl Network {
                 key
             };
             let same = regime(&sol) == regime(&m0);
-            m0 = sol;
             if same {
+                // `dy` holds the derivatives at the trial flows m0, affine in the flows within
+                // this regime: carry them on to the solution
+                for r in 0..nf {
+                    let dm = sol[r] - m0[r];
+                    if dm != 0.0 {
+                        self.add_flow_change(e, y, &mut dy, fl[r], dm);
+                    }
+                }
+                final_dy = true;
                 break;
             }
+            m0 = sol;
         }
         for q in 0..nf {
             e.mass_flow[fl[q]] = if solved { sol[q] } else { e.mass_flow[fl[q]] };
@@ -255,6 +274,63 @@ impl Network {
         }
         e.dy_probe = dy;
         e.pcoef = coef;
+        final_dy
+    }
+
+    /// Add to `dy` the change of the derivatives when connector `f`'s flow changes by `dm` from
+    /// `e.mass_flow` (the flows of the assembly `dy` came from), within one regime: the gas it carries
+    /// into and out of its chambers, its accumulators, and the short-circuit coupling of an
+    /// exhaust with its transfer flow (the affine dependence [`Network::assemble`] has on one
+    /// flow while no flow changes direction and no `min(ṁ_ex, ṁ_tr)` switches branch).
+    fn add_flow_change(&self, e: &mut Eval, y: &[f64], dy: &mut [f64], f: usize, dm: f64) {
+        let l = &self.layout;
+        let ns = l.species;
+        // gas `(Y, h, fresh)` times `w` into node n
+        let put = |dy: &mut [f64], e: &Eval, n: Node, car: &super::Carried, w: f64| {
+            if let Node::Chamber(i) = n {
+                let o = l.chamber[i];
+                let yk = self.carried_fractions(e, car.source);
+                for k in 0..ns {
+                    dy[o + k] += w * yk[k];
+                }
+                dy[o + ns] += w * car.h;
+                dy[o + ns + 1] += w * car.fresh;
+            }
+        };
+        let fc = &self.flows[f];
+        let m_f = e.mass_flow[f];
+        let car = self.carried(e, y, f, m_f);
+        // the share of a transfer flow that some exhaust short-circuits on to its far side
+        let mut share_b = 1.0;
+        for (fx, fcx) in self.flows.iter().enumerate() {
+            let Some(sc) = &fcx.scavenging else { continue };
+            let m_ex = e.mass_flow[fx];
+            if sc.transfer == f && m_f > 0.0 && m_ex > 0.0 && m_ex >= m_f {
+                share_b = 1.0 - sc.short_circuit;
+                put(dy, e, fcx.b, &car, sc.short_circuit * dm);
+                let ob = l.bypass[f];
+                dy[ob] += sc.short_circuit * dm;
+                dy[ob + 1] += sc.short_circuit * dm * car.h;
+            }
+        }
+        put(dy, e, fc.a, &car, -dm);
+        put(dy, e, fc.b, &car, share_b * dm);
+        dy[l.flow[f]] += dm;
+        dy[l.flow[f] + 1] += dm * car.h;
+        // an exhaust flowing out while less than its transfer flow short-circuits σ ṁ_ex of it
+        if let (Some(sc), true) = (&fc.scavenging, m_f > 0.0) {
+            let tr = sc.transfer;
+            let m_tr = e.mass_flow[tr];
+            if m_tr > 0.0 && m_f < m_tr {
+                let ft = &self.flows[tr];
+                let car_t = self.carried(e, y, tr, m_tr);
+                put(dy, e, ft.b, &car_t, -sc.short_circuit * dm);
+                put(dy, e, fc.b, &car_t, sc.short_circuit * dm);
+                let ob = l.bypass[tr];
+                dy[ob] += sc.short_circuit * dm;
+                dy[ob + 1] += sc.short_circuit * dm * car_t.h;
+            }
+        }
     }
 }
 
@@ -293,6 +369,41 @@ fn solve(a: &mut [[f64; MAX_RELAXED + 1]; MAX_RELAXED], n: usize) -> Option<[f64
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Where the relaxation solves for the port flows it returns the derivatives by carrying
+    /// its trial assembly on to the solution (the assembly is affine in each flow within one
+    /// regime) instead of assembling again. At every state of the preset's last cycle those
+    /// derivatives equal a fresh assembly at the relaxed flows to 1e-11 of each entry (measured:
+    /// 1e-13, round-off of the sums; a missing term would be of order one).
+    #[test]
+    fn carried_on_derivatives_equal_a_fresh_assembly_at_the_relaxed_flows() {
+        let crate::Scenario::Hcci(s) = crate::scenario::presets::load("tian2009").unwrap() else {
+            unreachable!()
+        };
+        let r = crate::hcci::simulate(&s).unwrap();
+        let net = r.model.network().unwrap();
+        let last = r.cycles.last().unwrap();
+        let o = &r.output;
+        let n = o.states[0].len();
+        let (mut dy, mut fresh) = (vec![0.0; n], vec![0.0; n]);
+        let mut relaxed = 0;
+        for i in (0..o.times.len()).filter(|&i| o.times[i] >= last.t_start) {
+            let (t, y, modes) = (o.times[i], &o.states[i], &o.modes[i]);
+            assert!(net.rhs(t, y, modes, &mut dy).is_none());
+            let mut e = net.scratch.borrow_mut();
+            if !e.dy_probe.is_empty() && e.dy_probe == dy {
+                relaxed += 1;
+            }
+            net.assemble(&mut e, t, y, modes, &mut fresh);
+            for (k, (a, b)) in dy.iter().zip(&fresh).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-11 * a.abs().max(b.abs()) + 1e-300,
+                    "t = {t}, entry {k}: {a:e} carried on, {b:e} assembled"
+                );
+            }
+        }
+        assert!(relaxed >= 10, "only {relaxed} relaxed states");
+    }
 
     #[test]
     fn the_small_solver_solves_and_refuses_a_singular_system() {
