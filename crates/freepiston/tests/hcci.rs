@@ -199,9 +199,20 @@ fn relaxing_the_port_flows_converges_to_the_plain_laws_and_saves_work() {
 /// short-circuited share) would exceed by orders of magnitude.
 #[test]
 fn relaxed_port_flows_follow_the_relaxation_law() {
-    let s = tian(&[]);
+    // the NASA-7 mixture of the preset, and a calorically perfect gas (one gas constant for
+    // every species), whose pressure rate the relaxation must take from the medium, not from
+    // the species
+    for gas in ["nasa7", "perfect"] {
+        check_relaxation_law(
+            &tian(&[("cylinder.gas", toml::Value::String(gas.into()))]),
+            gas,
+        );
+    }
+}
+
+fn check_relaxation_law(s: &freepiston::scenario::HcciScenario, gas: &str) {
     let tau = s.simulation.port_relaxation_time.si;
-    let r = simulate(&s).unwrap();
+    let r = simulate(s).unwrap();
     let net = r.model.network().unwrap();
     let last = r.cycles.last().unwrap();
     let o = &r.output;
@@ -250,7 +261,7 @@ fn relaxed_port_flows_follow_the_relaxation_law() {
             let scale = rate.abs() + pull.abs() + 1e-3 * dp.abs() / tau + 1.0;
             assert!(
                 (rate - pull).abs() <= 1e-5 * scale,
-                "{} at t = {t}: dΔp/dt = {rate:.6e} Pa/s, the law asks {pull:.6e}",
+                "{gas}: {} at t = {t}: dΔp/dt = {rate:.6e} Pa/s, the law asks {pull:.6e}",
                 fc.name
             );
         }
@@ -259,7 +270,7 @@ fn relaxed_port_flows_follow_the_relaxation_law() {
     // (the dwell of a converged cycle has several dozen recorded states)
     assert!(
         checked >= 10,
-        "only {checked} states with both ports relaxed"
+        "{gas}: only {checked} states with both ports relaxed"
     );
 }
 

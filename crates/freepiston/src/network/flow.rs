@@ -45,7 +45,9 @@ pub fn linear_branch_conductance(cda: f64, a: &PortState, b: &PortState, pi_l: f
 /// the ISO 6358 practice 0.995–0.999 (models.md §7) and Simscape's default. The physical
 /// transition to laminar flow in millimetre ports lies closer still to `π = 1`, so the linear
 /// branch is a regularisation: the larger `1 − π_l`, the less stiff the equalising chambers and
-/// the faster the simulation, at some cost in fidelity (docs/performance.md measures both).
+/// the faster the simulation, at some cost in fidelity (docs/performance.md measures both) —
+/// unless the network relaxes the ports on this branch (`Network::set_port_relaxation`), which
+/// takes the stiffness out whatever its width.
 pub const DEFAULT_LAMINAR_RATIO: f64 = 0.999;
 
 /// Smallest and largest accepted `π_l`.

@@ -253,6 +253,10 @@ pub struct Network {
     /// Relaxation time of the port flows on their linear branch [s] (0: off); see
     /// [`Network::set_port_relaxation`].
     port_relaxation: f64,
+    /// Per chamber and species, `∂(m R)/∂m_k` of the chamber's medium [J/(kg K)]: the species'
+    /// gas constant in a mixture, the medium's one for a perfect gas (`chambers × species`, set
+    /// by [`Network::finalize`]; the relaxation's pressure rates use it).
+    species_gas_constants: Vec<f64>,
     /// Last evaluation (its temperatures are the Newton guesses of the next one).
     scratch: RefCell<Eval>,
 }
@@ -311,6 +315,7 @@ impl Network {
             observers: Vec::new(),
             layout: Layout::default(),
             port_relaxation: 0.0,
+            species_gas_constants: Vec::new(),
             scratch: RefCell::new(Eval::default()),
         }
     }
@@ -538,6 +543,16 @@ impl Network {
         }
         l.len = off;
         self.layout = l;
+        self.species_gas_constants.clear();
+        for c in &self.chambers {
+            let mut unit = vec![0.0; ns];
+            for k in 0..ns {
+                unit[k] = 1.0;
+                self.species_gas_constants
+                    .push(c.medium.gas_constant(&unit));
+                unit[k] = 0.0;
+            }
+        }
         let mut e = Eval {
             chambers: vec![ChamberEval::default(); self.chambers.len()],
             ports: vec![PortState::default(); self.chambers.len() + self.boundaries.len()],

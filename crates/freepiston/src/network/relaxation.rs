@@ -19,7 +19,8 @@
 //!
 //! The rate of change of a chamber's pressure is linear in its species and energy rates,
 //! `dp/dt = [Σ_k (T R_k − (γ−1) u_k) dm_k/dt + (γ−1) dU/dt − p dV/dt] / V` (from `pV = T Σ m_k
-//! R_k` and `U = Σ m_k u_k(T)`), and those rates are linear in each flow (piecewise: the
+//! R_k` and `U = Σ m_k u_k(T)`, with `R_k = ∂(m R)/∂m_k` of the chamber's medium: the species'
+//! gas constant in a mixture, the common one in a perfect gas), and those rates are linear in each flow (piecewise: the
 //! upstream side, and the short-circuit's `min(ṁ_ex, ṁ_tr)`, fix the gas carried), so the
 //! conditions are a small linear system in the relaxed flows, solved exactly at every
 //! evaluation. Written out for one flow it reads `ṁ = (G Δp + G τ D₀) / (1 + G τ |D₁|)`, with
@@ -108,8 +109,8 @@ impl Network {
                 let inv_v = 1.0 / ce.volume;
                 let med = &self.chambers[i].medium;
                 let c = &mut coef[i * stride..(i + 1) * stride];
-                for (k, ck) in c[..ns].iter_mut().enumerate() {
-                    let r_k = self.species.get(k).gas_constant();
+                let r = &self.species_gas_constants[i * ns..(i + 1) * ns];
+                for (k, (ck, r_k)) in c[..ns].iter_mut().zip(r).enumerate() {
                     *ck = (ce.temperature * r_k - gm1 * med.species_u(k, ce.temperature)) * inv_v;
                 }
                 c[ns] = gm1 * inv_v;

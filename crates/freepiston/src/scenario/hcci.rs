@@ -400,8 +400,9 @@ pub struct HcciSimulation {
     pub nominal_frequency: f64,
     /// Pressure ratio `p_down/p_up` above which every port's, valve's and reed's nozzle law
     /// turns linear (the regularisation near `Δp → 0`, models.md §7) [-]. Default 0.999; in
-    /// [0.99, 0.9999]. Lower values make the equalising chambers less stiff and the run faster,
-    /// at some cost in fidelity (docs/performance.md).
+    /// [0.99, 0.9999]. On the plain port laws lower values make the equalising chambers less
+    /// stiff and the run faster, at some cost in fidelity; with the ports relaxed
+    /// (`port_relaxation_time`) the width hardly changes the work (docs/performance.md).
     #[serde(default = "laminar_ratio")]
     pub laminar_pressure_ratio: f64,
     /// Time constant over which a port flow on its linear branch relaxes the pressure
