@@ -21,6 +21,18 @@ fn tian(edits: &[(&str, toml::Value)]) -> Box<freepiston::scenario::HcciScenario
     }
 }
 
+/// The error message of the preset with `field` set to `value`, which it must refuse.
+fn refused(field: &str, value: toml::Value) -> String {
+    let text = presets::find("tian2009").unwrap().toml;
+    let bad = set_field(text, field, value).unwrap();
+    Scenario::from_toml(&bad).unwrap_err().to_string()
+}
+
+/// Right-hand-side evaluations per engine cycle of a run.
+fn per_cycle(s: &freepiston::hcci::HcciSummary) -> f64 {
+    s.rhs_evaluations as f64 / s.cycles as f64
+}
+
 /// The preset starts, settles into its limit cycle and runs at 300 Hz within 5 % (the issue's
 /// calibration target). Every cycle's energy audit closes to 1e-6 (the integration runs at
 /// rtol 1e-7 and the audit terms are state integrals, so this is a real check of the
@@ -170,23 +182,21 @@ fn relaxing_the_port_flows_converges_to_the_plain_laws_and_saves_work() {
         "{}",
         half.cycle_energy_residual
     );
-    let per_cycle = |s: &freepiston::hcci::HcciSummary| s.rhs_evaluations as f64 / s.cycles as f64;
     assert!(
         per_cycle(&half) < 0.75 * per_cycle(&plain),
         "{} relaxed vs {} plain RHS per cycle",
         per_cycle(&half),
         per_cycle(&plain)
     );
-    // and the setting is checked, by name
-    let text = presets::find("tian2009").unwrap().toml;
-    let bad = set_field(
-        text,
+    // and the setting is checked, by name, with its range
+    let e = refused(
         "simulation.port_relaxation_time",
         toml::Value::String("1 ms".into()),
-    )
-    .unwrap();
-    let e = Scenario::from_toml(&bad).unwrap_err().to_string();
-    assert!(e.contains("simulation.port_relaxation_time"), "{e}");
+    );
+    assert!(
+        e.contains("simulation.port_relaxation_time") && e.contains("50 us"),
+        "{e}"
+    );
 }
 
 /// At every recorded state of a converged cycle where both ports are on their linear branch,
@@ -315,7 +325,6 @@ fn widening_the_linear_branch_leaves_the_limit_cycle_and_saves_work() {
         "{}",
         w.cycle_energy_residual
     );
-    let per_cycle = |s: &freepiston::hcci::HcciSummary| s.rhs_evaluations as f64 / s.cycles as f64;
     assert!(
         per_cycle(&w) < 0.9 * per_cycle(&b),
         "{} vs {} RHS per cycle",
@@ -323,14 +332,7 @@ fn widening_the_linear_branch_leaves_the_limit_cycle_and_saves_work() {
         per_cycle(&b)
     );
     // and the setting is checked
-    let text = presets::find("tian2009").unwrap().toml;
-    let bad = set_field(
-        text,
-        "simulation.laminar_pressure_ratio",
-        toml::Value::Float(0.9),
-    )
-    .unwrap();
-    let e = Scenario::from_toml(&bad).unwrap_err().to_string();
+    let e = refused("simulation.laminar_pressure_ratio", toml::Value::Float(0.9));
     assert!(
         e.contains("simulation.laminar_pressure_ratio")
             && e.contains("= 0.9:")
