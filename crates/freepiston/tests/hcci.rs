@@ -130,14 +130,15 @@ fn tian2009_converges_to_a_300_hz_limit_cycle_whose_audit_closes() {
 /// The port relaxation (`simulation.port_relaxation_time`, network/relaxation.rs) replaces the
 /// microsecond pressure equalisation of the open ports by a relaxation over `τ`; it must
 /// converge to the plain laws as `τ → 0` and save work. Measured against the plain laws
-/// (relative change of the indicated power, the largest of the metrics'): 0.8e-4 at 2.5 µs,
-/// 0.8e-4 to 1.8e-4 at 5 µs (the default), 2.8e-4 to 3.1e-4 at 10 µs, with 32 to 37 % fewer
+/// (relative change of the indicated power, the largest of the metrics'): 1.0e-4 at 2.5 µs,
+/// 1.7e-4 at 5 µs (the default), 3.1e-4 at 10 µs, 6.7e-4 at 20 µs, with 32 to 37 % fewer
 /// right-hand-side evaluations. (Below ~1e-4 the change drowns in the scatter of the reported
-/// cycle itself, which moves by about that much with where a run, converged to 1e-3, stops.)
-/// The default must stay within 1e-3 of the plain laws on every metric (5× the largest change
-/// measured, and a tenth of the 1 % the π_l regularisation is held to below), quartering τ
-/// from 10 µs must shrink the change in power, and the default must save at least a quarter of
-/// the evaluations.
+/// cycle itself, which moves by about that much with where a run, converged to 1e-3, stops, so
+/// the test does not ask for more than that it shrinks from 10 µs.) The default must stay within
+/// 1e-3 of the plain laws on every metric (6× the largest change measured, and a tenth of the
+/// 1 % the π_l regularisation is held to below), the changes in power at 2.5 and at 5 µs must
+/// both be smaller than at 10 µs, and the default must save at least a quarter of the
+/// evaluations.
 #[test]
 fn relaxing_the_port_flows_converges_to_the_plain_laws_and_saves_work() {
     let run = |tau: f64| {
@@ -204,9 +205,11 @@ fn relaxing_the_port_flows_converges_to_the_plain_laws_and_saves_work() {
 /// port. The rate of `Δp` is taken independently of the network's own formula: by central
 /// differences of the chambers' pressures along the derivative, `p(y ± h ẏ)`, h = 0.1 µs
 /// (the pressures' round-off, ~2e-11 Pa, then adds ~2e-4 Pa/s; at 1 ns it would add 2e-2 Pa/s).
-/// Measured: the law holds to 6.5e-7 of the terms' scale at the 45 states of the preset's last
-/// cycle; the bound is 1e-5, which a missing term of the pressure rate (a species' enthalpy, the
-/// short-circuited share) would exceed by orders of magnitude.
+/// Measured: the law holds to 1.1e-6 of the terms' scale at the 43 relaxed states of the
+/// preset's last cycle (6.5e-7 at 106 states with a perfect gas); the bound is 1e-5, which a
+/// missing term of the pressure rate exceeds by orders of magnitude (without the short-circuited
+/// share the transfer port is off by 30 %; with the species' gas constants in a perfect gas, by
+/// 1e-3).
 #[test]
 fn relaxed_port_flows_follow_the_relaxation_law() {
     // the NASA-7 mixture of the preset, and a calorically perfect gas (one gas constant for

@@ -492,3 +492,47 @@ fn an_event_exactly_at_the_end_time_ends_the_segment_cleanly() {
         .count();
     assert!((9..=11).contains(&tps), "{tps}");
 }
+
+/// The short-circuit bookkeeping handles two scavenged exhausts, each with a transfer connector
+/// of its own: a network that asks for more (two exhausts short-circuiting one transfer flow, or
+/// a transfer connector that does not exist) is refused when it is finalised, by name, instead
+/// of being integrated with a bypass silently dropped or panicking on the index.
+#[test]
+fn an_exhaust_must_short_circuit_a_transfer_flow_of_its_own() {
+    let (set, y) = air_set();
+    let gas: Arc<dyn Medium> = Arc::new(PerfectGas::new(set.clone(), 1.4, 287.0).unwrap());
+    let build = |transfers: &[usize]| {
+        let mut net = Network::new(set.clone());
+        let state = GasState {
+            pressure: 1e5,
+            temperature: 300.0,
+            mass_fractions: y.clone(),
+        };
+        let a = net.add_chamber(
+            Chamber::new("a", gas.clone(), VolumeLaw::fixed(1e-4), state.clone()).unwrap(),
+        );
+        let b =
+            net.add_chamber(Chamber::new("b", gas.clone(), VolumeLaw::fixed(1e-4), state).unwrap());
+        let orifice = || IsentropicOrifice::new("o", 1e-6, 0.7).unwrap();
+        net.add_flow("transfer", a, b, orifice());
+        for (k, &tr) in transfers.iter().enumerate() {
+            net.add_flow(format!("exhaust{k}"), b, a, orifice());
+            let last = net.flows.len() - 1;
+            net.flows[last].scavenging = Some(Scavenging {
+                displacement: 0.5,
+                short_circuit: 0.1,
+                transfer: tr,
+                fresh_composition: y.clone(),
+            });
+        }
+        net.finalize()
+    };
+    assert!(build(&[0]).is_ok());
+    for bad in [&[0, 0][..], &[7][..]] {
+        let e = build(bad).unwrap_err().to_string();
+        assert!(
+            e.contains("scavenging.transfer") && e.contains("exhaust"),
+            "{bad:?}: {e}"
+        );
+    }
+}

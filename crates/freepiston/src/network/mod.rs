@@ -413,6 +413,26 @@ impl Network {
 
     /// Check every reference and compute the state layout. Called by the solver.
     pub fn finalize(&mut self) -> Result<(), SimError> {
+        // the short-circuit bookkeeping (`assemble`, the relaxation) handles two scavenged
+        // exhausts, each short-circuiting a transfer flow of its own
+        let scavenged: Vec<(usize, usize)> = self
+            .flows
+            .iter()
+            .enumerate()
+            .filter_map(|(f, fc)| fc.scavenging.as_ref().map(|sc| (f, sc.transfer)))
+            .collect();
+        for (k, &(f, tr)) in scavenged.iter().enumerate() {
+            let shared = scavenged[..k].iter().any(|&(_, t)| t == tr);
+            if k >= 2 || shared || tr >= self.flows.len() || tr == f {
+                return Err(SimError::Parameter(crate::error::ParameterError::new(
+                    format!("flow \"{}\"", self.flows[f].name),
+                    "scavenging.transfer",
+                    tr as f64,
+                    "a network has at most two scavenged exhausts, each short-circuiting a \
+                     transfer connector of its own (not itself)",
+                )));
+            }
+        }
         let nb = self.bodies.len();
         let bad_body = |el: String, b: usize| SimError::UnknownReference {
             element: el,

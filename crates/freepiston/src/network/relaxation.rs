@@ -36,7 +36,11 @@
 //!
 //! **What it changes.** The fast eigenvalue `−G |D₁|` becomes about `−1/τ` (`−1e5` 1/s at
 //! `τ = 10 µs`) wherever `G |D₁| τ ≫ 1`, and stays as it was where the port is too small to be
-//! stiff (`ṁ → G Δp` as `G τ |D₁| → 0`, so a closing port joins its ordinary law smoothly). On
+//! stiff (`ṁ → G Δp` as `G τ |D₁| → 0`, so a closing port joins its ordinary law smoothly).
+//! Where the pressure difference leaves the linear branch the law switches back to the plain
+//! one; off the slow manifold (the end of a blowdown) that is a jump in the flow, of the order of
+//! the lag below (measured: blending the relaxation out towards the branch's edge saves
+//! nothing). On
 //! the slow manifold the flows are those of the unrelaxed law; what lags is the pressure
 //! difference, by `τ d(Δp)/dt` (a few pascals in the dwell). Mass and energy are carried
 //! exactly as before, so the audit is untouched. As `τ → 0` the law is the unrelaxed one;
@@ -233,14 +237,16 @@ impl Network {
             sol = m;
             solved = true;
             // the same regime (directions, short-circuit branch) as the trial flows: done
+            // (a flow's direction has three states: the upstream side is a's for a zero flow, as
+            // in `carried`, but a zero flow carries nothing and starts no short-circuit)
             let regime = |m: &[f64; MAX_RELAXED]| {
-                let mut key = 0u32;
-                for mq in &m[..nf] {
-                    key = key << 1 | u32::from(*mq > 0.0);
+                let mut key = 0u64;
+                for &mq in &m[..nf] {
+                    key = key * 3 + u64::from(mq >= 0.0) + u64::from(mq > 0.0);
                 }
                 for (fx, fcx) in self.flows.iter().enumerate() {
                     if let Some(sc) = &fcx.scavenging {
-                        key = key << 1 | u32::from(flow_of(m, e, fx) < flow_of(m, e, sc.transfer));
+                        key = key * 2 + u64::from(flow_of(m, e, fx) < flow_of(m, e, sc.transfer));
                     }
                 }
                 key

@@ -719,7 +719,7 @@ impl HcciScenario {
         if !(tau.is_finite() && (lo..=hi).contains(&tau)) {
             return Err(ScenarioError::invalid(
                 "simulation.port_relaxation_time",
-                tau,
+                format!("{} us", (tau * 1e12).round() / 1e6),
                 format!(
                     "must lie in [{lo}, {} us] (0 turns the relaxation off; the default is 5 us)",
                     hi * 1e6
