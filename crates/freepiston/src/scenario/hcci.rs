@@ -391,7 +391,8 @@ pub struct HcciSimulation {
     /// Longest simulated time. Default 2 s.
     #[serde(default)]
     pub end_time: Option<Q<Time>>,
-    /// Relative tolerance. Default 1e-7.
+    /// Relative tolerance of the integrator [-]. Default 1e-7; in [`RTOL_RANGE`] (1e-12 to
+    /// 1e-6).
     #[serde(default = "rtol")]
     pub rtol: f64,
     /// Frequency used only to size the first integration segment and the default mean piston
@@ -425,6 +426,14 @@ fn conv_cycles() -> usize {
 fn rtol() -> f64 {
     1e-7
 }
+
+/// Accepted `simulation.rtol` of an HCCI scenario. Above 1e-6 the cycle-to-cycle scatter of the
+/// integration (a few 1e-4 of the metrics at 3e-6) approaches the convergence test's 1e-3, the
+/// per-cycle energy audit leaves 1e-6 (5e-6 at 3e-6), and from 1e-5 on the preset no longer
+/// converges and then fails on the burn's fuel mass, or, looser still, runs for minutes into its
+/// step limit (docs/performance.md, "The tolerance"); 1e-6 is 1.3× faster than the default for
+/// results within 3e-4 of it.
+pub const RTOL_RANGE: (f64, f64) = (1e-12, 1e-6);
 fn nominal_f() -> f64 {
     300.0
 }
@@ -702,11 +711,14 @@ impl HcciScenario {
                 "must be at least 1",
             ));
         }
-        if !(s.rtol >= 1e-12 && s.rtol <= 1e-3) {
+        let (lo, hi) = RTOL_RANGE;
+        if !(s.rtol >= lo && s.rtol <= hi) {
             return Err(ScenarioError::invalid(
                 "simulation.rtol",
                 s.rtol,
-                "must lie in [1e-12, 1e-3]",
+                format!(
+                    "must lie in [{lo:e}, {hi:e}] (looser tolerances do not converge the limit                      cycle or close the energy audit; docs/performance.md)"
+                ),
             ));
         }
         pos("simulation.nominal_frequency", s.nominal_frequency, "Hz")?;
