@@ -80,8 +80,11 @@ pub fn columns(net: &Network, out: &RunOutput) -> Columns {
         names.push(format!("state.{s} [{u}]"));
     }
     let mut data = vec![Vec::with_capacity(out.times.len()); names.len()];
+    // The balance is taken from the first recorded state, whose accumulated boundary input is
+    // subtracted too: a record may start late in a run (the HCCI engine keeps its last cycles),
+    // while the accumulators count from the run's start.
     let y0 = &out.states[0];
-    let e0 = net.stored_energy(y0).total();
+    let e0 = net.stored_energy(y0).total() - net.boundary_energy(y0).net_input();
     for (i, y) in out.states.iter().enumerate() {
         let t = out.times[i];
         let mut row = Vec::with_capacity(names.len());
