@@ -200,6 +200,81 @@ fn relaxing_the_port_flows_converges_to_the_plain_laws_and_saves_work() {
     );
 }
 
+/// The time series' `energy.balance_residual` closes over the recorded span. The record of an
+/// HCCI run starts late (the run keeps only its last cycles) while the audit's accumulators
+/// count from the run's start, so the balance must be taken from the first recorded state's
+/// stored energy *and* accumulated input (it used to read a constant −0.098 J, about one
+/// cycle's indicated work). Bound: 1e-6 of one cycle's fuel energy at every row (each cycle's
+/// audit closes to ~1e-8 of its terms; measured below 1e-9 J here).
+#[test]
+fn the_time_series_energy_balance_closes_over_the_recorded_cycles() {
+    let r = simulate(&tian(&[])).unwrap();
+    let net = r.model.network().unwrap();
+    // the last five cycles, as `simulate` writes them to timeseries.csv
+    let t_from = r.cycles[r.cycles.len() - 5].t_start;
+    let mut tail = r.output.clone();
+    let first = tail.times.iter().position(|&t| t >= t_from).unwrap();
+    tail.times.drain(..first);
+    tail.states.drain(..first);
+    tail.modes.drain(..first);
+    let cols = freepiston::timeseries::columns(&net, &tail);
+    let res = cols.get("energy.balance_residual").expect("column");
+    let fuel = r.cycles.last().unwrap().audit.fuel_energy;
+    let worst = res.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!(
+        worst < 1e-6 * fuel,
+        "worst residual {worst:.3e} J, fuel energy {fuel:.3e} J"
+    );
+}
+
+/// The loosest tolerance an HCCI scenario accepts (`RTOL_RANGE`, 1e-6) still converges the
+/// preset's limit cycle and closes every cycle's energy audit to 1e-6 (measured: 21 cycles,
+/// worst audit 2.9e-7; docs/performance.md, "The tolerance"), with the converged figures within
+/// 1e-3 of the default's (measured: 3e-4 at most, the overall efficiency). Looser ones, which
+/// no longer converge (1e-5: 70 cycles, then a negative fuel mass), are refused by name.
+#[test]
+fn the_loosest_accepted_tolerance_still_converges_and_closes_the_audit() {
+    let (lo, hi) = freepiston::scenario::hcci::RTOL_RANGE;
+    assert_eq!((lo, hi), (1e-12, 1e-6));
+    let loose = simulate(&tian(&[("simulation.rtol", toml::Value::Float(hi))])).unwrap();
+    let base = simulate(&tian(&[])).unwrap();
+    assert_eq!(loose.status, RunStatus::Converged, "{:?}", loose.status);
+    for c in &loose.cycles {
+        assert!(
+            c.audit.relative_residual < 1e-6,
+            "cycle {}: audit {:.2e}",
+            c.cycle,
+            c.audit.relative_residual
+        );
+    }
+    let (nl, nb) = (
+        loose.model.network().unwrap(),
+        base.model.network().unwrap(),
+    );
+    let (a, b) = (&summarize(&loose, &nl), &summarize(&base, &nb));
+    for (name, x, y) in [
+        ("frequency", a.frequency_hz, b.frequency_hz),
+        ("indicated power", a.indicated_power, b.indicated_power),
+        (
+            "indicated efficiency",
+            a.indicated_efficiency,
+            b.indicated_efficiency,
+        ),
+        ("delivery ratio", a.delivery_ratio, b.delivery_ratio),
+        ("fuel retention", a.fuel_retention, b.fuel_retention),
+    ] {
+        assert!(
+            (x / y - 1.0).abs() < 1e-3,
+            "{name}: {x} at rtol 1e-6, {y} at 1e-7"
+        );
+    }
+    let e = refused("simulation.rtol", toml::Value::Float(1e-5));
+    assert!(
+        e.contains("simulation.rtol") && e.contains("0.00001") && e.contains("[1e-12, 1e-6]"),
+        "{e}"
+    );
+}
+
 /// At every recorded state of a converged cycle where both ports are on their linear branch,
 /// the flows the network uses satisfy the relaxation law `d(Δp)/dt = −(Δp − ṁ/G)/τ` for each
 /// port. The rate of `Δp` is taken independently of the network's own formula: by central
