@@ -392,7 +392,18 @@ pub fn run_from(
                             break;
                         }
                         Ok(rec) => {
-                            if rec.kind != EventKind::Ignored {
+                            // An observer's root (a level crossing, a turning point) changes no
+                            // state, so the state placed on it can leave its root function at
+                            // round-off of the wrong sign and the next step finds the same root
+                            // again, 1e-16 s on: the same event is recorded once.
+                            let repeat =
+                                matches!(rec.kind, EventKind::Crossing | EventKind::TurningPoint)
+                                    && out.events.last().is_some_and(|p| {
+                                        p.element == rec.element
+                                            && p.kind == rec.kind
+                                            && (rec.time - p.time).abs() <= 1e-10 * rec.time.abs()
+                                    });
+                            if rec.kind != EventKind::Ignored && !repeat {
                                 for rule in &opts.stop_rules {
                                     if rule.element == rec.element
                                         && (rule.kinds.is_empty() || rule.kinds.contains(&rec.kind))

@@ -197,3 +197,20 @@ fn prototype_shot_is_near_the_published_measurement() {
     assert!((m.eta_invest / 0.39 - 1.0).abs() < 0.25, "{}", m.eta_invest);
     assert!(m.energy_balance_residual < 1e-6);
 }
+
+/// Each event of a shot is recorded once. The full-expansion observer (the combustion chamber's
+/// pressure crossing the atmosphere's) changes no state, so the state placed on its root left the
+/// root function at round-off of the wrong sign and the next steps found the same root again:
+/// the preset's first shot listed 11 full-expansion crossings within 1e-15 s. Now one, and the
+/// stroke end's turning point once.
+#[test]
+fn an_observed_crossing_is_recorded_once() {
+    let Scenario::Fpc(s) = presets::load("riofrio-barth").unwrap() else {
+        unreachable!()
+    };
+    let r = simulate(&s).unwrap();
+    let (_, o) = r.first.as_ref().expect("a first shot");
+    let count = |name: &str| o.events.iter().filter(|e| e.element == name).count();
+    assert_eq!(count("full-expansion"), 1, "{:?}", o.events);
+    assert_eq!(count("stroke-end"), 1, "{:?}", o.events);
+}
