@@ -471,6 +471,13 @@ fn pos(path: &str, v: f64, unit: &str) -> Result<f64, ScenarioError> {
     }
 }
 
+/// A length [m] in millimetres for a message, rounded to 12 significant digits so that the
+/// binary round-off of the unit conversion does not show (`9 mm`, not `9.000000000000002 mm`).
+fn mm(x: f64) -> String {
+    let v: f64 = format!("{:.11e}", x * 1e3).parse().unwrap_or(x * 1e3);
+    format!("{v} mm")
+}
+
 fn frac(path: &str, v: f64) -> Result<f64, ScenarioError> {
     if (0.0..=1.0).contains(&v) {
         Ok(v)
@@ -496,19 +503,16 @@ impl HcciScenario {
         if bore > 0.1 {
             return Err(ScenarioError::invalid(
                 "piston.bore",
-                format!("{} mm", bore * 1e3),
-                "at most 100 mm: this model is for miniature engines",
+                mm(bore),
+                "at most 100 mm: this model is for miniature engines (a number without a unit is read in metres)",
             ));
         }
         let x0 = p.initial_position.si;
         if !(x0 > 0.0 && x0 < travel) {
             return Err(ScenarioError::invalid(
                 "piston.initial_position",
-                format!("{} mm", x0 * 1e3),
-                format!(
-                    "must lie strictly inside the travel (0, {} mm)",
-                    travel * 1e3
-                ),
+                mm(x0),
+                format!("must lie strictly inside the travel (0, {})", mm(travel)),
             ));
         }
         if let Some(e) = p.restitution {
@@ -518,7 +522,7 @@ impl HcciScenario {
             if c.si.is_nan() || c.si < 0.0 {
                 return Err(ScenarioError::invalid(
                     "piston.viscous_friction",
-                    c.si,
+                    format!("{} N s/m", c.si),
                     "must be zero or greater",
                 ));
             }
@@ -539,14 +543,14 @@ impl HcciScenario {
             if !(o > 0.0 && o < travel) {
                 return Err(ScenarioError::invalid(
                     format!("{path}.open_position"),
-                    format!("{} mm", o * 1e3),
-                    format!("must lie inside the travel (0, {} mm)", travel * 1e3),
+                    mm(o),
+                    format!("must lie inside the travel (0, {})", mm(travel)),
                 ));
             }
             if port.width.si > std::f64::consts::PI * bore {
                 return Err(ScenarioError::invalid(
                     format!("{path}.width"),
-                    format!("{} mm", port.width.si * 1e3),
+                    mm(port.width.si),
                     format!(
                         "cannot exceed the bore's circumference ({:.2} mm)",
                         std::f64::consts::PI * bore * 1e3
@@ -566,10 +570,10 @@ impl HcciScenario {
         if c.transfer_port.open_position.si < c.exhaust_port.open_position.si {
             return Err(ScenarioError::invalid(
                 "cylinder.transfer_port.open_position",
-                format!("{} mm", c.transfer_port.open_position.si * 1e3),
+                mm(c.transfer_port.open_position.si),
                 format!(
-                    "the transfer port must open after the exhaust port ({} mm), as in a loop-scavenged two-stroke",
-                    c.exhaust_port.open_position.si * 1e3
+                    "the transfer port must open after the exhaust port ({}), as in a loop-scavenged two-stroke",
+                    mm(c.exhaust_port.open_position.si)
                 ),
             ));
         }
@@ -659,7 +663,7 @@ impl HcciScenario {
         if self.spring.stiffness.si.is_nan() || self.spring.stiffness.si < 0.0 {
             return Err(ScenarioError::invalid(
                 "spring.stiffness",
-                self.spring.stiffness.si,
+                format!("{} N/m", self.spring.stiffness.si),
                 "must be zero or greater",
             ));
         }
@@ -779,4 +783,40 @@ fn check_leakage(path: &str, l: &LeakageSpec) -> Result<(), ScenarioError> {
     pos(&format!("{path}.length"), l.length.si, "m")?;
     frac(&format!("{path}.oil_sealing"), l.oil_sealing.unwrap_or(0.0))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lengths in messages carry no round-off of the unit conversion (`9 mm` was printed as
+    /// `9.000000000000002 mm`), and keep every digit a user could have written.
+    #[test]
+    fn lengths_in_messages_show_no_conversion_round_off() {
+        assert_eq!(mm(9.0 * 1e-3), "9 mm");
+        assert_eq!(mm(0.0062), "6.2 mm");
+        assert_eq!(mm(1.234567e-3), "1.234567 mm");
+        assert_eq!(mm(7.0), "7000 mm");
+    }
+
+    /// The messages name the field, the value with its unit and what is allowed.
+    #[test]
+    fn geometry_messages_name_the_value_in_its_unit() {
+        let text = crate::scenario::presets::find("tian2009").unwrap().toml;
+        let with = |from: &str, to: &str| {
+            assert!(text.contains(from), "{from}");
+            crate::Scenario::from_toml(&text.replacen(from, to, 1))
+                .unwrap_err()
+                .to_string()
+        };
+        let e = with(
+            "initial_position = \"6.5 mm\"",
+            "initial_position = \"9 mm\"",
+        );
+        assert!(e.contains("= 9 mm:") && e.contains("(0, 9 mm)"), "{e}");
+        let e = with("bore = \"7 mm\"", "bore = 7");
+        assert!(e.contains("7000 mm") && e.contains("read in metres"), "{e}");
+        let e = with("stiffness = ", "stiffness = -1 #");
+        assert!(e.contains("spring.stiffness") && e.contains("= -1 N/m:"), "{e}");
+    }
 }
