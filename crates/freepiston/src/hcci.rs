@@ -586,9 +586,13 @@ pub struct CycleMetrics {
     pub delivery_ratio: f64,
     /// Trapping efficiency: fresh mass trapped over fresh mass delivered [-].
     pub trapping_efficiency: f64,
-    /// Charging efficiency: fresh mass trapped over `ρ_amb A_e × stroke` [-].
+    /// Charging efficiency: fresh mass delivered this cycle and trapped, over `ρ_amb A_e ×
+    /// stroke` (the trapping efficiency times the delivered fresh mass; the unburned charge a
+    /// misfire carries over does not count) [-].
     pub charging_efficiency: f64,
-    /// Fuel retention: fuel burned over fuel inducted [-].
+    /// Fuel retention: fuel burned over fuel inducted in the cycle [-]. Over a converged cycle
+    /// the share of the inducted fuel neither leaked nor short-circuited; in the first cycle,
+    /// which also burns the charge the engine starts with, it can exceed 1.
     pub fuel_retention: f64,
     /// Energy audit.
     pub audit: CycleAudit,
@@ -1035,12 +1039,15 @@ pub fn analyse_from(
         let delivered_fresh = transfer * purity_cc;
         let ocy = l.chamber[ix::CYLINDER];
         let fresh_trapped = yb[ocy + ns + 1];
-        if swept > 0.0 {
-            c.delivery_ratio = transfer / (rho_amb * swept);
-            c.charging_efficiency = fresh_trapped / (rho_amb * swept);
-        }
         if delivered_fresh > 0.0 {
             c.trapping_efficiency = (fresh_trapped / delivered_fresh).min(1.0);
+        }
+        if swept > 0.0 {
+            c.delivery_ratio = transfer / (rho_amb * swept);
+            // the fresh charge delivered this cycle and trapped (Heywood §7.2: charging
+            // efficiency = delivery ratio × trapping efficiency for a pure charge); the trapped
+            // fresh mass alone would count the unburned charge a misfire carries over
+            c.charging_efficiency = c.trapping_efficiency * delivered_fresh / (rho_amb * swept);
         }
         // energy audit over the cycle
         let e0 = net.stored_energy(ya);

@@ -227,6 +227,31 @@ fn the_time_series_energy_balance_closes_over_the_recorded_cycles() {
     );
 }
 
+/// Charging efficiency counts the fresh charge delivered in the cycle and trapped, so it never
+/// exceeds the delivery ratio (Heywood §7.2: CE = DR × TE for a pure charge). Without a spring
+/// the engine misfires and stalls with its unburned charge in the cylinder; that carry-over used
+/// to be reported as a charging efficiency of 1.08 beside a delivery ratio of 0.
+#[test]
+fn charging_efficiency_never_exceeds_the_delivery_ratio() {
+    let stalled = simulate(&tian(&[(
+        "spring.stiffness",
+        toml::Value::String("0 N/m".into()),
+    )]))
+    .unwrap();
+    assert_eq!(stalled.status, RunStatus::Stalled, "{:?}", stalled.status);
+    let preset = simulate(&tian(&[])).unwrap();
+    for c in stalled.cycles.iter().chain(&preset.cycles) {
+        assert!(
+            c.charging_efficiency <= c.delivery_ratio * (1.0 + 1e-12),
+            "cycle {}: charging {} > delivery {}",
+            c.cycle,
+            c.charging_efficiency,
+            c.delivery_ratio
+        );
+    }
+    assert!(!stalled.cycles.is_empty());
+}
+
 /// The loosest tolerance an HCCI scenario accepts (`RTOL_RANGE`, 1e-6) still converges the
 /// preset's limit cycle and closes every cycle's energy audit to 1e-6 (measured: 21 cycles,
 /// worst audit 2.9e-7; docs/performance.md, "The tolerance"), with the converged figures within
