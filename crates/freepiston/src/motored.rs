@@ -178,6 +178,14 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
             },
         );
     }
+    // the turning points as events, so that TDC (where the peak pressure is) and BDC are
+    // recorded states rather than whichever steps fall nearest them: otherwise two runs that
+    // differ only in their step sequence (a sealed gap and an oil-sealed one, say) report peaks
+    // apart by the pressure change over half a step, 0.5 % at 4900 rpm
+    net.observers.push(Observer::TurningPoint {
+        name: "turn".into(),
+        body: piston,
+    });
     net.finalize()?;
     let period = 1.0 / e.speed;
     let cycles = e.cycles.max(2);
@@ -251,6 +259,32 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
                     }
                     _ => leak1,
                 });
+            }
+        }
+    }
+    // The peak between recorded states: the parabola through the largest sample and its two
+    // neighbours (in crank angle), whose vertex is within a step of TDC (the peak of a motored
+    // cycle with heat loss lies just before it). Without this the peak is whichever step falls
+    // nearest it, and two runs that differ only in their step sequence report peaks apart by
+    // the change over part of a step (5e-4 at 4900 rpm).
+    if let Some(k) = (1..c.pressure.len().saturating_sub(1))
+        .max_by(|&a, &b| c.pressure[a].total_cmp(&c.pressure[b]))
+        .filter(|&k| c.pressure[k] >= c.peak_pressure)
+    {
+        let (x0, x1, x2) = (c.crank_angle[k - 1], c.crank_angle[k], c.crank_angle[k + 1]);
+        let (y0, y1, y2) = (c.pressure[k - 1], c.pressure[k], c.pressure[k + 1]);
+        // Newton's divided differences: p(θ) = y0 + d1 (θ − x0) + d2 (θ − x0)(θ − x1)
+        let d1 = (y1 - y0) / (x1 - x0);
+        let d2 = ((y2 - y1) / (x2 - x1) - d1) / (x2 - x0);
+        if d2 < 0.0 {
+            let th = 0.5 * (x0 + x1) - d1 / (2.0 * d2);
+            if th > x0 && th < x2 {
+                let p = y0 + d1 * (th - x0) + d2 * (th - x0) * (th - x1);
+                if p.is_finite() && p >= c.peak_pressure {
+                    c.peak_pressure = p;
+                    let t = t0 + (th + 180.0) / 360.0 * period;
+                    v_peak = v_c + area * motion.at(t).0;
+                }
             }
         }
     }
@@ -347,5 +381,48 @@ mod tests {
         // the charge leaks on the way up too, and more of it at low speed
         assert!(fast.leaked_fraction_before_tdc > 0.0);
         assert!(slow.leaked_fraction_before_tdc > fast.leaked_fraction_before_tdc);
+    }
+
+    /// A fully oil-sealed gap (`φ = 1`, no leakage) and no gap at all are the same engine, so
+    /// they must report the same peak pressure. Their networks differ (the sealed gap's flow
+    /// element and its accumulators), so their step sequences do, and the peak used to be the
+    /// largest *sampled* pressure: 0.5 % apart for the AP Hornet .09 at 4900 rpm (`analyze
+    /// leakage`'s defaults: 2582 against 2570 kPa with heat transfer). Now TDC is an event and
+    /// the peak is the vertex of the parabola through the largest sample and its neighbours.
+    /// Adiabatic, the peak is the TDC event itself, and the two agree to 6e-7 (the two charges'
+    /// gas exchange through the port, integrated along different steps at rtol 1e-8; bound
+    /// 1e-5). With heat loss the peak lies a degree or so before TDC, between samples ~4°
+    /// apart, and the parabola's error adds to that: bound 1e-4 (measured 4.5e-5 here, 1e-4 at a
+    /// compression ratio of 15).
+    #[test]
+    fn an_oil_sealed_gap_and_no_gap_give_the_same_peak() {
+        for (heat_transfer, bound) in [(false, 1e-5), (true, 1e-4)] {
+            let e = MotoredEngine {
+                bore: 12.5e-3,
+                stroke: 12e-3,
+                compression_ratio: 12.0,
+                speed: 4900.0 / 60.0,
+                land_length: 5e-3,
+                wall_temperature: 350.0,
+                heat_transfer,
+                ..engine()
+            };
+            let none = motored_cycle(&e).unwrap();
+            let sealed = motored_cycle(&MotoredEngine {
+                gap_tdc: 5e-6,
+                gap_bdc: 5e-6,
+                oil_sealing: 1.0,
+                ..e
+            })
+            .unwrap();
+            assert!(sealed.leaked_fraction.abs() < 1e-12);
+            let rel = (sealed.peak_pressure / none.peak_pressure - 1.0).abs();
+            assert!(
+                rel < bound,
+                "heat transfer {heat_transfer}: {} against {} Pa ({rel:.1e})",
+                sealed.peak_pressure,
+                none.peak_pressure
+            );
+        }
     }
 }
