@@ -186,7 +186,7 @@ impl HcciModel {
             .and_then(|h| h.mean_piston_speed)
         {
             Some(Auto::Given(q)) => q.si,
-            _ => 2.0 * s.cylinder.exhaust_port.open_position.si * s.simulation.nominal_frequency,
+            _ => 2.0 * s.cylinder.exhaust_port.open_position.si * s.simulation.nominal_frequency.si,
         }
     }
 
@@ -672,7 +672,7 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
     // the convergence streak to complete (two periods more than the cycles it still lacks; see
     // below), so the run stops within about two cycles of converging instead of running out a
     // segment.
-    let first_seg = (sim.max_cycles.min(20) as f64) / sim.nominal_frequency;
+    let first_seg = (sim.max_cycles.min(20) as f64) / sim.nominal_frequency.si;
     let mut seg = first_seg;
     let mut total: Option<RunOutput> = None;
     let mut state: Option<(Vec<f64>, Modes)> = None;
@@ -794,7 +794,7 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         // the last complete cycle has no frequency yet (it waits for the next TDC): one more
         // cycle than the streak lacks, and one period of margin
         let lacking = sim.converged_cycles.saturating_sub(streak).max(1);
-        seg = ((lacking + 2) as f64 / sim.nominal_frequency).min(first_seg);
+        seg = ((lacking + 2) as f64 / sim.nominal_frequency.si).min(first_seg);
         if result.converged {
             result.status = RunStatus::Converged;
             break;
@@ -1123,7 +1123,7 @@ pub fn analyse_from(
             .map(|e| e.time)
             .fold(t_first, f64::max);
         let last_cycle = bounds.last().copied().unwrap_or(t_first).max(t_first);
-        let patience = 20.0 / s.simulation.nominal_frequency;
+        let patience = 20.0 / s.simulation.nominal_frequency.si;
         if t_last - last_turn > patience || t_last - last_cycle > patience {
             status = Some((RunStatus::Stalled, cycles.len() + 1));
         }

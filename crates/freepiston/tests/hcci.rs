@@ -473,7 +473,7 @@ fn a_piston_oscillating_short_of_the_ports_is_a_stalled_engine() {
     assert!(r.cycles.is_empty());
     let o = &r.output;
     let t_last = *o.times.last().unwrap();
-    let period = 1.0 / s.simulation.nominal_frequency;
+    let period = 1.0 / s.simulation.nominal_frequency.si;
     // still turning at the end, so a rule that waits for the turns to stop would not end it
     let late_turns = o
         .events

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use super::fpc::{Ambient, GasModel, ReservoirModel, Valve};
 use super::quantity::{Auto, Damping, Length, Mass, Pressure, Stiffness, Temperature, Time, Q};
-use super::quantity::{SpecificEnergy, Velocity, Volume};
+use super::quantity::{Frequency, SpecificEnergy, Velocity, Volume};
 use super::ScenarioError;
 
 fn nasa7() -> GasModel {
@@ -396,9 +396,9 @@ pub struct HcciSimulation {
     #[serde(default = "rtol")]
     pub rtol: f64,
     /// Frequency used only to size the first integration segment and the default mean piston
-    /// speed [Hz]. Default 300.
+    /// speed [Hz] (`"300 Hz"`, `"18000 rpm"`, or a bare number in Hz). Default 300 Hz.
     #[serde(default = "nominal_f")]
-    pub nominal_frequency: f64,
+    pub nominal_frequency: Q<Frequency>,
     /// Pressure ratio `p_down/p_up` above which every port's, valve's and reed's nozzle law
     /// turns linear (the regularisation near `Δp → 0`, models.md §7) [-]. Default 0.999; in
     /// [0.99, 0.9999]. On the plain port laws lower values make the equalising chambers less
@@ -434,8 +434,8 @@ fn rtol() -> f64 {
 /// step limit (docs/performance.md, "The tolerance"); 1e-6 is 1.3× faster than the default for
 /// results within 3e-4 of it.
 pub const RTOL_RANGE: (f64, f64) = (1e-12, 1e-6);
-fn nominal_f() -> f64 {
-    300.0
+fn nominal_f() -> Q<Frequency> {
+    Q::new(300.0)
 }
 fn laminar_ratio() -> f64 {
     crate::network::DEFAULT_LAMINAR_RATIO
@@ -725,7 +725,7 @@ impl HcciScenario {
                 ),
             ));
         }
-        pos("simulation.nominal_frequency", s.nominal_frequency, "Hz")?;
+        pos("simulation.nominal_frequency", s.nominal_frequency.si, "Hz")?;
         if let Some(t) = s.end_time {
             pos("simulation.end_time", t.si, "s")?;
         }
@@ -799,6 +799,28 @@ mod tests {
         assert_eq!(mm(7.0), "7000 mm");
     }
 
+    /// `simulation.nominal_frequency` takes a quantity with its unit, as every other dimensional
+    /// field does (`"300 Hz"` was refused as "invalid type: string, expected f64"), and still a
+    /// bare number in Hz.
+    #[test]
+    fn the_nominal_frequency_takes_a_unit() {
+        let text = crate::scenario::presets::find("tian2009").unwrap().toml;
+        let f = |v: &str| {
+            let t = text.replacen(
+                "nominal_frequency = 300.0",
+                &format!("nominal_frequency = {v}"),
+                1,
+            );
+            match crate::Scenario::from_toml(&t).unwrap() {
+                crate::Scenario::Hcci(s) => s.simulation.nominal_frequency.si,
+                _ => unreachable!(),
+            }
+        };
+        assert_eq!(f("300.0"), 300.0);
+        assert_eq!(f("\"300 Hz\""), 300.0);
+        assert!((f("\"18000 rpm\"") - 300.0).abs() < 1e-9);
+    }
+
     /// The messages name the field, the value with its unit and what is allowed.
     #[test]
     fn geometry_messages_name_the_value_in_its_unit() {
@@ -817,6 +839,9 @@ mod tests {
         let e = with("bore = \"7 mm\"", "bore = 7");
         assert!(e.contains("7000 mm") && e.contains("read in metres"), "{e}");
         let e = with("stiffness = ", "stiffness = -1 #");
-        assert!(e.contains("spring.stiffness") && e.contains("= -1 N/m:"), "{e}");
+        assert!(
+            e.contains("spring.stiffness") && e.contains("= -1 N/m:"),
+            "{e}"
+        );
     }
 }
