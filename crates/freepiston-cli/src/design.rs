@@ -87,6 +87,102 @@ pub fn run(d: Design) -> Result<(), Failure> {
     }
 }
 
+/// The fields the design chooses (the optimiser's variables).
+const VARIABLES: [&str; 3] = ["spring.stiffness", "piston.mass", "compressor.bore"];
+
+/// Options of `design hcci` that cannot work, refused before anything is run or written.
+#[derive(Debug, thiserror::Error)]
+pub enum DesignError {
+    /// Too few evaluations for the Nelder–Mead simplex.
+    #[error(
+        "--max-evals {given}: allowed {least} or more (Nelder–Mead over the {variables} design \
+         variables needs a simplex of {simplex} points plus one step)"
+    )]
+    MaxEvals {
+        /// `--max-evals` as given.
+        given: usize,
+        /// The least allowed: variables + 2.
+        least: usize,
+        /// The number of design variables.
+        variables: usize,
+        /// The simplex's points: variables + 1.
+        simplex: usize,
+    },
+    /// An objective that is not a metric of the HCCI summary.
+    #[error("--objective `{key}`: not a summary metric of the HCCI engine; allowed: {allowed}")]
+    Objective {
+        /// The key as given.
+        key: String,
+        /// The allowed keys, comma-separated.
+        allowed: String,
+    },
+}
+
+impl From<DesignError> for Failure {
+    fn from(e: DesignError) -> Self {
+        Failure::input(e)
+    }
+}
+
+/// The least `--max-evals`: the optimiser (`freepiston_sweep::optimize`) needs `n + 2`
+/// evaluations for `n` variables.
+fn check_max_evals(given: usize) -> Result<(), DesignError> {
+    let variables = VARIABLES.len();
+    if given < variables + 2 {
+        return Err(DesignError::MaxEvals {
+            given,
+            least: variables + 2,
+            variables,
+            simplex: variables + 1,
+        });
+    }
+    Ok(())
+}
+
+/// The numeric keys of the HCCI summary (nested ones joined by `.`), as `optimize` and
+/// `summary.json` name them.
+fn summary_keys() -> Vec<String> {
+    fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<String>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for (k, v) in m {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    walk(&key, v, out);
+                }
+            }
+            serde_json::Value::Number(_) | serde_json::Value::Bool(_) | serde_json::Value::Null => {
+                out.push(prefix.to_string())
+            }
+            _ => {}
+        }
+    }
+    let mut keys = Vec::new();
+    if let Ok(v) = serde_json::to_value(freepiston::hcci::HcciSummary::default()) {
+        walk("", &v, &mut keys);
+    }
+    keys.retain(|k| k != "failure");
+    keys.sort();
+    keys
+}
+
+/// The objective must be a summary metric (else the search would fail after its start
+/// design was written).
+fn check_objective(key: &str) -> Result<(), DesignError> {
+    let keys = summary_keys();
+    if keys.iter().any(|k| k == key) {
+        Ok(())
+    } else {
+        Err(DesignError::Objective {
+            key: key.to_string(),
+            allowed: keys.join(", "),
+        })
+    }
+}
+
 fn quantity(option: &str, text: &str, dim: Dimension) -> Result<f64, Failure> {
     parse_as(text, dim).map_err(|e| Failure::input(format!("--{option} `{text}`: {e}")))
 }
@@ -190,12 +286,8 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         "",
         1.0,
     )?;
-    if a.max_evals < 4 {
-        return Err(Failure::input(format!(
-            "--max-evals {}: allowed 4 or more (the simplex needs 4 points)",
-            a.max_evals
-        )));
-    }
+    check_max_evals(a.max_evals)?;
+    check_objective(&a.objective)?;
     let species = fuel_species(&a.fuel)?;
     let (mut text, source) = match &a.file {
         Some(f) => (
@@ -270,7 +362,9 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     text = set(&text, "simulation.nominal_frequency", f_target)?;
     let k0 = base.spring.stiffness.si * s;
     let d0 = base.compressor.bore.si * r;
-    let mut m0 = base.piston.mass.si * s;
+    // the mass scaled to the bore, at which the frequency is probed
+    let m_probe = base.piston.mass.si * s;
+    let mut m0 = m_probe;
     text = set(&text, "spring.stiffness", k0)?;
     text = set(&text, "compressor.bore", d0)?;
     text = set(&text, "piston.mass", m0)?;
@@ -338,17 +432,20 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     let sig = |x: f64| format!("{:.4e}", x).parse::<f64>().unwrap_or(x);
     let vary = vec![
         format!(
-            "spring.stiffness={}N/m..{}N/m:log",
+            "{}={}N/m..{}N/m:log",
+            VARIABLES[0],
             sig(k0 / 1.6),
             sig(k0 * 1.6)
         ),
         format!(
-            "piston.mass={}g..{}g:log",
+            "{}={}g..{}g:log",
+            VARIABLES[1],
             sig(m0 / 1.6 * 1e3),
             sig(m0 * 1.6 * 1e3)
         ),
         format!(
-            "compressor.bore={}mm..{}mm:log",
+            "{}={}mm..{}mm:log",
+            VARIABLES[2],
             sig(d0 / 1.25 * 1e3),
             sig(d0 * 1.25 * 1e3)
         ),
@@ -380,9 +477,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
             k0,
             m0 * 1e3,
             d0 * 1e3,
-            probe.map_or(String::new(), |f| format!(
-                " (the scaled base runs at {f:.1} Hz)"
-            ))
+            probe.map_or(String::new(), |f| first_guess_note(f, f_target, m_probe))
         );
         println!(
             "  conditions: converged limit cycle, BDC between {:.2} mm (transfer port {:.2} mm + margin) and {:.2} mm, TDC clear of the head",
@@ -404,6 +499,17 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         print_design(&a.out)?;
     }
     Ok(())
+}
+
+/// How the first guess's mass was found: the base scaled to the bore runs at `f_probe` with
+/// `m_probe`, and the mass is scaled by `(f_probe/f_target)²` from it (so the first guess runs
+/// near the target, not at `f_probe`).
+fn first_guess_note(f_probe: f64, f_target: f64, m_probe: f64) -> String {
+    format!(
+        " (the mass scaled by ({f_probe:.1} Hz / {f_target:.0} Hz)² from {:.2} g, at which the \
+         base scaled to this bore runs at {f_probe:.1} Hz)",
+        m_probe * 1e3
+    )
 }
 
 fn hcci_scenario(text: &str) -> Result<Scenario, Failure> {
@@ -454,4 +560,51 @@ fn print_design(out: &Path) -> Result<(), Failure> {
         g("overall_efficiency.riofrio_eq5") * 100.0
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One limit for `--max-evals`, the optimiser's (`n + 2` for the three variables): 4 is
+    /// refused with "allowed 5 or more", 5 is accepted.
+    #[test]
+    fn the_least_max_evals_is_the_optimisers() {
+        for given in [0, 3, 4] {
+            let e = check_max_evals(given).unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("--max-evals {given}: allowed 5 or more")),
+                "{e}"
+            );
+        }
+        assert!(check_max_evals(5).is_ok());
+    }
+
+    /// The objective is checked against the summary's metrics, nested keys included.
+    #[test]
+    fn the_objective_must_be_a_summary_metric() {
+        for k in [
+            "overall_efficiency.tian",
+            "indicated_power",
+            "x_bdc",
+            "converged",
+        ] {
+            assert!(check_objective(k).is_ok(), "{k}");
+        }
+        let e = check_objective("efficiency").unwrap_err().to_string();
+        assert!(e.contains("--objective `efficiency`"), "{e}");
+        assert!(e.contains("overall_efficiency.riofrio_eq5"), "{e}");
+    }
+
+    /// The probed frequency is labelled as the one at the probe's mass, not as the first
+    /// guess's (which is rescaled to the target).
+    #[test]
+    fn the_first_guess_note_names_the_mass_the_frequency_was_probed_at() {
+        let t = first_guess_note(301.57, 300.0, 5.0e-3);
+        assert!(
+            t.contains("from 5.00 g, at which the base scaled to this bore runs at 301.6 Hz"),
+            "{t}"
+        );
+        assert!(!t.contains("the scaled base runs at"), "{t}");
+    }
 }

@@ -1,6 +1,12 @@
 //! Reports of an HCCI engine run: `summary.json`, `cycles.csv`, `timeseries.csv` (the last
 //! cycles), and plots (the pressure trace of one converged cycle, P-V, piston motion, reed lift,
 //! cycle-by-cycle frequency and peak pressure).
+//!
+//! A value the run could not measure is written as unknown, never as 0: `null` in
+//! `summary.json`, an empty cell in `cycles.csv`, "–" on the console. Unknown are the frequency
+//! of a cycle without a next TDC (the last, unfinished one, say) and the powers made from it, the
+//! ignition timing of a cycle that did not ignite (or has no TDC), and the efficiencies and fuel
+//! retention of a cycle that inducted no fuel.
 
 use std::path::Path;
 
@@ -12,6 +18,12 @@ use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, Tab
 use serde_json::{json, Value};
 
 use crate::Failure;
+
+/// The tables this report writes into its folder.
+pub const TABLES: &[&str] = &["summary.json", "cycles.csv", "timeseries.csv"];
+
+/// The figures this report writes into its folder (each as `.png` and `.svg`).
+pub const FIGURES: &[&str] = &["pressure_cycle", "pv_cylinder", "piston", "reed", "cycles"];
 
 fn io<E: std::fmt::Display>(e: E) -> Failure {
     Failure::run(e)
@@ -47,6 +59,59 @@ fn col(c: &Columns, name: &str, scale: f64) -> Vec<f64> {
     c.get(name)
         .map(|v| v.iter().map(|x| x * scale).collect())
         .unwrap_or_default()
+}
+
+/// A CSV cell: the value, or an empty cell when it is unknown.
+fn cell(v: Option<f64>) -> String {
+    v.map_or_else(String::new, freepiston_report::format_csv_f64)
+}
+
+/// One row of `cycles.csv`, with empty cells for what the cycle could not measure (the library
+/// stores those as 0): the frequency and the powers made from it without a next TDC, the
+/// ignition timing without an ignition (or a TDC), the efficiencies and the fuel retention
+/// without inducted fuel.
+fn cycle_row(c: &CycleMetrics) -> Vec<String> {
+    let f = |v: f64| freepiston_report::format_csv_f64(v);
+    let timed = c.frequency_hz > 0.0;
+    let fuelled = c.fuel_inducted > 0.0;
+    let per_second = |v: f64| cell(Some(v).filter(|_| timed));
+    let per_fuel = |v: f64| cell(Some(v).filter(|_| fuelled));
+    // (the library sets the timing only for an ignition in a cycle with a TDC; an exact 0
+    // otherwise means "not measured")
+    let ignition = Some(c.ignition_minus_tdc).filter(|&t| c.ignited && t != 0.0);
+    vec![
+        c.cycle.to_string(),
+        f(c.t_start),
+        per_second(c.frequency_hz),
+        f(c.stroke),
+        f(c.x_tdc),
+        f(c.x_bdc),
+        f(c.compression_ratio_geometric),
+        f(c.compression_ratio_actual),
+        f(c.peak_pressure),
+        f(c.peak_temperature),
+        c.ignited.to_string(),
+        cell(ignition),
+        f(c.indicated_work),
+        per_second(c.indicated_power),
+        per_fuel(c.indicated_efficiency),
+        f(c.fuel_inducted),
+        f(c.fuel_burned),
+        per_fuel(c.fuel_retention),
+        f(c.delivery_ratio),
+        f(c.trapping_efficiency),
+        f(c.charging_efficiency),
+        f(c.delivered_air),
+        per_second(c.air_power_tian),
+        per_second(c.air_power_eq5),
+        per_fuel(c.overall_efficiency_tian),
+        per_fuel(c.overall_efficiency_eq5),
+        f(c.audit.heat_loss),
+        f(c.audit.leakage_enthalpy),
+        f(c.audit.exhaust_enthalpy),
+        f(c.audit.compressor_work),
+        f(c.audit.relative_residual),
+    ]
 }
 
 /// The cycle the report shows: the summary's reported cycle.
@@ -86,8 +151,19 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path) -> Result<Value, Failure>
         for k in per_cycle {
             summary[k] = Value::Null;
         }
-    } else if sm.frequency_hz <= 0.0 {
-        summary["frequency_hz"] = Value::Null;
+    } else {
+        // the reported cycle's powers are its work (or stored energy) times its frequency, and
+        // its efficiencies are over the fuel it inducted: unknown without either
+        if sm.frequency_hz <= 0.0 {
+            summary["frequency_hz"] = Value::Null;
+            summary["indicated_power"] = Value::Null;
+            summary["air_power"] = json!({"tian": null, "riofrio_eq5": null});
+        }
+        if sm.fuel_per_cycle <= 0.0 {
+            summary["indicated_efficiency"] = Value::Null;
+            summary["overall_efficiency"] = json!({"tian": null, "riofrio_eq5": null});
+            summary["fuel_retention"] = Value::Null;
+        }
     }
     summary["kind"] = json!(m.scenario.kind);
     summary["freepiston_version"] = json!(env!("CARGO_PKG_VERSION"));
@@ -143,46 +219,7 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path) -> Result<Value, Failure>
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let rows: Vec<Vec<String>> = run
-        .cycles
-        .iter()
-        .map(|c| {
-            let f = |v: f64| freepiston_report::format_csv_f64(v);
-            vec![
-                c.cycle.to_string(),
-                f(c.t_start),
-                f(c.frequency_hz),
-                f(c.stroke),
-                f(c.x_tdc),
-                f(c.x_bdc),
-                f(c.compression_ratio_geometric),
-                f(c.compression_ratio_actual),
-                f(c.peak_pressure),
-                f(c.peak_temperature),
-                c.ignited.to_string(),
-                f(c.ignition_minus_tdc),
-                f(c.indicated_work),
-                f(c.indicated_power),
-                f(c.indicated_efficiency),
-                f(c.fuel_inducted),
-                f(c.fuel_burned),
-                f(c.fuel_retention),
-                f(c.delivery_ratio),
-                f(c.trapping_efficiency),
-                f(c.charging_efficiency),
-                f(c.delivered_air),
-                f(c.air_power_tian),
-                f(c.air_power_eq5),
-                f(c.overall_efficiency_tian),
-                f(c.overall_efficiency_eq5),
-                f(c.audit.heat_loss),
-                f(c.audit.leakage_enthalpy),
-                f(c.audit.exhaust_enthalpy),
-                f(c.audit.compressor_work),
-                f(c.audit.relative_residual),
-            ]
-        })
-        .collect();
+    let rows: Vec<Vec<String>> = run.cycles.iter().map(cycle_row).collect();
     if !rows.is_empty() {
         write_csv_rows(&out.join("cycles.csv"), &headers, &rows).map_err(io)?;
     }
@@ -489,5 +526,91 @@ mod tests {
         let text = cycle_lines(&s);
         assert!(text.contains("301.6 Hz (paper 300)"), "{text}");
         assert!(text.contains("(Tian, paper 5.9 %)"), "{text}");
+    }
+
+    /// What a cycle did not measure (stored as 0 by the library) is an empty cell of
+    /// `cycles.csv`: the frequency and the powers of a cycle without a next TDC, the ignition
+    /// timing of one that did not ignite, the efficiencies of one that inducted no fuel; the
+    /// measured values beside them are written.
+    #[test]
+    fn unmeasured_cycle_values_are_empty_cells_not_zeros() {
+        let c = CycleMetrics {
+            cycle: 21,
+            t_start: 0.086,
+            stroke: 8.0e-3,
+            peak_pressure: 1.1e7,
+            ignited: false,
+            indicated_work: 0.1068,
+            fuel_inducted: 0.0,
+            ..Default::default()
+        };
+        let row = cycle_row(&c);
+        let at = |name: &str| {
+            let i = [
+                "cycle",
+                "t_start",
+                "frequency",
+                "stroke",
+                "x_tdc",
+                "x_bdc",
+                "compression_ratio_geometric",
+                "compression_ratio_actual",
+                "peak_pressure",
+                "peak_temperature",
+                "ignited",
+                "ignition_minus_tdc",
+                "indicated_work",
+                "indicated_power",
+                "indicated_efficiency",
+                "fuel_inducted",
+                "fuel_burned",
+                "fuel_retention",
+                "delivery_ratio",
+                "trapping_efficiency",
+                "charging_efficiency",
+                "delivered_air",
+                "air_power_tian",
+                "air_power_eq5",
+                "overall_efficiency_tian",
+                "overall_efficiency_eq5",
+            ]
+            .iter()
+            .position(|n| *n == name)
+            .unwrap();
+            row[i].as_str()
+        };
+        for k in [
+            "frequency",
+            "indicated_power",
+            "air_power_tian",
+            "air_power_eq5",
+            "ignition_minus_tdc",
+            "indicated_efficiency",
+            "fuel_retention",
+            "overall_efficiency_tian",
+            "overall_efficiency_eq5",
+        ] {
+            assert_eq!(at(k), "", "{k}: {row:?}");
+        }
+        assert_eq!(at("indicated_work"), "0.1068");
+        assert_eq!(at("stroke"), "0.008");
+        assert_eq!(at("ignited"), "false");
+        // measured, the same columns are written
+        let c = CycleMetrics {
+            frequency_hz: 301.5,
+            indicated_power: 32.2,
+            air_power_tian: 9.4,
+            ignited: true,
+            ignition_minus_tdc: 1.4e-5,
+            fuel_inducted: 9.8e-9,
+            indicated_efficiency: 0.245,
+            ..c
+        };
+        let row = cycle_row(&c);
+        assert_eq!(row[2], "301.5");
+        assert_eq!(row[11], "0.000014");
+        assert_eq!(row[13], "32.2");
+        assert_eq!(row[14], "0.245");
+        assert_eq!(row[22], "9.4");
     }
 }

@@ -6,6 +6,15 @@ use freepiston::fpc::{FpcRun, ShotMetrics};
 use freepiston::timeseries::Columns;
 use freepiston_report::{write_figure, Figure, Panel, ReportError, Series};
 
+/// The figures [`write_all`] can write into its folder (each as `.png` and `.svg`).
+pub const FIGURES: &[&str] = &[
+    "pressures",
+    "pv_combustion",
+    "pv_compressor",
+    "piston",
+    "reservoir",
+];
+
 fn col(c: &Columns, name: &str, scale: f64) -> Vec<f64> {
     c.get(name)
         .map(|v| v.iter().map(|x| x * scale).collect())

@@ -1,5 +1,10 @@
 //! `freepiston simulate`: run a scenario and write `summary.json`, `timeseries.csv`,
 //! `events.csv`, `shots.csv` (repeated shots) and PNG/SVG plots into the output folder.
+//!
+//! Before it writes, it removes the files of an earlier `simulate` into the same folder (only
+//! the names it writes itself, see [`OUTPUT_TABLES`], [`plots::FIGURES`] and
+//! [`crate::hcci_report::FIGURES`]; other files and the folder stay), so that no result of an
+//! earlier run is left beside the new ones.
 
 use std::path::{Path, PathBuf};
 
@@ -22,8 +27,9 @@ pub struct Args {
     /// A built-in scenario (see `freepiston presets`).
     #[arg(long)]
     preset: Option<String>,
-    /// Output folder (created if missing).
-    #[arg(long, required_unless_present = "print_scenario")]
+    /// Output folder (created if missing; files of an earlier run into it are replaced).
+    /// Required, except with --print-scenario.
+    #[arg(long, value_name = "DIR", required_unless_present = "print_scenario")]
     out: Option<PathBuf>,
     /// Print the scenario as an editable TOML file and exit.
     #[arg(long)]
@@ -34,6 +40,101 @@ pub struct Args {
     /// Print only errors.
     #[arg(long)]
     quiet: bool,
+}
+
+/// The tables `simulate` writes, over both kinds of scenario (the figures are listed by their
+/// writers).
+pub const OUTPUT_TABLES: &[&str] = &[
+    "summary.json",
+    "timeseries.csv",
+    "events.csv",
+    "shots.csv",
+    "cycles.csv",
+];
+
+/// Every file name `simulate` may write into its output folder, for either kind of scenario.
+pub fn output_files() -> Vec<String> {
+    let mut names: Vec<String> = OUTPUT_TABLES
+        .iter()
+        .chain(crate::hcci_report::TABLES)
+        .map(|t| t.to_string())
+        .collect();
+    for f in plots::FIGURES.iter().chain(crate::hcci_report::FIGURES) {
+        names.push(format!("{f}.png"));
+        names.push(format!("{f}.svg"));
+    }
+    names.sort();
+    names.dedup();
+    names
+}
+
+/// An output of an earlier run that could not be removed.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot remove {} (written by an earlier run): {source}", path.display())]
+pub struct StaleOutputError {
+    /// The file.
+    pub path: PathBuf,
+    /// Why.
+    #[source]
+    pub source: std::io::Error,
+}
+
+/// Remove from `out` the files an earlier `simulate` wrote there ([`output_files`]; a
+/// directory of such a name, other files and the folder itself are left alone). Returns the
+/// names removed, sorted.
+pub fn remove_earlier_outputs(out: &Path) -> Result<Vec<String>, StaleOutputError> {
+    let mut removed = Vec::new();
+    for name in output_files() {
+        let path = out.join(&name);
+        let Ok(meta) = std::fs::symlink_metadata(&path) else {
+            continue;
+        };
+        if meta.is_dir() {
+            continue;
+        }
+        match std::fs::remove_file(&path) {
+            Ok(()) => removed.push(name),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(source) => return Err(StaleOutputError { path, source }),
+        }
+    }
+    Ok(removed)
+}
+
+/// Remove the earlier run's files just before this run writes its own; after writing, report
+/// (unless quiet) those of them this run did not write again.
+struct Fresh<'a> {
+    out: &'a Path,
+    removed: Vec<String>,
+}
+
+impl<'a> Fresh<'a> {
+    fn clear(out: &'a Path) -> Result<Self, Failure> {
+        let removed = remove_earlier_outputs(out).map_err(Failure::run)?;
+        Ok(Self { out, removed })
+    }
+
+    /// The removed files that this run has not written again.
+    fn gone(&self) -> Vec<&str> {
+        self.removed
+            .iter()
+            .filter(|n| !self.out.join(n).exists())
+            .map(String::as_str)
+            .collect()
+    }
+
+    fn note(&self, quiet: bool) {
+        let gone = self.gone();
+        if !quiet && !gone.is_empty() {
+            eprintln!(
+                "note: removed {} file{} of an earlier run from {} that this run does not write: {}",
+                gone.len(),
+                if gone.len() == 1 { "" } else { "s" },
+                self.out.display(),
+                gone.join(", ")
+            );
+        }
+    }
 }
 
 fn scenario_text(a: &Args) -> Result<(String, String), Failure> {
@@ -78,10 +179,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 );
             }
             let run = fpc::simulate(&s).map_err(|e| Failure::input(format!("{source}: {e}")))?;
+            let fresh = Fresh::clear(&out)?;
             let summary = write_fpc(&run, &out)?;
             if !a.quiet {
                 print_fpc(&run, &summary, &out);
             }
+            fresh.note(a.quiet);
             if let Some(e) = &run.failure {
                 return Err(Failure::run(format!(
                     "the simulation failed: {e}\n  (the results computed before the failure are in {})",
@@ -107,10 +210,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 .model
                 .network()
                 .map_err(|e| Failure::input(format!("{source}: {e}")))?;
+            let fresh = Fresh::clear(&out)?;
             let summary = crate::hcci_report::write(&run, &net, &out)?;
             if !a.quiet {
                 crate::hcci_report::print(&run, &summary, &out);
             }
+            fresh.note(a.quiet);
             if let Some(e) = &run.failure {
                 return Err(Failure::run(format!(
                     "the simulation failed: {e}\n  (the results computed before the failure are in {})",
@@ -219,6 +324,9 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             "mass_balance_residual": run.shots.iter().map(|s| s.mass_balance_residual).fold(0.0, f64::max),
             "simulated_time": run.shots.iter().map(|s| s.simulated_time).sum::<f64>(),
             "wall_time": run.shots.iter().map(|s| s.wall_time).sum::<f64>(),
+            "steps": run.shots.iter().map(|s| s.steps).sum::<usize>(),
+            "rejected_steps": run.shots.iter().map(|s| s.rejected_steps).sum::<usize>(),
+            "rhs_evaluations": run.shots.iter().map(|s| s.rhs_evaluations).sum::<usize>(),
         });
         summary["shots"] = serde_json::to_value(&run.shots).map_err(io)?;
         let headers: Vec<String> = [
@@ -302,10 +410,16 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
     Ok(summary)
 }
 
+/// Print the summary for a person. With repeated shots the per-shot lines are the first
+/// shot's (so labelled), and the balances and the solver's figures are the run's: the worst
+/// shot's residuals, the totals of time, steps and evaluations.
 fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
     let s = &run.model.scenario;
     let f = |k: &str| summary[k].as_f64().unwrap_or(f64::NAN);
     println!("{} — {}", s.name, s.description);
+    if let Some(n) = summary["run"]["shots"].as_u64() {
+        println!("  shot 1 of {n}:");
+    }
     println!(
         "  start x0 = {:.3} mm, P = {:.1} kPa, T = {:.0} K; charge {:.4} mg with {:.4} mg fuel ({:.2} J)",
         run.model.x0 * 1e3,
@@ -374,17 +488,138 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
             f("reservoir_pressure_cooled") * 1e-3
         );
     }
+    println!("{}", solver_line(summary));
     println!(
-        "  energy balance residual {:.2e}, mass balance residual {:.2e}; {:.2} ms simulated in {:.1} ms ({} steps, {} right-hand-side evaluations)",
+        "  wrote {}/summary.json, {} and plots (PNG + SVG)",
+        out.display(),
+        if summary.get("run").is_some() {
+            "shots.csv, timeseries.csv, events.csv (the first shot)"
+        } else {
+            "timeseries.csv, events.csv"
+        }
+    );
+}
+
+/// A duration [s] in ms below a second, else in s.
+fn duration(t: f64, ms_digits: usize) -> String {
+    if t < 1.0 {
+        format!("{:.*} ms", ms_digits, t * 1e3)
+    } else {
+        format!("{t:.2} s")
+    }
+}
+
+/// The balances and the solver's work: of the whole run with repeated shots (the worst
+/// shot's residuals; time, steps and evaluations summed over the shots), else of the shot.
+fn solver_line(summary: &Value) -> String {
+    let (of, what) = match summary.get("run") {
+        Some(r) => (r, format!("all {} shots: ", r["shots"])),
+        None => (summary, String::new()),
+    };
+    let f = |k: &str| of[k].as_f64().unwrap_or(f64::NAN);
+    format!(
+        "  {what}energy balance residual {:.2e}, mass balance residual {:.2e}{}; {} simulated in {} ({} steps, {} right-hand-side evaluations)",
         f("energy_balance_residual"),
         f("mass_balance_residual"),
-        f("simulated_time") * 1e3,
-        f("wall_time") * 1e3,
-        summary["steps"],
-        summary["rhs_evaluations"]
-    );
-    println!(
-        "  wrote {}/summary.json, timeseries.csv, events.csv and plots (PNG + SVG)",
-        out.display()
-    );
+        if what.is_empty() { "" } else { " (worst shot)" },
+        duration(f("simulated_time"), 2),
+        duration(f("wall_time"), 1),
+        of["steps"],
+        of["rhs_evaluations"]
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tmp(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!(
+            "freepiston-simulate-unit-{}-{name}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    fn simulate(preset: &str, out: &Path) {
+        run(Args {
+            file: None,
+            preset: Some(preset.into()),
+            out: Some(out.to_path_buf()),
+            print_scenario: false,
+            shots: None,
+            quiet: true,
+        })
+        .map_err(|f| f.message)
+        .unwrap();
+    }
+
+    /// Every file `simulate` writes, for either kind of scenario, is one of the names it
+    /// removes before writing (else an earlier run's copy of it could survive).
+    #[test]
+    fn every_file_written_is_a_known_output() {
+        let known = output_files();
+        for preset in ["tian2009", "riofrio-barth", "riofrio-barth-experiment-run"] {
+            let d = tmp(preset);
+            simulate(preset, &d);
+            for e in std::fs::read_dir(&d).unwrap() {
+                let name = e.unwrap().file_name().to_string_lossy().to_string();
+                assert!(
+                    known.contains(&name),
+                    "{preset}: {name} is not in {known:?}"
+                );
+            }
+            let _ = std::fs::remove_dir_all(&d);
+        }
+    }
+
+    /// Only known output names are removed: other files, sub-folders (even of a known name)
+    /// and the folder stay.
+    #[test]
+    fn removing_earlier_outputs_keeps_other_files() {
+        let d = tmp("keep");
+        std::fs::create_dir_all(d.join("cycles.png")).unwrap();
+        std::fs::write(d.join("notes.txt"), "mine").unwrap();
+        std::fs::write(d.join("cycles.csv"), "old").unwrap();
+        std::fs::write(d.join("pressures.svg"), "old").unwrap();
+        let removed = remove_earlier_outputs(&d).unwrap();
+        assert_eq!(removed, ["cycles.csv", "pressures.svg"]);
+        assert!(d.join("notes.txt").exists() && d.join("cycles.png").is_dir());
+        assert!(remove_earlier_outputs(&d.join("missing"))
+            .unwrap()
+            .is_empty());
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// With repeated shots the solver line gives the run's totals, labelled; a single shot's
+    /// line is unchanged.
+    #[test]
+    fn the_solver_line_of_repeated_shots_gives_the_totals() {
+        let one = json!({
+            "energy_balance_residual": 1e-8, "mass_balance_residual": 1e-16,
+            "simulated_time": 0.0358, "wall_time": 0.0006, "steps": 85, "rhs_evaluations": 689,
+        });
+        let t = solver_line(&one);
+        assert!(
+            t.contains("35.80 ms simulated") && t.contains("(85 steps, 689 right"),
+            "{t}"
+        );
+        assert!(!t.contains("shots"), "{t}");
+        let mut many = one.clone();
+        many["run"] = json!({
+            "shots": 150, "energy_balance_residual": 3e-8, "mass_balance_residual": 4e-16,
+            "simulated_time": 5.37, "wall_time": 0.09, "steps": 12750, "rhs_evaluations": 103350,
+        });
+        let t = solver_line(&many);
+        assert!(
+            t.starts_with("  all 150 shots: energy balance residual 3.00e-8"),
+            "{t}"
+        );
+        assert!(
+            t.contains("(worst shot); 5.37 s simulated in 90.0 ms"),
+            "{t}"
+        );
+        assert!(t.contains("(12750 steps, 103350 right"), "{t}");
+    }
 }

@@ -1,0 +1,210 @@
+//! What `simulate` and `design hcci` report: unknown values as unknown (empty CSV cells, JSON
+//! null, "–" on the console), the run's totals for repeated shots, `design hcci`'s limits
+//! checked before anything is written, and `--out`'s help.
+
+use std::path::Path;
+
+mod common;
+use common::{bin, text, tmp};
+
+fn preset_text(name: &str) -> String {
+    let o = bin()
+        .args(["simulate", "--preset", name, "--print-scenario"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// The header and the rows of a CSV file, as text cells.
+fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let t = std::fs::read_to_string(path).unwrap();
+    let mut lines = t
+        .lines()
+        .map(|l| l.split(',').map(str::to_string).collect());
+    let header: Vec<String> = lines.next().unwrap();
+    (header, lines.collect())
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h.starts_with(name))
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+}
+
+/// tian2009's last cycle is unfinished (no next TDC): its frequency and powers are empty
+/// cells, while the cycles before it have them and its measured columns are filled.
+#[test]
+fn the_unfinished_last_cycle_has_empty_frequency_and_power_cells() {
+    let out = tmp("missing-last");
+    let o = bin()
+        .args(["simulate", "--preset", "tian2009", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let (h, rows) = csv(&out.join("cycles.csv"));
+    let last = rows.last().unwrap();
+    let before = &rows[rows.len() - 2];
+    for k in [
+        "frequency",
+        "indicated_power",
+        "air_power_tian",
+        "air_power_eq5",
+    ] {
+        assert_eq!(last[col(&h, k)], "", "{k}: {last:?}");
+        let v: f64 = before[col(&h, k)].parse().unwrap();
+        assert!(v > 0.0, "{k}: {before:?}");
+    }
+    for k in [
+        "stroke",
+        "indicated_work",
+        "peak_pressure",
+        "ignition_minus_tdc",
+    ] {
+        assert!(last[col(&h, k)].parse::<f64>().is_ok(), "{k}: {last:?}");
+    }
+    // the ignition timing is there exactly for the cycles that ignited
+    for r in &rows {
+        let ignited = r[col(&h, "ignited")] == "true";
+        assert_eq!(
+            !r[col(&h, "ignition_minus_tdc")].is_empty(),
+            ignited,
+            "{r:?}"
+        );
+    }
+}
+
+/// A run whose only cycle has no frequency (a 50 g piston stalls after it): the summary's
+/// powers are null and the console prints "–", never "0.0 W" from an unknown frequency.
+#[test]
+fn powers_without_a_frequency_are_unknown_not_zero() {
+    let dir = tmp("missing-freq");
+    let file = dir.join("heavy.toml");
+    let base = preset_text("tian2009");
+    std::fs::write(&file, base.replacen("mass = \"5 g\"", "mass = \"50 g\"", 1)).unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
+            .unwrap();
+    assert!(s["frequency_hz"].is_null(), "{s}");
+    assert!(s["indicated_power"].is_null(), "{s}");
+    assert!(s["air_power"]["tian"].is_null() && s["air_power"]["riofrio_eq5"].is_null());
+    assert!(s["indicated_work"].as_f64().is_some(), "{s}");
+    assert!(t.contains("J/cycle = – W"), "{t}");
+    assert!(t.contains("air power – W (Tian) / – W (Eq. 5)"), "{t}");
+    assert!(!t.contains("= 0.0 W"), "{t}");
+    let (h, rows) = csv(&dir.join("out/cycles.csv"));
+    assert_eq!(rows[0][col(&h, "frequency")], "", "{rows:?}");
+    assert_eq!(rows[0][col(&h, "indicated_power")], "", "{rows:?}");
+}
+
+/// The 150-shot preset prints the run's totals of simulated time, steps and evaluations
+/// (the sums over shots.csv's shots), and labels the per-shot lines as the first shot's.
+#[test]
+fn repeated_shots_print_the_runs_totals() {
+    let out = tmp("shots");
+    let o = bin()
+        .args([
+            "simulate",
+            "--preset",
+            "riofrio-barth-experiment-run",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let shots = s["shots"].as_array().unwrap();
+    assert_eq!(shots.len(), 150);
+    let sum = |k: &str| shots.iter().map(|x| x[k].as_u64().unwrap()).sum::<u64>();
+    assert_eq!(s["run"]["steps"].as_u64(), Some(sum("steps")));
+    assert_eq!(
+        s["run"]["rhs_evaluations"].as_u64(),
+        Some(sum("rhs_evaluations"))
+    );
+    assert!(sum("steps") > s["steps"].as_u64().unwrap());
+    assert!(t.contains("shot 1 of 150:"), "{t}");
+    assert!(
+        t.contains(&format!(
+            "({} steps, {} right-hand-side evaluations)",
+            sum("steps"),
+            sum("rhs_evaluations")
+        )),
+        "{t}"
+    );
+    assert!(t.contains("all 150 shots: energy balance residual"), "{t}");
+    assert!(t.contains("shots.csv"), "{t}");
+}
+
+/// `design hcci` has one limit for --max-evals (5, the optimiser's for three variables) and
+/// refuses a bad --max-evals or --objective before it writes anything.
+#[test]
+fn design_hcci_checks_its_limits_before_writing() {
+    let dir = tmp("design-limits");
+    for (args, want) in [
+        (vec!["--max-evals", "3"], "--max-evals 3: allowed 5 or more"),
+        (vec!["--max-evals", "4"], "--max-evals 4: allowed 5 or more"),
+        (
+            vec!["--objective", "efficiency"],
+            "--objective `efficiency`: not a summary metric",
+        ),
+    ] {
+        let out = dir.join("out");
+        let o = bin()
+            .args(["design", "hcci", "--out"])
+            .arg(&out)
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert!(text(&o).contains(want), "{args:?}: {}", text(&o));
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+}
+
+/// The first guess's line labels the probed frequency as the one at the probe's mass (the
+/// scaled base, before the mass is rescaled to the target), not as the first guess's.
+#[test]
+fn design_hcci_labels_the_probed_frequency_with_its_mass() {
+    let out = tmp("design-label").join("out");
+    let o = bin()
+        .args(["design", "hcci", "--max-evals", "5", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(!t.contains("(the scaled base runs at"), "{t}");
+    assert!(
+        t.contains("from 5.00 g, at which the base scaled to this bore runs at 301."),
+        "{t}"
+    );
+    assert!(t.contains("mass 5.05 g"), "{t}");
+}
+
+/// `simulate --help` says when --out may be left out.
+#[test]
+fn simulate_help_says_out_is_required_without_print_scenario() {
+    let o = bin().args(["simulate", "--help"]).output().unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("Required, except with --print-scenario"), "{t}");
+    let o = bin()
+        .args(["simulate", "--preset", "tian2009"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}

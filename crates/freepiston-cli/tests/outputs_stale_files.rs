@@ -1,0 +1,114 @@
+//! `simulate` into a folder that holds an earlier run's results leaves none of them beside the
+//! new ones: it removes its own output names first (never a user's file) and says so.
+
+use std::path::Path;
+
+mod common;
+use common::{bin, text, tmp};
+
+fn preset_text(name: &str) -> String {
+    let o = bin()
+        .args(["simulate", "--preset", name, "--print-scenario"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn simulate(args: &[&str], out: &Path) -> (i32, String) {
+    let o = bin()
+        .arg("simulate")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    (o.status.code().unwrap_or(-1), text(&o))
+}
+
+/// A stalled run (500 g piston, no complete cycle) into the folder of a converged one: the
+/// converged run's cycles.csv and per-cycle plots are gone, the user's own files stay, and a
+/// note names what was removed.
+#[test]
+fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
+    let dir = tmp("stale-hcci");
+    let out = dir.join("D");
+    let (code, t) = simulate(&["--preset", "tian2009"], &out);
+    assert_eq!(code, 0, "{t}");
+    let stale = [
+        "cycles.csv",
+        "cycles.png",
+        "cycles.svg",
+        "pressure_cycle.png",
+        "pressure_cycle.svg",
+        "pv_cylinder.png",
+        "pv_cylinder.svg",
+    ];
+    for f in stale {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    std::fs::write(out.join("cycles_mine.csv"), "mine").unwrap();
+    let file = dir.join("stall.toml");
+    let base = preset_text("tian2009");
+    assert!(base.contains("mass = \"5 g\""));
+    std::fs::write(
+        &file,
+        base.replacen("mass = \"5 g\"", "mass = \"500 g\"", 1),
+    )
+    .unwrap();
+    let (code, t) = simulate(&[file.to_str().unwrap()], &out);
+    assert_eq!(code, 0, "{t}");
+    assert!(t.contains("status stalled"), "{t}");
+    for f in stale {
+        assert!(
+            !out.join(f).exists(),
+            "{f} of the earlier run survived: {t}"
+        );
+    }
+    assert!(
+        t.contains("note: removed 7 files of an earlier run") && t.contains("pv_cylinder.png"),
+        "{t}"
+    );
+    // rewritten files are not "removed": the note lists only what this run does not write
+    assert!(!t.contains("write: summary.json"), "{t}");
+    for f in ["summary.json", "timeseries.csv", "piston.png", "reed.svg"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    assert!(out.join("cycles_mine.csv").exists());
+    // a run into a fresh folder, or one that rewrites every file, has nothing to note
+    let (code, t) = simulate(&[file.to_str().unwrap()], &out);
+    assert_eq!(code, 0, "{t}");
+    assert!(!t.contains("note: removed"), "{t}");
+}
+
+/// An HCCI run into the folder of a free-piston-compressor run: none of the compressor's
+/// tables and plots (events.csv, shots.csv, pressures, P-V of both sides, reservoir) remain.
+#[test]
+fn a_run_of_another_kind_leaves_no_file_of_the_first() {
+    let out = tmp("stale-kind").join("D");
+    let (code, t) = simulate(&["--preset", "riofrio-barth-experiment-run"], &out);
+    assert_eq!(code, 0, "{t}");
+    let fpc_only = [
+        "events.csv",
+        "shots.csv",
+        "pressures.png",
+        "pv_combustion.svg",
+        "pv_compressor.png",
+        "reservoir.png",
+    ];
+    for f in fpc_only {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let (code, t) = simulate(&["--preset", "tian2009", "--quiet"], &out);
+    assert_eq!(code, 0, "{t}");
+    for f in fpc_only {
+        assert!(!out.join(f).exists(), "{f}");
+    }
+    // --quiet prints only errors, the note included
+    assert!(t.is_empty(), "{t}");
+}
