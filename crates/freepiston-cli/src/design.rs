@@ -505,10 +505,10 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
 /// `m_probe`, and the mass is scaled by `(f_probe/f_target)²` from it (so the first guess runs
 /// near the target, not at `f_probe`).
 fn first_guess_note(f_probe: f64, f_target: f64, m_probe: f64) -> String {
+    let m = m_probe * 1e3;
     format!(
-        " (the mass scaled by ({f_probe:.1} Hz / {f_target:.0} Hz)² from {:.2} g, at which the \
-         base scaled to this bore runs at {f_probe:.1} Hz)",
-        m_probe * 1e3
+        " ({m:.2} g scaled by ({f_probe:.1} Hz / {f_target:.0} Hz)²: with {m:.2} g the base at \
+         this bore runs at {f_probe:.1} Hz)"
     )
 }
 
@@ -602,7 +602,7 @@ mod tests {
     fn the_first_guess_note_names_the_mass_the_frequency_was_probed_at() {
         let t = first_guess_note(301.57, 300.0, 5.0e-3);
         assert!(
-            t.contains("from 5.00 g, at which the base scaled to this bore runs at 301.6 Hz"),
+            t.contains("with 5.00 g the base at this bore runs at 301.6 Hz"),
             "{t}"
         );
         assert!(!t.contains("the scaled base runs at"), "{t}");

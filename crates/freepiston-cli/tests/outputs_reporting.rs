@@ -189,7 +189,7 @@ fn design_hcci_labels_the_probed_frequency_with_its_mass() {
     assert!(o.status.success(), "{t}");
     assert!(!t.contains("(the scaled base runs at"), "{t}");
     assert!(
-        t.contains("from 5.00 g, at which the base scaled to this bore runs at 301."),
+        t.contains("with 5.00 g the base at this bore runs at 301."),
         "{t}"
     );
     assert!(t.contains("mass 5.05 g"), "{t}");
