@@ -370,6 +370,27 @@ fn pos_q<D: super::quantity::Dim>(path: &str, q: Q<D>) -> Result<f64, ScenarioEr
     }
 }
 
+/// A burned start's `combustion.initial_pressure` (`P_e0`): it must exceed the ambient
+/// pressure, as the closed forms of `analyze fpc` require, since products at or below
+/// atmospheric cannot push the piston (they only start breathing in).
+fn burned_start_pressure(pe0: Q<Pressure>, ambient: Q<Pressure>) -> Result<f64, ScenarioError> {
+    let path = "combustion.initial_pressure";
+    let pe0 = pos_q(path, pe0)?;
+    if pe0 > ambient.si {
+        Ok(pe0)
+    } else {
+        Err(ScenarioError::invalid(
+            path,
+            freepiston_units::format_si(pe0, freepiston_units::Dimension::PRESSURE),
+            format!(
+                "a burned start's P_e0 must be above the ambient pressure P_atm \
+                 (ambient.pressure = {}), e.g. \"3548 kPa\"",
+                freepiston_units::format_si(ambient.si, freepiston_units::Dimension::PRESSURE)
+            ),
+        ))
+    }
+}
+
 /// `nonneg` for an optional quantity (absent = 0).
 fn nonneg_q<D: super::quantity::Dim>(path: &str, q: Option<Q<D>>) -> Result<f64, ScenarioError> {
     let v = q.map_or(0.0, |q| q.si);
@@ -553,7 +574,10 @@ impl FpcScenario {
             ));
         }
         match (c.start, c.initial_pressure) {
-            (_, Auto::Given(q)) => {
+            (Start::Burned, Auto::Given(q)) => {
+                burned_start_pressure(q, a.pressure)?;
+            }
+            (Start::Spark, Auto::Given(q)) => {
                 pos_q("combustion.initial_pressure", q)?;
             }
             (Start::Burned, Auto::Auto) => {
