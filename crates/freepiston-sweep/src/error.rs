@@ -22,6 +22,22 @@ pub enum SweepError {
         /// What is wrong and what is allowed.
         reason: String,
     },
+    /// The bound of a `--constraint` has a unit that is unknown or of the wrong kind for
+    /// its metric (`peak_piston_speed<=8 kg`).
+    #[error("--constraint {text:?}: the bound's unit `{unit}` {given}; `{key}` {expected}")]
+    ConstraintUnit {
+        /// The constraint as given.
+        text: String,
+        /// The metric key.
+        key: String,
+        /// The unit as written after the number (`kg`).
+        unit: String,
+        /// What that unit is (`is a mass (kg)`, `is not a unit freepiston knows`).
+        given: String,
+        /// What the metric needs (`is a velocity: give the bound in m/s, e.g. "8 m/s", or as
+        /// a plain number in m/s`).
+        expected: String,
+    },
     /// Other options that do not fit together (no variable, `--lhs 0`, ...).
     #[error("{0}")]
     Options(String),

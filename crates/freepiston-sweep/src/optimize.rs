@@ -100,16 +100,92 @@ pub fn parse_constraint(text: &str) -> Result<Constraint, SweepError> {
     if key.is_empty() {
         return Err(err("the metric key before the comparison is missing"));
     }
-    let q = freepiston_units::parse_quantity(value).map_err(|e| SweepError::Constraint {
-        text: text.into(),
-        reason: format!("the bound: {e}"),
-    })?;
     Ok(Constraint {
         key: key.to_string(),
         relation,
-        bound: q.value,
+        bound: bound_in_si(text, key, value)?,
         text: text.to_string(),
     })
+}
+
+/// The unit written after the number of `value` (`"kg"` in `"8 kg"`, `""` in `"8"`): what
+/// follows the longest prefix that reads as a number.
+fn unit_text(value: &str) -> &str {
+    let v = value.trim();
+    let cut = v
+        .char_indices()
+        .map(|(i, c)| i + c.len_utf8())
+        .rfind(|&i| v[..i].parse::<f64>().is_ok())
+        .unwrap_or(0);
+    v[cut..].trim()
+}
+
+/// `name` with its indefinite article (`a mass`, `an energy`).
+fn a_or_an(name: &str) -> String {
+    let vowel = name.starts_with(['a', 'e', 'i', 'o', 'u']);
+    format!("{} {name}", if vowel { "an" } else { "a" })
+}
+
+/// The bound `value` of constraint `text` on metric `key`, in SI. A plain number is taken
+/// as SI in the metric's unit; a unit must have the dimension of the metric (from its name,
+/// [`crate::plot::metric_unit`]), and is refused for a metric whose unit is not known.
+fn bound_in_si(text: &str, key: &str, value: &str) -> Result<f64, SweepError> {
+    use freepiston_units::{example_for, parse_quantity, Dimension, UnitError};
+    let unit = unit_text(value);
+    let expected = crate::plot::metric_unit(key);
+    let needs = match expected {
+        Some(Dimension::DIMENSIONLESS) => {
+            "is dimensionless: give the bound as a plain number (e.g. \"0.15\") or in % \
+             (e.g. \"15 %\")"
+                .to_string()
+        }
+        Some(d) => {
+            let kind = d.name().map_or_else(|| format!("in {d}"), a_or_an);
+            let example = match example_for(d) {
+                "" => String::new(),
+                e => format!(", e.g. \"{e}\""),
+            };
+            format!("is {kind}: give the bound in {d}{example}, or as a plain number in {d}")
+        }
+        None => "has no known unit: give the bound as a plain number in SI units".to_string(),
+    };
+    let unit_error = |given: String| SweepError::ConstraintUnit {
+        text: text.into(),
+        key: key.into(),
+        unit: unit.into(),
+        given,
+        expected: needs.clone(),
+    };
+    let q = match parse_quantity(value) {
+        Ok(q) => q,
+        Err(UnitError::UnknownUnit { suggestion, .. }) => {
+            let hint = suggestion
+                .map(|s| format!(" (did you mean {s}?)"))
+                .unwrap_or_default();
+            return Err(unit_error(format!("is not a unit freepiston knows{hint}")));
+        }
+        Err(e) => {
+            return Err(SweepError::Constraint {
+                text: text.into(),
+                reason: format!("the bound: {e}"),
+            })
+        }
+    };
+    if unit.is_empty() {
+        return Ok(q.value);
+    }
+    match expected {
+        Some(d) if d == q.dimension => Ok(q.value),
+        _ => {
+            let found = q.dimension;
+            let given = match found.name() {
+                Some("dimensionless") => "is dimensionless".to_string(),
+                Some(n) => format!("is {} ({found})", a_or_an(n)),
+                None => format!("has unit {found}"),
+            };
+            Err(unit_error(given))
+        }
+    }
 }
 
 /// Settings of [`optimize`].

@@ -68,37 +68,74 @@ pub fn choose_metrics(asked: &[String], results: &[CaseResult]) -> Result<Vec<St
     }
 }
 
-/// The SI unit of a metric, from its name: `eta_*`, `*_residual`, `*_fraction`, `*_ratio` are
-/// dimensionless; `*energy*`/`*_work` J; `*_mass` kg; `*pressure*` Pa; `*_speed`/`*velocity*`
-/// m/s; `*_time` s; `*_position`/`*_length` m; `*temperature*` K; `*power*` W;
-/// `*frequency*` Hz; otherwise unknown.
+/// Metrics that are counts or flags (`0`/`1`): dimensionless.
+const COUNTS: &[&str] = &[
+    "shot",
+    "steps",
+    "rejected_steps",
+    "rhs_evaluations",
+    "cycles",
+    "reported_cycle",
+    "converged_at",
+    "status_cycle",
+    "first_misfire",
+    "converged",
+    "full_expansion_reached",
+    "reached_end",
+];
+
+/// The SI unit of a metric, from its name (the last segment of a dotted key):
+/// counts and flags (`steps`, `cycles`, `reached_end`, …), `eta_*`, `*_residual`,
+/// `*_fraction`, `*_ratio`, `*_ratio_*`, `*efficiency*`, `*retention*` are dimensionless; `*energy*`,
+/// `*enthalpy*`, `*_work`, `*_loss`, `heat_released` J; `*_mass`, `*_per_cycle` kg;
+/// `*pressure*` Pa; `*_speed`/`*velocity*` m/s; `*_time`, `t_start`, `t_end` s;
+/// `*_position`/`*_length`, `stroke`, `x_tdc`, `x_bdc` m; `*temperature*` K; `*power*` W;
+/// `*frequency*`, `*_per_second` Hz. A segment that names none of these takes the unit of
+/// its parent (`air_power.tian` W, `energy_audit.residual` J); otherwise unknown.
 pub fn metric_unit(key: &str) -> Option<Dimension> {
-    let k = key.rsplit('.').next().unwrap_or(key);
+    let (parent, k) = match key.rsplit_once('.') {
+        Some((p, k)) => (Some(p), k),
+        None => (None, key),
+    };
     let has = |s: &str| k.contains(s);
     let ends = |s: &str| k.ends_with(s);
     Some(
-        if k.starts_with("eta_") || ends("_residual") || ends("_fraction") || ends("_ratio") {
+        if COUNTS.contains(&k)
+            || k.starts_with("eta_")
+            || ends("_residual")
+            || ends("_fraction")
+            || ends("_ratio")
+            || has("_ratio_")
+            || has("efficiency")
+            || has("retention")
+        {
             Dimension::DIMENSIONLESS
-        } else if has("energy") || ends("_work") {
+        } else if has("energy")
+            || has("enthalpy")
+            || ends("_work")
+            || ends("_loss")
+            || k == "heat_released"
+        {
             Dimension::ENERGY
-        } else if ends("_mass") {
+        } else if ends("_mass") || ends("_per_cycle") {
             Dimension::MASS
         } else if has("pressure") {
             Dimension::PRESSURE
         } else if ends("_speed") || has("velocity") {
             Dimension::VELOCITY
-        } else if ends("_time") {
+        } else if ends("_time") || k == "t_start" || k == "t_end" {
             Dimension::TIME
-        } else if ends("_position") || ends("_length") {
+        } else if ends("_position") || ends("_length") || ["stroke", "x_tdc", "x_bdc"].contains(&k)
+        {
             Dimension::LENGTH
         } else if has("temperature") {
             Dimension::TEMPERATURE
         } else if has("power") {
             Dimension::POWER
-        } else if has("frequency") {
+        } else if has("frequency") || ends("_per_second") {
             Dimension::FREQUENCY
         } else {
-            return None;
+            return parent.and_then(metric_unit);
         },
     )
 }
@@ -324,7 +361,28 @@ mod tests {
         );
         assert_eq!(metric_unit("delivered_mass"), Some(Dimension::MASS));
         assert_eq!(metric_unit("peak_piston_speed"), Some(Dimension::VELOCITY));
-        assert_eq!(metric_unit("steps"), None);
+        assert_eq!(metric_unit("steps"), Some(Dimension::DIMENSIONLESS));
+        assert_eq!(metric_unit("frequency_hz"), Some(Dimension::FREQUENCY));
+        assert_eq!(metric_unit("x_tdc"), Some(Dimension::LENGTH));
+        assert_eq!(
+            metric_unit("compression_ratio_actual"),
+            Some(Dimension::DIMENSIONLESS)
+        );
+        assert_eq!(metric_unit("fuel_per_cycle"), Some(Dimension::MASS));
+        assert_eq!(metric_unit("air_power.tian"), Some(Dimension::POWER));
+        assert_eq!(
+            metric_unit("overall_efficiency.riofrio_barth"),
+            Some(Dimension::DIMENSIONLESS)
+        );
+        assert_eq!(
+            metric_unit("energy_audit.residual"),
+            Some(Dimension::ENERGY)
+        );
+        assert_eq!(
+            metric_unit("energy_audit.relative_residual"),
+            Some(Dimension::DIMENSIONLESS)
+        );
+        assert_eq!(metric_unit("no_such_metric"), None);
         let (f, u) = display_unit(Some(Dimension::PRESSURE), &[2e6, 3.5e6]);
         assert_eq!(u, "MPa");
         assert!((f - 1e-6).abs() < 1e-20);
