@@ -145,7 +145,8 @@ pub struct ReservoirArgs {
     /// Pressure before.
     #[arg(long)]
     from: String,
-    /// Pressure after (cooled to ambient).
+    /// Pressure after (cooled to ambient). Below --from the reservoir empties: the energy is
+    /// reported as released, with a warning (and --fuel-mass is refused).
     #[arg(long)]
     to: String,
     /// Ratio of specific heats of air [default: 1.4].
@@ -297,6 +298,28 @@ fn fpc(a: FpcArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Why `analyze reservoir` warns about or refuses its pressures.
+#[derive(Debug, thiserror::Error)]
+enum ReservoirError {
+    /// `--to` is below `--from`: the reservoir empties and Eq. 5 gives a negative "stored"
+    /// energy (energy the reservoir gives up, e.g. to an actuator).
+    #[error(
+        "--to = {to} is below --from = {from}: the reservoir empties, so it releases \
+         {released:.4} J rather than storing it (the energy stored, Eq. 5, is negative)"
+    )]
+    Emptying {
+        /// `--from`, formatted.
+        from: String,
+        /// `--to`, formatted.
+        to: String,
+        /// The energy given up [J] (positive).
+        released: f64,
+    },
+}
+
+/// `analyze reservoir`: the Eq. 5 energy change of a fixed reservoir between two pressures.
+/// An emptying reservoir (`--to` below `--from`) is reported as energy released, with a
+/// warning; with `--fuel-mass` it is refused, since η_total of energy given up is meaningless.
 fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
     use Dimension as D;
     let v = q("volume", &a.volume, D::VOLUME)?;
@@ -312,8 +335,23 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
         }
     }
     let e = rb::reservoir_energy_change(v, p1, p2, patm, gamma);
+    let emptying = p2 < p1;
     let mut out = json!({ "energy_stored": e, "volume": v, "p_from": p1, "p_to": p2, "patm": patm, "gamma": gamma });
     let mut eta = None;
+    if emptying {
+        let err = ReservoirError::Emptying {
+            from: format_si(p1, D::PRESSURE),
+            to: format_si(p2, D::PRESSURE),
+            released: -e,
+        };
+        if a.fuel_mass.is_some() {
+            return Err(Failure::input(format!(
+                "{err}; with --fuel-mass there is no stored energy to set against the fuel \
+                 (Eq. 24), so --to must be at least --from"
+            )));
+        }
+        eprintln!("warning: {err}");
+    }
     if let Some(m) = &a.fuel_mass {
         let m = q("fuel-mass", m, D::MASS)?;
         if m.is_nan() || m <= 0.0 {
@@ -344,7 +382,14 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
             format_si(p2, D::PRESSURE),
             format_si(patm, D::PRESSURE)
         );
-        println!("  energy stored (Eq. 5)      {e:.6} J");
+        if emptying {
+            println!(
+                "  energy released (Eq. 5)    {:.6} J (the reservoir empties: energy stored {e:.6} J)",
+                -e
+            );
+        } else {
+            println!("  energy stored (Eq. 5)      {e:.6} J");
+        }
         if let Some(et) = eta {
             println!("  eta_total (Eq. 24)         {:.3} %", et * 100.0);
         }
