@@ -141,7 +141,7 @@ impl Fuel {
 
 /// Arguments of `analyze operating-range`. The geometry defaults are the scenario's (tian2009:
 /// 7 mm bore, its gap, land, oil film and wall); stroke and compression ratio default to the
-/// scenario's free limit cycle (tian2009: 7.97 mm, trapped ratio 40.9).
+/// scenario's free limit cycle (tian2009: 8.01 mm, trapped ratio 41.0).
 #[derive(ClapArgs, Debug)]
 pub struct OperatingRangeArgs {
     /// Bore [default: the scenario's; tian2009: 7 mm].
@@ -635,10 +635,10 @@ pub struct CrankArgs {
     #[arg(long, default_value = "tian2009")]
     scenario: String,
     /// Top dead centre of the crank's stroke, from the head [default: the scenario's free
-    /// limit cycle's; tian2009: 0.092 mm].
+    /// limit cycle's; tian2009: 0.091 mm].
     #[arg(long)]
     tdc: Option<String>,
-    /// Bottom dead centre [default: the free limit cycle's; tian2009: 8.06 mm].
+    /// Bottom dead centre [default: the free limit cycle's; tian2009: 8.102 mm].
     #[arg(long)]
     bdc: Option<String>,
     /// Most cycles per speed (the run stops earlier once the cycle repeats).
@@ -786,7 +786,7 @@ fn peak(runs: &[CrankRun], f: impl Fn(&CrankRun) -> f64) -> (f64, f64) {
         )
 }
 
-/// A position [m] as "0.092 mm".
+/// A position [m] as "0.091 mm".
 fn mm(x: f64) -> String {
     format!("{:.3} mm", x * 1e3)
 }

@@ -1,0 +1,118 @@
+//! Review fixes seen from the command line: `optimize --constraint` checks the bound's unit
+//! against the metric, `simulate` refuses a burned start below atmospheric, and
+//! `analyze reservoir` does not call an emptying reservoir "energy stored".
+
+mod common;
+use common::{bin, text, tmp};
+
+#[test]
+fn optimize_refuses_a_constraint_unit_of_the_wrong_kind() {
+    let d = tmp("constraint-unit");
+    for (bound, unit) in [("8 kg", "kg"), ("8 furlongs", "furlongs")] {
+        let c = format!("peak_piston_speed<={bound}");
+        let o = bin()
+            .args([
+                "optimize",
+                "--preset",
+                "riofrio-barth",
+                "--objective",
+                "eta_sys",
+            ])
+            .args(["--maximize", "--vary", "piston.initial_position=1.5mm..4mm"])
+            .args(["--constraint", &c, "--out"])
+            .arg(d.join("out"))
+            .output()
+            .unwrap();
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{t}");
+        assert!(
+            t.contains(&c) && t.contains(&format!("`{unit}`")) && t.contains("m/s"),
+            "{t}"
+        );
+        // refused before any simulation runs
+        assert!(!d.join("out").join("history.csv").exists(), "{t}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn simulate_refuses_a_burned_start_below_atmospheric() {
+    let d = tmp("burned-start");
+    let o = bin()
+        .args(["simulate", "--preset", "riofrio-barth", "--print-scenario"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let toml = String::from_utf8(o.stdout).unwrap();
+    assert!(toml.contains("initial_pressure = \"3548 kPa\""), "{toml}");
+    let file = d.join("low.toml");
+    std::fs::write(
+        &file,
+        toml.replace(
+            "initial_pressure = \"3548 kPa\"",
+            "initial_pressure = \"50 kPa\"",
+        ),
+    )
+    .unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(d.join("out"))
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("combustion.initial_pressure") && t.contains("50 kPa") && t.contains("above"),
+        "{t}"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn an_emptying_reservoir_is_energy_released_and_has_no_efficiency() {
+    let args = ["analyze", "reservoir", "--volume", "186.6mL"];
+    let o = bin()
+        .args(args)
+        .args(["--from", "235kPa", "--to", "222kPa"])
+        .output()
+        .unwrap();
+    let (out, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(o.status.success(), "{out}{err}");
+    assert!(
+        out.contains("energy released") && !out.contains("energy stored (Eq. 5)"),
+        "{out}"
+    );
+    assert!(err.contains("warning") && err.contains("empties"), "{err}");
+    // with the fuel, the conversion efficiency of energy given up is refused
+    let o = bin()
+        .args(args)
+        .args([
+            "--from",
+            "235kPa",
+            "--to",
+            "222kPa",
+            "--fuel-mass",
+            "1.05mg",
+        ])
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("--to = 222 kPa is below --from = 235 kPa") && t.contains("--fuel-mass"),
+        "{t}"
+    );
+    // a filling reservoir is unchanged, and prints no warning
+    let o = bin()
+        .args(args)
+        .args(["--from", "222.75kPa", "--to", "235kPa"])
+        .output()
+        .unwrap();
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("energy stored (Eq. 5)"));
+}
