@@ -617,14 +617,20 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
         &a.out.join("leakage_speed"),
     )
     .map_err(Failure::run)?;
+    // (a sealed gap leaks a round-off's worth either way: printed as 0.00, not −0.00)
+    let leaked_percent = match with.leaked_fraction * 100.0 {
+        p if p.abs() < 5e-3 => 0.0,
+        p => p,
+    };
     println!(
-        "at {:.0} rpm: peak {:.0} kPa with leakage, {:.0} kPa sealed; actual compression ratio {:.2} of {:.2} geometric; {:.2} % of the charge leaks per cycle",
+        "at {:.0} rpm: peak {:.0} kPa with leakage, {:.0} kPa sealed; actual compression ratio {:.2} of {:.2} geometric (trapped where the port closes, at 90 % of the stroke of --compression-ratio {}); {:.2} % of the charge leaks per cycle",
         speed * 60.0,
         with.peak_pressure * 1e-3,
         sealed.peak_pressure * 1e-3,
         with.compression_ratio_actual,
         with.compression_ratio_geometric,
-        with.leaked_fraction * 100.0
+        a.compression_ratio,
+        leaked_percent
     );
     println!(
         "wrote {}/leakage_trace.csv/.png/.svg and leakage_speed.csv/.png/.svg",

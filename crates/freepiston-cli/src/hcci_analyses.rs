@@ -976,8 +976,15 @@ pub(crate) fn write_speed_map(
             ("ignited [0/1]", &|r| {
                 last(r, |c| f64::from(u8::from(c.ignited)))
             }),
+            // (empty for a cycle that did not ignite: 0 is a real timing)
             ("ignition_minus_tdc [s]", &|r| {
-                last(r, |c| c.ignition_minus_tdc)
+                last(r, |c| {
+                    if c.ignited {
+                        c.ignition_minus_tdc
+                    } else {
+                        f64::NAN
+                    }
+                })
             }),
             ("peak_pressure [Pa]", &|r| last(r, |c| c.peak_pressure)),
             ("displacement [m^3]", &|r| r.displacement),

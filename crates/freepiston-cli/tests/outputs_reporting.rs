@@ -208,3 +208,65 @@ fn simulate_help_says_out_is_required_without_print_scenario() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// `analyze leakage` with a fully oil-sealed gap: no leakage, so the trace with the gap and the
+/// sealed one have the same peak (they differed by the step sequences' sampling, 2582 against
+/// 2570 kPa), and the leaked share prints as 0.00 %, not as round-off's −0.00 %; the geometric
+/// ratio says it is the trapped one.
+#[test]
+fn a_sealed_leakage_run_reports_one_peak_and_no_negative_zero() {
+    let out = tmp("leakage-sealed");
+    let o = bin()
+        .args(["analyze", "leakage", "--oil-sealing", "1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let peaks: Vec<&str> = t
+        .split("peak ")
+        .nth(1)
+        .unwrap()
+        .split(" kPa")
+        .take(2)
+        .map(|s| s.trim_start_matches(|c: char| !c.is_ascii_digit()))
+        .collect();
+    assert_eq!(peaks[0], peaks[1], "{t}");
+    assert!(
+        t.contains(" 0.00 % of the charge leaks") && !t.contains("-0.00"),
+        "{t}"
+    );
+    assert!(t.contains("trapped where the port closes"), "{t}");
+}
+
+/// The speed map leaves the ignition timing empty for a speed at which the charge did not
+/// ignite (0 is a real timing: ignition at TDC).
+#[test]
+fn the_speed_map_leaves_the_timing_of_a_misfire_empty() {
+    let out = tmp("speed-map-misfire");
+    let o = bin()
+        .args([
+            "analyze",
+            "speed-map",
+            "--speed-min",
+            "5000rpm",
+            "--speed-max",
+            "100000rpm",
+            "--points",
+            "2",
+            "--max-cycles",
+            "5",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let (h, rows) = csv(&out.join("speed_map.csv"));
+    let (ig, tim) = (col(&h, "ignited [0/1]"), col(&h, "ignition_minus_tdc [s]"));
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        assert_eq!(r[ig] == "1", !r[tim].is_empty(), "{r:?}");
+    }
+    assert!(rows.iter().any(|r| r[ig] == "0"), "{rows:?}");
+}
