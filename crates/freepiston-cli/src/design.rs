@@ -142,27 +142,17 @@ fn check_max_evals(given: usize) -> Result<(), DesignError> {
 /// The numeric keys of the HCCI summary (nested ones joined by `.`), as `optimize` and
 /// `summary.json` name them.
 fn summary_keys() -> Vec<String> {
-    fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<String>) {
-        match v {
-            serde_json::Value::Object(m) => {
-                for (k, v) in m {
-                    let key = if prefix.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{prefix}.{k}")
-                    };
-                    walk(&key, v, out);
-                }
-            }
-            serde_json::Value::Number(_) | serde_json::Value::Bool(_) | serde_json::Value::Null => {
-                out.push(prefix.to_string())
-            }
-            _ => {}
-        }
-    }
     let mut keys = Vec::new();
     if let Ok(v) = serde_json::to_value(freepiston::hcci::HcciSummary::default()) {
-        walk("", &v, &mut keys);
+        // (a metric that is unknown in the default summary is `null` there)
+        freepiston::evaluate::for_each_leaf("", &v, &mut |key, leaf| {
+            if matches!(
+                leaf,
+                serde_json::Value::Number(_) | serde_json::Value::Bool(_) | serde_json::Value::Null
+            ) {
+                keys.push(key.to_string());
+            }
+        });
     }
     keys.retain(|k| k != "failure");
     keys.sort();

@@ -3,16 +3,7 @@
 use std::path::Path;
 
 mod common;
-use common::{bin, text, tmp, tmp_path};
-
-fn preset_text(name: &str) -> String {
-    let o = bin()
-        .args(["simulate", "--preset", name, "--print-scenario"])
-        .output()
-        .unwrap();
-    assert!(o.status.success());
-    String::from_utf8(o.stdout).unwrap()
-}
+use common::{bin, preset_text, text, tmp, tmp_path};
 
 /// Run `simulate` on an edited copy of the riofrio-barth preset; return exit code and message.
 fn simulate_edited(tag: &str, from: &str, to: &str) -> (i32, String) {

@@ -5,16 +5,7 @@
 use std::path::Path;
 
 mod common;
-use common::{bin, text, tmp};
-
-fn preset_text(name: &str) -> String {
-    let o = bin()
-        .args(["simulate", "--preset", name, "--print-scenario"])
-        .output()
-        .unwrap();
-    assert!(o.status.success());
-    String::from_utf8(o.stdout).unwrap()
-}
+use common::{bin, preset_text, text, tmp};
 
 /// The header and the rows of a CSV file, as text cells.
 fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {

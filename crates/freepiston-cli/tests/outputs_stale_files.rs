@@ -4,16 +4,7 @@
 use std::path::Path;
 
 mod common;
-use common::{bin, text, tmp};
-
-fn preset_text(name: &str) -> String {
-    let o = bin()
-        .args(["simulate", "--preset", name, "--print-scenario"])
-        .output()
-        .unwrap();
-    assert!(o.status.success());
-    String::from_utf8(o.stdout).unwrap()
-}
+use common::{bin, preset_text, text, tmp};
 
 fn simulate(args: &[&str], out: &Path) -> (i32, String) {
     let o = bin()

@@ -15,16 +15,14 @@ pub struct Evaluation {
     pub failure: Option<String>,
 }
 
-fn flatten(prefix: &str, v: &serde_json::Value, out: &mut BTreeMap<String, f64>) {
+/// Call `f` with every leaf of a JSON value that is not an object, by its key (nested keys
+/// joined by `.`, as in [`Evaluation::metrics`]).
+pub fn for_each_leaf(
+    prefix: &str,
+    v: &serde_json::Value,
+    f: &mut dyn FnMut(&str, &serde_json::Value),
+) {
     match v {
-        serde_json::Value::Number(n) => {
-            if let Some(x) = n.as_f64() {
-                out.insert(prefix.to_string(), x);
-            }
-        }
-        serde_json::Value::Bool(b) => {
-            out.insert(prefix.to_string(), if *b { 1.0 } else { 0.0 });
-        }
         serde_json::Value::Object(m) => {
             for (k, v) in m {
                 let key = if prefix.is_empty() {
@@ -32,11 +30,25 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut BTreeMap<String, f64>)
                 } else {
                     format!("{prefix}.{k}")
                 };
-                flatten(&key, v, out);
+                for_each_leaf(&key, v, f);
             }
         }
-        _ => {}
+        leaf => f(prefix, leaf),
     }
+}
+
+fn flatten(prefix: &str, v: &serde_json::Value, out: &mut BTreeMap<String, f64>) {
+    for_each_leaf(prefix, v, &mut |key, leaf| match leaf {
+        serde_json::Value::Number(n) => {
+            if let Some(x) = n.as_f64() {
+                out.insert(key.to_string(), x);
+            }
+        }
+        serde_json::Value::Bool(b) => {
+            out.insert(key.to_string(), if *b { 1.0 } else { 0.0 });
+        }
+        _ => {}
+    });
 }
 
 /// Run a scenario and collect its metrics. Set-up errors (an invalid design) are returned as

@@ -35,3 +35,13 @@ pub fn text(o: &Output) -> String {
         String::from_utf8_lossy(&o.stderr)
     )
 }
+
+/// A preset's scenario text, as `simulate --print-scenario` prints it.
+pub fn preset_text(name: &str) -> String {
+    let o = bin()
+        .args(["simulate", "--preset", name, "--print-scenario"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    String::from_utf8(o.stdout).unwrap()
+}
