@@ -295,7 +295,10 @@ fn the_loosest_accepted_tolerance_still_converges_and_closes_the_audit() {
     }
     let e = refused("simulation.rtol", toml::Value::Float(1e-5));
     assert!(
-        e.contains("simulation.rtol") && e.contains("0.00001") && e.contains("[1e-12, 1e-6]"),
+        e.contains("simulation.rtol")
+            && e.contains("0.00001")
+            && e.contains("[1e-12, 1e-6]")
+            && !e.contains("  "),
         "{e}"
     );
 }

@@ -721,7 +721,8 @@ impl HcciScenario {
                 "simulation.rtol",
                 s.rtol,
                 format!(
-                    "must lie in [{lo:e}, {hi:e}] (looser tolerances do not converge the limit                      cycle or close the energy audit; docs/performance.md)"
+                    "must lie in [{lo:e}, {hi:e}] (looser tolerances do not converge the limit cycle or \
+                     close the energy audit; docs/performance.md)"
                 ),
             ));
         }
