@@ -334,6 +334,18 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
             )));
         }
     }
+    // Eq. 5 is the energy of air compressed above the atmosphere (below it, it is not even
+    // monotonic in the pressure, so "stored" and "released" would lose their meaning)
+    for (n, x) in [("from", p1), ("to", p2)] {
+        if x < patm {
+            return Err(Failure::input(format!(
+                "--{n} = {}: must be at least the atmospheric pressure --patm = {} (Eq. 5 is \
+                 the energy of air compressed above it)",
+                format_si(x, D::PRESSURE),
+                format_si(patm, D::PRESSURE)
+            )));
+        }
+    }
     let e = rb::reservoir_energy_change(v, p1, p2, patm, gamma);
     let emptying = p2 < p1;
     let mut out = json!({ "energy_stored": e, "volume": v, "p_from": p1, "p_to": p2, "patm": patm, "gamma": gamma });

@@ -115,4 +115,16 @@ fn an_emptying_reservoir_is_energy_released_and_has_no_efficiency() {
         .unwrap();
     assert!(o.status.success() && o.stderr.is_empty(), "{}", text(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("energy stored (Eq. 5)"));
+    // below the atmosphere Eq. 5 is not monotonic (30 → 10 kPa "released" −1.44 J): refused
+    let o = bin()
+        .args(args)
+        .args(["--from", "30kPa", "--to", "10kPa"])
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("--from = 30 kPa") && t.contains("at least the atmospheric pressure"),
+        "{t}"
+    );
 }
