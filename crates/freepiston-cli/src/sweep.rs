@@ -336,6 +336,14 @@ fn fmt_metric(key: &str, x: f64) -> String {
         Some(d) if d == freepiston_units::Dimension::DIMENSIONLESS && key.starts_with("eta") => {
             format!("{:.2} %", 100.0 * x)
         }
+        // a count (steps, evaluations, cycles) in full, not rounded to four digits
+        Some(d)
+            if d == freepiston_units::Dimension::DIMENSIONLESS
+                && x.fract() == 0.0
+                && x.abs() < 1e15 =>
+        {
+            format!("{x:.0}")
+        }
         Some(d) => freepiston_units::format_si(x, d),
         None => format!("{x:.6}"),
     }
@@ -603,4 +611,19 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
 /// Run `figures`.
 pub fn figures(a: FiguresArgs) -> Result<(), Failure> {
     figures::run(a)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fmt_metric;
+
+    /// Counts print in full (35945 steps, not a 4-digit 35950), efficiencies in %, other
+    /// dimensionless values as before.
+    #[test]
+    fn counts_print_in_full_and_efficiencies_in_percent() {
+        assert_eq!(fmt_metric("rhs_evaluations", 35945.0), "35945");
+        assert_eq!(fmt_metric("steps", 4761.0), "4761");
+        assert_eq!(fmt_metric("eta_sys", 0.1523), "15.23 %");
+        assert_eq!(fmt_metric("eta_sys", 0.0), "0.00 %");
+    }
 }
