@@ -976,10 +976,11 @@ pub(crate) fn write_speed_map(
             ("ignited [0/1]", &|r| {
                 last(r, |c| f64::from(u8::from(c.ignited)))
             }),
-            // (empty for a cycle that did not ignite: 0 is a real timing)
+            // (empty for a cycle that did not ignite, and where no TDC was found, which the
+            // library gives as exactly 0: the rule of cycles.csv)
             ("ignition_minus_tdc [s]", &|r| {
                 last(r, |c| {
-                    if c.ignited {
+                    if c.ignited && c.ignition_minus_tdc != 0.0 {
                         c.ignition_minus_tdc
                     } else {
                         f64::NAN

@@ -231,7 +231,7 @@ fn a_sealed_leakage_run_reports_one_peak_and_no_negative_zero() {
 }
 
 /// The speed map leaves the ignition timing empty for a speed at which the charge did not
-/// ignite (0 is a real timing: ignition at TDC).
+/// ignite, as cycles.csv does.
 #[test]
 fn the_speed_map_leaves_the_timing_of_a_misfire_empty() {
     let out = tmp("speed-map-misfire");

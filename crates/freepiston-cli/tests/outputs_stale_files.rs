@@ -62,7 +62,19 @@ fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
         "{t}"
     );
     // rewritten files are not "removed": the note lists only what this run does not write
-    assert!(!t.contains("write: summary.json"), "{t}");
+    let listed: Vec<&str> = t
+        .lines()
+        .find_map(|l| l.split_once("does not write: ").map(|(_, list)| list))
+        .expect("the note's list")
+        .split(", ")
+        .collect();
+    assert_eq!(listed.len(), 7, "{listed:?}");
+    for rewritten in ["summary.json", "timeseries.csv", "piston.png", "reed.svg"] {
+        assert!(
+            !listed.contains(&rewritten),
+            "{rewritten} listed: {listed:?}"
+        );
+    }
     for f in ["summary.json", "timeseries.csv", "piston.png", "reed.svg"] {
         assert!(out.join(f).exists(), "{f}");
     }
