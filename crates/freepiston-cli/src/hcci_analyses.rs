@@ -976,16 +976,9 @@ pub(crate) fn write_speed_map(
             ("ignited [0/1]", &|r| {
                 last(r, |c| f64::from(u8::from(c.ignited)))
             }),
-            // (empty for a cycle that did not ignite, and where no TDC was found, which the
-            // library gives as exactly 0: the rule of cycles.csv)
+            // (empty where the cycle measured none, as in cycles.csv)
             ("ignition_minus_tdc [s]", &|r| {
-                last(r, |c| {
-                    if c.ignited && c.ignition_minus_tdc != 0.0 {
-                        c.ignition_minus_tdc
-                    } else {
-                        f64::NAN
-                    }
-                })
+                last(r, |c| c.ignition_timing().unwrap_or(f64::NAN))
             }),
             ("peak_pressure [Pa]", &|r| last(r, |c| c.peak_pressure)),
             ("displacement [m^3]", &|r| r.displacement),

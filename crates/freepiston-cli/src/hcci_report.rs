@@ -76,9 +76,7 @@ fn cycle_row(c: &CycleMetrics) -> Vec<String> {
     let fuelled = c.fuel_inducted > 0.0;
     let per_second = |v: f64| cell(Some(v).filter(|_| timed));
     let per_fuel = |v: f64| cell(Some(v).filter(|_| fuelled));
-    // (the library sets the timing only for an ignition in a cycle with a TDC; an exact 0
-    // otherwise means "not measured")
-    let ignition = Some(c.ignition_minus_tdc).filter(|&t| c.ignited && t != 0.0);
+    let ignition = c.ignition_timing();
     vec![
         c.cycle.to_string(),
         f(c.t_start),

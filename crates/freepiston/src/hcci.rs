@@ -556,7 +556,8 @@ pub struct CycleMetrics {
     pub peak_temperature: f64,
     /// Whether the charge ignited.
     pub ignited: bool,
-    /// Ignition time relative to TDC [s] (negative: before TDC).
+    /// Ignition time relative to TDC [s] (negative: before TDC); 0 when not measured (no
+    /// ignition, or no TDC in the cycle): see [`CycleMetrics::ignition_timing`].
     pub ignition_minus_tdc: f64,
     /// Indicated work [J].
     pub indicated_work: f64,
@@ -596,6 +597,14 @@ pub struct CycleMetrics {
     pub fuel_retention: f64,
     /// Energy audit.
     pub audit: CycleAudit,
+}
+
+impl CycleMetrics {
+    /// The ignition timing relative to TDC [s], if the cycle measured one: it ignited and had a
+    /// TDC (the field holds 0 otherwise).
+    pub fn ignition_timing(&self) -> Option<f64> {
+        Some(self.ignition_minus_tdc).filter(|&t| self.ignited && t != 0.0)
+    }
 }
 
 /// How a run ended.
