@@ -1,6 +1,7 @@
-//! Review fixes seen from the command line: `optimize --constraint` checks the bound's unit
-//! against the metric, `simulate` refuses a burned start below atmospheric, and
-//! `analyze reservoir` does not call an emptying reservoir "energy stored".
+//! Refusals and warnings seen from the command line: `optimize --constraint` checks the bound's
+//! unit against the metric, `simulate` refuses a burned start below atmospheric, and
+//! `analyze reservoir` does not call an emptying reservoir "energy stored" and refuses
+//! pressures below the atmosphere.
 
 mod common;
 use common::{bin, text, tmp};
@@ -72,12 +73,15 @@ fn simulate_refuses_a_burned_start_below_atmospheric() {
 
 #[test]
 fn an_emptying_reservoir_is_energy_released_and_has_no_efficiency() {
-    let args = ["analyze", "reservoir", "--volume", "186.6mL"];
-    let o = bin()
-        .args(args)
-        .args(["--from", "235kPa", "--to", "222kPa"])
-        .output()
-        .unwrap();
+    // `analyze reservoir` of [R]'s 186.6 mL reservoir with these extra arguments
+    let reservoir = |extra: &[&str]| {
+        bin()
+            .args(["analyze", "reservoir", "--volume", "186.6mL"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = reservoir(&["--from", "235kPa", "--to", "222kPa"]);
     let (out, err) = (
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr),
@@ -89,18 +93,14 @@ fn an_emptying_reservoir_is_energy_released_and_has_no_efficiency() {
     );
     assert!(err.contains("warning") && err.contains("empties"), "{err}");
     // with the fuel, the conversion efficiency of energy given up is refused
-    let o = bin()
-        .args(args)
-        .args([
-            "--from",
-            "235kPa",
-            "--to",
-            "222kPa",
-            "--fuel-mass",
-            "1.05mg",
-        ])
-        .output()
-        .unwrap();
+    let o = reservoir(&[
+        "--from",
+        "235kPa",
+        "--to",
+        "222kPa",
+        "--fuel-mass",
+        "1.05mg",
+    ]);
     let t = text(&o);
     assert_eq!(o.status.code(), Some(2), "{t}");
     assert!(
@@ -108,19 +108,11 @@ fn an_emptying_reservoir_is_energy_released_and_has_no_efficiency() {
         "{t}"
     );
     // a filling reservoir is unchanged, and prints no warning
-    let o = bin()
-        .args(args)
-        .args(["--from", "222.75kPa", "--to", "235kPa"])
-        .output()
-        .unwrap();
+    let o = reservoir(&["--from", "222.75kPa", "--to", "235kPa"]);
     assert!(o.status.success() && o.stderr.is_empty(), "{}", text(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("energy stored (Eq. 5)"));
     // below the atmosphere Eq. 5 is not monotonic (30 → 10 kPa "released" −1.44 J): refused
-    let o = bin()
-        .args(args)
-        .args(["--from", "30kPa", "--to", "10kPa"])
-        .output()
-        .unwrap();
+    let o = reservoir(&["--from", "30kPa", "--to", "10kPa"]);
     let t = text(&o);
     assert_eq!(o.status.code(), Some(2), "{t}");
     assert!(
