@@ -124,45 +124,9 @@ fn shown(run: &HcciRun, n: usize) -> Option<&CycleMetrics> {
 pub fn write(run: &HcciRun, net: &Network, out: &Path) -> Result<Value, Failure> {
     let m = &run.model;
     let sm = summarize(run, net);
-    let mut summary = serde_json::to_value(&sm).map_err(io)?;
     // what no cycle measured is unknown, not zero: null in the JSON (a run that stalls in its
     // first cycle has no cycle metrics; one without a second TDC has no frequency)
-    let per_cycle = [
-        "frequency_hz",
-        "stroke",
-        "x_tdc",
-        "x_bdc",
-        "compression_ratio_actual",
-        "compression_ratio_geometric",
-        "peak_pressure",
-        "indicated_work",
-        "indicated_power",
-        "indicated_efficiency",
-        "air_power",
-        "overall_efficiency",
-        "delivery_ratio",
-        "trapping_efficiency",
-        "charging_efficiency",
-        "fuel_retention",
-    ];
-    if run.cycles.is_empty() {
-        for k in per_cycle {
-            summary[k] = Value::Null;
-        }
-    } else {
-        // the reported cycle's powers are its work (or stored energy) times its frequency, and
-        // its efficiencies are over the fuel it inducted: unknown without either
-        if sm.frequency_hz <= 0.0 {
-            summary["frequency_hz"] = Value::Null;
-            summary["indicated_power"] = Value::Null;
-            summary["air_power"] = json!({"tian": null, "riofrio_eq5": null});
-        }
-        if sm.fuel_per_cycle <= 0.0 {
-            summary["indicated_efficiency"] = Value::Null;
-            summary["overall_efficiency"] = json!({"tian": null, "riofrio_eq5": null});
-            summary["fuel_retention"] = Value::Null;
-        }
-    }
+    let mut summary = sm.to_json();
     summary["kind"] = json!(m.scenario.kind);
     summary["freepiston_version"] = json!(env!("CARGO_PKG_VERSION"));
     summary["units"] = json!("SI (Pa, K, m, m^3, kg, J, W, s, Hz); efficiencies are fractions");
@@ -399,9 +363,11 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path) {
         print!("{}", cycle_lines(s));
     }
     println!(
-        "  energy residual: run {:.1e}, worst cycle {:.1e}; mass residual {:.1e}",
+        "  energy residual: run {:.1e}, worst cycle {}; mass residual {:.1e}",
         f("energy_balance_residual"),
-        f("cycle_energy_residual"),
+        s["cycle_energy_residual"]
+            .as_f64()
+            .map_or("–".to_string(), |v| format!("{v:.1e}")),
         f("mass_balance_residual")
     );
     println!(

@@ -99,6 +99,52 @@ fn powers_without_a_frequency_are_unknown_not_zero() {
     assert_eq!(rows[0][col(&h, "indicated_power")], "", "{rows:?}");
 }
 
+/// An engine that stops in its first cycle (a charge too lean to ignite) completed no cycle:
+/// every per-cycle metric of its summary is null, its audit and worst-cycle residual too, and
+/// the console says so instead of printing a "worst cycle 0.0e0".
+#[test]
+fn an_engine_without_a_complete_cycle_reports_no_cycle_figures() {
+    let dir = tmp("no-cycle");
+    let file = dir.join("lean.toml");
+    let base = preset_text("tian2009");
+    let lean = base.replacen("equivalence_ratio = 0.75", "equivalence_ratio = 0.2", 1);
+    assert_ne!(lean, base);
+    std::fs::write(&file, lean).unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["cycles"], 0, "{s}");
+    for k in [
+        "frequency_hz",
+        "stroke",
+        "peak_pressure",
+        "indicated_work",
+        "delivery_ratio",
+        "reported_cycle",
+        "cycle_energy_residual",
+    ] {
+        assert!(s[k].is_null(), "{k}: {}", s[k]);
+    }
+    let audit = s["energy_audit"].as_object().unwrap();
+    assert!(
+        !audit.is_empty() && audit.values().all(|v| v.is_null()),
+        "{audit:?}"
+    );
+    // the whole run's balances are measured
+    assert!(s["mass_balance_residual"].as_f64().unwrap() < 1e-9);
+    assert!(t.contains("worst cycle –"), "{t}");
+    assert!(!t.contains("0.0e0"), "{t}");
+}
+
 /// The 150-shot preset prints the run's totals of simulated time, steps and evaluations
 /// (the sums over shots.csv's shots), and labels the per-shot lines as the first shot's.
 #[test]

@@ -376,6 +376,56 @@ fn failing_cases_are_recorded_and_do_not_stop_the_sweep() {
     assert!(d.join("all/results.csv").exists());
 }
 
+/// An engine that stops in its first cycle measured no frequency, power or audit: its row has
+/// empty cells there (as `summary.json` has nulls), never zeros that a plot would draw, while
+/// what is known of it (not converged, where it stopped) is filled in.
+#[test]
+fn what_a_stalled_engine_did_not_measure_is_empty_not_zero() {
+    let d = TempDir::new("stall");
+    let out = d.join("sw");
+    // a charge this lean does not ignite: the engine stops in cycle 1
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "tian2009",
+        "--vary",
+        "carburettor.equivalence_ratio=0.2..0.8:2",
+        "--out",
+        s(&out),
+        "--no-plots",
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("1 of 2 failed"), "{t}");
+    let rows = csv(&out.join("results.csv"));
+    let cell = |row: usize, name: &str| rows[row][col(&rows, name)].clone();
+    assert!(
+        cell(1, "error").contains("stalled at cycle 1"),
+        "{:?}",
+        rows[1]
+    );
+    for k in [
+        "frequency_hz",
+        "indicated_power",
+        "indicated_efficiency",
+        "overall_efficiency.tian",
+        "air_power.riofrio_eq5",
+        "stroke",
+        "energy_audit.residual",
+        "reported_cycle",
+        "converged_at",
+    ] {
+        assert_eq!(cell(1, k), "", "{k} of the stalled case");
+    }
+    assert_eq!(cell(1, "converged"), "0.0");
+    assert_eq!(cell(1, "status_cycle"), "1.0");
+    // the engine that runs has them all (and no `failure` column: that is `error`)
+    let f: f64 = cell(2, "frequency_hz").parse().unwrap();
+    assert!((280.0..320.0).contains(&f), "{f}");
+    assert!(cell(2, "energy_audit.residual").parse::<f64>().is_ok());
+    assert!(!rows[0].iter().any(|h| h == "failure"), "{:?}", rows[0]);
+}
+
 #[test]
 fn bad_arguments_name_the_problem() {
     let d = TempDir::new("bad");

@@ -332,7 +332,7 @@ impl<F: FnMut(&Case) -> CaseResult> Search<'_, F> {
         if ok && self.input_error.borrow().is_none() {
             let missing = std::iter::once(self.objective)
                 .chain(self.constraints.iter().map(|c| c.key.as_str()))
-                .find(|k| !result.metrics.contains_key(*k));
+                .find(|k| !result.knows(k));
             if let Some(k) = missing {
                 let keys: Vec<&str> = result.metrics.keys().map(String::as_str).collect();
                 let hint = freepiston::scenario::nearest(k, keys.iter().copied())
@@ -533,6 +533,7 @@ mod tests {
                 ("sum".to_string(), c.values.iter().sum()),
             ]
             .into(),
+            unmeasured: Default::default(),
         }
     }
 
@@ -668,6 +669,39 @@ mod tests {
             smooth(|v| v[0])
         )
         .is_err());
+    }
+
+    /// A run that gives no value for the objective (an engine that stops before its second
+    /// TDC has no frequency) is a point to avoid, like a failed one, not a misspelt metric.
+    #[test]
+    fn an_unmeasured_objective_is_avoided_not_refused() {
+        let vars = vec![parse_vary("a.x=0..1", false).unwrap()];
+        let mut f = smooth(|v| -v[0]);
+        let r = optimize(
+            &vars,
+            "f",
+            Sense::Minimize,
+            &[],
+            &Settings::default(),
+            |c: &Case| {
+                let mut r = f(c);
+                if c.values[0] > 0.8 {
+                    r.metrics.remove("f");
+                    r.unmeasured.insert("f".into());
+                }
+                r
+            },
+        )
+        .expect("an unmeasured objective is not an unknown metric");
+        let best = r.optimum().unwrap();
+        assert!(best.feasible, "{best:?}");
+        let x = best.result.inputs[0];
+        assert!(x > 0.75 && x <= 0.8, "{x}");
+        assert!(r
+            .history
+            .iter()
+            .filter(|t| t.result.inputs[0] > 0.8)
+            .all(|t| !t.feasible && t.objective.is_none()));
     }
 
     #[test]

@@ -70,12 +70,21 @@ pub struct CaseResult {
     /// The summary metrics (finite values only; a failed run keeps what it computed).
     #[serde(default)]
     pub metrics: BTreeMap<String, f64>,
+    /// Metric keys the run has no value for (unmeasured, `null` in `summary.json`, or not
+    /// finite): empty cells in `results.csv`, nulls in `results.parquet`.
+    #[serde(default, skip_serializing_if = "BTreeSet::is_empty")]
+    pub unmeasured: BTreeSet<String>,
 }
 
 impl CaseResult {
     /// A metric, if the case has it.
     pub fn metric(&self, key: &str) -> Option<f64> {
         self.metrics.get(key).copied()
+    }
+
+    /// Whether `key` names one of the run's metrics, measured or not.
+    pub fn knows(&self, key: &str) -> bool {
+        self.metrics.contains_key(key) || self.unmeasured.contains(key)
     }
 }
 
@@ -237,11 +246,12 @@ impl Journal {
 }
 
 /// The columns of a results table: case, the inputs, status, error and the union of the
-/// metric keys (sorted).
+/// metric keys, measured or not (sorted).
 pub fn metric_keys(results: &[CaseResult]) -> Vec<String> {
     let mut keys = BTreeSet::new();
     for r in results {
         keys.extend(r.metrics.keys().cloned());
+        keys.extend(r.unmeasured.iter().cloned());
     }
     keys.into_iter().collect()
 }
@@ -383,6 +393,7 @@ mod tests {
                 status: Status::Ok,
                 error: None,
                 metrics: [("eta_sys".to_string(), 0.16), ("a.b".to_string(), 1.5)].into(),
+                unmeasured: BTreeSet::new(),
             },
             CaseResult {
                 case: 1,
@@ -390,6 +401,7 @@ mod tests {
                 status: Status::Failed,
                 error: Some("non-physical state, \"quoted\"".into()),
                 metrics: [("eta_sys".to_string(), 0.1)].into(),
+                unmeasured: ["a.b".to_string()].into(),
             },
         ];
         (vars, results)
@@ -458,6 +470,36 @@ mod tests {
             lines[2],
             "1,0.3,failed,\"non-physical state, \"\"quoted\"\"\",,0.1"
         );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// A metric no case measured (every run stopped before it) still has its column, empty,
+    /// so a sweep's tables keep their columns whatever its cases did.
+    #[test]
+    fn a_metric_no_case_measured_keeps_its_empty_column() {
+        let (vars, mut results) = sample();
+        for r in &mut results {
+            r.unmeasured.insert("frequency_hz".into());
+        }
+        let dir = std::env::temp_dir().join(format!("fp-sweep-um-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("r.csv");
+        write_csv(&p, &vars, &results).unwrap();
+        let t = std::fs::read_to_string(&p).unwrap();
+        let lines: Vec<&str> = t.lines().collect();
+        assert_eq!(
+            lines[0],
+            "case,piston.mass [kg],status,error,a.b,eta_sys,frequency_hz"
+        );
+        assert_eq!(lines[1], "0,0.2,ok,,1.5,0.16,");
+        // the journal keeps what was unmeasured, for a resumed sweep's tables
+        let line = serde_json::to_string(&results[1]).unwrap();
+        let back: CaseResult = serde_json::from_str(&line).unwrap();
+        assert_eq!(back, results[1]);
+        // and a journal line of an earlier release, without the field, still reads
+        let old = r#"{"case":3,"inputs":[0.25],"status":"ok","metrics":{"eta_sys":0.2}}"#;
+        let back: CaseResult = serde_json::from_str(old).unwrap();
+        assert!(back.unmeasured.is_empty() && back.metric("eta_sys") == Some(0.2));
         std::fs::remove_dir_all(&dir).ok();
     }
 

@@ -1,5 +1,6 @@
 //! Running cases in parallel (rayon), with progress, into a sweep folder that can be resumed.
 
+use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
@@ -24,20 +25,34 @@ pub fn run_case(base: &Base, vars: &[Variable], case: &Case) -> CaseResult {
         let s = freepiston::Scenario::from_toml(&text)?;
         freepiston::evaluate::evaluate(&s)
     }));
-    let (status, error, metrics) = match outcome {
-        Ok(Ok(e)) => (
-            if e.failure.is_some() {
-                Status::Failed
-            } else {
-                Status::Ok
-            },
-            e.failure,
-            e.metrics
-                .into_iter()
-                .filter(|(_, v)| v.is_finite())
-                .collect(),
+    let (status, error, metrics, unmeasured) = match outcome {
+        Ok(Ok(e)) => {
+            let mut unmeasured = e.unmeasured;
+            let mut metrics = BTreeMap::new();
+            for (k, v) in e.metrics {
+                if v.is_finite() {
+                    metrics.insert(k, v);
+                } else {
+                    unmeasured.insert(k);
+                }
+            }
+            (
+                if e.failure.is_some() {
+                    Status::Failed
+                } else {
+                    Status::Ok
+                },
+                e.failure,
+                metrics,
+                unmeasured,
+            )
+        }
+        Ok(Err(e)) => (
+            Status::Failed,
+            Some(e.to_string()),
+            Default::default(),
+            Default::default(),
         ),
-        Ok(Err(e)) => (Status::Failed, Some(e.to_string()), Default::default()),
         Err(p) => {
             let msg = p
                 .downcast_ref::<String>()
@@ -48,6 +63,7 @@ pub fn run_case(base: &Base, vars: &[Variable], case: &Case) -> CaseResult {
                 Status::Failed,
                 Some(format!("internal error (panic): {msg}")),
                 Default::default(),
+                Default::default(),
             )
         }
     };
@@ -57,6 +73,7 @@ pub fn run_case(base: &Base, vars: &[Variable], case: &Case) -> CaseResult {
         status,
         error,
         metrics,
+        unmeasured,
     }
 }
 

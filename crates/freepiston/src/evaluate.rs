@@ -1,7 +1,7 @@
 //! Run any scenario and get its results as a flat map of named numbers — the interface that
 //! sweeps and optimisers use, whatever the machine kind.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use crate::scenario::{Scenario, ScenarioError};
 
@@ -11,6 +11,11 @@ pub struct Evaluation {
     /// Every numeric summary metric, by its `summary.json` key (nested keys joined by `.`,
     /// e.g. `energy_audit.residual`). Booleans are 0/1.
     pub metrics: BTreeMap<String, f64>,
+    /// The summary's keys that this run gives no value for (`null` in `summary.json`): a
+    /// metric no cycle measured (a run that stalls in its first cycle has no frequency), or an
+    /// event that did not happen (`first_misfire`). They are known metric names, so an
+    /// optimiser can tell them from a misspelt key.
+    pub unmeasured: BTreeSet<String>,
     /// Why the run failed, if it did (metrics then hold what was computed).
     pub failure: Option<String>,
 }
@@ -37,8 +42,16 @@ pub fn for_each_leaf(
     }
 }
 
-fn flatten(prefix: &str, v: &serde_json::Value, out: &mut BTreeMap<String, f64>) {
+fn flatten(
+    prefix: &str,
+    v: &serde_json::Value,
+    out: &mut BTreeMap<String, f64>,
+    unmeasured: &mut BTreeSet<String>,
+) {
     for_each_leaf(prefix, v, &mut |key, leaf| match leaf {
+        serde_json::Value::Null => {
+            unmeasured.insert(key.to_string());
+        }
         serde_json::Value::Number(n) => {
             if let Some(x) = n.as_f64() {
                 out.insert(key.to_string(), x);
@@ -58,9 +71,10 @@ pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
         Scenario::Fpc(f) => {
             let run = crate::fpc::simulate(f)?;
             let mut metrics = BTreeMap::new();
+            let mut unmeasured = BTreeSet::new();
             if let Some(first) = run.shots.first() {
                 if let Ok(v) = serde_json::to_value(first) {
-                    flatten("", &v, &mut metrics);
+                    flatten("", &v, &mut metrics, &mut unmeasured);
                 }
             }
             if run.shots.len() > 1 {
@@ -82,6 +96,7 @@ pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
             metrics.insert("initial_position".into(), run.model.x0);
             Ok(Evaluation {
                 metrics,
+                unmeasured,
                 failure: run.failure.map(|e| e.to_string()),
             })
         }
@@ -93,9 +108,10 @@ pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
                 .map_err(|e| ScenarioError::invalid("(network)", "", e.to_string()))?;
             let summary = crate::hcci::summarize(&run, &net);
             let mut metrics = BTreeMap::new();
-            if let Ok(v) = serde_json::to_value(&summary) {
-                flatten("", &v, &mut metrics);
-            }
+            let mut unmeasured = BTreeSet::new();
+            flatten("", &summary.to_json(), &mut metrics, &mut unmeasured);
+            // (`failure` is text, carried by `Evaluation::failure`, not a metric)
+            unmeasured.remove("failure");
             let failure = match (&run.failure, &run.status) {
                 (Some(e), _) => Some(e.to_string()),
                 (None, crate::hcci::RunStatus::Converged) => None,
@@ -111,7 +127,11 @@ pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
                     )
                 }),
             };
-            Ok(Evaluation { metrics, failure })
+            Ok(Evaluation {
+                metrics,
+                unmeasured,
+                failure,
+            })
         }
     }
 }

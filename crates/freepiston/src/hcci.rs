@@ -1224,6 +1224,74 @@ pub struct HcciSummary {
     pub failure: Option<String>,
 }
 
+impl HcciSummary {
+    /// The reported cycle's metrics that no cycle measured, by their `summary.json` keys: all
+    /// of them for a run without a complete cycle; the frequency and the powers (a cycle's
+    /// work times its frequency) for a cycle without a following TDC; the efficiencies and the
+    /// fuel retention (ratios to the fuel inducted) for a cycle that inducted no fuel.
+    pub fn unmeasured(&self) -> Vec<&'static str> {
+        if self.cycles == 0 {
+            return vec![
+                "reported_cycle",
+                "frequency_hz",
+                "stroke",
+                "x_tdc",
+                "x_bdc",
+                "compression_ratio_actual",
+                "compression_ratio_geometric",
+                "peak_pressure",
+                "indicated_work",
+                "indicated_power",
+                "indicated_efficiency",
+                "air_power",
+                "overall_efficiency",
+                "delivery_ratio",
+                "trapping_efficiency",
+                "charging_efficiency",
+                "fuel_retention",
+                "fuel_per_cycle",
+                "air_per_cycle",
+                "energy_audit",
+                "cycle_energy_residual",
+            ];
+        }
+        let mut keys = Vec::new();
+        if self.frequency_hz <= 0.0 {
+            keys.extend(["frequency_hz", "indicated_power", "air_power"]);
+        }
+        if self.fuel_per_cycle <= 0.0 {
+            keys.extend([
+                "indicated_efficiency",
+                "overall_efficiency",
+                "fuel_retention",
+            ]);
+        }
+        keys
+    }
+
+    /// The summary as `summary.json` has it: what no cycle measured
+    /// ([`HcciSummary::unmeasured`]) is `null` (both entries of a pair, every entry of the
+    /// audit), never a zero that reads as a measurement. Simulate's `summary.json` and the
+    /// metrics of sweeps, optimisations and designs ([`crate::evaluate`]) all come from here.
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(self).unwrap_or(serde_json::Value::Null);
+        for k in self.unmeasured() {
+            if let Some(slot) = v.get_mut(k) {
+                null_leaves(slot);
+            }
+        }
+        v
+    }
+}
+
+/// Set every leaf of a JSON value to `null` (an object keeps its keys).
+fn null_leaves(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => m.values_mut().for_each(null_leaves),
+        leaf => *leaf = serde_json::Value::Null,
+    }
+}
+
 /// A quantity by Tian's and by Riofrio & Barth's stored-energy definitions.
 #[derive(Clone, Copy, Debug, Default, Serialize)]
 pub struct EnergyPair {

@@ -491,6 +491,78 @@ fn a_piston_oscillating_short_of_the_ports_is_a_stalled_engine() {
     assert!(t_last <= 41.0 * period + 1e-9, "ran to {t_last} s");
 }
 
+/// What a run did not measure is absent from the metrics sweeps and optimisers read (and
+/// `null` in `summary.json`), never a zero: an engine that stops in its first cycle has no
+/// frequency, power or audit; the one that runs has them, and no misfire.
+#[test]
+fn a_stalled_engine_reports_no_metrics_it_did_not_measure() {
+    let stalled = tian(&[("combustion.ignition.threshold", toml::Value::Float(1e6))]);
+    let e = freepiston::evaluate::evaluate(&Scenario::Hcci(stalled)).unwrap();
+    assert!(
+        e.failure.as_deref().unwrap_or("").contains("stalled"),
+        "{e:?}"
+    );
+    for k in [
+        "frequency_hz",
+        "indicated_power",
+        "indicated_efficiency",
+        "air_power.tian",
+        "overall_efficiency.riofrio_eq5",
+        "peak_pressure",
+        "energy_audit.residual",
+        "cycle_energy_residual",
+        "reported_cycle",
+    ] {
+        assert!(!e.metrics.contains_key(k), "{k} = {:?}", e.metrics.get(k));
+        assert!(e.unmeasured.contains(k), "{k} not listed as unmeasured");
+    }
+    // what it did give: the status and the whole run's balances
+    assert_eq!(e.metrics["converged"], 0.0);
+    assert_eq!(e.metrics["status_cycle"], 1.0);
+    assert!(e.metrics["mass_balance_residual"] < 1e-9);
+    assert!(!e.unmeasured.contains("failure"));
+
+    let ok = freepiston::evaluate::evaluate(&Scenario::Hcci(tian(&[]))).unwrap();
+    assert!(ok.failure.is_none());
+    assert!((285.0..315.0).contains(&ok.metrics["frequency_hz"]));
+    assert!(ok.metrics.contains_key("energy_audit.residual"));
+    assert!(ok.unmeasured.contains("first_misfire"));
+    assert!(!ok.unmeasured.contains("frequency_hz"));
+}
+
+/// The reported cycle of a run that stopped before the next TDC has no frequency, hence no
+/// powers (work times frequency); without inducted fuel it has no efficiencies: `null` in the
+/// JSON, both entries of a pair, while its work and stroke stay.
+#[test]
+fn a_cycle_without_its_next_tdc_has_no_powers_in_the_summary() {
+    let s = freepiston::hcci::HcciSummary {
+        cycles: 2,
+        frequency_hz: 0.0,
+        indicated_work: 0.1,
+        stroke: 8e-3,
+        fuel_per_cycle: 0.0,
+        ..Default::default()
+    };
+    let v = s.to_json();
+    for k in [
+        "frequency_hz",
+        "indicated_power",
+        "indicated_efficiency",
+        "fuel_retention",
+    ] {
+        assert!(v[k].is_null(), "{k}: {}", v[k]);
+    }
+    for pair in ["air_power", "overall_efficiency"] {
+        assert!(
+            v[pair]["tian"].is_null() && v[pair]["riofrio_eq5"].is_null(),
+            "{pair}"
+        );
+    }
+    assert_eq!(v["indicated_work"], 0.1);
+    assert_eq!(v["stroke"], 8e-3);
+    assert!(v["energy_audit"]["residual"].is_number());
+}
+
 /// Geometry that cannot be built is refused with the field, value and range.
 #[test]
 fn impossible_engine_geometry_is_refused() {
