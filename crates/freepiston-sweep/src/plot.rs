@@ -205,6 +205,21 @@ fn column(results: &[CaseResult], key: &str) -> Vec<f64> {
         .collect()
 }
 
+/// A panel's title when some cases give no value for its metric (they failed, or their run did
+/// not measure it): the plot leaves them out, and says how many so that a gap in a line or a
+/// short axis is not read as the whole sweep. Empty when every case has a value.
+fn gaps_note(values: &[f64]) -> String {
+    let missing = values.iter().filter(|v| !v.is_finite()).count();
+    if missing == 0 {
+        String::new()
+    } else {
+        format!(
+            "no value for {missing} of {} cases (failed or not measured)",
+            values.len()
+        )
+    }
+}
+
 /// Writes the plots of a sweep into `dir`; returns the files written. Metrics that no case
 /// has are skipped.
 pub fn write_sweep_plots(
@@ -257,7 +272,7 @@ pub fn write_sweep_plots(
         for m in &metrics {
             let all = column(&results, m);
             let (fm, um) = display_unit(metric_unit(m), &all);
-            let mut panel = Panel::new("", label(&vars[0].path, &ux0), label(m, &um));
+            let mut panel = Panel::new(gaps_note(&all), label(&vars[0].path, &ux0), label(m, &um));
             for &j in &pick {
                 let rows: Vec<&CaseResult> = results
                     .iter()
@@ -328,8 +343,8 @@ pub fn write_sweep_plots(
             for (k, v) in vars.iter().enumerate() {
                 let x = xs(k);
                 let (fx, ux) = display_unit(var_dimension(v), &x);
-                let mut panel =
-                    Panel::new("", label(&v.path, &ux), label(m, &um)).with_series(Series::points(
+                let mut panel = Panel::new(gaps_note(&all), label(&v.path, &ux), label(m, &um))
+                    .with_series(Series::points(
                         "",
                         x.iter().map(|x| x * fx).collect(),
                         all.iter().map(|y| y * fm).collect(),
@@ -350,6 +365,15 @@ pub fn write_sweep_plots(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_panel_says_how_many_cases_it_leaves_out() {
+        assert_eq!(gaps_note(&[1.0, 2.0]), "");
+        assert_eq!(
+            gaps_note(&[f64::NAN, 2.0, f64::NAN, 3.0]),
+            "no value for 2 of 4 cases (failed or not measured)"
+        );
+    }
 
     #[test]
     fn units_of_metrics_and_display_units() {
