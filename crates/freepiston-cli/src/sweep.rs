@@ -197,6 +197,9 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         },
         None => Sampling::Grid,
     };
+    for k in &a.plot {
+        base.check_metric("--plot", k).map_err(fail)?;
+    }
     let sweep = Sweep::new(base, vars, sampling).map_err(fail)?;
     let total = sweep.cases().map_err(fail)?.len();
     let threads = a
@@ -432,6 +435,11 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         .map(|c| opt::parse_constraint(c))
         .collect::<Result<Vec<_>, _>>()
         .map_err(fail)?;
+    base.check_metric("--objective", &a.objective)
+        .map_err(fail)?;
+    for c in &constraints {
+        base.check_metric("--constraint", &c.key).map_err(fail)?;
+    }
     let sense = if a.maximize {
         Sense::Maximize
     } else {

@@ -426,6 +426,113 @@ fn what_a_stalled_engine_did_not_measure_is_empty_not_zero() {
     assert!(!rows[0].iter().any(|h| h == "failure"), "{:?}", rows[0]);
 }
 
+/// A unit on a range is checked against the field even where the base gives the field no
+/// unit: a bare number (a discharge coefficient), a keyword (`initial_position = "matched"`) or
+/// a field the base leaves out; cases would otherwise be written as bare SI numbers that
+/// nothing checks. Metric keys are checked before anything runs.
+#[test]
+fn units_and_metric_keys_are_checked_before_anything_runs() {
+    let d = TempDir::new("units");
+    let out = d.join("sw");
+    let cases: &[(&str, &[&str], &str)] = &[
+        (
+            "riofrio-barth",
+            &["--vary", "combustion.equivalence_ratio=100mm..200mm:2"],
+            "the field is a plain number without a unit",
+        ),
+        (
+            "riofrio-barth",
+            &["--vary", "piston.initial_position=1.5g..4g:2"],
+            "the range is a mass, but the field does not take it",
+        ),
+        (
+            "tian2009",
+            &["--vary", "piston.restitution=100mm..200mm:2"],
+            "the field is a plain number without a unit",
+        ),
+        (
+            "tian2009",
+            &["--vary", "piston.initial_velocity=1kg..2kg:2"],
+            "expected a velocity",
+        ),
+        (
+            "riofrio-barth",
+            &[
+                "--vary",
+                "piston.mass=200g..300g:2",
+                "--plot",
+                "cycles_per_second",
+            ],
+            "--plot cycles_per_second: unknown metric",
+        ),
+        (
+            "tian2009",
+            &["--vary", "piston.mass=4g..6g:2", "--plot", "frequency"],
+            "did you mean `frequency_hz`?",
+        ),
+    ];
+    for (preset, extra, want) in cases {
+        let mut a = vec!["sweep", "--preset", preset, "--out", s(&out)];
+        a.extend_from_slice(extra);
+        let o = run(&a);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {t}");
+        assert!(t.contains(want), "{extra:?}: {t}");
+        assert!(!out.join("results.csv").exists(), "{extra:?} ran");
+        std::fs::remove_dir_all(&out).ok();
+    }
+    // the right unit on such fields still works
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "tian2009",
+        "--vary",
+        "piston.initial_velocity=0m/s..0.1m/s:2",
+        "--out",
+        s(&out),
+        "--no-plots",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    // optimize: a misspelt objective or constraint is refused before the first run (it used
+    // to go unnoticed when every run failed), and leaves no output folder behind
+    let opt_out = d.join("opt");
+    for (key, want) in [
+        (
+            vec!["--objective", "frequncy_hz"],
+            "did you mean `frequency_hz`?",
+        ),
+        (
+            vec![
+                "--objective",
+                "frequency_hz",
+                "--constraint",
+                "stroek>=0.007",
+            ],
+            "--constraint stroek: unknown metric (did you mean `stroke`?)",
+        ),
+    ] {
+        let mut a = vec![
+            "optimize",
+            "--preset",
+            "tian2009",
+            "--maximize",
+            "--vary",
+            "piston.mass=3g..4g",
+            "--max-evals",
+            "6",
+            "--out",
+            s(&opt_out),
+        ];
+        a.extend_from_slice(&key);
+        let o = run(&a);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{key:?}: {t}");
+        assert!(t.contains(want), "{key:?}: {t}");
+        assert!(!opt_out.exists(), "{key:?}: the output folder was created");
+    }
+}
+
 #[test]
 fn bad_arguments_name_the_problem() {
     let d = TempDir::new("bad");

@@ -26,8 +26,9 @@ pub const DEFAULT_METRICS: &[&str] = &[
     "delivered_mass",
     // the HCCI engine's
     "indicated_power",
-    "frequency",
-    "efficiency",
+    "frequency_hz",
+    "indicated_efficiency",
+    "overall_efficiency.tian",
 ];
 
 /// At most this many default metrics are plotted.

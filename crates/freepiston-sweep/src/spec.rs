@@ -314,6 +314,25 @@ impl Base {
         Base::new(format!("preset {}", p.name), p.toml)
     }
 
+    /// Refuse a metric key (of `--plot`, `--objective`, `--constraint`) that no run of this
+    /// scenario's kind reports, with the nearest known key, before anything runs.
+    pub fn check_metric(&self, option: &str, key: &str) -> Result<(), SweepError> {
+        let Ok(s) = Scenario::from_toml(&self.text) else {
+            return Ok(()); // (the base was validated when it was made)
+        };
+        let names = freepiston::evaluate::metric_names(&s);
+        if names.contains(key) {
+            return Ok(());
+        }
+        let hint = freepiston::scenario::nearest(key, names.iter().map(String::as_str))
+            .map(|s| format!(" (did you mean `{s}`?)"))
+            .unwrap_or_default();
+        Err(SweepError::Options(format!(
+            "{option} {key}: unknown metric{hint}; the metrics of this scenario are: {}",
+            names.into_iter().collect::<Vec<_>>().join(", ")
+        )))
+    }
+
     /// The current value at a dotted path, if any.
     fn current(&self, path: &str) -> Option<toml::Value> {
         let doc: toml::Table = toml::from_str(&self.text).ok()?;
@@ -405,6 +424,40 @@ impl Base {
                     path: v.path.clone(),
                     message: format!("{e}{hint}"),
                 });
+            }
+            // A range with a unit on a field whose base value carries none (a bare number, a
+            // keyword, or a field the base leaves out): the cases are written as bare SI
+            // numbers, which the scenario cannot check, so check the unit here. At an end the
+            // scenario accepts as a bare number, the same value written with the range's unit
+            // must be accepted too; if it is refused, the unit is what is wrong.
+            if let (None, Some(u)) = (current_dim, v.unit.as_deref()) {
+                let vd = dimension_of_unit(u).unwrap_or(Dimension::DIMENSIONLESS);
+                if vd != Dimension::DIMENSIONLESS {
+                    for (x, bare) in [(v.start, &a), (v.end, &b)] {
+                        if bare.is_err() {
+                            continue;
+                        }
+                        let with_unit = toml::Value::String(format!("{x:?} {}", vd.si_unit()));
+                        let probe = set_field(&self.text, &v.path, with_unit)
+                            .and_then(|t| Scenario::from_toml(&t).map(|_| ()));
+                        if let Err(e) = probe {
+                            let what = vd
+                                .name()
+                                .map(|n| format!("a {n}"))
+                                .unwrap_or_else(|| format!("in {}", vd.si_unit()));
+                            let field = if e.to_string().contains("invalid type: string") {
+                                "the field is a plain number without a unit".to_string()
+                            } else {
+                                format!("the field does not take it ({e})")
+                            };
+                            return Err(SweepError::Field {
+                                path: v.path.clone(),
+                                message: format!("the range is {what}, but {field}"),
+                            });
+                        }
+                        break;
+                    }
+                }
             }
         }
         Ok(())

@@ -64,6 +64,42 @@ fn flatten(
     });
 }
 
+/// Every metric key a run of this scenario's kind reports, measured or not (the keys of
+/// [`Evaluation::metrics`] and [`Evaluation::unmeasured`] together), known without running it:
+/// the leaves of its summary's structure. An objective, a constraint or a plot of a key not in
+/// here can be refused before anything runs.
+pub fn metric_names(s: &Scenario) -> BTreeSet<String> {
+    let mut metrics = BTreeMap::new();
+    let mut names = BTreeSet::new();
+    match s {
+        Scenario::Fpc(_) => {
+            if let Ok(v) = serde_json::to_value(crate::fpc::ShotMetrics::default()) {
+                flatten("", &v, &mut metrics, &mut names);
+            }
+            for k in [
+                "run.energy_stored",
+                "run.fuel_energy",
+                "run.eta_total",
+                "run.reservoir_pressure_final",
+                "initial_position",
+            ] {
+                names.insert(k.to_string());
+            }
+        }
+        Scenario::Hcci(_) => {
+            flatten(
+                "",
+                &crate::hcci::HcciSummary::default().to_json(),
+                &mut metrics,
+                &mut names,
+            );
+            names.remove("failure");
+        }
+    }
+    names.extend(metrics.into_keys());
+    names
+}
+
 /// Run a scenario and collect its metrics. Set-up errors (an invalid design) are returned as
 /// errors; a run that fails part-way returns what it computed with `failure` set.
 pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
@@ -193,5 +229,33 @@ mod tests {
         let bad = set_field(text, "piston.mas", toml::Value::Float(0.3)).unwrap();
         let err = Scenario::from_toml(&bad).unwrap_err().to_string();
         assert!(err.contains("did you mean `mass`"), "{err}");
+    }
+
+    /// The names known before a run are the names a run gives, for both kinds (every key of a
+    /// run's metrics and unmeasured values is among them, and they hold no text fields).
+    #[test]
+    fn metric_names_are_known_without_running() {
+        for preset in ["riofrio-barth", "tian2009"] {
+            let s =
+                Scenario::from_toml(crate::scenario::presets::find(preset).unwrap().toml).unwrap();
+            let names = metric_names(&s);
+            let e = evaluate(&s).unwrap();
+            for k in e.metrics.keys().chain(&e.unmeasured) {
+                assert!(names.contains(k), "{preset}: {k} not in {names:?}");
+            }
+            for text in ["failure", "status", "scenario", "error"] {
+                assert!(!names.contains(text), "{preset}: {text}");
+            }
+        }
+        let tian =
+            Scenario::from_toml(crate::scenario::presets::find("tian2009").unwrap().toml).unwrap();
+        let names = metric_names(&tian);
+        for k in [
+            "frequency_hz",
+            "overall_efficiency.tian",
+            "energy_audit.residual",
+        ] {
+            assert!(names.contains(k), "{k}");
+        }
     }
 }
