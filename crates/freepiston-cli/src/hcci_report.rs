@@ -69,7 +69,8 @@ fn cell(v: Option<f64>) -> String {
 /// One row of `cycles.csv`, with empty cells for what the cycle could not measure (the library
 /// stores those as 0): the frequency and the powers made from it without a next TDC, the
 /// ignition timing without an ignition (or a TDC), the efficiencies and the fuel retention
-/// without inducted fuel.
+/// without inducted fuel, and (`None` in the library) the trapping efficiency without a
+/// delivered charge.
 fn cycle_row(c: &CycleMetrics) -> Vec<String> {
     let f = |v: f64| freepiston_report::format_csv_f64(v);
     let timed = c.frequency_hz > 0.0;
@@ -97,7 +98,7 @@ fn cycle_row(c: &CycleMetrics) -> Vec<String> {
         f(c.fuel_burned),
         per_fuel(c.fuel_retention),
         f(c.delivery_ratio),
-        f(c.trapping_efficiency),
+        cell(c.trapping_efficiency),
         f(c.charging_efficiency),
         f(c.delivered_air),
         per_second(c.air_power_tian),

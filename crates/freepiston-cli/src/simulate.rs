@@ -360,7 +360,7 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
                     s.eta_sys.to_string(),
                     s.reservoir_pressure_start.to_string(),
                     s.reservoir_pressure_cooled.to_string(),
-                    s.arrival_speed.to_string(),
+                    s.arrival_speed.map_or_else(String::new, |v| v.to_string()),
                     s.reached_end.to_string(),
                     s.energy_balance_residual.to_string(),
                 ]

@@ -101,8 +101,9 @@ pub struct ShotMetrics {
     pub peak_piston_speed: f64,
     /// Piston speed when the shot ended [m/s].
     pub end_speed: f64,
-    /// Speed with which the piston reached the compressor end, 0 if it turned back [m/s].
-    pub arrival_speed: f64,
+    /// Speed with which the piston reached the compressor end [m/s]; `None` (`null` in the
+    /// JSON) if it turned back before it.
+    pub arrival_speed: Option<f64>,
     /// Piston position when the shot ended [m].
     pub end_position: f64,
     /// End position as a fraction of the travel from `x0` to the compressor head [-].
@@ -838,7 +839,7 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
         .find(|e| e.element == "end" && matches!(e.kind, EventKind::Latch | EventKind::Impact))
     {
         mt.reached_end = true;
-        mt.arrival_speed = e.value.abs();
+        mt.arrival_speed = Some(e.value.abs());
     }
     mt.end_reason = match &out.stop_reason {
         StopReason::EndTime => "end-time".into(),

@@ -585,8 +585,9 @@ pub struct CycleMetrics {
     pub overall_efficiency_eq5: f64,
     /// Delivery ratio: fresh mass through the transfer port over `ρ_amb A_e × stroke` [-].
     pub delivery_ratio: f64,
-    /// Trapping efficiency: fresh mass trapped over fresh mass delivered [-].
-    pub trapping_efficiency: f64,
+    /// Trapping efficiency: fresh mass trapped over fresh mass delivered [-]; `None` (0/0)
+    /// when the cycle delivered no fresh charge (the piston did not reach the transfer port).
+    pub trapping_efficiency: Option<f64>,
     /// Charging efficiency: fresh mass delivered this cycle and trapped, over `ρ_amb A_e ×
     /// stroke` (the trapping efficiency times the delivered fresh mass; the unburned charge a
     /// misfire carries over does not count) [-].
@@ -1048,15 +1049,15 @@ pub fn analyse_from(
         let delivered_fresh = transfer * purity_cc;
         let ocy = l.chamber[ix::CYLINDER];
         let fresh_trapped = yb[ocy + ns + 1];
-        if delivered_fresh > 0.0 {
-            c.trapping_efficiency = (fresh_trapped / delivered_fresh).min(1.0);
-        }
+        c.trapping_efficiency =
+            (delivered_fresh > 0.0).then(|| (fresh_trapped / delivered_fresh).min(1.0));
         if swept > 0.0 {
             c.delivery_ratio = transfer / (rho_amb * swept);
             // the fresh charge delivered this cycle and trapped (Heywood §7.2: charging
             // efficiency = delivery ratio × trapping efficiency for a pure charge); the trapped
             // fresh mass alone would count the unburned charge a misfire carries over
-            c.charging_efficiency = c.trapping_efficiency * delivered_fresh / (rho_amb * swept);
+            c.charging_efficiency =
+                c.trapping_efficiency.unwrap_or(0.0) * delivered_fresh / (rho_amb * swept);
         }
         // energy audit over the cycle
         let e0 = net.stored_energy(ya);
@@ -1190,8 +1191,9 @@ pub struct HcciSummary {
     pub overall_efficiency: EnergyPair,
     /// Delivery ratio [-].
     pub delivery_ratio: f64,
-    /// Trapping efficiency [-].
-    pub trapping_efficiency: f64,
+    /// Trapping efficiency [-] (`None`, `null` in the JSON, when the cycle delivered no fresh
+    /// charge).
+    pub trapping_efficiency: Option<f64>,
     /// Charging efficiency [-].
     pub charging_efficiency: f64,
     /// Fuel retention [-].

@@ -530,6 +530,30 @@ fn a_stalled_engine_reports_no_metrics_it_did_not_measure() {
     assert!(!ok.unmeasured.contains("frequency_hz"));
 }
 
+/// A cycle that delivered no fresh charge (a 4 g piston turns at 5.4 mm, short of the transfer
+/// port at 5.9 mm) has no trapping efficiency (0/0): `None`, `null` in the summary, not a 0
+/// that reads as "everything delivered was lost"; its charging efficiency is a true 0.
+#[test]
+fn a_cycle_that_delivers_nothing_has_no_trapping_efficiency() {
+    let s = tian(&[("piston.mass", toml::Value::String("4 g".into()))]);
+    let r = simulate(&s).unwrap();
+    let c = r.cycles.first().expect("one cycle");
+    assert_eq!(c.delivery_ratio, 0.0, "{c:?}");
+    assert_eq!(c.trapping_efficiency, None);
+    assert_eq!(c.charging_efficiency, 0.0);
+    let net = r.model.network().unwrap();
+    let v = summarize(&r, &net).to_json();
+    assert!(
+        v["trapping_efficiency"].is_null(),
+        "{}",
+        v["trapping_efficiency"]
+    );
+    // the preset's cycles deliver and trap: a fraction
+    let r = simulate(&tian(&[])).unwrap();
+    let te = r.cycles.last().unwrap().trapping_efficiency.unwrap();
+    assert!(te > 0.0 && te <= 1.0, "{te}");
+}
+
 /// The reported cycle of a run that stopped before the next TDC has no frequency, hence no
 /// powers (work times frequency); without inducted fuel it has no efficiencies: `null` in the
 /// JSON, both entries of a pair, while its work and stroke stay.

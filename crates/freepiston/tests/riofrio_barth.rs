@@ -147,9 +147,12 @@ fn matched_design_arrives_with_almost_no_speed() {
         "stopped at {:.3} of the travel",
         m.stroke_fraction
     );
+    // (it stops short of the end, or arrives there at a crawl; a speed only if it arrived)
+    assert_eq!(m.reached_end, m.arrival_speed.is_some());
     assert!(
-        m.arrival_speed < 0.05 * m.peak_piston_speed,
-        "arrived at {} m/s",
+        m.arrival_speed
+            .is_none_or(|v| v < 0.05 * m.peak_piston_speed),
+        "arrived at {:?} m/s",
         m.arrival_speed
     );
     assert!(
@@ -169,7 +172,10 @@ fn matched_design_arrives_with_almost_no_speed() {
     );
     let w = simulate(&wrong).unwrap();
     assert!(
-        w.shots[0].reached_end && w.shots[0].arrival_speed > 0.2 * w.shots[0].peak_piston_speed
+        w.shots[0].reached_end
+            && w.shots[0]
+                .arrival_speed
+                .is_some_and(|v| v > 0.2 * w.shots[0].peak_piston_speed)
     );
 }
 
