@@ -533,6 +533,36 @@ fn units_and_metric_keys_are_checked_before_anything_runs() {
     }
 }
 
+/// A folder holding someone's own `results.csv` (no sweep made it: there is no `sweep.json`)
+/// is refused, and the file is left as it was.
+#[test]
+fn a_sweep_does_not_overwrite_files_it_did_not_make() {
+    let d = TempDir::new("clash");
+    let out = d.join("mine");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("results.csv"), "my,data\n1,2\n").unwrap();
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("already has results.csv but no sweep.json"),
+        "{t}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("results.csv")).unwrap(),
+        "my,data\n1,2\n"
+    );
+    assert!(!out.join("sweep.json").exists());
+}
+
 #[test]
 fn bad_arguments_name_the_problem() {
     let d = TempDir::new("bad");

@@ -333,6 +333,19 @@ impl Sweep {
                         dir.display()
                     )));
                 }
+                // files of the names a sweep writes, which no sweep made here (there is no
+                // manifest): someone's own, that the sweep would overwrite
+                let clash: Vec<&str> = [RESULTS_CSV, RESULTS_PARQUET, SCENARIO]
+                    .into_iter()
+                    .filter(|f| dir.join(f).exists())
+                    .collect();
+                if !clash.is_empty() {
+                    return Err(SweepError::Resume(format!(
+                        "{} already has {} but no {MANIFEST}, so they are not a sweep's: the sweep would overwrite them; choose another --out folder",
+                        dir.display(),
+                        clash.join(", ")
+                    )));
+                }
                 write_manifest(dir, &manifest)?;
                 let sp = dir.join(SCENARIO);
                 std::fs::write(&sp, &self.base.text).map_err(|e| SweepError::io(&sp, e))?;
