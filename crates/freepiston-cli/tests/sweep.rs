@@ -772,9 +772,24 @@ fn figures_regenerates_the_papers_figures() {
         "riofrio-barth-fig3",
         "riofrio-barth-fig4",
         "riofrio-barth-fig11",
+        "tian-fig3",
+        "tian-fig12",
+        "tian-fig15",
     ] {
         for ext in ["png", "svg", "csv"] {
             assert!(out.join(format!("{id}.{ext}")).exists(), "{id}.{ext}: {t}");
+        }
+    }
+    // no figure's table holds a "NaN" or "inf" (a value a run did not measure is an empty cell)
+    for entry in std::fs::read_dir(&out).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "csv") {
+            let body = std::fs::read_to_string(&p).unwrap();
+            assert!(
+                !body.contains("NaN") && !body.contains("inf"),
+                "{}: {body}",
+                p.display()
+            );
         }
     }
     let md = std::fs::read_to_string(out.join("figures.md")).unwrap();

@@ -130,20 +130,38 @@ fn tian_fig3(cx: &Context<'_>) -> Result<Made, Failure> {
     let mut panel = Panel::new("", "speed [Hz]", "bore for 30 W [mm]");
     panel.log_x = true;
     panel.log_y = true;
-    for r in [6.0, 8.0, 10.0, 15.0, 20.0] {
+    let ratios = [6.0, 8.0, 10.0, 15.0, 20.0];
+    let mut bores = Vec::new();
+    for r in ratios {
         let base = PerformanceInputs::tian_design_point(r);
         let b: Vec<f64> = speeds
             .iter()
             .map(|&f| bore_for_power(30.0, f, r, &base) * 1e3)
             .collect();
-        panel = panel.with_series(Series::new(format!("r = {r}"), speeds.clone(), b));
+        panel = panel.with_series(Series::new(format!("r = {r}"), speeds.clone(), b.clone()));
+        bores.push(b);
     }
-    let files = write_figure(
+    let mut files = write_figure(
         &Figure::new("Tian et al. Fig. 3: bore for 30 W over speed and compression ratio")
             .with_panel(panel),
         &cx.out.join(id),
     )
     .map_err(run_err)?;
+    let csv = cx.out.join(format!("{id}.csv"));
+    let mut headers = vec!["speed [Hz]".to_string()];
+    headers.extend(ratios.iter().map(|r| format!("bore r={r} [mm]")));
+    let rows: Vec<Vec<String>> = speeds
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            std::iter::once(*f)
+                .chain(bores.iter().map(|b| b[i]))
+                .map(freepiston_report::format_csv_f64)
+                .collect()
+        })
+        .collect();
+    write_csv_rows(&csv, &headers, &rows).map_err(run_err)?;
+    files.push(csv);
     let b7 = bore_for_power(
         30.0,
         1e6 / 3000.0,
@@ -249,13 +267,15 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
         let g = |k: &str| e.metrics.get(k).copied().unwrap_or(f64::NAN);
         let converged = g("converged") == 1.0;
         let swept = std::f64::consts::FRAC_PI_4 * 7e-3 * 7e-3 * g("stroke");
+        // (a value the run did not measure is an empty cell, never "NaN")
+        let cell = freepiston_report::format_csv_f64;
         rows.push(vec![
             format!("{grams}"),
-            format!("{}", g("frequency_hz")),
-            format!("{}", g("indicated_power")),
-            format!("{}", g("indicated_power") / (swept * 1e6)),
-            format!("{}", g("indicated_efficiency")),
-            format!("{}", g("overall_efficiency.tian")),
+            cell(g("frequency_hz")),
+            cell(g("indicated_power")),
+            cell(g("indicated_power") / (swept * 1e6)),
+            cell(g("indicated_efficiency")),
+            cell(g("overall_efficiency.tian")),
             converged.to_string(),
         ]);
         if converged && g("frequency_hz") > 0.0 {
@@ -377,7 +397,7 @@ fn tian_fig15(cx: &Context<'_>) -> Result<Made, Failure> {
     {
         panel = panel.with_series(Series::new(*label, t.clone(), p[k].clone()));
     }
-    let files = write_figure(
+    let mut files = write_figure(
         &Figure::new(format!(
             "Tian et al. Fig. 15: one converged cycle at {:.0} Hz",
             c.frequency_hz
@@ -386,6 +406,27 @@ fn tian_fig15(cx: &Context<'_>) -> Result<Made, Failure> {
         &cx.out.join(id),
     )
     .map_err(run_err)?;
+    let csv = cx.out.join(format!("{id}.csv"));
+    let rows: Vec<Vec<String>> = (0..t.len())
+        .map(|i| {
+            [t[i], p[0][i], p[1][i], p[2][i]]
+                .into_iter()
+                .map(freepiston_report::format_csv_f64)
+                .collect()
+        })
+        .collect();
+    write_csv_rows(
+        &csv,
+        &[
+            "time from trapping [ms]".into(),
+            "combustion chamber [kPa]".into(),
+            "crankcase [kPa]".into(),
+            "compressor [kPa]".into(),
+        ],
+        &rows,
+    )
+    .map_err(run_err)?;
+    files.push(csv);
     let section = format!(
         "The `tian2009` preset from its start to its limit cycle (cycle {}).\n\n\
          | quantity | paper | freepiston |\n|---|---|---|\n\
