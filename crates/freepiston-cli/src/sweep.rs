@@ -78,8 +78,9 @@ pub struct OptimizeArgs {
     /// scale). Repeatable.
     #[arg(long, value_name = "PATH=LO..HI", required = true)]
     vary: Vec<String>,
-    /// A constraint on a metric, KEY>=VALUE or KEY<=VALUE (units allowed). Repeatable.
-    #[arg(long, value_name = "KEY>=VALUE")]
+    /// A constraint on a metric, KEY>=VALUE or KEY<=VALUE, e.g. 'frequency_hz>=290 Hz' (units
+    /// allowed; quote it for the shell). Repeatable.
+    #[arg(long, value_name = "CONSTRAINT")]
     constraint: Vec<String>,
     /// Most simulations to run.
     #[arg(long, default_value_t = 200)]
@@ -268,7 +269,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         );
         if out.dropped_lines > 0 {
             println!(
-                "  ({} journal line(s) cut short by the interruption were dropped and recomputed)",
+                "  ({} unreadable journal line(s), such as one cut short by an interruption, were dropped and their cases recomputed)",
                 out.dropped_lines
             );
         }
