@@ -142,21 +142,9 @@ fn check_max_evals(given: usize) -> Result<(), DesignError> {
 /// The numeric keys of the HCCI summary (nested ones joined by `.`), as `optimize` and
 /// `summary.json` name them.
 fn summary_keys() -> Vec<String> {
-    let mut keys = Vec::new();
-    if let Ok(v) = serde_json::to_value(freepiston::hcci::HcciSummary::default()) {
-        // (a metric that is unknown in the default summary is `null` there)
-        freepiston::evaluate::for_each_leaf("", &v, &mut |key, leaf| {
-            if matches!(
-                leaf,
-                serde_json::Value::Number(_) | serde_json::Value::Bool(_) | serde_json::Value::Null
-            ) {
-                keys.push(key.to_string());
-            }
-        });
-    }
-    keys.retain(|k| k != "failure");
-    keys.sort();
-    keys
+    freepiston::evaluate::hcci_metric_names()
+        .into_iter()
+        .collect()
 }
 
 /// The objective must be a summary metric (else the search would fail after its start
@@ -487,8 +475,81 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     ))?;
     if !a.quiet {
         print_design(&a.out)?;
+        if let Ok(text) = std::fs::read_to_string(a.out.join("optimum.toml")) {
+            for line in margin_lines(&text, MARGIN, &a.out.join("optimum.toml")) {
+                println!("{line}");
+            }
+        }
     }
     Ok(())
+}
+
+/// The relative change of the piston mass and of the spring constant the design is checked to
+/// survive (a part made 1 % off).
+const MARGIN: f64 = 0.01;
+
+/// Whether the design still starts and reaches its limit cycle with the piston mass, and then
+/// the spring constant, `rel` lighter/softer and heavier/stiffer: the search holds only the
+/// design itself to its conditions, and a free-piston engine's start-up has narrow bands of
+/// masses that do not start (the `tian2009` preset fails at 4.80–4.83 g and 5.29–5.30 g between
+/// masses that run), so a design next to one is worth a warning. Four more runs.
+fn margin_lines(text: &str, rel: f64, file: &Path) -> Vec<String> {
+    let Ok(d) = hcci_of(text, "the design") else {
+        return Vec::new();
+    };
+    let mut failed = Vec::new();
+    for (path, name, value, lower, higher) in [
+        (
+            "piston.mass",
+            "piston mass",
+            d.piston.mass.si,
+            "lighter",
+            "heavier",
+        ),
+        (
+            "spring.stiffness",
+            "spring constant",
+            d.spring.stiffness.si,
+            "softer",
+            "stiffer",
+        ),
+    ] {
+        for (sign, how) in [(-1.0, lower), (1.0, higher)] {
+            let outcome = set(text, path, value * (1.0 + sign * rel))
+                .and_then(|t| hcci_scenario(&t))
+                .ok()
+                .and_then(|sc| freepiston::evaluate::evaluate(&sc).ok());
+            let runs = outcome
+                .as_ref()
+                .is_some_and(|e| e.metrics.get("converged").copied() == Some(1.0));
+            if !runs {
+                let why = outcome
+                    .and_then(|e| e.failure)
+                    .unwrap_or_else(|| "no converged limit cycle".into());
+                failed.push(format!("{name} {:.0} % {how} ({why})", rel * 100.0));
+            }
+        }
+    }
+    let pct = rel * 100.0;
+    if failed.is_empty() {
+        vec![format!(
+            "  margin            still converges with the piston mass and the spring constant {pct:.0} % off either way"
+        )]
+    } else {
+        let mut v = vec![format!(
+            "warning: the design sits next to a start-up failure: it does not run with the {}",
+            failed.join("; the ")
+        )];
+        let m = d.piston.mass.si * 1e3;
+        v.push(format!(
+            "  (see the band with `freepiston sweep {} --vary piston.mass={:.3}g..{:.3}g:11 --out DIR`, \
+             or search again with another --objective or --frequency-tolerance)",
+            file.display(),
+            m * (1.0 - 2.0 * rel),
+            m * (1.0 + 2.0 * rel)
+        ));
+        v
+    }
 }
 
 /// How the first guess's mass was found: the base scaled to the bore runs at `f_probe` with
@@ -584,6 +645,28 @@ mod tests {
         let e = check_objective("efficiency").unwrap_err().to_string();
         assert!(e.contains("--objective `efficiency`"), "{e}");
         assert!(e.contains("overall_efficiency.riofrio_eq5"), "{e}");
+    }
+
+    /// The preset still converges with its mass (4.95, 5.05 g) and spring (1782, 1818 N/m) 1 %
+    /// off either way. With a 4.86 g piston it converges too, but 1 % lighter (4.81 g) it lies
+    /// in a band of masses that stall in their second cycle (4.80–4.83 g): that is warned about.
+    #[test]
+    fn a_design_next_to_a_start_up_failure_is_warned_about() {
+        let preset = freepiston::scenario::presets::find("tian2009")
+            .unwrap()
+            .toml;
+        let file = Path::new("optimum.toml");
+        let ok = margin_lines(preset, 0.01, file);
+        assert_eq!(ok.len(), 1, "{ok:?}");
+        assert!(ok[0].contains("still converges"), "{ok:?}");
+        let near = set(preset, "piston.mass", 4.86e-3).unwrap();
+        let warned = margin_lines(&near, 0.01, file);
+        assert!(warned[0].starts_with("warning:"), "{warned:?}");
+        assert!(warned[0].contains("piston mass 1 % lighter"), "{warned:?}");
+        assert!(
+            warned[1].contains("sweep optimum.toml --vary piston.mass=4.763g..4.957g:11"),
+            "{warned:?}"
+        );
     }
 
     /// The probed frequency is labelled as the one at the probe's mass, not as the first

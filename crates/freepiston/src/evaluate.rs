@@ -69,33 +69,44 @@ fn flatten(
 /// the leaves of its summary's structure. An objective, a constraint or a plot of a key not in
 /// here can be refused before anything runs.
 pub fn metric_names(s: &Scenario) -> BTreeSet<String> {
+    match s {
+        Scenario::Fpc(_) => fpc_metric_names(),
+        Scenario::Hcci(_) => hcci_metric_names(),
+    }
+}
+
+/// [`metric_names`] of a free-piston compressor: its first shot's metrics and the run's.
+pub fn fpc_metric_names() -> BTreeSet<String> {
     let mut metrics = BTreeMap::new();
     let mut names = BTreeSet::new();
-    match s {
-        Scenario::Fpc(_) => {
-            if let Ok(v) = serde_json::to_value(crate::fpc::ShotMetrics::default()) {
-                flatten("", &v, &mut metrics, &mut names);
-            }
-            for k in [
-                "run.energy_stored",
-                "run.fuel_energy",
-                "run.eta_total",
-                "run.reservoir_pressure_final",
-                "initial_position",
-            ] {
-                names.insert(k.to_string());
-            }
-        }
-        Scenario::Hcci(_) => {
-            flatten(
-                "",
-                &crate::hcci::HcciSummary::default().to_json(),
-                &mut metrics,
-                &mut names,
-            );
-            names.remove("failure");
-        }
+    if let Ok(v) = serde_json::to_value(crate::fpc::ShotMetrics::default()) {
+        flatten("", &v, &mut metrics, &mut names);
     }
+    for k in [
+        "run.energy_stored",
+        "run.fuel_energy",
+        "run.eta_total",
+        "run.reservoir_pressure_final",
+        "initial_position",
+    ] {
+        names.insert(k.to_string());
+    }
+    names.extend(metrics.into_keys());
+    names
+}
+
+/// [`metric_names`] of an HCCI engine: the leaves of its summary (`failure`, which is text,
+/// left out).
+pub fn hcci_metric_names() -> BTreeSet<String> {
+    let mut metrics = BTreeMap::new();
+    let mut names = BTreeSet::new();
+    flatten(
+        "",
+        &crate::hcci::HcciSummary::default().to_json(),
+        &mut metrics,
+        &mut names,
+    );
+    names.remove("failure");
     names.extend(metrics.into_keys());
     names
 }
