@@ -9,6 +9,7 @@ use freepiston_gas::{
 use freepiston_units::{format_si, parse_as, Dimension};
 use serde_json::json;
 
+use crate::hcci_analyses::{bad, engine_speed, option_of, positive, speed_rpm};
 use crate::Failure;
 
 /// Closed-form analyses.
@@ -87,9 +88,9 @@ pub struct PerformanceMapArgs {
     /// Stroke-to-bore ratio S/B.
     #[arg(long, default_value_t = 1.0)]
     aspect_ratio: f64,
-    /// Indicated fuel-conversion efficiency.
-    #[arg(long, default_value_t = 0.244)]
-    eta_indicated: f64,
+    /// Indicated fuel-conversion efficiency, a fraction or a percentage ("0.244", "24.4%").
+    #[arg(long, default_value = "0.244")]
+    eta_indicated: String,
     /// Compression ratios, comma-separated.
     #[arg(long, default_value = "6,8,10,15,20")]
     compression_ratios: String,
@@ -107,13 +108,14 @@ pub struct PerformanceMapArgs {
 /// Arguments of `analyze fpc`. Every quantity accepts units (`3548kPa`, `2903 K`).
 #[derive(ClapArgs, Debug)]
 pub struct FpcArgs {
-    /// Initial combustion pressure P_e0.
+    /// Initial combustion pressure P_e0, above --patm and at most 100 MPa.
     #[arg(long)]
     pe0: String,
-    /// Reservoir (supply) pressure P_s.
+    /// Reservoir (supply) pressure P_s, above --patm and at most 100 MPa.
     #[arg(long)]
     ps: String,
-    /// Adiabatic flame temperature T_AFT [default: constant-volume, complete combustion, from the gas model].
+    /// Adiabatic flame temperature T_AFT, above --t-amb and at most 6000 K [default:
+    /// constant-volume, complete combustion, from the gas model].
     #[arg(long)]
     t_aft: Option<String>,
     /// Ratio of specific heats of air [default: gas model at T_amb].
@@ -122,10 +124,10 @@ pub struct FpcArgs {
     /// Ratio of specific heats of the products [default: the constant value that reproduces the NASA-7 expansion work from (T_AFT, P_e0) to P_atm].
     #[arg(long)]
     gamma_e: Option<f64>,
-    /// Atmospheric pressure [default: 101.325 kPa].
+    /// Atmospheric pressure, at least 1 kPa [default: 101.325 kPa].
     #[arg(long, default_value = "101.325 kPa")]
     patm: String,
-    /// Ambient temperature [default: 298.15 K].
+    /// Ambient temperature, 200 K to 1000 K [default: 298.15 K].
     #[arg(long, default_value = "298.15 K")]
     t_amb: String,
     /// Fuel species [default: C3H8].
@@ -158,7 +160,7 @@ pub struct ReservoirArgs {
     /// Fuel burned, for the conversion efficiency (Eq. 24).
     #[arg(long)]
     fuel_mass: Option<String>,
-    /// Fuel lower heating value [default: propane from the gas model].
+    /// Fuel lower heating value (per kg of fuel, positive) [default: propane from the gas model].
     #[arg(long)]
     lhv: Option<String>,
     /// Print JSON.
@@ -223,17 +225,112 @@ fn gas_defaults(fuel: &str, t_amb: f64, patm: f64) -> Result<GasDefaults, Failur
     })
 }
 
+/// Highest combustion and supply pressure `analyze fpc` accepts [Pa]: 100 MPa. The closed
+/// forms treat both gases as ideal, and at 100 MPa and 3000 K the covolume of nitrogen
+/// (b ≈ 39 cm³/mol) already puts the compressibility at Z ≈ 1 + bp/(RT) ≈ 1.16; combustion
+/// pressures of engines stay below ~30 MPa. (Far above it the closed forms also leave physics:
+/// at P_e0 = 10 GPa Eq. 2 gives η_KE > 100 %.)
+const FPC_MAX_PRESSURE: f64 = 100e6;
+/// Lowest atmospheric pressure `analyze fpc` accepts [Pa]: 1 kPa, the atmosphere at ~30 km
+/// (the full-expansion ratio (P_e0/P_atm)^(1/γ_e) grows without bound as P_atm falls).
+const FPC_MIN_PATM: f64 = 1e3;
+/// Ambient temperatures `analyze fpc` accepts [K]: from 200 K, where the NASA-7 fits of the
+/// gas model start, to 1000 K (a fuel–air charge hotter than that autoignites in
+/// milliseconds, so it is no ambient state).
+const FPC_T_AMB: (f64, f64) = (200.0, 1000.0);
+/// Highest flame temperature [K]: the upper end of the gas model's NASA-7 fits, which the
+/// work-equivalent γ_e is computed over.
+const FPC_MAX_T_AFT: f64 = 6000.0;
+
+/// Check the inputs of `analyze fpc` before the gas model sees them: each message names the
+/// option, the value given and what is allowed.
+fn fpc_check(a: &FpcArgs, pe0: f64, ps: f64, patm: f64, t_amb: f64) -> Result<(), Failure> {
+    use Dimension as D;
+    let p = |v: f64| format_si(v, D::PRESSURE);
+    if patm.is_nan() || patm < FPC_MIN_PATM {
+        return Err(bad(
+            "patm",
+            &a.patm,
+            format!(
+                "must be at least {} (the atmosphere at ~30 km)",
+                p(FPC_MIN_PATM)
+            ),
+        ));
+    }
+    if !(FPC_T_AMB.0..=FPC_T_AMB.1).contains(&t_amb) {
+        return Err(bad(
+            "t-amb",
+            &a.t_amb,
+            format!(
+                "must lie between {} K (where the gas model's NASA-7 fits start) and {} K",
+                FPC_T_AMB.0, FPC_T_AMB.1
+            ),
+        ));
+    }
+    for (name, text, v) in [("pe0", &a.pe0, pe0), ("ps", &a.ps, ps)] {
+        if !(v > patm && v <= FPC_MAX_PRESSURE) {
+            return Err(bad(
+                name,
+                text,
+                format!(
+                    "must lie above --patm = {} and at most {} (the closed forms treat the \
+                     gases as ideal, which fails at such pressures)",
+                    p(patm),
+                    p(FPC_MAX_PRESSURE)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The efficiencies of a result, refused if one exceeds 100 %: more energy out than in means
+/// the inputs contradict each other (e.g. a low --gamma-e with a hot --t-aft).
+fn check_efficiencies(res: &rb::FpcAnalysis) -> Result<(), Failure> {
+    for (name, eq, v) in [
+        ("eta_ke", "Eq. 2", res.eta_ke),
+        ("eta_pe", "Eq. 7", res.eta_pe),
+        ("eta_invest", "Eq. 8", res.eta_invest),
+        ("eta_sys", "Eq. 10", res.eta_sys),
+    ] {
+        if !(v.is_finite() && v <= 1.0) {
+            return Err(Failure::input(format!(
+                "{name} ({eq}) = {:.2} % exceeds 100 %: the inputs are inconsistent (check \
+                 --pe0, --t-aft, --gamma and --gamma-e)",
+                v * 100.0
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn fpc(a: FpcArgs) -> Result<(), Failure> {
     use Dimension as D;
     let pe0 = q("pe0", &a.pe0, D::PRESSURE)?;
     let ps = q("ps", &a.ps, D::PRESSURE)?;
     let patm = q("patm", &a.patm, D::PRESSURE)?;
     let t_amb = q("t-amb", &a.t_amb, D::TEMPERATURE)?;
-    let g = gas_defaults(&a.fuel, t_amb, patm)?;
+    fpc_check(&a, pe0, ps, patm, t_amb)?;
     let t_aft = match &a.t_aft {
-        Some(t) => q("t-aft", t, D::TEMPERATURE)?,
-        None => g.t_aft,
+        Some(t) => {
+            let v = q("t-aft", t, D::TEMPERATURE)?;
+            if !(v > t_amb && v <= FPC_MAX_T_AFT) {
+                return Err(bad(
+                    "t-aft",
+                    t,
+                    format!(
+                        "must lie above --t-amb = {} (a flame is hotter than the charge it \
+                         burns) and at most {FPC_MAX_T_AFT} K (the gas model's range)",
+                        a.t_amb
+                    ),
+                ));
+            }
+            Some(v)
+        }
+        None => None,
     };
+    let g = gas_defaults(&a.fuel, t_amb, patm)?;
+    let t_aft = t_aft.unwrap_or(g.t_aft);
     let gamma = match a.gamma {
         Some(v) => check_gamma("gamma", v)?,
         None => g.gamma_air,
@@ -257,6 +354,7 @@ fn fpc(a: FpcArgs) -> Result<(), Failure> {
         k: g.afr / (g.afr + 1.0),
     };
     let res = design.analyze().map_err(Failure::input)?;
+    check_efficiencies(&res)?;
     if a.json {
         let mut v = serde_json::to_value(&res).map_err(Failure::run)?;
         v["inputs"] = serde_json::to_value(&design).map_err(Failure::run)?;
@@ -317,6 +415,13 @@ enum ReservoirError {
     },
 }
 
+/// The lower heating value of propane from the gas model [J/kg].
+fn propane_lhv() -> Result<f64, Failure> {
+    let set = SpeciesSet::builtin();
+    let f = set.require("C3H8").map_err(Failure::run)?;
+    lower_heating_value(&set, f).map_err(|e| Failure::run(format!("gas model: {e}")))
+}
+
 /// `analyze reservoir`: the Eq. 5 energy change of a fixed reservoir between two pressures.
 /// An emptying reservoir (`--to` below `--from`) is reported as energy released, with a
 /// warning; with `--fuel-mass` it is refused, since η_total of energy given up is meaningless.
@@ -372,10 +477,24 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
             )));
         }
         let lhv = match &a.lhv {
-            Some(l) => q("lhv", l, D::SPECIFIC_ENERGY)?,
-            None => gas_defaults("C3H8", 298.15, patm)?.lhv,
+            Some(l) => positive("lhv", l, D::SPECIFIC_ENERGY)?,
+            None => propane_lhv()?,
         };
         let et = rb::eta_total(e, m, lhv);
+        // more pneumatic energy than the fuel's heat: the fuel mass or the LHV is wrong
+        if !(et.is_finite() && et <= 1.0) {
+            return Err(Failure::input(format!(
+                "--fuel-mass = {} with --lhv = {}: the fuel holds {:.6} J, less than the \
+                 {e:.6} J stored, so eta_total would be {:.1} % (it cannot exceed 100 %)",
+                a.fuel_mass.as_deref().unwrap_or_default(),
+                a.lhv.clone().unwrap_or_else(|| format!(
+                    "{} (propane, the default)",
+                    format_si(lhv, D::SPECIFIC_ENERGY)
+                )),
+                m * lhv,
+                et * 100.0
+            )));
+        }
         out["eta_total"] = json!(et);
         out["fuel_mass"] = json!(m);
         out["lhv"] = json!(lhv);
@@ -428,17 +547,38 @@ pub fn run(a: Analyze) -> Result<(), Failure> {
 fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
     use freepiston_analysis::tian::{bore_for_power, PerformanceInputs};
     use freepiston_report::{write_figure, Figure, Panel, Series, Table};
-    let power = q("power", &a.power, Dimension::POWER)?;
-    let f_lo = q("speed-min", &a.speed_min, Dimension::FREQUENCY)?;
-    let f_hi = q("speed-max", &a.speed_max, Dimension::FREQUENCY)?;
-    if !(power > 0.0 && f_lo > 0.0 && f_hi > f_lo) {
-        return Err(Failure::input(
-            "--power must be positive and --speed-min < --speed-max, both positive",
+    let power = positive("power", &a.power, Dimension::POWER)?;
+    // the largest reciprocating engines, marine two-strokes, make ~80 MW
+    if power > 100e6 {
+        return Err(bad(
+            "power",
+            &a.power,
+            "must be at most 100 MW (the largest reciprocating engines make ~80 MW)",
         ));
     }
-    if !(a.aspect_ratio > 0.0 && a.eta_indicated > 0.0 && a.eta_indicated <= 1.0) {
-        return Err(Failure::input(
-            "--aspect-ratio must be positive and --eta-indicated in (0, 1]",
+    let f_lo = engine_speed("speed-min", &a.speed_min)?;
+    let f_hi = engine_speed("speed-max", &a.speed_max)?;
+    if f_hi <= f_lo {
+        return Err(bad(
+            "speed-max",
+            &a.speed_max,
+            format!("must be above --speed-min ({})", a.speed_min),
+        ));
+    }
+    if !(a.aspect_ratio.is_finite() && a.aspect_ratio > 0.0) {
+        return Err(bad(
+            "aspect-ratio",
+            a.aspect_ratio,
+            "must be greater than zero",
+        ));
+    }
+    // a fraction or a percentage, as the other fractions are read
+    let eta_indicated = q("eta-indicated", &a.eta_indicated, Dimension::DIMENSIONLESS)?;
+    if !(eta_indicated > 0.0 && eta_indicated <= 1.0) {
+        return Err(bad(
+            "eta-indicated",
+            &a.eta_indicated,
+            "must lie in (0, 1] (a fraction, or a percentage such as 24.4%)",
         ));
     }
     let mut rs = Vec::new();
@@ -448,23 +588,33 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
                 "--compression-ratios: `{part}` is not a number (e.g. 6,8,10,15)"
             ))
         })?;
-        if r.is_nan() || r <= 1.0 {
-            return Err(Failure::input(format!(
-                "--compression-ratios: {r} must be greater than 1"
-            )));
+        if !(r.is_finite() && r > 1.0) {
+            return Err(bad(
+                "compression-ratios",
+                &a.compression_ratios,
+                format!("{} must be a finite number greater than 1", part.trim()),
+            ));
         }
         rs.push(r);
     }
+    // log-spaced in Hz, the unit of the figure, with the ends exactly as given; the rpm column
+    // is rounded to 12 digits (`speed_rpm`), so that a speed given in rpm comes out as given
     let n = 60;
     let speeds: Vec<f64> = (0..n)
-        .map(|i| f_lo * (f_hi / f_lo).powf(i as f64 / (n - 1) as f64))
+        .map(|i| match i {
+            i if i == n - 1 => f_hi,
+            i => f_lo * (f_hi / f_lo).powf(i as f64 / (n - 1) as f64),
+        })
         .collect();
     let mut table = Table::new();
     table
         .push("speed [Hz]", speeds.clone())
         .map_err(Failure::run)?;
     table
-        .push("speed [rpm]", speeds.iter().map(|f| f * 60.0).collect())
+        .push(
+            "speed [rpm]",
+            speeds.iter().map(|&f| speed_rpm(f)).collect(),
+        )
         .map_err(Failure::run)?;
     let mut panel = Panel::new("", "speed [Hz]", "bore for the target power [mm]");
     panel.log_x = true;
@@ -472,7 +622,7 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
     for &r in &rs {
         let mut base = PerformanceInputs::tian_design_point(r);
         base.aspect_ratio = a.aspect_ratio;
-        base.eta_indicated = a.eta_indicated;
+        base.eta_indicated = eta_indicated;
         let bores: Vec<f64> = speeds
             .iter()
             .map(|&f| bore_for_power(power, f, r, &base))
@@ -492,8 +642,10 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
         .map_err(Failure::run)?;
     write_figure(
         &Figure::new(format!(
-            "Bore for {} W indicated, S/B = {}, eta_i = {} (cf. Tian et al. Fig. 3)",
-            power, a.aspect_ratio, a.eta_indicated
+            "Bore for {} indicated, S/B = {}, eta_i = {} (cf. Tian et al. Fig. 3)",
+            format_si(power, Dimension::POWER),
+            a.aspect_ratio,
+            eta_indicated
         ))
         .with_panel(panel),
         &a.out.join("performance_map"),
@@ -501,9 +653,10 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
     .map_err(Failure::run)?;
     let mut base = PerformanceInputs::tian_design_point(10.0);
     base.aspect_ratio = a.aspect_ratio;
-    base.eta_indicated = a.eta_indicated;
+    base.eta_indicated = eta_indicated;
     println!(
-        "bore for {power} W at 333.3 Hz (20 000 rpm), r = 10: {:.2} mm (paper: about 7 mm)",
+        "bore for {} at 333.3 Hz (20 000 rpm), r = 10: {:.2} mm (paper: about 7 mm)",
+        format_si(power, Dimension::POWER),
         bore_for_power(power, 1e6 / 3000.0, 10.0, &base) * 1e3
     );
     println!(
@@ -514,43 +667,58 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
 }
 
 /// Tian et al. Figs 4 and 5 from the motored engine of `freepiston::motored`.
+///
+/// Every option is read and checked before anything is computed, and a library parameter
+/// error is reported under the option that set it (`--land`, not `land_length`). The sweep's
+/// speeds are written in rpm through [`speed_rpm`], so that a speed asked for in rpm (its ends)
+/// is written exactly. A pressure peak far from TDC (leakage faster than the compression, e.g. a
+/// 500 µm gap) is named on stderr: the actual ratio is then read from the pressure at TDC
+/// ([`freepiston::motored::PEAK_NEAR_TDC`]).
 fn leakage(a: LeakageArgs) -> Result<(), Failure> {
-    use freepiston::motored::{motored_cycle, MotoredEngine};
+    use freepiston::motored::{motored_cycle, MotoredEngine, PEAK_NEAR_TDC};
     use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, Table};
     use Dimension as D;
     let gap = q("gap", &a.gap, D::LENGTH)?;
-    let engine = |speed: f64, gap: f64, gap_bdc: f64| -> Result<MotoredEngine, Failure> {
-        Ok(MotoredEngine {
-            bore: q("bore", &a.bore, D::LENGTH)?,
-            stroke: q("stroke", &a.stroke, D::LENGTH)?,
-            compression_ratio: a.compression_ratio,
-            speed,
-            gap_tdc: gap,
-            gap_bdc,
-            land_length: q("land", &a.land, D::LENGTH)?,
-            oil_sealing: a.oil_sealing,
-            wall_temperature: q("wall-temperature", &a.wall_temperature, D::TEMPERATURE)?,
-            heat_transfer: !a.adiabatic,
-            ambient_pressure: 101_325.0,
-            ambient_temperature: 298.15,
-            cycles: 3,
-        })
-    };
     let gap_bdc = match &a.gap_bdc {
         Some(g) => q("gap-bdc", g, D::LENGTH)?,
         None => gap,
     };
-    let bad = |e: freepiston::SimError| match e {
-        freepiston::SimError::Parameter(p) => {
-            Failure::input(format!("--{}: {p}", p.parameter.replace('_', "-")))
-        }
-        other => Failure::run(other),
+    let base = MotoredEngine {
+        bore: q("bore", &a.bore, D::LENGTH)?,
+        stroke: q("stroke", &a.stroke, D::LENGTH)?,
+        compression_ratio: a.compression_ratio,
+        speed: 1.0,
+        gap_tdc: gap,
+        gap_bdc,
+        land_length: q("land", &a.land, D::LENGTH)?,
+        oil_sealing: a.oil_sealing,
+        wall_temperature: q("wall-temperature", &a.wall_temperature, D::TEMPERATURE)?,
+        heat_transfer: !a.adiabatic,
+        ambient_pressure: 101_325.0,
+        ambient_temperature: 298.15,
+        cycles: 3,
+    };
+    base.validate().map_err(option_of)?;
+    let speed = engine_speed("speed", &a.speed)?;
+    let lo = engine_speed("speed-min", &a.speed_min)?;
+    let hi = engine_speed("speed-max", &a.speed_max)?;
+    if hi <= lo {
+        return Err(bad(
+            "speed-max",
+            &a.speed_max,
+            format!("must be above --speed-min ({})", a.speed_min),
+        ));
+    }
+    let engine = |speed: f64, gap: f64, gap_bdc: f64| MotoredEngine {
+        speed,
+        gap_tdc: gap,
+        gap_bdc,
+        ..base.clone()
     };
     std::fs::create_dir_all(&a.out).map_err(Failure::run)?;
     // Fig. 4: one trace with the leakage model and one sealed
-    let speed = q("speed", &a.speed, D::FREQUENCY)?;
-    let with = motored_cycle(&engine(speed, gap, gap_bdc)?).map_err(bad)?;
-    let sealed = motored_cycle(&engine(speed, 0.0, 0.0)?).map_err(bad)?;
+    let with = motored_cycle(&engine(speed, gap, gap_bdc)).map_err(option_of)?;
+    let sealed = motored_cycle(&engine(speed, 0.0, 0.0)).map_err(option_of)?;
     let mut t = Table::new();
     t.push("crank_angle [deg]", with.crank_angle.clone())
         .map_err(Failure::run)?;
@@ -580,25 +748,24 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
     );
     write_figure(&fig, &a.out.join("leakage_trace")).map_err(Failure::run)?;
     // Fig. 5: actual against geometric compression ratio over speed
-    let lo = q("speed-min", &a.speed_min, D::FREQUENCY)?;
-    let hi = q("speed-max", &a.speed_max, D::FREQUENCY)?;
-    if !(lo > 0.0 && hi > lo) {
-        return Err(Failure::input(
-            "--speed-min must be positive and below --speed-max",
-        ));
-    }
     let n = 12;
     let mut rows = Vec::new();
     let (mut rpm, mut act) = (Vec::new(), Vec::new());
+    let mut far = Vec::new();
     let mut geo = 0.0;
     for i in 0..n {
+        // (in Hz as before, so the runs are unchanged; written in rpm through `speed_rpm`)
         let f = lo * (hi / lo).powf(i as f64 / (n - 1) as f64);
-        let c = motored_cycle(&engine(f, gap, gap_bdc)?).map_err(bad)?;
+        let n_rpm = speed_rpm(f);
+        let c = motored_cycle(&engine(f, gap, gap_bdc)).map_err(option_of)?;
         geo = c.compression_ratio_geometric;
-        rpm.push(f * 60.0);
+        if !c.peak_near_tdc {
+            far.push(format!("{n_rpm:.0}"));
+        }
+        rpm.push(n_rpm);
         act.push(c.compression_ratio_actual);
         rows.push(vec![
-            format!("{}", f * 60.0),
+            format!("{n_rpm}"),
             format!("{}", c.compression_ratio_geometric),
             format!("{}", c.compression_ratio_actual),
             format!("{}", c.leaked_fraction),
@@ -629,20 +796,55 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
         &a.out.join("leakage_speed"),
     )
     .map_err(Failure::run)?;
+    if !with.peak_near_tdc {
+        eprintln!(
+            "warning: at {:.0} rpm the pressure peaks {:.1} deg {} TDC, more than \
+             {PEAK_NEAR_TDC} deg: the gap lets the charge out faster than the piston compresses \
+             it, so the actual compression ratio is taken from the pressure at TDC ({:.0} kPa), \
+             not from the peak",
+            speed * 60.0,
+            with.peak_crank_angle.abs(),
+            if with.peak_crank_angle < 0.0 {
+                "before"
+            } else {
+                "after"
+            },
+            with.tdc_pressure * 1e-3
+        );
+    }
+    if !far.is_empty() {
+        eprintln!(
+            "warning: in leakage_speed.csv the pressure peaks more than {PEAK_NEAR_TDC} deg \
+             from TDC at {} rpm; there compression_ratio_actual is taken from the pressure at TDC",
+            far.join(", ")
+        );
+    }
     // (a sealed gap leaks a round-off's worth either way: printed as 0.00, not −0.00)
     let leaked_percent = match with.leaked_fraction * 100.0 {
         p if p.abs() < 5e-3 => 0.0,
         p => p,
     };
+    let leak = if leaked_percent < 0.0 {
+        format!(
+            "a net {:.2} % of the charge flows in through the gap per cycle (while the cylinder is below ambient)",
+            -leaked_percent
+        )
+    } else {
+        format!("{leaked_percent:.2} % of the charge leaks per cycle")
+    };
+    let ratio_from = if with.peak_near_tdc {
+        ""
+    } else {
+        " (from the pressure at TDC: the peak is far from it)"
+    };
     println!(
-        "at {:.0} rpm: peak {:.0} kPa with leakage, {:.0} kPa sealed; actual compression ratio {:.2} of {:.2} geometric (trapped where the port closes, at 90 % of the stroke of --compression-ratio {}); {:.2} % of the charge leaks per cycle",
+        "at {:.0} rpm: peak {:.0} kPa with leakage, {:.0} kPa sealed; actual compression ratio {:.2}{ratio_from} of {:.2} geometric (trapped where the port closes, at 90 % of the stroke of --compression-ratio {}); {leak}",
         speed * 60.0,
         with.peak_pressure * 1e-3,
         sealed.peak_pressure * 1e-3,
         with.compression_ratio_actual,
         with.compression_ratio_geometric,
         a.compression_ratio,
-        leaked_percent
     );
     println!(
         "wrote {}/leakage_trace.csv/.png/.svg and leakage_speed.csv/.png/.svg",

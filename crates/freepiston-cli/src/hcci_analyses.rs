@@ -44,7 +44,12 @@ impl From<OptionError> for Failure {
     }
 }
 
-fn bad(option: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> Failure {
+/// Bad input (exit 2): `--option = value: allowed`.
+pub(crate) fn bad(
+    option: &str,
+    value: impl std::fmt::Display,
+    allowed: impl Into<String>,
+) -> Failure {
     OptionError {
         option: option.into(),
         value: value.to_string(),
@@ -53,14 +58,97 @@ fn bad(option: &str, value: impl std::fmt::Display, allowed: impl Into<String>) 
     .into()
 }
 
-/// A positive quantity from an option.
-fn positive(option: &str, text: &str, d: D) -> Result<f64, Failure> {
+/// A positive quantity from an option, in SI units of `d`.
+pub(crate) fn positive(option: &str, text: &str, d: D) -> Result<f64, Failure> {
     let v = q(option, text, d)?;
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
         Err(bad(option, text, "must be greater than zero"))
     }
+}
+
+/// `x` rounded to 12 significant digits (zero and non-finite values unchanged).
+///
+/// A speed given in rpm is divided by 60 for the models, which work in Hz, and multiplied back
+/// for the tables: `n/60·60` is `n` to within a couple of ulps (43000.00000000001 for 43 000),
+/// so a user's `speed == 43000` would miss the row. Rounding to 12 digits, far below any
+/// speed's precision and far above the round-off, gives back `n` exactly (the division of two
+/// exact integers by IEEE arithmetic is the double nearest the decimal, as the parser's is).
+pub(crate) fn tidy(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let e = 11 - x.abs().log10().floor() as i32;
+    let r = if e >= 0 {
+        let s = 10f64.powi(e);
+        (x * s).round() / s
+    } else {
+        let s = 10f64.powi(-e);
+        (x / s).round() * s
+    };
+    if r.is_finite() {
+        r
+    } else {
+        x
+    }
+}
+
+/// A speed [Hz] in rpm, as written to tables ([`tidy`]: a speed asked for in rpm comes out
+/// exactly as asked) [rpm].
+pub(crate) fn speed_rpm(f: f64) -> f64 {
+    tidy(f * 60.0)
+}
+
+/// Progress on stderr, unless quiet: `<what>: n speeds in parallel` at the start, then
+/// `<what>: k/n speeds done (t s)` as each speed finishes (the files written do not change).
+struct Progress {
+    what: &'static str,
+    total: usize,
+    done: std::sync::atomic::AtomicUsize,
+    start: std::time::Instant,
+    quiet: bool,
+}
+
+impl Progress {
+    fn new(what: &'static str, total: usize, quiet: bool) -> Self {
+        if !quiet {
+            eprintln!("{what}: {total} speeds in parallel");
+        }
+        Self {
+            what,
+            total,
+            done: std::sync::atomic::AtomicUsize::new(0),
+            start: std::time::Instant::now(),
+            quiet,
+        }
+    }
+    /// One more speed is done (called from the worker threads).
+    fn tick(&self) {
+        let k = self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if !self.quiet {
+            eprintln!(
+                "{}: {k}/{} speeds done ({:.1} s)",
+                self.what,
+                self.total,
+                self.start.elapsed().as_secs_f64()
+            );
+        }
+    }
+}
+
+/// Highest engine speed the speed studies accept [Hz]: 500 000 rpm (8.3 kHz) is far beyond
+/// any reciprocating engine; above it the models (quasi-steady flows, a time-averaged Annand)
+/// are meaningless.
+pub(crate) const MAX_SPEED: f64 = 500_000.0 / 60.0;
+
+/// A speed from an option [Hz]: positive and at most [`MAX_SPEED`].
+pub(crate) fn engine_speed(option: &str, text: &str) -> Result<f64, Failure> {
+    let f = positive(option, text, D::FREQUENCY)?;
+    if f > MAX_SPEED {
+        return Err(bad(option, text, "must be at most 500000 rpm"));
+    }
+    Ok(f)
 }
 
 /// The speed range of a sweep.
@@ -78,7 +166,9 @@ pub struct SpeedRange {
 }
 
 impl SpeedRange {
-    /// The speeds [Hz], `points` evenly spaced from min to max (defaults in rpm).
+    /// The speeds [Hz], `points` evenly spaced from min to max (defaults in rpm). The tables
+    /// write them in rpm through [`speed_rpm`], so that with a whole step (e.g. 5000 to
+    /// 50000 rpm in 10 points) every speed is written as a whole rpm.
     fn speeds(&self, lo: &str, hi: &str) -> Result<Vec<f64>, Failure> {
         // a bare number is rpm (engine speeds are quoted in rpm; `fit-ignition` reads them so)
         let rpm = |t: &str| {
@@ -100,9 +190,7 @@ impl SpeedRange {
                 format!("must be above --speed-min ({lo_t})"),
             ));
         }
-        // 500 000 rpm (8.3 kHz) is far beyond any reciprocating engine; above it the models
-        // (quasi-steady flows, a time-averaged Annand) are meaningless
-        if f_hi > 500_000.0 / 60.0 {
+        if f_hi > MAX_SPEED {
             return Err(bad("speed-max", hi_t, "must be at most 500000 rpm"));
         }
         if !(2..=200).contains(&self.points) {
@@ -209,6 +297,9 @@ pub struct OperatingRangeArgs {
     /// Fuel in the mechanism's species names (default c12h26:1 for the built-in file).
     #[arg(long, value_name = "SPEC", requires = "kinetics")]
     mechanism_fuel: Option<String>,
+    /// Print no per-speed progress on stderr.
+    #[arg(long)]
+    quiet: bool,
     /// Output folder for operating_range.csv and .png/.svg.
     #[arg(long)]
     out: PathBuf,
@@ -313,17 +404,32 @@ fn ignition_block(
     ))
 }
 
-/// A library parameter error as the option that set it.
-fn option_of(e: SimError) -> Failure {
+/// A library parameter error as the option that set it (the motored engine's fields as the
+/// options of `operating-range` and `leakage`).
+///
+/// The value is the SI value the library saw, written with its unit (`--gap = 2 mm`), and the
+/// library's limits, which are SI numbers, are marked as such.
+pub(crate) fn option_of(e: SimError) -> Failure {
     match e {
         SimError::Parameter(p) => {
-            let option = match p.parameter.as_str() {
-                "gap_tdc" => "gap".to_string(),
-                "land_length" => "land".to_string(),
-                "speed" => "speed-min".to_string(),
-                other => other.replace('_', "-"),
+            let (option, dim) = match p.parameter.as_str() {
+                "gap_tdc" => ("gap".to_string(), D::LENGTH),
+                "gap_bdc" => ("gap-bdc".to_string(), D::LENGTH),
+                "land_length" => ("land".to_string(), D::LENGTH),
+                "bore" | "stroke" => (p.parameter.clone(), D::LENGTH),
+                "wall_temperature" => ("wall-temperature".to_string(), D::TEMPERATURE),
+                "speed" => ("speed-min".to_string(), D::FREQUENCY),
+                other => (other.replace('_', "-"), D::DIMENSIONLESS),
             };
-            bad(&option, p.value, p.allowed)
+            if dim == D::DIMENSIONLESS {
+                bad(&option, p.value, p.allowed)
+            } else {
+                bad(
+                    &option,
+                    freepiston_units::format_si(p.value, dim),
+                    format!("{} (SI units, {})", p.allowed, dim.si_unit()),
+                )
+            }
         }
         other => Failure::run(other),
     }
@@ -444,6 +550,8 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
         )
     };
     let state = |p: f64, t: f64| if trapped { (p, t) } else { (p_in, t_in) };
+    // the needed ratio is the last step of a speed: count the speeds there
+    let progress = Progress::new("operating range", speeds.len(), a.quiet);
     let (points, method) = if a.kinetics {
         let l = crate::kinetics::load(&crate::kinetics::MechanismArgs {
             mechanism: a.mechanism.clone(),
@@ -464,11 +572,13 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
                 pressure: p,
                 ..base.clone()
             };
-            match needed_compression_ratio(&l.kin, &intake, f, (3.0, 60.0), 0.05, &opts) {
+            let r = match needed_compression_ratio(&l.kin, &intake, f, (3.0, 60.0), 0.05, &opts) {
                 Ok(NeededRatio::Found(r)) | Ok(NeededRatio::BelowRange(r)) => Ok(Some(r)),
                 Ok(NeededRatio::AboveRange(_)) => Ok(None),
                 Err(e) => Err(SimError::GasSetup(format!("kinetics: {e}"))),
-            }
+            };
+            progress.tick();
+            r
         })
         .map_err(option_of)?;
         (
@@ -480,7 +590,9 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
         let charge = FreshCharge::new(a.fuel.species(), phi).map_err(option_of)?;
         let pts = operating_range(&engine, &speeds, |f, p, t| {
             let (p, t) = state(p, t);
-            Ok(integral_needed_ratio(&block, &charge, f, p, t))
+            let r = integral_needed_ratio(&block, &charge, f, p, t);
+            progress.tick();
+            Ok(r)
         })
         .map_err(option_of)?;
         (pts, format!("ignition integral from {source}"))
@@ -490,7 +602,7 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
 }
 
 fn print_windows(windows: &[ViableWindow], speeds: &[f64]) {
-    let rpm = |f: f64| f * 60.0;
+    let rpm = speed_rpm;
     if windows.is_empty() {
         println!(
             "no viable speed between {:.0} and {:.0} rpm: the actual compression ratio stays below the needed one",
@@ -519,7 +631,7 @@ pub(crate) fn write_operating_range(
     method: &str,
 ) -> Result<Vec<PathBuf>, Failure> {
     let col = |f: &dyn Fn(&OperatingPoint) -> f64| points.iter().map(f).collect::<Vec<f64>>();
-    let rpm = col(&|p| p.speed * 60.0);
+    let rpm = col(&|p| speed_rpm(p.speed));
     let needed = col(&|p| p.compression_ratio_needed.unwrap_or(f64::NAN));
     let actual = col(&|p| p.compression_ratio_actual);
     let mut t = Table::new();
@@ -646,6 +758,9 @@ pub struct CrankArgs {
     max_cycles: usize,
     #[command(flatten)]
     range: SpeedRange,
+    /// Print no per-speed progress on stderr.
+    #[arg(long)]
+    quiet: bool,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -668,11 +783,13 @@ pub struct SpeedMapArgs {
     crank: CrankArgs,
 }
 
-/// Crank runs at every speed of the range, in parallel.
+/// Crank runs at every speed of the range, in parallel (`what` names the command in the
+/// progress lines).
 pub(crate) fn crank_runs(
     c: &CrankArgs,
     fired: bool,
     default_range: (&str, &str),
+    what: &'static str,
 ) -> Result<(HcciScenario, Vec<CrankRun>), Failure> {
     let s = hcci_scenario(&c.scenario)?;
     let lc = match (&c.tdc, &c.bdc) {
@@ -728,7 +845,12 @@ pub(crate) fn crank_runs(
         tolerance: 1e-3,
         fired,
     };
-    let runs = parallel_map(&speeds, |&f| simulate_crank(&s, &drive(f)));
+    let progress = Progress::new(what, speeds.len(), c.quiet);
+    let runs = parallel_map(&speeds, |&f| {
+        let r = simulate_crank(&s, &drive(f));
+        progress.tick();
+        r
+    });
     let mut out = Vec::with_capacity(runs.len());
     for (r, &f) in runs.into_iter().zip(&speeds) {
         match r {
@@ -753,7 +875,7 @@ fn crank_table(runs: &[CrankRun], cols: &[CrankColumn<'_>], path: &Path) -> Resu
     let mut t = Table::new();
     t.push(
         "speed [rpm]",
-        runs.iter().map(|r| r.drive.speed * 60.0).collect(),
+        runs.iter().map(|r| speed_rpm(r.drive.speed)).collect(),
     )
     .map_err(Failure::run)?;
     for (name, f) in cols {
@@ -778,7 +900,7 @@ fn last(r: &CrankRun, f: impl Fn(&freepiston::hcci::CycleMetrics) -> f64) -> f64
 fn peak(runs: &[CrankRun], f: impl Fn(&CrankRun) -> f64) -> (f64, f64) {
     runs.iter()
         .filter(|r| r.converged)
-        .map(|r| (r.drive.speed * 60.0, f(r)))
+        .map(|r| (speed_rpm(r.drive.speed), f(r)))
         .filter(|v| v.1.is_finite())
         .fold(
             (f64::NAN, f64::NEG_INFINITY),
@@ -794,7 +916,7 @@ fn mm(x: f64) -> String {
 /// Run `analyze reed-valve` (Fig. 11).
 pub fn reed_valve_cmd(a: ReedValveArgs) -> Result<(), Failure> {
     let start = std::time::Instant::now();
-    let (s, runs) = crank_runs(&a.crank, a.fired, ("5000 rpm", "80000 rpm"))?;
+    let (s, runs) = crank_runs(&a.crank, a.fired, ("5000 rpm", "80000 rpm"), "reed valve")?;
     let files = write_reed_valve(&a.crank.out, "reed_valve", &s, &runs, a.fired)?;
     let (n_pk, v_pk) = peak(&runs, |r| {
         last(r, |c| c.delivery_ratio) * r.drive.speed * 60.0
@@ -826,7 +948,7 @@ fn report_unconverged(runs: &[CrankRun]) {
     let n: Vec<String> = runs
         .iter()
         .filter(|r| !r.converged)
-        .map(|r| format!("{:.0}", r.drive.speed * 60.0))
+        .map(|r| format!("{:.0}", speed_rpm(r.drive.speed)))
         .collect();
     if !n.is_empty() {
         println!(
@@ -873,7 +995,7 @@ pub(crate) fn write_reed_valve(
         ],
         &csv,
     )?;
-    let rpm: Vec<f64> = runs.iter().map(|r| r.drive.speed * 60.0).collect();
+    let rpm: Vec<f64> = runs.iter().map(|r| speed_rpm(r.drive.speed)).collect();
     let v = |f: &dyn Fn(&CrankRun) -> f64| runs.iter().map(f).collect::<Vec<f64>>();
     let fig = Figure::new(format!(
         "Reed valve response, {} crank-driven, {} (cf. Tian et al. Fig. 11)",
@@ -915,7 +1037,7 @@ pub(crate) fn write_reed_valve(
 /// Run `analyze speed-map` (Fig. 12).
 pub fn speed_map_cmd(a: SpeedMapArgs) -> Result<(), Failure> {
     let start = std::time::Instant::now();
-    let (s, runs) = crank_runs(&a.crank, true, ("5000 rpm", "100000 rpm"))?;
+    let (s, runs) = crank_runs(&a.crank, true, ("5000 rpm", "100000 rpm"), "speed map")?;
     let files = write_speed_map(&a.crank.out, "speed_map", &s, &runs)?;
     let (n_p, v_p) = peak(&runs, power_density);
     let (n_e, v_e) = peak(&runs, |r| last(r, |c| c.indicated_efficiency));
@@ -988,7 +1110,7 @@ pub(crate) fn write_speed_map(
         ],
         &csv,
     )?;
-    let rpm: Vec<f64> = runs.iter().map(|r| r.drive.speed * 60.0).collect();
+    let rpm: Vec<f64> = runs.iter().map(|r| speed_rpm(r.drive.speed)).collect();
     let v = |f: &dyn Fn(&CrankRun) -> f64| runs.iter().map(f).collect::<Vec<f64>>();
     let mut fig =
         Figure::new(format!(
@@ -1036,7 +1158,7 @@ pub(crate) fn figure_operating_range(
     stem: &str,
 ) -> Result<(Vec<PathBuf>, String), Failure> {
     let o = out.display().to_string();
-    let a: OperatingRangeArgs = parse_as("operating-range", &["--out", &o])?;
+    let a: OperatingRangeArgs = parse_as("operating-range", &["--quiet", "--out", &o])?;
     let (points, windows, method, _, _) = operating_range_points(&a)?;
     let files = write_operating_range(out, stem, &points, &windows, a.fuel, &method)?;
     let window = windows
@@ -1081,8 +1203,8 @@ pub(crate) fn figure_operating_range(
 /// Tian Fig. 11 for `freepiston figures`: the reed valve of the crank-driven, motored engine.
 pub(crate) fn figure_reed_valve(out: &Path, stem: &str) -> Result<(Vec<PathBuf>, String), Failure> {
     let o = out.display().to_string();
-    let c: CrankArgs = parse_as("reed-valve", &["--points", "16", "--out", &o])?;
-    let (s, runs) = crank_runs(&c, false, ("5000 rpm", "80000 rpm"))?;
+    let c: CrankArgs = parse_as("reed-valve", &["--points", "16", "--quiet", "--out", &o])?;
+    let (s, runs) = crank_runs(&c, false, ("5000 rpm", "80000 rpm"), "reed valve")?;
     let files = write_reed_valve(out, stem, &s, &runs, false)?;
     let (n_pk, v_pk) = peak(&runs, |r| {
         last(r, |c| c.delivery_ratio) * r.drive.speed * 60.0
@@ -1109,14 +1231,22 @@ pub(crate) fn figure_speed_map(out: &Path, stem: &str) -> Result<(Vec<PathBuf>, 
     let o = out.display().to_string();
     let c: CrankArgs = parse_as(
         "speed-map",
-        &["--points", "10", "--speed-max", "50000 rpm", "--out", &o],
+        &[
+            "--points",
+            "10",
+            "--speed-max",
+            "50000 rpm",
+            "--quiet",
+            "--out",
+            &o,
+        ],
     )?;
-    let (s, runs) = crank_runs(&c, true, ("5000 rpm", "50000 rpm"))?;
+    let (s, runs) = crank_runs(&c, true, ("5000 rpm", "50000 rpm"), "speed map")?;
     let files = write_speed_map(out, stem, &s, &runs)?;
     let (n_p, v_p) = peak(&runs, power_density);
     let at_peak = runs
         .iter()
-        .find(|r| r.drive.speed * 60.0 == n_p)
+        .find(|r| speed_rpm(r.drive.speed) == n_p)
         .map_or(f64::NAN, |r| last(r, |c| c.indicated_efficiency));
     let ignited: Vec<f64> = runs
         .iter()
@@ -1124,7 +1254,7 @@ pub(crate) fn figure_speed_map(out: &Path, stem: &str) -> Result<(Vec<PathBuf>, 
             r.last()
                 .is_some_and(|c| c.ignited && c.indicated_work > 0.0)
         })
-        .map(|r| r.drive.speed * 60.0)
+        .map(|r| speed_rpm(r.drive.speed))
         .collect();
     let section = format!(
         "`freepiston analyze speed-map --points 10 --speed-max 50000rpm`: the tian2009 network \

@@ -82,7 +82,22 @@ impl Failure {
     }
 }
 
+/// Restore the default action of SIGPIPE (terminate quietly). The Rust runtime ignores SIGPIPE,
+/// so a write to a closed pipe (`freepiston ... | head -1`) fails with EPIPE, and `println!`
+/// panics on that error ("failed printing to stdout: Broken pipe", exit 101). With the default
+/// action the process ends silently as soon as its reader has gone, like any Unix filter.
+#[cfg(unix)]
+fn default_sigpipe() {
+    // SAFETY: called first thing in `main`, before any other thread exists; `signal` with
+    // `SIG_DFL` installs no handler, so there is no handler code to be async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    default_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Presets => {

@@ -82,10 +82,22 @@ pub struct MotoredCycle {
     pub trapped_pressure: f64,
     /// Trapped geometric compression ratio `V(port closing)/V_c` [-].
     pub compression_ratio_geometric: f64,
-    /// Actual compression ratio: the volume ratio of the isentrope (of the gas model) that
-    /// rises from the trapped to the peak pressure [-].
+    /// Actual compression ratio [-]: the volume ratio of the isentrope (of the gas model) that
+    /// rises from the trapped to the peak pressure, carried on from the volume at the peak to
+    /// the clearance volume. Where the peak is not near TDC ([`Self::peak_near_tdc`] false) it
+    /// is the ratio of the isentrope from the trapped pressure to the pressure at TDC instead
+    /// (see [`PEAK_NEAR_TDC`]); below 1 if the cylinder holds less than it trapped by then.
     pub compression_ratio_actual: f64,
-    /// Mass leaked per cycle as a fraction of the trapped mass [-].
+    /// Crank angle of the peak pressure [deg] (negative: before TDC).
+    pub peak_crank_angle: f64,
+    /// Whether the peak lies within [`PEAK_NEAR_TDC`] of TDC, i.e. the peak is the end of the
+    /// compression and [`Self::compression_ratio_actual`] is read from it.
+    pub peak_near_tdc: bool,
+    /// Pressure at TDC [Pa] (linear in crank angle between the states either side of it; the
+    /// TDC event is a recorded state, so this is normally that state's pressure).
+    pub tdc_pressure: f64,
+    /// Mass leaked per cycle as a fraction of the trapped mass [-] (negative: the gap lets more
+    /// in, while the cylinder is below the ambient pressure, than it lets out).
     pub leaked_fraction: f64,
     /// Temperature of the charge when the port closes [K].
     pub trapped_temperature: f64,
@@ -95,6 +107,37 @@ pub struct MotoredCycle {
     pub leaked_fraction_before_tdc: f64,
     /// Relative energy balance residual of the run.
     pub energy_balance_residual: f64,
+}
+
+/// How far from TDC the pressure peak may lie for the actual compression ratio to be read from
+/// it [deg of crank angle].
+///
+/// The peak of a motored cycle lies before TDC: 1–2° with heat loss alone (the AP Hornet .09
+/// with its 5 µm gap, 2 000–40 000 rpm: 0–2.5°), further with leakage (the leaky 7 mm engine
+/// of docs/speed-analyses.md, a 7 µm dry gap, at 1 000 rpm: 24°). The ratio is then the
+/// isentrope up to the peak pressure carried on, by `V_peak/V_c`, to the clearance volume:
+/// a correction of a few per cent near TDC. When leakage empties the cylinder faster than the
+/// piston compresses it, the pressure peaks early (a 20 µm gap in the Hornet at 2 000 rpm: 33°;
+/// a 500 µm gap: 92°, barely above ambient) and `V_peak/V_c` reaches the whole geometric ratio,
+/// so the "ratio" it gives (6.65 of 10.90 for the 500 µm gap, which hardly compresses) means
+/// nothing. Beyond this angle the ratio is read from the pressure at TDC instead: what the
+/// charge is actually compressed to when the piston is at the end of its stroke.
+pub const PEAK_NEAR_TDC: f64 = 30.0;
+
+/// A crank angle [deg] within this of a dead centre (a multiple of 180°) is that dead centre:
+/// the dead centres are recorded as turning-point events, which the root finder places within
+/// ~1e-7° of them (an error in time, not in the engine), and the angle `(t − t0)/T·360 − 180`
+/// adds round-off. Integration steps lie degrees apart, so no other state is moved.
+const DEAD_CENTRE_SNAP: f64 = 1e-5;
+
+/// `theta` [deg], put on the dead centre it lies within [`DEAD_CENTRE_SNAP`] of.
+fn snap_to_dead_centre(theta: f64) -> f64 {
+    let dc = (theta / 180.0).round() * 180.0;
+    if (theta - dc).abs() < DEAD_CENTRE_SNAP {
+        dc
+    } else {
+        theta
+    }
 }
 
 /// Run a motored engine and return its last cycle.
@@ -218,6 +261,10 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
     // leakage accumulator at the last step before TDC (crank angle 0) and the first after it
     let mut before_tdc: Option<(f64, f64)> = None;
     let mut leak_tdc: Option<f64> = None;
+    // likewise the pressure
+    let mut p_before_tdc: Option<(f64, f64)> = None;
+    let mut p_tdc: Option<f64> = None;
+    let mut peak_angle = 0.0;
     for (i, y) in out.states.iter().enumerate() {
         let t = out.times[i];
         if t < t0 - 1e-12 {
@@ -226,13 +273,24 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
         net.eval(t, y, &out.modes[i], None)?;
         let ev = net.last_eval();
         let ch = &ev.chambers[0];
-        let theta = (t - t0) / period * 360.0 - 180.0;
+        let theta = snap_to_dead_centre((t - t0) / period * 360.0 - 180.0);
         c.crank_angle.push(theta);
         c.pressure.push(ch.pressure);
         c.volume.push(ch.volume);
         if ch.pressure > c.peak_pressure {
             c.peak_pressure = ch.pressure;
             v_peak = ch.volume;
+            peak_angle = theta;
+        }
+        if theta <= 0.0 {
+            p_before_tdc = Some((theta, ch.pressure));
+        } else if p_tdc.is_none() {
+            p_tdc = Some(match p_before_tdc {
+                Some((th0, p0)) if theta > th0 => {
+                    p0 + (ch.pressure - p0) * (0.0 - th0) / (theta - th0)
+                }
+                _ => ch.pressure,
+            });
         }
         // the port closes on the way up at x = port_edge (the first step past it is taken as
         // the trapped state, and the ratio is carried back to the edge geometrically; likewise
@@ -284,21 +342,31 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
                     c.peak_pressure = p;
                     let t = t0 + (th + 180.0) / 360.0 * period;
                     v_peak = v_c + area * motion.at(t).0;
+                    peak_angle = th;
                 }
             }
         }
     }
+    c.peak_crank_angle = peak_angle;
+    c.peak_near_tdc = peak_angle.abs() <= PEAK_NEAR_TDC;
+    // (a cycle always passes TDC; the peak is the fallback only if no state followed it)
+    c.tdc_pressure = p_tdc.unwrap_or(c.peak_pressure);
     if c.trapped_pressure > 0.0 {
-        c.compression_ratio_actual = crate::fpc::isentropic_volume_ratio(
-            net.chambers[0].medium.as_ref(),
-            &y_trap,
-            t_trap,
-            c.trapped_pressure,
-            c.peak_pressure,
-        ) * (v_c + area * port_edge)
-            / v_trap
-            * v_peak
-            / v_c;
+        let iso = |p: f64| {
+            crate::fpc::isentropic_volume_ratio(
+                net.chambers[0].medium.as_ref(),
+                &y_trap,
+                t_trap,
+                c.trapped_pressure,
+                p,
+            ) * (v_c + area * port_edge)
+                / v_trap
+        };
+        c.compression_ratio_actual = if c.peak_near_tdc {
+            iso(c.peak_pressure) * v_peak / v_c
+        } else {
+            iso(c.tdc_pressure)
+        };
         c.leaked_fraction = (leak1 - leak0) / trapped_mass;
         c.trapped_temperature = t_trap;
         if let Some(lt) = leak_tdc {

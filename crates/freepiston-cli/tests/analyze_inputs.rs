@@ -1,0 +1,409 @@
+//! `analyze` refuses inputs outside physics by name (exit 2), writes speeds asked for in rpm
+//! exactly, survives a closed stdout, reports a leakage so wide that the cylinder barely
+//! compresses for what it is, and shows per-speed progress. Every command here runs in well
+//! under a second (the motored and crank runs are few and short).
+
+mod common;
+
+use std::io::Read;
+use std::path::Path;
+use std::process::{Output, Stdio};
+
+use common::{bin, text, tmp};
+
+/// Run `freepiston analyze <args>`.
+fn analyze(args: &[&str]) -> Output {
+    bin().arg("analyze").args(args).output().unwrap()
+}
+
+/// Run `analyze <args> --out <fresh folder named tag>`; the folder is returned too.
+fn analyze_out(tag: &str, args: &[&str]) -> (Output, std::path::PathBuf) {
+    let dir = tmp(tag);
+    let o = bin()
+        .arg("analyze")
+        .args(args)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    (o, dir)
+}
+
+/// Exit 2 and a message with every one of `needles`.
+fn refused(o: &Output, needles: &[&str]) {
+    let t = text(o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    for n in needles {
+        assert!(t.contains(n), "no `{n}` in: {t}");
+    }
+    assert!(!t.contains("panicked"), "{t}");
+}
+
+/// A column of a CSV as the text written (so that `2000` and `2000.0000000000002` differ).
+fn column_text(path: &Path, name: &str) -> Vec<String> {
+    let csv = std::fs::read_to_string(path).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    lines
+        .map(|l| l.split(',').nth(k).unwrap_or("").to_string())
+        .collect()
+}
+
+const FPC: [&str; 5] = ["fpc", "--pe0", "3548kPa", "--ps", "653kPa"];
+
+/// A flame temperature below the ambient one made η_invest −444 % (exit 0); it is refused,
+/// naming both temperatures.
+#[test]
+fn fpc_refuses_a_flame_colder_than_the_ambient() {
+    let o = analyze(&[&FPC[..], &["--t-aft", "100K"]].concat());
+    refused(&o, &["--t-aft = 100K", "--t-amb = 298.15 K", "6000 K"]);
+    let o = analyze(&[&FPC[..], &["--t-aft", "298.15 K"]].concat());
+    refused(&o, &["--t-aft = 298.15 K", "must lie above --t-amb"]);
+}
+
+/// P_e0 = 1e300 Pa printed η_KE 107 % and a 230-digit expansion ratio; P_s likewise made a
+/// 90-digit η_invest. Both are bounded by the ideal gas's range (100 MPa).
+#[test]
+fn fpc_refuses_pressures_beyond_the_ideal_gas() {
+    let o = analyze(&["fpc", "--pe0", "1e300", "--ps", "653kPa"]);
+    refused(&o, &["--pe0 = 1e300", "at most 100 MPa", "ideal"]);
+    let o = analyze(&["fpc", "--pe0", "3548kPa", "--ps", "1e300"]);
+    refused(&o, &["--ps = 1e300", "at most 100 MPa"]);
+    let o = analyze(&["fpc", "--pe0", "50kPa", "--ps", "653kPa"]);
+    refused(&o, &["--pe0 = 50kPa", "above --patm = 101.3 kPa"]);
+}
+
+/// `--patm 0` and `--t-amb 0K` reached the gas model and exited 1 with its internal message
+/// about `p0`/`t0`; they are refused up front under their own names.
+#[test]
+fn fpc_refuses_zero_ambient_state_up_front() {
+    for (args, needle) in [
+        (["--patm", "0"], "--patm = 0: must be at least 1 kPa"),
+        (["--t-amb", "0K"], "--t-amb = 0K: must lie between 200 K"),
+        (["--t-amb", "5000K"], "--t-amb = 5000K"),
+    ] {
+        let o = analyze(&[&FPC[..], &args[..]].concat());
+        refused(&o, &[needle]);
+        // (the gas model's internal message was `gas model: ... parameter `p0` = 0 ...`)
+        assert!(!text(&o).contains("gas model:"), "{}", text(&o));
+    }
+}
+
+/// Within the bounds an efficiency above 100 % is still possible from inconsistent inputs (a
+/// 6000 K flame with γ_e = 1.01 gives η_KE 159 %): refused, never printed. The paper's case is
+/// unchanged.
+#[test]
+fn fpc_never_prints_an_efficiency_above_100_percent() {
+    let o = analyze(&[&FPC[..], &["--t-aft", "6000K", "--gamma-e", "1.01"]].concat());
+    refused(&o, &["eta_ke (Eq. 2) = ", "exceeds 100 %", "--gamma-e"]);
+    let o = analyze(&FPC);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("48.25 %"), "{}", text(&o));
+}
+
+/// `--lhv 0` printed `eta_total inf %`; an LHV too small for the energy stored gave more than
+/// 100 %. Both are refused naming the options.
+#[test]
+fn reservoir_refuses_a_heating_value_that_cannot_pay_for_the_energy() {
+    let base = [
+        "reservoir",
+        "--volume",
+        "186.6mL",
+        "--from",
+        "101.325kPa",
+        "--to",
+        "1MPa",
+        "--fuel-mass",
+        "1mg",
+    ];
+    let o = analyze(&[&base[..], &["--lhv", "0"]].concat());
+    refused(&o, &["--lhv = 0: must be greater than zero"]);
+    let o = analyze(&[&base[..], &["--lhv", "1 kJ/kg"]].concat());
+    refused(
+        &o,
+        &[
+            "--fuel-mass = 1mg with --lhv = 1 kJ/kg",
+            "cannot exceed 100 %",
+        ],
+    );
+    assert!(!text(&o).contains("inf"), "{}", text(&o));
+}
+
+/// `--land 0mm` was reported as `--land-length`, `--gap` as `--gap-tdc`: the messages name
+/// the flags, with the value in its unit.
+#[test]
+fn leakage_names_the_flags_it_has() {
+    for (args, needle, wrong) in [
+        (["--land", "0mm"], "--land = 0 m:", "--land-length"),
+        (["--gap", "2mm"], "--gap = 2 mm:", "--gap-tdc"),
+        (
+            ["--wall-temperature", "0K"],
+            "--wall-temperature = 0 K:",
+            "wall_temperature",
+        ),
+        (["--speed", "0rpm"], "--speed = 0rpm:", "--speed-min"),
+    ] {
+        let (o, _) = analyze_out("leak-flags", &[&["leakage"][..], &args[..]].concat());
+        refused(&o, &[needle]);
+        assert!(!text(&o).contains(wrong), "{}", text(&o));
+    }
+    let (o, _) = analyze_out(
+        "leak-flags",
+        &[
+            "leakage",
+            "--speed-min",
+            "2000rpm",
+            "--speed-max",
+            "1000rpm",
+        ],
+    );
+    refused(
+        &o,
+        &["--speed-max = 1000rpm: must be above --speed-min (2000rpm)"],
+    );
+}
+
+/// One message per condition, each naming its option and the value given (it was one message
+/// for power and both speeds, and one for the aspect ratio and the efficiency).
+#[test]
+fn performance_map_names_each_bad_option() {
+    for (args, needle) in [
+        (
+            vec!["--speed-min", "1000Hz", "--speed-max", "50Hz"],
+            "--speed-max = 50Hz: must be above --speed-min (1000Hz)",
+        ),
+        (vec!["--speed-min", "0Hz"], "--speed-min = 0Hz: must be"),
+        (
+            vec!["--power", "0W"],
+            "--power = 0W: must be greater than zero",
+        ),
+        (
+            vec!["--power", "1e300W"],
+            "--power = 1e300W: must be at most",
+        ),
+        (
+            vec!["--aspect-ratio", "0"],
+            "--aspect-ratio = 0: must be greater than zero",
+        ),
+        (
+            vec!["--eta-indicated", "1.5"],
+            "--eta-indicated = 1.5: must lie in (0, 1]",
+        ),
+        (vec!["--eta-indicated", "0%"], "--eta-indicated = 0%"),
+        (
+            vec!["--compression-ratios", "6,inf"],
+            "--compression-ratios = 6,inf",
+        ),
+    ] {
+        let (o, _) = analyze_out("pm-bad", &[&["performance-map"][..], &args[..]].concat());
+        refused(&o, &[needle]);
+        // the message is about that option alone
+        let others = ["--aspect-ratio", "--eta-indicated", "--power"];
+        let own = needle.split(' ').next().unwrap();
+        for other in others.iter().filter(|o| **o != own) {
+            assert!(!text(&o).contains(other), "{args:?}: {}", text(&o));
+        }
+    }
+}
+
+/// `--eta-indicated 24.4%` was refused although other fractions take `%`; it is the default
+/// 0.244 and gives the same 6.95 mm bore.
+#[test]
+fn performance_map_takes_eta_indicated_in_percent() {
+    let (o, _) = analyze_out(
+        "pm-percent",
+        &["performance-map", "--eta-indicated", "24.4%"],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("6.95 mm"), "{}", text(&o));
+}
+
+/// Speeds asked for in rpm are written exactly (they were 43000.00000000001 and
+/// 2000.0000000000002: the grids are in Hz, and n/60·60 is n to an ulp or two), and the
+/// dead centres of a trace are −180, 0 and 180 (they were −180.00000001764457).
+#[test]
+fn speeds_asked_for_in_rpm_are_written_exactly() {
+    let (o, dir) = analyze_out(
+        "pm-rpm",
+        &[
+            "performance-map",
+            "--speed-min",
+            "1000rpm",
+            "--speed-max",
+            "43000rpm",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let rpm = column_text(&dir.join("performance_map.csv"), "speed [rpm]");
+    assert_eq!(
+        (rpm[0].as_str(), rpm[rpm.len() - 1].as_str()),
+        ("1000", "43000")
+    );
+
+    // the default sweep of 2000 to 40000 rpm, and the trace's dead centres
+    let (o, dir) = analyze_out("leak-rpm", &["leakage"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let rpm = column_text(&dir.join("leakage_speed.csv"), "speed [rpm]");
+    assert_eq!(
+        (rpm[0].as_str(), rpm[rpm.len() - 1].as_str()),
+        ("2000", "40000")
+    );
+    let angle = column_text(&dir.join("leakage_trace.csv"), "crank_angle [deg]");
+    assert_eq!(angle[0], "-180");
+    assert_eq!(angle[angle.len() - 1], "180");
+    assert!(angle.iter().any(|a| a == "0"), "no TDC at 0 deg");
+
+    // evenly spaced speeds with a whole step are whole rpm in every speed study
+    let range = [
+        "--speed-min",
+        "5000",
+        "--speed-max",
+        "43000",
+        "--points",
+        "3",
+    ];
+    let (o, dir) = analyze_out(
+        "or-rpm",
+        &[&["operating-range", "--quiet"][..], &range[..]].concat(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        column_text(&dir.join("operating_range.csv"), "speed [rpm]"),
+        ["5000", "24000", "43000"]
+    );
+    let (o, dir) = analyze_out(
+        "rv-rpm",
+        &[
+            &["reed-valve", "--quiet", "--max-cycles", "3"][..],
+            &range[..],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        column_text(&dir.join("reed_valve.csv"), "speed [rpm]"),
+        ["5000", "24000", "43000"]
+    );
+}
+
+/// A reader that goes away (`| head -1`) made `println!` panic ("failed printing to stdout:
+/// Broken pipe", exit 101) when the program wrote after it had gone. The read end is closed
+/// before the program writes (at once, or after the first line as `head -1` does); it must end
+/// without a panic: by SIGPIPE, or with success if it wrote everything before the close.
+#[cfg(unix)]
+#[test]
+fn a_closed_stdout_ends_the_program_quietly() {
+    for args in [&FPC[..], &["sweep", "--help"][..]] {
+        for read_first_line in [false, true, false, true] {
+            let mut child = bin()
+                .args(if args[0] == "fpc" {
+                    [&["analyze"][..], args].concat()
+                } else {
+                    args.to_vec()
+                })
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap();
+            let mut out = child.stdout.take().unwrap();
+            if read_first_line {
+                let mut byte = [0u8; 1];
+                while out.read(&mut byte).unwrap_or(0) == 1 && byte[0] != b'\n' {}
+            }
+            drop(out);
+            let o = child.wait_with_output().unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(!err.contains("panicked"), "{args:?}: {err}");
+            assert_ne!(o.status.code(), Some(101), "{args:?}: {err}");
+        }
+    }
+}
+
+/// A 500 µm gap hardly compresses the cylinder (peak ≈ ambient, 92° before TDC): the actual
+/// ratio was 6.65 of 10.90 (the isentrope to the peak scaled by V_peak/V_c) and the net inflow
+/// read "−9.11 % of the charge leaks". Now the ratio is the one at TDC (1.00), with a warning,
+/// and the inflow is called one. The normal 5 µm gap keeps its numbers and has no warning.
+#[test]
+fn a_gap_too_wide_to_compress_is_reported_as_such() {
+    let (o, dir) = analyze_out("leak-wide", &["leakage", "--gap", "500um"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        out.contains("actual compression ratio 1.00 (from the pressure at TDC"),
+        "{out}"
+    );
+    assert!(out.contains("net 9.11 % of the charge flows in"), "{out}");
+    assert!(!out.contains("-9.11"), "{out}");
+    assert!(
+        err.contains("warning: at 4900 rpm the pressure peaks") && err.contains("before TDC"),
+        "{err}"
+    );
+    let actual: Vec<f64> = column_text(
+        &dir.join("leakage_speed.csv"),
+        "compression_ratio_actual [-]",
+    )
+    .iter()
+    .map(|v| v.parse().unwrap())
+    .collect();
+    assert!(actual.iter().all(|r| (r - 1.0).abs() < 0.01), "{actual:?}");
+
+    let (o, _) = analyze_out("leak-normal", &["leakage"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("actual compression ratio 9.54 of 10.90")
+            && text(&o).contains("9.11 % of the charge leaks per cycle"),
+        "{}",
+        text(&o)
+    );
+    assert!(!text(&o).contains("warning"), "{}", text(&o));
+}
+
+/// The speed studies print a line per finished speed on stderr (`--quiet` leaves them out);
+/// what they write is the same either way.
+#[test]
+fn speed_studies_show_progress_per_speed() {
+    let range = [
+        "--speed-min",
+        "10000",
+        "--speed-max",
+        "30000",
+        "--points",
+        "3",
+    ];
+    let (o, dir) = analyze_out(
+        "or-progress",
+        &[&["operating-range"][..], &range[..]].concat(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    for k in 1..=3 {
+        assert!(
+            err.contains(&format!("operating range: {k}/3 speeds done")),
+            "{err}"
+        );
+    }
+    let (q, quiet_dir) = analyze_out(
+        "or-progress-quiet",
+        &[&["operating-range", "--quiet"][..], &range[..]].concat(),
+    );
+    assert!(q.status.success() && q.stderr.is_empty(), "{}", text(&q));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("operating_range.csv")).unwrap(),
+        std::fs::read_to_string(quiet_dir.join("operating_range.csv")).unwrap()
+    );
+    let (o, _) = analyze_out(
+        "rv-progress",
+        &[&["reed-valve", "--max-cycles", "3"][..], &range[..]].concat(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("reed valve: 3/3 speeds done"),
+        "{}",
+        text(&o)
+    );
+}
