@@ -293,9 +293,12 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
             .with_series(Series::points("", f.clone(), dens)),
     )
     .with_panel(
+        // (from zero: the efficiencies on their true scale, and room below the overall one
+        // for the legend, which would cover a point in every corner otherwise)
         Panel::new("", "speed [rpm]", "efficiency [%]")
             .with_series(Series::points("indicated", f.clone(), eta_i))
-            .with_series(Series::points("overall (Tian)", f, eta_o)),
+            .with_series(Series::points("overall (Tian)", f, eta_o))
+            .with_hline(0.0, ""),
     );
     let mut files = write_figure(&fig, &cx.out.join(id)).map_err(run_err)?;
     let csv = cx.out.join(format!("{id}.csv"));
