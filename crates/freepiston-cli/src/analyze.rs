@@ -595,6 +595,13 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
                 format!("{} must be a finite number greater than 1", part.trim()),
             ));
         }
+        if rs.contains(&r) {
+            return Err(bad(
+                "compression-ratios",
+                &a.compression_ratios,
+                format!("{} is given twice", part.trim()),
+            ));
+        }
         rs.push(r);
     }
     // log-spaced in Hz, the unit of the figure, with the ends exactly as given; the rpm column
@@ -651,14 +658,32 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
         &a.out.join("performance_map"),
     )
     .map_err(Failure::run)?;
-    let mut base = PerformanceInputs::tian_design_point(10.0);
-    base.aspect_ratio = a.aspect_ratio;
-    base.eta_indicated = eta_indicated;
-    println!(
-        "bore for {} at 333.3 Hz (20 000 rpm), r = 10: {:.2} mm (paper: about 7 mm)",
-        format_si(power, Dimension::POWER),
-        bore_for_power(power, 1e6 / 3000.0, 10.0, &base) * 1e3
-    );
+    // the map's own headline: each ratio's bore at both ends of the speed range
+    for &r in &rs {
+        let mut base = PerformanceInputs::tian_design_point(r);
+        base.aspect_ratio = a.aspect_ratio;
+        base.eta_indicated = eta_indicated;
+        println!(
+            "bore for {}, r = {r}: {:.2} mm at {} to {:.2} mm at {}",
+            format_si(power, Dimension::POWER),
+            bore_for_power(power, f_lo, r, &base) * 1e3,
+            format_si(f_lo, Dimension::FREQUENCY),
+            bore_for_power(power, f_hi, r, &base) * 1e3,
+            format_si(f_hi, Dimension::FREQUENCY),
+        );
+    }
+    // the paper's check (Fig. 3: about 7 mm for 30 W at 20 000 rpm and r = 10), where the map
+    // holds that point
+    let f_paper = 1e6 / 3000.0;
+    if (power - 30.0).abs() < 1e-9 && rs.contains(&10.0) && (f_lo..=f_hi).contains(&f_paper) {
+        let mut base = PerformanceInputs::tian_design_point(10.0);
+        base.aspect_ratio = a.aspect_ratio;
+        base.eta_indicated = eta_indicated;
+        println!(
+            "bore for 30 W at 333.3 Hz (20 000 rpm), r = 10: {:.2} mm (paper: about 7 mm)",
+            bore_for_power(power, f_paper, 10.0, &base) * 1e3
+        );
+    }
     println!(
         "wrote {}/performance_map.csv, .png and .svg",
         a.out.display()

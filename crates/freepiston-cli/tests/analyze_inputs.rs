@@ -407,3 +407,40 @@ fn speed_studies_show_progress_per_speed() {
         text(&o)
     );
 }
+
+/// The performance map's headline follows its inputs: each ratio's bore at both ends of the
+/// speed range asked for; the paper's check (about 7 mm for 30 W at 20 000 rpm and r = 10)
+/// only where the map holds that point. A ratio given twice is refused.
+#[test]
+fn performance_map_headline_follows_its_inputs() {
+    let (o, _) = analyze_out(
+        "pm-headline",
+        &[
+            "performance-map",
+            "--compression-ratios",
+            "6,8",
+            "--speed-min",
+            "400Hz",
+            "--speed-max",
+            "1000Hz",
+            "--power",
+            "50W",
+        ],
+    );
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("bore for 50 W, r = 6:"), "{t}");
+    assert!(t.contains("at 400 Hz to") && t.contains("at 1 kHz"), "{t}");
+    assert!(!t.contains("paper"), "{t}");
+    let (o, _) = analyze_out("pm-default", &["performance-map"]);
+    let t = text(&o);
+    assert!(
+        t.contains("bore for 30 W at 333.3 Hz (20 000 rpm), r = 10: 6.95 mm (paper: about 7 mm)"),
+        "{t}"
+    );
+    let (o, _) = analyze_out(
+        "pm-twice",
+        &["performance-map", "--compression-ratios", "10,10"],
+    );
+    refused(&o, &["--compression-ratios", "10 is given twice"]);
+}
