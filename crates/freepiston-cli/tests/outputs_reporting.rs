@@ -2,7 +2,7 @@
 //! null, "–" on the console), the run's totals for repeated shots, `design hcci`'s limits
 //! checked before anything is written, and `--out`'s help.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 mod common;
 use common::{bin, preset_text, text, tmp};
@@ -67,14 +67,15 @@ fn the_unfinished_last_cycle_has_empty_frequency_and_power_cells() {
     }
 }
 
-/// A run whose only cycle has no frequency (a 50 g piston stalls after it): the summary's
-/// powers are null and the console prints "–", never "0.0 W" from an unknown frequency.
-#[test]
-fn powers_without_a_frequency_are_unknown_not_zero() {
-    let dir = tmp("missing-freq");
-    let file = dir.join("heavy.toml");
+/// `simulate` the tian2009 preset with `from` replaced by `to` into a fresh folder (`tag`),
+/// which must succeed: the folder (the run is in its `out/`), the console text and the summary.
+fn simulate_edited(tag: &str, from: &str, to: &str) -> (PathBuf, String, serde_json::Value) {
+    let dir = tmp(tag);
+    let file = dir.join("edited.toml");
     let base = preset_text("tian2009");
-    std::fs::write(&file, base.replacen("mass = \"5 g\"", "mass = \"50 g\"", 1)).unwrap();
+    let edited = base.replacen(from, to, 1);
+    assert_ne!(edited, base, "no `{from}` in the preset");
+    std::fs::write(&file, edited).unwrap();
     let o = bin()
         .arg("simulate")
         .arg(&file)
@@ -84,9 +85,16 @@ fn powers_without_a_frequency_are_unknown_not_zero() {
         .unwrap();
     let t = text(&o);
     assert!(o.status.success(), "{t}");
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
-            .unwrap();
+    let s = serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
+        .unwrap();
+    (dir, t, s)
+}
+
+/// A run whose only cycle has no frequency (a 50 g piston stalls after it): the summary's
+/// powers are null and the console prints "–", never "0.0 W" from an unknown frequency.
+#[test]
+fn powers_without_a_frequency_are_unknown_not_zero() {
+    let (dir, t, s) = simulate_edited("missing-freq", "mass = \"5 g\"", "mass = \"50 g\"");
     assert!(s["frequency_hz"].is_null(), "{s}");
     assert!(s["indicated_power"].is_null(), "{s}");
     assert!(s["air_power"]["tian"].is_null() && s["air_power"]["riofrio_eq5"].is_null());
@@ -104,24 +112,11 @@ fn powers_without_a_frequency_are_unknown_not_zero() {
 /// the console says so instead of printing a "worst cycle 0.0e0".
 #[test]
 fn an_engine_without_a_complete_cycle_reports_no_cycle_figures() {
-    let dir = tmp("no-cycle");
-    let file = dir.join("lean.toml");
-    let base = preset_text("tian2009");
-    let lean = base.replacen("equivalence_ratio = 0.75", "equivalence_ratio = 0.2", 1);
-    assert_ne!(lean, base);
-    std::fs::write(&file, lean).unwrap();
-    let o = bin()
-        .arg("simulate")
-        .arg(&file)
-        .arg("--out")
-        .arg(dir.join("out"))
-        .output()
-        .unwrap();
-    let t = text(&o);
-    assert!(o.status.success(), "{t}");
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
-            .unwrap();
+    let (_, t, s) = simulate_edited(
+        "no-cycle",
+        "equivalence_ratio = 0.75",
+        "equivalence_ratio = 0.2",
+    );
     assert_eq!(s["cycles"], 0, "{s}");
     for k in [
         "frequency_hz",
