@@ -563,6 +563,39 @@ fn a_sweep_does_not_overwrite_files_it_did_not_make() {
     assert!(!out.join("sweep.json").exists());
 }
 
+/// A resumed sweep that plots other metrics leaves none of the earlier plots beside its tables.
+#[test]
+fn resuming_with_other_plots_removes_the_earlier_ones() {
+    let d = TempDir::new("replot");
+    let out = d.join("sw");
+    let args = |plot: &'static str| {
+        vec![
+            "sweep",
+            "--preset",
+            "riofrio-barth",
+            "--vary",
+            "piston.mass=200g..300g:2",
+            "--vary",
+            "reservoir.pressure=500kPa..700kPa:2",
+            "--plot",
+            plot,
+            "--quiet",
+        ]
+    };
+    let mut first = args("eta_sys");
+    first.extend(["--out", s(&out)]);
+    let o = run(&first);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(out.join("map_eta_sys.png").exists());
+    let mut again = args("eta_ke");
+    again.extend(["--out", s(&out), "--resume"]);
+    let o = run(&again);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(out.join("map_eta_ke.png").exists() && out.join("map_eta_ke.svg").exists());
+    assert!(!out.join("map_eta_sys.png").exists() && !out.join("map_eta_sys.svg").exists());
+    assert!(out.join("lines.png").exists() && out.join("results.csv").exists());
+}
+
 #[test]
 fn bad_arguments_name_the_problem() {
     let d = TempDir::new("bad");

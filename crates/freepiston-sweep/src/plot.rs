@@ -221,6 +221,27 @@ fn gaps_note(values: &[f64]) -> String {
     }
 }
 
+/// Remove the plots an earlier run of the sweep in `dir` wrote (`lines`, `map_*`, `scatter_*`,
+/// PNG and SVG), so that a resumed sweep plotting other metrics leaves no stale ones beside its
+/// new tables. `dir` is the sweep's own folder (the run refuses any other), so these names are
+/// its files.
+fn remove_earlier_plots(dir: &Path) -> Result<(), SweepError> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let plot = name.ends_with(".png") || name.ends_with(".svg");
+        let ours =
+            name.starts_with("lines.") || name.starts_with("map_") || name.starts_with("scatter_");
+        if plot && ours {
+            let path = entry.path();
+            std::fs::remove_file(&path).map_err(|e| SweepError::io(path.as_path(), e))?;
+        }
+    }
+    Ok(())
+}
+
 /// Writes the plots of a sweep into `dir`; returns the files written. Metrics that no case
 /// has are skipped.
 pub fn write_sweep_plots(
@@ -232,6 +253,7 @@ pub fn write_sweep_plots(
     metrics: &[String],
 ) -> Result<Vec<PathBuf>, SweepError> {
     let mut files = Vec::new();
+    remove_earlier_plots(dir)?;
     let mut results: Vec<CaseResult> = results.to_vec();
     results.sort_by_key(|r| r.case);
     let io = |e: freepiston_report::ReportError| SweepError::io(dir, e);
