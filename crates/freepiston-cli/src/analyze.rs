@@ -643,7 +643,7 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
             bores.iter().map(|b| b * 1e3).collect(),
         ));
     }
-    std::fs::create_dir_all(&a.out).map_err(Failure::run)?;
+    crate::out_folder(&a.out)?;
     table
         .write_csv(&a.out.join("performance_map.csv"))
         .map_err(Failure::run)?;
@@ -740,7 +740,7 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
         gap_bdc,
         ..base.clone()
     };
-    std::fs::create_dir_all(&a.out).map_err(Failure::run)?;
+    crate::out_folder(&a.out)?;
     // Fig. 4: one trace with the leakage model and one sealed
     let with = motored_cycle(&engine(speed, gap, gap_bdc)).map_err(option_of)?;
     let sealed = motored_cycle(&engine(speed, 0.0, 0.0)).map_err(option_of)?;

@@ -390,8 +390,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         text = set(&text, "piston.mass", m0)?;
     }
     let scaled = hcci_of(&text, "the scaled base design")?;
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| Failure::run(format!("cannot create {}: {e}", a.out.display())))?;
+    crate::out_folder(&a.out)?;
     let base_path = a.out.join("base.toml");
     let header = format!(
         "# The start of `freepiston design hcci`: {source} scaled to a {:.2} mm bore, {:.0} Hz, \

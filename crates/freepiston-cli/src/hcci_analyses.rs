@@ -663,7 +663,7 @@ pub(crate) fn write_operating_range(
     for (name, v) in cols {
         t.push(name, v).map_err(Failure::run)?;
     }
-    std::fs::create_dir_all(out).map_err(Failure::run)?;
+    crate::out_folder(out)?;
     let csv = out.join(format!("{stem}.csv"));
     t.write_csv(&csv).map_err(Failure::run)?;
     let viable: Vec<f64> = points
@@ -978,7 +978,7 @@ pub(crate) fn write_reed_valve(
     runs: &[CrankRun],
     fired: bool,
 ) -> Result<Vec<PathBuf>, Failure> {
-    std::fs::create_dir_all(out).map_err(Failure::run)?;
+    crate::out_folder(out)?;
     let dr = |r: &CrankRun| last(r, |c| c.delivery_ratio);
     let csv = out.join(format!("{stem}.csv"));
     crank_table(
@@ -1079,7 +1079,7 @@ pub(crate) fn write_speed_map(
     s: &HcciScenario,
     runs: &[CrankRun],
 ) -> Result<Vec<PathBuf>, Failure> {
-    std::fs::create_dir_all(out).map_err(Failure::run)?;
+    crate::out_folder(out)?;
     let csv = out.join(format!("{stem}.csv"));
     crank_table(
         runs,

@@ -360,8 +360,7 @@ fn cycle(c: &CycleArgs, default_out: &str) -> Result<Cycle, Failure> {
 }
 
 fn write_outputs(dir: &Path) -> Result<(), Failure> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| Failure::run(format!("cannot create {}: {e}", dir.display())))
+    crate::out_folder(dir)
 }
 
 fn ratio_or_nan(n: &NeededRatio) -> f64 {

@@ -82,6 +82,19 @@ impl Failure {
     }
 }
 
+/// Create the output folder `dir` (an `--out`) if it is missing. A path that exists and is not
+/// a folder is bad input (exit 2), named; a folder that cannot be created is an I/O error.
+pub fn out_folder(dir: &std::path::Path) -> Result<(), Failure> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Failure::input(format!(
+            "--out {}: is a file, not a folder (give a folder; it is created if missing)",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Failure::run(format!("cannot create {}: {e}", dir.display())))
+}
+
 /// Restore the default action of SIGPIPE (terminate quietly). The Rust runtime ignores SIGPIPE,
 /// so a write to a closed pipe (`freepiston ... | head -1`) fails with EPIPE, and `println!`
 /// panics on that error ("failed printing to stdout: Broken pipe", exit 101). With the default

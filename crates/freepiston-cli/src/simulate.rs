@@ -161,8 +161,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let scenario =
         Scenario::from_toml(&text).map_err(|e| Failure::input(format!("{source}: {e}")))?;
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("out"));
-    std::fs::create_dir_all(&out)
-        .map_err(|e| Failure::run(format!("cannot create {}: {e}", out.display())))?;
+    crate::out_folder(&out)?;
     match scenario {
         Scenario::Fpc(mut s) => {
             if let Some(n) = a.shots {

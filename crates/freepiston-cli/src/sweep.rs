@@ -234,6 +234,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
             Progress::Auto
         },
     };
+    crate::out_folder(&a.out)?;
     let out = sweep.run(&a.out, &opts).map_err(fail)?;
     let mut files = out.files.clone();
     if !a.no_plots {
@@ -446,8 +447,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     } else {
         Sense::Minimize
     };
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| Failure::run(format!("cannot create {}: {e}", a.out.display())))?;
+    crate::out_folder(&a.out)?;
     if !a.quiet {
         println!(
             "optimize {} of {}: {} {} over {}{}",

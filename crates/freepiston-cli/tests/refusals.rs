@@ -1,7 +1,7 @@
 //! Refusals and warnings seen from the command line: `optimize --constraint` checks the bound's
 //! unit against the metric, `simulate` refuses a burned start below atmospheric, and
 //! `analyze reservoir` does not call an emptying reservoir "energy stored" and refuses
-//! pressures below the atmosphere.
+//! pressures below the atmosphere; an `--out` that is a file is refused by every command.
 
 mod common;
 use common::{bin, text, tmp};
@@ -119,4 +119,50 @@ fn an_emptying_reservoir_is_energy_released_and_has_no_efficiency() {
         t.contains("--from = 30 kPa") && t.contains("at least the atmospheric pressure"),
         "{t}"
     );
+}
+
+/// An `--out` that is an existing file is bad input (exit 2) for every command that writes a
+/// folder, named as such, and the file is left as it was.
+#[test]
+fn an_out_that_is_a_file_is_refused_by_every_command() {
+    let d = tmp("out-is-file");
+    let file = d.join("a-file");
+    std::fs::write(&file, "mine").unwrap();
+    let f = file.to_str().unwrap();
+    let commands: &[&[&str]] = &[
+        &["simulate", "--preset", "riofrio-barth", "--out", f],
+        &[
+            "sweep",
+            "--preset",
+            "riofrio-barth",
+            "--vary",
+            "piston.mass=200g..300g:2",
+            "--out",
+            f,
+        ],
+        &[
+            "optimize",
+            "--preset",
+            "riofrio-barth",
+            "--objective",
+            "eta_sys",
+            "--maximize",
+            "--vary",
+            "piston.mass=200g..300g",
+            "--out",
+            f,
+        ],
+        &["design", "hcci", "--out", f],
+        &["figures", "--only", "tian-fig3", "--out", f],
+        &["analyze", "performance-map", "--out", f],
+        &["analyze", "leakage", "--out", f],
+        &["analyze", "operating-range", "--points", "2", "--out", f],
+    ];
+    for args in commands {
+        let o = bin().args(*args).output().unwrap();
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {t}");
+        assert!(t.contains("is a file, not a folder"), "{args:?}: {t}");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
 }

@@ -909,8 +909,7 @@ pub fn run(a: FiguresArgs) -> Result<(), Failure> {
         }
     }
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("figures"));
-    std::fs::create_dir_all(&out)
-        .map_err(|e| Failure::run(format!("cannot create {}: {e}", out.display())))?;
+    crate::out_folder(&out)?;
     let cx = Context {
         out: &out,
         threads: a.threads,
