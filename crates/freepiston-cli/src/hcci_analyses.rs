@@ -246,7 +246,8 @@ pub struct OperatingRangeArgs {
     /// Radial clearance at TDC [default: the scenario's leakage gap; tian2009: 3 µm].
     #[arg(long)]
     gap: Option<String>,
-    /// Radial clearance at BDC (taper) [default: the scenario's; tian2009: 4 µm].
+    /// Radial clearance at BDC (taper) [default: --gap when that is given (a uniform gap), else
+    /// the scenario's; tian2009: 4 µm].
     #[arg(long)]
     gap_bdc: Option<String>,
     /// Sealing length of the land [default: the scenario's; tian2009: 4 mm].
