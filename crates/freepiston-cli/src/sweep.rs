@@ -274,6 +274,12 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
                 out.dropped_lines
             );
         }
+        if out.foreign_lines > 0 {
+            println!(
+                "  ({} journal line(s) are not cases of this sweep (a case number it does not have, or other inputs): left out of the tables, and the sweep's own cases run)",
+                out.foreign_lines
+            );
+        }
         print_best(&sweep, &out.results);
         if let Some(r) = out.results.iter().find(|r| r.status == Status::Failed) {
             println!(
@@ -387,7 +393,8 @@ fn write_history(
             row.push(t.result.status.as_str().into());
             row.push(t.result.error.clone().unwrap_or_default());
             row.push(t.objective.map(|x| format!("{x:?}")).unwrap_or_default());
-            row.push(format!("{:?}", t.violation));
+            // empty when a constraint's metric is unknown (a failed or unmeasured case)
+            row.push(t.violation.map(|x| format!("{x:?}")).unwrap_or_default());
             row.push(t.feasible.to_string());
             row.push(format!("{:?}", t.merit));
             row.extend(keys.iter().map(|k| {

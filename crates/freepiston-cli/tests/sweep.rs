@@ -207,6 +207,28 @@ fn resume_computes_only_the_missing_cases() {
         "{}",
         text(&o)
     );
+    assert!(
+        !text(&o).contains("not cases of this sweep"),
+        "{}",
+        text(&o)
+    );
+    // a readable line for a case this sweep does not have is said, not silently dropped
+    let case0 = after
+        .iter()
+        .find(|l| l.starts_with("{\"case\":0,"))
+        .unwrap();
+    let mut j = std::fs::read_to_string(out.join("journal.jsonl")).unwrap();
+    j.push_str(&case0.replacen("{\"case\":0,", "{\"case\":9,", 1));
+    j.push('\n');
+    std::fs::write(out.join("journal.jsonl"), j).unwrap();
+    let o = run(&resumed);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("1 journal line(s) are not cases of this sweep"),
+        "{t}"
+    );
+    assert_eq!(csv(&out.join("results.csv")).len(), 7);
 }
 
 #[test]

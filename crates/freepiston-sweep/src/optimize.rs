@@ -14,8 +14,9 @@
 //! centre of the box (or 1), and `v_i` the relative violation of constraint `i`
 //! (`(bound − value)/|bound|` for `KEY>=bound` when it is positive). An L1 penalty is exact:
 //! for a large enough weight its minimum is the constrained optimum, on the constraint's
-//! boundary when it is active. A case that fails (or lacks the objective) gets a merit far
-//! above every successful one, growing with the distance from the centre, so the search
+//! boundary when it is active. A case that fails (or lacks the objective or a constraint's
+//! metric) gets a merit far above every successful one, growing with the distance from the
+//! centre, so the search
 //! retreats from it. The search stops when the standard deviation of the merits over the
 //! simplex falls below `tolerance · F`, or after `max_evals` distinct simulations
 //! (evaluations are cached, so a revisited point costs nothing). The optimum reported is the
@@ -216,8 +217,9 @@ pub struct Trial {
     pub result: CaseResult,
     /// The objective's value, if the case has it.
     pub objective: Option<f64>,
-    /// Sum of the relative constraint violations.
-    pub violation: f64,
+    /// Sum of the relative constraint violations; `None` when a constraint's metric is
+    /// unknown (the case failed, or did not measure it), so that the sum cannot be formed.
+    pub violation: Option<f64>,
     /// Successful, has the objective and satisfies every constraint.
     pub feasible: bool,
     /// The merit Nelder–Mead saw (without the box penalty).
@@ -316,9 +318,9 @@ impl<F: FnMut(&Case) -> CaseResult> Search<'_, F> {
     /// The merit of a trial with the current scale.
     fn merit_of(&self, t: &Trial, u: &[f64]) -> f64 {
         let scale = self.scale();
-        match t.objective {
-            Some(f) if t.result.status == Status::Ok => {
-                self.sign() * f + scale * CONSTRAINT_WEIGHT * t.violation
+        match (t.objective, t.violation) {
+            (Some(f), Some(v)) if t.result.status == Status::Ok => {
+                self.sign() * f + scale * CONSTRAINT_WEIGHT * v
             }
             _ => {
                 let dist: f64 = u.iter().map(|x| (x - 0.5).powi(2)).sum::<f64>().sqrt();
@@ -345,17 +347,19 @@ impl<F: FnMut(&Case) -> CaseResult> Search<'_, F> {
             }
         }
         let objective = result.metric(self.objective);
-        let violation: f64 = self
+        // a constraint whose metric is unknown can be neither met nor measured against: the
+        // trial is then treated like a failed one (its merit is the failed one's)
+        let violation: Option<f64> = self
             .constraints
             .iter()
-            .map(|c| result.metric(&c.key).map_or(1.0, |v| c.violation(v)))
-            .sum::<f64>()
-            + 0.0; // an empty sum is -0.0
+            .map(|c| result.metric(&c.key).map(|v| c.violation(v)))
+            .sum::<Option<f64>>()
+            .map(|v| v + 0.0); // an empty sum is -0.0
         let mut t = Trial {
             eval,
             objective,
             violation,
-            feasible: ok && objective.is_some() && violation == 0.0,
+            feasible: ok && objective.is_some() && violation == Some(0.0),
             merit: 0.0,
             result,
         };
@@ -702,6 +706,47 @@ mod tests {
             .iter()
             .filter(|t| t.result.inputs[0] > 0.8)
             .all(|t| !t.feasible && t.objective.is_none()));
+    }
+
+    /// A failed case has no constraint values, so no violation: it is `None`, not a number
+    /// made of a penalty per constraint (the history's CSV leaves the cell empty).
+    #[test]
+    fn a_failed_case_has_no_violation() {
+        let vars = vec![parse_vary("a.x=0..1", false).unwrap()];
+        let mut f = smooth(|v| -v[0]);
+        let constraints = [
+            parse_constraint("sum<=0.9").unwrap(),
+            parse_constraint("f<=0").unwrap(),
+        ];
+        let r = optimize(
+            &vars,
+            "f",
+            Sense::Minimize,
+            &constraints,
+            &Settings::default(),
+            |c: &Case| {
+                let mut r = f(c);
+                if c.values[0] > 0.8 {
+                    r.status = Status::Failed;
+                    r.error = Some("too far".into());
+                    r.metrics.clear();
+                }
+                r
+            },
+        )
+        .unwrap();
+        let failed: Vec<&Trial> = r
+            .history
+            .iter()
+            .filter(|t| t.result.status == Status::Failed)
+            .collect();
+        assert!(!failed.is_empty());
+        assert!(failed.iter().all(|t| t.violation.is_none() && !t.feasible));
+        // a successful case inside both constraints has a violation of exactly zero
+        let best = r.optimum().unwrap();
+        assert_eq!(best.violation, Some(0.0), "{best:?}");
+        let x = best.result.inputs[0];
+        assert!(x > 0.75 && x <= 0.8, "{x}");
     }
 
     #[test]

@@ -244,6 +244,10 @@ pub struct SweepOutcome {
     pub already_done: usize,
     /// Journal lines dropped on resume (cut short by a kill).
     pub dropped_lines: usize,
+    /// Journal lines on resume that are readable but not a case of this sweep (a case number
+    /// it does not have, or other inputs for it: a journal edited or copied by hand). They
+    /// stay in the journal, are left out of the tables, and their cases are run.
+    pub foreign_lines: usize,
     /// Cases run now.
     pub computed: usize,
     /// Failed cases among all.
@@ -353,7 +357,9 @@ impl Sweep {
             }
         };
         // keep only journal entries that are cases of this sweep with the same inputs
+        let read = done.len();
         done.retain(|r| cases.get(r.case).is_some_and(|c| c.values == r.inputs));
+        let foreign = read - done.len();
         let finished: std::collections::BTreeSet<usize> = done.iter().map(|r| r.case).collect();
         let todo: Vec<Case> = cases
             .iter()
@@ -387,6 +393,7 @@ impl Sweep {
             total: cases.len(),
             already_done: cases.len() - computed,
             dropped_lines: dropped,
+            foreign_lines: foreign,
             computed,
             failed: results
                 .iter()
