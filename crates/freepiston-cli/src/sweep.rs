@@ -454,6 +454,15 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     } else {
         Sense::Minimize
     };
+    // a sweep's folder is the sweep's: the optimisation's history and optimum beside its
+    // tables would read as part of it (and a resumed sweep would not know them)
+    if a.out.join(freepiston_sweep::results::MANIFEST).exists() {
+        return Err(Failure::input(format!(
+            "--out {}: holds a sweep ({}); optimize writes history.csv, optimum.toml, optimum.json and optimum/, so give it a folder of its own",
+            a.out.display(),
+            freepiston_sweep::results::MANIFEST
+        )));
+    }
     crate::out_folder(&a.out)?;
     if !a.quiet {
         println!(

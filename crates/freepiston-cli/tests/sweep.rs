@@ -585,6 +585,42 @@ fn a_sweep_does_not_overwrite_files_it_did_not_make() {
     assert!(!out.join("sweep.json").exists());
 }
 
+/// `optimize` into a sweep's folder is refused before anything runs, and writes nothing there.
+#[test]
+fn optimize_does_not_write_into_a_sweep() {
+    let d = TempDir::new("opt-into-sweep");
+    let out = d.join("sw");
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--no-plots",
+        "--out",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g..300g",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(t.contains("holds a sweep (sweep.json)"), "{t}");
+    for f in ["history.csv", "optimum.toml", "optimum.json", "optimum"] {
+        assert!(!out.join(f).exists(), "{f}");
+    }
+}
+
 /// A resumed sweep that plots other metrics leaves none of the earlier plots beside its tables.
 #[test]
 fn resuming_with_other_plots_removes_the_earlier_ones() {
