@@ -917,4 +917,21 @@ fn figures_regenerates_the_papers_figures() {
     let o = run(&["figures", "--only", "riofrio-barth-fig5", "--out", s(&out)]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("no such figure"), "{}", text(&o));
+
+    // --only remakes its figure's section and keeps every other figure's, in order
+    let o = run(&["figures", "--only", "riofrio-barth-fig4", "--out", s(&out)]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("keeping the sections of 9 other figures made before"),
+        "{t}"
+    );
+    let again = std::fs::read_to_string(out.join("figures.md")).unwrap();
+    assert_eq!(again, md, "the remade section is the same, so is the file");
+    // a section written before the markers is found by its heading, and gets its marker
+    let old = md.replace("<!-- figure: tian-fig12 -->\n", "");
+    std::fs::write(out.join("figures.md"), &old).unwrap();
+    let o = run(&["figures", "--only", "riofrio-barth-fig4", "--out", s(&out)]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(std::fs::read_to_string(out.join("figures.md")).unwrap(), md);
 }

@@ -922,10 +922,25 @@ pub fn run(a: FiguresArgs) -> Result<(), Failure> {
          tables put the numbers the papers report (and the checks of `models.md` §10) beside \
          freepiston's.\n\n",
     );
-    let mut all = Vec::new();
-    for f in FIGURES
+    let p = out.join("figures.md");
+    // With --only, the sections of the other figures are kept from an earlier figures.md in
+    // the folder (their files are there too), so that it still describes every figure made.
+    let earlier = if a.only.is_empty() {
+        String::new()
+    } else {
+        std::fs::read_to_string(&p).unwrap_or_default()
+    };
+    let mut sections: Vec<Option<String>> = FIGURES
         .iter()
-        .filter(|f| a.only.is_empty() || a.only.iter().any(|o| o == f.id))
+        .map(|f| earlier_section(&earlier, f))
+        .collect();
+    let kept = sections.iter().filter(|s| s.is_some()).count();
+    let mut all = Vec::new();
+    let mut remade = 0;
+    for (i, f) in FIGURES
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| a.only.is_empty() || a.only.iter().any(|o| o == f.id))
     {
         let start = std::time::Instant::now();
         let made = (f.make)(&cx).map_err(|e| Failure {
@@ -945,17 +960,74 @@ pub fn run(a: FiguresArgs) -> Result<(), Failure> {
                     .join(", ")
             );
         }
-        md.push_str(&format!(
-            "## {} — {}\n\n![{}]({}.png)\n\n{}\n",
-            f.paper, f.caption, f.paper, f.id, made.section
+        if sections[i].is_some() {
+            remade += 1;
+        }
+        sections[i] = Some(format!(
+            "{}{}\n\n![{}]({}.png)\n\n{}\n",
+            section_marker(f),
+            section_heading(f),
+            f.paper,
+            f.id,
+            made.section
         ));
         all.extend(made.files);
     }
-    let p = out.join("figures.md");
+    for s in sections.iter().flatten() {
+        md.push_str(s);
+    }
     std::fs::write(&p, md)
         .map_err(|e| Failure::run(format!("cannot write {}: {e}", p.display())))?;
     if !a.quiet {
-        println!("wrote {} and {} files", p.display(), all.len());
+        let kept = kept - remade;
+        let others = if kept > 0 {
+            format!(
+                " (keeping the section{} of {kept} other figure{} made before)",
+                if kept == 1 { "" } else { "s" },
+                if kept == 1 { "" } else { "s" }
+            )
+        } else {
+            String::new()
+        };
+        println!("wrote {}{others} and {} files", p.display(), all.len());
     }
     Ok(())
+}
+
+/// The line that starts a figure's section of `figures.md` (an HTML comment, not shown),
+/// by which a later `--only` run finds the section to replace.
+fn section_marker(f: &PaperFigure) -> String {
+    format!("<!-- figure: {} -->\n", f.id)
+}
+
+/// A figure's section heading in `figures.md`.
+fn section_heading(f: &PaperFigure) -> String {
+    format!("## {} — {}", f.paper, f.caption)
+}
+
+/// The section of figure `f` in an earlier `figures.md` (from its marker, or its heading in a
+/// file written before the markers, to the next section), if it has one.
+fn earlier_section(md: &str, f: &PaperFigure) -> Option<String> {
+    let marker = section_marker(f);
+    let heading = format!("{}\n", section_heading(f));
+    let (start, body) = match md.find(&marker) {
+        Some(i) => (i, i + marker.len() + heading.len()),
+        None => {
+            let i = md.find(&heading)?;
+            (i, i + heading.len())
+        }
+    };
+    let body = body.min(md.len());
+    let end = [md[body..].find("\n<!-- figure: "), md[body..].find("\n## ")]
+        .into_iter()
+        .flatten()
+        .min()
+        .map_or(md.len(), |j| body + j + 1);
+    let text = &md[start..end];
+    // a section read from a file without markers gets one, so the next run finds it the same
+    Some(if text.starts_with(&marker) {
+        text.to_string()
+    } else {
+        format!("{marker}{text}")
+    })
 }
