@@ -282,6 +282,8 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         ),
     };
     let base = hcci_of(&text, &source)?;
+    // the base as it is (its own bore), for a first guess when the scaled base gives no frequency
+    let unscaled_text = text.clone();
     let base_species = base.carburettor.fuel.to_ascii_uppercase();
     match &a.ignition {
         Some(p) => {
@@ -385,7 +387,18 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
              lower delivery pressure also lowers the compressor's starting charge)"
         );
     }
-    if let Some(f0) = probe {
+    // The mass of the first guess: scaled from the probe's frequency; if the scaled base gives
+    // none (it stops before its second TDC), from the base's own frequency at its own bore
+    // (the scaling keeps it to first order); if that gives none either, left as scaled.
+    let guess = match probe {
+        Some(f) => FirstGuess::Probed(f),
+        None => freepiston::evaluate::evaluate(&hcci_scenario(&unscaled_text)?)
+            .ok()
+            .and_then(|e| e.metrics.get("frequency_hz").copied())
+            .filter(|f| f.is_finite() && *f > 0.0)
+            .map_or(FirstGuess::Unscaled, FirstGuess::BaseOwn),
+    };
+    if let FirstGuess::Probed(f0) | FirstGuess::BaseOwn(f0) = guess {
         m0 *= (f0 / f_target).powi(2);
         text = set(&text, "piston.mass", m0)?;
     }
@@ -454,7 +467,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
             k0,
             m0 * 1e3,
             d0 * 1e3,
-            probe.map_or(String::new(), |f| first_guess_note(f, f_target, m_probe))
+            first_guess_note(guess, f_target, m_probe)
         );
         println!(
             "  conditions: converged limit cycle, BDC between {:.2} mm (transfer port {:.2} mm + margin) and {:.2} mm, TDC clear of the head",
@@ -551,15 +564,36 @@ fn margin_lines(text: &str, rel: f64, file: &Path) -> Vec<String> {
     }
 }
 
-/// How the first guess's mass was found: the base scaled to the bore runs at `f_probe` with
-/// `m_probe`, and the mass is scaled by `(f_probe/f_target)²` from it (so the first guess runs
-/// near the target, not at `f_probe`).
-fn first_guess_note(f_probe: f64, f_target: f64, m_probe: f64) -> String {
+/// The frequency the first guess's mass is scaled from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum FirstGuess {
+    /// The base scaled to the bore runs at this frequency [Hz] with the scaled mass.
+    Probed(f64),
+    /// The scaled base gives no frequency; the base at its own bore runs at this one [Hz].
+    BaseOwn(f64),
+    /// Neither gives a frequency: the mass is the base's, scaled to the bore only.
+    Unscaled,
+}
+
+/// How the first guess's mass was found: scaled by `(f/f_target)²` from `m_probe` (the base's
+/// mass scaled to the bore), with `f` the frequency of the scaled base at `m_probe`, or the
+/// base's own when the scaled base gives none (so the first guess runs near the target).
+fn first_guess_note(guess: FirstGuess, f_target: f64, m_probe: f64) -> String {
     let m = m_probe * 1e3;
-    format!(
-        " ({m:.2} g scaled by ({f_probe:.1} Hz / {f_target:.0} Hz)²: with {m:.2} g the base at \
-         this bore runs at {f_probe:.1} Hz)"
-    )
+    match guess {
+        FirstGuess::Probed(f) => format!(
+            " ({m:.2} g scaled by ({f:.1} Hz / {f_target:.0} Hz)²: with {m:.2} g the base at \
+             this bore runs at {f:.1} Hz)"
+        ),
+        FirstGuess::BaseOwn(f) => format!(
+            " ({m:.2} g scaled by ({f:.1} Hz / {f_target:.0} Hz)²: with {m:.2} g the base at \
+             this bore gives no frequency, so the base's own at its own bore, {f:.1} Hz, is used)"
+        ),
+        FirstGuess::Unscaled => format!(
+            " ({m:.2} g, the base's mass scaled to the bore only: neither the base at this bore \
+             nor at its own gives a frequency to scale it by)"
+        ),
+    }
 }
 
 fn hcci_scenario(text: &str) -> Result<Scenario, Failure> {
@@ -672,11 +706,16 @@ mod tests {
     /// guess's (which is rescaled to the target).
     #[test]
     fn the_first_guess_note_names_the_mass_the_frequency_was_probed_at() {
-        let t = first_guess_note(301.57, 300.0, 5.0e-3);
+        let t = first_guess_note(FirstGuess::Probed(301.57), 300.0, 5.0e-3);
         assert!(
             t.contains("with 5.00 g the base at this bore runs at 301.6 Hz"),
             "{t}"
         );
         assert!(!t.contains("the scaled base runs at"), "{t}");
+        // a scaled base that gives no frequency is not passed over in silence
+        let t = first_guess_note(FirstGuess::BaseOwn(301.57), 300.0, 5.0e-3);
+        assert!(t.contains("gives no frequency, so the base's own"), "{t}");
+        let t = first_guess_note(FirstGuess::Unscaled, 300.0, 5.0e-3);
+        assert!(t.contains("scaled to the bore only"), "{t}");
     }
 }

@@ -227,6 +227,34 @@ fn design_hcci_labels_the_probed_frequency_with_its_mass() {
     assert!(t.contains("mass 5.05 g"), "{t}");
 }
 
+/// A base that stalls when scaled to the bore (3 mm: it stops in cycle 1, with no frequency)
+/// still gets its mass rescaled, from the base's own frequency at its own bore, and says so.
+#[test]
+fn design_hcci_says_where_the_first_guess_comes_from_when_the_scaled_base_stalls() {
+    let out = tmp("design-stalled-guess").join("out");
+    let o = bin()
+        .args([
+            "design",
+            "hcci",
+            "--bore",
+            "3mm",
+            "--max-evals",
+            "5",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(t.contains("the scaled start design does not run"), "{t}");
+    assert!(
+        t.contains("with 0.92 g the base at this bore gives no frequency, so the base's own at its own bore, 301."),
+        "{t}"
+    );
+    // 0.92 g × (301.6/300)² = 0.93 g, not the unscaled 0.92 g
+    assert!(t.contains("mass 0.93 g"), "{t}");
+}
+
 /// `simulate --help` says when --out may be left out.
 #[test]
 fn simulate_help_says_out_is_required_without_print_scenario() {
