@@ -458,6 +458,21 @@ pub fn operating_range_cmd(a: OperatingRangeArgs) -> Result<(), Failure> {
         a.fuel.name()
     );
     print_windows(&windows, &speeds);
+    let far: Vec<String> = points
+        .iter()
+        .filter(|p| !p.peak_near_tdc)
+        .map(|p| format!("{:.0}", speed_rpm(p.speed)))
+        .collect();
+    if !far.is_empty() {
+        eprintln!(
+            "warning: the motored pressure peaks more than {} deg from TDC at {} rpm (the gap \
+             lets the charge out faster than the piston compresses it); there \
+             compression_ratio_actual is taken from the pressure at TDC (operating_range.csv \
+             gives peak_crank_angle)",
+            freepiston::motored::PEAK_NEAR_TDC,
+            far.join(", ")
+        );
+    }
     println!(
         "largest relative energy residual of the motored runs: {:.1e}",
         points.iter().map(|p| p.energy_residual).fold(0.0, f64::max)
@@ -636,7 +651,7 @@ pub(crate) fn write_operating_range(
     let needed = col(&|p| p.compression_ratio_needed.unwrap_or(f64::NAN));
     let actual = col(&|p| p.compression_ratio_actual);
     let mut t = Table::new();
-    let cols: [(&str, Vec<f64>); 12] = [
+    let cols: [(&str, Vec<f64>); 13] = [
         ("speed [rpm]", rpm.clone()),
         ("speed [Hz]", col(&|p| p.speed)),
         (
@@ -660,6 +675,8 @@ pub(crate) fn write_operating_range(
         ),
         ("energy_residual [-]", col(&|p| p.energy_residual)),
         ("ignites [0/1]", col(&|p| f64::from(u8::from(p.ignites)))),
+        // where it is more than PEAK_NEAR_TDC from TDC, the actual ratio is read at TDC
+        ("peak_crank_angle [deg]", col(&|p| p.peak_crank_angle)),
     ];
     for (name, v) in cols {
         t.push(name, v).map_err(Failure::run)?;

@@ -363,6 +363,55 @@ fn a_gap_too_wide_to_compress_is_reported_as_such() {
     assert!(!text(&o).contains("warning"), "{}", text(&o));
 }
 
+/// `operating-range` with a gap so wide (100 µm, dry) that the charge leaks out faster than it
+/// is compressed: the pressure peaks 55–95° before TDC, and the command says that the actual
+/// ratio is read at TDC there (about 1: the cylinder barely compresses), speed by speed in
+/// the table. The preset's own gap peaks near TDC, and nothing is said.
+#[test]
+fn operating_range_warns_where_the_peak_is_far_from_tdc() {
+    let range = [
+        "--speed-min",
+        "2000",
+        "--speed-max",
+        "40000",
+        "--points",
+        "4",
+        "--quiet",
+    ];
+    let (o, dir) = analyze_out(
+        "or-wide-gap",
+        &[
+            &["operating-range", "--gap", "100um", "--oil-sealing", "0"][..],
+            &range[..],
+        ]
+        .concat(),
+    );
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("peaks more than 30 deg from TDC at 2000, 14667, 27333, 40000 rpm"),
+        "{t}"
+    );
+    let csv = dir.join("operating_range.csv");
+    for a in column_text(&csv, "peak_crank_angle [deg]") {
+        let a: f64 = a.parse().unwrap();
+        assert!(a < -30.0 && a > -120.0, "{a}");
+    }
+    for r in column_text(&csv, "compression_ratio_actual [-]") {
+        let r: f64 = r.parse().unwrap();
+        assert!(r > 0.9 && r < 1.1, "{r}");
+    }
+    let (o, dir) = analyze_out(
+        "or-preset-gap",
+        &[&["operating-range"][..], &range[..]].concat(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(!text(&o).contains("from TDC"), "{}", text(&o));
+    for a in column_text(&dir.join("operating_range.csv"), "peak_crank_angle [deg]") {
+        assert!(a.parse::<f64>().unwrap().abs() <= 30.0, "{a}");
+    }
+}
+
 /// The speed studies print a line per finished speed on stderr (`--quiet` leaves them out);
 /// what they write is the same either way.
 #[test]

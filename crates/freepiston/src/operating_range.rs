@@ -141,6 +141,12 @@ pub struct OperatingPoint {
     pub ignites: bool,
     /// Relative energy-balance residual of the motored run [-].
     pub energy_residual: f64,
+    /// Crank angle of the motored pressure peak [deg] (negative: before TDC).
+    pub peak_crank_angle: f64,
+    /// Whether the peak lies within [`crate::motored::PEAK_NEAR_TDC`] of TDC; if not, the
+    /// actual ratio is read from the pressure at TDC (the charge leaks out faster than it is
+    /// compressed; see [`crate::motored::MotoredCycle::compression_ratio_actual`]).
+    pub peak_near_tdc: bool,
 }
 
 impl OperatingPoint {
@@ -195,6 +201,8 @@ where
             trapped_temperature: c.trapped_temperature,
             ignites: n.is_some_and(|n| c.compression_ratio_actual >= n),
             energy_residual: c.energy_balance_residual,
+            peak_crank_angle: c.peak_crank_angle,
+            peak_near_tdc: c.peak_near_tdc,
         })
     })
     .into_iter()
