@@ -282,8 +282,6 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         ),
     };
     let base = hcci_of(&text, &source)?;
-    // the base as it is (its own bore), for a first guess when the scaled base gives no frequency
-    let unscaled_text = text.clone();
     let base_species = base.carburettor.fuel.to_ascii_uppercase();
     match &a.ignition {
         Some(p) => {
@@ -388,17 +386,12 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         );
     }
     // The mass of the first guess: scaled from the probe's frequency; if the scaled base gives
-    // none (it stops before its second TDC), from the base's own frequency at its own bore
-    // (the scaling keeps it to first order); if that gives none either, left as scaled.
-    let guess = match probe {
-        Some(f) => FirstGuess::Probed(f),
-        None => freepiston::evaluate::evaluate(&hcci_scenario(&unscaled_text)?)
-            .ok()
-            .and_then(|e| e.metrics.get("frequency_hz").copied())
-            .filter(|f| f.is_finite() && *f > 0.0)
-            .map_or(FirstGuess::Unscaled, FirstGuess::BaseOwn),
-    };
-    if let FirstGuess::Probed(f0) | FirstGuess::BaseOwn(f0) = guess {
+    // none (it stops before its second TDC), left as scaled to the bore, and the first-guess
+    // line says so. (Scaling it by the base's own frequency at its own bore instead was
+    // tried: for a 7.5 mm, 320 Hz design it moved the search's box off the designs that run,
+    // and 30 evaluations found none, against a design found from the mass left as it is.)
+    let guess = probe.map_or(FirstGuess::Unscaled, FirstGuess::Probed);
+    if let FirstGuess::Probed(f0) = guess {
         m0 *= (f0 / f_target).powi(2);
         text = set(&text, "piston.mass", m0)?;
     }
@@ -569,15 +562,13 @@ fn margin_lines(text: &str, rel: f64, file: &Path) -> Vec<String> {
 enum FirstGuess {
     /// The base scaled to the bore runs at this frequency [Hz] with the scaled mass.
     Probed(f64),
-    /// The scaled base gives no frequency; the base at its own bore runs at this one [Hz].
-    BaseOwn(f64),
-    /// Neither gives a frequency: the mass is the base's, scaled to the bore only.
+    /// The scaled base gives no frequency: the mass is the base's, scaled to the bore only.
     Unscaled,
 }
 
 /// How the first guess's mass was found: scaled by `(f/f_target)²` from `m_probe` (the base's
-/// mass scaled to the bore), with `f` the frequency of the scaled base at `m_probe`, or the
-/// base's own when the scaled base gives none (so the first guess runs near the target).
+/// mass scaled to the bore), with `f` the frequency of the scaled base at `m_probe` (so the
+/// first guess runs near the target), or left at `m_probe` when the scaled base gives none.
 fn first_guess_note(guess: FirstGuess, f_target: f64, m_probe: f64) -> String {
     let m = m_probe * 1e3;
     match guess {
@@ -585,13 +576,10 @@ fn first_guess_note(guess: FirstGuess, f_target: f64, m_probe: f64) -> String {
             " ({m:.2} g scaled by ({f:.1} Hz / {f_target:.0} Hz)²: with {m:.2} g the base at \
              this bore runs at {f:.1} Hz)"
         ),
-        FirstGuess::BaseOwn(f) => format!(
-            " ({m:.2} g scaled by ({f:.1} Hz / {f_target:.0} Hz)²: with {m:.2} g the base at \
-             this bore gives no frequency, so the base's own at its own bore, {f:.1} Hz, is used)"
-        ),
         FirstGuess::Unscaled => format!(
-            " ({m:.2} g, the base's mass scaled to the bore only: neither the base at this bore \
-             nor at its own gives a frequency to scale it by)"
+            " (the base's mass scaled to the bore only, not to {f_target:.0} Hz: with {m:.2} g \
+             the base at this bore stops before its second TDC, so it has no frequency to scale \
+             the mass by)"
         ),
     }
 }
@@ -713,9 +701,12 @@ mod tests {
         );
         assert!(!t.contains("the scaled base runs at"), "{t}");
         // a scaled base that gives no frequency is not passed over in silence
-        let t = first_guess_note(FirstGuess::BaseOwn(301.57), 300.0, 5.0e-3);
-        assert!(t.contains("gives no frequency, so the base's own"), "{t}");
         let t = first_guess_note(FirstGuess::Unscaled, 300.0, 5.0e-3);
-        assert!(t.contains("scaled to the bore only"), "{t}");
+        assert!(
+            t.contains(
+                "scaled to the bore only, not to 300 Hz: with 5.00 g the base at this bore stops"
+            ),
+            "{t}"
+        );
     }
 }

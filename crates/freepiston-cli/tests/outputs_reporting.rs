@@ -228,7 +228,7 @@ fn design_hcci_labels_the_probed_frequency_with_its_mass() {
 }
 
 /// A base that stalls when scaled to the bore (3 mm: it stops in cycle 1, with no frequency)
-/// still gets its mass rescaled, from the base's own frequency at its own bore, and says so.
+/// keeps the mass scaled to the bore only, and the first-guess line says so.
 #[test]
 fn design_hcci_says_where_the_first_guess_comes_from_when_the_scaled_base_stalls() {
     let out = tmp("design-stalled-guess").join("out");
@@ -248,11 +248,9 @@ fn design_hcci_says_where_the_first_guess_comes_from_when_the_scaled_base_stalls
     let t = text(&o);
     assert!(t.contains("the scaled start design does not run"), "{t}");
     assert!(
-        t.contains("with 0.92 g the base at this bore gives no frequency, so the base's own at its own bore, 301."),
+        t.contains("mass 0.92 g, compressor bore 4.29 mm (the base's mass scaled to the bore only, not to 300 Hz: with 0.92 g the base at this bore stops before its second TDC"),
         "{t}"
     );
-    // 0.92 g × (301.6/300)² = 0.93 g, not the unscaled 0.92 g
-    assert!(t.contains("mass 0.93 g"), "{t}");
 }
 
 /// `simulate --help` says when --out may be left out.
