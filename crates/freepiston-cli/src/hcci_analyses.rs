@@ -1118,7 +1118,7 @@ pub(crate) fn write_speed_map(
             }),
             // (empty where the cycle measured none, as in cycles.csv)
             ("ignition_minus_tdc [s]", &|r| {
-                last(r, |c| c.ignition_timing().unwrap_or(f64::NAN))
+                last(r, |c| c.ignition_minus_tdc.unwrap_or(f64::NAN))
             }),
             ("peak_pressure [Pa]", &|r| last(r, |c| c.peak_pressure)),
             ("displacement [m^3]", &|r| r.displacement),

@@ -66,18 +66,17 @@ fn cell(v: Option<f64>) -> String {
     v.map_or_else(String::new, freepiston_report::format_csv_f64)
 }
 
-/// One row of `cycles.csv`, with empty cells for what the cycle could not measure (the library
-/// stores those as 0): the frequency and the powers made from it without a next TDC, the
-/// ignition timing without an ignition (or a TDC), the efficiencies and the fuel retention
-/// without inducted fuel, and (`None` in the library) the trapping efficiency without a
-/// delivered charge.
+/// One row of `cycles.csv`, with empty cells for what the cycle could not measure: the
+/// frequency and the powers made from it without a next TDC, the ignition timing without an
+/// ignition (or a TDC), and the trapping efficiency without a delivered charge (each `None` in
+/// the library), and the efficiencies and the fuel retention without inducted fuel (which the
+/// library leaves at 0).
 fn cycle_row(c: &CycleMetrics) -> Vec<String> {
     let f = |v: f64| freepiston_report::format_csv_f64(v);
-    let timed = c.frequency_hz > 0.0;
     let fuelled = c.fuel_inducted > 0.0;
-    let per_second = |v: f64| cell(Some(v).filter(|_| timed));
+    let per_second = cell;
     let per_fuel = |v: f64| cell(Some(v).filter(|_| fuelled));
-    let ignition = c.ignition_timing();
+    let ignition = c.ignition_minus_tdc;
     vec![
         c.cycle.to_string(),
         f(c.t_start),
@@ -311,8 +310,7 @@ fn plots(
     let (nf, f): (Vec<f64>, Vec<f64>) = run
         .cycles
         .iter()
-        .filter(|c| c.frequency_hz > 0.0)
-        .map(|c| (c.cycle as f64, c.frequency_hz))
+        .filter_map(|c| Some((c.cycle as f64, c.frequency_hz?)))
         .unzip();
     let fig = Figure::new(format!("{name}: from start to limit cycle"))
         .with_panel(
@@ -562,11 +560,11 @@ mod tests {
         assert_eq!(at("ignited"), "false");
         // measured, the same columns are written
         let c = CycleMetrics {
-            frequency_hz: 301.5,
-            indicated_power: 32.2,
-            air_power_tian: 9.4,
+            frequency_hz: Some(301.5),
+            indicated_power: Some(32.2),
+            air_power_tian: Some(9.4),
             ignited: true,
-            ignition_minus_tdc: 1.4e-5,
+            ignition_minus_tdc: Some(1.4e-5),
             fuel_inducted: 9.8e-9,
             indicated_efficiency: 0.245,
             ..c

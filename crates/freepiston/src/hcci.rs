@@ -536,8 +536,9 @@ pub struct CycleMetrics {
     pub t_start: f64,
     /// End time [s].
     pub t_end: f64,
-    /// Frequency between this cycle's TDC and the next [Hz] (0 if unknown).
-    pub frequency_hz: f64,
+    /// Frequency between this cycle's TDC and the next [Hz]; `None` when the cycle has no TDC
+    /// or the run ends before the next one.
+    pub frequency_hz: Option<f64>,
     /// Stroke, BDC − TDC [m].
     pub stroke: f64,
     /// TDC position [m].
@@ -556,13 +557,13 @@ pub struct CycleMetrics {
     pub peak_temperature: f64,
     /// Whether the charge ignited.
     pub ignited: bool,
-    /// Ignition time relative to TDC [s] (negative: before TDC); 0 when not measured (no
-    /// ignition, or no TDC in the cycle): see [`CycleMetrics::ignition_timing`].
-    pub ignition_minus_tdc: f64,
+    /// Ignition time relative to TDC [s] (negative: before TDC); `None` when not measured (no
+    /// ignition, or no TDC in the cycle).
+    pub ignition_minus_tdc: Option<f64>,
     /// Indicated work [J].
     pub indicated_work: f64,
-    /// Indicated power [W].
-    pub indicated_power: f64,
+    /// Indicated power, the indicated work times the frequency [W]; `None` without a frequency.
+    pub indicated_power: Option<f64>,
     /// Fuel inducted [kg].
     pub fuel_inducted: f64,
     /// Fuel burned [kg].
@@ -575,10 +576,10 @@ pub struct CycleMetrics {
     pub energy_stored_tian: f64,
     /// Stored energy per cycle, Riofrio & Barth Eq. 5 [J].
     pub energy_stored_eq5: f64,
-    /// Air power, Tian's definition [W].
-    pub air_power_tian: f64,
-    /// Air power, Eq. 5 [W].
-    pub air_power_eq5: f64,
+    /// Air power, Tian's definition [W]; `None` without a frequency.
+    pub air_power_tian: Option<f64>,
+    /// Air power, Eq. 5 [W]; `None` without a frequency.
+    pub air_power_eq5: Option<f64>,
     /// Overall efficiency, Tian's stored energy over fuel energy [-].
     pub overall_efficiency_tian: f64,
     /// Overall efficiency, Eq. 5 stored energy over fuel energy [-].
@@ -598,14 +599,6 @@ pub struct CycleMetrics {
     pub fuel_retention: f64,
     /// Energy audit.
     pub audit: CycleAudit,
-}
-
-impl CycleMetrics {
-    /// The ignition timing relative to TDC [s], if the cycle measured one: it ignited and had a
-    /// TDC (the field holds 0 otherwise).
-    pub fn ignition_timing(&self) -> Option<f64> {
-        Some(self.ignition_minus_tdc).filter(|&t| self.ignited && t != 0.0)
-    }
 }
 
 /// How a run ended.
@@ -787,9 +780,7 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
             let rel = |x: f64, y: f64| ((x - y) / y.abs().max(1e-300)).abs();
             // Frequency and work are integrals and event times, smooth to the tolerance; the peak
             // pressure is sampled at the integration steps, so it gets a looser bound.
-            let ok = b.frequency_hz > 0.0
-                && a.frequency_hz > 0.0
-                && rel(a.frequency_hz, b.frequency_hz) < sim.convergence_tolerance
+            let ok = matches!((a.frequency_hz, b.frequency_hz), (Some(fa), Some(fb)) if rel(fa, fb) < sim.convergence_tolerance)
                 && rel(a.indicated_work, b.indicated_work) < sim.convergence_tolerance
                 && rel(a.peak_pressure, b.peak_pressure) < sim.convergence_tolerance.max(5e-3);
             let clean =
@@ -963,7 +954,7 @@ pub fn analyse_from(
         let tdc = tdcs.iter().position(|&(t, _)| t >= ta && t <= tb);
         if let Some(k) = tdc {
             if let Some(&(t_next, _)) = tdcs.get(k + 1) {
-                c.frequency_hz = 1.0 / (t_next - tdcs[k].0);
+                c.frequency_hz = Some(1.0 / (t_next - tdcs[k].0));
             }
         }
         let ign = out.events.iter().find(|e| {
@@ -972,7 +963,7 @@ pub fn analyse_from(
         c.ignited = ign.is_some();
         let t_tdc = tdc.map(|k| tdcs[k].0);
         if let (Some(e), Some(tt)) = (ign, t_tdc) {
-            c.ignition_minus_tdc = e.time - tt;
+            c.ignition_minus_tdc = Some(e.time - tt);
         }
         // actual compression ratio from the pressure rise of the trapped charge
         let t_c = match (ign.map(|e| e.time), t_tdc) {
@@ -1024,10 +1015,10 @@ pub fn analyse_from(
         c.energy_stored_tian = rb::tian_stored_energy(p_del, c.delivered_air, r_air, t_amb, p_atm);
         let vf = c.delivered_air * r_air * t_amb / p_del;
         c.energy_stored_eq5 = rb::stored_energy(p_del, vf, p_atm, gamma_air);
-        if c.frequency_hz > 0.0 {
-            c.indicated_power = c.indicated_work * c.frequency_hz;
-            c.air_power_tian = c.energy_stored_tian * c.frequency_hz;
-            c.air_power_eq5 = c.energy_stored_eq5 * c.frequency_hz;
+        if let Some(f) = c.frequency_hz {
+            c.indicated_power = Some(c.indicated_work * f);
+            c.air_power_tian = Some(c.energy_stored_tian * f);
+            c.air_power_eq5 = Some(c.energy_stored_eq5 * f);
         }
         if fuel_energy > 0.0 {
             c.indicated_efficiency = c.indicated_work / fuel_energy;
@@ -1334,11 +1325,11 @@ pub fn summarize(run: &HcciRun, net: &Network) -> HcciSummary {
         .cycles
         .iter()
         .rev()
-        .find(|c| c.frequency_hz > 0.0)
+        .find(|c| c.frequency_hz.is_some())
         .or(run.cycles.last())
     {
         s.reported_cycle = c.cycle;
-        s.frequency_hz = c.frequency_hz;
+        s.frequency_hz = c.frequency_hz.unwrap_or(0.0);
         s.stroke = c.stroke;
         s.x_tdc = c.x_tdc;
         s.x_bdc = c.x_bdc;
@@ -1346,11 +1337,11 @@ pub fn summarize(run: &HcciRun, net: &Network) -> HcciSummary {
         s.compression_ratio_geometric = c.compression_ratio_geometric;
         s.peak_pressure = c.peak_pressure;
         s.indicated_work = c.indicated_work;
-        s.indicated_power = c.indicated_power;
+        s.indicated_power = c.indicated_power.unwrap_or(0.0);
         s.indicated_efficiency = c.indicated_efficiency;
         s.air_power = EnergyPair {
-            tian: c.air_power_tian,
-            riofrio_eq5: c.air_power_eq5,
+            tian: c.air_power_tian.unwrap_or(0.0),
+            riofrio_eq5: c.air_power_eq5.unwrap_or(0.0),
         };
         s.overall_efficiency = EnergyPair {
             tian: c.overall_efficiency_tian,

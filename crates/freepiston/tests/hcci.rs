@@ -541,6 +541,13 @@ fn a_cycle_that_delivers_nothing_has_no_trapping_efficiency() {
     assert_eq!(c.delivery_ratio, 0.0, "{c:?}");
     assert_eq!(c.trapping_efficiency, None);
     assert_eq!(c.charging_efficiency, 0.0);
+    // nor did it ignite, and the run stalls before its next TDC: no frequency, so no powers
+    // and no ignition timing, each `None` rather than a 0 that reads as a measurement
+    assert!(!c.ignited);
+    assert_eq!(c.frequency_hz, None);
+    assert_eq!(c.indicated_power, None);
+    assert_eq!((c.air_power_tian, c.air_power_eq5), (None, None));
+    assert_eq!(c.ignition_minus_tdc, None);
     let net = r.model.network().unwrap();
     let v = summarize(&r, &net).to_json();
     assert!(
@@ -552,6 +559,19 @@ fn a_cycle_that_delivers_nothing_has_no_trapping_efficiency() {
     let r = simulate(&tian(&[])).unwrap();
     let te = r.cycles.last().unwrap().trapping_efficiency.unwrap();
     assert!(te > 0.0 && te <= 1.0, "{te}");
+    // ... and every one of them but the last (the run stops at the end of a cycle, before its
+    // next TDC) has a frequency and the powers made from it; ignition timing iff ignited
+    let n = r.cycles.len();
+    for (i, c) in r.cycles.iter().enumerate() {
+        assert_eq!(c.ignition_minus_tdc.is_some(), c.ignited, "{c:?}");
+        let Some(f) = c.frequency_hz else {
+            assert_eq!(i + 1, n, "cycle {} has no frequency", c.cycle);
+            assert_eq!(c.indicated_power, None);
+            continue;
+        };
+        assert_eq!(c.indicated_power, Some(c.indicated_work * f));
+        assert_eq!(c.air_power_tian, Some(c.energy_stored_tian * f));
+    }
 }
 
 /// The reported cycle of a run that stopped before the next TDC has no frequency, hence no

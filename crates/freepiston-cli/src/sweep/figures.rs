@@ -361,6 +361,12 @@ fn tian_fig15(cx: &Context<'_>) -> Result<Made, Failure> {
         .iter()
         .find(|c| c.cycle == sm.reported_cycle)
         .ok_or_else(|| Failure::run("the run has no complete cycle"))?;
+    let (Some(frequency), Some(indicated_power)) = (c.frequency_hz, c.indicated_power) else {
+        return Err(Failure::run(format!(
+            "cycle {} of the run has no frequency (no next TDC)",
+            c.cycle
+        )));
+    };
     let i0 = run
         .output
         .times
@@ -402,8 +408,7 @@ fn tian_fig15(cx: &Context<'_>) -> Result<Made, Failure> {
     }
     let mut files = write_figure(
         &Figure::new(format!(
-            "Tian et al. Fig. 15: one converged cycle at {:.0} Hz",
-            c.frequency_hz
+            "Tian et al. Fig. 15: one converged cycle at {frequency:.0} Hz"
         ))
         .with_panel(panel),
         &cx.out.join(id),
@@ -440,8 +445,8 @@ fn tian_fig15(cx: &Context<'_>) -> Result<Made, Failure> {
          The ignition integral is the one fitted to n-dodecane kinetics (`fit-ignition`); every \
          difference is explained in docs/presets/tian2009.md.\n",
         c.cycle,
-        c.frequency_hz,
-        c.indicated_power,
+        frequency,
+        indicated_power,
         c.indicated_efficiency * 100.0,
         c.overall_efficiency_tian * 100.0
     );
