@@ -1010,24 +1010,43 @@ fn section_heading(f: &PaperFigure) -> String {
     format!("## {} — {}", f.paper, f.caption)
 }
 
-/// The section of figure `f` in an earlier `figures.md` (from its marker, or its heading in a
-/// file written before the markers, to the next section), if it has one.
+/// The section of figure `f` in an earlier `figures.md` (from its marker line, or its heading
+/// line in a file written before the markers, to the next section's marker or `## ` heading),
+/// if it has one. The line after a marker is taken as the heading whatever it says (a caption
+/// may have changed since), and lines are matched whole, from their start.
 fn earlier_section(md: &str, f: &PaperFigure) -> Option<String> {
+    // the byte offset of a line equal to `line` (which ends in '\n')
+    let find_line = |line: &str| {
+        if md.starts_with(line) {
+            Some(0)
+        } else {
+            md.find(&format!("\n{line}")).map(|i| i + 1)
+        }
+    };
     let marker = section_marker(f);
     let heading = format!("{}\n", section_heading(f));
-    let (start, body) = match md.find(&marker) {
-        Some(i) => (i, i + marker.len() + heading.len()),
+    let (start, body) = match find_line(&marker) {
+        Some(i) => {
+            let a = i + marker.len();
+            (i, md[a..].find('\n').map_or(md.len(), |j| a + j + 1))
+        }
         None => {
-            let i = md.find(&heading)?;
+            let i = find_line(&heading)?;
             (i, i + heading.len())
         }
     };
-    let body = body.min(md.len());
-    let end = [md[body..].find("\n<!-- figure: "), md[body..].find("\n## ")]
+    // search from the newline that ends the heading, so that a next section starting right
+    // after it is found ('\n' is one byte, so these offsets are character boundaries)
+    let from = if body > 0 && md.as_bytes()[body - 1] == b'\n' {
+        body - 1
+    } else {
+        body
+    };
+    let end = [md[from..].find("\n<!-- figure: "), md[from..].find("\n## ")]
         .into_iter()
         .flatten()
         .min()
-        .map_or(md.len(), |j| body + j + 1);
+        .map_or(md.len(), |j| from + j + 1);
     let text = &md[start..end];
     // a section read from a file without markers gets one, so the next run finds it the same
     Some(if text.starts_with(&marker) {
@@ -1035,4 +1054,44 @@ fn earlier_section(md: &str, f: &PaperFigure) -> Option<String> {
     } else {
         format!("{marker}{text}")
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sections are cut at the next section's marker or heading, whatever the text between
+    /// holds (non-ASCII, a caption changed since, an empty body), and a heading is matched
+    /// only as a whole line.
+    #[test]
+    fn earlier_sections_are_cut_at_the_next_one() {
+        let (a, b) = (&FIGURES[0], &FIGURES[1]);
+        let (ma, mb) = (section_marker(a), section_marker(b));
+        let hb = section_heading(b);
+        // a changed caption after a's marker, non-ASCII text, then b's section
+        let md = format!(
+            "# title\n\n{ma}## an older caption — µ η °\n\nbody of a: 5 µm\n\n{mb}{hb}\n\nbody of b\n"
+        );
+        let got = earlier_section(&md, a).unwrap();
+        assert_eq!(
+            got,
+            format!("{ma}## an older caption — µ η °\n\nbody of a: 5 µm\n\n")
+        );
+        assert_eq!(
+            earlier_section(&md, b).unwrap(),
+            format!("{mb}{hb}\n\nbody of b\n")
+        );
+        // an empty section followed at once by the next marker
+        let md = format!("{ma}## a\n{mb}{hb}\nb\n");
+        assert_eq!(earlier_section(&md, a).unwrap(), format!("{ma}## a\n"));
+        // a file without markers: found by heading, given its marker; `### ` does not match
+        let md = format!("intro\n{hb}\n\nbody — of b\n## next\n");
+        assert_eq!(
+            earlier_section(&md, b).unwrap(),
+            format!("{mb}{hb}\n\nbody — of b\n")
+        );
+        assert!(earlier_section(&format!("#{hb}\nx\n"), b).is_none());
+        // a marker on the file's last line, with no heading after it
+        assert_eq!(earlier_section(&ma, a).unwrap(), ma);
+    }
 }
