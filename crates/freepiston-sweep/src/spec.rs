@@ -459,29 +459,12 @@ impl Base {
                     }
                 }
             }
-            // No unit from the range or the base: a whole-number field is a count, a field
-            // that takes no quantity text at all is a plain number (the scenario gives every
-            // field with a unit the quantity type), and a quantity that takes a percentage is
-            // dimensionless; each is `[-]` in the tables. `[SI]` is left for a quantity whose
-            // unit is not known here (one the base gives as a bare number, read in SI units).
-            if v.unit.is_none() {
-                let dimensionless = v.integer
-                    || [(v.start, &a), (v.end, &b)].into_iter().any(|(x, bare)| {
-                        bare.is_ok()
-                            && match set_field(
-                                &self.text,
-                                &v.path,
-                                toml::Value::String(format!("{:?} %", 100.0 * x)),
-                            )
-                            .and_then(|t| Scenario::from_toml(&t).map(|_| ()))
-                            {
-                                Ok(()) => true,
-                                Err(e) => e.to_string().contains("invalid type: string"),
-                            }
-                    });
-                if dimensionless {
-                    v.unit = Some(String::new());
-                }
+            // No unit from the range or the base: a whole-number field is a count, `[-]` in
+            // the tables. A plain-number field stays `[SI]`: some are dimensionless
+            // (`piston.restitution`), others are read in SI units (`crankcase.reed.density`,
+            // `combustion.ignition.c2`), and the scenario's types do not tell them apart.
+            if v.unit.is_none() && v.integer {
+                v.unit = Some(String::new());
             }
         }
         Ok(())
@@ -579,11 +562,16 @@ mod tests {
         base.check(&mut v).unwrap();
         let t = base.case_text(&v, &[1500.0]).unwrap();
         assert!(t.contains("max_steps = 1500"), "{t}");
-        // ... and, like a plain-number field, headed `[-]` in the tables, not `[SI]`
+        // ... and, being a count, headed `[-]` in the tables, not `[SI]`
         assert_eq!(v[0].column(), "simulation.max_steps [-]");
+        // a plain-number field keeps `[SI]`: dimensionless or not, its type does not say
         let mut v = vec![parse_vary("piston.restitution=0..1:3", true).unwrap()];
         base.check(&mut v).unwrap();
-        assert_eq!(v[0].column(), "piston.restitution [-]");
+        assert_eq!(v[0].column(), "piston.restitution [SI]");
+        let tian = Base::preset("tian2009").unwrap();
+        let mut v = vec![parse_vary("crankcase.reed.density=7000..8000:3", true).unwrap()];
+        tian.check(&mut v).unwrap();
+        assert_eq!(v[0].column(), "crankcase.reed.density [SI]");
         // a range leaving the allowed one at one end is fine (those cases fail)
         let mut v = vec![parse_vary("piston.mass=-1g..300g:3", true).unwrap()];
         base.check(&mut v).unwrap();
