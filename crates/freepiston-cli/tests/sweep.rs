@@ -229,6 +229,31 @@ fn resume_computes_only_the_missing_cases() {
         "{t}"
     );
     assert_eq!(csv(&out.join("results.csv")).len(), 7);
+    // case 0's line edited to other inputs: case 0 is run again, once; the next resume reads
+    // the sweep's own line for it and computes nothing
+    let j = std::fs::read_to_string(out.join("journal.jsonl")).unwrap();
+    let edited = j.replacen(
+        "{\"case\":0,\"inputs\":[0.2]",
+        "{\"case\":0,\"inputs\":[0.21]",
+        1,
+    );
+    assert_ne!(edited, j, "{j}");
+    std::fs::write(out.join("journal.jsonl"), edited).unwrap();
+    let t = text(&run(&resumed));
+    assert!(
+        t.contains("resumed: 5 of 6 cases were already done; computed the other 1"),
+        "{t}"
+    );
+    assert!(
+        t.contains("2 journal line(s) are not cases of this sweep"),
+        "{t}"
+    );
+    let t = text(&run(&resumed));
+    assert!(
+        t.contains("resumed: 6 of 6 cases were already done; computed the other 0"),
+        "{t}"
+    );
+    assert!(!t.contains("unreadable"), "{t}");
 }
 
 #[test]

@@ -182,18 +182,34 @@ pub fn write_manifest(dir: &Path, m: &Manifest) -> Result<(), SweepError> {
     std::fs::write(&p, text + "\n").map_err(|e| SweepError::io(&p, e))
 }
 
-/// The finished cases of a journal, and how many lines were dropped (cut short by a kill,
-/// unreadable, or repeating a case). The journal is rewritten without the dropped lines, so
-/// that appending to it continues cleanly.
-pub fn read_journal(dir: &Path) -> Result<(Vec<CaseResult>, usize), SweepError> {
+/// What [`read_journal`] found.
+#[derive(Clone, Debug, Default)]
+pub struct JournalRead {
+    /// The finished cases of the sweep, one per case number.
+    pub cases: Vec<CaseResult>,
+    /// Lines dropped: cut short by a kill, unreadable, or repeating a case already read.
+    pub dropped: usize,
+    /// Readable lines that are not cases of the sweep (`accept` refused them): kept in the
+    /// journal as they are, but not read as cases.
+    pub foreign: usize,
+}
+
+/// The finished cases of a journal that `accept` takes as cases of the sweep, and how many
+/// lines were dropped or foreign. The journal is rewritten without the dropped lines, so that
+/// appending to it continues cleanly. A foreign line does not take a case number's place: a
+/// line for case 3 with other inputs, followed by the sweep's own line for case 3, reads as
+/// one foreign line and case 3.
+pub fn read_journal(
+    dir: &Path,
+    accept: impl Fn(&CaseResult) -> bool,
+) -> Result<JournalRead, SweepError> {
     let p = dir.join(JOURNAL);
     if !p.exists() {
-        return Ok((Vec::new(), 0));
+        return Ok(JournalRead::default());
     }
     let f = File::open(&p).map_err(|e| SweepError::io(&p, e))?;
     let mut seen = BTreeSet::new();
-    let mut good = Vec::new();
-    let mut dropped = 0;
+    let mut read = JournalRead::default();
     let mut kept: Vec<u8> = Vec::new();
     for line in BufReader::new(f).split(b'\n') {
         let line = line.map_err(|e| SweepError::io(&p, e))?;
@@ -201,19 +217,21 @@ pub fn read_journal(dir: &Path) -> Result<(Vec<CaseResult>, usize), SweepError> 
             continue;
         }
         match serde_json::from_slice::<CaseResult>(&line) {
-            Ok(r) if seen.insert(r.case) => {
-                good.push(r);
-                kept.extend_from_slice(&line);
-                kept.push(b'\n');
+            Ok(r) if !accept(&r) => read.foreign += 1,
+            Ok(r) if seen.insert(r.case) => read.cases.push(r),
+            _ => {
+                read.dropped += 1;
+                continue;
             }
-            _ => dropped += 1,
         }
+        kept.extend_from_slice(&line);
+        kept.push(b'\n');
     }
-    if dropped > 0 {
-        // keep the good lines byte for byte
+    if read.dropped > 0 {
+        // keep the other lines byte for byte
         std::fs::write(&p, kept).map_err(|e| SweepError::io(&p, e))?;
     }
-    Ok((good, dropped))
+    Ok(read)
 }
 
 /// The journal, open for appending.
@@ -520,12 +538,43 @@ mod tests {
             .unwrap();
         f.write_all(b"{\"case\":7,\"inp").unwrap();
         drop(f);
-        let (good, dropped) = read_journal(&dir).unwrap();
-        assert_eq!(good, results);
-        assert_eq!(dropped, 2);
+        let r = read_journal(&dir, |_| true).unwrap();
+        assert_eq!(r.cases, results);
+        assert_eq!((r.dropped, r.foreign), (2, 0));
         // rewritten clean: appending continues on a fresh line
-        let (again, d2) = read_journal(&dir).unwrap();
-        assert_eq!((again.len(), d2), (2, 0));
+        let again = read_journal(&dir, |_| true).unwrap();
+        assert_eq!((again.cases.len(), again.dropped), (2, 0));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// A line for a case with other inputs (a journal edited by hand) is foreign: it stays in
+    /// the journal but does not take the case's place, so the sweep's own line for that case,
+    /// appended after it, is the one read, on this resume and every later one.
+    #[test]
+    fn a_foreign_line_does_not_hide_the_case_it_names() {
+        let (_, results) = sample();
+        let dir = std::env::temp_dir().join(format!("fp-sweep-jf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::remove_file(dir.join(JOURNAL)).ok();
+        let mut other = results[0].clone();
+        other.inputs = vec![9.0; other.inputs.len()];
+        let mut j = Journal::open(&dir).unwrap();
+        j.append(&other).unwrap();
+        j.append(&results[0]).unwrap();
+        j.append(&results[1]).unwrap();
+        drop(j);
+        let ours = |r: &CaseResult| {
+            results
+                .iter()
+                .any(|c| c.case == r.case && c.inputs == r.inputs)
+        };
+        for _ in 0..2 {
+            let r = read_journal(&dir, ours).unwrap();
+            assert_eq!(r.cases, results);
+            assert_eq!((r.dropped, r.foreign), (0, 1));
+        }
+        let text = std::fs::read_to_string(dir.join(JOURNAL)).unwrap();
+        assert_eq!(text.lines().count(), 3, "the foreign line is kept: {text}");
         std::fs::remove_dir_all(&dir).ok();
     }
 }

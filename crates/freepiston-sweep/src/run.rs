@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use crate::cases::{generate, Case, Sampling};
 use crate::results::{
     read_journal, read_manifest, write_csv, write_manifest, write_parquet, CaseResult, Journal,
-    Manifest, Status, FORMAT, MANIFEST, RESULTS_CSV, RESULTS_PARQUET, SCENARIO,
+    JournalRead, Manifest, Status, FORMAT, MANIFEST, RESULTS_CSV, RESULTS_PARQUET, SCENARIO,
 };
 use crate::spec::{Base, Variable};
 use crate::SweepError;
@@ -246,7 +246,8 @@ pub struct SweepOutcome {
     pub dropped_lines: usize,
     /// Journal lines on resume that are readable but not a case of this sweep (a case number
     /// it does not have, or other inputs for it: a journal edited or copied by hand). They
-    /// stay in the journal, are left out of the tables, and their cases are run.
+    /// stay in the journal and are left out of the tables; the sweep's own cases are run
+    /// (once: its own line for a case is read on later resumes).
     pub foreign_lines: usize,
     /// Cases run now.
     pub computed: usize,
@@ -306,7 +307,7 @@ impl Sweep {
         let manifest = self.manifest()?;
         std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
         let existing = read_manifest(dir)?;
-        let (mut done, dropped) = match (&existing, opts.resume) {
+        let journal_read = match (&existing, opts.resume) {
             (Some(m), true) => {
                 let d = m.differences(&manifest);
                 if !d.is_empty() {
@@ -316,7 +317,10 @@ impl Sweep {
                         d.join("; ")
                     )));
                 }
-                read_journal(dir)?
+                // only lines that are cases of this sweep with the same inputs are cases
+                read_journal(dir, |r| {
+                    cases.get(r.case).is_some_and(|c| c.values == r.inputs)
+                })?
             }
             (None, true) => {
                 return Err(SweepError::Resume(format!(
@@ -353,13 +357,14 @@ impl Sweep {
                 write_manifest(dir, &manifest)?;
                 let sp = dir.join(SCENARIO);
                 std::fs::write(&sp, &self.base.text).map_err(|e| SweepError::io(&sp, e))?;
-                (Vec::new(), 0)
+                JournalRead::default()
             }
         };
-        // keep only journal entries that are cases of this sweep with the same inputs
-        let read = done.len();
-        done.retain(|r| cases.get(r.case).is_some_and(|c| c.values == r.inputs));
-        let foreign = read - done.len();
+        let JournalRead {
+            cases: done,
+            dropped,
+            foreign,
+        } = journal_read;
         let finished: std::collections::BTreeSet<usize> = done.iter().map(|r| r.case).collect();
         let todo: Vec<Case> = cases
             .iter()
