@@ -742,6 +742,43 @@ mod tests {
             .collect();
         assert!(!failed.is_empty());
         assert!(failed.iter().all(|t| t.violation.is_none() && !t.feasible));
+        // a run that succeeds but does not measure a constraint's metric is treated the same
+        let mut f = smooth(|v| -v[0]);
+        let r = optimize(
+            &vars,
+            "f",
+            Sense::Minimize,
+            &constraints,
+            &Settings::default(),
+            |c: &Case| {
+                let mut r = f(c);
+                if c.values[0] > 0.8 {
+                    r.metrics.remove("sum");
+                    r.unmeasured.insert("sum".into());
+                }
+                r
+            },
+        )
+        .unwrap();
+        let blind: Vec<&Trial> = r
+            .history
+            .iter()
+            .filter(|t| t.result.inputs[0] > 0.8)
+            .collect();
+        assert!(!blind.is_empty());
+        assert!(blind
+            .iter()
+            .all(|t| t.result.status == Status::Ok && t.violation.is_none() && !t.feasible));
+        let worst_ok = r
+            .history
+            .iter()
+            .filter(|t| t.violation.is_some())
+            .map(|t| t.merit)
+            .fold(f64::MIN, f64::max);
+        assert!(
+            blind.iter().all(|t| t.merit > worst_ok),
+            "merits of the blind cases"
+        );
         // a successful case inside both constraints has a violation of exactly zero
         let best = r.optimum().unwrap();
         assert_eq!(best.violation, Some(0.0), "{best:?}");
