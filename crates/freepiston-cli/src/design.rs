@@ -386,10 +386,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         );
     }
     // The mass of the first guess: scaled from the probe's frequency; if the scaled base gives
-    // none (it stops before its second TDC), left as scaled to the bore, and the first-guess
-    // line says so. (Scaling it by the base's own frequency at its own bore instead was
-    // tried: for a 7.5 mm, 320 Hz design it moved the search's box off the designs that run,
-    // and 30 evaluations found none, against a design found from the mass left as it is.)
+    // none, left as scaled to the bore, and the first-guess line says so.
     let guess = probe.map_or(FirstGuess::Unscaled, FirstGuess::Probed);
     if let FirstGuess::Probed(f0) = guess {
         m0 *= (f0 / f_target).powi(2);
@@ -578,8 +575,7 @@ fn first_guess_note(guess: FirstGuess, f_target: f64, m_probe: f64) -> String {
         ),
         FirstGuess::Unscaled => format!(
             " (the base's mass scaled to the bore only, not to {f_target:.0} Hz: with {m:.2} g \
-             the base at this bore stops before its second TDC, so it has no frequency to scale \
-             the mass by)"
+             the base at this bore gives no frequency to scale the mass by)"
         ),
     }
 }
@@ -704,7 +700,7 @@ mod tests {
         let t = first_guess_note(FirstGuess::Unscaled, 300.0, 5.0e-3);
         assert!(
             t.contains(
-                "scaled to the bore only, not to 300 Hz: with 5.00 g the base at this bore stops"
+                "scaled to the bore only, not to 300 Hz: with 5.00 g the base at this bore gives no frequency"
             ),
             "{t}"
         );

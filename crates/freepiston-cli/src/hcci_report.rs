@@ -74,13 +74,12 @@ fn cell(v: Option<f64>) -> String {
 fn cycle_row(c: &CycleMetrics) -> Vec<String> {
     let f = |v: f64| freepiston_report::format_csv_f64(v);
     let fuelled = c.fuel_inducted > 0.0;
-    let per_second = cell;
     let per_fuel = |v: f64| cell(Some(v).filter(|_| fuelled));
     let ignition = c.ignition_minus_tdc;
     vec![
         c.cycle.to_string(),
         f(c.t_start),
-        per_second(c.frequency_hz),
+        cell(c.frequency_hz),
         f(c.stroke),
         f(c.x_tdc),
         f(c.x_bdc),
@@ -91,7 +90,7 @@ fn cycle_row(c: &CycleMetrics) -> Vec<String> {
         c.ignited.to_string(),
         cell(ignition),
         f(c.indicated_work),
-        per_second(c.indicated_power),
+        cell(c.indicated_power),
         per_fuel(c.indicated_efficiency),
         f(c.fuel_inducted),
         f(c.fuel_burned),
@@ -100,8 +99,8 @@ fn cycle_row(c: &CycleMetrics) -> Vec<String> {
         cell(c.trapping_efficiency),
         f(c.charging_efficiency),
         f(c.delivered_air),
-        per_second(c.air_power_tian),
-        per_second(c.air_power_eq5),
+        cell(c.air_power_tian),
+        cell(c.air_power_eq5),
         per_fuel(c.overall_efficiency_tian),
         per_fuel(c.overall_efficiency_eq5),
         f(c.audit.heat_loss),

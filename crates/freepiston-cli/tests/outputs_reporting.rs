@@ -248,7 +248,7 @@ fn design_hcci_says_where_the_first_guess_comes_from_when_the_scaled_base_stalls
     let t = text(&o);
     assert!(t.contains("the scaled start design does not run"), "{t}");
     assert!(
-        t.contains("mass 0.92 g, compressor bore 4.29 mm (the base's mass scaled to the bore only, not to 300 Hz: with 0.92 g the base at this bore stops before its second TDC"),
+        t.contains("mass 0.92 g, compressor bore 4.29 mm (the base's mass scaled to the bore only, not to 300 Hz: with 0.92 g the base at this bore gives no frequency"),
         "{t}"
     );
 }

@@ -780,7 +780,11 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
             let rel = |x: f64, y: f64| ((x - y) / y.abs().max(1e-300)).abs();
             // Frequency and work are integrals and event times, smooth to the tolerance; the peak
             // pressure is sampled at the integration steps, so it gets a looser bound.
-            let ok = matches!((a.frequency_hz, b.frequency_hz), (Some(fa), Some(fb)) if rel(fa, fb) < sim.convergence_tolerance)
+            let same_frequency = match (a.frequency_hz, b.frequency_hz) {
+                (Some(fa), Some(fb)) => rel(fa, fb) < sim.convergence_tolerance,
+                _ => false,
+            };
+            let ok = same_frequency
                 && rel(a.indicated_work, b.indicated_work) < sim.convergence_tolerance
                 && rel(a.peak_pressure, b.peak_pressure) < sim.convergence_tolerance.max(5e-3);
             let clean =
