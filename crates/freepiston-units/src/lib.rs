@@ -284,13 +284,18 @@ impl FromStr for Quantity {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum UnitError {
     /// The string was empty or only whitespace.
-    #[error("empty quantity: expected a number with an optional unit, e.g. \"3.5 MPa\"")]
-    Empty,
+    #[error("empty quantity: expected a number with an optional unit, e.g. {example:?}")]
+    Empty {
+        /// An example of what is expected (of the expected dimension, when it is known).
+        example: &'static str,
+    },
     /// The string does not start with a number.
-    #[error("{text:?} does not start with a number (expected e.g. \"3.5 MPa\")")]
+    #[error("{text:?} does not start with a number (expected e.g. {example:?})")]
     BadNumber {
         /// The whole input.
         text: String,
+        /// An example of what is expected (of the expected dimension, when it is known).
+        example: &'static str,
     },
     /// The number is NaN or infinite, or overflows once converted to SI.
     #[error("{text:?} is not a finite number")]
@@ -641,10 +646,15 @@ fn number_end(t: &str) -> Option<usize> {
 }
 
 /// Parse, also telling whether a unit was written.
+/// The example a message gives when the dimension expected is not known.
+const ANY_EXAMPLE: &str = "3.5 MPa";
+
 fn parse_inner(text: &str) -> Result<(Quantity, bool), UnitError> {
     let t = text.trim();
     if t.is_empty() {
-        return Err(UnitError::Empty);
+        return Err(UnitError::Empty {
+            example: ANY_EXAMPLE,
+        });
     }
     let owned = || t.to_string();
     let unsigned = t.strip_prefix(['+', '-']).unwrap_or(t);
@@ -652,10 +662,12 @@ fn parse_inner(text: &str) -> Result<(Quantity, bool), UnitError> {
     if word.eq_ignore_ascii_case("inf") || word.eq_ignore_ascii_case("nan") {
         return Err(UnitError::NotFinite { text: owned() });
     }
-    let end = number_end(t).ok_or_else(|| UnitError::BadNumber { text: owned() })?;
-    let value: f64 = t[..end]
-        .parse()
-        .map_err(|_| UnitError::BadNumber { text: owned() })?;
+    let bad = || UnitError::BadNumber {
+        text: owned(),
+        example: ANY_EXAMPLE,
+    };
+    let end = number_end(t).ok_or_else(bad)?;
+    let value: f64 = t[..end].parse().map_err(|_| bad())?;
     let unit = t[end..].trim();
     let (si, dim) = if unit.is_empty() {
         (value, D::DIMENSIONLESS)
@@ -679,7 +691,15 @@ pub fn parse_quantity(text: &str) -> Result<Quantity, UnitError> {
 /// Parse `text` and check it has dimension `expected`; returns the SI value.
 /// A string that is only a number is taken as SI in `expected` (`"0.007"` as a length is 7 mm).
 pub fn parse_as(text: &str, expected: Dimension) -> Result<f64, UnitError> {
-    let (q, has_unit) = parse_inner(text)?;
+    // an example of the kind expected (a bare SI number for a dimension without a name)
+    let example = Some(example_for(expected))
+        .filter(|e| !e.is_empty())
+        .unwrap_or("1.0");
+    let (q, has_unit) = parse_inner(text).map_err(|e| match e {
+        UnitError::Empty { .. } => UnitError::Empty { example },
+        UnitError::BadNumber { text, .. } => UnitError::BadNumber { text, example },
+        e => e,
+    })?;
     if has_unit && q.dimension != expected {
         return Err(UnitError::WrongDimension {
             text: text.trim().to_string(),
@@ -1012,10 +1032,23 @@ mod tests {
         let kind = |t: &str| parse_quantity(t).map_err(|e| std::mem::discriminant(&e));
         let d = |e: UnitError| Err(std::mem::discriminant(&e));
         let s = || String::new();
-        assert_eq!(kind(""), d(Empty));
-        assert_eq!(kind(" "), d(Empty));
-        assert_eq!(kind("mm"), d(BadNumber { text: s() }));
-        assert_eq!(kind("--1 m"), d(BadNumber { text: s() }));
+        let empty = Empty { example: "" };
+        assert_eq!(kind(""), d(empty.clone()));
+        assert_eq!(kind(" "), d(empty));
+        let bad = BadNumber {
+            text: s(),
+            example: "",
+        };
+        assert_eq!(kind("mm"), d(bad.clone()));
+        assert_eq!(kind("--1 m"), d(bad));
+        // the example is of the kind expected, where that is known
+        let e = parse_as("auto", D::MASS).unwrap_err().to_string();
+        assert!(
+            e.contains("does not start with a number (expected e.g. \"250 g\")"),
+            "{e}"
+        );
+        let e = parse_quantity("auto").unwrap_err().to_string();
+        assert!(e.contains("(expected e.g. \"3.5 MPa\")"), "{e}");
         assert_eq!(
             kind("1e"),
             d(UnknownUnit {
