@@ -71,3 +71,51 @@ fn every_preset_still_loads() {
         Scenario::from_toml(p.toml).unwrap_or_else(|e| panic!("{}: {e}", p.name));
     }
 }
+
+/// A reservoir below the ambient pressure is refused by name (it ran, and printed a negative
+/// stored energy and η_sys = −31 %); at the ambient pressure it is accepted.
+#[test]
+fn a_reservoir_below_the_ambient_pressure_is_refused() {
+    let e = riofrio_barth_with("reservoir.pressure", "50 kPa")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("reservoir.pressure") && e.contains("at least the ambient pressure"),
+        "{e}"
+    );
+    assert!(riofrio_barth_with("reservoir.pressure", "101.325 kPa").is_ok());
+}
+
+/// Each keyword belongs to its field: `"flame"` for the start position, or `"matched"` for
+/// the temperature, ran as the other field's keyword. They are refused, naming what the field
+/// takes; the preset's own keywords still read, and a misspelt one names the right keyword.
+#[test]
+fn a_keyword_of_another_field_is_refused() {
+    for (path, word, takes) in [
+        (
+            "piston.initial_position",
+            "flame",
+            "a length (e.g. \"7 mm\") or \"matched\"",
+        ),
+        ("piston.initial_position", "eq20", "or \"matched\""),
+        ("combustion.initial_temperature", "matched", "or \"flame\""),
+        ("combustion.initial_pressure", "flame", "or \"eq20\""),
+    ] {
+        let e = riofrio_barth_with(path, word).unwrap_err().to_string();
+        assert!(
+            e.contains(path) && e.contains("another field's keyword") && e.contains(takes),
+            "{path} = {word}: {e}"
+        );
+    }
+    assert!(riofrio_barth_with("piston.initial_position", "matched").is_ok());
+    assert!(riofrio_barth_with("combustion.initial_temperature", "flame").is_ok());
+    let e = riofrio_barth_with("piston.initial_position", "match")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("(expected e.g. \"7 mm\")")
+            && e.contains("or \"matched\"")
+            && !e.contains("eq20"),
+        "{e}"
+    );
+}

@@ -10,7 +10,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::quantity::{Area, Auto, Damping, Force, Length, Mass, Pressure, SpecificHeat};
+use super::quantity::{
+    Area, Auto, Damping, Force, Length, Mass, Pressure, SpecificHeat, EQ20, FLAME, MATCHED,
+};
 use super::quantity::{Temperature, Time, Volume, Q};
 use super::ScenarioError;
 
@@ -95,7 +97,7 @@ pub struct Piston {
     pub stroke: Q<Length>,
     /// Starting position `x0`, or `"matched"`: solve the energy match of Eq. 9 (generalised to
     /// the gas model) with the actual initial compressor volume.
-    pub initial_position: Auto<Length>,
+    pub initial_position: Auto<Length, MATCHED>,
     /// Viscous friction coefficient. Default 0.
     #[serde(default)]
     pub viscous_friction: Option<Q<Damping>>,
@@ -185,11 +187,11 @@ pub struct Combustion {
     pub start: Start,
     /// Burned start: the initial combustion pressure `P_e0`. Spark start: the charge pressure,
     /// or `"eq20"` for the injection pressure of Eq. 20 that reaches `target_pressure`.
-    pub initial_pressure: Auto<Pressure>,
+    pub initial_pressure: Auto<Pressure, EQ20>,
     /// Burned start: initial temperature, or `"flame"` for the constant-volume adiabatic flame
     /// temperature of the charge. Default flame.
     #[serde(default)]
-    pub initial_temperature: Option<Auto<Temperature>>,
+    pub initial_temperature: Option<Auto<Temperature, FLAME>>,
     /// Temperature of the unburned charge. Default: ambient.
     #[serde(default)]
     pub charge_temperature: Option<Q<Temperature>>,
@@ -623,6 +625,21 @@ impl FpcScenario {
         k.delivery_valve.validate("compressor.delivery_valve")?;
         let r = &self.reservoir;
         pos_q("reservoir.pressure", r.pressure)?;
+        // the compressor delivers into the reservoir (Eq. 5's stored energy is then positive);
+        // below the ambient pressure it would store negative energy, as `analyze fpc` refuses
+        if r.pressure.si < self.ambient.pressure.si {
+            let kpa =
+                |p: f64| freepiston_units::format_si(p, freepiston_units::Dimension::PRESSURE);
+            return Err(ScenarioError::invalid(
+                "reservoir.pressure",
+                kpa(r.pressure.si),
+                format!(
+                    "at least the ambient pressure (ambient.pressure = {}): the compressor \
+                     delivers into it, e.g. \"653 kPa\"",
+                    kpa(self.ambient.pressure.si)
+                ),
+            ));
+        }
         if let Some(t) = r.temperature {
             pos_q("reservoir.temperature", t)?;
         }

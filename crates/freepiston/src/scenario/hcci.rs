@@ -16,7 +16,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::fpc::{Ambient, GasModel, ReservoirModel, Valve};
-use super::quantity::{Auto, Damping, Length, Mass, Pressure, Stiffness, Temperature, Time, Q};
+use super::quantity::{
+    Auto, Damping, Length, Mass, Pressure, Stiffness, Temperature, Time, AUTO, Q,
+};
 use super::quantity::{Frequency, SpecificEnergy, Velocity, Volume};
 use super::ScenarioError;
 
@@ -140,7 +142,7 @@ pub struct HeatTransferSpec {
     pub c_other: Option<f64>,
     /// Mean piston speed `2 S N`, or `"auto"` (from the nominal stroke and frequency). Default auto.
     #[serde(default)]
-    pub mean_piston_speed: Option<Auto<Velocity>>,
+    pub mean_piston_speed: Option<Auto<Velocity, AUTO>>,
 }
 
 fn annand() -> HeatModel {

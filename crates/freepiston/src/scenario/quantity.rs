@@ -85,35 +85,68 @@ enum NumOrText {
     Text(String),
 }
 
-/// A field that is either a keyword (`"matched"`, `"flame"`, `"eq20"`) or a quantity.
+/// Every keyword some [`Auto`] field takes for "computed by freepiston"; each field takes only
+/// its own, `AUTO_WORDS[K]`.
+pub const AUTO_WORDS: &[&str] = &["matched", "flame", "eq20", "auto"];
+/// `"matched"`: the start position that matches the energies (Riofrio & Barth Eq. 9).
+pub const MATCHED: usize = 0;
+/// `"flame"`: the constant-volume adiabatic flame temperature of the charge.
+pub const FLAME: usize = 1;
+/// `"eq20"`: the injection pressure of Riofrio & Barth Eq. 20.
+pub const EQ20: usize = 2;
+/// `"auto"`: a value derived from the other inputs (the mean piston speed).
+pub const AUTO: usize = 3;
+
+/// A field that is either its keyword `AUTO_WORDS[K]` (`"matched"`, `"flame"`, `"eq20"`,
+/// `"auto"`: computed by freepiston) or a quantity of dimension `D`. Another field's keyword is
+/// refused, by name, rather than read as this one's.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Auto<D: Dim> {
+pub enum Auto<D: Dim, const K: usize> {
     /// Computed by freepiston.
     Auto,
     /// Given.
     Given(Q<D>),
 }
 
-/// The keywords accepted for an automatically computed field.
-pub const AUTO_WORDS: &[&str] = &["auto", "matched", "flame", "eq20"];
+impl<D: Dim, const K: usize> Auto<D, K> {
+    /// The field's keyword.
+    pub const WORD: &'static str = AUTO_WORDS[K];
+}
 
-impl<D: Dim> Serialize for Auto<D> {
+impl<D: Dim, const K: usize> Serialize for Auto<D, K> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         match self {
-            Auto::Auto => s.serialize_str("auto"),
+            Auto::Auto => s.serialize_str(Self::WORD),
             Auto::Given(q) => q.serialize(s),
         }
     }
 }
 
-impl<'de, D: Dim> Deserialize<'de> for Auto<D> {
+impl<'de, D: Dim, const K: usize> Deserialize<'de> for Auto<D, K> {
     fn deserialize<De: Deserializer<'de>>(de: De) -> Result<Self, De::Error> {
         let raw = NumOrText::deserialize(de)?;
+        let takes = || {
+            let what = match (D::DIM.name(), freepiston_units::example_for(D::DIM)) {
+                (Some(n), e) if !e.is_empty() => format!("a {n} (e.g. {e:?})"),
+                (Some(n), _) => format!("a {n}"),
+                (None, _) => format!("a value in {}", D::DIM.si_unit()),
+            };
+            format!("{what} or \"{}\"", Self::WORD)
+        };
         match raw {
-            NumOrText::Text(t) if AUTO_WORDS.contains(&t.trim()) => Ok(Auto::Auto),
+            NumOrText::Text(t) if t.trim() == Self::WORD => Ok(Auto::Auto),
+            NumOrText::Text(t) if AUTO_WORDS.contains(&t.trim()) => {
+                Err(serde::de::Error::custom(format!(
+                    "\"{}\" is another field's keyword; this field takes {}",
+                    t.trim(),
+                    takes()
+                )))
+            }
             NumOrText::Text(t) => parse_as(&t, D::DIM)
                 .map(|v| Auto::Given(Q::new(v)))
-                .map_err(|e| serde::de::Error::custom(format!("{e} (or one of {AUTO_WORDS:?})"))),
+                .map_err(|e| {
+                    serde::de::Error::custom(format!("{e}; this field takes {}", takes()))
+                }),
             NumOrText::Num(v) => Ok(Auto::Given(Q::new(v))),
             NumOrText::Int(v) => Ok(Auto::Given(Q::new(v as f64))),
         }
