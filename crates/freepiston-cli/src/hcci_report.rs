@@ -139,10 +139,14 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path) -> Result<Value, Failure>
         "mean_piston_speed_for_annand": m.mean_piston_speed(),
         "spring_mass_frequency": (m.scenario.spring.stiffness.si / m.scenario.piston.mass.si).sqrt() / (2.0 * std::f64::consts::PI),
     });
-    summary["paper"] = json!({
-        "frequency_hz": 300.0, "indicated_power": 30.0, "indicated_efficiency": 0.244,
-        "overall_efficiency_tian": 0.059,
-    });
+    // the paper's figures belong beside the paper's engine only: the preset as it ships, not
+    // an edited copy that still carries its name
+    if is_the_paper_preset(&m.scenario) {
+        summary["paper"] = json!({
+            "frequency_hz": 300.0, "indicated_power": 30.0, "indicated_efficiency": 0.244,
+            "overall_efficiency_tian": 0.059,
+        });
+    }
     // cycles.csv
     let headers: Vec<String> = [
         "cycle",
@@ -180,10 +184,10 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path) -> Result<Value, Failure>
     .iter()
     .map(|s| s.to_string())
     .collect();
+    // written even when no cycle completed (a stall in the first one): the header alone, so
+    // that a script reading the folder finds the file and its columns
     let rows: Vec<Vec<String>> = run.cycles.iter().map(cycle_row).collect();
-    if !rows.is_empty() {
-        write_csv_rows(&out.join("cycles.csv"), &headers, &rows).map_err(io)?;
-    }
+    write_csv_rows(&out.join("cycles.csv"), &headers, &rows).map_err(io)?;
     let o = &run.output;
     if o.times.is_empty() {
         std::fs::write(
@@ -331,6 +335,12 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path) {
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     let m = &run.model.scenario;
     println!("{} — {}", m.name, m.description);
+    if s["paper"].is_null() && m.name == PAPER_PRESET {
+        println!(
+            "  (this scenario differs from the preset {PAPER_PRESET}, so the paper's figures are not quoted beside it; \
+             its name and description are the preset's)"
+        );
+    }
     println!(
         "  status {}{}; {} cycles, converged {}{}",
         s["status"].as_str().unwrap_or(""),
@@ -377,19 +387,40 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path) {
         s["rhs_evaluations"]
     );
     println!(
-        "  wrote {}/summary.json, {}timeseries.csv (last cycles) and plots (PNG + SVG)",
+        "  wrote {}/summary.json, cycles.csv{}, timeseries.csv (last cycles) and plots (PNG + SVG)",
         out.display(),
         if run.cycles.is_empty() {
-            ""
+            " (no cycle completed: its header only)"
         } else {
-            "cycles.csv, "
+            ""
         }
     );
 }
 
+/// The preset built after Tian, Kittelson & Durfee (2009), whose figures the report quotes.
+const PAPER_PRESET: &str = "tian2009";
+
+/// Whether a scenario is the paper's preset as it ships (compared field by field through its
+/// serialised form, so an edited copy that keeps the name is not).
+fn is_the_paper_preset(scenario: &freepiston::scenario::HcciScenario) -> bool {
+    let Ok(freepiston::scenario::Scenario::Hcci(preset)) =
+        freepiston::scenario::presets::load(PAPER_PRESET)
+    else {
+        return false;
+    };
+    match (
+        serde_json::to_value(scenario),
+        serde_json::to_value(&preset),
+    ) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
 /// The reported cycle's lines of [`print`]. A metric the run could not measure (the frequency
 /// of a cycle without a next TDC, say) prints as "–", never as NaN; the paper's figures are
-/// quoted only beside the `tian2009` preset's.
+/// quoted only beside the `tian2009` preset as it ships (`summary.json` then has its `paper`
+/// block).
 fn cycle_lines(s: &Value) -> String {
     use std::fmt::Write as _;
     let mut o = String::new();
@@ -397,8 +428,9 @@ fn cycle_lines(s: &Value) -> String {
         Some(v) if v.is_finite() => format!("{:.*}", prec, v * scale),
         _ => "–".to_string(),
     };
+    let quote_paper = s["paper"].is_object();
     let paper = |text: &str| {
-        if s["scenario"].as_str() == Some("tian2009") {
+        if quote_paper {
             format!(" (paper {text})")
         } else {
             String::new()
@@ -437,7 +469,7 @@ fn cycle_lines(s: &Value) -> String {
     let _ = writeln!(
         o,
         "  air power {air_t} W (Tian) / {air_e} W (Eq. 5); overall efficiency {eff_t} % (Tian{}) / {eff_e} % (Eq. 5)",
-        if s["scenario"].as_str() == Some("tian2009") { ", paper 5.9 %" } else { "" }
+        if quote_paper { ", paper 5.9 %" } else { "" }
     );
     let _ = writeln!(
         o,
@@ -483,7 +515,10 @@ mod tests {
         assert!(text.contains("cycle 1: – Hz, stroke 5.556 mm"), "{text}");
         assert!(text.contains("= – W"), "{text}");
         assert!(!text.contains("paper"), "{text}");
+        // the name alone does not bring the paper's figures: an edited copy keeps it
         s["scenario"] = "tian2009".into();
+        assert!(!cycle_lines(&s).contains("paper"));
+        s["paper"] = serde_json::json!({"frequency_hz": 300.0});
         s["frequency_hz"] = 301.6.into();
         let text = cycle_lines(&s);
         assert!(text.contains("301.6 Hz (paper 300)"), "{text}");

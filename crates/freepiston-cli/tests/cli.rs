@@ -364,6 +364,9 @@ fn simulate_tian2009_reports_a_converged_300_hz_cycle() {
     assert_eq!(s["converged"], true);
     assert!(s["cycles"].as_u64().unwrap() > 5);
     assert!((s["frequency_hz"].as_f64().unwrap() / 300.0 - 1.0).abs() < 0.05);
+    // the preset as it ships is the paper's engine: its figures are quoted beside the run's
+    assert_eq!(s["paper"]["frequency_hz"], 300.0, "{s}");
+    assert!(text(&o).contains("Hz (paper 300)"), "{}", text(&o));
     for f in [
         "cycles.csv",
         "timeseries.csv",
@@ -684,6 +687,17 @@ fn an_hcci_engine_that_stalls_in_its_first_cycle_is_reported() {
         s["frequency_hz"].is_null() && s["indicated_power"].is_null(),
         "{s}"
     );
+    // cycles.csv is still written, as its header alone, so a script finds its columns
+    let csv = std::fs::read_to_string(dir.join("out/cycles.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1, "{csv}");
+    assert!(csv.starts_with("cycle,t_start [s],frequency [Hz]"), "{csv}");
+    assert!(
+        out.contains("cycles.csv (no cycle completed: its header only)"),
+        "{out}"
+    );
+    // an edited copy keeps the preset's name but is not the paper's engine: no paper figures
+    assert!(s["paper"].is_null(), "{s}");
+    assert!(out.contains("differs from the preset tian2009"), "{out}");
 }
 
 /// Scenario values that make no physical sense for the HCCI engine are refused by name.
