@@ -32,6 +32,54 @@ pub fn reservoir_limit(run: &FpcRun) -> f64 {
     s.ambient.pressure.si * ((m.dead_c + swept) / m.dead_c).powf(g)
 }
 
+/// The reference adiabat `p V^γ = const` of a P-V diagram (Riofrio & Barth Fig. 11), as
+/// (volumes, pressures, γ) in the units of `v` and `p`: on the compressor side through the
+/// initial state (an ideal closed compression), on the combustion side (`through_peak`) through
+/// the peak-pressure state and towards larger volumes (the burned gas's ideal expansion; a shot
+/// that starts unburned would otherwise put it through the fresh charge). It is drawn only up
+/// to 1.5 times the simulated peak, so that its rise where the delivery valve opens does not
+/// set the plot's scale. `None` without a usable γ or volume range.
+fn adiabat_reference(
+    v: &[f64],
+    p: &[f64],
+    gamma: Option<&[f64]>,
+    through_peak: bool,
+) -> Option<(Vec<f64>, Vec<f64>, f64)> {
+    let i = if through_peak {
+        p.iter()
+            .enumerate()
+            .filter(|(_, x)| x.is_finite())
+            .max_by(|a, b| a.1.total_cmp(b.1))?
+            .0
+    } else {
+        0
+    };
+    let (v0, p0, g) = (*v.get(i)?, *p.get(i)?, *gamma?.get(i)?);
+    let (lo, hi) = v
+        .iter()
+        .filter(|x| x.is_finite())
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    let p_max = p
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(p0, f64::max);
+    let cap = 1.5 * p_max;
+    // the smallest volume at which the adiabat stays below the cap
+    let mut v_from = (v0 * (p0 / cap).powf(1.0 / g)).max(lo);
+    if through_peak {
+        v_from = v_from.max(v0);
+    }
+    if !(g > 1.0 && v_from > 0.0 && hi > v_from && p0 > 0.0) {
+        return None;
+    }
+    let xs: Vec<f64> = (0..=200)
+        .map(|k| v_from + (hi - v_from) * k as f64 / 200.0)
+        .collect();
+    let ys = xs.iter().map(|x| p0 * (v0 / x).powf(g)).collect();
+    Some((xs, ys, g))
+}
+
 /// Write every plot of the run into `dir`; returns the files written.
 pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
     let mut files = Vec::new();
@@ -69,24 +117,13 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
         let mut panel = Panel::new("", "volume [mL]", "pressure [kPa]")
             .with_series(Series::new("simulated", v.clone(), pr.clone()))
             .with_hline(p_atm * 1e-3, "atmosphere");
-        // The adiabat through the initial state, p V^γ = const with the initial γ (Fig. 11).
-        if let (Some(&v0), Some(&p0), Some(g)) = (
-            v.first(),
-            pr.first(),
-            c.get(&format!("chamber.{n}.gamma"))
-                .and_then(|g| g.first().copied()),
+        if let Some((xs, ys, g)) = adiabat_reference(
+            &v,
+            &pr,
+            c.get(&format!("chamber.{n}.gamma")).map(|g| &g[..]),
+            n == "combustion",
         ) {
-            let (lo, hi) = v
-                .iter()
-                .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
-            if hi > lo && lo > 0.0 {
-                let xs: Vec<f64> = (0..=200)
-                    .map(|i| lo + (hi - lo) * i as f64 / 200.0)
-                    .collect();
-                let ys: Vec<f64> = xs.iter().map(|x| p0 * (v0 / x).powf(g)).collect();
-                panel =
-                    panel.with_series(Series::dashed(format!("adiabat pV^{g:.3} = const"), xs, ys));
-            }
+            panel = panel.with_series(Series::dashed(format!("adiabat pV^{g:.3} = const"), xs, ys));
         }
         files.extend(write_figure(
             &Figure::new(format!("{name}: P-V diagram, {n} side")).with_panel(panel),
@@ -159,4 +196,48 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
         files.extend(write_figure(&fig, &dir.join("reservoir"))?);
     }
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::adiabat_reference;
+
+    /// The compressor's reference passes through the initial state and stops at 1.5 times the
+    /// simulated peak (a delivery valve holding 650 kPa must not let it climb to 35 MPa); the
+    /// combustion side's passes through the peak-pressure state, not an unburned start, and
+    /// only towards larger volumes.
+    #[test]
+    fn the_reference_adiabat_follows_the_right_state_and_stays_near_the_data() {
+        let g = 1.4;
+        // compressor: adiabatic from (28 mL, 100 kPa) up to a delivery valve at 650 kPa
+        let v: Vec<f64> = (0..=100).map(|k| 28.0 - 0.275 * k as f64).collect();
+        let p: Vec<f64> = v
+            .iter()
+            .map(|x| (100.0 * (28.0 / x).powf(g)).min(650.0))
+            .collect();
+        let gam = vec![g; v.len()];
+        let (xs, ys, gr) = adiabat_reference(&v, &p, Some(&gam), false).unwrap();
+        assert_eq!(gr, g);
+        let peak = ys.iter().copied().fold(0.0, f64::max);
+        // equal to the cap at the first point, to rounding
+        assert!((peak / (1.5 * 650.0) - 1.0).abs() < 1e-12, "{peak}");
+        let last = xs.len() - 1;
+        assert!((xs[last] - 28.0).abs() < 1e-12 && (ys[last] - 100.0).abs() < 1e-9);
+        // combustion: unburned at 200 kPa, burned to 2 MPa at 6.5 mL, then adiabatic expansion
+        let mut v = vec![6.4, 6.45];
+        let mut p = vec![200.0, 1000.0];
+        for k in 0..=100 {
+            let x = 6.5 + 0.3 * k as f64;
+            v.push(x);
+            p.push(2000.0 * (6.5 / x).powf(1.25));
+        }
+        let gam = vec![1.25; v.len()];
+        let (xs, ys, _) = adiabat_reference(&v, &p, Some(&gam), true).unwrap();
+        assert!((xs[0] - 6.5).abs() < 1e-12 && (ys[0] - 2000.0).abs() < 1e-9);
+        let i = p.len() - 1;
+        assert!((ys[ys.len() - 1] / p[i] - 1.0).abs() < 1e-12);
+        // no γ, or a single volume: no reference
+        assert!(adiabat_reference(&v, &p, None, true).is_none());
+        assert!(adiabat_reference(&[5.0], &[100.0], Some(&[1.4]), false).is_none());
+    }
 }
