@@ -988,6 +988,39 @@ fn print_written(files: &[PathBuf], start: std::time::Instant) {
     );
 }
 
+/// A panel of curves over speed: each curve joins only the speeds whose cycle repeated, and the
+/// last cycles of the speeds whose cycle did not (left out of the peaks the command prints) are
+/// markers of their own, so no line runs through a point the text says is left out. (A
+/// repeating speed between two that did not is drawn as a dot.)
+/// `repeated[i]` says whether the cycle at the curves' `i`-th speed repeated.
+fn with_speed_curves(mut panel: Panel, repeated: &[bool], curves: Vec<Series>) -> Panel {
+    let (mut ux, mut uy) = (Vec::new(), Vec::new());
+    let any_unrepeated = repeated.contains(&false);
+    for mut c in curves {
+        if any_unrepeated && c.label.is_empty() {
+            c.label = "cycle repeated".to_string();
+        }
+        for (i, _) in repeated.iter().enumerate().filter(|(_, r)| !**r) {
+            if let (Some(&x), Some(y)) = (c.x.get(i), c.y.get_mut(i)) {
+                if y.is_finite() {
+                    ux.push(x);
+                    uy.push(*y);
+                }
+                *y = f64::NAN;
+            }
+        }
+        panel = panel.with_series(c);
+    }
+    if !ux.is_empty() {
+        panel = panel.with_series(Series::points(
+            "did not repeat within --max-cycles (last cycle)",
+            ux,
+            uy,
+        ));
+    }
+    panel
+}
+
 /// Write the reed-valve table and figure as `out/<stem>.csv|png|svg`.
 pub(crate) fn write_reed_valve(
     out: &Path,
@@ -1014,36 +1047,37 @@ pub(crate) fn write_reed_valve(
         &csv,
     )?;
     let rpm: Vec<f64> = runs.iter().map(|r| speed_rpm(r.drive.speed)).collect();
+    let repeated: Vec<bool> = runs.iter().map(|r| r.converged).collect();
     let v = |f: &dyn Fn(&CrankRun) -> f64| runs.iter().map(f).collect::<Vec<f64>>();
     let fig = Figure::new(format!(
         "Reed valve response, {} crank-driven, {} (cf. Tian et al. Fig. 11)",
         s.name,
         if fired { "fired" } else { "motored" }
     ))
-    .with_panel(
-        Panel::new("", "speed [rpm]", "delivery ratio [-]")
-            .with_series(Series::new(
-                "through the transfer port",
-                rpm.clone(),
-                v(&dr),
-            ))
-            .with_series(Series::dashed(
-                "through the reed",
-                rpm.clone(),
-                v(&|r| r.intake_ratio()),
-            )),
-    )
-    .with_panel(
-        Panel::new("", "speed [rpm]", "delivery ratio x rpm [rpm]").with_series(Series::new(
+    .with_panel(with_speed_curves(
+        Panel::new("", "speed [rpm]", "delivery ratio [-]"),
+        &repeated,
+        vec![
+            Series::new("through the transfer port", rpm.clone(), v(&dr)),
+            Series::dashed("through the reed", rpm.clone(), v(&|r| r.intake_ratio())),
+        ],
+    ))
+    .with_panel(with_speed_curves(
+        Panel::new("", "speed [rpm]", "delivery ratio x rpm [rpm]"),
+        &repeated,
+        vec![Series::new(
             "power-density index",
             rpm.clone(),
             v(&|r| dr(r) * r.drive.speed * 60.0),
-        )),
-    )
+        )],
+    ))
     .with_panel(
-        Panel::new("", "speed [rpm]", "peak reed lift [mm]")
-            .with_series(Series::new("", rpm, v(&|r| r.peak_reed_lift * 1e3)))
-            .with_hline(s.crankcase.reed.max_lift.si * 1e3, "retainer (max lift)"),
+        with_speed_curves(
+            Panel::new("", "speed [rpm]", "peak reed lift [mm]"),
+            &repeated,
+            vec![Series::new("", rpm, v(&|r| r.peak_reed_lift * 1e3))],
+        )
+        .with_hline(s.crankcase.reed.max_lift.si * 1e3, "retainer (max lift)"),
     );
     let mut fig = fig;
     fig.height = 1300;
@@ -1129,29 +1163,33 @@ pub(crate) fn write_speed_map(
         &csv,
     )?;
     let rpm: Vec<f64> = runs.iter().map(|r| speed_rpm(r.drive.speed)).collect();
+    let repeated: Vec<bool> = runs.iter().map(|r| r.converged).collect();
     let v = |f: &dyn Fn(&CrankRun) -> f64| runs.iter().map(f).collect::<Vec<f64>>();
-    let mut fig =
-        Figure::new(format!(
-            "Engine performance with speed, {} crank-driven (cf. Tian et al. Fig. 12)",
-            s.name
-        ))
-        .with_panel(
-            Panel::new("", "speed [rpm]", "indicated power density [W/cm^3]")
-                .with_series(Series::new("", rpm.clone(), v(&power_density))),
-        )
-        .with_panel(
-            Panel::new("", "speed [rpm]", "efficiency or ratio [%]")
-                .with_series(Series::new(
-                    "indicated efficiency",
-                    rpm.clone(),
-                    v(&|r| 100.0 * last(r, |c| c.indicated_efficiency)),
-                ))
-                .with_series(Series::dashed(
-                    "delivery ratio",
-                    rpm,
-                    v(&|r| 100.0 * last(r, |c| c.delivery_ratio)),
-                )),
-        );
+    let mut fig = Figure::new(format!(
+        "Engine performance with speed, {} crank-driven (cf. Tian et al. Fig. 12)",
+        s.name
+    ))
+    .with_panel(with_speed_curves(
+        Panel::new("", "speed [rpm]", "indicated power density [W/cm^3]"),
+        &repeated,
+        vec![Series::new("", rpm.clone(), v(&power_density))],
+    ))
+    .with_panel(with_speed_curves(
+        Panel::new("", "speed [rpm]", "efficiency or ratio [%]"),
+        &repeated,
+        vec![
+            Series::new(
+                "indicated efficiency",
+                rpm.clone(),
+                v(&|r| 100.0 * last(r, |c| c.indicated_efficiency)),
+            ),
+            Series::dashed(
+                "delivery ratio",
+                rpm,
+                v(&|r| 100.0 * last(r, |c| c.delivery_ratio)),
+            ),
+        ],
+    ));
     fig.height = 1100;
     let mut files = write_figure(&fig, &out.join(stem)).map_err(Failure::run)?;
     files.push(csv);
@@ -1291,4 +1329,41 @@ pub(crate) fn figure_speed_map(out: &Path, stem: &str) -> Result<(Vec<PathBuf>, 
         }
     );
     Ok((files, section))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A speed whose cycle did not repeat is a marker of its own, not a point on the curve: the
+    /// curve is broken there, the marker carries its value, and an unlabelled curve gets a label
+    /// so the legend does not say "series 1".
+    #[test]
+    fn speeds_that_did_not_repeat_are_markers_off_the_curve() {
+        let x = vec![1.0, 2.0, 3.0, 4.0];
+        let y = vec![10.0, 20.0, 30.0, f64::NAN];
+        let p = with_speed_curves(
+            Panel::new("", "speed [rpm]", "y"),
+            &[true, false, true, false],
+            vec![Series::new("", x.clone(), y.clone())],
+        );
+        assert_eq!(p.series.len(), 2);
+        assert_eq!(p.series[0].label, "cycle repeated");
+        assert_eq!(p.series[0].y[0], 10.0);
+        assert!(p.series[0].y[1].is_nan() && p.series[0].y[3].is_nan());
+        assert_eq!(p.series[0].y[2], 30.0);
+        // the marker: the speed that did not repeat and has a value (not the NaN one)
+        assert_eq!(p.series[1].x, [2.0]);
+        assert_eq!(p.series[1].y, [20.0]);
+        assert_eq!(p.series[1].style, freepiston_report::SeriesStyle::Points);
+        // all repeated: the curves as given, no marker series
+        let p = with_speed_curves(
+            Panel::new("", "speed [rpm]", "y"),
+            &[true; 4],
+            vec![Series::new("", x, y)],
+        );
+        assert_eq!(p.series.len(), 1);
+        assert_eq!(p.series[0].label, "");
+        assert_eq!(p.series[0].y[2], 30.0);
+    }
 }

@@ -193,8 +193,11 @@ pub(crate) enum TickFormat {
     LogSci,
 }
 
-/// Magnitudes at or above this get scientific tick labels.
+/// Magnitudes at or above this get scientific tick labels on a log axis.
 const SCI_LARGE: f64 = 1e5;
+/// Magnitudes at or above this get scientific tick labels on a linear axis, whose ticks share
+/// one step: six-digit whole numbers (a speed axis to 100 000 rpm) read better in full.
+const SCI_LARGE_LINEAR: f64 = 1e6;
 /// Magnitudes below this (and non-zero) get scientific tick labels.
 const SCI_SMALL: f64 = 1e-3;
 
@@ -205,7 +208,7 @@ impl TickFormat {
     pub(crate) fn linear(lo: f64, hi: f64, step: f64) -> Self {
         let step_exp = step.log10().floor() as i32;
         let mag = lo.abs().max(hi.abs());
-        if mag >= SCI_LARGE || (mag < SCI_SMALL && mag > 0.0) {
+        if mag >= SCI_LARGE_LINEAR || (mag < SCI_SMALL && mag > 0.0) {
             let mag_exp = mag.log10().floor() as i32;
             TickFormat::Sci {
                 decimals: (mag_exp - step_exp).clamp(0, 15) as usize,
@@ -387,6 +390,10 @@ mod tests {
         assert_eq!(f.format(1e-22), "0");
         let f = TickFormat::linear(0.0, 2e6, 5e5);
         assert_eq!(f.format(1.5e6), "1.5e6");
+        // a speed axis to 100 000 rpm (padded past it) keeps whole numbers, not "1e4"
+        let f = TickFormat::linear(250.0, 104750.0, 10000.0);
+        assert_eq!(f.format(10000.0), "10000");
+        assert_eq!(f.format(100000.0), "100000");
         assert_eq!(TickFormat::Log.format(1e-5), "1e-5");
         assert_eq!(TickFormat::Log.format(3.0000000000000004e-6), "3e-6");
         assert_eq!(TickFormat::Log.format(200.0), "200");
