@@ -200,10 +200,17 @@ fn file_stem(metric: &str) -> String {
 
 /// One metric over all results (NaN where missing), in case order.
 fn column(results: &[CaseResult], key: &str) -> Vec<f64> {
-    results
-        .iter()
-        .map(|r| r.metric(key).unwrap_or(f64::NAN))
-        .collect()
+    results.iter().map(|r| plotted(r, key)).collect()
+}
+
+/// The value a plot draws for a case: its metric if the case ran to its end, NaN (left out)
+/// if it failed, even where the failed run kept what it computed before failing (those values
+/// stay in `results.csv`, beside the error; a plot would show them as if they were results).
+fn plotted(r: &CaseResult, key: &str) -> f64 {
+    match r.status {
+        crate::results::Status::Ok => r.metric(key).unwrap_or(f64::NAN),
+        crate::results::Status::Failed => f64::NAN,
+    }
 }
 
 /// A panel's title when some cases give no value for its metric (they failed, or their run did
@@ -259,7 +266,7 @@ pub fn write_sweep_plots(
     let io = |e: freepiston_report::ReportError| SweepError::io(dir, e);
     let metrics: Vec<&String> = metrics
         .iter()
-        .filter(|m| results.iter().any(|r| r.metric(m).is_some()))
+        .filter(|m| results.iter().any(|r| plotted(r, m).is_finite()))
         .collect();
     if metrics.is_empty() || vars.is_empty() {
         return Ok(files);
@@ -302,10 +309,7 @@ pub fn write_sweep_plots(
                     .filter(|r| vars.len() == 1 || r.inputs[1] == second[j])
                     .collect();
                 let x: Vec<f64> = rows.iter().map(|r| r.inputs[0] * fx0).collect();
-                let y: Vec<f64> = rows
-                    .iter()
-                    .map(|r| r.metric(m).unwrap_or(f64::NAN) * fm)
-                    .collect();
+                let y: Vec<f64> = rows.iter().map(|r| plotted(r, m) * fm).collect();
                 let name = if vars.len() == 2 {
                     let unit = if uy1 == "-" { "" } else { uy1.as_str() };
                     format!("{} {unit}", sig4(second[j] * fy1))
@@ -335,7 +339,7 @@ pub fn write_sweep_plots(
                 for r in &results {
                     let (i, j) = (r.case / ny, r.case % ny);
                     if i < nx {
-                        z[j * nx + i] = r.metric(m).unwrap_or(f64::NAN) * fm;
+                        z[j * nx + i] = plotted(r, m) * fm;
                     }
                 }
                 let mut hm = HeatMap::new(
@@ -388,6 +392,30 @@ pub fn write_sweep_plots(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A failed case keeps what its run computed (in `results.csv`, beside its error), but a
+    /// plot leaves it out like a case without a value, rather than draw it as a result.
+    #[test]
+    fn a_failed_case_is_left_out_of_the_plots() {
+        let case = |status, eta: f64| CaseResult {
+            case: 0,
+            inputs: vec![1.0],
+            status,
+            error: None,
+            metrics: [("eta_sys".to_string(), eta)].into_iter().collect(),
+            unmeasured: Default::default(),
+        };
+        use crate::results::Status;
+        let rs = [case(Status::Ok, 0.2), case(Status::Failed, 0.9)];
+        let col = column(&rs, "eta_sys");
+        assert_eq!(col[0], 0.2);
+        assert!(col[1].is_nan());
+        assert_eq!(
+            gaps_note(&col),
+            "no value for 1 of 2 cases (failed or not measured)"
+        );
+        assert!(plotted(&rs[0], "not_a_metric").is_nan());
+    }
 
     #[test]
     fn a_panel_says_how_many_cases_it_leaves_out() {
