@@ -18,16 +18,16 @@ fn simulate(args: &[&str], out: &Path) -> (i32, String) {
 }
 
 /// A stalled run (500 g piston, no complete cycle) into the folder of a converged one: the
-/// converged run's cycles.csv and per-cycle plots are gone, the user's own files stay, and a
-/// note names what was removed.
+/// converged run's per-cycle plots are gone, its cycles.csv is rewritten as a header without
+/// rows, the user's own files stay, and a note names what was removed.
 #[test]
 fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
     let dir = tmp("stale-hcci");
     let out = dir.join("D");
     let (code, t) = simulate(&["--preset", "tian2009"], &out);
     assert_eq!(code, 0, "{t}");
+    assert!(out.join("cycles.csv").exists());
     let stale = [
-        "cycles.csv",
         "cycles.png",
         "cycles.svg",
         "pressure_cycle.png",
@@ -58,7 +58,7 @@ fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
         );
     }
     assert!(
-        t.contains("note: removed 7 files of an earlier run") && t.contains("pv_cylinder.png"),
+        t.contains("note: removed 6 files of an earlier run") && t.contains("pv_cylinder.png"),
         "{t}"
     );
     // rewritten files are not "removed": the note lists only what this run does not write
@@ -68,8 +68,14 @@ fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
         .expect("the note's list")
         .split(", ")
         .collect();
-    assert_eq!(listed.len(), 7, "{listed:?}");
-    for rewritten in ["summary.json", "timeseries.csv", "piston.png", "reed.svg"] {
+    assert_eq!(listed.len(), 6, "{listed:?}");
+    for rewritten in [
+        "summary.json",
+        "cycles.csv",
+        "timeseries.csv",
+        "piston.png",
+        "reed.svg",
+    ] {
         assert!(
             !listed.contains(&rewritten),
             "{rewritten} listed: {listed:?}"
@@ -78,6 +84,12 @@ fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
     for f in ["summary.json", "timeseries.csv", "piston.png", "reed.svg"] {
         assert!(out.join(f).exists(), "{f}");
     }
+    let csv = std::fs::read_to_string(out.join("cycles.csv")).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        1,
+        "the earlier run's rows survived: {csv}"
+    );
     assert_eq!(
         std::fs::read_to_string(out.join("notes.txt")).unwrap(),
         "mine"

@@ -399,11 +399,11 @@ impl Base {
                 matches!(
                     e,
                     ScenarioError::UnknownField { .. } | ScenarioError::Syntax { .. }
-                ) || e.to_string().contains("invalid type")
+                ) || matches!(e, ScenarioError::WrongType { .. })
                     || e.to_string().contains("is a value, not a table")
             };
             let (mut a, mut b) = (probe_with(v, v.start), probe_with(v, v.end));
-            let float_refused = |r: &Result<(), ScenarioError>| matches!(r, Err(e) if e.to_string().contains("invalid type: floating point"));
+            let float_refused = |r: &Result<(), ScenarioError>| matches!(r, Err(ScenarioError::WrongType { found, .. }) if found == "floating point");
             if !v.integer && float_refused(&a) && float_refused(&b) {
                 // a whole-number field that the base does not set
                 v.integer = true;
@@ -445,7 +445,8 @@ impl Base {
                                 .name()
                                 .map(|n| format!("a {n}"))
                                 .unwrap_or_else(|| format!("in {}", vd.si_unit()));
-                            let field = if e.to_string().contains("invalid type: string") {
+                            let field = if matches!(&e, ScenarioError::WrongType { found, .. } if found == "string")
+                            {
                                 "the field is a plain number without a unit".to_string()
                             } else {
                                 format!("the field does not take it ({e})")

@@ -119,3 +119,40 @@ fn a_keyword_of_another_field_is_refused() {
         "{e}"
     );
 }
+
+/// A value of the wrong TOML type is explained in a designer's words (a number in quotes, a
+/// fraction where a count is wanted), naming the field and the value, never Rust's `f64`.
+#[test]
+fn a_value_of_the_wrong_type_is_explained_without_rust_type_names() {
+    let base = find("tian2009").unwrap().toml;
+    for (from, to, path, want) in [
+        (
+            "equivalence_ratio = 0.75",
+            "equivalence_ratio = \"1.0\"",
+            "`carburettor.equivalence_ratio` = \"1.0\"",
+            "expected a plain number, without quotes (e.g. 0.75)",
+        ),
+        (
+            "max_cycles = 200",
+            "max_cycles = \"20\"",
+            "`simulation.max_cycles` = \"20\"",
+            "expected a whole number, without quotes",
+        ),
+        (
+            "max_cycles = 200",
+            "max_cycles = 20.5",
+            "`simulation.max_cycles` = 20.5",
+            "expected a whole number (e.g. 20)",
+        ),
+    ] {
+        assert!(base.contains(from), "the preset no longer has {from}");
+        let e = Scenario::from_toml(&base.replacen(from, to, 1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(path) && e.contains(want), "{to}: {e}");
+        assert!(
+            !e.contains("f64") && !e.contains("u32") && !e.contains("usize"),
+            "{e}"
+        );
+    }
+}

@@ -34,6 +34,20 @@ pub enum ScenarioError {
         /// What is allowed.
         allowed: String,
     },
+    /// A field whose value is of the wrong TOML type (a number in quotes, a fraction where a
+    /// count is wanted).
+    #[error("`{path}` = {value}: {allowed}")]
+    WrongType {
+        /// Dotted path of the field.
+        path: String,
+        /// The value as written.
+        value: String,
+        /// The TOML type given: `string`, `integer`, `floating point`, `boolean`, or serde's
+        /// description of another.
+        found: String,
+        /// What the field takes.
+        allowed: String,
+    },
     /// A field that this kind of scenario does not have.
     #[error("unknown field `{path}`{}; allowed here: {}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default(), allowed.join(", "))]
     UnknownField {
@@ -155,7 +169,54 @@ fn classify(path: &str, msg: &str) -> ScenarioError {
             format!("one of {}{hint}", allowed.join(", ")),
         );
     }
+    if let Some(rest) = msg.strip_prefix("invalid type: ") {
+        if let Some((found, expected)) = rest.rsplit_once(", expected ") {
+            return invalid_type(path, found, expected);
+        }
+    }
     ScenarioError::invalid(path, "", msg.to_string())
+}
+
+/// serde's "invalid type: string \"1.0\", expected f64" in a designer's words: the value given
+/// and what the field takes, without Rust's type names.
+fn invalid_type(path: &str, found: &str, expected: &str) -> ScenarioError {
+    let (kind, value) = ["string", "integer", "floating point", "boolean"]
+        .into_iter()
+        .find_map(|k| {
+            found
+                .strip_prefix(k)
+                .and_then(|v| v.strip_prefix(' '))
+                .map(|v| (k.to_string(), v.trim_matches('`').to_string()))
+        })
+        .unwrap_or_else(|| (found.to_string(), found.to_string()));
+    let quoted = kind == "string";
+    let wanted = match expected {
+        _ if expected.starts_with("struct ") || expected.starts_with("map") => {
+            "expected a table of fields".to_string()
+        }
+        "f64" | "f32" => {
+            if quoted {
+                "expected a plain number, without quotes (e.g. 0.75)".to_string()
+            } else {
+                "expected a number (e.g. 0.75)".to_string()
+            }
+        }
+        "u8" | "u16" | "u32" | "u64" | "usize" | "i32" | "i64" => {
+            if quoted {
+                "expected a whole number, without quotes (e.g. 20)".to_string()
+            } else {
+                "expected a whole number (e.g. 20)".to_string()
+            }
+        }
+        "a boolean" | "bool" => "expected true or false, without quotes".to_string(),
+        other => format!("expected {other}"),
+    };
+    ScenarioError::WrongType {
+        path: path.to_string(),
+        value,
+        found: kind,
+        allowed: wanted,
+    }
 }
 
 /// The `kind` of a scenario file, read before the full schema.
