@@ -83,6 +83,22 @@ pub struct HcciModel {
     pub scenario: HcciScenario,
 }
 
+/// The built-in species that stands for a fuel that is a mixture, not a species (`"diesel"`,
+/// `"kerosene"`), with what it stands for, so that `fuel = "diesel"` is answered with the
+/// species to write. (Species' own common names, `"n-heptane"` or `"propane"`, are aliases the
+/// species set already accepts.)
+fn species_for_fuel_name(name: &str) -> Option<(&'static str, &'static str)> {
+    let n = name.trim().to_lowercase().replace(['_', ' '], "-");
+    Some(match n.as_str() {
+        "diesel" | "model-diesel" | "diesel-fuel" | "kerosene" | "jet-fuel" | "jp-8" | "jp8" => (
+            "NC12H26",
+            "n-dodecane, the surrogate for kerosene-based model diesel fuel",
+        ),
+        "natural-gas" => ("CH4", "methane"),
+        _ => return None,
+    })
+}
+
 impl HcciModel {
     /// Derive the model from a scenario.
     pub fn new(s: &HcciScenario) -> Result<Self, ScenarioError> {
@@ -90,11 +106,18 @@ impl HcciModel {
         let k = &s.carburettor;
         let builtin = SpeciesSet::builtin();
         let f0 = builtin.require(&k.fuel).map_err(|e| {
+            let lead = match species_for_fuel_name(&k.fuel) {
+                Some((species, what)) => format!(
+                    "a fuel is named by its species: for {} write \"{species}\" ({what})",
+                    k.fuel.trim()
+                ),
+                None => e.to_string(),
+            };
             ScenarioError::invalid(
                 "carburettor.fuel",
                 format!("\"{}\"", k.fuel),
                 format!(
-                    "{e}; the engine's fuels are built-in species: NC12H26 (n-dodecane, for model \
+                    "{lead}; the engine's fuels are built-in species: NC12H26 (n-dodecane, for model \
                      diesel fuel) or NC7H16 (n-heptane), or another built-in fuel (C3H8, CH4, H2, CO)"
                 ),
             )

@@ -743,3 +743,36 @@ fn reed_free_vibration_is_at_its_first_mode_frequency() {
     assert!((f / f1 - 1.0).abs() < 1e-6, "{f} vs {f1}");
     assert!((f1 - 1274.0).abs() < 7.0);
 }
+
+/// A fuel that is a mixture, given by its common name, is answered with the species to write
+/// (`"diesel"` → `"NC12H26"`); an unknown name still lists the engine's fuels; the species,
+/// and a species' common name, load.
+#[test]
+fn a_fuel_by_its_common_name_is_answered_with_its_species() {
+    let model = |fuel: &str| {
+        freepiston::hcci::HcciModel::new(&tian(&[(
+            "carburettor.fuel",
+            toml::Value::String(fuel.into()),
+        )]))
+    };
+    for (name, species) in [
+        ("diesel", "NC12H26"),
+        ("Kerosene", "NC12H26"),
+        ("natural gas", "CH4"),
+    ] {
+        let e = model(name).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(
+            e.contains("carburettor.fuel") && e.contains(&format!("write \"{species}\"")),
+            "{name}: {e}"
+        );
+        assert!(model(species).is_ok(), "{species}");
+    }
+    let e = model("unobtainium")
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        e.contains("unknown species") && e.contains("NC12H26 (n-dodecane"),
+        "{e}"
+    );
+}
