@@ -31,8 +31,9 @@ pub struct Args {
     /// Required, except with --print-scenario.
     #[arg(long, value_name = "DIR", required_unless_present = "print_scenario")]
     out: Option<PathBuf>,
-    /// Print the scenario as an editable TOML file and exit.
-    #[arg(long)]
+    /// Print the scenario as an editable TOML file and exit (to save it, redirect:
+    /// `> my.toml`; it writes no folder, so it takes no --out).
+    #[arg(long, conflicts_with_all = ["out", "shots"])]
     print_scenario: bool,
     /// Override the number of shots.
     #[arg(long)]

@@ -437,6 +437,14 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         .map(|v| parse_vary(v, false))
         .collect::<Result<Vec<_>, _>>()
         .map_err(fail)?;
+    // the search moves continuously between the bounds: a number of steps would be ignored
+    if let Some((text, v)) = a.vary.iter().zip(&vars).find(|(_, v)| v.steps.is_some()) {
+        return Err(Failure::input(format!(
+            "--vary {text}: optimize searches the whole range between the bounds, so it takes no number of steps (:{}); give {}=LO..HI, with :log for a log scale",
+            v.steps.unwrap_or_default(),
+            v.path
+        )));
+    }
     base.check(&mut vars).map_err(fail)?;
     let constraints = a
         .constraint

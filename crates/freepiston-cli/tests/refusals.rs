@@ -36,6 +36,31 @@ fn optimize_refuses_a_constraint_unit_of_the_wrong_kind() {
     std::fs::remove_dir_all(&d).ok();
 }
 
+/// `--print-scenario` writes no folder: given with `--out` it is refused (exit 2), not left to
+/// ignore the folder silently.
+#[test]
+fn print_scenario_takes_no_out_folder() {
+    let d = tmp("print-out");
+    let o = bin()
+        .args([
+            "simulate",
+            "--preset",
+            "tian2009",
+            "--print-scenario",
+            "--out",
+        ])
+        .arg(d.join("x"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("'--print-scenario' cannot be used with '--out"),
+        "{}",
+        text(&o)
+    );
+    assert!(!d.join("x").exists());
+}
+
 #[test]
 fn simulate_refuses_a_burned_start_below_atmospheric() {
     let d = tmp("burned-start");

@@ -859,6 +859,30 @@ fn optimize_finds_the_start_that_just_reaches_the_end() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("did you mean `eta_sys`?"), "{}", text(&o));
+    assert!(
+        !d.join("bad").exists(),
+        "refused before anything is written"
+    );
+    // a number of steps means nothing to the search, so it is refused, not ignored
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g..300g:5",
+        "--out",
+        s(&d.join("steps")),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("takes no number of steps (:5); give piston.mass=LO..HI"),
+        "{}",
+        text(&o)
+    );
+    assert!(!d.join("steps").exists());
     let o = run(&[
         "optimize",
         "--preset",
@@ -939,6 +963,11 @@ fn figures_regenerates_the_papers_figures() {
 
     let o = run(&["figures", "--list"]);
     assert!(text(&o).contains("riofrio-barth-fig11"));
+    // with --only, --list lists those figures alone
+    let o = run(&["figures", "--only", "tian-fig3", "--list"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(text(&o).lines().count(), 1, "{}", text(&o));
+    assert!(text(&o).contains("tian-fig3 "), "{}", text(&o));
     let o = run(&["figures", "--only", "riofrio-barth-fig5", "--out", s(&out)]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("no such figure"), "{}", text(&o));

@@ -893,15 +893,6 @@ fn rb_fig11(cx: &Context<'_>) -> Result<Made, Failure> {
 
 /// Run `figures`.
 pub fn run(a: FiguresArgs) -> Result<(), Failure> {
-    if a.list {
-        for f in FIGURES {
-            println!("  {:<24} {}: {}", f.id, f.paper, f.caption);
-        }
-        return Ok(());
-    }
-    if a.threads == Some(0) {
-        return Err(Failure::input("--threads 0: give at least 1 thread"));
-    }
     for o in &a.only {
         if !FIGURES.iter().any(|f| f.id == o) {
             let hint = freepiston::scenario::nearest(o, FIGURES.iter().map(|f| f.id))
@@ -912,6 +903,17 @@ pub fn run(a: FiguresArgs) -> Result<(), Failure> {
                 FIGURES.iter().map(|f| f.id).collect::<Vec<_>>().join(", ")
             )));
         }
+    }
+    let chosen = |f: &PaperFigure| a.only.is_empty() || a.only.iter().any(|o| o == f.id);
+    if a.list {
+        // with --only, the list is of those figures (checked above), e.g. to see their captions
+        for f in FIGURES.iter().filter(|f| chosen(f)) {
+            println!("  {:<24} {}: {}", f.id, f.paper, f.caption);
+        }
+        return Ok(());
+    }
+    if a.threads == Some(0) {
+        return Err(Failure::input("--threads 0: give at least 1 thread"));
     }
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("figures"));
     crate::out_folder(&out)?;
@@ -942,11 +944,7 @@ pub fn run(a: FiguresArgs) -> Result<(), Failure> {
     let kept = sections.iter().filter(|s| s.is_some()).count();
     let mut all = Vec::new();
     let mut remade = 0;
-    for (i, f) in FIGURES
-        .iter()
-        .enumerate()
-        .filter(|(_, f)| a.only.is_empty() || a.only.iter().any(|o| o == f.id))
-    {
+    for (i, f) in FIGURES.iter().enumerate().filter(|(_, f)| chosen(f)) {
         let start = std::time::Instant::now();
         let made = (f.make)(&cx).map_err(|e| Failure {
             code: e.code,
