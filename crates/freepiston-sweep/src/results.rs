@@ -288,7 +288,14 @@ pub fn write_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Resu
         .map_err(|e| SweepError::io(path, e))?;
     for r in results {
         let mut row = vec![r.case.to_string()];
-        row.extend(r.inputs.iter().map(|x| format!("{x:?}")));
+        // a whole-number field (shots, steps) is written as the integer the case ran with
+        row.extend(r.inputs.iter().zip(vars).map(|(x, v)| {
+            if v.integer && x.is_finite() && x.fract() == 0.0 && x.abs() < 9e15 {
+                format!("{}", *x as i64)
+            } else {
+                format!("{x:?}")
+            }
+        }));
         row.push(r.status.as_str().into());
         row.push(r.error.clone().unwrap_or_default());
         row.extend(
@@ -488,6 +495,14 @@ mod tests {
             lines[2],
             "1,0.3,failed,\"non-physical state, \"\"quoted\"\"\",,0.1"
         );
+        // a whole-number field is written as an integer, not "3.0"
+        let mut counted = vars.clone();
+        counted[0].integer = true;
+        let mut rs = results.clone();
+        rs[0].inputs = vec![3.0];
+        write_csv(&p, &counted, &rs).unwrap();
+        let t = std::fs::read_to_string(&p).unwrap();
+        assert!(t.lines().nth(1).unwrap().starts_with("0,3,ok,"), "{t}");
         std::fs::remove_dir_all(&dir).ok();
     }
 
