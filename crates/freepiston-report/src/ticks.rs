@@ -107,6 +107,25 @@ pub(crate) fn log_ticks(lo: f64, hi: f64, max_points: usize) -> Vec<f64> {
             .collect();
     }
     let all = pick(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
+    // Within a decade or so the 1…9 multiples crowd below a power of ten and thin out above it
+    // (4.5–17 mm gets 5, 6, …, 10 and nothing above): where they leave an end of the axis bare
+    // over more than 30 % of its span, evenly spaced ticks label it better.
+    let bare_end = |v: &[f64]| match (v.first(), v.last()) {
+        (Some(a), Some(b)) => {
+            let span = (hi / lo).log10();
+            (a / lo).log10().max((hi / b).log10()) > 0.3 * span
+        }
+        _ => true,
+    };
+    if all.len() >= 2 && all.len() <= max_points && !bare_end(&all) {
+        return all;
+    }
+    if decades.len() < 2 && (hi / lo).log10() < 1.5 {
+        let (lin, _) = linear_ticks(lo, hi, max_points);
+        if lin.len() >= 2 && lin.iter().all(|t| *t > 0.0) && !bare_end(&lin) {
+            return lin;
+        }
+    }
     if all.len() >= 2 && all.len() <= max_points {
         return all;
     }
@@ -360,8 +379,13 @@ mod tests {
         assert_eq!(t(1e-8, 1.0, 5), [1e-8, 1e-6, 1e-4, 1e-2, 1.0]);
         assert_eq!(t(1e-8, 1.0, 3), [1e-6, 1e-3, 1.0]);
         assert_eq!(t(40.0, 60.0, 10), [40.0, 50.0, 60.0]);
-        assert_eq!(t(1.2e5, 3.9e5, 10), [2e5, 3e5, 4e5]);
+        // 2e5, 3e5, 4e5 would leave 1.1e5–2e5, 43 % of the axis, bare
+        assert_eq!(t(1.2e5, 3.9e5, 10), [1.5e5, 2e5, 2.5e5, 3e5, 3.5e5, 4e5]);
         assert_eq!(t(2.0, 80.0, 6), [2.0, 5.0, 10.0, 20.0, 50.0]);
+        // across a power of ten within a decade (Tian Fig. 3's bores, 4.7–16.5 mm): evenly
+        // spaced, so the part above 10 is labelled too
+        let v = t(4.7, 16.5, 10);
+        assert!(v.iter().filter(|x| **x > 10.5).count() >= 2, "{v:?}");
         t(50.1, 50.3, 6);
         t(7.0, 7.0, 4);
     }
