@@ -315,16 +315,22 @@ fn plots(
         .iter()
         .filter_map(|c| Some((c.cycle as f64, c.frequency_hz?)))
         .unzip();
+    // one cycle axis for both panels (the last cycle has no frequency, having no next TDC)
+    let (first, last) = (n[0], n[n.len() - 1]);
     let fig = Figure::new(format!("{name}: from start to limit cycle"))
         .with_panel(
-            Panel::new("", "cycle", "frequency [Hz]").with_series(Series::points("", nf, f)),
+            Panel::new("", "cycle", "frequency [Hz]")
+                .with_series(Series::points("", nf, f))
+                .with_x_span(first, last),
         )
         .with_panel(
-            Panel::new("", "cycle", "peak cylinder pressure [kPa]").with_series(Series::points(
-                "",
-                n,
-                run.cycles.iter().map(|c| c.peak_pressure * 1e-3).collect(),
-            )),
+            Panel::new("", "cycle", "peak cylinder pressure [kPa]")
+                .with_series(Series::points(
+                    "",
+                    n,
+                    run.cycles.iter().map(|c| c.peak_pressure * 1e-3).collect(),
+                ))
+                .with_x_span(first, last),
         );
     write_figure(&fig, &out.join("cycles")).map_err(io)?;
     Ok(())

@@ -123,6 +123,9 @@ pub struct Panel {
     /// drawn dashed grey across the panel and listed in the legend when the
     /// label is not empty. They are included in the y range.
     pub hlines: Vec<(f64, String)>,
+    /// A range of x the axis covers even where no point lies, e.g. the same range for every
+    /// panel of a figure over one abscissa; `None`: the data's range alone.
+    pub x_span: Option<(f64, f64)>,
 }
 
 impl Panel {
@@ -143,6 +146,12 @@ impl Panel {
     /// Adds a series.
     pub fn with_series(mut self, series: Series) -> Self {
         self.series.push(series);
+        self
+    }
+
+    /// Makes the x axis cover `[lo, hi]` as well as the data (see [`Panel::x_span`]).
+    pub fn with_x_span(mut self, lo: f64, hi: f64) -> Self {
+        self.x_span = Some((lo, hi));
         self
     }
 
@@ -483,7 +492,15 @@ fn prepare_panel(panel: &Panel) -> Result<PreparedPanel<'_>, ReportError> {
         .map(|(y, l)| (*y, l.as_str()))
         .collect();
     let points = || series.iter().flat_map(|s| s.segments.iter().flatten());
-    let x = Axis::from_data(ticks::finite_min_max(points().map(|p| p.0)), panel.log_x);
+    let span = panel
+        .x_span
+        .into_iter()
+        .flat_map(|(a, b)| [a, b])
+        .filter(|x| !panel.log_x || *x > 0.0);
+    let x = Axis::from_data(
+        ticks::finite_min_max(points().map(|p| p.0).chain(span)),
+        panel.log_x,
+    );
     let y = Axis::from_data(
         ticks::finite_min_max(points().map(|p| p.1).chain(hlines.iter().map(|h| h.0))),
         panel.log_y,
@@ -538,8 +555,16 @@ fn render<DB: DrawingBackend>(
     };
     let (cols, rows) = fig.grid();
     let areas = body.split_evenly((rows, cols));
-    for (panel, area) in panels.iter().zip(&areas) {
-        draw_panel(area, panel, s)?;
+    // The panels of one column share the width of their y-label area, so that their plots
+    // line up over a common abscissa (a frequency's "300" and a pressure's "11000" otherwise
+    // shift one plot against the other): a first pass measures each panel's, a second draws.
+    let mut y_area = vec![0.0f64; cols.max(1)];
+    for (i, (panel, area)) in panels.iter().zip(&areas).enumerate() {
+        let c = i % cols.max(1);
+        y_area[c] = y_area[c].max(draw_panel(area, panel, s, 0.0, false)?);
+    }
+    for (i, (panel, area)) in panels.iter().zip(&areas).enumerate() {
+        draw_panel(area, panel, s, y_area[i % cols.max(1)], true)?;
     }
     Ok(())
 }
@@ -582,12 +607,15 @@ fn widest_label<DB: DrawingBackend>(
     Ok(f64::from(widest))
 }
 
-/// Draws a panel: its title band, then the chart below it.
+/// Draws a panel: its title band, then the chart below it, with a y-label area at least
+/// `min_y_area` pixels wide; returns the width it used. With `draw` false it only measures.
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &PreparedPanel<'_>,
     s: f64,
-) -> DrawResult<DB> {
+    min_y_area: f64,
+    draw: bool,
+) -> Result<f64, DrawingAreaErrorKind<DB::ErrorType>> {
     let px = |v: f64| (v * s).round().max(1.0);
     let tick_style = text_style(22.0 * s);
     let label_style = text_style(26.0 * s);
@@ -603,11 +631,13 @@ fn draw_panel<DB: DrawingBackend>(
         let band = (f64::from(th) + px(22.0)).min(f64::from(ah) / 3.0) as u32;
         let (top, rest) = area.split_vertically(band);
         let centred = title_style.pos(Pos::new(HPos::Center, VPos::Center));
-        top.draw_text(
-            title,
-            &centred,
-            ((aw / 2) as i32, (band / 2 + band / 8) as i32),
-        )?;
+        if draw {
+            top.draw_text(
+                title,
+                &centred,
+                ((aw / 2) as i32, (band / 2 + band / 8) as i32),
+            )?;
+        }
         rest
     };
     let area = &chart_area;
@@ -627,7 +657,10 @@ fn draw_panel<DB: DrawingBackend>(
     let n_y = ((plot_h / (tick_h * 2.6)) as usize).clamp(2, 10);
     let (y_ticks, y_fmt) = p.y.ticks(n_y);
     let y_tick_w = widest_label(area, &y_ticks, &y_fmt, &tick_style)?;
-    let y_area = label_dist + y_tick_w + desc(&p.panel.y_label) + px(8.0);
+    let y_area = (label_dist + y_tick_w + desc(&p.panel.y_label) + px(8.0)).max(min_y_area);
+    if !draw {
+        return Ok(y_area);
+    }
     let plot_w = (aw - y_area - m_left - m_right).max(20.0);
     // As many x ticks as fit side by side with some space between labels.
     let mut n_x = 10;
@@ -665,7 +698,8 @@ fn draw_panel<DB: DrawingBackend>(
         (true, false) => draw_chart(area, p, &layout, log(xr, xk), lin(yr, yk)),
         (false, true) => draw_chart(area, p, &layout, lin(xr, xk), log(yr, yk)),
         (true, true) => draw_chart(area, p, &layout, log(xr, xk), log(yr, yk)),
-    }
+    }?;
+    Ok(y_area)
 }
 
 /// An axis (linear or log) with our own tick positions. plotters'
@@ -989,6 +1023,25 @@ mod tests {
         });
         assert_eq!(p.series[1].segments, vec![vec![(1.0, 5.0)]]);
         assert!(p.y.lo < 1.0 && p.y.hi > 5.0);
+    }
+
+    /// Panels over one abscissa with data over different ranges (the last cycle without a
+    /// frequency) get the same x axis from a shared span.
+    #[test]
+    fn an_x_span_aligns_panels_whose_data_differ() {
+        let a = Panel::new("", "cycle", "f")
+            .with_series(Series::points("", vec![1.0, 20.0], vec![1.0, 2.0]))
+            .with_x_span(1.0, 21.0);
+        let b = Panel::new("", "cycle", "p")
+            .with_series(Series::points("", vec![1.0, 21.0], vec![1.0, 2.0]))
+            .with_x_span(1.0, 21.0);
+        let (pa, pb) = (prepare_panel(&a).unwrap(), prepare_panel(&b).unwrap());
+        assert_eq!(pa.x, pb.x);
+        assert!(pa.x.lo < 1.0 && pa.x.hi > 21.0);
+        // without the span the first would end at 20
+        let mut c = a.clone();
+        c.x_span = None;
+        assert!(prepare_panel(&c).unwrap().x.hi < pa.x.hi);
     }
 
     #[test]
