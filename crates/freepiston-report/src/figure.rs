@@ -795,10 +795,10 @@ where
             .axis_style(axis_style)
             .set_all_tick_mark_size(l.tick_mark);
         if !p.panel.x_label.is_empty() {
-            mesh.x_desc(p.panel.x_label.as_str());
+            mesh.x_desc(ticks::typeset_label(&p.panel.x_label));
         }
         if !p.panel.y_label.is_empty() {
-            mesh.y_desc(p.panel.y_label.as_str());
+            mesh.y_desc(ticks::typeset_label(&p.panel.y_label));
         }
         mesh.draw()?;
     }

@@ -459,10 +459,10 @@ fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &Prepared<'_>) -
             .axis_style(axis_style)
             .set_all_tick_mark_size(tick_mark as i32);
         if !hm.x_label.is_empty() {
-            mesh.x_desc(hm.x_label.as_str());
+            mesh.x_desc(ticks::typeset_label(&hm.x_label));
         }
         if !hm.y_label.is_empty() {
-            mesh.y_desc(hm.y_label.as_str());
+            mesh.y_desc(ticks::typeset_label(&hm.y_label));
         }
         mesh.draw()?;
     }
@@ -598,7 +598,7 @@ fn draw_colour_bar<DB: DrawingBackend>(
             })
             .set_all_tick_mark_size(px(8.0) as i32);
         if !p.hm.z_label.is_empty() {
-            mesh.y_desc(p.hm.z_label.as_str());
+            mesh.y_desc(ticks::typeset_label(&p.hm.z_label));
         }
         mesh.draw()?;
     }

@@ -432,3 +432,107 @@ mod tests {
         assert_eq!(TickFormat::log(&[1e-4, 2e-4]), TickFormat::Log);
     }
 }
+
+/// An axis label typeset for print: the ASCII unit notation the tables and scenario files use
+/// (`[W/cm^3]`, `[um]`, `[1/s^2]`) with superscripts and the micro sign inside its brackets
+/// (`[W/cm³]`, `[µm]`, `[1/s²]`). Text outside brackets is left as it is (a legend's
+/// `pV^1.4` is not a unit). The embedded DejaVu Sans has these glyphs.
+pub(crate) fn typeset_label(label: &str) -> String {
+    let mut out = String::with_capacity(label.len());
+    let mut rest = label;
+    while let Some(open) = rest.find('[') {
+        let Some(close) = rest[open..].find(']').map(|c| open + c) else {
+            break;
+        };
+        out.push_str(&rest[..=open]);
+        out.push_str(&typeset_unit(&rest[open + 1..close]));
+        out.push(']');
+        rest = &rest[close + 1..];
+    }
+    out.push_str(rest);
+    out
+}
+
+fn typeset_unit(unit: &str) -> String {
+    let sup = |c: char| match c {
+        '-' => Some('⁻'),
+        '0' => Some('⁰'),
+        '1' => Some('¹'),
+        '2' => Some('²'),
+        '3' => Some('³'),
+        '4' => Some('⁴'),
+        _ => None,
+    };
+    let mut out = String::new();
+    let mut chars = unit.chars().peekable();
+    let mut word = String::new();
+    let flush = |word: &mut String, out: &mut String| {
+        // a micro prefix written as "u" on a unit ("um", "us", "uL")
+        match word.as_str() {
+            "um" | "us" | "uL" | "ug" | "uJ" | "uW" | "uPa" => {
+                out.push('µ');
+                out.push_str(&word[1..]);
+            }
+            _ => out.push_str(word),
+        }
+        word.clear();
+    };
+    while let Some(c) = chars.next() {
+        if c == '^' {
+            flush(&mut word, &mut out);
+            let mut exp = String::new();
+            while let Some(&d) = chars.peek() {
+                match sup(d) {
+                    Some(s) if d != '-' || exp.is_empty() => {
+                        exp.push(s);
+                        chars.next();
+                    }
+                    _ => break,
+                }
+            }
+            if exp.is_empty() || exp == "⁻" {
+                out.push('^');
+                out.push_str(&exp.replace('⁻', "-"));
+            } else {
+                out.push_str(&exp);
+            }
+        } else if c.is_ascii_alphabetic() {
+            word.push(c);
+        } else {
+            flush(&mut word, &mut out);
+            out.push(c);
+        }
+    }
+    flush(&mut word, &mut out);
+    out
+}
+
+#[cfg(test)]
+mod typeset_tests {
+    use super::typeset_label;
+
+    #[test]
+    fn units_in_brackets_get_superscripts_and_the_micro_sign() {
+        assert_eq!(
+            typeset_label("power density [W/cm^3]"),
+            "power density [W/cm³]"
+        );
+        assert_eq!(typeset_label("gap [um]"), "gap [µm]");
+        assert_eq!(typeset_label("time [us]"), "time [µs]");
+        assert_eq!(typeset_label("rate [1/s^-1]"), "rate [1/s⁻¹]");
+        assert_eq!(
+            typeset_label("area [mm^2] and [m^2]"),
+            "area [mm²] and [m²]"
+        );
+        // outside brackets, and words that are not micro units, stay as they are
+        assert_eq!(typeset_label("adiabat pV^1.4"), "adiabat pV^1.4");
+        assert_eq!(typeset_label("count [-]"), "count [-]");
+        assert_eq!(
+            typeset_label("pressure [kPa] (log)"),
+            "pressure [kPa] (log)"
+        );
+        assert_eq!(typeset_label("speed [rpm]"), "speed [rpm]");
+        assert_eq!(typeset_label("odd [x^]"), "odd [x^]");
+        assert_eq!(typeset_label("open [mm"), "open [mm");
+    }
+}
