@@ -120,7 +120,7 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
         if let Some((xs, ys, g)) = adiabat_reference(
             &v,
             &pr,
-            c.get(&format!("chamber.{n}.gamma")).map(|g| &g[..]),
+            c.get(&format!("chamber.{n}.gamma")),
             n == "combustion",
         ) {
             panel = panel.with_series(Series::dashed(format!("adiabat pV^{g:.3} = const"), xs, ys));
