@@ -309,6 +309,7 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             summary[k] = v;
         }
     }
+    summary["warnings"] = json!(fpc_warnings(run));
     if run.shots.len() > 1 {
         let fuel: f64 = run.shots.iter().map(|s| s.fuel_energy).sum();
         let stored: f64 = run.shots.iter().map(|s| s.energy_stored).sum();
@@ -410,6 +411,29 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
     Ok(summary)
 }
 
+/// What a reader of the shot's figures must know: a shot meant to run to the end of its
+/// stroke (`simulation.until = "stroke-end"`) that `simulation.end_time` cut off first has
+/// metrics of a partial shot (no delivery yet, an efficiency of part of the expansion).
+fn fpc_warnings(run: &FpcRun) -> Vec<String> {
+    let sim = &run.model.scenario.simulation;
+    if sim.until != freepiston::scenario::fpc::Until::StrokeEnd {
+        return Vec::new();
+    }
+    let end_time = sim.end_time.map_or(0.2, |q| q.si);
+    run.shots
+        .iter()
+        .filter(|s| s.end_reason == "end-time")
+        .map(|s| {
+            format!(
+                "shot {} was cut off by simulation.end_time = {} before its stroke ended (the piston at {:.1} % of the travel): its metrics are of a partial shot; raise simulation.end_time",
+                s.shot,
+                freepiston_units::format_si(end_time, freepiston_units::Dimension::TIME),
+                s.stroke_fraction * 100.0
+            )
+        })
+        .collect()
+}
+
 /// Print the summary for a person. With repeated shots the per-shot lines are the first
 /// shot's (so labelled), and the balances and the solver's figures are the run's: the worst
 /// shot's residuals, the totals of time, steps and evaluations.
@@ -447,6 +471,9 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
         f("stroke_fraction") * 100.0,
         summary["end_reason"].as_str().unwrap_or("")
     );
+    for w in summary["warnings"].as_array().into_iter().flatten() {
+        println!("  warning: {}", w.as_str().unwrap_or_default());
+    }
     println!(
         "  delivered {:.4} mg of air; energy stored (Eq. 5) {:.4} J",
         f("delivered_mass") * 1e6,

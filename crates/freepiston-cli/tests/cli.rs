@@ -720,3 +720,30 @@ fn hcci_scenario_refuses_a_reservoir_below_ambient_and_a_non_positive_end_time()
         assert!(out.contains(want), "{to}: {out}");
     }
 }
+
+/// A shot meant to run to the end of its stroke that `simulation.end_time` cuts off first is
+/// reported with a warning (console and `summary.json`), since its metrics are of a partial
+/// shot; the preset's full shot has none.
+#[test]
+fn a_shot_cut_off_by_the_end_time_is_warned_about() {
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "cut-short",
+        "end_time = \"100 ms\"",
+        "end_time = \"1 ms\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("warning: shot 1 was cut off by simulation.end_time = 1 ms"),
+        "{out}"
+    );
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp_path("cut-short").join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(s["warnings"].as_array().map(Vec::len), Some(1), "{s}");
+    assert_eq!(s["end_reason"], "end-time");
+    let (code, out) = simulate_edited_preset("riofrio-barth", "not-cut", "x", "x");
+    assert_eq!(code, 0, "{out}");
+    assert!(!out.contains("warning"), "{out}");
+}
