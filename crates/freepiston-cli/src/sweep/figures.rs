@@ -258,7 +258,7 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
         .toml;
     let mut rows = Vec::new();
     let (mut f, mut dens, mut eta_i, mut eta_o) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for grams in [3.0, 4.0, 5.0, 6.0, 7.0, 9.0] {
+    for grams in [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0] {
         let text =
             freepiston::evaluate::set_field(base, "piston.mass", toml::Value::Float(grams * 1e-3))
                 .map_err(Failure::input)?;
