@@ -83,6 +83,17 @@ pub struct HcciModel {
     pub scenario: HcciScenario,
 }
 
+/// The fuel an ignition block was fitted to, from the `source` that `fit-ignition` writes
+/// (`"…, fuel c12h26:1, oxidizer …"`); `None` for a block without one.
+fn fitted_fuel(source: &str) -> Option<&str> {
+    let rest = source
+        .split(", fuel ")
+        .nth(1)
+        .or_else(|| source.strip_prefix("fuel "))?;
+    let name = rest.split([':', ',', ' ']).next()?.trim();
+    (!name.is_empty()).then_some(name)
+}
+
 /// The built-in species that stands for a fuel that is a mixture, not a species (`"diesel"`,
 /// `"kerosene"`), with what it stands for, so that `fuel = "diesel"` is answered with the
 /// species to write. (Species' own common names, `"n-heptane"` or `"propane"`, are aliases the
@@ -122,6 +133,23 @@ impl HcciModel {
                 ),
             )
         })?;
+        // an ignition block fitted to another fuel would ignite this one by that fuel's
+        // chemistry, silently: its `source` (as `fit-ignition` writes it) names the fuel
+        if let Some(fitted) = fitted_fuel(&s.combustion.ignition.source) {
+            if builtin.index(fitted).is_some_and(|i| i != f0) {
+                return Err(ScenarioError::invalid(
+                    "combustion.ignition",
+                    format!("fitted to {fitted}"),
+                    format!(
+                        "its coefficients were fitted to {fitted} (its `source`), but carburettor.fuel is {}: \
+                         fit a block to this fuel (`freepiston fit-ignition --mechanism MECH.yaml --fuel ...` \
+                         writes one) and put it in [combustion.ignition], or edit its `source` if the \
+                         coefficients are meant for this fuel",
+                        k.fuel
+                    ),
+                ));
+            }
+        }
         let fuel_name = builtin.get(f0).name.clone();
         let mut names: Vec<&str> = vec!["N2", "O2", "AR", "CO2", "H2O"];
         if !names.contains(&fuel_name.as_str()) {

@@ -156,3 +156,29 @@ fn a_value_of_the_wrong_type_is_explained_without_rust_type_names() {
         );
     }
 }
+
+/// A gas temperature beyond the thermodynamic data (NASA-7 to 6000 K) is refused by name with
+/// the limit, instead of failing at t = 0 with an all-zero summary; an infinite pressure is
+/// refused as not finite.
+#[test]
+fn a_temperature_beyond_the_gas_data_and_an_infinite_pressure_are_refused() {
+    let e = riofrio_barth_with("combustion.initial_temperature", "10000 K")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("combustion.initial_temperature")
+            && e.contains("10000 K")
+            && e.contains("at most 6000 K"),
+        "{e}"
+    );
+    assert!(riofrio_barth_with("combustion.initial_temperature", "2906 K").is_ok());
+    let base = find("riofrio-barth").expect("preset").toml;
+    let text = set_field(
+        base,
+        "combustion.initial_pressure",
+        toml::Value::Float(f64::INFINITY),
+    )
+    .unwrap();
+    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    assert!(e.contains("finite"), "{e}");
+}

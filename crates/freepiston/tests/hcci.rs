@@ -749,11 +749,12 @@ fn reed_free_vibration_is_at_its_first_mode_frequency() {
 /// and a species' common name, load.
 #[test]
 fn a_fuel_by_its_common_name_is_answered_with_its_species() {
+    // (the ignition block's source cleared: it names n-dodecane, and another fuel would be
+    // refused for that, which is the next test's)
     let model = |fuel: &str| {
-        freepiston::hcci::HcciModel::new(&tian(&[(
-            "carburettor.fuel",
-            toml::Value::String(fuel.into()),
-        )]))
+        let mut s = tian(&[("carburettor.fuel", toml::Value::String(fuel.into()))]);
+        s.combustion.ignition.source = String::new();
+        freepiston::hcci::HcciModel::new(&s)
     };
     for (name, species) in [
         ("diesel", "NC12H26"),
@@ -775,4 +776,62 @@ fn a_fuel_by_its_common_name_is_answered_with_its_species() {
         e.contains("unknown species") && e.contains("NC12H26 (n-dodecane"),
         "{e}"
     );
+    // a species' own common name is an alias of it
+    assert!(model("n-heptane").is_ok() && model("propane").is_ok());
+}
+
+/// An ignition block fitted to one fuel (its `source` says so, as `fit-ignition` writes it) is
+/// refused for another fuel, as `design hcci --fuel` refuses it: it would ignite the charge by
+/// the other fuel's chemistry. The preset's own fuel, under another of its names, passes.
+#[test]
+fn an_ignition_block_fitted_to_another_fuel_is_refused() {
+    let model = |fuel: &str| {
+        freepiston::hcci::HcciModel::new(&tian(&[(
+            "carburettor.fuel",
+            toml::Value::String(fuel.into()),
+        )]))
+    };
+    let e = model("NC7H16")
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        e.contains("combustion.ignition")
+            && e.contains("fitted to c12h26")
+            && e.contains("carburettor.fuel is NC7H16")
+            && e.contains("fit-ignition"),
+        "{e}"
+    );
+    assert!(model("n-dodecane").is_ok());
+    // without a source naming a fuel the block is taken as given
+    let mut s = tian(&[("carburettor.fuel", toml::Value::String("NC7H16".into()))]);
+    s.combustion.ignition.source = String::new();
+    assert!(freepiston::hcci::HcciModel::new(&s).is_ok());
+}
+
+/// Heat-transfer settings that would pump heat into the gas or give no Reynolds number are
+/// refused by name before the run (a negative mean piston speed made the first step's
+/// derivative infinite); a negative gap's message reads in µm, not as a bare SI number.
+#[test]
+fn negative_heat_transfer_settings_are_refused_by_name() {
+    let e = refused(
+        "cylinder.heat_transfer.mean_piston_speed",
+        toml::Value::String("-3 m/s".into()),
+    );
+    assert!(
+        e.contains("cylinder.heat_transfer.mean_piston_speed") && e.contains("-3 m/s"),
+        "{e}"
+    );
+    let e = refused("cylinder.heat_transfer.a", toml::Value::Float(-0.49));
+    assert!(
+        e.contains("cylinder.heat_transfer.a") && e.contains("zero or greater"),
+        "{e}"
+    );
+    let e = refused("piston.mass", toml::Value::String("-250 g".into()));
+    assert!(e.contains("-250 g"), "{e}");
+    let e = refused(
+        "cylinder.leakage.gap_tdc",
+        toml::Value::String("-3 um".into()),
+    );
+    assert!(e.contains("-3 µm") && e.contains("[0, 1 mm)"), "{e}");
 }

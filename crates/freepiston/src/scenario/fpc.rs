@@ -355,8 +355,32 @@ fn pos(path: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(ScenarioError::invalid(path, v, "must be greater than zero"))
+        Err(ScenarioError::invalid(
+            path,
+            v,
+            if v.is_finite() {
+                "must be greater than zero"
+            } else {
+                "must be a finite number greater than zero"
+            },
+        ))
     }
+}
+
+/// A gas temperature the thermodynamic data cover: NASA-7 polynomials are fitted over
+/// 200–6000 K and the chambers' temperature solve accepts 20 K to
+/// [`freepiston_gas::medium::T_SOLVE_MAX`]; beyond that no state can be built.
+pub(crate) fn gas_temperature(path: &str, t: Q<Temperature>) -> Result<f64, ScenarioError> {
+    let v = pos_q(path, t)?;
+    let max = freepiston_gas::medium::T_SOLVE_MAX;
+    if v > max {
+        return Err(ScenarioError::invalid(
+            path,
+            freepiston_units::format_si(v, freepiston_units::Dimension::TEMPERATURE),
+            format!("must be at most {max} K, the top of the gas model's thermodynamic data"),
+        ));
+    }
+    Ok(v)
 }
 
 /// `pos` for a quantity: the message shows the value with its unit.
@@ -367,7 +391,11 @@ fn pos_q<D: super::quantity::Dim>(path: &str, q: Q<D>) -> Result<f64, ScenarioEr
         Err(ScenarioError::invalid(
             path,
             freepiston_units::format_si(q.si, D::DIM),
-            "must be greater than zero",
+            if q.si.is_finite() {
+                "must be greater than zero"
+            } else {
+                "must be a finite value greater than zero"
+            },
         ))
     }
 }
@@ -402,7 +430,11 @@ fn nonneg_q<D: super::quantity::Dim>(path: &str, q: Option<Q<D>>) -> Result<f64,
         Err(ScenarioError::invalid(
             path,
             freepiston_units::format_si(v, D::DIM),
-            "must be zero or greater",
+            if v.is_finite() {
+                "must be zero or greater"
+            } else {
+                "must be a finite value, zero or greater"
+            },
         ))
     }
 }
@@ -597,10 +629,10 @@ impl FpcScenario {
             }
         }
         if let Some(Auto::Given(t)) = c.initial_temperature {
-            pos_q("combustion.initial_temperature", t)?;
+            gas_temperature("combustion.initial_temperature", t)?;
         }
         if let Some(t) = c.charge_temperature {
-            pos_q("combustion.charge_temperature", t)?;
+            gas_temperature("combustion.charge_temperature", t)?;
         }
         nonneg_q("combustion.spark_time", c.spark_time)?;
         nonneg_q("combustion.burn_duration", c.burn_duration)?;

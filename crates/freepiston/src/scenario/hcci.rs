@@ -461,15 +461,29 @@ impl Default for HcciSimulation {
     }
 }
 
+/// `v` [SI, in `unit`] must be finite and above zero; the message shows the value in the
+/// units a person reads (`-250 g`, `-3 µm`), not as a bare SI number.
 fn pos(path: &str, v: f64, unit: &str) -> Result<f64, ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
         Err(ScenarioError::invalid(
             path,
-            format!("{v} {unit}"),
-            "must be greater than zero",
+            si_text(v, unit),
+            if v.is_finite() {
+                "must be greater than zero"
+            } else {
+                "must be a finite value greater than zero"
+            },
         ))
+    }
+}
+
+/// An SI value in `unit` (`"kg"`, `"m^3"`) as a person reads it (`format_si`).
+fn si_text(v: f64, unit: &str) -> String {
+    match freepiston_units::parse_quantity(&format!("1 {unit}")) {
+        Ok(q) => freepiston_units::format_si(v, q.dimension),
+        Err(_) => format!("{v} {unit}"),
     }
 }
 
@@ -533,6 +547,29 @@ impl HcciScenario {
         pos("cylinder.clearance_volume", c.clearance_volume.si, "m^3")?;
         if let Some(t) = c.wall_temperature {
             pos("cylinder.wall_temperature", t.si, "K")?;
+        }
+        if let Some(h) = &c.heat_transfer {
+            // Annand's coefficients scale a heat flux, so none may be negative (a negative one
+            // pumps heat into the gas); the mean piston speed sets the Reynolds number
+            for (k, v) in [
+                ("a", h.a),
+                ("b", h.b),
+                ("c_burning", h.c_burning),
+                ("c_other", h.c_other),
+            ] {
+                if let Some(v) = v {
+                    if !(v.is_finite() && v >= 0.0) {
+                        return Err(ScenarioError::invalid(
+                            format!("cylinder.heat_transfer.{k}"),
+                            v,
+                            "must be zero or greater (Annand: a = 0.49, b = 0.7, c_burning = 0.576)",
+                        ));
+                    }
+                }
+            }
+            if let Some(Auto::Given(u)) = h.mean_piston_speed {
+                pos("cylinder.heat_transfer.mean_piston_speed", u.si, "m/s")?;
+            }
         }
         for (name, port) in [
             ("exhaust_port", &c.exhaust_port),
@@ -770,7 +807,7 @@ fn check_leakage(path: &str, l: &LeakageSpec) -> Result<(), ScenarioError> {
     if !(l.gap_tdc.si >= 0.0 && l.gap_tdc.si < 1e-3) {
         return Err(ScenarioError::invalid(
             format!("{path}.gap_tdc"),
-            l.gap_tdc.si,
+            si_text(l.gap_tdc.si, "m"),
             "must lie in [0, 1 mm)",
         ));
     }
@@ -778,7 +815,7 @@ fn check_leakage(path: &str, l: &LeakageSpec) -> Result<(), ScenarioError> {
         if !(g.si >= 0.0 && g.si < 1e-3) {
             return Err(ScenarioError::invalid(
                 format!("{path}.gap_bdc"),
-                g.si,
+                si_text(g.si, "m"),
                 "must lie in [0, 1 mm)",
             ));
         }
