@@ -420,7 +420,8 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
         return Vec::new();
     }
     let end_time = sim.end_time.map_or(0.2, |q| q.si);
-    run.shots
+    let mut w: Vec<String> = run
+        .shots
         .iter()
         .filter(|s| s.end_reason == "end-time")
         .map(|s| {
@@ -430,6 +431,54 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
                 freepiston_units::format_si(end_time, freepiston_units::Dimension::TIME),
                 s.stroke_fraction * 100.0
             )
+        })
+        .collect();
+    w.extend(efficiency_warnings(&run.shots));
+    w
+}
+
+/// Efficiencies outside [0, 1], which the definitions allow but a reader would not expect:
+/// one line per kind, naming the first shot and how many shots share it.
+fn efficiency_warnings(shots: &[ShotMetrics]) -> Vec<String> {
+    let kinds: [(&str, fn(&ShotMetrics) -> f64, fn(f64) -> bool, &str); 3] = [
+        (
+            "eta_ke",
+            |s| s.eta_ke,
+            |v| v > 1.0,
+            "the piston gained more kinetic energy than the fuel released: a burned start takes its pressure and temperature as given, and these hold energy the charge's fuel (set by the equivalence ratio) did not supply",
+        ),
+        (
+            "eta_total",
+            |s| s.eta_total,
+            |v| v > 1.0,
+            "more energy was stored than the fuel released: the burned start's given state holds energy the charge's fuel did not supply",
+        ),
+        (
+            "eta_invest",
+            |s| s.eta_invest,
+            |v| v < 0.0,
+            "the shot delivered less air than its charge consumed (Eq. 8: m_c < k m_e0), so as an air compressor it is a net consumer, and eta_sys is negative too",
+        ),
+    ];
+    kinds
+        .iter()
+        .filter_map(|(name, get, odd, why)| {
+            let hits: Vec<&ShotMetrics> = shots.iter().filter(|s| odd(get(s))).collect();
+            let first = hits.first()?;
+            let which = if shots.len() == 1 {
+                String::new()
+            } else {
+                format!(
+                    " in shot {} ({} of {} shots)",
+                    first.shot,
+                    hits.len(),
+                    shots.len()
+                )
+            };
+            Some(format!(
+                "{name} = {:.2} %{which}: {why}",
+                get(first) * 100.0
+            ))
         })
         .collect()
 }

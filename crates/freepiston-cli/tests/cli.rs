@@ -747,3 +747,27 @@ fn a_shot_cut_off_by_the_end_time_is_warned_about() {
     assert_eq!(code, 0, "{out}");
     assert!(!out.contains("warning"), "{out}");
 }
+
+/// Efficiencies the definitions allow outside [0, 1] are flagged with their reason: a burned
+/// start at the preset's P_e0 and T with almost no fuel gives eta_ke far above 1 (the given
+/// state holds energy the fuel did not supply), and a shot that delivers less air than its
+/// charge consumed a negative eta_invest.
+#[test]
+fn efficiencies_outside_zero_to_one_are_flagged_with_their_reason() {
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "lean-burned",
+        "equivalence_ratio = 1.0",
+        "equivalence_ratio = 0.01",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(out.contains("warning: eta_ke = "), "{out}");
+    assert!(out.contains("energy the charge's fuel"), "{out}");
+    assert!(out.contains("warning: eta_invest = -"), "{out}");
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp_path("lean-burned").join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(s["eta_ke"].as_f64().unwrap() > 1.0);
+    assert_eq!(s["warnings"].as_array().map(Vec::len), Some(3), "{s}");
+}
