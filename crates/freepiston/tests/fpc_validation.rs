@@ -182,3 +182,31 @@ fn a_temperature_beyond_the_gas_data_and_an_infinite_pressure_are_refused() {
     let e = Scenario::from_toml(&text).unwrap_err().to_string();
     assert!(e.contains("finite"), "{e}");
 }
+
+/// A quoted number without a unit is refused for a dimensional field (`mass = "250"` was
+/// read as 250 kg where grams were likely meant), pointing to the unit or to the bare SI
+/// number; the bare number is still read in SI.
+#[test]
+fn a_quoted_number_without_a_unit_is_refused() {
+    let e = riofrio_barth_with("piston.mass", "250")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("piston.mass")
+            && e.contains("\"250\" has no unit")
+            && e.contains("(e.g. \"250 g\")")
+            && e.contains("bare number 250 (without quotes) to mean kg"),
+        "{e}"
+    );
+    // the same for a field that also takes a keyword
+    let e = riofrio_barth_with("piston.initial_position", "0.0025")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("has no unit") && e.contains("or \"matched\""),
+        "{e}"
+    );
+    let base = find("riofrio-barth").expect("preset").toml;
+    let text = set_field(base, "piston.mass", toml::Value::Float(0.25)).unwrap();
+    assert!(Scenario::from_toml(&text).is_ok());
+}

@@ -62,13 +62,37 @@ impl<D: Dim> Serialize for Q<D> {
     }
 }
 
+/// A quoted value of a field of dimension `dim` [SI]. A quoted number without a unit is
+/// refused for a dimensional field: `mass = "250"` would otherwise be 250 kg where the writer
+/// likely meant grams; a bare (unquoted) number is the way to give SI.
+fn quoted(text: &str, dim: Dimension) -> Result<f64, String> {
+    let v = parse_as(text, dim).map_err(|e| e.to_string())?;
+    let unitless = freepiston_units::parse_quantity(text)
+        .is_ok_and(|q| q.dimension == Dimension::DIMENSIONLESS);
+    if unitless && dim != Dimension::DIMENSIONLESS {
+        let example = freepiston_units::example_for(dim);
+        let eg = if example.is_empty() {
+            String::new()
+        } else {
+            format!(" (e.g. {example:?})")
+        };
+        return Err(format!(
+            "{:?} has no unit: a quoted value takes one{eg}, or write the bare number {} (without quotes) to mean {}",
+            text.trim(),
+            text.trim(),
+            dim.si_unit()
+        ));
+    }
+    Ok(v)
+}
+
 impl<'de, D: Dim> Deserialize<'de> for Q<D> {
     fn deserialize<De: Deserializer<'de>>(de: De) -> Result<Self, De::Error> {
         let raw = NumOrText::deserialize(de)?;
         let si = match raw {
             NumOrText::Num(v) => v,
             NumOrText::Int(v) => v as f64,
-            NumOrText::Text(t) => parse_as(&t, D::DIM).map_err(serde::de::Error::custom)?,
+            NumOrText::Text(t) => quoted(&t, D::DIM).map_err(serde::de::Error::custom)?,
         };
         if !si.is_finite() {
             return Err(serde::de::Error::custom("the value must be finite"));
@@ -142,7 +166,7 @@ impl<'de, D: Dim, const K: usize> Deserialize<'de> for Auto<D, K> {
                     takes()
                 )))
             }
-            NumOrText::Text(t) => parse_as(&t, D::DIM)
+            NumOrText::Text(t) => quoted(&t, D::DIM)
                 .map(|v| Auto::Given(Q::new(v)))
                 .map_err(|e| {
                     serde::de::Error::custom(format!("{e}; this field takes {}", takes()))
