@@ -952,7 +952,7 @@ pub fn reed_valve_cmd(a: ReedValveArgs) -> Result<(), Failure> {
     );
     if n_pk.is_finite() {
         println!(
-            "delivery ratio x rpm peaks at {n_pk:.0} rpm ({v_pk:.0} rpm; paper: peak near 40 000 rpm, falling above)"
+            "delivery ratio x rpm peaks at {n_pk:.0} rpm, where it is {v_pk:.0} rpm (paper: peak near 40 000 rpm, falling above)"
         );
     } else {
         println!("no speed reached a repeating cycle, so there is no peak to report");

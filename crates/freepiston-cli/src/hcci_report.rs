@@ -347,14 +347,16 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path) {
              its name and description are the preset's)"
         );
     }
+    let n_cycles = s["cycles"].as_u64().unwrap_or(0);
     println!(
-        "  status {}{}; {} cycles, converged {}{}",
+        "  status {}{}; {} cycle{}, converged {}{}",
         s["status"].as_str().unwrap_or(""),
         s["status_cycle"]
             .as_u64()
             .map(|c| format!(" at cycle {c}"))
             .unwrap_or_default(),
-        s["cycles"],
+        n_cycles,
+        if n_cycles == 1 { "" } else { "s" },
         s["converged"],
         s["converged_at"]
             .as_u64()
@@ -370,6 +372,17 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path) {
     }
     if let Some(c) = s["first_misfire"].as_u64() {
         println!("  warning: first misfire in cycle {c}");
+    }
+    // a run that stopped on its limits before the cycle repeated reports a start-up cycle
+    let limit = match s["status"].as_str() {
+        Some("cycle-limit") => Some("simulation.max_cycles"),
+        Some("end-time") => Some("simulation.end_time"),
+        _ => None,
+    };
+    if let Some(limit) = limit.filter(|_| n_cycles > 0) {
+        println!(
+            "  warning: {limit} was reached before the cycle repeated, so the cycle below is of the start-up, not the limit cycle; raise {limit} to let it converge"
+        );
     }
     if run.cycles.is_empty() {
         println!("  no complete cycle (trapping to trapping): nothing to report per cycle");

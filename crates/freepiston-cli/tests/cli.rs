@@ -771,3 +771,24 @@ fn efficiencies_outside_zero_to_one_are_flagged_with_their_reason() {
     assert!(s["eta_ke"].as_f64().unwrap() > 1.0);
     assert_eq!(s["warnings"].as_array().map(Vec::len), Some(3), "{s}");
 }
+
+/// An HCCI run that reaches its cycle limit before the cycle repeats says that the cycle it
+/// reports is of the start-up, and names the limit to raise.
+#[test]
+fn an_hcci_run_stopped_by_its_cycle_limit_warns_that_it_reports_the_start_up() {
+    let (code, out) = simulate_edited_preset(
+        "tian2009",
+        "cycle-limit",
+        "max_cycles = 200",
+        "max_cycles = 5",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("status cycle-limit; 5 cycles, converged false"),
+        "{out}"
+    );
+    assert!(
+        out.contains("warning: simulation.max_cycles was reached before the cycle repeated"),
+        "{out}"
+    );
+}

@@ -233,8 +233,18 @@ impl SpeciesSet {
             .map(|(k, s)| (levenshtein(&target, &s.name.to_lowercase()), k))
             .collect();
         scored.sort();
+        // only names close enough to be a misspelling (at most half the longer name's length
+        // away, or 2 edits): "gasoline" is far from every species, and N2, O2, AR would mislead
         scored
             .into_iter()
+            .filter(|&(d, k)| {
+                d <= (target
+                    .chars()
+                    .count()
+                    .max(self.species[k].name.chars().count())
+                    / 2)
+                .max(2)
+            })
             .take(n)
             .map(|(_, k)| self.species[k].name.clone())
             .collect()
@@ -310,6 +320,13 @@ mod tests {
                 assert_eq!(name, "C02");
                 assert_eq!(nearest.len(), 3);
                 assert!(nearest.contains(&"CO2".to_string()), "{nearest:?}");
+            }
+            other => panic!("{other:?}"),
+        }
+        // a word far from every species gets no "nearest" list (N2, O2, AR for "gasoline")
+        match set.require("gasoline") {
+            Err(GasError::UnknownSpecies { nearest, .. }) => {
+                assert!(nearest.is_empty(), "{nearest:?}")
             }
             other => panic!("{other:?}"),
         }

@@ -308,7 +308,14 @@ impl FpcModel {
         let c = &s.combustion;
         let builtin = SpeciesSet::builtin();
         let fuel_name = builtin.require(&c.fuel).map_err(|e| {
-            ScenarioError::invalid("combustion.fuel", format!("\"{}\"", c.fuel), e.to_string())
+            ScenarioError::invalid(
+                "combustion.fuel",
+                format!("\"{}\"", c.fuel),
+                format!(
+                    "{e}; the fuels are built-in species: C3H8 (propane, the paper's), CH4, H2, CO, \
+                     NC7H16 (n-heptane) or NC12H26 (n-dodecane)"
+                ),
+            )
         })?;
         let fuel_canon = builtin.get(fuel_name).name.clone();
         let mut names: Vec<&str> = vec!["N2", "O2", "AR", "CO2", "H2O"];

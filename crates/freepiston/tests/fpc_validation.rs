@@ -210,3 +210,23 @@ fn a_quoted_number_without_a_unit_is_refused() {
     let text = set_field(base, "piston.mass", toml::Value::Float(0.25)).unwrap();
     assert!(Scenario::from_toml(&text).is_ok());
 }
+
+/// A spark set at or after the end of the shot is refused: the shot would end unburned, with
+/// every result zero.
+#[test]
+fn a_spark_after_the_end_time_is_refused() {
+    let base = find("riofrio-barth-experiment").expect("preset").toml;
+    let text = set_field(
+        base,
+        "combustion.spark_time",
+        toml::Value::String("1 s".into()),
+    )
+    .unwrap();
+    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("combustion.spark_time")
+            && e.contains("1 s")
+            && e.contains("simulation.end_time"),
+        "{e}"
+    );
+}

@@ -698,7 +698,21 @@ impl FpcScenario {
             self.magnets.decay_length.unwrap_or(Q::new(1e-3)),
         )?;
         let s = &self.simulation;
-        pos_q("simulation.end_time", s.end_time.unwrap_or(Q::new(0.2)))?;
+        let end_time = pos_q("simulation.end_time", s.end_time.unwrap_or(Q::new(0.2)))?;
+        // a spark after the end of the shot would leave it without combustion, all zeros
+        if c.start == Start::Spark {
+            let spark = c.spark_time.map_or(0.0, |q| q.si);
+            if spark >= end_time {
+                return Err(ScenarioError::invalid(
+                    "combustion.spark_time",
+                    freepiston_units::format_si(spark, freepiston_units::Dimension::TIME),
+                    format!(
+                        "must come before simulation.end_time ({}), or the shot ends before it fires",
+                        freepiston_units::format_si(end_time, freepiston_units::Dimension::TIME)
+                    ),
+                ));
+            }
+        }
         if !(s.rtol >= 1e-13 && s.rtol <= 1e-3) {
             return Err(ScenarioError::invalid(
                 "simulation.rtol",

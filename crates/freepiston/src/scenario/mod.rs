@@ -117,6 +117,16 @@ pub fn from_toml<T: DeserializeOwned>(text: &str) -> Result<T, ScenarioError> {
     })
 }
 
+/// `"a", "b" or "c"`: a list of allowed words as a message gives them.
+fn quoted_list(words: &[&str]) -> String {
+    let q: Vec<String> = words.iter().map(|w| format!("\"{w}\"")).collect();
+    match q.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        Some((last, _)) => last.clone(),
+        None => String::new(),
+    }
+}
+
 /// Turn a serde message at `path` into a structured error.
 fn classify(path: &str, msg: &str) -> ScenarioError {
     let path_of = |leaf: &str| {
@@ -229,7 +239,7 @@ pub fn kind_of(text: &str) -> Result<String, ScenarioError> {
         Some(other) => Err(ScenarioError::invalid(
             "kind",
             other,
-            format!("a string, one of {KINDS:?}"),
+            format!("a string, one of {}", quoted_list(KINDS)),
         )),
         None => Err(ScenarioError::Missing {
             path: "kind".into(),
@@ -268,7 +278,8 @@ impl Scenario {
                 "kind",
                 format!("\"{other}\""),
                 format!(
-                    "one of {KINDS:?}{}",
+                    "one of {}{}",
+                    quoted_list(KINDS),
                     nearest(other, KINDS.iter().copied())
                         .map(|s| format!(" (did you mean \"{s}\"?)"))
                         .unwrap_or_default()
