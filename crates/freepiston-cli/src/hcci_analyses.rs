@@ -988,37 +988,65 @@ fn print_written(files: &[PathBuf], start: std::time::Instant) {
     );
 }
 
-/// A panel of curves over speed: each curve joins only the speeds whose cycle repeated, and the
-/// last cycles of the speeds whose cycle did not (left out of the peaks the command prints) are
-/// markers of their own, so no line runs through a point the text says is left out. (A
-/// repeating speed between two that did not is drawn as a dot.)
-/// `repeated[i]` says whether the cycle at the curves' `i`-th speed repeated.
-fn with_speed_curves(mut panel: Panel, repeated: &[bool], curves: Vec<Series>) -> Panel {
-    let (mut ux, mut uy) = (Vec::new(), Vec::new());
-    let any_unrepeated = repeated.contains(&false);
+/// A panel of curves over speed: each curve joins only the speeds that gave a result (their
+/// cycle repeated, and for the fired map, it ignited), and the other speeds are markers of
+/// their own, one kind per reason (`off_curve[i]`: `None` on the curve, `Some(reason)` a
+/// marker labelled with it), so no line runs through a point the text leaves out or that
+/// misfired. (A speed on the curve between two off it is drawn as a dot.)
+fn with_speed_curves(mut panel: Panel, off_curve: &[Option<&str>], curves: Vec<Series>) -> Panel {
+    let mut markers: Vec<(&str, Vec<f64>, Vec<f64>)> = Vec::new();
+    let any_off = off_curve.iter().any(Option::is_some);
     for mut c in curves {
-        if any_unrepeated && c.label.is_empty() {
-            c.label = "cycle repeated".to_string();
+        if any_off && c.label.is_empty() {
+            // what the curve's speeds have that the markers' lack
+            c.label = if off_curve
+                .iter()
+                .flatten()
+                .any(|w| w.starts_with("misfired"))
+            {
+                "fired, cycle repeated"
+            } else {
+                "cycle repeated"
+            }
+            .to_string();
         }
-        for (i, _) in repeated.iter().enumerate().filter(|(_, r)| !**r) {
+        for (i, why) in off_curve.iter().enumerate() {
+            let Some(why) = why else { continue };
             if let (Some(&x), Some(y)) = (c.x.get(i), c.y.get_mut(i)) {
                 if y.is_finite() {
-                    ux.push(x);
-                    uy.push(*y);
+                    match markers.iter_mut().find(|m| m.0 == *why) {
+                        Some(m) => {
+                            m.1.push(x);
+                            m.2.push(*y);
+                        }
+                        None => markers.push((why, vec![x], vec![*y])),
+                    }
                 }
                 *y = f64::NAN;
             }
         }
         panel = panel.with_series(c);
     }
-    if !ux.is_empty() {
-        panel = panel.with_series(Series::points(
-            "did not repeat within --max-cycles (last cycle)",
-            ux,
-            uy,
-        ));
+    for (why, x, y) in markers {
+        panel = panel.with_series(Series::points(why, x, y));
     }
     panel
+}
+
+/// The speeds off the curves of a crank-driven map: those whose cycle did not repeat, and with
+/// `fired`, those whose last cycle did not ignite.
+fn off_curve(runs: &[CrankRun], fired: bool) -> Vec<Option<&'static str>> {
+    runs.iter()
+        .map(|r| {
+            if !r.converged {
+                Some("did not repeat within --max-cycles (last cycle)")
+            } else if fired && r.last().is_some_and(|c| !c.ignited) {
+                Some("misfired (motored by the crank)")
+            } else {
+                None
+            }
+        })
+        .collect()
 }
 
 /// Write the reed-valve table and figure as `out/<stem>.csv|png|svg`.
@@ -1047,7 +1075,7 @@ pub(crate) fn write_reed_valve(
         &csv,
     )?;
     let rpm: Vec<f64> = runs.iter().map(|r| speed_rpm(r.drive.speed)).collect();
-    let repeated: Vec<bool> = runs.iter().map(|r| r.converged).collect();
+    let repeated = off_curve(runs, false);
     let v = |f: &dyn Fn(&CrankRun) -> f64| runs.iter().map(f).collect::<Vec<f64>>();
     let fig = Figure::new(format!(
         "Reed valve response, {} crank-driven, {} (cf. Tian et al. Fig. 11)",
@@ -1163,7 +1191,7 @@ pub(crate) fn write_speed_map(
         &csv,
     )?;
     let rpm: Vec<f64> = runs.iter().map(|r| speed_rpm(r.drive.speed)).collect();
-    let repeated: Vec<bool> = runs.iter().map(|r| r.converged).collect();
+    let repeated = off_curve(runs, true);
     let v = |f: &dyn Fn(&CrankRun) -> f64| runs.iter().map(f).collect::<Vec<f64>>();
     let mut fig = Figure::new(format!(
         "Engine performance with speed, {} crank-driven (cf. Tian et al. Fig. 12)",
@@ -1340,26 +1368,43 @@ mod tests {
     /// so the legend does not say "series 1".
     #[test]
     fn speeds_that_did_not_repeat_are_markers_off_the_curve() {
-        let x = vec![1.0, 2.0, 3.0, 4.0];
-        let y = vec![10.0, 20.0, 30.0, f64::NAN];
+        let x = vec![1.0, 2.0, 3.0, 4.0, 5.0];
+        let y = vec![10.0, 20.0, 30.0, f64::NAN, 50.0];
+        let (no, mis) = ("did not repeat", "misfired");
         let p = with_speed_curves(
             Panel::new("", "speed [rpm]", "y"),
-            &[true, false, true, false],
+            &[None, Some(no), None, Some(no), Some(mis)],
             vec![Series::new("", x.clone(), y.clone())],
         );
-        assert_eq!(p.series.len(), 2);
-        assert_eq!(p.series[0].label, "cycle repeated");
+        assert_eq!(p.series.len(), 3);
+        assert_eq!(p.series[0].label, "fired, cycle repeated");
         assert_eq!(p.series[0].y[0], 10.0);
-        assert!(p.series[0].y[1].is_nan() && p.series[0].y[3].is_nan());
+        assert!(
+            p.series[0].y[1].is_nan() && p.series[0].y[3].is_nan() && p.series[0].y[4].is_nan()
+        );
         assert_eq!(p.series[0].y[2], 30.0);
-        // the marker: the speed that did not repeat and has a value (not the NaN one)
-        assert_eq!(p.series[1].x, [2.0]);
-        assert_eq!(p.series[1].y, [20.0]);
+        // one marker series per reason, with the values that exist (not the NaN one)
+        assert_eq!(
+            (
+                p.series[1].label.as_str(),
+                &p.series[1].x[..],
+                &p.series[1].y[..]
+            ),
+            (no, &[2.0][..], &[20.0][..])
+        );
+        assert_eq!(
+            (
+                p.series[2].label.as_str(),
+                &p.series[2].x[..],
+                &p.series[2].y[..]
+            ),
+            (mis, &[5.0][..], &[50.0][..])
+        );
         assert_eq!(p.series[1].style, freepiston_report::SeriesStyle::Points);
-        // all repeated: the curves as given, no marker series
+        // all on the curve: the curves as given, no marker series
         let p = with_speed_curves(
             Panel::new("", "speed [rpm]", "y"),
-            &[true; 4],
+            &[None; 5],
             vec![Series::new("", x, y)],
         );
         assert_eq!(p.series.len(), 1);
