@@ -818,8 +818,11 @@ where
     // placing the legend where it covers the least of it
     let mut drawn: Vec<(i32, i32)> = Vec::new();
     let mut mark = |a: (i32, i32), b: (i32, i32)| {
-        for k in 0..8 {
-            let f = k as f64 / 8.0;
+        // every ~4 px along the segment, so a long straight run crossing a corner is seen
+        let len = (b.0 - a.0).abs().max((b.1 - a.1).abs());
+        let n = (len / 4).clamp(1, 512);
+        for k in 0..n {
+            let f = k as f64 / n as f64;
             drawn.push((
                 a.0 + (f * (b.0 - a.0) as f64) as i32,
                 a.1 + (f * (b.1 - a.1) as f64) as i32,
@@ -947,24 +950,42 @@ where
                 })
                 .count()
         };
-        let corners = [
+        // the four corners first (upper right on a tie), then the edges' middles and a grid
+        // of positions inside, so that a panel whose corners all hold data still finds a
+        // clear place if it has one
+        let mut places = vec![
             (right, inset),
             (inset, inset),
             (right, bottom),
             (inset, bottom),
+            (right / 2, inset),
+            (right / 2, bottom),
+            (inset, bottom / 2),
+            (right, bottom / 2),
         ];
-        let (x, y) = corners
+        for i in 1..4 {
+            for j in 1..4 {
+                places.push((right * i / 4, bottom * j / 4));
+            }
+        }
+        let (x, y, least) = places
             .iter()
-            .copied()
-            .min_by_key(|&c| covered(c))
-            .unwrap_or((right, inset));
+            .map(|&(x, y)| (x, y, covered((x, y))))
+            .min_by_key(|c| c.2)
+            .unwrap_or((right, inset, 0));
+        // where every place covers some data, the box lets it show through
+        let background = if least == 0 {
+            WHITE.to_rgba()
+        } else {
+            WHITE.mix(0.7)
+        };
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::Coordinate(x, y))
             .margin(margin)
             .legend_area_size(icon_area)
             .label_font(legend_style)
-            .background_style(WHITE)
+            .background_style(background)
             .border_style(ShapeStyle {
                 color: RGBColor(90, 90, 90).to_rgba(),
                 filled: false,
