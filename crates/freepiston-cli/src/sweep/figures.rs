@@ -258,7 +258,9 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
         .toml;
     let mut rows = Vec::new();
     let (mut f, mut dens, mut eta_i, mut eta_o) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for grams in [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0] {
+    let mut unconverged: Vec<String> = Vec::new();
+    let masses = [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
+    for grams in masses {
         let text =
             freepiston::evaluate::set_field(base, "piston.mass", toml::Value::Float(grams * 1e-3))
                 .map_err(Failure::input)?;
@@ -278,12 +280,43 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
             cell(g("overall_efficiency.tian")),
             converged.to_string(),
         ]);
+        if !converged {
+            unconverged.push(format!("{grams} g"));
+        }
         if converged && g("frequency_hz") > 0.0 {
             f.push(g("frequency_hz") * 60.0);
             dens.push(g("indicated_power") / (swept * 1e6));
             eta_i.push(g("indicated_efficiency") * 100.0);
             eta_o.push(g("overall_efficiency.tian") * 100.0);
         }
+    }
+    // what this run found, in numbers (the plot alone does not say what it left out)
+    let mut found = String::new();
+    let span = f.iter().copied().fold(None, |a: Option<(f64, f64)>, x| {
+        Some(a.map_or((x, x), |(l, h)| (l.min(x), h.max(x))))
+    });
+    found.push_str(&format!(
+        "\n{} of the {} masses reach a limit cycle{}.",
+        masses.len() - unconverged.len(),
+        masses.len(),
+        if unconverged.is_empty() {
+            String::new()
+        } else {
+            format!(" ({} do not)", unconverged.join(", "))
+        }
+    ));
+    // (the masses run from light to heavy, so the first point is the fastest)
+    if let (Some((lo, hi)), Some(fast), Some(slow)) = (span, dens.first(), dens.last()) {
+        let band = if hi < 20_000.0 {
+            " below the paper's optimum band of 20 000–40 000 rpm, which this form does not reach"
+        } else {
+            ""
+        };
+        found.push_str(&format!(
+            " Their speeds span {lo:.0}–{hi:.0} rpm,{band}; the power density is {fast:.1} W/cm³ at the fastest and {slow:.1} W/cm³ at the slowest.\n"
+        ));
+    } else {
+        found.push('\n');
     }
     let fig = Figure::new(
         "Tian et al. Fig. 12 (free-piston form): power density and efficiency over speed",
@@ -317,12 +350,14 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
     )
     .map_err(run_err)?;
     files.push(csv);
-    let section = "The paper's Fig. 12 combines its leakage, kinetics and reed results over the speed \
+    let mut section = "The paper's Fig. 12 combines its leakage, kinetics and reed results over the speed \
         of a crank-like engine and finds the optimum between 20 000 and 40 000 rpm. In the free-piston \
         engine the speed is emergent, so here it is varied through the piston mass of the `tian2009` \
         preset (3–9 g) and each point is a converged limit cycle of the full model (designs that do \
         not converge are listed in the CSV and left out of the plot).\n"
         .to_string();
+    section.push_str(&found);
+
     Ok(Made { files, section })
 }
 
