@@ -268,14 +268,31 @@ fn fpc_check(a: &FpcArgs, pe0: f64, ps: f64, patm: f64, t_amb: f64) -> Result<()
         ));
     }
     for (name, text, v) in [("pe0", &a.pe0, pe0), ("ps", &a.ps, ps)] {
-        if !(v > patm && v <= FPC_MAX_PRESSURE) {
+        // (each bound with its own reason; a bare number is read in Pa)
+        let bare =
+            freepiston_units::parse_quantity(text).is_ok_and(|q| q.dimension == D::DIMENSIONLESS);
+        if !(v > patm) {
             return Err(bad(
                 name,
                 text,
                 format!(
-                    "must lie above --patm = {} and at most {} (the closed forms treat the \
-                     gases as ideal, which fails at such pressures)",
+                    "must lie above --patm = {}: the closed forms expand the gas to the atmosphere{}",
                     p(patm),
+                    if bare {
+                        format!("; a bare number is read in Pa, so {text} is {}: give a unit, e.g. {text}kPa", p(v))
+                    } else {
+                        String::new()
+                    }
+                ),
+            ));
+        }
+        if v > FPC_MAX_PRESSURE {
+            return Err(bad(
+                name,
+                text,
+                format!(
+                    "must be at most {} (the closed forms treat the gases as ideal, which fails \
+                     at such pressures)",
                     p(FPC_MAX_PRESSURE)
                 ),
             ));
@@ -432,10 +449,16 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
     let p2 = q("to", &a.to, D::PRESSURE)?;
     let patm = q("patm", &a.patm, D::PRESSURE)?;
     let gamma = check_gamma("gamma", a.gamma)?;
-    for (n, x) in [("volume", v), ("from", p1), ("to", p2), ("patm", patm)] {
+    for (n, x, d) in [
+        ("volume", v, D::VOLUME),
+        ("from", p1, D::PRESSURE),
+        ("to", p2, D::PRESSURE),
+        ("patm", patm, D::PRESSURE),
+    ] {
         if x.is_nan() || x <= 0.0 {
             return Err(Failure::input(format!(
-                "--{n} = {x}: must be greater than zero"
+                "--{n} = {}: must be greater than zero",
+                format_si(x, d)
             )));
         }
     }

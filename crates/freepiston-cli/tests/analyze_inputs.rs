@@ -75,6 +75,33 @@ fn fpc_refuses_pressures_beyond_the_ideal_gas() {
     refused(&o, &["--ps = 1e300", "at most 100 MPa"]);
     let o = analyze(&["fpc", "--pe0", "50kPa", "--ps", "653kPa"]);
     refused(&o, &["--pe0 = 50kPa", "above --patm = 101.3 kPa"]);
+    // each bound with its own reason: too low is not the ideal gas's fault, and a bare
+    // number (read in Pa) is pointed out
+    let t = text(&o);
+    assert!(!t.contains("ideal"), "{t}");
+    let o = analyze(&["fpc", "--pe0", "3548", "--ps", "653kPa"]);
+    refused(
+        &o,
+        &[
+            "--pe0 = 3548",
+            "a bare number is read in Pa",
+            "e.g. 3548kPa",
+        ],
+    );
+}
+
+/// A bad reservoir volume is echoed in millilitres, not as a bare SI number.
+#[test]
+fn reservoir_refuses_a_negative_volume_in_readable_units() {
+    let o = analyze(&[
+        "reservoir",
+        "--volume=-186.6mL",
+        "--from",
+        "100kPa",
+        "--to",
+        "200kPa",
+    ]);
+    refused(&o, &["--volume = -186.6 mL", "greater than zero"]);
 }
 
 /// `--patm 0` and `--t-amb 0K` reached the gas model and exited 1 with its internal message
