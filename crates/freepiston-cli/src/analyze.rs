@@ -124,13 +124,13 @@ pub struct FpcArgs {
     /// Ratio of specific heats of the products [default: the constant value that reproduces the NASA-7 expansion work from (T_AFT, P_e0) to P_atm].
     #[arg(long)]
     gamma_e: Option<f64>,
-    /// Atmospheric pressure, at least 1 kPa [default: 101.325 kPa].
+    /// Atmospheric pressure, at least 1 kPa.
     #[arg(long, default_value = "101.325 kPa")]
     patm: String,
-    /// Ambient temperature, 200 K to 1000 K [default: 298.15 K].
+    /// Ambient temperature, 200 K to 1000 K.
     #[arg(long, default_value = "298.15 K")]
     t_amb: String,
-    /// Fuel species [default: C3H8].
+    /// Fuel species.
     #[arg(long, default_value = "C3H8")]
     fuel: String,
     /// Print JSON (SI units, fractions) instead of text.
@@ -151,7 +151,7 @@ pub struct ReservoirArgs {
     /// reported as released, with a warning (and --fuel-mass is refused).
     #[arg(long)]
     to: String,
-    /// Ratio of specific heats of air [default: 1.4].
+    /// Ratio of specific heats of air.
     #[arg(long, default_value_t = 1.4)]
     gamma: f64,
     /// Atmospheric pressure.

@@ -52,10 +52,10 @@ pub struct IgnitionDelayArgs {
     #[arg(long, value_name = "TIME", default_value = "0.1 s")]
     end_time: String,
     /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-9)]
+    #[arg(long, default_value = "1e-9")]
     rtol: f64,
     /// Absolute tolerance (on T and the mass fractions).
-    #[arg(long, default_value_t = 1e-15)]
+    #[arg(long, default_value = "1e-15")]
     atol: f64,
     /// Constant-pressure reactor instead of constant volume.
     #[arg(long)]
@@ -89,7 +89,7 @@ pub struct CycleArgs {
     #[arg(long, default_value_t = 0.05)]
     tolerance: f64,
     /// Relative tolerance of the kinetics integration.
-    #[arg(long, default_value_t = 1e-6)]
+    #[arg(long, default_value = "1e-6")]
     rtol: f64,
     /// Output folder.
     #[arg(long, value_name = "DIR")]
@@ -222,6 +222,12 @@ pub(crate) fn intake(
     t: f64,
     p: f64,
 ) -> Result<GasState, Failure> {
+    // without fuel nothing can ignite; the upper bound is far beyond any engine's charge
+    if !(phi > 0.0 && phi <= 10.0) {
+        return Err(Failure::input(format!(
+            "--phi {phi}: the equivalence ratio must lie in (0, 10] (0 is no fuel, so nothing ignites)"
+        )));
+    }
     let x = mole_fractions_at_phi(&l.mech, &l.fuel, oxidizer, phi).map_err(Failure::input)?;
     Ok(GasState {
         temperature: t,

@@ -86,7 +86,7 @@ pub struct OptimizeArgs {
     #[arg(long, default_value_t = 200)]
     max_evals: usize,
     /// Stop when the merits over the simplex vary by less than this (relative).
-    #[arg(long, default_value_t = 1e-7)]
+    #[arg(long, default_value = "1e-7")]
     tolerance: f64,
     /// Output folder: history.csv, optimum.toml, optimum.json, optimum/ (the optimum's run).
     #[arg(long)]

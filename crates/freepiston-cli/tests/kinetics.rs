@@ -74,6 +74,22 @@ fn bad_input_names_what_is_wrong() {
     ]);
     assert_eq!(code, 2, "{msg}");
     assert!(msg.contains("--fuel"), "{msg}");
+    // no fuel (phi 0) cannot ignite: refused, not reported as "no ignition"
+    let (code, msg) = run(&[
+        "ignition-delay",
+        "--mechanism",
+        h2o2,
+        "--fuel",
+        "H2:1",
+        "--phi",
+        "0",
+        "--temperature",
+        "1000 K",
+        "--pressure",
+        "1 atm",
+    ]);
+    assert_eq!(code, 2, "{msg}");
+    assert!(msg.contains("--phi 0") && msg.contains("(0, 10]"), "{msg}");
     let dod = mechanism("nDodecane_Reitz.yaml");
     let (code, msg) = run(&[
         "ignition-delay",

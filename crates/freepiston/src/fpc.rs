@@ -354,7 +354,20 @@ impl FpcModel {
         let nasa = IdealGasMixture::new(species.clone());
         let flame =
             adiabatic_flame_temperature(&nasa, &charge, t_charge, p_atm, Constraint::Volume)
-                .map_err(|e| ScenarioError::invalid("combustion", "charge", e.to_string()))?;
+                .map_err(|e| {
+                    ScenarioError::invalid(
+                        "combustion",
+                        format!(
+                            "the charge (ambient.air = \"{}\", equivalence ratio {})",
+                            s.ambient.air, c.equivalence_ratio
+                        ),
+                        format!(
+                            "its constant-volume adiabatic flame temperature lies outside the gas \
+                             model's data (20–6000 K; an oxygen-rich oxidiser burns hotter than that): \
+                             dilute the air with N2 or lower the equivalence ratio ({e})"
+                        ),
+                    )
+                })?;
         let t_flame = flame.temperature;
         let (y0, t0) = if burned_start {
             let t = match c.initial_temperature {

@@ -230,3 +230,41 @@ fn a_spark_after_the_end_time_is_refused() {
         "{e}"
     );
 }
+
+/// A charge whose flame temperature leaves the gas data (pure oxygen as the oxidiser) is
+/// refused with the cause and what to change, not only the temperature solve's message.
+#[test]
+fn a_charge_burning_beyond_the_gas_data_is_explained() {
+    let s = riofrio_barth_with("ambient.air", "O2:1.0").unwrap();
+    let Scenario::Fpc(f) = s else { unreachable!() };
+    let e = freepiston::fpc::FpcModel::new(&f)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        e.contains("ambient.air = \"O2:1.0\"")
+            && e.contains("adiabatic flame temperature")
+            && e.contains("dilute the air with N2"),
+        "{e}"
+    );
+}
+
+/// `combustion.initial_temperature` on a spark start was silently ignored; it is refused with
+/// the field a spark start does use.
+#[test]
+fn an_initial_temperature_on_a_spark_start_is_refused() {
+    let base = find("riofrio-barth-experiment").expect("preset").toml;
+    let text = set_field(
+        base,
+        "combustion.initial_temperature",
+        toml::Value::String("300 K".into()),
+    )
+    .unwrap();
+    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("combustion.initial_temperature")
+            && e.contains("burned start only")
+            && e.contains("combustion.charge_temperature"),
+        "{e}"
+    );
+}

@@ -628,6 +628,15 @@ impl FpcScenario {
                 pos_q("combustion.target_pressure", t)?;
             }
         }
+        if c.start == Start::Spark && c.initial_temperature.is_some() {
+            return Err(ScenarioError::invalid(
+                "combustion.initial_temperature",
+                "(given)",
+                "applies to a burned start only (combustion.start = \"burned\"); a spark start \
+                 begins at combustion.charge_temperature (default: the ambient temperature), so \
+                 remove it or set that",
+            ));
+        }
         if let Some(Auto::Given(t)) = c.initial_temperature {
             gas_temperature("combustion.initial_temperature", t)?;
         }
