@@ -293,7 +293,10 @@ pub fn write_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Resu
             if v.integer && x.is_finite() && x.fract() == 0.0 && x.abs() < 9e15 {
                 format!("{}", *x as i64)
             } else {
-                format!("{x:?}")
+                // a grid value to 12 significant digits: 0.3, not the 0.30000000000000004 of
+                // `start + i step` (the case ran with the exact value, kept in the journal)
+                let r: f64 = format!("{x:.11e}").parse().unwrap_or(*x);
+                format!("{r:?}")
             }
         }));
         row.push(r.status.as_str().into());
@@ -503,6 +506,12 @@ mod tests {
         write_csv(&p, &counted, &rs).unwrap();
         let t = std::fs::read_to_string(&p).unwrap();
         assert!(t.lines().nth(1).unwrap().starts_with("0,3,ok,"), "{t}");
+        // a grid value's binary round-off does not show
+        let mut rs = results.clone();
+        rs[0].inputs = vec![0.1 + 0.2];
+        write_csv(&p, &vars, &rs).unwrap();
+        let t = std::fs::read_to_string(&p).unwrap();
+        assert!(t.lines().nth(1).unwrap().starts_with("0,0.3,ok,"), "{t}");
         std::fs::remove_dir_all(&dir).ok();
     }
 
