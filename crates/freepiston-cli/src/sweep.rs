@@ -503,6 +503,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         tolerance: a.tolerance,
     };
     let mut best: Option<f64> = None;
+    let mut last_line = String::new();
     let quiet = a.quiet;
     let objective = a.objective.clone();
     let vars_ref = &vars;
@@ -531,12 +532,12 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
                         .zip(&c.values)
                         .map(|(v, &x)| format!("{} = {}", v.path, v.display(x)))
                         .collect();
-                    eprintln!(
-                        "  eval {:>3}: {objective} = {} at {}",
-                        c.index,
-                        fmt_metric(&objective, f),
-                        at.join(", ")
-                    );
+                    // an improvement below the printed digits would repeat the last line
+                    let line = format!("{} at {}", fmt_metric(&objective, f), at.join(", "));
+                    if line != last_line {
+                        eprintln!("  eval {:>3}: {objective} = {line}", c.index);
+                        last_line = line;
+                    }
                 }
             }
         }
