@@ -357,7 +357,7 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
                     s.delivered_mass.to_string(),
                     s.energy_stored.to_string(),
                     s.eta_total.to_string(),
-                    s.eta_invest.to_string(),
+                    freepiston_report::format_csv_f64(s.eta_invest),
                     s.eta_sys.to_string(),
                     s.reservoir_pressure_start.to_string(),
                     s.reservoir_pressure_cooled.to_string(),
@@ -528,13 +528,22 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
         f("delivered_mass") * 1e6,
         f("energy_stored")
     );
+    // (a value the shot could not measure, e.g. eta_invest without delivered air, is "–")
+    let pct = |k: &str| {
+        let v = f(k);
+        if v.is_finite() {
+            format!("{:.2} %", v * 100.0)
+        } else {
+            "–".to_string()
+        }
+    };
     println!(
-        "  eta_ke {:.2} %  eta_pe {:.2} %  eta_total {:.2} %  eta_invest {:.2} %  eta_sys {:.2} %",
-        f("eta_ke") * 100.0,
-        f("eta_pe") * 100.0,
-        f("eta_total") * 100.0,
-        f("eta_invest") * 100.0,
-        f("eta_sys") * 100.0
+        "  eta_ke {}  eta_pe {}  eta_total {}  eta_invest {}  eta_sys {}",
+        pct("eta_ke"),
+        pct("eta_pe"),
+        pct("eta_total"),
+        pct("eta_invest"),
+        pct("eta_sys")
     );
     if let Some(cf) = summary.get("closed_form") {
         println!(

@@ -743,6 +743,11 @@ fn a_shot_cut_off_by_the_end_time_is_warned_about() {
     .unwrap();
     assert_eq!(s["warnings"].as_array().map(Vec::len), Some(1), "{s}");
     assert_eq!(s["end_reason"], "end-time");
+    // nothing delivered yet: Eq. 8's eta_invest is undefined (null, "–"), not 0; nothing was
+    // stored, so eta_sys is 0
+    assert!(s["eta_invest"].is_null(), "{s}");
+    assert_eq!(s["eta_sys"], 0.0);
+    assert!(out.contains("eta_invest –"), "{out}");
     let (code, out) = simulate_edited_preset("riofrio-barth", "not-cut", "x", "x");
     assert_eq!(code, 0, "{out}");
     assert!(!out.contains("warning"), "{out}");

@@ -124,7 +124,8 @@ pub struct ShotMetrics {
     pub eta_pe: f64,
     /// Eq. 24 [-].
     pub eta_total: f64,
-    /// Eq. 8 / 25 [-].
+    /// Eq. 8 / 25 [-]; NaN (`null` in JSON) for a shot that delivered no air, where it is
+    /// undefined.
     pub eta_invest: f64,
     /// `eta_total · eta_invest` [-].
     pub eta_sys: f64,
@@ -930,7 +931,12 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
     if mt.delivered_mass > 0.0 {
         let k_air = 1.0 - m.fuel_fraction();
         mt.eta_invest = (mt.delivered_mass - k_air * charge_mass) / mt.delivered_mass;
+        mt.eta_sys = mt.eta_total * mt.eta_invest;
+    } else {
+        // Eq. 8 is undefined without delivered air (it tends to −∞): unmeasured, `null` in
+        // the summary; nothing was stored, so the system efficiency is 0
+        mt.eta_invest = f64::NAN;
+        mt.eta_sys = 0.0;
     }
-    mt.eta_sys = mt.eta_total * mt.eta_invest;
     mt
 }
