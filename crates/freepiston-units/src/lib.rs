@@ -448,8 +448,32 @@ fn levenshtein(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
+/// The symbol of a unit written out by name ("gram", "millimetres"), which spelling
+/// distance would miss ("gram" is nearer to "rpm" than to "g").
+fn symbol_of_name(unit: &str) -> Option<&'static str> {
+    let lower = unit.to_lowercase();
+    let word = lower.strip_suffix('s').unwrap_or(&lower);
+    #[rustfmt::skip]
+    const NAMES: &[(&str, &str)] = &[
+        ("gram", "g"), ("kilogram", "kg"), ("milligram", "mg"), ("meter", "m"), ("metre", "m"),
+        ("millimeter", "mm"), ("millimetre", "mm"), ("centimeter", "cm"), ("centimetre", "cm"),
+        ("micrometer", "µm"), ("micrometre", "µm"), ("micron", "µm"), ("second", "s"),
+        ("millisecond", "ms"), ("microsecond", "µs"), ("kelvin", "K"), ("pascal", "Pa"),
+        ("kilopascal", "kPa"), ("megapascal", "MPa"), ("newton", "N"), ("joule", "J"),
+        ("watt", "W"), ("hertz", "Hz"), ("liter", "L"), ("litre", "L"), ("milliliter", "mL"),
+        ("millilitre", "mL"), ("celsius", "degC"), ("degree", "degC"),
+    ];
+    NAMES
+        .iter()
+        .find(|(n, _)| *n == lower || *n == word)
+        .map(|(_, s)| *s)
+}
+
 /// Close known spellings of an unknown unit, best first.
 fn suggest(unit: &str) -> Option<String> {
+    if let Some(symbol) = symbol_of_name(unit) {
+        return Some(symbol.to_string());
+    }
     let stem = unit.trim_end_matches(|c: char| c.is_ascii_digit());
     if !stem.is_empty() && stem.len() < unit.len() && lookup(stem).is_some() {
         return Some(format!("{stem}^{}", &unit[stem.len()..]));
@@ -911,6 +935,11 @@ mod tests {
             msg,
             r#"unknown unit "kpa" in "3.5 kpa" (did you mean kPa?)"#
         );
+        // a unit written out by name gets its symbol, not the nearest spelling
+        let e = parse_quantity("250 gram").unwrap_err().to_string();
+        assert!(e.contains("(did you mean g?)"), "{e}");
+        let e = parse_quantity("7 millimetres").unwrap_err().to_string();
+        assert!(e.contains("(did you mean mm?)"), "{e}");
     }
 
     #[test]
