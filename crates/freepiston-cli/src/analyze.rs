@@ -271,7 +271,7 @@ fn fpc_check(a: &FpcArgs, pe0: f64, ps: f64, patm: f64, t_amb: f64) -> Result<()
         // (each bound with its own reason; a bare number is read in Pa)
         let bare =
             freepiston_units::parse_quantity(text).is_ok_and(|q| q.dimension == D::DIMENSIONLESS);
-        if !(v > patm) {
+        if v.is_nan() || v <= patm {
             return Err(bad(
                 name,
                 text,

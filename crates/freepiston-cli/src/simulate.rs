@@ -437,10 +437,19 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     w
 }
 
+/// An efficiency to check: its name, how to read it, what is out of the ordinary, and why it
+/// happens.
+type EfficiencyCheck = (
+    &'static str,
+    fn(&ShotMetrics) -> f64,
+    fn(f64) -> bool,
+    &'static str,
+);
+
 /// Efficiencies outside [0, 1], which the definitions allow but a reader would not expect:
 /// one line per kind, naming the first shot and how many shots share it.
 fn efficiency_warnings(shots: &[ShotMetrics]) -> Vec<String> {
-    let kinds: [(&str, fn(&ShotMetrics) -> f64, fn(f64) -> bool, &str); 3] = [
+    let kinds: [EfficiencyCheck; 3] = [
         (
             "eta_ke",
             |s| s.eta_ke,

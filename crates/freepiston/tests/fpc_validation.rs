@@ -8,7 +8,12 @@ use freepiston::{Scenario, ScenarioError};
 
 /// The `riofrio-barth` preset (a burned start at 3548 kPa) with `path` set to `value`.
 fn riofrio_barth_with(path: &str, value: &str) -> Result<Scenario, ScenarioError> {
-    let base = find("riofrio-barth").expect("preset").toml;
+    preset_with("riofrio-barth", path, value)
+}
+
+/// A preset with one field set to a string value, read and validated.
+fn preset_with(preset: &str, path: &str, value: &str) -> Result<Scenario, ScenarioError> {
+    let base = find(preset).expect("preset").toml;
     let text = set_field(base, path, toml::Value::String(value.into()))?;
     Scenario::from_toml(&text)
 }
@@ -215,14 +220,9 @@ fn a_quoted_number_without_a_unit_is_refused() {
 /// every result zero.
 #[test]
 fn a_spark_after_the_end_time_is_refused() {
-    let base = find("riofrio-barth-experiment").expect("preset").toml;
-    let text = set_field(
-        base,
-        "combustion.spark_time",
-        toml::Value::String("1 s".into()),
-    )
-    .unwrap();
-    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    let e = preset_with("riofrio-barth-experiment", "combustion.spark_time", "1 s")
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("combustion.spark_time")
             && e.contains("1 s")
@@ -253,14 +253,13 @@ fn a_charge_burning_beyond_the_gas_data_is_explained() {
 /// the field a spark start does use.
 #[test]
 fn an_initial_temperature_on_a_spark_start_is_refused() {
-    let base = find("riofrio-barth-experiment").expect("preset").toml;
-    let text = set_field(
-        base,
+    let e = preset_with(
+        "riofrio-barth-experiment",
         "combustion.initial_temperature",
-        toml::Value::String("300 K".into()),
+        "300 K",
     )
-    .unwrap();
-    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    .unwrap_err()
+    .to_string();
     assert!(
         e.contains("combustion.initial_temperature")
             && e.contains("burned start only")
