@@ -655,9 +655,17 @@ fn draw_panel<DB: DrawingBackend>(
     let x_area = label_dist + tick_h + desc(&p.panel.x_label) + px(8.0);
     let plot_h = (ah - x_area - m_top - m_bottom).max(20.0);
     let n_y = ((plot_h / (tick_h * 2.6)) as usize).clamp(2, 10);
-    let (y_ticks, y_fmt) = p.y.ticks(n_y);
-    let y_tick_w = widest_label(area, &y_ticks, &y_fmt, &tick_style)?;
-    let y_area = (label_dist + y_tick_w + desc(&p.panel.y_label) + px(8.0)).max(min_y_area);
+    let y_area_of = |y: &Axis| -> Result<f64, DrawingAreaErrorKind<DB::ErrorType>> {
+        let (t, f) = y.ticks(n_y);
+        let w = widest_label(area, &t, &f, &tick_style)?;
+        Ok((label_dist + w + desc(&p.panel.y_label) + px(8.0)).max(min_y_area))
+    };
+    // room above the data for a legend that would cover data wherever it went
+    let legend = legend_box(area, p, s, &legend_style)?;
+    let plot_w0 = (aw - y_area_of(&p.y)? - m_left - m_right).max(20.0);
+    let y_axis = headroom(p, legend, (plot_w0, plot_h), s);
+    let (y_ticks, y_fmt) = y_axis.ticks(n_y);
+    let y_area = y_area_of(&y_axis)?;
     if !draw {
         return Ok(y_area);
     }
@@ -688,16 +696,16 @@ fn draw_panel<DB: DrawingBackend>(
     };
 
     let xr = p.x.lo..p.x.hi;
-    let yr = p.y.lo..p.y.hi;
+    let yr = y_axis.lo..y_axis.hi;
     let xk = layout.x_ticks.clone();
     let yk = layout.y_ticks.clone();
     let lin = |r: std::ops::Range<f64>, t| Ticked::new(RangedCoordf64::from(r), t);
     let log = |r: std::ops::Range<f64>, t| Ticked::new(LogCoord::from(r.log_scale()), t);
-    match (p.x.log, p.y.log) {
-        (false, false) => draw_chart(area, p, &layout, lin(xr, xk), lin(yr, yk)),
-        (true, false) => draw_chart(area, p, &layout, log(xr, xk), lin(yr, yk)),
-        (false, true) => draw_chart(area, p, &layout, lin(xr, xk), log(yr, yk)),
-        (true, true) => draw_chart(area, p, &layout, log(xr, xk), log(yr, yk)),
+    match (p.x.log, y_axis.log) {
+        (false, false) => draw_chart(area, p, y_axis, &layout, lin(xr, xk), lin(yr, yk)),
+        (true, false) => draw_chart(area, p, y_axis, &layout, log(xr, xk), lin(yr, yk)),
+        (false, true) => draw_chart(area, p, y_axis, &layout, lin(xr, xk), log(yr, yk)),
+        (true, true) => draw_chart(area, p, y_axis, &layout, log(xr, xk), log(yr, yk)),
     }?;
     Ok(y_area)
 }
@@ -742,10 +750,141 @@ impl<R: Ranged<ValueType = f64>> Ranged for Ticked<R> {
     }
 }
 
+/// Where a legend box may go, as its top-left corner in plot pixels for a box that fits at
+/// `(right, bottom)`: the four corners first (upper right on a tie), then the edges' middles
+/// and a grid inside.
+fn legend_places(right: i32, bottom: i32, inset: i32) -> Vec<(i32, i32)> {
+    let mut places = vec![
+        (right, inset),
+        (inset, inset),
+        (right, bottom),
+        (inset, bottom),
+        (right / 2, inset),
+        (right / 2, bottom),
+        (inset, bottom / 2),
+        (right, bottom / 2),
+    ];
+    for i in 1..4 {
+        for j in 1..4 {
+            places.push((right * i / 4, bottom * j / 4));
+        }
+    }
+    places
+}
+
+/// The legend box's size in pixels (as `draw_chart` draws it: the widest label, the icon
+/// area and margins; one text line per entry), or `None` without a legend.
+fn legend_box<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &PreparedPanel<'_>,
+    s: f64,
+    style: &TextStyle<'_>,
+) -> Result<Option<(i32, i32)>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let px = |v: f64| (v * s).round().max(1.0) as i32;
+    let labels: Vec<&str> = p
+        .series
+        .iter()
+        .filter_map(|s| s.label.as_deref())
+        .chain(p.hlines.iter().map(|h| h.1).filter(|l| !l.is_empty()))
+        .collect();
+    if labels.is_empty() {
+        return Ok(None);
+    }
+    let (margin, icon_area) = (px(12.0), px(44.0) + px(12.0));
+    let (mut w, mut h) = (0, 0);
+    for l in &labels {
+        let (a, b) = area.estimate_text_size(l, style)?;
+        w = w.max(a);
+        h = h.max(b);
+    }
+    Ok(Some((
+        w as i32 + icon_area + 2 * margin,
+        labels.len() as i32 * (h as i32 + margin) + margin,
+    )))
+}
+
+/// The y axis with room at its top for the legend when every place the legend could go
+/// would cover data (its lines sampled every few pixels, its points, its reference lines):
+/// the range grows upwards by the box's height, so the box sits above the data. A legend
+/// taller than half the plot gets no room (it is drawn translucent instead).
+fn headroom(
+    p: &PreparedPanel<'_>,
+    legend: Option<(i32, i32)>,
+    (plot_w, plot_h): (f64, f64),
+    s: f64,
+) -> Axis {
+    let y = p.y;
+    let Some((box_w, box_h)) = legend else {
+        return y;
+    };
+    let inset = (10.0 * s).round().max(1.0) as i32;
+    let f = f64::from(box_h + 2 * inset) / plot_h;
+    if !(p.has_data && f < 0.5) {
+        return y;
+    }
+    let frac = |a: &Axis, v: f64| {
+        if a.log {
+            (v.ln() - a.lo.ln()) / (a.hi.ln() - a.lo.ln())
+        } else {
+            (v - a.lo) / (a.hi - a.lo)
+        }
+    };
+    let to_px = |(x, v): (f64, f64)| {
+        (
+            (frac(&p.x, x) * plot_w) as i32,
+            ((1.0 - frac(&y, v)) * plot_h) as i32,
+        )
+    };
+    let mut pts: Vec<(i32, i32)> = Vec::new();
+    let mut sample = |a: (i32, i32), b: (i32, i32)| {
+        let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) / 4).clamp(1, 512);
+        for k in 0..=n {
+            let t = f64::from(k) / f64::from(n);
+            pts.push((
+                a.0 + (t * f64::from(b.0 - a.0)) as i32,
+                a.1 + (t * f64::from(b.1 - a.1)) as i32,
+            ));
+        }
+    };
+    for ser in &p.series {
+        for seg in &ser.segments {
+            // (every vertex of a long trajectory would be slow and add nothing at this scale)
+            let stride = (seg.len() / 4096).max(1);
+            let v: Vec<(i32, i32)> = seg.iter().step_by(stride).map(|&q| to_px(q)).collect();
+            match v.as_slice() {
+                [one] => sample(*one, *one),
+                many => many.windows(2).for_each(|w| sample(w[0], w[1])),
+            }
+        }
+    }
+    for (h, _) in &p.hlines {
+        sample(to_px((p.x.lo, *h)), to_px((p.x.hi, *h)));
+    }
+    let (w, h) = (plot_w as i32, plot_h as i32);
+    let right = (w - box_w - inset).max(0);
+    let bottom = (h - box_h - inset).max(0);
+    let clear = legend_places(right, bottom, inset).iter().any(|&(x, yy)| {
+        !pts.iter()
+            .any(|&(u, v)| u >= x && u <= x + box_w && v >= yy && v <= yy + box_h)
+    });
+    if clear {
+        return y;
+    }
+    // grow the top so that the box's height (and its insets) is free above the data
+    let grow = f / (1.0 - f);
+    let hi = if y.log {
+        (y.hi.ln() + (y.hi.ln() - y.lo.ln()) * grow).exp()
+    } else {
+        y.hi + (y.hi - y.lo) * grow
+    };
+    Axis { hi, ..y }
+}
+
 /// Draws the chart of one panel with the given axis kinds.
 fn draw_chart<DB, XR, YR>(
     area: &DrawingArea<DB, Shift>,
     p: &PreparedPanel<'_>,
+    y_axis: Axis,
     l: &Layout,
     x_spec: Ticked<XR>,
     y_spec: Ticked<YR>,
@@ -804,7 +943,7 @@ where
     }
     // Close the frame (top and right edges).
     chart.draw_series(std::iter::once(Rectangle::new(
-        [(p.x.lo, p.y.lo), (p.x.hi, p.y.hi)],
+        [(p.x.lo, y_axis.lo), (p.x.hi, y_axis.hi)],
         axis_style,
     )))?;
 
@@ -916,7 +1055,7 @@ where
             .pos(Pos::new(HPos::Center, VPos::Center));
         chart.draw_series(std::iter::once(Text::new(
             "no finite data",
-            (p.x.mid(), p.y.mid()),
+            (p.x.mid(), y_axis.mid()),
             note,
         )))?;
     }
@@ -953,22 +1092,7 @@ where
         // the four corners first (upper right on a tie), then the edges' middles and a grid
         // of positions inside, so that a panel whose corners all hold data still finds a
         // clear place if it has one
-        let mut places = vec![
-            (right, inset),
-            (inset, inset),
-            (right, bottom),
-            (inset, bottom),
-            (right / 2, inset),
-            (right / 2, bottom),
-            (inset, bottom / 2),
-            (right, bottom / 2),
-        ];
-        for i in 1..4 {
-            for j in 1..4 {
-                places.push((right * i / 4, bottom * j / 4));
-            }
-        }
-        let (x, y, least) = places
+        let (x, y, least) = legend_places(right, bottom, inset)
             .iter()
             .map(|&(x, y)| (x, y, covered((x, y))))
             .min_by_key(|c| c.2)
@@ -1044,6 +1168,35 @@ mod tests {
         });
         assert_eq!(p.series[1].segments, vec![vec![(1.0, 5.0)]]);
         assert!(p.y.lo < 1.0 && p.y.hi > 5.0);
+    }
+
+    /// A legend that would cover data wherever it went gets room above the data: the y range
+    /// grows by the box's share of the plot; where a corner is clear, the range stays.
+    #[test]
+    fn a_legend_with_no_clear_place_gets_headroom() {
+        // a line zig-zagging over the whole plot, and a reference line at the bottom
+        let x: Vec<f64> = (0..=40).map(f64::from).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|v| if (*v as i32) % 2 == 0 { 0.0 } else { 10.0 })
+            .collect();
+        let busy = Panel::new("", "x", "y").with_series(Series::new("data", x.clone(), y));
+        let p = prepare_panel(&busy).unwrap();
+        let (plot, legend) = ((1000.0, 600.0), Some((300, 100)));
+        let grown = headroom(&p, legend, plot, 1.0);
+        let f = f64::from(100 + 2 * 10) / 600.0;
+        let want = p.y.hi + (p.y.hi - p.y.lo) * f / (1.0 - f);
+        assert!(
+            (grown.hi - want).abs() < 1e-9 * want,
+            "{} vs {want}",
+            grown.hi
+        );
+        assert_eq!(grown.lo, p.y.lo);
+        // no legend, or a corner that is clear: unchanged
+        assert_eq!(headroom(&p, None, plot, 1.0), p.y);
+        let rising = Panel::new("", "x", "y").with_series(Series::new("data", x.clone(), x));
+        let p = prepare_panel(&rising).unwrap();
+        assert_eq!(headroom(&p, legend, plot, 1.0), p.y);
     }
 
     /// Panels over one abscissa with data over different ranges (the last cycle without a
