@@ -878,7 +878,11 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
             -leaked_percent
         )
     } else {
-        format!("{leaked_percent:.2} % of the charge leaks per cycle")
+        // net: what leaks out while the cylinder is above ambient, less what flows back in
+        // below it (a wide gap lets much of it back, so the net loss need not grow with it)
+        format!(
+            "a net {leaked_percent:.2} % of the charge leaks per cycle (out above ambient, less what flows back in below)"
+        )
     };
     let ratio_from = if with.peak_near_tdc {
         ""

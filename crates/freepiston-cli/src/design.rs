@@ -109,10 +109,12 @@ pub enum DesignError {
         simplex: usize,
     },
     /// An objective that is not a metric of the HCCI summary.
-    #[error("--objective `{key}`: not a summary metric of the HCCI engine; allowed: {allowed}")]
+    #[error("--objective `{key}`: not a summary metric of the HCCI engine{}; allowed: {allowed}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
     Objective {
         /// The key as given.
         key: String,
+        /// The nearest allowed key, if one is close.
+        suggestion: Option<String>,
         /// The allowed keys, comma-separated.
         allowed: String,
     },
@@ -156,6 +158,9 @@ fn check_objective(key: &str) -> Result<(), DesignError> {
     } else {
         Err(DesignError::Objective {
             key: key.to_string(),
+            // the nearest spelling, or a key the text begins (`overall_eff`)
+            suggestion: freepiston::scenario::nearest(key, keys.iter().map(String::as_str))
+                .or_else(|| keys.iter().find(|k| k.starts_with(key)).cloned()),
             allowed: keys.join(", "),
         })
     }

@@ -425,10 +425,15 @@ pub(crate) fn option_of(e: SimError) -> Failure {
             if dim == D::DIMENSIONLESS {
                 bad(&option, p.value, p.allowed)
             } else {
+                let bare = if dim == D::LENGTH {
+                    " (a bare number is read in metres)"
+                } else {
+                    ""
+                };
                 bad(
                     &option,
                     freepiston_units::format_si(p.value, dim),
-                    format!("{} (SI units, {})", p.allowed, dim.si_unit()),
+                    format!("{} (SI units, {}){bare}", p.allowed, dim.si_unit()),
                 )
             }
         }

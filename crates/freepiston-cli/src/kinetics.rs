@@ -485,6 +485,24 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
 pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
     let l = load(&a.mech)?;
     let c = cycle(&a.cycle, "ignition-fit")?;
+    // the fit needs ignition at two speeds at least, and a speed given twice adds no
+    // information (it would only make a degenerate fit look exact): checked before the
+    // kinetics run
+    let mut distinct = c.speeds_hz.clone();
+    distinct.sort_by(f64::total_cmp);
+    distinct.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
+    if distinct.len() != c.speeds_hz.len() {
+        return Err(Failure::input(format!(
+            "--speeds {}: a speed is given twice; give each speed once",
+            a.cycle.speeds
+        )));
+    }
+    if distinct.len() < 2 {
+        return Err(Failure::input(format!(
+            "--speeds {}: the fit needs at least two speeds (its timing targets span the speed range), e.g. --speeds 10000,20000,30000",
+            a.cycle.speeds
+        )));
+    }
     let phis = number_list(&a.phis, "phis")?;
     let temps = quantity_list(
         &a.intake_temperatures,

@@ -191,6 +191,16 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         .map(|v| parse_vary(v, a.lhs.is_none()))
         .collect::<Result<Vec<_>, _>>()
         .map_err(fail)?;
+    // a Latin hypercube draws its own values from each range: a number of steps would be ignored
+    if let Some(n) = a.lhs {
+        if let Some((text, v)) = a.vary.iter().zip(&vars).find(|(_, v)| v.steps.is_some()) {
+            return Err(Failure::input(format!(
+                "--vary {text}: with --lhs {n} the cases sample the whole range, so it takes no number of steps (:{}); give {}=LO..HI (with :log for a log scale), or drop --lhs for a grid",
+                v.steps.unwrap_or_default(),
+                v.path
+            )));
+        }
+    }
     let sampling = match a.lhs {
         Some(n) => Sampling::Lhs {
             samples: n,
@@ -446,6 +456,12 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         )));
     }
     base.check(&mut vars).map_err(fail)?;
+    // an unknown key first: its bound's unit cannot be checked against a metric it is not
+    for c in &a.constraint {
+        if let Some(key) = opt::constraint_key(c) {
+            base.check_metric("--constraint", key).map_err(fail)?;
+        }
+    }
     let constraints = a
         .constraint
         .iter()

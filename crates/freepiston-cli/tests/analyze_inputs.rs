@@ -383,7 +383,7 @@ fn a_gap_too_wide_to_compress_is_reported_as_such() {
     assert!(o.status.success(), "{}", text(&o));
     assert!(
         text(&o).contains("actual compression ratio 9.54 of 10.90")
-            && text(&o).contains("9.11 % of the charge leaks per cycle"),
+            && text(&o).contains("a net 9.11 % of the charge leaks per cycle"),
         "{}",
         text(&o)
     );
@@ -519,4 +519,21 @@ fn performance_map_headline_follows_its_inputs() {
         &["performance-map", "--compression-ratios", "10,10"],
     );
     refused(&o, &["--compression-ratios", "10 is given twice"]);
+}
+
+/// The motored engine's bore and stroke are a miniature engine's: a bare `--bore 7` (7 m)
+/// ran and reported almost no leakage; it is refused with the unit hint.
+#[test]
+fn motored_analyses_refuse_a_bore_of_metres() {
+    let o = analyze(&["leakage", "--bore", "7", "--out", "x"]);
+    refused(
+        &o,
+        &[
+            "--bore = 7 m",
+            "between 0.001 and 0.1",
+            "a bare number is read in metres",
+        ],
+    );
+    let o = analyze(&["leakage", "--stroke", "1um", "--out", "x"]);
+    refused(&o, &["--stroke = 1 µm"]);
 }

@@ -387,3 +387,29 @@ fn tian2009_ignition_agrees_with_n_dodecane_kinetics_on_the_engines_own_compress
         "integral {t_engine} s, kinetics {t_kinetics} s from TDC"
     );
 }
+
+/// `fit-ignition` refuses one speed, or a speed given twice, before it runs any kinetics: a
+/// fit needs timing targets at two speeds at least, and a repeated one fits exactly for
+/// nothing.
+#[test]
+fn fit_ignition_needs_two_distinct_speeds() {
+    for (speeds, want) in [
+        ("10000", "the fit needs at least two speeds"),
+        ("10000,10000", "a speed is given twice"),
+    ] {
+        let o = bin()
+            .args([
+                "fit-ignition",
+                "--speeds",
+                speeds,
+                "--intake-temperatures",
+                "350",
+                "--out",
+            ])
+            .arg(std::env::temp_dir().join("fp-fit-speeds"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{speeds}: {}", text(&o));
+        assert!(text(&o).contains(want), "{speeds}: {}", text(&o));
+    }
+}

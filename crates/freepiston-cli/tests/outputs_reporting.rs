@@ -193,6 +193,11 @@ fn design_hcci_checks_its_limits_before_writing() {
             vec!["--objective", "efficiency"],
             "--objective `efficiency`: not a summary metric",
         ),
+        // with the nearest key, or one the text begins
+        (
+            vec!["--objective", "overall_eff"],
+            "(did you mean `overall_efficiency.",
+        ),
     ] {
         let out = dir.join("out");
         let o = bin()

@@ -364,6 +364,25 @@ fn resume_refuses_a_different_sweep() {
         ],
         "the sampling differs",
     );
+    // a Latin hypercube takes no number of steps: refused, not ignored
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:5",
+        "--lhs",
+        "10",
+        "--out",
+        s(&d.join("lhs-steps")),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("takes no number of steps (:5)"),
+        "{}",
+        text(&o)
+    );
+    assert!(!d.join("lhs-steps").exists());
     // nothing to resume in an empty folder
     let o = run(&[
         "sweep",
@@ -862,6 +881,27 @@ fn optimize_finds_the_start_that_just_reaches_the_end() {
     assert!(
         !d.join("bad").exists(),
         "refused before anything is written"
+    );
+    // a misspelt constraint key with a unit is refused as an unknown metric, not for its unit
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g..300g",
+        "--constraint",
+        "peak_piston_sped<=8 m/s",
+        "--out",
+        s(&d.join("typo")),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("did you mean `peak_piston_speed`?"),
+        "{}",
+        text(&o)
     );
     // a number of steps means nothing to the search, so it is refused, not ignored
     let o = run(&[

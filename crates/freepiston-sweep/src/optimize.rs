@@ -78,6 +78,13 @@ impl Constraint {
     }
 }
 
+/// The metric key of a constraint's text (`peak_piston_speed` of `peak_piston_speed<=8 m/s`),
+/// if it has a comparison, so that the key can be checked before its bound's unit.
+pub fn constraint_key(text: &str) -> Option<&str> {
+    let pos = [">=", "<=", ">", "<"].iter().find_map(|op| text.find(op))?;
+    Some(text[..pos].trim()).filter(|k| !k.is_empty())
+}
+
 /// Reads `KEY>=VALUE` or `KEY<=VALUE` (`>` and `<` mean the same); the value may carry a unit
 /// and is converted to SI, like the metrics.
 pub fn parse_constraint(text: &str) -> Result<Constraint, SweepError> {
@@ -173,6 +180,22 @@ fn bound_in_si(text: &str, key: &str, value: &str) -> Result<f64, SweepError> {
         }
     };
     if unit.is_empty() {
+        // an efficiency is a fraction: a bare 15 is 1500 %, which no design reaches, and the
+        // whole search would run before saying that nothing satisfies it
+        let efficiency = key
+            .split('.')
+            .any(|part| part.starts_with("eta") || part.contains("efficiency"));
+        if efficiency && q.value.abs() > 1.0 {
+            return Err(SweepError::Constraint {
+                text: text.into(),
+                reason: format!(
+                    "`{key}` is an efficiency, a fraction: the bare bound {v} is {p} %; write '{v} %' or {f}",
+                    v = q.value,
+                    p = q.value * 100.0,
+                    f = q.value / 100.0
+                ),
+            });
+        }
         return Ok(q.value);
     }
     match expected {

@@ -64,3 +64,22 @@ fn right_units_convert_to_si() {
     assert_eq!(b("air_power.tian>=1 kW"), 1000.0);
     assert!((b("delivered_mass>=30 mg") - 3e-5).abs() < 1e-18);
 }
+
+/// An efficiency's bare bound above 1 (`eta_sys>=15`, meant as 15 %) is refused with the
+/// reading it would get and the two ways to write it, before any run; 0.15 and 15 % pass.
+#[test]
+fn a_bare_efficiency_bound_above_one_is_refused_with_the_percent_reading() {
+    let e = parse_constraint("eta_sys>=15").unwrap_err().to_string();
+    assert!(
+        e.contains("efficiency") && e.contains("1500 %") && e.contains("'15 %' or 0.15"),
+        "{e}"
+    );
+    let e = parse_constraint("overall_efficiency.tian>=6")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("600 %"), "{e}");
+    assert!(parse_constraint("eta_sys>=0.15").is_ok());
+    assert!(parse_constraint("eta_sys>=15 %").is_ok());
+    // not an efficiency: a ratio above 1 is a plain bound
+    assert!(parse_constraint("compression_ratio_actual>=30").is_ok());
+}

@@ -59,6 +59,11 @@ impl MotoredEngine {
         ] {
             positive(el, p, v)?;
         }
+        // a miniature engine's dimensions (a bore of metres, which a bare number gives, ran
+        // without complaint and reported almost no leakage)
+        within(el, "bore", self.bore, 1e-3, 0.1)?;
+        within(el, "stroke", self.stroke, 0.2e-3, 0.2)?;
+        within(el, "land_length", self.land_length, 0.1e-3, 0.05)?;
         within(el, "compression_ratio", self.compression_ratio, 1.01, 100.0)?;
         within(el, "gap_tdc", self.gap_tdc, 0.0, 1e-3)?;
         within(el, "gap_bdc", self.gap_bdc, 0.0, 1e-3)?;
