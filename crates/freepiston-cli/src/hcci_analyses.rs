@@ -1032,8 +1032,10 @@ fn with_speed_curves(mut panel: Panel, off_curve: &[Option<&str>], curves: Vec<S
         }
         panel = panel.with_series(c);
     }
+    // one colour per reason in every panel of a figure, apart from the curves' own
     for (why, x, y) in markers {
-        panel = panel.with_series(Series::points(why, x, y));
+        let color = if why.starts_with("misfired") { 6 } else { 3 };
+        panel = panel.with_series(Series::points(why, x, y).with_color(color));
     }
     panel
 }

@@ -617,11 +617,10 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
         }
         let x: Vec<f64> = th.iter().map(|x| x.frequency * 60.0).collect();
         let y: Vec<f64> = th.iter().map(|x| x.compression_ratio).collect();
-        panel = panel.with_series(Series::points(
-            format!("kinetics φ={phi} {t} K"),
-            x.clone(),
-            y,
-        ));
+        // the kinetics points and their fit in one colour per intake state
+        panel = panel.with_series(
+            Series::points(format!("kinetics φ={phi} {t} K"), x.clone(), y).with_color(k),
+        );
         let ym: Vec<f64> = th
             .iter()
             .map(|x| {
@@ -629,7 +628,7 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
                     .unwrap_or(f64::NAN)
             })
             .collect();
-        panel = panel.with_series(Series::new(format!("fit φ={phi} {t} K"), x, ym));
+        panel = panel.with_series(Series::new(format!("fit φ={phi} {t} K"), x, ym).with_color(k));
     }
     let stem = c.out.join("ignition_fit");
     write_figure(

@@ -74,6 +74,10 @@ pub struct Series {
     pub y: Vec<f64>,
     /// Line, points or dashed line.
     pub style: SeriesStyle,
+    /// Colour as an index into [`PALETTE`] (taken modulo its length); `None`: the series'
+    /// place in its panel. Series that belong together (measured points and their fit, one
+    /// kind of marker in several panels) share one.
+    pub color: Option<usize>,
 }
 
 impl Series {
@@ -84,7 +88,14 @@ impl Series {
             x,
             y,
             style: SeriesStyle::Line,
+            color: None,
         }
+    }
+
+    /// The same series in the palette's colour `index` (see [`Series::color`]).
+    pub fn with_color(mut self, index: usize) -> Self {
+        self.color = Some(index);
+        self
     }
 
     /// A series drawn as points.
@@ -469,7 +480,7 @@ fn prepare_panel(panel: &Panel) -> Result<PreparedPanel<'_>, ReportError> {
         if segments.is_empty() {
             continue;
         }
-        let (r, g, b) = PALETTE[i % PALETTE.len()];
+        let (r, g, b) = PALETTE[s.color.unwrap_or(i) % PALETTE.len()];
         series.push(PreparedSeries {
             label: (!s.label.trim().is_empty()).then(|| s.label.clone()),
             style: s.style,
@@ -1168,6 +1179,14 @@ mod tests {
         });
         assert_eq!(p.series[1].segments, vec![vec![(1.0, 5.0)]]);
         assert!(p.y.lo < 1.0 && p.y.hi > 5.0);
+        // a colour given to a series overrides its place in the panel
+        let panel = Panel::new("t", "x", "y")
+            .with_series(Series::points("a", vec![1.0], vec![1.0]).with_color(6));
+        let p = prepare_panel(&panel).unwrap();
+        assert_eq!(p.series[0].color, {
+            let (r, g, b) = PALETTE[6];
+            RGBColor(r, g, b)
+        });
     }
 
     /// A legend that would cover data wherever it went gets room above the data: the y range

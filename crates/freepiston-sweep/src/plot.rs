@@ -342,8 +342,14 @@ pub fn write_sweep_plots(
                         z[j * nx + i] = plotted(r, m) * fm;
                     }
                 }
+                // the grey cells counted in the title, as the line panels count their gaps
+                let note = gaps_note(&all);
                 let mut hm = HeatMap::new(
-                    format!("{title}: {m}"),
+                    if note.is_empty() {
+                        format!("{title}: {m}")
+                    } else {
+                        format!("{title}: {m} ({note}, grey)")
+                    },
                     label(&vars[0].path, &ux0),
                     label(&vars[1].path, &uy),
                     label(m, &um),
