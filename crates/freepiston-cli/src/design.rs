@@ -52,7 +52,7 @@ pub struct HcciDesignArgs {
     /// Target frequency (one cycle per revolution: 300 Hz = 18 000 rpm).
     #[arg(long, default_value = "300 Hz", allow_hyphen_values = true)]
     pub frequency: String,
-    /// Allowed relative frequency error.
+    /// Allowed relative frequency error, 0.0001 to 0.2.
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub frequency_tolerance: f64,
     /// Fuel: `n-dodecane` (stands in for kerosene-based model diesel fuel) or `n-heptane`.
@@ -505,6 +505,8 @@ fn margin_lines(text: &str, rel: f64, file: &Path) -> Vec<String> {
         return Vec::new();
     };
     let mut failed = Vec::new();
+    // the first field whose neighbour fails, for the sweep the warning suggests
+    let mut failing: Option<(&str, f64, &str)> = None;
     for (path, name, value, lower, higher) in [
         (
             "piston.mass",
@@ -534,6 +536,11 @@ fn margin_lines(text: &str, rel: f64, file: &Path) -> Vec<String> {
                     .and_then(|e| e.failure)
                     .unwrap_or_else(|| "no converged limit cycle".into());
                 failed.push(format!("{name} {:.0} % {how} ({why})", rel * 100.0));
+                failing.get_or_insert((
+                    path,
+                    value,
+                    if path == "piston.mass" { "g" } else { "N/m" },
+                ));
             }
         }
     }
@@ -547,13 +554,15 @@ fn margin_lines(text: &str, rel: f64, file: &Path) -> Vec<String> {
             "warning: the design sits next to a start-up failure: it does not run with the {}",
             failed.join("; the ")
         )];
-        let m = d.piston.mass.si * 1e3;
+        // the sweep over the field whose neighbour fails (grams for the mass, N/m for the spring)
+        let (path, value, unit) = failing.unwrap_or(("piston.mass", d.piston.mass.si, "g"));
+        let shown = if unit == "g" { value * 1e3 } else { value };
         v.push(format!(
-            "  (see the band with `freepiston sweep {} --vary piston.mass={:.3}g..{:.3}g:11 --out DIR`, \
+            "  (see the band with `freepiston sweep {} --vary {path}={:.3}{unit}..{:.3}{unit}:11 --out DIR`, \
              or search again with another --objective or --frequency-tolerance)",
             file.display(),
-            m * (1.0 - 2.0 * rel),
-            m * (1.0 + 2.0 * rel)
+            shown * (1.0 - 2.0 * rel),
+            shown * (1.0 + 2.0 * rel)
         ));
         v
     }

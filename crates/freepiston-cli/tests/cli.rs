@@ -636,6 +636,33 @@ fn design_hcci_meets_its_conditions_for_another_bore_and_speed() {
     assert!(dir.join("history.csv").exists() && dir.join("base.toml").exists());
 }
 
+/// A design whose spring neighbour fails to start (8 mm, 333 Hz, 500 kPa: 1 % softer stalls)
+/// is warned about with a sweep over the spring, the field that fails, not over the mass.
+#[test]
+fn design_hcci_suggests_a_sweep_over_the_failing_field() {
+    let dir = tmp("design-margin");
+    let o = bin()
+        .args([
+            "design",
+            "hcci",
+            "--bore",
+            "8 mm",
+            "--frequency",
+            "333 Hz",
+            "--delivery-pressure",
+            "500 kPa",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("spring constant 1 % softer"), "{t}");
+    assert!(t.contains("--vary spring.stiffness="), "{t}");
+    assert!(t.contains("N/m:11"), "{t}");
+}
+
 /// `design hcci` refuses what it cannot do, naming the option and what is allowed.
 #[test]
 fn design_hcci_refuses_bad_input() {
