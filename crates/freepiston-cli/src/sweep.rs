@@ -354,7 +354,13 @@ fn print_best(sweep: &Sweep, results: &[freepiston_sweep::CaseResult]) {
 
 fn fmt_metric(key: &str, x: f64) -> String {
     match plot::metric_unit(key) {
-        Some(d) if d == freepiston_units::Dimension::DIMENSIONLESS && key.starts_with("eta") => {
+        // an efficiency in % (eta_sys, indicated_efficiency, overall_efficiency.tian)
+        Some(d)
+            if d == freepiston_units::Dimension::DIMENSIONLESS
+                && key
+                    .split('.')
+                    .any(|k| k.starts_with("eta") || k.contains("efficiency")) =>
+        {
             format!("{:.2} %", 100.0 * x)
         }
         // a count (steps, evaluations, cycles) in full, not rounded to four digits
@@ -675,5 +681,7 @@ mod tests {
         assert_eq!(fmt_metric("steps", 4761.0), "4761");
         assert_eq!(fmt_metric("eta_sys", 0.1523), "15.23 %");
         assert_eq!(fmt_metric("eta_sys", 0.0), "0.00 %");
+        assert_eq!(fmt_metric("indicated_efficiency", 0.2445), "24.45 %");
+        assert_eq!(fmt_metric("overall_efficiency.tian", 0.0713), "7.13 %");
     }
 }

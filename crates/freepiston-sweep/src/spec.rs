@@ -101,7 +101,11 @@ impl Variable {
     pub fn display(&self, x: f64) -> String {
         match self.unit.as_deref().and_then(dimension_of_unit) {
             Some(d) => format_si(x, d),
-            None => format!("{x}"),
+            // a plain number to 6 significant digits (0.685714, not 0.6857142857142857)
+            None => {
+                let r: f64 = format!("{x:.5e}").parse().unwrap_or(x);
+                format!("{r}")
+            }
         }
     }
 
