@@ -241,7 +241,11 @@ pub struct Journal {
 }
 
 impl Journal {
-    /// Opens (creating) the journal of `dir` for appending.
+    /// Opens (creating) the journal of `dir` for appending, and locks it for as long as it is
+    /// open (an advisory lock of the operating system's, released when the process ends, even
+    /// by a kill): a second sweep into the same folder, such as a `--resume` started while the
+    /// first still runs, is refused instead of appending a second copy of the cases. Where
+    /// the file system cannot lock, the journal is used without one.
     pub fn open(dir: &Path) -> Result<Self, SweepError> {
         let path = dir.join(JOURNAL);
         let file = OpenOptions::new()
@@ -249,7 +253,13 @@ impl Journal {
             .append(true)
             .open(&path)
             .map_err(|e| SweepError::io(&path, e))?;
-        Ok(Journal { path, file })
+        match file.try_lock() {
+            Ok(()) | Err(std::fs::TryLockError::Error(_)) => Ok(Journal { path, file }),
+            Err(std::fs::TryLockError::WouldBlock) => Err(SweepError::Resume(format!(
+                "{} is in use by another sweep (its {JOURNAL} is locked): wait for that sweep to end, or choose another --out folder",
+                dir.display()
+            ))),
+        }
     }
 
     /// Appends one result as one line, written with a single `write` and flushed.
@@ -568,6 +578,23 @@ mod tests {
         // rewritten clean: appending continues on a fresh line
         let again = read_journal(&dir, |_| true).unwrap();
         assert_eq!((again.cases.len(), again.dropped), (2, 0));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// A journal open for a running sweep is locked: a second sweep into the folder is
+    /// refused while the first holds it, and may go on once it is closed.
+    #[test]
+    fn a_journal_in_use_is_refused_to_a_second_sweep() {
+        let dir = std::env::temp_dir().join(format!("fp-sweep-lock-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let first = Journal::open(&dir).unwrap();
+        let e = Journal::open(&dir)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains("in use by another sweep"), "{e}");
+        drop(first);
+        assert!(Journal::open(&dir).is_ok());
         std::fs::remove_dir_all(&dir).ok();
     }
 

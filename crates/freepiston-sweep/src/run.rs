@@ -307,6 +307,8 @@ impl Sweep {
         let manifest = self.manifest()?;
         std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
         let existing = read_manifest(dir)?;
+        // a resumed sweep takes the journal's lock before it reads (and may rewrite) it
+        let mut held: Option<Journal> = None;
         let journal_read = match (&existing, opts.resume) {
             (Some(m), true) => {
                 let d = m.differences(&manifest);
@@ -317,6 +319,7 @@ impl Sweep {
                         d.join("; ")
                     )));
                 }
+                held = Some(Journal::open(dir)?);
                 // only lines that are cases of this sweep with the same inputs are cases
                 read_journal(dir, |r| {
                     cases.get(r.case).is_some_and(|c| c.values == r.inputs)
@@ -372,7 +375,10 @@ impl Sweep {
             .cloned()
             .collect();
         let reporter = Reporter::new(opts.progress, cases.len(), done.len());
-        let journal = Mutex::new(Journal::open(dir)?);
+        let journal = Mutex::new(match held {
+            Some(j) => j,
+            None => Journal::open(dir)?,
+        });
         let fresh = Mutex::new(Vec::with_capacity(todo.len()));
         run_cases(&self.base, &self.vars, &todo, opts.threads, |r| {
             reporter.case_done(r.status == Status::Failed);
