@@ -863,82 +863,59 @@ fn optimize_finds_the_start_that_just_reaches_the_end() {
     assert!(x0 <= 2.4e-3 && x0 > 2.38e-3, "{x0}");
     assert_eq!(j["constraints"][0]["satisfied"], true);
 
-    // bad objective and constraint
-    let o = run(&[
-        "optimize",
-        "--preset",
-        "riofrio-barth",
-        "--objective",
-        "eta_sy",
-        "--maximize",
-        "--vary",
-        "piston.mass=200g..300g",
-        "--out",
-        s(&d.join("bad")),
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o).contains("did you mean `eta_sys`?"), "{}", text(&o));
-    assert!(
-        !d.join("bad").exists(),
-        "refused before anything is written"
-    );
-    // a misspelt constraint key with a unit is refused as an unknown metric, not for its unit
-    let o = run(&[
-        "optimize",
-        "--preset",
-        "riofrio-barth",
-        "--objective",
-        "eta_sys",
-        "--maximize",
-        "--vary",
-        "piston.mass=200g..300g",
-        "--constraint",
-        "peak_piston_sped<=8 m/s",
-        "--out",
-        s(&d.join("typo")),
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(
-        text(&o).contains("did you mean `peak_piston_speed`?"),
-        "{}",
-        text(&o)
-    );
-    // a number of steps means nothing to the search, so it is refused, not ignored
-    let o = run(&[
-        "optimize",
-        "--preset",
-        "riofrio-barth",
-        "--objective",
-        "eta_sys",
-        "--maximize",
-        "--vary",
-        "piston.mass=200g..300g:5",
-        "--out",
-        s(&d.join("steps")),
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(
-        text(&o).contains("takes no number of steps (:5); give piston.mass=LO..HI"),
-        "{}",
-        text(&o)
-    );
-    assert!(!d.join("steps").exists());
-    let o = run(&[
-        "optimize",
-        "--preset",
-        "riofrio-barth",
-        "--objective",
-        "eta_sys",
-        "--minimize",
-        "--vary",
-        "piston.mass=200g..300g",
-        "--constraint",
-        "eta_sys=3",
-        "--out",
-        s(&d.join("bad")),
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o).contains("KEY>=VALUE"), "{}", text(&o));
+    // refused before anything is written, each with what is wrong: a misspelt objective, a
+    // misspelt constraint key with a unit (named as an unknown metric, not for its unit), a
+    // number of steps the search would ignore, a constraint without a comparison
+    for (objective, vary, constraint, want) in [
+        (
+            "eta_sy",
+            "piston.mass=200g..300g",
+            None,
+            "did you mean `eta_sys`?",
+        ),
+        (
+            "eta_sys",
+            "piston.mass=200g..300g",
+            Some("peak_piston_sped<=8 m/s"),
+            "did you mean `peak_piston_speed`?",
+        ),
+        (
+            "eta_sys",
+            "piston.mass=200g..300g:5",
+            None,
+            "takes no number of steps (:5); give piston.mass=LO..HI",
+        ),
+        (
+            "eta_sys",
+            "piston.mass=200g..300g",
+            Some("eta_sys=3"),
+            "KEY>=VALUE",
+        ),
+    ] {
+        let bad = d.join("bad");
+        let mut args = vec![
+            "optimize",
+            "--preset",
+            "riofrio-barth",
+            "--objective",
+            objective,
+            "--maximize",
+            "--vary",
+            vary,
+            "--out",
+            s(&bad),
+        ];
+        if let Some(c) = constraint {
+            args.extend(["--constraint", c]);
+        }
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert!(text(&o).contains(want), "{args:?}: {}", text(&o));
+        assert!(
+            !bad.exists(),
+            "{args:?}: refused before anything is written"
+        );
+    }
 }
 
 #[test]
