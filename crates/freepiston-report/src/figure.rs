@@ -1078,14 +1078,8 @@ where
         // one text line per entry) and place it.
         let margin = px(12.0) as i32;
         let icon_area = icon + px(12.0) as i32;
-        let (mut text_w, mut text_h) = (0, 0);
-        for label in &legend_labels {
-            let (w, h) = area.estimate_text_size(label, &legend_style)?;
-            text_w = text_w.max(w);
-            text_h = text_h.max(h);
-        }
-        let box_w = text_w as i32 + icon_area + 2 * margin;
-        let box_h = legend_labels.len() as i32 * (text_h as i32 + margin) + margin;
+        // (the same labels and sizes as the headroom was made for)
+        let (box_w, box_h) = legend_box(area, p, l.s, &legend_style)?.unwrap_or((0, 0));
         let (plot_w, plot_h) = chart.plotting_area().dim_in_pixel();
         let (ox, oy) = chart.plotting_area().get_base_pixel();
         let inset = px(10.0) as i32;
