@@ -342,7 +342,12 @@ pub(crate) fn write_png_with<T: Draw>(
     backend.present().map_err(|e| e.to_string())
 }
 
-/// Averages `k`×`k` blocks of an RGB image of size `(bw, bh)`.
+/// Averages `k`×`k` blocks of an RGB image of size `(bw, bh)`, rounding to nearest.
+///
+/// Row by row: each output row's `k` source rows are summed into one `u32` row per channel,
+/// then each output pixel sums `k` neighbouring entries of it. Contiguous slices throughout, so
+/// the compiler drops the bounds checks and vectorises the row sums (an image of the supersampled
+/// size is several million bytes, and a pixel-by-pixel loop cost more than a run of the engine).
 fn downsample(src: &[u8], (bw, bh): (u32, u32), k: u32) -> Vec<u8> {
     if k == 1 {
         return src.to_vec();
@@ -353,23 +358,27 @@ fn downsample(src: &[u8], (bw, bh): (u32, u32), k: u32) -> Vec<u8> {
         k as usize,
         bw as usize,
     );
-    let mut out = vec![0u8; w * h * 3];
     let n = (k * k) as u32;
-    for y in 0..h {
-        for x in 0..w {
-            let mut acc = [0u32; 3];
-            for dy in 0..k {
-                let row = (y * k + dy) * bw;
-                for dx in 0..k {
-                    let i = (row + x * k + dx) * 3;
-                    for (a, &v) in acc.iter_mut().zip(&src[i..i + 3]) {
-                        *a += u32::from(v);
-                    }
-                }
+    let mut out = vec![0u8; w * h * 3];
+    let mut sums = vec![0u32; w * k * 3];
+    for (y, out_row) in out.chunks_exact_mut(w * 3).enumerate() {
+        sums.fill(0);
+        for dy in 0..k {
+            let start = (y * k + dy) * bw * 3;
+            let row = &src[start..start + w * k * 3];
+            for (s, &v) in sums.iter_mut().zip(row) {
+                *s += u32::from(v);
             }
-            let o = (y * w + x) * 3;
-            for (c, a) in acc.iter().enumerate() {
-                out[o + c] = ((a + n / 2) / n) as u8;
+        }
+        for (px, block) in out_row.chunks_exact_mut(3).zip(sums.chunks_exact(k * 3)) {
+            let mut acc = [0u32; 3];
+            for p in block.chunks_exact(3) {
+                acc[0] += p[0];
+                acc[1] += p[1];
+                acc[2] += p[2];
+            }
+            for (o, a) in px.iter_mut().zip(acc) {
+                *o = ((a + n / 2) / n) as u8;
             }
         }
     }
@@ -1150,6 +1159,34 @@ mod tests {
         assert_eq!((p, s), ("out/pv.png".into(), "out/pv.svg".into()));
         let (p, _) = output_paths(Path::new("out/run.1"));
         assert_eq!(p, PathBuf::from("out/run.1.png"));
+    }
+
+    #[test]
+    fn downsampling_averages_each_block_rounding_to_nearest() {
+        // Against the definition, pixel by pixel: the mean of each k×k block per channel,
+        // rounded half up, exactly (integer arithmetic, so no tolerance).
+        for (k, w, h) in [(2usize, 5usize, 3usize), (3, 4, 2), (1, 3, 3)] {
+            let (bw, bh) = (w * k, h * k);
+            let src: Vec<u8> = (0..bw * bh * 3)
+                .map(|i| ((i * 7919 + i / 5 * 104_729) % 256) as u8)
+                .collect();
+            let out = downsample(&src, (bw as u32, bh as u32), k as u32);
+            assert_eq!(out.len(), w * h * 3);
+            for y in 0..h {
+                for x in 0..w {
+                    for c in 0..3 {
+                        let mut sum = 0u32;
+                        for dy in 0..k {
+                            for dx in 0..k {
+                                sum += u32::from(src[((y * k + dy) * bw + x * k + dx) * 3 + c]);
+                            }
+                        }
+                        let n = (k * k) as u32;
+                        assert_eq!(u32::from(out[(y * w + x) * 3 + c]), (sum + n / 2) / n);
+                    }
+                }
+            }
+        }
     }
 
     #[test]
