@@ -12,6 +12,7 @@ mod plots;
 mod simulate;
 mod sweep;
 
+use std::ffi::OsString;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -108,10 +109,39 @@ fn default_sigpipe() {
     }
 }
 
+/// The command line with a negative value joined to its option: `--volume -186.6mL` becomes
+/// `--volume=-186.6mL`. clap takes a separate token that starts with `-` for an option (and
+/// says "unexpected argument '-1'"), so a negative quantity would never reach the option's own
+/// check, which names what is allowed. A token counts as a negative value when a `-` is followed
+/// by a digit or a point; an option that takes no value then gets clap's own "no value expected"
+/// message. Every other token is passed on unchanged.
+fn negative_values_joined(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
+    let mut out: Vec<OsString> = Vec::new();
+    for arg in args {
+        let negative = arg.to_str().is_some_and(|s| {
+            let mut c = s.chars();
+            c.next() == Some('-') && c.next().is_some_and(|d| d.is_ascii_digit() || d == '.')
+        });
+        let option = out
+            .last()
+            .and_then(|o| o.to_str())
+            .is_some_and(|o| o.len() > 2 && o.starts_with("--") && !o.contains('='));
+        if negative && option {
+            if let Some(last) = out.last_mut() {
+                last.push("=");
+                last.push(&arg);
+                continue;
+            }
+        }
+        out.push(arg);
+    }
+    out
+}
+
 fn main() -> ExitCode {
     #[cfg(unix)]
     default_sigpipe();
-    let cli = Cli::parse();
+    let cli = Cli::parse_from(negative_values_joined(std::env::args_os()));
     let result = match cli.command {
         Command::Presets => {
             println!(
@@ -138,5 +168,82 @@ fn main() -> ExitCode {
             eprintln!("error: {}", f.message);
             ExitCode::from(f.code)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn joined(args: &[&str]) -> Vec<String> {
+        negative_values_joined(args.iter().map(OsString::from))
+            .into_iter()
+            .map(|a| a.into_string().unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn a_negative_value_is_joined_to_its_option_and_nothing_else_is_touched() {
+        let j = joined(&[
+            "fp",
+            "analyze",
+            "reservoir",
+            "--volume",
+            "-186.6mL",
+            "--to",
+            "-.5 bar",
+        ]);
+        assert_eq!(
+            j,
+            [
+                "fp",
+                "analyze",
+                "reservoir",
+                "--volume=-186.6mL",
+                "--to=-.5 bar"
+            ]
+        );
+        // options, option=value pairs, a lone dash and positional values stay as they are
+        let plain = [
+            "fp", "simulate", "--out", "-", "x.toml", "--vary", "a=-1..2", "-h",
+        ];
+        assert_eq!(joined(&plain), plain);
+        assert_eq!(joined(&["fp", "--a=1", "-2"]), ["fp", "--a=1", "-2"]);
+    }
+
+    #[test]
+    fn a_negative_value_reaches_the_options_own_check() {
+        let cli = Cli::try_parse_from(negative_values_joined(
+            [
+                "fp",
+                "analyze",
+                "reservoir",
+                "--volume",
+                "-186.6mL",
+                "--from",
+                "2 bar",
+                "--to",
+                "3 bar",
+            ]
+            .map(OsString::from),
+        ));
+        assert!(cli.is_ok(), "{:?}", cli.err().map(|e| e.to_string()));
+        // a missing value is still clap's own message
+        let e = Cli::try_parse_from(negative_values_joined(
+            [
+                "fp",
+                "analyze",
+                "reservoir",
+                "--volume",
+                "--from",
+                "2 bar",
+                "--to",
+                "3 bar",
+            ]
+            .map(OsString::from),
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("a value is required for '--volume"), "{e}");
     }
 }
