@@ -375,7 +375,8 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         .as_ref()
         .map(|e| e.metrics.get("converged").copied() == Some(1.0))
         .unwrap_or(false);
-    if !start_runs {
+    // printed after the header below, so that it reads under the design it is about
+    let start_warning = (!start_runs).then(|| {
         let why = match &probed {
             Err(e) => e.to_string(),
             Ok(e) => e
@@ -383,13 +384,13 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
                 .clone()
                 .unwrap_or_else(|| "no converged limit cycle".into()),
         };
-        eprintln!(
+        format!(
             "warning: the scaled start design does not run ({why}); the search starts from a design \
              that does not reach a limit cycle and may find none. Engines that fail in cycle 1–3 \
              do not start: the first compression does not reach the ratio the charge needs (a \
              lower delivery pressure also lowers the compressor's starting charge)"
-        );
-    }
+        )
+    });
     // The mass of the first guess: scaled from the probe's frequency; if the scaled base gives
     // none, left as scaled to the bore, and the first-guess line says so.
     let guess = probe.map_or(FirstGuess::Unscaled, FirstGuess::Probed);
@@ -471,6 +472,12 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
             (travel - margin) * 1e3
         );
     }
+    if let Some(w) = start_warning {
+        // stdout first, so that a terminal shows the header above the warning
+        use std::io::Write as _;
+        let _ = std::io::stdout().flush();
+        eprintln!("{w}");
+    }
     crate::sweep::optimize(crate::sweep::OptimizeArgs::for_design(
         base_path,
         a.objective.clone(),
@@ -498,8 +505,8 @@ const MARGIN: f64 = 0.01;
 /// Whether the design still starts and reaches its limit cycle with the piston mass, and then
 /// the spring constant, `rel` lighter/softer and heavier/stiffer: the search holds only the
 /// design itself to its conditions, and a free-piston engine's start-up has narrow bands of
-/// masses that do not start (the `tian2009` preset fails at 4.80–4.83 g and 5.29–5.30 g between
-/// masses that run), so a design next to one is worth a warning. Four more runs.
+/// masses that do not start (the `tian2009` preset stalls at every mass below 4.855 g and in a
+/// narrow band at 5.29–5.30 g between masses that run), so a design next to one is worth a warning. Four more runs.
 fn margin_lines(text: &str, rel: f64, file: &Path) -> Vec<String> {
     let Ok(d) = hcci_of(text, "the design") else {
         return Vec::new();
@@ -680,7 +687,8 @@ mod tests {
 
     /// The preset still converges with its mass (4.95, 5.05 g) and spring (1782, 1818 N/m) 1 %
     /// off either way. With a 4.86 g piston it converges too, but 1 % lighter (4.81 g) it lies
-    /// in a band of masses that stall in their second cycle (4.80–4.83 g): that is warned about.
+    /// among the masses that stall in their second cycle (all below 4.855 g): that is warned
+    /// about.
     #[test]
     fn a_design_next_to_a_start_up_failure_is_warned_about() {
         let preset = freepiston::scenario::presets::find("tian2009")

@@ -376,6 +376,25 @@ fn fmt_metric(key: &str, x: f64) -> String {
     }
 }
 
+/// `  constraint x_tdc>=0.02mm: x_tdc = 90.98 µm (bound 20 µm)`: the optimum's value of a
+/// constraint's metric in the unit [`fmt_metric`] picks, and the bound in the same unit where
+/// the constraint was written in another one, so the two read side by side.
+fn constraint_line(c: &freepiston_sweep::optimize::Constraint, value: f64) -> String {
+    let bound = fmt_metric(&c.key, c.bound);
+    let as_written = c.text.replace(' ', "").contains(&bound.replace(' ', ""));
+    format!(
+        "  constraint {}: {} = {}{}",
+        c.text,
+        c.key,
+        fmt_metric(&c.key, value),
+        if as_written {
+            String::new()
+        } else {
+            format!(" (bound {bound})")
+        }
+    )
+}
+
 /// Writes the optimisation history as CSV.
 fn write_history(
     path: &Path,
@@ -639,12 +658,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         );
         for c in &constraints {
             if let Some(v) = optimum.result.metric(&c.key) {
-                println!(
-                    "  constraint {}: {} = {}",
-                    c.text,
-                    c.key,
-                    fmt_metric(&c.key, v)
-                );
+                println!("{}", constraint_line(c, v));
             }
         }
         if let Some(b) = summary["at_bound"].as_array().filter(|b| !b.is_empty()) {
@@ -671,7 +685,8 @@ pub fn figures(a: FiguresArgs) -> Result<(), Failure> {
 
 #[cfg(test)]
 mod tests {
-    use super::fmt_metric;
+    use super::{constraint_line, fmt_metric};
+    use freepiston_sweep::optimize::parse_constraint;
 
     /// Counts print in full (35945 steps, not a 4-digit 35950), efficiencies in %, other
     /// dimensionless values as before.
@@ -683,5 +698,26 @@ mod tests {
         assert_eq!(fmt_metric("eta_sys", 0.0), "0.00 %");
         assert_eq!(fmt_metric("indicated_efficiency", 0.2445), "24.45 %");
         assert_eq!(fmt_metric("overall_efficiency.tian", 0.0713), "7.13 %");
+    }
+
+    /// A bound written in another unit than the value prints in is repeated in the value's unit;
+    /// one written as it prints is not repeated.
+    #[test]
+    fn a_constraint_line_shows_the_bound_in_the_values_unit() {
+        let c = parse_constraint("x_tdc>=0.02mm").unwrap();
+        assert_eq!(
+            constraint_line(&c, 90.98e-6),
+            "  constraint x_tdc>=0.02mm: x_tdc = 90.98 µm (bound 20 µm)"
+        );
+        let c = parse_constraint("frequency_hz>=297Hz").unwrap();
+        assert_eq!(
+            constraint_line(&c, 300.0),
+            "  constraint frequency_hz>=297Hz: frequency_hz = 300 Hz"
+        );
+        let c = parse_constraint("converged>=1").unwrap();
+        assert_eq!(
+            constraint_line(&c, 1.0),
+            "  constraint converged>=1: converged = 1"
+        );
     }
 }
