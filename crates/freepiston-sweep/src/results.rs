@@ -253,6 +253,29 @@ impl Journal {
             .append(true)
             .open(&path)
             .map_err(|e| SweepError::io(&path, e))?;
+        Self::locked(dir, path, file)
+    }
+
+    /// Creates the journal of a fresh sweep in `dir` and locks it, before the sweep writes
+    /// anything else there. Creating is exclusive (one of two sweeps started into the same new
+    /// folder at the same instant creates it; the other is refused), so a second sweep cannot
+    /// overwrite the first one's manifest.
+    pub fn create(dir: &Path) -> Result<Self, SweepError> {
+        let path = dir.join(JOURNAL);
+        let file = match OpenOptions::new().create_new(true).append(true).open(&path) {
+            Ok(f) => f,
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                return Err(SweepError::Resume(format!(
+                    "{} is in use by another sweep started there (its {JOURNAL} has just appeared): choose another --out folder",
+                    dir.display()
+                )))
+            }
+            Err(e) => return Err(SweepError::io(&path, e)),
+        };
+        Self::locked(dir, path, file)
+    }
+
+    fn locked(dir: &Path, path: PathBuf, file: File) -> Result<Self, SweepError> {
         match file.try_lock() {
             Ok(()) | Err(std::fs::TryLockError::Error(_)) => Ok(Journal { path, file }),
             Err(std::fs::TryLockError::WouldBlock) => Err(SweepError::Resume(format!(
@@ -595,6 +618,15 @@ mod tests {
         assert!(e.contains("in use by another sweep"), "{e}");
         drop(first);
         assert!(Journal::open(&dir).is_ok());
+        // a fresh sweep creates its journal exclusively: the second of two is refused
+        std::fs::remove_file(dir.join(JOURNAL)).unwrap();
+        let first = Journal::create(&dir).unwrap();
+        let e = Journal::create(&dir)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains("in use by another sweep"), "{e}");
+        drop(first);
         std::fs::remove_dir_all(&dir).ok();
     }
 

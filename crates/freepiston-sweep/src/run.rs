@@ -307,9 +307,9 @@ impl Sweep {
         let manifest = self.manifest()?;
         std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
         let existing = read_manifest(dir)?;
-        // a resumed sweep takes the journal's lock before it reads (and may rewrite) it
-        let mut held: Option<Journal> = None;
-        let journal_read = match (&existing, opts.resume) {
+        // The journal is locked before anything is read or written: a resumed sweep's before it
+        // reads (and may rewrite) it, a fresh sweep's before its manifest.
+        let (held, journal_read) = match (&existing, opts.resume) {
             (Some(m), true) => {
                 let d = m.differences(&manifest);
                 if !d.is_empty() {
@@ -319,11 +319,12 @@ impl Sweep {
                         d.join("; ")
                     )));
                 }
-                held = Some(Journal::open(dir)?);
+                let held = Journal::open(dir)?;
                 // only lines that are cases of this sweep with the same inputs are cases
-                read_journal(dir, |r| {
+                let read = read_journal(dir, |r| {
                     cases.get(r.case).is_some_and(|c| c.values == r.inputs)
-                })?
+                })?;
+                (held, read)
             }
             (None, true) => {
                 return Err(SweepError::Resume(format!(
@@ -339,6 +340,8 @@ impl Sweep {
             }
             (None, false) => {
                 if dir.join(crate::results::JOURNAL).exists() {
+                    // a sweep started there a moment ago holds it locked, before its manifest
+                    drop(Journal::open(dir)?);
                     return Err(SweepError::Resume(format!(
                         "{} has a journal but no {MANIFEST}; choose another --out folder",
                         dir.display()
@@ -357,10 +360,13 @@ impl Sweep {
                         clash.join(", ")
                     )));
                 }
+                // the journal first, created and locked, so that of two sweeps started into
+                // this folder at once only one writes its manifest
+                let held = Journal::create(dir)?;
                 write_manifest(dir, &manifest)?;
                 let sp = dir.join(SCENARIO);
                 std::fs::write(&sp, &self.base.text).map_err(|e| SweepError::io(&sp, e))?;
-                JournalRead::default()
+                (held, JournalRead::default())
             }
         };
         let JournalRead {
@@ -375,10 +381,7 @@ impl Sweep {
             .cloned()
             .collect();
         let reporter = Reporter::new(opts.progress, cases.len(), done.len());
-        let journal = Mutex::new(match held {
-            Some(j) => j,
-            None => Journal::open(dir)?,
-        });
+        let journal = Mutex::new(held);
         let fresh = Mutex::new(Vec::with_capacity(todo.len()));
         run_cases(&self.base, &self.vars, &todo, opts.threads, |r| {
             reporter.case_done(r.status == Status::Failed);
