@@ -97,6 +97,51 @@ pub struct CycleArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Print no progress (by default each finished speed is reported on stderr).
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Progress of the kinetics runs on stderr: one line per finished speed, with the count and the
+/// time so far (a large mechanism takes minutes per speed).
+struct Progress {
+    quiet: bool,
+    total: usize,
+    done: std::sync::atomic::AtomicUsize,
+    start: std::time::Instant,
+}
+
+impl Progress {
+    /// Announces `total` points of `what` with the mechanism's size, and starts the clock.
+    fn new(quiet: bool, total: usize, what: &str, l: &Loaded) -> Self {
+        if !quiet {
+            eprintln!(
+                "{what}: {total} point(s) with {} ({} species, {} reactions), each a bisection over the compression ratio; the speeds run in parallel",
+                l.file,
+                l.mech.n_species(),
+                l.mech.reactions.len()
+            );
+        }
+        Self {
+            quiet,
+            total,
+            done: std::sync::atomic::AtomicUsize::new(0),
+            start: std::time::Instant::now(),
+        }
+    }
+
+    /// Reports the point at frequency `f` [Hz] (of the intake state `label`) as finished.
+    fn point(&self, f: f64, label: &str) {
+        let k = self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if !self.quiet {
+            eprintln!(
+                "  {:.0} rpm{label} done ({k} of {}, {:.0} s)",
+                f * 60.0,
+                self.total,
+                self.start.elapsed().as_secs_f64()
+            );
+        }
+    }
 }
 
 /// Arguments of `ignition-curve`.
@@ -384,6 +429,7 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
     )?;
     let init = intake(&l, &a.mech.oxidizer, a.phi, t, c.p)?;
     let start = std::time::Instant::now();
+    let progress = Progress::new(a.cycle.quiet, c.speeds_hz.len(), "ignition-curve", &l);
     let curve = ignition::ignition_curve(
         &l.kin,
         &init,
@@ -391,6 +437,7 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
         (a.cycle.r_min, a.cycle.r_max),
         a.cycle.tolerance,
         &c.opts,
+        &|f| progress.point(f, ""),
     )
     .map_err(input_or_run)?;
     let wall = start.elapsed().as_secs_f64();
@@ -526,6 +573,12 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
         .or_else(|| l.mech.species.index("O2"))
         .ok_or_else(|| Failure::input("the mechanism has no O2"))?;
     let start = std::time::Instant::now();
+    let progress = Progress::new(
+        a.cycle.quiet,
+        c.speeds_hz.len() * phis.len() * temps.len(),
+        "fit-ignition: kinetics targets",
+        &l,
+    );
     let mut charges = Vec::new();
     let mut states = Vec::new();
     let mut targets: Vec<FitTarget> = Vec::new();
@@ -549,6 +602,7 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
                 (a.cycle.r_min, a.cycle.r_max),
                 a.cycle.tolerance,
                 &c.opts,
+                &|f| progress.point(f, &format!(", φ {phi}, {t} K")),
             )
             .map_err(input_or_run)?;
             targets.extend(tg);

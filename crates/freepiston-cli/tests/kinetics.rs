@@ -165,6 +165,22 @@ fn ignition_curve_needs_more_compression_at_higher_speed() {
         csv.starts_with("speed_rpm,compression_ratio_needed"),
         "{csv}"
     );
+    // progress on stderr, one line per finished speed, none with --quiet
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("2 point(s) with h2o2.yaml"), "{err}");
+    for speed in ["10000 rpm done (", "40000 rpm done ("] {
+        assert!(err.contains(speed), "{err}");
+    }
+    assert!(err.contains(" of 2, "), "{err}");
+    let quiet = bin()
+        .args(["ignition-curve", "--quiet", "--mechanism"])
+        .arg(mechanism("h2o2.yaml"))
+        .args(["--fuel", "H2:1", "--speeds", "10000,40000", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(quiet.status.success(), "{}", text(&quiet));
+    assert!(quiet.stderr.is_empty(), "{}", text(&quiet));
 }
 
 #[test]
@@ -221,6 +237,10 @@ fn fit_ignition_writes_a_scenario_block() {
     assert!(dir.join("fit_targets.csv").exists() && dir.join("ignition_fit.png").exists());
     // stdout carries the same block
     assert!(String::from_utf8_lossy(&o.stdout).contains("[combustion.ignition]"));
+    // each of the 3 speeds × 2 intake states reported as it finishes
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.matches(" rpm, φ 0.5, ").count(), 6, "{err}");
+    assert!(err.contains("(6 of 6, "), "{err}");
 }
 
 /// The `tian2009` preset's ignition block is the fit to detailed kinetics (issue 4), not a

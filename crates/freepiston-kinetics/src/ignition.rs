@@ -289,7 +289,8 @@ pub fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -
 }
 
 /// The compression ratio needed to ignite at each frequency [Hz] (Tian et al. Fig. 6), by
-/// [`needed_compression_ratio`], the speeds in parallel.
+/// [`needed_compression_ratio`], the speeds in parallel. `done` is called with each frequency
+/// as its point is finished (from the worker thread that computed it), for progress reports.
 pub fn ignition_curve(
     kin: &Kinetics,
     intake: &GasState,
@@ -297,6 +298,7 @@ pub fn ignition_curve(
     bracket: (f64, f64),
     tol: f64,
     opts: &ReactorOptions,
+    done: &(dyn Fn(f64) + Sync),
 ) -> Result<Vec<CurvePoint>, KineticsError> {
     parallel_map(frequencies, |&f| {
         let needed = needed_compression_ratio(kin, intake, f, bracket, tol, opts)?;
@@ -304,6 +306,7 @@ pub fn ignition_curve(
             NeededRatio::Found(r) => compression(kin, intake, f, r, opts)?.ignition_time,
             _ => None,
         };
+        done(f);
         Ok(CurvePoint {
             frequency: f,
             needed,

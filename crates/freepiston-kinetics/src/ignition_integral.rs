@@ -444,7 +444,9 @@ pub const TIMING_FACTORS: [f64; 2] = [1.1, 1.3];
 
 /// Kinetics targets for one intake state over frequencies [Hz]: the needed compression ratio
 /// at each (bisection to `tol`) and the ignition times at [`TIMING_FACTORS`] times it. Speeds
-/// run in parallel. Speeds where the bracket holds no needed ratio are left out.
+/// run in parallel. Speeds where the bracket holds no needed ratio are left out. `done` is
+/// called with each frequency as its targets are finished, for progress reports.
+#[allow(clippy::too_many_arguments)]
 pub fn kinetics_targets(
     kin: &Kinetics,
     intake: &GasState,
@@ -453,6 +455,7 @@ pub fn kinetics_targets(
     bracket: (f64, f64),
     tol: f64,
     opts: &ReactorOptions,
+    done: &(dyn Fn(f64) + Sync),
 ) -> Result<Vec<FitTarget>, KineticsError> {
     let per_speed =
         ignition::parallel_map(frequencies, |&f| -> Result<Vec<FitTarget>, KineticsError> {
@@ -479,6 +482,7 @@ pub fn kinetics_targets(
                     }
                 }
             }
+            done(f);
             Ok(out)
         });
     let mut all = Vec::new();
