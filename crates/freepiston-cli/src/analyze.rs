@@ -230,7 +230,7 @@ fn gas_defaults(fuel: &str, t_amb: f64, patm: f64) -> Result<GasDefaults, Failur
 /// (b ≈ 39 cm³/mol) already puts the compressibility at Z ≈ 1 + bp/(RT) ≈ 1.16; combustion
 /// pressures of engines stay below ~30 MPa. (Far above it the closed forms also leave physics:
 /// at P_e0 = 10 GPa Eq. 2 gives η_KE > 100 %.)
-const FPC_MAX_PRESSURE: f64 = 100e6;
+const FPC_MAX_PRESSURE: f64 = freepiston::scenario::fpc::MAX_PRESSURE;
 /// Lowest atmospheric pressure `analyze fpc` accepts [Pa]: 1 kPa, the atmosphere at ~30 km
 /// (the full-expansion ratio (P_e0/P_atm)^(1/γ_e) grows without bound as P_atm falls).
 const FPC_MIN_PATM: f64 = 1e3;
@@ -241,6 +241,21 @@ const FPC_T_AMB: (f64, f64) = (200.0, 1000.0);
 /// Highest flame temperature [K]: the upper end of the gas model's NASA-7 fits, which the
 /// work-equivalent γ_e is computed over.
 const FPC_MAX_T_AFT: f64 = 6000.0;
+
+/// The hint for an option given as a bare number, which is read in SI units:
+/// `a bare number is read in Pa, so 3548 is 3548 Pa: give a unit, e.g. 3548kPa` (`unit` is
+/// the unit of the example). `None` if `text` has a unit.
+fn bare_number_hint(text: &str, value: f64, d: Dimension, unit: &str) -> Option<String> {
+    let bare = freepiston_units::parse_quantity(text)
+        .is_ok_and(|q| q.dimension == Dimension::DIMENSIONLESS);
+    bare.then(|| {
+        format!(
+            "a bare number is read in {}, so {text} is {}: give a unit, e.g. {text}{unit}",
+            d.si_unit(),
+            format_si(value, d)
+        )
+    })
+}
 
 /// Check the inputs of `analyze fpc` before the gas model sees them: each message names the
 /// option, the value given and what is allowed.
@@ -267,22 +282,32 @@ fn fpc_check(a: &FpcArgs, pe0: f64, ps: f64, patm: f64, t_amb: f64) -> Result<()
             ),
         ));
     }
-    for (name, text, v) in [("pe0", &a.pe0, pe0), ("ps", &a.ps, ps)] {
+    for (name, text, v, why) in [
+        (
+            "pe0",
+            &a.pe0,
+            pe0,
+            "the closed forms expand the combustion gas to the atmosphere",
+        ),
+        (
+            "ps",
+            &a.ps,
+            ps,
+            "the compressor fills the supply from the atmosphere, so a supply at or below the \
+             atmosphere takes no compressed air and stores no energy (Eq. 5)",
+        ),
+    ] {
         // (each bound with its own reason; a bare number is read in Pa)
-        let bare =
-            freepiston_units::parse_quantity(text).is_ok_and(|q| q.dimension == D::DIMENSIONLESS);
         if v.is_nan() || v <= patm {
             return Err(bad(
                 name,
                 text,
                 format!(
-                    "must lie above --patm = {}: the closed forms expand the gas to the atmosphere{}",
+                    "must lie above --patm = {}: {why}{}",
                     p(patm),
-                    if bare {
-                        format!("; a bare number is read in Pa, so {text} is {}: give a unit, e.g. {text}kPa", p(v))
-                    } else {
-                        String::new()
-                    }
+                    bare_number_hint(text, v, D::PRESSURE, "kPa")
+                        .map(|h| format!("; {h}"))
+                        .unwrap_or_default()
                 ),
             ));
         }
@@ -473,6 +498,10 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
                 format_si(patm, D::PRESSURE)
             )));
         }
+    }
+    // a bare volume is read in m³, which a bench reservoir's "186.6" (mL) is not: say so
+    if let Some(h) = bare_number_hint(&a.volume, v, D::VOLUME, "mL") {
+        eprintln!("warning: --volume {}: {h}", a.volume);
     }
     let e = rb::reservoir_energy_change(v, p1, p2, patm, gamma);
     let emptying = p2 < p1;

@@ -162,7 +162,11 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let scenario =
         Scenario::from_toml(&text).map_err(|e| Failure::input(format!("{source}: {e}")))?;
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("out"));
-    crate::out_folder(&out)?;
+    // An --out that is a file is refused at once; the folder itself is created only once the
+    // scenario has been checked in full (its model built), so bad input leaves nothing behind.
+    if out.exists() {
+        crate::out_folder(&out)?;
+    }
     match scenario {
         Scenario::Fpc(mut s) => {
             if let Some(n) = a.shots {
@@ -170,6 +174,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 s.validate()
                     .map_err(|e| Failure::input(format!("--shots: {e}")))?;
             }
+            let model =
+                fpc::FpcModel::new(&s).map_err(|e| Failure::input(format!("{source}: {e}")))?;
+            crate::out_folder(&out)?;
             if !a.quiet {
                 eprintln!(
                     "running {} ({} shot{}) ...",
@@ -178,7 +185,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
                     if s.simulation.shots == 1 { "" } else { "s" }
                 );
             }
-            let run = fpc::simulate(&s).map_err(|e| Failure::input(format!("{source}: {e}")))?;
+            let run = fpc::simulate_model(&model);
             let fresh = Fresh::clear(&out)?;
             let summary = write_fpc(&run, &out)?;
             if !a.quiet {
@@ -210,6 +217,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 .model
                 .network()
                 .map_err(|e| Failure::input(format!("{source}: {e}")))?;
+            crate::out_folder(&out)?;
             let fresh = Fresh::clear(&out)?;
             let summary = crate::hcci_report::write(&run, &net, &out)?;
             if !a.quiet {
@@ -238,11 +246,15 @@ fn closed_form(run: &FpcRun) -> Option<Value> {
     let t_amb = s.ambient.temperature.si;
     let gamma = m.air_medium.gamma(&m.air, t_amb);
     let r_e = m.combustion_medium.gas_constant(&m.products);
+    // T_AFT of the closed forms is the temperature of the burned charge at the start of the
+    // expansion (m_e0 = P_e0 V_e0/(R_e T_AFT)): a burned start's given initial_temperature,
+    // else the flame temperature the charge burns to
+    let t_aft = t_aft_of(m);
     // the constant gamma_e that gives the gas model's expansion work in Eq. 1
     let g_e = fpc::work_equivalent_exponent(
         m.combustion_medium.as_ref(),
         &m.products,
-        m.flame_temperature,
+        t_aft.0,
         m.target_pressure,
         s.ambient.pressure.si,
     );
@@ -267,14 +279,33 @@ fn closed_form(run: &FpcRun) -> Option<Value> {
         r_air: m.air_medium.gas_constant(&m.air),
         r_e,
         r_mix: m.combustion_medium.gas_constant(&m.charge),
-        t_aft: m.flame_temperature,
+        t_aft: t_aft.0,
         e: m.lhv / (1.0 + m.afr_stoich / s.combustion.equivalence_ratio),
         k: 1.0 - m.fuel_fraction(),
     };
     let a = design.analyze().ok()?;
     let mut v = serde_json::to_value(&a).ok()?;
     v["inputs"] = serde_json::to_value(&design).ok()?;
+    v["inputs"]["t_aft_source"] = json!(t_aft.1);
     Some(v)
+}
+
+/// The start-of-expansion temperature the closed forms take as `T_AFT` [K], with where it
+/// comes from: a burned start's given `combustion.initial_temperature`, else the
+/// constant-volume adiabatic flame temperature of the charge (`"flame"`).
+fn t_aft_of(m: &fpc::FpcModel) -> (f64, &'static str) {
+    let given = matches!(
+        m.scenario.combustion.initial_temperature,
+        Some(freepiston::scenario::quantity::Auto::Given(_))
+    );
+    if m.burned_start && given {
+        (
+            m.combustion_initial.temperature,
+            "combustion.initial_temperature",
+        )
+    } else {
+        (m.flame_temperature, "flame")
+    }
 }
 
 fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
@@ -356,9 +387,9 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
                     s.fuel_energy.to_string(),
                     s.delivered_mass.to_string(),
                     s.energy_stored.to_string(),
-                    s.eta_total.to_string(),
+                    freepiston_report::format_csv_f64(s.eta_total),
                     freepiston_report::format_csv_f64(s.eta_invest),
-                    s.eta_sys.to_string(),
+                    freepiston_report::format_csv_f64(s.eta_sys),
                     s.reservoir_pressure_start.to_string(),
                     s.reservoir_pressure_cooled.to_string(),
                     s.arrival_speed.map_or_else(String::new, |v| v.to_string()),
@@ -411,30 +442,61 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
     Ok(summary)
 }
 
-/// What a reader of the shot's figures must know: a shot meant to run to the end of its
-/// stroke (`simulation.until = "stroke-end"`) that `simulation.end_time` cut off first has
-/// metrics of a partial shot (no delivery yet, an efficiency of part of the expansion).
+/// What a reader of the shot's figures must know: a shot whose piston never left its start
+/// (held by the magnets, [`held_at_start`]); a shot meant to run to the end of its stroke
+/// (`simulation.until = "stroke-end"`) that `simulation.end_time` cut off first has metrics of
+/// a partial shot (no delivery yet, an efficiency of part of the expansion).
 fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     let sim = &run.model.scenario.simulation;
-    if sim.until != freepiston::scenario::fpc::Until::StrokeEnd {
-        return Vec::new();
-    }
+    let stroke_end = sim.until == freepiston::scenario::fpc::Until::StrokeEnd;
     let end_time = sim.end_time.map_or(0.2, |q| q.si);
-    let mut w: Vec<String> = run
-        .shots
-        .iter()
-        .filter(|s| s.end_reason == "end-time")
-        .map(|s| {
-            format!(
+    let mut w = Vec::new();
+    for s in &run.shots {
+        if let Some(held) = held_at_start(run, s) {
+            w.push(held);
+        } else if stroke_end && s.end_reason == "end-time" {
+            w.push(format!(
                 "shot {} was cut off by simulation.end_time = {} before its stroke ended (the piston at {:.1} % of the travel): its metrics are of a partial shot; raise simulation.end_time",
                 s.shot,
                 freepiston_units::format_si(end_time, freepiston_units::Dimension::TIME),
                 s.stroke_fraction * 100.0
-            )
-        })
-        .collect();
-    w.extend(efficiency_warnings(&run.shots));
+            ));
+        }
+    }
+    if stroke_end {
+        w.extend(efficiency_warnings(&run.shots));
+    }
     w
+}
+
+/// Speed below which the piston counts as never having moved [m/s]: a latched piston's
+/// velocity is exactly 0, a free one's is far above this within a step.
+const AT_REST: f64 = 1e-9;
+
+/// Why a shot whose piston never left its start ran to `simulation.end_time`: the magnets'
+/// hold force above the largest net force the gases exerted (both named), or too weak a
+/// charge. `None` if the piston moved.
+fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
+    if s.peak_piston_speed > AT_REST || s.end_reason == "failed" {
+        return None;
+    }
+    let force = |f: f64| freepiston_units::format_si(f, freepiston_units::Dimension::FORCE);
+    let hold = run.model.scenario.magnets.hold_force.map_or(0.0, |q| q.si);
+    Some(if hold > 0.0 && hold >= s.peak_gas_force {
+        format!(
+            "shot {}: the piston never left its start: the magnets' hold force (magnets.hold_force = {}) exceeds the largest net force the gas exerted on the piston ({}), so the burned charge did no work and nothing was delivered; lower magnets.hold_force below {} (raising simulation.end_time does not help)",
+            s.shot,
+            force(hold),
+            force(s.peak_gas_force),
+            force(s.peak_gas_force)
+        )
+    } else {
+        format!(
+            "shot {}: the piston never left its start: the largest net force the gas exerted on it was {}, so the burned charge did no work and nothing was delivered (raising simulation.end_time does not help)",
+            s.shot,
+            force(s.peak_gas_force)
+        )
+    })
 }
 
 /// An efficiency to check: its name, how to read it, what is out of the ordinary, and why it
@@ -511,17 +573,20 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
         f("fuel_mass") * 1e6,
         f("fuel_energy")
     );
-    println!(
-        "  full expansion {}: W_e = {:.4} J at V/V0 = {:.2}, t = {:.3} ms",
-        if summary["full_expansion_reached"].as_bool() == Some(true) {
-            "reached"
-        } else {
-            "not reached (work to the end of the stroke)"
-        },
-        f("expansion_work"),
-        f("expansion_ratio"),
-        f("full_expansion_time") * 1e3
-    );
+    // (the time of full expansion exists only if it was reached)
+    match summary["full_expansion_time"].as_f64() {
+        Some(t) if summary["full_expansion_reached"].as_bool() == Some(true) => println!(
+            "  full expansion reached: W_e = {:.4} J at V/V0 = {:.2}, t = {:.3} ms",
+            f("expansion_work"),
+            f("expansion_ratio"),
+            t * 1e3
+        ),
+        _ => println!(
+            "  full expansion not reached (work to the end of the shot): W_e = {:.4} J at V/V0 = {:.2}, t = –",
+            f("expansion_work"),
+            f("expansion_ratio"),
+        ),
+    }
     println!(
         "  peak piston speed {:.3} m/s; ended at {:.3} mm ({:.1} % of the travel), {}",
         f("peak_piston_speed"),
@@ -529,6 +594,9 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
         f("stroke_fraction") * 100.0,
         summary["end_reason"].as_str().unwrap_or("")
     );
+    if let Some(line) = impact_line(summary) {
+        println!("{line}");
+    }
     for w in summary["warnings"].as_array().into_iter().flatten() {
         println!("  warning: {}", w.as_str().unwrap_or_default());
     }
@@ -555,8 +623,16 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
         pct("eta_sys")
     );
     if let Some(cf) = summary.get("closed_form") {
+        // (from a burned start's given temperature, say which T_AFT the closed forms took)
+        let from = match cf["inputs"]["t_aft_source"].as_str() {
+            Some("combustion.initial_temperature") => format!(
+                ", T_AFT = {:.0} K from combustion.initial_temperature",
+                cf["inputs"]["t_aft"].as_f64().unwrap_or(f64::NAN)
+            ),
+            _ => String::new(),
+        };
         println!(
-            "  closed forms (Eqs 2, 7, 8, 10): eta_ke {:.2} %  eta_pe {:.2} %  eta_invest {:.2} %  eta_sys {:.2} %",
+            "  closed forms (Eqs 2, 7, 8, 10{from}): eta_ke {:.2} %  eta_pe {:.2} %  eta_invest {:.2} %  eta_sys {:.2} %",
             cf["eta_ke"].as_f64().unwrap_or(f64::NAN) * 100.0,
             cf["eta_pe"].as_f64().unwrap_or(f64::NAN) * 100.0,
             cf["eta_invest"].as_f64().unwrap_or(f64::NAN) * 100.0,
@@ -582,6 +658,9 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
             f("reservoir_pressure_cooled") * 1e-3
         );
     }
+    if let Some(line) = end_reasons_line(&run.shots) {
+        println!("{line}");
+    }
     println!("{}", solver_line(summary));
     println!(
         "  wrote {}/summary.json, {} and plots (PNG + SVG)",
@@ -592,6 +671,63 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
             "timeseries.csv, events.csv"
         }
     );
+}
+
+/// The end stop's toll, when the piston struck a stop: the arrival speed at the compressor
+/// head, whether it was held there, and the kinetic energy the impacts took, in J and as a
+/// share of the fuel energy. `None` without an impact loss.
+fn impact_line(summary: &Value) -> Option<String> {
+    let loss = summary["energy_audit"]["impact_loss"].as_f64()?;
+    if loss <= 0.0 {
+        return None;
+    }
+    let fuel = summary["fuel_energy"].as_f64().filter(|&e| e > 0.0);
+    let speed = summary["arrival_speed"]
+        .as_f64()
+        .map_or_else(|| "–".to_string(), |v| format!("{v:.2} m/s"));
+    // what the end reasons of the far stop mean (docs/scenario.md, Outputs)
+    let how = match summary["end_reason"].as_str() {
+        Some("end (latch)") => " and was caught and held there (latch)",
+        Some("end (impact)") => {
+            " and was not held there (impact: it rebounded, or the gas pushed it back off the stop)"
+        }
+        _ => "",
+    };
+    Some(format!(
+        "  end stop: arrived at {speed}{how}; impact loss {loss:.2} J ({} of the fuel energy)",
+        fuel.map_or_else(|| "–".to_string(), |e| format!("{:.1} %", loss / e * 100.0))
+    ))
+}
+
+/// Which shots ended how, when the end reason changes over repeated shots (`shots 1–27 end
+/// (latch), shots 28–150 end (impact)`), with what the far stop's two reasons mean. `None` if
+/// every shot ended the same way.
+fn end_reasons_line(shots: &[ShotMetrics]) -> Option<String> {
+    let mut spans: Vec<(usize, usize, &str)> = Vec::new();
+    for s in shots {
+        match spans.last_mut() {
+            Some((_, last, reason)) if *reason == s.end_reason => *last = s.shot,
+            _ => spans.push((s.shot, s.shot, &s.end_reason)),
+        }
+    }
+    if spans.len() < 2 {
+        return None;
+    }
+    let list: Vec<String> = spans
+        .iter()
+        .map(|(a, b, r)| {
+            if a == b {
+                format!("shot {a} {r}")
+            } else {
+                format!("shots {a}–{b} {r}")
+            }
+        })
+        .collect();
+    Some(format!(
+        "  end reasons: {} (end (latch): caught and held at the compressor head; end (impact): \
+         not held there, it rebounded or the gas pushed it back off the stop)",
+        list.join(", ")
+    ))
 }
 
 /// A duration [s] in ms below a second, else in s.
@@ -611,10 +747,16 @@ fn solver_line(summary: &Value) -> String {
         None => (summary, String::new()),
     };
     let f = |k: &str| of[k].as_f64().unwrap_or(f64::NAN);
+    // a failed run's mass balance holds only over the steps before the failure (often exactly,
+    // before any valve opened): no check of the shot, so "–" rather than a reassuring 0.00e0
+    let mass = if summary["status"] == "failed" {
+        "–".to_string()
+    } else {
+        format!("{:.2e}", f("mass_balance_residual"))
+    };
     format!(
-        "  {what}energy balance residual {:.2e}, mass balance residual {:.2e}{}; {} simulated in {} ({} steps, {} right-hand-side evaluations)",
+        "  {what}energy balance residual {:.2e}, mass balance residual {mass}{}; {} simulated in {} ({} steps, {} right-hand-side evaluations)",
         f("energy_balance_residual"),
-        f("mass_balance_residual"),
         if what.is_empty() { "" } else { " (worst shot)" },
         duration(f("simulated_time"), 2),
         duration(f("wall_time"), 1),

@@ -537,3 +537,52 @@ fn motored_analyses_refuse_a_bore_of_metres() {
     let o = analyze(&["leakage", "--stroke", "1um", "--out", "x"]);
     refused(&o, &["--stroke = 1 µm"]);
 }
+
+/// A reservoir volume given as a bare number is read in m³: `--volume 186.6` (meant as mL)
+/// still runs, but with the same bare-number hint `--pe0` gives, on stderr; with a unit there
+/// is none.
+#[test]
+fn reservoir_points_out_a_bare_volume() {
+    let o = analyze(&[
+        "reservoir",
+        "--volume",
+        "186.6",
+        "--from",
+        "222kPa",
+        "--to",
+        "235kPa",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        err.contains("warning: --volume 186.6: a bare number is read in m^3, so 186.6 is 186600 L")
+            && err.contains("e.g. 186.6mL"),
+        "{err}"
+    );
+    let o = analyze(&[
+        "reservoir",
+        "--volume",
+        "186.6mL",
+        "--from",
+        "222kPa",
+        "--to",
+        "235kPa",
+    ]);
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", text(&o));
+}
+
+/// `--ps` at or below the atmosphere has its own reason (the compressor fills the supply from
+/// the atmosphere), not `--pe0`'s expansion to the atmosphere.
+#[test]
+fn fpc_gives_the_supply_pressure_its_own_reason() {
+    let o = analyze(&["fpc", "--pe0", "3548kPa", "--ps", "90kPa"]);
+    refused(
+        &o,
+        &[
+            "--ps = 90kPa",
+            "above --patm = 101.3 kPa",
+            "fills the supply from the atmosphere",
+        ],
+    );
+    assert!(!text(&o).contains("expand"), "{}", text(&o));
+}

@@ -216,13 +216,30 @@ fn a_solver_failure_exits_1_and_keeps_what_was_computed() {
         .arg(dir.join("out"))
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
-    assert!(text(&o).contains("t = "), "{}", text(&o));
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(t.contains("t = "), "{t}");
+    // the step limit names the setting to raise, with its value
+    assert!(
+        t.contains("limit of 50 integration steps; raise simulation.max_steps (now 50)"),
+        "{t}"
+    );
+    // the efficiencies of the partial shot are not measurements: "–", never 0.00 %; nor is
+    // the mass balance over the steps before the failure
+    assert!(
+        t.contains("eta_ke –  eta_pe –  eta_total –  eta_invest –  eta_sys –"),
+        "{t}"
+    );
+    assert!(t.contains("mass balance residual –"), "{t}");
+    assert!(!t.contains("0.00e0") && !t.contains("0.00 %"), "{t}");
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
             .unwrap();
     assert_eq!(s["status"], "failed");
     assert!(s["failure"].as_str().unwrap().contains("t = "));
+    for k in ["eta_ke", "eta_pe", "eta_total", "eta_invest", "eta_sys"] {
+        assert!(s[k].is_null(), "{k}: {}", s[k]);
+    }
     let csv = std::fs::read_to_string(dir.join("out/timeseries.csv")).unwrap();
     assert!(
         csv.lines().count() > 10,
@@ -770,11 +787,19 @@ fn a_shot_cut_off_by_the_end_time_is_warned_about() {
     .unwrap();
     assert_eq!(s["warnings"].as_array().map(Vec::len), Some(1), "{s}");
     assert_eq!(s["end_reason"], "end-time");
-    // nothing delivered yet: Eq. 8's eta_invest is undefined (null, "–"), not 0; nothing was
-    // stored, so eta_sys is 0
+    // nothing delivered yet: Eq. 8's eta_invest is undefined (null, "–"), not 0, and so is
+    // eta_sys = eta_total · eta_invest; full expansion was not reached, so it has no time or
+    // kinetic energy (not the cut-off's)
     assert!(s["eta_invest"].is_null(), "{s}");
-    assert_eq!(s["eta_sys"], 0.0);
-    assert!(out.contains("eta_invest –"), "{out}");
+    assert!(s["eta_sys"].is_null(), "{s}");
+    assert!(out.contains("eta_invest –  eta_sys –"), "{out}");
+    assert_eq!(s["full_expansion_reached"], false);
+    assert!(s["full_expansion_time"].is_null(), "{s}");
+    assert!(s["kinetic_energy_at_full_expansion"].is_null(), "{s}");
+    assert!(
+        out.contains("full expansion not reached") && out.contains("t = –"),
+        "{out}"
+    );
     let (code, out) = simulate_edited_preset("riofrio-barth", "not-cut", "x", "x");
     assert_eq!(code, 0, "{out}");
     assert!(!out.contains("warning"), "{out}");
@@ -821,6 +846,182 @@ fn an_hcci_run_stopped_by_its_cycle_limit_warns_that_it_reports_the_start_up() {
     );
     assert!(
         out.contains("warning: simulation.max_cycles was reached before the cycle repeated"),
+        "{out}"
+    );
+}
+
+/// Magnets stronger than anything the gas exerts hold the piston at its start for the whole
+/// shot: the run says so, naming the hold force and the largest net gas force, rather than
+/// advising a longer end_time. The gas force is the burned charge at the target pressure of
+/// Eq. 20 on the combustion area, `(P_e0 − P_atm) A_e`: the piston is held, so the charge burns
+/// at constant volume to the state Eq. 20 aims at (same gas model and flame temperature), to
+/// within the integrator's tolerance (1e-3 is far above it).
+#[test]
+fn magnets_that_never_release_are_reported_with_both_forces() {
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth-experiment",
+        "held",
+        "hold_force = \"40 N\"",
+        "hold_force = \"4000 N\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("warning: shot 1: the piston never left its start: the magnets' hold force (magnets.hold_force = 4 kN) exceeds the largest net force the gas exerted on the piston (635.2 N)"),
+        "{out}"
+    );
+    assert!(!out.contains("; raise simulation.end_time"), "{out}");
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp_path("held").join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let w = s["warnings"].as_array().unwrap();
+    assert_eq!(w.len(), 1, "{s}");
+    assert!(w[0].as_str().unwrap().contains("never left its start"));
+    let a_e = std::f64::consts::FRAC_PI_4 * 0.01905_f64.powi(2);
+    let expected = (2.33e6 - 101_325.0) * a_e;
+    let f = s["peak_gas_force"].as_f64().unwrap();
+    assert!((f / expected - 1.0).abs() < 1e-3, "{f} N vs {expected} N");
+    // no expansion work: Eq. 7 is undefined, and nothing was delivered
+    assert!(s["eta_pe"].is_null() && s["eta_sys"].is_null(), "{s}");
+}
+
+/// The prototype's largest loss is its end-stop impact: the console prints the arrival speed
+/// and the loss in J and as a share of the fuel energy. With restitution 0 the stop takes all
+/// the kinetic energy of arrival, so `impact_loss = ½ M v²` (exact bookkeeping: 1e-9). Its
+/// expansion never reaches the atmosphere, so the full-expansion time and kinetic energy are
+/// null.
+#[test]
+fn the_prototypes_end_stop_impact_is_printed() {
+    let dir = tmp("impact");
+    let o = bin()
+        .args(["simulate", "--preset", "riofrio-barth-experiment", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let v = s["arrival_speed"].as_f64().unwrap();
+    let loss = s["energy_audit"]["impact_loss"].as_f64().unwrap();
+    let fuel = s["fuel_energy"].as_f64().unwrap();
+    assert!(
+        (loss / (0.5 * 1.82 * v * v) - 1.0).abs() < 1e-9,
+        "{loss} J at {v} m/s"
+    );
+    let line = format!(
+        "end stop: arrived at {v:.2} m/s and was caught and held there (latch); impact loss {loss:.2} J ({:.1} % of the fuel energy)",
+        loss / fuel * 100.0
+    );
+    assert!(t.contains(&line), "no `{line}` in {t}");
+    assert!(loss / fuel > 0.25, "the largest loss: {loss} J of {fuel} J");
+    assert_eq!(s["full_expansion_reached"], false);
+    assert!(s["full_expansion_time"].is_null() && s["kinetic_energy_at_full_expansion"].is_null());
+}
+
+/// The closed forms take T_AFT as the burned charge's temperature at the start of expansion:
+/// with a burned start at a given temperature they use it (and say so), so Eq. 2 agrees with
+/// the simulation as it does from the flame temperature. (The work-equivalent γ_e makes Eq. 1
+/// the gas model's work, and m_e0 = P_e0 V_e0/(R_e T) is the same charge; what is left is the
+/// integration and the breathe-in near full expansion, well inside 2e-3.)
+#[test]
+fn the_closed_forms_use_a_given_start_temperature() {
+    let (code, out) = simulate_edited(
+        "t-aft",
+        "initial_temperature = \"flame\"",
+        "initial_temperature = \"1500 K\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains(
+            "closed forms (Eqs 2, 7, 8, 10, T_AFT = 1500 K from combustion.initial_temperature)"
+        ),
+        "{out}"
+    );
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp_path("t-aft").join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let cf = &s["closed_form"];
+    assert_eq!(cf["inputs"]["t_aft"], 1500.0);
+    assert_eq!(
+        cf["inputs"]["t_aft_source"],
+        "combustion.initial_temperature"
+    );
+    let (sim, closed) = (
+        s["eta_ke"].as_f64().unwrap(),
+        cf["eta_ke"].as_f64().unwrap(),
+    );
+    assert!((sim / closed - 1.0).abs() < 2e-3, "{sim} vs {closed}");
+}
+
+/// Bad input found while the model is built (an unknown or malformed air, a matched start
+/// without a compressor, a pressure typo) is refused before the output folder is made or
+/// "running ..." is printed; a folder that existed is left as it was.
+#[test]
+fn bad_input_leaves_no_output_folder() {
+    for (tag, from, to) in [
+        (
+            "air-species",
+            "air = \"dry-air\"",
+            "air = \"N2:0.79, XE:0.21\"",
+        ),
+        ("air-malformed", "air = \"dry-air\"", "air = \"N2 0.79\""),
+        ("air-sum", "air = \"dry-air\"", "air = \"N2:0.79, O2:0.20\""),
+        (
+            "no-compressor",
+            "[compressor]\n",
+            "[compressor]\nenabled = false\n",
+        ),
+        (
+            "mpa",
+            "initial_pressure = \"3548 kPa\"",
+            "initial_pressure = \"3548 MPa\"",
+        ),
+    ] {
+        let (code, out) = simulate_edited(tag, from, to);
+        assert_eq!(code, 2, "{tag}: {out}");
+        assert!(!out.contains("running"), "{tag}: {out}");
+        assert!(
+            !tmp_path(tag).join("out").exists(),
+            "{tag}: a folder was left"
+        );
+    }
+    // a folder that was there stays, with its files
+    let dir = tmp("kept");
+    std::fs::create_dir_all(dir.join("out")).unwrap();
+    std::fs::write(dir.join("out/notes.txt"), "mine").unwrap();
+    let file = dir.join("s.toml");
+    let bad = preset_text("riofrio-barth").replacen("air = \"dry-air\"", "air = \"XE:1\"", 1);
+    std::fs::write(&file, bad).unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("out/notes.txt")).unwrap(),
+        "mine"
+    );
+}
+
+/// With repeated shots whose end reason changes (the prototype's run: caught at the head at
+/// first, pushed back off it once the reservoir is high), the console says which shots ended
+/// how and what the two reasons mean.
+#[test]
+fn a_change_of_end_reason_over_the_shots_is_explained() {
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth-experiment-run",
+        "end-reasons",
+        "shots = 150",
+        "shots = 30",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("end reasons: shots 1–27 end (latch), shots 28–30 end (impact) (end (latch): caught and held at the compressor head; end (impact): not held there"),
         "{out}"
     );
 }

@@ -422,7 +422,11 @@ fn failing_cases_are_recorded_and_do_not_stop_the_sweep() {
     assert_eq!(lines.len(), 7);
     assert!(lines[1].contains(",failed,") && lines[1].contains("must be greater than zero"));
     assert!(lines[2].contains(",failed,") && lines[2].contains("piston.mass"));
-    assert!(lines[3].contains(",failed,") && lines[3].contains("maximum number of timesteps"));
+    assert!(
+        lines[3].contains(",failed,") && lines[3].contains("raise simulation.max_steps (now 10)"),
+        "{}",
+        lines[3]
+    );
     assert!(lines[4].contains(",ok,"), "{}", lines[4]);
     assert!(lines[5].contains(",failed,"), "{}", lines[5]);
     assert!(lines[6].contains(",ok,"), "{}", lines[6]);

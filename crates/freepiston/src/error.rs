@@ -129,6 +129,19 @@ pub enum SimError {
         /// The solver's message.
         message: String,
     },
+    /// The integration used up its step limit before the run ended.
+    #[error(
+        "ODE solver stopped at t = {time:.6e} s: it reached its limit of {max_steps} integration steps{}",
+        setting.as_ref().map(|s| format!("; raise {s} (now {max_steps}) to let the run go on")).unwrap_or_default()
+    )]
+    StepLimit {
+        /// Simulated time [s].
+        time: f64,
+        /// The limit [steps].
+        max_steps: usize,
+        /// The scenario field that sets it, if the user can.
+        setting: Option<String>,
+    },
     /// A gas-model error outside the running simulation (set-up, analysis).
     #[error("gas model: {0}")]
     GasSetup(String),

@@ -7,15 +7,20 @@
 //!   `E(p₂,V) − E(p₁,V)`, or on the delivered mass at the held pressure (`V_f = m R T_amb/P_s`);
 //! - `eta_pe = energy_stored / W_e` (Eq. 7), `eta_total = energy_stored/(m_fuel LHV)` (Eq. 24);
 //! - `eta_invest = (m_c − k m_e0)/m_c` (Eq. 8/25) with `m_c` the air delivered and `k m_e0` the
-//!   air of the charge; `eta_sys = eta_total · eta_invest`.
+//!   air of the charge; `eta_sys = eta_total · eta_invest`, so it is undefined (NaN, `null` in
+//!   the summary) wherever `eta_invest` is.
+//!
+//! A value the shot could not measure is NaN or `None` (`null` in the summary): the
+//! full-expansion time and kinetic energy of a shot that never reached full expansion, every
+//! efficiency of a shot the solver failed in (they would be of a partial shot).
 
 use std::sync::Arc;
 
 use freepiston_analysis::riofrio_barth as rb;
 use freepiston_gas::{
-    adiabatic_flame_temperature, complete_combustion, dry_air_mole_fractions, lower_heating_value,
-    parse_composition, reaction_mass_coefficients, stoichiometric_air_fuel_ratio, Constraint,
-    IdealGasMixture, Medium, PerfectGas, SpeciesSet,
+    adiabatic_flame_temperature, complete_combustion, lower_heating_value,
+    reaction_mass_coefficients, stoichiometric_air_fuel_ratio, Constraint, IdealGasMixture, Medium,
+    PerfectGas, SpeciesSet,
 };
 use serde::Serialize;
 
@@ -87,18 +92,24 @@ pub struct ShotMetrics {
     pub peak_combustion_pressure: f64,
     /// Peak combustion temperature [K].
     pub peak_combustion_temperature: f64,
-    /// Time of full expansion (`p_e = p_atm`), or of the end of the shot if never reached [s].
-    pub full_expansion_time: f64,
+    /// Time of full expansion (`p_e = p_atm`) [s]; `None` (`null` in the JSON) if the shot
+    /// never reached it.
+    pub full_expansion_time: Option<f64>,
     /// Whether full expansion was reached.
     pub full_expansion_reached: bool,
     /// Expansion work `W_e = ∫ (p_e − p_atm) dV_e` to full expansion [J].
     pub expansion_work: f64,
-    /// Piston kinetic energy at full expansion [J].
-    pub kinetic_energy_at_full_expansion: f64,
+    /// Piston kinetic energy at full expansion [J]; `None` (`null` in the JSON) if the shot
+    /// never reached it.
+    pub kinetic_energy_at_full_expansion: Option<f64>,
     /// `V_ef / V_e0` at full expansion [-].
     pub expansion_ratio: f64,
     /// Peak piston speed [m/s].
     pub peak_piston_speed: f64,
+    /// Largest net force of the gases on the piston towards the compressor head,
+    /// `(p_e − p_atm) A_e − (p_c − p_atm) A_c` (Eq. 17 without magnets and friction), over the
+    /// recorded states [N]. A magnet hold force above it keeps the piston at its start.
+    pub peak_gas_force: f64,
     /// Piston speed when the shot ended [m/s].
     pub end_speed: f64,
     /// Speed with which the piston reached the compressor end [m/s]; `None` (`null` in the
@@ -118,16 +129,17 @@ pub struct ShotMetrics {
     pub energy_stored: f64,
     /// Stored energy by Tian's definition, `(p − p_a)/p · m R T_a` [J].
     pub energy_stored_tian: f64,
-    /// Eq. 2 [-].
+    /// Eq. 2 [-]; NaN (`null` in JSON) for a shot the solver failed in (as every efficiency).
     pub eta_ke: f64,
-    /// Eq. 7 [-].
+    /// Eq. 7 [-]; NaN (`null` in JSON) without expansion work (a piston that never moved).
     pub eta_pe: f64,
     /// Eq. 24 [-].
     pub eta_total: f64,
     /// Eq. 8 / 25 [-]; NaN (`null` in JSON) for a shot that delivered no air, where it is
     /// undefined.
     pub eta_invest: f64,
-    /// `eta_total · eta_invest` [-].
+    /// `eta_total · eta_invest` (Eq. 8's product, not stored energy over fuel energy) [-];
+    /// NaN (`null` in JSON) wherever `eta_invest` is undefined.
     pub eta_sys: f64,
     /// Reservoir pressure at the start [Pa].
     pub reservoir_pressure_start: f64,
@@ -329,12 +341,7 @@ impl FpcModel {
         let fuel = species
             .require(&fuel_canon)
             .map_err(|e| ScenarioError::invalid("combustion.fuel", &c.fuel, e.to_string()))?;
-        let air_moles = if s.ambient.air.trim() == "dry-air" {
-            dry_air_mole_fractions()
-        } else {
-            parse_composition(&s.ambient.air)
-                .map_err(|e| ScenarioError::invalid("ambient.air", &s.ambient.air, e.to_string()))?
-        };
+        let air_moles = crate::scenario::air_mole_fractions(&s.ambient.air)?;
         let air = species
             .mass_fractions_from_moles(&air_moles)
             .map_err(|e| ScenarioError::invalid("ambient.air", &s.ambient.air, e.to_string()))?;
@@ -664,6 +671,7 @@ impl FpcModel {
             rtol: s.rtol,
             h0: 1e-9,
             max_steps: s.max_steps,
+            max_steps_setting: Some("simulation.max_steps".into()),
             stop_rules,
             ..Default::default()
         }
@@ -672,7 +680,13 @@ impl FpcModel {
 
 /// Run every shot of a scenario.
 pub fn simulate(s: &FpcScenario) -> Result<FpcRun, ScenarioError> {
-    let model = FpcModel::new(s)?;
+    Ok(simulate_model(&FpcModel::new(s)?))
+}
+
+/// Run every shot of a model already derived from its scenario ([`FpcModel::new`], which
+/// checks every input, so a caller can refuse bad input before it prepares anything else).
+pub fn simulate_model(model: &FpcModel) -> FpcRun {
+    let s = &model.scenario;
     let t_amb = s.ambient.temperature.si;
     let mut reservoir = (
         s.reservoir.pressure.si,
@@ -697,7 +711,7 @@ pub fn simulate(s: &FpcScenario) -> Result<FpcRun, ScenarioError> {
                 break;
             }
         };
-        let metrics = shot_metrics(&model, &net, &output, shot);
+        let metrics = shot_metrics(model, &net, &output, shot);
         let columns = timeseries::columns(&net, &output);
         let failed = output.failure.clone();
         // Carry the reservoir state over to the next shot.
@@ -729,7 +743,7 @@ pub fn simulate(s: &FpcScenario) -> Result<FpcRun, ScenarioError> {
             break;
         }
     }
-    Ok(out)
+    out
 }
 
 /// Energy and mass balance at one state: the energy residual [J], the energy scale it is
@@ -817,6 +831,17 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
         mt.peak_piston_speed = mt.peak_piston_speed.max(y[ob + 1].abs());
         if net.eval(out.times[i], y, &out.modes[i], None).is_ok() {
             let e = net.last_eval();
+            let p_c = net
+                .chambers
+                .iter()
+                .position(|c| c.name == "compressor")
+                .map_or(p_atm, |k| e.chambers[k].pressure);
+            let gas_force = (e.chambers[0].pressure - p_atm) * m.a_e - (p_c - p_atm) * m.a_c;
+            mt.peak_gas_force = if i == 0 {
+                gas_force
+            } else {
+                mt.peak_gas_force.max(gas_force)
+            };
             mt.peak_combustion_pressure = mt.peak_combustion_pressure.max(e.chambers[0].pressure);
             mt.peak_combustion_temperature = mt
                 .peak_combustion_temperature
@@ -845,9 +870,14 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
             let x = y[ob];
             let ve = m.dead_e + m.a_e * x;
             mt.full_expansion_reached = fe.is_some();
-            mt.full_expansion_time = out.times[i];
+            // (not reached: no time or kinetic energy of full expansion, rather than the
+            // cut-off's)
+            if fe.is_some() {
+                mt.full_expansion_time = Some(out.times[i]);
+                mt.kinetic_energy_at_full_expansion =
+                    Some(0.5 * s.piston.mass.si * y[ob + 1].powi(2));
+            }
             mt.expansion_work = y[l.chamber_work[0]] - p_atm * (ve - ve0);
-            mt.kinetic_energy_at_full_expansion = 0.5 * s.piston.mass.si * y[ob + 1].powi(2);
             mt.expansion_ratio = ve / ve0;
         }
     }
@@ -925,18 +955,32 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
         mt.eta_ke = mt.expansion_work / fuel_energy;
         mt.eta_total = mt.energy_stored / fuel_energy;
     }
-    if mt.expansion_work > 0.0 {
-        mt.eta_pe = mt.energy_stored / mt.expansion_work;
-    }
+    // Eq. 7 needs expansion work: a piston that never left its start did none
+    mt.eta_pe = if mt.expansion_work > 0.0 {
+        mt.energy_stored / mt.expansion_work
+    } else {
+        f64::NAN
+    };
     if mt.delivered_mass > 0.0 {
         let k_air = 1.0 - m.fuel_fraction();
         mt.eta_invest = (mt.delivered_mass - k_air * charge_mass) / mt.delivered_mass;
-        mt.eta_sys = mt.eta_total * mt.eta_invest;
     } else {
         // Eq. 8 is undefined without delivered air (it tends to −∞): unmeasured, `null` in
-        // the summary; nothing was stored, so the system efficiency is 0
+        // the summary, and so is its product eta_sys
         mt.eta_invest = f64::NAN;
-        mt.eta_sys = 0.0;
+    }
+    mt.eta_sys = mt.eta_total * mt.eta_invest;
+    if matches!(out.stop_reason, StopReason::Failed) {
+        // the solver stopped part-way: efficiencies of a partial shot are no measurement
+        for eta in [
+            &mut mt.eta_ke,
+            &mut mt.eta_pe,
+            &mut mt.eta_total,
+            &mut mt.eta_invest,
+            &mut mt.eta_sys,
+        ] {
+            *eta = f64::NAN;
+        }
     }
     mt
 }

@@ -13,8 +13,8 @@ use std::time::Instant;
 
 use freepiston_analysis::riofrio_barth as rb;
 use freepiston_gas::{
-    dry_air_mole_fractions, lower_heating_value, parse_composition, reaction_mass_coefficients,
-    stoichiometric_air_fuel_ratio, IdealGasMixture, Medium, SpeciesSet,
+    lower_heating_value, reaction_mass_coefficients, stoichiometric_air_fuel_ratio,
+    IdealGasMixture, Medium, SpeciesSet,
 };
 use serde::Serialize;
 
@@ -160,12 +160,7 @@ impl HcciModel {
         };
         let species = builtin.subset(&names).map_err(err)?;
         let fuel = species.require(&fuel_name).map_err(err)?;
-        let air_moles = if s.ambient.air.trim() == "dry-air" {
-            dry_air_mole_fractions()
-        } else {
-            parse_composition(&s.ambient.air)
-                .map_err(|e| ScenarioError::invalid("ambient.air", &s.ambient.air, e.to_string()))?
-        };
+        let air_moles = crate::scenario::air_mole_fractions(&s.ambient.air)?;
         let air = species
             .mass_fractions_from_moles(&air_moles)
             .map_err(|e| ScenarioError::invalid("ambient.air", &s.ambient.air, e.to_string()))?;

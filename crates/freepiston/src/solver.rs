@@ -75,6 +75,9 @@ pub struct SolverOptions {
     pub h0: f64,
     /// Largest number of steps.
     pub max_steps: usize,
+    /// The scenario field that sets `max_steps` (`simulation.max_steps`), named in the
+    /// step-limit error so the user knows what to raise; `None` for a built-in limit.
+    pub max_steps_setting: Option<String>,
     /// Record every `record_every`-th accepted step (events and the end are always recorded).
     pub record_every: usize,
     /// Rules that end the run early.
@@ -92,6 +95,7 @@ impl Default for SolverOptions {
             atol: None,
             h0: 1e-8,
             max_steps: 2_000_000,
+            max_steps_setting: None,
             record_every: 1,
             stop_rules: Vec::new(),
             step_control: StepControl::Integral,
@@ -336,9 +340,23 @@ pub fn run_from(
         match step {
             Err(e) => {
                 let detail = rhs_error.borrow_mut().take();
-                out.failure = Some(detail.unwrap_or(SimError::Solver {
-                    time: t_now,
-                    message: e.to_string(),
+                let limit = matches!(
+                    e,
+                    diffsol::error::DiffsolError::OdeSolverError(
+                        diffsol::error::OdeSolverError::TooManyTimesteps { .. }
+                    )
+                );
+                out.failure = Some(detail.unwrap_or(if limit {
+                    SimError::StepLimit {
+                        time: t_now,
+                        max_steps: opts.max_steps,
+                        setting: opts.max_steps_setting.clone(),
+                    }
+                } else {
+                    SimError::Solver {
+                        time: t_now,
+                        message: e.to_string(),
+                    }
                 }));
                 out.stop_reason = StopReason::Failed;
                 break;

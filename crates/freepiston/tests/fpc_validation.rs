@@ -267,3 +267,76 @@ fn an_initial_temperature_on_a_spark_start_is_refused() {
         "{e}"
     );
 }
+
+/// The model of a preset with one field set (the scenario reads, the model may refuse it).
+fn model_with(preset: &str, path: &str, value: &str) -> Result<(), ScenarioError> {
+    match preset_with(preset, path, value)? {
+        Scenario::Fpc(f) => freepiston::fpc::FpcModel::new(&f).map(|_| ()),
+        Scenario::Hcci(h) => freepiston::hcci::HcciModel::new(&h).map(|_| ()),
+    }
+}
+
+/// A pressure unit typo (`"3548 MPa"`) ran silently; chamber, charge and reservoir pressures
+/// above 100 MPa (the limit of `analyze fpc`, where the ideal gas fails) are refused by name.
+#[test]
+fn pressures_above_100_mpa_are_refused() {
+    for (preset, path) in [
+        ("riofrio-barth", "combustion.initial_pressure"),
+        ("riofrio-barth-experiment", "combustion.target_pressure"),
+        ("riofrio-barth", "reservoir.pressure"),
+    ] {
+        let e = preset_with(preset, path, "3548 MPa")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(path) && e.contains("3.548 GPa") && e.contains("at most 100 MPa"),
+            "{e}"
+        );
+    }
+    // 100 MPa itself is allowed
+    assert!(riofrio_barth_with("combustion.initial_pressure", "100 MPa").is_ok());
+}
+
+/// `ambient.air` takes mole fractions: parts that do not sum to 1 (within 1e-3) are refused
+/// with their sum, for both kinds of scenario; a sum within rounding is accepted.
+#[test]
+fn air_fractions_that_do_not_sum_to_one_are_refused() {
+    for preset in ["riofrio-barth", "tian2009"] {
+        let e = model_with(preset, "ambient.air", "N2:0.79, O2:0.20")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("ambient.air") && e.contains("sum to 0.990000") && e.contains("mole"),
+            "{preset}: {e}"
+        );
+    }
+    assert!(model_with("riofrio-barth", "ambient.air", "N2:0.7905, O2:0.2100").is_ok());
+    // relative amounts, Cantera's convention, are normalised
+    assert!(model_with("riofrio-barth", "ambient.air", "O2:1, N2:3.76").is_ok());
+    assert!(model_with("riofrio-barth", "ambient.air", "dry-air").is_ok());
+}
+
+/// Messages give lengths to 4 significant digits (`19.05 mm`, not `19.049999999999997 mm`),
+/// and a viscous friction of the wrong kind names its own unit (N·s/m), not the mass flow
+/// rate that shares its dimension.
+#[test]
+fn messages_name_lengths_and_the_damping_unit_readably() {
+    let base = find("riofrio-barth").expect("preset").toml;
+    let text = base.replace(
+        "area = \"2.85 cm^2\"",
+        "bore = \"0.75 in\"\nrod_diameter = \"0.75 in\"",
+    );
+    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("= 19.05 mm") && e.contains("smaller than the bore (19.05 mm)"),
+        "{e}"
+    );
+    let e = riofrio_barth_with("piston.viscous_friction", "5 N")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("\"5 N\" is a force, expected a damping coefficient in N·s/m"),
+        "{e}"
+    );
+    assert!(!e.contains("mass flow"), "{e}");
+}

@@ -81,7 +81,9 @@ fn inertial_load_kinetic_energy_equals_eq1_and_eta_ke_equals_eq2() {
     let pe0 = 3548e3;
     let patm = 101_325.0;
     let w1 = rb::expansion_work_full(pe0, ve0, 1.249, patm);
-    let ke = m.kinetic_energy_at_full_expansion;
+    let ke = m
+        .kinetic_energy_at_full_expansion
+        .expect("full expansion was reached");
     assert!((ke / w1 - 1.0).abs() < 1e-3, "KE {ke} J vs Eq. 1 {w1} J");
     assert!(
         (ke / w1 - 1.0).abs() < 1e-6,
@@ -126,7 +128,10 @@ fn inertial_load_with_nasa7_products_moves_eta_ke_by_about_a_tenth_of_a_percent(
         shift * 100.0
     );
     assert!(shift.abs() < 0.02, "{shift}");
-    assert!((m.kinetic_energy_at_full_expansion / m.expansion_work - 1.0).abs() < 1e-6);
+    let ke = m
+        .kinetic_energy_at_full_expansion
+        .expect("full expansion was reached");
+    assert!((ke / m.expansion_work - 1.0).abs() < 1e-6);
     assert!(m.energy_balance_residual < 1e-6);
 }
 

@@ -773,26 +773,34 @@ fn rb_fig4(cx: &Context<'_>) -> Result<Made, Failure> {
         .cracking_pressure
         .map_or(0.0, |q| q.si)
         * 1e-3;
-    let tfe = sh.full_expansion_time * 1e3;
+    // full expansion is marked where it was reached (a shot that never reaches it has no time)
+    let tfe = sh.full_expansion_time.map(|t| t * 1e3);
     let mark = || {
-        Series::points(
-            format!(
-                "full expansion, V/V0 = {:.2} at {:.2} ms",
-                sh.expansion_ratio, tfe
-            ),
-            vec![tfe],
-            vec![patm],
-        )
+        tfe.map(|tfe| {
+            Series::points(
+                format!(
+                    "full expansion, V/V0 = {:.2} at {:.2} ms",
+                    sh.expansion_ratio, tfe
+                ),
+                vec![tfe],
+                vec![patm],
+            )
+        })
     };
-    let lin = Panel::new("", "time [ms]", "combustion pressure [kPa]")
-        .with_series(Series::new("simulated", t.clone(), p.clone()))
-        .with_series(mark())
+    let mut lin = Panel::new("", "time [ms]", "combustion pressure [kPa]")
+        .with_series(Series::new("simulated", t.clone(), p.clone()));
+    let mut log = Panel::new("", "time [ms]", "combustion pressure [kPa] (log)")
+        .with_series(Series::new("simulated", t.clone(), p.clone()));
+    if let Some(m) = mark() {
+        lin = lin.with_series(m);
+    }
+    if let Some(m) = mark() {
+        log = log.with_series(m);
+    }
+    let lin = lin
         .with_hline(patm, "atmosphere")
         .with_hline(patm - crack, "intake valve cracks (P_atm - P_cvd)");
-    let mut log = Panel::new("", "time [ms]", "combustion pressure [kPa] (log)")
-        .with_series(Series::new("simulated", t.clone(), p.clone()))
-        .with_series(mark())
-        .with_hline(patm, "atmosphere");
+    let mut log = log.with_hline(patm, "atmosphere");
     log.log_y = true;
     let fig = Figure::new(
         "Riofrio & Barth Fig. 4: pressure drop in the combustion chamber after combustion",
@@ -814,23 +822,24 @@ fn rb_fig4(cx: &Context<'_>) -> Result<Made, Failure> {
     .map_err(run_err)?;
     files.push(csv);
     let pmin = p.iter().copied().fold(f64::INFINITY, f64::min);
+    let tfe_text = tfe.map_or_else(|| "– (not reached)".to_string(), |t| format!("{t:.2}"));
     let md = format!(
         "The combustion-side pressure of the `riofrio-barth` preset (P_e0 = 3548 kPa burned \
          charge, M = 250 g, P_cvd = 2.3 kPa, P_s = 653 kPa).\n\n\
          | quantity | paper / models.md §10 | freepiston |\n|---|---|---|\n\
          | initial pressure | 3548 kPa | {:.0} kPa |\n\
-         | expansion | \"all the way down to atmospheric pressure, whereupon the intake check valve opens\" | reaches {:.1} kPa at {:.2} ms, lowest {:.1} kPa (P_atm − P_cvd = {:.1} kPa), then breathes in |\n\
+         | expansion | \"all the way down to atmospheric pressure, whereupon the intake check valve opens\" | reaches {:.1} kPa at {} ms, lowest {:.1} kPa (P_atm − P_cvd = {:.1} kPa), then breathes in |\n\
          | full-expansion volume ratio V_ef/V_e0 | 17.24 (closed form, γ_e = 1.249) | {:.2} (NASA-7 products) |\n\
          | expansion work W_e | Eq. 1 | {:.3} J |\n\
-         | duration | \"a very short duration of time\" | {:.2} ms to full expansion; stroke ends at {:.2} ms |\n",
+         | duration | \"a very short duration of time\" | {} ms to full expansion; stroke ends at {:.2} ms |\n",
         p.first().copied().unwrap_or(f64::NAN),
         patm,
-        tfe,
+        tfe_text,
         pmin,
         patm - crack,
         sh.expansion_ratio,
         sh.expansion_work,
-        tfe,
+        tfe_text,
         sh.simulated_time * 1e3,
     );
     Ok(Made { files, section: md })

@@ -400,12 +400,37 @@ fn pos_q<D: super::quantity::Dim>(path: &str, q: Q<D>) -> Result<f64, ScenarioEr
     }
 }
 
+/// Highest combustion, charge and reservoir pressure a scenario accepts [Pa]: 100 MPa, the
+/// limit of `analyze fpc` too. Every gas here is ideal, and at 100 MPa and 3000 K the covolume
+/// of nitrogen (b ≈ 39 cm³/mol) already puts the compressibility at Z ≈ 1 + bp/(RT) ≈ 1.16;
+/// combustion pressures of engines stay below ~30 MPa, so a value above it is most likely a
+/// unit typo (`"3548 MPa"` for `"3548 kPa"`).
+pub const MAX_PRESSURE: f64 = 100e6;
+
+/// `pos_q` for a pressure that must also be at most [`MAX_PRESSURE`].
+fn pressure_q(path: &str, q: Q<Pressure>) -> Result<f64, ScenarioError> {
+    let v = pos_q(path, q)?;
+    if v > MAX_PRESSURE {
+        let p = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::PRESSURE);
+        return Err(ScenarioError::invalid(
+            path,
+            p(v),
+            format!(
+                "must be at most {} (the gas models are ideal, which fails at such \
+                 pressures; a unit typo? e.g. \"3548 kPa\")",
+                p(MAX_PRESSURE)
+            ),
+        ));
+    }
+    Ok(v)
+}
+
 /// A burned start's `combustion.initial_pressure` (`P_e0`): it must exceed the ambient
 /// pressure, as the closed forms of `analyze fpc` require, since products at or below
 /// atmospheric cannot push the piston (they only start breathing in).
 fn burned_start_pressure(pe0: Q<Pressure>, ambient: Q<Pressure>) -> Result<f64, ScenarioError> {
     let path = "combustion.initial_pressure";
-    let pe0 = pos_q(path, pe0)?;
+    let pe0 = pressure_q(path, pe0)?;
     if pe0 > ambient.si {
         Ok(pe0)
     } else {
@@ -447,6 +472,11 @@ fn nonneg(path: &str, v: f64) -> Result<f64, ScenarioError> {
     }
 }
 
+/// A length for a message, to 4 significant digits with its unit (`19.05 mm`).
+fn length(v: f64) -> String {
+    freepiston_units::format_si(v, freepiston_units::Dimension::LENGTH)
+}
+
 fn area_of(
     path: &str,
     area: Option<Q<Area>>,
@@ -478,8 +508,8 @@ fn area_of(
             if d >= b {
                 return Err(ScenarioError::invalid(
                     format!("{path}.rod_diameter"),
-                    format!("{} mm", d * 1e3),
-                    format!("must be smaller than the bore ({} mm)", b * 1e3),
+                    length(d),
+                    format!("must be smaller than the bore ({})", length(b)),
                 ));
             }
             Ok(std::f64::consts::FRAC_PI_4 * (b * b - d * d))
@@ -555,8 +585,8 @@ impl FpcScenario {
             if !(x0.si >= 0.0 && x0.si < stroke) {
                 return Err(ScenarioError::invalid(
                     "piston.initial_position",
-                    format!("{} mm", x0.si * 1e3),
-                    format!("must lie in [0, stroke) = [0, {} mm)", stroke * 1e3),
+                    length(x0.si),
+                    format!("must lie in [0, stroke) = [0, {})", length(stroke)),
                 ));
             }
         }
@@ -612,7 +642,7 @@ impl FpcScenario {
                 burned_start_pressure(q, a.pressure)?;
             }
             (Start::Spark, Auto::Given(q)) => {
-                pos_q("combustion.initial_pressure", q)?;
+                pressure_q("combustion.initial_pressure", q)?;
             }
             (Start::Burned, Auto::Auto) => {
                 return Err(ScenarioError::invalid(
@@ -625,7 +655,7 @@ impl FpcScenario {
                 let t = c.target_pressure.ok_or(ScenarioError::Missing {
                     path: "combustion.target_pressure".into(),
                 })?;
-                pos_q("combustion.target_pressure", t)?;
+                pressure_q("combustion.target_pressure", t)?;
             }
         }
         if c.start == Start::Spark && c.initial_temperature.is_some() {
@@ -665,7 +695,7 @@ impl FpcScenario {
         k.inlet_valve.validate("compressor.inlet_valve")?;
         k.delivery_valve.validate("compressor.delivery_valve")?;
         let r = &self.reservoir;
-        pos_q("reservoir.pressure", r.pressure)?;
+        pressure_q("reservoir.pressure", r.pressure)?;
         // the compressor delivers into the reservoir (Eq. 5's stored energy is then positive);
         // below the ambient pressure it would store negative energy, as `analyze fpc` refuses
         if r.pressure.si < self.ambient.pressure.si {

@@ -91,6 +91,42 @@ impl ScenarioError {
     }
 }
 
+/// How far the mole fractions of `ambient.air` may sum from 1 [-]: 1e-3, above the rounding
+/// of fractions written to three or four digits (dry air's sum to 1.00000).
+pub const AIR_SUM_TOLERANCE: f64 = 1e-3;
+
+/// Sums of the parts of `ambient.air` taken for mole fractions that do not add up (a typo or a
+/// forgotten species), and refused: within 10 % of 1 but not within [`AIR_SUM_TOLERANCE`].
+pub const AIR_NEAR_ONE: f64 = 0.1;
+
+/// The mole fractions of `ambient.air` (both kinds of scenario): `"dry-air"`, or a composition
+/// of relative amounts in moles, normalised as Cantera does (`"N2:0.79, O2:0.21"`, or
+/// `"O2:1, N2:3.76"`). A set of parts that sums to nearly but not quite 1 (`"N2:0.79, O2:0.20"`,
+/// within [`AIR_NEAR_ONE`] of 1 and more than [`AIR_SUM_TOLERANCE`] from it) is refused with its
+/// sum: it reads as mole fractions with a typo or a forgotten species, which normalising would
+/// hide.
+pub fn air_mole_fractions(air: &str) -> Result<Vec<(String, f64)>, ScenarioError> {
+    if air.trim() == "dry-air" {
+        return Ok(freepiston_gas::dry_air_mole_fractions());
+    }
+    let moles = freepiston_gas::parse_composition(air)
+        .map_err(|e| ScenarioError::invalid("ambient.air", air, e.to_string()))?;
+    let sum: f64 = moles.iter().map(|(_, x)| x).sum();
+    let off = (sum - 1.0).abs();
+    if off > AIR_SUM_TOLERANCE && off <= AIR_NEAR_ONE {
+        return Err(ScenarioError::invalid(
+            "ambient.air",
+            format!("\"{air}\""),
+            format!(
+                "the parts sum to {sum:.6}: as mole fractions they must sum to 1 (within \
+                 {AIR_SUM_TOLERANCE}), e.g. \"N2:0.79, O2:0.21\"; relative amounts such as \
+                 \"O2:1, N2:3.76\" are normalised, or write \"dry-air\""
+            ),
+        ));
+    }
+    Ok(moles)
+}
+
 /// The nearest candidate to `word` by Levenshtein distance, if it is reasonably close.
 pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
     let mut best: Option<(usize, &str)> = None;

@@ -11,6 +11,10 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 pub trait Dim {
     /// The dimension.
     const DIM: Dimension;
+    /// What a field of this kind expects, for a value of the wrong dimension, when the
+    /// dimension alone would name the wrong quantity (a damping coefficient has the
+    /// dimension of a mass flow rate): `None` leaves the message to the units parser.
+    const EXPECTED: Option<&'static str> = None;
 }
 
 macro_rules! dims {
@@ -24,9 +28,18 @@ macro_rules! dims {
 dims!(
     Length => LENGTH, Area => AREA, Volume => VOLUME, Mass => MASS, Time => TIME,
     Pressure => PRESSURE, Temperature => TEMPERATURE, Force => FORCE,
-    Damping => DAMPING, SpecificHeat => SPECIFIC_HEAT, SpecificEnergy => SPECIFIC_ENERGY,
+    SpecificHeat => SPECIFIC_HEAT, SpecificEnergy => SPECIFIC_ENERGY,
     Stiffness => STIFFNESS, Velocity => VELOCITY, Frequency => FREQUENCY,
 );
+
+/// Marker for DAMPING (a viscous friction coefficient, N·s/m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Damping;
+impl Dim for Damping {
+    const DIM: Dimension = Dimension::DAMPING;
+    const EXPECTED: Option<&'static str> =
+        Some("a damping coefficient in N·s/m (e.g. \"1.5 N s/m\")");
+}
 
 /// A value in SI units with the dimension `D`, read from `"3.5 MPa"` or `3.5e6`.
 #[derive(Clone, Copy, PartialEq)]
@@ -65,8 +78,21 @@ impl<D: Dim> Serialize for Q<D> {
 /// A quoted value of a field of dimension `dim` [SI]. A quoted number without a unit is
 /// refused for a dimensional field: `mass = "250"` would otherwise be 250 kg where the writer
 /// likely meant grams; a bare (unquoted) number is the way to give SI.
-fn quoted(text: &str, dim: Dimension) -> Result<f64, String> {
-    let v = parse_as(text, dim).map_err(|e| e.to_string())?;
+fn quoted<D: Dim>(text: &str) -> Result<f64, String> {
+    let dim = D::DIM;
+    let v = parse_as(text, dim).map_err(|e| match (e, D::EXPECTED) {
+        (freepiston_units::UnitError::WrongDimension { text, found, .. }, Some(expected)) => {
+            let found = found.name().map_or_else(
+                || format!("has unit {}", found.si_unit()),
+                |n| {
+                    let an = n.starts_with(['a', 'e', 'i', 'o', 'u']);
+                    format!("is {} {n}", if an { "an" } else { "a" })
+                },
+            );
+            format!("{text:?} {found}, expected {expected}")
+        }
+        (e, _) => e.to_string(),
+    })?;
     let unitless = freepiston_units::parse_quantity(text)
         .is_ok_and(|q| q.dimension == Dimension::DIMENSIONLESS);
     if unitless && dim != Dimension::DIMENSIONLESS {
@@ -92,7 +118,7 @@ impl<'de, D: Dim> Deserialize<'de> for Q<D> {
         let si = match raw {
             NumOrText::Num(v) => v,
             NumOrText::Int(v) => v as f64,
-            NumOrText::Text(t) => quoted(&t, D::DIM).map_err(serde::de::Error::custom)?,
+            NumOrText::Text(t) => quoted::<D>(&t).map_err(serde::de::Error::custom)?,
         };
         if !si.is_finite() {
             return Err(serde::de::Error::custom("the value must be finite"));
@@ -166,7 +192,7 @@ impl<'de, D: Dim, const K: usize> Deserialize<'de> for Auto<D, K> {
                     takes()
                 )))
             }
-            NumOrText::Text(t) => quoted(&t, D::DIM)
+            NumOrText::Text(t) => quoted::<D>(&t)
                 .map(|v| Auto::Given(Q::new(v)))
                 .map_err(|e| {
                     serde::de::Error::custom(format!("{e}; this field takes {}", takes()))
