@@ -1056,6 +1056,11 @@ where
         stroke_width: px(2.0) as u32,
     };
     for &(y, label) in &p.hlines {
+        // a reference line is data the legend must not hide either
+        mark(
+            chart.backend_coord(&(p.x.lo, y)),
+            chart.backend_coord(&(p.x.hi, y)),
+        );
         let anno = chart.draw_series(DashedLineSeries::new(
             [(p.x.lo, y), (p.x.hi, y)],
             dash,

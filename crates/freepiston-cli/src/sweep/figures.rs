@@ -17,7 +17,7 @@ use freepiston::scenario::presets;
 use freepiston::scenario::FpcScenario;
 use freepiston::Scenario;
 use freepiston_analysis::riofrio_barth::FpcDesign;
-use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series};
+use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, SeriesStyle};
 use freepiston_sweep::results::write_csv;
 use freepiston_sweep::toml;
 use freepiston_sweep::{parse_vary, run_cases, Base, Case, CaseResult, Status, Variable};
@@ -797,16 +797,48 @@ fn rb_fig4(cx: &Context<'_>) -> Result<Made, Failure> {
     if let Some(m) = mark() {
         log = log.with_series(m);
     }
-    let lin = lin
-        .with_hline(patm, "atmosphere")
-        .with_hline(patm - crack, "intake valve cracks (P_atm - P_cvd)");
+    let lin = lin.with_hline(patm, "atmosphere");
     let mut log = log.with_hline(patm, "atmosphere");
     log.log_y = true;
-    let fig = Figure::new(
+    // The breathe-in, which the figure is about, is a few kPa below the atmosphere: on the
+    // scales above it cannot be seen. A third panel shows the states near the atmosphere
+    // (within 10 kPa above it, from full expansion on, where the intake valve can open), with
+    // the valve's cracking level in its own colour.
+    let t_near = tfe.unwrap_or(f64::INFINITY);
+    let (tz, pz): (Vec<f64>, Vec<f64>) = t
+        .iter()
+        .zip(&p)
+        .filter(|&(&ti, &pi)| ti >= t_near && pi <= patm + 10.0)
+        .map(|(&ti, &pi)| (ti, pi))
+        .unzip();
+    let mut panels = vec![lin, log];
+    if tz.len() >= 2 {
+        let span = (tz[0], tz[tz.len() - 1]);
+        panels.push(
+            Panel::new(
+                "near the atmosphere: the breathe-in",
+                "time [ms]",
+                "combustion pressure [kPa]",
+            )
+            .with_series(Series::new("simulated", tz, pz))
+            .with_series(
+                Series::new(
+                    "intake valve cracks (P_atm − P_cvd)",
+                    vec![span.0, span.1],
+                    vec![patm - crack; 2],
+                )
+                .with_style(SeriesStyle::Dashed)
+                .with_color(2),
+            )
+            .with_hline(patm, "atmosphere"),
+        );
+    }
+    let mut fig = Figure::new(
         "Riofrio & Barth Fig. 4: pressure drop in the combustion chamber after combustion",
-    )
-    .with_panel(lin)
-    .with_panel(log);
+    );
+    for panel in panels {
+        fig = fig.with_panel(panel);
+    }
     let mut files = write_figure(&fig, &cx.out.join(id)).map_err(run_err)?;
     let rows: Vec<Vec<String>> = t
         .iter()
