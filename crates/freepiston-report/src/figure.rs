@@ -1254,6 +1254,46 @@ mod tests {
         assert_eq!(headroom(&p, legend, plot, 1.0), p.y);
     }
 
+    /// A reference line counts as data for the legend's place: with points along the bottom
+    /// and a reference line along the top, the legend goes between them, not over the line
+    /// (before, the top-right corner looked clear and the box hid the line).
+    #[test]
+    fn a_legend_is_not_placed_over_a_reference_line() {
+        let x: Vec<f64> = (0..=20).map(f64::from).collect();
+        let panel = Panel::new("", "x", "y")
+            .with_series(Series::points("data", x.clone(), vec![0.0; x.len()]))
+            .with_hline(10.0, "limit");
+        let dir = std::env::temp_dir().join(format!("fp-legend-hline-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let stem = dir.join("f");
+        write_figure(&Figure::new("t").with_panel(panel), &stem).unwrap();
+        let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        // the frame (no fill) and the legend's box (a white rect smaller than the page)
+        let num = |r: &str, k: &str| -> f64 {
+            let i = r.find(&format!(" {k}=\"")).unwrap() + k.len() + 3;
+            r[i..].split('"').next().unwrap().parse().unwrap()
+        };
+        let rects: Vec<&str> = svg.split("<rect").skip(1).collect();
+        let frame = rects
+            .iter()
+            .find(|r| r.contains("fill=\"none\" stroke=\"#000000\""))
+            .unwrap();
+        let legend = rects
+            .iter()
+            .find(|r| r.contains("fill=\"#FFFFFF\"") && num(r, "width") < 1000.0)
+            .unwrap();
+        let (top, bottom) = (num(frame, "y"), num(frame, "y") + num(frame, "height"));
+        let (l_top, l_bottom) = (num(legend, "y"), num(legend, "y") + num(legend, "height"));
+        // the line lies at the top of the data range, the points at its bottom: the legend
+        // must sit strictly between them, clear of both
+        let span = bottom - top;
+        assert!(
+            l_top > top + 0.1 * span && l_bottom < bottom - 0.1 * span,
+            "legend {l_top}..{l_bottom} in a frame {top}..{bottom}"
+        );
+    }
+
     /// Panels over one abscissa with data over different ranges (the last cycle without a
     /// frequency) get the same x axis from a shared span.
     #[test]
