@@ -536,18 +536,19 @@ fn efficiency_warnings(shots: &[ShotMetrics]) -> Vec<String> {
         .filter_map(|(name, get, odd, why)| {
             let hits: Vec<&ShotMetrics> = shots.iter().filter(|s| odd(get(s))).collect();
             let first = hits.first()?;
-            let which = if shots.len() == 1 {
-                String::new()
+            if shots.len() == 1 {
+                return Some(format!("{name} = {:.2} %: {why}", get(first) * 100.0));
+            }
+            let bound = if odd(-1.0) {
+                "below 0 %"
             } else {
-                format!(
-                    " in shot {} ({} of {} shots)",
-                    first.shot,
-                    hits.len(),
-                    shots.len()
-                )
+                "above 100 %"
             };
             Some(format!(
-                "{name} = {:.2} %{which}: {why}",
+                "{name} {bound} in {} of {} shots, first in shot {} ({:.2} %): {why}",
+                hits.len(),
+                shots.len(),
+                first.shot,
                 get(first) * 100.0
             ))
         })
@@ -597,8 +598,16 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
     if let Some(line) = impact_line(summary) {
         println!("{line}");
     }
-    for w in summary["warnings"].as_array().into_iter().flatten() {
-        println!("  warning: {}", w.as_str().unwrap_or_default());
+    // a single shot's warnings go with its lines; repeated shots' after the run's totals,
+    // since they are about the shots as a whole
+    let warnings = || {
+        for w in summary["warnings"].as_array().into_iter().flatten() {
+            println!("  warning: {}", w.as_str().unwrap_or_default());
+        }
+    };
+    let repeated = summary["run"]["shots"].as_u64().is_some();
+    if !repeated {
+        warnings();
     }
     println!(
         "  delivered {:.4} mg of air; energy stored (Eq. 5) {:.4} J",
@@ -660,6 +669,9 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
     }
     if let Some(line) = end_reasons_line(&run.shots) {
         println!("{line}");
+    }
+    if repeated {
+        warnings();
     }
     println!("{}", solver_line(summary));
     println!(

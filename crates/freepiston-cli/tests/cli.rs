@@ -1017,11 +1017,20 @@ fn a_change_of_end_reason_over_the_shots_is_explained() {
         "riofrio-barth-experiment-run",
         "end-reasons",
         "shots = 150",
-        "shots = 30",
+        "shots = 60",
     );
     assert_eq!(code, 0, "{out}");
     assert!(
-        out.contains("end reasons: shots 1–27 end (latch), shots 28–30 end (impact) (end (latch): caught and held at the compressor head; end (impact): not held there"),
+        out.contains("end reasons: shots 1–27 end (latch), shots 28–60 end (impact) (end (latch): caught and held at the compressor head; end (impact): not held there"),
+        "{out}"
+    );
+    // a warning about the shots as a whole reads after the run's totals, not among shot 1's
+    // lines, and says how many shots and which first
+    let warning = out
+        .find("warning: eta_invest below 0 % in 9 of 60 shots, first in shot 52 (")
+        .expect(&out);
+    assert!(
+        out.find("60 shots: reservoir").expect(&out) < warning,
         "{out}"
     );
 }
