@@ -116,7 +116,7 @@ impl Progress {
     fn new(quiet: bool, total: usize, what: &str, l: &Loaded) -> Self {
         if !quiet {
             eprintln!(
-                "{what}: {total} point(s) with {} ({} species, {} reactions), each a bisection over the compression ratio; the speeds run in parallel",
+                "{what}: {total} point(s) with {} ({} species, {} reactions), each a bisection over the compression ratio; the points of each intake state run in parallel",
                 l.file,
                 l.mech.n_species(),
                 l.mech.reactions.len()
@@ -135,7 +135,7 @@ impl Progress {
         let k = self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         if !self.quiet {
             eprintln!(
-                "  {:.0} rpm{label} done ({k} of {}, {:.0} s)",
+                "  {:.0} rpm{label} done ({k} of {}, {:.1} s)",
                 f * 60.0,
                 self.total,
                 self.start.elapsed().as_secs_f64()
@@ -480,7 +480,17 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
             .with_series(Series::new(label, px, py)),
     );
     let stem = c.out.join("ignition_curve");
-    write_figure(&fig, &stem).map_err(Failure::run)?;
+    // no speed ignited within the bracket: the table says so per speed; a plot of nothing is
+    // left out, with what to change
+    let plotted = !fig.panels[0].series[0].x.is_empty();
+    if plotted {
+        write_figure(&fig, &stem).map_err(Failure::run)?;
+    } else {
+        eprintln!(
+            "warning: no speed ignites within --r-min {} … --r-max {}: no plot written; widen the range (raise --r-max)",
+            a.cycle.r_min, a.cycle.r_max
+        );
+    }
     if a.cycle.json {
         let points: Vec<serde_json::Value> = curve
             .iter()
@@ -497,7 +507,8 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
         return print_json(&serde_json::json!({
             "mechanism": l.file, "phase": l.mech.phase, "fuel": l.fuel, "phi": a.phi,
             "intake_temperature": t, "intake_pressure": c.p, "tolerance": a.cycle.tolerance,
-            "points": points, "wall_time": wall, "csv": csv, "plot": stem.with_extension("png"),
+            "points": points, "wall_time": wall, "csv": csv,
+            "plot": plotted.then(|| stem.with_extension("png")),
         }));
     }
     println!(
@@ -514,17 +525,32 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
             NeededRatio::BelowRange(r) => format!("<{r}"),
             NeededRatio::AboveRange(r) => format!(">{r}"),
         };
+        // (no ignition within the bracket: no time, shown as a dash)
+        let or_dash = |v: f64, digits: usize| {
+            if v.is_finite() {
+                format!("{v:.digits$}")
+            } else {
+                "–".into()
+            }
+        };
         println!(
-            "{:>10.0}  {:>10}  {:>14.4}  {:>12.1}",
-            rpm[i], rs, tign[i], deg[i]
+            "{:>10.0}  {:>10}  {:>14}  {:>12}",
+            rpm[i],
+            rs,
+            or_dash(tign[i], 4),
+            or_dash(deg[i], 1)
         );
     }
-    println!(
-        "wrote {}, {}.png/.svg ({:.1} s)",
-        csv.display(),
-        stem.display(),
-        wall
-    );
+    if plotted {
+        println!(
+            "wrote {}, {}.png/.svg ({:.1} s)",
+            csv.display(),
+            stem.display(),
+            wall
+        );
+    } else {
+        println!("wrote {} ({wall:.1} s)", csv.display());
+    }
     Ok(())
 }
 
@@ -614,6 +640,12 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
         ));
     }
     let kin_wall = start.elapsed().as_secs_f64();
+    if !a.cycle.quiet {
+        eprintln!(
+            "fit-ignition: fitting C1, C2, n, a, b to {} target(s) (Nelder–Mead) ...",
+            targets.len()
+        );
+    }
     let start_c = IgnitionIntegralCoefficients::westbrook_dryer_decane();
     let (coef, rep) = ignition_integral::fit(&start_c, &charges, &targets);
     write_outputs(&c.out)?;

@@ -205,6 +205,11 @@ pub fn run(a: Args) -> Result<(), Failure> {
                     "--shots applies to free-piston-compressor scenarios",
                 ));
             }
+            // the model first (it checks every input), then the folder, then the run: bad input
+            // leaves nothing behind, and a folder that cannot be made is known before the run
+            freepiston::hcci::HcciModel::new(&s)
+                .map_err(|e| Failure::input(format!("{source}: {e}")))?;
+            crate::out_folder(&out)?;
             if !a.quiet {
                 eprintln!(
                     "running {} from its start to the limit cycle (at most {} cycles) ...",
@@ -217,7 +222,6 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 .model
                 .network()
                 .map_err(|e| Failure::input(format!("{source}: {e}")))?;
-            crate::out_folder(&out)?;
             let fresh = Fresh::clear(&out)?;
             let summary = crate::hcci_report::write(&run, &net, &out)?;
             if !a.quiet {
@@ -450,18 +454,50 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     let sim = &run.model.scenario.simulation;
     let stroke_end = sim.until == freepiston::scenario::fpc::Until::StrokeEnd;
     let end_time = sim.end_time.map_or(0.2, |q| q.si);
-    let mut w = Vec::new();
+    // (kind, shot, what happened): one line per kind, naming the first shot and how many
+    // shots share it, as the efficiency warnings do
+    let mut found: Vec<(u8, usize, String)> = Vec::new();
     for s in &run.shots {
         if let Some(held) = held_at_start(run, s) {
-            w.push(held);
+            let text = held
+                .strip_prefix(&format!("shot {}: ", s.shot))
+                .unwrap_or(&held)
+                .to_string();
+            // (the cut-off before the burn and the held piston are told apart by their text)
+            let kind = if text.starts_with("the piston had not left") {
+                0
+            } else {
+                1
+            };
+            found.push((kind, s.shot, text));
         } else if stroke_end && s.end_reason == "end-time" {
-            w.push(format!(
-                "shot {} was cut off by simulation.end_time = {} before its stroke ended (the piston at {:.1} % of the travel): its metrics are of a partial shot; raise simulation.end_time",
+            found.push((
+                2,
                 s.shot,
-                freepiston_units::format_si(end_time, freepiston_units::Dimension::TIME),
-                s.stroke_fraction * 100.0
+                format!(
+                    "was cut off by simulation.end_time = {} before its stroke ended (the piston at {:.1} % of the travel): its metrics are of a partial shot; raise simulation.end_time",
+                    freepiston_units::format_si(end_time, freepiston_units::Dimension::TIME),
+                    s.stroke_fraction * 100.0
+                ),
             ));
         }
+    }
+    let mut w = Vec::new();
+    for kind in 0..3u8 {
+        let hits: Vec<&(u8, usize, String)> = found.iter().filter(|f| f.0 == kind).collect();
+        let Some((_, first, text)) = hits.first() else {
+            continue;
+        };
+        let sep = if kind == 2 { " " } else { ": " };
+        w.push(if hits.len() == 1 {
+            format!("shot {first}{sep}{text}")
+        } else {
+            format!(
+                "{} of {} shots, first shot {first}{sep}{text}",
+                hits.len(),
+                run.shots.len()
+            )
+        });
     }
     if stroke_end {
         w.extend(efficiency_warnings(&run.shots));
@@ -482,11 +518,40 @@ fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
     }
     let force = |f: f64| freepiston_units::format_si(f, freepiston_units::Dimension::FORCE);
     let hold = run.model.scenario.magnets.hold_force.map_or(0.0, |q| q.si);
+    let friction = run
+        .model
+        .scenario
+        .piston
+        .coulomb_friction
+        .map_or(0.0, |q| q.si);
+    // a shot cut off before its charge had burned says nothing of the magnets: the gas force
+    // had not yet reached its peak
+    let burned = if s.fuel_energy > 0.0 {
+        s.energy_audit.fuel_energy_released / s.fuel_energy
+    } else {
+        1.0
+    };
+    if burned < 0.99 && s.end_reason == "end-time" {
+        return Some(format!(
+            "shot {}: the piston had not left its start when simulation.end_time cut the shot off, with {:.0} % of the fuel burned (the largest net gas force so far {}): raise simulation.end_time past the burn",
+            s.shot,
+            burned * 100.0,
+            force(s.peak_gas_force)
+        ));
+    }
     Some(if hold > 0.0 && hold >= s.peak_gas_force {
         format!(
             "shot {}: the piston never left its start: the magnets' hold force (magnets.hold_force = {}) exceeds the largest net force the gas exerted on the piston ({}), so the burned charge did no work and nothing was delivered; lower magnets.hold_force below {} (raising simulation.end_time does not help)",
             s.shot,
             force(hold),
+            force(s.peak_gas_force),
+            force(s.peak_gas_force)
+        )
+    } else if friction > 0.0 && friction >= s.peak_gas_force {
+        format!(
+            "shot {}: the piston never left its start: its Coulomb friction (piston.coulomb_friction = {}) exceeds the largest net force the gas exerted on it ({}), so the burned charge did no work and nothing was delivered; lower piston.coulomb_friction below {} (raising simulation.end_time does not help)",
+            s.shot,
+            force(friction),
             force(s.peak_gas_force),
             force(s.peak_gas_force)
         )
@@ -759,16 +824,17 @@ fn solver_line(summary: &Value) -> String {
         None => (summary, String::new()),
     };
     let f = |k: &str| of[k].as_f64().unwrap_or(f64::NAN);
-    // a failed run's mass balance holds only over the steps before the failure (often exactly,
-    // before any valve opened): no check of the shot, so "–" rather than a reassuring 0.00e0
-    let mass = if summary["status"] == "failed" {
-        "–".to_string()
+    // a failed run's balances are of the steps before the failure (often exact, before any
+    // valve opened), as in summary.json: said so, rather than passed off as the shot's
+    let before = if summary["status"] == "failed" {
+        " over the steps before the failure"
     } else {
-        format!("{:.2e}", f("mass_balance_residual"))
+        ""
     };
     format!(
-        "  {what}energy balance residual {:.2e}, mass balance residual {mass}{}; {} simulated in {} ({} steps, {} right-hand-side evaluations)",
+        "  {what}energy balance residual {:.2e}, mass balance residual {:.2e}{}{before}; {} simulated in {} ({} steps, {} right-hand-side evaluations)",
         f("energy_balance_residual"),
+        f("mass_balance_residual"),
         if what.is_empty() { "" } else { " (worst shot)" },
         duration(f("simulated_time"), 2),
         duration(f("wall_time"), 1),

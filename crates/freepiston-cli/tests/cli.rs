@@ -224,14 +224,14 @@ fn a_solver_failure_exits_1_and_keeps_what_was_computed() {
         t.contains("limit of 50 integration steps; raise simulation.max_steps (now 50)"),
         "{t}"
     );
-    // the efficiencies of the partial shot are not measurements: "–", never 0.00 %; nor is
-    // the mass balance over the steps before the failure
+    // the efficiencies of the partial shot are not measurements: "–", never 0.00 %; the
+    // balances are, of the steps before the failure, and say so (as summary.json has them)
     assert!(
         t.contains("eta_ke –  eta_pe –  eta_total –  eta_invest –  eta_sys –"),
         "{t}"
     );
-    assert!(t.contains("mass balance residual –"), "{t}");
-    assert!(!t.contains("0.00e0") && !t.contains("0.00 %"), "{t}");
+    assert!(t.contains(" over the steps before the failure;"), "{t}");
+    assert!(!t.contains("0.00 %"), "{t}");
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
             .unwrap();
@@ -883,6 +883,43 @@ fn magnets_that_never_release_are_reported_with_both_forces() {
     assert!((f / expected - 1.0).abs() < 1e-3, "{f} N vs {expected} N");
     // no expansion work: Eq. 7 is undefined, and nothing was delivered
     assert!(s["eta_pe"].is_null() && s["eta_sys"].is_null(), "{s}");
+    // a shot cut off before its charge had burned (spark at 1 ms) is not the magnets' fault
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth-experiment",
+        "held-short",
+        "end_time = \"300 ms\"",
+        "end_time = \"1.2 ms\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("the piston had not left its start when simulation.end_time cut the shot off")
+            && out.contains("raise simulation.end_time past the burn")
+            && !out.contains("magnets.hold_force"),
+        "{out}"
+    );
+    // repeated shots held alike: one warning for all of them
+    let dir = tmp("held-run");
+    let file = dir.join("s.toml");
+    std::fs::write(
+        &file,
+        preset_text("riofrio-barth-experiment-run")
+            .replacen("hold_force = \"40 N\"", "hold_force = \"800 N\"", 1)
+            .replacen("shots = 150", "shots = 5", 1),
+    )
+    .unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let out = text(&o);
+    assert_eq!(out.matches("warning:").count(), 1, "{out}");
+    assert!(
+        out.contains("warning: 5 of 5 shots, first shot 1: the piston never left its start"),
+        "{out}"
+    );
 }
 
 /// The prototype's largest loss is its end-stop impact: the console prints the arrival speed

@@ -313,6 +313,16 @@ fn air_fractions_that_do_not_sum_to_one_are_refused() {
     assert!(model_with("riofrio-barth", "ambient.air", "N2:0.7905, O2:0.2100").is_ok());
     // relative amounts, Cantera's convention, are normalised
     assert!(model_with("riofrio-barth", "ambient.air", "O2:1, N2:3.76").is_ok());
+    // an air without oxygen is the air's fault, not the fuel's
+    for preset in ["riofrio-barth", "tian2009"] {
+        let e = model_with(preset, "ambient.air", "N2:1")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("ambient.air") && e.contains("no O2"),
+            "{preset}: {e}"
+        );
+    }
     assert!(model_with("riofrio-barth", "ambient.air", "dry-air").is_ok());
 }
 
@@ -339,4 +349,9 @@ fn messages_name_lengths_and_the_damping_unit_readably() {
         "{e}"
     );
     assert!(!e.contains("mass flow"), "{e}");
+    // a quoted bare number: the bare-number reading is named in the field's own unit
+    let e = riofrio_barth_with("piston.viscous_friction", "1.5")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("to mean N·s/m") && !e.contains("kg/s"), "{e}");
 }

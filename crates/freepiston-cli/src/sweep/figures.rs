@@ -789,7 +789,7 @@ fn rb_fig4(cx: &Context<'_>) -> Result<Made, Failure> {
     };
     let mut lin = Panel::new("", "time [ms]", "combustion pressure [kPa]")
         .with_series(Series::new("simulated", t.clone(), p.clone()));
-    let mut log = Panel::new("", "time [ms]", "combustion pressure [kPa] (log)")
+    let mut log = Panel::new("log scale", "time [ms]", "combustion pressure [kPa]")
         .with_series(Series::new("simulated", t.clone(), p.clone()));
     if let Some(m) = mark() {
         lin = lin.with_series(m);

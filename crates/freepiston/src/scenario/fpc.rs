@@ -417,8 +417,9 @@ fn pressure_q(path: &str, q: Q<Pressure>) -> Result<f64, ScenarioError> {
             p(v),
             format!(
                 "must be at most {} (the gas models are ideal, which fails at such \
-                 pressures; a unit typo? e.g. \"3548 kPa\")",
-                p(MAX_PRESSURE)
+                 pressures; a unit typo, {} meant?)",
+                p(MAX_PRESSURE),
+                p(v * 1e-3)
             ),
         ));
     }

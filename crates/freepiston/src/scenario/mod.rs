@@ -124,6 +124,18 @@ pub fn air_mole_fractions(air: &str) -> Result<Vec<(String, f64)>, ScenarioError
             ),
         ));
     }
+    // the air is what the fuel burns with: without oxygen the error would otherwise surface
+    // later as the fuel's
+    if !moles
+        .iter()
+        .any(|(n, x)| n.trim().eq_ignore_ascii_case("O2") && *x > 0.0)
+    {
+        return Err(ScenarioError::invalid(
+            "ambient.air",
+            format!("\"{air}\""),
+            "contains no O2, so the fuel cannot burn: give the oxygen, e.g. \"N2:0.79, O2:0.21\", or write \"dry-air\"",
+        ));
+    }
     Ok(moles)
 }
 

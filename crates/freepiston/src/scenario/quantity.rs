@@ -15,6 +15,9 @@ pub trait Dim {
     /// dimension alone would name the wrong quantity (a damping coefficient has the
     /// dimension of a mass flow rate): `None` leaves the message to the units parser.
     const EXPECTED: Option<&'static str> = None;
+    /// The SI unit as this kind of field writes it, where it differs from the dimension's
+    /// (`N·s/m` for a damping coefficient, not the `kg/s` of a mass flow rate).
+    const SI_UNIT: Option<&'static str> = None;
 }
 
 macro_rules! dims {
@@ -39,6 +42,7 @@ impl Dim for Damping {
     const DIM: Dimension = Dimension::DAMPING;
     const EXPECTED: Option<&'static str> =
         Some("a damping coefficient in N·s/m (e.g. \"1.5 N s/m\")");
+    const SI_UNIT: Option<&'static str> = Some("N·s/m");
 }
 
 /// A value in SI units with the dimension `D`, read from `"3.5 MPa"` or `3.5e6`.
@@ -96,7 +100,10 @@ fn quoted<D: Dim>(text: &str) -> Result<f64, String> {
     let unitless = freepiston_units::parse_quantity(text)
         .is_ok_and(|q| q.dimension == Dimension::DIMENSIONLESS);
     if unitless && dim != Dimension::DIMENSIONLESS {
-        let example = freepiston_units::example_for(dim);
+        let example = match D::SI_UNIT {
+            Some(_) => "1.5 N s/m",
+            None => freepiston_units::example_for(dim),
+        };
         let eg = if example.is_empty() {
             String::new()
         } else {
@@ -106,7 +113,7 @@ fn quoted<D: Dim>(text: &str) -> Result<f64, String> {
             "{:?} has no unit: a quoted value takes one{eg}, or write the bare number {} (without quotes) to mean {}",
             text.trim(),
             text.trim(),
-            dim.si_unit()
+            D::SI_UNIT.map_or_else(|| dim.si_unit(), str::to_string)
         ));
     }
     Ok(v)
