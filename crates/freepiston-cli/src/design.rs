@@ -69,7 +69,7 @@ pub struct HcciDesignArgs {
     #[arg(long, default_value = "overall_efficiency.tian", value_name = "KEY")]
     pub objective: String,
     /// Most engine simulations (each 0.05–0.3 s).
-    #[arg(long, default_value_t = 150)]
+    #[arg(long, default_value_t = 150, value_parser = crate::count)]
     pub max_evals: usize,
     /// Output folder: base.toml (the scaled start), history.csv, optimum.toml (the design),
     /// optimum.json, optimum/ (its converged run: summary.json, plots).

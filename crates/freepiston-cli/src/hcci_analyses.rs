@@ -161,7 +161,7 @@ pub struct SpeedRange {
     #[arg(long)]
     speed_max: Option<String>,
     /// Number of speeds, spaced evenly in speed.
-    #[arg(long, default_value_t = 12)]
+    #[arg(long, default_value_t = 12, value_parser = crate::count)]
     points: usize,
 }
 
@@ -777,7 +777,7 @@ pub struct CrankArgs {
     #[arg(long)]
     bdc: Option<String>,
     /// Most cycles per speed (the run stops earlier once the cycle repeats).
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = 30, value_parser = crate::count)]
     max_cycles: usize,
     #[command(flatten)]
     range: SpeedRange,

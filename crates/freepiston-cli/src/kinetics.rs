@@ -219,8 +219,18 @@ pub(crate) fn load(a: &MechanismArgs) -> Result<Loaded, Failure> {
     })
 }
 
+/// A positive quantity of option `--what` (every one here is a temperature, a pressure or a
+/// time, which a reactor needs above zero): a value at or below zero, or not finite, is
+/// refused naming the option and the value as given.
 pub(crate) fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, Failure> {
-    parse_as(text, dim).map_err(|e| Failure::input(format!("--{what} `{text}`: {e}")))
+    let v = parse_as(text, dim).map_err(|e| Failure::input(format!("--{what} `{text}`: {e}")))?;
+    if !(v.is_finite() && v > 0.0) {
+        return Err(Failure::input(format!(
+            "--{what} `{text}`: must be greater than zero{}",
+            if v.is_finite() { "" } else { " and finite" }
+        )));
+    }
+    Ok(v)
 }
 
 /// A comma-separated list of quantities; bare numbers take `default_unit`.

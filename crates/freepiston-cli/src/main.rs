@@ -96,6 +96,25 @@ pub fn out_folder(dir: &std::path::Path) -> Result<(), Failure> {
         .map_err(|e| Failure::run(format!("cannot create {}: {e}", dir.display())))
 }
 
+/// Value parser of a count option (`--shots`, `--threads`, `--max-evals`, `--points`, …): a
+/// whole number, with a message that says so for a negative or fractional value (clap's own
+/// says "invalid digit found in string"). Each option's own range is checked where it is used.
+pub fn count(s: &str) -> Result<usize, String> {
+    let t = s.trim();
+    if let Ok(n) = t.parse::<usize>() {
+        return Ok(n);
+    }
+    match t.parse::<f64>() {
+        Ok(v) if v < 0.0 => Err(format!(
+            "{t} is negative: expected a count, a whole number (0, 1, 2, …)"
+        )),
+        Ok(_) => Err(format!(
+            "{t} is not a whole number: expected a count (e.g. 12)"
+        )),
+        Err(_) => Err("expected a count, a whole number (e.g. 12)".to_string()),
+    }
+}
+
 /// Restore the default action of SIGPIPE (terminate quietly). The Rust runtime ignores SIGPIPE,
 /// so a write to a closed pipe (`freepiston ... | head -1`) fails with EPIPE, and `println!`
 /// panics on that error ("failed printing to stdout: Broken pipe", exit 101). With the default
@@ -245,5 +264,29 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("a value is required for '--volume"), "{e}");
+    }
+
+    #[test]
+    fn a_count_option_says_what_it_takes() {
+        assert_eq!(count("12"), Ok(12));
+        let e = Cli::try_parse_from(negative_values_joined(
+            [
+                "fp",
+                "simulate",
+                "--preset",
+                "riofrio-barth",
+                "--shots",
+                "-5",
+            ]
+            .map(OsString::from),
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("--shots") && e.contains("-5 is negative: expected a count"),
+            "{e}"
+        );
+        assert!(count("2.5").unwrap_err().contains("not a whole number"));
+        assert!(count("x").unwrap_err().contains("a whole number"));
     }
 }

@@ -36,7 +36,7 @@ pub struct Args {
     #[arg(long, conflicts_with_all = ["out", "shots"])]
     print_scenario: bool,
     /// Override the number of shots.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::count)]
     shots: Option<usize>,
     /// Print only errors.
     #[arg(long)]

@@ -30,7 +30,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "PATH=START..END:STEPS", required = true)]
     vary: Vec<String>,
     /// Sample N cases from a Latin hypercube instead of the full grid (:STEPS not needed).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::count)]
     lhs: Option<usize>,
     /// Seed of the Latin hypercube.
     #[arg(long, default_value_t = 1, requires = "lhs")]
@@ -39,7 +39,7 @@ pub struct SweepArgs {
     #[arg(long)]
     out: PathBuf,
     /// Worker threads (default: all cores).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::count)]
     threads: Option<usize>,
     /// Continue the interrupted sweep in --out without recomputing its finished cases.
     #[arg(long)]
@@ -83,7 +83,7 @@ pub struct OptimizeArgs {
     #[arg(long, value_name = "CONSTRAINT")]
     constraint: Vec<String>,
     /// Most simulations to run.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = 200, value_parser = crate::count)]
     max_evals: usize,
     /// Stop when the merits over the simplex vary by less than this (relative).
     #[arg(long, default_value = "1e-7")]
@@ -136,7 +136,7 @@ pub struct FiguresArgs {
     #[arg(long)]
     list: bool,
     /// Worker threads for the sweeps (default: all cores).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::count)]
     threads: Option<usize>,
     /// Print only errors.
     #[arg(long)]

@@ -122,6 +122,23 @@ fn bad_input_names_what_is_wrong() {
     ]);
     assert_eq!(code, 2, "{msg}");
     assert!(msg.contains("--temperature"), "{msg}");
+    // a negative value (joined to its option by the command line) is refused by name, as given
+    let (code, msg) = run(&[
+        "ignition-delay",
+        "--mechanism",
+        h2o2,
+        "--fuel",
+        "H2:1",
+        "--temperature",
+        "1000 K",
+        "--pressure",
+        "-20bar",
+    ]);
+    assert_eq!(code, 2, "{msg}");
+    assert!(
+        msg.contains("--pressure `-20bar`: must be greater than zero"),
+        "{msg}"
+    );
 }
 
 #[test]

@@ -328,15 +328,18 @@ impl Sweep {
             }
             (None, true) => {
                 return Err(SweepError::Resume(format!(
-                    "nothing to resume in {}: it has no {MANIFEST} (start the sweep without --resume)",
-                    dir.display()
-                )))
+                "nothing to resume in {}: it has no {MANIFEST} (start the sweep without --resume)",
+                dir.display()
+            )))
             }
             (Some(_), false) => {
+                // a sweep still running there (its journal locked) is named as such: the
+                // advice to resume would only meet its lock
+                drop(Journal::open(dir)?);
                 return Err(SweepError::Resume(format!(
                     "{} already holds a sweep ({MANIFEST}); add --resume to continue it, or choose another --out folder",
                     dir.display()
-                )))
+                )));
             }
             (None, false) => {
                 if dir.join(crate::results::JOURNAL).exists() {
