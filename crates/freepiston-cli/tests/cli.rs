@@ -13,11 +13,19 @@ fn simulate_edited(tag: &str, from: &str, to: &str) -> (i32, String) {
 /// Run `simulate` on a copy of `preset` with `from` replaced by `to` (once), into
 /// `<tmp>/out`; return exit code and message.
 fn simulate_edited_preset(preset: &str, tag: &str, from: &str, to: &str) -> (i32, String) {
+    simulate_preset_edits(preset, tag, &[(from, to)])
+}
+
+/// [`simulate_edited_preset`] with several lines replaced.
+fn simulate_preset_edits(preset: &str, tag: &str, edits: &[(&str, &str)]) -> (i32, String) {
     let dir = tmp(tag);
-    let base = preset_text(preset);
-    assert!(base.contains(from), "preset has no line {from:?}");
+    let mut toml = preset_text(preset);
+    for (from, to) in edits {
+        assert!(toml.contains(from), "preset has no line {from:?}");
+        toml = toml.replacen(from, to, 1);
+    }
     let file = dir.join("s.toml");
-    std::fs::write(&file, base.replacen(from, to, 1)).unwrap();
+    std::fs::write(&file, toml).unwrap();
     let o = bin()
         .arg("simulate")
         .arg(&file)
@@ -898,23 +906,15 @@ fn magnets_that_never_release_are_reported_with_both_forces() {
         "{out}"
     );
     // repeated shots held alike: one warning for all of them
-    let dir = tmp("held-run");
-    let file = dir.join("s.toml");
-    std::fs::write(
-        &file,
-        preset_text("riofrio-barth-experiment-run")
-            .replacen("hold_force = \"40 N\"", "hold_force = \"800 N\"", 1)
-            .replacen("shots = 150", "shots = 5", 1),
-    )
-    .unwrap();
-    let o = bin()
-        .arg("simulate")
-        .arg(&file)
-        .arg("--out")
-        .arg(dir.join("out"))
-        .output()
-        .unwrap();
-    let out = text(&o);
+    let (code, out) = simulate_preset_edits(
+        "riofrio-barth-experiment-run",
+        "held-run",
+        &[
+            ("hold_force = \"40 N\"", "hold_force = \"800 N\""),
+            ("shots = 150", "shots = 5"),
+        ],
+    );
+    assert_eq!(code, 0, "{out}");
     assert_eq!(out.matches("warning:").count(), 1, "{out}");
     assert!(
         out.contains("warning: 5 of 5 shots, first shot 1: the piston never left its start"),
