@@ -377,6 +377,7 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             "reservoir_pressure_cooled [Pa]",
             "arrival_speed [m/s]",
             "reached_end",
+            "end_reason",
             "energy_balance_residual [-]",
         ]
         .iter()
@@ -398,6 +399,7 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
                     s.reservoir_pressure_cooled.to_string(),
                     s.arrival_speed.map_or_else(String::new, |v| v.to_string()),
                     s.reached_end.to_string(),
+                    s.end_reason.clone(),
                     s.energy_balance_residual.to_string(),
                 ]
             })
@@ -425,6 +427,7 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
                         .map(|v| v.as_str().unwrap_or("").to_string())
                         .unwrap_or_default(),
                     e.value.to_string(),
+                    event_unit(e.kind).to_string(),
                 ]
             })
             .collect();
@@ -434,7 +437,8 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
                 "time [s]".into(),
                 "element".into(),
                 "kind".into(),
-                "value [SI]".into(),
+                "value".into(),
+                "unit".into(),
             ],
             &rows,
         )
@@ -444,6 +448,21 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
     std::fs::write(out.join("summary.json"), text).map_err(io)?;
     plots::write_all(run, out).map_err(io)?;
     Ok(summary)
+}
+
+/// The unit of an event's value in `events.csv` (the kinds carry different quantities): the
+/// body's speed at an end stop, the fuel mass ignited, the level a pressure crossed, a 0/1
+/// flag for a port's trapping and opening, none where the value is unused (`Ignored` carries a
+/// speed at a stop and nothing at a combustion).
+fn event_unit(kind: freepiston::network::EventKind) -> &'static str {
+    use freepiston::network::EventKind as K;
+    match kind {
+        K::Impact | K::Latch => "m/s",
+        K::Ignition => "kg",
+        K::Crossing => "Pa",
+        K::Trapped | K::Opened => "-",
+        _ => "",
+    }
 }
 
 /// What a reader of the shot's figures must know: a shot whose piston never left its start
@@ -800,10 +819,29 @@ fn end_reasons_line(shots: &[ShotMetrics]) -> Option<String> {
             }
         })
         .collect();
+    // what the far stop's reasons mean, for those that occur
+    let meaning: Vec<&str> = [
+        (
+            "end (latch)",
+            "end (latch): caught and held at the compressor head",
+        ),
+        (
+            "end (impact)",
+            "end (impact): not held there, it rebounded or the gas pushed it back off the stop",
+        ),
+    ]
+    .iter()
+    .filter(|(r, _)| spans.iter().any(|s| s.2 == *r))
+    .map(|(_, m)| *m)
+    .collect();
     Some(format!(
-        "  end reasons: {} (end (latch): caught and held at the compressor head; end (impact): \
-         not held there, it rebounded or the gas pushed it back off the stop)",
-        list.join(", ")
+        "  end reasons: {}{}",
+        list.join(", "),
+        if meaning.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", meaning.join("; "))
+        }
     ))
 }
 

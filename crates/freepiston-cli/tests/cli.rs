@@ -1070,4 +1070,39 @@ fn a_change_of_end_reason_over_the_shots_is_explained() {
         out.find("60 shots: reservoir").expect(&out) < warning,
         "{out}"
     );
+    // the tables say it too: each shot's end reason, and each event's value with its unit
+    let dir = tmp_path("end-reasons").join("out");
+    let shots = std::fs::read_to_string(dir.join("shots.csv")).unwrap();
+    let header: Vec<&str> = shots.lines().next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == "end_reason")
+        .expect(&shots);
+    let reason = |shot: usize| {
+        shots
+            .lines()
+            .nth(shot)
+            .unwrap()
+            .split(',')
+            .nth(col)
+            .unwrap()
+    };
+    assert_eq!((reason(27), reason(28)), ("end (latch)", "end (impact)"));
+    let events = std::fs::read_to_string(dir.join("events.csv")).unwrap();
+    assert!(
+        events.starts_with("time [s],element,kind,value,unit\n"),
+        "{events}"
+    );
+    assert!(
+        events
+            .lines()
+            .any(|l| l.contains(",latch,") && l.ends_with(",m/s")),
+        "{events}"
+    );
+    assert!(
+        events
+            .lines()
+            .any(|l| l.contains(",ignition,") && l.ends_with(",kg")),
+        "{events}"
+    );
 }

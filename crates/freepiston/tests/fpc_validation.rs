@@ -295,6 +295,17 @@ fn pressures_above_100_mpa_are_refused() {
     }
     // 100 MPa itself is allowed
     assert!(riofrio_barth_with("combustion.initial_pressure", "100 MPa").is_ok());
+    // a valve's cracking pressure, and the HCCI compressor's pressures, likewise
+    for (preset, path) in [
+        ("riofrio-barth", "combustion.intake_valve.cracking_pressure"),
+        ("tian2009", "reservoir.pressure"),
+        ("tian2009", "compressor.initial_pressure"),
+    ] {
+        let e = preset_with(preset, path, "2.3 GPa")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(path) && e.contains("at most 100 MPa"), "{e}");
+    }
 }
 
 /// `ambient.air` takes mole fractions: parts that do not sum to 1 (within 1e-3) are refused

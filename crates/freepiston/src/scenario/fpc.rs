@@ -409,7 +409,12 @@ pub const MAX_PRESSURE: f64 = 100e6;
 
 /// `pos_q` for a pressure that must also be at most [`MAX_PRESSURE`].
 fn pressure_q(path: &str, q: Q<Pressure>) -> Result<f64, ScenarioError> {
-    let v = pos_q(path, q)?;
+    at_most_max_pressure(path, pos_q(path, q)?)
+}
+
+/// A pressure `v` [Pa] of field `path` that must be at most [`MAX_PRESSURE`] (both kinds of
+/// scenario): refused with the user's number read in kPa as the likely meaning.
+pub(crate) fn at_most_max_pressure(path: &str, v: f64) -> Result<f64, ScenarioError> {
     if v > MAX_PRESSURE {
         let p = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::PRESSURE);
         return Err(ScenarioError::invalid(
@@ -545,10 +550,14 @@ impl Valve {
             ));
         }
         nonneg_q(&format!("{path}.cracking_pressure"), self.cracking_pressure)?;
-        pos_q(
-            &format!("{path}.opening_range"),
-            self.opening_range.unwrap_or(Q::new(1e3)),
-        )?;
+        // a valve's cracking pressure and opening range are pressure differences, bounded by
+        // the same limit as the pressures themselves (a unit typo otherwise runs silently)
+        if let Some(q) = self.cracking_pressure.filter(|q| q.si > 0.0) {
+            pressure_q(&format!("{path}.cracking_pressure"), q)?;
+        }
+        let range = self.opening_range.unwrap_or(Q::new(1e3));
+        pos_q(&format!("{path}.opening_range"), range)?;
+        pressure_q(&format!("{path}.opening_range"), range)?;
         Ok(())
     }
 }

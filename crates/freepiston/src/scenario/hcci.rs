@@ -713,9 +713,11 @@ impl HcciScenario {
             check_leakage("compressor.leakage", l)?;
         }
         if let Some(p0) = self.compressor.initial_pressure {
-            pos("compressor.initial_pressure", p0.si, "Pa")?;
+            let p = pos("compressor.initial_pressure", p0.si, "Pa")?;
+            super::fpc::at_most_max_pressure("compressor.initial_pressure", p)?;
         }
-        pos("reservoir.pressure", self.reservoir.pressure.si, "Pa")?;
+        let p = pos("reservoir.pressure", self.reservoir.pressure.si, "Pa")?;
+        super::fpc::at_most_max_pressure("reservoir.pressure", p)?;
         if self.reservoir.pressure.si < self.ambient.pressure.si {
             return Err(ScenarioError::invalid(
                 "reservoir.pressure",
