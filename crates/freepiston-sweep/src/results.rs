@@ -296,6 +296,16 @@ impl Journal {
     }
 }
 
+/// A metric's cell: a whole number (a count, a flag, `converged`) as an integer (`781`, `1`),
+/// anything else in full precision (`{:?}`, which reads back to the same `f64`).
+fn metric_cell(x: f64) -> String {
+    if x.fract() == 0.0 && x.abs() < 9e15 {
+        format!("{}", x as i64)
+    } else {
+        format!("{x:?}")
+    }
+}
+
 /// The columns of a results table: case, the inputs, status, error and the union of the
 /// metric keys, measured or not (sorted).
 pub fn metric_keys(results: &[CaseResult]) -> Vec<String> {
@@ -336,7 +346,7 @@ pub fn write_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Resu
         row.push(r.error.clone().unwrap_or_default());
         row.extend(
             keys.iter()
-                .map(|k| r.metric(k).map(|x| format!("{x:?}")).unwrap_or_default()),
+                .map(|k| r.metric(k).map(metric_cell).unwrap_or_default()),
         );
         w.write_record(&row).map_err(|e| SweepError::io(path, e))?;
     }
@@ -545,6 +555,13 @@ mod tests {
         write_csv(&p, &vars, &rs).unwrap();
         let t = std::fs::read_to_string(&p).unwrap();
         assert!(t.lines().nth(1).unwrap().starts_with("0,0.3,ok,"), "{t}");
+        // a whole-number metric (a count, a flag) likewise, and -0.0 as 0
+        let mut rs = results.clone();
+        rs[0].metrics.insert("eta_sys".into(), 781.0);
+        rs[0].metrics.insert("a.b".into(), -0.0);
+        write_csv(&p, &vars, &rs).unwrap();
+        let t = std::fs::read_to_string(&p).unwrap();
+        assert_eq!(t.lines().nth(1).unwrap(), "0,0.2,ok,,0,781", "{t}");
         std::fs::remove_dir_all(&dir).ok();
     }
 
