@@ -132,14 +132,17 @@ fn default_sigpipe() {
 /// `--volume=-186.6mL`. clap takes a separate token that starts with `-` for an option (and
 /// says "unexpected argument '-1'"), so a negative quantity would never reach the option's own
 /// check, which names what is allowed. A token counts as a negative value when a `-` is followed
-/// by a digit or a point; an option that takes no value then gets clap's own "no value expected"
+/// by a digit or a point, or spells `-inf`/`-nan`; an option that takes no value then gets clap's own "no value expected"
 /// message. Every other token is passed on unchanged.
 fn negative_values_joined(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
     let mut out: Vec<OsString> = Vec::new();
     for arg in args {
         let negative = arg.to_str().is_some_and(|s| {
             let mut c = s.chars();
-            c.next() == Some('-') && c.next().is_some_and(|d| d.is_ascii_digit() || d == '.')
+            let lower = s.to_ascii_lowercase();
+            (c.next() == Some('-') && c.next().is_some_and(|d| d.is_ascii_digit() || d == '.'))
+                || lower.starts_with("-inf")
+                || lower.starts_with("-nan")
         });
         let option = out
             .last()
@@ -203,6 +206,7 @@ mod tests {
 
     #[test]
     fn a_negative_value_is_joined_to_its_option_and_nothing_else_is_touched() {
+        assert_eq!(joined(&["fp", "--pe0", "-inf"]), ["fp", "--pe0=-inf"]);
         let j = joined(&[
             "fp",
             "analyze",
