@@ -132,8 +132,8 @@ fn default_sigpipe() {
 /// `--volume=-186.6mL`. clap takes a separate token that starts with `-` for an option (and
 /// says "unexpected argument '-1'"), so a negative quantity would never reach the option's own
 /// check, which names what is allowed. A token counts as a negative value when a `-` is followed
-/// by a digit or a point, or spells `-inf`/`-nan`; an option that takes no value then gets clap's own "no value expected"
-/// message. Every other token is passed on unchanged.
+/// by a digit or a point, or spells `-inf`/`-nan`; an option that takes no value then gets
+/// clap's own "no value expected" message. Every other token is passed on unchanged.
 fn negative_values_joined(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
     let mut out: Vec<OsString> = Vec::new();
     for arg in args {
