@@ -487,8 +487,9 @@ fn what_a_stalled_engine_did_not_measure_is_empty_not_zero() {
     ] {
         assert_eq!(cell(1, k), "", "{k} of the stalled case");
     }
-    assert_eq!(cell(1, "converged"), "0.0");
-    assert_eq!(cell(1, "status_cycle"), "1.0");
+    // (whole-number metrics as integers)
+    assert_eq!(cell(1, "converged"), "0");
+    assert_eq!(cell(1, "status_cycle"), "1");
     // the engine that runs has them all (and no `failure` column: that is `error`)
     let f: f64 = cell(2, "frequency_hz").parse().unwrap();
     assert!((280.0..320.0).contains(&f), "{f}");
