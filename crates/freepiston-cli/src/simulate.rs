@@ -477,17 +477,8 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     // shots share it, as the efficiency warnings do
     let mut found: Vec<(u8, usize, String)> = Vec::new();
     for s in &run.shots {
-        if let Some(held) = held_at_start(run, s) {
-            let text = held
-                .strip_prefix(&format!("shot {}: ", s.shot))
-                .unwrap_or(&held)
-                .to_string();
-            // (the cut-off before the burn and the held piston are told apart by their text)
-            let kind = if text.starts_with("the piston had not left") {
-                0
-            } else {
-                1
-            };
+        if let Some((why, text)) = held_at_start(run, s) {
+            let kind = if why == HeldAtStart::CutOff { 0 } else { 1 };
             found.push((kind, s.shot, text));
         } else if stroke_end && s.end_reason == "end-time" {
             found.push((
@@ -528,10 +519,20 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
 /// velocity is exactly 0, a free one's is far above this within a step.
 const AT_REST: f64 = 1e-9;
 
-/// Why a shot whose piston never left its start ran to `simulation.end_time`: the magnets'
-/// hold force above the largest net force the gases exerted (both named), or too weak a
-/// charge. `None` if the piston moved.
-fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
+/// Why a shot's piston never left its start, as [`held_at_start`] tells it.
+#[derive(Clone, Copy, PartialEq)]
+enum HeldAtStart {
+    /// `simulation.end_time` came before the charge had burned.
+    CutOff,
+    /// The charge burned, and a hold force, friction or too weak a charge kept the piston.
+    Held,
+}
+
+/// Why a shot whose piston never left its start did not move, without the shot's number:
+/// `simulation.end_time` before the charge had burned, the magnets' hold force or the
+/// friction above the largest net force the gases exerted (both named), or too weak a charge.
+/// `None` if the piston moved.
+fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<(HeldAtStart, String)> {
     if s.peak_piston_speed > AT_REST || s.end_reason == "failed" {
         return None;
     }
@@ -551,36 +552,35 @@ fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
         1.0
     };
     if burned < 0.99 && s.end_reason == "end-time" {
-        return Some(format!(
-            "shot {}: the piston had not left its start when simulation.end_time cut the shot off, with {:.0} % of the fuel burned (the largest net gas force so far {}): raise simulation.end_time past the burn",
-            s.shot,
+        return Some((HeldAtStart::CutOff, format!(
+            "the piston had not left its start when simulation.end_time cut the shot off, with {:.0} % of the fuel burned (the largest net gas force so far {}): raise simulation.end_time past the burn",
             burned * 100.0,
             force(s.peak_gas_force)
-        ));
+        )));
     }
-    Some(if hold > 0.0 && hold >= s.peak_gas_force {
-        format!(
-            "shot {}: the piston never left its start: the magnets' hold force (magnets.hold_force = {}) exceeds the largest net force the gas exerted on the piston ({}), so the burned charge did no work and nothing was delivered; lower magnets.hold_force below {} (raising simulation.end_time does not help)",
-            s.shot,
+    Some((
+        HeldAtStart::Held,
+        if hold > 0.0 && hold >= s.peak_gas_force {
+            format!(
+            "the piston never left its start: the magnets' hold force (magnets.hold_force = {}) exceeds the largest net force the gas exerted on the piston ({}), so the burned charge did no work and nothing was delivered; lower magnets.hold_force below {} (raising simulation.end_time does not help)",
             force(hold),
             force(s.peak_gas_force),
             force(s.peak_gas_force)
         )
-    } else if friction > 0.0 && friction >= s.peak_gas_force {
-        format!(
-            "shot {}: the piston never left its start: its Coulomb friction (piston.coulomb_friction = {}) exceeds the largest net force the gas exerted on it ({}), so the burned charge did no work and nothing was delivered; lower piston.coulomb_friction below {} (raising simulation.end_time does not help)",
-            s.shot,
+        } else if friction > 0.0 && friction >= s.peak_gas_force {
+            format!(
+            "the piston never left its start: its Coulomb friction (piston.coulomb_friction = {}) exceeds the largest net force the gas exerted on it ({}), so the burned charge did no work and nothing was delivered; lower piston.coulomb_friction below {} (raising simulation.end_time does not help)",
             force(friction),
             force(s.peak_gas_force),
             force(s.peak_gas_force)
         )
-    } else {
-        format!(
-            "shot {}: the piston never left its start: the largest net force the gas exerted on it was {}, so the burned charge did no work and nothing was delivered (raising simulation.end_time does not help)",
-            s.shot,
+        } else {
+            format!(
+            "the piston never left its start: the largest net force the gas exerted on it was {}, so the burned charge did no work and nothing was delivered (raising simulation.end_time does not help)",
             force(s.peak_gas_force)
         )
-    })
+        },
+    ))
 }
 
 /// An efficiency to check: its name, how to read it, what is out of the ordinary, and why it
