@@ -417,9 +417,19 @@ fn pressure_q(path: &str, q: Q<Pressure>) -> Result<f64, ScenarioError> {
 pub(crate) fn at_most_max_pressure(path: &str, v: f64) -> Result<f64, ScenarioError> {
     if v > MAX_PRESSURE {
         let p = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::PRESSURE);
+        // at 4 digits a value just above the limit reads as the limit itself ("100 MPa: must
+        // be at most 100 MPa"); such a value is shown with the decimals that tell it apart
+        let shown = if p(v) == p(MAX_PRESSURE) {
+            (0..=12)
+                .map(|d| format!("{:.d$}", v * 1e-6))
+                .find(|s| s.parse::<f64>().is_ok_and(|x| x > MAX_PRESSURE * 1e-6))
+                .map_or_else(|| format!("{v} Pa"), |s| format!("{s} MPa"))
+        } else {
+            p(v)
+        };
         return Err(ScenarioError::invalid(
             path,
-            p(v),
+            shown,
             format!(
                 "must be at most {} (the gas models are ideal, which fails at such \
                  pressures; a unit typo, {} meant?)",
@@ -539,7 +549,8 @@ impl Valve {
         )
     }
 
-    fn validate(&self, path: &str) -> Result<(), ScenarioError> {
+    /// Checks the valve's fields, each named under `path` (both scenario kinds).
+    pub(crate) fn validate(&self, path: &str) -> Result<(), ScenarioError> {
         pos_q(&format!("{path}.area"), self.area)?;
         let cd = self.discharge_coefficient;
         if !(cd > 0.0 && cd <= 1.0) {
@@ -792,5 +803,34 @@ impl FpcScenario {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pressure just above the limit is shown with the digits that set it apart from the
+    /// limit; one far above it keeps the 4 digits and the kPa hint.
+    #[test]
+    fn a_pressure_just_above_the_limit_is_told_apart_from_it() {
+        let e = at_most_max_pressure("reservoir.pressure", 100.001e6)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("= 100.001 MPa:") && e.contains("at most 100 MPa"),
+            "{e}"
+        );
+        let e = at_most_max_pressure("reservoir.pressure", 3548e6)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("= 3.548 GPa:") && e.contains("3.548 MPa meant"),
+            "{e}"
+        );
+        assert_eq!(
+            at_most_max_pressure("reservoir.pressure", 100e6).unwrap(),
+            100e6
+        );
     }
 }

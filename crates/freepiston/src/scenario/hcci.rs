@@ -712,6 +712,8 @@ impl HcciScenario {
         if let Some(l) = &cp.leakage {
             check_leakage("compressor.leakage", l)?;
         }
+        cp.inlet_valve.validate("compressor.inlet_valve")?;
+        cp.delivery_valve.validate("compressor.delivery_valve")?;
         if let Some(p0) = self.compressor.initial_pressure {
             let p = pos("compressor.initial_pressure", p0.si, "Pa")?;
             super::fpc::at_most_max_pressure("compressor.initial_pressure", p)?;
@@ -880,6 +882,25 @@ mod tests {
         assert!(e.contains("= 9 mm:") && e.contains("(0, 9 mm)"), "{e}");
         let e = with("bore = \"7 mm\"", "bore = 7");
         assert!(e.contains("7000 mm") && e.contains("read in metres"), "{e}");
+        // the compressor's check valves are checked as the Riofrio-Barth compressor's are:
+        // a cracking pressure in MPa for kPa is refused, not run
+        let e = with(
+            "cracking_pressure = \"5 kPa\"",
+            "cracking_pressure = \"5000 MPa\"",
+        );
+        assert!(
+            e.contains("compressor.delivery_valve.cracking_pressure")
+                && e.contains("at most 100 MPa"),
+            "{e}"
+        );
+        let e = with(
+            "[compressor.inlet_valve]\narea = \"3 mm^2\"\ndischarge_coefficient = 0.7",
+            "[compressor.inlet_valve]\narea = \"3 mm^2\"\ndischarge_coefficient = 1.7",
+        );
+        assert!(
+            e.contains("compressor.inlet_valve.discharge_coefficient"),
+            "{e}"
+        );
         let e = with("stiffness = ", "stiffness = -1 #");
         assert!(
             e.contains("spring.stiffness") && e.contains("= -1 N/m:"),
