@@ -340,13 +340,16 @@ fn plots(
 pub fn print(run: &HcciRun, s: &Value, out: &Path) {
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     let m = &run.model.scenario;
-    println!("{} — {}", m.name, m.description);
-    if s["paper"].is_null() && m.name == PAPER_PRESET {
-        println!(
-            "  (this scenario differs from the preset {PAPER_PRESET}, so the paper's figures are not quoted beside it; \
-             its name and description are the preset's)"
-        );
-    }
+    crate::simulate::print_header(
+        &m.name,
+        &m.description,
+        freepiston::scenario::presets::is_edited_copy(&m.name, m),
+        if m.name == PAPER_PRESET {
+            ", so the paper's figures are not quoted beside it"
+        } else {
+            ""
+        },
+    );
     let n_cycles = s["cycles"].as_u64().unwrap_or(0);
     println!(
         "  status {}{}; {} cycle{}, converged {}{}",
@@ -422,18 +425,8 @@ const PAPER_PRESET: &str = "tian2009";
 /// Whether a scenario is the paper's preset as it ships (compared field by field through its
 /// serialised form, so an edited copy that keeps the name is not).
 fn is_the_paper_preset(scenario: &freepiston::scenario::HcciScenario) -> bool {
-    let Ok(freepiston::scenario::Scenario::Hcci(preset)) =
-        freepiston::scenario::presets::load(PAPER_PRESET)
-    else {
-        return false;
-    };
-    match (
-        serde_json::to_value(scenario),
-        serde_json::to_value(&preset),
-    ) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    }
+    scenario.name == PAPER_PRESET
+        && !freepiston::scenario::presets::is_edited_copy(&scenario.name, scenario)
 }
 
 /// The reported cycle's lines of [`print`]. A metric the run could not measure (the frequency

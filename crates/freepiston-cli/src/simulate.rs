@@ -639,13 +639,31 @@ fn efficiency_warnings(shots: &[ShotMetrics]) -> Vec<String> {
         .collect()
 }
 
+/// The first line of a run's console summary: the scenario's name and description, and, for
+/// an edited copy of a preset (`edited`), that they are the preset's although the scenario is
+/// not (`why` adds what follows from it).
+pub(crate) fn print_header(name: &str, description: &str, edited: bool, why: &str) {
+    println!("{name} — {description}");
+    if edited {
+        println!(
+            "  (this scenario differs from the preset {name}{why}; its name and description \
+             are the preset's)"
+        );
+    }
+}
+
 /// Print the summary for a person. With repeated shots the per-shot lines are the first
 /// shot's (so labelled), and the balances and the solver's figures are the run's: the worst
 /// shot's residuals, the totals of time, steps and evaluations.
 fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
     let s = &run.model.scenario;
     let f = |k: &str| summary[k].as_f64().unwrap_or(f64::NAN);
-    println!("{} — {}", s.name, s.description);
+    print_header(
+        &s.name,
+        &s.description,
+        freepiston::scenario::presets::is_edited_copy(&s.name, s),
+        "",
+    );
     if let Some(n) = summary["run"]["shots"].as_u64() {
         println!("  shot 1 of {n}:");
     }

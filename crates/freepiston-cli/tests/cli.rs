@@ -114,6 +114,12 @@ fn simulate_preset_writes_summary_timeseries_and_plots() {
     let s = check_outputs(&dir);
     assert_eq!(s["status"], "ok");
     assert!(text(&o).contains("eta_sys"));
+    // the preset as it ships is not flagged as an edited copy
+    assert!(
+        !text(&o).contains("differs from the preset"),
+        "{}",
+        text(&o)
+    );
 }
 
 #[test]
@@ -1059,6 +1065,14 @@ fn a_change_of_end_reason_over_the_shots_is_explained() {
     assert_eq!(code, 0, "{out}");
     assert!(
         out.contains("end reasons: shots 1–27 end (latch), shots 28–60 end (impact) (end (latch): caught and held at the compressor head; end (impact): not held there"),
+        "{out}"
+    );
+    // the edited copy still carries the preset's name and description, and says so
+    assert!(
+        out.contains(
+            "(this scenario differs from the preset riofrio-barth-experiment-run; its name and \
+             description are the preset's)"
+        ),
         "{out}"
     );
     // a warning about the shots as a whole reads after the run's totals, not among shot 1's

@@ -54,6 +54,25 @@ pub fn load(name: &str) -> Result<Scenario, ScenarioError> {
     Scenario::from_toml(find(name)?.toml)
 }
 
+/// Whether a scenario named `name` (a [`FpcScenario`](super::FpcScenario) or an
+/// [`HcciScenario`](super::HcciScenario)) carries the name of a built-in preset but differs
+/// from it: an edited copy of the preset's file, whose name and description still claim to be
+/// the preset's. Compared as parsed, field by field, so comments and layout do not count; a
+/// name that is no preset's is no copy.
+pub fn is_edited_copy(name: &str, scenario: &impl serde::Serialize) -> bool {
+    let Ok(preset) = load(name) else {
+        return false;
+    };
+    let shipped = match &preset {
+        Scenario::Fpc(p) => serde_json::to_value(p),
+        Scenario::Hcci(p) => serde_json::to_value(p),
+    };
+    match (serde_json::to_value(scenario), shipped) {
+        (Ok(a), Ok(b)) => a != b,
+        _ => true,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -64,6 +83,35 @@ mod tests {
             let s = Scenario::from_toml(p.toml).unwrap_or_else(|e| panic!("{}: {e}", p.name));
             assert_eq!(s.name(), p.name);
         }
+    }
+
+    /// A preset as it ships is not an edited copy, nor is its text with other comments; the
+    /// same text with one value changed is, as is a scenario of the other kind under its name.
+    #[test]
+    fn an_edited_copy_of_a_preset_is_told_from_the_preset() {
+        let edited = |s: &Scenario| match s {
+            Scenario::Fpc(f) => is_edited_copy(&f.name, f),
+            Scenario::Hcci(h) => is_edited_copy(&h.name, h),
+        };
+        for p in PRESETS {
+            assert!(!edited(&load(p.name).unwrap()), "{}", p.name);
+            let recommented = p.toml.replace("# ", "#  ");
+            assert!(
+                !edited(&Scenario::from_toml(&recommented).unwrap()),
+                "{}",
+                p.name
+            );
+        }
+        let text = find("tian2009").unwrap().toml;
+        assert!(text.contains("mass = \"5 g\""));
+        let changed =
+            Scenario::from_toml(&text.replacen("mass = \"5 g\"", "mass = \"6 g\"", 1)).unwrap();
+        assert!(edited(&changed));
+        let fpc = find("riofrio-barth").unwrap().toml;
+        let renamed = fpc.replacen("name = \"riofrio-barth\"", "name = \"tian2009\"", 1);
+        assert!(edited(&Scenario::from_toml(&renamed).unwrap()));
+        let own = fpc.replacen("name = \"riofrio-barth\"", "name = \"mine\"", 1);
+        assert!(!edited(&Scenario::from_toml(&own).unwrap()));
     }
 
     #[test]
