@@ -216,25 +216,6 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     let threads = a
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if !a.quiet {
-        let how = match &sweep.sampling {
-            Sampling::Grid => "full grid".to_string(),
-            Sampling::Lhs { samples, seed } => {
-                format!("Latin hypercube of {samples}, seed {seed}")
-            }
-        };
-        println!(
-            "sweep of {}: {} case{} ({how}) on {threads} thread{} into {}",
-            sweep.base.source,
-            total,
-            if total == 1 { "" } else { "s" },
-            if threads == 1 { "" } else { "s" },
-            a.out.display()
-        );
-        for v in &sweep.vars {
-            println!("  {}", v.describe());
-        }
-    }
     let opts = RunOptions {
         threads: a.threads,
         resume: a.resume,
@@ -245,7 +226,31 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         },
     };
     crate::out_folder(&a.out)?;
-    let out = sweep.run(&a.out, &opts).map_err(fail)?;
+    // announced once the folder is this sweep's: a sweep refused there prints only its refusal
+    let announce = || {
+        if !a.quiet {
+            let how = match &sweep.sampling {
+                Sampling::Grid => "full grid".to_string(),
+                Sampling::Lhs { samples, seed } => {
+                    format!("Latin hypercube of {samples}, seed {seed}")
+                }
+            };
+            println!(
+                "sweep of {}: {} case{} ({how}) on {threads} thread{} into {}",
+                sweep.base.source,
+                total,
+                if total == 1 { "" } else { "s" },
+                if threads == 1 { "" } else { "s" },
+                a.out.display()
+            );
+            for v in &sweep.vars {
+                println!("  {}", v.describe());
+            }
+        }
+    };
+    let out = sweep
+        .run_when_ready(&a.out, &opts, announce)
+        .map_err(fail)?;
     let mut files = out.files.clone();
     if !a.no_plots {
         let metrics = plot::choose_metrics(&a.plot, &out.results).map_err(fail)?;

@@ -144,6 +144,8 @@ fn a_grid_sweep_writes_the_tables_the_journal_and_plots() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("already holds a sweep"), "{}", text(&o));
+    // a refused sweep prints its refusal only, not the header of a sweep that never starts
+    assert!(!text(&o).contains("sweep of"), "{}", text(&o));
 }
 
 #[test]

@@ -302,6 +302,19 @@ impl Sweep {
     /// by a different sweep) and runs only the cases not in its journal. Without it, refuses a
     /// folder that already holds a sweep.
     pub fn run(&self, dir: &Path, opts: &RunOptions) -> Result<SweepOutcome, SweepError> {
+        self.run_when_ready(dir, opts, || {})
+    }
+
+    /// [`Sweep::run`], calling `ready` once the folder is the sweep's (its journal locked, its
+    /// manifest in place) and before the first case: a sweep refused for its folder (another
+    /// sweep's, or one still running there) returns its error without calling it, so a caller
+    /// can announce the sweep there and not above a refusal.
+    pub fn run_when_ready(
+        &self,
+        dir: &Path,
+        opts: &RunOptions,
+        ready: impl FnOnce(),
+    ) -> Result<SweepOutcome, SweepError> {
         let start = Instant::now();
         let cases = self.cases()?;
         let manifest = self.manifest()?;
@@ -372,6 +385,7 @@ impl Sweep {
                 (held, JournalRead::default())
             }
         };
+        ready();
         let JournalRead {
             cases: done,
             dropped,
