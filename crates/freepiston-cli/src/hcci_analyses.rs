@@ -330,23 +330,36 @@ fn hcci_scenario(spec: &str) -> Result<HcciScenario, Failure> {
     }
 }
 
-/// The scenario's free limit cycle (its converged run's summary), which sets the defaults of
-/// the stroke, dead centres and compression ratio of the speed studies.
-fn free_limit_cycle(
-    s: &HcciScenario,
-    options: &str,
-) -> Result<freepiston::hcci::HcciSummary, Failure> {
+/// The dead centres and trapped compression ratio of a scenario's free limit cycle.
+struct LimitCycle {
+    /// TDC position [m].
+    x_tdc: f64,
+    /// BDC position [m].
+    x_bdc: f64,
+    /// Trapped geometric compression ratio [-].
+    compression_ratio_geometric: f64,
+}
+
+/// The scenario's free limit cycle (from its converged run's summary), which sets the defaults
+/// of the stroke, dead centres and compression ratio of the speed studies.
+fn free_limit_cycle(s: &HcciScenario, options: &str) -> Result<LimitCycle, Failure> {
     let run = freepiston::hcci::simulate(s).map_err(Failure::input)?;
     let net = run.model.network().map_err(Failure::run)?;
     let sm = freepiston::hcci::summarize(&run, &net);
-    if !(run.converged && sm.x_bdc > sm.x_tdc && sm.x_tdc > 0.0) {
-        return Err(Failure::run(format!(
+    match (sm.x_tdc, sm.x_bdc, sm.compression_ratio_geometric) {
+        (Some(x_tdc), Some(x_bdc), Some(r)) if run.converged && x_bdc > x_tdc && x_tdc > 0.0 => {
+            Ok(LimitCycle {
+                x_tdc,
+                x_bdc,
+                compression_ratio_geometric: r,
+            })
+        }
+        _ => Err(Failure::run(format!(
             "scenario {}: its free engine does not reach a limit cycle ({}), so there is no \
              default stroke; give {options}",
             s.name, sm.status
-        )));
+        ))),
     }
-    Ok(sm)
 }
 
 /// An ignition block from a TOML file: `[combustion.ignition]`, or the keys at the top level.
@@ -1127,7 +1140,9 @@ pub fn speed_map_cmd(a: SpeedMapArgs) -> Result<(), Failure> {
     let (s, runs) = crank_runs(&a.crank, true, ("5000 rpm", "100000 rpm"), "speed map")?;
     let files = write_speed_map(&a.crank.out, "speed_map", &s, &runs)?;
     let (n_p, v_p) = peak(&runs, power_density);
-    let (n_e, v_e) = peak(&runs, |r| last(r, |c| c.indicated_efficiency));
+    let (n_e, v_e) = peak(&runs, |r| {
+        last(r, |c| c.indicated_efficiency.unwrap_or(f64::NAN))
+    });
     if !(n_p.is_finite() && v_p > 0.0) {
         println!(
             "{} engine, crank-driven from {} to {}, fired: no repeating speed does positive work (see the CSV: ignited, converged)",
@@ -1177,10 +1192,12 @@ pub(crate) fn write_speed_map(
             }),
             ("power_density [W/cm^3]", &power_density),
             ("indicated_efficiency [-]", &|r| {
-                last(r, |c| c.indicated_efficiency)
+                last(r, |c| c.indicated_efficiency.unwrap_or(f64::NAN))
             }),
             ("delivery_ratio [-]", &|r| last(r, |c| c.delivery_ratio)),
-            ("fuel_retention [-]", &|r| last(r, |c| c.fuel_retention)),
+            ("fuel_retention [-]", &|r| {
+                last(r, |c| c.fuel_retention.unwrap_or(f64::NAN))
+            }),
             ("fuel_per_cycle [kg]", &|r| last(r, |c| c.fuel_inducted)),
             ("ignited [0/1]", &|r| {
                 last(r, |c| f64::from(u8::from(c.ignited)))
@@ -1216,7 +1233,7 @@ pub(crate) fn write_speed_map(
             Series::new(
                 "indicated efficiency",
                 rpm.clone(),
-                v(&|r| 100.0 * last(r, |c| c.indicated_efficiency)),
+                v(&|r| 100.0 * last(r, |c| c.indicated_efficiency.unwrap_or(f64::NAN))),
             ),
             Series::dashed(
                 "delivery ratio",
@@ -1338,7 +1355,9 @@ pub(crate) fn figure_speed_map(out: &Path, stem: &str) -> Result<(Vec<PathBuf>, 
     let at_peak = runs
         .iter()
         .find(|r| speed_rpm(r.drive.speed) == n_p)
-        .map_or(f64::NAN, |r| last(r, |c| c.indicated_efficiency));
+        .map_or(f64::NAN, |r| {
+            last(r, |c| c.indicated_efficiency.unwrap_or(f64::NAN))
+        });
     let ignited: Vec<f64> = runs
         .iter()
         .filter(|r| {

@@ -69,12 +69,10 @@ fn cell(v: Option<f64>) -> String {
 /// One row of `cycles.csv`, with empty cells for what the cycle could not measure: the
 /// frequency and the powers made from it without a next TDC, the ignition timing without an
 /// ignition (or a TDC), and the trapping efficiency without a delivered charge (each `None` in
-/// the library), and the efficiencies and the fuel retention without inducted fuel (which the
-/// library leaves at 0).
+/// the library), and the efficiencies and the fuel retention without inducted fuel (also
+/// `None`).
 fn cycle_row(c: &CycleMetrics) -> Vec<String> {
     let f = |v: f64| freepiston_report::format_csv_f64(v);
-    let fuelled = c.fuel_inducted > 0.0;
-    let per_fuel = |v: f64| cell(Some(v).filter(|_| fuelled));
     let ignition = c.ignition_minus_tdc;
     vec![
         c.cycle.to_string(),
@@ -91,18 +89,18 @@ fn cycle_row(c: &CycleMetrics) -> Vec<String> {
         cell(ignition),
         f(c.indicated_work),
         cell(c.indicated_power),
-        per_fuel(c.indicated_efficiency),
+        cell(c.indicated_efficiency),
         f(c.fuel_inducted),
         f(c.fuel_burned),
-        per_fuel(c.fuel_retention),
+        cell(c.fuel_retention),
         f(c.delivery_ratio),
         cell(c.trapping_efficiency),
         f(c.charging_efficiency),
         f(c.delivered_air),
         cell(c.air_power_tian),
         cell(c.air_power_eq5),
-        per_fuel(c.overall_efficiency_tian),
-        per_fuel(c.overall_efficiency_eq5),
+        cell(c.overall_efficiency_tian),
+        cell(c.overall_efficiency_eq5),
         f(c.audit.heat_loss),
         f(c.audit.leakage_enthalpy),
         f(c.audit.exhaust_enthalpy),
@@ -112,10 +110,10 @@ fn cycle_row(c: &CycleMetrics) -> Vec<String> {
 }
 
 /// The cycle the report shows: the summary's reported cycle.
-fn shown(run: &HcciRun, n: usize) -> Option<&CycleMetrics> {
+fn shown(run: &HcciRun, n: Option<usize>) -> Option<&CycleMetrics> {
     run.cycles
         .iter()
-        .find(|c| c.cycle == n)
+        .find(|c| Some(c.cycle) == n)
         .or(run.cycles.last())
 }
 
@@ -220,7 +218,7 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path) -> Result<Value, Failure>
     .map_err(io)?;
     // a plot that cannot be drawn (a run that stalls before its first cycle has no cycle to
     // show) must not hide the results already written
-    if let Err(e) = plots(run, net, &sm.reported_cycle, &tc, out) {
+    if let Err(e) = plots(run, net, sm.reported_cycle, &tc, out) {
         eprintln!("warning: some plots were not written: {}", e.message);
     }
     Ok(summary)
@@ -229,13 +227,13 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path) -> Result<Value, Failure>
 fn plots(
     run: &HcciRun,
     net: &Network,
-    reported: &usize,
+    reported: Option<usize>,
     tail: &Columns,
     out: &Path,
 ) -> Result<(), Failure> {
     let name = &run.model.scenario.name;
     let p_atm = run.model.scenario.ambient.pressure.si;
-    if let Some(c) = shown(run, *reported) {
+    if let Some(c) = shown(run, reported) {
         let cyc = columns(net, &slice(&run.output, c.t_start, c.t_end));
         let t: Vec<f64> = col(&cyc, "time", 1e3)
             .iter()
@@ -537,7 +535,7 @@ mod tests {
         assert!(text.contains("(Tian, paper 5.9 %)"), "{text}");
     }
 
-    /// What a cycle did not measure (stored as 0 by the library) is an empty cell of
+    /// What a cycle did not measure (`None` in the library) is an empty cell of
     /// `cycles.csv`: the frequency and the powers of a cycle without a next TDC, the ignition
     /// timing of one that did not ignite, the efficiencies of one that inducted no fuel; the
     /// measured values beside them are written.
@@ -612,7 +610,7 @@ mod tests {
             ignited: true,
             ignition_minus_tdc: Some(1.4e-5),
             fuel_inducted: 9.8e-9,
-            indicated_efficiency: 0.245,
+            indicated_efficiency: Some(0.245),
             ..c
         };
         let row = cycle_row(&c);

@@ -614,8 +614,9 @@ pub struct CycleMetrics {
     pub fuel_inducted: f64,
     /// Fuel burned [kg].
     pub fuel_burned: f64,
-    /// Indicated efficiency, indicated work over inducted fuel energy [-].
-    pub indicated_efficiency: f64,
+    /// Indicated efficiency, indicated work over inducted fuel energy [-]; `None` when the
+    /// cycle inducted no fuel.
+    pub indicated_efficiency: Option<f64>,
     /// Air delivered to the reservoir [kg].
     pub delivered_air: f64,
     /// Stored energy per cycle, Tian's definition `(p − p_a)/p · m R T_a` [J].
@@ -626,10 +627,12 @@ pub struct CycleMetrics {
     pub air_power_tian: Option<f64>,
     /// Air power, Eq. 5 [W]; `None` without a frequency.
     pub air_power_eq5: Option<f64>,
-    /// Overall efficiency, Tian's stored energy over fuel energy [-].
-    pub overall_efficiency_tian: f64,
-    /// Overall efficiency, Eq. 5 stored energy over fuel energy [-].
-    pub overall_efficiency_eq5: f64,
+    /// Overall efficiency, Tian's stored energy over fuel energy [-]; `None` when the cycle
+    /// inducted no fuel.
+    pub overall_efficiency_tian: Option<f64>,
+    /// Overall efficiency, Eq. 5 stored energy over fuel energy [-]; `None` when the cycle
+    /// inducted no fuel.
+    pub overall_efficiency_eq5: Option<f64>,
     /// Delivery ratio: fresh mass through the transfer port over `ρ_amb A_e × stroke` [-].
     pub delivery_ratio: f64,
     /// Trapping efficiency: fresh mass trapped over fresh mass delivered [-]; `None` (0/0)
@@ -641,8 +644,9 @@ pub struct CycleMetrics {
     pub charging_efficiency: f64,
     /// Fuel retention: fuel burned over fuel inducted in the cycle [-]. Over a converged cycle
     /// the share of the inducted fuel neither leaked nor short-circuited; in the first cycle,
-    /// which also burns the charge the engine starts with, it can exceed 1.
-    pub fuel_retention: f64,
+    /// which also burns the charge the engine starts with, it can exceed 1. `None` when the
+    /// cycle inducted no fuel.
+    pub fuel_retention: Option<f64>,
     /// Energy audit.
     pub audit: CycleAudit,
 }
@@ -1071,12 +1075,12 @@ pub fn analyse_from(
             c.air_power_eq5 = Some(c.energy_stored_eq5 * f);
         }
         if fuel_energy > 0.0 {
-            c.indicated_efficiency = c.indicated_work / fuel_energy;
-            c.overall_efficiency_tian = c.energy_stored_tian / fuel_energy;
-            c.overall_efficiency_eq5 = c.energy_stored_eq5 / fuel_energy;
+            c.indicated_efficiency = Some(c.indicated_work / fuel_energy);
+            c.overall_efficiency_tian = Some(c.energy_stored_tian / fuel_energy);
+            c.overall_efficiency_eq5 = Some(c.energy_stored_eq5 / fuel_energy);
         }
         if c.fuel_inducted > 0.0 {
-            c.fuel_retention = c.fuel_burned / c.fuel_inducted;
+            c.fuel_retention = Some(c.fuel_burned / c.fuel_inducted);
         }
         let swept = m.a_e * c.stroke;
         // fresh charge delivered through the transfer port this cycle: its mass times the
@@ -1204,49 +1208,51 @@ pub struct HcciSummary {
     pub end_impacts: Vec<usize>,
     /// Complete cycles simulated.
     pub cycles: usize,
-    /// The cycle the metrics below describe.
-    pub reported_cycle: usize,
-    /// Frequency [Hz].
-    pub frequency_hz: f64,
+    /// The cycle the metrics below describe; `None` (and so every metric of the reported cycle
+    /// below) when no cycle completed.
+    pub reported_cycle: Option<usize>,
+    /// Frequency [Hz]; `None` also for a cycle without a following TDC.
+    pub frequency_hz: Option<f64>,
     /// Stroke [m].
-    pub stroke: f64,
+    pub stroke: Option<f64>,
     /// TDC position [m] (distance of the piston from the head at its turn-round).
-    pub x_tdc: f64,
+    pub x_tdc: Option<f64>,
     /// BDC position [m]: past the transfer port's edge for scavenging.
-    pub x_bdc: f64,
+    pub x_bdc: Option<f64>,
     /// Actual compression ratio [-].
-    pub compression_ratio_actual: f64,
+    pub compression_ratio_actual: Option<f64>,
     /// Geometric (trapped) compression ratio [-].
-    pub compression_ratio_geometric: f64,
+    pub compression_ratio_geometric: Option<f64>,
     /// Peak cylinder pressure [Pa].
-    pub peak_pressure: f64,
+    pub peak_pressure: Option<f64>,
     /// Indicated work per cycle [J].
-    pub indicated_work: f64,
-    /// Indicated power [W].
-    pub indicated_power: f64,
-    /// Indicated efficiency [-] (paper: 0.244).
-    pub indicated_efficiency: f64,
-    /// Air power by both stored-energy definitions [W].
+    pub indicated_work: Option<f64>,
+    /// Indicated power [W]; `None` also without a frequency.
+    pub indicated_power: Option<f64>,
+    /// Indicated efficiency [-] (paper: 0.244); `None` also for a cycle that inducted no fuel.
+    pub indicated_efficiency: Option<f64>,
+    /// Air power by both stored-energy definitions [W]; `None` also without a frequency.
     pub air_power: EnergyPair,
-    /// Overall efficiency by both definitions [-] (paper: 0.059, Tian's).
+    /// Overall efficiency by both definitions [-] (paper: 0.059, Tian's); `None` also for a
+    /// cycle that inducted no fuel.
     pub overall_efficiency: EnergyPair,
     /// Delivery ratio [-].
-    pub delivery_ratio: f64,
-    /// Trapping efficiency [-] (`None`, `null` in the JSON, when the cycle delivered no fresh
-    /// charge).
+    pub delivery_ratio: Option<f64>,
+    /// Trapping efficiency [-] (`None` also when the cycle delivered no fresh charge).
     pub trapping_efficiency: Option<f64>,
     /// Charging efficiency [-].
-    pub charging_efficiency: f64,
-    /// Fuel retention [-].
-    pub fuel_retention: f64,
+    pub charging_efficiency: Option<f64>,
+    /// Fuel retention [-]; `None` also for a cycle that inducted no fuel.
+    pub fuel_retention: Option<f64>,
     /// Fuel inducted per cycle [kg].
-    pub fuel_per_cycle: f64,
+    pub fuel_per_cycle: Option<f64>,
     /// Air delivered per cycle [kg].
-    pub air_per_cycle: f64,
-    /// Energy audit of the reported cycle.
-    pub energy_audit: CycleAudit,
-    /// Largest relative energy residual of any cycle.
-    pub cycle_energy_residual: f64,
+    pub air_per_cycle: Option<f64>,
+    /// Energy audit of the reported cycle (in `summary.json` an audit of `null` entries when
+    /// no cycle completed, so that its keys stay).
+    pub energy_audit: Option<CycleAudit>,
+    /// Largest relative energy residual of any cycle; `None` when no cycle completed.
+    pub cycle_energy_residual: Option<f64>,
     /// Relative energy balance residual of the whole run.
     pub energy_balance_residual: f64,
     /// Relative mass balance residual of the whole run.
@@ -1268,59 +1274,19 @@ pub struct HcciSummary {
 }
 
 impl HcciSummary {
-    /// The reported cycle's metrics that no cycle measured, by their `summary.json` keys: all
-    /// of them for a run without a complete cycle; the frequency and the powers (a cycle's
-    /// work times its frequency) for a cycle without a following TDC; the efficiencies and the
-    /// fuel retention (ratios to the fuel inducted) for a cycle that inducted no fuel.
-    pub fn unmeasured(&self) -> Vec<&'static str> {
-        if self.cycles == 0 {
-            return vec![
-                "reported_cycle",
-                "frequency_hz",
-                "stroke",
-                "x_tdc",
-                "x_bdc",
-                "compression_ratio_actual",
-                "compression_ratio_geometric",
-                "peak_pressure",
-                "indicated_work",
-                "indicated_power",
-                "indicated_efficiency",
-                "air_power",
-                "overall_efficiency",
-                "delivery_ratio",
-                "trapping_efficiency",
-                "charging_efficiency",
-                "fuel_retention",
-                "fuel_per_cycle",
-                "air_per_cycle",
-                "energy_audit",
-                "cycle_energy_residual",
-            ];
-        }
-        let mut keys = Vec::new();
-        if self.frequency_hz <= 0.0 {
-            keys.extend(["frequency_hz", "indicated_power", "air_power"]);
-        }
-        if self.fuel_per_cycle <= 0.0 {
-            keys.extend([
-                "indicated_efficiency",
-                "overall_efficiency",
-                "fuel_retention",
-            ]);
-        }
-        keys
-    }
-
-    /// The summary as `summary.json` has it: what no cycle measured
-    /// ([`HcciSummary::unmeasured`]) is `null` (both entries of a pair, every entry of the
-    /// audit), never a zero that reads as a measurement. Simulate's `summary.json` and the
-    /// metrics of sweeps, optimisations and designs ([`crate::evaluate`]) all come from here.
+    /// The summary as `summary.json` has it: what no cycle measured is `null` (`None` here),
+    /// never a zero that reads as a measurement; an unmeasured audit keeps its keys, each
+    /// `null`. Simulate's `summary.json` and the metrics of sweeps, optimisations and designs
+    /// ([`crate::evaluate`]) all come from here.
     pub fn to_json(&self) -> serde_json::Value {
         let mut v = serde_json::to_value(self).unwrap_or(serde_json::Value::Null);
-        for k in self.unmeasured() {
-            if let Some(slot) = v.get_mut(k) {
-                null_leaves(slot);
+        if self.energy_audit.is_none() {
+            if let (Some(slot), Ok(mut keys)) = (
+                v.get_mut("energy_audit"),
+                serde_json::to_value(CycleAudit::default()),
+            ) {
+                null_leaves(&mut keys);
+                *slot = keys;
             }
         }
         v
@@ -1335,13 +1301,14 @@ fn null_leaves(v: &mut serde_json::Value) {
     }
 }
 
-/// A quantity by Tian's and by Riofrio & Barth's stored-energy definitions.
+/// A quantity by Tian's and by Riofrio & Barth's stored-energy definitions (`None` where the
+/// run did not measure it).
 #[derive(Clone, Copy, Debug, Default, Serialize)]
 pub struct EnergyPair {
     /// `(p − p_a)/p · m R T_a` (Tian et al.).
-    pub tian: f64,
+    pub tian: Option<f64>,
     /// Eq. 5 (Riofrio & Barth).
-    pub riofrio_eq5: f64,
+    pub riofrio_eq5: Option<f64>,
 }
 
 /// Summarise a run.
@@ -1378,38 +1345,38 @@ pub fn summarize(run: &HcciRun, net: &Network) -> HcciSummary {
         .find(|c| c.frequency_hz.is_some())
         .or(run.cycles.last())
     {
-        s.reported_cycle = c.cycle;
-        s.frequency_hz = c.frequency_hz.unwrap_or(0.0);
-        s.stroke = c.stroke;
-        s.x_tdc = c.x_tdc;
-        s.x_bdc = c.x_bdc;
-        s.compression_ratio_actual = c.compression_ratio_actual;
-        s.compression_ratio_geometric = c.compression_ratio_geometric;
-        s.peak_pressure = c.peak_pressure;
-        s.indicated_work = c.indicated_work;
-        s.indicated_power = c.indicated_power.unwrap_or(0.0);
+        s.reported_cycle = Some(c.cycle);
+        s.frequency_hz = c.frequency_hz;
+        s.stroke = Some(c.stroke);
+        s.x_tdc = Some(c.x_tdc);
+        s.x_bdc = Some(c.x_bdc);
+        s.compression_ratio_actual = Some(c.compression_ratio_actual);
+        s.compression_ratio_geometric = Some(c.compression_ratio_geometric);
+        s.peak_pressure = Some(c.peak_pressure);
+        s.indicated_work = Some(c.indicated_work);
+        s.indicated_power = c.indicated_power;
         s.indicated_efficiency = c.indicated_efficiency;
         s.air_power = EnergyPair {
-            tian: c.air_power_tian.unwrap_or(0.0),
-            riofrio_eq5: c.air_power_eq5.unwrap_or(0.0),
+            tian: c.air_power_tian,
+            riofrio_eq5: c.air_power_eq5,
         };
         s.overall_efficiency = EnergyPair {
             tian: c.overall_efficiency_tian,
             riofrio_eq5: c.overall_efficiency_eq5,
         };
-        s.delivery_ratio = c.delivery_ratio;
+        s.delivery_ratio = Some(c.delivery_ratio);
         s.trapping_efficiency = c.trapping_efficiency;
-        s.charging_efficiency = c.charging_efficiency;
+        s.charging_efficiency = Some(c.charging_efficiency);
         s.fuel_retention = c.fuel_retention;
-        s.fuel_per_cycle = c.fuel_inducted;
-        s.air_per_cycle = c.delivered_air;
-        s.energy_audit = c.audit.clone();
+        s.fuel_per_cycle = Some(c.fuel_inducted);
+        s.air_per_cycle = Some(c.delivered_air);
+        s.energy_audit = Some(c.audit.clone());
     }
     s.cycle_energy_residual = run
         .cycles
         .iter()
         .map(|c| c.audit.relative_residual)
-        .fold(0.0, f64::max);
+        .reduce(f64::max);
     let out = &run.output;
     if let Some(y0) = out.states.first() {
         let (mut res_max, mut scale_max, mut mres) = (0.0_f64, 0.0_f64, 0.0_f64);

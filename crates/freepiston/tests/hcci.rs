@@ -46,14 +46,14 @@ fn tian2009_converges_to_a_300_hz_limit_cycle_whose_audit_closes() {
     let net = r.model.network().unwrap();
     let sm = summarize(&r, &net);
     assert!(
-        (sm.frequency_hz / 300.0 - 1.0).abs() < 0.05,
+        (sm.frequency_hz.unwrap() / 300.0 - 1.0).abs() < 0.05,
         "f = {} Hz",
-        sm.frequency_hz
+        sm.frequency_hz.unwrap()
     );
     assert!(
-        sm.cycle_energy_residual < 1e-6,
+        sm.cycle_energy_residual.unwrap() < 1e-6,
         "{}",
-        sm.cycle_energy_residual
+        sm.cycle_energy_residual.unwrap()
     );
     assert!(
         sm.energy_balance_residual < 1e-6,
@@ -65,39 +65,42 @@ fn tian2009_converges_to_a_300_hz_limit_cycle_whose_audit_closes() {
         "{}",
         sm.mass_balance_residual
     );
-    assert!(sm.head_impacts.is_empty() || *sm.head_impacts.last().unwrap() < sm.reported_cycle);
+    assert!(
+        sm.head_impacts.is_empty() || *sm.head_impacts.last().unwrap() < sm.reported_cycle.unwrap()
+    );
     // physically sensible ranges around the paper's design point
     assert!(
-        sm.indicated_power > 5.0 && sm.indicated_power < 60.0,
+        sm.indicated_power.unwrap() > 5.0 && sm.indicated_power.unwrap() < 60.0,
         "{}",
-        sm.indicated_power
+        sm.indicated_power.unwrap()
     );
     assert!(
-        sm.fuel_retention > 0.3 && sm.fuel_retention <= 1.0 + 1e-9,
+        sm.fuel_retention.unwrap() > 0.3 && sm.fuel_retention.unwrap() <= 1.0 + 1e-9,
         "{}",
-        sm.fuel_retention
+        sm.fuel_retention.unwrap()
     );
-    assert!(sm.delivery_ratio > 0.1 && sm.delivery_ratio < 2.0);
+    assert!(sm.delivery_ratio.unwrap() > 0.1 && sm.delivery_ratio.unwrap() < 2.0);
     // The fitted n-dodecane ignition integral needs a compression ratio of ~22–30 on a
     // sinusoidal compression and more on the free piston's sharper top dead centre, with leakage
     // and heat loss taking their share (docs/presets/tian2009.md): 20–60 is the sensible band.
     assert!(
-        sm.compression_ratio_geometric > 20.0 && sm.compression_ratio_geometric < 60.0,
+        sm.compression_ratio_geometric.unwrap() > 20.0
+            && sm.compression_ratio_geometric.unwrap() < 60.0,
         "{}",
-        sm.compression_ratio_geometric
+        sm.compression_ratio_geometric.unwrap()
     );
     // The calibrated design lands near the paper's design point (24.4 % indicated, 30 W); the
     // band is wide because the paper omits most of the engine's dimensions (the preset's docs
     // list every choice), so this checks the physics is in the right regime, not a match.
     assert!(
-        sm.indicated_efficiency > 0.15 && sm.indicated_efficiency < 0.35,
+        sm.indicated_efficiency.unwrap() > 0.15 && sm.indicated_efficiency.unwrap() < 0.35,
         "{}",
-        sm.indicated_efficiency
+        sm.indicated_efficiency.unwrap()
     );
     // the piston turns round short of the head (no strike in the limit cycle)
-    assert!(sm.x_tdc > 0.0, "{}", sm.x_tdc);
+    assert!(sm.x_tdc.unwrap() > 0.0, "{}", sm.x_tdc.unwrap());
     // frequency is emergent: far above the spring-mass value √(k/m)/2π = 95.5 Hz
-    assert!(sm.frequency_hz > 2.5 * 95.5);
+    assert!(sm.frequency_hz.unwrap() > 2.5 * 95.5);
     // the work is counted: tsit5 evaluates the right-hand side 6 times per accepted step
     // (first-same-as-last) and as often per rejected one
     assert!(
@@ -155,12 +158,12 @@ fn relaxing_the_port_flows_converges_to_the_plain_laws_and_saves_work() {
     assert_eq!(half.status, "converged");
     let metrics = |s: &freepiston::hcci::HcciSummary| {
         [
-            ("frequency", s.frequency_hz),
-            ("indicated power", s.indicated_power),
-            ("indicated efficiency", s.indicated_efficiency),
-            ("delivery ratio", s.delivery_ratio),
-            ("fuel retention", s.fuel_retention),
-            ("overall efficiency", s.overall_efficiency.tian),
+            ("frequency", s.frequency_hz.unwrap()),
+            ("indicated power", s.indicated_power.unwrap()),
+            ("indicated efficiency", s.indicated_efficiency.unwrap()),
+            ("delivery ratio", s.delivery_ratio.unwrap()),
+            ("fuel retention", s.fuel_retention.unwrap()),
+            ("overall efficiency", s.overall_efficiency.tian.unwrap()),
         ]
     };
     for ((name, x), (_, y)) in metrics(&plain).into_iter().zip(metrics(&half)) {
@@ -169,8 +172,9 @@ fn relaxing_the_port_flows_converges_to_the_plain_laws_and_saves_work() {
             "{name}: {x} plain vs {y} relaxed"
         );
     }
-    let dev =
-        |s: &freepiston::hcci::HcciSummary| (s.indicated_power / plain.indicated_power - 1.0).abs();
+    let dev = |s: &freepiston::hcci::HcciSummary| {
+        (s.indicated_power.unwrap() / plain.indicated_power.unwrap() - 1.0).abs()
+    };
     assert!(
         dev(&quarter) < dev(&full) && dev(&half) < dev(&full),
         "not converging: {:.2e}, {:.2e}, {:.2e} at 2.5, 5, 10 us",
@@ -179,9 +183,9 @@ fn relaxing_the_port_flows_converges_to_the_plain_laws_and_saves_work() {
         dev(&full)
     );
     assert!(
-        half.cycle_energy_residual < 1e-6,
+        half.cycle_energy_residual.unwrap() < 1e-6,
         "{}",
-        half.cycle_energy_residual
+        half.cycle_energy_residual.unwrap()
     );
     assert!(
         per_cycle(&half) < 0.75 * per_cycle(&plain),
@@ -278,15 +282,31 @@ fn the_loosest_accepted_tolerance_still_converges_and_closes_the_audit() {
     );
     let (a, b) = (&summarize(&loose, &nl), &summarize(&base, &nb));
     for (name, x, y) in [
-        ("frequency", a.frequency_hz, b.frequency_hz),
-        ("indicated power", a.indicated_power, b.indicated_power),
+        (
+            "frequency",
+            a.frequency_hz.unwrap(),
+            b.frequency_hz.unwrap(),
+        ),
+        (
+            "indicated power",
+            a.indicated_power.unwrap(),
+            b.indicated_power.unwrap(),
+        ),
         (
             "indicated efficiency",
-            a.indicated_efficiency,
-            b.indicated_efficiency,
+            a.indicated_efficiency.unwrap(),
+            b.indicated_efficiency.unwrap(),
         ),
-        ("delivery ratio", a.delivery_ratio, b.delivery_ratio),
-        ("fuel retention", a.fuel_retention, b.fuel_retention),
+        (
+            "delivery ratio",
+            a.delivery_ratio.unwrap(),
+            b.delivery_ratio.unwrap(),
+        ),
+        (
+            "fuel retention",
+            a.fuel_retention.unwrap(),
+            b.fuel_retention.unwrap(),
+        ),
     ] {
         assert!(
             (x / y - 1.0).abs() < 1e-3,
@@ -414,22 +434,38 @@ fn widening_the_linear_branch_leaves_the_limit_cycle_and_saves_work() {
     let (b, w) = (summarize(&base, &nb), summarize(&wide, &nw));
     assert_eq!(w.status, "converged");
     for (name, x, y) in [
-        ("frequency", b.frequency_hz, w.frequency_hz),
-        ("indicated power", b.indicated_power, w.indicated_power),
-        ("delivery ratio", b.delivery_ratio, w.delivery_ratio),
-        ("fuel retention", b.fuel_retention, w.fuel_retention),
+        (
+            "frequency",
+            b.frequency_hz.unwrap(),
+            w.frequency_hz.unwrap(),
+        ),
+        (
+            "indicated power",
+            b.indicated_power.unwrap(),
+            w.indicated_power.unwrap(),
+        ),
+        (
+            "delivery ratio",
+            b.delivery_ratio.unwrap(),
+            w.delivery_ratio.unwrap(),
+        ),
+        (
+            "fuel retention",
+            b.fuel_retention.unwrap(),
+            w.fuel_retention.unwrap(),
+        ),
         (
             "overall efficiency",
-            b.overall_efficiency.tian,
-            w.overall_efficiency.tian,
+            b.overall_efficiency.tian.unwrap(),
+            w.overall_efficiency.tian.unwrap(),
         ),
     ] {
         assert!((y / x - 1.0).abs() < 0.01, "{name}: {x} vs {y}");
     }
     assert!(
-        w.cycle_energy_residual < 1e-6,
+        w.cycle_energy_residual.unwrap() < 1e-6,
         "{}",
-        w.cycle_energy_residual
+        w.cycle_energy_residual.unwrap()
     );
     assert!(
         per_cycle(&w) < 0.9 * per_cycle(&b),
@@ -581,10 +617,12 @@ fn a_cycle_that_delivers_nothing_has_no_trapping_efficiency() {
 fn a_cycle_without_its_next_tdc_has_no_powers_in_the_summary() {
     let s = freepiston::hcci::HcciSummary {
         cycles: 2,
-        frequency_hz: 0.0,
-        indicated_work: 0.1,
-        stroke: 8e-3,
-        fuel_per_cycle: 0.0,
+        reported_cycle: Some(2),
+        frequency_hz: None,
+        indicated_work: Some(0.1),
+        stroke: Some(8e-3),
+        fuel_per_cycle: Some(0.0),
+        energy_audit: Some(Default::default()),
         ..Default::default()
     };
     let v = s.to_json();
@@ -605,6 +643,15 @@ fn a_cycle_without_its_next_tdc_has_no_powers_in_the_summary() {
     assert_eq!(v["indicated_work"], 0.1);
     assert_eq!(v["stroke"], 8e-3);
     assert!(v["energy_audit"]["residual"].is_number());
+    // without a complete cycle the audit is unknown, yet keeps its keys (each null), so a
+    // sweep's table has the same columns for every case
+    let none = freepiston::hcci::HcciSummary::default().to_json();
+    let audit = none["energy_audit"].as_object().expect("an object");
+    assert!(
+        audit.contains_key("residual") && audit.values().all(|x| x.is_null()),
+        "{audit:?}"
+    );
+    assert!(none["reported_cycle"].is_null() && none["cycle_energy_residual"].is_null());
 }
 
 /// Geometry that cannot be built is refused with the field, value and range.

@@ -184,10 +184,10 @@ fn speed_map_energy_balance_closes() {
         let c = r.last().unwrap();
         assert!(c.ignited);
         let otto = 1.0 - c.compression_ratio_geometric.powf(-0.3);
-        assert!(c.indicated_efficiency < otto, "{c:?}");
+        assert!(c.indicated_efficiency.unwrap() < otto, "{c:?}");
         if n == 22_000.0 {
             assert!(
-                c.indicated_work > 0.0 && c.indicated_efficiency > 0.05,
+                c.indicated_work > 0.0 && c.indicated_efficiency.unwrap() > 0.05,
                 "{c:?}"
             );
         }

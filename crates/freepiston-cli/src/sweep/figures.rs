@@ -394,7 +394,7 @@ fn tian_fig15(cx: &Context<'_>) -> Result<Made, Failure> {
     let c = run
         .cycles
         .iter()
-        .find(|c| c.cycle == sm.reported_cycle)
+        .find(|c| Some(c.cycle) == sm.reported_cycle)
         .ok_or_else(|| Failure::run("the run has no complete cycle"))?;
     let (Some(frequency), Some(indicated_power)) = (c.frequency_hz, c.indicated_power) else {
         return Err(Failure::run(format!(
@@ -482,8 +482,8 @@ fn tian_fig15(cx: &Context<'_>) -> Result<Made, Failure> {
         c.cycle,
         frequency,
         indicated_power,
-        c.indicated_efficiency * 100.0,
-        c.overall_efficiency_tian * 100.0
+        c.indicated_efficiency.unwrap_or(f64::NAN) * 100.0,
+        c.overall_efficiency_tian.unwrap_or(f64::NAN) * 100.0
     );
     Ok(Made { files, section })
 }
