@@ -187,7 +187,7 @@ impl Medium for IdealGasMixture {
     /// Newton on the mixture's own polynomial: the species sums are formed once per NASA
     /// temperature interval instead of once per iteration, so an iteration costs one Horner
     /// evaluation. The iteration stops at the first temperature whose residual is below
-    /// [`U_RESIDUAL_RTOL`]` · cv · T`, i.e. whose error is below 1e-12 `T`, and returns the
+    /// `U_RESIDUAL_RTOL · cv · T`, i.e. whose error is below 1e-12 `T`, and returns the
     /// properties evaluated there (so `T` and the properties are always consistent); from a
     /// guess within a few kelvin that is the second evaluation. Falls back to the safeguarded
     /// solver of [`Medium::temperature_from_u`] if Newton does not settle in a few steps.

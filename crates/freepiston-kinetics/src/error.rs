@@ -92,9 +92,9 @@ pub enum KineticsError {
     /// The stiff integrator gave up.
     #[error("integration failed at t = {time:.6e} s (T = {temperature:.1} K): {message}")]
     Solver {
-        /// Time reached [s].
+        /// Time reached \[s\].
         time: f64,
-        /// Temperature there [K].
+        /// Temperature there \[K\].
         temperature: f64,
         /// Solver message.
         message: String,

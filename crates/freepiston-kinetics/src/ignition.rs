@@ -15,17 +15,17 @@ use crate::reactor::{self, GasState, ReactorKind, ReactorOptions, ReactorRun, Vo
 use crate::{Kinetics, KineticsError};
 use freepiston_gas::R_U;
 
-/// Temperature rise above the non-reacting reference that counts as ignition [K].
+/// Temperature rise above the non-reacting reference that counts as ignition \[K\].
 pub const IGNITION_RISE: f64 = 400.0;
 
 /// Result of a constant-volume ignition-delay run.
 #[derive(Clone, Debug)]
 pub struct IgnitionDelay {
-    /// Time of the largest `dT/dt` [s], if the mixture ignited before the end time.
+    /// Time of the largest `dT/dt` \[s\], if the mixture ignited before the end time.
     pub delay: Option<f64>,
-    /// Temperature at the end time [K].
+    /// Temperature at the end time \[K\].
     pub final_temperature: f64,
-    /// Pressure at the end time [Pa].
+    /// Pressure at the end time \[Pa\].
     pub final_pressure: f64,
     /// The reactor run (statistics, peak, wall time).
     pub run: ReactorRun,
@@ -47,7 +47,7 @@ pub fn ignition_delay(
     })
 }
 
-/// Temperature of a frozen-composition adiabatic reversible compression from `t0` [K] to the
+/// Temperature of a frozen-composition adiabatic reversible compression from `t0` \[K\] to the
 /// volume ratio `v_ratio = V/V₀` (`c_v(T) dT/T = −R dV/V`, fourth-order Runge–Kutta in `ln V`).
 pub fn motored_temperature(kin: &Kinetics, mass_fractions: &[f64], t0: f64, v_ratio: f64) -> f64 {
     let table = Isentrope::new(kin, mass_fractions, t0, v_ratio.min(1.0), 200);
@@ -59,7 +59,7 @@ pub fn motored_temperature(kin: &Kinetics, mass_fractions: &[f64], t0: f64, v_ra
 pub struct Isentrope {
     /// `ln(V/V₀)`, decreasing from 0.
     pub ln_v: Vec<f64>,
-    /// Temperatures [K].
+    /// Temperatures \[K\].
     pub t: Vec<f64>,
 }
 
@@ -84,7 +84,7 @@ impl Isentrope {
 
     /// Tabulate the isentrope of a gas of gas constant `r` [J/(kg K)] and specific heat
     /// `cp(T)` [J/(kg K)] (any gas model, e.g. `freepiston-gas`'s NASA-7 mixtures) from
-    /// `V/V₀ = 1` at `t0` [K] down to `v_min` in `n` steps: `dT/d ln V = −R T/(c_p − R)`,
+    /// `V/V₀ = 1` at `t0` \[K\] down to `v_min` in `n` steps: `dT/d ln V = −R T/(c_p − R)`,
     /// fourth-order Runge–Kutta.
     pub fn from_heat_capacity(
         r: f64,
@@ -113,7 +113,7 @@ impl Isentrope {
         Isentrope { ln_v, t: ts }
     }
 
-    /// `T` [K] at `V/V₀` (linear in `ln V`; clamped to the table).
+    /// `T` \[K\] at `V/V₀` (linear in `ln V`; clamped to the table).
     pub fn temperature(&self, v_ratio: f64) -> f64 {
         let x = v_ratio.ln();
         let n = self.ln_v.len();
@@ -133,18 +133,18 @@ impl Isentrope {
 pub struct Compression {
     /// Whether the charge ignited during the cycle.
     pub ignited: bool,
-    /// Time of the largest `dT/dt` from bottom dead centre [s], if it ignited.
+    /// Time of the largest `dT/dt` from bottom dead centre \[s\], if it ignited.
     pub ignition_time: Option<f64>,
-    /// Peak temperature [K].
+    /// Peak temperature \[K\].
     pub max_temperature: f64,
-    /// Peak temperature of the motored (frozen) compression [K].
+    /// Peak temperature of the motored (frozen) compression \[K\].
     pub motored_max_temperature: f64,
     /// The reactor run.
     pub run: ReactorRun,
 }
 
 /// One cycle (`t = 0 … 1/f`; negative concentrations clipped, see
-/// [`ReactorOptions::clip_negative`]) of the piston compression at `frequency` [Hz] and compression
+/// [`ReactorOptions::clip_negative`]) of the piston compression at `frequency` \[Hz\] and compression
 /// ratio `r` from the intake state at bottom dead centre.
 pub fn compression(
     kin: &Kinetics,
@@ -251,7 +251,7 @@ mod tests {
 /// One point of an ignition curve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CurvePoint {
-    /// Engine frequency [Hz].
+    /// Engine frequency \[Hz\].
     pub frequency: f64,
     /// Needed compression ratio.
     pub needed: NeededRatio,
@@ -288,7 +288,7 @@ pub fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -
         .collect()
 }
 
-/// The compression ratio needed to ignite at each frequency [Hz] (Tian et al. Fig. 6), by
+/// The compression ratio needed to ignite at each frequency \[Hz\] (Tian et al. Fig. 6), by
 /// [`needed_compression_ratio`], the speeds in parallel. `done` is called with each frequency
 /// as its point is finished (from the worker thread that computed it), for progress reports.
 pub fn ignition_curve(

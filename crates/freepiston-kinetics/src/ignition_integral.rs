@@ -31,7 +31,7 @@ use crate::{Kinetics, KineticsError};
 pub struct IgnitionIntegralCoefficients {
     /// Pre-factor `C₁` [(mol/m³)^(1−a−b) K^(−n) / s].
     pub c1: f64,
-    /// `C₂ = −E_a/R_u` [K] (negative).
+    /// `C₂ = −E_a/R_u` \[K\] (negative).
     pub c2: f64,
     /// Temperature exponent `n` [-].
     pub n: f64,
@@ -68,7 +68,7 @@ impl IgnitionIntegralCoefficients {
     }
 }
 
-/// The integrand `C₁ Tⁿ exp(C₂/T) [fuel]^a [O₂]^b` [(mol/m³)/s] at temperature `t` [K] and
+/// The integrand `C₁ Tⁿ exp(C₂/T) [fuel]^a [O₂]^b` [(mol/m³)/s] at temperature `t` \[K\] and
 /// concentrations `c_fuel`, `c_o2` [mol/m³] (negative concentrations count as 0).
 #[inline]
 pub fn ignition_integrand(c: &IgnitionIntegralCoefficients, t: f64, c_fuel: f64, c_o2: f64) -> f64 {
@@ -94,7 +94,7 @@ pub struct Charge {
 pub const CYCLE_POINTS: usize = 720;
 
 /// `RR` over one cycle `t = 0 … 1/f` at compression ratio `r`, and the time it first reaches the
-/// threshold [s] (linear within a quadrature interval), on the motored charge.
+/// threshold \[s\] (linear within a quadrature interval), on the motored charge.
 pub fn cycle_integral(
     c: &IgnitionIntegralCoefficients,
     charge: &Charge,
@@ -158,12 +158,12 @@ pub fn model_needed_ratio(
 pub struct FitTarget {
     /// Index of the charge (intake state) in the fit's charge list.
     pub charge: usize,
-    /// Engine frequency [Hz].
+    /// Engine frequency \[Hz\].
     pub frequency: f64,
     /// Compression ratio [-].
     pub compression_ratio: f64,
     /// `None`: `r` is the needed ratio (threshold target); `Some(t)`: the kinetics ignited at
-    /// time `t` [s] from bottom dead centre (timing target).
+    /// time `t` \[s\] from bottom dead centre (timing target).
     pub ignition_time: Option<f64>,
 }
 
@@ -174,9 +174,9 @@ pub struct FitReport {
     pub rms_ratio_error: f64,
     /// Largest relative error of the needed compression ratio [-].
     pub max_ratio_error: f64,
-    /// Root-mean-square ignition-time error over the timing targets [s].
+    /// Root-mean-square ignition-time error over the timing targets \[s\].
     pub rms_time_error: f64,
-    /// The same in crank-angle-equivalent degrees of the cycle (360° per cycle) [deg].
+    /// The same in crank-angle-equivalent degrees of the cycle (360° per cycle) \[deg\].
     pub rms_time_error_deg: f64,
     /// Number of threshold targets.
     pub threshold_targets: usize,
@@ -442,7 +442,7 @@ impl Charge {
 /// Ratios above the needed one (as factors) at which the fit takes ignition times.
 pub const TIMING_FACTORS: [f64; 2] = [1.1, 1.3];
 
-/// Kinetics targets for one intake state over frequencies [Hz]: the needed compression ratio
+/// Kinetics targets for one intake state over frequencies \[Hz\]: the needed compression ratio
 /// at each (bisection to `tol`) and the ignition times at [`TIMING_FACTORS`] times it. Speeds
 /// run in parallel. Speeds where the bracket holds no needed ratio are left out. `done` is
 /// called with each frequency as its targets are finished, for progress reports.

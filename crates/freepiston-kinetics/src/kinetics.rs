@@ -181,7 +181,7 @@ impl Kinetics {
         }
     }
 
-    /// Production rates `ω_k` [mol/(m³ s)] at temperature `t` [K] and concentrations `c`
+    /// Production rates `ω_k` [mol/(m³ s)] at temperature `t` \[K\] and concentrations `c`
     /// [mol/m³], written to `wdot`. Leaves in `ws` what [`Kinetics::jacobian`] needs.
     pub fn production_rates(&self, t: f64, c: &[f64], ws: &mut Workspace, wdot: &mut [f64]) {
         if ws.thermo.t != t || ws.thermo.g_rt.len() != self.n {

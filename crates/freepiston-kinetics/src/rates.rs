@@ -20,7 +20,7 @@ pub struct Arrhenius {
     pub a: f64,
     /// Temperature exponent [-].
     pub b: f64,
-    /// Activation temperature `E_a/R_u` [K].
+    /// Activation temperature `E_a/R_u` \[K\].
     pub ea_r: f64,
 }
 
@@ -54,16 +54,16 @@ pub enum FalloffForm {
         inv_t3: f64,
         /// `1/T1` [1/K].
         inv_t1: f64,
-        /// `T2` [K], if given.
+        /// `T2` \[K\], if given.
         t2: Option<f64>,
     },
     /// `F = d (a e^(−b/T) + e^(−T/c))^X T^e`, `X = 1/(1 + (log P_r)²)`.
     Sri {
         /// `a` [-].
         a: f64,
-        /// `b` [K].
+        /// `b` \[K\].
         b: f64,
-        /// `c` [K].
+        /// `c` \[K\].
         c: f64,
         /// `d` [-] (1 if not given).
         d: f64,
@@ -196,7 +196,7 @@ impl Plog {
             .sum::<f64>()
     }
 
-    /// `k(T, p)` with `p` [Pa].
+    /// `k(T, p)` with `p` \[Pa\].
     pub fn eval(&self, ln_t: f64, inv_t: f64, p: f64) -> f64 {
         let lp = p.max(SMALL).ln();
         let n = self.ln_p.len();

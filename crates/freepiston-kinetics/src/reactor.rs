@@ -2,7 +2,7 @@
 //! history (a piston compression), integrated with diffsol's BDF method and an analytic dense
 //! Jacobian.
 //!
-//! State `x = [T, Y_1 … Y_K]` (temperature [K] and mass fractions), as in Cantera's
+//! State `x = [T, Y_1 … Y_K]` (temperature \[K\] and mass fractions), as in Cantera's
 //! `IdealGasReactor`. With `C_k = ρ Y_k/M_k` and the production rates `ω_k` of
 //! [`Kinetics`]:
 //!
@@ -49,7 +49,7 @@ pub enum VolumeHistory {
     /// compression ratio `r`: `V/V₀ = 1/r + (r−1)/(2r) (1 + cos 2πft)`, i.e.
     /// `V = V_c + (V_d/2)(1 + cos 2πft)` with `V_c = V_d/(r−1)` and `V₀ = V_c + V_d`.
     Piston {
-        /// Cycle frequency [Hz] (two-stroke: rpm/60).
+        /// Cycle frequency \[Hz\] (two-stroke: rpm/60).
         frequency: f64,
         /// Compression ratio `V_max/V_min` [-].
         compression_ratio: f64,
@@ -57,7 +57,7 @@ pub enum VolumeHistory {
     /// Tabulated `(t [s], V/V₀)` pairs, increasing in `t`, linear in between and constant
     /// outside (e.g. the piston motion of an engine run).
     Table {
-        /// Times [s].
+        /// Times \[s\].
         t: Vec<f64>,
         /// Volumes relative to the initial volume [-].
         v: Vec<f64>,
@@ -65,7 +65,7 @@ pub enum VolumeHistory {
 }
 
 impl VolumeHistory {
-    /// `(V/V₀, (dV/dt)/V [1/s])` at time `t` [s].
+    /// `(V/V₀, (dV/dt)/V [1/s])` at time `t` \[s\].
     pub fn at(&self, t: f64) -> (f64, f64) {
         match self {
             VolumeHistory::Piston {
@@ -100,9 +100,9 @@ impl VolumeHistory {
 /// A gas state: temperature, pressure and mass fractions (in the mechanism's species order).
 #[derive(Clone, Debug, PartialEq)]
 pub struct GasState {
-    /// Temperature [K].
+    /// Temperature \[K\].
     pub temperature: f64,
-    /// Pressure [Pa].
+    /// Pressure \[Pa\].
     pub pressure: f64,
     /// Mass fractions [-].
     pub mass_fractions: Vec<f64>,
@@ -111,15 +111,15 @@ pub struct GasState {
 /// Integration settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReactorOptions {
-    /// End time [s].
+    /// End time \[s\].
     pub t_end: f64,
     /// Relative tolerance [-].
     pub rtol: f64,
-    /// Absolute tolerance on every state (T [K] and the mass fractions) [-].
+    /// Absolute tolerance on every state (T \[K\] and the mass fractions) [-].
     pub atol: f64,
     /// Largest number of steps.
     pub max_steps: usize,
-    /// First step [s].
+    /// First step \[s\].
     pub h0: f64,
     /// Integrate the chemistry (`false`: frozen composition, e.g. a motored compression).
     pub chemistry: bool,
@@ -148,22 +148,22 @@ impl Default for ReactorOptions {
 /// The time of the largest `dT/dt`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PeakHeatRelease {
-    /// Time [s] (parabola through the three steps around the largest `dT/dt`).
+    /// Time \[s\] (parabola through the three steps around the largest `dT/dt`).
     pub time: f64,
     /// The largest `dT/dt` [K/s].
     pub dtdt: f64,
-    /// Temperature at that step [K].
+    /// Temperature at that step \[K\].
     pub temperature: f64,
 }
 
 /// A recorded trajectory.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trajectory {
-    /// Times [s].
+    /// Times \[s\].
     pub t: Vec<f64>,
-    /// Temperatures [K].
+    /// Temperatures \[K\].
     pub temperature: Vec<f64>,
-    /// Pressures [Pa].
+    /// Pressures \[Pa\].
     pub pressure: Vec<f64>,
 }
 
@@ -174,7 +174,7 @@ pub struct ReactorRun {
     pub final_state: GasState,
     /// Largest `dT/dt` and when.
     pub peak: PeakHeatRelease,
-    /// Highest temperature reached [K].
+    /// Highest temperature reached \[K\].
     pub max_temperature: f64,
     /// Accepted steps.
     pub steps: usize,
@@ -182,7 +182,7 @@ pub struct ReactorRun {
     pub rhs_evaluations: usize,
     /// Jacobian evaluations.
     pub jacobian_evaluations: usize,
-    /// Wall-clock time of the integration [s].
+    /// Wall-clock time of the integration \[s\].
     pub wall_time: f64,
     /// Trajectory, if recorded.
     pub trajectory: Option<Trajectory>,

@@ -25,7 +25,7 @@ pub struct ThermoTable {
 /// Per-species dimensionless properties at one temperature.
 #[derive(Clone, Debug, Default)]
 pub struct ThermoAt {
-    /// Temperature [K].
+    /// Temperature \[K\].
     pub t: f64,
     /// `cp/R` [-].
     pub cp_r: Vec<f64>,
@@ -68,7 +68,7 @@ impl ThermoTable {
         }
     }
 
-    /// Fill `out` with `cp/R`, `h/RT` and `g/RT` of every species at `t` [K].
+    /// Fill `out` with `cp/R`, `h/RT` and `g/RT` of every species at `t` \[K\].
     pub fn eval(&self, t: f64, out: &mut ThermoAt) {
         let n = self.len();
         out.t = t;

@@ -222,7 +222,7 @@ impl UnitSystem {
         self.concentration().powf(1.0 - order) / self.time
     }
 
-    /// `E_a/R_u` [K] of an activation energy given as a number (file units) or a string with
+    /// `E_a/R_u` \[K\] of an activation energy given as a number (file units) or a string with
     /// its unit (`"10.0 kcal/mol"`, `"5000 K"`). `None` for an unknown unit or a non-number.
     pub fn activation_kelvin(&self, v: &Value) -> Option<f64> {
         match v {
@@ -235,7 +235,7 @@ impl UnitSystem {
         }
     }
 
-    /// A pressure [Pa] given as a number (file units) or a string with its unit (`"1 atm"`).
+    /// A pressure \[Pa\] given as a number (file units) or a string with its unit (`"1 atm"`).
     pub fn pressure_pa(&self, v: &Value) -> Option<f64> {
         match v {
             Value::Number(n) => n.as_f64().map(|x| x * self.pressure),

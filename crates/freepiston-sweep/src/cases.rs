@@ -26,12 +26,12 @@ pub enum Sampling {
     },
 }
 
-/// One case: its number and the value of each variable [SI].
+/// One case: its number and the value of each variable \[SI\].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Case {
     /// Case number, from 0, in generation order.
     pub index: usize,
-    /// One value per variable [SI].
+    /// One value per variable \[SI\].
     pub values: Vec<f64>,
 }
 

@@ -60,7 +60,7 @@ pub struct Constraint {
     pub key: String,
     /// `>=` or `<=`.
     pub relation: Relation,
-    /// The bound [SI].
+    /// The bound \[SI\].
     pub bound: f64,
     /// As written.
     pub text: String,

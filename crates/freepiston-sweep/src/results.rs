@@ -60,7 +60,7 @@ impl Status {
 pub struct CaseResult {
     /// Case number.
     pub case: usize,
-    /// The value of each variable [SI].
+    /// The value of each variable \[SI\].
     pub inputs: Vec<f64>,
     /// ok or failed.
     pub status: Status,

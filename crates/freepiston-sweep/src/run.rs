@@ -253,7 +253,7 @@ pub struct SweepOutcome {
     pub computed: usize,
     /// Failed cases among all.
     pub failed: usize,
-    /// Wall time of this run [s].
+    /// Wall time of this run \[s\].
     pub elapsed: f64,
     /// Every result, sorted by case number.
     pub results: Vec<CaseResult>,

@@ -28,9 +28,9 @@ pub enum Spacing {
 pub struct Variable {
     /// Dotted path of the field (`piston.mass`).
     pub path: String,
-    /// First value [SI].
+    /// First value \[SI\].
     pub start: f64,
-    /// Last value [SI].
+    /// Last value \[SI\].
     pub end: f64,
     /// Number of grid values (`None` if not given: allowed for LHS and optimisation).
     pub steps: Option<usize>,

@@ -35,7 +35,7 @@ pub enum CrankError {
     /// The network could not be built or the integration failed.
     #[error("crank-driven run at {speed:.2} Hz: {source}")]
     Run {
-        /// Speed [Hz].
+        /// Speed \[Hz\].
         speed: f64,
         /// What failed.
         source: SimError,
@@ -45,11 +45,11 @@ pub enum CrankError {
 /// How the crank drives the piston.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CrankDrive {
-    /// Speed [Hz] (two-stroke: one cycle per revolution).
+    /// Speed \[Hz\] (two-stroke: one cycle per revolution).
     pub speed: f64,
-    /// Top dead centre, from the head [m].
+    /// Top dead centre, from the head \[m\].
     pub x_tdc: f64,
-    /// Bottom dead centre [m].
+    /// Bottom dead centre \[m\].
     pub x_bdc: f64,
     /// Largest number of cycles to run (at least 3).
     pub max_cycles: usize,
@@ -64,7 +64,7 @@ pub struct CrankDrive {
 impl CrankDrive {
     /// The tian2009 preset's stroke (TDC 0.091 mm, BDC 8.102 mm, as its free limit cycle has
     /// them; `analyze reed-valve` and `speed-map` default to the same, which a CLI test checks
-    /// against the preset's run) at `speed` [Hz], fired, up to 30 cycles to 1e-3.
+    /// against the preset's run) at `speed` \[Hz\], fired, up to 30 cycles to 1e-3.
     pub fn tian2009(speed: f64) -> Self {
         Self {
             speed,
@@ -76,7 +76,7 @@ impl CrankDrive {
         }
     }
 
-    /// Check the drive against the engine's travel `travel` [m].
+    /// Check the drive against the engine's travel `travel` \[m\].
     pub fn validate(&self, travel: f64) -> Result<(), ParameterError> {
         let el = "crank drive";
         positive(el, "speed", self.speed)?;
@@ -104,7 +104,7 @@ impl CrankDrive {
         Ok(())
     }
 
-    /// Stroke `x_BDC − x_TDC` [m].
+    /// Stroke `x_BDC − x_TDC` \[m\].
     pub fn stroke(&self) -> f64 {
         self.x_bdc - self.x_tdc
     }
@@ -158,11 +158,11 @@ pub struct CrankRun {
     pub cycles: Vec<CycleMetrics>,
     /// Whether the last two cycles agree to the tolerance.
     pub converged: bool,
-    /// Displacement `A_e (x_BDC − x_TDC)` [m³].
+    /// Displacement `A_e (x_BDC − x_TDC)` \[m³\].
     pub displacement: f64,
-    /// Mass through the reed in the last cycle [kg].
+    /// Mass through the reed in the last cycle \[kg\].
     pub reed_mass: f64,
-    /// Largest reed lift in the last cycle [m].
+    /// Largest reed lift in the last cycle \[m\].
     pub peak_reed_lift: f64,
     /// Ambient density [kg/m³].
     pub ambient_density: f64,

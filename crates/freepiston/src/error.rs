@@ -106,7 +106,7 @@ pub enum SimError {
     Gas {
         /// Chamber or element name.
         element: String,
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
         /// The gas model's message.
         message: String,
@@ -116,7 +116,7 @@ pub enum SimError {
     NonPhysical {
         /// The element in which it happened.
         element: String,
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
         /// What was wrong (negative mass, volume, ...).
         detail: String,
@@ -124,7 +124,7 @@ pub enum SimError {
     /// The ODE solver itself failed.
     #[error("ODE solver failed at t = {time:.6e} s: {message}")]
     Solver {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
         /// The solver's message.
         message: String,
@@ -135,9 +135,9 @@ pub enum SimError {
         setting.as_ref().map(|s| format!("; raise {s} (now {max_steps}) to let the run go on")).unwrap_or_default()
     )]
     StepLimit {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
-        /// The limit [steps].
+        /// The limit \[steps\].
         max_steps: usize,
         /// The scenario field that sets it, if the user can.
         setting: Option<String>,

@@ -53,23 +53,23 @@ pub struct FpcModel {
     pub combustion_medium: Arc<dyn Medium>,
     /// Medium of the compressor, reservoir and atmosphere.
     pub air_medium: Arc<dyn Medium>,
-    /// `A_e` [m²].
+    /// `A_e` \[m²\].
     pub a_e: f64,
-    /// `A_c` [m²] (0 without compressor).
+    /// `A_c` \[m²\] (0 without compressor).
     pub a_c: f64,
-    /// Stroke `L` [m].
+    /// Stroke `L` \[m\].
     pub stroke: f64,
-    /// Starting position `x0` [m].
+    /// Starting position `x0` \[m\].
     pub x0: f64,
-    /// Combustion dead volume [m³].
+    /// Combustion dead volume \[m³\].
     pub dead_e: f64,
-    /// Compressor dead volume [m³].
+    /// Compressor dead volume \[m³\].
     pub dead_c: f64,
     /// Initial combustion-chamber state.
     pub combustion_initial: GasState,
-    /// Adiabatic constant-volume flame temperature of the charge [K].
+    /// Adiabatic constant-volume flame temperature of the charge \[K\].
     pub flame_temperature: f64,
-    /// The peak pressure the start aims at (`P_e0`) [Pa].
+    /// The peak pressure the start aims at (`P_e0`) \[Pa\].
     pub target_pressure: f64,
     /// Whether the chamber starts burned.
     pub burned_start: bool,
@@ -82,24 +82,24 @@ pub struct FpcModel {
 pub struct ShotMetrics {
     /// Shot number, from 1.
     pub shot: usize,
-    /// Mass of the combustion charge `m_e0` [kg].
+    /// Mass of the combustion charge `m_e0` \[kg\].
     pub charge_mass: f64,
-    /// Fuel in the charge [kg].
+    /// Fuel in the charge \[kg\].
     pub fuel_mass: f64,
-    /// `m_fuel · LHV` [J].
+    /// `m_fuel · LHV` \[J\].
     pub fuel_energy: f64,
-    /// Peak combustion pressure [Pa].
+    /// Peak combustion pressure \[Pa\].
     pub peak_combustion_pressure: f64,
-    /// Peak combustion temperature [K].
+    /// Peak combustion temperature \[K\].
     pub peak_combustion_temperature: f64,
-    /// Time of full expansion (`p_e = p_atm`) [s]; `None` (`null` in the JSON) if the shot
+    /// Time of full expansion (`p_e = p_atm`) \[s\]; `None` (`null` in the JSON) if the shot
     /// never reached it.
     pub full_expansion_time: Option<f64>,
     /// Whether full expansion was reached.
     pub full_expansion_reached: bool,
-    /// Expansion work `W_e = ∫ (p_e − p_atm) dV_e` to full expansion [J].
+    /// Expansion work `W_e = ∫ (p_e − p_atm) dV_e` to full expansion \[J\].
     pub expansion_work: f64,
-    /// Piston kinetic energy at full expansion [J]; `None` (`null` in the JSON) if the shot
+    /// Piston kinetic energy at full expansion \[J\]; `None` (`null` in the JSON) if the shot
     /// never reached it.
     pub kinetic_energy_at_full_expansion: Option<f64>,
     /// `V_ef / V_e0` at full expansion [-].
@@ -108,26 +108,26 @@ pub struct ShotMetrics {
     pub peak_piston_speed: f64,
     /// Largest net force of the gases on the piston towards the compressor head,
     /// `(p_e − p_atm) A_e − (p_c − p_atm) A_c` (Eq. 17 without magnets and friction), over the
-    /// recorded states [N]. A magnet hold force above it keeps the piston at its start.
+    /// recorded states \[N\]. A magnet hold force above it keeps the piston at its start.
     pub peak_gas_force: f64,
     /// Piston speed when the shot ended [m/s].
     pub end_speed: f64,
     /// Speed with which the piston reached the compressor end [m/s]; `None` (`null` in the
     /// JSON) if it turned back before it.
     pub arrival_speed: Option<f64>,
-    /// Piston position when the shot ended [m].
+    /// Piston position when the shot ended \[m\].
     pub end_position: f64,
     /// End position as a fraction of the travel from `x0` to the compressor head [-].
     pub stroke_fraction: f64,
     /// Whether the piston reached the compressor end.
     pub reached_end: bool,
-    /// Air delivered to the reservoir `m_c` [kg].
+    /// Air delivered to the reservoir `m_c` \[kg\].
     pub delivered_mass: f64,
-    /// Air breathed into the combustion chamber [kg].
+    /// Air breathed into the combustion chamber \[kg\].
     pub breathed_in_mass: f64,
-    /// Stored pneumatic energy, Eq. 5 [J].
+    /// Stored pneumatic energy, Eq. 5 \[J\].
     pub energy_stored: f64,
-    /// Stored energy by Tian's definition, `(p − p_a)/p · m R T_a` [J].
+    /// Stored energy by Tian's definition, `(p − p_a)/p · m R T_a` \[J\].
     pub energy_stored_tian: f64,
     /// Eq. 2 [-]; NaN (`null` in JSON) for a shot the solver failed in (as every efficiency).
     pub eta_ke: f64,
@@ -141,11 +141,11 @@ pub struct ShotMetrics {
     /// `eta_total · eta_invest` (Eq. 8's product, not stored energy over fuel energy) [-];
     /// NaN (`null` in JSON) wherever `eta_invest` is undefined.
     pub eta_sys: f64,
-    /// Reservoir pressure at the start [Pa].
+    /// Reservoir pressure at the start \[Pa\].
     pub reservoir_pressure_start: f64,
-    /// Reservoir pressure at the end, hot [Pa].
+    /// Reservoir pressure at the end, hot \[Pa\].
     pub reservoir_pressure_end: f64,
-    /// Reservoir pressure after cooling to ambient at constant volume [Pa].
+    /// Reservoir pressure after cooling to ambient at constant volume \[Pa\].
     pub reservoir_pressure_cooled: f64,
     /// Largest relative energy-balance residual over the shot [-].
     pub energy_balance_residual: f64,
@@ -155,9 +155,9 @@ pub struct ShotMetrics {
     pub energy_audit: EnergyAudit,
     /// Why the shot ended.
     pub end_reason: String,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub simulated_time: f64,
-    /// Wall-clock time [s].
+    /// Wall-clock time \[s\].
     pub wall_time: f64,
     /// Accepted integration steps.
     pub steps: usize,
@@ -167,7 +167,7 @@ pub struct ShotMetrics {
     pub rhs_evaluations: usize,
 }
 
-/// Where the energy of a shot went [J]. Conventions: work and heat positive into the gas;
+/// Where the energy of a shot went \[J\]. Conventions: work and heat positive into the gas;
 /// `residual = Δstored − (inputs − losses)`.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct EnergyAudit {
@@ -746,8 +746,8 @@ pub fn simulate_model(model: &FpcModel) -> FpcRun {
     out
 }
 
-/// Energy and mass balance at one state: the energy residual [J], the energy scale it is
-/// measured against (the sum of the magnitudes of every term) [J], the relative mass residual,
+/// Energy and mass balance at one state: the energy residual \[J\], the energy scale it is
+/// measured against (the sum of the magnitudes of every term) \[J\], the relative mass residual,
 /// and the audit terms.
 pub fn balance(net: &Network, y0: &[f64], y: &[f64]) -> (f64, f64, f64, EnergyAudit) {
     let e0 = net.stored_energy(y0);

@@ -73,11 +73,11 @@ pub struct HcciModel {
     pub charge_medium: Arc<dyn Medium>,
     /// Compressor, reservoir and atmosphere medium.
     pub air_medium: Arc<dyn Medium>,
-    /// Engine piston area [m²].
+    /// Engine piston area \[m²\].
     pub a_e: f64,
-    /// Compressor piston area [m²].
+    /// Compressor piston area \[m²\].
     pub a_c: f64,
-    /// Travel `x_max` [m].
+    /// Travel `x_max` \[m\].
     pub travel: f64,
     /// The scenario.
     pub scenario: HcciScenario,
@@ -217,7 +217,7 @@ impl HcciModel {
         })
     }
 
-    /// Cylinder volume [m³] at piston position `x`.
+    /// Cylinder volume \[m³\] at piston position `x`.
     pub fn cylinder_volume(&self, x: f64) -> f64 {
         self.scenario.cylinder.clearance_volume.si + self.a_e * x
     }
@@ -540,7 +540,7 @@ impl HcciModel {
     }
 }
 
-/// Where the energy of one cycle went [J].
+/// Where the energy of one cycle went \[J\].
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct CycleAudit {
     /// Fuel energy inducted through the reed valve, `m_fuel LHV`.
@@ -578,18 +578,18 @@ pub struct CycleAudit {
 pub struct CycleMetrics {
     /// Cycle number, from 1.
     pub cycle: usize,
-    /// Start time [s].
+    /// Start time \[s\].
     pub t_start: f64,
-    /// End time [s].
+    /// End time \[s\].
     pub t_end: f64,
-    /// Frequency between this cycle's TDC and the next [Hz]; `None` when the cycle has no TDC
+    /// Frequency between this cycle's TDC and the next \[Hz\]; `None` when the cycle has no TDC
     /// or the run ends before the next one.
     pub frequency_hz: Option<f64>,
-    /// Stroke, BDC − TDC [m].
+    /// Stroke, BDC − TDC \[m\].
     pub stroke: f64,
-    /// TDC position [m].
+    /// TDC position \[m\].
     pub x_tdc: f64,
-    /// BDC position [m].
+    /// BDC position \[m\].
     pub x_bdc: f64,
     /// Trapped geometric compression ratio `V(x_exhaust)/V(x_TDC)` [-].
     pub compression_ratio_geometric: f64,
@@ -597,35 +597,35 @@ pub struct CycleMetrics {
     /// trapping up to ignition (or TDC), carried on to TDC with the geometric ratio
     /// `V_c/V_TDC`; it equals the geometric ratio without leakage or heat loss [-].
     pub compression_ratio_actual: f64,
-    /// Peak cylinder pressure [Pa].
+    /// Peak cylinder pressure \[Pa\].
     pub peak_pressure: f64,
-    /// Peak cylinder temperature [K].
+    /// Peak cylinder temperature \[K\].
     pub peak_temperature: f64,
     /// Whether the charge ignited.
     pub ignited: bool,
-    /// Ignition time relative to TDC [s] (negative: before TDC); `None` when not measured (no
+    /// Ignition time relative to TDC \[s\] (negative: before TDC); `None` when not measured (no
     /// ignition, or no TDC in the cycle).
     pub ignition_minus_tdc: Option<f64>,
-    /// Indicated work [J].
+    /// Indicated work \[J\].
     pub indicated_work: f64,
-    /// Indicated power, the indicated work times the frequency [W]; `None` without a frequency.
+    /// Indicated power, the indicated work times the frequency \[W\]; `None` without a frequency.
     pub indicated_power: Option<f64>,
-    /// Fuel inducted [kg].
+    /// Fuel inducted \[kg\].
     pub fuel_inducted: f64,
-    /// Fuel burned [kg].
+    /// Fuel burned \[kg\].
     pub fuel_burned: f64,
     /// Indicated efficiency, indicated work over inducted fuel energy [-]; `None` when the
     /// cycle inducted no fuel.
     pub indicated_efficiency: Option<f64>,
-    /// Air delivered to the reservoir [kg].
+    /// Air delivered to the reservoir \[kg\].
     pub delivered_air: f64,
-    /// Stored energy per cycle, Tian's definition `(p − p_a)/p · m R T_a` [J].
+    /// Stored energy per cycle, Tian's definition `(p − p_a)/p · m R T_a` \[J\].
     pub energy_stored_tian: f64,
-    /// Stored energy per cycle, Riofrio & Barth Eq. 5 [J].
+    /// Stored energy per cycle, Riofrio & Barth Eq. 5 \[J\].
     pub energy_stored_eq5: f64,
-    /// Air power, Tian's definition [W]; `None` without a frequency.
+    /// Air power, Tian's definition \[W\]; `None` without a frequency.
     pub air_power_tian: Option<f64>,
-    /// Air power, Eq. 5 [W]; `None` without a frequency.
+    /// Air power, Eq. 5 \[W\]; `None` without a frequency.
     pub air_power_eq5: Option<f64>,
     /// Overall efficiency, Tian's stored energy over fuel energy [-]; `None` when the cycle
     /// inducted no fuel.
@@ -699,9 +699,9 @@ pub struct HcciRun {
     pub output: RunOutput,
     /// Solver failure, if any.
     pub failure: Option<SimError>,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_time: f64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub simulated_time: f64,
     /// Integration steps.
     pub steps: usize,
@@ -1211,27 +1211,27 @@ pub struct HcciSummary {
     /// The cycle the metrics below describe; `None` (and so every metric of the reported cycle
     /// below) when no cycle completed.
     pub reported_cycle: Option<usize>,
-    /// Frequency [Hz]; `None` also for a cycle without a following TDC.
+    /// Frequency \[Hz\]; `None` also for a cycle without a following TDC.
     pub frequency_hz: Option<f64>,
-    /// Stroke [m].
+    /// Stroke \[m\].
     pub stroke: Option<f64>,
-    /// TDC position [m] (distance of the piston from the head at its turn-round).
+    /// TDC position \[m\] (distance of the piston from the head at its turn-round).
     pub x_tdc: Option<f64>,
-    /// BDC position [m]: past the transfer port's edge for scavenging.
+    /// BDC position \[m\]: past the transfer port's edge for scavenging.
     pub x_bdc: Option<f64>,
     /// Actual compression ratio [-].
     pub compression_ratio_actual: Option<f64>,
     /// Geometric (trapped) compression ratio [-].
     pub compression_ratio_geometric: Option<f64>,
-    /// Peak cylinder pressure [Pa].
+    /// Peak cylinder pressure \[Pa\].
     pub peak_pressure: Option<f64>,
-    /// Indicated work per cycle [J].
+    /// Indicated work per cycle \[J\].
     pub indicated_work: Option<f64>,
-    /// Indicated power [W]; `None` also without a frequency.
+    /// Indicated power \[W\]; `None` also without a frequency.
     pub indicated_power: Option<f64>,
     /// Indicated efficiency [-] (paper: 0.244); `None` also for a cycle that inducted no fuel.
     pub indicated_efficiency: Option<f64>,
-    /// Air power by both stored-energy definitions [W]; `None` also without a frequency.
+    /// Air power by both stored-energy definitions \[W\]; `None` also without a frequency.
     pub air_power: EnergyPair,
     /// Overall efficiency by both definitions [-] (paper: 0.059, Tian's); `None` also for a
     /// cycle that inducted no fuel.
@@ -1244,9 +1244,9 @@ pub struct HcciSummary {
     pub charging_efficiency: Option<f64>,
     /// Fuel retention [-]; `None` also for a cycle that inducted no fuel.
     pub fuel_retention: Option<f64>,
-    /// Fuel inducted per cycle [kg].
+    /// Fuel inducted per cycle \[kg\].
     pub fuel_per_cycle: Option<f64>,
-    /// Air delivered per cycle [kg].
+    /// Air delivered per cycle \[kg\].
     pub air_per_cycle: Option<f64>,
     /// Energy audit of the reported cycle (in `summary.json` an audit of `null` entries when
     /// no cycle completed, so that its keys stay).
@@ -1257,9 +1257,9 @@ pub struct HcciSummary {
     pub energy_balance_residual: f64,
     /// Relative mass balance residual of the whole run.
     pub mass_balance_residual: f64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub simulated_time: f64,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_time: f64,
     /// Engine cycles simulated per wall-clock second.
     pub cycles_per_second: f64,

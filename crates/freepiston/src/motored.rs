@@ -16,29 +16,29 @@ use crate::solver::{run, SolverOptions, StepControl};
 /// A motored engine.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MotoredEngine {
-    /// Bore [m].
+    /// Bore \[m\].
     pub bore: f64,
-    /// Stroke [m].
+    /// Stroke \[m\].
     pub stroke: f64,
     /// Geometric compression ratio `(V_c + V_d)/V_c` [-].
     pub compression_ratio: f64,
-    /// Speed [Hz] (one cycle per revolution).
+    /// Speed \[Hz\] (one cycle per revolution).
     pub speed: f64,
-    /// Radial clearance at TDC [m].
+    /// Radial clearance at TDC \[m\].
     pub gap_tdc: f64,
-    /// Radial clearance at BDC [m].
+    /// Radial clearance at BDC \[m\].
     pub gap_bdc: f64,
-    /// Sealing length [m].
+    /// Sealing length \[m\].
     pub land_length: f64,
     /// Oil-sealing parameter [-].
     pub oil_sealing: f64,
-    /// Wall temperature [K].
+    /// Wall temperature \[K\].
     pub wall_temperature: f64,
     /// Annand heat transfer on (else adiabatic).
     pub heat_transfer: bool,
-    /// Ambient pressure [Pa].
+    /// Ambient pressure \[Pa\].
     pub ambient_pressure: f64,
-    /// Ambient temperature [K].
+    /// Ambient temperature \[K\].
     pub ambient_temperature: f64,
     /// Cycles to run (the last one is reported).
     pub cycles: usize,
@@ -75,15 +75,15 @@ impl MotoredEngine {
 /// The last cycle of a motored run.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct MotoredCycle {
-    /// Crank angle from TDC [deg], −180 (BDC) to 180, one value per recorded step.
+    /// Crank angle from TDC \[deg\], −180 (BDC) to 180, one value per recorded step.
     pub crank_angle: Vec<f64>,
-    /// Cylinder pressure [Pa].
+    /// Cylinder pressure \[Pa\].
     pub pressure: Vec<f64>,
-    /// Cylinder volume [m³].
+    /// Cylinder volume \[m³\].
     pub volume: Vec<f64>,
-    /// Peak pressure [Pa].
+    /// Peak pressure \[Pa\].
     pub peak_pressure: f64,
-    /// Pressure when the port closes [Pa].
+    /// Pressure when the port closes \[Pa\].
     pub trapped_pressure: f64,
     /// Trapped geometric compression ratio `V(port closing)/V_c` [-].
     pub compression_ratio_geometric: f64,
@@ -93,18 +93,18 @@ pub struct MotoredCycle {
     /// is the ratio of the isentrope from the trapped pressure to the pressure at TDC instead
     /// (see [`PEAK_NEAR_TDC`]); below 1 if the cylinder holds less than it trapped by then.
     pub compression_ratio_actual: f64,
-    /// Crank angle of the peak pressure [deg] (negative: before TDC).
+    /// Crank angle of the peak pressure \[deg\] (negative: before TDC).
     pub peak_crank_angle: f64,
     /// Whether the peak lies within [`PEAK_NEAR_TDC`] of TDC, i.e. the peak is the end of the
     /// compression and [`Self::compression_ratio_actual`] is read from it.
     pub peak_near_tdc: bool,
-    /// Pressure at TDC [Pa] (linear in crank angle between the states either side of it; the
+    /// Pressure at TDC \[Pa\] (linear in crank angle between the states either side of it; the
     /// TDC event is a recorded state, so this is normally that state's pressure).
     pub tdc_pressure: f64,
     /// Mass leaked per cycle as a fraction of the trapped mass [-] (negative: the gap lets more
     /// in, while the cylinder is below the ambient pressure, than it lets out).
     pub leaked_fraction: f64,
-    /// Temperature of the charge when the port closes [K].
+    /// Temperature of the charge when the port closes \[K\].
     pub trapped_temperature: f64,
     /// Mass leaked between the port closing and TDC as a fraction of the trapped mass [-]
     /// (`1 −` this is the fuel retention of a premixed charge: the share of the trapped fuel

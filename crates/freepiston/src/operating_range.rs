@@ -104,7 +104,7 @@ impl FreshCharge {
     }
 }
 
-/// The compression ratio the ignition integral `c` needs at `speed` [Hz] for `charge` trapped at
+/// The compression ratio the ignition integral `c` needs at `speed` \[Hz\] for `charge` trapped at
 /// `(pressure, temperature)`: the ratio of the ideal sinusoidal compression at which the
 /// integral over the cycle just reaches its threshold (bisection to 1e-4 relative in
 /// `[1.2, 200]`; `None` if even 200 does not ignite).
@@ -121,7 +121,7 @@ pub fn integral_needed_ratio(
 /// One speed of the operating range.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct OperatingPoint {
-    /// Speed [Hz] (one cycle per revolution).
+    /// Speed \[Hz\] (one cycle per revolution).
     pub speed: f64,
     /// Trapped geometric compression ratio [-].
     pub compression_ratio_geometric: f64,
@@ -133,15 +133,15 @@ pub struct OperatingPoint {
     pub fuel_retention: f64,
     /// Share of the trapped charge leaked over the whole cycle [-].
     pub leaked_fraction: f64,
-    /// Trapped pressure [Pa].
+    /// Trapped pressure \[Pa\].
     pub trapped_pressure: f64,
-    /// Trapped temperature [K].
+    /// Trapped temperature \[K\].
     pub trapped_temperature: f64,
     /// Whether the charge ignites: actual ≥ needed.
     pub ignites: bool,
     /// Relative energy-balance residual of the motored run [-].
     pub energy_residual: f64,
-    /// Crank angle of the motored pressure peak [deg] (negative: before TDC).
+    /// Crank angle of the motored pressure peak \[deg\] (negative: before TDC).
     pub peak_crank_angle: f64,
     /// Whether the peak lies within [`crate::motored::PEAK_NEAR_TDC`] of TDC; if not, the
     /// actual ratio is read from the pressure at TDC (the charge leaks out faster than it is
@@ -159,7 +159,7 @@ impl OperatingPoint {
     }
 }
 
-/// The motored engine at every speed [Hz] (in parallel), with the needed ratio from
+/// The motored engine at every speed \[Hz\] (in parallel), with the needed ratio from
 /// `needed(speed, trapped pressure, trapped temperature)`. `engine.speed` is ignored. Speeds
 /// must be positive and increasing.
 pub fn operating_range<F>(
@@ -212,10 +212,10 @@ where
 /// A speed interval in which the engine ignites.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct ViableWindow {
-    /// Lowest speed [Hz]: where `actual − needed` crosses zero, linear in speed between the
+    /// Lowest speed \[Hz\]: where `actual − needed` crosses zero, linear in speed between the
     /// computed speeds, or the first speed computed.
     pub low: f64,
-    /// Highest speed [Hz], likewise.
+    /// Highest speed \[Hz\], likewise.
     pub high: f64,
     /// Whether `low` is a crossing (false: the window may extend below the speeds computed).
     pub low_bounded: bool,

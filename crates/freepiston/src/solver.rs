@@ -63,15 +63,15 @@ impl StepControl {
 /// Integration settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverOptions {
-    /// Start time [s].
+    /// Start time \[s\].
     pub t0: f64,
-    /// End time [s].
+    /// End time \[s\].
     pub t_end: f64,
     /// Relative tolerance [-].
     pub rtol: f64,
     /// Absolute tolerance per state (`None`: derived from `rtol` and the initial state scales).
     pub atol: Option<Vec<f64>>,
-    /// Initial step [s].
+    /// Initial step \[s\].
     pub h0: f64,
     /// Largest number of steps.
     pub max_steps: usize,
@@ -146,7 +146,7 @@ impl SolverStats {
 /// Everything a run produced, including a partial run that failed.
 #[derive(Clone, Debug)]
 pub struct RunOutput {
-    /// Recorded times [s].
+    /// Recorded times \[s\].
     pub times: Vec<f64>,
     /// Recorded states (one vector per time).
     pub states: Vec<Vec<f64>>,
@@ -160,7 +160,7 @@ pub struct RunOutput {
     pub failure: Option<SimError>,
     /// Statistics.
     pub stats: SolverStats,
-    /// Wall-clock time of the integration [s].
+    /// Wall-clock time of the integration \[s\].
     pub wall_time: f64,
 }
 

@@ -7,9 +7,9 @@ use crate::error::{positive, within, ParameterError};
 pub struct Body {
     /// Name, used in output columns (`body.<name>.position`).
     pub name: String,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Initial position [m].
+    /// Initial position \[m\].
     pub x0: f64,
     /// Initial velocity [m/s].
     pub v0: f64,
@@ -24,19 +24,19 @@ pub enum Motion {
     /// `x(t) = centre − amplitude cos(2π f t + phase)`: a sinusoid starting (phase 0) at
     /// `centre − amplitude`.
     Sinusoid {
-        /// Mean position [m].
+        /// Mean position \[m\].
         centre: f64,
-        /// Half the stroke [m].
+        /// Half the stroke \[m\].
         amplitude: f64,
-        /// Frequency [Hz].
+        /// Frequency \[Hz\].
         frequency: f64,
-        /// Phase [rad].
+        /// Phase \[rad\].
         phase: f64,
     },
 }
 
 impl Motion {
-    /// Position [m], velocity [m/s] and acceleration [m/s²] at time `t` [s].
+    /// Position \[m\], velocity [m/s] and acceleration [m/s²] at time `t` \[s\].
     pub fn at(&self, t: f64) -> (f64, f64, f64) {
         match *self {
             Motion::Sinusoid {
@@ -124,7 +124,7 @@ pub struct EndStop {
     pub name: String,
     /// Index of the body.
     pub body: usize,
-    /// Position [m].
+    /// Position \[m\].
     pub position: f64,
     /// Side.
     pub side: StopSide,

@@ -1,9 +1,9 @@
 //! Gas nodes: chambers (variable mass and volume) and boundaries (atmosphere, held reservoirs).
 //!
-//! A chamber owns its gas: the mass of every species and the internal energy `U` [J]
+//! A chamber owns its gas: the mass of every species and the internal energy `U` \[J\]
 //! (formation-inclusive, so combustion conserves `U` and raises the temperature). Its volume is a
-//! law of body positions, `V = V0 + Σ a_i x_i` [m³], as in Modelica's `SweptVolume`; the pressure
-//! force on body `i` follows from virtual work, `F_i = p ∂V/∂x_i = p a_i` [N], so the coupling
+//! law of body positions, `V = V0 + Σ a_i x_i` \[m³\], as in Modelica's `SweptVolume`; the pressure
+//! force on body `i` follows from virtual work, `F_i = p ∂V/∂x_i = p a_i` \[N\], so the coupling
 //! between gas and piston conserves energy by construction.
 
 use std::sync::Arc;
@@ -15,7 +15,7 @@ use crate::error::{non_negative, positive, ParameterError};
 /// Volume of a chamber as an affine law of body positions: `V = v0 + Σ coefficient·x_body`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VolumeLaw {
-    /// Volume when every body is at `x = 0` [m³].
+    /// Volume when every body is at `x = 0` \[m³\].
     pub v0: f64,
     /// `(body index, ∂V/∂x [m²])` pairs. A positive coefficient means the chamber grows as the
     /// body moves towards positive `x`.
@@ -23,7 +23,7 @@ pub struct VolumeLaw {
 }
 
 impl VolumeLaw {
-    /// A fixed volume [m³].
+    /// A fixed volume \[m³\].
     pub fn fixed(v: f64) -> Self {
         Self {
             v0: v,
@@ -31,7 +31,7 @@ impl VolumeLaw {
         }
     }
 
-    /// Volume [m³] at body positions `x` [m].
+    /// Volume \[m³\] at body positions `x` \[m\].
     #[inline]
     pub fn volume(&self, x: &[f64]) -> f64 {
         self.terms.iter().fold(self.v0, |v, &(b, a)| v + a * x[b])
@@ -47,9 +47,9 @@ impl VolumeLaw {
 /// The thermodynamic state of a gas node.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GasState {
-    /// Pressure [Pa].
+    /// Pressure \[Pa\].
     pub pressure: f64,
-    /// Temperature [K].
+    /// Temperature \[K\].
     pub temperature: f64,
     /// Mass fractions over the network's species set [-].
     pub mass_fractions: Vec<f64>,
@@ -103,8 +103,8 @@ impl Chamber {
 
 /// A gas node whose state is held fixed: the atmosphere, or a reservoir held at a set pressure.
 ///
-/// Boundaries can also act on bodies through faces: a face of area coefficient `a` [m²] pushes
-/// body `i` with `p a` [N]; its work is booked as an energy input in the audit.
+/// Boundaries can also act on bodies through faces: a face of area coefficient `a` \[m²\] pushes
+/// body `i` with `p a` \[N\]; its work is booked as an energy input in the audit.
 #[derive(Clone, Debug)]
 pub struct Boundary {
     /// Name.
@@ -170,9 +170,9 @@ fn check_fractions(el: &str, y: &[f64], n: usize) -> Result<(), ParameterError> 
 /// What a flow element sees of one side: the gas state of a node at this instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PortState {
-    /// Pressure [Pa].
+    /// Pressure \[Pa\].
     pub p: f64,
-    /// Temperature [K].
+    /// Temperature \[K\].
     pub t: f64,
     /// Specific gas constant [J/(kg K)].
     pub r: f64,
@@ -188,7 +188,7 @@ pub struct PortState {
 /// uncovered by a piston, a reed's lift, the piston speed in a leakage gap).
 #[derive(Clone, Copy, Debug)]
 pub struct Kinematics<'a> {
-    /// Body positions [m].
+    /// Body positions \[m\].
     pub x: &'a [f64],
     /// Body velocities [m/s].
     pub v: &'a [f64],

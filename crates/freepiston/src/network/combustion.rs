@@ -16,7 +16,7 @@ use crate::error::{non_negative, positive, ParameterError};
 /// the ignition instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Wiebe {
-    /// Burn duration `Δt` [s]; zero for instantaneous combustion.
+    /// Burn duration `Δt` \[s\]; zero for instantaneous combustion.
     pub duration: f64,
     /// Efficiency parameter `a` [-] (6.908 burns 99.9 % within `Δt`).
     pub a: f64,
@@ -33,7 +33,7 @@ impl Wiebe {
         Ok(Self { duration, a, m })
     }
 
-    /// Burned fraction `x_b` [-] at time `tau = t − t0` [s] after ignition.
+    /// Burned fraction `x_b` [-] at time `tau = t − t0` \[s\] after ignition.
     pub fn fraction(&self, tau: f64) -> f64 {
         if tau <= 0.0 {
             return 0.0;
@@ -63,7 +63,7 @@ impl Wiebe {
         self.a * (self.m + 1.0) / self.duration * s_m
     }
 
-    /// Burn rate `dx_b/dt` [1/s] at `tau = t − t0` [s].
+    /// Burn rate `dx_b/dt` [1/s] at `tau = t − t0` \[s\].
     #[inline]
     pub fn rate(&self, tau: f64) -> f64 {
         if tau <= 0.0 || self.duration == 0.0 {
@@ -85,7 +85,7 @@ impl Wiebe {
 pub struct IgnitionIntegral {
     /// Pre-factor `C1` [(mol/m³)^(1−a−b) K^(−n) / s].
     pub c1: f64,
-    /// `C2` [K], negative.
+    /// `C2` \[K\], negative.
     pub c2: f64,
     /// Temperature exponent `n` [-].
     pub n: f64,
@@ -97,7 +97,7 @@ pub struct IgnitionIntegral {
     pub threshold: f64,
     /// Body whose position traps the charge.
     pub arm_body: usize,
-    /// Trapping position [m] (exhaust port edge).
+    /// Trapping position \[m\] (exhaust port edge).
     pub arm_position: f64,
 }
 
@@ -123,13 +123,13 @@ impl IgnitionIntegral {
 pub enum Ignition {
     /// Compression ignition by the ignition integral, once per cycle.
     Integral(IgnitionIntegral),
-    /// A spark at a given time [s].
+    /// A spark at a given time \[s\].
     SparkAt(f64),
     /// A spark when a body passes a position (an event of the motion).
     SparkAtPosition {
         /// Body index.
         body: usize,
-        /// Position [m].
+        /// Position \[m\].
         position: f64,
     },
 }
@@ -159,7 +159,7 @@ pub struct WiebeCombustion {
 }
 
 impl WiebeCombustion {
-    /// Fuel mass [kg] that can burn completely given the fuel and O₂ present: the smaller of the
+    /// Fuel mass \[kg\] that can burn completely given the fuel and O₂ present: the smaller of the
     /// fuel mass and the fuel the oxygen can burn.
     pub fn burnable(&self, masses: &[f64]) -> f64 {
         let o2_per_fuel = -self.coefficients[self.oxygen];

@@ -1,7 +1,7 @@
 //! Flow connectors: elements that return a mass flow [kg/s] from the states of their two sides.
 //!
 //! Sign convention: a positive flow goes from side `a` to side `b`. The enthalpy carried is that
-//! of the upstream gas, `ṁ h_up` [W] (models.md §7).
+//! of the upstream gas, `ṁ h_up` \[W\] (models.md §7).
 
 use crate::error::{non_negative, positive, within, ParameterError};
 
@@ -12,7 +12,7 @@ pub trait FlowElement: Send + Sync + std::fmt::Debug {
     /// Mass flow from `a` to `b` [kg/s], negative when the gas flows from `b` to `a`.
     /// `k` gives the body positions and velocities for elements that depend on the motion.
     fn mass_flow(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64;
-    /// Effective flow area `Cd·A` [m²] at this instant (for output); zero when closed.
+    /// Effective flow area `Cd·A` \[m²\] at this instant (for output); zero when closed.
     fn effective_area(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64;
     /// Set the pressure ratio above which the element's nozzle law turns linear (see
     /// [`nozzle_flow`]); elements without that law ignore it.
@@ -26,7 +26,7 @@ pub trait FlowElement: Send + Sync + std::fmt::Debug {
     }
 }
 
-/// The conductance of the linear branch of [`nozzle_flow`] through `cda` [m²] between `a` and
+/// The conductance of the linear branch of [`nozzle_flow`] through `cda` \[m²\] between `a` and
 /// `b`, if their pressure ratio lies on it (`p_down/p_up > π_l`): `G = ṁ(π_l) / ((1 − π_l)
 /// p_up)` [kg/(s·Pa)], so that the branch's flow is `G (p_a − p_b)`.
 pub fn linear_branch_conductance(cda: f64, a: &PortState, b: &PortState, pi_l: f64) -> Option<f64> {
@@ -53,8 +53,8 @@ pub const DEFAULT_LAMINAR_RATIO: f64 = 0.999;
 /// Smallest and largest accepted `π_l`.
 pub const LAMINAR_RATIO_RANGE: (f64, f64) = (0.99, 0.9999);
 
-/// Mass flow [kg/s] through an isentropic nozzle of effective area `cda` [m²] from `up` to a
-/// downstream pressure `p_dn` [Pa], choked below the critical pressure ratio:
+/// Mass flow [kg/s] through an isentropic nozzle of effective area `cda` \[m²\] from `up` to a
+/// downstream pressure `p_dn` \[Pa\], choked below the critical pressure ratio:
 ///
 /// `π = max(p_dn/p_up, π_cr)`, `π_cr = (2/(γ+1))^(γ/(γ−1))`,
 /// `ṁ = Cd A p_up √(2γ/((γ−1) R T_up)) √(π^(2/γ) − π^((γ+1)/γ))`,
@@ -91,7 +91,7 @@ pub fn nozzle_flow(cda: f64, up: &PortState, p_dn: f64, pi_l: f64) -> f64 {
     cda * up.p * (2.0 * g * psi / ((g - 1.0) * up.r * up.t)).sqrt() * linear
 }
 
-/// Nozzle flow through `cda` [m²] in whichever direction the pressures drive it, positive from
+/// Nozzle flow through `cda` \[m²\] in whichever direction the pressures drive it, positive from
 /// `a` to `b` [kg/s]; the shared law of every reversible opening (orifices, ports, reeds).
 #[inline]
 pub fn reversible_flow(cda: f64, a: &PortState, b: &PortState, pi_l: f64) -> f64 {
@@ -123,7 +123,7 @@ pub fn signed_area_flow(cda: f64, a: &PortState, b: &PortState, pi_l: f64) -> f6
 /// A fixed, reversible compressible orifice with discharge coefficient `Cd` and area `A`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IsentropicOrifice {
-    /// Geometric area [m²].
+    /// Geometric area \[m²\].
     pub area: f64,
     /// Discharge coefficient [-].
     pub discharge_coefficient: f64,
@@ -177,13 +177,13 @@ impl FlowElement for IsentropicOrifice {
 /// leaks in both directions through `Cd A f_leak`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckValve {
-    /// Full-open geometric area [m²].
+    /// Full-open geometric area \[m²\].
     pub area: f64,
     /// Discharge coefficient [-].
     pub discharge_coefficient: f64,
-    /// Cracking pressure difference [Pa].
+    /// Cracking pressure difference \[Pa\].
     pub cracking_pressure: f64,
-    /// Pressure rise above cracking to open fully [Pa].
+    /// Pressure rise above cracking to open fully \[Pa\].
     pub opening_pressure_range: f64,
     /// Leakage area as a fraction of the full area [-].
     pub leakage_fraction: f64,
@@ -223,7 +223,7 @@ impl CheckValve {
         })
     }
 
-    /// Opening fraction `λ ∈ [0, 1]` at a pressure difference `Δp = p_a − p_b` [Pa].
+    /// Opening fraction `λ ∈ [0, 1]` at a pressure difference `Δp = p_a − p_b` \[Pa\].
     #[inline]
     pub fn opening(&self, dp: f64) -> f64 {
         let s = ((dp - self.cracking_pressure) / self.opening_pressure_range).clamp(0.0, 1.0);

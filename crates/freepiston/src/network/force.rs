@@ -1,4 +1,4 @@
-//! Force elements acting on a body [N], positive towards increasing `x`.
+//! Force elements acting on a body \[N\], positive towards increasing `x`.
 //!
 //! A conservative element reports its potential energy so that the energy audit can close;
 //! a dissipative one reports none and its work is booked as a loss.
@@ -9,10 +9,10 @@ use super::chamber::Ports;
 
 /// A force element acting on one body.
 pub trait ForceElement: Send + Sync + std::fmt::Debug {
-    /// Force on the body [N] at position `x` [m] and velocity `v` [m/s]; `p` gives the node
+    /// Force on the body \[N\] at position `x` \[m\] and velocity `v` [m/s]; `p` gives the node
     /// pressures for elements driven by gas (a reed valve).
     fn force(&self, x: f64, v: f64, p: &Ports) -> f64;
-    /// Potential energy [J] for a conservative element (`F = −dE/dx`), `None` for a dissipative one.
+    /// Potential energy \[J\] for a conservative element (`F = −dE/dx`), `None` for a dissipative one.
     fn potential(&self, x: f64) -> Option<f64>;
 }
 
@@ -21,7 +21,7 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
 pub struct LinearSpring {
     /// Stiffness `k` [N/m].
     pub stiffness: f64,
-    /// Position at which the spring is relaxed [m]; a preload `F0` at `x = 0` is `x_free = F0/k`.
+    /// Position at which the spring is relaxed \[m\]; a preload `F0` at `x = 0` is `x_free = F0/k`.
     pub free_position: f64,
 }
 
@@ -65,11 +65,11 @@ impl ForceElement for LinearSpring {
 /// piston against the injection pressure and to catch it at the end of the stroke.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Magnet {
-    /// Contact position [m].
+    /// Contact position \[m\].
     pub position: f64,
-    /// Holding (break-away) force in contact [N].
+    /// Holding (break-away) force in contact \[N\].
     pub hold_force: f64,
-    /// Decay length `d0` [m].
+    /// Decay length `d0` \[m\].
     pub decay_length: f64,
 }
 
@@ -128,7 +128,7 @@ impl ForceElement for ViscousDamper {
 /// step through it; it should be small against the piston speeds of interest.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CoulombFriction {
-    /// Friction force magnitude `F_c` [N].
+    /// Friction force magnitude `F_c` \[N\].
     pub force: f64,
     /// Smoothing speed `v_s` [m/s].
     pub smoothing_speed: f64,

@@ -7,7 +7,7 @@ pub const STEFAN_BOLTZMANN: f64 = 5.670374419e-8;
 
 /// A heat element acting on one chamber.
 pub trait HeatElement: Send + Sync + std::fmt::Debug {
-    /// Heat rate into the gas [W]; `burning` is true from ignition until the cycle ends.
+    /// Heat rate into the gas \[W\]; `burning` is true from ignition until the cycle ends.
     fn heat_rate(&self, c: &ChamberEval, burning: bool) -> f64;
 }
 
@@ -17,11 +17,11 @@ pub trait HeatElement: Send + Sync + std::fmt::Debug {
 /// `Re = ρ Ū_p B/μ`, `μ = 3.3e-7 T^0.7`, `k = c_p μ/Pr`. The wall area is the head and piston
 /// crown plus the liner exposed, `A_w = 2 (π/4) B² + π B V/((π/4) B²)`. The radiation
 /// coefficient is `c_burning` (0.576 σ for compression ignition) from ignition to the end of the
-/// cycle and `c_other` otherwise (0). [T] omitted the area on the radiation term and called σ
+/// cycle and `c_other` otherwise (0). \[T\] omitted the area on the radiation term and called σ
 /// the Boltzmann constant; both are corrected here.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AnnandHeatTransfer {
-    /// Bore `B` [m].
+    /// Bore `B` \[m\].
     pub bore: f64,
     /// Annand `a` [-] (0.35–0.8).
     pub a: f64,
@@ -31,7 +31,7 @@ pub struct AnnandHeatTransfer {
     pub c_burning: f64,
     /// Radiation coefficient otherwise, as a multiple of σ [-].
     pub c_other: f64,
-    /// Wall temperature `T_w` [K].
+    /// Wall temperature `T_w` \[K\].
     pub wall_temperature: f64,
     /// Mean piston speed `Ū_p = 2 S N` [m/s].
     pub mean_piston_speed: f64,
@@ -40,7 +40,7 @@ pub struct AnnandHeatTransfer {
 }
 
 impl AnnandHeatTransfer {
-    /// Wall area [m²] at gas volume `v` [m³].
+    /// Wall area \[m²\] at gas volume `v` \[m³\].
     pub fn wall_area(&self, v: f64) -> f64 {
         let ab = std::f64::consts::FRAC_PI_4 * self.bore * self.bore;
         2.0 * ab + std::f64::consts::PI * self.bore * v / ab

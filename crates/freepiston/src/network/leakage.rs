@@ -40,19 +40,19 @@ pub fn ln_viscosity(t: f64) -> f64 {
 pub struct GapLeakage {
     /// Index of the piston body.
     pub body: usize,
-    /// Bore `B` [m].
+    /// Bore `B` \[m\].
     pub bore: f64,
-    /// Sealing length `L` (top land or skirt) [m].
+    /// Sealing length `L` (top land or skirt) \[m\].
     pub length: f64,
-    /// Radial clearance at `x = 0` (TDC end) [m].
+    /// Radial clearance at `x = 0` (TDC end) \[m\].
     pub gap_tdc: f64,
-    /// Radial clearance at `x = stroke` (BDC end) [m].
+    /// Radial clearance at `x = stroke` (BDC end) \[m\].
     pub gap_bdc: f64,
-    /// Stroke over which the taper is defined [m].
+    /// Stroke over which the taper is defined \[m\].
     pub stroke: f64,
     /// Oil-sealing parameter `φ_oil` (0: dry gap, 1: sealed) [-].
     pub oil_sealing: f64,
-    /// Wall temperature `T_w` [K].
+    /// Wall temperature `T_w` \[K\].
     pub wall_temperature: f64,
     /// `+1` if increasing `x` moves the piston wall from side `a` towards side `b`, else `−1`.
     pub direction: f64,
@@ -98,7 +98,7 @@ impl GapLeakage {
         })
     }
 
-    /// Effective radial clearance [m] at piston position `x` [m].
+    /// Effective radial clearance \[m\] at piston position `x` \[m\].
     pub fn gap(&self, x: f64) -> f64 {
         let s = (x / self.stroke).clamp(0.0, 1.0);
         (1.0 - self.oil_sealing) * (self.gap_tdc + (self.gap_bdc - self.gap_tdc) * s)

@@ -6,12 +6,12 @@
 //! roots of smooth functions, handled by [`crate::solver`].
 //!
 //! State vector, in order:
-//! - per chamber: the mass of every species [kg], then the internal energy `U` [J];
-//! - per body: position `x` [m], velocity `v` [m/s];
-//! - audit accumulators: per flow connector the mass [kg] and energy [J] carried from side `a`
-//!   to side `b`; per force element its work on the body [J]; per boundary face its work [J];
-//!   per chamber the work done by its gas on the bodies, `∫ p dV` [J]; per end stop the kinetic
-//!   energy lost in impacts [J]; per combustion model the fuel burned [kg].
+//! - per chamber: the mass of every species \[kg\], then the internal energy `U` \[J\];
+//! - per body: position `x` \[m\], velocity `v` [m/s];
+//! - audit accumulators: per flow connector the mass \[kg\] and energy \[J\] carried from side `a`
+//!   to side `b`; per force element its work on the body \[J\]; per boundary face its work \[J\];
+//!   per chamber the work done by its gas on the bodies, `∫ p dV` \[J\]; per end stop the kinetic
+//!   energy lost in impacts \[J\]; per combustion model the fuel burned \[kg\].
 
 pub mod body;
 pub mod chamber;
@@ -111,13 +111,13 @@ pub struct ForceConnector {
 /// Passive events: recorded when they happen, optionally ending the run.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Observer {
-    /// A chamber's pressure crosses a level [Pa].
+    /// A chamber's pressure crosses a level \[Pa\].
     ChamberPressure {
         /// Name of the event.
         name: String,
         /// Chamber index.
         chamber: usize,
-        /// Level [Pa].
+        /// Level \[Pa\].
         level: f64,
     },
     /// A body's velocity crosses zero (a turning point, the end of a stroke).
@@ -134,7 +134,7 @@ pub enum Observer {
 pub struct Modes {
     /// Per body: the stop it is held at, if any.
     pub latched: Vec<Option<usize>>,
-    /// Per combustion model: ignition time [s] and burnable fuel mass [kg] once ignited.
+    /// Per combustion model: ignition time \[s\] and burnable fuel mass \[kg\] once ignited.
     pub ignited: Vec<Option<(f64, f64)>>,
     /// Per combustion model: the ignition integral is running (the charge is trapped).
     pub armed: Vec<bool>,
@@ -177,17 +177,17 @@ pub struct Layout {
 /// Instantaneous derived state of one chamber.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ChamberEval {
-    /// Total mass [kg].
+    /// Total mass \[kg\].
     pub mass: f64,
     /// Mass fractions [-].
     pub y: Vec<f64>,
-    /// Volume [m³].
+    /// Volume \[m³\].
     pub volume: f64,
     /// Rate of volume change [m³/s].
     pub dvdt: f64,
-    /// Temperature [K].
+    /// Temperature \[K\].
     pub temperature: f64,
-    /// Pressure [Pa].
+    /// Pressure \[Pa\].
     pub pressure: f64,
     /// Properties at the current state.
     pub props: Props,
@@ -200,19 +200,19 @@ pub struct Eval {
     pub chambers: Vec<ChamberEval>,
     /// Port state of every node: chambers first, then boundaries.
     pub ports: Vec<PortState>,
-    /// Body positions [m].
+    /// Body positions \[m\].
     pub x: Vec<f64>,
     /// Body velocities [m/s].
     pub v: Vec<f64>,
-    /// Net force on each body [N] (before any latch).
+    /// Net force on each body \[N\] (before any latch).
     pub force: Vec<f64>,
-    /// Force of each force element [N].
+    /// Force of each force element \[N\].
     pub element_force: Vec<f64>,
     /// Mass flow of each connector, `a → b` [kg/s].
     pub mass_flow: Vec<f64>,
     /// Fuel burn rate of each combustion model [kg/s].
     pub burn_rate: Vec<f64>,
-    /// Heat rate of each heat element into its gas [W].
+    /// Heat rate of each heat element into its gas \[W\].
     pub heat_rate: Vec<f64>,
     /// Ignition-integral rate of each combustion model [mol/(m³ s)].
     pub integral_rate: Vec<f64>,
@@ -283,11 +283,11 @@ struct Carried {
     source: Source,
 }
 
-/// Default port relaxation time [s] (`simulation.port_relaxation_time`): docs/performance.md
+/// Default port relaxation time \[s\] (`simulation.port_relaxation_time`): docs/performance.md
 /// gives the convergence study behind it.
 pub const DEFAULT_PORT_RELAXATION: f64 = 5e-6;
 
-/// Longest accepted port relaxation time [s] (0, the shortest, turns it off): well below the
+/// Longest accepted port relaxation time \[s\] (0, the shortest, turns it off): well below the
 /// ~0.1 ms over which anything in a cycle of these engines changes, so that the pressure lag
 /// it leaves (`τ dΔp/dt`) stays small.
 pub const PORT_RELAXATION_RANGE: (f64, f64) = (0.0, 5e-5);
@@ -331,7 +331,7 @@ impl Network {
         Node::Boundary(self.boundaries.len() - 1)
     }
     /// Add a reservoir: a boundary held at `state` when `volume` is `None`, else a chamber of
-    /// that fixed volume [m³] starting at `state`.
+    /// that fixed volume \[m³\] starting at `state`.
     pub fn add_reservoir(
         &mut self,
         name: &str,
@@ -403,7 +403,7 @@ impl Network {
         }
     }
 
-    /// Relax the flows of the ports on their linear branch with time constant `tau` [s] (see
+    /// Relax the flows of the ports on their linear branch with time constant `tau` \[s\] (see
     /// the `relaxation` module: the stiff pressure equalisation of open ports becomes a
     /// relaxation over `tau`); 0 keeps every flow on its own law. Scenarios check `tau`
     /// against [`PORT_RELAXATION_RANGE`].
@@ -1371,7 +1371,7 @@ impl Network {
         Ok(out)
     }
 
-    /// The mechanical and thermal energy stored in the system [J]: `Σ U + Σ ½ m v² + Σ E_pot`.
+    /// The mechanical and thermal energy stored in the system \[J\]: `Σ U + Σ ½ m v² + Σ E_pot`.
     pub fn stored_energy(&self, y: &[f64]) -> EnergyParts {
         let l = &self.layout;
         let mut p = EnergyParts::default();
@@ -1390,7 +1390,7 @@ impl Network {
         p
     }
 
-    /// Energy that crossed the system boundary up to this state [J], by kind.
+    /// Energy that crossed the system boundary up to this state \[J\], by kind.
     pub fn boundary_energy(&self, y: &[f64]) -> BoundaryEnergy {
         let l = &self.layout;
         let mut be = BoundaryEnergy::default();
@@ -1435,7 +1435,7 @@ impl Network {
         be
     }
 
-    /// Total gas mass in the chambers [kg] and the net mass that entered from boundaries [kg].
+    /// Total gas mass in the chambers \[kg\] and the net mass that entered from boundaries \[kg\].
     pub fn mass_account(&self, y: &[f64]) -> (f64, f64) {
         let l = &self.layout;
         let mut m = 0.0;
@@ -1480,7 +1480,7 @@ impl Network {
     }
 }
 
-/// Stored energy by kind [J].
+/// Stored energy by kind \[J\].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EnergyParts {
     /// `Σ U` of the chambers (formation-inclusive).
@@ -1498,7 +1498,7 @@ impl EnergyParts {
     }
 }
 
-/// Energy across the system boundary [J].
+/// Energy across the system boundary \[J\].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BoundaryEnergy {
     /// Enthalpy that flowed in from boundaries (net).
@@ -1558,13 +1558,13 @@ pub enum EventKind {
 /// One event of a run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct EventRecord {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
     /// Element name.
     pub element: String,
     /// Kind.
     pub kind: EventKind,
-    /// A value: impact speed [m/s], fuel mass ignited [kg], or crossing level [Pa].
+    /// A value: impact speed [m/s], fuel mass ignited \[kg\], or crossing level \[Pa\].
     pub value: f64,
 }
 

@@ -2,7 +2,7 @@
 //!
 //! A rectangular port of width `w` and height `h` in the cylinder wall is uncovered by the
 //! piston crown once the piston passes its edge `x_open` (moving towards larger `x`, i.e.
-//! towards bottom dead centre): open area `A(x) = w · clamp(x − x_open, 0, h)` [m²]. The flow is
+//! towards bottom dead centre): open area `A(x) = w · clamp(x − x_open, 0, h)` \[m²\]. The flow is
 //! the compressible nozzle of [`super::flow::nozzle_flow`] through `Cd·A(x)`, in either
 //! direction (blow-down, scavenging, back-flow).
 
@@ -16,11 +16,11 @@ use super::flow::{reversible_flow, FlowElement, DEFAULT_LAMINAR_RATIO};
 pub struct UncoveredPort {
     /// Index of the body whose crown uncovers the port.
     pub body: usize,
-    /// Position of the port's edge [m]: the port starts to open when `x > open_position`.
+    /// Position of the port's edge \[m\]: the port starts to open when `x > open_position`.
     pub open_position: f64,
-    /// Port width (total of all windows) [m].
+    /// Port width (total of all windows) \[m\].
     pub width: f64,
-    /// Port height [m].
+    /// Port height \[m\].
     pub height: f64,
     /// Discharge coefficient [-].
     pub discharge_coefficient: f64,
@@ -66,7 +66,7 @@ impl UncoveredPort {
         })
     }
 
-    /// Uncovered geometric area [m²] at piston position `x` [m].
+    /// Uncovered geometric area \[m²\] at piston position `x` \[m\].
     #[inline]
     pub fn area(&self, x: f64) -> f64 {
         self.width * (x - self.open_position).clamp(0.0, self.height)

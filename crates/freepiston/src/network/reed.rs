@@ -22,13 +22,13 @@ pub const BETA1L_SQ: f64 = 3.5160;
 /// First-mode equivalent of a rectangular cantilever reed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReedBeam {
-    /// Free length `L` [m].
+    /// Free length `L` \[m\].
     pub length: f64,
-    /// Width `b` [m].
+    /// Width `b` \[m\].
     pub width: f64,
-    /// Thickness `h` [m].
+    /// Thickness `h` \[m\].
     pub thickness: f64,
-    /// Young's modulus `E` [Pa].
+    /// Young's modulus `E` \[Pa\].
     pub youngs_modulus: f64,
     /// Density `ρ_r` [kg/m³].
     pub density: f64,
@@ -73,11 +73,11 @@ impl ReedBeam {
                 / (self.density * self.width * self.thickness * self.length.powi(4)))
             .sqrt()
     }
-    /// Equivalent tip mass `m_eq = k_eq/ω₁²` (= 0.2427 of the reed mass) [kg].
+    /// Equivalent tip mass `m_eq = k_eq/ω₁²` (= 0.2427 of the reed mass) \[kg\].
     pub fn equivalent_mass(&self) -> f64 {
         self.stiffness() / self.omega1().powi(2)
     }
-    /// Face area `A_reed = L b` [m²].
+    /// Face area `A_reed = L b` \[m²\].
     pub fn area(&self) -> f64 {
         self.length * self.width
     }
@@ -91,7 +91,7 @@ pub struct ReedPressureForce {
     pub intake: Node,
     /// Crankcase side.
     pub crankcase: Node,
-    /// Reed face area [m²].
+    /// Reed face area \[m²\].
     pub reed_area: f64,
     /// Inflow fit: slope [1/m] and intercept [-] (Tian: 332 /m, 0.213).
     pub inflow: (f64, f64),
@@ -134,11 +134,11 @@ impl ForceElement for ReedPressureForce {
 pub struct ReedFlow {
     /// Index of the reed tip body.
     pub body: usize,
-    /// Port area under the reed [m²].
+    /// Port area under the reed \[m²\].
     pub port_area: f64,
-    /// Port width (the tip curtain) [m].
+    /// Port width (the tip curtain) \[m\].
     pub port_width: f64,
-    /// Port length (each side gap) [m].
+    /// Port length (each side gap) \[m\].
     pub port_length: f64,
     /// Discharge coefficient [-].
     pub discharge_coefficient: f64,
@@ -173,7 +173,7 @@ impl ReedFlow {
         })
     }
 
-    /// Effective area at lift `x` [m²].
+    /// Effective area at lift `x` \[m²\].
     ///
     /// Below the seat (`x < 0`) the area continues linearly and turns negative, and the flow
     /// with it ([`signed_area_flow`]). No accepted state lies there: the seat is an end stop

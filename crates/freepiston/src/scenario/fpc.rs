@@ -400,7 +400,7 @@ fn pos_q<D: super::quantity::Dim>(path: &str, q: Q<D>) -> Result<f64, ScenarioEr
     }
 }
 
-/// Highest combustion, charge and reservoir pressure a scenario accepts [Pa]: 100 MPa, the
+/// Highest combustion, charge and reservoir pressure a scenario accepts \[Pa\]: 100 MPa, the
 /// limit of `analyze fpc` too. Every gas here is ideal, and at 100 MPa and 3000 K the covolume
 /// of nitrogen (b ≈ 39 cm³/mol) already puts the compressibility at Z ≈ 1 + bp/(RT) ≈ 1.16;
 /// combustion pressures of engines stay below ~30 MPa, so a value above it is most likely a
@@ -574,7 +574,7 @@ impl Valve {
 }
 
 impl FpcScenario {
-    /// Combustion-side piston area `A_e` [m²].
+    /// Combustion-side piston area `A_e` \[m²\].
     pub fn combustion_area(&self) -> Result<f64, ScenarioError> {
         area_of(
             "combustion",
@@ -584,7 +584,7 @@ impl FpcScenario {
         )
     }
 
-    /// Compressor pumping area `A_c` [m²].
+    /// Compressor pumping area `A_c` \[m²\].
     pub fn compressor_area(&self) -> Result<f64, ScenarioError> {
         area_of(
             "compressor",

@@ -169,7 +169,7 @@ pub struct LeakageSpec {
 }
 
 impl LeakageSpec {
-    /// Radial clearance at the end of travel [m] (the head-end gap when no taper is given).
+    /// Radial clearance at the end of travel \[m\] (the head-end gap when no taper is given).
     pub fn gap_bdc_si(&self) -> f64 {
         self.gap_bdc.unwrap_or(self.gap_tdc).si
     }
@@ -277,7 +277,7 @@ pub struct IgnitionSpec {
     pub model: String,
     /// Pre-factor `C1`, with concentrations in mol/m³ and the integrand in mol/(m³ s).
     pub c1: f64,
-    /// `C2` [K], negative.
+    /// `C2` \[K\], negative.
     pub c2: f64,
     /// Temperature exponent.
     pub n: f64,
@@ -398,7 +398,7 @@ pub struct HcciSimulation {
     #[serde(default = "rtol")]
     pub rtol: f64,
     /// Frequency used only to size the first integration segment and the default mean piston
-    /// speed [Hz] (`"300 Hz"`, `"18000 rpm"`, or a bare number in Hz). Default 300 Hz.
+    /// speed \[Hz\] (`"300 Hz"`, `"18000 rpm"`, or a bare number in Hz). Default 300 Hz.
     #[serde(default = "nominal_f")]
     pub nominal_frequency: Q<Frequency>,
     /// Pressure ratio `p_down/p_up` above which every port's, valve's and reed's nozzle law
@@ -410,7 +410,7 @@ pub struct HcciSimulation {
     pub laminar_pressure_ratio: f64,
     /// Time constant over which a port flow on its linear branch relaxes the pressure
     /// difference towards its law, instead of equalising it within a microsecond (the
-    /// stiffness of the open ports; `network/relaxation.rs`, docs/performance.md) [s].
+    /// stiffness of the open ports; `network/relaxation.rs`, docs/performance.md) \[s\].
     /// Default 5 µs; in [0, 50 µs]; 0 keeps every port on its plain law.
     #[serde(default = "port_relaxation")]
     pub port_relaxation_time: Q<Time>,
@@ -503,7 +503,7 @@ fn frac(path: &str, v: f64) -> Result<f64, ScenarioError> {
 }
 
 impl HcciScenario {
-    /// Engine piston area [m²].
+    /// Engine piston area \[m²\].
     pub fn engine_area(&self) -> f64 {
         std::f64::consts::FRAC_PI_4 * self.piston.bore.si.powi(2)
     }
