@@ -102,6 +102,16 @@ pub struct CycleArgs {
     quiet: bool,
 }
 
+/// How the kinetics factorise their iteration matrix for `n` species (the default
+/// [`freepiston_kinetics::LinearAlgebra::Auto`]): "dense" or "sparse".
+fn lu_kind(n: usize) -> &'static str {
+    if freepiston_kinetics::LinearAlgebra::Auto.is_sparse(n) {
+        "sparse"
+    } else {
+        "dense"
+    }
+}
+
 /// Progress of the kinetics runs on stderr: one line per finished speed, with the count and the
 /// time so far (a large mechanism takes minutes per speed).
 struct Progress {
@@ -116,10 +126,11 @@ impl Progress {
     fn new(quiet: bool, total: usize, what: &str, l: &Loaded) -> Self {
         if !quiet {
             eprintln!(
-                "{what}: {total} point(s) with {} ({} species, {} reactions), each a bisection over the compression ratio; the points of each intake state run in parallel",
+                "{what}: {total} point(s) with {} ({} species, {} reactions, {} LU), each a bisection over the compression ratio; the points of each intake state run in parallel",
                 l.file,
                 l.mech.n_species(),
-                l.mech.reactions.len()
+                l.mech.reactions.len(),
+                lu_kind(l.mech.n_species())
             );
         }
         Self {
@@ -342,16 +353,18 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
             "max_dtdt": run.peak.dtdt,
             "wall_time": run.wall_time,
             "steps": run.steps,
+            "lu": lu_kind(l.mech.n_species()),
             "rtol": a.rtol,
             "atol": a.atol,
         }));
     }
     println!(
-        "{} (phase {}, {} species, {} reactions), {reactor}, {} in {} at phi = {}, {t} K, {p} Pa",
+        "{} (phase {}, {} species, {} reactions, {} LU), {reactor}, {} in {} at phi = {}, {t} K, {p} Pa",
         l.file,
         l.mech.phase,
         l.mech.n_species(),
         l.mech.reactions.len(),
+        lu_kind(l.mech.n_species()),
         l.fuel,
         a.mech.oxidizer,
         a.phi

@@ -251,6 +251,34 @@ impl Kinetics {
         }
     }
 
+    /// The entries `(i, k)` of `∂ω_i/∂C_k` that [`Kinetics::jacobian`] can make non-zero at
+    /// some state: for each reaction, each species whose amount it changes against each
+    /// species of its rate laws, and against every species (or those with a non-default
+    /// efficiency) through a third body. The structure of the mechanism, not the values at one
+    /// state, where a rate of a species not yet formed is zero; unsorted, with repeats.
+    pub fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        for r in &self.reactions {
+            let laws: Vec<usize> = r
+                .fwd
+                .iter()
+                .chain(if r.reversible { &r.rev[..] } else { &[] })
+                .map(|term| term.k)
+                .collect();
+            for &(i, _) in &r.net {
+                out.extend(laws.iter().map(|&k| (i, k)));
+                if let Some(tb) = &r.third_body {
+                    if tb.default_efficiency != 0.0 {
+                        out.extend((0..self.n).map(|k| (i, k)));
+                    } else {
+                        out.extend(tb.deltas.iter().map(|&(k, _)| (i, k)));
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// Add `∂ω_i/∂C_k` [1/s] into the row-major dense matrix `jac` (row stride `stride`, block
     /// offset `(row0, col0)`): `jac[(row0 + i) * stride + col0 + k] += ∂ω_i/∂C_k`. Requires a
     /// preceding [`Kinetics::production_rates`] at the same state (it reuses the rate

@@ -31,4 +31,6 @@ pub use error::KineticsError;
 pub use ignition_integral::{ignition_integrand, IgnitionIntegralCoefficients};
 pub use kinetics::Kinetics;
 pub use mechanism::{Mechanism, Rate, Reaction};
-pub use reactor::{GasState, ReactorKind, ReactorOptions, ReactorRun, VolumeHistory};
+pub use reactor::{
+    GasState, LinearAlgebra, ReactorKind, ReactorOptions, ReactorRun, VolumeHistory,
+};

@@ -1,6 +1,9 @@
 //! Adiabatic homogeneous reactors: constant volume, constant pressure, and a prescribed volume
-//! history (a piston compression), integrated with diffsol's BDF method and an analytic dense
-//! Jacobian.
+//! history (a piston compression), integrated with diffsol's BDF method and an analytic
+//! Jacobian. The iteration matrix is dense (nalgebra's LU) for small mechanisms and sparse
+//! (faer's supernodal LU, on the mechanism's structural pattern) from
+//! [`SPARSE_FROM_SPECIES`] species ([`LinearAlgebra`]): a dense LU costs `n³/3` and takes
+//! nearly all the time of a 1268-species mechanism.
 //!
 //! State `x = [T, Y_1 … Y_K]` (temperature \[K\] and mass fractions), as in Cantera's
 //! `IdealGasReactor`. With `C_k = ρ Y_k/M_k` and the production rates `ω_k` of
@@ -128,6 +131,36 @@ pub struct ReactorOptions {
     /// Count negative concentrations as zero in the rates (see [`crate::kinetics`]); the
     /// piston compressions use it, the ignition-delay runs do not (as Cantera).
     pub clip_negative: bool,
+    /// The iteration matrix's storage and LU factorisation.
+    pub linear_algebra: LinearAlgebra,
+}
+
+/// How the BDF method's iteration matrix `I − hγJ` is stored and factorised.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LinearAlgebra {
+    /// Dense below [`SPARSE_FROM_SPECIES`] species, sparse from there.
+    #[default]
+    Auto,
+    /// nalgebra's dense matrix and LU: `O(n³)` per factorisation, the fastest for small
+    /// mechanisms.
+    Dense,
+    /// faer's sparse matrix and LU, on the mechanism's structural pattern
+    /// ([`Kinetics::jacobian_pattern`], plus the dense temperature row and column).
+    Sparse,
+}
+
+/// The number of species from which [`LinearAlgebra::Auto`] factorises sparse.
+pub const SPARSE_FROM_SPECIES: usize = 150;
+
+impl LinearAlgebra {
+    /// Whether a mechanism of `n_species` species is factorised sparse.
+    pub fn is_sparse(self, n_species: usize) -> bool {
+        match self {
+            LinearAlgebra::Auto => n_species >= SPARSE_FROM_SPECIES,
+            LinearAlgebra::Dense => false,
+            LinearAlgebra::Sparse => true,
+        }
+    }
 }
 
 impl Default for ReactorOptions {
@@ -141,6 +174,7 @@ impl Default for ReactorOptions {
             chemistry: true,
             record: false,
             clip_negative: false,
+            linear_algebra: LinearAlgebra::Auto,
         }
     }
 }
@@ -200,6 +234,9 @@ struct Scratch {
     jac_x: Vec<f64>,
     jac_t: f64,
     jac_valid: bool,
+    /// Row-major `n × n` structural pattern of the Jacobian (sparse runs only, else empty):
+    /// how diffsol's non-zero search, a `NaN` pushed through [`System::jac_mul`], sees it.
+    pattern: Vec<bool>,
 }
 
 /// The reactor equations for one run.
@@ -362,6 +399,16 @@ impl System<'_> {
             self.jacobian(time, x, s);
         }
         let n = x.len();
+        // diffsol's search for the structural non-zeros (sparse runs): a NaN in column j must
+        // reach exactly the rows the mechanism couples to j, not every row through 0 · NaN
+        if !s.pattern.is_empty() && v.iter().any(|vj| vj.is_nan()) {
+            let probed: Vec<usize> = (0..n).filter(|&j| v[j].is_nan()).collect();
+            for (i, yi) in y.iter_mut().enumerate() {
+                let hit = probed.iter().any(|&j| s.pattern[i * n + j]);
+                *yi = if hit { f64::NAN } else { 0.0 };
+            }
+            return;
+        }
         let mut unit = None;
         let mut nonzero = 0;
         for (j, &vj) in v.iter().enumerate() {
@@ -386,6 +433,23 @@ impl System<'_> {
             }
         }
     }
+}
+
+/// The Jacobian's structural pattern, row-major `n × n` for `n = 1 +` species: the
+/// temperature row and column dense (the heat release and the rates' temperature dependence),
+/// the species block from the mechanism ([`Kinetics::jacobian_pattern`]), and the diagonal.
+fn structural_pattern(kin: &Kinetics) -> Vec<bool> {
+    let n = kin.n_species() + 1;
+    let mut p = vec![false; n * n];
+    for k in 0..n {
+        p[k] = true;
+        p[k * n] = true;
+        p[k * n + k] = true;
+    }
+    for (i, k) in kin.jacobian_pattern() {
+        p[(i + 1) * n + k + 1] = true;
+    }
+    p
 }
 
 fn solver_error(time: f64, temperature: f64, message: impl ToString) -> KineticsError {
@@ -479,6 +543,7 @@ pub fn run(
         .sum();
     let rho0 = p0 / (R_U * t0 * inv_m);
     let n = ns + 1;
+    let sparse = opts.linear_algebra.is_sparse(ns);
     let mut x0 = Vec::with_capacity(n);
     x0.push(t0);
     x0.extend_from_slice(&init.mass_fractions);
@@ -505,84 +570,109 @@ pub fn run(
             jac_x: vec![0.0; n],
             jac_t: f64::NAN,
             jac_valid: false,
+            pattern: if sparse {
+                structural_pattern(kin)
+            } else {
+                Vec::new()
+            },
         }),
         rhs_calls: Cell::new(0),
         jac_calls: Cell::new(0),
     };
     let start = Instant::now();
     let x_init = x0.clone();
-    let problem = OdeBuilder::<M>::new()
-        .t0(0.0)
-        .h0(opts.h0)
-        .rtol(opts.rtol)
-        .atol([opts.atol])
-        .rhs_implicit(
-            |x: &[f64], _p: &[f64], t: f64, dx: &mut [f64]| sys.rhs(t, x, dx),
-            |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| sys.jac_mul(t, x, v, y),
-        )
-        .init(
-            move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&x_init),
-            n,
-        )
-        .build()
-        .map_err(|e| solver_error(0.0, t0, e))?;
-    let mut solver = problem.bdf::<Lu>().map_err(|e| solver_error(0.0, t0, e))?;
-    solver.config_mut().maximum_number_timesteps = opts.max_steps;
-    solver
-        .set_stop_time(opts.t_end)
-        .map_err(|e| solver_error(0.0, t0, e))?;
+    // the same integration on either linear algebra (the matrix type is the solver's type
+    // parameter, so one body serves both)
+    macro_rules! integrate {
+        ($m:ty, $lu:ty) => {{
+            let problem = OdeBuilder::<$m>::new()
+                .t0(0.0)
+                .h0(opts.h0)
+                .rtol(opts.rtol)
+                .atol([opts.atol])
+                .rhs_implicit(
+                    |x: &[f64], _p: &[f64], t: f64, dx: &mut [f64]| sys.rhs(t, x, dx),
+                    |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
+                        sys.jac_mul(t, x, v, y)
+                    },
+                )
+                .init(
+                    move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&x_init),
+                    n,
+                )
+                .build()
+                .map_err(|e| solver_error(0.0, t0, e))?;
+            let mut solver = problem.bdf::<$lu>().map_err(|e| solver_error(0.0, t0, e))?;
+            solver.config_mut().maximum_number_timesteps = opts.max_steps;
+            solver
+                .set_stop_time(opts.t_end)
+                .map_err(|e| solver_error(0.0, t0, e))?;
 
-    // peak detection: the three steps around the largest dT/dt
-    let mut prev = (0.0, f64::NEG_INFINITY);
-    let mut best: [(f64, f64); 3] = [(0.0, f64::NEG_INFINITY); 3];
-    let mut best_temperature = t0;
-    let mut need_next = false;
-    let mut max_temperature = t0;
-    let mut steps = 0usize;
-    let mut traj = opts.record.then(|| Trajectory {
-        t: vec![0.0],
-        temperature: vec![t0],
-        pressure: vec![p0],
-    });
-    loop {
-        let step = solver.step();
-        let state = solver.state();
-        let (time, temp) = (state.t, state.y.get_index(0));
-        let reason = step.map_err(|e| solver_error(time, temp, e))?;
-        steps += 1;
-        if !temp.is_finite() || !(1.0..=20_000.0).contains(&temp) {
-            return Err(solver_error(time, temp, "temperature left 1 K … 20 000 K"));
-        }
-        let dtdt = state.dy.get_index(0);
-        max_temperature = max_temperature.max(temp);
-        if need_next {
-            best[2] = (time, dtdt);
-            need_next = false;
-        }
-        if dtdt > best[1].1 {
-            best = [prev, (time, dtdt), (f64::NAN, f64::NAN)];
-            best_temperature = temp;
-            need_next = true;
-        }
-        prev = (time, dtdt);
-        if let Some(tr) = traj.as_mut() {
-            let y = state.y.clone_as_vec();
-            let inv_m: f64 = y[1..]
-                .iter()
-                .zip(kin.molar_masses())
-                .map(|(y, m)| y / m)
-                .sum();
-            let rho = sys.density(time, temp, &y[1..]);
-            tr.t.push(time);
-            tr.temperature.push(temp);
-            tr.pressure.push(rho * R_U * temp * inv_m);
-        }
-        if matches!(reason, OdeSolverStopReason::TstopReached) {
-            break;
-        }
+            // peak detection: the three steps around the largest dT/dt
+            let mut prev = (0.0, f64::NEG_INFINITY);
+            let mut best: [(f64, f64); 3] = [(0.0, f64::NEG_INFINITY); 3];
+            let mut best_temperature = t0;
+            let mut need_next = false;
+            let mut max_temperature = t0;
+            let mut steps = 0usize;
+            let mut traj = opts.record.then(|| Trajectory {
+                t: vec![0.0],
+                temperature: vec![t0],
+                pressure: vec![p0],
+            });
+            loop {
+                let step = solver.step();
+                let state = solver.state();
+                let (time, temp) = (state.t, state.y.get_index(0));
+                let reason = step.map_err(|e| solver_error(time, temp, e))?;
+                steps += 1;
+                if !temp.is_finite() || !(1.0..=20_000.0).contains(&temp) {
+                    return Err(solver_error(time, temp, "temperature left 1 K … 20 000 K"));
+                }
+                let dtdt = state.dy.get_index(0);
+                max_temperature = max_temperature.max(temp);
+                if need_next {
+                    best[2] = (time, dtdt);
+                    need_next = false;
+                }
+                if dtdt > best[1].1 {
+                    best = [prev, (time, dtdt), (f64::NAN, f64::NAN)];
+                    best_temperature = temp;
+                    need_next = true;
+                }
+                prev = (time, dtdt);
+                if let Some(tr) = traj.as_mut() {
+                    let y = state.y.clone_as_vec();
+                    let inv_m: f64 = y[1..]
+                        .iter()
+                        .zip(kin.molar_masses())
+                        .map(|(y, m)| y / m)
+                        .sum();
+                    let rho = sys.density(time, temp, &y[1..]);
+                    tr.t.push(time);
+                    tr.temperature.push(temp);
+                    tr.pressure.push(rho * R_U * temp * inv_m);
+                }
+                if matches!(reason, OdeSolverStopReason::TstopReached) {
+                    break;
+                }
+            }
+            (
+                best,
+                steps,
+                traj,
+                max_temperature,
+                best_temperature,
+                solver.state().y.clone_as_vec(),
+            )
+        }};
     }
+    let (best, steps, traj, max_temperature, best_temperature, y) = if sparse {
+        integrate!(diffsol::FaerSparseMat<f64>, diffsol::FaerSparseLU<f64>)
+    } else {
+        integrate!(M, Lu)
+    };
     let peak_time = parabola_peak(best);
-    let y = solver.state().y.clone_as_vec();
     let t_final = y[0];
     let yk = y[1..].to_vec();
     let inv_m: f64 = yk.iter().zip(kin.molar_masses()).map(|(y, m)| y / m).sum();
@@ -630,6 +720,94 @@ fn parabola_peak(p: [(f64, f64); 3]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The sparse LU (faer, on the mechanism's structural pattern) integrates the same
+    /// equations as the dense one: GRI-Mech 3.0 (53 species; its three-body rows are dense)
+    /// ignites at the same time and ends in the same state. Both runs are held to rtol 1e-9
+    /// by the same error control, and only the rounding of the linear solves differs, which
+    /// moves the Newton iterates and so the step sequence by round-off: measured 3e-11
+    /// relative on the delay; 1e-7 leaves two orders of margin and still catches a wrong
+    /// pattern (a missing entry slows Newton and fails the run, or shifts the delay by far
+    /// more). The sparse run must also take about the same steps (within 2 %).
+    #[test]
+    fn the_sparse_lu_integrates_as_the_dense_one() {
+        let text = include_str!("../data/gri30.yaml");
+        let mech = crate::Mechanism::from_yaml(text, None).unwrap();
+        let kin = Kinetics::new(&mech);
+        let x =
+            crate::mixture::mole_fractions_at_phi(&mech, "CH4:1", "O2:1, N2:3.76", 0.5).unwrap();
+        let init = GasState {
+            temperature: 1300.0,
+            pressure: 20.0 * 101_325.0,
+            mass_fractions: crate::mixture::mass_fractions(&mech, &x),
+        };
+        let run = |la| {
+            let opts = ReactorOptions {
+                t_end: 2e-3,
+                linear_algebra: la,
+                ..Default::default()
+            };
+            super::run(&kin, &ReactorKind::ConstantVolume, &init, &opts).unwrap()
+        };
+        let (dense, sparse) = (run(LinearAlgebra::Dense), run(LinearAlgebra::Sparse));
+        assert!(dense.max_temperature > 2000.0, "ignites");
+        let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+        assert!(
+            rel(sparse.peak.time, dense.peak.time) < 1e-7,
+            "{} {}",
+            sparse.peak.time,
+            dense.peak.time
+        );
+        assert!(
+            rel(
+                sparse.final_state.temperature,
+                dense.final_state.temperature
+            ) < 1e-7
+        );
+        assert!(
+            rel(sparse.steps as f64, dense.steps as f64) < 0.02,
+            "{} {}",
+            sparse.steps,
+            dense.steps
+        );
+        // the automatic choice is dense for a mechanism of this size
+        assert!(!LinearAlgebra::Auto.is_sparse(kin.n_species()));
+        assert!(LinearAlgebra::Auto.is_sparse(SPARSE_FROM_SPECIES));
+    }
+
+    /// The structural pattern holds every entry the analytic Jacobian makes non-zero, at a
+    /// state where every species is present (so that every rate law is live).
+    #[test]
+    fn the_structural_pattern_covers_the_jacobian() {
+        for text in [
+            include_str!("../data/h2o2.yaml"),
+            include_str!("../data/gri30.yaml"),
+        ] {
+            let mech = crate::Mechanism::from_yaml(text, None).unwrap();
+            let kin = Kinetics::new(&mech);
+            let ns = kin.n_species();
+            let mut ws = kin.workspace();
+            let c: Vec<f64> = (0..ns).map(|k| 1.0 + 0.3 * k as f64).collect();
+            let mut w = vec![0.0; ns];
+            kin.production_rates(1500.0, &c, &mut ws, &mut w);
+            let mut jac = vec![0.0; ns * ns];
+            kin.jacobian(&c, &mut ws, &mut jac, ns, 0, 0);
+            let p = structural_pattern(&kin);
+            let n = ns + 1;
+            let mut nonzeros = 0;
+            for i in 0..ns {
+                for k in 0..ns {
+                    if jac[i * ns + k] != 0.0 {
+                        nonzeros += 1;
+                        assert!(p[(i + 1) * n + k + 1], "({i}, {k}) missing");
+                    }
+                }
+            }
+            assert!(nonzeros > ns, "a live Jacobian");
+            // ... and the temperature row and column, and the diagonal
+            assert!((0..n).all(|k| p[k] && p[k * n] && p[k * n + k]));
+        }
+    }
 
     #[test]
     fn parabola_vertex() {
