@@ -335,13 +335,13 @@ fn plots(
 }
 
 /// Print the summary for a person.
-pub fn print(run: &HcciRun, s: &Value, out: &Path) {
+pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool) {
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     let m = &run.model.scenario;
     crate::simulate::print_header(
         &m.name,
         &m.description,
-        freepiston::scenario::presets::is_edited_copy(&m.name, m),
+        edited,
         if m.name == PAPER_PRESET {
             ", so the paper's figures are not quoted beside it"
         } else {
@@ -399,13 +399,32 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path) {
         f("mass_balance_residual")
     );
     println!(
-        "  {:.1} ms simulated in {:.2} s ({:.0} cycles/s, {} steps, {} right-hand-side evaluations)",
-        f("simulated_time") * 1e3,
+        "  {} simulated in {:.2} s ({:.0} cycles/s, {} steps, {} right-hand-side evaluations)",
+        freepiston_units::format_si(f("simulated_time"), freepiston_units::Dimension::TIME),
         f("wall_time"),
         f("cycles_per_second"),
         s["steps"],
         s["rhs_evaluations"]
     );
+    // a run that used up its steps while hardly moving has a motion far faster than the
+    // engine's: say how short its steps were, and the likeliest cause
+    if let (Some(failure), Some(steps)) = (&run.failure, s["steps"].as_u64().filter(|&n| n > 0)) {
+        if matches!(failure, freepiston::SimError::StepLimit { .. }) {
+            let m = &run.model.scenario;
+            let spring =
+                (m.spring.stiffness.si / m.piston.mass.si).sqrt() / (2.0 * std::f64::consts::PI);
+            println!(
+                "  its steps averaged {} (the spring alone, sqrt(k/m)/2π, would oscillate at {}): \
+                 a stiffness, mass or volume far from the engine's, or a unit typo, makes a \
+                 motion too fast to follow",
+                freepiston_units::format_si(
+                    f("simulated_time") / steps as f64,
+                    freepiston_units::Dimension::TIME
+                ),
+                freepiston_units::format_si(spring, freepiston_units::Dimension::FREQUENCY)
+            );
+        }
+    }
     println!(
         "  wrote {}/summary.json, cycles.csv{}, timeseries.csv (last cycles) and plots (PNG + SVG)",
         out.display(),

@@ -161,6 +161,17 @@ pub fn run(a: Args) -> Result<(), Failure> {
     }
     let scenario =
         Scenario::from_toml(&text).map_err(|e| Failure::input(format!("{source}: {e}")))?;
+    // an edited copy of a preset, as written (before the command line's own settings such as
+    // --shots, which leave the preset the preset)
+    let edited = match &scenario {
+        Scenario::Fpc(s) => presets::is_edited_copy(&s.name, s),
+        Scenario::Hcci(s) => presets::is_edited_copy(&s.name, s),
+    };
+    if !a.quiet {
+        for b in freepiston::scenario::bare_numbers(&text, &scenario) {
+            eprintln!("note: {b}");
+        }
+    }
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("out"));
     // An --out that is a file is refused at once; the folder itself is created only once the
     // scenario has been checked in full (its model built), so bad input leaves nothing behind.
@@ -189,7 +200,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             let fresh = Fresh::clear(&out)?;
             let summary = write_fpc(&run, &out)?;
             if !a.quiet {
-                print_fpc(&run, &summary, &out);
+                print_fpc(&run, &summary, &out, edited);
             }
             fresh.note(a.quiet);
             if let Some(e) = &run.failure {
@@ -225,7 +236,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             let fresh = Fresh::clear(&out)?;
             let summary = crate::hcci_report::write(&run, &net, &out)?;
             if !a.quiet {
-                crate::hcci_report::print(&run, &summary, &out);
+                crate::hcci_report::print(&run, &summary, &out, edited);
             }
             fresh.note(a.quiet);
             if let Some(e) = &run.failure {
@@ -640,30 +651,32 @@ fn efficiency_warnings(shots: &[ShotMetrics]) -> Vec<String> {
 }
 
 /// The first line of a run's console summary: the scenario's name and description, and, for
-/// an edited copy of a preset (`edited`), that they are the preset's although the scenario is
-/// not (`why` adds what follows from it).
+/// an edited copy of a preset (`edited`), that its name (and its description, if that is the
+/// preset's too) is the preset's although the scenario is not (`why` adds what follows).
 pub(crate) fn print_header(name: &str, description: &str, edited: bool, why: &str) {
     println!("{name} — {description}");
     if edited {
-        println!(
-            "  (this scenario differs from the preset {name}{why}; its name and description \
-             are the preset's)"
-        );
+        let preset_description = match presets::load(name) {
+            Ok(Scenario::Fpc(p)) => Some(p.description),
+            Ok(Scenario::Hcci(p)) => Some(p.description),
+            Err(_) => None,
+        };
+        let what = if preset_description.as_deref() == Some(description) {
+            "its name and description are the preset's"
+        } else {
+            "its name is the preset's"
+        };
+        println!("  (this scenario differs from the preset {name}{why}; {what})");
     }
 }
 
 /// Print the summary for a person. With repeated shots the per-shot lines are the first
 /// shot's (so labelled), and the balances and the solver's figures are the run's: the worst
 /// shot's residuals, the totals of time, steps and evaluations.
-fn print_fpc(run: &FpcRun, summary: &Value, out: &Path) {
+fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
     let s = &run.model.scenario;
     let f = |k: &str| summary[k].as_f64().unwrap_or(f64::NAN);
-    print_header(
-        &s.name,
-        &s.description,
-        freepiston::scenario::presets::is_edited_copy(&s.name, s),
-        "",
-    );
+    print_header(&s.name, &s.description, edited, "");
     if let Some(n) = summary["run"]["shots"].as_u64() {
         println!("  shot 1 of {n}:");
     }

@@ -1120,3 +1120,79 @@ fn a_change_of_end_reason_over_the_shots_is_explained() {
         "{events}"
     );
 }
+
+/// `simulation.max_steps` bounds an HCCI run: one that uses its steps up (here a spring a
+/// billion times too stiff, whose motion is far too fast to follow) ends as failed, with its
+/// results written, the limit named, and its steps' mean length and the spring's own
+/// frequency as the likely cause; the bare number it was given is noted.
+#[test]
+fn an_hcci_run_that_uses_up_its_steps_ends_failed_with_its_results() {
+    let (code, out) = simulate_preset_edits(
+        "tian2009",
+        "step-limit",
+        &[
+            ("stiffness = \"1800 N/m\"", "stiffness = 1.8e12"),
+            ("max_cycles = 200", "max_cycles = 200\nmax_steps = 2000"),
+        ],
+    );
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("status failed"), "{out}");
+    assert!(
+        out.contains("limit of 2000 integration steps; raise simulation.max_steps (now 2000)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("its steps averaged") && out.contains("MHz"),
+        "{out}"
+    );
+    assert!(
+        out.contains("note: `spring.stiffness` = 1800000000000 has no unit"),
+        "{out}"
+    );
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp_path("step-limit").join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(s["status"], "failed");
+    assert_eq!(s["steps"], 2000);
+}
+
+/// A preset run with the command line's own settings (`--shots`) is still the preset; a copy
+/// with its own description is told it kept only the preset's name.
+#[test]
+fn the_edited_copy_note_is_only_for_edited_copies_and_says_what_they_kept() {
+    let dir = tmp("shots-preset");
+    let o = bin()
+        .args([
+            "simulate",
+            "--preset",
+            "riofrio-barth-experiment-run",
+            "--shots",
+            "2",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        !text(&o).contains("differs from the preset"),
+        "{}",
+        text(&o)
+    );
+    let (code, out) = simulate_preset_edits(
+        "riofrio-barth",
+        "own-description",
+        &[
+            ("mass = \"250 g\"", "mass = \"260 g\""),
+            ("description = \"", "description = \"mine; "),
+        ],
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains(
+            "(this scenario differs from the preset riofrio-barth; its name is the preset's)"
+        ),
+        "{out}"
+    );
+}

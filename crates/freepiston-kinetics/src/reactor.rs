@@ -149,7 +149,10 @@ pub enum LinearAlgebra {
     Sparse,
 }
 
-/// The number of species from which [`LinearAlgebra::Auto`] factorises sparse.
+/// The number of species from which [`LinearAlgebra::Auto`] factorises sparse. Measured on
+/// constant-volume delays (φ 0.5, 20 atm, rtol 1e-9): dense 0.06 s against sparse 0.16 s for
+/// GRI-Mech 3.0 (53 species), 0.27 s against 0.37 s for the n-dodecane mechanism (100); the
+/// sparse LU wins above that, by a wide margin for a 1268-species mechanism (docs/kinetics.md).
 pub const SPARSE_FROM_SPECIES: usize = 150;
 
 impl LinearAlgebra {

@@ -759,12 +759,15 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
     };
     loop {
         let t_end = (t0 + seg).min(t_max);
+        // `simulation.max_steps` bounds the whole run: each segment gets what is left of it
+        let used = total.as_ref().map_or(0, |o| o.stats.steps);
         let opts = SolverOptions {
             t0,
             t_end,
             rtol: sim.rtol,
             h0: 1e-9,
-            max_steps: 5_000_000,
+            max_steps: sim.max_steps.saturating_sub(used).max(1),
+            max_steps_setting: Some("simulation.max_steps".into()),
             step_control: StepControl::Pi,
             ..Default::default()
         };
@@ -776,7 +779,15 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
                 break;
             }
         };
-        let failed = out.failure.clone();
+        // a segment's step limit is the run's: name the whole run's limit
+        let failed = out.failure.clone().map(|e| match e {
+            SimError::StepLimit { time, setting, .. } => SimError::StepLimit {
+                time,
+                max_steps: sim.max_steps,
+                setting,
+            },
+            e => e,
+        });
         let (tl, yl) = out.last();
         let (tl, yl) = (tl, yl.to_vec());
         let ml = out.modes.last().cloned().unwrap_or_default();

@@ -432,9 +432,15 @@ pub(crate) fn at_most_max_pressure(path: &str, v: f64) -> Result<f64, ScenarioEr
             shown,
             format!(
                 "must be at most {} (the gas models are ideal, which fails at such \
-                 pressures; a unit typo, {} meant?)",
+                 pressures{})",
                 p(MAX_PRESSURE),
-                p(v * 1e-3)
+                // a value a thousand times too large reads as kPa written as MPa; one just
+                // above the limit is no such typo
+                if v >= 10.0 * MAX_PRESSURE {
+                    format!("; a unit typo, {} meant?", p(v * 1e-3))
+                } else {
+                    String::new()
+                }
             ),
         ));
     }
@@ -821,6 +827,7 @@ mod tests {
             e.contains("= 100.001 MPa:") && e.contains("at most 100 MPa"),
             "{e}"
         );
+        assert!(!e.contains("meant"), "{e}");
         let e = at_most_max_pressure("reservoir.pressure", 3548e6)
             .unwrap_err()
             .to_string();

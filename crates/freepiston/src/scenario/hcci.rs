@@ -414,10 +414,20 @@ pub struct HcciSimulation {
     /// Default 5 µs; in [0, 50 µs]; 0 keeps every port on its plain law.
     #[serde(default = "port_relaxation")]
     pub port_relaxation_time: Q<Time>,
+    /// Most accepted integration steps of the whole run. Default 500 000 (the preset takes
+    /// about 5000; each recorded step holds ~0.7 kB, so the limit also bounds the
+    /// memory, to about 0.35 GB); in [1000, 100 000 000]. A run that reaches it ends as failed
+    /// at that time with what it computed (a design whose spring or gas spring oscillates far
+    /// faster than the engine should, say).
+    #[serde(default = "max_steps")]
+    pub max_steps: usize,
 }
 
 fn max_cycles() -> usize {
     300
+}
+fn max_steps() -> usize {
+    500_000
 }
 fn conv_tol() -> f64 {
     1e-3
@@ -450,6 +460,7 @@ impl Default for HcciSimulation {
     fn default() -> Self {
         Self {
             max_cycles: max_cycles(),
+            max_steps: max_steps(),
             convergence_tolerance: conv_tol(),
             converged_cycles: conv_cycles(),
             end_time: None,
@@ -714,6 +725,19 @@ impl HcciScenario {
         }
         cp.inlet_valve.validate("compressor.inlet_valve")?;
         cp.delivery_valve.validate("compressor.delivery_valve")?;
+        for (path, v) in [
+            ("compressor.inlet_valve.enabled", &cp.inlet_valve),
+            ("compressor.delivery_valve.enabled", &cp.delivery_valve),
+        ] {
+            if !v.enabled {
+                return Err(ScenarioError::invalid(
+                    path,
+                    "false",
+                    "must be true: the engine's compressor needs both check valves, one to \
+                     breathe in and one to deliver (remove the line)",
+                ));
+            }
+        }
         if let Some(p0) = self.compressor.initial_pressure {
             let p = pos("compressor.initial_pressure", p0.si, "Pa")?;
             super::fpc::at_most_max_pressure("compressor.initial_pressure", p)?;
@@ -742,6 +766,13 @@ impl HcciScenario {
                 "simulation.max_cycles",
                 s.max_cycles,
                 "must lie in [3, 100000]",
+            ));
+        }
+        if !(1_000..=100_000_000).contains(&s.max_steps) {
+            return Err(ScenarioError::invalid(
+                "simulation.max_steps",
+                s.max_steps,
+                "must lie in [1000, 100000000]",
             ));
         }
         if !(s.convergence_tolerance > 0.0 && s.convergence_tolerance < 0.5) {
@@ -851,7 +882,7 @@ mod tests {
         let text = crate::scenario::presets::find("tian2009").unwrap().toml;
         let f = |v: &str| {
             let t = text.replacen(
-                "nominal_frequency = 300.0",
+                "nominal_frequency = \"300 Hz\"",
                 &format!("nominal_frequency = {v}"),
                 1,
             );
@@ -891,6 +922,14 @@ mod tests {
         assert!(
             e.contains("compressor.delivery_valve.cracking_pressure")
                 && e.contains("at most 100 MPa"),
+            "{e}"
+        );
+        let e = with(
+            "[compressor.delivery_valve]\n",
+            "[compressor.delivery_valve]\nenabled = false\n",
+        );
+        assert!(
+            e.contains("compressor.delivery_valve.enabled` = false: must be true"),
             "{e}"
         );
         let e = with(

@@ -298,6 +298,76 @@ pub fn kind_of(text: &str) -> Result<String, ScenarioError> {
 /// Machine kinds freepiston can simulate.
 pub const KINDS: &[&str] = &["free-piston-compressor", "hcci-free-piston-engine"];
 
+/// A number written without a unit in a field that has one, read in SI: `mass = 5` is 5 kg.
+/// The scenario format allows it (a bare number is the way to give SI), but a writer who
+/// meant grams gets an engine that makes no sense, so a run says what was read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BareNumber {
+    /// Dotted path of the field (`piston.mass`).
+    pub path: String,
+    /// The number as written.
+    pub value: f64,
+    /// The value as read, with its unit (`"5 kg"`).
+    pub read_as: String,
+}
+
+impl std::fmt::Display for BareNumber {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "`{}` = {} has no unit and is read in SI, as {} (write the unit to be sure, e.g. \"{}\")",
+            self.path, self.value, self.read_as, self.read_as
+        )
+    }
+}
+
+/// The bare numbers of `text` (the TOML a scenario was read from) in fields that have a unit:
+/// where the text has a number and the scenario, written back, has a quantity with its unit.
+pub fn bare_numbers(text: &str, scenario: &Scenario) -> Vec<BareNumber> {
+    let Ok(written) = text.parse::<toml::Table>() else {
+        return Vec::new();
+    };
+    let read = match scenario {
+        Scenario::Fpc(s) => serde_json::to_value(s),
+        Scenario::Hcci(s) => serde_json::to_value(s),
+    };
+    let Ok(read) = read else {
+        return Vec::new();
+    };
+    fn walk(path: &str, w: &toml::Value, r: &serde_json::Value, out: &mut Vec<BareNumber>) {
+        match (w, r) {
+            (toml::Value::Table(t), serde_json::Value::Object(o)) => {
+                for (k, v) in t {
+                    if let Some(rv) = o.get(k) {
+                        let p = if path.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{path}.{k}")
+                        };
+                        walk(&p, v, rv, out);
+                    }
+                }
+            }
+            (toml::Value::Integer(_) | toml::Value::Float(_), serde_json::Value::String(q)) => {
+                let value = match w {
+                    toml::Value::Integer(i) => *i as f64,
+                    toml::Value::Float(x) => *x,
+                    _ => return,
+                };
+                out.push(BareNumber {
+                    path: path.to_string(),
+                    value,
+                    read_as: q.clone(),
+                });
+            }
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk("", &toml::Value::Table(written), &read, &mut out);
+    out
+}
+
 /// A scenario of any kind.
 #[derive(Clone, Debug)]
 pub enum Scenario {

@@ -114,6 +114,31 @@ mod tests {
         assert!(!edited(&Scenario::from_toml(&own).unwrap()));
     }
 
+    /// The presets write every dimensional value with its unit; a bare number in a field that
+    /// has one is reported with its path and what it was read as (the unitless fields and the
+    /// quoted values are not).
+    #[test]
+    fn bare_numbers_in_dimensional_fields_are_reported() {
+        for p in PRESETS {
+            let s = Scenario::from_toml(p.toml).unwrap();
+            assert_eq!(super::super::bare_numbers(p.toml, &s), vec![], "{}", p.name);
+        }
+        let text = find("tian2009")
+            .unwrap()
+            .toml
+            .replacen("mass = \"5 g\"", "mass = 0.005", 1);
+        let s = Scenario::from_toml(&text).unwrap();
+        let found = super::super::bare_numbers(&text, &s);
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].path, "piston.mass");
+        assert_eq!(found[0].read_as, "5 g");
+        let line = found[0].to_string();
+        assert!(
+            line.contains("`piston.mass` = 0.005 has no unit") && line.contains("as 5 g"),
+            "{line}"
+        );
+    }
+
     #[test]
     fn unknown_preset_suggests_the_nearest() {
         match find("riofrio-bart") {
