@@ -227,8 +227,11 @@ fn hcci_of(text: &str, what: &str) -> Result<Box<HcciScenario>, Failure> {
     }
 }
 
-fn set(text: &str, path: &str, v: f64) -> Result<String, Failure> {
-    set_field(text, path, toml::Value::Float(v)).map_err(Failure::input)
+/// `text` with the field at `path` set to `v` [SI] of dimension `d`, written with its unit
+/// and every digit (the design's files are read again, and carry no bare numbers).
+fn set(text: &str, path: &str, v: f64, d: Dimension) -> Result<String, Failure> {
+    let value = toml::Value::String(freepiston_units::format_exact(v, d));
+    set_field(text, path, value).map_err(Failure::input)
 }
 
 /// Run `design hcci`.
@@ -308,49 +311,64 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     // at the same heights with s, port widths and the compressor bore with B/B0.
     let r = bore / base.piston.bore.si;
     let s = r * r;
-    text = set(&text, "piston.bore", bore)?;
+    text = set(&text, "piston.bore", bore, Dimension::LENGTH)?;
     text = set(
         &text,
         "cylinder.clearance_volume",
         base.cylinder.clearance_volume.si * s,
+        Dimension::VOLUME,
     )?;
     text = set(
         &text,
         "crankcase.volume_at_head",
         base.crankcase.volume_at_head.si * s,
+        Dimension::VOLUME,
     )?;
     text = set(
         &text,
         "cylinder.exhaust_port.width",
         base.cylinder.exhaust_port.width.si * r,
+        Dimension::LENGTH,
     )?;
     text = set(
         &text,
         "cylinder.transfer_port.width",
         base.cylinder.transfer_port.width.si * r,
+        Dimension::LENGTH,
     )?;
     text = set(
         &text,
         "compressor.clearance_volume",
         base.compressor.clearance_volume.si * s,
+        Dimension::VOLUME,
     )?;
-    text = set(&text, "reservoir.pressure", p_d)?;
-    text = set(&text, "compressor.initial_pressure", p_d)?;
+    text = set(&text, "reservoir.pressure", p_d, Dimension::PRESSURE)?;
+    text = set(
+        &text,
+        "compressor.initial_pressure",
+        p_d,
+        Dimension::PRESSURE,
+    )?;
     text = set_field(
         &text,
         "carburettor.fuel",
         toml::Value::String(species.into()),
     )
     .map_err(Failure::input)?;
-    text = set(&text, "simulation.nominal_frequency", f_target)?;
+    text = set(
+        &text,
+        "simulation.nominal_frequency",
+        f_target,
+        Dimension::FREQUENCY,
+    )?;
     let k0 = base.spring.stiffness.si * s;
     let d0 = base.compressor.bore.si * r;
     // the mass scaled to the bore, at which the frequency is probed
     let m_probe = base.piston.mass.si * s;
     let mut m0 = m_probe;
-    text = set(&text, "spring.stiffness", k0)?;
-    text = set(&text, "compressor.bore", d0)?;
-    text = set(&text, "piston.mass", m0)?;
+    text = set(&text, "spring.stiffness", k0, Dimension::STIFFNESS)?;
+    text = set(&text, "compressor.bore", d0, Dimension::LENGTH)?;
+    text = set(&text, "piston.mass", m0, Dimension::MASS)?;
     text = set_field(&text, "name", toml::Value::String("design-hcci".into()))
         .map_err(Failure::input)?;
     text = set_field(
@@ -396,7 +414,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     let guess = probe.map_or(FirstGuess::Unscaled, FirstGuess::Probed);
     if let FirstGuess::Probed(f0) = guess {
         m0 *= (f0 / f_target).powi(2);
-        text = set(&text, "piston.mass", m0)?;
+        text = set(&text, "piston.mass", m0, Dimension::MASS)?;
     }
     let scaled = hcci_of(&text, "the scaled base design")?;
     crate::out_folder(&a.out)?;
@@ -514,11 +532,12 @@ fn margin_lines(text: &str, rel: f64, file: &Path) -> Vec<String> {
     let mut failed = Vec::new();
     // the first field whose neighbour fails, for the sweep the warning suggests
     let mut failing: Option<(&str, f64, &str)> = None;
-    for (path, name, value, lower, higher) in [
+    for (path, name, value, dim, lower, higher) in [
         (
             "piston.mass",
             "piston mass",
             d.piston.mass.si,
+            Dimension::MASS,
             "lighter",
             "heavier",
         ),
@@ -526,12 +545,13 @@ fn margin_lines(text: &str, rel: f64, file: &Path) -> Vec<String> {
             "spring.stiffness",
             "spring constant",
             d.spring.stiffness.si,
+            Dimension::STIFFNESS,
             "softer",
             "stiffer",
         ),
     ] {
         for (sign, how) in [(-1.0, lower), (1.0, higher)] {
-            let outcome = set(text, path, value * (1.0 + sign * rel))
+            let outcome = set(text, path, value * (1.0 + sign * rel), dim)
                 .and_then(|t| hcci_scenario(&t))
                 .ok()
                 .and_then(|sc| freepiston::evaluate::evaluate(&sc).ok());
@@ -698,7 +718,7 @@ mod tests {
         let ok = margin_lines(preset, 0.01, file);
         assert_eq!(ok.len(), 1, "{ok:?}");
         assert!(ok[0].contains("still converges"), "{ok:?}");
-        let near = set(preset, "piston.mass", 4.86e-3).unwrap();
+        let near = set(preset, "piston.mass", 4.86e-3, Dimension::MASS).unwrap();
         let warned = margin_lines(&near, 0.01, file);
         assert!(warned[0].starts_with("warning:"), "{warned:?}");
         assert!(warned[0].contains("piston mass 1 % lighter"), "{warned:?}");

@@ -602,7 +602,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         )));
     };
     let text = base
-        .case_text(&vars, &optimum.result.inputs)
+        .saved_case_text(&vars, &optimum.result.inputs)
         .map_err(|e| Failure::run(format!("internal: {e}")))?;
     let header = format!(
         "# The optimum found by `freepiston optimize` ({} {} of {}).\n# {}\n",

@@ -475,6 +475,32 @@ impl Base {
         Ok(())
     }
 
+    /// [`Base::case_text`] for a file a user will read and run again (an optimum): each value
+    /// with its unit and every digit where the field takes one (the case's scenario is the
+    /// same, and carries no bare number), else the SI number.
+    pub fn saved_case_text(
+        &self,
+        vars: &[Variable],
+        values: &[f64],
+    ) -> Result<String, ScenarioError> {
+        let mut t = self.case_text(vars, values)?;
+        for (v, &x) in vars.iter().zip(values) {
+            let Some(d) = v.unit.as_deref().and_then(dimension_of_unit) else {
+                continue;
+            };
+            if d == Dimension::DIMENSIONLESS || v.integer {
+                continue;
+            }
+            let with_unit = toml::Value::String(freepiston_units::format_exact(x, d));
+            if let Ok(u) = set_field(&t, &v.path, with_unit) {
+                if Scenario::from_toml(&u).is_ok() {
+                    t = u;
+                }
+            }
+        }
+        Ok(t)
+    }
+
     /// The scenario text of one case: the base with each variable set to its value.
     pub fn case_text(&self, vars: &[Variable], values: &[f64]) -> Result<String, ScenarioError> {
         let mut t = self.text.clone();

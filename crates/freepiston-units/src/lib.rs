@@ -830,9 +830,64 @@ pub fn format_si(value: f64, d: Dimension) -> String {
     }
 }
 
+/// Format an SI value with the unit [`format_si`] picks and as many digits as it takes to read
+/// back exactly: `parse_as(&format_exact(v, d), d) == Ok(v)` for every finite `v` (`"5 g"`,
+/// `"298.15 K"`, `"1836.2418372 N/m"`). For values written into files that are read again
+/// (a saved scenario, a design), where 4 digits would move them.
+pub fn format_exact(value: f64, d: Dimension) -> String {
+    if !value.is_finite() || value == 0.0 || d == D::DIMENSIONLESS {
+        return if d == D::DIMENSIONLESS {
+            format!("{value}")
+        } else {
+            format_si(value, d)
+        };
+    }
+    let rough = format_si(value, d);
+    if let Some((_, unit)) = rough.split_once(' ') {
+        if let Ok(scale) = parse_as(&format!("1 {unit}"), d) {
+            let m = value / scale;
+            for digits in 4..=17 {
+                let r: f64 = format!("{m:.*e}", digits - 1).parse().unwrap_or(m);
+                let text = format!("{r} {unit}");
+                if parse_as(&text, d) == Ok(value) {
+                    return text;
+                }
+            }
+        }
+    }
+    // the SI unit itself reads back exactly (its factor is 1)
+    format!("{value} {}", d.si_unit())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Exact formatting reads back bit for bit, keeps the readable unit, and uses no more
+    /// digits than needed.
+    #[test]
+    fn exact_formatting_reads_back_bit_for_bit() {
+        assert_eq!(format_exact(0.005, D::MASS), "5 g");
+        assert_eq!(format_exact(298.15, D::TEMPERATURE), "298.15 K");
+        assert_eq!(format_exact(101_325.0, D::PRESSURE), "101.325 kPa");
+        assert_eq!(format_exact(0.5, D::DIMENSIONLESS), "0.5");
+        let mut x = 1.234_567_891_234_5e-3_f64;
+        for d in [
+            D::LENGTH,
+            D::MASS,
+            D::PRESSURE,
+            D::VOLUME,
+            D::AREA,
+            D::TIME,
+            D::STIFFNESS,
+        ] {
+            for _ in 0..50 {
+                x = (x * 7.77).fract() * 10f64.powi((x * 1e3) as i32 % 9 - 4) + 1e-9;
+                let t = format_exact(x, d);
+                assert_eq!(parse_as(&t, d), Ok(x), "{t}");
+            }
+        }
+    }
 
     /// Parsing multiplies a handful of f64 factors (each rounded to within 1.1e-16
     /// relative), so results agree with the decimal expectation to ~1e-15; 1e-12 leaves a

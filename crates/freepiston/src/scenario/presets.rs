@@ -114,6 +114,42 @@ mod tests {
         assert!(!edited(&Scenario::from_toml(&own).unwrap()));
     }
 
+    /// A scenario written back (TOML) reads back as the same scenario, to the last bit (its
+    /// quantities keep every digit they need), so an edit in the fifth digit is an edit.
+    #[test]
+    fn a_saved_scenario_reads_back_exactly() {
+        for p in PRESETS {
+            let s = Scenario::from_toml(p.toml).unwrap();
+            let (text, before) = match &s {
+                Scenario::Fpc(f) => (
+                    toml::to_string(f).unwrap(),
+                    serde_json::to_value(f).unwrap(),
+                ),
+                Scenario::Hcci(h) => (
+                    toml::to_string(h).unwrap(),
+                    serde_json::to_value(h).unwrap(),
+                ),
+            };
+            let after = match Scenario::from_toml(&text).unwrap() {
+                Scenario::Fpc(f) => serde_json::to_value(f).unwrap(),
+                Scenario::Hcci(h) => serde_json::to_value(h).unwrap(),
+            };
+            assert_eq!(before, after, "{}", p.name);
+        }
+        let text =
+            find("tian2009")
+                .unwrap()
+                .toml
+                .replacen("mass = \"5 g\"", "mass = \"5.0004 g\"", 1);
+        match Scenario::from_toml(&text).unwrap() {
+            Scenario::Hcci(h) => {
+                assert!(is_edited_copy(&h.name, &h));
+                assert_eq!(format!("{:?}", h.piston.mass), "5.0004 g");
+            }
+            Scenario::Fpc(_) => unreachable!(),
+        }
+    }
+
     /// The presets write every dimensional value with its unit; a bare number in a field that
     /// has one is reported with its path and what it was read as (the unitless fields and the
     /// quoted values are not).

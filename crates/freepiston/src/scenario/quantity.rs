@@ -4,7 +4,7 @@
 use std::fmt;
 use std::marker::PhantomData;
 
-use freepiston_units::{format_si, parse_as, Dimension};
+use freepiston_units::{format_exact, parse_as, Dimension};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// A marker type naming the dimension of a field.
@@ -65,16 +65,18 @@ impl<D: Dim> Q<D> {
 
 impl<D: Dim> fmt::Debug for Q<D> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", format_si(self.si, D::DIM))
+        write!(f, "{}", format_exact(self.si, D::DIM))
     }
 }
 
+/// Written with its unit and every digit it needs to read back exactly (a saved scenario
+/// reads back as the same scenario).
 impl<D: Dim> Serialize for Q<D> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         if D::DIM == Dimension::DIMENSIONLESS {
             s.serialize_f64(self.si)
         } else {
-            s.serialize_str(&format_si(self.si, D::DIM))
+            s.serialize_str(&format_exact(self.si, D::DIM))
         }
     }
 }
