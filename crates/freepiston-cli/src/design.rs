@@ -219,7 +219,7 @@ fn ignition_block(path: &Path) -> Result<toml::Value, Failure> {
 }
 
 fn hcci_of(text: &str, what: &str) -> Result<Box<HcciScenario>, Failure> {
-    match Scenario::from_toml(text).map_err(Failure::input)? {
+    match Scenario::from_toml(text).map_err(|e| Failure::input(format!("{what}: {e}")))? {
         Scenario::Hcci(s) => Ok(s),
         _ => Err(Failure::input(format!(
             "{what} is not an HCCI engine scenario (kind = \"hcci-free-piston-engine\")"
@@ -290,6 +290,14 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         ),
     };
     let base = hcci_of(&text, &source)?;
+    // the search scales the base's spring and varies it on a log scale: it needs one
+    if base.spring.stiffness.si <= 0.0 {
+        return Err(Failure::input(format!(
+            "{source}: `spring.stiffness` = {}: the design procedure scales and searches the \
+             base design's spring constant, so it must be greater than zero",
+            freepiston_units::format_si(base.spring.stiffness.si, Dimension::STIFFNESS)
+        )));
+    }
     let base_species = base.carburettor.fuel.to_ascii_uppercase();
     match &a.ignition {
         Some(p) => {

@@ -517,6 +517,12 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
             freepiston_sweep::results::MANIFEST
         )));
     }
+    let settings = Settings {
+        max_evals: a.max_evals,
+        tolerance: a.tolerance,
+    };
+    // the problem is checked before it is announced: a refusal prints only itself
+    opt::check_problem(&vars, &settings).map_err(fail)?;
     crate::out_folder(&a.out)?;
     if !a.quiet {
         println!(
@@ -544,10 +550,6 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         );
     }
     let start = Instant::now();
-    let settings = Settings {
-        max_evals: a.max_evals,
-        tolerance: a.tolerance,
-    };
     let mut best: Option<f64> = None;
     let mut last_line = String::new();
     let quiet = a.quiet;

@@ -720,6 +720,41 @@ fn design_hcci_refuses_bad_input() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
         assert!(text(&o).contains(want), "{args:?}: {}", text(&o));
     }
+    // a base design the procedure cannot scale, or a bad one, is refused by its file's name
+    // and its field, before any file is written
+    for (tag, from, to, want) in [
+        (
+            "k0",
+            "stiffness = \"1800 N/m\"",
+            "stiffness = \"0 N/m\"",
+            "`spring.stiffness` = 0 N/m: the design procedure",
+        ),
+        (
+            "m-",
+            "mass = \"5 g\"",
+            "mass = \"-5 g\"",
+            "`piston.mass` = -5 g",
+        ),
+    ] {
+        let base = dir.join(format!("{tag}.toml"));
+        std::fs::write(&base, preset_text("tian2009").replacen(from, to, 1)).unwrap();
+        let out = dir.join(format!("{tag}-out"));
+        let o = bin()
+            .args(["design", "hcci"])
+            .arg(&base)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{tag}: {}", text(&o));
+        assert!(text(&o).contains(want), "{tag}: {}", text(&o));
+        assert!(
+            text(&o).contains(&format!("{tag}.toml:")),
+            "{tag}: {}",
+            text(&o)
+        );
+        assert!(!out.join("base.toml").exists(), "{tag}: a file was written");
+    }
 }
 
 /// An engine that stalls before its first complete cycle (a 500 g piston never gets back to

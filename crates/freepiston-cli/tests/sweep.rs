@@ -923,6 +923,30 @@ fn optimize_finds_the_start_that_just_reaches_the_end() {
             "{args:?}: refused before anything is written"
         );
     }
+    // too few evaluations for the simplex: the refusal alone, no announcement above it
+    let bad = d.join("bad");
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g..300g",
+        "--max-evals",
+        "2",
+        "--out",
+        s(&bad),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("Nelder–Mead needs at least 3"),
+        "{}",
+        text(&o)
+    );
+    assert!(!text(&o).contains("optimize eta_sys of"), "{}", text(&o));
+    assert!(!bad.exists());
 }
 
 #[test]

@@ -424,20 +424,10 @@ impl<F: FnMut(&Case) -> CaseResult> CostFunction for Problem<'_, '_, F> {
     }
 }
 
-/// Optimises `objective` over the box given by `vars` (`start..end` of each; `:log` scales
-/// it logarithmically), subject to `constraints`. `eval` runs one case (for a scenario:
-/// [`crate::run_case`]); `on_trial` sees every evaluation as it is recorded (for progress).
-pub fn optimize<F>(
-    vars: &[Variable],
-    objective: &str,
-    sense: Sense,
-    constraints: &[Constraint],
-    settings: &Settings,
-    eval: F,
-) -> Result<Report, SweepError>
-where
-    F: FnMut(&Case) -> CaseResult,
-{
+/// The checks [`optimize`] makes before its first evaluation: at least one variable, each
+/// range `LO < HI`, enough evaluations for the simplex, a tolerance of zero or more. A caller
+/// can make them first, to refuse a problem before announcing it.
+pub fn check_problem(vars: &[Variable], settings: &Settings) -> Result<(), SweepError> {
     let n = vars.len();
     if n == 0 {
         return Err(SweepError::Options(
@@ -465,6 +455,25 @@ where
             settings.tolerance
         )));
     }
+    Ok(())
+}
+
+/// Optimises `objective` over the box given by `vars` (`start..end` of each; `:log` scales
+/// it logarithmically), subject to `constraints`. `eval` runs one case (for a scenario:
+/// [`crate::run_case`]); `on_trial` sees every evaluation as it is recorded (for progress).
+pub fn optimize<F>(
+    vars: &[Variable],
+    objective: &str,
+    sense: Sense,
+    constraints: &[Constraint],
+    settings: &Settings,
+    eval: F,
+) -> Result<Report, SweepError>
+where
+    F: FnMut(&Case) -> CaseResult,
+{
+    check_problem(vars, settings)?;
+    let n = vars.len();
     let search = Search {
         vars,
         sense,

@@ -396,9 +396,14 @@ fn tian_fig15(cx: &Context<'_>) -> Result<Made, Failure> {
         .iter()
         .find(|c| Some(c.cycle) == sm.reported_cycle)
         .ok_or_else(|| Failure::run("the run has no complete cycle"))?;
-    let (Some(frequency), Some(indicated_power)) = (c.frequency_hz, c.indicated_power) else {
+    let (Some(frequency), Some(indicated_power), Some(eta_i), Some(eta_o)) = (
+        c.frequency_hz,
+        c.indicated_power,
+        c.indicated_efficiency,
+        c.overall_efficiency_tian,
+    ) else {
         return Err(Failure::run(format!(
-            "cycle {} of the run has no frequency (no next TDC)",
+            "cycle {} of the run has no frequency (no next TDC) or inducted no fuel",
             c.cycle
         )));
     };
@@ -482,8 +487,8 @@ fn tian_fig15(cx: &Context<'_>) -> Result<Made, Failure> {
         c.cycle,
         frequency,
         indicated_power,
-        c.indicated_efficiency.unwrap_or(f64::NAN) * 100.0,
-        c.overall_efficiency_tian.unwrap_or(f64::NAN) * 100.0
+        eta_i * 100.0,
+        eta_o * 100.0
     );
     Ok(Made { files, section })
 }
