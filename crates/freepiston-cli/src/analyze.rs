@@ -805,6 +805,16 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
         .map_err(Failure::run)?;
     t.write_csv(&a.out.join("leakage_trace.csv"))
         .map_err(Failure::run)?;
+    // the sealed trace the figure draws beside it (its own solver steps, so its own angles)
+    let mut t = Table::new();
+    t.push("crank_angle [deg]", sealed.crank_angle.clone())
+        .map_err(Failure::run)?;
+    t.push("pressure_sealed [Pa]", sealed.pressure.clone())
+        .map_err(Failure::run)?;
+    t.push("volume [m^3]", sealed.volume.clone())
+        .map_err(Failure::run)?;
+    t.write_csv(&a.out.join("leakage_trace_sealed.csv"))
+        .map_err(Failure::run)?;
     let fig = Figure::new(format!(
         "Motored pressure, bore {}, {:.0} rpm (cf. Tian et al. Fig. 4)",
         a.bore,
@@ -928,7 +938,7 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
         a.compression_ratio,
     );
     println!(
-        "wrote {}/leakage_trace.csv/.png/.svg and leakage_speed.csv/.png/.svg",
+        "wrote {}/leakage_trace.csv (with leakage), leakage_trace_sealed.csv, leakage_trace.png/.svg and leakage_speed.csv/.png/.svg",
         a.out.display()
     );
     Ok(())

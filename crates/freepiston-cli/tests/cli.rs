@@ -429,6 +429,7 @@ fn analyze_leakage_writes_the_trace_and_the_speed_sweep() {
     assert!(text(&o).contains("4900 rpm"), "{}", text(&o));
     for f in [
         "leakage_trace.csv",
+        "leakage_trace_sealed.csv",
         "leakage_trace.png",
         "leakage_speed.csv",
         "leakage_speed.svg",
@@ -446,6 +447,20 @@ fn analyze_leakage_writes_the_trace_and_the_speed_sweep() {
     assert!(
         first[2] < last[2] && last[2] < last[1],
         "{first:?} {last:?}"
+    );
+    // the sealed trace of the figure is in its own table, and peaks above the leaking one
+    let peak = |file: &str, column: &str| {
+        let csv = std::fs::read_to_string(dir.join(file)).unwrap();
+        let mut lines = csv.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let i = head.iter().position(|h| *h == column).expect(column);
+        lines
+            .map(|l| l.split(',').nth(i).unwrap().parse::<f64>().unwrap())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        peak("leakage_trace_sealed.csv", "pressure_sealed [Pa]")
+            > peak("leakage_trace.csv", "pressure_with_leakage [Pa]")
     );
     let o = bin()
         .args(["analyze", "leakage", "--gap", "3 kPa", "--out"])
