@@ -118,7 +118,7 @@ fn shown(run: &HcciRun, n: Option<usize>) -> Option<&CycleMetrics> {
 }
 
 /// Write everything; returns the summary JSON.
-pub fn write(run: &HcciRun, net: &Network, out: &Path) -> Result<Value, Failure> {
+pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Value, Failure> {
     let m = &run.model;
     let sm = summarize(run, net);
     // what no cycle measured is unknown, not zero: null in the JSON (a run that stalls in its
@@ -195,14 +195,17 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path) -> Result<Value, Failure>
         .map_err(io)?;
         return Ok(summary);
     }
-    // the last five cycles as a time series
+    // the last five cycles as a time series (or the whole run, asked for)
     let t_last = *o.times.last().unwrap_or(&0.0);
-    let t_from = run
-        .cycles
-        .iter()
-        .rev()
-        .nth(4)
-        .map_or(o.times[0], |c| c.t_start);
+    let t_from = if whole {
+        o.times[0]
+    } else {
+        run.cycles
+            .iter()
+            .rev()
+            .nth(4)
+            .map_or(o.times[0], |c| c.t_start)
+    };
     let tail = slice(o, t_from, t_last);
     let tc = columns(net, &tail);
     let mut t = Table::new();
@@ -218,7 +221,7 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path) -> Result<Value, Failure>
     .map_err(io)?;
     // a plot that cannot be drawn (a run that stalls before its first cycle has no cycle to
     // show) must not hide the results already written
-    if let Err(e) = plots(run, net, sm.reported_cycle, &tc, out) {
+    if let Err(e) = plots(run, net, sm.reported_cycle, &tc, out, whole) {
         eprintln!("warning: some plots were not written: {}", e.message);
     }
     Ok(summary)
@@ -230,7 +233,9 @@ fn plots(
     reported: Option<usize>,
     tail: &Columns,
     out: &Path,
+    whole: bool,
 ) -> Result<(), Failure> {
+    let span = if whole { "whole run" } else { "last cycles" };
     let name = &run.model.scenario.name;
     let p_atm = run.model.scenario.ambient.pressure.si;
     if let Some(c) = shown(run, reported) {
@@ -280,7 +285,7 @@ fn plots(
         .map_err(io)?;
     }
     let t = col(tail, "time", 1e3);
-    let fig = Figure::new(format!("{name}: piston motion (last cycles)"))
+    let fig = Figure::new(format!("{name}: piston motion ({span})"))
         .with_panel(
             Panel::new("", "time [ms]", "position from head [mm]").with_series(Series::new(
                 "",
@@ -296,7 +301,7 @@ fn plots(
             )),
         );
     write_figure(&fig, &out.join("piston")).map_err(io)?;
-    let fig = Figure::new(format!("{name}: reed valve lift (last cycles)")).with_panel(
+    let fig = Figure::new(format!("{name}: reed valve lift ({span})")).with_panel(
         Panel::new("", "time [ms]", "lift [mm]").with_series(Series::new(
             "",
             t,
@@ -335,7 +340,7 @@ fn plots(
 }
 
 /// Print the summary for a person.
-pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool) {
+pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     let m = &run.model.scenario;
     crate::simulate::print_header(
@@ -426,12 +431,17 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool) {
         }
     }
     println!(
-        "  wrote {}/summary.json, cycles.csv{}, timeseries.csv (last cycles) and plots (PNG + SVG)",
+        "  wrote {}/summary.json, cycles.csv{}, timeseries.csv ({}) and plots (PNG + SVG)",
         out.display(),
         if run.cycles.is_empty() {
             " (no cycle completed: its header only)"
         } else {
             ""
+        },
+        if whole {
+            "the whole run"
+        } else {
+            "last cycles; --whole-run for the start-up"
         }
     );
 }

@@ -38,6 +38,11 @@ pub struct Args {
     /// Override the number of shots.
     #[arg(long, value_parser = crate::count)]
     shots: Option<usize>,
+    /// Write the whole HCCI run, from its start, to timeseries.csv and the piston and reed
+    /// plots (by default the last five cycles, the limit cycle; the start-up is the fragile
+    /// part of a design, worth seeing). A run is ~0.7 kB per step, the preset's ~3 MB.
+    #[arg(long)]
+    whole_run: bool,
     /// Print only errors.
     #[arg(long)]
     quiet: bool,
@@ -180,6 +185,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
     }
     match scenario {
         Scenario::Fpc(mut s) => {
+            if a.whole_run {
+                return Err(Failure::input(
+                    "--whole-run applies to HCCI engine scenarios (a compressor's shot is \
+                     written whole)",
+                ));
+            }
             if let Some(n) = a.shots {
                 s.simulation.shots = n;
                 s.validate()
@@ -234,9 +245,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 .network()
                 .map_err(|e| Failure::input(format!("{source}: {e}")))?;
             let fresh = Fresh::clear(&out)?;
-            let summary = crate::hcci_report::write(&run, &net, &out)?;
+            let summary = crate::hcci_report::write(&run, &net, &out, a.whole_run)?;
             if !a.quiet {
-                crate::hcci_report::print(&run, &summary, &out, edited);
+                crate::hcci_report::print(&run, &summary, &out, edited, a.whole_run);
             }
             fresh.note(a.quiet);
             if let Some(e) = &run.failure {
@@ -932,6 +943,7 @@ mod tests {
             out: Some(out.to_path_buf()),
             print_scenario: false,
             shots: None,
+            whole_run: false,
             quiet: true,
         })
         .map_err(|f| f.message)

@@ -1246,3 +1246,59 @@ fn the_edited_copy_note_is_only_for_edited_copies_and_says_what_they_kept() {
         "{out}"
     );
 }
+
+/// `--whole-run` writes the HCCI engine's start-up too: the time series from t = 0 (by
+/// default the last five cycles); a compressor scenario, whose shot is written whole, refuses
+/// the option.
+#[test]
+fn whole_run_writes_the_start_up() {
+    let dir = tmp("whole-run");
+    let o = bin()
+        .args(["simulate", "--preset", "tian2009", "--whole-run", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("timeseries.csv (the whole run)"),
+        "{}",
+        text(&o)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["timeseries_from"], 0.0);
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let first: f64 = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(first, 0.0);
+    // every recorded step of the run, not only the limit cycle's
+    assert!(
+        csv.lines().count() > s["steps"].as_u64().unwrap() as usize,
+        "{}",
+        csv.lines().count()
+    );
+    let o = bin()
+        .args([
+            "simulate",
+            "--preset",
+            "riofrio-barth",
+            "--whole-run",
+            "--out",
+        ])
+        .arg(dir.join("fpc"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("--whole-run applies to HCCI"),
+        "{}",
+        text(&o)
+    );
+}
