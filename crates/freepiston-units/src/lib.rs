@@ -304,7 +304,7 @@ pub enum UnitError {
         text: String,
     },
     /// A unit factor is not known.
-    #[error("unknown unit {unit:?} in {text:?}{}", did_you_mean(.suggestion))]
+    #[error("unknown unit {unit:?} in {text:?}{}", did_you_mean_or_examples(.suggestion))]
     UnknownUnit {
         /// The whole input.
         text: String,
@@ -337,6 +337,16 @@ pub enum UnitError {
         /// What is wrong.
         reason: String,
     },
+}
+
+/// The nearest spellings, or, without one, what units look like.
+fn did_you_mean_or_examples(s: &Option<String>) -> String {
+    match s {
+        Some(_) => did_you_mean(s),
+        None => " (units are SI symbols with prefixes and a few others, e.g. g, kg, mm, kPa, \
+                 MPa, bar, psi, mL, cm^2, N/m, rpm, degC)"
+            .to_string(),
+    }
 }
 
 fn did_you_mean(s: &Option<String>) -> String {
@@ -984,6 +994,12 @@ mod tests {
         assert_eq!(sugg("5 cm2").as_deref(), Some("cm^2"));
         assert_eq!(sugg("300 hz").as_deref(), Some("Hz"));
         assert_eq!(sugg("1 xyzzy"), None);
+        // with no near spelling, the message shows what units look like
+        let msg = parse_quantity("5 t").unwrap_err().to_string();
+        assert!(
+            msg.contains("unknown unit \"t\"") && msg.contains("e.g. g, kg, mm, kPa"),
+            "{msg}"
+        );
         assert_eq!(sugg("1e"), None);
         let msg = parse_quantity("3.5 kpa").unwrap_err().to_string();
         assert_eq!(

@@ -687,7 +687,8 @@ impl HcciScenario {
             return Err(ScenarioError::invalid(
                 "combustion.ignition.model",
                 format!("\"{}\"", ig.model),
-                "\"arrhenius-integral\"",
+                "must be \"arrhenius-integral\" (the ignition integral of models.md §3.1, the \
+                 only ignition model of the HCCI engine)",
             ));
         }
         if !(ig.c1 > 0.0 && ig.c1.is_finite()) {
@@ -940,6 +941,15 @@ mod tests {
             e.contains("compressor.inlet_valve.discharge_coefficient"),
             "{e}"
         );
+        // a value of the wrong TOML kind says what the field takes, not serde's words
+        let e = with("mass = \"5 g\"", "mass = true");
+        assert!(
+            e.contains("piston.mass")
+                && e.contains("expected a mass with its unit in quotes (e.g. \"250 g\")"),
+            "{e}"
+        );
+        let e = with("model = \"arrhenius-integral\"", "model = \"arrhenius\"");
+        assert!(e.contains("must be \"arrhenius-integral\""), "{e}");
         let e = with("stiffness = ", "stiffness = -1 #");
         assert!(
             e.contains("spring.stiffness") && e.contains("= -1 N/m:"),

@@ -123,7 +123,7 @@ fn quoted<D: Dim>(text: &str) -> Result<f64, String> {
 
 impl<'de, D: Dim> Deserialize<'de> for Q<D> {
     fn deserialize<De: Deserializer<'de>>(de: De) -> Result<Self, De::Error> {
-        let raw = NumOrText::deserialize(de)?;
+        let raw = NumOrText::read::<D, De>(de)?;
         let si = match raw {
             NumOrText::Num(v) => v,
             NumOrText::Int(v) => v as f64,
@@ -142,6 +142,28 @@ enum NumOrText {
     Int(i64),
     Num(f64),
     Text(String),
+}
+
+impl NumOrText {
+    /// A number or a string for a field of dimension `D`; anything else (`true`, a table) is
+    /// refused saying what the field takes, not in serde's words ("data did not match any
+    /// variant of untagged enum").
+    fn read<'de, D: Dim, De: Deserializer<'de>>(de: De) -> Result<Self, De::Error> {
+        NumOrText::deserialize(de).map_err(|e: De::Error| {
+            // a missing field keeps serde's words, which name it
+            if e.to_string().starts_with("missing field") {
+                return e;
+            }
+            let example = freepiston_units::example_for(D::DIM);
+            serde::de::Error::custom(match D::DIM.name() {
+                Some(n) if !example.is_empty() => format!(
+                    "expected a {n} with its unit in quotes (e.g. {example:?}) or a bare number in SI"
+                ),
+                _ if D::DIM == Dimension::DIMENSIONLESS => "expected a number".to_string(),
+                _ => format!("expected a number in {}", D::DIM.si_unit()),
+            })
+        })
+    }
 }
 
 /// Every keyword some [`Auto`] field takes for "computed by freepiston"; each field takes only
@@ -183,7 +205,7 @@ impl<D: Dim, const K: usize> Serialize for Auto<D, K> {
 
 impl<'de, D: Dim, const K: usize> Deserialize<'de> for Auto<D, K> {
     fn deserialize<De: Deserializer<'de>>(de: De) -> Result<Self, De::Error> {
-        let raw = NumOrText::deserialize(de)?;
+        let raw = NumOrText::read::<D, De>(de)?;
         let takes = || {
             let what = match (D::DIM.name(), freepiston_units::example_for(D::DIM)) {
                 (Some(n), e) if !e.is_empty() => format!("a {n} (e.g. {e:?})"),
