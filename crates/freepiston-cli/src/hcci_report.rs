@@ -320,7 +320,20 @@ fn plots(
         .unzip();
     // one cycle axis for both panels (the last cycle has no frequency, having no next TDC)
     let (first, last) = (n[0], n[n.len() - 1]);
-    let fig = Figure::new(format!("{name}: from start to limit cycle"))
+    // the title says how the run ended: a limit cycle only if it reached one
+    let ending = if run.converged {
+        "from start to limit cycle".to_string()
+    } else {
+        let status = serde_json::to_value(&run.status)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default();
+        match run.status_cycle {
+            Some(c) => format!("from start, {status} at cycle {c}"),
+            None => format!("from start, {status}"),
+        }
+    };
+    let fig = Figure::new(format!("{name}: {ending}"))
         .with_panel(
             Panel::new("", "cycle", "frequency [Hz]")
                 .with_series(Series::points("", nf, f))
