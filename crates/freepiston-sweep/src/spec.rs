@@ -128,6 +128,23 @@ impl Variable {
 }
 
 /// The dimension named by an SI unit string produced by [`Dimension::si_unit`].
+/// Whether a plain-number field is dimensionless by its name: the last part of its path is a
+/// ratio, coefficient, fraction, efficiency or tolerance, or one of the scenario's named
+/// dimensionless fields.
+fn dimensionless_by_name(path: &str) -> bool {
+    let last = path.rsplit('.').next().unwrap_or(path);
+    [
+        "_ratio",
+        "_coefficient",
+        "_fraction",
+        "_efficiency",
+        "_tolerance",
+    ]
+    .iter()
+    .any(|s| last.ends_with(s))
+        || ["restitution", "oil_sealing", "rtol", "gamma"].contains(&last)
+}
+
 fn dimension_of_unit(unit: &str) -> Option<Dimension> {
     if unit.is_empty() {
         return Some(Dimension::DIMENSIONLESS);
@@ -465,10 +482,12 @@ impl Base {
                 }
             }
             // No unit from the range or the base: a whole-number field is a count, `[-]` in
-            // the tables. A plain-number field stays `[SI]`: some are dimensionless
-            // (`piston.restitution`), others are read in SI units (`crankcase.reed.density`,
-            // `combustion.ignition.c2`), and the scenario's types do not tell them apart.
-            if v.unit.is_none() && v.integer {
+            // the tables, and so is a plain-number field known to be dimensionless by its
+            // name (a ratio, a coefficient, a fraction, an efficiency, the restitution, the
+            // oil sealing). Other plain-number fields stay `[SI]`: some are read in SI units
+            // (`crankcase.reed.density`, `combustion.ignition.c2`), and the scenario's types
+            // do not tell them apart.
+            if v.unit.is_none() && (v.integer || dimensionless_by_name(&v.path)) {
                 v.unit = Some(String::new());
             }
         }
@@ -595,10 +614,15 @@ mod tests {
         assert!(t.contains("max_steps = 1500"), "{t}");
         // ... and, being a count, headed `[-]` in the tables, not `[SI]`
         assert_eq!(v[0].column(), "simulation.max_steps [-]");
-        // a plain-number field keeps `[SI]`: dimensionless or not, its type does not say
+        // a plain-number field known by its name to be dimensionless is `[-]` ...
         let mut v = vec![parse_vary("piston.restitution=0..1:3", true).unwrap()];
         base.check(&mut v).unwrap();
-        assert_eq!(v[0].column(), "piston.restitution [SI]");
+        assert_eq!(v[0].column(), "piston.restitution [-]");
+        let tian = Base::preset("tian2009").unwrap();
+        let mut v = vec![parse_vary("carburettor.equivalence_ratio=0.5..1:3", true).unwrap()];
+        tian.check(&mut v).unwrap();
+        assert_eq!(v[0].column(), "carburettor.equivalence_ratio [-]");
+        // ... and any other keeps `[SI]`: its type does not say
         let tian = Base::preset("tian2009").unwrap();
         let mut v = vec![parse_vary("crankcase.reed.density=7000..8000:3", true).unwrap()];
         tian.check(&mut v).unwrap();
