@@ -378,7 +378,10 @@ pub enum Scenario {
 }
 
 impl Scenario {
-    /// Read and validate a scenario from TOML text.
+    /// Read a scenario from TOML text and check each field (its unit, its range, the fields it
+    /// needs). What needs the gas data or the assembled machine (whether the fuel and the air
+    /// are known species, whether the geometry fits together) is checked when the model is
+    /// built, by `simulate` or by [`Scenario::check`].
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
         let kind = kind_of(text)?;
         match kind.as_str() {
@@ -403,6 +406,17 @@ impl Scenario {
                         .unwrap_or_default()
                 ),
             )),
+        }
+    }
+
+    /// Every check a run would make before it starts: builds the machine's model (the fuel,
+    /// the air and the geometry together; [`crate::fpc::FpcModel::new`],
+    /// [`crate::hcci::HcciModel::new`]) without running it. For input checked up front (a
+    /// form, an editor), so that a scenario that passes runs.
+    pub fn check(&self) -> Result<(), ScenarioError> {
+        match self {
+            Scenario::Fpc(s) => crate::fpc::FpcModel::new(s).map(|_| ()),
+            Scenario::Hcci(s) => crate::hcci::HcciModel::new(s).map(|_| ()),
         }
     }
 

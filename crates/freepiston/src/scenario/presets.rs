@@ -82,7 +82,15 @@ mod tests {
         for p in PRESETS {
             let s = Scenario::from_toml(p.toml).unwrap_or_else(|e| panic!("{}: {e}", p.name));
             assert_eq!(s.name(), p.name);
+            s.check().unwrap_or_else(|e| panic!("{}: {e}", p.name));
         }
+        // an unknown fuel reads (each field is fine) but does not pass the model's check
+        let text = find("riofrio-barth").unwrap().toml;
+        assert!(text.contains("fuel = \"C3H8\""));
+        let s =
+            Scenario::from_toml(&text.replacen("fuel = \"C3H8\"", "fuel = \"XYZ\"", 1)).unwrap();
+        let e = s.check().unwrap_err().to_string();
+        assert!(e.contains("combustion.fuel"), "{e}");
     }
 
     /// A preset as it ships is not an edited copy, nor is its text with other comments; the
