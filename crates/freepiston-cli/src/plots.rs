@@ -170,7 +170,7 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
                     n,
                     run.shots
                         .iter()
-                        .map(|s: &ShotMetrics| s.eta_total * 100.0)
+                        .map(|s: &ShotMetrics| s.eta_total.map_or(f64::NAN, |e| e * 100.0))
                         .collect(),
                 )),
             );

@@ -414,9 +414,12 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
                     s.fuel_energy.to_string(),
                     s.delivered_mass.to_string(),
                     s.energy_stored.to_string(),
-                    freepiston_report::format_csv_f64(s.eta_total),
-                    freepiston_report::format_csv_f64(s.eta_invest),
-                    freepiston_report::format_csv_f64(s.eta_sys),
+                    s.eta_total
+                        .map_or_else(String::new, freepiston_report::format_csv_f64),
+                    s.eta_invest
+                        .map_or_else(String::new, freepiston_report::format_csv_f64),
+                    s.eta_sys
+                        .map_or_else(String::new, freepiston_report::format_csv_f64),
                     s.reservoir_pressure_start.to_string(),
                     s.reservoir_pressure_cooled.to_string(),
                     s.arrival_speed.map_or_else(String::new, |v| v.to_string()),
@@ -609,7 +612,7 @@ fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<(HeldAtStart, String)>
 /// happens.
 type EfficiencyCheck = (
     &'static str,
-    fn(&ShotMetrics) -> f64,
+    fn(&ShotMetrics) -> Option<f64>,
     fn(f64) -> bool,
     &'static str,
 );
@@ -640,10 +643,11 @@ fn efficiency_warnings(shots: &[ShotMetrics]) -> Vec<String> {
     kinds
         .iter()
         .filter_map(|(name, get, odd, why)| {
-            let hits: Vec<&ShotMetrics> = shots.iter().filter(|s| odd(get(s))).collect();
+            let value = |s: &ShotMetrics| get(s).unwrap_or(f64::NAN);
+            let hits: Vec<&ShotMetrics> = shots.iter().filter(|s| odd(value(s))).collect();
             let first = hits.first()?;
             if shots.len() == 1 {
-                return Some(format!("{name} = {:.2} %: {why}", get(first) * 100.0));
+                return Some(format!("{name} = {:.2} %: {why}", value(first) * 100.0));
             }
             let bound = if odd(-1.0) {
                 "below 0 %"
@@ -655,7 +659,7 @@ fn efficiency_warnings(shots: &[ShotMetrics]) -> Vec<String> {
                 hits.len(),
                 shots.len(),
                 first.shot,
-                get(first) * 100.0
+                value(first) * 100.0
             ))
         })
         .collect()

@@ -7,8 +7,8 @@
 //!   `E(p₂,V) − E(p₁,V)`, or on the delivered mass at the held pressure (`V_f = m R T_amb/P_s`);
 //! - `eta_pe = energy_stored / W_e` (Eq. 7), `eta_total = energy_stored/(m_fuel LHV)` (Eq. 24);
 //! - `eta_invest = (m_c − k m_e0)/m_c` (Eq. 8/25) with `m_c` the air delivered and `k m_e0` the
-//!   air of the charge; `eta_sys = eta_total · eta_invest`, so it is undefined (NaN, `null` in
-//!   the summary) wherever `eta_invest` is.
+//!   air of the charge; `eta_sys = eta_total · eta_invest`, so it is undefined (`None`, `null`
+//!   in the summary) wherever `eta_invest` is.
 //!
 //! A value the shot could not measure is NaN or `None` (`null` in the summary): the
 //! full-expansion time and kinetic energy of a shot that never reached full expansion, every
@@ -129,18 +129,19 @@ pub struct ShotMetrics {
     pub energy_stored: f64,
     /// Stored energy by Tian's definition, `(p − p_a)/p · m R T_a` \[J\].
     pub energy_stored_tian: f64,
-    /// Eq. 2 [-]; NaN (`null` in JSON) for a shot the solver failed in (as every efficiency).
-    pub eta_ke: f64,
-    /// Eq. 7 [-]; NaN (`null` in JSON) without expansion work (a piston that never moved).
-    pub eta_pe: f64,
-    /// Eq. 24 [-].
-    pub eta_total: f64,
-    /// Eq. 8 / 25 [-]; NaN (`null` in JSON) for a shot that delivered no air, where it is
-    /// undefined.
-    pub eta_invest: f64,
+    /// Eq. 2 [-]; `None` (`null` in JSON) without fuel energy, and for a shot the solver failed
+    /// in (as every efficiency).
+    pub eta_ke: Option<f64>,
+    /// Eq. 7 [-]; `None` without expansion work (a piston that never moved).
+    pub eta_pe: Option<f64>,
+    /// Eq. 24 [-]; `None` without fuel energy.
+    pub eta_total: Option<f64>,
+    /// Eq. 8 / 25 [-]; `None` for a shot that delivered no air, where it is undefined (it
+    /// tends to −∞). Negative where the shot delivered less air than its charge drew in.
+    pub eta_invest: Option<f64>,
     /// `eta_total · eta_invest` (Eq. 8's product, not stored energy over fuel energy) [-];
-    /// NaN (`null` in JSON) wherever `eta_invest` is undefined.
-    pub eta_sys: f64,
+    /// `None` wherever either is.
+    pub eta_sys: Option<f64>,
     /// Reservoir pressure at the start \[Pa\].
     pub reservoir_pressure_start: f64,
     /// Reservoir pressure at the end, hot \[Pa\].
@@ -952,24 +953,18 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
         }
     }
     if fuel_energy > 0.0 {
-        mt.eta_ke = mt.expansion_work / fuel_energy;
-        mt.eta_total = mt.energy_stored / fuel_energy;
+        mt.eta_ke = Some(mt.expansion_work / fuel_energy);
+        mt.eta_total = Some(mt.energy_stored / fuel_energy);
     }
     // Eq. 7 needs expansion work: a piston that never left its start did none
-    mt.eta_pe = if mt.expansion_work > 0.0 {
-        mt.energy_stored / mt.expansion_work
-    } else {
-        f64::NAN
-    };
+    mt.eta_pe = (mt.expansion_work > 0.0).then(|| mt.energy_stored / mt.expansion_work);
+    // Eq. 8 is undefined without delivered air (it tends to −∞): unmeasured, `null` in the
+    // summary, and so is its product eta_sys
     if mt.delivered_mass > 0.0 {
         let k_air = 1.0 - m.fuel_fraction();
-        mt.eta_invest = (mt.delivered_mass - k_air * charge_mass) / mt.delivered_mass;
-    } else {
-        // Eq. 8 is undefined without delivered air (it tends to −∞): unmeasured, `null` in
-        // the summary, and so is its product eta_sys
-        mt.eta_invest = f64::NAN;
+        mt.eta_invest = Some((mt.delivered_mass - k_air * charge_mass) / mt.delivered_mass);
     }
-    mt.eta_sys = mt.eta_total * mt.eta_invest;
+    mt.eta_sys = mt.eta_total.zip(mt.eta_invest).map(|(t, i)| t * i);
     if matches!(out.stop_reason, StopReason::Failed) {
         // the solver stopped part-way: efficiencies of a partial shot are no measurement
         for eta in [
@@ -979,7 +974,7 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
             &mut mt.eta_invest,
             &mut mt.eta_sys,
         ] {
-            *eta = f64::NAN;
+            *eta = None;
         }
     }
     mt

@@ -51,7 +51,7 @@
 //! let run = freepiston::fpc::simulate(&s)?;
 //! assert!(run.failure.is_none());
 //! let shot = &run.shots[0];
-//! println!("eta_sys = {:.1} %, {:.1} mg delivered", 100.0 * shot.eta_sys, shot.delivered_mass * 1e6);
+//! println!("eta_sys = {:.1} %, {:.1} mg delivered", 100.0 * shot.eta_sys.unwrap_or(f64::NAN), shot.delivered_mass * 1e6);
 //! assert!(shot.energy_balance_residual < 1e-6);
 //! // bad input is an error naming the field, the value and what is allowed
 //! let bad = text.replacen("mass = \"260 g\"", "mass = \"-1 g\"", 1);

@@ -94,9 +94,9 @@ fn inertial_load_kinetic_energy_equals_eq1_and_eta_ke_equals_eq2() {
     let e = m.fuel_energy / m.charge_mass;
     let eta2 = rb::eta_ke(pe0, patm, 1.249, r_e, 2903.0, e);
     assert!(
-        (m.eta_ke / eta2 - 1.0).abs() < 1e-3,
+        (m.eta_ke.unwrap() / eta2 - 1.0).abs() < 1e-3,
         "eta_ke {} vs Eq. 2 {}",
-        m.eta_ke,
+        m.eta_ke.unwrap(),
         eta2
     );
     assert!(
@@ -120,10 +120,10 @@ fn inertial_load_with_nasa7_products_moves_eta_ke_by_about_a_tenth_of_a_percent(
     let r_e = md.combustion_medium.gas_constant(&md.products);
     let e = m.fuel_energy / m.charge_mass;
     let eta2 = rb::eta_ke(3548e3, 101_325.0, 1.249, r_e, 2903.0, e);
-    let shift = m.eta_ke / eta2 - 1.0;
+    let shift = m.eta_ke.unwrap() / eta2 - 1.0;
     eprintln!(
         "NASA-7 eta_ke = {:.4}, Eq. 2 (gamma_e 1.249) = {:.4}, shift {:+.2} %",
-        m.eta_ke,
+        m.eta_ke.unwrap(),
         eta2,
         shift * 100.0
     );
@@ -168,8 +168,16 @@ fn matched_design_arrives_with_almost_no_speed() {
     assert!(m.mass_balance_residual < 1e-12);
     // published ranges (models.md §10): η_KE 0.38–0.48 and η_sys 13.1–17.3 % over
     // T_AFT = 2300–2903 K; the NASA-7 run sits at the hot end.
-    assert!(m.eta_ke > 0.38 && m.eta_ke < 0.50, "{}", m.eta_ke);
-    assert!(m.eta_sys > 0.12 && m.eta_sys < 0.18, "{}", m.eta_sys);
+    assert!(
+        m.eta_ke.unwrap() > 0.38 && m.eta_ke.unwrap() < 0.50,
+        "{}",
+        m.eta_ke.unwrap()
+    );
+    assert!(
+        m.eta_sys.unwrap() > 0.12 && m.eta_sys.unwrap() < 0.18,
+        "{}",
+        m.eta_sys.unwrap()
+    );
     // A mismatched start (V_c0 = A_c l_c, the common mistake models.md warns of) arrives fast.
     let mut wrong = s.clone();
     wrong.piston.initial_position = freepiston::scenario::quantity::Auto::Given(
@@ -204,8 +212,16 @@ fn prototype_shot_is_near_the_published_measurement() {
     );
     let rise = m.reservoir_pressure_cooled - 222.75e3;
     assert!((rise / 12.25e3 - 1.0).abs() < 0.25, "rise {rise} Pa");
-    assert!((m.eta_total / 0.0510 - 1.0).abs() < 0.25, "{}", m.eta_total);
-    assert!((m.eta_invest / 0.39 - 1.0).abs() < 0.25, "{}", m.eta_invest);
+    assert!(
+        (m.eta_total.unwrap() / 0.0510 - 1.0).abs() < 0.25,
+        "{}",
+        m.eta_total.unwrap()
+    );
+    assert!(
+        (m.eta_invest.unwrap() / 0.39 - 1.0).abs() < 0.25,
+        "{}",
+        m.eta_invest.unwrap()
+    );
     assert!(m.energy_balance_residual < 1e-6);
 }
 

@@ -965,9 +965,9 @@ fn rb_fig11(cx: &Context<'_>) -> Result<Made, Failure> {
         sh.reservoir_pressure_start * 1e-3,
         sh.reservoir_pressure_cooled * 1e-3,
         sh.energy_stored,
-        sh.eta_total * 100.0,
-        sh.eta_invest * 100.0,
-        sh.eta_sys * 100.0,
+        sh.eta_total.map_or(f64::NAN, |e| e * 100.0),
+        sh.eta_invest.map_or(f64::NAN, |e| e * 100.0),
+        sh.eta_sys.map_or(f64::NAN, |e| e * 100.0),
     );
     Ok(Made { files, section: md })
 }
