@@ -1006,15 +1006,33 @@ fn print_written(files: &[PathBuf], start: std::time::Instant) {
     );
 }
 
+/// Off-curve points of one curve for one reason, drawn as markers.
+struct Marker<'a> {
+    /// The curve's index among the panel's curves.
+    curve: usize,
+    /// The curve's palette colour.
+    colour: usize,
+    /// The curve's label.
+    label: String,
+    /// Why these speeds are off the curve.
+    why: &'a str,
+    x: Vec<f64>,
+    y: Vec<f64>,
+}
+
 /// A panel of curves over speed: each curve joins only the speeds that gave a result (their
 /// cycle repeated, and for the fired map, it ignited), and the other speeds are markers of
 /// their own, one kind per reason (`off_curve[i]`: `None` on the curve, `Some(reason)` a
 /// marker labelled with it), so no line runs through a point the text leaves out or that
 /// misfired. (A speed on the curve between two off it is drawn as a dot.)
 fn with_speed_curves(mut panel: Panel, off_curve: &[Option<&str>], curves: Vec<Series>) -> Panel {
-    let mut markers: Vec<(&str, Vec<f64>, Vec<f64>)> = Vec::new();
+    // a marker belongs to its curve, so that with two curves
+    // in a panel the reader can tell whose point it is
+    let mut markers: Vec<Marker> = Vec::new();
     let any_off = off_curve.iter().any(Option::is_some);
-    for mut c in curves {
+    let n_curves = curves.len();
+    let first = panel.series.len();
+    for (ci, mut c) in curves.into_iter().enumerate() {
         if any_off && c.label.is_empty() {
             // what the curve's speeds have that the markers' lack
             c.label = if off_curve
@@ -1032,12 +1050,19 @@ fn with_speed_curves(mut panel: Panel, off_curve: &[Option<&str>], curves: Vec<S
             let Some(why) = why else { continue };
             if let (Some(&x), Some(y)) = (c.x.get(i), c.y.get_mut(i)) {
                 if y.is_finite() {
-                    match markers.iter_mut().find(|m| m.0 == *why) {
+                    match markers.iter_mut().find(|m| m.curve == ci && m.why == *why) {
                         Some(m) => {
-                            m.1.push(x);
-                            m.2.push(*y);
+                            m.x.push(x);
+                            m.y.push(*y);
                         }
-                        None => markers.push((why, vec![x], vec![*y])),
+                        None => markers.push(Marker {
+                            curve: ci,
+                            colour: c.color.unwrap_or(first + ci),
+                            label: c.label.clone(),
+                            why,
+                            x: vec![x],
+                            y: vec![*y],
+                        }),
                     }
                 }
                 *y = f64::NAN;
@@ -1045,10 +1070,25 @@ fn with_speed_curves(mut panel: Panel, off_curve: &[Option<&str>], curves: Vec<S
         }
         panel = panel.with_series(c);
     }
-    // one colour per reason in every panel of a figure, apart from the curves' own
-    for (why, x, y) in markers {
-        let color = if why.starts_with("misfired") { 6 } else { 3 };
-        panel = panel.with_series(Series::points(why, x, y).with_color(color));
+    // a curve's markers take the curve's colour; alone in its panel, one colour per reason in
+    // every panel of a figure
+    for Marker {
+        colour,
+        label: curve,
+        why,
+        x,
+        y,
+        ..
+    } in markers
+    {
+        let (label, color) = if n_curves > 1 {
+            (format!("{curve}: {why}"), colour)
+        } else if why.starts_with("misfired") {
+            (why.to_string(), 6)
+        } else {
+            (why.to_string(), 3)
+        };
+        panel = panel.with_series(Series::points(label, x, y).with_color(color));
     }
     panel
 }
