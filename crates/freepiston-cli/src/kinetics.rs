@@ -102,10 +102,11 @@ pub struct CycleArgs {
     quiet: bool,
 }
 
-/// How the kinetics factorise their iteration matrix for `n` species (the default
-/// [`freepiston_kinetics::LinearAlgebra::Auto`]): "dense" or "sparse".
-fn lu_kind(n: usize) -> &'static str {
-    if freepiston_kinetics::LinearAlgebra::Auto.is_sparse(n) {
+/// How the kinetics factorise their iteration matrix for `n` species in a run that clips
+/// negative concentrations or not (the default [`freepiston_kinetics::LinearAlgebra::Auto`]):
+/// "dense" or "sparse".
+fn lu_kind(n: usize, clip_negative: bool) -> &'static str {
+    if freepiston_kinetics::LinearAlgebra::Auto.is_sparse(n, clip_negative) {
         "sparse"
     } else {
         "dense"
@@ -130,7 +131,8 @@ impl Progress {
                 l.file,
                 l.mech.n_species(),
                 l.mech.reactions.len(),
-                lu_kind(l.mech.n_species())
+                // the engine-cycle commands' piston compressions clip negative concentrations
+                lu_kind(l.mech.n_species(), true)
             );
         }
         Self {
@@ -353,7 +355,7 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
             "max_dtdt": run.peak.dtdt,
             "wall_time": run.wall_time,
             "steps": run.steps,
-            "lu": lu_kind(l.mech.n_species()),
+            "lu": lu_kind(l.mech.n_species(), false),
             "rtol": a.rtol,
             "atol": a.atol,
         }));
@@ -364,7 +366,7 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
         l.mech.phase,
         l.mech.n_species(),
         l.mech.reactions.len(),
-        lu_kind(l.mech.n_species()),
+        lu_kind(l.mech.n_species(), false),
         l.fuel,
         a.mech.oxidizer,
         a.phi

@@ -138,7 +138,11 @@ pub struct ReactorOptions {
 /// How the BDF method's iteration matrix `I − hγJ` is stored and factorised.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum LinearAlgebra {
-    /// Dense below [`SPARSE_FROM_SPECIES`] species, sparse from there.
+    /// Sparse from [`SPARSE_FROM_SPECIES`] species for runs that take the rates as they are
+    /// (ignition delays); dense below, and for runs that clip negative concentrations
+    /// (`clip_negative`, the piston compressions), on which the sparse LU was measured to take
+    /// 1.6–3× the steps and 14× the Jacobians of the dense one, and to drift from it by 2e-5
+    /// (GRI-Mech 3.0 and the n-dodecane mechanism; the cause is not known).
     #[default]
     Auto,
     /// nalgebra's dense matrix and LU: `O(n³)` per factorisation, the fastest for small
@@ -156,10 +160,11 @@ pub enum LinearAlgebra {
 pub const SPARSE_FROM_SPECIES: usize = 150;
 
 impl LinearAlgebra {
-    /// Whether a mechanism of `n_species` species is factorised sparse.
-    pub fn is_sparse(self, n_species: usize) -> bool {
+    /// Whether a mechanism of `n_species` species is factorised sparse, in a run that clips
+    /// negative concentrations (`clip_negative`) or not.
+    pub fn is_sparse(self, n_species: usize, clip_negative: bool) -> bool {
         match self {
-            LinearAlgebra::Auto => n_species >= SPARSE_FROM_SPECIES,
+            LinearAlgebra::Auto => n_species >= SPARSE_FROM_SPECIES && !clip_negative,
             LinearAlgebra::Dense => false,
             LinearAlgebra::Sparse => true,
         }
@@ -546,7 +551,7 @@ pub fn run(
         .sum();
     let rho0 = p0 / (R_U * t0 * inv_m);
     let n = ns + 1;
-    let sparse = opts.linear_algebra.is_sparse(ns);
+    let sparse = opts.linear_algebra.is_sparse(ns, opts.clip_negative);
     let mut x0 = Vec::with_capacity(n);
     x0.push(t0);
     x0.extend_from_slice(&init.mass_fractions);
@@ -774,8 +779,10 @@ mod tests {
             dense.steps
         );
         // the automatic choice is dense for a mechanism of this size
-        assert!(!LinearAlgebra::Auto.is_sparse(kin.n_species()));
-        assert!(LinearAlgebra::Auto.is_sparse(SPARSE_FROM_SPECIES));
+        assert!(!LinearAlgebra::Auto.is_sparse(kin.n_species(), false));
+        assert!(LinearAlgebra::Auto.is_sparse(SPARSE_FROM_SPECIES, false));
+        // ... and dense for the clipped runs, where the sparse LU is measured to be worse
+        assert!(!LinearAlgebra::Auto.is_sparse(SPARSE_FROM_SPECIES, true));
     }
 
     /// The structural pattern holds every entry the analytic Jacobian makes non-zero, at a

@@ -127,7 +127,6 @@ impl Variable {
     }
 }
 
-/// The dimension named by an SI unit string produced by [`Dimension::si_unit`].
 /// Whether a plain-number field is dimensionless by its name: the last part of its path is a
 /// ratio, coefficient, fraction, efficiency or tolerance, or one of the scenario's named
 /// dimensionless fields.
@@ -145,6 +144,7 @@ fn dimensionless_by_name(path: &str) -> bool {
         || ["restitution", "oil_sealing", "rtol", "gamma"].contains(&last)
 }
 
+/// The dimension named by an SI unit string produced by [`Dimension::si_unit`].
 fn dimension_of_unit(unit: &str) -> Option<Dimension> {
     if unit.is_empty() {
         return Some(Dimension::DIMENSIONLESS);

@@ -840,8 +840,9 @@ pub fn format_si(value: f64, d: Dimension) -> String {
     }
 }
 
-/// Format an SI value with the unit [`format_si`] picks and as many digits as it takes to read
-/// back exactly: `parse_as(&format_exact(v, d), d) == Ok(v)` for every finite `v` (`"5 g"`,
+/// Format an SI value with the unit [`format_si`] picks (or, for the ~1 % of values no
+/// mantissa in that unit reads back to, since its factor rounds, in the SI unit) and as many
+/// digits as it takes to read back exactly: `parse_as(&format_exact(v, d), d) == Ok(v)` for every finite `v` (`"5 g"`,
 /// `"298.15 K"`, `"1836.2418372 N/m"`). For values written into files that are read again
 /// (a saved scenario, a design), where 4 digits would move them.
 pub fn format_exact(value: f64, d: Dimension) -> String {
@@ -863,6 +864,17 @@ pub fn format_exact(value: f64, d: Dimension) -> String {
                     return text;
                 }
             }
+            // the scaling can round the mantissa off by an ulp or two both ways: its
+            // neighbours, shortest first
+            for k in 1..=4_u64 {
+                for bits in [m.to_bits().wrapping_add(k), m.to_bits().wrapping_sub(k)] {
+                    let r = f64::from_bits(bits);
+                    let text = format!("{r} {unit}");
+                    if r.is_finite() && parse_as(&text, d) == Ok(value) {
+                        return text;
+                    }
+                }
+            }
         }
     }
     // the SI unit itself reads back exactly (its factor is 1)
@@ -873,14 +885,20 @@ pub fn format_exact(value: f64, d: Dimension) -> String {
 mod tests {
     use super::*;
 
-    /// Exact formatting reads back bit for bit, keeps the readable unit, and uses no more
-    /// digits than needed.
+    /// Exact formatting reads back bit for bit, keeps the readable unit where it can, and
+    /// uses no more digits than needed.
     #[test]
     fn exact_formatting_reads_back_bit_for_bit() {
         assert_eq!(format_exact(0.005, D::MASS), "5 g");
         assert_eq!(format_exact(298.15, D::TEMPERATURE), "298.15 K");
         assert_eq!(format_exact(101_325.0, D::PRESSURE), "101.325 kPa");
         assert_eq!(format_exact(0.5, D::DIMENSIONLESS), "0.5");
+        // a value no mantissa of the readable unit reads back to exactly (the unit's factor
+        // rounds) is written in the SI unit, still exactly
+        for x in [0.715_299_171_664_352_5, 6.008_825_380_104_539e-5] {
+            let t = format_exact(x, D::LENGTH);
+            assert_eq!(parse_as(&t, D::LENGTH), Ok(x), "{t}");
+        }
         let mut x = 1.234_567_891_234_5e-3_f64;
         for d in [
             D::LENGTH,

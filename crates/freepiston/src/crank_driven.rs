@@ -265,6 +265,21 @@ fn finish(
     converged: bool,
     ambient_density: f64,
 ) -> CrankRun {
+    // the crank sets the frequency: a cycle without a next TDC in the record (the last) has
+    // it all the same, and the powers made from it
+    let cycles: Vec<CycleMetrics> = cycles
+        .into_iter()
+        .map(|mut c| {
+            if c.frequency_hz.is_none() {
+                let f = d.speed;
+                c.frequency_hz = Some(f);
+                c.indicated_power = Some(c.indicated_work * f);
+                c.air_power_tian = Some(c.energy_stored_tian * f);
+                c.air_power_eq5 = Some(c.energy_stored_eq5 * f);
+            }
+            c
+        })
+        .collect();
     let l = net.layout();
     let (mut reed_mass, mut peak) = (0.0, 0.0_f64);
     if let Some(c) = cycles.last() {

@@ -761,12 +761,22 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         let t_end = (t0 + seg).min(t_max);
         // `simulation.max_steps` bounds the whole run: each segment gets what is left of it
         let used = total.as_ref().map_or(0, |o| o.stats.steps);
+        if used >= sim.max_steps {
+            // the last segment ended on the limit itself
+            result.failure = Some(SimError::StepLimit {
+                time: t0,
+                max_steps: sim.max_steps,
+                setting: Some("simulation.max_steps".into()),
+            });
+            result.status = RunStatus::Failed;
+            break;
+        }
         let opts = SolverOptions {
             t0,
             t_end,
             rtol: sim.rtol,
             h0: 1e-9,
-            max_steps: sim.max_steps.saturating_sub(used).max(1),
+            max_steps: sim.max_steps - used,
             max_steps_setting: Some("simulation.max_steps".into()),
             step_control: StepControl::Pi,
             ..Default::default()

@@ -183,6 +183,10 @@ fn speed_map_energy_balance_closes() {
         }
         let c = r.last().unwrap();
         assert!(c.ignited);
+        // the crank sets the frequency, so even the last cycle (no next TDC in the record)
+        // has it, and its powers
+        assert_eq!(c.frequency_hz, Some(rpm(n)));
+        assert_eq!(c.indicated_power, Some(c.indicated_work * rpm(n)));
         let otto = 1.0 - c.compression_ratio_geometric.powf(-0.3);
         assert!(c.indicated_efficiency.unwrap() < otto, "{c:?}");
         if n == 22_000.0 {
