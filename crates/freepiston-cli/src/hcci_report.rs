@@ -324,10 +324,7 @@ fn plots(
     let ending = if run.converged {
         "from start to limit cycle".to_string()
     } else {
-        let status = serde_json::to_value(&run.status)
-            .ok()
-            .and_then(|v| v.as_str().map(str::to_string))
-            .unwrap_or_default();
+        let status = run.status.as_str();
         match run.status_cycle {
             Some(c) => format!("from start, {status} at cycle {c}"),
             None => format!("from start, {status}"),

@@ -40,7 +40,7 @@ pub struct Args {
     shots: Option<usize>,
     /// Write the whole HCCI run, from its start, to timeseries.csv and the piston and reed
     /// plots (by default the last five cycles, the limit cycle; the start-up is the fragile
-    /// part of a design, worth seeing). A run is ~0.7 kB per step, the preset's ~3 MB.
+    /// part of a design, worth seeing). The preset's whole run is ~4800 rows, ~8 MB of CSV.
     #[arg(long)]
     whole_run: bool,
     /// Print only errors.

@@ -674,6 +674,22 @@ pub enum RunStatus {
     Failed,
 }
 
+impl RunStatus {
+    /// The status as `summary.json` writes it (`"converged"`, `"hit-head"`, …).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            RunStatus::Converged => "converged",
+            RunStatus::CycleLimit => "cycle-limit",
+            RunStatus::EndTime => "end-time",
+            RunStatus::Misfire => "misfire",
+            RunStatus::HitHead => "hit-head",
+            RunStatus::FailedToReturn => "failed-to-return",
+            RunStatus::Stalled => "stalled",
+            RunStatus::Failed => "failed",
+        }
+    }
+}
+
 /// A run of the engine.
 #[derive(Clone, Debug)]
 pub struct HcciRun {
@@ -1336,10 +1352,7 @@ pub struct EnergyPair {
 pub fn summarize(run: &HcciRun, net: &Network) -> HcciSummary {
     let mut s = HcciSummary {
         scenario: run.model.scenario.name.clone(),
-        status: serde_json::to_value(&run.status)
-            .ok()
-            .and_then(|v| v.as_str().map(str::to_string))
-            .unwrap_or_default(),
+        status: run.status.as_str().to_string(),
         converged: run.converged,
         converged_at: run.converged_at,
         status_cycle: run.status_cycle,

@@ -882,3 +882,21 @@ fn negative_heat_transfer_settings_are_refused_by_name() {
     );
     assert!(e.contains("-3 µm") && e.contains("[0, 1 mm)"), "{e}");
 }
+
+/// The status names of the console and the plots are those `summary.json` writes.
+#[test]
+fn run_status_names_are_the_summary_s() {
+    use freepiston::hcci::RunStatus as S;
+    for s in [
+        S::Converged,
+        S::CycleLimit,
+        S::EndTime,
+        S::Misfire,
+        S::HitHead,
+        S::FailedToReturn,
+        S::Stalled,
+        S::Failed,
+    ] {
+        assert_eq!(serde_json::to_value(&s).unwrap(), s.as_str(), "{s:?}");
+    }
+}
