@@ -334,7 +334,8 @@ fn plots(
         .with_panel(
             Panel::new("", "cycle", "frequency [Hz]")
                 .with_series(Series::points("", nf, f))
-                .with_x_span(first, last),
+                .with_x_span(first, last)
+                .with_integer_x(),
         )
         .with_panel(
             Panel::new("", "cycle", "peak cylinder pressure [kPa]")
@@ -343,7 +344,8 @@ fn plots(
                     n,
                     run.cycles.iter().map(|c| c.peak_pressure * 1e-3).collect(),
                 ))
-                .with_x_span(first, last),
+                .with_x_span(first, last)
+                .with_integer_x(),
         );
     write_figure(&fig, &out.join("cycles")).map_err(io)?;
     Ok(())

@@ -158,6 +158,7 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
         let fig = Figure::new(format!("{name}: reservoir pressure over repeated shots"))
             .with_panel(
                 Panel::new("", "shot", "reservoir pressure after cooling [kPa]")
+                    .with_integer_x()
                     .with_series(Series::points("simulated", n.clone(), pc))
                     .with_hline(
                         reservoir_limit(run) * 1e-3,
@@ -165,14 +166,16 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
                     ),
             )
             .with_panel(
-                Panel::new("", "shot", "eta_total [%]").with_series(Series::points(
-                    "",
-                    n,
-                    run.shots
-                        .iter()
-                        .map(|s: &ShotMetrics| s.eta_total.map_or(f64::NAN, |e| e * 100.0))
-                        .collect(),
-                )),
+                Panel::new("", "shot", "eta_total [%]")
+                    .with_integer_x()
+                    .with_series(Series::points(
+                        "",
+                        n,
+                        run.shots
+                            .iter()
+                            .map(|s: &ShotMetrics| s.eta_total.map_or(f64::NAN, |e| e * 100.0))
+                            .collect(),
+                    )),
             );
         files.extend(write_figure(&fig, &dir.join("reservoir"))?);
     } else if chambers.contains(&"reservoir") {

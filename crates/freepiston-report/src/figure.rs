@@ -137,6 +137,9 @@ pub struct Panel {
     /// A range of x the axis covers even where no point lies, e.g. the same range for every
     /// panel of a figure over one abscissa; `None`: the data's range alone.
     pub x_span: Option<(f64, f64)>,
+    /// The x axis counts something (cycles, shots): its ticks fall on whole numbers only, so
+    /// that a run of one or two cycles is not labelled 1.2, 1.4, …
+    pub integer_x: bool,
 }
 
 impl Panel {
@@ -163,6 +166,12 @@ impl Panel {
     /// Makes the x axis cover `[lo, hi]` as well as the data (see [`Panel::x_span`]).
     pub fn with_x_span(mut self, lo: f64, hi: f64) -> Self {
         self.x_span = Some((lo, hi));
+        self
+    }
+
+    /// Puts the x ticks on whole numbers only (see [`Panel::integer_x`]).
+    pub fn with_integer_x(mut self) -> Self {
+        self.integer_x = true;
         self
     }
 
@@ -408,6 +417,8 @@ struct Axis {
     lo: f64,
     hi: f64,
     log: bool,
+    /// Ticks on whole numbers only (a linear axis that counts).
+    integer: bool,
 }
 
 impl Axis {
@@ -418,7 +429,12 @@ impl Axis {
             (None, false) => (0.0, 1.0),
             (None, true) => (1.0, 10.0),
         };
-        Self { lo, hi, log }
+        Self {
+            lo,
+            hi,
+            log,
+            integer: false,
+        }
     }
 
     fn mid(&self) -> f64 {
@@ -437,6 +453,14 @@ impl Axis {
             (t, fmt)
         } else {
             let (t, step) = ticks::linear_ticks(self.lo, self.hi, max_points);
+            if self.integer && step < 1.0 {
+                // a step below one would label fractions of a count: every whole number
+                // in the range instead (an axis that needs a finer step holds few of them)
+                let t: Vec<f64> = (self.lo.ceil() as i64..=self.hi.floor() as i64)
+                    .map(|i| i as f64)
+                    .collect();
+                return (t, TickFormat::linear(self.lo, self.hi, 1.0));
+            }
             (t, TickFormat::linear(self.lo, self.hi, step))
         }
     }
@@ -517,10 +541,11 @@ fn prepare_panel(panel: &Panel) -> Result<PreparedPanel<'_>, ReportError> {
         .into_iter()
         .flat_map(|(a, b)| [a, b])
         .filter(|x| !panel.log_x || *x > 0.0);
-    let x = Axis::from_data(
+    let mut x = Axis::from_data(
         ticks::finite_min_max(points().map(|p| p.0).chain(span)),
         panel.log_x,
     );
+    x.integer = panel.integer_x && !panel.log_x;
     let y = Axis::from_data(
         ticks::finite_min_max(points().map(|p| p.1).chain(hlines.iter().map(|h| h.0))),
         panel.log_y,
@@ -1311,6 +1336,39 @@ mod tests {
         let mut c = a.clone();
         c.x_span = None;
         assert!(prepare_panel(&c).unwrap().x.hi < pa.x.hi);
+    }
+
+    /// A counting axis over one or two cycles is labelled with whole numbers only, and a long
+    /// one keeps its 1-2-5 spacing.
+    #[test]
+    fn an_integer_axis_has_whole_number_ticks() {
+        for (n, expected) in [
+            (1, vec![1.0]),
+            (2, vec![1.0, 2.0]),
+            (3, vec![1.0, 2.0, 3.0]),
+        ] {
+            let x: Vec<f64> = (1..=n).map(f64::from).collect();
+            let panel = Panel::new("", "cycle", "f")
+                .with_series(Series::points("", x.clone(), x))
+                .with_integer_x();
+            let p = prepare_panel(&panel).unwrap();
+            let (t, _) = p.x.ticks(10);
+            assert_eq!(t, expected, "{n} cycles");
+        }
+        let x: Vec<f64> = (1..=40).map(f64::from).collect();
+        let panel = Panel::new("", "cycle", "f")
+            .with_series(Series::points("", x.clone(), x))
+            .with_integer_x();
+        let (t, _) = prepare_panel(&panel).unwrap().x.ticks(10);
+        assert!(t.len() <= 11 && t.iter().all(|v| v.fract() == 0.0), "{t:?}");
+        // the plain axis over the same two cycles labels fractions
+        let plain = Panel::new("", "cycle", "f").with_series(Series::points(
+            "",
+            vec![1.0, 2.0],
+            vec![1.0, 2.0],
+        ));
+        let (t, _) = prepare_panel(&plain).unwrap().x.ticks(10);
+        assert!(t.iter().any(|v| v.fract() != 0.0), "{t:?}");
     }
 
     #[test]
