@@ -801,11 +801,14 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
         .map_err(Failure::run)?;
     t.push("pressure_with_leakage [Pa]", with.pressure.clone())
         .map_err(Failure::run)?;
+    // both traces are sampled at the same crank angles (every half degree)
+    t.push("pressure_sealed [Pa]", sealed.pressure.clone())
+        .map_err(Failure::run)?;
     t.push("volume [m^3]", with.volume.clone())
         .map_err(Failure::run)?;
     t.write_csv(&a.out.join("leakage_trace.csv"))
         .map_err(Failure::run)?;
-    // the sealed trace the figure draws beside it (its own solver steps, so its own angles)
+    // the sealed trace alone, as earlier releases wrote it
     let mut t = Table::new();
     t.push("crank_angle [deg]", sealed.crank_angle.clone())
         .map_err(Failure::run)?;

@@ -105,7 +105,9 @@ pub(crate) fn speed_rpm(f: f64) -> f64 {
 struct Progress {
     what: &'static str,
     total: usize,
-    done: std::sync::atomic::AtomicUsize,
+    /// Speeds done; the lock is held while the line is printed, so that the counts come out
+    /// in order (a counter read and a print apart let two threads swap their lines).
+    done: std::sync::Mutex<usize>,
     start: std::time::Instant,
     quiet: bool,
 }
@@ -118,14 +120,17 @@ impl Progress {
         Self {
             what,
             total,
-            done: std::sync::atomic::AtomicUsize::new(0),
+            done: std::sync::Mutex::new(0),
             start: std::time::Instant::now(),
             quiet,
         }
     }
     /// One more speed is done (called from the worker threads).
     fn tick(&self) {
-        let k = self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        // (a worker that panicked while holding the lock left a count that is still right)
+        let mut done = self.done.lock().unwrap_or_else(|p| p.into_inner());
+        *done += 1;
+        let k = *done;
         if !self.quiet {
             eprintln!(
                 "{}: {k}/{} speeds done ({:.1} s)",

@@ -52,6 +52,7 @@ fn slice(out: &RunOutput, t0: f64, t1: f64) -> RunOutput {
         failure: None,
         stats: Default::default(),
         wall_time: 0.0,
+        samples: Vec::new(),
     }
 }
 

@@ -765,6 +765,7 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
             failure: None,
             stats: Default::default(),
             wall_time: 0.0,
+            samples: Vec::new(),
         },
         failure: None,
         wall_time: 0.0,

@@ -75,11 +75,13 @@ impl MotoredEngine {
 /// The last cycle of a motored run.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct MotoredCycle {
-    /// Crank angle from TDC \[deg\], −180 (BDC) to 180, one value per recorded step.
+    /// Crank angle from TDC \[deg\], −180 (BDC) to 180 in steps of [`TRACE_STEP`] (the
+    /// solution interpolated by the integrator's dense output: its own steps lie several
+    /// degrees apart near TDC).
     pub crank_angle: Vec<f64>,
-    /// Cylinder pressure \[Pa\].
+    /// Cylinder pressure at [`Self::crank_angle`] \[Pa\].
     pub pressure: Vec<f64>,
-    /// Cylinder volume \[m³\].
+    /// Cylinder volume at [`Self::crank_angle`] \[m³\].
     pub volume: Vec<f64>,
     /// Peak pressure \[Pa\].
     pub peak_pressure: f64,
@@ -128,6 +130,12 @@ pub struct MotoredCycle {
 /// nothing. Beyond this angle the ratio is read from the pressure at TDC instead: what the
 /// charge is actually compressed to when the piston is at the end of its stroke.
 pub const PEAK_NEAR_TDC: f64 = 30.0;
+
+/// Crank-angle interval of the trace of [`MotoredCycle`] [deg]: 0.5°, fine enough that a
+/// straight line between samples follows the pressure at TDC to well within a line's width of
+/// a plot (the curvature there is ~1e-3 of the peak per degree squared, so a chord of 0.5° is
+/// off by ~3e-5 of it).
+pub const TRACE_STEP: f64 = 0.5;
 
 /// A crank angle [deg] within this of a dead centre (a multiple of 180°) is that dead centre:
 /// the dead centres are recorded as turning-point events, which the root finder places within
@@ -237,6 +245,12 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
     net.finalize()?;
     let period = 1.0 / e.speed;
     let cycles = e.cycles.max(2);
+    let t0 = (cycles - 1) as f64 * period;
+    // the last cycle's trace at even crank angles, from BDC (−180°) to BDC
+    let n_trace = (360.0 / TRACE_STEP).round() as usize;
+    let sample_times: Vec<f64> = (0..=n_trace)
+        .map(|i| t0 + period * i as f64 / n_trace as f64)
+        .collect();
     let out = run(
         &net,
         &SolverOptions {
@@ -244,13 +258,13 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
             rtol: 1e-8,
             h0: period * 1e-6,
             step_control: StepControl::Pi,
+            sample_times,
             ..Default::default()
         },
     )?;
     if let Some(err) = out.failure {
         return Err(err);
     }
-    let t0 = (cycles - 1) as f64 * period;
     let l = net.layout();
     let mut c = MotoredCycle {
         compression_ratio_geometric: (v_c + area * port_edge) / v_c,
@@ -270,6 +284,9 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
     let mut p_before_tdc: Option<(f64, f64)> = None;
     let mut p_tdc: Option<f64> = None;
     let mut peak_angle = 0.0;
+    // the recorded states' crank angles and pressures, which the cycle's figures are read from
+    // (the events place TDC and BDC among them exactly); the trace is the samples', below
+    let (mut rec_angle, mut rec_pressure) = (Vec::new(), Vec::new());
     for (i, y) in out.states.iter().enumerate() {
         let t = out.times[i];
         if t < t0 - 1e-12 {
@@ -279,9 +296,8 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
         let ev = net.last_eval();
         let ch = &ev.chambers[0];
         let theta = snap_to_dead_centre((t - t0) / period * 360.0 - 180.0);
-        c.crank_angle.push(theta);
-        c.pressure.push(ch.pressure);
-        c.volume.push(ch.volume);
+        rec_angle.push(theta);
+        rec_pressure.push(ch.pressure);
         if ch.pressure > c.peak_pressure {
             c.peak_pressure = ch.pressure;
             v_peak = ch.volume;
@@ -330,12 +346,12 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
     // cycle with heat loss lies just before it). Without this the peak is whichever step falls
     // nearest it, and two runs that differ only in their step sequence report peaks apart by
     // the change over part of a step (5e-4 at 4900 rpm).
-    if let Some(k) = (1..c.pressure.len().saturating_sub(1))
-        .max_by(|&a, &b| c.pressure[a].total_cmp(&c.pressure[b]))
-        .filter(|&k| c.pressure[k] >= c.peak_pressure)
+    if let Some(k) = (1..rec_pressure.len().saturating_sub(1))
+        .max_by(|&a, &b| rec_pressure[a].total_cmp(&rec_pressure[b]))
+        .filter(|&k| rec_pressure[k] >= c.peak_pressure)
     {
-        let (x0, x1, x2) = (c.crank_angle[k - 1], c.crank_angle[k], c.crank_angle[k + 1]);
-        let (y0, y1, y2) = (c.pressure[k - 1], c.pressure[k], c.pressure[k + 1]);
+        let (x0, x1, x2) = (rec_angle[k - 1], rec_angle[k], rec_angle[k + 1]);
+        let (y0, y1, y2) = (rec_pressure[k - 1], rec_pressure[k], rec_pressure[k + 1]);
         // Newton's divided differences: p(θ) = y0 + d1 (θ − x0) + d2 (θ − x0)(θ − x1)
         let d1 = (y1 - y0) / (x1 - x0);
         let d2 = ((y2 - y1) / (x2 - x1) - d1) / (x2 - x0);
@@ -353,6 +369,14 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
         }
     }
     c.peak_crank_angle = peak_angle;
+    for smp in &out.samples {
+        net.eval(smp.t, &smp.y, &smp.modes, None)?;
+        let ch = &net.last_eval().chambers[0];
+        c.crank_angle
+            .push(snap_to_dead_centre((smp.t - t0) / period * 360.0 - 180.0));
+        c.pressure.push(ch.pressure);
+        c.volume.push(ch.volume);
+    }
     c.peak_near_tdc = peak_angle.abs() <= PEAK_NEAR_TDC;
     // (a cycle always passes TDC; the peak is the fallback only if no state followed it)
     c.tdc_pressure = p_tdc.unwrap_or(c.peak_pressure);
@@ -435,6 +459,51 @@ mod tests {
             "{}",
             c.energy_balance_residual
         );
+    }
+
+    /// The trace is the last cycle at even crank angles, from BDC to BDC, interpolated by the
+    /// integrator's dense output; at TDC, a recorded state (the turning-point event), the
+    /// interpolant meets it. Dense output of Tsitouras 5(4) is fourth order, and the steps
+    /// at rtol 1e-8 are a few degrees long, so its error is of the order of the tolerance:
+    /// bound 1e-6 of the pressure (measured 3e-14 adiabatic, where a sample falls on the event's
+    /// time, and 6e-11 with heat loss). With heat loss the peak of the trace lies before TDC
+    /// and, sampled every half degree, below the parabola's vertex by about the chord error
+    /// (~3e-5, see [`TRACE_STEP`]; measured 2.7e-5; bound 1e-4).
+    #[test]
+    fn the_trace_is_sampled_evenly_and_meets_the_recorded_states() {
+        for heat_transfer in [false, true] {
+            let c = motored_cycle(&MotoredEngine {
+                heat_transfer,
+                ..engine()
+            })
+            .unwrap();
+            let n = (360.0 / TRACE_STEP) as usize + 1;
+            assert_eq!(c.crank_angle.len(), n);
+            assert_eq!((c.pressure.len(), c.volume.len()), (n, n));
+            assert_eq!(c.crank_angle[0], -180.0);
+            assert_eq!(c.crank_angle[n - 1], 180.0);
+            for (i, th) in c.crank_angle.iter().enumerate() {
+                assert!(
+                    (th - (-180.0 + i as f64 * TRACE_STEP)).abs() < 1e-9,
+                    "{i}: {th}"
+                );
+            }
+            let at_tdc = c.pressure[n / 2];
+            assert_eq!(c.crank_angle[n / 2], 0.0);
+            let rel = (at_tdc / c.tdc_pressure - 1.0).abs();
+            assert!(
+                rel < 1e-6,
+                "{at_tdc} against {} ({rel:.1e})",
+                c.tdc_pressure
+            );
+            let top = c.pressure.iter().copied().fold(0.0, f64::max);
+            let below = 1.0 - top / c.peak_pressure;
+            assert!(
+                (-1e-6..1e-4).contains(&below),
+                "{top} against {}",
+                c.peak_pressure
+            );
+        }
     }
 
     /// Leakage lowers the actual ratio, and more so at low speed (more time to leak per cycle)

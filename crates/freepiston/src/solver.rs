@@ -84,6 +84,11 @@ pub struct SolverOptions {
     pub stop_rules: Vec<StopRule>,
     /// Step-size controller.
     pub step_control: StepControl,
+    /// Times at which to sample the solution as well \[s\], ascending: each is interpolated
+    /// within the step that spans it by the method's own dense output (fourth order for
+    /// Tsitouras 5(4)), into [`RunOutput::samples`]. They do not change the steps taken, so a
+    /// trace at even intervals costs nothing in accuracy or step count. Empty: none.
+    pub sample_times: Vec<f64>,
 }
 
 impl Default for SolverOptions {
@@ -99,6 +104,7 @@ impl Default for SolverOptions {
             record_every: 1,
             stop_rules: Vec::new(),
             step_control: StepControl::Integral,
+            sample_times: Vec::new(),
         }
     }
 }
@@ -143,6 +149,18 @@ impl SolverStats {
     }
 }
 
+/// The solution at one of [`SolverOptions::sample_times`].
+#[derive(Clone, Debug)]
+pub struct Sample {
+    /// Time \[s\].
+    pub t: f64,
+    /// State, interpolated within the step.
+    pub y: Vec<f64>,
+    /// Modes during that step (an event that ends the step at this very time has not yet
+    /// reset them: the sample is the state arriving at the event).
+    pub modes: Modes,
+}
+
 /// Everything a run produced, including a partial run that failed.
 #[derive(Clone, Debug)]
 pub struct RunOutput {
@@ -162,6 +180,8 @@ pub struct RunOutput {
     pub stats: SolverStats,
     /// Wall-clock time of the integration \[s\].
     pub wall_time: f64,
+    /// The solution at [`SolverOptions::sample_times`] reached before the run ended.
+    pub samples: Vec<Sample>,
 }
 
 impl RunOutput {
@@ -173,6 +193,7 @@ impl RunOutput {
         self.states.extend(more.states.into_iter().skip(1));
         self.modes.extend(more.modes.into_iter().skip(1));
         self.events.extend(more.events);
+        self.samples.extend(more.samples);
         self.stats.add(&more.stats);
         self.failure = more.failure;
         self.stop_reason = more.stop_reason;
@@ -307,7 +328,10 @@ pub fn run_from(
         failure: None,
         stats: SolverStats::default(),
         wall_time: 0.0,
+        samples: Vec::new(),
     };
+    // the next sample time to take (those before the start are never reached)
+    let mut next_sample = opts.sample_times.partition_point(|&ts| ts < opts.t0);
     out.stats.events = events.len();
     out.events.append(&mut events);
     let mut since_record = 0usize;
@@ -363,6 +387,41 @@ pub fn run_from(
             }
             Ok(reason) => {
                 out.stats.steps += 1;
+                // the samples inside this step, up to its root if it found one, taken from the
+                // step's dense output before the solver is moved back to the root
+                let step_end = match reason {
+                    OdeSolverStopReason::RootFound(t_root, _) => t_root,
+                    _ => t_now,
+                };
+                while let Some(&ts) = opts.sample_times.get(next_sample) {
+                    if ts > step_end {
+                        break;
+                    }
+                    let y = if ts <= t_prev {
+                        y_prev.clone()
+                    } else {
+                        match solver.interpolate(ts) {
+                            Ok(v) => v.batch_as_slice(0).to_vec(),
+                            Err(e) => {
+                                out.failure = Some(SimError::Solver {
+                                    time: ts,
+                                    message: format!("sampling the solution: {e}"),
+                                });
+                                break;
+                            }
+                        }
+                    };
+                    out.samples.push(Sample {
+                        t: ts,
+                        y,
+                        modes: modes.borrow().clone(),
+                    });
+                    next_sample += 1;
+                }
+                if out.failure.is_some() {
+                    out.stop_reason = StopReason::Failed;
+                    break;
+                }
                 let mut root = None;
                 if let OdeSolverStopReason::RootFound(t_root, idx) = reason {
                     if let Err(e) = solver.state_mut_back(t_root) {
