@@ -62,13 +62,14 @@ pub struct LeakageArgs {
     /// Wall temperature.
     #[arg(long, default_value = "350 K")]
     wall_temperature: String,
-    /// Speed of the pressure trace.
+    /// Speed of the pressure trace (e.g. "4900 rpm", "81.7 Hz"; a bare number is rpm, as in
+    /// the other speed studies).
     #[arg(long, default_value = "4900 rpm")]
     speed: String,
-    /// Lowest speed of the sweep.
+    /// Lowest speed of the sweep (a bare number is rpm).
     #[arg(long, default_value = "2000 rpm")]
     speed_min: String,
-    /// Highest speed of the sweep.
+    /// Highest speed of the sweep (a bare number is rpm).
     #[arg(long, default_value = "40000 rpm")]
     speed_max: String,
     /// Leave out heat transfer (Annand is on by default).
@@ -94,10 +95,10 @@ pub struct PerformanceMapArgs {
     /// Compression ratios, comma-separated.
     #[arg(long, default_value = "6,8,10,15,20")]
     compression_ratios: String,
-    /// Lowest speed.
+    /// Lowest speed (e.g. "50 Hz", "3000 rpm"; a bare number is Hz, the map's axis).
     #[arg(long, default_value = "50 Hz")]
     speed_min: String,
-    /// Highest speed.
+    /// Highest speed (a bare number is Hz).
     #[arg(long, default_value = "1000 Hz")]
     speed_max: String,
     /// Output folder for performance_map.csv and .png/.svg.
@@ -608,8 +609,8 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
             "must be at most 100 MW (the largest reciprocating engines make ~80 MW)",
         ));
     }
-    let f_lo = engine_speed("speed-min", &a.speed_min)?;
-    let f_hi = engine_speed("speed-max", &a.speed_max)?;
+    let f_lo = engine_speed("speed-min", &a.speed_min, "Hz")?;
+    let f_hi = engine_speed("speed-max", &a.speed_max, "Hz")?;
     if f_hi <= f_lo {
         return Err(bad(
             "speed-max",
@@ -776,9 +777,9 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
         cycles: 3,
     };
     base.validate().map_err(option_of)?;
-    let speed = engine_speed("speed", &a.speed)?;
-    let lo = engine_speed("speed-min", &a.speed_min)?;
-    let hi = engine_speed("speed-max", &a.speed_max)?;
+    let speed = engine_speed("speed", &a.speed, "rpm")?;
+    let lo = engine_speed("speed-min", &a.speed_min, "rpm")?;
+    let hi = engine_speed("speed-max", &a.speed_max, "rpm")?;
     if hi <= lo {
         return Err(bad(
             "speed-max",

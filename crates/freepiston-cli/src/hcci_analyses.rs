@@ -148,12 +148,27 @@ impl Progress {
 pub(crate) const MAX_SPEED: f64 = 500_000.0 / 60.0;
 
 /// A speed from an option [Hz]: positive and at most [`MAX_SPEED`].
-pub(crate) fn engine_speed(option: &str, text: &str) -> Result<f64, Failure> {
-    let f = positive(option, text, D::FREQUENCY)?;
+/// A bare number is read in `bare_unit` (`"rpm"` for the motored engine's speeds, as in the
+/// other speed studies; `"Hz"` for the performance map, whose axis is in hertz).
+pub(crate) fn engine_speed(option: &str, text: &str, bare_unit: &str) -> Result<f64, Failure> {
+    let given = with_bare_unit(text, bare_unit);
+    let f = positive(option, &given, D::FREQUENCY)?;
     if f > MAX_SPEED {
-        return Err(bad(option, text, "must be at most 500000 rpm"));
+        return Err(bad(option, &given, SPEED_LIMIT));
     }
     Ok(f)
+}
+
+/// What [`MAX_SPEED`] allows, in both units the options take.
+const SPEED_LIMIT: &str = "must be at most 500000 rpm (8333 Hz)";
+
+/// `text` with `unit` appended if it is a bare number (`"4900"` → `"4900 rpm"`).
+fn with_bare_unit(text: &str, unit: &str) -> String {
+    if text.trim().parse::<f64>().is_ok() {
+        format!("{} {unit}", text.trim())
+    } else {
+        text.to_string()
+    }
 }
 
 /// The speed range of a sweep.
@@ -176,13 +191,7 @@ impl SpeedRange {
     /// 50000 rpm in 10 points) every speed is written as a whole rpm.
     fn speeds(&self, lo: &str, hi: &str) -> Result<Vec<f64>, Failure> {
         // a bare number is rpm (engine speeds are quoted in rpm; `fit-ignition` reads them so)
-        let rpm = |t: &str| {
-            if t.trim().parse::<f64>().is_ok() {
-                format!("{} rpm", t.trim())
-            } else {
-                t.to_string()
-            }
-        };
+        let rpm = |t: &str| with_bare_unit(t, "rpm");
         let lo_s = rpm(self.speed_min.as_deref().unwrap_or(lo));
         let hi_s = rpm(self.speed_max.as_deref().unwrap_or(hi));
         let (lo_t, hi_t) = (lo_s.as_str(), hi_s.as_str());
@@ -196,7 +205,7 @@ impl SpeedRange {
             ));
         }
         if f_hi > MAX_SPEED {
-            return Err(bad("speed-max", hi_t, "must be at most 500000 rpm"));
+            return Err(bad("speed-max", hi_t, SPEED_LIMIT));
         }
         if !(2..=200).contains(&self.points) {
             return Err(bad("points", self.points, "must lie between 2 and 200"));

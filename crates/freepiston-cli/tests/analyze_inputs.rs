@@ -283,6 +283,23 @@ fn speeds_asked_for_in_rpm_are_written_exactly() {
     assert_eq!(angle[0], "-180");
     assert_eq!(angle[angle.len() - 1], "180");
     assert!(angle.iter().any(|a| a == "0"), "no TDC at 0 deg");
+    assert_eq!(angle[1], "-179.5", "every half degree, written exactly");
+
+    // a bare speed is rpm here as in the other speed studies (it was read as Hz: 4900 ran at
+    // 294 000 rpm, and a bare --speed-max 40000 was refused as above 500000 rpm)
+    let (o, dir) = analyze_out(
+        "leak-bare",
+        &["leakage", "--speed", "4900", "--speed-max", "40000"],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("at 4900 rpm"), "{}", text(&o));
+    let rpm = column_text(&dir.join("leakage_speed.csv"), "speed [rpm]");
+    assert_eq!(rpm[rpm.len() - 1], "40000");
+    let o = analyze(&["leakage", "--speed", "600000", "--out", "x"]);
+    refused(
+        &o,
+        &["--speed", "600000 rpm", "at most 500000 rpm (8333 Hz)"],
+    );
 
     // evenly spaced speeds with a whole step are whole rpm in every speed study
     let range = [

@@ -369,11 +369,11 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
         }
     }
     c.peak_crank_angle = peak_angle;
-    for smp in &out.samples {
+    // (sample i is at crank angle −180° + i·TRACE_STEP, written as that exact number)
+    for (i, smp) in out.samples.iter().enumerate() {
         net.eval(smp.t, &smp.y, &smp.modes, None)?;
         let ch = &net.last_eval().chambers[0];
-        c.crank_angle
-            .push(snap_to_dead_centre((smp.t - t0) / period * 360.0 - 180.0));
+        c.crank_angle.push(-180.0 + i as f64 * TRACE_STEP);
         c.pressure.push(ch.pressure);
         c.volume.push(ch.volume);
     }
@@ -483,10 +483,7 @@ mod tests {
             assert_eq!(c.crank_angle[0], -180.0);
             assert_eq!(c.crank_angle[n - 1], 180.0);
             for (i, th) in c.crank_angle.iter().enumerate() {
-                assert!(
-                    (th - (-180.0 + i as f64 * TRACE_STEP)).abs() < 1e-9,
-                    "{i}: {th}"
-                );
+                assert_eq!(*th, -180.0 + i as f64 * TRACE_STEP);
             }
             let at_tdc = c.pressure[n / 2];
             assert_eq!(c.crank_angle[n / 2], 0.0);
