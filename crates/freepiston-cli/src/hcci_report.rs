@@ -98,6 +98,7 @@ fn cycle_row(c: &CycleMetrics) -> Vec<String> {
         cell(c.trapping_efficiency),
         f(c.charging_efficiency),
         f(c.delivered_air),
+        f(c.delivery_pressure),
         cell(c.air_power_tian),
         cell(c.air_power_eq5),
         cell(c.overall_efficiency_tian),
@@ -170,6 +171,7 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Va
         "trapping_efficiency [-]",
         "charging_efficiency [-]",
         "delivered_air [kg]",
+        "delivery_pressure [Pa]",
         "air_power_tian [W]",
         "air_power_eq5 [W]",
         "overall_efficiency_tian [-]",
@@ -398,10 +400,24 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
         Some("end-time") => Some("simulation.end_time"),
         _ => None,
     };
+    // a finite reservoir still filling: its pressure, not the start-up, keeps the cycle changing
+    let filling = match run.cycles.as_slice() {
+        [.., a, b] if b.delivery_pressure > a.delivery_pressure * (1.0 + 1e-6) => {
+            Some((a.delivery_pressure, b.delivery_pressure))
+        }
+        _ => None,
+    };
     if let Some(limit) = limit.filter(|_| n_cycles > 0) {
-        println!(
-            "  warning: {limit} was reached before the cycle repeated, so the cycle below is of the start-up, not the limit cycle; raise {limit} to let it converge"
-        );
+        match filling {
+            Some((pa, pb)) => println!(
+                "  warning: {limit} was reached while the reservoir was still filling ({:.2} to {:.2} kPa over the last cycle), so the cycle below is one on the way, at that cycle's pressure; the engine reaches its limit cycle only once the pressure settles (raise {limit}, or use a held reservoir for the engine at a set delivery pressure)",
+                pa * 1e-3,
+                pb * 1e-3
+            ),
+            None => println!(
+                "  warning: {limit} was reached before the cycle repeated, so the cycle below is of the start-up, not the limit cycle; raise {limit} to let it converge"
+            ),
+        }
     }
     if run.cycles.is_empty() {
         println!("  no complete cycle (trapping to trapping): nothing to report per cycle");
@@ -518,9 +534,12 @@ fn cycle_lines(s: &Value) -> String {
     };
     let (air_t, air_e) = pair("air_power", 1.0);
     let (eff_t, eff_e) = pair("overall_efficiency", 100.0);
+    let at = s["delivery_pressure"]
+        .as_f64()
+        .map_or(String::new(), |p| format!(" into {:.1} kPa", p * 1e-3));
     let _ = writeln!(
         o,
-        "  air power {air_t} W (Tian) / {air_e} W (Eq. 5); overall efficiency {eff_t} % (Tian{}) / {eff_e} % (Eq. 5)",
+        "  air power {air_t} W (Tian) / {air_e} W (Eq. 5){at}; overall efficiency {eff_t} % (Tian{}) / {eff_e} % (Eq. 5)",
         if quote_paper { ", paper 5.9 %" } else { "" }
     );
     let _ = writeln!(
@@ -618,6 +637,7 @@ mod tests {
                 "trapping_efficiency",
                 "charging_efficiency",
                 "delivered_air",
+                "delivery_pressure",
                 "air_power_tian",
                 "air_power_eq5",
                 "overall_efficiency_tian",
@@ -660,6 +680,6 @@ mod tests {
         assert_eq!(row[11], "0.000014");
         assert_eq!(row[13], "32.2");
         assert_eq!(row[14], "0.245");
-        assert_eq!(row[22], "9.4");
+        assert_eq!(row[23], "9.4");
     }
 }

@@ -38,6 +38,8 @@ pub mod ix {
     pub const CRANKCASE: usize = 1;
     /// Chamber: the compressor.
     pub const COMPRESSOR: usize = 2;
+    /// Chamber: the reservoir, when it is finite (a held reservoir is a boundary).
+    pub const RESERVOIR: usize = 3;
     /// Flow: reed valve.
     pub const REED_FLOW: usize = 0;
     /// Flow: transfer port.
@@ -619,6 +621,11 @@ pub struct CycleMetrics {
     pub indicated_efficiency: Option<f64>,
     /// Air delivered to the reservoir \[kg\].
     pub delivered_air: f64,
+    /// Reservoir pressure the air is delivered to \[Pa\]: the set pressure of a held reservoir;
+    /// for a finite one the mean of its pressures at the cycle's start and end (the pressure
+    /// rises by a small fraction per cycle, so the mean is the delivery-weighted pressure to
+    /// second order in that rise). The stored energies below are at this pressure.
+    pub delivery_pressure: f64,
     /// Stored energy per cycle, Tian's definition `(p − p_a)/p · m R T_a` \[J\].
     pub energy_stored_tian: f64,
     /// Stored energy per cycle, Riofrio & Barth Eq. 5 \[J\].
@@ -872,8 +879,11 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
                 (Some(fa), Some(fb)) => rel(fa, fb) < sim.convergence_tolerance,
                 _ => false,
             };
+            // (a finite reservoir still filling changes the engine's load from cycle to cycle:
+            // no limit cycle until its pressure settles)
             let ok = same_frequency
                 && rel(a.indicated_work, b.indicated_work) < sim.convergence_tolerance
+                && rel(a.delivery_pressure, b.delivery_pressure) < sim.convergence_tolerance
                 && rel(a.peak_pressure, b.peak_pressure) < sim.convergence_tolerance.max(5e-3);
             let clean =
                 !result.head_impacts.contains(&b.cycle) && !result.end_impacts.contains(&b.cycle);
@@ -984,7 +994,7 @@ pub fn analyse_from(
     let rho_amb = p_atm / (m.air_medium.gas_constant(&m.air) * t_amb);
     let r_air = m.air_medium.gas_constant(&m.air);
     let gamma_air = m.air_medium.gamma(&m.air, t_amb);
-    let p_del = s.reservoir.pressure.si;
+    let finite_reservoir = s.reservoir.model == ReservoirModel::Finite;
     let mut cycles: Vec<CycleMetrics> = Vec::new();
     let mut misfires = 0;
     // three misfires in a row end the run
@@ -1104,6 +1114,19 @@ pub fn analyse_from(
         c.fuel_burned = d(l.burn[0]);
         let fuel_energy = c.fuel_inducted * m.lhv;
         c.delivered_air = d(l.flow[ix::DELIVERY]);
+        let p_del = if finite_reservoir {
+            let mut res = ChamberEval::default();
+            // (a state the run accepted evaluates; the set pressure is only a fallback)
+            let mut p = |i: usize| {
+                net.chamber_state(ix::RESERVOIR, out.times[i], &out.states[i], &mut res)
+                    .map(|()| res.pressure)
+                    .unwrap_or(s.reservoir.pressure.si)
+            };
+            0.5 * (p(ia) + p(ib))
+        } else {
+            s.reservoir.pressure.si
+        };
+        c.delivery_pressure = p_del;
         c.energy_stored_tian = rb::tian_stored_energy(p_del, c.delivered_air, r_air, t_amb, p_atm);
         let vf = c.delivered_air * r_air * t_amb / p_del;
         c.energy_stored_eq5 = rb::stored_energy(p_del, vf, p_atm, gamma_air);
@@ -1286,6 +1309,9 @@ pub struct HcciSummary {
     pub fuel_per_cycle: Option<f64>,
     /// Air delivered per cycle \[kg\].
     pub air_per_cycle: Option<f64>,
+    /// Reservoir pressure the reported cycle delivers to \[Pa\] (see
+    /// [`CycleMetrics::delivery_pressure`]).
+    pub delivery_pressure: Option<f64>,
     /// Energy audit of the reported cycle (in `summary.json` an audit of `null` entries when
     /// no cycle completed, so that its keys stay).
     pub energy_audit: Option<CycleAudit>,
@@ -1405,6 +1431,7 @@ pub fn summarize(run: &HcciRun, net: &Network) -> HcciSummary {
         s.fuel_retention = c.fuel_retention;
         s.fuel_per_cycle = Some(c.fuel_inducted);
         s.air_per_cycle = Some(c.delivered_air);
+        s.delivery_pressure = Some(c.delivery_pressure);
         s.energy_audit = Some(c.audit.clone());
     }
     s.cycle_energy_residual = run

@@ -900,3 +900,50 @@ fn run_status_names_are_the_summary_s() {
         assert_eq!(serde_json::to_value(&s).unwrap(), s.as_str(), "{s:?}");
     }
 }
+
+/// A finite reservoir fills as the engine runs: each cycle's stored energy is taken at the
+/// pressure it delivers into (it was taken at the initial pressure, so a 5 mL reservoir at
+/// 1.1 MPa reported the air power of 400 kPa), and a run whose reservoir is still filling has
+/// not converged, because the load keeps changing. A held reservoir delivers at its set
+/// pressure.
+#[test]
+fn a_finite_reservoir_is_charged_at_its_own_rising_pressure() {
+    let s = tian(&[
+        ("reservoir.model", "finite".into()),
+        ("reservoir.volume", "5 mL".into()),
+        ("simulation.max_cycles", 12.into()),
+    ]);
+    let r = simulate(&s).unwrap();
+    assert!(r.failure.is_none(), "{:?}", r.failure);
+    assert!(!r.converged, "converged while the reservoir fills");
+    let fired: Vec<_> = r.cycles.iter().filter(|c| c.delivered_air > 0.0).collect();
+    assert!(fired.len() >= 5, "{} delivering cycles", fired.len());
+    for w in fired.windows(2) {
+        assert!(
+            w[1].delivery_pressure > w[0].delivery_pressure,
+            "cycle {}: {} then {} Pa",
+            w[1].cycle,
+            w[0].delivery_pressure,
+            w[1].delivery_pressure
+        );
+    }
+    let last = fired[fired.len() - 1];
+    assert!(last.delivery_pressure > 420e3, "{}", last.delivery_pressure);
+    // Tian's stored energy (p − p_a)/p · m R T_a at that pressure, exactly as defined
+    let m = &r.model;
+    let r_air = m.air_medium.gas_constant(&m.air);
+    let (t_a, p_a) = (s.ambient.temperature.si, s.ambient.pressure.si);
+    let p = last.delivery_pressure;
+    let expected = (p - p_a) / p * last.delivered_air * r_air * t_a;
+    assert!(
+        (last.energy_stored_tian / expected - 1.0).abs() < 1e-12,
+        "{} against {expected}",
+        last.energy_stored_tian
+    );
+    // held: the set pressure, every cycle
+    let held = simulate(&tian(&[("simulation.max_cycles", 4.into())])).unwrap();
+    assert!(held
+        .cycles
+        .iter()
+        .all(|c| c.delivery_pressure == s.reservoir.pressure.si));
+}

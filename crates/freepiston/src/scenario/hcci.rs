@@ -383,8 +383,8 @@ pub struct HcciSimulation {
     /// Most cycles to run. Default 300.
     #[serde(default = "max_cycles")]
     pub max_cycles: usize,
-    /// Relative cycle-to-cycle change of frequency, peak pressure and indicated work below
-    /// which a cycle counts as converged. Default 1e-3.
+    /// Relative cycle-to-cycle change of frequency, peak pressure, indicated work and delivery
+    /// pressure (a finite reservoir's) below which a cycle counts as converged. Default 1e-3.
     #[serde(default = "conv_tol")]
     pub convergence_tolerance: f64,
     /// Consecutive converged cycles needed. Default 5.
