@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use freepiston::hcci::{summarize, CycleMetrics, HcciRun};
+use freepiston::hcci::{summarize, CycleMetrics, HcciRun, RunStatus};
 use freepiston::network::Network;
 use freepiston::solver::RunOutput;
 use freepiston::timeseries::{columns, Columns};
@@ -407,6 +407,20 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
         }
         _ => None,
     };
+    if n_cycles > 0
+        && matches!(
+            run.status,
+            RunStatus::Misfire
+                | RunStatus::HitHead
+                | RunStatus::FailedToReturn
+                | RunStatus::Stalled
+        )
+    {
+        println!(
+            "  warning: the engine stopped running ({}), so the cycle below is the last one it completed, not an operating point",
+            run.status.as_str()
+        );
+    }
     if let Some(limit) = limit.filter(|_| n_cycles > 0) {
         match filling {
             Some((pa, pb)) => println!(

@@ -256,6 +256,22 @@ pub fn run(a: Args) -> Result<(), Failure> {
                     out.display()
                 )));
             }
+            // an engine that stopped running has no operating point to report: exit 1, as a
+            // sweep counts such a case failed (a run cut off by its limits is a result, exit 0)
+            use freepiston::hcci::RunStatus as St;
+            if matches!(
+                run.status,
+                St::Misfire | St::HitHead | St::FailedToReturn | St::Stalled
+            ) {
+                let at = run
+                    .status_cycle
+                    .map_or(String::new(), |c| format!(" at cycle {c}"));
+                return Err(Failure::run(format!(
+                    "the engine did not reach a limit cycle: {}{at}\n  (the run up to there is in {})",
+                    run.status.as_str(),
+                    out.display()
+                )));
+            }
         }
     }
     Ok(())

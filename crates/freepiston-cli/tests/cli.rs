@@ -774,7 +774,8 @@ fn design_hcci_refuses_bad_input() {
 
 /// An engine that stalls before its first complete cycle (a 500 g piston never gets back to
 /// the ports) is reported as stalled, with its summary and the plots that can be drawn; it is
-/// not an error of the report.
+/// not an error of the report. It exits 1, as a sweep counts it failed: the engine has no
+/// operating point.
 #[test]
 fn an_hcci_engine_that_stalls_in_its_first_cycle_is_reported() {
     let (code, out) = simulate_edited_preset(
@@ -783,8 +784,12 @@ fn an_hcci_engine_that_stalls_in_its_first_cycle_is_reported() {
         "mass = \"5 g\"",
         "mass = \"500 g\"",
     );
-    assert_eq!(code, 0, "{out}");
+    assert_eq!(code, 1, "{out}");
     assert!(out.contains("status stalled"), "{out}");
+    assert!(
+        out.contains("error: the engine did not reach a limit cycle: stalled at cycle 1"),
+        "{out}"
+    );
     // no cycle was completed, so the per-cycle metrics are unknown (null), not zero
     let dir = tmp_path("stall-first");
     let s: serde_json::Value =

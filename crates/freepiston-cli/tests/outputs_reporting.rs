@@ -68,7 +68,8 @@ fn the_unfinished_last_cycle_has_empty_frequency_and_power_cells() {
 }
 
 /// `simulate` the tian2009 preset with `from` replaced by `to` into a fresh folder (`tag`),
-/// which must succeed: the folder (the run is in its `out/`), the console text and the summary.
+/// which must succeed, or end with an engine that stopped running (exit 1 with its run written):
+/// the folder (the run is in its `out/`), the console text and the summary.
 fn simulate_edited(tag: &str, from: &str, to: &str) -> (PathBuf, String, serde_json::Value) {
     let dir = tmp(tag);
     let file = dir.join("edited.toml");
@@ -84,7 +85,11 @@ fn simulate_edited(tag: &str, from: &str, to: &str) -> (PathBuf, String, serde_j
         .output()
         .unwrap();
     let t = text(&o);
-    assert!(o.status.success(), "{t}");
+    assert!(
+        o.status.success()
+            || (o.status.code() == Some(1) && t.contains("did not reach a limit cycle")),
+        "{t}"
+    );
     let s = serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
         .unwrap();
     (dir, t, s)

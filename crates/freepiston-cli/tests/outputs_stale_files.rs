@@ -49,7 +49,8 @@ fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
     )
     .unwrap();
     let (code, t) = simulate(&[file.to_str().unwrap()], &out);
-    assert_eq!(code, 0, "{t}");
+    // (a stalled engine exits 1, with its run written)
+    assert_eq!(code, 1, "{t}");
     assert!(t.contains("status stalled"), "{t}");
     for f in stale {
         assert!(
@@ -97,7 +98,7 @@ fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
     assert!(out.join("cycles_mine.csv").exists());
     // a run into a fresh folder, or one that rewrites every file, has nothing to note
     let (code, t) = simulate(&[file.to_str().unwrap()], &out);
-    assert_eq!(code, 0, "{t}");
+    assert_eq!(code, 1, "{t}");
     assert!(!t.contains("note: removed"), "{t}");
 }
 
