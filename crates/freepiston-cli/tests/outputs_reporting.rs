@@ -135,8 +135,12 @@ fn an_engine_without_a_complete_cycle_reports_no_cycle_figures() {
         assert!(s[k].is_null(), "{k}: {}", s[k]);
     }
     let audit = s["energy_audit"].as_object().unwrap();
+    // (its balance block keeps its keys, each null)
     assert!(
-        !audit.is_empty() && audit.values().all(|v| v.is_null()),
+        !audit.is_empty()
+            && audit.values().all(|v| v.is_null()
+                || v.as_object()
+                    .is_some_and(|o| o.values().all(|x| x.is_null()))),
         "{audit:?}"
     );
     // the whole run's balances are measured

@@ -555,7 +555,8 @@ pub struct CycleAudit {
     pub heat_loss: f64,
     /// Enthalpy carried from the cylinder to the crankcase through the gap (net).
     pub leakage_enthalpy: f64,
-    /// Net enthalpy out of the exhaust port.
+    /// Net enthalpy carried from the cylinder to the atmosphere by the exhaust port
+    /// (formation-inclusive, so negative for products, whose formation enthalpies are).
     pub exhaust_enthalpy: f64,
     /// Net enthalpy in through the reed (the fresh charge, formation-inclusive).
     pub intake_enthalpy: f64,
@@ -569,10 +570,48 @@ pub struct CycleAudit {
     pub friction_loss: f64,
     /// Impact losses at the stops.
     pub impact_loss: f64,
-    /// Closing error of the whole-system balance over the cycle.
+    /// Closing error of the whole-system balance over the cycle: [`Self::balance`]'s changes
+    /// of stored energy less its inputs.
     pub residual: f64,
     /// `|residual|` over the sum of the magnitudes of all terms.
     pub relative_residual: f64,
+    /// The terms that close: the energy balance of the whole engine (its three chambers, a
+    /// finite reservoir, the piston, the reed and the spring) over the cycle. The terms above
+    /// are where the energy went, seen from the cylinder, and do not add up by themselves (the
+    /// cylinder's leakage and transfer flows are internal, and the gas energies are
+    /// formation-inclusive, so the heat released is no separate input).
+    pub balance: EnergyBalance,
+}
+
+/// The whole engine's energy balance over one cycle \[J\]: `internal_energy_change +
+/// kinetic_energy_change + potential_energy_change = enthalpy_in + face_work + wall_heat_in +
+/// heating_value_adjustment − friction_loss − impact_loss + residual`, every term from the
+/// integrated state (the accumulators of each flow, wall and body), so that the sum can be
+/// checked from `summary.json` alone.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct EnergyBalance {
+    /// Change of the chambers' internal energy, formation-inclusive (the chemical energy of the
+    /// fuel is part of it, so burning it changes nothing here).
+    pub internal_energy_change: f64,
+    /// Change of the bodies' kinetic energy.
+    pub kinetic_energy_change: f64,
+    /// Change of the spring's and the reed's potential energy.
+    pub potential_energy_change: f64,
+    /// Net enthalpy in from the boundaries, formation-inclusive: the fresh charge from the
+    /// carburettor, the exhaust to the atmosphere, the compressor's intake air, its delivery to
+    /// a held reservoir, and the compressor gap's leakage.
+    pub enthalpy_in: f64,
+    /// Work of the atmosphere on the piston's back face.
+    pub face_work: f64,
+    /// Heat into the gas from the walls (negative: the heat loss).
+    pub wall_heat_in: f64,
+    /// `(LHV − LHV of the surrogate species) × fuel burned`: the release that brings the
+    /// surrogate species' heating value to the fuel's (`combustion.lhv`), zero without one.
+    pub heating_value_adjustment: f64,
+    /// Friction and other non-conservative force losses.
+    pub friction_loss: f64,
+    /// Kinetic energy lost in impacts at the stops.
+    pub impact_loss: f64,
 }
 
 /// Metrics of one engine cycle (trapping to trapping).
@@ -1192,6 +1231,18 @@ pub fn analyse_from(
         a.friction_loss = b1.dissipated - b0.dissipated;
         a.impact_loss = b1.impact - b0.impact;
         a.residual = d_stored - d_in;
+        let adjustment = (m.lhv - m.lhv_species) * c.fuel_burned;
+        a.balance = EnergyBalance {
+            internal_energy_change: e1.internal - e0.internal,
+            kinetic_energy_change: e1.kinetic - e0.kinetic,
+            potential_energy_change: e1.potential - e0.potential,
+            enthalpy_in: b1.flow_in - b0.flow_in,
+            face_work: b1.face_work - b0.face_work,
+            wall_heat_in: (b1.heat_in - b0.heat_in) - adjustment,
+            heating_value_adjustment: adjustment,
+            friction_loss: b1.dissipated - b0.dissipated,
+            impact_loss: b1.impact - b0.impact,
+        };
         let scale = (e1.internal - e0.internal).abs()
             + (e1.kinetic - e0.kinetic).abs()
             + (e1.potential - e0.potential).abs()

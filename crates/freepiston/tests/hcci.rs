@@ -647,8 +647,18 @@ fn a_cycle_without_its_next_tdc_has_no_powers_in_the_summary() {
     // sweep's table has the same columns for every case
     let none = freepiston::hcci::HcciSummary::default().to_json();
     let audit = none["energy_audit"].as_object().expect("an object");
+    // (the balance block keeps its keys too, each null)
+    let null_leaves = |x: &serde_json::Value| {
+        x.is_null()
+            || x.as_object()
+                .is_some_and(|o| o.values().all(|v| v.is_null()))
+    };
     assert!(
-        audit.contains_key("residual") && audit.values().all(|x| x.is_null()),
+        audit.contains_key("residual")
+            && audit["balance"]
+                .as_object()
+                .is_some_and(|b| b.contains_key("enthalpy_in"))
+            && audit.values().all(null_leaves),
         "{audit:?}"
     );
     assert!(none["reported_cycle"].is_null() && none["cycle_energy_residual"].is_null());
@@ -946,4 +956,44 @@ fn a_finite_reservoir_is_charged_at_its_own_rising_pressure() {
         .cycles
         .iter()
         .all(|c| c.delivery_pressure == s.reservoir.pressure.si));
+}
+
+/// The audit's `balance` closes from its own terms, as `summary.json` writes them: the changes
+/// of stored energy equal the inputs to the residual the run reports (round-off of the sum, 1e-15
+/// of the largest term), and that residual is below 1e-6 of the scale (the integration's
+/// tolerance is 1e-7). The terms a reader would add up first (heat released, indicated work,
+/// heat loss, exhaust) do not close by themselves, which is why the balance is there.
+#[test]
+fn the_energy_balance_closes_from_the_terms_summary_json_gives() {
+    let s = tian(&[]);
+    let r = simulate(&s).unwrap();
+    let net = r.model.network().unwrap();
+    let j = summarize(&r, &net).to_json();
+    let a = &j["energy_audit"];
+    let b = &a["balance"];
+    let g = |k: &str| b[k].as_f64().unwrap_or_else(|| panic!("no {k} in {b}"));
+    let changes =
+        g("internal_energy_change") + g("kinetic_energy_change") + g("potential_energy_change");
+    let inputs =
+        g("enthalpy_in") + g("face_work") + g("wall_heat_in") + g("heating_value_adjustment")
+            - g("friction_loss")
+            - g("impact_loss");
+    let residual = a["residual"].as_f64().unwrap();
+    let largest = [
+        "internal_energy_change",
+        "enthalpy_in",
+        "wall_heat_in",
+        "face_work",
+    ]
+    .iter()
+    .map(|k| g(k).abs())
+    .fold(0.0, f64::max);
+    assert!(
+        (changes - inputs - residual).abs() < 1e-15 * largest.max(1.0),
+        "{changes} − {inputs} against {residual}"
+    );
+    assert!(a["relative_residual"].as_f64().unwrap() < 1e-6, "{a}");
+    // the wall heat is the audit's heat loss, and the heat loss is a real loss
+    assert!((g("wall_heat_in") + a["heat_loss"].as_f64().unwrap()).abs() < 1e-15);
+    assert!(g("wall_heat_in") < 0.0);
 }
