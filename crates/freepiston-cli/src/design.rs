@@ -32,6 +32,12 @@ use freepiston_units::{parse_as, Dimension};
 
 use crate::Failure;
 
+/// A dimensionless option: a fraction or a percentage (`"0.01"`, `"1%"`), as the other
+/// efficiency and tolerance options take it.
+fn fraction(text: &str) -> Result<f64, String> {
+    parse_as(text, Dimension::DIMENSIONLESS).map_err(|e| e.to_string())
+}
+
 /// Design procedures.
 #[derive(Subcommand, Debug)]
 pub enum Design {
@@ -52,8 +58,9 @@ pub struct HcciDesignArgs {
     /// Target frequency (one cycle per revolution: 300 Hz = 18 000 rpm).
     #[arg(long, default_value = "300 Hz", allow_hyphen_values = true)]
     pub frequency: String,
-    /// Allowed relative frequency error, 0.0001 to 0.2.
-    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
+    /// Allowed relative frequency error, 0.0001 to 0.2: a fraction or a percentage ("0.01",
+    /// "1%").
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true, value_parser = fraction)]
     pub frequency_tolerance: f64,
     /// Fuel: `n-dodecane` (stands in for kerosene-based model diesel fuel) or `n-heptane`.
     #[arg(long, default_value = "n-dodecane")]

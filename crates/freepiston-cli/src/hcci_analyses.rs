@@ -356,7 +356,8 @@ struct LimitCycle {
 
 /// The scenario's free limit cycle (from its converged run's summary), which sets the defaults
 /// of the stroke, dead centres and compression ratio of the speed studies.
-fn free_limit_cycle(s: &HcciScenario, options: &str) -> Result<LimitCycle, Failure> {
+/// `spec` is the `--scenario` as given (a preset's name or a file), which the messages name.
+fn free_limit_cycle(s: &HcciScenario, spec: &str, options: &str) -> Result<LimitCycle, Failure> {
     let run = freepiston::hcci::simulate(s).map_err(Failure::input)?;
     let net = run.model.network().map_err(Failure::run)?;
     let sm = freepiston::hcci::summarize(&run, &net);
@@ -369,9 +370,9 @@ fn free_limit_cycle(s: &HcciScenario, options: &str) -> Result<LimitCycle, Failu
             })
         }
         _ => Err(Failure::run(format!(
-            "scenario {}: its free engine does not reach a limit cycle ({}), so there is no \
+            "scenario {spec}: its free engine does not reach a limit cycle ({}), so there is no \
              default stroke; give {options}",
-            s.name, sm.status
+            sm.status
         ))),
     }
 }
@@ -412,7 +413,10 @@ fn ignition_block(
             .require(a.fuel.species())
             .ok();
     if same_fuel {
-        return Ok((own, format!("scenario {} [combustion.ignition]", s.name)));
+        return Ok((
+            own,
+            format!("scenario {} [combustion.ignition]", a.scenario),
+        ));
     }
     // another fuel: its Westbrook–Dryer rate with the scenario's (hand-set) threshold
     let wd = match a.fuel {
@@ -427,7 +431,7 @@ fn ignition_block(
         format!(
             "Westbrook-Dryer {} rate with the threshold of scenario {} (a placeholder; pass --ignition)",
             a.fuel.name(),
-            s.name
+            a.scenario
         ),
     ))
 }
@@ -483,7 +487,16 @@ pub fn operating_range_cmd(a: OperatingRangeArgs) -> Result<(), Failure> {
     let at = if a.intake_temperature.trim() == "trapped" {
         "the trapped charge".to_string()
     } else {
-        format!("{} at {}", a.intake_temperature, a.intake_pressure)
+        // (as read: a bare number is in SI, which the echo says)
+        let shown = |text: &str, unit: &str| match text.trim().parse::<f64>() {
+            Ok(v) => format!("{v} {unit}"),
+            Err(_) => text.trim().to_string(),
+        };
+        format!(
+            "{} at {}",
+            shown(&a.intake_temperature, "K"),
+            shown(&a.intake_pressure, "Pa")
+        )
     };
     println!(
         "{} at phi = {phi}, needed ratio by the {method}, from {at}",
@@ -539,7 +552,7 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
     let (stroke, compression_ratio) = match (&a.stroke, a.compression_ratio) {
         (Some(st), Some(r)) => (positive("stroke", st, D::LENGTH)?, r),
         (st, r) => {
-            let lc = free_limit_cycle(&s, "--stroke and --compression-ratio")?;
+            let lc = free_limit_cycle(&s, &a.scenario, "--stroke and --compression-ratio")?;
             (
                 match st {
                     Some(st) => positive("stroke", st, D::LENGTH)?,
@@ -844,7 +857,7 @@ pub(crate) fn crank_runs(
     let s = hcci_scenario(&c.scenario)?;
     let lc = match (&c.tdc, &c.bdc) {
         (Some(_), Some(_)) => None,
-        _ => Some(free_limit_cycle(&s, "--tdc and --bdc")?),
+        _ => Some(free_limit_cycle(&s, &c.scenario, "--tdc and --bdc")?),
     };
     let x_tdc = match &c.tdc {
         Some(t) => positive("tdc", t, D::LENGTH)?,

@@ -603,3 +603,32 @@ fn fpc_gives_the_supply_pressure_its_own_reason() {
     );
     assert!(!text(&o).contains("expand"), "{}", text(&o));
 }
+
+/// `operating-range` names the scenario file it was given (it named the preset the file was
+/// copied from), and echoes bare intake conditions with the SI units they were read in.
+#[test]
+fn operating_range_names_its_scenario_file_and_the_units_it_read() {
+    let dir = tmp("or-file");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("mine.toml");
+    std::fs::write(&file, common::preset_text("tian2009")).unwrap();
+    let (o, _) = analyze_out(
+        "or-file-out",
+        &[
+            "operating-range",
+            "--quiet",
+            "--points",
+            "2",
+            "--scenario",
+            file.to_str().unwrap(),
+            "--intake-temperature",
+            "300",
+            "--intake-pressure",
+            "101325",
+        ],
+    );
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("mine.toml [combustion.ignition]"), "{t}");
+    assert!(t.contains("from 300 K at 101325 Pa"), "{t}");
+}

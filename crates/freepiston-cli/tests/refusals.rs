@@ -191,3 +191,34 @@ fn an_out_that_is_a_file_is_refused_by_every_command() {
     }
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
 }
+
+/// `design hcci --frequency-tolerance` takes a percentage, as `--eta-indicated` does (it was a
+/// bare float, and "1%" gave a raw "invalid float literal"): 30 % is read as 0.3 and refused
+/// against its range, a wrong kind is refused with the unit's kind.
+#[test]
+fn design_takes_the_frequency_tolerance_in_percent() {
+    let dir = tmp("design-tol");
+    let o = bin()
+        .args(["design", "hcci", "--frequency-tolerance", "30%", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("frequency-tolerance") && t.contains("0.3"),
+        "{t}"
+    );
+    assert!(!t.contains("invalid float literal"), "{t}");
+    let o = bin()
+        .args(["design", "hcci", "--frequency-tolerance", "1kg", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("is a mass, expected a dimensionless number"),
+        "{t}"
+    );
+}
