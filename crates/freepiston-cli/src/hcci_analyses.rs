@@ -20,7 +20,7 @@ use freepiston::scenario::HcciScenario;
 use freepiston::{Scenario, SimError};
 use freepiston_kinetics::ignition::{needed_compression_ratio, parallel_map, NeededRatio};
 use freepiston_kinetics::{GasState, IgnitionIntegralCoefficients, ReactorOptions};
-use freepiston_report::{write_figure, Figure, Panel, Series, Table};
+use freepiston_report::{write_figure, Figure, Panel, Series, SeriesStyle, Table};
 use freepiston_units::Dimension as D;
 
 use crate::analyze::q;
@@ -1115,7 +1115,18 @@ fn with_speed_curves(mut panel: Panel, off_curve: &[Option<&str>], curves: Vec<S
         } else {
             (why.to_string(), 3)
         };
-        panel = panel.with_series(Series::points(label, x, y).with_color(color));
+        // (a point left off for not repeating is an open circle, a misfire a filled one, so
+        // that a curve's two kinds of marker differ where they share its colour)
+        let style = if why.starts_with("misfired") {
+            SeriesStyle::Points
+        } else {
+            SeriesStyle::OpenPoints
+        };
+        panel = panel.with_series(
+            Series::points(label, x, y)
+                .with_color(color)
+                .with_style(style),
+        );
     }
     panel
 }
@@ -1493,7 +1504,9 @@ mod tests {
             ),
             (mis, &[5.0][..], &[50.0][..])
         );
-        assert_eq!(p.series[1].style, freepiston_report::SeriesStyle::Points);
+        // the two reasons differ in shape as well (open: did not repeat; filled: misfired)
+        assert_eq!(p.series[1].style, SeriesStyle::OpenPoints);
+        assert_eq!(p.series[2].style, SeriesStyle::Points);
         // all on the curve: the curves as given, no marker series
         let p = with_speed_curves(
             Panel::new("", "speed [rpm]", "y"),

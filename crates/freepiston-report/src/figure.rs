@@ -53,8 +53,18 @@ pub enum SeriesStyle {
     Line,
     /// A filled circle at every point, no line.
     Points,
+    /// An open circle at every point, no line: a second kind of marker beside [`Self::Points`]
+    /// in the same colour (e.g. the points of one curve left off it for two reasons).
+    OpenPoints,
     /// A dashed line (broken where a point is not finite).
     Dashed,
+}
+
+impl SeriesStyle {
+    /// Markers at the points rather than a line through them.
+    pub fn is_markers(self) -> bool {
+        matches!(self, SeriesStyle::Points | SeriesStyle::OpenPoints)
+    }
 }
 
 /// One x–y data series.
@@ -503,7 +513,7 @@ fn prepare_panel(panel: &Panel) -> Result<PreparedPanel<'_>, ReportError> {
         for (&x, &y) in s.x.iter().zip(&s.y) {
             if valid(x, y) {
                 current.push((x, y));
-            } else if s.style != SeriesStyle::Points && !current.is_empty() {
+            } else if !s.style.is_markers() && !current.is_empty() {
                 segments.push(std::mem::take(&mut current));
             }
         }
@@ -1021,12 +1031,17 @@ where
         };
         let fill = style.filled();
         for (k, seg) in ps.segments.iter().enumerate() {
-            let anno = if ps.style == SeriesStyle::Points || seg.len() == 1 {
+            let anno = if ps.style.is_markers() || seg.len() == 1 {
                 for pt in seg {
                     let b = chart.backend_coord(pt);
                     mark(b, b);
                 }
-                chart.draw_series(seg.iter().map(|&pt| Circle::new(pt, radius, fill)))?
+                let shape = if ps.style == SeriesStyle::OpenPoints {
+                    style
+                } else {
+                    fill
+                };
+                chart.draw_series(seg.iter().map(|&pt| Circle::new(pt, radius, shape)))?
             } else {
                 // Both backends draw at whole pixels: drop points that land
                 // on the pixel of the previous one (keeps the SVG of a
@@ -1069,6 +1084,11 @@ where
                 SeriesStyle::Points => {
                     anno.legend(move |(x, y)| {
                         EmptyElement::at((x + icon / 2, y)) + Circle::new((0, 0), radius, fill)
+                    });
+                }
+                SeriesStyle::OpenPoints => {
+                    anno.legend(move |(x, y)| {
+                        EmptyElement::at((x + icon / 2, y)) + Circle::new((0, 0), radius, style)
                     });
                 }
             }
