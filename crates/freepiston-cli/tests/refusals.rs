@@ -198,25 +198,29 @@ fn an_out_that_is_a_file_is_refused_by_every_command() {
 #[test]
 fn design_takes_the_frequency_tolerance_in_percent() {
     let dir = tmp("design-tol");
-    let o = bin()
-        .args(["design", "hcci", "--frequency-tolerance", "30%", "--out"])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    let t = text(&o);
-    assert_eq!(o.status.code(), Some(2), "{t}");
+    let refusal = |tolerance: &str| {
+        let o = bin()
+            .args([
+                "design",
+                "hcci",
+                "--frequency-tolerance",
+                tolerance,
+                "--out",
+            ])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{t}");
+        t
+    };
+    let t = refusal("30%");
     assert!(
         t.contains("frequency-tolerance") && t.contains("0.3"),
         "{t}"
     );
     assert!(!t.contains("invalid float literal"), "{t}");
-    let o = bin()
-        .args(["design", "hcci", "--frequency-tolerance", "1kg", "--out"])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    let t = text(&o);
-    assert_eq!(o.status.code(), Some(2), "{t}");
+    let t = refusal("1kg");
     assert!(
         t.contains("is a mass, expected a dimensionless number"),
         "{t}"
