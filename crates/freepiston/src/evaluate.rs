@@ -152,7 +152,7 @@ pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
             let net = run
                 .model
                 .network()
-                .map_err(|e| ScenarioError::invalid("(network)", "", e.to_string()))?;
+                .map_err(|e| crate::scenario::hcci::network_error(&e))?;
             let summary = crate::hcci::summarize(&run, &net);
             let mut metrics = BTreeMap::new();
             let mut unmeasured = BTreeSet::new();

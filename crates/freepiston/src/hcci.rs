@@ -733,7 +733,7 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
     let start = Instant::now();
     let net = model
         .network()
-        .map_err(|e| ScenarioError::invalid("(network)", "", e.to_string()))?;
+        .map_err(|e| crate::scenario::hcci::network_error(&e))?;
     let sim = &s.simulation;
     let t_max = sim.end_time.map_or(2.0, |q| q.si);
     // A first segment of 20 nominal periods (fewer when the cycle limit is lower, so it is

@@ -16,6 +16,9 @@ use super::quantity::{
 use super::quantity::{Temperature, Time, Volume, Q};
 use super::ScenarioError;
 
+/// The `kind` of a free-piston-compressor scenario.
+pub const KIND: &str = "free-piston-compressor";
+
 fn one() -> f64 {
     1.0
 }
@@ -361,7 +364,7 @@ fn pos(path: &str, v: f64) -> Result<f64, ScenarioError> {
             if v.is_finite() {
                 "must be greater than zero"
             } else {
-                "must be a finite number greater than zero"
+                super::check::NOT_FINITE
             },
         ))
     }
@@ -394,7 +397,7 @@ fn pos_q<D: super::quantity::Dim>(path: &str, q: Q<D>) -> Result<f64, ScenarioEr
             if q.si.is_finite() {
                 "must be greater than zero"
             } else {
-                "must be a finite value greater than zero"
+                super::check::NOT_FINITE
             },
         ))
     }
@@ -480,14 +483,15 @@ fn nonneg_q<D: super::quantity::Dim>(path: &str, q: Option<Q<D>>) -> Result<f64,
             if v.is_finite() {
                 "must be zero or greater"
             } else {
-                "must be a finite value, zero or greater"
+                super::check::NOT_FINITE
             },
         ))
     }
 }
 
 fn nonneg(path: &str, v: f64) -> Result<f64, ScenarioError> {
-    if v.is_finite() && v >= 0.0 {
+    super::check::finite(path, v, v)?;
+    if v >= 0.0 {
         Ok(v)
     } else {
         Err(ScenarioError::invalid(path, v, "must be zero or greater"))
@@ -537,6 +541,143 @@ fn area_of(
             Ok(std::f64::consts::FRAC_PI_4 * (b * b - d * d))
         }
     }
+}
+
+/// The scenario field of each network element's parameter of the free piston compressor
+/// ([`FpcModel::network`](crate::fpc::FpcModel::network)'s names), for
+/// [`super::check::network_error`].
+const NETWORK_FIELDS: &[super::check::FieldOf] = &[
+    ("body \"piston\"", "mass", "piston.mass", "kg"),
+    (
+        "body \"piston\"",
+        "initial_position",
+        "piston.initial_position",
+        "m",
+    ),
+    (
+        "chamber \"combustion\"",
+        "pressure",
+        "combustion.initial_pressure",
+        "Pa",
+    ),
+    (
+        "chamber \"combustion\"",
+        "temperature",
+        "combustion.initial_temperature",
+        "K",
+    ),
+    (
+        "chamber \"combustion\"",
+        "volume",
+        "combustion.dead_volume",
+        "m^3",
+    ),
+    (
+        "chamber \"compressor\"",
+        "volume",
+        "compressor.dead_volume",
+        "m^3",
+    ),
+    (
+        "chamber \"compressor\"",
+        "pressure",
+        "ambient.pressure",
+        "Pa",
+    ),
+    (
+        "chamber \"compressor\"",
+        "temperature",
+        "ambient.temperature",
+        "K",
+    ),
+    (
+        "boundary \"atmosphere\"",
+        "pressure",
+        "ambient.pressure",
+        "Pa",
+    ),
+    (
+        "boundary \"atmosphere\"",
+        "temperature",
+        "ambient.temperature",
+        "K",
+    ),
+    (
+        "chamber \"reservoir\"",
+        "pressure",
+        "reservoir.pressure",
+        "Pa",
+    ),
+    (
+        "chamber \"reservoir\"",
+        "temperature",
+        "reservoir.temperature",
+        "K",
+    ),
+    ("chamber \"reservoir\"", "volume", "reservoir.volume", "m^3"),
+    (
+        "boundary \"reservoir\"",
+        "pressure",
+        "reservoir.pressure",
+        "Pa",
+    ),
+    (
+        "boundary \"reservoir\"",
+        "temperature",
+        "reservoir.temperature",
+        "K",
+    ),
+    (
+        "check valve \"intake\"",
+        "opening_pressure_range",
+        "combustion.intake_valve.opening_range",
+        "Pa",
+    ),
+    ("check valve \"intake\"", "*", "combustion.intake_valve", ""),
+    (
+        "check valve \"inlet\"",
+        "opening_pressure_range",
+        "compressor.inlet_valve.opening_range",
+        "Pa",
+    ),
+    ("check valve \"inlet\"", "*", "compressor.inlet_valve", ""),
+    (
+        "check valve \"delivery\"",
+        "opening_pressure_range",
+        "compressor.delivery_valve.opening_range",
+        "Pa",
+    ),
+    (
+        "check valve \"delivery\"",
+        "*",
+        "compressor.delivery_valve",
+        "",
+    ),
+    (
+        "friction \"coulomb\"",
+        "force",
+        "piston.coulomb_friction",
+        "N",
+    ),
+    ("magnet \"magnet_start\"", "*", "magnets", ""),
+    ("magnet \"magnet_end\"", "*", "magnets", ""),
+    (
+        "end stop \"start\"",
+        "restitution",
+        "piston.restitution",
+        "",
+    ),
+    ("end stop \"end\"", "restitution", "piston.restitution", ""),
+    ("end stop \"end\"", "position", "piston.stroke", "m"),
+    ("Wiebe burn", "duration", "combustion.burn_duration", "s"),
+    ("Wiebe burn", "a", "combustion.wiebe_a", ""),
+    ("Wiebe burn", "m", "combustion.wiebe_m", ""),
+];
+
+/// A network error of the free piston compressor as a scenario error naming the field
+/// ([`super::check::network_error`]).
+pub fn network_error(e: &crate::error::SimError) -> ScenarioError {
+    super::check::network_error(e, NETWORK_FIELDS)
 }
 
 impl Valve {
@@ -600,11 +741,23 @@ impl FpcScenario {
         )
     }
 
-    /// Check every field that can be checked without the gas model.
+    /// Check every field that can be checked without the gas model: the `kind`, every number
+    /// finite (NaN and ±∞ are refused by name, [`super::check::first_non_finite`]), and each
+    /// field's range as `docs/scenario.md` lists it.
     pub fn validate(&self) -> Result<(), ScenarioError> {
+        if self.kind != KIND {
+            return Err(ScenarioError::invalid(
+                "kind",
+                format!("\"{}\"", self.kind),
+                format!("must be \"{KIND}\" for a free-piston compressor scenario"),
+            ));
+        }
+        if let Some(e) = super::check::first_non_finite(self) {
+            return Err(e);
+        }
         let a = &self.ambient;
-        pos_q("ambient.pressure", a.pressure)?;
-        pos_q("ambient.temperature", a.temperature)?;
+        pressure_q("ambient.pressure", a.pressure)?;
+        gas_temperature("ambient.temperature", a.temperature)?;
         let p = &self.piston;
         pos_q("piston.mass", p.mass)?;
         let stroke = pos_q("piston.stroke", p.stroke)?;
@@ -685,6 +838,10 @@ impl FpcScenario {
                 pressure_q("combustion.target_pressure", t)?;
             }
         }
+        // (a target pressure the start does not use is still checked, as every given value)
+        if let Some(t) = c.target_pressure {
+            pressure_q("combustion.target_pressure", t)?;
+        }
         if c.start == Start::Spark && c.initial_temperature.is_some() {
             return Err(ScenarioError::invalid(
                 "combustion.initial_temperature",
@@ -739,7 +896,7 @@ impl FpcScenario {
             ));
         }
         if let Some(t) = r.temperature {
-            pos_q("reservoir.temperature", t)?;
+            gas_temperature("reservoir.temperature", t)?;
         }
         match r.model {
             ReservoirModel::Finite => {

@@ -484,7 +484,7 @@ fn pos(path: &str, v: f64, unit: &str) -> Result<f64, ScenarioError> {
             if v.is_finite() {
                 "must be greater than zero"
             } else {
-                "must be a finite value greater than zero"
+                super::check::NOT_FINITE
             },
         ))
     }
@@ -506,11 +506,236 @@ fn mm(x: f64) -> String {
 }
 
 fn frac(path: &str, v: f64) -> Result<f64, ScenarioError> {
+    super::check::finite(path, v, v)?;
     if (0.0..=1.0).contains(&v) {
         Ok(v)
     } else {
         Err(ScenarioError::invalid(path, v, "must lie between 0 and 1"))
     }
+}
+
+/// A discharge coefficient [-] in (0, 1]: an effective area can neither vanish nor exceed the
+/// geometric one.
+fn discharge_coefficient(path: &str, cd: f64) -> Result<f64, ScenarioError> {
+    super::check::finite(path, cd, cd)?;
+    if cd > 0.0 && cd <= 1.0 {
+        Ok(cd)
+    } else {
+        Err(ScenarioError::invalid(path, cd, "must lie in (0, 1]"))
+    }
+}
+
+/// The `kind` of an HCCI engine scenario.
+pub const KIND: &str = "hcci-free-piston-engine";
+
+/// Accepted `combustion.ignition.c2` \[K\]: negative (`C2 = −E_a/R_u`, an activated ignition)
+/// and at least −80 000 K (E_a ≈ 665 kJ/mol, well above the 100–250 kJ/mol of hydrocarbon
+/// autoignition), the range `fit-ignition` searches; the upper end is excluded.
+pub const IGNITION_C2_RANGE: (f64, f64) = (-80_000.0, 0.0);
+
+/// Accepted `combustion.ignition.n` [-], the temperature exponent: `fit-ignition`'s search
+/// range. The modified Arrhenius exponents of mechanisms lie within a few units of 0, and
+/// `T^n` over the gas data's 200–6000 K stays far from overflow.
+pub const IGNITION_N_RANGE: (f64, f64) = (-6.0, 6.0);
+
+/// Accepted `combustion.ignition.a` and `b` [-], the fuel and O₂ reaction orders: global rate
+/// laws of hydrocarbon oxidation have orders from −0.3 (methane's fuel order, Westbrook &
+/// Dryer 1981) to about 2; `fit-ignition` fits within [0, 3].
+pub const IGNITION_ORDER_RANGE: (f64, f64) = (-1.0, 3.0);
+
+/// The scenario field of each network element's parameter of the HCCI engine
+/// ([`HcciModel::network`](crate::hcci::HcciModel::network)'s names), for
+/// [`super::check::network_error`].
+const NETWORK_FIELDS: &[super::check::FieldOf] = &[
+    ("body \"piston\"", "*", "piston", ""),
+    ("body \"reed\"", "mass", "crankcase.reed", "kg"),
+    ("reed", "*", "crankcase.reed", ""),
+    ("reed port", "width", "crankcase.reed.port_width", "m"),
+    ("reed port", "length", "crankcase.reed.port_length", "m"),
+    ("reed port", "*", "crankcase.reed", ""),
+    ("spring \"reed\"", "stiffness", "crankcase.reed", "N/m"),
+    (
+        "end stop \"reed_seat\"",
+        "restitution",
+        "crankcase.reed.restitution",
+        "",
+    ),
+    (
+        "end stop \"reed_retainer\"",
+        "restitution",
+        "crankcase.reed.restitution",
+        "",
+    ),
+    (
+        "end stop \"reed_retainer\"",
+        "position",
+        "crankcase.reed.max_lift",
+        "m",
+    ),
+    ("end stop \"head\"", "restitution", "piston.restitution", ""),
+    ("end stop \"end\"", "restitution", "piston.restitution", ""),
+    ("end stop \"end\"", "position", "piston.travel", "m"),
+    ("port \"exhaust\"", "*", "cylinder.exhaust_port", ""),
+    ("port \"transfer\"", "*", "cylinder.transfer_port", ""),
+    (
+        "check valve \"inlet\"",
+        "opening_pressure_range",
+        "compressor.inlet_valve.opening_range",
+        "Pa",
+    ),
+    ("check valve \"inlet\"", "*", "compressor.inlet_valve", ""),
+    (
+        "check valve \"delivery\"",
+        "opening_pressure_range",
+        "compressor.delivery_valve.opening_range",
+        "Pa",
+    ),
+    (
+        "check valve \"delivery\"",
+        "*",
+        "compressor.delivery_valve",
+        "",
+    ),
+    ("leakage \"leakage\"", "bore", "piston.bore", "m"),
+    ("leakage \"leakage\"", "stroke", "piston.travel", "m"),
+    (
+        "leakage \"leakage\"",
+        "wall_temperature",
+        "cylinder.wall_temperature",
+        "K",
+    ),
+    ("leakage \"leakage\"", "*", "cylinder.leakage", ""),
+    (
+        "leakage \"compressor_leakage\"",
+        "bore",
+        "compressor.bore",
+        "m",
+    ),
+    (
+        "leakage \"compressor_leakage\"",
+        "stroke",
+        "piston.travel",
+        "m",
+    ),
+    (
+        "leakage \"compressor_leakage\"",
+        "wall_temperature",
+        "ambient.temperature",
+        "K",
+    ),
+    (
+        "leakage \"compressor_leakage\"",
+        "*",
+        "compressor.leakage",
+        "",
+    ),
+    ("spring \"spring\"", "*", "spring", ""),
+    ("Wiebe burn", "*", "combustion.burn", ""),
+    (
+        "chamber \"cylinder\"",
+        "volume",
+        "cylinder.clearance_volume",
+        "m^3",
+    ),
+    (
+        "chamber \"crankcase\"",
+        "volume",
+        "crankcase.volume_at_head",
+        "m^3",
+    ),
+    (
+        "chamber \"compressor\"",
+        "volume",
+        "compressor.clearance_volume",
+        "m^3",
+    ),
+    (
+        "chamber \"compressor\"",
+        "pressure",
+        "compressor.initial_pressure",
+        "Pa",
+    ),
+    (
+        "chamber \"reservoir\"",
+        "pressure",
+        "reservoir.pressure",
+        "Pa",
+    ),
+    ("chamber \"reservoir\"", "volume", "reservoir.volume", "m^3"),
+    (
+        "boundary \"reservoir\"",
+        "pressure",
+        "reservoir.pressure",
+        "Pa",
+    ),
+    (
+        "boundary \"carburettor\"",
+        "pressure",
+        "carburettor.pressure",
+        "Pa",
+    ),
+    ("chamber \"cylinder\"", "pressure", "ambient.pressure", "Pa"),
+    (
+        "chamber \"crankcase\"",
+        "pressure",
+        "ambient.pressure",
+        "Pa",
+    ),
+    (
+        "boundary \"atmosphere\"",
+        "pressure",
+        "ambient.pressure",
+        "Pa",
+    ),
+    (
+        "chamber \"cylinder\"",
+        "temperature",
+        "ambient.temperature",
+        "K",
+    ),
+    (
+        "chamber \"crankcase\"",
+        "temperature",
+        "ambient.temperature",
+        "K",
+    ),
+    (
+        "chamber \"compressor\"",
+        "temperature",
+        "ambient.temperature",
+        "K",
+    ),
+    (
+        "chamber \"reservoir\"",
+        "temperature",
+        "ambient.temperature",
+        "K",
+    ),
+    (
+        "boundary \"reservoir\"",
+        "temperature",
+        "ambient.temperature",
+        "K",
+    ),
+    (
+        "boundary \"atmosphere\"",
+        "temperature",
+        "ambient.temperature",
+        "K",
+    ),
+    (
+        "boundary \"carburettor\"",
+        "temperature",
+        "ambient.temperature",
+        "K",
+    ),
+];
+
+/// A network error of the HCCI engine as a scenario error naming the field
+/// ([`super::check::network_error`]; `hcci::simulate`, [`crate::evaluate::evaluate`] and
+/// [`super::Scenario::check`]).
+pub fn network_error(e: &crate::error::SimError) -> ScenarioError {
+    super::check::network_error(e, NETWORK_FIELDS)
 }
 
 impl HcciScenario {
@@ -519,10 +744,24 @@ impl HcciScenario {
         std::f64::consts::FRAC_PI_4 * self.piston.bore.si.powi(2)
     }
 
-    /// Check every field that can be checked without the gas model, including the geometry.
+    /// Check every field that can be checked without the gas model, including the geometry:
+    /// the `kind`, every number finite (NaN and ±∞ are refused by name,
+    /// [`super::check::first_non_finite`]), and each field's range as `docs/scenario.md`
+    /// lists it.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        pos("ambient.pressure", self.ambient.pressure.si, "Pa")?;
-        pos("ambient.temperature", self.ambient.temperature.si, "K")?;
+        if self.kind != KIND {
+            return Err(ScenarioError::invalid(
+                "kind",
+                format!("\"{}\"", self.kind),
+                format!("must be \"{KIND}\" for an HCCI engine scenario"),
+            ));
+        }
+        if let Some(e) = super::check::first_non_finite(self) {
+            return Err(e);
+        }
+        let p = pos("ambient.pressure", self.ambient.pressure.si, "Pa")?;
+        super::fpc::at_most_max_pressure("ambient.pressure", p)?;
+        super::fpc::gas_temperature("ambient.temperature", self.ambient.temperature)?;
         let p = &self.piston;
         pos("piston.mass", p.mass.si, "kg")?;
         let bore = pos("piston.bore", p.bore.si, "m")?;
@@ -546,7 +785,8 @@ impl HcciScenario {
             frac("piston.restitution", e)?;
         }
         if let Some(c) = p.viscous_friction {
-            if c.si.is_nan() || c.si < 0.0 {
+            super::check::finite("piston.viscous_friction", c.si, format!("{} N s/m", c.si))?;
+            if c.si < 0.0 {
                 return Err(ScenarioError::invalid(
                     "piston.viscous_friction",
                     format!("{} N s/m", c.si),
@@ -557,7 +797,8 @@ impl HcciScenario {
         let c = &self.cylinder;
         pos("cylinder.clearance_volume", c.clearance_volume.si, "m^3")?;
         if let Some(t) = c.wall_temperature {
-            pos("cylinder.wall_temperature", t.si, "K")?;
+            // the gas in the leakage gap is at the wall's temperature
+            super::fpc::gas_temperature("cylinder.wall_temperature", t)?;
         }
         if let Some(h) = &c.heat_transfer {
             // Annand's coefficients scale a heat flux, so none may be negative (a negative one
@@ -608,13 +849,7 @@ impl HcciScenario {
                 ));
             }
             if let Some(cd) = port.discharge_coefficient {
-                if !(cd > 0.0 && cd <= 1.0) {
-                    return Err(ScenarioError::invalid(
-                        format!("{path}.discharge_coefficient"),
-                        cd,
-                        "must lie in (0, 1]",
-                    ));
-                }
+                discharge_coefficient(&format!("{path}.discharge_coefficient"), cd)?;
             }
         }
         if c.transfer_port.open_position.si < c.exhaust_port.open_position.si {
@@ -642,7 +877,7 @@ impl HcciScenario {
         }
         let cc = &self.crankcase;
         let vcc_min = cc.volume_at_head.si - self.engine_area() * travel;
-        if vcc_min.is_nan() || vcc_min <= 0.0 {
+        if !vcc_min.is_finite() || vcc_min <= 0.0 {
             return Err(ScenarioError::invalid(
                 "crankcase.volume_at_head",
                 format!("{:.4} cm^3", cc.volume_at_head.si * 1e6),
@@ -663,6 +898,30 @@ impl HcciScenario {
         ] {
             pos(&format!("crankcase.reed.{f}"), v, "m")?;
         }
+        if let Some(e) = r.youngs_modulus {
+            pos("crankcase.reed.youngs_modulus", e.si, "Pa")?;
+        }
+        if let Some(rho) = r.density {
+            pos("crankcase.reed.density", rho, "kg/m^3")?;
+        }
+        if let Some(z) = r.damping_ratio {
+            // a negative damping ratio would feed energy into the reed (a passive valve only
+            // dissipates); above 1 the reed is overdamped, which is allowed
+            super::check::finite("crankcase.reed.damping_ratio", z, z)?;
+            if z < 0.0 {
+                return Err(ScenarioError::invalid(
+                    "crankcase.reed.damping_ratio",
+                    z,
+                    "must be zero or greater (a reed valve only dissipates; 0.05 is the default)",
+                ));
+            }
+        }
+        if let Some(cd) = r.discharge_coefficient {
+            discharge_coefficient("crankcase.reed.discharge_coefficient", cd)?;
+        }
+        if let Some(e) = r.restitution {
+            frac("crankcase.reed.restitution", e)?;
+        }
         if r.port_width.si > r.width.si || r.port_length.si > r.length.si {
             return Err(ScenarioError::invalid(
                 "crankcase.reed.port_width",
@@ -682,6 +941,13 @@ impl HcciScenario {
                 "must lie in (0, 3]",
             ));
         }
+        if let Some(lhv) = k.lhv {
+            pos("carburettor.lhv", lhv.si, "J/kg")?;
+        }
+        if let Some(pc) = k.pressure {
+            let pc = pos("carburettor.pressure", pc.si, "Pa")?;
+            super::fpc::at_most_max_pressure("carburettor.pressure", pc)?;
+        }
         let ig = &self.combustion.ignition;
         if ig.model != "arrhenius-integral" {
             return Err(ScenarioError::invalid(
@@ -698,23 +964,71 @@ impl HcciScenario {
                 "must be greater than zero",
             ));
         }
-        if ig.c2.is_nan() || ig.c2 > 0.0 {
+        let (lo, hi) = IGNITION_C2_RANGE;
+        if !(ig.c2 >= lo && ig.c2 < hi) {
             return Err(ScenarioError::invalid(
                 "combustion.ignition.c2",
-                ig.c2,
-                "must be negative (C2 = -Ea/Ru, models.md §3.1)",
+                format!("{} K", ig.c2),
+                format!(
+                    "must be negative, at least {lo} K (C2 = -Ea/Ru, models.md §3.1: the ignition \
+                     is activated; {lo} K is Ea = 665 kJ/mol, the bound `fit-ignition` searches)"
+                ),
             ));
         }
+        let (lo, hi) = IGNITION_N_RANGE;
+        if !(lo..=hi).contains(&ig.n) {
+            return Err(ScenarioError::invalid(
+                "combustion.ignition.n",
+                ig.n,
+                format!(
+                    "must lie in [{lo}, {hi}] (the temperature exponent of a modified Arrhenius \
+                     rate; `fit-ignition` searches this range)"
+                ),
+            ));
+        }
+        let (lo, hi) = IGNITION_ORDER_RANGE;
+        for (f, v) in [("a", ig.a), ("b", ig.b)] {
+            if !(lo..=hi).contains(&v) {
+                return Err(ScenarioError::invalid(
+                    format!("combustion.ignition.{f}"),
+                    v,
+                    format!(
+                        "must lie in [{lo}, {hi}] (a reaction order of a global rate law; \
+                         `fit-ignition` fits within [0, 3])"
+                    ),
+                ));
+            }
+        }
         pos("combustion.ignition.threshold", ig.threshold, "mol/m^3")?;
-        pos(
-            "combustion.burn.duration",
-            self.combustion.burn.duration.si,
-            "s",
-        )?;
-        if self.spring.stiffness.si.is_nan() || self.spring.stiffness.si < 0.0 {
+        let burn = &self.combustion.burn;
+        pos("combustion.burn.duration", burn.duration.si, "s")?;
+        if let Some(a) = burn.a {
+            // x_b = 1 − exp(−a τ^(m+1)): a = ln(1/(1 − x_end)), 5 burns 99.3 %
+            super::check::finite("combustion.burn.a", a, a)?;
+            if a <= 0.0 {
+                return Err(ScenarioError::invalid(
+                    "combustion.burn.a",
+                    a,
+                    "must be greater than zero (the Wiebe efficiency; 5 is the default)",
+                ));
+            }
+        }
+        if let Some(m) = burn.m {
+            super::check::finite("combustion.burn.m", m, m)?;
+            if m < 0.0 {
+                return Err(ScenarioError::invalid(
+                    "combustion.burn.m",
+                    m,
+                    "must be zero or greater (the Wiebe form factor; 2 is the default)",
+                ));
+            }
+        }
+        let stiffness = self.spring.stiffness.si;
+        super::check::finite("spring.stiffness", stiffness, format!("{stiffness} N/m"))?;
+        if stiffness < 0.0 {
             return Err(ScenarioError::invalid(
                 "spring.stiffness",
-                format!("{} N/m", self.spring.stiffness.si),
+                format!("{stiffness} N/m"),
                 "must be zero or greater",
             ));
         }
@@ -759,6 +1073,9 @@ impl HcciScenario {
             let v = self.reservoir.volume.ok_or(ScenarioError::Missing {
                 path: "reservoir.volume".into(),
             })?;
+            pos("reservoir.volume", v.si, "m^3")?;
+        } else if let Some(v) = self.reservoir.volume {
+            // unused by a held reservoir, but checked as every given value
             pos("reservoir.volume", v.si, "m^3")?;
         }
         let s = &self.simulation;

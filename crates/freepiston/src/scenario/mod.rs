@@ -4,6 +4,7 @@
 //! Reading reports the first problem as a [`ScenarioError`] naming the field path, the value and
 //! what is allowed, and suggests the nearest field name for a typo.
 
+pub mod check;
 pub mod fpc;
 pub mod hcci;
 pub mod presets;
@@ -227,6 +228,11 @@ fn classify(path: &str, msg: &str) -> ScenarioError {
             format!("one of {}{hint}", allowed.join(", ")),
         );
     }
+    // a quantity read as NaN or ±∞ (`nan`, `inf`): the value and the words of a non-finite
+    // value set in code (`check::NOT_FINITE`)
+    if let Some(value) = msg.strip_suffix(&format!(": {}", check::NOT_FINITE)) {
+        return check::not_finite(path, value);
+    }
     if let Some(rest) = msg.strip_prefix("invalid type: ") {
         if let Some((found, expected)) = rest.rsplit_once(", expected ") {
             return invalid_type(path, found, expected);
@@ -413,10 +419,28 @@ impl Scenario {
     /// the air and the geometry together; [`crate::fpc::FpcModel::new`],
     /// [`crate::hcci::HcciModel::new`]) without running it. For input checked up front (a
     /// form, an editor), so that a scenario that passes runs.
+    ///
+    /// It also builds the network of the first shot or of the run, whose elements check
+    /// their parameters once more; a value they refuse is named by its scenario field
+    /// ([`check::network_error`]).
     pub fn check(&self) -> Result<(), ScenarioError> {
         match self {
-            Scenario::Fpc(s) => crate::fpc::FpcModel::new(s).map(|_| ()),
-            Scenario::Hcci(s) => crate::hcci::HcciModel::new(s).map(|_| ()),
+            Scenario::Fpc(s) => {
+                let model = crate::fpc::FpcModel::new(s)?;
+                let t_amb = s.ambient.temperature.si;
+                let reservoir = (
+                    s.reservoir.pressure.si,
+                    s.reservoir.temperature.map_or(t_amb, |q| q.si),
+                );
+                model
+                    .network(reservoir)
+                    .map(|_| ())
+                    .map_err(|e| fpc::network_error(&e))
+            }
+            Scenario::Hcci(s) => crate::hcci::HcciModel::new(s)?
+                .network()
+                .map(|_| ())
+                .map_err(|e| hcci::network_error(&e)),
         }
     }
 

@@ -129,10 +129,21 @@ impl<'de, D: Dim> Deserialize<'de> for Q<D> {
             NumOrText::Int(v) => v as f64,
             NumOrText::Text(t) => quoted::<D>(&t).map_err(serde::de::Error::custom)?,
         };
-        if !si.is_finite() {
-            return Err(serde::de::Error::custom("the value must be finite"));
-        }
-        Ok(Q::new(si))
+        finite_si::<D, De>(si).map(Q::new)
+    }
+}
+
+/// A value read as NaN or ±∞ (`nan`, `inf` in TOML) is refused with the words of a
+/// non-finite value set in code ([`super::check::NOT_FINITE`]), the value shown with its unit.
+fn finite_si<'de, D: Dim, De: Deserializer<'de>>(si: f64) -> Result<f64, De::Error> {
+    if si.is_finite() {
+        Ok(si)
+    } else {
+        Err(serde::de::Error::custom(format!(
+            "{}: {}",
+            freepiston_units::format_si(si, D::DIM),
+            super::check::NOT_FINITE
+        )))
     }
 }
 
@@ -224,11 +235,10 @@ impl<'de, D: Dim, const K: usize> Deserialize<'de> for Auto<D, K> {
                 )))
             }
             NumOrText::Text(t) => quoted::<D>(&t)
-                .map(|v| Auto::Given(Q::new(v)))
-                .map_err(|e| {
-                    serde::de::Error::custom(format!("{e}; this field takes {}", takes()))
-                }),
-            NumOrText::Num(v) => Ok(Auto::Given(Q::new(v))),
+                .map_err(|e| serde::de::Error::custom(format!("{e}; this field takes {}", takes())))
+                .and_then(finite_si::<D, De>)
+                .map(|v| Auto::Given(Q::new(v))),
+            NumOrText::Num(v) => finite_si::<D, De>(v).map(|v| Auto::Given(Q::new(v))),
             NumOrText::Int(v) => Ok(Auto::Given(Q::new(v as f64))),
         }
     }
