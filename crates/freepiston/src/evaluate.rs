@@ -111,6 +111,28 @@ pub fn hcci_metric_names() -> BTreeSet<String> {
     names
 }
 
+impl crate::hcci::HcciSummary {
+    /// Read a summary back from the JSON of [`HcciSummary::to_json`](crate::hcci::HcciSummary::to_json)
+    /// (`summary.json`), which differs from serde's form in one place: the `energy_audit` of a
+    /// run in which no cycle completed is an object of `null` entries there (so that its keys
+    /// stay), and `null` in serde's. Such an audit reads back as `None`; anything else is read
+    /// as serde reads it, so both `to_json`'s JSON and serde's (`serde_json::to_value`) read
+    /// back into the summary that wrote them (exactly, as freepiston's `serde_json` reads
+    /// floats with `float_roundtrip`).
+    pub fn from_json(v: &serde_json::Value) -> Result<Self, serde_json::Error> {
+        let mut v = v.clone();
+        if let Some(audit) = v.get_mut("energy_audit") {
+            if audit
+                .as_object()
+                .is_some_and(|m| m.values().all(|x| x.is_null()))
+            {
+                *audit = serde_json::Value::Null;
+            }
+        }
+        serde_json::from_value(v)
+    }
+}
+
 /// Run a scenario and collect its metrics. Set-up errors (an invalid design) are returned as
 /// errors; a run that fails part-way returns what it computed with `failure` set.
 pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {

@@ -78,7 +78,7 @@ pub struct FpcModel {
 }
 
 /// Per-shot results.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct ShotMetrics {
     /// Shot number, from 1.
     pub shot: usize,
@@ -170,7 +170,7 @@ pub struct ShotMetrics {
 
 /// Where the energy of a shot went \[J\]. Conventions: work and heat positive into the gas;
 /// `residual = Δstored − (inputs − losses)`.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct EnergyAudit {
     /// Chemical energy of the fuel burned, `LHV × m_burned` (informational: it is inside `U`).
     pub fuel_energy_released: f64,

@@ -541,7 +541,7 @@ impl HcciModel {
 }
 
 /// Where the energy of one cycle went \[J\].
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct CycleAudit {
     /// Fuel energy inducted through the reed valve, `m_fuel LHV`.
     pub fuel_energy: f64,
@@ -574,7 +574,7 @@ pub struct CycleAudit {
 }
 
 /// Metrics of one engine cycle (trapping to trapping).
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct CycleMetrics {
     /// Cycle number, from 1.
     pub cycle: usize,
@@ -652,7 +652,7 @@ pub struct CycleMetrics {
 }
 
 /// How a run ended.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RunStatus {
     /// The cycle converged.
@@ -1226,7 +1226,7 @@ pub fn analyse_from(
 
 /// The summary of a run (the top level of `summary.json`): the metrics of the reported cycle
 /// (the last converged one, or the last complete one) plus the run's status and balances.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct HcciSummary {
     /// Scenario name.
     pub scenario: String,
@@ -1315,7 +1315,8 @@ impl HcciSummary {
     /// The summary as `summary.json` has it: what no cycle measured is `null` (`None` here),
     /// never a zero that reads as a measurement; an unmeasured audit keeps its keys, each
     /// `null`. Simulate's `summary.json` and the metrics of sweeps, optimisations and designs
-    /// ([`crate::evaluate`]) all come from here.
+    /// ([`crate::evaluate`]) all come from here. It differs from serde's `Serialize` only in
+    /// that audit (serde writes `null`); [`HcciSummary::from_json`] reads either back.
     pub fn to_json(&self) -> serde_json::Value {
         let mut v = serde_json::to_value(self).unwrap_or(serde_json::Value::Null);
         if self.energy_audit.is_none() {
@@ -1341,7 +1342,7 @@ fn null_leaves(v: &mut serde_json::Value) {
 
 /// A quantity by Tian's and by Riofrio & Barth's stored-energy definitions (`None` where the
 /// run did not measure it).
-#[derive(Clone, Copy, Debug, Default, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct EnergyPair {
     /// `(p − p_a)/p · m R T_a` (Tian et al.).
     pub tian: Option<f64>,

@@ -36,7 +36,7 @@ fn nasa7() -> GasModel {
 }
 
 /// The free-piston-compressor scenario.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FpcScenario {
     /// Always `"free-piston-compressor"`.
@@ -66,7 +66,7 @@ pub struct FpcScenario {
 }
 
 /// The surroundings: pressure, temperature and composition of the air.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Ambient {
     /// Atmospheric pressure. Default 101.325 kPa.
@@ -91,7 +91,7 @@ impl Default for Ambient {
 }
 
 /// The free piston.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Piston {
     /// Moving mass.
@@ -133,7 +133,7 @@ pub enum Start {
 }
 
 /// A check valve.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Valve {
     /// Whether the valve exists. Default true.
@@ -160,7 +160,7 @@ fn default_cd() -> f64 {
 }
 
 /// The combustion side.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Combustion {
     /// Piston area on the combustion side `A_e` (or give `bore`).
@@ -218,7 +218,7 @@ pub struct Combustion {
 }
 
 /// The compressor side.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Compressor {
     /// Whether there is a compressor at all (false: a purely inertial load). Default true.
@@ -258,7 +258,7 @@ pub enum ReservoirModel {
 }
 
 /// Where the compressed air goes.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Reservoir {
     /// `"held"` or `"finite"`.
@@ -277,7 +277,7 @@ pub struct Reservoir {
 }
 
 /// Magnets at the ends of the travel (force–distance law `F_hold/(1 + d/d0)²`).
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Magnets {
     /// Break-away force in contact. Default 0 (no magnets).
@@ -299,7 +299,7 @@ pub enum Until {
 }
 
 /// Integration and run control.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Simulation {
     /// Longest simulated time per shot. Default 200 ms.

@@ -27,7 +27,7 @@ fn nasa7() -> GasModel {
 }
 
 /// The HCCI engine-compressor scenario.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HcciScenario {
     /// Always `"hcci-free-piston-engine"`.
@@ -62,7 +62,7 @@ pub struct HcciScenario {
 }
 
 /// The moving part.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HcciPiston {
     /// Moving mass (engine piston, rod, compressor piston).
@@ -85,7 +85,7 @@ pub struct HcciPiston {
 }
 
 /// A piston-uncovered port.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Port {
     /// Position of the port's edge (it opens for `x` beyond it).
@@ -100,7 +100,7 @@ pub struct Port {
 }
 
 /// Scavenging model.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScavengingSpec {
     /// Weight of perfect displacement against perfect mixing, 0–1. Default 0.5.
@@ -122,7 +122,7 @@ pub enum HeatModel {
 }
 
 /// Heat transfer in the cylinder.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HeatTransferSpec {
     /// `"annand"` or `"adiabatic"`. Default annand.
@@ -150,7 +150,7 @@ fn annand() -> HeatModel {
 }
 
 /// Piston–cylinder gap leakage.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LeakageSpec {
     /// Whether there is leakage. Default true.
@@ -184,7 +184,7 @@ fn yes() -> bool {
 }
 
 /// The combustion cylinder.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Cylinder {
     /// Volume at the head (`x = 0`).
@@ -211,7 +211,7 @@ pub struct Cylinder {
 }
 
 /// The reed valve.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReedSpec {
     /// Free length of the cantilever.
@@ -244,7 +244,7 @@ pub struct ReedSpec {
 }
 
 /// The crankcase.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Crankcase {
     /// Volume when the piston is at the head (`x = 0`); it shrinks by `A_e x`.
@@ -254,7 +254,7 @@ pub struct Crankcase {
 }
 
 /// The carburettor.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Carburettor {
     /// Fuel species (`"NC12H26"` stands in for kerosene-based model diesel fuel, `"NC7H16"`).
@@ -270,7 +270,7 @@ pub struct Carburettor {
 }
 
 /// The ignition integral's coefficients (the block `fit-ignition` writes).
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IgnitionSpec {
     /// Always `"arrhenius-integral"`.
@@ -307,7 +307,7 @@ impl IgnitionSpec {
 }
 
 /// The Wiebe burn.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BurnSpec {
     /// Burn duration.
@@ -321,7 +321,7 @@ pub struct BurnSpec {
 }
 
 /// Ignition and burn.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HcciCombustion {
     /// The ignition integral.
@@ -331,7 +331,7 @@ pub struct HcciCombustion {
 }
 
 /// The rebound spring `F = −k (x − x_free)`.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Spring {
     /// Stiffness.
@@ -341,7 +341,7 @@ pub struct Spring {
 }
 
 /// The compressor.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HcciCompressor {
     /// Compressor bore.
@@ -364,7 +364,7 @@ pub struct HcciCompressor {
 }
 
 /// The reservoir.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HcciReservoir {
     /// `"held"` or `"finite"`.
@@ -377,7 +377,7 @@ pub struct HcciReservoir {
 }
 
 /// Run control.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HcciSimulation {
     /// Most cycles to run. Default 300.

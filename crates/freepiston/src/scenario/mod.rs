@@ -375,7 +375,7 @@ pub fn bare_numbers(text: &str, scenario: &Scenario) -> Vec<BareNumber> {
 }
 
 /// A scenario of any kind.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Scenario {
     /// The Riofrio–Barth free piston compressor.
     Fpc(Box<FpcScenario>),
