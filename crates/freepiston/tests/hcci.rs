@@ -997,3 +997,14 @@ fn the_energy_balance_closes_from_the_terms_summary_json_gives() {
     assert!((g("wall_heat_in") + a["heat_loss"].as_f64().unwrap()).abs() < 1e-15);
     assert!(g("wall_heat_in") < 0.0);
 }
+
+/// A held reservoir with a volume is refused, as the compressor's scenario refuses it (the
+/// volume was silently unused, where the user had meant a finite reservoir).
+#[test]
+fn a_held_reservoir_with_a_volume_is_refused() {
+    let e = refused("reservoir.volume", "100 mL".into());
+    assert!(
+        e.contains("reservoir.volume") && e.contains("held reservoir has no volume"),
+        "{e}"
+    );
+}
