@@ -723,6 +723,15 @@ fn bad_arguments_name_the_problem() {
             "give the number of values",
         ),
         (&["--vary", "piston.mass=200g:3"], "no `..`"),
+        // a third dot ran 200 g, 100.15 g, 0.3 g (the end read as `.300g`)
+        (
+            &["--vary", "piston.mass=200g...300g:3"],
+            "--vary \"piston.mass=200g...300g:3\": the range \"200g...300g\" has more than two dots",
+        ),
+        (
+            &["--vary", "piston.mass=200g..200g:5"],
+            "would be 5 identical cases",
+        ),
         (&["--vary", "piston.mass=2x..3x:3"], "unknown unit"),
         (
             &["--vary", "piston.mass=200g..300g:3", "--threads", "0"],
@@ -740,8 +749,42 @@ fn bad_arguments_name_the_problem() {
         let t = text(&o);
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {t}");
         assert!(t.contains(want), "{extra:?}: {t}");
+        assert!(!out.exists(), "{extra:?}: the output folder was created");
         std::fs::remove_dir_all(&out).ok();
     }
+    // optimize reads the same ranges: `200g...300g` was 200 g..300 mg
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g...300g",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("more than two dots"), "{}", text(&o));
+    assert!(!out.exists());
+    // a whole-number field: `1..4.6:3` ran 5 shots, beyond the end
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth-experiment",
+        "--vary",
+        "simulation.shots=1..4.6:3",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("takes whole numbers, but END is 4.6"),
+        "{}",
+        text(&o)
+    );
+    std::fs::remove_dir_all(&out).ok();
     let o = run(&[
         "sweep",
         "--preset",

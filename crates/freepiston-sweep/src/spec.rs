@@ -231,6 +231,13 @@ pub fn parse_vary(spec: &str, steps_required: bool) -> Result<Variable, SweepErr
             "no `..` between the two ends; expected {VARY_SYNTAX}"
         ))
     })?;
+    // `200g...300g` would read as 200 g to .300 g (0.3 g): a typo, not a range
+    if a.ends_with('.') || b.starts_with('.') || b.contains("..") {
+        return Err(err(format!(
+            "the range {range:?} has more than two dots between its ends (or more than one `..`); \
+             write exactly `..` between START and END; expected {VARY_SYNTAX}"
+        )));
+    }
     let (mut start, mut end) = (parse_end(spec, a, "start")?, parse_end(spec, b, "end")?);
     // a unit on one end only applies to both
     if start.has_unit != end.has_unit {
@@ -287,6 +294,15 @@ pub fn parse_vary(spec: &str, steps_required: bool) -> Result<Variable, SweepErr
         return Err(err(
             "one step cannot span two different ends; use START..START:1 or more steps".into(),
         ));
+    }
+    if let Some(n) = steps.filter(|&n| n > 1) {
+        if start.q.value == end.q.value {
+            return Err(err(format!(
+                "START and END are the same ({}), so the {n} values would be {n} identical cases; \
+                 give two different ends, or :1 for the one value",
+                start.text
+            )));
+        }
     }
     if spacing == Spacing::Log && (start.q.value <= 0.0 || end.q.value <= 0.0) {
         return Err(err("log spacing needs both ends greater than zero".into()));
@@ -446,6 +462,39 @@ impl Base {
                     message: format!("{e}{hint}"),
                 });
             }
+            // A whole-number field runs the rounded values: an end that is not a whole number
+            // would put a case outside the range (`1..4.6:3` ran 5 shots), and more steps than
+            // whole numbers in the range would repeat cases.
+            if v.integer {
+                for (which, x) in [("START", v.start), ("END", v.end)] {
+                    if x.fract() != 0.0 {
+                        return Err(SweepError::Field {
+                            path: v.path.clone(),
+                            message: format!(
+                                "the field takes whole numbers, but {which} is {x}; give whole-number ends ({}..{})",
+                                v.start.round(),
+                                v.end.round()
+                            ),
+                        });
+                    }
+                }
+                if let Some(n) = v.steps {
+                    let g = v.grid();
+                    if g.windows(2).any(|w| w[0] == w[1]) {
+                        return Err(SweepError::Field {
+                            path: v.path.clone(),
+                            message: format!(
+                                "the field takes whole numbers, and {} values from {} to {} would repeat some (rounded: {}); give fewer steps (the range holds {} whole numbers)",
+                                n,
+                                v.start,
+                                v.end,
+                                g.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", "),
+                                (v.end - v.start).abs() as usize + 1
+                            ),
+                        });
+                    }
+                }
+            }
             // A range with a unit on a field whose base value carries none (a bare number, a
             // keyword, or a field the base leaves out): the cases are written as bare SI
             // numbers, which the scenario cannot check, so check the unit here. At an end the
@@ -585,12 +634,30 @@ mod tests {
             ("piston.mass=-1g..300g:3:log", "greater than zero"),
             ("piston..mass=1..2:2", "dotted field path"),
             ("piston.mass=200g..300g:5:cubic", "unknown option"),
+            // a third dot used to make the end `.300g` (0.3 g): a silently wrong sweep
+            ("piston.mass=200g...300g:3", "more than two dots"),
+            ("piston.mass=200g....300g:3", "more than two dots"),
+            ("piston.mass=200g.. .3g..400g:3", "more than one `..`"),
+            ("piston.mass=..300g:3", "the start value is missing"),
+            ("piston.mass=200g..:3", "the end value is missing"),
+            // five identical cases
+            ("piston.mass=200g..200g:5", "would be 5 identical cases"),
+            ("piston.mass=0.2kg..200g:2", "would be 2 identical cases"),
         ];
         for (spec, want) in cases {
             let e = parse_vary(spec, true).unwrap_err().to_string();
             assert!(e.contains(want), "{spec}: {e}");
             assert!(e.starts_with("--vary"), "{e}");
+            assert!(e.contains(spec), "{e}");
         }
+        let e = parse_vary("piston.mass=200g...300g:3", true)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("PATH=START..END:STEPS"), "{e}");
+        // the one value of `:1`, and a range over one value without steps (optimize), stay
+        assert!(parse_vary("piston.mass=200g..200g:1", true).is_ok());
+        assert!(parse_vary("a.x=0...5..1", true).is_err());
+        assert!(parse_vary("a.x=.5..1:2", true).is_ok());
         assert!(parse_vary("piston.mass=200g..300g", false).is_ok());
     }
 
@@ -614,6 +681,29 @@ mod tests {
         assert!(t.contains("max_steps = 1500"), "{t}");
         // ... and, being a count, headed `[-]` in the tables, not `[SI]`
         assert_eq!(v[0].column(), "simulation.max_steps [-]");
+        // a whole-number field refuses an end that is not whole (`1..4.6:3` ran 5 shots,
+        // beyond the end) and more steps than whole numbers in the range (repeated cases);
+        // the experiment's finite reservoir takes repeated shots, and it leaves `shots` unset
+        let finite = Base::preset("riofrio-barth-experiment").unwrap();
+        for (spec, want) in [
+            ("simulation.shots=1..4.6:3", "END is 4.6"),
+            ("simulation.shots=1.5..4:3", "START is 1.5"),
+            (
+                "simulation.shots=1..3:5",
+                "would repeat some (rounded: 1, 2, 2, 3, 3)",
+            ),
+            ("simulation.shots=1..4:6:log", "would repeat"),
+        ] {
+            let mut v = vec![parse_vary(spec, true).unwrap()];
+            let e = finite.check(&mut v).unwrap_err().to_string();
+            assert!(
+                e.contains(want) && e.contains("whole numbers"),
+                "{spec}: {e}"
+            );
+        }
+        let mut v = vec![parse_vary("simulation.shots=1..4:4", true).unwrap()];
+        finite.check(&mut v).unwrap();
+        assert_eq!(v[0].grid(), vec![1.0, 2.0, 3.0, 4.0]);
         // a plain-number field known by its name to be dimensionless is `[-]` ...
         let mut v = vec![parse_vary("piston.restitution=0..1:3", true).unwrap()];
         base.check(&mut v).unwrap();
