@@ -209,7 +209,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         None => Sampling::Grid,
     };
     for k in &a.plot {
-        base.check_metric("--plot", k).map_err(fail)?;
+        base.check_metric("--plot", k, &vars).map_err(fail)?;
     }
     let sweep = Sweep::new(base, vars, sampling).map_err(fail)?;
     let total = sweep.cases().map_err(fail)?.len();
@@ -489,7 +489,8 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     // an unknown key first: its bound's unit cannot be checked against a metric it is not
     for c in &a.constraint {
         if let Some(key) = opt::constraint_key(c) {
-            base.check_metric("--constraint", key).map_err(fail)?;
+            base.check_metric("--constraint", key, &vars)
+                .map_err(fail)?;
         }
     }
     let constraints = a
@@ -498,10 +499,11 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         .map(|c| opt::parse_constraint(c))
         .collect::<Result<Vec<_>, _>>()
         .map_err(fail)?;
-    base.check_metric("--objective", &a.objective)
+    base.check_metric("--objective", &a.objective, &vars)
         .map_err(fail)?;
     for c in &constraints {
-        base.check_metric("--constraint", &c.key).map_err(fail)?;
+        base.check_metric("--constraint", &c.key, &vars)
+            .map_err(fail)?;
     }
     let sense = if a.maximize {
         Sense::Maximize

@@ -543,6 +543,18 @@ fn units_and_metric_keys_are_checked_before_anything_runs() {
             &["--vary", "piston.mass=4g..6g:2", "--plot", "frequency"],
             "did you mean `frequency_hz`?",
         ),
+        // a one-shot compressor has no `run` metrics: refused before the cases run (it ran
+        // them all, then exited 2 "no case has this metric" without plots)
+        (
+            "riofrio-barth",
+            &[
+                "--vary",
+                "piston.mass=200g..300g:2",
+                "--plot",
+                "run.energy_stored",
+            ],
+            "--plot run.energy_stored: unknown metric",
+        ),
     ];
     for (preset, extra, want) in cases {
         let mut a = vec!["sweep", "--preset", preset, "--out", s(&out)];
@@ -604,6 +616,28 @@ fn units_and_metric_keys_are_checked_before_anything_runs() {
         assert!(t.contains(want), "{key:?}: {t}");
         assert!(!opt_out.exists(), "{key:?}: the output folder was created");
     }
+    // nor `--objective run.eta_total` of a one-shot compressor (it printed its header, then
+    // failed "unknown metric" and left an empty folder)
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "run.eta_total",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g..300g",
+        "--out",
+        s(&opt_out),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("--objective run.eta_total: unknown metric") && t.contains("eta_sys"),
+        "{t}"
+    );
+    assert!(!t.contains("optimize run.eta_total of"), "announced: {t}");
+    assert!(!opt_out.exists(), "the output folder was created");
 }
 
 /// A folder holding someone's own `results.csv` (no sweep made it: there is no `sweep.json`)

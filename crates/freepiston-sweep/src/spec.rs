@@ -351,19 +351,51 @@ impl Base {
         Base::new(format!("preset {}", p.name), p.toml)
     }
 
-    /// Refuse a metric key (of `--plot`, `--objective`, `--constraint`) that no run of this
-    /// scenario's kind reports, with the nearest known key, before anything runs.
-    pub fn check_metric(&self, option: &str, key: &str) -> Result<(), SweepError> {
+    /// Every metric key a case of this base with `vars` varied can report: the keys of its
+    /// scenario's kind ([`freepiston::evaluate::metric_names`]), without the repeated-shot
+    /// run's `run.*` keys for a compressor that fires one shot (`simulation.shots` = 1 in the
+    /// base, and not varied above 1): its summary has no `run` section.
+    pub fn metric_names(&self, vars: &[Variable]) -> std::collections::BTreeSet<String> {
         let Ok(s) = Scenario::from_toml(&self.text) else {
-            return Ok(()); // (the base was validated when it was made)
+            return Default::default(); // (the base was validated when it was made)
         };
-        let names = freepiston::evaluate::metric_names(&s);
+        let mut names = freepiston::evaluate::metric_names(&s);
+        if let Scenario::Fpc(f) = &s {
+            let varied = vars
+                .iter()
+                .filter(|v| v.path == "simulation.shots")
+                .map(|v| v.start.max(v.end))
+                .fold(0.0, f64::max);
+            if f.simulation.shots <= 1 && varied.round() <= 1.0 {
+                names.retain(|k| !k.starts_with("run."));
+            }
+        }
+        names
+    }
+
+    /// Refuse a metric key (of `--plot`, `--objective`, `--constraint`) that no case of this
+    /// sweep reports ([`Base::metric_names`]), with the nearest known key, before anything runs.
+    pub fn check_metric(
+        &self,
+        option: &str,
+        key: &str,
+        vars: &[Variable],
+    ) -> Result<(), SweepError> {
+        if Scenario::from_toml(&self.text).is_err() {
+            return Ok(()); // (the base was validated when it was made)
+        }
+        let names = self.metric_names(vars);
         if names.contains(key) {
             return Ok(());
         }
         let hint = freepiston::scenario::nearest(key, names.iter().map(String::as_str))
             .map(|s| format!(" (did you mean `{s}`?)"))
             .unwrap_or_default();
+        let hint = if key.starts_with("run.") {
+            format!("{hint} (the `run.*` metrics sum a run of repeated shots: this one fires one shot; set or vary simulation.shots above 1, with a finite reservoir)")
+        } else {
+            hint
+        };
         Err(SweepError::Options(format!(
             "{option} {key}: unknown metric{hint}; the metrics of this scenario are: {}",
             names.into_iter().collect::<Vec<_>>().join(", ")
@@ -724,6 +756,41 @@ mod tests {
         let mut v = vec![parse_vary("piston.mass=-2g..-1g:3", true).unwrap()];
         let e = base.check(&mut v).unwrap_err().to_string();
         assert!(e.contains("both ends"), "{e}");
+    }
+
+    /// A one-shot compressor's summary has no `run` section: its `run.*` keys are refused
+    /// before anything runs (they used to pass, and fail after every case had run); a sweep
+    /// that fires repeated shots, by its base or its varied `simulation.shots`, has them.
+    #[test]
+    fn run_metrics_only_for_repeated_shots() {
+        let one = Base::preset("riofrio-barth").unwrap();
+        let mass = vec![parse_vary("piston.mass=200g..300g:2", true).unwrap()];
+        let e = one
+            .check_metric("--plot", "run.energy_stored", &mass)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("--plot run.energy_stored: unknown metric"),
+            "{e}"
+        );
+        assert!(
+            e.contains("simulation.shots above 1") && e.contains("eta_sys"),
+            "{e}"
+        );
+        assert!(!e.contains("run.eta_total"), "{e}");
+        one.check_metric("--plot", "eta_sys", &mass).unwrap();
+        let many = Base::preset("riofrio-barth-experiment-run").unwrap();
+        many.check_metric("--objective", "run.eta_total", &mass)
+            .unwrap();
+        let single = Base::preset("riofrio-barth-experiment").unwrap();
+        let mut shots = vec![parse_vary("simulation.shots=1..3:3", true).unwrap()];
+        single.check(&mut shots).unwrap();
+        single
+            .check_metric("--plot", "run.energy_stored", &shots)
+            .unwrap();
+        assert!(single
+            .check_metric("--plot", "run.energy_stored", &mass)
+            .is_err());
     }
 
     #[test]
