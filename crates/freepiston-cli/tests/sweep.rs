@@ -366,6 +366,43 @@ fn resume_refuses_a_different_sweep() {
         ],
         "the sampling differs",
     );
+    // the same range in other units is the same sweep (its ends differ in the last bit): it
+    // was refused with "varied fields differ" between two identical printed ranges
+    let area = d.join("area");
+    let sweep_area = |range: &str, resume: bool| {
+        let vary = format!("compressor.area={range}:2");
+        let mut a = vec![
+            "sweep",
+            "--preset",
+            "riofrio-barth",
+            "--vary",
+            &vary,
+            "--out",
+            s(&area),
+            "--no-plots",
+        ];
+        if resume {
+            a.push("--resume");
+        }
+        run(&a)
+    };
+    let o = sweep_area("1.5cm^2..4cm^2", false);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = sweep_area("150mm^2..400mm^2", true);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("2 of 2 cases were already done"),
+        "{}",
+        text(&o)
+    );
+    // ... while one that differs beyond the printed digits shows its SI ends
+    let o = sweep_area("1.5cm^2..4.00001cm^2", true);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("in SI, folder: compressor.area=0.00015000000000000001..0.0004; asked: compressor.area=0.00015000000000000001..0.000400001"),
+        "{}",
+        text(&o)
+    );
     // a Latin hypercube takes no number of steps: refused, not ignored
     let o = run(&[
         "sweep",

@@ -134,18 +134,31 @@ impl Manifest {
                 .join(" ")
         };
         let same_vars = self.variables.len() == asked.variables.len()
-            && self.variables.iter().zip(&asked.variables).all(|(a, b)| {
-                a.path == b.path
-                    && a.start == b.start
-                    && a.end == b.end
-                    && a.steps == b.steps
-                    && a.spacing == b.spacing
-            });
+            && self
+                .variables
+                .iter()
+                .zip(&asked.variables)
+                .all(|(a, b)| same_variable(a, b));
         if !same_vars {
+            let (folder, asked_text) = (describe(&self.variables), describe(&asked.variables));
+            // ranges that print alike but differ beyond the printed digits: their SI ends
+            let exact = if folder == asked_text {
+                let si = |v: &[Variable]| {
+                    v.iter()
+                        .map(|v| format!("{}={:?}..{:?}", v.path, v.start, v.end))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                };
+                format!(
+                    "; in SI, folder: {}; asked: {}",
+                    si(&self.variables),
+                    si(&asked.variables)
+                )
+            } else {
+                String::new()
+            };
             d.push(format!(
-                "the varied fields differ (folder: {}; asked: {})",
-                describe(&self.variables),
-                describe(&asked.variables)
+                "the varied fields differ (folder: {folder}; asked: {asked_text}{exact})"
             ));
         }
         if self.sampling != asked.sampling {
@@ -161,6 +174,25 @@ impl Manifest {
         }
         d
     }
+}
+
+/// Relative tolerance of the ends of two ranges that are the same range: the ends are read
+/// from text with units, and `1.5 cm^2` and `150 mm^2` differ in the last bit \[-\].
+pub const RANGE_RTOL: f64 = 1e-12;
+
+/// Whether two ends \[SI\] are the same value, within [`RANGE_RTOL`].
+pub fn same_end(a: f64, b: f64) -> bool {
+    a == b || (a - b).abs() <= RANGE_RTOL * a.abs().max(b.abs())
+}
+
+/// Whether two variables are the same range: path, steps and spacing alike and the ends the
+/// same within [`RANGE_RTOL`] (the unit, a name of the column, is not compared).
+pub fn same_variable(a: &Variable, b: &Variable) -> bool {
+    a.path == b.path
+        && same_end(a.start, b.start)
+        && same_end(a.end, b.end)
+        && a.steps == b.steps
+        && a.spacing == b.spacing
 }
 
 /// Reads the manifest of a folder, if it has one.
@@ -476,6 +508,43 @@ mod tests {
             },
         ];
         (vars, results)
+    }
+
+    fn manifest_of(vars: &[&str]) -> Manifest {
+        Manifest {
+            format: FORMAT.into(),
+            scenario: "preset riofrio-barth".into(),
+            scenario_hash: "0".into(),
+            variables: vars.iter().map(|v| parse_vary(v, true).unwrap()).collect(),
+            sampling: Sampling::Grid,
+            cases: 2,
+            freepiston_version: "0".into(),
+        }
+    }
+
+    /// The same range typed in other units is the same sweep (its ends differ in the last
+    /// bit); a range that differs beyond the printed digits is refused with its SI ends.
+    #[test]
+    fn ranges_are_compared_within_a_relative_tolerance() {
+        let folder = manifest_of(&["compressor.area=1.5cm^2..4cm^2:2"]);
+        let asked = manifest_of(&["compressor.area=150mm^2..400mm^2:2"]);
+        let (a, b) = (&folder.variables[0], &asked.variables[0]);
+        assert!(
+            a.start != b.start || a.end != b.end,
+            "the test needs ends that differ"
+        );
+        assert!(folder.differences(&asked).is_empty());
+        let asked = manifest_of(&["compressor.area=1.5cm^2..4.00001cm^2:2"]);
+        let d = folder.differences(&asked).join("; ");
+        assert!(d.contains("the varied fields differ"), "{d}");
+        assert!(d.contains("in SI") && d.contains("0.000400001"), "{d}");
+        // a difference the printed ranges show needs no SI ends
+        let asked = manifest_of(&["compressor.area=1.5cm^2..5cm^2:2"]);
+        let d = folder.differences(&asked).join("; ");
+        assert!(
+            d.contains("the varied fields differ") && !d.contains("in SI"),
+            "{d}"
+        );
     }
 
     #[test]

@@ -316,10 +316,25 @@ impl Sweep {
         ready: impl FnOnce(),
     ) -> Result<SweepOutcome, SweepError> {
         let start = Instant::now();
-        let cases = self.cases()?;
         let manifest = self.manifest()?;
         std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
         let existing = read_manifest(dir)?;
+        // A resumed sweep runs the folder's ranges, which its asked ones equal within
+        // `RANGE_RTOL` (`150mm^2` for `1.5cm^2`): its cases are then the journal's, bit for bit.
+        let resumed;
+        let this = match (&existing, opts.resume) {
+            (Some(m), true) if m.differences(&manifest).is_empty() => {
+                let mut s = self.clone();
+                for (v, f) in s.vars.iter_mut().zip(&m.variables) {
+                    v.start = f.start;
+                    v.end = f.end;
+                }
+                resumed = s;
+                &resumed
+            }
+            _ => self,
+        };
+        let cases = this.cases()?;
         // The journal is locked before anything is read or written: a resumed sweep's before it
         // reads (and may rewrite) it, a fresh sweep's before its manifest.
         let (held, journal_read) = match (&existing, opts.resume) {
@@ -400,7 +415,7 @@ impl Sweep {
         let reporter = Reporter::new(opts.progress, cases.len(), done.len());
         let journal = Mutex::new(held);
         let fresh = Mutex::new(Vec::with_capacity(todo.len()));
-        run_cases(&self.base, &self.vars, &todo, opts.threads, |r| {
+        run_cases(&this.base, &this.vars, &todo, opts.threads, |r| {
             reporter.case_done(r.status == Status::Failed);
             let res = journal
                 .lock()
@@ -417,9 +432,9 @@ impl Sweep {
         results.extend(fresh.into_inner().unwrap_or_default());
         results.sort_by_key(|r| r.case);
         let csv = dir.join(RESULTS_CSV);
-        write_csv(&csv, &self.vars, &results)?;
+        write_csv(&csv, &this.vars, &results)?;
         let pq = dir.join(RESULTS_PARQUET);
-        write_parquet(&pq, &self.vars, &results)?;
+        write_parquet(&pq, &this.vars, &results)?;
         Ok(SweepOutcome {
             total: cases.len(),
             already_done: cases.len() - computed,
