@@ -173,6 +173,18 @@ fn threads_ok(t: Option<usize>) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Refuses an `--out` that is a file, without creating the folder: it is created only once
+/// every input is checked (a refused sweep or optimisation leaves no empty folder behind).
+fn check_out(dir: &Path) -> Result<(), Failure> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Failure::input(format!(
+            "--out {}: is a file, not a folder (give a folder; it is created if missing)",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
 fn file_list(dir: &Path, files: &[PathBuf]) -> String {
     files
         .iter()
@@ -225,7 +237,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
             Progress::Auto
         },
     };
-    crate::out_folder(&a.out)?;
+    check_out(&a.out)?;
     // announced once the folder is this sweep's: a sweep refused there prints only its refusal
     let announce = || {
         if !a.quiet {
@@ -525,7 +537,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     };
     // the problem is checked before it is announced: a refusal prints only itself
     opt::check_problem(&vars, &settings).map_err(fail)?;
-    crate::out_folder(&a.out)?;
+    check_out(&a.out)?;
     if !a.quiet {
         println!(
             "optimize {} of {}: {} {} over {}{}",
@@ -595,6 +607,9 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     })
     .map_err(fail)?;
     let elapsed = start.elapsed().as_secs_f64();
+    // created once the search has run: a refusal (an input found wrong by the first run)
+    // leaves no folder behind
+    crate::out_folder(&a.out)?;
     let hist = a.out.join("history.csv");
     write_history(&hist, &vars, &a.objective, &report.history)?;
     let Some(optimum) = report.optimum() else {

@@ -435,6 +435,11 @@ fn resume_refuses_a_different_sweep() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("nothing to resume"), "{}", text(&o));
+    // ... and a folder that does not exist is not created by the refusal
+    assert!(
+        !d.join("empty").exists(),
+        "the refused --resume created its folder"
+    );
 }
 
 #[test]

@@ -317,7 +317,8 @@ impl Sweep {
     ) -> Result<SweepOutcome, SweepError> {
         let start = Instant::now();
         let manifest = self.manifest()?;
-        std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
+        // (the folder is created only for a fresh sweep that is to run there: a refused one,
+        // such as a --resume into a folder that does not exist, leaves none behind)
         let existing = read_manifest(dir)?;
         // A resumed sweep runs the folder's ranges, which its asked ones equal within
         // `RANGE_RTOL` (`150mm^2` for `1.5cm^2`): its cases are then the journal's, bit for bit.
@@ -393,6 +394,7 @@ impl Sweep {
                 }
                 // the journal first, created and locked, so that of two sweeps started into
                 // this folder at once only one writes its manifest
+                std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
                 let held = Journal::create(dir)?;
                 write_manifest(dir, &manifest)?;
                 let sp = dir.join(SCENARIO);
