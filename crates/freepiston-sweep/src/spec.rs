@@ -157,10 +157,33 @@ fn dimension_of_unit(unit: &str) -> Option<Dimension> {
 fn unit_of(d: Dimension) -> String {
     if d == Dimension::DIMENSIONLESS {
         String::new()
+    } else if d == Dimension::DAMPING {
+        // the scenario's unit of a damping coefficient (no field is a mass flow rate, the
+        // same dimension, whose SI unit `kg/s` this would otherwise be)
+        "N s/m".to_string()
     } else {
         d.si_unit()
     }
 }
+
+/// The kinds of quantity a scenario field can be (the scenario's `Dim` markers): probed to
+/// find the kind of a field whose base value is a bare number.
+const FIELD_DIMENSIONS: [Dimension; 14] = [
+    Dimension::LENGTH,
+    Dimension::AREA,
+    Dimension::VOLUME,
+    Dimension::MASS,
+    Dimension::TIME,
+    Dimension::PRESSURE,
+    Dimension::TEMPERATURE,
+    Dimension::FORCE,
+    Dimension::SPECIFIC_HEAT,
+    Dimension::SPECIFIC_ENERGY,
+    Dimension::STIFFNESS,
+    Dimension::VELOCITY,
+    Dimension::FREQUENCY,
+    Dimension::DAMPING,
+];
 
 /// A range end as written: its quantity and whether it carried a unit.
 struct End {
@@ -562,6 +585,31 @@ impl Base {
                     }
                 }
             }
+            // The column's unit is the field's, however the range was written: a range
+            // without a unit on a field the base gives as a bare number (or leaves out) takes
+            // the kind of quantity the field accepts, found by writing an accepted end with
+            // each kind's SI unit (`0..5` and `0..5 N*s/m` on `piston.viscous_friction` are
+            // both `[N s/m]`).
+            if v.unit.is_none() && current_dim.is_none() && !v.integer {
+                let accepted = [(v.start, &a), (v.end, &b)]
+                    .into_iter()
+                    .find(|(_, r)| r.is_ok())
+                    .map(|(x, _)| x);
+                if let Some(x) = accepted {
+                    v.unit = FIELD_DIMENSIONS
+                        .iter()
+                        .find(|d| {
+                            let q = toml::Value::String(format!("{x:?} {}", d.si_unit()));
+                            set_field(&self.text, &v.path, q)
+                                .and_then(|t| Scenario::from_toml(&t).map(|_| ()))
+                                .is_ok()
+                        })
+                        .map(|&d| unit_of(d));
+                }
+            }
+            if let Some(d) = v.unit.as_deref().and_then(dimension_of_unit) {
+                v.unit = Some(unit_of(d));
+            }
             // No unit from the range or the base: a whole-number field is a count, `[-]` in
             // the tables, and so is a plain-number field known to be dimensionless by its
             // name (a ratio, a coefficient, a fraction, an efficiency, the restitution, the
@@ -749,6 +797,26 @@ mod tests {
         let mut v = vec![parse_vary("crankcase.reed.density=7000..8000:3", true).unwrap()];
         tian.check(&mut v).unwrap();
         assert_eq!(v[0].column(), "crankcase.reed.density [SI]");
+        // the column's unit is the field's, however the range is written: a bare range on a
+        // field the base gives as a bare number (or leaves out) was `[SI]`, and `N*s/m` `[kg/s]`
+        for spec in [
+            "piston.viscous_friction=0..5:2",
+            "piston.viscous_friction=0..5N*s/m:2",
+            "piston.viscous_friction=0..5kg/s:2",
+        ] {
+            let mut v = vec![parse_vary(spec, true).unwrap()];
+            base.check(&mut v).unwrap();
+            assert_eq!(v[0].column(), "piston.viscous_friction [N s/m]", "{spec}");
+            assert_eq!(dimension_of_unit("N s/m"), Some(Dimension::DAMPING));
+        }
+        let mut v = vec![parse_vary("piston.initial_position=0.0015..0.004:2", true).unwrap()];
+        base.check(&mut v).unwrap(); // (the base's value is the keyword "matched")
+        assert_eq!(v[0].column(), "piston.initial_position [m]");
+        for spec in ["piston.mass=0.2..0.3:2", "piston.mass=200g..300g:2"] {
+            let mut v = vec![parse_vary(spec, true).unwrap()];
+            base.check(&mut v).unwrap();
+            assert_eq!(v[0].column(), "piston.mass [kg]", "{spec}");
+        }
         // a range leaving the allowed one at one end is fine (those cases fail)
         let mut v = vec![parse_vary("piston.mass=-1g..300g:3", true).unwrap()];
         base.check(&mut v).unwrap();
