@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use clap::Args;
 use freepiston_sweep::optimize::{self as opt, Sense, Settings, Trial};
-use freepiston_sweep::results::{metric_keys, Status};
+use freepiston_sweep::results::{metric_cell, metric_json, metric_keys, metrics_json, Status};
 use freepiston_sweep::{
     parse_vary, plot, run_case, Base, Progress, RunOptions, Sampling, Sweep, SweepError,
 };
@@ -444,17 +444,16 @@ fn write_history(
             row.extend(t.result.inputs.iter().map(|x| format!("{x:?}")));
             row.push(t.result.status.as_str().into());
             row.push(t.result.error.clone().unwrap_or_default());
-            row.push(t.objective.map(|x| format!("{x:?}")).unwrap_or_default());
+            row.push(t.objective.map(metric_cell).unwrap_or_default());
             // empty when a constraint's metric is unknown (a failed or unmeasured case)
             row.push(t.violation.map(|x| format!("{x:?}")).unwrap_or_default());
-            row.push(t.feasible.to_string());
+            // a flag is 1 or 0, as the flags among the metrics here and in results.csv
+            row.push(u8::from(t.feasible).to_string());
             row.push(format!("{:?}", t.merit));
-            row.extend(keys.iter().map(|k| {
-                t.result
-                    .metric(k)
-                    .map(|x| format!("{x:?}"))
-                    .unwrap_or_default()
-            }));
+            row.extend(
+                keys.iter()
+                    .map(|k| t.result.metric(k).map(metric_cell).unwrap_or_default()),
+            );
             row
         })
         .collect();
@@ -641,11 +640,11 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         "scenario": base.source,
         "objective": a.objective,
         "sense": sense,
-        "optimum": vars.iter().zip(&optimum.result.inputs).map(|(v, &x)| (v.column(), x)).collect::<std::collections::BTreeMap<_, _>>(),
-        "objective_value": optimum.objective,
+        "optimum": vars.iter().zip(&optimum.result.inputs).map(|(v, &x)| (v.column(), if v.integer { metric_json(x) } else { serde_json::Value::from(x) })).collect::<serde_json::Map<_, _>>(),
+        "objective_value": optimum.objective.map(metric_json),
         "constraints": constraints.iter().map(|c| serde_json::json!({
             "constraint": c.text,
-            "value": optimum.result.metric(&c.key),
+            "value": optimum.result.metric(&c.key).map(metric_json),
             "satisfied": optimum.result.metric(&c.key).is_some_and(|v| c.violation(v) == 0.0),
         })).collect::<Vec<_>>(),
         "at_bound": vars.iter().zip(&optimum.result.inputs).filter(|(v, &x)| {
@@ -655,7 +654,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         "evaluations": report.history.len(),
         "stop": report.stop,
         "wall_time": elapsed,
-        "metrics": optimum.result.metrics,
+        "metrics": metrics_json(&optimum.result.metrics),
     });
     let json_path = a.out.join("optimum.json");
     std::fs::write(

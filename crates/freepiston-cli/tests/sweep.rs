@@ -963,6 +963,17 @@ fn optimize_finds_the_start_that_just_reaches_the_end() {
     assert!((sum["eta_sys"].as_f64().unwrap() - m["eta_sys"].as_f64().unwrap()).abs() < 1e-9);
     let hist = csv(&out.join("history.csv"));
     assert_eq!(hist.len() as u64, j["evaluations"].as_u64().unwrap() + 1);
+    // whole-number metrics are integers (they were `"steps": 1920.0`, `"shot": 1.0`), and a
+    // flag is 1 or 0 in optimum.json and both tables (history.csv's `feasible` was `true`)
+    for k in ["steps", "shot", "full_expansion_reached"] {
+        assert!(m[k].is_u64(), "{k}: {}", m[k]);
+    }
+    let feasible = col(&hist, "feasible");
+    assert!(hist[1..]
+        .iter()
+        .all(|r| r[feasible] == "1" || r[feasible] == "0"));
+    let steps = col(&hist, "steps");
+    assert!(hist[1..].iter().all(|r| r[steps].parse::<u64>().is_ok()));
 
     // an active constraint (with a unit) moves the optimum onto it
     let out = d.join("opt2");

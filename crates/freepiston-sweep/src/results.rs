@@ -328,14 +328,41 @@ impl Journal {
     }
 }
 
+/// Whether a metric's value is a whole number written as an integer (a count, a flag such as
+/// `converged`: 1 for true, 0 for false).
+fn whole(x: f64) -> bool {
+    x.is_finite() && x.fract() == 0.0 && x.abs() < 9e15
+}
+
 /// A metric's cell: a whole number (a count, a flag, `converged`) as an integer (`781`, `1`),
-/// anything else in full precision (`{:?}`, which reads back to the same `f64`).
-fn metric_cell(x: f64) -> String {
-    if x.fract() == 0.0 && x.abs() < 9e15 {
+/// anything else in full precision (`{:?}`, which reads back to the same `f64`). The
+/// convention of every table of a sweep or an optimisation: a flag is `1` (true) or `0`.
+pub fn metric_cell(x: f64) -> String {
+    if whole(x) {
         format!("{}", x as i64)
     } else {
         format!("{x:?}")
     }
+}
+
+/// A metric as a JSON number, with [`metric_cell`]'s convention: a whole number (`steps`,
+/// `shot`, a flag such as `full_expansion_reached`) an integer (`1920`, `1`), not `1920.0`.
+pub fn metric_json(x: f64) -> serde_json::Value {
+    if whole(x) {
+        serde_json::Value::from(x as i64)
+    } else {
+        serde_json::Value::from(x)
+    }
+}
+
+/// [`metric_json`] of every metric, by key.
+pub fn metrics_json(metrics: &BTreeMap<String, f64>) -> serde_json::Value {
+    serde_json::Value::Object(
+        metrics
+            .iter()
+            .map(|(k, &v)| (k.clone(), metric_json(v)))
+            .collect(),
+    )
 }
 
 /// The columns of a results table: case, the inputs, status, error and the union of the
@@ -545,6 +572,26 @@ mod tests {
             d.contains("the varied fields differ") && !d.contains("in SI"),
             "{d}"
         );
+    }
+
+    /// Whole-number metrics are JSON integers (`optimum.json` wrote `"steps": 1920.0` and the
+    /// flag `"full_expansion_reached": 1.0`), as they are integer cells in the tables.
+    #[test]
+    fn whole_number_metrics_are_integers() {
+        let m: BTreeMap<String, f64> = [
+            ("steps".to_string(), 1920.0),
+            ("full_expansion_reached".to_string(), 1.0),
+            ("eta_sys".to_string(), 0.16),
+        ]
+        .into();
+        assert_eq!(
+            serde_json::to_string(&metrics_json(&m)).unwrap(),
+            r#"{"eta_sys":0.16,"full_expansion_reached":1,"steps":1920}"#
+        );
+        assert_eq!(metric_cell(1.0), "1");
+        assert_eq!(metric_cell(0.0), "0");
+        assert_eq!(metric_cell(0.25), "0.25");
+        assert_eq!(metric_json(f64::NAN), serde_json::Value::Null);
     }
 
     #[test]
