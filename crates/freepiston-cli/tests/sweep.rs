@@ -202,6 +202,13 @@ fn resume_computes_only_the_missing_cases() {
     let cases: Vec<&str> = rows[1..].iter().map(|r| r[0].as_str()).collect();
     assert_eq!(cases, ["0", "1", "2", "3", "4", "5"]);
     assert!(out.join("results.parquet").exists());
+    // every column's unit, the metrics' too (their names carry none)
+    let units: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results_units.json")).unwrap())
+            .unwrap();
+    assert_eq!(units["energy_stored"], "J");
+    assert_eq!(units["eta_sys"], "-");
+    assert_eq!(units["peak_gas_force"], "N");
     // resuming a finished sweep computes nothing and rebuilds the tables
     let o = run(&resumed);
     assert!(

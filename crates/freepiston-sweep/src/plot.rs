@@ -91,7 +91,7 @@ const COUNTS: &[&str] = &[
 /// `*enthalpy*`, `*_work`, `*_loss`, `heat_released` J; `*_mass`, `*_per_cycle` kg;
 /// `*pressure*` Pa; `*_speed`/`*velocity*` m/s; `*_time`, `t_start`, `t_end` s;
 /// `*_position`/`*_length`, `stroke`, `x_tdc`, `x_bdc` m; `*temperature*` K; `*power*` W;
-/// `*frequency*`, `*_per_second` Hz. A segment that names none of these takes the unit of
+/// `*frequency*`, `*_per_second` Hz; `*_force` N. A segment that names none of these takes the unit of
 /// its parent (`air_power.tian` W, `energy_audit.residual` J); otherwise unknown.
 pub fn metric_unit(key: &str) -> Option<Dimension> {
     let (parent, k) = match key.rsplit_once('.') {
@@ -135,6 +135,8 @@ pub fn metric_unit(key: &str) -> Option<Dimension> {
             Dimension::POWER
         } else if has("frequency") || ends("_per_second") {
             Dimension::FREQUENCY
+        } else if ends("_force") {
+            Dimension::FORCE
         } else {
             return parent.and_then(metric_unit);
         },

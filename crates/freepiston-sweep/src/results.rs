@@ -34,6 +34,8 @@ pub const RESULTS_CSV: &str = "results.csv";
 pub const RESULTS_PARQUET: &str = "results.parquet";
 /// The base scenario, as run.
 pub const SCENARIO: &str = "scenario.toml";
+/// The unit of every column of the results table.
+pub const RESULTS_UNITS: &str = "results_units.json";
 
 /// Whether a case ran to the end.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -412,6 +414,49 @@ pub fn write_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Resu
     w.flush().map_err(|e| SweepError::io(path, e))
 }
 
+/// The SI unit of a metric column, as [`write_units`] writes it: `-` for a dimensionless
+/// one (an efficiency as a fraction, a count, a flag), `null` where its name does not say.
+pub fn metric_unit_text(key: &str) -> Option<String> {
+    crate::plot::metric_unit(key).map(|d| {
+        if d == freepiston_units::Dimension::DIMENSIONLESS {
+            "-".to_string()
+        } else {
+            d.si_unit()
+        }
+    })
+}
+
+/// Writes `results_units.json`: every column of `results.csv` (and `results.parquet`) and its
+/// SI unit (the keys sorted). The varied fields' units are those of their column names
+/// (`"piston.mass [kg]": "kg"`, `"-"` dimensionless, `"SI"` unstated); a metric's is the one
+/// its name implies (`"eta_sys": "-"`, `"energy_stored": "J"`, `null` where the name does
+/// not say); `case`, `status` and `error` are `null`.
+pub fn write_units(
+    path: &Path,
+    vars: &[Variable],
+    results: &[CaseResult],
+) -> Result<(), SweepError> {
+    let mut m = serde_json::Map::new();
+    m.insert("case".into(), serde_json::Value::Null);
+    for v in vars {
+        let u = match v.unit.as_deref() {
+            Some("") => "-".to_string(),
+            Some(u) => u.to_string(),
+            None => "SI".to_string(),
+        };
+        m.insert(v.column(), u.into());
+    }
+    m.insert("status".into(), serde_json::Value::Null);
+    m.insert("error".into(), serde_json::Value::Null);
+    for k in metric_keys(results) {
+        let u = metric_unit_text(&k);
+        m.insert(k, u.map_or(serde_json::Value::Null, Into::into));
+    }
+    let text = serde_json::to_string_pretty(&serde_json::Value::Object(m))
+        .map_err(|e| SweepError::io(path, e))?;
+    std::fs::write(path, text + "\n").map_err(|e| SweepError::io(path, e))
+}
+
 /// Writes `results.parquet` with the same columns as the CSV: `case` INT64, inputs DOUBLE,
 /// `status` and `error` UTF-8 strings, metrics optional DOUBLE (null where missing).
 /// Uncompressed, one row group.
@@ -592,6 +637,36 @@ mod tests {
         assert_eq!(metric_cell(0.0), "0");
         assert_eq!(metric_cell(0.25), "0.25");
         assert_eq!(metric_json(f64::NAN), serde_json::Value::Null);
+    }
+
+    /// `results_units.json` names the unit of every column of the table, the metrics' too
+    /// (their column names carry none).
+    #[test]
+    fn units_file_names_every_column() {
+        let (vars, results) = sample();
+        let dir = std::env::temp_dir().join(format!("fp-sweep-units-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join(RESULTS_UNITS);
+        write_units(&p, &vars, &results).unwrap();
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        let csv = dir.join(RESULTS_CSV);
+        write_csv(&csv, &vars, &results).unwrap();
+        let header = std::fs::read_to_string(&csv).unwrap();
+        let header = header.lines().next().unwrap();
+        let cols: BTreeSet<&str> = j.as_object().unwrap().keys().map(String::as_str).collect();
+        assert_eq!(cols, header.split(',').collect::<BTreeSet<_>>());
+        assert_eq!(j["piston.mass [kg]"], "kg");
+        assert_eq!(j["eta_sys"], "-");
+        // every metric a compressor reports has a unit (peak_gas_force had none)
+        for k in freepiston::evaluate::fpc_metric_names() {
+            assert!(metric_unit_text(&k).is_some(), "{k}");
+        }
+        for k in freepiston::evaluate::hcci_metric_names() {
+            assert!(metric_unit_text(&k).is_some(), "{k}");
+        }
+        assert!(j["case"].is_null());
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

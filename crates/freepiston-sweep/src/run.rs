@@ -437,6 +437,8 @@ impl Sweep {
         write_csv(&csv, &this.vars, &results)?;
         let pq = dir.join(RESULTS_PARQUET);
         write_parquet(&pq, &this.vars, &results)?;
+        let units = dir.join(crate::results::RESULTS_UNITS);
+        crate::results::write_units(&units, &this.vars, &results)?;
         Ok(SweepOutcome {
             total: cases.len(),
             already_done: cases.len() - computed,
@@ -449,7 +451,7 @@ impl Sweep {
                 .count(),
             elapsed: start.elapsed().as_secs_f64(),
             results,
-            files: vec![csv, pq],
+            files: vec![csv, pq, units],
         })
     }
 }
