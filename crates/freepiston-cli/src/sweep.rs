@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use clap::Args;
 use freepiston_sweep::optimize::{self as opt, Sense, Settings, Trial};
-use freepiston_sweep::results::{metric_keys, Status};
+use freepiston_sweep::results::{metric_cell, metric_json, metric_keys, metrics_json, Status};
 use freepiston_sweep::{
     parse_vary, plot, run_case, Base, Progress, RunOptions, Sampling, Sweep, SweepError,
 };
@@ -173,6 +173,18 @@ fn threads_ok(t: Option<usize>) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Refuses an `--out` that is a file, without creating the folder: it is created only once
+/// every input is checked (a refused sweep or optimisation leaves no empty folder behind).
+fn check_out(dir: &Path) -> Result<(), Failure> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Failure::input(format!(
+            "--out {}: is a file, not a folder (give a folder; it is created if missing)",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
 fn file_list(dir: &Path, files: &[PathBuf]) -> String {
     files
         .iter()
@@ -209,7 +221,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         None => Sampling::Grid,
     };
     for k in &a.plot {
-        base.check_metric("--plot", k).map_err(fail)?;
+        base.check_metric("--plot", k, &vars).map_err(fail)?;
     }
     let sweep = Sweep::new(base, vars, sampling).map_err(fail)?;
     let total = sweep.cases().map_err(fail)?.len();
@@ -225,7 +237,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
             Progress::Auto
         },
     };
-    crate::out_folder(&a.out)?;
+    check_out(&a.out)?;
     // announced once the folder is this sweep's: a sweep refused there prints only its refusal
     let announce = || {
         if !a.quiet {
@@ -432,17 +444,16 @@ fn write_history(
             row.extend(t.result.inputs.iter().map(|x| format!("{x:?}")));
             row.push(t.result.status.as_str().into());
             row.push(t.result.error.clone().unwrap_or_default());
-            row.push(t.objective.map(|x| format!("{x:?}")).unwrap_or_default());
+            row.push(t.objective.map(metric_cell).unwrap_or_default());
             // empty when a constraint's metric is unknown (a failed or unmeasured case)
             row.push(t.violation.map(|x| format!("{x:?}")).unwrap_or_default());
-            row.push(t.feasible.to_string());
+            // a flag is 1 or 0, as the flags among the metrics here and in results.csv
+            row.push(u8::from(t.feasible).to_string());
             row.push(format!("{:?}", t.merit));
-            row.extend(keys.iter().map(|k| {
-                t.result
-                    .metric(k)
-                    .map(|x| format!("{x:?}"))
-                    .unwrap_or_default()
-            }));
+            row.extend(
+                keys.iter()
+                    .map(|k| t.result.metric(k).map(metric_cell).unwrap_or_default()),
+            );
             row
         })
         .collect();
@@ -489,7 +500,8 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     // an unknown key first: its bound's unit cannot be checked against a metric it is not
     for c in &a.constraint {
         if let Some(key) = opt::constraint_key(c) {
-            base.check_metric("--constraint", key).map_err(fail)?;
+            base.check_metric("--constraint", key, &vars)
+                .map_err(fail)?;
         }
     }
     let constraints = a
@@ -498,10 +510,11 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         .map(|c| opt::parse_constraint(c))
         .collect::<Result<Vec<_>, _>>()
         .map_err(fail)?;
-    base.check_metric("--objective", &a.objective)
+    base.check_metric("--objective", &a.objective, &vars)
         .map_err(fail)?;
     for c in &constraints {
-        base.check_metric("--constraint", &c.key).map_err(fail)?;
+        base.check_metric("--constraint", &c.key, &vars)
+            .map_err(fail)?;
     }
     let sense = if a.maximize {
         Sense::Maximize
@@ -523,7 +536,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     };
     // the problem is checked before it is announced: a refusal prints only itself
     opt::check_problem(&vars, &settings).map_err(fail)?;
-    crate::out_folder(&a.out)?;
+    check_out(&a.out)?;
     if !a.quiet {
         println!(
             "optimize {} of {}: {} {} over {}{}",
@@ -593,6 +606,9 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     })
     .map_err(fail)?;
     let elapsed = start.elapsed().as_secs_f64();
+    // created once the search has run: a refusal (an input found wrong by the first run)
+    // leaves no folder behind
+    crate::out_folder(&a.out)?;
     let hist = a.out.join("history.csv");
     write_history(&hist, &vars, &a.objective, &report.history)?;
     let Some(optimum) = report.optimum() else {
@@ -624,11 +640,11 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         "scenario": base.source,
         "objective": a.objective,
         "sense": sense,
-        "optimum": vars.iter().zip(&optimum.result.inputs).map(|(v, &x)| (v.column(), x)).collect::<std::collections::BTreeMap<_, _>>(),
-        "objective_value": optimum.objective,
+        "optimum": vars.iter().zip(&optimum.result.inputs).map(|(v, &x)| (v.column(), if v.integer { metric_json(x) } else { serde_json::Value::from(x) })).collect::<serde_json::Map<_, _>>(),
+        "objective_value": optimum.objective.map(metric_json),
         "constraints": constraints.iter().map(|c| serde_json::json!({
             "constraint": c.text,
-            "value": optimum.result.metric(&c.key),
+            "value": optimum.result.metric(&c.key).map(metric_json),
             "satisfied": optimum.result.metric(&c.key).is_some_and(|v| c.violation(v) == 0.0),
         })).collect::<Vec<_>>(),
         "at_bound": vars.iter().zip(&optimum.result.inputs).filter(|(v, &x)| {
@@ -638,7 +654,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         "evaluations": report.history.len(),
         "stop": report.stop,
         "wall_time": elapsed,
-        "metrics": optimum.result.metrics,
+        "metrics": metrics_json(&optimum.result.metrics),
     });
     let json_path = a.out.join("optimum.json");
     std::fs::write(

@@ -202,6 +202,13 @@ fn resume_computes_only_the_missing_cases() {
     let cases: Vec<&str> = rows[1..].iter().map(|r| r[0].as_str()).collect();
     assert_eq!(cases, ["0", "1", "2", "3", "4", "5"]);
     assert!(out.join("results.parquet").exists());
+    // every column's unit, the metrics' too (their names carry none)
+    let units: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results_units.json")).unwrap())
+            .unwrap();
+    assert_eq!(units["energy_stored"], "J");
+    assert_eq!(units["eta_sys"], "-");
+    assert_eq!(units["peak_gas_force"], "N");
     // resuming a finished sweep computes nothing and rebuilds the tables
     let o = run(&resumed);
     assert!(
@@ -366,6 +373,43 @@ fn resume_refuses_a_different_sweep() {
         ],
         "the sampling differs",
     );
+    // the same range in other units is the same sweep (its ends differ in the last bit): it
+    // was refused with "varied fields differ" between two identical printed ranges
+    let area = d.join("area");
+    let sweep_area = |range: &str, resume: bool| {
+        let vary = format!("compressor.area={range}:2");
+        let mut a = vec![
+            "sweep",
+            "--preset",
+            "riofrio-barth",
+            "--vary",
+            &vary,
+            "--out",
+            s(&area),
+            "--no-plots",
+        ];
+        if resume {
+            a.push("--resume");
+        }
+        run(&a)
+    };
+    let o = sweep_area("1.5cm^2..4cm^2", false);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = sweep_area("150mm^2..400mm^2", true);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("2 of 2 cases were already done"),
+        "{}",
+        text(&o)
+    );
+    // ... while one that differs beyond the printed digits shows its SI ends
+    let o = sweep_area("1.5cm^2..4.00001cm^2", true);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("in SI, folder: compressor.area=0.00015000000000000001..0.0004; asked: compressor.area=0.00015000000000000001..0.000400001"),
+        "{}",
+        text(&o)
+    );
     // a Latin hypercube takes no number of steps: refused, not ignored
     let o = run(&[
         "sweep",
@@ -398,6 +442,11 @@ fn resume_refuses_a_different_sweep() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("nothing to resume"), "{}", text(&o));
+    // ... and a folder that does not exist is not created by the refusal
+    assert!(
+        !d.join("empty").exists(),
+        "the refused --resume created its folder"
+    );
 }
 
 #[test]
@@ -543,6 +592,18 @@ fn units_and_metric_keys_are_checked_before_anything_runs() {
             &["--vary", "piston.mass=4g..6g:2", "--plot", "frequency"],
             "did you mean `frequency_hz`?",
         ),
+        // a one-shot compressor has no `run` metrics: refused before the cases run (it ran
+        // them all, then exited 2 "no case has this metric" without plots)
+        (
+            "riofrio-barth",
+            &[
+                "--vary",
+                "piston.mass=200g..300g:2",
+                "--plot",
+                "run.energy_stored",
+            ],
+            "--plot run.energy_stored: unknown metric",
+        ),
     ];
     for (preset, extra, want) in cases {
         let mut a = vec!["sweep", "--preset", preset, "--out", s(&out)];
@@ -604,6 +665,28 @@ fn units_and_metric_keys_are_checked_before_anything_runs() {
         assert!(t.contains(want), "{key:?}: {t}");
         assert!(!opt_out.exists(), "{key:?}: the output folder was created");
     }
+    // nor `--objective run.eta_total` of a one-shot compressor (it printed its header, then
+    // failed "unknown metric" and left an empty folder)
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "run.eta_total",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g..300g",
+        "--out",
+        s(&opt_out),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("--objective run.eta_total: unknown metric") && t.contains("eta_sys"),
+        "{t}"
+    );
+    assert!(!t.contains("optimize run.eta_total of"), "announced: {t}");
+    assert!(!opt_out.exists(), "the output folder was created");
 }
 
 /// A folder holding someone's own `results.csv` (no sweep made it: there is no `sweep.json`)
@@ -723,6 +806,15 @@ fn bad_arguments_name_the_problem() {
             "give the number of values",
         ),
         (&["--vary", "piston.mass=200g:3"], "no `..`"),
+        // a third dot ran 200 g, 100.15 g, 0.3 g (the end read as `.300g`)
+        (
+            &["--vary", "piston.mass=200g...300g:3"],
+            "--vary \"piston.mass=200g...300g:3\": the range \"200g...300g\" has more than two dots",
+        ),
+        (
+            &["--vary", "piston.mass=200g..200g:5"],
+            "would be 5 identical cases",
+        ),
         (&["--vary", "piston.mass=2x..3x:3"], "unknown unit"),
         (
             &["--vary", "piston.mass=200g..300g:3", "--threads", "0"],
@@ -740,8 +832,42 @@ fn bad_arguments_name_the_problem() {
         let t = text(&o);
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {t}");
         assert!(t.contains(want), "{extra:?}: {t}");
+        assert!(!out.exists(), "{extra:?}: the output folder was created");
         std::fs::remove_dir_all(&out).ok();
     }
+    // optimize reads the same ranges: `200g...300g` was 200 g..300 mg
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g...300g",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("more than two dots"), "{}", text(&o));
+    assert!(!out.exists());
+    // a whole-number field: `1..4.6:3` ran 5 shots, beyond the end
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth-experiment",
+        "--vary",
+        "simulation.shots=1..4.6:3",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("takes whole numbers, but END is 4.6"),
+        "{}",
+        text(&o)
+    );
+    std::fs::remove_dir_all(&out).ok();
     let o = run(&[
         "sweep",
         "--preset",
@@ -844,6 +970,17 @@ fn optimize_finds_the_start_that_just_reaches_the_end() {
     assert!((sum["eta_sys"].as_f64().unwrap() - m["eta_sys"].as_f64().unwrap()).abs() < 1e-9);
     let hist = csv(&out.join("history.csv"));
     assert_eq!(hist.len() as u64, j["evaluations"].as_u64().unwrap() + 1);
+    // whole-number metrics are integers (they were `"steps": 1920.0`, `"shot": 1.0`), and a
+    // flag is 1 or 0 in optimum.json and both tables (history.csv's `feasible` was `true`)
+    for k in ["steps", "shot", "full_expansion_reached"] {
+        assert!(m[k].is_u64(), "{k}: {}", m[k]);
+    }
+    let feasible = col(&hist, "feasible");
+    assert!(hist[1..]
+        .iter()
+        .all(|r| r[feasible] == "1" || r[feasible] == "0"));
+    let steps = col(&hist, "steps");
+    assert!(hist[1..].iter().all(|r| r[steps].parse::<u64>().is_ok()));
 
     // an active constraint (with a unit) moves the optimum onto it
     let out = d.join("opt2");

@@ -34,6 +34,8 @@ pub const RESULTS_CSV: &str = "results.csv";
 pub const RESULTS_PARQUET: &str = "results.parquet";
 /// The base scenario, as run.
 pub const SCENARIO: &str = "scenario.toml";
+/// The unit of every column of the results table.
+pub const RESULTS_UNITS: &str = "results_units.json";
 
 /// Whether a case ran to the end.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -134,18 +136,31 @@ impl Manifest {
                 .join(" ")
         };
         let same_vars = self.variables.len() == asked.variables.len()
-            && self.variables.iter().zip(&asked.variables).all(|(a, b)| {
-                a.path == b.path
-                    && a.start == b.start
-                    && a.end == b.end
-                    && a.steps == b.steps
-                    && a.spacing == b.spacing
-            });
+            && self
+                .variables
+                .iter()
+                .zip(&asked.variables)
+                .all(|(a, b)| same_variable(a, b));
         if !same_vars {
+            let (folder, asked_text) = (describe(&self.variables), describe(&asked.variables));
+            // ranges that print alike but differ beyond the printed digits: their SI ends
+            let exact = if folder == asked_text {
+                let si = |v: &[Variable]| {
+                    v.iter()
+                        .map(|v| format!("{}={:?}..{:?}", v.path, v.start, v.end))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                };
+                format!(
+                    "; in SI, folder: {}; asked: {}",
+                    si(&self.variables),
+                    si(&asked.variables)
+                )
+            } else {
+                String::new()
+            };
             d.push(format!(
-                "the varied fields differ (folder: {}; asked: {})",
-                describe(&self.variables),
-                describe(&asked.variables)
+                "the varied fields differ (folder: {folder}; asked: {asked_text}{exact})"
             ));
         }
         if self.sampling != asked.sampling {
@@ -161,6 +176,25 @@ impl Manifest {
         }
         d
     }
+}
+
+/// Relative tolerance of the ends of two ranges that are the same range: the ends are read
+/// from text with units, and `1.5 cm^2` and `150 mm^2` differ in the last bit \[-\].
+pub const RANGE_RTOL: f64 = 1e-12;
+
+/// Whether two ends \[SI\] are the same value, within [`RANGE_RTOL`].
+pub fn same_end(a: f64, b: f64) -> bool {
+    a == b || (a - b).abs() <= RANGE_RTOL * a.abs().max(b.abs())
+}
+
+/// Whether two variables are the same range: path, steps and spacing alike and the ends the
+/// same within [`RANGE_RTOL`] (the unit, a name of the column, is not compared).
+pub fn same_variable(a: &Variable, b: &Variable) -> bool {
+    a.path == b.path
+        && same_end(a.start, b.start)
+        && same_end(a.end, b.end)
+        && a.steps == b.steps
+        && a.spacing == b.spacing
 }
 
 /// Reads the manifest of a folder, if it has one.
@@ -296,14 +330,41 @@ impl Journal {
     }
 }
 
+/// Whether a metric's value is a whole number written as an integer (a count, a flag such as
+/// `converged`: 1 for true, 0 for false).
+fn whole(x: f64) -> bool {
+    x.is_finite() && x.fract() == 0.0 && x.abs() < 9e15
+}
+
 /// A metric's cell: a whole number (a count, a flag, `converged`) as an integer (`781`, `1`),
-/// anything else in full precision (`{:?}`, which reads back to the same `f64`).
-fn metric_cell(x: f64) -> String {
-    if x.fract() == 0.0 && x.abs() < 9e15 {
+/// anything else in full precision (`{:?}`, which reads back to the same `f64`). The
+/// convention of every table of a sweep or an optimisation: a flag is `1` (true) or `0`.
+pub fn metric_cell(x: f64) -> String {
+    if whole(x) {
         format!("{}", x as i64)
     } else {
         format!("{x:?}")
     }
+}
+
+/// A metric as a JSON number, with [`metric_cell`]'s convention: a whole number (`steps`,
+/// `shot`, a flag such as `full_expansion_reached`) an integer (`1920`, `1`), not `1920.0`.
+pub fn metric_json(x: f64) -> serde_json::Value {
+    if whole(x) {
+        serde_json::Value::from(x as i64)
+    } else {
+        serde_json::Value::from(x)
+    }
+}
+
+/// [`metric_json`] of every metric, by key.
+pub fn metrics_json(metrics: &BTreeMap<String, f64>) -> serde_json::Value {
+    serde_json::Value::Object(
+        metrics
+            .iter()
+            .map(|(k, &v)| (k.clone(), metric_json(v)))
+            .collect(),
+    )
 }
 
 /// The columns of a results table: case, the inputs, status, error and the union of the
@@ -351,6 +412,49 @@ pub fn write_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Resu
         w.write_record(&row).map_err(|e| SweepError::io(path, e))?;
     }
     w.flush().map_err(|e| SweepError::io(path, e))
+}
+
+/// The SI unit of a metric column, as [`write_units`] writes it: `-` for a dimensionless
+/// one (an efficiency as a fraction, a count, a flag), `null` where its name does not say.
+pub fn metric_unit_text(key: &str) -> Option<String> {
+    crate::plot::metric_unit(key).map(|d| {
+        if d == freepiston_units::Dimension::DIMENSIONLESS {
+            "-".to_string()
+        } else {
+            d.si_unit()
+        }
+    })
+}
+
+/// Writes `results_units.json`: every column of `results.csv` (and `results.parquet`) and its
+/// SI unit (the keys sorted). The varied fields' units are those of their column names
+/// (`"piston.mass [kg]": "kg"`, `"-"` dimensionless, `"SI"` unstated); a metric's is the one
+/// its name implies (`"eta_sys": "-"`, `"energy_stored": "J"`, `null` where the name does
+/// not say); `case`, `status` and `error` are `null`.
+pub fn write_units(
+    path: &Path,
+    vars: &[Variable],
+    results: &[CaseResult],
+) -> Result<(), SweepError> {
+    let mut m = serde_json::Map::new();
+    m.insert("case".into(), serde_json::Value::Null);
+    for v in vars {
+        let u = match v.unit.as_deref() {
+            Some("") => "-".to_string(),
+            Some(u) => u.to_string(),
+            None => "SI".to_string(),
+        };
+        m.insert(v.column(), u.into());
+    }
+    m.insert("status".into(), serde_json::Value::Null);
+    m.insert("error".into(), serde_json::Value::Null);
+    for k in metric_keys(results) {
+        let u = metric_unit_text(&k);
+        m.insert(k, u.map_or(serde_json::Value::Null, Into::into));
+    }
+    let text = serde_json::to_string_pretty(&serde_json::Value::Object(m))
+        .map_err(|e| SweepError::io(path, e))?;
+    std::fs::write(path, text + "\n").map_err(|e| SweepError::io(path, e))
 }
 
 /// Writes `results.parquet` with the same columns as the CSV: `case` INT64, inputs DOUBLE,
@@ -476,6 +580,93 @@ mod tests {
             },
         ];
         (vars, results)
+    }
+
+    fn manifest_of(vars: &[&str]) -> Manifest {
+        Manifest {
+            format: FORMAT.into(),
+            scenario: "preset riofrio-barth".into(),
+            scenario_hash: "0".into(),
+            variables: vars.iter().map(|v| parse_vary(v, true).unwrap()).collect(),
+            sampling: Sampling::Grid,
+            cases: 2,
+            freepiston_version: "0".into(),
+        }
+    }
+
+    /// The same range typed in other units is the same sweep (its ends differ in the last
+    /// bit); a range that differs beyond the printed digits is refused with its SI ends.
+    #[test]
+    fn ranges_are_compared_within_a_relative_tolerance() {
+        let folder = manifest_of(&["compressor.area=1.5cm^2..4cm^2:2"]);
+        let asked = manifest_of(&["compressor.area=150mm^2..400mm^2:2"]);
+        let (a, b) = (&folder.variables[0], &asked.variables[0]);
+        assert!(
+            a.start != b.start || a.end != b.end,
+            "the test needs ends that differ"
+        );
+        assert!(folder.differences(&asked).is_empty());
+        let asked = manifest_of(&["compressor.area=1.5cm^2..4.00001cm^2:2"]);
+        let d = folder.differences(&asked).join("; ");
+        assert!(d.contains("the varied fields differ"), "{d}");
+        assert!(d.contains("in SI") && d.contains("0.000400001"), "{d}");
+        // a difference the printed ranges show needs no SI ends
+        let asked = manifest_of(&["compressor.area=1.5cm^2..5cm^2:2"]);
+        let d = folder.differences(&asked).join("; ");
+        assert!(
+            d.contains("the varied fields differ") && !d.contains("in SI"),
+            "{d}"
+        );
+    }
+
+    /// Whole-number metrics are JSON integers (`optimum.json` wrote `"steps": 1920.0` and the
+    /// flag `"full_expansion_reached": 1.0`), as they are integer cells in the tables.
+    #[test]
+    fn whole_number_metrics_are_integers() {
+        let m: BTreeMap<String, f64> = [
+            ("steps".to_string(), 1920.0),
+            ("full_expansion_reached".to_string(), 1.0),
+            ("eta_sys".to_string(), 0.16),
+        ]
+        .into();
+        assert_eq!(
+            serde_json::to_string(&metrics_json(&m)).unwrap(),
+            r#"{"eta_sys":0.16,"full_expansion_reached":1,"steps":1920}"#
+        );
+        assert_eq!(metric_cell(1.0), "1");
+        assert_eq!(metric_cell(0.0), "0");
+        assert_eq!(metric_cell(0.25), "0.25");
+        assert_eq!(metric_json(f64::NAN), serde_json::Value::Null);
+    }
+
+    /// `results_units.json` names the unit of every column of the table, the metrics' too
+    /// (their column names carry none).
+    #[test]
+    fn units_file_names_every_column() {
+        let (vars, results) = sample();
+        let dir = std::env::temp_dir().join(format!("fp-sweep-units-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join(RESULTS_UNITS);
+        write_units(&p, &vars, &results).unwrap();
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        let csv = dir.join(RESULTS_CSV);
+        write_csv(&csv, &vars, &results).unwrap();
+        let header = std::fs::read_to_string(&csv).unwrap();
+        let header = header.lines().next().unwrap();
+        let cols: BTreeSet<&str> = j.as_object().unwrap().keys().map(String::as_str).collect();
+        assert_eq!(cols, header.split(',').collect::<BTreeSet<_>>());
+        assert_eq!(j["piston.mass [kg]"], "kg");
+        assert_eq!(j["eta_sys"], "-");
+        // every metric a compressor reports has a unit (peak_gas_force had none)
+        for k in freepiston::evaluate::fpc_metric_names() {
+            assert!(metric_unit_text(&k).is_some(), "{k}");
+        }
+        for k in freepiston::evaluate::hcci_metric_names() {
+            assert!(metric_unit_text(&k).is_some(), "{k}");
+        }
+        assert!(j["case"].is_null());
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

@@ -316,10 +316,26 @@ impl Sweep {
         ready: impl FnOnce(),
     ) -> Result<SweepOutcome, SweepError> {
         let start = Instant::now();
-        let cases = self.cases()?;
         let manifest = self.manifest()?;
-        std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
+        // (the folder is created only for a fresh sweep that is to run there: a refused one,
+        // such as a --resume into a folder that does not exist, leaves none behind)
         let existing = read_manifest(dir)?;
+        // A resumed sweep runs the folder's ranges, which its asked ones equal within
+        // `RANGE_RTOL` (`150mm^2` for `1.5cm^2`): its cases are then the journal's, bit for bit.
+        let resumed;
+        let this = match (&existing, opts.resume) {
+            (Some(m), true) if m.differences(&manifest).is_empty() => {
+                let mut s = self.clone();
+                for (v, f) in s.vars.iter_mut().zip(&m.variables) {
+                    v.start = f.start;
+                    v.end = f.end;
+                }
+                resumed = s;
+                &resumed
+            }
+            _ => self,
+        };
+        let cases = this.cases()?;
         // The journal is locked before anything is read or written: a resumed sweep's before it
         // reads (and may rewrite) it, a fresh sweep's before its manifest.
         let (held, journal_read) = match (&existing, opts.resume) {
@@ -378,6 +394,7 @@ impl Sweep {
                 }
                 // the journal first, created and locked, so that of two sweeps started into
                 // this folder at once only one writes its manifest
+                std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
                 let held = Journal::create(dir)?;
                 write_manifest(dir, &manifest)?;
                 let sp = dir.join(SCENARIO);
@@ -400,7 +417,7 @@ impl Sweep {
         let reporter = Reporter::new(opts.progress, cases.len(), done.len());
         let journal = Mutex::new(held);
         let fresh = Mutex::new(Vec::with_capacity(todo.len()));
-        run_cases(&self.base, &self.vars, &todo, opts.threads, |r| {
+        run_cases(&this.base, &this.vars, &todo, opts.threads, |r| {
             reporter.case_done(r.status == Status::Failed);
             let res = journal
                 .lock()
@@ -417,9 +434,11 @@ impl Sweep {
         results.extend(fresh.into_inner().unwrap_or_default());
         results.sort_by_key(|r| r.case);
         let csv = dir.join(RESULTS_CSV);
-        write_csv(&csv, &self.vars, &results)?;
+        write_csv(&csv, &this.vars, &results)?;
         let pq = dir.join(RESULTS_PARQUET);
-        write_parquet(&pq, &self.vars, &results)?;
+        write_parquet(&pq, &this.vars, &results)?;
+        let units = dir.join(crate::results::RESULTS_UNITS);
+        crate::results::write_units(&units, &this.vars, &results)?;
         Ok(SweepOutcome {
             total: cases.len(),
             already_done: cases.len() - computed,
@@ -432,7 +451,7 @@ impl Sweep {
                 .count(),
             elapsed: start.elapsed().as_secs_f64(),
             results,
-            files: vec![csv, pq],
+            files: vec![csv, pq, units],
         })
     }
 }

@@ -157,10 +157,33 @@ fn dimension_of_unit(unit: &str) -> Option<Dimension> {
 fn unit_of(d: Dimension) -> String {
     if d == Dimension::DIMENSIONLESS {
         String::new()
+    } else if d == Dimension::DAMPING {
+        // the scenario's unit of a damping coefficient (no field is a mass flow rate, the
+        // same dimension, whose SI unit `kg/s` this would otherwise be)
+        "N s/m".to_string()
     } else {
         d.si_unit()
     }
 }
+
+/// The kinds of quantity a scenario field can be (the scenario's `Dim` markers): probed to
+/// find the kind of a field whose base value is a bare number.
+const FIELD_DIMENSIONS: [Dimension; 14] = [
+    Dimension::LENGTH,
+    Dimension::AREA,
+    Dimension::VOLUME,
+    Dimension::MASS,
+    Dimension::TIME,
+    Dimension::PRESSURE,
+    Dimension::TEMPERATURE,
+    Dimension::FORCE,
+    Dimension::SPECIFIC_HEAT,
+    Dimension::SPECIFIC_ENERGY,
+    Dimension::STIFFNESS,
+    Dimension::VELOCITY,
+    Dimension::FREQUENCY,
+    Dimension::DAMPING,
+];
 
 /// A range end as written: its quantity and whether it carried a unit.
 struct End {
@@ -231,6 +254,13 @@ pub fn parse_vary(spec: &str, steps_required: bool) -> Result<Variable, SweepErr
             "no `..` between the two ends; expected {VARY_SYNTAX}"
         ))
     })?;
+    // `200g...300g` would read as 200 g to .300 g (0.3 g): a typo, not a range
+    if a.ends_with('.') || b.starts_with('.') || b.contains("..") {
+        return Err(err(format!(
+            "the range {range:?} has more than two dots between its ends (or more than one `..`); \
+             write exactly `..` between START and END; expected {VARY_SYNTAX}"
+        )));
+    }
     let (mut start, mut end) = (parse_end(spec, a, "start")?, parse_end(spec, b, "end")?);
     // a unit on one end only applies to both
     if start.has_unit != end.has_unit {
@@ -288,6 +318,15 @@ pub fn parse_vary(spec: &str, steps_required: bool) -> Result<Variable, SweepErr
             "one step cannot span two different ends; use START..START:1 or more steps".into(),
         ));
     }
+    if let Some(n) = steps.filter(|&n| n > 1) {
+        if start.q.value == end.q.value {
+            return Err(err(format!(
+                "START and END are the same ({}), so the {n} values would be {n} identical cases; \
+                 give two different ends, or :1 for the one value",
+                start.text
+            )));
+        }
+    }
     if spacing == Spacing::Log && (start.q.value <= 0.0 || end.q.value <= 0.0) {
         return Err(err("log spacing needs both ends greater than zero".into()));
     }
@@ -335,19 +374,51 @@ impl Base {
         Base::new(format!("preset {}", p.name), p.toml)
     }
 
-    /// Refuse a metric key (of `--plot`, `--objective`, `--constraint`) that no run of this
-    /// scenario's kind reports, with the nearest known key, before anything runs.
-    pub fn check_metric(&self, option: &str, key: &str) -> Result<(), SweepError> {
+    /// Every metric key a case of this base with `vars` varied can report: the keys of its
+    /// scenario's kind ([`freepiston::evaluate::metric_names`]), without the repeated-shot
+    /// run's `run.*` keys for a compressor that fires one shot (`simulation.shots` = 1 in the
+    /// base, and not varied above 1): its summary has no `run` section.
+    pub fn metric_names(&self, vars: &[Variable]) -> std::collections::BTreeSet<String> {
         let Ok(s) = Scenario::from_toml(&self.text) else {
-            return Ok(()); // (the base was validated when it was made)
+            return Default::default(); // (the base was validated when it was made)
         };
-        let names = freepiston::evaluate::metric_names(&s);
+        let mut names = freepiston::evaluate::metric_names(&s);
+        if let Scenario::Fpc(f) = &s {
+            let varied = vars
+                .iter()
+                .filter(|v| v.path == "simulation.shots")
+                .map(|v| v.start.max(v.end))
+                .fold(0.0, f64::max);
+            if f.simulation.shots <= 1 && varied.round() <= 1.0 {
+                names.retain(|k| !k.starts_with("run."));
+            }
+        }
+        names
+    }
+
+    /// Refuse a metric key (of `--plot`, `--objective`, `--constraint`) that no case of this
+    /// sweep reports ([`Base::metric_names`]), with the nearest known key, before anything runs.
+    pub fn check_metric(
+        &self,
+        option: &str,
+        key: &str,
+        vars: &[Variable],
+    ) -> Result<(), SweepError> {
+        if Scenario::from_toml(&self.text).is_err() {
+            return Ok(()); // (the base was validated when it was made)
+        }
+        let names = self.metric_names(vars);
         if names.contains(key) {
             return Ok(());
         }
         let hint = freepiston::scenario::nearest(key, names.iter().map(String::as_str))
             .map(|s| format!(" (did you mean `{s}`?)"))
             .unwrap_or_default();
+        let hint = if key.starts_with("run.") {
+            format!("{hint} (the `run.*` metrics sum a run of repeated shots: this one fires one shot; set or vary simulation.shots above 1, with a finite reservoir)")
+        } else {
+            hint
+        };
         Err(SweepError::Options(format!(
             "{option} {key}: unknown metric{hint}; the metrics of this scenario are: {}",
             names.into_iter().collect::<Vec<_>>().join(", ")
@@ -446,6 +517,39 @@ impl Base {
                     message: format!("{e}{hint}"),
                 });
             }
+            // A whole-number field runs the rounded values: an end that is not a whole number
+            // would put a case outside the range (`1..4.6:3` ran 5 shots), and more steps than
+            // whole numbers in the range would repeat cases.
+            if v.integer {
+                for (which, x) in [("START", v.start), ("END", v.end)] {
+                    if x.fract() != 0.0 {
+                        return Err(SweepError::Field {
+                            path: v.path.clone(),
+                            message: format!(
+                                "the field takes whole numbers, but {which} is {x}; give whole-number ends ({}..{})",
+                                v.start.round(),
+                                v.end.round()
+                            ),
+                        });
+                    }
+                }
+                if let Some(n) = v.steps {
+                    let g = v.grid();
+                    if g.windows(2).any(|w| w[0] == w[1]) {
+                        return Err(SweepError::Field {
+                            path: v.path.clone(),
+                            message: format!(
+                                "the field takes whole numbers, and {} values from {} to {} would repeat some (rounded: {}); give fewer steps (the range holds {} whole numbers)",
+                                n,
+                                v.start,
+                                v.end,
+                                g.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", "),
+                                (v.end - v.start).abs() as usize + 1
+                            ),
+                        });
+                    }
+                }
+            }
             // A range with a unit on a field whose base value carries none (a bare number, a
             // keyword, or a field the base leaves out): the cases are written as bare SI
             // numbers, which the scenario cannot check, so check the unit here. At an end the
@@ -480,6 +584,31 @@ impl Base {
                         break;
                     }
                 }
+            }
+            // The column's unit is the field's, however the range was written: a range
+            // without a unit on a field the base gives as a bare number (or leaves out) takes
+            // the kind of quantity the field accepts, found by writing an accepted end with
+            // each kind's SI unit (`0..5` and `0..5 N*s/m` on `piston.viscous_friction` are
+            // both `[N s/m]`).
+            if v.unit.is_none() && current_dim.is_none() && !v.integer {
+                let accepted = [(v.start, &a), (v.end, &b)]
+                    .into_iter()
+                    .find(|(_, r)| r.is_ok())
+                    .map(|(x, _)| x);
+                if let Some(x) = accepted {
+                    v.unit = FIELD_DIMENSIONS
+                        .iter()
+                        .find(|d| {
+                            let q = toml::Value::String(format!("{x:?} {}", d.si_unit()));
+                            set_field(&self.text, &v.path, q)
+                                .and_then(|t| Scenario::from_toml(&t).map(|_| ()))
+                                .is_ok()
+                        })
+                        .map(|&d| unit_of(d));
+                }
+            }
+            if let Some(d) = v.unit.as_deref().and_then(dimension_of_unit) {
+                v.unit = Some(unit_of(d));
             }
             // No unit from the range or the base: a whole-number field is a count, `[-]` in
             // the tables, and so is a plain-number field known to be dimensionless by its
@@ -585,12 +714,30 @@ mod tests {
             ("piston.mass=-1g..300g:3:log", "greater than zero"),
             ("piston..mass=1..2:2", "dotted field path"),
             ("piston.mass=200g..300g:5:cubic", "unknown option"),
+            // a third dot used to make the end `.300g` (0.3 g): a silently wrong sweep
+            ("piston.mass=200g...300g:3", "more than two dots"),
+            ("piston.mass=200g....300g:3", "more than two dots"),
+            ("piston.mass=200g.. .3g..400g:3", "more than one `..`"),
+            ("piston.mass=..300g:3", "the start value is missing"),
+            ("piston.mass=200g..:3", "the end value is missing"),
+            // five identical cases
+            ("piston.mass=200g..200g:5", "would be 5 identical cases"),
+            ("piston.mass=0.2kg..200g:2", "would be 2 identical cases"),
         ];
         for (spec, want) in cases {
             let e = parse_vary(spec, true).unwrap_err().to_string();
             assert!(e.contains(want), "{spec}: {e}");
             assert!(e.starts_with("--vary"), "{e}");
+            assert!(e.contains(spec), "{e}");
         }
+        let e = parse_vary("piston.mass=200g...300g:3", true)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("PATH=START..END:STEPS"), "{e}");
+        // the one value of `:1`, and a range over one value without steps (optimize), stay
+        assert!(parse_vary("piston.mass=200g..200g:1", true).is_ok());
+        assert!(parse_vary("a.x=0...5..1", true).is_err());
+        assert!(parse_vary("a.x=.5..1:2", true).is_ok());
         assert!(parse_vary("piston.mass=200g..300g", false).is_ok());
     }
 
@@ -614,6 +761,29 @@ mod tests {
         assert!(t.contains("max_steps = 1500"), "{t}");
         // ... and, being a count, headed `[-]` in the tables, not `[SI]`
         assert_eq!(v[0].column(), "simulation.max_steps [-]");
+        // a whole-number field refuses an end that is not whole (`1..4.6:3` ran 5 shots,
+        // beyond the end) and more steps than whole numbers in the range (repeated cases);
+        // the experiment's finite reservoir takes repeated shots, and it leaves `shots` unset
+        let finite = Base::preset("riofrio-barth-experiment").unwrap();
+        for (spec, want) in [
+            ("simulation.shots=1..4.6:3", "END is 4.6"),
+            ("simulation.shots=1.5..4:3", "START is 1.5"),
+            (
+                "simulation.shots=1..3:5",
+                "would repeat some (rounded: 1, 2, 2, 3, 3)",
+            ),
+            ("simulation.shots=1..4:6:log", "would repeat"),
+        ] {
+            let mut v = vec![parse_vary(spec, true).unwrap()];
+            let e = finite.check(&mut v).unwrap_err().to_string();
+            assert!(
+                e.contains(want) && e.contains("whole numbers"),
+                "{spec}: {e}"
+            );
+        }
+        let mut v = vec![parse_vary("simulation.shots=1..4:4", true).unwrap()];
+        finite.check(&mut v).unwrap();
+        assert_eq!(v[0].grid(), vec![1.0, 2.0, 3.0, 4.0]);
         // a plain-number field known by its name to be dimensionless is `[-]` ...
         let mut v = vec![parse_vary("piston.restitution=0..1:3", true).unwrap()];
         base.check(&mut v).unwrap();
@@ -627,6 +797,26 @@ mod tests {
         let mut v = vec![parse_vary("crankcase.reed.density=7000..8000:3", true).unwrap()];
         tian.check(&mut v).unwrap();
         assert_eq!(v[0].column(), "crankcase.reed.density [SI]");
+        // the column's unit is the field's, however the range is written: a bare range on a
+        // field the base gives as a bare number (or leaves out) was `[SI]`, and `N*s/m` `[kg/s]`
+        for spec in [
+            "piston.viscous_friction=0..5:2",
+            "piston.viscous_friction=0..5N*s/m:2",
+            "piston.viscous_friction=0..5kg/s:2",
+        ] {
+            let mut v = vec![parse_vary(spec, true).unwrap()];
+            base.check(&mut v).unwrap();
+            assert_eq!(v[0].column(), "piston.viscous_friction [N s/m]", "{spec}");
+            assert_eq!(dimension_of_unit("N s/m"), Some(Dimension::DAMPING));
+        }
+        let mut v = vec![parse_vary("piston.initial_position=0.0015..0.004:2", true).unwrap()];
+        base.check(&mut v).unwrap(); // (the base's value is the keyword "matched")
+        assert_eq!(v[0].column(), "piston.initial_position [m]");
+        for spec in ["piston.mass=0.2..0.3:2", "piston.mass=200g..300g:2"] {
+            let mut v = vec![parse_vary(spec, true).unwrap()];
+            base.check(&mut v).unwrap();
+            assert_eq!(v[0].column(), "piston.mass [kg]", "{spec}");
+        }
         // a range leaving the allowed one at one end is fine (those cases fail)
         let mut v = vec![parse_vary("piston.mass=-1g..300g:3", true).unwrap()];
         base.check(&mut v).unwrap();
@@ -634,6 +824,41 @@ mod tests {
         let mut v = vec![parse_vary("piston.mass=-2g..-1g:3", true).unwrap()];
         let e = base.check(&mut v).unwrap_err().to_string();
         assert!(e.contains("both ends"), "{e}");
+    }
+
+    /// A one-shot compressor's summary has no `run` section: its `run.*` keys are refused
+    /// before anything runs (they used to pass, and fail after every case had run); a sweep
+    /// that fires repeated shots, by its base or its varied `simulation.shots`, has them.
+    #[test]
+    fn run_metrics_only_for_repeated_shots() {
+        let one = Base::preset("riofrio-barth").unwrap();
+        let mass = vec![parse_vary("piston.mass=200g..300g:2", true).unwrap()];
+        let e = one
+            .check_metric("--plot", "run.energy_stored", &mass)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("--plot run.energy_stored: unknown metric"),
+            "{e}"
+        );
+        assert!(
+            e.contains("simulation.shots above 1") && e.contains("eta_sys"),
+            "{e}"
+        );
+        assert!(!e.contains("run.eta_total"), "{e}");
+        one.check_metric("--plot", "eta_sys", &mass).unwrap();
+        let many = Base::preset("riofrio-barth-experiment-run").unwrap();
+        many.check_metric("--objective", "run.eta_total", &mass)
+            .unwrap();
+        let single = Base::preset("riofrio-barth-experiment").unwrap();
+        let mut shots = vec![parse_vary("simulation.shots=1..3:3", true).unwrap()];
+        single.check(&mut shots).unwrap();
+        single
+            .check_metric("--plot", "run.energy_stored", &shots)
+            .unwrap();
+        assert!(single
+            .check_metric("--plot", "run.energy_stored", &mass)
+            .is_err());
     }
 
     #[test]
