@@ -570,8 +570,11 @@ fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<(HeldAtStart, String)>
         .coulomb_friction
         .map_or(0.0, |q| q.si);
     // a shot cut off before its charge had burned says nothing of the magnets: the gas force
-    // had not yet reached its peak
-    let burned = if s.fuel_energy > 0.0 {
+    // had not yet reached its peak. A burned start has no combustion to wait for (its charge
+    // is products from the first instant, so `fuel_energy_released` stays 0): it has burned.
+    let burned = if run.model.burned_start {
+        1.0
+    } else if s.fuel_energy > 0.0 {
         s.energy_audit.fuel_energy_released / s.fuel_energy
     } else {
         1.0

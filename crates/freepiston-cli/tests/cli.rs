@@ -978,6 +978,28 @@ fn magnets_that_never_release_are_reported_with_both_forces() {
     );
 }
 
+/// A burned start has no burn to wait for: magnets that hold it are named as the cause
+/// (hold force above the peak gas force, `(P_e0 − P_atm) A_e` = 1.747 kN for the design),
+/// not a `simulation.end_time` before "0 % of the fuel burned".
+#[test]
+fn magnets_holding_a_burned_start_are_named_not_the_end_time() {
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "held-burned",
+        "hold_force = \"20 N\"",
+        "hold_force = \"5 kN\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("warning: shot 1: the piston never left its start: the magnets' hold force (magnets.hold_force = 5 kN) exceeds the largest net force the gas exerted on the piston (1.747 kN)"),
+        "{out}"
+    );
+    assert!(
+        !out.contains("% of the fuel burned") && !out.contains("raise simulation.end_time past"),
+        "{out}"
+    );
+}
+
 /// The prototype's largest loss is its end-stop impact: the console prints the arrival speed
 /// and the loss in J and as a share of the fuel energy. With restitution 0 the stop takes all
 /// the kinetic energy of arrival, so `impact_loss = ½ M v²` (exact bookkeeping: 1e-9). Its
