@@ -22,14 +22,11 @@ fn col(c: &Columns, name: &str, scale: f64) -> Vec<f64> {
 }
 
 /// The highest pressure the compressor can deliver against: adiabatic compression of the whole
-/// compressor volume into its dead volume, `p_atm ((V_dead + V_swept)/V_dead)^γ` [Pa].
+/// compressor volume into its dead volume with the compressor's gas model,
+/// `p_atm ((V_dead + V_swept)/V_dead)^γ` for a perfect gas \[Pa\]
+/// ([`freepiston::fpc::FpcModel::compressor_limit`], which the warnings use too).
 pub fn reservoir_limit(run: &FpcRun) -> f64 {
-    let m = &run.model;
-    let s = &m.scenario;
-    let t = s.ambient.temperature.si;
-    let g = m.air_medium.gamma(&m.air, t);
-    let swept = m.a_c * (m.stroke - m.x0);
-    s.ambient.pressure.si * ((m.dead_c + swept) / m.dead_c).powf(g)
+    run.model.compressor_limit()
 }
 
 /// The reference adiabat `p V^γ = const` of a P-V diagram (Riofrio & Barth Fig. 11), as
@@ -162,7 +159,7 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
                     .with_series(Series::points("simulated", n.clone(), pc))
                     .with_hline(
                         reservoir_limit(run) * 1e-3,
-                        "dead-volume limit p_atm (V_total/V_dead)^gamma",
+                        "dead-volume limit (isentropic compression into V_dead)",
                     ),
             )
             .with_panel(

@@ -493,7 +493,9 @@ fn event_unit(kind: freepiston::network::EventKind) -> &'static str {
 /// What a reader of the shot's figures must know: a shot whose piston never left its start
 /// (held by the magnets, [`held_at_start`]); a shot meant to run to the end of its stroke
 /// (`simulation.until = "stroke-end"`) that `simulation.end_time` cut off first has metrics of
-/// a partial shot (no delivery yet, an efficiency of part of the expansion).
+/// a partial shot (no delivery yet, an efficiency of part of the expansion); a compressor that
+/// cannot reach its delivery pressure ([`unreachable_delivery`]); a shot that delivered no
+/// air or very little ([`little_delivery`]).
 fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     let sim = &run.model.scenario.simulation;
     let stroke_end = sim.until == freepiston::scenario::fpc::Until::StrokeEnd;
@@ -517,13 +519,27 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
             ));
         }
     }
+    let compressor = run.model.scenario.compressor.enabled && run.model.a_c > 0.0;
+    if compressor {
+        for s in &run.shots {
+            let warned = found.iter().any(|f| f.1 == s.shot) || s.end_reason == "failed";
+            if !warned {
+                if let Some(text) = little_delivery(run, s) {
+                    found.push((3, s.shot, text));
+                }
+            }
+        }
+    }
     let mut w = Vec::new();
-    for kind in 0..3u8 {
+    if compressor {
+        w.extend(unreachable_delivery(run));
+    }
+    for kind in 0..4u8 {
         let hits: Vec<&(u8, usize, String)> = found.iter().filter(|f| f.0 == kind).collect();
         let Some((_, first, text)) = hits.first() else {
             continue;
         };
-        let sep = if kind == 2 { " " } else { ": " };
+        let sep = if kind >= 2 { " " } else { ": " };
         w.push(if hits.len() == 1 {
             format!("shot {first}{sep}{text}")
         } else {
@@ -538,6 +554,99 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
         w.extend(efficiency_warnings(&run.shots));
     }
     w
+}
+
+/// Share of the swept air mass below which a shot counts as having delivered (almost) nothing.
+const LITTLE_DELIVERY: f64 = 0.01;
+
+/// The delivery pressure a run's compressor must reach \[Pa\]: the held supply's, or a finite
+/// reservoir's at the start of the first shot.
+fn delivery_pressure(run: &FpcRun) -> f64 {
+    run.shots
+        .first()
+        .map_or(run.model.scenario.reservoir.pressure.si, |s| {
+            s.reservoir_pressure_start
+        })
+}
+
+/// A compressor whose own compression ratio `V_c0/V_dead = (V_swept + V_dead)/V_dead` cannot
+/// reach the delivery pressure by isentropic compression (the gas model's; a perfect gas
+/// reaches `p_atm (V_c0/V_dead)^γ`): it delivers nothing, whatever the combustion side does.
+/// `None` if it can.
+fn unreachable_delivery(run: &FpcRun) -> Option<String> {
+    let m = &run.model;
+    let p_s = delivery_pressure(run);
+    let limit = m.compressor_limit();
+    if limit > p_s {
+        return None;
+    }
+    let v_c0 = m.compressor_volume_initial();
+    let needed = m.compression_ratio_needed(p_s);
+    let swept = v_c0 - m.dead_c;
+    let volume = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::VOLUME);
+    let kpa = |p: f64| format!("{:.1} kPa", p * 1e-3);
+    Some(format!(
+        "the compressor cannot reach the delivery pressure ({}): its compression ratio (V_swept + V_dead)/V_dead = ({} + {})/{} = {:.3} compresses the air isentropically to at most {}, and {} needs a ratio of {:.3} (gamma = {:.3} at ambient), so no air is delivered; reduce compressor.dead_volume below {} or lower reservoir.pressure below {}",
+        kpa(p_s),
+        volume(swept),
+        volume(m.dead_c),
+        volume(m.dead_c),
+        v_c0 / m.dead_c,
+        kpa(limit),
+        kpa(p_s),
+        needed,
+        m.air_medium.gamma(&m.air, m.scenario.ambient.temperature.si),
+        volume(swept / (needed - 1.0)),
+        kpa(limit)
+    ))
+}
+
+/// A shot that delivered no air, or less than [`LITTLE_DELIVERY`] of its swept air mass
+/// `p_atm A_c (L − x0)/(R T_amb)`, and why: the delivery valve disabled, a reservoir at or
+/// above what the compressor's compression ratio reaches, or a stroke that turned back before
+/// (or just as) the compressor reached the reservoir's pressure. Without the shot's number.
+fn little_delivery(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
+    let m = &run.model;
+    let swept = m.swept_air_mass();
+    if swept.is_nan() || swept <= 0.0 || s.delivered_mass >= LITTLE_DELIVERY * swept {
+        return None;
+    }
+    let kpa = |p: f64| format!("{:.1} kPa", p * 1e-3);
+    let what = format!(
+        "delivered {:.4} mg of air, {:.2} % of the {:.3} mg its compressor sweeps",
+        s.delivered_mass * 1e6,
+        s.delivered_mass / swept * 100.0,
+        swept * 1e6
+    );
+    let p_res = s.reservoir_pressure_start;
+    let limit = m.compressor_limit();
+    let why = if !m.scenario.compressor.delivery_valve.enabled {
+        "compressor.delivery_valve.enabled = false: the compressor has no way into the reservoir"
+            .to_string()
+    } else if p_res >= limit {
+        format!(
+            "the reservoir at the shot's start ({}) is at or above the highest pressure the compressor reaches by its compression ratio ({}, compressor.dead_volume = {})",
+            kpa(p_res),
+            kpa(limit),
+            freepiston_units::format_si(m.dead_c, freepiston_units::Dimension::VOLUME)
+        )
+    } else if s.peak_compressor_pressure < p_res {
+        format!(
+            "the piston turned back at {:.1} % of its travel with the compressor at only {} (the reservoir at {}): the expansion work ({:.3} J) was too small to compress the air to the delivery pressure; raise the combustion pressure, start further out (piston.initial_position) or use a smaller compressor.area",
+            s.stroke_fraction * 100.0,
+            kpa(s.peak_compressor_pressure),
+            kpa(p_res),
+            s.expansion_work
+        )
+    } else {
+        format!(
+            "the compressor reached the reservoir's {} only at the end of the stroke (the piston at {:.1} % of its travel, the compressor's peak {}), too late to deliver much",
+            kpa(p_res),
+            s.stroke_fraction * 100.0,
+            kpa(s.peak_compressor_pressure)
+        )
+    };
+    Some(format!("{what}: {why}"))
 }
 
 /// Speed below which the piston counts as never having moved [m/s]: a latched piston's

@@ -1000,6 +1000,54 @@ fn magnets_holding_a_burned_start_are_named_not_the_end_time() {
     );
 }
 
+/// A compressor whose compression ratio cannot reach the delivery pressure says so (console
+/// and summary.json): 50 mL of dead volume behind 28.85 mL swept compresses to at most
+/// 191.6 kPa (ratio 1.577), and 653 kPa needs 3.805; the shot that delivers nothing says why.
+/// A start too weak to compress to the delivery pressure is named as the cause instead.
+#[test]
+fn a_compressor_that_cannot_deliver_is_warned_of() {
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "no-delivery",
+        "dead_volume = \"0.1 mL\"",
+        "dead_volume = \"50 mL\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("warning: the compressor cannot reach the delivery pressure (653.0 kPa): its compression ratio (V_swept + V_dead)/V_dead = (28.85 mL + 50 mL)/50 mL = 1.577 compresses the air isentropically to at most 191.6 kPa, and 653.0 kPa needs a ratio of 3.805"),
+        "{out}"
+    );
+    assert!(
+        out.contains("warning: shot 1 delivered 0.0000 mg of air, 0.00 % of the")
+            && out.contains("is at or above the highest pressure the compressor reaches by its compression ratio (191.6 kPa"),
+        "{out}"
+    );
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp_path("no-delivery").join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(s["warnings"].as_array().map(Vec::len), Some(2), "{s}");
+    // a start too close to the head: the piston turns back before the compressor reaches Ps
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "weak-start",
+        "initial_position = \"matched\"",
+        "initial_position = \"0.8 mm\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("warning: shot 1 delivered 0.0000 mg of air")
+            && out.contains("the piston turned back at 67.5 % of its travel with the compressor at only 481.2 kPa (the reservoir at 653.0 kPa)")
+            && !out.contains("cannot reach the delivery pressure"),
+        "{out}"
+    );
+    // the design itself warns of neither
+    let (code, out) =
+        simulate_edited_preset("riofrio-barth", "delivers", "rtol = 1e-9", "rtol = 1e-9");
+    assert_eq!(code, 0, "{out}");
+    assert!(!out.contains("warning:"), "{out}");
+}
+
 /// The prototype's largest loss is its end-stop impact: the console prints the arrival speed
 /// and the loss in J and as a share of the fuel energy. With restitution 0 the stop takes all
 /// the kinetic energy of arrival, so `impact_loss = ½ M v²` (exact bookkeeping: 1e-9). Its

@@ -799,8 +799,8 @@ fn latin_hypercube_is_seeded() {
 
 #[test]
 fn optimize_finds_the_start_that_just_reaches_the_end() {
-    // With the valves' losses, the matched start (Eq. 9, x0 = 2.486 mm) leaves the piston
-    // 1.2 % short of the far end; the best eta_sys is where it just arrives, a little
+    // With the valves' losses, the matched start (Eq. 9, x0 = 2.467 mm) leaves the piston
+    // 1.5 % short of the far end; the best eta_sys is where it just arrives, a little
     // further out. Too far and the surplus kinetic energy is lost at the end stop.
     let d = TempDir::new("opt");
     let out = d.join("opt");

@@ -110,6 +110,8 @@ pub struct ShotMetrics {
     /// `(p_e − p_atm) A_e − (p_c − p_atm) A_c` (Eq. 17 without magnets and friction), over the
     /// recorded states \[N\]. A magnet hold force above it keeps the piston at its start.
     pub peak_gas_force: f64,
+    /// Peak compressor pressure over the recorded states \[Pa\] (`p_atm` without compressor).
+    pub peak_compressor_pressure: f64,
     /// Piston speed when the shot ended [m/s].
     pub end_speed: f64,
     /// Speed with which the piston reached the compressor end [m/s]; `None` (`null` in the
@@ -294,7 +296,9 @@ pub fn work_equivalent_exponent(m: &dyn Medium, y: &[f64], t0: f64, p0: f64, p_a
 /// Eq. 9 generalised to any gas model: the ratio `V_e0/V_c0` for which the expansion work to
 /// full expansion equals the work of adiabatic compression to `p_s` plus isobaric delivery,
 /// `m_e [(u0 − u_f) − p_atm (v_f − v0)] = m_c [h(T_i) − h(T_amb)]`. With a perfect gas this is
-/// exactly Eq. 9.
+/// exactly Eq. 9. It takes the paper's `V_cf ≈ 0` (all the compressor's air delivered); the
+/// matched start of a compressor with dead volume ([`FpcModel::new`]) uses
+/// [`compressor_work`], which keeps the dead volume's air.
 #[allow(clippy::too_many_arguments)]
 pub fn matched_volume_ratio(
     me: &dyn Medium,
@@ -315,7 +319,131 @@ pub fn matched_volume_ratio(
     (w_c / vc0) / w_e
 }
 
+/// Work the piston does on the compressor's air in one stroke \[J\], net of the atmosphere on
+/// the piston's back, for an ideal adiabatic compressor (Riofrio & Barth Eqs 4a/4b, any gas
+/// model): the air of the initial volume `v_c0` (at `p_atm`, `t_amb`) is compressed
+/// isentropically to the delivery pressure `p_s` (volume `V_ci`) and then delivered at `p_s`
+/// until the compressor holds only its dead volume `v_dead` (Eq. 4b's `V_cf`):
+/// `W_c = m_c [h(T_i) − h(T_amb)] − (p_s − p_atm) V_dead`, with `m_c = p_atm V_c0/(R T_amb)`
+/// (the paper's `V_cf ≈ 0` gives its Eq. 4 numerator of Eq. 9). A compressor that cannot
+/// reach `p_s` (`V_ci < V_dead`: too small a compression ratio) delivers nothing, and the work
+/// is that of the isentropic compression into the dead volume,
+/// `m_c [u(T_d) − u(T_amb)] − p_atm (V_c0 − V_dead)`.
+#[allow(clippy::too_many_arguments)]
+pub fn compressor_work(
+    mc: &dyn Medium,
+    yc: &[f64],
+    t_amb: f64,
+    p_atm: f64,
+    p_s: f64,
+    v_c0: f64,
+    v_dead: f64,
+) -> f64 {
+    let r = mc.gas_constant(yc);
+    let m = p_atm * v_c0 / (r * t_amb);
+    let s0 = mc.s(yc, t_amb, p_atm);
+    let p0 = mc.props(yc, t_amb);
+    let t_i = isentropic_temperature(mc, yc, s0, p_s);
+    let v_ci = m * r * t_i / p_s;
+    if v_ci >= v_dead {
+        return m * (mc.props(yc, t_i).h - p0.h) - (p_s - p_atm) * v_dead;
+    }
+    // the pressure at which the isentrope reaches the dead volume (between p_atm and p_s; the
+    // isentropic volume falls as the pressure rises)
+    let (mut lo, mut hi) = (p_atm.ln(), p_s.ln());
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        let t = isentropic_temperature(mc, yc, s0, mid.exp());
+        if m * r * t / mid.exp() > v_dead {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-13 {
+            break;
+        }
+    }
+    let t_d = isentropic_temperature(mc, yc, s0, (0.5 * (lo + hi)).exp());
+    m * (mc.props(yc, t_d).u - p0.u) - p_atm * (v_c0 - v_dead)
+}
+
+/// The highest pressure the compressor reaches by its own compression ratio \[Pa\]: the
+/// isentropic compression of its initial volume `v_c0` (at `p_atm`, `t_amb`) into its dead
+/// volume `v_dead` with the gas model (`p_atm (V_c0/V_dead)^γ` for a perfect gas); infinite
+/// without dead volume. A delivery pressure above it is never reached: nothing is delivered.
+pub fn compressor_peak_pressure(
+    mc: &dyn Medium,
+    yc: &[f64],
+    t_amb: f64,
+    p_atm: f64,
+    v_c0: f64,
+    v_dead: f64,
+) -> f64 {
+    if v_dead <= 0.0 {
+        return f64::INFINITY;
+    }
+    let target = v_c0 / v_dead;
+    // isentropic_volume_ratio rises with the end pressure: bisect on its logarithm
+    let (mut lo, mut hi) = (p_atm.ln(), (p_atm * 1e4).ln());
+    if isentropic_volume_ratio(mc, yc, t_amb, p_atm, hi.exp()) < target {
+        return hi.exp();
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if isentropic_volume_ratio(mc, yc, t_amb, p_atm, mid.exp()) < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-13 {
+            break;
+        }
+    }
+    (0.5 * (lo + hi)).exp()
+}
+
 impl FpcModel {
+    /// The initial compressor volume `V_c0 = V_dead + A_c (L − x0)` \[m³\].
+    pub fn compressor_volume_initial(&self) -> f64 {
+        self.dead_c + self.a_c * (self.stroke - self.x0)
+    }
+
+    /// The air mass of the swept compressor volume at ambient, `p_atm A_c (L − x0)/(R T_amb)`
+    /// \[kg\]: what an ideal compressor without dead volume would deliver in one stroke.
+    pub fn swept_air_mass(&self) -> f64 {
+        let s = &self.scenario;
+        let rho = s.ambient.pressure.si
+            / (self.air_medium.gas_constant(&self.air) * s.ambient.temperature.si);
+        rho * self.a_c * (self.stroke - self.x0)
+    }
+
+    /// The highest pressure the compressor reaches by its own compression ratio \[Pa\]
+    /// ([`compressor_peak_pressure`] of `V_c0` into the dead volume).
+    pub fn compressor_limit(&self) -> f64 {
+        let s = &self.scenario;
+        compressor_peak_pressure(
+            self.air_medium.as_ref(),
+            &self.air,
+            s.ambient.temperature.si,
+            s.ambient.pressure.si,
+            self.compressor_volume_initial(),
+            self.dead_c,
+        )
+    }
+
+    /// The compression ratio `V_c0/V_ci` an isentropic compression from ambient to `p` needs
+    /// with the compressor's gas model [-].
+    pub fn compression_ratio_needed(&self, p: f64) -> f64 {
+        let s = &self.scenario;
+        isentropic_volume_ratio(
+            self.air_medium.as_ref(),
+            &self.air,
+            s.ambient.temperature.si,
+            s.ambient.pressure.si,
+            p,
+        )
+    }
+
     /// Derive the model (composition, media, geometry, initial state) from a scenario.
     pub fn new(s: &FpcScenario) -> Result<Self, ScenarioError> {
         s.validate()?;
@@ -439,19 +567,44 @@ impl FpcModel {
                         "matching needs a compressor (compressor.enabled = true)",
                     ));
                 }
-                // The match is made for the burned state at the target pressure.
-                let ratio = matched_volume_ratio(
+                // The match is made for the burned state at the target pressure: the
+                // expansion work to full expansion, V_e0 w_e, equals the compressor work of
+                // the actual initial volume V_c0 = V_dead + A_c (L − x0), which delivers down to
+                // the dead volume (Eq. 4b with V_cf = compressor.dead_volume; Eq. 9 is its
+                // V_cf = 0 form). f(x) = V_e0 w_e − W_c rises with x (V_e0 grows, V_c0 shrinks):
+                // bisect it from the start that empties the combustion chamber to the head.
+                let w_e = expansion_work_per_volume(
                     combustion_medium.as_ref(),
                     &products,
                     if burned_start { t0 } else { t_flame },
                     target,
-                    air_medium.as_ref(),
-                    &air,
-                    t_amb,
                     p_atm,
-                    p_s,
                 );
-                let x = (ratio * (dead_c + a_c * stroke) - dead_e) / (a_e + ratio * a_c);
+                let f = |x: f64| {
+                    let w_c = compressor_work(
+                        air_medium.as_ref(),
+                        &air,
+                        t_amb,
+                        p_atm,
+                        p_s,
+                        dead_c + a_c * (stroke - x),
+                        dead_c,
+                    );
+                    (dead_e + a_e * x) * w_e - w_c
+                };
+                let (mut lo, mut hi) = (-dead_e / a_e, stroke);
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if f(mid) < 0.0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                    if hi - lo < 1e-15 {
+                        break;
+                    }
+                }
+                let x = 0.5 * (lo + hi);
                 if !(x >= 0.0 && x < stroke) {
                     return Err(ScenarioError::invalid(
                         "piston.initial_position",
@@ -843,6 +996,7 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
             } else {
                 mt.peak_gas_force.max(gas_force)
             };
+            mt.peak_compressor_pressure = mt.peak_compressor_pressure.max(p_c);
             mt.peak_combustion_pressure = mt.peak_combustion_pressure.max(e.chambers[0].pressure);
             mt.peak_combustion_temperature = mt
                 .peak_combustion_temperature

@@ -192,6 +192,83 @@ fn matched_design_arrives_with_almost_no_speed() {
     );
 }
 
+/// The matched start with compressor dead volume (Eq. 4b with `V_cf = V_dead`): the air of
+/// the dead volume is never delivered, so the match must not count its delivery work. Counted
+/// (the old start), the start grew with the dead volume (2.49 → 2.83 mm at 4.1 mL) and the
+/// piston struck the compressor head at 4 m/s; matched by Eq. 4b it turns back just short of
+/// the head as the nearly ideal 0.1 mL design does, whatever the dead volume.
+#[test]
+fn the_matched_start_does_not_deliver_the_dead_volume() {
+    let Scenario::Fpc(base) = presets::load("riofrio-barth").unwrap() else {
+        panic!("not a free-piston-compressor scenario")
+    };
+    let mut x0s = Vec::new();
+    for dead in [0.1e-6, 1.7e-6, 4.1e-6, 8e-6] {
+        let mut s = base.clone();
+        s.compressor.dead_volume = freepiston::scenario::quantity::Q::new(dead);
+        let run = simulate(&s).unwrap();
+        assert!(run.failure.is_none());
+        let m = &run.shots[0];
+        assert!(
+            !m.reached_end && m.stroke_fraction > 0.97,
+            "{dead} m³: at {:.4} of the travel, arrival {:?} m/s",
+            m.stroke_fraction,
+            m.arrival_speed
+        );
+        // the start satisfies the energy match V_e0 w_e = W_c (Eqs 1, 4a, 4b)
+        let md = &run.model;
+        let t = s.ambient.temperature.si;
+        let p_atm = s.ambient.pressure.si;
+        let w_e = freepiston::fpc::expansion_work_per_volume(
+            md.combustion_medium.as_ref(),
+            &md.products,
+            md.combustion_initial.temperature,
+            md.target_pressure,
+            p_atm,
+        ) * (md.dead_e + md.a_e * md.x0);
+        let w_c = freepiston::fpc::compressor_work(
+            md.air_medium.as_ref(),
+            &md.air,
+            t,
+            p_atm,
+            s.reservoir.pressure.si,
+            md.compressor_volume_initial(),
+            md.dead_c,
+        );
+        assert!((w_e / w_c - 1.0).abs() < 1e-9, "{w_e} J vs {w_c} J");
+        x0s.push(md.x0);
+    }
+    // more dead volume: less air to deliver, so a smaller charge
+    assert!(x0s.windows(2).all(|w| w[1] < w[0]), "{x0s:?}");
+}
+
+/// The compressor work of Eqs 4a/4b with a perfect gas: `γ/(γ−1) P_atm V_c0 (x − 1)` less the
+/// delivery work the dead volume keeps, `(P_s − P_atm) V_dead`; and a compressor whose
+/// compression ratio cannot reach `P_s` compresses into its dead volume only (Eq. 4a to
+/// `V_dead`), reaching `P_atm (V_c0/V_dead)^γ`.
+#[test]
+fn the_compressor_work_keeps_the_dead_volume() {
+    use freepiston_gas::{PerfectGas, SpeciesSet};
+    let set = SpeciesSet::builtin().subset(&["N2"]).unwrap();
+    let g: f64 = 1.4;
+    let gas = PerfectGas::new(set, g, 287.0).unwrap();
+    let y = [1.0];
+    let (t, pa, ps, vc0): (f64, f64, f64, f64) = (298.15, 101_325.0, 653e3, 28.25e-6);
+    let x = (ps / pa).powf((g - 1.0) / g);
+    for vd in [0.0, 0.1e-6, 4.1e-6] {
+        let w = freepiston::fpc::compressor_work(&gas, &y, t, pa, ps, vc0, vd);
+        let closed = g / (g - 1.0) * pa * vc0 * (x - 1.0) - (ps - pa) * vd;
+        assert!((w / closed - 1.0).abs() < 1e-8, "{vd}: {w} vs {closed}");
+    }
+    let vd = 20e-6;
+    let w = freepiston::fpc::compressor_work(&gas, &y, t, pa, ps, vc0, vd);
+    let pd = pa * (vc0 / vd).powf(g);
+    let closed = (pd * vd - pa * vc0) / (g - 1.0) - pa * (vc0 - vd);
+    assert!((w / closed - 1.0).abs() < 1e-8, "{w} vs {closed}");
+    let p = freepiston::fpc::compressor_peak_pressure(&gas, &y, t, pa, vc0, vd);
+    assert!((p / pd - 1.0).abs() < 1e-8, "{p} vs {pd}");
+}
+
 /// The bench-top prototype's efficient shot: the reservoir pressure rise and efficiencies land
 /// near the paper's (222.75 → 235 kPa, η_total 5.10 %, η_invest 39 %, η_sys 1.99 %). The model
 /// has no heat loss or leakage, so it is not expected to match closely; the bands below are

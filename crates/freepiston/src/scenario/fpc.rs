@@ -96,7 +96,8 @@ pub struct Piston {
     /// Travel `L` from the combustion head (`x = 0`) to the compressor head.
     pub stroke: Q<Length>,
     /// Starting position `x0`, or `"matched"`: solve the energy match of Eq. 9 (generalised to
-    /// the gas model) with the actual initial compressor volume.
+    /// the gas model) with the actual initial compressor volume, which delivers down to its
+    /// dead volume (Eq. 4b with `V_cf` = `compressor.dead_volume`).
     pub initial_position: Auto<Length, MATCHED>,
     /// Viscous friction coefficient. Default 0.
     #[serde(default)]
