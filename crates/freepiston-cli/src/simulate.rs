@@ -313,7 +313,51 @@ fn closed_form(run: &FpcRun) -> Option<Value> {
     let mut v = serde_json::to_value(&a).ok()?;
     v["inputs"] = serde_json::to_value(&design).ok()?;
     v["inputs"]["t_aft_source"] = json!(t_aft.1);
+    v["inputs"]["ps_source"] = json!(match s.reservoir.model {
+        freepiston::scenario::fpc::ReservoirModel::Held => "reservoir.pressure",
+        freepiston::scenario::fpc::ReservoirModel::Finite =>
+            "mean of the first shot's start and cooled reservoir pressures",
+    });
+    v["assumptions"] = json!([
+        "Eq. 9 match (all kinetic energy into compression and delivery)",
+        "full expansion to p_atm"
+    ]);
+    v["violated_by_shot"] = json!(run
+        .shots
+        .first()
+        .map(|sh| closed_form_violations(sh, a.expansion_ratio))
+        .unwrap_or_default());
     Some(v)
+}
+
+/// How a shot departs from the closed forms' assumptions (Eq. 9's match and full expansion to
+/// `p_atm`, Eq. 10): it never reached full expansion (its volume ratio against the
+/// closed form's `(P_e0/P_atm)^(1/γ_e)`), it turned back short of the compressor head (at
+/// under 97 % of the travel: the compression took more than the expansion gave), or it struck
+/// the head with more than 5 % of its peak speed left (the surplus lost at the stop). Empty for
+/// a shot the closed forms describe.
+fn closed_form_violations(sh: &ShotMetrics, full_ratio: f64) -> Vec<String> {
+    let mut v = Vec::new();
+    if sh.peak_piston_speed <= AT_REST {
+        return vec!["its piston never left its start".to_string()];
+    }
+    if !sh.full_expansion_reached {
+        v.push(format!(
+            "it never reached full expansion (V/V0 = {:.2}; full expansion needs {:.2})",
+            sh.expansion_ratio, full_ratio
+        ));
+    }
+    match sh.arrival_speed {
+        Some(speed) if speed > 0.05 * sh.peak_piston_speed => v.push(format!(
+            "it struck the compressor head at {speed:.2} m/s (not matched: the surplus is lost at the stop)"
+        )),
+        None if sh.stroke_fraction < 0.97 => v.push(format!(
+            "it turned back at {:.1} % of the travel (not matched)",
+            sh.stroke_fraction * 100.0
+        )),
+        _ => {}
+    }
+    v
 }
 
 /// The start-of-expansion temperature the closed forms take as `T_AFT` [K], with where it
@@ -882,13 +926,33 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
             ),
             _ => String::new(),
         };
+        // (a finite reservoir has no single Ps: say which the closed forms took)
+        let ps = match cf["inputs"]["ps_source"].as_str() {
+            Some("reservoir.pressure") | None => String::new(),
+            Some(_) => format!(
+                ", Ps = {:.1} kPa, the mean of the first shot's start and cooled reservoir pressures",
+                cf["inputs"]["ps"].as_f64().unwrap_or(f64::NAN) * 1e-3
+            ),
+        };
         println!(
-            "  closed forms (Eqs 2, 7, 8, 10{from}): eta_ke {:.2} %  eta_pe {:.2} %  eta_invest {:.2} %  eta_sys {:.2} %",
+            "  closed forms (Eqs 2, 7, 8, 10{from}{ps}; they assume the Eq. 9 match and full expansion): eta_ke {:.2} %  eta_pe {:.2} %  eta_invest {:.2} %  eta_sys {:.2} %",
             cf["eta_ke"].as_f64().unwrap_or(f64::NAN) * 100.0,
             cf["eta_pe"].as_f64().unwrap_or(f64::NAN) * 100.0,
             cf["eta_invest"].as_f64().unwrap_or(f64::NAN) * 100.0,
             cf["eta_sys"].as_f64().unwrap_or(f64::NAN) * 100.0
         );
+        let broken: Vec<&str> = cf["violated_by_shot"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter_map(Value::as_str)
+            .collect();
+        if !broken.is_empty() {
+            println!(
+                "    (this shot breaks those assumptions: {}; the closed forms are the ideal of a matched, fully expanding design, not a prediction of this one)",
+                broken.join("; ")
+            );
+        }
     }
     if let Some(r) = summary.get("run") {
         println!(

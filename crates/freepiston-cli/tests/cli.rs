@@ -1048,6 +1048,59 @@ fn a_compressor_that_cannot_deliver_is_warned_of() {
     assert!(!out.contains("warning:"), "{out}");
 }
 
+/// The closed forms' line names its assumptions (Eq. 9 match, full expansion) and says when the
+/// shot breaks them: with `compressor.area = 20 cm^2` the matched start needs a volume ratio
+/// of 17.26 the stroke cannot give (6.16), and the piston turns back at 90.4 % of the travel.
+/// The design itself (matched, fully expanded) breaks none.
+#[test]
+fn the_closed_forms_name_their_assumptions_and_a_shot_that_breaks_them() {
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "cf-area",
+        "area = \"2.85 cm^2\"",
+        "area = \"20 cm^2\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("closed forms (Eqs 2, 7, 8, 10; they assume the Eq. 9 match and full expansion): eta_ke 48.25 %")
+            && out.contains("(this shot breaks those assumptions: it never reached full expansion (V/V0 = 6.16; full expansion needs 17.26); it turned back at 90.4 % of the travel (not matched)"),
+        "{out}"
+    );
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp_path("cf-area").join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        s["closed_form"]["violated_by_shot"]
+            .as_array()
+            .map(Vec::len),
+        Some(2),
+        "{s}"
+    );
+    let (code, out) =
+        simulate_edited_preset("riofrio-barth", "cf-design", "rtol = 1e-9", "rtol = 1e-9");
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("they assume the Eq. 9 match and full expansion")
+            && !out.contains("breaks those assumptions"),
+        "{out}"
+    );
+    // a finite reservoir's Ps is printed with where it comes from
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth-experiment",
+        "cf-finite",
+        "rtol = 1e-9",
+        "rtol = 1e-9",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains(
+            "Ps = 228.6 kPa, the mean of the first shot's start and cooled reservoir pressures"
+        ) && out.contains("it struck the compressor head at 4.10 m/s"),
+        "{out}"
+    );
+}
+
 /// The prototype's largest loss is its end-stop impact: the console prints the arrival speed
 /// and the loss in J and as a share of the fuel energy. With restitution 0 the stop takes all
 /// the kinetic energy of arrival, so `impact_loss = ½ M v²` (exact bookkeeping: 1e-9). Its
@@ -1097,7 +1150,7 @@ fn the_closed_forms_use_a_given_start_temperature() {
     assert_eq!(code, 0, "{out}");
     assert!(
         out.contains(
-            "closed forms (Eqs 2, 7, 8, 10, T_AFT = 1500 K from combustion.initial_temperature)"
+            "closed forms (Eqs 2, 7, 8, 10, T_AFT = 1500 K from combustion.initial_temperature; they assume"
         ),
         "{out}"
     );
