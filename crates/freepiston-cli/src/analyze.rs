@@ -198,9 +198,12 @@ struct GasDefaults {
 
 fn gas_defaults(fuel: &str, t_amb: f64, patm: f64) -> Result<GasDefaults, Failure> {
     let set = SpeciesSet::builtin();
-    let f = set
-        .require(fuel)
-        .map_err(|e| Failure::input(format!("--fuel {fuel}: {e}")))?;
+    let f = set.require(fuel).map_err(|e| {
+        Failure::input(format!(
+            "--fuel {fuel}: {e}; the fuels are built-in species: {}",
+            freepiston::fpc::FUELS
+        ))
+    })?;
     let gas_err = |e: freepiston_gas::GasError| Failure::run(format!("gas model: {e}"));
     let air = set
         .mass_fractions_from_moles(&dry_air_mole_fractions())
@@ -475,6 +478,44 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
     let p2 = q("to", &a.to, D::PRESSURE)?;
     let patm = q("patm", &a.patm, D::PRESSURE)?;
     let gamma = check_gamma("gamma", a.gamma)?;
+    // every quantity given as a bare number is read in SI units, which a bench's "186.6" (mL),
+    // "235" (kPa) or "1.05" (mg) is not: say so for each, before any refusal
+    let fuel_mass = a
+        .fuel_mass
+        .as_deref()
+        .map(|t| q("fuel-mass", t, D::MASS).map(|m| (t, m)))
+        .transpose()?;
+    let lhv_given = a
+        .lhv
+        .as_deref()
+        .map(|t| q("lhv", t, D::SPECIFIC_ENERGY).map(|l| (t, l)))
+        .transpose()?;
+    let mut quantities = vec![
+        ("volume", a.volume.as_str(), v, D::VOLUME, "mL"),
+        ("from", a.from.as_str(), p1, D::PRESSURE, "kPa"),
+        ("to", a.to.as_str(), p2, D::PRESSURE, "kPa"),
+        ("patm", a.patm.as_str(), patm, D::PRESSURE, "kPa"),
+    ];
+    if let Some((t, m)) = fuel_mass {
+        quantities.push(("fuel-mass", t, m, D::MASS, "mg"));
+    }
+    if let Some((t, l)) = lhv_given {
+        quantities.push(("lhv", t, l, D::SPECIFIC_ENERGY, "MJ/kg"));
+    }
+    for (n, text, x, d, unit) in &quantities {
+        if let Some(h) = bare_number_hint(text, *x, *d, unit) {
+            eprintln!("warning: --{n} {text}: {h}");
+        }
+    }
+    // the fuel mass and heating value as given (a unit of the wrong kind is refused above,
+    // with or without the other); a value that is not positive is echoed as written
+    for (n, given) in [("fuel-mass", fuel_mass), ("lhv", lhv_given)] {
+        if let Some((text, x)) = given {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(bad(n, text, "must be greater than zero"));
+            }
+        }
+    }
     for (n, x, d) in [
         ("volume", v, D::VOLUME),
         ("from", p1, D::PRESSURE),
@@ -500,10 +541,6 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
             )));
         }
     }
-    // a bare volume is read in m³, which a bench reservoir's "186.6" (mL) is not: say so
-    if let Some(h) = bare_number_hint(&a.volume, v, D::VOLUME, "mL") {
-        eprintln!("warning: --volume {}: {h}", a.volume);
-    }
     let e = rb::reservoir_energy_change(v, p1, p2, patm, gamma);
     let emptying = p2 < p1;
     let mut out = json!({ "energy_stored": e, "volume": v, "p_from": p1, "p_to": p2, "patm": patm, "gamma": gamma });
@@ -522,15 +559,9 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
         }
         eprintln!("warning: {err}");
     }
-    if let Some(m) = &a.fuel_mass {
-        let m = q("fuel-mass", m, D::MASS)?;
-        if m.is_nan() || m <= 0.0 {
-            return Err(Failure::input(format!(
-                "--fuel-mass = {m}: must be greater than zero"
-            )));
-        }
-        let lhv = match &a.lhv {
-            Some(l) => positive("lhv", l, D::SPECIFIC_ENERGY)?,
+    if let Some((_, m)) = fuel_mass {
+        let lhv = match lhv_given {
+            Some((_, l)) => l,
             None => propane_lhv()?,
         };
         let et = rb::eta_total(e, m, lhv);

@@ -603,3 +603,65 @@ fn fpc_gives_the_supply_pressure_its_own_reason() {
     );
     assert!(!text(&o).contains("expand"), "{}", text(&o));
 }
+
+/// Every bare quantity of `analyze reservoir` is pointed out, not only `--volume`:
+/// `--fuel-mass 1.05` (meant as mg) is read as 1.05 kg and gave η_total 0.000 % silently.
+/// A fuel mass that is not positive is refused as written (`-1mg`, not `-0.000001`), and an
+/// LHV of the wrong kind is refused even without `--fuel-mass`.
+#[test]
+fn reservoir_points_out_every_bare_quantity_and_checks_the_fuel_inputs() {
+    let base = [
+        "reservoir",
+        "--volume",
+        "186.6mL",
+        "--from",
+        "222.75kPa",
+        "--to",
+        "235kPa",
+    ];
+    let o = analyze(&[&base[..], &["--fuel-mass", "1.05"]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        err.contains("warning: --fuel-mass 1.05: a bare number is read in kg, so 1.05 is 1.05 kg")
+            && err.contains("e.g. 1.05mg"),
+        "{err}"
+    );
+    let o = analyze(&[
+        "reservoir",
+        "--volume",
+        "186.6mL",
+        "--from",
+        "222750",
+        "--to",
+        "235kPa",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning: --from 222750: a bare number is read in Pa"),
+        "{err}"
+    );
+    let o = analyze(&[&base[..], &["--fuel-mass", "-1mg"]].concat());
+    refused(&o, &["--fuel-mass = -1mg: must be greater than zero"]);
+    assert!(!text(&o).contains("-0.000001"), "{}", text(&o));
+    let o = analyze(&[&base[..], &["--lhv", "46MJ"]].concat());
+    refused(&o, &["--lhv"]);
+    let o = analyze(&[&base[..], &["--lhv", "-46MJ/kg"]].concat());
+    refused(&o, &["--lhv = -46MJ/kg: must be greater than zero"]);
+    // with units throughout: no warning
+    let o = analyze(&[&base[..], &["--fuel-mass", "1.05mg", "--lhv", "46.35MJ/kg"]].concat());
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", text(&o));
+}
+
+/// `analyze fpc --fuel` names the fuels it accepts, as the scenario's `combustion.fuel` does.
+#[test]
+fn fpc_lists_the_fuels() {
+    let o = analyze(&["fpc", "--pe0", "3548kPa", "--ps", "653kPa", "--fuel", "XYZ"]);
+    refused(
+        &o,
+        &[
+            "--fuel XYZ",
+            "C3H8 (propane, the paper's), CH4, H2, CO, NC7H16 (n-heptane) or NC12H26 (n-dodecane)",
+        ],
+    );
+}

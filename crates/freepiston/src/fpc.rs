@@ -32,6 +32,11 @@ use crate::scenario::{FpcScenario, ScenarioError};
 use crate::solver::{run, RunOutput, SolverOptions, StopReason, StopRule};
 use crate::timeseries::{self, Columns};
 
+/// The fuels a free-piston compressor burns, as the refusal of another names them: the
+/// built-in species with combustion data (`combustion.fuel`, `analyze fpc --fuel`).
+pub const FUELS: &str = "C3H8 (propane, the paper's), CH4, H2, CO, NC7H16 (n-heptane) or \
+                         NC12H26 (n-dodecane)";
+
 /// Everything derived from a scenario before the first shot.
 #[derive(Clone, Debug)]
 pub struct FpcModel {
@@ -453,10 +458,7 @@ impl FpcModel {
             ScenarioError::invalid(
                 "combustion.fuel",
                 format!("\"{}\"", c.fuel),
-                format!(
-                    "{e}; the fuels are built-in species: C3H8 (propane, the paper's), CH4, H2, CO, \
-                     NC7H16 (n-heptane) or NC12H26 (n-dodecane)"
-                ),
+                format!("{e}; the fuels are built-in species: {FUELS}"),
             )
         })?;
         let fuel_canon = builtin.get(fuel_name).name.clone();
