@@ -329,6 +329,16 @@ pub enum UnitError {
         /// The whole input.
         text: String,
     },
+    /// A Celsius temperature below absolute zero (`"-300 degC"`): no temperature at all, so it
+    /// is refused as written rather than converted to a negative kelvin value that reads like
+    /// an input the writer never gave.
+    #[error("{text:?} is {kelvin} K, below absolute zero (-273.15 degC)")]
+    BelowAbsoluteZero {
+        /// The whole input.
+        text: String,
+        /// The value in kelvin, formatted (`"-26.85"`).
+        kelvin: String,
+    },
     /// Malformed unit expression (exponent, `/`, parentheses).
     #[error("{text:?}: {reason}")]
     BadSyntax {
@@ -708,7 +718,15 @@ fn parse_inner(text: &str) -> Result<(Quantity, bool), UnitError> {
     } else {
         let p = parse_unit(unit, t)?;
         let offset = if p.celsius { 273.15 } else { 0.0 };
-        (value * p.scale + offset, p.dim)
+        let si = value * p.scale + offset;
+        // (degC is an absolute temperature: below -273.15 degC there is none)
+        if p.celsius && si < 0.0 {
+            return Err(UnitError::BelowAbsoluteZero {
+                text: owned(),
+                kelvin: trim_float(si),
+            });
+        }
+        (si, p.dim)
     };
     if !si.is_finite() {
         return Err(UnitError::NotFinite { text: owned() });
@@ -742,6 +760,17 @@ pub fn parse_as(text: &str, expected: Dimension) -> Result<f64, UnitError> {
         });
     }
     Ok(q.value)
+}
+
+/// `x` with at most 10 decimals and no trailing zeros (`-26.85` for -26.850000000000023).
+fn trim_float(x: f64) -> String {
+    let s = format!("{x:.10}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".to_string()
+    } else {
+        s.to_string()
+    }
 }
 
 /// Sign, four significant digits and decimal exponent of `x` (`3548`, `6` for 3.548e6).
@@ -1029,6 +1058,25 @@ mod tests {
         assert!(e.contains("(did you mean g?)"), "{e}");
         let e = parse_quantity("7 millimetres").unwrap_err().to_string();
         assert!(e.contains("(did you mean mm?)"), "{e}");
+    }
+
+    #[test]
+    fn celsius_below_absolute_zero_is_refused_as_written() {
+        let e = parse_as("-300 degC", D::TEMPERATURE).unwrap_err();
+        assert_eq!(
+            e,
+            UnitError::BelowAbsoluteZero {
+                text: "-300 degC".into(),
+                kelvin: "-26.85".into()
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "\"-300 degC\" is -26.85 K, below absolute zero (-273.15 degC)"
+        );
+        // absolute zero itself is a temperature (a positivity check refuses it where needed)
+        assert_eq!(parse_as("-273.15 degC", D::TEMPERATURE), Ok(0.0));
+        assert!(parse_as("-20 °C", D::TEMPERATURE).is_ok());
     }
 
     #[test]

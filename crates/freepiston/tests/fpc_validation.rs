@@ -366,3 +366,18 @@ fn messages_name_lengths_and_the_damping_unit_readably() {
         .to_string();
     assert!(e.contains("to mean N·s/m") && !e.contains("kg/s"), "{e}");
 }
+
+/// A Celsius temperature below absolute zero is refused as written ("-300 degC", which is
+/// -26.85 K), not as the kelvin value it converts to ("-26.85 K: must be greater than zero",
+/// an input nobody gave).
+#[test]
+fn a_celsius_temperature_below_absolute_zero_is_refused_as_written() {
+    let e = riofrio_barth_with("ambient.temperature", "-300 degC").unwrap_err();
+    let t = e.to_string();
+    assert!(
+        t.contains("ambient.temperature")
+            && t.contains("\"-300 degC\" is -26.85 K, below absolute zero"),
+        "{t}"
+    );
+    assert!(!t.contains("-26.85 K: must be"), "{t}");
+}
