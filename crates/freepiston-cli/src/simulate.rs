@@ -329,7 +329,51 @@ fn closed_form(run: &FpcRun) -> Option<Value> {
     let mut v = serde_json::to_value(&a).ok()?;
     v["inputs"] = serde_json::to_value(&design).ok()?;
     v["inputs"]["t_aft_source"] = json!(t_aft.1);
+    v["inputs"]["ps_source"] = json!(match s.reservoir.model {
+        freepiston::scenario::fpc::ReservoirModel::Held => "reservoir.pressure",
+        freepiston::scenario::fpc::ReservoirModel::Finite =>
+            "mean of the first shot's start and cooled reservoir pressures",
+    });
+    v["assumptions"] = json!([
+        "Eq. 9 match (all kinetic energy into compression and delivery)",
+        "full expansion to p_atm"
+    ]);
+    v["violated_by_shot"] = json!(run
+        .shots
+        .first()
+        .map(|sh| closed_form_violations(sh, a.expansion_ratio))
+        .unwrap_or_default());
     Some(v)
+}
+
+/// How a shot departs from the closed forms' assumptions (Eq. 9's match and full expansion to
+/// `p_atm`, Eq. 10): it never reached full expansion (its volume ratio against the
+/// closed form's `(P_e0/P_atm)^(1/γ_e)`), it turned back short of the compressor head (at
+/// under 97 % of the travel: the compression took more than the expansion gave), or it struck
+/// the head with more than 5 % of its peak speed left (the surplus lost at the stop). Empty for
+/// a shot the closed forms describe.
+fn closed_form_violations(sh: &ShotMetrics, full_ratio: f64) -> Vec<String> {
+    let mut v = Vec::new();
+    if sh.peak_piston_speed <= AT_REST {
+        return vec!["its piston never left its start".to_string()];
+    }
+    if !sh.full_expansion_reached {
+        v.push(format!(
+            "it never reached full expansion (V/V0 = {:.2}; full expansion needs {:.2})",
+            sh.expansion_ratio, full_ratio
+        ));
+    }
+    match sh.arrival_speed {
+        Some(speed) if speed > 0.05 * sh.peak_piston_speed => v.push(format!(
+            "it struck the compressor head at {speed:.2} m/s (not matched: the surplus is lost at the stop)"
+        )),
+        None if sh.stroke_fraction < 0.97 => v.push(format!(
+            "it turned back at {:.1} % of the travel (not matched)",
+            sh.stroke_fraction * 100.0
+        )),
+        _ => {}
+    }
+    v
 }
 
 /// The start-of-expansion temperature the closed forms take as `T_AFT` [K], with where it
@@ -509,7 +553,9 @@ fn event_unit(kind: freepiston::network::EventKind) -> &'static str {
 /// What a reader of the shot's figures must know: a shot whose piston never left its start
 /// (held by the magnets, [`held_at_start`]); a shot meant to run to the end of its stroke
 /// (`simulation.until = "stroke-end"`) that `simulation.end_time` cut off first has metrics of
-/// a partial shot (no delivery yet, an efficiency of part of the expansion).
+/// a partial shot (no delivery yet, an efficiency of part of the expansion); a compressor that
+/// cannot reach its delivery pressure ([`unreachable_delivery`]); a shot that delivered no
+/// air or very little ([`little_delivery`]).
 fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     let sim = &run.model.scenario.simulation;
     let stroke_end = sim.until == freepiston::scenario::fpc::Until::StrokeEnd;
@@ -533,13 +579,27 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
             ));
         }
     }
+    let compressor = run.model.scenario.compressor.enabled && run.model.a_c > 0.0;
+    if compressor {
+        for s in &run.shots {
+            let warned = found.iter().any(|f| f.1 == s.shot) || s.end_reason == "failed";
+            if !warned {
+                if let Some(text) = little_delivery(run, s) {
+                    found.push((3, s.shot, text));
+                }
+            }
+        }
+    }
     let mut w = Vec::new();
-    for kind in 0..3u8 {
+    if compressor {
+        w.extend(unreachable_delivery(run));
+    }
+    for kind in 0..4u8 {
         let hits: Vec<&(u8, usize, String)> = found.iter().filter(|f| f.0 == kind).collect();
         let Some((_, first, text)) = hits.first() else {
             continue;
         };
-        let sep = if kind == 2 { " " } else { ": " };
+        let sep = if kind >= 2 { " " } else { ": " };
         w.push(if hits.len() == 1 {
             format!("shot {first}{sep}{text}")
         } else {
@@ -554,6 +614,99 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
         w.extend(efficiency_warnings(&run.shots));
     }
     w
+}
+
+/// Share of the swept air mass below which a shot counts as having delivered (almost) nothing.
+const LITTLE_DELIVERY: f64 = 0.01;
+
+/// The delivery pressure a run's compressor must reach \[Pa\]: the held supply's, or a finite
+/// reservoir's at the start of the first shot.
+fn delivery_pressure(run: &FpcRun) -> f64 {
+    run.shots
+        .first()
+        .map_or(run.model.scenario.reservoir.pressure.si, |s| {
+            s.reservoir_pressure_start
+        })
+}
+
+/// A compressor whose own compression ratio `V_c0/V_dead = (V_swept + V_dead)/V_dead` cannot
+/// reach the delivery pressure by isentropic compression (the gas model's; a perfect gas
+/// reaches `p_atm (V_c0/V_dead)^γ`): it delivers nothing, whatever the combustion side does.
+/// `None` if it can.
+fn unreachable_delivery(run: &FpcRun) -> Option<String> {
+    let m = &run.model;
+    let p_s = delivery_pressure(run);
+    let limit = m.compressor_limit();
+    if limit > p_s {
+        return None;
+    }
+    let v_c0 = m.compressor_volume_initial();
+    let needed = m.compression_ratio_needed(p_s);
+    let swept = v_c0 - m.dead_c;
+    let volume = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::VOLUME);
+    let kpa = |p: f64| format!("{:.1} kPa", p * 1e-3);
+    Some(format!(
+        "the compressor cannot reach the delivery pressure ({}): its compression ratio (V_swept + V_dead)/V_dead = ({} + {})/{} = {:.3} compresses the air isentropically to at most {}, and {} needs a ratio of {:.3} (gamma = {:.3} at ambient), so no air is delivered; reduce compressor.dead_volume below {} or lower reservoir.pressure below {}",
+        kpa(p_s),
+        volume(swept),
+        volume(m.dead_c),
+        volume(m.dead_c),
+        v_c0 / m.dead_c,
+        kpa(limit),
+        kpa(p_s),
+        needed,
+        m.air_medium.gamma(&m.air, m.scenario.ambient.temperature.si),
+        volume(swept / (needed - 1.0)),
+        kpa(limit)
+    ))
+}
+
+/// A shot that delivered no air, or less than [`LITTLE_DELIVERY`] of its swept air mass
+/// `p_atm A_c (L − x0)/(R T_amb)`, and why: the delivery valve disabled, a reservoir at or
+/// above what the compressor's compression ratio reaches, or a stroke that turned back before
+/// (or just as) the compressor reached the reservoir's pressure. Without the shot's number.
+fn little_delivery(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
+    let m = &run.model;
+    let swept = m.swept_air_mass();
+    if swept.is_nan() || swept <= 0.0 || s.delivered_mass >= LITTLE_DELIVERY * swept {
+        return None;
+    }
+    let kpa = |p: f64| format!("{:.1} kPa", p * 1e-3);
+    let what = format!(
+        "delivered {:.4} mg of air, {:.2} % of the {:.3} mg its compressor sweeps",
+        s.delivered_mass * 1e6,
+        s.delivered_mass / swept * 100.0,
+        swept * 1e6
+    );
+    let p_res = s.reservoir_pressure_start;
+    let limit = m.compressor_limit();
+    let why = if !m.scenario.compressor.delivery_valve.enabled {
+        "compressor.delivery_valve.enabled = false: the compressor has no way into the reservoir"
+            .to_string()
+    } else if p_res >= limit {
+        format!(
+            "the reservoir at the shot's start ({}) is at or above the highest pressure the compressor reaches by its compression ratio ({}, compressor.dead_volume = {})",
+            kpa(p_res),
+            kpa(limit),
+            freepiston_units::format_si(m.dead_c, freepiston_units::Dimension::VOLUME)
+        )
+    } else if s.peak_compressor_pressure < p_res {
+        format!(
+            "the piston turned back at {:.1} % of its travel with the compressor at only {} (the reservoir at {}): the expansion work ({:.3} J) was too small to compress the air to the delivery pressure; raise the combustion pressure, start further out (piston.initial_position) or use a smaller compressor.area",
+            s.stroke_fraction * 100.0,
+            kpa(s.peak_compressor_pressure),
+            kpa(p_res),
+            s.expansion_work
+        )
+    } else {
+        format!(
+            "the compressor reached the reservoir's {} only at the end of the stroke (the piston at {:.1} % of its travel, the compressor's peak {}), too late to deliver much",
+            kpa(p_res),
+            s.stroke_fraction * 100.0,
+            kpa(s.peak_compressor_pressure)
+        )
+    };
+    Some(format!("{what}: {why}"))
 }
 
 /// Speed below which the piston counts as never having moved [m/s]: a latched piston's
@@ -586,8 +739,11 @@ fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<(HeldAtStart, String)>
         .coulomb_friction
         .map_or(0.0, |q| q.si);
     // a shot cut off before its charge had burned says nothing of the magnets: the gas force
-    // had not yet reached its peak
-    let burned = if s.fuel_energy > 0.0 {
+    // had not yet reached its peak. A burned start has no combustion to wait for (its charge
+    // is products from the first instant, so `fuel_energy_released` stays 0): it has burned.
+    let burned = if run.model.burned_start {
+        1.0
+    } else if s.fuel_energy > 0.0 {
         s.energy_audit.fuel_energy_released / s.fuel_energy
     } else {
         1.0
@@ -786,13 +942,33 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
             ),
             _ => String::new(),
         };
+        // (a finite reservoir has no single Ps: say which the closed forms took)
+        let ps = match cf["inputs"]["ps_source"].as_str() {
+            Some("reservoir.pressure") | None => String::new(),
+            Some(_) => format!(
+                ", Ps = {:.1} kPa, the mean of the first shot's start and cooled reservoir pressures",
+                cf["inputs"]["ps"].as_f64().unwrap_or(f64::NAN) * 1e-3
+            ),
+        };
         println!(
-            "  closed forms (Eqs 2, 7, 8, 10{from}): eta_ke {:.2} %  eta_pe {:.2} %  eta_invest {:.2} %  eta_sys {:.2} %",
+            "  closed forms (Eqs 2, 7, 8, 10{from}{ps}; they assume the Eq. 9 match and full expansion): eta_ke {:.2} %  eta_pe {:.2} %  eta_invest {:.2} %  eta_sys {:.2} %",
             cf["eta_ke"].as_f64().unwrap_or(f64::NAN) * 100.0,
             cf["eta_pe"].as_f64().unwrap_or(f64::NAN) * 100.0,
             cf["eta_invest"].as_f64().unwrap_or(f64::NAN) * 100.0,
             cf["eta_sys"].as_f64().unwrap_or(f64::NAN) * 100.0
         );
+        let broken: Vec<&str> = cf["violated_by_shot"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter_map(Value::as_str)
+            .collect();
+        if !broken.is_empty() {
+            println!(
+                "    (this shot breaks those assumptions: {}; the closed forms are the ideal of a matched, fully expanding design, not a prediction of this one)",
+                broken.join("; ")
+            );
+        }
     }
     if let Some(r) = summary.get("run") {
         println!(

@@ -983,6 +983,129 @@ fn magnets_that_never_release_are_reported_with_both_forces() {
     );
 }
 
+/// A burned start has no burn to wait for: magnets that hold it are named as the cause
+/// (hold force above the peak gas force, `(P_e0 − P_atm) A_e` = 1.747 kN for the design),
+/// not a `simulation.end_time` before "0 % of the fuel burned".
+#[test]
+fn magnets_holding_a_burned_start_are_named_not_the_end_time() {
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "held-burned",
+        "hold_force = \"20 N\"",
+        "hold_force = \"5 kN\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("warning: shot 1: the piston never left its start: the magnets' hold force (magnets.hold_force = 5 kN) exceeds the largest net force the gas exerted on the piston (1.747 kN)"),
+        "{out}"
+    );
+    assert!(
+        !out.contains("% of the fuel burned") && !out.contains("raise simulation.end_time past"),
+        "{out}"
+    );
+}
+
+/// A compressor whose compression ratio cannot reach the delivery pressure says so (console
+/// and summary.json): 50 mL of dead volume behind 28.85 mL swept compresses to at most
+/// 191.6 kPa (ratio 1.577), and 653 kPa needs 3.805; the shot that delivers nothing says why.
+/// A start too weak to compress to the delivery pressure is named as the cause instead.
+#[test]
+fn a_compressor_that_cannot_deliver_is_warned_of() {
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "no-delivery",
+        "dead_volume = \"0.1 mL\"",
+        "dead_volume = \"50 mL\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("warning: the compressor cannot reach the delivery pressure (653.0 kPa): its compression ratio (V_swept + V_dead)/V_dead = (28.85 mL + 50 mL)/50 mL = 1.577 compresses the air isentropically to at most 191.6 kPa, and 653.0 kPa needs a ratio of 3.805"),
+        "{out}"
+    );
+    assert!(
+        out.contains("warning: shot 1 delivered 0.0000 mg of air, 0.00 % of the")
+            && out.contains("is at or above the highest pressure the compressor reaches by its compression ratio (191.6 kPa"),
+        "{out}"
+    );
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp_path("no-delivery").join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(s["warnings"].as_array().map(Vec::len), Some(2), "{s}");
+    // a start too close to the head: the piston turns back before the compressor reaches Ps
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "weak-start",
+        "initial_position = \"matched\"",
+        "initial_position = \"0.8 mm\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("warning: shot 1 delivered 0.0000 mg of air")
+            && out.contains("the piston turned back at 67.5 % of its travel with the compressor at only 481.2 kPa (the reservoir at 653.0 kPa)")
+            && !out.contains("cannot reach the delivery pressure"),
+        "{out}"
+    );
+    // the design itself warns of neither
+    let (code, out) =
+        simulate_edited_preset("riofrio-barth", "delivers", "rtol = 1e-9", "rtol = 1e-9");
+    assert_eq!(code, 0, "{out}");
+    assert!(!out.contains("warning:"), "{out}");
+}
+
+/// The closed forms' line names its assumptions (Eq. 9 match, full expansion) and says when the
+/// shot breaks them: with `compressor.area = 20 cm^2` the matched start needs a volume ratio
+/// of 17.26 the stroke cannot give (6.16), and the piston turns back at 90.4 % of the travel.
+/// The design itself (matched, fully expanded) breaks none.
+#[test]
+fn the_closed_forms_name_their_assumptions_and_a_shot_that_breaks_them() {
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "cf-area",
+        "area = \"2.85 cm^2\"",
+        "area = \"20 cm^2\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("closed forms (Eqs 2, 7, 8, 10; they assume the Eq. 9 match and full expansion): eta_ke 48.25 %")
+            && out.contains("(this shot breaks those assumptions: it never reached full expansion (V/V0 = 6.16; full expansion needs 17.26); it turned back at 90.4 % of the travel (not matched)"),
+        "{out}"
+    );
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp_path("cf-area").join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        s["closed_form"]["violated_by_shot"]
+            .as_array()
+            .map(Vec::len),
+        Some(2),
+        "{s}"
+    );
+    let (code, out) =
+        simulate_edited_preset("riofrio-barth", "cf-design", "rtol = 1e-9", "rtol = 1e-9");
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("they assume the Eq. 9 match and full expansion")
+            && !out.contains("breaks those assumptions"),
+        "{out}"
+    );
+    // a finite reservoir's Ps is printed with where it comes from
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth-experiment",
+        "cf-finite",
+        "rtol = 1e-9",
+        "rtol = 1e-9",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains(
+            "Ps = 228.6 kPa, the mean of the first shot's start and cooled reservoir pressures"
+        ) && out.contains("it struck the compressor head at 4.10 m/s"),
+        "{out}"
+    );
+}
+
 /// The prototype's largest loss is its end-stop impact: the console prints the arrival speed
 /// and the loss in J and as a share of the fuel energy. With restitution 0 the stop takes all
 /// the kinetic energy of arrival, so `impact_loss = ½ M v²` (exact bookkeeping: 1e-9). Its
@@ -1032,7 +1155,7 @@ fn the_closed_forms_use_a_given_start_temperature() {
     assert_eq!(code, 0, "{out}");
     assert!(
         out.contains(
-            "closed forms (Eqs 2, 7, 8, 10, T_AFT = 1500 K from combustion.initial_temperature)"
+            "closed forms (Eqs 2, 7, 8, 10, T_AFT = 1500 K from combustion.initial_temperature; they assume"
         ),
         "{out}"
     );
