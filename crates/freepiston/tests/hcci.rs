@@ -1008,3 +1008,24 @@ fn a_held_reservoir_with_a_volume_is_refused() {
         "{e}"
     );
 }
+
+/// Writing a default keyword out is no edit: `mean_piston_speed = "auto"` (the default) in a copy
+/// of the preset reads as the preset, so its paper figures are still quoted beside it (it was
+/// flagged "differs from the preset"), while a given speed is an edit.
+#[test]
+fn a_default_keyword_written_out_is_no_edit_of_the_preset() {
+    let auto = tian(&[("cylinder.heat_transfer.mean_piston_speed", "auto".into())]);
+    assert!(auto
+        .cylinder
+        .heat_transfer
+        .as_ref()
+        .unwrap()
+        .mean_piston_speed
+        .is_none());
+    assert!(!presets::is_edited_copy("tian2009", &*auto));
+    let given = tian(&[(
+        "cylinder.heat_transfer.mean_piston_speed",
+        "3.18 m/s".into(),
+    )]);
+    assert!(presets::is_edited_copy("tian2009", &*given));
+}

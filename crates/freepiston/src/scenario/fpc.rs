@@ -194,7 +194,7 @@ pub struct Combustion {
     pub initial_pressure: Auto<Pressure, EQ20>,
     /// Burned start: initial temperature, or `"flame"` for the constant-volume adiabatic flame
     /// temperature of the charge. Default flame.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::quantity::auto_is_default")]
     pub initial_temperature: Option<Auto<Temperature, FLAME>>,
     /// Temperature of the unburned charge. Default: ambient.
     #[serde(default)]

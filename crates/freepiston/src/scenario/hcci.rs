@@ -141,7 +141,7 @@ pub struct HeatTransferSpec {
     #[serde(default)]
     pub c_other: Option<f64>,
     /// Mean piston speed `2 S N`, or `"auto"` (from the nominal stroke and frequency). Default auto.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::quantity::auto_is_default")]
     pub mean_piston_speed: Option<Auto<Velocity, AUTO>>,
 }
 

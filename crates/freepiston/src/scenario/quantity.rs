@@ -205,6 +205,19 @@ impl<D: Dim, const K: usize> Auto<D, K> {
     pub const WORD: &'static str = AUTO_WORDS[K];
 }
 
+/// For an optional [`Auto`] field whose default is its keyword (`#[serde(default,
+/// deserialize_with = "auto_is_default")]`): the keyword written out reads as the field left out,
+/// so that `mean_piston_speed = "auto"` in a copy of a preset is no edit of it.
+pub fn auto_is_default<'de, D: Dim, const K: usize, De: Deserializer<'de>>(
+    de: De,
+) -> Result<Option<Auto<D, K>>, De::Error> {
+    // (`null`, as serde writes the field left out to JSON, reads as left out too)
+    Ok(match Option::<Auto<D, K>>::deserialize(de)? {
+        Some(Auto::Auto) | None => None,
+        given => given,
+    })
+}
+
 impl<D: Dim, const K: usize> Serialize for Auto<D, K> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         match self {
