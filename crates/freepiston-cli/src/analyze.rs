@@ -254,11 +254,40 @@ fn bare_number_hint(text: &str, value: f64, d: Dimension, unit: &str) -> Option<
         .is_ok_and(|q| q.dimension == Dimension::DIMENSIONLESS);
     bare.then(|| {
         format!(
-            "a bare number is read in {}, so {text} is {}: give a unit, e.g. {text}{unit}",
+            "a bare number is read in {}, so {text} is {}: give a unit, e.g. {}",
             d.si_unit(),
-            format_si(value, d)
+            format_si(value, d),
+            example_in(text, value, d, unit)
         )
     })
+}
+
+/// The example of a bare number's hint: the digits typed with `unit` after them, and where the
+/// value read is itself a plausible number of `unit` (0.001 to 10 000 of it), that value too, so
+/// that the hint is right whichever way the number was meant (a bare `1.05e-6` for a fuel mass
+/// is already 1.05 mg in kg, and `1.05e-6mg` alone would be a million times less).
+fn example_in(text: &str, value: f64, d: Dimension, unit: &str) -> String {
+    let typed = format!("{text}{unit}");
+    match freepiston_units::parse_as(&format!("1{unit}"), d) {
+        Ok(one) if one > 0.0 && (one - 1.0).abs() > 1e-12 => {
+            let read = value / one;
+            if (1e-3..=1e4).contains(&read.abs()) {
+                format!(
+                    "{typed} if {text} was meant in {unit} (the value read is {}{unit})",
+                    tidy_number(read)
+                )
+            } else {
+                typed
+            }
+        }
+        _ => typed,
+    }
+}
+
+/// A number with at most six significant digits, without trailing zeros.
+fn tidy_number(v: f64) -> String {
+    let s = format!("{v:.6e}");
+    s.parse::<f64>().map_or(s, |x| format!("{x}"))
 }
 
 /// Check the inputs of `analyze fpc` before the gas model sees them: each message names the

@@ -424,7 +424,7 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
     if let Some(limit) = limit.filter(|_| n_cycles > 0) {
         match filling {
             Some((pa, pb)) => println!(
-                "  warning: {limit} was reached while the reservoir was still filling ({:.2} to {:.2} kPa over the last cycle), so the cycle below is one on the way, at that cycle's pressure; the engine reaches its limit cycle only once the pressure settles (raise {limit}, or use a held reservoir for the engine at a set delivery pressure)",
+                "  warning: {limit} was reached while the reservoir was still filling (its mean pressure {:.2} kPa in the last cycle but one, {:.2} kPa in the last), so the cycle below is one on the way, at that cycle's pressure; the cycle repeats once the pressure changes by less than simulation.convergence_tolerance per cycle (raise {limit}, or use a held reservoir for the engine at a set delivery pressure)",
                 pa * 1e-3,
                 pb * 1e-3
             ),

@@ -694,3 +694,26 @@ fn fpc_lists_the_fuels() {
         ],
     );
 }
+
+/// The bare-number hint is right whichever way the number was meant: a fuel mass already in kg
+/// (`1.05e-6`) is shown as the 1.05 mg it is read as, after `1.05e-6mg` for digits meant in mg
+/// (it suggested only `1.05e-6mg`, a million times less than meant).
+#[test]
+fn a_bare_number_hint_gives_the_value_read_in_the_example_unit() {
+    let o = analyze(&[
+        "reservoir",
+        "--volume",
+        "186.6mL",
+        "--from",
+        "222.75kPa",
+        "--to",
+        "235kPa",
+        "--fuel-mass",
+        "1.05e-6",
+    ]);
+    let t = text(&o);
+    assert!(
+        t.contains("1.05e-6 is 1.05 mg: give a unit, e.g. 1.05e-6mg if 1.05e-6 was meant in mg (the value read is 1.05mg)"),
+        "{t}"
+    );
+}

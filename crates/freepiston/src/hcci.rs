@@ -918,8 +918,10 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
                 (Some(fa), Some(fb)) => rel(fa, fb) < sim.convergence_tolerance,
                 _ => false,
             };
-            // (a finite reservoir still filling changes the engine's load from cycle to cycle:
-            // no limit cycle until its pressure settles)
+            // (a finite reservoir filling changes the engine's load from cycle to cycle: the
+            // cycle repeats once its delivery pressure changes by less than the tolerance per
+            // cycle, as work and frequency must; a large reservoir filling slowly is then at the
+            // quasi-steady cycle of its present pressure)
             let ok = same_frequency
                 && rel(a.indicated_work, b.indicated_work) < sim.convergence_tolerance
                 && rel(a.delivery_pressure, b.delivery_pressure) < sim.convergence_tolerance

@@ -131,7 +131,7 @@ pub struct MotoredCycle {
 /// charge is actually compressed to when the piston is at the end of its stroke.
 pub const PEAK_NEAR_TDC: f64 = 30.0;
 
-/// Crank-angle interval of the trace of [`MotoredCycle`] [deg]: 0.5°, fine enough that a
+/// Crank-angle interval of the trace of [`MotoredCycle`] \[deg\]: 0.5°, fine enough that a
 /// straight line between samples follows the pressure at TDC to well within a line's width of
 /// a plot (the curvature there is ~1e-3 of the peak per degree squared, so a chord of 0.5° is
 /// off by ~3e-5 of it).
