@@ -73,6 +73,29 @@ pub fn first_non_finite(scenario: &impl Serialize) -> Option<ScenarioError> {
 /// appended), the unit that of the field's SI value.
 pub type FieldOf = (&'static str, &'static str, &'static str, &'static str);
 
+/// The compressor's check valves, the same fields in both kinds of scenario.
+pub const COMPRESSOR_VALVES: &[FieldOf] = &[
+    (
+        "check valve \"inlet\"",
+        "opening_pressure_range",
+        "compressor.inlet_valve.opening_range",
+        "Pa",
+    ),
+    ("check valve \"inlet\"", "*", "compressor.inlet_valve", ""),
+    (
+        "check valve \"delivery\"",
+        "opening_pressure_range",
+        "compressor.delivery_valve.opening_range",
+        "Pa",
+    ),
+    (
+        "check valve \"delivery\"",
+        "*",
+        "compressor.delivery_valve",
+        "",
+    ),
+];
+
 /// A network's error as a scenario error: a [`SimError::Parameter`] names the scenario field
 /// its element and parameter come from (`fields`) and keeps the value, in the field's SI
 /// unit; an element no field maps to is named `(network)`, with its value. Validation and

@@ -636,25 +636,6 @@ const NETWORK_FIELDS: &[super::check::FieldOf] = &[
     ),
     ("check valve \"intake\"", "*", "combustion.intake_valve", ""),
     (
-        "check valve \"inlet\"",
-        "opening_pressure_range",
-        "compressor.inlet_valve.opening_range",
-        "Pa",
-    ),
-    ("check valve \"inlet\"", "*", "compressor.inlet_valve", ""),
-    (
-        "check valve \"delivery\"",
-        "opening_pressure_range",
-        "compressor.delivery_valve.opening_range",
-        "Pa",
-    ),
-    (
-        "check valve \"delivery\"",
-        "*",
-        "compressor.delivery_valve",
-        "",
-    ),
-    (
         "friction \"coulomb\"",
         "force",
         "piston.coulomb_friction",
@@ -678,7 +659,10 @@ const NETWORK_FIELDS: &[super::check::FieldOf] = &[
 /// A network error of the free piston compressor as a scenario error naming the field
 /// ([`super::check::network_error`]).
 pub fn network_error(e: &crate::error::SimError) -> ScenarioError {
-    super::check::network_error(e, NETWORK_FIELDS)
+    super::check::network_error(
+        e,
+        &[NETWORK_FIELDS, super::check::COMPRESSOR_VALVES].concat(),
+    )
 }
 
 impl Valve {

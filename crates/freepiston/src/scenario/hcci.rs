@@ -577,25 +577,6 @@ const NETWORK_FIELDS: &[super::check::FieldOf] = &[
     ("end stop \"end\"", "position", "piston.travel", "m"),
     ("port \"exhaust\"", "*", "cylinder.exhaust_port", ""),
     ("port \"transfer\"", "*", "cylinder.transfer_port", ""),
-    (
-        "check valve \"inlet\"",
-        "opening_pressure_range",
-        "compressor.inlet_valve.opening_range",
-        "Pa",
-    ),
-    ("check valve \"inlet\"", "*", "compressor.inlet_valve", ""),
-    (
-        "check valve \"delivery\"",
-        "opening_pressure_range",
-        "compressor.delivery_valve.opening_range",
-        "Pa",
-    ),
-    (
-        "check valve \"delivery\"",
-        "*",
-        "compressor.delivery_valve",
-        "",
-    ),
     ("leakage \"leakage\"", "bore", "piston.bore", "m"),
     ("leakage \"leakage\"", "stroke", "piston.travel", "m"),
     (
@@ -735,7 +716,10 @@ const NETWORK_FIELDS: &[super::check::FieldOf] = &[
 /// ([`super::check::network_error`]; `hcci::simulate`, [`crate::evaluate::evaluate`] and
 /// [`super::Scenario::check`]).
 pub fn network_error(e: &crate::error::SimError) -> ScenarioError {
-    super::check::network_error(e, NETWORK_FIELDS)
+    super::check::network_error(
+        e,
+        &[NETWORK_FIELDS, super::check::COMPRESSOR_VALVES].concat(),
+    )
 }
 
 impl HcciScenario {
