@@ -142,15 +142,22 @@ pub fn air_mole_fractions(air: &str) -> Result<Vec<(String, f64)>, ScenarioError
 
 /// The nearest candidate to `word` by Levenshtein distance, if it is reasonably close.
 pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
-    let mut best: Option<(usize, &str)> = None;
+    // Each candidate is judged against its own length (a short name must be nearly the word, a
+    // long one may differ more), and among those close enough the nearest wins, a name the
+    // word begins first on a tie: `leak` is `leakage`, not the equally distant `gas`, which
+    // its length rules out.
+    let mut best: Option<(usize, bool, &str)> = None;
     for c in candidates {
         let d = strsim::levenshtein(word, c);
-        if best.is_none_or(|(bd, _)| d < bd) {
-            best = Some((d, c));
+        if d > (c.len().max(word.len()) / 2).max(2) {
+            continue;
+        }
+        let prefix = c.starts_with(word);
+        if best.is_none_or(|(bd, bp, _)| d < bd || (d == bd && prefix && !bp)) {
+            best = Some((d, prefix, c));
         }
     }
-    best.filter(|(d, c)| *d <= (c.len().max(word.len()) / 2).max(2))
-        .map(|(_, c)| c.to_string())
+    best.map(|(_, _, c)| c.to_string())
 }
 
 /// Deserialize TOML text into `T`, turning serde's messages into path-naming errors.
@@ -450,5 +457,36 @@ impl Scenario {
             Scenario::Fpc(s) => &s.name,
             Scenario::Hcci(s) => &s.name,
         }
+    }
+}
+
+#[cfg(test)]
+mod nearest_tests {
+    use super::nearest;
+
+    /// A truncated name finds the field it begins (`leak` was left without a suggestion: the
+    /// equally distant `gas`, first in the list, was the nearest and then too short to count),
+    /// while typos keep their nearest name and a word like no field gets none.
+    #[test]
+    fn a_truncated_name_finds_the_field_it_begins() {
+        let cylinder = [
+            "clearance_volume",
+            "gas",
+            "wall_temperature",
+            "exhaust_port",
+            "transfer_port",
+            "scavenging",
+            "heat_transfer",
+            "leakage",
+        ];
+        assert_eq!(nearest("leak", cylinder).as_deref(), Some("leakage"));
+        assert_eq!(nearest("leakag", cylinder).as_deref(), Some("leakage"));
+        assert_eq!(nearest("gass", cylinder).as_deref(), Some("gas"));
+        assert_eq!(
+            nearest("exhuast_port", cylinder).as_deref(),
+            Some("exhaust_port")
+        );
+        assert_eq!(nearest("spring", cylinder), None);
+        assert_eq!(nearest("mas", ["mass", "stroke"]).as_deref(), Some("mass"));
     }
 }
