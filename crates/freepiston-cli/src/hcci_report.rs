@@ -20,7 +20,7 @@ use serde_json::{json, Value};
 use crate::Failure;
 
 /// The tables this report writes into its folder.
-pub const TABLES: &[&str] = &["summary.json", "cycles.csv", "timeseries.csv"];
+pub const TABLES: &[&str] = &["summary.json", "cycles.csv", "timeseries.csv", RESTART];
 
 /// The figures this report writes into its folder (each as `.png` and `.svg`).
 pub const FIGURES: &[&str] = &["pressure_cycle", "pv_cylinder", "piston", "reed", "cycles"];
@@ -217,6 +217,9 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Va
     }
     t.write_csv(&out.join("timeseries.csv")).map_err(io)?;
     summary["timeseries_from"] = json!(t_from);
+    if write_restart(run, net, out)? {
+        summary["restart"] = json!(RESTART);
+    }
     std::fs::write(
         out.join("summary.json"),
         serde_json::to_string_pretty(&summary).map_err(io)?,
@@ -228,6 +231,32 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Va
         eprintln!("warning: some plots were not written: {}", e.message);
     }
     Ok(summary)
+}
+
+/// The scenario started from where this run left off ([`HcciRun::restart`]).
+pub const RESTART: &str = "restart.toml";
+
+/// Write [`RESTART`]: the run's scenario with a `[restart]` table holding its state at the
+/// trapping that ends its last complete cycle, so that `freepiston simulate DIR/restart.toml`
+/// (or a sweep of it) starts from the limit cycle instead of the documented start. Returns
+/// whether it was written (not when no cycle completed).
+fn write_restart(run: &HcciRun, net: &Network, out: &Path) -> Result<bool, Failure> {
+    let Some(restart) = run.restart(net) else {
+        return Ok(false);
+    };
+    let mut s = run.model.scenario.clone();
+    s.restart = Some(restart);
+    let body = s.to_toml().map_err(io)?;
+    let text = format!(
+        "# {} started from the state at the end of its run's last complete cycle\n\
+         # (written by freepiston {}; the [restart] table is that state in SI: kg, J, m, m/s).\n\
+         # Run it with `freepiston simulate restart.toml`, or sweep it; delete the [restart]\n\
+         # table to start from piston.initial_position again.\n\n{body}",
+        s.name,
+        env!("CARGO_PKG_VERSION"),
+    );
+    std::fs::write(out.join(RESTART), text).map_err(io)?;
+    Ok(true)
 }
 
 fn plots(

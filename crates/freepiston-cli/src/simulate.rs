@@ -234,8 +234,14 @@ pub fn run(a: Args) -> Result<(), Failure> {
             crate::out_folder(&out)?;
             if !a.quiet {
                 eprintln!(
-                    "running {} from its start to the limit cycle (at most {} cycles) ...",
-                    s.name, s.simulation.max_cycles
+                    "running {} from its {} to the limit cycle (at most {} cycles) ...",
+                    s.name,
+                    if s.restart.is_some() {
+                        "[restart] state"
+                    } else {
+                        "start"
+                    },
+                    s.simulation.max_cycles
                 );
             }
             let run = freepiston::hcci::simulate(&s)

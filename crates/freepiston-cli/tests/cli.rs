@@ -417,6 +417,48 @@ fn simulate_tian2009_reports_a_converged_300_hz_cycle() {
         .all(|l| !l.contains(",,") && !l.ends_with(',')));
 }
 
+/// The run's `restart.toml` is a scenario that continues it: `simulate` of it starts on the
+/// limit cycle (converged from cycle 2), says so, and writes a restart of its own.
+#[test]
+fn simulate_of_a_runs_restart_toml_continues_its_limit_cycle() {
+    let first = tmp("tian-restart-a");
+    let o = bin()
+        .args(["simulate", "--preset", "tian2009", "--quiet", "--out"])
+        .arg(&first)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let restart = first.join("restart.toml");
+    let t = std::fs::read_to_string(&restart).unwrap();
+    assert!(t.contains("[restart.state]") && t.contains("\"body.piston.position\""));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(first.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["restart"], "restart.toml");
+    let second = tmp("tian-restart-b");
+    let o = bin()
+        .arg("simulate")
+        .arg(&restart)
+        .arg("--out")
+        .arg(&second)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("from its [restart] state"),
+        "{}",
+        text(&o)
+    );
+    let s2: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(second.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s2["converged_at"], 2, "{s2}");
+    // the same limit cycle: within the convergence tolerance (1e-3) of the first run's
+    let f = |v: &serde_json::Value| v["frequency_hz"].as_f64().unwrap();
+    assert!((f(&s2) / f(&s) - 1.0).abs() < 1e-3);
+    assert!(second.join("restart.toml").exists());
+}
+
 #[test]
 fn analyze_leakage_writes_the_trace_and_the_speed_sweep() {
     let dir = tmp("leak");

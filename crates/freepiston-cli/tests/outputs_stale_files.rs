@@ -18,7 +18,7 @@ fn simulate(args: &[&str], out: &Path) -> (i32, String) {
 }
 
 /// A stalled run (500 g piston, no complete cycle) into the folder of a converged one: the
-/// converged run's per-cycle plots are gone, its cycles.csv is rewritten as a header without
+/// converged run's per-cycle plots and restart.toml are gone, its cycles.csv is rewritten as a header without
 /// rows, the user's own files stay, and a note names what was removed.
 #[test]
 fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
@@ -34,6 +34,8 @@ fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
         "pressure_cycle.svg",
         "pv_cylinder.png",
         "pv_cylinder.svg",
+        // (a run with no complete cycle has no state to restart from)
+        "restart.toml",
     ];
     for f in stale {
         assert!(out.join(f).exists(), "{f}");
@@ -59,7 +61,7 @@ fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
         );
     }
     assert!(
-        t.contains("note: removed 6 files of an earlier run") && t.contains("pv_cylinder.png"),
+        t.contains("note: removed 7 files of an earlier run") && t.contains("pv_cylinder.png"),
         "{t}"
     );
     // rewritten files are not "removed": the note lists only what this run does not write
@@ -69,7 +71,7 @@ fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
         .expect("the note's list")
         .split(", ")
         .collect();
-    assert_eq!(listed.len(), 6, "{listed:?}");
+    assert_eq!(listed.len(), 7, "{listed:?}");
     for rewritten in [
         "summary.json",
         "cycles.csv",

@@ -114,6 +114,8 @@ impl CrankDrive {
 /// crank's stroke, and the nominal frequency (which sets the solver's time scales) is `f`.
 pub fn crank_scenario(s: &HcciScenario, d: &CrankDrive) -> HcciScenario {
     let mut s = s.clone();
+    // the crank sets the motion: a free engine's `[restart]` state does not apply
+    s.restart = None;
     s.simulation.nominal_frequency = Q::new(d.speed);
     if let Some(h) = s.cylinder.heat_transfer.as_mut() {
         set_piston_speed(h, 2.0 * d.stroke() * d.speed);

@@ -21,7 +21,7 @@ use serde::Serialize;
 use crate::error::SimError;
 use crate::network::*;
 use crate::scenario::fpc::ReservoirModel;
-use crate::scenario::hcci::HeatModel;
+use crate::scenario::hcci::{HeatModel, Restart};
 use crate::scenario::quantity::Auto;
 use crate::scenario::{HcciScenario, ScenarioError};
 use crate::solver::{run_from, RunOutput, SolverOptions, StepControl};
@@ -201,7 +201,7 @@ impl HcciModel {
         )?;
         let a_e = s.engine_area();
         let a_c = std::f64::consts::FRAC_PI_4 * s.compressor.bore.si.powi(2);
-        Ok(Self {
+        let model = Self {
             species,
             fuel,
             air,
@@ -216,7 +216,16 @@ impl HcciModel {
             a_c,
             travel: s.piston.travel.si,
             scenario: s.clone(),
-        })
+        };
+        // a `[restart]` state must fit this engine and be one its models can evaluate: known
+        // before the run (and before any output folder is made)
+        if let Some(r) = &s.restart {
+            let net = model
+                .network()
+                .map_err(|e| crate::scenario::hcci::network_error(&e))?;
+            net.restart_state(&r.state).map_err(|e| restart_error(&e))?;
+        }
+        Ok(model)
     }
 
     /// Cylinder volume \[m³\] at piston position `x`.
@@ -788,9 +797,18 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
     // below), so the run stops within about two cycles of converging instead of running out a
     // segment.
     let first_seg = (sim.max_cycles.min(20) as f64) / sim.nominal_frequency.si;
-    let mut seg = first_seg;
+    // a restart is already running: its first segment is as long as a convergence streak
+    let mut seg = if s.restart.is_some() {
+        (((sim.converged_cycles + 2) as f64) / sim.nominal_frequency.si).min(first_seg)
+    } else {
+        first_seg
+    };
     let mut total: Option<RunOutput> = None;
-    let mut state: Option<(Vec<f64>, Modes)> = None;
+    // the documented start, or the `[restart]` table's state
+    let mut state: Option<(Vec<f64>, Modes)> = match &s.restart {
+        None => None,
+        Some(r) => Some(net.restart_state(&r.state).map_err(|e| restart_error(&e))?),
+    };
     let mut t0 = 0.0;
     let mut result = HcciRun {
         model: model.clone(),
@@ -967,6 +985,64 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
     result.wall_time = start.elapsed().as_secs_f64();
     result.output.wall_time = result.wall_time;
     Ok(result)
+}
+
+/// A `[restart]` table that cannot start this engine, as the scenario error it is.
+fn restart_error(e: &RestartError) -> ScenarioError {
+    match e {
+        RestartError::Mismatch {
+            missing, unknown, ..
+        } => ScenarioError::invalid(
+            "restart.state",
+            if unknown.is_empty() {
+                format!("{} states", missing.len())
+            } else {
+                unknown.join(", ")
+            },
+            format!(
+                "must give this engine's physical state, as `freepiston simulate` writes it into \
+                 restart.toml (the table came from another kind of engine, or a reservoir of \
+                 another model): {e}"
+            ),
+        ),
+        RestartError::State(err) => ScenarioError::invalid(
+            "restart.state",
+            "",
+            format!("is not a state this engine can start from: {err}"),
+        ),
+    }
+}
+
+impl HcciRun {
+    /// The `[restart]` table of this run: its physical state at the trapping that ends its
+    /// last complete cycle (so a run started from it continues where this one left off), or
+    /// `None` when no cycle completed. `net` is the run's network (`run.model.network()`).
+    pub fn restart(&self, net: &Network) -> Option<Restart> {
+        let last = self.cycles.last()?;
+        let o = &self.output;
+        if o.times.is_empty() {
+            return None;
+        }
+        let i = at(o, last.t_end);
+        let status = if self.converged {
+            format!(
+                "converged at cycle {}",
+                self.converged_at.unwrap_or(last.cycle)
+            )
+        } else {
+            self.status.as_str().to_string()
+        };
+        Some(Restart {
+            source: format!(
+                "\"{}\": the trapping that ends cycle {} at t = {:.6} ms (run {})",
+                self.model.scenario.name,
+                last.cycle,
+                o.times[i] * 1e3,
+                status
+            ),
+            state: net.physical_state(&o.states[i]),
+        })
+    }
 }
 
 /// Index of the recorded state at time `t` (recorded exactly at events).

@@ -695,30 +695,99 @@ impl Network {
             y[l.body[i]] = b.x0;
             y[l.body[i] + 1] = b.v0;
         }
+        let modes = self.starting_modes(&y)?;
+        Ok((y, modes))
+    }
+
+    /// The modes a run starting from state `y` begins in: nothing ignited; an ignition
+    /// integral armed if its body already traps the charge (`x < arm_position`); a free body at
+    /// rest on a stop, with the net force pushing into it, held there.
+    fn starting_modes(&self, y: &[f64]) -> Result<Modes, SimError> {
+        let l = &self.layout;
         let mut modes = Modes {
             latched: vec![None; self.bodies.len()],
             ignited: vec![None; self.combustions.len()],
             armed: vec![false; self.combustions.len()],
         };
-        // An ignition integral starts armed if the charge is already trapped.
         for (k, c) in self.combustions.iter().enumerate() {
             if let Ignition::Integral(ig) = c.ignition {
-                modes.armed[k] = self.bodies[ig.arm_body].x0 < ig.arm_position;
+                modes.armed[k] = y[l.body[ig.arm_body]] < ig.arm_position;
             }
         }
-        // Bodies that start at a stop with the net force pushing into it are held there.
-        self.eval(0.0, &y, &modes, None)?;
+        self.eval(0.0, y, &modes, None)?;
         let force = self.scratch.borrow().force.clone();
         for (s, stop) in self.stops.iter().enumerate() {
             let b = stop.body;
             if self.bodies[b].motion.is_none()
                 && (y[l.body[b]] - stop.position).abs() <= 1e-12 * (1.0 + stop.position.abs())
-                && self.bodies[b].v0 == 0.0
+                && y[l.body[b] + 1] == 0.0
                 && force[b] * stop.side.away() <= LATCH_EPS
             {
                 modes.latched[b] = Some(s);
             }
         }
+        Ok(modes)
+    }
+
+    /// Whether state `i` (in [`Network::state_names`] order) is part of the physical state (a
+    /// chamber's species masses, internal energy and fresh-charge mass; a body's position and
+    /// velocity) rather than an accounting state (works, heats, flows, the ignition integral),
+    /// which a run starts from zero.
+    pub fn is_physical_state(&self, i: usize) -> bool {
+        let l = &self.layout;
+        let per_chamber = l.species + 2;
+        l.chamber.iter().any(|&o| i >= o && i < o + per_chamber)
+            || l.body.iter().any(|&o| i == o || i == o + 1)
+    }
+
+    /// The physical state at a point of a run, by name ([`Network::state_names`]; see
+    /// [`Network::is_physical_state`]), for [`Network::restart_state`].
+    pub fn physical_state(&self, y: &[f64]) -> std::collections::BTreeMap<String, f64> {
+        self.state_names()
+            .into_iter()
+            .enumerate()
+            .filter(|&(i, _)| self.is_physical_state(i))
+            .map(|(i, n)| (n, y[i]))
+            .collect()
+    }
+
+    /// A starting state and its modes from a physical state given by name (as
+    /// [`Network::physical_state`] writes it): the accounting states start from zero and the
+    /// modes follow from the state, as at the documented start. Refuses a state that names
+    /// a state this network does not have, lacks one it has, or that the models cannot
+    /// evaluate (a non-positive chamber mass or volume, a temperature outside the gas data).
+    pub fn restart_state(
+        &self,
+        values: &std::collections::BTreeMap<String, f64>,
+    ) -> Result<(Vec<f64>, Modes), RestartError> {
+        let names = self.state_names();
+        let wanted: Vec<(usize, &String)> = names
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| self.is_physical_state(i))
+            .collect();
+        let missing: Vec<String> = wanted
+            .iter()
+            .filter(|(_, n)| !values.contains_key(*n))
+            .map(|(_, n)| (*n).clone())
+            .collect();
+        let unknown: Vec<String> = values
+            .keys()
+            .filter(|k| !wanted.iter().any(|(_, n)| n == k))
+            .cloned()
+            .collect();
+        if !missing.is_empty() || !unknown.is_empty() {
+            return Err(RestartError::Mismatch {
+                missing,
+                unknown,
+                expected: wanted.iter().map(|(_, n)| (*n).clone()).collect(),
+            });
+        }
+        let mut y = vec![0.0; self.layout.len];
+        for &(i, n) in &wanted {
+            y[i] = values[n];
+        }
+        let modes = self.starting_modes(&y).map_err(RestartError::State)?;
         Ok((y, modes))
     }
 
@@ -1577,6 +1646,28 @@ impl EventRecord {
             value,
         }
     }
+}
+
+/// Why a given state cannot start a run ([`Network::restart_state`]).
+#[derive(Debug, thiserror::Error)]
+pub enum RestartError {
+    /// The names do not match this network's physical state.
+    #[error("{}{}{} (this engine's state: {})",
+        if missing.is_empty() { String::new() } else { format!("lacks {}", missing.join(", ")) },
+        if missing.is_empty() || unknown.is_empty() { "" } else { "; " },
+        if unknown.is_empty() { String::new() } else { format!("names states this engine does not have: {}", unknown.join(", ")) },
+        expected.join(", "))]
+    Mismatch {
+        /// States this network has that the given state lacks.
+        missing: Vec<String>,
+        /// Names the given state has that this network does not.
+        unknown: Vec<String>,
+        /// Every name this network's physical state has.
+        expected: Vec<String>,
+    },
+    /// The models cannot evaluate the state.
+    #[error("{0}")]
+    State(SimError),
 }
 
 /// Whether every value is finite: the OR of the exponent fields' all-ones test, without a

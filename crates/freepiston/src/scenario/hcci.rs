@@ -59,6 +59,62 @@ pub struct HcciScenario {
     /// Run control.
     #[serde(default)]
     pub simulation: HcciSimulation,
+    /// A state to start from instead of the documented start (`piston.initial_position` and
+    /// the fresh charge): the engine's state at the start of a cycle of an earlier run, as
+    /// `freepiston simulate` writes it into `restart.toml`. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restart: Option<Restart>,
+}
+
+/// The `[restart]` table: an engine state to start a run from, written by `freepiston
+/// simulate` (`restart.toml`, the scenario with this table added) at the start of the run's
+/// last complete cycle (the trapping of its charge).
+///
+/// Only the physical state is given, in SI, by the names of [`crate::network::Network::state_names`]:
+/// every chamber's species masses \[kg\], internal energy \[J\] and fresh-charge mass \[kg\]
+/// (`chamber.cylinder.mass.O2`, `chamber.cylinder.internal_energy`,
+/// `chamber.cylinder.fresh_mass`), and every body's position \[m\] and velocity \[m/s\]
+/// (`body.piston.position`, `body.reed.velocity`). The accounting states (work, heat, flows,
+/// the ignition integral) start from zero, and the discrete modes follow from the state: the
+/// ignition integral is armed when the piston covers the exhaust port, a body at rest on a
+/// stop with the net force into it is held there. The state may come from another design of
+/// the same engine (a sweep started from the preset's limit cycle): the gas keeps its masses
+/// and energies, so its pressures follow the new volumes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Restart {
+    /// Where the state came from (free text).
+    #[serde(default)]
+    pub source: String,
+    /// The state's values by name, in SI.
+    pub state: std::collections::BTreeMap<String, f64>,
+}
+
+impl Restart {
+    /// The checks that need no network: every mass zero or more, the piston inside its
+    /// travel `(0, travel)` \[m\] (the names and the gas are checked against the engine by
+    /// [`crate::network::Network::restart_state`]).
+    fn validate(&self, travel: f64) -> Result<(), ScenarioError> {
+        for (name, &v) in &self.state {
+            let path = format!("restart.state.{name}");
+            let is_mass = name.contains(".mass.") || name.ends_with(".fresh_mass");
+            if is_mass && v < 0.0 {
+                return Err(ScenarioError::invalid(
+                    path,
+                    format!("{v:e} kg"),
+                    "a mass must be zero or more",
+                ));
+            }
+            if name == "body.piston.position" && !(v > 0.0 && v < travel) {
+                return Err(ScenarioError::invalid(
+                    path,
+                    mm(v),
+                    format!("must lie strictly inside the travel (0, {})", mm(travel)),
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The moving part.
@@ -723,6 +779,14 @@ pub fn network_error(e: &crate::error::SimError) -> ScenarioError {
 }
 
 impl HcciScenario {
+    /// The scenario as TOML text that [`super::Scenario::from_toml`] reads back to an equal
+    /// scenario (every quantity written exactly, with its unit; comments are not kept).
+    pub fn to_toml(&self) -> Result<String, ScenarioError> {
+        toml::to_string(self).map_err(|e| ScenarioError::Syntax {
+            message: format!("cannot write the scenario as TOML: {e}"),
+        })
+    }
+
     /// Engine piston area \[m²\].
     pub fn engine_area(&self) -> f64 {
         std::f64::consts::FRAC_PI_4 * self.piston.bore.si.powi(2)
@@ -767,6 +831,9 @@ impl HcciScenario {
         }
         if let Some(e) = p.restitution {
             frac("piston.restitution", e)?;
+        }
+        if let Some(r) = &self.restart {
+            r.validate(travel)?;
         }
         if let Some(c) = p.viscous_friction {
             super::check::finite("piston.viscous_friction", c.si, format!("{} N s/m", c.si))?;

@@ -1,0 +1,183 @@
+//! Starting the HCCI engine from a saved state (`[restart]`): a run started from the state at
+//! the end of a converged run continues the same limit cycle, and a design that stalls from the
+//! documented start can reach its own limit cycle from a neighbouring design's state.
+
+use freepiston::evaluate::set_field;
+use freepiston::hcci::{simulate, summarize, HcciRun, RunStatus};
+use freepiston::scenario::hcci::Restart;
+use freepiston::scenario::{presets, HcciScenario};
+use freepiston::Scenario;
+
+fn tian(edits: &[(&str, toml::Value)]) -> HcciScenario {
+    let mut text = presets::find("tian2009").unwrap().toml.to_string();
+    for (p, v) in edits {
+        text = set_field(&text, p, v.clone()).unwrap();
+    }
+    match Scenario::from_toml(&text).unwrap() {
+        Scenario::Hcci(s) => *s,
+        _ => unreachable!(),
+    }
+}
+
+/// The preset's converged run and its `[restart]` table.
+fn converged_preset() -> (HcciRun, Restart) {
+    let r = simulate(&tian(&[])).unwrap();
+    assert_eq!(r.status, RunStatus::Converged);
+    let net = r.model.network().unwrap();
+    let restart = r.restart(&net).expect("a complete cycle");
+    (r, restart)
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a / b - 1.0).abs()
+}
+
+/// Restarted from the state that ends the preset's run, the engine is already on its limit
+/// cycle: it converges in the shortest run the convergence test allows (five repeating cycles
+/// and the last one's next TDC), its figures agree with the original run's, and its audit still
+/// closes (the accounting states start from zero, the modes follow from the state).
+///
+/// Tolerance: both runs report a converged cycle of the same limit cycle, which repeats to the
+/// convergence tolerance (1e-3) per cycle; the restart's step sequence differs, so its figures
+/// can differ by integration noise (measured: 3.8e-5 on frequency, 3.2e-4 on indicated power).
+/// 1e-3 is the convergence test's own bound.
+#[test]
+fn a_restart_from_the_limit_cycle_continues_it() {
+    let (r, restart) = converged_preset();
+    let net = r.model.network().unwrap();
+    let original = summarize(&r, &net);
+    let mut s = tian(&[]);
+    s.restart = Some(restart);
+    let again = simulate(&s).unwrap();
+    assert_eq!(again.status, RunStatus::Converged, "{:?}", again.status);
+    // cycle 1 already repeats: converged from cycle 2, within the streak and two cycles
+    assert_eq!(again.converged_at, Some(2));
+    assert!(again.cycles.len() <= s.simulation.converged_cycles + 3);
+    assert!(again.cycles.iter().all(|c| c.ignited));
+    let sm = summarize(&again, &again.model.network().unwrap());
+    for (name, a, b) in [
+        ("frequency", sm.frequency_hz, original.frequency_hz),
+        (
+            "indicated power",
+            sm.indicated_power,
+            original.indicated_power,
+        ),
+        ("delivery ratio", sm.delivery_ratio, original.delivery_ratio),
+        ("fuel retention", sm.fuel_retention, original.fuel_retention),
+    ] {
+        let (a, b) = (a.unwrap(), b.unwrap());
+        assert!(
+            rel(a, b) < 1e-3,
+            "{name}: {a} after the restart, {b} before"
+        );
+    }
+    assert!(sm.cycle_energy_residual.unwrap() < 1e-6);
+    assert!(sm.energy_balance_residual < 1e-6);
+    assert!(sm.mass_balance_residual < 1e-10);
+    // far fewer evaluations than a start from rest (the start-up and the settling are skipped)
+    assert!(again.rhs_evaluations * 2 < r.rhs_evaluations);
+}
+
+/// The restart table is part of the scenario: written as TOML it reads back to the same
+/// scenario, every state value exactly (the run's state to the last bit).
+#[test]
+fn a_restart_scenario_reads_back_exactly() {
+    let (_, restart) = converged_preset();
+    let mut s = tian(&[]);
+    s.restart = Some(restart);
+    let text = s.to_toml().unwrap();
+    let Scenario::Hcci(back) = Scenario::from_toml(&text).unwrap() else {
+        panic!("an HCCI scenario");
+    };
+    assert_eq!(*back, s);
+}
+
+/// The preset's Annand coefficient uses a mean piston speed of 3.18 m/s from the design
+/// (docs/presets/tian2009.md); with the limit cycle's own 2·S·f = 4.83 m/s the heat loss is
+/// ~1.34× and the documented start stalls. From the preset's limit-cycle state the same design
+/// runs: more heat loss means less work and a lower indicated efficiency than the preset's.
+#[test]
+fn a_design_that_stalls_from_rest_runs_from_a_neighbours_limit_cycle() {
+    let fast = [(
+        "cylinder.heat_transfer.mean_piston_speed",
+        toml::Value::String("4.83 m/s".into()),
+    )];
+    let from_rest = simulate(&tian(&fast)).unwrap();
+    assert!(
+        matches!(from_rest.status, RunStatus::Stalled | RunStatus::Misfire),
+        "{:?}",
+        from_rest.status
+    );
+    let (r, restart) = converged_preset();
+    let base = summarize(&r, &r.model.network().unwrap());
+    let mut s = tian(&fast);
+    s.restart = Some(restart);
+    let run = simulate(&s).unwrap();
+    assert_eq!(run.status, RunStatus::Converged, "{:?}", run.status);
+    let sm = summarize(&run, &run.model.network().unwrap());
+    assert!(sm.indicated_efficiency.unwrap() < base.indicated_efficiency.unwrap());
+    assert!(sm.indicated_power.unwrap() < base.indicated_power.unwrap());
+    assert!(sm.cycle_energy_residual.unwrap() < 1e-6);
+}
+
+/// A restart table that does not fit the engine, or holds a state its models cannot evaluate,
+/// is refused before the run, naming the table and what is wrong.
+#[test]
+fn a_restart_that_does_not_fit_the_engine_is_refused() {
+    let (_, restart) = converged_preset();
+    let with = |edit: &dyn Fn(&mut Restart)| {
+        let mut r = restart.clone();
+        edit(&mut r);
+        let mut s = tian(&[]);
+        s.restart = Some(r);
+        freepiston::hcci::HcciModel::new(&s)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+    };
+    let e = with(&|r| {
+        r.state.remove("body.piston.velocity");
+    });
+    assert!(
+        e.contains("restart.state") && e.contains("lacks body.piston.velocity"),
+        "{e}"
+    );
+    let e = with(&|r| {
+        r.state.insert("body.rod.position".into(), 0.0);
+    });
+    assert!(e.contains("body.rod.position"), "{e}");
+    let e = with(&|r| {
+        r.state.insert("chamber.cylinder.mass.N2".into(), -1e-9);
+    });
+    assert!(
+        e.contains("restart.state.chamber.cylinder.mass.N2") && e.contains("zero or more"),
+        "{e}"
+    );
+    let e = with(&|r| {
+        r.state.insert("body.piston.position".into(), 0.02);
+    });
+    assert!(e.contains("inside the travel"), "{e}");
+    // every species mass zero: no gas to evaluate
+    let e = with(&|r| {
+        for (k, v) in r.state.iter_mut() {
+            if k.starts_with("chamber.cylinder.mass.") {
+                *v = 0.0;
+            }
+        }
+    });
+    assert!(
+        e.contains("cannot start from") || e.contains("not positive"),
+        "{e}"
+    );
+    // a held reservoir's engine has no reservoir chamber: a finite one's state does not fit
+    let mut finite = tian(&[
+        ("reservoir.model", toml::Value::String("finite".into())),
+        ("reservoir.volume", toml::Value::String("100 mL".into())),
+    ]);
+    finite.restart = Some(restart.clone());
+    let e = freepiston::hcci::HcciModel::new(&finite)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("lacks chamber.reservoir"), "{e}");
+}
