@@ -439,7 +439,7 @@ fn fpc(a: FpcArgs) -> Result<(), Failure> {
         );
     } else {
         let p = |v: f64| format_si(v, D::PRESSURE);
-        println!("Riofrio & Barth closed forms (models.md §10)");
+        println!("Riofrio & Barth closed forms (docs/models.md §10)");
         println!(
             "  inputs: P_e0 = {}, P_s = {}, P_atm = {}, T_amb = {:.2} K",
             p(pe0),

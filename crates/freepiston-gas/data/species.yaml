@@ -13,7 +13,7 @@
 #   NC7H16 (n-heptane)
 #       not present in nDodecane_Reitz.yaml (it has only C7 radicals and
 #       oxygenates). Coefficients are the LLNL n-heptane thermo (7/19/00), as
-#       tabulated in /work/shared/models.md section 12 (read from
+#       tabulated in docs/models.md §12 (read from
 #       AMReX-Combustion/PelePhysics Mechanisms/heptane_lu_88sk/therm_upper.dat),
 #       and cross-checked digit by digit against two further public copies of the
 #       same LLNL record. No transport data.

@@ -178,7 +178,7 @@ mod tests {
 
     #[test]
     fn wiebe_completeness_matches_the_published_values() {
-        // models.md §4/§20: a = 5 burns 99.33 % by Δt, a = 6.908 burns 99.90 % (4 digits quoted).
+        // models.md §4 and §14 (check #20): a = 5 burns 99.33 % by Δt, a = 6.908 burns 99.90 % (4 digits quoted).
         let w = Wiebe::new(1e-3, 5.0, 2.0).unwrap();
         assert!((w.fraction(1e-3) - 0.9933).abs() < 5e-5);
         let w = Wiebe::new(1e-3, 6.908, 2.0).unwrap();

@@ -1004,7 +1004,7 @@ impl HcciScenario {
             return Err(ScenarioError::invalid(
                 "combustion.ignition.model",
                 format!("\"{}\"", ig.model),
-                "must be \"arrhenius-integral\" (the ignition integral of models.md §3.1, the \
+                "must be \"arrhenius-integral\" (the ignition integral of docs/models.md §3.1, the \
                  only ignition model of the HCCI engine)",
             ));
         }
@@ -1021,7 +1021,7 @@ impl HcciScenario {
                 "combustion.ignition.c2",
                 format!("{} K", ig.c2),
                 format!(
-                    "must be negative, at least {lo} K (C2 = -Ea/Ru, models.md §3.1: the ignition \
+                    "must be negative, at least {lo} K (C2 = -Ea/Ru, docs/models.md §3.1: the ignition \
                      is activated; {lo} K is Ea = 665 kJ/mol, the bound `fit-ignition` searches)"
                 ),
             ));
