@@ -700,6 +700,21 @@ fn impossible_engine_geometry_is_refused() {
     assert!(e.contains("piston.initial_position"), "{e}");
 }
 
+/// The reed's density is a plain number in kg/m³: one written in g/cm³ (7.85 for steel) would
+/// make the reed a thousand times lighter and its first mode √1000 times faster; it is refused
+/// with the conversion, while a composite's 1900 kg/m³ is accepted.
+#[test]
+fn a_reed_density_in_the_wrong_unit_is_refused() {
+    let e = refused("crankcase.reed.density", toml::Value::Float(7.85));
+    assert!(
+        e.contains("crankcase.reed.density") && e.contains("7.85 g/cm^3 is 7850 kg/m^3"),
+        "{e}"
+    );
+    let text = presets::find("tian2009").unwrap().toml;
+    let ok = set_field(text, "crankcase.reed.density", toml::Value::Float(1900.0)).unwrap();
+    assert!(Scenario::from_toml(&ok).is_ok());
+}
+
 fn air() -> (SpeciesSet, Vec<f64>) {
     let set = SpeciesSet::builtin()
         .subset(&["N2", "O2", "AR", "CO2"])

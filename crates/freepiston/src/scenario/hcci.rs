@@ -530,6 +530,10 @@ impl Default for HcciSimulation {
 
 /// `v` [SI, in `unit`] must be finite and above zero; the message shows the value in the
 /// units a person reads (`-250 g`, `-3 µm`), not as a bare SI number.
+/// Accepted reed densities \[kg/m³\]: from light polymers and composites (~900) to the
+/// densest metals (tungsten 19 300), with margin.
+pub const REED_DENSITY_RANGE: (f64, f64) = (500.0, 25_000.0);
+
 fn pos(path: &str, v: f64, unit: &str) -> Result<f64, ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -954,6 +958,26 @@ impl HcciScenario {
         }
         if let Some(rho) = r.density {
             pos("crankcase.reed.density", rho, "kg/m^3")?;
+            // a plain number in kg/m³: the solids a reed is made of lie within this range, so a
+            // density written in g/cm³ (7.85 for steel) is caught rather than run as a reed
+            // a thousand times lighter
+            if !(REED_DENSITY_RANGE.0..=REED_DENSITY_RANGE.1).contains(&rho) {
+                return Err(ScenarioError::invalid(
+                    "crankcase.reed.density",
+                    si_text(rho, "kg/m^3"),
+                    format!(
+                        "must be {} to {} kg/m^3, a plain number in kg/m^3 (steel 7850, \
+                         glass-fibre epoxy about 1900){}",
+                        REED_DENSITY_RANGE.0,
+                        REED_DENSITY_RANGE.1,
+                        if rho < REED_DENSITY_RANGE.0 && rho * 1000.0 >= REED_DENSITY_RANGE.0 {
+                            format!("; {rho} g/cm^3 is {} kg/m^3", rho * 1000.0)
+                        } else {
+                            String::new()
+                        }
+                    ),
+                ));
+            }
         }
         if let Some(z) = r.damping_ratio {
             // a negative damping ratio would feed energy into the reed (a passive valve only
