@@ -80,6 +80,7 @@ fn cycle_row(c: &CycleMetrics) -> Vec<String> {
         f(c.t_start),
         cell(c.frequency_hz),
         f(c.stroke),
+        c.oscillations.to_string(),
         f(c.x_tdc),
         f(c.x_bdc),
         f(c.compression_ratio_geometric),
@@ -153,6 +154,7 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Va
         "t_start [s]",
         "frequency [Hz]",
         "stroke [m]",
+        "oscillations",
         "x_tdc [m]",
         "x_bdc [m]",
         "compression_ratio_geometric [-]",
@@ -239,8 +241,17 @@ pub const RESTART: &str = "restart.toml";
 /// Write [`RESTART`]: the run's scenario with a `[restart]` table holding its state at the
 /// trapping that ends its last complete cycle, so that `freepiston simulate DIR/restart.toml`
 /// (or a sweep of it) starts from the limit cycle instead of the documented start. Returns
-/// whether it was written (not when no cycle completed).
+/// whether it was written: not when no cycle completed, nor for an engine that stopped
+/// running (misfired, struck the head, failed to return, stalled) or a failed run.
 fn write_restart(run: &HcciRun, net: &Network, out: &Path) -> Result<bool, Failure> {
+    // an engine that stopped running has no cycle worth continuing from
+    use freepiston::hcci::RunStatus as St;
+    if matches!(
+        run.status,
+        St::Misfire | St::HitHead | St::FailedToReturn | St::Stalled | St::Failed
+    ) {
+        return Ok(false);
+    }
     let Some(restart) = run.restart(net) else {
         return Ok(false);
     };
@@ -251,7 +262,8 @@ fn write_restart(run: &HcciRun, net: &Network, out: &Path) -> Result<bool, Failu
         "# {} started from the state at the end of its run's last complete cycle\n\
          # (written by freepiston {}; the [restart] table is that state in SI: kg, J, m, m/s).\n\
          # Run it with `freepiston simulate restart.toml`, or sweep it; delete the [restart]\n\
-         # table to start from piston.initial_position again.\n\n{body}",
+         # and [restart.state] tables to start from piston.initial_position again (which a\n\
+         # restarted run does not use).\n\n{body}",
         s.name,
         env!("CARGO_PKG_VERSION"),
     );
@@ -423,6 +435,11 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
     if let Some(c) = s["first_misfire"].as_u64() {
         println!("  warning: first misfire in cycle {c}");
     }
+    if let Some(n) = s["oscillations_per_cycle"].as_u64().filter(|&n| n > 1) {
+        println!(
+            "  warning: skip-fire: the piston oscillates {n} times per cycle, and only one of its {n} compressions reaches the exhaust port and fires; the frequency and powers below are of the whole cycle (the piston oscillates about {n}x as fast)"
+        );
+    }
     // a run that stopped on its limits before the cycle repeated reports a start-up cycle
     let limit = match s["status"].as_str() {
         Some("cycle-limit") => Some("simulation.max_cycles"),
@@ -503,17 +520,22 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
         }
     }
     println!(
-        "  wrote {}/summary.json, cycles.csv{}, timeseries.csv ({}) and plots (PNG + SVG)",
+        "  wrote {}/summary.json, cycles.csv{}, timeseries.csv ({}){} and plots (PNG + SVG)",
         out.display(),
         if run.cycles.is_empty() {
             " (no cycle completed: its header only)"
         } else {
             ""
         },
-        if whole {
-            "the whole run"
+        match (whole, run.model.scenario.restart.is_some()) {
+            (true, _) => "the whole run",
+            (false, false) => "last cycles; --whole-run for the start-up",
+            (false, true) => "last cycles; --whole-run for the whole run",
+        },
+        if s["restart"].is_string() {
+            format!(", {RESTART} (to continue from where this run ended)")
         } else {
-            "last cycles; --whole-run for the start-up"
+            String::new()
         }
     );
 }
@@ -662,6 +684,7 @@ mod tests {
                 "t_start",
                 "frequency",
                 "stroke",
+                "oscillations",
                 "x_tdc",
                 "x_bdc",
                 "compression_ratio_geometric",

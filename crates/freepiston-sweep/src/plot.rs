@@ -78,6 +78,7 @@ const COUNTS: &[&str] = &[
     "cycles",
     "reported_cycle",
     "converged_at",
+    "oscillations_per_cycle",
     "status_cycle",
     "first_misfire",
     "converged",

@@ -637,6 +637,12 @@ pub struct CycleMetrics {
     pub frequency_hz: Option<f64>,
     /// Stroke, BDC − TDC \[m\].
     pub stroke: f64,
+    /// How many times the piston turns back from the head within the cycle (its compressions):
+    /// 1 for an engine that scavenges every oscillation; 2 or more for a skip-fire cycle whose
+    /// other compressions turn back short of the exhaust port, so that the cycle (trapping to
+    /// trapping, and `frequency_hz`) spans that many oscillations of the piston.
+    #[serde(default)]
+    pub oscillations: usize,
     /// TDC position \[m\].
     pub x_tdc: f64,
     /// BDC position \[m\].
@@ -990,19 +996,13 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
 /// A `[restart]` table that cannot start this engine, as the scenario error it is.
 fn restart_error(e: &RestartError) -> ScenarioError {
     match e {
-        RestartError::Mismatch {
-            missing, unknown, ..
-        } => ScenarioError::invalid(
+        RestartError::Mismatch { unknown, .. } => ScenarioError::invalid(
             "restart.state",
-            if unknown.is_empty() {
-                format!("{} states", missing.len())
-            } else {
-                unknown.join(", ")
-            },
+            unknown.join(", "),
             format!(
-                "must give this engine's physical state, as `freepiston simulate` writes it into \
-                 restart.toml (the table came from another kind of engine, or a reservoir of \
-                 another model): {e}"
+                "must name exactly this engine's physical state, as `freepiston simulate` writes \
+                 it into restart.toml (a restart fits the engine it came from with the same \
+                 chambers, fuel species and reservoir model): {e}"
             ),
         ),
         RestartError::State(err) => ScenarioError::invalid(
@@ -1166,6 +1166,13 @@ pub fn analyse_from(
         }
         c.x_tdc = x_min;
         c.x_bdc = x_max;
+        // the piston's turns back from the head: its velocity going from towards the head
+        // (negative) to away from it, between recorded states (steps are microseconds apart,
+        // far shorter than the ~1.5 ms an oscillation spends on either side of a turn)
+        c.oscillations = out.states[ia..=ib]
+            .windows(2)
+            .filter(|w| w[0][ob + 1] < 0.0 && w[1][ob + 1] >= 0.0)
+            .count();
         c.stroke = x_max - x_min;
         c.compression_ratio_geometric =
             m.cylinder_volume(s.cylinder.exhaust_port.open_position.si) / m.cylinder_volume(x_min);
@@ -1403,6 +1410,10 @@ pub struct HcciSummary {
     pub reported_cycle: Option<usize>,
     /// Frequency \[Hz\]; `None` also for a cycle without a following TDC.
     pub frequency_hz: Option<f64>,
+    /// The reported cycle's piston oscillations ([`CycleMetrics::oscillations`]): above 1, a
+    /// skip-fire cycle, whose frequency is that of the whole cycle.
+    #[serde(default)]
+    pub oscillations_per_cycle: Option<usize>,
     /// Stroke \[m\].
     pub stroke: Option<f64>,
     /// TDC position \[m\] (distance of the piston from the head at its turn-round).
@@ -1539,6 +1550,7 @@ pub fn summarize(run: &HcciRun, net: &Network) -> HcciSummary {
         s.reported_cycle = Some(c.cycle);
         s.frequency_hz = c.frequency_hz;
         s.stroke = Some(c.stroke);
+        s.oscillations_per_cycle = Some(c.oscillations);
         s.x_tdc = Some(c.x_tdc);
         s.x_bdc = Some(c.x_bdc);
         s.compression_ratio_actual = Some(c.compression_ratio_actual);

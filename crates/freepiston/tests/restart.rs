@@ -157,10 +157,24 @@ fn a_restart_that_does_not_fit_the_engine_is_refused() {
         r.state.insert("body.piston.position".into(), 0.02);
     });
     assert!(e.contains("inside the travel"), "{e}");
+    let e = with(&|r| {
+        r.state.insert("chamber.crankcase.fresh_mass".into(), 1e-3);
+    });
+    assert!(
+        e.contains("restart.state.chamber.crankcase.fresh_mass") && e.contains("cannot exceed"),
+        "{e}"
+    );
+    let e = with(&|r| {
+        r.state.insert("body.reed.position".into(), 0.01);
+    });
+    assert!(
+        e.contains("body.reed.position") && e.contains("retainer"),
+        "{e}"
+    );
     // every species mass zero: no gas to evaluate
     let e = with(&|r| {
         for (k, v) in r.state.iter_mut() {
-            if k.starts_with("chamber.cylinder.mass.") {
+            if k.starts_with("chamber.cylinder.mass.") || k == "chamber.cylinder.fresh_mass" {
                 *v = 0.0;
             }
         }
@@ -180,4 +194,30 @@ fn a_restart_that_does_not_fit_the_engine_is_refused() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("lacks chamber.reservoir"), "{e}");
+}
+
+/// A skip-fire limit cycle is named as one: with Annand's mean piston speed at 5.5 m/s the
+/// engine restarted from the preset's limit cycle settles into a cycle of two oscillations, one
+/// compression turning back short of the exhaust port without firing. The cycle (trapping to
+/// trapping) then spans both, so its frequency is about half the piston's (the preset's
+/// ~300 Hz oscillation, slowed a little by the heavier heat loss), and the summary says how
+/// many oscillations it holds. The preset's own limit cycle holds one.
+#[test]
+fn a_skip_fire_cycle_reports_its_two_oscillations() {
+    let (r, restart) = converged_preset();
+    let base = summarize(&r, &r.model.network().unwrap());
+    assert_eq!(base.oscillations_per_cycle, Some(1));
+    // the start from rest: several bounces before the first firing, all in cycle 1
+    assert!(r.cycles[0].oscillations > 1, "{}", r.cycles[0].oscillations);
+    let mut s = tian(&[(
+        "cylinder.heat_transfer.mean_piston_speed",
+        toml::Value::String("5.5 m/s".into()),
+    )]);
+    s.restart = Some(restart);
+    let run = simulate(&s).unwrap();
+    let sm = summarize(&run, &run.model.network().unwrap());
+    assert_eq!(sm.oscillations_per_cycle, Some(2), "{:?}", sm.status);
+    let f = sm.frequency_hz.unwrap();
+    // two oscillations of a 280-320 Hz piston
+    assert!((140.0..170.0).contains(&f), "{f} Hz");
 }

@@ -91,10 +91,11 @@ pub struct Restart {
 }
 
 impl Restart {
-    /// The checks that need no network: every mass zero or more, the piston inside its
-    /// travel `(0, travel)` \[m\] (the names and the gas are checked against the engine by
-    /// [`crate::network::Network::restart_state`]).
-    fn validate(&self, travel: f64) -> Result<(), ScenarioError> {
+    /// The checks that need no network: every mass zero or more, a chamber's fresh-charge
+    /// mass at most its gas mass, the piston inside its travel `(0, travel)` and the reed
+    /// between its seat and its retainer `[0, max_lift]` \[m\] (the names and the gas are
+    /// checked against the engine by [`crate::network::Network::restart_state`]).
+    fn validate(&self, travel: f64, max_lift: f64) -> Result<(), ScenarioError> {
         for (name, &v) in &self.state {
             let path = format!("restart.state.{name}");
             let is_mass = name.contains(".mass.") || name.ends_with(".fresh_mass");
@@ -110,6 +111,43 @@ impl Restart {
                     path,
                     mm(v),
                     format!("must lie strictly inside the travel (0, {})", mm(travel)),
+                ));
+            }
+        }
+        for (name, &v) in &self.state {
+            let Some(chamber) = name
+                .strip_prefix("chamber.")
+                .and_then(|n| n.strip_suffix(".fresh_mass"))
+            else {
+                continue;
+            };
+            let prefix = format!("chamber.{chamber}.mass.");
+            let gas: f64 = self
+                .state
+                .iter()
+                .filter(|(k, _)| k.starts_with(&prefix))
+                .map(|(_, m)| m)
+                .sum();
+            // (the run's own states satisfy it to round-off)
+            if v > gas * (1.0 + 1e-9) {
+                return Err(ScenarioError::invalid(
+                    format!("restart.state.{name}"),
+                    format!("{v:e} kg"),
+                    format!(
+                        "the fresh charge cannot exceed the chamber's gas, {gas:e} kg (the sum of its `{prefix}*`)"
+                    ),
+                ));
+            }
+        }
+        if let Some(&x) = self.state.get("body.reed.position") {
+            if !(0.0..=max_lift * (1.0 + 1e-9)).contains(&x) {
+                return Err(ScenarioError::invalid(
+                    "restart.state.body.reed.position",
+                    mm(x),
+                    format!(
+                        "must lie between the seat (0) and the retainer (crankcase.reed.max_lift, {})",
+                        mm(max_lift)
+                    ),
                 ));
             }
         }
@@ -837,7 +875,7 @@ impl HcciScenario {
             frac("piston.restitution", e)?;
         }
         if let Some(r) = &self.restart {
-            r.validate(travel)?;
+            r.validate(travel, self.crankcase.reed.max_lift.si)?;
         }
         if let Some(c) = p.viscous_friction {
             super::check::finite("piston.viscous_friction", c.si, format!("{} N s/m", c.si))?;
