@@ -678,8 +678,8 @@ mod tests {
             ..Default::default()
         };
         let row = cycle_row(&c);
-        let at = |name: &str| {
-            let i = [
+        let col = |name: &str| {
+            [
                 "cycle",
                 "t_start",
                 "frequency",
@@ -711,9 +711,9 @@ mod tests {
             ]
             .iter()
             .position(|n| *n == name)
-            .unwrap();
-            row[i].as_str()
+            .unwrap()
         };
+        let at = |name: &str| row[col(name)].as_str();
         for k in [
             "frequency",
             "indicated_power",
@@ -742,10 +742,11 @@ mod tests {
             ..c
         };
         let row = cycle_row(&c);
-        assert_eq!(row[2], "301.5");
-        assert_eq!(row[11], "0.000014");
-        assert_eq!(row[13], "32.2");
-        assert_eq!(row[14], "0.245");
-        assert_eq!(row[23], "9.4");
+        let at = |name: &str| row[col(name)].as_str();
+        assert_eq!(at("frequency"), "301.5");
+        assert_eq!(at("ignition_minus_tdc"), "0.000014");
+        assert_eq!(at("indicated_power"), "32.2");
+        assert_eq!(at("indicated_efficiency"), "0.245");
+        assert_eq!(at("air_power_tian"), "9.4");
     }
 }
