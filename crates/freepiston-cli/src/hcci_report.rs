@@ -365,13 +365,18 @@ fn plots(
     // one cycle axis for both panels (the last cycle has no frequency, having no next TDC)
     let (first, last) = (n[0], n[n.len() - 1]);
     // the title says how the run ended: a limit cycle only if it reached one
+    let from = if run.model.scenario.restart.is_some() {
+        "from the restart state"
+    } else {
+        "from start"
+    };
     let ending = if run.converged {
-        "from start to limit cycle".to_string()
+        format!("{from} to limit cycle")
     } else {
         let status = run.status.as_str();
         match run.status_cycle {
-            Some(c) => format!("from start, {status} at cycle {c}"),
-            None => format!("from start, {status}"),
+            Some(c) => format!("{from}, {status} at cycle {c}"),
+            None => format!("{from}, {status}"),
         }
     };
     let fig = Figure::new(format!("{name}: {ending}"))
@@ -467,7 +472,24 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
             run.status.as_str()
         );
     }
-    if let Some(limit) = limit.filter(|_| n_cycles > 0) {
+    // a piston on a stop every cycle: the convergence test excludes cycles with an impact, so
+    // no number of cycles converges it
+    let impacts_every_cycle = |list: &[usize]| {
+        let n = run.cycles.len();
+        n >= 2 && list.contains(&n) && list.contains(&(n - 1))
+    };
+    let on_stop = if impacts_every_cycle(&run.end_impacts) {
+        Some("its end stop (the compressor absorbs too little of the expansion: a larger compressor.bore or reservoir.pressure, or less fuel, turns it back earlier)")
+    } else if impacts_every_cycle(&run.head_impacts) {
+        Some("the head (the compression overshoots: less rebound energy or a larger clearance volume keeps it off)")
+    } else {
+        None
+    };
+    if let (Some(limit), Some(why)) = (limit.filter(|_| n_cycles > 0), on_stop) {
+        println!(
+            "  warning: {limit} was reached with the piston striking {why}, in each of the last cycles; a cycle with an impact never counts as converged, so raising {limit} does not help: the cycle below is a repeating cycle with impacts, not a limit cycle of the engine as designed"
+        );
+    } else if let Some(limit) = limit.filter(|_| n_cycles > 0) {
         match filling {
             Some((pa, pb)) => println!(
                 "  warning: {limit} was reached while the reservoir was still filling (its mean pressure {:.2} kPa in the last cycle but one, {:.2} kPa in the last), so the cycle below is one on the way, at that cycle's pressure; the cycle repeats once the pressure changes by less than simulation.convergence_tolerance per cycle (raise {limit}, or use a held reservoir for the engine at a set delivery pressure)",
@@ -546,8 +568,7 @@ const PAPER_PRESET: &str = "tian2009";
 /// Whether a scenario is the paper's preset as it ships (compared field by field through its
 /// serialised form, so an edited copy that keeps the name is not).
 fn is_the_paper_preset(scenario: &freepiston::scenario::HcciScenario) -> bool {
-    scenario.name == PAPER_PRESET
-        && !freepiston::scenario::presets::is_edited_copy(&scenario.name, scenario)
+    scenario.name == PAPER_PRESET && !crate::simulate::is_edited_hcci_copy(scenario)
 }
 
 /// The reported cycle's lines of [`print`]. A metric the run could not measure (the frequency

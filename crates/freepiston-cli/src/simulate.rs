@@ -170,7 +170,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     // --shots, which leave the preset the preset)
     let edited = match &scenario {
         Scenario::Fpc(s) => presets::is_edited_copy(&s.name, s),
-        Scenario::Hcci(s) => presets::is_edited_copy(&s.name, s),
+        Scenario::Hcci(s) => is_edited_hcci_copy(s),
     };
     if !a.quiet {
         for b in freepiston::scenario::bare_numbers(&text, &scenario) {
@@ -281,6 +281,14 @@ pub fn run(a: Args) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// Whether an HCCI scenario named like a preset differs from it in its engine: a `[restart]`
+/// table starts the same engine elsewhere and is no edit of it.
+pub fn is_edited_hcci_copy(s: &freepiston::scenario::HcciScenario) -> bool {
+    let mut engine = s.clone();
+    engine.restart = None;
+    presets::is_edited_copy(&engine.name, &engine)
 }
 
 fn io<E: std::fmt::Display>(e: E) -> Failure {

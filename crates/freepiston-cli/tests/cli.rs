@@ -724,8 +724,8 @@ fn design_hcci_meets_its_conditions_for_another_bore_and_speed() {
     assert!(dir.join("history.csv").exists() && dir.join("base.toml").exists());
 }
 
-/// A design whose spring neighbour fails to start (8 mm, 333 Hz, 500 kPa: 1 % softer stalls)
-/// is warned about with a sweep over the spring, the field that fails, not over the mass.
+/// A design whose neighbour fails to start (8 mm, 333 Hz, 500 kPa: 1 % softer spring or 1 %
+/// heavier piston stalls) is warned about with a sweep over a field that fails.
 #[test]
 fn design_hcci_suggests_a_sweep_over_the_failing_field() {
     let dir = tmp("design-margin");
@@ -746,9 +746,27 @@ fn design_hcci_suggests_a_sweep_over_the_failing_field() {
         .unwrap();
     let t = text(&o);
     assert!(o.status.success(), "{t}");
-    assert!(t.contains("spring constant 1 % softer"), "{t}");
-    assert!(t.contains("--vary spring.stiffness="), "{t}");
-    assert!(t.contains("N/m:11"), "{t}");
+    // (which neighbour fails depends on where the search ends, which moves with the last bits
+    // of the metrics; the check is that the sweep offered is over a field that fails)
+    let warning = t
+        .lines()
+        .find(|l| l.contains("sits next to a start-up failure"))
+        .unwrap_or_else(|| panic!("no start-up warning: {t}"));
+    let failing: Vec<(&str, &str)> = [
+        ("spring constant 1 % softer", "--vary spring.stiffness="),
+        ("spring constant 1 % stiffer", "--vary spring.stiffness="),
+        ("piston mass 1 % heavier", "--vary piston.mass="),
+        ("piston mass 1 % lighter", "--vary piston.mass="),
+    ]
+    .into_iter()
+    .filter(|(said, _)| warning.contains(said))
+    .collect();
+    assert!(!failing.is_empty(), "{warning}");
+    assert!(
+        failing.iter().any(|(_, sweep)| t.contains(sweep)),
+        "the sweep offered is not over a failing field: {t}"
+    );
+    assert!(t.contains(":11 --out DIR"), "{t}");
 }
 
 /// `design hcci` refuses what it cannot do, naming the option and what is allowed.

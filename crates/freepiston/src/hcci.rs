@@ -659,8 +659,9 @@ pub struct CycleMetrics {
     pub peak_temperature: f64,
     /// Whether the charge ignited.
     pub ignited: bool,
-    /// Ignition time relative to TDC \[s\] (negative: before TDC); `None` when not measured (no
-    /// ignition, or no TDC in the cycle).
+    /// Ignition time relative to the TDC of the compression that fired \[s\] (negative: before
+    /// TDC; in a cycle of several oscillations, the piston's turn nearest the ignition); `None`
+    /// when not measured (no ignition, or no TDC in the cycle).
     pub ignition_minus_tdc: Option<f64>,
     /// Indicated work \[J\].
     pub indicated_work: f64,
@@ -972,6 +973,8 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
             // the limit is a promise: report only the cycles asked for (the last segment may
             // have run a few more)
             result.cycles.truncate(sim.max_cycles);
+            result.head_impacts.retain(|&c| c <= sim.max_cycles);
+            result.end_impacts.retain(|&c| c <= sim.max_cycles);
             break;
         }
         if tl >= t_max - 1e-15 {
@@ -1005,11 +1008,36 @@ fn restart_error(e: &RestartError) -> ScenarioError {
                  chambers, fuel species and reservoir model): {e}"
             ),
         ),
-        RestartError::State(err) => ScenarioError::invalid(
-            "restart.state",
-            "",
-            format!("is not a state this engine can start from: {err}"),
-        ),
+        RestartError::State(err) => {
+            // the states behind a chamber the models cannot evaluate: no gas (its masses), no
+            // temperature for its energy, no volume (the positions)
+            let chamber = |element: &str| {
+                element
+                    .strip_prefix("chamber \"")
+                    .and_then(|c| c.strip_suffix('"'))
+                    .map(str::to_string)
+            };
+            let path = match err {
+                SimError::Gas { element, .. } => {
+                    chamber(element).map(|c| format!("restart.state.chamber.{c}.internal_energy"))
+                }
+                SimError::NonPhysical {
+                    element, detail, ..
+                } => chamber(element).map(|c| {
+                    if detail.contains("volume") {
+                        "restart.state.body.piston.position".to_string()
+                    } else {
+                        format!("restart.state.chamber.{c}.mass.*")
+                    }
+                }),
+                _ => None,
+            };
+            ScenarioError::invalid(
+                path.unwrap_or_else(|| "restart.state".into()),
+                "",
+                format!("is not a state this engine can start from: {err}"),
+            )
+        }
     }
 }
 
@@ -1169,10 +1197,11 @@ pub fn analyse_from(
         // the piston's turns back from the head: its velocity going from towards the head
         // (negative) to away from it, between recorded states (steps are microseconds apart,
         // far shorter than the ~1.5 ms an oscillation spends on either side of a turn)
-        c.oscillations = out.states[ia..=ib]
-            .windows(2)
-            .filter(|w| w[0][ob + 1] < 0.0 && w[1][ob + 1] >= 0.0)
-            .count();
+        let turns: Vec<f64> = (ia..ib)
+            .filter(|&i| out.states[i][ob + 1] < 0.0 && out.states[i + 1][ob + 1] >= 0.0)
+            .map(|i| out.times[i + 1])
+            .collect();
+        c.oscillations = turns.len();
         c.stroke = x_max - x_min;
         c.compression_ratio_geometric =
             m.cylinder_volume(s.cylinder.exhaust_port.open_position.si) / m.cylinder_volume(x_min);
@@ -1187,7 +1216,17 @@ pub fn analyse_from(
             e.element == "hcci" && e.kind == EventKind::Ignition && e.time > ta && e.time < tb
         });
         c.ignited = ign.is_some();
-        let t_tdc = tdc.map(|k| tdcs[k].0);
+        // the TDC of the fired compression: the cycle's innermost one, or (a skip-fire cycle)
+        // the turn nearest the ignition when that is another
+        let t_tdc = match (tdc.map(|k| tdcs[k].0), ign) {
+            (Some(t_in), Some(e)) if turns.len() > 1 => turns
+                .iter()
+                .copied()
+                .min_by(|a, b| (a - e.time).abs().total_cmp(&(b - e.time).abs()))
+                .filter(|t| (t - e.time).abs() < (t_in - e.time).abs())
+                .or(Some(t_in)),
+            (t, _) => t,
+        };
         if let (Some(e), Some(tt)) = (ign, t_tdc) {
             c.ignition_minus_tdc = Some(e.time - tt);
         }

@@ -864,7 +864,8 @@ impl HcciScenario {
             ));
         }
         let x0 = p.initial_position.si;
-        if !(x0 > 0.0 && x0 < travel) {
+        // (a restarted run starts from its `[restart]` state's position, checked there)
+        if self.restart.is_none() && !(x0 > 0.0 && x0 < travel) {
             return Err(ScenarioError::invalid(
                 "piston.initial_position",
                 mm(x0),
