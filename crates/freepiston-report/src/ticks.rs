@@ -4,8 +4,11 @@
 const PAD: f64 = 0.05;
 
 /// A data range narrower than this, relative to its magnitude, is treated as
-/// a constant (it could not be labelled with readable ticks anyway).
-const MIN_REL_SPAN: f64 = 1e-12;
+/// a constant and drawn flat in a ±5 % window: its ticks would need eight or
+/// more significant digits, and in a simulation's results such a spread is
+/// integration noise or round-off (a sweep's efficiency scattering by 1e-9
+/// between cases), which an axis zoomed onto it would show as a trend.
+pub(crate) const MIN_REL_SPAN: f64 = 1e-7;
 
 /// Values smaller in magnitude than this are treated as zero when a range is
 /// degenerate (keeps the arithmetic away from subnormal numbers).
@@ -332,6 +335,16 @@ mod tests {
         assert_eq!(finite_min_max(v), Some((-1.0, 3.0)));
         assert_eq!(finite_min_max([f64::NAN]), None);
         assert_eq!(finite_min_max([]), None);
+    }
+
+    #[test]
+    fn a_spread_of_round_off_is_drawn_flat() {
+        // 0.2448 scattering by 1e-9 relative: a ±5 % window around it, not a zoom onto it
+        let (lo, hi) = linear_range(0.2448, 0.2448 * (1.0 + 1e-9));
+        assert!(lo < 0.2448 * 0.96 && hi > 0.2448 * 1.04, "{lo} {hi}");
+        // a spread of a part in a million is data: zoomed onto, padded by 5 % of itself
+        let (lo, hi) = linear_range(0.2448, 0.2448 * (1.0 + 1e-6));
+        assert!(hi - lo < 2e-6, "{lo} {hi}");
     }
 
     #[test]
