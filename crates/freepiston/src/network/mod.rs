@@ -755,9 +755,12 @@ impl Network {
         let ns = l.species;
         let c = &self.chambers[i];
         let o = l.chamber[i];
-        let m: f64 = y[o..o + ns].iter().sum();
+        let masses = &y[o..o + ns];
+        let m: f64 = masses.iter().sum();
         let el = || format!("chamber \"{}\"", c.name);
-        if m.is_nan() || m <= 0.0 || !m.is_finite() {
+        // (`!(0 < m < ∞)`: NaN, non-positive or infinite; two comparisons, where the three
+        // classifications compile to some twenty integer instructions)
+        if !(m > 0.0 && m < f64::INFINITY) {
             return Err(SimError::NonPhysical {
                 element: el(),
                 time: t,
@@ -765,8 +768,8 @@ impl Network {
             });
         }
         let inv_m = 1.0 / m;
-        for k in 0..ns {
-            ce.y[k] = (y[o + k] * inv_m).max(0.0);
+        for (yk, &mk) in ce.y.iter_mut().zip(masses) {
+            *yk = (mk * inv_m).max(0.0);
         }
         // V = V0 + Σ a_b x_b, with the positions read from the state
         let vol = c
@@ -1051,12 +1054,7 @@ impl Network {
                     continue;
                 }
                 if let Node::Chamber(i) = node {
-                    let o = l.chamber[i];
-                    for k in 0..ns {
-                        dy[o + k] += sign * md * y_up[k];
-                    }
-                    dy[o + ns] += sign * md * h_up;
-                    dy[o + ns + 1] += sign * md * fresh_up;
+                    add_gas(&mut dy[l.chamber[i]..], sign * md, y_up, h_up, fresh_up);
                 }
             }
             dy[l.flow[f]] = md;
@@ -1579,14 +1577,41 @@ impl EventRecord {
     }
 }
 
-/// Whether every value is finite: the OR of the exponent fields' all-ones test, without a
-/// branch per element (this runs after every right-hand-side evaluation; `Iterator::all` with
-/// `f64::is_finite` costs several instructions per element).
+/// Add `w` times the gas `(Y, h, fresh)` to a chamber's rows, `rows = dy[o..]` from the
+/// chamber's offset `o`: `w Y_k` to its species masses [kg/s], `w h` to its energy \[W\] and
+/// `w fresh` to its fresh charge [kg/s] (`w` the flow into it [kg/s]). One pass over slices, so
+/// that the species loop runs without bounds checks (and vectorises); the same products as
+/// indexing `dy[o + k]`.
+#[inline]
+fn add_gas(rows: &mut [f64], w: f64, y: &[f64], h: f64, fresh: f64) {
+    let ns = y.len();
+    let (species, rest) = rows.split_at_mut(ns);
+    for (d, &yk) in species.iter_mut().zip(y) {
+        *d += w * yk;
+    }
+    rest[0] += w * h;
+    rest[1] += w * fresh;
+}
+
+/// Whether every value is finite, without a branch per element (this runs after every
+/// right-hand-side evaluation; `Iterator::all` with `f64::is_finite` costs several instructions
+/// per element). `x · 0` is ±0 for a finite `x` and NaN for an infinity or a NaN, so a sum of
+/// those products is zero exactly when every value is finite; four independent sums let the
+/// compiler keep them in two vector registers (about 1.5 instructions per element, against four
+/// for an OR of the exponent fields' all-ones tests, which baseline x86-64 cannot vectorise).
 #[inline]
 fn all_finite(v: &[f64]) -> bool {
-    const EXP: u64 = 0x7ff0_0000_0000_0000;
-    !v.iter()
-        .fold(false, |bad, x| bad | (x.to_bits() & EXP == EXP))
+    let mut acc = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    for &x in chunks.remainder() {
+        acc[0] += x * 0.0;
+    }
+    for c in chunks {
+        for (a, &x) in acc.iter_mut().zip(c) {
+            *a += x * 0.0;
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0
 }
 
 #[cfg(test)]

@@ -79,7 +79,8 @@ impl Network {
                 }
                 let (pa, pb) = (&e.ports[port(fc.a)], &e.ports[port(fc.b)]);
                 if let Some(gf) = fc.element.linear_conductance(pa, pb, &kin) {
-                    if gf > 0.0 && gf.is_finite() {
+                    // (`0 < G < ∞`: two comparisons, cheaper than `is_finite`'s classification)
+                    if gf > 0.0 && gf < f64::INFINITY {
                         fl[nf] = f;
                         g[nf] = gf;
                         nf += 1;
@@ -291,17 +292,11 @@ impl Network {
     /// flow while no flow changes direction and no `min(ṁ_ex, ṁ_tr)` switches branch).
     fn add_flow_change(&self, e: &mut Eval, y: &[f64], dy: &mut [f64], f: usize, dm: f64) {
         let l = &self.layout;
-        let ns = l.species;
         // gas `(Y, h, fresh)` times `w` into node n
         let put = |dy: &mut [f64], e: &Eval, n: Node, car: &super::Carried, w: f64| {
             if let Node::Chamber(i) = n {
-                let o = l.chamber[i];
                 let yk = self.carried_fractions(e, car.source);
-                for k in 0..ns {
-                    dy[o + k] += w * yk[k];
-                }
-                dy[o + ns] += w * car.h;
-                dy[o + ns + 1] += w * car.fresh;
+                super::add_gas(&mut dy[l.chamber[i]..], w, yk, car.h, car.fresh);
             }
         };
         let fc = &self.flows[f];
