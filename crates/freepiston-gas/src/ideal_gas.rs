@@ -104,24 +104,33 @@ fn eval(acc: &[f64; NCOL], t: f64) -> (f64, f64, f64) {
 pub struct IdealGasMixture {
     set: SpeciesSet,
     rows: Vec<Row>,
+    /// The species' distinct range boundaries `t_mid`, ascending \[K\]: the temperatures at
+    /// which some species changes its NASA range (see [`IdealGasMixture::mixed`]).
+    breaks: Vec<f64>,
 }
 
 impl IdealGasMixture {
     /// Mixture coefficient row at temperature `t`, and the interval `(lo, hi]` of temperatures
-    /// over which it holds (no species changes its NASA range inside it).
+    /// over which it holds (no species changes its NASA range inside it): `lo` the largest
+    /// boundary `t_mid < t`, `hi` the smallest `t_mid >= t` (±∞ where there is none), read from
+    /// the few distinct boundaries of [`IdealGasMixture::breaks`] instead of a comparison and a
+    /// max or min per species.
     #[inline]
     fn mixed(&self, y: &[f64], t: f64) -> ([f64; NCOL], f64, f64) {
         let mut acc = [0.0; NROW];
-        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
         for (row, &yk) in self.rows.iter().zip(y) {
-            if t > row.t_mid {
-                lo = lo.max(row.t_mid);
-            } else {
-                hi = hi.min(row.t_mid);
-            }
             let c = row.at(t);
             for j in 0..NROW {
                 acc[j] += yk * c[j];
+            }
+        }
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for &b in &self.breaks {
+            if t > b {
+                lo = b;
+            } else {
+                hi = b;
+                break;
             }
         }
         (expand(&acc), lo, hi)
@@ -142,8 +151,11 @@ impl IdealGasMixture {
                     &s.thermo.high,
                 )
             })
-            .collect();
-        IdealGasMixture { set, rows }
+            .collect::<Vec<_>>();
+        let mut breaks: Vec<f64> = rows.iter().map(|r| r.t_mid).collect();
+        breaks.sort_by(f64::total_cmp);
+        breaks.dedup();
+        IdealGasMixture { set, rows, breaks }
     }
 
     /// Mixture over [`SpeciesSet::builtin`].
@@ -500,6 +512,31 @@ mod tests {
 mod fast_solve_tests {
     use super::*;
     use crate::Medium;
+
+    /// The interval of `mixed`, read from the sorted distinct boundaries, is the one of the
+    /// per-species rule (`lo` the largest `t_mid < t`, `hi` the smallest `t_mid >= t`), at,
+    /// between and beyond the boundaries.
+    #[test]
+    fn the_mixed_interval_is_the_per_species_one() {
+        let gas = IdealGasMixture::builtin();
+        let y = vec![1.0 / gas.rows.len() as f64; gas.rows.len()];
+        let mut temps = vec![f64::NAN, 20.0, 6000.0];
+        for r in &gas.rows {
+            temps.extend([r.t_mid - 1e-9, r.t_mid, r.t_mid + 1e-9]);
+        }
+        for t in temps {
+            let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+            for r in &gas.rows {
+                if t > r.t_mid {
+                    lo = lo.max(r.t_mid);
+                } else {
+                    hi = hi.min(r.t_mid);
+                }
+            }
+            let (_, l, h) = gas.mixed(&y, t);
+            assert_eq!((l, h), (lo, hi), "{t}");
+        }
+    }
 
     /// The fast Newton path agrees with the safeguarded solver to its tolerance (1e-10 K
     /// relative), across range boundaries (300 K → 2500 K guesses crossing T_mid = 1000 K and
