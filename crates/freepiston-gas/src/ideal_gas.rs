@@ -272,6 +272,16 @@ impl Medium for IdealGasMixture {
             .get(k)
             .map_or(f64::NAN, |row| self.species_h(k, t) - row.rows[0][0] * t)
     }
+
+    /// The arithmetic of [`Medium::species_u`] in one loop over the rows.
+    fn species_u_all(&self, t: f64, out: &mut [f64]) {
+        let n = self.rows.len().min(out.len());
+        let (known, past) = out.split_at_mut(n);
+        for (u, row) in known.iter_mut().zip(&self.rows) {
+            *u = eval(&expand(row.at(t)), t).2 - row.rows[0][0] * t;
+        }
+        past.fill(f64::NAN);
+    }
 }
 
 #[cfg(test)]
@@ -314,6 +324,10 @@ mod tests {
                 assert!((p.cp - sp.cp_mass(t)).abs() < 1e-12 * sp.cp_mass(t));
                 assert!((gas.species_h(k, t) - sp.h_mass(t)).abs() < 1e-12 * scale);
                 assert!((gas.species_u(k, t) - sp.u_mass(t)).abs() < 1e-12 * scale);
+                let mut all = vec![0.0; gas.species_set().len() + 1];
+                gas.species_u_all(t, &mut all);
+                assert_eq!(all[k], gas.species_u(k, t));
+                assert!(all[all.len() - 1].is_nan());
                 assert_eq!(p.r, sp.gas_constant());
             }
         }

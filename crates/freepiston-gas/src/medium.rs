@@ -91,6 +91,15 @@ pub trait Medium: Send + Sync + std::fmt::Debug {
     /// is out of range).
     fn species_u(&self, k: usize, t: f64) -> f64;
 
+    /// [`Medium::species_u`] of every species `k < out.len()` at one temperature `t` \[K\]
+    /// into `out[k]` [J/kg] (NaN past the last species): the same values, in one call instead
+    /// of one per species (the port relaxation wants them all at every evaluation).
+    fn species_u_all(&self, t: f64, out: &mut [f64]) {
+        for (k, u) in out.iter_mut().enumerate() {
+            *u = self.species_u(k, t);
+        }
+    }
+
     /// Temperature \[K\] at which the mixture `y` has internal energy `u` [J/kg].
     ///
     /// Newton iteration on `u(T) − u = 0` (slope `cv`) from `t_guess`, safeguarded by

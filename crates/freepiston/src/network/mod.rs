@@ -218,6 +218,12 @@ pub struct Eval {
     pub integral_rate: Vec<f64>,
     /// Scratch: outflow composition of a scavenged connector.
     y_out: Vec<f64>,
+    /// The scavenged connector whose outflow `y_out` holds in this evaluation, with its
+    /// enthalpy [J/kg] and fresh-charge share [-] (`None` at the start of each evaluation): the
+    /// outflow depends on the state alone, not on the flow's size, and a relaxed evaluation
+    /// asks for it up to three times (the assembly, the relaxation's sensitivities, the
+    /// carried-on derivatives).
+    outflow: Option<(usize, f64, f64)>,
     /// Scratch: derivatives of a probe assembly (relaxed port flows).
     dy_probe: Vec<f64>,
     /// Scratch: per chamber, the coefficients of dp/dt in its rows of dy.
@@ -585,6 +591,7 @@ impl Network {
             heat_rate: vec![0.0; self.heats.len()],
             integral_rate: vec![0.0; self.combustions.len()],
             y_out: vec![0.0; ns],
+            outflow: None,
             dy_probe: vec![0.0; self.layout.len],
             pcoef: Vec::new(),
             key: (f64::NAN, Vec::new()),
@@ -832,6 +839,7 @@ impl Network {
         let mut guard = self.scratch.borrow_mut();
         let e = &mut *guard;
         e.key.0 = f64::NAN;
+        e.outflow = None;
         for (i, &o) in l.body.iter().enumerate() {
             e.x[i] = y[o];
             e.v[i] = y[o + 1];
@@ -940,7 +948,8 @@ impl Network {
 
     /// The gas connector `f` carries when its flow is `md` (its sign picks the upstream side):
     /// specific enthalpy [J/kg], fresh-charge share [-] and where its mass fractions are (a
-    /// scavenged exhaust outflow is blended into `e.y_out`).
+    /// scavenged exhaust outflow is blended into `e.y_out`, once per evaluation: `e.outflow`
+    /// keeps it for the evaluation's further calls, which must come with the same `y`).
     fn carried(&self, e: &mut Eval, y: &[f64], f: usize, md: f64) -> Carried {
         let l = &self.layout;
         let ns = l.species;
@@ -953,6 +962,15 @@ impl Network {
         };
         if let (Some(sc), Node::Chamber(i), true) = (&fc.scavenging, fc.a, md > 0.0) {
             // exhaust outflow of a scavenged cylinder
+            if let Some((fo, h, fresh)) = e.outflow {
+                if fo == f {
+                    return Carried {
+                        h,
+                        fresh,
+                        source: Source::Outflow,
+                    };
+                }
+            }
             let ce = &e.chambers[i];
             let o = l.chamber[i];
             let m_fresh = y[o + ns + 1].clamp(0.0, ce.mass);
@@ -977,6 +995,7 @@ impl Network {
             }
             // h = Σ Y_k h_k(T) of the outflow, as one mixture evaluation
             let h = self.chambers[i].medium.props(&e.y_out, ce.temperature).h;
+            e.outflow = Some((f, h, f_out));
             return Carried {
                 h,
                 fresh: f_out,

@@ -115,8 +115,10 @@ impl Network {
                 let med = &self.chambers[i].medium;
                 let c = &mut coef[i * stride..(i + 1) * stride];
                 let r = &self.species_gas_constants[i * ns..(i + 1) * ns];
-                for (k, (ck, r_k)) in c[..ns].iter_mut().zip(r).enumerate() {
-                    *ck = (ce.temperature * r_k - gm1 * med.species_u(k, ce.temperature)) * inv_v;
+                // c_k = (T R_k − (γ−1) u_k) / V, with the u_k written into c first
+                med.species_u_all(ce.temperature, &mut c[..ns]);
+                for (ck, r_k) in c[..ns].iter_mut().zip(r) {
+                    *ck = (ce.temperature * r_k - gm1 * *ck) * inv_v;
                 }
                 c[ns] = gm1 * inv_v;
                 c[ns + 1] = -ce.pressure * ce.dvdt * inv_v;
