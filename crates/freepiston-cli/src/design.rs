@@ -587,6 +587,38 @@ fn margin_lines(text: &str, rel: f64, file: &Path) -> Vec<String> {
         }
     }
     let pct = rel * 100.0;
+    // a design searched from a `[restart]` state: its margins are from that state too; whether
+    // it starts from rest is one more run
+    if d.restart.is_some() {
+        let mut rest = d.clone();
+        rest.restart = None;
+        let from_rest = freepiston::evaluate::evaluate(&freepiston::Scenario::Hcci(rest));
+        let line = match from_rest {
+            Ok(e) if e.metrics.get("converged").copied() == Some(1.0) => {
+                "note: the search and the margin below started every run from the base's [restart] state; from rest (without [restart] and [restart.state]) the design also reaches its limit cycle".to_string()
+            }
+            Ok(e) => format!(
+                "warning: the search and the margin below started every run from the base's [restart] state; from rest (without [restart] and [restart.state]) the design does not reach its limit cycle ({}), so it needs a start like that state's",
+                e.failure.unwrap_or_else(|| "no converged limit cycle".into())
+            ),
+            Err(e) => format!("warning: the design from rest could not be run: {e}"),
+        };
+        let mut v = margin_lines_from(failed, failing, &d, pct, file);
+        v.insert(0, line);
+        return v;
+    }
+    margin_lines_from(failed, failing, &d, pct, file)
+}
+
+/// The margin's lines from its failed neighbours (see [`margin_lines`]).
+fn margin_lines_from(
+    failed: Vec<String>,
+    failing: Option<(&str, f64, &str)>,
+    d: &freepiston::scenario::HcciScenario,
+    pct: f64,
+    file: &Path,
+) -> Vec<String> {
+    let rel = pct / 100.0;
     if failed.is_empty() {
         vec![format!(
             "  margin            still converges with the piston mass and the spring constant {pct:.0} % off either way"

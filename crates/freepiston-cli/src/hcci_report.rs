@@ -440,9 +440,14 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
     if let Some(c) = s["first_misfire"].as_u64() {
         println!("  warning: first misfire in cycle {c}");
     }
-    if let Some(n) = s["oscillations_per_cycle"].as_u64().filter(|&n| n > 1) {
+    // (cycle 1 of a run from rest is the start-up, whose bounces are no skip-fire)
+    let start_up = run.model.scenario.restart.is_none() && s["reported_cycle"].as_u64() == Some(1);
+    if let Some(n) = s["oscillations_per_cycle"]
+        .as_u64()
+        .filter(|&n| n > 1 && !start_up)
+    {
         println!(
-            "  warning: skip-fire: the piston oscillates {n} times per cycle, and only one of its {n} compressions reaches the exhaust port and fires; the frequency and powers below are of the whole cycle (the piston oscillates about {n}x as fast)"
+            "  warning: skip-fire: the piston oscillates {n} times per cycle: the fired expansion turns back short of the exhaust port, and the burned charge is recompressed without firing before a rebound scavenges it; the frequency and powers below are of the whole cycle (the piston oscillates about {n}x as fast)"
         );
     }
     // a run that stopped on its limits before the cycle repeated reports a start-up cycle

@@ -637,10 +637,12 @@ pub struct CycleMetrics {
     pub frequency_hz: Option<f64>,
     /// Stroke, BDC − TDC \[m\].
     pub stroke: f64,
-    /// How many times the piston turns back from the head within the cycle (its compressions):
-    /// 1 for an engine that scavenges every oscillation; 2 or more for a skip-fire cycle whose
-    /// other compressions turn back short of the exhaust port, so that the cycle (trapping to
-    /// trapping, and `frequency_hz`) spans that many oscillations of the piston.
+    /// How many times the piston turns back towards BDC within the cycle with the ports
+    /// covered (its compressions): 1 for an engine that scavenges every oscillation; 2 or more
+    /// for a skip-fire cycle, whose fired expansion turns back short of the exhaust port, so
+    /// that the burned charge is recompressed without firing before a rebound scavenges it,
+    /// and the cycle (trapping to trapping, and `frequency_hz`) spans that many oscillations.
+    /// Cycle 1 of a run from rest counts the start-up's bounces.
     #[serde(default)]
     pub oscillations: usize,
     /// TDC position \[m\].
@@ -904,11 +906,6 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
             result.status = RunStatus::Failed;
             break;
         }
-        if let Some((st, c)) = status {
-            result.status = st;
-            result.status_cycle = Some(c);
-            break;
-        }
         result.first_misfire = result.cycles.iter().find(|c| !c.ignited).map(|c| c.cycle);
         let cycle_of = |t: f64| {
             result
@@ -931,6 +928,12 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         };
         result.head_impacts = impacts("head");
         result.end_impacts = impacts("end");
+        // (a run that stopped has its misfires and impacts counted too)
+        if let Some((st, c)) = status {
+            result.status = st;
+            result.status_cycle = Some(c);
+            break;
+        }
         // convergence over the complete cycles
         let n = result.cycles.len();
         let mut streak = 0;
@@ -1008,6 +1011,16 @@ fn restart_error(e: &RestartError) -> ScenarioError {
                  chambers, fuel species and reservoir model): {e}"
             ),
         ),
+        RestartError::OnStop { body, .. } => ScenarioError::invalid(
+            format!("restart.state.body.{body}.velocity"),
+            "",
+            format!("is not a state this engine can start from: {e}"),
+        ),
+        RestartError::Pressure { chamber, .. } => ScenarioError::invalid(
+            format!("restart.state.chamber.{chamber}.mass.*"),
+            "",
+            format!("is not a state this engine can start from: {e}"),
+        ),
         RestartError::State(err) => {
             // the states behind a chamber the models cannot evaluate: no gas (its masses), no
             // temperature for its energy, no volume (the positions)
@@ -1018,9 +1031,12 @@ fn restart_error(e: &RestartError) -> ScenarioError {
                     .map(str::to_string)
             };
             let path = match err {
-                SimError::Gas { element, .. } => {
-                    chamber(element).map(|c| format!("restart.state.chamber.{c}.internal_energy"))
-                }
+                SimError::Gas { element, .. } => chamber(element).map(|c| {
+                    format!(
+                        "restart.state.chamber.{c}.internal_energy (or its masses: the energy per \
+                         unit mass sets the temperature)"
+                    )
+                }),
                 SimError::NonPhysical {
                     element, detail, ..
                 } => chamber(element).map(|c| {
@@ -1197,8 +1213,13 @@ pub fn analyse_from(
         // the piston's turns back from the head: its velocity going from towards the head
         // (negative) to away from it, between recorded states (steps are microseconds apart,
         // far shorter than the ~1.5 ms an oscillation spends on either side of a turn)
+        let x_edge = s.cylinder.exhaust_port.open_position.si;
         let turns: Vec<f64> = (ia..ib)
-            .filter(|&i| out.states[i][ob + 1] < 0.0 && out.states[i + 1][ob + 1] >= 0.0)
+            .filter(|&i| {
+                out.states[i][ob + 1] < 0.0
+                    && out.states[i + 1][ob + 1] >= 0.0
+                    && out.states[i + 1][ob] < x_edge
+            })
             .map(|i| out.times[i + 1])
             .collect();
         c.oscillations = turns.len();

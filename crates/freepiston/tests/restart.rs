@@ -37,10 +37,12 @@ fn rel(a: f64, b: f64) -> f64 {
 /// and the last one's next TDC), its figures agree with the original run's, and its audit still
 /// closes (the accounting states start from zero, the modes follow from the state).
 ///
-/// Tolerance: both runs report a converged cycle of the same limit cycle, which repeats to the
-/// convergence tolerance (1e-3) per cycle; the restart's step sequence differs, so its figures
-/// can differ by integration noise (measured: 3.8e-5 on frequency, 3.2e-4 on indicated power).
-/// 1e-3 is the convergence test's own bound.
+/// Tolerance: both runs report a cycle that passed the convergence test (a change below 1e-3
+/// per cycle), and the restarted one is a few cycles further on. The difference is mostly the
+/// original run's remaining drift, not integration noise: its last cycles' indicated work
+/// still fell by 1.6e-4 per cycle (0.106874, 0.106857, 0.106839 J), and the restart's settles
+/// at 0.106818 J (measured: 3.8e-5 on frequency, 3.2e-4 on indicated power). 1e-3 bounds a few
+/// cycles of drift below the test's per-cycle tolerance.
 #[test]
 fn a_restart_from_the_limit_cycle_continues_it() {
     let (r, restart) = converged_preset();
@@ -171,6 +173,27 @@ fn a_restart_that_does_not_fit_the_engine_is_refused() {
         e.contains("body.reed.position") && e.contains("retainer"),
         "{e}"
     );
+    // on its retainer and moving into it: the impact would be missed at the start
+    let e = with(&|r| {
+        r.state.insert("body.reed.position".into(), 0.4e-3);
+        r.state.insert("body.reed.velocity".into(), 0.5);
+    });
+    assert!(
+        e.contains("restart.state.body.reed.velocity") && e.contains("moving into it"),
+        "{e}"
+    );
+    let e = with(&|r| {
+        r.state.insert("body.piston.velocity".into(), 1e6);
+    });
+    assert!(e.contains("at most 100 m/s"), "{e}");
+    // a kilogram of nitrogen in a fraction of a millilitre
+    let e = with(&|r| {
+        r.state.insert("chamber.cylinder.mass.N2".into(), 1.0);
+    });
+    assert!(
+        e.contains("restart.state.chamber.cylinder.mass.*") && e.contains("100 MPa"),
+        "{e}"
+    );
     // every species mass zero: no gas to evaluate
     let e = with(&|r| {
         for (k, v) in r.state.iter_mut() {
@@ -197,11 +220,13 @@ fn a_restart_that_does_not_fit_the_engine_is_refused() {
 }
 
 /// A skip-fire limit cycle is named as one: with Annand's mean piston speed at 5.5 m/s the
-/// engine restarted from the preset's limit cycle settles into a cycle of two oscillations, one
-/// compression turning back short of the exhaust port without firing. The cycle (trapping to
-/// trapping) then spans both, so its frequency is about half the piston's (the preset's
-/// ~300 Hz oscillation, slowed a little by the heavier heat loss), and the summary says how
-/// many oscillations it holds. The preset's own limit cycle holds one.
+/// engine restarted from the preset's limit cycle settles into a cycle of two oscillations:
+/// the fired expansion turns back short of the exhaust port, the burned charge is recompressed
+/// without firing, and the rebound from that scavenges. The cycle (trapping to trapping) then
+/// spans both oscillations, so its frequency is about half the piston's (measured 162.4 Hz,
+/// i.e. ~325 Hz per oscillation: the shorter strokes of the lower-energy cycle are quicker than
+/// the preset's 301.6 Hz), and the summary says how many oscillations it holds. The preset's
+/// own limit cycle holds one.
 #[test]
 fn a_skip_fire_cycle_reports_its_two_oscillations() {
     let (r, restart) = converged_preset();
@@ -218,6 +243,26 @@ fn a_skip_fire_cycle_reports_its_two_oscillations() {
     let sm = summarize(&run, &run.model.network().unwrap());
     assert_eq!(sm.oscillations_per_cycle, Some(2), "{:?}", sm.status);
     let f = sm.frequency_hz.unwrap();
-    // two oscillations of a 280-320 Hz piston
+    // two oscillations of a piston at 280-340 Hz, the band of the converged designs around the
+    // preset (docs/presets/tian2009.md: 293-331 Hz)
     assert!((140.0..170.0).contains(&f), "{f} Hz");
+}
+
+/// A state exactly on the exhaust port's edge, moving to close it, is the trapping itself: its
+/// charge is armed from the start (the edge's root function is zero there, so no later crossing
+/// would arm it) and the engine runs on.
+#[test]
+fn a_restart_exactly_on_the_port_edge_is_trapped() {
+    let (_, mut restart) = converged_preset();
+    let s0 = tian(&[]);
+    restart.state.insert(
+        "body.piston.position".into(),
+        s0.cylinder.exhaust_port.open_position.si,
+    );
+    assert!(restart.state["body.piston.velocity"] < 0.0);
+    let mut s = s0;
+    s.restart = Some(restart);
+    let run = simulate(&s).unwrap();
+    assert_eq!(run.status, RunStatus::Converged, "{:?}", run.status);
+    assert!(run.cycles[0].ignited);
 }

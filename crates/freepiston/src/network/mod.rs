@@ -718,7 +718,10 @@ impl Network {
         };
         for (k, c) in self.combustions.iter().enumerate() {
             if let Ignition::Integral(ig) = c.ignition {
-                modes.armed[k] = y[l.body[ig.arm_body]] < ig.arm_position;
+                // (a state exactly on the port edge, moving to close it, is trapped: the root
+                // function is zero at the start, so no crossing would arm it later)
+                let (x, v) = (y[l.body[ig.arm_body]], y[l.body[ig.arm_body] + 1]);
+                modes.armed[k] = x < ig.arm_position || (x == ig.arm_position && v < 0.0);
             }
         }
         self.eval(0.0, y, &modes, None)?;
@@ -794,7 +797,33 @@ impl Network {
         for &(i, n) in &wanted {
             y[i] = values[n];
         }
+        for stop in &self.stops {
+            let b = stop.body;
+            let o = self.layout.body[b];
+            let (x, v) = (y[o], y[o + 1]);
+            // on the stop (or through it) and moving into it: the impact would be missed (its
+            // root function starts at zero), and the body would pass through the stop
+            if (x - stop.position) * stop.side.away() <= 0.0 && v * stop.side.away() < 0.0 {
+                return Err(RestartError::OnStop {
+                    body: self.bodies[b].name.clone(),
+                    stop: stop.name.clone(),
+                    position: x,
+                    velocity: v,
+                });
+            }
+        }
         let modes = self.starting_modes(&y).map_err(RestartError::State)?;
+        {
+            let e = self.scratch.borrow();
+            for (c, ce) in self.chambers.iter().zip(&e.chambers) {
+                if ce.pressure > RESTART_MAX_PRESSURE {
+                    return Err(RestartError::Pressure {
+                        chamber: c.name.clone(),
+                        pressure: ce.pressure,
+                    });
+                }
+            }
+        }
         Ok((y, modes))
     }
 
@@ -1685,7 +1714,31 @@ pub enum RestartError {
     /// The models cannot evaluate the state.
     #[error("{0}")]
     State(SimError),
+    /// A body on one of its stops (or past it) moving into it.
+    #[error("body \"{body}\" is at or past its stop \"{stop}\" ({position:e} m) and moving into it ({velocity:e} m/s); a state to start from lies inside the stops, or on one moving away from it or at rest")]
+    OnStop {
+        /// The body.
+        body: String,
+        /// The stop.
+        stop: String,
+        /// Its position \[m\].
+        position: f64,
+        /// Its velocity \[m/s\].
+        velocity: f64,
+    },
+    /// A chamber's gas at a pressure no engine of this kind holds.
+    #[error("chamber \"{chamber}\" would start at {pressure:.4e} Pa, above the {} MPa the gas models are for (its masses are too large for its volume)", RESTART_MAX_PRESSURE * 1e-6)]
+    Pressure {
+        /// The chamber.
+        chamber: String,
+        /// Its pressure \[Pa\].
+        pressure: f64,
+    },
 }
+
+/// The highest chamber pressure a restart state may start at \[Pa\]: the limit every scenario
+/// pressure is held to (the gases are ideal).
+pub const RESTART_MAX_PRESSURE: f64 = 100e6;
 
 /// Add `w` times the gas `(Y, h, fresh)` to a chamber's rows, `rows = dy[o..]` from the
 /// chamber's offset `o`: `w Y_k` to its species masses [kg/s], `w h` to its energy \[W\] and

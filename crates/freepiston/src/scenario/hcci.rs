@@ -90,6 +90,9 @@ pub struct Restart {
     pub state: std::collections::BTreeMap<String, f64>,
 }
 
+/// The fastest body velocity a `[restart]` state may hold \[m/s\].
+pub const MAX_RESTART_SPEED: f64 = 100.0;
+
 impl Restart {
     /// The checks that need no network: every mass zero or more, a chamber's fresh-charge
     /// mass at most its gas mass, the piston inside its travel `(0, travel)` and the reed
@@ -104,6 +107,20 @@ impl Restart {
                     path,
                     format!("{v:e} kg"),
                     "a mass must be zero or more",
+                ));
+            }
+            if name.starts_with("body.")
+                && name.ends_with(".velocity")
+                && v.abs() > MAX_RESTART_SPEED
+            {
+                return Err(ScenarioError::invalid(
+                    path,
+                    format!("{v} m/s"),
+                    format!(
+                        "must be at most {MAX_RESTART_SPEED} m/s either way: faster than any \
+                         piston or reed of these engines moves (the preset's piston peaks at \
+                         8.3 m/s)"
+                    ),
                 ));
             }
             if name == "body.piston.position" && !(v > 0.0 && v < travel) {
