@@ -456,7 +456,14 @@ fn simulate_of_a_runs_restart_toml_continues_its_limit_cycle() {
     // the same limit cycle: within the convergence tolerance (1e-3) of the first run's
     let f = |v: &serde_json::Value| v["frequency_hz"].as_f64().unwrap();
     assert!((f(&s2) / f(&s) - 1.0).abs() < 1e-3);
-    assert!(second.join("restart.toml").exists());
+    // a chain of restarts says where it began
+    let chain = std::fs::read_to_string(second.join("restart.toml")).unwrap();
+    assert!(
+        chain.contains("itself started from a restart")
+            && chain.contains("the first run of this chain")
+            && chain.matches("ends cycle").count() == 2,
+        "{chain}"
+    );
 }
 
 #[test]

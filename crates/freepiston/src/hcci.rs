@@ -1076,13 +1076,25 @@ impl HcciRun {
         } else {
             self.status.as_str().to_string()
         };
+        // a chain of restarts keeps where it began
+        const BEGAN: &str = "; the first run of this chain: ";
+        let began = self.model.scenario.restart.as_ref().map(|r| {
+            let origin = r.source.split(BEGAN).nth(1).unwrap_or(&r.source);
+            format!("{BEGAN}{origin}")
+        });
         Some(Restart {
             source: format!(
-                "\"{}\": the trapping that ends cycle {} at t = {:.6} ms (run {})",
+                "\"{}\": the trapping that ends cycle {} at t = {:.6} ms (run {}{}){}",
                 self.model.scenario.name,
                 last.cycle,
                 o.times[i] * 1e3,
-                status
+                status,
+                if began.is_some() {
+                    ", itself started from a restart"
+                } else {
+                    ""
+                },
+                began.unwrap_or_default()
             ),
             state: net.physical_state(&o.states[i]),
         })
