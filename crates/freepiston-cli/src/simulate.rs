@@ -182,6 +182,16 @@ pub fn run(a: Args) -> Result<(), Failure> {
     // scenario has been checked in full (its model built), so bad input leaves nothing behind.
     if out.exists() {
         crate::out_folder(&out)?;
+        // a sweep's folder holds its cases' results and is resumed from its journal: a run
+        // written among them would be neither, and its files could be taken for the sweep's
+        if out.join(freepiston_sweep::results::MANIFEST).exists() {
+            return Err(Failure::input(format!(
+                "--out {}: holds a sweep ({} is there); write the run into a folder of its own, e.g. --out {}",
+                out.display(),
+                freepiston_sweep::results::MANIFEST,
+                out.join("run").display()
+            )));
+        }
     }
     match scenario {
         Scenario::Fpc(mut s) => {

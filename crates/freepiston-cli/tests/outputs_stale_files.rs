@@ -130,3 +130,33 @@ fn a_run_of_another_kind_leaves_no_file_of_the_first() {
     // --quiet prints only errors, the note included
     assert!(t.is_empty(), "{t}");
 }
+
+/// A run is not written into a sweep's folder (its files would sit among the cases' results,
+/// and the sweep's resume would not know them): refused, naming the sweep's file and a folder
+/// of its own, with nothing written.
+#[test]
+fn a_run_into_a_sweep_folder_is_refused() {
+    let dir = tmp("stale-sweep");
+    let o = bin()
+        .args([
+            "sweep",
+            "--preset",
+            "riofrio-barth",
+            "--vary",
+            "piston.mass=0.3kg..0.4kg:2",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let before: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    let (code, t) = simulate(&["--preset", "riofrio-barth"], &dir);
+    assert_eq!(code, 2, "{t}");
+    assert!(
+        t.contains("holds a sweep (sweep.json") && t.contains("run"),
+        "{t}"
+    );
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), before.len());
+    assert!(!dir.join("summary.json").exists());
+}
