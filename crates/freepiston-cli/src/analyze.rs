@@ -920,6 +920,8 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
             format!("{}", c.compression_ratio_geometric),
             format!("{}", c.compression_ratio_actual),
             format!("{}", c.leaked_fraction),
+            format!("{}", c.leaked_out_fraction),
+            format!("{}", c.leaked_in_fraction),
             format!("{}", c.peak_pressure),
         ]);
     }
@@ -930,6 +932,8 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
             "compression_ratio_geometric [-]".into(),
             "compression_ratio_actual [-]".into(),
             "leaked_fraction [-]".into(),
+            "leaked_out_fraction [-]".into(),
+            "leaked_in_fraction [-]".into(),
             "peak_pressure [Pa]".into(),
         ],
         &rows,
@@ -977,14 +981,18 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
     };
     let leak = if leaked_percent < 0.0 {
         format!(
-            "a net {:.2} % of the charge flows in through the gap per cycle (while the cylinder is below ambient)",
-            -leaked_percent
+            "a net {:.2} % of the charge flows in through the gap per cycle ({:.2} % out while the cylinder is above ambient, {:.2} % in below)",
+            -leaked_percent,
+            with.leaked_out_fraction * 100.0,
+            with.leaked_in_fraction * 100.0
         )
     } else {
         // net: what leaks out while the cylinder is above ambient, less what flows back in
         // below it (a wide gap lets much of it back, so the net loss need not grow with it)
         format!(
-            "a net {leaked_percent:.2} % of the charge leaks per cycle (out above ambient, less what flows back in below)"
+            "a net {leaked_percent:.2} % of the charge leaks per cycle ({:.2} % out while the cylinder is above ambient, less {:.2} % back in below)",
+            with.leaked_out_fraction * 100.0,
+            with.leaked_in_fraction * 100.0
         )
     };
     let ratio_from = if with.peak_near_tdc {

@@ -106,6 +106,17 @@ pub struct MotoredCycle {
     /// Mass leaked per cycle as a fraction of the trapped mass [-] (negative: the gap lets more
     /// in, while the cylinder is below the ambient pressure, than it lets out).
     pub leaked_fraction: f64,
+    /// Mass that leaked out of the cylinder through the gap per cycle, from the port closing
+    /// to the end of the cycle, as a fraction of the trapped mass [-]: the gross outflow,
+    /// while the cylinder is above the pressure beyond the gap (the trapezoidal rule over the
+    /// recorded steps; [`Self::leaked_fraction`] is the exact net).
+    pub leaked_out_fraction: f64,
+    /// Mass that leaked back in through the gap per cycle, as a fraction of the trapped mass
+    /// [-] (gross, as [`Self::leaked_out_fraction`]); out − in is the net
+    /// [`Self::leaked_fraction`] to the trapezoidal rule's error. A wide gap lets much of the
+    /// outflow back in below ambient, so the net need not grow with the gap while both gross
+    /// flows do.
+    pub leaked_in_fraction: f64,
     /// Temperature of the charge when the port closes \[K\].
     pub trapped_temperature: f64,
     /// Mass leaked between the port closing and TDC as a fraction of the trapped mass [-]
@@ -277,6 +288,9 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
     let mut y_trap: Vec<f64> = Vec::new();
     let leak = net.flows.iter().position(|f| f.name == "leakage");
     let (mut leak0, mut leak1) = (0.0, 0.0);
+    // the gross flows out of and into the cylinder after trapping (trapezoidal over the steps)
+    let (mut gross_out, mut gross_in) = (0.0, 0.0);
+    let mut last_flow: Option<(f64, f64)> = None;
     // leakage accumulator at the last step before TDC (crank angle 0) and the first after it
     let mut before_tdc: Option<(f64, f64)> = None;
     let mut leak_tdc: Option<f64> = None;
@@ -325,6 +339,15 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
             if let Some(f) = leak {
                 leak0 = y[l.flow[f]];
             }
+        }
+        if let (Some(f), true) = (leak, c.trapped_pressure > 0.0) {
+            let md = ev.mass_flow[f];
+            if let Some((t_prev, md_prev)) = last_flow {
+                let h = t - t_prev;
+                gross_out += 0.5 * h * (md.max(0.0) + md_prev.max(0.0));
+                gross_in += 0.5 * h * ((-md).max(0.0) + (-md_prev).max(0.0));
+            }
+            last_flow = Some((t, md));
         }
         if let Some(f) = leak {
             leak1 = y[l.flow[f]];
@@ -397,6 +420,8 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
             iso(c.tdc_pressure)
         };
         c.leaked_fraction = (leak1 - leak0) / trapped_mass;
+        c.leaked_out_fraction = gross_out / trapped_mass;
+        c.leaked_in_fraction = gross_in / trapped_mass;
         c.trapped_temperature = t_trap;
         if let Some(lt) = leak_tdc {
             c.leaked_fraction_before_tdc = (lt - leak0) / trapped_mass;
@@ -520,6 +545,39 @@ mod tests {
         // the charge leaks on the way up too, and more of it at low speed
         assert!(fast.leaked_fraction_before_tdc > 0.0);
         assert!(slow.leaked_fraction_before_tdc > fast.leaked_fraction_before_tdc);
+        // the gross flows: out − in is the net (exact) to the trapezoidal rule over the steps,
+        // whose error here is well below 1 % of the outflow (steps of a few µs against a
+        // cycle of 1.5–12 ms)
+        for c in [&slow, &fast] {
+            assert!(c.leaked_out_fraction >= c.leaked_fraction && c.leaked_in_fraction >= 0.0);
+            let net = c.leaked_out_fraction - c.leaked_in_fraction;
+            assert!(
+                (net - c.leaked_fraction).abs() < 1e-2 * c.leaked_out_fraction,
+                "out {} in {} net {}",
+                c.leaked_out_fraction,
+                c.leaked_in_fraction,
+                c.leaked_fraction
+            );
+        }
+    }
+
+    /// A wider gap lets more out and more back in: both gross flows grow with it, whatever the
+    /// net does (models.md §2: the Poiseuille term goes as the gap cubed).
+    #[test]
+    fn the_gross_leakage_grows_with_the_gap() {
+        let mut e = engine();
+        e.speed = 5000.0 / 60.0;
+        let mut last: Option<(f64, f64)> = None;
+        for gap in [3e-6, 6e-6, 12e-6] {
+            e.gap_tdc = gap;
+            e.gap_bdc = gap;
+            let c = motored_cycle(&e).unwrap();
+            if let Some((out, inn)) = last {
+                assert!(c.leaked_out_fraction > out, "gap {gap}");
+                assert!(c.leaked_in_fraction > inn, "gap {gap}");
+            }
+            last = Some((c.leaked_out_fraction, c.leaked_in_fraction));
+        }
     }
 
     /// A fully oil-sealed gap (`φ = 1`, no leakage) and no gap at all are the same engine, so
