@@ -245,6 +245,13 @@ pub fn parse_vary(spec: &str, steps_required: bool) -> Result<Variable, SweepErr
             "`{path}` is not a dotted field path such as piston.mass; expected {VARY_SYNTAX}"
         )));
     }
+    // an HCCI `[restart]` table is a state to start from, not a design field
+    if path == "restart" || path.starts_with("restart.") {
+        return Err(err(format!(
+            "`{path}` is part of the [restart] state, which a sweep does not vary: vary the \
+             design's fields, and every case starts from that state"
+        )));
+    }
     let (range, opts) = match rest.split_once(':') {
         Some((r, o)) => (r, Some(o)),
         None => (rest, None),
@@ -699,6 +706,17 @@ mod tests {
         let v = parse_vary("piston.restitution=0..1:3", true).unwrap();
         assert_eq!(v.unit, None);
         assert_eq!(v.grid(), vec![0.0, 0.5, 1.0]);
+    }
+
+    #[test]
+    fn a_restart_state_is_not_varied() {
+        let e = parse_vary("restart.state.body.piston.velocity=-6..-4:3", true)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("[restart] state") && e.contains("design's fields"),
+            "{e}"
+        );
     }
 
     #[test]
