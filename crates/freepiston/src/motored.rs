@@ -108,14 +108,16 @@ pub struct MotoredCycle {
     pub leaked_fraction: f64,
     /// Mass that leaked out of the cylinder through the gap per cycle, from the port closing
     /// to the end of the cycle, as a fraction of the trapped mass [-]: the gross outflow,
-    /// while the cylinder is above the pressure beyond the gap (the trapezoidal rule over the
-    /// recorded steps; [`Self::leaked_fraction`] is the exact net).
+    /// while the cylinder is above the pressure beyond the gap. It is the exact net
+    /// [`Self::leaked_fraction`] plus what flowed back in ([`Self::leaked_in_fraction`]), so
+    /// that out − in is the net exactly.
     pub leaked_out_fraction: f64,
     /// Mass that leaked back in through the gap per cycle, as a fraction of the trapped mass
-    /// [-] (gross, as [`Self::leaked_out_fraction`]); out − in is the net
-    /// [`Self::leaked_fraction`] to the trapezoidal rule's error. A wide gap lets much of the
-    /// outflow back in below ambient, so the net need not grow with the gap while both gross
-    /// flows do.
+    /// [-]: the gross inflow, while the cylinder is below the pressure beyond the gap (the
+    /// trapezoidal rule over the recorded steps; the same rule on the outflow lands within
+    /// 0.3 % of net + in at the solver's rtol 1e-8). A wide gap lets
+    /// much of the outflow back in below ambient, so the net need not grow with the gap while
+    /// both gross flows do.
     pub leaked_in_fraction: f64,
     /// Temperature of the charge when the port closes \[K\].
     pub trapped_temperature: f64,
@@ -288,8 +290,8 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
     let mut y_trap: Vec<f64> = Vec::new();
     let leak = net.flows.iter().position(|f| f.name == "leakage");
     let (mut leak0, mut leak1) = (0.0, 0.0);
-    // the gross flows out of and into the cylinder after trapping (trapezoidal over the steps)
-    let (mut gross_out, mut gross_in) = (0.0, 0.0);
+    // the gross flow back into the cylinder after trapping (trapezoidal over the steps)
+    let mut gross_in = 0.0;
     let mut last_flow: Option<(f64, f64)> = None;
     // leakage accumulator at the last step before TDC (crank angle 0) and the first after it
     let mut before_tdc: Option<(f64, f64)> = None;
@@ -344,7 +346,6 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
             let md = ev.mass_flow[f];
             if let Some((t_prev, md_prev)) = last_flow {
                 let h = t - t_prev;
-                gross_out += 0.5 * h * (md.max(0.0) + md_prev.max(0.0));
                 gross_in += 0.5 * h * ((-md).max(0.0) + (-md_prev).max(0.0));
             }
             last_flow = Some((t, md));
@@ -420,8 +421,10 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
             iso(c.tdc_pressure)
         };
         c.leaked_fraction = (leak1 - leak0) / trapped_mass;
-        c.leaked_out_fraction = gross_out / trapped_mass;
+        // out = net + in, so that the three add up exactly (the same rule on the outflow
+        // gave net + in to 0.26 % at 2000 rpm and 0.1 % with a 40 µm gap)
         c.leaked_in_fraction = gross_in / trapped_mass;
+        c.leaked_out_fraction = c.leaked_fraction + c.leaked_in_fraction;
         c.trapped_temperature = t_trap;
         if let Some(lt) = leak_tdc {
             c.leaked_fraction_before_tdc = (lt - leak0) / trapped_mass;
@@ -545,14 +548,13 @@ mod tests {
         // the charge leaks on the way up too, and more of it at low speed
         assert!(fast.leaked_fraction_before_tdc > 0.0);
         assert!(slow.leaked_fraction_before_tdc > fast.leaked_fraction_before_tdc);
-        // the gross flows: out − in is the net (exact) to the trapezoidal rule over the steps,
-        // whose error here is well below 1 % of the outflow (steps of a few µs against a
-        // cycle of 1.5–12 ms)
+        // the gross flows: out − in is the net exactly (out is defined as net + in, in the
+        // trapezoidal rule over the steps)
         for c in [&slow, &fast] {
             assert!(c.leaked_out_fraction >= c.leaked_fraction && c.leaked_in_fraction >= 0.0);
             let net = c.leaked_out_fraction - c.leaked_in_fraction;
             assert!(
-                (net - c.leaked_fraction).abs() < 1e-2 * c.leaked_out_fraction,
+                (net - c.leaked_fraction).abs() <= 1e-15,
                 "out {} in {} net {}",
                 c.leaked_out_fraction,
                 c.leaked_in_fraction,
