@@ -436,6 +436,26 @@ fn ignition_block(
     ))
 }
 
+/// `text` (a library's limits, written as SI numbers: "it must lie between 0 and 0.001") with
+/// every number written as a quantity of dimension `d` ("between 0 m and 1 mm"), so that the
+/// limits read in the units the value is shown in.
+fn with_units(text: &str, d: D) -> String {
+    text.split(' ')
+        .map(|word| {
+            let core = word.trim_end_matches([',', ';', ')', '.']);
+            match core.parse::<f64>() {
+                Ok(v) if v.is_finite() => format!(
+                    "{}{}",
+                    freepiston_units::format_si(v, d),
+                    &word[core.len()..]
+                ),
+                _ => word.to_string(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// A library parameter error as the option that set it (the motored engine's fields as the
 /// options of `operating-range` and `leakage`).
 ///
@@ -456,7 +476,9 @@ pub(crate) fn option_of(e: SimError) -> Failure {
             if dim == D::DIMENSIONLESS {
                 bad(&option, p.value, p.allowed)
             } else {
-                let bare = if dim == D::LENGTH {
+                // a length of a metre or more in a millimetre engine is most likely a bare
+                // number read in metres
+                let bare = if dim == D::LENGTH && p.value.abs() >= 0.5 {
                     " (a bare number is read in metres)"
                 } else {
                     ""
@@ -464,7 +486,7 @@ pub(crate) fn option_of(e: SimError) -> Failure {
                 bad(
                     &option,
                     freepiston_units::format_si(p.value, dim),
-                    format!("{} (SI units, {}){bare}", p.allowed, dim.si_unit()),
+                    format!("{}{bare}", with_units(&p.allowed, dim)),
                 )
             }
         }

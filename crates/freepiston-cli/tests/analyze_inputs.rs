@@ -547,12 +547,16 @@ fn motored_analyses_refuse_a_bore_of_metres() {
         &o,
         &[
             "--bore = 7 m",
-            "between 0.001 and 0.1",
+            "between 1 mm and 100 mm",
             "a bare number is read in metres",
         ],
     );
     let o = analyze(&["leakage", "--stroke", "1um", "--out", "x"]);
     refused(&o, &["--stroke = 1 µm"]);
+    // a length given with its unit: the limits in readable units, and no bare-number hint
+    let o = analyze(&["leakage", "--gap", "5mm", "--out", "x"]);
+    refused(&o, &["--gap = 5 mm", "between 0 m and 1 mm"]);
+    assert!(!text(&o).contains("bare number"), "{}", text(&o));
 }
 
 /// A reservoir volume given as a bare number is read in m³: `--volume 186.6` (meant as mL)
