@@ -993,8 +993,16 @@ impl HcciScenario {
                 "crankcase.volume_at_head",
                 format!("{:.4} cm^3", cc.volume_at_head.si * 1e6),
                 format!(
-                    "must exceed the engine's swept volume over the travel ({:.4} cm^3) so the crankcase keeps a volume at the end of travel",
-                    self.engine_area() * travel * 1e6
+                    "must exceed the engine's swept volume over the travel ({:.4} cm^3 = \
+                     π/4 · piston.bore² · piston.travel, with the bore {} and the travel {}) so \
+                     the crankcase keeps a volume at the end of travel; if the swept volume is \
+                     not what you meant, check the bore's and the travel's units",
+                    self.engine_area() * travel * 1e6,
+                    freepiston_units::format_si(
+                        self.piston.bore.si,
+                        freepiston_units::Dimension::LENGTH
+                    ),
+                    freepiston_units::format_si(travel, freepiston_units::Dimension::LENGTH),
                 ),
             ));
         }
