@@ -521,7 +521,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         a.quiet,
     ))?;
     if !a.quiet {
-        print_design(&a.out)?;
+        print_design(&a.out, f_target, a.frequency_tolerance)?;
         if let Ok(text) = std::fs::read_to_string(a.out.join("optimum.toml")) {
             for line in margin_lines(&text, MARGIN, &a.out.join("optimum.toml")) {
                 println!("{line}");
@@ -672,8 +672,9 @@ fn hcci_scenario(text: &str) -> Result<Scenario, Failure> {
     Scenario::from_toml(text).map_err(Failure::input)
 }
 
-/// Print the design from `optimum/summary.json` and `optimum.toml`.
-fn print_design(out: &Path) -> Result<(), Failure> {
+/// Print the design from `optimum/summary.json` and `optimum.toml`, its frequency against the
+/// target `f_target` [Hz] and the allowed relative error `tolerance`.
+fn print_design(out: &Path, f_target: f64, tolerance: f64) -> Result<(), Failure> {
     let text = std::fs::read_to_string(out.join("optimum.toml"))
         .map_err(|e| Failure::run(format!("cannot read the design: {e}")))?;
     let d = hcci_of(&text, "the design")?;
@@ -695,8 +696,9 @@ fn print_design(out: &Path) -> Result<(), Failure> {
     println!("  piston mass       {:.3} g", d.piston.mass.si * 1e3);
     println!("  compressor bore   {:.3} mm", d.compressor.bore.si * 1e3);
     println!(
-        "  limit cycle       {:.1} Hz, TDC {:.3} mm, BDC {:.3} mm, CR {:.1} geometric / {:.1} actual",
+        "  limit cycle       {:.1} Hz{}, TDC {:.3} mm, BDC {:.3} mm, CR {:.1} geometric / {:.1} actual",
         g("frequency_hz"),
+        frequency_note(g("frequency_hz"), f_target, tolerance),
         g("x_tdc") * 1e3,
         g("x_bdc") * 1e3,
         g("compression_ratio_geometric"),
@@ -718,9 +720,45 @@ fn print_design(out: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
+/// How a design's frequency `f` [Hz] stands against the target: its relative error, and a
+/// warning when that error is at the edge of the allowed `tolerance` (within a tenth of it),
+/// where the constraint, not the objective, set the design.
+fn frequency_note(f: f64, f_target: f64, tolerance: f64) -> String {
+    if !f.is_finite() {
+        return String::new();
+    }
+    let sig = |x: f64| format!("{:.4e}", x).parse::<f64>().unwrap_or(x);
+    let e = f / f_target - 1.0;
+    let edge = if e.abs() >= 0.9 * tolerance {
+        format!(
+            ", at the edge of --frequency-tolerance {} %: the objective pushed the design \
+             against the limit (a tighter tolerance moves it onto the target at some cost in \
+             the objective)",
+            sig(tolerance * 100.0)
+        )
+    } else {
+        String::new()
+    };
+    format!(" (target {} Hz, {:+.2} %{edge})", sig(f_target), e * 100.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The design's frequency is shown against its target, and one at the edge of the
+    /// tolerance is flagged (297 Hz for 300 Hz ± 1 %), one well inside it is not.
+    #[test]
+    fn a_design_at_the_edge_of_its_frequency_tolerance_is_flagged() {
+        let edge = frequency_note(297.0, 300.0, 0.01);
+        assert!(
+            edge.contains("(target 300 Hz, -1.00 %, at the edge of --frequency-tolerance 1 %"),
+            "{edge}"
+        );
+        let inside = frequency_note(299.0, 300.0, 0.01);
+        assert_eq!(inside, " (target 300 Hz, -0.33 %)");
+        assert_eq!(frequency_note(f64::NAN, 300.0, 0.01), "");
+    }
 
     /// One limit for `--max-evals`, the optimiser's (`n + 2` for the three variables): 4 is
     /// refused with "allowed 5 or more", 5 is accepted.
