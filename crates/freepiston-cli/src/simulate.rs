@@ -862,18 +862,26 @@ fn efficiency_warnings(shots: &[ShotMetrics]) -> Vec<String> {
 }
 
 /// The first line of a run's console summary: the scenario's name and description, and, for
-/// an edited copy of a preset (`edited`), that its name (and its description, if that is the
-/// preset's too) is the preset's although the scenario is not (`why` adds what follows).
+/// an edited copy of a preset (`edited`), that its name is the preset's although the scenario
+/// is not (`why` adds what follows). An edited copy that kept the preset's description is
+/// shown without it, since the description states the preset's values ("M = 250 g …"), which
+/// the copy may have changed; an empty description leaves the name alone.
 pub(crate) fn print_header(name: &str, description: &str, edited: bool, why: &str) {
-    println!("{name} — {description}");
+    let preset_description = || match presets::load(name) {
+        Ok(Scenario::Fpc(p)) => Some(p.description),
+        Ok(Scenario::Hcci(p)) => Some(p.description),
+        Err(_) => None,
+    };
+    let kept = edited && preset_description().as_deref() == Some(description);
+    if kept || description.trim().is_empty() {
+        println!("{name}");
+    } else {
+        println!("{name} — {description}");
+    }
     if edited {
-        let preset_description = match presets::load(name) {
-            Ok(Scenario::Fpc(p)) => Some(p.description),
-            Ok(Scenario::Hcci(p)) => Some(p.description),
-            Err(_) => None,
-        };
-        let what = if preset_description.as_deref() == Some(description) {
-            "its name and description are the preset's"
+        let what = if kept {
+            "its name and description are the preset's, and the description, which gives the \
+             preset's values, is left out here"
         } else {
             "its name is the preset's"
         };

@@ -1316,7 +1316,8 @@ fn a_change_of_end_reason_over_the_shots_is_explained() {
     assert!(
         out.contains(
             "(this scenario differs from the preset riofrio-barth-experiment-run; its name and \
-             description are the preset's)"
+             description are the preset's, and the description, which gives the preset's \
+             values, is left out here)"
         ),
         "{out}"
     );
@@ -1440,6 +1441,17 @@ fn the_edited_copy_note_is_only_for_edited_copies_and_says_what_they_kept() {
         ),
         "{out}"
     );
+    // a copy that kept the preset's description is shown without it: it states the preset's
+    // values (M = 250 g), which the copy changed
+    let (code, out) = simulate_preset_edits(
+        "riofrio-barth",
+        "kept-description",
+        &[("mass = \"250 g\"", "mass = \"260 g\"")],
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(out.starts_with("riofrio-barth\n"), "{out}");
+    assert!(!out.contains("M = 250 g"), "{out}");
+    assert!(out.contains("is left out here)"), "{out}");
 }
 
 /// `--whole-run` writes the HCCI engine's start-up too: the time series from t = 0 (by
