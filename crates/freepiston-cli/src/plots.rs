@@ -120,7 +120,18 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
             c.get(&format!("chamber.{n}.gamma")),
             n == "combustion",
         ) {
-            panel = panel.with_series(Series::dashed(format!("adiabat pV^{g:.3} = const"), xs, ys));
+            // γ is the gas's own c_p/c_v where the line starts (not `analyze fpc`'s γ_e, the
+            // constant exponent that gives the real gas's expansion work from P_e0 to P_atm)
+            let at = if n == "combustion" {
+                "the peak"
+            } else {
+                "the start"
+            };
+            panel = panel.with_series(Series::dashed(
+                format!("adiabat pV^{g:.3} = const (γ = c_p/c_v at {at})"),
+                xs,
+                ys,
+            ));
         }
         files.extend(write_figure(
             &Figure::new(format!("{name}: P-V diagram, {n} side")).with_panel(panel),
