@@ -88,6 +88,9 @@ pub struct Series {
     /// place in its panel. Series that belong together (measured points and their fit, one
     /// kind of marker in several panels) share one.
     pub color: Option<usize>,
+    /// A line style drawn with a filled square at each of its points as well (see
+    /// [`Series::with_markers`]); ignored by the marker styles.
+    pub marked: bool,
 }
 
 impl Series {
@@ -99,7 +102,17 @@ impl Series {
             y,
             style: SeriesStyle::Line,
             color: None,
+            marked: false,
         }
+    }
+
+    /// The same line with a filled square at each point, so that its points are markers of
+    /// their own beside other marker series (e.g. the points left off a curve). A point with
+    /// no valid neighbour to join is drawn as its square alone, and the legend shows the line
+    /// in the icon only if some line is drawn.
+    pub fn with_markers(mut self) -> Self {
+        self.marked = true;
+        self
     }
 
     /// The same series in the palette's colour `index` (see [`Series::color`]).
@@ -144,6 +157,10 @@ pub struct Panel {
     /// drawn dashed grey across the panel and listed in the legend when the
     /// label is not empty. They are included in the y range.
     pub hlines: Vec<(f64, String)>,
+    /// Vertical reference lines `(x, label)`, e.g. where a case failed, drawn dotted grey
+    /// from the bottom to the top of the panel; the legend lists each distinct non-empty label
+    /// once. They are included in the x range.
+    pub vlines: Vec<(f64, String)>,
     /// A range of x the axis covers even where no point lies, e.g. the same range for every
     /// panel of a figure over one abscissa; `None`: the data's range alone.
     pub x_span: Option<(f64, f64)>,
@@ -188,6 +205,12 @@ impl Panel {
     /// Adds a horizontal reference line.
     pub fn with_hline(mut self, y: f64, label: impl Into<String>) -> Self {
         self.hlines.push((y, label.into()));
+        self
+    }
+
+    /// Adds a vertical reference line (see [`Panel::vlines`]).
+    pub fn with_vline(mut self, x: f64, label: impl Into<String>) -> Self {
+        self.vlines.push((x, label.into()));
         self
     }
 }
@@ -480,6 +503,8 @@ impl Axis {
 struct PreparedSeries {
     label: Option<String>,
     style: SeriesStyle,
+    /// A square at each point as well as the line ([`Series::marked`]).
+    marked: bool,
     color: RGBColor,
     /// Runs of consecutive valid points.
     segments: Vec<Vec<(f64, f64)>>,
@@ -490,6 +515,7 @@ struct PreparedPanel<'a> {
     panel: &'a Panel,
     series: Vec<PreparedSeries>,
     hlines: Vec<(f64, &'a str)>,
+    vlines: Vec<(f64, &'a str)>,
     x: Axis,
     y: Axis,
     has_data: bool,
@@ -527,6 +553,7 @@ fn prepare_panel(panel: &Panel) -> Result<PreparedPanel<'_>, ReportError> {
         series.push(PreparedSeries {
             label: (!s.label.trim().is_empty()).then(|| s.label.clone()),
             style: s.style,
+            marked: s.marked && !s.style.is_markers(),
             color: RGBColor(r, g, b),
             segments,
         });
@@ -545,6 +572,12 @@ fn prepare_panel(panel: &Panel) -> Result<PreparedPanel<'_>, ReportError> {
         .filter(|(y, _)| y.is_finite() && (!panel.log_y || *y > 0.0))
         .map(|(y, l)| (*y, l.as_str()))
         .collect();
+    let vlines: Vec<(f64, &str)> = panel
+        .vlines
+        .iter()
+        .filter(|(x, _)| x.is_finite() && (!panel.log_x || *x > 0.0))
+        .map(|(x, l)| (*x, l.as_str()))
+        .collect();
     let points = || series.iter().flat_map(|s| s.segments.iter().flatten());
     let span = panel
         .x_span
@@ -552,7 +585,12 @@ fn prepare_panel(panel: &Panel) -> Result<PreparedPanel<'_>, ReportError> {
         .flat_map(|(a, b)| [a, b])
         .filter(|x| !panel.log_x || *x > 0.0);
     let mut x = Axis::from_data(
-        ticks::finite_min_max(points().map(|p| p.0).chain(span)),
+        ticks::finite_min_max(
+            points()
+                .map(|p| p.0)
+                .chain(span)
+                .chain(vlines.iter().map(|v| v.0)),
+        ),
         panel.log_x,
     );
     x.integer = panel.integer_x && !panel.log_x;
@@ -564,6 +602,7 @@ fn prepare_panel(panel: &Panel) -> Result<PreparedPanel<'_>, ReportError> {
         panel,
         series,
         hlines,
+        vlines,
         x,
         y,
         has_data,
@@ -841,6 +880,7 @@ fn legend_box<DB: DrawingBackend>(
         .iter()
         .filter_map(|s| s.label.as_deref())
         .chain(p.hlines.iter().map(|h| h.1).filter(|l| !l.is_empty()))
+        .chain(vline_labels(&p.vlines))
         .collect();
     if labels.is_empty() {
         return Ok(None);
@@ -1030,8 +1070,19 @@ where
             stroke_width: stroke,
         };
         let fill = style.filled();
+        // a marked line's squares are drawn under its line, and alone where it has no line
+        let square = |pt: (f64, f64)| {
+            EmptyElement::at(pt) + Rectangle::new([(-radius, -radius), (radius, radius)], fill)
+        };
+        let has_line = ps.segments.iter().any(|seg| seg.len() > 1);
         for (k, seg) in ps.segments.iter().enumerate() {
-            let anno = if ps.style.is_markers() || seg.len() == 1 {
+            let anno = if ps.marked && seg.len() == 1 {
+                for pt in seg {
+                    let b = chart.backend_coord(pt);
+                    mark(b, b);
+                }
+                chart.draw_series(seg.iter().map(|&pt| square(pt)))?
+            } else if ps.style.is_markers() || seg.len() == 1 {
                 for pt in seg {
                     let b = chart.backend_coord(pt);
                     mark(b, b);
@@ -1063,6 +1114,10 @@ where
                 for w in pts.windows(2) {
                     mark(chart.backend_coord(&w[0]), chart.backend_coord(&w[1]));
                 }
+                // (the squares before the line, which holds the series' legend entry)
+                if ps.marked {
+                    chart.draw_series(seg.iter().map(|&pt| square(pt)))?;
+                }
                 if ps.style == SeriesStyle::Dashed {
                     chart.draw_series(DashedLineSeries::new(pts, dash, dash_gap, style))?
                 } else {
@@ -1074,7 +1129,29 @@ where
             };
             legend_labels.push(label);
             let anno = anno.label(label);
+            let (mid, r) = (icon / 2, radius);
             match ps.style {
+                _ if ps.marked && !has_line => {
+                    anno.legend(move |(x, y)| {
+                        EmptyElement::at((x + mid, y)) + Rectangle::new([(-r, -r), (r, r)], fill)
+                    });
+                }
+                SeriesStyle::Line if ps.marked => {
+                    anno.legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (icon, 0)], style)
+                            + Rectangle::new([(mid - r, -r), (mid + r, r)], fill)
+                    });
+                }
+                SeriesStyle::Dashed if ps.marked => {
+                    let d = icon * 2 / 5;
+                    anno.legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (d, 0)], style)
+                            + PathElement::new(vec![(icon - d, 0), (icon, 0)], style)
+                            + Rectangle::new([(mid - r, -r), (mid + r, r)], fill)
+                    });
+                }
                 SeriesStyle::Line => {
                     anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + icon, y)], style));
                 }
@@ -1116,6 +1193,34 @@ where
             legend_labels.push(label);
             anno.label(label)
                 .legend(move |(x, y)| dashed_icon((x, y), icon, ref_style));
+        }
+    }
+    let (dot, dot_gap) = (px(3.0) as i32, px(6.0) as i32);
+    let mut named: Vec<&str> = Vec::new();
+    for &(x, label) in &p.vlines {
+        // (the legend goes clear of it where it can; there is no room to make above it)
+        mark(
+            chart.backend_coord(&(x, y_axis.lo)),
+            chart.backend_coord(&(x, y_axis.hi)),
+        );
+        let anno = chart.draw_series(DashedLineSeries::new(
+            [(x, y_axis.lo), (x, y_axis.hi)],
+            dot,
+            dot_gap,
+            ref_style,
+        ))?;
+        if !label.trim().is_empty() && !named.contains(&label) {
+            named.push(label);
+            legend_labels.push(label);
+            anno.label(label).legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (dot, 0)], ref_style)
+                    + PathElement::new(vec![(dot + dot_gap, 0), (2 * dot + dot_gap, 0)], ref_style)
+                    + PathElement::new(
+                        vec![(2 * (dot + dot_gap), 0), (3 * dot + 2 * dot_gap, 0)],
+                        ref_style,
+                    )
+            });
         }
     }
 
@@ -1182,6 +1287,18 @@ where
             .draw()?;
     }
     Ok(())
+}
+
+/// The legend entries of vertical reference lines: each distinct non-empty label once, in
+/// the order first given.
+fn vline_labels<'a>(vlines: &[(f64, &'a str)]) -> Vec<&'a str> {
+    let mut out: Vec<&str> = Vec::new();
+    for &(_, l) in vlines {
+        if !l.trim().is_empty() && !out.contains(&l) {
+            out.push(l);
+        }
+    }
+    out
 }
 
 /// A legend icon of two dashes, `width` pixels wide, starting at `(x, y)`.
@@ -1337,6 +1454,26 @@ mod tests {
             l_top > top + 0.1 * span && l_bottom < bottom - 0.1 * span,
             "legend {l_top}..{l_bottom} in a frame {top}..{bottom}"
         );
+    }
+
+    /// A vertical reference line widens the x range to reach it, the legend lists its label
+    /// once however many lines carry it, and a figure with one and with a marked line whose
+    /// only point has no neighbour is written.
+    #[test]
+    fn vertical_lines_and_marked_lines() {
+        let p = Panel::new("", "x", "y")
+            .with_series(Series::new("fired", vec![2.0, 3.0], vec![1.0, f64::NAN]).with_markers())
+            .with_series(Series::points("misfired", vec![3.0], vec![0.5]))
+            .with_vline(0.0, "failed")
+            .with_vline(1.0, "failed");
+        let pp = prepare_panel(&p).unwrap();
+        assert!(pp.x.lo <= 0.0 && pp.x.hi >= 3.0);
+        assert!(pp.series[0].marked && !pp.series[1].marked);
+        assert_eq!(vline_labels(&pp.vlines), ["failed"]);
+        let dir = std::env::temp_dir().join(format!("fp-vline-{}", std::process::id()));
+        let files = write_figure(&Figure::new("").with_panel(p), &dir.join("f")).unwrap();
+        assert!(files.iter().all(|f| f.exists()));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     /// Panels over one abscissa with data over different ranges (the last cycle without a
