@@ -1047,11 +1047,38 @@ struct Marker<'a> {
     y: Vec<f64>,
 }
 
+/// What the speeds on a curve have that those off it lack: "fired, cycle repeated" where some
+/// speed misfired, else "cycle repeated".
+fn on_curve_reason(off_curve: &[Option<&str>]) -> &'static str {
+    if off_curve
+        .iter()
+        .flatten()
+        .any(|w| w.starts_with("misfired"))
+    {
+        "fired, cycle repeated"
+    } else {
+        "cycle repeated"
+    }
+}
+
+/// The legend label of a curve some of whose speeds are off it: the reason its own speeds are
+/// on it, after the curve's name where it has one ("indicated efficiency: fired, cycle
+/// repeated").
+fn on_curve_label(name: &str, reason: &str) -> String {
+    if name.is_empty() {
+        reason.to_string()
+    } else {
+        format!("{name}: {reason}")
+    }
+}
+
 /// A panel of curves over speed: each curve joins only the speeds that gave a result (their
 /// cycle repeated, and for the fired map, it ignited), and the other speeds are markers of
 /// their own, one kind per reason (`off_curve[i]`: `None` on the curve, `Some(reason)` a
 /// marker labelled with it), so no line runs through a point the text leaves out or that
-/// misfired. (A speed on the curve between two off it is drawn as a dot.)
+/// misfired. Where some speed is off, a curve's own speeds are squares on its line, named in
+/// the legend by why they are on it, so that a speed with no neighbour on the curve (no line
+/// to join) is still told from the markers.
 fn with_speed_curves(mut panel: Panel, off_curve: &[Option<&str>], curves: Vec<Series>) -> Panel {
     // a marker belongs to its curve, so that with two curves
     // in a panel the reader can tell whose point it is
@@ -1060,18 +1087,10 @@ fn with_speed_curves(mut panel: Panel, off_curve: &[Option<&str>], curves: Vec<S
     let n_curves = curves.len();
     let first = panel.series.len();
     for (ci, mut c) in curves.into_iter().enumerate() {
-        if any_off && c.label.is_empty() {
-            // what the curve's speeds have that the markers' lack
-            c.label = if off_curve
-                .iter()
-                .flatten()
-                .any(|w| w.starts_with("misfired"))
-            {
-                "fired, cycle repeated"
-            } else {
-                "cycle repeated"
-            }
-            .to_string();
+        let name = c.label.clone();
+        if any_off {
+            c.label = on_curve_label(&name, on_curve_reason(off_curve));
+            c = c.with_markers();
         }
         for (i, why) in off_curve.iter().enumerate() {
             let Some(why) = why else { continue };
@@ -1085,7 +1104,7 @@ fn with_speed_curves(mut panel: Panel, off_curve: &[Option<&str>], curves: Vec<S
                         None => markers.push(Marker {
                             curve: ci,
                             colour: c.color.unwrap_or(first + ci),
-                            label: c.label.clone(),
+                            label: name.clone(),
                             why,
                             x: vec![x],
                             y: vec![*y],
@@ -1482,6 +1501,8 @@ mod tests {
         );
         assert_eq!(p.series.len(), 3);
         assert_eq!(p.series[0].label, "fired, cycle repeated");
+        // its own points are markers too (squares), so a lone one is not read as a misfire
+        assert!(p.series[0].marked);
         assert_eq!(p.series[0].y[0], 10.0);
         assert!(
             p.series[0].y[1].is_nan() && p.series[0].y[3].is_nan() && p.series[0].y[4].is_nan()
@@ -1515,6 +1536,36 @@ mod tests {
         );
         assert_eq!(p.series.len(), 1);
         assert_eq!(p.series[0].label, "");
+        assert!(!p.series[0].marked);
         assert_eq!(p.series[0].y[2], 30.0);
+    }
+
+    /// With two curves in a panel, each curve's own points are named as fired after the
+    /// curve, beside its misfired markers, even where a single speed fired.
+    #[test]
+    fn a_lone_fired_speed_is_named_as_fired_beside_the_misfires() {
+        let x = vec![1.0, 2.0, 3.0];
+        let mis = "misfired (motored by the crank)";
+        let p = with_speed_curves(
+            Panel::new("", "speed [rpm]", "y"),
+            &[None, Some(mis), Some(mis)],
+            vec![
+                Series::new("indicated efficiency", x.clone(), vec![30.0, 1.0, 2.0]),
+                Series::dashed("delivery ratio", x, vec![80.0, 70.0, 60.0]),
+            ],
+        );
+        let labels: Vec<&str> = p.series.iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(
+            labels,
+            [
+                "indicated efficiency: fired, cycle repeated",
+                "delivery ratio: fired, cycle repeated",
+                "indicated efficiency: misfired (motored by the crank)",
+                "delivery ratio: misfired (motored by the crank)",
+            ]
+        );
+        assert!(p.series[0].marked && p.series[1].marked);
+        assert_eq!(p.series[0].y[0], 30.0);
+        assert!(p.series[0].y[1].is_nan());
     }
 }
