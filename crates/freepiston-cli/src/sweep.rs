@@ -371,15 +371,9 @@ fn print_best(sweep: &Sweep, results: &[freepiston_sweep::CaseResult]) {
 
 fn fmt_metric(key: &str, x: f64) -> String {
     match plot::metric_unit(key) {
-        // an efficiency in % (eta_sys, indicated_efficiency, overall_efficiency.tian)
-        Some(d)
-            if d == freepiston_units::Dimension::DIMENSIONLESS
-                && key
-                    .split('.')
-                    .any(|k| k.starts_with("eta") || k.contains("efficiency")) =>
-        {
-            format!("{:.2} %", 100.0 * x)
-        }
+        // an efficiency in % (eta_sys, indicated_efficiency, overall_efficiency.tian), as the
+        // plots draw it
+        Some(_) if plot::in_percent(key) => format!("{:.2} %", 100.0 * x),
         // a count (steps, evaluations, cycles) in full, not rounded to four digits
         Some(d)
             if d == freepiston_units::Dimension::DIMENSIONLESS

@@ -171,6 +171,105 @@ pub fn display_unit(d: Option<Dimension>, values: &[f64]) -> (f64, String) {
     }
 }
 
+/// Whether a metric is shown in percent, as the console prints it: a dimensionless
+/// efficiency (`eta_sys`, `indicated_efficiency`, `overall_efficiency.tian`). Ratios and
+/// fractions (`delivery_ratio`, `fuel_retention`) stay as they are, as `simulate` prints them.
+pub fn in_percent(key: &str) -> bool {
+    metric_unit(key) == Some(Dimension::DIMENSIONLESS)
+        && key
+            .split('.')
+            .any(|k| k.starts_with("eta") || k.contains("efficiency"))
+}
+
+/// Readable names of the metrics that have an obvious one (see [`metric_name`]).
+const METRIC_NAMES: &[(&str, &str)] = &[
+    ("frequency_hz", "frequency"),
+    ("indicated_power", "indicated power"),
+    ("indicated_work", "indicated work"),
+    ("indicated_efficiency", "indicated efficiency"),
+    ("air_power.tian", "air power, Tian"),
+    ("air_power.riofrio_eq5", "air power, Eq. 5"),
+    ("overall_efficiency.tian", "overall efficiency, Tian"),
+    (
+        "overall_efficiency.riofrio_eq5",
+        "overall efficiency, Eq. 5",
+    ),
+    ("delivery_ratio", "delivery ratio"),
+    ("trapping_efficiency", "trapping efficiency"),
+    ("charging_efficiency", "charging efficiency"),
+    ("fuel_retention", "fuel retention"),
+    ("peak_pressure", "peak pressure"),
+    ("eta_sys", "system efficiency eta_sys"),
+    ("eta_ke", "kinetic-energy efficiency eta_ke"),
+    ("eta_total", "total efficiency eta_total"),
+    ("energy_stored", "energy stored"),
+    ("delivered_mass", "delivered mass"),
+    ("peak_piston_speed", "peak piston speed"),
+];
+
+/// A metric's name for a plot: the readable one where it has an obvious one
+/// (`frequency_hz`: "frequency", `overall_efficiency.tian`: "overall efficiency, Tian"),
+/// else the key itself, so that it can be found in `results.csv`.
+pub fn metric_name(key: &str) -> &str {
+    METRIC_NAMES
+        .iter()
+        .find(|(k, _)| *k == key)
+        .map_or(key, |(_, name)| name)
+}
+
+/// The factor and unit a metric is drawn in: percent for an efficiency (see [`in_percent`]),
+/// else the engineering unit of its dimension chosen from `values` (see [`display_unit`]).
+fn metric_display(key: &str, values: &[f64]) -> (f64, String) {
+    if in_percent(key) {
+        (100.0, "%".into())
+    } else {
+        display_unit(metric_unit(key), values)
+    }
+}
+
+/// The title of a metric's line panel: what it shows, and, where some cases give no value for
+/// it, how many as a note after it (`frequency (no value for 1 of 5 cases)`).
+fn panel_title(key: &str, values: &[f64]) -> String {
+    let missing = values.iter().filter(|v| !v.is_finite()).count();
+    if missing == 0 {
+        metric_name(key).to_string()
+    } else {
+        format!(
+            "{} (no value for {missing} of {} cases)",
+            metric_name(key),
+            values.len()
+        )
+    }
+}
+
+/// The legend entry of the dotted lines marking where a case failed.
+const FAILED: &str = "failed case";
+
+/// The smallest and largest finite value, or `None` if there is none.
+fn finite_span(values: &[f64]) -> Option<(f64, f64)> {
+    values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(None, |acc, &v| match acc {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((f64::min(lo, v), f64::max(hi, v))),
+        })
+}
+
+/// The distinct values of the first variable (display units) at which some case failed.
+fn failed_at(results: &[CaseResult], factor: f64) -> Vec<f64> {
+    let mut xs: Vec<f64> = Vec::new();
+    for r in results {
+        if r.status == crate::results::Status::Failed {
+            let x = r.inputs[0] * factor;
+            if x.is_finite() && !xs.contains(&x) {
+                xs.push(x);
+            }
+        }
+    }
+    xs
+}
+
 fn var_dimension(v: &Variable) -> Option<Dimension> {
     match v.unit.as_deref() {
         Some("") => Some(Dimension::DIMENSIONLESS),
@@ -302,10 +401,24 @@ pub fn write_sweep_plots(
         } else {
             (1.0, String::new())
         };
+        // every panel covers the whole sweep, the failed cases too (marked where they are)
+        let x_all: Vec<f64> = xs(0).iter().map(|x| x * fx0).collect();
+        let span = finite_span(&x_all);
+        let failed = failed_at(&results, fx0);
         for m in &metrics {
             let all = column(&results, m);
-            let (fm, um) = display_unit(metric_unit(m), &all);
-            let mut panel = Panel::new(gaps_note(&all), label(&vars[0].path, &ux0), label(m, &um));
+            let (fm, um) = metric_display(m, &all);
+            let mut panel = Panel::new(
+                panel_title(m, &all),
+                label(&vars[0].path, &ux0),
+                label(metric_name(m), &um),
+            );
+            if let Some((lo, hi)) = span {
+                panel = panel.with_x_span(lo, hi);
+            }
+            for &x in &failed {
+                panel = panel.with_vline(x, FAILED);
+            }
             for &j in &pick {
                 let rows: Vec<&CaseResult> = results
                     .iter()
@@ -433,6 +546,57 @@ mod tests {
             gaps_note(&[f64::NAN, 2.0, f64::NAN, 3.0]),
             "no value for 2 of 4 cases (failed or not measured)"
         );
+    }
+
+    /// A line panel is titled by its metric, with the missing cases as a note after it; its
+    /// axis names the metric readably where it has an obvious name (else by its key), and an
+    /// efficiency is drawn in percent as the console prints it, a ratio or fraction as is.
+    #[test]
+    fn panels_name_their_metric_readably() {
+        assert_eq!(panel_title("frequency_hz", &[300.0, 301.0]), "frequency");
+        assert_eq!(
+            panel_title("overall_efficiency.tian", &[f64::NAN, 0.05, 0.06]),
+            "overall efficiency, Tian (no value for 1 of 3 cases)"
+        );
+        assert_eq!(metric_name("indicated_power"), "indicated power");
+        assert_eq!(metric_name("delivery_ratio"), "delivery ratio");
+        assert_eq!(metric_name("fuel_retention"), "fuel retention");
+        assert_eq!(
+            metric_name("energy_audit.residual"),
+            "energy_audit.residual"
+        );
+        assert_eq!(
+            metric_display("indicated_efficiency", &[0.2]),
+            (100.0, "%".into())
+        );
+        assert_eq!(metric_display("overall_efficiency.tian", &[0.05]).1, "%");
+        assert_eq!(metric_display("eta_sys", &[0.3]).1, "%");
+        assert_eq!(metric_display("delivery_ratio", &[0.8]), (1.0, "-".into()));
+        assert_eq!(metric_display("fuel_retention", &[0.9]).1, "-");
+        assert_eq!(metric_display("frequency_hz", &[300.0]).1, "Hz");
+    }
+
+    /// The failed cases are marked once per value of the first variable, in display units.
+    #[test]
+    fn failed_cases_are_marked_where_they_are() {
+        use crate::results::Status;
+        let case = |case, x, status| CaseResult {
+            case,
+            inputs: vec![x, 0.0],
+            status,
+            error: None,
+            metrics: Default::default(),
+            unmeasured: Default::default(),
+        };
+        let rs = [
+            case(0, 1600.0, Status::Failed),
+            case(1, 1600.0, Status::Failed),
+            case(2, 1700.0, Status::Ok),
+            case(3, 2000.0, Status::Failed),
+        ];
+        assert_eq!(failed_at(&rs, 0.5), vec![800.0, 1000.0]);
+        assert_eq!(finite_span(&[f64::NAN, 2.0, 1.0]), Some((1.0, 2.0)));
+        assert_eq!(finite_span(&[f64::NAN]), None);
     }
 
     #[test]
