@@ -694,13 +694,7 @@ fn print_windows(windows: &[ViableWindow], speeds: &[f64]) {
         );
     }
     for w in windows {
-        println!(
-            "viable (actual >= needed) from {}{:.0} to {}{:.0} rpm",
-            if w.low_bounded { "" } else { "at most " },
-            rpm(w.low),
-            if w.high_bounded { "" } else { "at least " },
-            rpm(w.high)
-        );
+        println!("viable (actual >= needed) from {}", w.describe_rpm());
     }
 }
 
@@ -1390,15 +1384,7 @@ pub(crate) fn figure_operating_range(
     let files = write_operating_range(out, stem, &points, &windows, a.fuel, &method)?;
     let window = windows
         .iter()
-        .map(|w| {
-            format!(
-                "{}{:.0} to {}{:.0} rpm",
-                if w.low_bounded { "" } else { "at most " },
-                w.low * 60.0,
-                if w.high_bounded { "" } else { "at least " },
-                w.high * 60.0
-            )
-        })
+        .map(|w| w.describe_rpm())
         .collect::<Vec<_>>()
         .join(", ");
     let (p0, p1) = (&points[0], &points[points.len() - 1]);

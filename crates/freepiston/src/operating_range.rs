@@ -223,6 +223,28 @@ pub struct ViableWindow {
     pub high_bounded: bool,
 }
 
+impl ViableWindow {
+    /// The window in rpm as the commands print it: "5000 rpm (the lowest speed computed; it
+    /// may extend lower) to 37105 rpm"; an end that is a crossing is the speed alone.
+    pub fn describe_rpm(&self) -> String {
+        let end = |hz: f64, bounded: bool, which: &str, beyond: &str| {
+            if bounded {
+                format!("{:.0} rpm", hz * 60.0)
+            } else {
+                format!(
+                    "{:.0} rpm (the {which} speed computed; the window may extend {beyond})",
+                    hz * 60.0
+                )
+            }
+        };
+        format!(
+            "{} to {}",
+            end(self.low, self.low_bounded, "lowest", "lower"),
+            end(self.high, self.high_bounded, "highest", "higher")
+        )
+    }
+}
+
 /// The intervals of `points` (sorted by speed) in which the charge ignites.
 pub fn viable_windows(points: &[OperatingPoint]) -> Vec<ViableWindow> {
     let cross = |a: &OperatingPoint, b: &OperatingPoint| {
