@@ -17,6 +17,10 @@ use crate::results::{
 use crate::spec::{Base, Variable};
 use crate::SweepError;
 
+/// The largest sweep whose cases [`Sweep::refused_cases`] checks ahead of the run (a field
+/// check takes some 0.1 ms a case).
+pub const PRECHECK_MAX_CASES: usize = 100_000;
+
 /// Runs one case: builds its scenario, validates it and evaluates it. Never fails: an invalid
 /// design, a solver failure or even a panic is recorded as a failed case with its reason.
 pub fn run_case(base: &Base, vars: &[Variable], case: &Case) -> CaseResult {
@@ -281,6 +285,32 @@ impl Sweep {
     /// The cases, in order.
     pub fn cases(&self) -> Result<Vec<Case>, SweepError> {
         generate(&self.vars, &self.sampling)
+    }
+
+    /// The cases whose scenario the field checks refuse (a negative mass at one end of a
+    /// range, a bore too large for the crankcase), as `(case, reason)`, found without running
+    /// any: these cases will be recorded as failed. Only the field checks that need no gas
+    /// model are made ([`freepiston::scenario::HcciScenario::validate`] and its FPC
+    /// counterpart), so a case can still fail when it runs. `None` for a sweep of more than
+    /// [`PRECHECK_MAX_CASES`] cases, which are not checked ahead.
+    pub fn refused_cases(&self) -> Result<Option<Vec<(usize, String)>>, SweepError> {
+        let cases = self.cases()?;
+        if cases.len() > PRECHECK_MAX_CASES {
+            return Ok(None);
+        }
+        let check = |c: &Case| -> Result<(), freepiston::ScenarioError> {
+            let text = self.base.case_text(&self.vars, &c.values)?;
+            match freepiston::Scenario::from_toml(&text)? {
+                freepiston::Scenario::Fpc(s) => s.validate(),
+                freepiston::Scenario::Hcci(s) => s.validate(),
+            }
+        };
+        Ok(Some(
+            cases
+                .iter()
+                .filter_map(|c| check(c).err().map(|e| (c.index, e.to_string())))
+                .collect(),
+        ))
     }
 
     /// The manifest of this sweep.
