@@ -4,7 +4,10 @@
 //!
 //! Axes are in engineering units chosen from the values (`MPa`, `g`, `mL`). Metrics carry no
 //! unit in the results; their axis label is the SI unit implied by the name where the name is
-//! unambiguous (see [`metric_unit`]), else `[SI]`.
+//! unambiguous (see [`metric_unit`]), else `[SI]`, and efficiencies are drawn in % as the
+//! console prints them ([`in_percent`]). Metrics are named readably where they have an obvious
+//! name ([`metric_name`] in titles, the shorter [`metric_axis_name`] on axes), else by their
+//! `results.csv` key.
 
 use std::path::{Path, PathBuf};
 
@@ -173,9 +176,11 @@ pub fn display_unit(d: Option<Dimension>, values: &[f64]) -> (f64, String) {
 
 /// Whether a metric is shown in percent, as the console prints it: a dimensionless
 /// efficiency (`eta_sys`, `indicated_efficiency`, `overall_efficiency.tian`). Ratios and
-/// fractions (`delivery_ratio`, `fuel_retention`) stay as they are, as `simulate` prints them.
+/// fractions (`delivery_ratio`, `fuel_retention`, and the scavenging's
+/// `trapping_efficiency` and `charging_efficiency`) stay as they are, as `simulate` prints them.
 pub fn in_percent(key: &str) -> bool {
     metric_unit(key) == Some(Dimension::DIMENSIONLESS)
+        && !matches!(key, "trapping_efficiency" | "charging_efficiency")
         && key
             .split('.')
             .any(|k| k.starts_with("eta") || k.contains("efficiency"))
@@ -199,13 +204,32 @@ const METRIC_NAMES: &[(&str, &str)] = &[
     ("charging_efficiency", "charging efficiency"),
     ("fuel_retention", "fuel retention"),
     ("peak_pressure", "peak pressure"),
-    ("eta_sys", "system efficiency eta_sys"),
-    ("eta_ke", "kinetic-energy efficiency eta_ke"),
-    ("eta_total", "total efficiency eta_total"),
+    ("eta_sys", "system efficiency η_sys"),
+    ("eta_ke", "kinetic-energy efficiency η_KE"),
+    ("eta_total", "total efficiency η_total"),
     ("energy_stored", "energy stored"),
     ("delivered_mass", "delivered mass"),
     ("peak_piston_speed", "peak piston speed"),
 ];
+
+/// Short names for the y axis of the metrics whose [`metric_name`] is too long for a panel's
+/// height (a title has the width of the panel, an axis label only its height).
+const AXIS_NAMES: &[(&str, &str)] = &[
+    ("indicated_efficiency", "η_i"),
+    ("overall_efficiency.tian", "η, Tian"),
+    ("overall_efficiency.riofrio_eq5", "η, Eq. 5"),
+    ("eta_sys", "η_sys"),
+    ("eta_ke", "η_KE"),
+    ("eta_total", "η_total"),
+];
+
+/// A metric's name for a y axis: the short one of [`AXIS_NAMES`], else [`metric_name`].
+pub fn metric_axis_name(key: &str) -> &str {
+    AXIS_NAMES
+        .iter()
+        .find(|(k, _)| *k == key)
+        .map_or_else(|| metric_name(key), |(_, name)| name)
+}
 
 /// A metric's name for a plot: the readable one where it has an obvious one
 /// (`frequency_hz`: "frequency", `overall_efficiency.tian`: "overall efficiency, Tian"),
@@ -228,14 +252,15 @@ fn metric_display(key: &str, values: &[f64]) -> (f64, String) {
 }
 
 /// The title of a metric's line panel: what it shows, and, where some cases give no value for
-/// it, how many as a note after it (`frequency (no value for 1 of 5 cases)`).
+/// it, how many as a short note after it (`frequency (1 of 5 cases: no value)`; a long title
+/// is cut at the figure's edge in the right-hand column).
 fn panel_title(key: &str, values: &[f64]) -> String {
     let missing = values.iter().filter(|v| !v.is_finite()).count();
     if missing == 0 {
         metric_name(key).to_string()
     } else {
         format!(
-            "{} (no value for {missing} of {} cases)",
+            "{} ({missing} of {} cases: no value)",
             metric_name(key),
             values.len()
         )
@@ -404,14 +429,20 @@ pub fn write_sweep_plots(
         // every panel covers the whole sweep, the failed cases too (marked where they are)
         let x_all: Vec<f64> = xs(0).iter().map(|x| x * fx0).collect();
         let span = finite_span(&x_all);
-        let failed = failed_at(&results, fx0);
+        // (a 2-D sweep's lines each have their own failures: a line across the panel would
+        // cross the lines that have a value there, so only a 1-D sweep marks them)
+        let failed = if vars.len() == 1 {
+            failed_at(&results, fx0)
+        } else {
+            Vec::new()
+        };
         for m in &metrics {
             let all = column(&results, m);
             let (fm, um) = metric_display(m, &all);
             let mut panel = Panel::new(
                 panel_title(m, &all),
                 label(&vars[0].path, &ux0),
-                label(metric_name(m), &um),
+                label(metric_axis_name(m), &um),
             );
             if let Some((lo, hi)) = span {
                 panel = panel.with_x_span(lo, hi);
@@ -420,9 +451,12 @@ pub fn write_sweep_plots(
                 panel = panel.with_vline(x, FAILED);
             }
             for &j in &pick {
+                // by case index (a grid's case is i * ny + j), not by the value: a resumed
+                // sweep runs the folder's values, which equal the typed ones only to rounding
+                let ny = second.len();
                 let rows: Vec<&CaseResult> = results
                     .iter()
-                    .filter(|r| vars.len() == 1 || r.inputs[1] == second[j])
+                    .filter(|r| vars.len() == 1 || r.case % ny == j)
                     .collect();
                 let x: Vec<f64> = rows.iter().map(|r| r.inputs[0] * fx0).collect();
                 let y: Vec<f64> = rows.iter().map(|r| plotted(r, m) * fm).collect();
@@ -448,7 +482,7 @@ pub fn write_sweep_plots(
             let (fy, uy) = display_unit(var_dimension(&vars[1]), &second);
             for m in &metrics {
                 let all = column(&results, m);
-                let (fm, um) = display_unit(metric_unit(m), &all);
+                let (fm, um) = metric_display(m, &all);
                 // z[j * nx + i] at (x_i, y_j); the case index is i * ny + j
                 let (nx, ny) = (gx.len(), second.len());
                 let mut z = vec![f64::NAN; nx * ny];
@@ -462,13 +496,13 @@ pub fn write_sweep_plots(
                 let note = gaps_note(&all);
                 let mut hm = HeatMap::new(
                     if note.is_empty() {
-                        format!("{title}: {m}")
+                        format!("{title}: {}", metric_name(m))
                     } else {
-                        format!("{title}: {m} ({note}, grey)")
+                        format!("{title}: {} ({note}, grey)", metric_name(m))
                     },
                     label(&vars[0].path, &ux0),
                     label(&vars[1].path, &uy),
-                    label(m, &um),
+                    label(metric_axis_name(m), &um),
                     gx.iter().map(|x| x * fx0).collect(),
                     second.iter().map(|y| y * fy).collect(),
                     z,
@@ -486,18 +520,22 @@ pub fn write_sweep_plots(
         // scatter: each metric against each variable
         for m in &metrics {
             let all = column(&results, m);
-            let (fm, um) = display_unit(metric_unit(m), &all);
-            let mut fig = Figure::new(format!("{title}: {m}"));
+            let (fm, um) = metric_display(m, &all);
+            let mut fig = Figure::new(format!("{title}: {}", metric_name(m)));
             fig.columns = vars.len().min(2);
             for (k, v) in vars.iter().enumerate() {
                 let x = xs(k);
                 let (fx, ux) = display_unit(var_dimension(v), &x);
-                let mut panel = Panel::new(gaps_note(&all), label(&v.path, &ux), label(m, &um))
-                    .with_series(Series::points(
-                        "",
-                        x.iter().map(|x| x * fx).collect(),
-                        all.iter().map(|y| y * fm).collect(),
-                    ));
+                let mut panel = Panel::new(
+                    gaps_note(&all),
+                    label(&v.path, &ux),
+                    label(metric_axis_name(m), &um),
+                )
+                .with_series(Series::points(
+                    "",
+                    x.iter().map(|x| x * fx).collect(),
+                    all.iter().map(|y| y * fm).collect(),
+                ));
                 panel.log_x = v.spacing == crate::Spacing::Log;
                 fig = fig.with_panel(panel);
             }
@@ -556,7 +594,7 @@ mod tests {
         assert_eq!(panel_title("frequency_hz", &[300.0, 301.0]), "frequency");
         assert_eq!(
             panel_title("overall_efficiency.tian", &[f64::NAN, 0.05, 0.06]),
-            "overall efficiency, Tian (no value for 1 of 3 cases)"
+            "overall efficiency, Tian (1 of 3 cases: no value)"
         );
         assert_eq!(metric_name("indicated_power"), "indicated power");
         assert_eq!(metric_name("delivery_ratio"), "delivery ratio");
@@ -574,6 +612,17 @@ mod tests {
         assert_eq!(metric_display("delivery_ratio", &[0.8]), (1.0, "-".into()));
         assert_eq!(metric_display("fuel_retention", &[0.9]).1, "-");
         assert_eq!(metric_display("frequency_hz", &[300.0]).1, "Hz");
+        // the scavenging's efficiencies are fractions, as `simulate` prints them
+        assert_eq!(metric_display("trapping_efficiency", &[0.8]).1, "-");
+        assert_eq!(metric_display("charging_efficiency", &[0.5]).1, "-");
+        // an axis (the panel's height) takes the short name, the title the long one
+        assert_eq!(metric_axis_name("eta_ke"), "η_KE");
+        assert_eq!(metric_name("eta_ke"), "kinetic-energy efficiency η_KE");
+        assert_eq!(metric_axis_name("frequency_hz"), "frequency");
+        assert_eq!(
+            metric_axis_name("energy_audit.residual"),
+            "energy_audit.residual"
+        );
     }
 
     /// The failed cases are marked once per value of the first variable, in display units.
