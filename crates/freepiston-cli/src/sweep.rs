@@ -238,7 +238,6 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         },
     };
     check_out(&a.out)?;
-    let refused = sweep.refused_cases().map_err(fail)?;
     // announced once the folder is this sweep's: a sweep refused there prints only its refusal
     let announce = || {
         if !a.quiet {
@@ -259,12 +258,12 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
             for v in &sweep.vars {
                 println!("  {}", v.describe());
             }
-            if let Some(refused) = &refused {
+            // (checked once the folder is this sweep's, and only to be told)
+            if let Ok(Some(refused)) = sweep.refused_cases() {
                 if let Some((case, why)) = refused.first() {
                     eprintln!(
                         "warning: {} of {total} case{} refused by the scenario's field checks \
-                         and will be recorded as failed without running; the first, case \
-                         {case}: {why}",
+                         (recorded as failed, not run); the first, case {case}: {why}",
                         refused.len(),
                         match (total == 1, refused.len() == 1) {
                             (true, _) => " is",

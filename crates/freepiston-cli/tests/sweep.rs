@@ -470,7 +470,7 @@ fn failing_cases_are_recorded_and_do_not_stop_the_sweep() {
     assert!(t.contains("4 of 6 failed"), "{t}");
     // the two cases the field checks refuse are announced before the run
     assert!(
-        t.contains("warning: 2 of 6 cases are refused by the scenario's field checks and will be recorded as failed without running; the first, case 0: `piston.mass` = -100 g"),
+        t.contains("warning: 2 of 6 cases are refused by the scenario's field checks (recorded as failed, not run); the first, case 0: `piston.mass` = -100 g"),
         "{t}"
     );
     let body = std::fs::read_to_string(out.join("results.csv")).unwrap();

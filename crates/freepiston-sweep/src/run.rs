@@ -18,7 +18,7 @@ use crate::spec::{Base, Variable};
 use crate::SweepError;
 
 /// The largest sweep whose cases [`Sweep::refused_cases`] checks ahead of the run (a field
-/// check takes some 0.1 ms a case).
+/// check takes some 0.15 ms a case on one core).
 pub const PRECHECK_MAX_CASES: usize = 100_000;
 
 /// Runs one case: builds its scenario, validates it and evaluates it. Never fails: an invalid
@@ -293,24 +293,31 @@ impl Sweep {
     /// model are made ([`freepiston::scenario::HcciScenario::validate`] and its FPC
     /// counterpart), so a case can still fail when it runs. `None` for a sweep of more than
     /// [`PRECHECK_MAX_CASES`] cases, which are not checked ahead.
+    ///
+    /// The cases are checked in parallel (rayon), and a panic in a check is reported as the
+    /// case's reason, as [`run_case`] records one, rather than stop the sweep.
     pub fn refused_cases(&self) -> Result<Option<Vec<(usize, String)>>, SweepError> {
         let cases = self.cases()?;
         if cases.len() > PRECHECK_MAX_CASES {
             return Ok(None);
         }
-        let check = |c: &Case| -> Result<(), freepiston::ScenarioError> {
-            let text = self.base.case_text(&self.vars, &c.values)?;
-            match freepiston::Scenario::from_toml(&text)? {
-                freepiston::Scenario::Fpc(s) => s.validate(),
-                freepiston::Scenario::Hcci(s) => s.validate(),
+        // (`Scenario::from_toml` validates the fields)
+        let check = |c: &Case| -> Option<String> {
+            match catch_unwind(AssertUnwindSafe(|| {
+                let text = self.base.case_text(&self.vars, &c.values)?;
+                freepiston::Scenario::from_toml(&text).map(|_| ())
+            })) {
+                Ok(Ok(())) => None,
+                Ok(Err(e)) => Some(e.to_string()),
+                Err(_) => Some("internal error (panic) in the field checks".into()),
             }
         };
-        Ok(Some(
-            cases
-                .iter()
-                .filter_map(|c| check(c).err().map(|e| (c.index, e.to_string())))
-                .collect(),
-        ))
+        let mut refused: Vec<(usize, String)> = cases
+            .par_iter()
+            .filter_map(|c| check(c).map(|e| (c.index, e)))
+            .collect();
+        refused.sort_by_key(|(i, _)| *i);
+        Ok(Some(refused))
     }
 
     /// The manifest of this sweep.
