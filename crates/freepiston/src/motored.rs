@@ -119,6 +119,10 @@ pub struct MotoredCycle {
     /// much of the outflow back in below ambient, so the net need not grow with the gap while
     /// both gross flows do.
     pub leaked_in_fraction: f64,
+    /// The gross outflow by the inflow's trapezoidal rule [-], kept to check that rule: it
+    /// lands within about 0.3 % of [`Self::leaked_out_fraction`] (net + in).
+    #[serde(skip)]
+    pub(crate) leaked_out_trapezoid: f64,
     /// Temperature of the charge when the port closes \[K\].
     pub trapped_temperature: f64,
     /// Mass leaked between the port closing and TDC as a fraction of the trapped mass [-]
@@ -290,8 +294,9 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
     let mut y_trap: Vec<f64> = Vec::new();
     let leak = net.flows.iter().position(|f| f.name == "leakage");
     let (mut leak0, mut leak1) = (0.0, 0.0);
-    // the gross flow back into the cylinder after trapping (trapezoidal over the steps)
-    let mut gross_in = 0.0;
+    // the gross flows out of and back into the cylinder after trapping (trapezoidal over the
+    // steps; the outflow only as a check of the rule)
+    let (mut gross_out, mut gross_in) = (0.0, 0.0);
     let mut last_flow: Option<(f64, f64)> = None;
     // leakage accumulator at the last step before TDC (crank angle 0) and the first after it
     let mut before_tdc: Option<(f64, f64)> = None;
@@ -346,6 +351,7 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
             let md = ev.mass_flow[f];
             if let Some((t_prev, md_prev)) = last_flow {
                 let h = t - t_prev;
+                gross_out += 0.5 * h * (md.max(0.0) + md_prev.max(0.0));
                 gross_in += 0.5 * h * ((-md).max(0.0) + (-md_prev).max(0.0));
             }
             last_flow = Some((t, md));
@@ -425,6 +431,7 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
         // gave net + in to 0.26 % at 2000 rpm and 0.1 % with a 40 µm gap)
         c.leaked_in_fraction = gross_in / trapped_mass;
         c.leaked_out_fraction = c.leaked_fraction + c.leaked_in_fraction;
+        c.leaked_out_trapezoid = gross_out / trapped_mass;
         c.trapped_temperature = t_trap;
         if let Some(lt) = leak_tdc {
             c.leaked_fraction_before_tdc = (lt - leak0) / trapped_mass;
@@ -549,8 +556,18 @@ mod tests {
         assert!(fast.leaked_fraction_before_tdc > 0.0);
         assert!(slow.leaked_fraction_before_tdc > fast.leaked_fraction_before_tdc);
         // the gross flows: out − in is the net exactly (out is defined as net + in, in the
-        // trapezoidal rule over the steps)
+        // trapezoidal rule over the steps), and the same rule on the outflow agrees with
+        // net + in within 1 % of it: the rule's error here is well below that (steps of a few
+        // µs against a cycle of 1.5–12 ms), so a wrong inflow (lost, doubled, of the wrong
+        // sign) shows
         for c in [&slow, &fast] {
+            assert!(
+                (c.leaked_out_trapezoid - c.leaked_out_fraction).abs()
+                    < 1e-2 * c.leaked_out_fraction,
+                "trapezoid out {} against net + in {}",
+                c.leaked_out_trapezoid,
+                c.leaked_out_fraction
+            );
             assert!(c.leaked_out_fraction >= c.leaked_fraction && c.leaked_in_fraction >= 0.0);
             let net = c.leaked_out_fraction - c.leaked_in_fraction;
             assert!(
@@ -574,6 +591,14 @@ mod tests {
             e.gap_tdc = gap;
             e.gap_bdc = gap;
             let c = motored_cycle(&e).unwrap();
+            // (the inflow's rule checked on the outflow, as above, where much flows back in)
+            assert!(
+                (c.leaked_out_trapezoid - c.leaked_out_fraction).abs()
+                    < 1e-2 * c.leaked_out_fraction,
+                "gap {gap}: trapezoid out {} against net + in {}",
+                c.leaked_out_trapezoid,
+                c.leaked_out_fraction
+            );
             if let Some((out, inn)) = last {
                 assert!(c.leaked_out_fraction > out, "gap {gap}");
                 assert!(c.leaked_in_fraction > inn, "gap {gap}");
