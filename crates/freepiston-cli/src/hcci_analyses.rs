@@ -438,16 +438,22 @@ fn ignition_block(
 
 /// `text` (a library's limits, written as SI numbers: "it must lie between 0 and 0.001") with
 /// every number written as a quantity of dimension `d` ("between 0 m and 1 mm"), so that the
-/// limits read in the units the value is shown in.
+/// limits read in the units the value is shown in. Every number is taken for a limit: the
+/// texts of the library's range checks (`within`, `positive`, `non_negative` in
+/// `freepiston::error`) hold no other, and an interval's brackets (`(0, 0.001]`) are kept.
 fn with_units(text: &str, d: D) -> String {
     text.split(' ')
         .map(|word| {
-            let core = word.trim_end_matches([',', ';', ')', '.']);
+            let core = word
+                .trim_start_matches(['(', '['])
+                .trim_end_matches([',', ';', ')', ']', '.']);
+            let start = word.len() - word.trim_start_matches(['(', '[']).len();
             match core.parse::<f64>() {
-                Ok(v) if v.is_finite() => format!(
-                    "{}{}",
+                Ok(v) if v.is_finite() && !core.is_empty() => format!(
+                    "{}{}{}",
+                    &word[..start],
                     freepiston_units::format_si(v, d),
-                    &word[core.len()..]
+                    &word[start + core.len()..]
                 ),
                 _ => word.to_string(),
             }
@@ -460,7 +466,7 @@ fn with_units(text: &str, d: D) -> String {
 /// options of `operating-range` and `leakage`).
 ///
 /// The value is the SI value the library saw, written with its unit (`--gap = 2 mm`), and the
-/// library's limits, which are SI numbers, are marked as such.
+/// library's limits, which are SI numbers, are written in units too ([`with_units`]).
 pub(crate) fn option_of(e: SimError) -> Failure {
     match e {
         SimError::Parameter(p) => {
@@ -476,8 +482,9 @@ pub(crate) fn option_of(e: SimError) -> Failure {
             if dim == D::DIMENSIONLESS {
                 bad(&option, p.value, p.allowed)
             } else {
-                // a length of a metre or more in a millimetre engine is most likely a bare
-                // number read in metres
+                // a length of half a metre or more in a millimetre engine is most likely a
+                // bare number read in metres (the value is all this error carries, not what
+                // was typed, so the hint is worded for either)
                 let bare = if dim == D::LENGTH && p.value.abs() >= 0.5 {
                     " (a bare number is read in metres)"
                 } else {
@@ -1493,6 +1500,25 @@ pub(crate) fn figure_speed_map(out: &Path, stem: &str) -> Result<(Vec<PathBuf>, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A library's SI limits read in units: the numbers of a range check, an interval's
+    /// brackets kept, words left alone.
+    #[test]
+    fn limits_are_written_in_units() {
+        assert_eq!(
+            with_units("it must lie between 0 and 0.001", D::LENGTH),
+            "it must lie between 0 m and 1 mm"
+        );
+        assert_eq!(with_units("in (0, 0.001]", D::LENGTH), "in (0 m, 1 mm]");
+        assert_eq!(
+            with_units("it must lie between 250 and 600", D::TEMPERATURE),
+            "it must lie between 250 K and 600 K"
+        );
+        assert_eq!(
+            with_units("it must be a finite number greater than zero", D::LENGTH),
+            "it must be a finite number greater than zero"
+        );
+    }
 
     /// A speed whose cycle did not repeat is a marker of its own, not a point on the curve: the
     /// curve is broken there, the marker carries its value, and an unlabelled curve gets a label

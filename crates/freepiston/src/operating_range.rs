@@ -224,8 +224,8 @@ pub struct ViableWindow {
 }
 
 impl ViableWindow {
-    /// The window in rpm as the commands print it: "5000 rpm (the lowest speed computed; it
-    /// may extend lower) to 37105 rpm"; an end that is a crossing is the speed alone.
+    /// The window in rpm as the commands print it: "5000 rpm (the lowest speed computed; the
+    /// window may extend lower) to 37105 rpm"; an end that is a crossing is the speed alone.
     pub fn describe_rpm(&self) -> String {
         let end = |hz: f64, bounded: bool, which: &str, beyond: &str| {
             if bounded {
@@ -294,6 +294,31 @@ pub fn viable_windows(points: &[OperatingPoint]) -> Vec<ViableWindow> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An end of the window that is a crossing is its speed alone; an end at the edge of the
+    /// speeds computed says so and which way the window may go on.
+    #[test]
+    fn a_window_says_which_of_its_ends_are_open() {
+        let w = ViableWindow {
+            low: 5000.0 / 60.0,
+            high: 37105.0 / 60.0,
+            low_bounded: false,
+            high_bounded: true,
+        };
+        assert_eq!(
+            w.describe_rpm(),
+            "5000 rpm (the lowest speed computed; the window may extend lower) to 37105 rpm"
+        );
+        let w = ViableWindow {
+            low_bounded: true,
+            high_bounded: false,
+            ..w
+        };
+        assert_eq!(
+            w.describe_rpm(),
+            "5000 rpm to 37105 rpm (the highest speed computed; the window may extend higher)"
+        );
+    }
 
     fn point(speed: f64, actual: f64, needed: f64) -> OperatingPoint {
         OperatingPoint {

@@ -698,6 +698,15 @@ fn impossible_engine_geometry_is_refused() {
     .unwrap();
     let e = Scenario::from_toml(&bad).unwrap_err().to_string();
     assert!(e.contains("piston.initial_position"), "{e}");
+    // a bore ten times too large (cm for mm) is reported at the crankcase, whose volume it
+    // outgrows first: the message names the bore and travel it computed the swept volume from
+    let e = refused("piston.bore", toml::Value::String("7 cm".into()));
+    assert!(
+        e.contains("crankcase.volume_at_head")
+            && e.contains("with the bore 70 mm and the travel 9 mm")
+            && e.contains("check the bore's and the travel's units"),
+        "{e}"
+    );
 }
 
 /// The reed's density is a plain number in kg/m³: one written in g/cm³ (7.85 for steel) would
