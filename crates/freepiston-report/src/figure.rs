@@ -7,8 +7,10 @@ use plotters::coord::combinators::LogCoord;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
+use plotters::element::{Drawable, PointCollection};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters_backend::{BackendCoord, DrawingErrorKind};
 
 use crate::error::ReportError;
 use crate::font;
@@ -649,18 +651,42 @@ fn render<DB: DrawingBackend>(
     };
     let (cols, rows) = fig.grid();
     let areas = body.split_evenly((rows, cols));
-    // The panels of one column share the width of their y-label area, so that their plots
-    // line up over a common abscissa (a frequency's "300" and a pressure's "11000" otherwise
-    // shift one plot against the other): a first pass measures each panel's, a second draws.
-    let mut y_area = vec![0.0f64; cols.max(1)];
-    for (i, (panel, area)) in panels.iter().zip(&areas).enumerate() {
-        let c = i % cols.max(1);
-        y_area[c] = y_area[c].max(draw_panel(area, panel, s, 0.0, false)?);
+    // The panels of one column share the width of their y-label area and of a legend strip
+    // right of the plot, so that their plots line up over a common abscissa (a frequency's
+    // "300" and a pressure's "11000" otherwise shift one plot against the other, and so would
+    // one panel's legend strip): measuring passes find each column's widths, a last pass draws.
+    // (A column's strip makes its plots narrower, which can move another panel's legend into
+    // the strip or change its ticks: measure again until the widths stop growing; they only
+    // grow, so this ends, and in practice after the second pass.)
+    let cols = cols.max(1);
+    let mut widths = vec![PanelWidths::default(); cols];
+    for _ in 0..4 {
+        let mut next = widths.clone();
+        for (i, (panel, area)) in panels.iter().zip(&areas).enumerate() {
+            let c = i % cols;
+            let w = draw_panel(area, panel, s, widths[c], false)?;
+            next[c].y_area = next[c].y_area.max(w.y_area);
+            next[c].strip = next[c].strip.max(w.strip);
+        }
+        if next == widths {
+            break;
+        }
+        widths = next;
     }
     for (i, (panel, area)) in panels.iter().zip(&areas).enumerate() {
-        draw_panel(area, panel, s, y_area[i % cols.max(1)], true)?;
+        draw_panel(area, panel, s, widths[i % cols], true)?;
     }
     Ok(())
+}
+
+/// Widths of a panel's parts beside its plot, in pixels, that the panels of one column share.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct PanelWidths {
+    /// The y-label area (tick labels and axis name) left of the plot.
+    y_area: f64,
+    /// The strip right of the plot that holds a legend placed outside it (the gap, the box
+    /// and a margin); 0 where no panel of the column has one.
+    strip: f64,
 }
 
 /// Pixel sizes and ticks of one panel, worked out before drawing it.
@@ -678,6 +704,8 @@ struct Layout {
     x_fmt: TickFormat,
     y_ticks: Vec<f64>,
     y_fmt: TickFormat,
+    /// The legend goes in the strip right of the plot (see [`legend_room`]), not inside.
+    legend_outside: bool,
 }
 
 impl Layout {
@@ -701,15 +729,16 @@ fn widest_label<DB: DrawingBackend>(
     Ok(f64::from(widest))
 }
 
-/// Draws a panel: its title band, then the chart below it, with a y-label area at least
-/// `min_y_area` pixels wide; returns the width it used. With `draw` false it only measures.
+/// Draws a panel: its title band, then the chart below it, with a y-label area and a legend
+/// strip at least as wide as `min` (the column's); returns the widths it used. With `draw`
+/// false it only measures.
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &PreparedPanel<'_>,
     s: f64,
-    min_y_area: f64,
+    min: PanelWidths,
     draw: bool,
-) -> Result<f64, DrawingAreaErrorKind<DB::ErrorType>> {
+) -> Result<PanelWidths, DrawingAreaErrorKind<DB::ErrorType>> {
     let px = |v: f64| (v * s).round().max(1.0);
     let tick_style = text_style(22.0 * s);
     let label_style = text_style(26.0 * s);
@@ -752,17 +781,24 @@ fn draw_panel<DB: DrawingBackend>(
     let y_area_of = |y: &Axis| -> Result<f64, DrawingAreaErrorKind<DB::ErrorType>> {
         let (t, f) = y.ticks(n_y);
         let w = widest_label(area, &t, &f, &tick_style)?;
-        Ok((label_dist + w + desc(&p.panel.y_label) + px(8.0)).max(min_y_area))
+        Ok((label_dist + w + desc(&p.panel.y_label) + px(8.0)).max(min.y_area))
     };
-    // room above the data for a legend that would cover data wherever it went
+    // room above the data, or a strip right of the plot, for a legend that would cover data
+    // wherever it went inside
     let legend = legend_box(area, p, s, &legend_style)?;
-    let plot_w0 = (aw - y_area_of(&p.y)? - m_left - m_right).max(20.0);
-    let y_axis = headroom(p, legend, (plot_w0, plot_h), s);
+    let plot_w0 = (aw - y_area_of(&p.y)? - m_left - m_right.max(min.strip)).max(20.0);
+    let room = legend_room(p, legend, (plot_w0, plot_h), aw, min.strip, s);
+    let y_axis = room.y;
     let (y_ticks, y_fmt) = y_axis.ticks(n_y);
-    let y_area = y_area_of(&y_axis)?;
+    let widths = PanelWidths {
+        y_area: y_area_of(&y_axis)?,
+        strip: room.strip,
+    };
     if !draw {
-        return Ok(y_area);
+        return Ok(widths);
     }
+    let y_area = widths.y_area;
+    let m_right = m_right.max(min.strip).max(room.strip);
     let plot_w = (aw - y_area - m_left - m_right).max(20.0);
     // As many x ticks as fit side by side with some space between labels.
     let mut n_x = 10;
@@ -787,6 +823,7 @@ fn draw_panel<DB: DrawingBackend>(
         x_fmt,
         y_ticks,
         y_fmt,
+        legend_outside: room.strip > 0.0,
     };
 
     let xr = p.x.lo..p.x.hi;
@@ -801,7 +838,7 @@ fn draw_panel<DB: DrawingBackend>(
         (false, true) => draw_chart(area, p, y_axis, &layout, lin(xr, xk), log(yr, yk)),
         (true, true) => draw_chart(area, p, y_axis, &layout, log(xr, xk), log(yr, yk)),
     }?;
-    Ok(y_area)
+    Ok(widths)
 }
 
 /// An axis (linear or log) with our own tick positions. plotters'
@@ -898,25 +935,111 @@ fn legend_box<DB: DrawingBackend>(
     )))
 }
 
-/// The y axis with room at its top for the legend when every place the legend could go
-/// would cover data (its lines sampled every few pixels, its points, its reference lines):
-/// the range grows upwards by the box's height, so the box sits above the data. A legend
-/// taller than half the plot gets no room (it is drawn translucent instead).
-fn headroom(
+/// Largest share of the y axis's span that room above the data for a legend may add; a legend
+/// that needs more goes in a strip beside the plot instead. A quarter: a legend of a line or
+/// two over a wide plot needs less, and the axis then ends a tick or so above the data, as in a
+/// figure drawn by hand; more makes an axis whose upper part reads as a range the data reach
+/// and do not (an efficiency axis to 175 % over data that end at 85 %), and gives the legend a
+/// fifth of the plot's height or more, about what a strip beside it takes of its width.
+const MAX_HEADROOM: f64 = 0.25;
+
+/// Largest share of a panel's width that a legend strip beside the plot may take. A legend
+/// wider than that (long labels in a panel of a grid) keeps its room above the data: the plot
+/// left beside it would be too narrow to read.
+const MAX_STRIP: f64 = 0.45;
+
+/// Pixels between the plot's frame and a legend in the strip beside it, at 1600 px width.
+const STRIP_GAP: f64 = 16.0;
+
+/// Pixels between a legend in the strip and the panel's right edge, at 1600 px width.
+const STRIP_MARGIN: f64 = 12.0;
+
+/// The width of the strip right of the plot that holds a legend box `box_w` pixels wide.
+fn strip_width(box_w: i32, s: f64) -> f64 {
+    let px = |v: f64| (v * s).round().max(1.0);
+    px(STRIP_GAP) + f64::from(box_w) + px(STRIP_MARGIN)
+}
+
+/// How a panel makes room for its legend.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct LegendRoom {
+    /// The y axis drawn: the data's, or grown at its top so that the legend sits above them.
+    y: Axis,
+    /// The width of the strip right of the plot that the legend goes in; 0: it goes inside.
+    strip: f64,
+}
+
+/// Where the legend of `p` goes and the y axis that leaves room for it, for a plot of
+/// `plot_w` × `plot_h` pixels in a panel `panel_w` wide whose column has a legend strip
+/// `column_strip` wide (0: none).
+///
+/// Inside the plot where some place covers no data (the y axis is the data's); else, with the
+/// range grown upwards by the box's height so that the box sits above the data, if that adds
+/// at most [`MAX_HEADROOM`] of the range; else in a strip right of the plot, the y axis staying
+/// the data's, if the box is no taller than the plot and the strip no wider than [`MAX_STRIP`]
+/// of the panel. Where neither fits, the room above the data for a box less than half the
+/// plot's height, or (taller) inside over the data, drawn translucent. A panel in a column that
+/// has a strip puts its legend there whenever it fits: the plot is narrowed for the strip
+/// anyway, and a legend beside the plot hides nothing.
+fn legend_room(
     p: &PreparedPanel<'_>,
     legend: Option<(i32, i32)>,
     (plot_w, plot_h): (f64, f64),
+    panel_w: f64,
+    column_strip: f64,
     s: f64,
-) -> Axis {
+) -> LegendRoom {
+    let inside = |y: Axis| LegendRoom { y, strip: 0.0 };
     let y = p.y;
     let Some((box_w, box_h)) = legend else {
-        return y;
+        return inside(y);
     };
-    let inset = (10.0 * s).round().max(1.0) as i32;
-    let f = f64::from(box_h + 2 * inset) / plot_h;
-    if !(p.has_data && f < 0.5) {
-        return y;
+    if !p.has_data {
+        return inside(y);
     }
+    let strip = strip_width(box_w, s);
+    let beside = LegendRoom { y, strip };
+    let fits_strip = f64::from(box_h) <= plot_h && strip <= MAX_STRIP * panel_w;
+    if column_strip > 0.0 && fits_strip {
+        return beside;
+    }
+    let inset = (10.0 * s).round().max(1.0) as i32;
+    if !covers_data_everywhere(p, (box_w, box_h), (plot_w, plot_h), inset) {
+        return inside(y);
+    }
+    let f = f64::from(box_h + 2 * inset) / plot_h;
+    // the share of the range to add so that the box's height (and its insets) is free above
+    // the data: the box takes f of the plot, the data the rest
+    let grow = f / (1.0 - f);
+    let grown = || {
+        let hi = if y.log {
+            (y.hi.ln() + (y.hi.ln() - y.lo.ln()) * grow).exp()
+        } else {
+            y.hi + (y.hi - y.lo) * grow
+        };
+        Axis { hi, ..y }
+    };
+    if f < 0.5 && grow <= MAX_HEADROOM {
+        inside(grown())
+    } else if fits_strip {
+        beside
+    } else if f < 0.5 {
+        inside(grown())
+    } else {
+        inside(y)
+    }
+}
+
+/// Whether a legend box of `(box_w, box_h)` pixels would cover data (its lines sampled every
+/// few pixels, its points, its reference lines) at every place [`legend_places`] offers in a
+/// plot of `(plot_w, plot_h)` pixels over the data's own axes.
+fn covers_data_everywhere(
+    p: &PreparedPanel<'_>,
+    (box_w, box_h): (i32, i32),
+    (plot_w, plot_h): (f64, f64),
+    inset: i32,
+) -> bool {
+    let y = p.y;
     let frac = |a: &Axis, v: f64| {
         if a.log {
             (v.ln() - a.lo.ln()) / (a.hi.ln() - a.lo.ln())
@@ -958,21 +1081,10 @@ fn headroom(
     let (w, h) = (plot_w as i32, plot_h as i32);
     let right = (w - box_w - inset).max(0);
     let bottom = (h - box_h - inset).max(0);
-    let clear = legend_places(right, bottom, inset).iter().any(|&(x, yy)| {
+    !legend_places(right, bottom, inset).iter().any(|&(x, yy)| {
         !pts.iter()
             .any(|&(u, v)| u >= x && u <= x + box_w && v >= yy && v <= yy + box_h)
-    });
-    if clear {
-        return y;
-    }
-    // grow the top so that the box's height (and its insets) is free above the data
-    let grow = f / (1.0 - f);
-    let hi = if y.log {
-        (y.hi.ln() + (y.hi.ln() - y.lo.ln()) * grow).exp()
-    } else {
-        y.hi + (y.hi - y.lo) * grow
-    };
-    Axis { hi, ..y }
+    })
 }
 
 /// Draws the chart of one panel with the given axis kinds.
@@ -1047,7 +1159,14 @@ where
     let dash = px(14.0) as i32;
     let dash_gap = px(9.0) as i32;
     let radius = px(5.0) as i32;
-    let mut legend_labels: Vec<&str> = Vec::new();
+    let geom = IconGeom {
+        width: icon,
+        radius,
+        dot: px(3.0) as i32,
+        dot_gap: px(6.0) as i32,
+    };
+    // the legend's entries, in order: label and icon
+    let mut legend_labels: Vec<(&str, Icon)> = Vec::new();
     // where the data is drawn, in backend pixels (lines sampled between their vertices), for
     // placing the legend where it covers the least of it
     let mut drawn: Vec<(i32, i32)> = Vec::new();
@@ -1127,48 +1246,18 @@ where
             let Some(label) = ps.label.as_deref().filter(|_| k == 0) else {
                 continue;
             };
-            legend_labels.push(label);
-            let anno = anno.label(label);
-            let (mid, r) = (icon / 2, radius);
-            match ps.style {
-                _ if ps.marked && !has_line => {
-                    anno.legend(move |(x, y)| {
-                        EmptyElement::at((x + mid, y)) + Rectangle::new([(-r, -r), (r, r)], fill)
-                    });
-                }
-                SeriesStyle::Line if ps.marked => {
-                    anno.legend(move |(x, y)| {
-                        EmptyElement::at((x, y))
-                            + PathElement::new(vec![(0, 0), (icon, 0)], style)
-                            + Rectangle::new([(mid - r, -r), (mid + r, r)], fill)
-                    });
-                }
-                SeriesStyle::Dashed if ps.marked => {
-                    let d = icon * 2 / 5;
-                    anno.legend(move |(x, y)| {
-                        EmptyElement::at((x, y))
-                            + PathElement::new(vec![(0, 0), (d, 0)], style)
-                            + PathElement::new(vec![(icon - d, 0), (icon, 0)], style)
-                            + Rectangle::new([(mid - r, -r), (mid + r, r)], fill)
-                    });
-                }
-                SeriesStyle::Line => {
-                    anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + icon, y)], style));
-                }
-                SeriesStyle::Dashed => {
-                    anno.legend(move |(x, y)| dashed_icon((x, y), icon, style));
-                }
-                SeriesStyle::Points => {
-                    anno.legend(move |(x, y)| {
-                        EmptyElement::at((x + icon / 2, y)) + Circle::new((0, 0), radius, fill)
-                    });
-                }
-                SeriesStyle::OpenPoints => {
-                    anno.legend(move |(x, y)| {
-                        EmptyElement::at((x + icon / 2, y)) + Circle::new((0, 0), radius, style)
-                    });
-                }
-            }
+            let icon = match ps.style {
+                _ if ps.marked && !has_line => Icon::Square(fill),
+                SeriesStyle::Line if ps.marked => Icon::MarkedLine(style, fill),
+                SeriesStyle::Dashed if ps.marked => Icon::MarkedDashed(style, fill),
+                SeriesStyle::Line => Icon::Line(style),
+                SeriesStyle::Dashed => Icon::Dashed(style),
+                SeriesStyle::Points => Icon::Circle(fill),
+                SeriesStyle::OpenPoints => Icon::Circle(style),
+            };
+            legend_labels.push((label, icon));
+            anno.label(label)
+                .legend(move |c| icon_element(icon, geom, c));
         }
     }
 
@@ -1190,12 +1279,13 @@ where
             ref_style,
         ))?;
         if !label.trim().is_empty() {
-            legend_labels.push(label);
+            let icon = Icon::Dashed(ref_style);
+            legend_labels.push((label, icon));
             anno.label(label)
-                .legend(move |(x, y)| dashed_icon((x, y), icon, ref_style));
+                .legend(move |c| icon_element(icon, geom, c));
         }
     }
-    let (dot, dot_gap) = (px(3.0) as i32, px(6.0) as i32);
+    let (dot, dot_gap) = (geom.dot, geom.dot_gap);
     let mut named: Vec<&str> = Vec::new();
     for &(x, label) in &p.vlines {
         // (the legend goes clear of it where it can; there is no room to make above it)
@@ -1211,16 +1301,10 @@ where
         ))?;
         if !label.trim().is_empty() && !named.contains(&label) {
             named.push(label);
-            legend_labels.push(label);
-            anno.label(label).legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (dot, 0)], ref_style)
-                    + PathElement::new(vec![(dot + dot_gap, 0), (2 * dot + dot_gap, 0)], ref_style)
-                    + PathElement::new(
-                        vec![(2 * (dot + dot_gap), 0), (3 * dot + 2 * dot_gap, 0)],
-                        ref_style,
-                    )
-            });
+            let icon = Icon::Dotted(ref_style);
+            legend_labels.push((label, icon));
+            anno.label(label)
+                .legend(move |c| icon_element(icon, geom, c));
         }
     }
 
@@ -1237,7 +1321,7 @@ where
 
     if !legend_labels.is_empty() {
         // In the corner of the plot that covers the least of the data (upper right on a
-        // tie), inset from the frame. plotters' own corners put the box flush against the
+        // tie), inset from the frame, or in the strip beside the plot (see `legend_room`). plotters' own corners put the box flush against the
         // frame, so compute its size (as plotters does: widest label + icon area + 2 margins;
         // one text line per entry) and place it.
         let margin = px(12.0) as i32;
@@ -1258,6 +1342,28 @@ where
                 })
                 .count()
         };
+        let border = ShapeStyle {
+            color: RGBColor(90, 90, 90).to_rgba(),
+            filled: false,
+            stroke_width: px(1.0) as u32,
+        };
+        if l.legend_outside {
+            // in the strip right of the plot, level with its top (the strip is as wide as
+            // the box with its gap and margin, and the box no taller than the plot, so it
+            // stays clear of the tick labels below and of the panel beside)
+            let (ax, ay) = area.get_base_pixel();
+            let at = (ox - ax + plot_w as i32 + px(STRIP_GAP) as i32, oy - ay);
+            return draw_legend_beside(
+                area,
+                &legend_labels,
+                at,
+                (box_w, box_h),
+                (margin, icon_area),
+                geom,
+                &legend_style,
+                border,
+            );
+        }
         // the four corners first (upper right on a tie), then the edges' middles and a grid
         // of positions inside, so that a panel whose corners all hold data still finds a
         // clear place if it has one
@@ -1279,11 +1385,7 @@ where
             .legend_area_size(icon_area)
             .label_font(legend_style)
             .background_style(background)
-            .border_style(ShapeStyle {
-                color: RGBColor(90, 90, 90).to_rgba(),
-                filled: false,
-                stroke_width: px(1.0) as u32,
-            })
+            .border_style(border)
             .draw()?;
     }
     Ok(())
@@ -1301,16 +1403,138 @@ fn vline_labels<'a>(vlines: &[(f64, &'a str)]) -> Vec<&'a str> {
     out
 }
 
-/// A legend icon of two dashes, `width` pixels wide, starting at `(x, y)`.
-fn dashed_icon<'a, DB: DrawingBackend + 'a>(
-    (x, y): (i32, i32),
+/// Sizes of legend icons in pixels.
+#[derive(Clone, Copy, Debug)]
+struct IconGeom {
+    /// The icon area's width (a line's length).
     width: i32,
-    style: ShapeStyle,
-) -> impl IntoDynElement<'a, DB, (i32, i32)> {
-    let d = width * 2 / 5;
-    EmptyElement::at((x, y))
-        + PathElement::new(vec![(0, 0), (d, 0)], style)
-        + PathElement::new(vec![(width - d, 0), (width, 0)], style)
+    /// A marker's half-size.
+    radius: i32,
+    /// A dotted line's dots and gaps.
+    dot: i32,
+    dot_gap: i32,
+}
+
+/// A legend entry's icon (the same whether plotters draws the legend inside the plot or
+/// [`draw_legend_beside`] draws it in the strip beside it).
+#[derive(Clone, Copy, Debug)]
+enum Icon {
+    Line(ShapeStyle),
+    Dashed(ShapeStyle),
+    /// A line with a square at its middle.
+    MarkedLine(ShapeStyle, ShapeStyle),
+    /// A dashed line with a square at its middle.
+    MarkedDashed(ShapeStyle, ShapeStyle),
+    /// A square alone (a marked line of which no line is drawn).
+    Square(ShapeStyle),
+    /// A circle, filled or open as its style.
+    Circle(ShapeStyle),
+    /// Three dots (a vertical reference line).
+    Dotted(ShapeStyle),
+}
+
+/// The element of `icon` with its left end at `(x, y)`.
+fn icon_element(icon: Icon, geom: IconGeom, at: (i32, i32)) -> IconElement {
+    IconElement { icon, geom, at }
+}
+
+/// A legend icon as a plotters element. (Its own type rather than a composition of plotters'
+/// elements, which differ in type from icon to icon; a boxed `DynElement` would need a
+/// `'static` backend.)
+struct IconElement {
+    icon: Icon,
+    geom: IconGeom,
+    /// The icon's left end.
+    at: (i32, i32),
+}
+
+impl<'a> PointCollection<'a, (i32, i32)> for &'a IconElement {
+    type Point = &'a (i32, i32);
+    type IntoIter = std::iter::Once<&'a (i32, i32)>;
+
+    fn point_iter(self) -> Self::IntoIter {
+        std::iter::once(&self.at)
+    }
+}
+
+impl<DB: DrawingBackend> Drawable<DB> for IconElement {
+    fn draw<I: Iterator<Item = BackendCoord>>(
+        &self,
+        mut pos: I,
+        backend: &mut DB,
+        _: (u32, u32),
+    ) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
+        let Some((x, y)) = pos.next() else {
+            return Ok(());
+        };
+        let g = self.geom;
+        let (w, r, mid) = (g.width, g.radius, g.width / 2);
+        let d = w * 2 / 5;
+        let mut line =
+            |a: i32, b: i32, style: &ShapeStyle| backend.draw_path([(x + a, y), (x + b, y)], style);
+        match self.icon {
+            Icon::Line(style) => line(0, w, &style),
+            Icon::Dashed(style) => {
+                line(0, d, &style)?;
+                line(w - d, w, &style)
+            }
+            Icon::MarkedLine(style, fill) => {
+                line(0, w, &style)?;
+                let c = (x + mid, y);
+                backend.draw_rect((c.0 - r, c.1 - r), (c.0 + r, c.1 + r), &fill, true)
+            }
+            Icon::MarkedDashed(style, fill) => {
+                line(0, d, &style)?;
+                line(w - d, w, &style)?;
+                let c = (x + mid, y);
+                backend.draw_rect((c.0 - r, c.1 - r), (c.0 + r, c.1 + r), &fill, true)
+            }
+            Icon::Square(fill) => {
+                let c = (x + mid, y);
+                backend.draw_rect((c.0 - r, c.1 - r), (c.0 + r, c.1 + r), &fill, true)
+            }
+            Icon::Circle(style) => {
+                backend.draw_circle((x + mid, y), r as u32, &style, style.filled)
+            }
+            Icon::Dotted(style) => {
+                let (dot, gap) = (g.dot, g.dot_gap);
+                line(0, dot, &style)?;
+                line(dot + gap, 2 * dot + gap, &style)?;
+                line(2 * (dot + gap), 3 * dot + 2 * gap, &style)
+            }
+        }
+    }
+}
+
+/// Draws a legend box with its top-left corner at `(x, y)` of `area`, laid out as plotters
+/// lays out its own (and as [`legend_box`] measures it): a margin, then one row per entry of
+/// the icon area and the label, each row as high as the tallest label plus a margin. (plotters'
+/// legend cannot leave the plotting area: it clamps every coordinate to it.)
+#[allow(clippy::too_many_arguments)]
+fn draw_legend_beside<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(&str, Icon)],
+    (x, y): (i32, i32),
+    (box_w, box_h): (i32, i32),
+    (margin, icon_area): (i32, i32),
+    geom: IconGeom,
+    style: &TextStyle<'_>,
+    border: ShapeStyle,
+) -> DrawResult<DB> {
+    let mut row = 0;
+    for (l, _) in entries {
+        row = row.max(area.estimate_text_size(l, style)?.1 as i32);
+    }
+    let corners = [(x, y), (x + box_w, y + box_h)];
+    area.draw(&Rectangle::new(corners, WHITE.filled()))?;
+    area.draw(&Rectangle::new(corners, border))?;
+    let text = style.pos(Pos::new(HPos::Left, VPos::Center));
+    for (k, (label, icon)) in entries.iter().enumerate() {
+        let cy = y + margin + k as i32 * (row + margin) + row / 2;
+        area.draw(&icon_element(*icon, geom, (x + margin, cy)))?;
+        area.draw_text(label, &text, (x + margin + icon_area, cy))?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -1399,21 +1623,125 @@ mod tests {
             .collect();
         let busy = Panel::new("", "x", "y").with_series(Series::new("data", x.clone(), y));
         let p = prepare_panel(&busy).unwrap();
-        let (plot, legend) = ((1000.0, 600.0), Some((300, 100)));
-        let grown = headroom(&p, legend, plot, 1.0);
-        let f = f64::from(100 + 2 * 10) / 600.0;
+        let (plot, legend) = ((1000.0, 600.0), Some((300, 90)));
+        let room = |p: &PreparedPanel<'_>, legend| legend_room(p, legend, plot, 1200.0, 0.0, 1.0);
+        let grown = room(&p, legend);
+        assert_eq!(grown.strip, 0.0);
+        let f = f64::from(90 + 2 * 10) / 600.0;
         let want = p.y.hi + (p.y.hi - p.y.lo) * f / (1.0 - f);
         assert!(
-            (grown.hi - want).abs() < 1e-9 * want,
+            (grown.y.hi - want).abs() < 1e-9 * want,
             "{} vs {want}",
-            grown.hi
+            grown.y.hi
         );
-        assert_eq!(grown.lo, p.y.lo);
+        assert_eq!(grown.y.lo, p.y.lo);
         // no legend, or a corner that is clear: unchanged
-        assert_eq!(headroom(&p, None, plot, 1.0), p.y);
+        assert_eq!(room(&p, None).y, p.y);
         let rising = Panel::new("", "x", "y").with_series(Series::new("data", x.clone(), x));
         let p = prepare_panel(&rising).unwrap();
-        assert_eq!(headroom(&p, legend, plot, 1.0), p.y);
+        assert_eq!(room(&p, legend), LegendRoom { y: p.y, strip: 0.0 });
+    }
+
+    /// A legend that would need room above the data of more than a quarter of its range goes
+    /// in a strip beside the plot instead, the y range staying the data's; where the strip
+    /// would leave too narrow a plot, it keeps the room above. In a column that has a strip,
+    /// a legend that fits goes there even if a corner is clear.
+    #[test]
+    fn a_tall_legend_goes_beside_the_plot() {
+        let x: Vec<f64> = (0..=40).map(f64::from).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|v| if (*v as i32) % 2 == 0 { 0.0 } else { 10.0 })
+            .collect();
+        let busy = Panel::new("", "x", "y").with_series(Series::new("data", x.clone(), y));
+        let p = prepare_panel(&busy).unwrap();
+        let plot = (1000.0, 600.0);
+        // a box of 200 px in a plot of 600 px would need the range grown by a half
+        let tall = Some((300, 200));
+        let room = legend_room(&p, tall, plot, 1600.0, 0.0, 1.0);
+        assert_eq!(room.y, p.y, "the y range stays the data's");
+        assert_eq!(room.strip, strip_width(300, 1.0));
+        assert!(room.strip > 300.0);
+        // a panel too narrow for the strip keeps the room above the data
+        let narrow = legend_room(&p, tall, plot, 600.0, 0.0, 1.0);
+        assert_eq!(narrow.strip, 0.0);
+        assert!(narrow.y.hi > p.y.hi + 0.4 * (p.y.hi - p.y.lo));
+        // a box taller than the plot does not go beside it either
+        let taller = legend_room(&p, Some((300, 700)), plot, 1600.0, 0.0, 1.0);
+        assert_eq!(taller, LegendRoom { y: p.y, strip: 0.0 });
+        // a clear corner keeps the legend inside, unless the column has a strip
+        let rising = Panel::new("", "x", "y").with_series(Series::new("data", x.clone(), x));
+        let p = prepare_panel(&rising).unwrap();
+        assert_eq!(legend_room(&p, tall, plot, 1600.0, 0.0, 1.0).strip, 0.0);
+        let in_strip = legend_room(&p, tall, plot, 1600.0, 400.0, 1.0);
+        assert_eq!(
+            in_strip,
+            LegendRoom {
+                y: p.y,
+                strip: strip_width(300, 1.0)
+            }
+        );
+    }
+
+    /// Drawn: a panel whose tall legend has no clear place keeps the data's y range (its top
+    /// tick is no higher than the data's padded maximum) and draws the legend's box right of
+    /// the plot's frame, inside the image; a panel below shares the narrower plot.
+    #[test]
+    fn a_tall_legend_is_drawn_beside_the_plot() {
+        let x: Vec<f64> = (0..=40).map(f64::from).collect();
+        let zigzag = |a: f64| -> Vec<f64> {
+            x.iter()
+                .map(|v| if (*v as i32) % 2 == 0 { a } else { a + 10.0 })
+                .collect()
+        };
+        let mut busy = Panel::new("busy", "x", "y");
+        for k in 0..5 {
+            busy = busy.with_series(Series::new(
+                format!("series number {k}"),
+                x.clone(),
+                zigzag(f64::from(k)),
+            ));
+        }
+        let other =
+            Panel::new("other", "x", "y").with_series(Series::new("rising", x.clone(), x.clone()));
+        let fig = Figure::new("t").with_panel(busy).with_panel(other);
+        let dir = std::env::temp_dir().join(format!("fp-legend-strip-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let stem = dir.join("f");
+        write_figure(&fig, &stem).unwrap();
+        let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        let num = |r: &str, k: &str| -> f64 {
+            let i = r.find(&format!(" {k}=\"")).unwrap() + k.len() + 3;
+            r[i..].split('"').next().unwrap().parse().unwrap()
+        };
+        let rects: Vec<&str> = svg.split("<rect").skip(1).collect();
+        let frames: Vec<&&str> = rects
+            .iter()
+            .filter(|r| r.contains("fill=\"none\" stroke=\"#000000\""))
+            .collect();
+        assert_eq!(frames.len(), 2);
+        let legends: Vec<&&str> = rects
+            .iter()
+            .filter(|r| r.contains("fill=\"#FFFFFF\"") && num(r, "width") < 1000.0)
+            .collect();
+        assert_eq!(legends.len(), 2, "both legends drawn opaque");
+        let right = |r: &str| num(r, "x") + num(r, "width");
+        for (frame, legend) in frames.iter().zip(&legends) {
+            // the panel below moved its legend into the column's strip as well
+            assert!(num(legend, "x") > right(frame), "legend beside the frame");
+            assert!(right(legend) < f64::from(DEFAULT_WIDTH));
+            assert!(num(legend, "y") >= num(frame, "y"));
+            assert!(
+                num(legend, "y") + num(legend, "height") <= num(frame, "y") + num(frame, "height")
+            );
+        }
+        // the two plots line up
+        assert_eq!(num(frames[0], "x"), num(frames[1], "x"));
+        assert_eq!(num(frames[0], "width"), num(frames[1], "width"));
+        // the y axis of the busy panel ends where the data's padded range does: no tick label
+        // above 15 (data up to 14, padded to 14.7)
+        assert!(!svg.contains(">16<") && !svg.contains(">18<") && !svg.contains(">20<"));
     }
 
     /// A reference line counts as data for the legend's place: with points along the bottom
