@@ -223,7 +223,8 @@ const AXIS_NAMES: &[(&str, &str)] = &[
     ("eta_total", "η_total"),
 ];
 
-/// A metric's name for a y axis: the short one of [`AXIS_NAMES`], else [`metric_name`].
+/// A metric's name for a y axis: a short one where the readable name is too long for a
+/// panel's height (`eta_ke`: "η_KE", `overall_efficiency.tian`: "η, Tian"), else [`metric_name`].
 pub fn metric_axis_name(key: &str) -> &str {
     AXIS_NAMES
         .iter()
