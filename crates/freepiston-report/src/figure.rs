@@ -1611,17 +1611,23 @@ mod tests {
         });
     }
 
-    /// A legend that would cover data wherever it went gets room above the data: the y range
-    /// grows by the box's share of the plot; where a corner is clear, the range stays.
-    #[test]
-    fn a_legend_with_no_clear_place_gets_headroom() {
-        // a line zig-zagging over the whole plot, and a reference line at the bottom
+    /// The x values 0…40 and a panel whose line zig-zags between 0 and 10 over the whole plot,
+    /// so that no corner is clear for a legend.
+    fn zigzag() -> (Vec<f64>, Panel) {
         let x: Vec<f64> = (0..=40).map(f64::from).collect();
         let y: Vec<f64> = x
             .iter()
             .map(|v| if (*v as i32) % 2 == 0 { 0.0 } else { 10.0 })
             .collect();
         let busy = Panel::new("", "x", "y").with_series(Series::new("data", x.clone(), y));
+        (x, busy)
+    }
+
+    /// A legend that would cover data wherever it went gets room above the data: the y range
+    /// grows by the box's share of the plot; where a corner is clear, the range stays.
+    #[test]
+    fn a_legend_with_no_clear_place_gets_headroom() {
+        let (x, busy) = zigzag();
         let p = prepare_panel(&busy).unwrap();
         let (plot, legend) = ((1000.0, 600.0), Some((300, 90)));
         let room = |p: &PreparedPanel<'_>, legend| legend_room(p, legend, plot, 1200.0, 0.0, 1.0);
@@ -1648,12 +1654,7 @@ mod tests {
     /// a legend that fits goes there even if a corner is clear.
     #[test]
     fn a_tall_legend_goes_beside_the_plot() {
-        let x: Vec<f64> = (0..=40).map(f64::from).collect();
-        let y: Vec<f64> = x
-            .iter()
-            .map(|v| if (*v as i32) % 2 == 0 { 0.0 } else { 10.0 })
-            .collect();
-        let busy = Panel::new("", "x", "y").with_series(Series::new("data", x.clone(), y));
+        let (x, busy) = zigzag();
         let p = prepare_panel(&busy).unwrap();
         let plot = (1000.0, 600.0);
         // a box of 200 px in a plot of 600 px would need the range grown by a half

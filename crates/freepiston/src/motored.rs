@@ -561,13 +561,7 @@ mod tests {
         // µs against a cycle of 1.5–12 ms), so a wrong inflow (lost, doubled, of the wrong
         // sign) shows
         for c in [&slow, &fast] {
-            assert!(
-                (c.leaked_out_trapezoid - c.leaked_out_fraction).abs()
-                    < 1e-2 * c.leaked_out_fraction,
-                "trapezoid out {} against net + in {}",
-                c.leaked_out_trapezoid,
-                c.leaked_out_fraction
-            );
+            assert_the_trapezoid_agrees(c);
             assert!(c.leaked_out_fraction >= c.leaked_fraction && c.leaked_in_fraction >= 0.0);
             let net = c.leaked_out_fraction - c.leaked_in_fraction;
             assert!(
@@ -578,6 +572,17 @@ mod tests {
                 c.leaked_fraction
             );
         }
+    }
+
+    /// The trapezoidal rule on the outflow lands within 1 % of net + in, the outflow the cycle
+    /// reports: a check of the same rule that gives the inflow.
+    fn assert_the_trapezoid_agrees(c: &MotoredCycle) {
+        assert!(
+            (c.leaked_out_trapezoid - c.leaked_out_fraction).abs() < 1e-2 * c.leaked_out_fraction,
+            "trapezoid out {} against net + in {}",
+            c.leaked_out_trapezoid,
+            c.leaked_out_fraction
+        );
     }
 
     /// A wider gap lets more out and more back in: both gross flows grow with it, whatever the
@@ -592,13 +597,7 @@ mod tests {
             e.gap_bdc = gap;
             let c = motored_cycle(&e).unwrap();
             // (the inflow's rule checked on the outflow, as above, where much flows back in)
-            assert!(
-                (c.leaked_out_trapezoid - c.leaked_out_fraction).abs()
-                    < 1e-2 * c.leaked_out_fraction,
-                "gap {gap}: trapezoid out {} against net + in {}",
-                c.leaked_out_trapezoid,
-                c.leaked_out_fraction
-            );
+            assert_the_trapezoid_agrees(&c);
             if let Some((out, inn)) = last {
                 assert!(c.leaked_out_fraction > out, "gap {gap}");
                 assert!(c.leaked_in_fraction > inn, "gap {gap}");
