@@ -1611,6 +1611,23 @@ mod tests {
         });
     }
 
+    /// The SVG that [`write_figure`] writes for `fig` (in a temporary folder named by `tag`).
+    fn svg_of(fig: &Figure, tag: &str) -> String {
+        let dir = std::env::temp_dir().join(format!("fp-legend-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let stem = dir.join("f");
+        write_figure(fig, &stem).unwrap();
+        let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        svg
+    }
+
+    /// The number in attribute `k` of an SVG element's text `r` (` x="12"`).
+    fn svg_number(r: &str, k: &str) -> f64 {
+        let i = r.find(&format!(" {k}=\"")).unwrap() + k.len() + 3;
+        r[i..].split('"').next().unwrap().parse().unwrap()
+    }
+
     /// The x values 0…40 and a panel whose line zig-zags between 0 and 10 over the whole plot,
     /// so that no corner is clear for a legend.
     fn zigzag() -> (Vec<f64>, Panel) {
@@ -1706,16 +1723,8 @@ mod tests {
         let other =
             Panel::new("other", "x", "y").with_series(Series::new("rising", x.clone(), x.clone()));
         let fig = Figure::new("t").with_panel(busy).with_panel(other);
-        let dir = std::env::temp_dir().join(format!("fp-legend-strip-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let stem = dir.join("f");
-        write_figure(&fig, &stem).unwrap();
-        let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
-        std::fs::remove_dir_all(&dir).ok();
-        let num = |r: &str, k: &str| -> f64 {
-            let i = r.find(&format!(" {k}=\"")).unwrap() + k.len() + 3;
-            r[i..].split('"').next().unwrap().parse().unwrap()
-        };
+        let svg = svg_of(&fig, "strip");
+        let num = svg_number;
         let rects: Vec<&str> = svg.split("<rect").skip(1).collect();
         let frames: Vec<&&str> = rects
             .iter()
@@ -1754,17 +1763,9 @@ mod tests {
         let panel = Panel::new("", "x", "y")
             .with_series(Series::points("data", x.clone(), vec![0.0; x.len()]))
             .with_hline(10.0, "limit");
-        let dir = std::env::temp_dir().join(format!("fp-legend-hline-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let stem = dir.join("f");
-        write_figure(&Figure::new("t").with_panel(panel), &stem).unwrap();
-        let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
-        std::fs::remove_dir_all(&dir).ok();
+        let svg = svg_of(&Figure::new("t").with_panel(panel), "hline");
         // the frame (no fill) and the legend's box (a white rect smaller than the page)
-        let num = |r: &str, k: &str| -> f64 {
-            let i = r.find(&format!(" {k}=\"")).unwrap() + k.len() + 3;
-            r[i..].split('"').next().unwrap().parse().unwrap()
-        };
+        let num = svg_number;
         let rects: Vec<&str> = svg.split("<rect").skip(1).collect();
         let frame = rects
             .iter()
