@@ -59,7 +59,7 @@ pub struct LeakageArgs {
     /// Oil-sealing parameter φ (0 dry, 1 sealed).
     #[arg(long, default_value_t = 0.0)]
     oil_sealing: f64,
-    /// Wall temperature.
+    /// Wall temperature, 200–1500 K (a metal wall).
     #[arg(long, default_value = "350 K")]
     wall_temperature: String,
     /// Speed of the pressure trace (e.g. "4900 rpm", "81.7 Hz"; a bare number is rpm, as in

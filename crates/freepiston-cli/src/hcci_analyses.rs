@@ -270,7 +270,7 @@ pub struct OperatingRangeArgs {
     /// Oil-sealing parameter φ (0 dry, 1 sealed) [default: the scenario's; tian2009: 0.3].
     #[arg(long)]
     oil_sealing: Option<f64>,
-    /// Wall temperature [default: the scenario's; tian2009: 450 K].
+    /// Wall temperature, 200–1500 K (a metal wall) [default: the scenario's; tian2009: 450 K].
     #[arg(long)]
     wall_temperature: Option<String>,
     /// Leave out heat transfer (Annand is on by default).

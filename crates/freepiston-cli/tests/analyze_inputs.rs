@@ -557,6 +557,18 @@ fn motored_analyses_refuse_a_bore_of_metres() {
     let o = analyze(&["leakage", "--gap", "5mm", "--out", "x"]);
     refused(&o, &["--gap = 5 mm", "between 0 m and 1 mm"]);
     assert!(!text(&o).contains("bare number"), "{}", text(&o));
+    // a wall no metal survives is refused by name, not run into a negative gas mass
+    let o = analyze(&[
+        "operating-range",
+        "--wall-temperature",
+        "5000K",
+        "--out",
+        "x",
+    ]);
+    refused(
+        &o,
+        &["--wall-temperature = 5000 K", "between 200 K and 1500 K"],
+    );
 }
 
 /// A reservoir volume given as a bare number is read in m³: `--volume 186.6` (meant as mL)

@@ -68,6 +68,9 @@ impl MotoredEngine {
         within(el, "gap_tdc", self.gap_tdc, 0.0, 1e-3)?;
         within(el, "gap_bdc", self.gap_bdc, 0.0, 1e-3)?;
         within(el, "oil_sealing", self.oil_sealing, 0.0, 1.0)?;
+        // a metal wall: at 5000 K the Annand flux into the charge drove the solver to a
+        // negative gas mass instead of an error naming the wall (steel melts near 1700 K)
+        within(el, "wall_temperature", self.wall_temperature, 200.0, 1500.0)?;
         Ok(())
     }
 }
