@@ -700,6 +700,15 @@ fn impossible_engine_geometry_is_refused() {
     assert!(e.contains("piston.initial_position"), "{e}");
     // a bore ten times too large (cm for mm) is reported at the crankcase, whose volume it
     // outgrows first: the message names the bore and travel it computed the swept volume from
+    // a wall no metal survives
+    let e = refused(
+        "cylinder.wall_temperature",
+        toml::Value::String("5000 K".into()),
+    );
+    assert!(
+        e.contains("cylinder.wall_temperature") && e.contains("between 200 K and 1500 K"),
+        "{e}"
+    );
     let e = refused("piston.bore", toml::Value::String("7 cm".into()));
     assert!(
         e.contains("crankcase.volume_at_head")

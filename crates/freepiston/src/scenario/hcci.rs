@@ -908,8 +908,17 @@ impl HcciScenario {
         let c = &self.cylinder;
         pos("cylinder.clearance_volume", c.clearance_volume.si, "m^3")?;
         if let Some(t) = c.wall_temperature {
-            // the gas in the leakage gap is at the wall's temperature
-            super::fpc::gas_temperature("cylinder.wall_temperature", t)?;
+            // the gas in the leakage gap is at the wall's temperature; and the wall is metal
+            // (steel melts near 1700 K): a 5000 K wall ran, heating the charge, as if it were
+            // an engine
+            let v = super::fpc::gas_temperature("cylinder.wall_temperature", t)?;
+            if !(200.0..=1500.0).contains(&v) {
+                return Err(ScenarioError::invalid(
+                    "cylinder.wall_temperature",
+                    freepiston_units::format_si(v, freepiston_units::Dimension::TEMPERATURE),
+                    "must lie between 200 K and 1500 K (a metal wall; steel melts near 1700 K)",
+                ));
+            }
         }
         if let Some(h) = &c.heat_transfer {
             // Annand's coefficients scale a heat flux, so none may be negative (a negative one
