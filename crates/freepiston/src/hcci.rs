@@ -939,6 +939,12 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         let mut streak = 0;
         for i in 1..n {
             let (a, b) = (&result.cycles[i - 1], &result.cycles[i]);
+            if i == n - 1 && b.frequency_hz.is_none() {
+                // the last cycle's frequency waits for the next TDC: the streak is pending
+                // there, not broken (else every segment would end on a streak of 0 and the next
+                // one run the whole streak's length again)
+                break;
+            }
             let rel = |x: f64, y: f64| ((x - y) / y.abs().max(1e-300)).abs();
             // Frequency and work are integrals and event times, smooth to the tolerance; the peak
             // pressure is sampled at the integration steps, so it gets a looser bound.
