@@ -791,9 +791,10 @@ mod tests {
     }
 
     /// The preset still converges with its mass (4.95, 5.05 g) and spring (1782, 1818 N/m) 1 %
-    /// off either way. With a 4.86 g piston it converges too, but 1 % lighter (4.81 g) it lies
-    /// among the masses that stall in their second cycle (all below 4.855 g): that is warned
-    /// about.
+    /// off either way. With a 4.72 g piston it converges too, but 1 % lighter (4.673 g) it lies
+    /// in the band of masses that stall in their first three cycles (4.667–4.681 g, by a sweep
+    /// of 2 mg steps; below it 4.58–4.666 g converge again, and 4.56 g and less stall): that is
+    /// warned about.
     #[test]
     fn a_design_next_to_a_start_up_failure_is_warned_about() {
         let preset = freepiston::scenario::presets::find("tian2009")
@@ -803,12 +804,12 @@ mod tests {
         let ok = margin_lines(preset, 0.01, file);
         assert_eq!(ok.len(), 1, "{ok:?}");
         assert!(ok[0].contains("still converges"), "{ok:?}");
-        let near = set(preset, "piston.mass", 4.86e-3, Dimension::MASS).unwrap();
+        let near = set(preset, "piston.mass", 4.72e-3, Dimension::MASS).unwrap();
         let warned = margin_lines(&near, 0.01, file);
         assert!(warned[0].starts_with("warning:"), "{warned:?}");
         assert!(warned[0].contains("piston mass 1 % lighter"), "{warned:?}");
         assert!(
-            warned[1].contains("sweep optimum.toml --vary piston.mass=4.763g..4.957g:11"),
+            warned[1].contains("sweep optimum.toml --vary piston.mass=4.626g..4.814g:11"),
             "{warned:?}"
         );
     }

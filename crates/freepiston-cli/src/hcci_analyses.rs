@@ -833,10 +833,10 @@ pub struct CrankArgs {
     #[arg(long, default_value = "tian2009")]
     scenario: String,
     /// Top dead centre of the crank's stroke, from the head [default: the scenario's free
-    /// limit cycle's; tian2009: 0.091 mm].
+    /// limit cycle's; tian2009: 0.090 mm].
     #[arg(long)]
     tdc: Option<String>,
-    /// Bottom dead centre [default: the free limit cycle's; tian2009: 8.102 mm].
+    /// Bottom dead centre [default: the free limit cycle's; tian2009: 8.036 mm].
     #[arg(long)]
     bdc: Option<String>,
     /// Most cycles per speed (the run stops earlier once the cycle repeats).

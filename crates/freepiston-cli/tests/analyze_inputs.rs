@@ -370,7 +370,7 @@ fn a_closed_stdout_ends_the_program_quietly() {
 /// A 500 µm gap hardly compresses the cylinder (peak ≈ ambient, 92° before TDC): the actual
 /// ratio was 6.65 of 10.90 (the isentrope to the peak scaled by V_peak/V_c) and the net inflow
 /// read "−9.11 % of the charge leaks". Now the ratio is the one at TDC (1.00), with a warning,
-/// and the inflow is called one. The normal 5 µm gap keeps its numbers and has no warning.
+/// and the inflow is called one (9.39 % since the gap's drag is taken in the piston's frame). The normal 5 µm gap keeps its numbers and has no warning.
 #[test]
 fn a_gap_too_wide_to_compress_is_reported_as_such() {
     let (o, dir) = analyze_out("leak-wide", &["leakage", "--gap", "500um"]);
@@ -381,8 +381,8 @@ fn a_gap_too_wide_to_compress_is_reported_as_such() {
         out.contains("actual compression ratio 1.00 (from the pressure at TDC"),
         "{out}"
     );
-    assert!(out.contains("net 9.11 % of the charge flows in"), "{out}");
-    assert!(!out.contains("-9.11"), "{out}");
+    assert!(out.contains("net 9.39 % of the charge flows in"), "{out}");
+    assert!(!out.contains("-9.39"), "{out}");
     assert!(
         err.contains("warning: at 4900 rpm the pressure peaks") && err.contains("before TDC"),
         "{err}"
@@ -399,8 +399,8 @@ fn a_gap_too_wide_to_compress_is_reported_as_such() {
     let (o, _) = analyze_out("leak-normal", &["leakage"]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(
-        text(&o).contains("actual compression ratio 9.54 of 10.90")
-            && text(&o).contains("a net 9.11 % of the charge leaks per cycle"),
+        text(&o).contains("actual compression ratio 9.51 of 10.90")
+            && text(&o).contains("a net 9.10 % of the charge leaks per cycle"),
         "{}",
         text(&o)
     );

@@ -235,10 +235,10 @@ fn design_hcci_labels_the_probed_frequency_with_its_mass() {
     assert!(o.status.success(), "{t}");
     assert!(!t.contains("(the scaled base runs at"), "{t}");
     assert!(
-        t.contains("with 5.00 g the base at this bore runs at 301."),
+        t.contains("with 5.00 g the base at this bore runs at 302."),
         "{t}"
     );
-    assert!(t.contains("mass 5.05 g"), "{t}");
+    assert!(t.contains("mass 5.10 g"), "{t}");
 }
 
 /// A base that stalls when scaled to the bore (3 mm: it stops in cycle 1, with no frequency)

@@ -62,14 +62,14 @@ pub struct CrankDrive {
 }
 
 impl CrankDrive {
-    /// The tian2009 preset's stroke (TDC 0.091 mm, BDC 8.102 mm, as its free limit cycle has
+    /// The tian2009 preset's stroke (TDC 0.090 mm, BDC 8.036 mm, as its free limit cycle has
     /// them; `analyze reed-valve` and `speed-map` default to the same, which a CLI test checks
     /// against the preset's run) at `speed` \[Hz\], fired, up to 30 cycles to 1e-3.
     pub fn tian2009(speed: f64) -> Self {
         Self {
             speed,
-            x_tdc: 0.0913e-3,
-            x_bdc: 8.102e-3,
+            x_tdc: 0.0898e-3,
+            x_bdc: 8.036e-3,
             max_cycles: 30,
             tolerance: 1e-3,
             fired: true,

@@ -1,17 +1,45 @@
 //! Gas leakage through the piston–cylinder gap (Sher et al. 2009; Grinnell 1955), models.md §2.
 //!
 //! The annulus of radial clearance `δ`, diameter `B` and sealing length `L` is unrolled into a
-//! plane channel of width `πB`. Laminar, isothermal flow at the wall temperature `T_w` with the
-//! piston wall moving at `U` (positive from the chamber towards the crankcase) has the mass flux
-//! per unit width `G = (p/(R T_w)) [−(δ³/12μ) dp/ds + Uδ/2]`, constant along the gap. Its exact
-//! solution is implicit (`exact_mass_flux`); the explicit superposition
-//! `G ≈ δ³ (p₁² − p₂²)/(24 μ R T_w L) + (U δ/2)(p₁ + p₂)/(2 R T_w)`
-//! is within 0.3 % of it for the engine's range and is used in the simulation. Two additions:
-//! - oil sealing: the gap is narrowed by the oil film, `δ_eff = (1 − φ_oil) δ` (leakage ∝ δ³);
-//! - taper: the gap varies along the stroke, `δ(x) = δ_TDC + (δ_BDC − δ_TDC) x/S`;
+//! plane channel of width `πB`. Laminar, isothermal flow at the wall temperature `T_w` between
+//! two walls, one of which slides at `W` along the gap (positive from the chamber, `p₁`, towards
+//! the other side, `p₂`), has the mass flux per unit width
+//! `G = (p/(R T_w)) [−(δ³/12μ) dp/ds + Wδ/2]`, constant along the gap where the flow is steady.
+//! Its exact solution is implicit (models.md §2): with `a = δ³/(12μ)`, `b = Wδ/2` and
+//! `c = G R T_w`, `L = (a/b) [(p₂ − p₁) + (c/b) ln((b p₂ − c)/(b p₁ − c))]`. The explicit
+//! superposition `G ≈ δ³ (p₁² − p₂²)/(24 μ R T_w L) + (W δ/2)(p₁ + p₂)/(2 R T_w)` is within
+//! 0.3 % of it at models.md's 20 µm, but not at the engine's few micrometres: the pressure the
+//! wall's drag holds across the land, `β = bL/a = 6 μ W L/δ²`, is then of the order of the
+//! pressures themselves (2.6 bar at 3 µm, 4 mm and 4 m/s), the two flows no longer superpose,
+//! and the superposition is up to 11 % off (3 µm, 500 kPa, ±4 m/s; the tests). The simulation
+//! therefore solves the implicit law ([`couette_poiseuille_flux`], a safeguarded Newton
+//! iteration, a few iterations per evaluation); where `|β|` is below 1e-4 of the pressures it
+//! takes the law's expansion to first order in `β` instead, whose error, second order in
+//! `β/p`, is below 1e-8.
 //!
-//! and the flow is capped at the choked flow through the gap area, `ṁ ≤ ṁ*(π B δ)`, because the
-//! laminar law becomes supersonic at large gaps and pressures (models.md §2).
+//! **The frame.** The sealing land moves with the piston, and so do the ends of the gap that
+//! the chambers' gas crosses. The flow is steady, and `G` is the mass passing from one chamber to
+//! the other, in the piston's frame, in which the piston is at rest and the *liner* slides at
+//! `W = −U` for a piston moving at `U`. (The lab-frame flux, `+Uδ/2` with the piston wall
+//! moving, is the flux through a section fixed to the liner, which the moving land does not
+//! hold still; models.md §2.) So the compression stroke, the piston moving towards the chamber,
+//! drags gas out of it into the gap, and the expansion stroke drags it back.
+//!
+//! Two additions:
+//! - oil sealing: the gap is narrowed by the oil film, `δ_eff = (1 − φ_oil) δ` (leakage ∝ δ³);
+//! - taper: the liner's clearance varies along the stroke, `δ(ξ) = δ_TDC + (δ_BDC − δ_TDC) ξ/S`
+//!   at the liner position `ξ` where the land's chamber-side edge is when the piston is at
+//!   `x = ξ` (constant beyond `0` and `S`), and the land, spanning `[x, x + L]` behind that
+//!   edge, sees it over its whole length. With `G` constant along the land, integrating the
+//!   gap law over it gives `p₁² − p₂² = 24 μ R T_w G ∫ds/δ³ − 12 μ W ∫p/δ² ds`: the Poiseuille
+//!   term takes the gap `δ_p = (L/∫ds/δ³)^(1/3)` and the Couette term (with `p` at its mean
+//!   over the land, as in the explicit superposition) `δ_c = ∫ds/δ² / ∫ds/δ³`; both equal `δ`
+//!   for a uniform gap, and for a linear taper from `δ_a` to `δ_b`,
+//!   `δ_p³ = 2 δ_a² δ_b²/(δ_a + δ_b)` and `δ_c = 2 δ_a δ_b/(δ_a + δ_b)`;
+//!
+//! and the flow is capped at the choked flow through the narrowest section of the gap,
+//! `ṁ ≤ ṁ*(π B δ_min)`, because the laminar law becomes supersonic at large gaps and pressures
+//! (models.md §2).
 
 use crate::error::{non_negative, positive, within, ParameterError};
 
@@ -54,7 +82,8 @@ pub struct GapLeakage {
     pub oil_sealing: f64,
     /// Wall temperature `T_w` \[K\].
     pub wall_temperature: f64,
-    /// `+1` if increasing `x` moves the piston wall from side `a` towards side `b`, else `−1`.
+    /// `+1` if increasing `x` moves the piston wall from side `a` towards side `b`, else `−1`;
+    /// the land lies on the far side of its chamber-side edge, at `[x, x + direction·L]`.
     pub direction: f64,
     /// `(T_w, μ(T_w))` [K, Pa s] computed by [`GapLeakage::new`]; used while `wall_temperature`
     /// still equals `T_w` (so the public field stays authoritative).
@@ -98,23 +127,181 @@ impl GapLeakage {
         })
     }
 
-    /// Effective radial clearance \[m\] at piston position `x` \[m\].
+    /// Effective radial clearance \[m\] at the land's chamber-side edge for the piston at `x`
+    /// \[m\]: the liner's clearance there, narrowed by the oil film.
     pub fn gap(&self, x: f64) -> f64 {
         let s = (x / self.stroke).clamp(0.0, 1.0);
         (1.0 - self.oil_sealing) * (self.gap_tdc + (self.gap_bdc - self.gap_tdc) * s)
     }
 
-    /// Explicit mass flux per unit width [kg/(m s)] from `p1` to `p2` with wall speed `u`.
-    pub fn explicit_mass_flux(&self, delta: f64, p1: f64, p2: f64, u: f64, r: f64) -> f64 {
+    /// The land's effective gaps \[m\] for the piston at `x` \[m\]: `(δ_p, δ_c, δ_min)`, the
+    /// Poiseuille term's `(L/∫ds/δ³)^(1/3)`, the Couette term's `∫ds/δ² / ∫ds/δ³` and the
+    /// narrowest clearance, over the land's span `[x, x + direction·L]` (module docs). The
+    /// clearance is linear in the liner position between `0` and the stroke and constant beyond,
+    /// so the integrals are taken piece by piece in closed form.
+    pub fn land_gaps(&self, x: f64) -> (f64, f64, f64) {
+        let (a, b) = if self.direction >= 0.0 {
+            (x, x + self.length)
+        } else {
+            (x - self.length, x)
+        };
+        let (d_lo, d_hi) = (self.gap(a), self.gap(b));
+        if d_lo == d_hi {
+            return (d_lo, d_lo, d_lo);
+        }
+        let d_min = d_lo.min(d_hi);
+        if d_min <= 0.0 {
+            // a closed section seals the whole land
+            return (0.0, 0.0, 0.0);
+        }
+        // ∫ds/δ² and ∫ds/δ³ over the span's pieces: constant before 0, linear over [0, S],
+        // constant beyond S
+        let (mut i2, mut i3) = (0.0, 0.0);
+        let mut piece = |lo: f64, hi: f64| {
+            let len = hi - lo;
+            if len <= 0.0 {
+                return;
+            }
+            let (g0, g1) = (self.gap(lo), self.gap(hi));
+            // δ linear over the piece: ∫ds/δⁿ = len/((n − 1)(δ₁ − δ₀)) (δ₀^(1−n) − δ₁^(1−n)),
+            // i.e. len/(δ₀δ₁) for n = 2 and len (δ₀ + δ₁)/(2 δ₀² δ₁²) for n = 3 (exact for a
+            // constant piece too)
+            i2 += len / (g0 * g1);
+            i3 += len * (g0 + g1) / (2.0 * g0 * g0 * g1 * g1);
+        };
+        piece(a, b.min(0.0));
+        piece(a.max(0.0), b.min(self.stroke));
+        piece(a.max(self.stroke), b);
+        ((self.length / i3).cbrt(), i2 / i3, d_min)
+    }
+
+    /// Explicit mass flux per unit width [kg/(m s)] from `p1` to `p2` through a uniform gap
+    /// `delta` \[m\] whose one wall slides at `w` \[m/s\] relative to the other, positive from
+    /// `p1` towards `p2` (for the engine: the liner's speed relative to the piston).
+    pub fn explicit_mass_flux(&self, delta: f64, p1: f64, p2: f64, w: f64, r: f64) -> f64 {
+        self.explicit_mass_flux_tapered(delta, delta, p1, p2, w, r)
+    }
+
+    /// [`Self::explicit_mass_flux`] over a tapered land, with the Poiseuille term's gap `d_p`
+    /// and the Couette term's `d_c` \[m\] of [`Self::land_gaps`] (the superposition, kept as
+    /// the reference the exact law is compared with; the simulation uses [`Self::mass_flux`]).
+    pub fn explicit_mass_flux_tapered(
+        &self,
+        d_p: f64,
+        d_c: f64,
+        p1: f64,
+        p2: f64,
+        w: f64,
+        r: f64,
+    ) -> f64 {
         let tw = self.wall_temperature;
         let mu = if tw == self.mu_wall.0 {
             self.mu_wall.1
         } else {
             viscosity(tw)
         };
-        delta.powi(3) * (p1 * p1 - p2 * p2) / (24.0 * mu * r * tw * self.length)
-            + 0.5 * u * delta * (p1 + p2) / (2.0 * r * tw)
+        d_p.powi(3) * (p1 * p1 - p2 * p2) / (24.0 * mu * r * tw * self.length)
+            + 0.5 * w * d_c * (p1 + p2) / (2.0 * r * tw)
     }
+
+    /// The mass flux per unit width [kg/(m s)] from `p1` to `p2` \[Pa\] through the land with
+    /// the effective gaps `d_p`, `d_c` \[m\] of [`Self::land_gaps`] and the liner sliding at `w`
+    /// \[m/s\] relative to the piston: the implicit Couette–Poiseuille law
+    /// ([`couette_poiseuille_flux`] with `a = δ_p³/(12μ)`, `b = W δ_c/2`), exact for a uniform
+    /// gap.
+    pub fn mass_flux(&self, d_p: f64, d_c: f64, p1: f64, p2: f64, w: f64, r: f64) -> f64 {
+        let tw = self.wall_temperature;
+        let mu = if tw == self.mu_wall.0 {
+            self.mu_wall.1
+        } else {
+            viscosity(tw)
+        };
+        let a = d_p * d_p * d_p / (12.0 * mu);
+        couette_poiseuille_flux(a, 0.5 * w * d_c, self.length, p1, p2) / (r * tw)
+    }
+}
+
+/// `c = G R T_w` \[Pa m²/s\] of the steady Couette–Poiseuille gap law
+/// (models.md §2): the root of `F(c) = (a/b) [(p₂ − p₁) + (c/b) ln((b p₂ − c)/(b p₁ − c))] − L`
+/// for `a = δ³/(12μ)` \[m³/(Pa s)\], `b = Wδ/2` \[m²/s\], the length `L` \[m\] and the end
+/// pressures `p₁`, `p₂` \[Pa\].
+///
+/// Written by hand: a one-dimensional root of a known bracket, where a root-finding crate would
+/// cost more in set-up per call than the few iterations it takes. For `p₁ > p₂` the root lies
+/// beyond `e = max(b p₁, b p₂)`, where `F` falls from `+∞` (at `e`) to `−L` (as `c → ∞`); the
+/// iteration is Newton's on `F` from the law's first-order expansion in `b` (below), kept
+/// inside the bracket it narrows (a step that leaves it bisects instead, geometrically while
+/// the bracket is open), and stops when a step changes `c` by less than 1e-7 of it (the error left is of the order of
+/// its square). `p₁ < p₂` is the mirror image
+/// (`c(p₁, p₂, b) = −c(p₂, p₁, −b)`). Where `|β| = |b| L/a` is below 1e-4 of the larger
+/// pressure (the piston turning, or a wide gap) the law's expansion to first order in `b` is
+/// returned, `c = a (p₁² − p₂²)/(2L) + b p̄` with the Poiseuille profile's mean pressure
+/// `p̄ = (2/3)(p₁³ − p₂³)/(p₁² − p₂²)` (from integrating the gap law over the land,
+/// `p₁² − p₂² = (2L/a) c − (2b/a) ∫p ds`); its error is of the order of `(β/p)²`, below 1e-8.
+pub fn couette_poiseuille_flux(a: f64, b: f64, length: f64, p1: f64, p2: f64) -> f64 {
+    if p1 < p2 {
+        return -couette_poiseuille_flux(a, -b, length, p2, p1);
+    }
+    let poiseuille = a * (p1 * p1 - p2 * p2) / (2.0 * length);
+    // first order in b: the wall drags the Poiseuille profile's mean pressure,
+    // ∫p ds/L = (2/3)(p₁³ − p₂³)/(p₁² − p₂²) for p² linear in s
+    let first_order = poiseuille + b * (2.0 / 3.0) * (p1 * p1 + p1 * p2 + p2 * p2) / (p1 + p2);
+    if a <= 0.0 || (b * length).abs() <= 1e-4 * p1 * a {
+        return first_order;
+    }
+    if p1 == p2 {
+        // uniform pressure: plain Couette flow
+        return b * p1;
+    }
+    let edge = (b * p1).max(b * p2);
+    // F and F' at c = edge + d, d > 0; ln((b p₂ − c)/(b p₁ − c)) as ln_1p of its excess over 1
+    let f = |d: f64| {
+        let c = edge + d;
+        let q = b * (p2 - p1) / (b * p1 - c);
+        let ln = q.ln_1p();
+        let val = (a / b) * ((p2 - p1) + (c / b) * ln) - length;
+        let slope = (a / (b * b)) * (ln + c * (1.0 / (b * p1 - c) - 1.0 / (b * p2 - c)));
+        (val, slope)
+    };
+    // F > 0 at lo, F < 0 at hi (hi = ∞: not found yet)
+    let (mut lo, mut hi) = (0.0_f64, f64::INFINITY);
+    let mut d = first_order - edge;
+    if d.is_nan() || d <= 0.0 {
+        d = 1e-3 * (b * (p1 - p2)).abs().max(1e-300);
+    }
+    for _ in 0..100 {
+        let (val, slope) = f(d);
+        if !val.is_finite() {
+            // too close to the edge for the logarithm: move away
+            lo = d;
+            d = if hi.is_finite() {
+                0.5 * (lo + hi)
+            } else {
+                2.0 * d
+            };
+            continue;
+        }
+        if val > 0.0 {
+            lo = d;
+        } else {
+            hi = d;
+        }
+        let newton = d - val / slope;
+        let next = if newton > lo && newton < hi && slope.is_finite() {
+            newton
+        } else if hi.is_finite() {
+            (lo * hi).sqrt().max(0.5 * (lo + hi) * 1e-3)
+        } else {
+            2.0 * d
+        };
+        // Newton converges quadratically: after a step of 1e-7 of c the error left is of the
+        // order of its square, 1e-14
+        if (next - d).abs() <= 1e-7 * (edge + next).abs() {
+            return edge + next;
+        }
+        d = next;
+    }
+    edge + d
 }
 
 /// The exact Couette–Poiseuille mass flux per unit width [kg/(m s)] (models.md §2): with
@@ -175,16 +362,17 @@ pub fn exact_mass_flux(delta: f64, length: f64, p1: f64, p2: f64, u: f64, r: f64
 impl FlowElement for GapLeakage {
     fn mass_flow(&self, a: &PortState, b: &PortState, k: &Kinematics) -> f64 {
         let x = k.x[self.body];
-        let u = self.direction * k.v[self.body];
-        let delta = self.gap(x);
-        if delta <= 0.0 {
+        // the liner's speed relative to the piston, from a towards b (module docs: the frame)
+        let w = -self.direction * k.v[self.body];
+        let (d_p, d_c, d_min) = self.land_gaps(x);
+        if d_min <= 0.0 {
             return 0.0;
         }
         // gas constant of the upstream side (the leaking gas)
         let r = if a.p >= b.p { a.r } else { b.r };
-        let g = self.explicit_mass_flux(delta, a.p, b.p, u, r);
+        let g = self.mass_flux(d_p, d_c, a.p, b.p, w, r);
         let m = std::f64::consts::PI * self.bore * g;
-        let area = std::f64::consts::PI * self.bore * delta;
+        let area = std::f64::consts::PI * self.bore * d_min;
         let up = if m >= 0.0 { a } else { b };
         // The choked flow through the gap caps the laminar law. It is at least
         // `Γ_min A p/√(R T)` with `Γ(γ) = √γ (2/(γ+1))^((γ+1)/(2(γ−1))) > e^(−1/2) = 0.6065` for
@@ -197,7 +385,7 @@ impl FlowElement for GapLeakage {
         m.clamp(-cap, cap)
     }
     fn effective_area(&self, _a: &PortState, _b: &PortState, k: &Kinematics) -> f64 {
-        std::f64::consts::PI * self.bore * self.gap(k.x[self.body])
+        std::f64::consts::PI * self.bore * self.land_gaps(k.x[self.body]).2
     }
 }
 
@@ -234,6 +422,262 @@ mod tests {
         let full = g.explicit_mass_flux(10e-6, 1e6, 1e5, 0.0, 287.0);
         let half = g.explicit_mass_flux(5e-6, 1e6, 1e5, 0.0, 287.0);
         assert!((full / half - 8.0).abs() < 1e-9);
+    }
+
+    /// Chamber states at one pressure on both sides of a gap, at the wall temperature.
+    fn equal_states(p: f64) -> (PortState, PortState) {
+        let st = PortState {
+            p,
+            t: 400.0,
+            r: 287.0,
+            gamma: 1.4,
+            h: 0.0,
+            rho: p / (287.0 * 400.0),
+        };
+        (st, st)
+    }
+
+    /// The Couette flux is the piston frame's: at equal pressures a piston moving towards its
+    /// chamber at 4 m/s drags `ρ (U δ/2) π B` out of the chamber into the gap (in its frame the
+    /// liner slides away from the chamber at 4 m/s, and the linear Couette profile carries half
+    /// the wall's speed), and the expansion stroke as much back. Exact to rounding: the pressure
+    /// term vanishes at equal pressures.
+    #[test]
+    fn the_compression_stroke_drags_gas_out_of_the_chamber() {
+        let (bore, delta, p) = (7e-3, 20e-6, 300e3);
+        let g = GapLeakage::new("gap", 0, bore, 5e-3, delta, delta, 9e-3, 0.0, 400.0, 1.0).unwrap();
+        let (a, b) = equal_states(p);
+        let rho = p / (287.0 * 400.0);
+        let expected = rho * 4.0 * delta / 2.0 * std::f64::consts::PI * bore;
+        let flow = |v: f64| {
+            g.mass_flow(
+                &a,
+                &b,
+                &Kinematics {
+                    x: &[2e-3],
+                    v: &[v],
+                },
+            )
+        };
+        // compression: x falls (the piston moves towards the head)
+        let compression = flow(-4.0);
+        assert!(
+            (compression / expected - 1.0).abs() < 1e-12,
+            "{compression} vs {expected}"
+        );
+        assert!((flow(4.0) + expected).abs() < 1e-12 * expected);
+        // the compressor's gap runs the other way along x: its compression stroke is x rising
+        let c = GapLeakage::new("c", 0, bore, 5e-3, delta, delta, 9e-3, 0.0, 400.0, -1.0).unwrap();
+        let k = Kinematics {
+            x: &[2e-3],
+            v: &[4.0],
+        };
+        assert!((c.mass_flow(&a, &b, &k) / expected - 1.0).abs() < 1e-12);
+    }
+
+    /// Simpson's rule of `δ⁻ⁿ` over the land's span, the clearance sampled through `gap`.
+    fn quadrature(g: &GapLeakage, lo: f64, hi: f64, n: i32) -> f64 {
+        let m = 20_000;
+        let h = (hi - lo) / f64::from(m);
+        let f = |s: f64| g.gap(s).powi(-n);
+        let mut sum = f(lo) + f(hi);
+        for i in 1..m {
+            sum += if i % 2 == 1 { 4.0 } else { 2.0 } * f(lo + h * f64::from(i));
+        }
+        sum * h / 3.0
+    }
+
+    /// The land's effective gaps are the closed forms of the module docs: against Simpson's rule
+    /// of `∫ds/δ³` and `∫ds/δ²` over the land's span inside the stroke, across its ends, beyond
+    /// it and on the compressor's side (the land behind the edge, at lower x). The clearance's
+    /// kinks at 0 and S cost Simpson's rule its order there, so it agrees to about 1e-8; 1e-7 is
+    /// asked. A uniform gap gives itself.
+    #[test]
+    fn a_tapered_land_sees_the_gap_averaged_over_its_length() {
+        let (len, stroke) = (4e-3, 9e-3);
+        for (dir, x) in [
+            (1.0, 0.1e-3),
+            (1.0, 3e-3),
+            (1.0, 7e-3),
+            (1.0, 9.5e-3),
+            (-1.0, 2e-3),
+            (-1.0, 6e-3),
+        ] {
+            let g =
+                GapLeakage::new("g", 0, 7e-3, len, 3e-6, 8e-6, stroke, 0.3, 450.0, dir).unwrap();
+            let (lo, hi) = if dir > 0.0 {
+                (x, x + len)
+            } else {
+                (x - len, x)
+            };
+            let (i2, i3) = (quadrature(&g, lo, hi, 2), quadrature(&g, lo, hi, 3));
+            let (d_p, d_c, d_min) = g.land_gaps(x);
+            assert!(
+                ((len / i3).cbrt() / d_p - 1.0).abs() < 1e-7,
+                "x = {x}, {dir}: δ_p"
+            );
+            assert!((i2 / i3 / d_c - 1.0).abs() < 1e-7, "x = {x}, {dir}: δ_c");
+            assert_eq!(d_min, g.gap(lo).min(g.gap(hi)));
+            // the averaged gap lies between the clearances at the land's two ends
+            assert!(d_p >= d_min && d_p <= g.gap(lo).max(g.gap(hi)));
+        }
+        let uniform =
+            GapLeakage::new("u", 0, 7e-3, len, 5e-6, 5e-6, stroke, 0.0, 450.0, 1.0).unwrap();
+        assert_eq!(uniform.land_gaps(3e-3), (5e-6, 5e-6, 5e-6));
+    }
+
+    /// The exact steady flux through a tapered land, independently of the implicit law: the
+    /// gap law `dp/ds = 12 μ (W δ p/2 − c)/(δ³ p)` (with `c = G R T_w`), as `d(p²)/ds`, shot
+    /// from `p₁` at the chamber's end by RK4 (4000 steps), `c` found by bisection so that the
+    /// far end is at `p₂`.
+    /// For `p₁ > p₂` the root lies beyond `max(b p₁, b p₂)` with `b = W δ/2` at both ends
+    /// (there `dp/ds < 0` all along); the far end's pressure falls as `c` grows.
+    fn shot_flux(g: &GapLeakage, x: f64, p1: f64, p2: f64, w: f64, r: f64) -> f64 {
+        let mu = viscosity(g.wall_temperature);
+        let n = 4000;
+        let h = g.length / f64::from(n);
+        let end = |c: f64| {
+            // in y = p², whose slope is smooth where p falls steeply: dy/ds = 2p dp/ds
+            let dy = |s: f64, y: f64| {
+                let d = g.gap(x + s);
+                24.0 * mu * (0.5 * w * d * y.max(0.0).sqrt() - c) / (d * d * d)
+            };
+            let mut y = p1 * p1;
+            for i in 0..n {
+                let s = h * f64::from(i);
+                let k1 = dy(s, y);
+                let k2 = dy(s + h / 2.0, y + h / 2.0 * k1);
+                let k3 = dy(s + h / 2.0, y + h / 2.0 * k2);
+                let k4 = dy(s + h, y + h * k3);
+                y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+                if y.is_nan() || y <= 0.0 {
+                    return f64::NEG_INFINITY;
+                }
+            }
+            y.sqrt()
+        };
+        let b = |s: f64| 0.5 * w * g.gap(x + s);
+        let mut lo = (b(0.0) * p1).max(b(g.length) * p2);
+        let mut hi = lo.abs() + 1.0;
+        while end(hi) > p2 {
+            hi *= 2.0;
+        }
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            if end(mid) > p2 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi) / (r * g.wall_temperature)
+    }
+
+    /// The implicit law's Newton solution equals the bisection of `exact_mass_flux` for uniform
+    /// gaps from 2 to 20 µm, pressures both ways from 110 kPa to 10 MPa and the wall at rest
+    /// or sliding at ±0.1 and ±4 m/s (both solve the same equation, to 1e-10 where the drag's
+    /// `β` is at least 1e-3 of the pressures: asked 1e-9). Against the RK4 shot of the gap law
+    /// itself (an independent check of the implicit law's algebra, good to ~1e-9 with its 4000
+    /// steps in `p²`) it agrees to 1e-7 asked, the creeping wall (1 mm/s, the first-order
+    /// branch, where the bisection's `(a/b)[…]` cancels to ~1e-7 and is no reference) included.
+    /// The branch joins the Newton solution continuously (1e-8 across its threshold).
+    #[test]
+    fn the_implicit_gap_law_is_solved_exactly() {
+        let (len, tw, r) = (4e-3, 450.0, 287.0);
+        for d in [2e-6, 3e-6, 5e-6, 10e-6, 20e-6] {
+            let g = GapLeakage::new("g", 0, 7e-3, len, d, d, 9e-3, 0.0, tw, 1.0).unwrap();
+            let pairs = [
+                (110e3, 101_325.0),
+                (500e3, 101_325.0),
+                (10e6, 101_325.0),
+                (101_325.0, 2e6),
+            ];
+            for (p1, p2) in pairs {
+                for w in [-4.0, -0.1, -1e-3, 0.0, 1e-3, 0.1, 4.0] {
+                    let newton = g.mass_flux(d, d, p1, p2, w, r);
+                    // the drag's pressure β = 6 μ W L/δ² against the pressures
+                    let beta = 6.0 * viscosity(tw) * w.abs() * len / (d * d);
+                    if w == 0.0 || beta >= 1e-3 * p1.max(p2) {
+                        let bisection = exact_mass_flux(d, len, p1, p2, w, r, tw);
+                        assert!(
+                            (newton / bisection - 1.0).abs() < 1e-9,
+                            "δ = {d}, {p1} → {p2}, W = {w}: {newton} vs {bisection}"
+                        );
+                    }
+                    if p1 > p2 {
+                        let shot = shot_flux(&g, 0.0, p1, p2, w, r);
+                        assert!(
+                            (newton / shot - 1.0).abs() < 1e-7,
+                            "δ = {d}, {p1}, W = {w}: {newton} vs shot {shot}"
+                        );
+                    }
+                }
+            }
+        }
+        // across the first-order branch's threshold |b| L = 1e-4 p₁ a
+        let (a, p1, p2) = (1e-18, 2e6, 101_325.0);
+        let b = 1e-4 * p1 * a / len;
+        for side in [-1.0, 1.0] {
+            let below = couette_poiseuille_flux(a, side * b * (1.0 - 1e-9), len, p1, p2);
+            let above = couette_poiseuille_flux(a, side * b * (1.0 + 1e-9), len, p1, p2);
+            assert!((below / above - 1.0).abs() < 1e-8, "{below} vs {above}");
+        }
+    }
+
+    /// Why the simulation solves the implicit law: at the engine's gaps the superposition is far
+    /// off. At 3 µm, 4 mm, 500 kPa and 4 m/s against the piston's leak, the drag holds
+    /// `β = 6 μ W L/δ² ≈ 2.6 bar` across the land, and the superposition is 5–15 % off the
+    /// exact flux (measured 11 %); at models.md's 20 µm the same case is within 0.3 %.
+    #[test]
+    fn the_superposition_fails_at_the_engines_gaps() {
+        let (len, tw, r) = (4e-3, 450.0, 287.0);
+        let rel = |d: f64| {
+            let g = GapLeakage::new("g", 0, 7e-3, len, d, d, 9e-3, 0.0, tw, 1.0).unwrap();
+            let exact = g.mass_flux(d, d, 500e3, 101_325.0, -4.0, r);
+            (g.explicit_mass_flux(d, 500e3, 101_325.0, -4.0, r) / exact - 1.0).abs()
+        };
+        assert!(rel(3e-6) > 0.05 && rel(3e-6) < 0.15, "{}", rel(3e-6));
+        assert!(rel(20e-6) < 3e-3, "{}", rel(20e-6));
+    }
+
+    /// Over a tapered land the flux with the two effective gaps of `land_gaps` against the RK4
+    /// shot through the taper itself, for the preset's kind of taper (3 → 4 µm over the
+    /// stroke, the land 4 mm) and a strong one (3 → 8 µm), p₁ = 110 kPa … 10 MPa, W = 0, ±4 m/s,
+    /// the land at TDC, mid-stroke and near BDC. With the wall at rest the effective gap is
+    /// exact (1e-6 asked of the shot's accuracy). With it sliding, the land is a compressible
+    /// slider bearing: its drag builds a pressure along a taper that the uniform law with
+    /// averaged gaps only approximates (exact for the incompressible bearing, `δ_c` being its
+    /// classical `2δ_aδ_b/(δ_a + δ_b)`). Measured: at the preset's taper at most 2.2 % (at
+    /// 110 kPa, where the drag's flux dominates a small pressure-driven one) and 0.9 % from
+    /// 500 kPa up; at the strong taper 18 % at 110 kPa and TDC, 2.1 % from 500 kPa up. The
+    /// bounds asked are those, rounded up.
+    #[test]
+    fn a_tapered_land_leaks_as_the_exact_steady_flow() {
+        for (gap_bdc, low, high) in [(4e-6, 0.025, 0.01), (8e-6, 0.2, 0.025)] {
+            let g =
+                GapLeakage::new("g", 0, 7e-3, 4e-3, 3e-6, gap_bdc, 9e-3, 0.0, 450.0, 1.0).unwrap();
+            for x in [0.1e-3, 4e-3, 7e-3] {
+                let (d_p, d_c, _) = g.land_gaps(x);
+                for p1 in [110e3, 500e3, 2e6, 10e6] {
+                    for w in [-4.0, 0.0, 4.0] {
+                        let shot = shot_flux(&g, x, p1, 101_325.0, w, 287.0);
+                        let flux = g.mass_flux(d_p, d_c, p1, 101_325.0, w, 287.0);
+                        let rel = (flux / shot - 1.0).abs();
+                        let bound = if w == 0.0 {
+                            1e-6
+                        } else if p1 < 500e3 {
+                            low
+                        } else {
+                            high
+                        };
+                        assert!(
+                            rel < bound,
+                            "taper to {gap_bdc}, x = {x}, p1 = {p1}, W = {w}: {rel}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]
