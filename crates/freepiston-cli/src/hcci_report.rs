@@ -14,7 +14,7 @@ use freepiston::hcci::{summarize, CycleMetrics, HcciRun, RunStatus};
 use freepiston::network::Network;
 use freepiston::solver::RunOutput;
 use freepiston::timeseries::{columns, Columns};
-use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, Table};
+use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, SeriesStyle, Table};
 use serde_json::{json, Value};
 
 use crate::Failure;
@@ -357,11 +357,6 @@ fn plots(
         return Ok(());
     }
     let n: Vec<f64> = run.cycles.iter().map(|c| c.cycle as f64).collect();
-    let (nf, f): (Vec<f64>, Vec<f64>) = run
-        .cycles
-        .iter()
-        .filter_map(|c| Some((c.cycle as f64, c.frequency_hz?)))
-        .unzip();
     // one cycle axis for both panels (the last cycle has no frequency, having no next TDC)
     let (first, last) = (n[0], n[n.len() - 1]);
     // the title says how the run ended: a limit cycle only if it reached one
@@ -380,24 +375,57 @@ fn plots(
         }
     };
     let fig = Figure::new(format!("{name}: {ending}"))
-        .with_panel(
-            Panel::new("", "cycle", "frequency [Hz]")
-                .with_series(Series::points("", nf, f))
-                .with_x_span(first, last)
-                .with_integer_x(),
-        )
-        .with_panel(
-            Panel::new("", "cycle", "peak cylinder pressure [kPa]")
-                .with_series(Series::points(
-                    "",
-                    n,
-                    run.cycles.iter().map(|c| c.peak_pressure * 1e-3).collect(),
-                ))
-                .with_x_span(first, last)
-                .with_integer_x(),
-        );
+        .with_panel(cycles_panel(
+            run,
+            "frequency [Hz]",
+            |c| c.frequency_hz,
+            first,
+            last,
+        ))
+        .with_panel(cycles_panel(
+            run,
+            "peak cylinder pressure [kPa]",
+            |c| Some(c.peak_pressure * 1e-3),
+            first,
+            last,
+        ));
     write_figure(&fig, &out.join("cycles")).map_err(io)?;
     Ok(())
+}
+
+/// One panel of the cycle-by-cycle figure: `value` of every cycle over its number, the cycles
+/// that misfired as open circles of their own (only when some did), and a dotted line at the
+/// cycle from which the run counted as converged.
+fn cycles_panel(
+    run: &HcciRun,
+    y_name: &str,
+    value: impl Fn(&CycleMetrics) -> Option<f64>,
+    first: f64,
+    last: f64,
+) -> Panel {
+    let pick = |ignited: bool| -> (Vec<f64>, Vec<f64>) {
+        run.cycles
+            .iter()
+            .filter(|c| c.ignited == ignited)
+            .filter_map(|c| Some((c.cycle as f64, value(c)?)))
+            .unzip()
+    };
+    let (fx, fy) = pick(true);
+    let (mx, my) = pick(false);
+    let mut p = Panel::new("", "cycle", y_name);
+    if mx.is_empty() {
+        p = p.with_series(Series::points("", fx, fy));
+    } else {
+        p = p.with_series(Series::points("fired", fx, fy)).with_series(
+            Series::new("misfired", mx, my)
+                .with_style(SeriesStyle::OpenPoints)
+                .with_color(1),
+        );
+    }
+    if let Some(c) = run.converged_at {
+        p = p.with_vline(c as f64, format!("converged from cycle {c}"));
+    }
+    p.with_x_span(first, last).with_integer_x()
 }
 
 /// Print the summary for a person.
