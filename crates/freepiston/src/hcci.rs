@@ -681,11 +681,15 @@ pub struct CycleMetrics {
     /// Reservoir pressure the air is delivered to \[Pa\]: the set pressure of a held reservoir;
     /// for a finite one the mean of its pressures at the cycle's start and end (the pressure
     /// rises by a small fraction per cycle, so the mean is the delivery-weighted pressure to
-    /// second order in that rise). The stored energies below are at this pressure.
+    /// second order in that rise).
     pub delivery_pressure: f64,
-    /// Stored energy per cycle, Tian's definition `(p − p_a)/p · m R T_a` \[J\].
+    /// Stored energy per cycle, Tian's definition `(p − p_a)/p · m R T_a` \[J\]: of the air
+    /// delivered, at the held reservoir's pressure; for a finite reservoir the change of its
+    /// whole contents' (cooled to ambient) over the cycle, as for the compressor's shot.
     pub energy_stored_tian: f64,
-    /// Stored energy per cycle, Riofrio & Barth Eq. 5 \[J\].
+    /// Stored energy per cycle, Riofrio & Barth Eq. 5 \[J\]: of the air delivered at the held
+    /// reservoir's pressure; for a finite reservoir `E(p₂, V) − E(p₁, V)` of the whole
+    /// reservoir, cooled to ambient (models.md §9: the air already in it is recompressed too).
     pub energy_stored_eq5: f64,
     /// Air power, Tian's definition \[W\]; `None` without a frequency.
     pub air_power_tian: Option<f64>,
@@ -1329,9 +1333,25 @@ pub fn analyse_from(
             s.reservoir.pressure.si
         };
         c.delivery_pressure = p_del;
-        c.energy_stored_tian = rb::tian_stored_energy(p_del, c.delivered_air, r_air, t_amb, p_atm);
-        let vf = c.delivered_air * r_air * t_amb / p_del;
-        c.energy_stored_eq5 = rb::stored_energy(p_del, vf, p_atm, gamma_air);
+        if finite_reservoir {
+            // models.md §9, as [R] and the compressor's shot do: the change of the whole
+            // reservoir's stored energy, its gas cooled to ambient at the cycle's start and end
+            // (the air already in it is recompressed by the air delivered, and that counts)
+            let o = l.chamber[ix::RESERVOIR];
+            let v = net.chambers[ix::RESERVOIR].volume.v0;
+            let mass = |y: &[f64]| y[o..o + ns].iter().sum::<f64>();
+            let (m0, m1) = (mass(ya), mass(yb));
+            let cooled = |m: f64| m * r_air * t_amb / v;
+            c.energy_stored_eq5 =
+                rb::reservoir_energy_change(v, cooled(m0), cooled(m1), p_atm, gamma_air);
+            c.energy_stored_tian = rb::tian_stored_energy(cooled(m1), m1, r_air, t_amb, p_atm)
+                - rb::tian_stored_energy(cooled(m0), m0, r_air, t_amb, p_atm);
+        } else {
+            c.energy_stored_tian =
+                rb::tian_stored_energy(p_del, c.delivered_air, r_air, t_amb, p_atm);
+            let vf = c.delivered_air * r_air * t_amb / p_del;
+            c.energy_stored_eq5 = rb::stored_energy(p_del, vf, p_atm, gamma_air);
+        }
         if let Some(f) = c.frequency_hz {
             c.indicated_power = Some(c.indicated_work * f);
             c.air_power_tian = Some(c.energy_stored_tian * f);

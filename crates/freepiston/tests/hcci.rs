@@ -944,11 +944,20 @@ fn run_status_names_are_the_summary_s() {
     }
 }
 
-/// A finite reservoir fills as the engine runs: each cycle's stored energy is taken at the
-/// pressure it delivers into (it was taken at the initial pressure, so a 5 mL reservoir at
-/// 1.1 MPa reported the air power of 400 kPa), and a run whose reservoir is still filling has
-/// not converged, because the load keeps changing. A held reservoir delivers at its set
-/// pressure.
+/// A finite reservoir fills as the engine runs: each cycle delivers into its rising pressure
+/// (the stored energy was once taken at the initial pressure, so a 5 mL reservoir at 1.1 MPa
+/// reported the air power of 400 kPa), and a run whose reservoir is still filling has not
+/// converged, because the load keeps changing. A held reservoir delivers at its set pressure.
+///
+/// A finite reservoir's stored energies are those of its whole contents, cooled to ambient
+/// (models.md §9, as for the compressor's shot). Tian's `(p − p_a) V` then changes by exactly
+/// `Δm R T_a`, and the air delivered through the valve must be that `Δm` (the flow's
+/// accumulator against the reservoir's own mass: round-off, 1e-12 asked). Eq. 5's
+/// `E(p, V) = m R T_a/(γ − 1) [1 − (p_a/p)^k]`, `k = (γ − 1)/γ`, grows at fixed volume by
+/// `dE/dm = e(p) + (R T_a/γ)(p_a/p)^k` per kilogram added, more than the parcel's own
+/// `e(p) = R T_a/(γ − 1) [1 − (p_a/p)^k]` because the air already there is recompressed; over
+/// a cycle's rise of about 1 % of the pressure that holds at the mean pressure to second order
+/// in the rise (~1e-4; 1e-3 asked).
 #[test]
 fn a_finite_reservoir_is_charged_at_its_own_rising_pressure() {
     let s = tian(&[
@@ -972,17 +981,46 @@ fn a_finite_reservoir_is_charged_at_its_own_rising_pressure() {
     }
     let last = fired[fired.len() - 1];
     assert!(last.delivery_pressure > 420e3, "{}", last.delivery_pressure);
-    // Tian's stored energy (p − p_a)/p · m R T_a at that pressure, exactly as defined
     let m = &r.model;
     let r_air = m.air_medium.gas_constant(&m.air);
     let (t_a, p_a) = (s.ambient.temperature.si, s.ambient.pressure.si);
-    let p = last.delivery_pressure;
-    let expected = (p - p_a) / p * last.delivered_air * r_air * t_a;
-    assert!(
-        (last.energy_stored_tian / expected - 1.0).abs() < 1e-12,
-        "{} against {expected}",
-        last.energy_stored_tian
-    );
+    let gamma = m.air_medium.gamma(&m.air, t_a);
+    let k = (gamma - 1.0) / gamma;
+    let v = s.reservoir.volume.unwrap().si;
+    for c in &fired {
+        let dm = c.delivered_air;
+        let tian = dm * r_air * t_a;
+        assert!(
+            (c.energy_stored_tian / tian - 1.0).abs() < 1e-12,
+            "cycle {}: {} against Δm R T_a = {tian}",
+            c.cycle,
+            c.energy_stored_tian
+        );
+    }
+    // Eq. 5 against its marginal form at the cycle's mean cooled pressure, the reservoir's
+    // mass read from the recorded states at the cycle's ends
+    let net = r.model.network().unwrap();
+    let (l, o) = (net.layout(), &r.output);
+    let off = l.chamber[freepiston::hcci::ix::RESERVOIR];
+    let mass_at = |t: f64| {
+        let i = o.times.iter().position(|&x| x >= t).unwrap();
+        o.states[i][off..off + l.species].iter().sum::<f64>()
+    };
+    for c in &fired {
+        let (m0, m1) = (mass_at(c.t_start), mass_at(c.t_end));
+        let p = 0.5 * (m0 + m1) * r_air * t_a / v;
+        let x = (p_a / p).powf(k);
+        let marginal = r_air * t_a / (gamma - 1.0) * (1.0 - x) + r_air * t_a / gamma * x;
+        let expected = (m1 - m0) * marginal;
+        assert!(
+            (c.energy_stored_eq5 / expected - 1.0).abs() < 1e-3,
+            "cycle {}: {} against {expected}",
+            c.cycle,
+            c.energy_stored_eq5
+        );
+        // and more than the delivered parcel's own Eq. 5 energy
+        assert!(c.energy_stored_eq5 > (m1 - m0) * r_air * t_a / (gamma - 1.0) * (1.0 - x));
+    }
     // held: the set pressure, every cycle
     let held = simulate(&tian(&[("simulation.max_cycles", 4.into())])).unwrap();
     assert!(held
