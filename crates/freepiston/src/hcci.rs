@@ -582,7 +582,11 @@ pub struct CycleAudit {
     /// Closing error of the whole-system balance over the cycle: [`Self::balance`]'s changes
     /// of stored energy less its inputs.
     pub residual: f64,
-    /// `|residual|` over the sum of the magnitudes of all terms.
+    /// `|residual|` over a scale of the energy moved in the cycle: the magnitudes of
+    /// [`Self::balance`]'s stored-energy changes, enthalpy in, face work and wall heat, plus the
+    /// internal transfers the integration must carry for the balance to close (the cylinder's
+    /// indicated work, the compressor's work and the heat released). About twice the balance's
+    /// own terms; the residual over the fuel energy is of the same order.
     pub relative_residual: f64,
     /// The terms that close: the energy balance of the whole engine (its three chambers, a
     /// finite reservoir, the piston, the reed and the spring) over the cycle. The terms above
