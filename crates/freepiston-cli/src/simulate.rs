@@ -1134,10 +1134,11 @@ fn solver_line(summary: &Value) -> String {
     let f = |k: &str| of[k].as_f64().unwrap_or(f64::NAN);
     // a failed run's balances are of the steps before the failure (often exact, before any
     // valve opened), as in summary.json: said so, rather than passed off as the shot's
-    let before = if summary["status"] == "failed" {
-        " over the steps before the failure"
-    } else {
-        ""
+    // (a run that failed for its energy balance ran to its end: the residual is the failure)
+    let before = match summary["failure"].as_str() {
+        Some(f) if f.starts_with("the energy balance does not close") => " (the failure)",
+        _ if summary["status"] == "failed" => " over the steps before the failure",
+        _ => "",
     };
     format!(
         "  {what}energy balance residual {:.2e}, mass balance residual {:.2e}{}{before}; {} simulated in {} ({} steps, {} right-hand-side evaluations)",

@@ -96,6 +96,65 @@ fn simulate_refuses_a_burned_start_below_atmospheric() {
     std::fs::remove_dir_all(&d).ok();
 }
 
+/// The user's reproduction: the preset's matched start with the reservoir at the atmosphere's
+/// 101.325 kPa ran, exited 0 and reported status "ok" with x0 = 0. It is refused (exit 2),
+/// naming the field, the value and the ambient pressure, and nothing is written. The shot it
+/// ran, started where the match ended (x0 = 5e-14 m, given), closes its energy balance only
+/// to 1.2e-2: that run is reported as failed (exit 1, status "failed"), not as ok.
+#[test]
+fn simulate_refuses_a_matched_start_into_the_atmosphere() {
+    let d = tmp("matched-atm");
+    let o = bin()
+        .args(["simulate", "--preset", "riofrio-barth", "--print-scenario"])
+        .output()
+        .unwrap();
+    let toml = String::from_utf8(o.stdout).unwrap();
+    assert!(toml.contains("pressure = \"653 kPa\""), "{toml}");
+    let at_atm = toml.replace("pressure = \"653 kPa\"", "pressure = \"101.325 kPa\"");
+    let file = d.join("atm.toml");
+    std::fs::write(&file, &at_atm).unwrap();
+    let out = d.join("out");
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("`reservoir.pressure` = 101.3 kPa: must be above the ambient pressure (ambient.pressure = 101.3 kPa) for a matched start"),
+        "{t}"
+    );
+    assert!(!out.exists());
+    // the degenerate shot itself, from the start the match converged to
+    let file = d.join("x0.toml");
+    std::fs::write(
+        &file,
+        at_atm.replace(
+            "initial_position = \"matched\"",
+            "initial_position = \"5e-14 m\"",
+        ),
+    )
+    .unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(t.contains("the energy balance does not close"), "{t}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "failed");
+    assert!(summary["energy_balance_residual"].as_f64().unwrap() > 1e-3);
+    std::fs::remove_dir_all(&d).ok();
+}
+
 #[test]
 fn an_emptying_reservoir_is_energy_released_and_has_no_efficiency() {
     // `analyze reservoir` of [R]'s 186.6 mL reservoir with these extra arguments

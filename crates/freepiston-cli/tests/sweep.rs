@@ -502,6 +502,37 @@ fn failing_cases_are_recorded_and_do_not_stop_the_sweep() {
     assert!(d.join("all/results.csv").exists());
 }
 
+/// A matched start against a reservoir at the ambient pressure is refused by the field checks,
+/// so in a sweep its case is recorded as failed with the reason (it ran, and reported status
+/// ok with x0 = 0 and η_invest = −4.5e17 %).
+#[test]
+fn a_matched_start_into_the_atmosphere_is_a_failed_case() {
+    let d = TempDir::new("atm");
+    let out = d.join("sw");
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "reservoir.pressure=101.325kPa..653kPa:2",
+        "--no-plots",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("1 of 2 failed"), "{t}");
+    let body = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let lines: Vec<&str> = body.lines().collect();
+    assert!(
+        lines[1].contains(",failed,")
+            && lines[1].contains("must be above the ambient pressure (ambient.pressure = 101.3 kPa) for a matched start"),
+        "{}",
+        lines[1]
+    );
+    assert!(lines[2].contains(",ok,"), "{}", lines[2]);
+}
+
 /// An engine that stops in its first cycle measured no frequency, power or audit: its row has
 /// empty cells there (as `summary.json` has nulls), never zeros that a plot would draw, while
 /// what is known of it (not converged, where it stopped) is filled in.

@@ -142,6 +142,20 @@ pub enum SimError {
         /// The scenario field that sets it, if the user can.
         setting: Option<String>,
     },
+    /// The run's energy balance does not close: its results cannot be trusted.
+    #[error(
+        "the energy balance does not close: its relative residual is {residual:.2e}, above the \
+         {limit:e} a run's results are trusted to; the metrics were computed but are not \
+         reliable (tighten {setting}, or check the inputs for a degenerate start)"
+    )]
+    EnergyBalance {
+        /// The relative energy-balance residual \[-\].
+        residual: f64,
+        /// The largest one accepted \[-\].
+        limit: f64,
+        /// The scenario field that sets the integration tolerance.
+        setting: String,
+    },
     /// A gas-model error outside the running simulation (set-up, analysis).
     #[error("gas model: {0}")]
     GasSetup(String),

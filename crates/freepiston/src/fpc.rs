@@ -204,6 +204,14 @@ pub struct EnergyAudit {
     pub residual: f64,
 }
 
+/// Largest relative energy-balance residual of a shot whose results are reported \[-\]; a
+/// shot above it fails ([`SimError::EnergyBalance`]). A sound shot closes its audit far below
+/// it: the `riofrio-barth` preset to ~1e-10 at its default `simulation.rtol` of 1e-9, and to
+/// ~5e-5 even at the loosest rtol once accepted (1e-3). A shot that misses it by orders of
+/// magnitude has lost track of its energy (a start with an all but empty combustion chamber
+/// closed to 1.2e-2), and its efficiencies are not to be read.
+pub const ENERGY_RESIDUAL_LIMIT: f64 = 1e-3;
+
 /// A run: one or more shots.
 #[derive(Clone, Debug)]
 pub struct FpcRun {
@@ -595,6 +603,18 @@ impl FpcModel {
                     (dead_e + a_e * x) * w_e - w_c
                 };
                 let (mut lo, mut hi) = (-dead_e / a_e, stroke);
+                // f(lo) = −W_c: without compressor work (a delivery pressure at the ambient
+                // one, refused by `validate` with its own message) f has no root in the
+                // travel, and the bisection would end at the empty chamber
+                if f(lo) >= 0.0 {
+                    return Err(ScenarioError::invalid(
+                        "reservoir.pressure",
+                        freepiston_units::format_si(p_s, freepiston_units::Dimension::PRESSURE),
+                        "the matched start needs compressor work to match, and compressing air \
+                         to this pressure takes none: give a delivery pressure above the ambient \
+                         one, or piston.initial_position as a length",
+                    ));
+                }
                 for _ in 0..200 {
                     let mid = 0.5 * (lo + hi);
                     if f(mid) < 0.0 {
@@ -869,7 +889,14 @@ pub fn simulate_model(model: &FpcModel) -> FpcRun {
         };
         let metrics = shot_metrics(model, &net, &output, shot);
         let columns = timeseries::columns(&net, &output);
-        let failed = output.failure.clone();
+        let failed = output.failure.clone().or_else(|| {
+            let r = metrics.energy_balance_residual;
+            (r > ENERGY_RESIDUAL_LIMIT).then_some(SimError::EnergyBalance {
+                residual: r,
+                limit: ENERGY_RESIDUAL_LIMIT,
+                setting: "simulation.rtol".into(),
+            })
+        });
         // Carry the reservoir state over to the next shot.
         if let Some(ri) = net.chambers.iter().position(|c| c.name == "reservoir") {
             let (_, y) = output.last();
@@ -1121,8 +1148,11 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
         mt.eta_invest = Some((mt.delivered_mass - k_air * charge_mass) / mt.delivered_mass);
     }
     mt.eta_sys = mt.eta_total.zip(mt.eta_invest).map(|(t, i)| t * i);
-    if matches!(out.stop_reason, StopReason::Failed) {
-        // the solver stopped part-way: efficiencies of a partial shot are no measurement
+    if matches!(out.stop_reason, StopReason::Failed)
+        || mt.energy_balance_residual > ENERGY_RESIDUAL_LIMIT
+    {
+        // the solver stopped part-way: efficiencies of a partial shot are no measurement;
+        // nor are those of a shot that lost track of its energy (it fails, `simulate_model`)
         for eta in [
             &mut mt.eta_ke,
             &mut mt.eta_pe,

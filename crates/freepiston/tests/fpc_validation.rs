@@ -78,7 +78,8 @@ fn every_preset_still_loads() {
 }
 
 /// A reservoir below the ambient pressure is refused by name (it ran, and printed a negative
-/// stored energy and η_sys = −31 %); at the ambient pressure it is accepted.
+/// stored energy and η_sys = −31 %); at the ambient pressure it is accepted with a given start
+/// position (the shot then pumps into the atmosphere).
 #[test]
 fn a_reservoir_below_the_ambient_pressure_is_refused() {
     let e = riofrio_barth_with("reservoir.pressure", "50 kPa")
@@ -88,7 +89,80 @@ fn a_reservoir_below_the_ambient_pressure_is_refused() {
         e.contains("reservoir.pressure") && e.contains("at least the ambient pressure"),
         "{e}"
     );
-    assert!(riofrio_barth_with("reservoir.pressure", "101.325 kPa").is_ok());
+    let given = set_field(
+        find("riofrio-barth").expect("preset").toml,
+        "piston.initial_position",
+        toml::Value::String("5 mm".into()),
+    )
+    .unwrap();
+    let at_ambient = set_field(
+        &given,
+        "reservoir.pressure",
+        toml::Value::String("101.325 kPa".into()),
+    )
+    .unwrap();
+    assert!(Scenario::from_toml(&at_ambient).is_ok());
+}
+
+/// A matched start against a reservoir at the ambient pressure, held or finite, is refused by
+/// name with the value and the ambient pressure: compressing air to the ambient pressure takes
+/// no work, so the match has no root, and the shot ran from x0 = 0 to η_invest = −4.5e17 %
+/// with status "ok". Just above the ambient pressure the match has its root and is accepted.
+#[test]
+fn a_matched_start_into_the_atmosphere_is_refused() {
+    let check = |e: ScenarioError| match e {
+        ScenarioError::Invalid {
+            path,
+            value,
+            allowed,
+        } => {
+            assert_eq!(path, "reservoir.pressure");
+            assert_eq!(value, "101.3 kPa");
+            assert!(
+                allowed.contains("above the ambient pressure (ambient.pressure = 101.3 kPa)")
+                    && allowed.contains("matched start"),
+                "{allowed}"
+            );
+        }
+        other => panic!("expected an Invalid error, got {other:?}"),
+    };
+    check(riofrio_barth_with("reservoir.pressure", "101.325 kPa").unwrap_err());
+    let base = find("riofrio-barth").expect("preset").toml;
+    let finite = set_field(
+        base,
+        "reservoir.model",
+        toml::Value::String("finite".into()),
+    )
+    .unwrap();
+    let finite = set_field(
+        &finite,
+        "reservoir.volume",
+        toml::Value::String("1 L".into()),
+    )
+    .unwrap();
+    let at_ambient = set_field(
+        &finite,
+        "reservoir.pressure",
+        toml::Value::String("101.325 kPa".into()),
+    )
+    .unwrap();
+    check(Scenario::from_toml(&at_ambient).unwrap_err());
+    // the bound is the scenario's own ambient pressure
+    let text = set_field(
+        &at_ambient,
+        "ambient.pressure",
+        toml::Value::String("95 kPa".into()),
+    )
+    .unwrap();
+    assert!(Scenario::from_toml(&text).is_ok());
+    // just above the atmosphere the match solves and the shot's energy audit closes
+    let Scenario::Fpc(s) = riofrio_barth_with("reservoir.pressure", "102 kPa").unwrap() else {
+        panic!()
+    };
+    let run = freepiston::fpc::simulate(&s).unwrap();
+    assert!(run.failure.is_none(), "{:?}", run.failure);
+    assert!(run.model.x0 > 1e-6, "x0 = {}", run.model.x0);
+    assert!(run.shots[0].energy_balance_residual < 1e-6);
 }
 
 /// Each keyword belongs to its field: `"flame"` for the start position, or `"matched"` for
@@ -380,4 +454,39 @@ fn a_celsius_temperature_below_absolute_zero_is_refused_as_written() {
         "{t}"
     );
     assert!(!t.contains("-26.85 K: must be"), "{t}");
+}
+
+/// A shot whose energy balance does not close (above `ENERGY_RESIDUAL_LIMIT`) fails with
+/// `SimError::EnergyBalance`, its metrics kept: the degenerate start a matched solve against
+/// the atmosphere converged to (x0 = 5e-14 m, given) closed only to 1.2e-2 and was reported
+/// as a run without failure. The preset itself closes far below the limit.
+#[test]
+fn a_shot_whose_energy_balance_does_not_close_fails() {
+    let text = set_field(
+        find("riofrio-barth").expect("preset").toml,
+        "piston.initial_position",
+        toml::Value::String("5e-14 m".into()),
+    )
+    .unwrap();
+    let text = set_field(
+        &text,
+        "reservoir.pressure",
+        toml::Value::String("101.325 kPa".into()),
+    )
+    .unwrap();
+    let Scenario::Fpc(s) = Scenario::from_toml(&text).unwrap() else {
+        panic!()
+    };
+    let run = freepiston::fpc::simulate(&s).unwrap();
+    let r = run.shots[0].energy_balance_residual;
+    assert!(r > freepiston::fpc::ENERGY_RESIDUAL_LIMIT, "{r}");
+    match &run.failure {
+        Some(freepiston::SimError::EnergyBalance { residual, .. }) => assert_eq!(*residual, r),
+        other => panic!("expected an energy-balance failure, got {other:?}"),
+    }
+    let Scenario::Fpc(s) = Scenario::from_toml(find("riofrio-barth").unwrap().toml).unwrap() else {
+        panic!()
+    };
+    let run = freepiston::fpc::simulate(&s).unwrap();
+    assert!(run.failure.is_none(), "{:?}", run.failure);
 }

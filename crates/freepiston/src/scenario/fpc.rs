@@ -880,6 +880,28 @@ impl FpcScenario {
                 ),
             ));
         }
+        // A matched start balances the combustion gas's expansion work against the work of
+        // compressing the compressor's air up to this pressure and delivering it (Eq. 9 with
+        // `FpcModel::new`'s dead volume): at the ambient pressure that work is zero, so no
+        // start position matches it (the solve ends at an empty combustion chamber, x0 = 0,
+        // and the shot runs to garbage). Above it, however little, the work is positive and
+        // the match has its root.
+        if matches!(p.initial_position, Auto::Auto) && r.pressure.si <= a.pressure.si {
+            let kpa =
+                |p: f64| freepiston_units::format_si(p, freepiston_units::Dimension::PRESSURE);
+            return Err(ScenarioError::invalid(
+                "reservoir.pressure",
+                kpa(r.pressure.si),
+                format!(
+                    "must be above the ambient pressure (ambient.pressure = {}) for a matched \
+                     start (piston.initial_position = \"matched\"): the match sets the \
+                     expansion work equal to the work of compressing air up to this pressure, \
+                     which is zero at the ambient pressure, so no start position matches; raise \
+                     it (e.g. \"653 kPa\") or give piston.initial_position as a length",
+                    kpa(self.ambient.pressure.si)
+                ),
+            ));
+        }
         if let Some(t) = r.temperature {
             gas_temperature("reservoir.temperature", t)?;
         }
