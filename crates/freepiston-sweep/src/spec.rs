@@ -52,29 +52,30 @@ impl Variable {
         }
     }
 
-    /// The grid values (`steps` of them from `start` to `end`).
+    /// The grid values (`steps` of them from `start` to `end`): the first is `start` and the
+    /// last `end`, exactly, as written; the others as [`Variable::at`] places them.
     pub fn grid(&self) -> Vec<f64> {
         let n = self.steps.unwrap_or(1).max(1);
-        let v: Vec<f64> = (0..n)
-            .map(|i| {
-                if n == 1 {
-                    return self.start;
-                }
-                let t = i as f64 / (n - 1) as f64;
-                match self.spacing {
-                    Spacing::Linear => self.start + t * (self.end - self.start),
-                    Spacing::Log => (self.start.ln() + t * (self.end.ln() - self.start.ln())).exp(),
-                }
-            })
-            .collect();
-        v.into_iter().map(|x| self.snap(x)).collect()
+        if n == 1 {
+            return vec![self.snap(self.start)];
+        }
+        (0..n).map(|i| self.at(i as f64 / (n - 1) as f64)).collect()
     }
 
     /// The value at the fraction `u` in [0, 1] of the range (in log space for log spacing).
+    /// The ends are the range's own numbers: `exp(ln a + 1 · (ln b − ln a))` is not `b` to
+    /// the last bit (`1e-9..1e-3:log` ended at 0.0010000000000000002, which a field allowed
+    /// up to 1e-3 refused), nor is `a + 1 · (b − a)` always.
     pub fn at(&self, u: f64) -> f64 {
-        let x = match self.spacing {
-            Spacing::Linear => self.start + u * (self.end - self.start),
-            Spacing::Log => (self.start.ln() + u * (self.end.ln() - self.start.ln())).exp(),
+        let x = if u <= 0.0 {
+            self.start
+        } else if u >= 1.0 {
+            self.end
+        } else {
+            match self.spacing {
+                Spacing::Linear => self.start + u * (self.end - self.start),
+                Spacing::Log => (self.start.ln() + u * (self.end.ln() - self.start.ln())).exp(),
+            }
         };
         self.snap(x)
     }
@@ -706,6 +707,39 @@ mod tests {
         let v = parse_vary("piston.restitution=0..1:3", true).unwrap();
         assert_eq!(v.unit, None);
         assert_eq!(v.grid(), vec![0.0, 0.5, 1.0]);
+    }
+
+    /// The first and last values of a range are START and END to the bit, linear and log:
+    /// `1e-9..1e-3:4:log` ended at 0.0010000000000000002 (refused by a field allowed up to
+    /// 1e-3); the interior values are spaced as before.
+    #[test]
+    fn a_range_ends_exactly_at_its_ends() {
+        let v = parse_vary("simulation.rtol=1e-9..1e-3:4:log", true).unwrap();
+        let g = v.grid();
+        assert_eq!(g.len(), 4);
+        assert_eq!(g[0].to_bits(), 1e-9_f64.to_bits());
+        assert_eq!(g[3].to_bits(), 1e-3_f64.to_bits());
+        assert!((g[1] - 1e-7).abs() < 1e-20 && (g[2] - 1e-5).abs() < 1e-18);
+        assert_eq!(v.at(0.0), 1e-9);
+        assert_eq!(v.at(1.0), 1e-3);
+        // every log range of a few decades and steps, and linear ones whose a + (b − a) is not b
+        for (a, b) in [
+            (1e-9, 1e-3),
+            (0.1, 0.7),
+            (3e-7, 7.3e-2),
+            (0.3, 0.9),
+            (1.1, 7.7),
+        ] {
+            for n in 2..=12 {
+                for sp in ["", ":log"] {
+                    let v = parse_vary(&format!("a.x={a:e}..{b:e}:{n}{sp}"), true).unwrap();
+                    let g = v.grid();
+                    assert_eq!((g[0], g[n - 1]), (a, b), "{a}..{b}:{n}{sp}");
+                    assert!(g.windows(2).all(|w| w[0] < w[1]), "{g:?}");
+                }
+            }
+        }
+        assert_ne!(0.3 + 1.0 * (0.9 - 0.3), 0.9); // (why linear needs it too)
     }
 
     #[test]
