@@ -435,6 +435,42 @@ fn simulate_of_a_runs_restart_toml_continues_its_limit_cycle() {
         serde_json::from_str(&std::fs::read_to_string(first.join("summary.json")).unwrap())
             .unwrap();
     assert_eq!(s["restart"], "restart.toml");
+    // a sweep or an optimisation of a field the restart does not use would run one engine in
+    // every case: refused up front, naming the field and why, and nothing is written
+    let refused = common::tmp_path("tian-restart-sweep");
+    let _ = std::fs::remove_dir_all(&refused);
+    for cmd in [
+        &["sweep", "--vary", "piston.initial_position=5mm..6mm:3"][..],
+        &[
+            "optimize",
+            "--objective",
+            "indicated_power",
+            "--maximize",
+            "--vary",
+            "compressor.initial_pressure=200kPa..400kPa",
+        ][..],
+    ] {
+        let o = bin()
+            .args(&cmd[..1])
+            .arg(&restart)
+            .args(&cmd[1..])
+            .arg("--out")
+            .arg(&refused)
+            .output()
+            .unwrap();
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{t}");
+        let field = if cmd[0] == "sweep" {
+            "--vary piston.initial_position: the scenario starts from its [restart] state, so its runs do not use this field (the piston starts at the state's body.piston.position)"
+        } else {
+            "--vary compressor.initial_pressure: the scenario starts from its [restart] state"
+        };
+        assert!(
+            t.contains(field) && t.contains("every case would run the same engine"),
+            "{t}"
+        );
+        assert!(!refused.exists(), "{t}");
+    }
     let second = tmp("tian-restart-b");
     let o = bin()
         .arg("simulate")

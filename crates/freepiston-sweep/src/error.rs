@@ -49,6 +49,19 @@ pub enum SweepError {
         /// The scenario's message.
         message: String,
     },
+    /// A varied field that the base's runs do not use: it starts from a `[restart]` state,
+    /// which sets what the field would (every case would run the same engine).
+    #[error(
+        "--vary {path}: the scenario starts from its [restart] state, so its runs do not use \
+         this field ({why}) and every case would run the same engine; vary it on a scenario \
+         without [restart] (the documented start), or vary a field of the design"
+    )]
+    UnusedByRestart {
+        /// The dotted path.
+        path: String,
+        /// What the restart state holds instead.
+        why: String,
+    },
     /// The base scenario itself is invalid.
     #[error("{source_name}: {message}")]
     Scenario {

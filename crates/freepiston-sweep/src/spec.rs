@@ -458,6 +458,19 @@ impl Base {
                 )));
             }
         }
+        // a restarted engine starts from its state: the fields that set the documented start
+        // would change nothing (`--vary restart.…` itself is refused by `parse_vary`)
+        if let Ok(Scenario::Hcci(h)) = Scenario::from_toml(&self.text) {
+            if let Some((v, why)) = vars
+                .iter()
+                .find_map(|v| h.unused_by_restart(&v.path).map(|why| (v, why)))
+            {
+                return Err(SweepError::UnusedByRestart {
+                    path: v.path.clone(),
+                    why: why.to_string(),
+                });
+            }
+        }
         for v in vars.iter_mut() {
             let current = self.current(&v.path);
             let current_dim = match &current {

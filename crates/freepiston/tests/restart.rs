@@ -266,3 +266,40 @@ fn a_restart_exactly_on_the_port_edge_is_trapped() {
     assert_eq!(run.status, RunStatus::Converged, "{:?}", run.status);
     assert!(run.cycles[0].ignited);
 }
+
+/// The fields a restarted run does not use, as `docs/scenario.md` lists them: the start
+/// position and velocity, the compressor's starting pressure, and a finite reservoir's
+/// pressure (a held reservoir's pressure is used: it is held); none without `[restart]`.
+#[test]
+fn the_fields_a_restart_does_not_use_are_named() {
+    use freepiston::scenario::fpc::ReservoirModel;
+    let mut s = tian(&[]);
+    let fields = [
+        "piston.initial_position",
+        "piston.initial_velocity",
+        "compressor.initial_pressure",
+        "reservoir.pressure",
+        "piston.mass",
+        "compressor.bore",
+    ];
+    assert!(fields.iter().all(|f| s.unused_by_restart(f).is_none()));
+    s.restart = Some(Restart {
+        source: String::new(),
+        state: Default::default(),
+    });
+    let unused = |s: &HcciScenario| {
+        fields
+            .iter()
+            .filter(|f| s.unused_by_restart(f).is_some())
+            .copied()
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(s.reservoir.model, ReservoirModel::Held);
+    assert_eq!(unused(&s), &fields[..3]);
+    s.reservoir.model = ReservoirModel::Finite;
+    assert_eq!(unused(&s), &fields[..4]);
+    assert!(s
+        .unused_by_restart("reservoir.pressure")
+        .unwrap()
+        .contains("chamber.reservoir"));
+}

@@ -837,7 +837,40 @@ pub fn network_error(e: &crate::error::SimError) -> ScenarioError {
     )
 }
 
+/// The fields that set the documented start, which a run from a `[restart]` state does not
+/// use (its state holds them), with what the state holds instead: `(field, what)`. A finite
+/// reservoir's `reservoir.pressure` is one too ([`HcciScenario::unused_by_restart`]).
+pub const RESTART_UNUSED: &[(&str, &str)] = &[
+    (
+        "piston.initial_position",
+        "the piston starts at the state's body.piston.position",
+    ),
+    (
+        "piston.initial_velocity",
+        "the piston starts with the state's body.piston.velocity",
+    ),
+    (
+        "compressor.initial_pressure",
+        "the compressor's gas is the state's chamber.compressor.*",
+    ),
+];
+
 impl HcciScenario {
+    /// Why a run of this scenario does not use the field at `path`, if it does not: the
+    /// scenario has a `[restart]` table and the field sets the documented start
+    /// ([`RESTART_UNUSED`], and a finite reservoir's `reservoir.pressure`, whose gas is the
+    /// state's `chamber.reservoir.*`). `None` for every field without `[restart]`.
+    pub fn unused_by_restart(&self, path: &str) -> Option<&'static str> {
+        self.restart.as_ref()?;
+        if path == "reservoir.pressure" && self.reservoir.model == ReservoirModel::Finite {
+            return Some("the finite reservoir's gas is the state's chamber.reservoir.*");
+        }
+        RESTART_UNUSED
+            .iter()
+            .find(|(p, _)| *p == path)
+            .map(|(_, why)| *why)
+    }
+
     /// The scenario as TOML text that [`super::Scenario::from_toml`] reads back to an equal
     /// scenario (every quantity written exactly, with its unit; comments are not kept).
     pub fn to_toml(&self) -> Result<String, ScenarioError> {
