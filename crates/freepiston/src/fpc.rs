@@ -206,8 +206,10 @@ pub struct EnergyAudit {
 
 /// Largest relative energy-balance residual of a shot whose results are reported \[-\]; a
 /// shot above it fails ([`SimError::EnergyBalance`]). A sound shot closes its audit far below
-/// it: the `riofrio-barth` preset to ~1e-10 at its default `simulation.rtol` of 1e-9, and to
-/// ~5e-5 even at the loosest rtol once accepted (1e-3). A shot that misses it by orders of
+/// it: the `riofrio-barth` preset to 2.6e-10 at its default `simulation.rtol` of 1e-9 and to
+/// 1.5e-7 at the loosest accepted (1e-6), the `riofrio-barth-experiment` shot to 8e-6 there,
+/// and even at a tolerance of 1e-3 (no longer accepted) the preset closed to 5e-5. A shot that
+/// misses it by orders of
 /// magnitude has lost track of its energy (a start with an all but empty combustion chamber
 /// closed to 1.2e-2), and its efficiencies are not to be read.
 pub const ENERGY_RESIDUAL_LIMIT: f64 = 1e-3;

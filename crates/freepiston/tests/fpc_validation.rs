@@ -490,3 +490,43 @@ fn a_shot_whose_energy_balance_does_not_close_fails() {
     let run = freepiston::fpc::simulate(&s).unwrap();
     assert!(run.failure.is_none(), "{:?}", run.failure);
 }
+
+/// `simulation.rtol` is accepted up to 1e-6 (`RTOL_RANGE`): at 1e-3 the preset's shot reached
+/// the compressor head (η_sys 17.32 % against 15.96 %), at 1e-5 η_sys was already 0.19 % off.
+/// At the limit the preset's η_sys stays within 1e-4 of the default's and its audit within
+/// 1e-6; above it the field is refused by name, with the range.
+#[test]
+fn simulation_rtol_is_accepted_up_to_where_the_results_hold() {
+    assert_eq!(freepiston::scenario::fpc::RTOL_RANGE, (1e-13, 1e-6));
+    let run = |rtol: f64| {
+        let text = set_field(
+            find("riofrio-barth").unwrap().toml,
+            "simulation.rtol",
+            toml::Value::Float(rtol),
+        )?;
+        match Scenario::from_toml(&text)? {
+            Scenario::Fpc(s) => Ok(freepiston::fpc::simulate(&s).unwrap()),
+            _ => unreachable!(),
+        }
+    };
+    let default = run(1e-9).unwrap();
+    let loose = run(1e-6).unwrap();
+    assert!(loose.failure.is_none(), "{:?}", loose.failure);
+    let eta = |r: &freepiston::fpc::FpcRun| r.shots[0].eta_sys.unwrap();
+    assert!(
+        (eta(&loose) / eta(&default) - 1.0).abs() < 1e-4,
+        "{} vs {}",
+        eta(&loose),
+        eta(&default)
+    );
+    assert!(loose.shots[0].energy_balance_residual < 1e-6);
+    for refused in [3e-6, 1e-5, 1e-3] {
+        match run(refused).unwrap_err() {
+            ScenarioError::Invalid { path, allowed, .. } => {
+                assert_eq!(path, "simulation.rtol");
+                assert!(allowed.contains("must lie in [1e-13, 1e-6]"), "{allowed}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}

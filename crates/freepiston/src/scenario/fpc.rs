@@ -309,7 +309,7 @@ pub struct Simulation {
     /// `"stroke-end"` (default) or `"end-time"`.
     #[serde(default = "stroke_end")]
     pub until: Until,
-    /// Relative tolerance. Default 1e-9.
+    /// Relative tolerance. Default 1e-9; in [`RTOL_RANGE`] (1e-13 to 1e-6).
     #[serde(default = "default_rtol")]
     pub rtol: f64,
     /// Number of shots (more than one needs a finite reservoir). Default 1.
@@ -338,6 +338,16 @@ fn stroke_end() -> Until {
 fn default_rtol() -> f64 {
     1e-9
 }
+
+/// Accepted `simulation.rtol` of a free-piston-compressor scenario. Measured on the
+/// `riofrio-barth` preset against its default 1e-9 (η_sys 15.9614 %, energy residual 2.6e-10):
+/// at 1e-6 η_sys is 15.9614 % (within 2e-6 of it, relative) with a residual of 1.5e-7, at
+/// 3e-6 15.9613 % (8e-6) with 5.0e-7; at 1e-5 the integration takes another path (half the
+/// evaluations) and η_sys moves to 15.9916 % (+0.19 %) with a residual of 1.9e-6, at 1e-4 the
+/// shot fails on a negative gas mass, and at 1e-3 it reaches the compressor head (17.32 %).
+/// 1e-6 keeps a factor of 10 below the first tolerance that moves the results, and is the
+/// HCCI engine's limit too ([`super::hcci::RTOL_RANGE`]).
+pub const RTOL_RANGE: (f64, f64) = (1e-13, 1e-6);
 fn one_u() -> usize {
     1
 }
@@ -943,11 +953,16 @@ impl FpcScenario {
                 ));
             }
         }
-        if !(s.rtol >= 1e-13 && s.rtol <= 1e-3) {
+        let (lo, hi) = RTOL_RANGE;
+        if !(s.rtol >= lo && s.rtol <= hi) {
             return Err(ScenarioError::invalid(
                 "simulation.rtol",
                 s.rtol,
-                "must lie in [1e-13, 1e-3]",
+                format!(
+                    "must lie in [{lo:e}, {hi:e}]; above {hi:e} the shot's results move with \
+                     the tolerance (the riofrio-barth preset's eta_sys by 0.19 % at 1e-5, and at \
+                     1e-3 it reaches the compressor head)"
+                ),
             ));
         }
         super::hcci::check_laminar_ratio(s.laminar_pressure_ratio)?;
