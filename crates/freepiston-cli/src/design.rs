@@ -281,6 +281,8 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     )?;
     check_max_evals(a.max_evals)?;
     check_objective(&a.objective)?;
+    // the folder before any run or write: the first guess is run and base.toml written next
+    crate::sweep::check_optimize_out(&a.out)?;
     let species = fuel_species(&a.fuel)?;
     let (mut text, source) = match &a.file {
         Some(f) => (

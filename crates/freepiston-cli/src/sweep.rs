@@ -185,6 +185,35 @@ fn check_out(dir: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Refuses an `--out` of `optimize` (and `design hcci`, which optimises into it) that is
+/// another command's folder, before anything runs or is written: a sweep's (its tables would
+/// read the optimisation's history and optimum as part of it, and a resumed sweep would not
+/// know them) or a `simulate` run's (its `summary.json` would be left beside `optimum/` and
+/// read as the optimum's). An earlier optimisation's folder is accepted: its files are
+/// written again.
+pub(crate) fn check_optimize_out(dir: &Path) -> Result<(), Failure> {
+    check_out(dir)?;
+    let writes = "optimize writes history.csv, optimum.toml, optimum.json and optimum/";
+    if dir.join(freepiston_sweep::results::MANIFEST).exists() {
+        return Err(Failure::input(format!(
+            "--out {}: holds a sweep ({}); {writes}, so give it a folder of its own",
+            dir.display(),
+            freepiston_sweep::results::MANIFEST
+        )));
+    }
+    if let Some((kind, files)) = freepiston_sweep::run::other_run(dir) {
+        if kind != freepiston_sweep::run::OtherRun::Optimize {
+            return Err(Failure::input(format!(
+                "--out {}: holds {} ({}); {writes}, and the run's files would be left beside them, so give it a folder of its own",
+                dir.display(),
+                kind.what(),
+                files.join(", ")
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn file_list(dir: &Path, files: &[PathBuf]) -> String {
     files
         .iter()
@@ -530,15 +559,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     } else {
         Sense::Minimize
     };
-    // a sweep's folder is the sweep's: the optimisation's history and optimum beside its
-    // tables would read as part of it (and a resumed sweep would not know them)
-    if a.out.join(freepiston_sweep::results::MANIFEST).exists() {
-        return Err(Failure::input(format!(
-            "--out {}: holds a sweep ({}); optimize writes history.csv, optimum.toml, optimum.json and optimum/, so give it a folder of its own",
-            a.out.display(),
-            freepiston_sweep::results::MANIFEST
-        )));
-    }
+    check_optimize_out(&a.out)?;
     let settings = Settings {
         max_evals: a.max_evals,
         tolerance: a.tolerance,

@@ -791,6 +791,98 @@ fn optimize_does_not_write_into_a_sweep() {
     }
 }
 
+/// A `simulate` run's folder (summary.json, restart.toml) is not a sweep's, nor an
+/// optimisation's: `sweep` refused only its own table names and mixed its files with the
+/// run's, and `optimize` left the run's summary.json beside optimum/. Both are refused, naming
+/// what the folder holds, and write nothing there. `design hcci` into a sweep's folder is
+/// refused before its first-guess run (it wrote base.toml there first).
+#[test]
+fn sweep_optimize_and_design_refuse_a_simulate_runs_folder() {
+    let d = TempDir::new("into-simulate");
+    let run_dir = d.join("run");
+    let o = run(&[
+        "simulate",
+        "--preset",
+        "riofrio-barth",
+        "--quiet",
+        "--out",
+        s(&run_dir),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let before: Vec<_> = std::fs::read_dir(&run_dir).unwrap().collect();
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--out",
+        s(&run_dir),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("holds a `simulate` run (summary.json), not a sweep (no sweep.json)")
+            && t.contains("choose another --out folder"),
+        "{t}"
+    );
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g..300g",
+        "--out",
+        s(&run_dir),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("holds a `simulate` run (summary.json); optimize writes"),
+        "{t}"
+    );
+    assert_eq!(std::fs::read_dir(&run_dir).unwrap().count(), before.len());
+    for f in ["sweep.json", "journal.jsonl", "history.csv", "optimum"] {
+        assert!(!run_dir.join(f).exists(), "{f}");
+    }
+    // design hcci into a sweep's folder: refused before anything runs or is written
+    let sw = d.join("sw");
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--no-plots",
+        "--out",
+        s(&sw),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let started = Instant::now();
+    let o = run(&["design", "hcci", "--max-evals", "5", "--out", s(&sw)]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(t.contains("holds a sweep (sweep.json)"), "{t}");
+    assert!(!sw.join("base.toml").exists());
+    assert!(started.elapsed() < Duration::from_secs(5), "it ran first");
+    // the sweep's own folder still resumes
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--no-plots",
+        "--resume",
+        "--out",
+        s(&sw),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+}
+
 /// A resumed sweep that plots other metrics leaves none of the earlier plots beside its tables.
 #[test]
 fn resuming_with_other_plots_removes_the_earlier_ones() {

@@ -217,6 +217,49 @@ where
     }
 }
 
+/// Another command's output folder, known by its files ([`other_run`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OtherRun {
+    /// A `simulate` run's: `summary.json`, `restart.toml`.
+    Simulate,
+    /// An `optimize` (or `design hcci`) run's: `optimum.json`, `optimum.toml`, `history.csv`.
+    Optimize,
+}
+
+impl OtherRun {
+    /// The files by which the folder is known.
+    pub fn files(self) -> &'static [&'static str] {
+        match self {
+            OtherRun::Simulate => &["summary.json", "restart.toml"],
+            OtherRun::Optimize => &["optimum.json", "optimum.toml", "history.csv"],
+        }
+    }
+
+    /// What the folder holds, for messages (`a \`simulate\` run`).
+    pub fn what(self) -> &'static str {
+        match self {
+            OtherRun::Simulate => "a `simulate` run",
+            OtherRun::Optimize => "an optimisation",
+        }
+    }
+}
+
+/// What `dir` holds if it is another command's output folder, with the files of it found
+/// there. `None` for a folder without them (or one that does not exist).
+pub fn other_run(dir: &Path) -> Option<(OtherRun, Vec<&'static str>)> {
+    [OtherRun::Simulate, OtherRun::Optimize]
+        .into_iter()
+        .find_map(|kind| {
+            let found: Vec<&str> = kind
+                .files()
+                .iter()
+                .copied()
+                .filter(|f| dir.join(f).exists())
+                .collect();
+            (!found.is_empty()).then_some((kind, found))
+        })
+}
+
 /// A sweep: the base scenario, what is varied and how the cases are chosen.
 #[derive(Clone, Debug)]
 pub struct Sweep {
@@ -427,6 +470,15 @@ impl Sweep {
                         "{} already has {} but no {MANIFEST}, so they are not a sweep's: the sweep would overwrite them; choose another --out folder",
                         dir.display(),
                         clash.join(", ")
+                    )));
+                }
+                // another command's results: the sweep's files would mix with them
+                if let Some((kind, files)) = other_run(dir) {
+                    return Err(SweepError::Resume(format!(
+                        "{} holds {} ({}), not a sweep (no {MANIFEST}): the sweep's tables and plots would mix with its files; choose another --out folder",
+                        dir.display(),
+                        kind.what(),
+                        files.join(", ")
                     )));
                 }
                 // the journal first, created and locked, so that of two sweeps started into
