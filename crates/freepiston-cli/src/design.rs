@@ -234,6 +234,19 @@ fn hcci_of(text: &str, what: &str) -> Result<Box<HcciScenario>, Failure> {
     }
 }
 
+/// `text` with its reservoir held (`reservoir.model = "held"`, without the finite
+/// reservoir's `volume`); its pressure is set to the delivery pressure by the caller.
+fn held_reservoir(text: &str) -> Result<String, Failure> {
+    let mut doc: toml::Table = text
+        .parse()
+        .map_err(|e| Failure::input(format!("the base design: {e}")))?;
+    if let Some(toml::Value::Table(r)) = doc.get_mut("reservoir") {
+        r.insert("model".into(), toml::Value::String("held".into()));
+        r.remove("volume");
+    }
+    toml::to_string(&doc).map_err(|e| Failure::run(format!("internal: {e}")))
+}
+
 /// `text` with the field at `path` set to `v` [SI] of dimension `d`, written with its unit
 /// and every digit (the design's files are read again, and carry no bare numbers).
 fn set(text: &str, path: &str, v: f64, d: Dimension) -> Result<String, Failure> {
@@ -307,6 +320,38 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
             freepiston_units::format_si(base.spring.stiffness.si, Dimension::STIFFNESS)
         )));
     }
+    // The procedure designs for a delivery pressure: a finite reservoir's pressure rises as the
+    // engine fills it (the preset's 400 kPa into 100 mL reaches 573 kPa and never converges),
+    // so every candidate would hit the cycle limit and the first guess would be scaled from a
+    // run at another pressure. The base's reservoir is held at --delivery-pressure instead,
+    // and the console says so; a [restart] state holds a finite reservoir's gas and does not
+    // fit a held one, so that base is refused.
+    let reservoir_note = match (base.reservoir.model, &base.restart) {
+        (freepiston::scenario::fpc::ReservoirModel::Held, _) => None,
+        (_, Some(_)) => {
+            return Err(Failure::input(format!(
+                "{source}: `reservoir.model` = \"finite\": the design procedure is for a \
+                 delivery pressure (--delivery-pressure), so it holds the reservoir at it, but this \
+                 base starts from a [restart] state that holds a finite reservoir's gas \
+                 (chamber.reservoir.*), which a held reservoir does not have; give a base with \
+                 reservoir.model = \"held\" (or its restart.toml), or one without [restart]"
+            )));
+        }
+        (_, None) => {
+            let volume = base.reservoir.volume.map_or_else(
+                || "its volume".to_string(),
+                |v| freepiston_units::format_si(v.si, Dimension::VOLUME),
+            );
+            text = held_reservoir(&text)?;
+            Some(format!(
+                "note: the base's finite reservoir ({volume}) is replaced by one held at the \
+                 delivery pressure, {}: the design is for a delivery pressure, and a finite \
+                 reservoir's rises as the engine fills it, so no candidate would converge at \
+                 the requested one",
+                freepiston_units::format_si(p_d, Dimension::PRESSURE)
+            ))
+        }
+    };
     let base_species = base.carburettor.fuel.to_ascii_uppercase();
     match &a.ignition {
         Some(p) => {
@@ -493,6 +538,9 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
             a.frequency_tolerance * 100.0,
             p_d * 1e-3
         );
+        if let Some(n) = &reservoir_note {
+            println!("  {n}");
+        }
         println!(
             "  first guess: spring {:.0} N/m, mass {:.2} g, compressor bore {:.2} mm{}",
             k0,

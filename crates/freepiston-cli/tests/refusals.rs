@@ -285,3 +285,66 @@ fn design_takes_the_frequency_tolerance_in_percent() {
         "{t}"
     );
 }
+
+/// `design hcci` of a base with a finite reservoir designs at the delivery pressure: the
+/// reservoir is held at --delivery-pressure (every candidate hit the cycle limit while the
+/// 100 mL filled, and the first guess came from a run at 575 kPa), and the console says so. A
+/// finite reservoir in a base that starts from a [restart] state is refused by name (the state
+/// holds the reservoir's gas, which a held reservoir does not have), before anything is written.
+#[test]
+fn design_holds_a_finite_reservoir_at_the_delivery_pressure() {
+    let dir = tmp("design-finite");
+    let finite = common::preset_text("tian2009").replacen(
+        "model = \"held\"\npressure = \"400 kPa\"",
+        "model = \"finite\"\nvolume = \"100 mL\"\npressure = \"400 kPa\"",
+        1,
+    );
+    assert!(finite.contains("volume = \"100 mL\""), "{finite}");
+    let file = dir.join("finite.toml");
+    std::fs::write(&file, &finite).unwrap();
+    let out = dir.join("design");
+    let o = bin()
+        .args(["design", "hcci"])
+        .arg(&file)
+        .args(["--max-evals", "5", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("note: the base's finite reservoir (100 mL) is replaced by one held at the delivery pressure, 400 kPa"),
+        "{t}"
+    );
+    let base = std::fs::read_to_string(out.join("base.toml")).unwrap();
+    assert!(
+        base.contains("[reservoir]\nmodel = \"held\"\npressure = \"400 kPa\"\n"),
+        "{base}"
+    );
+    assert!(!t.contains("does not run"), "{t}");
+    // with a [restart] state the reservoir cannot be replaced
+    let file = dir.join("restart.toml");
+    std::fs::write(
+        &file,
+        finite + "\n[restart]\nsource = \"hand\"\n\n[restart.state]\n\"body.piston.position\" = 0.005\n",
+    )
+    .unwrap();
+    let out = dir.join("refused");
+    let o = bin()
+        .args(["design", "hcci"])
+        .arg(&file)
+        .args(["--max-evals", "5", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains(
+            "`reservoir.model` = \"finite\": the design procedure is for a delivery pressure"
+        ) && t.contains("[restart] state"),
+        "{t}"
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
