@@ -427,6 +427,10 @@ fn fmt_metric(key: &str, x: f64) -> String {
             format!("{x:.0}")
         }
         Some(d) => freepiston_units::format_si(x, d),
+        // the simulator's speed, not the engine's frequency
+        None if plot::WALL_CLOCK_RATES.contains(&key) => {
+            format!("{x:.1} {}", plot::WALL_CLOCK_UNIT)
+        }
         None => format!("{x:.6}"),
     }
 }

@@ -95,13 +95,18 @@ const COUNTS: &[&str] = &[
 /// `*enthalpy*`, `*_work`, `*_loss`, `heat_released` J; `*_mass`, `*_per_cycle` kg;
 /// `*pressure*` Pa; `*_speed`/`*velocity*` m/s; `*_time`, `t_start`, `t_end` s;
 /// `*_position`/`*_length`, `stroke`, `x_tdc`, `x_bdc` m; `*temperature*` K; `*power*` W;
-/// `*frequency*`, `*_per_second` Hz; `*_force` N. A segment that names none of these takes the unit of
-/// its parent (`air_power.tian` W, `energy_audit.residual` J); otherwise unknown.
+/// `*frequency*` Hz; `*_force` N. A segment that names none of these takes the unit of
+/// its parent (`air_power.tian` W, `energy_audit.residual` J); otherwise unknown. A
+/// [`WALL_CLOCK_RATES`] metric (`cycles_per_second`) has no physical unit: it is the
+/// simulator's speed, not the engine's frequency ([`WALL_CLOCK_UNIT`]).
 pub fn metric_unit(key: &str) -> Option<Dimension> {
     let (parent, k) = match key.rsplit_once('.') {
         Some((p, k)) => (Some(p), k),
         None => (None, key),
     };
+    if WALL_CLOCK_RATES.contains(&key) {
+        return None;
+    }
     let has = |s: &str| k.contains(s);
     let ends = |s: &str| k.ends_with(s);
     Some(
@@ -137,7 +142,7 @@ pub fn metric_unit(key: &str) -> Option<Dimension> {
             Dimension::TEMPERATURE
         } else if has("power") {
             Dimension::POWER
-        } else if has("frequency") || ends("_per_second") {
+        } else if has("frequency") {
             Dimension::FREQUENCY
         } else if ends("_force") {
             Dimension::FORCE
@@ -146,6 +151,14 @@ pub fn metric_unit(key: &str) -> Option<Dimension> {
         },
     )
 }
+
+/// Metrics that count per second of wall-clock time (the simulator's speed: the HCCI engine's
+/// `cycles_per_second` is engine cycles simulated per second of computing), which a unit of
+/// frequency would pass off as the engine's own (that is `frequency_hz`).
+pub const WALL_CLOCK_RATES: &[&str] = &["cycles_per_second"];
+
+/// The unit of a [`WALL_CLOCK_RATES`] metric, in `results_units.json` and on plot axes.
+pub const WALL_CLOCK_UNIT: &str = "1/s (wall clock)";
 
 /// A display unit for values of dimension `d`: the factor to multiply SI values by and the
 /// unit text (`(1e-3, "kPa")`), chosen from the largest magnitude.
@@ -210,6 +223,10 @@ const METRIC_NAMES: &[(&str, &str)] = &[
     ("energy_stored", "energy stored"),
     ("delivered_mass", "delivered mass"),
     ("peak_piston_speed", "peak piston speed"),
+    (
+        "cycles_per_second",
+        "simulation speed (cycles per wall-clock second)",
+    ),
 ];
 
 /// Short names for the y axis of the metrics whose [`metric_name`] is too long for a panel's
@@ -247,6 +264,8 @@ pub fn metric_name(key: &str) -> &str {
 fn metric_display(key: &str, values: &[f64]) -> (f64, String) {
     if in_percent(key) {
         (100.0, "%".into())
+    } else if WALL_CLOCK_RATES.contains(&key) {
+        (1.0, WALL_CLOCK_UNIT.into())
     } else {
         display_unit(metric_unit(key), values)
     }
@@ -584,6 +603,31 @@ mod tests {
         assert_eq!(
             gaps_note(&[f64::NAN, 2.0, f64::NAN, 3.0]),
             "no value for 2 of 4 cases (failed or not measured)"
+        );
+    }
+
+    /// `cycles_per_second` is the simulator's speed (engine cycles per second of wall-clock
+    /// time): it was given the unit Hz, as if it were the engine's frequency (`frequency_hz`).
+    /// Its unit says wall clock, in results_units.json and on a plot's axis.
+    #[test]
+    fn the_simulation_speed_is_not_a_frequency_of_the_engine() {
+        assert_eq!(metric_unit("cycles_per_second"), None);
+        assert_eq!(
+            crate::results::metric_unit_text("cycles_per_second").as_deref(),
+            Some("1/s (wall clock)")
+        );
+        assert_eq!(
+            metric_display("cycles_per_second", &[60.0]),
+            (1.0, "1/s (wall clock)".into())
+        );
+        assert_eq!(
+            metric_name("cycles_per_second"),
+            "simulation speed (cycles per wall-clock second)"
+        );
+        assert_eq!(metric_unit("frequency_hz"), Some(Dimension::FREQUENCY));
+        assert_eq!(
+            crate::results::metric_unit_text("frequency_hz").as_deref(),
+            Some("Hz")
         );
     }
 

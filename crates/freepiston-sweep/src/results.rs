@@ -415,8 +415,12 @@ pub fn write_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Resu
 }
 
 /// The SI unit of a metric column, as [`write_units`] writes it: `-` for a dimensionless
-/// one (an efficiency as a fraction, a count, a flag), `null` where its name does not say.
+/// one (an efficiency as a fraction, a count, a flag), `null` where its name does not say,
+/// and [`crate::plot::WALL_CLOCK_UNIT`] for a rate of wall-clock time (`cycles_per_second`).
 pub fn metric_unit_text(key: &str) -> Option<String> {
+    if crate::plot::WALL_CLOCK_RATES.contains(&key) {
+        return Some(crate::plot::WALL_CLOCK_UNIT.to_string());
+    }
     crate::plot::metric_unit(key).map(|d| {
         if d == freepiston_units::Dimension::DIMENSIONLESS {
             "-".to_string()

@@ -631,12 +631,19 @@ impl Base {
             if let Some(d) = v.unit.as_deref().and_then(dimension_of_unit) {
                 v.unit = Some(unit_of(d));
             }
-            // No unit from the range or the base: a whole-number field is a count, `[-]` in
-            // the tables, and so is a plain-number field known to be dimensionless by its
-            // name (a ratio, a coefficient, a fraction, an efficiency, the restitution, the
-            // oil sealing). Other plain-number fields stay `[SI]`: some are read in SI units
-            // (`crankcase.reed.density`, `combustion.ignition.c2`), and the scenario's types
-            // do not tell them apart.
+            // No unit from the range or the base: a plain-number field whose unit the
+            // scenario states takes it (`crankcase.reed.density [kg/m^3]`,
+            // `combustion.ignition.c2 [K]`, `freepiston::scenario::PLAIN_NUMBER_UNITS`); a
+            // whole-number field is a count, `[-]` in the tables, and so is a plain-number
+            // field known to be dimensionless by its name (a ratio, a coefficient, a
+            // fraction, an efficiency, the restitution, the oil sealing). Other plain-number
+            // fields stay `[SI]`: the scenario states no unit for them.
+            if v.unit.is_none() {
+                v.unit = freepiston::scenario::PLAIN_NUMBER_UNITS
+                    .iter()
+                    .find(|(p, _)| *p == v.path)
+                    .map(|(_, u)| u.to_string());
+            }
             if v.unit.is_none() && (v.integer || dimensionless_by_name(&v.path)) {
                 v.unit = Some(String::new());
             }
@@ -857,11 +864,35 @@ mod tests {
         let mut v = vec![parse_vary("carburettor.equivalence_ratio=0.5..1:3", true).unwrap()];
         tian.check(&mut v).unwrap();
         assert_eq!(v[0].column(), "carburettor.equivalence_ratio [-]");
-        // ... and any other keeps `[SI]`: its type does not say
+        // ... one whose unit the scenario states has it (they were `[SI]`) ...
         let tian = Base::preset("tian2009").unwrap();
-        let mut v = vec![parse_vary("crankcase.reed.density=7000..8000:3", true).unwrap()];
+        for (spec, column, shown) in [
+            (
+                "crankcase.reed.density=7000..8000:3",
+                "crankcase.reed.density [kg/m^3]",
+                "7000 kg/m^3",
+            ),
+            (
+                "combustion.ignition.c2=-6000..-3000:3",
+                "combustion.ignition.c2 [K]",
+                "-6000 K",
+            ),
+            (
+                "cylinder.heat_transfer.a=0.4..0.6:3",
+                "cylinder.heat_transfer.a [-]",
+                "0.4",
+            ),
+        ] {
+            let mut v = vec![parse_vary(spec, true).unwrap()];
+            tian.check(&mut v).unwrap();
+            assert_eq!(v[0].column(), column);
+            assert_eq!(v[0].display(v[0].start), shown, "{spec}");
+        }
+        // ... and any other keeps `[SI]`: the scenario states none (C1's unit depends on the
+        // exponents)
+        let mut v = vec![parse_vary("combustion.ignition.c1=100..300:3", true).unwrap()];
         tian.check(&mut v).unwrap();
-        assert_eq!(v[0].column(), "crankcase.reed.density [SI]");
+        assert_eq!(v[0].column(), "combustion.ignition.c1 [SI]");
         // the column's unit is the field's, however the range is written: a bare range on a
         // field the base gives as a bare number (or leaves out) was `[SI]`, and `N*s/m` `[kg/s]`
         for spec in [

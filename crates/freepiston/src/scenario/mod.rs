@@ -311,6 +311,32 @@ pub fn kind_of(text: &str) -> Result<String, ScenarioError> {
 /// Machine kinds freepiston can simulate.
 pub const KINDS: &[&str] = &["free-piston-compressor", "hcci-free-piston-engine"];
 
+/// The SI unit of each scenario field that is written as a plain number (it takes no unit
+/// string) but is a quantity or a known pure number, as `docs/scenario.md` gives it: `(field,
+/// unit)`, `""` for a dimensionless one. Tables of results name a varied field's column by it
+/// (`crankcase.reed.density [kg/m^3]`); a plain-number field missing here has no unit the
+/// scenario states (`combustion.ignition.c1`, whose unit depends on the exponents).
+pub const PLAIN_NUMBER_UNITS: &[(&str, &str)] = &[
+    // the HCCI engine
+    ("crankcase.reed.density", "kg/m^3"),
+    ("combustion.ignition.c2", "K"),
+    ("combustion.ignition.threshold", "mol/m^3"),
+    ("combustion.ignition.n", ""),
+    ("combustion.ignition.a", ""),
+    ("combustion.ignition.b", ""),
+    ("combustion.burn.a", ""),
+    ("combustion.burn.m", ""),
+    ("cylinder.heat_transfer.a", ""),
+    ("cylinder.heat_transfer.b", ""),
+    ("cylinder.heat_transfer.c_burning", ""),
+    ("cylinder.heat_transfer.c_other", ""),
+    ("cylinder.scavenging.displacement", ""),
+    ("cylinder.scavenging.short_circuit", ""),
+    // the free-piston compressor
+    ("combustion.wiebe_a", ""),
+    ("combustion.wiebe_m", ""),
+];
+
 /// A number written without a unit in a field that has one, read in SI: `mass = 5` is 5 kg.
 /// The scenario format allows it (a bare number is the way to give SI), but a writer who
 /// meant grams gets an engine that makes no sense, so a run says what was read.
