@@ -396,6 +396,31 @@ fn remove_earlier_plots(dir: &Path) -> Result<(), SweepError> {
     Ok(())
 }
 
+/// The scatter panel of metric `m` (its values `all`, drawn times `fm` in `um`) against the
+/// varied field `v` (each case's value `x`). Its x axis spans the field's whole sampled range,
+/// the range's ends and every case's value (as the line panels span every case), so that the
+/// cases without a value (failed, or not measured) are seen missing, rather than the axis
+/// shrinking to the cases that have one.
+fn scatter_panel(m: &str, v: &Variable, x: &[f64], all: &[f64], fm: f64, um: &str) -> Panel {
+    let (fx, ux) = display_unit(var_dimension(v), x);
+    let sampled: Vec<f64> = x.iter().chain([&v.start, &v.end]).map(|x| x * fx).collect();
+    let mut panel = Panel::new(
+        gaps_note(all),
+        label(&v.path, &ux),
+        label(metric_axis_name(m), um),
+    )
+    .with_series(Series::points(
+        "",
+        x.iter().map(|x| x * fx).collect(),
+        all.iter().map(|y| y * fm).collect(),
+    ));
+    if let Some((lo, hi)) = finite_span(&sampled) {
+        panel = panel.with_x_span(lo, hi);
+    }
+    panel.log_x = v.spacing == crate::Spacing::Log;
+    panel
+}
+
 /// Writes the plots of a sweep into `dir`; returns the files written. Metrics that no case
 /// has are skipped.
 pub fn write_sweep_plots(
@@ -544,20 +569,7 @@ pub fn write_sweep_plots(
             let mut fig = Figure::new(format!("{title}: {}", metric_name(m)));
             fig.columns = vars.len().min(2);
             for (k, v) in vars.iter().enumerate() {
-                let x = xs(k);
-                let (fx, ux) = display_unit(var_dimension(v), &x);
-                let mut panel = Panel::new(
-                    gaps_note(&all),
-                    label(&v.path, &ux),
-                    label(metric_axis_name(m), &um),
-                )
-                .with_series(Series::points(
-                    "",
-                    x.iter().map(|x| x * fx).collect(),
-                    all.iter().map(|y| y * fm).collect(),
-                ));
-                panel.log_x = v.spacing == crate::Spacing::Log;
-                fig = fig.with_panel(panel);
+                fig = fig.with_panel(scatter_panel(m, v, &xs(k), &all, fm, &um));
             }
             match write_figure(&fig, &dir.join(format!("scatter_{}", file_stem(m)))) {
                 Ok(f) => files.extend(f),
@@ -668,6 +680,27 @@ mod tests {
             metric_axis_name("energy_audit.residual"),
             "energy_audit.residual"
         );
+    }
+
+    /// A scatter panel's x axis spans the varied field's sampled range, not only the cases
+    /// with a value: an LHS sweep whose cases at the ends of a range failed drew its axis over
+    /// the successful ones, so the failures were not seen missing.
+    #[test]
+    fn a_scatter_spans_the_sampled_range() {
+        let v = crate::spec::parse_vary("compressor.bore=9mm..11mm", false).unwrap();
+        let x = [9.1e-3, 9.9e-3, 10.2e-3, 10.9e-3];
+        let all = [f64::NAN, 0.2, 0.3, f64::NAN];
+        let close = |p: &Panel, lo: f64, hi: f64| {
+            let (a, b) = p.x_span.unwrap();
+            assert!((a - lo).abs() < 1e-9 && (b - hi).abs() < 1e-9, "{a}..{b}");
+        };
+        let p = scatter_panel("eta_sys", &v, &x, &all, 100.0, "%");
+        close(&p, 9.0, 11.0);
+        assert_eq!(p.x_label, "compressor.bore [mm]");
+        assert!(p.title.contains("no value for 2 of 4 cases"), "{}", p.title);
+        // a case outside the range (a resumed sweep's values are the folder's) is covered too
+        let p = scatter_panel("eta_sys", &v, &[8.5e-3, 10e-3], &[0.1, 0.2], 100.0, "%");
+        close(&p, 8.5, 11.0);
     }
 
     /// The failed cases are marked once per value of the first variable, in display units.
