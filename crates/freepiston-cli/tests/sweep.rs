@@ -502,6 +502,37 @@ fn failing_cases_are_recorded_and_do_not_stop_the_sweep() {
     assert!(d.join("all/results.csv").exists());
 }
 
+/// A matched start against a reservoir at the ambient pressure is refused by the field checks,
+/// so in a sweep its case is recorded as failed with the reason (it ran, and reported status
+/// ok with x0 = 0 and η_invest = −4.5e17 %).
+#[test]
+fn a_matched_start_into_the_atmosphere_is_a_failed_case() {
+    let d = TempDir::new("atm");
+    let out = d.join("sw");
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "reservoir.pressure=101.325kPa..653kPa:2",
+        "--no-plots",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("1 of 2 failed"), "{t}");
+    let body = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let lines: Vec<&str> = body.lines().collect();
+    assert!(
+        lines[1].contains(",failed,")
+            && lines[1].contains("must be above the ambient pressure (ambient.pressure = 101.3 kPa) for a matched start"),
+        "{}",
+        lines[1]
+    );
+    assert!(lines[2].contains(",ok,"), "{}", lines[2]);
+}
+
 /// An engine that stops in its first cycle measured no frequency, power or audit: its row has
 /// empty cells there (as `summary.json` has nulls), never zeros that a plot would draw, while
 /// what is known of it (not converged, where it stopped) is filled in.
@@ -758,6 +789,98 @@ fn optimize_does_not_write_into_a_sweep() {
     for f in ["history.csv", "optimum.toml", "optimum.json", "optimum"] {
         assert!(!out.join(f).exists(), "{f}");
     }
+}
+
+/// A `simulate` run's folder (summary.json, restart.toml) is not a sweep's, nor an
+/// optimisation's: `sweep` refused only its own table names and mixed its files with the
+/// run's, and `optimize` left the run's summary.json beside optimum/. Both are refused, naming
+/// what the folder holds, and write nothing there. `design hcci` into a sweep's folder is
+/// refused before its first-guess run (it wrote base.toml there first).
+#[test]
+fn sweep_optimize_and_design_refuse_a_simulate_runs_folder() {
+    let d = TempDir::new("into-simulate");
+    let run_dir = d.join("run");
+    let o = run(&[
+        "simulate",
+        "--preset",
+        "riofrio-barth",
+        "--quiet",
+        "--out",
+        s(&run_dir),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let before: Vec<_> = std::fs::read_dir(&run_dir).unwrap().collect();
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--out",
+        s(&run_dir),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("holds a `simulate` run (summary.json), not a sweep (no sweep.json)")
+            && t.contains("choose another --out folder"),
+        "{t}"
+    );
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g..300g",
+        "--out",
+        s(&run_dir),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("holds a `simulate` run (summary.json); optimize writes"),
+        "{t}"
+    );
+    assert_eq!(std::fs::read_dir(&run_dir).unwrap().count(), before.len());
+    for f in ["sweep.json", "journal.jsonl", "history.csv", "optimum"] {
+        assert!(!run_dir.join(f).exists(), "{f}");
+    }
+    // design hcci into a sweep's folder: refused before anything runs or is written
+    let sw = d.join("sw");
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--no-plots",
+        "--out",
+        s(&sw),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let started = Instant::now();
+    let o = run(&["design", "hcci", "--max-evals", "5", "--out", s(&sw)]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(t.contains("holds a sweep (sweep.json)"), "{t}");
+    assert!(!sw.join("base.toml").exists());
+    assert!(started.elapsed() < Duration::from_secs(5), "it ran first");
+    // the sweep's own folder still resumes
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--no-plots",
+        "--resume",
+        "--out",
+        s(&sw),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
 }
 
 /// A resumed sweep that plots other metrics leaves none of the earlier plots beside its tables.

@@ -95,13 +95,18 @@ const COUNTS: &[&str] = &[
 /// `*enthalpy*`, `*_work`, `*_loss`, `heat_released` J; `*_mass`, `*_per_cycle` kg;
 /// `*pressure*` Pa; `*_speed`/`*velocity*` m/s; `*_time`, `t_start`, `t_end` s;
 /// `*_position`/`*_length`, `stroke`, `x_tdc`, `x_bdc` m; `*temperature*` K; `*power*` W;
-/// `*frequency*`, `*_per_second` Hz; `*_force` N. A segment that names none of these takes the unit of
-/// its parent (`air_power.tian` W, `energy_audit.residual` J); otherwise unknown.
+/// `*frequency*` Hz; `*_force` N. A segment that names none of these takes the unit of
+/// its parent (`air_power.tian` W, `energy_audit.residual` J); otherwise unknown. A
+/// [`WALL_CLOCK_RATES`] metric (`cycles_per_second`) has no physical unit: it is the
+/// simulator's speed, not the engine's frequency ([`WALL_CLOCK_UNIT`]).
 pub fn metric_unit(key: &str) -> Option<Dimension> {
     let (parent, k) = match key.rsplit_once('.') {
         Some((p, k)) => (Some(p), k),
         None => (None, key),
     };
+    if WALL_CLOCK_RATES.contains(&key) {
+        return None;
+    }
     let has = |s: &str| k.contains(s);
     let ends = |s: &str| k.ends_with(s);
     Some(
@@ -137,7 +142,7 @@ pub fn metric_unit(key: &str) -> Option<Dimension> {
             Dimension::TEMPERATURE
         } else if has("power") {
             Dimension::POWER
-        } else if has("frequency") || ends("_per_second") {
+        } else if has("frequency") {
             Dimension::FREQUENCY
         } else if ends("_force") {
             Dimension::FORCE
@@ -146,6 +151,14 @@ pub fn metric_unit(key: &str) -> Option<Dimension> {
         },
     )
 }
+
+/// Metrics that count per second of wall-clock time (the simulator's speed: the HCCI engine's
+/// `cycles_per_second` is engine cycles simulated per second of computing), which a unit of
+/// frequency would pass off as the engine's own (that is `frequency_hz`).
+pub const WALL_CLOCK_RATES: &[&str] = &["cycles_per_second"];
+
+/// The unit of a [`WALL_CLOCK_RATES`] metric, in `results_units.json` and on plot axes.
+pub const WALL_CLOCK_UNIT: &str = "1/s (wall clock)";
 
 /// A display unit for values of dimension `d`: the factor to multiply SI values by and the
 /// unit text (`(1e-3, "kPa")`), chosen from the largest magnitude.
@@ -210,6 +223,10 @@ const METRIC_NAMES: &[(&str, &str)] = &[
     ("energy_stored", "energy stored"),
     ("delivered_mass", "delivered mass"),
     ("peak_piston_speed", "peak piston speed"),
+    (
+        "cycles_per_second",
+        "simulation speed (cycles per wall-clock second)",
+    ),
 ];
 
 /// Short names for the y axis of the metrics whose [`metric_name`] is too long for a panel's
@@ -247,6 +264,8 @@ pub fn metric_name(key: &str) -> &str {
 fn metric_display(key: &str, values: &[f64]) -> (f64, String) {
     if in_percent(key) {
         (100.0, "%".into())
+    } else if WALL_CLOCK_RATES.contains(&key) {
+        (1.0, WALL_CLOCK_UNIT.into())
     } else {
         display_unit(metric_unit(key), values)
     }
@@ -375,6 +394,31 @@ fn remove_earlier_plots(dir: &Path) -> Result<(), SweepError> {
         }
     }
     Ok(())
+}
+
+/// The scatter panel of metric `m` (its values `all`, drawn times `fm` in `um`) against the
+/// varied field `v` (each case's value `x`). Its x axis spans the field's whole sampled range,
+/// the range's ends and every case's value (as the line panels span every case), so that the
+/// cases without a value (failed, or not measured) are seen missing, rather than the axis
+/// shrinking to the cases that have one.
+fn scatter_panel(m: &str, v: &Variable, x: &[f64], all: &[f64], fm: f64, um: &str) -> Panel {
+    let (fx, ux) = display_unit(var_dimension(v), x);
+    let sampled: Vec<f64> = x.iter().chain([&v.start, &v.end]).map(|x| x * fx).collect();
+    let mut panel = Panel::new(
+        gaps_note(all),
+        label(&v.path, &ux),
+        label(metric_axis_name(m), um),
+    )
+    .with_series(Series::points(
+        "",
+        x.iter().map(|x| x * fx).collect(),
+        all.iter().map(|y| y * fm).collect(),
+    ));
+    if let Some((lo, hi)) = finite_span(&sampled) {
+        panel = panel.with_x_span(lo, hi);
+    }
+    panel.log_x = v.spacing == crate::Spacing::Log;
+    panel
 }
 
 /// Writes the plots of a sweep into `dir`; returns the files written. Metrics that no case
@@ -525,20 +569,7 @@ pub fn write_sweep_plots(
             let mut fig = Figure::new(format!("{title}: {}", metric_name(m)));
             fig.columns = vars.len().min(2);
             for (k, v) in vars.iter().enumerate() {
-                let x = xs(k);
-                let (fx, ux) = display_unit(var_dimension(v), &x);
-                let mut panel = Panel::new(
-                    gaps_note(&all),
-                    label(&v.path, &ux),
-                    label(metric_axis_name(m), &um),
-                )
-                .with_series(Series::points(
-                    "",
-                    x.iter().map(|x| x * fx).collect(),
-                    all.iter().map(|y| y * fm).collect(),
-                ));
-                panel.log_x = v.spacing == crate::Spacing::Log;
-                fig = fig.with_panel(panel);
+                fig = fig.with_panel(scatter_panel(m, v, &xs(k), &all, fm, &um));
             }
             match write_figure(&fig, &dir.join(format!("scatter_{}", file_stem(m)))) {
                 Ok(f) => files.extend(f),
@@ -587,6 +618,31 @@ mod tests {
         );
     }
 
+    /// `cycles_per_second` is the simulator's speed (engine cycles per second of wall-clock
+    /// time): it was given the unit Hz, as if it were the engine's frequency (`frequency_hz`).
+    /// Its unit says wall clock, in results_units.json and on a plot's axis.
+    #[test]
+    fn the_simulation_speed_is_not_a_frequency_of_the_engine() {
+        assert_eq!(metric_unit("cycles_per_second"), None);
+        assert_eq!(
+            crate::results::metric_unit_text("cycles_per_second").as_deref(),
+            Some("1/s (wall clock)")
+        );
+        assert_eq!(
+            metric_display("cycles_per_second", &[60.0]),
+            (1.0, "1/s (wall clock)".into())
+        );
+        assert_eq!(
+            metric_name("cycles_per_second"),
+            "simulation speed (cycles per wall-clock second)"
+        );
+        assert_eq!(metric_unit("frequency_hz"), Some(Dimension::FREQUENCY));
+        assert_eq!(
+            crate::results::metric_unit_text("frequency_hz").as_deref(),
+            Some("Hz")
+        );
+    }
+
     /// A line panel is titled by its metric, with the missing cases as a note after it; its
     /// axis names the metric readably where it has an obvious name (else by its key), and an
     /// efficiency is drawn in percent as the console prints it, a ratio or fraction as is.
@@ -624,6 +680,27 @@ mod tests {
             metric_axis_name("energy_audit.residual"),
             "energy_audit.residual"
         );
+    }
+
+    /// A scatter panel's x axis spans the varied field's sampled range, not only the cases
+    /// with a value: an LHS sweep whose cases at the ends of a range failed drew its axis over
+    /// the successful ones, so the failures were not seen missing.
+    #[test]
+    fn a_scatter_spans_the_sampled_range() {
+        let v = crate::spec::parse_vary("compressor.bore=9mm..11mm", false).unwrap();
+        let x = [9.1e-3, 9.9e-3, 10.2e-3, 10.9e-3];
+        let all = [f64::NAN, 0.2, 0.3, f64::NAN];
+        let close = |p: &Panel, lo: f64, hi: f64| {
+            let (a, b) = p.x_span.unwrap();
+            assert!((a - lo).abs() < 1e-9 && (b - hi).abs() < 1e-9, "{a}..{b}");
+        };
+        let p = scatter_panel("eta_sys", &v, &x, &all, 100.0, "%");
+        close(&p, 9.0, 11.0);
+        assert_eq!(p.x_label, "compressor.bore [mm]");
+        assert!(p.title.contains("no value for 2 of 4 cases"), "{}", p.title);
+        // a case outside the range (a resumed sweep's values are the folder's) is covered too
+        let p = scatter_panel("eta_sys", &v, &[8.5e-3, 10e-3], &[0.1, 0.2], 100.0, "%");
+        close(&p, 8.5, 11.0);
     }
 
     /// The failed cases are marked once per value of the first variable, in display units.

@@ -52,29 +52,30 @@ impl Variable {
         }
     }
 
-    /// The grid values (`steps` of them from `start` to `end`).
+    /// The grid values (`steps` of them from `start` to `end`): the first is `start` and the
+    /// last `end`, exactly, as written; the others as [`Variable::at`] places them.
     pub fn grid(&self) -> Vec<f64> {
         let n = self.steps.unwrap_or(1).max(1);
-        let v: Vec<f64> = (0..n)
-            .map(|i| {
-                if n == 1 {
-                    return self.start;
-                }
-                let t = i as f64 / (n - 1) as f64;
-                match self.spacing {
-                    Spacing::Linear => self.start + t * (self.end - self.start),
-                    Spacing::Log => (self.start.ln() + t * (self.end.ln() - self.start.ln())).exp(),
-                }
-            })
-            .collect();
-        v.into_iter().map(|x| self.snap(x)).collect()
+        if n == 1 {
+            return vec![self.snap(self.start)];
+        }
+        (0..n).map(|i| self.at(i as f64 / (n - 1) as f64)).collect()
     }
 
     /// The value at the fraction `u` in [0, 1] of the range (in log space for log spacing).
+    /// The ends are the range's own numbers: `exp(ln a + 1 · (ln b − ln a))` is not `b` to
+    /// the last bit (`1e-9..1e-3:log` ended at 0.0010000000000000002, which a field allowed
+    /// up to 1e-3 refused), nor is `a + 1 · (b − a)` always.
     pub fn at(&self, u: f64) -> f64 {
-        let x = match self.spacing {
-            Spacing::Linear => self.start + u * (self.end - self.start),
-            Spacing::Log => (self.start.ln() + u * (self.end.ln() - self.start.ln())).exp(),
+        let x = if u <= 0.0 {
+            self.start
+        } else if u >= 1.0 {
+            self.end
+        } else {
+            match self.spacing {
+                Spacing::Linear => self.start + u * (self.end - self.start),
+                Spacing::Log => (self.start.ln() + u * (self.end.ln() - self.start.ln())).exp(),
+            }
         };
         self.snap(x)
     }
@@ -457,6 +458,19 @@ impl Base {
                 )));
             }
         }
+        // a restarted engine starts from its state: the fields that set the documented start
+        // would change nothing (`--vary restart.…` itself is refused by `parse_vary`)
+        if let Ok(Scenario::Hcci(h)) = Scenario::from_toml(&self.text) {
+            if let Some((v, why)) = vars
+                .iter()
+                .find_map(|v| h.unused_by_restart(&v.path).map(|why| (v, why)))
+            {
+                return Err(SweepError::UnusedByRestart {
+                    path: v.path.clone(),
+                    why: why.to_string(),
+                });
+            }
+        }
         for v in vars.iter_mut() {
             let current = self.current(&v.path);
             let current_dim = match &current {
@@ -617,12 +631,19 @@ impl Base {
             if let Some(d) = v.unit.as_deref().and_then(dimension_of_unit) {
                 v.unit = Some(unit_of(d));
             }
-            // No unit from the range or the base: a whole-number field is a count, `[-]` in
-            // the tables, and so is a plain-number field known to be dimensionless by its
-            // name (a ratio, a coefficient, a fraction, an efficiency, the restitution, the
-            // oil sealing). Other plain-number fields stay `[SI]`: some are read in SI units
-            // (`crankcase.reed.density`, `combustion.ignition.c2`), and the scenario's types
-            // do not tell them apart.
+            // No unit from the range or the base: a plain-number field whose unit the
+            // scenario states takes it (`crankcase.reed.density [kg/m^3]`,
+            // `combustion.ignition.c2 [K]`, `freepiston::scenario::PLAIN_NUMBER_UNITS`); a
+            // whole-number field is a count, `[-]` in the tables, and so is a plain-number
+            // field known to be dimensionless by its name (a ratio, a coefficient, a
+            // fraction, an efficiency, the restitution, the oil sealing). Other plain-number
+            // fields stay `[SI]`: the scenario states no unit for them.
+            if v.unit.is_none() {
+                v.unit = freepiston::scenario::PLAIN_NUMBER_UNITS
+                    .iter()
+                    .find(|(p, _)| *p == v.path)
+                    .map(|(_, u)| u.to_string());
+            }
             if v.unit.is_none() && (v.integer || dimensionless_by_name(&v.path)) {
                 v.unit = Some(String::new());
             }
@@ -706,6 +727,39 @@ mod tests {
         let v = parse_vary("piston.restitution=0..1:3", true).unwrap();
         assert_eq!(v.unit, None);
         assert_eq!(v.grid(), vec![0.0, 0.5, 1.0]);
+    }
+
+    /// The first and last values of a range are START and END to the bit, linear and log:
+    /// `1e-9..1e-3:4:log` ended at 0.0010000000000000002 (refused by a field allowed up to
+    /// 1e-3); the interior values are spaced as before.
+    #[test]
+    fn a_range_ends_exactly_at_its_ends() {
+        let v = parse_vary("simulation.rtol=1e-9..1e-3:4:log", true).unwrap();
+        let g = v.grid();
+        assert_eq!(g.len(), 4);
+        assert_eq!(g[0].to_bits(), 1e-9_f64.to_bits());
+        assert_eq!(g[3].to_bits(), 1e-3_f64.to_bits());
+        assert!((g[1] - 1e-7).abs() < 1e-20 && (g[2] - 1e-5).abs() < 1e-18);
+        assert_eq!(v.at(0.0), 1e-9);
+        assert_eq!(v.at(1.0), 1e-3);
+        // every log range of a few decades and steps, and linear ones whose a + (b − a) is not b
+        for (a, b) in [
+            (1e-9, 1e-3),
+            (0.1, 0.7),
+            (3e-7, 7.3e-2),
+            (0.3, 0.9),
+            (1.1, 7.7),
+        ] {
+            for n in 2..=12 {
+                for sp in ["", ":log"] {
+                    let v = parse_vary(&format!("a.x={a:e}..{b:e}:{n}{sp}"), true).unwrap();
+                    let g = v.grid();
+                    assert_eq!((g[0], g[n - 1]), (a, b), "{a}..{b}:{n}{sp}");
+                    assert!(g.windows(2).all(|w| w[0] < w[1]), "{g:?}");
+                }
+            }
+        }
+        assert_ne!(0.3 + 1.0 * (0.9 - 0.3), 0.9); // (why linear needs it too)
     }
 
     #[test]
@@ -810,11 +864,35 @@ mod tests {
         let mut v = vec![parse_vary("carburettor.equivalence_ratio=0.5..1:3", true).unwrap()];
         tian.check(&mut v).unwrap();
         assert_eq!(v[0].column(), "carburettor.equivalence_ratio [-]");
-        // ... and any other keeps `[SI]`: its type does not say
+        // ... one whose unit the scenario states has it (they were `[SI]`) ...
         let tian = Base::preset("tian2009").unwrap();
-        let mut v = vec![parse_vary("crankcase.reed.density=7000..8000:3", true).unwrap()];
+        for (spec, column, shown) in [
+            (
+                "crankcase.reed.density=7000..8000:3",
+                "crankcase.reed.density [kg/m^3]",
+                "7000 kg/m^3",
+            ),
+            (
+                "combustion.ignition.c2=-6000..-3000:3",
+                "combustion.ignition.c2 [K]",
+                "-6000 K",
+            ),
+            (
+                "cylinder.heat_transfer.a=0.4..0.6:3",
+                "cylinder.heat_transfer.a [-]",
+                "0.4",
+            ),
+        ] {
+            let mut v = vec![parse_vary(spec, true).unwrap()];
+            tian.check(&mut v).unwrap();
+            assert_eq!(v[0].column(), column);
+            assert_eq!(v[0].display(v[0].start), shown, "{spec}");
+        }
+        // ... and any other keeps `[SI]`: the scenario states none (C1's unit depends on the
+        // exponents)
+        let mut v = vec![parse_vary("combustion.ignition.c1=100..300:3", true).unwrap()];
         tian.check(&mut v).unwrap();
-        assert_eq!(v[0].column(), "crankcase.reed.density [SI]");
+        assert_eq!(v[0].column(), "combustion.ignition.c1 [SI]");
         // the column's unit is the field's, however the range is written: a bare range on a
         // field the base gives as a bare number (or leaves out) was `[SI]`, and `N*s/m` `[kg/s]`
         for spec in [
