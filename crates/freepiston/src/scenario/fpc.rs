@@ -875,11 +875,10 @@ impl FpcScenario {
         k.delivery_valve.validate("compressor.delivery_valve")?;
         let r = &self.reservoir;
         pressure_q("reservoir.pressure", r.pressure)?;
+        let kpa = |p: f64| freepiston_units::format_si(p, freepiston_units::Dimension::PRESSURE);
         // the compressor delivers into the reservoir (Eq. 5's stored energy is then positive);
         // below the ambient pressure it would store negative energy, as `analyze fpc` refuses
         if r.pressure.si < self.ambient.pressure.si {
-            let kpa =
-                |p: f64| freepiston_units::format_si(p, freepiston_units::Dimension::PRESSURE);
             return Err(ScenarioError::invalid(
                 "reservoir.pressure",
                 kpa(r.pressure.si),
@@ -897,8 +896,6 @@ impl FpcScenario {
         // and the shot runs to garbage). Above it, however little, the work is positive and
         // the match has its root.
         if matches!(p.initial_position, Auto::Auto) && r.pressure.si <= a.pressure.si {
-            let kpa =
-                |p: f64| freepiston_units::format_si(p, freepiston_units::Dimension::PRESSURE);
             return Err(ScenarioError::invalid(
                 "reservoir.pressure",
                 kpa(r.pressure.si),
