@@ -223,6 +223,10 @@ impl HcciModel {
             let net = model
                 .network()
                 .map_err(|e| crate::scenario::hcci::network_error(&e))?;
+            // the names first: a value check that sums over names (a chamber's gas) would
+            // misread a missing line as a wrong value
+            net.restart_names(&r.state).map_err(|e| restart_error(&e))?;
+            r.validate(s.piston.travel.si, s.crankcase.reed.max_lift.si)?;
             net.restart_state(&r.state).map_err(|e| restart_error(&e))?;
         }
         Ok(model)
@@ -1044,28 +1048,36 @@ fn restart_error(e: &RestartError) -> ScenarioError {
                     .and_then(|c| c.strip_suffix('"'))
                     .map(str::to_string)
             };
-            let path = match err {
+            // (the field alone is the path; what else may be behind it goes with the reason)
+            let (path, also) = match err {
                 SimError::Gas { element, .. } => chamber(element).map(|c| {
-                    format!(
-                        "restart.state.chamber.{c}.internal_energy (or its masses: the energy per \
-                         unit mass sets the temperature)"
+                    (
+                        format!("restart.state.chamber.{c}.internal_energy"),
+                        format!(
+                            " (or its `restart.state.chamber.{c}.mass.*`: the energy per unit \
+                             mass sets the temperature)"
+                        ),
                     )
                 }),
                 SimError::NonPhysical {
                     element, detail, ..
                 } => chamber(element).map(|c| {
                     if detail.contains("volume") {
-                        "restart.state.body.piston.position".to_string()
+                        (
+                            "restart.state.body.piston.position".to_string(),
+                            String::new(),
+                        )
                     } else {
-                        format!("restart.state.chamber.{c}.mass.*")
+                        (format!("restart.state.chamber.{c}.mass.*"), String::new())
                     }
                 }),
                 _ => None,
-            };
+            }
+            .unwrap_or_else(|| ("restart.state".into(), String::new()));
             ScenarioError::invalid(
-                path.unwrap_or_else(|| "restart.state".into()),
+                path,
                 "",
-                format!("is not a state this engine can start from: {err}"),
+                format!("is not a state this engine can start from{also}: {err}"),
             )
         }
     }

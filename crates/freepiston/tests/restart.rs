@@ -303,3 +303,72 @@ fn the_fields_a_restart_does_not_use_are_named() {
         .unwrap()
         .contains("chamber.reservoir"));
 }
+
+/// The preset's documented start as a `[restart]` table (a state every check passes, with no
+/// run needed).
+fn start_as_restart() -> (HcciScenario, Restart) {
+    let s = tian(&[]);
+    let net = freepiston::hcci::HcciModel::new(&s)
+        .unwrap()
+        .network()
+        .unwrap();
+    let (y, _) = net.initial_state().unwrap();
+    let r = Restart {
+        source: "the documented start".into(),
+        state: net.physical_state(&y),
+    };
+    (s, r)
+}
+
+/// A `[restart]` table lacking one of a chamber's species masses is refused as lacking that
+/// state, with the list of the engine's states, not by the value checks that sum the
+/// chamber's masses (its fresh charge would then seem to exceed its gas): the names are
+/// checked first.
+#[test]
+fn a_restart_missing_a_species_mass_is_refused_as_missing() {
+    let (mut s, mut r) = start_as_restart();
+    r.state.remove("chamber.cylinder.mass.O2").unwrap();
+    // (without O2 the cylinder's fresh charge is more than its remaining gas: the value check
+    // would refuse it, were it run first)
+    let gas: f64 = r
+        .state
+        .iter()
+        .filter(|(k, _)| k.starts_with("chamber.cylinder.mass."))
+        .map(|(_, v)| v)
+        .sum();
+    assert!(r.state["chamber.cylinder.fresh_mass"] > gas * (1.0 + 1e-9));
+    s.restart = Some(r);
+    let e = freepiston::hcci::HcciModel::new(&s)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("`restart.state`: must name exactly this engine's physical state")
+            && e.contains("lacks chamber.cylinder.mass.O2 (this engine's state: ")
+            && e.contains("chamber.cylinder.fresh_mass, ")
+            && !e.contains("cannot exceed"),
+        "{e}"
+    );
+}
+
+/// A chamber energy that gives no temperature is refused naming the field alone in
+/// backticks; the masses, which set the energy per unit mass with it, are named in the reason.
+#[test]
+fn a_restart_energy_without_a_temperature_names_the_field_alone() {
+    let (mut s, mut r) = start_as_restart();
+    r.state
+        .insert("chamber.cylinder.internal_energy".into(), 1e3);
+    s.restart = Some(r);
+    let e = freepiston::hcci::HcciModel::new(&s)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with(
+            "`restart.state.chamber.cylinder.internal_energy`: is not a state this engine can \
+             start from (or its `restart.state.chamber.cylinder.mass.*`: the energy per unit \
+             mass sets the temperature): "
+        ),
+        "{e}"
+    );
+}

@@ -761,6 +761,42 @@ impl Network {
             .collect()
     }
 
+    /// Whether a physical state given by name (as [`Network::physical_state`] writes it) names
+    /// exactly this network's physical state: [`RestartError::Mismatch`] with the names it
+    /// lacks, those this network does not have, and the full list, otherwise. The first check
+    /// of [`Network::restart_state`]; a check of the values that sums over names (a chamber's
+    /// gas) is only meaningful after it.
+    pub fn restart_names(
+        &self,
+        values: &std::collections::BTreeMap<String, f64>,
+    ) -> Result<(), RestartError> {
+        let wanted: Vec<String> = self
+            .state_names()
+            .into_iter()
+            .enumerate()
+            .filter(|&(i, _)| self.is_physical_state(i))
+            .map(|(_, n)| n)
+            .collect();
+        let missing: Vec<String> = wanted
+            .iter()
+            .filter(|n| !values.contains_key(*n))
+            .cloned()
+            .collect();
+        let unknown: Vec<String> = values
+            .keys()
+            .filter(|k| !wanted.contains(k))
+            .cloned()
+            .collect();
+        if missing.is_empty() && unknown.is_empty() {
+            return Ok(());
+        }
+        Err(RestartError::Mismatch {
+            missing,
+            unknown,
+            expected: wanted,
+        })
+    }
+
     /// A starting state and its modes from a physical state given by name (as
     /// [`Network::physical_state`] writes it): the accounting states start from zero and the
     /// modes follow from the state, as at the documented start. Refuses a state that names
@@ -770,29 +806,13 @@ impl Network {
         &self,
         values: &std::collections::BTreeMap<String, f64>,
     ) -> Result<(Vec<f64>, Modes), RestartError> {
+        self.restart_names(values)?;
         let names = self.state_names();
         let wanted: Vec<(usize, &String)> = names
             .iter()
             .enumerate()
             .filter(|&(i, _)| self.is_physical_state(i))
             .collect();
-        let missing: Vec<String> = wanted
-            .iter()
-            .filter(|(_, n)| !values.contains_key(*n))
-            .map(|(_, n)| (*n).clone())
-            .collect();
-        let unknown: Vec<String> = values
-            .keys()
-            .filter(|k| !wanted.iter().any(|(_, n)| n == k))
-            .cloned()
-            .collect();
-        if !missing.is_empty() || !unknown.is_empty() {
-            return Err(RestartError::Mismatch {
-                missing,
-                unknown,
-                expected: wanted.iter().map(|(_, n)| (*n).clone()).collect(),
-            });
-        }
         let mut y = vec![0.0; self.layout.len];
         for &(i, n) in &wanted {
             y[i] = values[n];

@@ -94,11 +94,14 @@ pub struct Restart {
 pub const MAX_RESTART_SPEED: f64 = 100.0;
 
 impl Restart {
-    /// The checks that need no network: every mass zero or more, a chamber's fresh-charge
-    /// mass at most its gas mass, the piston inside its travel `(0, travel)` and the reed
-    /// between its seat and its retainer `[0, max_lift]` \[m\] (the names and the gas are
-    /// checked against the engine by [`crate::network::Network::restart_state`]).
-    fn validate(&self, travel: f64, max_lift: f64) -> Result<(), ScenarioError> {
+    /// The checks of the values that need no network: every mass zero or more, a chamber's
+    /// fresh-charge mass at most its gas mass, the piston inside its travel `(0, travel)` and
+    /// the reed between its seat and its retainer `[0, max_lift]` \[m\]. They assume the
+    /// names are the engine's own ([`crate::network::Network::restart_names`]: a chamber's gas
+    /// is the sum of its species masses, so one missing would make it look too small), so
+    /// [`crate::hcci::HcciModel::new`] runs them after that check and before the network
+    /// evaluates the state ([`crate::network::Network::restart_state`]).
+    pub fn validate(&self, travel: f64, max_lift: f64) -> Result<(), ScenarioError> {
         for (name, &v) in &self.state {
             let path = format!("restart.state.{name}");
             let is_mass = name.contains(".mass.") || name.ends_with(".fresh_mass");
@@ -925,9 +928,8 @@ impl HcciScenario {
         if let Some(e) = p.restitution {
             frac("piston.restitution", e)?;
         }
-        if let Some(r) = &self.restart {
-            r.validate(travel, self.crankcase.reed.max_lift.si)?;
-        }
+        // (a `[restart]` table's values are checked with the model, after its names:
+        // `HcciModel::new`)
         if let Some(c) = p.viscous_friction {
             super::check::finite("piston.viscous_friction", c.si, format!("{} N s/m", c.si))?;
             if c.si < 0.0 {
