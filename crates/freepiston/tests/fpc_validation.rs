@@ -530,3 +530,17 @@ fn simulation_rtol_is_accepted_up_to_where_the_results_hold() {
         }
     }
 }
+
+/// A held reservoir with a volume is refused showing the volume given and the two ways out
+/// (the HCCI scenario says the same, `tests/hcci.rs`).
+#[test]
+fn a_held_reservoir_with_a_volume_shows_it() {
+    let e = riofrio_barth_with("reservoir.volume", "100 mL")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "`reservoir.volume` = 100 mL: a held reservoir has no volume (remove it, or set \
+         reservoir.model = \"finite\")"
+    );
+}

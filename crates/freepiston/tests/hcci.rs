@@ -1070,13 +1070,15 @@ fn the_energy_balance_closes_from_the_terms_summary_json_gives() {
 }
 
 /// A held reservoir with a volume is refused, as the compressor's scenario refuses it (the
-/// volume was silently unused, where the user had meant a finite reservoir).
+/// volume was silently unused, where the user had meant a finite reservoir), showing the
+/// volume given and the two ways out.
 #[test]
 fn a_held_reservoir_with_a_volume_is_refused() {
     let e = refused("reservoir.volume", "100 mL".into());
-    assert!(
-        e.contains("reservoir.volume") && e.contains("held reservoir has no volume"),
-        "{e}"
+    assert_eq!(
+        e,
+        "`reservoir.volume` = 100 mL: a held reservoir has no volume (remove it, or set \
+         reservoir.model = \"finite\")"
     );
 }
 

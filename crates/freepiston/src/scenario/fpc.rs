@@ -923,11 +923,11 @@ impl FpcScenario {
                 pos_q("reservoir.volume", v)?;
             }
             ReservoirModel::Held => {
-                if r.volume.is_some() {
+                if let Some(v) = r.volume {
                     return Err(ScenarioError::invalid(
                         "reservoir.volume",
-                        "given",
-                        "a held reservoir has no volume; use model = \"finite\"",
+                        freepiston_units::format_si(v.si, freepiston_units::Dimension::VOLUME),
+                        "a held reservoir has no volume (remove it, or set reservoir.model = \"finite\")",
                     ));
                 }
             }

@@ -1257,13 +1257,13 @@ impl HcciScenario {
                 path: "reservoir.volume".into(),
             })?;
             pos("reservoir.volume", v.si, "m^3")?;
-        } else if self.reservoir.volume.is_some() {
+        } else if let Some(v) = self.reservoir.volume {
             // a held reservoir has no volume: one given was meant for a finite reservoir (and
             // was silently unused), as the compressor's scenario says
             return Err(ScenarioError::invalid(
                 "reservoir.volume",
-                "given",
-                "a held reservoir has no volume; use model = \"finite\"",
+                freepiston_units::format_si(v.si, freepiston_units::Dimension::VOLUME),
+                "a held reservoir has no volume (remove it, or set reservoir.model = \"finite\")",
             ));
         }
         let s = &self.simulation;
