@@ -809,13 +809,40 @@ fn sealed_chambers_at_small_amplitude_give_the_linearised_gas_spring_frequency()
     );
 }
 
-/// The reed tip (first-mode mass and stiffness of the cantilever) vibrates freely at the beam's
-/// first natural frequency ω₁/2π (1274 Hz for the models.md §6 steel reed): m_eq = k_eq/ω₁² by
-/// construction, so the check is of the body–spring dynamics, to the event resolution (1e-6).
+/// The reed's first-mode frequency, and the reed tip body's free vibration at it.
+///
+/// Two checks. The model's first natural frequency `beam.omega1()/2π` is compared with an
+/// Euler–Bernoulli computation written out here, independently of the model's constant
+/// (`β₁L = 1.8751`, the cantilever's first root of `cos βL cosh βL = −1`):
+/// `f₁ = (1.8751² / (2π L²)) √(E I / (ρ A))`, `I = w t³/12`, `A = w t`, for the models.md §6
+/// steel reed (L = 8 mm, w = 6 mm, t = 0.1 mm, E = 200 GPa, ρ = 7850 kg/m³): 1274.03 Hz.
+/// Tolerance 1e-4: both sides round the same constant to five significant digits (1.8751 is
+/// within 5e-5 of the exact 1.875104, i.e. 5.3e-5 relative in its square; the model's
+/// (β₁L)² = 3.5160 within 5e-5, 1.4e-5 relative), so correct roundings agree within 7e-5
+/// (measured: 3e-9).
+///
+/// Then the tip body (mass `m_eq`, spring `k_eq = 3EI/L³`) is simulated in free vibration and
+/// its frequency measured from its turning points. The model sets `m_eq = k_eq/ω₁²`, so the
+/// body oscillates at ω₁ by construction: this part checks the body–spring dynamics and the
+/// turning-point events (to their resolution, 1e-6), not the beam theory; against the
+/// independent f₁ it is held to the two tolerances together.
 #[test]
 fn reed_free_vibration_is_at_its_first_mode_frequency() {
+    let (length, width, thickness, youngs, density): (f64, f64, f64, f64, f64) =
+        (8e-3, 6e-3, 0.1e-3, 200e9, 7850.0);
+    // Euler–Bernoulli, written out here
+    let second_moment = width * thickness.powi(3) / 12.0;
+    let area = width * thickness;
+    let f_eb = 1.8751_f64.powi(2) / (2.0 * std::f64::consts::PI * length * length)
+        * (youngs * second_moment / (density * area)).sqrt();
     let (set, _) = air();
-    let beam = ReedBeam::new(8e-3, 6e-3, 0.1e-3, 200e9, 7850.0).unwrap();
+    let beam = ReedBeam::new(length, width, thickness, youngs, density).unwrap();
+    let f1 = beam.omega1() / (2.0 * std::f64::consts::PI);
+    assert!(
+        (f1 / f_eb - 1.0).abs() < 1e-4,
+        "model {f1} Hz, Euler–Bernoulli {f_eb} Hz"
+    );
+    assert!((f_eb - 1274.03).abs() < 0.01, "{f_eb}");
     let mut net = Network::new(set);
     let b = net.add_body(Body::new("reed", beam.equivalent_mass(), 1e-4, 0.0).unwrap());
     net.add_force(
@@ -828,10 +855,12 @@ fn reed_free_vibration_is_at_its_first_mode_frequency() {
         body: b,
     });
     net.finalize().unwrap();
-    let f1 = beam.omega1() / (2.0 * std::f64::consts::PI);
     let f = frequency_of(&net, 6.0 / f1);
     assert!((f / f1 - 1.0).abs() < 1e-6, "{f} vs {f1}");
-    assert!((f1 - 1274.0).abs() < 7.0);
+    assert!(
+        (f / f_eb - 1.0).abs() < 1e-4 + 1e-6,
+        "simulated {f} Hz, Euler–Bernoulli {f_eb} Hz"
+    );
 }
 
 /// A fuel that is a mixture, given by its common name, is answered with the species to write

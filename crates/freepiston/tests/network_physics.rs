@@ -16,9 +16,11 @@ fn air_set() -> (SpeciesSet, Vec<f64>) {
     (set, y)
 }
 
-/// A body on a linear spring oscillates at `f = √(k/m)/2π`. The period is measured between
-/// successive turning points found by the root finder; with rtol 1e-10 the event times are
-/// accurate to ~1e-10 relative, so 1e-7 leaves margin. Energy is conserved to the tolerance.
+/// The bare spring–mass network: a body on a linear spring alone, with no chamber and so no
+/// gas force on it (the preset's 5 g piston on its 1800 N/m spring, not the engine), oscillates
+/// at `f = √(k/m)/2π`. The period is measured between successive turning points found by the
+/// root finder; with rtol 1e-10 the event times are accurate to ~1e-10 relative, so 1e-7 leaves
+/// margin. Energy is conserved to the tolerance.
 #[test]
 fn spring_mass_oscillates_at_its_natural_frequency() {
     let (set, _) = air_set();
