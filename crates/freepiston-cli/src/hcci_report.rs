@@ -555,24 +555,47 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
         s["steps"],
         s["rhs_evaluations"]
     );
-    // a run that used up its steps while hardly moving has a motion far faster than the
-    // engine's: say how short its steps were, and the likeliest cause
-    if let (Some(failure), Some(steps)) = (&run.failure, s["steps"].as_u64().filter(|&n| n > 0)) {
-        if matches!(failure, freepiston::SimError::StepLimit { .. }) {
-            let m = &run.model.scenario;
-            let spring =
-                (m.spring.stiffness.si / m.piston.mass.si).sqrt() / (2.0 * std::f64::consts::PI);
-            println!(
-                "  its steps averaged {} (the spring alone, sqrt(k/m)/2π, would oscillate at {}): \
-                 a stiffness, mass or volume far from the engine's, or a unit typo, makes a \
-                 motion too fast to follow",
-                freepiston_units::format_si(
-                    f("simulated_time") / steps as f64,
-                    freepiston_units::Dimension::TIME
-                ),
-                freepiston_units::format_si(spring, freepiston_units::Dimension::FREQUENCY)
-            );
-        }
+    // A run that used up its steps: first the likeliest cause when the design is sound, a
+    // limit too low for the run's length (the steps a millisecond and a cycle, and what the
+    // run's length would take at that rate), then the design's: a motion far faster than the
+    // engine's makes the steps short.
+    if let (Some(freepiston::SimError::StepLimit { max_steps, .. }), Some(steps)) =
+        (&run.failure, s["steps"].as_u64().filter(|&n| n > 0))
+    {
+        use freepiston_units::{format_si, Dimension};
+        let m = &run.model.scenario;
+        let sim = &m.simulation;
+        let t = f("simulated_time");
+        let n = steps as f64;
+        // (the last measured cycle's frequency, or the nominal one before any)
+        let freq = run
+            .cycles
+            .iter()
+            .rev()
+            .find_map(|c| c.frequency_hz)
+            .unwrap_or(sim.nominal_frequency.si);
+        let length = (sim.max_cycles as f64 / freq).min(sim.end_time.map_or(2.0, |q| q.si));
+        println!(
+            "  it used its {max_steps} steps (simulation.max_steps) in {}: {} steps a \
+             millisecond, about {} a cycle at {}. The limit may simply be too low for the \
+             run's length: at this rate its at most {} cycles (simulation.max_cycles) take \
+             some {} steps; raise simulation.max_steps",
+            format_si(t, Dimension::TIME),
+            round2(n / (t * 1e3)),
+            round2(n / (t * freq)),
+            format_si(freq, Dimension::FREQUENCY),
+            sim.max_cycles,
+            round2(n / t * length)
+        );
+        let spring =
+            (m.spring.stiffness.si / m.piston.mass.si).sqrt() / (2.0 * std::f64::consts::PI);
+        println!(
+            "  if instead its steps are far shorter than the engine's should be (they averaged \
+             {}; the spring alone, sqrt(k/m)/2π, would oscillate at {}): a stiffness, mass or \
+             volume far from the engine's, or a unit typo, makes a motion too fast to follow",
+            format_si(t / n, Dimension::TIME),
+            format_si(spring, Dimension::FREQUENCY)
+        );
     }
     println!(
         "  wrote {}/summary.json, cycles.csv{}, timeseries.csv ({}){} and plots (PNG + SVG)",
@@ -593,6 +616,22 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
             String::new()
         }
     );
+}
+
+/// `v` rounded to two significant digits, as a whole number when it is one (`2934.7` →
+/// `2900`, `0.0123` → `0.012`).
+fn round2(v: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return format!("{v}");
+    }
+    let digits = 1 - v.log10().floor() as i32;
+    let scale = 10f64.powi(digits);
+    let r = (v * scale).round() / scale;
+    if digits <= 0 {
+        format!("{r:.0}")
+    } else {
+        format!("{r:.*}", digits as usize)
+    }
 }
 
 /// The preset built after Tian, Kittelson & Durfee (2009), whose figures the report quotes.

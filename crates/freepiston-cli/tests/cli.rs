@@ -1424,7 +1424,7 @@ fn an_hcci_run_that_uses_up_its_steps_ends_failed_with_its_results() {
         "{out}"
     );
     assert!(
-        out.contains("its steps averaged") && out.contains("MHz"),
+        out.contains("they averaged") && out.contains("MHz"),
         "{out}"
     );
     assert!(
@@ -1437,6 +1437,39 @@ fn an_hcci_run_that_uses_up_its_steps_ends_failed_with_its_results() {
     .unwrap();
     assert_eq!(s["status"], "failed");
     assert_eq!(s["steps"], 2000);
+}
+
+/// A sound design whose `simulation.max_steps` is simply too low for the run's length is told
+/// so first, with the steps it used a millisecond and a cycle, what the run's length would
+/// take at that rate and the setting to raise; the design's possible faults (a motion too fast
+/// to follow) come only after.
+#[test]
+fn a_step_limit_too_low_for_the_run_is_said_before_the_design_hint() {
+    let (code, out) = simulate_preset_edits(
+        "tian2009",
+        "step-limit-low",
+        &[("max_cycles = 200", "max_cycles = 200\nmax_steps = 1000")],
+    );
+    assert_eq!(code, 1, "{out}");
+    // (the numbers are this run's: 34.44 ms, 29 steps a millisecond, 95 a cycle at 305.3 Hz,
+    // 19000 steps for 200 cycles)
+    let low = out
+        .find("it used its 1000 steps (simulation.max_steps) in ")
+        .unwrap_or_else(|| panic!("{out}"));
+    let line = out[low..].lines().next().unwrap_or_default();
+    for part in [
+        " steps a millisecond, about ",
+        " a cycle at ",
+        " Hz. The limit may simply be too low for the run's length: at this rate its at most \
+         200 cycles (simulation.max_cycles) take some ",
+        " steps; raise simulation.max_steps",
+    ] {
+        assert!(line.contains(part), "{part:?} in {line}");
+    }
+    let design = out
+        .find("a stiffness, mass or volume far from the engine's")
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(low < design, "{out}");
 }
 
 /// A preset run with the command line's own settings (`--shots`) is still the preset; a copy
