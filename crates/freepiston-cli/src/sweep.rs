@@ -646,8 +646,11 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     let hist = a.out.join("history.csv");
     write_history(&hist, &vars, &a.objective, &report.history)?;
     let Some(optimum) = report.optimum() else {
+        let why = report
+            .no_optimum(&a.objective)
+            .map_or_else(|| "no optimum".to_string(), |w| w.to_string());
         return Err(Failure::run(format!(
-            "no evaluated design satisfies the constraints and runs ({} evaluations; {}); see {}",
+            "no optimum: {why} ({} evaluations; {}); see {}",
             report.history.len(),
             report.stop,
             hist.display()

@@ -1302,3 +1302,37 @@ fn figures_regenerates_the_papers_figures() {
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(std::fs::read_to_string(out.join("figures.md")).unwrap(), md);
 }
+
+/// An optimisation without `--constraint` whose evaluations all failed says so, with the first
+/// failure's reason (it ended "no evaluated design satisfies the constraints", of which there
+/// were none). Here every point of the search lies beyond the 9 mm travel.
+#[test]
+fn optimize_without_constraints_says_why_nothing_was_found() {
+    let d = TempDir::new("opt-all-failed");
+    let out = d.join("opt");
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "tian2009",
+        "--objective",
+        "frequency_hz",
+        "--maximize",
+        "--vary",
+        "piston.initial_position=8mm..20mm",
+        "--max-evals",
+        "3",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(
+        t.contains(
+            "error: no optimum: every evaluation failed; the first (eval 0): \
+             `piston.initial_position` = 14 mm: must lie strictly inside the travel (0, 9 mm) \
+             (3 evaluations; "
+        ) && !t.contains("constraints"),
+        "{t}"
+    );
+    assert!(out.join("history.csv").exists());
+}

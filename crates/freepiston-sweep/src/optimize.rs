@@ -265,6 +265,85 @@ impl Report {
     pub fn optimum(&self) -> Option<&Trial> {
         self.best.map(|i| &self.history[i])
     }
+
+    /// Why no evaluation is feasible (when [`Report::optimum`] is `None`), from the history:
+    /// every evaluation failed (with the first failure's reason), none that ran measured the
+    /// objective `objective`, or none of those that did satisfied the constraints. `None`
+    /// when there is an optimum.
+    pub fn no_optimum(&self, objective: &str) -> Option<NoOptimum> {
+        if self.best.is_some() {
+            return None;
+        }
+        let failed = self
+            .history
+            .iter()
+            .filter(|t| t.result.status != Status::Ok)
+            .count();
+        let first_failure = || {
+            self.history
+                .iter()
+                .find(|t| t.result.status != Status::Ok)
+                .map(|t| {
+                    (
+                        t.eval,
+                        t.result
+                            .error
+                            .clone()
+                            .unwrap_or_else(|| "no reason recorded".into()),
+                    )
+                })
+        };
+        Some(if self.history.is_empty() {
+            NoOptimum::NoEvaluation
+        } else if failed == self.history.len() {
+            let (eval, reason) = first_failure().unwrap_or_default();
+            NoOptimum::AllFailed { eval, reason }
+        } else if self
+            .history
+            .iter()
+            .all(|t| t.result.status != Status::Ok || t.objective.is_none())
+        {
+            NoOptimum::Unmeasured {
+                objective: objective.to_string(),
+                ran: self.history.len() - failed,
+                failed,
+            }
+        } else {
+            NoOptimum::Infeasible { failed }
+        })
+    }
+}
+
+/// Why an optimisation found no optimum ([`Report::no_optimum`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum NoOptimum {
+    /// Nothing was evaluated.
+    #[error("no design was evaluated")]
+    NoEvaluation,
+    /// Every evaluation failed.
+    #[error("every evaluation failed; the first (eval {eval}): {reason}")]
+    AllFailed {
+        /// The first failed evaluation's number (from 0).
+        eval: usize,
+        /// Why it failed.
+        reason: String,
+    },
+    /// No evaluation that ran has a value for the objective.
+    #[error("no evaluation that ran measured the objective `{objective}` ({ran} ran without a value for it{})", if *failed > 0 { format!(", {failed} failed") } else { String::new() })]
+    Unmeasured {
+        /// The objective's metric key.
+        objective: String,
+        /// Evaluations that ran.
+        ran: usize,
+        /// Evaluations that failed.
+        failed: usize,
+    },
+    /// Designs ran and measured the objective, but none satisfied every constraint.
+    #[error("no evaluated design satisfies the constraints{}", if *failed > 0 { format!(" ({failed} evaluations failed)") } else { String::new() })]
+    Infeasible {
+        /// Evaluations that failed.
+        failed: usize,
+    },
 }
 
 fn to_unit(v: &Variable, x: f64) -> f64 {
@@ -571,6 +650,63 @@ mod tests {
             .into(),
             unmeasured: Default::default(),
         }
+    }
+
+    /// Without an optimum the report says why: every evaluation failed (the first failure's
+    /// reason), none that ran measured the objective, or, with constraints, none satisfied
+    /// them; with an optimum there is nothing to explain.
+    #[test]
+    fn no_optimum_says_what_went_wrong() {
+        let vars = vec![parse_vary("a.x=0..1", false).unwrap()];
+        let settings = Settings {
+            max_evals: 6,
+            tolerance: 0.0,
+        };
+        let mut f = smooth(|v| v[0]);
+        let run = |constraints: &[Constraint], edit: &dyn Fn(&mut CaseResult)| {
+            let mut f = smooth(|v| v[0]);
+            optimize(
+                &vars,
+                "f",
+                Sense::Maximize,
+                constraints,
+                &settings,
+                |c: &Case| {
+                    let mut r = f(c);
+                    edit(&mut r);
+                    r
+                },
+            )
+            .unwrap()
+        };
+        let failed = run(&[], &|r| {
+            r.status = Status::Failed;
+            r.error = Some(format!("case {} broke", r.case));
+            r.metrics.clear();
+        });
+        assert_eq!(
+            failed.no_optimum("f").map(|w| w.to_string()).as_deref(),
+            Some("every evaluation failed; the first (eval 0): case 0 broke")
+        );
+        let blind = run(&[], &|r| {
+            r.metrics.remove("f");
+            r.unmeasured.insert("f".into());
+        });
+        assert_eq!(
+            blind.no_optimum("f"),
+            Some(NoOptimum::Unmeasured {
+                objective: "f".into(),
+                ran: blind.history.len(),
+                failed: 0
+            })
+        );
+        let infeasible = run(&[parse_constraint("sum>=5").unwrap()], &|_| {});
+        assert_eq!(
+            infeasible.no_optimum("f").map(|w| w.to_string()).as_deref(),
+            Some("no evaluated design satisfies the constraints")
+        );
+        let found = optimize(&vars, "f", Sense::Maximize, &[], &settings, &mut f).unwrap();
+        assert!(found.optimum().is_some() && found.no_optimum("f").is_none());
     }
 
     #[test]
