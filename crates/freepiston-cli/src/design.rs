@@ -177,7 +177,15 @@ fn quantity(option: &str, text: &str, dim: Dimension) -> Result<f64, Failure> {
     parse_as(text, dim).map_err(|e| Failure::input(format!("--{option} `{text}`: {e}")))
 }
 
-fn within(option: &str, v: f64, lo: f64, hi: f64, unit: &str, k: f64) -> Result<f64, Failure> {
+/// `v` (SI) if it lies in `[lo, hi]`; otherwise the refusal, in `unit` (`k` of it per SI
+/// unit), with `note` after what is allowed.
+fn within(
+    option: &str,
+    v: f64,
+    (lo, hi): (f64, f64),
+    (unit, k): (&str, f64),
+    note: &str,
+) -> Result<f64, Failure> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
@@ -187,12 +195,28 @@ fn within(option: &str, v: f64, lo: f64, hi: f64, unit: &str, k: f64) -> Result<
             format!(" {unit}")
         };
         Err(Failure::input(format!(
-            "--{option} {}{u}: allowed {} … {}{u}",
+            "--{option} {}{u}: allowed {} … {}{u}{note}",
             v * k,
             lo * k,
             hi * k
         )))
     }
+}
+
+/// A quantity option that must lie in `range` (SI), refused in `unit` (`k` of it per SI
+/// unit), with the hint for a bare number read in SI units, its example in `example`
+/// ([`crate::hcci_analyses::bare_number_note`]).
+fn quantity_within(
+    option: &str,
+    text: &str,
+    dim: Dimension,
+    range: (f64, f64),
+    (unit, k): (&str, f64),
+    example: &str,
+) -> Result<f64, Failure> {
+    let v = quantity(option, text, dim)?;
+    let note = crate::hcci_analyses::bare_number_note(Some(text), v, dim, example, Some(range));
+    within(option, v, range, (unit, k), &note)
 }
 
 /// The fuel's built-in species.
@@ -256,41 +280,37 @@ fn set(text: &str, path: &str, v: f64, d: Dimension) -> Result<String, Failure> 
 
 /// Run `design hcci`.
 pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
-    let bore = within(
+    let bore = quantity_within(
         "bore",
-        quantity("bore", &a.bore, Dimension::LENGTH)?,
-        2e-3,
-        30e-3,
+        &a.bore,
+        Dimension::LENGTH,
+        (2e-3, 30e-3),
+        ("mm", 1e3),
         "mm",
-        1e3,
     )?;
-    let f_target = within(
+    // (a bare number is read in Hz; one meant in rpm is shown as it would be)
+    let f_target = quantity_within(
         "frequency",
-        quantity("frequency", &a.frequency, Dimension::FREQUENCY)?,
-        20.0,
-        2000.0,
-        "Hz",
-        1.0,
+        &a.frequency,
+        Dimension::FREQUENCY,
+        (20.0, 2000.0),
+        ("Hz", 1.0),
+        "rpm",
     )?;
-    let p_d = within(
+    let p_d = quantity_within(
         "delivery-pressure",
-        quantity(
-            "delivery-pressure",
-            &a.delivery_pressure,
-            Dimension::PRESSURE,
-        )?,
-        110e3,
-        5e6,
+        &a.delivery_pressure,
+        Dimension::PRESSURE,
+        (110e3, 5e6),
+        ("kPa", 1e-3),
         "kPa",
-        1e-3,
     )?;
     within(
         "frequency-tolerance",
         a.frequency_tolerance,
-        1e-4,
-        0.2,
+        (1e-4, 0.2),
+        ("", 1.0),
         "",
-        1.0,
     )?;
     check_max_evals(a.max_evals)?;
     check_objective(&a.objective)?;
@@ -357,6 +377,8 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         Some(p) => {
             text = set_field(&text, "combustion.ignition", ignition_block(p)?)
                 .map_err(Failure::input)?;
+            // the base was valid: what is wrong now is the file's block, so name the file
+            hcci_of(&text, &format!("--ignition {}", p.display()))?;
         }
         None if base_species != species => {
             return Err(Failure::input(format!(

@@ -58,6 +58,52 @@ pub(crate) fn bad(
     .into()
 }
 
+/// The note for an option's value out of range that may have been typed as a bare number,
+/// which the options read in SI units (so `--bore 7` is 7 m), to append to what is allowed:
+///
+/// - with what was typed (`typed`), when it is a bare number:
+///   ` (a bare number is read in metres: write "7 mm")`, the example being the digits typed
+///   with `unit` after them, given only when that value lies in `range` (SI, inclusive) or
+///   no range is given; nothing when it has a unit;
+/// - with only the value (the models' parameter errors carry no text): a length of half a
+///   metre or more, in these millimetre engines most likely a bare number of millimetres,
+///   gets ` (a bare number is read in metres)`; any other value nothing.
+pub(crate) fn bare_number_note(
+    typed: Option<&str>,
+    value: f64,
+    dim: D,
+    unit: &str,
+    range: Option<(f64, f64)>,
+) -> String {
+    let si = if dim == D::LENGTH {
+        "metres".to_string()
+    } else if dim == D::PRESSURE {
+        "pascals".to_string()
+    } else {
+        dim.si_unit()
+    };
+    match typed {
+        Some(t) => {
+            let t = t.trim();
+            if t.parse::<f64>().is_err() {
+                return String::new();
+            }
+            let example = format!("{t} {unit}");
+            let fits = freepiston_units::parse_as(&example, dim)
+                .is_ok_and(|v| range.is_none_or(|(lo, hi)| v >= lo && v <= hi));
+            if fits && !unit.is_empty() {
+                format!(" (a bare number is read in {si}: write \"{example}\")")
+            } else {
+                format!(" (a bare number is read in {si})")
+            }
+        }
+        None if dim == D::LENGTH && value.abs() >= 0.5 => {
+            format!(" (a bare number is read in {si})")
+        }
+        None => String::new(),
+    }
+}
+
 /// A positive quantity from an option, in SI units of `d`.
 pub(crate) fn positive(option: &str, text: &str, d: D) -> Result<f64, Failure> {
     let v = q(option, text, d)?;
@@ -482,14 +528,8 @@ pub(crate) fn option_of(e: SimError) -> Failure {
             if dim == D::DIMENSIONLESS {
                 bad(&option, p.value, p.allowed)
             } else {
-                // a length of half a metre or more in a millimetre engine is most likely a
-                // bare number read in metres (the value is all this error carries, not what
-                // was typed, so the hint is worded for either)
-                let bare = if dim == D::LENGTH && p.value.abs() >= 0.5 {
-                    " (a bare number is read in metres)"
-                } else {
-                    ""
-                };
+                // (the value is all this error carries, not what was typed)
+                let bare = bare_number_note(None, p.value, dim, "", None);
                 bad(
                     &option,
                     freepiston_units::format_si(p.value, dim),

@@ -57,6 +57,40 @@ enum Command {
     Design(design::Design),
 }
 
+/// What a command that runs a scenario (`simulate`, `sweep`, `optimize`) is told when it is
+/// given neither a scenario file nor `--preset`.
+pub const NO_SCENARIO: &str = "give a scenario file or --preset NAME (see `freepiston presets`)";
+
+/// The group of a command's scenario, its `FILE` or its `--preset` (exactly one), so that the
+/// usage line shows them as the alternatives they are: `<FILE|--preset <PRESET>>`. Giving both
+/// is clap's own conflict error; giving neither is told [`NO_SCENARIO`] ([`parse_error`]).
+pub fn scenario_group() -> clap::ArgGroup {
+    clap::ArgGroup::new(SCENARIO_GROUP)
+        .args(["file", "preset"])
+        .required(true)
+        .multiple(false)
+}
+
+/// The id of [`scenario_group`].
+const SCENARIO_GROUP: &str = "scenario";
+
+/// The message of a command line clap refuses: [`NO_SCENARIO`] when all it lacks is the
+/// scenario ([`scenario_group`], as the usage line names it), clap's own otherwise.
+fn parse_error(e: &clap::Error) -> Option<&'static str> {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    if e.kind() != ErrorKind::MissingRequiredArgument {
+        return None;
+    }
+    match e.get(ContextKind::InvalidArg) {
+        Some(ContextValue::Strings(missing))
+            if missing.len() == 1 && missing[0].starts_with("<FILE|--preset") =>
+        {
+            Some(NO_SCENARIO)
+        }
+        _ => None,
+    }
+}
+
 /// An error with the exit code it maps to.
 #[derive(Debug)]
 pub struct Failure {
@@ -163,7 +197,16 @@ fn negative_values_joined(args: impl IntoIterator<Item = OsString>) -> Vec<OsStr
 fn main() -> ExitCode {
     #[cfg(unix)]
     default_sigpipe();
-    let cli = Cli::parse_from(negative_values_joined(std::env::args_os()));
+    let cli = match Cli::try_parse_from(negative_values_joined(std::env::args_os())) {
+        Ok(cli) => cli,
+        Err(e) => match parse_error(&e) {
+            Some(message) => {
+                eprintln!("error: {message}");
+                return ExitCode::from(2);
+            }
+            None => e.exit(),
+        },
+    };
     let result = match cli.command {
         Command::Presets => {
             println!(

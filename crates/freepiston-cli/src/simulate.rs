@@ -20,9 +20,11 @@ use crate::{plots, Failure};
 
 /// Arguments of `simulate`.
 #[derive(ClapArgs, Debug)]
+// one of FILE and --preset, as the usage line shows (`<FILE|--preset <PRESET>>`); neither is
+// told `crate::NO_SCENARIO`
+#[command(group(crate::scenario_group()))]
 pub struct Args {
     /// A scenario file (TOML).
-    #[arg(conflicts_with = "preset")]
     file: Option<PathBuf>,
     /// A built-in scenario (see `freepiston presets`).
     #[arg(long)]
@@ -151,9 +153,7 @@ fn scenario_text(a: &Args) -> Result<(String, String), Failure> {
         (None, Some(p)) => presets::find(p)
             .map(|p| (p.toml.to_string(), format!("preset {}", p.name)))
             .map_err(Failure::input),
-        _ => Err(Failure::input(
-            "give a scenario file or --preset NAME (see `freepiston presets`)",
-        )),
+        _ => Err(Failure::input(crate::NO_SCENARIO)),
     }
 }
 

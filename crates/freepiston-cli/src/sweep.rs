@@ -18,9 +18,9 @@ use crate::Failure;
 
 /// Arguments of `sweep`.
 #[derive(Args, Debug)]
+#[command(group(crate::scenario_group()))]
 pub struct SweepArgs {
     /// A scenario file (TOML).
-    #[arg(conflicts_with = "preset")]
     file: Option<PathBuf>,
     /// A built-in scenario (see `freepiston presets`).
     #[arg(long)]
@@ -58,9 +58,9 @@ pub struct SweepArgs {
 /// Arguments of `optimize`.
 #[derive(Args, Debug)]
 #[command(group(clap::ArgGroup::new("sense").required(true).args(["maximize", "minimize"])))]
+#[command(group(crate::scenario_group()))]
 pub struct OptimizeArgs {
     /// A scenario file (TOML).
-    #[arg(conflicts_with = "preset")]
     file: Option<PathBuf>,
     /// A built-in scenario (see `freepiston presets`).
     #[arg(long)]
@@ -160,9 +160,7 @@ fn base(file: &Option<PathBuf>, preset: &Option<String>) -> Result<Base, Failure
             Base::new(f.display().to_string(), text).map_err(fail)
         }
         (None, Some(p)) => Base::preset(p).map_err(fail),
-        _ => Err(Failure::input(
-            "give a scenario file or --preset NAME (see `freepiston presets`)",
-        )),
+        _ => Err(Failure::input(crate::NO_SCENARIO)),
     }
 }
 

@@ -348,3 +348,150 @@ fn design_holds_a_finite_reservoir_at_the_delivery_pressure() {
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A scenario is a file or a preset, not both: the usage lines of `simulate`, `sweep` and
+/// `optimize` show them as alternatives (`<FILE|--preset <PRESET>>`, where they read
+/// `--preset <PRESET> … [FILE]`, as if both could be given), and the refusals are unchanged:
+/// both are clap's conflict, neither is told to give one.
+#[test]
+fn a_scenario_is_a_file_or_a_preset_in_the_usage_and_the_refusals() {
+    let d = tmp("file-or-preset");
+    let file = d.join("s.toml");
+    std::fs::write(&file, common::preset_text("riofrio-barth")).unwrap();
+    let out = d.join("out");
+    let out = out.to_str().unwrap();
+    let file = file.to_str().unwrap();
+    let rest = |cmd: &str| -> Vec<&str> {
+        match cmd {
+            "simulate" => vec!["--out", out],
+            "sweep" => vec!["--vary", "piston.mass=1kg..2kg:2", "--out", out],
+            _ => vec![
+                "--objective",
+                "eta_sys",
+                "--maximize",
+                "--vary",
+                "piston.mass=1kg..2kg",
+                "--out",
+                out,
+            ],
+        }
+    };
+    for cmd in ["simulate", "sweep", "optimize"] {
+        let o = bin().args([cmd, "--help"]).output().unwrap();
+        let usage = text(&o);
+        let line = usage
+            .lines()
+            .find(|l| l.starts_with("Usage: "))
+            .unwrap_or_default();
+        assert!(
+            line.starts_with(&format!("Usage: freepiston {cmd} "))
+                && line.ends_with(" <FILE|--preset <PRESET>>")
+                && !line.contains("[FILE]"),
+            "{cmd}: {line}"
+        );
+        // both: clap's conflict, with the usage
+        let o = bin()
+            .arg(cmd)
+            .args([file, "--preset", "riofrio-barth"])
+            .args(rest(cmd))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {}", text(&o));
+        assert!(
+            text(&o)
+                .contains("error: the argument '[FILE]' cannot be used with '--preset <PRESET>'")
+                && text(&o).contains("<FILE|--preset <PRESET>>"),
+            "{cmd}: {}",
+            text(&o)
+        );
+        // neither: the command's own message
+        let o = bin().arg(cmd).args(rest(cmd)).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {}", text(&o));
+        assert_eq!(
+            text(&o),
+            "error: give a scenario file or --preset NAME (see `freepiston presets`)\n",
+            "{cmd}"
+        );
+    }
+    // --print-scenario needs a scenario as much
+    let o = bin()
+        .args(["simulate", "--print-scenario"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("give a scenario file or --preset NAME"));
+    assert!(!std::path::Path::new(out).exists());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// An `--ignition` file whose `[combustion.ignition]` block lacks a field is refused naming
+/// the file and the field (it named only the field, as if the base design lacked it).
+#[test]
+fn design_hcci_names_the_ignition_file_of_a_bad_block() {
+    let d = tmp("ignition-file");
+    let ign = d.join("bad.toml");
+    std::fs::write(
+        &ign,
+        "[combustion.ignition]\nmodel = \"arrhenius-integral\"\nc1 = 198.9\nn = 0.8039\na = 1.1496\n",
+    )
+    .unwrap();
+    let out = d.join("design");
+    let o = bin()
+        .args(["design", "hcci", "--ignition"])
+        .arg(&ign)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert_eq!(
+        text(&o),
+        format!(
+            "error: --ignition {}: missing field `combustion.ignition.c2`\n",
+            ign.display()
+        )
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// `design hcci`'s quantity options read a bare number in SI units: one out of range says so,
+/// with the number in the option's usual unit when that would be allowed (`--bore 7` is 7 m,
+/// refused as 7000 mm: write "7 mm"); a value given with its unit gets no such hint.
+#[test]
+fn design_hcci_says_a_bare_number_is_read_in_si() {
+    let d = tmp("design-bare");
+    let out = d.join("design");
+    for (args, want) in [
+        (
+            ["--bore", "7"],
+            "error: --bore 7000 mm: allowed 2 … 30 mm (a bare number is read in metres: write \"7 mm\")\n",
+        ),
+        // 1 mm is too small too: no example, the reading alone
+        (
+            ["--bore", "0.001"],
+            "error: --bore 1 mm: allowed 2 … 30 mm (a bare number is read in metres)\n",
+        ),
+        (["--bore", "7 m"], "error: --bore 7000 mm: allowed 2 … 30 mm\n"),
+        (
+            ["--delivery-pressure", "400"],
+            "error: --delivery-pressure 0.4 kPa: allowed 110 … 5000 kPa (a bare number is read in pascals: write \"400 kPa\")\n",
+        ),
+        (
+            ["--frequency", "18000"],
+            "error: --frequency 18000 Hz: allowed 20 … 2000 Hz (a bare number is read in Hz: write \"18000 rpm\")\n",
+        ),
+    ] {
+        let o = bin()
+            .args(["design", "hcci"])
+            .args(args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert_eq!(text(&o), want, "{args:?}");
+    }
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&d).ok();
+}
