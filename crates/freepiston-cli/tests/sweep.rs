@@ -791,7 +791,33 @@ fn optimize_does_not_write_into_a_sweep() {
     }
 }
 
-/// A `simulate` run's folder (summary.json, restart.toml) is not a sweep's, nor an
+/// A folder that holds only a `restart.toml` (a base scenario kept there, not a run: no
+/// summary.json) takes a sweep, which leaves the file as it was.
+#[test]
+fn a_sweep_goes_beside_a_kept_restart_toml() {
+    let d = TempDir::new("beside-restart");
+    let out = d.join("study");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("restart.toml"), "# kept\n").unwrap();
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--quiet",
+        "--out",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(out.join("results.csv").exists());
+    assert_eq!(
+        std::fs::read_to_string(out.join("restart.toml")).unwrap(),
+        "# kept\n"
+    );
+}
+
+/// A `simulate` run's folder (its summary.json) is not a sweep's, nor an
 /// optimisation's: `sweep` refused only its own table names and mixed its files with the
 /// run's, and `optimize` left the run's summary.json beside optimum/. Both are refused, naming
 /// what the folder holds, and write nothing there. `design hcci` into a sweep's folder is

@@ -227,10 +227,12 @@ pub enum OtherRun {
 }
 
 impl OtherRun {
-    /// The files by which the folder is known.
+    /// The files by which the folder is known (a `simulate` run by its summary: a
+    /// `restart.toml` alone may be a user's base scenario kept there, which a sweep of it may
+    /// well be sent beside).
     pub fn files(self) -> &'static [&'static str] {
         match self {
-            OtherRun::Simulate => &["summary.json", "restart.toml"],
+            OtherRun::Simulate => &["summary.json"],
             OtherRun::Optimize => &["optimum.json", "optimum.toml", "history.csv"],
         }
     }

@@ -893,7 +893,8 @@ pub fn simulate_model(model: &FpcModel) -> FpcRun {
         let columns = timeseries::columns(&net, &output);
         let failed = output.failure.clone().or_else(|| {
             let r = metrics.energy_balance_residual;
-            (r > ENERGY_RESIDUAL_LIMIT).then_some(SimError::EnergyBalance {
+            // (a residual that is not a number has not closed either)
+            (r.is_nan() || r > ENERGY_RESIDUAL_LIMIT).then_some(SimError::EnergyBalance {
                 residual: r,
                 limit: ENERGY_RESIDUAL_LIMIT,
                 setting: "simulation.rtol".into(),
@@ -1151,6 +1152,7 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
     }
     mt.eta_sys = mt.eta_total.zip(mt.eta_invest).map(|(t, i)| t * i);
     if matches!(out.stop_reason, StopReason::Failed)
+        || mt.energy_balance_residual.is_nan()
         || mt.energy_balance_residual > ENERGY_RESIDUAL_LIMIT
     {
         // the solver stopped part-way: efficiencies of a partial shot are no measurement;

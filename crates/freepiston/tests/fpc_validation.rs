@@ -163,6 +163,25 @@ fn a_matched_start_into_the_atmosphere_is_refused() {
     assert!(run.failure.is_none(), "{:?}", run.failure);
     assert!(run.model.x0 > 1e-6, "x0 = {}", run.model.x0);
     assert!(run.shots[0].energy_balance_residual < 1e-6);
+    // without a compressor there is nothing to match: that is what the refusal names, not the
+    // reservoir's pressure
+    let no_compressor = set_field(
+        &at_ambient,
+        "compressor.enabled",
+        toml::Value::Boolean(false),
+    )
+    .unwrap();
+    let e = Scenario::from_toml(&no_compressor)
+        .and_then(|s| match s {
+            Scenario::Fpc(s) => freepiston::fpc::FpcModel::new(&s).map(|_| ()),
+            _ => panic!(),
+        })
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("compressor") && !e.contains("reservoir.pressure"),
+        "{e}"
+    );
 }
 
 /// Each keyword belongs to its field: `"flame"` for the start position, or `"matched"` for

@@ -895,7 +895,11 @@ impl FpcScenario {
         // start position matches it (the solve ends at an empty combustion chamber, x0 = 0,
         // and the shot runs to garbage). Above it, however little, the work is positive and
         // the match has its root.
-        if matches!(p.initial_position, Auto::Auto) && r.pressure.si <= a.pressure.si {
+        // (without a compressor there is nothing to match: that is refused on its own)
+        if matches!(p.initial_position, Auto::Auto)
+            && self.compressor.enabled
+            && r.pressure.si <= a.pressure.si
+        {
             return Err(ScenarioError::invalid(
                 "reservoir.pressure",
                 kpa(r.pressure.si),
