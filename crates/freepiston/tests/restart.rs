@@ -223,9 +223,9 @@ fn a_restart_that_does_not_fit_the_engine_is_refused() {
 /// engine restarted from the preset's limit cycle settles into a cycle of two oscillations:
 /// the fired expansion turns back short of the exhaust port, the burned charge is recompressed
 /// without firing, and the rebound from that scavenges. The cycle (trapping to trapping) then
-/// spans both oscillations, so its frequency is about half the piston's (measured 162.4 Hz,
-/// i.e. ~325 Hz per oscillation: the shorter strokes of the lower-energy cycle are quicker than
-/// the preset's 301.6 Hz), and the summary says how many oscillations it holds. The preset's
+/// spans both oscillations, so its frequency is about half the piston's (measured 163.1 Hz,
+/// i.e. ~326 Hz per oscillation: the shorter strokes of the lower-energy cycle are quicker than
+/// the preset's 302.8 Hz), and the summary says how many oscillations it holds. The preset's
 /// own limit cycle holds one.
 #[test]
 fn a_skip_fire_cycle_reports_its_two_oscillations() {
