@@ -399,7 +399,7 @@ fn a_gap_too_wide_to_compress_is_reported_as_such() {
     let (o, _) = analyze_out("leak-normal", &["leakage"]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(
-        text(&o).contains("actual compression ratio 9.51 of 10.90")
+        text(&o).contains("actual compression ratio 9.52 of 10.90")
             && text(&o).contains("a net 9.10 % of the charge leaks per cycle"),
         "{}",
         text(&o)

@@ -12,8 +12,9 @@
 //! wall's drag holds across the land, `β = bL/a = 6 μ W L/δ²`, is then of the order of the
 //! pressures themselves (2.6 bar at 3 µm, 4 mm and 4 m/s), the two flows no longer superpose,
 //! and the superposition is up to 11 % off (3 µm, 500 kPa, ±4 m/s; the tests). The simulation
-//! therefore solves the implicit law ([`couette_poiseuille_flux`], a safeguarded Newton
-//! iteration, a few iterations per evaluation); where `|β|` is below 1e-4 of the pressures it
+//! therefore solves the implicit law ([`couette_poiseuille_flux`], a safeguarded Halley
+//! iteration started from the previous evaluation's root, about two iterations per
+//! evaluation); where `|β|` is below 1e-4 of the pressures it
 //! takes the law's expansion to first order in `β` instead, whose error, second order in
 //! `β/p`, is below 1e-8.
 //!
@@ -88,6 +89,52 @@ pub struct GapLeakage {
     /// `(T_w, μ(T_w))` [K, Pa s] computed by [`GapLeakage::new`]; used while `wall_temperature`
     /// still equals `T_w` (so the public field stays authoritative).
     mu_wall: (f64, f64),
+    /// Where in its bracket the last root of the gap law this element solved lay
+    /// ([`couette_poiseuille_root`]'s `y`), the next solve's starting point (the state moves
+    /// little between evaluations).
+    warm: WarmStart,
+}
+
+/// The previous root of an iteration, kept between evaluations of a right-hand side that is
+/// otherwise a pure function of its state: the root is converged to the square of the stopping
+/// tolerance whatever it starts from, so the start changes the result only in its last bits.
+/// An atomic (relaxed) so that the element stays `Sync`; a network is evaluated on one thread.
+struct WarmStart(std::sync::atomic::AtomicU64);
+
+impl Default for WarmStart {
+    /// No root yet (NaN): the first solve starts from the law's expansion.
+    fn default() -> Self {
+        Self(std::sync::atomic::AtomicU64::new(f64::NAN.to_bits()))
+    }
+}
+
+impl WarmStart {
+    fn get(&self) -> f64 {
+        f64::from_bits(self.0.load(std::sync::atomic::Ordering::Relaxed))
+    }
+    fn set(&self, c: f64) {
+        self.0
+            .store(c.to_bits(), std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+impl Clone for WarmStart {
+    fn clone(&self) -> Self {
+        Self(std::sync::atomic::AtomicU64::new(self.get().to_bits()))
+    }
+}
+
+impl PartialEq for WarmStart {
+    /// A starting point is not part of what an element is.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for WarmStart {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.get())
+    }
 }
 
 impl GapLeakage {
@@ -124,6 +171,7 @@ impl GapLeakage {
             wall_temperature,
             direction: direction.signum(),
             mu_wall: (wall_temperature, viscosity(wall_temperature)),
+            warm: WarmStart::default(),
         })
     }
 
@@ -140,6 +188,13 @@ impl GapLeakage {
     /// clearance is linear in the liner position between `0` and the stroke and constant beyond,
     /// so the integrals are taken piece by piece in closed form.
     pub fn land_gaps(&self, x: f64) -> (f64, f64, f64) {
+        let (d_p3, d_c, d_min) = self.land_gaps_cubed(x);
+        (d_p3.cbrt(), d_c, d_min)
+    }
+
+    /// [`Self::land_gaps`] with the Poiseuille term's gap cubed, `(δ_p³, δ_c, δ_min)`
+    /// [m³, m, m]: the law takes `δ_p³`, so the flow element needs no cube root.
+    fn land_gaps_cubed(&self, x: f64) -> (f64, f64, f64) {
         let (a, b) = if self.direction >= 0.0 {
             (x, x + self.length)
         } else {
@@ -147,7 +202,7 @@ impl GapLeakage {
         };
         let (d_lo, d_hi) = (self.gap(a), self.gap(b));
         if d_lo == d_hi {
-            return (d_lo, d_lo, d_lo);
+            return (d_lo * d_lo * d_lo, d_lo, d_lo);
         }
         let d_min = d_lo.min(d_hi);
         if d_min <= 0.0 {
@@ -172,7 +227,7 @@ impl GapLeakage {
         piece(a, b.min(0.0));
         piece(a.max(0.0), b.min(self.stroke));
         piece(a.max(self.stroke), b);
-        ((self.length / i3).cbrt(), i2 / i3, d_min)
+        (self.length / i3, i2 / i3, d_min)
     }
 
     /// Explicit mass flux per unit width [kg/(m s)] from `p1` to `p2` through a uniform gap
@@ -210,14 +265,27 @@ impl GapLeakage {
     /// ([`couette_poiseuille_flux`] with `a = δ_p³/(12μ)`, `b = W δ_c/2`), exact for a uniform
     /// gap.
     pub fn mass_flux(&self, d_p: f64, d_c: f64, p1: f64, p2: f64, w: f64, r: f64) -> f64 {
+        let root = self.gap_law_root(d_p * d_p * d_p, d_c, p1, p2, w, f64::NAN);
+        root.c / (r * self.wall_temperature)
+    }
+
+    /// The root of [`couette_poiseuille_root`] for [`Self::mass_flux`] from `δ_p³` \[m³\],
+    /// started from a previous root's `guess_y` (NaN: none).
+    fn gap_law_root(&self, d_p3: f64, d_c: f64, p1: f64, p2: f64, w: f64, guess_y: f64) -> GapRoot {
         let tw = self.wall_temperature;
         let mu = if tw == self.mu_wall.0 {
             self.mu_wall.1
         } else {
             viscosity(tw)
         };
-        let a = d_p * d_p * d_p / (12.0 * mu);
-        couette_poiseuille_flux(a, 0.5 * w * d_c, self.length, p1, p2) / (r * tw)
+        couette_poiseuille_root(
+            d_p3 / (12.0 * mu),
+            0.5 * w * d_c,
+            self.length,
+            p1,
+            p2,
+            guess_y,
+        )
     }
 }
 
@@ -229,48 +297,96 @@ impl GapLeakage {
 /// Written by hand: a one-dimensional root of a known bracket, where a root-finding crate would
 /// cost more in set-up per call than the few iterations it takes. For `p₁ > p₂` the root lies
 /// beyond `e = max(b p₁, b p₂)`, where `F` falls from `+∞` (at `e`) to `−L` (as `c → ∞`); the
-/// iteration is Newton's on `F` from the law's first-order expansion in `b` (below), kept
+/// iteration is Halley's on `F` (Newton's step corrected by the curvature, `F''` in closed
+/// form at no further logarithm) from the law's first-order expansion in `b` (below), kept
 /// inside the bracket it narrows (a step that leaves it bisects instead, geometrically while
-/// the bracket is open), and stops when a step changes `c` by less than 1e-7 of it (the error left is of the order of
-/// its square). `p₁ < p₂` is the mirror image
+/// the bracket is open), and stops where the error Newton's step would leave, `(F''/2F') s²`,
+/// is below 1e-12 of the flux's scale `|c| + |e|`. `p₁ < p₂` is the mirror image
 /// (`c(p₁, p₂, b) = −c(p₂, p₁, −b)`). Where `|β| = |b| L/a` is below 1e-4 of the larger
 /// pressure (the piston turning, or a wide gap) the law's expansion to first order in `b` is
 /// returned, `c = a (p₁² − p₂²)/(2L) + b p̄` with the Poiseuille profile's mean pressure
 /// `p̄ = (2/3)(p₁³ − p₂³)/(p₁² − p₂²)` (from integrating the gap law over the land,
 /// `p₁² − p₂² = (2L/a) c − (2b/a) ∫p ds`); its error is of the order of `(β/p)²`, below 1e-8.
 pub fn couette_poiseuille_flux(a: f64, b: f64, length: f64, p1: f64, p2: f64) -> f64 {
+    couette_poiseuille_root(a, b, length, p1, p2, f64::NAN).c
+}
+
+/// A root of the gap law (models.md §2) as [`couette_poiseuille_root`] finds it.
+#[derive(Clone, Copy, Debug)]
+struct GapRoot {
+    /// `c = G R T_w` \[Pa m²/s\].
+    c: f64,
+    /// The root's place in its bracket [-] (NaN where the law's expansion was returned).
+    y: f64,
+    /// Iterations taken (0 for the expansion; read by the tests).
+    #[cfg_attr(not(test), allow(dead_code))]
+    iterations: u32,
+}
+
+/// [`couette_poiseuille_flux`] started from a previous root's place in its bracket, with that
+/// place of this root: `y = (c − e)/(|b| |p₁ − p₂|)` [-], the root's distance
+/// from the bracket's edge `e` in units of the Couette flux of the pressure difference (NaN
+/// where the law's expansion was returned). Between nearby states `y` moves little even where
+/// the edge moves by more than the root's distance from it (the drag-dominated regime, where
+/// the root lies within 1e-3 of the edge), so a previous `y` is a good start where a previous
+/// `c` may lie outside the new bracket. A NaN or non-positive `guess_y` starts from the
+/// expansion.
+fn couette_poiseuille_root(a: f64, b: f64, length: f64, p1: f64, p2: f64, guess_y: f64) -> GapRoot {
     if p1 < p2 {
-        return -couette_poiseuille_flux(a, -b, length, p2, p1);
+        let root = couette_poiseuille_root(a, -b, length, p2, p1, guess_y);
+        return GapRoot { c: -root.c, ..root };
     }
     let poiseuille = a * (p1 * p1 - p2 * p2) / (2.0 * length);
     // first order in b: the wall drags the Poiseuille profile's mean pressure,
     // ∫p ds/L = (2/3)(p₁³ − p₂³)/(p₁² − p₂²) for p² linear in s
     let first_order = poiseuille + b * (2.0 / 3.0) * (p1 * p1 + p1 * p2 + p2 * p2) / (p1 + p2);
     if a <= 0.0 || (b * length).abs() <= 1e-4 * p1 * a {
-        return first_order;
+        return GapRoot {
+            c: first_order,
+            y: f64::NAN,
+            iterations: 0,
+        };
     }
     if p1 == p2 {
         // uniform pressure: plain Couette flow
-        return b * p1;
+        return GapRoot {
+            c: b * p1,
+            y: f64::NAN,
+            iterations: 0,
+        };
     }
     let edge = (b * p1).max(b * p2);
-    // F and F' at c = edge + d, d > 0; ln((b p₂ − c)/(b p₁ − c)) as ln_1p of its excess over 1
+    // F, F' and F''/(2F') at c = edge + d, d > 0; ln((b p₂ − c)/(b p₁ − c)) as ln_1p of its
+    // excess over 1
     let f = |d: f64| {
         let c = edge + d;
-        let q = b * (p2 - p1) / (b * p1 - c);
-        let ln = q.ln_1p();
+        let (g1, g2) = (1.0 / (b * p1 - c), 1.0 / (b * p2 - c));
+        let ln = (b * (p2 - p1) * g1).ln_1p();
         let val = (a / b) * ((p2 - p1) + (c / b) * ln) - length;
-        let slope = (a / (b * b)) * (ln + c * (1.0 / (b * p1 - c) - 1.0 / (b * p2 - c)));
-        (val, slope)
+        // dL/dc and d²L/dc² of L = ln((b p₂ − c)/(b p₁ − c))
+        let (dl, d2l) = (g1 - g2, g1 * g1 - g2 * g2);
+        let slope = (a / (b * b)) * (ln + c * dl);
+        let half_curvature = 0.5 * (2.0 * dl + c * d2l) / (ln + c * dl);
+        (val, slope, half_curvature)
     };
     // F > 0 at lo, F < 0 at hi (hi = ∞: not found yet)
     let (mut lo, mut hi) = (0.0_f64, f64::INFINITY);
-    let mut d = first_order - edge;
+    let unit = b.abs() * (p1 - p2);
+    let mut d = if guess_y > 0.0 {
+        guess_y * unit
+    } else {
+        first_order - edge
+    };
     if d.is_nan() || d <= 0.0 {
         d = 1e-3 * (b * (p1 - p2)).abs().max(1e-300);
     }
-    for _ in 0..100 {
-        let (val, slope) = f(d);
+    let root = |d: f64, iterations: u32| GapRoot {
+        c: edge + d,
+        y: d / unit,
+        iterations,
+    };
+    for iteration in 1..=100 {
+        let (val, slope, half_curvature) = f(d);
         if !val.is_finite() {
             // too close to the edge for the logarithm: move away
             lo = d;
@@ -286,22 +402,33 @@ pub fn couette_poiseuille_flux(a: f64, b: f64, length: f64, p1: f64, p2: f64) ->
         } else {
             hi = d;
         }
-        let newton = d - val / slope;
-        let next = if newton > lo && newton < hi && slope.is_finite() {
-            newton
+        // Halley's step: Newton's `s = F/F'` corrected by the curvature, `s/(1 − s F''/2F')`
+        let s = val / slope;
+        let halley = d - s / (1.0 - s * half_curvature);
+        let next = if halley > lo && halley < hi && slope.is_finite() {
+            halley
         } else if hi.is_finite() {
             (lo * hi).sqrt().max(0.5 * (lo + hi) * 1e-3)
         } else {
             2.0 * d
         };
-        // Newton converges quadratically: after a step of 1e-7 of c the error left is of the
-        // order of its square, 1e-14
-        if (next - d).abs() <= 1e-7 * (edge + next).abs() {
-            return edge + next;
+        // The error Newton's step `s` would leave is `(F''/2F') s²`, and Halley's less (it
+        // converges cubically): the root is taken where that bound is below 1e-12 of the flux's
+        // scale, or where the step no longer changes `c` in its last digits. The scale is the
+        // root and the bracket's edge (the Couette flux b·p): where the drag balances the leak
+        // the root passes through zero, and a test relative to the root alone would ask for
+        // digits it does not have. (A test on the step's size alone is not enough near the
+        // edge, where the curvature is of the order of 1/d.)
+        let scale = (edge + next).abs() + edge.abs();
+        let step = next - d;
+        if (next == halley && (half_curvature * s * s).abs() <= 1e-12 * scale)
+            || step.abs() <= 1e-15 * scale
+        {
+            return root(next, iteration);
         }
         d = next;
     }
-    edge + d
+    root(d, 100)
 }
 
 /// The exact Couette–Poiseuille mass flux per unit width [kg/(m s)] (models.md §2): with
@@ -364,14 +491,15 @@ impl FlowElement for GapLeakage {
         let x = k.x[self.body];
         // the liner's speed relative to the piston, from a towards b (module docs: the frame)
         let w = -self.direction * k.v[self.body];
-        let (d_p, d_c, d_min) = self.land_gaps(x);
+        let (d_p3, d_c, d_min) = self.land_gaps_cubed(x);
         if d_min <= 0.0 {
             return 0.0;
         }
         // gas constant of the upstream side (the leaking gas)
         let r = if a.p >= b.p { a.r } else { b.r };
-        let g = self.mass_flux(d_p, d_c, a.p, b.p, w, r);
-        let m = std::f64::consts::PI * self.bore * g;
+        let root = self.gap_law_root(d_p3, d_c, a.p, b.p, w, self.warm.get());
+        self.warm.set(root.y);
+        let m = std::f64::consts::PI * self.bore * root.c / (r * self.wall_temperature);
         let area = std::f64::consts::PI * self.bore * d_min;
         let up = if m >= 0.0 { a } else { b };
         // The choked flow through the gap caps the laminar law. It is at least
@@ -385,7 +513,7 @@ impl FlowElement for GapLeakage {
         m.clamp(-cap, cap)
     }
     fn effective_area(&self, _a: &PortState, _b: &PortState, k: &Kinematics) -> f64 {
-        std::f64::consts::PI * self.bore * self.land_gaps(k.x[self.body]).2
+        std::f64::consts::PI * self.bore * self.land_gaps_cubed(k.x[self.body]).2
     }
 }
 
@@ -573,14 +701,14 @@ mod tests {
         0.5 * (lo + hi) / (r * g.wall_temperature)
     }
 
-    /// The implicit law's Newton solution equals the bisection of `exact_mass_flux` for uniform
+    /// The implicit law's Halley solution equals the bisection of `exact_mass_flux` for uniform
     /// gaps from 2 to 20 µm, pressures both ways from 110 kPa to 10 MPa and the wall at rest
     /// or sliding at ±0.1 and ±4 m/s (both solve the same equation, to 1e-10 where the drag's
     /// `β` is at least 1e-3 of the pressures: asked 1e-9). Against the RK4 shot of the gap law
     /// itself (an independent check of the implicit law's algebra, good to ~1e-9 with its 4000
     /// steps in `p²`) it agrees to 1e-7 asked, the creeping wall (1 mm/s, the first-order
     /// branch, where the bisection's `(a/b)[…]` cancels to ~1e-7 and is no reference) included.
-    /// The branch joins the Newton solution continuously (1e-8 across its threshold).
+    /// The branch joins the Halley solution continuously (1e-8 across its threshold).
     #[test]
     fn the_implicit_gap_law_is_solved_exactly() {
         let (len, tw, r) = (4e-3, 450.0, 287.0);
@@ -622,6 +750,59 @@ mod tests {
             let above = couette_poiseuille_flux(a, side * b * (1.0 + 1e-9), len, p1, p2);
             assert!((below / above - 1.0).abs() < 1e-8, "{below} vs {above}");
         }
+    }
+
+    /// The simulation starts each solve from the previous one's place in the bracket. Along a
+    /// cycle-like path (1 to 50 bar against 1 atm, the wall sliding at up to ±4 m/s, 3 µm, in
+    /// 4000 steps, about a Runge–Kutta stage's change of state each) the warm-started root is
+    /// the cold one to 1e-10 of the flux's scale (both stop where the error left is below
+    /// 1e-12 of it) in fewer iterations (measured 0.77 of them). And where
+    /// the drag balances the leak, the flux passing through zero, the stopping test, scaled by
+    /// the bracket's edge as well as by the root, ends the iteration within a few steps (a test
+    /// relative to the root alone took 30–35 there).
+    #[test]
+    fn warm_started_roots_are_the_cold_roots_in_fewer_iterations() {
+        let (len, d, mu) = (4e-3, 3e-6, viscosity(450.0));
+        let a = d * d * d / (12.0 * mu);
+        let n = 4000;
+        let (mut warm_its, mut cold_its, mut worst) = (0, 0, 0.0_f64);
+        let mut y = f64::NAN;
+        for i in 0..n {
+            let phase = std::f64::consts::TAU * i as f64 / n as f64;
+            let p1 = 101_325.0 + 4.9e6 * 0.5 * (1.0 + phase.cos()).powi(3) / 4.0;
+            let (p2, b) = (101_325.0, 0.5 * 4.0 * phase.sin() * d);
+            let cold = couette_poiseuille_root(a, b, len, p1, p2, f64::NAN);
+            let warm = couette_poiseuille_root(a, b, len, p1, p2, y);
+            y = warm.y;
+            let scale = cold.c.abs() + b.abs() * p1;
+            worst = worst.max((warm.c - cold.c).abs() / scale);
+            warm_its += warm.iterations;
+            cold_its += cold.iterations;
+        }
+        assert!(worst < 1e-10, "warm and cold roots {worst:e} apart");
+        assert!(
+            (warm_its as f64) < 0.85 * cold_its as f64,
+            "{warm_its} iterations warm, {cold_its} cold"
+        );
+        // zero flux: p1 = 500 kPa leaking out against the drag of the liner sliding inwards,
+        // the speed at which the flux changes sign found by bisection on the cold root
+        let (p1, p2) = (500e3, 101_325.0);
+        let flux = |w: f64| couette_poiseuille_root(a, 0.5 * w * d, len, p1, p2, f64::NAN);
+        let (mut lo, mut hi) = (-10.0, 0.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if flux(mid).c > 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let mut most = 0;
+        for k in -50..=50 {
+            let root = flux(lo * (1.0 + 1e-9 * k as f64));
+            most = most.max(root.iterations);
+        }
+        assert!(most <= 8, "{most} iterations at zero flux");
     }
 
     /// Why the simulation solves the implicit law: at the engine's gaps the superposition is far
