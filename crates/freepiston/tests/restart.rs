@@ -225,7 +225,7 @@ fn a_restart_that_does_not_fit_the_engine_is_refused() {
 /// without firing, and the rebound from that scavenges. The cycle (trapping to trapping) then
 /// spans both oscillations, so its frequency is about half the piston's (measured 163.1 Hz,
 /// i.e. ~326 Hz per oscillation: the shorter strokes of the lower-energy cycle are quicker than
-/// the preset's 302.8 Hz), and the summary says how many oscillations it holds. The preset's
+/// the preset's 302.9 Hz), and the summary says how many oscillations it holds. The preset's
 /// own limit cycle holds one.
 #[test]
 fn a_skip_fire_cycle_reports_its_two_oscillations() {
