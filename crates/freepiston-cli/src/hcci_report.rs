@@ -624,9 +624,13 @@ fn round2(v: f64) -> String {
     if !(v.is_finite() && v > 0.0) {
         return format!("{v}");
     }
-    let digits = 1 - v.log10().floor() as i32;
-    let scale = 10f64.powi(digits);
-    let r = (v * scale).round() / scale;
+    let mut digits = 1 - v.log10().floor() as i32;
+    let mut r = (v * 10f64.powi(digits)).round() / 10f64.powi(digits);
+    if r >= 10f64.powi(2 - digits) {
+        // rounding carried into a new leading digit (9.96 → 10): one decimal fewer
+        digits -= 1;
+        r = (v * 10f64.powi(digits)).round() / 10f64.powi(digits);
+    }
     if digits <= 0 {
         format!("{r:.0}")
     } else {
@@ -713,6 +717,24 @@ fn cycle_lines(s: &Value) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::round2;
+
+    /// Two significant digits, also where rounding carries into a new leading digit.
+    #[test]
+    fn round2_keeps_two_significant_digits() {
+        for (v, shown) in [
+            (2934.7, "2900"),
+            (0.0123, "0.012"),
+            (9.96, "10"),
+            (99.7, "100"),
+            (0.0996, "0.10"),
+            (1.04, "1.0"),
+            (12.0, "12"),
+        ] {
+            assert_eq!(round2(v), shown, "{v}");
+        }
+    }
+
     use super::*;
 
     /// A reported cycle whose frequency (and so its powers) could not be measured, as in a run
