@@ -24,6 +24,9 @@ pub trait FlowElement: Send + Sync + std::fmt::Debug {
     fn linear_conductance(&self, _a: &PortState, _b: &PortState, _k: &Kinematics) -> Option<f64> {
         None
     }
+    /// Forget any starting guess kept from the last evaluation (an iteration's previous root),
+    /// so that the next evaluation is a function of its state alone; the default keeps none.
+    fn reset_guess(&self) {}
 }
 
 /// The conductance of the linear branch of [`nozzle_flow`] through `cda` \[m²\] between `a` and

@@ -96,9 +96,14 @@ pub struct GapLeakage {
 }
 
 /// The previous root of an iteration, kept between evaluations of a right-hand side that is
-/// otherwise a pure function of its state: the root is converged to the square of the stopping
-/// tolerance whatever it starts from, so the start changes the result only in its last bits.
-/// An atomic (relaxed) so that the element stays `Sync`; a network is evaluated on one thread.
+/// otherwise a pure function of its state. The root is converged to about 1e-12 of its scale
+/// whatever it starts from (the evaluation's own rounding noise near the law's first-order
+/// branch), so the start changes the flux only in its last digits; but the adaptive step
+/// sequence follows any such change, and a run's reported figures move by up to ~1e-4 with it,
+/// as they do with any change in the last bits of the right-hand side. A run is deterministic
+/// (the same run gives the same bits), and [`super::Network::reset_guesses`] forgets the guess
+/// for post-processing that must not depend on what was evaluated before. An atomic (relaxed)
+/// so that the element stays `Sync`; a network is evaluated on one thread.
 struct WarmStart(std::sync::atomic::AtomicU64);
 
 impl Default for WarmStart {
@@ -380,12 +385,15 @@ fn couette_poiseuille_root(a: f64, b: f64, length: f64, p1: f64, p2: f64, guess_
     if d.is_nan() || d <= 0.0 {
         d = 1e-3 * (b * (p1 - p2)).abs().max(1e-300);
     }
+    // no closer to the edge than `c − e` can be told from rounding (a stale guess could start
+    // where `c` equals the edge in floating point)
+    d = d.max(1e-12 * edge.abs());
     let root = |d: f64, iterations: u32| GapRoot {
         c: edge + d,
         y: d / unit,
         iterations,
     };
-    for iteration in 1..=100 {
+    for iteration in 1..=MAX_ITERATIONS {
         let (val, slope, half_curvature) = f(d);
         if !val.is_finite() {
             // too close to the edge for the logarithm: move away
@@ -397,16 +405,28 @@ fn couette_poiseuille_root(a: f64, b: f64, length: f64, p1: f64, p2: f64, guess_
             };
             continue;
         }
+        if val == 0.0 {
+            // landed on the root (common with a cubically converging step): taking it as a
+            // bracket's end would reject every later step that overshoots it
+            return root(d, iteration);
+        }
         if val > 0.0 {
             lo = d;
         } else {
             hi = d;
         }
-        // Halley's step: Newton's `s = F/F'` corrected by the curvature, `s/(1 − s F''/2F')`
+        // Halley's step, Newton's `s = F/F'` corrected by the curvature, `s/(1 − s F''/2F')`,
+        // where the correction is one (F'' > 0 > F' in the bracket; far below the root near the
+        // edge, `s F''/2F'` grows like the log of the distance still to go and the step would
+        // turn backwards); else Newton's; else a bisection
         let s = val / slope;
         let halley = d - s / (1.0 - s * half_curvature);
-        let next = if halley > lo && halley < hi && slope.is_finite() {
+        let newton = d - s;
+        let inside = |x: f64| x > lo && x < hi;
+        let next = if slope.is_finite() && s * half_curvature < 0.5 && inside(halley) {
             halley
+        } else if slope.is_finite() && inside(newton) {
+            newton
         } else if hi.is_finite() {
             (lo * hi).sqrt().max(0.5 * (lo + hi) * 1e-3)
         } else {
@@ -414,22 +434,28 @@ fn couette_poiseuille_root(a: f64, b: f64, length: f64, p1: f64, p2: f64, guess_
         };
         // The error Newton's step `s` would leave is `(F''/2F') s²`, and Halley's less (it
         // converges cubically): the root is taken where that bound is below 1e-12 of the flux's
-        // scale, or where the step no longer changes `c` in its last digits. The scale is the
+        // scale, or where the step (Halley's or Newton's, or one inside a closed bracket) no
+        // longer changes `c` in its last digits. The scale is the
         // root and the bracket's edge (the Couette flux b·p): where the drag balances the leak
         // the root passes through zero, and a test relative to the root alone would ask for
         // digits it does not have. (A test on the step's size alone is not enough near the
         // edge, where the curvature is of the order of 1/d.)
         let scale = (edge + next).abs() + edge.abs();
         let step = next - d;
-        if (next == halley && (half_curvature * s * s).abs() <= 1e-12 * scale)
-            || step.abs() <= 1e-15 * scale
+        let converging = next == halley || next == newton;
+        if (converging && (half_curvature * s * s).abs() <= 1e-12 * scale)
+            || ((converging || hi.is_finite()) && step.abs() <= 1e-15 * scale)
         {
             return root(next, iteration);
         }
         d = next;
     }
-    root(d, 100)
+    root(d, MAX_ITERATIONS)
 }
+
+/// Iterations [`couette_poiseuille_root`] allows itself: far more than it takes (two or three
+/// from a warm start, at most about 20 from the cold fallback start or a stale guess; the tests).
+const MAX_ITERATIONS: u32 = 200;
 
 /// The exact Couette–Poiseuille mass flux per unit width [kg/(m s)] (models.md §2): with
 /// `a = δ³/(12μ)`, `b = Uδ/2`, `c = G R T_w`, solve
@@ -498,7 +524,10 @@ impl FlowElement for GapLeakage {
         // gas constant of the upstream side (the leaking gas)
         let r = if a.p >= b.p { a.r } else { b.r };
         let root = self.gap_law_root(d_p3, d_c, a.p, b.p, w, self.warm.get());
-        self.warm.set(root.y);
+        if root.y.is_finite() {
+            // (where the law's expansion was taken the last solved root's place is kept)
+            self.warm.set(root.y);
+        }
         let m = std::f64::consts::PI * self.bore * root.c / (r * self.wall_temperature);
         let area = std::f64::consts::PI * self.bore * d_min;
         let up = if m >= 0.0 { a } else { b };
@@ -514,6 +543,9 @@ impl FlowElement for GapLeakage {
     }
     fn effective_area(&self, _a: &PortState, _b: &PortState, k: &Kinematics) -> f64 {
         std::f64::consts::PI * self.bore * self.land_gaps_cubed(k.x[self.body]).2
+    }
+    fn reset_guess(&self) {
+        self.warm.set(f64::NAN);
     }
 }
 
@@ -755,11 +787,15 @@ mod tests {
     /// The simulation starts each solve from the previous one's place in the bracket. Along a
     /// cycle-like path (1 to 50 bar against 1 atm, the wall sliding at up to ±4 m/s, 3 µm, in
     /// 4000 steps, about a Runge–Kutta stage's change of state each) the warm-started root is
-    /// the cold one to 1e-10 of the flux's scale (both stop where the error left is below
-    /// 1e-12 of it) in fewer iterations (measured 0.77 of them). And where
+    /// the cold one to 1e-11 of the flux's scale (both stop where Newton's error bound is below
+    /// 1e-12 of it, but near the first-order branch the law's own rounding, about ε p/|β|, is
+    /// 2e-12: measured 2.1e-12) in fewer iterations (measured 0.84 of them; asked 0.9). Where
     /// the drag balances the leak, the flux passing through zero, the stopping test, scaled by
-    /// the bracket's edge as well as by the root, ends the iteration within a few steps (a test
-    /// relative to the root alone took 30–35 there).
+    /// the bracket's edge as well as by the root, ends the iteration within a few steps
+    /// (measured 3; a test relative to the root alone took up to 26 there). Roots the iteration
+    /// lands on exactly, and stale starting points (y from 1e-30, where `c` equals the edge in
+    /// floating point, to 1e6), are found to 1e-11 of the scale of the bisection's (good to
+    /// ~1e-14 of it) within 25 iterations (measured at most 18).
     #[test]
     fn warm_started_roots_are_the_cold_roots_in_fewer_iterations() {
         let (len, d, mu) = (4e-3, 3e-6, viscosity(450.0));
@@ -779,9 +815,9 @@ mod tests {
             warm_its += warm.iterations;
             cold_its += cold.iterations;
         }
-        assert!(worst < 1e-10, "warm and cold roots {worst:e} apart");
+        assert!(worst < 1e-11, "warm and cold roots {worst:e} apart");
         assert!(
-            (warm_its as f64) < 0.85 * cold_its as f64,
+            (warm_its as f64) < 0.9 * cold_its as f64,
             "{warm_its} iterations warm, {cold_its} cold"
         );
         // zero flux: p1 = 500 kPa leaking out against the drag of the liner sliding inwards,
@@ -803,6 +839,33 @@ mod tests {
             most = most.max(root.iterations);
         }
         assert!(most <= 8, "{most} iterations at zero flux");
+        // roots the iteration once landed on exactly, and stale or far-off starting points
+        // (a root exponentially close to the edge: y of 1e-30 needs |β| − Δp ≳ 70 p)
+        let cases = [
+            (3.5079714845337094e-12, -1e-4, 2e5, f64::NAN),
+            (2.8063771876269665e-14, 4e-6, 5e5, 1.0),
+            (3.5079714845337094e-12, -5e-6, 1.1e5, 1e-12),
+            (3.5079714845337094e-12, -1e-4, 5e6, 1e-30),
+            (3.5079714845337094e-12, -1e-4, 5e6, 1e6),
+            (2.8063771876269665e-14, 4e-6, 5e5, 1e-30),
+            (2.8063771876269665e-14, 4e-6, 5e5, 1e4),
+        ];
+        for (a, b, p1, y) in cases {
+            let p2 = 101_325.0;
+            let root = couette_poiseuille_root(a, b, len, p1, p2, y);
+            // the bisection of the same law, from the gap and the wall speed these a and b mean
+            // (it returns c/(R T_w): here R = 1 and T_w = 450 K)
+            let delta = (12.0 * mu * a).cbrt();
+            let bisection =
+                450.0 * exact_mass_flux(delta, len, p1, p2, 2.0 * b / delta, 1.0, 450.0);
+            let scale = bisection.abs() + b.abs() * p1;
+            assert!(
+                (root.c - bisection).abs() < 1e-11 * scale && root.iterations <= 25,
+                "a {a:e}, b {b:e}, p1 {p1:e}, y {y:e}: {} ({} iterations) against {bisection}",
+                root.c,
+                root.iterations
+            );
+        }
     }
 
     /// Why the simulation solves the implicit law: at the engine's gaps the superposition is far

@@ -1282,10 +1282,11 @@ impl Network {
     }
 
     /// Forget the temperatures the last evaluation left as Newton guesses, so that the next
-    /// [`Network::eval`] starts from each chamber's initial temperature. The temperature solve
-    /// is exact to 1e-12 whatever the guess, but its last bits depend on it: post-processing
-    /// that must give the same figures however the record was evaluated before (a cycle
-    /// analysed during the run and again afterwards) calls this first.
+    /// [`Network::eval`] starts from each chamber's initial temperature, and the flow
+    /// elements' kept guesses (the gap leakage's previous root). The solves are exact to about
+    /// 1e-12 whatever the guess, but their last bits depend on it: post-processing that must
+    /// give the same figures however the record was evaluated before (a cycle analysed during
+    /// the run and again afterwards) calls this first.
     pub fn reset_guesses(&self) {
         let mut e = self.scratch.borrow_mut();
         for (ce, c) in e.chambers.iter_mut().zip(&self.chambers) {
@@ -1293,6 +1294,9 @@ impl Network {
             ce.props = Props::default();
         }
         e.key.0 = f64::NAN;
+        for fc in &self.flows {
+            fc.element.reset_guess();
+        }
     }
 
     /// A read-only view of the last evaluation.
