@@ -40,8 +40,8 @@ fn rel(a: f64, b: f64) -> f64 {
 /// Tolerance: both runs report a cycle that passed the convergence test (a change below 1e-3
 /// per cycle), and the restarted one is a few cycles further on. The difference is mostly the
 /// original run's remaining drift, not integration noise: its last cycles' indicated work
-/// still fell by 1.6e-4 per cycle (0.106874, 0.106857, 0.106839 J), and the restart's settles
-/// at 0.106818 J (measured: 3.8e-5 on frequency, 3.2e-4 on indicated power). 1e-3 bounds a few
+/// still fell by 1.5e-4 per cycle (0.103268, 0.103257, 0.103237 J), and the restart's settles
+/// at 0.103231 J (measured: 4.7e-6 on frequency, 4.7e-5 on indicated power). 1e-3 bounds a few
 /// cycles of drift below the test's per-cycle tolerance.
 #[test]
 fn a_restart_from_the_limit_cycle_continues_it() {
