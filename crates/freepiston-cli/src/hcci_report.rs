@@ -717,7 +717,7 @@ fn cycle_lines(s: &Value) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::round2;
+    use super::*;
 
     /// Two significant digits, also where rounding carries into a new leading digit.
     #[test]
@@ -734,8 +734,6 @@ mod tests {
             assert_eq!(round2(v), shown, "{v}");
         }
     }
-
-    use super::*;
 
     /// A reported cycle whose frequency (and so its powers) could not be measured, as in a run
     /// that stalls after its first cycle, prints a dash where the value would be, never NaN;

@@ -117,9 +117,9 @@ impl WarmStart {
     fn get(&self) -> f64 {
         f64::from_bits(self.0.load(std::sync::atomic::Ordering::Relaxed))
     }
-    fn set(&self, c: f64) {
+    fn set(&self, y: f64) {
         self.0
-            .store(c.to_bits(), std::sync::atomic::Ordering::Relaxed)
+            .store(y.to_bits(), std::sync::atomic::Ordering::Relaxed)
     }
 }
 
@@ -304,8 +304,8 @@ impl GapLeakage {
 /// beyond `e = max(b p₁, b p₂)`, where `F` falls from `+∞` (at `e`) to `−L` (as `c → ∞`); the
 /// iteration is Halley's on `F` (Newton's step corrected by the curvature, `F''` in closed
 /// form at no further logarithm) from the law's first-order expansion in `b` (below), kept
-/// inside the bracket it narrows (a step that leaves it bisects instead, geometrically while
-/// the bracket is open), and stops where the error Newton's step would leave, `(F''/2F') s²`,
+/// inside the bracket it narrows (where Halley's step leaves it Newton's is taken, and where
+/// that leaves it too, a bisection, geometric while the bracket is open), and stops where the error Newton's step would leave, `(F''/2F') s²`,
 /// is below 1e-12 of the flux's scale `|c| + |e|`. `p₁ < p₂` is the mirror image
 /// (`c(p₁, p₂, b) = −c(p₂, p₁, −b)`). Where `|β| = |b| L/a` is below 1e-4 of the larger
 /// pressure (the piston turning, or a wide gap) the law's expansion to first order in `b` is
@@ -435,11 +435,11 @@ fn couette_poiseuille_root(a: f64, b: f64, length: f64, p1: f64, p2: f64, guess_
         // The error Newton's step `s` would leave is `(F''/2F') s²`, and Halley's less (it
         // converges cubically): the root is taken where that bound is below 1e-12 of the flux's
         // scale, or where the step (Halley's or Newton's, or one inside a closed bracket) no
-        // longer changes `c` in its last digits. The scale is the
-        // root and the bracket's edge (the Couette flux b·p): where the drag balances the leak
-        // the root passes through zero, and a test relative to the root alone would ask for
-        // digits it does not have. (A test on the step's size alone is not enough near the
-        // edge, where the curvature is of the order of 1/d.)
+        // longer changes `c` in its last digits. The scale is the root and the bracket's edge
+        // (the Couette flux b·p): where the drag balances the leak the root passes through zero,
+        // and a test relative to the root alone would ask for digits it does not have. (A test
+        // on the step's size alone is not enough near the edge, where the curvature is of the
+        // order of 1/d.)
         let scale = (edge + next).abs() + edge.abs();
         let step = next - d;
         let converging = next == halley || next == newton;
