@@ -484,7 +484,14 @@ fn write_history(
             row.extend(t.result.inputs.iter().map(|x| format!("{x:?}")));
             row.push(t.result.status.as_str().into());
             row.push(t.result.error.clone().unwrap_or_default());
-            row.push(t.objective.map(metric_cell).unwrap_or_default());
+            // empty for a failed evaluation, whose value the search does not compare (a run
+            // that stalled reports figures of an incomplete cycle; they stay in the metric
+            // columns, flagged by the status)
+            row.push(if t.result.status == Status::Ok {
+                t.objective.map(metric_cell).unwrap_or_default()
+            } else {
+                String::new()
+            });
             // empty when a constraint's metric is unknown (a failed or unmeasured case)
             row.push(t.violation.map(|x| format!("{x:?}")).unwrap_or_default());
             // a flag is 1 or 0, as the flags among the metrics here and in results.csv
@@ -743,8 +750,43 @@ pub fn figures(a: FiguresArgs) -> Result<(), Failure> {
 
 #[cfg(test)]
 mod tests {
-    use super::{constraint_line, fmt_metric};
-    use freepiston_sweep::optimize::parse_constraint;
+    use super::{constraint_line, fmt_metric, write_history};
+    use freepiston_sweep::optimize::{parse_constraint, Trial};
+    use freepiston_sweep::{CaseResult, Status};
+
+    /// A failed evaluation's objective cell is empty (the search compares only successful
+    /// ones), while its metric columns keep what its run reported.
+    #[test]
+    fn a_failed_evaluation_has_no_objective_in_the_history() {
+        let trial = |eval: usize, status: Status, x: f64| Trial {
+            eval,
+            result: CaseResult {
+                case: eval,
+                inputs: vec![],
+                status,
+                error: (status == Status::Failed).then(|| "stalled at cycle 4".into()),
+                metrics: [("x".to_string(), x)].into_iter().collect(),
+                unmeasured: Default::default(),
+            },
+            objective: Some(x),
+            violation: Some(0.0),
+            feasible: status == Status::Ok,
+            merit: -x,
+        };
+        let dir = std::env::temp_dir().join(format!("fp-history-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("history.csv");
+        let history = [trial(0, Status::Ok, 0.07), trial(1, Status::Failed, 0.38)];
+        write_history(&path, &[], "x", &history).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+        let at = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();
+        let (objective, metric) = (at("objective (x)"), at("x"));
+        assert_eq!(rows[1][objective], "0.07", "{text}");
+        assert_eq!(rows[2][objective], "", "{text}");
+        assert_eq!(rows[2][metric], "0.38", "{text}");
+    }
 
     /// Counts print in full (35945 steps, not a 4-digit 35950), efficiencies in %, other
     /// dimensionless values as before.
