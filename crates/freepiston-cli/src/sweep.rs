@@ -650,6 +650,15 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     crate::out_folder(&a.out)?;
     let hist = a.out.join("history.csv");
     write_history(&hist, &vars, &a.objective, &report.history)?;
+    let results: Vec<freepiston_sweep::CaseResult> =
+        report.history.iter().map(|t| t.result.clone()).collect();
+    freepiston_sweep::results::write_history_units(
+        &a.out.join(freepiston_sweep::results::HISTORY_UNITS),
+        &vars,
+        &a.objective,
+        &results,
+    )
+    .map_err(fail)?;
     let Some(optimum) = report.optimum() else {
         let why = report
             .no_optimum(&a.objective)
@@ -755,7 +764,8 @@ mod tests {
     use freepiston_sweep::{CaseResult, Status};
 
     /// A failed evaluation's objective cell is empty (the search compares only successful
-    /// ones), while its metric columns keep what its run reported.
+    /// ones), while its metric columns keep what its run reported; `history_units.json` names
+    /// the unit of every column.
     #[test]
     fn a_failed_evaluation_has_no_objective_in_the_history() {
         let trial = |eval: usize, status: Status, x: f64| Trial {
@@ -779,6 +789,17 @@ mod tests {
         let history = [trial(0, Status::Ok, 0.07), trial(1, Status::Failed, 0.38)];
         write_history(&path, &[], "x", &history).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
+        // history_units.json names every column of it
+        let units = dir.join(freepiston_sweep::results::HISTORY_UNITS);
+        let results: Vec<CaseResult> = history.iter().map(|t| t.result.clone()).collect();
+        freepiston_sweep::results::write_history_units(&units, &[], "x", &results).unwrap();
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&units).unwrap()).unwrap();
+        let named: std::collections::BTreeSet<&str> =
+            j.as_object().unwrap().keys().map(String::as_str).collect();
+        let header: std::collections::BTreeSet<&str> =
+            text.lines().next().unwrap().split(',').collect();
+        assert_eq!(named, header);
         std::fs::remove_dir_all(&dir).ok();
         let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
         let at = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();

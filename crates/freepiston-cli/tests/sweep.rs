@@ -1124,6 +1124,15 @@ fn optimize_finds_the_start_that_just_reaches_the_end() {
     assert!((sum["eta_sys"].as_f64().unwrap() - m["eta_sys"].as_f64().unwrap()).abs() < 1e-9);
     let hist = csv(&out.join("history.csv"));
     assert_eq!(hist.len() as u64, j["evaluations"].as_u64().unwrap() + 1);
+    // every column's unit, beside it (the metric columns' names carry none)
+    let units: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("history_units.json")).unwrap())
+            .unwrap();
+    for c in &hist[0] {
+        assert!(units.get(c.as_str()).is_some(), "{c}");
+    }
+    assert_eq!(units["objective (eta_sys)"], "-");
+    assert_eq!(units["energy_stored"], "J");
     // whole-number metrics are integers (they were `"steps": 1920.0`, `"shot": 1.0`), and a
     // flag is 1 or 0 in optimum.json and both tables (history.csv's `feasible` was `true`)
     for k in ["steps", "shot", "full_expansion_reached"] {

@@ -36,6 +36,8 @@ pub const RESULTS_PARQUET: &str = "results.parquet";
 pub const SCENARIO: &str = "scenario.toml";
 /// The unit of every column of the results table.
 pub const RESULTS_UNITS: &str = "results_units.json";
+/// The unit of every column of an optimisation's `history.csv`.
+pub const HISTORY_UNITS: &str = "history_units.json";
 
 /// Whether a case ran to the end.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -440,8 +442,41 @@ pub fn write_units(
     vars: &[Variable],
     results: &[CaseResult],
 ) -> Result<(), SweepError> {
-    let mut m = serde_json::Map::new();
+    let mut m = units_of(vars, results);
     m.insert("case".into(), serde_json::Value::Null);
+    write_json_map(path, m)
+}
+
+/// Writes `history_units.json`: every column of an optimisation's `history.csv` and its SI
+/// unit, as [`write_units`] does for `results.csv`; the objective's column (`objective (KEY)`)
+/// takes its metric's unit, `violation` (a sum of relative violations) and `feasible` (a flag)
+/// are `"-"`, and `eval` and `merit` (the search's own scale) are `null`.
+pub fn write_history_units(
+    path: &Path,
+    vars: &[Variable],
+    objective: &str,
+    results: &[CaseResult],
+) -> Result<(), SweepError> {
+    let mut m = units_of(vars, results);
+    let unit = |u: Option<String>| u.map_or(serde_json::Value::Null, Into::into);
+    m.insert("eval".into(), serde_json::Value::Null);
+    m.insert(
+        format!("objective ({objective})"),
+        unit(metric_unit_text(objective)),
+    );
+    m.insert("violation".into(), "-".into());
+    m.insert("feasible".into(), "-".into());
+    m.insert("merit".into(), serde_json::Value::Null);
+    write_json_map(path, m)
+}
+
+/// The units of the columns a results table and a history share: the varied fields', `status`
+/// and `error` (`null`), and the metrics'.
+fn units_of(
+    vars: &[Variable],
+    results: &[CaseResult],
+) -> serde_json::Map<String, serde_json::Value> {
+    let mut m = serde_json::Map::new();
     for v in vars {
         let u = match v.unit.as_deref() {
             Some("") => "-".to_string(),
@@ -456,6 +491,13 @@ pub fn write_units(
         let u = metric_unit_text(&k);
         m.insert(k, u.map_or(serde_json::Value::Null, Into::into));
     }
+    m
+}
+
+fn write_json_map(
+    path: &Path,
+    m: serde_json::Map<String, serde_json::Value>,
+) -> Result<(), SweepError> {
     let text = serde_json::to_string_pretty(&serde_json::Value::Object(m))
         .map_err(|e| SweepError::io(path, e))?;
     std::fs::write(path, text + "\n").map_err(|e| SweepError::io(path, e))
