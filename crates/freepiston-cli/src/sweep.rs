@@ -191,7 +191,8 @@ fn check_out(dir: &Path) -> Result<(), Failure> {
 /// written again.
 pub(crate) fn check_optimize_out(dir: &Path) -> Result<(), Failure> {
     check_out(dir)?;
-    let writes = "optimize writes history.csv, optimum.toml, optimum.json and optimum/";
+    let writes =
+        "optimize writes history.csv, history_units.json, optimum.toml, optimum.json and optimum/";
     if dir.join(freepiston_sweep::results::MANIFEST).exists() {
         return Err(Failure::input(format!(
             "--out {}: holds a sweep ({}); {writes}, so give it a folder of its own",
@@ -452,7 +453,8 @@ fn constraint_line(c: &freepiston_sweep::optimize::Constraint, value: f64) -> St
     )
 }
 
-/// Writes the optimisation history as CSV.
+/// Writes the optimisation history as CSV, and its columns' units as `history_units.json`
+/// beside it.
 fn write_history(
     path: &Path,
     vars: &[freepiston_sweep::Variable],
@@ -504,7 +506,9 @@ fn write_history(
             row
         })
         .collect();
-    freepiston_report::write_csv_rows(path, &header, &rows).map_err(Failure::run)
+    freepiston_report::write_csv_rows(path, &header, &rows).map_err(Failure::run)?;
+    let units = path.with_file_name(freepiston_sweep::results::HISTORY_UNITS);
+    freepiston_sweep::results::write_history_units(&units, vars, objective, &results).map_err(fail)
 }
 
 /// `simulate FILE --out DIR --quiet`, in this process.
@@ -650,15 +654,6 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     crate::out_folder(&a.out)?;
     let hist = a.out.join("history.csv");
     write_history(&hist, &vars, &a.objective, &report.history)?;
-    let results: Vec<freepiston_sweep::CaseResult> =
-        report.history.iter().map(|t| t.result.clone()).collect();
-    freepiston_sweep::results::write_history_units(
-        &a.out.join(freepiston_sweep::results::HISTORY_UNITS),
-        &vars,
-        &a.objective,
-        &results,
-    )
-    .map_err(fail)?;
     let Some(optimum) = report.optimum() else {
         let why = report
             .no_optimum(&a.objective)
@@ -745,7 +740,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
             );
         }
         println!(
-            "wrote {}/history.csv, optimum.toml, optimum.json and the optimum's run in optimum/",
+            "wrote {}/history.csv (its units in history_units.json), optimum.toml, optimum.json and the optimum's run in optimum/",
             a.out.display()
         );
     }
@@ -789,10 +784,8 @@ mod tests {
         let history = [trial(0, Status::Ok, 0.07), trial(1, Status::Failed, 0.38)];
         write_history(&path, &[], "x", &history).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
-        // history_units.json names every column of it
+        // history_units.json, written beside it, names every column of it
         let units = dir.join(freepiston_sweep::results::HISTORY_UNITS);
-        let results: Vec<CaseResult> = history.iter().map(|t| t.result.clone()).collect();
-        freepiston_sweep::results::write_history_units(&units, &[], "x", &results).unwrap();
         let j: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&units).unwrap()).unwrap();
         let named: std::collections::BTreeSet<&str> =
