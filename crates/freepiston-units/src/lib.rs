@@ -869,11 +869,71 @@ pub fn format_si(value: f64, d: Dimension) -> String {
     }
 }
 
-/// Format an SI value with the unit [`format_si`] picks (or, for the ~1 % of values no
-/// mantissa in that unit reads back to, since its factor rounds, in the SI unit) and as many
-/// digits as it takes to read back exactly: `parse_as(&format_exact(v, d), d) == Ok(v)` for every finite `v` (`"5 g"`,
+/// The shortest mantissa (4 to 17 significant digits, or a neighbour of the scaled value)
+/// that reads back exactly as `value` in `unit`, written with it: `Some("0.0015 cm^3")`.
+fn exact_in(value: f64, d: Dimension, unit: &str) -> Option<String> {
+    let scale = parse_as(&format!("1 {unit}"), d).ok()?;
+    let m = value / scale;
+    for digits in 4..=17 {
+        let r: f64 = format!("{m:.*e}", digits - 1).parse().unwrap_or(m);
+        let text = format!("{r} {unit}");
+        if parse_as(&text, d) == Ok(value) {
+            return Some(text);
+        }
+    }
+    // the scaling can round the mantissa off by an ulp or two both ways: its neighbours,
+    // shortest first
+    for k in 1..=4_u64 {
+        for bits in [m.to_bits().wrapping_add(k), m.to_bits().wrapping_sub(k)] {
+            let r = f64::from_bits(bits);
+            let text = format!("{r} {unit}");
+            if r.is_finite() && parse_as(&text, d) == Ok(value) {
+                return Some(text);
+            }
+        }
+    }
+    None
+}
+
+/// Significant digits of the mantissa of `text` (`"0.0015000000000000002 mL"`: 17).
+fn mantissa_digits(text: &str) -> usize {
+    let m = text.split(' ').next().unwrap_or(text);
+    m.trim_start_matches(['-', '0', '.'])
+        .chars()
+        .filter(char::is_ascii_digit)
+        .count()
+}
+
+/// The other units [`format_exact`] may write a quantity of dimension `d` in, when
+/// [`format_si`]'s unit needs all of a double's digits: the units a design file is likely
+/// to have been written in, whose factor to SI is not that of `format_si`'s unit (`cm^3` is
+/// `(1e-2)³`, one ulp above the `1e-6` of `mL`).
+fn alternative_units(d: Dimension) -> &'static [&'static str] {
+    match d {
+        D::LENGTH => &["mm", "µm", "cm", "m", "nm", "km"],
+        D::VOLUME => &["cm^3", "mL", "mm^3", "L", "µL", "m^3"],
+        D::AREA => &["mm^2", "cm^2", "m^2"],
+        D::MASS => &["g", "mg", "kg", "µg"],
+        D::TIME => &["ms", "µs", "s", "ns"],
+        D::PRESSURE => &["kPa", "MPa", "bar", "Pa", "GPa"],
+        D::STIFFNESS => &["N/m", "kN/m", "N/mm"],
+        D::FREQUENCY => &["Hz", "kHz", "rpm"],
+        _ => &[],
+    }
+}
+
+/// Format an SI value with a readable unit and as many digits as it takes to read back
+/// exactly: `parse_as(&format_exact(v, d), d) == Ok(v)` for every finite `v` (`"5 g"`,
 /// `"298.15 K"`, `"1836.2418372 N/m"`). For values written into files that are read again
 /// (a saved scenario, a design), where 4 digits would move them.
+///
+/// The unit is the one [`format_si`] picks, unless a value needs all of a double's digits in
+/// it (15 or more significant digits) and another unit of the dimension reads back with
+/// fewer: a volume read from `"0.0015 cm^3"` is one ulp off `1.5e-9` m³ (the factor
+/// `(1e-2)³` rounds), which `mL` can only write as `"0.0015000000000000002 mL"`, so it is
+/// written back as `"0.0015 cm^3"`; `"0.1 mm"` likewise stays `"0.1 mm"` rather than
+/// `"100.00000000000001 µm"`. Where no unit reads back, the value is written in the SI unit
+/// (whose factor is 1).
 pub fn format_exact(value: f64, d: Dimension) -> String {
     if !value.is_finite() || value == 0.0 || d == D::DIMENSIONLESS {
         return if d == D::DIMENSIONLESS {
@@ -883,31 +943,25 @@ pub fn format_exact(value: f64, d: Dimension) -> String {
         };
     }
     let rough = format_si(value, d);
-    if let Some((_, unit)) = rough.split_once(' ') {
-        if let Ok(scale) = parse_as(&format!("1 {unit}"), d) {
-            let m = value / scale;
-            for digits in 4..=17 {
-                let r: f64 = format!("{m:.*e}", digits - 1).parse().unwrap_or(m);
-                let text = format!("{r} {unit}");
-                if parse_as(&text, d) == Ok(value) {
-                    return text;
-                }
-            }
-            // the scaling can round the mantissa off by an ulp or two both ways: its
-            // neighbours, shortest first
-            for k in 1..=4_u64 {
-                for bits in [m.to_bits().wrapping_add(k), m.to_bits().wrapping_sub(k)] {
-                    let r = f64::from_bits(bits);
-                    let text = format!("{r} {unit}");
-                    if r.is_finite() && parse_as(&text, d) == Ok(value) {
-                        return text;
-                    }
-                }
-            }
+    let first = rough
+        .split_once(' ')
+        .and_then(|(_, unit)| exact_in(value, d, unit));
+    if let Some(t) = &first {
+        if mantissa_digits(t) < 15 {
+            return t.clone();
         }
     }
-    // the SI unit itself reads back exactly (its factor is 1)
-    format!("{value} {}", d.si_unit())
+    // (the first candidate with the fewest digits: `format_si`'s unit on a tie)
+    first
+        .into_iter()
+        .chain(
+            alternative_units(d)
+                .iter()
+                .filter_map(|unit| exact_in(value, d, unit)),
+        )
+        .min_by_key(|t| mantissa_digits(t))
+        // the SI unit itself reads back exactly (its factor is 1)
+        .unwrap_or_else(|| format!("{value} {}", d.si_unit()))
 }
 
 #[cfg(test)]
@@ -922,6 +976,29 @@ mod tests {
         assert_eq!(format_exact(298.15, D::TEMPERATURE), "298.15 K");
         assert_eq!(format_exact(101_325.0, D::PRESSURE), "101.325 kPa");
         assert_eq!(format_exact(0.5, D::DIMENSIONLESS), "0.5");
+        // values read from a unit whose factor rounds are written back in it, not with all
+        // of a double's digits in the readable unit
+        for (text, d) in [
+            ("0.0015 cm^3", D::VOLUME),
+            ("0.01 cm^3", D::VOLUME),
+            ("1 cm^3", D::VOLUME),
+            ("0.1 mm", D::LENGTH),
+            ("0.4 mm", D::LENGTH),
+            ("2.5 mm^2", D::AREA),
+        ] {
+            let v = parse_as(text, d).unwrap();
+            let t = format_exact(v, d);
+            assert_eq!(parse_as(&t, d), Ok(v), "{text} -> {t}");
+            assert!(mantissa_digits(&t) <= 2, "{text} -> {t}");
+        }
+        assert_eq!(
+            format_exact(parse_as("0.0015 cm^3", D::VOLUME).unwrap(), D::VOLUME),
+            "0.0015 cm^3"
+        );
+        assert_eq!(
+            format_exact(parse_as("0.1 mm", D::LENGTH).unwrap(), D::LENGTH),
+            "0.1 mm"
+        );
         // a value no mantissa of the readable unit reads back to exactly (the unit's factor
         // rounds) is written in the SI unit, still exactly
         for x in [0.715_299_171_664_352_5, 6.008_825_380_104_539e-5] {

@@ -143,6 +143,26 @@ mod tests {
                 Scenario::Hcci(h) => serde_json::to_value(h).unwrap(),
             };
             assert_eq!(before, after, "{}", p.name);
+            // and reads as it was written: no quantity of a preset comes back with all of a
+            // double's digits (`"0.0015 cm^3"`, not `"0.0015000000000000002 mL"`; the presets
+            // give at most 6 significant digits), and a damping coefficient in N s/m
+            for line in text.lines() {
+                let Some((_, value)) = line.split_once(" = \"") else {
+                    continue;
+                };
+                let mantissa = value.split(' ').next().unwrap_or("");
+                if mantissa.parse::<f64>().is_ok() {
+                    let digits = mantissa
+                        .trim_start_matches(['-', '0', '.'])
+                        .chars()
+                        .filter(char::is_ascii_digit)
+                        .count();
+                    assert!(digits <= 6, "{}: {line}", p.name);
+                }
+                if line.starts_with("viscous_friction") {
+                    assert!(line.ends_with(" N s/m\""), "{}: {line}", p.name);
+                }
+            }
         }
         let text =
             find("tian2009")

@@ -70,13 +70,17 @@ impl<D: Dim> fmt::Debug for Q<D> {
 }
 
 /// Written with its unit and every digit it needs to read back exactly (a saved scenario
-/// reads back as the same scenario).
+/// reads back as the same scenario). A field whose kind names its own SI unit is written in
+/// it (a damping coefficient as `"0.05 N s/m"`, not the `"0.05 kg/s"` of its dimension).
 impl<D: Dim> Serialize for Q<D> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        if D::DIM == Dimension::DIMENSIONLESS {
-            s.serialize_f64(self.si)
-        } else {
-            s.serialize_str(&format_exact(self.si, D::DIM))
+        match D::SI_UNIT {
+            _ if D::DIM == Dimension::DIMENSIONLESS => s.serialize_f64(self.si),
+            // (an SI unit's factor is 1: the shortest decimal reads back exactly)
+            Some(unit) if self.si.is_finite() => {
+                s.serialize_str(&format!("{} {}", self.si, unit.replace('·', " ")))
+            }
+            _ => s.serialize_str(&format_exact(self.si, D::DIM)),
         }
     }
 }
