@@ -152,7 +152,13 @@ fn a_typo_gets_exit_2_and_the_nearest_field_name() {
 fn a_missing_field_is_named() {
     let (code, msg) = simulate_edited("missing", "mass = \"250 g\"\n", "");
     assert_eq!(code, 2, "{msg}");
-    assert!(msg.contains("missing field `piston.mass`"), "{msg}");
+    // with the field as the preset of its kind writes it: the unit and the form it takes
+    assert!(
+        msg.contains(
+            "missing field `piston.mass` (e.g. mass = \"250 g\" in the riofrio-barth preset)"
+        ),
+        "{msg}"
+    );
 }
 
 #[test]

@@ -447,7 +447,7 @@ fn design_hcci_names_the_ignition_file_of_a_bad_block() {
     assert_eq!(
         text(&o),
         format!(
-            "error: --ignition {}: missing field `combustion.ignition.c2`\n",
+            "error: --ignition {}: missing field `combustion.ignition.c2` (e.g. c2 = -4356.4 in the tian2009 preset)\n",
             ign.display()
         )
     );

@@ -87,7 +87,7 @@ fn error_path(e: &ScenarioError) -> Option<&str> {
     match e {
         ScenarioError::Invalid { path, .. }
         | ScenarioError::WrongType { path, .. }
-        | ScenarioError::Missing { path } => Some(path),
+        | ScenarioError::Missing { path, .. } => Some(path),
         _ => None,
     }
 }

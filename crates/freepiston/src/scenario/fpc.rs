@@ -528,6 +528,7 @@ fn area_of(
         )),
         (None, None) => Err(ScenarioError::Missing {
             path: format!("{path}.area"),
+            example: None,
         }),
         (Some(a), None) => {
             if rod.is_some() {
@@ -829,6 +830,7 @@ impl FpcScenario {
             (Start::Spark, Auto::Auto) => {
                 let t = c.target_pressure.ok_or(ScenarioError::Missing {
                     path: "combustion.target_pressure".into(),
+                    example: None,
                 })?;
                 pressure_q("combustion.target_pressure", t)?;
             }
@@ -920,6 +922,7 @@ impl FpcScenario {
             ReservoirModel::Finite => {
                 let v = r.volume.ok_or(ScenarioError::Missing {
                     path: "reservoir.volume".into(),
+                    example: None,
                 })?;
                 pos_q("reservoir.volume", v)?;
             }

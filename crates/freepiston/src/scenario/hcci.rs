@@ -1255,6 +1255,7 @@ impl HcciScenario {
         if self.reservoir.model == ReservoirModel::Finite {
             let v = self.reservoir.volume.ok_or(ScenarioError::Missing {
                 path: "reservoir.volume".into(),
+                example: None,
             })?;
             pos("reservoir.volume", v.si, "m^3")?;
         } else if let Some(v) = self.reservoir.volume {

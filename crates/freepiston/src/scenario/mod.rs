@@ -60,10 +60,13 @@ pub enum ScenarioError {
         allowed: Vec<String>,
     },
     /// A required field is missing.
-    #[error("missing field `{path}`")]
+    #[error("missing field `{path}`{}", example.as_ref().map(|e| format!(" (e.g. {e})")).unwrap_or_default())]
     Missing {
         /// Dotted path of the missing field.
         path: String,
+        /// The field as a built-in preset of the same kind writes it, with its unit
+        /// (`mass = "5 g" in the tian2009 preset`), where one has it.
+        example: Option<String>,
     },
     /// An unknown preset name.
     #[error("unknown preset \"{name}\"{}; available: {}", suggestion.as_ref().map(|s| format!(" (did you mean \"{s}\"?)")).unwrap_or_default(), available.join(", "))]
@@ -221,7 +224,10 @@ fn classify(path: &str, msg: &str) -> ScenarioError {
         } else {
             format!("{path}.{field}")
         };
-        return ScenarioError::Missing { path: p };
+        return ScenarioError::Missing {
+            path: p,
+            example: None,
+        };
     }
     if let Some(rest) = msg.strip_prefix("unknown variant `") {
         let (v, tail) = rest.split_once('`').unwrap_or((rest, ""));
@@ -304,6 +310,7 @@ pub fn kind_of(text: &str) -> Result<String, ScenarioError> {
         )),
         None => Err(ScenarioError::Missing {
             path: "kind".into(),
+            example: Some(format!("kind = \"{}\"", KINDS.join("\" or \""))),
         }),
     }
 }
@@ -416,6 +423,33 @@ pub enum Scenario {
     Hcci(Box<HcciScenario>),
 }
 
+/// A missing field's error with the field as the built-in preset `preset` writes it
+/// (`mass = "5 g" in the tian2009 preset`), so that the message shows the unit and the form
+/// the field takes; any other error, or a field the preset leaves out, unchanged.
+fn with_example(e: ScenarioError, preset: &str) -> ScenarioError {
+    let ScenarioError::Missing {
+        path,
+        example: None,
+    } = e
+    else {
+        return e;
+    };
+    let value = presets::find(preset)
+        .ok()
+        .and_then(|p| p.toml.parse::<toml::Table>().ok())
+        .and_then(|t| {
+            let mut v = toml::Value::Table(t);
+            for key in path.split('.') {
+                v = v.get(key)?.clone();
+            }
+            Some(v)
+        })
+        .filter(|v| !v.is_table() && !v.is_array());
+    let leaf = path.rsplit('.').next().unwrap_or(&path);
+    let example = value.map(|v| format!("{leaf} = {v} in the {preset} preset"));
+    ScenarioError::Missing { path, example }
+}
+
 impl Scenario {
     /// Read a scenario from TOML text and check each field (its unit, its range, the fields it
     /// needs). What needs the gas data or the assembled machine (whether the fuel and the air
@@ -425,13 +459,15 @@ impl Scenario {
         let kind = kind_of(text)?;
         match kind.as_str() {
             "free-piston-compressor" => {
-                let s: FpcScenario = from_toml(text)?;
-                s.validate()?;
+                let example = |e| with_example(e, "riofrio-barth");
+                let s: FpcScenario = from_toml(text).map_err(example)?;
+                s.validate().map_err(example)?;
                 Ok(Scenario::Fpc(Box::new(s)))
             }
             "hcci-free-piston-engine" => {
-                let s: HcciScenario = from_toml(text)?;
-                s.validate()?;
+                let example = |e| with_example(e, "tian2009");
+                let s: HcciScenario = from_toml(text).map_err(example)?;
+                s.validate().map_err(example)?;
                 Ok(Scenario::Hcci(Box::new(s)))
             }
             other => Err(ScenarioError::invalid(
