@@ -9,7 +9,9 @@ use std::time::Instant;
 
 use clap::Args;
 use freepiston_sweep::optimize::{self as opt, Sense, Settings, Trial};
-use freepiston_sweep::results::{metric_cell, metric_json, metric_keys, metrics_json, Status};
+use freepiston_sweep::results::{
+    metric_cell, metric_json, metric_keys, metric_unit_text, metrics_json, Status,
+};
 use freepiston_sweep::{
     parse_vary, plot, run_case, Base, Progress, RunOptions, Sampling, Sweep, SweepError,
 };
@@ -688,9 +690,11 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         "sense": sense,
         "optimum": vars.iter().zip(&optimum.result.inputs).map(|(v, &x)| (v.column(), if v.integer { metric_json(x) } else { serde_json::Value::from(x) })).collect::<serde_json::Map<_, _>>(),
         "objective_value": optimum.objective.map(metric_json),
+        "objective_unit": metric_unit_text(&a.objective),
         "constraints": constraints.iter().map(|c| serde_json::json!({
             "constraint": c.text,
             "value": optimum.result.metric(&c.key).map(metric_json),
+            "unit": metric_unit_text(&c.key),
             "satisfied": optimum.result.metric(&c.key).is_some_and(|v| c.violation(v) == 0.0),
         })).collect::<Vec<_>>(),
         "at_bound": vars.iter().zip(&optimum.result.inputs).filter(|(v, &x)| {
@@ -701,6 +705,9 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         "stop": report.stop,
         "wall_time": elapsed,
         "metrics": metrics_json(&optimum.result.metrics),
+        // every metric's SI unit, as results_units.json gives them ("-" dimensionless, null
+        // where the name does not say)
+        "metric_units": optimum.result.metrics.keys().map(|k| (k.clone(), metric_unit_text(k).into())).collect::<serde_json::Map<_, _>>(),
     });
     let json_path = a.out.join("optimum.json");
     std::fs::write(

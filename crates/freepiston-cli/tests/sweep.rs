@@ -1109,6 +1109,14 @@ fn optimize_finds_the_start_that_just_reaches_the_end() {
     assert!(m["eta_sys"].as_f64().unwrap() > 0.1609, "{m}");
     assert!(m["stroke_fraction"].as_f64().unwrap() > 0.999, "{m}");
     assert!(j["evaluations"].as_u64().unwrap() <= 200);
+    // every metric's unit beside it, the objective's too
+    let mu = &j["metric_units"];
+    for k in m.as_object().unwrap().keys() {
+        assert!(mu.get(k).is_some(), "{k}: {mu}");
+    }
+    assert_eq!(mu["eta_sys"], "-");
+    assert_eq!(mu["energy_stored"], "J");
+    assert_eq!(j["objective_unit"], "-");
     // the optimum's run, written by the simulate machinery
     for f in [
         "history.csv",
