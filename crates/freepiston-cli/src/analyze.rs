@@ -643,6 +643,42 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
 
 /// Run an `analyze` subcommand.
 pub fn run(a: Analyze) -> Result<(), Failure> {
+    // another command's folder, noted once this analysis has written its files beside it
+    let beside = a.out().and_then(|(out, quiet)| {
+        Some((
+            out.to_path_buf(),
+            freepiston_sweep::run::other_run(out)?,
+            quiet,
+        ))
+    });
+    let done = run_analysis(a);
+    if let (Ok(()), Some((out, (kind, files), false))) = (&done, beside) {
+        eprintln!(
+            "note: {} holds {} ({}); this analysis wrote its files beside it",
+            out.display(),
+            kind.what(),
+            files.join(", ")
+        );
+    }
+    done
+}
+
+impl Analyze {
+    /// The output folder, and whether the analysis was asked to be quiet (`None` for the
+    /// closed forms, which print only).
+    fn out(&self) -> Option<(&std::path::Path, bool)> {
+        match self {
+            Analyze::Fpc(_) | Analyze::Reservoir(_) => None,
+            Analyze::PerformanceMap(a) => Some((&a.out, false)),
+            Analyze::Leakage(a) => Some((&a.out, false)),
+            Analyze::OperatingRange(a) => Some(a.out()),
+            Analyze::ReedValve(a) => Some(a.out()),
+            Analyze::SpeedMap(a) => Some(a.out()),
+        }
+    }
+}
+
+fn run_analysis(a: Analyze) -> Result<(), Failure> {
     match a {
         Analyze::Fpc(a) => fpc(a),
         Analyze::Reservoir(a) => reservoir(a),

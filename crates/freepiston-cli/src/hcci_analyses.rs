@@ -66,8 +66,10 @@ pub(crate) fn bad(
 ///   with `unit` after them, given only when that value lies in `range` (SI, inclusive) or
 ///   no range is given; nothing when it has a unit;
 /// - with only the value (the models' parameter errors carry no text): a length of half a
-///   metre or more, in these millimetre engines most likely a bare number of millimetres,
-///   gets ` (a bare number is read in metres)`; any other value nothing.
+///   metre or more, in these millimetre engines most likely a bare number of millimetres (or
+///   of micrometres, for a gap), gets ` (a bare number is read in metres)`, with
+///   `: write "5 µm"` when `unit` is given (the value being what was typed); any other value
+///   nothing.
 pub(crate) fn bare_number_note(
     typed: Option<&str>,
     value: f64,
@@ -96,6 +98,10 @@ pub(crate) fn bare_number_note(
             } else {
                 format!(" (a bare number is read in {si})")
             }
+        }
+        None if dim == D::LENGTH && value.abs() >= 0.5 && !unit.is_empty() => {
+            // (the value is the bare number typed, read in metres)
+            format!(" (a bare number is read in {si}: write \"{value} {unit}\")")
         }
         None if dim == D::LENGTH && value.abs() >= 0.5 => {
             format!(" (a bare number is read in {si})")
@@ -516,20 +522,21 @@ fn with_units(text: &str, d: D) -> String {
 pub(crate) fn option_of(e: SimError) -> Failure {
     match e {
         SimError::Parameter(p) => {
-            let (option, dim) = match p.parameter.as_str() {
-                "gap_tdc" => ("gap".to_string(), D::LENGTH),
-                "gap_bdc" => ("gap-bdc".to_string(), D::LENGTH),
-                "land_length" => ("land".to_string(), D::LENGTH),
-                "bore" | "stroke" => (p.parameter.clone(), D::LENGTH),
-                "wall_temperature" => ("wall-temperature".to_string(), D::TEMPERATURE),
-                "speed" => ("speed-min".to_string(), D::FREQUENCY),
-                other => (other.replace('_', "-"), D::DIMENSIONLESS),
+            // (and the unit a bare number typed for it was likely meant in)
+            let (option, dim, meant) = match p.parameter.as_str() {
+                "gap_tdc" => ("gap".to_string(), D::LENGTH, "µm"),
+                "gap_bdc" => ("gap-bdc".to_string(), D::LENGTH, "µm"),
+                "land_length" => ("land".to_string(), D::LENGTH, "mm"),
+                "bore" | "stroke" => (p.parameter.clone(), D::LENGTH, "mm"),
+                "wall_temperature" => ("wall-temperature".to_string(), D::TEMPERATURE, ""),
+                "speed" => ("speed-min".to_string(), D::FREQUENCY, ""),
+                other => (other.replace('_', "-"), D::DIMENSIONLESS, ""),
             };
             if dim == D::DIMENSIONLESS {
                 bad(&option, p.value, p.allowed)
             } else {
                 // (the value is all this error carries, not what was typed)
-                let bare = bare_number_note(None, p.value, dim, "", None);
+                let bare = bare_number_note(None, p.value, dim, meant, None);
                 bad(
                     &option,
                     freepiston_units::format_si(p.value, dim),
@@ -907,6 +914,27 @@ pub struct ReedValveArgs {
 pub struct SpeedMapArgs {
     #[command(flatten)]
     crank: CrankArgs,
+}
+
+impl OperatingRangeArgs {
+    /// The output folder and `--quiet`.
+    pub(crate) fn out(&self) -> (&Path, bool) {
+        (&self.out, self.quiet)
+    }
+}
+
+impl ReedValveArgs {
+    /// The output folder and `--quiet`.
+    pub(crate) fn out(&self) -> (&Path, bool) {
+        (&self.crank.out, self.crank.quiet)
+    }
+}
+
+impl SpeedMapArgs {
+    /// The output folder and `--quiet`.
+    pub(crate) fn out(&self) -> (&Path, bool) {
+        (&self.crank.out, self.crank.quiet)
+    }
 }
 
 /// Crank runs at every speed of the range, in parallel (`what` names the command in the

@@ -109,6 +109,27 @@ pub fn remove_earlier_outputs(out: &Path) -> Result<Vec<String>, StaleOutputErro
     Ok(removed)
 }
 
+/// The files in `out` that look like another command's results (tables, figures, JSON: an
+/// analysis's `leakage_trace.csv`, an optimisation's `optimum.json`) and are none of the
+/// names `simulate` writes ([`output_files`]), sorted. A scenario file kept there (`.toml`)
+/// is not counted.
+fn other_outputs(out: &Path) -> Vec<String> {
+    let ours = output_files();
+    let mut found: Vec<String> = std::fs::read_dir(out)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+        .filter_map(|e| e.file_name().into_string().ok())
+        .filter(|n| {
+            let ext = n.rsplit_once('.').map_or("", |(_, e)| e);
+            matches!(ext, "csv" | "png" | "svg" | "json" | "parquet") && !ours.contains(n)
+        })
+        .collect();
+    found.sort();
+    found
+}
+
 /// Remove the earlier run's files just before this run writes its own; after writing, report
 /// (unless quiet) those of them this run did not write again.
 struct Fresh<'a> {
@@ -132,14 +153,30 @@ impl<'a> Fresh<'a> {
     }
 
     fn note(&self, quiet: bool) {
+        if quiet {
+            return;
+        }
         let gone = self.gone();
-        if !quiet && !gone.is_empty() {
+        if !gone.is_empty() {
             eprintln!(
                 "note: removed {} file{} of an earlier run from {} that this run does not write: {}",
                 gone.len(),
                 if gone.len() == 1 { "" } else { "s" },
                 self.out.display(),
                 gone.join(", ")
+            );
+        }
+        let others = other_outputs(self.out);
+        if !others.is_empty() {
+            const SHOWN: usize = 6;
+            let more = others.len().saturating_sub(SHOWN);
+            eprintln!(
+                "note: {} also holds {} result file{} this run did not write (another command's; left as they are): {}{}",
+                self.out.display(),
+                others.len(),
+                if others.len() == 1 { "" } else { "s" },
+                others[..others.len().min(SHOWN)].join(", "),
+                if more > 0 { format!(" and {more} more") } else { String::new() }
             );
         }
     }

@@ -548,7 +548,16 @@ fn motored_analyses_refuse_a_bore_of_metres() {
         &[
             "--bore = 7 m",
             "between 1 mm and 100 mm",
-            "a bare number is read in metres",
+            "a bare number is read in metres: write \"7 mm\"",
+        ],
+    );
+    // a bare gap was most likely meant in micrometres
+    let o = analyze(&["leakage", "--gap", "5", "--out", "x"]);
+    refused(
+        &o,
+        &[
+            "--gap = 5 m",
+            "a bare number is read in metres: write \"5 µm\"",
         ],
     );
     let o = analyze(&["leakage", "--stroke", "1um", "--out", "x"]);

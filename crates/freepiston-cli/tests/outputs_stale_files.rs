@@ -160,3 +160,51 @@ fn a_run_into_a_sweep_folder_is_refused() {
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), before.len());
     assert!(!dir.join("summary.json").exists());
 }
+
+/// An analysis and a run sent to the same folder keep each other's files (their names differ)
+/// and each says the folder holds the other's: the analysis names the run's summary, the run
+/// lists the analysis's tables and figures (a user's own scenario file is not listed).
+#[test]
+fn an_analysis_and_a_run_in_one_folder_note_each_other() {
+    let out = tmp("stale-analysis").join("D");
+    let (code, t) = simulate(&["--preset", "riofrio-barth"], &out);
+    assert_eq!(code, 0, "{t}");
+    std::fs::write(out.join("mine.toml"), "# a user's scenario").unwrap();
+    let o = bin()
+        .args(["analyze", "performance-map", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains(
+            "holds a `simulate` run (summary.json); this analysis wrote its files beside it"
+        ),
+        "{t}"
+    );
+    assert!(out.join("summary.json").exists() && out.join("performance_map.csv").exists());
+    let (code, t) = simulate(&["--preset", "riofrio-barth"], &out);
+    assert_eq!(code, 0, "{t}");
+    let note = t
+        .lines()
+        .find(|l| l.contains("also holds"))
+        .unwrap_or_else(|| panic!("no note: {t}"));
+    assert!(
+        note.contains("3 result files this run did not write")
+            && note.contains("performance_map.csv, performance_map.png, performance_map.svg"),
+        "{note}"
+    );
+    assert!(!note.contains("mine.toml"), "{note}");
+    assert!(out.join("performance_map.csv").exists());
+    // quiet runs print neither note
+    let o = bin()
+        .args(["analyze", "performance-map", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let (code, t) = simulate(&["--preset", "riofrio-barth", "--quiet"], &out);
+    assert_eq!(code, 0, "{t}");
+    assert!(t.is_empty(), "{t}");
+}
