@@ -261,7 +261,7 @@ fn write_restart(run: &HcciRun, net: &Network, out: &Path) -> Result<bool, Failu
     let text = format!(
         "# {} started from the state at the end of its run's last complete cycle\n\
          # (written by freepiston {}; the [restart] table is that state in SI: kg, J, m, m/s).\n\
-         # Run it with `freepiston simulate restart.toml`, or sweep it; delete the [restart]\n\
+         # Run it with `freepiston simulate restart.toml --out DIR`, or sweep it; delete the [restart]\n\
          # and [restart.state] tables to start from piston.initial_position again (which a\n\
          # restarted run does not use).\n\n{body}",
         s.name,

@@ -927,9 +927,9 @@ fn alternative_units(d: Dimension) -> &'static [&'static str] {
 /// `"298.15 K"`, `"1836.2418372 N/m"`). For values written into files that are read again
 /// (a saved scenario, a design), where 4 digits would move them.
 ///
-/// The unit is the one [`format_si`] picks, unless a value needs all of a double's digits in
-/// it (15 or more significant digits) and another unit of the dimension reads back with
-/// fewer: a volume read from `"0.0015 cm^3"` is one ulp off `1.5e-9` m³ (the factor
+/// The unit is the one [`format_si`] picks (a stiffness from 1 to 1e5 N/m in `N/m`, as springs
+/// are quoted), unless a value needs all of a double's digits in it (15 or more significant
+/// digits) and another unit of the dimension reads back with 12 or fewer: a volume read from `"0.0015 cm^3"` is one ulp off `1.5e-9` m³ (the factor
 /// `(1e-2)³` rounds), which `mL` can only write as `"0.0015000000000000002 mL"`, so it is
 /// written back as `"0.0015 cm^3"`; `"0.1 mm"` likewise stays `"0.1 mm"` rather than
 /// `"100.00000000000001 µm"`. Where no unit reads back, the value is written in the SI unit
@@ -943,9 +943,12 @@ pub fn format_exact(value: f64, d: Dimension) -> String {
         };
     }
     let rough = format_si(value, d);
-    let first = rough
-        .split_once(' ')
-        .and_then(|(_, unit)| exact_in(value, d, unit));
+    // (a spring is quoted in N/m up to tens of kN/m, "1800 N/m", where `format_si` prefixes)
+    let readable = match rough.split_once(' ') {
+        _ if d == D::STIFFNESS && (1.0..1e5).contains(&value.abs()) => Some("N/m"),
+        split => split.map(|(_, unit)| unit),
+    };
+    let first = readable.and_then(|unit| exact_in(value, d, unit));
     if let Some(t) = &first {
         if mantissa_digits(t) < 15 {
             return t.clone();
@@ -999,6 +1002,14 @@ mod tests {
             format_exact(parse_as("0.1 mm", D::LENGTH).unwrap(), D::LENGTH),
             "0.1 mm"
         );
+        // a value that needs its digits in every unit (a design's optimum) keeps the readable
+        // unit, not another with as many digits
+        assert_eq!(
+            format_exact(5.095_557_875_057_637e-3, D::MASS),
+            "5.095557875057637 g"
+        );
+        assert_eq!(format_exact(1800.0, D::STIFFNESS), "1800 N/m");
+        assert_eq!(format_exact(2.5e5, D::STIFFNESS), "250 kN/m");
         // a value no mantissa of the readable unit reads back to exactly (the unit's factor
         // rounds) is written in the SI unit, still exactly
         for x in [0.715_299_171_664_352_5, 6.008_825_380_104_539e-5] {

@@ -228,7 +228,20 @@ fn a_value_of_the_wrong_type_is_explained_without_rust_type_names() {
             "equivalence_ratio = 0.75",
             "equivalence_ratio = \"1.0\"",
             "`carburettor.equivalence_ratio` = \"1.0\"",
-            "expected a plain number, without quotes (e.g. 0.75)",
+            "expected a plain number, without quotes (e.g. equivalence_ratio = 1)",
+        ),
+        // a plain-number field given its own unit, or a percentage: the bare number it means
+        (
+            "density = 7850.0",
+            "density = \"7850 kg/m^3\"",
+            "`crankcase.reed.density` = \"7850 kg/m^3\"",
+            "expected a plain number in kg/m^3, without quotes (e.g. density = 7850)",
+        ),
+        (
+            "oil_sealing = 0.3",
+            "oil_sealing = \"30 %\"",
+            "`cylinder.leakage.oil_sealing` = \"30 %\"",
+            "expected a plain number, without quotes (e.g. oil_sealing = 0.3)",
         ),
         (
             "max_cycles = 200",
@@ -293,7 +306,7 @@ fn a_quoted_number_without_a_unit_is_refused() {
         e.contains("piston.mass")
             && e.contains("\"250\" has no unit")
             && e.contains("(e.g. \"250 g\")")
-            && e.contains("bare number 250 (without quotes) to mean kg"),
+            && e.contains("or write a bare number (without quotes) in kg: 0.25 for \"250 g\""),
         "{e}"
     );
     // the same for a field that also takes a keyword
@@ -457,7 +470,12 @@ fn messages_name_lengths_and_the_damping_unit_readably() {
     let e = riofrio_barth_with("piston.viscous_friction", "1.5")
         .unwrap_err()
         .to_string();
-    assert!(e.contains("to mean N·s/m") && !e.contains("kg/s"), "{e}");
+    assert!(
+        e.contains("or write a bare number (without quotes) in N·s/m")
+            && !e.contains("kg/s")
+            && !e.contains("1.5 for"),
+        "{e}"
+    );
 }
 
 /// A Celsius temperature below absolute zero is refused as written ("-300 degC", which is

@@ -92,6 +92,10 @@ fn a_restart_scenario_reads_back_exactly() {
         panic!("an HCCI scenario");
     };
     assert_eq!(*back, s);
+    // and reads: the state's small masses and the tolerance in scientific notation
+    // (`1e-7`, not `0.0000001`)
+    assert!(!text.contains("0.0000"), "{text}");
+    assert!(text.contains("rtol = 1e-7"), "{text}");
 }
 
 /// The preset's Annand coefficient uses a mean piston speed of 3.18 m/s from the design

@@ -16,6 +16,10 @@ use super::quantity::{
 use super::quantity::{Temperature, Time, Volume, Q};
 use super::ScenarioError;
 
+/// The example a finite reservoir without a volume is refused with.
+pub(crate) const FINITE_RESERVOIR_VOLUME: &str =
+    "volume = \"187 mL\", which model = \"finite\" needs (or model = \"held\")";
+
 /// The `kind` of a free-piston-compressor scenario.
 pub const KIND: &str = "free-piston-compressor";
 
@@ -528,7 +532,7 @@ fn area_of(
         )),
         (None, None) => Err(ScenarioError::Missing {
             path: format!("{path}.area"),
-            example: None,
+            example: Some("bore = \"50 mm\" or area = \"19.6 cm^2\", one of the two".into()),
         }),
         (Some(a), None) => {
             if rod.is_some() {
@@ -830,7 +834,9 @@ impl FpcScenario {
             (Start::Spark, Auto::Auto) => {
                 let t = c.target_pressure.ok_or(ScenarioError::Missing {
                     path: "combustion.target_pressure".into(),
-                    example: None,
+                    example: Some(
+                        "target_pressure = \"2.33 MPa\", the P_e0 that initial_pressure = \"eq20\" aims the injection at".into(),
+                    ),
                 })?;
                 pressure_q("combustion.target_pressure", t)?;
             }
@@ -922,7 +928,7 @@ impl FpcScenario {
             ReservoirModel::Finite => {
                 let v = r.volume.ok_or(ScenarioError::Missing {
                     path: "reservoir.volume".into(),
-                    example: None,
+                    example: Some(FINITE_RESERVOIR_VOLUME.into()),
                 })?;
                 pos_q("reservoir.volume", v)?;
             }

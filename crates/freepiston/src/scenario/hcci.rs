@@ -877,9 +877,11 @@ impl HcciScenario {
     /// The scenario as TOML text that [`super::Scenario::from_toml`] reads back to an equal
     /// scenario (every quantity written exactly, with its unit; comments are not kept).
     pub fn to_toml(&self) -> Result<String, ScenarioError> {
-        toml::to_string(self).map_err(|e| ScenarioError::Syntax {
-            message: format!("cannot write the scenario as TOML: {e}"),
-        })
+        toml::to_string(self)
+            .map(|t| super::readable_floats(&t))
+            .map_err(|e| ScenarioError::Syntax {
+                message: format!("cannot write the scenario as TOML: {e}"),
+            })
     }
 
     /// Engine piston area \[m²\].
@@ -1255,7 +1257,7 @@ impl HcciScenario {
         if self.reservoir.model == ReservoirModel::Finite {
             let v = self.reservoir.volume.ok_or(ScenarioError::Missing {
                 path: "reservoir.volume".into(),
-                example: None,
+                example: Some(super::fpc::FINITE_RESERVOIR_VOLUME.into()),
             })?;
             pos("reservoir.volume", v.si, "m^3")?;
         } else if let Some(v) = self.reservoir.volume {

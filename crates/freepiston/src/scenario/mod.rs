@@ -186,6 +186,34 @@ fn quoted_list(words: &[&str]) -> String {
     }
 }
 
+/// TOML text (as the `toml` crate writes it) with every bare floating-point value far from 1
+/// in scientific notation: the crate writes `1e-7` as `0.0000001` and a species mass as
+/// `0.00000000016773552325108317`; they become `1e-7` and `1.6773552325108317e-10`, the
+/// same double (Rust's shortest representation that reads back exactly). Values from 1e-3 to
+/// 1e15, integers, strings, arrays and inline tables are left as they are.
+pub fn readable_floats(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for line in text.split_inclusive('\n') {
+        let (body, end) = match line.strip_suffix('\n') {
+            Some(b) => (b, "\n"),
+            None => (line, ""),
+        };
+        let rewritten = body.split_once(" = ").and_then(|(key, value)| {
+            let v = value.trim();
+            let float = v.contains(['.', 'e', 'E'])
+                && v.bytes()
+                    .all(|b| b.is_ascii_digit() || b"+-.eE".contains(&b));
+            let x: f64 = v.parse().ok().filter(|_| float)?;
+            let a = x.abs();
+            (x.is_finite() && a != 0.0 && !(1e-3..1e15).contains(&a))
+                .then(|| format!("{key} = {x:e}"))
+        });
+        out.push_str(rewritten.as_deref().unwrap_or(body));
+        out.push_str(end);
+    }
+    out
+}
+
 /// Turn a serde message at `path` into a structured error.
 fn classify(path: &str, msg: &str) -> ScenarioError {
     let path_of = |leaf: &str| {
@@ -273,7 +301,7 @@ fn invalid_type(path: &str, found: &str, expected: &str) -> ScenarioError {
         }
         "f64" | "f32" => {
             if quoted {
-                "expected a plain number, without quotes (e.g. 0.75)".to_string()
+                plain_number_wanted(path, &value)
             } else {
                 "expected a number (e.g. 0.75)".to_string()
             }
@@ -293,6 +321,44 @@ fn invalid_type(path: &str, found: &str, expected: &str) -> ScenarioError {
         value,
         found: kind,
         allowed: wanted,
+    }
+}
+
+/// What a plain-number field given a quoted value takes, in the words of its unit
+/// ([`PLAIN_NUMBER_UNITS`]) and, where the quoted value reads as a quantity of that unit, with
+/// its bare number: `density = "7850 kg/m^3"` is told `expected a plain number in kg/m^3,
+/// without quotes (e.g. density = 7850)`, `oil_sealing = "30 %"` `(e.g. oil_sealing = 0.3)`.
+fn plain_number_wanted(path: &str, value: &str) -> String {
+    let leaf = path.rsplit('.').next().unwrap_or(path);
+    let unit = PLAIN_NUMBER_UNITS
+        .iter()
+        .find(|(p, _)| *p == path)
+        .map(|(_, u)| *u);
+    let dim = match unit {
+        Some("") => Some(freepiston_units::Dimension::DIMENSIONLESS),
+        Some(u) => freepiston_units::parse_quantity(&format!("1 {u}"))
+            .ok()
+            .map(|q| q.dimension),
+        None => None,
+    };
+    let text = value.trim_matches('"');
+    // the quoted value as the field's bare number, if it has the field's kind (a quoted bare
+    // number, "0.5", is the number itself)
+    let bare = dim
+        .or_else(|| {
+            freepiston_units::parse_quantity(text)
+                .ok()
+                .filter(|q| q.dimension == freepiston_units::Dimension::DIMENSIONLESS)
+                .map(|q| q.dimension)
+        })
+        .and_then(|d| freepiston_units::parse_as(text, d).ok())
+        .filter(|v| v.is_finite());
+    let example = bare.map_or_else(|| "0.75".to_string(), |v| format!("{leaf} = {v}"));
+    match unit {
+        Some(u) if !u.is_empty() => {
+            format!("expected a plain number in {u}, without quotes (e.g. {example})")
+        }
+        _ => format!("expected a plain number, without quotes (e.g. {example})"),
     }
 }
 
@@ -444,9 +510,16 @@ fn with_example(e: ScenarioError, preset: &str) -> ScenarioError {
             }
             Some(v)
         })
-        .filter(|v| !v.is_table() && !v.is_array());
+        .filter(|v| !v.is_array());
     let leaf = path.rsplit('.').next().unwrap_or(&path);
-    let example = value.map(|v| format!("{leaf} = {v} in the {preset} preset"));
+    let example = value.map(|v| match v {
+        // (the ignition coefficients are a fit, which a command writes)
+        toml::Value::Table(_) if path == "combustion.ignition" => format!(
+            "a [{path}] table as in the {preset} preset, or one that `freepiston fit-ignition` writes"
+        ),
+        toml::Value::Table(_) => format!("a [{path}] table as in the {preset} preset"),
+        v => format!("{leaf} = {v} in the {preset} preset"),
+    });
     ScenarioError::Missing { path, example }
 }
 
@@ -550,5 +623,27 @@ mod nearest_tests {
         );
         assert_eq!(nearest("spring", cylinder), None);
         assert_eq!(nearest("mas", ["mass", "stroke"]).as_deref(), Some("mass"));
+    }
+}
+
+#[cfg(test)]
+mod readable_floats_tests {
+    use super::readable_floats;
+
+    /// Small and huge bare floats are rewritten in scientific notation, to the same double;
+    /// everything else is left as it was.
+    #[test]
+    fn small_floats_are_written_in_scientific_notation_exactly() {
+        let text = "rtol = 0.0000001\n\"a.mass.CO2\" = 0.00000000016773552325108317\n\
+                    x = 0.5\nn = 12\nname = \"0.0000001\"\nv = [0.0000001, 2.0]\nbig = 1e20\nz = 0.0\n";
+        let out = readable_floats(text);
+        assert_eq!(
+            out,
+            "rtol = 1e-7\n\"a.mass.CO2\" = 1.6773552325108317e-10\n\
+             x = 0.5\nn = 12\nname = \"0.0000001\"\nv = [0.0000001, 2.0]\nbig = 1e20\nz = 0.0\n"
+        );
+        let a: toml::Table = text.parse().unwrap();
+        let b: toml::Table = out.parse().unwrap();
+        assert_eq!(a, b);
     }
 }

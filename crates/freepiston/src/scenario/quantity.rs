@@ -115,11 +115,17 @@ fn quoted<D: Dim>(text: &str) -> Result<f64, String> {
         } else {
             format!(" (e.g. {example:?})")
         };
+        let si = D::SI_UNIT.map_or_else(|| dim.si_unit(), str::to_string);
+        // the bare form of the example, so that the advice is not to write `250` for a 250 kg
+        // piston where 250 g was meant
+        let bare = parse_as(example, dim)
+            .ok()
+            // (nothing to add where the example is in the SI unit already: "1.5 N s/m")
+            .filter(|v| example.split(' ').next() != Some(v.to_string().as_str()))
+            .map_or_else(String::new, |v| format!(": {v} for {example:?}"));
         return Err(format!(
-            "{:?} has no unit: a quoted value takes one{eg}, or write the bare number {} (without quotes) to mean {}",
+            "{:?} has no unit: a quoted value takes one{eg}, or write a bare number (without quotes) in {si}{bare}",
             text.trim(),
-            text.trim(),
-            D::SI_UNIT.map_or_else(|| dim.si_unit(), str::to_string)
         ));
     }
     Ok(v)
