@@ -645,19 +645,20 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
 pub fn run(a: Analyze) -> Result<(), Failure> {
     // another command's folder, noted once this analysis has written its files beside it
     let beside = a.out().and_then(|(out, quiet)| {
-        Some((
-            out.to_path_buf(),
-            freepiston_sweep::run::other_run(out)?,
-            quiet,
-        ))
+        let manifest = freepiston_sweep::results::MANIFEST;
+        let held = if out.join(manifest).exists() {
+            format!("a sweep ({manifest})")
+        } else {
+            let (kind, files) = freepiston_sweep::run::other_run(out)?;
+            format!("{} ({})", kind.what(), files.join(", "))
+        };
+        Some((out.to_path_buf(), held, quiet))
     });
     let done = run_analysis(a);
-    if let (Ok(()), Some((out, (kind, files), false))) = (&done, beside) {
+    if let (Ok(()), Some((out, held, false))) = (&done, beside) {
         eprintln!(
-            "note: {} holds {} ({}); this analysis wrote its files beside it",
+            "note: {} holds {held}; this analysis wrote its files beside it",
             out.display(),
-            kind.what(),
-            files.join(", ")
         );
     }
     done

@@ -315,7 +315,11 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     check_max_evals(a.max_evals)?;
     check_objective(&a.objective)?;
     // the folder before any run or write: the first guess is run and base.toml written next
-    crate::sweep::check_optimize_out(&a.out)?;
+    let earlier = crate::sweep::check_optimize_out(
+        &a.out,
+        "design hcci writes base.toml, history.csv, history_units.json, optimum.toml, optimum.json and optimum/",
+    )?;
+    crate::sweep::note_replaced_optimisation(&a.out, &earlier, a.quiet);
     let species = fuel_species(&a.fuel)?;
     let (mut text, source) = match &a.file {
         Some(f) => (

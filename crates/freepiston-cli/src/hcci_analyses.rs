@@ -959,31 +959,44 @@ pub(crate) fn crank_runs(
         None => lc.as_ref().map_or(f64::NAN, |l| l.x_bdc),
     };
     let travel = s.piston.travel.si;
-    // the value as given, or the limit cycle's
-    let bdc_text = || {
-        c.bdc
-            .clone()
-            .unwrap_or_else(|| format!("{:.4} mm", x_bdc * 1e3))
+    let exhaust = s.cylinder.exhaust_port.open_position.si;
+    let transfer = s.cylinder.transfer_port.open_position.si;
+    // the value as read, with its unit (a bare number is metres, which the note says)
+    let shown = |v: f64| freepiston_units::format_si(v, D::LENGTH);
+    let note = |typed: &Option<String>, v: f64, range: (f64, f64)| {
+        bare_number_note(typed.as_deref(), v, D::LENGTH, "mm", Some(range))
     };
-    if !(x_bdc > x_tdc && x_bdc <= travel) {
+    // TDC first: a BDC is judged against it
+    if x_tdc >= exhaust {
         return Err(bad(
-            "bdc",
-            bdc_text(),
+            "tdc",
+            shown(x_tdc),
             format!(
-                "must lie above --tdc ({:.4} mm) and within the piston's travel ({:.3} mm)",
-                x_tdc * 1e3,
-                travel * 1e3
+                "must lie between the head and the exhaust port's edge ({}), or the charge is never trapped{}",
+                shown(exhaust),
+                note(&c.tdc, x_tdc, (0.0, exhaust))
             ),
         ));
     }
-    let transfer = s.cylinder.transfer_port.open_position.si;
+    if !(x_bdc > x_tdc && x_bdc <= travel) {
+        return Err(bad(
+            "bdc",
+            shown(x_bdc),
+            format!(
+                "must lie above --tdc ({}) and within the piston's travel ({}){}",
+                shown(x_tdc),
+                shown(travel),
+                note(&c.bdc, x_bdc, (transfer, travel))
+            ),
+        ));
+    }
     if x_bdc <= transfer {
         return Err(bad(
             "bdc",
-            bdc_text(),
+            shown(x_bdc),
             format!(
-                "must lie beyond the transfer port's edge ({:.3} mm), or the cylinder is never scavenged",
-                transfer * 1e3
+                "must lie beyond the transfer port's edge ({}), or the cylinder is never scavenged",
+                shown(transfer)
             ),
         ));
     }

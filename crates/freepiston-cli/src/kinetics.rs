@@ -12,7 +12,7 @@ use freepiston_kinetics::mixture::{mass_fractions, mole_fractions_at_phi};
 use freepiston_kinetics::reactor::{self, ReactorKind};
 use freepiston_kinetics::{GasState, Kinetics, Mechanism, ReactorOptions};
 use freepiston_report::{write_figure, Figure, Panel, Series, Table};
-use freepiston_units::{parse_as, Dimension};
+use freepiston_units::{format_si, parse_as, Dimension};
 
 use crate::Failure;
 
@@ -235,6 +235,10 @@ pub(crate) fn load(a: &MechanismArgs) -> Result<Loaded, Failure> {
 /// A positive quantity of option `--what` (every one here is a temperature, a pressure or a
 /// time, which a reactor needs above zero): a value at or below zero, or not finite, is
 /// refused naming the option and the value as given.
+///
+/// A bare pressure below 1 kPa (`--pressure 20`, read as 20 Pa, where 20 atm or 20 bar was
+/// meant) is taken as given, with a warning on stderr: a reactor at such a pressure is
+/// chemistry, but not an engine's.
 pub(crate) fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, Failure> {
     let v = parse_as(text, dim).map_err(|e| Failure::input(format!("--{what} `{text}`: {e}")))?;
     if !(v.is_finite() && v > 0.0) {
@@ -242,6 +246,15 @@ pub(crate) fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, Fa
             "--{what} `{text}`: must be greater than zero{}",
             if v.is_finite() { "" } else { " and finite" }
         )));
+    }
+    if dim == Dimension::PRESSURE && v < 1e3 && text.trim().parse::<f64>().is_ok() {
+        eprintln!(
+            "warning: --{what} {}: a bare number is read in pascals, so it is {}: give a unit, e.g. \"{} atm\" or \"{} bar\"",
+            text.trim(),
+            format_si(v, dim),
+            text.trim(),
+            text.trim()
+        );
     }
     Ok(v)
 }
@@ -361,7 +374,7 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
         }));
     }
     println!(
-        "{} (phase {}, {} species, {} reactions, {} LU), {reactor}, {} in {} at phi = {}, {t} K, {p} Pa",
+        "{} (phase {}, {} species, {} reactions, {} LU), {reactor}, {} in {} at phi = {}, {}, {}",
         l.file,
         l.mech.phase,
         l.mech.n_species(),
@@ -369,7 +382,9 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
         lu_kind(l.mech.n_species(), false),
         l.fuel,
         a.mech.oxidizer,
-        a.phi
+        a.phi,
+        format_si(t, Dimension::TEMPERATURE),
+        format_si(p, Dimension::PRESSURE)
     );
     match delay {
         Some(d) => println!(
@@ -384,11 +399,12 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
         ),
     }
     println!(
-        "final temperature at {t_end} s: {:.2} K, pressure {:.6e} Pa",
-        run.final_state.temperature, run.final_state.pressure
+        "final temperature at {t_end} s: {:.2} K, pressure {}",
+        run.final_state.temperature,
+        format_si(run.final_state.pressure, Dimension::PRESSURE)
     );
     println!(
-        "wall time {:.2} ms, {} steps (rtol {}, atol {})",
+        "wall time {:.2} ms, {} steps (rtol {:e}, atol {:e})",
         run.wall_time * 1e3,
         run.steps,
         a.rtol,

@@ -88,16 +88,22 @@ pub struct StaleOutputError {
 }
 
 /// Remove from `out` the files an earlier `simulate` wrote there ([`output_files`]; a
-/// directory of such a name, other files and the folder itself are left alone). Returns the
-/// names removed, sorted.
-pub fn remove_earlier_outputs(out: &Path) -> Result<Vec<String>, StaleOutputError> {
+/// directory of such a name, other files and the folder itself are left alone), except
+/// `keep`, the file this run reads its scenario from (`simulate DIR/restart.toml --out DIR`
+/// must not lose its input when the run writes no new one). Returns the names removed,
+/// sorted.
+pub fn remove_earlier_outputs(
+    out: &Path,
+    keep: Option<&Path>,
+) -> Result<Vec<String>, StaleOutputError> {
+    let keep = keep.and_then(|k| k.canonicalize().ok());
     let mut removed = Vec::new();
     for name in output_files() {
         let path = out.join(&name);
         let Ok(meta) = std::fs::symlink_metadata(&path) else {
             continue;
         };
-        if meta.is_dir() {
+        if meta.is_dir() || (keep.is_some() && path.canonicalize().ok() == keep) {
             continue;
         }
         match std::fs::remove_file(&path) {
@@ -135,12 +141,27 @@ fn other_outputs(out: &Path) -> Vec<String> {
 struct Fresh<'a> {
     out: &'a Path,
     removed: Vec<String>,
+    /// The run's scenario file, when it is one of the names this run writes in `out` (a
+    /// `restart.toml` continued in its own folder), with its text as read.
+    input: Option<(PathBuf, String)>,
 }
 
 impl<'a> Fresh<'a> {
-    fn clear(out: &'a Path) -> Result<Self, Failure> {
-        let removed = remove_earlier_outputs(out).map_err(Failure::run)?;
-        Ok(Self { out, removed })
+    fn clear(out: &'a Path, file: Option<&Path>, text: &str) -> Result<Self, Failure> {
+        let removed = remove_earlier_outputs(out, file).map_err(Failure::run)?;
+        let input = file.filter(|f| {
+            let ours = output_files();
+            f.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| ours.iter().any(|o| o == n))
+                && f.canonicalize().ok()
+                    == f.file_name().and_then(|n| out.join(n).canonicalize().ok())
+        });
+        Ok(Self {
+            out,
+            removed,
+            input: input.map(|f| (f.to_path_buf(), text.to_string())),
+        })
     }
 
     /// The removed files that this run has not written again.
@@ -155,6 +176,20 @@ impl<'a> Fresh<'a> {
     fn note(&self, quiet: bool) {
         if quiet {
             return;
+        }
+        if let Some((file, text)) = &self.input {
+            let now = std::fs::read_to_string(file).ok();
+            if now.as_deref() == Some(text.as_str()) {
+                eprintln!(
+                    "note: {}, this run's scenario, is kept as it was (the run wrote no new one)",
+                    file.display()
+                );
+            } else {
+                eprintln!(
+                    "note: {}, this run's scenario, is replaced by this run's own (its state where this run left off)",
+                    file.display()
+                );
+            }
         }
         let gone = self.gone();
         if !gone.is_empty() {
@@ -255,7 +290,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 );
             }
             let run = fpc::simulate_model(&model);
-            let fresh = Fresh::clear(&out)?;
+            let fresh = Fresh::clear(&out, a.file.as_deref(), &text)?;
             let summary = write_fpc(&run, &out)?;
             if !a.quiet {
                 print_fpc(&run, &summary, &out, edited);
@@ -297,7 +332,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 .model
                 .network()
                 .map_err(|e| Failure::input(format!("{source}: {e}")))?;
-            let fresh = Fresh::clear(&out)?;
+            let fresh = Fresh::clear(&out, a.file.as_deref(), &text)?;
             let summary = crate::hcci_report::write(&run, &net, &out, a.whole_run)?;
             if !a.quiet {
                 crate::hcci_report::print(&run, &summary, &out, edited, a.whole_run);
@@ -1244,10 +1279,14 @@ mod tests {
         std::fs::write(d.join("notes.txt"), "mine").unwrap();
         std::fs::write(d.join("cycles.csv"), "old").unwrap();
         std::fs::write(d.join("pressures.svg"), "old").unwrap();
-        let removed = remove_earlier_outputs(&d).unwrap();
+        std::fs::write(d.join("restart.toml"), "the input").unwrap();
+        let removed = remove_earlier_outputs(&d, Some(&d.join("restart.toml"))).unwrap();
         assert_eq!(removed, ["cycles.csv", "pressures.svg"]);
         assert!(d.join("notes.txt").exists() && d.join("cycles.png").is_dir());
-        assert!(remove_earlier_outputs(&d.join("missing"))
+        // (the run's own scenario file is kept, though of a name the run writes)
+        assert!(d.join("restart.toml").exists());
+        assert_eq!(remove_earlier_outputs(&d, None).unwrap(), ["restart.toml"]);
+        assert!(remove_earlier_outputs(&d.join("missing"), None)
             .unwrap()
             .is_empty());
         let _ = std::fs::remove_dir_all(&d);

@@ -191,10 +191,11 @@ fn check_out(dir: &Path) -> Result<(), Failure> {
 /// know them) or a `simulate` run's (its `summary.json` would be left beside `optimum/` and
 /// read as the optimum's). An earlier optimisation's folder is accepted: its files are
 /// written again.
-pub(crate) fn check_optimize_out(dir: &Path) -> Result<(), Failure> {
+/// Refuse an `--out` of `optimize` or `design hcci` (`writes`: what the command writes there,
+/// for the refusal) that holds a sweep or a `simulate` run; return the files of an earlier
+/// optimisation there, which the command replaces (empty if none), for its note.
+pub(crate) fn check_optimize_out(dir: &Path, writes: &str) -> Result<Vec<&'static str>, Failure> {
     check_out(dir)?;
-    let writes =
-        "optimize writes history.csv, history_units.json, optimum.toml, optimum.json and optimum/";
     if dir.join(freepiston_sweep::results::MANIFEST).exists() {
         return Err(Failure::input(format!(
             "--out {}: holds a sweep ({}); {writes}, so give it a folder of its own",
@@ -202,17 +203,28 @@ pub(crate) fn check_optimize_out(dir: &Path) -> Result<(), Failure> {
             freepiston_sweep::results::MANIFEST
         )));
     }
-    if let Some((kind, files)) = freepiston_sweep::run::other_run(dir) {
-        if kind != freepiston_sweep::run::OtherRun::Optimize {
-            return Err(Failure::input(format!(
-                "--out {}: holds {} ({}); {writes}, and the run's files would be left beside them, so give it a folder of its own",
-                dir.display(),
-                kind.what(),
-                files.join(", ")
-            )));
-        }
+    match freepiston_sweep::run::other_run(dir) {
+        Some((freepiston_sweep::run::OtherRun::Optimize, files)) => Ok(files),
+        Some((kind, files)) => Err(Failure::input(format!(
+            "--out {}: holds {} ({}); {writes}, and the run's files would be left beside them, so give it a folder of its own",
+            dir.display(),
+            kind.what(),
+            files.join(", ")
+        ))),
+        None => Ok(Vec::new()),
     }
-    Ok(())
+}
+
+/// The note of a command that replaces an earlier optimisation in `dir` (`files`: its files
+/// found there, from [`check_optimize_out`]).
+pub(crate) fn note_replaced_optimisation(dir: &Path, files: &[&str], quiet: bool) {
+    if !quiet && !files.is_empty() {
+        eprintln!(
+            "note: {} holds an earlier optimisation ({}); this run replaces it",
+            dir.display(),
+            files.join(", ")
+        );
+    }
 }
 
 fn file_list(dir: &Path, files: &[PathBuf]) -> String {
@@ -221,6 +233,25 @@ fn file_list(dir: &Path, files: &[PathBuf]) -> String {
         .map(|f| f.strip_prefix(dir).unwrap_or(f).display().to_string())
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// A note on stderr for each range written without a unit (`bare`, as parsed) on a field that
+/// has one: its bare numbers are read in SI, as `simulate` says of a scenario's bare numbers
+/// (`piston.mass=4..6` is 4 kg to 6 kg).
+fn bare_range_notes(texts: &[String], bare: &[bool], vars: &[freepiston_sweep::Variable]) {
+    for ((text, &bare), v) in texts.iter().zip(bare).zip(vars) {
+        let dimensional = v
+            .unit
+            .as_deref()
+            .is_some_and(|u| !u.is_empty() && u != "-" && u != "SI");
+        if bare && dimensional {
+            eprintln!(
+                "note: --vary {text} has no unit and is read in SI, as {} to {}",
+                v.display(v.start),
+                v.display(v.end)
+            );
+        }
+    }
 }
 
 /// Run `sweep`.
@@ -253,7 +284,11 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     for k in &a.plot {
         base.check_metric("--plot", k, &vars).map_err(fail)?;
     }
+    let bare: Vec<bool> = vars.iter().map(|v| v.unit.is_none()).collect();
     let sweep = Sweep::new(base, vars, sampling).map_err(fail)?;
+    if !a.quiet {
+        bare_range_notes(&a.vary, &bare, &sweep.vars);
+    }
     let total = sweep.cases().map_err(fail)?.len();
     let threads = a
         .threads
@@ -549,7 +584,11 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
             v.path
         )));
     }
+    let bare: Vec<bool> = vars.iter().map(|v| v.unit.is_none()).collect();
     base.check(&mut vars).map_err(fail)?;
+    if !a.quiet {
+        bare_range_notes(&a.vary, &bare, &vars);
+    }
     // an unknown key first: its bound's unit cannot be checked against a metric it is not
     for c in &a.constraint {
         if let Some(key) = opt::constraint_key(c) {
@@ -574,7 +613,11 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     } else {
         Sense::Minimize
     };
-    check_optimize_out(&a.out)?;
+    let earlier = check_optimize_out(
+        &a.out,
+        "optimize writes history.csv, history_units.json, optimum.toml, optimum.json and optimum/",
+    )?;
+    note_replaced_optimisation(&a.out, &earlier, a.quiet);
     let settings = Settings {
         max_evals: a.max_evals,
         tolerance: a.tolerance,

@@ -656,6 +656,15 @@ fn analyze_speed_commands_refuse_bad_options_by_name() {
             "--oil-sealing = 2",
         ),
         (vec!["reed-valve", "--bdc", "12 mm"], "--bdc = 12 mm"),
+        // a bare --tdc is metres: refused by its own name, with the unit it was meant in
+        (
+            vec!["reed-valve", "--tdc", "0.09", "--bdc", "8 mm"],
+            "--tdc = 90 mm: must lie between the head and the exhaust port's edge (5.3 mm), or the charge is never trapped (a bare number is read in metres: write \"0.09 mm\")",
+        ),
+        (
+            vec!["speed-map", "--tdc", "0.09 mm", "--bdc", "8"],
+            "--bdc = 8 m: must lie above --tdc (90 µm) and within the piston's travel (9 mm) (a bare number is read in metres: write \"8 mm\")",
+        ),
         (vec!["speed-map", "--points", "1"], "--points = 1"),
     ] {
         let o = bin()

@@ -90,6 +90,24 @@ fn bad_input_names_what_is_wrong() {
     ]);
     assert_eq!(code, 2, "{msg}");
     assert!(msg.contains("--phi 0") && msg.contains("(0, 10]"), "{msg}");
+    // a bare pressure is pascals: run as given, with a warning that says so
+    let (code, msg) = run(&[
+        "ignition-delay",
+        "--mechanism",
+        h2o2,
+        "--fuel",
+        "H2:1",
+        "--temperature",
+        "1000 K",
+        "--pressure",
+        "20",
+    ]);
+    assert_eq!(code, 0, "{msg}");
+    assert!(
+        msg.contains("warning: --pressure 20: a bare number is read in pascals, so it is 20 Pa: give a unit, e.g. \"20 atm\""),
+        "{msg}"
+    );
+    assert!(msg.contains("at phi = 1, 1000 K, 20 Pa"), "{msg}");
     let dod = mechanism("nDodecane_Reitz.yaml");
     let (code, msg) = run(&[
         "ignition-delay",

@@ -208,3 +208,31 @@ fn an_analysis_and_a_run_in_one_folder_note_each_other() {
     assert_eq!(code, 0, "{t}");
     assert!(t.is_empty(), "{t}");
 }
+
+/// `simulate DIR/restart.toml --out DIR`, continuing a run in its own folder: the input is
+/// replaced by the new run's restart state, and said so; a run of it that stalls (and so
+/// writes no restart state) keeps the input as it was instead of removing it with the rest.
+#[test]
+fn a_restart_continued_in_its_own_folder_keeps_or_replaces_its_input_and_says_which() {
+    let out = tmp("stale-restart").join("D");
+    let (code, t) = simulate(&["--preset", "tian2009", "--quiet"], &out);
+    assert_eq!(code, 0, "{t}");
+    let input = out.join("restart.toml");
+    let first = std::fs::read_to_string(&input).unwrap();
+    let (code, t) = simulate(&[input.to_str().unwrap()], &out);
+    assert_eq!(code, 0, "{t}");
+    assert!(
+        t.contains("this run's scenario, is replaced by this run's own"),
+        "{t}"
+    );
+    let second = std::fs::read_to_string(&input).unwrap();
+    assert_ne!(first, second);
+    // the same state with a piston too heavy to keep running: it stalls, and the input stays
+    assert!(second.contains("mass = \"5 g\""), "{second}");
+    let heavy = second.replacen("mass = \"5 g\"", "mass = \"500 g\"", 1);
+    std::fs::write(&input, &heavy).unwrap();
+    let (code, t) = simulate(&[input.to_str().unwrap()], &out);
+    assert_eq!(code, 1, "{t}");
+    assert!(t.contains("this run's scenario, is kept as it was"), "{t}");
+    assert_eq!(std::fs::read_to_string(&input).unwrap(), heavy);
+}

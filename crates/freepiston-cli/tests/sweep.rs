@@ -603,6 +603,12 @@ fn units_and_metric_keys_are_checked_before_anything_runs() {
             &["--vary", "piston.initial_position=1.5g..4g:2"],
             "the range is a mass, but the field does not take it",
         ),
+        // (both ends out of the field's range as bare metres: still the unit that is named)
+        (
+            "riofrio-barth",
+            &["--vary", "piston.initial_position=1.5kg..4kg:2"],
+            "the range is a mass, but the field does not take it",
+        ),
         (
             "tian2009",
             &["--vary", "piston.restitution=100mm..200mm:2"],
@@ -1378,4 +1384,84 @@ fn optimize_without_constraints_says_why_nothing_was_found() {
         "{t}"
     );
     assert!(out.join("history.csv").exists());
+}
+
+/// A range without a unit on a field that has one is read in SI, and the sweep says so, as
+/// `simulate` does of a scenario's bare numbers; a dimensionless field's range gets no note.
+#[test]
+fn a_bare_range_on_a_dimensional_field_is_noted() {
+    let d = TempDir::new("bare-range");
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.stroke=0.09..0.1:2",
+        "--vary",
+        "combustion.equivalence_ratio=0.9..1:2",
+        "--out",
+        s(&d.join("sw")),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("note: --vary piston.stroke=0.09..0.1:2 has no unit and is read in SI, as 90 mm to 100 mm"),
+        "{t}"
+    );
+    assert!(
+        !t.contains("--vary combustion.equivalence_ratio=0.9..1:2 has no unit"),
+        "{t}"
+    );
+}
+
+/// An optimisation run again into its folder replaces the earlier one, and says so; an
+/// analysis sent to a sweep's folder writes beside it, and says that.
+#[test]
+fn replacing_an_optimisation_or_writing_beside_a_sweep_is_noted() {
+    let d = TempDir::new("replace-opt");
+    let out = d.join("opt");
+    let opt = || {
+        run(&[
+            "optimize",
+            "--preset",
+            "riofrio-barth",
+            "--objective",
+            "eta_sys",
+            "--maximize",
+            "--vary",
+            "piston.initial_position=1.5mm..4mm",
+            "--max-evals",
+            "5",
+            "--out",
+            s(&out),
+        ])
+    };
+    let o = opt();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(!text(&o).contains("earlier optimisation"), "{}", text(&o));
+    let o = opt();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("holds an earlier optimisation (optimum.json, optimum.toml, history.csv); this run replaces it"),
+        "{}",
+        text(&o)
+    );
+    let sw = d.join("sw");
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "combustion.equivalence_ratio=0.9..1:2",
+        "--out",
+        s(&sw),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = run(&["analyze", "performance-map", "--out", s(&sw)]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("holds a sweep (sweep.json); this analysis wrote its files beside it"),
+        "{}",
+        text(&o)
+    );
 }

@@ -527,6 +527,34 @@ impl Base {
                 (Err(e), Err(_)) => Some(e.clone()),
                 _ => None,
             };
+            // both ends refused as bare SI numbers on a field whose base carries no unit (a
+            // keyword such as "matched"): if the range's own unit is what the field refuses,
+            // say that, not the bare number's complaint (`1.5kg..4kg` on a length was
+            // reported as "1.5 m: must lie in [0, stroke)")
+            if let (Some(Err(bare)), None, Some(u)) =
+                (refuse.as_ref().map(|_| &a), current_dim, v.unit.as_deref())
+            {
+                let vd = dimension_of_unit(u).unwrap_or(Dimension::DIMENSIONLESS);
+                if vd != Dimension::DIMENSIONLESS && b.is_err() && !structural(bare) {
+                    let with_unit = toml::Value::String(format!("{:?} {}", v.start, vd.si_unit()));
+                    let probe = set_field(&self.text, &v.path, with_unit)
+                        .and_then(|t| Scenario::from_toml(&t).map(|_| ()));
+                    if let Err(e) = probe {
+                        if e.to_string() != bare.to_string() {
+                            let what = vd
+                                .name()
+                                .map(|n| format!("a {n}"))
+                                .unwrap_or_else(|| format!("in {}", vd.si_unit()));
+                            return Err(SweepError::Field {
+                                path: v.path.clone(),
+                                message: format!(
+                                    "the range is {what}, but the field does not take it ({e})"
+                                ),
+                            });
+                        }
+                    }
+                }
+            }
             if let Some(e) = refuse {
                 let hint = if a.is_err() && b.is_err() && !structural(&e) {
                     " (both ends of the range are refused)"
