@@ -1009,6 +1009,8 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
     // sum of the magnitudes of all audit terms), so an early state with little energy moved
     // does not inflate it.
     let (mut res_max, mut scale_max) = (0.0_f64, 0.0_f64);
+    // the recorded time of the peak combustion pressure
+    let mut t_peak = out.times.first().copied().unwrap_or(0.0);
     for (i, y) in out.states.iter().enumerate() {
         let (er, scale, mr, _) = balance(net, y0, y);
         res_max = res_max.max(er.abs());
@@ -1029,6 +1031,9 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
                 mt.peak_gas_force.max(gas_force)
             };
             mt.peak_compressor_pressure = mt.peak_compressor_pressure.max(p_c);
+            if e.chambers[0].pressure > mt.peak_combustion_pressure {
+                t_peak = out.times[i];
+            }
             mt.peak_combustion_pressure = mt.peak_combustion_pressure.max(e.chambers[0].pressure);
             mt.peak_combustion_temperature = mt
                 .peak_combustion_temperature
@@ -1038,12 +1043,14 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
     mt.energy_balance_residual = res_max / scale_max.max(1e-300);
     let (_, _, _, audit) = balance(net, y0, y_end);
     mt.energy_audit = audit;
-    // Full expansion: the first crossing of p_atm after the peak pressure.
+    // Full expansion: the first crossing of p_atm after the peak pressure (a spark charge
+    // below the atmosphere crosses it upwards as it burns, before the piston moves: that is
+    // no full expansion).
     let fe = out
         .events
         .iter()
         .zip(0..)
-        .find(|(e, _)| e.element == "full-expansion");
+        .find(|(e, _)| e.element == "full-expansion" && e.time > t_peak);
     let ve0 = m.dead_e + m.a_e * m.x0;
     // Without full expansion (the chamber is still above p_atm at the end of the stroke, as in
     // the prototype), W_e is the work done up to the end of the shot.

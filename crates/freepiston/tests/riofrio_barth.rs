@@ -318,3 +318,28 @@ fn an_observed_crossing_is_recorded_once() {
     assert_eq!(count("full-expansion"), 1, "{:?}", o.events);
     assert_eq!(count("stroke-end"), 1, "{:?}", o.events);
 }
+
+/// A spark charge injected below the atmosphere (the prototype at 50 kPa) crosses the
+/// atmosphere's pressure upwards as it burns, before the piston is released: that crossing is
+/// no full expansion. Full expansion is the first crossing after the peak pressure, so the
+/// shot's η_KE · η_PE is its η_total again (Eqs 2, 7 and 24: W_e cancels), as for the preset;
+/// taking the upward crossing gave η_KE = 0, no η_PE and η_total 22.9 %.
+#[test]
+fn full_expansion_is_the_crossing_after_the_peak_pressure() {
+    let base = presets::find("riofrio-barth-experiment").unwrap().toml;
+    assert!(base.contains("initial_pressure = \"eq20\""));
+    let text = base.replacen(
+        "initial_pressure = \"eq20\"",
+        "initial_pressure = \"50 kPa\"",
+        1,
+    );
+    let (_, m, _) = one_shot(&text);
+    let t_fe = m.full_expansion_time.expect("full expansion reached");
+    // (the piston is released at 2.59 ms; the charge crosses the atmosphere's pressure upwards
+    // at 1.61 ms)
+    assert!(t_fe > 2.6e-3, "{t_fe} s");
+    let (ke, pe, total) = (m.eta_ke.unwrap(), m.eta_pe.unwrap(), m.eta_total.unwrap());
+    // (the same three numbers of one shot: to round-off)
+    assert!((ke * pe - total).abs() < 1e-9 * total, "{ke} {pe} {total}");
+    assert!(ke > 0.1 && pe > 0.5 && pe <= 1.0, "{ke} {pe}");
+}
