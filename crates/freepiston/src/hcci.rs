@@ -631,6 +631,11 @@ pub struct EnergyBalance {
     pub impact_loss: f64,
 }
 
+/// The least fuel a cycle must draw in for its efficiencies and fuel retention to be
+/// reported, as a fraction of the fuel its swept volume of fresh charge carries at ambient
+/// density (a delivery ratio of 0.001 in fuel) [-]: below it they are `None`.
+pub const MIN_FUEL_DRAWN: f64 = 1e-3;
+
 /// Metrics of one engine cycle (trapping to trapping).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct CycleMetrics {
@@ -682,7 +687,8 @@ pub struct CycleMetrics {
     /// Fuel burned \[kg\].
     pub fuel_burned: f64,
     /// Indicated efficiency, indicated work over inducted fuel energy [-]; `None` when the
-    /// cycle inducted no fuel.
+    /// cycle inducted no fuel, or less than [`MIN_FUEL_DRAWN`] of its swept volume's (as do
+    /// the overall efficiencies and the fuel retention).
     pub indicated_efficiency: Option<f64>,
     /// Air delivered to the reservoir \[kg\].
     pub delivered_air: f64,
@@ -1373,12 +1379,16 @@ pub fn analyse_from(
             c.air_power_tian = Some(c.energy_stored_tian * f);
             c.air_power_eq5 = Some(c.energy_stored_eq5 * f);
         }
-        if fuel_energy > 0.0 {
+        // A cycle that drew in less fuel than 0.1 % of its swept volume of fresh charge at
+        // ambient density carries has no efficiency or retention to speak of: their
+        // denominator is then the round-off of a stopped engine's flows (a stalled run's
+        // 7e-19 kg gave an "efficiency" of −6e8).
+        let drew_fuel = fuel_energy > 0.0
+            && c.fuel_inducted > MIN_FUEL_DRAWN * rho_amb * m.a_e * c.stroke * y_fuel;
+        if drew_fuel {
             c.indicated_efficiency = Some(c.indicated_work / fuel_energy);
             c.overall_efficiency_tian = Some(c.energy_stored_tian / fuel_energy);
             c.overall_efficiency_eq5 = Some(c.energy_stored_eq5 / fuel_energy);
-        }
-        if c.fuel_inducted > 0.0 {
             c.fuel_retention = Some(c.fuel_burned / c.fuel_inducted);
         }
         let swept = m.a_e * c.stroke;
