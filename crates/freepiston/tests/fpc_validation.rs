@@ -279,10 +279,36 @@ fn a_temperature_beyond_the_gas_data_and_an_infinite_pressure_are_refused() {
     assert!(
         e.contains("combustion.initial_temperature")
             && e.contains("10000 K")
-            && e.contains("at most 6000 K"),
+            && e.contains("between 20 K and 6000 K"),
         "{e}"
     );
     assert!(riofrio_barth_with("combustion.initial_temperature", "2906 K").is_ok());
+    // the air, an unburned charge and a reservoir's gas are at rest before the run: an
+    // ambient of 10 K failed at t = 0 naming a chamber, one of 6000 K as a flame temperature
+    // out of the gas data; both are refused by name with the range
+    for (path, value, range) in [
+        ("ambient.temperature", "10 K", "between 200 K and 1000 K"),
+        ("ambient.temperature", "6000 K", "between 200 K and 1000 K"),
+        (
+            "reservoir.temperature",
+            "6000 K",
+            "between 200 K and 1500 K",
+        ),
+    ] {
+        let e = riofrio_barth_with(path, value).unwrap_err().to_string();
+        assert!(e.contains(path) && e.contains(range), "{path} {value}: {e}");
+    }
+    let e = preset_with(
+        "riofrio-barth-experiment",
+        "combustion.charge_temperature",
+        "10 K",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("combustion.charge_temperature") && e.contains("between 200 K and 1000 K"),
+        "{e}"
+    );
     let base = find("riofrio-barth").expect("preset").toml;
     let text = set_field(
         base,

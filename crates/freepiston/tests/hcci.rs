@@ -701,14 +701,48 @@ fn impossible_engine_geometry_is_refused() {
     // a bore ten times too large (cm for mm) is reported at the crankcase, whose volume it
     // outgrows first: the message names the bore and travel it computed the swept volume from
     // a wall no metal survives
+    // a reed port longer than the reed is refused by its own field (it was named port_width)
     let e = refused(
-        "cylinder.wall_temperature",
-        toml::Value::String("5000 K".into()),
+        "crankcase.reed.port_length",
+        toml::Value::String("9 mm".into()),
     );
     assert!(
-        e.contains("cylinder.wall_temperature") && e.contains("between 200 K and 1500 K"),
+        e.contains("`crankcase.reed.port_length` = 9 mm")
+            && e.contains("at most the reed's length"),
         "{e}"
     );
+    let e = refused(
+        "piston.initial_velocity",
+        toml::Value::String("1e6 m/s".into()),
+    );
+    assert!(
+        e.contains("piston.initial_velocity") && e.contains("at most 100 m/s"),
+        "{e}"
+    );
+    // values that ran into a non-physical state at t = 0, refused by name with the range
+    let e = refused("cylinder.heat_transfer.b", toml::Value::Float(5.0));
+    assert!(
+        e.contains("cylinder.heat_transfer.b") && e.contains("between 0 and 1"),
+        "{e}"
+    );
+    let e = refused("carburettor.lhv", toml::Value::String("1e12 J/kg".into()));
+    assert!(
+        e.contains("carburettor.lhv") && e.contains("at most 150 MJ/kg"),
+        "{e}"
+    );
+    // a spring relaxed a kilometre from the head (a unit typo) ran for hours and gigabytes
+    let e = refused("spring.free_position", toml::Value::String("1e6 mm".into()));
+    assert!(
+        e.contains("spring.free_position") && e.contains("= 1 km") && e.contains("within 1 m"),
+        "{e}"
+    );
+    for t in ["5000 K", "7000 K"] {
+        let e = refused("cylinder.wall_temperature", toml::Value::String(t.into()));
+        assert!(
+            e.contains("cylinder.wall_temperature") && e.contains("between 200 K and 1500 K"),
+            "{e}"
+        );
+    }
     let e = refused("piston.bore", toml::Value::String("7 cm".into()));
     assert!(
         e.contains("crankcase.volume_at_head")

@@ -390,15 +390,54 @@ fn pos(path: &str, v: f64) -> Result<f64, ScenarioError> {
 /// [`freepiston_gas::medium::T_SOLVE_MAX`]; beyond that no state can be built.
 pub(crate) fn gas_temperature(path: &str, t: Q<Temperature>) -> Result<f64, ScenarioError> {
     let v = pos_q(path, t)?;
-    let max = freepiston_gas::medium::T_SOLVE_MAX;
-    if v > max {
+    let (min, max) = (
+        freepiston_gas::medium::T_SOLVE_MIN,
+        freepiston_gas::medium::T_SOLVE_MAX,
+    );
+    if !(min..=max).contains(&v) {
         return Err(ScenarioError::invalid(
             path,
             freepiston_units::format_si(v, freepiston_units::Dimension::TEMPERATURE),
-            format!("must be at most {max} K, the top of the gas model's thermodynamic data"),
+            format!("must lie between {min} K and {max} K, the range of the gas model's thermodynamic data"),
         ));
     }
     Ok(v)
+}
+
+/// The range of a gas at rest before the run, the ambient air, an unburned charge or a
+/// reservoir's gas \[K\]: from 200 K, where the NASA-7 fits of the air start (`analyze fpc`
+/// takes the same), to 1000 K for the air and a charge (hotter, a fuel–air charge autoignites
+/// in milliseconds) and 1500 K for a reservoir's compressed air (as a metal wall's limit).
+pub(crate) const AMBIENT_TEMPERATURE: (f64, f64) = (200.0, 1000.0);
+/// See [`AMBIENT_TEMPERATURE`].
+pub(crate) const RESERVOIR_TEMPERATURE: (f64, f64) = (200.0, 1500.0);
+
+/// A temperature of a gas at rest that must lie in `range` \[K\] (`why`: what the bounds are).
+pub(crate) fn temperature_within(
+    path: &str,
+    t: Q<Temperature>,
+    (lo, hi): (f64, f64),
+    why: &str,
+) -> Result<f64, ScenarioError> {
+    let v = pos_q(path, t)?;
+    if !(lo..=hi).contains(&v) {
+        return Err(ScenarioError::invalid(
+            path,
+            freepiston_units::format_si(v, freepiston_units::Dimension::TEMPERATURE),
+            format!("must lie between {lo} K and {hi} K ({why})"),
+        ));
+    }
+    Ok(v)
+}
+
+/// [`temperature_within`] [`AMBIENT_TEMPERATURE`], for the air and an unburned charge.
+pub(crate) fn ambient_temperature(path: &str, t: Q<Temperature>) -> Result<f64, ScenarioError> {
+    temperature_within(
+        path,
+        t,
+        AMBIENT_TEMPERATURE,
+        "the air's gas data start at 200 K; a fuel–air charge hotter than 1000 K autoignites in milliseconds",
+    )
 }
 
 /// `pos` for a quantity: the message shows the value with its unit.
@@ -757,7 +796,7 @@ impl FpcScenario {
         }
         let a = &self.ambient;
         pressure_q("ambient.pressure", a.pressure)?;
-        gas_temperature("ambient.temperature", a.temperature)?;
+        ambient_temperature("ambient.temperature", a.temperature)?;
         let p = &self.piston;
         pos_q("piston.mass", p.mass)?;
         let stroke = pos_q("piston.stroke", p.stroke)?;
@@ -858,7 +897,7 @@ impl FpcScenario {
             gas_temperature("combustion.initial_temperature", t)?;
         }
         if let Some(t) = c.charge_temperature {
-            gas_temperature("combustion.charge_temperature", t)?;
+            ambient_temperature("combustion.charge_temperature", t)?;
         }
         nonneg_q("combustion.spark_time", c.spark_time)?;
         nonneg_q("combustion.burn_duration", c.burn_duration)?;
@@ -922,7 +961,12 @@ impl FpcScenario {
             ));
         }
         if let Some(t) = r.temperature {
-            gas_temperature("reservoir.temperature", t)?;
+            temperature_within(
+                "reservoir.temperature",
+                t,
+                RESERVOIR_TEMPERATURE,
+                "compressed air, from the air's 200 K to a metal vessel's 1500 K",
+            )?;
         }
         match r.model {
             ReservoirModel::Finite => {

@@ -646,6 +646,10 @@ fn discharge_coefficient(path: &str, cd: f64) -> Result<f64, ScenarioError> {
 /// The `kind` of an HCCI engine scenario.
 pub const KIND: &str = "hcci-free-piston-engine";
 
+/// The farthest `spring.free_position` may lie from the head, either way \[m\]: a metre, a
+/// hundred times the travel of these engines.
+pub const MAX_SPRING_FREE_POSITION: f64 = 1.0;
+
 /// Accepted `combustion.ignition.c2` \[K\]: negative (`C2 = −E_a/R_u`, an activated ignition)
 /// and at least −80 000 K (E_a ≈ 665 kJ/mol, well above the 100–250 kJ/mol of hydrocarbon
 /// autoignition), the range `fit-ignition` searches; the upper end is excluded.
@@ -906,7 +910,7 @@ impl HcciScenario {
         }
         let p = pos("ambient.pressure", self.ambient.pressure.si, "Pa")?;
         super::fpc::at_most_max_pressure("ambient.pressure", p)?;
-        super::fpc::gas_temperature("ambient.temperature", self.ambient.temperature)?;
+        super::fpc::ambient_temperature("ambient.temperature", self.ambient.temperature)?;
         let p = &self.piston;
         pos("piston.mass", p.mass.si, "kg")?;
         let bore = pos("piston.bore", p.bore.si, "m")?;
@@ -926,6 +930,19 @@ impl HcciScenario {
                 mm(x0),
                 format!("must lie strictly inside the travel (0, {})", mm(travel)),
             ));
+        }
+        if let Some(v) = p.initial_velocity {
+            // (as a `[restart]` state's velocity)
+            if !(v.si.is_finite() && v.si.abs() <= MAX_RESTART_SPEED) {
+                return Err(ScenarioError::invalid(
+                    "piston.initial_velocity",
+                    freepiston_units::format_si(v.si, freepiston_units::Dimension::VELOCITY),
+                    format!(
+                        "must be at most {MAX_RESTART_SPEED} m/s either way: faster than any \
+                         piston of these engines moves (the preset's peaks at 8.3 m/s)"
+                    ),
+                ));
+            }
         }
         if let Some(e) = p.restitution {
             frac("piston.restitution", e)?;
@@ -948,14 +965,12 @@ impl HcciScenario {
             // the gas in the leakage gap is at the wall's temperature; and the wall is metal
             // (steel melts near 1700 K): a 5000 K wall ran, heating the charge, as if it were
             // an engine
-            let v = super::fpc::gas_temperature("cylinder.wall_temperature", t)?;
-            if !(200.0..=1500.0).contains(&v) {
-                return Err(ScenarioError::invalid(
-                    "cylinder.wall_temperature",
-                    freepiston_units::format_si(v, freepiston_units::Dimension::TEMPERATURE),
-                    "must lie between 200 K and 1500 K (a metal wall; steel melts near 1700 K)",
-                ));
-            }
+            super::fpc::temperature_within(
+                "cylinder.wall_temperature",
+                t,
+                (200.0, 1500.0),
+                "a metal wall; steel melts near 1700 K",
+            )?;
         }
         if let Some(h) = &c.heat_transfer {
             // Annand's coefficients scale a heat flux, so none may be negative (a negative one
@@ -972,6 +987,15 @@ impl HcciScenario {
                             format!("cylinder.heat_transfer.{k}"),
                             v,
                             "must be zero or greater (Annand: a = 0.49, b = 0.7, c_burning = 0.576)",
+                        ));
+                    }
+                    // the Reynolds number's exponent: 0.5 laminar to 0.8 turbulent (a gas's
+                    // Re of ~1e4 to the 5th ran the heat loss into the wall at t = 0)
+                    if k == "b" && v > 1.0 {
+                        return Err(ScenarioError::invalid(
+                            "cylinder.heat_transfer.b",
+                            v,
+                            "must lie between 0 and 1 (the Reynolds number's exponent: Annand's 0.7; 0.5 laminar to 0.8 turbulent)",
                         ));
                     }
                 }
@@ -1000,8 +1024,11 @@ impl HcciScenario {
                     format!("{path}.width"),
                     mm(port.width.si),
                     format!(
-                        "cannot exceed the bore's circumference ({:.2} mm)",
-                        std::f64::consts::PI * bore * 1e3
+                        "cannot exceed the bore's circumference ({})",
+                        freepiston_units::format_si(
+                            std::f64::consts::PI * bore,
+                            freepiston_units::Dimension::LENGTH
+                        )
                     ),
                 ));
             }
@@ -1037,13 +1064,20 @@ impl HcciScenario {
         if !vcc_min.is_finite() || vcc_min <= 0.0 {
             return Err(ScenarioError::invalid(
                 "crankcase.volume_at_head",
-                format!("{:.4} cm^3", cc.volume_at_head.si * 1e6),
+                // (every digit: a value just short of the swept volume must not read as equal)
+                freepiston_units::format_exact(
+                    cc.volume_at_head.si,
+                    freepiston_units::Dimension::VOLUME,
+                ),
                 format!(
-                    "must exceed the engine's swept volume over the travel ({:.4} cm^3 = \
+                    "must exceed the engine's swept volume over the travel ({} = \
                      π/4 · piston.bore² · piston.travel, with the bore {} and the travel {}) so \
                      the crankcase keeps a volume at the end of travel; if the swept volume is \
                      not what you meant, check the bore's and the travel's units",
-                    self.engine_area() * travel * 1e6,
+                    freepiston_units::format_exact(
+                        self.engine_area() * travel,
+                        freepiston_units::Dimension::VOLUME
+                    ),
                     freepiston_units::format_si(
                         self.piston.bore.si,
                         freepiston_units::Dimension::LENGTH
@@ -1107,16 +1141,22 @@ impl HcciScenario {
         if let Some(e) = r.restitution {
             frac("crankcase.reed.restitution", e)?;
         }
-        if r.port_width.si > r.width.si || r.port_length.si > r.length.si {
-            return Err(ScenarioError::invalid(
-                "crankcase.reed.port_width",
-                format!(
-                    "{} mm x {} mm",
-                    r.port_width.si * 1e3,
-                    r.port_length.si * 1e3
-                ),
-                "the port must fit under the reed (port_width <= width, port_length <= length)",
-            ));
+        // the port must fit under the reed: each of its sides named by its own field
+        let mm = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::LENGTH);
+        for (field, port, reed, side) in [
+            ("port_width", r.port_width.si, r.width.si, "width"),
+            ("port_length", r.port_length.si, r.length.si, "length"),
+        ] {
+            if port > reed {
+                return Err(ScenarioError::invalid(
+                    format!("crankcase.reed.{field}"),
+                    mm(port),
+                    format!(
+                        "the port must fit under the reed: at most the reed's {side} ({})",
+                        mm(reed)
+                    ),
+                ));
+            }
         }
         let k = &self.carburettor;
         if !(k.equivalence_ratio > 0.0 && k.equivalence_ratio <= 3.0) {
@@ -1127,7 +1167,15 @@ impl HcciScenario {
             ));
         }
         if let Some(lhv) = k.lhv {
-            pos("carburettor.lhv", lhv.si, "J/kg")?;
+            // (hydrogen's 120 MJ/kg is the highest of any fuel; 1e12 J/kg ran into a negative
+            // crankcase volume at t = 0)
+            if pos("carburettor.lhv", lhv.si, "J/kg")? > 150e6 {
+                return Err(ScenarioError::invalid(
+                    "carburettor.lhv",
+                    freepiston_units::format_si(lhv.si, freepiston_units::Dimension::SPECIFIC_ENERGY),
+                    "must be at most 150 MJ/kg (hydrogen's 120 MJ/kg is the highest of any fuel; n-dodecane's is 44 MJ/kg)",
+                ));
+            }
         }
         if let Some(pc) = k.pressure {
             let pc = pos("carburettor.pressure", pc.si, "Pa")?;
@@ -1207,6 +1255,19 @@ impl HcciScenario {
                     "must be zero or greater (the Wiebe form factor; 2 is the default)",
                 ));
             }
+        }
+        // A free position kilometres from the head (a unit typo) preloads the spring by
+        // meganewtons: the piston then oscillates so fast that the run takes hours and
+        // gigabytes before its step limit stops it.
+        let x_free = self.spring.free_position.si;
+        if !(x_free.is_finite() && x_free.abs() <= MAX_SPRING_FREE_POSITION) {
+            return Err(ScenarioError::invalid(
+                "spring.free_position",
+                freepiston_units::format_si(x_free, freepiston_units::Dimension::LENGTH),
+                format!(
+                    "must lie within {MAX_SPRING_FREE_POSITION} m of the head either way (the preset's is -4.5 mm; check its unit)"
+                ),
+            ));
         }
         let stiffness = self.spring.stiffness.si;
         super::check::finite("spring.stiffness", stiffness, format!("{stiffness} N/m"))?;
