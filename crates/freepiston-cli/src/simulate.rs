@@ -851,25 +851,40 @@ fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<(HeldAtStart, String)>
             force(s.peak_gas_force)
         )));
     }
+    // (a spark start's charge is burned by now too; a gas force that never pushed the piston
+    // outwards, at most zero, is no force a smaller hold force could be set below)
+    let charge = if run.model.burned_start {
+        "the burned charge"
+    } else {
+        "the charge, burned,"
+    };
+    let pushed = s.peak_gas_force > 0.0;
+    let lower = |field: &str| {
+        if pushed {
+            format!("lower {field} below {}", force(s.peak_gas_force))
+        } else {
+            "the gas never pushed the piston outwards: raise the charge's pressure (the combustion side must exceed the compressor side and the atmosphere)".to_string()
+        }
+    };
     Some((
         HeldAtStart::Held,
         if hold > 0.0 && hold >= s.peak_gas_force {
             format!(
-            "the piston never left its start: the magnets' hold force (magnets.hold_force = {}) exceeds the largest net force the gas exerted on the piston ({}), so the burned charge did no work and nothing was delivered; lower magnets.hold_force below {} (raising simulation.end_time does not help)",
+            "the piston never left its start: the magnets' hold force (magnets.hold_force = {}) exceeds the largest net force the gas exerted on the piston ({}), so {charge} did no work and nothing was delivered; {} (raising simulation.end_time does not help)",
             force(hold),
             force(s.peak_gas_force),
-            force(s.peak_gas_force)
+            lower("magnets.hold_force")
         )
         } else if friction > 0.0 && friction >= s.peak_gas_force {
             format!(
-            "the piston never left its start: its Coulomb friction (piston.coulomb_friction = {}) exceeds the largest net force the gas exerted on it ({}), so the burned charge did no work and nothing was delivered; lower piston.coulomb_friction below {} (raising simulation.end_time does not help)",
+            "the piston never left its start: its Coulomb friction (piston.coulomb_friction = {}) exceeds the largest net force the gas exerted on it ({}), so {charge} did no work and nothing was delivered; {} (raising simulation.end_time does not help)",
             force(friction),
             force(s.peak_gas_force),
-            force(s.peak_gas_force)
+            lower("piston.coulomb_friction")
         )
         } else {
             format!(
-            "the piston never left its start: the largest net force the gas exerted on it was {}, so the burned charge did no work and nothing was delivered (raising simulation.end_time does not help)",
+            "the piston never left its start: the largest net force the gas exerted on it was {}, so {charge} did no work and nothing was delivered (raising simulation.end_time does not help)",
             force(s.peak_gas_force)
         )
         },
@@ -888,7 +903,8 @@ type EfficiencyCheck = (
 /// Efficiencies outside [0, 1], which the definitions allow but a reader would not expect:
 /// one line per kind, naming the first shot and how many shots share it.
 fn efficiency_warnings(shots: &[ShotMetrics]) -> Vec<String> {
-    let kinds: [EfficiencyCheck; 3] = [
+    const NEGATIVE_STORED: &str = "the energy stored (Eq. 5) is negative: the reservoir, its gas cooled to ambient, holds less energy after the shot than before it (a reservoir.temperature above ambient.temperature cools from a pressure the shot's delivery does not make up)";
+    let kinds: [EfficiencyCheck; 5] = [
         (
             "eta_ke",
             |s| s.eta_ke,
@@ -901,6 +917,8 @@ fn efficiency_warnings(shots: &[ShotMetrics]) -> Vec<String> {
             |v| v > 1.0,
             "more energy was stored than the fuel released: the burned start's given state holds energy the charge's fuel did not supply",
         ),
+        ("eta_pe", |s| s.eta_pe, |v| v < 0.0, NEGATIVE_STORED),
+        ("eta_total", |s| s.eta_total, |v| v < 0.0, NEGATIVE_STORED),
         (
             "eta_invest",
             |s| s.eta_invest,

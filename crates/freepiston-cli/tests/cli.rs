@@ -1057,6 +1057,11 @@ fn magnets_that_never_release_are_reported_with_both_forces() {
         "{out}"
     );
     assert!(!out.contains("; raise simulation.end_time"), "{out}");
+    // (a spark start: its charge, burned; the advice is a hold force below the gas's)
+    assert!(
+        out.contains("so the charge, burned, did no work and nothing was delivered; lower magnets.hold_force below 635.2 N"),
+        "{out}"
+    );
     let s: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(tmp_path("held").join("out/summary.json")).unwrap(),
     )
@@ -1592,4 +1597,29 @@ fn whole_run_writes_the_start_up() {
         "{}",
         text(&o)
     );
+}
+
+/// A reservoir whose gas starts hotter than the ambient cools, in Eq. 5's reckoning, to below
+/// the atmosphere: the shot then stores negative energy, and η_PE and η_total come out
+/// negative. The run says why instead of printing them alone.
+#[test]
+fn negative_stored_energy_is_explained() {
+    let (code, out) = simulate_preset_edits(
+        "riofrio-barth-experiment",
+        "hot-reservoir",
+        &[
+            ("pressure = \"222.75 kPa\"", "pressure = \"110 kPa\""),
+            (
+                "temperature = \"298.15 K\"\n\n[magnets]",
+                "temperature = \"1500 K\"\n\n[magnets]",
+            ),
+        ],
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("warning: eta_pe = -")
+            && out.contains("the energy stored (Eq. 5) is negative"),
+        "{out}"
+    );
+    assert!(out.contains("warning: eta_total = -"), "{out}");
 }
