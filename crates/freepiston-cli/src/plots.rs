@@ -195,8 +195,9 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
             )),
         );
         files.extend(write_figure(&fig, &dir.join("reservoir"))?);
-    } else {
-        // A held reservoir: show the air delivered into it.
+    } else if c.get("state.flow.delivery.mass").is_some() {
+        // A held reservoir: show the air delivered into it (none without a compressor or a
+        // delivery valve: no plot then).
         let fig = Figure::new(format!("{name}: air delivered to the reservoir")).with_panel(
             Panel::new("", "time [ms]", "delivered mass [mg]").with_series(Series::new(
                 "",

@@ -1623,3 +1623,43 @@ fn negative_stored_energy_is_explained() {
     );
     assert!(out.contains("warning: eta_total = -"), "{out}");
 }
+
+/// A compressor switched off (a purely inertial load) or one without a delivery valve runs
+/// to exit 0 with its plots: the held reservoir's "air delivered" plot, which has no flow to
+/// draw then, is left out (it failed the run with "length mismatch … found 0" after the
+/// simulation had succeeded).
+#[test]
+fn a_run_without_a_delivery_path_writes_its_plots_and_succeeds() {
+    for (tag, edits) in [
+        (
+            "no-compressor",
+            vec![
+                ("[compressor]\n", "[compressor]\nenabled = false\n"),
+                (
+                    "initial_position = \"matched\"",
+                    "initial_position = \"2.5 mm\"",
+                ),
+            ],
+        ),
+        (
+            "no-delivery",
+            vec![(
+                "[compressor.delivery_valve]  # a generous valve: delivery at very nearly Ps\n",
+                "[compressor.delivery_valve]\nenabled = false\n",
+            )],
+        ),
+    ] {
+        let (code, out) = simulate_preset_edits("riofrio-barth", tag, &edits);
+        assert_eq!(code, 0, "{tag}: {out}");
+        let dir = tmp_path(tag).join("out");
+        for f in [
+            "summary.json",
+            "pressures.png",
+            "pv_combustion.svg",
+            "piston.png",
+        ] {
+            assert!(dir.join(f).exists(), "{tag}: {f}");
+        }
+        assert!(!dir.join("reservoir.png").exists(), "{tag}");
+    }
+}
