@@ -294,6 +294,12 @@ fn a_temperature_beyond_the_gas_data_and_an_infinite_pressure_are_refused() {
             "6000 K",
             "between 200 K and 1500 K",
         ),
+        // (just beyond the limit, shown with every digit, not rounded onto it)
+        (
+            "ambient.temperature",
+            "1000.1 K",
+            "= 1000.1 K: must lie between 200 K and 1000 K",
+        ),
     ] {
         let e = riofrio_barth_with(path, value).unwrap_err().to_string();
         assert!(e.contains(path) && e.contains(range), "{path} {value}: {e}");
@@ -605,5 +611,47 @@ fn a_held_reservoir_with_a_volume_shows_it() {
         e,
         "`reservoir.volume` = 100 mL: a held reservoir has no volume (remove it, or set \
          reservoir.model = \"finite\")"
+    );
+}
+
+/// A perfect gas's constants on a NASA-7 gas are refused, as `combustion.gamma` is: they
+/// were accepted and silently ignored (the results were the preset's).
+#[test]
+fn perfect_gas_constants_on_a_nasa7_gas_are_refused() {
+    let e = riofrio_barth_with("combustion.gas_constant", "100 J/(kg K)")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("combustion.gas_constant") && e.contains("only with gas = \"perfect\""),
+        "{e}"
+    );
+    let base = find("riofrio-barth").expect("preset").toml;
+    let text = set_field(base, "compressor.gamma", toml::Value::Float(1.3)).unwrap();
+    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("compressor.gamma") && e.contains("only with gas = \"perfect\""),
+        "{e}"
+    );
+    // with the perfect gas they are taken
+    let text = set_field(
+        base,
+        "compressor.gas",
+        toml::Value::String("perfect".into()),
+    )
+    .unwrap();
+    let text = set_field(&text, "compressor.gamma", toml::Value::Float(1.3)).unwrap();
+    assert!(Scenario::from_toml(&text).is_ok());
+}
+
+/// A damping coefficient out of range is shown in N s/m, its documented unit (the compressor
+/// showed the `kg/s` of its dimension; the HCCI engine already said N s/m).
+#[test]
+fn a_negative_viscous_friction_is_shown_in_its_unit() {
+    let e = riofrio_barth_with("piston.viscous_friction", "-0.001 N s/m")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`piston.viscous_friction` = -0.001 N s/m: must be zero or greater"),
+        "{e}"
     );
 }

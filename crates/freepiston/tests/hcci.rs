@@ -1165,3 +1165,23 @@ fn a_default_keyword_written_out_is_no_edit_of_the_preset() {
     )]);
     assert!(presets::is_edited_copy("tian2009", &*given));
 }
+
+/// The default port relaxation time is the value the preset writes (`"5 us"`, one ulp below
+/// 5e-6 as the units parser reads it), so a scenario that leaves the field out runs the
+/// preset's engine to the last bit (the one bit changed 40 581 evaluations to 40 215).
+#[test]
+fn the_default_port_relaxation_time_is_the_presets() {
+    let text = presets::find("tian2009").unwrap().toml;
+    assert!(text.contains("port_relaxation_time = \"5 us\""));
+    let Scenario::Hcci(given) = Scenario::from_toml(text).unwrap() else {
+        unreachable!()
+    };
+    let left_out = text.replacen("port_relaxation_time = \"5 us\"", "", 1);
+    let Scenario::Hcci(default) = Scenario::from_toml(&left_out).unwrap() else {
+        unreachable!()
+    };
+    assert_eq!(
+        given.simulation.port_relaxation_time.si.to_bits(),
+        default.simulation.port_relaxation_time.si.to_bits()
+    );
+}

@@ -26,7 +26,8 @@ fn optional_fields(preset: &str) -> Vec<(&'static str, toml::Value)> {
         "riofrio-barth" => vec![
             ("piston.viscous_friction", s("0.1 N s/m")),
             ("piston.coulomb_friction", s("1 N")),
-            ("combustion.gas_constant", s("300 J/(kg K)")),
+            // (a perfect gas's constants, `combustion.gas_constant` and `compressor.gamma`,
+            // are refused on the preset's NASA-7 gases: `fpc_validation.rs` checks them)
             ("combustion.charge_temperature", s("298.15 K")),
             ("combustion.target_pressure", s("3548 kPa")),
             ("combustion.spark_time", s("0 s")),

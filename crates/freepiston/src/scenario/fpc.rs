@@ -397,7 +397,7 @@ pub(crate) fn gas_temperature(path: &str, t: Q<Temperature>) -> Result<f64, Scen
     if !(min..=max).contains(&v) {
         return Err(ScenarioError::invalid(
             path,
-            freepiston_units::format_si(v, freepiston_units::Dimension::TEMPERATURE),
+            freepiston_units::format_exact(v, freepiston_units::Dimension::TEMPERATURE),
             format!("must lie between {min} K and {max} K, the range of the gas model's thermodynamic data"),
         ));
     }
@@ -423,7 +423,8 @@ pub(crate) fn temperature_within(
     if !(lo..=hi).contains(&v) {
         return Err(ScenarioError::invalid(
             path,
-            freepiston_units::format_si(v, freepiston_units::Dimension::TEMPERATURE),
+            // (every digit: 1000.1 K must not read as the limit it exceeds)
+            freepiston_units::format_exact(v, freepiston_units::Dimension::TEMPERATURE),
             format!("must lie between {lo} K and {hi} K ({why})"),
         ));
     }
@@ -447,7 +448,7 @@ fn pos_q<D: super::quantity::Dim>(path: &str, q: Q<D>) -> Result<f64, ScenarioEr
     } else {
         Err(ScenarioError::invalid(
             path,
-            freepiston_units::format_si(q.si, D::DIM),
+            super::quantity::format_field::<D>(q.si),
             if q.si.is_finite() {
                 "must be greater than zero"
             } else {
@@ -533,7 +534,7 @@ fn nonneg_q<D: super::quantity::Dim>(path: &str, q: Option<Q<D>>) -> Result<f64,
     } else {
         Err(ScenarioError::invalid(
             path,
-            freepiston_units::format_si(v, D::DIM),
+            super::quantity::format_field::<D>(v),
             if v.is_finite() {
                 "must be zero or greater"
             } else {
@@ -848,6 +849,13 @@ impl FpcScenario {
         }
         if let Some(r) = c.gas_constant {
             pos_q("combustion.gas_constant", r)?;
+            if c.gas != GasModel::Perfect {
+                return Err(ScenarioError::invalid(
+                    "combustion.gas_constant",
+                    freepiston_units::format_si(r.si, freepiston_units::Dimension::SPECIFIC_HEAT),
+                    "only with gas = \"perfect\" (the NASA-7 mixture computes its own)",
+                ));
+            }
         }
         if !(c.equivalence_ratio > 0.0 && c.equivalence_ratio <= 3.0) {
             return Err(ScenarioError::invalid(
@@ -915,6 +923,13 @@ impl FpcScenario {
                     "compressor.gamma",
                     g,
                     "must lie in (1, 2)",
+                ));
+            }
+            if k.gas != GasModel::Perfect {
+                return Err(ScenarioError::invalid(
+                    "compressor.gamma",
+                    g,
+                    "only with gas = \"perfect\" (the NASA-7 air computes its own)",
                 ));
             }
         }

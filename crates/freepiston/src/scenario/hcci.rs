@@ -936,7 +936,7 @@ impl HcciScenario {
             if !(v.si.is_finite() && v.si.abs() <= MAX_RESTART_SPEED) {
                 return Err(ScenarioError::invalid(
                     "piston.initial_velocity",
-                    freepiston_units::format_si(v.si, freepiston_units::Dimension::VELOCITY),
+                    freepiston_units::format_exact(v.si, freepiston_units::Dimension::VELOCITY),
                     format!(
                         "must be at most {MAX_RESTART_SPEED} m/s either way: faster than any \
                          piston of these engines moves (the preset's peaks at 8.3 m/s)"
@@ -1041,7 +1041,7 @@ impl HcciScenario {
                 "cylinder.transfer_port.open_position",
                 mm(c.transfer_port.open_position.si),
                 format!(
-                    "the transfer port must open after the exhaust port ({}), as in a loop-scavenged two-stroke",
+                    "the transfer port must open at or after the exhaust port ({}), as in a loop-scavenged two-stroke",
                     mm(c.exhaust_port.open_position.si)
                 ),
             ));
@@ -1108,13 +1108,17 @@ impl HcciScenario {
             if !(REED_DENSITY_RANGE.0..=REED_DENSITY_RANGE.1).contains(&rho) {
                 return Err(ScenarioError::invalid(
                     "crankcase.reed.density",
-                    si_text(rho, "kg/m^3"),
+                    format!("{rho} kg/m^3"),
                     format!(
                         "must be {} to {} kg/m^3, a plain number in kg/m^3 (steel 7850, \
                          glass-fibre epoxy about 1900){}",
                         REED_DENSITY_RANGE.0,
                         REED_DENSITY_RANGE.1,
-                        if rho < REED_DENSITY_RANGE.0 && rho * 1000.0 >= REED_DENSITY_RANGE.0 {
+                        // (only where the value read as g/cm^3 is a solid's: 499 is not)
+                        if rho < REED_DENSITY_RANGE.0
+                            && (REED_DENSITY_RANGE.0..=REED_DENSITY_RANGE.1)
+                                .contains(&(rho * 1000.0))
+                        {
                             format!("; {rho} g/cm^3 is {} kg/m^3", rho * 1000.0)
                         } else {
                             String::new()
@@ -1172,7 +1176,7 @@ impl HcciScenario {
             if pos("carburettor.lhv", lhv.si, "J/kg")? > 150e6 {
                 return Err(ScenarioError::invalid(
                     "carburettor.lhv",
-                    freepiston_units::format_si(lhv.si, freepiston_units::Dimension::SPECIFIC_ENERGY),
+                    freepiston_units::format_exact(lhv.si, freepiston_units::Dimension::SPECIFIC_ENERGY),
                     "must be at most 150 MJ/kg (hydrogen's 120 MJ/kg is the highest of any fuel; n-dodecane's is 44 MJ/kg)",
                 ));
             }
@@ -1263,7 +1267,7 @@ impl HcciScenario {
         if !(x_free.is_finite() && x_free.abs() <= MAX_SPRING_FREE_POSITION) {
             return Err(ScenarioError::invalid(
                 "spring.free_position",
-                freepiston_units::format_si(x_free, freepiston_units::Dimension::LENGTH),
+                freepiston_units::format_exact(x_free, freepiston_units::Dimension::LENGTH),
                 format!(
                     "must lie within {MAX_SPRING_FREE_POSITION} m of the head either way (the preset's is -4.5 mm; check its unit)"
                 ),

@@ -69,6 +69,19 @@ impl<D: Dim> fmt::Debug for Q<D> {
     }
 }
 
+/// A value of a field of kind `D` for a message, with 4 significant digits, in the unit the
+/// kind names where it has its own (`"-0.001 N s/m"` for a damping coefficient, not the
+/// `"kg/s"` of its dimension), else as [`freepiston_units::format_si`] writes it.
+pub(crate) fn format_field<D: Dim>(v: f64) -> String {
+    match D::SI_UNIT {
+        Some(unit) if v.is_finite() => {
+            let r: f64 = format!("{v:.3e}").parse().unwrap_or(v);
+            format!("{r} {}", unit.replace('·', " "))
+        }
+        _ => freepiston_units::format_si(v, D::DIM),
+    }
+}
+
 /// Written with its unit and every digit it needs to read back exactly (a saved scenario
 /// reads back as the same scenario). A field whose kind names its own SI unit is written in
 /// it (a damping coefficient as `"0.05 N s/m"`, not the `"0.05 kg/s"` of its dimension).
