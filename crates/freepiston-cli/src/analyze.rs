@@ -461,6 +461,14 @@ fn fpc(a: FpcArgs) -> Result<(), Failure> {
         println!("  eta_pe      (Eq. 7)  {:>8.2} %", res.eta_pe * 100.0);
         println!("  eta_invest  (Eq. 8)  {:>8.2} %", res.eta_invest * 100.0);
         println!("  eta_sys     (Eq. 10) {:>8.2} %", res.eta_sys * 100.0);
+        if res.eta_invest < 0.0 {
+            // (as `simulate` warns of a shot's)
+            println!(
+                "  warning: eta_invest < 0: the design delivers less air than its charge consumes \
+                 (Eq. 8: m_c < k m_e0; a P_e0 or T_AFT this low does little work), so as an air \
+                 compressor it is a net consumer, and eta_sys is negative too"
+            );
+        }
         println!("  V_e0/V_c0   (Eq. 9)  {:>10.5}", res.volume_ratio);
         println!("  V_ef/V_e0            {:>10.3}", res.expansion_ratio);
         println!(
@@ -557,6 +565,24 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
                 format_si(x, d)
             )));
         }
+    }
+    // the ideal gas of Eq. 5, as `analyze fpc` takes it: pressures up to FPC_MAX_PRESSURE
+    // (1e30 Pa "released" 4.7e26 J), an atmosphere from FPC_MIN_PATM
+    for (n, x) in [("from", p1), ("to", p2)] {
+        if x > FPC_MAX_PRESSURE {
+            return Err(Failure::input(format!(
+                "--{n} = {}: must be at most {} (the air is an ideal gas here, which fails at such pressures)",
+                format_si(x, D::PRESSURE),
+                format_si(FPC_MAX_PRESSURE, D::PRESSURE)
+            )));
+        }
+    }
+    if patm < FPC_MIN_PATM {
+        return Err(Failure::input(format!(
+            "--patm = {}: must be at least {} (the atmosphere at ~30 km)",
+            format_si(patm, D::PRESSURE),
+            format_si(FPC_MIN_PATM, D::PRESSURE)
+        )));
     }
     // Eq. 5 is the energy of air compressed above the atmosphere (below it, it is not even
     // monotonic in the pressure, so "stored" and "released" would lose their meaning)
@@ -706,6 +732,14 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
             "must be at most 100 MW (the largest reciprocating engines make ~80 MW)",
         ));
     }
+    // (1e-30 W was mapped to bores of femtometres, shown as 0.00 mm)
+    if power < 1e-3 {
+        return Err(bad(
+            "power",
+            &a.power,
+            "must be at least 1 mW (the smallest engines make watts)",
+        ));
+    }
     let f_lo = engine_speed("speed-min", &a.speed_min, "Hz")?;
     let f_hi = engine_speed("speed-max", &a.speed_max, "Hz")?;
     if f_hi <= f_lo {
@@ -715,11 +749,12 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
             format!("must be above --speed-min ({})", a.speed_min),
         ));
     }
-    if !(a.aspect_ratio.is_finite() && a.aspect_ratio > 0.0) {
+    // (engines' stroke-to-bore ratios lie from about 0.5 to 3.5; 1e-30 gave bores of 1e8 m)
+    if !(a.aspect_ratio.is_finite() && (0.1..=10.0).contains(&a.aspect_ratio)) {
         return Err(bad(
             "aspect-ratio",
-            a.aspect_ratio,
-            "must be greater than zero",
+            format_si(a.aspect_ratio, Dimension::DIMENSIONLESS),
+            "must lie between 0.1 and 10 (a stroke-to-bore ratio: engines' lie from about 0.5 to 3.5)",
         ));
     }
     // a fraction or a percentage, as the other fractions are read
@@ -738,11 +773,14 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
                 "--compression-ratios: `{part}` is not a number (e.g. 6,8,10,15)"
             ))
         })?;
-        if !(r.is_finite() && r > 1.0) {
+        if !(r.is_finite() && r > 1.0 && r <= 100.0) {
             return Err(bad(
                 "compression-ratios",
                 &a.compression_ratios,
-                format!("{} must be a finite number greater than 1", part.trim()),
+                format!(
+                    "{} must be greater than 1 and at most 100 (as the speed studies take it)",
+                    part.trim()
+                ),
             ));
         }
         if rs.contains(&r) {
@@ -873,7 +911,18 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
         ambient_temperature: 298.15,
         cycles: 3,
     };
-    base.validate().map_err(option_of)?;
+    base.validate().map_err(|e| {
+        crate::hcci_analyses::option_of_typed(
+            e,
+            &[
+                ("bore", Some(a.bore.as_str())),
+                ("stroke", Some(a.stroke.as_str())),
+                ("gap", Some(a.gap.as_str())),
+                ("gap-bdc", a.gap_bdc.as_deref()),
+                ("land", Some(a.land.as_str())),
+            ],
+        )
+    })?;
     let speed = engine_speed("speed", &a.speed, "rpm")?;
     let lo = engine_speed("speed-min", &a.speed_min, "rpm")?;
     let hi = engine_speed("speed-max", &a.speed_max, "rpm")?;

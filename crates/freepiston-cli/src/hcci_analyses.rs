@@ -208,11 +208,22 @@ pub(crate) fn engine_speed(option: &str, text: &str, bare_unit: &str) -> Result<
     if f > MAX_SPEED {
         return Err(bad(option, &given, SPEED_LIMIT));
     }
+    if f < MIN_SPEED {
+        return Err(bad(option, &given, SPEED_FLOOR));
+    }
     Ok(f)
 }
 
 /// What [`MAX_SPEED`] allows, in both units the options take.
 const SPEED_LIMIT: &str = "must be at most 500000 rpm (8333 Hz)";
+
+/// Lowest engine speed the speed studies accept [Hz]: 100 rpm, far below any engine's idle
+/// (1e-30 rpm ran for minutes and reported a delivery ratio of NaN; 1 rpm used up the
+/// integrator's step limit).
+pub(crate) const MIN_SPEED: f64 = 100.0 / 60.0;
+
+/// What [`MIN_SPEED`] allows.
+const SPEED_FLOOR: &str = "must be at least 100 rpm (1.667 Hz)";
 
 /// `text` with `unit` appended if it is a bare number (`"4900"` → `"4900 rpm"`).
 fn with_bare_unit(text: &str, unit: &str) -> String {
@@ -258,6 +269,9 @@ impl SpeedRange {
         }
         if f_hi > MAX_SPEED {
             return Err(bad("speed-max", hi_t, SPEED_LIMIT));
+        }
+        if f_lo < MIN_SPEED {
+            return Err(bad("speed-min", lo_t, SPEED_FLOOR));
         }
         if !(2..=200).contains(&self.points) {
             return Err(bad("points", self.points, "must lie between 2 and 200"));
@@ -381,6 +395,17 @@ fn hcci_scenario(spec: &str) -> Result<HcciScenario, Failure> {
             spec.to_string(),
         )
     } else {
+        // a path (a folder in it, or a .toml name) is a file that is not there, not a preset
+        if spec.contains(['/', '\\']) || spec.ends_with(".toml") {
+            return Err(Failure::input(format!(
+                "--scenario {spec}: no such file (give a scenario file that exists, or a preset: {})",
+                freepiston::scenario::presets::PRESETS
+                    .iter()
+                    .map(|p| p.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
         let p = freepiston::scenario::presets::find(spec)
             .map_err(|e| Failure::input(format!("--scenario {spec}: {e}")))?;
         (p.toml.to_string(), format!("preset {}", p.name))
@@ -448,13 +473,48 @@ fn ignition_file(path: &Path) -> Result<IgnitionIntegralCoefficients, Failure> {
     })
 }
 
+/// The checks a scenario makes of an ignition block (`c1 > 0`, `threshold > 0`, the ranges of
+/// `c2`, `n`, `a` and `b`, the fuel its `source` names against `species`), made of the block in
+/// `path`: put into the `tian2009` preset with that fuel, and read as a scenario. A block with
+/// a negative threshold ran, and made every speed viable.
+fn check_ignition_file(path: &Path, species: &str) -> Result<(), Failure> {
+    use freepiston::evaluate::set_field;
+    let show = path.display();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Failure::input(format!("--ignition {show}: {e}")))?;
+    let v: freepiston_sweep::toml::Value = freepiston_sweep::toml::from_str(&text)
+        .map_err(|e| Failure::input(format!("--ignition {show}: {e}")))?;
+    let block = v
+        .get("combustion")
+        .and_then(|c| c.get("ignition"))
+        .cloned()
+        .unwrap_or(v);
+    let base = freepiston::scenario::presets::find("tian2009")
+        .map_err(|e| Failure::run(format!("internal: {e}")))?
+        .toml;
+    let with = set_field(base, "combustion.ignition", block)
+        .and_then(|t| {
+            set_field(
+                &t,
+                "carburettor.fuel",
+                freepiston_sweep::toml::Value::String(species.into()),
+            )
+        })
+        .map_err(|e| Failure::input(format!("--ignition {show}: {e}")))?;
+    Scenario::from_toml(&with)
+        .map(|_| ())
+        .map_err(|e| Failure::input(format!("--ignition {show}: {e}")))
+}
+
 /// The ignition block for `fuel`, and where it came from.
 fn ignition_block(
     a: &OperatingRangeArgs,
     s: &HcciScenario,
 ) -> Result<(IgnitionIntegralCoefficients, String), Failure> {
     if let Some(p) = &a.ignition {
-        return Ok((ignition_file(p)?, format!("{}", p.display())));
+        let coefficients = ignition_file(p)?;
+        check_ignition_file(p, a.fuel.species())?;
+        return Ok((coefficients, format!("{}", p.display())));
     }
     let ig = &s.combustion.ignition;
     let own = ig.coefficients();
@@ -520,6 +580,14 @@ fn with_units(text: &str, d: D) -> String {
 /// The value is the SI value the library saw, written with its unit (`--gap = 2 mm`), and the
 /// library's limits, which are SI numbers, are written in units too ([`with_units`]).
 pub(crate) fn option_of(e: SimError) -> Failure {
+    option_of_typed(e, &[])
+}
+
+/// [`option_of`] knowing what was typed for some options (`("bore", "1 m")`): the bare-number
+/// note is given only where the typed text is a bare number (a `--bore 1 m` was told "a bare
+/// number is read in metres: write \"1 mm\""); an option not listed gets [`option_of`]'s note
+/// from its value alone.
+pub(crate) fn option_of_typed(e: SimError, typed: &[(&str, Option<&str>)]) -> Failure {
     match e {
         SimError::Parameter(p) => {
             // (and the unit a bare number typed for it was likely meant in)
@@ -535,8 +603,13 @@ pub(crate) fn option_of(e: SimError) -> Failure {
             if dim == D::DIMENSIONLESS {
                 bad(&option, p.value, p.allowed)
             } else {
-                // (the value is all this error carries, not what was typed)
-                let bare = bare_number_note(None, p.value, dim, meant, None);
+                // (the value is all this error carries: what was typed, where the caller
+                // knows it)
+                let text = typed
+                    .iter()
+                    .find(|(o, _)| *o == option)
+                    .and_then(|(_, t)| *t);
+                let bare = bare_number_note(text.or(None), p.value, dim, meant, None);
                 bad(
                     &option,
                     freepiston_units::format_si(p.value, dim),
@@ -675,14 +748,34 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
         ambient_temperature: s.ambient.temperature.si,
         cycles: 3,
     };
-    engine.validate().map_err(option_of)?;
+    engine.validate().map_err(|e| {
+        option_of_typed(
+            e,
+            &[
+                ("bore", a.bore.as_deref()),
+                ("stroke", a.stroke.as_deref()),
+                ("gap", a.gap.as_deref()),
+                ("gap-bdc", a.gap_bdc.as_deref()),
+                ("land", a.land.as_deref()),
+            ],
+        )
+    })?;
     let speeds = a.range.speeds("5000 rpm", "50000 rpm")?;
     let trapped = a.intake_temperature.trim() == "trapped";
     let (t_in, p_in) = if trapped {
         (f64::NAN, f64::NAN)
     } else {
+        let t = positive("intake-temperature", &a.intake_temperature, D::TEMPERATURE)?;
+        // (as a scenario's ambient temperature: 1e30 K and 1 K were taken and ran)
+        if !(200.0..=1000.0).contains(&t) {
+            return Err(bad(
+                "intake-temperature",
+                &a.intake_temperature,
+                "must lie between 200 K and 1000 K (the air's gas data start at 200 K; a fuel–air charge hotter than 1000 K autoignites in milliseconds), or be \"trapped\"",
+            ));
+        }
         (
-            positive("intake-temperature", &a.intake_temperature, D::TEMPERATURE)?,
+            t,
             positive("intake-pressure", &a.intake_pressure, D::PRESSURE)?,
         )
     };

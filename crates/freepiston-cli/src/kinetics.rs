@@ -259,6 +259,25 @@ pub(crate) fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, Fa
     Ok(v)
 }
 
+/// The relative tolerances a reactor integration accepts: from 1e-14, above the double's
+/// rounding (1e-16 and below integrated for minutes without end), to 1e-3.
+const RTOL_RANGE: (f64, f64) = (1e-14, 1e-3);
+/// The absolute tolerances (on T and the mass fractions) a reactor integration accepts: to
+/// 1e-6, since a fuel's mass fraction at ignition is ~1e-2 and its radicals' far less (an atol
+/// of 1e-3 reported no ignition where the default finds one at 1.05 ms).
+const ATOL_RANGE: (f64, f64) = (1e-30, 1e-6);
+
+/// `--option v` if `v` lies in `range`, else the refusal naming it and the range.
+fn reactor_tolerance(option: &str, v: f64, (lo, hi): (f64, f64)) -> Result<f64, Failure> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(Failure::input(format!(
+            "--{option} {v:e}: allowed {lo:e} to {hi:e}"
+        )))
+    }
+}
+
 /// A comma-separated list of quantities; bare numbers take `default_unit`.
 fn quantity_list(
     text: &str,
@@ -328,6 +347,15 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
     let t = quantity(&a.temperature, Dimension::TEMPERATURE, "temperature")?;
     let p = quantity(&a.pressure, Dimension::PRESSURE, "pressure")?;
     let t_end = quantity(&a.end_time, Dimension::TIME, "end-time")?;
+    // (an ignition delay is milliseconds to seconds; 1e30 s integrated for hours)
+    if t_end > 1e3 {
+        return Err(Failure::input(format!(
+            "--end-time `{}`: allowed at most 1000 s (ignition delays are milliseconds to seconds)",
+            a.end_time
+        )));
+    }
+    reactor_tolerance("rtol", a.rtol, RTOL_RANGE)?;
+    reactor_tolerance("atol", a.atol, ATOL_RANGE)?;
     let init = intake(&l, &a.mech.oxidizer, a.phi, t, p)?;
     let opts = ReactorOptions {
         t_end,
@@ -432,6 +460,17 @@ fn cycle(c: &CycleArgs, default_out: &str) -> Result<Cycle, Failure> {
     if speeds_hz.iter().any(|f| f.is_nan() || *f <= 0.0) {
         return Err(Failure::input("--speeds must be positive"));
     }
+    // the speed studies' range (a speed of 1e-30 rpm integrated for minutes)
+    use crate::hcci_analyses::{MAX_SPEED, MIN_SPEED};
+    if let Some(f) = speeds_hz
+        .iter()
+        .find(|&&f| !(MIN_SPEED..=MAX_SPEED).contains(&f))
+    {
+        return Err(Failure::input(format!(
+            "--speeds: {} rpm: each speed must lie between 100 rpm and 500000 rpm",
+            crate::hcci_analyses::speed_rpm(*f)
+        )));
+    }
     let p = quantity(&c.intake_pressure, Dimension::PRESSURE, "intake-pressure")?;
     if !(c.r_min > 1.0 && c.r_max > c.r_min && c.tolerance > 0.0) {
         return Err(Failure::input(format!(
@@ -439,6 +478,23 @@ fn cycle(c: &CycleArgs, default_out: &str) -> Result<Cycle, Failure> {
             c.r_min, c.r_max, c.tolerance
         )));
     }
+    // a compression ratio above 100 is no engine's (the speed studies take the same cap)
+    if c.r_max > 100.0 {
+        return Err(Failure::input(format!(
+            "--r-max {}: allowed at most 100 (no engine compresses further)",
+            format_si(c.r_max, Dimension::DIMENSIONLESS)
+        )));
+    }
+    // a bisection tolerance as wide as the range returns an end of the range as the answer
+    let widest = 0.1 * (c.r_max - c.r_min);
+    if c.tolerance > widest.min(1.0) {
+        return Err(Failure::input(format!(
+            "--tolerance {}: allowed at most {} (a tenth of --r-min … --r-max, and at most 1; the default is 0.05): a wider bisection returns an end of the range, not the ratio needed",
+            c.tolerance,
+            widest.min(1.0)
+        )));
+    }
+    reactor_tolerance("rtol", c.rtol, RTOL_RANGE)?;
     Ok(Cycle {
         speeds_hz,
         p,

@@ -214,7 +214,7 @@ fn performance_map_names_each_bad_option() {
         ),
         (
             vec!["--aspect-ratio", "0"],
-            "--aspect-ratio = 0: must be greater than zero",
+            "--aspect-ratio = 0: must lie between 0.1 and 10",
         ),
         (
             vec!["--eta-indicated", "1.5"],
@@ -566,6 +566,12 @@ fn motored_analyses_refuse_a_bore_of_metres() {
     let o = analyze(&["leakage", "--gap", "5mm", "--out", "x"]);
     refused(&o, &["--gap = 5 mm", "between 0 m and 1 mm"]);
     assert!(!text(&o).contains("bare number"), "{}", text(&o));
+    // a length of metres given with its unit: no bare-number hint (it said `write "1 mm"`)
+    for cmd in ["leakage", "operating-range"] {
+        let o = analyze(&[cmd, "--bore", "1 m", "--out", "x"]);
+        refused(&o, &["--bore = 1 m"]);
+        assert!(!text(&o).contains("bare number"), "{cmd}: {}", text(&o));
+    }
     // a wall no metal survives is refused by name, not run into a negative gas mass
     let o = analyze(&[
         "operating-range",
@@ -741,4 +747,113 @@ fn a_bare_number_hint_gives_the_value_read_in_the_example_unit() {
         t.contains("1.05e-6 is 1.05 mg: give a unit, e.g. 1.05e-6mg if 1.05e-6 was meant in mg (the value read is 1.05mg)"),
         "{t}"
     );
+}
+
+/// Values a fuzz run found accepted and then run for minutes, or into nonsense: each is
+/// refused by its option, with what is allowed.
+#[test]
+fn absurd_analysis_inputs_are_refused_by_name() {
+    let cases: &[(&[&str], &[&str])] = &[
+        (
+            &["leakage", "--speed", "1e-30 rpm", "--out", "x"],
+            &["--speed = 1e-30 rpm", "at least 100 rpm"],
+        ),
+        (
+            &["reed-valve", "--speed-min", "1e-30 rpm", "--out", "x"],
+            &["--speed-min", "at least 100 rpm"],
+        ),
+        (
+            &["performance-map", "--aspect-ratio", "1e-30", "--out", "x"],
+            &["--aspect-ratio = 1e-30", "between 0.1 and 10"],
+        ),
+        (
+            &["performance-map", "--power", "1e-30 W", "--out", "x"],
+            &["--power", "at least 1 mW"],
+        ),
+        (
+            &[
+                "performance-map",
+                "--compression-ratios",
+                "10,1e30",
+                "--out",
+                "x",
+            ],
+            &["--compression-ratios", "at most 100"],
+        ),
+        (
+            &[
+                "operating-range",
+                "--intake-temperature",
+                "1e30 K",
+                "--out",
+                "x",
+            ],
+            &["--intake-temperature", "between 200 K and 1000 K"],
+        ),
+        (
+            &[
+                "reservoir",
+                "--volume",
+                "1 L",
+                "--from",
+                "1e30 Pa",
+                "--to",
+                "200 kPa",
+            ],
+            &["--from", "at most 100 MPa"],
+        ),
+        (
+            &[
+                "reservoir",
+                "--volume",
+                "1 L",
+                "--from",
+                "200 kPa",
+                "--to",
+                "300 kPa",
+                "--patm",
+                "1e-30 Pa",
+            ],
+            &["--patm", "at least 1 kPa"],
+        ),
+        (
+            &[
+                "reed-valve",
+                "--scenario",
+                "/no/such/file.toml",
+                "--out",
+                "x",
+            ],
+            &["--scenario /no/such/file.toml: no such file", "tian2009"],
+        ),
+    ];
+    for (args, needles) in cases {
+        refused(&analyze(args), needles);
+    }
+    // an ignition block a scenario would refuse is refused here too (a negative threshold
+    // made every speed viable)
+    let d = tmp("neg-ignition");
+    let block = d.join("ign.toml");
+    std::fs::write(
+        &block,
+        "[combustion.ignition]\nmodel = \"arrhenius-integral\"\nc1 = 198.9\nc2 = -4356.4\nn = 0.8039\na = 1.1496\nb = 0.0\nthreshold = -1.0\n",
+    )
+    .unwrap();
+    let o = analyze(&[
+        "operating-range",
+        "--ignition",
+        block.to_str().unwrap(),
+        "--points",
+        "2",
+        "--out",
+        d.join("o").to_str().unwrap(),
+    ]);
+    refused(
+        &o,
+        &["`combustion.ignition.threshold` = -1 mol/m^3: must be greater than zero"],
+    );
+    // the closed forms of a design that consumes more air than it delivers say so
+    let o = analyze(&["fpc", "--pe0", "101.4 kPa", "--ps", "653 kPa"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("warning: eta_invest < 0"), "{}", text(&o));
 }

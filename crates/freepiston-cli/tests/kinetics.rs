@@ -468,3 +468,47 @@ fn fit_ignition_needs_two_distinct_speeds() {
         assert!(text(&o).contains(want), "{speeds}: {}", text(&o));
     }
 }
+
+/// Reactor settings that integrated for minutes (an end time of 1e30 s, an rtol below the
+/// double's rounding) or answered wrongly (an atol of 1e-3 found no ignition; a bisection
+/// tolerance wider than the range returned its end) are refused by their option.
+#[test]
+fn reactor_settings_out_of_range_are_refused() {
+    let run = |args: &[&str]| {
+        let o = bin().args(args).output().unwrap();
+        (o.status.code().unwrap_or(-1), text(&o))
+    };
+    let delay = [
+        "ignition-delay",
+        "--temperature",
+        "800 K",
+        "--pressure",
+        "20 atm",
+    ];
+    for (extra, needle) in [
+        (
+            ["--end-time", "1e30 s"],
+            "--end-time `1e30 s`: allowed at most 1000 s",
+        ),
+        (["--rtol", "1e-30"], "--rtol 1e-30: allowed 1e-14 to 1e-3"),
+        (["--atol", "1e-3"], "--atol 1e-3: allowed 1e-30 to 1e-6"),
+    ] {
+        let args: Vec<&str> = delay.iter().copied().chain(extra).collect();
+        let (code, msg) = run(&args);
+        assert_eq!(code, 2, "{msg}");
+        assert!(msg.contains(needle), "{msg}");
+    }
+    for (extra, needle) in [
+        (["--tolerance", "100"], "--tolerance 100: allowed at most 1"),
+        (
+            ["--speeds", "1e-30"],
+            "each speed must lie between 100 rpm and 500000 rpm",
+        ),
+        (["--r-max", "1e30"], "--r-max 1e30: allowed at most 100"),
+    ] {
+        let args: Vec<&str> = ["ignition-curve"].into_iter().chain(extra).collect();
+        let (code, msg) = run(&args);
+        assert_eq!(code, 2, "{msg}");
+        assert!(msg.contains(needle), "{msg}");
+    }
+}
