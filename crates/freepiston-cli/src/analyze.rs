@@ -208,7 +208,13 @@ fn gas_defaults(fuel: &str, t_amb: f64, patm: f64) -> Result<GasDefaults, Failur
     let air = set
         .mass_fractions_from_moles(&dry_air_mole_fractions())
         .map_err(gas_err)?;
-    let afr = stoichiometric_air_fuel_ratio(&set, f, &air).map_err(gas_err)?;
+    // (a species that burns nothing is the option's fault: exit 2, naming it)
+    let afr = stoichiometric_air_fuel_ratio(&set, f, &air).map_err(|e| {
+        Failure::input(format!(
+            "--fuel {fuel}: {e}; the fuels are built-in species: {}",
+            freepiston::fpc::FUELS
+        ))
+    })?;
     let lhv = lower_heating_value(&set, f).map_err(gas_err)?;
     let mut charge: Vec<f64> = air.iter().map(|a| a * afr / (afr + 1.0)).collect();
     charge[f] += 1.0 / (afr + 1.0);

@@ -259,6 +259,34 @@ pub(crate) fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, Fa
     Ok(v)
 }
 
+/// `v` (SI, of dimension `d`, given as `--what text`) if it lies in `[lo, hi]`, else the
+/// refusal with the range and `why` (a reactor started at 1e30 K, 4000 K or 1e30 atm failed in
+/// the solver, exit 1, naming no option).
+fn within(
+    what: &str,
+    text: &str,
+    v: f64,
+    d: Dimension,
+    (lo, hi): (f64, f64),
+    why: &str,
+) -> Result<f64, Failure> {
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(Failure::input(format!(
+            "--{what} `{text}`: allowed {} to {} ({why})",
+            format_si(lo, d),
+            format_si(hi, d)
+        )))
+    }
+}
+
+/// An intake's temperatures \[K\]: as a scenario's ambient air (the air's gas data start at
+/// 200 K; a fuel–air charge hotter than 1000 K autoignites in milliseconds).
+const INTAKE_TEMPERATURE: (f64, f64) = (200.0, 1000.0);
+/// Pressures of a reactor's start \[Pa\]: the ideal gas of the mechanisms, to 100 MPa.
+const REACTOR_PRESSURE: (f64, f64) = (1e3, 100e6);
+
 /// The relative tolerances a reactor integration accepts: from 1e-14, above the double's
 /// rounding (1e-16 and below integrated for minutes without end), to 1e-3.
 const RTOL_RANGE: (f64, f64) = (1e-14, 1e-3);
@@ -345,8 +373,31 @@ fn print_json(v: &serde_json::Value) -> Result<(), Failure> {
 pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
     let l = load(&a.mech)?;
     let t = quantity(&a.temperature, Dimension::TEMPERATURE, "temperature")?;
+    let t = within(
+        "temperature",
+        &a.temperature,
+        t,
+        Dimension::TEMPERATURE,
+        (200.0, 3000.0),
+        "a mixture ignites from 600 K or so; from 3000 K it is burned already",
+    )?;
     let p = quantity(&a.pressure, Dimension::PRESSURE, "pressure")?;
+    // (a bare pressure below 1 kPa was warned of above, and is still taken)
+    let p = within(
+        "pressure",
+        &a.pressure,
+        p,
+        Dimension::PRESSURE,
+        (0.0, REACTOR_PRESSURE.1),
+        "the mechanisms' gas is ideal",
+    )?;
     let t_end = quantity(&a.end_time, Dimension::TIME, "end-time")?;
+    if t_end < 1e-9 {
+        return Err(Failure::input(format!(
+            "--end-time `{}`: allowed from 1 ns (the integration needs an interval)",
+            a.end_time
+        )));
+    }
     // (an ignition delay is milliseconds to seconds; 1e30 s integrated for hours)
     if t_end > 1e3 {
         return Err(Failure::input(format!(
@@ -472,6 +523,14 @@ fn cycle(c: &CycleArgs, default_out: &str) -> Result<Cycle, Failure> {
         )));
     }
     let p = quantity(&c.intake_pressure, Dimension::PRESSURE, "intake-pressure")?;
+    let p = within(
+        "intake-pressure",
+        &c.intake_pressure,
+        p,
+        Dimension::PRESSURE,
+        REACTOR_PRESSURE,
+        "an intake from 1 kPa, compressed as an ideal gas to at most 100 MPa",
+    )?;
     if !(c.r_min > 1.0 && c.r_max > c.r_min && c.tolerance > 0.0) {
         return Err(Failure::input(format!(
             "need 1 < --r-min < --r-max and --tolerance > 0 (got {}, {}, {})",
@@ -523,6 +582,14 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
         &a.intake_temperature,
         Dimension::TEMPERATURE,
         "intake-temperature",
+    )?;
+    let t = within(
+        "intake-temperature",
+        &a.intake_temperature,
+        t,
+        Dimension::TEMPERATURE,
+        INTAKE_TEMPERATURE,
+        "as a scenario's ambient air",
     )?;
     let init = intake(&l, &a.mech.oxidizer, a.phi, t, c.p)?;
     let start = std::time::Instant::now();
@@ -680,6 +747,16 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
         "K",
         "intake-temperatures",
     )?;
+    for &t in &temps {
+        within(
+            "intake-temperatures",
+            &a.intake_temperatures,
+            t,
+            Dimension::TEMPERATURE,
+            INTAKE_TEMPERATURE,
+            "each, as a scenario's ambient air",
+        )?;
+    }
     let fuel_idx: Vec<usize> = freepiston_gas::parse_composition(&l.fuel)
         .map_err(Failure::input)?
         .iter()

@@ -852,6 +852,11 @@ fn absurd_analysis_inputs_are_refused_by_name() {
         &o,
         &["`combustion.ignition.threshold` = -1 mol/m^3: must be greater than zero"],
     );
+    // a species that is no fuel is the option's fault
+    let o = analyze(&[
+        "fpc", "--fuel", "N2", "--pe0", "3548 kPa", "--ps", "653 kPa",
+    ]);
+    refused(&o, &["--fuel N2", "is not a fuel"]);
     // the closed forms of a design that consumes more air than it delivers say so
     let o = analyze(&["fpc", "--pe0", "101.4 kPa", "--ps", "653 kPa"]);
     assert!(o.status.success(), "{}", text(&o));

@@ -498,6 +498,25 @@ fn reactor_settings_out_of_range_are_refused() {
         assert_eq!(code, 2, "{msg}");
         assert!(msg.contains(needle), "{msg}");
     }
+    // a reactor's start outside what the mechanisms describe: refused by its option
+    for (t, p, needle) in [
+        (
+            "4000 K",
+            "20 atm",
+            "--temperature `4000 K`: allowed 200 K to 3000 K",
+        ),
+        ("800 K", "1e30 atm", "--pressure `1e30 atm`: allowed"),
+    ] {
+        let (code, msg) = run(&["ignition-delay", "--temperature", t, "--pressure", p]);
+        assert_eq!(code, 2, "{msg}");
+        assert!(msg.contains(needle), "{msg}");
+    }
+    let (code, msg) = run(&["fit-ignition", "--intake-temperatures", "1e30"]);
+    assert_eq!(code, 2, "{msg}");
+    assert!(
+        msg.contains("--intake-temperatures `1e30`: allowed 200 K to 1000 K"),
+        "{msg}"
+    );
     for (extra, needle) in [
         (["--tolerance", "100"], "--tolerance 100: allowed at most 1"),
         (
