@@ -454,19 +454,24 @@ fn free_limit_cycle(s: &HcciScenario, spec: &str, options: &str) -> Result<Limit
     }
 }
 
-/// An ignition block from a TOML file: `[combustion.ignition]`, or the keys at the top level.
-fn ignition_file(path: &Path) -> Result<IgnitionIntegralCoefficients, Failure> {
+/// The ignition block of a TOML file as written: `[combustion.ignition]`, or the keys at the
+/// top level.
+fn ignition_table(path: &Path) -> Result<freepiston_sweep::toml::Value, Failure> {
     let show = path.display();
     let text = std::fs::read_to_string(path)
         .map_err(|e| Failure::input(format!("--ignition {show}: {e}")))?;
     let v: freepiston_sweep::toml::Value = freepiston_sweep::toml::from_str(&text)
         .map_err(|e| Failure::input(format!("--ignition {show}: {e}")))?;
-    let block = v
-        .get("combustion")
+    Ok(v.get("combustion")
         .and_then(|c| c.get("ignition"))
         .cloned()
-        .unwrap_or(v);
-    block.try_into::<IgnitionIntegralCoefficients>().map_err(|e| {
+        .unwrap_or(v))
+}
+
+/// An ignition block from a TOML file ([`ignition_table`]).
+fn ignition_file(path: &Path) -> Result<IgnitionIntegralCoefficients, Failure> {
+    let show = path.display();
+    ignition_table(path)?.try_into::<IgnitionIntegralCoefficients>().map_err(|e| {
         Failure::input(format!(
             "--ignition {show}: expected a [combustion.ignition] block with c1, c2, n, a, b and threshold: {e}"
         ))
@@ -480,15 +485,7 @@ fn ignition_file(path: &Path) -> Result<IgnitionIntegralCoefficients, Failure> {
 fn check_ignition_file(path: &Path, species: &str) -> Result<(), Failure> {
     use freepiston::evaluate::set_field;
     let show = path.display();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Failure::input(format!("--ignition {show}: {e}")))?;
-    let v: freepiston_sweep::toml::Value = freepiston_sweep::toml::from_str(&text)
-        .map_err(|e| Failure::input(format!("--ignition {show}: {e}")))?;
-    let block = v
-        .get("combustion")
-        .and_then(|c| c.get("ignition"))
-        .cloned()
-        .unwrap_or(v);
+    let block = ignition_table(path)?;
     let base = freepiston::scenario::presets::find("tian2009")
         .map_err(|e| Failure::run(format!("internal: {e}")))?
         .toml;
