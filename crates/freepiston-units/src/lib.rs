@@ -954,15 +954,15 @@ pub fn format_exact(value: f64, d: Dimension) -> String {
             return t.clone();
         }
     }
-    // (the first candidate with the fewest digits: `format_si`'s unit on a tie)
-    first
-        .into_iter()
-        .chain(
-            alternative_units(d)
-                .iter()
-                .filter_map(|unit| exact_in(value, d, unit)),
-        )
+    // another unit only where it gives a short mantissa (the value was written in it); a
+    // value that needs all its digits in every unit (a design's optimum) keeps the readable
+    // one (`"5095.557875057637 mg"` was written for a 5.1 g piston)
+    alternative_units(d)
+        .iter()
+        .filter_map(|unit| exact_in(value, d, unit))
+        .filter(|t| mantissa_digits(t) <= 12)
         .min_by_key(|t| mantissa_digits(t))
+        .or(first)
         // the SI unit itself reads back exactly (its factor is 1)
         .unwrap_or_else(|| format!("{value} {}", d.si_unit()))
 }
@@ -1008,6 +1008,17 @@ mod tests {
             format_exact(5.095_557_875_057_637e-3, D::MASS),
             "5.095557875057637 g"
         );
+        // (a mass whose gram mantissa needs 17 digits and its milligram one 16: still grams)
+        let m = 5.095_557_875_057_637e-3_f64;
+        for bits in [
+            m.to_bits() - 2,
+            m.to_bits() - 1,
+            m.to_bits() + 1,
+            m.to_bits() + 2,
+        ] {
+            let t = format_exact(f64::from_bits(bits), D::MASS);
+            assert!(t.ends_with(" g"), "{t}");
+        }
         assert_eq!(format_exact(1800.0, D::STIFFNESS), "1800 N/m");
         assert_eq!(format_exact(2.5e5, D::STIFFNESS), "250 kN/m");
         // a value no mantissa of the readable unit reads back to exactly (the unit's factor
