@@ -606,7 +606,7 @@ pub(crate) fn option_of_typed(e: SimError, typed: &[(&str, Option<&str>)]) -> Fa
                     .iter()
                     .find(|(o, _)| *o == option)
                     .and_then(|(_, t)| *t);
-                let bare = bare_number_note(text.or(None), p.value, dim, meant, None);
+                let bare = bare_number_note(text, p.value, dim, meant, None);
                 bad(
                     &option,
                     freepiston_units::format_si(p.value, dim),

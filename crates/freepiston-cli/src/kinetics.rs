@@ -272,6 +272,12 @@ fn within(
 ) -> Result<f64, Failure> {
     if (lo..=hi).contains(&v) {
         Ok(v)
+    } else if lo <= 0.0 {
+        // (a value at or below zero is refused before: only the upper bound is news)
+        Err(Failure::input(format!(
+            "--{what} `{text}`: allowed at most {} ({why})",
+            format_si(hi, d)
+        )))
     } else {
         Err(Failure::input(format!(
             "--{what} `{text}`: allowed {} to {} ({why})",

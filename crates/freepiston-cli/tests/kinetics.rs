@@ -505,7 +505,11 @@ fn reactor_settings_out_of_range_are_refused() {
             "20 atm",
             "--temperature `4000 K`: allowed 200 K to 3000 K",
         ),
-        ("800 K", "1e30 atm", "--pressure `1e30 atm`: allowed"),
+        (
+            "800 K",
+            "1e30 atm",
+            "--pressure `1e30 atm`: allowed at most 100 MPa",
+        ),
     ] {
         let (code, msg) = run(&["ignition-delay", "--temperature", t, "--pressure", p]);
         assert_eq!(code, 2, "{msg}");
