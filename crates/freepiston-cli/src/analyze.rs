@@ -67,10 +67,10 @@ pub struct LeakageArgs {
     #[arg(long, default_value = "4900 rpm")]
     speed: String,
     /// Lowest speed of the sweep (a bare number is rpm).
-    #[arg(long, default_value = "2000 rpm")]
+    #[arg(long, default_value = LEAKAGE_SPEED_MIN)]
     speed_min: String,
     /// Highest speed of the sweep (a bare number is rpm).
-    #[arg(long, default_value = "40000 rpm")]
+    #[arg(long, default_value = LEAKAGE_SPEED_MAX)]
     speed_max: String,
     /// Leave out heat transfer (Annand is on by default).
     #[arg(long)]
@@ -79,6 +79,13 @@ pub struct LeakageArgs {
     #[arg(long)]
     out: std::path::PathBuf,
 }
+
+/// `analyze leakage`'s default speed range.
+const LEAKAGE_SPEED_MIN: &str = "2000 rpm";
+const LEAKAGE_SPEED_MAX: &str = "40000 rpm";
+/// `analyze performance-map`'s default speed range.
+const MAP_SPEED_MIN: &str = "50 Hz";
+const MAP_SPEED_MAX: &str = "1000 Hz";
 
 /// Arguments of `analyze performance-map`.
 #[derive(ClapArgs, Debug)]
@@ -96,10 +103,10 @@ pub struct PerformanceMapArgs {
     #[arg(long, default_value = "6,8,10,15,20")]
     compression_ratios: String,
     /// Lowest speed (e.g. "50 Hz", "3000 rpm"; a bare number is Hz, the map's axis).
-    #[arg(long, default_value = "50 Hz")]
+    #[arg(long, default_value = MAP_SPEED_MIN)]
     speed_min: String,
     /// Highest speed (a bare number is Hz).
-    #[arg(long, default_value = "1000 Hz")]
+    #[arg(long, default_value = MAP_SPEED_MAX)]
     speed_max: String,
     /// Output folder for performance_map.csv and .png/.svg.
     #[arg(long)]
@@ -748,13 +755,10 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
     }
     let f_lo = engine_speed("speed-min", &a.speed_min, "Hz")?;
     let f_hi = engine_speed("speed-max", &a.speed_max, "Hz")?;
-    if f_hi <= f_lo {
-        return Err(bad(
-            "speed-max",
-            &a.speed_max,
-            format!("must be above --speed-min ({})", a.speed_min),
-        ));
-    }
+    crate::hcci_analyses::speeds_in_order(
+        (f_lo, &a.speed_min, a.speed_min != MAP_SPEED_MIN),
+        (f_hi, &a.speed_max, a.speed_max != MAP_SPEED_MAX),
+    )?;
     // (engines' stroke-to-bore ratios lie from about 0.5 to 3.5; 1e-30 gave bores of 1e8 m)
     if !(a.aspect_ratio.is_finite() && (0.1..=10.0).contains(&a.aspect_ratio)) {
         return Err(bad(
@@ -932,13 +936,10 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
     let speed = engine_speed("speed", &a.speed, "rpm")?;
     let lo = engine_speed("speed-min", &a.speed_min, "rpm")?;
     let hi = engine_speed("speed-max", &a.speed_max, "rpm")?;
-    if hi <= lo {
-        return Err(bad(
-            "speed-max",
-            &a.speed_max,
-            format!("must be above --speed-min ({})", a.speed_min),
-        ));
-    }
+    crate::hcci_analyses::speeds_in_order(
+        (lo, &a.speed_min, a.speed_min != LEAKAGE_SPEED_MIN),
+        (hi, &a.speed_max, a.speed_max != LEAKAGE_SPEED_MAX),
+    )?;
     let engine = |speed: f64, gap: f64, gap_bdc: f64| MotoredEngine {
         speed,
         gap_tdc: gap,
@@ -992,15 +993,40 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
     write_figure(&fig, &a.out.join("leakage_trace")).map_err(Failure::run)?;
     // Fig. 5: actual against geometric compression ratio over speed
     let n = 12;
+    // (in Hz as before, so the runs are unchanged; written in rpm through `speed_rpm`)
+    let speeds: Vec<f64> = (0..n)
+        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+        .collect();
+    // the speeds in parallel; one that fails is a row of empty cells, named on the terminal,
+    // and the others are kept (only if every speed fails is the study the command's error)
+    let cycles = freepiston_kinetics::ignition::parallel_map(&speeds, |&f| {
+        motored_cycle(&engine(f, gap, gap_bdc))
+    });
+    if cycles.iter().all(Result::is_err) {
+        if let Some(Err(e)) = cycles.into_iter().next() {
+            return Err(option_of(e));
+        }
+        return Err(Failure::run("no speeds"));
+    }
     let mut rows = Vec::new();
     let (mut rpm, mut act) = (Vec::new(), Vec::new());
     let mut far = Vec::new();
     let mut geo = 0.0;
-    for i in 0..n {
-        // (in Hz as before, so the runs are unchanged; written in rpm through `speed_rpm`)
-        let f = lo * (hi / lo).powf(i as f64 / (n - 1) as f64);
+    for (c, &f) in cycles.iter().zip(&speeds) {
         let n_rpm = speed_rpm(f);
-        let c = motored_cycle(&engine(f, gap, gap_bdc)).map_err(option_of)?;
+        let c = match c {
+            Ok(c) => c,
+            Err(e) => {
+                eprintln!(
+                    "warning: at {n_rpm:.0} rpm the motored run failed: {e}; the speed's row of leakage_speed.csv is left empty (the others are kept)"
+                );
+                let mut row = vec![String::new(); 8];
+                row[0] = format!("{n_rpm}");
+                row[7] = "1".into();
+                rows.push(row);
+                continue;
+            }
+        };
         geo = c.compression_ratio_geometric;
         if !c.peak_near_tdc {
             far.push(format!("{n_rpm:.0}"));
@@ -1015,6 +1041,7 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
             format!("{}", c.leaked_out_fraction),
             format!("{}", c.leaked_in_fraction),
             format!("{}", c.peak_pressure),
+            "0".into(),
         ]);
     }
     write_csv_rows(
@@ -1027,6 +1054,7 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
             "leaked_out_fraction [-]".into(),
             "leaked_in_fraction [-]".into(),
             "peak_pressure [Pa]".into(),
+            "failed [0/1]".into(),
         ],
         &rows,
     )

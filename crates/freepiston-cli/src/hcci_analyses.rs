@@ -260,13 +260,10 @@ impl SpeedRange {
         let (lo_t, hi_t) = (lo_s.as_str(), hi_s.as_str());
         let f_lo = positive("speed-min", lo_t, D::FREQUENCY)?;
         let f_hi = positive("speed-max", hi_t, D::FREQUENCY)?;
-        if f_hi <= f_lo {
-            return Err(bad(
-                "speed-max",
-                hi_t,
-                format!("must be above --speed-min ({lo_t})"),
-            ));
-        }
+        speeds_in_order(
+            (f_lo, lo_t, self.speed_min.is_some()),
+            (f_hi, hi_t, self.speed_max.is_some()),
+        )?;
         if f_hi > MAX_SPEED {
             return Err(bad("speed-max", hi_t, SPEED_LIMIT));
         }
@@ -280,6 +277,31 @@ impl SpeedRange {
         Ok((0..=n)
             .map(|i| f_lo + (f_hi - f_lo) * i as f64 / n as f64)
             .collect())
+    }
+}
+
+/// Refuse `--speed-max` at or below `--speed-min`, blaming the option that was typed: each is
+/// `(value [Hz], text, typed)`, and a `--speed-min` typed above the default `--speed-max` is the
+/// lower end's fault (it used to be told about the default it never gave).
+pub(crate) fn speeds_in_order(
+    (f_lo, lo, lo_typed): (f64, &str, bool),
+    (f_hi, hi, hi_typed): (f64, &str, bool),
+) -> Result<(), Failure> {
+    if f_hi > f_lo {
+        return Ok(());
+    }
+    if lo_typed && !hi_typed {
+        Err(bad(
+            "speed-min",
+            lo,
+            format!("must be below --speed-max ({hi}, the default; give a higher --speed-max to go above it)"),
+        ))
+    } else {
+        Err(bad(
+            "speed-max",
+            hi,
+            format!("must be above --speed-min ({lo})"),
+        ))
     }
 }
 
@@ -824,6 +846,13 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
         .map_err(option_of)?;
         (pts, format!("ignition integral from {source}"))
     };
+    for p in points.iter().filter(|p| p.failure.is_some()) {
+        eprintln!(
+            "warning: at {:.0} rpm: {}; the speed's row is left empty and the windows are found from the other speeds",
+            speed_rpm(p.speed),
+            p.failure.as_deref().unwrap_or_default()
+        );
+    }
     let windows = viable_windows(&points);
     Ok((points, windows, method, speeds, phi))
 }
@@ -856,7 +885,7 @@ pub(crate) fn write_operating_range(
     let needed = col(&|p| p.compression_ratio_needed.unwrap_or(f64::NAN));
     let actual = col(&|p| p.compression_ratio_actual);
     let mut t = Table::new();
-    let cols: [(&str, Vec<f64>); 13] = [
+    let cols: [(&str, Vec<f64>); 14] = [
         ("speed [rpm]", rpm.clone()),
         ("speed [Hz]", col(&|p| p.speed)),
         (
@@ -882,6 +911,12 @@ pub(crate) fn write_operating_range(
         ("ignites [0/1]", col(&|p| f64::from(u8::from(p.ignites)))),
         // where it is more than PEAK_NEAR_TDC from TDC, the actual ratio is read at TDC
         ("peak_crank_angle [deg]", col(&|p| p.peak_crank_angle)),
+        // 1 where the speed's computation failed (its other cells are empty; the terminal
+        // gave the error)
+        (
+            "failed [0/1]",
+            col(&|p| f64::from(u8::from(p.failure.is_some()))),
+        ),
     ];
     for (name, v) in cols {
         t.push(name, v).map_err(Failure::run)?;

@@ -313,6 +313,43 @@ fn reactor_tolerance(option: &str, v: f64, (lo, hi): (f64, f64)) -> Result<f64, 
 }
 
 /// A comma-separated list of quantities; bare numbers take `default_unit`.
+/// `text`'s comma-separated items, refusing an empty one (`10000,,20000` or a trailing comma:
+/// a value left out by mistake).
+fn list_items<'a>(text: &'a str, what: &str) -> Result<Vec<&'a str>, Failure> {
+    let items: Vec<&str> = text.split(',').map(str::trim).collect();
+    if items.iter().all(|s| s.is_empty()) {
+        return Err(Failure::input(format!("--{what} is empty")));
+    }
+    if let Some(k) = items.iter().position(|s| s.is_empty()) {
+        return Err(Failure::input(format!(
+            "--{what} `{text}`: item {} is empty; give comma-separated values, e.g. --{what} {}",
+            k + 1,
+            items
+                .iter()
+                .filter(|s| !s.is_empty())
+                .copied()
+                .collect::<Vec<_>>()
+                .join(",")
+        )));
+    }
+    Ok(items)
+}
+
+/// Refuse a value given twice in `--what` (within 1e-9 relative).
+fn once_each(values: &[f64], what: &str, text: &str) -> Result<(), Failure> {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    if sorted
+        .windows(2)
+        .any(|w| (w[1] - w[0]).abs() <= 1e-9 * w[1].abs())
+    {
+        return Err(Failure::input(format!(
+            "--{what} {text}: a value is given twice; give each once"
+        )));
+    }
+    Ok(())
+}
+
 fn quantity_list(
     text: &str,
     dim: Dimension,
@@ -320,7 +357,7 @@ fn quantity_list(
     what: &str,
 ) -> Result<Vec<f64>, Failure> {
     let mut out = Vec::new();
-    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+    for item in list_items(text, what)? {
         let s = if item.parse::<f64>().is_ok() {
             format!("{item} {default_unit}")
         } else {
@@ -335,10 +372,8 @@ fn quantity_list(
 }
 
 fn number_list(text: &str, what: &str) -> Result<Vec<f64>, Failure> {
-    let v: Result<Vec<f64>, _> = text
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
+    let v: Result<Vec<f64>, _> = list_items(text, what)?
+        .into_iter()
         .map(str::parse)
         .collect();
     match v {
@@ -499,9 +534,19 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
 }
 
 pub(crate) fn input_or_run(e: freepiston_kinetics::KineticsError) -> Failure {
-    match e {
-        freepiston_kinetics::KineticsError::Solver { .. } => Failure::run(e),
-        _ => Failure::input(e),
+    use freepiston_kinetics::KineticsError as K;
+    /// A failing solver is the run's failure; the rest is the input's.
+    fn solver(e: &K) -> bool {
+        match e {
+            K::Solver { .. } => true,
+            K::AtSpeed { source, .. } => solver(source),
+            _ => false,
+        }
+    }
+    if solver(&e) {
+        Failure::run(e)
+    } else {
+        Failure::input(e)
     }
 }
 
@@ -559,6 +604,9 @@ fn cycle(c: &CycleArgs, default_out: &str) -> Result<Cycle, Failure> {
             widest.min(1.0)
         )));
     }
+    // a speed given twice is computed twice and adds nothing (to a fit it would only make a
+    // degenerate fit look exact)
+    once_each(&speeds_hz, "speeds", &c.speeds)?;
     reactor_tolerance("rtol", c.rtol, RTOL_RANGE)?;
     Ok(Cycle {
         speeds_hz,
@@ -578,6 +626,41 @@ fn write_outputs(dir: &Path) -> Result<(), Failure> {
 
 fn ratio_or_nan(n: &NeededRatio) -> f64 {
     n.value().unwrap_or(f64::NAN)
+}
+
+/// A speed study's points (`None` where a speed failed) and each speed's failure message.
+type Kept<P> = (Vec<Option<P>>, Vec<Option<String>>);
+
+/// The points of a speed study that were computed, `None` where a speed failed, with each
+/// failure's message (also printed as a warning naming its speed). If every speed failed, the
+/// first speed's error is the command's.
+fn kept_speeds<P>(
+    speeds_hz: &[f64],
+    results: Vec<Result<P, freepiston_kinetics::KineticsError>>,
+) -> Result<Kept<P>, Failure> {
+    if results.iter().all(Result::is_err) {
+        if let Some(Err(e)) = results.into_iter().next() {
+            return Err(input_or_run(e));
+        }
+        return Err(Failure::input("--speeds is empty"));
+    }
+    let mut points = Vec::with_capacity(results.len());
+    let mut failures = Vec::with_capacity(results.len());
+    for r in results {
+        match r {
+            Ok(p) => {
+                points.push(Some(p));
+                failures.push(None);
+            }
+            Err(e) => {
+                eprintln!("warning: {e}; the speed's row is left empty (the others are kept)");
+                points.push(None);
+                failures.push(Some(e.to_string()));
+            }
+        }
+    }
+    debug_assert_eq!(points.len(), speeds_hz.len());
+    Ok((points, failures))
 }
 
 /// Run `ignition-curve`.
@@ -600,7 +683,7 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
     let init = intake(&l, &a.mech.oxidizer, a.phi, t, c.p)?;
     let start = std::time::Instant::now();
     let progress = Progress::new(a.cycle.quiet, c.speeds_hz.len(), "ignition-curve", &l);
-    let curve = ignition::ignition_curve(
+    let results = ignition::ignition_curve(
         &l.kin,
         &init,
         &c.speeds_hz,
@@ -608,21 +691,27 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
         a.cycle.tolerance,
         &c.opts,
         &|f| progress.point(f, ""),
-    )
-    .map_err(input_or_run)?;
+    );
     let wall = start.elapsed().as_secs_f64();
+    let (curve, failures) = kept_speeds(&c.speeds_hz, results)?;
     write_outputs(&c.out)?;
-    let rpm: Vec<f64> = curve.iter().map(|p| p.frequency * 60.0).collect();
-    let r: Vec<f64> = curve.iter().map(|p| ratio_or_nan(&p.needed)).collect();
+    let rpm: Vec<f64> = c.speeds_hz.iter().map(|f| f * 60.0).collect();
+    let r: Vec<f64> = curve
+        .iter()
+        .map(|p| p.map_or(f64::NAN, |p| ratio_or_nan(&p.needed)))
+        .collect();
     let tign: Vec<f64> = curve
         .iter()
-        .map(|p| p.ignition_time.map_or(f64::NAN, |t| t * 1e3))
+        .map(|p| {
+            p.and_then(|p| p.ignition_time)
+                .map_or(f64::NAN, |t| t * 1e3)
+        })
         .collect();
     let deg: Vec<f64> = curve
         .iter()
         .map(|p| {
-            p.ignition_time
-                .map_or(f64::NAN, |t| t * p.frequency * 360.0 - 180.0)
+            p.and_then(|p| Some(p.ignition_time? * p.frequency * 360.0 - 180.0))
+                .unwrap_or(f64::NAN)
         })
         .collect();
     let mut table = Table::new();
@@ -631,6 +720,17 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
         .and_then(|t| t.push("compression_ratio_needed", r.clone()))
         .and_then(|t| t.push("ignition_time_ms", tign.clone()))
         .and_then(|t| t.push("ignition_deg_after_tdc", deg.clone()))
+        // 1 where the speed's computation failed (its other cells are empty; the terminal
+        // gave the error)
+        .and_then(|t| {
+            t.push(
+                "failed",
+                failures
+                    .iter()
+                    .map(|f| f64::from(u8::from(f.is_some())))
+                    .collect(),
+            )
+        })
         .map_err(Failure::run)?;
     let csv = c.out.join("ignition_curve.csv");
     table.write_csv(&csv).map_err(Failure::run)?;
@@ -664,14 +764,22 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
     if a.cycle.json {
         let points: Vec<serde_json::Value> = curve
             .iter()
-            .map(|p| {
-                serde_json::json!({
+            .zip(&failures)
+            .zip(&c.speeds_hz)
+            .map(|((p, failure), f)| match p {
+                Some(p) => serde_json::json!({
                     "speed_rpm": p.frequency * 60.0,
                     "compression_ratio_needed": p.needed.value(),
                     "below_range": matches!(p.needed, NeededRatio::BelowRange(_)),
                     "above_range": matches!(p.needed, NeededRatio::AboveRange(_)),
                     "ignition_time": p.ignition_time,
-                })
+                }),
+                None => serde_json::json!({
+                    "speed_rpm": f * 60.0,
+                    "compression_ratio_needed": null,
+                    "ignition_time": null,
+                    "failure": failure,
+                }),
             })
             .collect();
         return print_json(&serde_json::json!({
@@ -690,10 +798,11 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
         "speed rpm", "r needed", "ignition [ms]", "deg aTDC"
     );
     for (i, p) in curve.iter().enumerate() {
-        let rs = match p.needed {
-            NeededRatio::Found(r) => format!("{r:.2}"),
-            NeededRatio::BelowRange(r) => format!("<{r}"),
-            NeededRatio::AboveRange(r) => format!(">{r}"),
+        let rs = match p.map(|p| p.needed) {
+            Some(NeededRatio::Found(r)) => format!("{r:.2}"),
+            Some(NeededRatio::BelowRange(r)) => format!("<{r}"),
+            Some(NeededRatio::AboveRange(r)) => format!(">{r}"),
+            None => "failed".into(),
         };
         // (no ignition within the bracket: no time, shown as a dash)
         let or_dash = |v: f64, digits: usize| {
@@ -731,22 +840,14 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
     // the fit needs ignition at two speeds at least, and a speed given twice adds no
     // information (it would only make a degenerate fit look exact): checked before the
     // kinetics run
-    let mut distinct = c.speeds_hz.clone();
-    distinct.sort_by(f64::total_cmp);
-    distinct.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
-    if distinct.len() != c.speeds_hz.len() {
-        return Err(Failure::input(format!(
-            "--speeds {}: a speed is given twice; give each speed once",
-            a.cycle.speeds
-        )));
-    }
-    if distinct.len() < 2 {
+    if c.speeds_hz.len() < 2 {
         return Err(Failure::input(format!(
             "--speeds {}: the fit needs at least two speeds (its timing targets span the speed range), e.g. --speeds 10000,20000,30000",
             a.cycle.speeds
         )));
     }
     let phis = number_list(&a.phis, "phis")?;
+    once_each(&phis, "phis", &a.phis)?;
     let temps = quantity_list(
         &a.intake_temperatures,
         Dimension::TEMPERATURE,

@@ -192,6 +192,11 @@ fn leakage_names_the_flags_it_has() {
         &o,
         &["--speed-max = 1000rpm: must be above --speed-min (2000rpm)"],
     );
+    let (o, _) = analyze_out("leak-flags", &["leakage", "--speed-min", "50000rpm"]);
+    refused(
+        &o,
+        &["--speed-min = 50000rpm: must be below --speed-max (40000 rpm, the default"],
+    );
 }
 
 /// One message per condition, each naming its option and the value given (it was one message
@@ -204,6 +209,12 @@ fn performance_map_names_each_bad_option() {
             "--speed-max = 50Hz: must be above --speed-min (1000Hz)",
         ),
         (vec!["--speed-min", "0Hz"], "--speed-min = 0Hz: must be"),
+        // a lower end above the default upper one is the lower end's fault (the message
+        // blamed the --speed-max never given)
+        (
+            vec!["--speed-min", "2000Hz"],
+            "--speed-min = 2000Hz: must be below --speed-max (1000 Hz, the default",
+        ),
         (
             vec!["--power", "0W"],
             "--power = 0W: must be greater than zero",

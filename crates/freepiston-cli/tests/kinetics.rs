@@ -445,27 +445,66 @@ fn tian2009_ignition_agrees_with_n_dodecane_kinetics_on_the_engines_own_compress
 
 /// `fit-ignition` refuses one speed, or a speed given twice, before it runs any kinetics: a
 /// fit needs timing targets at two speeds at least, and a repeated one fits exactly for
-/// nothing.
+/// nothing. Both engine-cycle commands refuse a repeated speed and an empty list item (a value
+/// left out by mistake, which was skipped), naming the option.
 #[test]
 fn fit_ignition_needs_two_distinct_speeds() {
-    for (speeds, want) in [
-        ("10000", "the fit needs at least two speeds"),
-        ("10000,10000", "a speed is given twice"),
+    let dir = std::env::temp_dir().join("fp-fit-speeds");
+    for (command, option, list, want) in [
+        (
+            "fit-ignition",
+            "--speeds",
+            "10000",
+            "the fit needs at least two speeds",
+        ),
+        (
+            "fit-ignition",
+            "--speeds",
+            "10000,10000",
+            "--speeds 10000,10000: a value is given twice",
+        ),
+        (
+            "fit-ignition",
+            "--phis",
+            "0.5,0.5",
+            "--phis 0.5,0.5: a value is given twice",
+        ),
+        (
+            "fit-ignition",
+            "--intake-temperatures",
+            "350,,400",
+            "--intake-temperatures `350,,400`: item 2 is empty",
+        ),
+        (
+            "ignition-curve",
+            "--speeds",
+            "10000,10000",
+            "a value is given twice",
+        ),
+        (
+            "ignition-curve",
+            "--speeds",
+            "10000, 600000 rpm / 60",
+            "--speeds",
+        ),
+        (
+            "ignition-curve",
+            "--speeds",
+            "10000,20000,",
+            "item 3 is empty; give comma-separated values, e.g. --speeds 10000,20000",
+        ),
+        ("ignition-curve", "--speeds", ",", "--speeds is empty"),
     ] {
-        let o = bin()
-            .args([
-                "fit-ignition",
-                "--speeds",
-                speeds,
-                "--intake-temperatures",
-                "350",
-                "--out",
-            ])
-            .arg(std::env::temp_dir().join("fp-fit-speeds"))
-            .output()
-            .unwrap();
-        assert_eq!(o.status.code(), Some(2), "{speeds}: {}", text(&o));
-        assert!(text(&o).contains(want), "{speeds}: {}", text(&o));
+        let mut args = vec![command, option, list];
+        if command == "fit-ignition" && option != "--speeds" {
+            args.extend(["--speeds", "10000,20000"]);
+        }
+        if option != "--intake-temperatures" && command == "fit-ignition" {
+            args.extend(["--intake-temperatures", "350"]);
+        }
+        let o = bin().args(&args).arg("--out").arg(&dir).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert!(text(&o).contains(want), "{args:?}: {}", text(&o));
     }
 }
 

@@ -89,6 +89,15 @@ pub enum KineticsError {
         /// Allowed range.
         allowed: &'static str,
     },
+    /// A point of a speed study failed: the speed, and what went wrong there (the other speeds
+    /// are kept; see [`crate::ignition::ignition_curve`]).
+    #[error("at {:.0} rpm: {source}", .frequency * 60.0)]
+    AtSpeed {
+        /// Engine frequency \[Hz\] (one cycle per revolution).
+        frequency: f64,
+        /// What went wrong at that speed.
+        source: Box<KineticsError>,
+    },
     /// The stiff integrator gave up.
     #[error("integration failed at t = {time:.6e} s (T = {temperature:.1} K): {message}")]
     Solver {

@@ -153,6 +153,13 @@ pub fn compression(
     r: f64,
     opts: &ReactorOptions,
 ) -> Result<Compression, KineticsError> {
+    if !(frequency.is_finite() && frequency > 0.0) {
+        return Err(KineticsError::InvalidParameter {
+            parameter: "frequency",
+            value: frequency,
+            allowed: "positive and finite [Hz]",
+        });
+    }
     let kind = ReactorKind::Volume(VolumeHistory::Piston {
         frequency,
         compression_ratio: r,
@@ -246,6 +253,57 @@ mod tests {
         let exact = 300.0 * 10f64.powf(2.0 / 3.0);
         assert!((t / exact - 1.0).abs() < 1e-9, "{t} {exact}");
     }
+
+    /// A speed that fails is its own error, naming the speed, and the speeds that worked are
+    /// kept (a long study used to lose every finished speed to one failure).
+    #[test]
+    fn a_failing_speed_keeps_the_others() {
+        let m = Mechanism::from_yaml(include_str!("../data/h2o2.yaml"), None).unwrap();
+        let kin = Kinetics::new(&m);
+        // stoichiometric hydrogen in oxygen diluted by argon
+        let mut y = vec![0.0; m.n_species()];
+        for (name, x) in [("H2", 2.0 * 2.016), ("O2", 31.998), ("AR", 3.76 * 39.948)] {
+            y[m.species_index(name).unwrap()] = x;
+        }
+        let sum: f64 = y.iter().sum();
+        y.iter_mut().for_each(|v| *v /= sum);
+        let intake = GasState {
+            temperature: 400.0,
+            pressure: 101_325.0,
+            mass_fractions: y,
+        };
+        let opts = ReactorOptions {
+            rtol: 1e-6,
+            atol: 1e-12,
+            ..ReactorOptions::default()
+        };
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let curve = ignition_curve(
+            &kin,
+            &intake,
+            &[500.0, -1.0],
+            (5.0, 60.0),
+            1.0,
+            &opts,
+            &|_| {
+                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            },
+        );
+        assert_eq!(curve.len(), 2);
+        // every speed reports its end, the failing one too
+        assert_eq!(done.into_inner(), 2);
+        let good = curve[0].as_ref().expect("500 Hz computes");
+        assert_eq!(good.frequency, 500.0);
+        assert!(matches!(good.needed, NeededRatio::Found(_)), "{good:?}");
+        match &curve[1] {
+            Err(e @ KineticsError::AtSpeed { frequency, source }) => {
+                assert_eq!(*frequency, -1.0);
+                assert!(matches!(**source, KineticsError::InvalidParameter { .. }));
+                assert!(e.to_string().starts_with("at -60 rpm: frequency"), "{e}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 }
 
 /// One point of an ignition curve.
@@ -291,6 +349,10 @@ pub fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -
 /// The compression ratio needed to ignite at each frequency \[Hz\] (Tian et al. Fig. 6), by
 /// [`needed_compression_ratio`], the speeds in parallel. `done` is called with each frequency
 /// as its point is finished (from the worker thread that computed it), for progress reports.
+///
+/// One result per frequency, in their order: a speed that fails is its own
+/// [`KineticsError::AtSpeed`], and the others are kept (a long study does not lose its
+/// finished speeds to one that failed).
 pub fn ignition_curve(
     kin: &Kinetics,
     intake: &GasState,
@@ -299,20 +361,33 @@ pub fn ignition_curve(
     tol: f64,
     opts: &ReactorOptions,
     done: &(dyn Fn(f64) + Sync),
-) -> Result<Vec<CurvePoint>, KineticsError> {
+) -> Vec<Result<CurvePoint, KineticsError>> {
     parallel_map(frequencies, |&f| {
-        let needed = needed_compression_ratio(kin, intake, f, bracket, tol, opts)?;
-        let ignition_time = match needed {
-            NeededRatio::Found(r) => compression(kin, intake, f, r, opts)?.ignition_time,
-            _ => None,
+        let point = || -> Result<CurvePoint, KineticsError> {
+            let needed = needed_compression_ratio(kin, intake, f, bracket, tol, opts)?;
+            let ignition_time = match needed {
+                NeededRatio::Found(r) => compression(kin, intake, f, r, opts)?.ignition_time,
+                _ => None,
+            };
+            Ok(CurvePoint {
+                frequency: f,
+                needed,
+                ignition_time,
+            })
         };
+        let r = point().map_err(|e| at_speed(f, e));
         done(f);
-        Ok(CurvePoint {
-            frequency: f,
-            needed,
-            ignition_time,
-        })
+        r
     })
-    .into_iter()
-    .collect()
+}
+
+/// `e` as the failure of the speed study's point at `frequency` \[Hz\].
+pub fn at_speed(frequency: f64, e: KineticsError) -> KineticsError {
+    match e {
+        e @ KineticsError::AtSpeed { .. } => e,
+        e => KineticsError::AtSpeed {
+            frequency,
+            source: Box::new(e),
+        },
+    }
 }

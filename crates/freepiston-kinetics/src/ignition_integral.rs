@@ -459,31 +459,37 @@ pub fn kinetics_targets(
 ) -> Result<Vec<FitTarget>, KineticsError> {
     let per_speed =
         ignition::parallel_map(frequencies, |&f| -> Result<Vec<FitTarget>, KineticsError> {
-            let mut out = Vec::new();
-            if let NeededRatio::Found(r) =
-                ignition::needed_compression_ratio(kin, intake, f, bracket, tol, opts)?
-            {
-                out.push(FitTarget {
-                    charge,
-                    frequency: f,
-                    compression_ratio: r,
-                    ignition_time: None,
-                });
-                for fac in TIMING_FACTORS {
-                    let rr = r * fac;
-                    if let Some(t) = ignition::compression(kin, intake, f, rr, opts)?.ignition_time
-                    {
-                        out.push(FitTarget {
-                            charge,
-                            frequency: f,
-                            compression_ratio: rr,
-                            ignition_time: Some(t),
-                        });
+            let targets = || -> Result<Vec<FitTarget>, KineticsError> {
+                let mut out = Vec::new();
+                if let NeededRatio::Found(r) =
+                    ignition::needed_compression_ratio(kin, intake, f, bracket, tol, opts)?
+                {
+                    out.push(FitTarget {
+                        charge,
+                        frequency: f,
+                        compression_ratio: r,
+                        ignition_time: None,
+                    });
+                    for fac in TIMING_FACTORS {
+                        let rr = r * fac;
+                        if let Some(t) =
+                            ignition::compression(kin, intake, f, rr, opts)?.ignition_time
+                        {
+                            out.push(FitTarget {
+                                charge,
+                                frequency: f,
+                                compression_ratio: rr,
+                                ignition_time: Some(t),
+                            });
+                        }
                     }
                 }
-            }
+                Ok(out)
+            };
+            // (the fit needs every target: the failing speed is named in the error)
+            let r = targets().map_err(|e| ignition::at_speed(f, e));
             done(f);
-            Ok(out)
+            r
         });
     let mut all = Vec::new();
     for r in per_speed {

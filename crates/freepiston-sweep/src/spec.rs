@@ -292,12 +292,23 @@ pub fn parse_vary(spec: &str, steps_required: bool) -> Result<Variable, SweepErr
     let mut steps = None;
     let mut spacing = Spacing::Linear;
     if let Some(o) = opts {
+        // the spacing once (`:log:log` and `:log:lin` were taken, the last one winning)
+        let mut spacing_given: Option<&str> = None;
         for (k, part) in o.split(':').enumerate() {
             let part = part.trim();
-            if part.eq_ignore_ascii_case("log") {
-                spacing = Spacing::Log;
-            } else if part.eq_ignore_ascii_case("lin") || part.eq_ignore_ascii_case("linear") {
-                spacing = Spacing::Linear;
+            let is_log = part.eq_ignore_ascii_case("log");
+            if is_log || part.eq_ignore_ascii_case("lin") || part.eq_ignore_ascii_case("linear") {
+                if let Some(first) = spacing_given {
+                    return Err(err(format!(
+                        "the spacing is given twice ({first:?}, then {part:?}); give `log` or `lin` once, after the number of steps"
+                    )));
+                }
+                spacing_given = Some(part);
+                spacing = if is_log {
+                    Spacing::Log
+                } else {
+                    Spacing::Linear
+                };
             } else if k == 0 {
                 let n: usize = part.parse().map_err(|_| {
                     err(format!(
@@ -814,6 +825,15 @@ mod tests {
             ("piston.mass=-1g..300g:3:log", "greater than zero"),
             ("piston..mass=1..2:2", "dotted field path"),
             ("piston.mass=200g..300g:5:cubic", "unknown option"),
+            // the last spacing used to win
+            (
+                "piston.mass=200g..300g:5:log:log",
+                "the spacing is given twice",
+            ),
+            (
+                "piston.mass=200g..300g:5:log:lin",
+                "(\"log\", then \"lin\")",
+            ),
             // a third dot used to make the end `.300g` (0.3 g): a silently wrong sweep
             ("piston.mass=200g...300g:3", "more than two dots"),
             ("piston.mass=200g....300g:3", "more than two dots"),

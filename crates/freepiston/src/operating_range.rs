@@ -147,9 +147,33 @@ pub struct OperatingPoint {
     /// actual ratio is read from the pressure at TDC (the charge leaks out faster than it is
     /// compressed; see [`crate::motored::MotoredCycle::compression_ratio_actual`]).
     pub peak_near_tdc: bool,
+    /// Why this speed has no result (its motored run or its needed ratio failed; the other
+    /// fields are then NaN), or `None`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
 }
 
 impl OperatingPoint {
+    /// The point of a speed \[Hz\] whose computation failed with `e`: every value NaN, not
+    /// igniting.
+    pub fn failed(speed: f64, e: &SimError) -> Self {
+        OperatingPoint {
+            speed,
+            compression_ratio_geometric: f64::NAN,
+            compression_ratio_actual: f64::NAN,
+            compression_ratio_needed: None,
+            fuel_retention: f64::NAN,
+            leaked_fraction: f64::NAN,
+            trapped_pressure: f64::NAN,
+            trapped_temperature: f64::NAN,
+            ignites: false,
+            energy_residual: f64::NAN,
+            peak_crank_angle: f64::NAN,
+            peak_near_tdc: true,
+            failure: Some(e.to_string()),
+        }
+    }
+
     /// `actual − needed` (negative: no ignition; `−∞` if no ratio ignites).
     pub fn margin(&self) -> f64 {
         match self.compression_ratio_needed {
@@ -162,6 +186,10 @@ impl OperatingPoint {
 /// The motored engine at every speed \[Hz\] (in parallel), with the needed ratio from
 /// `needed(speed, trapped pressure, trapped temperature)`. `engine.speed` is ignored. Speeds
 /// must be positive and increasing.
+///
+/// A speed whose run or needed ratio fails is kept as an [`OperatingPoint::failed`] point
+/// (with its error in `failure`), so that one failure does not lose the other speeds; only if
+/// every speed fails is the first one's error returned.
 pub fn operating_range<F>(
     engine: &MotoredEngine,
     speeds: &[f64],
@@ -185,7 +213,7 @@ where
     let mut e = engine.clone();
     e.speed = speeds.first().copied().unwrap_or(1.0);
     e.validate()?;
-    parallel_map(speeds, |&f| -> Result<OperatingPoint, SimError> {
+    let results = parallel_map(speeds, |&f| -> Result<OperatingPoint, SimError> {
         let mut e = engine.clone();
         e.speed = f;
         let c = motored_cycle(&e)?;
@@ -203,10 +231,20 @@ where
             energy_residual: c.energy_balance_residual,
             peak_crank_angle: c.peak_crank_angle,
             peak_near_tdc: c.peak_near_tdc,
+            failure: None,
         })
-    })
-    .into_iter()
-    .collect()
+    });
+    if results.iter().all(Result::is_err) {
+        if let Some(Err(e)) = results.into_iter().next() {
+            return Err(e);
+        }
+        return Ok(Vec::new());
+    }
+    Ok(results
+        .into_iter()
+        .zip(speeds)
+        .map(|(r, &f)| r.unwrap_or_else(|e| OperatingPoint::failed(f, &e)))
+        .collect())
 }
 
 /// A speed interval in which the engine ignites.
@@ -245,8 +283,11 @@ impl ViableWindow {
     }
 }
 
-/// The intervals of `points` (sorted by speed) in which the charge ignites.
+/// The intervals of `points` (sorted by speed) in which the charge ignites. Failed points
+/// (see [`OperatingPoint::failed`]) are left out: a window's edge is found between the speeds
+/// on either side of them.
 pub fn viable_windows(points: &[OperatingPoint]) -> Vec<ViableWindow> {
+    let points: Vec<&OperatingPoint> = points.iter().filter(|p| p.failure.is_none()).collect();
     let cross = |a: &OperatingPoint, b: &OperatingPoint| {
         let (ma, mb) = (a.margin(), b.margin());
         if ma.is_finite() && mb.is_finite() && ma != mb {
@@ -259,19 +300,19 @@ pub fn viable_windows(points: &[OperatingPoint]) -> Vec<ViableWindow> {
     };
     let mut out = Vec::new();
     let mut open: Option<(f64, bool)> = None;
-    for (i, p) in points.iter().enumerate() {
+    for (i, &p) in points.iter().enumerate() {
         match (open, p.ignites) {
             (None, true) => {
                 open = Some(if i == 0 {
                     (p.speed, false)
                 } else {
-                    (cross(&points[i - 1], p), true)
+                    (cross(points[i - 1], p), true)
                 });
             }
             (Some((low, lb)), false) => {
                 out.push(ViableWindow {
                     low,
-                    high: cross(&points[i - 1], p),
+                    high: cross(points[i - 1], p),
                     low_bounded: lb,
                     high_bounded: true,
                 });

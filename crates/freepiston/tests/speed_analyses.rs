@@ -115,6 +115,54 @@ fn operating_range_rejects_bad_input() {
     }
 }
 
+/// A speed whose needed ratio fails is kept as a failed point, with its error, and the other
+/// speeds keep their results (one failure used to lose every finished speed); the windows are
+/// found from the speeds that worked. Only if every speed fails is the study an error.
+#[test]
+fn a_failing_speed_keeps_the_others() {
+    let s = tian2009();
+    let c = s.combustion.ignition.coefficients();
+    let charge = FreshCharge::new("NC12H26", s.carburettor.equivalence_ratio).unwrap();
+    let speeds = [rpm(5000.0), rpm(10_000.0), rpm(15_000.0)];
+    let (c, charge) = (&c, &charge);
+    let fails_at = |bad: f64| {
+        move |f: f64, _: f64, _: f64| {
+            if f == bad {
+                Err(SimError::GasSetup("no ratio here".into()))
+            } else {
+                Ok(integral_needed_ratio(c, charge, f, 101_325.0, 298.15))
+            }
+        }
+    };
+    let pts = operating_range(&leaky_engine(), &speeds, fails_at(speeds[1])).unwrap();
+    assert_eq!(pts.len(), 3);
+    assert!(pts[1].failure.as_deref().unwrap().contains("no ratio here"));
+    assert!(pts[1].compression_ratio_actual.is_nan() && !pts[1].ignites);
+    assert_eq!(pts[1].speed, speeds[1]);
+    for p in [&pts[0], &pts[2]] {
+        assert!(p.failure.is_none(), "{p:?}");
+        assert!(p.compression_ratio_actual > 1.0 && p.compression_ratio_needed.is_some());
+    }
+    // the same speeds without the failure: the kept points are the same
+    let all = operating_range(&leaky_engine(), &speeds, fails_at(-1.0)).unwrap();
+    assert_eq!(
+        all[0].compression_ratio_actual,
+        pts[0].compression_ratio_actual
+    );
+    assert_eq!(
+        all[2].compression_ratio_needed,
+        pts[2].compression_ratio_needed
+    );
+    // the failed point does not enter the windows: they are those of the other two speeds
+    let two = [all[0].clone(), all[2].clone()];
+    assert_eq!(viable_windows(&pts), viable_windows(&two));
+    // every speed failing is the study's error
+    match operating_range(&leaky_engine(), &speeds[..1], fails_at(speeds[0])) {
+        Err(SimError::GasSetup(m)) => assert_eq!(m, "no ratio here"),
+        other => panic!("{other:?}"),
+    }
+}
+
 /// The motored crank engine pumps less per cycle as the reed lags at high speed: the delivery
 /// ratio falls from ~0.8 at 10 000 rpm, and delivery ratio × rpm (the paper's power-density
 /// index) peaks inside 20 000–70 000 rpm and falls above. The reed never lifts past its
