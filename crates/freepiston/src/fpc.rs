@@ -206,9 +206,10 @@ pub struct EnergyAudit {
 
 /// Largest relative energy-balance residual of a shot whose results are reported \[-\]; a
 /// shot above it fails ([`SimError::EnergyBalance`]). A sound shot closes its audit far below
-/// it: the `riofrio-barth` preset to 2.6e-10 at its default `simulation.rtol` of 1e-9 and to
-/// 1.5e-7 at the loosest accepted (1e-6), the `riofrio-barth-experiment` shot to 8e-6 there,
-/// and even at a tolerance of 1e-3 (no longer accepted) the preset closed to 5e-5. A shot that
+/// it: the `riofrio-barth` preset to 1.5e-10 at its default `simulation.rtol` of 1e-9 and to
+/// 8.9e-8 at the loosest accepted (1e-6), the `riofrio-barth-experiment` shot to 7.9e-8 there
+/// (with [`ACCUMULATOR_ATOL_FACTOR`]; 1.5e-7 and 8e-6 without), and even at a tolerance of 1e-3
+/// (no longer accepted) the preset closed to 5e-5. A shot that
 /// misses it by orders of
 /// magnitude has lost track of its energy (a start with an all but empty combustion chamber
 /// closed to 1.2e-2), and its efficiencies are not to be read.
@@ -851,10 +852,22 @@ impl FpcModel {
             max_steps: s.max_steps,
             max_steps_setting: Some("simulation.max_steps".into()),
             stop_rules,
+            accumulator_atol_factor: ACCUMULATOR_ATOL_FACTOR,
             ..Default::default()
         }
     }
 }
+
+/// The compressor's accumulators (the work, heat and enthalpy that crossed each boundary) are
+/// integrated a thousand times tighter than the solver's default, whose scale is the whole
+/// gas mass, the reservoir's included: a shot into a large reservoir (the prototype's 187 mL)
+/// otherwise closed its energy audit only to a few 1e-6 of the shot's energy scale
+/// (`riofrio-barth-experiment-run`: worst of 150 shots 5.3e-6; tenfold tighter 4.7e-6,
+/// hundredfold 2.6e-6, thousandfold **3.3e-7**, for +26 % evaluations there, +12 % on
+/// `riofrio-barth`, +44 % on the one short shot of `riofrio-barth-experiment`; every
+/// efficiency the same to six digits). The HCCI engine keeps the default: its audit closes to
+/// 5e-8 without, and its evaluations are its speed.
+pub const ACCUMULATOR_ATOL_FACTOR: f64 = 1e-3;
 
 /// Run every shot of a scenario.
 pub fn simulate(s: &FpcScenario) -> Result<FpcRun, ScenarioError> {

@@ -89,6 +89,12 @@ pub struct SolverOptions {
     /// Tsitouras 5(4)), into [`RunOutput::samples`]. They do not change the steps taken, so a
     /// trace at even intervals costs nothing in accuracy or step count. Empty: none.
     pub sample_times: Vec<f64>,
+    /// Factor on the default absolute tolerances of the accumulators (the energy and mass
+    /// that crossed each flow and boundary, which never feed back into the dynamics) [-]: 1 by
+    /// default. Their default scale is the whole gas mass, a large reservoir's included, so a
+    /// run into a big reservoir integrates them more loosely than its audit needs; a factor
+    /// below 1 closes the audit tighter at the cost of some steps.
+    pub accumulator_atol_factor: f64,
 }
 
 impl Default for SolverOptions {
@@ -105,6 +111,7 @@ impl Default for SolverOptions {
             stop_rules: Vec::new(),
             step_control: StepControl::Integral,
             sample_times: Vec::new(),
+            accumulator_atol_factor: 1.0,
         }
     }
 }
@@ -209,7 +216,7 @@ impl RunOutput {
 
 /// Default absolute tolerances: `rtol` times a scale per state (chamber masses by the chamber's
 /// initial mass, energies by that mass times 1 MJ/kg, positions by 1 mm, velocities by 1 m/s).
-fn default_atol(net: &Network, y0: &[f64], rtol: f64) -> Vec<f64> {
+fn default_atol(net: &Network, y0: &[f64], rtol: f64, accumulators: f64) -> Vec<f64> {
     let l = net.layout();
     let ns = l.species;
     let mut m_tot = 0.0;
@@ -232,11 +239,11 @@ fn default_atol(net: &Network, y0: &[f64], rtol: f64) -> Vec<f64> {
             // accumulators: mass ones sit at even offsets of flows, but a common energy scale is
             // safe for all (they never feed back into the dynamics).
             let _ = i;
-            *a = rtol * e_scale.max(1e-12);
+            *a = accumulators * rtol * e_scale.max(1e-12);
         }
     }
     for &o in &l.flow {
-        atol[o] = rtol * m_tot.max(1e-300);
+        atol[o] = accumulators * rtol * m_tot.max(1e-300);
     }
     for &o in &l.burn {
         atol[o] = rtol * m_tot.max(1e-300);
@@ -264,7 +271,7 @@ pub fn run_from(
     let n = y0.len();
     let atol = match &opts.atol {
         Some(a) => a.clone(),
-        None => default_atol(net, &y0, opts.rtol),
+        None => default_atol(net, &y0, opts.rtol, opts.accumulator_atol_factor),
     };
     let modes = RefCell::new(modes0);
     let rhs_error: RefCell<Option<SimError>> = RefCell::new(None);

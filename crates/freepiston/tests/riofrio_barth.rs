@@ -343,3 +343,28 @@ fn full_expansion_is_the_crossing_after_the_peak_pressure() {
     assert!((ke * pe - total).abs() < 1e-9 * total, "{ke} {pe} {total}");
     assert!(ke > 0.1 && pe > 0.5 && pe <= 1.0, "{ke} {pe}");
 }
+
+/// The prototype fired 150 times into its 187 mL reservoir: every shot closes its energy audit
+/// below 1e-6 of its energy scale (the bound). With the solver's default accumulator
+/// tolerance, scaled by the whole gas mass and so by the large reservoir, the worst shot closed
+/// only to 5.3e-6; the compressor's accumulators are now integrated a thousand times tighter
+/// (`fpc::ACCUMULATOR_ATOL_FACTOR`; worst shot measured 3.3e-7). Every shot keeps its mass too.
+#[test]
+fn every_shot_of_the_repeated_run_closes_its_audit() {
+    let run = simulate(&fpc(presets::find("riofrio-barth-experiment-run")
+        .unwrap()
+        .toml))
+    .unwrap();
+    assert!(run.failure.is_none(), "{:?}", run.failure);
+    assert_eq!(run.shots.len(), 150);
+    for m in &run.shots {
+        assert!(
+            m.energy_balance_residual < 1e-6,
+            "shot {}: {}",
+            m.shot,
+            m.energy_balance_residual
+        );
+        // the mass is conserved to the round-off of the accumulated flows
+        assert!(m.mass_balance_residual < 1e-12, "shot {}", m.shot);
+    }
+}
