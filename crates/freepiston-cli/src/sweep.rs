@@ -413,6 +413,22 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
 /// Prints the range of the main metrics and where the best eta_sys is.
 fn print_best(sweep: &Sweep, results: &[freepiston_sweep::CaseResult]) {
     let keys = metric_keys(results);
+    // an HCCI case that ran out of cycles before its cycle repeated reports a cycle still
+    // changing: said so, and left out of "largest at" while some case did converge
+    let unconverged = |r: &freepiston_sweep::CaseResult| r.metric("converged") == Some(0.0);
+    let ran = results.iter().filter(|r| r.status == Status::Ok);
+    let n_unconverged = ran.clone().filter(|r| unconverged(r)).count();
+    let all_unconverged = n_unconverged == ran.count();
+    if n_unconverged > 0 {
+        println!(
+            "  note: {n_unconverged} case(s) did not converge (converged = 0 in results.csv): their metrics are of a cycle still changing, not of a limit cycle (raise simulation.max_cycles){}",
+            if all_unconverged {
+                ""
+            } else {
+                "; the ranges below leave them out"
+            }
+        );
+    }
     for k in plot::DEFAULT_METRICS
         .iter()
         .filter(|k| keys.iter().any(|x| x == *k))
@@ -421,6 +437,7 @@ fn print_best(sweep: &Sweep, results: &[freepiston_sweep::CaseResult]) {
         let ok: Vec<&freepiston_sweep::CaseResult> = results
             .iter()
             .filter(|r| r.status == Status::Ok && r.metric(k).is_some())
+            .filter(|r| all_unconverged || !unconverged(r))
             .collect();
         let Some(best) = ok.iter().max_by(|a, b| {
             a.metric(k)
@@ -488,6 +505,33 @@ fn constraint_line(c: &freepiston_sweep::optimize::Constraint, value: f64) -> St
             format!(" (bound {bound})")
         }
     )
+}
+
+/// Warn of a search box's end that the scenario's field checks refuse (`piston.mass=-200g..300g`:
+/// the search would spend evaluations there, each a failed design), as `sweep` warns of its
+/// refused cases. Each variable's ends are checked with the others at their centres.
+fn refused_bounds(
+    base: &freepiston_sweep::Base,
+    vars: &[freepiston_sweep::Variable],
+    texts: &[String],
+) {
+    let centre: Vec<f64> = vars.iter().map(|v| v.at(0.5)).collect();
+    for (i, (v, text)) in vars.iter().zip(texts).enumerate() {
+        for x in [v.start, v.end] {
+            let mut values = centre.clone();
+            values[i] = x;
+            let refused = base
+                .case_text(vars, &values)
+                .map_err(|e| e.to_string())
+                .and_then(|t| freepiston::Scenario::from_toml(&t).map_err(|e| e.to_string()));
+            if let Err(why) = refused {
+                eprintln!(
+                    "warning: --vary {text}: the bound {} is refused by the scenario's field checks ({why}); designs there are failed evaluations: narrow the range to the allowed values",
+                    v.display(x)
+                );
+            }
+        }
+    }
 }
 
 /// Writes the optimisation history as CSV, and its columns' units as `history_units.json`
@@ -589,6 +633,17 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     if !a.quiet {
         bare_range_notes(&a.vary, &bare, &vars);
     }
+    // `=<` / `=>` written for `<=` / `>=` made the key `peak_piston_speed=`, an unknown metric
+    if let Some(c) = a
+        .constraint
+        .iter()
+        .find(|c| c.contains("=<") || c.contains("=>"))
+    {
+        return Err(Failure::input(format!(
+            "--constraint {c}: write the comparison as `<=` or `>=` (e.g. {})",
+            c.replacen("=<", "<=", 1).replacen("=>", ">=", 1)
+        )));
+    }
     // an unknown key first: its bound's unit cannot be checked against a metric it is not
     for c in &a.constraint {
         if let Some(key) = opt::constraint_key(c) {
@@ -625,6 +680,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     // the problem is checked before it is announced: a refusal prints only itself
     opt::check_problem(&vars, &settings).map_err(fail)?;
     check_out(&a.out)?;
+    refused_bounds(&base, &vars, &a.vary);
     if !a.quiet {
         println!(
             "optimize {} of {}: {} {} over {}{}",
@@ -703,8 +759,33 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         let why = report
             .no_optimum(&a.objective)
             .map_or_else(|| "no optimum".to_string(), |w| w.to_string());
+        // the design that came closest, and which constraints it missed by how much (a bare
+        // "none satisfies" left the user to dig the blocker out of history.csv)
+        let closest = report
+            .history
+            .iter()
+            .filter(|t| t.result.status == Status::Ok && t.objective.is_some())
+            .filter_map(|t| Some((t, t.violation?)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(t, _)| {
+                let missed: Vec<String> = constraints
+                    .iter()
+                    .filter_map(|c| {
+                        let v = t.result.metric(&c.key)?;
+                        (c.violation(v) > 0.0).then(|| {
+                            format!("{} = {} against {}", c.key, fmt_metric(&c.key, v), c.text)
+                        })
+                    })
+                    .collect();
+                format!(
+                    "; the closest, eval {}, missed {}",
+                    t.eval,
+                    missed.join(" and ")
+                )
+            })
+            .unwrap_or_default();
         return Err(Failure::run(format!(
-            "no optimum: {why} ({} evaluations; {}); see {}",
+            "no optimum: {why}; {} evaluations, {}{closest}; see {}",
             report.history.len(),
             report.stop,
             hist.display()
@@ -760,6 +841,11 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     .map_err(|e| Failure::run(format!("cannot write {}: {e}", json_path.display())))?;
     let run_dir = a.out.join("optimum");
     let run = simulate_into(&toml_path, &run_dir);
+    if optimum.result.metric("converged") == Some(0.0) {
+        eprintln!(
+            "warning: the optimum's run did not converge (converged = 0): its metrics are of a cycle still changing; raise simulation.max_cycles, or add --constraint \"converged>=1\""
+        );
+    }
     if !a.quiet {
         let at: Vec<String> = vars
             .iter()
@@ -780,6 +866,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
                 println!("{}", constraint_line(c, v));
             }
         }
+
         if let Some(b) = summary["at_bound"].as_array().filter(|b| !b.is_empty()) {
             println!(
                 "  note: the optimum is at the bound of {} — widen the range to look further",

@@ -1212,6 +1212,13 @@ fn optimize_finds_the_start_that_just_reaches_the_end() {
             Some("eta_sys=3"),
             "KEY>=VALUE",
         ),
+        // `=<` for `<=` was an unknown metric `peak_piston_speed=`
+        (
+            "eta_sys",
+            "piston.mass=200g..300g",
+            Some("peak_piston_speed=<8 m/s"),
+            "--constraint peak_piston_speed=<8 m/s: write the comparison as `<=` or `>=` (e.g. peak_piston_speed<=8 m/s)",
+        ),
     ] {
         let bad = d.join("bad");
         let mut args = vec![
@@ -1378,12 +1385,47 @@ fn optimize_without_constraints_says_why_nothing_was_found() {
     assert!(
         t.contains(
             "error: no optimum: every evaluation failed; the first (eval 0): \
-             `piston.initial_position` = 14 mm: must lie strictly inside the travel (0, 9 mm) \
-             (3 evaluations; "
+             `piston.initial_position` = 14 mm: must lie strictly inside the travel (0, 9 mm); \
+             3 evaluations, "
         ) && !t.contains("constraints"),
         "{t}"
     );
     assert!(out.join("history.csv").exists());
+}
+
+/// An optimisation whose constraint no design meets names the design that came closest and
+/// what it missed by (it said only "no evaluated design satisfies the constraints … see
+/// history.csv"): riofrio-barth's η_sys is about 16 %, nowhere near 90 %.
+#[test]
+fn an_infeasible_optimisation_names_the_closest_design() {
+    let d = TempDir::new("opt-infeasible");
+    let out = d.join("opt");
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.mass=200g..300g",
+        "--constraint",
+        "eta_sys>=90 %",
+        "--max-evals",
+        "4",
+        "--quiet",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(
+        t.contains(
+            "error: no optimum: no evaluated design satisfies the constraints; 4 evaluations, "
+        ) && t.contains(", missed eta_sys = 1")
+            && t.contains(" % against eta_sys>=90 %; see "),
+        "{t}"
+    );
 }
 
 /// A range without a unit on a field that has one is read in SI, and the sweep says so, as
@@ -1463,5 +1505,61 @@ fn replacing_an_optimisation_or_writing_beside_a_sweep_is_noted() {
         text(&o).contains("holds a sweep (sweep.json); this analysis wrote its files beside it"),
         "{}",
         text(&o)
+    );
+}
+
+/// A sweep whose HCCI case ran out of cycles before its cycle repeated says so, and its
+/// console summary ("largest at case …") leaves it out while another case converged (it
+/// picked the unconverged case as the best without a word).
+#[test]
+fn unconverged_cases_are_noted_and_left_out_of_the_best() {
+    let d = TempDir::new("unconverged");
+    let out = d.join("sw");
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "tian2009",
+        "--vary",
+        "simulation.max_cycles=5..25:2",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("note: 1 case(s) did not converge (converged = 0 in results.csv)")
+            && t.contains("the ranges below leave them out")
+            && t.contains("(largest at case 1: simulation.max_cycles = 25)")
+            && !t.contains("at case 0"),
+        "{t}"
+    );
+}
+
+/// A search box whose end the field checks refuse is warned of before the search (`sweep`
+/// warned of the same range; `optimize` took it without a word and spent evaluations there).
+#[test]
+fn an_optimisation_box_beyond_a_field_limit_is_warned_of() {
+    let d = TempDir::new("opt-refused-bound");
+    let out = d.join("opt");
+    let o = run(&[
+        "optimize",
+        "--preset",
+        "riofrio-barth",
+        "--objective",
+        "eta_sys",
+        "--maximize",
+        "--vary",
+        "piston.mass=-200g..300g",
+        "--max-evals",
+        "3",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("warning: --vary piston.mass=-200g..300g: the bound -200 g is refused by the scenario's field checks (`piston.mass` = -200 g: must be greater than zero)")
+            && !t.contains("the bound 300 g"),
+        "{t}"
     );
 }

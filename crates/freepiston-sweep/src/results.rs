@@ -399,10 +399,9 @@ pub fn write_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Resu
             if v.integer && x.is_finite() && x.fract() == 0.0 && x.abs() < 9e15 {
                 format!("{}", *x as i64)
             } else {
-                // a grid value to 12 significant digits: 0.3, not the 0.30000000000000004 of
-                // `start + i step` (the case ran with the exact value, kept in the journal)
-                let r: f64 = format!("{x:.11e}").parse().unwrap_or(*x);
-                format!("{r:?}")
+                // the value the case ran with, in full (`Variable::at` places the grid's and
+                // the samples' values on 12 significant digits: 0.3, not 0.30000000000000004)
+                format!("{x:?}")
             }
         }));
         row.push(r.status.as_str().into());
@@ -786,12 +785,19 @@ mod tests {
         write_csv(&p, &counted, &rs).unwrap();
         let t = std::fs::read_to_string(&p).unwrap();
         assert!(t.lines().nth(1).unwrap().starts_with("0,3,ok,"), "{t}");
-        // a grid value's binary round-off does not show
+        // an input is written in full, as the case ran with it (the grid's values lie on 12
+        // significant digits, spec.rs): a value off them is not rounded away
         let mut rs = results.clone();
-        rs[0].inputs = vec![0.1 + 0.2];
+        rs[0].inputs = vec![2884499.1406148183];
         write_csv(&p, &vars, &rs).unwrap();
         let t = std::fs::read_to_string(&p).unwrap();
-        assert!(t.lines().nth(1).unwrap().starts_with("0,0.3,ok,"), "{t}");
+        assert!(
+            t.lines()
+                .nth(1)
+                .unwrap()
+                .starts_with("0,2884499.1406148183,ok,"),
+            "{t}"
+        );
         // a whole-number metric (a count, a flag) likewise, and -0.0 as 0
         let mut rs = results.clone();
         rs[0].metrics.insert("eta_sys".into(), 781.0);

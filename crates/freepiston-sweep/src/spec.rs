@@ -72,10 +72,14 @@ impl Variable {
         } else if u >= 1.0 {
             self.end
         } else {
-            match self.spacing {
+            let x = match self.spacing {
                 Spacing::Linear => self.start + u * (self.end - self.start),
                 Spacing::Log => (self.start.ln() + u * (self.end.ln() - self.start.ln())).exp(),
-            }
+            };
+            // to 12 significant digits, so that a case runs with the value its table shows in
+            // full (0.3, not the 0.30000000000000004 of `start + u (end − start)`; a Latin
+            // hypercube's 2884499.1406148183 ran, while results.csv showed 2884499.14061)
+            format!("{x:.11e}").parse().unwrap_or(x)
         };
         self.snap(x)
     }
@@ -766,6 +770,22 @@ mod tests {
         let v = parse_vary("piston.restitution=0..1:3", true).unwrap();
         assert_eq!(v.unit, None);
         assert_eq!(v.grid(), vec![0.0, 0.5, 1.0]);
+    }
+
+    /// An interior value (a grid's, a Latin hypercube's, an optimiser's) lies on 12 significant
+    /// digits, so that the tables, which write it in full, show what the case ran with (a
+    /// sample ran with 2884499.1406148183 while results.csv showed 2884499.14061), and a
+    /// grid's step reads as typed (0.3, not 0.30000000000000004).
+    #[test]
+    fn interior_values_are_what_the_tables_show() {
+        let v = parse_vary("reservoir.pressure=500kPa..8MPa:4", true).unwrap();
+        for u in [0.123_456_789_012_345_6, 0.5, 0.987_654_321, 1.0 / 3.0] {
+            let x = v.at(u);
+            assert_eq!(format!("{x:.11e}").parse::<f64>().unwrap(), x, "{x}");
+            assert!(format!("{x:?}").trim_end_matches('0').len() <= 14, "{x:?}");
+        }
+        let g = parse_vary("a.x=0.1..0.5:5", true).unwrap().grid();
+        assert_eq!(g, [0.1, 0.2, 0.3, 0.4, 0.5]);
     }
 
     /// The first and last values of a range are START and END to the bit, linear and log:

@@ -952,8 +952,9 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
             result.status_cycle = Some(c);
             break;
         }
-        // convergence over the complete cycles
-        let n = result.cycles.len();
+        // convergence over the complete cycles, up to the limit (the last segment may have run
+        // a few more: a cycle beyond `max_cycles` neither converges the run nor is reported)
+        let n = result.cycles.len().min(sim.max_cycles);
         let mut streak = 0;
         for i in 1..n {
             let (a, b) = (&result.cycles[i - 1], &result.cycles[i]);
@@ -991,14 +992,14 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         // cycle than the streak lacks, and one period of margin
         let lacking = sim.converged_cycles.saturating_sub(streak).max(1);
         seg = ((lacking + 2) as f64 / sim.nominal_frequency.si).min(first_seg);
-        if result.converged {
-            result.status = RunStatus::Converged;
-            break;
-        }
-        if n >= sim.max_cycles {
-            result.status = RunStatus::CycleLimit;
+        if result.converged || n >= sim.max_cycles {
+            if !result.converged {
+                result.status = RunStatus::CycleLimit;
+            } else {
+                result.status = RunStatus::Converged;
+            }
             // the limit is a promise: report only the cycles asked for (the last segment may
-            // have run a few more)
+            // have run a few more; `simulation.max_cycles = 23` reported 24 converged cycles)
             result.cycles.truncate(sim.max_cycles);
             result.head_impacts.retain(|&c| c <= sim.max_cycles);
             result.end_impacts.retain(|&c| c <= sim.max_cycles);

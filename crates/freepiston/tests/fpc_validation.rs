@@ -266,6 +266,35 @@ fn a_value_of_the_wrong_type_is_explained_without_rust_type_names() {
             "{e}"
         );
     }
+    // a number or a boolean for a named choice: its names (toml said only "wanted string or
+    // table")
+    let rb = find("riofrio-barth").unwrap().toml;
+    for (text, from, to, want) in [
+        (
+            rb,
+            "model = \"held\"",
+            "model = 1.0",
+            "`reservoir.model`: expected one of held, finite, in quotes (e.g. model = \"held\")",
+        ),
+        (
+            rb,
+            "until = \"stroke-end\"",
+            "until = true",
+            "`simulation.until`: expected one of stroke-end, end-time, in quotes",
+        ),
+        (
+            base,
+            "gas = \"nasa7\"",
+            "gas = 7",
+            "expected one of nasa7, perfect, in quotes (e.g. gas = \"nasa7\")",
+        ),
+    ] {
+        assert!(text.contains(from), "the preset no longer has {from}");
+        let e = Scenario::from_toml(&text.replacen(from, to, 1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(want), "{to}: {e}");
+    }
 }
 
 /// A gas temperature beyond the thermodynamic data (NASA-7 to 6000 K) is refused by name with

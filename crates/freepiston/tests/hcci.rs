@@ -33,6 +33,31 @@ fn per_cycle(s: &freepiston::hcci::HcciSummary) -> f64 {
     s.rhs_evaluations as f64 / s.cycles as f64
 }
 
+/// `simulation.max_cycles` is a promise also to a run that converges within it: no cycle beyond
+/// it is reported or counted (the preset converged with `max_cycles = 23` reported 24 cycles,
+/// the last segment's extra one), and the cycles it does report are the full run's.
+#[test]
+fn a_converged_run_reports_no_cycle_beyond_its_limit() {
+    let full = simulate(&tian(&[])).unwrap();
+    let n = full.cycles.len();
+    assert!(full.converged && n > 20, "{n} cycles");
+    let cut = simulate(&tian(&[(
+        "simulation.max_cycles",
+        toml::Value::Integer(n as i64 - 1),
+    )]))
+    .unwrap();
+    assert!(cut.converged, "{:?}", cut.status);
+    assert_eq!(cut.status, RunStatus::Converged);
+    assert_eq!(cut.cycles.len(), n - 1);
+    // the same run up to there: the same cycles, to the bit
+    for (a, b) in cut.cycles.iter().zip(&full.cycles) {
+        assert_eq!(a.indicated_work, b.indicated_work, "cycle {}", a.cycle);
+    }
+    let sm = summarize(&cut, &cut.model.network().unwrap());
+    assert_eq!(sm.cycles, n - 1);
+    assert!(sm.frequency_hz.is_some());
+}
+
 /// The preset starts, settles into its limit cycle and runs at 300 Hz within 5 % (the issue's
 /// calibration target). Every cycle's energy audit closes to 1e-6 (the integration runs at
 /// rtol 1e-7 and the audit terms are state integrals, so this is a real check of the

@@ -279,7 +279,53 @@ fn classify(path: &str, msg: &str) -> ScenarioError {
             return invalid_type(path, found, expected);
         }
     }
+    // a number or a boolean for a named choice (`reservoir.model = 1`): toml says only
+    // "wanted string or table"
+    if msg.contains("wanted string or table") {
+        if let Some(names) = choices_of(path) {
+            let example = names.first().cloned().unwrap_or_default();
+            let leaf = path.rsplit('.').next().unwrap_or(path);
+            return ScenarioError::invalid(
+                path,
+                "",
+                format!(
+                    "expected one of {}, in quotes (e.g. {leaf} = \"{example}\")",
+                    names.join(", ")
+                ),
+            );
+        }
+    }
     ScenarioError::invalid(path, "", msg.to_string())
+}
+
+/// The names a named-choice field at `path` takes (`reservoir.model`: held, finite), read from
+/// its type's own error for a name it does not have, so that they cannot drift from the type.
+fn choices_of(path: &str) -> Option<Vec<String>> {
+    use serde::de::value::{Error, StrDeserializer};
+    use serde::Deserialize;
+    fn names<'de, T: Deserialize<'de>>() -> Option<Vec<String>> {
+        let e = T::deserialize(StrDeserializer::<Error>::new("\u{1}")).err()?;
+        let text = e.to_string();
+        let (_, expected) = text.split_once("expected ")?;
+        let v: Vec<String> = expected
+            .split('`')
+            .skip(1)
+            .step_by(2)
+            .map(str::to_string)
+            .collect();
+        (!v.is_empty()).then_some(v)
+    }
+    let mut parts = path.rsplit('.');
+    let leaf = parts.next()?;
+    let parent = parts.next().unwrap_or("");
+    match (parent, leaf) {
+        ("reservoir", "model") => names::<fpc::ReservoirModel>(),
+        ("heat_transfer", "model") => names::<hcci::HeatModel>(),
+        (_, "gas") => names::<fpc::GasModel>(),
+        ("combustion", "start") => names::<fpc::Start>(),
+        ("simulation", "until") => names::<fpc::Until>(),
+        _ => None,
+    }
 }
 
 /// serde's "invalid type: string \"1.0\", expected f64" in a designer's words: the value given
