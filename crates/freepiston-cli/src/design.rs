@@ -19,7 +19,8 @@
 //! The search is the project's Nelder–Mead (argmin) optimiser with exact penalties
 //! (`freepiston_sweep::optimize`), over a box centred on a first guess: the base design scaled
 //! to the bore (forces, masses and volumes with the piston area, port widths with the bore),
-//! with the mass then scaled by `(f_base/f_target)²` (`f ∝ √(k/m)`).
+//! with the spring then scaled by `f_target/f_base` and the mass by `f_base/f_target`
+//! (`f ∝ √(k/m)`).
 
 use std::path::{Path, PathBuf};
 
@@ -443,13 +444,8 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         toml::Value::String(species.into()),
     )
     .map_err(Failure::input)?;
-    text = set(
-        &text,
-        "simulation.nominal_frequency",
-        f_target,
-        Dimension::FREQUENCY,
-    )?;
-    let k0 = base.spring.stiffness.si * s;
+    let k_probe = base.spring.stiffness.si * s;
+    let mut k0 = k_probe;
     let d0 = base.compressor.bore.si * r;
     // the mass scaled to the bore, at which the frequency is probed
     let m_probe = base.piston.mass.si * s;
@@ -501,9 +497,27 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     // none, left as scaled to the bore, and the first-guess line says so.
     let guess = probe.map_or(FirstGuess::Unscaled, FirstGuess::Probed);
     if let FirstGuess::Probed(f0) = guess {
-        m0 *= (f0 / f_target).powi(2);
+        // `f ∝ √(k/m)`: the ratio is shared by the spring and the mass, `k f_t/f₀` and
+        // `m f₀/f_t`. A faster engine gets a stiffer spring, whose rebound energy (`k` times
+        // the same start) must reach the higher compression a shorter cycle needs; the mass
+        // alone (`m (f₀/f_t)²`) gave a 450 Hz first guess of 2.26 g that never started (its
+        // first compression reached 24, stalled at cycle 2), where 2674 N/m and 3.37 g run.
+        let ratio = f_target / f0;
+        k0 *= ratio;
+        m0 /= ratio;
+        text = set(&text, "spring.stiffness", k0, Dimension::STIFFNESS)?;
         text = set(&text, "piston.mass", m0, Dimension::MASS)?;
     }
+    // The nominal frequency (the integration's segments, and Annand's automatic mean piston
+    // speed `2 x_exhaust f_nominal`) is the target's only now, for the design that runs near
+    // it: set before the probe, a 500 Hz target ran the base's 5 g piston (~300 Hz) with the
+    // heat loss of a 500 Hz engine, which stalled it at cycle 1 and left the mass unscaled.
+    text = set(
+        &text,
+        "simulation.nominal_frequency",
+        f_target,
+        Dimension::FREQUENCY,
+    )?;
     let scaled = hcci_of(&text, "the scaled base design")?;
     crate::out_folder(&a.out)?;
     let base_path = a.out.join("base.toml");
@@ -572,7 +586,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
             k0,
             m0 * 1e3,
             d0 * 1e3,
-            first_guess_note(guess, f_target, m_probe)
+            first_guess_note(guess, f_target, k_probe, m_probe)
         );
         println!(
             "  conditions: converged limit cycle, BDC between {:.2} mm (transfer port {:.2} mm + margin) and {:.2} mm, TDC clear of the head",
@@ -727,19 +741,22 @@ enum FirstGuess {
     Unscaled,
 }
 
-/// How the first guess's mass was found: scaled by `(f/f_target)²` from `m_probe` (the base's
-/// mass scaled to the bore), with `f` the frequency of the scaled base at `m_probe` (so the
-/// first guess runs near the target), or left at `m_probe` when the scaled base gives none.
-fn first_guess_note(guess: FirstGuess, f_target: f64, m_probe: f64) -> String {
+/// How the first guess's spring and mass were found: `k_probe` (the base's spring scaled to the
+/// bore) times `f_target/f` and `m_probe` (its mass scaled to the bore) times `f/f_target`,
+/// with `f` the frequency of the scaled base at `k_probe`, `m_probe` (so the first guess runs
+/// near the target), or left at them when the scaled base gives none.
+fn first_guess_note(guess: FirstGuess, f_target: f64, k_probe: f64, m_probe: f64) -> String {
     let m = m_probe * 1e3;
     match guess {
         FirstGuess::Probed(f) => format!(
-            " ({m:.2} g scaled by ({f:.1} Hz / {f_target:.0} Hz)²: with {m:.2} g the base at \
-             this bore runs at {f:.1} Hz)"
+            " ({k_probe:.0} N/m × r and {m:.2} g / r, r = {f_target:.0} Hz / {f:.1} Hz, as \
+             f ∝ √(k/m): with {k_probe:.0} N/m and {m:.2} g the base at this bore runs at \
+             {f:.1} Hz)"
         ),
         FirstGuess::Unscaled => format!(
-            " (the base's mass scaled to the bore only, not to {f_target:.0} Hz: with {m:.2} g \
-             the base at this bore gives no frequency to scale the mass by)"
+            " (the base's spring and mass scaled to the bore only, not to {f_target:.0} Hz: \
+             with {k_probe:.0} N/m and {m:.2} g the base at this bore gives no frequency to \
+             scale them by)"
         ),
     }
 }
@@ -894,17 +911,18 @@ mod tests {
     /// guess's (which is rescaled to the target).
     #[test]
     fn the_first_guess_note_names_the_mass_the_frequency_was_probed_at() {
-        let t = first_guess_note(FirstGuess::Probed(301.57), 300.0, 5.0e-3);
+        let t = first_guess_note(FirstGuess::Probed(301.57), 300.0, 1800.0, 5.0e-3);
         assert!(
-            t.contains("with 5.00 g the base at this bore runs at 301.6 Hz"),
+            t.contains("(1800 N/m × r and 5.00 g / r, r = 300 Hz / 301.6 Hz, as f ∝ √(k/m)")
+                && t.contains("with 1800 N/m and 5.00 g the base at this bore runs at 301.6 Hz"),
             "{t}"
         );
         assert!(!t.contains("the scaled base runs at"), "{t}");
         // a scaled base that gives no frequency is not passed over in silence
-        let t = first_guess_note(FirstGuess::Unscaled, 300.0, 5.0e-3);
+        let t = first_guess_note(FirstGuess::Unscaled, 300.0, 1800.0, 5.0e-3);
         assert!(
             t.contains(
-                "scaled to the bore only, not to 300 Hz: with 5.00 g the base at this bore gives no frequency"
+                "scaled to the bore only, not to 300 Hz: with 1800 N/m and 5.00 g the base at this bore gives no frequency"
             ),
             "{t}"
         );

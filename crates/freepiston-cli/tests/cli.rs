@@ -782,23 +782,14 @@ fn design_hcci_meets_its_conditions_for_another_bore_and_speed() {
     assert!(dir.join("history.csv").exists() && dir.join("base.toml").exists());
 }
 
-/// A design whose neighbour fails to start (8 mm, 333 Hz, 500 kPa: 1 % softer spring or 1 %
-/// heavier piston stalls) is warned about with a sweep over a field that fails.
+/// A design whose neighbour fails to start (the paper's case, 7 mm, 300 Hz, 400 kPa: its
+/// optimum stalls with the piston 1 % lighter or the spring 1 % softer; docs/design.md) is
+/// warned about with a sweep over a field that fails.
 #[test]
 fn design_hcci_suggests_a_sweep_over_the_failing_field() {
     let dir = tmp("design-margin");
     let o = bin()
-        .args([
-            "design",
-            "hcci",
-            "--bore",
-            "8 mm",
-            "--frequency",
-            "333 Hz",
-            "--delivery-pressure",
-            "500 kPa",
-            "--out",
-        ])
+        .args(["design", "hcci", "--out"])
         .arg(&dir)
         .output()
         .unwrap();

@@ -235,10 +235,44 @@ fn design_hcci_labels_the_probed_frequency_with_its_mass() {
     assert!(o.status.success(), "{t}");
     assert!(!t.contains("(the scaled base runs at"), "{t}");
     assert!(
-        t.contains("with 5.00 g the base at this bore runs at 302."),
+        t.contains("with 1800 N/m and 5.00 g the base at this bore runs at 302."),
         "{t}"
     );
-    assert!(t.contains("mass 5.10 g"), "{t}");
+    // the ratio 300/302.9 shared: the spring down by it, the mass up
+    assert!(t.contains("spring 1783 N/m, mass 5.05 g"), "{t}");
+}
+
+/// A target far from the base's frequency gets a first guess that starts, and a design: the
+/// ratio is shared by the spring and the mass (the mass alone, 2.26 g at 1800 N/m for 450 Hz,
+/// never started, and neither did any design of that search), and the probe runs at the base's
+/// own nominal frequency (at the target's, 500 Hz, the base's heat loss stalled it).
+#[test]
+fn design_hcci_finds_a_design_far_from_the_base_frequency() {
+    let out = tmp("design-450").join("out");
+    let o = bin()
+        .args([
+            "design",
+            "hcci",
+            "--frequency",
+            "450 Hz",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("optimum.json")).unwrap()).unwrap();
+    let f = j["metrics"]["frequency_hz"].as_f64().unwrap();
+    // the design's frequency condition is the target ±1 %
+    assert!((f / 450.0 - 1.0).abs() <= 0.0101, "{f} Hz");
+    assert_eq!(j["metrics"]["converged"], 1);
+    // stiffer and lighter than the 300 Hz preset's 1800 N/m and 5 g
+    let k = j["optimum"]["spring.stiffness [N/m]"].as_f64().unwrap();
+    let m = j["optimum"]["piston.mass [kg]"].as_f64().unwrap();
+    assert!(k > 2000.0 && m < 4e-3, "{k} N/m, {m} kg");
 }
 
 /// A base that stalls when scaled to the bore (3 mm: it stops in cycle 1, with no frequency)
@@ -262,7 +296,7 @@ fn design_hcci_says_where_the_first_guess_comes_from_when_the_scaled_base_stalls
     let t = text(&o);
     assert!(t.contains("the scaled start design does not run"), "{t}");
     assert!(
-        t.contains("mass 0.92 g, compressor bore 4.29 mm (the base's mass scaled to the bore only, not to 300 Hz: with 0.92 g the base at this bore gives no frequency"),
+        t.contains("mass 0.92 g, compressor bore 4.29 mm (the base's spring and mass scaled to the bore only, not to 300 Hz: with 331 N/m and 0.92 g the base at this bore gives no frequency"),
         "{t}"
     );
 }
