@@ -847,7 +847,7 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
         .map_err(Failure::run)?;
     write_figure(
         &Figure::new(format!(
-            "Bore for {} indicated, S/B = {}, eta_i = {} (cf. Tian et al. Fig. 3)",
+            "Bore for {} indicated, S/B = {}, η_i = {} (cf. Tian et al. Fig. 3)",
             format_si(power, Dimension::POWER),
             a.aspect_ratio,
             eta_indicated

@@ -1556,10 +1556,22 @@ pub(crate) fn write_speed_map(
         Panel::new("", "speed [rpm]", "efficiency or ratio [%]"),
         &repeated,
         vec![
+            // (drawn only where the cycle ignited: a misfired cycle's negative motoring work
+            // over the fuel it drew, −13 to −32 %, is no efficiency; speed_map.csv keeps it,
+            // beside its `ignited` column)
             Series::new(
                 "indicated efficiency",
                 rpm.clone(),
-                v(&|r| 100.0 * last(r, |c| c.indicated_efficiency.unwrap_or(f64::NAN))),
+                v(&|r| {
+                    100.0
+                        * last(r, |c| {
+                            if c.ignited {
+                                c.indicated_efficiency.unwrap_or(f64::NAN)
+                            } else {
+                                f64::NAN
+                            }
+                        })
+                }),
             ),
             Series::dashed(
                 "delivery ratio",

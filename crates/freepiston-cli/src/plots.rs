@@ -83,7 +83,15 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
     let Some((c, _)) = &run.first else {
         return Ok(files);
     };
+    // of a repeated run the traces are its first shot's: the titles say so (the first shot of
+    // riofrio-barth-experiment-run compresses into an atmospheric reservoir, the last into
+    // 1.1 MPa)
     let name = &run.model.scenario.name;
+    let trace = &if run.shots.len() > 1 {
+        format!("{}, shot 1 of {}", run.model.scenario.name, run.shots.len())
+    } else {
+        run.model.scenario.name.clone()
+    };
     let p_atm = run.model.scenario.ambient.pressure.si;
     let t = col(c, "time", 1e3);
     let chambers: Vec<&str> = ["combustion", "compressor", "reservoir"]
@@ -101,7 +109,7 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
         ));
     }
     files.extend(write_figure(
-        &Figure::new(format!("{name}: chamber pressures")).with_panel(p),
+        &Figure::new(format!("{trace}: chamber pressures")).with_panel(p),
         &dir.join("pressures"),
     )?);
 
@@ -128,18 +136,18 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
                 "the start"
             };
             panel = panel.with_series(Series::dashed(
-                format!("adiabat pV^{g:.3} = const (γ = c_p/c_v at {at})"),
+                format!("isentrope, γ = {g:.3} (the gas's cp/cv at {at})"),
                 xs,
                 ys,
             ));
         }
         files.extend(write_figure(
-            &Figure::new(format!("{name}: P-V diagram, {n} side")).with_panel(panel),
+            &Figure::new(format!("{trace}: P-V diagram, {n} side")).with_panel(panel),
             &dir.join(format!("pv_{n}")),
         )?);
     }
 
-    let fig = Figure::new(format!("{name}: piston motion"))
+    let fig = Figure::new(format!("{trace}: piston motion"))
         .with_panel(
             Panel::new("", "time [ms]", "position [mm]").with_series(Series::new(
                 "",
@@ -174,7 +182,7 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
                     ),
             )
             .with_panel(
-                Panel::new("", "shot", "eta_total [%]")
+                Panel::new("", "shot", "η_total [%]")
                     .with_integer_x()
                     .with_series(Series::points(
                         "",

@@ -502,11 +502,30 @@ impl Axis {
 }
 
 /// A series reduced to what is drawn.
+/// How a solid line is drawn among the panel's other solid lines, so that they can be told
+/// apart in greyscale as well as by colour (a journal's printed figure): the first solid, the
+/// second dotted, the third in long dashes, then again (a panel's explicitly dashed series keep
+/// their shorter dashes).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum LinePattern {
+    #[default]
+    Solid,
+    Dotted,
+    LongDash,
+}
+
+/// A solid line with at most this many points, and at least three, is drawn with a square at
+/// each (the computed points of a speed study or a small sweep, told from the straight lines
+/// between them).
+const SPARSE_POINTS: usize = 12;
+
 struct PreparedSeries {
     label: Option<String>,
     style: SeriesStyle,
-    /// A square at each point as well as the line ([`Series::marked`]).
+    /// A square at each point as well as the line ([`Series::marked`], or a sparse line).
     marked: bool,
+    /// The dash pattern of a solid line among others of its panel ([`LinePattern`]).
+    pattern: LinePattern,
     color: RGBColor,
     /// Runs of consecutive valid points.
     segments: Vec<Vec<(f64, f64)>>,
@@ -552,13 +571,30 @@ fn prepare_panel(panel: &Panel) -> Result<PreparedPanel<'_>, ReportError> {
             continue;
         }
         let (r, g, b) = PALETTE[s.color.unwrap_or(i) % PALETTE.len()];
+        let n_points: usize = segments.iter().map(Vec::len).sum();
+        let sparse = s.style == SeriesStyle::Line && (3..=SPARSE_POINTS).contains(&n_points);
         series.push(PreparedSeries {
             label: (!s.label.trim().is_empty()).then(|| s.label.clone()),
             style: s.style,
-            marked: s.marked && !s.style.is_markers(),
+            marked: (s.marked || sparse) && !s.style.is_markers(),
+            pattern: LinePattern::Solid,
             color: RGBColor(r, g, b),
             segments,
         });
+    }
+    // the solid lines' patterns, when there are several
+    let solid = |s: &PreparedSeries| {
+        s.style == SeriesStyle::Line && s.segments.iter().any(|seg| seg.len() > 1)
+    };
+    if series.iter().filter(|s| solid(s)).count() > 1 {
+        const CYCLE: [LinePattern; 3] = [
+            LinePattern::Solid,
+            LinePattern::Dotted,
+            LinePattern::LongDash,
+        ];
+        for (k, s) in series.iter_mut().filter(|s| solid(s)).enumerate() {
+            s.pattern = CYCLE[k % CYCLE.len()];
+        }
     }
     let has_data = !series.is_empty();
     if series.len() > 1 {
@@ -1158,6 +1194,9 @@ where
     let icon = px(44.0) as i32;
     let dash = px(14.0) as i32;
     let dash_gap = px(9.0) as i32;
+    let long_dash = px(30.0) as i32;
+    // a dotted line's dots: as long as the line is wide, square-ish
+    let (dot, dot_gap) = (px(3.0) as i32, px(6.0) as i32);
     let radius = px(5.0) as i32;
     let geom = IconGeom {
         width: icon,
@@ -1237,17 +1276,33 @@ where
                 if ps.marked {
                     chart.draw_series(seg.iter().map(|&pt| square(pt)))?;
                 }
-                if ps.style == SeriesStyle::Dashed {
-                    chart.draw_series(DashedLineSeries::new(pts, dash, dash_gap, style))?
-                } else {
-                    chart.draw_series(LineSeries::new(pts, style))?
+                match (ps.style, ps.pattern) {
+                    (SeriesStyle::Dashed, _) => {
+                        chart.draw_series(DashedLineSeries::new(pts, dash, dash_gap, style))?
+                    }
+                    (_, LinePattern::Dotted) => {
+                        chart.draw_series(DashedLineSeries::new(pts, dot, dot_gap, style))?
+                    }
+                    (_, LinePattern::LongDash) => {
+                        chart.draw_series(DashedLineSeries::new(pts, long_dash, dash_gap, style))?
+                    }
+                    _ => chart.draw_series(LineSeries::new(pts, style))?,
                 }
             };
             let Some(label) = ps.label.as_deref().filter(|_| k == 0) else {
                 continue;
             };
+            let patterned = |p: LinePattern| match p {
+                LinePattern::Dotted => Some((dot, dot_gap)),
+                LinePattern::LongDash => Some((long_dash, dash_gap)),
+                LinePattern::Solid => None,
+            };
             let icon = match ps.style {
                 _ if ps.marked && !has_line => Icon::Square(fill),
+                SeriesStyle::Line if patterned(ps.pattern).is_some() => {
+                    let (d, g) = patterned(ps.pattern).unwrap_or((dash, dash_gap));
+                    Icon::Pattern(style, d, g, ps.marked.then_some(fill))
+                }
                 SeriesStyle::Line if ps.marked => Icon::MarkedLine(style, fill),
                 SeriesStyle::Dashed if ps.marked => Icon::MarkedDashed(style, fill),
                 SeriesStyle::Line => Icon::Line(style),
@@ -1431,6 +1486,9 @@ enum Icon {
     Circle(ShapeStyle),
     /// Three dots (a vertical reference line).
     Dotted(ShapeStyle),
+    /// A line in dashes of the given length and gap \[px\] ([`LinePattern`]), with a square
+    /// at its middle if its series is marked.
+    Pattern(ShapeStyle, i32, i32, Option<ShapeStyle>),
 }
 
 /// The element of `icon` with its left end at `(x, y)`.
@@ -1501,6 +1559,20 @@ impl<DB: DrawingBackend> Drawable<DB> for IconElement {
                 line(0, dot, &style)?;
                 line(dot + gap, 2 * dot + gap, &style)?;
                 line(2 * (dot + gap), 3 * dot + 2 * gap, &style)
+            }
+            Icon::Pattern(style, d, gap, square) => {
+                let mut a = 0;
+                while a < w {
+                    line(a, (a + d).min(w), &style)?;
+                    a += d + gap.max(1);
+                }
+                match square {
+                    Some(fill) => {
+                        let c = (x + mid, y);
+                        backend.draw_rect((c.0 - r, c.1 - r), (c.0 + r, c.1 + r), &fill, true)
+                    }
+                    None => Ok(()),
+                }
             }
         }
     }
@@ -1784,6 +1856,41 @@ mod tests {
             l_top > top + 0.1 * span && l_bottom < bottom - 0.1 * span,
             "legend {l_top}..{l_bottom} in a frame {top}..{bottom}"
         );
+    }
+
+    /// Several solid lines in a panel are told apart in greyscale too (solid, dotted, long
+    /// dashes, then again), a lone one stays solid, an explicitly dashed one keeps its dashes;
+    /// a line of 3–12 points gets a square at each point, a denser one none.
+    #[test]
+    fn solid_lines_get_patterns_and_sparse_lines_markers() {
+        let x: Vec<f64> = (0..50).map(f64::from).collect();
+        let line = |k: f64| Series::new("", x.clone(), x.iter().map(|v| v + k).collect());
+        let p = Panel::new("", "x", "y")
+            .with_series(line(0.0))
+            .with_series(Series::dashed("d", x.clone(), x.clone()))
+            .with_series(line(1.0))
+            .with_series(line(2.0))
+            .with_series(line(3.0));
+        let pp = prepare_panel(&p).unwrap();
+        let patterns: Vec<LinePattern> = pp.series.iter().map(|s| s.pattern).collect();
+        use LinePattern::*;
+        assert_eq!(patterns, [Solid, Solid, Dotted, LongDash, Solid]);
+        assert_eq!(pp.series[1].style, SeriesStyle::Dashed);
+        assert!(pp.series.iter().all(|s| !s.marked));
+        let lone = Panel::new("", "x", "y").with_series(line(0.0));
+        let alone = prepare_panel(&lone).unwrap();
+        assert_eq!(alone.series[0].pattern, Solid);
+        let sparse = Series::new("s", vec![1.0, 2.0, 3.0, 4.0], vec![1.0, 3.0, 2.0, 4.0]);
+        let two = Series::new("t", vec![1.0, 2.0], vec![1.0, 3.0]);
+        let few = Panel::new("", "x", "y")
+            .with_series(sparse)
+            .with_series(two);
+        let pp = prepare_panel(&few).unwrap();
+        assert!(pp.series[0].marked && !pp.series[1].marked);
+        let dir = std::env::temp_dir().join(format!("fp-patterns-{}", std::process::id()));
+        let files = write_figure(&Figure::new("").with_panel(p), &dir.join("f")).unwrap();
+        assert!(files.iter().all(|f| f.exists()));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     /// A vertical reference line widens the x range to reach it, the legend lists its label

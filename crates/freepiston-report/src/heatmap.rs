@@ -301,6 +301,16 @@ fn prepare(hm: &HeatMap) -> Result<Prepared<'_>, ReportError> {
     let Some((zlo, zhi)) = ticks::finite_min_max(z.iter().copied()) else {
         return Err(ReportError::EmptyData { what: what() });
     };
+    // a spread within round-off of the values (a sweep's η_KE constant to 8e-9 of itself, its
+    // solver noise) is drawn as the constant it is, one colour and no contours, as the line
+    // plots draw it flat (ticks::MIN_REL_SPAN): its full colour range made a structure of noise,
+    // with contour labels and colour-bar ticks of ten digits
+    let (zlo, zhi) = if zhi - zlo <= ticks::MIN_REL_SPAN * zlo.abs().max(zhi.abs()) {
+        let centre = 0.5 * zlo + 0.5 * zhi;
+        (centre, centre)
+    } else {
+        (zlo, zhi)
+    };
     let levels = levels(&hm.contours, zlo, zhi);
     Ok(Prepared {
         hm,
@@ -658,6 +668,36 @@ mod tests {
         );
         assert!(levels(&Contours::Auto(5), 1.0, 1.0).is_empty());
         assert!(levels(&Contours::None, 0.0, 1.0).is_empty());
+    }
+
+    /// A spread within round-off of the values (a sweep's η_KE, 48.2509229 … 48.2509232 %) is
+    /// a constant: one colour and no contours, not noise stretched over the colour map.
+    #[test]
+    fn a_numerically_constant_map_is_drawn_as_a_constant() {
+        let g = [0.0, 1.0];
+        let noise = [48.250_922_9, 48.250_923_2, 48.250_923_0, 48.250_923_1];
+        let hm = HeatMap::new("", "x", "y", "z", g.to_vec(), g.to_vec(), noise.to_vec());
+        let p = prepare(&hm).unwrap();
+        assert_eq!(p.zlo, p.zhi);
+        assert!(p.levels.is_empty(), "{:?}", p.levels);
+        // a real spread keeps its range and contours
+        let hm = HeatMap::new(
+            "",
+            "x",
+            "y",
+            "z",
+            g.to_vec(),
+            g.to_vec(),
+            vec![1.0, 2.0, 3.0, 4.0],
+        );
+        let p = prepare(&hm).unwrap();
+        assert_eq!((p.zlo, p.zhi), (1.0, 4.0));
+        assert!(!p.levels.is_empty());
+        let dir = std::env::temp_dir().join(format!("fp-hm-const-{}", std::process::id()));
+        let hm = HeatMap::new("", "x", "y", "z", g.to_vec(), g.to_vec(), noise.to_vec());
+        let files = write_heatmap(&hm, &dir.join("h")).unwrap();
+        assert!(files.iter().all(|f| f.exists()));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
