@@ -87,7 +87,7 @@ fn cycle_row(c: &CycleMetrics) -> Vec<String> {
         f(c.compression_ratio_actual),
         f(c.peak_pressure),
         f(c.peak_temperature),
-        c.ignited.to_string(),
+        u8::from(c.ignited).to_string(),
         cell(ignition),
         f(c.indicated_work),
         cell(c.indicated_power),
@@ -161,7 +161,8 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Va
         "compression_ratio_actual [-]",
         "peak_pressure [Pa]",
         "peak_temperature [K]",
-        "ignited",
+        // 1 or 0, as every flag of the other tables (speed_map.csv, a sweep's results.csv)
+        "ignited [0/1]",
         "ignition_minus_tdc [s]",
         "indicated_work [J]",
         "indicated_power [W]",
@@ -842,7 +843,7 @@ mod tests {
         }
         assert_eq!(at("indicated_work"), "0.1068");
         assert_eq!(at("stroke"), "0.008");
-        assert_eq!(at("ignited"), "false");
+        assert_eq!(at("ignited"), "0");
         // measured, the same columns are written
         let c = CycleMetrics {
             frequency_hz: Some(301.5),

@@ -58,7 +58,7 @@ fn the_unfinished_last_cycle_has_empty_frequency_and_power_cells() {
     }
     // the ignition timing is there exactly for the cycles that ignited
     for r in &rows {
-        let ignited = r[col(&h, "ignited")] == "true";
+        let ignited = r[col(&h, "ignited [0/1]")] == "1";
         assert_eq!(
             !r[col(&h, "ignition_minus_tdc")].is_empty(),
             ignited,

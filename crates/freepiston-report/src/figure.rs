@@ -1164,6 +1164,20 @@ where
     };
     let xf = |v: &f64| x_fmt.format(*v);
     let yf = |v: &f64| y_fmt.format(*v);
+    // a y label longer than its panel is high (a short panel of a multi-panel figure: "reservoir
+    // pressure after cooling [kPa]" ran off the canvas) is set smaller to fit, down to 60 %;
+    // the panel's x label with it, as plotters sets both in one style
+    let y_label = ticks::typeset_label(&p.panel.y_label);
+    let label_style = {
+        let (_, h) = area.dim_in_pixel();
+        let room = 0.95 * f64::from((h as i32 - m_top - m_bottom - l.x_area).max(1));
+        let (w, _) = area.estimate_text_size(&y_label, label_style)?;
+        if !y_label.is_empty() && f64::from(w) > room {
+            text_style(26.0 * l.s * (room / f64::from(w)).max(0.6))
+        } else {
+            label_style.clone()
+        }
+    };
     {
         let mut mesh = chart.configure_mesh();
         mesh.x_labels(l.x_ticks.len())
@@ -1171,7 +1185,7 @@ where
             .x_label_formatter(&xf)
             .y_label_formatter(&yf)
             .label_style(tick_style.clone())
-            .axis_desc_style(label_style.clone())
+            .axis_desc_style(label_style)
             .bold_line_style(grid_style)
             .light_line_style(TRANSPARENT)
             .axis_style(axis_style)
@@ -1179,8 +1193,8 @@ where
         if !p.panel.x_label.is_empty() {
             mesh.x_desc(ticks::typeset_label(&p.panel.x_label));
         }
-        if !p.panel.y_label.is_empty() {
-            mesh.y_desc(ticks::typeset_label(&p.panel.y_label));
+        if !y_label.is_empty() {
+            mesh.y_desc(y_label);
         }
         mesh.draw()?;
     }
