@@ -734,7 +734,14 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
         .map_err(Failure::run)?;
     let csv = c.out.join("ignition_curve.csv");
     table.write_csv(&csv).map_err(Failure::run)?;
-    let label = format!("{} φ={} {} K", l.fuel, a.phi, t);
+    // the fuel as a reader names it ("c12h26:1" typed, "c12h26" shown), the state in words
+    let fuel = l.fuel.strip_suffix(":1").unwrap_or(&l.fuel);
+    let label = format!(
+        "{fuel}, φ = {}, intake {} K at {}",
+        a.phi,
+        t,
+        format_si(c.p, Dimension::PRESSURE)
+    );
     let (px, py): (Vec<f64>, Vec<f64>) = rpm
         .iter()
         .zip(&r)
@@ -742,7 +749,7 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
         .map(|(a, b)| (*a, *b))
         .unzip();
     let fig = Figure::new(format!(
-        "Compression ratio needed to ignite ({}, phase {})",
+        "Compression ratio needed to ignite: {}, phase {}",
         l.file, l.mech.phase
     ))
     .with_panel(

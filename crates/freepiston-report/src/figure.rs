@@ -320,6 +320,7 @@ pub fn write_figure(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, ReportErr
             .map_err(|e| e.to_string())
             .map_err(plot_err(&svg))?;
     }
+    crate::name_svg_font(&svg)?;
     Ok(vec![png, svg])
 }
 

@@ -349,6 +349,7 @@ pub fn write_heatmap(hm: &HeatMap, stem: &Path) -> Result<Vec<PathBuf>, ReportEr
                 message: e.to_string(),
             })?;
     }
+    crate::name_svg_font(&svg)?;
     Ok(vec![png, svg])
 }
 

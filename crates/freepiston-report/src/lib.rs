@@ -44,6 +44,26 @@ pub use heatmap::{contour_segments, viridis, write_heatmap, Contours, HeatMap, S
 pub use table::{format_csv_f64, write_csv_rows, Table};
 
 /// Creates the parent folder of `path` if it has one and it is missing.
+/// Names the embedded font in an SVG written by plotters, whose text says only
+/// `font-family="sans-serif"`: the layout was measured with DejaVu Sans, so a viewer that has it
+/// draws the text as the PNG does, and one without it falls back to its sans-serif (the SVG
+/// does not embed the font: that would add some 700 kB to every figure).
+pub(crate) fn name_svg_font(path: &std::path::Path) -> Result<(), ReportError> {
+    let io = |source| ReportError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let text = std::fs::read_to_string(path).map_err(io)?;
+    let named = text.replace(
+        "font-family=\"sans-serif\"",
+        "font-family=\"DejaVu Sans, sans-serif\"",
+    );
+    if named != text {
+        std::fs::write(path, named).map_err(io)?;
+    }
+    Ok(())
+}
+
 pub(crate) fn create_parent(path: &std::path::Path) -> Result<(), ReportError> {
     match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => {

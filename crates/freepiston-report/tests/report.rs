@@ -104,6 +104,9 @@ fn two_panel_figure_writes_png_and_svg() {
     ] {
         assert!(svg.contains(text), "{text:?} missing from SVG");
     }
+    // the text names the font its layout was measured with, then the generic family
+    assert!(svg.contains("font-family=\"DejaVu Sans, sans-serif\""));
+    assert!(!svg.contains("font-family=\"sans-serif\""));
     // PNG dimensions from the IHDR chunk.
     let png = std::fs::read(&paths[0]).unwrap();
     let w = u32::from_be_bytes(png[16..20].try_into().unwrap());
