@@ -473,26 +473,6 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         .ok()
         .and_then(|e| e.metrics.get("frequency_hz").copied())
         .filter(|f| f.is_finite() && *f > 0.0);
-    let start_runs = probed
-        .as_ref()
-        .map(|e| e.metrics.get("converged").copied() == Some(1.0))
-        .unwrap_or(false);
-    // printed after the header below, so that it reads under the design it is about
-    let start_warning = (!start_runs).then(|| {
-        let why = match &probed {
-            Err(e) => e.to_string(),
-            Ok(e) => e
-                .failure
-                .clone()
-                .unwrap_or_else(|| "no converged limit cycle".into()),
-        };
-        format!(
-            "warning: the scaled start design does not run ({why}); the search starts from a design \
-             that does not reach a limit cycle and may find none. Engines that fail in cycle 1–3 \
-             do not start: the first compression does not reach the ratio the charge needs (a \
-             lower delivery pressure also lowers the compressor's starting charge)"
-        )
-    });
     // The mass of the first guess: scaled from the probe's frequency; if the scaled base gives
     // none, left as scaled to the bore, and the first-guess line says so.
     let guess = probe.map_or(FirstGuess::Unscaled, FirstGuess::Probed);
@@ -501,7 +481,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         // `m f₀/f_t`. A faster engine gets a stiffer spring, whose rebound energy (`k` times
         // the same start) must reach the higher compression a shorter cycle needs; the mass
         // alone (`m (f₀/f_t)²`) gave a 450 Hz first guess of 2.26 g that never started (its
-        // first compression reached 24, stalled at cycle 2), where 2674 N/m and 3.37 g run.
+        // first compression reached 24, stalled at cycle 2), where 2675 N/m and 3.37 g run.
         let ratio = f_target / f0;
         k0 *= ratio;
         m0 /= ratio;
@@ -518,6 +498,35 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         f_target,
         Dimension::FREQUENCY,
     )?;
+    // Whether the first guess itself starts (the probe ran another spring, mass and nominal
+    // frequency; a 1000 Hz target's first guess stalled at cycle 3 with no warning). When
+    // nothing was rescaled the probe's run is this one.
+    let first_run = match guess {
+        FirstGuess::Probed(_) => freepiston::evaluate::evaluate(&hcci_scenario(&text)?),
+        FirstGuess::Unscaled if f_target == base.simulation.nominal_frequency.si => probed,
+        FirstGuess::Unscaled => freepiston::evaluate::evaluate(&hcci_scenario(&text)?),
+    };
+    let start_runs = first_run
+        .as_ref()
+        .map(|e| e.metrics.get("converged").copied() == Some(1.0))
+        .unwrap_or(false);
+    // printed after the header below, so that it reads under the design it is about
+    let start_warning = (!start_runs).then(|| {
+        let why = match &first_run {
+            Err(e) => e.to_string(),
+            Ok(e) => e
+                .failure
+                .clone()
+                .unwrap_or_else(|| "no converged limit cycle".into()),
+        };
+        format!(
+            "warning: the first guess does not run ({why}); the search starts from a design \
+             that does not reach a limit cycle and may find none. Engines that fail in cycle 1–3 \
+             do not start: the first compression does not reach the ratio the charge needs (a \
+             lower delivery pressure also lowers the compressor's starting charge; a higher \
+             frequency needs a higher ratio)"
+        )
+    });
     let scaled = hcci_of(&text, "the scaled base design")?;
     crate::out_folder(&a.out)?;
     let base_path = a.out.join("base.toml");

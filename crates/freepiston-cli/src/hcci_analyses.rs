@@ -192,6 +192,14 @@ impl Progress {
             );
         }
     }
+    /// Count the speeds that finished without reaching a tick (a speed whose motored run failed
+    /// before its needed ratio was asked for), so that the last line says every speed is done.
+    fn finish(&self) {
+        let done = *self.done.lock().unwrap_or_else(|p| p.into_inner());
+        for _ in done..self.total {
+            self.tick();
+        }
+    }
 }
 
 /// Highest engine speed the speed studies accept [Hz]: 500 000 rpm (8.3 kHz) is far beyond
@@ -846,6 +854,7 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
         .map_err(option_of)?;
         (pts, format!("ignition integral from {source}"))
     };
+    progress.finish();
     for p in points.iter().filter(|p| p.failure.is_some()) {
         eprintln!(
             "warning: at {:.0} rpm: {}; the speed's row is left empty and the windows are found from the other speeds",
@@ -978,7 +987,7 @@ pub(crate) fn write_operating_range(
             }
         }
     }
-    if let Some(p) = points.first() {
+    if let Some(p) = points.iter().find(|p| p.failure.is_none()) {
         ratios = ratios.with_hline(p.compression_ratio_geometric, "geometric (trapped)");
     }
     let retention = Panel::new("", "speed [rpm]", "fuel retention [%]").with_series(Series::new(
@@ -1612,7 +1621,11 @@ pub(crate) fn figure_operating_range(
         .map(|w| w.describe_rpm())
         .collect::<Vec<_>>()
         .join(", ");
-    let (p0, p1) = (&points[0], &points[points.len() - 1]);
+    // the ends of the speeds that gave a result (a failed speed's values are NaN)
+    let ok: Vec<&OperatingPoint> = points.iter().filter(|p| p.failure.is_none()).collect();
+    let (Some(&p0), Some(&p1)) = (ok.first(), ok.last()) else {
+        return Err(Failure::run("operating range: every speed failed"));
+    };
     let section = format!(
         "`freepiston analyze operating-range` with its defaults: the tian2009 engine motored with \
          leakage (its free limit cycle's stroke and trapped ratio {:.1}) against the ratio its \

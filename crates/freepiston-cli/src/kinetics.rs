@@ -784,6 +784,8 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
                 None => serde_json::json!({
                     "speed_rpm": f * 60.0,
                     "compression_ratio_needed": null,
+                    "below_range": null,
+                    "above_range": null,
                     "ignition_time": null,
                     "failure": failure,
                 }),
@@ -861,6 +863,7 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
         "K",
         "intake-temperatures",
     )?;
+    once_each(&temps, "intake-temperatures", &a.intake_temperatures)?;
     for &t in &temps {
         within(
             "intake-temperatures",

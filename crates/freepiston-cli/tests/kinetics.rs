@@ -476,6 +476,12 @@ fn fit_ignition_needs_two_distinct_speeds() {
             "--intake-temperatures `350,,400`: item 2 is empty",
         ),
         (
+            "fit-ignition",
+            "--intake-temperatures",
+            "350,350 K",
+            "--intake-temperatures 350,350 K: a value is given twice",
+        ),
+        (
             "ignition-curve",
             "--speeds",
             "10000,10000",

@@ -294,7 +294,7 @@ fn design_hcci_says_where_the_first_guess_comes_from_when_the_scaled_base_stalls
         .output()
         .unwrap();
     let t = text(&o);
-    assert!(t.contains("the scaled start design does not run"), "{t}");
+    assert!(t.contains("the first guess does not run"), "{t}");
     assert!(
         t.contains("mass 0.92 g, compressor bore 4.29 mm (the base's spring and mass scaled to the bore only, not to 300 Hz: with 331 N/m and 0.92 g the base at this bore gives no frequency"),
         "{t}"

@@ -174,6 +174,15 @@ fn resume_computes_only_the_missing_cases() {
         .filter(|l| !l.starts_with("{\"case\":1,") && !l.starts_with("{\"case\":4,"))
         .collect();
     assert_eq!(kept.len(), 4);
+    // case 2 as a release before wrote it, its grid value unrounded (0.24 is on 12
+    // significant digits now): still the same case, not recomputed
+    let unrounded =
+        |l: &str| l.replacen("\"inputs\":[0.24]", "\"inputs\":[0.24000000000000002]", 1);
+    let kept: Vec<String> = kept.iter().map(|l| unrounded(l)).collect();
+    assert!(
+        kept.iter().any(|l| l.contains("0.24000000000000002")),
+        "{kept:?}"
+    );
     let mut j = kept.iter().map(|l| format!("{l}\n")).collect::<String>();
     j.push_str("{\"case\":4,\"inputs\":[0.28");
     std::fs::write(out.join("journal.jsonl"), j).unwrap();

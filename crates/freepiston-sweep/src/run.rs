@@ -431,9 +431,16 @@ impl Sweep {
                     )));
                 }
                 let held = Journal::open(dir)?;
-                // only lines that are cases of this sweep with the same inputs are cases
+                // only lines that are cases of this sweep with the same inputs are cases (a
+                // journal of a release before the interior values were placed on 12 significant
+                // digits, `Variable::at`, holds them unrounded: the same cases)
                 let read = read_journal(dir, |r| {
-                    cases.get(r.case).is_some_and(|c| c.values == r.inputs)
+                    cases.get(r.case).is_some_and(|c| {
+                        c.values.len() == r.inputs.len()
+                            && c.values.iter().zip(&r.inputs).all(|(&x, &y)| {
+                                x == y || format!("{y:.11e}").parse::<f64>().ok() == Some(x)
+                            })
+                    })
                 })?;
                 (held, read)
             }

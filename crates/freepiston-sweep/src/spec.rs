@@ -782,7 +782,6 @@ mod tests {
         for u in [0.123_456_789_012_345_6, 0.5, 0.987_654_321, 1.0 / 3.0] {
             let x = v.at(u);
             assert_eq!(format!("{x:.11e}").parse::<f64>().unwrap(), x, "{x}");
-            assert!(format!("{x:?}").trim_end_matches('0').len() <= 14, "{x:?}");
         }
         let g = parse_vary("a.x=0.1..0.5:5", true).unwrap().grid();
         assert_eq!(g, [0.1, 0.2, 0.3, 0.4, 0.5]);

@@ -919,7 +919,10 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         let acc = total.as_ref().unwrap_or_else(|| unreachable!());
         let (cycles, status) = analyse_from(&model, &net, acc, &result.cycles);
         result.cycles = cycles;
-        if let Some(e) = failed {
+        // every cycle asked for is complete: what the last segment's overrun met beyond them (a
+        // failure, a stall) is not this run's, which ends at its limit below
+        let all_done = result.cycles.len() >= sim.max_cycles;
+        if let Some(e) = failed.filter(|_| !all_done) {
             result.failure = Some(e);
             result.status = RunStatus::Failed;
             break;
@@ -947,7 +950,7 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         result.head_impacts = impacts("head");
         result.end_impacts = impacts("end");
         // (a run that stopped has its misfires and impacts counted too)
-        if let Some((st, c)) = status {
+        if let Some((st, c)) = status.filter(|&(_, c)| c <= sim.max_cycles) {
             result.status = st;
             result.status_cycle = Some(c);
             break;
@@ -1003,6 +1006,7 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
             result.cycles.truncate(sim.max_cycles);
             result.head_impacts.retain(|&c| c <= sim.max_cycles);
             result.end_impacts.retain(|&c| c <= sim.max_cycles);
+            result.first_misfire = result.cycles.iter().find(|c| !c.ignited).map(|c| c.cycle);
             break;
         }
         if tl >= t_max - 1e-15 {

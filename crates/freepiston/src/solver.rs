@@ -89,8 +89,10 @@ pub struct SolverOptions {
     /// Tsitouras 5(4)), into [`RunOutput::samples`]. They do not change the steps taken, so a
     /// trace at even intervals costs nothing in accuracy or step count. Empty: none.
     pub sample_times: Vec<f64>,
-    /// Factor on the default absolute tolerances of the accumulators (the energy and mass
-    /// that crossed each flow and boundary, which never feed back into the dynamics) [-]: 1 by
+    /// Factor on the default absolute tolerances of the states without a scale of their own
+    /// [-]: the accumulators (the energy and mass that crossed each flow and boundary, which
+    /// never feed back into the dynamics) and, in an HCCI network, the ignition integral and
+    /// the fresh-charge masses (which do; the HCCI engine keeps the factor at 1). 1 by
     /// default. Their default scale is the whole gas mass, a large reservoir's included, so a
     /// run into a big reservoir integrates them more loosely than its audit needs; a factor
     /// below 1 closes the audit tighter at the cost of some steps.
