@@ -402,9 +402,11 @@ fn resume_refuses_a_different_sweep() {
         }
         run(&a)
     };
-    let o = sweep_area("1.5cm^2..4cm^2", false);
+    // (square inches: 0.3 × 0.0254² is 0.00019354799999999998 m², a bit below the
+    // 193.548 mm² = 0.000193548 that a power-of-ten unit reads correctly rounded)
+    let o = sweep_area("0.3in^2..0.6in^2", false);
     assert!(o.status.success(), "{}", text(&o));
-    let o = sweep_area("150mm^2..400mm^2", true);
+    let o = sweep_area("193.548mm^2..387.096mm^2", true);
     assert!(o.status.success(), "{}", text(&o));
     assert!(
         text(&o).contains("2 of 2 cases were already done"),
@@ -412,10 +414,10 @@ fn resume_refuses_a_different_sweep() {
         text(&o)
     );
     // ... while one that differs beyond the printed digits shows its SI ends
-    let o = sweep_area("1.5cm^2..4.00001cm^2", true);
+    let o = sweep_area("0.3in^2..0.60001in^2", true);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(
-        text(&o).contains("in SI, folder: compressor.area=0.00015000000000000001..0.0004; asked: compressor.area=0.00015000000000000001..0.000400001"),
+        text(&o).contains("in SI, folder: compressor.area=0.00019354799999999998..0.00038709599999999997; asked: compressor.area=0.00019354799999999998..0.0003871024516"),
         "{}",
         text(&o)
     );

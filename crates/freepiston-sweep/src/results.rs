@@ -643,20 +643,21 @@ mod tests {
     /// bit); a range that differs beyond the printed digits is refused with its SI ends.
     #[test]
     fn ranges_are_compared_within_a_relative_tolerance() {
-        let folder = manifest_of(&["compressor.area=1.5cm^2..4cm^2:2"]);
-        let asked = manifest_of(&["compressor.area=150mm^2..400mm^2:2"]);
+        // (0.3 in² is 0.3 × 0.0254², a bit below the 193.548 mm² read correctly rounded)
+        let folder = manifest_of(&["compressor.area=0.3in^2..0.6in^2:2"]);
+        let asked = manifest_of(&["compressor.area=193.548mm^2..387.096mm^2:2"]);
         let (a, b) = (&folder.variables[0], &asked.variables[0]);
         assert!(
             a.start != b.start || a.end != b.end,
             "the test needs ends that differ"
         );
         assert!(folder.differences(&asked).is_empty());
-        let asked = manifest_of(&["compressor.area=1.5cm^2..4.00001cm^2:2"]);
+        let asked = manifest_of(&["compressor.area=0.3in^2..0.60001in^2:2"]);
         let d = folder.differences(&asked).join("; ");
         assert!(d.contains("the varied fields differ"), "{d}");
-        assert!(d.contains("in SI") && d.contains("0.000400001"), "{d}");
+        assert!(d.contains("in SI") && d.contains("0.0003871024516"), "{d}");
         // a difference the printed ranges show needs no SI ends
-        let asked = manifest_of(&["compressor.area=1.5cm^2..5cm^2:2"]);
+        let asked = manifest_of(&["compressor.area=0.3in^2..0.8in^2:2"]);
         let d = folder.differences(&asked).join("; ");
         assert!(
             d.contains("the varied fields differ") && !d.contains("in SI"),

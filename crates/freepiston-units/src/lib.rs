@@ -693,6 +693,23 @@ fn number_end(t: &str) -> Option<usize> {
 /// The example a message gives when the dimension expected is not known.
 const ANY_EXAMPLE: &str = "3.5 MPa";
 
+/// `number × scale` correctly rounded where `scale` is a power of ten (a prefix, a unit such
+/// as `bar`, `cm^3` = 1e-6): the decimal exponent is shifted in the text and the number parsed
+/// once, so `"5 us"` is the double nearest 5e-6 and `"4.5 g"` the one nearest 0.0045 (the
+/// product with the prefix's double, `5 × 1e-6`, lands one unit in the last place below).
+/// `None` for any other scale (`rpm`, `atm`, `inch`), which is multiplied.
+fn decimal_scaled(number: &str, scale: f64) -> Option<f64> {
+    let k = scale.log10().round();
+    if !(k.abs() <= 300.0 && (10f64.powi(k as i32) / scale - 1.0).abs() < 1e-12) {
+        return None;
+    }
+    let (mantissa, exponent) = match number.find(['e', 'E']) {
+        Some(i) => (&number[..i], number[i + 1..].parse::<i32>().ok()?),
+        None => (number, 0),
+    };
+    format!("{mantissa}e{}", exponent + k as i32).parse().ok()
+}
+
 fn parse_inner(text: &str) -> Result<(Quantity, bool), UnitError> {
     let t = text.trim();
     if t.is_empty() {
@@ -718,7 +735,7 @@ fn parse_inner(text: &str) -> Result<(Quantity, bool), UnitError> {
     } else {
         let p = parse_unit(unit, t)?;
         let offset = if p.celsius { 273.15 } else { 0.0 };
-        let si = value * p.scale + offset;
+        let si = decimal_scaled(&t[..end], p.scale).unwrap_or(value * p.scale) + offset;
         // (degC is an absolute temperature: below -273.15 degC there is none)
         if p.celsius && si < 0.0 {
             return Err(UnitError::BelowAbsoluteZero {
@@ -910,7 +927,7 @@ fn mantissa_digits(text: &str) -> usize {
 /// `(1e-2)³`, one ulp above the `1e-6` of `mL`).
 fn alternative_units(d: Dimension) -> &'static [&'static str] {
     match d {
-        D::LENGTH => &["mm", "µm", "cm", "m", "nm", "km"],
+        D::LENGTH => &["mm", "µm", "cm", "m", "nm", "km", "in", "ft"],
         D::VOLUME => &["cm^3", "mL", "mm^3", "L", "µL", "m^3"],
         D::AREA => &["mm^2", "cm^2", "m^2"],
         D::MASS => &["g", "mg", "kg", "µg"],
@@ -929,11 +946,12 @@ fn alternative_units(d: Dimension) -> &'static [&'static str] {
 ///
 /// The unit is the one [`format_si`] picks (a stiffness from 1 to 1e5 N/m in `N/m`, as springs
 /// are quoted), unless a value needs all of a double's digits in it (15 or more significant
-/// digits) and another unit of the dimension reads back with 12 or fewer: a volume read from `"0.0015 cm^3"` is one ulp off `1.5e-9` m³ (the factor
-/// `(1e-2)³` rounds), which `mL` can only write as `"0.0015000000000000002 mL"`, so it is
-/// written back as `"0.0015 cm^3"`; `"0.1 mm"` likewise stays `"0.1 mm"` rather than
-/// `"100.00000000000001 µm"`. Where no unit reads back, the value is written in the SI unit
-/// (whose factor is 1).
+/// digits) and another unit of the dimension reads back with 12 or fewer: a bore read from
+/// `"0.75 in"` is `0.75 × 0.0254` = 0.019049999999999997 m (the inch's factor is not a power
+/// of ten, so the product rounds), which `mm` can only write as `"19.049999999999997 mm"`, so
+/// it is written back as `"0.75 in"`. (A prefixed number is read correctly rounded, so
+/// `"0.0015 cm^3"` is the double nearest 1.5e-9 m³ and needs no other unit.) Where no unit
+/// reads back, the value is written in the SI unit (whose factor is 1).
 pub fn format_exact(value: f64, d: Dimension) -> String {
     if !value.is_finite() || value == 0.0 || d == D::DIMENSIONLESS {
         return if d == D::DIMENSIONLESS {
@@ -971,6 +989,36 @@ pub fn format_exact(value: f64, d: Dimension) -> String {
 mod tests {
     use super::*;
 
+    /// A power-of-ten unit reads its number correctly rounded: the double nearest the decimal
+    /// value typed (the product with the prefix's double, `5 × 1e-6`, was one unit in the last
+    /// place below 5e-6); other factors are multiplied.
+    #[test]
+    fn prefixed_numbers_are_correctly_rounded() {
+        for (text, d, want) in [
+            ("5 us", D::TIME, 5e-6_f64),
+            ("4.5 g", D::MASS, 0.0045),
+            ("4.50g", D::MASS, 0.0045),
+            ("4.5e2 g", D::MASS, 0.45),
+            ("45E-1 g", D::MASS, 0.0045),
+            ("0.1 mm", D::LENGTH, 1e-4),
+            ("0.0015 cm^3", D::VOLUME, 1.5e-9),
+            ("-7 mm", D::LENGTH, -7e-3),
+            ("3548 kPa", D::PRESSURE, 3.548e6),
+            ("2 bar", D::PRESSURE, 2e5),
+        ] {
+            assert_eq!(
+                parse_as(text, d).unwrap().to_bits(),
+                want.to_bits(),
+                "{text}"
+            );
+        }
+        assert_ne!(5.0 * 1e-6_f64, 5e-6, "the product this replaces");
+        // not a power of ten: multiplied
+        assert_eq!(parse_as("60 rpm", D::FREQUENCY).unwrap(), 1.0);
+        assert_eq!(parse_as("1 atm", D::PRESSURE).unwrap(), 101_325.0);
+        assert_eq!(parse_as("25 degC", D::TEMPERATURE).unwrap(), 298.15);
+    }
+
     /// Exact formatting reads back bit for bit, keeps the readable unit where it can, and
     /// uses no more digits than needed.
     #[test]
@@ -988,19 +1036,24 @@ mod tests {
             ("0.1 mm", D::LENGTH),
             ("0.4 mm", D::LENGTH),
             ("2.5 mm^2", D::AREA),
+            // (an inch's factor is not a power of ten: 0.75 × 0.0254 rounds, and only the
+            // inch writes it back short)
+            ("0.75 in", D::LENGTH),
         ] {
             let v = parse_as(text, d).unwrap();
             let t = format_exact(v, d);
             assert_eq!(parse_as(&t, d), Ok(v), "{text} -> {t}");
-            assert!(mantissa_digits(&t) <= 2, "{text} -> {t}");
+            assert!(mantissa_digits(&t) <= 3, "{text} -> {t}");
         }
+        // (read correctly rounded, these are the doubles nearest 1.5e-9 m³ and 1e-4 m, which
+        // read back from their readable units)
         assert_eq!(
             format_exact(parse_as("0.0015 cm^3", D::VOLUME).unwrap(), D::VOLUME),
-            "0.0015 cm^3"
+            "0.0015 mL"
         );
         assert_eq!(
             format_exact(parse_as("0.1 mm", D::LENGTH).unwrap(), D::LENGTH),
-            "0.1 mm"
+            "100 µm"
         );
         // a value that needs its digits in every unit (a design's optimum) keeps the readable
         // unit, not another with as many digits

@@ -1191,9 +1191,9 @@ fn a_default_keyword_written_out_is_no_edit_of_the_preset() {
     assert!(presets::is_edited_copy("tian2009", &*given));
 }
 
-/// The default port relaxation time is the value the preset writes (`"5 us"`, one ulp below
-/// 5e-6 as the units parser reads it), so a scenario that leaves the field out runs the
-/// preset's engine to the last bit (the one bit changed 40 581 evaluations to 40 215).
+/// The default port relaxation time is the value the preset writes (`"5 us"`, which the units
+/// parser reads correctly rounded as 5e-6), so a scenario that leaves the field out runs the
+/// preset's engine to the last bit (one bit apart changed 40 581 evaluations to 40 215).
 #[test]
 fn the_default_port_relaxation_time_is_the_presets() {
     let text = presets::find("tian2009").unwrap().toml;
@@ -1209,4 +1209,5 @@ fn the_default_port_relaxation_time_is_the_presets() {
         given.simulation.port_relaxation_time.si.to_bits(),
         default.simulation.port_relaxation_time.si.to_bits()
     );
+    assert_eq!(given.simulation.port_relaxation_time.si, 5e-6);
 }

@@ -290,10 +290,10 @@ struct Carried {
 }
 
 /// Default port relaxation time \[s\] (`simulation.port_relaxation_time`): docs/performance.md
-/// gives the convergence study behind it. Written `5.0 * 1e-6`, the double a scenario's
-/// `"5 us"` reads as (one ulp below `5e-6`), so that leaving the field out runs the preset's
-/// own value: the one bit changed the step sequence, and the figures by ~1e-4.
-pub const DEFAULT_PORT_RELAXATION: f64 = 5.0 * 1e-6;
+/// gives the convergence study behind it. The double a scenario's `"5 us"` reads as (the
+/// units parser rounds a prefixed number correctly), so that leaving the field out runs the
+/// preset's own value: one bit apart changed the step sequence, and the figures by ~1e-4.
+pub const DEFAULT_PORT_RELAXATION: f64 = 5e-6;
 
 /// Longest accepted port relaxation time \[s\] (0, the shortest, turns it off): well below the
 /// ~0.1 ms over which anything in a cycle of these engines changes, so that the pressure lag

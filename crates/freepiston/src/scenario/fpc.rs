@@ -345,7 +345,7 @@ fn default_rtol() -> f64 {
 
 /// Accepted `simulation.rtol` of a free-piston-compressor scenario. Measured on the
 /// `riofrio-barth` preset against its default 1e-9 (η_sys 15.9614 %, energy residual 1.5e-10):
-/// at 1e-6 η_sys is 15.9614 % (within 1.2e-6 of it, relative) with a residual of 8.9e-8
+/// at 1e-6 η_sys is 15.9614 % (within 6e-7 of it, relative) with a residual of 8.9e-8
 /// (with [`crate::fpc::ACCUMULATOR_ATOL_FACTOR`]; the figures that follow are from before it),
 /// at 3e-6 15.9613 % (8e-6) with 5.0e-7; at 1e-5 the integration takes another path (half the
 /// evaluations) and η_sys moves to 15.9916 % (+0.19 %) with a residual of 1.9e-6, at 1e-4 the

@@ -144,7 +144,7 @@ mod tests {
             };
             assert_eq!(before, after, "{}", p.name);
             // and reads as it was written: no quantity of a preset comes back with all of a
-            // double's digits (`"0.0015 cm^3"`, not `"0.0015000000000000002 mL"`; the presets
+            // double's digits (`"0.75 in"`, not `"19.049999999999997 mm"`; the presets
             // give at most 6 significant digits), and a damping coefficient in N s/m
             for line in text.lines() {
                 let Some((_, value)) = line.split_once(" = \"") else {
