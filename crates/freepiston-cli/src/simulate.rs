@@ -554,7 +554,8 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             "reservoir_pressure_start [Pa]",
             "reservoir_pressure_cooled [Pa]",
             "arrival_speed [m/s]",
-            "reached_end",
+            // 1 or 0, as every flag of the other tables (cycles.csv, a sweep's results.csv)
+            "reached_end [0/1]",
             "end_reason",
             "energy_balance_residual [-]",
         ]
@@ -579,7 +580,7 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
                     s.reservoir_pressure_start.to_string(),
                     s.reservoir_pressure_cooled.to_string(),
                     s.arrival_speed.map_or_else(String::new, |v| v.to_string()),
-                    s.reached_end.to_string(),
+                    u8::from(s.reached_end).to_string(),
                     s.end_reason.clone(),
                     s.energy_balance_residual.to_string(),
                 ]
