@@ -707,7 +707,10 @@ fn decimal_scaled(number: &str, scale: f64) -> Option<f64> {
         Some(i) => (&number[..i], number[i + 1..].parse::<i32>().ok()?),
         None => (number, 0),
     };
-    format!("{mantissa}e{}", exponent + k as i32).parse().ok()
+    // (an exponent near i32's limit falls back to the product, which gives ±∞ or 0 as before)
+    format!("{mantissa}e{}", exponent.checked_add(k as i32)?)
+        .parse()
+        .ok()
 }
 
 fn parse_inner(text: &str) -> Result<(Quantity, bool), UnitError> {
@@ -1013,6 +1016,9 @@ mod tests {
             );
         }
         assert_ne!(5.0 * 1e-6_f64, 5e-6, "the product this replaces");
+        // an exponent at i32's limit is not wrapped round to a tiny number
+        assert!(parse_as("1e2147483647 km", D::LENGTH).is_err());
+        assert!(parse_as("5. us", D::TIME).unwrap() == 5e-6);
         // not a power of ten: multiplied
         assert_eq!(parse_as("60 rpm", D::FREQUENCY).unwrap(), 1.0);
         assert_eq!(parse_as("1 atm", D::PRESSURE).unwrap(), 101_325.0);
