@@ -66,12 +66,12 @@ pub struct LeakageArgs {
     /// the other speed studies).
     #[arg(long, default_value = "4900 rpm")]
     speed: String,
-    /// Lowest speed of the sweep (a bare number is rpm).
-    #[arg(long, default_value = LEAKAGE_SPEED_MIN)]
-    speed_min: String,
-    /// Highest speed of the sweep (a bare number is rpm).
-    #[arg(long, default_value = LEAKAGE_SPEED_MAX)]
-    speed_max: String,
+    /// Lowest speed of the sweep (a bare number is rpm) [default: 2000 rpm].
+    #[arg(long)]
+    speed_min: Option<String>,
+    /// Highest speed of the sweep (a bare number is rpm) [default: 40000 rpm].
+    #[arg(long)]
+    speed_max: Option<String>,
     /// Leave out heat transfer (Annand is on by default).
     #[arg(long)]
     adiabatic: bool,
@@ -80,7 +80,8 @@ pub struct LeakageArgs {
     out: std::path::PathBuf,
 }
 
-/// `analyze leakage`'s default speed range.
+/// `analyze leakage`'s default speed range (as the options' help says: an option without a
+/// default of clap's, so that a typed value equal to the default is still the user's own).
 const LEAKAGE_SPEED_MIN: &str = "2000 rpm";
 const LEAKAGE_SPEED_MAX: &str = "40000 rpm";
 /// `analyze performance-map`'s default speed range.
@@ -102,12 +103,13 @@ pub struct PerformanceMapArgs {
     /// Compression ratios, comma-separated.
     #[arg(long, default_value = "6,8,10,15,20")]
     compression_ratios: String,
-    /// Lowest speed (e.g. "50 Hz", "3000 rpm"; a bare number is Hz, the map's axis).
-    #[arg(long, default_value = MAP_SPEED_MIN)]
-    speed_min: String,
-    /// Highest speed (a bare number is Hz).
-    #[arg(long, default_value = MAP_SPEED_MAX)]
-    speed_max: String,
+    /// Lowest speed (e.g. "50 Hz", "3000 rpm"; a bare number is Hz, the map's axis)
+    /// [default: 50 Hz].
+    #[arg(long)]
+    speed_min: Option<String>,
+    /// Highest speed (a bare number is Hz) [default: 1000 Hz].
+    #[arg(long)]
+    speed_max: Option<String>,
     /// Output folder for performance_map.csv and .png/.svg.
     #[arg(long)]
     out: std::path::PathBuf,
@@ -753,11 +755,13 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
             "must be at least 1 mW (the smallest engines make watts)",
         ));
     }
-    let f_lo = engine_speed("speed-min", &a.speed_min, "Hz")?;
-    let f_hi = engine_speed("speed-max", &a.speed_max, "Hz")?;
+    let speed_min = a.speed_min.as_deref().unwrap_or(MAP_SPEED_MIN);
+    let speed_max = a.speed_max.as_deref().unwrap_or(MAP_SPEED_MAX);
+    let f_lo = engine_speed("speed-min", speed_min, "Hz")?;
+    let f_hi = engine_speed("speed-max", speed_max, "Hz")?;
     crate::hcci_analyses::speeds_in_order(
-        (f_lo, &a.speed_min, a.speed_min != MAP_SPEED_MIN),
-        (f_hi, &a.speed_max, a.speed_max != MAP_SPEED_MAX),
+        (f_lo, speed_min, a.speed_min.is_some()),
+        (f_hi, speed_max, a.speed_max.is_some()),
     )?;
     // (engines' stroke-to-bore ratios lie from about 0.5 to 3.5; 1e-30 gave bores of 1e8 m)
     if !(a.aspect_ratio.is_finite() && (0.1..=10.0).contains(&a.aspect_ratio)) {
@@ -934,11 +938,13 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
         )
     })?;
     let speed = engine_speed("speed", &a.speed, "rpm")?;
-    let lo = engine_speed("speed-min", &a.speed_min, "rpm")?;
-    let hi = engine_speed("speed-max", &a.speed_max, "rpm")?;
+    let speed_min = a.speed_min.as_deref().unwrap_or(LEAKAGE_SPEED_MIN);
+    let speed_max = a.speed_max.as_deref().unwrap_or(LEAKAGE_SPEED_MAX);
+    let lo = engine_speed("speed-min", speed_min, "rpm")?;
+    let hi = engine_speed("speed-max", speed_max, "rpm")?;
     crate::hcci_analyses::speeds_in_order(
-        (lo, &a.speed_min, a.speed_min != LEAKAGE_SPEED_MIN),
-        (hi, &a.speed_max, a.speed_max != LEAKAGE_SPEED_MAX),
+        (lo, speed_min, a.speed_min.is_some()),
+        (hi, speed_max, a.speed_max.is_some()),
     )?;
     let engine = |speed: f64, gap: f64, gap_bdc: f64| MotoredEngine {
         speed,

@@ -354,9 +354,19 @@ fn plots(
         )),
     );
     write_figure(&fig, &out.join("reed")).map_err(io)?;
-    if run.cycles.is_empty() {
-        return Ok(());
+    if let Some(fig) = cycles_figure(run) {
+        write_figure(&fig, &out.join("cycles")).map_err(io)?;
     }
+    Ok(())
+}
+
+/// The cycle-by-cycle figure from the start (frequency and peak pressure over the cycle
+/// number); `None` for a run without a cycle.
+fn cycles_figure(run: &HcciRun) -> Option<Figure> {
+    if run.cycles.is_empty() {
+        return None;
+    }
+    let name = &run.model.scenario.name;
     let n: Vec<f64> = run.cycles.iter().map(|c| c.cycle as f64).collect();
     // one cycle axis for both panels (the last cycle has no frequency, having no next TDC)
     let (first, last) = (n[0], n[n.len() - 1]);
@@ -375,23 +385,58 @@ fn plots(
             None => format!("{from}, {status}"),
         }
     };
-    let fig = Figure::new(format!("{name}: {ending}"))
-        .with_panel(cycles_panel(
-            run,
-            "frequency [Hz]",
-            |c| c.frequency_hz,
-            first,
-            last,
-        ))
-        .with_panel(cycles_panel(
-            run,
-            "peak cylinder pressure [kPa]",
-            |c| Some(c.peak_pressure * 1e-3),
-            first,
-            last,
-        ));
-    write_figure(&fig, &out.join("cycles")).map_err(io)?;
-    Ok(())
+    // A run from rest counts the start-up's bounces before the first firing as its cycle 1;
+    // that cycle's "frequency" (one over tens of milliseconds of bouncing) is no engine
+    // frequency and would squash the panel's scale to a tenth, so the frequency panel leaves it
+    // out and says so, and the pressure panel marks it as the start-up.
+    let startup = run
+        .cycles
+        .first()
+        .filter(|c| run.model.scenario.restart.is_none() && c.oscillations > 1);
+    let mut frequency = cycles_panel(run, "frequency [Hz]", |c| c.frequency_hz, first, last);
+    if let Some(c) = startup {
+        frequency.series = cycles_series(run, |c| c.frequency_hz, false);
+        frequency.title = match c.frequency_hz {
+            Some(f) => format!(
+                "cycle {} (the start-up: {} bounces, {:.1} ms, {f:.1} Hz) not shown",
+                c.cycle,
+                c.oscillations,
+                1e3 / f
+            ),
+            None => format!(
+                "cycle {} (the start-up: {} bounces) not shown",
+                c.cycle, c.oscillations
+            ),
+        };
+    }
+    let mut pressure = cycles_panel(
+        run,
+        "peak cylinder pressure [kPa]",
+        |c| Some(c.peak_pressure * 1e-3),
+        first,
+        last,
+    );
+    if let Some(c) = startup {
+        pressure.series = cycles_series(run, |c| Some(c.peak_pressure * 1e-3), false);
+        // beside the start-up's own entry, the other cycles need a name in the legend
+        for s in pressure.series.iter_mut().filter(|s| s.label.is_empty()) {
+            s.label = "fired".into();
+        }
+        pressure = pressure.with_series(
+            Series::new(
+                format!("start-up ({} bounces)", c.oscillations),
+                vec![c.cycle as f64],
+                vec![c.peak_pressure * 1e-3],
+            )
+            .with_style(SeriesStyle::OpenPoints)
+            .with_color(2),
+        );
+    }
+    Some(
+        Figure::new(format!("{name}: {ending}"))
+            .with_panel(frequency)
+            .with_panel(pressure),
+    )
 }
 
 /// One panel of the cycle-by-cycle figure: `value` of every cycle over its number, the cycles
@@ -404,29 +449,42 @@ fn cycles_panel(
     first: f64,
     last: f64,
 ) -> Panel {
+    let mut p = Panel::new("", "cycle", y_name);
+    p.series = cycles_series(run, value, true);
+    if let Some(c) = run.converged_at {
+        p = p.with_vline(c as f64, format!("converged from cycle {c}"));
+    }
+    p.with_x_span(first, last).with_integer_x()
+}
+
+/// The series of [`cycles_panel`]: `value` of the cycles that fired as points, and of those
+/// that misfired as open circles of their own (only when some did); with `with_first` false,
+/// the run's first cycle (the start-up's bounces) left out of both.
+fn cycles_series(
+    run: &HcciRun,
+    value: impl Fn(&CycleMetrics) -> Option<f64>,
+    with_first: bool,
+) -> Vec<Series> {
     let pick = |ignited: bool| -> (Vec<f64>, Vec<f64>) {
         run.cycles
             .iter()
+            .skip(usize::from(!with_first))
             .filter(|c| c.ignited == ignited)
             .filter_map(|c| Some((c.cycle as f64, value(c)?)))
             .unzip()
     };
     let (fx, fy) = pick(true);
     let (mx, my) = pick(false);
-    let mut p = Panel::new("", "cycle", y_name);
     if mx.is_empty() {
-        p = p.with_series(Series::points("", fx, fy));
+        vec![Series::points("", fx, fy)]
     } else {
-        p = p.with_series(Series::points("fired", fx, fy)).with_series(
+        vec![
+            Series::points("fired", fx, fy),
             Series::new("misfired", mx, my)
                 .with_style(SeriesStyle::OpenPoints)
                 .with_color(1),
-        );
+        ]
     }
-    if let Some(c) = run.converged_at {
-        p = p.with_vline(c as f64, format!("converged from cycle {c}"));
-    }
-    p.with_x_span(first, last).with_integer_x()
 }
 
 /// Print the summary for a person.
@@ -734,6 +792,53 @@ mod tests {
         ] {
             assert_eq!(round2(v), shown, "{v}");
         }
+    }
+
+    /// The preset's start-up (its first cycle, eight bounces before the first firing, 40 Hz)
+    /// is left out of the frequency panel, which would otherwise span 40–305 Hz and flatten the
+    /// settling of the engine's own cycles (295–305 Hz) into a line; the panel's title names
+    /// it, and the pressure panel shows it as the start-up.
+    #[test]
+    fn the_start_up_is_named_and_kept_off_the_frequency_scale() {
+        let Ok(freepiston::Scenario::Hcci(s)) = freepiston::scenario::presets::load("tian2009")
+        else {
+            panic!("tian2009 is an HCCI preset");
+        };
+        let run = freepiston::hcci::simulate(&s).expect("the preset runs");
+        let first = &run.cycles[0];
+        assert!(first.oscillations > 1, "{}", first.oscillations);
+        let fig = cycles_figure(&run).expect("a figure");
+        let [frequency, pressure] = &fig.panels[..] else {
+            panic!("two panels");
+        };
+        let f: Vec<f64> = frequency
+            .series
+            .iter()
+            .flat_map(|s| s.y.iter().copied())
+            .collect();
+        assert_eq!(
+            f.len(),
+            run.cycles.len() - 2,
+            "every cycle but the first and the last"
+        );
+        // the engine's own cycles lie within 10 % of the preset's 300 Hz
+        assert!(f.iter().all(|&v| (270.0..330.0).contains(&v)), "{f:?}");
+        assert!(
+            frequency.title.contains("start-up")
+                && frequency
+                    .title
+                    .contains(&format!("{} bounces", first.oscillations)),
+            "{}",
+            frequency.title
+        );
+        let startup: Vec<_> = pressure
+            .series
+            .iter()
+            .filter(|s| s.label.starts_with("start-up"))
+            .collect();
+        assert_eq!(startup.len(), 1);
+        assert_eq!(startup[0].x, vec![1.0]);
+        assert!(pressure.series.iter().all(|s| !s.label.is_empty()));
     }
 
     /// A reported cycle whose frequency (and so its powers) could not be measured, as in a run

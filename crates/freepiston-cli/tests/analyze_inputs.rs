@@ -215,6 +215,12 @@ fn performance_map_names_each_bad_option() {
             vec!["--speed-min", "2000Hz"],
             "--speed-min = 2000Hz: must be below --speed-max (1000 Hz, the default",
         ),
+        // a --speed-max typed as the default's own text is still typed, and so the one blamed
+        // (it was taken for the default)
+        (
+            vec!["--speed-min", "2000 Hz", "--speed-max", "1000 Hz"],
+            "--speed-max = 1000 Hz: must be above --speed-min (2000 Hz)",
+        ),
         (
             vec!["--power", "0W"],
             "--power = 0W: must be greater than zero",

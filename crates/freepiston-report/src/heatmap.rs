@@ -551,6 +551,13 @@ fn level_step(levels: &[f64]) -> Option<f64> {
         .filter(|d| *d > 0.0)
 }
 
+/// The step whose decimals the colour bar's numbers show: its ticks' `step`, or the contour
+/// levels' spacing where that is finer, so that the bar and the contour labels write a value
+/// alike.
+fn bar_label_step(step: f64, levels: &[f64]) -> f64 {
+    level_step(levels).map_or(step, |d| d.min(step))
+}
+
 fn draw_colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &Prepared<'_>,
@@ -565,7 +572,10 @@ fn draw_colour_bar<DB: DrawingBackend>(
         ticks::linear_range(p.zlo, p.zhi)
     };
     let (zt, step) = ticks::linear_ticks(zlo, zhi, 8);
-    let fmt = TickFormat::linear(zlo, zhi, step);
+    // the bar's numbers carry as many decimals as the contour labels where the levels lie
+    // closer than the ticks (levels 0.05 apart are labelled "2.90" on the map, so the bar says
+    // "2.90" too, not "2.9")
+    let fmt = TickFormat::linear(zlo, zhi, bar_label_step(step, &p.levels));
     let (_, tick_h) = area.estimate_text_size("0.9", &tick_style)?;
     let mut builder = ChartBuilder::on(area);
     builder
@@ -640,6 +650,20 @@ mod tests {
         assert_eq!(viridis(0.0), (68, 1, 84));
         assert_eq!(viridis(1.0), (253, 231, 37));
         assert_eq!(viridis(f64::NAN), (68, 1, 84));
+    }
+
+    #[test]
+    fn the_colour_bar_writes_values_as_the_contour_labels_do() {
+        // levels 0.05 apart, ticks 0.1 apart: both "2.90"
+        let levels = [2.85, 2.9, 2.95, 3.0];
+        let step = bar_label_step(0.1, &levels);
+        let bar = TickFormat::linear(2.8, 3.1, step);
+        let contour = TickFormat::linear(2.8, 3.1, level_step(&levels).unwrap());
+        assert_eq!(bar.format(2.9), "2.90");
+        assert_eq!(bar.format(2.9), contour.format(2.9));
+        // levels coarser than the ticks leave the ticks' own format
+        assert_eq!(bar_label_step(0.1, &[2.8, 3.0]), 0.1);
+        assert_eq!(bar_label_step(0.1, &[]), 0.1);
     }
 
     #[test]
