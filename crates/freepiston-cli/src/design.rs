@@ -894,9 +894,9 @@ mod tests {
 
     /// The preset still converges with its mass (4.95, 5.05 g) and spring (1782, 1818 N/m) 1 %
     /// off either way. With a 4.72 g piston it converges too, but 1 % lighter (4.673 g) it lies
-    /// in the band of masses that stall in their first three cycles (4.667–4.681 g, by a sweep
-    /// of 2 mg steps; below it 4.58–4.666 g converge again, and 4.56 g and less stall): that is
-    /// warned about.
+    /// in the band of masses that stall in their first three cycles (4.668–4.680 g, by a sweep
+    /// of 1 mg steps; below it 4.570–4.667 g converge again, and 4.569 g and less stall): that
+    /// is warned about.
     #[test]
     fn a_design_next_to_a_start_up_failure_is_warned_about() {
         let preset = freepiston::scenario::presets::find("tian2009")

@@ -42,7 +42,7 @@ pub struct Args {
     shots: Option<usize>,
     /// Write the whole HCCI run, from its start, to timeseries.csv and the piston and reed
     /// plots (by default the last five cycles, the limit cycle; the start-up is the fragile
-    /// part of a design, worth seeing). The preset's whole run is ~4800 rows, ~8 MB of CSV.
+    /// part of a design, worth seeing). The preset's whole run is ~5300 rows, ~9 MB of CSV.
     #[arg(long)]
     whole_run: bool,
     /// Print only errors.
@@ -608,7 +608,13 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
                     serde_json::to_value(e.kind)
                         .map(|v| v.as_str().unwrap_or("").to_string())
                         .unwrap_or_default(),
-                    e.value.to_string(),
+                    // an unused value (a turning point's, an ignored combustion's) is an
+                    // empty cell, as the docs say, not a 0 a reader could take for a speed
+                    if event_unit(e.kind).is_empty() {
+                        String::new()
+                    } else {
+                        e.value.to_string()
+                    },
                     event_unit(e.kind).to_string(),
                 ]
             })

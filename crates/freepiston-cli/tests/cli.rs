@@ -114,6 +114,18 @@ fn simulate_preset_writes_summary_timeseries_and_plots() {
     let s = check_outputs(&dir);
     assert_eq!(s["status"], "ok");
     assert!(text(&o).contains("eta_sys"));
+    // the stroke's end is a turning point, which carries no value: an empty cell and no unit,
+    // not a 0 a reader could take for a speed
+    let events = std::fs::read_to_string(dir.join("events.csv")).unwrap();
+    let turns: Vec<&str> = events
+        .lines()
+        .filter(|l| l.contains(",turning-point,"))
+        .collect();
+    assert!(!turns.is_empty(), "{events}");
+    assert!(
+        turns.iter().all(|l| l.ends_with(",turning-point,,")),
+        "{turns:?}"
+    );
     // the preset as it ships is not flagged as an edited copy
     assert!(
         !text(&o).contains("differs from the preset"),
@@ -1412,6 +1424,8 @@ fn a_change_of_end_reason_over_the_shots_is_explained() {
             .any(|l| l.contains(",ignition,") && l.ends_with(",kg")),
         "{events}"
     );
+    // a release carries no value: an empty cell and no unit
+    assert!(events.contains(",release,,\n"), "{events}");
 }
 
 /// `simulation.max_steps` bounds an HCCI run: one that uses its steps up (here a spring a

@@ -579,8 +579,17 @@ pub struct CycleAudit {
     pub delivered_enthalpy: f64,
     /// Change of spring (and reed) potential energy.
     pub spring_energy_change: f64,
-    /// Friction and non-conservative force losses.
+    /// The piston's viscous friction, `c ∫ v² dt` (positive for a loss).
     pub friction_loss: f64,
+    /// The reed's structural damping (positive for a loss). It and [`Self::reed_gas_work`]
+    /// were netted into `friction_loss` before.
+    #[serde(default)]
+    pub reed_damping_loss: f64,
+    /// The work of the gas's pressure force on the reed (the paper's CFD fits), an input to the
+    /// bodies' energy (positive when the gas drives the reed); the reed gives it up to its
+    /// damping and its seat impacts.
+    #[serde(default)]
+    pub reed_gas_work: f64,
     /// Impact losses at the stops.
     pub impact_loss: f64,
     /// Closing error of the whole-system balance over the cycle: [`Self::balance`]'s changes
@@ -602,7 +611,8 @@ pub struct CycleAudit {
 
 /// The whole engine's energy balance over one cycle \[J\]: `internal_energy_change +
 /// kinetic_energy_change + potential_energy_change = enthalpy_in + face_work + wall_heat_in +
-/// heating_value_adjustment − friction_loss − impact_loss + residual`, every term from the
+/// heating_value_adjustment + reed_gas_work − friction_loss − reed_damping_loss − impact_loss +
+/// residual`, every term from the
 /// integrated state (the accumulators of each flow, wall and body), so that the sum can be
 /// checked from `summary.json` alone.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
@@ -625,8 +635,14 @@ pub struct EnergyBalance {
     /// `(LHV − LHV of the surrogate species) × fuel burned`: the release that brings the
     /// surrogate species' heating value to the fuel's (`combustion.lhv`), zero without one.
     pub heating_value_adjustment: f64,
-    /// Friction and other non-conservative force losses.
+    /// The piston's friction ([`CycleAudit::friction_loss`]).
     pub friction_loss: f64,
+    /// The reed's damping ([`CycleAudit::reed_damping_loss`]).
+    #[serde(default)]
+    pub reed_damping_loss: f64,
+    /// The gas's work on the reed ([`CycleAudit::reed_gas_work`]).
+    #[serde(default)]
+    pub reed_gas_work: f64,
     /// Kinetic energy lost in impacts at the stops.
     pub impact_loss: f64,
 }
@@ -1442,7 +1458,18 @@ pub fn analyse_from(
         }
         a.compressor_work = -d(l.chamber_work[ix::COMPRESSOR]);
         a.spring_energy_change = e1.potential - e0.potential;
-        a.friction_loss = b1.dissipated - b0.dissipated;
+        // the work of the non-conservative forces over the cycle, each from its accumulator
+        // (the balance's residual takes all of them: a force left out here would show as a
+        // balance that does not close from its terms)
+        let work_of = |name: &str| -> f64 {
+            net.forces
+                .iter()
+                .position(|fc| fc.name == name)
+                .map_or(0.0, |k| yb[l.force[k]] - ya[l.force[k]])
+        };
+        a.friction_loss = -work_of("friction");
+        a.reed_damping_loss = -work_of("reed_damping");
+        a.reed_gas_work = work_of("reed_pressure");
         a.impact_loss = b1.impact - b0.impact;
         a.residual = d_stored - d_in;
         let adjustment = (m.lhv - m.lhv_species) * c.fuel_burned;
@@ -1454,7 +1481,9 @@ pub fn analyse_from(
             face_work: b1.face_work - b0.face_work,
             wall_heat_in: (b1.heat_in - b0.heat_in) - adjustment,
             heating_value_adjustment: adjustment,
-            friction_loss: b1.dissipated - b0.dissipated,
+            friction_loss: a.friction_loss,
+            reed_damping_loss: a.reed_damping_loss,
+            reed_gas_work: a.reed_gas_work,
             impact_loss: b1.impact - b0.impact,
         };
         let scale = (e1.internal - e0.internal).abs()

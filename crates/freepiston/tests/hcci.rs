@@ -1133,10 +1133,14 @@ fn the_energy_balance_closes_from_the_terms_summary_json_gives() {
     let g = |k: &str| b[k].as_f64().unwrap_or_else(|| panic!("no {k} in {b}"));
     let changes =
         g("internal_energy_change") + g("kinetic_energy_change") + g("potential_energy_change");
-    let inputs =
-        g("enthalpy_in") + g("face_work") + g("wall_heat_in") + g("heating_value_adjustment")
-            - g("friction_loss")
-            - g("impact_loss");
+    let inputs = g("enthalpy_in")
+        + g("face_work")
+        + g("wall_heat_in")
+        + g("heating_value_adjustment")
+        + g("reed_gas_work")
+        - g("friction_loss")
+        - g("reed_damping_loss")
+        - g("impact_loss");
     let residual = a["residual"].as_f64().unwrap();
     let largest = [
         "internal_energy_change",
@@ -1155,6 +1159,43 @@ fn the_energy_balance_closes_from_the_terms_summary_json_gives() {
     // the wall heat is the audit's heat loss, and the heat loss is a real loss
     assert!((g("wall_heat_in") + a["heat_loss"].as_f64().unwrap()).abs() < 1e-15);
     assert!(g("wall_heat_in") < 0.0);
+    // `friction_loss` is the piston's viscous friction alone, `c ∫ v² dt` over the reported
+    // cycle (here by the trapezoidal rule over the recorded steps, ~200 per cycle, whose
+    // quadrature error is a few 1e-4 of it: hence 2e-3); the reed's damping and the gas's work
+    // on the reed are terms of their own (they were netted into `friction_loss`, which came
+    // out 0.6 % low)
+    let k = j["reported_cycle"].as_u64().unwrap() as usize;
+    let c = &r.cycles[k - 1];
+    let coefficient = s.piston.viscous_friction.as_ref().unwrap().si;
+    let o = &r.output;
+    let v = r.model.network().unwrap().layout().body[freepiston::hcci::ix::PISTON] + 1;
+    let mut quadrature = 0.0;
+    for i in 1..o.times.len() {
+        let (t0, t1) = (o.times[i - 1], o.times[i]);
+        if t0 >= c.t_start && t1 <= c.t_end {
+            let (v0, v1) = (o.states[i - 1][v], o.states[i][v]);
+            quadrature += coefficient * 0.5 * (v0 * v0 + v1 * v1) * (t1 - t0);
+        }
+    }
+    let friction = a["friction_loss"].as_f64().unwrap();
+    assert!(
+        (friction / quadrature - 1.0).abs() < 2e-3,
+        "{friction} against c ∫ v² dt = {quadrature}"
+    );
+    assert_eq!(friction, g("friction_loss"));
+    // the gas drives the reed, which gives that work up to its damping and its seat impacts
+    // (its kinetic and spring energy nearly the same at both ends of a converged cycle)
+    let (damping, gas) = (
+        a["reed_damping_loss"].as_f64().unwrap(),
+        a["reed_gas_work"].as_f64().unwrap(),
+    );
+    assert_eq!((damping, gas), (g("reed_damping_loss"), g("reed_gas_work")));
+    assert!(damping > 0.0 && gas > damping, "{damping} {gas}");
+    assert!(
+        (gas - damping - g("impact_loss")).abs() < 0.05 * gas,
+        "{gas} − {damping} against the impacts {}",
+        g("impact_loss")
+    );
 }
 
 /// A held reservoir with a volume is refused, as the compressor's scenario refuses it (the
