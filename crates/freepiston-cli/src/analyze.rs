@@ -179,7 +179,7 @@ pub struct ReservoirArgs {
 }
 
 pub(crate) fn q(name: &str, text: &str, d: Dimension) -> Result<f64, Failure> {
-    parse_as(text, d).map_err(|e| Failure::input(format!("--{name}: {e}")))
+    parse_as(text, d).map_err(|e| bad(name, text, e.to_string()))
 }
 
 fn check_gamma(name: &str, g: f64) -> Result<f64, Failure> {
@@ -208,10 +208,14 @@ struct GasDefaults {
 fn gas_defaults(fuel: &str, t_amb: f64, patm: f64) -> Result<GasDefaults, Failure> {
     let set = SpeciesSet::builtin();
     let f = set.require(fuel).map_err(|e| {
-        Failure::input(format!(
-            "--fuel {fuel}: {e}; the fuels are built-in species: {}",
-            freepiston::fpc::FUELS
-        ))
+        bad(
+            "fuel",
+            fuel,
+            format!(
+                "{e}; the fuels are built-in species: {}",
+                freepiston::fpc::FUELS
+            ),
+        )
     })?;
     let gas_err = |e: freepiston_gas::GasError| Failure::run(format!("gas model: {e}"));
     let air = set
@@ -219,10 +223,14 @@ fn gas_defaults(fuel: &str, t_amb: f64, patm: f64) -> Result<GasDefaults, Failur
         .map_err(gas_err)?;
     // (a species that burns nothing is the option's fault: exit 2, naming it)
     let afr = stoichiometric_air_fuel_ratio(&set, f, &air).map_err(|e| {
-        Failure::input(format!(
-            "--fuel {fuel}: {e}; the fuels are built-in species: {}",
-            freepiston::fpc::FUELS
-        ))
+        bad(
+            "fuel",
+            fuel,
+            format!(
+                "{e}; the fuels are built-in species: {}",
+                freepiston::fpc::FUELS
+            ),
+        )
     })?;
     let lhv = lower_heating_value(&set, f).map_err(gas_err)?;
     let mut charge: Vec<f64> = air.iter().map(|a| a * afr / (afr + 1.0)).collect();
@@ -783,9 +791,11 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
     let mut rs = Vec::new();
     for part in a.compression_ratios.split(',') {
         let r: f64 = part.trim().parse().map_err(|_| {
-            Failure::input(format!(
-                "--compression-ratios: `{part}` is not a number (e.g. 6,8,10,15)"
-            ))
+            bad(
+                "compression-ratios",
+                &a.compression_ratios,
+                format!("`{}` is not a number (e.g. 6,8,10,15)", part.trim()),
+            )
         })?;
         if !(r.is_finite() && r > 1.0 && r <= 100.0) {
             return Err(bad(
@@ -934,6 +944,7 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
                 ("gap", Some(a.gap.as_str())),
                 ("gap-bdc", a.gap_bdc.as_deref()),
                 ("land", Some(a.land.as_str())),
+                ("wall-temperature", Some(a.wall_temperature.as_str())),
             ],
         )
     })?;

@@ -31,6 +31,7 @@ use freepiston::Scenario;
 use freepiston_sweep::toml;
 use freepiston_units::{parse_as, Dimension};
 
+use crate::hcci_analyses::bad;
 use crate::Failure;
 
 /// A dimensionless option: a fraction or a percentage (`"0.01"`, `"1%"`), as the other
@@ -103,7 +104,7 @@ const VARIABLES: [&str; 3] = ["spring.stiffness", "piston.mass", "compressor.bor
 pub enum DesignError {
     /// Too few evaluations for the Nelder–Mead simplex.
     #[error(
-        "--max-evals {given}: allowed {least} or more (Nelder–Mead over the {variables} design \
+        "--max-evals = {given}: must be {least} or more (Nelder–Mead over the {variables} design \
          variables needs a simplex of {simplex} points plus one step)"
     )]
     MaxEvals {
@@ -117,7 +118,7 @@ pub enum DesignError {
         simplex: usize,
     },
     /// An objective that is not a metric of the HCCI summary.
-    #[error("--objective `{key}`: not a summary metric of the HCCI engine{}; allowed: {allowed}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
+    #[error("--objective = {key}: not a summary metric of the HCCI engine{}; allowed: {allowed}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
     Objective {
         /// The key as given.
         key: String,
@@ -174,14 +175,18 @@ fn check_objective(key: &str) -> Result<(), DesignError> {
     }
 }
 
+/// A quantity option in SI units, refused with the parser's message
+/// (`--bore = abc: "abc" does not start with a number …`).
 fn quantity(option: &str, text: &str, dim: Dimension) -> Result<f64, Failure> {
-    parse_as(text, dim).map_err(|e| Failure::input(format!("--{option} `{text}`: {e}")))
+    parse_as(text, dim).map_err(|e| bad(option, text, e.to_string()))
 }
 
-/// `v` (SI) if it lies in `[lo, hi]`; otherwise the refusal, in `unit` (`k` of it per SI
-/// unit), with `note` after what is allowed.
+/// `v` (SI) if it lies in `[lo, hi]`; otherwise the refusal of `--option = given` (the text
+/// typed, or the value where the text is not at hand), with the limits in `unit` (`k` of it
+/// per SI unit) and `note` after them: `--bore = 7 m: must lie between 2 mm and 30 mm`.
 fn within(
     option: &str,
+    given: &str,
     v: f64,
     (lo, hi): (f64, f64),
     (unit, k): (&str, f64),
@@ -195,12 +200,11 @@ fn within(
         } else {
             format!(" {unit}")
         };
-        Err(Failure::input(format!(
-            "--{option} {}{u}: allowed {} … {}{u}{note}",
-            v * k,
-            lo * k,
-            hi * k
-        )))
+        Err(bad(
+            option,
+            given,
+            format!("must lie between {}{u} and {}{u}{note}", lo * k, hi * k),
+        ))
     }
 }
 
@@ -217,7 +221,7 @@ fn quantity_within(
 ) -> Result<f64, Failure> {
     let v = quantity(option, text, dim)?;
     let note = crate::hcci_analyses::bare_number_note(Some(text), v, dim, example, Some(range));
-    within(option, v, range, (unit, k), &note)
+    within(option, text, v, range, (unit, k), &note)
 }
 
 /// The fuel's built-in species.
@@ -225,9 +229,11 @@ fn fuel_species(fuel: &str) -> Result<&'static str, Failure> {
     match fuel.to_ascii_lowercase().replace(['_', ' '], "-").as_str() {
         "n-dodecane" | "dodecane" | "nc12h26" | "model-diesel" | "kerosene" => Ok("NC12H26"),
         "n-heptane" | "heptane" | "nc7h16" => Ok("NC7H16"),
-        _ => Err(Failure::input(format!(
-            "--fuel `{fuel}`: allowed n-dodecane (model diesel fuel) or n-heptane"
-        ))),
+        _ => Err(bad(
+            "fuel",
+            fuel,
+            "must be n-dodecane (model diesel fuel) or n-heptane",
+        )),
     }
 }
 
@@ -308,6 +314,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     )?;
     within(
         "frequency-tolerance",
+        &a.frequency_tolerance.to_string(),
         a.frequency_tolerance,
         (1e-4, 0.2),
         ("", 1.0),
@@ -386,12 +393,16 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
             hcci_of(&text, &format!("--ignition {}", p.display()))?;
         }
         None if base_species != species => {
-            return Err(Failure::input(format!(
-                "--fuel {}: the base design's ignition model is for {}; give --ignition FILE with a \
-                 [combustion.ignition] block fitted to {} (`freepiston fit-ignition --mechanism \
-                 MECH.yaml --fuel ...` writes one)",
-                a.fuel, base.carburettor.fuel, a.fuel
-            )));
+            return Err(bad(
+                "fuel",
+                &a.fuel,
+                format!(
+                    "the base design's ignition model is for {}; give --ignition FILE with a \
+                     [combustion.ignition] block fitted to {} (`freepiston fit-ignition \
+                     --mechanism MECH.yaml --fuel ...` writes one)",
+                    base.carburettor.fuel, a.fuel
+                ),
+            ));
         }
         None => {}
     }
@@ -863,13 +874,13 @@ mod tests {
     }
 
     /// One limit for `--max-evals`, the optimiser's (`n + 2` for the three variables): 4 is
-    /// refused with "allowed 5 or more", 5 is accepted.
+    /// refused with "must be 5 or more", 5 is accepted.
     #[test]
     fn the_least_max_evals_is_the_optimisers() {
         for given in [0, 3, 4] {
             let e = check_max_evals(given).unwrap_err().to_string();
             assert!(
-                e.contains(&format!("--max-evals {given}: allowed 5 or more")),
+                e.contains(&format!("--max-evals = {given}: must be 5 or more")),
                 "{e}"
             );
         }
@@ -888,7 +899,10 @@ mod tests {
             assert!(check_objective(k).is_ok(), "{k}");
         }
         let e = check_objective("efficiency").unwrap_err().to_string();
-        assert!(e.contains("--objective `efficiency`"), "{e}");
+        assert!(
+            e.starts_with("--objective = efficiency: not a summary metric"),
+            "{e}"
+        );
         assert!(e.contains("overall_efficiency.riofrio_eq5"), "{e}");
     }
 

@@ -576,12 +576,14 @@ fn ignition_block(
 }
 
 /// `text` (a library's limits, written as SI numbers: "it must lie between 0 and 0.001") with
-/// every number written as a quantity of dimension `d` ("between 0 m and 1 mm"), so that the
-/// limits read in the units the value is shown in. Every number is taken for a limit: the
+/// every number written as a quantity of dimension `d` ("must lie between 0 m and 1 mm"), so
+/// that the limits read in units, and without the library's leading "it" ([`option_allowed`]),
+/// so that they read as every option's refusal does. Every number is taken for a limit: the
 /// texts of the library's range checks (`within`, `positive`, `non_negative` in
 /// `freepiston::error`) hold no other, and an interval's brackets (`(0, 0.001]`) are kept.
 fn with_units(text: &str, d: D) -> String {
-    text.split(' ')
+    option_allowed(text)
+        .split(' ')
         .map(|word| {
             let core = word
                 .trim_start_matches(['(', '['])
@@ -601,19 +603,27 @@ fn with_units(text: &str, d: D) -> String {
         .join(" ")
 }
 
+/// A library's limits ("it must lie between 0 and 0.001") as an option's refusal says them,
+/// after `--option = value:` ("must lie between 0 and 0.001"): without the leading "it".
+fn option_allowed(text: &str) -> &str {
+    text.strip_prefix("it ").unwrap_or(text)
+}
+
 /// A library parameter error as the option that set it (the motored engine's fields as the
 /// options of `operating-range` and `leakage`).
 ///
 /// The value is the SI value the library saw, written with its unit (`--gap = 2 mm`), and the
-/// library's limits, which are SI numbers, are written in units too ([`with_units`]).
+/// library's limits, which are SI numbers, are written in units too ([`with_units`]):
+/// `--gap = 2 mm: must lie between 0 m and 1 mm`.
 pub(crate) fn option_of(e: SimError) -> Failure {
     option_of_typed(e, &[])
 }
 
-/// [`option_of`] knowing what was typed for some options (`("bore", "1 m")`): the bare-number
+/// [`option_of`] knowing what was typed for some options (`("bore", "1 m")`): the value is
+/// shown as typed (`--bore = 7: …`, as every option's refusal shows it), and the bare-number
 /// note is given only where the typed text is a bare number (a `--bore 1 m` was told "a bare
-/// number is read in metres: write \"1 mm\""); an option not listed gets [`option_of`]'s note
-/// from its value alone.
+/// number is read in metres: write \"1 mm\""); an option not listed gets [`option_of`]'s value
+/// and note from its value alone.
 pub(crate) fn option_of_typed(e: SimError, typed: &[(&str, Option<&str>)]) -> Failure {
     match e {
         SimError::Parameter(p) => {
@@ -628,7 +638,7 @@ pub(crate) fn option_of_typed(e: SimError, typed: &[(&str, Option<&str>)]) -> Fa
                 other => (other.replace('_', "-"), D::DIMENSIONLESS, ""),
             };
             if dim == D::DIMENSIONLESS {
-                bad(&option, p.value, p.allowed)
+                bad(&option, p.value, option_allowed(&p.allowed))
             } else {
                 // (the value is all this error carries: what was typed, where the caller
                 // knows it)
@@ -639,7 +649,7 @@ pub(crate) fn option_of_typed(e: SimError, typed: &[(&str, Option<&str>)]) -> Fa
                 let bare = bare_number_note(text, p.value, dim, meant, None);
                 bad(
                     &option,
-                    freepiston_units::format_si(p.value, dim),
+                    text.map_or_else(|| freepiston_units::format_si(p.value, dim), str::to_string),
                     format!("{}{bare}", with_units(&p.allowed, dim)),
                 )
             }
@@ -784,6 +794,7 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
                 ("gap", a.gap.as_deref()),
                 ("gap-bdc", a.gap_bdc.as_deref()),
                 ("land", a.land.as_deref()),
+                ("wall-temperature", a.wall_temperature.as_deref()),
             ],
         )
     })?;
@@ -1095,8 +1106,12 @@ pub(crate) fn crank_runs(
     let travel = s.piston.travel.si;
     let exhaust = s.cylinder.exhaust_port.open_position.si;
     let transfer = s.cylinder.transfer_port.open_position.si;
-    // the value as read, with its unit (a bare number is metres, which the note says)
+    // a limit as read, with its unit
     let shown = |v: f64| freepiston_units::format_si(v, D::LENGTH);
+    // the value refused: as typed (a bare number is metres, which the note says), or the free
+    // limit cycle's, with its unit
+    let given =
+        |typed: &Option<String>, v: f64| typed.as_deref().map_or_else(|| shown(v), str::to_string);
     let note = |typed: &Option<String>, v: f64, range: (f64, f64)| {
         bare_number_note(typed.as_deref(), v, D::LENGTH, "mm", Some(range))
     };
@@ -1104,7 +1119,7 @@ pub(crate) fn crank_runs(
     if x_tdc >= exhaust {
         return Err(bad(
             "tdc",
-            shown(x_tdc),
+            given(&c.tdc, x_tdc),
             format!(
                 "must lie between the head and the exhaust port's edge ({}), or the charge is never trapped{}",
                 shown(exhaust),
@@ -1115,7 +1130,7 @@ pub(crate) fn crank_runs(
     if !(x_bdc > x_tdc && x_bdc <= travel) {
         return Err(bad(
             "bdc",
-            shown(x_bdc),
+            given(&c.bdc, x_bdc),
             format!(
                 "must lie above --tdc ({}) and within the piston's travel ({}){}",
                 shown(x_tdc),
@@ -1127,7 +1142,7 @@ pub(crate) fn crank_runs(
     if x_bdc <= transfer {
         return Err(bad(
             "bdc",
-            shown(x_bdc),
+            given(&c.bdc, x_bdc),
             format!(
                 "must lie beyond the transfer port's edge ({}), or the cylinder is never scavenged",
                 shown(transfer)
@@ -1738,16 +1753,16 @@ mod tests {
     fn limits_are_written_in_units() {
         assert_eq!(
             with_units("it must lie between 0 and 0.001", D::LENGTH),
-            "it must lie between 0 m and 1 mm"
+            "must lie between 0 m and 1 mm"
         );
         assert_eq!(with_units("in (0, 0.001]", D::LENGTH), "in (0 m, 1 mm]");
         assert_eq!(
             with_units("it must lie between 250 and 600", D::TEMPERATURE),
-            "it must lie between 250 K and 600 K"
+            "must lie between 250 K and 600 K"
         );
         assert_eq!(
             with_units("it must be a finite number greater than zero", D::LENGTH),
-            "it must be a finite number greater than zero"
+            "must be a finite number greater than zero"
         );
     }
 

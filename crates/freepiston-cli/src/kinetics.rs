@@ -14,6 +14,7 @@ use freepiston_kinetics::{GasState, Kinetics, Mechanism, ReactorOptions};
 use freepiston_report::{write_figure, Figure, Panel, Series, Table};
 use freepiston_units::{format_si, parse_as, Dimension};
 
+use crate::hcci_analyses::bad;
 use crate::Failure;
 
 /// Mechanism selection shared by the commands.
@@ -240,12 +241,16 @@ pub(crate) fn load(a: &MechanismArgs) -> Result<Loaded, Failure> {
 /// meant) is taken as given, with a warning on stderr: a reactor at such a pressure is
 /// chemistry, but not an engine's.
 pub(crate) fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, Failure> {
-    let v = parse_as(text, dim).map_err(|e| Failure::input(format!("--{what} `{text}`: {e}")))?;
+    let v = parse_as(text, dim).map_err(|e| bad(what, text, e.to_string()))?;
     if !(v.is_finite() && v > 0.0) {
-        return Err(Failure::input(format!(
-            "--{what} `{text}`: must be greater than zero{}",
-            if v.is_finite() { "" } else { " and finite" }
-        )));
+        return Err(bad(
+            what,
+            text,
+            format!(
+                "must be greater than zero{}",
+                if v.is_finite() { "" } else { " and finite" }
+            ),
+        ));
     }
     if dim == Dimension::PRESSURE && v < 1e3 && text.trim().parse::<f64>().is_ok() {
         eprintln!(
@@ -260,8 +265,9 @@ pub(crate) fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, Fa
 }
 
 /// `v` (SI, of dimension `d`, given as `--what text`) if it lies in `[lo, hi]`, else the
-/// refusal with the range and `why` (a reactor started at 1e30 K, 4000 K or 1e30 atm failed in
-/// the solver, exit 1, naming no option).
+/// refusal with the range and `why`, `--what = text: must lie between lo and hi (why)` (a
+/// reactor started at 1e30 K, 4000 K or 1e30 atm failed in the solver, exit 1, naming no
+/// option).
 fn within(
     what: &str,
     text: &str,
@@ -274,16 +280,21 @@ fn within(
         Ok(v)
     } else if lo <= 0.0 {
         // (a value at or below zero is refused before: only the upper bound is news)
-        Err(Failure::input(format!(
-            "--{what} `{text}`: allowed at most {} ({why})",
-            format_si(hi, d)
-        )))
+        Err(bad(
+            what,
+            text,
+            format!("must be at most {} ({why})", format_si(hi, d)),
+        ))
     } else {
-        Err(Failure::input(format!(
-            "--{what} `{text}`: allowed {} to {} ({why})",
-            format_si(lo, d),
-            format_si(hi, d)
-        )))
+        Err(bad(
+            what,
+            text,
+            format!(
+                "must lie between {} and {} ({why})",
+                format_si(lo, d),
+                format_si(hi, d)
+            ),
+        ))
     }
 }
 
@@ -301,14 +312,17 @@ const RTOL_RANGE: (f64, f64) = (1e-14, 1e-3);
 /// of 1e-3 reported no ignition where the default finds one at 1.05 ms).
 const ATOL_RANGE: (f64, f64) = (1e-30, 1e-6);
 
-/// `--option v` if `v` lies in `range`, else the refusal naming it and the range.
+/// `--option v` if `v` lies in `range`, else the refusal naming it and the range
+/// (`--rtol = 1e-30: must lie between 1e-14 and 1e-3`).
 fn reactor_tolerance(option: &str, v: f64, (lo, hi): (f64, f64)) -> Result<f64, Failure> {
     if v.is_finite() && (lo..=hi).contains(&v) {
         Ok(v)
     } else {
-        Err(Failure::input(format!(
-            "--{option} {v:e}: allowed {lo:e} to {hi:e}"
-        )))
+        Err(bad(
+            option,
+            format!("{v:e}"),
+            format!("must lie between {lo:e} and {hi:e}"),
+        ))
     }
 }
 
@@ -321,16 +335,20 @@ fn list_items<'a>(text: &'a str, what: &str) -> Result<Vec<&'a str>, Failure> {
         return Err(Failure::input(format!("--{what} is empty")));
     }
     if let Some(k) = items.iter().position(|s| s.is_empty()) {
-        return Err(Failure::input(format!(
-            "--{what} `{text}`: item {} is empty; give comma-separated values, e.g. --{what} {}",
-            k + 1,
-            items
-                .iter()
-                .filter(|s| !s.is_empty())
-                .copied()
-                .collect::<Vec<_>>()
-                .join(",")
-        )));
+        return Err(bad(
+            what,
+            text,
+            format!(
+                "item {} is empty; give comma-separated values, e.g. --{what} {}",
+                k + 1,
+                items
+                    .iter()
+                    .filter(|s| !s.is_empty())
+                    .copied()
+                    .collect::<Vec<_>>()
+                    .join(",")
+            ),
+        ));
     }
     Ok(items)
 }
@@ -343,9 +361,7 @@ fn once_each(values: &[f64], what: &str, text: &str) -> Result<(), Failure> {
         .windows(2)
         .any(|w| (w[1] - w[0]).abs() <= 1e-9 * w[1].abs())
     {
-        return Err(Failure::input(format!(
-            "--{what} {text}: a value is given twice; give each once"
-        )));
+        return Err(bad(what, text, "a value is given twice; give each once"));
     }
     Ok(())
 }
@@ -378,9 +394,7 @@ fn number_list(text: &str, what: &str) -> Result<Vec<f64>, Failure> {
         .collect();
     match v {
         Ok(v) if !v.is_empty() => Ok(v),
-        _ => Err(Failure::input(format!(
-            "--{what} `{text}` must be comma-separated numbers"
-        ))),
+        _ => Err(bad(what, text, "must be comma-separated numbers")),
     }
 }
 
@@ -393,9 +407,11 @@ pub(crate) fn intake(
 ) -> Result<GasState, Failure> {
     // without fuel nothing can ignite; the upper bound is far beyond any engine's charge
     if !(phi > 0.0 && phi <= 10.0) {
-        return Err(Failure::input(format!(
-            "--phi {phi}: the equivalence ratio must lie in (0, 10] (0 is no fuel, so nothing ignites)"
-        )));
+        return Err(bad(
+            "phi",
+            phi,
+            "must lie in (0, 10] (the equivalence ratio: 0 is no fuel, so nothing ignites)",
+        ));
     }
     let x = mole_fractions_at_phi(&l.mech, &l.fuel, oxidizer, phi).map_err(Failure::input)?;
     Ok(GasState {
@@ -434,17 +450,19 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
     )?;
     let t_end = quantity(&a.end_time, Dimension::TIME, "end-time")?;
     if t_end < 1e-9 {
-        return Err(Failure::input(format!(
-            "--end-time `{}`: allowed from 1 ns (the integration needs an interval)",
-            a.end_time
-        )));
+        return Err(bad(
+            "end-time",
+            &a.end_time,
+            "must be at least 1 ns (the integration needs an interval)",
+        ));
     }
     // (an ignition delay is milliseconds to seconds; 1e30 s integrated for hours)
     if t_end > 1e3 {
-        return Err(Failure::input(format!(
-            "--end-time `{}`: allowed at most 1000 s (ignition delays are milliseconds to seconds)",
-            a.end_time
-        )));
+        return Err(bad(
+            "end-time",
+            &a.end_time,
+            "must be at most 1000 s (ignition delays are milliseconds to seconds)",
+        ));
     }
     reactor_tolerance("rtol", a.rtol, RTOL_RANGE)?;
     reactor_tolerance("atol", a.atol, ATOL_RANGE)?;
@@ -560,18 +578,31 @@ struct Cycle {
 fn cycle(c: &CycleArgs, default_out: &str) -> Result<Cycle, Failure> {
     let speeds_hz = quantity_list(&c.speeds, Dimension::FREQUENCY, "rpm", "speeds")?;
     if speeds_hz.iter().any(|f| f.is_nan() || *f <= 0.0) {
-        return Err(Failure::input("--speeds must be positive"));
+        return Err(bad("speeds", &c.speeds, "must be greater than zero"));
     }
     // the speed studies' range (a speed of 1e-30 rpm integrated for minutes)
     use crate::hcci_analyses::{MAX_SPEED, MIN_SPEED};
-    if let Some(f) = speeds_hz
+    if let Some(k) = speeds_hz
         .iter()
-        .find(|&&f| !(MIN_SPEED..=MAX_SPEED).contains(&f))
+        .position(|f| !(MIN_SPEED..=MAX_SPEED).contains(f))
     {
-        return Err(Failure::input(format!(
-            "--speeds: {} rpm: each speed must lie between 100 rpm and 500000 rpm",
-            crate::hcci_analyses::speed_rpm(*f)
-        )));
+        // (the speed as typed: the items are the speeds, in order; a bare one is rpm)
+        let item = c
+            .speeds
+            .split(',')
+            .map(str::trim)
+            .nth(k)
+            .unwrap_or_default();
+        let unit = if item.parse::<f64>().is_ok() {
+            " rpm"
+        } else {
+            ""
+        };
+        return Err(bad(
+            "speeds",
+            &c.speeds,
+            format!("must each lie between 100 rpm and 500000 rpm ({item}{unit} does not)"),
+        ));
     }
     let p = quantity(&c.intake_pressure, Dimension::PRESSURE, "intake-pressure")?;
     let p = within(
@@ -582,27 +613,40 @@ fn cycle(c: &CycleArgs, default_out: &str) -> Result<Cycle, Failure> {
         REACTOR_PRESSURE,
         "an intake from 1 kPa, compressed as an ideal gas to at most 100 MPa",
     )?;
-    if !(c.r_min > 1.0 && c.r_max > c.r_min && c.tolerance > 0.0) {
-        return Err(Failure::input(format!(
-            "need 1 < --r-min < --r-max and --tolerance > 0 (got {}, {}, {})",
-            c.r_min, c.r_max, c.tolerance
-        )));
+    // (each refused by its own option, NaN too)
+    let ratio = |r: f64| format_si(r, Dimension::DIMENSIONLESS);
+    if c.r_min.is_nan() || c.r_min <= 1.0 {
+        return Err(bad("r-min", ratio(c.r_min), "must be greater than 1"));
+    }
+    if c.r_max.is_nan() || c.r_max <= c.r_min {
+        return Err(bad(
+            "r-max",
+            ratio(c.r_max),
+            format!("must be above --r-min ({})", ratio(c.r_min)),
+        ));
+    }
+    if c.tolerance.is_nan() || c.tolerance <= 0.0 {
+        return Err(bad("tolerance", c.tolerance, "must be greater than zero"));
     }
     // a compression ratio above 100 is no engine's (the speed studies take the same cap)
     if c.r_max > 100.0 {
-        return Err(Failure::input(format!(
-            "--r-max {}: allowed at most 100 (no engine compresses further)",
-            format_si(c.r_max, Dimension::DIMENSIONLESS)
-        )));
+        return Err(bad(
+            "r-max",
+            ratio(c.r_max),
+            "must be at most 100 (no engine compresses further)",
+        ));
     }
     // a bisection tolerance as wide as the range returns an end of the range as the answer
     let widest = 0.1 * (c.r_max - c.r_min);
     if c.tolerance > widest.min(1.0) {
-        return Err(Failure::input(format!(
-            "--tolerance {}: allowed at most {} (a tenth of --r-min … --r-max, and at most 1; the default is 0.05): a wider bisection returns an end of the range, not the ratio needed",
+        return Err(bad(
+            "tolerance",
             c.tolerance,
-            widest.min(1.0)
-        )));
+            format!(
+                "must be at most {} (a tenth of --r-min … --r-max, and at most 1; the default is 0.05): a wider bisection returns an end of the range, not the ratio needed",
+                widest.min(1.0)
+            ),
+        ));
     }
     // a speed given twice is computed twice and adds nothing (to a fit it would only make a
     // degenerate fit look exact)
@@ -850,10 +894,11 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
     // information (it would only make a degenerate fit look exact): checked before the
     // kinetics run
     if c.speeds_hz.len() < 2 {
-        return Err(Failure::input(format!(
-            "--speeds {}: the fit needs at least two speeds (its timing targets span the speed range), e.g. --speeds 10000,20000,30000",
-            a.cycle.speeds
-        )));
+        return Err(bad(
+            "speeds",
+            &a.cycle.speeds,
+            "must list at least two speeds (the fit's timing targets span the speed range), e.g. --speeds 10000,20000,30000",
+        ));
     }
     let phis = number_list(&a.phis, "phis")?;
     once_each(&phis, "phis", &a.phis)?;

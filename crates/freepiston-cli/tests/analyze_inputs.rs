@@ -161,15 +161,15 @@ fn reservoir_refuses_a_heating_value_that_cannot_pay_for_the_energy() {
 }
 
 /// `--land 0mm` was reported as `--land-length`, `--gap` as `--gap-tdc`: the messages name
-/// the flags, with the value in its unit.
+/// the flags, with the value as typed.
 #[test]
 fn leakage_names_the_flags_it_has() {
     for (args, needle, wrong) in [
-        (["--land", "0mm"], "--land = 0 m:", "--land-length"),
-        (["--gap", "2mm"], "--gap = 2 mm:", "--gap-tdc"),
+        (["--land", "0mm"], "--land = 0mm:", "--land-length"),
+        (["--gap", "2mm"], "--gap = 2mm:", "--gap-tdc"),
         (
             ["--wall-temperature", "0K"],
-            "--wall-temperature = 0 K:",
+            "--wall-temperature = 0K:",
             "wall_temperature",
         ),
         (["--speed", "0rpm"], "--speed = 0rpm:", "--speed-min"),
@@ -563,8 +563,7 @@ fn motored_analyses_refuse_a_bore_of_metres() {
     refused(
         &o,
         &[
-            "--bore = 7 m",
-            "between 1 mm and 100 mm",
+            "--bore = 7: must lie between 1 mm and 100 mm",
             "a bare number is read in metres: write \"7 mm\"",
         ],
     );
@@ -573,20 +572,20 @@ fn motored_analyses_refuse_a_bore_of_metres() {
     refused(
         &o,
         &[
-            "--gap = 5 m",
+            "--gap = 5:",
             "a bare number is read in metres: write \"5 µm\"",
         ],
     );
     let o = analyze(&["leakage", "--stroke", "1um", "--out", "x"]);
-    refused(&o, &["--stroke = 1 µm"]);
+    refused(&o, &["--stroke = 1um:"]);
     // a length given with its unit: the limits in readable units, and no bare-number hint
     let o = analyze(&["leakage", "--gap", "5mm", "--out", "x"]);
-    refused(&o, &["--gap = 5 mm", "between 0 m and 1 mm"]);
+    refused(&o, &["--gap = 5mm: must lie between 0 m and 1 mm"]);
     assert!(!text(&o).contains("bare number"), "{}", text(&o));
     // a length of metres given with its unit: no bare-number hint (it said `write "1 mm"`)
     for cmd in ["leakage", "operating-range"] {
         let o = analyze(&[cmd, "--bore", "1 m", "--out", "x"]);
-        refused(&o, &["--bore = 1 m"]);
+        refused(&o, &["--bore = 1 m: must lie between"]);
         assert!(!text(&o).contains("bare number"), "{cmd}: {}", text(&o));
     }
     // a wall no metal survives is refused by name, not run into a negative gas mass
@@ -599,7 +598,7 @@ fn motored_analyses_refuse_a_bore_of_metres() {
     ]);
     refused(
         &o,
-        &["--wall-temperature = 5000 K", "between 200 K and 1500 K"],
+        &["--wall-temperature = 5000K: must lie between 200 K and 1500 K"],
     );
 }
 
@@ -737,7 +736,7 @@ fn fpc_lists_the_fuels() {
     refused(
         &o,
         &[
-            "--fuel XYZ",
+            "--fuel = XYZ:",
             "C3H8 (propane, the paper's), CH4, H2, CO, NC7H16 (n-heptane) or NC12H26 (n-dodecane)",
         ],
     );
@@ -873,7 +872,7 @@ fn absurd_analysis_inputs_are_refused_by_name() {
     let o = analyze(&[
         "fpc", "--fuel", "N2", "--pe0", "3548 kPa", "--ps", "653 kPa",
     ]);
-    refused(&o, &["--fuel N2", "is not a fuel"]);
+    refused(&o, &["--fuel = N2:", "is not a fuel"]);
     // the closed forms of a design that consumes more air than it delivers say so
     let o = analyze(&["fpc", "--pe0", "101.4 kPa", "--ps", "653 kPa"]);
     assert!(o.status.success(), "{}", text(&o));

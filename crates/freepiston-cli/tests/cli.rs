@@ -659,11 +659,11 @@ fn analyze_speed_commands_refuse_bad_options_by_name() {
         // a bare --tdc is metres: refused by its own name, with the unit it was meant in
         (
             vec!["reed-valve", "--tdc", "0.09", "--bdc", "8 mm"],
-            "--tdc = 90 mm: must lie between the head and the exhaust port's edge (5.3 mm), or the charge is never trapped (a bare number is read in metres: write \"0.09 mm\")",
+            "--tdc = 0.09: must lie between the head and the exhaust port's edge (5.3 mm), or the charge is never trapped (a bare number is read in metres: write \"0.09 mm\")",
         ),
         (
             vec!["speed-map", "--tdc", "0.09 mm", "--bdc", "8"],
-            "--bdc = 8 m: must lie above --tdc (90 µm) and within the piston's travel (9 mm) (a bare number is read in metres: write \"8 mm\")",
+            "--bdc = 8: must lie above --tdc (90 µm) and within the piston's travel (9 mm) (a bare number is read in metres: write \"8 mm\")",
         ),
         (vec!["speed-map", "--points", "1"], "--points = 1"),
     ] {
@@ -823,16 +823,22 @@ fn design_hcci_suggests_a_sweep_over_the_failing_field() {
 fn design_hcci_refuses_bad_input() {
     let dir = tmp("design-bad");
     for (args, want) in [
-        (vec!["--bore=-3mm"], "--bore -3 mm: allowed 2"),
+        (
+            vec!["--bore=-3mm"],
+            "--bore = -3mm: must lie between 2 mm and 30 mm",
+        ),
         (
             vec!["--frequency", "5 kHz"],
-            "--frequency 5000 Hz: allowed 20",
+            "--frequency = 5 kHz: must lie between 20 Hz and 2000 Hz",
         ),
-        (vec!["--fuel", "kerosine"], "allowed n-dodecane"),
+        (
+            vec!["--fuel", "kerosine"],
+            "--fuel = kerosine: must be n-dodecane",
+        ),
         (vec!["--fuel", "n-heptane"], "give --ignition FILE"),
         (
             vec!["--delivery-pressure", "90 kPa"],
-            "--delivery-pressure 90 kPa",
+            "--delivery-pressure = 90 kPa: must lie between 110 kPa and 5000 kPa",
         ),
     ] {
         let o = bin()

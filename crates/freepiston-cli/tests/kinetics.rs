@@ -89,7 +89,7 @@ fn bad_input_names_what_is_wrong() {
         "1 atm",
     ]);
     assert_eq!(code, 2, "{msg}");
-    assert!(msg.contains("--phi 0") && msg.contains("(0, 10]"), "{msg}");
+    assert!(msg.contains("--phi = 0: must lie in (0, 10]"), "{msg}");
     // a bare pressure is pascals: run as given, with a warning that says so
     let (code, msg) = run(&[
         "ignition-delay",
@@ -154,7 +154,7 @@ fn bad_input_names_what_is_wrong() {
     ]);
     assert_eq!(code, 2, "{msg}");
     assert!(
-        msg.contains("--pressure `-20bar`: must be greater than zero"),
+        msg.contains("--pressure = -20bar: must be greater than zero"),
         "{msg}"
     );
 }
@@ -455,31 +455,31 @@ fn fit_ignition_needs_two_distinct_speeds() {
             "fit-ignition",
             "--speeds",
             "10000",
-            "the fit needs at least two speeds",
+            "--speeds = 10000: must list at least two speeds",
         ),
         (
             "fit-ignition",
             "--speeds",
             "10000,10000",
-            "--speeds 10000,10000: a value is given twice",
+            "--speeds = 10000,10000: a value is given twice",
         ),
         (
             "fit-ignition",
             "--phis",
             "0.5,0.5",
-            "--phis 0.5,0.5: a value is given twice",
+            "--phis = 0.5,0.5: a value is given twice",
         ),
         (
             "fit-ignition",
             "--intake-temperatures",
             "350,,400",
-            "--intake-temperatures `350,,400`: item 2 is empty",
+            "--intake-temperatures = 350,,400: item 2 is empty",
         ),
         (
             "fit-ignition",
             "--intake-temperatures",
             "350,350 K",
-            "--intake-temperatures 350,350 K: a value is given twice",
+            "--intake-temperatures = 350,350 K: a value is given twice",
         ),
         (
             "ignition-curve",
@@ -533,10 +533,16 @@ fn reactor_settings_out_of_range_are_refused() {
     for (extra, needle) in [
         (
             ["--end-time", "1e30 s"],
-            "--end-time `1e30 s`: allowed at most 1000 s",
+            "--end-time = 1e30 s: must be at most 1000 s",
         ),
-        (["--rtol", "1e-30"], "--rtol 1e-30: allowed 1e-14 to 1e-3"),
-        (["--atol", "1e-3"], "--atol 1e-3: allowed 1e-30 to 1e-6"),
+        (
+            ["--rtol", "1e-30"],
+            "--rtol = 1e-30: must lie between 1e-14 and 1e-3",
+        ),
+        (
+            ["--atol", "1e-3"],
+            "--atol = 1e-3: must lie between 1e-30 and 1e-6",
+        ),
     ] {
         let args: Vec<&str> = delay.iter().copied().chain(extra).collect();
         let (code, msg) = run(&args);
@@ -548,12 +554,12 @@ fn reactor_settings_out_of_range_are_refused() {
         (
             "4000 K",
             "20 atm",
-            "--temperature `4000 K`: allowed 200 K to 3000 K",
+            "--temperature = 4000 K: must lie between 200 K and 3000 K",
         ),
         (
             "800 K",
             "1e30 atm",
-            "--pressure `1e30 atm`: allowed at most 100 MPa",
+            "--pressure = 1e30 atm: must be at most 100 MPa",
         ),
     ] {
         let (code, msg) = run(&["ignition-delay", "--temperature", t, "--pressure", p]);
@@ -563,16 +569,19 @@ fn reactor_settings_out_of_range_are_refused() {
     let (code, msg) = run(&["fit-ignition", "--intake-temperatures", "1e30"]);
     assert_eq!(code, 2, "{msg}");
     assert!(
-        msg.contains("--intake-temperatures `1e30`: allowed 200 K to 1000 K"),
+        msg.contains("--intake-temperatures = 1e30: must lie between 200 K and 1000 K"),
         "{msg}"
     );
     for (extra, needle) in [
-        (["--tolerance", "100"], "--tolerance 100: allowed at most 1"),
+        (
+            ["--tolerance", "100"],
+            "--tolerance = 100: must be at most 1",
+        ),
         (
             ["--speeds", "1e-30"],
-            "each speed must lie between 100 rpm and 500000 rpm",
+            "--speeds = 1e-30: must each lie between 100 rpm and 500000 rpm (1e-30 rpm does not)",
         ),
-        (["--r-max", "1e30"], "--r-max 1e30: allowed at most 100"),
+        (["--r-max", "1e30"], "--r-max = 1e30: must be at most 100"),
     ] {
         let args: Vec<&str> = ["ignition-curve"].into_iter().chain(extra).collect();
         let (code, msg) = run(&args);

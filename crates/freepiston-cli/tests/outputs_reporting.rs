@@ -196,11 +196,17 @@ fn repeated_shots_print_the_runs_totals() {
 fn design_hcci_checks_its_limits_before_writing() {
     let dir = tmp("design-limits");
     for (args, want) in [
-        (vec!["--max-evals", "3"], "--max-evals 3: allowed 5 or more"),
-        (vec!["--max-evals", "4"], "--max-evals 4: allowed 5 or more"),
+        (
+            vec!["--max-evals", "3"],
+            "--max-evals = 3: must be 5 or more",
+        ),
+        (
+            vec!["--max-evals", "4"],
+            "--max-evals = 4: must be 5 or more",
+        ),
         (
             vec!["--objective", "efficiency"],
-            "--objective `efficiency`: not a summary metric",
+            "--objective = efficiency: not a summary metric",
         ),
         // with the nearest key, or one the text begins
         (

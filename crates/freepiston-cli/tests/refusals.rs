@@ -456,8 +456,8 @@ fn design_hcci_names_the_ignition_file_of_a_bad_block() {
 }
 
 /// `design hcci`'s quantity options read a bare number in SI units: one out of range says so,
-/// with the number in the option's usual unit when that would be allowed (`--bore 7` is 7 m,
-/// refused as 7000 mm: write "7 mm"); a value given with its unit gets no such hint.
+/// with the number in the option's usual unit when that would be allowed (`--bore 7` is 7 m:
+/// write "7 mm"); a value given with its unit gets no such hint. The value is shown as typed.
 #[test]
 fn design_hcci_says_a_bare_number_is_read_in_si() {
     let d = tmp("design-bare");
@@ -465,21 +465,25 @@ fn design_hcci_says_a_bare_number_is_read_in_si() {
     for (args, want) in [
         (
             ["--bore", "7"],
-            "error: --bore 7000 mm: allowed 2 … 30 mm (a bare number is read in metres: write \"7 mm\")\n",
+            "error: --bore = 7: must lie between 2 mm and 30 mm (a bare number is read in metres: write \"7 mm\")\n",
         ),
         // 1 mm is too small too: no example, the reading alone
         (
             ["--bore", "0.001"],
-            "error: --bore 1 mm: allowed 2 … 30 mm (a bare number is read in metres)\n",
+            "error: --bore = 0.001: must lie between 2 mm and 30 mm (a bare number is read in metres)\n",
         ),
-        (["--bore", "7 m"], "error: --bore 7000 mm: allowed 2 … 30 mm\n"),
+        (["--bore", "7 m"], "error: --bore = 7 m: must lie between 2 mm and 30 mm\n"),
+        (
+            ["--bore", "7000 mm"],
+            "error: --bore = 7000 mm: must lie between 2 mm and 30 mm\n",
+        ),
         (
             ["--delivery-pressure", "400"],
-            "error: --delivery-pressure 0.4 kPa: allowed 110 … 5000 kPa (a bare number is read in pascals: write \"400 kPa\")\n",
+            "error: --delivery-pressure = 400: must lie between 110 kPa and 5000 kPa (a bare number is read in pascals: write \"400 kPa\")\n",
         ),
         (
             ["--frequency", "18000"],
-            "error: --frequency 18000 Hz: allowed 20 … 2000 Hz (a bare number is read in Hz: write \"18000 rpm\")\n",
+            "error: --frequency = 18000: must lie between 20 Hz and 2000 Hz (a bare number is read in Hz: write \"18000 rpm\")\n",
         ),
     ] {
         let o = bin()
@@ -491,6 +495,58 @@ fn design_hcci_says_a_bare_number_is_read_in_si() {
             .unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
         assert_eq!(text(&o), want, "{args:?}");
+    }
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// An option's value out of range reads the same in every command: `--OPTION = VALUE: must …`,
+/// the value as typed (`design hcci` wrote `--bore 7000 mm: allowed 2 … 30 mm`, the kinetics
+/// commands `--temperature `4000 K`: allowed 200 K to 3000 K`, `analyze` `--bore = 7 m: it
+/// must lie between 1 mm and 100 mm`).
+#[test]
+fn option_refusals_read_alike_in_every_command() {
+    let d = tmp("option-refusals");
+    let out = d.join("out");
+    let out_arg = out.to_str().unwrap();
+    // (the command, the option and its value, the other arguments, what is allowed)
+    for (command, option, value, rest, allowed) in [
+        (
+            &["design", "hcci"][..],
+            "--bore",
+            "7000 mm",
+            &["--out", out_arg][..],
+            "lie between 2 mm and 30 mm",
+        ),
+        (
+            &["analyze", "leakage"],
+            "--bore",
+            "7 m",
+            &["--out", out_arg],
+            "lie between 1 mm and 100 mm",
+        ),
+        (
+            &["ignition-delay"],
+            "--temperature",
+            "4000 K",
+            &["--pressure", "20 atm"],
+            "lie between 200 K and 3000 K",
+        ),
+    ] {
+        let o = bin()
+            .args(command)
+            .args([option, value])
+            .args(rest)
+            .output()
+            .unwrap();
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{command:?}: {t}");
+        let form = format!("error: {option} = {value}: must ");
+        assert!(t.starts_with(&form), "{command:?}: {t}");
+        assert!(
+            t.starts_with(&format!("{form}{allowed}")),
+            "{command:?}: {t}"
+        );
     }
     assert!(!out.exists());
     std::fs::remove_dir_all(&d).ok();
