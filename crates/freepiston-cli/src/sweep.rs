@@ -10,7 +10,7 @@ use std::time::Instant;
 use clap::Args;
 use freepiston_sweep::optimize::{self as opt, Sense, Settings, Trial};
 use freepiston_sweep::results::{
-    metric_cell, metric_json, metric_keys, metric_unit_text, metrics_json, Status,
+    case_metrics_json, metric_cell, metric_json, metric_keys, metric_unit_text, Status,
 };
 use freepiston_sweep::{
     parse_vary, plot, run_case, Base, Progress, RunOptions, Sampling, Sweep, SweepError,
@@ -828,10 +828,12 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
         "evaluations": report.history.len(),
         "stop": report.stop,
         "wall_time": elapsed,
-        "metrics": metrics_json(&optimum.result.metrics),
+        // the metrics history.csv has columns for, a value the optimum did not measure (an
+        // arrival speed where the piston turned back) as null rather than left out
+        "metrics": case_metrics_json(&optimum.result),
         // every metric's SI unit, as results_units.json gives them ("-" dimensionless, null
         // where the name does not say)
-        "metric_units": optimum.result.metrics.keys().map(|k| (k.clone(), metric_unit_text(k).into())).collect::<serde_json::Map<_, _>>(),
+        "metric_units": metric_keys(std::slice::from_ref(&optimum.result)).iter().map(|k| (k.clone(), metric_unit_text(k).into())).collect::<serde_json::Map<_, _>>(),
     });
     let json_path = a.out.join("optimum.json");
     std::fs::write(

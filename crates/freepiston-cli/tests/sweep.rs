@@ -1134,6 +1134,20 @@ fn optimize_finds_the_start_that_just_reaches_the_end() {
     assert_eq!(mu["eta_sys"], "-");
     assert_eq!(mu["energy_stored"], "J");
     assert_eq!(j["objective_unit"], "-");
+    // every metric column of history.csv is in optimum.json, one the optimum did not measure
+    // as null (it was left out)
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let header: Vec<&str> = history.lines().next().unwrap().split(',').collect();
+    let status = header.iter().position(|h| *h == "status").unwrap();
+    for h in &header[status + 1..] {
+        let key = h.split(" [").next().unwrap();
+        if ["error", "violation", "feasible", "merit"].contains(&key)
+            || key.starts_with("objective")
+        {
+            continue;
+        }
+        assert!(m.get(key).is_some(), "{key} not in {m}");
+    }
     // the optimum's run, written by the simulate machinery
     for f in [
         "history.csv",

@@ -369,6 +369,20 @@ pub fn metrics_json(metrics: &BTreeMap<String, f64>) -> serde_json::Value {
     )
 }
 
+/// A case's metrics as a JSON object, the measured ones with their values (as
+/// [`metrics_json`]) and the unmeasured ones ([`CaseResult::unmeasured`]) as `null`: the keys of
+/// its row in a results table, so that a reader finds every column there.
+pub fn case_metrics_json(result: &CaseResult) -> serde_json::Value {
+    let mut m = match metrics_json(&result.metrics) {
+        serde_json::Value::Object(m) => m,
+        _ => serde_json::Map::new(),
+    };
+    for k in &result.unmeasured {
+        m.entry(k.clone()).or_insert(serde_json::Value::Null);
+    }
+    serde_json::Value::Object(m)
+}
+
 /// The columns of a results table: case, the inputs, status, error and the union of the
 /// metric keys, measured or not (sorted).
 pub fn metric_keys(results: &[CaseResult]) -> Vec<String> {
@@ -603,6 +617,26 @@ pub fn write_parquet(
 mod tests {
     use super::*;
     use crate::spec::parse_vary;
+
+    /// A case's metrics in JSON carry every key of its table row: the unmeasured one as null
+    /// (optimum.json left it out, where history.csv has its column).
+    #[test]
+    fn case_metrics_json_writes_the_unmeasured_as_null() {
+        let (_, results) = sample();
+        let j = case_metrics_json(&results[1]);
+        assert_eq!(j, serde_json::json!({"eta_sys": 0.1, "a.b": null}));
+        let keys: Vec<&String> = j.as_object().unwrap().keys().collect();
+        assert_eq!(
+            keys,
+            metric_keys(std::slice::from_ref(&results[1]))
+                .iter()
+                .collect::<Vec<_>>()
+        );
+        assert_eq!(
+            case_metrics_json(&results[0]),
+            serde_json::json!({"eta_sys": 0.16, "a.b": 1.5})
+        );
+    }
 
     fn sample() -> (Vec<Variable>, Vec<CaseResult>) {
         let vars = vec![parse_vary("piston.mass=200g..300g:2", true).unwrap()];
