@@ -4,7 +4,8 @@
 //!
 //! A value the run could not measure is written as unknown, never as 0: `null` in
 //! `summary.json`, an empty cell in `cycles.csv`, "–" on the console. Unknown are the frequency
-//! of a cycle without a next TDC (the last, unfinished one, say) and the powers made from it, the
+//! of a cycle without a next TDC (the last one: the run does not analyse the TDC after it, the
+//! cycle after it being incomplete) and the powers made from it, the
 //! ignition timing of a cycle that did not ignite (or has no TDC), and the efficiencies and fuel
 //! retention of a cycle that inducted no fuel.
 

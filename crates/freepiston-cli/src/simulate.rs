@@ -533,7 +533,8 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             "reservoir_pressure_final": last.reservoir_pressure_cooled,
             "fuel_energy": fuel,
             "energy_stored": stored,
-            "eta_total": if fuel > 0.0 { stored / fuel } else { 0.0 },
+            // (unmeasured without fuel energy: null, as a shot's own `eta_total` is)
+            "eta_total": (fuel > 0.0).then(|| stored / fuel),
             "energy_balance_residual": run.shots.iter().map(|s| s.energy_balance_residual).fold(0.0, f64::max),
             "mass_balance_residual": run.shots.iter().map(|s| s.mass_balance_residual).fold(0.0, f64::max),
             "simulated_time": run.shots.iter().map(|s| s.simulated_time).sum::<f64>(),
@@ -597,7 +598,23 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             t.push(n.clone(), d.clone()).map_err(io)?;
         }
         t.write_csv(&out.join("timeseries.csv")).map_err(io)?;
-        summary["events"] = serde_json::to_value(&o.events).map_err(io)?;
+        // each event as events.csv writes it: its value's unit beside it, and an unused value
+        // (a turning point's, a release's) null rather than a 0 a reader could take for one
+        summary["events"] = Value::Array(
+            o.events
+                .iter()
+                .map(|e| {
+                    let unit = event_unit(e.kind);
+                    json!({
+                        "time": e.time,
+                        "element": e.element,
+                        "kind": e.kind,
+                        "value": (!unit.is_empty()).then_some(e.value),
+                        "unit": (!unit.is_empty()).then_some(unit),
+                    })
+                })
+                .collect(),
+        );
         let rows: Vec<Vec<String>> = o
             .events
             .iter()

@@ -633,7 +633,7 @@ pub struct EnergyBalance {
     /// Heat into the gas from the walls (negative: the heat loss).
     pub wall_heat_in: f64,
     /// `(LHV − LHV of the surrogate species) × fuel burned`: the release that brings the
-    /// surrogate species' heating value to the fuel's (`combustion.lhv`), zero without one.
+    /// surrogate species' heating value to the fuel's (`carburettor.lhv`), zero without one.
     pub heating_value_adjustment: f64,
     /// The piston's friction ([`CycleAudit::friction_loss`]).
     pub friction_loss: f64,
@@ -731,7 +731,11 @@ pub struct CycleMetrics {
     /// Overall efficiency, Eq. 5 stored energy over fuel energy [-]; `None` when the cycle
     /// inducted no fuel.
     pub overall_efficiency_eq5: Option<f64>,
-    /// Delivery ratio: fresh mass through the transfer port over `ρ_amb A_e × stroke` [-].
+    /// Delivery ratio: the fresh charge delivered through the transfer port (its mass times the
+    /// crankcase's purity, which leaves out the gas leaked into the crankcase) over
+    /// `ρ_amb A_e × stroke` [-] (Heywood §7.2), so that the charging efficiency is the
+    /// delivery ratio times the trapping efficiency. (Before, the whole transfer mass, leaked
+    /// gas included, which put the preset's 6 % higher.)
     pub delivery_ratio: f64,
     /// Trapping efficiency: fresh mass trapped over fresh mass delivered [-]; `None` (0/0)
     /// when the cycle delivered no fresh charge (the piston did not reach the transfer port).
@@ -1427,12 +1431,11 @@ pub fn analyse_from(
         c.trapping_efficiency =
             (delivered_fresh > 0.0).then(|| (fresh_trapped / delivered_fresh).min(1.0));
         if swept > 0.0 {
-            c.delivery_ratio = transfer / (rho_amb * swept);
+            c.delivery_ratio = delivered_fresh / (rho_amb * swept);
             // the fresh charge delivered this cycle and trapped (Heywood §7.2: charging
             // efficiency = delivery ratio × trapping efficiency for a pure charge); the trapped
             // fresh mass alone would count the unburned charge a misfire carries over
-            c.charging_efficiency =
-                c.trapping_efficiency.unwrap_or(0.0) * delivered_fresh / (rho_amb * swept);
+            c.charging_efficiency = c.trapping_efficiency.unwrap_or(0.0) * c.delivery_ratio;
         }
         // energy audit over the cycle
         let e0 = net.stored_energy(ya);
