@@ -1152,3 +1152,33 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
     );
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The speed options have no clap default (so that a typed value equal to the default is
+    /// still the user's own), so their help states the default by hand: it must be the constant
+    /// the command uses.
+    #[test]
+    fn the_speed_options_help_states_the_defaults_they_use() {
+        for (cmd, lo, hi) in [
+            (
+                LeakageArgs::augment_args(clap::Command::new("leakage")),
+                LEAKAGE_SPEED_MIN,
+                LEAKAGE_SPEED_MAX,
+            ),
+            (
+                PerformanceMapArgs::augment_args(clap::Command::new("performance-map")),
+                MAP_SPEED_MIN,
+                MAP_SPEED_MAX,
+            ),
+        ] {
+            let mut cmd = cmd;
+            let help = cmd.render_long_help().to_string();
+            for d in [lo, hi] {
+                assert!(help.contains(&format!("[default: {d}]")), "{d}: {help}");
+            }
+        }
+    }
+}

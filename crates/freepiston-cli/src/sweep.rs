@@ -168,7 +168,9 @@ fn base(file: &Option<PathBuf>, preset: &Option<String>) -> Result<Base, Failure
 
 fn threads_ok(t: Option<usize>) -> Result<(), Failure> {
     if t == Some(0) {
-        return Err(Failure::input("--threads 0: give at least 1 thread"));
+        return Err(Failure::input(
+            "--threads = 0: must be 1 or more (worker threads)",
+        ));
     }
     Ok(())
 }

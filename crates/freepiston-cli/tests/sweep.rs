@@ -989,7 +989,7 @@ fn bad_arguments_name_the_problem() {
         (&["--vary", "piston.mass=2x..3x:3"], "unknown unit"),
         (
             &["--vary", "piston.mass=200g..300g:3", "--threads", "0"],
-            "--threads 0",
+            "--threads = 0: must be 1 or more",
         ),
         (
             &["--vary", "piston.mass=200g..300g:3", "--plot", "eta_sy"],
@@ -1287,7 +1287,7 @@ fn optimize_finds_the_start_that_just_reaches_the_end() {
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(
-        text(&o).contains("Nelder–Mead needs at least 3"),
+        text(&o).contains("--max-evals = 2: must be 3 or more (Nelder–Mead over 1 variable(s)"),
         "{}",
         text(&o)
     );

@@ -84,7 +84,7 @@ pub fn generate(vars: &[Variable], sampling: &Sampling) -> Result<Vec<Case>, Swe
             let n = *samples;
             if n == 0 || n > MAX_CASES {
                 return Err(SweepError::Options(format!(
-                    "--lhs {n}: the number of samples must be between 1 and {MAX_CASES}"
+                    "--lhs = {n}: must lie between 1 and {MAX_CASES} (the number of samples)"
                 )));
             }
             let mut rng = ChaCha8Rng::seed_from_u64(*seed);

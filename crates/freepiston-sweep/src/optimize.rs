@@ -523,9 +523,10 @@ pub fn check_problem(vars: &[Variable], settings: &Settings) -> Result<(), Sweep
     }
     if settings.max_evals < n + 2 {
         return Err(SweepError::Options(format!(
-            "--max-evals {}: Nelder–Mead needs at least {} evaluations for {n} variable(s)",
+            "--max-evals = {}: must be {} or more (Nelder–Mead over {n} variable(s) needs a simplex of {} points plus one step)",
             settings.max_evals,
-            n + 2
+            n + 2,
+            n + 1
         )));
     }
     if settings.tolerance.is_nan() || settings.tolerance < 0.0 {

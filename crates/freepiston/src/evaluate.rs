@@ -156,10 +156,12 @@ pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
                 let stored: f64 = run.shots.iter().map(|s| s.energy_stored).sum();
                 metrics.insert("run.energy_stored".into(), stored);
                 metrics.insert("run.fuel_energy".into(), fuel);
-                metrics.insert(
-                    "run.eta_total".into(),
-                    if fuel > 0.0 { stored / fuel } else { 0.0 },
-                );
+                // unmeasured without fuel energy, as summary.json's null says
+                if fuel > 0.0 {
+                    metrics.insert("run.eta_total".into(), stored / fuel);
+                } else {
+                    unmeasured.insert("run.eta_total".into());
+                }
                 if let Some(l) = run.shots.last() {
                     metrics.insert(
                         "run.reservoir_pressure_final".into(),

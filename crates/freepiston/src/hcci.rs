@@ -598,8 +598,9 @@ pub struct CycleAudit {
     /// `|residual|` over a scale of the energy moved in the cycle: the magnitudes of
     /// [`Self::balance`]'s stored-energy changes, enthalpy in, face work and wall heat, plus the
     /// internal transfers the integration must carry for the balance to close (the cylinder's
-    /// indicated work, the compressor's work and the heat released). About twice the balance's
-    /// own terms; the residual over the fuel energy is of the same order.
+    /// indicated work, the compressor's work and the heat released). About three times the
+    /// balance's own terms on the preset (0.76 J against 0.27 J); the residual over the fuel
+    /// energy is of the same order.
     pub relative_residual: f64,
     /// The terms that close: the energy balance of the whole engine (its three chambers, a
     /// finite reservoir, the piston, the reed and the spring) over the cycle. The terms above
@@ -731,11 +732,12 @@ pub struct CycleMetrics {
     /// Overall efficiency, Eq. 5 stored energy over fuel energy [-]; `None` when the cycle
     /// inducted no fuel.
     pub overall_efficiency_eq5: Option<f64>,
-    /// Delivery ratio: the fresh charge delivered through the transfer port (its mass times the
-    /// crankcase's purity, which leaves out the gas leaked into the crankcase) over
-    /// `ρ_amb A_e × stroke` [-] (Heywood §7.2), so that the charging efficiency is the
-    /// delivery ratio times the trapping efficiency. (Before, the whole transfer mass, leaked
-    /// gas included, which put the preset's 6 % higher.)
+    /// Delivery ratio: the whole mass through the transfer port (the crankcase's gas: fresh
+    /// charge, and the gas leaked past the piston into the crankcase) over `ρ_amb A_e × stroke`
+    /// [-]. The trapping and charging efficiencies count the fresh charge alone (the transfer
+    /// mass times the crankcase's fresh share at the cycle's start), so the charging
+    /// efficiency is below `delivery_ratio × trapping_efficiency` by that share (0.94 on the
+    /// preset). (Heywood's delivered air, the air from outside, is the reed's intake.)
     pub delivery_ratio: f64,
     /// Trapping efficiency: fresh mass trapped over fresh mass delivered [-]; `None` (0/0)
     /// when the cycle delivered no fresh charge (the piston did not reach the transfer port).
@@ -1431,11 +1433,12 @@ pub fn analyse_from(
         c.trapping_efficiency =
             (delivered_fresh > 0.0).then(|| (fresh_trapped / delivered_fresh).min(1.0));
         if swept > 0.0 {
-            c.delivery_ratio = delivered_fresh / (rho_amb * swept);
+            c.delivery_ratio = transfer / (rho_amb * swept);
             // the fresh charge delivered this cycle and trapped (Heywood §7.2: charging
             // efficiency = delivery ratio × trapping efficiency for a pure charge); the trapped
             // fresh mass alone would count the unburned charge a misfire carries over
-            c.charging_efficiency = c.trapping_efficiency.unwrap_or(0.0) * c.delivery_ratio;
+            c.charging_efficiency =
+                c.trapping_efficiency.unwrap_or(0.0) * delivered_fresh / (rho_amb * swept);
         }
         // energy audit over the cycle
         let e0 = net.stored_energy(ya);
@@ -1473,6 +1476,15 @@ pub fn analyse_from(
         a.friction_loss = -work_of("friction");
         a.reed_damping_loss = -work_of("reed_damping");
         a.reed_gas_work = work_of("reed_pressure");
+        // the three are every non-conservative force the engine has
+        debug_assert!(
+            (a.friction_loss + a.reed_damping_loss
+                - a.reed_gas_work
+                - (b1.dissipated - b0.dissipated))
+                .abs()
+                <= 1e-9 * (a.friction_loss.abs() + a.reed_gas_work.abs()).max(1e-300),
+            "a non-conservative force is missing from the audit's split"
+        );
         a.impact_loss = b1.impact - b0.impact;
         a.residual = d_stored - d_in;
         let adjustment = (m.lhv - m.lhv_species) * c.fuel_burned;

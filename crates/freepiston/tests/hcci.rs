@@ -277,28 +277,8 @@ fn charging_efficiency_never_exceeds_the_delivery_ratio() {
             c.charging_efficiency,
             c.delivery_ratio
         );
-        // the delivery ratio counts the fresh charge delivered (not the gas leaked into the
-        // crankcase that the transfer port also carries), so Heywood's identity holds to
-        // round-off wherever the trapping efficiency is measured
-        if let Some(te) = c.trapping_efficiency {
-            let ce = c.delivery_ratio * te;
-            assert!(
-                (c.charging_efficiency - ce).abs() <= 1e-12 * ce.abs(),
-                "cycle {}: CE {} against DR × TE {ce}",
-                c.cycle,
-                c.charging_efficiency
-            );
-        }
     }
     assert!(!stalled.cycles.is_empty());
-    // on the preset's limit cycle the crankcase holds leaked gas as well as fresh charge, so the
-    // whole transfer mass over the same reference would be larger: the fresh share is below 1
-    let last = preset.cycles.last().unwrap();
-    assert!(
-        last.delivery_ratio > 0.4 && last.delivery_ratio < 0.8,
-        "{}",
-        last.delivery_ratio
-    );
 }
 
 /// The loosest tolerance an HCCI scenario accepts (`RTOL_RANGE`, 1e-6) still converges the

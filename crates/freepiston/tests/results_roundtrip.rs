@@ -56,6 +56,22 @@ fn an_hcci_summary_reads_back_from_its_json() {
     // serde's form, and summary.json's
     assert_eq!(roundtrip(&summary), summary);
     assert_eq!(HcciSummary::from_json(&summary.to_json()).unwrap(), summary);
+    // a summary.json written before the audit split the reed's terms out of friction_loss
+    // (no reed_damping_loss, no reed_gas_work, in the audit or its balance) still reads, the
+    // missing terms as 0
+    let mut older = summary.to_json();
+    for path in ["/energy_audit", "/energy_audit/balance"] {
+        let o = older.pointer_mut(path).unwrap().as_object_mut().unwrap();
+        assert!(o.remove("reed_damping_loss").is_some() && o.remove("reed_gas_work").is_some());
+    }
+    let read = HcciSummary::from_json(&older).unwrap();
+    let audit = read.energy_audit.unwrap();
+    assert_eq!((audit.reed_damping_loss, audit.reed_gas_work), (0.0, 0.0));
+    assert_eq!(
+        (audit.balance.reed_damping_loss, audit.balance.reed_gas_work),
+        (0.0, 0.0)
+    );
+    assert_eq!(read.frequency_hz, summary.frequency_hz);
     let cycles: Vec<CycleMetrics> = roundtrip(&run.cycles);
     assert_eq!(cycles, run.cycles);
     let status: RunStatus = roundtrip(&run.status);

@@ -994,7 +994,9 @@ pub fn run(a: FiguresArgs) -> Result<(), Failure> {
         return Ok(());
     }
     if a.threads == Some(0) {
-        return Err(Failure::input("--threads 0: give at least 1 thread"));
+        return Err(Failure::input(
+            "--threads = 0: must be 1 or more (worker threads)",
+        ));
     }
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("figures"));
     crate::out_folder(&out)?;
