@@ -207,7 +207,8 @@ struct GasDefaults {
 
 fn gas_defaults(fuel: &str, t_amb: f64, patm: f64) -> Result<GasDefaults, Failure> {
     let set = SpeciesSet::builtin();
-    let f = set.require(fuel).map_err(|e| {
+    // a fuel that is no built-in species, or one that burns nothing, is the option's fault
+    let bad_fuel = |e: &dyn std::fmt::Display| {
         bad(
             "fuel",
             fuel,
@@ -216,22 +217,14 @@ fn gas_defaults(fuel: &str, t_amb: f64, patm: f64) -> Result<GasDefaults, Failur
                 freepiston::fpc::FUELS
             ),
         )
-    })?;
+    };
+    let f = set.require(fuel).map_err(|e| bad_fuel(&e))?;
     let gas_err = |e: freepiston_gas::GasError| Failure::run(format!("gas model: {e}"));
     let air = set
         .mass_fractions_from_moles(&dry_air_mole_fractions())
         .map_err(gas_err)?;
     // (a species that burns nothing is the option's fault: exit 2, naming it)
-    let afr = stoichiometric_air_fuel_ratio(&set, f, &air).map_err(|e| {
-        bad(
-            "fuel",
-            fuel,
-            format!(
-                "{e}; the fuels are built-in species: {}",
-                freepiston::fpc::FUELS
-            ),
-        )
-    })?;
+    let afr = stoichiometric_air_fuel_ratio(&set, f, &air).map_err(|e| bad_fuel(&e))?;
     let lhv = lower_heating_value(&set, f).map_err(gas_err)?;
     let mut charge: Vec<f64> = air.iter().map(|a| a * afr / (afr + 1.0)).collect();
     charge[f] += 1.0 / (afr + 1.0);
