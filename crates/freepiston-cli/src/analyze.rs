@@ -80,6 +80,26 @@ pub struct LeakageArgs {
     out: std::path::PathBuf,
 }
 
+/// A command's `--speed-min` and `--speed-max` [Hz], each as typed or its default (a bare
+/// number in `bare_unit`), in order, the one typed blamed when they are not.
+fn speed_range(
+    (min, min_default): (&Option<String>, &str),
+    (max, max_default): (&Option<String>, &str),
+    bare_unit: &str,
+) -> Result<(f64, f64), Failure> {
+    let (lo_text, hi_text) = (
+        min.as_deref().unwrap_or(min_default),
+        max.as_deref().unwrap_or(max_default),
+    );
+    let lo = engine_speed("speed-min", lo_text, bare_unit)?;
+    let hi = engine_speed("speed-max", hi_text, bare_unit)?;
+    crate::hcci_analyses::speeds_in_order(
+        (lo, lo_text, min.is_some()),
+        (hi, hi_text, max.is_some()),
+    )?;
+    Ok((lo, hi))
+}
+
 /// `analyze leakage`'s default speed range (as the options' help says: an option without a
 /// default of clap's, so that a typed value equal to the default is still the user's own).
 const LEAKAGE_SPEED_MIN: &str = "2000 rpm";
@@ -756,13 +776,10 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
             "must be at least 1 mW (the smallest engines make watts)",
         ));
     }
-    let speed_min = a.speed_min.as_deref().unwrap_or(MAP_SPEED_MIN);
-    let speed_max = a.speed_max.as_deref().unwrap_or(MAP_SPEED_MAX);
-    let f_lo = engine_speed("speed-min", speed_min, "Hz")?;
-    let f_hi = engine_speed("speed-max", speed_max, "Hz")?;
-    crate::hcci_analyses::speeds_in_order(
-        (f_lo, speed_min, a.speed_min.is_some()),
-        (f_hi, speed_max, a.speed_max.is_some()),
+    let (f_lo, f_hi) = speed_range(
+        (&a.speed_min, MAP_SPEED_MIN),
+        (&a.speed_max, MAP_SPEED_MAX),
+        "Hz",
     )?;
     // (engines' stroke-to-bore ratios lie from about 0.5 to 3.5; 1e-30 gave bores of 1e8 m)
     if !(a.aspect_ratio.is_finite() && (0.1..=10.0).contains(&a.aspect_ratio)) {
@@ -942,13 +959,10 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
         )
     })?;
     let speed = engine_speed("speed", &a.speed, "rpm")?;
-    let speed_min = a.speed_min.as_deref().unwrap_or(LEAKAGE_SPEED_MIN);
-    let speed_max = a.speed_max.as_deref().unwrap_or(LEAKAGE_SPEED_MAX);
-    let lo = engine_speed("speed-min", speed_min, "rpm")?;
-    let hi = engine_speed("speed-max", speed_max, "rpm")?;
-    crate::hcci_analyses::speeds_in_order(
-        (lo, speed_min, a.speed_min.is_some()),
-        (hi, speed_max, a.speed_max.is_some()),
+    let (lo, hi) = speed_range(
+        (&a.speed_min, LEAKAGE_SPEED_MIN),
+        (&a.speed_max, LEAKAGE_SPEED_MAX),
+        "rpm",
     )?;
     let engine = |speed: f64, gap: f64, gap_bdc: f64| MotoredEngine {
         speed,
