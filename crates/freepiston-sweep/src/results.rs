@@ -95,7 +95,7 @@ impl CaseResult {
 /// What names a sweep; stored as `sweep.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
-    /// `freepiston-sweep/1`.
+    /// [`FORMAT`], e.g. `freepiston-sweep/2`.
     pub format: String,
     /// Where the scenario came from.
     pub scenario: String,
@@ -111,8 +111,12 @@ pub struct Manifest {
     pub freepiston_version: String,
 }
 
-/// The manifest format tag.
-pub const FORMAT: &str = "freepiston-sweep/1";
+/// The manifest format tag. It names what the folder's metrics mean as well as how they are
+/// stored, so that a resume never mixes two meanings in one table: `/2` since the HCCI energy
+/// audit's `friction_loss` became the piston's friction alone (the reed's damping and the gas's
+/// work on it, netted into it under `/1`, are `reed_damping_loss` and `reed_gas_work`); a `/1`
+/// folder is refused on resume, to be run anew.
+pub const FORMAT: &str = "freepiston-sweep/2";
 
 impl Manifest {
     /// What differs between the sweep in a folder (`self`) and the one asked for, in words;
@@ -671,6 +675,20 @@ mod tests {
             cases: 2,
             freepiston_version: "0".into(),
         }
+    }
+
+    /// A folder of the format before (whose HCCI `friction_loss` meant another thing) is not
+    /// resumed into: the difference names both formats.
+    #[test]
+    fn a_folder_of_an_older_format_is_another_sweep() {
+        let mut folder = manifest_of(&["piston.mass=200g..300g:2"]);
+        folder.format = "freepiston-sweep/1".into();
+        let asked = manifest_of(&["piston.mass=200g..300g:2"]);
+        let d = folder.differences(&asked).join("; ");
+        assert!(
+            d.contains("\"freepiston-sweep/1\"") && d.contains("\"freepiston-sweep/2\""),
+            "{d}"
+        );
     }
 
     /// The same range typed in other units is the same sweep (its ends differ in the last
