@@ -97,6 +97,7 @@ fn cycle_row(c: &CycleMetrics) -> Vec<String> {
         f(c.fuel_burned),
         cell(c.fuel_retention),
         f(c.delivery_ratio),
+        f(c.intake_ratio),
         cell(c.trapping_efficiency),
         f(c.charging_efficiency),
         f(c.delivered_air),
@@ -172,6 +173,7 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Va
         "fuel_burned [kg]",
         "fuel_retention [-]",
         "delivery_ratio [-]",
+        "intake_ratio [-]",
         "trapping_efficiency [-]",
         "charging_efficiency [-]",
         "delivered_air [kg]",
@@ -766,8 +768,9 @@ fn cycle_lines(s: &Value) -> String {
     );
     let _ = writeln!(
         o,
-        "  delivery ratio {}, trapping {}, charging {}, fuel retention {}",
+        "  delivery ratio {} (intake {}), trapping {}, charging {}, fuel retention {}",
         num("delivery_ratio", 1.0, 3),
+        num("intake_ratio", 1.0, 3),
         num("trapping_efficiency", 1.0, 3),
         num("charging_efficiency", 1.0, 3),
         num("fuel_retention", 1.0, 3)
@@ -920,6 +923,7 @@ mod tests {
                 "fuel_burned",
                 "fuel_retention",
                 "delivery_ratio",
+                "intake_ratio",
                 "trapping_efficiency",
                 "charging_efficiency",
                 "delivered_air",

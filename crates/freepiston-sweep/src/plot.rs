@@ -213,6 +213,7 @@ const METRIC_NAMES: &[(&str, &str)] = &[
         "overall efficiency, Eq. 5",
     ),
     ("delivery_ratio", "delivery ratio"),
+    ("intake_ratio", "intake ratio"),
     ("trapping_efficiency", "trapping efficiency"),
     ("charging_efficiency", "charging efficiency"),
     ("fuel_retention", "fuel retention"),

@@ -737,8 +737,17 @@ pub struct CycleMetrics {
     /// [-]. The trapping and charging efficiencies count the fresh charge alone (the transfer
     /// mass times the crankcase's fresh share at the cycle's start), so the charging
     /// efficiency is below `delivery_ratio × trapping_efficiency` by that share (0.94 on the
-    /// preset). (Heywood's delivered air, the air from outside, is the reed's intake.)
+    /// preset). Heywood's delivered air, the air from outside, is the reed's intake:
+    /// [`intake_ratio`](Self::intake_ratio).
     pub delivery_ratio: f64,
+    /// Intake ratio: the net mass the reed valve draws in from outside this cycle over
+    /// `ρ_amb A_e × stroke` [-]: Heywood's delivery ratio (§7.2, the air delivered measured at
+    /// the engine's inlet), and the crankcase filling Tian et al.'s Fig. 11 plots. Over a
+    /// converged cycle it is below [`delivery_ratio`](Self::delivery_ratio) by the gas leaked
+    /// past the piston into the crankcase, which leaves through the transfer port too.
+    /// `serde(default)` reads summaries written before it.
+    #[serde(default)]
+    pub intake_ratio: f64,
     /// Trapping efficiency: fresh mass trapped over fresh mass delivered [-]; `None` (0/0)
     /// when the cycle delivered no fresh charge (the piston did not reach the transfer port).
     pub trapping_efficiency: Option<f64>,
@@ -1434,6 +1443,7 @@ pub fn analyse_from(
             (delivered_fresh > 0.0).then(|| (fresh_trapped / delivered_fresh).min(1.0));
         if swept > 0.0 {
             c.delivery_ratio = transfer / (rho_amb * swept);
+            c.intake_ratio = d(l.flow[ix::REED_FLOW]) / (rho_amb * swept);
             // the fresh charge delivered this cycle and trapped (Heywood §7.2: charging
             // efficiency = delivery ratio × trapping efficiency for a pure charge); the trapped
             // fresh mass alone would count the unburned charge a misfire carries over
@@ -1610,8 +1620,12 @@ pub struct HcciSummary {
     /// Overall efficiency by both definitions [-] (paper: 0.059, Tian's); `None` also for a
     /// cycle that inducted no fuel.
     pub overall_efficiency: EnergyPair,
-    /// Delivery ratio [-].
+    /// Delivery ratio, the transfer port's mass [-] ([`CycleMetrics::delivery_ratio`]).
     pub delivery_ratio: Option<f64>,
+    /// Intake ratio, the reed's net intake: Heywood's delivery ratio [-]
+    /// ([`CycleMetrics::intake_ratio`]). `serde(default)` reads summaries written before it.
+    #[serde(default)]
+    pub intake_ratio: Option<f64>,
     /// Trapping efficiency [-] (`None` also when the cycle delivered no fresh charge).
     pub trapping_efficiency: Option<f64>,
     /// Charging efficiency [-].
@@ -1741,6 +1755,7 @@ pub fn summarize(run: &HcciRun, net: &Network) -> HcciSummary {
             riofrio_eq5: c.overall_efficiency_eq5,
         };
         s.delivery_ratio = Some(c.delivery_ratio);
+        s.intake_ratio = Some(c.intake_ratio);
         s.trapping_efficiency = c.trapping_efficiency;
         s.charging_efficiency = Some(c.charging_efficiency);
         s.fuel_retention = c.fuel_retention;

@@ -1252,3 +1252,72 @@ fn the_default_port_relaxation_time_is_the_presets() {
     );
     assert_eq!(given.simulation.port_relaxation_time.si, 5e-6);
 }
+
+/// The intake ratio (Heywood's delivery ratio: the reed's net intake over `ρ_amb A_e ×
+/// stroke`) and the delivery ratio (the transfer port's mass over the same) differ by what the
+/// crankcase's mass balance says: the gas leaked past the piston into the crankcase leaves
+/// through the transfer port too, and the crankcase's own mass change. Checked on every cycle
+/// of the preset from its recorded accumulators, to 1e-9 of the transfer mass (the
+/// accumulators are integrated states whose sum the network conserves to round-off; the
+/// cycle's mass residual is 4e-15). Over the converged cycles the intake is the smaller, by
+/// the leaked share of the crankcase's gas (measured 4.9 %: 0.562 against 0.591).
+#[test]
+fn the_intake_ratio_is_the_crankcase_balance_away_from_the_delivery_ratio() {
+    use freepiston::hcci::ix;
+    let run = simulate(&tian(&[])).unwrap();
+    assert!(run.converged, "{:?}", run.status);
+    let net = run.model.network().unwrap();
+    let l = net.layout();
+    let out = &run.output;
+    let at = |t: f64| {
+        let i = out
+            .times
+            .iter()
+            .position(|&x| x == t)
+            .expect("a cycle bound is recorded");
+        &out.states[i]
+    };
+    let occ = l.chamber[ix::CRANKCASE];
+    let ns = l.species;
+    for c in &run.cycles {
+        let (ya, yb) = (at(c.t_start), at(c.t_end));
+        let d = |o: usize| yb[o] - ya[o];
+        let dm_cc: f64 = (occ..occ + ns).map(d).sum();
+        let transfer = d(l.flow[ix::TRANSFER]);
+        // every flow into the crankcase but the transfer port's, signed as it enters
+        let mut inflow = 0.0;
+        for (f, fc) in net.flows.iter().enumerate() {
+            if f == ix::TRANSFER {
+                continue;
+            }
+            if fc.b == Node::Chamber(ix::CRANKCASE) {
+                inflow += d(l.flow[f]);
+            } else if fc.a == Node::Chamber(ix::CRANKCASE) {
+                inflow -= d(l.flow[f]);
+            }
+        }
+        assert!(
+            (inflow - transfer - dm_cc).abs() < 1e-9 * transfer,
+            "cycle {}: crankcase in {inflow:e}, transfer {transfer:e}, change {dm_cc:e}",
+            c.cycle
+        );
+        let reed = d(l.flow[ix::REED_FLOW]);
+        assert!(
+            (c.intake_ratio / c.delivery_ratio - reed / transfer).abs() < 1e-12,
+            "cycle {}: intake {} against delivery {}",
+            c.cycle,
+            c.intake_ratio,
+            c.delivery_ratio
+        );
+    }
+    let last = run.cycles.last().unwrap();
+    assert!(
+        last.intake_ratio < last.delivery_ratio && last.intake_ratio > 0.9 * last.delivery_ratio,
+        "{} against {}",
+        last.intake_ratio,
+        last.delivery_ratio
+    );
+    let sm = summarize(&run, &net);
+    let reported = &run.cycles[sm.reported_cycle.unwrap() - 1];
+    assert_eq!(sm.intake_ratio, Some(reported.intake_ratio));
+}
