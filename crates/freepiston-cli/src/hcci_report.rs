@@ -13,6 +13,7 @@ use std::path::Path;
 
 use freepiston::hcci::{summarize, CycleMetrics, HcciRun, RunStatus};
 use freepiston::network::Network;
+use freepiston::refine::refined;
 use freepiston::solver::RunOutput;
 use freepiston::timeseries::{columns, Columns};
 use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, SeriesStyle, Table};
@@ -28,33 +29,6 @@ pub const FIGURES: &[&str] = &["pressure_cycle", "pv_cylinder", "piston", "reed"
 
 fn io<E: std::fmt::Display>(e: E) -> Failure {
     Failure::run(e)
-}
-
-/// The recorded part of a run between two times.
-fn slice(out: &RunOutput, t0: f64, t1: f64) -> RunOutput {
-    let i0 = out.times.iter().position(|&t| t >= t0).unwrap_or(0);
-    let i1 = out
-        .times
-        .iter()
-        .rposition(|&t| t <= t1)
-        .unwrap_or(out.times.len() - 1)
-        .max(i0);
-    RunOutput {
-        times: out.times[i0..=i1].to_vec(),
-        states: out.states[i0..=i1].to_vec(),
-        modes: out.modes[i0..=i1].to_vec(),
-        events: out
-            .events
-            .iter()
-            .filter(|e| e.time >= t0 && e.time <= t1)
-            .cloned()
-            .collect(),
-        stop_reason: out.stop_reason.clone(),
-        failure: None,
-        stats: Default::default(),
-        wall_time: 0.0,
-        samples: Vec::new(),
-    }
 }
 
 fn col(c: &Columns, name: &str, scale: f64) -> Vec<f64> {
@@ -215,7 +189,7 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Va
             .nth(4)
             .map_or(o.times[0], |c| c.t_start)
     };
-    let tail = slice(o, t_from, t_last);
+    let tail = o.between(t_from, t_last);
     let tc = columns(net, &tail);
     let mut t = Table::new();
     for (n, d) in tc.names.iter().zip(&tc.data) {
@@ -233,7 +207,7 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Va
     .map_err(io)?;
     // a plot that cannot be drawn (a run that stalls before its first cycle has no cycle to
     // show) must not hide the results already written
-    if let Err(e) = plots(run, net, sm.reported_cycle, &tc, out, whole) {
+    if let Err(e) = plots(run, net, sm.reported_cycle, &tail, out, whole) {
         eprintln!("warning: some plots were not written: {}", e.message);
     }
     Ok(summary)
@@ -275,11 +249,22 @@ fn write_restart(run: &HcciRun, net: &Network, out: &Path) -> Result<bool, Failu
     Ok(true)
 }
 
+/// Points per solver step in the figures of one cycle (pressures, P-V): each step's cubic
+/// Hermite interpolant ([`freepiston::refine`]) sampled seven times inside it, so the peak near
+/// TDC, 8–9 µs steps apart, is a curve rather than a spike of three points (1700 points per
+/// cycle of the preset).
+const CYCLE_POINTS_PER_STEP: usize = 8;
+/// Points per solver step in the figures of the last cycles (piston, reed): the reed's 1.3 kHz
+/// bounces take 35–50 µs steps.
+const TAIL_POINTS_PER_STEP: usize = 4;
+
+/// The figures, drawn through the recorded steps and the points between them
+/// ([`freepiston::refine`]); `timeseries.csv` keeps the steps alone.
 fn plots(
     run: &HcciRun,
     net: &Network,
     reported: Option<usize>,
-    tail: &Columns,
+    tail: &RunOutput,
     out: &Path,
     whole: bool,
 ) -> Result<(), Failure> {
@@ -287,7 +272,14 @@ fn plots(
     let name = &run.model.scenario.name;
     let p_atm = run.model.scenario.ambient.pressure.si;
     if let Some(c) = shown(run, reported) {
-        let cyc = columns(net, &slice(&run.output, c.t_start, c.t_end));
+        let cyc = columns(
+            net,
+            &refined(
+                net,
+                &run.output.between(c.t_start, c.t_end),
+                CYCLE_POINTS_PER_STEP,
+            ),
+        );
         let t: Vec<f64> = col(&cyc, "time", 1e3)
             .iter()
             .map(|x| x - c.t_start * 1e3)
@@ -332,6 +324,7 @@ fn plots(
         )
         .map_err(io)?;
     }
+    let tail = &columns(net, &refined(net, tail, TAIL_POINTS_PER_STEP));
     let t = col(tail, "time", 1e3);
     let fig = Figure::new(format!("{name}: piston motion ({span})"))
         .with_panel(

@@ -653,6 +653,11 @@ pub struct EnergyBalance {
 /// density (a delivery ratio of 0.001 in fuel) [-]: below it they are `None`.
 pub const MIN_FUEL_DRAWN: f64 = 1e-3;
 
+/// Points per step of the interpolant ([`crate::refine`]) on the two steps either side of a
+/// cycle's recorded peak pressure and temperature: their peaks are taken from it, within
+/// `h⁴/384 · max|p⁗|` of the solution's (the sampled peak pressure of the preset is 0.12 % low).
+pub const PEAK_POINTS_PER_STEP: usize = 16;
+
 /// Metrics of one engine cycle (trapping to trapping).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct CycleMetrics {
@@ -685,9 +690,10 @@ pub struct CycleMetrics {
     /// trapping up to ignition (or TDC), carried on to TDC with the geometric ratio
     /// `V_c/V_TDC`; it equals the geometric ratio without leakage or heat loss [-].
     pub compression_ratio_actual: f64,
-    /// Peak cylinder pressure \[Pa\].
+    /// Peak cylinder pressure \[Pa\]: of the recorded states and of the interpolant between
+    /// them on the steps either side of the highest ([`PEAK_POINTS_PER_STEP`]).
     pub peak_pressure: f64,
-    /// Peak cylinder temperature \[K\].
+    /// Peak cylinder temperature \[K\], found as the peak pressure is.
     pub peak_temperature: f64,
     /// Whether the charge ignited.
     pub ignited: bool,
@@ -1277,15 +1283,36 @@ pub fn analyse_from(
             x_min = x_min.min(y[ob]);
             x_max = x_max.max(y[ob]);
         }
-        // the cylinder's gas alone at every recorded state (no flows or forces needed)
+        // the cylinder's gas alone at every recorded state (no flows or forces needed), and
+        // between the records on either side of each peak: the steps there are 8–9 µs long
+        // and the sampled peak pressure scattered by 0.2 % from cycle to cycle (0.12 % below
+        // the interpolated one on the preset)
         let mut gas = ChamberEval::default();
+        let (mut i_p, mut i_t) = (ia, ia);
         for i in ia..=ib {
             if net
                 .chamber_state(ix::CYLINDER, out.times[i], &out.states[i], &mut gas)
                 .is_ok()
             {
-                c.peak_pressure = c.peak_pressure.max(gas.pressure);
-                c.peak_temperature = c.peak_temperature.max(gas.temperature);
+                if gas.pressure > c.peak_pressure {
+                    (c.peak_pressure, i_p) = (gas.pressure, i);
+                }
+                if gas.temperature > c.peak_temperature {
+                    (c.peak_temperature, i_t) = (gas.temperature, i);
+                }
+            }
+        }
+        for (i, pressure) in [(i_p, true), (i_t, false)] {
+            let around = out.between(out.times[i.max(ia + 1) - 1], out.times[(i + 1).min(ib)]);
+            let fine = crate::refine::refined(net, &around, PEAK_POINTS_PER_STEP);
+            for (t, y) in fine.times.iter().zip(&fine.states) {
+                if net.chamber_state(ix::CYLINDER, *t, y, &mut gas).is_ok() {
+                    if pressure {
+                        c.peak_pressure = c.peak_pressure.max(gas.pressure);
+                    } else {
+                        c.peak_temperature = c.peak_temperature.max(gas.temperature);
+                    }
+                }
             }
         }
         c.x_tdc = x_min;

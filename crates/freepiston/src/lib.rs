@@ -73,6 +73,7 @@ pub mod hcci;
 pub mod motored;
 pub mod network;
 pub mod operating_range;
+pub mod refine;
 pub mod scenario;
 pub mod solver;
 pub mod timeseries;

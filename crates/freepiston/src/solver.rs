@@ -214,6 +214,35 @@ impl RunOutput {
         let n = self.times.len() - 1;
         (self.times[n], &self.states[n])
     }
+
+    /// The records and events from `t0` to `t1` (inclusive; at least one record, the first at
+    /// or after `t0`), with this run's stop reason and without its failure, statistics,
+    /// wall time or samples: a cycle, or the last cycles, of a run, to be reported alone.
+    pub fn between(&self, t0: f64, t1: f64) -> RunOutput {
+        let i0 = self.times.iter().position(|&t| t >= t0).unwrap_or(0);
+        let i1 = self
+            .times
+            .iter()
+            .rposition(|&t| t <= t1)
+            .unwrap_or(self.times.len() - 1)
+            .max(i0);
+        RunOutput {
+            times: self.times[i0..=i1].to_vec(),
+            states: self.states[i0..=i1].to_vec(),
+            modes: self.modes[i0..=i1].to_vec(),
+            events: self
+                .events
+                .iter()
+                .filter(|e| e.time >= t0 && e.time <= t1)
+                .cloned()
+                .collect(),
+            stop_reason: self.stop_reason.clone(),
+            failure: None,
+            stats: Default::default(),
+            wall_time: 0.0,
+            samples: Vec::new(),
+        }
+    }
 }
 
 /// Default absolute tolerances: `rtol` times a scale per state (chamber masses by the chamber's

@@ -1321,3 +1321,63 @@ fn the_intake_ratio_is_the_crankcase_balance_away_from_the_delivery_ratio() {
     let reported = &run.cycles[sm.reported_cycle.unwrap() - 1];
     assert_eq!(sm.intake_ratio, Some(reported.intake_ratio));
 }
+
+/// The figures' points between steps (`refine::refined`) on the preset's reported cycle: every
+/// one a state the model evaluates (no NaN in any column), the steps with an event at their
+/// end left straight and all others filled in, and the pressure peak, 8–9 µs steps apart,
+/// found between the records no more than 1 % above the sampled one (an interpolant that
+/// overshot would show a peak the gas never had; measured: 10.9406 MPa against the steps'
+/// 10.9271, +0.12 %; 11 of the cycle's 212 steps left straight).
+#[test]
+fn points_between_the_steps_of_a_cycle_are_states_of_the_engine() {
+    let run = simulate(&tian(&[])).unwrap();
+    let net = run.model.network().unwrap();
+    let c = &run.cycles[run.cycles.len() - 2];
+    let o = &run.output;
+    let cycle = o.between(c.t_start, c.t_end);
+    let r = freepiston::refine::refined(&net, &cycle, 8);
+    let steps = cycle.times.len() - 1;
+    // the steps ending in an event that acts on the state or the modes, or across which the
+    // modes differ
+    use freepiston::network::EventKind;
+    let straight = (0..steps)
+        .filter(|&i| {
+            cycle.modes[i] != cycle.modes[i + 1]
+                || cycle.events.iter().any(|e| {
+                    e.time == cycle.times[i + 1]
+                        && !matches!(
+                            e.kind,
+                            EventKind::TurningPoint | EventKind::Crossing | EventKind::Ignored
+                        )
+                })
+        })
+        .count();
+    assert!(
+        straight > 0 && straight < steps / 10,
+        "{straight} of {steps}"
+    );
+    assert_eq!(r.times.len(), cycle.times.len() + 7 * (steps - straight));
+    let cols = freepiston::timeseries::columns(&net, &r);
+    for (n, d) in cols.names.iter().zip(&cols.data) {
+        assert!(d.iter().all(|v| v.is_finite()), "{n}");
+    }
+    let p = cols.get("chamber.cylinder.pressure").unwrap();
+    let peak = p.iter().cloned().fold(0.0, f64::max);
+    let sampled = freepiston::timeseries::columns(&net, &cycle)
+        .get("chamber.cylinder.pressure")
+        .unwrap()
+        .iter()
+        .cloned()
+        .fold(0.0, f64::max);
+    assert!(
+        peak >= sampled && peak < 1.01 * sampled,
+        "{peak} against {sampled}"
+    );
+    // the cycle's reported peak is taken from the same interpolant, twice as finely sampled
+    // on the steps either side of the recorded peak
+    assert!(
+        c.peak_pressure >= sampled && (c.peak_pressure / peak - 1.0).abs() < 1e-4,
+        "reported {} against {peak}",
+        c.peak_pressure
+    );
+}

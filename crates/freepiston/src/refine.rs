@@ -1,0 +1,106 @@
+//! Points between a run's recorded steps, for figures: the cubic Hermite interpolant of each
+//! step from its two end states and the network's derivatives there.
+//!
+//! A run records one state per accepted step (steps of ~1–50 µs in the HCCI engine, ~0.1–1 ms
+//! in the compressor's shot), so a trace drawn through the records alone is a polygon where the
+//! solution bends fastest: the HCCI engine's pressure peak near TDC is a spike of three points,
+//! 8–9 µs apart with jumps of 1.2 MPa between them. Between two records `(t₀, y₀)` and
+//! `(t₁, y₁)` of one step, with `h = t₁ − t₀`, `s = (t − t₀)/h` and the derivatives
+//! `f₀ = f(t₀, y₀)`, `f₁ = f(t₁, y₁)`,
+//!
+//! ```text
+//! y(s) = (2s³ − 3s² + 1) y₀ + (s³ − 2s² + s) h f₀ + (−2s³ + 3s²) y₁ + (s³ − s²) h f₁
+//! ```
+//!
+//! which passes through both records with their slopes and is third-order accurate: its error
+//! is at most `h⁴/384 · max |y⁗|` on the step (Burden & Faires, *Numerical Analysis*, §3.4).
+//! That is the interpolant every step of an explicit Runge–Kutta method admits from its ends
+//! (Hairer, Nørsett & Wanner I, §II.6); the solver's own higher-order dense output is only to be
+//! had during the run (`SolverOptions::sample_times`), before it is known which cycles are shown.
+//! (Written here: it is four lines of arithmetic on the network's own derivative, which no
+//! interpolation crate knows.)
+//!
+//! A step whose end is an event that acts (a mode switched, a state reset: the reed striking
+//! its seat, the ignition, the trapping) is left straight, since the derivative at its end
+//! belongs to the state before the event while the record holds the one after; an event that
+//! only observes (a turning point such as TDC, a pressure crossing) leaves both as they were,
+//! and its step is filled in. So is left straight a step across which the modes differ,
+//! and any interpolated point the network cannot evaluate (a trace is never given a state the
+//! model refuses).
+
+use crate::network::{EventKind, Network};
+use crate::solver::RunOutput;
+
+/// The records of `out` with `per_step − 1` interpolated states inside each step (see the
+/// module's doc); events, stop reason and statistics are kept as they are. `per_step ≤ 1`
+/// returns the records alone.
+pub fn refined(net: &Network, out: &RunOutput, per_step: usize) -> RunOutput {
+    let mut r = RunOutput {
+        times: Vec::with_capacity(out.times.len() * per_step.max(1)),
+        states: Vec::with_capacity(out.times.len() * per_step.max(1)),
+        modes: Vec::with_capacity(out.times.len() * per_step.max(1)),
+        events: out.events.clone(),
+        stop_reason: out.stop_reason.clone(),
+        failure: out.failure.clone(),
+        stats: out.stats.clone(),
+        wall_time: out.wall_time,
+        samples: out.samples.clone(),
+    };
+    let n = out.times.len();
+    // an event that changes the state or the modes: all but a turning point, a pressure
+    // crossing and a root that needed no action (which leave both as they were)
+    let is_event = |t: f64| {
+        out.events.iter().any(|e| {
+            e.time == t
+                && !matches!(
+                    e.kind,
+                    EventKind::TurningPoint | EventKind::Crossing | EventKind::Ignored
+                )
+        })
+    };
+    let mut f0 = vec![0.0; out.states.first().map_or(0, Vec::len)];
+    let mut f1 = f0.clone();
+    let mut y = f0.clone();
+    for i in 0..n {
+        r.times.push(out.times[i]);
+        r.states.push(out.states[i].clone());
+        r.modes.push(out.modes[i].clone());
+        if i + 1 == n || per_step <= 1 {
+            continue;
+        }
+        let (t0, t1) = (out.times[i], out.times[i + 1]);
+        let h = t1 - t0;
+        let modes = &out.modes[i];
+        if h <= 0.0 || *modes != out.modes[i + 1] || is_event(t1) {
+            continue;
+        }
+        let (y0, y1) = (&out.states[i], &out.states[i + 1]);
+        // each evaluation from the network's fixed guesses, so that the points do not depend
+        // on what it evaluated before (a cycle refined during the run and again afterwards)
+        net.reset_guesses();
+        if net.rhs(t0, y0, modes, &mut f0).is_some() {
+            continue;
+        }
+        net.reset_guesses();
+        if net.rhs(t1, y1, modes, &mut f1).is_some() {
+            continue;
+        }
+        for k in 1..per_step {
+            let s = k as f64 / per_step as f64;
+            let (s2, s3) = (s * s, s * s * s);
+            let (a0, b0) = (2.0 * s3 - 3.0 * s2 + 1.0, (s3 - 2.0 * s2 + s) * h);
+            let (a1, b1) = (3.0 * s2 - 2.0 * s3, (s3 - s2) * h);
+            for j in 0..y.len() {
+                y[j] = a0 * y0[j] + b0 * f0[j] + a1 * y1[j] + b1 * f1[j];
+            }
+            let t = t0 + s * h;
+            net.reset_guesses();
+            if net.eval(t, &y, modes, None).is_ok() {
+                r.times.push(t);
+                r.states.push(y.clone());
+                r.modes.push(modes.clone());
+            }
+        }
+    }
+    r
+}
