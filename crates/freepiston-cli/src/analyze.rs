@@ -81,8 +81,9 @@ pub struct LeakageArgs {
 }
 
 /// A command's `--speed-min` and `--speed-max` [Hz], each as typed or its default (a bare
-/// number in `bare_unit`), in order, the one typed blamed when they are not.
-fn speed_range(
+/// number in `bare_unit`), in order, the one typed blamed when they are not (`leakage`,
+/// `performance-map` and the sweeps of [`crate::hcci_analyses::SpeedRange`]).
+pub(crate) fn speed_range(
     (min, min_default): (&Option<String>, &str),
     (max, max_default): (&Option<String>, &str),
     bare_unit: &str,
@@ -1165,22 +1166,50 @@ mod tests {
     use super::*;
 
     /// The speed options have no clap default (so that a typed value equal to the default is
-    /// still the user's own), so their help states the default by hand: it must be the constant
-    /// the command uses.
+    /// still the user's own), so their help states the default: it must be the constant the
+    /// command uses, each option its own.
     #[test]
     fn the_speed_options_help_states_the_defaults_they_use() {
-        for (cmd, lo, hi) in [
+        use crate::hcci_analyses::{
+            OperatingRangeArgs, ReedValveArgs, SpeedMapArgs, OPERATING_RANGE_SPEEDS,
+            REED_VALVE_SPEEDS, SPEED_MAP_SPEEDS,
+        };
+        let new = clap::Command::new;
+        for (cmd, (lo, hi)) in [
             (
-                LeakageArgs::augment_args(clap::Command::new("leakage")),
-                LEAKAGE_SPEED_MIN,
-                LEAKAGE_SPEED_MAX,
+                LeakageArgs::augment_args(new("leakage")),
+                (LEAKAGE_SPEED_MIN, LEAKAGE_SPEED_MAX),
             ),
             (
-                PerformanceMapArgs::augment_args(clap::Command::new("performance-map")),
-                MAP_SPEED_MIN,
-                MAP_SPEED_MAX,
+                PerformanceMapArgs::augment_args(new("performance-map")),
+                (MAP_SPEED_MIN, MAP_SPEED_MAX),
+            ),
+            (
+                OperatingRangeArgs::augment_args(new("operating-range")),
+                OPERATING_RANGE_SPEEDS,
+            ),
+            (
+                ReedValveArgs::augment_args(new("reed-valve")),
+                REED_VALVE_SPEEDS,
+            ),
+            (
+                SpeedMapArgs::augment_args(new("speed-map")),
+                SPEED_MAP_SPEEDS,
             ),
         ] {
+            let name = cmd.get_name().to_string();
+            for (id, d) in [("speed_min", lo), ("speed_max", hi)] {
+                let help = cmd
+                    .get_arguments()
+                    .find(|a| a.get_id() == id)
+                    .and_then(|a| a.get_long_help().or(a.get_help()))
+                    .map(ToString::to_string)
+                    .unwrap_or_default();
+                assert!(
+                    help.ends_with(&format!("[default: {d}]")),
+                    "{name} {id}: {help}"
+                );
+            }
             let mut cmd = cmd;
             let help = cmd.render_long_help().to_string();
             for d in [lo, hi] {

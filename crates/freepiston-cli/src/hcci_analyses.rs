@@ -256,28 +256,34 @@ pub struct SpeedRange {
     points: usize,
 }
 
+/// `analyze operating-range`'s default speed range, (`--speed-min`, `--speed-max`), which its
+/// help states ([`help_default`]: the options take no default of clap's, so that a typed value
+/// equal to the default is still the user's own).
+pub(crate) const OPERATING_RANGE_SPEEDS: (&str, &str) = ("5000 rpm", "50000 rpm");
+/// `analyze reed-valve`'s default speed range.
+pub(crate) const REED_VALVE_SPEEDS: (&str, &str) = ("5000 rpm", "80000 rpm");
+/// `analyze speed-map`'s default speed range.
+pub(crate) const SPEED_MAP_SPEEDS: (&str, &str) = ("5000 rpm", "100000 rpm");
+
+/// An option's help with `[default: value]` appended, for an option of a flattened group whose
+/// default is the command's own (the speed range's: `#[command(mut_arg("speed_min",
+/// help_default(REED_VALVE_SPEEDS.0)))]`).
+fn help_default(value: &'static str) -> impl FnOnce(clap::Arg) -> clap::Arg {
+    move |a| {
+        let help = a.get_help().map(ToString::to_string).unwrap_or_default();
+        a.help(format!("{help} [default: {value}]"))
+    }
+}
+
 impl SpeedRange {
-    /// The speeds [Hz], `points` evenly spaced from min to max (defaults in rpm). The tables
-    /// write them in rpm through [`speed_rpm`], so that with a whole step (e.g. 5000 to
-    /// 50000 rpm in 10 points) every speed is written as a whole rpm.
-    fn speeds(&self, lo: &str, hi: &str) -> Result<Vec<f64>, Failure> {
-        // a bare number is rpm (engine speeds are quoted in rpm; `fit-ignition` reads them so)
-        let rpm = |t: &str| with_bare_unit(t, "rpm");
-        let lo_s = rpm(self.speed_min.as_deref().unwrap_or(lo));
-        let hi_s = rpm(self.speed_max.as_deref().unwrap_or(hi));
-        let (lo_t, hi_t) = (lo_s.as_str(), hi_s.as_str());
-        let f_lo = positive("speed-min", lo_t, D::FREQUENCY)?;
-        let f_hi = positive("speed-max", hi_t, D::FREQUENCY)?;
-        speeds_in_order(
-            (f_lo, lo_t, self.speed_min.is_some()),
-            (f_hi, hi_t, self.speed_max.is_some()),
-        )?;
-        if f_hi > MAX_SPEED {
-            return Err(bad("speed-max", hi_t, SPEED_LIMIT));
-        }
-        if f_lo < MIN_SPEED {
-            return Err(bad("speed-min", lo_t, SPEED_FLOOR));
-        }
+    /// The speeds [Hz], `points` evenly spaced from min to max (the command's defaults `lo`
+    /// and `hi` where the options are not given; a bare number is rpm, as engine speeds are
+    /// quoted and `fit-ignition` reads them). The tables write them in rpm through [`speed_rpm`], so that
+    /// with a whole step (e.g. 5000 to 50000 rpm in 10 points) every speed is written as a
+    /// whole rpm.
+    fn speeds(&self, (lo, hi): (&str, &str)) -> Result<Vec<f64>, Failure> {
+        let (f_lo, f_hi) =
+            crate::analyze::speed_range((&self.speed_min, lo), (&self.speed_max, hi), "rpm")?;
         if !(2..=200).contains(&self.points) {
             return Err(bad("points", self.points, "must lie between 2 and 200"));
         }
@@ -341,6 +347,10 @@ impl Fuel {
 /// 7 mm bore, its gap, land, oil film and wall); stroke and compression ratio default to the
 /// scenario's free limit cycle (tian2009: 8.01 mm, trapped ratio 41.0).
 #[derive(ClapArgs, Debug)]
+#[command(
+    mut_arg("speed_min", help_default(OPERATING_RANGE_SPEEDS.0)),
+    mut_arg("speed_max", help_default(OPERATING_RANGE_SPEEDS.1))
+)]
 pub struct OperatingRangeArgs {
     /// Bore [default: the scenario's; tian2009: 7 mm].
     #[arg(long)]
@@ -798,7 +808,7 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
             ],
         )
     })?;
-    let speeds = a.range.speeds("5000 rpm", "50000 rpm")?;
+    let speeds = a.range.speeds(OPERATING_RANGE_SPEEDS)?;
     let trapped = a.intake_temperature.trim() == "trapped";
     let (t_in, p_in) = if trapped {
         (f64::NAN, f64::NAN)
@@ -1046,6 +1056,10 @@ pub struct CrankArgs {
 
 /// Arguments of `analyze reed-valve`.
 #[derive(ClapArgs, Debug)]
+#[command(
+    mut_arg("speed_min", help_default(REED_VALVE_SPEEDS.0)),
+    mut_arg("speed_max", help_default(REED_VALVE_SPEEDS.1))
+)]
 pub struct ReedValveArgs {
     #[command(flatten)]
     crank: CrankArgs,
@@ -1056,6 +1070,10 @@ pub struct ReedValveArgs {
 
 /// Arguments of `analyze speed-map`.
 #[derive(ClapArgs, Debug)]
+#[command(
+    mut_arg("speed_min", help_default(SPEED_MAP_SPEEDS.0)),
+    mut_arg("speed_max", help_default(SPEED_MAP_SPEEDS.1))
+)]
 pub struct SpeedMapArgs {
     #[command(flatten)]
     crank: CrankArgs,
@@ -1152,7 +1170,7 @@ pub(crate) fn crank_runs(
     if c.max_cycles < 3 {
         return Err(bad("max-cycles", c.max_cycles, "must be at least 3"));
     }
-    let speeds = c.range.speeds(default_range.0, default_range.1)?;
+    let speeds = c.range.speeds(default_range)?;
     let drive = |f: f64| CrankDrive {
         speed: f,
         x_tdc,
@@ -1232,7 +1250,7 @@ fn mm(x: f64) -> String {
 /// Run `analyze reed-valve` (Fig. 11).
 pub fn reed_valve_cmd(a: ReedValveArgs) -> Result<(), Failure> {
     let start = std::time::Instant::now();
-    let (s, runs) = crank_runs(&a.crank, a.fired, ("5000 rpm", "80000 rpm"), "reed valve")?;
+    let (s, runs) = crank_runs(&a.crank, a.fired, REED_VALVE_SPEEDS, "reed valve")?;
     let files = write_reed_valve(&a.crank.out, "reed_valve", &s, &runs, a.fired)?;
     let (n_pk, v_pk) = peak(&runs, |r| {
         last(r, |c| c.delivery_ratio) * r.drive.speed * 60.0
@@ -1487,7 +1505,7 @@ pub(crate) fn write_reed_valve(
 /// Run `analyze speed-map` (Fig. 12).
 pub fn speed_map_cmd(a: SpeedMapArgs) -> Result<(), Failure> {
     let start = std::time::Instant::now();
-    let (s, runs) = crank_runs(&a.crank, true, ("5000 rpm", "100000 rpm"), "speed map")?;
+    let (s, runs) = crank_runs(&a.crank, true, SPEED_MAP_SPEEDS, "speed map")?;
     let files = write_speed_map(&a.crank.out, "speed_map", &s, &runs)?;
     let (n_p, v_p) = peak(&runs, power_density);
     let (n_e, v_e) = peak(&runs, |r| {
@@ -1670,7 +1688,7 @@ pub(crate) fn figure_operating_range(
 pub(crate) fn figure_reed_valve(out: &Path, stem: &str) -> Result<(Vec<PathBuf>, String), Failure> {
     let o = out.display().to_string();
     let c: CrankArgs = parse_as("reed-valve", &["--points", "16", "--quiet", "--out", &o])?;
-    let (s, runs) = crank_runs(&c, false, ("5000 rpm", "80000 rpm"), "reed valve")?;
+    let (s, runs) = crank_runs(&c, false, REED_VALVE_SPEEDS, "reed valve")?;
     let files = write_reed_valve(out, stem, &s, &runs, false)?;
     let (n_pk, v_pk) = peak(&runs, |r| {
         last(r, |c| c.delivery_ratio) * r.drive.speed * 60.0
@@ -1707,7 +1725,7 @@ pub(crate) fn figure_speed_map(out: &Path, stem: &str) -> Result<(Vec<PathBuf>, 
             &o,
         ],
     )?;
-    let (s, runs) = crank_runs(&c, true, ("5000 rpm", "50000 rpm"), "speed map")?;
+    let (s, runs) = crank_runs(&c, true, SPEED_MAP_SPEEDS, "speed map")?;
     let files = write_speed_map(out, stem, &s, &runs)?;
     let (n_p, v_p) = peak(&runs, power_density);
     let at_peak = runs

@@ -678,6 +678,11 @@ fn analyze_speed_commands_refuse_bad_options_by_name() {
             "--bdc = 8: must lie above --tdc (90 µm) and within the piston's travel (9 mm) (a bare number is read in metres: write \"8 mm\")",
         ),
         (vec!["speed-map", "--points", "1"], "--points = 1"),
+        // a speed beyond the limit is told the limit, not the other end's default
+        (
+            vec!["reed-valve", "--speed-min", "600000 rpm"],
+            "--speed-min = 600000 rpm: must be at most 500000 rpm",
+        ),
     ] {
         let o = bin()
             .arg("analyze")
