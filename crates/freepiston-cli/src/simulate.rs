@@ -10,12 +10,13 @@ use std::path::{Path, PathBuf};
 
 use clap::Args as ClapArgs;
 use freepiston::fpc::{self, FpcRun, ShotMetrics};
-use freepiston::scenario::presets;
+use freepiston::scenario::{presets, ScenarioError};
 use freepiston::Scenario;
 use freepiston_analysis::riofrio_barth::FpcDesign;
 use freepiston_report::{write_csv_rows, Table};
 use serde_json::{json, Value};
 
+use crate::hcci_analyses::bad;
 use crate::{plots, Failure};
 
 /// Arguments of `simulate`.
@@ -275,8 +276,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
             }
             if let Some(n) = a.shots {
                 s.simulation.shots = n;
-                s.validate()
-                    .map_err(|e| Failure::input(format!("--shots: {e}")))?;
+                // the field's refusal told as the option's: `--shots = 0: must lie in …`
+                s.validate().map_err(|e| match e {
+                    ScenarioError::Invalid { path, allowed, .. } if path == "simulation.shots" => {
+                        bad("shots", n, allowed)
+                    }
+                    e => bad("shots", n, e.to_string()),
+                })?;
             }
             let model =
                 fpc::FpcModel::new(&s).map_err(|e| Failure::input(format!("{source}: {e}")))?;

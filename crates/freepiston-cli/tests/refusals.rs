@@ -532,6 +532,21 @@ fn option_refusals_read_alike_in_every_command() {
             &["--pressure", "20 atm"],
             "lie between 200 K and 3000 K",
         ),
+        (
+            &["simulate", "--preset", "riofrio-barth"],
+            "--shots",
+            "0",
+            &["--out", out_arg],
+            "lie in [1, 10000]",
+        ),
+        // (the preset's reservoir is held)
+        (
+            &["simulate", "--preset", "riofrio-barth"],
+            "--shots",
+            "5",
+            &["--out", out_arg],
+            "be 1 with a held reservoir",
+        ),
     ] {
         let o = bin()
             .args(command)

@@ -1054,7 +1054,7 @@ impl FpcScenario {
             return Err(ScenarioError::invalid(
                 "simulation.shots",
                 s.shots,
-                "repeated shots need reservoir.model = \"finite\" (a held reservoir does not change)",
+                "must be 1 with a held reservoir, which does not change from shot to shot (for repeated shots set reservoir.model = \"finite\")",
             ));
         }
         Ok(())
