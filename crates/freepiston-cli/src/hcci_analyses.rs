@@ -409,10 +409,10 @@ pub struct OperatingRangeArgs {
     /// the ignition integral; uses --mechanism (default: the built-in n-dodecane mechanism).
     #[arg(long, conflicts_with = "ignition")]
     kinetics: bool,
-    /// Cantera YAML mechanism for --kinetics.
+    /// Cantera YAML mechanism for --kinetics [default: the built-in nDodecane_Reitz.yaml].
     #[arg(long, value_name = "FILE", requires = "kinetics")]
     mechanism: Option<PathBuf>,
-    /// Phase of the mechanism.
+    /// Phase of the mechanism [default: the file's first; nDodecane_IG for the built-in file].
     #[arg(long, value_name = "NAME", requires = "kinetics")]
     phase: Option<String>,
     /// Fuel in the mechanism's species names (default c12h26:1 for the built-in file).
@@ -1764,6 +1764,31 @@ pub(crate) fn figure_speed_map(out: &Path, stem: &str) -> Result<(Vec<PathBuf>, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `--mechanism` and `--phase` say what `--kinetics` uses without them: the built-in
+    /// file and its ideal-gas phase (not its first, a real-gas one).
+    #[test]
+    fn the_mechanism_options_help_states_the_built_in_defaults() {
+        let cmd = OperatingRangeArgs::augment_args(clap::Command::new("operating-range"));
+        let help = |id: &str| {
+            cmd.get_arguments()
+                .find(|a| a.get_id() == id)
+                .and_then(|a| a.get_help())
+                .map(ToString::to_string)
+                .unwrap_or_default()
+        };
+        assert!(
+            help("mechanism").ends_with("[default: the built-in nDodecane_Reitz.yaml]"),
+            "{}",
+            help("mechanism")
+        );
+        let phase = freepiston_kinetics::builtin::N_DODECANE_PHASE;
+        assert!(
+            help("phase").ends_with(&format!("{phase} for the built-in file]")),
+            "{}",
+            help("phase")
+        );
+    }
 
     /// A library's SI limits read in units: the numbers of a range check, an interval's
     /// brackets kept, words left alone.
