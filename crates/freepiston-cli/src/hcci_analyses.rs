@@ -831,12 +831,15 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
     // the needed ratio is the last step of a speed: count the speeds there
     let progress = Progress::new("operating range", speeds.len(), a.quiet);
     let (points, method) = if a.kinetics {
-        let l = crate::kinetics::load(&crate::kinetics::MechanismArgs {
-            mechanism: a.mechanism.clone(),
-            phase: a.phase.clone(),
-            fuel: a.mechanism_fuel.clone(),
-            oxidizer: "O2:1, N2:3.76".into(),
-        })?;
+        let l = crate::kinetics::load_for(
+            &crate::kinetics::MechanismArgs {
+                mechanism: a.mechanism.clone(),
+                phase: a.phase.clone(),
+                fuel: a.mechanism_fuel.clone(),
+                oxidizer: "O2:1, N2:3.76".into(),
+            },
+            "--mechanism-fuel",
+        )?;
         let base = crate::kinetics::intake(&l, "O2:1, N2:3.76", phi, 300.0, 101_325.0)?;
         let opts = ReactorOptions {
             rtol: 1e-6,

@@ -130,7 +130,9 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Va
         "t_start [s]",
         "frequency [Hz]",
         "stroke [m]",
-        "oscillations",
+        // a count, as the analyses' `cycles [-]`; the row's index `cycle` has no unit, as
+        // shots.csv's `shot` and results.csv's `case`
+        "oscillations [-]",
         "x_tdc [m]",
         "x_bdc [m]",
         "compression_ratio_geometric [-]",

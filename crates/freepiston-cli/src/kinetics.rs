@@ -197,13 +197,19 @@ pub(crate) struct Loaded {
 }
 
 pub(crate) fn load(a: &MechanismArgs) -> Result<Loaded, Failure> {
+    load_for(a, "--fuel")
+}
+
+/// [`load`] for a command whose option for `a.fuel` is named `fuel_option`
+/// (`--mechanism-fuel` in `analyze operating-range`, whose `--fuel` is the charge's).
+pub(crate) fn load_for(a: &MechanismArgs, fuel_option: &str) -> Result<Loaded, Failure> {
     let (text, file, phase, fuel) = match &a.mechanism {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| {
                 Failure::input(format!("cannot read mechanism {}: {e}", p.display()))
             })?;
             let fuel = a.fuel.clone().ok_or_else(|| {
-                Failure::input("--fuel is required with --mechanism (species names as the file spells them, e.g. --fuel \"H2:1\")")
+                Failure::input(format!("{fuel_option} is required with --mechanism (species names as the file spells them, e.g. {fuel_option} \"H2:1\")"))
             })?;
             let name = p
                 .file_name()

@@ -566,3 +566,43 @@ fn option_refusals_read_alike_in_every_command() {
     assert!(!out.exists());
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// A mechanism file without its fuel is refused naming the option that gives it in that
+/// command: `--fuel` in the kinetics commands, `--mechanism-fuel` in `analyze operating-range`
+/// (whose own `--fuel` is the charge, n-dodecane or n-heptane, and would be the wrong advice).
+#[test]
+fn a_mechanism_without_its_fuel_names_the_command_s_own_option() {
+    let d = tmp("mechanism-fuel");
+    std::fs::create_dir_all(&d).unwrap();
+    let mech = d.join("mech.yaml");
+    std::fs::write(&mech, "phases: []\n").unwrap();
+    let o = bin()
+        .args(["analyze", "operating-range", "--kinetics", "--mechanism"])
+        .arg(&mech)
+        .arg("--out")
+        .arg(d.join("or"))
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("--mechanism-fuel is required with --mechanism"),
+        "{t}"
+    );
+    let o = bin()
+        .args([
+            "ignition-delay",
+            "--temperature",
+            "900 K",
+            "--pressure",
+            "2 MPa",
+        ])
+        .arg("--mechanism")
+        .arg(&mech)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(t.contains("--fuel is required with --mechanism"), "{t}");
+    std::fs::remove_dir_all(&d).ok();
+}
