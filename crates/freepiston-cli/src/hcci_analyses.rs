@@ -967,15 +967,6 @@ pub(crate) fn write_operating_range(
             }
         })
         .collect();
-    let finite = || {
-        actual
-            .iter()
-            .chain(&needed)
-            .copied()
-            .filter(|v| v.is_finite())
-    };
-    let top = finite().fold(f64::MIN, f64::max);
-    let bottom = finite().fold(f64::MAX, f64::min);
     let mut ratios = Panel::new("", "speed [rpm]", "compression ratio [-]")
         .with_series(Series::new(
             "actual (motored, leakage)",
@@ -1003,11 +994,8 @@ pub(crate) fn write_operating_range(
     for w in windows {
         for (x, bounded) in [(w.low, w.low_bounded), (w.high, w.high_bounded)] {
             if bounded {
-                ratios = ratios.with_series(Series::dashed(
-                    format!("window edge {:.0} rpm", x * 60.0),
-                    vec![x * 60.0, x * 60.0],
-                    vec![bottom, top],
-                ));
+                // a reference line across the whole axis, as the geometric ratio's
+                ratios = ratios.with_vline(x * 60.0, format!("window edge {:.0} rpm", x * 60.0));
             }
         }
     }

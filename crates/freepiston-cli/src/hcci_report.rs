@@ -287,7 +287,11 @@ fn plots(
             .map(|x| x - c.t_start * 1e3)
             .collect();
         let mut p = Panel::new("", "time from trapping [ms]", "pressure [kPa]")
-            .with_hline(p_atm * 1e-3, "atmosphere");
+            .with_hline(p_atm * 1e-3, "atmosphere")
+            .with_hline(
+                c.delivery_pressure * 1e-3,
+                format!("delivery ({:.0} kPa)", c.delivery_pressure * 1e-3),
+            );
         p.log_y = true;
         for (n, lbl) in [
             ("cylinder", "combustion chamber"),
@@ -328,13 +332,24 @@ fn plots(
     }
     let tail = &columns(net, &refined(net, tail, TAIL_POINTS_PER_STEP));
     let t = col(tail, "time", 1e3);
+    let cyl = &run.model.scenario.cylinder;
     let fig = Figure::new(format!("{name}: piston motion ({span})"))
         .with_panel(
-            Panel::new("", "time [ms]", "position from head [mm]").with_series(Series::new(
-                "",
-                t.clone(),
-                col(tail, "body.piston.position", 1e3),
-            )),
+            Panel::new("", "time [ms]", "position from head [mm]")
+                .with_series(Series::new(
+                    "",
+                    t.clone(),
+                    col(tail, "body.piston.position", 1e3),
+                ))
+                // the ports open beyond these positions (their order as the scenario sets it)
+                .with_hline(
+                    cyl.exhaust_port.open_position.si * 1e3,
+                    "exhaust port opens",
+                )
+                .with_hline(
+                    cyl.transfer_port.open_position.si * 1e3,
+                    "transfer port opens",
+                ),
         )
         .with_panel(
             Panel::new("", "time [ms]", "velocity [m/s]").with_series(Series::new(
@@ -429,6 +444,10 @@ fn cycles_figure(run: &HcciRun) -> Option<Figure> {
             .with_style(SeriesStyle::OpenPoints)
             .with_color(2),
         );
+    }
+    // the paper's figure beside the preset as it ships (as the console quotes it)
+    if is_the_paper_preset(&run.model.scenario) {
+        frequency = frequency.with_hline(300.0, "Tian et al.: 300 Hz");
     }
     Some(
         Figure::new(format!("{name}: {ending}"))

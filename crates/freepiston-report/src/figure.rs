@@ -1557,8 +1557,14 @@ impl<DB: DrawingBackend> Drawable<DB> for IconElement {
                 backend.draw_rect((c.0 - r, c.1 - r), (c.0 + r, c.1 + r), &fill, true)
             }
             Icon::MarkedDashed(style, fill) => {
-                line(0, d, &style)?;
-                line(w - d, w, &style)?;
+                // two dashes either side of the square, with a gap between them: the one dash
+                // per side of a plain dashed icon would run into the square and read as a
+                // solid line with a marker (the speed map's dashed delivery ratio did)
+                let h = mid - r;
+                for (a, b) in [(0, h / 3), (2 * h / 3, h)] {
+                    line(a, b, &style)?;
+                    line(w - b, w - a, &style)?;
+                }
                 let c = (x + mid, y);
                 backend.draw_rect((c.0 - r, c.1 - r), (c.0 + r, c.1 + r), &fill, true)
             }
