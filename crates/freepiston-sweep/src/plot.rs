@@ -84,6 +84,8 @@ const COUNTS: &[&str] = &[
     "oscillations_per_cycle",
     "status_cycle",
     "first_misfire",
+    "head_impact_count",
+    "end_impact_count",
     "converged",
     "full_expansion_reached",
     "reached_end",

@@ -1613,6 +1613,14 @@ pub struct HcciSummary {
     pub head_impacts: Vec<usize>,
     /// Cycles in which the piston struck the end of its travel.
     pub end_impacts: Vec<usize>,
+    /// How many cycles struck the head (`head_impacts.len()`): a number a sweep's table holds,
+    /// where the list cannot go (a skip-firing design that strikes the head every other cycle
+    /// otherwise reads as `ok` there). `serde(default)` reads summaries written before it.
+    #[serde(default)]
+    pub head_impact_count: usize,
+    /// How many cycles struck the end of the travel (`end_impacts.len()`).
+    #[serde(default)]
+    pub end_impact_count: usize,
     /// Complete cycles simulated.
     pub cycles: usize,
     /// The cycle the metrics below describe; `None` (and so every metric of the reported cycle
@@ -1741,6 +1749,8 @@ pub fn summarize(run: &HcciRun, net: &Network) -> HcciSummary {
         first_misfire: run.first_misfire,
         head_impacts: run.head_impacts.clone(),
         end_impacts: run.end_impacts.clone(),
+        head_impact_count: run.head_impacts.len(),
+        end_impact_count: run.end_impacts.len(),
         cycles: run.cycles.len(),
         simulated_time: run.simulated_time,
         wall_time: run.wall_time,
