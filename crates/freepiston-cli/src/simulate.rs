@@ -460,10 +460,15 @@ fn closed_form_violations(sh: &ShotMetrics, full_ratio: f64) -> Vec<String> {
         return vec!["its piston never left its start".to_string()];
     }
     if !sh.full_expansion_reached {
-        v.push(format!(
-            "it never reached full expansion (V/V0 = {:.2}; full expansion needs {:.2})",
-            sh.expansion_ratio, full_ratio
-        ));
+        v.push(match sh.expansion_ratio {
+            Some(ratio) => format!(
+                "it never reached full expansion (V/V0 = {ratio:.2}; full expansion needs {full_ratio:.2})"
+            ),
+            // (a shot that ended part-way: its last volume ratio is of part of an expansion)
+            None => format!(
+                "it had not reached full expansion when it ended (full expansion needs V/V0 = {full_ratio:.2})"
+            ),
+        });
     }
     match sh.arrival_speed {
         Some(speed) if speed > 0.05 * sh.peak_piston_speed => v.push(format!(
@@ -539,8 +544,9 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             "reservoir_pressure_final": last.reservoir_pressure_cooled,
             "fuel_energy": fuel,
             "energy_stored": stored,
-            // (unmeasured without fuel energy: null, as a shot's own `eta_total` is)
-            "eta_total": (fuel > 0.0).then(|| stored / fuel),
+            // (unmeasured where a shot's own `eta_total` is, a shot that did not finish, or
+            // without fuel energy: null)
+            "eta_total": run.eta_total(),
             "energy_balance_residual": run.shots.iter().map(|s| s.energy_balance_residual).fold(0.0, f64::max),
             "mass_balance_residual": run.shots.iter().map(|s| s.mass_balance_residual).fold(0.0, f64::max),
             "simulated_time": run.shots.iter().map(|s| s.simulated_time).sum::<f64>(),
@@ -677,15 +683,19 @@ fn event_unit(kind: freepiston::network::EventKind) -> &'static str {
 }
 
 /// What a reader of the shot's figures must know: a shot whose piston never left its start
-/// (held by the magnets, [`held_at_start`]); a shot meant to run to the end of its stroke
-/// (`simulation.until = "stroke-end"`) that `simulation.end_time` cut off first has metrics of
-/// a partial shot (no delivery yet, an efficiency of part of the expansion); a compressor that
+/// (held by the magnets, [`held_at_start`]); a shot that `simulation.end_time` cut off before
+/// its stroke ended (`simulation.until = "stroke-end"`) or before its charge had burned
+/// ([`fpc::FpcModel::unfinished`]) has metrics of a partial shot (no delivery yet) and no
+/// efficiencies (null); a compressor that
 /// cannot reach its delivery pressure ([`unreachable_delivery`]); a shot that delivered no
 /// air or very little ([`little_delivery`]).
 fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     let sim = &run.model.scenario.simulation;
     let stroke_end = sim.until == freepiston::scenario::fpc::Until::StrokeEnd;
-    let end_time = sim.end_time.map_or(0.2, |q| q.si);
+    let end_time = freepiston_units::format_si(
+        sim.end_time.map_or(0.2, |q| q.si),
+        freepiston_units::Dimension::TIME,
+    );
     // (kind, shot, what happened): one line per kind, naming the first shot and how many
     // shots share it, as the efficiency warnings do
     let mut found: Vec<(u8, usize, String)> = Vec::new();
@@ -693,25 +703,47 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
         if let Some((why, text)) = held_at_start(run, s) {
             let kind = if why == HeldAtStart::CutOff { 0 } else { 1 };
             found.push((kind, s.shot, text));
-        } else if stroke_end && s.end_reason == "end-time" {
-            found.push((
+            continue;
+        }
+        // (a failed shot is told by its failure)
+        match run.model.unfinished(s) {
+            Some(fpc::Unfinished::CutOff) => found.push((
                 2,
                 s.shot,
                 format!(
-                    "was cut off by simulation.end_time = {} before its stroke ended (the piston at {:.1} % of the travel): its metrics are of a partial shot; raise simulation.end_time",
-                    freepiston_units::format_si(end_time, freepiston_units::Dimension::TIME),
-                    s.stroke_fraction * 100.0
+                    "was cut off by simulation.end_time = {end_time} before its stroke ended (the piston at {:.1} % of the travel): its metrics are of a partial shot, and its efficiencies are not measured (null){}; raise simulation.end_time",
+                    s.stroke_fraction * 100.0,
+                    if s.expansion_work.is_none() {
+                        ", nor its expansion work"
+                    } else {
+                        ""
+                    }
                 ),
-            ));
+            )),
+            Some(fpc::Unfinished::Unburned { burned }) => found.push((
+                3,
+                s.shot,
+                format!(
+                    "was cut off by simulation.end_time = {end_time} with {:.0} % of its fuel burned (the piston at {:.1} % of the travel): its metrics are of a partial shot, and its efficiencies are not measured (null){}; raise simulation.end_time past the burn",
+                    burned * 100.0,
+                    s.stroke_fraction * 100.0,
+                    if s.expansion_work.is_none() {
+                        ", nor its expansion work"
+                    } else {
+                        ""
+                    }
+                ),
+            )),
+            _ => {}
         }
     }
     let compressor = run.model.scenario.compressor.enabled && run.model.a_c > 0.0;
     if compressor {
         for s in &run.shots {
-            let warned = found.iter().any(|f| f.1 == s.shot) || s.end_reason == "failed";
+            let warned = found.iter().any(|f| f.1 == s.shot) || s.end_reason == fpc::END_FAILED;
             if !warned {
                 if let Some(text) = little_delivery(run, s) {
-                    found.push((3, s.shot, text));
+                    found.push((4, s.shot, text));
                 }
             }
         }
@@ -720,7 +752,7 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     if compressor {
         w.extend(unreachable_delivery(run));
     }
-    for kind in 0..4u8 {
+    for kind in 0..5u8 {
         let hits: Vec<&(u8, usize, String)> = found.iter().filter(|f| f.0 == kind).collect();
         let Some((_, first, text)) = hits.first() else {
             continue;
@@ -818,11 +850,12 @@ fn little_delivery(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
         )
     } else if s.peak_compressor_pressure < p_res {
         format!(
-            "the piston turned back at {:.1} % of its travel with the compressor at only {} (the reservoir at {}): the expansion work ({:.3} J) was too small to compress the air to the delivery pressure; raise the combustion pressure, start further out (piston.initial_position) or use a smaller compressor.area",
+            "the piston turned back at {:.1} % of its travel with the compressor at only {} (the reservoir at {}): the expansion work ({}) was too small to compress the air to the delivery pressure; raise the combustion pressure, start further out (piston.initial_position) or use a smaller compressor.area",
             s.stroke_fraction * 100.0,
             kpa(s.peak_compressor_pressure),
             kpa(p_res),
             s.expansion_work
+                .map_or_else(|| "–".to_string(), |w| format!("{w:.3} J"))
         )
     } else {
         format!(
@@ -835,9 +868,8 @@ fn little_delivery(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
     Some(format!("{what}: {why}"))
 }
 
-/// Speed below which the piston counts as never having moved [m/s]: a latched piston's
-/// velocity is exactly 0, a free one's is far above this within a step.
-const AT_REST: f64 = 1e-9;
+/// Speed below which the piston counts as never having moved [m/s] ([`fpc::AT_REST`]).
+const AT_REST: f64 = fpc::AT_REST;
 
 /// Why a shot's piston never left its start, as [`held_at_start`] tells it.
 #[derive(Clone, Copy, PartialEq)]
@@ -853,7 +885,7 @@ enum HeldAtStart {
 /// friction above the largest net force the gases exerted (both named), or too weak a charge.
 /// `None` if the piston moved.
 fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<(HeldAtStart, String)> {
-    if s.peak_piston_speed > AT_REST || s.end_reason == "failed" {
+    if s.peak_piston_speed > AT_REST || s.end_reason == fpc::END_FAILED {
         return None;
     }
     let force = |f: f64| freepiston_units::format_si(f, freepiston_units::Dimension::FORCE);
@@ -867,16 +899,9 @@ fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<(HeldAtStart, String)>
     // a shot cut off before its charge had burned says nothing of the magnets: the gas force
     // had not yet reached its peak. A burned start has no combustion to wait for (its charge
     // is products from the first instant, so `fuel_energy_released` stays 0): it has burned.
-    let burned = if run.model.burned_start {
-        1.0
-    } else if s.fuel_energy > 0.0 {
-        s.energy_audit.fuel_energy_released / s.fuel_energy
-    } else {
-        1.0
-    };
-    if burned < 0.99 && s.end_reason == "end-time" {
+    if let Some(fpc::Unfinished::Unburned { burned }) = run.model.unfinished(s) {
         return Some((HeldAtStart::CutOff, format!(
-            "the piston had not left its start when simulation.end_time cut the shot off, with {:.0} % of the fuel burned (the largest net gas force so far {}): raise simulation.end_time past the burn",
+            "the piston had not left its start when simulation.end_time cut the shot off, with {:.0} % of the fuel burned (the largest net gas force so far {}): its efficiencies are not measured (null); raise simulation.end_time past the burn",
             burned * 100.0,
             force(s.peak_gas_force)
         )));
@@ -1028,13 +1053,17 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
         f("fuel_mass") * 1e6,
         f("fuel_energy")
     );
-    // (the time of full expansion exists only if it was reached)
+    // (the time of full expansion exists only if it was reached; the work without it only
+    // for a shot that finished)
     match summary["full_expansion_time"].as_f64() {
         Some(t) if summary["full_expansion_reached"].as_bool() == Some(true) => println!(
             "  full expansion reached: W_e = {:.4} J at V/V0 = {:.2}, t = {:.3} ms",
             f("expansion_work"),
             f("expansion_ratio"),
             t * 1e3
+        ),
+        _ if summary["expansion_work"].is_null() => println!(
+            "  full expansion not reached before the shot ended part-way: W_e – (its work so far is of part of an expansion), t = –"
         ),
         _ => println!(
             "  full expansion not reached (work to the end of the shot): W_e = {:.4} J at V/V0 = {:.2}, t = –",
@@ -1124,13 +1153,17 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
     }
     if let Some(r) = summary.get("run") {
         println!(
-            "  {} shots: reservoir {:.1} → {:.1} kPa, {:.3} J stored of {:.2} J fuel ({:.2} %)",
+            "  {} shots: reservoir {:.1} → {:.1} kPa, {:.3} J stored of {:.2} J fuel ({})",
             r["shots"],
             r["reservoir_pressure_initial"].as_f64().unwrap_or(0.0) * 1e-3,
             r["reservoir_pressure_final"].as_f64().unwrap_or(0.0) * 1e-3,
             r["energy_stored"].as_f64().unwrap_or(0.0),
             r["fuel_energy"].as_f64().unwrap_or(0.0),
-            r["eta_total"].as_f64().unwrap_or(0.0) * 100.0
+            // (unmeasured where a shot did not finish: "–", as a shot's own efficiencies)
+            r["eta_total"].as_f64().map_or_else(
+                || "eta_total –: not every shot's is measured".to_string(),
+                |e| format!("{:.2} %", e * 100.0)
+            )
         );
     } else if run.model.scenario.reservoir.model
         == freepiston::scenario::fpc::ReservoirModel::Finite

@@ -257,9 +257,11 @@ fn a_solver_failure_exits_1_and_keeps_what_was_computed() {
         "{t}"
     );
     // the efficiencies of the partial shot are not measurements: "–", never 0.00 %; the
-    // balances are, of the steps before the failure, and say so (as summary.json has them)
+    // balances are, of the steps before the failure, and say so (as summary.json has them).
+    // Its 50 steps reach full expansion (6.362 ms), which is all Eq. 2 needs: eta_ke is
+    // measured, the preset's 48.25 %
     assert!(
-        t.contains("eta_ke –  eta_pe –  eta_total –  eta_invest –  eta_sys –"),
+        t.contains("eta_ke 48.25 %  eta_pe –  eta_total –  eta_invest –  eta_sys –"),
         "{t}"
     );
     assert!(t.contains(" over the steps before the failure;"), "{t}");
@@ -269,7 +271,12 @@ fn a_solver_failure_exits_1_and_keeps_what_was_computed() {
             .unwrap();
     assert_eq!(s["status"], "failed");
     assert!(s["failure"].as_str().unwrap().contains("t = "));
-    for k in ["eta_ke", "eta_pe", "eta_total", "eta_invest", "eta_sys"] {
+    assert_eq!(s["full_expansion_reached"], true);
+    assert!(
+        s["eta_ke"].is_number() && s["expansion_work"].is_number(),
+        "{s}"
+    );
+    for k in ["eta_pe", "eta_total", "eta_invest", "eta_sys"] {
         assert!(s[k].is_null(), "{k}: {}", s[k]);
     }
     let csv = std::fs::read_to_string(dir.join("out/timeseries.csv")).unwrap();
@@ -994,6 +1001,26 @@ fn a_shot_cut_off_by_the_end_time_is_warned_about() {
     assert!(s["eta_invest"].is_null(), "{s}");
     assert!(s["eta_sys"].is_null(), "{s}");
     assert!(out.contains("eta_invest –  eta_sys –"), "{out}");
+    // nor are the others measured: they would be of the first millimetres of the stroke (the
+    // 0 % and 0.8 % of the expansion so far), and so would W_e and V/V0 (null, "–")
+    for k in [
+        "eta_ke",
+        "eta_pe",
+        "eta_total",
+        "expansion_work",
+        "expansion_ratio",
+    ] {
+        assert!(s[k].is_null(), "{k}: {s}");
+    }
+    assert!(
+        out.contains("eta_ke –  eta_pe –  eta_total –  eta_invest –  eta_sys –")
+            && out.contains("W_e –"),
+        "{out}"
+    );
+    assert!(
+        out.contains("its efficiencies are not measured (null), nor its expansion work; raise simulation.end_time"),
+        "{out}"
+    );
     assert_eq!(s["full_expansion_reached"], false);
     assert!(s["full_expansion_time"].is_null(), "{s}");
     assert!(s["kinetic_energy_at_full_expansion"].is_null(), "{s}");

@@ -190,6 +190,93 @@ fn repeated_shots_print_the_runs_totals() {
     assert!(t.contains("shots.csv"), "{t}");
 }
 
+/// Repeated shots that did not finish (each sparked 1 ms before `simulation.end_time`, 7.5 %
+/// of its fuel burned) report their efficiencies as unmeasured: null in summary.json (the
+/// shots', and the run's `eta_total` derived from them), empty cells in shots.csv, "–" on the
+/// console, never the 0 % of a partial shot; what they measured (the fuel energy, the stored
+/// energy, the residuals) is kept. The preset's shots, which finish, have every cell.
+#[test]
+fn shots_that_did_not_finish_have_no_efficiencies() {
+    let dir = tmp("late-shots");
+    let file = dir.join("late.toml");
+    let base = preset_text("riofrio-barth-experiment-run");
+    let edited = base
+        .replacen("spark_time = \"1 ms\"", "spark_time = \"299 ms\"", 1)
+        .replacen("shots = 150", "shots = 3", 1);
+    assert_eq!(edited.matches("299 ms").count(), 1, "{edited}");
+    std::fs::write(&file, edited).unwrap();
+    let out = dir.join("out");
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for k in [
+        "eta_ke",
+        "eta_pe",
+        "eta_total",
+        "eta_invest",
+        "eta_sys",
+        "expansion_work",
+        "expansion_ratio",
+    ] {
+        assert!(s[k].is_null(), "{k}: {}", s[k]);
+        for shot in s["shots"].as_array().unwrap() {
+            assert!(shot[k].is_null(), "{k}: {shot}");
+        }
+    }
+    assert!(s["run"]["eta_total"].is_null(), "{}", s["run"]);
+    assert!(
+        s["run"]["fuel_energy"].as_f64().unwrap() > 140.0,
+        "{}",
+        s["run"]
+    );
+    assert!(s["energy_stored"].is_number() && s["fuel_energy"].is_number());
+    let (h, rows) = csv(&out.join("shots.csv"));
+    assert_eq!(rows.len(), 3);
+    for r in &rows {
+        for c in ["eta_total", "eta_invest", "eta_sys"] {
+            assert_eq!(r[col(&h, c)], "", "{c}: {r:?}");
+        }
+        assert_ne!(r[col(&h, "fuel_energy")], "", "{r:?}");
+    }
+    assert!(
+        t.contains("eta_ke –  eta_pe –  eta_total –  eta_invest –  eta_sys –"),
+        "{t}"
+    );
+    assert!(
+        t.contains("(eta_total –: not every shot's is measured)"),
+        "{t}"
+    );
+    assert!(
+        t.contains("3 of 3 shots, first shot 1 was cut off by simulation.end_time = 300 ms with 8 % of its fuel burned")
+            && t.contains("raise simulation.end_time past the burn"),
+        "{t}"
+    );
+    assert!(!t.contains("0.00 %"), "{t}");
+    // the same run sparked in time: every cell measured
+    let file = dir.join("in-time.toml");
+    std::fs::write(&file, base.replacen("shots = 150", "shots = 2", 1)).unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("in-time"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let (h, rows) = csv(&dir.join("in-time/shots.csv"));
+    for r in &rows {
+        assert_ne!(r[col(&h, "eta_total")], "", "{r:?}");
+    }
+}
+
 /// `design hcci` has one limit for --max-evals (5, the optimiser's for three variables) and
 /// refuses a bad --max-evals or --objective before it writes anything.
 #[test]

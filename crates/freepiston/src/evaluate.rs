@@ -156,11 +156,15 @@ pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
                 let stored: f64 = run.shots.iter().map(|s| s.energy_stored).sum();
                 metrics.insert("run.energy_stored".into(), stored);
                 metrics.insert("run.fuel_energy".into(), fuel);
-                // unmeasured without fuel energy, as summary.json's null says
-                if fuel > 0.0 {
-                    metrics.insert("run.eta_total".into(), stored / fuel);
-                } else {
-                    unmeasured.insert("run.eta_total".into());
+                // unmeasured where a shot's eta_total is (a shot that did not finish) or
+                // without fuel energy, as summary.json's null says
+                match run.eta_total() {
+                    Some(eta) => {
+                        metrics.insert("run.eta_total".into(), eta);
+                    }
+                    None => {
+                        unmeasured.insert("run.eta_total".into());
+                    }
                 }
                 if let Some(l) = run.shots.last() {
                     metrics.insert(

@@ -11,8 +11,10 @@
 //!   in the summary) wherever `eta_invest` is.
 //!
 //! A value the shot could not measure is NaN or `None` (`null` in the summary): the
-//! full-expansion time and kinetic energy of a shot that never reached full expansion, every
-//! efficiency of a shot the solver failed in (they would be of a partial shot).
+//! full-expansion time and kinetic energy of a shot that never reached full expansion, and the
+//! expansion work and efficiencies of a shot that did not finish ([`FpcModel::unfinished`]:
+//! the solver failed, or `simulation.end_time` cut it off before its stroke ended or before its
+//! charge had burned), which would be of a partial shot.
 
 use std::sync::Arc;
 
@@ -102,13 +104,16 @@ pub struct ShotMetrics {
     pub full_expansion_time: Option<f64>,
     /// Whether full expansion was reached.
     pub full_expansion_reached: bool,
-    /// Expansion work `W_e = ∫ (p_e − p_atm) dV_e` to full expansion \[J\].
-    pub expansion_work: f64,
+    /// Expansion work `W_e = ∫ (p_e − p_atm) dV_e` to full expansion, or, without full
+    /// expansion, over the whole shot (a stroke that ended above `p_atm`, as the prototype's at
+    /// the compressor head) \[J\]; `None` (`null` in the JSON) for a shot that ended before
+    /// either ([`FpcModel::unfinished`]: its last state's work is part of an expansion).
+    pub expansion_work: Option<f64>,
     /// Piston kinetic energy at full expansion \[J\]; `None` (`null` in the JSON) if the shot
     /// never reached it.
     pub kinetic_energy_at_full_expansion: Option<f64>,
-    /// `V_ef / V_e0` at full expansion [-].
-    pub expansion_ratio: f64,
+    /// `V_e / V_e0` where `expansion_work` is taken [-]; `None` where it is.
+    pub expansion_ratio: Option<f64>,
     /// Peak piston speed [m/s].
     pub peak_piston_speed: f64,
     /// Largest net force of the gases on the piston towards the compressor head,
@@ -136,10 +141,12 @@ pub struct ShotMetrics {
     pub energy_stored: f64,
     /// Stored energy by Tian's definition, `(p − p_a)/p · m R T_a` \[J\].
     pub energy_stored_tian: f64,
-    /// Eq. 2 [-]; `None` (`null` in JSON) without fuel energy, and for a shot the solver failed
-    /// in (as every efficiency).
+    /// Eq. 2 [-]; `None` (`null` in JSON) without fuel energy or `expansion_work`, and for a
+    /// shot whose charge had not burned when `simulation.end_time` cut it off.
     pub eta_ke: Option<f64>,
-    /// Eq. 7 [-]; `None` without expansion work (a piston that never moved).
+    /// Eq. 7 [-]; `None` without expansion work (a piston that never moved), and for a shot
+    /// that did not finish ([`FpcModel::unfinished`], as `eta_total`, `eta_invest` and
+    /// `eta_sys`).
     pub eta_pe: Option<f64>,
     /// Eq. 24 [-]; `None` without fuel energy.
     pub eta_total: Option<f64>,
@@ -215,6 +222,40 @@ pub struct EnergyAudit {
 /// closed to 1.2e-2), and its efficiencies are not to be read.
 pub const ENERGY_RESIDUAL_LIMIT: f64 = 1e-3;
 
+/// `ShotMetrics::end_reason` of a shot that `simulation.end_time` ended.
+pub const END_TIME: &str = "end-time";
+
+/// `ShotMetrics::end_reason` of a shot the solver failed in.
+pub const END_FAILED: &str = "failed";
+
+/// Speed below which the piston counts as never having left its start \[m/s\]: a latched
+/// piston's velocity is exactly 0, a free one's is far above this within a step.
+pub const AT_REST: f64 = 1e-9;
+
+/// Share of a spark charge's fuel that must have burned for the charge to count as burned
+/// \[-\]: a Wiebe burn reaches it about at the end of its duration (`1 − e^−a` then: 99.9 %
+/// with the default `wiebe_a` of 6.908, 99.3 % with the prototype's 5) and burns on to all but
+/// 1e-6 of its fuel (the prototype's shot: 99.9999 %).
+pub const BURNED: f64 = 0.99;
+
+/// Why a shot did not finish, so that its efficiencies (and, without full expansion, its
+/// expansion work) are of a partial shot and are not reported as measured
+/// ([`FpcModel::unfinished`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Unfinished {
+    /// The solver failed part-way (`end_reason` `"failed"`).
+    Failed,
+    /// `simulation.end_time` came before the charge had burned: `burned`, the share of its
+    /// fuel burned by then, is below [`BURNED`] (either `simulation.until`).
+    Unburned {
+        /// The share of the fuel burned \[-\].
+        burned: f64,
+    },
+    /// `simulation.end_time` came before the stroke ended (`simulation.until =
+    /// "stroke-end"`) with the charge burned and the piston moving.
+    CutOff,
+}
+
 /// A run: one or more shots.
 #[derive(Clone, Debug)]
 pub struct FpcRun {
@@ -228,6 +269,18 @@ pub struct FpcRun {
     pub last: Option<(Columns, RunOutput)>,
     /// The error that stopped the run, if any (what was computed before is kept).
     pub failure: Option<SimError>,
+}
+
+impl FpcRun {
+    /// The run's Eq. 24 over all its shots, `Σ energy_stored / Σ fuel_energy` \[-\] (`run.eta_total`
+    /// of `summary.json`); `None` where a shot's own `eta_total` is (a shot that did not
+    /// finish, or lost track of its energy: the sums would be of a partial run) or without fuel
+    /// energy.
+    pub fn eta_total(&self) -> Option<f64> {
+        let fuel: f64 = self.shots.iter().map(|s| s.fuel_energy).sum();
+        let stored: f64 = self.shots.iter().map(|s| s.energy_stored).sum();
+        (fuel > 0.0 && self.shots.iter().all(|s| s.eta_total.is_some())).then(|| stored / fuel)
+    }
 }
 
 pub(crate) fn medium(
@@ -687,6 +740,42 @@ impl FpcModel {
         self.charge[self.fuel]
     }
 
+    /// The share of a shot's fuel that had burned when it ended \[-\]: its
+    /// `energy_audit.fuel_energy_released` over its `fuel_energy`; 1 for a burned start, whose
+    /// charge is products from the first instant (and releases nothing in the shot).
+    pub fn burned_fraction(&self, m: &ShotMetrics) -> f64 {
+        if self.burned_start || m.fuel_energy <= 0.0 {
+            1.0
+        } else {
+            m.energy_audit.fuel_energy_released / m.fuel_energy
+        }
+    }
+
+    /// Why a shot did not finish ([`Unfinished`]), `None` for a shot that did: its stroke ended
+    /// (the piston turned back or reached the compressor head), or `simulation.end_time` ended
+    /// it where that is the scenario's end (`simulation.until = "end-time"`) or where nothing
+    /// more could happen (a piston that never left its start, its charge burned: held by the
+    /// magnets or the friction, or pushed too weakly, it stays there), each with its charge
+    /// burned. The efficiencies of an unfinished shot are not measured (`None`).
+    pub fn unfinished(&self, m: &ShotMetrics) -> Option<Unfinished> {
+        match m.end_reason.as_str() {
+            END_FAILED => Some(Unfinished::Failed),
+            END_TIME => {
+                let burned = self.burned_fraction(m);
+                if burned.is_nan() || burned < BURNED {
+                    Some(Unfinished::Unburned { burned })
+                } else if self.scenario.simulation.until == Until::StrokeEnd
+                    && m.peak_piston_speed > AT_REST
+                {
+                    Some(Unfinished::CutOff)
+                } else {
+                    None
+                }
+            }
+            _ => None,
+        }
+    }
+
     /// Build the network of one shot, with the reservoir at `(p, T)`.
     pub fn network(&self, reservoir: (f64, f64)) -> Result<Network, SimError> {
         let s = &self.scenario;
@@ -1065,29 +1154,28 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
         .zip(0..)
         .find(|(e, _)| e.element == "full-expansion" && e.time > t_peak);
     let ve0 = m.dead_e + m.a_e * m.x0;
+    // W_e and V_e/V_e0 at a recorded state
+    let expansion_at = |y: &[f64]| {
+        let ve = m.dead_e + m.a_e * y[ob];
+        (y[l.chamber_work[0]] - p_atm * (ve - ve0), ve / ve0)
+    };
+    // (the state recorded at the event: the solver records one at every event's time)
+    let i_fe = fe.and_then(|(ev, _)| out.times.iter().position(|&t| t >= ev.time));
+    mt.full_expansion_reached = i_fe.is_some();
     // Without full expansion (the chamber is still above p_atm at the end of the stroke, as in
-    // the prototype), W_e is the work done up to the end of the shot.
-    let i_fe = fe
-        .and_then(|(ev, _)| out.times.iter().position(|&t| t == ev.time))
-        .unwrap_or(out.times.len() - 1);
-    {
-        let i = i_fe;
-        {
+    // the prototype), W_e is the work of the whole shot, its last state's; whether that is
+    // the shot's or a partial one's is known once its end is (below).
+    let (w_e, ratio) = match i_fe {
+        Some(i) => {
             let y = &out.states[i];
-            let x = y[ob];
-            let ve = m.dead_e + m.a_e * x;
-            mt.full_expansion_reached = fe.is_some();
-            // (not reached: no time or kinetic energy of full expansion, rather than the
-            // cut-off's)
-            if fe.is_some() {
-                mt.full_expansion_time = Some(out.times[i]);
-                mt.kinetic_energy_at_full_expansion =
-                    Some(0.5 * s.piston.mass.si * y[ob + 1].powi(2));
-            }
-            mt.expansion_work = y[l.chamber_work[0]] - p_atm * (ve - ve0);
-            mt.expansion_ratio = ve / ve0;
+            mt.full_expansion_time = Some(out.times[i]);
+            mt.kinetic_energy_at_full_expansion = Some(0.5 * s.piston.mass.si * y[ob + 1].powi(2));
+            expansion_at(y)
         }
-    }
+        // (not reached: no time or kinetic energy of full expansion, rather than the
+        // cut-off's)
+        None => expansion_at(y_end),
+    };
     mt.end_speed = y_end[ob + 1];
     mt.end_position = y_end[ob];
     mt.stroke_fraction = (y_end[ob] - m.x0) / (m.stroke - m.x0);
@@ -1100,7 +1188,7 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
         mt.arrival_speed = Some(e.value.abs());
     }
     mt.end_reason = match &out.stop_reason {
-        StopReason::EndTime => "end-time".into(),
+        StopReason::EndTime => END_TIME.into(),
         StopReason::Event { element, kind } => format!(
             "{element} ({})",
             serde_json::to_value(kind)
@@ -1108,7 +1196,7 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
                 .and_then(|v| v.as_str().map(str::to_string))
                 .unwrap_or_default()
         ),
-        StopReason::Failed => "failed".into(),
+        StopReason::Failed => END_FAILED.into(),
     };
     for (f, fc) in net.flows.iter().enumerate() {
         match fc.name.as_str() {
@@ -1158,25 +1246,45 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
             }
         }
     }
+    // A shot that did not finish (the solver failed, or the end time came before its stroke
+    // ended or its charge had burned) has the work of part of an expansion, unless it reached
+    // full expansion first: unmeasured, `null` in the summary, as the full-expansion time of a
+    // shot that never reached it
+    let unfinished = m.unfinished(&mt);
+    if mt.full_expansion_reached || unfinished.is_none() {
+        mt.expansion_work = Some(w_e);
+        mt.expansion_ratio = Some(ratio);
+    }
     if fuel_energy > 0.0 {
-        mt.eta_ke = Some(mt.expansion_work / fuel_energy);
+        // (Eq. 2 of a charge that had not burned would be of part of its fuel)
+        if !matches!(unfinished, Some(Unfinished::Unburned { .. })) {
+            mt.eta_ke = mt.expansion_work.map(|w| w / fuel_energy);
+        }
         mt.eta_total = Some(mt.energy_stored / fuel_energy);
     }
     // Eq. 7 needs expansion work: a piston that never left its start did none
-    mt.eta_pe = (mt.expansion_work > 0.0).then(|| mt.energy_stored / mt.expansion_work);
+    mt.eta_pe = mt
+        .expansion_work
+        .filter(|&w| w > 0.0)
+        .map(|w| mt.energy_stored / w);
     // Eq. 8 is undefined without delivered air (it tends to −∞): unmeasured, `null` in the
     // summary, and so is its product eta_sys
     if mt.delivered_mass > 0.0 {
         let k_air = 1.0 - m.fuel_fraction();
         mt.eta_invest = Some((mt.delivered_mass - k_air * charge_mass) / mt.delivered_mass);
     }
+    if unfinished.is_some() {
+        // the shot stopped part-way: the stored energy and the air delivered are of part of a
+        // shot, and so would be every efficiency of them (eta_ke is kept where the expansion
+        // finished first, above: Eq. 2 needs nothing after full expansion)
+        for eta in [&mut mt.eta_pe, &mut mt.eta_total, &mut mt.eta_invest] {
+            *eta = None;
+        }
+    }
     mt.eta_sys = mt.eta_total.zip(mt.eta_invest).map(|(t, i)| t * i);
-    if matches!(out.stop_reason, StopReason::Failed)
-        || mt.energy_balance_residual.is_nan()
-        || mt.energy_balance_residual > ENERGY_RESIDUAL_LIMIT
-    {
-        // the solver stopped part-way: efficiencies of a partial shot are no measurement;
-        // nor are those of a shot that lost track of its energy (it fails, `simulate_model`)
+    if mt.energy_balance_residual.is_nan() || mt.energy_balance_residual > ENERGY_RESIDUAL_LIMIT {
+        // a shot that lost track of its energy (it fails, `simulate_model`): no efficiency of
+        // it is a measurement
         for eta in [
             &mut mt.eta_ke,
             &mut mt.eta_pe,

@@ -106,7 +106,7 @@ fn inertial_load_kinetic_energy_equals_eq1_and_eta_ke_equals_eq2() {
     );
     assert!(m.mass_balance_residual < 1e-12);
     // V_ef/V_e0 = (P_e0/P_atm)^(1/γ_e) = 17.23 (models.md §10 prints 17.24, the rounding of 17.2347)
-    assert!((m.expansion_ratio - (pe0 / patm).powf(1.0 / 1.249)).abs() < 1e-6);
+    assert!((m.expansion_ratio.unwrap() - (pe0 / patm).powf(1.0 / 1.249)).abs() < 1e-6);
 }
 
 /// The same shot with NASA-7 products: the temperature-dependent γ changes the work. Measured:
@@ -131,7 +131,7 @@ fn inertial_load_with_nasa7_products_moves_eta_ke_by_about_a_tenth_of_a_percent(
     let ke = m
         .kinetic_energy_at_full_expansion
         .expect("full expansion was reached");
-    assert!((ke / m.expansion_work - 1.0).abs() < 1e-6);
+    assert!((ke / m.expansion_work.unwrap() - 1.0).abs() < 1e-6);
     assert!(m.energy_balance_residual < 1e-6);
 }
 
@@ -367,4 +367,136 @@ fn every_shot_of_the_repeated_run_closes_its_audit() {
         // the mass is conserved to the round-off of the accumulated flows
         assert!(m.mass_balance_residual < 1e-12, "shot {}", m.shot);
     }
+}
+
+/// The first shot of `preset` with each `(from, to)` line replaced once.
+fn edited(preset: &str, edits: &[(&str, &str)]) -> freepiston::fpc::FpcRun {
+    let mut text = presets::find(preset).unwrap().toml.to_string();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{preset} has no {from:?}");
+        text = text.replacen(from, to, 1);
+    }
+    simulate(&fpc(&text)).unwrap()
+}
+
+/// A shot that did not finish reports no efficiency and, without full expansion, no expansion
+/// work (`None`, `null` in the summary), and keeps what it measured: a 10 t piston that
+/// `simulation.end_time` cut off at 0.8 % of its stroke (it gave η_KE 8.11 %, η_PE and
+/// η_total 0 %: the work and the (no) delivery of its first millimetre), and the prototype
+/// sparked 1 ms before its end time (7.5 % of its fuel burned; it gave η_KE 1.8e-6 and 0 %).
+/// A piston the magnets hold at its start with the charge burned has finished: nothing more
+/// can happen, and its 0 % is measured.
+#[test]
+fn a_shot_that_did_not_finish_reports_no_efficiencies() {
+    use freepiston::fpc::Unfinished;
+    let unmeasured = |m: &ShotMetrics| {
+        [m.eta_ke, m.eta_pe, m.eta_total, m.eta_invest, m.eta_sys]
+            .iter()
+            .all(Option::is_none)
+    };
+    let heavy = edited(
+        "riofrio-barth",
+        &[("mass = \"250 g\"", "mass = \"10000 kg\"")],
+    );
+    assert!(heavy.failure.is_none(), "{:?}", heavy.failure);
+    let m = &heavy.shots[0];
+    assert_eq!(m.end_reason, "end-time");
+    assert_eq!(heavy.model.unfinished(m), Some(Unfinished::CutOff));
+    assert!(unmeasured(m), "{m:?}");
+    assert!(!m.full_expansion_reached);
+    assert_eq!((m.expansion_work, m.expansion_ratio), (None, None));
+    // what it measured is kept: how far it got, the peaks, its (no) delivery, its audit
+    assert!(
+        m.stroke_fraction > 0.005 && m.stroke_fraction < 0.01,
+        "{}",
+        m.stroke_fraction
+    );
+    assert!(m.peak_piston_speed > 0.0 && m.peak_combustion_pressure > 3e6);
+    assert_eq!(m.delivered_mass, 0.0);
+    assert!(m.energy_audit.combustion_work > 1.0, "{:?}", m.energy_audit);
+    assert!(m.energy_balance_residual < 1e-6);
+
+    let late = edited(
+        "riofrio-barth-experiment",
+        &[("spark_time = \"1 ms\"", "spark_time = \"299 ms\"")],
+    );
+    assert!(late.failure.is_none(), "{:?}", late.failure);
+    let m = &late.shots[0];
+    match late.model.unfinished(m) {
+        // (the Wiebe burn's first 1 ms of its 4 ms: 1 − exp(−5 (1/4)³) = 7.5 %)
+        Some(Unfinished::Unburned { burned }) => {
+            assert!((burned - 0.0752).abs() < 1e-3, "{burned}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(unmeasured(m), "{m:?}");
+    assert_eq!(m.expansion_work, None);
+
+    // held by magnets stronger than the gas: finished, with measured zeros
+    let held = edited(
+        "riofrio-barth-experiment",
+        &[("hold_force = \"40 N\"", "hold_force = \"4000 N\"")],
+    );
+    let m = &held.shots[0];
+    assert_eq!(m.end_reason, "end-time");
+    assert_eq!(held.model.unfinished(m), None);
+    assert_eq!((m.eta_ke, m.eta_total), (Some(0.0), Some(0.0)));
+    assert_eq!(m.expansion_work, Some(0.0));
+    // (Eq. 7 without expansion work, Eq. 8 without delivery: undefined, as before)
+    assert_eq!((m.eta_pe, m.eta_invest, m.eta_sys), (None, None, None));
+}
+
+/// A shot cut off after its full expansion keeps Eq. 2's η_KE, which needs nothing after it:
+/// the preset cut off at 10 ms (full expansion at 6.36 ms, stroke end at 20.2 ms) has the
+/// preset's W_e and η_KE (to 1e-9: the end time changes no step before full expansion, and the
+/// integration's scatter is far below that), and no other efficiency.
+#[test]
+fn a_shot_cut_off_after_full_expansion_keeps_eta_ke() {
+    let full = edited("riofrio-barth", &[]);
+    let cut = edited(
+        "riofrio-barth",
+        &[("end_time = \"100 ms\"", "end_time = \"10 ms\"")],
+    );
+    let (f, c) = (&full.shots[0], &cut.shots[0]);
+    assert_eq!(
+        cut.model.unfinished(c),
+        Some(freepiston::fpc::Unfinished::CutOff)
+    );
+    assert!(c.full_expansion_reached);
+    let close = |a: Option<f64>, b: Option<f64>| (a.unwrap() / b.unwrap() - 1.0).abs() < 1e-9;
+    assert!(close(c.expansion_work, f.expansion_work), "{c:?}");
+    assert!(
+        close(c.eta_ke, f.eta_ke),
+        "{:?} vs {:?}",
+        c.eta_ke,
+        f.eta_ke
+    );
+    assert_eq!(
+        (c.eta_pe, c.eta_total, c.eta_invest, c.eta_sys),
+        (None, None, None, None)
+    );
+}
+
+/// The run's η_total (Eq. 24 over all shots) is unmeasured where a shot's is: five prototype
+/// shots each sparked 1 ms before the end time. Over shots that finished it is
+/// `Σ energy_stored / Σ fuel_energy`.
+#[test]
+fn the_runs_eta_total_is_unmeasured_where_a_shots_is() {
+    let late = edited(
+        "riofrio-barth-experiment-run",
+        &[
+            ("spark_time = \"1 ms\"", "spark_time = \"299 ms\""),
+            ("shots = 150", "shots = 5"),
+        ],
+    );
+    assert_eq!(late.shots.len(), 5);
+    assert!(late.shots.iter().all(|s| s.eta_total.is_none()));
+    assert_eq!(late.eta_total(), None);
+    let run = edited(
+        "riofrio-barth-experiment-run",
+        &[("shots = 150", "shots = 3")],
+    );
+    let fuel: f64 = run.shots.iter().map(|s| s.fuel_energy).sum();
+    let stored: f64 = run.shots.iter().map(|s| s.energy_stored).sum();
+    assert_eq!(run.eta_total(), Some(stored / fuel));
 }

@@ -785,7 +785,8 @@ fn rb_fig4(cx: &Context<'_>) -> Result<Made, Failure> {
             Series::points(
                 format!(
                     "full expansion, V/V0 = {:.2} at {:.2} ms",
-                    sh.expansion_ratio, tfe
+                    sh.expansion_ratio.unwrap_or(f64::NAN),
+                    tfe
                 ),
                 vec![tfe],
                 vec![patm],
@@ -874,8 +875,8 @@ fn rb_fig4(cx: &Context<'_>) -> Result<Made, Failure> {
         tfe_text,
         pmin,
         patm - crack,
-        sh.expansion_ratio,
-        sh.expansion_work,
+        sh.expansion_ratio.unwrap_or(f64::NAN),
+        sh.expansion_work.unwrap_or(f64::NAN),
         tfe_text,
         sh.simulated_time * 1e3,
     );
