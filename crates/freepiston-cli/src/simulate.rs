@@ -443,18 +443,19 @@ fn closed_form(run: &FpcRun) -> Option<Value> {
     v["violated_by_shot"] = json!(run
         .shots
         .first()
-        .map(|sh| closed_form_violations(sh, a.expansion_ratio))
+        .map(|sh| closed_form_violations(run, sh, a.expansion_ratio))
         .unwrap_or_default());
     Some(v)
 }
 
 /// How a shot departs from the closed forms' assumptions (Eq. 9's match and full expansion to
 /// `p_atm`, Eq. 10): it never reached full expansion (its volume ratio against the
-/// closed form's `(P_e0/P_atm)^(1/γ_e)`), it turned back short of the compressor head (at
-/// under 97 % of the travel: the compression took more than the expansion gave), or it struck
-/// the head with more than 5 % of its peak speed left (the surplus lost at the stop). Empty for
-/// a shot the closed forms describe.
-fn closed_form_violations(sh: &ShotMetrics, full_ratio: f64) -> Vec<String> {
+/// closed form's `(P_e0/P_atm)^(1/γ_e)`), it ended short of the compressor head (at under 97 %
+/// of the travel: it turned back, the compression taking more than the expansion gave, or
+/// `simulation.end_time` or the solver's failure ended it there, [`short_of_the_head`]), or it
+/// struck the head with more than 5 % of its peak speed left (the surplus lost at the stop).
+/// Empty for a shot the closed forms describe.
+fn closed_form_violations(run: &FpcRun, sh: &ShotMetrics, full_ratio: f64) -> Vec<String> {
     let mut v = Vec::new();
     if sh.peak_piston_speed <= AT_REST {
         return vec!["its piston never left its start".to_string()];
@@ -474,13 +475,53 @@ fn closed_form_violations(sh: &ShotMetrics, full_ratio: f64) -> Vec<String> {
         Some(speed) if speed > 0.05 * sh.peak_piston_speed => v.push(format!(
             "it struck the compressor head at {speed:.2} m/s (not matched: the surplus is lost at the stop)"
         )),
-        None if sh.stroke_fraction < 0.97 => v.push(format!(
-            "it turned back at {:.1} % of the travel (not matched)",
-            sh.stroke_fraction * 100.0
-        )),
+        None if sh.stroke_fraction < 0.97 => v.push(short_of_the_head(run, sh)),
         _ => {}
     }
     v
+}
+
+/// How a shot that did not reach the compressor head ended, for the closed forms' line (their
+/// Eq. 9 match ends the stroke at the head): it turned back at its end position (not matched),
+/// or `simulation.end_time` cut it off there (with the setting to raise), or the solver failed
+/// there (with the failure), or, with `simulation.until = "end-time"`, the end time found it
+/// there (the piston may have turned back before).
+fn short_of_the_head(run: &FpcRun, sh: &ShotMetrics) -> String {
+    let at = sh.stroke_fraction * 100.0;
+    let sim = &run.model.scenario.simulation;
+    let end_time = || {
+        freepiston_units::format_si(
+            sim.end_time.map_or(0.2, |q| q.si),
+            freepiston_units::Dimension::TIME,
+        )
+    };
+    match sh.end_reason.as_str() {
+        fpc::END_TIME if sim.until == freepiston::scenario::fpc::Until::StrokeEnd => {
+            match run.model.unfinished(sh) {
+                Some(fpc::Unfinished::Unburned { burned }) => format!(
+                    "it was cut off by simulation.end_time = {} at {at:.1} % of the travel, with {:.0} % of its fuel burned (raise simulation.end_time past the burn)",
+                    end_time(),
+                    burned * 100.0
+                ),
+                _ => format!(
+                    "it was cut off by simulation.end_time = {} at {at:.1} % of the travel, before its stroke ended (raise simulation.end_time)",
+                    end_time()
+                ),
+            }
+        }
+        fpc::END_TIME => format!(
+            "it was at {at:.1} % of the travel, short of the compressor head, when simulation.end_time = {} ended the shot (simulation.until = \"end-time\")",
+            end_time()
+        ),
+        fpc::END_FAILED => format!(
+            "the solver failed at {at:.1} % of the travel, before its stroke ended ({})",
+            // (the failed shot is the run's last: its failure is the run's)
+            run.failure
+                .as_ref()
+                .map_or_else(|| "the failure is not known".to_string(), |e| e.to_string())
+        ),
+        _ => format!("it turned back at {at:.1} % of the travel (not matched)"),
+    }
 }
 
 /// The start-of-expansion temperature the closed forms take as `T_AFT` [K], with where it
@@ -821,8 +862,9 @@ fn unreachable_delivery(run: &FpcRun) -> Option<String> {
 
 /// A shot that delivered no air, or less than [`LITTLE_DELIVERY`] of its swept air mass
 /// `p_atm A_c (L − x0)/(R T_amb)`, and why: the delivery valve disabled, a reservoir at or
-/// above what the compressor's compression ratio reaches, or a stroke that turned back before
-/// (or just as) the compressor reached the reservoir's pressure. Without the shot's number.
+/// above what the compressor's compression ratio reaches, or a stroke that turned back (or, with
+/// `simulation.until = "end-time"`, was ended by the end time) before (or just as) the
+/// compressor reached the reservoir's pressure. Without the shot's number.
 fn little_delivery(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
     let m = &run.model;
     let swept = m.swept_air_mass();
@@ -848,7 +890,7 @@ fn little_delivery(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
             kpa(limit),
             freepiston_units::format_si(m.dead_c, freepiston_units::Dimension::VOLUME)
         )
-    } else if s.peak_compressor_pressure < p_res {
+    } else if s.peak_compressor_pressure < p_res && s.end_reason != fpc::END_TIME {
         format!(
             "the piston turned back at {:.1} % of its travel with the compressor at only {} (the reservoir at {}): the expansion work ({}) was too small to compress the air to the delivery pressure; raise the combustion pressure, start further out (piston.initial_position) or use a smaller compressor.area",
             s.stroke_fraction * 100.0,
@@ -856,6 +898,15 @@ fn little_delivery(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
             kpa(p_res),
             s.expansion_work
                 .map_or_else(|| "–".to_string(), |w| format!("{w:.3} J"))
+        )
+    } else if s.peak_compressor_pressure < p_res {
+        // (simulation.until = "end-time": the end time, not a turning point, ended the shot;
+        // a stroke cut off before its end is warned of as such, and not here)
+        format!(
+            "the compressor reached only {} (the reservoir at {}) before simulation.end_time ended the shot with the piston at {:.1} % of its travel (simulation.until = \"end-time\")",
+            kpa(s.peak_compressor_pressure),
+            kpa(p_res),
+            s.stroke_fraction * 100.0
         )
     } else {
         format!(
@@ -1371,6 +1422,58 @@ mod tests {
             .unwrap()
             .is_empty());
         let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// A shot that ended short of the compressor head is told by how it ended: turned back
+    /// (not matched), cut off by the end time (with the setting to raise, past the burn for a
+    /// charge that had not burned), failed (with the failure), or found there by the end time
+    /// of a `simulation.until = "end-time"` scenario; only a turning point "turned back".
+    #[test]
+    fn a_shot_short_of_the_head_is_told_how_it_ended() {
+        let Ok(Scenario::Fpc(s)) = presets::load("riofrio-barth") else {
+            panic!("riofrio-barth is a compressor")
+        };
+        let model = fpc::FpcModel::new(&s).unwrap();
+        let mut run = FpcRun {
+            model,
+            shots: Vec::new(),
+            first: None,
+            last: None,
+            failure: Some(freepiston::SimError::Solver {
+                time: 3e-4,
+                message: "it reached its limit of 10 integration steps".into(),
+            }),
+        };
+        let shot = |reason: &str| ShotMetrics {
+            end_reason: reason.into(),
+            stroke_fraction: 0.5,
+            peak_piston_speed: 1.0,
+            ..Default::default()
+        };
+        let told = |run: &FpcRun, reason: &str| short_of_the_head(run, &shot(reason));
+        assert_eq!(
+            told(&run, "stroke-end (turning-point)"),
+            "it turned back at 50.0 % of the travel (not matched)"
+        );
+        assert_eq!(
+            told(&run, "end-time"),
+            "it was cut off by simulation.end_time = 100 ms at 50.0 % of the travel, before its stroke ended (raise simulation.end_time)"
+        );
+        let failed = told(&run, "failed");
+        assert!(
+            failed.starts_with(
+                "the solver failed at 50.0 % of the travel, before its stroke ended ("
+            ) && failed.contains("limit of 10 integration steps"),
+            "{failed}"
+        );
+        run.model.scenario.simulation.until = freepiston::scenario::fpc::Until::EndTime;
+        assert_eq!(
+            told(&run, "end-time"),
+            "it was at 50.0 % of the travel, short of the compressor head, when simulation.end_time = 100 ms ended the shot (simulation.until = \"end-time\")"
+        );
+        for reason in ["end-time", "failed"] {
+            assert!(!told(&run, reason).contains("turned back"), "{reason}");
+        }
     }
 
     /// With repeated shots the solver line gives the run's totals, labelled; a single shot's

@@ -1246,6 +1246,43 @@ fn the_closed_forms_name_their_assumptions_and_a_shot_that_breaks_them() {
         Some(2),
         "{s}"
     );
+    // a shot the end time cut off (a 10 t piston at 0.8 % of its stroke after 100 ms) or the
+    // solver's failure stopped short of the head did not turn back there: said as it happened
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "cf-cut",
+        "mass = \"250 g\"",
+        "mass = \"10000 kg\"",
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("it was cut off by simulation.end_time = 100 ms at 0.8 % of the travel, before its stroke ended (raise simulation.end_time)")
+            && !out.contains("turned back"),
+        "{out}"
+    );
+    let (code, out) = simulate_edited_preset(
+        "riofrio-barth",
+        "cf-failed",
+        "rtol = 1e-9",
+        "rtol = 1e-9\nmax_steps = 10",
+    );
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("the solver failed at 0.3 % of the travel, before its stroke ended (ODE solver stopped at t = ")
+            && out.contains("it reached its limit of 10 integration steps")
+            && !out.contains("turned back"),
+        "{out}"
+    );
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp_path("cf-failed").join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(
+        s["closed_form"]["violated_by_shot"][1]
+            .as_str()
+            .is_some_and(|v| v.starts_with("the solver failed at 0.3 %")),
+        "{s}"
+    );
     let (code, out) =
         simulate_edited_preset("riofrio-barth", "cf-design", "rtol = 1e-9", "rtol = 1e-9");
     assert_eq!(code, 0, "{out}");
