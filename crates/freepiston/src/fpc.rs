@@ -211,15 +211,19 @@ pub struct EnergyAudit {
     pub residual: f64,
 }
 
-/// Largest relative energy-balance residual of a shot whose results are reported \[-\]; a
-/// shot above it fails ([`SimError::EnergyBalance`]). A sound shot closes its audit far below
-/// it: the `riofrio-barth` preset to 1.5e-10 at its default `simulation.rtol` of 1e-9 and to
-/// 8.9e-8 at the loosest accepted (1e-6), the `riofrio-barth-experiment` shot to 7.9e-8 there
-/// (with [`ACCUMULATOR_ATOL_FACTOR`]; 1.5e-7 and 8e-6 without), and even at a tolerance of 1e-3
-/// (no longer accepted) the preset closed to 5e-5. A shot that
-/// misses it by orders of
-/// magnitude has lost track of its energy (a start with an all but empty combustion chamber
-/// closed to 1.2e-2), and its efficiencies are not to be read.
+/// Largest relative energy-balance residual of a shot whose results are reported \[-\]: the
+/// largest closing error over the largest energy scale of the shot, the magnitudes of the
+/// balance's terms and of the fuel energy its combustion released ([`balance`]); a shot above
+/// it fails ([`SimError::EnergyBalance`]). A sound shot closes its audit far below it: the
+/// `riofrio-barth` preset to 1.5e-10 at its default `simulation.rtol` of 1e-9 and to 8.9e-8 at
+/// the loosest accepted (1e-6), the `riofrio-barth-experiment` shot to 2.6e-9 and 3.1e-8 there
+/// (with [`ACCUMULATOR_ATOL_FACTOR`]; before the scale counted the fuel energy released,
+/// 6.7e-9 and 7.9e-8, and without the factor 1.5e-7 and 8e-6), the prototype sparked 1 ms
+/// before its end time at rtol 1e-6 (its charge burning 3.66 J with the piston all but still)
+/// to 2.1e-7 (4.1e-3 against the scale without its burn, which failed it), and even at a
+/// tolerance of 1e-3 (no longer accepted) the preset closed to 5e-5. A shot that misses it by
+/// orders of magnitude has lost track of its energy (a start with an all but empty combustion
+/// chamber closed to 1.2e-2), and its efficiencies are not to be read.
 pub const ENERGY_RESIDUAL_LIMIT: f64 = 1e-3;
 
 /// `ShotMetrics::end_reason` of a shot that `simulation.end_time` ended.
@@ -954,8 +958,10 @@ impl FpcModel {
 /// (`riofrio-barth-experiment-run`: worst of 150 shots 5.3e-6; tenfold tighter 4.7e-6,
 /// hundredfold 2.6e-6, thousandfold **3.3e-7**, for +26 % evaluations there, +12 % on
 /// `riofrio-barth`, +44 % on the one short shot of `riofrio-barth-experiment`; every
-/// efficiency the same to six digits). The HCCI engine keeps the default: its audit closes to
-/// 5e-8 without, and its evaluations are its speed.
+/// efficiency the same to six digits; measured against the scale before it counted the fuel
+/// energy released, [`balance`]: with it the thousandfold's worst shot closes to 1.2e-7). The
+/// HCCI engine keeps the default: its audit closes to 5e-8 without, and its evaluations are
+/// its speed.
 pub const ACCUMULATOR_ATOL_FACTOR: f64 = 1e-3;
 
 /// Run every shot of a scenario.
@@ -1035,8 +1041,18 @@ pub fn simulate_model(model: &FpcModel) -> FpcRun {
 }
 
 /// Energy and mass balance at one state: the energy residual \[J\], the energy scale it is
-/// measured against (the sum of the magnitudes of every term) \[J\], the relative mass residual,
-/// and the audit terms.
+/// measured against \[J\], the relative mass residual, and the audit terms.
+///
+/// The scale is the sum of the magnitudes of every term of the balance (the changes of the
+/// internal, kinetic and potential energies, the boundaries' enthalpy, the atmosphere's work,
+/// the friction and impact losses) and of the fuel energy the combustion has released,
+/// `LHV × m_burned` (`EnergyAudit::fuel_energy_released`). The internal energy is
+/// formation-inclusive, so burning changes it by nothing: the chemical energy the burn turns
+/// into heat is an exchange inside `U` that the integration must carry (the burn's species and
+/// energy), and without it a charge that burns while the piston is all but still (a spark just
+/// before the end time) was measured against the few 1e-4 J its gas had done, not the joules
+/// it had released (the HCCI audit's scale counts [`crate::hcci::CycleAudit::heat_released`]
+/// likewise).
 pub fn balance(net: &Network, y0: &[f64], y: &[f64]) -> (f64, f64, f64, EnergyAudit) {
     let e0 = net.stored_energy(y0);
     let e1 = net.stored_energy(y);
@@ -1045,10 +1061,16 @@ pub fn balance(net: &Network, y0: &[f64], y: &[f64]) -> (f64, f64, f64, EnergyAu
     let d_k = e1.kinetic - e0.kinetic;
     let d_p = e1.potential - e0.potential;
     let res = (d_u + d_k + d_p) - be.net_input();
-    let scale = d_u.abs() + d_k.abs() + d_p.abs() + be.magnitude();
+    let l = net.layout();
+    let released: f64 = net
+        .combustions
+        .iter()
+        .enumerate()
+        .map(|(k, cm)| cm.lhv * (y[l.burn[k]] - y0[l.burn[k]]))
+        .sum();
+    let scale = d_u.abs() + d_k.abs() + d_p.abs() + be.magnitude() + released.abs();
     let (m0, _) = net.mass_account(y0);
     let (m1, inflow) = net.mass_account(y);
-    let l = net.layout();
     let flows: f64 = l.flow.iter().map(|&o| y[o].abs()).sum();
     let mres = (m1 - m0 - inflow).abs() / (m0 + flows);
     let mut audit = EnergyAudit {
@@ -1070,9 +1092,7 @@ pub fn balance(net: &Network, y0: &[f64], y: &[f64]) -> (f64, f64, f64, EnergyAu
             _ => {}
         }
     }
-    for (k, cm) in net.combustions.iter().enumerate() {
-        audit.fuel_energy_released += cm.lhv * y[l.burn[k]];
-    }
+    audit.fuel_energy_released = released;
     (res, scale, mres, audit)
 }
 
@@ -1108,8 +1128,8 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
     };
     // Residuals and peaks over the recorded states. The relative energy residual is the
     // largest closing error over the shot divided by the largest energy scale of the shot (the
-    // sum of the magnitudes of all audit terms), so an early state with little energy moved
-    // does not inflate it.
+    // sum of the magnitudes of all audit terms and of the fuel energy released, `balance`),
+    // so an early state with little energy moved does not inflate it.
     let (mut res_max, mut scale_max) = (0.0_f64, 0.0_f64);
     // the recorded time of the peak combustion pressure
     let mut t_peak = out.times.first().copied().unwrap_or(0.0);

@@ -589,6 +589,44 @@ fn a_shot_whose_energy_balance_does_not_close_fails() {
     assert!(run.failure.is_none(), "{:?}", run.failure);
 }
 
+/// A charge that burns while the piston is all but still (the prototype sparked 1 ms before its
+/// end time, at the loosest accepted rtol, 1e-6) closes its audit against the energy its burn
+/// released: its closing error of 7.6e-7 J was measured against the 1.9e-4 J of the balance's
+/// terms alone (the burn moves its 3.66 J inside the formation-inclusive internal energy) and
+/// failed the shot with 4.1e-3; with the released energy in the scale it is 2.1e-7, and the
+/// shot is reported (as unfinished: cut off before its charge had burned). The bound, 1e-6, is
+/// the one the tests hold every shot's audit to.
+#[test]
+fn a_burn_with_the_piston_at_rest_closes_against_the_energy_it_released() {
+    let text = find("riofrio-barth-experiment").unwrap().toml;
+    let text = set_field(
+        text,
+        "combustion.spark_time",
+        toml::Value::String("299 ms".into()),
+    )
+    .unwrap();
+    let text = set_field(&text, "simulation.rtol", toml::Value::Float(1e-6)).unwrap();
+    let Scenario::Fpc(s) = Scenario::from_toml(&text).unwrap() else {
+        panic!()
+    };
+    let run = freepiston::fpc::simulate(&s).unwrap();
+    assert!(run.failure.is_none(), "{:?}", run.failure);
+    let m = &run.shots[0];
+    let a = &m.energy_audit;
+    assert!(a.fuel_energy_released > 3.0, "{a:?}");
+    assert!(
+        m.energy_balance_residual < 1e-6,
+        "{}",
+        m.energy_balance_residual
+    );
+    // (the closing error itself is as small against the released energy)
+    assert!(a.residual.abs() < 1e-6 * a.fuel_energy_released, "{a:?}");
+    assert!(matches!(
+        run.model.unfinished(m),
+        Some(freepiston::fpc::Unfinished::Unburned { .. })
+    ));
+}
+
 /// `simulation.rtol` is accepted up to 1e-6 (`RTOL_RANGE`): at 1e-3 the preset's shot reached
 /// the compressor head (η_sys 17.32 % against 15.96 %), at 1e-5 η_sys was already 0.19 % off.
 /// At the limit the preset's η_sys stays within 1e-4 of the default's and its audit within

@@ -348,7 +348,9 @@ fn full_expansion_is_the_crossing_after_the_peak_pressure() {
 /// below 1e-6 of its energy scale (the bound). With the solver's default accumulator
 /// tolerance, scaled by the whole gas mass and so by the large reservoir, the worst shot closed
 /// only to 5.3e-6; the compressor's accumulators are now integrated a thousand times tighter
-/// (`fpc::ACCUMULATOR_ATOL_FACTOR`; worst shot measured 3.3e-7). Every shot keeps its mass too.
+/// (`fpc::ACCUMULATOR_ATOL_FACTOR`; worst shot measured 3.3e-7, and 1.2e-7 since the scale
+/// counts the fuel energy each shot's burn released, `fpc::balance`). Every shot keeps its
+/// mass too.
 #[test]
 fn every_shot_of_the_repeated_run_closes_its_audit() {
     let run = simulate(&fpc(presets::find("riofrio-barth-experiment-run")
