@@ -498,13 +498,10 @@ fn fpc(a: FpcArgs) -> Result<(), Failure> {
         println!("  eta_pe      (Eq. 7)  {:>8.2} %", res.eta_pe * 100.0);
         println!("  eta_invest  (Eq. 8)  {:>8.2} %", res.eta_invest * 100.0);
         println!("  eta_sys     (Eq. 10) {:>8.2} %", res.eta_sys * 100.0);
-        if res.eta_invest < 0.0 {
-            // (as `simulate` warns of a shot's)
-            println!(
-                "  warning: eta_invest < 0: the design delivers less air than its charge consumes \
-                 (Eq. 8: m_c < k m_e0; a P_e0 or T_AFT this low does little work), so as an air \
-                 compressor it is a net consumer, and eta_sys is negative too"
-            );
+        // (above 100 % is refused above; below 0 % is warned of, as `simulate` warns of its
+        // closed forms)
+        for w in crate::simulate::closed_form_range_warnings("", &design, &res) {
+            println!("  warning: {w}");
         }
         println!("  V_e0/V_c0   (Eq. 9)  {:>10.5}", res.volume_ratio);
         println!("  V_ef/V_e0            {:>10.3}", res.expansion_ratio);

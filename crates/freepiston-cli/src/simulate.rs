@@ -12,7 +12,7 @@ use clap::Args as ClapArgs;
 use freepiston::fpc::{self, FpcRun, ShotMetrics};
 use freepiston::scenario::{presets, ScenarioError};
 use freepiston::Scenario;
-use freepiston_analysis::riofrio_barth::FpcDesign;
+use freepiston_analysis::riofrio_barth::{FpcAnalysis, FpcDesign};
 use freepiston_report::{write_csv_rows, Table};
 use serde_json::{json, Value};
 
@@ -383,8 +383,10 @@ fn io<E: std::fmt::Display>(e: E) -> Failure {
     Failure::run(e)
 }
 
-/// The closed forms evaluated with this model's gas values, for comparison with the simulation.
-fn closed_form(run: &FpcRun) -> Option<Value> {
+/// The closed forms evaluated with this model's gas values, for comparison with the simulation,
+/// with the warnings of those of their efficiencies that fall outside [0, 1]
+/// ([`closed_form_range_warnings`]).
+fn closed_form(run: &FpcRun) -> Option<(Value, Vec<String>)> {
     let m = &run.model;
     let s = &m.scenario;
     let t_amb = s.ambient.temperature.si;
@@ -445,7 +447,98 @@ fn closed_form(run: &FpcRun) -> Option<Value> {
         .first()
         .map(|sh| closed_form_violations(run, sh, a.expansion_ratio))
         .unwrap_or_default());
-    Some(v)
+    Some((v, closed_form_range_warnings(CLOSED_FORM, &design, &a)))
+}
+
+/// How `simulate` labels the warnings of the closed forms' efficiencies in `warnings` (and
+/// prints them under the closed forms' line).
+const CLOSED_FORM: &str = "closed-form ";
+
+/// The closed forms' efficiencies that fall outside [0, 1], each with its value and why
+/// (`label` before its name: `simulate` says "closed-form ", `analyze fpc` nothing): η_KE
+/// (Eq. 2) above 1 where Eq. 1's expansion of the burned charge does more work than the fuel of
+/// the charge supplies (a charge too lean to do work, or a given `P_e0` and `T_AFT` hotter than
+/// its fuel burns to), and η_conversion and η_sys above 1 with it; η_invest (Eq. 8) below 0
+/// where the compressor Eq. 9 matches to that expansion pumps less air than the charge holds
+/// (the expansion's work per kilogram of charge, against the work a kilogram of air takes to
+/// pump to `P_s`: a `P_e0` near `P_atm`, too lean a charge, a high `P_s`), and η_sys below 0
+/// with it. Any other value outside [0, 1] (none the inputs `FpcDesign::analyze` accepts
+/// give: η_PE lies in (0, 1/γ)) is named as inconsistent inputs. Empty when all lie within
+/// [0, 1].
+pub(crate) fn closed_form_range_warnings(
+    label: &str,
+    d: &FpcDesign,
+    a: &FpcAnalysis,
+) -> Vec<String> {
+    let p = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::PRESSURE);
+    // four significant digits, whatever the magnitude (a lean charge's e is a few J/kg)
+    let sig = |v: f64| {
+        if v != 0.0 && !(1e-3..1e7).contains(&v.abs()) {
+            return format!("{v:.3e}");
+        }
+        let digits = 3 - v.abs().log10().floor().clamp(-3.0, 3.0) as i32;
+        format!("{v:.*}", digits.max(0) as usize)
+    };
+    // Eq. 1's full-expansion work per kilogram of burned charge, Eqs 4a/4b's compression and
+    // delivery work per kilogram of air, and the air the matched compressor pumps per
+    // kilogram of charge (Eq. 9: m_e0 W = m_c C)
+    let work = a.work_per_ve0 / a.charge_density;
+    let pump = a.compression_work_per_vc0 * d.r_air * d.t_amb / d.patm;
+    let high_ke = format!(
+        "Eq. 1's full expansion of the burned charge from P_e0 = {} at T_AFT = {:.0} K does {} J per kilogram of charge, more than the chemical energy its fuel supplies (e = {} J/kg, Eq. 3): the work comes from the charge's own pressure and temperature, not from its fuel (a charge too lean to do work, or a P_e0 and T_AFT above what its fuel burns to)",
+        p(d.pe0),
+        d.t_aft,
+        sig(work),
+        sig(d.e)
+    );
+    let low_invest = format!(
+        "the expansion does {} J per kilogram of charge (Eq. 1, from P_e0 = {}) and pumping a kilogram of air to P_s = {} takes {} J (Eqs 4a/4b), so the compressor Eq. 9 matches to it pumps {} kg of air per kilogram of charge, less than the k = {} kg of air the charge holds (Eq. 8: m_c < k m_e0; a P_e0 close to P_atm = {} or a charge too lean to do work does little work, a high P_s costs much): as an air compressor the design is a net consumer",
+        sig(work),
+        p(d.pe0),
+        p(d.ps),
+        sig(pump),
+        sig(work / pump),
+        sig(d.k),
+        p(d.patm)
+    );
+    let checks: [(&str, &str, f64, String, String); 5] = [
+        ("eta_ke", "Eq. 2", a.eta_ke, high_ke, String::new()),
+        ("eta_pe", "Eq. 7", a.eta_pe, String::new(), String::new()),
+        (
+            "eta_invest",
+            "Eq. 8",
+            a.eta_invest,
+            String::new(),
+            low_invest,
+        ),
+        (
+            "eta_sys",
+            "Eq. 10, eta_ke · eta_pe · eta_invest",
+            a.eta_sys,
+            "with eta_ke above 100 %".to_string(),
+            "with eta_invest below 0 %".to_string(),
+        ),
+        (
+            "eta_conversion",
+            "eta_ke · eta_pe",
+            a.eta_conversion,
+            "with eta_ke above 100 %".to_string(),
+            String::new(),
+        ),
+    ];
+    checks
+        .into_iter()
+        .filter(|(_, _, v, _, _)| !(0.0..=1.0).contains(v))
+        .map(|(name, eq, v, high, low)| {
+            let why = match (v > 1.0, v < 0.0) {
+                (true, _) if !high.is_empty() => high,
+                (_, true) if !low.is_empty() => low,
+                _ => "the closed forms' inputs are inconsistent".to_string(),
+            };
+            let bound = if v < 0.0 { "below 0 %" } else { "above 100 %" };
+            format!("{label}{name} ({eq}) = {:.2} %, {bound}: {why}", v * 100.0)
+        })
+        .collect()
 }
 
 /// How a shot departs from the closed forms' assumptions (Eq. 9's match and full expansion to
@@ -642,8 +735,12 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             .collect();
         write_csv_rows(&out.join("shots.csv"), &headers, &rows).map_err(io)?;
     }
-    if let Some(cf) = closed_form(run) {
+    if let Some((cf, warnings)) = closed_form(run) {
         summary["closed_form"] = cf;
+        // (as a shot's efficiencies outside [0, 1] are, in the same list)
+        if let Some(w) = summary["warnings"].as_array_mut() {
+            w.extend(warnings.into_iter().map(Value::from));
+        }
     }
     if let Some((c, o)) = &run.first {
         let mut t = Table::new();
@@ -1134,9 +1231,13 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
     }
     // a single shot's warnings go with its lines; repeated shots' after the run's totals,
     // since they are about the shots as a whole
+    // (the closed forms' own go under their line)
     let warnings = || {
         for w in summary["warnings"].as_array().into_iter().flatten() {
-            println!("  warning: {}", w.as_str().unwrap_or_default());
+            let w = w.as_str().unwrap_or_default();
+            if !w.starts_with(CLOSED_FORM) {
+                println!("  warning: {w}");
+            }
         }
     };
     let repeated = summary["run"]["shots"].as_u64().is_some();
@@ -1200,6 +1301,12 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
                 "    (this shot breaks those assumptions: {}; the closed forms are the ideal of a matched, fully expanding design, not a prediction of this one)",
                 broken.join("; ")
             );
+        }
+        for w in summary["warnings"].as_array().into_iter().flatten() {
+            let w = w.as_str().unwrap_or_default();
+            if w.starts_with(CLOSED_FORM) {
+                println!("    warning: {w}");
+            }
         }
     }
     if let Some(r) = summary.get("run") {
@@ -1474,6 +1581,39 @@ mod tests {
         for reason in ["end-time", "failed"] {
             assert!(!told(&run, reason).contains("turned back"), "{reason}");
         }
+    }
+
+    /// The closed forms' range warnings: none for the paper's design; a charge whose fuel
+    /// supplies a thousandth of its energy has η_KE, η_conversion and η_sys above 100 %, each
+    /// named with the label; a P_e0 just above P_atm a negative η_invest and η_sys. η_PE never
+    /// leaves (0, 1/γ).
+    #[test]
+    fn closed_form_efficiencies_outside_zero_to_one_are_named() {
+        let paper = FpcDesign::default();
+        let a = paper.analyze().unwrap();
+        assert!(closed_form_range_warnings("closed-form ", &paper, &a).is_empty());
+        let lean = FpcDesign {
+            e: paper.e * 1e-3,
+            ..paper.clone()
+        };
+        let w = closed_form_range_warnings("closed-form ", &lean, &lean.analyze().unwrap());
+        let names: Vec<&str> = w
+            .iter()
+            .map(|w| w.split(' ').nth(1).unwrap_or_default())
+            .collect();
+        assert_eq!(names, ["eta_ke", "eta_sys", "eta_conversion"], "{w:?}");
+        assert!(w.iter().all(|w| w.contains("above 100 %")), "{w:?}");
+        let weak = FpcDesign {
+            pe0: 101.4e3,
+            ..paper
+        };
+        let w = closed_form_range_warnings("", &weak, &weak.analyze().unwrap());
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(
+            w[0].starts_with("eta_invest (Eq. 8) = -") && w[0].contains("net consumer"),
+            "{w:?}"
+        );
+        assert!(w[1].starts_with("eta_sys (Eq. 10"), "{w:?}");
     }
 
     /// With repeated shots the solver line gives the run's totals, labelled; a single shot's

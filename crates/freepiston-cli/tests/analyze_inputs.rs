@@ -876,5 +876,11 @@ fn absurd_analysis_inputs_are_refused_by_name() {
     // the closed forms of a design that consumes more air than it delivers say so
     let o = analyze(&["fpc", "--pe0", "101.4 kPa", "--ps", "653 kPa"]);
     assert!(o.status.success(), "{}", text(&o));
-    assert!(text(&o).contains("warning: eta_invest < 0"), "{}", text(&o));
+    // (with its value and why, as `simulate` warns of its closed forms)
+    assert!(
+        text(&o).contains("warning: eta_invest (Eq. 8) = -105713669.71 %, below 0 %: the expansion does 0.1873 J per kilogram of charge")
+            && text(&o).contains("warning: eta_sys (Eq. 10, eta_ke · eta_pe · eta_invest) = -2.98 %"),
+        "{}",
+        text(&o)
+    );
 }

@@ -1054,7 +1054,92 @@ fn efficiencies_outside_zero_to_one_are_flagged_with_their_reason() {
     )
     .unwrap();
     assert!(s["eta_ke"].as_f64().unwrap() > 1.0);
-    assert_eq!(s["warnings"].as_array().map(Vec::len), Some(3), "{s}");
+    // the shot's three, and the closed forms' of the same charge (their eta_ke from the given
+    // state is as far above 100 %), each of which is named
+    let w: Vec<&str> = s["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|w| w.as_str())
+        .collect();
+    let (closed, shot): (Vec<&str>, Vec<&str>) =
+        w.iter().partition(|w| w.starts_with("closed-form "));
+    assert_eq!(shot.len(), 3, "{w:?}");
+    assert!(
+        closed
+            .iter()
+            .any(|w| w.starts_with("closed-form eta_ke (Eq. 2) = ")),
+        "{w:?}"
+    );
+}
+
+/// Closed-form efficiencies outside [0, 1] are warned of as the shot's are, each with its value
+/// and why, under the closed forms' line and in `warnings` (they printed eta_ke 4965.12 %,
+/// eta_invest −415.18 % and eta_sys −11746.99 % without a word): the prototype's charge at
+/// φ = 1e-4 (its fuel supplies 296 J per kilogram of charge, its 230 kPa expansion does
+/// 14.7 kJ/kg), and the design burned to 110 kPa (its expansion, 2.2 kJ per kilogram of
+/// charge, pumps 0.011 kg of air where the charge holds 0.94 kg). The figures are the closed
+/// forms' own (printed to 0.01 %), the same on every machine.
+#[test]
+fn closed_form_efficiencies_outside_zero_to_one_are_warned_of() {
+    let (code, out) = simulate_preset_edits(
+        "riofrio-barth-experiment",
+        "cf-lean",
+        &[
+            ("equivalence_ratio = 1.0", "equivalence_ratio = 1e-4"),
+            (
+                "initial_pressure = \"eq20\"",
+                "initial_pressure = \"229.8 kPa\"",
+            ),
+        ],
+    );
+    assert_eq!(code, 0, "{out}");
+    for w in [
+        "    warning: closed-form eta_ke (Eq. 2) = 4965.12 %, above 100 %: Eq. 1's full expansion of the burned charge from P_e0 = 230.1 kPa at T_AFT = 299 K does 14677 J per kilogram of charge, more than the chemical energy its fuel supplies (e = 295.6 J/kg, Eq. 3)",
+        "a charge too lean to do work",
+        "    warning: closed-form eta_invest (Eq. 8) = -415.18 %, below 0 %: ",
+        "    warning: closed-form eta_sys (Eq. 10, eta_ke · eta_pe · eta_invest) = -11746.99 %, below 0 %: with eta_invest below 0 %",
+        "    warning: closed-form eta_conversion (eta_ke · eta_pe) = 2829.35 %, above 100 %",
+    ] {
+        assert!(out.contains(w), "{w}\n{out}");
+    }
+    // (under the closed forms' line, after the shot's own warnings)
+    assert!(
+        out.find("closed forms (Eqs") < out.find("warning: closed-form"),
+        "{out}"
+    );
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp_path("cf-lean").join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let closed = s["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|w| w.as_str().is_some_and(|w| w.starts_with("closed-form ")))
+        .count();
+    assert_eq!(closed, 4, "{s}");
+    let (code, out) = simulate_preset_edits(
+        "riofrio-barth",
+        "cf-low",
+        &[
+            (
+                "initial_pressure = \"3548 kPa\"",
+                "initial_pressure = \"110 kPa\"",
+            ),
+            (
+                "initial_position = \"matched\"",
+                "initial_position = \"2.467 mm\"",
+            ),
+        ],
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("warning: closed-form eta_invest (Eq. 8) = -8756.37 %, below 0 %: the expansion does 2236 J per kilogram of charge (Eq. 1, from P_e0 = 110 kPa) and pumping a kilogram of air to P_s = 653 kPa takes 210641 J (Eqs 4a/4b), so the compressor Eq. 9 matches to it pumps 0.01061 kg of air per kilogram of charge, less than the k = 0.9400 kg of air the charge holds")
+            && out.contains("warning: closed-form eta_sys (Eq. 10, eta_ke · eta_pe · eta_invest) = -2.95 %")
+            && !out.contains("closed-form eta_ke"),
+        "{out}"
+    );
 }
 
 /// An HCCI run that reaches its cycle limit before the cycle repeats says that the cycle it
