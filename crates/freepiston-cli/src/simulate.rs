@@ -12,7 +12,7 @@ use clap::Args as ClapArgs;
 use freepiston::fpc::{self, FpcRun, ShotMetrics};
 use freepiston::scenario::{presets, ScenarioError};
 use freepiston::Scenario;
-use freepiston_analysis::riofrio_barth::FpcDesign;
+use freepiston_analysis::riofrio_barth::{FpcAnalysis, FpcDesign};
 use freepiston_report::{write_csv_rows, Table};
 use serde_json::{json, Value};
 
@@ -383,8 +383,10 @@ fn io<E: std::fmt::Display>(e: E) -> Failure {
     Failure::run(e)
 }
 
-/// The closed forms evaluated with this model's gas values, for comparison with the simulation.
-fn closed_form(run: &FpcRun) -> Option<Value> {
+/// The closed forms evaluated with this model's gas values, for comparison with the simulation,
+/// with the warnings of those of their efficiencies that fall outside [0, 1]
+/// ([`closed_form_range_warnings`]).
+fn closed_form(run: &FpcRun) -> Option<(Value, Vec<String>)> {
     let m = &run.model;
     let s = &m.scenario;
     let t_amb = s.ambient.temperature.si;
@@ -443,39 +445,176 @@ fn closed_form(run: &FpcRun) -> Option<Value> {
     v["violated_by_shot"] = json!(run
         .shots
         .first()
-        .map(|sh| closed_form_violations(sh, a.expansion_ratio))
+        .map(|sh| closed_form_violations(run, sh, a.expansion_ratio))
         .unwrap_or_default());
-    Some(v)
+    Some((v, closed_form_range_warnings(CLOSED_FORM, &design, &a)))
+}
+
+/// How `simulate` labels the warnings of the closed forms' efficiencies in `warnings` (and
+/// prints them under the closed forms' line).
+const CLOSED_FORM: &str = "closed-form ";
+
+/// The closed forms' efficiencies that fall outside [0, 1], each with its value and why
+/// (`label` before its name: `simulate` says "closed-form ", `analyze fpc` nothing): η_KE
+/// (Eq. 2) above 1 where Eq. 1's expansion of the burned charge does more work than the fuel of
+/// the charge supplies (a charge too lean to do work, or a given `P_e0` and `T_AFT` hotter than
+/// its fuel burns to), and η_conversion and η_sys above 1 with it; η_invest (Eq. 8) below 0
+/// where the compressor Eq. 9 matches to that expansion pumps less air than the charge holds
+/// (the expansion's work per kilogram of charge, against the work a kilogram of air takes to
+/// pump to `P_s`: a `P_e0` near `P_atm`, too lean a charge, a high `P_s`), and η_sys below 0
+/// with it. Any other value outside [0, 1] (none the inputs `FpcDesign::analyze` accepts
+/// give: η_PE lies in (0, 1/γ)) is named as inconsistent inputs. Empty when all lie within
+/// [0, 1].
+pub(crate) fn closed_form_range_warnings(
+    label: &str,
+    d: &FpcDesign,
+    a: &FpcAnalysis,
+) -> Vec<String> {
+    let p = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::PRESSURE);
+    // four significant digits, whatever the magnitude (a lean charge's e is a few J/kg)
+    let sig = |v: f64| {
+        if v != 0.0 && !(1e-3..1e7).contains(&v.abs()) {
+            return format!("{v:.3e}");
+        }
+        let digits = 3 - v.abs().log10().floor().clamp(-3.0, 3.0) as i32;
+        format!("{v:.*}", digits.max(0) as usize)
+    };
+    // Eq. 1's full-expansion work per kilogram of burned charge, Eqs 4a/4b's compression and
+    // delivery work per kilogram of air, and the air the matched compressor pumps per
+    // kilogram of charge (Eq. 9: m_e0 W = m_c C)
+    let work = a.work_per_ve0 / a.charge_density;
+    let pump = a.compression_work_per_vc0 * d.r_air * d.t_amb / d.patm;
+    let high_ke = format!(
+        "Eq. 1's full expansion of the burned charge from P_e0 = {} at T_AFT = {:.0} K does {} J per kilogram of charge, more than the chemical energy its fuel supplies (e = {} J/kg, Eq. 3): the work comes from the charge's own pressure and temperature, not from its fuel (a charge too lean to do work, or a P_e0 and T_AFT above what its fuel burns to)",
+        p(d.pe0),
+        d.t_aft,
+        sig(work),
+        sig(d.e)
+    );
+    let low_invest = format!(
+        "the expansion does {} J per kilogram of charge (Eq. 1, from P_e0 = {}) and pumping a kilogram of air to P_s = {} takes {} J (Eqs 4a/4b), so the compressor Eq. 9 matches to it pumps {} kg of air per kilogram of charge, less than the k = {} kg of air the charge holds (Eq. 8: m_c < k m_e0; a P_e0 close to P_atm = {} or a charge too lean to do work does little work, a high P_s costs much): as an air compressor the design is a net consumer",
+        sig(work),
+        p(d.pe0),
+        p(d.ps),
+        sig(pump),
+        sig(work / pump),
+        sig(d.k),
+        p(d.patm)
+    );
+    let checks: [(&str, &str, f64, String, String); 5] = [
+        ("eta_ke", "Eq. 2", a.eta_ke, high_ke, String::new()),
+        ("eta_pe", "Eq. 7", a.eta_pe, String::new(), String::new()),
+        (
+            "eta_invest",
+            "Eq. 8",
+            a.eta_invest,
+            String::new(),
+            low_invest,
+        ),
+        (
+            "eta_sys",
+            "Eq. 10, eta_ke · eta_pe · eta_invest",
+            a.eta_sys,
+            "with eta_ke above 100 %".to_string(),
+            "with eta_invest below 0 %".to_string(),
+        ),
+        (
+            "eta_conversion",
+            "eta_ke · eta_pe",
+            a.eta_conversion,
+            "with eta_ke above 100 %".to_string(),
+            String::new(),
+        ),
+    ];
+    checks
+        .into_iter()
+        .filter(|(_, _, v, _, _)| !(0.0..=1.0).contains(v))
+        .map(|(name, eq, v, high, low)| {
+            let why = match (v > 1.0, v < 0.0) {
+                (true, _) if !high.is_empty() => high,
+                (_, true) if !low.is_empty() => low,
+                _ => "the closed forms' inputs are inconsistent".to_string(),
+            };
+            let bound = if v < 0.0 { "below 0 %" } else { "above 100 %" };
+            format!("{label}{name} ({eq}) = {:.2} %, {bound}: {why}", v * 100.0)
+        })
+        .collect()
 }
 
 /// How a shot departs from the closed forms' assumptions (Eq. 9's match and full expansion to
 /// `p_atm`, Eq. 10): it never reached full expansion (its volume ratio against the
-/// closed form's `(P_e0/P_atm)^(1/γ_e)`), it turned back short of the compressor head (at
-/// under 97 % of the travel: the compression took more than the expansion gave), or it struck
-/// the head with more than 5 % of its peak speed left (the surplus lost at the stop). Empty for
-/// a shot the closed forms describe.
-fn closed_form_violations(sh: &ShotMetrics, full_ratio: f64) -> Vec<String> {
+/// closed form's `(P_e0/P_atm)^(1/γ_e)`), it ended short of the compressor head (at under 97 %
+/// of the travel: it turned back, the compression taking more than the expansion gave, or
+/// `simulation.end_time` or the solver's failure ended it there, [`short_of_the_head`]), or it
+/// struck the head with more than 5 % of its peak speed left (the surplus lost at the stop).
+/// Empty for a shot the closed forms describe.
+fn closed_form_violations(run: &FpcRun, sh: &ShotMetrics, full_ratio: f64) -> Vec<String> {
     let mut v = Vec::new();
     if sh.peak_piston_speed <= AT_REST {
         return vec!["its piston never left its start".to_string()];
     }
     if !sh.full_expansion_reached {
-        v.push(format!(
-            "it never reached full expansion (V/V0 = {:.2}; full expansion needs {:.2})",
-            sh.expansion_ratio, full_ratio
-        ));
+        v.push(match sh.expansion_ratio {
+            Some(ratio) => format!(
+                "it never reached full expansion (V/V0 = {ratio:.2}; full expansion needs {full_ratio:.2})"
+            ),
+            // (a shot that ended part-way: its last volume ratio is of part of an expansion)
+            None => format!(
+                "it had not reached full expansion when it ended (full expansion needs V/V0 = {full_ratio:.2})"
+            ),
+        });
     }
     match sh.arrival_speed {
         Some(speed) if speed > 0.05 * sh.peak_piston_speed => v.push(format!(
             "it struck the compressor head at {speed:.2} m/s (not matched: the surplus is lost at the stop)"
         )),
-        None if sh.stroke_fraction < 0.97 => v.push(format!(
-            "it turned back at {:.1} % of the travel (not matched)",
-            sh.stroke_fraction * 100.0
-        )),
+        None if sh.stroke_fraction < 0.97 => v.push(short_of_the_head(run, sh)),
         _ => {}
     }
     v
+}
+
+/// How a shot that did not reach the compressor head ended, for the closed forms' line (their
+/// Eq. 9 match ends the stroke at the head): it turned back at its end position (not matched),
+/// or `simulation.end_time` cut it off there (with the setting to raise), or the solver failed
+/// there (with the failure), or, with `simulation.until = "end-time"`, the end time found it
+/// there (the piston may have turned back before).
+fn short_of_the_head(run: &FpcRun, sh: &ShotMetrics) -> String {
+    let at = sh.stroke_fraction * 100.0;
+    let sim = &run.model.scenario.simulation;
+    let end_time = || {
+        freepiston_units::format_si(
+            sim.end_time.map_or(0.2, |q| q.si),
+            freepiston_units::Dimension::TIME,
+        )
+    };
+    match sh.end_reason.as_str() {
+        fpc::END_TIME if sim.until == freepiston::scenario::fpc::Until::StrokeEnd => {
+            match run.model.unfinished(sh) {
+                Some(fpc::Unfinished::Unburned { burned }) => format!(
+                    "it was cut off by simulation.end_time = {} at {at:.1} % of the travel, with {:.0} % of its fuel burned (raise simulation.end_time past the burn)",
+                    end_time(),
+                    burned * 100.0
+                ),
+                _ => format!(
+                    "it was cut off by simulation.end_time = {} at {at:.1} % of the travel, before its stroke ended (raise simulation.end_time)",
+                    end_time()
+                ),
+            }
+        }
+        fpc::END_TIME => format!(
+            "it was at {at:.1} % of the travel, short of the compressor head, when simulation.end_time = {} ended the shot (simulation.until = \"end-time\")",
+            end_time()
+        ),
+        fpc::END_FAILED => format!(
+            "the solver failed at {at:.1} % of the travel, before its stroke ended ({})",
+            // (the failed shot is the run's last: its failure is the run's)
+            run.failure
+                .as_ref()
+                .map_or_else(|| "the failure is not known".to_string(), |e| e.to_string())
+        ),
+        _ => format!("it turned back at {at:.1} % of the travel (not matched)"),
+    }
 }
 
 /// The start-of-expansion temperature the closed forms take as `T_AFT` [K], with where it
@@ -539,8 +678,9 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             "reservoir_pressure_final": last.reservoir_pressure_cooled,
             "fuel_energy": fuel,
             "energy_stored": stored,
-            // (unmeasured without fuel energy: null, as a shot's own `eta_total` is)
-            "eta_total": (fuel > 0.0).then(|| stored / fuel),
+            // (unmeasured where a shot's own `eta_total` is, a shot that did not finish, or
+            // without fuel energy: null)
+            "eta_total": run.eta_total(),
             "energy_balance_residual": run.shots.iter().map(|s| s.energy_balance_residual).fold(0.0, f64::max),
             "mass_balance_residual": run.shots.iter().map(|s| s.mass_balance_residual).fold(0.0, f64::max),
             "simulated_time": run.shots.iter().map(|s| s.simulated_time).sum::<f64>(),
@@ -595,8 +735,12 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             .collect();
         write_csv_rows(&out.join("shots.csv"), &headers, &rows).map_err(io)?;
     }
-    if let Some(cf) = closed_form(run) {
+    if let Some((cf, warnings)) = closed_form(run) {
         summary["closed_form"] = cf;
+        // (as a shot's efficiencies outside [0, 1] are, in the same list)
+        if let Some(w) = summary["warnings"].as_array_mut() {
+            w.extend(warnings.into_iter().map(Value::from));
+        }
     }
     if let Some((c, o)) = &run.first {
         let mut t = Table::new();
@@ -677,15 +821,19 @@ fn event_unit(kind: freepiston::network::EventKind) -> &'static str {
 }
 
 /// What a reader of the shot's figures must know: a shot whose piston never left its start
-/// (held by the magnets, [`held_at_start`]); a shot meant to run to the end of its stroke
-/// (`simulation.until = "stroke-end"`) that `simulation.end_time` cut off first has metrics of
-/// a partial shot (no delivery yet, an efficiency of part of the expansion); a compressor that
+/// (held by the magnets, [`held_at_start`]); a shot that `simulation.end_time` cut off before
+/// its stroke ended (`simulation.until = "stroke-end"`) or before its charge had burned
+/// ([`fpc::FpcModel::unfinished`]) has metrics of a partial shot (no delivery yet) and no
+/// efficiencies (null); a compressor that
 /// cannot reach its delivery pressure ([`unreachable_delivery`]); a shot that delivered no
 /// air or very little ([`little_delivery`]).
 fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     let sim = &run.model.scenario.simulation;
     let stroke_end = sim.until == freepiston::scenario::fpc::Until::StrokeEnd;
-    let end_time = sim.end_time.map_or(0.2, |q| q.si);
+    let end_time = freepiston_units::format_si(
+        sim.end_time.map_or(0.2, |q| q.si),
+        freepiston_units::Dimension::TIME,
+    );
     // (kind, shot, what happened): one line per kind, naming the first shot and how many
     // shots share it, as the efficiency warnings do
     let mut found: Vec<(u8, usize, String)> = Vec::new();
@@ -693,25 +841,47 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
         if let Some((why, text)) = held_at_start(run, s) {
             let kind = if why == HeldAtStart::CutOff { 0 } else { 1 };
             found.push((kind, s.shot, text));
-        } else if stroke_end && s.end_reason == "end-time" {
-            found.push((
+            continue;
+        }
+        // (a failed shot is told by its failure)
+        match run.model.unfinished(s) {
+            Some(fpc::Unfinished::CutOff) => found.push((
                 2,
                 s.shot,
                 format!(
-                    "was cut off by simulation.end_time = {} before its stroke ended (the piston at {:.1} % of the travel): its metrics are of a partial shot; raise simulation.end_time",
-                    freepiston_units::format_si(end_time, freepiston_units::Dimension::TIME),
-                    s.stroke_fraction * 100.0
+                    "was cut off by simulation.end_time = {end_time} before its stroke ended (the piston at {:.1} % of the travel): its metrics are of a partial shot, and its efficiencies are not measured (null){}; raise simulation.end_time",
+                    s.stroke_fraction * 100.0,
+                    if s.expansion_work.is_none() {
+                        ", nor its expansion work"
+                    } else {
+                        ""
+                    }
                 ),
-            ));
+            )),
+            Some(fpc::Unfinished::Unburned { burned }) => found.push((
+                3,
+                s.shot,
+                format!(
+                    "was cut off by simulation.end_time = {end_time} with {:.0} % of its fuel burned (the piston at {:.1} % of the travel): its metrics are of a partial shot, and its efficiencies are not measured (null){}; raise simulation.end_time past the burn",
+                    burned * 100.0,
+                    s.stroke_fraction * 100.0,
+                    if s.expansion_work.is_none() {
+                        ", nor its expansion work"
+                    } else {
+                        ""
+                    }
+                ),
+            )),
+            _ => {}
         }
     }
     let compressor = run.model.scenario.compressor.enabled && run.model.a_c > 0.0;
     if compressor {
         for s in &run.shots {
-            let warned = found.iter().any(|f| f.1 == s.shot) || s.end_reason == "failed";
+            let warned = found.iter().any(|f| f.1 == s.shot) || s.end_reason == fpc::END_FAILED;
             if !warned {
                 if let Some(text) = little_delivery(run, s) {
-                    found.push((3, s.shot, text));
+                    found.push((4, s.shot, text));
                 }
             }
         }
@@ -720,7 +890,7 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     if compressor {
         w.extend(unreachable_delivery(run));
     }
-    for kind in 0..4u8 {
+    for kind in 0..5u8 {
         let hits: Vec<&(u8, usize, String)> = found.iter().filter(|f| f.0 == kind).collect();
         let Some((_, first, text)) = hits.first() else {
             continue;
@@ -789,8 +959,9 @@ fn unreachable_delivery(run: &FpcRun) -> Option<String> {
 
 /// A shot that delivered no air, or less than [`LITTLE_DELIVERY`] of its swept air mass
 /// `p_atm A_c (L − x0)/(R T_amb)`, and why: the delivery valve disabled, a reservoir at or
-/// above what the compressor's compression ratio reaches, or a stroke that turned back before
-/// (or just as) the compressor reached the reservoir's pressure. Without the shot's number.
+/// above what the compressor's compression ratio reaches, or a stroke that turned back (or, with
+/// `simulation.until = "end-time"`, was ended by the end time) before (or just as) the
+/// compressor reached the reservoir's pressure. Without the shot's number.
 fn little_delivery(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
     let m = &run.model;
     let swept = m.swept_air_mass();
@@ -816,13 +987,23 @@ fn little_delivery(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
             kpa(limit),
             freepiston_units::format_si(m.dead_c, freepiston_units::Dimension::VOLUME)
         )
-    } else if s.peak_compressor_pressure < p_res {
+    } else if s.peak_compressor_pressure < p_res && s.end_reason != fpc::END_TIME {
         format!(
-            "the piston turned back at {:.1} % of its travel with the compressor at only {} (the reservoir at {}): the expansion work ({:.3} J) was too small to compress the air to the delivery pressure; raise the combustion pressure, start further out (piston.initial_position) or use a smaller compressor.area",
+            "the piston turned back at {:.1} % of its travel with the compressor at only {} (the reservoir at {}): the expansion work ({}) was too small to compress the air to the delivery pressure; raise the combustion pressure, start further out (piston.initial_position) or use a smaller compressor.area",
             s.stroke_fraction * 100.0,
             kpa(s.peak_compressor_pressure),
             kpa(p_res),
             s.expansion_work
+                .map_or_else(|| "–".to_string(), |w| format!("{w:.3} J"))
+        )
+    } else if s.peak_compressor_pressure < p_res {
+        // (simulation.until = "end-time": the end time, not a turning point, ended the shot;
+        // a stroke cut off before its end is warned of as such, and not here)
+        format!(
+            "the compressor reached only {} (the reservoir at {}) before simulation.end_time ended the shot with the piston at {:.1} % of its travel (simulation.until = \"end-time\")",
+            kpa(s.peak_compressor_pressure),
+            kpa(p_res),
+            s.stroke_fraction * 100.0
         )
     } else {
         format!(
@@ -835,9 +1016,8 @@ fn little_delivery(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
     Some(format!("{what}: {why}"))
 }
 
-/// Speed below which the piston counts as never having moved [m/s]: a latched piston's
-/// velocity is exactly 0, a free one's is far above this within a step.
-const AT_REST: f64 = 1e-9;
+/// Speed below which the piston counts as never having moved [m/s] ([`fpc::AT_REST`]).
+const AT_REST: f64 = fpc::AT_REST;
 
 /// Why a shot's piston never left its start, as [`held_at_start`] tells it.
 #[derive(Clone, Copy, PartialEq)]
@@ -853,7 +1033,7 @@ enum HeldAtStart {
 /// friction above the largest net force the gases exerted (both named), or too weak a charge.
 /// `None` if the piston moved.
 fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<(HeldAtStart, String)> {
-    if s.peak_piston_speed > AT_REST || s.end_reason == "failed" {
+    if s.peak_piston_speed > AT_REST || s.end_reason == fpc::END_FAILED {
         return None;
     }
     let force = |f: f64| freepiston_units::format_si(f, freepiston_units::Dimension::FORCE);
@@ -867,16 +1047,9 @@ fn held_at_start(run: &FpcRun, s: &ShotMetrics) -> Option<(HeldAtStart, String)>
     // a shot cut off before its charge had burned says nothing of the magnets: the gas force
     // had not yet reached its peak. A burned start has no combustion to wait for (its charge
     // is products from the first instant, so `fuel_energy_released` stays 0): it has burned.
-    let burned = if run.model.burned_start {
-        1.0
-    } else if s.fuel_energy > 0.0 {
-        s.energy_audit.fuel_energy_released / s.fuel_energy
-    } else {
-        1.0
-    };
-    if burned < 0.99 && s.end_reason == "end-time" {
+    if let Some(fpc::Unfinished::Unburned { burned }) = run.model.unfinished(s) {
         return Some((HeldAtStart::CutOff, format!(
-            "the piston had not left its start when simulation.end_time cut the shot off, with {:.0} % of the fuel burned (the largest net gas force so far {}): raise simulation.end_time past the burn",
+            "the piston had not left its start when simulation.end_time cut the shot off, with {:.0} % of the fuel burned (the largest net gas force so far {}): its efficiencies are not measured (null); raise simulation.end_time past the burn",
             burned * 100.0,
             force(s.peak_gas_force)
         )));
@@ -1028,13 +1201,17 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
         f("fuel_mass") * 1e6,
         f("fuel_energy")
     );
-    // (the time of full expansion exists only if it was reached)
+    // (the time of full expansion exists only if it was reached; the work without it only
+    // for a shot that finished)
     match summary["full_expansion_time"].as_f64() {
         Some(t) if summary["full_expansion_reached"].as_bool() == Some(true) => println!(
             "  full expansion reached: W_e = {:.4} J at V/V0 = {:.2}, t = {:.3} ms",
             f("expansion_work"),
             f("expansion_ratio"),
             t * 1e3
+        ),
+        _ if summary["expansion_work"].is_null() => println!(
+            "  full expansion not reached before the shot ended part-way: W_e – (its work so far is of part of an expansion), t = –"
         ),
         _ => println!(
             "  full expansion not reached (work to the end of the shot): W_e = {:.4} J at V/V0 = {:.2}, t = –",
@@ -1054,9 +1231,13 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
     }
     // a single shot's warnings go with its lines; repeated shots' after the run's totals,
     // since they are about the shots as a whole
+    // (the closed forms' own go under their line)
     let warnings = || {
         for w in summary["warnings"].as_array().into_iter().flatten() {
-            println!("  warning: {}", w.as_str().unwrap_or_default());
+            let w = w.as_str().unwrap_or_default();
+            if !w.starts_with(CLOSED_FORM) {
+                println!("  warning: {w}");
+            }
         }
     };
     let repeated = summary["run"]["shots"].as_u64().is_some();
@@ -1121,16 +1302,26 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
                 broken.join("; ")
             );
         }
+        for w in summary["warnings"].as_array().into_iter().flatten() {
+            let w = w.as_str().unwrap_or_default();
+            if w.starts_with(CLOSED_FORM) {
+                println!("    warning: {w}");
+            }
+        }
     }
     if let Some(r) = summary.get("run") {
         println!(
-            "  {} shots: reservoir {:.1} → {:.1} kPa, {:.3} J stored of {:.2} J fuel ({:.2} %)",
+            "  {} shots: reservoir {:.1} → {:.1} kPa, {:.3} J stored of {:.2} J fuel ({})",
             r["shots"],
             r["reservoir_pressure_initial"].as_f64().unwrap_or(0.0) * 1e-3,
             r["reservoir_pressure_final"].as_f64().unwrap_or(0.0) * 1e-3,
             r["energy_stored"].as_f64().unwrap_or(0.0),
             r["fuel_energy"].as_f64().unwrap_or(0.0),
-            r["eta_total"].as_f64().unwrap_or(0.0) * 100.0
+            // (unmeasured where a shot did not finish: "–", as a shot's own efficiencies)
+            r["eta_total"].as_f64().map_or_else(
+                || "eta_total –: not every shot's is measured".to_string(),
+                |e| format!("{:.2} %", e * 100.0)
+            )
         );
     } else if run.model.scenario.reservoir.model
         == freepiston::scenario::fpc::ReservoirModel::Finite
@@ -1338,6 +1529,91 @@ mod tests {
             .unwrap()
             .is_empty());
         let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// A shot that ended short of the compressor head is told by how it ended: turned back
+    /// (not matched), cut off by the end time (with the setting to raise, past the burn for a
+    /// charge that had not burned), failed (with the failure), or found there by the end time
+    /// of a `simulation.until = "end-time"` scenario; only a turning point "turned back".
+    #[test]
+    fn a_shot_short_of_the_head_is_told_how_it_ended() {
+        let Ok(Scenario::Fpc(s)) = presets::load("riofrio-barth") else {
+            panic!("riofrio-barth is a compressor")
+        };
+        let model = fpc::FpcModel::new(&s).unwrap();
+        let mut run = FpcRun {
+            model,
+            shots: Vec::new(),
+            first: None,
+            last: None,
+            failure: Some(freepiston::SimError::Solver {
+                time: 3e-4,
+                message: "it reached its limit of 10 integration steps".into(),
+            }),
+        };
+        let shot = |reason: &str| ShotMetrics {
+            end_reason: reason.into(),
+            stroke_fraction: 0.5,
+            peak_piston_speed: 1.0,
+            ..Default::default()
+        };
+        let told = |run: &FpcRun, reason: &str| short_of_the_head(run, &shot(reason));
+        assert_eq!(
+            told(&run, "stroke-end (turning-point)"),
+            "it turned back at 50.0 % of the travel (not matched)"
+        );
+        assert_eq!(
+            told(&run, "end-time"),
+            "it was cut off by simulation.end_time = 100 ms at 50.0 % of the travel, before its stroke ended (raise simulation.end_time)"
+        );
+        let failed = told(&run, "failed");
+        assert!(
+            failed.starts_with(
+                "the solver failed at 50.0 % of the travel, before its stroke ended ("
+            ) && failed.contains("limit of 10 integration steps"),
+            "{failed}"
+        );
+        run.model.scenario.simulation.until = freepiston::scenario::fpc::Until::EndTime;
+        assert_eq!(
+            told(&run, "end-time"),
+            "it was at 50.0 % of the travel, short of the compressor head, when simulation.end_time = 100 ms ended the shot (simulation.until = \"end-time\")"
+        );
+        for reason in ["end-time", "failed"] {
+            assert!(!told(&run, reason).contains("turned back"), "{reason}");
+        }
+    }
+
+    /// The closed forms' range warnings: none for the paper's design; a charge whose fuel
+    /// supplies a thousandth of its energy has η_KE, η_conversion and η_sys above 100 %, each
+    /// named with the label; a P_e0 just above P_atm a negative η_invest and η_sys. η_PE never
+    /// leaves (0, 1/γ).
+    #[test]
+    fn closed_form_efficiencies_outside_zero_to_one_are_named() {
+        let paper = FpcDesign::default();
+        let a = paper.analyze().unwrap();
+        assert!(closed_form_range_warnings("closed-form ", &paper, &a).is_empty());
+        let lean = FpcDesign {
+            e: paper.e * 1e-3,
+            ..paper.clone()
+        };
+        let w = closed_form_range_warnings("closed-form ", &lean, &lean.analyze().unwrap());
+        let names: Vec<&str> = w
+            .iter()
+            .map(|w| w.split(' ').nth(1).unwrap_or_default())
+            .collect();
+        assert_eq!(names, ["eta_ke", "eta_sys", "eta_conversion"], "{w:?}");
+        assert!(w.iter().all(|w| w.contains("above 100 %")), "{w:?}");
+        let weak = FpcDesign {
+            pe0: 101.4e3,
+            ..paper
+        };
+        let w = closed_form_range_warnings("", &weak, &weak.analyze().unwrap());
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(
+            w[0].starts_with("eta_invest (Eq. 8) = -") && w[0].contains("net consumer"),
+            "{w:?}"
+        );
+        assert!(w[1].starts_with("eta_sys (Eq. 10"), "{w:?}");
     }
 
     /// With repeated shots the solver line gives the run's totals, labelled; a single shot's
