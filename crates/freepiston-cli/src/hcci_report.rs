@@ -22,7 +22,13 @@ use serde_json::{json, Value};
 use crate::Failure;
 
 /// The tables this report writes into its folder.
-pub const TABLES: &[&str] = &["summary.json", "cycles.csv", "timeseries.csv", RESTART];
+pub const TABLES: &[&str] = &[
+    "summary.json",
+    "cycles.csv",
+    "timeseries.csv",
+    "events.csv",
+    RESTART,
+];
 
 /// The figures this report writes into its folder (each as `.png` and `.svg`).
 pub const FIGURES: &[&str] = &["pressure_cycle", "pv_cylinder", "piston", "reed", "cycles"];
@@ -198,6 +204,10 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Va
         t.push(n.clone(), d.clone()).map_err(io)?;
     }
     t.write_csv(&out.join("timeseries.csv")).map_err(io)?;
+    // every event of the whole run (tens per cycle: the turning points, trapping, ignition,
+    // the ports' opening, the reed on its seat and retainer), whichever part the time series
+    // keeps
+    crate::simulate::write_events_csv(&out.join("events.csv"), &o.events)?;
     summary["timeseries_from"] = json!(t_from);
     if write_restart(run, net, out)? {
         summary["restart"] = json!(RESTART);
@@ -674,7 +684,7 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
         );
     }
     println!(
-        "  wrote {}/summary.json, cycles.csv{}, timeseries.csv ({}){} and plots (PNG + SVG)",
+        "  wrote {}/summary.json, cycles.csv{}, timeseries.csv ({}), events.csv{} and plots (PNG + SVG)",
         out.display(),
         if run.cycles.is_empty() {
             " (no cycle completed: its header only)"

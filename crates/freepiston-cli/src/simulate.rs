@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args as ClapArgs;
 use freepiston::fpc::{self, FpcRun, ShotMetrics};
+use freepiston::network::EventRecord;
 use freepiston::scenario::{presets, ScenarioError};
 use freepiston::Scenario;
 use freepiston_analysis::riofrio_barth::{FpcAnalysis, FpcDesign};
@@ -748,61 +749,70 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
             t.push(n.clone(), d.clone()).map_err(io)?;
         }
         t.write_csv(&out.join("timeseries.csv")).map_err(io)?;
-        // each event as events.csv writes it: its value's unit beside it, and an unused value
-        // (a turning point's, a release's) null rather than a 0 a reader could take for one
-        summary["events"] = Value::Array(
-            o.events
-                .iter()
-                .map(|e| {
-                    let unit = event_unit(e.kind);
-                    json!({
-                        "time": e.time,
-                        "element": e.element,
-                        "kind": e.kind,
-                        "value": (!unit.is_empty()).then_some(e.value),
-                        "unit": (!unit.is_empty()).then_some(unit),
-                    })
-                })
-                .collect(),
-        );
-        let rows: Vec<Vec<String>> = o
-            .events
-            .iter()
-            .map(|e| {
-                vec![
-                    e.time.to_string(),
-                    e.element.clone(),
-                    serde_json::to_value(e.kind)
-                        .map(|v| v.as_str().unwrap_or("").to_string())
-                        .unwrap_or_default(),
-                    // an unused value (a turning point's, an ignored combustion's) is an
-                    // empty cell, as the docs say, not a 0 a reader could take for a speed
-                    if event_unit(e.kind).is_empty() {
-                        String::new()
-                    } else {
-                        e.value.to_string()
-                    },
-                    event_unit(e.kind).to_string(),
-                ]
-            })
-            .collect();
-        write_csv_rows(
-            &out.join("events.csv"),
-            &[
-                "time [s]".into(),
-                "element".into(),
-                "kind".into(),
-                "value".into(),
-                "unit".into(),
-            ],
-            &rows,
-        )
-        .map_err(io)?;
+        summary["events"] = events_json(&o.events);
+        write_events_csv(&out.join("events.csv"), &o.events)?;
     }
     let text = serde_json::to_string_pretty(&summary).map_err(io)?;
     std::fs::write(out.join("summary.json"), text).map_err(io)?;
     plots::write_all(run, out).map_err(io)?;
     Ok(summary)
+}
+
+/// Events as `summary.json` lists them: each with its value's unit beside it, and an unused
+/// value (a turning point's, a release's) null rather than a 0 a reader could take for one.
+pub(crate) fn events_json(events: &[EventRecord]) -> Value {
+    Value::Array(
+        events
+            .iter()
+            .map(|e| {
+                let unit = event_unit(e.kind);
+                json!({
+                    "time": e.time,
+                    "element": e.element,
+                    "kind": e.kind,
+                    "value": (!unit.is_empty()).then_some(e.value),
+                    "unit": (!unit.is_empty()).then_some(unit),
+                })
+            })
+            .collect(),
+    )
+}
+
+/// `events.csv`: one row per event, `time [s]`, `element`, `kind`, `value` and its `unit`; an
+/// unused value (a turning point's, an ignored combustion's) is an empty cell, as the docs
+/// say, not a 0 a reader could take for a speed. (Both kinds of scenario write it.)
+pub(crate) fn write_events_csv(path: &Path, events: &[EventRecord]) -> Result<(), Failure> {
+    let rows: Vec<Vec<String>> = events
+        .iter()
+        .map(|e| {
+            let unit = event_unit(e.kind);
+            vec![
+                e.time.to_string(),
+                e.element.clone(),
+                serde_json::to_value(e.kind)
+                    .map(|v| v.as_str().unwrap_or("").to_string())
+                    .unwrap_or_default(),
+                if unit.is_empty() {
+                    String::new()
+                } else {
+                    e.value.to_string()
+                },
+                unit.to_string(),
+            ]
+        })
+        .collect();
+    write_csv_rows(
+        path,
+        &[
+            "time [s]".into(),
+            "element".into(),
+            "kind".into(),
+            "value".into(),
+            "unit".into(),
+        ],
+        &rows,
+    )
+    .map_err(io)
 }
 
 /// The unit of an event's value in `events.csv` (the kinds carry different quantities): the

@@ -469,3 +469,47 @@ fn the_speed_map_leaves_the_timing_of_a_misfire_empty() {
     }
     assert!(rows.iter().any(|r| r[ig] == "0"), "{rows:?}");
 }
+
+/// An HCCI run's events.csv lists the whole run's events, in the compressor's columns: one
+/// trapping at the start of every cycle of cycles.csv (at its `t_start`), an ignition with the
+/// fuel mass it burns (kg) in every cycle that ignited, and the turning points without a value.
+#[test]
+fn an_hcci_run_lists_its_events() {
+    let out = tmp("hcci-events");
+    let o = bin()
+        .args(["simulate", "--preset", "tian2009", "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let (h, rows) = csv(&out.join("events.csv"));
+    assert_eq!(h, ["time [s]", "element", "kind", "value", "unit"]);
+    let (ch, cycles) = csv(&out.join("cycles.csv"));
+    let trapped: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[2] == "trapped")
+        .map(|r| r[0].parse().unwrap())
+        .collect();
+    for c in &cycles {
+        let t: f64 = c[col(&ch, "t_start")].parse().unwrap();
+        assert!(trapped.contains(&t), "no trapping at {t} s: {trapped:?}");
+    }
+    let ignitions: Vec<&Vec<String>> = rows.iter().filter(|r| r[2] == "ignition").collect();
+    let ignited = cycles
+        .iter()
+        .filter(|c| c[col(&ch, "ignited")] == "1")
+        .count();
+    assert!(
+        ignitions.len() >= ignited,
+        "{} < {ignited}",
+        ignitions.len()
+    );
+    for r in ignitions {
+        let m: f64 = r[3].parse().unwrap();
+        assert!(m > 0.0 && m < 1e-7 && r[4] == "kg", "{r:?}");
+    }
+    for r in rows.iter().filter(|r| r[2] == "turning-point") {
+        assert!(r[3].is_empty() && r[4].is_empty(), "{r:?}");
+    }
+    std::fs::remove_dir_all(&out).ok();
+}

@@ -105,14 +105,14 @@ fn a_stalled_run_leaves_no_file_of_the_converged_run_before_it() {
 }
 
 /// An HCCI run into the folder of a free-piston-compressor run: none of the compressor's
-/// tables and plots (events.csv, shots.csv, pressures, P-V of both sides, reservoir) remain.
+/// tables and plots (shots.csv, pressures, P-V of both sides, reservoir) remain, and the
+/// events.csv both kinds write is the engine's.
 #[test]
 fn a_run_of_another_kind_leaves_no_file_of_the_first() {
     let out = tmp("stale-kind").join("D");
     let (code, t) = simulate(&["--preset", "riofrio-barth-experiment-run"], &out);
     assert_eq!(code, 0, "{t}");
     let fpc_only = [
-        "events.csv",
         "shots.csv",
         "pressures.png",
         "pv_combustion.svg",
@@ -127,6 +127,11 @@ fn a_run_of_another_kind_leaves_no_file_of_the_first() {
     for f in fpc_only {
         assert!(!out.join(f).exists(), "{f}");
     }
+    let events = std::fs::read_to_string(out.join("events.csv")).unwrap();
+    assert!(
+        events.contains(",hcci,trapped,") && !events.contains("full-expansion"),
+        "{events}"
+    );
     // --quiet prints only errors, the note included
     assert!(t.is_empty(), "{t}");
 }
