@@ -102,8 +102,16 @@ fn shown(run: &HcciRun, n: Option<usize>) -> Option<&CycleMetrics> {
         .or(run.cycles.last())
 }
 
-/// Write everything; returns the summary JSON.
-pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Value, Failure> {
+/// Write everything, `timeseries.csv` with `points_per_step` rows per solver step (1: the
+/// steps alone; more: the points between them too, [`freepiston::refine`]); returns the
+/// summary JSON.
+pub fn write(
+    run: &HcciRun,
+    net: &Network,
+    out: &Path,
+    whole: bool,
+    points_per_step: usize,
+) -> Result<Value, Failure> {
     let m = &run.model;
     let sm = summarize(run, net);
     // what no cycle measured is unknown, not zero: null in the JSON (a run that stalls in its
@@ -198,7 +206,12 @@ pub fn write(run: &HcciRun, net: &Network, out: &Path, whole: bool) -> Result<Va
             .map_or(o.times[0], |c| c.t_start)
     };
     let tail = o.between(t_from, t_last);
-    let tc = columns(net, &tail);
+    // (the file's rows: the steps, or with --points-per-step the points between them too)
+    let tc = if points_per_step > 1 {
+        columns(net, &refined(net, &tail, points_per_step))
+    } else {
+        columns(net, &tail)
+    };
     let mut t = Table::new();
     for (n, d) in tc.names.iter().zip(&tc.data) {
         t.push(n.clone(), d.clone()).map_err(io)?;

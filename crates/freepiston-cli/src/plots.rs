@@ -3,7 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use freepiston::fpc::{FpcRun, ShotMetrics};
-use freepiston::timeseries::Columns;
+use freepiston::refine::refined;
+use freepiston::solver::RunOutput;
+use freepiston::timeseries::{columns, Columns};
 use freepiston_report::{write_figure, Figure, Panel, ReportError, Series};
 
 /// The figures [`write_all`] can write into its folder (each as `.png` and `.svg`).
@@ -77,12 +79,28 @@ fn adiabat_reference(
     Some((xs, ys, g))
 }
 
+/// Points per solver step in the compressor's figures: each step's cubic Hermite interpolant
+/// ([`freepiston::refine`]) sampled seven times inside it (the first shot's steps are up to
+/// ~1 ms long, and its pressure rise after the spark was drawn in straight segments).
+const POINTS_PER_STEP: usize = 8;
+
+/// The columns of a shot's record `o` of `run` with `per_step` points per step
+/// ([`freepiston::refine`]), from a network of the run's model built with its first shot's
+/// reservoir ([`freepiston::fpc::FpcModel::initial_reservoir`]: it evaluates any shot's
+/// states); `None` if that network cannot be built, for the caller to draw the steps alone.
+pub fn refined_columns(run: &FpcRun, o: &RunOutput, per_step: usize) -> Option<Columns> {
+    let net = run.model.network(run.model.initial_reservoir()).ok()?;
+    Some(columns(&net, &refined(&net, o, per_step)))
+}
+
 /// Write every plot of the run into `dir`; returns the files written.
 pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
     let mut files = Vec::new();
-    let Some((c, _)) = &run.first else {
+    let Some((steps, o)) = &run.first else {
         return Ok(files);
     };
+    let fine = refined_columns(run, o, POINTS_PER_STEP);
+    let c = fine.as_ref().unwrap_or(steps);
     // of a repeated run the traces are its first shot's: the titles say so (the first shot of
     // riofrio-barth-experiment-run compresses into an atmospheric reservoir, the last into
     // 1.1 MPa)

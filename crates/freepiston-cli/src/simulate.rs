@@ -47,6 +47,12 @@ pub struct Args {
     /// part of a design, worth seeing). The preset's whole run is ~5300 rows, ~9 MB of CSV.
     #[arg(long)]
     whole_run: bool,
+    /// Rows per solver step in timeseries.csv: the step's own and N − 1 points inside it, on
+    /// the step's cubic Hermite interpolant from its end states and derivatives (as the
+    /// figures are drawn), for a trace or a ∮p dV finer than the steps (up to 64)
+    /// [default: 1, the steps alone].
+    #[arg(long, value_name = "N", value_parser = crate::count)]
+    points_per_step: Option<usize>,
     /// Print only errors.
     #[arg(long)]
     quiet: bool,
@@ -232,7 +238,23 @@ fn scenario_text(a: &Args) -> Result<(String, String), Failure> {
 }
 
 /// Run the command.
+/// The most rows per step `--points-per-step` takes: 64 make the preset's five cycles of
+/// timeseries.csv some 70 000 rows (~120 MB), past which a finer trace is better had from the
+/// solver's tolerance than from more interpolated points.
+pub const MAX_POINTS_PER_STEP: usize = 64;
+
 pub fn run(a: Args) -> Result<(), Failure> {
+    let points_per_step = match a.points_per_step {
+        None => 1,
+        Some(n) if (1..=MAX_POINTS_PER_STEP).contains(&n) => n,
+        Some(n) => {
+            return Err(bad(
+                "points-per-step",
+                n,
+                format!("must lie in [1, {MAX_POINTS_PER_STEP}]"),
+            ))
+        }
+    };
     let (text, source) = scenario_text(&a)?;
     if a.print_scenario {
         print!("{text}");
@@ -298,7 +320,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             }
             let run = fpc::simulate_model(&model);
             let fresh = Fresh::clear(&out, a.file.as_deref(), &text)?;
-            let summary = write_fpc(&run, &out)?;
+            let summary = write_fpc(&run, &out, points_per_step)?;
             if !a.quiet {
                 print_fpc(&run, &summary, &out, edited);
             }
@@ -340,7 +362,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 .network()
                 .map_err(|e| Failure::input(format!("{source}: {e}")))?;
             let fresh = Fresh::clear(&out, a.file.as_deref(), &text)?;
-            let summary = crate::hcci_report::write(&run, &net, &out, a.whole_run)?;
+            let summary =
+                crate::hcci_report::write(&run, &net, &out, a.whole_run, points_per_step)?;
             if !a.quiet {
                 crate::hcci_report::print(&run, &summary, &out, edited, a.whole_run);
             }
@@ -636,7 +659,8 @@ fn t_aft_of(m: &fpc::FpcModel) -> (f64, &'static str) {
     }
 }
 
-fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
+/// `run.first`'s time series with `points_per_step` rows per step ([`refined_columns`]).
+fn write_fpc(run: &FpcRun, out: &Path, points_per_step: usize) -> Result<Value, Failure> {
     let m = &run.model;
     let mut summary = json!({
         "scenario": m.scenario.name,
@@ -744,6 +768,10 @@ fn write_fpc(run: &FpcRun, out: &Path) -> Result<Value, Failure> {
         }
     }
     if let Some((c, o)) = &run.first {
+        let fine = (points_per_step > 1)
+            .then(|| plots::refined_columns(run, o, points_per_step))
+            .flatten();
+        let c = fine.as_ref().unwrap_or(c);
         let mut t = Table::new();
         for (n, d) in c.names.iter().zip(&c.data) {
             t.push(n.clone(), d.clone()).map_err(io)?;
@@ -1494,6 +1522,7 @@ mod tests {
             print_scenario: false,
             shots: None,
             whole_run: false,
+            points_per_step: None,
             quiet: true,
         })
         .map_err(|f| f.message)

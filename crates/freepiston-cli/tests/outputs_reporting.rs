@@ -513,3 +513,86 @@ fn an_hcci_run_lists_its_events() {
     }
     std::fs::remove_dir_all(&out).ok();
 }
+
+/// `--points-per-step 8` writes the points between the solver's steps into timeseries.csv, so
+/// that an integral taken from the file is as fine as the solution: the trapezoid `∮p dV` over
+/// the reported cycle's rows comes within 1e-3 of the cycle's `indicated_work` (the solver's
+/// own integral; measured 7e-5), where the steps alone leave it 0.9 % low (the steps near TDC
+/// are 8–9 µs apart); the cycles themselves are the same to the bit. Out of its range the
+/// option is refused by name.
+#[test]
+fn points_per_step_refine_the_time_series() {
+    let run = |extra: &[&str], out: &Path| {
+        let o = bin()
+            .args(["simulate", "--preset", "tian2009", "--quiet"])
+            .args(extra)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+    };
+    let base = tmp("pps-1");
+    let fine = tmp("pps-8");
+    run(&[], &base);
+    run(&["--points-per-step", "8"], &fine);
+    assert_eq!(
+        std::fs::read_to_string(base.join("cycles.csv")).unwrap(),
+        std::fs::read_to_string(fine.join("cycles.csv")).unwrap()
+    );
+    let work = |dir: &Path| {
+        let (ch, cycles) = csv(&dir.join("cycles.csv"));
+        let c = &cycles[cycles.len() - 2];
+        let t0: f64 = c[col(&ch, "t_start")].parse().unwrap();
+        let t1: f64 = cycles[cycles.len() - 1][col(&ch, "t_start")]
+            .parse()
+            .unwrap();
+        let w: f64 = c[col(&ch, "indicated_work")].parse().unwrap();
+        let (h, rows) = csv(&dir.join("timeseries.csv"));
+        let (it, ip, iv) = (
+            col(&h, "time [s]"),
+            col(&h, "chamber.cylinder.pressure"),
+            col(&h, "chamber.cylinder.volume"),
+        );
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| {
+                let t: f64 = r[it].parse().unwrap();
+                t >= t0 && t <= t1
+            })
+            .map(|r| (r[ip].parse().unwrap(), r[iv].parse().unwrap()))
+            .collect();
+        let pdv: f64 = pts
+            .windows(2)
+            .map(|p| 0.5 * (p[0].0 + p[1].0) * (p[1].1 - p[0].1))
+            .sum();
+        (pts.len(), pdv / w - 1.0)
+    };
+    let (n1, e1) = work(&base);
+    let (n8, e8) = work(&fine);
+    assert!(n8 > 6 * n1, "{n8} rows against {n1}");
+    assert!(e1 < -5e-3, "the steps alone: {e1:e}");
+    assert!(e8.abs() < 1e-3, "8 points per step: {e8:e}");
+    for bad in ["0", "65"] {
+        let o = bin()
+            .args([
+                "simulate",
+                "--preset",
+                "tian2009",
+                "--points-per-step",
+                bad,
+                "--out",
+            ])
+            .arg(tmp("pps-bad"))
+            .output()
+            .unwrap();
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{t}");
+        assert!(
+            t.contains(&format!("--points-per-step = {bad}: must lie in [1, 64]")),
+            "{t}"
+        );
+    }
+    std::fs::remove_dir_all(&base).ok();
+    std::fs::remove_dir_all(&fine).ok();
+}

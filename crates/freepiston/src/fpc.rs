@@ -780,6 +780,20 @@ impl FpcModel {
         }
     }
 
+    /// The reservoir's pressure \[Pa\] and temperature \[K\] at the first shot's start (its
+    /// temperature the ambient's unless `reservoir.temperature` is given). The network built
+    /// with it ([`Self::network`]) evaluates any shot's states: a held reservoir is the same
+    /// in every shot, and a finite one's gas is part of the state.
+    pub fn initial_reservoir(&self) -> (f64, f64) {
+        let s = &self.scenario;
+        (
+            s.reservoir.pressure.si,
+            s.reservoir
+                .temperature
+                .map_or(s.ambient.temperature.si, |q| q.si),
+        )
+    }
+
     /// Build the network of one shot, with the reservoir at `(p, T)`.
     pub fn network(&self, reservoir: (f64, f64)) -> Result<Network, SimError> {
         let s = &self.scenario;
@@ -974,10 +988,7 @@ pub fn simulate(s: &FpcScenario) -> Result<FpcRun, ScenarioError> {
 pub fn simulate_model(model: &FpcModel) -> FpcRun {
     let s = &model.scenario;
     let t_amb = s.ambient.temperature.si;
-    let mut reservoir = (
-        s.reservoir.pressure.si,
-        s.reservoir.temperature.map_or(t_amb, |q| q.si),
-    );
+    let mut reservoir = model.initial_reservoir();
     let mut out = FpcRun {
         model: model.clone(),
         shots: Vec::new(),
