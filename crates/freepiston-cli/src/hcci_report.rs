@@ -12,7 +12,7 @@
 use std::path::Path;
 
 use freepiston::hcci::{summarize, CycleMetrics, HcciRun, RunStatus};
-use freepiston::network::Network;
+use freepiston::network::{EventKind, Network};
 use freepiston::refine::refined;
 use freepiston::solver::RunOutput;
 use freepiston::timeseries::{columns, Columns};
@@ -336,11 +336,41 @@ fn plots(
             &out.join("pressure_cycle"),
         )
         .map_err(io)?;
-        let mut pv = Panel::new("", "volume [mm^3]", "pressure [kPa]").with_series(Series::new(
-            "combustion chamber",
+        let (v, p) = (
             col(&cyc, "chamber.cylinder.volume", 1e9),
             col(&cyc, "chamber.cylinder.pressure", 1e-3),
+        );
+        let mut pv = Panel::new("", "volume [mm^3]", "pressure [kPa]").with_series(Series::new(
+            "combustion chamber",
+            v.clone(),
+            p.clone(),
         ));
+        // the cycle's events where they lie on the loop (each is a recorded state): the
+        // ignition, and the exhaust port's opening that ends the cycle's closed part
+        let times = col(&cyc, "time", 1.0);
+        for (kind, label, color) in [
+            (EventKind::Ignition, "ignition", 2),
+            (EventKind::Opened, "exhaust port opens", 3),
+        ] {
+            let at: Vec<usize> = run
+                .output
+                .events
+                .iter()
+                .filter(|e| e.kind == kind && e.time >= c.t_start && e.time <= c.t_end)
+                .filter_map(|e| times.iter().position(|&t| t == e.time))
+                .collect();
+            if !at.is_empty() {
+                pv = pv.with_series(
+                    Series::new(
+                        label,
+                        at.iter().map(|&i| v[i]).collect(),
+                        at.iter().map(|&i| p[i]).collect(),
+                    )
+                    .with_style(SeriesStyle::OpenPoints)
+                    .with_color(color),
+                );
+            }
+        }
         pv.log_x = true;
         pv.log_y = true;
         write_figure(
