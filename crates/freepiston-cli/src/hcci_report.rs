@@ -276,7 +276,7 @@ fn write_restart(run: &HcciRun, net: &Network, out: &Path) -> Result<bool, Failu
 
 /// Points per solver step in the figures of one cycle (pressures, P-V): each step's cubic
 /// Hermite interpolant ([`freepiston::refine`]) sampled seven times inside it, so the peak near
-/// TDC, 8–9 µs steps apart, is a curve rather than a spike of three points (1700 points per
+/// TDC, 8–9 µs steps apart, is a curve rather than a spike of three points (1620 points per
 /// cycle of the preset).
 const CYCLE_POINTS_PER_STEP: usize = 8;
 /// Points per solver step in the figures of the last cycles (piston, reed): the reed's 1.3 kHz
@@ -310,7 +310,10 @@ fn plots(
             .map(|x| x - c.t_start * 1e3)
             .collect();
         let mut p = Panel::new("", "time from trapping [ms]", "pressure [kPa]")
-            .with_hline(p_atm * 1e-3, "atmosphere")
+            .with_hline(
+                p_atm * 1e-3,
+                format!("atmosphere ({:.0} kPa)", p_atm * 1e-3),
+            )
             .with_hline(
                 c.delivery_pressure * 1e-3,
                 format!("delivery ({:.0} kPa)", c.delivery_pressure * 1e-3),
@@ -397,11 +400,17 @@ fn plots(
                 // the ports open beyond these positions (their order as the scenario sets it)
                 .with_hline(
                     cyl.exhaust_port.open_position.si * 1e3,
-                    "exhaust port opens",
+                    format!(
+                        "exhaust port opens ({:.2} mm)",
+                        cyl.exhaust_port.open_position.si * 1e3
+                    ),
                 )
                 .with_hline(
                     cyl.transfer_port.open_position.si * 1e3,
-                    "transfer port opens",
+                    format!(
+                        "transfer port opens ({:.2} mm)",
+                        cyl.transfer_port.open_position.si * 1e3
+                    ),
                 ),
         )
         .with_panel(

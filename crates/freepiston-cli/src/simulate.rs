@@ -237,12 +237,12 @@ fn scenario_text(a: &Args) -> Result<(String, String), Failure> {
     }
 }
 
-/// Run the command.
 /// The most rows per step `--points-per-step` takes: 64 make the preset's five cycles of
 /// timeseries.csv some 70 000 rows (~120 MB), past which a finer trace is better had from the
 /// solver's tolerance than from more interpolated points.
 pub const MAX_POINTS_PER_STEP: usize = 64;
 
+/// Run the command.
 pub fn run(a: Args) -> Result<(), Failure> {
     let points_per_step = match a.points_per_step {
         None => 1,
@@ -887,12 +887,16 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
                 2,
                 s.shot,
                 format!(
-                    "was cut off by simulation.end_time = {end_time} before its stroke ended (the piston at {:.1} % of the travel): its metrics are of a partial shot, and its efficiencies are not measured (null){}; raise simulation.end_time",
+                    "was cut off by simulation.end_time = {end_time} before its stroke ended (the piston at {:.1} % of the travel): its metrics are of a partial shot, and {}; raise simulation.end_time",
                     s.stroke_fraction * 100.0,
+                    // (past full expansion Eq. 2's eta_ke, which needs nothing after it, is
+                    // kept with its expansion work)
                     if s.expansion_work.is_none() {
-                        ", nor its expansion work"
+                        "its efficiencies are not measured (null), nor its expansion work"
+                    } else if s.eta_ke.is_some() {
+                        "its efficiencies but eta_ke (taken at full expansion, which it reached) are not measured (null)"
                     } else {
-                        ""
+                        "its efficiencies are not measured (null)"
                     }
                 ),
             )),

@@ -744,14 +744,20 @@ impl FpcModel {
         self.charge[self.fuel]
     }
 
-    /// The share of a shot's fuel that had burned when it ended \[-\]: its
-    /// `energy_audit.fuel_energy_released` over its `fuel_energy`; 1 for a burned start, whose
-    /// charge is products from the first instant (and releases nothing in the shot).
+    /// The share of a shot's burnable fuel that had burned when it ended \[-\]: its
+    /// `energy_audit.fuel_energy_released` over the energy of the fuel its oxygen can burn,
+    /// `fuel_energy · min(1, 1/φ)` (the burn takes the smaller of the fuel and what the
+    /// oxygen burns, `WiebeCombustion::burnable`, and φ is the charge's fuel over the
+    /// stoichiometric fuel of its air, so a rich charge burns `1/φ` of its fuel: measured
+    /// against all of it, a rich shot that had burned out read as unburned); 1 for a burned
+    /// start, whose charge is products from the first instant (and releases nothing in the
+    /// shot).
     pub fn burned_fraction(&self, m: &ShotMetrics) -> f64 {
+        let phi = self.scenario.combustion.equivalence_ratio;
         if self.burned_start || m.fuel_energy <= 0.0 {
             1.0
         } else {
-            m.energy_audit.fuel_energy_released / m.fuel_energy
+            m.energy_audit.fuel_energy_released / (m.fuel_energy * (1.0 / phi).min(1.0))
         }
     }
 

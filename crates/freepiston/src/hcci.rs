@@ -654,8 +654,10 @@ pub struct EnergyBalance {
 pub const MIN_FUEL_DRAWN: f64 = 1e-3;
 
 /// Points per step of the interpolant ([`crate::refine`]) on the two steps either side of a
-/// cycle's recorded peak pressure and temperature: their peaks are taken from it, within
-/// `h⁴/384 · max|p⁗|` of the solution's (the sampled peak pressure of the preset is 0.12 % low).
+/// cycle's recorded peak pressure and temperature: their peaks are taken from it, within the
+/// interpolant's error `h⁴/384 · max|p⁗|` and the sampling's `|p''| (h/32)²/2` of the
+/// solution's (about 2e-5 on the preset: 8 points per step give 10.94065 MPa, 16 give
+/// 10.94093; the recorded steps alone gave peaks 0.02–0.34 % low).
 pub const PEAK_POINTS_PER_STEP: usize = 16;
 
 /// Metrics of one engine cycle (trapping to trapping).
@@ -1303,7 +1305,7 @@ pub fn analyse_from(
             }
         }
         for (i, pressure) in [(i_p, true), (i_t, false)] {
-            let around = out.between(out.times[i.max(ia + 1) - 1], out.times[(i + 1).min(ib)]);
+            let around = out.records(i.max(ia + 1) - 1, (i + 1).min(ib));
             let fine = crate::refine::refined(net, &around, PEAK_POINTS_PER_STEP);
             for (t, y) in fine.times.iter().zip(&fine.states) {
                 if net.chamber_state(ix::CYLINDER, *t, y, &mut gas).is_ok() {

@@ -26,7 +26,10 @@
 //! only observes (a turning point such as TDC, a pressure crossing) leaves both as they were,
 //! and its step is filled in. So is left straight a step across which the modes differ,
 //! and any interpolated point the network cannot evaluate (a trace is never given a state the
-//! model refuses).
+//! model refuses). A point the model evaluates can still lie a hair outside what the solver
+//! keeps: where a body starts from a stop faster than `t³` (the compressor's piston released
+//! by its magnets, the reed leaving its seat) the cubic dips past the stop by ~1e-11 m, far
+//! below any tolerance of the state and invisible in a figure.
 
 use crate::network::{EventKind, Network};
 use crate::solver::RunOutput;
@@ -47,20 +50,28 @@ pub fn refined(net: &Network, out: &RunOutput, per_step: usize) -> RunOutput {
         samples: out.samples.clone(),
     };
     let n = out.times.len();
-    // an event that changes the state or the modes: all but a turning point, a pressure
-    // crossing and a root that needed no action (which leave both as they were)
-    let is_event = |t: f64| {
-        out.events.iter().any(|e| {
-            e.time == t
-                && !matches!(
-                    e.kind,
-                    EventKind::TurningPoint | EventKind::Crossing | EventKind::Ignored
-                )
+    // the times of the events that change the state or the modes: all but a turning point, a
+    // pressure crossing and a root that needed no action (which leave both as they were);
+    // sorted, for a binary search per step (the events of a long run number in the thousands)
+    let mut acting: Vec<f64> = out
+        .events
+        .iter()
+        .filter(|e| {
+            !matches!(
+                e.kind,
+                EventKind::TurningPoint | EventKind::Crossing | EventKind::Ignored
+            )
         })
-    };
+        .map(|e| e.time)
+        .collect();
+    acting.sort_by(f64::total_cmp);
+    let is_event = |t: f64| acting.binary_search_by(|a| a.total_cmp(&t)).is_ok();
     let mut f0 = vec![0.0; out.states.first().map_or(0, Vec::len)];
     let mut f1 = f0.clone();
     let mut y = f0.clone();
+    // the step whose start `f0` already holds the derivative of: the previous step's end,
+    // evaluated in the same modes from the same fixed guesses (so the same to the bit)
+    let mut f0_at = None;
     for i in 0..n {
         r.times.push(out.times[i]);
         r.states.push(out.states[i].clone());
@@ -77,9 +88,11 @@ pub fn refined(net: &Network, out: &RunOutput, per_step: usize) -> RunOutput {
         let (y0, y1) = (&out.states[i], &out.states[i + 1]);
         // each evaluation from the network's fixed guesses, so that the points do not depend
         // on what it evaluated before (a cycle refined during the run and again afterwards)
-        net.reset_guesses();
-        if net.rhs(t0, y0, modes, &mut f0).is_some() {
-            continue;
+        if f0_at != Some(i) {
+            net.reset_guesses();
+            if net.rhs(t0, y0, modes, &mut f0).is_some() {
+                continue;
+            }
         }
         net.reset_guesses();
         if net.rhs(t1, y1, modes, &mut f1).is_some() {
@@ -101,6 +114,9 @@ pub fn refined(net: &Network, out: &RunOutput, per_step: usize) -> RunOutput {
                 r.modes.push(modes.clone());
             }
         }
+        // the next step starts where this one ends, in the same modes
+        std::mem::swap(&mut f0, &mut f1);
+        f0_at = Some(i + 1);
     }
     r
 }

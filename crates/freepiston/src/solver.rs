@@ -215,17 +215,26 @@ impl RunOutput {
         (self.times[n], &self.states[n])
     }
 
-    /// The records and events from `t0` to `t1` (inclusive; at least one record, the first at
-    /// or after `t0`), with this run's stop reason and without its failure, statistics,
-    /// wall time or samples: a cycle, or the last cycles, of a run, to be reported alone.
+    /// The records and events from `t0` to `t1` (inclusive; at least one record: the first at
+    /// or after `t0`, or the last record for a `t0` past it), with this run's stop reason and
+    /// without its failure, statistics, wall time or samples: a cycle, or the last cycles, of a
+    /// run, to be reported alone.
     pub fn between(&self, t0: f64, t1: f64) -> RunOutput {
-        let i0 = self.times.iter().position(|&t| t >= t0).unwrap_or(0);
+        let last = self.times.len() - 1;
+        let i0 = self.times.iter().position(|&t| t >= t0).unwrap_or(last);
         let i1 = self
             .times
             .iter()
             .rposition(|&t| t <= t1)
-            .unwrap_or(self.times.len() - 1)
+            .unwrap_or(last)
             .max(i0);
+        self.records(i0, i1)
+    }
+
+    /// Records `i0` to `i1` (inclusive, `i0 ≤ i1 <` the number of records) and the events
+    /// between their times, as [`Self::between`] gives them.
+    pub fn records(&self, i0: usize, i1: usize) -> RunOutput {
+        let (t0, t1) = (self.times[i0], self.times[i1]);
         RunOutput {
             times: self.times[i0..=i1].to_vec(),
             states: self.states[i0..=i1].to_vec(),

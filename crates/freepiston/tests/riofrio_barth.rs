@@ -502,3 +502,28 @@ fn the_runs_eta_total_is_unmeasured_where_a_shots_is() {
     let stored: f64 = run.shots.iter().map(|s| s.energy_stored).sum();
     assert_eq!(run.eta_total(), Some(stored / fuel));
 }
+
+/// A rich charge burns out at `1/φ` of its fuel (the oxygen is used up first): measured against
+/// the fuel its oxygen can burn, it counts as burned and its shot as finished. The prototype at
+/// φ = 1.3, run to its end time (`until = "end-time"`, 100 ms, past its stroke) reaches the
+/// head and stores energy: its efficiencies are measured, its burned share is 1 to the Wiebe
+/// burn's completeness (the share measured against all its fuel, 1/1.3 = 0.77, read as an
+/// unburned charge and left every efficiency null).
+#[test]
+fn a_rich_charge_that_burned_out_has_finished() {
+    let rich = edited(
+        "riofrio-barth-experiment",
+        &[
+            ("equivalence_ratio = 1.0", "equivalence_ratio = 1.3"),
+            ("end_time = \"300 ms\"", "end_time = \"100 ms\""),
+            ("until = \"stroke-end\"", "until = \"end-time\""),
+        ],
+    );
+    assert!(rich.failure.is_none(), "{:?}", rich.failure);
+    let m = &rich.shots[0];
+    let burned = rich.model.burned_fraction(m);
+    assert!((burned - 1.0).abs() < 1e-4, "{burned}");
+    assert_eq!(rich.model.unfinished(m), None);
+    assert!(m.delivered_mass > 0.0 && m.energy_stored > 0.0, "{m:?}");
+    assert!(m.eta_total.is_some_and(|e| e > 0.0), "{m:?}");
+}
