@@ -1306,7 +1306,9 @@ pub fn analyse_from(
         }
         for (i, pressure) in [(i_p, true), (i_t, false)] {
             let around = out.records(i.max(ia + 1) - 1, (i + 1).min(ib));
-            let fine = crate::refine::refined(net, &around, PEAK_POINTS_PER_STEP);
+            // (each point checked by the cylinder's gas alone, below)
+            let fine =
+                crate::refine::refined_where(net, &around, PEAK_POINTS_PER_STEP, |_, _, _| true);
             for (t, y) in fine.times.iter().zip(&fine.states) {
                 if net.chamber_state(ix::CYLINDER, *t, y, &mut gas).is_ok() {
                     if pressure {

@@ -31,13 +31,29 @@
 //! by its magnets, the reed leaving its seat) the cubic dips past the stop by ~1e-11 m, far
 //! below any tolerance of the state and invisible in a figure.
 
-use crate::network::{EventKind, Network};
+use crate::network::{EventKind, Modes, Network};
 use crate::solver::RunOutput;
 
 /// The records of `out` with `per_step − 1` interpolated states inside each step (see the
 /// module's doc); events, stop reason and statistics are kept as they are. `per_step ≤ 1`
 /// returns the records alone.
 pub fn refined(net: &Network, out: &RunOutput, per_step: usize) -> RunOutput {
+    refined_where(net, out, per_step, |t, y, modes| {
+        net.reset_guesses();
+        net.eval(t, y, modes, None).is_ok()
+    })
+}
+
+/// [`refined`] keeping the interpolated points that `keep` accepts, for a caller that checks
+/// them more cheaply than a whole evaluation of the network (a cycle's peak pressure needs
+/// only the cylinder's gas, `Network::chamber_state`, which refuses a state it cannot
+/// evaluate by itself).
+pub fn refined_where(
+    net: &Network,
+    out: &RunOutput,
+    per_step: usize,
+    keep: impl Fn(f64, &[f64], &Modes) -> bool,
+) -> RunOutput {
     let mut r = RunOutput {
         times: Vec::with_capacity(out.times.len() * per_step.max(1)),
         states: Vec::with_capacity(out.times.len() * per_step.max(1)),
@@ -107,8 +123,7 @@ pub fn refined(net: &Network, out: &RunOutput, per_step: usize) -> RunOutput {
                 y[j] = a0 * y0[j] + b0 * f0[j] + a1 * y1[j] + b1 * f1[j];
             }
             let t = t0 + s * h;
-            net.reset_guesses();
-            if net.eval(t, &y, modes, None).is_ok() {
+            if keep(t, &y, modes) {
                 r.times.push(t);
                 r.states.push(y.clone());
                 r.modes.push(modes.clone());
