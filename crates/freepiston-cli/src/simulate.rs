@@ -914,6 +914,22 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
                     }
                 ),
             )),
+            // a stroke that ended by itself (turned back, or at the head) before its charge
+            // had burned: its efficiencies are measured, with the fuel left unburned counted
+            // as lost, which the reader should know
+            None if s.end_reason != fpc::END_TIME
+                && run.model.burned_fraction(s) < fpc::BURNED =>
+            {
+                found.push((
+                    5,
+                    s.shot,
+                    format!(
+                        "ended its stroke (end_reason \"{}\") with {:.0} % of its burnable fuel burned: its efficiencies count the rest as lost (a burn slower than the stroke: a shorter combustion.burn_duration burns it in time)",
+                        s.end_reason,
+                        run.model.burned_fraction(s) * 100.0
+                    ),
+                ));
+            }
             _ => {}
         }
     }
@@ -932,7 +948,7 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     if compressor {
         w.extend(unreachable_delivery(run));
     }
-    for kind in 0..5u8 {
+    for kind in 0..6u8 {
         let hits: Vec<&(u8, usize, String)> = found.iter().filter(|f| f.0 == kind).collect();
         let Some((_, first, text)) = hits.first() else {
             continue;

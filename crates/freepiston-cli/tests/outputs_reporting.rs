@@ -596,3 +596,45 @@ fn points_per_step_refine_the_time_series() {
     std::fs::remove_dir_all(&base).ok();
     std::fs::remove_dir_all(&fine).ok();
 }
+
+/// A stroke that ends by itself before its charge has burned keeps its efficiencies (the
+/// unburned fuel counted as lost) and says so: the prototype with a 200 ms burn reaches its end
+/// with about two thirds of its fuel burned, and the warning names the share and the remedy;
+/// the preset as it ships (its 4 ms burn done long before) has no such warning.
+#[test]
+fn a_stroke_that_ends_before_its_burn_is_warned_of() {
+    let d = tmp("slow-burn");
+    std::fs::create_dir_all(&d).unwrap();
+    let scenario = preset_text("riofrio-barth-experiment");
+    assert!(scenario.contains("burn_duration = \"4 ms\""));
+    let slow = d.join("slow.toml");
+    std::fs::write(
+        &slow,
+        scenario.replacen("burn_duration = \"4 ms\"", "burn_duration = \"200 ms\"", 1),
+    )
+    .unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(&slow)
+        .arg("--out")
+        .arg(d.join("slow"))
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("ended its stroke") && t.contains("% of its burnable fuel burned"),
+        "{t}"
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("slow/summary.json")).unwrap())
+            .unwrap();
+    assert!(s["eta_total"].is_number(), "{}", s["eta_total"]);
+    let o = bin()
+        .args(["simulate", "--preset", "riofrio-barth-experiment", "--out"])
+        .arg(d.join("preset"))
+        .output()
+        .unwrap();
+    assert!(!text(&o).contains("ended its stroke"), "{}", text(&o));
+    std::fs::remove_dir_all(&d).ok();
+}
