@@ -924,7 +924,7 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
                     5,
                     s.shot,
                     format!(
-                        "ended its stroke (end_reason \"{}\") with {:.0} % of its burnable fuel burned: its efficiencies count the rest as lost (a burn slower than the stroke: a shorter combustion.burn_duration burns it in time)",
+                        "ended its stroke (end_reason \"{}\") with {:.0} % of its burnable fuel burned: its efficiencies count the rest as lost (a burn slower than the stroke, or a spark late in it: a shorter combustion.burn_duration or an earlier combustion.spark_time burns it in time)",
                         s.end_reason,
                         run.model.burned_fraction(s) * 100.0
                     ),
