@@ -467,9 +467,16 @@ fn fpc(a: FpcArgs) -> Result<(), Failure> {
     };
     let res = design.analyze().map_err(Failure::input)?;
     check_efficiencies(&res)?;
+    // (above 100 % is refused above; below 0 % is warned of, as `simulate` warns of its
+    // closed forms: in the JSON as `warnings`, and on the terminal either way)
+    let warnings = crate::simulate::closed_form_range_warnings("", &design, &res);
     if a.json {
         let mut v = serde_json::to_value(&res).map_err(Failure::run)?;
         v["inputs"] = serde_json::to_value(&design).map_err(Failure::run)?;
+        v["warnings"] = json!(warnings);
+        for w in &warnings {
+            eprintln!("warning: {w}");
+        }
         println!(
             "{}",
             serde_json::to_string_pretty(&v).map_err(Failure::run)?
@@ -498,9 +505,7 @@ fn fpc(a: FpcArgs) -> Result<(), Failure> {
         println!("  eta_pe      (Eq. 7)  {:>8.2} %", res.eta_pe * 100.0);
         println!("  eta_invest  (Eq. 8)  {:>8.2} %", res.eta_invest * 100.0);
         println!("  eta_sys     (Eq. 10) {:>8.2} %", res.eta_sys * 100.0);
-        // (above 100 % is refused above; below 0 % is warned of, as `simulate` warns of its
-        // closed forms)
-        for w in crate::simulate::closed_form_range_warnings("", &design, &res) {
+        for w in &warnings {
             println!("  warning: {w}");
         }
         println!("  V_e0/V_c0   (Eq. 9)  {:>10.5}", res.volume_ratio);

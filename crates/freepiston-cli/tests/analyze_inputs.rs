@@ -883,4 +883,24 @@ fn absurd_analysis_inputs_are_refused_by_name() {
         "{}",
         text(&o)
     );
+    // `--json` carries the same warnings as `warnings` (it printed none), and names them on
+    // the terminal too; a design without any has an empty list
+    let o = analyze(&["fpc", "--pe0", "101.4 kPa", "--ps", "653 kPa", "--json"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
+    let w: Vec<&str> = v["warnings"]
+        .as_array()
+        .expect("a warnings list")
+        .iter()
+        .filter_map(|w| w.as_str())
+        .collect();
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!(
+        w[0].starts_with("eta_invest (Eq. 8) = -105713669.71 %"),
+        "{w:?}"
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("warning: eta_invest (Eq. 8)"));
+    let o = analyze(&["fpc", "--pe0", "3548 kPa", "--ps", "653 kPa", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
+    assert_eq!(v["warnings"].as_array().map(Vec::len), Some(0), "{v}");
 }
