@@ -986,11 +986,10 @@ pub(crate) fn write_operating_range(
             rpm.clone(),
             needed,
         ))
-        .with_series(Series::points(
-            "viable: actual >= needed",
-            rpm.clone(),
-            viable,
-        ));
+        .with_series(
+            Series::points("viable: actual >= needed", rpm.clone(), viable)
+                .with_style(SeriesStyle::Rings),
+        );
     for w in windows {
         for (x, bounded) in [(w.low, w.low_bounded), (w.high, w.high_bounded)] {
             if bounded {

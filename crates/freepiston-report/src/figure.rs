@@ -58,6 +58,10 @@ pub enum SeriesStyle {
     /// An open circle at every point, no line: a second kind of marker beside [`Self::Points`]
     /// in the same colour (e.g. the points of one curve left off it for two reasons).
     OpenPoints,
+    /// An open circle of twice a marker's size around every point, no line: marks chosen
+    /// points of another series, which it rings instead of covering (a filled marker on a
+    /// sparse line's square hid the square and read as a square itself).
+    Rings,
     /// A dashed line (broken where a point is not finite).
     Dashed,
 }
@@ -65,7 +69,10 @@ pub enum SeriesStyle {
 impl SeriesStyle {
     /// Markers at the points rather than a line through them.
     pub fn is_markers(self) -> bool {
-        matches!(self, SeriesStyle::Points | SeriesStyle::OpenPoints)
+        matches!(
+            self,
+            SeriesStyle::Points | SeriesStyle::OpenPoints | SeriesStyle::Rings
+        )
     }
 }
 
@@ -1260,12 +1267,12 @@ where
                     let b = chart.backend_coord(pt);
                     mark(b, b);
                 }
-                let shape = if ps.style == SeriesStyle::OpenPoints {
-                    style
-                } else {
-                    fill
+                let (shape, r) = match ps.style {
+                    SeriesStyle::OpenPoints => (style, radius),
+                    SeriesStyle::Rings => (style, 2 * radius),
+                    _ => (fill, radius),
                 };
-                chart.draw_series(seg.iter().map(|&pt| Circle::new(pt, radius, shape)))?
+                chart.draw_series(seg.iter().map(|&pt| Circle::new(pt, r, shape)))?
             } else {
                 // Both backends draw at whole pixels: drop points that land
                 // on the pixel of the previous one (keeps the SVG of a
@@ -1323,7 +1330,7 @@ where
                 SeriesStyle::Line => Icon::Line(style),
                 SeriesStyle::Dashed => Icon::Dashed(style),
                 SeriesStyle::Points => Icon::Circle(fill),
-                SeriesStyle::OpenPoints => Icon::Circle(style),
+                SeriesStyle::OpenPoints | SeriesStyle::Rings => Icon::Circle(style),
             };
             legend_labels.push((label, icon));
             anno.label(label)
@@ -1845,6 +1852,56 @@ mod tests {
         // the y axis of the busy panel ends where the data's padded range does: no tick label
         // above 15 (data up to 14, padded to 14.7)
         assert!(!svg.contains(">16<") && !svg.contains(">18<") && !svg.contains(">20<"));
+    }
+
+    /// Rings are open circles twice a marker's size, centred on the points they mark, so that
+    /// the marked line's squares show inside them (filled circles the squares' size hid them).
+    #[test]
+    fn rings_encircle_the_points_they_mark() {
+        let x: Vec<f64> = (0..6).map(f64::from).collect();
+        let y: Vec<f64> = x.iter().map(|v| v * v).collect();
+        let chosen: Vec<f64> = y
+            .iter()
+            .enumerate()
+            .map(|(i, v)| if i < 3 { *v } else { f64::NAN })
+            .collect();
+        let panel = Panel::new("", "x", "y")
+            .with_series(Series::new("line", x.clone(), y.clone()))
+            .with_series(Series::points("open", x.clone(), y).with_style(SeriesStyle::OpenPoints))
+            .with_series(Series::points("chosen", x, chosen).with_style(SeriesStyle::Rings));
+        let svg = svg_of(&Figure::new("t").with_panel(panel), "rings");
+        let circles: Vec<&str> = svg
+            .split("<circle")
+            .skip(1)
+            .map(|c| c.split("/>").next().unwrap())
+            .collect();
+        let of = |colour: &str| -> Vec<&str> {
+            circles
+                .iter()
+                .copied()
+                .filter(|c| c.contains(colour))
+                .collect()
+        };
+        // palette: the open points are vermillion, the rings bluish green (legend icons too)
+        let (open, rings) = (of("#D55E00"), of("#009E73"));
+        assert!(open.len() >= 6 && rings.len() >= 3, "{open:?} {rings:?}");
+        let r = |c: &str| svg_number(c, "r");
+        let r_open = open.iter().map(|c| r(c)).fold(0.0, f64::max);
+        let r_ring = rings.iter().map(|c| r(c)).fold(0.0, f64::max);
+        assert!((r_ring - 2.0 * r_open).abs() <= 1.0, "{r_ring} {r_open}");
+        assert!(
+            rings.iter().all(|c| c.contains("fill=\"none\"")),
+            "{rings:?}"
+        );
+        // each ring sits on an open point (the same data point)
+        for c in rings.iter().filter(|c| (r(c) - r_ring).abs() < 0.5) {
+            let at = (svg_number(c, "cx"), svg_number(c, "cy"));
+            assert!(
+                open.iter().any(|o| (svg_number(o, "cx") - at.0).abs() < 1.0
+                    && (svg_number(o, "cy") - at.1).abs() < 1.0),
+                "{c}"
+            );
+        }
     }
 
     /// A reference line counts as data for the legend's place: with points along the bottom
