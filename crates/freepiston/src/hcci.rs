@@ -743,9 +743,10 @@ pub struct CycleMetrics {
     /// Delivery ratio: the whole mass through the transfer port (the crankcase's gas: fresh
     /// charge, and the gas leaked past the piston into the crankcase) over `ρ_amb A_e × stroke`
     /// [-]. The trapping and charging efficiencies count the fresh charge alone (the transfer
-    /// mass times the crankcase's fresh share at the cycle's start), so the charging
-    /// efficiency is below `delivery_ratio × trapping_efficiency` by that share (0.94 on the
-    /// preset). Heywood's delivered air, the air from outside, is the reed's intake:
+    /// mass weighted by the fresh share of the crankcase gas it carried, step by step), so the
+    /// charging efficiency is below `delivery_ratio × trapping_efficiency` by that share (0.98
+    /// on the preset: the crankcase's purity, ~0.95, and the burned gas blown back into the
+    /// crankcase as the port opens, which carries almost none). Heywood's delivered air, the air from outside, is the reed's intake:
     /// [`intake_ratio`](Self::intake_ratio).
     pub delivery_ratio: f64,
     /// Intake ratio: the net mass the reed valve draws in from outside this cycle over
@@ -1188,6 +1189,55 @@ fn at(out: &RunOutput, t: f64) -> usize {
     }
 }
 
+/// The fresh charge a flow connector carried from its side `a` to its side `b` over the
+/// recorded states `ia..=ib` \[kg\]: each step's mass through it (the difference of its
+/// mass accumulator, which the solver integrates) times the fresh share of the gas it carried,
+/// that of the upstream side by the step's direction, averaged over the step's two ends (the
+/// trapezoid rule on the flow-weighted share). A chamber's gas carries its purity
+/// `m_fresh/m`, a boundary's its set share (the connector's own scavenging blend, which only
+/// the exhaust has, is not modelled here). A step ending in an event that acts on the state
+/// takes its start's share for the whole step: the record at its end holds the state after
+/// the event (the ignition empties the cylinder's fresh charge, which the gap leakage carried
+/// until then; the trapezoid there was 0.12 % of a cycle's delivered fresh charge off).
+///
+/// A post-processing quadrature, so that the integrated state and its step sequence stay as
+/// they are; its error is second order in the steps (microseconds while the ports are open,
+/// where the crankcase's purity moves by ~1 % a cycle): the crankcase's fresh-charge balance
+/// closes with it to ~1e-4 of the transfer's fresh charge (test).
+pub fn fresh_carried(net: &Network, out: &RunOutput, f: usize, ia: usize, ib: usize) -> f64 {
+    let l = net.layout();
+    let ns = l.species;
+    let share = |node: &Node, y: &[f64]| match *node {
+        Node::Chamber(c) => {
+            let o = l.chamber[c];
+            let m: f64 = y[o..o + ns].iter().sum();
+            if m > 0.0 {
+                (y[o + ns + 1] / m).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        }
+        Node::Boundary(b) => net.boundaries[b].fresh,
+    };
+    let (a, b) = (&net.flows[f].a, &net.flows[f].b);
+    let acc = l.flow[f];
+    let is_event = crate::refine::acting_events(out);
+    (ia..ib)
+        .map(|i| {
+            let (y0, y1) = (&out.states[i], &out.states[i + 1]);
+            let dm = y1[acc] - y0[acc];
+            let up = if dm >= 0.0 { a } else { b };
+            let s0 = share(up, y0);
+            let s1 = if is_event(out.times[i + 1]) {
+                s0
+            } else {
+                share(up, y1)
+            };
+            dm * 0.5 * (s0 + s1)
+        })
+        .sum()
+}
+
 /// Split a run into cycles and compute their metrics; also detect abnormal ends.
 pub fn analyse(
     m: &HcciModel,
@@ -1459,15 +1509,13 @@ pub fn analyse_from(
             c.fuel_retention = Some(c.fuel_burned / c.fuel_inducted);
         }
         let swept = m.a_e * c.stroke;
-        // fresh charge delivered through the transfer port this cycle: its mass times the
-        // crankcase purity (the crankcase holds fresh charge plus leaked gas)
+        // the net fresh charge delivered through the transfer port this cycle: its mass
+        // weighted by the fresh share it carried (the crankcase holds fresh charge plus leaked
+        // gas, and the burned gas blown back into it as the port opens carries almost none
+        // back out; the crankcase's purity at the cycle's start, 0.943 on the preset, made the
+        // trapping efficiency 4 % high, 0.727 against 0.699)
         let transfer = d(l.flow[ix::TRANSFER]);
-        let occ = l.chamber[ix::CRANKCASE];
-        let purity_cc = {
-            let mcc: f64 = ya[occ..occ + ns].iter().sum();
-            (ya[occ + ns + 1] / mcc).clamp(0.0, 1.0)
-        };
-        let delivered_fresh = transfer * purity_cc;
+        let delivered_fresh = fresh_carried(net, out, ix::TRANSFER, ia, ib);
         let ocy = l.chamber[ix::CYLINDER];
         let fresh_trapped = yb[ocy + ns + 1];
         c.trapping_efficiency =

@@ -44,6 +44,27 @@ pub fn refined(net: &Network, out: &RunOutput, per_step: usize) -> RunOutput {
     })
 }
 
+/// Whether a recorded time is that of an event that acts on the state or the modes (all but
+/// a turning point, a pressure crossing and a root that needed no action, which leave both as
+/// they were): the record there holds the state after the event, so the step ending there
+/// ends, before its event, elsewhere. The times sorted, for a binary search per step (the
+/// events of a long run number in the thousands).
+pub fn acting_events(out: &RunOutput) -> impl Fn(f64) -> bool {
+    let mut acting: Vec<f64> = out
+        .events
+        .iter()
+        .filter(|e| {
+            !matches!(
+                e.kind,
+                EventKind::TurningPoint | EventKind::Crossing | EventKind::Ignored
+            )
+        })
+        .map(|e| e.time)
+        .collect();
+    acting.sort_by(f64::total_cmp);
+    move |t: f64| acting.binary_search_by(|a| a.total_cmp(&t)).is_ok()
+}
+
 /// [`refined`] keeping the interpolated points that `keep` accepts, for a caller that checks
 /// them more cheaply than a whole evaluation of the network (a cycle's peak pressure needs
 /// only the cylinder's gas, `Network::chamber_state`, which refuses a state it cannot
@@ -66,22 +87,7 @@ pub fn refined_where(
         samples: out.samples.clone(),
     };
     let n = out.times.len();
-    // the times of the events that change the state or the modes: all but a turning point, a
-    // pressure crossing and a root that needed no action (which leave both as they were);
-    // sorted, for a binary search per step (the events of a long run number in the thousands)
-    let mut acting: Vec<f64> = out
-        .events
-        .iter()
-        .filter(|e| {
-            !matches!(
-                e.kind,
-                EventKind::TurningPoint | EventKind::Crossing | EventKind::Ignored
-            )
-        })
-        .map(|e| e.time)
-        .collect();
-    acting.sort_by(f64::total_cmp);
-    let is_event = |t: f64| acting.binary_search_by(|a| a.total_cmp(&t)).is_ok();
+    let is_event = acting_events(out);
     let mut f0 = vec![0.0; out.states.first().map_or(0, Vec::len)];
     let mut f1 = f0.clone();
     let mut y = f0.clone();

@@ -1322,6 +1322,81 @@ fn the_intake_ratio_is_the_crankcase_balance_away_from_the_delivery_ratio() {
     assert_eq!(sm.intake_ratio, Some(reported.intake_ratio));
 }
 
+/// The fresh charge delivered through the transfer port (the trapping and charging
+/// efficiencies' denominator) is the flow-weighted quadrature `hcci::fresh_carried`; the
+/// crankcase's fresh-charge mass, an integrated state, checks it: over every cycle its change
+/// is the fresh charge the reed, the gap leakage and the transfer port carried in and out,
+/// each by the same quadrature. Tolerance 5e-4 of the transfer's fresh charge: the
+/// quadrature's error, from the steps in which a flow reverses (the whole step's mass is given
+/// the share of its net direction's upstream side; measured: 1.1e-4 at worst over the 24
+/// cycles, 3e-5 on the reported one, where 16 points per step move the transfer's fresh charge
+/// by 3e-5), far below the three digits the efficiencies are reported to. Without the rule for
+/// a step ending in the ignition (which empties the cylinder's fresh charge) it was 1.2e-3.
+/// The crankcase's purity at the cycle's start, which the efficiencies used before, is off by
+/// far more (0.943 on the preset's converged cycles against the net flow-weighted 0.980: the
+/// burned gas blown back into the crankcase as the port opens returns almost no fresh charge
+/// to it, so the trapping efficiency was 4 % high, 0.727 against 0.699).
+#[test]
+fn the_delivered_fresh_charge_closes_the_crankcases_fresh_balance() {
+    use freepiston::hcci::{fresh_carried, ix};
+    let run = simulate(&tian(&[])).unwrap();
+    assert!(run.converged, "{:?}", run.status);
+    let net = run.model.network().unwrap();
+    let l = net.layout();
+    let out = &run.output;
+    let at = |t: f64| {
+        out.times
+            .iter()
+            .position(|&x| x == t)
+            .expect("a cycle bound is recorded")
+    };
+    let occ = l.chamber[ix::CRANKCASE];
+    let ns = l.species;
+    let mut worst: f64 = 0.0;
+    for c in &run.cycles {
+        let (ia, ib) = (at(c.t_start), at(c.t_end));
+        let fresh_cc = |i: usize| out.states[i][occ + ns + 1];
+        let transfer = fresh_carried(&net, out, ix::TRANSFER, ia, ib);
+        let mut inflow = 0.0;
+        for (f, fc) in net.flows.iter().enumerate() {
+            if f == ix::TRANSFER {
+                continue;
+            }
+            if fc.b == Node::Chamber(ix::CRANKCASE) {
+                inflow += fresh_carried(&net, out, f, ia, ib);
+            } else if fc.a == Node::Chamber(ix::CRANKCASE) {
+                inflow -= fresh_carried(&net, out, f, ia, ib);
+            }
+        }
+        let closing = (inflow - transfer - (fresh_cc(ib) - fresh_cc(ia))) / transfer;
+        worst = worst.max(closing.abs());
+        // the efficiencies use it: trapped over delivered fresh charge
+        let trapped = out.states[ib][l.chamber[ix::CYLINDER] + ns + 1];
+        if let Some(te) = c.trapping_efficiency {
+            assert!(
+                (te - (trapped / transfer).min(1.0)).abs() < 1e-12,
+                "cycle {}",
+                c.cycle
+            );
+        }
+        // against the purity at the cycle's start
+        let purity_start = fresh_cc(ia) / (occ..occ + ns).map(|k| out.states[ia][k]).sum::<f64>();
+        let whole = out.states[ib][l.flow[ix::TRANSFER]] - out.states[ia][l.flow[ix::TRANSFER]];
+        if c.cycle > 10 {
+            let weighted = transfer / whole;
+            assert!(
+                weighted > purity_start + 0.02 && weighted < 1.0,
+                "cycle {}: {weighted} against {purity_start}",
+                c.cycle
+            );
+        }
+    }
+    assert!(
+        worst < 5e-4,
+        "the crankcase's fresh balance closes to {worst:e}"
+    );
+}
+
 /// The figures' points between steps (`refine::refined`) on the preset's reported cycle: every
 /// one a state the model evaluates (no NaN in any column), the steps with an event at their
 /// end left straight and all others filled in, and the pressure peak, 8–9 µs steps apart,
