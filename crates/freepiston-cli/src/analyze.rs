@@ -922,8 +922,8 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
 /// error is reported under the option that set it (`--land`, not `land_length`). The sweep's
 /// speeds are written in rpm through [`speed_rpm`], so that a speed asked for in rpm (its ends)
 /// is written exactly. A pressure peak far from TDC (leakage faster than the compression, e.g. a
-/// 500 µm gap) is named on stderr: the actual ratio is then read from the pressure at TDC
-/// ([`freepiston::motored::PEAK_NEAR_TDC`]).
+/// 500 µm gap; [`freepiston::motored::PEAK_NEAR_TDC`]) is named on stderr, and
+/// leakage_speed.csv gives every speed's peak angle.
 fn leakage(a: LeakageArgs) -> Result<(), Failure> {
     use freepiston::motored::{motored_cycle, MotoredEngine, PEAK_NEAR_TDC};
     use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, Table};
@@ -1047,9 +1047,9 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
                 eprintln!(
                     "warning: at {n_rpm:.0} rpm the motored run failed: {e}; the speed's row of leakage_speed.csv is left empty (the others are kept)"
                 );
-                let mut row = vec![String::new(); 8];
+                let mut row = vec![String::new(); 9];
                 row[0] = format!("{n_rpm}");
-                row[7] = "1".into();
+                row[8] = "1".into();
                 rows.push(row);
                 continue;
             }
@@ -1068,6 +1068,7 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
             format!("{}", c.leaked_out_fraction),
             format!("{}", c.leaked_in_fraction),
             format!("{}", c.peak_pressure),
+            format!("{}", c.peak_crank_angle),
             "0".into(),
         ]);
     }
@@ -1081,6 +1082,7 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
             "leaked_out_fraction [-]".into(),
             "leaked_in_fraction [-]".into(),
             "peak_pressure [Pa]".into(),
+            "peak_crank_angle [deg]".into(),
             "failed [0/1]".into(),
         ],
         &rows,
@@ -1100,10 +1102,10 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
     .map_err(Failure::run)?;
     if !with.peak_near_tdc {
         eprintln!(
-            "warning: at {:.0} rpm the pressure peaks {:.1} deg {} TDC, more than \
+            "note: at {:.0} rpm the pressure peaks {:.1} deg {} TDC, more than \
              {PEAK_NEAR_TDC} deg: the gap lets the charge out faster than the piston compresses \
-             it, so the actual compression ratio is taken from the pressure at TDC ({:.0} kPa), \
-             not from the peak",
+             it (at TDC {:.0} kPa), and the actual compression ratio is that of the peak, the \
+             most the charge is compressed",
             speed * 60.0,
             with.peak_crank_angle.abs(),
             if with.peak_crank_angle < 0.0 {
@@ -1116,8 +1118,9 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
     }
     if !far.is_empty() {
         eprintln!(
-            "warning: in leakage_speed.csv the pressure peaks more than {PEAK_NEAR_TDC} deg \
-             from TDC at {} rpm; there compression_ratio_actual is taken from the pressure at TDC",
+            "note: in leakage_speed.csv the pressure peaks more than {PEAK_NEAR_TDC} deg \
+             from TDC at {} rpm (peak_crank_angle): there the gap lets the charge out faster \
+             than the piston compresses it",
             far.join(", ")
         );
     }
@@ -1142,13 +1145,8 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
             with.leaked_in_fraction * 100.0
         )
     };
-    let ratio_from = if with.peak_near_tdc {
-        ""
-    } else {
-        " (from the pressure at TDC: the peak is far from it)"
-    };
     println!(
-        "at {:.0} rpm: peak {:.0} kPa with leakage, {:.0} kPa sealed; actual compression ratio {:.2}{ratio_from} of {:.2} geometric (trapped where the port closes, at 90 % of the stroke of --compression-ratio {}); {leak}",
+        "at {:.0} rpm: peak {:.0} kPa with leakage, {:.0} kPa sealed; actual compression ratio {:.2} of {:.2} geometric (trapped where the port closes, at 90 % of the stroke of --compression-ratio {}); {leak}",
         speed * 60.0,
         with.peak_pressure * 1e-3,
         sealed.peak_pressure * 1e-3,

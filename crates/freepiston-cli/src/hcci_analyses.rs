@@ -706,10 +706,10 @@ pub fn operating_range_cmd(a: OperatingRangeArgs) -> Result<(), Failure> {
         .collect();
     if !far.is_empty() {
         eprintln!(
-            "warning: the motored pressure peaks more than {} deg from TDC at {} rpm (the gap \
-             lets the charge out faster than the piston compresses it); there \
-             compression_ratio_actual is taken from the pressure at TDC (operating_range.csv \
-             gives peak_crank_angle)",
+            "note: the motored pressure peaks more than {} deg before TDC at {} rpm: the gap \
+             lets the charge out faster than the piston compresses it, and the charge is \
+             compressed no further than at its peak (operating_range.csv gives \
+             peak_crank_angle)",
             freepiston::motored::PEAK_NEAR_TDC,
             far.join(", ")
         );
@@ -942,7 +942,8 @@ pub(crate) fn write_operating_range(
         ),
         ("energy_residual [-]", col(&|p| p.energy_residual)),
         ("ignites [0/1]", col(&|p| f64::from(u8::from(p.ignites)))),
-        // where it is more than PEAK_NEAR_TDC from TDC, the actual ratio is read at TDC
+        // (more than PEAK_NEAR_TDC before TDC: the gap empties the cylinder faster than the
+        // piston compresses it)
         ("peak_crank_angle [deg]", col(&|p| p.peak_crank_angle)),
         // 1 where the speed's computation failed (its other cells are empty; the terminal
         // gave the error)

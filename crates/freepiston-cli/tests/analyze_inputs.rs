@@ -386,8 +386,11 @@ fn a_closed_stdout_ends_the_program_quietly() {
 
 /// A 500 µm gap hardly compresses the cylinder (peak ≈ ambient, 92° before TDC): the actual
 /// ratio was 6.65 of 10.90 (the isentrope to the peak scaled by V_peak/V_c) and the net inflow
-/// read "−9.11 % of the charge leaks". Now the ratio is the one at TDC (1.00), with a warning,
-/// and the inflow is called one (9.39 % since the gap's drag is taken in the piston's frame). The normal 5 µm gap keeps its numbers and has no warning.
+/// read "−9.11 % of the charge leaks". Now the ratio is the peak's isentropic one (1.00), with
+/// a note that the gap empties the cylinder faster than the piston compresses it, and the
+/// inflow is called one (9.39 % since the gap's drag is taken in the piston's frame). The
+/// normal 5 µm gap (its peak 1–2° before TDC: 9.45 of 10.90, 9.52 while the ratio was carried
+/// on from the peak's volume to the clearance) has no note.
 #[test]
 fn a_gap_too_wide_to_compress_is_reported_as_such() {
     let (o, dir) = analyze_out("leak-wide", &["leakage", "--gap", "500um"]);
@@ -395,13 +398,14 @@ fn a_gap_too_wide_to_compress_is_reported_as_such() {
     let out = String::from_utf8_lossy(&o.stdout);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        out.contains("actual compression ratio 1.00 (from the pressure at TDC"),
+        out.contains("actual compression ratio 1.00 of 10.90"),
         "{out}"
     );
     assert!(out.contains("net 9.39 % of the charge flows in"), "{out}");
     assert!(!out.contains("-9.39"), "{out}");
     assert!(
-        err.contains("warning: at 4900 rpm the pressure peaks") && err.contains("before TDC"),
+        err.contains("note: at 4900 rpm the pressure peaks 91.8 deg before TDC")
+            && err.contains("faster than the piston compresses it"),
         "{err}"
     );
     let actual: Vec<f64> = column_text(
@@ -416,18 +420,85 @@ fn a_gap_too_wide_to_compress_is_reported_as_such() {
     let (o, _) = analyze_out("leak-normal", &["leakage"]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(
-        text(&o).contains("actual compression ratio 9.52 of 10.90")
+        text(&o).contains("actual compression ratio 9.45 of 10.90")
             && text(&o).contains("a net 9.10 % of the charge leaks per cycle"),
         "{}",
         text(&o)
     );
-    assert!(!text(&o).contains("warning"), "{}", text(&o));
+    assert!(
+        !text(&o).contains("warning") && !text(&o).contains("note:"),
+        "{}",
+        text(&o)
+    );
+}
+
+/// The actual ratio over speed is one curve through the speed at which the peak moves past
+/// 30° before TDC: with a 20 µm gap in the AP Hornet the peak lies 32° before TDC at 2000 rpm
+/// and 30° at 2626, and the ratio went 1.93 → 5.30 there while it was read from the pressure
+/// at TDC beyond 30°; now 2.80 → 3.09 (each speed's ratio within 15 % of the one before,
+/// rising). And the leaky 7 mm engine at 1000 rpm (7 µm dry gap, CR 40), whose pressure peaks
+/// 23° before TDC at 1029 kPa and falls to 530 kPa by TDC, compresses its charge as a ratio of
+/// 5.4 would (the isentrope to its peak), not the 13.8 the peak's volume carried on to the
+/// clearance made of it.
+#[test]
+fn the_actual_ratio_is_the_peaks_wherever_the_peak_lies() {
+    let (o, dir) = analyze_out("leak-20um", &["leakage", "--gap", "20um"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let csv = dir.join("leakage_speed.csv");
+    let num = |k: &str| -> Vec<f64> {
+        column_text(&csv, k)
+            .iter()
+            .map(|v| v.parse().unwrap())
+            .collect()
+    };
+    let (ratio, angle) = (
+        num("compression_ratio_actual [-]"),
+        num("peak_crank_angle [deg]"),
+    );
+    assert!(
+        angle[0] < -30.0 && angle[angle.len() - 1] > -30.0,
+        "{angle:?}"
+    );
+    assert!(
+        ratio.windows(2).all(|w| w[1] > w[0] && w[1] < 1.15 * w[0]),
+        "{ratio:?}"
+    );
+    let (o, _) = analyze_out(
+        "leak-7um-1000",
+        &[
+            "leakage",
+            "--bore",
+            "7mm",
+            "--stroke",
+            "7mm",
+            "--compression-ratio",
+            "40",
+            "--gap",
+            "7um",
+            "--land",
+            "4mm",
+            "--oil-sealing",
+            "0",
+            "--wall-temperature",
+            "450K",
+            "--speed",
+            "1000rpm",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("peak 1029 kPa with leakage")
+            && text(&o).contains("actual compression ratio 5.36 of 36.10"),
+        "{}",
+        text(&o)
+    );
 }
 
 /// `operating-range` with a gap so wide (100 µm, dry) that the charge leaks out faster than it
-/// is compressed: the pressure peaks 55–95° before TDC, and the command says that the actual
-/// ratio is read at TDC there (about 1: the cylinder barely compresses), speed by speed in
-/// the table. The preset's own gap peaks near TDC, and nothing is said.
+/// is compressed: the pressure peaks 55–95° before TDC, and the command says so, speed by
+/// speed in the table; the actual ratio is the peak's, barely above 1 (1.01 at 2000 rpm to
+/// 1.36 at 40 000: the faster, the less escapes before the peak), not the TDC pressure's an
+/// earlier release jumped to there. The preset's own gap peaks near TDC, and nothing is said.
 #[test]
 fn operating_range_warns_where_the_peak_is_far_from_tdc() {
     let range = [
@@ -450,7 +521,7 @@ fn operating_range_warns_where_the_peak_is_far_from_tdc() {
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     assert!(
-        t.contains("peaks more than 30 deg from TDC at 2000, 14667, 27333, 40000 rpm"),
+        t.contains("peaks more than 30 deg before TDC at 2000, 14667, 27333, 40000 rpm"),
         "{t}"
     );
     let csv = dir.join("operating_range.csv");
@@ -458,10 +529,14 @@ fn operating_range_warns_where_the_peak_is_far_from_tdc() {
         let a: f64 = a.parse().unwrap();
         assert!(a < -30.0 && a > -120.0, "{a}");
     }
-    for r in column_text(&csv, "compression_ratio_actual [-]") {
-        let r: f64 = r.parse().unwrap();
-        assert!(r > 0.9 && r < 1.1, "{r}");
-    }
+    let ratios: Vec<f64> = column_text(&csv, "compression_ratio_actual [-]")
+        .iter()
+        .map(|r| r.parse().unwrap())
+        .collect();
+    assert!(
+        ratios.iter().all(|&r| r > 1.0 && r < 1.5) && ratios.windows(2).all(|w| w[1] > w[0]),
+        "{ratios:?}"
+    );
     let (o, dir) = analyze_out(
         "or-preset-gap",
         &[&["operating-range"][..], &range[..]].concat(),

@@ -620,9 +620,9 @@ fn analyze_operating_range_writes_the_window() {
         &[
             "operating-range",
             "--gap",
-            "7 um",
+            "4 um",
             "--gap-bdc",
-            "7 um",
+            "4 um",
             "--oil-sealing",
             "0",
             "--compression-ratio",
@@ -639,7 +639,8 @@ fn analyze_operating_range_writes_the_window() {
     let ign = column(&h, "ignites [0/1]");
     assert!(rows.iter().all(|r| r[ret] > 0.0 && r[ret] <= 1.0));
     // the fitted n-dodecane charge ignites easily at low speed; at 100 000 rpm it needs a
-    // ratio of 57 against this engine's 28 (docs/speed-analyses.md)
+    // ratio of 57 against this engine's 31 (docs/speed-analyses.md; with a 7 µm gap it ignites
+    // nowhere)
     assert_eq!(rows[rows.len() - 1][ign], 0.0);
     assert!(rows.iter().any(|r| r[ign] == 1.0));
     // a fuel it does not know is refused, listing the ones it does

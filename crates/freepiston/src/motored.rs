@@ -93,15 +93,18 @@ pub struct MotoredCycle {
     /// Trapped geometric compression ratio `V(port closing)/V_c` [-].
     pub compression_ratio_geometric: f64,
     /// Actual compression ratio [-]: the volume ratio of the isentrope (of the gas model) that
-    /// rises from the trapped to the peak pressure, carried on from the volume at the peak to
-    /// the clearance volume. Where the peak is not near TDC ([`Self::peak_near_tdc`] false) it
-    /// is the ratio of the isentrope from the trapped pressure to the pressure at TDC instead
-    /// (see [`PEAK_NEAR_TDC`]); below 1 if the cylinder holds less than it trapped by then.
+    /// rises from the trapped to the peak pressure. The charge still in the cylinder keeps its
+    /// entropy as the gap lets gas out (only the heat loss changes it), so its state follows
+    /// the pressure: the peak is the most it is compressed, and the isentropic ratio of the
+    /// peak is the sealed, adiabatic engine's ratio that compresses the charge as far. It
+    /// equals the trapped geometric ratio sealed and adiabatic, and falls with leakage and heat
+    /// loss wherever the peak lies (a leaky engine's pressure peaks well before TDC and falls
+    /// towards it, and so does the charge's temperature).
     pub compression_ratio_actual: f64,
     /// Crank angle of the peak pressure \[deg\] (negative: before TDC).
     pub peak_crank_angle: f64,
-    /// Whether the peak lies within [`PEAK_NEAR_TDC`] of TDC, i.e. the peak is the end of the
-    /// compression and [`Self::compression_ratio_actual`] is read from it.
+    /// Whether the peak lies within [`PEAK_NEAR_TDC`] of TDC; if not, the gap lets the charge
+    /// out faster than the piston compresses it (which the commands say).
     pub peak_near_tdc: bool,
     /// Pressure at TDC \[Pa\] (linear in crank angle between the states either side of it; the
     /// TDC event is a recorded state, so this is normally that state's pressure).
@@ -136,19 +139,18 @@ pub struct MotoredCycle {
     pub energy_balance_residual: f64,
 }
 
-/// How far from TDC the pressure peak may lie for the actual compression ratio to be read from
-/// it [deg of crank angle].
+/// How far from TDC the pressure peak may lie before the commands say that the gap lets the
+/// charge out faster than the piston compresses it [deg of crank angle].
 ///
 /// The peak of a motored cycle lies before TDC: 1–2° with heat loss alone (the AP Hornet .09
 /// with its 5 µm gap, 2 000–40 000 rpm: 0–2.5°), further with leakage (the leaky 7 mm engine
-/// of docs/speed-analyses.md, a 7 µm dry gap, at 1 000 rpm: 24°). The ratio is then the
-/// isentrope up to the peak pressure carried on, by `V_peak/V_c`, to the clearance volume:
-/// a correction of a few per cent near TDC. When leakage empties the cylinder faster than the
-/// piston compresses it, the pressure peaks early (a 20 µm gap in the Hornet at 2 000 rpm: 33°;
-/// a 500 µm gap: 92°, barely above ambient) and `V_peak/V_c` reaches the whole geometric ratio,
-/// so the "ratio" it gives (6.65 of 10.90 for the 500 µm gap, which hardly compresses) means
-/// nothing. Beyond this angle the ratio is read from the pressure at TDC instead: what the
-/// charge is actually compressed to when the piston is at the end of its stroke.
+/// of docs/speed-analyses.md, a 7 µm dry gap, at 1 000 rpm: 24°; a 20 µm gap in the Hornet at
+/// 2 000 rpm: 33°; a 500 µm gap: 92°, barely above ambient). The actual compression ratio is
+/// the peak's wherever it lies ([`MotoredCycle::compression_ratio_actual`]); an earlier release
+/// carried it on from the volume at the peak to the clearance volume, which has no physical
+/// ground (the charge expands again after the peak) and made a leaky engine's ratio 2.5 times
+/// too large at 24°, and beyond this angle read it from the pressure at TDC instead, a jump in
+/// the curve over speed.
 pub const PEAK_NEAR_TDC: f64 = 30.0;
 
 /// Crank-angle interval of the trace of [`MotoredCycle`] \[deg\]: 0.5°, fine enough that a
@@ -266,15 +268,19 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
     let period = 1.0 / e.speed;
     let cycles = e.cycles.max(2);
     let t0 = (cycles - 1) as f64 * period;
-    // the last cycle's trace at even crank angles, from BDC (−180°) to BDC
+    let t_end = cycles as f64 * period;
+    // the last cycle's trace at even crank angles, from BDC (−180°) to BDC; the last sample is
+    // the end time itself (`t0 + period` can round an ulp past it, which the run never reaches:
+    // the trace then lost its +180° point, and a sealed and a leaky trace of one engine
+    // differed in length)
     let n_trace = (360.0 / TRACE_STEP).round() as usize;
     let sample_times: Vec<f64> = (0..=n_trace)
-        .map(|i| t0 + period * i as f64 / n_trace as f64)
+        .map(|i| (t0 + period * i as f64 / n_trace as f64).min(t_end))
         .collect();
     let out = run(
         &net,
         &SolverOptions {
-            t_end: cycles as f64 * period,
+            t_end,
             rtol: 1e-8,
             h0: period * 1e-6,
             step_control: StepControl::Pi,
@@ -293,7 +299,6 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
     let mut trapped_mass = 0.0;
     let mut t_trap = 0.0;
     let mut v_trap = 0.0;
-    let mut v_peak = v_c;
     let mut y_trap: Vec<f64> = Vec::new();
     let leak = net.flows.iter().position(|f| f.name == "leakage");
     let (mut leak0, mut leak1) = (0.0, 0.0);
@@ -324,7 +329,6 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
         rec_pressure.push(ch.pressure);
         if ch.pressure > c.peak_pressure {
             c.peak_pressure = ch.pressure;
-            v_peak = ch.volume;
             peak_angle = theta;
         }
         if theta <= 0.0 {
@@ -394,8 +398,6 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
                 let p = y0 + d1 * (th - x0) + d2 * (th - x0) * (th - x1);
                 if p.is_finite() && p >= c.peak_pressure {
                     c.peak_pressure = p;
-                    let t = t0 + (th + 180.0) / 360.0 * period;
-                    v_peak = v_c + area * motion.at(t).0;
                     peak_angle = th;
                 }
             }
@@ -414,21 +416,16 @@ pub fn motored_cycle(e: &MotoredEngine) -> Result<MotoredCycle, SimError> {
     // (a cycle always passes TDC; the peak is the fallback only if no state followed it)
     c.tdc_pressure = p_tdc.unwrap_or(c.peak_pressure);
     if c.trapped_pressure > 0.0 {
-        let iso = |p: f64| {
-            crate::fpc::isentropic_volume_ratio(
-                net.chambers[0].medium.as_ref(),
-                &y_trap,
-                t_trap,
-                c.trapped_pressure,
-                p,
-            ) * (v_c + area * port_edge)
-                / v_trap
-        };
-        c.compression_ratio_actual = if c.peak_near_tdc {
-            iso(c.peak_pressure) * v_peak / v_c
-        } else {
-            iso(c.tdc_pressure)
-        };
+        // the isentrope's volume ratio from the trapped state to the peak pressure, referred
+        // to the geometric trapped volume
+        c.compression_ratio_actual = crate::fpc::isentropic_volume_ratio(
+            net.chambers[0].medium.as_ref(),
+            &y_trap,
+            t_trap,
+            c.trapped_pressure,
+            c.peak_pressure,
+        ) * (v_c + area * port_edge)
+            / v_trap;
         c.leaked_fraction = (leak1 - leak0) / trapped_mass;
         // out = net + in, so that the three add up exactly (the same rule on the outflow
         // gave net + in to 0.26 % at 2000 rpm and 0.1 % with a 40 µm gap)
@@ -538,6 +535,29 @@ mod tests {
                 "{top} against {}",
                 c.peak_pressure
             );
+        }
+    }
+
+    /// Every trace has all its points, from −180° to +180°: the last sample time `t0 + period`
+    /// rounded an ulp past the run's end time at some speeds and was never reached, so a leaky
+    /// trace (4900 and 20 000 rpm with a 3 µm gap; the AP Hornet at 9000 rpm) came out one point
+    /// short of the sealed one and `analyze leakage` refused to write them side by side.
+    #[test]
+    fn every_trace_ends_at_bdc_whatever_the_speed() {
+        let n = (360.0 / TRACE_STEP) as usize + 1;
+        for rpm in [4900.0, 9000.0, 18_000.0, 20_000.0, 37_016.0] {
+            for gap in [0.0, 3e-6] {
+                let c = motored_cycle(&MotoredEngine {
+                    speed: rpm / 60.0,
+                    gap_tdc: gap,
+                    gap_bdc: gap,
+                    heat_transfer: true,
+                    ..engine()
+                })
+                .unwrap();
+                assert_eq!(c.crank_angle.len(), n, "{rpm} rpm, gap {gap}");
+                assert_eq!(c.crank_angle[n - 1], 180.0);
+            }
         }
     }
 

@@ -144,8 +144,8 @@ pub struct OperatingPoint {
     /// Crank angle of the motored pressure peak \[deg\] (negative: before TDC).
     pub peak_crank_angle: f64,
     /// Whether the peak lies within [`crate::motored::PEAK_NEAR_TDC`] of TDC; if not, the
-    /// actual ratio is read from the pressure at TDC (the charge leaks out faster than it is
-    /// compressed; see [`crate::motored::MotoredCycle::compression_ratio_actual`]).
+    /// charge leaks out faster than it is compressed (the actual ratio is the peak's either
+    /// way; see [`crate::motored::MotoredCycle::compression_ratio_actual`]).
     pub peak_near_tdc: bool,
     /// Why this speed has no result (its motored run or its needed ratio failed; the other
     /// fields are then NaN), or `None`.

@@ -20,17 +20,18 @@ fn tian2009() -> HcciScenario {
     }
 }
 
-/// A leaky 7 mm engine (7 µm dry gap, compression ratio 40 over the stroke, 36.1 trapped —
-/// the trapped ratio of the tian2009 limit cycle is 40.9): at 1 000 rpm 87 % of the charge leaks
-/// away before TDC, at 100 000 rpm 19 %.
+/// A leaky 7 mm engine (4 µm dry gap, compression ratio 40 over the stroke, 36.1 trapped —
+/// the trapped ratio of the tian2009 limit cycle is 41.4): at 1 000 rpm 65 % of the charge leaks
+/// away before TDC, at 100 000 rpm 6 %. (The 7 µm gap of docs/speed-analyses.md leaks 87 %
+/// and 20 % and ignites nowhere.)
 fn leaky_engine() -> MotoredEngine {
     MotoredEngine {
         bore: 7e-3,
         stroke: 7e-3,
         compression_ratio: 40.0,
         speed: 1.0,
-        gap_tdc: 7e-6,
-        gap_bdc: 7e-6,
+        gap_tdc: 4e-6,
+        gap_bdc: 4e-6,
         land_length: 4e-3,
         oil_sealing: 0.0,
         wall_temperature: 450.0,
@@ -49,8 +50,9 @@ fn rpm(n: f64) -> f64 {
 /// to leak), the needed ratio rises with speed (less time for the chemistry), the actual
 /// ratio rises with speed, and the engine ignites in a window that the chemistry closes at the
 /// top. (With the ignition integral fitted to n-dodecane kinetics the needed ratio falls so
-/// fast at low speed — 9 at 1 000 rpm — that this engine's leakage does not close the window's
-/// low end; docs/speed-analyses.md.)
+/// fast at low speed — 9 at 1 000 rpm — that leakage does not close the window's low end: a
+/// leakier engine loses it from the top, and the 7 µm gap ignites nowhere;
+/// docs/speed-analyses.md.)
 #[test]
 fn operating_range_of_a_leaky_engine_is_closed_by_the_chemistry_at_high_speed() {
     let s = tian2009();
@@ -82,10 +84,10 @@ fn operating_range_of_a_leaky_engine_is_closed_by_the_chemistry_at_high_speed() 
         );
     }
     let (first, last) = (&pts[0], &pts[pts.len() - 1]);
-    // over the whole range the rise is large against that jitter (14.2 to 27.6)
+    // over the whole range the rise is large against that jitter (10.3 to 31.5)
     assert!(last.compression_ratio_actual > first.compression_ratio_actual + 5.0);
     assert!(last.compression_ratio_actual < last.compression_ratio_geometric);
-    // slow: plenty of time for the chemistry; fast: too little (needed 57 against 28)
+    // slow: plenty of time for the chemistry; fast: too little (needed 57 against 31)
     assert!(first.ignites && !last.ignites, "{first:?} {last:?}");
     let windows = viable_windows(&pts);
     assert!(!windows.is_empty(), "{pts:?}");
