@@ -359,6 +359,13 @@ pub fn run_from(
         message: e.to_string(),
     })?;
     solver.config_mut().maximum_number_timesteps = opts.max_steps;
+    // a burn in progress at the start (a spark at the start time, a restart mid-burn) must not
+    // be stepped over by the first steps (`Network::burn_step_limit`)
+    if let Some(h_max) = net.burn_step_limit(opts.t0, &modes.borrow()) {
+        if solver.state().h > h_max {
+            *solver.state_mut().h = h_max;
+        }
+    }
     solver
         .set_stop_time(opts.t_end)
         .map_err(|e| SimError::Solver {
@@ -509,6 +516,14 @@ pub fn run_from(
                         let mut m = modes.borrow_mut();
                         net.handle_event(idx, t_root, &mut y, &mut m)
                     };
+                    // whether the event burned a charge at once (a jump of the gas state)
+                    let jumped = rec.as_ref().is_ok_and(|r| {
+                        r.kind == EventKind::Ignition
+                            && net
+                                .combustions
+                                .iter()
+                                .any(|c| c.name == r.element && c.wiebe.duration == 0.0)
+                    });
                     match rec {
                         Err(e) => {
                             out.failure = Some(e);
@@ -541,6 +556,50 @@ pub fn run_from(
                                 out.stats.events += 1;
                                 out.events.push(rec);
                             }
+                        }
+                    }
+                    // a held body the event's new state already pulls off its stop is released
+                    // now: its root is past zero without a sign change for the finder to see.
+                    // Only an instantaneous burn changes the gas state at an event (checking
+                    // after every event would evaluate the network there, which moves its
+                    // guesses and so the run's last bits)
+                    let due = if jumped {
+                        net.releases_due(t_root, &y, &modes.borrow())
+                    } else {
+                        Ok(Vec::new())
+                    };
+                    match due {
+                        Err(e) => {
+                            out.failure = Some(e);
+                            out.stop_reason = StopReason::Failed;
+                            break;
+                        }
+                        Ok(due) => {
+                            for s in due {
+                                let rec = {
+                                    let mut m = modes.borrow_mut();
+                                    net.handle_event(s, t_root, &mut y, &mut m)
+                                };
+                                match rec {
+                                    Ok(rec) => {
+                                        out.stats.events += 1;
+                                        out.events.push(rec);
+                                    }
+                                    Err(e) => {
+                                        out.failure = Some(e);
+                                        out.stop_reason = StopReason::Failed;
+                                    }
+                                }
+                            }
+                            if out.failure.is_some() {
+                                break;
+                            }
+                        }
+                    }
+                    // a burn the event started must not be stepped over (`burn_step_limit`)
+                    if let Some(h_max) = net.burn_step_limit(t_root, &modes.borrow()) {
+                        if solver.state().h > h_max {
+                            *solver.state_mut().h = h_max;
                         }
                     }
                     let ctx = *solver.state().y.context();

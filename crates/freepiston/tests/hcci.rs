@@ -1456,3 +1456,32 @@ fn points_between_the_steps_of_a_cycle_are_states_of_the_engine() {
         c.peak_pressure
     );
 }
+
+/// A Wiebe burn shorter than the solver's steps is not stepped over: with a 10 µs burn the
+/// ignition event was logged, no fuel burned, and the engine "stalled at cycle 1" (every stage
+/// of the step after the ignition fell past the burn's end, where its rate is zero again).
+/// The step after an ignition is now capped at the burn's duration
+/// (`Network::burn_step_limit`): the engine runs on the short burn (measured: 30.0 W, 25.6 %,
+/// against the preset's 0.15 ms burn's 31.3 W and 24.0 %), every cycle that ignites burns
+/// what it trapped, and the preset's own steps are left as they were.
+#[test]
+fn a_burn_shorter_than_a_step_still_burns() {
+    let run = simulate(&tian(&[(
+        "combustion.burn.duration",
+        toml::Value::String("10 us".into()),
+    )]))
+    .unwrap();
+    assert!(run.converged, "{:?}", run.status);
+    let burning: Vec<_> = run.cycles.iter().filter(|c| c.ignited).collect();
+    assert!(burning.len() > 10, "{} cycles ignited", burning.len());
+    for c in burning {
+        assert!(c.fuel_burned > 0.0, "cycle {}: nothing burned", c.cycle);
+    }
+    let net = run.model.network().unwrap();
+    let sm = summarize(&run, &net);
+    assert!(
+        sm.indicated_power.is_some_and(|p| p > 25.0 && p < 35.0),
+        "{:?}",
+        sm.indicated_power
+    );
+}

@@ -527,3 +527,39 @@ fn a_rich_charge_that_burned_out_has_finished() {
     assert!(m.delivered_mass > 0.0 && m.energy_stored > 0.0, "{m:?}");
     assert!(m.eta_total.is_some_and(|e| e > 0.0), "{m:?}");
 }
+
+/// A burn shorter than the solver's step is not stepped over. The prototype's 4 ms burn is
+/// sparked 1 ms into the shot; burned in 0.1 ms, every stage of the steps around it fell before
+/// or after the burn, the error estimate saw nothing and none of the fuel burned (the piston
+/// stayed on its magnets; `Network::burn_step_limit` now caps the step after an ignition at the
+/// burn's duration). Burned at once (no duration: constant-volume combustion at the spark), the
+/// pressure jumps at the spark event, past the magnets' hold, with no sign change of the
+/// release root for the root finder to see, and the piston stayed held at 635 N against 40 N
+/// (`Network::releases_due`). Both now make the prototype's shot: all the fuel burns and the
+/// piston leaves at the 4 ms burn's speed, within 1 % (measured 4.104 against 4.099 m/s: a
+/// faster burn does a little more work before the piston moves).
+#[test]
+fn a_burn_shorter_than_a_step_still_burns_and_releases_the_piston() {
+    let base = edited("riofrio-barth-experiment", &[]);
+    let v0 = base.shots[0].peak_piston_speed;
+    for duration in ["burn_duration = \"0.1 ms\"", "burn_duration = \"0 ms\""] {
+        let run = edited(
+            "riofrio-barth-experiment",
+            &[("burn_duration = \"4 ms\"", duration)],
+        );
+        assert!(run.failure.is_none(), "{duration}: {:?}", run.failure);
+        let m = &run.shots[0];
+        let burned = run.model.burned_fraction(m);
+        assert!(burned > 0.999, "{duration}: burned {burned}");
+        assert!(
+            (m.peak_piston_speed / v0 - 1.0).abs() < 0.01,
+            "{duration}: {} against {v0} m/s",
+            m.peak_piston_speed
+        );
+        assert!(
+            m.eta_ke.is_some_and(|e| e > 0.3),
+            "{duration}: {:?}",
+            m.eta_ke
+        );
+    }
+}

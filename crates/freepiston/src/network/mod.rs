@@ -1384,6 +1384,51 @@ impl Network {
         }
     }
 
+    /// The longest step that still resolves the burns in progress at `t` \[s\]: a quarter of
+    /// the shortest Wiebe duration among the combustions that have ignited and not yet finished
+    /// burning; `None` when none is burning. An explicit step longer than a burn can step over
+    /// it whole: every stage then falls before its start (where the Wiebe rate `∝ s^m` is zero)
+    /// or after its end, the error estimate sees nothing, and the fuel never burns (a 10 µs burn
+    /// of the HCCI engine, or a 0.1 ms one of the compressor sparked at its start, did exactly
+    /// that). The solver caps its step at this after an ignition and at a run's start, so that
+    /// the step's stages fall inside the burn, where the error control then resolves it (a
+    /// quarter, not less, so that the presets' own steps, already shorter, are left as they
+    /// were).
+    pub fn burn_step_limit(&self, t: f64, modes: &Modes) -> Option<f64> {
+        self.combustions
+            .iter()
+            .zip(&modes.ignited)
+            .filter_map(|(cm, ig)| {
+                let (t_ign, _) = (*ig)?;
+                let d = cm.wiebe.duration;
+                (d > 0.0 && t < t_ign + d).then_some(1.0 * d)
+            })
+            .min_by(f64::total_cmp)
+    }
+
+    /// The stops whose held body the net force now pulls off them. An event that changes the
+    /// state (an instantaneous burn's pressure jump at the spark) can leave a release root
+    /// already past zero, where the root finder, which looks for a sign change within a step,
+    /// never sees it: the compressor's piston then stayed on its magnets however hard the
+    /// burned charge pushed. The solver releases these at once (through [`Self::handle_event`]).
+    pub fn releases_due(&self, t: f64, y: &[f64], modes: &Modes) -> Result<Vec<usize>, SimError> {
+        if modes.latched.iter().all(Option::is_none) {
+            return Ok(Vec::new());
+        }
+        self.eval(t, y, modes, None)?;
+        let e = self.scratch.borrow();
+        Ok(self
+            .stops
+            .iter()
+            .enumerate()
+            .filter(|(s, stop)| {
+                modes.latched[stop.body] == Some(*s)
+                    && e.force[stop.body] * stop.side.away() - LATCH_EPS > 0.0
+            })
+            .map(|(s, _)| s)
+            .collect())
+    }
+
     /// Handle root `idx` at time `t`: reset the state and modes as the event requires.
     pub fn handle_event(
         &self,
