@@ -766,15 +766,16 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
         .collect();
     let mut table = Table::new();
     table
-        .push("speed_rpm", rpm.clone())
-        .and_then(|t| t.push("compression_ratio_needed", r.clone()))
-        .and_then(|t| t.push("ignition_time_ms", tign.clone()))
-        .and_then(|t| t.push("ignition_deg_after_tdc", deg.clone()))
+        .push("speed [rpm]", rpm.clone())
+        .and_then(|t| t.push("compression_ratio_needed [-]", r.clone()))
+        // the time from BDC, where the cycle (and the charge at the intake state) starts
+        .and_then(|t| t.push("ignition_time_after_bdc [ms]", tign.clone()))
+        .and_then(|t| t.push("ignition_after_tdc [deg]", deg.clone()))
         // 1 where the speed's computation failed (its other cells are empty; the terminal
         // gave the error)
         .and_then(|t| {
             t.push(
-                "failed",
+                "failed [0/1]",
                 failures
                     .iter()
                     .map(|f| f64::from(u8::from(f.is_some())))
@@ -993,7 +994,7 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
     write_outputs(&c.out)?;
 
     // targets and model side by side
-    let mut rows: Vec<[f64; 7]> = Vec::new();
+    let mut rows: Vec<[f64; 8]> = Vec::new();
     for tg in &targets {
         let (phi, t) = states[tg.charge];
         let ch = &charges[tg.charge];
@@ -1013,6 +1014,7 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
             tg.frequency * 60.0,
             phi,
             t,
+            f64::from(u8::from(tg.ignition_time.is_some())),
             tg.compression_ratio,
             tg.ignition_time.map_or(f64::NAN, |x| x * 1e3),
             model_r,
@@ -1022,13 +1024,18 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
     let col = |i: usize| rows.iter().map(|r| r[i]).collect::<Vec<f64>>();
     let mut table = Table::new();
     table
-        .push("speed_rpm", col(0))
-        .and_then(|t| t.push("phi", col(1)))
-        .and_then(|t| t.push("intake_temperature_K", col(2)))
-        .and_then(|t| t.push("compression_ratio", col(3)))
-        .and_then(|t| t.push("kinetics_ignition_time_ms", col(4)))
-        .and_then(|t| t.push("model_needed_ratio", col(5)))
-        .and_then(|t| t.push("model_ignition_time_ms", col(6)))
+        .push("speed [rpm]", col(0))
+        .and_then(|t| t.push("phi [-]", col(1)))
+        .and_then(|t| t.push("intake_temperature [K]", col(2)))
+        // the row's kind: 0 a threshold target (the compression ratio is the one the kinetics
+        // need, the model's needed ratio beside it), 1 a timing target (the kinetics' ignition
+        // time at that ratio, the model's beside it)
+        .and_then(|t| t.push("timing_target [0/1]", col(3)))
+        .and_then(|t| t.push("compression_ratio [-]", col(4)))
+        // times from BDC, where the cycle starts
+        .and_then(|t| t.push("kinetics_ignition_time_after_bdc [ms]", col(5)))
+        .and_then(|t| t.push("model_compression_ratio_needed [-]", col(6)))
+        .and_then(|t| t.push("model_ignition_time_after_bdc [ms]", col(7)))
         .map_err(Failure::run)?;
     let csv = c.out.join("fit_targets.csv");
     table.write_csv(&csv).map_err(Failure::run)?;

@@ -197,7 +197,7 @@ fn ignition_curve_needs_more_compression_at_higher_speed() {
     }
     let csv = std::fs::read_to_string(dir.join("ignition_curve.csv")).unwrap();
     assert!(
-        csv.starts_with("speed_rpm,compression_ratio_needed"),
+        csv.starts_with("speed [rpm],compression_ratio_needed [-],ignition_time_after_bdc [ms]"),
         "{csv}"
     );
     // progress on stderr, one line per finished speed, none with --quiet
@@ -276,6 +276,150 @@ fn fit_ignition_writes_a_scenario_block() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(err.matches(" rpm, φ 0.5, ").count(), 6, "{err}");
     assert!(err.contains("(6 of 6, "), "{err}");
+}
+
+/// The header cells of the CSV file `path` and its rows, each checked to be in the tool's
+/// `name [unit]` style (a lowercase snake_case name, one space, the unit in brackets).
+fn name_unit_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let csv = std::fs::read_to_string(path).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    for h in &header {
+        let (name, unit) = h
+            .split_once(" [")
+            .unwrap_or_else(|| panic!("{h:?} of {}", path.display()));
+        assert!(
+            !name.is_empty()
+                && name
+                    .chars()
+                    .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_'),
+            "{h:?} of {}",
+            path.display()
+        );
+        assert!(
+            unit.ends_with(']') && unit.len() > 1 && !unit[..unit.len() - 1].contains(['[', ']']),
+            "{h:?} of {}",
+            path.display()
+        );
+    }
+    let rows = lines
+        .map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>())
+        .collect::<Vec<_>>();
+    for r in &rows {
+        assert_eq!(r.len(), header.len(), "{r:?} of {}", path.display());
+    }
+    (header, rows)
+}
+
+/// `ignition_curve.csv` and `fit_targets.csv` name their columns `name [unit]`, as the tool's
+/// other tables, with the ignition times' reference (BDC) in the name; `fit_targets.csv` says
+/// of each row whether it is a timing target (the kinetics' ignition time at a ratio) or a
+/// threshold target (the kinetics' needed ratio).
+#[test]
+fn kinetics_csvs_name_their_units_and_fit_targets_each_rows_kind() {
+    let dir = tmp("kinetics-csv-headers");
+    let curve = dir.join("curve");
+    let o = bin()
+        .args(["ignition-curve", "--quiet", "--mechanism"])
+        .arg(mechanism("h2o2.yaml"))
+        .args(["--fuel", "H2:1", "--speeds", "10000,40000", "--out"])
+        .arg(&curve)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let (header, rows) = name_unit_csv(&curve.join("ignition_curve.csv"));
+    assert_eq!(
+        header,
+        [
+            "speed [rpm]",
+            "compression_ratio_needed [-]",
+            "ignition_time_after_bdc [ms]",
+            "ignition_after_tdc [deg]",
+            "failed [0/1]",
+        ]
+    );
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        // the time from BDC and the angle from TDC (180° after BDC) tell the same instant
+        let rpm: f64 = r[0].parse().unwrap();
+        let t_ms: f64 = r[2].parse().unwrap();
+        let deg: f64 = r[3].parse().unwrap();
+        let from_bdc = t_ms * 1e-3 * rpm / 60.0 * 360.0;
+        assert!((from_bdc - 180.0 - deg).abs() < 1e-9, "{r:?}");
+        assert!(deg > 0.0 && deg < 180.0, "{r:?}");
+        assert_eq!(r[4], "0", "{r:?}");
+    }
+
+    let fit = dir.join("fit");
+    let o = bin()
+        .args(["fit-ignition", "--quiet", "--mechanism"])
+        .arg(mechanism("h2o2.yaml"))
+        .args([
+            "--fuel",
+            "H2:1",
+            "--speeds",
+            "10000,40000",
+            "--intake-temperatures",
+            "350",
+            "--out",
+        ])
+        .arg(&fit)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(o.stderr.is_empty(), "{}", text(&o));
+    let (header, rows) = name_unit_csv(&fit.join("fit_targets.csv"));
+    assert_eq!(
+        header,
+        [
+            "speed [rpm]",
+            "phi [-]",
+            "intake_temperature [K]",
+            "timing_target [0/1]",
+            "compression_ratio [-]",
+            "kinetics_ignition_time_after_bdc [ms]",
+            "model_compression_ratio_needed [-]",
+            "model_ignition_time_after_bdc [ms]",
+        ]
+    );
+    // a threshold target has the model's needed ratio and no times; a timing target the
+    // kinetics' and the model's ignition times and no needed ratio
+    let (mut threshold, mut timing) = (0, 0);
+    for r in &rows {
+        match r[3].as_str() {
+            "0" => {
+                threshold += 1;
+                assert!(r[5].is_empty() && r[7].is_empty(), "{r:?}");
+                assert!(r[6].parse::<f64>().is_ok(), "{r:?}");
+            }
+            "1" => {
+                timing += 1;
+                let t: f64 = r[5].parse().unwrap();
+                let rpm: f64 = r[0].parse().unwrap();
+                // within the cycle from BDC (above the needed ratio it may ignite before TDC,
+                // half a cycle from BDC)
+                let cycle_ms = 60e3 / rpm;
+                assert!(t > 0.0 && t < cycle_ms, "{r:?}");
+                assert!(r[7].parse::<f64>().is_ok(), "{r:?}");
+                assert!(r[6].is_empty(), "{r:?}");
+            }
+            k => panic!("timing_target {k:?} in {r:?}"),
+        }
+    }
+    // as many of each kind as the command reports
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains(&format!(
+            "# {threshold} threshold targets, {timing} timing targets;"
+        )),
+        "{threshold} {timing} {out}"
+    );
+    assert_eq!(threshold, 2, "{out}");
 }
 
 /// The `tian2009` preset's ignition block is the fit to detailed kinetics (issue 4), not a
