@@ -98,7 +98,8 @@ pub struct CycleArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
-    /// Print no progress (by default each finished speed is reported on stderr).
+    /// Print no progress (by default each finished speed is reported on stderr, and
+    /// `fit-ignition`'s optimisation by a spinner on a terminal and a line when it is done).
     #[arg(long)]
     quiet: bool,
 }
@@ -153,6 +154,55 @@ impl Progress {
                 f * 60.0,
                 self.total,
                 self.start.elapsed().as_secs_f64()
+            );
+        }
+    }
+}
+
+/// Progress of `fit-ignition`'s optimisation on stderr, which runs for a minute or so after
+/// the kinetics: a spinner with the time so far while it runs, if stderr is a terminal (as the
+/// sweep's progress bar; the fit reports no iterations, so there is no count to show), and one
+/// line when it is done, with its time and errors (on a terminal or not). `quiet`: nothing.
+struct FitSpinner {
+    quiet: bool,
+    bar: Option<indicatif::ProgressBar>,
+    start: std::time::Instant,
+}
+
+impl FitSpinner {
+    fn new(quiet: bool) -> Self {
+        use std::io::IsTerminal;
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = indicatif::ProgressBar::with_draw_target(
+                None,
+                indicatif::ProgressDrawTarget::stderr(),
+            );
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] fit-ignition: Nelder–Mead running",
+            ) {
+                b.set_style(style);
+            }
+            b.enable_steady_tick(std::time::Duration::from_millis(200));
+            b
+        });
+        Self {
+            quiet,
+            bar,
+            start: std::time::Instant::now(),
+        }
+    }
+
+    /// Clears the spinner and reports the fit `rep` as done.
+    fn finish(self, rep: &ignition_integral::FitReport) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+        if !self.quiet {
+            eprintln!(
+                "fit-ignition: fitted in {:.1} s; rms error in needed compression ratio {:.2} %, in ignition time {:.3} ms",
+                self.start.elapsed().as_secs_f64(),
+                rep.rms_ratio_error * 100.0,
+                rep.rms_time_error * 1e3
             );
         }
     }
@@ -990,7 +1040,9 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
         );
     }
     let start_c = IgnitionIntegralCoefficients::westbrook_dryer_decane();
+    let spinner = FitSpinner::new(a.cycle.quiet);
     let (coef, rep) = ignition_integral::fit(&start_c, &charges, &targets);
+    spinner.finish(&rep);
     write_outputs(&c.out)?;
 
     // targets and model side by side

@@ -272,10 +272,16 @@ fn fit_ignition_writes_a_scenario_block() {
     assert!(dir.join("fit_targets.csv").exists() && dir.join("ignition_fit.png").exists());
     // stdout carries the same block
     assert!(String::from_utf8_lossy(&o.stdout).contains("[combustion.ignition]"));
-    // each of the 3 speeds × 2 intake states reported as it finishes
+    // each of the 3 speeds × 2 intake states reported as it finishes, then the optimisation
+    // (stderr is no terminal here: no spinner, only the line when it is done)
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(err.matches(" rpm, φ 0.5, ").count(), 6, "{err}");
     assert!(err.contains("(6 of 6, "), "{err}");
+    assert!(
+        err.contains("fit-ignition: fitted in ") && err.contains(" s; rms error in needed"),
+        "{err}"
+    );
+    assert!(!err.contains('\r') && !err.contains('\x1b'), "{err:?}");
 }
 
 /// The header cells of the CSV file `path` and its rows, each checked to be in the tool's
