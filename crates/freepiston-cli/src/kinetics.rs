@@ -98,7 +98,8 @@ pub struct CycleArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
-    /// Print no progress (by default each finished speed is reported on stderr).
+    /// Print no progress (by default each finished speed is reported on stderr, and
+    /// `fit-ignition`'s optimisation by a spinner on a terminal and a line when it is done).
     #[arg(long)]
     quiet: bool,
 }
@@ -153,6 +154,55 @@ impl Progress {
                 f * 60.0,
                 self.total,
                 self.start.elapsed().as_secs_f64()
+            );
+        }
+    }
+}
+
+/// Progress of `fit-ignition`'s optimisation on stderr, which runs for a minute or so after
+/// the kinetics: a spinner with the time so far while it runs, if stderr is a terminal (as the
+/// sweep's progress bar; the fit reports no iterations, so there is no count to show), and one
+/// line when it is done, with its time and errors (on a terminal or not). `quiet`: nothing.
+struct FitSpinner {
+    quiet: bool,
+    bar: Option<indicatif::ProgressBar>,
+    start: std::time::Instant,
+}
+
+impl FitSpinner {
+    fn new(quiet: bool) -> Self {
+        use std::io::IsTerminal;
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = indicatif::ProgressBar::with_draw_target(
+                None,
+                indicatif::ProgressDrawTarget::stderr(),
+            );
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] fit-ignition: Nelder–Mead running",
+            ) {
+                b.set_style(style);
+            }
+            b.enable_steady_tick(std::time::Duration::from_millis(200));
+            b
+        });
+        Self {
+            quiet,
+            bar,
+            start: std::time::Instant::now(),
+        }
+    }
+
+    /// Clears the spinner and reports the fit `rep` as done.
+    fn finish(self, rep: &ignition_integral::FitReport) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+        if !self.quiet {
+            eprintln!(
+                "fit-ignition: fitted in {:.1} s; rms error in needed compression ratio {:.2} %, in ignition time {:.3} ms",
+                self.start.elapsed().as_secs_f64(),
+                rep.rms_ratio_error * 100.0,
+                rep.rms_time_error * 1e3
             );
         }
     }
@@ -766,15 +816,16 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
         .collect();
     let mut table = Table::new();
     table
-        .push("speed_rpm", rpm.clone())
-        .and_then(|t| t.push("compression_ratio_needed", r.clone()))
-        .and_then(|t| t.push("ignition_time_ms", tign.clone()))
-        .and_then(|t| t.push("ignition_deg_after_tdc", deg.clone()))
+        .push("speed [rpm]", rpm.clone())
+        .and_then(|t| t.push("compression_ratio_needed [-]", r.clone()))
+        // the time from BDC, where the cycle (and the charge at the intake state) starts
+        .and_then(|t| t.push("ignition_time_after_bdc [ms]", tign.clone()))
+        .and_then(|t| t.push("ignition_after_tdc [deg]", deg.clone()))
         // 1 where the speed's computation failed (its other cells are empty; the terminal
         // gave the error)
         .and_then(|t| {
             t.push(
-                "failed",
+                "failed [0/1]",
                 failures
                     .iter()
                     .map(|f| f64::from(u8::from(f.is_some())))
@@ -989,11 +1040,13 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
         );
     }
     let start_c = IgnitionIntegralCoefficients::westbrook_dryer_decane();
+    let spinner = FitSpinner::new(a.cycle.quiet);
     let (coef, rep) = ignition_integral::fit(&start_c, &charges, &targets);
+    spinner.finish(&rep);
     write_outputs(&c.out)?;
 
     // targets and model side by side
-    let mut rows: Vec<[f64; 7]> = Vec::new();
+    let mut rows: Vec<[f64; 8]> = Vec::new();
     for tg in &targets {
         let (phi, t) = states[tg.charge];
         let ch = &charges[tg.charge];
@@ -1013,6 +1066,7 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
             tg.frequency * 60.0,
             phi,
             t,
+            f64::from(u8::from(tg.ignition_time.is_some())),
             tg.compression_ratio,
             tg.ignition_time.map_or(f64::NAN, |x| x * 1e3),
             model_r,
@@ -1022,13 +1076,18 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
     let col = |i: usize| rows.iter().map(|r| r[i]).collect::<Vec<f64>>();
     let mut table = Table::new();
     table
-        .push("speed_rpm", col(0))
-        .and_then(|t| t.push("phi", col(1)))
-        .and_then(|t| t.push("intake_temperature_K", col(2)))
-        .and_then(|t| t.push("compression_ratio", col(3)))
-        .and_then(|t| t.push("kinetics_ignition_time_ms", col(4)))
-        .and_then(|t| t.push("model_needed_ratio", col(5)))
-        .and_then(|t| t.push("model_ignition_time_ms", col(6)))
+        .push("speed [rpm]", col(0))
+        .and_then(|t| t.push("phi [-]", col(1)))
+        .and_then(|t| t.push("intake_temperature [K]", col(2)))
+        // the row's kind: 0 a threshold target (the compression ratio is the one the kinetics
+        // need, the model's needed ratio beside it), 1 a timing target (the kinetics' ignition
+        // time at that ratio, the model's beside it)
+        .and_then(|t| t.push("timing_target [0/1]", col(3)))
+        .and_then(|t| t.push("compression_ratio [-]", col(4)))
+        // times from BDC, where the cycle starts
+        .and_then(|t| t.push("kinetics_ignition_time_after_bdc [ms]", col(5)))
+        .and_then(|t| t.push("model_compression_ratio_needed [-]", col(6)))
+        .and_then(|t| t.push("model_ignition_time_after_bdc [ms]", col(7)))
         .map_err(Failure::run)?;
     let csv = c.out.join("fit_targets.csv");
     table.write_csv(&csv).map_err(Failure::run)?;
