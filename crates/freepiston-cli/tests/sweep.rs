@@ -1337,7 +1337,7 @@ fn figures_regenerates_the_papers_figures() {
         col(&rows, "combustion.initial_pressure [Pa]"),
         col(&rows, "reservoir.pressure [Pa]"),
         col(&rows, "status"),
-        col(&rows, "eta_sys"),
+        col(&rows, "eta_sys [-]"),
     );
     let mut curve: Vec<(f64, f64)> = rows[1..]
         .iter()

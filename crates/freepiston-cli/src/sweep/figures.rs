@@ -8,6 +8,7 @@
 //! are to be added there once the HCCI engine (kind `hcci-free-piston-engine`, preset
 //! `tian2009`) exists; [`sweep_cases`] runs any scenario over explicit cases in parallel.
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -18,7 +19,7 @@ use freepiston::scenario::FpcScenario;
 use freepiston::Scenario;
 use freepiston_analysis::riofrio_barth::FpcDesign;
 use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, SeriesStyle};
-use freepiston_sweep::results::write_csv;
+use freepiston_sweep::results::{metric_cell, metric_keys, metric_unit_text};
 use freepiston_sweep::toml;
 use freepiston_sweep::{parse_vary, run_cases, Base, Case, CaseResult, Status, Variable};
 
@@ -507,7 +508,8 @@ fn run_err(e: impl std::fmt::Display) -> Failure {
 }
 
 /// Runs `cases` of `base` (with `vars` naming the inputs) on all cores through the sweep
-/// machinery, writes them as `out/<id>.csv` and returns them sorted by case.
+/// machinery, writes them as `out/<id>.csv` ([`write_cases_csv`]) and returns them sorted by
+/// case.
 pub fn sweep_cases(
     cx: &Context<'_>,
     id: &str,
@@ -525,8 +527,96 @@ pub fn sweep_cases(
     .map_err(run_err)?;
     let mut results = results.into_inner().unwrap_or_default();
     results.sort_by_key(|r| r.case);
-    write_csv(&cx.out.join(format!("{id}.csv")), vars, &results).map_err(run_err)?;
+    write_cases_csv(&cx.out.join(format!("{id}.csv")), vars, &results)?;
     Ok(results)
+}
+
+/// The metrics that are flags (a `bool` of a run's summary, a metric of `0` or `1`): the
+/// boolean leaves of both kinds' summaries (`full_expansion_reached`, `converged`, …).
+fn flag_metrics() -> BTreeSet<String> {
+    fn leaves(prefix: &str, v: &serde_json::Value, out: &mut BTreeSet<String>) {
+        match v {
+            serde_json::Value::Bool(_) => {
+                out.insert(prefix.to_string());
+            }
+            serde_json::Value::Object(m) => {
+                for (k, x) in m {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    leaves(&key, x, out);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut out = BTreeSet::new();
+    if let Ok(v) = serde_json::to_value(fpc::ShotMetrics::default()) {
+        leaves("", &v, &mut out);
+    }
+    leaves(
+        "",
+        &freepiston::hcci::HcciSummary::default().to_json(),
+        &mut out,
+    );
+    out
+}
+
+/// The header of a metric's column, `name [unit]` as in every CSV of the figures: `[0/1]`
+/// for a flag, `[-]` for a dimensionless metric, its SI unit from its name otherwise, and
+/// `[SI]` where the name does not say (as a varied field's column).
+fn metric_column(key: &str, flags: &BTreeSet<String>) -> String {
+    let unit = if flags.contains(key) {
+        "0/1".to_string()
+    } else {
+        metric_unit_text(key).unwrap_or_else(|| "SI".to_string())
+    };
+    format!("{key} [{unit}]")
+}
+
+/// Whether a metric is an efficiency (`eta_sys`, `run.eta_total`, `indicated_efficiency`,
+/// `overall_efficiency.tian`): a result only of a run that finished.
+fn is_efficiency(key: &str) -> bool {
+    let last = key.rsplit('.').next().unwrap_or(key);
+    last.starts_with("eta_") || key.contains("efficiency")
+}
+
+/// Writes the cases as a figure's CSV: the sweep's `results.csv` (`case`, the varied fields,
+/// `status`, `error`, every metric), with each metric's unit in its header ([`metric_column`]),
+/// as the figures' other tables have them, and no efficiency of a failed case (what a run that
+/// failed part-way computed is kept to say how far it got, but its efficiency is no result).
+fn write_cases_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Result<(), Failure> {
+    let keys = metric_keys(results);
+    let flags = flag_metrics();
+    let mut headers = vec!["case".to_string()];
+    headers.extend(vars.iter().map(Variable::column));
+    headers.extend(["status".to_string(), "error".to_string()]);
+    headers.extend(keys.iter().map(|k| metric_column(k, &flags)));
+    let rows: Vec<Vec<String>> = results
+        .iter()
+        .map(|r| {
+            let mut row = vec![r.case.to_string()];
+            row.extend(r.inputs.iter().zip(vars).map(|(x, v)| {
+                if v.integer && x.is_finite() && x.fract() == 0.0 && x.abs() < 9e15 {
+                    format!("{}", *x as i64)
+                } else {
+                    format!("{x:?}")
+                }
+            }));
+            row.push(r.status.as_str().into());
+            row.push(r.error.clone().unwrap_or_default());
+            row.extend(keys.iter().map(|k| {
+                if r.status != Status::Ok && is_efficiency(k) {
+                    return String::new();
+                }
+                r.metric(k).map(metric_cell).unwrap_or_default()
+            }));
+            row
+        })
+        .collect();
+    write_csv_rows(path, &headers, &rows).map_err(run_err)
 }
 
 /// Eq. 10 with the gas model's values for this design (as `simulate` reports it under
@@ -1141,6 +1231,65 @@ fn earlier_section(md: &str, f: &PaperFigure) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The sweep's table as a figure writes it: a unit in every metric's header (`[0/1]` for a
+    /// flag), and no efficiency of a failed case (its other numbers stay).
+    #[test]
+    fn a_figures_sweep_table_has_units_and_no_failed_efficiency() {
+        let flags = flag_metrics();
+        for k in ["full_expansion_reached", "reached_end", "converged"] {
+            assert!(flags.contains(k), "{k}: {flags:?}");
+        }
+        assert!(!flags.contains("eta_sys"));
+        assert_eq!(metric_column("reached_end", &flags), "reached_end [0/1]");
+        assert_eq!(metric_column("eta_sys", &flags), "eta_sys [-]");
+        assert_eq!(
+            metric_column("peak_combustion_pressure", &flags),
+            "peak_combustion_pressure [Pa]"
+        );
+        assert_eq!(metric_column("mystery", &flags), "mystery [SI]");
+        for (k, yes) in [
+            ("eta_sys", true),
+            ("run.eta_total", true),
+            ("overall_efficiency.tian", true),
+            ("indicated_efficiency", true),
+            ("energy_stored", false),
+            ("theta_max", false),
+        ] {
+            assert_eq!(is_efficiency(k), yes, "{k}");
+        }
+        let dir = std::env::temp_dir().join(format!("fp-figures-cases-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("cases.csv");
+        let vars = [parse_vary("piston.mass=200g..300g:2", true).unwrap()];
+        let case = |case: usize, status: Status, error: Option<&str>| CaseResult {
+            case,
+            inputs: vec![[0.2, 0.3][case]],
+            status,
+            error: error.map(str::to_string),
+            metrics: [
+                ("eta_sys".to_string(), -0.05),
+                ("energy_stored".to_string(), 1.5),
+                ("reached_end".to_string(), 0.0),
+            ]
+            .into_iter()
+            .collect(),
+            unmeasured: Default::default(),
+        };
+        let results = [
+            case(0, Status::Ok, None),
+            case(1, Status::Failed, Some("the solver failed")),
+        ];
+        write_cases_csv(&path, &vars, &results).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        assert_eq!(
+            text,
+            "case,piston.mass [kg],status,error,energy_stored [J],eta_sys [-],reached_end [0/1]\n\
+             0,0.2,ok,,1.5,-0.05,0\n\
+             1,0.3,failed,the solver failed,1.5,,0\n"
+        );
+    }
 
     /// Sections are cut at the next section's marker or heading, whatever the text between
     /// holds (non-ASCII, a caption changed since, an empty body), and a heading is matched
