@@ -1314,7 +1314,9 @@ fn figures_regenerates_the_papers_figures() {
             assert!(out.join(format!("{id}.{ext}")).exists(), "{id}.{ext}: {t}");
         }
     }
-    // no figure's table holds a "NaN" or "inf" (a value a run did not measure is an empty cell)
+    // no figure's table holds a "NaN" or "inf" (a value a run did not measure is an empty cell);
+    // every column is `name [unit]` but the text ones, and a flag is 0/1 under `name [0/1]`,
+    // never true/false
     for entry in std::fs::read_dir(&out).unwrap() {
         let p = entry.unwrap().path();
         if p.extension().is_some_and(|e| e == "csv") {
@@ -1324,6 +1326,59 @@ fn figures_regenerates_the_papers_figures() {
                 "{}: {body}",
                 p.display()
             );
+            let rows = csv(&p);
+            for (i, h) in rows[0].iter().enumerate() {
+                let text = ["case", "status", "error"].contains(&h.as_str());
+                assert!(
+                    text || (h.ends_with(']') && h.contains(" [")),
+                    "{}: column {h:?} has no unit",
+                    p.display()
+                );
+                for r in &rows[1..] {
+                    assert!(
+                        r[i] != "true" && r[i] != "false",
+                        "{}: {h} = {}",
+                        p.display(),
+                        r[i]
+                    );
+                    if h.ends_with(" [0/1]") {
+                        assert!(
+                            ["0", "1", ""].contains(&r[i].as_str()),
+                            "{}: {h} = {}",
+                            p.display(),
+                            r[i]
+                        );
+                    }
+                }
+            }
+        }
+    }
+    // Fig. 12 of the free engine: a design that reached no limit cycle (the light pistons
+    // stall) has its status and no result, least of all an efficiency; a converged one has all
+    let rows = csv(&out.join("tian-fig12.csv"));
+    let (conv, status) = (col(&rows, "converged [0/1]"), col(&rows, "status"));
+    let results = [
+        "frequency [Hz]",
+        "indicated_power [W]",
+        "power_density [W/cm^3]",
+        "indicated_efficiency [-]",
+        "overall_efficiency_tian [-]",
+    ]
+    .map(|h| col(&rows, h));
+    assert!(rows[1..].iter().any(|r| r[conv] == "1"), "{rows:?}");
+    for r in &rows[1..] {
+        if r[conv] == "1" {
+            assert_eq!(r[status], "converged", "{r:?}");
+            for &c in &results {
+                let v: f64 = r[c].parse().unwrap_or_else(|_| panic!("{r:?}"));
+                assert!(v > 0.0, "{r:?}");
+            }
+        } else {
+            assert_eq!(r[conv], "0", "{r:?}");
+            assert!(!r[status].is_empty() && r[status] != "converged", "{r:?}");
+            for &c in &results {
+                assert_eq!(r[c], "", "{r:?}");
+            }
         }
     }
     let md = std::fs::read_to_string(out.join("figures.md")).unwrap();

@@ -251,7 +251,10 @@ fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
 
 /// Tian Fig. 12, for the free-piston engine: its speed is emergent, so the speed is varied
 /// through the piston mass (3–9 g) of the `tian2009` preset, and each converged limit cycle gives
-/// the indicated power density (per cm³ swept) and the indicated and overall efficiencies.
+/// the indicated power density (per cm³ swept) and the indicated and overall efficiencies. A
+/// design that reaches no limit cycle (it stalls, or runs on unconverged) has its row in the
+/// CSV with its status and empty result cells: the last cycle of such a run (a misfire before
+/// the stall, say) is no operating point, and its efficiencies are no result.
 fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
     let id = "tian-fig12";
     let base = freepiston::scenario::presets::find("tian2009")
@@ -260,35 +263,27 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
     let mut rows = Vec::new();
     let (mut f, mut dens, mut eta_i, mut eta_o) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut unconverged: Vec<String> = Vec::new();
+    let mut statuses: Vec<String> = Vec::new();
     let masses = [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
     for grams in masses {
         let text =
             freepiston::evaluate::set_field(base, "piston.mass", toml::Value::Float(grams * 1e-3))
                 .map_err(Failure::input)?;
-        let sc = Scenario::from_toml(&text).map_err(Failure::input)?;
-        let e = freepiston::evaluate::evaluate(&sc).map_err(Failure::input)?;
-        let g = |k: &str| e.metrics.get(k).copied().unwrap_or(f64::NAN);
-        let converged = g("converged") == 1.0;
-        let swept = std::f64::consts::FRAC_PI_4 * 7e-3 * 7e-3 * g("stroke");
-        // (a value the run did not measure is an empty cell, never "NaN")
-        let cell = freepiston_report::format_csv_f64;
-        rows.push(vec![
-            format!("{grams}"),
-            cell(g("frequency_hz")),
-            cell(g("indicated_power")),
-            cell(g("indicated_power") / (swept * 1e6)),
-            cell(g("indicated_efficiency")),
-            cell(g("overall_efficiency.tian")),
-            converged.to_string(),
-        ]);
-        if !converged {
-            unconverged.push(format!("{grams} g"));
-        }
-        if converged && g("frequency_hz") > 0.0 {
-            f.push(g("frequency_hz") * 60.0);
-            dens.push(g("indicated_power") / (swept * 1e6));
-            eta_i.push(g("indicated_efficiency") * 100.0);
-            eta_o.push(g("overall_efficiency.tian") * 100.0);
+        let point = fig12_point(&text)?;
+        rows.push(point.row(grams));
+        match point.limit_cycle {
+            Some(c) => {
+                f.push(c.frequency * 60.0);
+                dens.push(c.power_density);
+                eta_i.push(c.indicated_efficiency * 100.0);
+                eta_o.push(c.overall_efficiency * 100.0);
+            }
+            None => {
+                unconverged.push(format!("{grams} g"));
+                if !statuses.contains(&point.status) {
+                    statuses.push(point.status.clone());
+                }
+            }
         }
     }
     // what this run found, in numbers (the plot alone does not say what it left out)
@@ -303,7 +298,11 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
         if unconverged.is_empty() {
             String::new()
         } else {
-            format!(" ({} do not)", unconverged.join(", "))
+            format!(
+                " ({} do not: {})",
+                unconverged.join(", "),
+                statuses.join(", ")
+            )
         }
     ));
     // (the masses run from light to heavy, so the first point is the fastest)
@@ -345,7 +344,8 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
             "power_density [W/cm^3]".into(),
             "indicated_efficiency [-]".into(),
             "overall_efficiency_tian [-]".into(),
-            "converged".into(),
+            "converged [0/1]".into(),
+            "status".into(),
         ],
         &rows,
     )
@@ -355,11 +355,105 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
         of a crank-like engine and finds the optimum between 20 000 and 40 000 rpm. In the free-piston \
         engine the speed is emergent, so here it is varied through the piston mass of the `tian2009` \
         preset (3–9 g) and each point is a converged limit cycle of the full model (designs that do \
-        not converge are listed in the CSV and left out of the plot).\n"
+        not converge are listed in the CSV with their status and empty result cells, and left out \
+        of the plot).\n"
         .to_string();
     section.push_str(&found);
 
     Ok(Made { files, section })
+}
+
+/// One design of [`tian_fig12`]: how its run ended and, if it reached one, its limit cycle.
+struct Fig12Point {
+    /// The run's status as `summary.json` writes it (`converged`, `stalled`, `cycle-limit`, …).
+    status: String,
+    /// The converged cycle's results; `None` for a run that reached no limit cycle.
+    limit_cycle: Option<Fig12Cycle>,
+}
+
+/// The results of a converged limit cycle, as [`tian_fig12`] plots them.
+#[derive(Clone, Copy)]
+struct Fig12Cycle {
+    /// \[Hz\]
+    frequency: f64,
+    /// \[W\]
+    indicated_power: f64,
+    /// Indicated power per cm³ swept \[W/cm³\].
+    power_density: f64,
+    /// [-]
+    indicated_efficiency: f64,
+    /// Overall efficiency, Tian's stored energy [-].
+    overall_efficiency: f64,
+}
+
+impl Fig12Point {
+    /// The CSV row: a run without a limit cycle has empty result cells (never a number of its
+    /// last, unconverged cycle), a flag 0 and its status.
+    fn row(&self, grams: f64) -> Vec<String> {
+        let cell = freepiston_report::format_csv_f64;
+        let mut row = vec![format!("{grams}")];
+        match self.limit_cycle {
+            Some(c) => row.extend(
+                [
+                    c.frequency,
+                    c.indicated_power,
+                    c.power_density,
+                    c.indicated_efficiency,
+                    c.overall_efficiency,
+                ]
+                .map(cell),
+            ),
+            None => row.extend(std::iter::repeat_n(String::new(), 5)),
+        }
+        row.push(if self.limit_cycle.is_some() { "1" } else { "0" }.into());
+        row.push(self.status.clone());
+        row
+    }
+}
+
+/// Runs one design of [`tian_fig12`] (an HCCI scenario's TOML text).
+fn fig12_point(text: &str) -> Result<Fig12Point, Failure> {
+    let Scenario::Hcci(s) = Scenario::from_toml(text).map_err(Failure::input)? else {
+        return Err(Failure::run("tian2009 is not an HCCI scenario"));
+    };
+    let run = freepiston::hcci::simulate(&s).map_err(Failure::input)?;
+    let net = run.model.network().map_err(run_err)?;
+    let sm = freepiston::hcci::summarize(&run, &net);
+    Ok(fig12_point_of(&sm, s.piston.bore.si))
+}
+
+/// [`Fig12Point`] of a run's summary, for an engine of bore `bore` \[m\]: a limit cycle only
+/// where the run converged and every result of the cycle was measured.
+fn fig12_point_of(sm: &freepiston::hcci::HcciSummary, bore: f64) -> Fig12Point {
+    let limit_cycle = if sm.converged {
+        match (
+            sm.frequency_hz,
+            sm.indicated_power,
+            sm.stroke,
+            sm.indicated_efficiency,
+            sm.overall_efficiency.tian,
+        ) {
+            (Some(frequency), Some(p), Some(stroke), Some(eta_i), Some(eta_o))
+                if frequency > 0.0 =>
+            {
+                let swept = std::f64::consts::FRAC_PI_4 * bore * bore * stroke;
+                Some(Fig12Cycle {
+                    frequency,
+                    indicated_power: p,
+                    power_density: p / (swept * 1e6),
+                    indicated_efficiency: eta_i,
+                    overall_efficiency: eta_o,
+                })
+            }
+            _ => None,
+        }
+    } else {
+        None
+    };
+    Fig12Point {
+        status: sm.status.clone(),
+        limit_cycle,
+    }
 }
 
 /// Tian Figs 7–8: `analyze operating-range`.
@@ -1231,6 +1325,65 @@ fn earlier_section(md: &str, f: &PaperFigure) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use freepiston::hcci::{EnergyPair, HcciSummary};
+
+    /// A run of Fig. 12 that stalled reports no result: its last cycle (a misfire, with a
+    /// negative indicated efficiency and no frequency) leaves every result cell empty, with
+    /// the flag 0 and the status; a converged run's row holds its cycle's numbers and a 1.
+    #[test]
+    fn a_stalled_fig12_row_has_no_efficiency() {
+        let stalled = HcciSummary {
+            status: "stalled".into(),
+            converged: false,
+            frequency_hz: None,
+            stroke: Some(5e-3),
+            indicated_power: None,
+            indicated_efficiency: Some(-0.036),
+            overall_efficiency: EnergyPair {
+                tian: Some(0.0),
+                riofrio_eq5: Some(0.0),
+            },
+            ..Default::default()
+        };
+        let p = fig12_point_of(&stalled, 7e-3);
+        assert!(p.limit_cycle.is_none());
+        assert_eq!(p.row(3.0), ["3", "", "", "", "", "", "0", "stalled"]);
+        // a run that ran on unconverged, with every number of its last cycle: still none
+        let ran_on = HcciSummary {
+            status: "cycle-limit".into(),
+            frequency_hz: Some(250.0),
+            indicated_power: Some(20.0),
+            indicated_efficiency: Some(0.2),
+            overall_efficiency: EnergyPair {
+                tian: Some(0.05),
+                riofrio_eq5: None,
+            },
+            ..stalled.clone()
+        };
+        let row = fig12_point_of(&ran_on, 7e-3).row(4.0);
+        assert_eq!(row, ["4", "", "", "", "", "", "0", "cycle-limit"]);
+        // converged: the cycle's numbers (power density per cm³ swept)
+        let converged = HcciSummary {
+            status: "converged".into(),
+            converged: true,
+            ..ran_on
+        };
+        let row = fig12_point_of(&converged, 7e-3).row(5.0);
+        let swept_cm3 = std::f64::consts::FRAC_PI_4 * 49e-6 * 5e-3 * 1e6;
+        assert_eq!(
+            row,
+            [
+                "5".to_string(),
+                "250".into(),
+                "20".into(),
+                freepiston_report::format_csv_f64(20.0 / swept_cm3),
+                "0.2".into(),
+                "0.05".into(),
+                "1".into(),
+                "converged".into(),
+            ]
+        );
+    }
 
     /// The sweep's table as a figure writes it: a unit in every metric's header (`[0/1]` for a
     /// flag), and no efficiency of a failed case (its other numbers stay).
