@@ -86,7 +86,7 @@ pub const FIGURES: &[PaperFigure] = &[
     PaperFigure {
         id: "tian-fig5",
         paper: "Tian et al. 2009, Fig. 5",
-        caption: "Actual against geometric compression ratio over speed, motored, with leakage",
+        caption: "Actual compression ratio over speed for one geometric ratio, motored, with leakage",
         make: tian_fig5,
     },
     PaperFigure {
@@ -179,6 +179,8 @@ fn tian_fig3(cx: &Context<'_>) -> Result<Made, Failure> {
 }
 
 /// Tian Fig. 5 from the motored engine (prescribed sinusoidal piston motion, leakage, Annand).
+/// The paper plots the actual ratio against the geometric one, a curve per speed; this plots
+/// the actual ratio over speed for the one geometric ratio of the engine, a curve per gap.
 fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
     use freepiston::motored::{motored_cycle, MotoredEngine};
     let id = "tian-fig5";
@@ -186,7 +188,7 @@ fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
     let mut panel = Panel::new("", "speed [rpm]", "compression ratio [-]");
     let mut rows = Vec::new();
     let mut geometric = 0.0;
-    for (label, gap) in [("gap 3 um", 3e-6), ("gap 5 um", 5e-6), ("gap 8 um", 8e-6)] {
+    for gap in [3e-6, 5e-6, 8e-6] {
         let mut actual = Vec::new();
         for &n in &rpm {
             let e = MotoredEngine {
@@ -208,19 +210,23 @@ fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
             geometric = c.compression_ratio_geometric;
             actual.push(c.compression_ratio_actual);
             rows.push(vec![
-                label.to_string(),
+                freepiston_report::format_csv_f64(gap),
                 format!("{n}"),
                 format!("{}", c.compression_ratio_geometric),
                 format!("{}", c.compression_ratio_actual),
                 format!("{}", c.leaked_fraction),
             ]);
         }
-        panel = panel.with_series(Series::new(format!("actual, {label}"), rpm.clone(), actual));
+        panel = panel.with_series(Series::new(
+            format!("actual, gap {:.0} µm", gap * 1e6),
+            rpm.clone(),
+            actual,
+        ));
     }
-    panel = panel.with_hline(geometric, "geometric (trapped)");
+    panel = panel.with_hline(geometric, format!("geometric (trapped), {geometric:.1}"));
     let mut files = write_figure(
         &Figure::new(
-            "Tian et al. Fig. 5: actual against geometric compression ratio, motored 7 mm engine",
+            "Actual compression ratio over speed, motored 7 mm engine (cf. Tian et al. Fig. 5)",
         )
         .with_panel(panel),
         &cx.out.join(id),
@@ -230,7 +236,7 @@ fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
     write_csv_rows(
         &csv,
         &[
-            "case".into(),
+            "gap [m]".into(),
             "speed [rpm]".into(),
             "compression_ratio_geometric [-]".into(),
             "compression_ratio_actual [-]".into(),
@@ -240,12 +246,16 @@ fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
     )
     .map_err(run_err)?;
     files.push(csv);
-    let section = "A motored 7 mm bore, 7 mm stroke engine (geometric ratio 15 with the piston at TDC; \
-        trapped when a port over the last 10 % of the stroke closes), with Annand heat transfer and \
-        the gap leakage of docs/models.md §2. The paper's trend holds: the actual ratio falls below the \
-        geometric one, more at low speed (more time per cycle to leak and lose heat). The paper \
-        gives no numbers for this figure.\n"
-        .to_string();
+    let section = format!(
+        "A motored 7 mm bore, 7 mm stroke engine (geometric ratio 15 with the piston at TDC; \
+         trapped when a port over the last 10 % of the stroke closes), with Annand heat transfer \
+         and the gap leakage of docs/models.md §2. The paper's trend holds: the actual ratio falls \
+         below the geometric one, more at low speed (more time per cycle to leak and lose heat). \
+         The axes differ from the paper's: its Fig. 5 plots the actual ratio against the \
+         geometric ratio, a curve per speed; here the actual ratio is plotted over speed for this \
+         engine's one geometric ratio (the dashed line, {geometric:.1} trapped), a curve per gap. \
+         The paper gives no numbers for this figure.\n"
+    );
     Ok(Made { files, section })
 }
 
