@@ -8,6 +8,7 @@
 //! are to be added there once the HCCI engine (kind `hcci-free-piston-engine`, preset
 //! `tian2009`) exists; [`sweep_cases`] runs any scenario over explicit cases in parallel.
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -18,7 +19,7 @@ use freepiston::scenario::FpcScenario;
 use freepiston::Scenario;
 use freepiston_analysis::riofrio_barth::FpcDesign;
 use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, SeriesStyle};
-use freepiston_sweep::results::write_csv;
+use freepiston_sweep::results::{metric_cell, metric_keys, metric_unit_text};
 use freepiston_sweep::toml;
 use freepiston_sweep::{parse_vary, run_cases, Base, Case, CaseResult, Status, Variable};
 
@@ -85,7 +86,7 @@ pub const FIGURES: &[PaperFigure] = &[
     PaperFigure {
         id: "tian-fig5",
         paper: "Tian et al. 2009, Fig. 5",
-        caption: "Actual against geometric compression ratio over speed, motored, with leakage",
+        caption: "Actual compression ratio over speed for one geometric ratio, motored, with leakage",
         make: tian_fig5,
     },
     PaperFigure {
@@ -178,6 +179,8 @@ fn tian_fig3(cx: &Context<'_>) -> Result<Made, Failure> {
 }
 
 /// Tian Fig. 5 from the motored engine (prescribed sinusoidal piston motion, leakage, Annand).
+/// The paper plots the actual ratio against the geometric one, a curve per speed; this plots
+/// the actual ratio over speed for the one geometric ratio of the engine, a curve per gap.
 fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
     use freepiston::motored::{motored_cycle, MotoredEngine};
     let id = "tian-fig5";
@@ -185,7 +188,7 @@ fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
     let mut panel = Panel::new("", "speed [rpm]", "compression ratio [-]");
     let mut rows = Vec::new();
     let mut geometric = 0.0;
-    for (label, gap) in [("gap 3 um", 3e-6), ("gap 5 um", 5e-6), ("gap 8 um", 8e-6)] {
+    for gap in [3e-6, 5e-6, 8e-6] {
         let mut actual = Vec::new();
         for &n in &rpm {
             let e = MotoredEngine {
@@ -207,19 +210,23 @@ fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
             geometric = c.compression_ratio_geometric;
             actual.push(c.compression_ratio_actual);
             rows.push(vec![
-                label.to_string(),
+                freepiston_report::format_csv_f64(gap),
                 format!("{n}"),
                 format!("{}", c.compression_ratio_geometric),
                 format!("{}", c.compression_ratio_actual),
                 format!("{}", c.leaked_fraction),
             ]);
         }
-        panel = panel.with_series(Series::new(format!("actual, {label}"), rpm.clone(), actual));
+        panel = panel.with_series(Series::new(
+            format!("actual, gap {:.0} µm", gap * 1e6),
+            rpm.clone(),
+            actual,
+        ));
     }
-    panel = panel.with_hline(geometric, "geometric (trapped)");
+    panel = panel.with_hline(geometric, format!("geometric (trapped), {geometric:.1}"));
     let mut files = write_figure(
         &Figure::new(
-            "Tian et al. Fig. 5: actual against geometric compression ratio, motored 7 mm engine",
+            "Actual compression ratio over speed, motored 7 mm engine (cf. Tian et al. Fig. 5)",
         )
         .with_panel(panel),
         &cx.out.join(id),
@@ -229,7 +236,7 @@ fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
     write_csv_rows(
         &csv,
         &[
-            "case".into(),
+            "gap [m]".into(),
             "speed [rpm]".into(),
             "compression_ratio_geometric [-]".into(),
             "compression_ratio_actual [-]".into(),
@@ -239,18 +246,25 @@ fn tian_fig5(cx: &Context<'_>) -> Result<Made, Failure> {
     )
     .map_err(run_err)?;
     files.push(csv);
-    let section = "A motored 7 mm bore, 7 mm stroke engine (geometric ratio 15 with the piston at TDC; \
-        trapped when a port over the last 10 % of the stroke closes), with Annand heat transfer and \
-        the gap leakage of docs/models.md §2. The paper's trend holds: the actual ratio falls below the \
-        geometric one, more at low speed (more time per cycle to leak and lose heat). The paper \
-        gives no numbers for this figure.\n"
-        .to_string();
+    let section = format!(
+        "A motored 7 mm bore, 7 mm stroke engine (geometric ratio 15 with the piston at TDC; \
+         trapped when a port over the last 10 % of the stroke closes), with Annand heat transfer \
+         and the gap leakage of docs/models.md §2. The paper's trend holds: the actual ratio falls \
+         below the geometric one, more at low speed (more time per cycle to leak and lose heat). \
+         The axes differ from the paper's: its Fig. 5 plots the actual ratio against the \
+         geometric ratio, a curve per speed; here the actual ratio is plotted over speed for this \
+         engine's one geometric ratio (the dashed line, {geometric:.1} trapped), a curve per gap. \
+         The paper gives no numbers for this figure.\n"
+    );
     Ok(Made { files, section })
 }
 
 /// Tian Fig. 12, for the free-piston engine: its speed is emergent, so the speed is varied
 /// through the piston mass (3–9 g) of the `tian2009` preset, and each converged limit cycle gives
-/// the indicated power density (per cm³ swept) and the indicated and overall efficiencies.
+/// the indicated power density (per cm³ swept) and the indicated and overall efficiencies. A
+/// design that reaches no limit cycle (it stalls, or runs on unconverged) has its row in the
+/// CSV with its status and empty result cells: the last cycle of such a run (a misfire before
+/// the stall, say) is no operating point, and its efficiencies are no result.
 fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
     let id = "tian-fig12";
     let base = freepiston::scenario::presets::find("tian2009")
@@ -259,35 +273,27 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
     let mut rows = Vec::new();
     let (mut f, mut dens, mut eta_i, mut eta_o) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut unconverged: Vec<String> = Vec::new();
+    let mut statuses: Vec<String> = Vec::new();
     let masses = [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
     for grams in masses {
         let text =
             freepiston::evaluate::set_field(base, "piston.mass", toml::Value::Float(grams * 1e-3))
                 .map_err(Failure::input)?;
-        let sc = Scenario::from_toml(&text).map_err(Failure::input)?;
-        let e = freepiston::evaluate::evaluate(&sc).map_err(Failure::input)?;
-        let g = |k: &str| e.metrics.get(k).copied().unwrap_or(f64::NAN);
-        let converged = g("converged") == 1.0;
-        let swept = std::f64::consts::FRAC_PI_4 * 7e-3 * 7e-3 * g("stroke");
-        // (a value the run did not measure is an empty cell, never "NaN")
-        let cell = freepiston_report::format_csv_f64;
-        rows.push(vec![
-            format!("{grams}"),
-            cell(g("frequency_hz")),
-            cell(g("indicated_power")),
-            cell(g("indicated_power") / (swept * 1e6)),
-            cell(g("indicated_efficiency")),
-            cell(g("overall_efficiency.tian")),
-            converged.to_string(),
-        ]);
-        if !converged {
-            unconverged.push(format!("{grams} g"));
-        }
-        if converged && g("frequency_hz") > 0.0 {
-            f.push(g("frequency_hz") * 60.0);
-            dens.push(g("indicated_power") / (swept * 1e6));
-            eta_i.push(g("indicated_efficiency") * 100.0);
-            eta_o.push(g("overall_efficiency.tian") * 100.0);
+        let point = fig12_point(&text)?;
+        rows.push(point.row(grams));
+        match point.limit_cycle {
+            Some(c) => {
+                f.push(c.frequency * 60.0);
+                dens.push(c.power_density);
+                eta_i.push(c.indicated_efficiency * 100.0);
+                eta_o.push(c.overall_efficiency * 100.0);
+            }
+            None => {
+                unconverged.push(format!("{grams} g"));
+                if !statuses.contains(&point.status) {
+                    statuses.push(point.status.clone());
+                }
+            }
         }
     }
     // what this run found, in numbers (the plot alone does not say what it left out)
@@ -302,7 +308,11 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
         if unconverged.is_empty() {
             String::new()
         } else {
-            format!(" ({} do not)", unconverged.join(", "))
+            format!(
+                " ({} do not: {})",
+                unconverged.join(", "),
+                statuses.join(", ")
+            )
         }
     ));
     // (the masses run from light to heavy, so the first point is the fastest)
@@ -344,7 +354,8 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
             "power_density [W/cm^3]".into(),
             "indicated_efficiency [-]".into(),
             "overall_efficiency_tian [-]".into(),
-            "converged".into(),
+            "converged [0/1]".into(),
+            "status".into(),
         ],
         &rows,
     )
@@ -354,11 +365,105 @@ fn tian_fig12(cx: &Context<'_>) -> Result<Made, Failure> {
         of a crank-like engine and finds the optimum between 20 000 and 40 000 rpm. In the free-piston \
         engine the speed is emergent, so here it is varied through the piston mass of the `tian2009` \
         preset (3–9 g) and each point is a converged limit cycle of the full model (designs that do \
-        not converge are listed in the CSV and left out of the plot).\n"
+        not converge are listed in the CSV with their status and empty result cells, and left out \
+        of the plot).\n"
         .to_string();
     section.push_str(&found);
 
     Ok(Made { files, section })
+}
+
+/// One design of [`tian_fig12`]: how its run ended and, if it reached one, its limit cycle.
+struct Fig12Point {
+    /// The run's status as `summary.json` writes it (`converged`, `stalled`, `cycle-limit`, …).
+    status: String,
+    /// The converged cycle's results; `None` for a run that reached no limit cycle.
+    limit_cycle: Option<Fig12Cycle>,
+}
+
+/// The results of a converged limit cycle, as [`tian_fig12`] plots them.
+#[derive(Clone, Copy)]
+struct Fig12Cycle {
+    /// \[Hz\]
+    frequency: f64,
+    /// \[W\]
+    indicated_power: f64,
+    /// Indicated power per cm³ swept \[W/cm³\].
+    power_density: f64,
+    /// [-]
+    indicated_efficiency: f64,
+    /// Overall efficiency, Tian's stored energy [-].
+    overall_efficiency: f64,
+}
+
+impl Fig12Point {
+    /// The CSV row: a run without a limit cycle has empty result cells (never a number of its
+    /// last, unconverged cycle), a flag 0 and its status.
+    fn row(&self, grams: f64) -> Vec<String> {
+        let cell = freepiston_report::format_csv_f64;
+        let mut row = vec![format!("{grams}")];
+        match self.limit_cycle {
+            Some(c) => row.extend(
+                [
+                    c.frequency,
+                    c.indicated_power,
+                    c.power_density,
+                    c.indicated_efficiency,
+                    c.overall_efficiency,
+                ]
+                .map(cell),
+            ),
+            None => row.extend(std::iter::repeat_n(String::new(), 5)),
+        }
+        row.push(if self.limit_cycle.is_some() { "1" } else { "0" }.into());
+        row.push(self.status.clone());
+        row
+    }
+}
+
+/// Runs one design of [`tian_fig12`] (an HCCI scenario's TOML text).
+fn fig12_point(text: &str) -> Result<Fig12Point, Failure> {
+    let Scenario::Hcci(s) = Scenario::from_toml(text).map_err(Failure::input)? else {
+        return Err(Failure::run("tian2009 is not an HCCI scenario"));
+    };
+    let run = freepiston::hcci::simulate(&s).map_err(Failure::input)?;
+    let net = run.model.network().map_err(run_err)?;
+    let sm = freepiston::hcci::summarize(&run, &net);
+    Ok(fig12_point_of(&sm, s.piston.bore.si))
+}
+
+/// [`Fig12Point`] of a run's summary, for an engine of bore `bore` \[m\]: a limit cycle only
+/// where the run converged and every result of the cycle was measured.
+fn fig12_point_of(sm: &freepiston::hcci::HcciSummary, bore: f64) -> Fig12Point {
+    let limit_cycle = if sm.converged {
+        match (
+            sm.frequency_hz,
+            sm.indicated_power,
+            sm.stroke,
+            sm.indicated_efficiency,
+            sm.overall_efficiency.tian,
+        ) {
+            (Some(frequency), Some(p), Some(stroke), Some(eta_i), Some(eta_o))
+                if frequency > 0.0 =>
+            {
+                let swept = std::f64::consts::FRAC_PI_4 * bore * bore * stroke;
+                Some(Fig12Cycle {
+                    frequency,
+                    indicated_power: p,
+                    power_density: p / (swept * 1e6),
+                    indicated_efficiency: eta_i,
+                    overall_efficiency: eta_o,
+                })
+            }
+            _ => None,
+        }
+    } else {
+        None
+    };
+    Fig12Point {
+        status: sm.status.clone(),
+        limit_cycle,
+    }
 }
 
 /// Tian Figs 7–8: `analyze operating-range`.
@@ -507,7 +612,8 @@ fn run_err(e: impl std::fmt::Display) -> Failure {
 }
 
 /// Runs `cases` of `base` (with `vars` naming the inputs) on all cores through the sweep
-/// machinery, writes them as `out/<id>.csv` and returns them sorted by case.
+/// machinery, writes them as `out/<id>.csv` ([`write_cases_csv`]) and returns them sorted by
+/// case.
 pub fn sweep_cases(
     cx: &Context<'_>,
     id: &str,
@@ -525,8 +631,96 @@ pub fn sweep_cases(
     .map_err(run_err)?;
     let mut results = results.into_inner().unwrap_or_default();
     results.sort_by_key(|r| r.case);
-    write_csv(&cx.out.join(format!("{id}.csv")), vars, &results).map_err(run_err)?;
+    write_cases_csv(&cx.out.join(format!("{id}.csv")), vars, &results)?;
     Ok(results)
+}
+
+/// The metrics that are flags (a `bool` of a run's summary, a metric of `0` or `1`): the
+/// boolean leaves of both kinds' summaries (`full_expansion_reached`, `converged`, …).
+fn flag_metrics() -> BTreeSet<String> {
+    fn leaves(prefix: &str, v: &serde_json::Value, out: &mut BTreeSet<String>) {
+        match v {
+            serde_json::Value::Bool(_) => {
+                out.insert(prefix.to_string());
+            }
+            serde_json::Value::Object(m) => {
+                for (k, x) in m {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    leaves(&key, x, out);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut out = BTreeSet::new();
+    if let Ok(v) = serde_json::to_value(fpc::ShotMetrics::default()) {
+        leaves("", &v, &mut out);
+    }
+    leaves(
+        "",
+        &freepiston::hcci::HcciSummary::default().to_json(),
+        &mut out,
+    );
+    out
+}
+
+/// The header of a metric's column, `name [unit]` as in every CSV of the figures: `[0/1]`
+/// for a flag, `[-]` for a dimensionless metric, its SI unit from its name otherwise, and
+/// `[SI]` where the name does not say (as a varied field's column).
+fn metric_column(key: &str, flags: &BTreeSet<String>) -> String {
+    let unit = if flags.contains(key) {
+        "0/1".to_string()
+    } else {
+        metric_unit_text(key).unwrap_or_else(|| "SI".to_string())
+    };
+    format!("{key} [{unit}]")
+}
+
+/// Whether a metric is an efficiency (`eta_sys`, `run.eta_total`, `indicated_efficiency`,
+/// `overall_efficiency.tian`): a result only of a run that finished.
+fn is_efficiency(key: &str) -> bool {
+    let last = key.rsplit('.').next().unwrap_or(key);
+    last.starts_with("eta_") || key.contains("efficiency")
+}
+
+/// Writes the cases as a figure's CSV: the sweep's `results.csv` (`case`, the varied fields,
+/// `status`, `error`, every metric), with each metric's unit in its header ([`metric_column`]),
+/// as the figures' other tables have them, and no efficiency of a failed case (what a run that
+/// failed part-way computed is kept to say how far it got, but its efficiency is no result).
+fn write_cases_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Result<(), Failure> {
+    let keys = metric_keys(results);
+    let flags = flag_metrics();
+    let mut headers = vec!["case".to_string()];
+    headers.extend(vars.iter().map(Variable::column));
+    headers.extend(["status".to_string(), "error".to_string()]);
+    headers.extend(keys.iter().map(|k| metric_column(k, &flags)));
+    let rows: Vec<Vec<String>> = results
+        .iter()
+        .map(|r| {
+            let mut row = vec![r.case.to_string()];
+            row.extend(r.inputs.iter().zip(vars).map(|(x, v)| {
+                if v.integer && x.is_finite() && x.fract() == 0.0 && x.abs() < 9e15 {
+                    format!("{}", *x as i64)
+                } else {
+                    format!("{x:?}")
+                }
+            }));
+            row.push(r.status.as_str().into());
+            row.push(r.error.clone().unwrap_or_default());
+            row.extend(keys.iter().map(|k| {
+                if r.status != Status::Ok && is_efficiency(k) {
+                    return String::new();
+                }
+                r.metric(k).map(metric_cell).unwrap_or_default()
+            }));
+            row
+        })
+        .collect();
+    write_csv_rows(path, &headers, &rows).map_err(run_err)
 }
 
 /// Eq. 10 with the gas model's values for this design (as `simulate` reports it under
@@ -1141,6 +1335,124 @@ fn earlier_section(md: &str, f: &PaperFigure) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use freepiston::hcci::{EnergyPair, HcciSummary};
+
+    /// A run of Fig. 12 that stalled reports no result: its last cycle (a misfire, with a
+    /// negative indicated efficiency and no frequency) leaves every result cell empty, with
+    /// the flag 0 and the status; a converged run's row holds its cycle's numbers and a 1.
+    #[test]
+    fn a_stalled_fig12_row_has_no_efficiency() {
+        let stalled = HcciSummary {
+            status: "stalled".into(),
+            converged: false,
+            frequency_hz: None,
+            stroke: Some(5e-3),
+            indicated_power: None,
+            indicated_efficiency: Some(-0.036),
+            overall_efficiency: EnergyPair {
+                tian: Some(0.0),
+                riofrio_eq5: Some(0.0),
+            },
+            ..Default::default()
+        };
+        let p = fig12_point_of(&stalled, 7e-3);
+        assert!(p.limit_cycle.is_none());
+        assert_eq!(p.row(3.0), ["3", "", "", "", "", "", "0", "stalled"]);
+        // a run that ran on unconverged, with every number of its last cycle: still none
+        let ran_on = HcciSummary {
+            status: "cycle-limit".into(),
+            frequency_hz: Some(250.0),
+            indicated_power: Some(20.0),
+            indicated_efficiency: Some(0.2),
+            overall_efficiency: EnergyPair {
+                tian: Some(0.05),
+                riofrio_eq5: None,
+            },
+            ..stalled.clone()
+        };
+        let row = fig12_point_of(&ran_on, 7e-3).row(4.0);
+        assert_eq!(row, ["4", "", "", "", "", "", "0", "cycle-limit"]);
+        // converged: the cycle's numbers (power density per cm³ swept)
+        let converged = HcciSummary {
+            status: "converged".into(),
+            converged: true,
+            ..ran_on
+        };
+        let row = fig12_point_of(&converged, 7e-3).row(5.0);
+        let swept_cm3 = std::f64::consts::FRAC_PI_4 * 49e-6 * 5e-3 * 1e6;
+        assert_eq!(
+            row,
+            [
+                "5".to_string(),
+                "250".into(),
+                "20".into(),
+                freepiston_report::format_csv_f64(20.0 / swept_cm3),
+                "0.2".into(),
+                "0.05".into(),
+                "1".into(),
+                "converged".into(),
+            ]
+        );
+    }
+
+    /// The sweep's table as a figure writes it: a unit in every metric's header (`[0/1]` for a
+    /// flag), and no efficiency of a failed case (its other numbers stay).
+    #[test]
+    fn a_figures_sweep_table_has_units_and_no_failed_efficiency() {
+        let flags = flag_metrics();
+        for k in ["full_expansion_reached", "reached_end", "converged"] {
+            assert!(flags.contains(k), "{k}: {flags:?}");
+        }
+        assert!(!flags.contains("eta_sys"));
+        assert_eq!(metric_column("reached_end", &flags), "reached_end [0/1]");
+        assert_eq!(metric_column("eta_sys", &flags), "eta_sys [-]");
+        assert_eq!(
+            metric_column("peak_combustion_pressure", &flags),
+            "peak_combustion_pressure [Pa]"
+        );
+        assert_eq!(metric_column("mystery", &flags), "mystery [SI]");
+        for (k, yes) in [
+            ("eta_sys", true),
+            ("run.eta_total", true),
+            ("overall_efficiency.tian", true),
+            ("indicated_efficiency", true),
+            ("energy_stored", false),
+            ("theta_max", false),
+        ] {
+            assert_eq!(is_efficiency(k), yes, "{k}");
+        }
+        let dir = std::env::temp_dir().join(format!("fp-figures-cases-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("cases.csv");
+        let vars = [parse_vary("piston.mass=200g..300g:2", true).unwrap()];
+        let case = |case: usize, status: Status, error: Option<&str>| CaseResult {
+            case,
+            inputs: vec![[0.2, 0.3][case]],
+            status,
+            error: error.map(str::to_string),
+            metrics: [
+                ("eta_sys".to_string(), -0.05),
+                ("energy_stored".to_string(), 1.5),
+                ("reached_end".to_string(), 0.0),
+            ]
+            .into_iter()
+            .collect(),
+            unmeasured: Default::default(),
+        };
+        let results = [
+            case(0, Status::Ok, None),
+            case(1, Status::Failed, Some("the solver failed")),
+        ];
+        write_cases_csv(&path, &vars, &results).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        assert_eq!(
+            text,
+            "case,piston.mass [kg],status,error,energy_stored [J],eta_sys [-],reached_end [0/1]\n\
+             0,0.2,ok,,1.5,-0.05,0\n\
+             1,0.3,failed,the solver failed,1.5,,0\n"
+        );
+    }
 
     /// Sections are cut at the next section's marker or heading, whatever the text between
     /// holds (non-ASCII, a caption changed since, an empty body), and a heading is matched
