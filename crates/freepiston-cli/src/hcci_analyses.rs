@@ -1243,19 +1243,20 @@ pub fn reed_valve_cmd(a: ReedValveArgs) -> Result<(), Failure> {
     let start = std::time::Instant::now();
     let (s, runs) = crank_runs(&a.crank, a.fired, REED_VALVE_SPEEDS, "reed valve")?;
     let files = write_reed_valve(&a.crank.out, "reed_valve", &s, &runs, a.fired)?;
-    let (n_pk, v_pk) = peak(&runs, |r| {
-        last(r, |c| c.delivery_ratio) * r.drive.speed * 60.0
-    });
+    let (n_pk, v_pk) = peak(&runs, |r| r.intake_ratio() * r.drive.speed * 60.0);
+    let (first, end) = (&runs[0], &runs[runs.len() - 1]);
     println!(
-        "{} engine ({}), crank-driven from {} to {}: delivery ratio {:.3} at {:.0} rpm to {:.3} at {:.0} rpm",
+        "{} engine ({}), crank-driven from {} to {}: delivery ratio through the reed (intake ratio) {:.3} at {:.0} rpm to {:.3} at {:.0} rpm (through the transfer port, with the gas leaked past the piston: {:.3} to {:.3})",
         s.name,
         if a.fired { "fired" } else { "motored" },
-        mm(runs[0].drive.x_tdc),
-        mm(runs[0].drive.x_bdc),
-        last(&runs[0], |c| c.delivery_ratio),
-        runs[0].drive.speed * 60.0,
-        last(&runs[runs.len() - 1], |c| c.delivery_ratio),
-        runs[runs.len() - 1].drive.speed * 60.0,
+        mm(first.drive.x_tdc),
+        mm(first.drive.x_bdc),
+        first.intake_ratio(),
+        first.drive.speed * 60.0,
+        end.intake_ratio(),
+        end.drive.speed * 60.0,
+        last(first, |c| c.delivery_ratio),
+        last(end, |c| c.delivery_ratio),
     );
     if n_pk.is_finite() {
         println!(
@@ -1437,16 +1438,21 @@ pub(crate) fn write_reed_valve(
     fired: bool,
 ) -> Result<Vec<PathBuf>, Failure> {
     crate::out_folder(out)?;
+    // Tian's Fig. 11 plots the crankcase's filling: the air drawn in through the reed over
+    // ρ_amb V_d (Heywood's delivery ratio, measured at the inlet), the free engine's
+    // `intake_ratio`. The transfer port's ratio also carries the gas leaked past the piston
+    // into the crankcase (and, fired, burned gas), 7–25 % more
     let dr = |r: &CrankRun| last(r, |c| c.delivery_ratio);
+    let ir = |r: &CrankRun| r.intake_ratio();
     let csv = out.join(format!("{stem}.csv"));
     crank_table(
         runs,
         &[
-            ("delivery_ratio [-]", &dr),
-            ("delivery_ratio_x_rpm [rpm]", &|r| {
-                dr(r) * r.drive.speed * 60.0
+            ("intake_ratio [-]", &ir),
+            ("intake_ratio_x_rpm [rpm]", &|r| {
+                ir(r) * r.drive.speed * 60.0
             }),
-            ("intake_ratio_reed [-]", &|r| r.intake_ratio()),
+            ("delivery_ratio_transfer [-]", &dr),
             ("reed_mass_per_cycle [kg]", &|r| r.reed_mass),
             ("peak_reed_lift [m]", &|r| r.peak_reed_lift),
             ("cycles [-]", &|r| r.cycles.len() as f64),
@@ -1465,17 +1471,21 @@ pub(crate) fn write_reed_valve(
         Panel::new("", "speed [rpm]", "delivery ratio [-]"),
         &repeated,
         vec![
-            Series::new("through the transfer port", rpm.clone(), v(&dr)),
-            Series::dashed("through the reed", rpm.clone(), v(&|r| r.intake_ratio())),
+            Series::new("through the reed (intake ratio)", rpm.clone(), v(&ir)),
+            Series::dashed(
+                "through the transfer port (with the gas leaked into the crankcase)",
+                rpm.clone(),
+                v(&dr),
+            ),
         ],
     ))
     .with_panel(with_speed_curves(
         Panel::new("", "speed [rpm]", "delivery ratio x rpm [rpm]"),
         &repeated,
         vec![Series::new(
-            "power-density index",
+            "power-density index (through the reed)",
             rpm.clone(),
-            v(&|r| dr(r) * r.drive.speed * 60.0),
+            v(&|r| ir(r) * r.drive.speed * 60.0),
         )],
     ))
     .with_panel(
@@ -1517,6 +1527,20 @@ pub fn speed_map_cmd(a: SpeedMapArgs) -> Result<(), Failure> {
         mm(runs[0].drive.x_bdc),
         v_e * 100.0
     );
+        // a peak at the last speed that ignites is the ignition band's edge, not an optimum
+        // of the engine: it moves with the grid
+        let fires = |r: &CrankRun| {
+            r.last()
+                .is_some_and(|c| c.ignited && c.indicated_work > 0.0)
+        };
+        if let Some(k) = runs.iter().position(|r| speed_rpm(r.drive.speed) == n_p) {
+            if runs.get(k + 1).is_some_and(|r| !fires(r)) {
+                println!(
+                    "note: {n_p:.0} rpm is the last speed of the grid at which the engine fires (the next, {:.0} rpm, does not ignite): the peak is the edge of the ignition band, and it moves with the grid (--points)",
+                    runs[k + 1].drive.speed * 60.0
+                );
+            }
+        }
     }
     let residual = runs
         .iter()
@@ -1550,8 +1574,16 @@ pub(crate) fn write_speed_map(
                 last(r, |c| c.indicated_work) * r.drive.speed
             }),
             ("power_density [W/cm^3]", &power_density),
+            // (empty where the cycle did not ignite: a motored cycle's negative work over
+            // the fuel it carried through is no efficiency)
             ("indicated_efficiency [-]", &|r| {
-                last(r, |c| c.indicated_efficiency.unwrap_or(f64::NAN))
+                last(r, |c| {
+                    if c.ignited {
+                        c.indicated_efficiency.unwrap_or(f64::NAN)
+                    } else {
+                        f64::NAN
+                    }
+                })
             }),
             ("delivery_ratio [-]", &|r| last(r, |c| c.delivery_ratio)),
             ("fuel_retention [-]", &|r| {
@@ -1681,20 +1713,18 @@ pub(crate) fn figure_reed_valve(out: &Path, stem: &str) -> Result<(Vec<PathBuf>,
     let c: CrankArgs = parse_as("reed-valve", &["--points", "16", "--quiet", "--out", &o])?;
     let (s, runs) = crank_runs(&c, false, REED_VALVE_SPEEDS, "reed valve")?;
     let files = write_reed_valve(out, stem, &s, &runs, false)?;
-    let (n_pk, v_pk) = peak(&runs, |r| {
-        last(r, |c| c.delivery_ratio) * r.drive.speed * 60.0
-    });
+    let (n_pk, v_pk) = peak(&runs, |r| r.intake_ratio() * r.drive.speed * 60.0);
     let section = format!(
         "`freepiston analyze reed-valve --points 16`: the tian2009 network with its piston driven \
          by a crank over the free limit cycle's stroke, motored.\n\n\
          | quantity | paper | freepiston |\n|---|---|---|\n\
-         | delivery ratio × rpm | decreases above 40 000 rpm | peaks at {:.0} rpm ({:.0}), then falls |\n\
-         | delivery ratio | – | {:.2} at {:.0} rpm to {:.2} at {:.0} rpm |\n",
+         | delivery ratio × rpm (through the reed) | decreases above 40 000 rpm | peaks at {:.0} rpm ({:.0}), then falls |\n\
+         | delivery ratio (through the reed: the intake ratio) | – | {:.2} at {:.0} rpm to {:.2} at {:.0} rpm |\n",
         n_pk,
         v_pk,
-        last(&runs[0], |c| c.delivery_ratio),
+        runs[0].intake_ratio(),
         runs[0].drive.speed * 60.0,
-        last(&runs[runs.len() - 1], |c| c.delivery_ratio),
+        runs[runs.len() - 1].intake_ratio(),
         runs[runs.len() - 1].drive.speed * 60.0,
     );
     Ok((files, section))

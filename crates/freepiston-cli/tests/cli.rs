@@ -736,9 +736,45 @@ fn analyze_reed_valve_writes_delivery_over_speed() {
         "delivery ratio x rpm peaks at",
         "reed_valve",
     );
-    let dr = column(&h, "delivery_ratio [-]");
+    let (ir, idx, dr) = (
+        column(&h, "intake_ratio [-]"),
+        column(&h, "intake_ratio_x_rpm [rpm]"),
+        column(&h, "delivery_ratio_transfer [-]"),
+    );
+    let rpm = column(&h, "speed [rpm]");
     // 5 000 to 80 000 rpm: the reed lags, the delivery ratio falls
-    assert!(rows[rows.len() - 1][dr] < rows[0][dr], "{rows:?}");
+    assert!(rows[rows.len() - 1][ir] < rows[0][ir], "{rows:?}");
+    for r in &rows {
+        // Fig. 11's index is the reed's ratio times the speed; the transfer port's ratio also
+        // carries the gas leaked into the crankcase, so it is the larger (0.80 against 0.69
+        // at 5 000 rpm)
+        assert!((r[idx] - r[ir] * r[rpm]).abs() < 1e-9 * r[idx], "{r:?}");
+        assert!(r[dr] > r[ir], "{r:?}");
+    }
+}
+
+/// Where the speed map's power density peaks at the last speed that fires, the console says
+/// it is the ignition band's edge (the default grid: 22 273 rpm fires, 30 909 does not), not an
+/// optimum to set beside the paper's; and a cycle that did not ignite has no efficiency in the
+/// table (its negative work over the fuel carried through read −0.12).
+#[test]
+fn the_speed_maps_peak_at_the_ignition_bands_edge_is_named_so() {
+    let (h, rows) = analyze_writes(
+        "speedmap-edge",
+        &["speed-map"],
+        "the peak is the edge of the ignition band",
+        "speed_map",
+    );
+    let (ign, eff) = (
+        column(&h, "ignited [0/1]"),
+        column(&h, "indicated_efficiency [-]"),
+    );
+    for r in &rows {
+        if r[ign] == 0.0 {
+            assert!(r[eff].is_nan(), "{r:?}");
+        }
+    }
+    assert!(rows.iter().any(|r| r[ign] == 0.0), "{rows:?}");
 }
 
 #[test]
