@@ -1,7 +1,8 @@
 //! `freepiston`: simulate and analyse free-piston engine compressors.
 //!
-//! Exit codes: 0 success; 1 a simulation failed (what was computed is still written);
-//! 2 bad input (a scenario field, a unit, an argument).
+//! Exit codes: 0 success; 1 a simulation failed (what was computed is still written) or an
+//! output could not be written; 2 bad input (a scenario field, a unit, an argument, an `--out`
+//! that cannot be used).
 
 mod analyze;
 mod design;
@@ -117,8 +118,12 @@ impl Failure {
     }
 }
 
-/// Create the output folder `dir` (an `--out`) if it is missing. A path that exists and is not
-/// a folder is bad input (exit 2), named; a folder that cannot be created is an I/O error.
+/// Create the output folder `dir` (an `--out`) if it is missing, and check that a file can be
+/// written into it (a small file created and removed), so that a folder that cannot be used is
+/// known before the work, not after it. Every `--out` that cannot be used is bad input (exit
+/// 2), told with the path and the system's reason: a path that exists and is not a folder, a
+/// folder that cannot be created (a file on the way, a name too long, a place that takes no
+/// folders), a folder that cannot be written into (read-only).
 pub fn out_folder(dir: &std::path::Path) -> Result<(), Failure> {
     if dir.exists() && !dir.is_dir() {
         return Err(Failure::input(format!(
@@ -126,8 +131,42 @@ pub fn out_folder(dir: &std::path::Path) -> Result<(), Failure> {
             dir.display()
         )));
     }
-    std::fs::create_dir_all(dir)
-        .map_err(|e| Failure::run(format!("cannot create {}: {e}", dir.display())))
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Failure::input(format!(
+            "--out {}: cannot create the folder: {e} (give a folder that can be created, or an existing one to write into)",
+            dir.display()
+        ))
+    })?;
+    probe_writable(dir)
+}
+
+/// Whether a file can be created in `dir` and removed again (a hidden file named after this
+/// process, so that two runs into one folder do not meet); refused as bad input otherwise.
+fn probe_writable(dir: &std::path::Path) -> Result<(), Failure> {
+    use std::io::Write as _;
+    let probe = dir.join(format!(".freepiston-write-probe-{}", std::process::id()));
+    let refused = |e: std::io::Error| {
+        Failure::input(format!(
+            "--out {}: cannot write into the folder: {e} (give a folder you can write to)",
+            dir.display()
+        ))
+    };
+    let written = std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .open(&probe)
+        .and_then(|mut f| f.write_all(b"freepiston"));
+    let removed = std::fs::remove_file(&probe);
+    match (written, removed) {
+        (Err(e), _) => Err(refused(e)),
+        (Ok(()), Err(e)) => Err(Failure::input(format!(
+            "--out {}: cannot remove a file from the folder ({}): {e} (give a folder you can write to)",
+            dir.display(),
+            probe.display()
+        ))),
+        (Ok(()), Ok(())) => Ok(()),
+    }
 }
 
 /// Value parser of a count option (`--shots`, `--threads`, `--max-evals`, `--points`, …): a
