@@ -16,9 +16,10 @@ use freepiston::network::{EventKind, Network};
 use freepiston::refine::refined;
 use freepiston::solver::RunOutput;
 use freepiston::timeseries::{columns, Columns};
-use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, SeriesStyle, Table};
+use freepiston_report::{write_csv_rows, Figure, Panel, Series, SeriesStyle, Table};
 use serde_json::{json, Value};
 
+use crate::simulate::{pick_records, thinned, Outputs, Thinning};
 use crate::Failure;
 
 /// The tables this report writes into its folder.
@@ -94,6 +95,47 @@ fn cycle_row(c: &CycleMetrics) -> Vec<String> {
     ]
 }
 
+/// The columns of `cycles.csv`, one per [`cycle_row`] cell.
+const CYCLES_HEADERS: &[&str] = &[
+    "cycle",
+    "t_start [s]",
+    "frequency [Hz]",
+    "stroke [m]",
+    // a count, as the analyses' `cycles [-]`; the row's index `cycle` has no unit, as
+    // shots.csv's `shot` and results.csv's `case`
+    "oscillations [-]",
+    "x_tdc [m]",
+    "x_bdc [m]",
+    "compression_ratio_geometric [-]",
+    "compression_ratio_actual [-]",
+    "peak_pressure [Pa]",
+    "peak_temperature [K]",
+    // 1 or 0, as every flag of the other tables (speed_map.csv, a sweep's results.csv)
+    "ignited [0/1]",
+    "ignition_minus_tdc [s]",
+    "indicated_work [J]",
+    "indicated_power [W]",
+    "indicated_efficiency [-]",
+    "fuel_inducted [kg]",
+    "fuel_burned [kg]",
+    "fuel_retention [-]",
+    "delivery_ratio [-]",
+    "intake_ratio [-]",
+    "trapping_efficiency [-]",
+    "charging_efficiency [-]",
+    "delivered_air [kg]",
+    "delivery_pressure [Pa]",
+    "air_power_tian [W]",
+    "air_power_eq5 [W]",
+    "overall_efficiency_tian [-]",
+    "overall_efficiency_eq5 [-]",
+    "heat_loss [J]",
+    "leakage_enthalpy [J]",
+    "exhaust_enthalpy [J]",
+    "compressor_work [J]",
+    "energy_residual_relative [-]",
+];
+
 /// The cycle the report shows: the summary's reported cycle.
 fn shown(run: &HcciRun, n: Option<usize>) -> Option<&CycleMetrics> {
     run.cycles
@@ -102,16 +144,39 @@ fn shown(run: &HcciRun, n: Option<usize>) -> Option<&CycleMetrics> {
         .or(run.cycles.last())
 }
 
-/// Write everything, `timeseries.csv` with `points_per_step` rows per solver step (1: the
-/// steps alone; more: the points between them too, [`freepiston::refine`]); returns the
-/// summary JSON.
-pub fn write(
+/// What [`write_results`] leaves for [`write_series`]: the summary, and the span of the run
+/// the time series keeps.
+pub struct Results {
+    /// The summary, as `summary.json` has it.
+    pub summary: Value,
+    /// The reported cycle.
+    reported: Option<usize>,
+    /// The records `timeseries.csv` and the piston and reed plots show (none when the run
+    /// recorded no state).
+    tail: Option<RunOutput>,
+    /// Of a long span, the rows kept.
+    thinning: Option<Thinning>,
+    /// Whether the span is the whole run (`--whole-run`).
+    whole: bool,
+}
+
+impl Results {
+    /// Of a long span, the rows kept.
+    pub fn thinning(&self) -> Option<&Thinning> {
+        self.thinning.as_ref()
+    }
+}
+
+/// Write the run's small, valuable outputs, before the time series and the plots
+/// ([`write_series`]): `cycles.csv`, `events.csv`, `restart.toml` and `summary.json`. A file
+/// that cannot be written is left to `files` to tell, and the others are still written.
+pub fn write_results(
     run: &HcciRun,
     net: &Network,
-    out: &Path,
+    files: &mut Outputs,
     whole: bool,
-    points_per_step: usize,
-) -> Result<Value, Failure> {
+    every_step: bool,
+) -> Result<Results, Failure> {
     let m = &run.model;
     let sm = summarize(run, net);
     // what no cycle measured is unknown, not zero: null in the JSON (a run that stalls in its
@@ -138,61 +203,23 @@ pub fn write(
             "overall_efficiency_tian": 0.059,
         });
     }
+    summary["warnings"] = json!(warnings(run, &summary));
     // cycles.csv
-    let headers: Vec<String> = [
-        "cycle",
-        "t_start [s]",
-        "frequency [Hz]",
-        "stroke [m]",
-        // a count, as the analyses' `cycles [-]`; the row's index `cycle` has no unit, as
-        // shots.csv's `shot` and results.csv's `case`
-        "oscillations [-]",
-        "x_tdc [m]",
-        "x_bdc [m]",
-        "compression_ratio_geometric [-]",
-        "compression_ratio_actual [-]",
-        "peak_pressure [Pa]",
-        "peak_temperature [K]",
-        // 1 or 0, as every flag of the other tables (speed_map.csv, a sweep's results.csv)
-        "ignited [0/1]",
-        "ignition_minus_tdc [s]",
-        "indicated_work [J]",
-        "indicated_power [W]",
-        "indicated_efficiency [-]",
-        "fuel_inducted [kg]",
-        "fuel_burned [kg]",
-        "fuel_retention [-]",
-        "delivery_ratio [-]",
-        "intake_ratio [-]",
-        "trapping_efficiency [-]",
-        "charging_efficiency [-]",
-        "delivered_air [kg]",
-        "delivery_pressure [Pa]",
-        "air_power_tian [W]",
-        "air_power_eq5 [W]",
-        "overall_efficiency_tian [-]",
-        "overall_efficiency_eq5 [-]",
-        "heat_loss [J]",
-        "leakage_enthalpy [J]",
-        "exhaust_enthalpy [J]",
-        "compressor_work [J]",
-        "energy_residual_relative [-]",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    let headers: Vec<String> = CYCLES_HEADERS.iter().map(|s| s.to_string()).collect();
     // written even when no cycle completed (a stall in the first one): the header alone, so
     // that a script reading the folder finds the file and its columns
     let rows: Vec<Vec<String>> = run.cycles.iter().map(cycle_row).collect();
-    write_csv_rows(&out.join("cycles.csv"), &headers, &rows).map_err(io)?;
+    files.table("cycles.csv", |p| write_csv_rows(p, &headers, &rows));
     let o = &run.output;
     if o.times.is_empty() {
-        std::fs::write(
-            out.join("summary.json"),
-            serde_json::to_string_pretty(&summary).map_err(io)?,
-        )
-        .map_err(io)?;
-        return Ok(summary);
+        files.summary(&summary);
+        return Ok(Results {
+            summary,
+            reported: sm.reported_cycle,
+            tail: None,
+            thinning: None,
+            whole,
+        });
     }
     // the last five cycles as a time series (or the whole run, asked for)
     let t_last = *o.times.last().unwrap_or(&0.0);
@@ -206,36 +233,74 @@ pub fn write(
             .map_or(o.times[0], |c| c.t_start)
     };
     let tail = o.between(t_from, t_last);
-    // (the file's rows: the steps, or with --points-per-step the points between them too)
-    let tc = if points_per_step > 1 {
-        columns(net, &refined(net, &tail, points_per_step))
-    } else {
-        columns(net, &tail)
-    };
-    let mut t = Table::new();
-    for (n, d) in tc.names.iter().zip(&tc.data) {
-        t.push(n.clone(), d.clone()).map_err(io)?;
-    }
-    t.write_csv(&out.join("timeseries.csv")).map_err(io)?;
+    let thinning = thinned(&tail.times, &tail.events);
     // every event of the whole run (tens per cycle: the turning points, trapping, ignition,
     // the ports' opening, the reed on its seat and retainer), whichever part the time series
     // keeps
-    crate::simulate::write_events_csv(&out.join("events.csv"), &o.events)?;
+    files.table("events.csv", |p| {
+        crate::simulate::write_events_csv(p, &o.events)
+    });
     summary["timeseries_from"] = json!(t_from);
-    if write_restart(run, net, out)? {
+    if let Some(t) = thinning.as_ref().filter(|_| !every_step) {
+        summary["timeseries_stride"] = json!(t.stride);
+    }
+    if write_restart(run, net, files)? {
         summary["restart"] = json!(RESTART);
     }
-    std::fs::write(
-        out.join("summary.json"),
-        serde_json::to_string_pretty(&summary).map_err(io)?,
-    )
-    .map_err(io)?;
-    // a plot that cannot be drawn (a run that stalls before its first cycle has no cycle to
-    // show) must not hide the results already written
-    if let Err(e) = plots(run, net, sm.reported_cycle, &tail, out, whole) {
-        eprintln!("warning: some plots were not written: {}", e.message);
+    files.summary(&summary);
+    Ok(Results {
+        summary,
+        reported: sm.reported_cycle,
+        tail: Some(tail),
+        thinning,
+        whole,
+    })
+}
+
+/// Write the time series and the plots after [`write_results`]: `timeseries.csv` with
+/// `points_per_step` rows per solver step (1: the steps alone; more: the points between them
+/// too, [`freepiston::refine`]), of a long span every `stride`-th step (unless `every_step`,
+/// and then without the points between), and the plots (drawn from the thinned rows of a long
+/// span). A file that cannot be written is left to `files` to tell, and the others are still
+/// written.
+pub fn write_series(
+    run: &HcciRun,
+    net: &Network,
+    r: &Results,
+    files: &mut Outputs,
+    every_step: bool,
+    points_per_step: usize,
+    quiet: bool,
+) {
+    let Some(tail) = &r.tail else {
+        return;
+    };
+    let thin = r.thinning.as_ref().map(|t| pick_records(tail, &t.rows));
+    {
+        // (the file's rows: the steps, or with --points-per-step the points between them too)
+        let tc = match (&thin, every_step) {
+            (Some(t), false) => columns(net, t),
+            (Some(_), true) => columns(net, tail),
+            (None, _) if points_per_step > 1 => columns(net, &refined(net, tail, points_per_step)),
+            (None, _) => columns(net, tail),
+        };
+        if !quiet && thin.is_some() && every_step {
+            eprintln!(
+                "writing timeseries.csv: {} rows (--every-step) ...",
+                tc.data.first().map_or(0, Vec::len)
+            );
+        }
+        files.table("timeseries.csv", |p| {
+            let mut t = Table::new();
+            for (n, d) in tc.names.iter().zip(&tc.data) {
+                t.push(n.clone(), d.clone())?;
+            }
+            t.write_csv(p)
+        });
     }
-    Ok(summary)
+    // a plot that cannot be drawn (a run that stalls before its first cycle has no cycle to
+    // show) must not hide the results already written, nor the other plots
+    plots(run, net, r.reported, thin.as_ref(), tail, files, r.whole);
 }
 
 /// The scenario started from where this run left off ([`HcciRun::restart`]).
@@ -245,8 +310,9 @@ pub const RESTART: &str = "restart.toml";
 /// trapping that ends its last complete cycle, so that `freepiston simulate DIR/restart.toml`
 /// (or a sweep of it) starts from the limit cycle instead of the documented start. Returns
 /// whether it was written: not when no cycle completed, nor for an engine that stopped
-/// running (misfired, struck the head, failed to return, stalled) or a failed run.
-fn write_restart(run: &HcciRun, net: &Network, out: &Path) -> Result<bool, Failure> {
+/// running (misfired, struck the head, failed to return, stalled) or a failed run, nor when
+/// the file could not be written (which `files` tells).
+fn write_restart(run: &HcciRun, net: &Network, files: &mut Outputs) -> Result<bool, Failure> {
     // an engine that stopped running has no cycle worth continuing from
     use freepiston::hcci::RunStatus as St;
     if matches!(
@@ -270,8 +336,7 @@ fn write_restart(run: &HcciRun, net: &Network, out: &Path) -> Result<bool, Failu
         s.name,
         env!("CARGO_PKG_VERSION"),
     );
-    std::fs::write(out.join(RESTART), text).map_err(io)?;
-    Ok(true)
+    Ok(files.text(RESTART, &text))
 }
 
 /// Points per solver step in the figures of one cycle (pressures, P-V): each step's cubic
@@ -284,27 +349,29 @@ const CYCLE_POINTS_PER_STEP: usize = 8;
 const TAIL_POINTS_PER_STEP: usize = 4;
 
 /// The figures, drawn through the recorded steps and the points between them
-/// ([`freepiston::refine`]); `timeseries.csv` keeps the steps alone.
+/// ([`freepiston::refine`]; `timeseries.csv` keeps the steps alone), or, of a long span (`thin`,
+/// its kept rows), through those rows alone. A figure that cannot be written is left to
+/// `files` to tell, and the others are still written.
 fn plots(
     run: &HcciRun,
     net: &Network,
     reported: Option<usize>,
+    thin: Option<&RunOutput>,
     tail: &RunOutput,
-    out: &Path,
+    files: &mut Outputs,
     whole: bool,
-) -> Result<(), Failure> {
+) {
     let span = if whole { "whole run" } else { "last cycles" };
     let name = &run.model.scenario.name;
     let p_atm = run.model.scenario.ambient.pressure.si;
     if let Some(c) = shown(run, reported) {
-        let cyc = columns(
-            net,
-            &refined(
-                net,
-                &run.output.between(c.t_start, c.t_end),
-                CYCLE_POINTS_PER_STEP,
-            ),
-        );
+        let cycle = run.output.between(c.t_start, c.t_end);
+        // (a cycle of more steps than a long run keeps: its kept rows alone)
+        let cyc = match thinned(&cycle.times, &cycle.events) {
+            Some(t) => columns(net, &pick_records(&cycle, &t.rows)),
+            None => columns(net, &refined(net, &cycle, CYCLE_POINTS_PER_STEP)),
+        };
+        drop(cycle);
         let t: Vec<f64> = col(&cyc, "time", 1e3)
             .iter()
             .map(|x| x - c.t_start * 1e3)
@@ -330,15 +397,14 @@ fn plots(
                 col(&cyc, &format!("chamber.{n}.pressure"), 1e-3),
             ));
         }
-        write_figure(
+        files.figure(
+            "pressure_cycle",
             &Figure::new(format!(
                 "{name}: pressures over cycle {} (cf. Tian et al. Fig. 15)",
                 c.cycle
             ))
             .with_panel(p),
-            &out.join("pressure_cycle"),
-        )
-        .map_err(io)?;
+        );
         let (v, p) = (
             col(&cyc, "chamber.cylinder.volume", 1e9),
             col(&cyc, "chamber.cylinder.pressure", 1e-3),
@@ -376,17 +442,19 @@ fn plots(
         }
         pv.log_x = true;
         pv.log_y = true;
-        write_figure(
+        files.figure(
+            "pv_cylinder",
             &Figure::new(format!(
                 "{name}: P-V of the combustion chamber, cycle {}",
                 c.cycle
             ))
             .with_panel(pv),
-            &out.join("pv_cylinder"),
-        )
-        .map_err(io)?;
+        );
     }
-    let tail = &columns(net, &refined(net, tail, TAIL_POINTS_PER_STEP));
+    let tail = &match thin {
+        Some(t) => columns(net, t),
+        None => columns(net, &refined(net, tail, TAIL_POINTS_PER_STEP)),
+    };
     let t = col(tail, "time", 1e3);
     let cyl = &run.model.scenario.cylinder;
     let fig = Figure::new(format!("{name}: piston motion ({span})"))
@@ -420,7 +488,7 @@ fn plots(
                 col(tail, "body.piston.velocity", 1.0),
             )),
         );
-    write_figure(&fig, &out.join("piston")).map_err(io)?;
+    files.figure("piston", &fig);
     let fig = Figure::new(format!("{name}: reed valve lift ({span})")).with_panel(
         Panel::new("", "time [ms]", "lift [mm]").with_series(Series::new(
             "",
@@ -428,11 +496,10 @@ fn plots(
             col(tail, "body.reed.position", 1e3),
         )),
     );
-    write_figure(&fig, &out.join("reed")).map_err(io)?;
+    files.figure("reed", &fig);
     if let Some(fig) = cycles_figure(run) {
-        write_figure(&fig, &out.join("cycles")).map_err(io)?;
+        files.figure("cycles", &fig);
     }
-    Ok(())
 }
 
 /// The cycle-by-cycle figure from the start (frequency and peak pressure over the cycle
@@ -566,8 +633,133 @@ fn cycles_series(
     }
 }
 
+/// What a reader of the run's results must know, as `summary.json`'s `warnings` lists them
+/// and the console prints them (`s` is the summary without them): head impacts, misfires,
+/// skip-fire, an engine that stopped running, a limit reached before the cycle repeated (with
+/// why: impacts every cycle, a reservoir still filling), and an energy audit that does not
+/// close ([`open_audit`], printed under the residuals' line).
+fn warnings(run: &HcciRun, s: &Value) -> Vec<String> {
+    let mut w = Vec::new();
+    let n_cycles = s["cycles"].as_u64().unwrap_or(0);
+    if let Some(h) = s["head_impacts"].as_array().filter(|a| !a.is_empty()) {
+        w.push(format!(
+            "the piston struck the head in {} cycle(s), first in cycle {}",
+            h.len(),
+            h[0]
+        ));
+    }
+    if let Some(c) = s["first_misfire"].as_u64() {
+        w.push(format!("first misfire in cycle {c}"));
+    }
+    // (cycle 1 of a run from rest is the start-up, whose bounces are no skip-fire)
+    let start_up = run.model.scenario.restart.is_none() && s["reported_cycle"].as_u64() == Some(1);
+    if let Some(n) = s["oscillations_per_cycle"]
+        .as_u64()
+        .filter(|&n| n > 1 && !start_up)
+    {
+        w.push(format!(
+            "skip-fire: the piston oscillates {n} times per cycle: the fired expansion turns back short of the exhaust port, and the burned charge is recompressed without firing before a rebound scavenges it; the reported frequency and powers are of the whole cycle (the piston oscillates about {n}x as fast)"
+        ));
+    }
+    // a run that stopped on its limits before the cycle repeated reports a start-up cycle
+    let limit = match s["status"].as_str() {
+        Some("cycle-limit") => Some("simulation.max_cycles"),
+        Some("end-time") => Some("simulation.end_time"),
+        _ => None,
+    };
+    // a finite reservoir still filling: its pressure, not the start-up, keeps the cycle changing
+    let filling = match run.cycles.as_slice() {
+        [.., a, b] if b.delivery_pressure > a.delivery_pressure * (1.0 + 1e-6) => {
+            Some((a.delivery_pressure, b.delivery_pressure))
+        }
+        _ => None,
+    };
+    if n_cycles > 0
+        && matches!(
+            run.status,
+            RunStatus::Misfire
+                | RunStatus::HitHead
+                | RunStatus::FailedToReturn
+                | RunStatus::Stalled
+        )
+    {
+        w.push(format!(
+            "the engine stopped running ({}), so the reported cycle is the last one it completed, not an operating point",
+            run.status.as_str()
+        ));
+    }
+    // a piston on a stop every cycle: the convergence test excludes cycles with an impact, so
+    // no number of cycles converges it
+    let impacts_every_cycle = |list: &[usize]| {
+        let n = run.cycles.len();
+        n >= 2 && list.contains(&n) && list.contains(&(n - 1))
+    };
+    let on_stop = if impacts_every_cycle(&run.end_impacts) {
+        Some("its end stop (the compressor absorbs too little of the expansion: a larger compressor.bore or reservoir.pressure, or less fuel, turns it back earlier)")
+    } else if impacts_every_cycle(&run.head_impacts) {
+        Some("the head (the compression overshoots: less rebound energy or a larger clearance volume keeps it off)")
+    } else {
+        None
+    };
+    if let (Some(limit), Some(why)) = (limit.filter(|_| n_cycles > 0), on_stop) {
+        w.push(format!(
+            "{limit} was reached with the piston striking {why}, in each of the last cycles; a cycle with an impact never counts as converged, so raising {limit} does not help: the reported cycle is a repeating cycle with impacts, not a limit cycle of the engine as designed"
+        ));
+    } else if let Some(limit) = limit.filter(|_| n_cycles > 0) {
+        match filling {
+            Some((pa, pb)) => w.push(format!(
+                "{limit} was reached while the reservoir was still filling (its mean pressure {:.2} kPa in the last cycle but one, {:.2} kPa in the last), so the reported cycle is one on the way, at that cycle's pressure; the cycle repeats once the pressure changes by less than simulation.convergence_tolerance per cycle (raise {limit}, or use a held reservoir for the engine at a set delivery pressure)",
+                pa * 1e-3,
+                pb * 1e-3
+            )),
+            None => w.push(format!(
+                "{limit} was reached before the cycle repeated, so the reported cycle is of the start-up, not the limit cycle; raise {limit} to let it converge"
+            )),
+        }
+    }
+    w.extend(open_audit(run));
+    w
+}
+
+/// How the HCCI engine's warning of an energy audit that does not close begins (the console
+/// prints it under the residuals' line).
+const OPEN_AUDIT: &str = "the energy audit does not close";
+
+/// The warning of a run whose worst cycle's relative energy residual (`cycle_energy_residual`)
+/// exceeds [`crate::simulate::TRUSTED_ENERGY_RESIDUAL`]: the cycle's figures are not to be
+/// trusted, converged or not. `None` if it closes (or no cycle completed).
+fn open_audit(run: &HcciRun) -> Option<String> {
+    let limit = crate::simulate::TRUSTED_ENERGY_RESIDUAL;
+    // (a residual that is not a number closes nothing)
+    let open = |r: f64| r > limit || r.is_nan();
+    let worst = run
+        .cycles
+        .iter()
+        .filter(|c| open(c.audit.relative_residual))
+        .max_by(|a, b| {
+            a.audit
+                .relative_residual
+                .total_cmp(&b.audit.relative_residual)
+        })?;
+    let n = run
+        .cycles
+        .iter()
+        .filter(|c| open(c.audit.relative_residual))
+        .count();
+    let sim = &run.model.scenario.simulation;
+    Some(format!(
+        "{OPEN_AUDIT}: the worst cycle's relative residual (cycle_energy_residual) is {:.1e}, in cycle {} ({n} of {} cycles are above {limit:.0e}, the bound a run's figures are trusted to): the cycles' works, powers and efficiencies are not to be trusted{}; try a tighter simulation.rtol (now {:e}, it goes down to {:e}), and check the inputs for a size, mass or stiffness far from a real engine's",
+        worst.audit.relative_residual,
+        worst.cycle,
+        run.cycles.len(),
+        if run.converged { ", though the run converged" } else { "" },
+        sim.rtol,
+        freepiston::scenario::hcci::RTOL_RANGE.0
+    ))
+}
+
 /// Print the summary for a person.
-pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
+pub fn print(run: &HcciRun, s: &Value, edited: bool) {
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     let m = &run.model.scenario;
     crate::simulate::print_header(
@@ -596,80 +788,10 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
             .map(|c| format!(" (from cycle {c})"))
             .unwrap_or_default()
     );
-    if let Some(h) = s["head_impacts"].as_array().filter(|a| !a.is_empty()) {
-        println!(
-            "  warning: the piston struck the head in {} cycle(s), first in cycle {}",
-            h.len(),
-            h[0]
-        );
-    }
-    if let Some(c) = s["first_misfire"].as_u64() {
-        println!("  warning: first misfire in cycle {c}");
-    }
-    // (cycle 1 of a run from rest is the start-up, whose bounces are no skip-fire)
-    let start_up = run.model.scenario.restart.is_none() && s["reported_cycle"].as_u64() == Some(1);
-    if let Some(n) = s["oscillations_per_cycle"]
-        .as_u64()
-        .filter(|&n| n > 1 && !start_up)
-    {
-        println!(
-            "  warning: skip-fire: the piston oscillates {n} times per cycle: the fired expansion turns back short of the exhaust port, and the burned charge is recompressed without firing before a rebound scavenges it; the frequency and powers below are of the whole cycle (the piston oscillates about {n}x as fast)"
-        );
-    }
-    // a run that stopped on its limits before the cycle repeated reports a start-up cycle
-    let limit = match s["status"].as_str() {
-        Some("cycle-limit") => Some("simulation.max_cycles"),
-        Some("end-time") => Some("simulation.end_time"),
-        _ => None,
-    };
-    // a finite reservoir still filling: its pressure, not the start-up, keeps the cycle changing
-    let filling = match run.cycles.as_slice() {
-        [.., a, b] if b.delivery_pressure > a.delivery_pressure * (1.0 + 1e-6) => {
-            Some((a.delivery_pressure, b.delivery_pressure))
-        }
-        _ => None,
-    };
-    if n_cycles > 0
-        && matches!(
-            run.status,
-            RunStatus::Misfire
-                | RunStatus::HitHead
-                | RunStatus::FailedToReturn
-                | RunStatus::Stalled
-        )
-    {
-        println!(
-            "  warning: the engine stopped running ({}), so the cycle below is the last one it completed, not an operating point",
-            run.status.as_str()
-        );
-    }
-    // a piston on a stop every cycle: the convergence test excludes cycles with an impact, so
-    // no number of cycles converges it
-    let impacts_every_cycle = |list: &[usize]| {
-        let n = run.cycles.len();
-        n >= 2 && list.contains(&n) && list.contains(&(n - 1))
-    };
-    let on_stop = if impacts_every_cycle(&run.end_impacts) {
-        Some("its end stop (the compressor absorbs too little of the expansion: a larger compressor.bore or reservoir.pressure, or less fuel, turns it back earlier)")
-    } else if impacts_every_cycle(&run.head_impacts) {
-        Some("the head (the compression overshoots: less rebound energy or a larger clearance volume keeps it off)")
-    } else {
-        None
-    };
-    if let (Some(limit), Some(why)) = (limit.filter(|_| n_cycles > 0), on_stop) {
-        println!(
-            "  warning: {limit} was reached with the piston striking {why}, in each of the last cycles; a cycle with an impact never counts as converged, so raising {limit} does not help: the cycle below is a repeating cycle with impacts, not a limit cycle of the engine as designed"
-        );
-    } else if let Some(limit) = limit.filter(|_| n_cycles > 0) {
-        match filling {
-            Some((pa, pb)) => println!(
-                "  warning: {limit} was reached while the reservoir was still filling (its mean pressure {:.2} kPa in the last cycle but one, {:.2} kPa in the last), so the cycle below is one on the way, at that cycle's pressure; the cycle repeats once the pressure changes by less than simulation.convergence_tolerance per cycle (raise {limit}, or use a held reservoir for the engine at a set delivery pressure)",
-                pa * 1e-3,
-                pb * 1e-3
-            ),
-            None => println!(
-                "  warning: {limit} was reached before the cycle repeated, so the cycle below is of the start-up, not the limit cycle; raise {limit} to let it converge"
-            ),
+    for w in s["warnings"].as_array().into_iter().flatten() {
+        let w = w.as_str().unwrap_or_default();
+        if !w.starts_with(OPEN_AUDIT) {
+            println!("  warning: {w}");
         }
     }
     if run.cycles.is_empty() {
@@ -685,6 +807,12 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
             .map_or("–".to_string(), |v| format!("{v:.1e}")),
         f("mass_balance_residual")
     );
+    for w in s["warnings"].as_array().into_iter().flatten() {
+        let w = w.as_str().unwrap_or_default();
+        if w.starts_with(OPEN_AUDIT) {
+            println!("  warning: {w}");
+        }
+    }
     println!(
         "  {} simulated in {:.2} s ({:.0} cycles/s, {} steps, {} right-hand-side evaluations)",
         freepiston_units::format_si(f("simulated_time"), freepiston_units::Dimension::TIME),
@@ -735,8 +863,27 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
             format_si(spring, Dimension::FREQUENCY)
         );
     }
-    println!(
-        "  wrote {}/summary.json, cycles.csv{}, timeseries.csv ({}), events.csv{} and plots (PNG + SVG)",
+}
+
+/// The console's last line of the run: what it wrote (as every run did before the files were
+/// written one by one, when all were), or, when some file could not be written, the files
+/// written and those not (the error names why).
+pub fn wrote_line(run: &HcciRun, s: &Value, out: &Path, whole: bool, files: &Outputs) -> String {
+    if !files.all_written() {
+        return files.wrote_line();
+    }
+    if !files.wrote("timeseries.csv") {
+        return format!(
+            "  wrote {}/summary.json, cycles.csv (no time series, events or plots: the run recorded no state)",
+            out.display()
+        );
+    }
+    let stride = s["timeseries_stride"]
+        .as_u64()
+        .map(|n| format!(", every {} step", crate::simulate::ordinal(n as usize)))
+        .unwrap_or_default();
+    format!(
+        "  wrote {}/summary.json, cycles.csv{}, timeseries.csv ({}{stride}), events.csv{} and plots (PNG + SVG)",
         out.display(),
         if run.cycles.is_empty() {
             " (no cycle completed: its header only)"
@@ -753,7 +900,7 @@ pub fn print(run: &HcciRun, s: &Value, out: &Path, edited: bool, whole: bool) {
         } else {
             String::new()
         }
-    );
+    )
 }
 
 /// `v` rounded to two significant digits, as a whole number when it is one (`2934.7` →
@@ -919,6 +1066,41 @@ mod tests {
         assert_eq!(startup.len(), 1);
         assert_eq!(startup[0].x, vec![1.0]);
         assert!(pressure.series.iter().all(|s| !s.label.is_empty()));
+    }
+
+    /// A run whose worst cycle's energy audit closes only to 5.8e-2 is warned of, converged or
+    /// not, naming the cycle, the bound and the tolerance to tighten; the preset's (5e-8) is
+    /// not, and its `warnings` are empty.
+    #[test]
+    fn a_cycle_whose_energy_audit_does_not_close_is_warned_of() {
+        let Ok(freepiston::Scenario::Hcci(s)) = freepiston::scenario::presets::load("tian2009")
+        else {
+            panic!("tian2009 is an HCCI preset");
+        };
+        let mut run = freepiston::hcci::simulate(&s).expect("the preset runs");
+        let net = run.model.network().unwrap();
+        assert!(run.converged);
+        let summary = summarize(&run, &net).to_json();
+        assert!(warnings(&run, &summary).is_empty());
+        run.cycles[6].audit.relative_residual = 5.8e-2;
+        run.cycles[9].audit.relative_residual = 2e-6;
+        let w = warnings(&run, &summarize(&run, &net).to_json());
+        assert_eq!(w.len(), 1, "{w:?}");
+        let cycle = run.cycles[6].cycle;
+        assert!(
+            w[0].starts_with(&format!(
+                "the energy audit does not close: the worst cycle's relative residual (cycle_energy_residual) is 5.8e-2, in cycle {cycle} (2 of {} cycles are above 1e-6",
+                run.cycles.len()
+            )),
+            "{}",
+            w[0]
+        );
+        assert!(
+            w[0].contains("not to be trusted, though the run converged")
+                && w[0].contains("simulation.rtol (now 1e-7, it goes down to 1e-12)"),
+            "{}",
+            w[0]
+        );
     }
 
     /// A reported cycle whose frequency (and so its powers) could not be measured, as in a run

@@ -1,12 +1,12 @@
 //! The plots of a free-piston-compressor run, in engineering units (ms, kPa, mL, mm).
 
-use std::path::{Path, PathBuf};
-
 use freepiston::fpc::{FpcRun, ShotMetrics};
 use freepiston::refine::refined;
 use freepiston::solver::RunOutput;
 use freepiston::timeseries::{columns, Columns};
-use freepiston_report::{write_figure, Figure, Panel, ReportError, Series};
+use freepiston_report::{Figure, Panel, Series};
+
+use crate::simulate::Outputs;
 
 /// The figures [`write_all`] can write into its folder (each as `.png` and `.svg`).
 pub const FIGURES: &[&str] = &[
@@ -93,13 +93,11 @@ pub fn refined_columns(run: &FpcRun, o: &RunOutput, per_step: usize) -> Option<C
     Some(columns(&net, &refined(&net, o, per_step)))
 }
 
-/// Write every plot of the run into `dir`; returns the files written.
-pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
-    let mut files = Vec::new();
-    let Some((steps, o)) = &run.first else {
-        return Ok(files);
-    };
-    let fine = refined_columns(run, o, POINTS_PER_STEP);
+/// Write every plot of the run into `files`' folder, drawn through the first shot's `steps`
+/// and, with `refine` (its record), [`POINTS_PER_STEP`] points per step; a figure that cannot
+/// be written is left to `files` to tell, and the others are still written.
+pub fn write_all(run: &FpcRun, steps: &Columns, refine: Option<&RunOutput>, files: &mut Outputs) {
+    let fine = refine.and_then(|o| refined_columns(run, o, POINTS_PER_STEP));
     let c = fine.as_ref().unwrap_or(steps);
     // of a repeated run the traces are its first shot's: the titles say so (the first shot of
     // riofrio-barth-experiment-run compresses into an atmospheric reservoir, the last into
@@ -126,10 +124,10 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
             col(c, &format!("chamber.{n}.pressure"), 1e-3),
         ));
     }
-    files.extend(write_figure(
+    files.figure(
+        "pressures",
         &Figure::new(format!("{trace}: chamber pressures")).with_panel(p),
-        &dir.join("pressures"),
-    )?);
+    );
 
     for n in ["combustion", "compressor"] {
         if !chambers.contains(&n) {
@@ -159,10 +157,10 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
                 ys,
             ));
         }
-        files.extend(write_figure(
+        files.figure(
+            &format!("pv_{n}"),
             &Figure::new(format!("{trace}: P-V diagram, {n} side")).with_panel(panel),
-            &dir.join(format!("pv_{n}")),
-        )?);
+        );
     }
 
     let fig = Figure::new(format!("{trace}: piston motion"))
@@ -180,7 +178,7 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
                 col(c, "body.piston.velocity", 1.0),
             )),
         );
-    files.extend(write_figure(&fig, &dir.join("piston"))?);
+    files.figure("piston", &fig);
 
     if run.shots.len() > 1 {
         let n: Vec<f64> = run.shots.iter().map(|s| s.shot as f64).collect();
@@ -211,7 +209,7 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
                             .collect(),
                     )),
             );
-        files.extend(write_figure(&fig, &dir.join("reservoir"))?);
+        files.figure("reservoir", &fig);
     } else if chambers.contains(&"reservoir") {
         let fig = Figure::new(format!("{name}: reservoir pressure")).with_panel(
             Panel::new("", "time [ms]", "pressure [kPa]").with_series(Series::new(
@@ -220,7 +218,7 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
                 col(c, "chamber.reservoir.pressure", 1e-3),
             )),
         );
-        files.extend(write_figure(&fig, &dir.join("reservoir"))?);
+        files.figure("reservoir", &fig);
     } else if c.get("state.flow.delivery.mass").is_some() {
         // A held reservoir: show the air delivered into it (none without a compressor or a
         // delivery valve: no plot then).
@@ -231,9 +229,8 @@ pub fn write_all(run: &FpcRun, dir: &Path) -> Result<Vec<PathBuf>, ReportError> 
                 col(c, "state.flow.delivery.mass", 1e6),
             )),
         );
-        files.extend(write_figure(&fig, &dir.join("reservoir"))?);
+        files.figure("reservoir", &fig);
     }
-    Ok(files)
 }
 
 #[cfg(test)]

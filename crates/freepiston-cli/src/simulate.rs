@@ -5,6 +5,12 @@
 //! the names it writes itself, see [`OUTPUT_TABLES`], [`plots::FIGURES`] and
 //! [`crate::hcci_report::FIGURES`]; other files and the folder stay), so that no result of an
 //! earlier run is left beside the new ones.
+//!
+//! It writes the small, valuable files first (`summary.json`, `shots.csv`, `cycles.csv`,
+//! `events.csv`, `restart.toml`), then prints the console report, then the time series and the
+//! plots ([`Outputs`]): a file that cannot be written is named with why at the end, what it
+//! left of itself removed, and costs itself alone (exit 1). A span of more than [`THIN_ABOVE`]
+//! recorded steps is written thinned ([`thinned`]) unless `--every-step`.
 
 use std::path::{Path, PathBuf};
 
@@ -12,9 +18,11 @@ use clap::Args as ClapArgs;
 use freepiston::fpc::{self, FpcRun, ShotMetrics};
 use freepiston::network::EventRecord;
 use freepiston::scenario::{presets, ScenarioError};
+use freepiston::solver::RunOutput;
+use freepiston::timeseries::Columns;
 use freepiston::Scenario;
 use freepiston_analysis::riofrio_barth::{FpcAnalysis, FpcDesign};
-use freepiston_report::{write_csv_rows, Table};
+use freepiston_report::{write_csv_rows, write_figure, Figure, ReportError, Table};
 use serde_json::{json, Value};
 
 use crate::hcci_analyses::bad;
@@ -53,6 +61,13 @@ pub struct Args {
     /// [default: 1, the steps alone].
     #[arg(long, value_name = "N", value_parser = crate::count)]
     points_per_step: Option<usize>,
+    /// Write every recorded step to timeseries.csv, however many: by default a run of more
+    /// than 200 000 steps in the written span (a run that used up its simulation.max_steps,
+    /// say) writes every n-th step, about 50 000 rows with the first, the last and every
+    /// event's state (summary.json's timeseries_stride is n). The plots are drawn from those
+    /// rows either way.
+    #[arg(long)]
+    every_step: bool,
     /// Print only errors.
     #[arg(long)]
     quiet: bool,
@@ -242,6 +257,358 @@ fn scenario_text(a: &Args) -> Result<(String, String), Failure> {
 /// solver's tolerance than from more interpolated points.
 pub const MAX_POINTS_PER_STEP: usize = 64;
 
+/// Recorded steps of a written span above which `timeseries.csv` is thinned (unless
+/// `--every-step`) and the plots are drawn from the thinned rows: the normal runs record a few
+/// hundred to a few thousand (the `tian2009` preset's whole run ~5300), while a run that used
+/// up the compressor's default `simulation.max_steps` (2 000 000) wrote 1.58 GB of CSV and a
+/// 15 MB SVG, and took 14.7 GB of memory to draw it.
+pub const THIN_ABOVE: usize = 200_000;
+
+/// About the rows a thinned time series keeps (every n-th step, n = steps / this, rounded up),
+/// besides the first and last and every event's state.
+pub const THIN_TO: usize = 50_000;
+
+/// The rows of a long time series that are kept ([`thinned`]).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Thinning {
+    /// Every `stride`-th recorded step is kept.
+    pub stride: usize,
+    /// The recorded steps of the span.
+    pub steps: usize,
+    /// The indices kept, ascending: every `stride`-th, the first and the last, and each
+    /// event's state.
+    pub rows: Vec<usize>,
+}
+
+/// The rows kept of a span of `times.len()` recorded steps, or `None` when it has at most
+/// [`THIN_ABOVE`]: every n-th (n = steps / [`THIN_TO`], rounded up), the first and the last,
+/// and the records at each event's time (the event's state, or the two steps either side of
+/// an event between them).
+pub(crate) fn thinned(times: &[f64], events: &[EventRecord]) -> Option<Thinning> {
+    let n = times.len();
+    if n <= THIN_ABOVE {
+        return None;
+    }
+    let stride = n.div_ceil(THIN_TO);
+    let mut rows: Vec<usize> = (0..n).step_by(stride).collect();
+    rows.push(n - 1);
+    for e in events {
+        let i = times.partition_point(|&t| t < e.time);
+        let mut j = i;
+        while j < n && times[j] == e.time {
+            rows.push(j);
+            j += 1;
+        }
+        if j == i {
+            // (an event between two records: both)
+            rows.extend([i.saturating_sub(1), i.min(n - 1)]);
+        }
+    }
+    rows.sort_unstable();
+    rows.dedup();
+    Some(Thinning {
+        stride,
+        steps: n,
+        rows,
+    })
+}
+
+/// The rows `rows` of the columns `c`.
+pub(crate) fn pick_rows(c: &Columns, rows: &[usize]) -> Columns {
+    Columns {
+        names: c.names.clone(),
+        data: c
+            .data
+            .iter()
+            .map(|d| rows.iter().map(|&i| d[i]).collect())
+            .collect(),
+    }
+}
+
+/// The records `rows` of `o`, with its events (for a time series that keeps some of them).
+pub(crate) fn pick_records(o: &RunOutput, rows: &[usize]) -> RunOutput {
+    RunOutput {
+        times: rows.iter().map(|&i| o.times[i]).collect(),
+        states: rows.iter().map(|&i| o.states[i].clone()).collect(),
+        modes: rows.iter().map(|&i| o.modes[i].clone()).collect(),
+        events: o.events.clone(),
+        stop_reason: o.stop_reason.clone(),
+        failure: None,
+        stats: Default::default(),
+        wall_time: 0.0,
+        samples: Vec::new(),
+    }
+}
+
+/// What the console and `summary.json` say of a thinned `timeseries.csv`.
+pub(crate) fn thinning_note(t: &Thinning, what: &str, every_step: bool) -> String {
+    if every_step {
+        format!(
+            "{what} recorded {} steps: timeseries.csv has every one of them (--every-step), the plots are drawn from every {} (about {} points)",
+            t.steps,
+            ordinal(t.stride),
+            t.rows.len()
+        )
+    } else {
+        format!(
+            "{what} recorded {} steps: timeseries.csv has every {} of them, {} rows with the first, the last and every event's state (summary.json's timeseries_stride), and the plots are drawn from those; --every-step writes them all",
+            t.steps,
+            ordinal(t.stride),
+            t.rows.len()
+        )
+    }
+}
+
+/// `n` as an ordinal ("2nd", "40th", "101st").
+pub(crate) fn ordinal(n: usize) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
+}
+
+/// The files of one run, written one at a time into its folder: a file that cannot be written
+/// is named with the reason, what it left of itself is removed (an incomplete file must not
+/// pass for a result), and the others are still written; [`Outputs::error`] names every file
+/// that failed at the end.
+pub(crate) struct Outputs<'a> {
+    out: &'a Path,
+    /// The files written, in order.
+    written: Vec<String>,
+    /// The files that could not be written, with why.
+    failed: Vec<(String, String)>,
+}
+
+impl<'a> Outputs<'a> {
+    pub(crate) fn new(out: &'a Path) -> Self {
+        Self {
+            out,
+            written: Vec::new(),
+            failed: Vec::new(),
+        }
+    }
+
+    /// Write the file `name` with `write` (given its path); returns whether it was written.
+    pub(crate) fn file<E: std::fmt::Display>(
+        &mut self,
+        name: &str,
+        write: impl FnOnce(&Path) -> Result<(), E>,
+    ) -> bool {
+        let path = self.out.join(name);
+        match write(&path) {
+            Ok(()) => {
+                self.written.push(name.to_string());
+                true
+            }
+            Err(e) => {
+                let why = format!("{e}{}", remove_incomplete(&path));
+                self.failed.push((name.to_string(), why));
+                false
+            }
+        }
+    }
+
+    /// Write a table with [`freepiston_report`]'s writers (the reason told without the path,
+    /// which the list of failures names).
+    pub(crate) fn table(
+        &mut self,
+        name: &str,
+        write: impl FnOnce(&Path) -> Result<(), ReportError>,
+    ) -> bool {
+        self.file(name, |p| write(p).map_err(|e| report_reason(&e)))
+    }
+
+    /// Write `text` to the file `name`.
+    pub(crate) fn text(&mut self, name: &str, text: &str) -> bool {
+        self.file(name, |p| std::fs::write(p, text))
+    }
+
+    /// Write `summary` as `summary.json`.
+    pub(crate) fn summary(&mut self, summary: &Value) -> bool {
+        match serde_json::to_string_pretty(summary) {
+            Ok(text) => self.text("summary.json", &text),
+            Err(e) => {
+                self.failed.push(("summary.json".into(), e.to_string()));
+                false
+            }
+        }
+    }
+
+    /// Write the figure `fig` as `stem.png` and `stem.svg`.
+    pub(crate) fn figure(&mut self, stem: &str, fig: &Figure) -> bool {
+        let (png, svg) = (format!("{stem}.png"), format!("{stem}.svg"));
+        match write_figure(fig, &self.out.join(stem)) {
+            Ok(_) => {
+                self.written.extend([png, svg]);
+                true
+            }
+            // (nothing to draw, as the figure of a span without a finite value: no file is
+            // missing, none is left)
+            Err(e @ ReportError::EmptyData { .. }) => {
+                eprintln!("warning: {png} and {svg} are not drawn: {e}");
+                false
+            }
+            Err(e) => {
+                // the file the error is of (the PNG is written first: an SVG that failed
+                // leaves a complete PNG, which is kept); an error of no file of its own (no
+                // data to draw) is told of both
+                let at = match &e {
+                    ReportError::Io { path, .. } | ReportError::Plot { path, .. } => path
+                        .file_name()
+                        .and_then(|n| n.to_str())
+                        .map(str::to_string),
+                    _ => None,
+                };
+                match at {
+                    Some(name) if name == svg => {
+                        self.written.push(png);
+                        let why = format!(
+                            "{}{}",
+                            report_reason(&e),
+                            remove_incomplete(&self.out.join(&svg))
+                        );
+                        self.failed.push((svg, why));
+                    }
+                    Some(name) if name == png => {
+                        let why = format!(
+                            "{}{}",
+                            report_reason(&e),
+                            remove_incomplete(&self.out.join(&png))
+                        );
+                        self.failed.push((format!("{png} and {svg}"), why));
+                    }
+                    _ => self
+                        .failed
+                        .push((format!("{png} and {svg}"), report_reason(&e))),
+                }
+                false
+            }
+        }
+    }
+
+    /// Whether `name` was written.
+    pub(crate) fn wrote(&self, name: &str) -> bool {
+        self.written.iter().any(|w| w == name)
+    }
+
+    /// The console's line of what was written and what was not, when some file was not.
+    pub(crate) fn wrote_line(&self) -> String {
+        let failed: Vec<&str> = self.failed.iter().map(|(f, _)| f.as_str()).collect();
+        if self.written.is_empty() {
+            format!(
+                "  wrote nothing into {}; not written: {} (see the error below)",
+                self.out.display(),
+                failed.join(", ")
+            )
+        } else {
+            format!(
+                "  wrote {}: {}; not written: {} (see the error below)",
+                self.out.display(),
+                self.written.join(", "),
+                failed.join(", ")
+            )
+        }
+    }
+
+    /// Whether every file was written.
+    pub(crate) fn all_written(&self) -> bool {
+        self.failed.is_empty()
+    }
+
+    /// When some file could not be written: `summary.json` written again (if it was written)
+    /// with them in `unwritten_files`, so that the folder says what it lacks.
+    pub(crate) fn record_in_summary(&mut self, summary: &mut Value) {
+        if self.failed.is_empty() {
+            return;
+        }
+        summary["unwritten_files"] = Value::Array(
+            self.failed
+                .iter()
+                .map(|(file, why)| json!({ "file": file, "error": why }))
+                .collect(),
+        );
+        if !self.wrote("summary.json") {
+            return;
+        }
+        // (through a file beside it, renamed over it: a failure leaves the first one whole)
+        let path = self.out.join("summary.json");
+        let part = self.out.join(".summary.json.part");
+        let rewritten = serde_json::to_string_pretty(summary)
+            .map_err(std::io::Error::other)
+            .and_then(|text| std::fs::write(&part, text))
+            .and_then(|()| std::fs::rename(&part, &path));
+        if let Err(e) = rewritten {
+            let _ = std::fs::remove_file(&part);
+            eprintln!(
+                "warning: {} could not be written again with the files that could not be written (unwritten_files): {e}; it is the one written first, without them",
+                path.display()
+            );
+        }
+    }
+
+    /// The error naming every file that could not be written and why, and what was written;
+    /// `None` if all were.
+    pub(crate) fn error(&self) -> Option<String> {
+        if self.failed.is_empty() {
+            return None;
+        }
+        let n = self.failed.len();
+        let mut msg = format!(
+            "{n} output{} could not be written into {}:",
+            if n == 1 { "" } else { "s" },
+            self.out.display()
+        );
+        for (file, why) in &self.failed {
+            msg.push_str(&format!("\n  {file}: {why}"));
+        }
+        msg.push_str(&if self.written.is_empty() {
+            "\n  (nothing else was written either)".to_string()
+        } else {
+            format!("\n  (written: {})", self.written.join(", "))
+        });
+        Some(msg)
+    }
+}
+
+/// A writer's error without the path it names (the list of failures names the file).
+fn report_reason(e: &ReportError) -> String {
+    match e {
+        ReportError::Io { source, .. } => source.to_string(),
+        ReportError::Csv { source, .. } => source.to_string(),
+        ReportError::Plot { message, .. } => message.clone(),
+        e => e.to_string(),
+    }
+}
+
+/// Remove what a failed write left at `path` (an incomplete file; a folder of that name, which
+/// the run did not make, is left alone), and say so.
+fn remove_incomplete(path: &Path) -> String {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.is_file() => match std::fs::remove_file(path) {
+            Ok(()) => " (the incomplete file was removed)".to_string(),
+            Err(e) => format!(
+                " (an incomplete file is left there, which could not be removed: {e}; do not use it)"
+            ),
+        },
+        _ => String::new(),
+    }
+}
+
+/// The error of a run: its failure (`failed`, with where the results are) and the files it
+/// could not write, in one message; `None` when neither.
+fn run_error(failed: Option<String>, files: &Outputs) -> Option<Failure> {
+    match (failed, files.error()) {
+        (None, None) => None,
+        (Some(f), None) => Some(Failure::run(f)),
+        (None, Some(w)) => Some(Failure::run(w)),
+        (Some(f), Some(w)) => Some(Failure::run(format!("{f}\nerror: {w}"))),
+    }
+}
+
 /// Run the command.
 pub fn run(a: Args) -> Result<(), Failure> {
     let points_per_step = match a.points_per_step {
@@ -320,16 +687,46 @@ pub fn run(a: Args) -> Result<(), Failure> {
             }
             let run = fpc::simulate_model(&model);
             let fresh = Fresh::clear(&out, a.file.as_deref(), &text)?;
-            let summary = write_fpc(&run, &out, points_per_step)?;
+            // the small, valuable files first, then the console's report, then the time
+            // series and the plots: a file that cannot be written costs itself alone
+            let mut files = Outputs::new(&out);
+            let thinning = run
+                .first
+                .as_ref()
+                .and_then(|(_, o)| thinned(&o.times, &o.events));
+            let mut summary = write_fpc_results(&run, &mut files, thinning.as_ref(), a.every_step)?;
             if !a.quiet {
-                print_fpc(&run, &summary, &out, edited);
+                print_fpc(&run, &summary, edited);
+                if let Some(t) = &thinning {
+                    eprintln!("note: {}", thinning_note(t, "the shot", a.every_step));
+                    if points_per_step > 1 {
+                        eprintln!(
+                            "note: --points-per-step is not applied to a shot of more than {THIN_ABOVE} steps"
+                        );
+                    }
+                }
+            }
+            write_fpc_series(
+                &run,
+                &mut files,
+                thinning.as_ref(),
+                a.every_step,
+                points_per_step,
+                a.quiet,
+            );
+            files.record_in_summary(&mut summary);
+            if !a.quiet {
+                println!("{}", fpc_wrote_line(&summary, &out, &files));
             }
             fresh.note(a.quiet);
-            if let Some(e) = &run.failure {
-                return Err(Failure::run(format!(
+            let failed = run.failure.as_ref().map(|e| {
+                format!(
                     "the simulation failed: {e}\n  (the results computed before the failure are in {})",
                     out.display()
-                )));
+                )
+            });
+            if let Some(f) = run_error(failed, &files) {
+                return Err(f);
             }
         }
         Scenario::Hcci(s) => {
@@ -362,33 +759,81 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 .network()
                 .map_err(|e| Failure::input(format!("{source}: {e}")))?;
             let fresh = Fresh::clear(&out, a.file.as_deref(), &text)?;
-            let summary =
-                crate::hcci_report::write(&run, &net, &out, a.whole_run, points_per_step)?;
+            // the small, valuable files first, then the console's report, then the time
+            // series and the plots: a file that cannot be written costs itself alone
+            let mut files = Outputs::new(&out);
+            let mut results = crate::hcci_report::write_results(
+                &run,
+                &net,
+                &mut files,
+                a.whole_run,
+                a.every_step,
+            )?;
             if !a.quiet {
-                crate::hcci_report::print(&run, &summary, &out, edited, a.whole_run);
+                crate::hcci_report::print(&run, &results.summary, edited);
+                if let Some(t) = results.thinning() {
+                    let span = if a.whole_run {
+                        "the run"
+                    } else {
+                        "the span from timeseries_from"
+                    };
+                    eprintln!("note: {}", thinning_note(t, span, a.every_step));
+                    if points_per_step > 1 {
+                        eprintln!(
+                            "note: --points-per-step is not applied to a span of more than {THIN_ABOVE} steps"
+                        );
+                    }
+                }
+            }
+            crate::hcci_report::write_series(
+                &run,
+                &net,
+                &results,
+                &mut files,
+                a.every_step,
+                points_per_step,
+                a.quiet,
+            );
+            files.record_in_summary(&mut results.summary);
+            if !a.quiet {
+                println!(
+                    "{}",
+                    crate::hcci_report::wrote_line(
+                        &run,
+                        &results.summary,
+                        &out,
+                        a.whole_run,
+                        &files
+                    )
+                );
             }
             fresh.note(a.quiet);
-            if let Some(e) = &run.failure {
-                return Err(Failure::run(format!(
-                    "the simulation failed: {e}\n  (the results computed before the failure are in {})",
-                    out.display()
-                )));
-            }
             // an engine that stopped running has no operating point to report: exit 1, as a
             // sweep counts such a case failed (a run cut off by its limits is a result, exit 0)
             use freepiston::hcci::RunStatus as St;
-            if matches!(
-                run.status,
-                St::Misfire | St::HitHead | St::FailedToReturn | St::Stalled
-            ) {
-                let at = run
-                    .status_cycle
-                    .map_or(String::new(), |c| format!(" at cycle {c}"));
-                return Err(Failure::run(format!(
-                    "the engine did not reach a limit cycle: {}{at}\n  (the run up to there is in {})",
-                    run.status.as_str(),
+            let failed = match &run.failure {
+                Some(e) => Some(format!(
+                    "the simulation failed: {e}\n  (the results computed before the failure are in {})",
                     out.display()
-                )));
+                )),
+                None if matches!(
+                    run.status,
+                    St::Misfire | St::HitHead | St::FailedToReturn | St::Stalled
+                ) =>
+                {
+                    let at = run
+                        .status_cycle
+                        .map_or(String::new(), |c| format!(" at cycle {c}"));
+                    Some(format!(
+                        "the engine did not reach a limit cycle: {}{at}\n  (the run up to there is in {})",
+                        run.status.as_str(),
+                        out.display()
+                    ))
+                }
+                None => None,
+            };
+            if let Some(f) = run_error(failed, &files) {
+                return Err(f);
             }
         }
     }
@@ -659,8 +1104,16 @@ fn t_aft_of(m: &fpc::FpcModel) -> (f64, &'static str) {
     }
 }
 
-/// `run.first`'s time series with `points_per_step` rows per step ([`refined_columns`]).
-fn write_fpc(run: &FpcRun, out: &Path, points_per_step: usize) -> Result<Value, Failure> {
+/// The run's small, valuable outputs, before the time series and the plots: `summary.json`
+/// (with `timeseries_stride` when `thinning` thins the time series), `shots.csv` of repeated
+/// shots and the first shot's `events.csv`. A file that cannot be written is left to `files`
+/// to tell; returns the summary.
+fn write_fpc_results(
+    run: &FpcRun,
+    files: &mut Outputs,
+    thinning: Option<&Thinning>,
+    every_step: bool,
+) -> Result<Value, Failure> {
     let m = &run.model;
     let mut summary = json!({
         "scenario": m.scenario.name,
@@ -758,7 +1211,7 @@ fn write_fpc(run: &FpcRun, out: &Path, points_per_step: usize) -> Result<Value, 
                 ]
             })
             .collect();
-        write_csv_rows(&out.join("shots.csv"), &headers, &rows).map_err(io)?;
+        files.table("shots.csv", |p| write_csv_rows(p, &headers, &rows));
     }
     if let Some((cf, warnings)) = closed_form(run) {
         summary["closed_form"] = cf;
@@ -767,23 +1220,59 @@ fn write_fpc(run: &FpcRun, out: &Path, points_per_step: usize) -> Result<Value, 
             w.extend(warnings.into_iter().map(Value::from));
         }
     }
-    if let Some((c, o)) = &run.first {
-        let fine = (points_per_step > 1)
-            .then(|| plots::refined_columns(run, o, points_per_step))
-            .flatten();
-        let c = fine.as_ref().unwrap_or(c);
-        let mut t = Table::new();
-        for (n, d) in c.names.iter().zip(&c.data) {
-            t.push(n.clone(), d.clone()).map_err(io)?;
-        }
-        t.write_csv(&out.join("timeseries.csv")).map_err(io)?;
-        summary["events"] = events_json(&o.events);
-        write_events_csv(&out.join("events.csv"), &o.events)?;
+    if let Some(t) = thinning.filter(|_| !every_step) {
+        summary["timeseries_stride"] = json!(t.stride);
     }
-    let text = serde_json::to_string_pretty(&summary).map_err(io)?;
-    std::fs::write(out.join("summary.json"), text).map_err(io)?;
-    plots::write_all(run, out).map_err(io)?;
+    if let Some((_, o)) = &run.first {
+        summary["events"] = events_json(&o.events);
+        files.table("events.csv", |p| write_events_csv(p, &o.events));
+    }
+    files.summary(&summary);
     Ok(summary)
+}
+
+/// The first shot's time series, `timeseries.csv` (`points_per_step` rows per step,
+/// [`plots::refined_columns`]; of a long shot every `thinning.stride`-th step, unless
+/// `every_step`), and the plots (drawn from the thinned rows of a long shot).
+fn write_fpc_series(
+    run: &FpcRun,
+    files: &mut Outputs,
+    thinning: Option<&Thinning>,
+    every_step: bool,
+    points_per_step: usize,
+    quiet: bool,
+) {
+    let Some((c, o)) = &run.first else {
+        return;
+    };
+    let thin = thinning.map(|t| pick_rows(c, &t.rows));
+    let fine = (points_per_step > 1 && thinning.is_none())
+        .then(|| plots::refined_columns(run, o, points_per_step))
+        .flatten();
+    let rows: &Columns = match (&thin, every_step) {
+        (Some(t), false) => t,
+        _ => fine.as_ref().unwrap_or(c),
+    };
+    if !quiet && thinning.is_some() && every_step {
+        eprintln!(
+            "writing timeseries.csv: {} rows (--every-step) ...",
+            rows.data.first().map_or(0, Vec::len)
+        );
+    }
+    files.table("timeseries.csv", |p| {
+        let mut t = Table::new();
+        for (n, d) in rows.names.iter().zip(&rows.data) {
+            t.push(n.clone(), d.clone())?;
+        }
+        t.write_csv(p)
+    });
+    drop(fine);
+    match &thin {
+        // (a thinned shot's plots are drawn through its rows alone: a step's interpolant
+        // spans one step, not the many between two kept rows)
+        Some(t) => plots::write_all(run, t, None, files),
+        None => plots::write_all(run, c, Some(o), files),
+    }
 }
 
 /// Events as `summary.json` lists them: each with its value's unit beside it, and an unused
@@ -809,7 +1298,7 @@ pub(crate) fn events_json(events: &[EventRecord]) -> Value {
 /// `events.csv`: one row per event, `time [s]`, `element`, `kind`, `value` and its `unit`; an
 /// unused value (a turning point's, an ignored combustion's) is an empty cell, as the docs
 /// say, not a 0 a reader could take for a speed. (Both kinds of scenario write it.)
-pub(crate) fn write_events_csv(path: &Path, events: &[EventRecord]) -> Result<(), Failure> {
+pub(crate) fn write_events_csv(path: &Path, events: &[EventRecord]) -> Result<(), ReportError> {
     let rows: Vec<Vec<String>> = events
         .iter()
         .map(|e| {
@@ -840,7 +1329,6 @@ pub(crate) fn write_events_csv(path: &Path, events: &[EventRecord]) -> Result<()
         ],
         &rows,
     )
-    .map_err(io)
 }
 
 /// The unit of an event's value in `events.csv` (the kinds carry different quantities): the
@@ -858,7 +1346,9 @@ fn event_unit(kind: freepiston::network::EventKind) -> &'static str {
     }
 }
 
-/// What a reader of the shot's figures must know: a shot whose piston never left its start
+/// What a reader of the shot's figures must know: first, a piston faster than the model holds
+/// for ([`fast_piston`]) and an energy audit that does not close ([`open_energy_audit`]), which
+/// make every figure of the shot untrustworthy; a shot whose piston never left its start
 /// (held by the magnets, [`held_at_start`]); a shot that `simulation.end_time` cut off before
 /// its stroke ended (`simulation.until = "stroke-end"`) or before its charge had burned
 /// ([`fpc::FpcModel::unfinished`]) has metrics of a partial shot (no delivery yet) and no
@@ -944,7 +1434,14 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
             }
         }
     }
-    let mut w = Vec::new();
+    // (first what makes every figure of the shot untrustworthy)
+    let mut w: Vec<String> = fast_piston(run).into_iter().collect();
+    w.extend(open_energy_audit(
+        &run.shots,
+        sim.rtol,
+        freepiston::scenario::fpc::RTOL_RANGE.0,
+        run.failure.is_some(),
+    ));
     if compressor {
         w.extend(unreachable_delivery(run));
     }
@@ -968,6 +1465,96 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
         w.extend(efficiency_warnings(&run.shots));
     }
     w
+}
+
+/// The largest relative energy-balance residual of a shot, or of the HCCI engine's worst
+/// cycle, whose figures are trusted \[-\]: the bound the docs and the tests hold the presets to
+/// (a sound run closes far below it: `riofrio-barth` 1.5e-10, 8.9e-8 at the loosest
+/// `simulation.rtol`; the `tian2009` preset's worst cycle 5e-8, 2.9e-7 at the loosest). A
+/// compressor's shot above [`fpc::ENERGY_RESIDUAL_LIMIT`] fails; between the two it is warned
+/// of.
+pub const TRUSTED_ENERGY_RESIDUAL: f64 = 1e-6;
+
+/// The peak piston speed above which the model's chambers no longer describe the gas \[m/s\]
+/// (as a restart state refuses a body faster than it): each chamber is one uniform pressure,
+/// quasi-static, which needs a piston slow against the gas's speed of sound (air at ambient,
+/// 346 m/s: 100 m/s is Mach 0.3 already); the presets' pistons peak at 4–8 m/s.
+pub const PISTON_SPEED_LIMIT: f64 = 100.0;
+
+/// A shot whose piston peaked faster than [`PISTON_SPEED_LIMIT`] (the first such, with how
+/// many shots share it, and the fastest of them): the model does not hold there.
+fn fast_piston(run: &FpcRun) -> Option<String> {
+    let fast: Vec<&ShotMetrics> = run
+        .shots
+        .iter()
+        .filter(|s| s.peak_piston_speed > PISTON_SPEED_LIMIT)
+        .collect();
+    let first = fast.first()?;
+    let fastest = fast.iter().map(|s| s.peak_piston_speed).fold(0.0, f64::max);
+    let m = &run.model;
+    let t_amb = m.scenario.ambient.temperature.si;
+    let sound =
+        (m.air_medium.gamma(&m.air, t_amb) * m.air_medium.gas_constant(&m.air) * t_amb).sqrt();
+    let which = if run.shots.len() == 1 {
+        format!("shot {}'s piston reached {fastest:.0} m/s", first.shot)
+    } else {
+        format!(
+            "{} of {} shots' pistons were faster than {PISTON_SPEED_LIMIT:.0} m/s, first shot {}'s, the fastest at {fastest:.0} m/s",
+            fast.len(),
+            run.shots.len(),
+            first.shot
+        )
+    };
+    Some(format!(
+        "{which}: above {PISTON_SPEED_LIMIT:.0} m/s (the ambient air's speed of sound is {sound:.0} m/s) the model does not hold, its chambers being quasi-static, each at one uniform pressure, while a piston this fast outruns the gas it pushes (pressure waves, flow at the speed of sound): the shot's figures are not to be trusted; check piston.mass (now {}), the forces and the chambers' sizes for a unit slip",
+        freepiston_units::format_si(m.scenario.piston.mass.si, freepiston_units::Dimension::MASS)
+    ))
+}
+
+/// Shots whose energy audit closes only above [`TRUSTED_ENERGY_RESIDUAL`] (and at most
+/// [`fpc::ENERGY_RESIDUAL_LIMIT`], above which the run fails and says so): their figures are
+/// not to be trusted, with the tolerance to tighten (`rtol`, the scenario's; `rtol_min`, the
+/// tightest accepted). `failed`: the run failed, so its last shot's residual is of the steps
+/// before the failure.
+fn open_energy_audit(
+    shots: &[ShotMetrics],
+    rtol: f64,
+    rtol_min: f64,
+    failed: bool,
+) -> Option<String> {
+    let open: Vec<&ShotMetrics> = shots
+        .iter()
+        .filter(|s| {
+            s.energy_balance_residual > TRUSTED_ENERGY_RESIDUAL
+                && s.energy_balance_residual <= fpc::ENERGY_RESIDUAL_LIMIT
+        })
+        .collect();
+    let worst = open.iter().max_by(|a, b| {
+        a.energy_balance_residual
+            .total_cmp(&b.energy_balance_residual)
+    })?;
+    let before = if failed && worst.shot == shots.last().map_or(0, |s| s.shot) {
+        " over the steps before the failure"
+    } else {
+        ""
+    };
+    let which = if shots.len() == 1 {
+        format!(
+            "shot {}'s energy audit does not close: its relative residual (energy_balance_residual) is {:.1e}{before}",
+            worst.shot, worst.energy_balance_residual
+        )
+    } else {
+        format!(
+            "the energy audits of {} of {} shots do not close, the worst shot {}'s to a relative residual (energy_balance_residual) of {:.1e}{before}",
+            open.len(),
+            shots.len(),
+            worst.shot,
+            worst.energy_balance_residual
+        )
+    };
+    Some(format!(
+        "{which}, above the {TRUSTED_ENERGY_RESIDUAL:.0e} a run's figures are trusted to: the efficiencies, works and delivered air are not to be trusted; try a tighter simulation.rtol (now {rtol:e}, it goes down to {rtol_min:e}), and check the inputs for a size, mass or force far from a real machine's"
+    ))
 }
 
 /// Share of the swept air mass below which a shot counts as having delivered (almost) nothing.
@@ -1243,7 +1830,7 @@ pub(crate) fn print_header(name: &str, description: &str, edited: bool, why: &st
 /// Print the summary for a person. With repeated shots the per-shot lines are the first
 /// shot's (so labelled), and the balances and the solver's figures are the run's: the worst
 /// shot's residuals, the totals of time, steps and evaluations.
-fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
+fn print_fpc(run: &FpcRun, summary: &Value, edited: bool) {
     let s = &run.model.scenario;
     let f = |k: &str| summary[k].as_f64().unwrap_or(f64::NAN);
     print_header(&s.name, &s.description, edited, "");
@@ -1397,15 +1984,35 @@ fn print_fpc(run: &FpcRun, summary: &Value, out: &Path, edited: bool) {
         warnings();
     }
     println!("{}", solver_line(summary));
-    println!(
+}
+
+/// The console's last line of a compressor run: what it wrote (as every run did before the
+/// files were written one by one, when all were), or, when some file could not be written,
+/// the files written and those not (the error names why).
+fn fpc_wrote_line(summary: &Value, out: &Path, files: &Outputs) -> String {
+    if !files.all_written() {
+        return files.wrote_line();
+    }
+    if !files.wrote("timeseries.csv") {
+        return format!(
+            "  wrote {}/summary.json{} (no time series, events or plots: the solver could not start the shot)",
+            out.display(),
+            if files.wrote("shots.csv") { ", shots.csv" } else { "" }
+        );
+    }
+    let series = match summary["timeseries_stride"].as_u64() {
+        Some(n) => format!("timeseries.csv (every {} step)", ordinal(n as usize)),
+        None => "timeseries.csv".to_string(),
+    };
+    format!(
         "  wrote {}/summary.json, {} and plots (PNG + SVG)",
         out.display(),
         if summary.get("run").is_some() {
-            "shots.csv, timeseries.csv, events.csv (the first shot)"
+            format!("shots.csv, {series}, events.csv (the first shot)")
         } else {
-            "timeseries.csv, events.csv"
+            format!("{series}, events.csv")
         }
-    );
+    )
 }
 
 /// The end stop's toll, when the piston struck a stop: the arrival speed at the compressor
@@ -1543,6 +2150,7 @@ mod tests {
             shots: None,
             whole_run: false,
             points_per_step: None,
+            every_step: false,
             quiet: true,
         })
         .map_err(|f| f.message)
@@ -1566,6 +2174,78 @@ mod tests {
             }
             let _ = std::fs::remove_dir_all(&d);
         }
+    }
+
+    /// A long span keeps every n-th record (n = steps / 50 000, rounded up), the first and the
+    /// last, and each event's state (the records at its time, or the two either side of an
+    /// event between records); a span of at most 200 000 records is kept whole (`None`).
+    #[test]
+    fn a_long_time_series_keeps_every_nth_step_the_ends_and_the_events() {
+        let event = |time: f64| EventRecord {
+            time,
+            element: "piston".into(),
+            kind: freepiston::network::EventKind::Impact,
+            value: 1.0,
+        };
+        let times: Vec<f64> = (0..THIN_ABOVE).map(|i| i as f64).collect();
+        assert!(thinned(&times, &[event(3.0)]).is_none());
+        let n = 250_004;
+        let mut times: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        // (an event's state is recorded twice, before and after it acts)
+        times[1001] = 1000.0;
+        let t = thinned(&times, &[event(1000.0), event(77.5)]).unwrap();
+        assert_eq!((t.stride, t.steps), (6, n));
+        assert_eq!(t.rows[0], 0);
+        assert_eq!(*t.rows.last().unwrap(), n - 1);
+        for i in [1000, 1001, 77, 78, 6, 12, 250_002] {
+            assert!(t.rows.contains(&i), "{i}");
+        }
+        assert!(!t.rows.contains(&999) && !t.rows.contains(&79));
+        assert!(t.rows.windows(2).all(|w| w[0] < w[1]));
+        // every 6th, the last, and 1000, 1001 and 77 (78 is a 6th)
+        assert_eq!(t.rows.len(), n.div_ceil(6) + 1 + 3);
+        assert_eq!(
+            [1, 2, 3, 4, 11, 12, 13, 21, 41, 102, 111].map(ordinal),
+            [
+                "1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "41st", "102nd",
+                "111th"
+            ]
+        );
+    }
+
+    /// A file whose writer fails part-way is removed, not left to pass for a result, and named
+    /// with why; a folder of its name is left alone; the other files are still written, and
+    /// the error names every one that failed and those written.
+    #[test]
+    fn a_file_that_fails_part_way_is_removed_and_named() {
+        let d = tmp("outputs");
+        std::fs::create_dir_all(d.join("b.csv")).unwrap();
+        let mut files = Outputs::new(&d);
+        assert!(!files.file("a.csv", |p| {
+            std::fs::write(p, "half a ta")?;
+            Err(std::io::Error::other("disk full"))
+        }));
+        assert!(!d.join("a.csv").exists());
+        assert!(!files.text("b.csv", "x"));
+        assert!(files.text("c.csv", "x"));
+        let mut summary = json!({"status": "ok"});
+        assert!(files.summary(&summary));
+        files.record_in_summary(&mut summary);
+        let e = files.error().unwrap();
+        assert!(e.starts_with("2 outputs could not be written into"), "{e}");
+        assert!(
+            e.contains("\n  a.csv: disk full (the incomplete file was removed)"),
+            "{e}"
+        );
+        assert!(e.contains("\n  b.csv: Is a directory"), "{e}");
+        assert!(e.ends_with("(written: c.csv, summary.json)"), "{e}");
+        assert!(d.join("b.csv").is_dir());
+        let written: Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(written["unwritten_files"][0]["file"], "a.csv");
+        assert_eq!(written["unwritten_files"][1]["file"], "b.csv");
+        let _ = std::fs::remove_dir_all(&d);
     }
 
     /// Only known output names are removed: other files, sub-folders (even of a known name)
