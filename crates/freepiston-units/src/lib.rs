@@ -834,15 +834,31 @@ fn plain(x: f64) -> String {
     render(neg, &digits, e)
 }
 
-/// `x` (in `unit`) with an engineering prefix between 10^`min_p` and 10^`max_p`.
-fn prefixed(x: f64, unit: &str, min_p: i32, max_p: i32) -> String {
+/// The engineering prefixes [`format_si`] writes, as powers of ten: femto (`f`) to tera (`T`).
+/// Beyond them (`1e33 Pa` would be `1e9 YPa`, `1e-27 Pa` `0.001 yPa`) a value is far from
+/// anything a machine has, and reads best as a plain number in the SI unit.
+const USUAL_PREFIXES: (i32, i32) = (-15, 12);
+
+/// `x` (in `unit`) with an engineering prefix between 10^`min_p` and 10^`max_p`; `None` where
+/// the prefix that keeps the mantissa in [1, 1000) is not one of the [`USUAL_PREFIXES`], or
+/// where the cap at `min_p`/`max_p` leaves a mantissa that would be written with an exponent
+/// (`1e7 km`): the caller writes it in the SI unit instead.
+fn prefixed(x: f64, unit: &str, min_p: i32, max_p: i32) -> Option<String> {
     const SYMBOLS: [&str; 17] = [
         "y", "z", "a", "f", "p", "n", "µ", "m", "", "k", "M", "G", "T", "P", "E", "Z", "Y",
     ];
     let (neg, digits, e) = sig4(x);
-    let p = (e.div_euclid(3) * 3).clamp(min_p.max(-24), max_p.min(24));
+    let ideal = e.div_euclid(3) * 3;
+    if !(USUAL_PREFIXES.0..=USUAL_PREFIXES.1).contains(&ideal) {
+        return None;
+    }
+    let p = ideal.clamp(min_p.max(-24), max_p.min(24));
+    // (`render` writes a mantissa outside 1e-4..1e7 with an exponent)
+    if !(-4..=6).contains(&(e - p)) {
+        return None;
+    }
     let sym = SYMBOLS.get(((p + 24) / 3) as usize).unwrap_or(&"");
-    format!("{} {sym}{unit}", render(neg, &digits, e - p))
+    Some(format!("{} {sym}{unit}", render(neg, &digits, e - p)))
 }
 
 /// Dimensions whose SI unit takes an engineering prefix on its leading symbol.
@@ -858,10 +874,13 @@ const PREFIXED: [D; 12] = [
 /// Engineering prefixes keep the mantissa in [1, 1000) for single units and for compound
 /// units led by N, Pa, J, W, Hz, mol (`"1.8 kN/m"`, `"46.35 MJ/kg"`, `"18 µPa s"`); mass and
 /// molar mass use grams up to kg; time and length are capped at s and km. Volumes are mL
-/// from 1e-9 to 1e-3 m³ and L above; areas are mm^2, cm^2 (from 1 cm²) or m^2 (from 1 m²);
-/// temperature is always K without prefix; dimensionless values are plain numbers; other
-/// dimensions are a plain number with [`Dimension::si_unit`]. The output parses back with
-/// [`parse_quantity`].
+/// from 1e-9 to 1e-3 m³ and L above; areas are mm^2 (from 1e-4 mm²), cm^2 (from 1 cm²) or
+/// m^2 (from 1 m²); temperature is always K without prefix; dimensionless values are plain
+/// numbers; other dimensions are a plain number with [`Dimension::si_unit`]. The prefixes
+/// run from femto to tera only: a value beyond them, or one the caps would leave with an
+/// exponent on its prefixed unit, is a plain number in the SI unit (`"1e33 Pa"`, not `"1e9
+/// YPa"`; `"3.142e-33 m"`, not `"3.142e-9 ym"`; `"1e10 m"`, not `"1e7 km"`). The output
+/// parses back with [`parse_quantity`].
 pub fn format_si(value: f64, d: Dimension) -> String {
     if !value.is_finite() || value == 0.0 {
         let v = if value == 0.0 { 0.0 } else { value }; // no "-0"
@@ -873,19 +892,32 @@ pub fn format_si(value: f64, d: Dimension) -> String {
         return format!("{v}{unit}");
     }
     let a = value.abs();
-    match d {
-        D::DIMENSIONLESS => plain(value),
+    let si = || format!("{} {}", plain(value), d.si_unit());
+    let prefixed = match d {
+        D::DIMENSIONLESS => return plain(value),
         D::VOLUME if a >= 1e-3 => prefixed(value * 1e3, "L", 0, 0),
         D::VOLUME if a >= 1e-9 => prefixed(value * 1e3, "L", -3, -3),
         D::VOLUME => prefixed(value * 1e3, "L", -24, -6),
-        D::AREA if a < 1e-4 => format!("{} mm^2", plain(value * 1e6)),
-        D::AREA if a < 1.0 => format!("{} cm^2", plain(value * 1e4)),
+        // (a tiny or huge area reads best in m^2, with an exponent: "1e-20 m^2")
+        D::AREA if (1e-10..1e-4).contains(&a) => Some(format!("{} mm^2", plain(value * 1e6))),
+        D::AREA if (1e-4..1.0).contains(&a) => Some(format!("{} cm^2", plain(value * 1e4))),
         D::MASS => prefixed(value * 1e3, "g", -24, 3),
         D::MOLAR_MASS => prefixed(value * 1e3, "g/mol", -24, 3),
         D::LENGTH => prefixed(value, "m", -24, 3),
         D::TIME => prefixed(value, "s", -24, 0),
         _ if PREFIXED.contains(&d) => prefixed(value, &d.si_unit(), -24, 24),
-        _ => format!("{} {}", plain(value), d.si_unit()),
+        _ => None,
+    };
+    prefixed.unwrap_or_else(si)
+}
+
+/// `x` with the shortest digits that read back exactly, as Rust writes it (`0.0015`), but with
+/// an exponent far from 1, below 1e-4 or from 1e15 on (Rust writes 1e-33 with 33 zeros).
+fn shortest(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e15).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
     }
 }
 
@@ -896,7 +928,7 @@ fn exact_in(value: f64, d: Dimension, unit: &str) -> Option<String> {
     let m = value / scale;
     for digits in 4..=17 {
         let r: f64 = format!("{m:.*e}", digits - 1).parse().unwrap_or(m);
-        let text = format!("{r} {unit}");
+        let text = format!("{} {unit}", shortest(r));
         if parse_as(&text, d) == Ok(value) {
             return Some(text);
         }
@@ -906,7 +938,7 @@ fn exact_in(value: f64, d: Dimension, unit: &str) -> Option<String> {
     for k in 1..=4_u64 {
         for bits in [m.to_bits().wrapping_add(k), m.to_bits().wrapping_sub(k)] {
             let r = f64::from_bits(bits);
-            let text = format!("{r} {unit}");
+            let text = format!("{} {unit}", shortest(r));
             if r.is_finite() && parse_as(&text, d) == Ok(value) {
                 return Some(text);
             }
@@ -918,6 +950,8 @@ fn exact_in(value: f64, d: Dimension, unit: &str) -> Option<String> {
 /// Significant digits of the mantissa of `text` (`"0.0015000000000000002 mL"`: 17).
 fn mantissa_digits(text: &str) -> usize {
     let m = text.split(' ').next().unwrap_or(text);
+    // (the mantissa's, not the exponent's: `1.5e-33`)
+    let m = m.split(['e', 'E']).next().unwrap_or(m);
     m.trim_start_matches(['-', '0', '.'])
         .chars()
         .filter(char::is_ascii_digit)
@@ -985,7 +1019,7 @@ pub fn format_exact(value: f64, d: Dimension) -> String {
         .min_by_key(|t| mantissa_digits(t))
         .or(first)
         // the SI unit itself reads back exactly (its factor is 1)
-        .unwrap_or_else(|| format!("{value} {}", d.si_unit()))
+        .unwrap_or_else(|| format!("{} {}", shortest(value), d.si_unit()))
 }
 
 #[cfg(test)]
@@ -1033,6 +1067,11 @@ mod tests {
         assert_eq!(format_exact(298.15, D::TEMPERATURE), "298.15 K");
         assert_eq!(format_exact(101_325.0, D::PRESSURE), "101.325 kPa");
         assert_eq!(format_exact(0.5, D::DIMENSIONLESS), "0.5");
+        // far from the usual prefixes, in the SI unit with an exponent (1e-33 m was written
+        // with 33 zeros)
+        assert_eq!(format_exact(1e-33, D::LENGTH), "1e-33 m");
+        assert_eq!(format_exact(1e27, D::LENGTH), "1e27 m");
+        assert_eq!(format_exact(1.5e33, D::PRESSURE), "1.5e33 Pa");
         // values read from a unit whose factor rounds are written back in it, not with all
         // of a double's digits in the readable unit
         for (text, d) in [
@@ -1272,6 +1311,30 @@ mod tests {
             assert_eq!(format_si(v, d), s);
         }
         assert_eq!(format_si(f64::NAN, D::PRESSURE), "NaN Pa");
+        // beyond the usual prefixes (femto to tera), a plain number in the SI unit: these were
+        // "1e9 YPa", "0.001 yPa", "3.142e-9 ym", "1e33 g" and "1e7 km"
+        #[rustfmt::skip]
+        let far: &[(f64, D, &str)] = &[
+            (1e33, D::PRESSURE, "1e33 Pa"), (1e-27, D::PRESSURE, "1e-27 Pa"),
+            (-1e33, D::PRESSURE, "-1e33 Pa"), (3.142e-33, D::LENGTH, "3.142e-33 m"),
+            (1e30, D::MASS, "1e30 kg"), (1e-30, D::MASS, "1e-30 kg"), (1e10, D::LENGTH, "1e10 m"),
+            (1e-30, D::VOLUME, "1e-30 m^3"), (1e30, D::VOLUME, "1e30 m^3"),
+            (1e-20, D::AREA, "1e-20 m^2"), (1e30, D::TIME, "1e30 s"), (1e-30, D::TIME, "1e-30 s"),
+            (1e15, D::FREQUENCY, "1e15 Hz"),
+        ];
+        for &(v, d, s) in far {
+            assert_eq!(format_si(v, d), s, "{v} {d}");
+        }
+        // the usual prefixes' ends are kept
+        #[rustfmt::skip]
+        let near: &[(f64, D, &str)] = &[
+            (2e11, D::PRESSURE, "200 GPa"), (1.5e12, D::PRESSURE, "1.5 TPa"), (1e-15, D::TIME, "1 fs"),
+            (2e-9, D::LENGTH, "2 nm"), (1e6, D::LENGTH, "1000 km"), (1.5e-12, D::VOLUME, "1.5 nL"),
+            (1e-10, D::AREA, "0.0001 mm^2"), (3e-12, D::MASS, "3 ng"),
+        ];
+        for &(v, d, s) in near {
+            assert_eq!(format_si(v, d), s, "{v} {d}");
+        }
         assert_eq!(format_si(-0.0, D::new(-1, 0, 0, 0, 0)), "0 1/m");
         assert_eq!(format_si(0.0, D::DIMENSIONLESS), "0");
     }
