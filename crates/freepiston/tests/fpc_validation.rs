@@ -722,3 +722,128 @@ fn a_negative_viscous_friction_is_shown_in_its_unit() {
         "{e}"
     );
 }
+
+/// A preset with one field set to any TOML value, read and validated: the error's text.
+fn refused_with(preset: &str, path: &str, value: toml::Value) -> String {
+    let base = find(preset).expect("preset").toml;
+    let text = set_field(base, path, value).unwrap();
+    Scenario::from_toml(&text)
+        .err()
+        .unwrap_or_else(|| panic!("{preset}: {path} was accepted"))
+        .to_string()
+}
+
+/// A discharge coefficient below the flow model's bound (1e-6) is refused up front by its
+/// field: 1e-30 passed the scenario's (0, 1] and failed the run from inside the model, without
+/// the field ("check valve \"intake\": `discharge_coefficient` = 0.000…001 is not allowed").
+#[test]
+fn a_discharge_coefficient_below_the_models_bound_is_refused_by_its_field() {
+    for path in [
+        "combustion.intake_valve.discharge_coefficient",
+        "compressor.inlet_valve.discharge_coefficient",
+        "compressor.delivery_valve.discharge_coefficient",
+    ] {
+        let e = refused_with("riofrio-barth", path, toml::Value::Float(1e-30));
+        assert!(
+            e.starts_with(&format!("`{path}` = 1e-30: must lie between 1e-6 and 1")),
+            "{e}"
+        );
+        // the bound itself builds the network
+        let base = find("riofrio-barth").unwrap().toml;
+        let ok = set_field(base, path, toml::Value::Float(1e-6)).unwrap();
+        Scenario::from_toml(&ok).unwrap().check().unwrap();
+    }
+}
+
+/// The compressor's geometric fields that had only a lower bound have an upper one too, and a
+/// unit typo is asked about.
+#[test]
+fn the_compressors_geometry_is_bounded_both_ways() {
+    let cases: &[(&str, &str, &str, &str)] = &[
+        (
+            "riofrio-barth",
+            "piston.stroke",
+            "101.6 m",
+            "101.6 mm meant?",
+        ),
+        (
+            "riofrio-barth",
+            "piston.stroke",
+            "0.1 mm",
+            "must lie between 1 mm and 2 m",
+        ),
+        (
+            "riofrio-barth",
+            "combustion.area",
+            "5.07 m^2",
+            "must lie between 1 mm^2 and 1 m^2",
+        ),
+        (
+            "riofrio-barth-experiment",
+            "combustion.bore",
+            "0.75 mm",
+            "must lie between 1 mm and 1 m",
+        ),
+        (
+            "riofrio-barth-experiment",
+            "compressor.bore",
+            "19 m",
+            "19 mm meant?",
+        ),
+        (
+            "riofrio-barth",
+            "combustion.dead_volume",
+            "1 L",
+            "must be at most 515.1 mL (10 times the swept volume A_e · piston.stroke = 51.51 mL",
+        ),
+        (
+            "riofrio-barth",
+            "compressor.dead_volume",
+            "1 uL",
+            "1 mL meant?",
+        ),
+        (
+            "riofrio-barth",
+            "compressor.dead_volume",
+            "1 L",
+            "cannot deliver",
+        ),
+        (
+            "riofrio-barth",
+            "combustion.intake_valve.area",
+            "30 m^2",
+            "the presets' are 2 to 100 mm^2",
+        ),
+        (
+            "riofrio-barth-experiment",
+            "reservoir.volume",
+            "186.6 m^3",
+            "186.6 L meant?",
+        ),
+        (
+            "riofrio-barth-experiment",
+            "reservoir.volume",
+            "1 uL",
+            "model = \"held\"",
+        ),
+        (
+            "riofrio-barth",
+            "magnets.decay_length",
+            "2 m",
+            "must lie between 1 µm and 1 m",
+        ),
+        (
+            "riofrio-barth",
+            "magnets.decay_length",
+            "1 km",
+            "1 m meant?",
+        ),
+    ];
+    for &(preset, path, value, want) in cases {
+        let e = preset_with(preset, path, value).unwrap_err().to_string();
+        assert!(
+            e.starts_with(&format!("`{path}` = ")) && e.contains(want),
+            "{preset}: {e}"
+        );
+    }
+}

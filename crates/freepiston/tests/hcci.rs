@@ -1456,3 +1456,137 @@ fn points_between_the_steps_of_a_cycle_are_states_of_the_engine() {
         c.peak_pressure
     );
 }
+
+/// The error of the preset with `field` set to the string `value`, which it must refuse.
+fn refused_str(field: &str, value: &str) -> String {
+    refused(field, toml::Value::String(value.into()))
+}
+
+/// The preset with `field` set to `value` reads and passes [`Scenario::check`] (its network
+/// builds).
+fn accepted(field: &str, value: toml::Value) {
+    let text = presets::find("tian2009").unwrap().toml;
+    let ok = set_field(text, field, value).unwrap();
+    let s = Scenario::from_toml(&ok).unwrap_or_else(|e| panic!("{field}: {e}"));
+    s.check().unwrap_or_else(|e| panic!("{field}: {e}"));
+}
+
+/// The reed's dimensions have bounds both ways, with the reason: a lift of 1e-30 mm ran at
+/// 1390 Hz with a delivery ratio of 67, and a reed 1e30 mm long or wide ran with a broken
+/// energy audit. A length written in metres for millimetres is asked about.
+#[test]
+fn the_reeds_dimensions_are_bounded_both_ways() {
+    let e = refused_str("crankcase.reed.max_lift", "1e-30 mm");
+    assert!(
+        e.starts_with("`crankcase.reed.max_lift` = 1e-33 m: must lie between 1 µm and 8 mm")
+            && e.contains("below 1 µm the reed cannot open"),
+        "{e}"
+    );
+    let e = refused_str("crankcase.reed.max_lift", "10 mm");
+    assert!(e.contains("cannot rise by more than its length"), "{e}");
+    for f in ["length", "width"] {
+        let e = refused_str(&format!("crankcase.reed.{f}"), "1e30 mm");
+        assert!(
+            e.starts_with(&format!(
+                "`crankcase.reed.{f}` = 1e27 m: must lie between 100 µm and 200 mm"
+            )) && !e.contains("meant"),
+            "{e}"
+        );
+    }
+    let e = refused_str("crankcase.reed.length", "8 m");
+    assert!(e.contains("a unit typo, 8 mm meant?"), "{e}");
+    let e = refused_str("crankcase.reed.thickness", "0.1 m");
+    assert!(
+        e.contains("crankcase.reed.thickness")
+            && e.contains("thin plate")
+            && e.contains("100 µm meant?"),
+        "{e}"
+    );
+    let e = refused_str("crankcase.reed.port_width", "1 um");
+    assert!(
+        e.starts_with("`crankcase.reed.port_width` = 1 µm: must be at least 10 µm"),
+        "{e}"
+    );
+    let e = refused_str("crankcase.reed.youngs_modulus", "200 MPa");
+    assert!(
+        e.contains("crankcase.reed.youngs_modulus") && e.contains("200 GPa meant?"),
+        "{e}"
+    );
+    // the bounds' ends are accepted, and build
+    accepted(
+        "crankcase.reed.max_lift",
+        toml::Value::String("1 um".into()),
+    );
+    accepted(
+        "crankcase.reed.thickness",
+        toml::Value::String("5 mm".into()),
+    );
+}
+
+/// The engine's other geometric fields that had only a lower bound have an upper one too (and
+/// a lower bound that catches a unit typo), relative to the swept volumes where they are volumes.
+#[test]
+fn the_engines_geometry_is_bounded_both_ways() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("piston.bore", "0.7 mm", "must lie between 1 mm and 100 mm"),
+        ("piston.travel", "9 m", "a unit typo, 9 mm meant?"),
+        (
+            "piston.travel",
+            "9 um",
+            "must lie between 100 µm and 200 mm",
+        ),
+        (
+            "cylinder.exhaust_port.height",
+            "3 m",
+            "at most piston.travel",
+        ),
+        (
+            "cylinder.transfer_port.width",
+            "1 um",
+            "must be at least 10 µm",
+        ),
+        (
+            "cylinder.clearance_volume",
+            "0.0015 mm^3",
+            "times the swept volume π/4 · piston.bore² · piston.travel = 0.3464 mL",
+        ),
+        ("cylinder.clearance_volume", "1.5 cm^3", "0.0015 mL meant?"),
+        ("crankcase.volume_at_head", "1 m^3", "at most 100 times it"),
+        ("cylinder.leakage.length", "4 m", "a piston land's length"),
+        ("compressor.bore", "10 m", "a unit typo, 10 mm meant?"),
+        (
+            "compressor.clearance_volume",
+            "10 cm^3",
+            "the compressor cannot deliver",
+        ),
+        ("combustion.burn.duration", "0.15 s", "150 µs meant?"),
+    ];
+    for &(field, value, want) in cases {
+        let e = refused_str(field, value);
+        assert!(
+            e.starts_with(&format!("`{field}` = ")) && e.contains(want),
+            "{e}"
+        );
+    }
+}
+
+/// Every discharge coefficient is refused below the model's own bound, 1e-6, up front and by
+/// its field (1e-30 passed the scenario's (0, 1] and was refused from inside the model); the
+/// bound itself builds.
+#[test]
+fn a_discharge_coefficient_below_the_models_bound_is_refused_by_its_field() {
+    for field in [
+        "cylinder.exhaust_port.discharge_coefficient",
+        "cylinder.transfer_port.discharge_coefficient",
+        "crankcase.reed.discharge_coefficient",
+        "compressor.inlet_valve.discharge_coefficient",
+        "compressor.delivery_valve.discharge_coefficient",
+    ] {
+        let e = refused(field, toml::Value::Float(1e-30));
+        assert!(
+            e.starts_with(&format!("`{field}` = 1e-30: must lie between 1e-6 and 1")),
+            "{e}"
+        );
+        accepted(field, toml::Value::Float(1e-6));
+    }
+}

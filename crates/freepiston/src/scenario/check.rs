@@ -6,6 +6,7 @@ use std::fmt::Display;
 
 use serde::Serialize;
 
+use super::quantity::Dim;
 use super::ScenarioError;
 use crate::error::SimError;
 
@@ -25,6 +26,134 @@ pub fn finite(path: &str, v: f64, shown: impl Display) -> Result<f64, ScenarioEr
     } else {
         Err(not_finite(path, shown))
     }
+}
+
+/// The smallest discharge coefficient any flow element of the network takes [-]: the ports,
+/// the reed, the orifices and the check valves each refuse one below it
+/// (`network/flow.rs`, `ports.rs`, `reed.rs`: `within(…, 1e-6, 1.0)`), so the scenario
+/// refuses it up front, by its field, with the same bound. Below it a valve or port is all but
+/// shut (a millionth of its area).
+pub const MIN_DISCHARGE_COEFFICIENT: f64 = 1e-6;
+
+/// A plain number as a message shows it: as Rust writes it, every digit (`0.7`, `1.0000001`),
+/// but with an exponent far from 1, below 1e-4 or from 1e15 on (Rust writes `1e-30` as
+/// `0.000…001`, with 30 zeros).
+pub fn plain_number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e15).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
+/// A discharge coefficient [-] of field `path` (every valve, port and reed of both kinds), in
+/// [[`MIN_DISCHARGE_COEFFICIENT`], 1]: an effective area cannot exceed the geometric one, and
+/// one below a millionth of it is a valve or port shut, which the network's elements refuse.
+pub fn discharge_coefficient(path: &str, cd: f64) -> Result<f64, ScenarioError> {
+    finite(path, cd, cd)?;
+    if (MIN_DISCHARGE_COEFFICIENT..=1.0).contains(&cd) {
+        Ok(cd)
+    } else {
+        Err(ScenarioError::invalid(
+            path,
+            plain_number(cd),
+            format!(
+                "must lie between {MIN_DISCHARGE_COEFFICIENT:e} and 1 (the effective area over \
+                 the geometric one: it cannot exceed it, and below a millionth of it the \
+                 opening is all but shut, which the flow model refuses; 0.6 to 0.9 is usual)"
+            ),
+        ))
+    }
+}
+
+/// A quantity `v` \[SI\] of field `path` that must lie in `[lo, hi]`, refused with the value
+/// (every digit it needs, [`freepiston_units::format_exact`], so that one just past a bound
+/// does not read as the bound), the range in readable units, and `why` (what the bounds are).
+/// Where the value a thousand times smaller or larger lies in the range, and the other does
+/// not, the message asks whether that was meant (a length in m for mm, a volume in cm³ for
+/// mm³ is the typo such bounds catch).
+pub fn within<D: Dim>(
+    path: &str,
+    v: f64,
+    (lo, hi): (f64, f64),
+    why: &str,
+) -> Result<f64, ScenarioError> {
+    let shown = |x: f64| freepiston_units::format_exact(x, D::DIM);
+    finite(path, v, shown(v))?;
+    if (lo..=hi).contains(&v) {
+        return Ok(v);
+    }
+    let fits = |x: f64| (lo..=hi).contains(&x);
+    let typo = match (fits(v * 1e-3), fits(v * 1e3)) {
+        _ if v <= 0.0 => None,
+        (true, false) => Some(v * 1e-3),
+        (false, true) => Some(v * 1e3),
+        _ => None,
+    };
+    let range = |x: f64| freepiston_units::format_si(x, D::DIM);
+    Err(ScenarioError::invalid(
+        path,
+        shown(v),
+        format!(
+            "must lie between {} and {} ({why}){}",
+            range(lo),
+            range(hi),
+            typo.map_or_else(String::new, |x| format!(
+                "; a unit typo, {} meant?",
+                range(x)
+            ))
+        ),
+    ))
+}
+
+/// A quantity `v` \[SI\] of field `path` that must be at least `lo` (`why`: what the bound
+/// is), refused as [`within`] refuses one.
+pub fn at_least<D: Dim>(path: &str, v: f64, lo: f64, why: &str) -> Result<f64, ScenarioError> {
+    let shown = |x: f64| freepiston_units::format_exact(x, D::DIM);
+    finite(path, v, shown(v))?;
+    if v >= lo {
+        return Ok(v);
+    }
+    let typo = (v > 0.0 && v * 1e3 >= lo).then(|| {
+        format!(
+            "; a unit typo, {} meant?",
+            freepiston_units::format_si(v * 1e3, D::DIM)
+        )
+    });
+    Err(ScenarioError::invalid(
+        path,
+        shown(v),
+        format!(
+            "must be at least {} ({why}){}",
+            freepiston_units::format_si(lo, D::DIM),
+            typo.unwrap_or_default()
+        ),
+    ))
+}
+
+/// A quantity `v` \[SI\] of field `path` that must be at most `hi` (`why`: what the bound
+/// is), refused as [`within`] refuses one.
+pub fn at_most<D: Dim>(path: &str, v: f64, hi: f64, why: &str) -> Result<f64, ScenarioError> {
+    let shown = |x: f64| freepiston_units::format_exact(x, D::DIM);
+    finite(path, v, shown(v))?;
+    if v <= hi {
+        return Ok(v);
+    }
+    let typo = (v * 1e-3 <= hi).then(|| {
+        format!(
+            "; a unit typo, {} meant?",
+            freepiston_units::format_si(v * 1e-3, D::DIM)
+        )
+    });
+    Err(ScenarioError::invalid(
+        path,
+        shown(v),
+        format!(
+            "must be at most {} ({why}){}",
+            freepiston_units::format_si(hi, D::DIM),
+            typo.unwrap_or_default()
+        ),
+    ))
 }
 
 /// Fields that hold text, not numbers (a name such as `"inf m"` is not a quantity).
@@ -175,6 +304,72 @@ mod tests {
             panic!()
         };
         assert_eq!((path.as_str(), value.as_str()), ("(network)", "-2"));
+    }
+
+    /// The scenario's least discharge coefficient is the network's: every flow element that
+    /// has one takes [`MIN_DISCHARGE_COEFFICIENT`] and refuses anything below it, so a value the
+    /// scenario passes builds, and one the model would refuse is refused up front.
+    #[test]
+    fn the_least_discharge_coefficient_is_the_networks() {
+        use crate::network::{CheckValve, IsentropicOrifice, ReedFlow, UncoveredPort};
+        let build = |cd: f64| {
+            [
+                CheckValve::new("v", 1e-5, cd, 0.0, 1e3, 0.0).is_ok(),
+                IsentropicOrifice::new("o", 1e-5, cd).is_ok(),
+                UncoveredPort::new("p", 0, 1e-3, 1e-3, 1e-3, cd).is_ok(),
+                ReedFlow::new(0, 1e-3, 1e-3, cd).is_ok(),
+            ]
+        };
+        let least = MIN_DISCHARGE_COEFFICIENT;
+        assert_eq!(build(least), [true; 4]);
+        assert_eq!(build(least * (1.0 - 1e-12)), [false; 4]);
+        assert!(discharge_coefficient("x", least).is_ok());
+        let (path, value, allowed) =
+            invalid(discharge_coefficient("x", least * (1.0 - 1e-12)).unwrap_err());
+        assert!(path == "x" && value.starts_with("9.9999"), "{value}");
+        assert!(
+            allowed.starts_with("must lie between 1e-6 and 1"),
+            "{allowed}"
+        );
+        let (_, value, _) = invalid(discharge_coefficient("x", 1e-30).unwrap_err());
+        assert_eq!(value, "1e-30");
+        let (_, value, _) = invalid(discharge_coefficient("x", 1.0000001).unwrap_err());
+        assert_eq!(value, "1.0000001");
+    }
+
+    /// A bounded quantity names its range in readable units and asks about a unit typo only
+    /// where the value a thousand times smaller or larger would lie in the range.
+    #[test]
+    fn a_bounded_quantity_asks_about_a_unit_typo_only_where_it_fits() {
+        use super::super::quantity::Length;
+        let e = |v: f64| {
+            within::<Length>("r.length", v, (1e-4, 0.2), "why")
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            e(8.0),
+            "`r.length` = 8 m: must lie between 100 µm and 200 mm (why); a unit typo, 8 mm meant?"
+        );
+        assert_eq!(
+            e(1e-33),
+            "`r.length` = 1e-33 m: must lie between 100 µm and 200 mm (why)"
+        );
+        assert_eq!(
+            e(-1.0),
+            "`r.length` = -1 m: must lie between 100 µm and 200 mm (why)"
+        );
+        assert_eq!(
+            within::<Length>("r.length", 0.2, (1e-4, 0.2), "why"),
+            Ok(0.2)
+        );
+        let e = at_least::<Length>("p.width", 1e-6, 1e-5, "why").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "`p.width` = 1 µm: must be at least 10 µm (why); a unit typo, 1 mm meant?"
+        );
+        let e = at_most::<Length>("p.width", 5.0, 1e-3, "why").unwrap_err();
+        assert_eq!(e.to_string(), "`p.width` = 5 m: must be at most 1 mm (why)");
     }
 
     fn preset(name: &str) -> super::super::Scenario {

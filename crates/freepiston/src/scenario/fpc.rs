@@ -332,6 +332,50 @@ fn laminar_ratio() -> f64 {
     crate::network::DEFAULT_LAMINAR_RATIO
 }
 
+/// Accepted `piston.stroke` \[m\]: 1 mm to 2 m (the presets' 101.6 mm).
+pub const STROKE_RANGE: (f64, f64) = (1e-3, 2.0);
+
+/// Accepted `combustion.bore` and `compressor.bore` \[m\]: 1 mm to 1 m (the presets' 19.05
+/// and 25.4 mm).
+pub const BORE_RANGE: (f64, f64) = (1e-3, 1.0);
+
+/// Accepted `combustion.area` and `compressor.area` \[m²\]: 1 mm² to 1 m², a bore of about
+/// 1.1 mm to 1.1 m (the presets' 2.85 and 5.07 cm²).
+pub const AREA_RANGE: (f64, f64) = (1e-6, 1.0);
+
+/// The largest dead volume of either chamber, as a multiple of its swept volume (`A · stroke`):
+/// 10, where the chamber's volume changes by a tenth over the whole stroke (the presets'
+/// combustion dead volumes are 0 and 0.22 of it).
+pub const MAX_DEAD_VOLUME_MULTIPLE: f64 = 10.0;
+
+/// The smallest `compressor.dead_volume` as a fraction of the compressor's swept volume:
+/// 1e-4, a compression ratio of 10 001 (the `riofrio-barth` preset's nearly ideal 0.1 mL is
+/// 3.5e-3 of it).
+pub const MIN_COMPRESSOR_DEAD_FRACTION: f64 = 1e-4;
+
+/// Accepted check valve `area` \[m²\] (both kinds of scenario): 0.01 mm² to 1 m², the
+/// largest piston area (the presets' valves are 2 to 100 mm²).
+pub const VALVE_AREA_RANGE: (f64, f64) = (1e-8, 1.0);
+
+/// Accepted finite `reservoir.volume` \[m³\] (both kinds of scenario): 0.1 mL to 1000 L (the
+/// `riofrio-barth-experiment` preset's 186.6 mL). A larger supply hardly changes its pressure
+/// over a run, which `model = "held"` is for.
+pub const RESERVOIR_VOLUME_RANGE: (f64, f64) = (1e-7, 1.0);
+
+/// Accepted `magnets.decay_length` \[m\]: 1 µm to 1 m (the presets' 1 mm).
+pub const DECAY_LENGTH_RANGE: (f64, f64) = (1e-6, 1.0);
+
+/// A finite reservoir's volume in [`RESERVOIR_VOLUME_RANGE`] (both kinds of scenario).
+pub(crate) fn reservoir_volume(v: Q<Volume>) -> Result<f64, ScenarioError> {
+    super::check::within::<Volume>(
+        "reservoir.volume",
+        v.si,
+        RESERVOIR_VOLUME_RANGE,
+        "a vessel's volume; a larger supply hardly changes its pressure over a run, which \
+         reservoir.model = \"held\" is for",
+    )
+}
+
 fn default_max_steps() -> usize {
     2_000_000
 }
@@ -583,10 +627,22 @@ fn area_of(
                     "a rod diameter goes with `bore`, not with `area`",
                 ));
             }
-            pos_q(&format!("{path}.area"), a)
+            let a = pos_q(&format!("{path}.area"), a)?;
+            super::check::within::<Area>(
+                &format!("{path}.area"),
+                a,
+                AREA_RANGE,
+                "a piston's, of a bore from about 1.1 mm to 1.1 m: the presets' 2.85 and 5.07 cm^2",
+            )
         }
         (None, Some(b)) => {
             let b = pos_q(&format!("{path}.bore"), b)?;
+            super::check::within::<Length>(
+                &format!("{path}.bore"),
+                b,
+                BORE_RANGE,
+                "a piston's bore, from a millimetre to a metre: the presets' 19.05 and 25.4 mm",
+            )?;
             let d = nonneg_q(&format!("{path}.rod_diameter"), rod)?;
             if d >= b {
                 return Err(ScenarioError::invalid(
@@ -740,14 +796,17 @@ impl Valve {
     /// Checks the valve's fields, each named under `path` (both scenario kinds).
     pub(crate) fn validate(&self, path: &str) -> Result<(), ScenarioError> {
         pos_q(&format!("{path}.area"), self.area)?;
-        let cd = self.discharge_coefficient;
-        if !(cd > 0.0 && cd <= 1.0) {
-            return Err(ScenarioError::invalid(
-                format!("{path}.discharge_coefficient"),
-                cd,
-                "must be greater than 0 and at most 1",
-            ));
-        }
+        super::check::within::<Area>(
+            &format!("{path}.area"),
+            self.area.si,
+            VALVE_AREA_RANGE,
+            "a check valve's flow area, at most the largest piston's: the presets' are 2 to \
+             100 mm^2",
+        )?;
+        super::check::discharge_coefficient(
+            &format!("{path}.discharge_coefficient"),
+            self.discharge_coefficient,
+        )?;
         nonneg_q(&format!("{path}.cracking_pressure"), self.cracking_pressure)?;
         // a valve's cracking pressure and opening range are pressure differences, bounded by
         // the same limit as the pressures themselves (a unit typo otherwise runs silently)
@@ -802,6 +861,12 @@ impl FpcScenario {
         let p = &self.piston;
         pos_q("piston.mass", p.mass)?;
         let stroke = pos_q("piston.stroke", p.stroke)?;
+        super::check::within::<Length>(
+            "piston.stroke",
+            stroke,
+            STROKE_RANGE,
+            "a free piston's travel, from millimetres to a metre or two: the presets' 101.6 mm",
+        )?;
         if let Auto::Given(x0) = p.initial_position {
             if !(x0.si >= 0.0 && x0.si < stroke) {
                 return Err(ScenarioError::invalid(
@@ -821,8 +886,19 @@ impl FpcScenario {
             ));
         }
         let c = &self.combustion;
-        self.combustion_area()?;
-        nonneg_q("combustion.dead_volume", c.dead_volume)?;
+        let swept = self.combustion_area()? * stroke;
+        let dead = nonneg_q("combustion.dead_volume", c.dead_volume)?;
+        let vol = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::VOLUME);
+        super::check::at_most::<Volume>(
+            "combustion.dead_volume",
+            dead,
+            MAX_DEAD_VOLUME_MULTIPLE * swept,
+            &format!(
+                "{MAX_DEAD_VOLUME_MULTIPLE} times the swept volume A_e · piston.stroke = {}, \
+                 beyond which the charge hardly expands over the stroke",
+                vol(swept)
+            ),
+        )?;
         if let Auto::Given(x0) = p.initial_position {
             if c.dead_volume.map_or(0.0, |q| q.si) + self.combustion_area()? * x0.si <= 0.0 {
                 return Err(ScenarioError::invalid(
@@ -914,10 +990,30 @@ impl FpcScenario {
         nonneg("combustion.wiebe_m", c.wiebe_m.unwrap_or(2.0))?;
         c.intake_valve.validate("combustion.intake_valve")?;
         let k = &self.compressor;
-        if k.enabled {
-            self.compressor_area()?;
+        let c_swept = if k.enabled {
+            Some(self.compressor_area()? * stroke)
+        } else {
+            None
+        };
+        let c_dead = pos_q("compressor.dead_volume", k.dead_volume)?;
+        if let Some(swept) = c_swept {
+            let (lo, hi) = (
+                MIN_COMPRESSOR_DEAD_FRACTION * swept,
+                MAX_DEAD_VOLUME_MULTIPLE * swept,
+            );
+            super::check::within::<Volume>(
+                "compressor.dead_volume",
+                c_dead,
+                (lo, hi),
+                &format!(
+                    "{MIN_COMPRESSOR_DEAD_FRACTION} to {MAX_DEAD_VOLUME_MULTIPLE} times the swept \
+                     volume A_c · piston.stroke = {}, a compression ratio from 10 001 down to \
+                     1.1, below which the compressor cannot deliver; the riofrio-barth preset's \
+                     nearly ideal 0.1 mL is 3.5e-3 of it",
+                    vol(swept)
+                ),
+            )?;
         }
-        pos_q("compressor.dead_volume", k.dead_volume)?;
         if let Some(g) = k.gamma {
             if !(g > 1.0 && g < 2.0) {
                 return Err(ScenarioError::invalid(
@@ -991,6 +1087,7 @@ impl FpcScenario {
                     example: Some(FINITE_RESERVOIR_VOLUME.into()),
                 })?;
                 pos_q("reservoir.volume", v)?;
+                reservoir_volume(v)?;
             }
             ReservoirModel::Held => {
                 if let Some(v) = r.volume {
@@ -1003,9 +1100,16 @@ impl FpcScenario {
             }
         }
         nonneg_q("magnets.hold_force", self.magnets.hold_force)?;
-        pos_q(
+        let d0 = pos_q(
             "magnets.decay_length",
             self.magnets.decay_length.unwrap_or(Q::new(1e-3)),
+        )?;
+        super::check::within::<Length>(
+            "magnets.decay_length",
+            d0,
+            DECAY_LENGTH_RANGE,
+            "the gap at which a magnet's force falls to a quarter: magnets' forces fall off over \
+             millimetres, the presets' 1 mm",
         )?;
         let s = &self.simulation;
         let end_time = pos_q("simulation.end_time", s.end_time.unwrap_or(Q::new(0.2)))?;

@@ -15,6 +15,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::check::{at_least, discharge_coefficient, within};
 use super::fpc::{Ambient, GasModel, ReservoirModel, Valve};
 use super::quantity::{
     Auto, Damping, Length, Mass, Pressure, Stiffness, Temperature, Time, AUTO, Q,
@@ -586,12 +587,61 @@ impl Default for HcciSimulation {
     }
 }
 
-/// `v` [SI, in `unit`] must be finite and above zero; the message shows the value in the
-/// units a person reads (`-250 g`, `-3 µm`), not as a bare SI number.
 /// Accepted reed densities \[kg/m³\]: from light polymers and composites (~900) to the
 /// densest metals (tungsten 19 300), with margin.
 pub const REED_DENSITY_RANGE: (f64, f64) = (500.0, 25_000.0);
 
+/// Accepted `piston.bore` and `compressor.bore` \[m\]: a miniature engine's, of millimetres
+/// (the preset's 7 mm and 10 mm; `design hcci` takes 2 to 30 mm). Outside it the value is a
+/// unit typo (`"7 um"`, or a bare `7`, read in metres).
+pub const BORE_RANGE: (f64, f64) = (1e-3, 0.1);
+
+/// Accepted `piston.travel` \[m\]: 0.1 mm to 200 mm, twice the largest bore (the preset's
+/// 9 mm).
+pub const TRAVEL_RANGE: (f64, f64) = (1e-4, 0.2);
+
+/// The narrowest port window and port under the reed \[m\]: 10 µm, the scale of the piston's
+/// clearance in its bore; a narrower opening passes no flow that matters.
+pub const MIN_OPENING: f64 = 1e-5;
+
+/// Accepted reed `length` and `width` \[m\]: a reed petal of millimetres (the preset's 8 mm
+/// by 6 mm), at most twice the largest bore. A reed of 1e30 mm ran, with a broken energy
+/// audit.
+pub const REED_SIZE_RANGE: (f64, f64) = (1e-4, 0.2);
+
+/// Accepted reed `thickness` \[m\]: a thin plate, 1 µm to 5 mm (steel reeds are 0.05 to
+/// 0.3 mm thick, composite ones to about 1 mm; the preset's 0.1 mm).
+pub const REED_THICKNESS_RANGE: (f64, f64) = (1e-6, 5e-3);
+
+/// The least reed `max_lift` \[m\]: 1 µm (the preset's 0.4 mm); at most the reed's length,
+/// since a cantilever's tip cannot rise by more. A lift of 1e-30 mm ran at 1390 Hz with a
+/// delivery ratio of 67.
+pub const MIN_REED_LIFT: f64 = 1e-6;
+
+/// Accepted reed `youngs_modulus` \[Pa\]: a solid's, from polymers (about 2 GPa) to diamond
+/// (1.05 TPa); steel's is 200 GPa. A value in MPa for GPa is refused.
+pub const YOUNGS_MODULUS_RANGE: (f64, f64) = (1e9, 1.2e12);
+
+/// Accepted `cylinder.clearance_volume` as a fraction of the swept volume `A_e · travel`:
+/// a geometric compression ratio from 2 to 10 001 (the preset's clearance is 1/231 of its
+/// swept volume; an HCCI engine needs a ratio of 10 or more).
+pub const CLEARANCE_FRACTION_RANGE: (f64, f64) = (1e-4, 1.0);
+
+/// The largest `crankcase.volume_at_head` as a multiple of the swept volume: 100, a crankcase
+/// compression ratio of 1.01, which pumps almost no charge (two-strokes have 1.3 to 1.6; the
+/// preset 1.53).
+pub const MAX_CRANKCASE_MULTIPLE: f64 = 100.0;
+
+/// Accepted `compressor.clearance_volume` as a fraction of the compressor's swept volume
+/// `A_c · travel` (the preset's is 1/71 of it): above 10 times it the compressor's
+/// compression ratio is below 1.1, and it cannot deliver at all.
+pub const COMPRESSOR_CLEARANCE_FRACTION_RANGE: (f64, f64) = (1e-4, 10.0);
+
+/// Accepted leakage `length` \[m\], a piston land's: 0.1 mm to 100 mm (the preset's 4 mm).
+pub const LAND_LENGTH_RANGE: (f64, f64) = (1e-4, 0.1);
+
+/// `v` [SI, in `unit`] must be finite and above zero; the message shows the value in the
+/// units a person reads (`-250 g`, `-3 µm`), not as a bare SI number.
 fn pos(path: &str, v: f64, unit: &str) -> Result<f64, ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -620,7 +670,8 @@ fn si_text(v: f64, unit: &str) -> String {
 /// binary round-off of the unit conversion does not show (`9 mm`, not `9.000000000000002 mm`).
 fn mm(x: f64) -> String {
     let v: f64 = format!("{:.11e}", x * 1e3).parse().unwrap_or(x * 1e3);
-    format!("{v} mm")
+    // (far from a millimetre, with an exponent: `1e-27 mm`, not 27 zeros)
+    format!("{} mm", super::check::plain_number(v))
 }
 
 fn frac(path: &str, v: f64) -> Result<f64, ScenarioError> {
@@ -629,17 +680,6 @@ fn frac(path: &str, v: f64) -> Result<f64, ScenarioError> {
         Ok(v)
     } else {
         Err(ScenarioError::invalid(path, v, "must lie between 0 and 1"))
-    }
-}
-
-/// A discharge coefficient [-] in (0, 1]: an effective area can neither vanish nor exceed the
-/// geometric one.
-fn discharge_coefficient(path: &str, cd: f64) -> Result<f64, ScenarioError> {
-    super::check::finite(path, cd, cd)?;
-    if cd > 0.0 && cd <= 1.0 {
-        Ok(cd)
-    } else {
-        Err(ScenarioError::invalid(path, cd, "must lie in (0, 1]"))
     }
 }
 
@@ -915,13 +955,26 @@ impl HcciScenario {
         pos("piston.mass", p.mass.si, "kg")?;
         let bore = pos("piston.bore", p.bore.si, "m")?;
         let travel = pos("piston.travel", p.travel.si, "m")?;
-        if bore > 0.1 {
+        if bore > BORE_RANGE.1 {
             return Err(ScenarioError::invalid(
                 "piston.bore",
                 mm(bore),
                 "at most 100 mm: this model is for miniature engines (a number without a unit is read in metres)",
             ));
         }
+        within::<Length>(
+            "piston.bore",
+            bore,
+            BORE_RANGE,
+            "this model is for miniature engines, of millimetres: the preset's 7 mm",
+        )?;
+        within::<Length>(
+            "piston.travel",
+            travel,
+            TRAVEL_RANGE,
+            "a miniature engine's travel from the head to the end stop, of millimetres: the \
+             preset's 9 mm; at most twice the largest bore",
+        )?;
         let x0 = p.initial_position.si;
         // (a restarted run starts from its `[restart]` state's position, checked there)
         if self.restart.is_none() && !(x0 > 0.0 && x0 < travel) {
@@ -1011,6 +1064,18 @@ impl HcciScenario {
             let path = format!("cylinder.{name}");
             pos(&format!("{path}.width"), port.width.si, "m")?;
             pos(&format!("{path}.height"), port.height.si, "m")?;
+            at_least::<Length>(
+                &format!("{path}.width"),
+                port.width.si,
+                MIN_OPENING,
+                "a narrower window passes no flow that matters: the preset's are millimetres wide",
+            )?;
+            within::<Length>(
+                &format!("{path}.height"),
+                port.height.si,
+                (MIN_OPENING, travel),
+                "at most piston.travel, all the piston can uncover: the preset's are 2.4 and 3 mm",
+            )?;
             let o = port.open_position.si;
             if !(o > 0.0 && o < travel) {
                 return Err(ScenarioError::invalid(
@@ -1086,6 +1151,34 @@ impl HcciScenario {
                 ),
             ));
         }
+        let swept = self.engine_area() * travel;
+        let vol = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::VOLUME);
+        within::<Volume>(
+            "crankcase.volume_at_head",
+            cc.volume_at_head.si,
+            (swept, MAX_CRANKCASE_MULTIPLE * swept),
+            &format!(
+                "more than the swept volume π/4 · piston.bore² · piston.travel = {}, and at most \
+                 {MAX_CRANKCASE_MULTIPLE} times it: a larger crankcase's compression ratio is \
+                 below 1.01, and it pumps almost no charge; two-strokes have 1.3 to 1.6, the \
+                 preset 1.53",
+                vol(swept)
+            ),
+        )?;
+        // (after the crankcase, which names the bore and the travel that a swept volume out
+        // of scale comes from)
+        let (lo, hi) = CLEARANCE_FRACTION_RANGE;
+        within::<Volume>(
+            "cylinder.clearance_volume",
+            c.clearance_volume.si,
+            (lo * swept, hi * swept),
+            &format!(
+                "{lo} to {hi} times the swept volume π/4 · piston.bore² · piston.travel = {}: a \
+                 geometric compression ratio from 2 to 10 001, where HCCI needs 10 or more; the \
+                 preset's clearance is 1/231 of its swept volume",
+                vol(swept)
+            ),
+        )?;
         let r = &cc.reed;
         for (f, v) in [
             ("length", r.length.si),
@@ -1097,8 +1190,53 @@ impl HcciScenario {
         ] {
             pos(&format!("crankcase.reed.{f}"), v, "m")?;
         }
+        for (f, v, preset) in [
+            ("length", r.length.si, "8 mm"),
+            ("width", r.width.si, "6 mm"),
+        ] {
+            within::<Length>(
+                &format!("crankcase.reed.{f}"),
+                v,
+                REED_SIZE_RANGE,
+                &format!(
+                    "a reed petal of millimetres, the preset's {preset}, at most twice the \
+                     largest bore; beyond these it is a unit typo"
+                ),
+            )?;
+        }
+        within::<Length>(
+            "crankcase.reed.thickness",
+            r.thickness.si,
+            REED_THICKNESS_RANGE,
+            "a reed is a thin plate: steel reeds are 0.05 to 0.3 mm thick, composite ones to \
+             about 1 mm; the preset's is 0.1 mm",
+        )?;
+        within::<Length>(
+            "crankcase.reed.max_lift",
+            r.max_lift.si,
+            (MIN_REED_LIFT, r.length.si),
+            "the retainer's lift at the reed's tip: below 1 µm the reed cannot open, the \
+             preset's is 0.4 mm, and a cantilever's tip cannot rise by more than its length",
+        )?;
+        for (f, v) in [
+            ("port_width", r.port_width.si),
+            ("port_length", r.port_length.si),
+        ] {
+            at_least::<Length>(
+                &format!("crankcase.reed.{f}"),
+                v,
+                MIN_OPENING,
+                "a smaller port passes no flow that matters: the preset's is 4 mm by 5 mm",
+            )?;
+        }
         if let Some(e) = r.youngs_modulus {
             pos("crankcase.reed.youngs_modulus", e.si, "Pa")?;
+            within::<Pressure>(
+                "crankcase.reed.youngs_modulus",
+                e.si,
+                YOUNGS_MODULUS_RANGE,
+                "a solid's: polymers from about 2 GPa, steel 200 GPa, diamond 1.05 TPa",
+            )?;
         }
         if let Some(rho) = r.density {
             pos("crankcase.reed.density", rho, "kg/m^3")?;
@@ -1283,8 +1421,27 @@ impl HcciScenario {
             ));
         }
         let cp = &self.compressor;
-        pos("compressor.bore", cp.bore.si, "m")?;
+        let cbore = pos("compressor.bore", cp.bore.si, "m")?;
+        within::<Length>(
+            "compressor.bore",
+            cbore,
+            BORE_RANGE,
+            "a miniature engine's compressor, of millimetres: the preset's 10 mm",
+        )?;
         pos("compressor.clearance_volume", cp.clearance_volume.si, "m^3")?;
+        let c_swept = std::f64::consts::FRAC_PI_4 * cbore * cbore * travel;
+        let (lo, hi) = COMPRESSOR_CLEARANCE_FRACTION_RANGE;
+        within::<Volume>(
+            "compressor.clearance_volume",
+            cp.clearance_volume.si,
+            (lo * c_swept, hi * c_swept),
+            &format!(
+                "{lo} to {hi} times the compressor's swept volume π/4 · compressor.bore² · \
+                 piston.travel = {}: above it the compression ratio is below 1.1 and the \
+                 compressor cannot deliver; the preset's clearance is 1/71 of its swept volume",
+                vol(c_swept)
+            ),
+        )?;
         if let Some(l) = &cp.leakage {
             check_leakage("compressor.leakage", l)?;
         }
@@ -1325,6 +1482,7 @@ impl HcciScenario {
                 example: Some(super::fpc::FINITE_RESERVOIR_VOLUME.into()),
             })?;
             pos("reservoir.volume", v.si, "m^3")?;
+            super::fpc::reservoir_volume(v)?;
         } else if let Some(v) = self.reservoir.volume {
             // a held reservoir has no volume: one given was meant for a finite reservoir (and
             // was silently unused), as the compressor's scenario says
@@ -1430,6 +1588,12 @@ fn check_leakage(path: &str, l: &LeakageSpec) -> Result<(), ScenarioError> {
         }
     }
     pos(&format!("{path}.length"), l.length.si, "m")?;
+    within::<Length>(
+        &format!("{path}.length"),
+        l.length.si,
+        LAND_LENGTH_RANGE,
+        "a piston land's length, of millimetres: the preset's 4 mm",
+    )?;
     frac(&format!("{path}.oil_sealing"), l.oil_sealing.unwrap_or(0.0))?;
     Ok(())
 }
@@ -1446,6 +1610,8 @@ mod tests {
         assert_eq!(mm(0.0062), "6.2 mm");
         assert_eq!(mm(1.234567e-3), "1.234567 mm");
         assert_eq!(mm(7.0), "7000 mm");
+        assert_eq!(mm(1e-30), "1e-27 mm");
+        assert_eq!(mm(1e27), "1e30 mm");
     }
 
     /// `simulation.nominal_frequency` takes a quantity with its unit, as every other dimensional
