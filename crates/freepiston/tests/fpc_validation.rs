@@ -755,6 +755,39 @@ fn a_discharge_coefficient_below_the_models_bound_is_refused_by_its_field() {
     }
 }
 
+/// A negative count names the field, the value and the range (it was serde's "invalid value:
+/// integer `-1`, expected usize").
+#[test]
+fn a_negative_count_is_refused_with_its_range() {
+    let e = refused_with(
+        "riofrio-barth",
+        "simulation.shots",
+        toml::Value::Integer(-1),
+    );
+    assert_eq!(
+        e,
+        "`simulation.shots` = -1: must lie in [1, 10000] (a whole number)"
+    );
+    let e = refused_with(
+        "riofrio-barth",
+        "simulation.max_steps",
+        toml::Value::Integer(-5),
+    );
+    assert_eq!(
+        e,
+        "`simulation.max_steps` = -5: must be a whole number, at least 10"
+    );
+    let e = refused_with(
+        "riofrio-barth",
+        "simulation.max_steps",
+        toml::Value::Integer(5),
+    );
+    assert_eq!(
+        e,
+        "`simulation.max_steps` = 5: must be a whole number, at least 10"
+    );
+}
+
 /// The compressor's geometric fields that had only a lower bound have an upper one too, and a
 /// unit typo is asked about.
 #[test]
@@ -844,6 +877,27 @@ fn the_compressors_geometry_is_bounded_both_ways() {
         assert!(
             e.starts_with(&format!("`{path}` = ")) && e.contains(want),
             "{preset}: {e}"
+        );
+    }
+}
+
+/// A table given for a named choice is said to be one (it was shown as the name of its key).
+#[test]
+fn a_table_for_a_named_choice_is_said_to_be_one() {
+    let mut t = toml::Table::new();
+    t.insert("x".into(), toml::Value::Integer(1));
+    for (path, names) in [
+        ("reservoir.model", "one of held, finite"),
+        ("combustion.gas", "one of nasa7, perfect"),
+        ("combustion.start", "one of burned, spark"),
+        ("simulation.until", "one of stroke-end, end-time"),
+    ] {
+        let e = refused_with("riofrio-barth", path, toml::Value::Table(t.clone()));
+        assert!(
+            e.starts_with(&format!(
+                "`{path}` = {{ x = 1 }}: a table was given where a name is expected: {names}"
+            )),
+            "{e}"
         );
     }
 }

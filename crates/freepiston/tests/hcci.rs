@@ -1590,3 +1590,65 @@ fn a_discharge_coefficient_below_the_models_bound_is_refused_by_its_field() {
         accepted(field, toml::Value::Float(1e-6));
     }
 }
+
+/// A negative count names the field, the value and the range, as one out of range does (it was
+/// serde's "invalid value: integer `-200`, expected usize").
+#[test]
+fn a_negative_count_is_refused_with_its_range() {
+    for (field, v, want) in [
+        (
+            "simulation.max_cycles",
+            -200,
+            "must lie in [3, 100000] (a whole number)",
+        ),
+        (
+            "simulation.converged_cycles",
+            -5,
+            "must lie in [1, 100000] (a whole number)",
+        ),
+        (
+            "simulation.max_steps",
+            -5,
+            "must lie in [1000, 100000000] (a whole number)",
+        ),
+    ] {
+        let e = refused(field, toml::Value::Integer(v));
+        assert_eq!(e, format!("`{field}` = {v}: {want}"));
+        // (out of range the other way: the same words)
+        let e = refused(field, toml::Value::Integer(0));
+        assert_eq!(e, format!("`{field}` = 0: {want}"));
+    }
+    // a fraction keeps the words of a wrong type
+    let e = refused("simulation.max_cycles", toml::Value::Float(2.5));
+    assert!(e.contains("expected a whole number"), "{e}");
+}
+
+/// A table given for a named choice is said to be one (it was shown as the name of its key:
+/// `= "x": one of annand, adiabatic`).
+#[test]
+fn a_table_for_a_named_choice_is_said_to_be_one() {
+    let mut t = toml::Table::new();
+    t.insert("x".into(), toml::Value::Integer(1));
+    for (field, names) in [
+        ("cylinder.heat_transfer.model", "one of annand, adiabatic"),
+        ("cylinder.gas", "one of nasa7, perfect"),
+        ("compressor.gas", "one of nasa7, perfect"),
+        ("reservoir.model", "one of held, finite"),
+    ] {
+        let e = refused(field, toml::Value::Table(t.clone()));
+        assert!(
+            e.starts_with(&format!(
+                "`{field}` = {{ x = 1 }}: a table was given where a name is expected: {names}"
+            )),
+            "{e}"
+        );
+    }
+    let e = refused("reservoir.model", toml::Value::Table(toml::Table::new()));
+    assert!(
+        e.starts_with("`reservoir.model` = {}: a table was given where a name is expected"),
+        "{e}"
+    );
+    // a name it does not have is still a name
+    let e = refused_str("reservoir.model", "x");
+    assert!(e.contains("= \"x\": one of held, finite"), "{e}");
+}

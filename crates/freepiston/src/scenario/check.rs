@@ -156,6 +156,28 @@ pub fn at_most<D: Dim>(path: &str, v: f64, hi: f64, why: &str) -> Result<f64, Sc
     ))
 }
 
+/// What a count field takes, as a message gives it: `"must lie in [3, 100000] (a whole
+/// number)"`, or `"must be a whole number, at least 10"` without an upper bound (`hi =
+/// usize::MAX`).
+pub fn count_range(lo: usize, hi: usize) -> String {
+    if hi == usize::MAX {
+        format!("must be a whole number, at least {lo}")
+    } else {
+        format!("must lie in [{lo}, {hi}] (a whole number)")
+    }
+}
+
+/// A count `v` of field `path` that must lie in `[lo, hi]` (`hi = usize::MAX`: no upper
+/// bound), refused in the words a negative one read from TOML is refused in
+/// ([`super::quantity::count`]).
+pub fn count(path: &str, v: usize, (lo, hi): (usize, usize)) -> Result<usize, ScenarioError> {
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(ScenarioError::invalid(path, v, count_range(lo, hi)))
+    }
+}
+
 /// Fields that hold text, not numbers (a name such as `"inf m"` is not a quantity).
 const TEXT_FIELDS: &[&str] = &["kind", "name", "description", "air", "fuel", "source"];
 
@@ -335,6 +357,36 @@ mod tests {
         assert_eq!(value, "1e-30");
         let (_, value, _) = invalid(discharge_coefficient("x", 1.0000001).unwrap_err());
         assert_eq!(value, "1.0000001");
+    }
+
+    /// A negative count read from TOML is refused with its field, its value and its range,
+    /// in the words of one out of range (`check::count`); serde's own "expected usize" for a
+    /// count read without [`super::super::quantity::count`] is said in words too.
+    #[test]
+    fn a_negative_count_is_told_its_range() {
+        let e = super::super::classify(
+            "simulation.max_cycles",
+            "invalid value: integer `-200`, expected must lie in [3, 100000] (a whole number)",
+        );
+        assert_eq!(
+            e.to_string(),
+            "`simulation.max_cycles` = -200: must lie in [3, 100000] (a whole number)"
+        );
+        assert_eq!(
+            count("simulation.max_cycles", 2, (3, 100_000))
+                .unwrap_err()
+                .to_string(),
+            "`simulation.max_cycles` = 2: must lie in [3, 100000] (a whole number)"
+        );
+        let e = super::super::classify("a.n", "invalid value: integer `-1`, expected usize");
+        assert_eq!(
+            e.to_string(),
+            "`a.n` = -1: must be a whole number, 0 or more"
+        );
+        assert_eq!(
+            count_range(10, usize::MAX),
+            "must be a whole number, at least 10"
+        );
     }
 
     /// A bounded quantity names its range in readable units and asks about a unit typo only

@@ -316,11 +316,13 @@ pub struct Simulation {
     /// Relative tolerance. Default 1e-9; in [`RTOL_RANGE`] (1e-13 to 1e-6).
     #[serde(default = "default_rtol")]
     pub rtol: f64,
-    /// Number of shots (more than one needs a finite reservoir). Default 1.
-    #[serde(default = "one_u")]
+    /// Number of shots (more than one needs a finite reservoir). Default 1; in
+    /// [`SHOTS_RANGE`].
+    #[serde(default = "one_u", deserialize_with = "read_shots")]
     pub shots: usize,
-    /// Largest number of integration steps per shot. Default 2,000,000.
-    #[serde(default = "default_max_steps")]
+    /// Largest number of integration steps per shot. Default 2,000,000; in
+    /// [`MAX_STEPS_RANGE`].
+    #[serde(default = "default_max_steps", deserialize_with = "read_max_steps")]
     pub max_steps: usize,
     /// Pressure ratio `p_down/p_up` above which every valve's nozzle law turns linear (the
     /// regularisation near `Δp → 0`, models.md §7) [-]. Default 0.999; in [0.99, 0.9999].
@@ -330,6 +332,18 @@ pub struct Simulation {
 
 fn laminar_ratio() -> f64 {
     crate::network::DEFAULT_LAMINAR_RATIO
+}
+
+/// Accepted `simulation.shots`.
+pub const SHOTS_RANGE: (usize, usize) = (1, 10_000);
+/// Accepted `simulation.max_steps` (per shot): at least 10, no upper bound.
+pub const MAX_STEPS_RANGE: (usize, usize) = (10, usize::MAX);
+
+fn read_shots<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    super::quantity::count(d, SHOTS_RANGE)
+}
+fn read_max_steps<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    super::quantity::count(d, MAX_STEPS_RANGE)
 }
 
 /// Accepted `piston.stroke` \[m\]: 1 mm to 2 m (the presets' 101.6 mm).
@@ -1140,20 +1154,8 @@ impl FpcScenario {
             ));
         }
         super::hcci::check_laminar_ratio(s.laminar_pressure_ratio)?;
-        if s.shots == 0 || s.shots > 10_000 {
-            return Err(ScenarioError::invalid(
-                "simulation.shots",
-                s.shots,
-                "must lie in [1, 10000]",
-            ));
-        }
-        if s.max_steps < 10 {
-            return Err(ScenarioError::invalid(
-                "simulation.max_steps",
-                s.max_steps,
-                "must be at least 10",
-            ));
-        }
+        super::check::count("simulation.shots", s.shots, SHOTS_RANGE)?;
+        super::check::count("simulation.max_steps", s.max_steps, MAX_STEPS_RANGE)?;
         if s.shots > 1 && r.model != ReservoirModel::Finite {
             return Err(ScenarioError::invalid(
                 "simulation.shots",

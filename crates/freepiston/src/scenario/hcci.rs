@@ -495,15 +495,15 @@ pub struct HcciReservoir {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HcciSimulation {
-    /// Most cycles to run. Default 300.
-    #[serde(default = "max_cycles")]
+    /// Most cycles to run. Default 300; in [`MAX_CYCLES_RANGE`].
+    #[serde(default = "max_cycles", deserialize_with = "read_max_cycles")]
     pub max_cycles: usize,
     /// Relative cycle-to-cycle change of frequency, peak pressure, indicated work and delivery
     /// pressure (a finite reservoir's) below which a cycle counts as converged. Default 1e-3.
     #[serde(default = "conv_tol")]
     pub convergence_tolerance: f64,
-    /// Consecutive converged cycles needed. Default 5.
-    #[serde(default = "conv_cycles")]
+    /// Consecutive converged cycles needed. Default 5; in [`CONVERGED_CYCLES_RANGE`].
+    #[serde(default = "conv_cycles", deserialize_with = "read_converged_cycles")]
     pub converged_cycles: usize,
     /// Longest simulated time. Default 2 s.
     #[serde(default)]
@@ -534,8 +534,26 @@ pub struct HcciSimulation {
     /// memory, to about 0.35 GB); in [1000, 100 000 000]. A run that reaches it ends as failed
     /// at that time with what it computed (a design whose spring or gas spring oscillates far
     /// faster than the engine should, say).
-    #[serde(default = "max_steps")]
+    #[serde(default = "max_steps", deserialize_with = "read_max_steps")]
     pub max_steps: usize,
+}
+
+/// Accepted `simulation.max_cycles`: at least 3 (a cycle to start, one to measure, one to
+/// compare it with), at most 100 000.
+pub const MAX_CYCLES_RANGE: (usize, usize) = (3, 100_000);
+/// Accepted `simulation.converged_cycles`: at least 1, at most as many as `max_cycles` may be.
+pub const CONVERGED_CYCLES_RANGE: (usize, usize) = (1, 100_000);
+/// Accepted `simulation.max_steps` (the preset takes about 5000 steps).
+pub const MAX_STEPS_RANGE: (usize, usize) = (1_000, 100_000_000);
+
+fn read_max_cycles<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    super::quantity::count(d, MAX_CYCLES_RANGE)
+}
+fn read_converged_cycles<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    super::quantity::count(d, CONVERGED_CYCLES_RANGE)
+}
+fn read_max_steps<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    super::quantity::count(d, MAX_STEPS_RANGE)
 }
 
 fn max_cycles() -> usize {
@@ -1493,20 +1511,8 @@ impl HcciScenario {
             ));
         }
         let s = &self.simulation;
-        if s.max_cycles < 3 || s.max_cycles > 100_000 {
-            return Err(ScenarioError::invalid(
-                "simulation.max_cycles",
-                s.max_cycles,
-                "must lie in [3, 100000]",
-            ));
-        }
-        if !(1_000..=100_000_000).contains(&s.max_steps) {
-            return Err(ScenarioError::invalid(
-                "simulation.max_steps",
-                s.max_steps,
-                "must lie in [1000, 100000000]",
-            ));
-        }
+        super::check::count("simulation.max_cycles", s.max_cycles, MAX_CYCLES_RANGE)?;
+        super::check::count("simulation.max_steps", s.max_steps, MAX_STEPS_RANGE)?;
         if !(s.convergence_tolerance > 0.0 && s.convergence_tolerance < 0.5) {
             return Err(ScenarioError::invalid(
                 "simulation.convergence_tolerance",
@@ -1514,13 +1520,11 @@ impl HcciScenario {
                 "must lie in (0, 0.5)",
             ));
         }
-        if s.converged_cycles == 0 {
-            return Err(ScenarioError::invalid(
-                "simulation.converged_cycles",
-                0,
-                "must be at least 1",
-            ));
-        }
+        super::check::count(
+            "simulation.converged_cycles",
+            s.converged_cycles,
+            CONVERGED_CYCLES_RANGE,
+        )?;
         let (lo, hi) = RTOL_RANGE;
         if !(s.rtol >= lo && s.rtol <= hi) {
             return Err(ScenarioError::invalid(

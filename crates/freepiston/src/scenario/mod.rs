@@ -172,8 +172,43 @@ pub fn from_toml<T: DeserializeOwned>(text: &str) -> Result<T, ScenarioError> {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let msg = inner.message().to_string();
-        classify(&path, &msg)
+        table_for_a_name(text, &path).unwrap_or_else(|| classify(&path, &msg))
     })
+}
+
+/// A table given for a named choice (`model = {x = 1}`), which serde reads as an enum's
+/// variant named by the table's key and refuses as the name `"x"`: said as what it is, with
+/// the names the field takes. `None` where the field at `path` is no named choice or its value
+/// is no table.
+fn table_for_a_name(text: &str, path: &str) -> Option<ScenarioError> {
+    let names = choices_of(path)?;
+    let mut v = toml::Value::Table(text.parse::<toml::Table>().ok()?);
+    for key in path.split('.') {
+        v = v.get(key)?.clone();
+    }
+    let toml::Value::Table(t) = v else {
+        return None;
+    };
+    let leaf = path.rsplit('.').next().unwrap_or(path);
+    // (as an inline table: `{ x = 1 }`)
+    let fields: Vec<String> = t
+        .iter()
+        .map(|(k, v)| format!("{k} = {}", v.to_string().trim()))
+        .collect();
+    let shown = if fields.is_empty() {
+        "{}".to_string()
+    } else {
+        format!("{{ {} }}", fields.join(", "))
+    };
+    Some(ScenarioError::invalid(
+        path,
+        shown,
+        format!(
+            "a table was given where a name is expected: one of {}, in quotes (e.g. {leaf} = \"{}\")",
+            names.join(", "),
+            names.first().cloned().unwrap_or_default()
+        ),
+    ))
 }
 
 /// `"a", "b" or "c"`: a list of allowed words as a message gives them.
@@ -273,6 +308,26 @@ fn classify(path: &str, msg: &str) -> ScenarioError {
     // value set in code (`check::NOT_FINITE`)
     if let Some(value) = msg.strip_suffix(&format!(": {}", check::NOT_FINITE)) {
         return check::not_finite(path, value);
+    }
+    // a negative count (`max_cycles = -200`): the value and the field's range, as a count
+    // field reads it (`quantity::count`), or in words for serde's own "expected usize"
+    if let Some(rest) = msg.strip_prefix("invalid value: ") {
+        if let Some((found, expected)) = rest.rsplit_once(", expected ") {
+            let value = ["integer ", "floating point ", "string "]
+                .iter()
+                .find_map(|k| found.strip_prefix(k))
+                .unwrap_or(found)
+                .trim_matches('`');
+            // (a count field's own words begin with "must": `check::count_range`)
+            let allowed = match expected {
+                "u8" | "u16" | "u32" | "u64" | "usize" => {
+                    "must be a whole number, 0 or more".to_string()
+                }
+                other if other.starts_with("must ") => other.to_string(),
+                other => format!("must be {other}"),
+            };
+            return ScenarioError::invalid(path, value, allowed);
+        }
     }
     if let Some(rest) = msg.strip_prefix("invalid type: ") {
         if let Some((found, expected)) = rest.rsplit_once(", expected ") {

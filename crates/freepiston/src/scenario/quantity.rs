@@ -279,3 +279,22 @@ impl<'de, D: Dim, const K: usize> Deserialize<'de> for Auto<D, K> {
         }
     }
 }
+
+/// A count field (`simulation.max_cycles`, `simulation.shots`) read as TOML writes whole
+/// numbers, so that a negative one is refused with the field's range (`range`, in the words
+/// of [`super::check::count_range`], as one out of range is) rather than serde's "invalid
+/// value: integer `-200`, expected usize"; the range itself is checked by `validate`, for a
+/// scenario built in code too. A fraction or a quoted number keeps the words of a wrong type
+/// ("expected a whole number").
+pub fn count<'de, De: Deserializer<'de>>(
+    de: De,
+    range: (usize, usize),
+) -> Result<usize, De::Error> {
+    let v = i64::deserialize(de)?;
+    usize::try_from(v).map_err(|_| {
+        serde::de::Error::invalid_value(
+            serde::de::Unexpected::Signed(v),
+            &super::check::count_range(range.0, range.1).as_str(),
+        )
+    })
+}
