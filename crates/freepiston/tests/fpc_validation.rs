@@ -755,6 +755,31 @@ fn a_discharge_coefficient_below_the_models_bound_is_refused_by_its_field() {
     }
 }
 
+/// The end time has a lower bound: 1e-30 s passed and failed inside the solver ("Stop time is
+/// at the current state time"); one in µs for ms is asked about. A spark still must come
+/// before it.
+#[test]
+fn an_end_time_too_short_for_a_shot_is_refused() {
+    let e = riofrio_barth_with("simulation.end_time", "1e-30 s")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with(
+            "`simulation.end_time` = 1e-30 s: must be at least 100 µs (a shot takes milliseconds"
+        ) && !e.contains("meant"),
+        "{e}"
+    );
+    let e = riofrio_barth_with("simulation.end_time", "5 us")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("a unit typo, 5 ms meant?"), "{e}");
+    assert!(riofrio_barth_with("simulation.end_time", "100 us").is_ok());
+    let e = preset_with("riofrio-barth-experiment", "simulation.end_time", "0.5 ms")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("combustion.spark_time"), "{e}");
+}
+
 /// A negative count names the field, the value and the range (it was serde's "invalid value:
 /// integer `-1`, expected usize").
 #[test]

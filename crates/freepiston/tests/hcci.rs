@@ -1591,6 +1591,44 @@ fn a_discharge_coefficient_below_the_models_bound_is_refused_by_its_field() {
     }
 }
 
+/// The end time must cover a nominal period: 1e-30 s passed and failed inside the solver, and
+/// 1 µs ran to 0 cycles without a word.
+#[test]
+fn an_end_time_shorter_than_a_nominal_period_is_refused() {
+    for t in ["1e-30 s", "1 us", "3 ms"] {
+        let e = refused_str("simulation.end_time", t);
+        assert!(
+            e.starts_with("`simulation.end_time` = ")
+                && e.contains("must be at least one nominal period, 1/simulation.nominal_frequency = 3.333 ms"),
+            "{e}"
+        );
+    }
+    tian(&[("simulation.end_time", "3.4 ms".into())]);
+    // the period is the nominal frequency's
+    tian(&[
+        ("simulation.nominal_frequency", "1 kHz".into()),
+        ("simulation.end_time", "1 ms".into()),
+    ]);
+}
+
+/// The nominal frequency is bounded to what these engines run at: 1 MHz was reported as a
+/// stall and 1 Hz set Annand's mean piston speed to 0.01 m/s. One in Hz that reads as rpm is
+/// asked about.
+#[test]
+fn the_nominal_frequency_is_bounded_to_the_engines() {
+    for f in ["1 MHz", "1 Hz", "-300 Hz", "0 Hz"] {
+        let e = refused_str("simulation.nominal_frequency", f);
+        assert!(
+            e.starts_with("`simulation.nominal_frequency` = ")
+                && e.contains("must lie between 10 Hz and 5 kHz"),
+            "{e}"
+        );
+    }
+    let e = refused_str("simulation.nominal_frequency", "18000 Hz");
+    assert!(e.contains("\"18000 rpm\" (300 Hz) meant?"), "{e}");
+    tian(&[("simulation.nominal_frequency", "18000 rpm".into())]);
+}
+
 /// A negative count names the field, the value and the range, as one out of range does (it was
 /// serde's "invalid value: integer `-200`, expected usize").
 #[test]

@@ -82,9 +82,10 @@ fn an_hcci_summary_reads_back_from_its_json() {
     );
 
     // a run in which no cycle completed: summary.json keeps the audit's keys, each null,
-    // which reads back as no audit
+    // which reads back as no audit (the shortest end time is a nominal period, 3.33 ms; the
+    // preset's first cycle ends at 25 ms)
     let stalled = hcci(&[
-        ("simulation.end_time", toml::Value::String("0.2 ms".into())),
+        ("simulation.end_time", toml::Value::String("3.4 ms".into())),
         ("simulation.max_cycles", toml::Value::Integer(3)),
     ]);
     let run = freepiston::hcci::simulate(&stalled).unwrap();

@@ -346,6 +346,12 @@ fn read_max_steps<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Er
     super::quantity::count(d, MAX_STEPS_RANGE)
 }
 
+/// The shortest `simulation.end_time` \[s\]: 100 µs. A shot takes milliseconds (the
+/// `riofrio-barth` preset's piston turns back after 20 ms; in its first 100 µs it moves
+/// 35 µm); an end time of 1e-30 s passed and then failed inside the solver ("Stop time is at
+/// the current state time").
+pub const MIN_END_TIME: f64 = 1e-4;
+
 /// Accepted `piston.stroke` \[m\]: 1 mm to 2 m (the presets' 101.6 mm).
 pub const STROKE_RANGE: (f64, f64) = (1e-3, 2.0);
 
@@ -1127,6 +1133,13 @@ impl FpcScenario {
         )?;
         let s = &self.simulation;
         let end_time = pos_q("simulation.end_time", s.end_time.unwrap_or(Q::new(0.2)))?;
+        super::check::at_least::<Time>(
+            "simulation.end_time",
+            end_time,
+            MIN_END_TIME,
+            "a shot takes milliseconds: the riofrio-barth preset's piston turns back after \
+             20 ms, and moves 35 µm in its first 100 µs",
+        )?;
         // a spark after the end of the shot would leave it without combustion, all zeros
         if c.start == Start::Spark {
             let spark = c.spark_time.map_or(0.0, |q| q.si);

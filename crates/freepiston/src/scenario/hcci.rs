@@ -605,6 +605,41 @@ impl Default for HcciSimulation {
     }
 }
 
+/// Accepted `simulation.nominal_frequency` \[Hz\]: these engines run at a few hundred Hz (the
+/// preset at 300 Hz, `design hcci` targets 20 Hz to 2 kHz). The frequency sizes the
+/// integration's segments, the automatic mean piston speed of Annand's heat transfer (2 × the
+/// exhaust port's `open_position` × it: 0.01 m/s at 1 Hz) and the 20 periods without a cycle
+/// after which a run is called stalled (60 µs at 1 MHz, which called the preset stalled), so
+/// a value far from the engine's is a unit typo (rpm written as Hz).
+pub const NOMINAL_FREQUENCY_RANGE: (f64, f64) = (10.0, 5_000.0);
+
+/// `simulation.nominal_frequency` \[Hz\] in [`NOMINAL_FREQUENCY_RANGE`]; above it, a value
+/// that reads as rpm within the range is suggested as meant.
+fn nominal_frequency(f: f64) -> Result<f64, ScenarioError> {
+    let (lo, hi) = NOMINAL_FREQUENCY_RANGE;
+    if (lo..=hi).contains(&f) {
+        return Ok(f);
+    }
+    let hz = |f: f64| freepiston_units::format_si(f, freepiston_units::Dimension::FREQUENCY);
+    let rpm = if f > hi && (lo..=hi).contains(&(f / 60.0)) {
+        format!("; \"{f} rpm\" ({}) meant?", hz(f / 60.0))
+    } else {
+        String::new()
+    };
+    Err(ScenarioError::invalid(
+        "simulation.nominal_frequency",
+        freepiston_units::format_exact(f, freepiston_units::Dimension::FREQUENCY),
+        format!(
+            "must lie between {} and {} (the engine's running frequency, a few hundred Hz for \
+             these engines: the preset's 300 Hz; it sizes the integration's segments, the \
+             automatic mean piston speed of the heat transfer and the 20 periods after which \
+             a run is called stalled){rpm}",
+            hz(lo),
+            hz(hi)
+        ),
+    ))
+}
+
 /// Accepted reed densities \[kg/m³\]: from light polymers and composites (~900) to the
 /// densest metals (tungsten 19 300), with margin.
 pub const REED_DENSITY_RANGE: (f64, f64) = (500.0, 25_000.0);
@@ -657,6 +692,11 @@ pub const COMPRESSOR_CLEARANCE_FRACTION_RANGE: (f64, f64) = (1e-4, 10.0);
 
 /// Accepted leakage `length` \[m\], a piston land's: 0.1 mm to 100 mm (the preset's 4 mm).
 pub const LAND_LENGTH_RANGE: (f64, f64) = (1e-4, 0.1);
+
+/// Accepted `combustion.burn.duration` \[s\]: 1 µs to 100 ms. HCCI burns take tens of µs to
+/// a millisecond (the preset's 0.15 ms); 100 ms is a whole cycle of the slowest engine the
+/// nominal frequency allows (10 Hz).
+pub const BURN_DURATION_RANGE: (f64, f64) = (1e-6, 0.1);
 
 /// `v` [SI, in `unit`] must be finite and above zero; the message shows the value in the
 /// units a person reads (`-250 g`, `-3 µm`), not as a bare SI number.
@@ -1395,6 +1435,13 @@ impl HcciScenario {
         pos("combustion.ignition.threshold", ig.threshold, "mol/m^3")?;
         let burn = &self.combustion.burn;
         pos("combustion.burn.duration", burn.duration.si, "s")?;
+        within::<Time>(
+            "combustion.burn.duration",
+            burn.duration.si,
+            BURN_DURATION_RANGE,
+            "HCCI burns take tens of µs to a millisecond, the preset's 0.15 ms; 100 ms is a \
+             whole cycle of the slowest engine simulation.nominal_frequency allows, 10 Hz",
+        )?;
         if let Some(a) = burn.a {
             // x_b = 1 − exp(−a τ^(m+1)): a = ln(1/(1 − x_end)), 5 burns 99.3 %
             super::check::finite("combustion.burn.a", a, a)?;
@@ -1536,9 +1583,24 @@ impl HcciScenario {
                 ),
             ));
         }
-        pos("simulation.nominal_frequency", s.nominal_frequency.si, "Hz")?;
+        let f = nominal_frequency(s.nominal_frequency.si)?;
         if let Some(t) = s.end_time {
-            pos("simulation.end_time", t.si, "s")?;
+            let t = pos("simulation.end_time", t.si, "s")?;
+            // (a cycle runs from one trapping of the charge to the next, a period apart)
+            if t < 1.0 / f {
+                let time =
+                    |t: f64| freepiston_units::format_si(t, freepiston_units::Dimension::TIME);
+                return Err(ScenarioError::invalid(
+                    "simulation.end_time",
+                    freepiston_units::format_exact(t, freepiston_units::Dimension::TIME),
+                    format!(
+                        "must be at least one nominal period, 1/simulation.nominal_frequency = \
+                         {}: a cycle runs from one trapping of the charge to the next, so a \
+                         shorter run ends before it completes one (the preset runs for 1 s)",
+                        time(1.0 / f)
+                    ),
+                ));
+            }
         }
         check_laminar_ratio(s.laminar_pressure_ratio)?;
         let tau = s.port_relaxation_time.si;
