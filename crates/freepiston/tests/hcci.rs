@@ -1690,3 +1690,25 @@ fn a_table_for_a_named_choice_is_said_to_be_one() {
     let e = refused_str("reservoir.model", "x");
     assert!(e.contains("= \"x\": one of held, finite"), "{e}");
 }
+
+/// A pressure far out of range is written plainly in Pa, without a unit typo it could not be
+/// (it was "= 1e9 YPa: … a unit typo, 1000000 YPa meant?").
+#[test]
+fn a_huge_pressure_is_written_plainly() {
+    let e = refused_str("ambient.pressure", "1e30 kPa");
+    assert!(
+        e.starts_with("`ambient.pressure` = 1e33 Pa: must be at most 100 MPa")
+            && !e.contains("meant"),
+        "{e}"
+    );
+    let e = refused_str("ambient.pressure", "3548 MPa");
+    assert!(e.contains("3.548 MPa meant?"), "{e}");
+    // and a vacuum (1e-27 Pa ran into the step limit within 1.4 µs)
+    let e = refused_str("ambient.pressure", "1e-30 kPa");
+    assert!(
+        e.starts_with("`ambient.pressure` = 1e-27 Pa: must be at least 1 kPa (the atmosphere's"),
+        "{e}"
+    );
+    let e = refused_str("ambient.pressure", "101.325 Pa");
+    assert!(e.contains("a unit typo, 101.3 kPa meant?"), "{e}");
+}

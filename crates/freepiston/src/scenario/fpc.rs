@@ -530,6 +530,23 @@ fn pos_q<D: super::quantity::Dim>(path: &str, q: Q<D>) -> Result<f64, ScenarioEr
 /// unit typo (`"3548 MPa"` for `"3548 kPa"`).
 pub const MAX_PRESSURE: f64 = 100e6;
 
+/// The lowest `ambient.pressure` a scenario accepts \[Pa\] (both kinds): 1 kPa, as `analyze`'s
+/// `--patm`. The atmosphere is 101.3 kPa at sea level and about 34 kPa on Everest's summit;
+/// 1e-27 Pa (`"1e-30 kPa"`) passed and ran the engine into its step limit within 1.4 µs.
+pub const MIN_AMBIENT_PRESSURE: f64 = 1e3;
+
+/// `ambient.pressure` (both kinds of scenario): from [`MIN_AMBIENT_PRESSURE`] to
+/// [`MAX_PRESSURE`].
+pub(crate) fn ambient_pressure(q: Q<Pressure>) -> Result<f64, ScenarioError> {
+    let p = pressure_q("ambient.pressure", q)?;
+    super::check::at_least::<Pressure>(
+        "ambient.pressure",
+        p,
+        MIN_AMBIENT_PRESSURE,
+        "the atmosphere's: 101.3 kPa at sea level, about 34 kPa on Everest's summit",
+    )
+}
+
 /// `pos_q` for a pressure that must also be at most [`MAX_PRESSURE`].
 fn pressure_q(path: &str, q: Q<Pressure>) -> Result<f64, ScenarioError> {
     at_most_max_pressure(path, pos_q(path, q)?)
@@ -558,8 +575,9 @@ pub(crate) fn at_most_max_pressure(path: &str, v: f64) -> Result<f64, ScenarioEr
                  pressures{})",
                 p(MAX_PRESSURE),
                 // a value a thousand times too large reads as kPa written as MPa; one just
-                // above the limit is no such typo
-                if v >= 10.0 * MAX_PRESSURE {
+                // above the limit is no such typo, and one that a thousandth of still exceeds
+                // it (1e33 Pa) is no typo of a unit
+                if v >= 10.0 * MAX_PRESSURE && v * 1e-3 <= MAX_PRESSURE {
                     format!("; a unit typo, {} meant?", p(v * 1e-3))
                 } else {
                     String::new()
@@ -876,7 +894,7 @@ impl FpcScenario {
             return Err(e);
         }
         let a = &self.ambient;
-        pressure_q("ambient.pressure", a.pressure)?;
+        ambient_pressure(a.pressure)?;
         ambient_temperature("ambient.temperature", a.temperature)?;
         let p = &self.piston;
         pos_q("piston.mass", p.mass)?;
@@ -1207,5 +1225,12 @@ mod tests {
             at_most_max_pressure("reservoir.pressure", 100e6).unwrap(),
             100e6
         );
+        // far beyond it: written plainly, in Pa (it was "1e9 YPa"), and no unit typo is
+        // suggested (it was "1000000 YPa meant?", itself far beyond the limit)
+        let e = at_most_max_pressure("ambient.pressure", 1e33)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("= 1e33 Pa: must be at most 100 MPa"), "{e}");
+        assert!(!e.contains("meant") && !e.contains("YPa"), "{e}");
     }
 }

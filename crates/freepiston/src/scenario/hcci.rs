@@ -1006,8 +1006,7 @@ impl HcciScenario {
         if let Some(e) = super::check::first_non_finite(self) {
             return Err(e);
         }
-        let p = pos("ambient.pressure", self.ambient.pressure.si, "Pa")?;
-        super::fpc::at_most_max_pressure("ambient.pressure", p)?;
+        super::fpc::ambient_pressure(self.ambient.pressure)?;
         super::fpc::ambient_temperature("ambient.temperature", self.ambient.temperature)?;
         let p = &self.piston;
         pos("piston.mass", p.mass.si, "kg")?;
