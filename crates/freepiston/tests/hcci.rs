@@ -1485,3 +1485,259 @@ fn a_burn_shorter_than_a_step_still_burns() {
         sm.indicated_power
     );
 }
+
+/// The error of the preset with `field` set to the string `value`, which it must refuse.
+fn refused_str(field: &str, value: &str) -> String {
+    refused(field, toml::Value::String(value.into()))
+}
+
+/// The preset with `field` set to `value` reads and passes [`Scenario::check`] (its network
+/// builds).
+fn accepted(field: &str, value: toml::Value) {
+    let text = presets::find("tian2009").unwrap().toml;
+    let ok = set_field(text, field, value).unwrap();
+    let s = Scenario::from_toml(&ok).unwrap_or_else(|e| panic!("{field}: {e}"));
+    s.check().unwrap_or_else(|e| panic!("{field}: {e}"));
+}
+
+/// The reed's dimensions have bounds both ways, with the reason: a lift of 1e-30 mm ran at
+/// 1390 Hz with a delivery ratio of 67, and a reed 1e30 mm long or wide ran with a broken
+/// energy audit. A length written in metres for millimetres is asked about.
+#[test]
+fn the_reeds_dimensions_are_bounded_both_ways() {
+    let e = refused_str("crankcase.reed.max_lift", "1e-30 mm");
+    assert!(
+        e.starts_with("`crankcase.reed.max_lift` = 1e-33 m: must lie between 1 µm and 8 mm")
+            && e.contains("below 1 µm the reed cannot open"),
+        "{e}"
+    );
+    let e = refused_str("crankcase.reed.max_lift", "10 mm");
+    assert!(e.contains("cannot rise by more than its length"), "{e}");
+    for f in ["length", "width"] {
+        let e = refused_str(&format!("crankcase.reed.{f}"), "1e30 mm");
+        assert!(
+            e.starts_with(&format!(
+                "`crankcase.reed.{f}` = 1e27 m: must lie between 100 µm and 200 mm"
+            )) && !e.contains("meant"),
+            "{e}"
+        );
+    }
+    let e = refused_str("crankcase.reed.length", "8 m");
+    assert!(e.contains("a unit typo, 8 mm meant?"), "{e}");
+    let e = refused_str("crankcase.reed.thickness", "0.1 m");
+    assert!(
+        e.contains("crankcase.reed.thickness")
+            && e.contains("thin plate")
+            && e.contains("100 µm meant?"),
+        "{e}"
+    );
+    let e = refused_str("crankcase.reed.port_width", "1 um");
+    assert!(
+        e.starts_with("`crankcase.reed.port_width` = 1 µm: must be at least 10 µm"),
+        "{e}"
+    );
+    let e = refused_str("crankcase.reed.youngs_modulus", "200 MPa");
+    assert!(
+        e.contains("crankcase.reed.youngs_modulus") && e.contains("200 GPa meant?"),
+        "{e}"
+    );
+    // the bounds' ends are accepted, and build
+    accepted(
+        "crankcase.reed.max_lift",
+        toml::Value::String("1 um".into()),
+    );
+    accepted(
+        "crankcase.reed.thickness",
+        toml::Value::String("5 mm".into()),
+    );
+}
+
+/// The engine's other geometric fields that had only a lower bound have an upper one too (and
+/// a lower bound that catches a unit typo), relative to the swept volumes where they are volumes.
+#[test]
+fn the_engines_geometry_is_bounded_both_ways() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("piston.bore", "0.7 mm", "must lie between 1 mm and 100 mm"),
+        ("piston.travel", "9 m", "a unit typo, 9 mm meant?"),
+        (
+            "piston.travel",
+            "9 um",
+            "must lie between 100 µm and 200 mm",
+        ),
+        (
+            "cylinder.exhaust_port.height",
+            "3 m",
+            "at most piston.travel",
+        ),
+        (
+            "cylinder.transfer_port.width",
+            "1 um",
+            "must be at least 10 µm",
+        ),
+        (
+            "cylinder.clearance_volume",
+            "0.0015 mm^3",
+            "times the swept volume π/4 · piston.bore² · piston.travel = 0.3464 mL",
+        ),
+        ("cylinder.clearance_volume", "1.5 cm^3", "0.0015 mL meant?"),
+        ("crankcase.volume_at_head", "1 m^3", "at most 100 times it"),
+        ("cylinder.leakage.length", "4 m", "a piston land's length"),
+        ("compressor.bore", "10 m", "a unit typo, 10 mm meant?"),
+        (
+            "compressor.clearance_volume",
+            "10 cm^3",
+            "the compressor cannot deliver",
+        ),
+        ("combustion.burn.duration", "0.15 s", "150 µs meant?"),
+    ];
+    for &(field, value, want) in cases {
+        let e = refused_str(field, value);
+        assert!(
+            e.starts_with(&format!("`{field}` = ")) && e.contains(want),
+            "{e}"
+        );
+    }
+}
+
+/// Every discharge coefficient is refused below the model's own bound, 1e-6, up front and by
+/// its field (1e-30 passed the scenario's (0, 1] and was refused from inside the model); the
+/// bound itself builds.
+#[test]
+fn a_discharge_coefficient_below_the_models_bound_is_refused_by_its_field() {
+    for field in [
+        "cylinder.exhaust_port.discharge_coefficient",
+        "cylinder.transfer_port.discharge_coefficient",
+        "crankcase.reed.discharge_coefficient",
+        "compressor.inlet_valve.discharge_coefficient",
+        "compressor.delivery_valve.discharge_coefficient",
+    ] {
+        let e = refused(field, toml::Value::Float(1e-30));
+        assert!(
+            e.starts_with(&format!("`{field}` = 1e-30: must lie between 1e-6 and 1")),
+            "{e}"
+        );
+        accepted(field, toml::Value::Float(1e-6));
+    }
+}
+
+/// The end time must cover a nominal period: 1e-30 s passed and failed inside the solver, and
+/// 1 µs ran to 0 cycles without a word.
+#[test]
+fn an_end_time_shorter_than_a_nominal_period_is_refused() {
+    for t in ["1e-30 s", "1 us", "3 ms"] {
+        let e = refused_str("simulation.end_time", t);
+        assert!(
+            e.starts_with("`simulation.end_time` = ")
+                && e.contains("must be at least one nominal period, 1/simulation.nominal_frequency = 3.333 ms"),
+            "{e}"
+        );
+    }
+    tian(&[("simulation.end_time", "3.4 ms".into())]);
+    // the period is the nominal frequency's
+    tian(&[
+        ("simulation.nominal_frequency", "1 kHz".into()),
+        ("simulation.end_time", "1 ms".into()),
+    ]);
+}
+
+/// The nominal frequency is bounded to what these engines run at: 1 MHz was reported as a
+/// stall and 1 Hz set Annand's mean piston speed to 0.01 m/s. One in Hz that reads as rpm is
+/// asked about.
+#[test]
+fn the_nominal_frequency_is_bounded_to_the_engines() {
+    for f in ["1 MHz", "1 Hz", "-300 Hz", "0 Hz"] {
+        let e = refused_str("simulation.nominal_frequency", f);
+        assert!(
+            e.starts_with("`simulation.nominal_frequency` = ")
+                && e.contains("must lie between 10 Hz and 5 kHz"),
+            "{e}"
+        );
+    }
+    let e = refused_str("simulation.nominal_frequency", "18000 Hz");
+    assert!(e.contains("\"18000 rpm\" (300 Hz) meant?"), "{e}");
+    tian(&[("simulation.nominal_frequency", "18000 rpm".into())]);
+}
+
+/// A negative count names the field, the value and the range, as one out of range does (it was
+/// serde's "invalid value: integer `-200`, expected usize").
+#[test]
+fn a_negative_count_is_refused_with_its_range() {
+    for (field, v, want) in [
+        (
+            "simulation.max_cycles",
+            -200,
+            "must lie in [3, 100000] (a whole number)",
+        ),
+        (
+            "simulation.converged_cycles",
+            -5,
+            "must lie in [1, 100000] (a whole number)",
+        ),
+        (
+            "simulation.max_steps",
+            -5,
+            "must lie in [1000, 100000000] (a whole number)",
+        ),
+    ] {
+        let e = refused(field, toml::Value::Integer(v));
+        assert_eq!(e, format!("`{field}` = {v}: {want}"));
+        // (out of range the other way: the same words)
+        let e = refused(field, toml::Value::Integer(0));
+        assert_eq!(e, format!("`{field}` = 0: {want}"));
+    }
+    // a fraction keeps the words of a wrong type
+    let e = refused("simulation.max_cycles", toml::Value::Float(2.5));
+    assert!(e.contains("expected a whole number"), "{e}");
+}
+
+/// A table given for a named choice is said to be one (it was shown as the name of its key:
+/// `= "x": one of annand, adiabatic`).
+#[test]
+fn a_table_for_a_named_choice_is_said_to_be_one() {
+    let mut t = toml::Table::new();
+    t.insert("x".into(), toml::Value::Integer(1));
+    for (field, names) in [
+        ("cylinder.heat_transfer.model", "one of annand, adiabatic"),
+        ("cylinder.gas", "one of nasa7, perfect"),
+        ("compressor.gas", "one of nasa7, perfect"),
+        ("reservoir.model", "one of held, finite"),
+    ] {
+        let e = refused(field, toml::Value::Table(t.clone()));
+        assert!(
+            e.starts_with(&format!(
+                "`{field}` = {{ x = 1 }}: a table was given where a name is expected: {names}"
+            )),
+            "{e}"
+        );
+    }
+    let e = refused("reservoir.model", toml::Value::Table(toml::Table::new()));
+    assert!(
+        e.starts_with("`reservoir.model` = {}: a table was given where a name is expected"),
+        "{e}"
+    );
+    // a name it does not have is still a name
+    let e = refused_str("reservoir.model", "x");
+    assert!(e.contains("= \"x\": one of held, finite"), "{e}");
+}
+
+/// A pressure far out of range is written plainly in Pa, without a unit typo it could not be
+/// (it was "= 1e9 YPa: … a unit typo, 1000000 YPa meant?").
+#[test]
+fn a_huge_pressure_is_written_plainly() {
+    let e = refused_str("ambient.pressure", "1e30 kPa");
+    assert!(
+        e.starts_with("`ambient.pressure` = 1e33 Pa: must be at most 100 MPa")
+            && !e.contains("meant"),
+        "{e}"
+    );
+    let e = refused_str("ambient.pressure", "3548 MPa");
+    assert!(e.contains("3.548 MPa meant?"), "{e}");
+    // and a vacuum (1e-27 Pa ran into the step limit within 1.4 µs)
+    let e = refused_str("ambient.pressure", "1e-30 kPa");
+    assert!(
+        e.starts_with("`ambient.pressure` = 1e-27 Pa: must be at least 1 kPa (the atmosphere's"),
+        "{e}"
+    );
+    let e = refused_str("ambient.pressure", "101.325 Pa");
+    assert!(e.contains("a unit typo, 101.3 kPa meant?"), "{e}");
+}

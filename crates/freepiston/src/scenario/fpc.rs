@@ -316,11 +316,13 @@ pub struct Simulation {
     /// Relative tolerance. Default 1e-9; in [`RTOL_RANGE`] (1e-13 to 1e-6).
     #[serde(default = "default_rtol")]
     pub rtol: f64,
-    /// Number of shots (more than one needs a finite reservoir). Default 1.
-    #[serde(default = "one_u")]
+    /// Number of shots (more than one needs a finite reservoir). Default 1; in
+    /// [`SHOTS_RANGE`].
+    #[serde(default = "one_u", deserialize_with = "read_shots")]
     pub shots: usize,
-    /// Largest number of integration steps per shot. Default 2,000,000.
-    #[serde(default = "default_max_steps")]
+    /// Largest number of integration steps per shot. Default 2,000,000; in
+    /// [`MAX_STEPS_RANGE`].
+    #[serde(default = "default_max_steps", deserialize_with = "read_max_steps")]
     pub max_steps: usize,
     /// Pressure ratio `p_down/p_up` above which every valve's nozzle law turns linear (the
     /// regularisation near `Δp → 0`, models.md §7) [-]. Default 0.999; in [0.99, 0.9999].
@@ -330,6 +332,68 @@ pub struct Simulation {
 
 fn laminar_ratio() -> f64 {
     crate::network::DEFAULT_LAMINAR_RATIO
+}
+
+/// Accepted `simulation.shots`.
+pub const SHOTS_RANGE: (usize, usize) = (1, 10_000);
+/// Accepted `simulation.max_steps` (per shot): at least 10, no upper bound.
+pub const MAX_STEPS_RANGE: (usize, usize) = (10, usize::MAX);
+
+fn read_shots<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    super::quantity::count(d, SHOTS_RANGE)
+}
+fn read_max_steps<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    super::quantity::count(d, MAX_STEPS_RANGE)
+}
+
+/// The shortest `simulation.end_time` \[s\]: 100 µs. A shot takes milliseconds (the
+/// `riofrio-barth` preset's piston turns back after 20 ms; in its first 100 µs it moves
+/// 35 µm); an end time of 1e-30 s passed and then failed inside the solver ("Stop time is at
+/// the current state time").
+pub const MIN_END_TIME: f64 = 1e-4;
+
+/// Accepted `piston.stroke` \[m\]: 1 mm to 2 m (the presets' 101.6 mm).
+pub const STROKE_RANGE: (f64, f64) = (1e-3, 2.0);
+
+/// Accepted `combustion.bore` and `compressor.bore` \[m\]: 1 mm to 1 m (the presets' 19.05
+/// and 25.4 mm).
+pub const BORE_RANGE: (f64, f64) = (1e-3, 1.0);
+
+/// Accepted `combustion.area` and `compressor.area` \[m²\]: 1 mm² to 1 m², a bore of about
+/// 1.1 mm to 1.1 m (the presets' 2.85 and 5.07 cm²).
+pub const AREA_RANGE: (f64, f64) = (1e-6, 1.0);
+
+/// The largest dead volume of either chamber, as a multiple of its swept volume (`A · stroke`):
+/// 10, where the chamber's volume changes by a tenth over the whole stroke (the presets'
+/// combustion dead volumes are 0 and 0.22 of it).
+pub const MAX_DEAD_VOLUME_MULTIPLE: f64 = 10.0;
+
+/// The smallest `compressor.dead_volume` as a fraction of the compressor's swept volume:
+/// 1e-4, a compression ratio of 10 001 (the `riofrio-barth` preset's nearly ideal 0.1 mL is
+/// 3.5e-3 of it).
+pub const MIN_COMPRESSOR_DEAD_FRACTION: f64 = 1e-4;
+
+/// Accepted check valve `area` \[m²\] (both kinds of scenario): 0.01 mm² to 1 m², the
+/// largest piston area (the presets' valves are 2 to 100 mm²).
+pub const VALVE_AREA_RANGE: (f64, f64) = (1e-8, 1.0);
+
+/// Accepted finite `reservoir.volume` \[m³\] (both kinds of scenario): 0.1 mL to 1000 L (the
+/// `riofrio-barth-experiment` preset's 186.6 mL). A larger supply hardly changes its pressure
+/// over a run, which `model = "held"` is for.
+pub const RESERVOIR_VOLUME_RANGE: (f64, f64) = (1e-7, 1.0);
+
+/// Accepted `magnets.decay_length` \[m\]: 1 µm to 1 m (the presets' 1 mm).
+pub const DECAY_LENGTH_RANGE: (f64, f64) = (1e-6, 1.0);
+
+/// A finite reservoir's volume in [`RESERVOIR_VOLUME_RANGE`] (both kinds of scenario).
+pub(crate) fn reservoir_volume(v: Q<Volume>) -> Result<f64, ScenarioError> {
+    super::check::within::<Volume>(
+        "reservoir.volume",
+        v.si,
+        RESERVOIR_VOLUME_RANGE,
+        "a vessel's volume; a larger supply hardly changes its pressure over a run, which \
+         reservoir.model = \"held\" is for",
+    )
 }
 
 fn default_max_steps() -> usize {
@@ -466,6 +530,23 @@ fn pos_q<D: super::quantity::Dim>(path: &str, q: Q<D>) -> Result<f64, ScenarioEr
 /// unit typo (`"3548 MPa"` for `"3548 kPa"`).
 pub const MAX_PRESSURE: f64 = 100e6;
 
+/// The lowest `ambient.pressure` a scenario accepts \[Pa\] (both kinds): 1 kPa, as `analyze`'s
+/// `--patm`. The atmosphere is 101.3 kPa at sea level and about 34 kPa on Everest's summit;
+/// 1e-27 Pa (`"1e-30 kPa"`) passed and ran the engine into its step limit within 1.4 µs.
+pub const MIN_AMBIENT_PRESSURE: f64 = 1e3;
+
+/// `ambient.pressure` (both kinds of scenario): from [`MIN_AMBIENT_PRESSURE`] to
+/// [`MAX_PRESSURE`].
+pub(crate) fn ambient_pressure(q: Q<Pressure>) -> Result<f64, ScenarioError> {
+    let p = pressure_q("ambient.pressure", q)?;
+    super::check::at_least::<Pressure>(
+        "ambient.pressure",
+        p,
+        MIN_AMBIENT_PRESSURE,
+        "the atmosphere's: 101.3 kPa at sea level, about 34 kPa on Everest's summit",
+    )
+}
+
 /// `pos_q` for a pressure that must also be at most [`MAX_PRESSURE`].
 fn pressure_q(path: &str, q: Q<Pressure>) -> Result<f64, ScenarioError> {
     at_most_max_pressure(path, pos_q(path, q)?)
@@ -494,8 +575,9 @@ pub(crate) fn at_most_max_pressure(path: &str, v: f64) -> Result<f64, ScenarioEr
                  pressures{})",
                 p(MAX_PRESSURE),
                 // a value a thousand times too large reads as kPa written as MPa; one just
-                // above the limit is no such typo
-                if v >= 10.0 * MAX_PRESSURE {
+                // above the limit is no such typo, and one that a thousandth of still exceeds
+                // it (1e33 Pa) is no typo of a unit
+                if v >= 10.0 * MAX_PRESSURE && v * 1e-3 <= MAX_PRESSURE {
                     format!("; a unit typo, {} meant?", p(v * 1e-3))
                 } else {
                     String::new()
@@ -583,10 +665,22 @@ fn area_of(
                     "a rod diameter goes with `bore`, not with `area`",
                 ));
             }
-            pos_q(&format!("{path}.area"), a)
+            let a = pos_q(&format!("{path}.area"), a)?;
+            super::check::within::<Area>(
+                &format!("{path}.area"),
+                a,
+                AREA_RANGE,
+                "a piston's, of a bore from about 1.1 mm to 1.1 m: the presets' 2.85 and 5.07 cm^2",
+            )
         }
         (None, Some(b)) => {
             let b = pos_q(&format!("{path}.bore"), b)?;
+            super::check::within::<Length>(
+                &format!("{path}.bore"),
+                b,
+                BORE_RANGE,
+                "a piston's bore, from a millimetre to a metre: the presets' 19.05 and 25.4 mm",
+            )?;
             let d = nonneg_q(&format!("{path}.rod_diameter"), rod)?;
             if d >= b {
                 return Err(ScenarioError::invalid(
@@ -740,14 +834,17 @@ impl Valve {
     /// Checks the valve's fields, each named under `path` (both scenario kinds).
     pub(crate) fn validate(&self, path: &str) -> Result<(), ScenarioError> {
         pos_q(&format!("{path}.area"), self.area)?;
-        let cd = self.discharge_coefficient;
-        if !(cd > 0.0 && cd <= 1.0) {
-            return Err(ScenarioError::invalid(
-                format!("{path}.discharge_coefficient"),
-                cd,
-                "must be greater than 0 and at most 1",
-            ));
-        }
+        super::check::within::<Area>(
+            &format!("{path}.area"),
+            self.area.si,
+            VALVE_AREA_RANGE,
+            "a check valve's flow area, at most the largest piston's: the presets' are 2 to \
+             100 mm^2",
+        )?;
+        super::check::discharge_coefficient(
+            &format!("{path}.discharge_coefficient"),
+            self.discharge_coefficient,
+        )?;
         nonneg_q(&format!("{path}.cracking_pressure"), self.cracking_pressure)?;
         // a valve's cracking pressure and opening range are pressure differences, bounded by
         // the same limit as the pressures themselves (a unit typo otherwise runs silently)
@@ -797,11 +894,17 @@ impl FpcScenario {
             return Err(e);
         }
         let a = &self.ambient;
-        pressure_q("ambient.pressure", a.pressure)?;
+        ambient_pressure(a.pressure)?;
         ambient_temperature("ambient.temperature", a.temperature)?;
         let p = &self.piston;
         pos_q("piston.mass", p.mass)?;
         let stroke = pos_q("piston.stroke", p.stroke)?;
+        super::check::within::<Length>(
+            "piston.stroke",
+            stroke,
+            STROKE_RANGE,
+            "a free piston's travel, from millimetres to a metre or two: the presets' 101.6 mm",
+        )?;
         if let Auto::Given(x0) = p.initial_position {
             if !(x0.si >= 0.0 && x0.si < stroke) {
                 return Err(ScenarioError::invalid(
@@ -821,8 +924,19 @@ impl FpcScenario {
             ));
         }
         let c = &self.combustion;
-        self.combustion_area()?;
-        nonneg_q("combustion.dead_volume", c.dead_volume)?;
+        let swept = self.combustion_area()? * stroke;
+        let dead = nonneg_q("combustion.dead_volume", c.dead_volume)?;
+        let vol = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::VOLUME);
+        super::check::at_most::<Volume>(
+            "combustion.dead_volume",
+            dead,
+            MAX_DEAD_VOLUME_MULTIPLE * swept,
+            &format!(
+                "{MAX_DEAD_VOLUME_MULTIPLE} times the swept volume A_e · piston.stroke = {}, \
+                 beyond which the charge hardly expands over the stroke",
+                vol(swept)
+            ),
+        )?;
         if let Auto::Given(x0) = p.initial_position {
             if c.dead_volume.map_or(0.0, |q| q.si) + self.combustion_area()? * x0.si <= 0.0 {
                 return Err(ScenarioError::invalid(
@@ -914,10 +1028,30 @@ impl FpcScenario {
         nonneg("combustion.wiebe_m", c.wiebe_m.unwrap_or(2.0))?;
         c.intake_valve.validate("combustion.intake_valve")?;
         let k = &self.compressor;
-        if k.enabled {
-            self.compressor_area()?;
+        let c_swept = if k.enabled {
+            Some(self.compressor_area()? * stroke)
+        } else {
+            None
+        };
+        let c_dead = pos_q("compressor.dead_volume", k.dead_volume)?;
+        if let Some(swept) = c_swept {
+            let (lo, hi) = (
+                MIN_COMPRESSOR_DEAD_FRACTION * swept,
+                MAX_DEAD_VOLUME_MULTIPLE * swept,
+            );
+            super::check::within::<Volume>(
+                "compressor.dead_volume",
+                c_dead,
+                (lo, hi),
+                &format!(
+                    "{MIN_COMPRESSOR_DEAD_FRACTION} to {MAX_DEAD_VOLUME_MULTIPLE} times the swept \
+                     volume A_c · piston.stroke = {}, a compression ratio from 10 001 down to \
+                     1.1, below which the compressor cannot deliver; the riofrio-barth preset's \
+                     nearly ideal 0.1 mL is 3.5e-3 of it",
+                    vol(swept)
+                ),
+            )?;
         }
-        pos_q("compressor.dead_volume", k.dead_volume)?;
         if let Some(g) = k.gamma {
             if !(g > 1.0 && g < 2.0) {
                 return Err(ScenarioError::invalid(
@@ -991,6 +1125,7 @@ impl FpcScenario {
                     example: Some(FINITE_RESERVOIR_VOLUME.into()),
                 })?;
                 pos_q("reservoir.volume", v)?;
+                reservoir_volume(v)?;
             }
             ReservoirModel::Held => {
                 if let Some(v) = r.volume {
@@ -1003,12 +1138,26 @@ impl FpcScenario {
             }
         }
         nonneg_q("magnets.hold_force", self.magnets.hold_force)?;
-        pos_q(
+        let d0 = pos_q(
             "magnets.decay_length",
             self.magnets.decay_length.unwrap_or(Q::new(1e-3)),
         )?;
+        super::check::within::<Length>(
+            "magnets.decay_length",
+            d0,
+            DECAY_LENGTH_RANGE,
+            "the gap at which a magnet's force falls to a quarter: magnets' forces fall off over \
+             millimetres, the presets' 1 mm",
+        )?;
         let s = &self.simulation;
         let end_time = pos_q("simulation.end_time", s.end_time.unwrap_or(Q::new(0.2)))?;
+        super::check::at_least::<Time>(
+            "simulation.end_time",
+            end_time,
+            MIN_END_TIME,
+            "a shot takes milliseconds: the riofrio-barth preset's piston turns back after \
+             20 ms, and moves 35 µm in its first 100 µs",
+        )?;
         // a spark after the end of the shot would leave it without combustion, all zeros
         if c.start == Start::Spark {
             let spark = c.spark_time.map_or(0.0, |q| q.si);
@@ -1036,20 +1185,8 @@ impl FpcScenario {
             ));
         }
         super::hcci::check_laminar_ratio(s.laminar_pressure_ratio)?;
-        if s.shots == 0 || s.shots > 10_000 {
-            return Err(ScenarioError::invalid(
-                "simulation.shots",
-                s.shots,
-                "must lie in [1, 10000]",
-            ));
-        }
-        if s.max_steps < 10 {
-            return Err(ScenarioError::invalid(
-                "simulation.max_steps",
-                s.max_steps,
-                "must be at least 10",
-            ));
-        }
+        super::check::count("simulation.shots", s.shots, SHOTS_RANGE)?;
+        super::check::count("simulation.max_steps", s.max_steps, MAX_STEPS_RANGE)?;
         if s.shots > 1 && r.model != ReservoirModel::Finite {
             return Err(ScenarioError::invalid(
                 "simulation.shots",
@@ -1088,5 +1225,12 @@ mod tests {
             at_most_max_pressure("reservoir.pressure", 100e6).unwrap(),
             100e6
         );
+        // far beyond it: written plainly, in Pa (it was "1e9 YPa"), and no unit typo is
+        // suggested (it was "1000000 YPa meant?", itself far beyond the limit)
+        let e = at_most_max_pressure("ambient.pressure", 1e33)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("= 1e33 Pa: must be at most 100 MPa"), "{e}");
+        assert!(!e.contains("meant") && !e.contains("YPa"), "{e}");
     }
 }

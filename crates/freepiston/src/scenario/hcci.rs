@@ -15,6 +15,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::check::{at_least, discharge_coefficient, within};
 use super::fpc::{Ambient, GasModel, ReservoirModel, Valve};
 use super::quantity::{
     Auto, Damping, Length, Mass, Pressure, Stiffness, Temperature, Time, AUTO, Q,
@@ -494,15 +495,15 @@ pub struct HcciReservoir {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HcciSimulation {
-    /// Most cycles to run. Default 300.
-    #[serde(default = "max_cycles")]
+    /// Most cycles to run. Default 300; in [`MAX_CYCLES_RANGE`].
+    #[serde(default = "max_cycles", deserialize_with = "read_max_cycles")]
     pub max_cycles: usize,
     /// Relative cycle-to-cycle change of frequency, peak pressure, indicated work and delivery
     /// pressure (a finite reservoir's) below which a cycle counts as converged. Default 1e-3.
     #[serde(default = "conv_tol")]
     pub convergence_tolerance: f64,
-    /// Consecutive converged cycles needed. Default 5.
-    #[serde(default = "conv_cycles")]
+    /// Consecutive converged cycles needed. Default 5; in [`CONVERGED_CYCLES_RANGE`].
+    #[serde(default = "conv_cycles", deserialize_with = "read_converged_cycles")]
     pub converged_cycles: usize,
     /// Longest simulated time. Default 2 s.
     #[serde(default)]
@@ -533,8 +534,26 @@ pub struct HcciSimulation {
     /// memory, to about 0.35 GB); in [1000, 100 000 000]. A run that reaches it ends as failed
     /// at that time with what it computed (a design whose spring or gas spring oscillates far
     /// faster than the engine should, say).
-    #[serde(default = "max_steps")]
+    #[serde(default = "max_steps", deserialize_with = "read_max_steps")]
     pub max_steps: usize,
+}
+
+/// Accepted `simulation.max_cycles`: at least 3 (a cycle to start, one to measure, one to
+/// compare it with), at most 100 000.
+pub const MAX_CYCLES_RANGE: (usize, usize) = (3, 100_000);
+/// Accepted `simulation.converged_cycles`: at least 1, at most as many as `max_cycles` may be.
+pub const CONVERGED_CYCLES_RANGE: (usize, usize) = (1, 100_000);
+/// Accepted `simulation.max_steps` (the preset takes about 5000 steps).
+pub const MAX_STEPS_RANGE: (usize, usize) = (1_000, 100_000_000);
+
+fn read_max_cycles<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    super::quantity::count(d, MAX_CYCLES_RANGE)
+}
+fn read_converged_cycles<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    super::quantity::count(d, CONVERGED_CYCLES_RANGE)
+}
+fn read_max_steps<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    super::quantity::count(d, MAX_STEPS_RANGE)
 }
 
 fn max_cycles() -> usize {
@@ -586,12 +605,101 @@ impl Default for HcciSimulation {
     }
 }
 
-/// `v` [SI, in `unit`] must be finite and above zero; the message shows the value in the
-/// units a person reads (`-250 g`, `-3 µm`), not as a bare SI number.
+/// Accepted `simulation.nominal_frequency` \[Hz\]: these engines run at a few hundred Hz (the
+/// preset at 300 Hz, `design hcci` targets 20 Hz to 2 kHz). The frequency sizes the
+/// integration's segments, the automatic mean piston speed of Annand's heat transfer (2 × the
+/// exhaust port's `open_position` × it: 0.01 m/s at 1 Hz) and the 20 periods without a cycle
+/// after which a run is called stalled (60 µs at 1 MHz, which called the preset stalled), so
+/// a value far from the engine's is a unit typo (rpm written as Hz).
+pub const NOMINAL_FREQUENCY_RANGE: (f64, f64) = (10.0, 5_000.0);
+
+/// `simulation.nominal_frequency` \[Hz\] in [`NOMINAL_FREQUENCY_RANGE`]; above it, a value
+/// that reads as rpm within the range is suggested as meant.
+fn nominal_frequency(f: f64) -> Result<f64, ScenarioError> {
+    let (lo, hi) = NOMINAL_FREQUENCY_RANGE;
+    if (lo..=hi).contains(&f) {
+        return Ok(f);
+    }
+    let hz = |f: f64| freepiston_units::format_si(f, freepiston_units::Dimension::FREQUENCY);
+    let rpm = if f > hi && (lo..=hi).contains(&(f / 60.0)) {
+        format!("; \"{f} rpm\" ({}) meant?", hz(f / 60.0))
+    } else {
+        String::new()
+    };
+    Err(ScenarioError::invalid(
+        "simulation.nominal_frequency",
+        freepiston_units::format_exact(f, freepiston_units::Dimension::FREQUENCY),
+        format!(
+            "must lie between {} and {} (the engine's running frequency, a few hundred Hz for \
+             these engines: the preset's 300 Hz; it sizes the integration's segments, the \
+             automatic mean piston speed of the heat transfer and the 20 periods after which \
+             a run is called stalled){rpm}",
+            hz(lo),
+            hz(hi)
+        ),
+    ))
+}
+
 /// Accepted reed densities \[kg/m³\]: from light polymers and composites (~900) to the
 /// densest metals (tungsten 19 300), with margin.
 pub const REED_DENSITY_RANGE: (f64, f64) = (500.0, 25_000.0);
 
+/// Accepted `piston.bore` and `compressor.bore` \[m\]: a miniature engine's, of millimetres
+/// (the preset's 7 mm and 10 mm; `design hcci` takes 2 to 30 mm). Outside it the value is a
+/// unit typo (`"7 um"`, or a bare `7`, read in metres).
+pub const BORE_RANGE: (f64, f64) = (1e-3, 0.1);
+
+/// Accepted `piston.travel` \[m\]: 0.1 mm to 200 mm, twice the largest bore (the preset's
+/// 9 mm).
+pub const TRAVEL_RANGE: (f64, f64) = (1e-4, 0.2);
+
+/// The narrowest port window and port under the reed \[m\]: 10 µm, the scale of the piston's
+/// clearance in its bore; a narrower opening passes no flow that matters.
+pub const MIN_OPENING: f64 = 1e-5;
+
+/// Accepted reed `length` and `width` \[m\]: a reed petal of millimetres (the preset's 8 mm
+/// by 6 mm), at most twice the largest bore. A reed of 1e30 mm ran, with a broken energy
+/// audit.
+pub const REED_SIZE_RANGE: (f64, f64) = (1e-4, 0.2);
+
+/// Accepted reed `thickness` \[m\]: a thin plate, 1 µm to 5 mm (steel reeds are 0.05 to
+/// 0.3 mm thick, composite ones to about 1 mm; the preset's 0.1 mm).
+pub const REED_THICKNESS_RANGE: (f64, f64) = (1e-6, 5e-3);
+
+/// The least reed `max_lift` \[m\]: 1 µm (the preset's 0.4 mm); at most the reed's length,
+/// since a cantilever's tip cannot rise by more. A lift of 1e-30 mm ran at 1390 Hz with a
+/// delivery ratio of 67.
+pub const MIN_REED_LIFT: f64 = 1e-6;
+
+/// Accepted reed `youngs_modulus` \[Pa\]: a solid's, from polymers (about 2 GPa) to diamond
+/// (1.05 TPa); steel's is 200 GPa. A value in MPa for GPa is refused.
+pub const YOUNGS_MODULUS_RANGE: (f64, f64) = (1e9, 1.2e12);
+
+/// Accepted `cylinder.clearance_volume` as a fraction of the swept volume `A_e · travel`:
+/// a geometric compression ratio from 2 to 10 001 (the preset's clearance is 1/231 of its
+/// swept volume; an HCCI engine needs a ratio of 10 or more).
+pub const CLEARANCE_FRACTION_RANGE: (f64, f64) = (1e-4, 1.0);
+
+/// The largest `crankcase.volume_at_head` as a multiple of the swept volume: 100, a crankcase
+/// compression ratio of 1.01, which pumps almost no charge (two-strokes have 1.3 to 1.6; the
+/// preset 1.53).
+pub const MAX_CRANKCASE_MULTIPLE: f64 = 100.0;
+
+/// Accepted `compressor.clearance_volume` as a fraction of the compressor's swept volume
+/// `A_c · travel` (the preset's is 1/71 of it): above 10 times it the compressor's
+/// compression ratio is below 1.1, and it cannot deliver at all.
+pub const COMPRESSOR_CLEARANCE_FRACTION_RANGE: (f64, f64) = (1e-4, 10.0);
+
+/// Accepted leakage `length` \[m\], a piston land's: 0.1 mm to 100 mm (the preset's 4 mm).
+pub const LAND_LENGTH_RANGE: (f64, f64) = (1e-4, 0.1);
+
+/// Accepted `combustion.burn.duration` \[s\]: 1 µs to 100 ms. HCCI burns take tens of µs to
+/// a millisecond (the preset's 0.15 ms); 100 ms is a whole cycle of the slowest engine the
+/// nominal frequency allows (10 Hz).
+pub const BURN_DURATION_RANGE: (f64, f64) = (1e-6, 0.1);
+
+/// `v` [SI, in `unit`] must be finite and above zero; the message shows the value in the
+/// units a person reads (`-250 g`, `-3 µm`), not as a bare SI number.
 fn pos(path: &str, v: f64, unit: &str) -> Result<f64, ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -620,7 +728,8 @@ fn si_text(v: f64, unit: &str) -> String {
 /// binary round-off of the unit conversion does not show (`9 mm`, not `9.000000000000002 mm`).
 fn mm(x: f64) -> String {
     let v: f64 = format!("{:.11e}", x * 1e3).parse().unwrap_or(x * 1e3);
-    format!("{v} mm")
+    // (far from a millimetre, with an exponent: `1e-27 mm`, not 27 zeros)
+    format!("{} mm", super::check::plain_number(v))
 }
 
 fn frac(path: &str, v: f64) -> Result<f64, ScenarioError> {
@@ -629,17 +738,6 @@ fn frac(path: &str, v: f64) -> Result<f64, ScenarioError> {
         Ok(v)
     } else {
         Err(ScenarioError::invalid(path, v, "must lie between 0 and 1"))
-    }
-}
-
-/// A discharge coefficient [-] in (0, 1]: an effective area can neither vanish nor exceed the
-/// geometric one.
-fn discharge_coefficient(path: &str, cd: f64) -> Result<f64, ScenarioError> {
-    super::check::finite(path, cd, cd)?;
-    if cd > 0.0 && cd <= 1.0 {
-        Ok(cd)
-    } else {
-        Err(ScenarioError::invalid(path, cd, "must lie in (0, 1]"))
     }
 }
 
@@ -908,20 +1006,32 @@ impl HcciScenario {
         if let Some(e) = super::check::first_non_finite(self) {
             return Err(e);
         }
-        let p = pos("ambient.pressure", self.ambient.pressure.si, "Pa")?;
-        super::fpc::at_most_max_pressure("ambient.pressure", p)?;
+        super::fpc::ambient_pressure(self.ambient.pressure)?;
         super::fpc::ambient_temperature("ambient.temperature", self.ambient.temperature)?;
         let p = &self.piston;
         pos("piston.mass", p.mass.si, "kg")?;
         let bore = pos("piston.bore", p.bore.si, "m")?;
         let travel = pos("piston.travel", p.travel.si, "m")?;
-        if bore > 0.1 {
+        if bore > BORE_RANGE.1 {
             return Err(ScenarioError::invalid(
                 "piston.bore",
                 mm(bore),
                 "at most 100 mm: this model is for miniature engines (a number without a unit is read in metres)",
             ));
         }
+        within::<Length>(
+            "piston.bore",
+            bore,
+            BORE_RANGE,
+            "this model is for miniature engines, of millimetres: the preset's 7 mm",
+        )?;
+        within::<Length>(
+            "piston.travel",
+            travel,
+            TRAVEL_RANGE,
+            "a miniature engine's travel from the head to the end stop, of millimetres: the \
+             preset's 9 mm; at most twice the largest bore",
+        )?;
         let x0 = p.initial_position.si;
         // (a restarted run starts from its `[restart]` state's position, checked there)
         if self.restart.is_none() && !(x0 > 0.0 && x0 < travel) {
@@ -1011,6 +1121,18 @@ impl HcciScenario {
             let path = format!("cylinder.{name}");
             pos(&format!("{path}.width"), port.width.si, "m")?;
             pos(&format!("{path}.height"), port.height.si, "m")?;
+            at_least::<Length>(
+                &format!("{path}.width"),
+                port.width.si,
+                MIN_OPENING,
+                "a narrower window passes no flow that matters: the preset's are millimetres wide",
+            )?;
+            within::<Length>(
+                &format!("{path}.height"),
+                port.height.si,
+                (MIN_OPENING, travel),
+                "at most piston.travel, all the piston can uncover: the preset's are 2.4 and 3 mm",
+            )?;
             let o = port.open_position.si;
             if !(o > 0.0 && o < travel) {
                 return Err(ScenarioError::invalid(
@@ -1086,6 +1208,34 @@ impl HcciScenario {
                 ),
             ));
         }
+        let swept = self.engine_area() * travel;
+        let vol = |v: f64| freepiston_units::format_si(v, freepiston_units::Dimension::VOLUME);
+        within::<Volume>(
+            "crankcase.volume_at_head",
+            cc.volume_at_head.si,
+            (swept, MAX_CRANKCASE_MULTIPLE * swept),
+            &format!(
+                "more than the swept volume π/4 · piston.bore² · piston.travel = {}, and at most \
+                 {MAX_CRANKCASE_MULTIPLE} times it: a larger crankcase's compression ratio is \
+                 below 1.01, and it pumps almost no charge; two-strokes have 1.3 to 1.6, the \
+                 preset 1.53",
+                vol(swept)
+            ),
+        )?;
+        // (after the crankcase, which names the bore and the travel that a swept volume out
+        // of scale comes from)
+        let (lo, hi) = CLEARANCE_FRACTION_RANGE;
+        within::<Volume>(
+            "cylinder.clearance_volume",
+            c.clearance_volume.si,
+            (lo * swept, hi * swept),
+            &format!(
+                "{lo} to {hi} times the swept volume π/4 · piston.bore² · piston.travel = {}: a \
+                 geometric compression ratio from 2 to 10 001, where HCCI needs 10 or more; the \
+                 preset's clearance is 1/231 of its swept volume",
+                vol(swept)
+            ),
+        )?;
         let r = &cc.reed;
         for (f, v) in [
             ("length", r.length.si),
@@ -1097,8 +1247,53 @@ impl HcciScenario {
         ] {
             pos(&format!("crankcase.reed.{f}"), v, "m")?;
         }
+        for (f, v, preset) in [
+            ("length", r.length.si, "8 mm"),
+            ("width", r.width.si, "6 mm"),
+        ] {
+            within::<Length>(
+                &format!("crankcase.reed.{f}"),
+                v,
+                REED_SIZE_RANGE,
+                &format!(
+                    "a reed petal of millimetres, the preset's {preset}, at most twice the \
+                     largest bore; beyond these it is a unit typo"
+                ),
+            )?;
+        }
+        within::<Length>(
+            "crankcase.reed.thickness",
+            r.thickness.si,
+            REED_THICKNESS_RANGE,
+            "a reed is a thin plate: steel reeds are 0.05 to 0.3 mm thick, composite ones to \
+             about 1 mm; the preset's is 0.1 mm",
+        )?;
+        within::<Length>(
+            "crankcase.reed.max_lift",
+            r.max_lift.si,
+            (MIN_REED_LIFT, r.length.si),
+            "the retainer's lift at the reed's tip: below 1 µm the reed cannot open, the \
+             preset's is 0.4 mm, and a cantilever's tip cannot rise by more than its length",
+        )?;
+        for (f, v) in [
+            ("port_width", r.port_width.si),
+            ("port_length", r.port_length.si),
+        ] {
+            at_least::<Length>(
+                &format!("crankcase.reed.{f}"),
+                v,
+                MIN_OPENING,
+                "a smaller port passes no flow that matters: the preset's is 4 mm by 5 mm",
+            )?;
+        }
         if let Some(e) = r.youngs_modulus {
             pos("crankcase.reed.youngs_modulus", e.si, "Pa")?;
+            within::<Pressure>(
+                "crankcase.reed.youngs_modulus",
+                e.si,
+                YOUNGS_MODULUS_RANGE,
+                "a solid's: polymers from about 2 GPa, steel 200 GPa, diamond 1.05 TPa",
+            )?;
         }
         if let Some(rho) = r.density {
             pos("crankcase.reed.density", rho, "kg/m^3")?;
@@ -1239,6 +1434,13 @@ impl HcciScenario {
         pos("combustion.ignition.threshold", ig.threshold, "mol/m^3")?;
         let burn = &self.combustion.burn;
         pos("combustion.burn.duration", burn.duration.si, "s")?;
+        within::<Time>(
+            "combustion.burn.duration",
+            burn.duration.si,
+            BURN_DURATION_RANGE,
+            "HCCI burns take tens of µs to a millisecond, the preset's 0.15 ms; 100 ms is a \
+             whole cycle of the slowest engine simulation.nominal_frequency allows, 10 Hz",
+        )?;
         if let Some(a) = burn.a {
             // x_b = 1 − exp(−a τ^(m+1)): a = ln(1/(1 − x_end)), 5 burns 99.3 %
             super::check::finite("combustion.burn.a", a, a)?;
@@ -1283,8 +1485,27 @@ impl HcciScenario {
             ));
         }
         let cp = &self.compressor;
-        pos("compressor.bore", cp.bore.si, "m")?;
+        let cbore = pos("compressor.bore", cp.bore.si, "m")?;
+        within::<Length>(
+            "compressor.bore",
+            cbore,
+            BORE_RANGE,
+            "a miniature engine's compressor, of millimetres: the preset's 10 mm",
+        )?;
         pos("compressor.clearance_volume", cp.clearance_volume.si, "m^3")?;
+        let c_swept = std::f64::consts::FRAC_PI_4 * cbore * cbore * travel;
+        let (lo, hi) = COMPRESSOR_CLEARANCE_FRACTION_RANGE;
+        within::<Volume>(
+            "compressor.clearance_volume",
+            cp.clearance_volume.si,
+            (lo * c_swept, hi * c_swept),
+            &format!(
+                "{lo} to {hi} times the compressor's swept volume π/4 · compressor.bore² · \
+                 piston.travel = {}: above it the compression ratio is below 1.1 and the \
+                 compressor cannot deliver; the preset's clearance is 1/71 of its swept volume",
+                vol(c_swept)
+            ),
+        )?;
         if let Some(l) = &cp.leakage {
             check_leakage("compressor.leakage", l)?;
         }
@@ -1325,6 +1546,7 @@ impl HcciScenario {
                 example: Some(super::fpc::FINITE_RESERVOIR_VOLUME.into()),
             })?;
             pos("reservoir.volume", v.si, "m^3")?;
+            super::fpc::reservoir_volume(v)?;
         } else if let Some(v) = self.reservoir.volume {
             // a held reservoir has no volume: one given was meant for a finite reservoir (and
             // was silently unused), as the compressor's scenario says
@@ -1335,20 +1557,8 @@ impl HcciScenario {
             ));
         }
         let s = &self.simulation;
-        if s.max_cycles < 3 || s.max_cycles > 100_000 {
-            return Err(ScenarioError::invalid(
-                "simulation.max_cycles",
-                s.max_cycles,
-                "must lie in [3, 100000]",
-            ));
-        }
-        if !(1_000..=100_000_000).contains(&s.max_steps) {
-            return Err(ScenarioError::invalid(
-                "simulation.max_steps",
-                s.max_steps,
-                "must lie in [1000, 100000000]",
-            ));
-        }
+        super::check::count("simulation.max_cycles", s.max_cycles, MAX_CYCLES_RANGE)?;
+        super::check::count("simulation.max_steps", s.max_steps, MAX_STEPS_RANGE)?;
         if !(s.convergence_tolerance > 0.0 && s.convergence_tolerance < 0.5) {
             return Err(ScenarioError::invalid(
                 "simulation.convergence_tolerance",
@@ -1356,13 +1566,11 @@ impl HcciScenario {
                 "must lie in (0, 0.5)",
             ));
         }
-        if s.converged_cycles == 0 {
-            return Err(ScenarioError::invalid(
-                "simulation.converged_cycles",
-                0,
-                "must be at least 1",
-            ));
-        }
+        super::check::count(
+            "simulation.converged_cycles",
+            s.converged_cycles,
+            CONVERGED_CYCLES_RANGE,
+        )?;
         let (lo, hi) = RTOL_RANGE;
         if !(s.rtol >= lo && s.rtol <= hi) {
             return Err(ScenarioError::invalid(
@@ -1374,9 +1582,24 @@ impl HcciScenario {
                 ),
             ));
         }
-        pos("simulation.nominal_frequency", s.nominal_frequency.si, "Hz")?;
+        let f = nominal_frequency(s.nominal_frequency.si)?;
         if let Some(t) = s.end_time {
-            pos("simulation.end_time", t.si, "s")?;
+            let t = pos("simulation.end_time", t.si, "s")?;
+            // (a cycle runs from one trapping of the charge to the next, a period apart)
+            if t < 1.0 / f {
+                let time =
+                    |t: f64| freepiston_units::format_si(t, freepiston_units::Dimension::TIME);
+                return Err(ScenarioError::invalid(
+                    "simulation.end_time",
+                    freepiston_units::format_exact(t, freepiston_units::Dimension::TIME),
+                    format!(
+                        "must be at least one nominal period, 1/simulation.nominal_frequency = \
+                         {}: a cycle runs from one trapping of the charge to the next, so a \
+                         shorter run ends before it completes one (the preset runs for 1 s)",
+                        time(1.0 / f)
+                    ),
+                ));
+            }
         }
         check_laminar_ratio(s.laminar_pressure_ratio)?;
         let tau = s.port_relaxation_time.si;
@@ -1430,6 +1653,12 @@ fn check_leakage(path: &str, l: &LeakageSpec) -> Result<(), ScenarioError> {
         }
     }
     pos(&format!("{path}.length"), l.length.si, "m")?;
+    within::<Length>(
+        &format!("{path}.length"),
+        l.length.si,
+        LAND_LENGTH_RANGE,
+        "a piston land's length, of millimetres: the preset's 4 mm",
+    )?;
     frac(&format!("{path}.oil_sealing"), l.oil_sealing.unwrap_or(0.0))?;
     Ok(())
 }
@@ -1446,6 +1675,8 @@ mod tests {
         assert_eq!(mm(0.0062), "6.2 mm");
         assert_eq!(mm(1.234567e-3), "1.234567 mm");
         assert_eq!(mm(7.0), "7000 mm");
+        assert_eq!(mm(1e-30), "1e-27 mm");
+        assert_eq!(mm(1e27), "1e30 mm");
     }
 
     /// `simulation.nominal_frequency` takes a quantity with its unit, as every other dimensional
