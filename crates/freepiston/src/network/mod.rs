@@ -1384,16 +1384,15 @@ impl Network {
         }
     }
 
-    /// The longest step that still resolves the burns in progress at `t` \[s\]: a quarter of
-    /// the shortest Wiebe duration among the combustions that have ignited and not yet finished
-    /// burning; `None` when none is burning. An explicit step longer than a burn can step over
+    /// The longest step that still resolves the burns in progress at `t` \[s\]: the shortest
+    /// Wiebe duration among the combustions that have ignited and not yet finished burning; `None` when none is burning. An explicit step longer than a burn can step over
     /// it whole: every stage then falls before its start (where the Wiebe rate `∝ s^m` is zero)
     /// or after its end, the error estimate sees nothing, and the fuel never burns (a 10 µs burn
     /// of the HCCI engine, or a 0.1 ms one of the compressor sparked at its start, did exactly
     /// that). The solver caps its step at this after an ignition and at a run's start, so that
-    /// the step's stages fall inside the burn, where the error control then resolves it (a
-    /// quarter, not less, so that the presets' own steps, already shorter, are left as they
-    /// were).
+    /// the step's stages fall inside the burn, where the error control then resolves it (the
+    /// whole duration, not less, so that the presets' own steps, already shorter, are left as
+    /// they were: a quarter of it moved every figure of tian2009 by up to 2.5e-4).
     pub fn burn_step_limit(&self, t: f64, modes: &Modes) -> Option<f64> {
         self.combustions
             .iter()
@@ -1401,7 +1400,7 @@ impl Network {
             .filter_map(|(cm, ig)| {
                 let (t_ign, _) = (*ig)?;
                 let d = cm.wiebe.duration;
-                (d > 0.0 && t < t_ign + d).then_some(1.0 * d)
+                (d > 0.0 && t < t_ign + d).then_some(d)
             })
             .min_by(f64::total_cmp)
     }
