@@ -281,6 +281,9 @@ fn held_reservoir(text: &str) -> Result<String, Failure> {
 /// `text` with the field at `path` set to `v` [SI] of dimension `d`, written with its unit
 /// and every digit (the design's files are read again, and carry no bare numbers).
 fn set(text: &str, path: &str, v: f64, d: Dimension) -> Result<String, Failure> {
+    // rounded to six significant digits, so that the file reads as a design (`14.2857 mm`, not
+    // `0.014285714285714287 m`); the rounded value is the one every run of the design uses
+    let v = format!("{v:.5e}").parse::<f64>().unwrap_or(v);
     let value = toml::Value::String(freepiston_units::format_exact(v, d));
     set_field(text, path, value).map_err(Failure::input)
 }
@@ -470,7 +473,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         &text,
         "description",
         toml::Value::String(format!(
-            "design hcci: {:.2} mm bore, {:.0} Hz, {species}, delivery {:.0} kPa (from {source})",
+            "design hcci: {:.2} mm bore, target {:.0} Hz, {species}, delivery {:.0} kPa (from {source})",
             bore * 1e3,
             f_target,
             p_d * 1e-3
@@ -479,11 +482,28 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     .map_err(Failure::input)?;
     // The base's own frequency at this scale sets the first guess of the mass.
     let probed = freepiston::evaluate::evaluate(&hcci_scenario(&text)?);
-    let probe = probed
-        .as_ref()
-        .ok()
-        .and_then(|e| e.metrics.get("frequency_hz").copied())
-        .filter(|f| f.is_finite() && *f > 0.0);
+    fn frequency_of(
+        run: &Result<freepiston::evaluate::Evaluation, freepiston::ScenarioError>,
+    ) -> Option<f64> {
+        run.as_ref()
+            .ok()
+            .and_then(|e| e.metrics.get("frequency_hz").copied())
+            .filter(|f| f.is_finite() && *f > 0.0)
+    }
+    let mut probe = frequency_of(&probed);
+    // A scaled base that does not run at the base's nominal frequency may run at the target's
+    // (Annand's automatic mean piston speed is `2 x_exhaust f_nominal`: a 10 mm bore at 200 Hz
+    // stalled at cycle 2 probed at 300 Hz and ran at 301.9 Hz probed at 200 Hz, whereupon the
+    // unscaled guess left the mass's range a third too light for the target)
+    if probe.is_none() && f_target != base.simulation.nominal_frequency.si {
+        let at_target = set(
+            &text,
+            "simulation.nominal_frequency",
+            f_target,
+            Dimension::FREQUENCY,
+        )?;
+        probe = frequency_of(&freepiston::evaluate::evaluate(&hcci_scenario(&at_target)?));
+    }
     // The mass of the first guess: scaled from the probe's frequency; if the scaled base gives
     // none, left as scaled to the bore, and the first-guess line says so.
     let guess = probe.map_or(FirstGuess::Unscaled, FirstGuess::Probed);
@@ -493,6 +513,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
         // the same start) must reach the higher compression a shorter cycle needs; the mass
         // alone (`m (f₀/f_t)²`) gave a 450 Hz first guess of 2.26 g that never started (its
         // first compression reached 24, stalled at cycle 2), where 2675 N/m and 3.37 g run.
+        // (A slower engine's weaker spring can lose the start: below.)
         let ratio = f_target / f0;
         k0 *= ratio;
         m0 /= ratio;
@@ -512,15 +533,37 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     // Whether the first guess itself starts (the probe ran another spring, mass and nominal
     // frequency; a 1000 Hz target's first guess stalled at cycle 3 with no warning). When
     // nothing was rescaled the probe's run is this one.
-    let first_run = match guess {
-        FirstGuess::Probed(_) => freepiston::evaluate::evaluate(&hcci_scenario(&text)?),
+    let mut first_run = match guess {
+        FirstGuess::Probed(_) | FirstGuess::SpringKept(_) => {
+            freepiston::evaluate::evaluate(&hcci_scenario(&text)?)
+        }
         FirstGuess::Unscaled if f_target == base.simulation.nominal_frequency.si => probed,
         FirstGuess::Unscaled => freepiston::evaluate::evaluate(&hcci_scenario(&text)?),
     };
-    let start_runs = first_run
-        .as_ref()
-        .map(|e| e.metrics.get("converged").copied() == Some(1.0))
-        .unwrap_or(false);
+    let converges = |run: &Result<freepiston::evaluate::Evaluation, freepiston::ScenarioError>| {
+        run.as_ref()
+            .map(|e| e.metrics.get("converged").copied() == Some(1.0))
+            .unwrap_or(false)
+    };
+    let mut start_runs = converges(&first_run);
+    // A slower engine's shared ratio weakens the spring, and with it the start: a 10 mm bore at
+    // 200 Hz got 2434 N/m and 15.4 g, which stalled at cycle 2, as did every one of the
+    // search's 150 candidates around it. Such a first guess keeps the probe's spring (whose
+    // rebound energy started the probe) and takes the whole ratio in the mass, `m (f₀/f_t)²`
+    // (3673 N/m and 23.2 g: 201.3 Hz), if that one starts.
+    let mut guess = guess;
+    if let (false, FirstGuess::Probed(f0)) = (start_runs, guess) {
+        if f_target < f0 {
+            let m_kept = m_probe * (f0 / f_target).powi(2);
+            let kept = set(&text, "spring.stiffness", k_probe, Dimension::STIFFNESS)?;
+            let kept = set(&kept, "piston.mass", m_kept, Dimension::MASS)?;
+            let run = freepiston::evaluate::evaluate(&hcci_scenario(&kept)?);
+            if converges(&run) {
+                (text, k0, m0, first_run, start_runs) = (kept, k_probe, m_kept, run, true);
+                guess = FirstGuess::SpringKept(f0);
+            }
+        }
+    }
     // printed after the header below, so that it reads under the design it is about
     let start_warning = (!start_runs).then(|| {
         let why = match &first_run {
@@ -757,6 +800,10 @@ fn margin_lines_from(
 enum FirstGuess {
     /// The base scaled to the bore runs at this frequency [Hz] with the scaled mass.
     Probed(f64),
+    /// The scaled base runs at this frequency [Hz], above the target, and the shared ratio's
+    /// weaker spring does not start: the spring is the scaled base's, the mass takes the
+    /// whole ratio.
+    SpringKept(f64),
     /// The scaled base gives no frequency: the mass is the base's, scaled to the bore only.
     Unscaled,
 }
@@ -772,6 +819,12 @@ fn first_guess_note(guess: FirstGuess, f_target: f64, k_probe: f64, m_probe: f64
             " ({k_probe:.0} N/m × r and {m:.2} g / r, r = {f_target:.0} Hz / {f:.1} Hz, as \
              f ∝ √(k/m): with {k_probe:.0} N/m and {m:.2} g the base at this bore runs at \
              {f:.1} Hz)"
+        ),
+        FirstGuess::SpringKept(f) => format!(
+            " ({k_probe:.0} N/m kept and {m:.2} g / r², r = {f_target:.0} Hz / {f:.1} Hz, as \
+             f ∝ √(k/m): with {k_probe:.0} N/m and {m:.2} g the base at this bore runs at \
+             {f:.1} Hz; the shared ratio's softer spring, {:.0} N/m, does not start the engine)",
+            k_probe * f_target / f
         ),
         FirstGuess::Unscaled => format!(
             " (the base's spring and mass scaled to the bore only, not to {f_target:.0} Hz: \
@@ -941,6 +994,13 @@ mod tests {
             "{t}"
         );
         assert!(!t.contains("the scaled base runs at"), "{t}");
+        // a slower target whose shared ratio does not start keeps the probe's spring
+        let t = first_guess_note(FirstGuess::SpringKept(301.9), 200.0, 3673.0, 10.2e-3);
+        assert!(
+            t.contains("(3673 N/m kept and 10.20 g / r², r = 200 Hz / 301.9 Hz")
+                && t.contains("the shared ratio's softer spring, 2433 N/m, does not start"),
+            "{t}"
+        );
         // a scaled base that gives no frequency is not passed over in silence
         let t = first_guess_note(FirstGuess::Unscaled, 300.0, 1800.0, 5.0e-3);
         assert!(

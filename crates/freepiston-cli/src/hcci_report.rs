@@ -651,6 +651,56 @@ fn warnings(run: &HcciRun, s: &Value) -> Vec<String> {
     if let Some(c) = s["first_misfire"].as_u64() {
         w.push(format!("first misfire in cycle {c}"));
     }
+    let sc = &run.model.scenario;
+    let travel = sc.piston.travel.si;
+    // (striking it every cycle of a run on its limits has its own warning below)
+    let last_two_struck = {
+        let n = run.cycles.len();
+        n >= 2 && run.end_impacts.contains(&n) && run.end_impacts.contains(&(n - 1))
+    };
+    if !run.end_impacts.is_empty() && !last_two_struck {
+        w.push(format!(
+            "the piston struck its end stop (piston.travel, {}) in {} cycle(s), first in cycle {}: the stop's impact loss is in the energy audit, and an engine that needs its stop to turn is not the design's free piston",
+            freepiston_units::format_si(travel, freepiston_units::Dimension::LENGTH),
+            run.end_impacts.len(),
+            run.end_impacts[0]
+        ));
+    }
+    let reported = s["reported_cycle"]
+        .as_u64()
+        .and_then(|c| run.cycles.iter().find(|m| m.cycle as u64 == c));
+    if let Some(c) = reported.filter(|c| !run.end_impacts.contains(&c.cycle)) {
+        // turning within 0.5 % of the travel of the stop: a slightly larger expansion (more
+        // fuel, a lighter load) strikes it
+        let gap = travel - c.x_bdc;
+        if gap.is_finite() && gap < 5e-3 * travel {
+            w.push(format!(
+                "at BDC the piston turns {} short of its end stop (piston.travel {}) in the reported cycle: a slightly larger expansion strikes it; a larger compressor.bore or reservoir.pressure turns it back earlier",
+                freepiston_units::format_si(gap.max(0.0), freepiston_units::Dimension::LENGTH),
+                freepiston_units::format_si(travel, freepiston_units::Dimension::LENGTH)
+            ));
+        }
+        // Annand's automatic mean piston speed is built from the nominal frequency, not the
+        // engine's own (models.md §5; docs/presets/tian2009.md)
+        let auto = !matches!(
+            sc.cylinder
+                .heat_transfer
+                .as_ref()
+                .and_then(|h| h.mean_piston_speed),
+            Some(freepiston::scenario::quantity::Auto::Given(_))
+        );
+        let f_nominal = sc.simulation.nominal_frequency.si;
+        if let Some(f) = c
+            .frequency_hz
+            .filter(|f| auto && (f / f_nominal - 1.0).abs() > 0.1)
+        {
+            w.push(format!(
+                "the engine runs at {f:.1} Hz, {:+.0} % from simulation.nominal_frequency ({f_nominal:.1} Hz), from which Annand's automatic mean piston speed is taken (2 × exhaust port edge × nominal frequency = {:.2} m/s; the heat loss goes as its 0.7th power): set simulation.nominal_frequency near {f:.0} Hz, or cylinder.heat_transfer.mean_piston_speed, for a heat loss consistent with the cycle",
+                100.0 * (f / f_nominal - 1.0),
+                run.model.mean_piston_speed()
+            ));
+        }
+    }
     // (cycle 1 of a run from rest is the start-up, whose bounces are no skip-fire)
     let start_up = run.model.scenario.restart.is_none() && s["reported_cycle"].as_u64() == Some(1);
     if let Some(n) = s["oscillations_per_cycle"]
@@ -687,6 +737,18 @@ fn warnings(run: &HcciRun, s: &Value) -> Vec<String> {
             "the engine stopped running ({}), so the reported cycle is the last one it completed, not an operating point",
             run.status.as_str()
         ));
+    }
+    // An engine that stops within its first cycles from rest did not start, which says little
+    // of whether the design has a limit cycle (designs next to running ones often fail to start:
+    // docs/presets/tian2009.md, "Start-up")
+    let early = s["status_cycle"].as_u64().is_some_and(|c| c <= 3);
+    if early
+        && sc.restart.is_none()
+        && matches!(run.status, RunStatus::Misfire | RunStatus::Stalled)
+    {
+        w.push(
+            "the engine did not start from rest (typically its first compressions fall short of the ratio the charge needs to ignite); that does not mean the design has no limit cycle: start it from a running engine's state, the restart.toml a run of a neighbouring design writes (docs/scenario.md, \"[restart]\"), or give it more rebound energy (a larger spring preload, spring.free_position)".to_string(),
+        );
     }
     // a piston on a stop every cycle: the convergence test excludes cycles with an impact, so
     // no number of cycles converges it
@@ -963,18 +1025,26 @@ fn cycle_lines(s: &Value) -> String {
         num("compression_ratio_actual", 1.0, 1),
         num("peak_pressure", 1e-6, 2)
     );
+    // A cycle without a next TDC (the engine stopped after it, or the run ended) has no power,
+    // and its efficiencies, those of a cycle the engine did not repeat, print as "–" with them
+    // (a stalled start-up read "= – W, efficiency -4.1 %"; summary.json keeps them)
+    let repeated = s["frequency_hz"].as_f64().is_some_and(f64::is_finite);
     let _ = writeln!(
         o,
         "  indicated {} J/cycle = {} W{}, efficiency {} %{}",
         num("indicated_work", 1.0, 4),
         num("indicated_power", 1.0, 1),
         paper("30 W"),
-        num("indicated_efficiency", 100.0, 1),
+        if repeated {
+            num("indicated_efficiency", 100.0, 1)
+        } else {
+            "–".to_string()
+        },
         paper("24.4 %")
     );
     let pair = |k: &str, scale: f64| {
         let one = |q: &str| match s[k][q].as_f64() {
-            Some(v) if v.is_finite() => format!("{:.2}", v * scale),
+            Some(v) if v.is_finite() && repeated => format!("{:.2}", v * scale),
             _ => "–".to_string(),
         };
         (one("tian"), one("riofrio_eq5"))

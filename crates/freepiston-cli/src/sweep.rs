@@ -496,8 +496,24 @@ fn fmt_metric(key: &str, x: f64) -> String {
 fn constraint_line(c: &freepiston_sweep::optimize::Constraint, value: f64) -> String {
     let bound = fmt_metric(&c.key, c.bound);
     let as_written = c.text.replace(' ', "").contains(&bound.replace(' ', ""));
+    // within 0.1 % of its bound the value's four digits can read as the bound itself
+    // (`x_bdc = 8.7 mm` for 8.69992 mm against x_bdc<=8.7mm): the slack is given
+    let scale = c.bound.abs().max(1e-300);
+    let slack = match c.relation {
+        freepiston_sweep::optimize::Relation::AtLeast => (value - c.bound) / scale,
+        freepiston_sweep::optimize::Relation::AtMost => (c.bound - value) / scale,
+    };
+    let slack = if value != c.bound && slack.is_finite() && slack.abs() < 1e-3 {
+        format!(
+            ", relative {} {:.1e}",
+            if slack >= 0.0 { "slack" } else { "violation" },
+            slack.abs()
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "  constraint {}: {} = {}{}",
+        "  constraint {}: {} = {}{}{slack}",
         c.text,
         c.key,
         fmt_metric(&c.key, value),
@@ -779,8 +795,44 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
                         })
                     })
                     .collect();
+                // a closest design on the edge of the searched box may lie beyond it
+                let edges: Vec<String> = vars
+                    .iter()
+                    .zip(&t.result.inputs)
+                    .filter_map(|(v, &x)| {
+                        let (lo, hi) = (v.start.min(v.end), v.start.max(v.end));
+                        let near = |b: f64| (x - b).abs() <= 1e-3 * (hi - lo);
+                        let edge = if near(hi) {
+                            "upper"
+                        } else if near(lo) {
+                            "lower"
+                        } else {
+                            return None;
+                        };
+                        // in a readable unit (`16.33 g`, not `0.016327 kg`)
+                        let unit = v.unit.as_deref().unwrap_or("");
+                        let shown = freepiston_units::parse_quantity(&format!("{x} {unit}"))
+                            .map_or_else(
+                                |_| format!("{x} {unit}"),
+                                |q| freepiston_units::format_si(q.value, q.dimension),
+                            );
+                        Some(format!(
+                            "{} = {} on the {edge} end of its range",
+                            v.path,
+                            shown.trim()
+                        ))
+                    })
+                    .collect();
+                let edges = if edges.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " (with {}: the constraints may be met beyond it; widen the range)",
+                        edges.join(" and ")
+                    )
+                };
                 format!(
-                    "; the closest, eval {}, missed {}",
+                    "; the closest, eval {}, missed {}{edges}",
                     t.eval,
                     missed.join(" and ")
                 )
@@ -968,6 +1020,12 @@ mod tests {
         assert_eq!(
             constraint_line(&c, 300.0),
             "  constraint frequency_hz>=297Hz: frequency_hz = 300 Hz"
+        );
+        // on the bound to four digits: the slack is given
+        let c = parse_constraint("x_bdc<=8.7mm").unwrap();
+        assert_eq!(
+            constraint_line(&c, 8.69992e-3),
+            "  constraint x_bdc<=8.7mm: x_bdc = 8.7 mm, relative slack 9.2e-6"
         );
         let c = parse_constraint("converged>=1").unwrap();
         assert_eq!(

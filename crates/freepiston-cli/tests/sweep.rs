@@ -1503,7 +1503,15 @@ fn an_infeasible_optimisation_names_the_closest_design() {
         t.contains(
             "error: no optimum: no evaluated design satisfies the constraints; 4 evaluations, "
         ) && t.contains(", missed eta_sys = 1")
-            && t.contains(" % against eta_sys>=90 %; see "),
+            && t.contains(" % against eta_sys>=90 %"),
+        "{t}"
+    );
+    // the closest design is the heaviest piston the range allows: the constraint may be met
+    // beyond it, which the message says
+    assert!(
+        t.contains(
+            "(with piston.mass = 300 g on the upper end of its range: the constraints may be met beyond it; widen the range); see "
+        ),
         "{t}"
     );
 }

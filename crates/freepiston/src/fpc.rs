@@ -1109,7 +1109,8 @@ pub fn balance(net: &Network, y0: &[f64], y: &[f64]) -> (f64, f64, f64, EnergyAu
             _ => {}
         }
     }
-    audit.fuel_energy_released = released;
+    // (`+ 0.0`: an empty float sum is −0.0, which summary.json wrote as "-0.0")
+    audit.fuel_energy_released = released + 0.0;
     (res, scale, mres, audit)
 }
 

@@ -1,0 +1,170 @@
+//! A researcher's own designs, not the presets: what a run next to a start-up failure, a
+//! setting far from the engine's running point or a piston at its stop tells its reader, and
+//! `design hcci` for a slower, larger engine than the paper's.
+
+use std::path::Path;
+use std::process::Output;
+
+mod common;
+use common::{bin, preset_text, text, tmp};
+
+fn simulate(file: &str, out: &Path) -> Output {
+    bin()
+        .arg("simulate")
+        .arg(file)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+/// `tian2009` with each `from` replaced by `to` (once), written to `dir/s.toml`.
+fn edited(dir: &Path, edits: &[(&str, &str)]) -> String {
+    let mut toml = preset_text("tian2009");
+    for (from, to) in edits {
+        assert!(toml.contains(from), "tian2009 has no {from:?}");
+        toml = toml.replacen(from, to, 1);
+    }
+    let file = dir.join("s.toml");
+    std::fs::write(&file, toml).unwrap();
+    file.to_str().unwrap().to_string()
+}
+
+fn warnings(out: &Path) -> Vec<String> {
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    s["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap().to_string())
+        .collect()
+}
+
+/// The preset with `simulation.nominal_frequency = 200 Hz` still runs at about 301 Hz, but
+/// Annand's automatic mean piston speed is the nominal frequency's (2.12 instead of 3.18 m/s):
+/// the heat loss of another engine. The run says so, in summary.json and on the console; the
+/// preset itself (302.9 Hz against 300 Hz) is not warned of.
+#[test]
+fn a_nominal_frequency_far_from_the_running_one_is_warned_of() {
+    let dir = tmp("nominal-200");
+    let out = dir.join("run");
+    let file = edited(
+        &dir,
+        &[(
+            "nominal_frequency = \"300 Hz\"",
+            "nominal_frequency = \"200 Hz\"",
+        )],
+    );
+    let o = simulate(&file, &out);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let w = warnings(&out);
+    let hit = w
+        .iter()
+        .find(|w| w.contains("from simulation.nominal_frequency (200.0 Hz)"))
+        .unwrap_or_else(|| panic!("{w:?}"));
+    assert!(
+        hit.contains("Annand's automatic mean piston speed") && hit.contains("2.12 m/s"),
+        "{hit}"
+    );
+    assert!(t.contains("warning: the engine runs at 30"), "{t}");
+
+    let out = tmp("nominal-300").join("run");
+    let o = bin()
+        .args(["simulate", "--preset", "tian2009", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(warnings(&out).is_empty(), "{:?}", warnings(&out));
+}
+
+/// A spring 6 % softer than the preset's does not start the engine from rest (stalled at
+/// cycle 2): the run says that a failed start is not a design without a limit cycle and
+/// points to a restart, and the console does not print the start-up cycle's efficiencies as
+/// an operating point's (it printed "= – W, efficiency 5.3 %").
+#[test]
+fn a_design_that_does_not_start_says_how_to_start_it() {
+    let dir = tmp("no-start");
+    let out = dir.join("run");
+    let file = edited(
+        &dir,
+        &[("stiffness = \"1800 N/m\"", "stiffness = \"1700 N/m\"")],
+    );
+    let o = simulate(&file, &out);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(
+        warnings(&out)
+            .iter()
+            .any(|w| w.contains("did not start from rest") && w.contains("restart.toml")),
+        "{:?}",
+        warnings(&out)
+    );
+    assert!(t.contains("= – W, efficiency – %"), "{t}");
+    assert!(t.contains("overall efficiency – % (Tian)"), "{t}");
+}
+
+/// A 9 mm compressor absorbs too little of the first firings' expansion: the piston strikes
+/// its end stop in a start-up cycle and the run then converges. The converged run says that
+/// it struck the stop, and where (it said nothing).
+#[test]
+fn a_run_whose_piston_struck_its_end_stop_says_so() {
+    let dir = tmp("end-stop");
+    let out = dir.join("run");
+    let file = edited(&dir, &[("bore = \"10 mm\"", "bore = \"9 mm\"")]);
+    let o = simulate(&file, &out);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        warnings(&out).iter().any(|w| w.starts_with(
+            "the piston struck its end stop (piston.travel, 9 mm) in 1 cycle(s), first in cycle"
+        )),
+        "{:?}",
+        warnings(&out)
+    );
+}
+
+/// `design hcci` for a 10 mm bore at 200 Hz: the scaled base stalls at the base's nominal
+/// 300 Hz but runs (at about 302 Hz) probed at the target's, and the shared frequency ratio's
+/// softer spring (2434 N/m, 15.4 g) does not start, so the first guess keeps the probe's
+/// spring and puts the ratio in the mass. The search then meets every condition. (It ended
+/// with "no optimum: every evaluation failed" or, before the second probe, on the mass's
+/// upper bound at 218 Hz.)
+#[test]
+fn design_hcci_finds_a_slower_larger_engine() {
+    let dir = tmp("design-10mm-200hz");
+    let o = bin()
+        .args([
+            "design",
+            "hcci",
+            "--bore",
+            "10 mm",
+            "--frequency",
+            "200 Hz",
+            "--max-evals",
+            "60",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("N/m kept and"), "{t}");
+    assert!(!t.contains("the first guess does not run"), "{t}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("optimum/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["converged"], true);
+    let f = s["frequency_hz"].as_f64().unwrap();
+    assert!((f / 200.0 - 1.0).abs() <= 0.01 + 1e-9, "{f}");
+    // the scaled base reads as a design: no value needs more than six significant digits
+    let base = std::fs::read_to_string(dir.join("base.toml")).unwrap();
+    assert!(
+        base.contains("clearance_volume = \"0.00306122 mL\"")
+            && base.contains("bore = \"14.2857 mm\""),
+        "{base}"
+    );
+}
