@@ -684,12 +684,15 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
             serde_json::to_string_pretty(&out).map_err(Failure::run)?
         );
     } else {
+        // the inputs echoed as given, not rounded to four digits (`--from 222.75kPa` read
+        // "222.8 kPa")
+        let exact = freepiston_units::format_exact;
         println!(
             "Reservoir of {} from {} to {} (gamma = {gamma}, P_atm = {}):",
-            format_si(v, D::VOLUME),
-            format_si(p1, D::PRESSURE),
-            format_si(p2, D::PRESSURE),
-            format_si(patm, D::PRESSURE)
+            exact(v, D::VOLUME),
+            exact(p1, D::PRESSURE),
+            exact(p2, D::PRESSURE),
+            exact(patm, D::PRESSURE)
         );
         if emptying {
             println!(
