@@ -140,6 +140,24 @@ pub fn out_folder(dir: &std::path::Path) -> Result<(), Failure> {
     probe_writable(dir)
 }
 
+/// The checks of [`out_folder`], with its refusals, for a command that makes its folder only
+/// once its run has found the input good (`optimize` and `design hcci`: a refusal leaves no
+/// folder behind): the folders it had to create to probe `dir` (`dir` and each missing parent)
+/// are removed again, the deepest first, each only if empty.
+pub fn out_folder_probe(dir: &std::path::Path) -> Result<(), Failure> {
+    let missing: Vec<&std::path::Path> = dir
+        .ancestors()
+        .take_while(|p| !p.as_os_str().is_empty() && p.symlink_metadata().is_err())
+        .collect();
+    let checked = out_folder(dir);
+    for p in missing {
+        if std::fs::remove_dir(p).is_err() {
+            break;
+        }
+    }
+    checked
+}
+
 /// Whether a file can be created in `dir` and removed again (a hidden file named after this
 /// process, so that two runs into one folder do not meet); refused as bad input otherwise.
 fn probe_writable(dir: &std::path::Path) -> Result<(), Failure> {

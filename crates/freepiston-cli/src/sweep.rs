@@ -175,18 +175,6 @@ fn threads_ok(t: Option<usize>) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Refuses an `--out` that is a file, without creating the folder: it is created only once
-/// every input is checked (a refused sweep or optimisation leaves no empty folder behind).
-fn check_out(dir: &Path) -> Result<(), Failure> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(Failure::input(format!(
-            "--out {}: is a file, not a folder (give a folder; it is created if missing)",
-            dir.display()
-        )));
-    }
-    Ok(())
-}
-
 /// Refuses an `--out` of `optimize` (and `design hcci`, which optimises into it) that is
 /// another command's folder, before anything runs or is written: a sweep's (its tables would
 /// read the optimisation's history and optimum as part of it, and a resumed sweep would not
@@ -197,7 +185,9 @@ fn check_out(dir: &Path) -> Result<(), Failure> {
 /// for the refusal) that holds a sweep or a `simulate` run; return the files of an earlier
 /// optimisation there, which the command replaces (empty if none), for its note.
 pub(crate) fn check_optimize_out(dir: &Path, writes: &str) -> Result<Vec<&'static str>, Failure> {
-    check_out(dir)?;
+    // every way the folder cannot be used, before the search: the folder itself is made only
+    // once the search has run (a refusal by its first run leaves none behind)
+    crate::out_folder_probe(dir)?;
     if dir.join(freepiston_sweep::results::MANIFEST).exists() {
         return Err(Failure::input(format!(
             "--out {}: holds a sweep ({}); {writes}, so give it a folder of its own",
@@ -304,7 +294,13 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
             Progress::Auto
         },
     };
-    check_out(&a.out)?;
+    // every input is checked: the folder is made (or, existing, probed) before the first case,
+    // so that an --out that cannot be used is bad input told with the system's reason, as every
+    // command's; a missing folder to --resume is left to the refusal below ("nothing to
+    // resume"), which makes none
+    if !(a.resume && a.out.symlink_metadata().is_err()) {
+        crate::out_folder(&a.out)?;
+    }
     // announced once the folder is this sweep's: a sweep refused there prints only its refusal
     let announce = || {
         if !a.quiet {
@@ -681,7 +677,6 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     };
     // the problem is checked before it is announced: a refusal prints only itself
     opt::check_problem(&vars, &settings).map_err(fail)?;
-    check_out(&a.out)?;
     refused_bounds(&base, &vars, &a.vary);
     if !a.quiet {
         println!(

@@ -175,7 +175,7 @@ fn an_out_folder_that_cannot_be_written_into_is_refused_before_the_run() {
 /// Every `--out` that cannot be used is bad input (exit 2) with the path and the system's
 /// reason, for the commands that make their folder with `out_folder`: a folder below a file
 /// ("Not a directory"), a name longer than the system takes, a place that takes no folders
-/// (`/proc`). (A sweep makes its folder itself.)
+/// (`/proc`). (`sweep` and `optimize`: `robust2.rs`.)
 #[test]
 fn every_out_that_cannot_be_created_is_bad_input() {
     let d = tmp("out-cannot-be-created");
