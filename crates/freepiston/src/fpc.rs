@@ -711,7 +711,7 @@ impl FpcModel {
                 "must be positive",
             ));
         }
-        Ok(Self {
+        let model = Self {
             species,
             fuel,
             air,
@@ -736,7 +736,21 @@ impl FpcModel {
             target_pressure: target,
             burned_start,
             scenario: s.clone(),
-        })
+        };
+        model.check_network()?;
+        Ok(model)
+    }
+
+    /// Build the first shot's network ([`Self::network`] at [`Self::initial_reservoir`]), whose
+    /// elements check their parameters once more, and return a value they refuse as bad input
+    /// named by its scenario field ([`crate::scenario::fpc::network_error`]), as the HCCI
+    /// engine's run does: not a run failure that names only the element. [`Self::new`] calls
+    /// it, so every run (`simulate`, a sweep's case) is refused so before it starts. The
+    /// scenario's checks refuse every such value first; this is the backstop.
+    pub fn check_network(&self) -> Result<(), ScenarioError> {
+        self.network(self.initial_reservoir())
+            .map(|_| ())
+            .map_err(|e| crate::scenario::fpc::network_error(&e))
     }
 
     /// Mass fraction of fuel in the charge [-].

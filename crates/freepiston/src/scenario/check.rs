@@ -609,4 +609,40 @@ mod tests {
             ("combustion.intake_valve.discharge_coefficient", "0")
         );
     }
+
+    /// The compressor's model checks its first shot's network itself (`FpcModel::new` calls
+    /// `check_network`), and a value the network refuses is bad input named by its field, as
+    /// the HCCI engine's run names it, not a run failure that names only the element.
+    #[test]
+    fn the_fpc_model_refuses_a_network_value_by_its_field() {
+        use super::super::quantity::Q;
+        use super::super::Scenario;
+        let Scenario::Fpc(s) = preset("riofrio-barth") else {
+            panic!()
+        };
+        let model = crate::fpc::FpcModel::new(&s).unwrap();
+        model.check_network().unwrap();
+        type Edit = fn(&mut super::super::FpcScenario);
+        let cases: &[(Edit, &str, &str, &str)] = &[
+            (
+                |s| s.magnets.decay_length = Some(Q::new(0.0)),
+                "magnets.decay_length",
+                "0",
+                "magnet \"magnet_start\"",
+            ),
+            (
+                |s| s.compressor.delivery_valve.opening_range = Some(Q::new(0.0)),
+                "compressor.delivery_valve.opening_range",
+                "0 Pa",
+                "check valve \"delivery\"",
+            ),
+        ];
+        for (edit, path, value, element) in cases {
+            let mut m = model.clone();
+            edit(&mut m.scenario);
+            let (p, v, allowed) = invalid(m.check_network().unwrap_err());
+            assert_eq!((p.as_str(), v.as_str()), (*path, *value));
+            assert!(allowed.contains(element), "{allowed}");
+        }
+    }
 }

@@ -668,18 +668,8 @@ impl Scenario {
     /// ([`check::network_error`]).
     pub fn check(&self) -> Result<(), ScenarioError> {
         match self {
-            Scenario::Fpc(s) => {
-                let model = crate::fpc::FpcModel::new(s)?;
-                let t_amb = s.ambient.temperature.si;
-                let reservoir = (
-                    s.reservoir.pressure.si,
-                    s.reservoir.temperature.map_or(t_amb, |q| q.si),
-                );
-                model
-                    .network(reservoir)
-                    .map(|_| ())
-                    .map_err(|e| fpc::network_error(&e))
-            }
+            // (the model checks its first shot's network itself, `FpcModel::check_network`)
+            Scenario::Fpc(s) => crate::fpc::FpcModel::new(s).map(|_| ()),
             Scenario::Hcci(s) => crate::hcci::HcciModel::new(s)?
                 .network()
                 .map(|_| ())
