@@ -1,6 +1,7 @@
-//! An `--out` of `sweep` and `optimize` that cannot be used is bad input told at once (exit 2,
-//! with the path and the system's reason, before any case or evaluation runs), as every other
-//! command's.
+//! Input told as bad input, at once and by its name: an `--out` of `sweep` and `optimize` that
+//! cannot be used (exit 2, with the path and the system's reason, before any case or
+//! evaluation runs), as every other command's; a compressor's `combustion.burn_duration`
+//! outside 0 or 1 µs to 1 s.
 
 use std::path::Path;
 use std::process::Output;
@@ -123,5 +124,71 @@ fn an_optimize_out_that_cannot_be_used_is_refused_before_the_search() {
     assert_eq!(o.status.code(), Some(2), "{t}");
     assert!(t.contains("--max-evals = 0"), "{t}");
     assert!(!d.join("new").exists(), "the refusal left a folder behind");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A copy of `preset` with each `from` replaced by `to` (once), written to `dir/NAME.toml`.
+fn edited(preset: &str, dir: &Path, name: &str, edits: &[(&str, &str)]) -> String {
+    let mut toml = common::preset_text(preset);
+    for (from, to) in edits {
+        assert!(toml.contains(from), "{preset} has no {from:?}");
+        toml = toml.replacen(from, to, 1);
+    }
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, toml).unwrap();
+    file.to_str().unwrap().to_string()
+}
+
+/// The compressor's `combustion.burn_duration` is 0 (burned at once) or 1 µs to 1 s, told with
+/// the field, the value and the range before anything is written (1e-14 s passed and then
+/// stopped the solver at the spark with "step size too small", exit 1); 0 and 1 µs run.
+#[test]
+fn a_compressor_burn_duration_is_0_or_1_us_to_1_s() {
+    let d = tmp("burn-duration");
+    let from = "burn_duration = \"4 ms\"";
+    for (value, shown, typo) in [
+        ("\"1e-14 s\"", "10 fs", None),
+        ("\"0.5 us\"", "500 ns", Some("500 µs")),
+        ("\"2 s\"", "2 s", Some("2 ms")),
+        ("4", "4 s", Some("4 ms")),
+    ] {
+        let file = edited(
+            "riofrio-barth-experiment",
+            &d,
+            "bad",
+            &[(from, &format!("burn_duration = {value}"))],
+        );
+        let out = d.join("bad");
+        let o = run(&["simulate", &file, "--out", s(&out)]);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{value}: {t}");
+        assert!(
+            t.contains(&format!(
+                "`combustion.burn_duration` = {shown}: must be 0 (the charge burned at once at \
+                 the spark, at constant volume) or lie between 1 µs and 1 s"
+            )),
+            "{value}: {t}"
+        );
+        match typo {
+            Some(x) => assert!(t.contains(&format!("a unit typo, {x} meant?")), "{t}"),
+            None => assert!(!t.contains("unit typo"), "{t}"),
+        }
+        assert!(!t.contains("step size"), "{t}");
+        assert!(
+            !out.exists(),
+            "{value}: the refusal wrote {}",
+            out.display()
+        );
+    }
+    for value in ["\"0 s\"", "\"1 us\""] {
+        let file = edited(
+            "riofrio-barth-experiment",
+            &d,
+            "good",
+            &[(from, &format!("burn_duration = {value}"))],
+        );
+        let o = run(&["simulate", &file, "--out", s(&d.join("good")), "--quiet"]);
+        assert!(o.status.success(), "{value}: {}", text(&o));
+    }
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -352,6 +352,13 @@ fn read_max_steps<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Er
 /// the current state time").
 pub const MIN_END_TIME: f64 = 1e-4;
 
+/// Accepted nonzero `combustion.burn_duration` \[s\]: 1 µs to 1 s (0, the default, burns the
+/// charge at once at the spark, at constant volume). A flame crosses a compressor's chamber in
+/// milliseconds (the `riofrio-barth-experiment` preset's 4 ms; a deliberately slow 200 ms
+/// burn is still running when the stroke ends); a burn of 1e-14 s stopped the solver at the
+/// spark ("step size too small"), and one longer than 1 s would not burn within any shot.
+pub const BURN_DURATION_RANGE: (f64, f64) = (1e-6, 1.0);
+
 /// Accepted `piston.stroke` \[m\]: 1 mm to 2 m (the presets' 101.6 mm).
 pub const STROKE_RANGE: (f64, f64) = (1e-3, 2.0);
 
@@ -1023,7 +1030,33 @@ impl FpcScenario {
             ambient_temperature("combustion.charge_temperature", t)?;
         }
         nonneg_q("combustion.spark_time", c.spark_time)?;
-        nonneg_q("combustion.burn_duration", c.burn_duration)?;
+        let burn = nonneg_q("combustion.burn_duration", c.burn_duration)?;
+        if burn > 0.0 {
+            super::check::within::<Time>(
+                "combustion.burn_duration",
+                burn,
+                BURN_DURATION_RANGE,
+                "a flame crosses a compressor's chamber in milliseconds, the \
+                 riofrio-barth-experiment preset's 4 ms; a shorter burn is faster than the \
+                 solver can step, and a longer one would not burn within a shot",
+            )
+            .map_err(|e| match e {
+                ScenarioError::Invalid {
+                    path,
+                    value,
+                    allowed,
+                } => ScenarioError::Invalid {
+                    path,
+                    value,
+                    allowed: format!(
+                        "must be 0 (the charge burned at once at the spark, at constant volume) \
+                         or {}",
+                        allowed.trim_start_matches("must ")
+                    ),
+                },
+                e => e,
+            })?;
+        }
         pos("combustion.wiebe_a", c.wiebe_a.unwrap_or(6.908))?;
         nonneg("combustion.wiebe_m", c.wiebe_m.unwrap_or(2.0))?;
         c.intake_valve.validate("combustion.intake_valve")?;
