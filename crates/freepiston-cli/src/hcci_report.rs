@@ -674,6 +674,12 @@ fn warnings(run: &HcciRun, s: &Value) -> Vec<String> {
         }
         _ => None,
     };
+    // a run its limit ended before its first cycle did has nothing to report per cycle: said
+    // so, and `simulate` exits 1 on it (an engine that stopped in its first cycle says its
+    // status)
+    if let Some(limit) = limit.filter(|_| no_cycle_completed(run)) {
+        w.push(no_cycle_warning(run, limit));
+    }
     if n_cycles > 0
         && matches!(
             run.status,
@@ -756,6 +762,35 @@ fn open_audit(run: &HcciRun) -> Option<String> {
         sim.rtol,
         freepiston::scenario::hcci::RTOL_RANGE.0
     ))
+}
+
+/// Whether a run ended on its limits (`simulation.end_time`, `simulation.max_cycles`) before
+/// its first cycle completed, without a failure or an engine that stopped: a run with no
+/// operating point, whose cycle metrics are all null (`simulate` exits 1 on it).
+pub fn no_cycle_completed(run: &HcciRun) -> bool {
+    run.cycles.is_empty()
+        && run.failure.is_none()
+        && matches!(run.status, RunStatus::EndTime | RunStatus::CycleLimit)
+}
+
+/// The warning of a run that [`no_cycle_completed`], ended by `limit` (the setting's path).
+fn no_cycle_warning(run: &HcciRun, limit: &str) -> String {
+    let sim = &run.model.scenario.simulation;
+    let t = run.simulated_time;
+    let periods = t * sim.nominal_frequency.si;
+    format!(
+        "no engine cycle completed (trapping to trapping) in the {} simulated before {limit} \
+         ended the run ({periods:.1} nominal periods of {}): there is no reported cycle, so the \
+         cycle metrics (frequency, stroke, powers, efficiencies, the cycle's audit) are null and \
+         cycles.csv has its header only; the time series and events of the run are written. A \
+         start from rest completes its first cycle only after several nominal periods (the \
+         tian2009 preset's ends at 25.5 ms, 7.6 periods of its 300 Hz): raise {limit}",
+        freepiston_units::format_si(t, freepiston_units::Dimension::TIME),
+        freepiston_units::format_si(
+            sim.nominal_frequency.si,
+            freepiston_units::Dimension::FREQUENCY
+        ),
+    )
 }
 
 /// Print the summary for a person.
@@ -890,7 +925,8 @@ pub fn wrote_line(run: &HcciRun, s: &Value, out: &Path, whole: bool, files: &Out
         } else {
             ""
         },
-        match (whole, run.model.scenario.restart.is_some()) {
+        // (a run of fewer than five cycles writes all of it, `write_results`'s span)
+        match (whole || run.cycles.len() < 5, run.model.scenario.restart.is_some()) {
             (true, _) => "the whole run",
             (false, false) => "last cycles; --whole-run for the start-up",
             (false, true) => "last cycles; --whole-run for the whole run",

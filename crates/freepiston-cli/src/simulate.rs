@@ -809,7 +809,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
             }
             fresh.note(a.quiet);
             // an engine that stopped running has no operating point to report: exit 1, as a
-            // sweep counts such a case failed (a run cut off by its limits is a result, exit 0)
+            // sweep counts such a case failed (a run cut off by its limits is a result, exit 0,
+            // once it has completed a cycle)
             use freepiston::hcci::RunStatus as St;
             let failed = match &run.failure {
                 Some(e) => Some(format!(
@@ -830,6 +831,22 @@ pub fn run(a: Args) -> Result<(), Failure> {
                         out.display()
                     ))
                 }
+                // no cycle completed before the run's limit: no operating point either (its
+                // warning, in summary.json and above, says what is written and what to raise)
+                None if crate::hcci_report::no_cycle_completed(&run) => Some(format!(
+                    "no engine cycle completed before {} ended the run ({} simulated), so it has \
+                     no cycle metrics (null in summary.json); raise it\n  (the run up to there, \
+                     its time series and events, is in {})",
+                    match run.status {
+                        St::CycleLimit => "simulation.max_cycles",
+                        _ => "simulation.end_time",
+                    },
+                    freepiston_units::format_si(
+                        run.simulated_time,
+                        freepiston_units::Dimension::TIME
+                    ),
+                    out.display()
+                )),
                 None => None,
             };
             if let Some(f) = run_error(failed, &files) {

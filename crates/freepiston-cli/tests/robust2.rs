@@ -1,7 +1,8 @@
 //! Input told as bad input, at once and by its name: an `--out` of `sweep` and `optimize` that
 //! cannot be used (exit 2, with the path and the system's reason, before any case or
 //! evaluation runs), as every other command's; a compressor's `combustion.burn_duration`
-//! outside 0 or 1 µs to 1 s.
+//! outside 0 or 1 µs to 1 s. And an HCCI run that its end time stops before its first cycle
+//! completes writes what it computed, warns, and exits 1.
 
 use std::path::Path;
 use std::process::Output;
@@ -190,5 +191,76 @@ fn a_compressor_burn_duration_is_0_or_1_us_to_1_s() {
         let o = run(&["simulate", &file, "--out", s(&d.join("good")), "--quiet"]);
         assert!(o.status.success(), "{value}: {}", text(&o));
     }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// An HCCI run whose `simulation.end_time` (10 ms, three nominal periods of tian2009) ends it
+/// before its first cycle completes (at 25.5 ms) has no operating point: it writes what it
+/// computed (summary.json, the time series, the events, cycles.csv's header), warns on the
+/// console and in `warnings` that no cycle completed and its cycle metrics are null, and exits
+/// 1 as an engine that stopped does (it exited 0 with only "no complete cycle"). One that
+/// completes a cycle before its end time (30 ms) is a result, exit 0, as before.
+#[test]
+fn an_hcci_run_that_ends_before_its_first_cycle_warns_and_exits_1() {
+    let d = tmp("no-cycle");
+    let file = edited(
+        "tian2009",
+        &d,
+        "short",
+        &[("end_time = \"1 s\"", "end_time = \"10 ms\"")],
+    );
+    for quiet in [false, true] {
+        let out = d.join(if quiet { "quiet" } else { "out" });
+        let mut args = vec!["simulate", &file, "--out", s(&out)];
+        if quiet {
+            args.push("--quiet");
+        }
+        let o = run(&args);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(1), "{t}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(
+                "error: no engine cycle completed before simulation.end_time ended the run \
+                 (10 ms simulated), so it has no cycle metrics (null in summary.json); raise it"
+            ),
+            "{t}"
+        );
+        assert!(err.contains(&format!("is in {}", out.display())), "{t}");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["status"], "end-time", "{summary}");
+        assert_eq!(summary["cycles"], 0, "{summary}");
+        assert!(summary["frequency_hz"].is_null() && summary["indicated_power"].is_null());
+        let w = summary["warnings"][0].as_str().unwrap();
+        assert!(
+            w.starts_with(
+                "no engine cycle completed (trapping to trapping) in the 10 ms simulated before \
+                 simulation.end_time ended the run (3.0 nominal periods of 300 Hz)"
+            ) && w.ends_with("raise simulation.end_time"),
+            "{w}"
+        );
+        if !quiet {
+            assert!(t.contains(&format!("  warning: {w}")), "{t}");
+            assert!(t.contains("timeseries.csv (the whole run)"), "{t}");
+        }
+        // what was computed is written
+        for f in ["timeseries.csv", "events.csv", "cycles.csv", "piston.png"] {
+            assert!(out.join(f).is_file(), "{f} missing: {t}");
+        }
+        let rows = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+        assert!(rows.lines().count() > 100, "{} rows", rows.lines().count());
+        // no cycle to continue from
+        assert!(!out.join("restart.toml").exists());
+    }
+    let file = edited(
+        "tian2009",
+        &d,
+        "first",
+        &[("end_time = \"1 s\"", "end_time = \"30 ms\"")],
+    );
+    let o = run(&["simulate", &file, "--out", s(&d.join("first")), "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&d);
 }
