@@ -750,6 +750,110 @@ struct Layout {
     y_fmt: TickFormat,
     /// The legend goes in the strip right of the plot (see [`legend_room`]), not inside.
     legend_outside: bool,
+    /// The y axis's name as it is set ([`YLabel::fit`]).
+    y_label: YLabel,
+}
+
+/// A y axis's name as set beside its plot: typeset ([`ticks::typeset_label`]), on one line at
+/// the size of every axis name where it fits the plot's height, else broken at a space onto two
+/// lines at that size, and only where even its longer line does not fit set smaller (down to
+/// 60 %), the y name alone. (It used to be set smaller on one line, and the panel's x name with
+/// it, as plotters sets both in one style: "delivery ratio x rpm [rpm]" and "indicated power
+/// density [W/cm³]" in a short panel were smaller than their neighbours' names.)
+#[derive(Clone)]
+struct YLabel {
+    /// The lines, outermost first (empty: no name).
+    lines: Vec<String>,
+    /// Their style.
+    style: TextStyle<'static>,
+    /// The distance in pixels from one line's top to the next's (a line's height and some
+    /// leading).
+    line_h: f64,
+}
+
+impl YLabel {
+    /// The name `label` set for a plot `plot_h` pixels high, at `size` (the axis names' em
+    /// size in pixels) where it fits.
+    fn fit<DB: DrawingBackend>(
+        area: &DrawingArea<DB, Shift>,
+        label: &str,
+        size: f64,
+        plot_h: f64,
+    ) -> Result<Self, DrawingAreaErrorKind<DB::ErrorType>> {
+        let text = ticks::typeset_label(label);
+        let style = text_style(size);
+        let height = |st: &TextStyle<'_>| -> Result<f64, DrawingAreaErrorKind<DB::ErrorType>> {
+            Ok(1.15 * f64::from(area.estimate_text_size("Ag", st)?.1))
+        };
+        if text.trim().is_empty() {
+            let line_h = height(&style)?;
+            return Ok(Self {
+                lines: Vec::new(),
+                style,
+                line_h,
+            });
+        }
+        let width = |t: &str| -> Result<f64, DrawingAreaErrorKind<DB::ErrorType>> {
+            Ok(f64::from(area.estimate_text_size(t, &style)?.0))
+        };
+        let room = 0.95 * plot_h.max(1.0);
+        let whole = width(&text)?;
+        let mut lines = vec![text.clone()];
+        let mut widest = whole;
+        if whole > room {
+            // the break whose longer line is the shortest
+            for (left, right) in label_breaks(&text) {
+                let w = width(left)?.max(width(right)?);
+                if w < widest {
+                    widest = w;
+                    lines = vec![left.to_string(), right.to_string()];
+                }
+            }
+        }
+        let style = if widest > room {
+            text_style(size * (room / widest).max(0.6))
+        } else {
+            style
+        };
+        let line_h = height(&style)?;
+        Ok(Self {
+            lines,
+            style,
+            line_h,
+        })
+    }
+
+    /// The width it takes left of the tick labels, with `gap` pixels between it and them (0
+    /// without a name).
+    fn thickness(&self, gap: f64) -> f64 {
+        match self.lines.len() {
+            0 => 0.0,
+            // (the last line without its leading, as one line was always measured)
+            n => (n as f64 - 1.0) * self.line_h + self.line_h / 1.15 + gap,
+        }
+    }
+}
+
+/// The ways to break an axis name onto two lines: at each space outside a unit's brackets
+/// (`"delivery ratio x rpm [rpm]"` → `("delivery ratio x", "rpm [rpm]")`, …), the two parts
+/// trimmed, neither empty.
+fn label_breaks(text: &str) -> Vec<(&str, &str)> {
+    let mut depth = 0i32;
+    let mut out = Vec::new();
+    for (i, c) in text.char_indices() {
+        match c {
+            '[' | '(' => depth += 1,
+            ']' | ')' => depth -= 1,
+            ' ' if depth <= 0 => {
+                let (l, r) = (text[..i].trim(), text[i + 1..].trim());
+                if !l.is_empty() && !r.is_empty() {
+                    out.push((l, r));
+                }
+            }
+            _ => {}
+        }
+    }
+    out
 }
 
 impl Layout {
@@ -822,10 +926,12 @@ fn draw_panel<DB: DrawingBackend>(
     let x_area = label_dist + tick_h + desc(&p.panel.x_label) + px(8.0);
     let plot_h = (ah - x_area - m_top - m_bottom).max(20.0);
     let n_y = ((plot_h / (tick_h * 2.6)) as usize).clamp(2, 10);
+    let y_label = YLabel::fit(area, &p.panel.y_label, 26.0 * s, plot_h)?;
+    let y_desc = y_label.thickness(gap);
     let y_area_of = |y: &Axis| -> Result<f64, DrawingAreaErrorKind<DB::ErrorType>> {
         let (t, f) = y.ticks(n_y);
         let w = widest_label(area, &t, &f, &tick_style)?;
-        Ok((label_dist + w + desc(&p.panel.y_label) + px(8.0)).max(min.y_area))
+        Ok((label_dist + w + y_desc + px(8.0)).max(min.y_area))
     };
     // room above the data, or a strip right of the plot, for a legend that would cover data
     // wherever it went inside
@@ -868,6 +974,7 @@ fn draw_panel<DB: DrawingBackend>(
         y_ticks,
         y_fmt,
         legend_outside: room.strip > 0.0,
+        y_label,
     };
 
     let xr = p.x.lo..p.x.hi;
@@ -1019,7 +1126,9 @@ struct LegendRoom {
 ///
 /// Inside the plot where some place covers no data (the y axis is the data's); else, with the
 /// range grown upwards by the box's height so that the box sits above the data, if that adds
-/// at most [`MAX_HEADROOM`] of the range; else in a strip right of the plot, the y axis staying
+/// at most [`MAX_HEADROOM`] of the range; else in a corner, the range grown at its top or
+/// bottom by what the data under that corner need ([`corner_room`]), again if that adds at most
+/// [`MAX_HEADROOM`]; else in a strip right of the plot, the y axis staying
 /// the data's, if the box is no taller than the plot and the strip no wider than [`MAX_STRIP`]
 /// of the panel. Where neither fits, the room above the data for a box less than half the
 /// plot's height, or (taller) inside over the data, drawn translucent. A panel in a column that
@@ -1065,6 +1174,8 @@ fn legend_room(
     };
     if f < 0.5 && grow <= MAX_HEADROOM {
         inside(grown())
+    } else if let Some(y) = corner_room(p, (box_w, box_h), (plot_w, plot_h), inset) {
+        inside(y)
     } else if fits_strip {
         beside
     } else if f < 0.5 {
@@ -1074,15 +1185,10 @@ fn legend_room(
     }
 }
 
-/// Whether a legend box of `(box_w, box_h)` pixels would cover data (its lines sampled every
-/// few pixels, its points, its reference lines) at every place [`legend_places`] offers in a
-/// plot of `(plot_w, plot_h)` pixels over the data's own axes.
-fn covers_data_everywhere(
-    p: &PreparedPanel<'_>,
-    (box_w, box_h): (i32, i32),
-    (plot_w, plot_h): (f64, f64),
-    inset: i32,
-) -> bool {
+/// Where the data of `p` are drawn in a plot of `(plot_w, plot_h)` pixels over the data's own
+/// axes, in plot pixels from its top left: its lines sampled every few pixels, its points, its
+/// reference lines.
+fn data_pixels(p: &PreparedPanel<'_>, (plot_w, plot_h): (f64, f64)) -> Vec<(i32, i32)> {
     let y = p.y;
     let frac = |a: &Axis, v: f64| {
         if a.log {
@@ -1122,12 +1228,98 @@ fn covers_data_everywhere(
     for (h, _) in &p.hlines {
         sample(to_px((p.x.lo, *h)), to_px((p.x.hi, *h)));
     }
+    pts
+}
+
+/// Whether a legend box of `(box_w, box_h)` pixels would cover data (its lines sampled every
+/// few pixels, its points, its reference lines) at every place [`legend_places`] offers in a
+/// plot of `(plot_w, plot_h)` pixels over the data's own axes.
+fn covers_data_everywhere(
+    p: &PreparedPanel<'_>,
+    (box_w, box_h): (i32, i32),
+    (plot_w, plot_h): (f64, f64),
+    inset: i32,
+) -> bool {
+    let pts = data_pixels(p, (plot_w, plot_h));
     let (w, h) = (plot_w as i32, plot_h as i32);
     let right = (w - box_w - inset).max(0);
     let bottom = (h - box_h - inset).max(0);
     !legend_places(right, bottom, inset).iter().any(|&(x, yy)| {
         !pts.iter()
             .any(|&(u, v)| u >= x && u <= x + box_w && v >= yy && v <= yy + box_h)
+    })
+}
+
+/// The y axis grown the least, at its top or its bottom, so that a legend box of
+/// `(box_w, box_h)` pixels fits into one corner of the plot clear of the data, if that adds at
+/// most [`MAX_HEADROOM`] of the range: only the data under the box's own columns must clear it,
+/// so where the data leave a corner nearly free (the needed compression ratio low at high
+/// speed, below a curve and a reference line that span the top) a sliver of range makes room
+/// that the whole width's headroom could not.
+fn corner_room(
+    p: &PreparedPanel<'_>,
+    (box_w, box_h): (i32, i32),
+    (plot_w, plot_h): (f64, f64),
+    inset: i32,
+) -> Option<Axis> {
+    let pts = data_pixels(p, (plot_w, plot_h));
+    // (a few pixels spare, for the tick labels of the grown axis changing the plot's width)
+    let spare = 4;
+    let w = plot_w as i32;
+    let columns = [
+        (inset - spare, inset + box_w + spare),
+        (w - inset - box_w - spare, w - inset + spare),
+    ];
+    // the box's share of the plot's height, with its insets
+    let b = f64::from(box_h + 2 * inset + spare) / plot_h;
+    if b >= 0.5 {
+        return None;
+    }
+    let mut best: Option<(f64, bool)> = None;
+    for (x0, x1) in columns {
+        // the data's highest and lowest place under the box, as shares of the height from the
+        // bottom (none: the columns hold no data)
+        let under: Vec<f64> = pts
+            .iter()
+            .filter(|&&(u, _)| u >= x0 && u <= x1)
+            .map(|&(_, v)| 1.0 - f64::from(v) / plot_h)
+            .collect();
+        let top = under.iter().copied().fold(0.0, f64::max);
+        let low = under.iter().copied().fold(1.0, f64::min);
+        // grown by g of the range at the top, a share s sits at s/(1 + g): the box's bottom
+        // edge must clear the highest; at the bottom, (s + g)/(1 + g) must clear its top edge
+        for (g, at_top) in [
+            (((top - 1.0 + b) / (1.0 - b)).max(0.0), true),
+            (((b - low) / (1.0 - b)).max(0.0), false),
+        ] {
+            if best.is_none_or(|(bg, _)| g < bg) {
+                best = Some((g, at_top));
+            }
+        }
+    }
+    let (g, at_top) = best?;
+    if g > MAX_HEADROOM {
+        return None;
+    }
+    let y = p.y;
+    let grow = |a: f64, b: f64, by: f64| a + (a - b) * by;
+    Some(match (y.log, at_top) {
+        (false, true) => Axis {
+            hi: grow(y.hi, y.lo, g),
+            ..y
+        },
+        (false, false) => Axis {
+            lo: grow(y.lo, y.hi, g),
+            ..y
+        },
+        (true, true) => Axis {
+            hi: grow(y.hi.ln(), y.lo.ln(), g).exp(),
+            ..y
+        },
+        (true, false) => Axis {
+            lo: grow(y.lo.ln(), y.hi.ln(), g).exp(),
+            ..y
+        },
     })
 }
 
@@ -1172,20 +1364,6 @@ where
     };
     let xf = |v: &f64| x_fmt.format(*v);
     let yf = |v: &f64| y_fmt.format(*v);
-    // a y label longer than its panel is high (a short panel of a multi-panel figure: "reservoir
-    // pressure after cooling [kPa]" ran off the canvas) is set smaller to fit, down to 60 %;
-    // the panel's x label with it, as plotters sets both in one style
-    let y_label = ticks::typeset_label(&p.panel.y_label);
-    let label_style = {
-        let (_, h) = area.dim_in_pixel();
-        let room = 0.95 * f64::from((h as i32 - m_top - m_bottom - l.x_area).max(1));
-        let (w, _) = area.estimate_text_size(&y_label, label_style)?;
-        if !y_label.is_empty() && f64::from(w) > room {
-            text_style(26.0 * l.s * (room / f64::from(w)).max(0.6))
-        } else {
-            label_style.clone()
-        }
-    };
     {
         let mut mesh = chart.configure_mesh();
         mesh.x_labels(l.x_ticks.len())
@@ -1193,7 +1371,7 @@ where
             .x_label_formatter(&xf)
             .y_label_formatter(&yf)
             .label_style(tick_style.clone())
-            .axis_desc_style(label_style)
+            .axis_desc_style(label_style.clone())
             .bold_line_style(grid_style)
             .light_line_style(TRANSPARENT)
             .axis_style(axis_style)
@@ -1201,10 +1379,24 @@ where
         if !p.panel.x_label.is_empty() {
             mesh.x_desc(ticks::typeset_label(&p.panel.x_label));
         }
-        if !y_label.is_empty() {
-            mesh.y_desc(y_label);
-        }
         mesh.draw()?;
+    }
+    // the y name: as plotters sets an axis name (rotated, its top at the left of the label
+    // area, centred on the plot's height), a line after another
+    if !l.y_label.lines.is_empty() {
+        let (_, ay) = area.get_base_pixel();
+        let (_, oy) = chart.plotting_area().get_base_pixel();
+        let (_, plot_h) = chart.plotting_area().dim_in_pixel();
+        let centre = oy - ay + plot_h as i32 / 2;
+        let style = l
+            .y_label
+            .style
+            .transform(FontTransform::Rotate270)
+            .pos(Pos::new(HPos::Center, VPos::Top));
+        for (k, line) in l.y_label.lines.iter().enumerate() {
+            let x = m_left + (k as f64 * l.y_label.line_h).round() as i32;
+            area.draw_text(line, &style, (x, centre))?;
+        }
     }
     // Close the frame (top and right edges).
     chart.draw_series(std::iter::once(Rectangle::new(
@@ -1902,6 +2094,122 @@ mod tests {
                 "{c}"
             );
         }
+    }
+
+    /// An axis name breaks only at a space outside a unit's brackets.
+    #[test]
+    fn axis_names_break_outside_brackets() {
+        assert_eq!(
+            label_breaks("delivery ratio x rpm [rpm]"),
+            vec![
+                ("delivery", "ratio x rpm [rpm]"),
+                ("delivery ratio", "x rpm [rpm]"),
+                ("delivery ratio x", "rpm [rpm]"),
+                ("delivery ratio x rpm", "[rpm]"),
+            ]
+        );
+        assert_eq!(label_breaks("p [k Pa]"), vec![("p", "[k Pa]")]);
+        assert!(label_breaks("pressure").is_empty());
+        assert!(label_breaks(" x ").is_empty());
+    }
+
+    /// The font sizes of the texts of an SVG that read `text` exactly.
+    fn sizes_of(svg: &str, text: &str) -> Vec<f64> {
+        svg.split("<text")
+            .skip(1)
+            .filter(|t| {
+                t.split_once('>').is_some_and(|(_, rest)| {
+                    rest.trim_start().starts_with(&format!("{text}\n"))
+                        || rest.trim_start().starts_with(&format!("{text}<"))
+                })
+            })
+            .map(|t| svg_number(t, "font-size"))
+            .collect()
+    }
+
+    /// Every axis name of a figure is set at one size: a y name too long for its short panel
+    /// breaks onto two lines at that size, and the panel's x name keeps it (both were set
+    /// smaller on one line, as the middle panel of reed_valve.png and speed_map.png showed).
+    #[test]
+    fn a_long_y_name_breaks_onto_two_lines_at_the_common_size() {
+        let x: Vec<f64> = (0..10).map(f64::from).collect();
+        let panel = |y: &str| {
+            Panel::new("", "speed [rpm]", y).with_series(Series::new("", x.clone(), x.clone()))
+        };
+        let mut fig = Figure::new("t")
+            .with_panel(panel("ratio [-]"))
+            .with_panel(panel("delivery ratio x rpm [rpm]"))
+            .with_panel(panel("lift [mm]"));
+        fig.height = 1100;
+        let svg = svg_of(&fig, "ylabel");
+        let x_sizes = sizes_of(&svg, "speed [rpm]");
+        assert_eq!(x_sizes.len(), 3, "{svg}");
+        let size = x_sizes[0];
+        assert!(
+            x_sizes.iter().all(|s| (s - size).abs() < 1e-9),
+            "{x_sizes:?}"
+        );
+        for y in ["ratio [-]", "lift [mm]"] {
+            assert_eq!(sizes_of(&svg, y), vec![size], "{y}");
+        }
+        // the long one is not there whole, but as two lines at the same size
+        assert!(sizes_of(&svg, "delivery ratio x rpm [rpm]").is_empty());
+        let lines: Vec<(&str, &str)> = label_breaks("delivery ratio x rpm [rpm]")
+            .into_iter()
+            .filter(|(a, b)| !sizes_of(&svg, a).is_empty() && !sizes_of(&svg, b).is_empty())
+            .collect();
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        let (a, b) = lines[0];
+        assert_eq!(
+            (sizes_of(&svg, a), sizes_of(&svg, b)),
+            (vec![size], vec![size])
+        );
+    }
+
+    /// A legend with no clear place whose room above the data would be too much, but one of
+    /// whose corners the data nearly leave free, gets that corner with the range grown there
+    /// (at the bottom here: zig-zags fill the plot but for the lowest fifth at its right), not
+    /// a strip beside the plot (as operating_range.png at --points 25 --intake-temperature
+    /// 400K had).
+    #[test]
+    fn a_nearly_free_corner_gets_a_sliver_of_range() {
+        let zig = |from: i32, to: i32, lo: f64| {
+            let x: Vec<f64> = (from..=to).map(f64::from).collect();
+            let y = x
+                .iter()
+                .map(|v| if (*v as i32) % 2 == 0 { lo } else { 10.0 })
+                .collect();
+            Series::new("", x, y)
+        };
+        let panel = Panel::new("", "x", "y")
+            .with_series(zig(0, 26, 0.0))
+            .with_series(zig(26, 40, 2.0));
+        let p = prepare_panel(&panel).unwrap();
+        let (plot, legend) = ((1000.0, 600.0), Some((300, 150)));
+        let inset = 10;
+        assert!(covers_data_everywhere(&p, legend.unwrap(), plot, inset));
+        let room = legend_room(&p, legend, plot, 1600.0, 0.0, 1.0);
+        assert_eq!(room.strip, 0.0, "{room:?}");
+        assert_eq!(room.y.hi, p.y.hi);
+        let span = p.y.hi - p.y.lo;
+        assert!(
+            room.y.lo < p.y.lo && p.y.lo - room.y.lo <= MAX_HEADROOM * span,
+            "{:?} from {:?}",
+            room.y,
+            p.y
+        );
+        // on the grown axis the box fits the lower right corner clear of the data
+        let mut grown = prepare_panel(&panel).unwrap();
+        grown.y = room.y;
+        let pts = data_pixels(&grown, plot);
+        let (x0, y0) = (1000 - 300 - inset, 600 - 150 - inset);
+        assert!(!pts
+            .iter()
+            .any(|&(u, v)| u >= x0 && u <= x0 + 300 && v >= y0 && v <= y0 + 150));
+        // where the corner holds data down to the bottom, nothing is grown: the strip
+        let full = Panel::new("", "x", "y").with_series(zig(0, 40, 0.0));
+        let p = prepare_panel(&full).unwrap();
+        assert!(corner_room(&p, legend.unwrap(), plot, inset).is_none());
     }
 
     /// A reference line counts as data for the legend's place: with points along the bottom
