@@ -19,6 +19,7 @@ use freepiston::operating_range::{
 use freepiston::scenario::HcciScenario;
 use freepiston::{Scenario, SimError};
 use freepiston_kinetics::ignition::{needed_compression_ratio, parallel_map, NeededRatio};
+use freepiston_kinetics::ignition_integral::{FitRange, OutsideFit};
 use freepiston_kinetics::{GasState, IgnitionIntegralCoefficients, ReactorOptions};
 use freepiston_report::{write_figure, Figure, Panel, Series, SeriesStyle, Table};
 use freepiston_units::Dimension as D;
@@ -387,7 +388,10 @@ pub struct OperatingRangeArgs {
     /// Fuel of the charge.
     #[arg(long, value_enum, default_value = "n-dodecane")]
     fuel: Fuel,
-    /// Equivalence ratio of the charge [default: the scenario's].
+    /// Equivalence ratio of the charge [default: the scenario's; tian2009: 0.75, the charge the
+    /// engine runs on]. (`ignition-curve` and `fit-ignition` default to 0.5, at which the
+    /// tian2009 block was fitted; away from a block's fit range its needed ratio is
+    /// extrapolated, which the command warns of.)
     #[arg(long)]
     equivalence_ratio: Option<f64>,
     /// Scenario (preset name or TOML file) whose `[combustion.ignition]` block and equivalence
@@ -399,7 +403,10 @@ pub struct OperatingRangeArgs {
     #[arg(long, value_name = "FILE")]
     ignition: Option<PathBuf>,
     /// Temperature of the charge the needed ratio is computed from: a temperature, or
-    /// "trapped" for the motored engine's trapped charge at each speed.
+    /// "trapped" for the motored engine's trapped charge at each speed. The default is the
+    /// tian2009 preset's ambient air, which the engine draws in (`ignition-curve`'s 350 K is the
+    /// middle of the 300–400 K the tian2009 block was fitted at; outside a block's fit range the
+    /// command warns).
     #[arg(long, default_value = "298.15 K")]
     intake_temperature: String,
     /// Pressure of that charge (with "trapped": the trapped pressure).
@@ -543,15 +550,37 @@ fn check_ignition_file(path: &Path, species: &str) -> Result<(), Failure> {
         .map_err(|e| Failure::input(format!("--ignition {show}: {e}")))
 }
 
+/// Where an ignition block came from, and what it was fitted at.
+pub(crate) struct BlockOrigin {
+    /// Where it came from, as the output says it.
+    pub(crate) described: String,
+    /// Westbrook–Dryer's flame-speed rate for a fuel the scenario's block is not for: a
+    /// placeholder, not fitted to ignition.
+    pub(crate) placeholder: bool,
+    /// The conditions it was fitted at, where its `source` records them (`fit-ignition`'s).
+    pub(crate) fit: Option<FitRange>,
+}
+
 /// The ignition block for `fuel`, and where it came from.
 fn ignition_block(
     a: &OperatingRangeArgs,
     s: &HcciScenario,
-) -> Result<(IgnitionIntegralCoefficients, String), Failure> {
+) -> Result<(IgnitionIntegralCoefficients, BlockOrigin), Failure> {
     if let Some(p) = &a.ignition {
         let coefficients = ignition_file(p)?;
         check_ignition_file(p, a.fuel.species())?;
-        return Ok((coefficients, format!("{}", p.display())));
+        let source = ignition_table(p)?
+            .get("source")
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default();
+        return Ok((
+            coefficients,
+            BlockOrigin {
+                described: format!("{}", p.display()),
+                placeholder: false,
+                fit: FitRange::from_source(&source),
+            },
+        ));
     }
     let ig = &s.combustion.ignition;
     let own = ig.coefficients();
@@ -564,7 +593,11 @@ fn ignition_block(
     if same_fuel {
         return Ok((
             own,
-            format!("scenario {} [combustion.ignition]", a.scenario),
+            BlockOrigin {
+                described: format!("scenario {} [combustion.ignition]", a.scenario),
+                placeholder: false,
+                fit: FitRange::from_source(&ig.source),
+            },
         ));
     }
     // another fuel: its Westbrook–Dryer rate with the scenario's (hand-set) threshold
@@ -577,12 +610,125 @@ fn ignition_block(
             threshold: ig.threshold,
             ..wd
         },
-        format!(
-            "Westbrook-Dryer {} rate with the threshold of scenario {} (a placeholder; pass --ignition)",
-            a.fuel.name(),
-            a.scenario
-        ),
+        BlockOrigin {
+            described: format!(
+                "Westbrook-Dryer {} rate with the threshold of scenario {} (a placeholder; pass --ignition)",
+                a.fuel.name(),
+                a.scenario
+            ),
+            placeholder: true,
+            fit: None,
+        },
     ))
+}
+
+/// What the needed ratio's legend adds for a placeholder block.
+pub(crate) const PLACEHOLDER_MARK: &str = "placeholder, not fitted";
+
+/// A value of an ignition block's fit quantity as the warnings write it: `10000 rpm`, `0.5`,
+/// `298.15 K`, `101.3 kPa`.
+fn fit_value(quantity: &str, v: f64) -> String {
+    match quantity {
+        "speed" => format!("{v:.0} rpm"),
+        "equivalence ratio" => freepiston_units::format_si(v, D::DIMENSIONLESS),
+        q if q.ends_with("pressure") => freepiston_units::format_si(v, D::PRESSURE),
+        // (five significant digits: 298.15 K as given, a trapped 295.2536… K as 295.25 K)
+        _ => format!("{} K", tidy5(v)),
+    }
+}
+
+/// `v` rounded to five significant digits.
+fn tidy5(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let s = 10f64.powi(4 - v.abs().log10().floor() as i32);
+    (v * s).round() / s
+}
+
+/// Values of a fit quantity as the warnings write them: one value, or `lo–hi` (each with its
+/// unit: `5000–9091 rpm`, `295.25–420.1 K`, `104.2 kPa to 112.4 kPa`).
+fn fit_values(quantity: &str, (lo, hi): (f64, f64)) -> String {
+    if lo == hi {
+        fit_value(quantity, lo)
+    } else if quantity == "speed" {
+        format!("{lo:.0}–{hi:.0} rpm")
+    } else if quantity == "equivalence ratio" {
+        format!("{}–{}", fit_value(quantity, lo), fit_value(quantity, hi))
+    } else if quantity.ends_with("temperature") {
+        format!("{}–{} K", tidy5(lo), tidy5(hi))
+    } else {
+        format!("{} to {}", fit_value(quantity, lo), fit_value(quantity, hi))
+    }
+}
+
+/// The warnings of a use of an ignition block outside what it was fitted at, one per quantity
+/// (without the leading `warning: `), each naming the quantity, the values used outside and the
+/// fit range: `speed 5000–9091 rpm and 41818–50000 rpm (5 of 12 speeds) lies outside the
+/// ignition block's fit range, 10000–40000 rpm: …`. `n_speeds` is the number of speeds
+/// computed; `charge` names the state compressed ("intake", or "trapped charge's" where the
+/// needed ratio is found from each speed's trapped charge); `what` is what is extrapolated
+/// ("its needed compression ratio", "the ignition it predicts").
+pub(crate) fn fit_warnings(
+    outside: &[OutsideFit],
+    n_speeds: usize,
+    charge: &str,
+    what: &str,
+) -> Vec<String> {
+    let span = |v: &[f64]| {
+        (
+            v.iter().copied().fold(f64::INFINITY, f64::min),
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    };
+    let count = |k: usize| {
+        if n_speeds > 1 {
+            format!(" ({k} of {n_speeds} speeds)")
+        } else {
+            String::new()
+        }
+    };
+    outside
+        .iter()
+        .map(|o| {
+            let (lo, hi) = o.range;
+            let fit = if lo == hi {
+                format!("{} only", fit_value(o.quantity, lo))
+            } else {
+                fit_values(o.quantity, o.range)
+            };
+            let used = if o.quantity == "speed" {
+                let part = |v: Vec<f64>| (!v.is_empty()).then(|| fit_values("speed", span(&v)));
+                let below = part(o.values.iter().copied().filter(|&v| v < lo).collect());
+                let above = part(o.values.iter().copied().filter(|&v| v > hi).collect());
+                let both: Vec<String> = [below, above].into_iter().flatten().collect();
+                format!("speed {}{}", both.join(" and "), count(o.values.len()))
+            } else {
+                let name = o.quantity.replacen("intake", charge, 1);
+                let (a, b) = span(&o.values);
+                // (the charge's equivalence ratio, and an intake's state, are the same at every
+                // speed: no count)
+                let k = if o.quantity == "equivalence ratio" || (a == b && o.values.len() == n_speeds) {
+                    String::new()
+                } else {
+                    count(o.values.len())
+                };
+                format!("{name} {}{k}", fit_values(o.quantity, (a, b)))
+            };
+            let why = match o.quantity {
+                "speed" => " (the tian2009 block's needed compression ratio is 22 % below the kinetics' at 1000 rpm: docs/speed-analyses.md)",
+                // (at one φ the fuel's and O₂'s concentrations scale together, so only the sum
+                // of their exponents is fitted)
+                "equivalence ratio" if lo == hi => {
+                    " (at one equivalence ratio the fit fixes only the sum of the fuel's and O2's exponents, not how the rate follows the equivalence ratio)"
+                }
+                _ => "",
+            };
+            format!(
+                "{used} lies outside the ignition block's fit range, {fit}: {what} is extrapolated there{why}"
+            )
+        })
+        .collect()
 }
 
 /// `text` (a library's limits, written as SI numbers: "it must lie between 0 and 0.001") with
@@ -671,15 +817,24 @@ pub(crate) fn option_of_typed(e: SimError, typed: &[(&str, Option<&str>)]) -> Fa
 /// Run `analyze operating-range`.
 pub fn operating_range_cmd(a: OperatingRangeArgs) -> Result<(), Failure> {
     let start = std::time::Instant::now();
-    let (points, windows, method, speeds, phi) = operating_range_points(&a)?;
-    write_operating_range(
-        &a.out,
-        "operating_range",
-        &points,
-        &windows,
-        a.fuel,
-        &method,
-    )?;
+    let r = operating_range_points(&a)?;
+    write_operating_range(&a.out, "operating_range", &r, a.fuel)?;
+    let OperatingRange {
+        points,
+        windows,
+        method,
+        speeds,
+        phi,
+        ..
+    } = &r;
+    for w in &r.warnings {
+        eprintln!("{w}");
+    }
+    if r.extrapolated.contains(&Some(true)) {
+        eprintln!(
+            "note: operating_range.csv's ignition_fit_extrapolated [0/1] is 1 in the rows computed outside the ignition block's fit range"
+        );
+    }
     let at = if a.intake_temperature.trim() == "trapped" {
         "the trapped charge".to_string()
     } else {
@@ -698,7 +853,7 @@ pub fn operating_range_cmd(a: OperatingRangeArgs) -> Result<(), Failure> {
         "{} at phi = {phi}, needed ratio by the {method}, from {at}",
         a.fuel.name()
     );
-    print_windows(&windows, &speeds);
+    print_windows(windows, speeds);
     let far: Vec<String> = points
         .iter()
         .filter(|p| !p.peak_near_tdc)
@@ -726,15 +881,30 @@ pub fn operating_range_cmd(a: OperatingRangeArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The operating range: points, viable windows, how the needed ratio was found, the speeds
-/// [Hz] and the equivalence ratio.
-pub(crate) type OperatingRange = (
-    Vec<OperatingPoint>,
-    Vec<ViableWindow>,
-    String,
-    Vec<f64>,
-    f64,
-);
+/// The operating range as computed, with what the output says of the ignition block's use.
+pub(crate) struct OperatingRange {
+    /// The speeds' points.
+    pub(crate) points: Vec<OperatingPoint>,
+    /// The viable windows.
+    pub(crate) windows: Vec<ViableWindow>,
+    /// How the needed ratio was found.
+    pub(crate) method: String,
+    /// The speeds [Hz].
+    pub(crate) speeds: Vec<f64>,
+    /// The equivalence ratio.
+    pub(crate) phi: f64,
+    /// Each point's needed ratio: found outside the ignition block's fit range (`Some(true)`),
+    /// within it (`Some(false)`), or not known (`None`: detailed kinetics, a placeholder block,
+    /// a block whose source records no fit range, a failed speed).
+    pub(crate) extrapolated: Vec<Option<bool>>,
+    /// What the terminal is told of the block (`warning: …`, `note: …` lines).
+    pub(crate) warnings: Vec<String>,
+    /// What the needed ratio's legend adds (`placeholder, not fitted`, `beyond its fit in
+    /// speed, φ`), empty for none.
+    pub(crate) needed_note: String,
+    /// The quantities of the block's use outside its fit range.
+    pub(crate) outside: Vec<OutsideFit>,
+}
 
 /// Compute `analyze operating-range` without writing or printing.
 pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<OperatingRange, Failure> {
@@ -830,6 +1000,7 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
     let state = |p: f64, t: f64| if trapped { (p, t) } else { (p_in, t_in) };
     // the needed ratio is the last step of a speed: count the speeds there
     let progress = Progress::new("operating range", speeds.len(), a.quiet);
+    let mut origin = None;
     let (points, method) = if a.kinetics {
         let l = crate::kinetics::load_for(
             &crate::kinetics::MechanismArgs {
@@ -867,7 +1038,7 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
             format!("detailed kinetics, {} fuel {}", l.file, l.fuel),
         )
     } else {
-        let (block, source) = ignition_block(a, &s)?;
+        let (block, o) = ignition_block(a, &s)?;
         let charge = FreshCharge::new(a.fuel.species(), phi).map_err(option_of)?;
         let pts = operating_range(&engine, &speeds, |f, p, t| {
             let (p, t) = state(p, t);
@@ -876,7 +1047,9 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
             Ok(r)
         })
         .map_err(option_of)?;
-        (pts, format!("ignition integral from {source}"))
+        let method = format!("ignition integral from {}", o.described);
+        origin = Some(o);
+        (pts, method)
     };
     progress.finish();
     for p in points.iter().filter(|p| p.failure.is_some()) {
@@ -887,7 +1060,79 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
         );
     }
     let windows = viable_windows(&points);
-    Ok((points, windows, method, speeds, phi))
+    // the block's use against what it was fitted at: the state each speed's needed ratio is
+    // found from (the intake's, or the trapped charge's)
+    let charge_state = |p: &OperatingPoint| {
+        if trapped {
+            (p.trapped_temperature, p.trapped_pressure)
+        } else {
+            (t_in, p_in)
+        }
+    };
+    let (mut warnings, mut extrapolated, mut needed_note) =
+        (Vec::new(), vec![None; points.len()], String::new());
+    let mut outside_fit = Vec::new();
+    match &origin {
+        Some(o) if o.placeholder => {
+            warnings.push(format!(
+                "warning: the {} ignition block is a placeholder, not fitted: {}; its needed compression ratios are no prediction (no {} mechanism ships with freepiston; fit one with fit-ignition and pass it with --ignition)",
+                a.fuel.name(),
+                o.described,
+                a.fuel.name()
+            ));
+            needed_note = PLACEHOLDER_MARK.to_string();
+        }
+        Some(BlockOrigin { fit: Some(fit), .. }) => {
+            let ok: Vec<&OperatingPoint> = points.iter().filter(|p| p.failure.is_none()).collect();
+            let rpm: Vec<f64> = ok.iter().map(|p| speed_rpm(p.speed)).collect();
+            let (t, p): (Vec<f64>, Vec<f64>) = ok.iter().map(|p| charge_state(p)).unzip();
+            let outside = fit.outside(&rpm, Some(phi), Some(&t), Some(&p));
+            let charge = if trapped { "trapped charge's" } else { "intake" };
+            warnings.extend(
+                fit_warnings(&outside, ok.len(), charge, "its needed compression ratio")
+                    .into_iter()
+                    .map(|w| format!("warning: {w}")),
+            );
+            for (e, pt) in extrapolated.iter_mut().zip(&points) {
+                if pt.failure.is_none() {
+                    let (t, p) = charge_state(pt);
+                    *e = Some(
+                        !fit.outside(&[speed_rpm(pt.speed)], Some(phi), Some(&[t]), Some(&[p]))
+                            .is_empty(),
+                    );
+                }
+            }
+            let short: Vec<&str> = outside
+                .iter()
+                .map(|o| match o.quantity {
+                    "speed" => "speed",
+                    "equivalence ratio" => "φ",
+                    "intake temperature" => "T",
+                    _ => "p",
+                })
+                .collect();
+            if !short.is_empty() {
+                needed_note = format!("beyond its fit in {}", short.join(", "));
+            }
+            outside_fit = outside;
+        }
+        Some(o) => warnings.push(format!(
+            "note: the ignition block ({}) records no fit range in its source (fit-ignition writes one), so whether these speeds and this charge lie within what it was fitted at is not known",
+            o.described
+        )),
+        None => {}
+    }
+    Ok(OperatingRange {
+        points,
+        windows,
+        method,
+        speeds,
+        phi,
+        extrapolated,
+        warnings,
+        needed_note,
+        outside: outside_fit,
+    })
 }
 
 fn print_windows(windows: &[ViableWindow], speeds: &[f64]) {
@@ -908,17 +1153,16 @@ fn print_windows(windows: &[ViableWindow], speeds: &[f64]) {
 pub(crate) fn write_operating_range(
     out: &Path,
     stem: &str,
-    points: &[OperatingPoint],
-    windows: &[ViableWindow],
+    r: &OperatingRange,
     fuel: Fuel,
-    method: &str,
 ) -> Result<Vec<PathBuf>, Failure> {
+    let (points, windows, method) = (&r.points, &r.windows, &r.method);
     let col = |f: &dyn Fn(&OperatingPoint) -> f64| points.iter().map(f).collect::<Vec<f64>>();
     let rpm = col(&|p| speed_rpm(p.speed));
     let needed = col(&|p| p.compression_ratio_needed.unwrap_or(f64::NAN));
     let actual = col(&|p| p.compression_ratio_actual);
     let mut t = Table::new();
-    let cols: [(&str, Vec<f64>); 14] = [
+    let cols: [(&str, Vec<f64>); 15] = [
         ("speed [rpm]", rpm.clone()),
         ("speed [Hz]", col(&|p| p.speed)),
         (
@@ -951,6 +1195,16 @@ pub(crate) fn write_operating_range(
             "failed [0/1]",
             col(&|p| f64::from(u8::from(p.failure.is_some()))),
         ),
+        // 1 where the ignition block's needed ratio is found outside the speeds and charge it
+        // was fitted at (its source's fit range), 0 within; empty where that is not known
+        // (detailed kinetics, a placeholder block, a block that records no fit range)
+        (
+            "ignition_fit_extrapolated [0/1]",
+            r.extrapolated
+                .iter()
+                .map(|e| e.map_or(f64::NAN, |e| f64::from(u8::from(e))))
+                .collect(),
+        ),
     ];
     for (name, v) in cols {
         t.push(name, v).map_err(Failure::run)?;
@@ -976,12 +1230,17 @@ pub(crate) fn write_operating_range(
         ))
         .with_series(Series::dashed(
             format!(
-                "needed to ignite ({}, {})",
+                "needed to ignite ({}, {}{})",
                 fuel.name(),
                 if method.starts_with("detailed kinetics") {
                     "detailed kinetics"
                 } else {
                     "ignition integral"
+                },
+                if r.needed_note.is_empty() {
+                    String::new()
+                } else {
+                    format!("; {}", r.needed_note)
                 }
             ),
             rpm.clone(),
@@ -1170,6 +1429,18 @@ pub(crate) fn crank_runs(
         tolerance: 1e-3,
         fired,
     };
+    if fired {
+        // the fired engine ignites by the scenario's block: its speeds and charge against what
+        // the block was fitted at (the trapped state is the engine's own, not an intake's)
+        let ig = &s.combustion.ignition;
+        if let Some(fit) = FitRange::from_source(&ig.source) {
+            let rpm: Vec<f64> = speeds.iter().map(|&f| speed_rpm(f)).collect();
+            let outside = fit.outside(&rpm, Some(s.carburettor.equivalence_ratio), None, None);
+            for w in fit_warnings(&outside, rpm.len(), "intake", "the ignition it predicts") {
+                eprintln!("warning: {w}");
+            }
+        }
+    }
     let progress = Progress::new(what, speeds.len(), c.quiet);
     let runs = parallel_map(&speeds, |&f| {
         let r = simulate_crank(&s, &drive(f));
@@ -1670,8 +1941,9 @@ pub(crate) fn figure_operating_range(
 ) -> Result<(Vec<PathBuf>, String), Failure> {
     let o = out.display().to_string();
     let a: OperatingRangeArgs = parse_as("operating-range", &["--quiet", "--out", &o])?;
-    let (points, windows, method, _, _) = operating_range_points(&a)?;
-    let files = write_operating_range(out, stem, &points, &windows, a.fuel, &method)?;
+    let r = operating_range_points(&a)?;
+    let files = write_operating_range(out, stem, &r, a.fuel)?;
+    let (points, windows) = (&r.points, &r.windows);
     let window = windows
         .iter()
         .map(|w| w.describe_rpm())
@@ -1692,7 +1964,7 @@ pub(crate) fn figure_operating_range(
          | fuel retention | rises with speed | {:.1} % at {:.0} rpm, {:.1} % at {:.0} rpm |\n\
          | needed compression ratio | rises with speed (Fig. 6) | {:.1} at {:.0} rpm, {:.1} at {:.0} rpm |\n\n\
          The window's lower end is not the paper's: the fitted charge needs little compression at \
-         low speed, so there leakage costs fuel rather than ignition.\n",
+         low speed, so there leakage costs fuel rather than ignition.\n{}",
         p0.compression_ratio_geometric,
         if window.is_empty() { "none".to_string() } else { window },
         p0.fuel_retention * 100.0,
@@ -1703,8 +1975,50 @@ pub(crate) fn figure_operating_range(
         p0.speed * 60.0,
         p1.compression_ratio_needed.unwrap_or(f64::NAN),
         p1.speed * 60.0,
+        outside_note(&r.outside, &format!("{stem}.csv")),
     );
     Ok((files, section))
+}
+
+/// A figures.md paragraph on an ignition block used outside its fit range (empty where it is
+/// not): each quantity with the values used and the fit's (`speed 5000–9091 rpm and
+/// 41818–50000 rpm (fitted: 10000–40000 rpm)`), and the CSV's column that marks the rows.
+fn outside_note(outside: &[OutsideFit], csv: &str) -> String {
+    if outside.is_empty() {
+        return String::new();
+    }
+    let parts: Vec<String> = outside
+        .iter()
+        .map(|o| {
+            let fit = fit_values(o.quantity, o.range);
+            let (lo, hi) = o.range;
+            let used = if o.quantity == "speed" {
+                let span = |v: Vec<f64>| {
+                    (!v.is_empty()).then(|| {
+                        let a = v.iter().copied().fold(f64::INFINITY, f64::min);
+                        let b = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                        fit_values("speed", (a, b))
+                    })
+                };
+                [
+                    span(o.values.iter().copied().filter(|&v| v < lo).collect()),
+                    span(o.values.iter().copied().filter(|&v| v > hi).collect()),
+                ]
+                .into_iter()
+                .flatten()
+                .collect::<Vec<_>>()
+                .join(" and ")
+            } else {
+                fit_value(o.quantity, o.values[0])
+            };
+            format!("{} {used} (fitted: {fit})", o.quantity)
+        })
+        .collect();
+    format!(
+        "\nThe ignition block is used here outside its fit range, so the needed ratio is extrapolated \
+         (the command warns of it, and `{csv}`'s `ignition_fit_extrapolated [0/1]` marks the rows): {}.\n",
+        parts.join("; ")
+    )
 }
 
 /// Tian Fig. 11 for `freepiston figures`: the reed valve of the crank-driven, motored engine.

@@ -208,17 +208,22 @@ impl FitSpinner {
     }
 }
 
-/// Arguments of `ignition-curve`.
+/// Arguments of `ignition-curve` (detailed kinetics throughout: no ignition block is used, so
+/// there is no fit range to leave).
 #[derive(clap::Args, Debug)]
 pub struct IgnitionCurveArgs {
     #[command(flatten)]
     mech: MechanismArgs,
     #[command(flatten)]
     cycle: CycleArgs,
-    /// Equivalence ratio.
+    /// Equivalence ratio. The default is `fit-ignition`'s, at which the tian2009 preset's
+    /// ignition block was fitted, so that the curve is that block's reference; the tian2009
+    /// engine runs at 0.75 (`analyze operating-range`'s default, the scenario's).
     #[arg(long, default_value_t = 0.5)]
     phi: f64,
-    /// Intake temperature at bottom dead centre.
+    /// Intake temperature at bottom dead centre. The default is the middle of `fit-ignition`'s
+    /// 300/350/400 K; `analyze operating-range` starts from the ambient air instead (298.15 K,
+    /// the tian2009 preset's).
     #[arg(long, value_name = "T", default_value = "350 K")]
     intake_temperature: String,
 }

@@ -576,7 +576,18 @@ fn speed_studies_show_progress_per_speed() {
         "or-progress-quiet",
         &[&["operating-range", "--quiet"][..], &range[..]].concat(),
     );
-    assert!(q.status.success() && q.stderr.is_empty(), "{}", text(&q));
+    // (no progress; what is left are the warnings of the ignition block's use outside its fit
+    // range, the scenario's φ 0.75 and 298.15 K, which --quiet does not silence)
+    assert!(q.status.success(), "{}", text(&q));
+    let quiet_err = String::from_utf8_lossy(&q.stderr);
+    assert!(
+        quiet_err
+            .lines()
+            .all(|l| l.starts_with("warning: ") && l.contains("fit range")
+                || l.starts_with("note: operating_range.csv's ignition_fit_extrapolated")),
+        "{quiet_err}"
+    );
+    assert!(!quiet_err.contains("speeds done"), "{quiet_err}");
     assert_eq!(
         std::fs::read_to_string(dir.join("operating_range.csv")).unwrap(),
         std::fs::read_to_string(quiet_dir.join("operating_range.csv")).unwrap()

@@ -68,6 +68,133 @@ impl IgnitionIntegralCoefficients {
     }
 }
 
+/// The conditions an ignition block was fitted at, as `fit-ignition` records them in the
+/// block's `source` (`"… phi [0.5], intake [300.0, 350.0, 400.0] K at 101325 Pa,
+/// 10000/15000/…/40000 rpm; …"`): outside them the block extrapolates (the tian2009 block,
+/// fitted at 10 000–40 000 rpm, needs a compression ratio 22 % below the kinetics' at
+/// 1 000 rpm).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitRange {
+    /// The equivalence ratios fitted at, ascending [-].
+    pub phis: Vec<f64>,
+    /// The intake temperatures fitted at, ascending \[K\].
+    pub intake_temperatures: Vec<f64>,
+    /// The intake pressure fitted at \[Pa\].
+    pub intake_pressure: f64,
+    /// The engine speeds fitted at, ascending \[rpm\].
+    pub speeds_rpm: Vec<f64>,
+}
+
+/// A quantity outside the [`FitRange`] of a block: what it is, the values used and the range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutsideFit {
+    /// The quantity's name (`"speed"`, `"equivalence ratio"`, `"intake temperature"`,
+    /// `"intake pressure"`).
+    pub quantity: &'static str,
+    /// The values used that lie outside, in the quantity's unit (rpm, -, K, Pa).
+    pub values: Vec<f64>,
+    /// The fit's range, lowest and highest, in the same unit.
+    pub range: (f64, f64),
+}
+
+impl FitRange {
+    /// The range recorded in a `source` as `fit-ignition` writes it, or `None` where the
+    /// source does not record one (a block fitted elsewhere, a placeholder).
+    pub fn from_source(source: &str) -> Option<Self> {
+        // a bracketed list of numbers after `key`
+        fn list(s: &str, key: &str) -> Option<(Vec<f64>, usize)> {
+            let at = s.find(key)? + key.len();
+            let end = at + s[at..].find(']')?;
+            let v: Option<Vec<f64>> = s[at..end]
+                .split(',')
+                .map(|x| x.trim().parse::<f64>().ok())
+                .collect();
+            Some((v.filter(|v| !v.is_empty())?, end + 1))
+        }
+        let sorted = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        let (phis, _) = list(source, "phi [")?;
+        let (temps, after) = list(source, "intake [")?;
+        let rest = source[after..].strip_prefix(" K at ")?;
+        let (p, rest) = rest.split_once(" Pa, ")?;
+        let speeds = rest.split([' ', ';']).next()?;
+        let speeds: Option<Vec<f64>> = speeds.split('/').map(|x| x.parse().ok()).collect();
+        let speeds = speeds.filter(|v| !v.is_empty())?;
+        rest[rest.find(' ')?..]
+            .trim_start()
+            .starts_with("rpm")
+            .then_some(())?;
+        let all = phis.iter().chain(&temps).chain(&speeds);
+        let p: f64 = p.trim().parse().ok()?;
+        if !(p.is_finite() && all.clone().all(|v| v.is_finite())) {
+            return None;
+        }
+        Some(Self {
+            phis: sorted(phis),
+            intake_temperatures: sorted(temps),
+            intake_pressure: p,
+            speeds_rpm: sorted(speeds),
+        })
+    }
+
+    /// The quantities of a use of the block outside this range: each with the values that lie
+    /// outside it (speeds in rpm; a charge's equivalence ratio, intake temperatures \[K\] and
+    /// pressures \[Pa\], each `None` where the use has none, e.g. a fired engine's charge
+    /// state). A value within 1e-6 (relative) of the range's ends is inside.
+    pub fn outside(
+        &self,
+        speeds_rpm: &[f64],
+        phi: Option<f64>,
+        intake_temperatures: Option<&[f64]>,
+        intake_pressures: Option<&[f64]>,
+    ) -> Vec<OutsideFit> {
+        fn ends(v: &[f64]) -> (f64, f64) {
+            (v[0], v[v.len() - 1])
+        }
+        fn check(
+            quantity: &'static str,
+            used: &[f64],
+            (lo, hi): (f64, f64),
+            out: &mut Vec<OutsideFit>,
+        ) {
+            let tol = 1e-6;
+            let values: Vec<f64> = used
+                .iter()
+                .copied()
+                .filter(|v| v.is_finite())
+                .filter(|&v| v < lo - tol * lo.abs() || v > hi + tol * hi.abs())
+                .collect();
+            if !values.is_empty() {
+                out.push(OutsideFit {
+                    quantity,
+                    values,
+                    range: (lo, hi),
+                });
+            }
+        }
+        let mut out = Vec::new();
+        check("speed", speeds_rpm, ends(&self.speeds_rpm), &mut out);
+        if let Some(phi) = phi {
+            check("equivalence ratio", &[phi], ends(&self.phis), &mut out);
+        }
+        if let Some(t) = intake_temperatures {
+            check(
+                "intake temperature",
+                t,
+                ends(&self.intake_temperatures),
+                &mut out,
+            );
+        }
+        if let Some(p) = intake_pressures {
+            let p0 = self.intake_pressure;
+            check("intake pressure", p, (p0, p0), &mut out);
+        }
+        out
+    }
+}
+
 /// The integrand `C₁ Tⁿ exp(C₂/T) [fuel]^a [O₂]^b` [(mol/m³)/s] at temperature `t` \[K\] and
 /// concentrations `c_fuel`, `c_o2` [mol/m³] (negative concentrations count as 0).
 #[inline]
@@ -535,6 +662,55 @@ mod tests {
         let s = serde_yaml_ng::to_string(&c).unwrap();
         let back: IgnitionIntegralCoefficients = serde_yaml_ng::from_str(&s).unwrap();
         assert_eq!(back, c);
+    }
+
+    /// The fit range is read from the source `fit-ignition` writes (the tian2009 preset's),
+    /// and a use outside it is named by quantity, with the values outside and the range.
+    #[test]
+    fn the_fit_range_is_read_from_the_source() {
+        let source = "fit-ignition, nDodecane_Reitz.yaml (built-in) phase nDodecane_IG, fuel c12h26:1, oxidizer O2:1, N2:3.76, phi [0.5], intake [400.0, 300.0, 350.0] K at 101325 Pa, 10000/15000/20000/25000/30000/35000/40000 rpm; rms error in needed compression ratio 4.82 % (max 9.41 %)";
+        let r = FitRange::from_source(source).unwrap();
+        assert_eq!(r.phis, [0.5]);
+        assert_eq!(r.intake_temperatures, [300.0, 350.0, 400.0]);
+        assert_eq!(r.intake_pressure, 101_325.0);
+        assert_eq!((r.speeds_rpm[0], r.speeds_rpm[6]), (10_000.0, 40_000.0));
+        for none in [
+            "",
+            "Westbrook-Dryer n-heptane rate (a placeholder)",
+            "phi [0.5], intake [300.0] K at 101325 Pa, fast rpm",
+        ] {
+            assert_eq!(FitRange::from_source(none), None, "{none}");
+        }
+        // inside: nothing; the ends themselves are inside
+        assert!(r
+            .outside(
+                &[10_000.0, 40_000.0],
+                Some(0.5),
+                Some(&[300.0, 400.0]),
+                Some(&[101_325.0])
+            )
+            .is_empty());
+        let out = r.outside(
+            &[1_000.0, 20_000.0, 50_000.0],
+            Some(0.75),
+            Some(&[298.15]),
+            Some(&[101_325.0, 2e5]),
+        );
+        let q: Vec<(&str, Vec<f64>, (f64, f64))> = out
+            .into_iter()
+            .map(|o| (o.quantity, o.values, o.range))
+            .collect();
+        assert_eq!(
+            q,
+            [
+                ("speed", vec![1_000.0, 50_000.0], (10_000.0, 40_000.0)),
+                ("equivalence ratio", vec![0.75], (0.5, 0.5)),
+                ("intake temperature", vec![298.15], (300.0, 400.0)),
+                ("intake pressure", vec![2e5], (101_325.0, 101_325.0)),
+            ]
+        );
+        // a use without a charge state is judged by its speeds alone
+        assert_eq!(r.outside(&[20_000.0], None, None, None), []);
     }
 
     #[test]

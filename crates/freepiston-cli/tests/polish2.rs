@@ -1,0 +1,260 @@
+//! The polish of the speed studies' and kinetics commands' output: the ignition block's fit
+//! range warned of, its placeholder marked, the defaults said in `--help`.
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+mod common;
+use common::{bin, text, tmp};
+
+/// `freepiston analyze <args> --out <fresh folder>`.
+fn analyze_out(tag: &str, args: &[&str]) -> (Output, PathBuf) {
+    let dir = tmp(tag);
+    let o = bin()
+        .arg("analyze")
+        .args(args)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    (o, dir)
+}
+
+/// A column of a CSV as the text written.
+fn column_text(path: &Path, name: &str) -> Vec<String> {
+    let csv = std::fs::read_to_string(path).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    lines
+        .map(|l| l.split(',').nth(k).unwrap_or("").to_string())
+        .collect()
+}
+
+/// The text of every `<text>` element of an SVG, joined.
+fn svg_texts(path: &Path) -> String {
+    let svg = std::fs::read_to_string(path).unwrap();
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| t.split_once('>').map(|(_, r)| r))
+        .filter_map(|r| r.split_once("</text>").map(|(t, _)| t.trim().to_string()))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The tian2009 block was fitted at 10 000–40 000 rpm, φ 0.5 and 300–400 K (its `source`);
+/// `operating-range` used it at 1000 rpm without a word (it is 22 % low there). Each quantity
+/// outside is now a warning naming it, the values and the fit range; the CSV flags the rows;
+/// the legend says so.
+#[test]
+fn operating_range_warns_where_the_ignition_block_is_extrapolated() {
+    let (o, dir) = analyze_out(
+        "or-outside",
+        &[
+            "operating-range",
+            "--speed-min",
+            "1000 rpm",
+            "--speed-max",
+            "20000 rpm",
+            "--points",
+            "3",
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(
+            "warning: speed 1000 rpm (1 of 3 speeds) lies outside the ignition block's fit range, 10000–40000 rpm: its needed compression ratio is extrapolated there"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains(
+            "warning: equivalence ratio 0.75 lies outside the ignition block's fit range, 0.5 only"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains(
+            "warning: intake temperature 298.15 K lies outside the ignition block's fit range, 300–400 K"
+        ),
+        "{err}"
+    );
+    // every row is outside (φ and temperature), each flagged
+    let csv = dir.join("operating_range.csv");
+    assert_eq!(
+        column_text(&csv, "ignition_fit_extrapolated [0/1]"),
+        ["1", "1", "1"]
+    );
+    let legend = svg_texts(&dir.join("operating_range.svg"));
+    assert!(
+        legend.contains("ignition integral; beyond its fit in speed, φ, T)"),
+        "{legend}"
+    );
+}
+
+/// Inside the fit range (10 000–40 000 rpm, φ 0.5, 350 K at 1 atm): no warning, the rows are
+/// flagged 0 and the legend adds nothing.
+#[test]
+fn operating_range_inside_the_fit_range_says_nothing() {
+    let (o, dir) = analyze_out(
+        "or-inside",
+        &[
+            "operating-range",
+            "--speed-min",
+            "10000 rpm",
+            "--speed-max",
+            "40000 rpm",
+            "--points",
+            "3",
+            "--equivalence-ratio",
+            "0.5",
+            "--intake-temperature",
+            "350 K",
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(o.stderr.is_empty(), "{}", text(&o));
+    let csv = dir.join("operating_range.csv");
+    assert_eq!(
+        column_text(&csv, "ignition_fit_extrapolated [0/1]"),
+        ["0", "0", "0"]
+    );
+    let legend = svg_texts(&dir.join("operating_range.svg"));
+    assert!(
+        legend.contains("needed to ignite (n-dodecane, ignition integral)"),
+        "{legend}"
+    );
+    // with the trapped charge, its state is judged: its pressure is not the fit's 1 atm
+    let (o, _) = analyze_out(
+        "or-trapped",
+        &[
+            "operating-range",
+            "--speed-min",
+            "10000 rpm",
+            "--speed-max",
+            "40000 rpm",
+            "--points",
+            "3",
+            "--equivalence-ratio",
+            "0.5",
+            "--intake-temperature",
+            "trapped",
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning: trapped charge's pressure ")
+            && err.contains("lies outside the ignition block's fit range, 101.3 kPa only"),
+        "{err}"
+    );
+}
+
+/// The n-heptane block is Westbrook–Dryer's flame-speed rate, not fitted: a warning says so,
+/// its legend entry is marked "placeholder, not fitted", and its rows are not flagged either
+/// way (no fit range to judge by).
+#[test]
+fn the_placeholder_heptane_block_is_marked() {
+    let (o, dir) = analyze_out(
+        "or-heptane",
+        &["operating-range", "--fuel", "n-heptane", "--points", "3"],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning: the n-heptane ignition block is a placeholder, not fitted"),
+        "{err}"
+    );
+    assert!(!err.contains("fit range"), "{err}");
+    let legend = svg_texts(&dir.join("operating_range.svg"));
+    assert!(
+        legend.contains("needed to ignite (n-heptane, ignition integral; placeholder, not fitted)"),
+        "{legend}"
+    );
+    let csv = dir.join("operating_range.csv");
+    assert_eq!(
+        column_text(&csv, "ignition_fit_extrapolated [0/1]"),
+        ["", "", ""]
+    );
+}
+
+/// The fired crank engine ignites by the same block: its speeds and φ are judged too.
+#[test]
+fn the_fired_speed_map_warns_outside_the_fit_range() {
+    let (o, _) = analyze_out(
+        "sm-outside",
+        &[
+            "speed-map",
+            "--points",
+            "2",
+            "--speed-min",
+            "20000 rpm",
+            "--speed-max",
+            "60000 rpm",
+            "--max-cycles",
+            "3",
+            "--quiet",
+        ],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning: speed 60000 rpm (1 of 2 speeds) lies outside the ignition block's fit range, 10000–40000 rpm: the ignition it predicts is extrapolated there"),
+        "{err}"
+    );
+    assert!(
+        err.contains("warning: equivalence ratio 0.75 lies outside"),
+        "{err}"
+    );
+    // motored, no block: no such warning
+    let (o, _) = analyze_out(
+        "rv-motored",
+        &[
+            "reed-valve",
+            "--points",
+            "2",
+            "--speed-min",
+            "20000 rpm",
+            "--speed-max",
+            "60000 rpm",
+            "--max-cycles",
+            "3",
+            "--quiet",
+        ],
+    );
+    assert!(!text(&o).contains("fit range"), "{}", text(&o));
+}
+
+/// `ignition-curve` (φ 0.5, 350 K) and `operating-range` (the scenario's φ 0.75, 298.15 K)
+/// default differently; each one's help gives its defaults and why.
+#[test]
+fn the_ignition_commands_help_gives_their_defaults_and_why() {
+    let help = |args: &[&str]| {
+        let o = bin().args(args).arg("--help").output().unwrap();
+        assert!(o.status.success());
+        String::from_utf8_lossy(&o.stdout).replace('\n', " ")
+    };
+    let curve = help(&["ignition-curve"]);
+    for needle in [
+        "at which the tian2009 preset's ignition block was fitted",
+        "[default: 0.5]",
+        "the middle of `fit-ignition`'s 300/350/400 K",
+        "[default: \"350 K\"]",
+    ] {
+        assert!(curve.contains(needle), "{needle}: {curve}");
+    }
+    let range = help(&["analyze", "operating-range"]);
+    for needle in [
+        "[default: the scenario's; tian2009: 0.75, the charge the engine runs on]",
+        "The default is the tian2009 preset's ambient air",
+        "[default: \"298.15 K\"]",
+    ] {
+        assert!(range.contains(needle), "{needle}: {range}");
+    }
+}
