@@ -99,7 +99,8 @@ pub struct CycleArgs {
     #[arg(long)]
     json: bool,
     /// Print no progress (by default each finished speed is reported on stderr, and
-    /// `fit-ignition`'s optimisation by a spinner on a terminal and a line when it is done).
+    /// `fit-ignition`'s optimisation, its iteration and best error so far, by a spinner on a
+    /// terminal or a line every 10 s elsewhere, and a line when it is done).
     #[arg(long)]
     quiet: bool,
 }
@@ -160,13 +161,36 @@ impl Progress {
 }
 
 /// Progress of `fit-ignition`'s optimisation on stderr, which runs for a minute or so after
-/// the kinetics: a spinner with the time so far while it runs, if stderr is a terminal (as the
-/// sweep's progress bar; the fit reports no iterations, so there is no count to show), and one
-/// line when it is done, with its time and errors (on a terminal or not). `quiet`: nothing.
+/// the kinetics: a spinner with the time so far, the Nelder–Mead iteration and the best error
+/// so far while it runs, if stderr is a terminal (as the sweep's progress bar); elsewhere (a
+/// log) the same as a line every [`FIT_LINE_EVERY`]; and one line when it is done, with its
+/// time, iterations and errors (on a terminal or not). `quiet`: nothing.
 struct FitSpinner {
     quiet: bool,
     bar: Option<indicatif::ProgressBar>,
     start: std::time::Instant,
+    /// When a line was last written (no terminal).
+    last_line: std::time::Instant,
+    /// The last progress reported.
+    last: Option<ignition_integral::FitProgress>,
+}
+
+/// How often `fit-ignition` writes its optimisation's progress as a line where stderr is no
+/// terminal.
+const FIT_LINE_EVERY: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// The spinner's message (and a log line's) for the fit's progress `p`:
+/// `Nelder–Mead iteration 412 (restart 1), best objective 1.234e2 (weighted rms error 1.92)`.
+fn fit_progress_message(p: &ignition_integral::FitProgress) -> String {
+    let restart = if p.restart > 0 {
+        format!(" (restart {})", p.restart)
+    } else {
+        String::new()
+    };
+    format!(
+        "Nelder–Mead iteration {}{restart}, best objective {:.4e} (weighted rms error {:.3})",
+        p.iteration, p.best_objective, p.best_rms
+    )
 }
 
 impl FitSpinner {
@@ -178,17 +202,42 @@ impl FitSpinner {
                 indicatif::ProgressDrawTarget::stderr(),
             );
             if let Ok(style) = indicatif::ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] fit-ignition: Nelder–Mead running",
+                "{spinner} [{elapsed_precise}] fit-ignition: {msg}",
             ) {
                 b.set_style(style);
             }
+            b.set_message("Nelder–Mead starting");
             b.enable_steady_tick(std::time::Duration::from_millis(200));
             b
         });
+        let now = std::time::Instant::now();
         Self {
             quiet,
             bar,
-            start: std::time::Instant::now(),
+            start: now,
+            last_line: now,
+            last: None,
+        }
+    }
+
+    /// Shows the fit's progress `p`: in the spinner's message, or as a line every
+    /// [`FIT_LINE_EVERY`] where there is no spinner.
+    fn update(&mut self, p: ignition_integral::FitProgress) {
+        self.last = Some(p);
+        if self.quiet {
+            return;
+        }
+        match &self.bar {
+            Some(b) => b.set_message(fit_progress_message(&p)),
+            None if self.last_line.elapsed() >= FIT_LINE_EVERY => {
+                self.last_line = std::time::Instant::now();
+                eprintln!(
+                    "fit-ignition: {} ({:.0} s)",
+                    fit_progress_message(&p),
+                    self.start.elapsed().as_secs_f64()
+                );
+            }
+            None => {}
         }
     }
 
@@ -198,8 +247,12 @@ impl FitSpinner {
             b.finish_and_clear();
         }
         if !self.quiet {
+            let iterations = self
+                .last
+                .map(|p| format!(" ({} Nelder–Mead iterations)", p.iteration))
+                .unwrap_or_default();
             eprintln!(
-                "fit-ignition: fitted in {:.1} s; rms error in needed compression ratio {:.2} %, in ignition time {:.3} ms",
+                "fit-ignition: fitted in {:.1} s; rms error in needed compression ratio {:.2} %, in ignition time {:.3} ms{iterations}",
                 self.start.elapsed().as_secs_f64(),
                 rep.rms_ratio_error * 100.0,
                 rep.rms_time_error * 1e3
@@ -1045,8 +1098,11 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
         );
     }
     let start_c = IgnitionIntegralCoefficients::westbrook_dryer_decane();
-    let spinner = FitSpinner::new(a.cycle.quiet);
-    let (coef, rep) = ignition_integral::fit(&start_c, &charges, &targets);
+    let mut spinner = FitSpinner::new(a.cycle.quiet);
+    let (coef, rep) =
+        ignition_integral::fit_with_progress(&start_c, &charges, &targets, &mut |p| {
+            spinner.update(p)
+        });
     spinner.finish(&rep);
     write_outputs(&c.out)?;
 
@@ -1167,4 +1223,29 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
         stem.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The spinner shows the iteration, which run of the simplex (after the first) and the best
+    /// error so far (it showed the time alone: the fit reported nothing).
+    #[test]
+    fn the_fit_spinner_shows_the_iteration_and_the_best_error() {
+        let p = |iteration, restart, best_objective: f64| ignition_integral::FitProgress {
+            iteration,
+            restart,
+            best_objective,
+            best_rms: (best_objective / 63.0).sqrt(),
+        };
+        assert_eq!(
+            fit_progress_message(&p(412, 0, 232.0)),
+            "Nelder–Mead iteration 412, best objective 2.3200e2 (weighted rms error 1.919)"
+        );
+        assert_eq!(
+            fit_progress_message(&p(3012, 1, 230.5)),
+            "Nelder–Mead iteration 3012 (restart 1), best objective 2.3050e2 (weighted rms error 1.913)"
+        );
+    }
 }

@@ -391,12 +391,14 @@ fn penalised(p: &[f64; 5], charges: &[Charge], targets: &[FitTarget]) -> f64 {
     }
 }
 
-/// Nelder–Mead minimisation from `x0` with initial steps `step`.
+/// Nelder–Mead minimisation from `x0` with initial steps `step`; `on_iteration` is told the
+/// best value of the simplex after each iteration.
 fn nelder_mead(
     f: &dyn Fn(&[f64; 5]) -> f64,
     x0: [f64; 5],
     step: [f64; 5],
     iters: usize,
+    on_iteration: &mut dyn FnMut(f64),
 ) -> ([f64; 5], f64) {
     let mut simplex: Vec<([f64; 5], f64)> = Vec::with_capacity(6);
     simplex.push((x0, f(&x0)));
@@ -409,6 +411,7 @@ fn nelder_mead(
         simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
         let best = simplex[0].1;
         let worst = simplex[5].1;
+        on_iteration(best);
         if (worst - best).abs() <= 1e-10 * (1.0 + best.abs()) && worst.is_finite() {
             break;
         }
@@ -457,12 +460,39 @@ fn nelder_mead(
     simplex[0]
 }
 
+/// Where a fit has got to, as [`fit_with_progress`] reports it after each iteration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitProgress {
+    /// Nelder–Mead iterations so far, over the first run of the simplex and its restarts.
+    pub iteration: usize,
+    /// Which run of the simplex: 0 the first, then the restarts from the best point (at most 3).
+    pub restart: usize,
+    /// The lowest objective so far (see the module's doc: the sum of the squared needed-ratio
+    /// errors in per cent and of the squared timing errors in 2 % of a cycle).
+    pub best_objective: f64,
+    /// `√(best_objective / targets)`: the root-mean-square of the weighted errors, 1 being a
+    /// 1 % error in a needed compression ratio or an ignition 2 % of a cycle (7.2°) off.
+    pub best_rms: f64,
+}
+
 /// Fit the coefficients to the targets, starting from `start` (its threshold is reset to 1).
 /// Returns the coefficients and their errors against the targets.
 pub fn fit(
     start: &IgnitionIntegralCoefficients,
     charges: &[Charge],
     targets: &[FitTarget],
+) -> (IgnitionIntegralCoefficients, FitReport) {
+    fit_with_progress(start, charges, targets, &mut |_| {})
+}
+
+/// [`fit`], telling `progress` after each Nelder–Mead iteration how far it has got (the
+/// iteration and the best objective so far), e.g. for a progress bar: the fit runs for tens of
+/// seconds on a real mechanism's targets.
+pub fn fit_with_progress(
+    start: &IgnitionIntegralCoefficients,
+    charges: &[Charge],
+    targets: &[FitTarget],
+    progress: &mut dyn FnMut(FitProgress),
 ) -> (IgnitionIntegralCoefficients, FitReport) {
     let mut x0 = [
         (start.c1 / start.threshold).ln(),
@@ -491,9 +521,23 @@ pub fn fit(
         x0[0] -= mean;
     }
     let f = |p: &[f64; 5]| penalised(p, charges, targets);
-    let mut best = nelder_mead(&f, x0, [1.0, 0.3, 0.5, 0.1, 0.2], 3000);
-    for _ in 0..3 {
-        let next = nelder_mead(&f, best.0, [0.5, 0.1, 0.2, 0.05, 0.1], 3000);
+    let n = targets.len().max(1) as f64;
+    let (mut iteration, mut lowest) = (0, f64::INFINITY);
+    let mut tell = |restart: usize, best: f64| {
+        iteration += 1;
+        lowest = lowest.min(best);
+        progress(FitProgress {
+            iteration,
+            restart,
+            best_objective: lowest,
+            best_rms: (lowest / n).sqrt(),
+        });
+    };
+    let mut best = nelder_mead(&f, x0, [1.0, 0.3, 0.5, 0.1, 0.2], 3000, &mut |b| tell(0, b));
+    for restart in 1..=3 {
+        let next = nelder_mead(&f, best.0, [0.5, 0.1, 0.2, 0.05, 0.1], 3000, &mut |b| {
+            tell(restart, b)
+        });
         if next.1 >= best.1 * (1.0 - 1e-6) {
             best = next;
             break;
@@ -746,5 +790,25 @@ mod tests {
         let (c, rep) = fit(&start, &charges, &targets);
         assert!(rep.rms_ratio_error < 0.01, "{rep:?} {c:?}");
         assert!(rep.rms_time_error_deg < 1.0, "{rep:?}");
+
+        // with progress: the same fit, told after every iteration, the best never rising and
+        // ending at the fit's own objective
+        let mut seen: Vec<FitProgress> = Vec::new();
+        let (c2, rep2) = fit_with_progress(&start, &charges, &targets, &mut |p| seen.push(p));
+        assert_eq!((c2, rep2.objective), (c, rep.objective));
+        assert!(seen.len() > 10, "{}", seen.len());
+        for (k, w) in seen.windows(2).enumerate() {
+            assert_eq!(w[1].iteration, w[0].iteration + 1, "at {k}");
+            assert!(w[1].best_objective <= w[0].best_objective, "at {k}: {w:?}");
+            assert!(w[1].restart >= w[0].restart);
+        }
+        assert_eq!(seen[0].iteration, 1);
+        let last = seen[seen.len() - 1];
+        assert!(
+            (last.best_objective - rep.objective).abs() <= 1e-9 * (1.0 + rep.objective),
+            "{last:?} {rep:?}"
+        );
+        let rms = (last.best_objective / targets.len() as f64).sqrt();
+        assert!((last.best_rms - rms).abs() <= 1e-12 * (1.0 + rms));
     }
 }
