@@ -353,6 +353,18 @@ pub fn metric_cell(x: f64) -> String {
     }
 }
 
+/// A case's input cell for variable `var`, as every table of a sweep writes it: a whole-number
+/// field (shots, steps) as the integer the case ran with (`3`), any other value in full
+/// (`{:?}`, which reads back to the same `f64`; `Variable::at` places the grid's and the
+/// samples' values on 12 significant digits: 0.3, not 0.30000000000000004).
+pub fn input_cell(x: f64, var: &Variable) -> String {
+    if var.integer && whole(x) {
+        format!("{}", x as i64)
+    } else {
+        format!("{x:?}")
+    }
+}
+
 /// A metric as a JSON number, with [`metric_cell`]'s convention: a whole number (`steps`,
 /// `shot`, a flag such as `full_expansion_reached`) an integer (`1920`, `1`), not `1920.0`.
 pub fn metric_json(x: f64) -> serde_json::Value {
@@ -412,16 +424,7 @@ pub fn write_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Resu
         .map_err(|e| SweepError::io(path, e))?;
     for r in results {
         let mut row = vec![r.case.to_string()];
-        // a whole-number field (shots, steps) is written as the integer the case ran with
-        row.extend(r.inputs.iter().zip(vars).map(|(x, v)| {
-            if v.integer && x.is_finite() && x.fract() == 0.0 && x.abs() < 9e15 {
-                format!("{}", *x as i64)
-            } else {
-                // the value the case ran with, in full (`Variable::at` places the grid's and
-                // the samples' values on 12 significant digits: 0.3, not 0.30000000000000004)
-                format!("{x:?}")
-            }
-        }));
+        row.extend(r.inputs.iter().zip(vars).map(|(&x, v)| input_cell(x, v)));
         row.push(r.status.as_str().into());
         row.push(r.error.clone().unwrap_or_default());
         row.extend(
@@ -621,6 +624,27 @@ pub fn write_parquet(
 mod tests {
     use super::*;
     use crate::spec::parse_vary;
+
+    /// An input cell: a whole-number field's whole value as an integer, anything else in full
+    /// (the one function results.csv and the figures' case tables share).
+    #[test]
+    fn input_cells_write_whole_fields_as_integers_and_the_rest_in_full() {
+        let var = |integer| Variable {
+            path: "simulation.shots".into(),
+            start: 1.0,
+            end: 3.0,
+            steps: Some(3),
+            spacing: crate::Spacing::Linear,
+            unit: Some(String::new()),
+            integer,
+        };
+        assert_eq!(input_cell(3.0, &var(true)), "3");
+        assert_eq!(input_cell(3.0, &var(false)), "3.0");
+        assert_eq!(input_cell(2.5, &var(true)), "2.5");
+        assert_eq!(input_cell(0.1 + 0.2, &var(false)), "0.30000000000000004");
+        assert_eq!(input_cell(f64::NAN, &var(true)), "NaN");
+        assert_eq!(input_cell(1e20, &var(true)), "1e20");
+    }
 
     /// A case's metrics in JSON carry every key of its table row: the unmeasured one as null
     /// (optimum.json left it out, where history.csv has its column).

@@ -19,7 +19,7 @@ use freepiston::scenario::FpcScenario;
 use freepiston::Scenario;
 use freepiston_analysis::riofrio_barth::FpcDesign;
 use freepiston_report::{write_csv_rows, write_figure, Figure, Panel, Series, SeriesStyle};
-use freepiston_sweep::results::{metric_cell, metric_keys, metric_unit_text};
+use freepiston_sweep::results::{input_cell, metric_cell, metric_keys, metric_unit_text};
 use freepiston_sweep::toml;
 use freepiston_sweep::{parse_vary, run_cases, Base, Case, CaseResult, Status, Variable};
 
@@ -702,13 +702,7 @@ fn write_cases_csv(path: &Path, vars: &[Variable], results: &[CaseResult]) -> Re
         .iter()
         .map(|r| {
             let mut row = vec![r.case.to_string()];
-            row.extend(r.inputs.iter().zip(vars).map(|(x, v)| {
-                if v.integer && x.is_finite() && x.fract() == 0.0 && x.abs() < 9e15 {
-                    format!("{}", *x as i64)
-                } else {
-                    format!("{x:?}")
-                }
-            }));
+            row.extend(r.inputs.iter().zip(vars).map(|(&x, v)| input_cell(x, v)));
             row.push(r.status.as_str().into());
             row.push(r.error.clone().unwrap_or_default());
             row.extend(keys.iter().map(|k| {
