@@ -20,6 +20,14 @@ pub enum Analyze {
     /// Pneumatic energy stored in a fixed-volume reservoir (Eq. 5) and the conversion efficiency (Eq. 24).
     Reservoir(ReservoirArgs),
     /// Bore needed for a target power over speed and compression ratio (Aichlmayr's estimate, Tian et al. Fig. 3).
+    ///
+    /// B = [P / (ρ_i N (π/4) R F_S Φ e_c η_i η_m η_ch(r))]^(1/3) at each speed N (two-stroke: one
+    /// cycle per revolution) and compression ratio r, with R = S/B (--aspect-ratio), η_i
+    /// (--eta-indicated) and P (--power) as given, and these fixed (Tian et al.'s design point,
+    /// docs/models.md §1): inlet air density ρ_i = 1.184 kg/m³ (air at 25 °C and 1 atm); kerosene,
+    /// stoichiometric fuel/air ratio F_S = 1/14.8 and heating value e_c = 43.1 MJ/kg;
+    /// equivalence ratio Φ = 1; mechanical efficiency η_m = 1; Aichlmayr's delivery ratio
+    /// Λ = (r − 1)/(2r) and Taylor's charging efficiency η_ch = (1 + Λ − e^(−Λ))/2.
     PerformanceMap(PerformanceMapArgs),
     /// A motored engine with gap leakage: actual against geometric compression ratio over speed
     /// (Tian et al. Fig. 5) and the pressure trace at one speed (Fig. 4, e.g. the AP Hornet .09).
@@ -124,11 +132,12 @@ pub struct PerformanceMapArgs {
     /// Compression ratios, comma-separated.
     #[arg(long, default_value = "6,8,10,15,20")]
     compression_ratios: String,
-    /// Lowest speed (e.g. "50 Hz", "3000 rpm"; a bare number is Hz, the map's axis)
+    /// Lowest speed, with its unit (e.g. "50 Hz", "3000 rpm"; a bare number is refused, since
+    /// the map's axis is in Hz and the other speed studies read a bare number as rpm)
     /// [default: 50 Hz].
     #[arg(long)]
     speed_min: Option<String>,
-    /// Highest speed (a bare number is Hz) [default: 1000 Hz].
+    /// Highest speed, with its unit [default: 1000 Hz].
     #[arg(long)]
     speed_max: Option<String>,
     /// Output folder for performance_map.csv and .png/.svg.
@@ -778,6 +787,20 @@ fn performance_map(a: PerformanceMapArgs) -> Result<(), Failure> {
             &a.power,
             "must be at least 1 mW (the smallest engines make watts)",
         ));
+    }
+    // a bare speed is refused: the map is drawn in Hz, the speed studies read one as rpm, and
+    // "3000" read as Hz was 180 000 rpm without a word
+    for (option, typed) in [("speed-min", &a.speed_min), ("speed-max", &a.speed_max)] {
+        if let Some(t) = typed.as_deref().filter(|t| t.trim().parse::<f64>().is_ok()) {
+            let t = t.trim();
+            return Err(bad(
+                option,
+                t,
+                format!(
+                    "give a unit, \"{t} rpm\" or \"{t} Hz\" (a bare number is refused here: the map's axis is in Hz, the speed studies read a bare number as rpm)"
+                ),
+            ));
+        }
     }
     let (f_lo, f_hi) = speed_range(
         (&a.speed_min, MAP_SPEED_MIN),

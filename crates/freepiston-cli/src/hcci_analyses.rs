@@ -210,7 +210,7 @@ pub(crate) const MAX_SPEED: f64 = 500_000.0 / 60.0;
 
 /// A speed from an option [Hz]: positive and at most [`MAX_SPEED`].
 /// A bare number is read in `bare_unit` (`"rpm"` for the motored engine's speeds, as in the
-/// other speed studies; `"Hz"` for the performance map, whose axis is in hertz).
+/// other speed studies; the performance map refuses a bare number before, and passes `"Hz"`).
 pub(crate) fn engine_speed(option: &str, text: &str, bare_unit: &str) -> Result<f64, Failure> {
     let given = with_bare_unit(text, bare_unit);
     let f = positive(option, &given, D::FREQUENCY)?;

@@ -258,3 +258,54 @@ fn the_ignition_commands_help_gives_their_defaults_and_why() {
         assert!(range.contains(needle), "{needle}: {range}");
     }
 }
+
+/// `performance-map` read a bare speed as Hz (`--speed-min 3000` was 180 000 rpm, where the
+/// other speed studies read 3000 rpm): a bare number is refused, asking for a unit either way;
+/// with a unit it runs as before. Its help states the estimate's fixed assumptions.
+#[test]
+fn performance_map_asks_for_a_unit_and_states_its_assumptions() {
+    for (option, value) in [("--speed-min", "3000"), ("--speed-max", "50000")] {
+        let (o, _) = analyze_out("pm-bare", &["performance-map", option, value]);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{t}");
+        assert!(
+            t.contains(&format!(
+                "{option} = {value}: give a unit, \"{value} rpm\" or \"{value} Hz\""
+            )),
+            "{t}"
+        );
+    }
+    let (o, dir) = analyze_out(
+        "pm-units",
+        &[
+            "performance-map",
+            "--speed-min",
+            "3000 rpm",
+            "--speed-max",
+            "600 Hz",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let rpm = column_text(&dir.join("performance_map.csv"), "speed [rpm]");
+    assert_eq!(
+        (rpm[0].as_str(), rpm[rpm.len() - 1].as_str()),
+        ("3000", "36000")
+    );
+    let o = bin()
+        .args(["analyze", "performance-map", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&o.stdout).replace('\n', " ");
+    for needle in [
+        "ρ_i = 1.184 kg/m³",
+        "F_S = 1/14.8",
+        "e_c = 43.1 MJ/kg",
+        "Φ = 1",
+        "η_m = 1",
+        "Λ = (r − 1)/(2r)",
+        "η_ch = (1 + Λ − e^(−Λ))/2",
+        "a bare number is refused",
+    ] {
+        assert!(help.contains(needle), "{needle}: {help}");
+    }
+}
