@@ -31,6 +31,12 @@ pub enum Analyze {
     PerformanceMap(PerformanceMapArgs),
     /// A motored engine with gap leakage: actual against geometric compression ratio over speed
     /// (Tian et al. Fig. 5) and the pressure trace at one speed (Fig. 4, e.g. the AP Hornet .09).
+    ///
+    /// The defaults are the AP Hornet .09 of the paper's Fig. 4: its 12.5 mm bore and 4900 rpm
+    /// are the paper's, the 12 mm stroke follows from the .09 in³ displacement, and the
+    /// compression ratio 12, the 5 µm gap, the 5 mm land and the 350 K walls are assumed (the
+    /// paper gives none of them); the oil sealing and the taper are not fitted to Fig. 4
+    /// (docs/leakage.md).
     Leakage(LeakageArgs),
     /// Where the engine ignites over speed: actual compression ratio and fuel retention of the
     /// motored engine with leakage against the ratio the fuel needs (Tian et al. Figs 7–8).

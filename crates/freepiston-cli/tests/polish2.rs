@@ -309,3 +309,44 @@ fn performance_map_asks_for_a_unit_and_states_its_assumptions() {
         assert!(help.contains(needle), "{needle}: {help}");
     }
 }
+
+/// docs/leakage.md documents every column `analyze leakage` writes, and the command's help
+/// points to it and says the oil sealing and taper are not fitted.
+#[test]
+fn the_leakage_page_documents_what_the_command_writes() {
+    let page = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/leakage.md"),
+    )
+    .unwrap();
+    let (o, dir) = analyze_out(
+        "leak-doc",
+        &[
+            "leakage",
+            "--speed-min",
+            "5000 rpm",
+            "--speed-max",
+            "10000 rpm",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    for file in [
+        "leakage_trace.csv",
+        "leakage_trace_sealed.csv",
+        "leakage_speed.csv",
+    ] {
+        assert!(page.contains(&format!("`{file}`")), "{file}");
+        let csv = std::fs::read_to_string(dir.join(file)).unwrap();
+        for column in csv.lines().next().unwrap().split(',') {
+            assert!(page.contains(&format!("`{column}`")), "{file}: {column}");
+        }
+    }
+    let o = bin()
+        .args(["analyze", "leakage", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&o.stdout).replace('\n', " ");
+    assert!(
+        help.contains("not fitted to Fig. 4 (docs/leakage.md)"),
+        "{help}"
+    );
+}
