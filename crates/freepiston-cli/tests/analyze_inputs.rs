@@ -6,27 +6,13 @@
 mod common;
 
 use std::io::Read;
-use std::path::Path;
 use std::process::{Output, Stdio};
 
-use common::{bin, text, tmp};
+use common::{analyze_out, bin, column_text, text, tmp};
 
 /// Run `freepiston analyze <args>`.
 fn analyze(args: &[&str]) -> Output {
     bin().arg("analyze").args(args).output().unwrap()
-}
-
-/// Run `analyze <args> --out <fresh folder named tag>`; the folder is returned too.
-fn analyze_out(tag: &str, args: &[&str]) -> (Output, std::path::PathBuf) {
-    let dir = tmp(tag);
-    let o = bin()
-        .arg("analyze")
-        .args(args)
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    (o, dir)
 }
 
 /// Exit 2 and a message with every one of `needles`.
@@ -37,20 +23,6 @@ fn refused(o: &Output, needles: &[&str]) {
         assert!(t.contains(n), "no `{n}` in: {t}");
     }
     assert!(!t.contains("panicked"), "{t}");
-}
-
-/// A column of a CSV as the text written (so that `2000` and `2000.0000000000002` differ).
-fn column_text(path: &Path, name: &str) -> Vec<String> {
-    let csv = std::fs::read_to_string(path).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let k = header
-        .iter()
-        .position(|h| *h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
-    lines
-        .map(|l| l.split(',').nth(k).unwrap_or("").to_string())
-        .collect()
 }
 
 const FPC: [&str; 5] = ["fpc", "--pe0", "3548kPa", "--ps", "653kPa"];

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 mod common;
-use common::{bin, preset_text, text, tmp, tmp_path};
+use common::{analyze_out, bin, preset_text, text, tmp, tmp_path};
 
 /// Run `simulate` on an edited copy of the riofrio-barth preset; return exit code and message.
 fn simulate_edited(tag: &str, from: &str, to: &str) -> (i32, String) {
@@ -712,14 +712,7 @@ fn analyze_writes(
     says: &str,
     stem: &str,
 ) -> (Vec<String>, Vec<Vec<f64>>) {
-    let dir = tmp(tag);
-    let o = bin()
-        .arg("analyze")
-        .args(args)
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
+    let (o, dir) = analyze_out(tag, args);
     assert!(o.status.success(), "{}", text(&o));
     assert!(text(&o).contains(says), "{}", text(&o));
     for ext in ["csv", "png", "svg"] {

@@ -1,38 +1,10 @@
 //! The polish of the speed studies' and kinetics commands' output: the ignition block's fit
 //! range warned of, its placeholder marked, the defaults said in `--help`.
 
-use std::path::{Path, PathBuf};
-use std::process::Output;
+use std::path::Path;
 
 mod common;
-use common::{bin, text, tmp};
-
-/// `freepiston analyze <args> --out <fresh folder>`.
-fn analyze_out(tag: &str, args: &[&str]) -> (Output, PathBuf) {
-    let dir = tmp(tag);
-    let o = bin()
-        .arg("analyze")
-        .args(args)
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    (o, dir)
-}
-
-/// A column of a CSV as the text written.
-fn column_text(path: &Path, name: &str) -> Vec<String> {
-    let csv = std::fs::read_to_string(path).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let k = header
-        .iter()
-        .position(|h| *h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
-    lines
-        .map(|l| l.split(',').nth(k).unwrap_or("").to_string())
-        .collect()
-}
+use common::{analyze_out, bin, column_text, text};
 
 /// The text of every `<text>` element of an SVG, joined.
 fn svg_texts(path: &Path) -> String {
@@ -85,69 +57,59 @@ fn operating_range_warns_where_the_ignition_block_is_extrapolated() {
         "{err}"
     );
     // every row is outside (φ and temperature), each flagged
+    flags_and_legend(
+        &dir,
+        "1",
+        "ignition integral; beyond its fit in speed, φ, T)",
+    );
+}
+
+/// operating_range.csv in `dir` flags each of its three rows `flag`, and the figure's legend
+/// has `legend`.
+fn flags_and_legend(dir: &Path, flag: &str, legend: &str) {
     let csv = dir.join("operating_range.csv");
     assert_eq!(
         column_text(&csv, "ignition_fit_extrapolated [0/1]"),
-        ["1", "1", "1"]
+        [flag; 3]
     );
-    let legend = svg_texts(&dir.join("operating_range.svg"));
-    assert!(
-        legend.contains("ignition integral; beyond its fit in speed, φ, T)"),
-        "{legend}"
-    );
+    let texts = svg_texts(&dir.join("operating_range.svg"));
+    assert!(texts.contains(legend), "{texts}");
 }
 
 /// Inside the fit range (10 000–40 000 rpm, φ 0.5, 350 K at 1 atm): no warning, the rows are
 /// flagged 0 and the legend adds nothing.
 #[test]
 fn operating_range_inside_the_fit_range_says_nothing() {
-    let (o, dir) = analyze_out(
-        "or-inside",
-        &[
-            "operating-range",
-            "--speed-min",
-            "10000 rpm",
-            "--speed-max",
-            "40000 rpm",
-            "--points",
-            "3",
-            "--equivalence-ratio",
-            "0.5",
-            "--intake-temperature",
-            "350 K",
-            "--quiet",
-        ],
-    );
+    // the fit's speeds and φ, from an intake temperature
+    let run = |tag: &str, intake: &str| {
+        analyze_out(
+            tag,
+            &[
+                "operating-range",
+                "--speed-min",
+                "10000 rpm",
+                "--speed-max",
+                "40000 rpm",
+                "--points",
+                "3",
+                "--equivalence-ratio",
+                "0.5",
+                "--intake-temperature",
+                intake,
+                "--quiet",
+            ],
+        )
+    };
+    let (o, dir) = run("or-inside", "350 K");
     assert!(o.status.success(), "{}", text(&o));
     assert!(o.stderr.is_empty(), "{}", text(&o));
-    let csv = dir.join("operating_range.csv");
-    assert_eq!(
-        column_text(&csv, "ignition_fit_extrapolated [0/1]"),
-        ["0", "0", "0"]
-    );
-    let legend = svg_texts(&dir.join("operating_range.svg"));
-    assert!(
-        legend.contains("needed to ignite (n-dodecane, ignition integral)"),
-        "{legend}"
+    flags_and_legend(
+        &dir,
+        "0",
+        "needed to ignite (n-dodecane, ignition integral)",
     );
     // with the trapped charge, its state is judged: its pressure is not the fit's 1 atm
-    let (o, _) = analyze_out(
-        "or-trapped",
-        &[
-            "operating-range",
-            "--speed-min",
-            "10000 rpm",
-            "--speed-max",
-            "40000 rpm",
-            "--points",
-            "3",
-            "--equivalence-ratio",
-            "0.5",
-            "--intake-temperature",
-            "trapped",
-            "--quiet",
-        ],
-    );
+    let (o, _) = run("or-trapped", "trapped");
     assert!(o.status.success(), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -173,62 +135,39 @@ fn the_placeholder_heptane_block_is_marked() {
         "{err}"
     );
     assert!(!err.contains("fit range"), "{err}");
-    let legend = svg_texts(&dir.join("operating_range.svg"));
-    assert!(
-        legend.contains("needed to ignite (n-heptane, ignition integral; placeholder, not fitted)"),
-        "{legend}"
-    );
-    let csv = dir.join("operating_range.csv");
-    assert_eq!(
-        column_text(&csv, "ignition_fit_extrapolated [0/1]"),
-        ["", "", ""]
+    flags_and_legend(
+        &dir,
+        "",
+        "needed to ignite (n-heptane, ignition integral; placeholder, not fitted)",
     );
 }
 
-/// The fired crank engine ignites by the same block: its speeds and φ are judged too.
+/// The fired crank engine ignites by the same block: its speeds and φ are judged too; the
+/// motored one uses no block, and says nothing of it.
 #[test]
-fn the_fired_speed_map_warns_outside_the_fit_range() {
-    let (o, _) = analyze_out(
-        "sm-outside",
-        &[
-            "speed-map",
-            "--points",
-            "2",
-            "--speed-min",
-            "20000 rpm",
-            "--speed-max",
-            "60000 rpm",
-            "--max-cycles",
-            "3",
-            "--quiet",
-        ],
-    );
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("warning: speed 60000 rpm (1 of 2 speeds) lies outside the ignition block's fit range, 10000–40000 rpm: the ignition it predicts is extrapolated there"),
-        "{err}"
-    );
-    assert!(
-        err.contains("warning: equivalence ratio 0.75 lies outside"),
-        "{err}"
-    );
-    // motored, no block: no such warning
-    let (o, _) = analyze_out(
-        "rv-motored",
-        &[
-            "reed-valve",
-            "--points",
-            "2",
-            "--speed-min",
-            "20000 rpm",
-            "--speed-max",
-            "60000 rpm",
-            "--max-cycles",
-            "3",
-            "--quiet",
-        ],
-    );
-    assert!(!text(&o).contains("fit range"), "{}", text(&o));
+fn the_fired_crank_engine_warns_outside_the_fit_range() {
+    let run = |tag: &str, command: &[&str]| {
+        let speeds = ["--points", "2", "--speed-min", "20000 rpm", "--speed-max"];
+        let rest = ["60000 rpm", "--max-cycles", "3", "--quiet"];
+        let (o, _) = analyze_out(tag, &[command, &speeds[..], &rest[..]].concat());
+        text(&o)
+    };
+    for (tag, command) in [
+        ("sm-outside", &["speed-map"][..]),
+        ("rv-fired", &["reed-valve", "--fired"][..]),
+    ] {
+        let err = run(tag, command);
+        assert!(
+            err.contains("warning: speed 60000 rpm (1 of 2 speeds) lies outside the ignition block's fit range, 10000–40000 rpm: the ignition it predicts is extrapolated there"),
+            "{command:?}: {err}"
+        );
+        assert!(
+            err.contains("warning: equivalence ratio 0.75 lies outside"),
+            "{command:?}: {err}"
+        );
+    }
+    let err = run("rv-motored", &["reed-valve"]);
+    assert!(!err.contains("fit range"), "{err}");
 }
 
 /// `ignition-curve` (φ 0.5, 350 K) and `operating-range` (the scenario's φ 0.75, 298.15 K)

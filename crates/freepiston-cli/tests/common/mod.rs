@@ -45,3 +45,31 @@ pub fn preset_text(name: &str) -> String {
     assert!(o.status.success());
     String::from_utf8(o.stdout).unwrap()
 }
+
+/// `freepiston analyze <args> --out <a fresh folder named by tag>`: what it printed and the
+/// folder.
+pub fn analyze_out(tag: &str, args: &[&str]) -> (Output, PathBuf) {
+    let dir = tmp(tag);
+    let o = bin()
+        .arg("analyze")
+        .args(args)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    (o, dir)
+}
+
+/// A column of a CSV as the text written (so that `2000` and `2000.0000000000002` differ).
+pub fn column_text(path: &std::path::Path, name: &str) -> Vec<String> {
+    let csv = std::fs::read_to_string(path).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    lines
+        .map(|l| l.split(',').nth(k).unwrap_or("").to_string())
+        .collect()
+}
