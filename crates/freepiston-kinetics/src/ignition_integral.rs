@@ -68,6 +68,133 @@ impl IgnitionIntegralCoefficients {
     }
 }
 
+/// The conditions an ignition block was fitted at, as `fit-ignition` records them in the
+/// block's `source` (`"… phi [0.5], intake [300.0, 350.0, 400.0] K at 101325 Pa,
+/// 10000/15000/…/40000 rpm; …"`): outside them the block extrapolates (the tian2009 block,
+/// fitted at 10 000–40 000 rpm, needs a compression ratio 22 % below the kinetics' at
+/// 1 000 rpm).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitRange {
+    /// The equivalence ratios fitted at, ascending [-].
+    pub phis: Vec<f64>,
+    /// The intake temperatures fitted at, ascending \[K\].
+    pub intake_temperatures: Vec<f64>,
+    /// The intake pressure fitted at \[Pa\].
+    pub intake_pressure: f64,
+    /// The engine speeds fitted at, ascending \[rpm\].
+    pub speeds_rpm: Vec<f64>,
+}
+
+/// A quantity outside the [`FitRange`] of a block: what it is, the values used and the range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutsideFit {
+    /// The quantity's name (`"speed"`, `"equivalence ratio"`, `"intake temperature"`,
+    /// `"intake pressure"`).
+    pub quantity: &'static str,
+    /// The values used that lie outside, in the quantity's unit (rpm, -, K, Pa).
+    pub values: Vec<f64>,
+    /// The fit's range, lowest and highest, in the same unit.
+    pub range: (f64, f64),
+}
+
+impl FitRange {
+    /// The range recorded in a `source` as `fit-ignition` writes it, or `None` where the
+    /// source does not record one (a block fitted elsewhere, a placeholder).
+    pub fn from_source(source: &str) -> Option<Self> {
+        // a bracketed list of numbers after `key`
+        fn list(s: &str, key: &str) -> Option<(Vec<f64>, usize)> {
+            let at = s.find(key)? + key.len();
+            let end = at + s[at..].find(']')?;
+            let v: Option<Vec<f64>> = s[at..end]
+                .split(',')
+                .map(|x| x.trim().parse::<f64>().ok())
+                .collect();
+            Some((v.filter(|v| !v.is_empty())?, end + 1))
+        }
+        let sorted = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        let (phis, _) = list(source, "phi [")?;
+        let (temps, after) = list(source, "intake [")?;
+        let rest = source[after..].strip_prefix(" K at ")?;
+        let (p, rest) = rest.split_once(" Pa, ")?;
+        let speeds = rest.split([' ', ';']).next()?;
+        let speeds: Option<Vec<f64>> = speeds.split('/').map(|x| x.parse().ok()).collect();
+        let speeds = speeds.filter(|v| !v.is_empty())?;
+        rest[rest.find(' ')?..]
+            .trim_start()
+            .starts_with("rpm")
+            .then_some(())?;
+        let all = phis.iter().chain(&temps).chain(&speeds);
+        let p: f64 = p.trim().parse().ok()?;
+        if !(p.is_finite() && all.clone().all(|v| v.is_finite())) {
+            return None;
+        }
+        Some(Self {
+            phis: sorted(phis),
+            intake_temperatures: sorted(temps),
+            intake_pressure: p,
+            speeds_rpm: sorted(speeds),
+        })
+    }
+
+    /// The quantities of a use of the block outside this range: each with the values that lie
+    /// outside it (speeds in rpm; a charge's equivalence ratio, intake temperatures \[K\] and
+    /// pressures \[Pa\], each `None` where the use has none, e.g. a fired engine's charge
+    /// state). A value within 1e-6 (relative) of the range's ends is inside.
+    pub fn outside(
+        &self,
+        speeds_rpm: &[f64],
+        phi: Option<f64>,
+        intake_temperatures: Option<&[f64]>,
+        intake_pressures: Option<&[f64]>,
+    ) -> Vec<OutsideFit> {
+        fn ends(v: &[f64]) -> (f64, f64) {
+            (v[0], v[v.len() - 1])
+        }
+        fn check(
+            quantity: &'static str,
+            used: &[f64],
+            (lo, hi): (f64, f64),
+            out: &mut Vec<OutsideFit>,
+        ) {
+            let tol = 1e-6;
+            let values: Vec<f64> = used
+                .iter()
+                .copied()
+                .filter(|v| v.is_finite())
+                .filter(|&v| v < lo - tol * lo.abs() || v > hi + tol * hi.abs())
+                .collect();
+            if !values.is_empty() {
+                out.push(OutsideFit {
+                    quantity,
+                    values,
+                    range: (lo, hi),
+                });
+            }
+        }
+        let mut out = Vec::new();
+        check("speed", speeds_rpm, ends(&self.speeds_rpm), &mut out);
+        if let Some(phi) = phi {
+            check("equivalence ratio", &[phi], ends(&self.phis), &mut out);
+        }
+        if let Some(t) = intake_temperatures {
+            check(
+                "intake temperature",
+                t,
+                ends(&self.intake_temperatures),
+                &mut out,
+            );
+        }
+        if let Some(p) = intake_pressures {
+            let p0 = self.intake_pressure;
+            check("intake pressure", p, (p0, p0), &mut out);
+        }
+        out
+    }
+}
+
 /// The integrand `C₁ Tⁿ exp(C₂/T) [fuel]^a [O₂]^b` [(mol/m³)/s] at temperature `t` \[K\] and
 /// concentrations `c_fuel`, `c_o2` [mol/m³] (negative concentrations count as 0).
 #[inline]
@@ -264,12 +391,14 @@ fn penalised(p: &[f64; 5], charges: &[Charge], targets: &[FitTarget]) -> f64 {
     }
 }
 
-/// Nelder–Mead minimisation from `x0` with initial steps `step`.
+/// Nelder–Mead minimisation from `x0` with initial steps `step`; `on_iteration` is told the
+/// best value of the simplex after each iteration.
 fn nelder_mead(
     f: &dyn Fn(&[f64; 5]) -> f64,
     x0: [f64; 5],
     step: [f64; 5],
     iters: usize,
+    on_iteration: &mut dyn FnMut(f64),
 ) -> ([f64; 5], f64) {
     let mut simplex: Vec<([f64; 5], f64)> = Vec::with_capacity(6);
     simplex.push((x0, f(&x0)));
@@ -282,6 +411,7 @@ fn nelder_mead(
         simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
         let best = simplex[0].1;
         let worst = simplex[5].1;
+        on_iteration(best);
         if (worst - best).abs() <= 1e-10 * (1.0 + best.abs()) && worst.is_finite() {
             break;
         }
@@ -330,12 +460,39 @@ fn nelder_mead(
     simplex[0]
 }
 
+/// Where a fit has got to, as [`fit_with_progress`] reports it after each iteration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitProgress {
+    /// Nelder–Mead iterations so far, over the first run of the simplex and its restarts.
+    pub iteration: usize,
+    /// Which run of the simplex: 0 the first, then the restarts from the best point (at most 3).
+    pub restart: usize,
+    /// The lowest objective so far (see the module's doc: the sum of the squared needed-ratio
+    /// errors in per cent and of the squared timing errors in 2 % of a cycle).
+    pub best_objective: f64,
+    /// `√(best_objective / targets)`: the root-mean-square of the weighted errors, 1 being a
+    /// 1 % error in a needed compression ratio or an ignition 2 % of a cycle (7.2°) off.
+    pub best_rms: f64,
+}
+
 /// Fit the coefficients to the targets, starting from `start` (its threshold is reset to 1).
 /// Returns the coefficients and their errors against the targets.
 pub fn fit(
     start: &IgnitionIntegralCoefficients,
     charges: &[Charge],
     targets: &[FitTarget],
+) -> (IgnitionIntegralCoefficients, FitReport) {
+    fit_with_progress(start, charges, targets, &mut |_| {})
+}
+
+/// [`fit`], telling `progress` after each Nelder–Mead iteration how far it has got (the
+/// iteration and the best objective so far), e.g. for a progress bar: the fit runs for tens of
+/// seconds on a real mechanism's targets.
+pub fn fit_with_progress(
+    start: &IgnitionIntegralCoefficients,
+    charges: &[Charge],
+    targets: &[FitTarget],
+    progress: &mut dyn FnMut(FitProgress),
 ) -> (IgnitionIntegralCoefficients, FitReport) {
     let mut x0 = [
         (start.c1 / start.threshold).ln(),
@@ -364,9 +521,23 @@ pub fn fit(
         x0[0] -= mean;
     }
     let f = |p: &[f64; 5]| penalised(p, charges, targets);
-    let mut best = nelder_mead(&f, x0, [1.0, 0.3, 0.5, 0.1, 0.2], 3000);
-    for _ in 0..3 {
-        let next = nelder_mead(&f, best.0, [0.5, 0.1, 0.2, 0.05, 0.1], 3000);
+    let n = targets.len().max(1) as f64;
+    let (mut iteration, mut lowest) = (0, f64::INFINITY);
+    let mut tell = |restart: usize, best: f64| {
+        iteration += 1;
+        lowest = lowest.min(best);
+        progress(FitProgress {
+            iteration,
+            restart,
+            best_objective: lowest,
+            best_rms: (lowest / n).sqrt(),
+        });
+    };
+    let mut best = nelder_mead(&f, x0, [1.0, 0.3, 0.5, 0.1, 0.2], 3000, &mut |b| tell(0, b));
+    for restart in 1..=3 {
+        let next = nelder_mead(&f, best.0, [0.5, 0.1, 0.2, 0.05, 0.1], 3000, &mut |b| {
+            tell(restart, b)
+        });
         if next.1 >= best.1 * (1.0 - 1e-6) {
             best = next;
             break;
@@ -537,6 +708,55 @@ mod tests {
         assert_eq!(back, c);
     }
 
+    /// The fit range is read from the source `fit-ignition` writes (the tian2009 preset's),
+    /// and a use outside it is named by quantity, with the values outside and the range.
+    #[test]
+    fn the_fit_range_is_read_from_the_source() {
+        let source = "fit-ignition, nDodecane_Reitz.yaml (built-in) phase nDodecane_IG, fuel c12h26:1, oxidizer O2:1, N2:3.76, phi [0.5], intake [400.0, 300.0, 350.0] K at 101325 Pa, 10000/15000/20000/25000/30000/35000/40000 rpm; rms error in needed compression ratio 4.82 % (max 9.41 %)";
+        let r = FitRange::from_source(source).unwrap();
+        assert_eq!(r.phis, [0.5]);
+        assert_eq!(r.intake_temperatures, [300.0, 350.0, 400.0]);
+        assert_eq!(r.intake_pressure, 101_325.0);
+        assert_eq!((r.speeds_rpm[0], r.speeds_rpm[6]), (10_000.0, 40_000.0));
+        for none in [
+            "",
+            "Westbrook-Dryer n-heptane rate (a placeholder)",
+            "phi [0.5], intake [300.0] K at 101325 Pa, fast rpm",
+        ] {
+            assert_eq!(FitRange::from_source(none), None, "{none}");
+        }
+        // inside: nothing; the ends themselves are inside
+        assert!(r
+            .outside(
+                &[10_000.0, 40_000.0],
+                Some(0.5),
+                Some(&[300.0, 400.0]),
+                Some(&[101_325.0])
+            )
+            .is_empty());
+        let out = r.outside(
+            &[1_000.0, 20_000.0, 50_000.0],
+            Some(0.75),
+            Some(&[298.15]),
+            Some(&[101_325.0, 2e5]),
+        );
+        let q: Vec<(&str, Vec<f64>, (f64, f64))> = out
+            .into_iter()
+            .map(|o| (o.quantity, o.values, o.range))
+            .collect();
+        assert_eq!(
+            q,
+            [
+                ("speed", vec![1_000.0, 50_000.0], (10_000.0, 40_000.0)),
+                ("equivalence ratio", vec![0.75], (0.5, 0.5)),
+                ("intake temperature", vec![298.15], (300.0, 400.0)),
+                ("intake pressure", vec![2e5], (101_325.0, 101_325.0)),
+            ]
+        );
+        // a use without a charge state is judged by its speeds alone
+        assert_eq!(r.outside(&[20_000.0], None, None, None), []);
+    }
+
     #[test]
     fn fit_recovers_a_known_model() {
         let truth = IgnitionIntegralCoefficients {
@@ -570,5 +790,25 @@ mod tests {
         let (c, rep) = fit(&start, &charges, &targets);
         assert!(rep.rms_ratio_error < 0.01, "{rep:?} {c:?}");
         assert!(rep.rms_time_error_deg < 1.0, "{rep:?}");
+
+        // with progress: the same fit, told after every iteration, the best never rising and
+        // ending at the fit's own objective
+        let mut seen: Vec<FitProgress> = Vec::new();
+        let (c2, rep2) = fit_with_progress(&start, &charges, &targets, &mut |p| seen.push(p));
+        assert_eq!((c2, rep2.objective), (c, rep.objective));
+        assert!(seen.len() > 10, "{}", seen.len());
+        for (k, w) in seen.windows(2).enumerate() {
+            assert_eq!(w[1].iteration, w[0].iteration + 1, "at {k}");
+            assert!(w[1].best_objective <= w[0].best_objective, "at {k}: {w:?}");
+            assert!(w[1].restart >= w[0].restart);
+        }
+        assert_eq!(seen[0].iteration, 1);
+        let last = seen[seen.len() - 1];
+        assert!(
+            (last.best_objective - rep.objective).abs() <= 1e-9 * (1.0 + rep.objective),
+            "{last:?} {rep:?}"
+        );
+        let rms = (last.best_objective / targets.len() as f64).sqrt();
+        assert!((last.best_rms - rms).abs() <= 1e-12 * (1.0 + rms));
     }
 }
