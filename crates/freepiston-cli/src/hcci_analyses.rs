@@ -1261,11 +1261,14 @@ pub(crate) fn write_operating_range(
     if let Some(p) = points.iter().find(|p| p.failure.is_none()) {
         ratios = ratios.with_hline(p.compression_ratio_geometric, "geometric (trapped)");
     }
-    let retention = Panel::new("", "speed [rpm]", "fuel retention [%]").with_series(Series::new(
-        "trapped fuel still in the cylinder at TDC",
-        rpm,
-        col(&|p| 100.0 * p.fuel_retention),
-    ));
+    // (leakage alone, the paper's Fig. 7: not `simulate`'s fuel_retention, which also loses
+    // the short-circuited charge)
+    let retention = Panel::new("", "speed [rpm]", "fuel retention against leakage [%]")
+        .with_series(Series::new(
+            "trapped fuel still in the cylinder at TDC",
+            rpm,
+            col(&|p| 100.0 * p.fuel_retention),
+        ));
     let mut fig = Figure::new(format!(
         "Operating range, {} (cf. Tian et al. Figs 7-8)",
         fuel.name()

@@ -1535,7 +1535,16 @@ where
         filled: false,
         stroke_width: px(2.0) as u32,
     };
-    for &(y, label) in &p.hlines {
+    // each reference line of a panel its own dashes (the atmosphere's and the delivery's lines,
+    // or two ports' edges, read the same in one grey dash)
+    let short_dash = px(6.0) as i32;
+    let ref_patterns = [
+        (dash, dash_gap),
+        (long_dash, dash_gap),
+        (short_dash, short_dash),
+    ];
+    for (i, &(y, label)) in p.hlines.iter().enumerate() {
+        let (d, g) = ref_patterns[i % ref_patterns.len()];
         // a reference line is data the legend must not hide either
         mark(
             chart.backend_coord(&(p.x.lo, y)),
@@ -1543,12 +1552,16 @@ where
         );
         let anno = chart.draw_series(DashedLineSeries::new(
             [(p.x.lo, y), (p.x.hi, y)],
-            dash,
-            dash_gap,
+            d,
+            g,
             ref_style,
         ))?;
         if !label.trim().is_empty() {
-            let icon = Icon::Dashed(ref_style);
+            let icon = if i % ref_patterns.len() == 0 {
+                Icon::Dashed(ref_style)
+            } else {
+                Icon::Pattern(ref_style, d, g, None)
+            };
             legend_labels.push((label, icon));
             anno.label(label)
                 .legend(move |c| icon_element(icon, geom, c));
