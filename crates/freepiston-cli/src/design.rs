@@ -578,7 +578,8 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
              that does not reach a limit cycle and may find none. Engines that fail in cycle 1–3 \
              do not start: the first compression does not reach the ratio the charge needs (a \
              lower delivery pressure also lowers the compressor's starting charge; a higher \
-             frequency needs a higher ratio)"
+             frequency needs a higher ratio); the restart.toml of a running engine of this bore as \
+             the base FILE starts every candidate from its state instead (docs/design.md)"
         )
     });
     let scaled = hcci_of(&text, "the scaled base design")?;

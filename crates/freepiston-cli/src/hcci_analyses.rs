@@ -716,7 +716,7 @@ pub(crate) fn fit_warnings(
                 format!("{name} {}{k}", fit_values(o.quantity, (a, b)))
             };
             let why = match o.quantity {
-                "speed" => " (the tian2009 block's needed compression ratio is 22 % below the kinetics' at 1000 rpm: docs/speed-analyses.md)",
+                "speed" => " (the shipped n-dodecane block's needed compression ratio, for one, is 22 % below the kinetics' at 1000 rpm: docs/speed-analyses.md)",
                 // (at one φ the fuel's and O₂'s concentrations scale together, so only the sum
                 // of their exponents is fitted)
                 "equivalence ratio" if lo == hi => {
@@ -1075,7 +1075,7 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
     match &origin {
         Some(o) if o.placeholder => {
             warnings.push(format!(
-                "warning: the {} ignition block is a placeholder, not fitted: {}; its needed compression ratios are no prediction (no {} mechanism ships with freepiston; fit one with fit-ignition and pass it with --ignition)",
+                "warning: the {} ignition block is a placeholder, not fitted: {}; its needed compression ratios are no prediction (fit a block from a {} mechanism with fit-ignition and pass it with --ignition)",
                 a.fuel.name(),
                 o.described,
                 a.fuel.name()

@@ -654,26 +654,40 @@ fn warnings(run: &HcciRun, s: &Value) -> Vec<String> {
     let sc = &run.model.scenario;
     let travel = sc.piston.travel.si;
     // (striking it every cycle of a run on its limits has its own warning below)
+    let reported_no = s["reported_cycle"].as_u64().map(|c| c as usize);
+    let reported = reported_no.and_then(|c| run.cycles.iter().find(|m| m.cycle == c));
+    // (striking it in each of the last cycles of a run on its limits has its own warning below)
+    let on_limits = matches!(s["status"].as_str(), Some("cycle-limit" | "end-time"));
     let last_two_struck = {
         let n = run.cycles.len();
-        n >= 2 && run.end_impacts.contains(&n) && run.end_impacts.contains(&(n - 1))
+        on_limits && n >= 2 && run.end_impacts.contains(&n) && run.end_impacts.contains(&(n - 1))
     };
     if !run.end_impacts.is_empty() && !last_two_struck {
+        // only before the reported cycle of a converged run: the start-up's, not the cycle's
+        let start_up_only =
+            run.converged && reported_no.is_some_and(|r| run.end_impacts.iter().all(|&c| c < r));
         w.push(format!(
-            "the piston struck its end stop (piston.travel, {}) in {} cycle(s), first in cycle {}: the stop's impact loss is in the energy audit, and an engine that needs its stop to turn is not the design's free piston",
+            "the piston struck its end stop (piston.travel, {}) in {} cycle(s), first in cycle {}: {}",
             freepiston_units::format_si(travel, freepiston_units::Dimension::LENGTH),
             run.end_impacts.len(),
-            run.end_impacts[0]
+            run.end_impacts[0],
+            if start_up_only {
+                "during the start-up (the limit cycle is clear of it; the impacts' loss is in those cycles' energy audits)"
+            } else {
+                "the stop's impact loss is in the energy audit, and an engine that needs its stop to turn is not the design's free piston"
+            }
         ));
     }
-    let reported = s["reported_cycle"]
-        .as_u64()
-        .and_then(|c| run.cycles.iter().find(|m| m.cycle as u64 == c));
     if let Some(c) = reported.filter(|c| !run.end_impacts.contains(&c.cycle)) {
         // turning within 0.5 % of the travel of the stop: a slightly larger expansion (more
-        // fuel, a lighter load) strikes it
+        // fuel, a lighter load) strikes it (and within a nanometre it is on it)
         let gap = travel - c.x_bdc;
-        if gap.is_finite() && gap < 5e-3 * travel {
+        if gap.is_finite() && gap < 1e-9 {
+            w.push(format!(
+                "at BDC the piston reaches its end stop (piston.travel {}) in the reported cycle",
+                freepiston_units::format_si(travel, freepiston_units::Dimension::LENGTH)
+            ));
+        } else if gap.is_finite() && gap < 5e-3 * travel {
             w.push(format!(
                 "at BDC the piston turns {} short of its end stop (piston.travel {}) in the reported cycle: a slightly larger expansion strikes it; a larger compressor.bore or reservoir.pressure turns it back earlier",
                 freepiston_units::format_si(gap.max(0.0), freepiston_units::Dimension::LENGTH),
@@ -682,20 +696,23 @@ fn warnings(run: &HcciRun, s: &Value) -> Vec<String> {
         }
         // Annand's automatic mean piston speed is built from the nominal frequency, not the
         // engine's own (models.md §5; docs/presets/tian2009.md)
-        let auto = !matches!(
-            sc.cylinder
-                .heat_transfer
-                .as_ref()
-                .and_then(|h| h.mean_piston_speed),
-            Some(freepiston::scenario::quantity::Auto::Given(_))
-        );
+        // (only where Annand's correlation is used: no heat_transfer table means Annand)
+        let ht = sc.cylinder.heat_transfer.as_ref();
+        let annand = ht.is_none_or(|h| h.model == freepiston::scenario::hcci::HeatModel::Annand);
+        let auto = annand
+            && !matches!(
+                ht.and_then(|h| h.mean_piston_speed),
+                Some(freepiston::scenario::quantity::Auto::Given(_))
+            );
+        let b = ht.and_then(|h| h.b).unwrap_or(0.7);
         let f_nominal = sc.simulation.nominal_frequency.si;
-        if let Some(f) = c
-            .frequency_hz
-            .filter(|f| auto && (f / f_nominal - 1.0).abs() > 0.1)
+        // the piston's own oscillation: a skip-fire cycle spans several
+        let oscillation = c.frequency_hz.map(|f| f * c.oscillations.max(1) as f64);
+        if let Some(f) =
+            oscillation.filter(|f| run.converged && auto && (f / f_nominal - 1.0).abs() > 0.1)
         {
             w.push(format!(
-                "the engine runs at {f:.1} Hz, {:+.0} % from simulation.nominal_frequency ({f_nominal:.1} Hz), from which Annand's automatic mean piston speed is taken (2 × exhaust port edge × nominal frequency = {:.2} m/s; the heat loss goes as its 0.7th power): set simulation.nominal_frequency near {f:.0} Hz, or cylinder.heat_transfer.mean_piston_speed, for a heat loss consistent with the cycle",
+                "the piston oscillates at {f:.1} Hz, {:+.0} % from simulation.nominal_frequency ({f_nominal:.1} Hz), from which Annand's automatic mean piston speed is taken (2 × exhaust port edge × nominal frequency = {:.2} m/s; the heat loss goes as its {b}th power): set simulation.nominal_frequency near {f:.0} Hz, or cylinder.heat_transfer.mean_piston_speed, for a heat loss consistent with the cycle",
                 100.0 * (f / f_nominal - 1.0),
                 run.model.mean_piston_speed()
             ));
@@ -840,13 +857,19 @@ fn no_cycle_warning(run: &HcciRun, limit: &str) -> String {
     let sim = &run.model.scenario.simulation;
     let t = run.simulated_time;
     let periods = t * sim.nominal_frequency.si;
+    // (a restart's first cycle is a whole cycle; a start from rest's spans the start-up)
+    let why = if run.model.scenario.restart.is_some() {
+        "A restarted engine completes its first cycle after about one period"
+    } else {
+        "A start from rest completes its first cycle only after several nominal periods (the \
+         tian2009 preset's ends at 25.5 ms, 7.6 periods of its 300 Hz)"
+    };
     format!(
         "no engine cycle completed (trapping to trapping) in the {} simulated before {limit} \
          ended the run ({periods:.1} nominal periods of {}): there is no reported cycle, so the \
          cycle metrics (frequency, stroke, powers, efficiencies, the cycle's audit) are null and \
-         cycles.csv has its header only; the time series and events of the run are written. A \
-         start from rest completes its first cycle only after several nominal periods (the \
-         tian2009 preset's ends at 25.5 ms, 7.6 periods of its 300 Hz): raise {limit}",
+         cycles.csv has its header only; the time series and events of the run are written. \
+         {why}: raise {limit}",
         freepiston_units::format_si(t, freepiston_units::Dimension::TIME),
         freepiston_units::format_si(
             sim.nominal_frequency.si,

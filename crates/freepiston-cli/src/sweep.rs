@@ -796,7 +796,16 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
                     .zip(&t.result.inputs)
                     .filter_map(|(v, &x)| {
                         let (lo, hi) = (v.start.min(v.end), v.start.max(v.end));
-                        let near = |b: f64| (x - b).abs() <= 1e-3 * (hi - lo);
+                        // within a thousandth of the range, in the search's own scale
+                        let log =
+                            v.spacing == freepiston_sweep::Spacing::Log && lo > 0.0 && x > 0.0;
+                        let near = |b: f64| {
+                            if log {
+                                (x.ln() - b.ln()).abs() <= 1e-3 * (hi.ln() - lo.ln())
+                            } else {
+                                (x - b).abs() <= 1e-3 * (hi - lo)
+                            }
+                        };
                         let edge = if near(hi) {
                             "upper"
                         } else if near(lo) {

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::Output;
 
 mod common;
-use common::{bin, preset_text, text, tmp};
+use common::{bin, text, tmp};
 
 fn simulate(args: &[&str], out: &Path) -> Output {
     bin()
@@ -18,18 +18,6 @@ fn simulate(args: &[&str], out: &Path) -> Output {
         .arg(out)
         .output()
         .unwrap()
-}
-
-/// A copy of `preset` with each `from` replaced by `to` (once), written to `dir/s.toml`.
-fn edited(preset: &str, dir: &Path, edits: &[(&str, &str)]) -> String {
-    let mut toml = preset_text(preset);
-    for (from, to) in edits {
-        assert!(toml.contains(from), "{preset} has no {from:?}");
-        toml = toml.replacen(from, to, 1);
-    }
-    let file = dir.join("s.toml");
-    std::fs::write(&file, toml).unwrap();
-    file.to_str().unwrap().to_string()
 }
 
 fn summary(out: &Path) -> serde_json::Value {
@@ -227,9 +215,10 @@ fn every_out_that_cannot_be_created_is_bad_input() {
 #[test]
 fn a_piston_faster_than_the_model_holds_for_is_warned_of() {
     let d = tmp("fast-piston");
-    let file = edited(
+    let file = common::edited_preset(
         "riofrio-barth",
         &d,
+        "s",
         &[("mass = \"250 g\"", "mass = \"1 ug\"")],
     );
     let out = d.join("out");
@@ -260,9 +249,10 @@ fn a_piston_faster_than_the_model_holds_for_is_warned_of() {
 #[test]
 fn a_shot_whose_energy_audit_does_not_close_is_warned_of() {
     let d = tmp("open-audit-fpc");
-    let file = edited(
+    let file = common::edited_preset(
         "riofrio-barth",
         &d,
+        "s",
         &[
             (
                 "restitution = 0.0 ",
@@ -312,9 +302,10 @@ fn a_shot_whose_energy_audit_does_not_close_is_warned_of() {
 #[test]
 fn a_run_of_many_steps_writes_a_thinned_time_series() {
     let d = tmp("thinned");
-    let file = edited(
+    let file = common::edited_preset(
         "riofrio-barth",
         &d,
+        "s",
         &[
             (
                 "restitution = 0.0 ",

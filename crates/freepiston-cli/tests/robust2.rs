@@ -128,18 +128,6 @@ fn an_optimize_out_that_cannot_be_used_is_refused_before_the_search() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// A copy of `preset` with each `from` replaced by `to` (once), written to `dir/NAME.toml`.
-fn edited(preset: &str, dir: &Path, name: &str, edits: &[(&str, &str)]) -> String {
-    let mut toml = common::preset_text(preset);
-    for (from, to) in edits {
-        assert!(toml.contains(from), "{preset} has no {from:?}");
-        toml = toml.replacen(from, to, 1);
-    }
-    let file = dir.join(format!("{name}.toml"));
-    std::fs::write(&file, toml).unwrap();
-    file.to_str().unwrap().to_string()
-}
-
 /// The compressor's `combustion.burn_duration` is 0 (burned at once) or 1 µs to 1 s, told with
 /// the field, the value and the range before anything is written (1e-14 s passed and then
 /// stopped the solver at the spark with "step size too small", exit 1); 0 and 1 µs run.
@@ -153,7 +141,7 @@ fn a_compressor_burn_duration_is_0_or_1_us_to_1_s() {
         ("\"2 s\"", "2 s", Some("2 ms")),
         ("4", "4 s", Some("4 ms")),
     ] {
-        let file = edited(
+        let file = common::edited_preset(
             "riofrio-barth-experiment",
             &d,
             "bad",
@@ -182,7 +170,7 @@ fn a_compressor_burn_duration_is_0_or_1_us_to_1_s() {
         );
     }
     for value in ["\"0 s\"", "\"1 us\""] {
-        let file = edited(
+        let file = common::edited_preset(
             "riofrio-barth-experiment",
             &d,
             "good",
@@ -203,7 +191,7 @@ fn a_compressor_burn_duration_is_0_or_1_us_to_1_s() {
 #[test]
 fn an_hcci_run_that_ends_before_its_first_cycle_warns_and_exits_1() {
     let d = tmp("no-cycle");
-    let file = edited(
+    let file = common::edited_preset(
         "tian2009",
         &d,
         "short",
@@ -254,7 +242,7 @@ fn an_hcci_run_that_ends_before_its_first_cycle_warns_and_exits_1() {
         // no cycle to continue from
         assert!(!out.join("restart.toml").exists());
     }
-    let file = edited(
+    let file = common::edited_preset(
         "tian2009",
         &d,
         "first",

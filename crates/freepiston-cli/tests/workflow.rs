@@ -6,7 +6,7 @@ use std::path::Path;
 use std::process::Output;
 
 mod common;
-use common::{bin, preset_text, text, tmp};
+use common::{bin, text, tmp};
 
 fn simulate(file: &str, out: &Path) -> Output {
     bin()
@@ -16,18 +16,6 @@ fn simulate(file: &str, out: &Path) -> Output {
         .arg(out)
         .output()
         .unwrap()
-}
-
-/// `tian2009` with each `from` replaced by `to` (once), written to `dir/s.toml`.
-fn edited(dir: &Path, edits: &[(&str, &str)]) -> String {
-    let mut toml = preset_text("tian2009");
-    for (from, to) in edits {
-        assert!(toml.contains(from), "tian2009 has no {from:?}");
-        toml = toml.replacen(from, to, 1);
-    }
-    let file = dir.join("s.toml");
-    std::fs::write(&file, toml).unwrap();
-    file.to_str().unwrap().to_string()
 }
 
 fn warnings(out: &Path) -> Vec<String> {
@@ -49,8 +37,10 @@ fn warnings(out: &Path) -> Vec<String> {
 fn a_nominal_frequency_far_from_the_running_one_is_warned_of() {
     let dir = tmp("nominal-200");
     let out = dir.join("run");
-    let file = edited(
+    let file = common::edited_preset(
+        "tian2009",
         &dir,
+        "s",
         &[(
             "nominal_frequency = \"300 Hz\"",
             "nominal_frequency = \"200 Hz\"",
@@ -68,7 +58,7 @@ fn a_nominal_frequency_far_from_the_running_one_is_warned_of() {
         hit.contains("Annand's automatic mean piston speed") && hit.contains("2.12 m/s"),
         "{hit}"
     );
-    assert!(t.contains("warning: the engine runs at 30"), "{t}");
+    assert!(t.contains("warning: the piston oscillates at 30"), "{t}");
 
     let out = tmp("nominal-300").join("run");
     let o = bin()
@@ -80,6 +70,60 @@ fn a_nominal_frequency_far_from_the_running_one_is_warned_of() {
     assert!(warnings(&out).is_empty(), "{:?}", warnings(&out));
 }
 
+/// Without Annand's correlation (an adiabatic cylinder) the nominal frequency sets no heat
+/// loss, and a run far from it is not warned of; a sweep's case that a limit ends before its
+/// first cycle completes is a failed case with why, as `simulate` exits 1 on it (the sweep
+/// counted it ok, with empty metrics).
+#[test]
+fn no_annand_no_nominal_frequency_warning_and_a_cycleless_case_fails() {
+    let dir = tmp("nominal-adiabatic");
+    let out = dir.join("run");
+    let file = common::edited_preset(
+        "tian2009",
+        &dir,
+        "s",
+        &[
+            (
+                "nominal_frequency = \"300 Hz\"",
+                "nominal_frequency = \"250 Hz\"",
+            ),
+            ("model = \"annand\"", "model = \"adiabatic\""),
+        ],
+    );
+    let o = simulate(&file, &out);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        !warnings(&out)
+            .iter()
+            .any(|w| w.contains("simulation.nominal_frequency")),
+        "{:?}",
+        warnings(&out)
+    );
+
+    let sweep = dir.join("sweep");
+    let o = bin()
+        .args([
+            "sweep",
+            "--preset",
+            "tian2009",
+            "--vary",
+            "simulation.end_time=5ms..6ms:2",
+            "--out",
+        ])
+        .arg(&sweep)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    let csv = std::fs::read_to_string(sweep.join("results.csv")).unwrap();
+    let failed = csv
+        .lines()
+        .filter(|l| {
+            l.contains("no engine cycle completed before simulation.end_time ended the run")
+        })
+        .count();
+    assert_eq!(failed, 2, "{t}\n{csv}");
+}
+
 /// A spring 6 % softer than the preset's does not start the engine from rest (stalled at
 /// cycle 2): the run says that a failed start is not a design without a limit cycle and
 /// points to a restart, and the console does not print the start-up cycle's efficiencies as
@@ -88,8 +132,10 @@ fn a_nominal_frequency_far_from_the_running_one_is_warned_of() {
 fn a_design_that_does_not_start_says_how_to_start_it() {
     let dir = tmp("no-start");
     let out = dir.join("run");
-    let file = edited(
+    let file = common::edited_preset(
+        "tian2009",
         &dir,
+        "s",
         &[("stiffness = \"1800 N/m\"", "stiffness = \"1700 N/m\"")],
     );
     let o = simulate(&file, &out);
@@ -113,14 +159,20 @@ fn a_design_that_does_not_start_says_how_to_start_it() {
 fn a_run_whose_piston_struck_its_end_stop_says_so() {
     let dir = tmp("end-stop");
     let out = dir.join("run");
-    let file = edited(&dir, &[("bore = \"10 mm\"", "bore = \"9 mm\"")]);
+    let file = common::edited_preset(
+        "tian2009",
+        &dir,
+        "s",
+        &[("bore = \"10 mm\"", "bore = \"9 mm\"")],
+    );
     let o = simulate(&file, &out);
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     assert!(
         warnings(&out).iter().any(|w| w.starts_with(
             "the piston struck its end stop (piston.travel, 9 mm) in 1 cycle(s), first in cycle"
-        )),
+        ) && w
+            .contains("during the start-up (the limit cycle is clear of it")),
         "{:?}",
         warnings(&out)
     );

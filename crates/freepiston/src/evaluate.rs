@@ -205,6 +205,20 @@ pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
                         st,
                         crate::hcci::RunStatus::CycleLimit | crate::hcci::RunStatus::EndTime
                     )
+                })
+                // a limit that ended the run before its first cycle completed leaves it no
+                // metrics: a failed case, as `simulate` exits 1 on it
+                .or_else(|| {
+                    run.cycles.is_empty().then(|| {
+                        format!(
+                            "no engine cycle completed before {} ended the run",
+                            if matches!(st, crate::hcci::RunStatus::EndTime) {
+                                "simulation.end_time"
+                            } else {
+                                "simulation.max_cycles"
+                            }
+                        )
+                    })
                 }),
             };
             Ok(Evaluation {

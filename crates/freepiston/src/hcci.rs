@@ -962,11 +962,6 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         // every cycle asked for is complete: what the last segment's overrun met beyond them (a
         // failure, a stall) is not this run's, which ends at its limit below
         let all_done = result.cycles.len() >= sim.max_cycles;
-        if let Some(e) = failed.filter(|_| !all_done) {
-            result.failure = Some(e);
-            result.status = RunStatus::Failed;
-            break;
-        }
         result.first_misfire = result.cycles.iter().find(|c| !c.ignited).map(|c| c.cycle);
         let cycle_of = |t: f64| {
             result
@@ -989,6 +984,13 @@ pub fn simulate(s: &HcciScenario) -> Result<HcciRun, ScenarioError> {
         };
         result.head_impacts = impacts("head");
         result.end_impacts = impacts("end");
+        // (a failed run has its misfires and impacts counted over the whole run too: they were
+        // the segment's before)
+        if let Some(e) = failed.filter(|_| !all_done) {
+            result.failure = Some(e);
+            result.status = RunStatus::Failed;
+            break;
+        }
         // (a run that stopped has its misfires and impacts counted too)
         if let Some((st, c)) = status.filter(|&(_, c)| c <= sim.max_cycles) {
             result.status = st;

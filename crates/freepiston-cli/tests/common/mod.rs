@@ -46,6 +46,24 @@ pub fn preset_text(name: &str) -> String {
     String::from_utf8(o.stdout).unwrap()
 }
 
+/// A copy of `preset`'s scenario text with each `from` replaced by `to` (once; each must be
+/// there), written to `dir/name.toml`; its path.
+pub fn edited_preset(
+    preset: &str,
+    dir: &std::path::Path,
+    name: &str,
+    edits: &[(&str, &str)],
+) -> String {
+    let mut toml = preset_text(preset);
+    for (from, to) in edits {
+        assert!(toml.contains(from), "{preset} has no {from:?}");
+        toml = toml.replacen(from, to, 1);
+    }
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, toml).unwrap();
+    file.to_str().unwrap().to_string()
+}
+
 /// `freepiston analyze <args> --out <a fresh folder named by tag>`: what it printed and the
 /// folder.
 pub fn analyze_out(tag: &str, args: &[&str]) -> (Output, PathBuf) {
