@@ -653,7 +653,6 @@ fn warnings(run: &HcciRun, s: &Value) -> Vec<String> {
     }
     let sc = &run.model.scenario;
     let travel = sc.piston.travel.si;
-    // (striking it every cycle of a run on its limits has its own warning below)
     let reported_no = s["reported_cycle"].as_u64().map(|c| c as usize);
     let reported = reported_no.and_then(|c| run.cycles.iter().find(|m| m.cycle == c));
     // (striking it in each of the last cycles of a run on its limits has its own warning below)
