@@ -220,3 +220,38 @@ fn design_hcci_finds_a_slower_larger_engine() {
         "{base}"
     );
 }
+
+/// A run that fails (here a restart whose step limit runs out, its piston striking the end stop
+/// of a 150 kPa reservoir every cycle) counts its impacts over the whole run: they were the
+/// previous segment's (6 of the 10 struck cycles), and the warning then said "6 cycle(s)".
+#[test]
+fn a_failed_run_counts_its_impacts_over_the_whole_run() {
+    let dir = tmp("failed-impacts");
+    let first = dir.join("first");
+    let o = bin()
+        .args(["simulate", "--preset", "tian2009", "--out"])
+        .arg(&first)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let restart = std::fs::read_to_string(first.join("restart.toml")).unwrap();
+    for from in ["\npressure = \"400 kPa\"", "max_steps = 500000"] {
+        assert_eq!(restart.matches(from).count(), 1, "{from:?}");
+    }
+    let edited = restart
+        .replacen("\npressure = \"400 kPa\"", "\npressure = \"150 kPa\"", 1)
+        .replacen("max_steps = 500000", "max_steps = 3000", 1);
+    let file = dir.join("r.toml");
+    std::fs::write(&file, edited).unwrap();
+    let out = dir.join("run");
+    let o = simulate(file.to_str().unwrap(), &out);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "failed");
+    let events = std::fs::read_to_string(out.join("events.csv")).unwrap();
+    let struck = events.lines().filter(|l| l.contains(",end,")).count();
+    let listed = s["end_impacts"].as_array().unwrap().len();
+    assert!(struck >= 2, "{events}");
+    assert_eq!(listed, struck, "{s}");
+}
