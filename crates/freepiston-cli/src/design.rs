@@ -278,6 +278,43 @@ fn held_reservoir(text: &str) -> Result<String, Failure> {
     toml::to_string(&doc).map_err(|e| Failure::run(format!("internal: {e}")))
 }
 
+/// `text` with the chamber contents of its `[restart.state]` (every species mass, the
+/// fresh-charge mass and the internal energy of each chamber, all extensive \[kg, J\]) times
+/// `s`, the piston's and the reed's positions and velocities as they were. The design's
+/// volumes at the same heights are `s = (B/B₀)²` times the base's (clearances, crankcase, the
+/// compressor's bore scaled with `B/B₀`), so the scaled contents hold the base state's
+/// pressures, temperatures and composition at the same piston position: without it, a base
+/// restarted at another bore started every candidate from the old bore's chamber masses in
+/// the new volumes (a 10 mm bore from the 7 mm preset's state at half its pressures).
+/// Returns the text and the number of values scaled.
+fn scaled_restart(text: &str, s: f64) -> Result<(String, usize), Failure> {
+    let mut doc: toml::Table = text
+        .parse()
+        .map_err(|e| Failure::input(format!("the base design: {e}")))?;
+    let mut scaled = 0;
+    if let Some(toml::Value::Table(state)) = doc
+        .get_mut("restart")
+        .and_then(|r| r.as_table_mut())
+        .and_then(|r| r.get_mut("state"))
+    {
+        for (name, v) in state.iter_mut() {
+            let extensive = name.starts_with("chamber.")
+                && (name.contains(".mass.")
+                    || name.ends_with(".fresh_mass")
+                    || name.ends_with(".internal_energy"));
+            if let (true, Some(x)) = (
+                extensive,
+                v.as_float().or_else(|| v.as_integer().map(|i| i as f64)),
+            ) {
+                *v = toml::Value::Float(x * s);
+                scaled += 1;
+            }
+        }
+    }
+    let text = toml::to_string(&doc).map_err(|e| Failure::run(format!("internal: {e}")))?;
+    Ok((text, scaled))
+}
+
 /// `text` with the field at `path` set to `v` [SI] of dimension `d`, written with its unit
 /// and every digit (the design's files are read again, and carry no bare numbers).
 fn set(text: &str, path: &str, v: f64, d: Dimension) -> Result<String, Failure> {
@@ -414,6 +451,22 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
     // at the same heights with s, port widths and the compressor bore with B/B0.
     let r = bore / base.piston.bore.si;
     let s = r * r;
+    // a [restart] state's chamber contents go with the volumes (`scaled_restart`)
+    let restart_note = match &base.restart {
+        Some(_) if (s - 1.0).abs() > 1e-9 => {
+            let (scaled, n) = scaled_restart(&text, s)?;
+            text = scaled;
+            Some(format!(
+                "note: the base's [restart] state is of a {:.2} mm bore: its chamber contents \
+                 ({n} masses and internal energies) are scaled by (B/B0)² = {s:.4} to this \
+                 bore's volumes (the same pressures, temperatures and composition), its piston \
+                 and reed positions and velocities kept; the restart.toml of a running engine \
+                 of this bore is the better start",
+                base.piston.bore.si * 1e3
+            ))
+        }
+        _ => None,
+    };
     text = set(&text, "piston.bore", bore, Dimension::LENGTH)?;
     text = set(
         &text,
@@ -642,7 +695,7 @@ pub fn hcci(a: HcciDesignArgs) -> Result<(), Failure> {
             a.frequency_tolerance * 100.0,
             p_d * 1e-3
         );
-        if let Some(n) = &reservoir_note {
+        for n in reservoir_note.iter().chain(&restart_note) {
             println!("  {n}");
         }
         println!(
@@ -982,6 +1035,49 @@ mod tests {
             warned[1].contains("sweep optimum.toml --vary piston.mass=4.626g..4.814g:11"),
             "{warned:?}"
         );
+    }
+
+    /// A `[restart]` state moved to another bore: every chamber's species masses, fresh-charge
+    /// mass and internal energy (extensive) are scaled with the volumes, `s` exactly (a
+    /// product of two doubles, hence the bit-exact comparison), an integer zero too; the
+    /// bodies' positions and velocities and the rest of the file are kept.
+    #[test]
+    fn a_restart_state_moved_to_another_bore_scales_its_chamber_contents() {
+        let text = r#"
+name = "x"
+[piston]
+bore = "7 mm"
+[restart]
+source = "a run"
+[restart.state]
+"body.piston.position" = 0.0053
+"body.piston.velocity" = -5.19
+"body.reed.position" = 7.6e-5
+"chamber.cylinder.mass.N2" = 1.2e-7
+"chamber.cylinder.mass.H2O" = 0
+"chamber.cylinder.fresh_mass" = 1.4e-7
+"chamber.cylinder.internal_energy" = -0.0555
+"chamber.crankcase.mass.O2" = 1.5e-7
+"#;
+        let s = (10.0_f64 / 7.0).powi(2);
+        let (out, n) = scaled_restart(text, s).unwrap();
+        assert_eq!(n, 5);
+        let doc: toml::Table = out.parse().unwrap();
+        let state = doc["restart"]["state"].as_table().unwrap();
+        let v = |k: &str| state[k].as_float().unwrap();
+        assert_eq!(v("chamber.cylinder.mass.N2"), 1.2e-7 * s);
+        assert_eq!(v("chamber.cylinder.mass.H2O"), 0.0);
+        assert_eq!(v("chamber.cylinder.fresh_mass"), 1.4e-7 * s);
+        assert_eq!(v("chamber.cylinder.internal_energy"), -0.0555 * s);
+        assert_eq!(v("chamber.crankcase.mass.O2"), 1.5e-7 * s);
+        assert_eq!(v("body.piston.position"), 0.0053);
+        assert_eq!(v("body.piston.velocity"), -5.19);
+        assert_eq!(v("body.reed.position"), 7.6e-5);
+        assert_eq!(doc["piston"]["bore"].as_str(), Some("7 mm"));
+        assert_eq!(doc["restart"]["source"].as_str(), Some("a run"));
+        // a base without [restart] passes through unscaled
+        let (_, none) = scaled_restart("name = \"x\"\n", s).unwrap();
+        assert_eq!(none, 0);
     }
 
     /// The probed frequency is labelled as the one at the probe's mass, not as the first
