@@ -131,7 +131,10 @@ pub fn out_folder(dir: &std::path::Path) -> Result<(), Failure> {
             dir.display()
         )));
     }
-    std::fs::create_dir_all(dir).map_err(|e| {
+    // the path as its components, which drops a `.` inside or at the end (`X/sub/.`), where
+    // `create_dir_all` would look for `X` as the parent and fail with "No such file"
+    let clean: std::path::PathBuf = dir.components().collect();
+    std::fs::create_dir_all(&clean).map_err(|e| {
         Failure::input(format!(
             "--out {}: cannot create the folder: {e} (give a folder that can be created, or an existing one to write into)",
             dir.display()
@@ -143,14 +146,25 @@ pub fn out_folder(dir: &std::path::Path) -> Result<(), Failure> {
 /// The checks of [`out_folder`], with its refusals, for a command that makes its folder only
 /// once its run has found the input good (`optimize` and `design hcci`: a refusal leaves no
 /// folder behind): the folders it had to create to probe `dir` (`dir` and each missing parent)
-/// are removed again, the deepest first, each only if empty.
+/// are removed again, the deepest first, each only if empty. They are made here one by one
+/// along the path as written, and each one made is recorded, so that one made on the way
+/// through a `..` (`X/y/../sub` makes `X/y` and `X/sub`) goes too, and one that was there
+/// already (`X/sub`) stays.
 pub fn out_folder_probe(dir: &std::path::Path) -> Result<(), Failure> {
-    let missing: Vec<&std::path::Path> = dir
-        .ancestors()
-        .take_while(|p| !p.as_os_str().is_empty() && p.symlink_metadata().is_err())
-        .collect();
+    let mut prefix = std::path::PathBuf::new();
+    let mut made = Vec::new();
+    for c in dir.components() {
+        prefix.push(c);
+        if matches!(c, std::path::Component::Normal(_)) && prefix.symlink_metadata().is_err() {
+            // a folder that cannot be made is `out_folder`'s to tell, below
+            if std::fs::create_dir(&prefix).is_err() {
+                break;
+            }
+            made.push(prefix.clone());
+        }
+    }
     let checked = out_folder(dir);
-    for p in missing {
+    for p in made.iter().rev() {
         if std::fs::remove_dir(p).is_err() {
             break;
         }
@@ -302,6 +316,30 @@ mod tests {
             .into_iter()
             .map(|a| a.into_string().unwrap())
             .collect()
+    }
+
+    /// The folder probe of `optimize` and `design hcci` removes every folder it made, one made
+    /// on the way through a `..` too (`X/y/../sub` left `X/y` behind), and leaves one that
+    /// was there; `X/sub/.` is a usable `--out` (it was refused: "No such file or directory").
+    #[test]
+    fn the_out_folder_probe_leaves_nothing_behind_and_takes_a_trailing_dot() {
+        let base = std::env::temp_dir().join(format!("fp-probe-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&base);
+        std::fs::create_dir_all(&base).unwrap();
+        let through_parent = base.join("y").join("..").join("sub");
+        out_folder_probe(&through_parent).unwrap();
+        assert!(!base.join("y").exists() && !base.join("sub").exists());
+        // a folder that was there stays (here reached through a missing `y/..`)
+        std::fs::create_dir(base.join("sub")).unwrap();
+        out_folder_probe(&through_parent).unwrap();
+        assert!(base.join("sub").is_dir() && !base.join("y").exists());
+        std::fs::remove_dir(base.join("sub")).unwrap();
+        let dotted = base.join("sub").join(".");
+        out_folder_probe(&dotted).unwrap();
+        assert!(!base.join("sub").exists());
+        out_folder(&dotted).unwrap();
+        assert!(base.join("sub").is_dir());
+        std::fs::remove_dir_all(&base).unwrap();
     }
 
     #[test]
