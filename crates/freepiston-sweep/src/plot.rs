@@ -41,8 +41,9 @@ pub const MAX_DEFAULT_METRICS: usize = 4;
 const MAX_LINES: usize = 8;
 
 /// The metrics to plot: `asked` if given (each must be in the results, with a suggestion
-/// otherwise), else the first [`MAX_DEFAULT_METRICS`] of the [`DEFAULT_METRICS`] present,
-/// else the first four metrics.
+/// otherwise), else the first [`MAX_DEFAULT_METRICS`] of the [`DEFAULT_METRICS`] present
+/// that vary over the cases (of one case, or of none measured, any), else the first four
+/// metrics.
 pub fn choose_metrics(asked: &[String], results: &[CaseResult]) -> Result<Vec<String>, SweepError> {
     let keys = metric_keys(results);
     if !asked.is_empty() {
@@ -59,9 +60,27 @@ pub fn choose_metrics(asked: &[String], results: &[CaseResult]) -> Result<Vec<St
         }
         return Ok(asked.to_vec());
     }
+    // A default metric the cases share one value of is left out (a flat line, a one-colour
+    // map): the compressor's η_KE (Eq. 2) depends on the charge alone, so a sweep of the
+    // piston's mass or the reservoir plotted it as 48.25 % in every case. (Asked for, it is
+    // plotted.)
+    let varies = |m: &str| {
+        let v: Vec<f64> = results
+            .iter()
+            .filter_map(|r| r.metric(m))
+            .filter(|v| v.is_finite())
+            .collect();
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        v.len() < 2 || hi - lo > 1e-9 * hi.abs().max(lo.abs())
+    };
     let d: Vec<String> = DEFAULT_METRICS
         .iter()
         .filter(|m| keys.iter().any(|k| k == *m))
+        .filter(|m| varies(m))
         .take(MAX_DEFAULT_METRICS)
         .map(|s| s.to_string())
         .collect();
@@ -587,6 +606,43 @@ pub fn write_sweep_plots(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The default plots leave out a metric every case shares (the compressor's η_KE, 48.25 %
+    /// in a sweep of the piston's mass), take the next default instead, and plot it when
+    /// asked for; one case plots its defaults as they are.
+    #[test]
+    fn a_default_metric_that_does_not_vary_is_not_plotted() {
+        let case = |i: usize, eta_sys: f64| CaseResult {
+            case: i,
+            inputs: vec![i as f64],
+            status: crate::results::Status::Ok,
+            error: None,
+            metrics: [
+                ("eta_sys", eta_sys),
+                ("energy_stored", 5.0 + eta_sys),
+                ("peak_piston_speed", 10.0 - eta_sys),
+                ("eta_ke", 0.4825),
+                ("eta_total", 0.3 * eta_sys),
+            ]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect(),
+            unmeasured: Default::default(),
+        };
+        let rs = [case(0, 0.13), case(1, 0.15), case(2, 0.14)];
+        assert_eq!(
+            choose_metrics(&[], &rs).unwrap(),
+            ["eta_sys", "energy_stored", "peak_piston_speed", "eta_total"]
+        );
+        assert_eq!(
+            choose_metrics(&["eta_ke".to_string()], &rs).unwrap(),
+            ["eta_ke"]
+        );
+        assert_eq!(
+            choose_metrics(&[], &rs[..1]).unwrap(),
+            ["eta_sys", "energy_stored", "peak_piston_speed", "eta_ke"]
+        );
+    }
 
     /// A failed case keeps what its run computed (in `results.csv`, beside its error), but a
     /// plot leaves it out like a case without a value, rather than draw it as a result.
