@@ -130,7 +130,8 @@ fn an_optimize_out_that_cannot_be_used_is_refused_before_the_search() {
 
 /// The compressor's `combustion.burn_duration` is 0 (burned at once) or 1 µs to 1 s, told with
 /// the field, the value and the range before anything is written (1e-14 s passed and then
-/// stopped the solver at the spark with "step size too small", exit 1); 0 and 1 µs run.
+/// stopped the solver at the spark with "step size too small", exit 1; -1 ms was told only
+/// "must be zero or greater"); 0 and 1 µs run.
 #[test]
 fn a_compressor_burn_duration_is_0_or_1_us_to_1_s() {
     let d = tmp("burn-duration");
@@ -140,6 +141,8 @@ fn a_compressor_burn_duration_is_0_or_1_us_to_1_s() {
         ("\"0.5 us\"", "500 ns", Some("500 µs")),
         ("\"2 s\"", "2 s", Some("2 ms")),
         ("4", "4 s", Some("4 ms")),
+        // a negative one is told the whole rule, not only "zero or greater"
+        ("\"-1 ms\"", "-1 ms", None),
     ] {
         let file = common::edited_preset(
             "riofrio-barth-experiment",

@@ -174,10 +174,40 @@ pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
                 }
             }
             metrics.insert("initial_position".into(), run.model.x0);
+            // A shot that `simulation.end_time` cut off before its stroke ended or before its
+            // charge had burned has the figures of a partial shot: a failed case, so that an
+            // optimisation does not take a heavy piston's first 25 % of travel (`end-time`,
+            // efficiencies null) for a feasible design, nor a sweep count it "ok"; `simulate`
+            // writes it with its warning
+            let end_time = freepiston_units::format_si(
+                run.model.scenario.simulation.end_time_s(),
+                freepiston_units::Dimension::TIME,
+            );
+            let cut_off = run
+                .shots
+                .iter()
+                .find_map(|s| match run.model.unfinished(s) {
+                    Some(crate::fpc::Unfinished::CutOff) => Some(format!(
+                    "shot {} was cut off by simulation.end_time = {end_time} before its stroke \
+                     ended (the piston at {:.1} % of the travel), so its figures are of a \
+                     partial shot; raise simulation.end_time",
+                    s.shot,
+                    s.stroke_fraction * 100.0
+                )),
+                    Some(crate::fpc::Unfinished::Unburned { burned }) => Some(format!(
+                        "shot {} was cut off by simulation.end_time = {end_time} with {:.0} % of \
+                     its fuel burned (the piston at {:.1} % of the travel), so its figures are \
+                     of a partial shot; raise simulation.end_time past the burn",
+                        s.shot,
+                        burned * 100.0,
+                        s.stroke_fraction * 100.0
+                    )),
+                    _ => None,
+                });
             Ok(Evaluation {
                 metrics,
                 unmeasured,
-                failure: run.failure.map(|e| e.to_string()),
+                failure: run.failure.map(|e| e.to_string()).or(cut_off),
             })
         }
         Scenario::Hcci(h) => {

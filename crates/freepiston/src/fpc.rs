@@ -973,7 +973,7 @@ impl FpcModel {
             });
         }
         SolverOptions {
-            t_end: s.end_time.map_or(0.2, |q| q.si),
+            t_end: s.end_time_s(),
             rtol: s.rtol,
             h0: 1e-9,
             max_steps: s.max_steps,

@@ -448,6 +448,55 @@ fn a_shot_that_did_not_finish_reports_no_efficiencies() {
     assert_eq!((m.eta_pe, m.eta_invest, m.eta_sys), (None, None, None));
 }
 
+/// A sweep's or an optimisation's evaluation of a shot that did not finish is a failed case
+/// that says why and what to raise (a heavy piston cut off at a quarter of its travel was an
+/// "ok" case, and an optimiser minimising the peak speed took it as its feasible optimum);
+/// what the shot measured stays in the metrics. A held piston, which has finished, and the
+/// preset are not failures.
+#[test]
+fn an_evaluation_of_an_unfinished_shot_is_a_failed_case() {
+    use freepiston::evaluate::evaluate;
+    let scenario = |preset: &str, from: &str, to: &str| {
+        let text = presets::find(preset).unwrap().toml.to_string();
+        assert!(text.contains(from), "{preset} has no {from:?}");
+        Scenario::Fpc(fpc(&text.replacen(from, to, 1)))
+    };
+    let heavy = evaluate(&scenario(
+        "riofrio-barth",
+        "mass = \"250 g\"",
+        "mass = \"10000 kg\"",
+    ))
+    .unwrap();
+    let why = heavy.failure.expect("a cut-off shot is a failed case");
+    assert!(
+        why.starts_with("shot 1 was cut off by simulation.end_time = 100 ms before its stroke ended (the piston at 0.")
+            && why.ends_with("% of the travel), so its figures are of a partial shot; raise simulation.end_time"),
+        "{why}"
+    );
+    assert!(heavy.metrics["peak_piston_speed"] > 0.0);
+    assert!(heavy.unmeasured.contains("eta_sys"));
+    let late = evaluate(&scenario(
+        "riofrio-barth-experiment",
+        "spark_time = \"1 ms\"",
+        "spark_time = \"299 ms\"",
+    ))
+    .unwrap();
+    let why = late.failure.expect("an unburned shot is a failed case");
+    assert!(
+        why.contains("with 8 % of its fuel burned") && why.ends_with("past the burn"),
+        "{why}"
+    );
+    let held = evaluate(&scenario(
+        "riofrio-barth-experiment",
+        "hold_force = \"40 N\"",
+        "hold_force = \"4000 N\"",
+    ))
+    .unwrap();
+    assert_eq!(held.failure, None);
+    let ok = evaluate(&scenario("riofrio-barth", "", "")).unwrap();
+    assert_eq!(ok.failure, None);
+}
+
 /// A shot cut off after its full expansion keeps Eq. 2's η_KE, which needs nothing after it:
 /// the preset cut off at 10 ms (full expansion at 6.36 ms, stroke end at 20.2 ms) has the
 /// preset's W_e and η_KE (to 1e-9: the end time changes no step before full expansion, and the

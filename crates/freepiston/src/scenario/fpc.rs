@@ -334,6 +334,17 @@ fn laminar_ratio() -> f64 {
     crate::network::DEFAULT_LAMINAR_RATIO
 }
 
+/// `simulation.end_time` when it is not given \[s\]: 200 ms (the `riofrio-barth` preset's
+/// stroke ends after 20 ms).
+pub const DEFAULT_END_TIME: f64 = 0.2;
+
+impl Simulation {
+    /// The longest simulated time per shot, given or [`DEFAULT_END_TIME`] \[s\].
+    pub fn end_time_s(&self) -> f64 {
+        self.end_time.map_or(DEFAULT_END_TIME, |q| q.si)
+    }
+}
+
 /// Accepted `simulation.shots`.
 pub const SHOTS_RANGE: (usize, usize) = (1, 10_000);
 /// Accepted `simulation.max_steps` (per shot): at least 10, no upper bound.
@@ -1030,8 +1041,9 @@ impl FpcScenario {
             ambient_temperature("combustion.charge_temperature", t)?;
         }
         nonneg_q("combustion.spark_time", c.spark_time)?;
-        let burn = nonneg_q("combustion.burn_duration", c.burn_duration)?;
-        if burn > 0.0 {
+        // 0 or within the range: a negative duration is told both (not only "zero or greater")
+        let burn = c.burn_duration.map_or(0.0, |q| q.si);
+        if burn != 0.0 {
             super::check::within::<Time>(
                 "combustion.burn_duration",
                 burn,
