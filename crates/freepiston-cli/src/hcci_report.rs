@@ -802,7 +802,55 @@ fn warnings(run: &HcciRun, s: &Value) -> Vec<String> {
         }
     }
     w.extend(open_audit(run));
+    // (last: what the figures rest on, not what happened in the run)
+    w.extend(outside_the_ignition_fit(run, reported));
     w
+}
+
+/// The warnings of an ignition block used outside what it was fitted at (`fit-ignition`
+/// records it in the block's `source`): the piston's speed in the `reported` cycle and the
+/// charge's equivalence ratio, as `analyze operating-range` warns of them. (The intake state
+/// a fit compresses from is no state of a fired engine's trapped charge, which holds residual
+/// gas: not compared.) The tian2009 preset's own block, fitted at φ 0.5 and run at 0.75, says
+/// where it is checked against the kinetics.
+fn outside_the_ignition_fit(run: &HcciRun, reported: Option<&CycleMetrics>) -> Vec<String> {
+    let sc = &run.model.scenario;
+    let Some(fit) = freepiston_kinetics::ignition_integral::FitRange::from_source(
+        &sc.combustion.ignition.source,
+    ) else {
+        return Vec::new();
+    };
+    let rpm: Vec<f64> = reported
+        .and_then(|c| {
+            c.frequency_hz
+                .map(|f| 60.0 * f * c.oscillations.max(1) as f64)
+        })
+        .into_iter()
+        .collect();
+    let phi = sc.carburettor.equivalence_ratio;
+    let outside = fit.outside(&rpm, Some(phi), None, None);
+    let checked = match freepiston::scenario::presets::load(PAPER_PRESET) {
+        Ok(freepiston::Scenario::Hcci(p)) => p.combustion.ignition == sc.combustion.ignition,
+        _ => false,
+    };
+    crate::hcci_analyses::fit_warnings(&outside, 1, "intake", "the ignition it predicts")
+        .into_iter()
+        .map(|t| {
+            format!(
+                "{t}; `freepiston fit-ignition` fits a block at this engine's {} (docs/kinetics.md){}",
+                if outside.iter().any(|o| o.quantity == "speed") {
+                    "speeds (--speeds) and equivalence ratio (--phis)"
+                } else {
+                    "equivalence ratio (--phis)"
+                },
+                if checked {
+                    " (this block, tian2009's, ignites the preset's own compressed charge 56 µs after the n-dodecane kinetics do: docs/presets/tian2009.md)"
+                } else {
+                    ""
+                }
+            )
+        })
+        .collect()
 }
 
 /// How the HCCI engine's warning of an energy audit that does not close begins (the console
@@ -878,7 +926,7 @@ fn no_cycle_warning(run: &HcciRun, limit: &str) -> String {
 }
 
 /// Print the summary for a person.
-pub fn print(run: &HcciRun, s: &Value, edited: bool) {
+pub fn print(run: &HcciRun, s: &Value, edited: crate::simulate::Origin) {
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     let m = &run.model.scenario;
     crate::simulate::print_header(
@@ -1198,7 +1246,7 @@ mod tests {
 
     /// A run whose worst cycle's energy audit closes only to 5.8e-2 is warned of, converged or
     /// not, naming the cycle, the bound and the tolerance to tighten; the preset's (5e-8) is
-    /// not, and its `warnings` are empty.
+    /// not, and its `warnings` hold only its ignition block's fit range.
     #[test]
     fn a_cycle_whose_energy_audit_does_not_close_is_warned_of() {
         let Ok(freepiston::Scenario::Hcci(s)) = freepiston::scenario::presets::load("tian2009")
@@ -1209,11 +1257,15 @@ mod tests {
         let net = run.model.network().unwrap();
         assert!(run.converged);
         let summary = summarize(&run, &net).to_json();
-        assert!(warnings(&run, &summary).is_empty());
+        // (the preset's one warning: its block's φ, last)
+        let fit = "equivalence ratio 0.75 lies outside the ignition block's fit range";
+        let w = warnings(&run, &summary);
+        assert!(w.len() == 1 && w[0].starts_with(fit), "{w:?}");
         run.cycles[6].audit.relative_residual = 5.8e-2;
         run.cycles[9].audit.relative_residual = 2e-6;
         let w = warnings(&run, &summarize(&run, &net).to_json());
-        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(w[1].starts_with(fit), "{w:?}");
         let cycle = run.cycles[6].cycle;
         assert!(
             w[0].starts_with(&format!(

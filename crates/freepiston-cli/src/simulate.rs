@@ -631,9 +631,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
         Scenario::from_toml(&text).map_err(|e| Failure::input(format!("{source}: {e}")))?;
     // an edited copy of a preset, as written (before the command line's own settings such as
     // --shots, which leave the preset the preset)
-    let edited = match &scenario {
-        Scenario::Fpc(s) => presets::is_edited_copy(&s.name, s),
-        Scenario::Hcci(s) => is_edited_hcci_copy(s),
+    let edited = Origin {
+        edited: match &scenario {
+            Scenario::Fpc(s) => presets::is_edited_copy(&s.name, s),
+            Scenario::Hcci(s) => is_edited_hcci_copy(s),
+        },
+        described_as: described_as(&scenario),
     };
     if !a.quiet {
         for b in freepiston::scenario::bare_numbers(&text, &scenario) {
@@ -857,6 +860,48 @@ pub fn run(a: Args) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Where a scenario's name and description come from, for the console's first line
+/// ([`print_header`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Origin {
+    /// Named like a preset, and differs from it.
+    pub edited: bool,
+    /// The preset whose description this scenario, named otherwise, kept while it differs
+    /// from that preset ([`described_as`]).
+    pub described_as: Option<&'static str>,
+}
+
+/// The preset whose description a scenario named otherwise kept while differing from the
+/// preset in its design: a copy made with `--print-scenario`, renamed and edited, still
+/// described itself as "M = 250 g, Ae = 5.07 cm^2 … Ps = 653 kPa" at 33 mm bores and 900 kPa.
+/// (A renamed copy that changed nothing else is described rightly, and `None`.)
+pub fn described_as(scenario: &Scenario) -> Option<&'static str> {
+    let (name, description) = match scenario {
+        Scenario::Fpc(s) => (&s.name, &s.description),
+        Scenario::Hcci(s) => (&s.name, &s.description),
+    };
+    if description.trim().is_empty() {
+        return None;
+    }
+    presets::PRESETS
+        .iter()
+        .filter(|p| p.name != name.as_str())
+        .find(|p| match (presets::load(p.name), scenario) {
+            (Ok(Scenario::Fpc(ps)), Scenario::Fpc(s)) if &ps.description == description => {
+                let mut renamed = s.clone();
+                renamed.name = p.name.to_string();
+                presets::is_edited_copy(p.name, &renamed)
+            }
+            (Ok(Scenario::Hcci(ps)), Scenario::Hcci(s)) if &ps.description == description => {
+                let mut renamed = s.clone();
+                renamed.name = p.name.to_string();
+                is_edited_hcci_copy(&renamed)
+            }
+            _ => false,
+        })
+        .map(|p| p.name)
+}
+
 /// Whether an HCCI scenario named like a preset differs from it in its engine: a `[restart]`
 /// table starts the same engine elsewhere and is no edit of it.
 pub fn is_edited_hcci_copy(s: &freepiston::scenario::HcciScenario) -> bool {
@@ -1068,12 +1113,8 @@ fn closed_form_violations(run: &FpcRun, sh: &ShotMetrics, full_ratio: f64) -> Ve
 fn short_of_the_head(run: &FpcRun, sh: &ShotMetrics) -> String {
     let at = sh.stroke_fraction * 100.0;
     let sim = &run.model.scenario.simulation;
-    let end_time = || {
-        freepiston_units::format_si(
-            sim.end_time.map_or(0.2, |q| q.si),
-            freepiston_units::Dimension::TIME,
-        )
-    };
+    let end_time =
+        || freepiston_units::format_si(sim.end_time_s(), freepiston_units::Dimension::TIME);
     match sh.end_reason.as_str() {
         fpc::END_TIME if sim.until == freepiston::scenario::fpc::Until::StrokeEnd => {
             match run.model.unfinished(sh) {
@@ -1375,10 +1416,7 @@ fn event_unit(kind: freepiston::network::EventKind) -> &'static str {
 fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     let sim = &run.model.scenario.simulation;
     let stroke_end = sim.until == freepiston::scenario::fpc::Until::StrokeEnd;
-    let end_time = freepiston_units::format_si(
-        sim.end_time.map_or(0.2, |q| q.si),
-        freepiston_units::Dimension::TIME,
-    );
+    let end_time = freepiston_units::format_si(sim.end_time_s(), freepiston_units::Dimension::TIME);
     // (kind, shot, what happened): one line per kind, naming the first shot and how many
     // shots share it, as the efficiency warnings do
     let mut found: Vec<(u8, usize, String)> = Vec::new();
@@ -1649,6 +1687,23 @@ fn little_delivery(run: &FpcRun, s: &ShotMetrics) -> Option<String> {
             kpa(limit),
             freepiston_units::format_si(m.dead_c, freepiston_units::Dimension::VOLUME)
         )
+    } else if s.peak_compressor_pressure < p_res
+        && s.end_reason != fpc::END_TIME
+        && -s.energy_audit.atmosphere_work > s.energy_audit.compressor_work
+    {
+        // the atmosphere, not the compressor, stopped the piston: the combustion chamber
+        // expanded far below ambient (a 300 mm bore on a 30 mm² intake valve fell to 12 kPa,
+        // and the atmosphere took 25.6 J of the 25.8 J of combustion work, the compressor 0.18 J)
+        let a = &s.energy_audit;
+        format!(
+            "the piston turned back at {:.1} % of its travel with the compressor at only {} (the reservoir at {}): of the combustion work ({:.3} J) the atmosphere on the piston's other faces took {:.3} J and the compressor {:.3} J, so the combustion chamber, over-expanded below ambient pressure, and not the compressor, stopped the piston; the breathe-in valve (combustion.intake_valve) refills it, so a larger one, or a smaller piston.bore for the charge, lets the piston on",
+            s.stroke_fraction * 100.0,
+            kpa(s.peak_compressor_pressure),
+            kpa(p_res),
+            a.combustion_work,
+            -a.atmosphere_work,
+            a.compressor_work
+        )
     } else if s.peak_compressor_pressure < p_res && s.end_reason != fpc::END_TIME {
         format!(
             "the piston turned back at {:.1} % of its travel with the compressor at only {} (the reservoir at {}): the expansion work ({}) was too small to compress the air to the delivery pressure; raise the combustion pressure, start further out (piston.initial_position) or use a smaller compressor.area",
@@ -1820,18 +1875,26 @@ fn efficiency_warnings(shots: &[ShotMetrics]) -> Vec<String> {
 /// an edited copy of a preset (`edited`), that its name is the preset's although the scenario
 /// is not (`why` adds what follows). An edited copy that kept the preset's description is
 /// shown without it, since the description states the preset's values ("M = 250 g …"), which
-/// the copy may have changed; an empty description leaves the name alone.
-pub(crate) fn print_header(name: &str, description: &str, edited: bool, why: &str) {
+/// the copy may have changed; so is a renamed and edited copy's that kept its preset's
+/// description ([`Origin::described_as`]); an empty description leaves the name alone.
+pub(crate) fn print_header(name: &str, description: &str, origin: Origin, why: &str) {
+    let edited = origin.edited;
     let preset_description = || match presets::load(name) {
         Ok(Scenario::Fpc(p)) => Some(p.description),
         Ok(Scenario::Hcci(p)) => Some(p.description),
         Err(_) => None,
     };
     let kept = edited && preset_description().as_deref() == Some(description);
-    if kept || description.trim().is_empty() {
+    if kept || origin.described_as.is_some() || description.trim().is_empty() {
         println!("{name}");
     } else {
         println!("{name} — {description}");
+    }
+    if let Some(p) = origin.described_as.filter(|_| !edited) {
+        println!(
+            "  (its description is the preset {p}'s, which gives that preset's values, and this \
+             scenario differs from {p}: left out here; give the scenario a `description` of its own)"
+        );
     }
     if edited {
         let what = if kept {
@@ -1847,7 +1910,7 @@ pub(crate) fn print_header(name: &str, description: &str, edited: bool, why: &st
 /// Print the summary for a person. With repeated shots the per-shot lines are the first
 /// shot's (so labelled), and the balances and the solver's figures are the run's: the worst
 /// shot's residuals, the totals of time, steps and evaluations.
-fn print_fpc(run: &FpcRun, summary: &Value, edited: bool) {
+fn print_fpc(run: &FpcRun, summary: &Value, edited: Origin) {
     let s = &run.model.scenario;
     let f = |k: &str| summary[k].as_f64().unwrap_or(f64::NAN);
     print_header(&s.name, &s.description, edited, "");

@@ -852,17 +852,36 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     let text = base
         .saved_case_text(&vars, &optimum.result.inputs)
         .map_err(|e| Failure::run(format!("internal: {e}")))?;
-    let header = format!(
-        "# The optimum found by `freepiston optimize` ({} {} of {}).\n# {}\n",
+    let values = vars
+        .iter()
+        .zip(&optimum.result.inputs)
+        .map(|(v, &x)| format!("{} = {}", v.path, v.display(x)))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let what = format!(
+        "{} {} of {}",
         if a.maximize { "maximize" } else { "minimize" },
         a.objective,
-        base.source,
-        vars.iter()
-            .zip(&optimum.result.inputs)
-            .map(|(v, &x)| format!("{} = {}", v.path, v.display(x)))
-            .collect::<Vec<_>>()
-            .join(", ")
+        base.source
     );
+    let header = format!("# The optimum found by `freepiston optimize` ({what}).\n# {values}\n");
+    // the base's description gives the base's values ("M = 250 g …"), which the optimum
+    // changed: the optimum's says what it is, and quotes the base's as the base's
+    let base_description = base
+        .text
+        .parse::<freepiston_sweep::toml::Table>()
+        .ok()
+        .and_then(|t| t.get("description")?.as_str().map(str::to_string))
+        .filter(|d| !d.trim().is_empty())
+        .map_or_else(String::new, |d| format!("; the base: {d}"));
+    let text = freepiston::evaluate::set_field(
+        &text,
+        "description",
+        freepiston_sweep::toml::Value::String(format!(
+            "the optimum of `freepiston optimize` ({what}): {values}{base_description}"
+        )),
+    )
+    .unwrap_or(text);
     let toml_path = a.out.join("optimum.toml");
     std::fs::write(&toml_path, header + &text)
         .map_err(|e| Failure::run(format!("cannot write {}: {e}", toml_path.display())))?;

@@ -829,6 +829,17 @@ fn design_hcci_meets_its_conditions_for_another_bore_and_speed() {
         panic!("the design is an HCCI scenario")
     };
     assert!((d.piston.bore.si - 7.5e-3).abs() < 1e-12);
+    // its description is the optimum's, quoting the base's as the base's (the preset's "5 g,
+    // 1800 N/m" would not be this design's)
+    assert!(
+        d.description.starts_with(
+            "the optimum of `freepiston optimize` (maximize overall_efficiency.tian of "
+        ) && d.description.contains("piston.mass = ")
+            && d.description
+                .contains("; the base: design hcci: 7.50 mm bore, target 320 Hz"),
+        "{}",
+        d.description
+    );
     let x_bdc = s["x_bdc"].as_f64().unwrap();
     assert!(x_bdc > d.cylinder.transfer_port.open_position.si, "{x_bdc}");
     assert!(x_bdc < d.piston.travel.si);
@@ -1736,6 +1747,35 @@ fn the_edited_copy_note_is_only_for_edited_copies_and_says_what_they_kept() {
     assert!(out.starts_with("riofrio-barth\n"), "{out}");
     assert!(!out.contains("M = 250 g"), "{out}");
     assert!(out.contains("is left out here)"), "{out}");
+    // so is a renamed copy's: the name no longer says where the description came from
+    let (code, out) = simulate_preset_edits(
+        "riofrio-barth",
+        "renamed-kept-description",
+        &[
+            ("mass = \"250 g\"", "mass = \"260 g\""),
+            ("name = \"riofrio-barth\"", "name = \"big-bore\""),
+        ],
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(out.starts_with("big-bore\n"), "{out}");
+    assert!(!out.contains("M = 250 g"), "{out}");
+    assert!(
+        out.contains(
+            "(its description is the preset riofrio-barth's, which gives that preset's values, \
+             and this scenario differs from riofrio-barth: left out here; give the scenario a \
+             `description` of its own)"
+        ),
+        "{out}"
+    );
+    // a copy that is only renamed is the preset's design, and its description is right
+    let (code, out) = simulate_preset_edits(
+        "riofrio-barth",
+        "renamed-only",
+        &[("name = \"riofrio-barth\"", "name = \"mine\"")],
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(out.starts_with("mine — Riofrio & Barth"), "{out}");
+    assert!(!out.contains("its description is the preset"), "{out}");
 }
 
 /// `--whole-run` writes the HCCI engine's start-up too: the time series from t = 0 (by
@@ -1857,4 +1897,31 @@ fn a_run_without_a_delivery_path_writes_its_plots_and_succeeds() {
         }
         assert!(!dir.join("reservoir.png").exists(), "{tag}");
     }
+}
+
+/// A piston stopped by the atmosphere, not by the compressor, is told so: a 300 mm combustion
+/// bore on the preset's 101.6 mm stroke over-expands its charge below ambient, the 30 mm²
+/// breathe-in valve cannot refill it, and the atmosphere takes nearly all of the combustion
+/// work (a reviewer's 24.8 mm compressor: 25.6 of 25.8 J, the compressor 0.18 J); the warning
+/// said "the expansion work was too
+/// small to compress the air … use a smaller compressor.area" (with the preset's compressor
+/// area here: 15.1 of 15.2 J against 0.06 J).
+#[test]
+fn a_piston_the_atmosphere_stops_is_not_blamed_on_the_compressor() {
+    let (code, out) = simulate_preset_edits(
+        "riofrio-barth",
+        "atmosphere-stops",
+        &[
+            ("area = \"5.07 cm^2\"", "bore = \"300 mm\""),
+            ("pressure = \"653 kPa\"", "pressure = \"900 kPa\""),
+        ],
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("the atmosphere on the piston's other faces took 15.1")
+            && out.contains("so the combustion chamber, over-expanded below ambient pressure, and not the compressor, stopped the piston")
+            && out.contains("combustion.intake_valve"),
+        "{out}"
+    );
+    assert!(!out.contains("smaller compressor.area"), "{out}");
 }

@@ -67,7 +67,15 @@ fn a_nominal_frequency_far_from_the_running_one_is_warned_of() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
-    assert!(warnings(&out).is_empty(), "{:?}", warnings(&out));
+    // the preset's only warning is its ignition block's φ (fitted at 0.5, run at 0.75)
+    let w = warnings(&out);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("equivalence ratio 0.75 lies outside the ignition block's fit range, 0.5 only: the ignition it predicts is extrapolated there")
+            && w[0].contains("fit-ignition")
+            && w[0].ends_with("56 µs after the n-dodecane kinetics do: docs/presets/tian2009.md)"),
+        "{w:?}"
+    );
 }
 
 /// Without Annand's correlation (an adiabatic cylinder) the nominal frequency sets no heat
