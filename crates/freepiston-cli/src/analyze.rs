@@ -197,7 +197,10 @@ pub struct ReservoirArgs {
     /// reported as released, with a warning (and --fuel-mass is refused).
     #[arg(long)]
     to: String,
-    /// Ratio of specific heats of air.
+    /// Ratio of specific heats of air: 1.4 by default, with which Riofrio & Barth's 2.48 J
+    /// is reproduced (docs/models.md §10); `simulate`'s stored energy takes the gas model's
+    /// dry air at the ambient temperature, 1.40077 at 298.15 K (0.1 % less energy), which
+    /// `--gamma 1.40077` matches.
     #[arg(long, default_value_t = 1.4)]
     gamma: f64,
     /// Atmospheric pressure.
