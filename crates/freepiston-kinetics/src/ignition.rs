@@ -2,12 +2,14 @@
 //! compression ratio a charge needs to ignite (Tian et al. 2009, Fig. 6).
 //!
 //! - Ignition delay: the time of the largest `dT/dt` of an adiabatic constant-volume reactor,
-//!   counted as an ignition if the temperature rises by more than [`IGNITION_RISE`].
+//!   counted as an ignition if the temperature rises by more than [`IGNITION_RISE`] and the
+//!   largest `dT/dt` is not the run's last step ([`ignition_of`]: a run whose end cuts into
+//!   the rise has its largest `dT/dt` at the end, which is no peak).
 //! - Compression: the charge starts at the intake state at bottom dead centre and follows
 //!   [`VolumeHistory::Piston`] for one cycle (compression and expansion, `t = 0 … 1/f`). It
 //!   ignites if its peak temperature exceeds that of the motored (frozen-chemistry)
-//!   compression by more than [`IGNITION_RISE`]; the ignition time is that of the largest
-//!   `dT/dt`.
+//!   compression by more than [`IGNITION_RISE`], by the same criterion; the ignition time is
+//!   that of the largest `dT/dt`.
 //! - Needed compression ratio: bisection on `r` (ignition is monotone in `r`) until the bracket
 //!   is narrower than the tolerance.
 
@@ -18,11 +20,87 @@ use freepiston_gas::R_U;
 /// Temperature rise above the non-reacting reference that counts as ignition \[K\].
 pub const IGNITION_RISE: f64 = 400.0;
 
+/// Why a run found no ignition (see [`ignition_of`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NoIgnition {
+    /// The temperature rose by `rise` \[K\] above the reference, not more than
+    /// [`IGNITION_RISE`]; `rising_at_end`: `dT/dt` was largest at the end of the run (the
+    /// mixture may still ignite later).
+    SmallRise {
+        /// Largest temperature rise above the reference \[K\].
+        rise: f64,
+        /// Whether the largest `dT/dt` was the run's last step.
+        rising_at_end: bool,
+    },
+    /// The temperature rose by more than [`IGNITION_RISE`], but `dT/dt` was still at its
+    /// largest at the run's end: the peak lies beyond the end time, so its time is not known.
+    StillRising {
+        /// The end of the run \[s\].
+        time: f64,
+        /// Temperature there \[K\].
+        temperature: f64,
+        /// `dT/dt` there \[K/s\].
+        dtdt: f64,
+    },
+}
+
+impl std::fmt::Display for NoIgnition {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            NoIgnition::SmallRise {
+                rise,
+                rising_at_end,
+            } => {
+                write!(
+                    f,
+                    "the temperature rose {rise:.1} K, not more than {IGNITION_RISE} K"
+                )?;
+                if rising_at_end {
+                    write!(f, ", and was still rising fastest at the end")?;
+                }
+                Ok(())
+            }
+            NoIgnition::StillRising {
+                temperature, dtdt, ..
+            } => write!(
+                f,
+                "the temperature was still rising fastest at the end (T = {temperature:.1} K, dT/dt = {dtdt:.3e} K/s): the largest dT/dt lies beyond the end time"
+            ),
+        }
+    }
+}
+
+/// The ignition time of `run` \[s\]: the time of its largest `dT/dt`, if its temperature rose
+/// more than [`IGNITION_RISE`] above `reference` \[K\] (the initial temperature of a reactor,
+/// the motored peak of a compression) and that largest `dT/dt` is not the run's last step
+/// (there `dT/dt` was still growing: the run's end cut into the rise, and the time would be
+/// the end time, not a peak).
+pub fn ignition_of(run: &ReactorRun, reference: f64) -> Result<f64, NoIgnition> {
+    let rise = run.max_temperature - reference;
+    if rise <= IGNITION_RISE || rise.is_nan() {
+        return Err(NoIgnition::SmallRise {
+            rise,
+            rising_at_end: run.peak.at_end,
+        });
+    }
+    if run.peak.at_end {
+        return Err(NoIgnition::StillRising {
+            time: run.peak.time,
+            temperature: run.peak.temperature,
+            dtdt: run.peak.dtdt,
+        });
+    }
+    Ok(run.peak.time)
+}
+
 /// Result of a constant-volume ignition-delay run.
 #[derive(Clone, Debug)]
 pub struct IgnitionDelay {
-    /// Time of the largest `dT/dt` \[s\], if the mixture ignited before the end time.
+    /// Time of the largest `dT/dt` \[s\], if the mixture ignited before the end time
+    /// ([`ignition_of`]).
     pub delay: Option<f64>,
+    /// Why there is no delay, if there is none.
+    pub no_ignition: Option<NoIgnition>,
     /// Temperature at the end time \[K\].
     pub final_temperature: f64,
     /// Pressure at the end time \[Pa\].
@@ -37,10 +115,22 @@ pub fn ignition_delay(
     init: &GasState,
     opts: &ReactorOptions,
 ) -> Result<IgnitionDelay, KineticsError> {
-    let run = reactor::run(kin, &ReactorKind::ConstantVolume, init, opts)?;
-    let ignited = run.max_temperature - init.temperature > IGNITION_RISE;
+    ignition_delay_in(kin, &ReactorKind::ConstantVolume, init, opts)
+}
+
+/// Ignition delay of `init` in a reactor of `kind` (e.g. constant pressure), integrated to
+/// `opts.t_end`; the delay by [`ignition_of`] from the initial temperature.
+pub fn ignition_delay_in(
+    kin: &Kinetics,
+    kind: &ReactorKind,
+    init: &GasState,
+    opts: &ReactorOptions,
+) -> Result<IgnitionDelay, KineticsError> {
+    let run = reactor::run(kin, kind, init, opts)?;
+    let found = ignition_of(&run, init.temperature);
     Ok(IgnitionDelay {
-        delay: ignited.then_some(run.peak.time),
+        delay: found.ok(),
+        no_ignition: found.err(),
         final_temperature: run.final_state.temperature,
         final_pressure: run.final_state.pressure,
         run,
@@ -131,8 +221,10 @@ impl Isentrope {
 /// Result of one piston compression–expansion cycle.
 #[derive(Clone, Debug)]
 pub struct Compression {
-    /// Whether the charge ignited during the cycle.
+    /// Whether the charge ignited during the cycle ([`ignition_of`] from the motored peak).
     pub ignited: bool,
+    /// Why it did not, if it did not.
+    pub no_ignition: Option<NoIgnition>,
     /// Time of the largest `dT/dt` from bottom dead centre \[s\], if it ignited.
     pub ignition_time: Option<f64>,
     /// Peak temperature \[K\].
@@ -171,10 +263,11 @@ pub fn compression(
     };
     let run = reactor::run(kin, &kind, intake, &o)?;
     let motored = motored_temperature(kin, &intake.mass_fractions, intake.temperature, 1.0 / r);
-    let ignited = run.max_temperature - motored > IGNITION_RISE;
+    let found = ignition_of(&run, motored);
     Ok(Compression {
-        ignited,
-        ignition_time: ignited.then_some(run.peak.time),
+        ignited: found.is_ok(),
+        no_ignition: found.err(),
+        ignition_time: found.ok(),
         max_temperature: run.max_temperature,
         motored_max_temperature: motored,
         run,
@@ -252,6 +345,71 @@ mod tests {
         let t = motored_temperature(&kin, &y, 300.0, 0.1);
         let exact = 300.0 * 10f64.powf(2.0 / 3.0);
         assert!((t / exact - 1.0).abs() < 1e-9, "{t} {exact}");
+    }
+
+    /// A run whose end cuts into the temperature rise is no ignition found: methane in air at
+    /// 1000 K and 20 bar ignites at 38.940 ms (Cantera 3.2: the same), and a run to 38.93 ms
+    /// has risen 482 K by its end, its largest dT/dt its last step. That was reported as a
+    /// delay of 38.9300 ms, the end time; it is now "still rising", with the temperature
+    /// there. A run ended just after the peak finds the same delay as a long one.
+    #[test]
+    fn a_run_ended_during_the_rise_finds_no_ignition() {
+        let m = Mechanism::from_yaml(include_str!("../data/gri30.yaml"), None).unwrap();
+        let kin = Kinetics::new(&m);
+        let x = crate::mixture::mole_fractions_at_phi(&m, "CH4:1", "O2:1, N2:3.76", 1.0).unwrap();
+        let init = GasState {
+            temperature: 1000.0,
+            pressure: 20e5,
+            mass_fractions: crate::mixture::mass_fractions(&m, &x),
+        };
+        let delay = |t_end: f64| {
+            let opts = ReactorOptions {
+                t_end,
+                ..ReactorOptions::default()
+            };
+            ignition_delay(&kin, &init, &opts).unwrap()
+        };
+        let full = delay(0.1);
+        let d = full.delay.expect("ignites within 0.1 s");
+        assert!((d - 38.9402e-3).abs() < 2e-6, "{d}");
+        assert_eq!(full.no_ignition, None);
+        assert!(!full.run.peak.at_end);
+
+        let cut = delay(38.93e-3);
+        assert_eq!(cut.delay, None, "{:?}", cut.run.peak);
+        assert!(cut.run.peak.at_end);
+        match cut.no_ignition {
+            Some(NoIgnition::StillRising {
+                time, temperature, ..
+            }) => {
+                assert!((time - 38.93e-3).abs() < 1e-12, "{time}");
+                assert!((temperature - 1482.4).abs() < 1.0, "{temperature}");
+                assert_eq!(temperature, cut.final_temperature);
+            }
+            other => panic!("{other:?}"),
+        }
+        let why = cut.no_ignition.unwrap().to_string();
+        assert!(
+            why.starts_with("the temperature was still rising fastest at the end (T = 1482."),
+            "{why}"
+        );
+        // a run well short of the rise: too small a rise, and still rising
+        let early = delay(30e-3);
+        assert!(
+            matches!(
+                early.no_ignition,
+                Some(NoIgnition::SmallRise {
+                    rising_at_end: true,
+                    ..
+                })
+            ),
+            "{:?}",
+            early.no_ignition
+        );
+        // ended just after the peak: the same delay
+        let after = delay(38.96e-3);
+        let d2 = after.delay.expect("the peak is inside");
+        assert!((d2 / d - 1.0).abs() < 1e-6, "{d2} {d}");
     }
 
     /// A speed that fails is its own error, naming the speed, and the speeds that worked are

@@ -196,6 +196,9 @@ pub struct PeakHeatRelease {
     pub dtdt: f64,
     /// Temperature at that step \[K\].
     pub temperature: f64,
+    /// Whether the largest `dT/dt` is the run's last step (at its end time): `dT/dt` was
+    /// still growing when the run ended, so the time is where the run was cut, not a peak.
+    pub at_end: bool,
 }
 
 /// A recorded trajectory.
@@ -671,11 +674,13 @@ pub fn run(
                 traj,
                 max_temperature,
                 best_temperature,
+                // (no step came after the largest dT/dt)
+                need_next,
                 solver.state().y.clone_as_vec(),
             )
         }};
     }
-    let (best, steps, traj, max_temperature, best_temperature, y) = if sparse {
+    let (best, steps, traj, max_temperature, best_temperature, at_end, y) = if sparse {
         integrate!(diffsol::FaerSparseMat<f64>, diffsol::FaerSparseLU<f64>)
     } else {
         integrate!(M, Lu)
@@ -696,6 +701,7 @@ pub fn run(
             time: peak_time,
             dtdt: best[1].1,
             temperature: best_temperature,
+            at_end,
         },
         max_temperature,
         steps,
