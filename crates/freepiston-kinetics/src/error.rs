@@ -23,6 +23,27 @@ pub enum KineticsError {
         /// Names of the phases in the file.
         available: String,
     },
+    /// The text is not a Cantera YAML mechanism: not YAML (a TOML file, say), or YAML without
+    /// the `phases:` list of one.
+    #[error("not a Cantera YAML mechanism: {reason}")]
+    NotAMechanism {
+        /// Why: the YAML parser's message, or the section that is missing.
+        reason: String,
+    },
+    /// The chosen phase is not an ideal gas (e.g. a Redlich–Kwong phase); the file's ideal-gas
+    /// phases are named.
+    #[error(
+        "phase `{phase}`: thermo = `{thermo}` is not supported (supported: ideal-gas); {}",
+        ideal_gas_choice(.ideal_gas_phases)
+    )]
+    NotIdealGas {
+        /// Phase name.
+        phase: String,
+        /// Its `thermo:` model.
+        thermo: String,
+        /// The names of the file's ideal-gas phases, in file order (possibly none).
+        ideal_gas_phases: Vec<String>,
+    },
     /// A phase field has a value this crate does not handle.
     #[error("phase `{phase}`: {field} = `{value}` is not supported (supported: {supported})")]
     UnsupportedPhase {
@@ -108,4 +129,19 @@ pub enum KineticsError {
         /// Solver message.
         message: String,
     },
+}
+
+/// The ideal-gas phases of a file, as [`KineticsError::NotIdealGas`] offers them.
+fn ideal_gas_choice(phases: &[String]) -> String {
+    match phases {
+        [] => "the file has no ideal-gas phase".to_string(),
+        [one] => format!("the file's ideal-gas phase is `{one}` (choose it with --phase {one})"),
+        many => format!(
+            "the file's ideal-gas phases are {} (choose one with --phase)",
+            many.iter()
+                .map(|p| format!("`{p}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
 }

@@ -336,16 +336,18 @@ impl Mechanism {
     /// Errors: [`KineticsError`] naming the phase, the reaction (index and equation) or the
     /// field that cannot be read, and what is supported.
     pub fn from_yaml(text: &str, phase: Option<&str>) -> Result<Mechanism, KineticsError> {
-        let doc: Value = serde_yaml_ng::from_str(text).map_err(|e| yaml_err(e.to_string()))?;
+        let not_a_mechanism = |reason: String| KineticsError::NotAMechanism { reason };
+        let doc: Value = serde_yaml_ng::from_str(text)
+            .map_err(|e| not_a_mechanism(format!("the YAML parser says: {e}")))?;
         let Some(root) = doc.as_mapping() else {
-            return Err(yaml_err(
-                "expected a mapping with `phases:`, `species:`, `reactions:`",
+            return Err(not_a_mechanism(
+                "expected a YAML mapping with `phases:`, `species:`, `reactions:`".into(),
             ));
         };
-        let units = UnitSystem::from_yaml(root.get("units"))?;
         let Some(Value::Sequence(phases)) = root.get("phases") else {
-            return Err(yaml_err("no top-level `phases:` list"));
+            return Err(not_a_mechanism("no top-level `phases:` list".into()));
         };
+        let units = UnitSystem::from_yaml(root.get("units"))?;
         let names: Vec<String> = phases
             .iter()
             .filter_map(|p| p.get("name").and_then(scalar_string))
@@ -370,13 +372,18 @@ impl Mechanism {
                 value,
                 supported,
             };
+        let thermo_of = |p: &Value| p.get("thermo").and_then(scalar_string).unwrap_or_default();
         let thermo = ph.get("thermo").and_then(scalar_string).unwrap_or_default();
         if thermo != "ideal-gas" {
-            return Err(unsupported_phase(
-                "thermo",
+            return Err(KineticsError::NotIdealGas {
+                phase: phase_name.clone(),
                 thermo,
-                "ideal-gas (pick the file's ideal-gas phase with --phase)",
-            ));
+                ideal_gas_phases: phases
+                    .iter()
+                    .filter(|p| thermo_of(p) == "ideal-gas")
+                    .filter_map(|p| p.get("name").and_then(scalar_string))
+                    .collect(),
+            });
         }
         let kinetics = ph.get("kinetics").and_then(scalar_string);
         if let Some(k) = &kinetics {
@@ -945,12 +952,50 @@ reactions:
         let rk = MINI.replace("thermo: ideal-gas", "thermo: Redlich-Kwong");
         assert!(matches!(
             Mechanism::from_yaml(&rk, None),
-            Err(KineticsError::UnsupportedPhase { field, .. }) if field == "thermo"
+            Err(KineticsError::NotIdealGas { thermo, ideal_gas_phases, .. })
+                if thermo == "Redlich-Kwong" && ideal_gas_phases.is_empty()
         ));
         assert!(matches!(
             Mechanism::from_yaml(MINI, Some("nope")),
             Err(KineticsError::UnknownPhase { .. })
         ));
+        // the file's ideal-gas phases are named (Cantera's n-dodecane file starts with its
+        // Redlich–Kwong phase)
+        match Mechanism::from_yaml(crate::builtin::N_DODECANE_REITZ, None) {
+            Err(e @ KineticsError::NotIdealGas { .. }) => {
+                let KineticsError::NotIdealGas {
+                    phase,
+                    ideal_gas_phases,
+                    ..
+                } = &e
+                else {
+                    unreachable!()
+                };
+                assert_eq!(
+                    (phase.as_str(), &ideal_gas_phases[..]),
+                    ("nDodecane_RK", &["nDodecane_IG".to_string()][..])
+                );
+                assert_eq!(
+                    e.to_string(),
+                    "phase `nDodecane_RK`: thermo = `Redlich-Kwong` is not supported (supported: ideal-gas); the file's ideal-gas phase is `nDodecane_IG` (choose it with --phase nDodecane_IG)"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        // not a mechanism at all: a TOML file, a YAML file without phases
+        let toml = "[package]\nname = \"x\"\n\n[dependencies]\nserde = \"1\"\n";
+        let e = Mechanism::from_yaml(toml, None).unwrap_err();
+        assert!(matches!(e, KineticsError::NotAMechanism { .. }), "{e:?}");
+        assert!(
+            e.to_string()
+                .starts_with("not a Cantera YAML mechanism: the YAML parser says: "),
+            "{e}"
+        );
+        let e = Mechanism::from_yaml("name: x\n", None).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "not a Cantera YAML mechanism: no top-level `phases:` list"
+        );
         let neg = MINI.replace("orders: {H2: 0.5", "orders: {H2: -0.5");
         assert!(matches!(
             Mechanism::from_yaml(&neg, None),
