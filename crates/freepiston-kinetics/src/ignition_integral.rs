@@ -375,11 +375,128 @@ fn coefficients(p: &[f64; 5]) -> IgnitionIntegralCoefficients {
     }
 }
 
+/// A bounded coefficient of the fit: its name, the range the fit searches (lowest, highest)
+/// and its unit (empty: dimensionless).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitBound {
+    /// The coefficient (`c2`, `n`, `a`, `b`).
+    pub name: &'static str,
+    /// Lowest value searched.
+    pub lowest: f64,
+    /// Highest value searched.
+    pub highest: f64,
+    /// Unit (`"K"` for `c2`; empty for the exponents).
+    pub unit: &'static str,
+}
+
+/// The fit's bounds: `C₂ ∈ [−80 000, 0] K`, `n ∈ [−6, 6]`, `a, b ∈ [0, 3]` (`C₁` is free, its
+/// logarithm fitted).
+pub const FIT_BOUNDS: [FitBound; 4] = [
+    FitBound {
+        name: "c2",
+        lowest: -80_000.0,
+        highest: 0.0,
+        unit: "K",
+    },
+    FitBound {
+        name: "n",
+        lowest: -6.0,
+        highest: 6.0,
+        unit: "",
+    },
+    FitBound {
+        name: "a",
+        lowest: 0.0,
+        highest: 3.0,
+        unit: "",
+    },
+    FitBound {
+        name: "b",
+        lowest: 0.0,
+        highest: 3.0,
+        unit: "",
+    },
+];
+
+/// How close to a bound counts as at it, as a fraction of the bound's range (1 %: 800 K for
+/// `c2`, 0.12 for `n`, 0.03 for `a` and `b`).
+pub const BOUND_MARGIN: f64 = 0.01;
+
+/// The bounded coefficients of `c` in [`FIT_BOUNDS`]' order (`c2`, `n`, `a`, `b`).
+fn bounded(c: &IgnitionIntegralCoefficients) -> [f64; 4] {
+    [c.c2, c.n, c.a, c.b]
+}
+
+/// A fitted coefficient at (within [`BOUND_MARGIN`] of) one of its [`FIT_BOUNDS`]: the bound,
+/// not the targets, sets its value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AtBound {
+    /// The coefficient and its range.
+    pub bound: FitBound,
+    /// Its fitted value (in the bound's unit).
+    pub value: f64,
+    /// The end of the range it is at.
+    pub end: f64,
+}
+
+impl std::fmt::Display for AtBound {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let b = &self.bound;
+        let u = if b.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", b.unit)
+        };
+        // (the value as the written block gives it: c2 to 0.1 K, the exponents to 4 decimals)
+        let digits = if b.name == "c2" { 1 } else { 4 };
+        write!(
+            f,
+            "{} = {:.digits$}{u} is at the fit's bound {}{u} (the fit searches {} … {}{u}): the bound, not the targets, sets its value",
+            b.name, self.value, self.end, b.lowest, b.highest
+        )?;
+        if b.name == "c2" && self.end == 0.0 {
+            // E_a = −C₂ R_u
+            write!(
+                f,
+                " (an activation energy of {:.2} kJ/mol, almost none)",
+                -self.value * freepiston_gas::R_U / 1e3
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// The coefficients of `c` at or within [`BOUND_MARGIN`] of a bound of [`FIT_BOUNDS`].
+pub fn at_bounds(c: &IgnitionIntegralCoefficients) -> Vec<AtBound> {
+    FIT_BOUNDS
+        .iter()
+        .zip(bounded(c))
+        .filter_map(|(b, value)| {
+            let margin = BOUND_MARGIN * (b.highest - b.lowest);
+            let end = if value - b.lowest <= margin {
+                b.lowest
+            } else if b.highest - value <= margin {
+                b.highest
+            } else {
+                return None;
+            };
+            Some(AtBound {
+                bound: *b,
+                value,
+                end,
+            })
+        })
+        .collect()
+}
+
+/// The number of coefficients the fit adjusts (`C₁`, `C₂`, `n`, `a`, `b`).
+pub const FITTED_COEFFICIENTS: usize = 5;
+
 fn penalised(p: &[f64; 5], charges: &[Charge], targets: &[FitTarget]) -> f64 {
-    let inside = (-8.0..=0.0).contains(&p[1])
-        && (-6.0..=6.0).contains(&p[2])
-        && (0.0..=3.0).contains(&p[3])
-        && (0.0..=3.0).contains(&p[4]);
+    let inside = FIT_BOUNDS
+        .iter()
+        .zip(bounded(&coefficients(p)))
+        .all(|(b, v)| (b.lowest..=b.highest).contains(&v));
     if !inside {
         return f64::INFINITY;
     }
@@ -613,10 +730,24 @@ impl Charge {
 /// Ratios above the needed one (as factors) at which the fit takes ignition times.
 pub const TIMING_FACTORS: [f64; 2] = [1.1, 1.3];
 
+/// One speed's kinetics targets (see [`kinetics_targets_per_speed`]).
+#[derive(Clone, Debug)]
+pub struct SpeedTargets {
+    /// Engine frequency \[Hz\].
+    pub frequency: f64,
+    /// What the bisection found: a needed ratio, or that the charge ignites already at the
+    /// bracket's lowest ratio ([`NeededRatio::BelowRange`]) or not at its highest
+    /// ([`NeededRatio::AboveRange`]), in which case the speed has no targets.
+    pub needed: NeededRatio,
+    /// The speed's threshold target and its timing targets.
+    pub targets: Vec<FitTarget>,
+}
+
 /// Kinetics targets for one intake state over frequencies \[Hz\]: the needed compression ratio
 /// at each (bisection to `tol`) and the ignition times at [`TIMING_FACTORS`] times it. Speeds
-/// run in parallel. Speeds where the bracket holds no needed ratio are left out. `done` is
-/// called with each frequency as its targets are finished, for progress reports.
+/// run in parallel. Speeds where the bracket holds no needed ratio are left out (see
+/// [`kinetics_targets_per_speed`] for which and why). `done` is called with each frequency as
+/// its targets are finished, for progress reports.
 #[allow(clippy::too_many_arguments)]
 pub fn kinetics_targets(
     kin: &Kinetics,
@@ -629,12 +760,31 @@ pub fn kinetics_targets(
     done: &(dyn Fn(f64) + Sync),
 ) -> Result<Vec<FitTarget>, KineticsError> {
     let per_speed =
-        ignition::parallel_map(frequencies, |&f| -> Result<Vec<FitTarget>, KineticsError> {
-            let targets = || -> Result<Vec<FitTarget>, KineticsError> {
+        kinetics_targets_per_speed(kin, intake, charge, frequencies, bracket, tol, opts, done)?;
+    Ok(per_speed.into_iter().flat_map(|s| s.targets).collect())
+}
+
+/// [`kinetics_targets`] speed by speed, in the order of `frequencies`, each with what its
+/// bisection found (so that a caller can say which speeds ignite already at the bracket's
+/// lowest ratio and which not at its highest).
+#[allow(clippy::too_many_arguments)]
+pub fn kinetics_targets_per_speed(
+    kin: &Kinetics,
+    intake: &GasState,
+    charge: usize,
+    frequencies: &[f64],
+    bracket: (f64, f64),
+    tol: f64,
+    opts: &ReactorOptions,
+    done: &(dyn Fn(f64) + Sync),
+) -> Result<Vec<SpeedTargets>, KineticsError> {
+    let per_speed =
+        ignition::parallel_map(frequencies, |&f| -> Result<SpeedTargets, KineticsError> {
+            let targets = || -> Result<SpeedTargets, KineticsError> {
                 let mut out = Vec::new();
-                if let NeededRatio::Found(r) =
-                    ignition::needed_compression_ratio(kin, intake, f, bracket, tol, opts)?
-                {
+                let needed =
+                    ignition::needed_compression_ratio(kin, intake, f, bracket, tol, opts)?;
+                if let NeededRatio::Found(r) = needed {
                     out.push(FitTarget {
                         charge,
                         frequency: f,
@@ -655,18 +805,18 @@ pub fn kinetics_targets(
                         }
                     }
                 }
-                Ok(out)
+                Ok(SpeedTargets {
+                    frequency: f,
+                    needed,
+                    targets: out,
+                })
             };
             // (the fit needs every target: the failing speed is named in the error)
             let r = targets().map_err(|e| ignition::at_speed(f, e));
             done(f);
             r
         });
-    let mut all = Vec::new();
-    for r in per_speed {
-        all.extend(r?);
-    }
-    Ok(all)
+    per_speed.into_iter().collect()
 }
 
 #[cfg(test)]
@@ -755,6 +905,46 @@ mod tests {
         );
         // a use without a charge state is judged by its speeds alone
         assert_eq!(r.outside(&[20_000.0], None, None, None), []);
+    }
+
+    /// A coefficient at (or within 1 % of the range of) a bound of the fit is named with its
+    /// value and the bound: c2 = −51 K (almost no activation energy), b = 0; one well inside
+    /// (n = 4.59, the Westbrook–Dryer start) is not.
+    #[test]
+    fn coefficients_at_their_bounds_are_named() {
+        let c = IgnitionIntegralCoefficients {
+            c1: 3.0e-6,
+            c2: -51.0,
+            n: 4.59,
+            a: 1.2,
+            b: 0.0,
+            threshold: 1.0,
+        };
+        let hits = at_bounds(&c);
+        let names: Vec<(&str, f64, f64)> = hits
+            .iter()
+            .map(|h| (h.bound.name, h.value, h.end))
+            .collect();
+        assert_eq!(names, [("c2", -51.0, 0.0), ("b", 0.0, 0.0)]);
+        assert_eq!(
+            hits[0].to_string(),
+            "c2 = -51.0 K is at the fit's bound 0 K (the fit searches -80000 … 0 K): the bound, not the targets, sets its value (an activation energy of 0.42 kJ/mol, almost none)"
+        );
+        assert_eq!(
+            hits[1].to_string(),
+            "b = 0.0000 is at the fit's bound 0 (the fit searches 0 … 3): the bound, not the targets, sets its value"
+        );
+        // the margin: 1 % of the range, at either end
+        let near = IgnitionIntegralCoefficients {
+            n: -5.9,
+            a: 2.98,
+            b: 0.031,
+            c2: -79_100.0,
+            ..c
+        };
+        let names: Vec<&str> = at_bounds(&near).iter().map(|h| h.bound.name).collect();
+        assert_eq!(names, ["n", "a"]);
+        assert!(at_bounds(&IgnitionIntegralCoefficients::westbrook_dryer_decane()).is_empty());
     }
 
     #[test]
