@@ -454,7 +454,12 @@ fn plain_number_wanted(path: &str, value: &str) -> String {
         })
         .and_then(|d| freepiston_units::parse_as(text, d).ok())
         .filter(|v| v.is_finite());
-    let example = bare.map_or_else(|| "0.75".to_string(), |v| format!("{leaf} = {v}"));
+    // (in the shortest form that reads back, with an exponent for a very small or large value:
+    // `c1 = 1e-12`, not `c1 = 0.000000000001`)
+    let example = bare.map_or_else(
+        || "0.75".to_string(),
+        |v| format!("{leaf} = {}", check::plain_number(v)),
+    );
     match unit {
         Some(u) if !u.is_empty() => {
             format!("expected a plain number in {u}, without quotes (e.g. {example})")
@@ -714,6 +719,34 @@ mod nearest_tests {
         );
         assert_eq!(nearest("spring", cylinder), None);
         assert_eq!(nearest("mas", ["mass", "stroke"]).as_deref(), Some("mass"));
+    }
+}
+
+#[cfg(test)]
+mod plain_number_tests {
+    use super::plain_number_wanted;
+
+    /// The example of a quoted plain number is written as it reads back, with an exponent for
+    /// a very small or large value (`c1 = "1e-12"` was answered `e.g. c1 = 0.000000000001`).
+    #[test]
+    fn the_example_number_keeps_a_readable_form() {
+        assert_eq!(
+            plain_number_wanted("combustion.ignition.c1", "\"1e-12\""),
+            "expected a plain number, without quotes (e.g. c1 = 1e-12)"
+        );
+        assert_eq!(
+            plain_number_wanted("combustion.ignition.c1", "\"2.5e20\""),
+            "expected a plain number, without quotes (e.g. c1 = 2.5e20)"
+        );
+        // ordinary values as they are
+        assert_eq!(
+            plain_number_wanted("combustion.ignition.c2", "\"-15098 K\""),
+            "expected a plain number in K, without quotes (e.g. c2 = -15098)"
+        );
+        assert_eq!(
+            plain_number_wanted("combustion.ignition.c1", "\"0.0015\""),
+            "expected a plain number, without quotes (e.g. c1 = 0.0015)"
+        );
     }
 }
 
