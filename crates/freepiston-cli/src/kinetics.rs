@@ -9,7 +9,7 @@ use freepiston_kinetics::ignition_integral::{
     self, Charge, FitTarget, IgnitionIntegralCoefficients,
 };
 use freepiston_kinetics::mixture::{mass_fractions, mole_fractions_at_phi};
-use freepiston_kinetics::reactor::{self, ReactorKind};
+use freepiston_kinetics::reactor::ReactorKind;
 use freepiston_kinetics::{GasState, Kinetics, Mechanism, ReactorOptions};
 use freepiston_report::{write_figure, Figure, Panel, Series, Table};
 use freepiston_units::{format_si, parse_as, Dimension};
@@ -61,7 +61,8 @@ pub struct IgnitionDelayArgs {
     /// Constant-pressure reactor instead of constant volume.
     #[arg(long)]
     constant_pressure: bool,
-    /// Print JSON (keys ignition_delay [s], final_temperature [K], wall_time [s], …).
+    /// Print JSON (keys ignition_delay [s], final_temperature [K], wall_time [s], …; each
+    /// number's unit under `units`; no_ignition says why there is no delay).
     #[arg(long)]
     json: bool,
 }
@@ -100,7 +101,9 @@ pub struct CycleArgs {
     json: bool,
     /// Print no progress (by default each finished speed is reported on stderr, and
     /// `fit-ignition`'s optimisation, its iteration and best error so far, by a spinner on a
-    /// terminal or a line every 10 s elsewhere, and a line when it is done).
+    /// terminal or a line every 10 s elsewhere, and a line when it is done), nor
+    /// `fit-ignition`'s warnings on stderr (they are still in ignition_fit.toml, as comments,
+    /// and in the --json report).
     #[arg(long)]
     quiet: bool,
 }
@@ -336,8 +339,29 @@ pub(crate) fn load_for(a: &MechanismArgs, fuel_option: &str) -> Result<Loaded, F
             a.fuel.clone().unwrap_or_else(|| "c12h26:1".to_string()),
         ),
     };
-    let mech = Mechanism::from_yaml(&text, phase.as_deref())
-        .map_err(|e| Failure::input(format!("{file}: {e}")))?;
+    // errors name the file as given (its path), the printed labels by its name
+    let shown = a
+        .mechanism
+        .as_ref()
+        .map_or_else(|| file.clone(), |p| p.display().to_string());
+    let mech = match Mechanism::from_yaml(&text, phase.as_deref()) {
+        // no --phase and the first phase is not an ideal gas (Cantera's own
+        // nDodecane_Reitz.yaml starts with a Redlich–Kwong phase): the file's only ideal-gas
+        // phase is taken, and said so
+        Err(freepiston_kinetics::KineticsError::NotIdealGas {
+            phase: first,
+            thermo,
+            ideal_gas_phases,
+        }) if phase.is_none() && ideal_gas_phases.len() == 1 => {
+            let ig = &ideal_gas_phases[0];
+            eprintln!(
+                "note: {shown}: the first phase, `{first}`, is {thermo} (not supported); using the file's only ideal-gas phase, `{ig}` (--phase chooses one)"
+            );
+            Mechanism::from_yaml(&text, Some(ig))
+        }
+        r => r,
+    }
+    .map_err(|e| Failure::input(format!("{shown}: {e}")))?;
     let kin = Kinetics::new(&mech);
     Ok(Loaded {
         mech,
@@ -519,14 +543,28 @@ pub(crate) fn intake(
     t: f64,
     p: f64,
 ) -> Result<GasState, Failure> {
+    phi_in_range(phi, "phi", &phi.to_string())?;
+    intake_state(l, oxidizer, phi, t, p)
+}
+
+/// Refuses an equivalence ratio `phi` outside (0, 10], naming the option `--what` and its
+/// text as given (`--phis = 0.5,0`: an item of a list).
+fn phi_in_range(phi: f64, what: &str, text: &str) -> Result<(), Failure> {
     // without fuel nothing can ignite; the upper bound is far beyond any engine's charge
     if !(phi > 0.0 && phi <= 10.0) {
+        let each = if what == "phi" { "" } else { "each " };
         return Err(bad(
-            "phi",
-            phi,
-            "must lie in (0, 10] (the equivalence ratio: 0 is no fuel, so nothing ignites)",
+            what,
+            text,
+            format!("{each}must lie in (0, 10] (the equivalence ratio: 0 is no fuel, so nothing ignites)"),
         ));
     }
+    Ok(())
+}
+
+/// The intake state of fuel and `oxidizer` at `phi`, `t` \[K\] and `p` \[Pa\] (`phi` checked by
+/// the caller).
+fn intake_state(l: &Loaded, oxidizer: &str, phi: f64, t: f64, p: f64) -> Result<GasState, Failure> {
     let x = mole_fractions_at_phi(&l.mech, &l.fuel, oxidizer, phi).map_err(Failure::input)?;
     Ok(GasState {
         temperature: t,
@@ -587,15 +625,29 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
         atol: a.atol,
         ..ReactorOptions::default()
     };
-    let (delay, run) = if a.constant_pressure {
-        let run = reactor::run(&l.kin, &ReactorKind::ConstantPressure, &init, &opts)
-            .map_err(input_or_run)?;
-        let ignited = run.max_temperature - t > ignition::IGNITION_RISE;
-        (ignited.then_some(run.peak.time), run)
+    let kind = if a.constant_pressure {
+        ReactorKind::ConstantPressure
     } else {
-        let d = ignition::ignition_delay(&l.kin, &init, &opts).map_err(input_or_run)?;
-        (d.delay, d.run)
+        ReactorKind::ConstantVolume
     };
+    let d = ignition::ignition_delay_in(&l.kin, &kind, &init, &opts).map_err(input_or_run)?;
+    let (delay, run) = (d.delay, d.run);
+    // why there is no delay, and what to change: a run that ended during the rise (the
+    // largest dT/dt its last step) or before it needs a later --end-time
+    let no_ignition = d.no_ignition.map(|why| {
+        let later = match why {
+            ignition::NoIgnition::StillRising { .. }
+            | ignition::NoIgnition::SmallRise {
+                rising_at_end: true,
+                ..
+            } => "; raise --end-time",
+            ignition::NoIgnition::SmallRise { .. } => "",
+        };
+        format!(
+            "no ignition within --end-time {}: {why}{later}",
+            format_si(t_end, Dimension::TIME)
+        )
+    });
     let reactor = if a.constant_pressure {
         "constant-pressure"
     } else {
@@ -615,6 +667,8 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
             "pressure": p,
             "end_time": t_end,
             "ignition_delay": delay,
+            // (null where it ignited)
+            "no_ignition": no_ignition,
             "final_temperature": run.final_state.temperature,
             "final_pressure": run.final_state.pressure,
             "max_dtdt": run.peak.dtdt,
@@ -623,6 +677,12 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
             "lu": lu_kind(l.mech.n_species(), false),
             "rtol": a.rtol,
             "atol": a.atol,
+            // each number's SI unit, as fit-ignition's and results_units.json name them
+            "units": {
+                "phi": "-", "temperature": "K", "pressure": "Pa", "end_time": "s",
+                "ignition_delay": "s", "final_temperature": "K", "final_pressure": "Pa",
+                "max_dtdt": "K/s", "wall_time": "s", "rtol": "-", "atol": "-",
+            },
         }));
     }
     println!(
@@ -638,17 +698,13 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
         format_si(t, Dimension::TEMPERATURE),
         format_si(p, Dimension::PRESSURE)
     );
-    match delay {
-        Some(d) => println!(
+    match (delay, &no_ignition) {
+        (Some(d), _) => println!(
             "ignition delay (largest dT/dt): {:.6e} s = {:.4} ms",
             d,
             d * 1e3
         ),
-        None => println!(
-            "no ignition before {t_end} s (temperature rose {:.1} K, less than {} K)",
-            run.max_temperature - t,
-            ignition::IGNITION_RISE
-        ),
+        (None, why) => println!("{}", why.as_deref().unwrap_or("no ignition")),
     }
     println!(
         "final temperature at {t_end} s: {:.2} K, pressure {}",
@@ -955,6 +1011,11 @@ pub fn ignition_curve(a: IgnitionCurveArgs) -> Result<(), Failure> {
             "intake_temperature": t, "intake_pressure": c.p, "tolerance": a.cycle.tolerance,
             "points": points, "wall_time": wall, "csv": csv,
             "plot": plotted.then(|| stem.with_extension("png")),
+            "units": {
+                "phi": "-", "intake_temperature": "K", "intake_pressure": "Pa", "tolerance": "-",
+                "points.speed_rpm": "rpm", "points.compression_ratio_needed": "-",
+                "points.ignition_time": "s", "wall_time": "s",
+            },
         }));
     }
     println!(
@@ -1017,6 +1078,9 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
     }
     let phis = number_list(&a.phis, "phis")?;
     once_each(&phis, "phis", &a.phis)?;
+    for &phi in &phis {
+        phi_in_range(phi, "phis", &a.phis)?;
+    }
     let temps = quantity_list(
         &a.intake_temperatures,
         Dimension::TEMPERATURE,
@@ -1034,35 +1098,26 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
             "each, as a scenario's ambient air",
         )?;
     }
-    let fuel_idx: Vec<usize> = freepiston_gas::parse_composition(&l.fuel)
-        .map_err(Failure::input)?
-        .iter()
-        .map(|(n, _)| {
-            l.mech
-                .species_index(n)
-                .or_else(|| l.mech.species.index(n))
-                .ok_or_else(|| Failure::input(format!("fuel species `{n}` not in the mechanism")))
-        })
-        .collect::<Result<_, _>>()?;
+    // the fuel's species as ignition-delay reads them (an unknown name is answered with the
+    // mechanism's nearest names; a bare name is one mole of it)
+    let fuel_idx: Vec<usize> =
+        freepiston_kinetics::mixture::species_amounts(&l.mech, &l.fuel, "fuel")
+            .map_err(Failure::input)?
+            .into_iter()
+            .map(|(k, _)| k)
+            .collect();
     let o2 = l
         .mech
         .species_index("O2")
         .or_else(|| l.mech.species.index("O2"))
         .ok_or_else(|| Failure::input("the mechanism has no O2"))?;
-    let start = std::time::Instant::now();
-    let progress = Progress::new(
-        a.cycle.quiet,
-        c.speeds_hz.len() * phis.len() * temps.len(),
-        "fit-ignition: kinetics targets",
-        &l,
-    );
+    // every intake state is formed before any kinetics run or progress line
     let mut charges = Vec::new();
     let mut states = Vec::new();
-    let mut targets: Vec<FitTarget> = Vec::new();
+    let mut inits = Vec::new();
     for &phi in &phis {
         for &t in &temps {
-            let init = intake(&l, &a.mech.oxidizer, phi, t, c.p)?;
-            let k = charges.len();
+            let init = intake_state(&l, &a.mech.oxidizer, phi, t, c.p)?;
             charges.push(Charge::new(
                 &l.kin,
                 &init,
@@ -1071,24 +1126,68 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
                 1.0 / (a.cycle.r_max * 1.5),
             ));
             states.push((phi, t));
-            let tg = ignition_integral::kinetics_targets(
-                &l.kin,
-                &init,
-                k,
-                &c.speeds_hz,
-                (a.cycle.r_min, a.cycle.r_max),
-                a.cycle.tolerance,
-                &c.opts,
-                &|f| progress.point(f, &format!(", φ {phi}, {t} K")),
-            )
-            .map_err(input_or_run)?;
-            targets.extend(tg);
+            inits.push(init);
         }
     }
-    if targets.iter().filter(|t| t.ignition_time.is_none()).count() < 2 {
-        return Err(Failure::run(
-            "fewer than two speeds ignite within --r-min … --r-max: nothing to fit",
-        ));
+    let start = std::time::Instant::now();
+    let progress = Progress::new(
+        a.cycle.quiet,
+        c.speeds_hz.len() * phis.len() * temps.len(),
+        "fit-ignition: kinetics targets",
+        &l,
+    );
+    let mut targets: Vec<FitTarget> = Vec::new();
+    // per intake state, the speeds [Hz] whose bracket holds no needed ratio: the charge
+    // ignites already at --r-min, or not at --r-max
+    let mut below: Vec<(usize, Vec<f64>)> = Vec::new();
+    let mut above: Vec<(usize, Vec<f64>)> = Vec::new();
+    for (k, init) in inits.iter().enumerate() {
+        let (phi, t) = states[k];
+        let per_speed = ignition_integral::kinetics_targets_per_speed(
+            &l.kin,
+            init,
+            k,
+            &c.speeds_hz,
+            (a.cycle.r_min, a.cycle.r_max),
+            a.cycle.tolerance,
+            &c.opts,
+            &|f| progress.point(f, &format!(", φ {phi}, {t} K")),
+        )
+        .map_err(input_or_run)?;
+        let (mut lo, mut hi) = (Vec::new(), Vec::new());
+        for sp in per_speed {
+            match sp.needed {
+                NeededRatio::BelowRange(_) => lo.push(sp.frequency),
+                NeededRatio::AboveRange(_) => hi.push(sp.frequency),
+                NeededRatio::Found(_) => {}
+            }
+            targets.extend(sp.targets);
+        }
+        if !lo.is_empty() {
+            below.push((k, lo));
+        }
+        if !hi.is_empty() {
+            above.push((k, hi));
+        }
+    }
+    let left_out = range_misses(&below, &above, &states, a.cycle.r_min, a.cycle.r_max);
+    let threshold_targets = targets.iter().filter(|t| t.ignition_time.is_none()).count();
+    if threshold_targets < 2 {
+        let message = format!(
+            "{threshold_targets} of {} point(s) have a needed compression ratio within --r-min {} … --r-max {}, and a fit needs two: {}",
+            c.speeds_hz.len() * states.len(),
+            a.cycle.r_min,
+            a.cycle.r_max,
+            left_out.join("; ")
+        );
+        // the range is the user's to change, unless it is at its widest already (--r-max at
+        // its cap of 100) and the charge still does not ignite: then the mixture is the cause
+        let capped = below.is_empty() && a.cycle.r_max >= 100.0;
+        return Err(if capped {
+            Failure::run(message)
+        } else {
+            Failure::input(message)
+        });
     }
     let kin_wall = start.elapsed().as_secs_f64();
     if !a.cycle.quiet {
@@ -1104,6 +1203,13 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
             spinner.update(p)
         });
     spinner.finish(&rep);
+    // on stderr (unless --quiet), in the JSON and as comments of the written block
+    let warnings = fit_warnings(&coef, &targets, &states, &left_out);
+    if !a.cycle.quiet {
+        for w in &warnings {
+            eprintln!("warning: {w}");
+        }
+    }
     write_outputs(&c.out)?;
 
     // targets and model side by side
@@ -1202,14 +1308,22 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
     let toml = format!(
         "[combustion.ignition]\nmodel = \"arrhenius-integral\"\nc1 = {:e}\nc2 = {:.1}\nn = {:.4}\na = {:.4}\nb = {:.4}\nthreshold = {:.1}\nsource = \"{}\"\n",
         coef.c1, coef.c2, coef.n, coef.a, coef.b, coef.threshold, source.replace('"', "'")
-    );
+    ) + &warnings
+        .iter()
+        .map(|w| format!("# warning: {w}\n"))
+        .collect::<String>();
     let toml_path = c.out.join("ignition_fit.toml");
     std::fs::write(&toml_path, &toml)
         .map_err(|e| Failure::run(format!("cannot write {}: {e}", toml_path.display())))?;
+    let usage = format!(
+        "to use it, paste the [combustion.ignition] block into a scenario's TOML (in place of its own), or pass --ignition {} to `freepiston analyze operating-range` or `freepiston design hcci`",
+        toml_path.display()
+    );
     if a.cycle.json {
         return print_json(&serde_json::json!({
             "coefficients": coef, "report": rep, "source": source, "toml": toml_path, "csv": csv,
             "plot": stem.with_extension("png"), "kinetics_wall_time": kin_wall,
+            "warnings": warnings, "usage": usage, "units": fit_json_units(),
         }));
     }
     print!("{toml}");
@@ -1222,7 +1336,123 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
         csv.display(),
         stem.display()
     );
+    println!("# {usage}");
     Ok(())
+}
+
+/// The SI unit of each number of `fit-ignition --json` (by its key, `report.rms_time_error`
+/// for a key of an object), as `results_units.json` names them: `-` for a dimensionless one;
+/// the ratio errors are fractions (0.048 is 4.8 %).
+fn fit_json_units() -> serde_json::Value {
+    serde_json::json!({
+        "coefficients.c1": "(mol/m^3)^(1-a-b) K^-n / s",
+        "coefficients.c2": "K",
+        "coefficients.n": "-",
+        "coefficients.a": "-",
+        "coefficients.b": "-",
+        "coefficients.threshold": "mol/m^3",
+        "report.rms_ratio_error": "-",
+        "report.max_ratio_error": "-",
+        "report.rms_time_error": "s",
+        "report.rms_time_error_deg": "deg",
+        "report.threshold_targets": "-",
+        "report.timing_targets": "-",
+        "report.objective": "-",
+        "kinetics_wall_time": "s",
+    })
+}
+
+/// What the speeds without a needed ratio in the bracket mean, one item per intake state and
+/// end of the bracket: `at φ 0.5, 400 K, 10000, 20000 rpm ignite already at --r-min 40 (lower
+/// --r-min)`, `… do not ignite by --r-max 60 (raise --r-max)`. `below` and `above` hold, per
+/// intake state (an index into `states`, its (φ, K)), the speeds \[Hz\] of each kind.
+fn range_misses(
+    below: &[(usize, Vec<f64>)],
+    above: &[(usize, Vec<f64>)],
+    states: &[(f64, f64)],
+    r_min: f64,
+    r_max: f64,
+) -> Vec<String> {
+    let rpm = |fs: &[f64]| {
+        fs.iter()
+            .map(|f| format!("{:.0}", f * 60.0))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut out = Vec::new();
+    for (k, (phi, t)) in states.iter().enumerate() {
+        if let Some((_, fs)) = below.iter().find(|(i, _)| *i == k) {
+            out.push(format!(
+                "at φ {phi}, {t} K, {} rpm ignite already at --r-min {r_min} (lower --r-min)",
+                rpm(fs)
+            ));
+        }
+        if let Some((_, fs)) = above.iter().find(|(i, _)| *i == k) {
+            let what_to_do = if r_max >= 100.0 {
+                "--r-max is at its highest, 100: the charge does not ignite in a cycle at these speeds"
+            } else {
+                "raise --r-max, at most 100"
+            };
+            out.push(format!(
+                "at φ {phi}, {t} K, {} rpm do not ignite by --r-max {r_max} ({what_to_do})",
+                rpm(fs)
+            ));
+        }
+    }
+    out
+}
+
+/// `fit-ignition`'s warnings on the fit `c` to `targets` (of the intake states `states`, each
+/// (φ, K)): the speeds left out (`left_out`, from [`range_misses`]), coefficients at a bound of
+/// the fit, fewer than two targets per fitted coefficient, and the exponents a single
+/// equivalence ratio or a single intake temperature leaves undetermined.
+fn fit_warnings(
+    c: &IgnitionIntegralCoefficients,
+    targets: &[FitTarget],
+    states: &[(f64, f64)],
+    left_out: &[String],
+) -> Vec<String> {
+    let mut w: Vec<String> = left_out
+        .iter()
+        .map(|m| format!("left out of the fit: {m}"))
+        .collect();
+    w.extend(
+        ignition_integral::at_bounds(c)
+            .iter()
+            .map(ToString::to_string),
+    );
+    let k = ignition_integral::FITTED_COEFFICIENTS;
+    if targets.len() < 2 * k {
+        w.push(format!(
+            "{} coefficients fitted to {} targets, fewer than two per coefficient: the fit is under-constrained, and its errors on these targets say little about other conditions (give more speeds, intake temperatures or equivalence ratios)",
+            k,
+            targets.len()
+        ));
+    }
+    // the intake states that have targets
+    let fitted: Vec<(f64, f64)> = (0..states.len())
+        .filter(|&i| targets.iter().any(|t| t.charge == i))
+        .map(|i| states[i])
+        .collect();
+    let distinct = |v: Vec<f64>| {
+        let mut v = v;
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let phis = distinct(fitted.iter().map(|s| s.0).collect());
+    let temps = distinct(fitted.iter().map(|s| s.1).collect());
+    if let [phi] = phis[..] {
+        w.push(format!(
+            "a single equivalence ratio (φ {phi}): the fuel-to-O₂ ratio is the same in every target, so a and b are not determined separately; only a + b is, and their split trades off with c1 (give several --phis)"
+        ));
+    }
+    if let [t] = temps[..] {
+        w.push(format!(
+            "a single intake temperature ({t} K) at the one intake pressure: along the charge's isentrope the concentrations rise as a power of the temperature, so n and a + b trade off and are not determined separately (give several --intake-temperatures)"
+        ));
+    }
+    w
 }
 
 #[cfg(test)]
