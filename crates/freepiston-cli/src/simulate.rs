@@ -1416,7 +1416,6 @@ fn event_unit(kind: freepiston::network::EventKind) -> &'static str {
 fn fpc_warnings(run: &FpcRun) -> Vec<String> {
     let sim = &run.model.scenario.simulation;
     let stroke_end = sim.until == freepiston::scenario::fpc::Until::StrokeEnd;
-    let end_time = freepiston_units::format_si(sim.end_time_s(), freepiston_units::Dimension::TIME);
     // (kind, shot, what happened): one line per kind, naming the first shot and how many
     // shots share it, as the efficiency warnings do
     let mut found: Vec<(u8, usize, String)> = Vec::new();
@@ -1427,13 +1426,14 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
             continue;
         }
         // (a failed shot is told by its failure)
+        let cut_off = run.model.cut_off(s);
         match run.model.unfinished(s) {
             Some(fpc::Unfinished::CutOff) => found.push((
                 2,
                 s.shot,
                 format!(
-                    "was cut off by simulation.end_time = {end_time} before its stroke ended (the piston at {:.1} % of the travel): its metrics are of a partial shot, and {}; raise simulation.end_time",
-                    s.stroke_fraction * 100.0,
+                    "{}: its metrics are of a partial shot, and {}; {}",
+                    cut_off.as_ref().map_or("", |c| c.0.as_str()),
                     // (past full expansion Eq. 2's eta_ke, which needs nothing after it, is
                     // kept with its expansion work)
                     if s.expansion_work.is_none() {
@@ -1442,21 +1442,22 @@ fn fpc_warnings(run: &FpcRun) -> Vec<String> {
                         "its efficiencies but eta_ke (taken at full expansion, which it reached) are not measured (null)"
                     } else {
                         "its efficiencies are not measured (null)"
-                    }
+                    },
+                    cut_off.as_ref().map_or("", |c| c.1)
                 ),
             )),
-            Some(fpc::Unfinished::Unburned { burned }) => found.push((
+            Some(fpc::Unfinished::Unburned { .. }) => found.push((
                 3,
                 s.shot,
                 format!(
-                    "was cut off by simulation.end_time = {end_time} with {:.0} % of its fuel burned (the piston at {:.1} % of the travel): its metrics are of a partial shot, and its efficiencies are not measured (null){}; raise simulation.end_time past the burn",
-                    burned * 100.0,
-                    s.stroke_fraction * 100.0,
+                    "{}: its metrics are of a partial shot, and its efficiencies are not measured (null){}; {}",
+                    cut_off.as_ref().map_or("", |c| c.0.as_str()),
                     if s.expansion_work.is_none() {
                         ", nor its expansion work"
                     } else {
                         ""
-                    }
+                    },
+                    cut_off.as_ref().map_or("", |c| c.1)
                 ),
             )),
             // a stroke that ended by itself (turned back, or at the head) before its charge

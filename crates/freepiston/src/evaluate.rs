@@ -179,31 +179,13 @@ pub fn evaluate(s: &Scenario) -> Result<Evaluation, ScenarioError> {
             // optimisation does not take a heavy piston's first 25 % of travel (`end-time`,
             // efficiencies null) for a feasible design, nor a sweep count it "ok"; `simulate`
             // writes it with its warning
-            let end_time = freepiston_units::format_si(
-                run.model.scenario.simulation.end_time_s(),
-                freepiston_units::Dimension::TIME,
-            );
-            let cut_off = run
-                .shots
-                .iter()
-                .find_map(|s| match run.model.unfinished(s) {
-                    Some(crate::fpc::Unfinished::CutOff) => Some(format!(
-                    "shot {} was cut off by simulation.end_time = {end_time} before its stroke \
-                     ended (the piston at {:.1} % of the travel), so its figures are of a \
-                     partial shot; raise simulation.end_time",
-                    s.shot,
-                    s.stroke_fraction * 100.0
-                )),
-                    Some(crate::fpc::Unfinished::Unburned { burned }) => Some(format!(
-                        "shot {} was cut off by simulation.end_time = {end_time} with {:.0} % of \
-                     its fuel burned (the piston at {:.1} % of the travel), so its figures are \
-                     of a partial shot; raise simulation.end_time past the burn",
-                        s.shot,
-                        burned * 100.0,
-                        s.stroke_fraction * 100.0
-                    )),
-                    _ => None,
-                });
+            let cut_off = run.shots.iter().find_map(|s| {
+                let (what, raise) = run.model.cut_off(s)?;
+                Some(format!(
+                    "shot {} {what}, so its figures are of a partial shot; {raise}",
+                    s.shot
+                ))
+            });
             Ok(Evaluation {
                 metrics,
                 unmeasured,

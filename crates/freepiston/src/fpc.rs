@@ -775,6 +775,36 @@ impl FpcModel {
         }
     }
 
+    /// What cut a shot off, for a shot that `simulation.end_time` ended before its stroke
+    /// ended or before its charge burned ([`Self::unfinished`]): "was cut off by
+    /// simulation.end_time = 100 ms before its stroke ended (the piston at 25.3 % of the
+    /// travel)", or "… with 8 % of its fuel burned (the piston at …)"; with the setting to
+    /// raise ("raise simulation.end_time", "… past the burn"). `None` for a shot that finished
+    /// or failed. `simulate`'s warning and a sweep's failed case both say it.
+    pub fn cut_off(&self, m: &ShotMetrics) -> Option<(String, &'static str)> {
+        let end_time = freepiston_units::format_si(
+            self.scenario.simulation.end_time_s(),
+            freepiston_units::Dimension::TIME,
+        );
+        let at = m.stroke_fraction * 100.0;
+        match self.unfinished(m)? {
+            Unfinished::CutOff => Some((
+                format!(
+                    "was cut off by simulation.end_time = {end_time} before its stroke ended (the piston at {at:.1} % of the travel)"
+                ),
+                "raise simulation.end_time",
+            )),
+            Unfinished::Unburned { burned } => Some((
+                format!(
+                    "was cut off by simulation.end_time = {end_time} with {:.0} % of its fuel burned (the piston at {at:.1} % of the travel)",
+                    burned * 100.0
+                ),
+                "raise simulation.end_time past the burn",
+            )),
+            Unfinished::Failed => None,
+        }
+    }
+
     /// Why a shot did not finish ([`Unfinished`]), `None` for a shot that did: its stroke ended
     /// (the piston turned back or reached the compressor head), or `simulation.end_time` ended
     /// it where that is the scenario's end (`simulation.until = "end-time"`) or where nothing
