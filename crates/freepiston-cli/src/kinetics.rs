@@ -23,7 +23,8 @@ pub struct MechanismArgs {
     /// Cantera YAML mechanism file (default: the built-in nDodecane_Reitz.yaml).
     #[arg(long, value_name = "FILE")]
     pub mechanism: Option<PathBuf>,
-    /// Phase of the file (default: the first; nDodecane_IG for the built-in file).
+    /// Phase of the file (default: the first, or, where the first is not an ideal gas, the
+    /// file's only ideal-gas phase, with a note; nDodecane_IG for the built-in file).
     #[arg(long, value_name = "NAME")]
     pub phase: Option<String>,
     /// Fuel composition in the mechanism's species names, e.g. "c12h26:1" or "H2:1"
@@ -641,11 +642,13 @@ pub fn ignition_delay(a: IgnitionDelayArgs) -> Result<(), Failure> {
                 rising_at_end: true,
                 ..
             } => "; raise --end-time",
-            ignition::NoIgnition::SmallRise { .. } => "",
+            // (a two-stage fuel's first stage may be all of the rise so far)
+            ignition::NoIgnition::SmallRise { .. } => "; a later --end-time may still find one",
         };
+        // (every digit of the end time: rounded, 3.6105 ms read as 3.61 ms, which ignites)
         format!(
             "no ignition within --end-time {}: {why}{later}",
-            format_si(t_end, Dimension::TIME)
+            freepiston_units::format_exact(t_end, Dimension::TIME)
         )
     });
     let reactor = if a.constant_pressure {
@@ -1100,12 +1103,7 @@ pub fn fit_ignition(a: FitIgnitionArgs) -> Result<(), Failure> {
     }
     // the fuel's species as ignition-delay reads them (an unknown name is answered with the
     // mechanism's nearest names; a bare name is one mole of it)
-    let fuel_idx: Vec<usize> =
-        freepiston_kinetics::mixture::species_amounts(&l.mech, &l.fuel, "fuel")
-            .map_err(Failure::input)?
-            .into_iter()
-            .map(|(k, _)| k)
-            .collect();
+    let fuel_idx = fuel_species(&l.mech, &l.fuel)?;
     let o2 = l
         .mech
         .species_index("O2")
@@ -1455,9 +1453,37 @@ fn fit_warnings(
     w
 }
 
+/// The mechanism's species of a fuel composition (`c12h26:1`, `CH4:0.5, C2H6:0.5`), each once
+/// and ascending: one species given twice, by its name and an alias (`n-dodecane:0.5,
+/// c12h26:0.5`), would have the ignition integral's `[fuel]` count its concentration twice.
+fn fuel_species(mech: &Mechanism, spec: &str) -> Result<Vec<usize>, Failure> {
+    Ok(
+        freepiston_kinetics::mixture::species_amounts(mech, spec, "fuel")
+            .map_err(Failure::input)?
+            .into_iter()
+            .map(|(k, _)| k)
+            .collect::<std::collections::BTreeSet<usize>>()
+            .into_iter()
+            .collect(),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A fuel species named twice, by its name and an alias (the same name twice is refused
+    /// already), counts once in the ignition integral's `[fuel]`.
+    #[test]
+    fn a_fuel_species_named_twice_is_one_species() {
+        let m = Mechanism::from_yaml(builtin::N_DODECANE_REITZ, Some("nDodecane_IG")).unwrap();
+        let once = fuel_species(&m, "c12h26:1").unwrap();
+        assert_eq!(once.len(), 1);
+        assert_eq!(
+            fuel_species(&m, "n-dodecane:0.5, c12h26:0.5").unwrap(),
+            once
+        );
+    }
 
     /// The spinner shows the iteration, which run of the simplex (after the first) and the best
     /// error so far (it showed the time alone: the fit reported nothing).

@@ -48,7 +48,7 @@ fn a_run_ended_during_the_rise_is_no_ignition() {
     assert!(o.status.success(), "{}", text(&o));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
-        out.contains("no ignition within --end-time 38.93 ms: the temperature was still rising fastest at the end (T = 1482.")
+        out.contains("no ignition within --end-time 38.93 ms: the temperature was still rising fast at the end (T = 1482.")
             && out.contains("; raise --end-time"),
         "{out}"
     );
@@ -59,7 +59,7 @@ fn a_run_ended_during_the_rise_is_no_ignition() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["ignition_delay"].is_null(), "{v}");
     let why = v["no_ignition"].as_str().unwrap();
-    assert!(why.contains("still rising fastest at the end"), "{why}");
+    assert!(why.contains("still rising fast at the end"), "{why}");
     assert_eq!(v["units"]["ignition_delay"], "s");
     assert_eq!(v["units"]["max_dtdt"], "K/s");
 

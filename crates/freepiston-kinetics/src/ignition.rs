@@ -2,9 +2,10 @@
 //! compression ratio a charge needs to ignite (Tian et al. 2009, Fig. 6).
 //!
 //! - Ignition delay: the time of the largest `dT/dt` of an adiabatic constant-volume reactor,
-//!   counted as an ignition if the temperature rises by more than [`IGNITION_RISE`] and the
-//!   largest `dT/dt` is not the run's last step ([`ignition_of`]: a run whose end cuts into
-//!   the rise has its largest `dT/dt` at the end, which is no peak).
+//!   counted as an ignition if the temperature rises by more than [`IGNITION_RISE`] and
+//!   `dT/dt` has fallen below half its largest by the run's end ([`ignition_of`]: a run whose
+//!   end cuts into the rise has its largest `dT/dt` at the end, which is no peak, or, for a
+//!   two-stage fuel, at the first stage's peak).
 //! - Compression: the charge starts at the intake state at bottom dead centre and follows
 //!   [`VolumeHistory::Piston`] for one cycle (compression and expansion, `t = 0 … 1/f`). It
 //!   ignites if its peak temperature exceeds that of the motored (frozen-chemistry)
@@ -24,16 +25,17 @@ pub const IGNITION_RISE: f64 = 400.0;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum NoIgnition {
     /// The temperature rose by `rise` \[K\] above the reference, not more than
-    /// [`IGNITION_RISE`]; `rising_at_end`: `dT/dt` was largest at the end of the run (the
-    /// mixture may still ignite later).
+    /// [`IGNITION_RISE`]; `rising_at_end`: `dT/dt` had not fallen below half its largest by
+    /// the end of the run (the mixture may still ignite later).
     SmallRise {
         /// Largest temperature rise above the reference \[K\].
         rise: f64,
-        /// Whether the largest `dT/dt` was the run's last step.
+        /// Whether `dT/dt` had not fallen below half its largest by the run's last step.
         rising_at_end: bool,
     },
-    /// The temperature rose by more than [`IGNITION_RISE`], but `dT/dt` was still at its
-    /// largest at the run's end: the peak lies beyond the end time, so its time is not known.
+    /// The temperature rose by more than [`IGNITION_RISE`], but `dT/dt` had not fallen below
+    /// half its largest by the run's end: the ignition's peak lies at or beyond the end time,
+    /// so its time is not known.
     StillRising {
         /// The end of the run \[s\].
         time: f64,
@@ -56,7 +58,7 @@ impl std::fmt::Display for NoIgnition {
                     "the temperature rose {rise:.1} K, not more than {IGNITION_RISE} K"
                 )?;
                 if rising_at_end {
-                    write!(f, ", and was still rising fastest at the end")?;
+                    write!(f, ", and was still rising fast at the end")?;
                 }
                 Ok(())
             }
@@ -64,7 +66,7 @@ impl std::fmt::Display for NoIgnition {
                 temperature, dtdt, ..
             } => write!(
                 f,
-                "the temperature was still rising fastest at the end (T = {temperature:.1} K, dT/dt = {dtdt:.3e} K/s): the largest dT/dt lies beyond the end time"
+                "the temperature was still rising fast at the end (T = {temperature:.1} K, dT/dt = {dtdt:.3e} K/s, not below half its largest): the ignition's largest dT/dt lies beyond the end time"
             ),
         }
     }
@@ -72,9 +74,10 @@ impl std::fmt::Display for NoIgnition {
 
 /// The ignition time of `run` \[s\]: the time of its largest `dT/dt`, if its temperature rose
 /// more than [`IGNITION_RISE`] above `reference` \[K\] (the initial temperature of a reactor,
-/// the motored peak of a compression) and that largest `dT/dt` is not the run's last step
-/// (there `dT/dt` was still growing: the run's end cut into the rise, and the time would be
-/// the end time, not a peak).
+/// the motored peak of a compression) and `dT/dt` has fallen below half its largest by the
+/// run's end ([`crate::reactor::PeakHeatRelease::at_end`]: otherwise the run's end cut into
+/// the rise, and the time would be the end time, or a two-stage fuel's first peak, not the
+/// ignition's).
 pub fn ignition_of(run: &ReactorRun, reference: f64) -> Result<f64, NoIgnition> {
     let rise = run.max_temperature - reference;
     if rise <= IGNITION_RISE || rise.is_nan() {
@@ -85,9 +88,9 @@ pub fn ignition_of(run: &ReactorRun, reference: f64) -> Result<f64, NoIgnition> 
     }
     if run.peak.at_end {
         return Err(NoIgnition::StillRising {
-            time: run.peak.time,
-            temperature: run.peak.temperature,
-            dtdt: run.peak.dtdt,
+            time: run.peak.last.0,
+            temperature: run.final_state.temperature,
+            dtdt: run.peak.last.1,
         });
     }
     Ok(run.peak.time)
@@ -390,7 +393,7 @@ mod tests {
         }
         let why = cut.no_ignition.unwrap().to_string();
         assert!(
-            why.starts_with("the temperature was still rising fastest at the end (T = 1482."),
+            why.starts_with("the temperature was still rising fast at the end (T = 1482."),
             "{why}"
         );
         // a run well short of the rise: too small a rise, and still rising
@@ -410,6 +413,51 @@ mod tests {
         let after = delay(38.96e-3);
         let d2 = after.delay.expect("the peak is inside");
         assert!((d2 / d - 1.0).abs() < 1e-6, "{d2} {d}");
+    }
+
+    /// A two-stage fuel's run cut between its stages is no ignition found either: n-dodecane
+    /// in air at 700 K and 20 atm has a first peak of dT/dt (4.25e8 K/s at 3.6100 ms) just
+    /// before the ignition's (1.1e9 K/s at 3.6110 ms; Cantera 3.2: 3.61104 ms), and an end
+    /// time of 3.6102 ms reported the first as the delay. `dT/dt` had not fallen below half
+    /// of it by the end, so the run is "still rising"; the full run finds the ignition.
+    #[test]
+    fn a_two_stage_run_cut_between_its_stages_finds_no_ignition() {
+        let m = Mechanism::from_yaml(
+            include_str!("../data/nDodecane_Reitz.yaml"),
+            Some("nDodecane_IG"),
+        )
+        .unwrap();
+        let kin = Kinetics::new(&m);
+        let x =
+            crate::mixture::mole_fractions_at_phi(&m, "c12h26:1", "O2:1, N2:3.76", 1.0).unwrap();
+        let init = GasState {
+            temperature: 700.0,
+            pressure: 20.0 * 101_325.0,
+            mass_fractions: crate::mixture::mass_fractions(&m, &x),
+        };
+        let delay = |t_end: f64| {
+            let opts = ReactorOptions {
+                t_end,
+                ..ReactorOptions::default()
+            };
+            ignition_delay(&kin, &init, &opts).unwrap()
+        };
+        let full = delay(10e-3);
+        let d = full.delay.expect("ignites within 10 ms");
+        // (within 5e-4 of Cantera's 3.61104 ms: the two agree to ~1e-5 at these tolerances)
+        assert!((d / 3.61104e-3 - 1.0).abs() < 5e-4, "{d}");
+        let cut = delay(3.6102e-3);
+        assert_eq!(cut.delay, None, "{:?}", cut.run.peak);
+        // (what it says is of the end, not of the first stage's peak)
+        match cut.no_ignition {
+            Some(NoIgnition::StillRising {
+                time, temperature, ..
+            }) => {
+                assert!((time - 3.6102e-3).abs() < 1e-12, "{time}");
+                assert_eq!(temperature, cut.final_temperature);
+            }
+            other => panic!("{other:?}"),
+        }
     }
 
     /// A speed that fails is its own error, naming the speed, and the speeds that worked are

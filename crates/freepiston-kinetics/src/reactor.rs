@@ -196,9 +196,14 @@ pub struct PeakHeatRelease {
     pub dtdt: f64,
     /// Temperature at that step \[K\].
     pub temperature: f64,
-    /// Whether the largest `dT/dt` is the run's last step (at its end time): `dT/dt` was
-    /// still growing when the run ended, so the time is where the run was cut, not a peak.
+    /// Whether `dT/dt` had not fallen below half its largest by the run's last step (at its end
+    /// time): the largest is that step itself (`dT/dt` still growing), or a two-stage fuel's
+    /// first peak with the second stage's rise cut by the end (n-dodecane at 700 K, 20 atm:
+    /// 4.25e8 K/s at 3.610 ms, then 1.1e9 K/s at 3.611 ms, so an end time of 3.6102 ms gave a
+    /// delay of 3.6100 ms). Either way the time found is not the ignition's.
     pub at_end: bool,
+    /// The time \[s\] and `dT/dt` [K/s] of the run's last step (its end time).
+    pub last: (f64, f64),
 }
 
 /// A recorded trajectory.
@@ -674,13 +679,15 @@ pub fn run(
                 traj,
                 max_temperature,
                 best_temperature,
-                // (no step came after the largest dT/dt)
-                need_next,
+                // (no step came after the largest dT/dt, or dT/dt had not fallen below half
+                // of it by the end)
+                need_next || (best[1].1 > 0.0 && prev.1 >= 0.5 * best[1].1),
+                prev,
                 solver.state().y.clone_as_vec(),
             )
         }};
     }
-    let (best, steps, traj, max_temperature, best_temperature, at_end, y) = if sparse {
+    let (best, steps, traj, max_temperature, best_temperature, at_end, last, y) = if sparse {
         integrate!(diffsol::FaerSparseMat<f64>, diffsol::FaerSparseLU<f64>)
     } else {
         integrate!(M, Lu)
@@ -702,6 +709,7 @@ pub fn run(
             dtdt: best[1].1,
             temperature: best_temperature,
             at_end,
+            last,
         },
         max_temperature,
         steps,
