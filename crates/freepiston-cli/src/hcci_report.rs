@@ -313,16 +313,26 @@ pub const RESTART: &str = "restart.toml";
 /// running (misfired, struck the head, failed to return, stalled) or a failed run, nor when
 /// the file could not be written (which `files` tells).
 fn write_restart(run: &HcciRun, net: &Network, files: &mut Outputs) -> Result<bool, Failure> {
+    Ok(match restart_text(run, net)? {
+        Some(text) => files.text(RESTART, &text),
+        None => false,
+    })
+}
+
+/// The text of [`RESTART`] (also the base of a `sweep --warm-start`), or `None` when the run
+/// has no cycle worth continuing from: no cycle completed, or the engine stopped running
+/// (misfired, struck the head, failed to return, stalled) or the run failed.
+pub(crate) fn restart_text(run: &HcciRun, net: &Network) -> Result<Option<String>, Failure> {
     // an engine that stopped running has no cycle worth continuing from
     use freepiston::hcci::RunStatus as St;
     if matches!(
         run.status,
         St::Misfire | St::HitHead | St::FailedToReturn | St::Stalled | St::Failed
     ) {
-        return Ok(false);
+        return Ok(None);
     }
     let Some(restart) = run.restart(net) else {
-        return Ok(false);
+        return Ok(None);
     };
     let mut s = run.model.scenario.clone();
     s.restart = Some(restart);
@@ -336,7 +346,7 @@ fn write_restart(run: &HcciRun, net: &Network, files: &mut Outputs) -> Result<bo
         s.name,
         env!("CARGO_PKG_VERSION"),
     );
-    Ok(files.text(RESTART, &text))
+    Ok(Some(text))
 }
 
 /// Points per solver step in the figures of one cycle (pressures, P-V): each step's cubic

@@ -553,12 +553,14 @@ pub(crate) fn intake(
 fn phi_in_range(phi: f64, what: &str, text: &str) -> Result<(), Failure> {
     // without fuel nothing can ignite; the upper bound is far beyond any engine's charge
     if !(phi > 0.0 && phi <= 10.0) {
-        let each = if what == "phi" { "" } else { "each " };
-        return Err(bad(
-            what,
-            text,
-            format!("{each}must lie in (0, 10] (the equivalence ratio: 0 is no fuel, so nothing ignites)"),
-        ));
+        let rule = "the equivalence ratio: 0 is no fuel, so nothing ignites";
+        // (an item of a list is named, as the list is echoed whole)
+        let message = if what == "phi" {
+            format!("must lie in (0, 10] ({rule})")
+        } else {
+            format!("each must lie in (0, 10] ({rule}), and {phi} does not")
+        };
+        return Err(bad(what, text, message));
     }
     Ok(())
 }

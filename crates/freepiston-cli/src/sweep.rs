@@ -46,6 +46,12 @@ pub struct SweepArgs {
     /// Continue the interrupted sweep in --out without recomputing its finished cases.
     #[arg(long)]
     resume: bool,
+    /// HCCI engine: run the base scenario from its documented start to its limit cycle first,
+    /// and start every case from that running engine's state (the restart.toml the base's run
+    /// would write) instead of from rest; for designs next to a running one that have a limit
+    /// cycle but do not start from rest (docs/presets/tian2009.md, "Start-up").
+    #[arg(long)]
+    warm_start: bool,
     /// A metric to plot (repeatable; default: eta_sys, energy_stored, peak_piston_speed, ...).
     #[arg(long, value_name = "KEY")]
     plot: Vec<String>,
@@ -93,9 +99,18 @@ pub struct OptimizeArgs {
     /// Output folder: history.csv, optimum.toml, optimum.json, optimum/ (the optimum's run).
     #[arg(long)]
     out: PathBuf,
+    /// HCCI engine: run the base scenario from its documented start to its limit cycle first,
+    /// and start every design from that running engine's state instead of from rest (as
+    /// `sweep --warm-start`).
+    #[arg(long)]
+    warm_start: bool,
     /// Print only errors.
     #[arg(long)]
     quiet: bool,
+    /// Run by `design hcci`, which has its own advice on designs that do not start (and no
+    /// `--warm-start`).
+    #[arg(skip)]
+    for_design: bool,
 }
 
 impl OptimizeArgs {
@@ -120,7 +135,9 @@ impl OptimizeArgs {
             max_evals,
             tolerance: 1e-4,
             out,
+            warm_start: false,
             quiet,
+            for_design: true,
         }
     }
 }
@@ -163,6 +180,138 @@ fn base(file: &Option<PathBuf>, preset: &Option<String>) -> Result<Base, Failure
         }
         (None, Some(p)) => Base::preset(p).map_err(fail),
         _ => Err(Failure::input(crate::NO_SCENARIO)),
+    }
+}
+
+/// `--warm-start`: `base` (an HCCI engine without `[restart]`) run from its documented start
+/// to its limit cycle, and replaced by the scenario started from the state at the end of that
+/// run's last complete cycle (the `restart.toml` that `simulate` would write), so that every
+/// case starts from a running engine. Designs next to a running one often have a limit cycle
+/// that a start from rest does not reach (docs/presets/tian2009.md, "Start-up"); started from
+/// the base's, a case says whether the design runs, not whether it starts.
+fn warm_base(
+    base: Base,
+    vars: &[freepiston_sweep::Variable],
+    quiet: bool,
+) -> Result<Base, Failure> {
+    let s = freepiston::Scenario::from_toml(&base.text).map_err(Failure::input)?;
+    let freepiston::Scenario::Hcci(h) = s else {
+        return Err(Failure::input(format!(
+            "--warm-start: {} is a free-piston compressor, whose shots start from their set \
+             state; --warm-start is for the HCCI engine, whose cases it starts from the base's limit \
+             cycle",
+            base.source
+        )));
+    };
+    if h.restart.is_some() {
+        return Err(Failure::input(format!(
+            "--warm-start: {} starts from its [restart] state already, and so does every case of it; \
+             drop --warm-start, or give the scenario without its [restart] tables",
+            base.source
+        )));
+    }
+    // (refused before the base's run, as the check of the warm base would after it)
+    if let Some((v, why)) = vars
+        .iter()
+        .find_map(|v| h.unused_from_a_state(&v.path).map(|why| (v, why)))
+    {
+        return Err(warm_fail(SweepError::UnusedByRestart {
+            path: v.path.clone(),
+            why: why.to_string(),
+        }));
+    }
+    if !quiet {
+        eprintln!(
+            "warm start: running {} from its documented start to its limit cycle ...",
+            base.source
+        );
+    }
+    let run = freepiston::hcci::simulate(&h).map_err(Failure::input)?;
+    let net = run
+        .model
+        .network()
+        .map_err(|e| Failure::input(freepiston::scenario::hcci::network_error(&e)))?;
+    let at = run
+        .status_cycle
+        .map_or(String::new(), |c| format!(" at cycle {c}"));
+    let Some(text) = crate::hcci_report::restart_text(&run, &net)? else {
+        let why = match &run.failure {
+            Some(e) => format!("its run failed{at}: {e}"),
+            None if run.cycles.is_empty() => "no cycle of its run completed".to_string(),
+            None => format!("its engine stopped running ({}{at})", run.status.as_str()),
+        };
+        return Err(Failure::run(format!(
+            "--warm-start: {} has no running engine to start the cases from: {why}; run `freepiston \
+             simulate` of it to see why, or sweep the restart.toml of a running engine near it",
+            base.source
+        )));
+    };
+    let last = run.cycles.last().map_or(0, |c| c.cycle);
+    if !quiet {
+        let reached = match run.converged_at {
+            Some(c) if run.converged => format!("converged at cycle {c}"),
+            _ => format!(
+                "did not converge ({}; its last cycle is still changing)",
+                run.status.as_str()
+            ),
+        };
+        let hz = run
+            .cycles
+            .iter()
+            .rev()
+            .find_map(|c| c.frequency_hz)
+            .map_or(String::new(), |f| format!(", {f:.1} Hz"));
+        eprintln!(
+            "warm start: the base {reached}{hz}; every case starts from its state at the end \
+             of cycle {last} ({:.2} s)",
+            run.wall_time
+        );
+    }
+    Base::new(
+        format!("{} (warm start from its cycle {last})", base.source),
+        text,
+    )
+    .map_err(fail)
+}
+
+/// A check of the fields against a `--warm-start` base failed: a field that sets the documented
+/// start is told so in the flag's terms (the scenario as given has no `[restart]`).
+fn warm_fail(e: SweepError) -> Failure {
+    match e {
+        SweepError::UnusedByRestart { path, why } => Failure::input(format!(
+            "--vary {path}: with --warm-start every case starts from the base's limit cycle, so \
+             its runs do not use this field ({why}) and every case would run the same engine; \
+             drop --warm-start to vary the documented start, or vary a field of the design"
+        )),
+        e => fail(e),
+    }
+}
+
+/// The note after a sweep or an optimisation from rest of an HCCI engine in which `stalled`
+/// cases (or trials) stopped in their first three cycles: they did not start, which says
+/// little of whether they have a limit cycle.
+fn start_up_note(base: &Base, results: &[freepiston_sweep::CaseResult], what: &str) {
+    let from_rest = matches!(
+        freepiston::Scenario::from_toml(&base.text),
+        Ok(freepiston::Scenario::Hcci(h)) if h.restart.is_none()
+    );
+    let early = |e: &str| {
+        ["stalled at cycle ", "misfire at cycle "].iter().any(|p| {
+            e.strip_prefix(p)
+                .and_then(|c| c.parse::<usize>().ok())
+                .is_some_and(|c| c <= 3)
+        })
+    };
+    let n = results
+        .iter()
+        .filter(|r| r.status == Status::Failed && r.error.as_deref().is_some_and(early))
+        .count();
+    if from_rest && n > 0 {
+        println!(
+            "  note: {n} {what} did not start from rest (stalled or misfired by cycle 3), which \
+             does not mean they have no limit cycle: --warm-start starts each from the base's \
+             limit cycle instead (docs/presets/tian2009.md, \"Start-up\")"
+        );
     }
 }
 
@@ -281,6 +430,14 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     if !a.quiet {
         bare_range_notes(&a.vary, &bare, &sweep.vars);
     }
+    // (every input checked on the base as given, then its limit cycle: its fields that set the
+    // documented start are refused again, as for any base with a [restart] state)
+    let sweep = if a.warm_start {
+        let warm = warm_base(sweep.base.clone(), &sweep.vars, a.quiet)?;
+        Sweep::new(warm, sweep.vars, sweep.sampling).map_err(warm_fail)?
+    } else {
+        sweep
+    };
     let total = sweep.cases().map_err(fail)?.len();
     let threads = a
         .threads
@@ -393,6 +550,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
                 r.error.as_deref().unwrap_or("")
             );
         }
+        start_up_note(&sweep.base, &out.results, "case(s)");
         println!("wrote {}/{}", a.out.display(), file_list(&a.out, &files));
     }
     if out.failed == out.total && out.total > 0 {
@@ -693,6 +851,15 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     };
     // the problem is checked before it is announced: a refusal prints only itself
     opt::check_problem(&vars, &settings).map_err(fail)?;
+    // (as `sweep --warm-start`: the fields checked on the base as given, then on its limit
+    // cycle's scenario)
+    let base = if a.warm_start {
+        let warm = warm_base(base, &vars, a.quiet)?;
+        warm.check(&mut vars).map_err(warm_fail)?;
+        warm
+    } else {
+        base
+    };
     refused_bounds(&base, &vars, &a.vary);
     if !a.quiet {
         println!(
@@ -768,6 +935,10 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
     crate::out_folder(&a.out)?;
     let hist = a.out.join("history.csv");
     write_history(&hist, &vars, &a.objective, &report.history)?;
+    if !a.quiet && !a.for_design {
+        let results: Vec<_> = report.history.iter().map(|t| t.result.clone()).collect();
+        start_up_note(&base, &results, "design(s) tried");
+    }
     let Some(optimum) = report.optimum() else {
         let why = report
             .no_optimum(&a.objective)

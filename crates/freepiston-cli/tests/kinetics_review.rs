@@ -206,6 +206,15 @@ fn fit_ignition_argument_errors() {
         stderr(&o)
     );
     assert!(!stderr(&o).contains("point(s)"), "{}", stderr(&o));
+    // an item of a longer list is named
+    let o = fit(&["--fuel", "H2", "--phis", "0.5,12"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        stderr(&o).contains("--phis = 0.5,12: each must lie in (0, 10]")
+            && stderr(&o).contains("and 12 does not"),
+        "{}",
+        stderr(&o)
+    );
 
     // hydrogen at 400 K needs 19.1 (18 000 rpm) and 19.4 (20 000 rpm)
     let o = fit(&["--fuel", "H2", "--r-min", "20", "--quiet"]);

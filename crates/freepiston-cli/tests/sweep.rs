@@ -1651,3 +1651,118 @@ fn an_optimisation_box_beyond_a_field_limit_is_warned_of() {
         "{t}"
     );
 }
+
+/// `--warm-start` runs the HCCI base to its limit cycle and starts every case there: designs
+/// next to the preset that stall from rest (Annand's mean piston speed at 4.5 m/s stalls in
+/// cycle 2, docs/presets/tian2009.md "Start-up") run, and a design that starts either way
+/// reaches the same limit cycle.
+#[test]
+fn a_warm_start_runs_the_cases_from_the_base_limit_cycle() {
+    let d = TempDir::new("warm");
+    let sweep = |out: &Path, warm: bool| {
+        let mut args = vec![
+            "sweep",
+            "--preset",
+            "tian2009",
+            "--vary",
+            "cylinder.heat_transfer.mean_piston_speed=3m/s..4.5m/s:2",
+            "--out",
+            s(out),
+            "--no-plots",
+            "--threads",
+            "1",
+        ];
+        if warm {
+            args.push("--warm-start");
+        }
+        run(&args)
+    };
+    let (cold, warm) = (d.join("cold"), d.join("warm"));
+    let o = sweep(&cold, false);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("1 of 2 failed"), "{t}");
+    assert!(
+        t.contains("1 case(s) did not start from rest") && t.contains("--warm-start"),
+        "{t}"
+    );
+    let o = sweep(&warm, true);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("warm start: the base converged at cycle")
+            && t.contains("sweep of preset tian2009 (warm start from its cycle")
+            && t.contains("0 of 2 failed"),
+        "{t}"
+    );
+    assert!(!t.contains("did not start from rest"), "{t}");
+    let (c, w) = (
+        csv(&cold.join("results.csv")),
+        csv(&warm.join("results.csv")),
+    );
+    let cell = |rows: &[Vec<String>], row: usize, name: &str| -> f64 {
+        rows[row][col(rows, name)].parse().unwrap()
+    };
+    assert_eq!(cell(&w, 2, "converged"), 1.0);
+    // the same design's limit cycle from rest and from the base's: the runs stop when five
+    // cycles in a row change by less than 1e-3, so they agree to a few 1e-3 at most
+    for k in ["indicated_power", "frequency_hz", "indicated_efficiency"] {
+        let (a, b) = (cell(&c, 1, k), cell(&w, 1, k));
+        assert!(
+            (a - b).abs() <= 3e-3 * a.abs(),
+            "{k}: {a} from rest, {b} warm"
+        );
+    }
+    // the folder's scenario is the base's limit cycle, to rerun or resume from
+    let base = std::fs::read_to_string(warm.join("scenario.toml")).unwrap();
+    assert!(base.contains("[restart.state]"), "{base}");
+
+    // what a warm start cannot do is refused before anything runs or is made
+    for (args, says) in [
+        (
+            vec![
+                "--preset",
+                "riofrio-barth",
+                "--vary",
+                "piston.mass=200g..300g:2",
+            ],
+            "is for the HCCI engine",
+        ),
+        (
+            vec![
+                "--preset",
+                "tian2009",
+                "--vary",
+                "piston.initial_position=6mm..7mm:2",
+            ],
+            "with --warm-start every case starts from the base's limit cycle",
+        ),
+    ] {
+        let out = d.join("refused");
+        let mut a = vec!["sweep", "--warm-start", "--out", s(&out)];
+        a.extend(args);
+        let o = run(&a);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+        assert!(text(&o).contains(says), "{}", text(&o));
+        assert!(!out.exists());
+    }
+    let restarted = warm.join("scenario.toml");
+    let o = run(&[
+        "optimize",
+        s(&restarted),
+        "--warm-start",
+        "--maximize",
+        "--objective",
+        "indicated_power",
+        "--vary",
+        "piston.mass=4.5g..5.5g",
+        "--out",
+        s(&d.join("opt")),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("starts from its [restart] state already"),
+        "{}",
+        text(&o)
+    );
+}

@@ -967,6 +967,13 @@ impl HcciScenario {
     /// state's `chamber.reservoir.*`). `None` for every field without `[restart]`.
     pub fn unused_by_restart(&self, path: &str) -> Option<&'static str> {
         self.restart.as_ref()?;
+        self.unused_from_a_state(path)
+    }
+
+    /// Why a run of this scenario would not use the field at `path` if it started from a
+    /// `[restart]` state (as [`HcciScenario::unused_by_restart`] says of one that does), so
+    /// that a sweep to be started from the base's limit cycle can refuse it before running.
+    pub fn unused_from_a_state(&self, path: &str) -> Option<&'static str> {
         if path == "reservoir.pressure" && self.reservoir.model == ReservoirModel::Finite {
             return Some("the finite reservoir's gas is the state's chamber.reservoir.*");
         }
