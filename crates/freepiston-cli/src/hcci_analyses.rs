@@ -1712,8 +1712,9 @@ pub(crate) fn write_reed_valve(
     fired: bool,
 ) -> Result<Vec<PathBuf>, Failure> {
     crate::out_folder(out)?;
-    // Tian's Fig. 11 plots the crankcase's filling: the air drawn in through the reed over
-    // ρ_amb V_d (Heywood's delivery ratio, measured at the inlet), the free engine's
+    // Tian's Fig. 11 plots the crankcase's filling: the fresh charge drawn in through the reed
+    // over ρ_amb V_d, ρ_amb the charge's density at ambient conditions (Heywood's delivery
+    // ratio, measured at the inlet), the free engine's
     // `intake_ratio`. The transfer port's ratio also carries the gas leaked past the piston
     // into the crankcase (and, fired, burned gas), 7–25 % more
     let dr = |r: &CrankRun| last(r, |c| c.delivery_ratio);
@@ -1859,7 +1860,12 @@ pub(crate) fn write_speed_map(
                     }
                 })
             }),
-            ("delivery_ratio [-]", &|r| last(r, |c| c.delivery_ratio)),
+            // (named as in reed_valve.csv: Fig. 11's delivery ratio is the reed's intake, the
+            // transfer port's also carries the gas leaked into the crankcase and burned gas)
+            ("intake_ratio [-]", &|r| r.intake_ratio()),
+            ("delivery_ratio_transfer [-]", &|r| {
+                last(r, |c| c.delivery_ratio)
+            }),
             ("fuel_retention [-]", &|r| {
                 last(r, |c| c.fuel_retention.unwrap_or(f64::NAN))
             }),
@@ -1912,10 +1918,12 @@ pub(crate) fn write_speed_map(
                         })
                 }),
             ),
+            // (Fig. 11's delivery ratio, the reed's intake: the transfer port's also carries
+            // the gas leaked into the crankcase and burned gas; both are in the table)
             Series::dashed(
-                "delivery ratio",
+                "delivery ratio (through the reed)",
                 rpm,
-                v(&|r| 100.0 * last(r, |c| c.delivery_ratio)),
+                v(&|r| 100.0 * last(r, |c| c.intake_ratio)),
             ),
         ],
     ));

@@ -464,6 +464,16 @@ fn the_speed_map_leaves_the_timing_of_a_misfire_empty() {
     let (h, rows) = csv(&out.join("speed_map.csv"));
     let (ig, tim) = (col(&h, "ignited [0/1]"), col(&h, "ignition_minus_tdc [s]"));
     assert_eq!(rows.len(), 2);
+    // the two delivery ratios, named as in reed_valve.csv: the reed's intake is the smaller
+    // (the transfer port also carries the gas leaked past the piston into the crankcase)
+    let (ir, dt) = (
+        col(&h, "intake_ratio [-]"),
+        col(&h, "delivery_ratio_transfer [-]"),
+    );
+    for r in &rows {
+        let (i, d): (f64, f64) = (r[ir].parse().unwrap(), r[dt].parse().unwrap());
+        assert!(i > 0.0 && i < d, "{r:?}");
+    }
     for r in &rows {
         assert_eq!(r[ig] == "1", !r[tim].is_empty(), "{r:?}");
     }

@@ -166,7 +166,8 @@ pub struct CrankRun {
     pub reed_mass: f64,
     /// Largest reed lift in the last cycle \[m\].
     pub peak_reed_lift: f64,
-    /// Ambient density [kg/m³].
+    /// The fresh charge's density at ambient conditions, the ratios' reference [kg/m³]
+    /// ([`crate::hcci::charge_density`]).
     pub ambient_density: f64,
 }
 
@@ -219,11 +220,9 @@ pub fn simulate_crank(s: &HcciScenario, d: &CrankDrive) -> Result<CrankRun, Cran
         ..Default::default()
     };
     let mut out = run(&net, &opts).map_err(sim_err)?;
-    let ambient_density = {
-        let p = s.ambient.pressure.si;
-        let t = s.ambient.temperature.si;
-        p / (model.air_medium.gas_constant(&model.air) * t)
-    };
+    // (the fresh charge's, as the free engine's ratios take it: `hcci::charge_density`)
+    let ambient_density =
+        crate::hcci::charge_density(&model, s.ambient.pressure.si, s.ambient.temperature.si);
     loop {
         if let Some(e) = out.failure.clone() {
             return Err(sim_err(e));

@@ -52,6 +52,14 @@ pub mod ix {
     pub const DELIVERY: usize = 4;
 }
 
+/// The carburettor's fresh charge at `p` \[Pa\] and `t` \[K\] [kg/m³]: the reference density of
+/// the delivery, intake and charging ratios (Heywood, *Internal Combustion Engine
+/// Fundamentals*, §7.2: delivered mixture over "displaced volume × ambient mixture density"
+/// for an engine that delivers mixture).
+pub fn charge_density(m: &HcciModel, p: f64, t: f64) -> f64 {
+    p / (m.charge_medium.gas_constant(&m.charge) * t)
+}
+
 /// Everything derived from a scenario before the run.
 #[derive(Clone, Debug)]
 pub struct HcciModel {
@@ -742,7 +750,8 @@ pub struct CycleMetrics {
     pub overall_efficiency_eq5: Option<f64>,
     /// Delivery ratio: the whole mass through the transfer port (the crankcase's gas: fresh
     /// charge, and the gas leaked past the piston into the crankcase) over `ρ_amb A_e × stroke`
-    /// [-]. The trapping and charging efficiencies count the fresh charge alone (the transfer
+    /// [-], `ρ_amb` the fresh charge's density at the ambient pressure and temperature
+    /// ([`charge_density`]; the ratios below take it too). The trapping and charging efficiencies count the fresh charge alone (the transfer
     /// mass weighted by the fresh share of the crankcase gas it carried, step by step), so the
     /// charging efficiency is below `delivery_ratio × trapping_efficiency` by that share (0.98
     /// on the preset: the crankcase's purity, ~0.95, and the burned gas blown back into the
@@ -1292,7 +1301,11 @@ pub fn analyse_from(
         tdcs.push(best);
     }
     let mut status = None;
-    let rho_amb = p_atm / (m.air_medium.gas_constant(&m.air) * t_amb);
+    // the reference density of the scavenging ratios: the delivered gas is the carburettor's
+    // fresh charge, so Heywood's "displaced volume × ambient mixture density" (§7.2, "air (or
+    // mixture)"), not the air's (the n-dodecane vapour of φ 0.75 makes the charge 4 % denser
+    // than air, and the ratios read 4 % high against air's density)
+    let rho_amb = charge_density(m, p_atm, t_amb);
     let r_air = m.air_medium.gas_constant(&m.air);
     let gamma_air = m.air_medium.gamma(&m.air, t_amb);
     let finite_reservoir = s.reservoir.model == ReservoirModel::Finite;

@@ -1260,7 +1260,10 @@ fn the_default_port_relaxation_time_is_the_presets() {
 /// of the preset from its recorded accumulators, to 1e-9 of the transfer mass (the
 /// accumulators are integrated states whose sum the network conserves to round-off; the
 /// cycle's mass residual is 4e-15). Over the converged cycles the intake is the smaller, by
-/// the leaked share of the crankcase's gas (measured 4.9 %: 0.562 against 0.591).
+/// the leaked share of the crankcase's gas (measured 4.9 %: 0.540 against 0.568). Both are
+/// over the fresh charge's density at the ambient state (Heywood §7.2 for an engine that
+/// delivers mixture): checked against `p M / (R_u T)` with `M` the charge's molar mass from
+/// its mass fractions and the species' molar masses, independently of the gas model's `R`.
 #[test]
 fn the_intake_ratio_is_the_crankcase_balance_away_from_the_delivery_ratio() {
     use freepiston::hcci::ix;
@@ -1279,6 +1282,20 @@ fn the_intake_ratio_is_the_crankcase_balance_away_from_the_delivery_ratio() {
     };
     let occ = l.chamber[ix::CRANKCASE];
     let ns = l.species;
+    // the charge's density from its molar mass, 1/M = Σ y_k / M_k [kg/mol]
+    let m = &run.model;
+    let inv_molar: f64 = (0..m.species.len())
+        .map(|k| m.charge[k] / m.species.get(k).molar_mass)
+        .sum();
+    let sc = &m.scenario;
+    let rho_charge =
+        sc.ambient.pressure.si / (inv_molar * 8.314_462_618 * sc.ambient.temperature.si);
+    // n-dodecane vapour at φ 0.75 makes the charge 4.1 % denser than the ambient air
+    let rho_air = sc.ambient.pressure.si / (287.05 * sc.ambient.temperature.si);
+    assert!(
+        (rho_charge / rho_air - 1.041).abs() < 0.002,
+        "{rho_charge} against the air's {rho_air}"
+    );
     for c in &run.cycles {
         let (ya, yb) = (at(c.t_start), at(c.t_end));
         let d = |o: usize| yb[o] - ya[o];
@@ -1302,6 +1319,15 @@ fn the_intake_ratio_is_the_crankcase_balance_away_from_the_delivery_ratio() {
             c.cycle
         );
         let reed = d(l.flow[ix::REED_FLOW]);
+        // (to 1e-12: the same quotient, formed another way)
+        let swept = run.model.a_e * c.stroke;
+        assert!(
+            (transfer / (rho_charge * swept) / c.delivery_ratio - 1.0).abs() < 1e-12,
+            "cycle {}: delivery ratio {} against {}",
+            c.cycle,
+            c.delivery_ratio,
+            transfer / (rho_charge * swept)
+        );
         assert!(
             (c.intake_ratio / c.delivery_ratio - reed / transfer).abs() < 1e-12,
             "cycle {}: intake {} against delivery {}",
