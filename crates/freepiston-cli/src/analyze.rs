@@ -1128,10 +1128,8 @@ fn leakage(a: LeakageArgs) -> Result<(), Failure> {
         .with_hline(geo, "geometric (trapped)");
     panel.log_x = true;
     write_figure(
-        &Figure::new(
-            "Actual against geometric compression ratio, motored (cf. Tian et al. Fig. 5)",
-        )
-        .with_panel(panel),
+        &Figure::new("Actual compression ratio over speed, motored (cf. Tian et al. Fig. 5)")
+            .with_panel(panel),
         &a.out.join("leakage_speed"),
     )
     .map_err(Failure::run)?;

@@ -1224,7 +1224,7 @@ pub(crate) fn write_operating_range(
         .collect();
     let mut ratios = Panel::new("", "speed [rpm]", "compression ratio [-]")
         .with_series(Series::new(
-            "actual (motored, leakage)",
+            "actual (motored: leakage and heat loss)",
             rpm.clone(),
             actual,
         ))

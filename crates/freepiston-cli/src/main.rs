@@ -224,12 +224,19 @@ pub fn count(s: &str) -> Result<usize, String> {
 /// so a write to a closed pipe (`freepiston ... | head -1`) fails with EPIPE, and `println!`
 /// panics on that error ("failed printing to stdout: Broken pipe", exit 101). With the default
 /// action the process ends silently as soon as its reader has gone, like any Unix filter.
+///
+/// And ignore SIGXFSZ: a file grown past the process's size limit (`ulimit -f`) is then a
+/// write error (EFBIG) that the output code handles as it documents (the incomplete file
+/// removed, named in `unwritten_files`, the other files written), instead of the signal's
+/// default action killing the run and leaving a truncated `timeseries.csv` behind.
 #[cfg(unix)]
 fn default_sigpipe() {
     // SAFETY: called first thing in `main`, before any other thread exists; `signal` with
-    // `SIG_DFL` installs no handler, so there is no handler code to be async-signal-safe.
+    // `SIG_DFL` or `SIG_IGN` installs no handler, so there is no handler code to be
+    // async-signal-safe.
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
     }
 }
 

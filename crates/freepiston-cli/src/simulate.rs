@@ -642,6 +642,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
         for b in freepiston::scenario::bare_numbers(&text, &scenario) {
             eprintln!("note: {b}");
         }
+        for (field, why) in scenario.ignored_fields() {
+            eprintln!("note: `{field}` is given but not used: {why}");
+        }
     }
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("out"));
     // An --out that is a file is refused at once; the folder itself is created only once the

@@ -1629,32 +1629,21 @@ fn a_change_of_end_reason_over_the_shots_is_explained() {
     assert!(events.contains(",release,,\n"), "{events}");
 }
 
-/// `simulation.max_steps` bounds an HCCI run: one that uses its steps up (here a spring a
-/// billion times too stiff, whose motion is far too fast to follow) ends as failed, with its
-/// results written, the limit named, and its steps' mean length and the spring's own
-/// frequency as the likely cause; the bare number it was given is noted.
+/// `simulation.max_steps` bounds an HCCI run: one that uses its steps up ends as failed, with
+/// its results written and the limit named. (A spring a billion times too stiff, a bare
+/// `1.8e12`, made this test's fast motion once; `spring.stiffness` is now refused above
+/// 10 MN/m, with the range, before anything runs.)
 #[test]
 fn an_hcci_run_that_uses_up_its_steps_ends_failed_with_its_results() {
     let (code, out) = simulate_preset_edits(
         "tian2009",
         "step-limit",
-        &[
-            ("stiffness = \"1800 N/m\"", "stiffness = 1.8e12"),
-            ("max_cycles = 200", "max_cycles = 200\nmax_steps = 2000"),
-        ],
+        &[("max_cycles = 200", "max_cycles = 200\nmax_steps = 2000")],
     );
     assert_eq!(code, 1, "{out}");
     assert!(out.contains("status failed"), "{out}");
     assert!(
         out.contains("limit of 2000 integration steps; raise simulation.max_steps (now 2000)"),
-        "{out}"
-    );
-    assert!(
-        out.contains("they averaged") && out.contains("MHz"),
-        "{out}"
-    );
-    assert!(
-        out.contains("note: `spring.stiffness` = 1800000000000 has no unit"),
         "{out}"
     );
     let s: serde_json::Value = serde_json::from_str(
@@ -1663,6 +1652,17 @@ fn an_hcci_run_that_uses_up_its_steps_ends_failed_with_its_results() {
     .unwrap();
     assert_eq!(s["status"], "failed");
     assert_eq!(s["steps"], 2000);
+    let (code, out) = simulate_preset_edits(
+        "tian2009",
+        "stiffness-typo",
+        &[("stiffness = \"1800 N/m\"", "stiffness = 1.8e12")],
+    );
+    assert_eq!(code, 2, "{out}");
+    assert!(
+        out.contains("`spring.stiffness` = 1.8 TN/m: must lie between 0 N/m and 10 MN/m"),
+        "{out}"
+    );
+    assert!(!tmp_path("stiffness-typo").join("out").exists());
 }
 
 /// A sound design whose `simulation.max_steps` is simply too low for the run's length is told
@@ -1924,4 +1924,45 @@ fn a_piston_the_atmosphere_stops_is_not_blamed_on_the_compressor() {
         "{out}"
     );
     assert!(!out.contains("smaller compressor.area"), "{out}");
+}
+
+/// A field the run does not use is accepted (switching back uses it again) and noted, so that
+/// a value set there is not taken for one that acts: a burned start's spark time and burn
+/// duration, an adiabatic cylinder's Annand coefficients. The runs are those without them.
+#[test]
+fn fields_the_run_does_not_use_are_noted() {
+    let (code, t) = simulate_edited(
+        "ignored-spark",
+        "start = \"burned\"",
+        "start = \"burned\"\nspark_time = \"5 ms\"\nburn_duration = \"5 ms\"",
+    );
+    assert_eq!(code, 0, "{t}");
+    for f in ["combustion.spark_time", "combustion.burn_duration"] {
+        assert!(
+            t.contains(&format!(
+                "note: `{f}` is given but not used: a burned start"
+            )),
+            "{f}: {t}"
+        );
+    }
+    assert!(!t.contains("target_pressure"), "{t}");
+    let (code, t) = simulate_edited_preset(
+        "tian2009",
+        "ignored-annand",
+        "model = \"annand\"",
+        "model = \"adiabatic\"",
+    );
+    assert!(code == 0 || code == 1, "{t}");
+    for f in ["a", "b", "c_burning", "c_other"] {
+        assert!(
+            t.contains(&format!(
+                "note: `cylinder.heat_transfer.{f}` is given but not used: the cylinder is adiabatic"
+            )),
+            "{f}: {t}"
+        );
+    }
+    // the preset itself notes nothing
+    let (code, t) = simulate_edited_preset("tian2009", "ignored-none", "", "");
+    assert_eq!(code, 0, "{t}");
+    assert!(!t.contains("is given but not used"), "{t}");
 }

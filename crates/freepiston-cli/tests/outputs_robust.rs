@@ -352,3 +352,45 @@ fn a_run_of_many_steps_writes_a_thinned_time_series() {
     assert_eq!(rows, 250_002);
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A file size limit (`ulimit -f`) is a write error like a full disk, not the end of the run:
+/// SIGXFSZ is ignored, so the file that grows past the limit (the HCCI preset's
+/// `timeseries.csv`, some 2 MB, against a limit of 200 KiB) is removed and named in
+/// `unwritten_files`, the others are written, exit 1. (The signal's default action killed the
+/// run, exit 153, and left a truncated `timeseries.csv` and no plots.)
+#[cfg(unix)]
+#[test]
+fn a_file_size_limit_costs_the_file_alone() {
+    use std::os::unix::process::CommandExt;
+    let out = tmp("fsize-limit");
+    let mut cmd = bin();
+    cmd.args(["simulate", "--preset", "tian2009", "--out"])
+        .arg(&out);
+    // SAFETY: `setrlimit` is async-signal-safe and touches only the child's own limits.
+    unsafe {
+        cmd.pre_exec(|| {
+            let lim = libc::rlimit {
+                rlim_cur: 200 * 1024,
+                rlim_max: 200 * 1024,
+            };
+            if libc::setrlimit(libc::RLIMIT_FSIZE, &lim) == 0 {
+                Ok(())
+            } else {
+                Err(std::io::Error::last_os_error())
+            }
+        });
+    }
+    let o = cmd.output().unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(!out.join("timeseries.csv").exists(), "{t}");
+    assert!(out.join("cycles.csv").exists() && out.join("pressure_cycle.png").exists());
+    let s = summary(&out);
+    let unwritten: Vec<&str> = s["unwritten_files"]
+        .as_array()
+        .expect("unwritten_files")
+        .iter()
+        .filter_map(|f| f["file"].as_str())
+        .collect();
+    assert!(unwritten.contains(&"timeseries.csv"), "{unwritten:?}");
+}

@@ -1123,11 +1123,13 @@ pub fn balance(net: &Network, y0: &[f64], y: &[f64]) -> (f64, f64, f64, EnergyAu
     let d_p = e1.potential - e0.potential;
     let res = (d_u + d_k + d_p) - be.net_input();
     let l = net.layout();
+    // (from the shot's start, whose burn accumulators are zero: a spark at the start with no
+    // burn duration has burned its charge into `y0` already)
     let released: f64 = net
         .combustions
         .iter()
         .enumerate()
-        .map(|(k, cm)| cm.lhv * (y[l.burn[k]] - y0[l.burn[k]]))
+        .map(|(k, cm)| cm.lhv * y[l.burn[k]])
         .sum();
     let scale = d_u.abs() + d_k.abs() + d_p.abs() + be.magnitude() + released.abs();
     let (m0, _) = net.mass_account(y0);
@@ -1172,7 +1174,9 @@ fn shot_metrics(m: &FpcModel, net: &Network, out: &RunOutput, shot: usize) -> Sh
         // the burned charge was made of fuel and air in the charge proportions
         charge_mass * m.fuel_fraction()
     } else {
-        y0[oc + m.fuel]
+        // (with the fuel a spark at the start burned at once, before the first record: the
+        // burn's accumulator, which starts every shot at zero)
+        y0[oc + m.fuel] + l.burn.first().map_or(0.0, |&o| y0[o])
     };
     let fuel_energy = fuel_mass * m.lhv;
     let ob = l.body[0];

@@ -308,6 +308,14 @@ pub fn run_from(
         None => net.initial_state()?,
     };
     let mut events = net.ignite_due(opts.t0, &mut y0, &mut modes0)?;
+    // a charge burned at once at the start (a spark at t0 with no burn duration) can already
+    // pull a held body off its stop: its release root starts past zero, where the finder
+    // never sees a sign change (as after such a burn during the run, below)
+    if !events.is_empty() {
+        for s in net.releases_due(opts.t0, &y0, &modes0)? {
+            events.push(net.handle_event(s, opts.t0, &mut y0, &mut modes0)?);
+        }
+    }
     let n = y0.len();
     let atol = match &opts.atol {
         Some(a) => a.clone(),

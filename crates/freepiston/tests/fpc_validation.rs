@@ -308,10 +308,17 @@ fn a_temperature_beyond_the_gas_data_and_an_infinite_pressure_are_refused() {
     assert!(
         e.contains("combustion.initial_temperature")
             && e.contains("10000 K")
-            && e.contains("between 20 K and 6000 K"),
+            && e.contains("between 200 K and 6000 K"),
         "{e}"
     );
     assert!(riofrio_barth_with("combustion.initial_temperature", "2906 K").is_ok());
+    // a burned charge colder than the NASA-7 fits expanded below its data (at 20–50 K it ran
+    // into the temperature solve's 20 K floor and then a negative volume)
+    let e = riofrio_barth_with("combustion.initial_temperature", "50 K")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("between 200 K and 6000 K"), "{e}");
+    assert!(riofrio_barth_with("combustion.initial_temperature", "200 K").is_ok());
     // the air, an unburned charge and a reservoir's gas are at rest before the run: an
     // ambient of 10 K failed at t = 0 naming a chamber, one of 6000 K as a flame temperature
     // out of the gas data; both are refused by name with the range

@@ -468,20 +468,22 @@ fn pos(path: &str, v: f64) -> Result<f64, ScenarioError> {
     }
 }
 
-/// A gas temperature the thermodynamic data cover: NASA-7 polynomials are fitted over
-/// 200–6000 K and the chambers' temperature solve accepts 20 K to
-/// [`freepiston_gas::medium::T_SOLVE_MAX`]; beyond that no state can be built.
+/// A burned charge's temperature at the start, within the thermodynamic data: NASA-7
+/// polynomials are fitted from 200 K, and the chambers' temperature solve ends at
+/// [`freepiston_gas::medium::T_SOLVE_MAX`]. (The solve itself accepts 20 K: a burned start at
+/// 20–50 K expanded below its data and ran into the temperature solve's floor, then a negative
+/// volume; 200 K is also where an unburned charge's range starts.)
 pub(crate) fn gas_temperature(path: &str, t: Q<Temperature>) -> Result<f64, ScenarioError> {
     let v = pos_q(path, t)?;
-    let (min, max) = (
-        freepiston_gas::medium::T_SOLVE_MIN,
-        freepiston_gas::medium::T_SOLVE_MAX,
-    );
+    let (min, max) = (200.0, freepiston_gas::medium::T_SOLVE_MAX);
     if !(min..=max).contains(&v) {
         return Err(ScenarioError::invalid(
             path,
             freepiston_units::format_exact(v, freepiston_units::Dimension::TEMPERATURE),
-            format!("must lie between {min} K and {max} K, the range of the gas model's thermodynamic data"),
+            format!(
+                "must lie between {min} K and {max} K, the range of the gas model's \
+                 thermodynamic data (its NASA-7 fits start at 200 K)"
+            ),
         ));
     }
     Ok(v)
@@ -502,7 +504,12 @@ pub(crate) fn temperature_within(
     (lo, hi): (f64, f64),
     why: &str,
 ) -> Result<f64, ScenarioError> {
-    let v = pos_q(path, t)?;
+    // (a zero or negative one is told the range)
+    let v = super::check::finite(
+        path,
+        t.si,
+        freepiston_units::format_exact(t.si, freepiston_units::Dimension::TEMPERATURE),
+    )?;
     if !(lo..=hi).contains(&v) {
         return Err(ScenarioError::invalid(
             path,
@@ -683,16 +690,16 @@ fn area_of(
                     "a rod diameter goes with `bore`, not with `area`",
                 ));
             }
-            let a = pos_q(&format!("{path}.area"), a)?;
+            // (a zero or negative one is told the range)
             super::check::within::<Area>(
                 &format!("{path}.area"),
-                a,
+                a.si,
                 AREA_RANGE,
                 "a piston's, of a bore from about 1.1 mm to 1.1 m: the presets' 2.85 and 5.07 cm^2",
             )
         }
         (None, Some(b)) => {
-            let b = pos_q(&format!("{path}.bore"), b)?;
+            let b = b.si;
             super::check::within::<Length>(
                 &format!("{path}.bore"),
                 b,

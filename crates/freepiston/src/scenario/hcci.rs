@@ -942,6 +942,9 @@ pub fn network_error(e: &crate::error::SimError) -> ScenarioError {
     )
 }
 
+/// The stiffest rebound spring a scenario may have \[N/m\] (`spring.stiffness`).
+pub const MAX_SPRING_STIFFNESS: f64 = 1e7;
+
 /// The fields that set the documented start, which a run from a `[restart]` state does not
 /// use (its state holds them), with what the state holds instead: `(field, what)`. A finite
 /// reservoir's `reservoir.pressure` is one too ([`HcciScenario::unused_by_restart`]).
@@ -1017,8 +1020,9 @@ impl HcciScenario {
         super::fpc::ambient_temperature("ambient.temperature", self.ambient.temperature)?;
         let p = &self.piston;
         pos("piston.mass", p.mass.si, "kg")?;
-        let bore = pos("piston.bore", p.bore.si, "m")?;
-        let travel = pos("piston.travel", p.travel.si, "m")?;
+        // (the bore and the travel have ranges, below: a zero or negative one is told the
+        // range, not only "greater than zero", which the range would refuse next)
+        let (bore, travel) = (p.bore.si, p.travel.si);
         if bore > BORE_RANGE.1 {
             return Err(ScenarioError::invalid(
                 "piston.bore",
@@ -1244,11 +1248,8 @@ impl HcciScenario {
             ),
         )?;
         let r = &cc.reed;
+        // (the reed's own sizes have ranges, below, which tell a zero or negative one the range)
         for (f, v) in [
-            ("length", r.length.si),
-            ("width", r.width.si),
-            ("thickness", r.thickness.si),
-            ("max_lift", r.max_lift.si),
             ("port_width", r.port_width.si),
             ("port_length", r.port_length.si),
         ] {
@@ -1491,8 +1492,17 @@ impl HcciScenario {
                 "must be zero or greater",
             ));
         }
+        // (1e12 N/m, a unit typo, chattered on the head 250 000 times in 0.2 µs and wrote
+        // 780 MB of time series before the step limit)
+        within::<Stiffness>(
+            "spring.stiffness",
+            stiffness,
+            (0.0, MAX_SPRING_STIFFNESS),
+            "a miniature engine's rebound spring: the preset's 1800 N/m; 10 MN/m would move \
+             its 5 g piston at 7 kHz",
+        )?;
         let cp = &self.compressor;
-        let cbore = pos("compressor.bore", cp.bore.si, "m")?;
+        let cbore = cp.bore.si;
         within::<Length>(
             "compressor.bore",
             cbore,

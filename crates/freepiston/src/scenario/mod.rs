@@ -689,6 +689,55 @@ impl Scenario {
             Scenario::Hcci(s) => &s.name,
         }
     }
+
+    /// The fields given that the run does not use, each with why: `(path, why)`. A burned
+    /// start's spark settings (`combustion.spark_time`, `burn_duration`, `target_pressure`:
+    /// the charge is products from the first instant) and an adiabatic cylinder's Annand
+    /// coefficients. They are accepted (switching the start or the heat transfer back uses
+    /// them again), and `simulate` notes each, so that a value set there is not taken for one
+    /// that acts. (A spark start's `initial_temperature`, which would contradict the charge's
+    /// temperature, is refused instead.)
+    pub fn ignored_fields(&self) -> Vec<(String, &'static str)> {
+        let mut out = Vec::new();
+        match self {
+            Scenario::Fpc(s) => {
+                let c = &s.combustion;
+                if c.start == fpc::Start::Burned {
+                    let why = "a burned start (combustion.start = \"burned\") begins with the \
+                               charge's products: there is no spark or burn";
+                    for (field, given) in [
+                        ("spark_time", c.spark_time.is_some()),
+                        ("burn_duration", c.burn_duration.is_some()),
+                        ("target_pressure", c.target_pressure.is_some()),
+                    ] {
+                        if given {
+                            out.push((format!("combustion.{field}"), why));
+                        }
+                    }
+                }
+            }
+            Scenario::Hcci(s) => {
+                if let Some(h) = &s.cylinder.heat_transfer {
+                    if h.model == hcci::HeatModel::Adiabatic {
+                        let why = "the cylinder is adiabatic (cylinder.heat_transfer.model = \
+                                   \"adiabatic\"): Annand's correlation is not used";
+                        for (field, given) in [
+                            ("a", h.a.is_some()),
+                            ("b", h.b.is_some()),
+                            ("c_burning", h.c_burning.is_some()),
+                            ("c_other", h.c_other.is_some()),
+                            ("mean_piston_speed", h.mean_piston_speed.is_some()),
+                        ] {
+                            if given {
+                                out.push((format!("cylinder.heat_transfer.{field}"), why));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]
