@@ -276,8 +276,13 @@ pub(crate) struct Thinning {
     /// The recorded steps of the span.
     pub steps: usize,
     /// The indices kept, ascending: every `stride`-th, the first and the last, and each
-    /// event's state.
+    /// event's state (of every `event_stride`-th event).
     pub rows: Vec<usize>,
+    /// Every `event_stride`-th event's state is kept (and the last's): 1 but for a span of
+    /// more events than [`THIN_TO`], such as a piston chattering on its stop, whose event rows
+    /// would otherwise be the whole series (a spring typo's 250 000 impacts in 0.2 µs wrote
+    /// half a million rows and 780 MB).
+    pub event_stride: usize,
 }
 
 /// The rows kept of a span of `times.len()` recorded steps, or `None` when it has at most
@@ -292,7 +297,12 @@ pub(crate) fn thinned(times: &[f64], events: &[EventRecord]) -> Option<Thinning>
     let stride = n.div_ceil(THIN_TO);
     let mut rows: Vec<usize> = (0..n).step_by(stride).collect();
     rows.push(n - 1);
-    for e in events {
+    let event_stride = events.len().div_ceil(THIN_TO).max(1);
+    let kept = events
+        .iter()
+        .step_by(event_stride)
+        .chain(events.last().filter(|_| event_stride > 1));
+    for e in kept {
         let i = times.partition_point(|&t| t < e.time);
         let mut j = i;
         while j < n && times[j] == e.time {
@@ -310,6 +320,7 @@ pub(crate) fn thinned(times: &[f64], events: &[EventRecord]) -> Option<Thinning>
         stride,
         steps: n,
         rows,
+        event_stride,
     })
 }
 
@@ -350,8 +361,16 @@ pub(crate) fn thinning_note(t: &Thinning, what: &str, every_step: bool) -> Strin
             t.rows.len()
         )
     } else {
+        let events = if t.event_stride > 1 {
+            format!(
+                "every {} event's state (of so many events; events.csv lists them all)",
+                ordinal(t.event_stride)
+            )
+        } else {
+            "every event's state".to_string()
+        };
         format!(
-            "{what} recorded {} steps: timeseries.csv has every {} of them, {} rows with the first, the last and every event's state (summary.json's timeseries_stride), and the plots are drawn from those; --every-step writes them all",
+            "{what} recorded {} steps: timeseries.csv has every {} of them, {} rows with the first, the last and {events} (summary.json's timeseries_stride), and the plots are drawn from those; --every-step writes them all",
             t.steps,
             ordinal(t.stride),
             t.rows.len()
@@ -2215,6 +2234,39 @@ fn solver_line(summary: &Value) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A span of more events than the thinned series keeps rows (a piston chattering on its
+    /// stop) keeps every n-th event's state and the last, so the series stays near its
+    /// [`THIN_TO`] rows; a span of few events keeps each.
+    #[test]
+    fn dense_events_are_thinned_too() {
+        use freepiston::network::EventKind;
+        let impact = |time: f64| EventRecord {
+            time,
+            element: "head".into(),
+            kind: EventKind::Impact,
+            value: 1.0,
+        };
+        let n = 400_000;
+        let times: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        // an event at every second record, and one between two records at the end
+        let mut events: Vec<EventRecord> = (0..n / 2).map(|i| impact((2 * i) as f64)).collect();
+        events.push(impact(n as f64 - 1.5));
+        let t = thinned(&times, &events).expect("thinned");
+        assert_eq!(t.event_stride, 5);
+        assert!(t.rows.len() <= 3 * THIN_TO, "{} rows", t.rows.len());
+        // the last event's records, either side of it
+        assert!(
+            t.rows.ends_with(&[n - 2, n - 1]),
+            "{:?}",
+            &t.rows[t.rows.len() - 3..]
+        );
+        assert!(thinning_note(&t, "the run", false).contains("every 5th event's state"));
+        let few = &events[..10];
+        let t = thinned(&times, few).expect("thinned");
+        assert_eq!(t.event_stride, 1);
+        assert!(few.iter().all(|e| t.rows.contains(&(e.time as usize))));
+    }
 
     fn tmp(name: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!(
