@@ -16,6 +16,7 @@ use freepiston::operating_range::{
     integral_needed_ratio, operating_range, viable_windows, FreshCharge, OperatingPoint,
     ViableWindow,
 };
+use freepiston::scenario::hcci::NOMINAL_FREQUENCY_RANGE;
 use freepiston::scenario::HcciScenario;
 use freepiston::{Scenario, SimError};
 use freepiston_kinetics::ignition::{needed_compression_ratio, parallel_map, NeededRatio};
@@ -292,6 +293,40 @@ impl SpeedRange {
         Ok((0..=n)
             .map(|i| f_lo + (f_hi - f_lo) * i as f64 / n as f64)
             .collect())
+    }
+
+    /// The speeds of the crank-driven runs ([`Self::speeds`]), whose ends must also lie within
+    /// the [`NOMINAL_FREQUENCY_RANGE`] a scenario accepts, 600 to 300 000 rpm (narrower than
+    /// the other speed studies' [`MIN_SPEED`] to [`MAX_SPEED`]): the crank sets each run's
+    /// `simulation.nominal_frequency` to its speed ([`freepiston::crank_driven::crank_scenario`]).
+    /// Checked before anything runs (a speed outside it was refused only once every speed had
+    /// run, and the valid ones were lost).
+    fn crank_speeds(&self, (lo, hi): (&str, &str)) -> Result<Vec<f64>, Failure> {
+        let (f_min, f_max) = NOMINAL_FREQUENCY_RANGE;
+        for (option, typed, default) in [
+            ("speed-min", &self.speed_min, lo),
+            ("speed-max", &self.speed_max, hi),
+        ] {
+            let given = with_bare_unit(typed.as_deref().unwrap_or(default), "rpm");
+            let f = positive(option, &given, D::FREQUENCY)?;
+            if !(f_min..=f_max).contains(&f) {
+                let hz = |f: f64| freepiston_units::format_si(f, D::FREQUENCY);
+                return Err(bad(
+                    option,
+                    given,
+                    format!(
+                        "must lie between {} rpm and {} rpm for the crank-driven runs (the crank \
+                         sets each run's simulation.nominal_frequency to its speed, which a \
+                         scenario allows from {} to {})",
+                        speed_rpm(f_min),
+                        speed_rpm(f_max),
+                        hz(f_min),
+                        hz(f_max)
+                    ),
+                ));
+            }
+        }
+        self.speeds((lo, hi))
     }
 }
 
@@ -1362,6 +1397,8 @@ pub(crate) fn crank_runs(
     what: &'static str,
 ) -> Result<(HcciScenario, Vec<CrankRun>), Failure> {
     let s = hcci_scenario(&c.scenario)?;
+    // the speeds first: the free limit cycle below is a run of its own
+    let speeds = c.range.crank_speeds(default_range)?;
     let lc = match (&c.tdc, &c.bdc) {
         (Some(_), Some(_)) => None,
         _ => Some(free_limit_cycle(&s, &c.scenario, "--tdc and --bdc")?),
@@ -1423,7 +1460,6 @@ pub(crate) fn crank_runs(
     if c.max_cycles < 3 {
         return Err(bad("max-cycles", c.max_cycles, "must be at least 3"));
     }
-    let speeds = c.range.speeds(default_range)?;
     let drive = |f: f64| CrankDrive {
         speed: f,
         x_tdc,

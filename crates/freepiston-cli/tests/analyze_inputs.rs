@@ -8,7 +8,7 @@ mod common;
 use std::io::Read;
 use std::process::{Output, Stdio};
 
-use common::{analyze_out, bin, column_text, text, tmp};
+use common::{analyze_out, bin, column_text, text, tmp, tmp_path};
 
 /// Run `freepiston analyze <args>`.
 fn analyze(args: &[&str]) -> Output {
@@ -834,7 +834,7 @@ fn absurd_analysis_inputs_are_refused_by_name() {
         ),
         (
             &["reed-valve", "--speed-min", "1e-30 rpm", "--out", "x"],
-            &["--speed-min", "at least 100 rpm"],
+            &["--speed-min", "between 600 rpm and 300000 rpm"],
         ),
         (
             &["performance-map", "--aspect-ratio", "1e-30", "--out", "x"],
@@ -961,4 +961,64 @@ fn absurd_analysis_inputs_are_refused_by_name() {
     let o = analyze(&["fpc", "--pe0", "3548 kPa", "--ps", "653 kPa", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
     assert_eq!(v["warnings"].as_array().map(Vec::len), Some(0), "{v}");
+}
+
+/// The crank-driven commands set each run's `simulation.nominal_frequency` to its speed, which
+/// a scenario allows from 10 Hz to 5 kHz: `--speed-min "300 rpm"` ran every speed and was then
+/// refused as `simulation.nominal_frequency = 5 Hz`, writing nothing. Each end is refused up
+/// front by its own option, as given, with the range in rpm; the range's own ends run.
+#[test]
+fn crank_commands_refuse_speeds_outside_their_runs_up_front() {
+    for cmd in ["reed-valve", "speed-map"] {
+        let out = tmp_path(&format!("crank-range-{cmd}"));
+        for (range, needle) in [
+            (
+                ["--speed-min", "300 rpm", "--speed-max", "5000 rpm"],
+                "--speed-min = 300 rpm",
+            ),
+            (
+                ["--speed-min", "5000", "--speed-max", "400000"],
+                "--speed-max = 400000 rpm",
+            ),
+        ] {
+            let o = analyze(
+                &[
+                    &[cmd, "--points", "3"][..],
+                    &range[..],
+                    &["--out", out.to_str().unwrap()][..],
+                ]
+                .concat(),
+            );
+            refused(
+                &o,
+                &[
+                    needle,
+                    "must lie between 600 rpm and 300000 rpm",
+                    "nominal_frequency",
+                ],
+            );
+            // nothing ran and nothing was written
+            let t = text(&o);
+            assert!(!t.contains("speeds done"), "{t}");
+            assert!(!out.exists(), "{cmd} made {}", out.display());
+        }
+    }
+    let (o, dir) = analyze_out(
+        "crank-range-ends",
+        &[
+            "reed-valve",
+            "--quiet",
+            "--points",
+            "2",
+            "--speed-min",
+            "600",
+            "--speed-max",
+            "300000",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        column_text(&dir.join("reed_valve.csv"), "speed [rpm]"),
+        ["600", "300000"]
+    );
 }

@@ -686,9 +686,14 @@ fn analyze_speed_commands_refuse_bad_options_by_name() {
             "--bdc = 8: must lie above --tdc (90 µm) and within the piston's travel (9 mm) (a bare number is read in metres: write \"8 mm\")",
         ),
         (vec!["speed-map", "--points", "1"], "--points = 1"),
-        // a speed beyond the limit is told the limit, not the other end's default
+        // a speed beyond the limit is told the limit, not the other end's default (a
+        // crank-driven command's: its runs' nominal frequency)
         (
             vec!["reed-valve", "--speed-min", "600000 rpm"],
+            "--speed-min = 600000 rpm: must lie between 600 rpm and 300000 rpm",
+        ),
+        (
+            vec!["operating-range", "--speed-min", "600000 rpm"],
             "--speed-min = 600000 rpm: must be at most 500000 rpm",
         ),
     ] {
