@@ -187,7 +187,7 @@ pub struct FpcArgs {
 /// Arguments of `analyze reservoir`.
 #[derive(ClapArgs, Debug)]
 pub struct ReservoirArgs {
-    /// Reservoir volume.
+    /// Reservoir volume, 0.1 mL to 1000 L (as simulate's `reservoir.volume`).
     #[arg(long)]
     volume: String,
     /// Pressure before.
@@ -206,7 +206,7 @@ pub struct ReservoirArgs {
     /// Atmospheric pressure.
     #[arg(long, default_value = "101.325 kPa")]
     patm: String,
-    /// Fuel burned, for the conversion efficiency (Eq. 24).
+    /// Fuel burned, for the conversion efficiency (Eq. 24): 1 ng to 1000 kg.
     #[arg(long)]
     fuel_mass: Option<String>,
     /// Fuel lower heating value (per kg of fuel, positive) [default: propane from the gas model].
@@ -536,6 +536,9 @@ fn fpc(a: FpcArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Accepted `analyze reservoir --fuel-mass` [kg]: 1 ng to 1000 kg.
+const FUEL_MASS_RANGE: (f64, f64) = (1e-12, 1e3);
+
 /// Why `analyze reservoir` warns about or refuses its pressures.
 #[derive(Debug, thiserror::Error)]
 enum ReservoirError {
@@ -623,6 +626,35 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
             )));
         }
     }
+    // a vessel's volume, as `simulate` takes `reservoir.volume` (1e300 m^3 "stored" 3e304 J)
+    let (v_lo, v_hi) = freepiston::scenario::fpc::RESERVOIR_VOLUME_RANGE;
+    if !(v_lo..=v_hi).contains(&v) {
+        return Err(bad(
+            "volume",
+            &a.volume,
+            format!(
+                "must lie between {} and {} (a vessel's volume, as simulate's reservoir.volume)",
+                format_si(v_lo, D::VOLUME),
+                format_si(v_hi, D::VOLUME)
+            ),
+        ));
+    }
+    // a fuel burned, from far below a micro engine's cycle (some 10 µg) to far beyond the heat
+    // of the most a reservoir stores (1000 L at 100 MPa: 215 MJ, 4.6 kg of propane's); 1e-300
+    // kg printed a 300-digit efficiency
+    if let Some((text, m)) = fuel_mass {
+        if !(FUEL_MASS_RANGE.0..=FUEL_MASS_RANGE.1).contains(&m) {
+            return Err(bad(
+                "fuel-mass",
+                text,
+                format!(
+                    "must lie between {} and {} (the fuel burned to fill the reservoir)",
+                    format_si(FUEL_MASS_RANGE.0, D::MASS),
+                    format_si(FUEL_MASS_RANGE.1, D::MASS)
+                ),
+            ));
+        }
+    }
     // the ideal gas of Eq. 5, as `analyze fpc` takes it: pressures up to FPC_MAX_PRESSURE
     // (1e30 Pa "released" 4.7e26 J), an atmosphere from FPC_MIN_PATM
     for (n, x) in [("from", p1), ("to", p2)] {
@@ -679,16 +711,23 @@ fn reservoir(a: ReservoirArgs) -> Result<(), Failure> {
         let et = rb::eta_total(e, m, lhv);
         // more pneumatic energy than the fuel's heat: the fuel mass or the LHV is wrong
         if !(et.is_finite() && et <= 1.0) {
+            // (with units and 4 digits: a tiny --lhv gave "0.000000 J" and "inf %")
+            let percent = et * 100.0;
+            let would_be = if percent.is_finite() {
+                format!("{} %", format_si(percent, D::DIMENSIONLESS))
+            } else {
+                "infinite".to_string()
+            };
             return Err(Failure::input(format!(
-                "--fuel-mass = {} with --lhv = {}: the fuel holds {:.6} J, less than the \
-                 {e:.6} J stored, so eta_total would be {:.1} % (it cannot exceed 100 %)",
+                "--fuel-mass = {} with --lhv = {}: the fuel holds {}, less than the {} stored, \
+                 so eta_total would be {would_be} (it cannot exceed 100 %)",
                 a.fuel_mass.as_deref().unwrap_or_default(),
                 a.lhv.clone().unwrap_or_else(|| format!(
                     "{} (propane, the default)",
                     format_si(lhv, D::SPECIFIC_ENERGY)
                 )),
-                m * lhv,
-                et * 100.0
+                format_si(m * lhv, D::ENERGY),
+                format_si(e, D::ENERGY)
             )));
         }
         out["eta_total"] = json!(et);

@@ -132,6 +132,59 @@ fn reservoir_refuses_a_heating_value_that_cannot_pay_for_the_energy() {
     assert!(!text(&o).contains("inf"), "{}", text(&o));
 }
 
+/// `--volume 1e300m^3` "stored" 3e304 J, printed with 300 digits, while `simulate` bounds
+/// `reservoir.volume` to 0.1 mL–1000 L; `--fuel-mass 1e-300kg` printed a 300-digit efficiency,
+/// and one that underflowed `inf %`. Both are bounded, by name and as typed, and a fuel too
+/// small for the energy is told in readable units.
+#[test]
+fn reservoir_bounds_its_volume_and_fuel_mass() {
+    let pressures = ["--from", "200kPa", "--to", "300kPa"];
+    let o = analyze(&[&["reservoir", "--volume", "1e300m^3"][..], &pressures[..]].concat());
+    refused(
+        &o,
+        &[
+            "--volume = 1e300m^3: must lie between 0.1 mL and 1000 L",
+            "reservoir.volume",
+        ],
+    );
+    let o = analyze(&[&["reservoir", "--volume", "0.01mL"][..], &pressures[..]].concat());
+    refused(
+        &o,
+        &["--volume = 0.01mL: must lie between 0.1 mL and 1000 L"],
+    );
+    let o = analyze(&[&["reservoir", "--volume", "1000L"][..], &pressures[..]].concat());
+    assert!(o.status.success(), "{}", text(&o));
+    let base = [
+        &["reservoir", "--volume", "186.6mL"][..],
+        &pressures[..],
+        &["--fuel-mass"][..],
+    ]
+    .concat();
+    for m in ["1e-300kg", "1e-320kg", "2000kg"] {
+        let o = analyze(&[&base[..], &[m][..]].concat());
+        refused(
+            &o,
+            &[&format!(
+                "--fuel-mass = {m}: must lie between 1 ng and 1000 kg"
+            )],
+        );
+    }
+    let o = analyze(&[&base[..], &["1ng"][..]].concat());
+    refused(
+        &o,
+        &[
+            "the fuel holds 46.35 µJ, less than the 20.84 J stored, so eta_total would be 4.497e7 %",
+        ],
+    );
+    // a heating value too small for any number: no `inf %`
+    let o = analyze(&[&base[..], &["1mg", "--lhv", "1e-300J/kg"][..]].concat());
+    refused(
+        &o,
+        &["the fuel holds 1e-306 J", "eta_total would be infinite"],
+    );
+    assert!(!text(&o).contains("inf %"), "{}", text(&o));
+}
+
 /// `--land 0mm` was reported as `--land-length`, `--gap` as `--gap-tdc`: the messages name
 /// the flags, with the value as typed.
 #[test]
@@ -660,11 +713,28 @@ fn motored_analyses_refuse_a_bore_of_metres() {
     );
 }
 
-/// A reservoir volume given as a bare number is read in m³: `--volume 186.6` (meant as mL)
-/// still runs, but with the same bare-number hint `--pe0` gives, on stderr; with a unit there
-/// is none.
+/// A reservoir volume given as a bare number is read in m³: `--volume 0.5` (meant as mL)
+/// still runs, but with the same bare-number hint `--pe0` gives, on stderr; `--volume 186.6`
+/// (186 600 L) is beyond a vessel's 1000 L and refused, after the same hint; with a unit
+/// there is none.
 #[test]
 fn reservoir_points_out_a_bare_volume() {
+    let o = analyze(&[
+        "reservoir",
+        "--volume",
+        "0.5",
+        "--from",
+        "222kPa",
+        "--to",
+        "235kPa",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        err.contains("warning: --volume 0.5: a bare number is read in m^3, so 0.5 is 500 L")
+            && err.contains("e.g. 0.5mL"),
+        "{err}"
+    );
     let o = analyze(&[
         "reservoir",
         "--volume",
@@ -674,12 +744,13 @@ fn reservoir_points_out_a_bare_volume() {
         "--to",
         "235kPa",
     ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{}", text(&o));
-    assert!(
-        err.contains("warning: --volume 186.6: a bare number is read in m^3, so 186.6 is 186600 L")
-            && err.contains("e.g. 186.6mL"),
-        "{err}"
+    refused(
+        &o,
+        &[
+            "warning: --volume 186.6: a bare number is read in m^3, so 186.6 is 186600 L",
+            "e.g. 186.6mL",
+            "--volume = 186.6: must lie between 0.1 mL and 1000 L",
+        ],
     );
     let o = analyze(&[
         "reservoir",
