@@ -501,6 +501,11 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     let mut files = out.files.clone();
     if !a.no_plots {
         let metrics = plot::choose_metrics(&a.plot, &out.results).map_err(fail)?;
+        if !a.quiet {
+            for n in plot::unplotted_notes(&a.plot, &out.results) {
+                eprintln!("note: {n}");
+            }
+        }
         let title = format!("{} sweep", sweep.base.source.trim_start_matches("preset "));
         files.extend(
             plot::write_sweep_plots(

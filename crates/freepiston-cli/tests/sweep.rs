@@ -926,6 +926,46 @@ fn sweep_optimize_and_design_refuse_a_simulate_runs_folder() {
     assert!(o.status.success(), "{}", text(&o));
 }
 
+/// `--plot arrival_speed` of a Riofrio–Barth sweep (whose piston turns back before the
+/// compressor end, so no case measures it) drew nothing and said nothing: a note names the
+/// metric and why, and the other asked metric is still drawn.
+#[test]
+fn an_asked_metric_no_case_has_is_noted_and_the_others_drawn() {
+    let d = TempDir::new("noplot");
+    let out = d.join("sw");
+    let args = [
+        "sweep",
+        "--preset",
+        "riofrio-barth",
+        "--vary",
+        "piston.mass=200g..300g:2",
+        "--plot",
+        "arrival_speed",
+        "--plot",
+        "eta_sys",
+        "--out",
+        s(&out),
+    ];
+    let o = run(&args);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let rows = csv(&out.join("results.csv"));
+    assert!(rows[1..]
+        .iter()
+        .all(|r| r[col(&rows, "arrival_speed")].is_empty()));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains(
+            "note: --plot arrival_speed: no case has a value to plot (none of the 2 cases measured it"
+        ),
+        "{t}"
+    );
+    assert!(
+        out.join("lines.png").exists() && out.join("lines.svg").exists(),
+        "{t}"
+    );
+    assert!(!t.contains("--plot eta_sys"), "{t}");
+}
+
 /// A resumed sweep that plots other metrics leaves none of the earlier plots beside its tables.
 #[test]
 fn resuming_with_other_plots_removes_the_earlier_ones() {

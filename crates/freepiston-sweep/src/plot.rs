@@ -443,8 +443,45 @@ fn scatter_panel(m: &str, v: &Variable, x: &[f64], all: &[f64], fm: f64, um: &st
     panel
 }
 
+/// The metrics of `metrics` for which no case has a value to plot (every case failed, or
+/// none that ran measured it: `arrival_speed` is empty where the piston turned back before the
+/// compressor end), which [`write_sweep_plots`] leaves out.
+pub fn without_values<'a>(metrics: &'a [String], results: &[CaseResult]) -> Vec<&'a str> {
+    metrics
+        .iter()
+        .filter(|m| !results.iter().any(|r| plotted(r, m).is_finite()))
+        .map(String::as_str)
+        .collect()
+}
+
+/// A note for each metric of `asked` (`--plot`) that [`write_sweep_plots`] leaves out because
+/// no case has a value for it, naming it and why: it was drawn nowhere, silently.
+pub fn unplotted_notes(asked: &[String], results: &[CaseResult]) -> Vec<String> {
+    let ran = results
+        .iter()
+        .filter(|r| r.status == crate::results::Status::Ok)
+        .count();
+    let failed = results.len() - ran;
+    let why = match (ran, failed) {
+        (0, _) => "every case failed, and a plot leaves failed cases out".to_string(),
+        (_, 0) => format!(
+            "none of the {ran} case{} measured it: its cells in results.csv are empty",
+            if ran == 1 { "" } else { "s" }
+        ),
+        _ => format!(
+            "none of the {ran} case{} that ran measured it (its cells in results.csv are \
+             empty), and the other {failed} failed",
+            if ran == 1 { "" } else { "s" }
+        ),
+    };
+    without_values(asked, results)
+        .into_iter()
+        .map(|m| format!("--plot {m}: no case has a value to plot ({why}), so it is not plotted"))
+        .collect()
+}
+
 /// Writes the plots of a sweep into `dir`; returns the files written. Metrics that no case
-/// has are skipped.
+/// has a value for are skipped ([`without_values`]).
 pub fn write_sweep_plots(
     dir: &Path,
     title: &str,
@@ -458,9 +495,10 @@ pub fn write_sweep_plots(
     let mut results: Vec<CaseResult> = results.to_vec();
     results.sort_by_key(|r| r.case);
     let io = |e: freepiston_report::ReportError| SweepError::io(dir, e);
+    let skipped = without_values(metrics, &results);
     let metrics: Vec<&String> = metrics
         .iter()
-        .filter(|m| results.iter().any(|r| plotted(r, m).is_finite()))
+        .filter(|m| !skipped.contains(&m.as_str()))
         .collect();
     if metrics.is_empty() || vars.is_empty() {
         return Ok(files);
@@ -642,6 +680,42 @@ mod tests {
             choose_metrics(&[], &rs[..1]).unwrap(),
             ["eta_sys", "energy_stored", "peak_piston_speed", "eta_ke"]
         );
+    }
+
+    /// An asked metric no case has a value for is named with why (not measured, or every case
+    /// failed); one that some case has is not.
+    #[test]
+    fn an_asked_metric_without_values_is_noted() {
+        use crate::results::Status;
+        let case = |status, arrival: f64| CaseResult {
+            case: 0,
+            inputs: vec![1.0],
+            status,
+            error: None,
+            metrics: [("eta_sys", 0.15), ("arrival_speed", arrival)]
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
+            unmeasured: Default::default(),
+        };
+        let asked = ["arrival_speed".to_string(), "eta_sys".to_string()];
+        let rs = [case(Status::Ok, f64::NAN), case(Status::Ok, f64::NAN)];
+        assert_eq!(without_values(&asked, &rs), ["arrival_speed"]);
+        assert_eq!(
+            unplotted_notes(&asked, &rs),
+            ["--plot arrival_speed: no case has a value to plot (none of the 2 cases measured it: its cells in results.csv are empty), so it is not plotted"]
+        );
+        let rs = [case(Status::Ok, f64::NAN), case(Status::Failed, 3.0)];
+        assert!(
+            unplotted_notes(&asked, &rs)[0].contains("none of the 1 case that ran measured it"),
+            "{:?}",
+            unplotted_notes(&asked, &rs)
+        );
+        let rs = [case(Status::Failed, 3.0)];
+        assert_eq!(without_values(&asked, &rs), asked);
+        assert!(unplotted_notes(&asked, &rs)[1].contains("every case failed"));
+        let rs = [case(Status::Ok, f64::NAN), case(Status::Ok, 3.0)];
+        assert!(unplotted_notes(&asked, &rs).is_empty());
     }
 
     /// A failed case keeps what its run computed (in `results.csv`, beside its error), but a
