@@ -606,3 +606,39 @@ fn a_mechanism_without_its_fuel_names_the_command_s_own_option() {
     assert!(t.contains("--fuel is required with --mechanism"), "{t}");
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// A scenario with an empty or blank `name` ran as `running  from its start…`, with empty plot
+/// titles: `simulate` refuses it by the field, before it runs (no output folder).
+#[test]
+fn an_empty_scenario_name_is_refused() {
+    let d = tmp("empty-name");
+    for (preset, blank) in [("riofrio-barth", ""), ("tian2009", "  ")] {
+        let toml = common::preset_text(preset);
+        let line = toml.lines().find(|l| l.starts_with("name = ")).unwrap();
+        let file = d.join(format!("{preset}.toml"));
+        std::fs::write(
+            &file,
+            toml.replacen(line, &format!("name = \"{blank}\""), 1),
+        )
+        .unwrap();
+        let out = d.join(format!("{preset}-out"));
+        let o = bin()
+            .arg("simulate")
+            .arg(&file)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{t}");
+        assert!(
+            t.contains(&format!(
+                "`name` = \"{blank}\": must not be empty or only spaces"
+            )),
+            "{t}"
+        );
+        assert!(!t.contains("running"), "{t}");
+        assert!(!out.exists(), "{t}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -178,6 +178,21 @@ pub fn count(path: &str, v: usize, (lo, hi): (usize, usize)) -> Result<usize, Sc
     }
 }
 
+/// The scenario's `name`, which names its runs and titles its plots (`running <name> from its
+/// start…`): refused when empty or only whitespace (`name = ""` ran as `running  from its
+/// start…`, with empty plot titles).
+pub fn name(name: &str) -> Result<(), ScenarioError> {
+    if name.trim().is_empty() {
+        return Err(ScenarioError::invalid(
+            "name",
+            format!("{name:?}"),
+            "must not be empty or only spaces: it names the runs and titles the plots (e.g. \
+             name = \"my-engine\")",
+        ));
+    }
+    Ok(())
+}
+
 /// Fields that hold text, not numbers (a name such as `"inf m"` is not a quantity).
 const TEXT_FIELDS: &[&str] = &["kind", "name", "description", "air", "fuel", "source"];
 
@@ -505,6 +520,26 @@ mod tests {
         // the text fields are not numbers, whatever they read
         let named = text.replacen("name = \"tian2009\"", "name = \"inf m\"", 1);
         assert!(Scenario::from_toml(&named).is_ok());
+    }
+
+    /// An empty or blank `name` (it ran as `running  from its start…`, with empty plot titles)
+    /// is refused by name in both kinds of scenario; any other text is a name.
+    #[test]
+    fn validate_refuses_an_empty_name() {
+        use super::super::Scenario;
+        for (preset, name) in [("riofrio-barth", "riofrio-barth"), ("tian2009", "tian2009")] {
+            let text = super::super::presets::find(preset).unwrap().toml;
+            let line = format!("name = \"{name}\"");
+            assert!(text.contains(&line), "{preset}");
+            // (as written in TOML, and as read: a tab is written `\t`)
+            for (written, read) in [("", ""), ("   ", "   "), ("\\t", "\t")] {
+                let blank = text.replacen(&line, &format!("name = \"{written}\""), 1);
+                let (path, value, allowed) = invalid(Scenario::from_toml(&blank).unwrap_err());
+                assert_eq!((path.as_str(), value), ("name", format!("{read:?}")));
+                assert!(allowed.starts_with("must not be empty"), "{allowed}");
+            }
+            assert!(Scenario::from_toml(&text.replacen(&line, "name = \" x \"", 1)).is_ok());
+        }
     }
 
     /// A scenario of the wrong `kind`, set in code or read from JSON (which does not go

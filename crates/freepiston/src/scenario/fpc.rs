@@ -908,6 +908,7 @@ impl FpcScenario {
                 format!("must be \"{KIND}\" for a free-piston compressor scenario"),
             ));
         }
+        super::check::name(&self.name)?;
         if let Some(e) = super::check::first_non_finite(self) {
             return Err(e);
         }

@@ -1010,6 +1010,7 @@ impl HcciScenario {
                 format!("must be \"{KIND}\" for an HCCI engine scenario"),
             ));
         }
+        super::check::name(&self.name)?;
         if let Some(e) = super::check::first_non_finite(self) {
             return Err(e);
         }
