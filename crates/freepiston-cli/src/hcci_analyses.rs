@@ -947,8 +947,13 @@ pub(crate) fn operating_range_points(a: &OperatingRangeArgs) -> Result<Operating
     let phi = a
         .equivalence_ratio
         .unwrap_or(s.carburettor.equivalence_ratio);
-    if !(phi.is_finite() && phi > 0.0 && phi <= 5.0) {
-        return Err(bad("equivalence-ratio", phi, "must lie in (0, 5]"));
+    // the charges a scenario takes (5 was accepted here, and refused by simulate)
+    if !(phi.is_finite() && phi > 0.0 && phi <= 3.0) {
+        return Err(bad(
+            "equivalence-ratio",
+            phi,
+            "must lie in (0, 3], as the scenario's carburettor.equivalence_ratio",
+        ));
     }
     let (stroke, compression_ratio) = match (&a.stroke, a.compression_ratio) {
         (Some(st), Some(r)) => (positive("stroke", st, D::LENGTH)?, r),

@@ -203,7 +203,8 @@ fn probe_writable(dir: &std::path::Path) -> Result<(), Failure> {
 
 /// Value parser of a count option (`--shots`, `--threads`, `--max-evals`, `--points`, …): a
 /// whole number, with a message that says so for a negative or fractional value (clap's own
-/// says "invalid digit found in string"). Each option's own range is checked where it is used.
+/// says "invalid digit found in string"). Each option's own range is checked where it is used,
+/// so the message names no smallest count (`--points` refuses 0 and 1, `--shots` 0).
 pub fn count(s: &str) -> Result<usize, String> {
     let t = s.trim();
     if let Ok(n) = t.parse::<usize>() {
@@ -211,7 +212,7 @@ pub fn count(s: &str) -> Result<usize, String> {
     }
     match t.parse::<f64>() {
         Ok(v) if v < 0.0 => Err(format!(
-            "{t} is negative: expected a count, a whole number (0, 1, 2, …)"
+            "{t} is negative: expected a count, a whole number (e.g. 12)"
         )),
         Ok(_) => Err(format!(
             "{t} is not a whole number: expected a count (e.g. 12)"

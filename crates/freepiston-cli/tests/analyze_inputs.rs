@@ -691,7 +691,7 @@ fn motored_analyses_refuse_a_bore_of_metres() {
     refused(&o, &["--stroke = 1um:"]);
     // a length given with its unit: the limits in readable units, and no bare-number hint
     let o = analyze(&["leakage", "--gap", "5mm", "--out", "x"]);
-    refused(&o, &["--gap = 5mm: must lie between 0 m and 1 mm"]);
+    refused(&o, &["--gap = 5mm: must lie in [0 m, 1 mm)"]);
     assert!(!text(&o).contains("bare number"), "{}", text(&o));
     // a length of metres given with its unit: no bare-number hint (it said `write "1 mm"`)
     for cmd in ["leakage", "operating-range"] {
@@ -1092,4 +1092,62 @@ fn crank_commands_refuse_speeds_outside_their_runs_up_front() {
         column_text(&dir.join("reed_valve.csv"), "speed [rpm]"),
         ["600", "300000"]
     );
+}
+
+/// Options bounded as the scenario bounds the field they stand for: `operating-range
+/// --equivalence-ratio 5` ran (a scenario's `carburettor.equivalence_ratio` lies in (0, 3]), and
+/// `--gap "1 mm"` ran in `leakage` and `operating-range` (a scenario's leakage gaps lie in
+/// [0, 1 mm)). A negative count is told a whole number is wanted, not that 0 and 1 are (which
+/// `--points` refuses).
+#[test]
+fn options_are_bounded_as_their_scenario_fields() {
+    let out = tmp_path("bounded-as-fields");
+    let o = analyze(&[
+        "operating-range",
+        "--equivalence-ratio",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    refused(
+        &o,
+        &[
+            "--equivalence-ratio = 5: must lie in (0, 3]",
+            "carburettor.equivalence_ratio",
+        ],
+    );
+    for cmd in ["leakage", "operating-range"] {
+        for option in ["--gap", "--gap-bdc"] {
+            let o = analyze(&[cmd, option, "1 mm", "--out", out.to_str().unwrap()]);
+            refused(
+                &o,
+                &[
+                    &format!("{option} = 1 mm: must lie in [0 m, 1 mm)"),
+                    "leakage gaps",
+                ],
+            );
+        }
+    }
+    assert!(!out.exists());
+    // the ends that are allowed run
+    let (o, _) = analyze_out(
+        "bounded-as-fields-ends",
+        &[
+            "operating-range",
+            "--quiet",
+            "--points",
+            "2",
+            "--equivalence-ratio",
+            "3",
+            "--gap",
+            "0.999 mm",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let o = analyze(&["reed-valve", "--points=-3", "--out", "x"]);
+    refused(
+        &o,
+        &["-3 is negative: expected a count, a whole number (e.g. 12)"],
+    );
+    assert!(!text(&o).contains("0, 1, 2"), "{}", text(&o));
 }

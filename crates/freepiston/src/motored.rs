@@ -9,7 +9,7 @@ use std::sync::Arc;
 use freepiston_gas::{dry_air_mole_fractions, IdealGasMixture, Medium, SpeciesSet};
 use serde::Serialize;
 
-use crate::error::{positive, within, SimError};
+use crate::error::{positive, within, ParameterError, SimError};
 use crate::network::*;
 use crate::solver::{run, SolverOptions, StepControl};
 
@@ -65,8 +65,18 @@ impl MotoredEngine {
         within(el, "stroke", self.stroke, 0.2e-3, 0.2)?;
         within(el, "land_length", self.land_length, 0.1e-3, 0.05)?;
         within(el, "compression_ratio", self.compression_ratio, 1.01, 100.0)?;
-        within(el, "gap_tdc", self.gap_tdc, 0.0, 1e-3)?;
-        within(el, "gap_bdc", self.gap_bdc, 0.0, 1e-3)?;
+        // as a scenario's leakage gaps (1 mm was accepted here, and refused by simulate)
+        for (p, v) in [("gap_tdc", self.gap_tdc), ("gap_bdc", self.gap_bdc)] {
+            if !(v.is_finite() && (0.0..1e-3).contains(&v)) {
+                return Err(ParameterError::new(
+                    el,
+                    p,
+                    v,
+                    "it must lie in [0, 0.001), as a scenario's leakage gaps",
+                )
+                .into());
+            }
+        }
         within(el, "oil_sealing", self.oil_sealing, 0.0, 1.0)?;
         // a metal wall: at 5000 K the Annand flux into the charge drove the solver to a
         // negative gas mass instead of an error naming the wall (steel melts near 1700 K)
