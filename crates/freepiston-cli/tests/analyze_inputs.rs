@@ -8,7 +8,7 @@ mod common;
 use std::io::Read;
 use std::process::{Output, Stdio};
 
-use common::{analyze_out, bin, column_text, text, tmp};
+use common::{analyze_out, bin, column_text, text, tmp, tmp_path};
 
 /// Run `freepiston analyze <args>`.
 fn analyze(args: &[&str]) -> Output {
@@ -130,6 +130,59 @@ fn reservoir_refuses_a_heating_value_that_cannot_pay_for_the_energy() {
         ],
     );
     assert!(!text(&o).contains("inf"), "{}", text(&o));
+}
+
+/// `--volume 1e300m^3` "stored" 3e304 J, printed with 300 digits, while `simulate` bounds
+/// `reservoir.volume` to 0.1 mL–1000 L; `--fuel-mass 1e-300kg` printed a 300-digit efficiency,
+/// and one that underflowed `inf %`. Both are bounded, by name and as typed, and a fuel too
+/// small for the energy is told in readable units.
+#[test]
+fn reservoir_bounds_its_volume_and_fuel_mass() {
+    let pressures = ["--from", "200kPa", "--to", "300kPa"];
+    let o = analyze(&[&["reservoir", "--volume", "1e300m^3"][..], &pressures[..]].concat());
+    refused(
+        &o,
+        &[
+            "--volume = 1e300m^3: must lie between 0.1 mL and 1000 L",
+            "reservoir.volume",
+        ],
+    );
+    let o = analyze(&[&["reservoir", "--volume", "0.01mL"][..], &pressures[..]].concat());
+    refused(
+        &o,
+        &["--volume = 0.01mL: must lie between 0.1 mL and 1000 L"],
+    );
+    let o = analyze(&[&["reservoir", "--volume", "1000L"][..], &pressures[..]].concat());
+    assert!(o.status.success(), "{}", text(&o));
+    let base = [
+        &["reservoir", "--volume", "186.6mL"][..],
+        &pressures[..],
+        &["--fuel-mass"][..],
+    ]
+    .concat();
+    for m in ["1e-300kg", "1e-320kg", "2000kg"] {
+        let o = analyze(&[&base[..], &[m][..]].concat());
+        refused(
+            &o,
+            &[&format!(
+                "--fuel-mass = {m}: must lie between 1 ng and 1000 kg"
+            )],
+        );
+    }
+    let o = analyze(&[&base[..], &["1ng"][..]].concat());
+    refused(
+        &o,
+        &[
+            "the fuel holds 46.35 µJ, less than the 20.84 J stored, so eta_total would be 4.497e7 %",
+        ],
+    );
+    // a heating value too small for any number: no `inf %`
+    let o = analyze(&[&base[..], &["1mg", "--lhv", "1e-300J/kg"][..]].concat());
+    refused(
+        &o,
+        &["the fuel holds 1e-306 J", "eta_total would be infinite"],
+    );
+    assert!(!text(&o).contains("inf %"), "{}", text(&o));
 }
 
 /// `--land 0mm` was reported as `--land-length`, `--gap` as `--gap-tdc`: the messages name
@@ -638,7 +691,7 @@ fn motored_analyses_refuse_a_bore_of_metres() {
     refused(&o, &["--stroke = 1um:"]);
     // a length given with its unit: the limits in readable units, and no bare-number hint
     let o = analyze(&["leakage", "--gap", "5mm", "--out", "x"]);
-    refused(&o, &["--gap = 5mm: must lie between 0 m and 1 mm"]);
+    refused(&o, &["--gap = 5mm: must lie in [0 m, 1 mm)"]);
     assert!(!text(&o).contains("bare number"), "{}", text(&o));
     // a length of metres given with its unit: no bare-number hint (it said `write "1 mm"`)
     for cmd in ["leakage", "operating-range"] {
@@ -660,11 +713,28 @@ fn motored_analyses_refuse_a_bore_of_metres() {
     );
 }
 
-/// A reservoir volume given as a bare number is read in m³: `--volume 186.6` (meant as mL)
-/// still runs, but with the same bare-number hint `--pe0` gives, on stderr; with a unit there
-/// is none.
+/// A reservoir volume given as a bare number is read in m³: `--volume 0.5` (meant as mL)
+/// still runs, but with the same bare-number hint `--pe0` gives, on stderr; `--volume 186.6`
+/// (186 600 L) is beyond a vessel's 1000 L and refused, after the same hint; with a unit
+/// there is none.
 #[test]
 fn reservoir_points_out_a_bare_volume() {
+    let o = analyze(&[
+        "reservoir",
+        "--volume",
+        "0.5",
+        "--from",
+        "222kPa",
+        "--to",
+        "235kPa",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        err.contains("warning: --volume 0.5: a bare number is read in m^3, so 0.5 is 500 L")
+            && err.contains("e.g. 0.5mL"),
+        "{err}"
+    );
     let o = analyze(&[
         "reservoir",
         "--volume",
@@ -674,12 +744,13 @@ fn reservoir_points_out_a_bare_volume() {
         "--to",
         "235kPa",
     ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{}", text(&o));
-    assert!(
-        err.contains("warning: --volume 186.6: a bare number is read in m^3, so 186.6 is 186600 L")
-            && err.contains("e.g. 186.6mL"),
-        "{err}"
+    refused(
+        &o,
+        &[
+            "warning: --volume 186.6: a bare number is read in m^3, so 186.6 is 186600 L",
+            "e.g. 186.6mL",
+            "--volume = 186.6: must lie between 0.1 mL and 1000 L",
+        ],
     );
     let o = analyze(&[
         "reservoir",
@@ -834,7 +905,7 @@ fn absurd_analysis_inputs_are_refused_by_name() {
         ),
         (
             &["reed-valve", "--speed-min", "1e-30 rpm", "--out", "x"],
-            &["--speed-min", "at least 100 rpm"],
+            &["--speed-min", "between 600 rpm and 300000 rpm"],
         ),
         (
             &["performance-map", "--aspect-ratio", "1e-30", "--out", "x"],
@@ -961,4 +1032,122 @@ fn absurd_analysis_inputs_are_refused_by_name() {
     let o = analyze(&["fpc", "--pe0", "3548 kPa", "--ps", "653 kPa", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
     assert_eq!(v["warnings"].as_array().map(Vec::len), Some(0), "{v}");
+}
+
+/// The crank-driven commands set each run's `simulation.nominal_frequency` to its speed, which
+/// a scenario allows from 10 Hz to 5 kHz: `--speed-min "300 rpm"` ran every speed and was then
+/// refused as `simulation.nominal_frequency = 5 Hz`, writing nothing. Each end is refused up
+/// front by its own option, as given, with the range in rpm; the range's own ends run.
+#[test]
+fn crank_commands_refuse_speeds_outside_their_runs_up_front() {
+    for cmd in ["reed-valve", "speed-map"] {
+        let out = tmp_path(&format!("crank-range-{cmd}"));
+        for (range, needle) in [
+            (
+                ["--speed-min", "300 rpm", "--speed-max", "5000 rpm"],
+                "--speed-min = 300 rpm",
+            ),
+            (
+                ["--speed-min", "5000", "--speed-max", "400000"],
+                "--speed-max = 400000 rpm",
+            ),
+        ] {
+            let o = analyze(
+                &[
+                    &[cmd, "--points", "3"][..],
+                    &range[..],
+                    &["--out", out.to_str().unwrap()][..],
+                ]
+                .concat(),
+            );
+            refused(
+                &o,
+                &[
+                    needle,
+                    "must lie between 600 rpm and 300000 rpm",
+                    "nominal_frequency",
+                ],
+            );
+            // nothing ran and nothing was written
+            let t = text(&o);
+            assert!(!t.contains("speeds done"), "{t}");
+            assert!(!out.exists(), "{cmd} made {}", out.display());
+        }
+    }
+    let (o, dir) = analyze_out(
+        "crank-range-ends",
+        &[
+            "reed-valve",
+            "--quiet",
+            "--points",
+            "2",
+            "--speed-min",
+            "600",
+            "--speed-max",
+            "300000",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        column_text(&dir.join("reed_valve.csv"), "speed [rpm]"),
+        ["600", "300000"]
+    );
+}
+
+/// Options bounded as the scenario bounds the field they stand for: `operating-range
+/// --equivalence-ratio 5` ran (a scenario's `carburettor.equivalence_ratio` lies in (0, 3]), and
+/// `--gap "1 mm"` ran in `leakage` and `operating-range` (a scenario's leakage gaps lie in
+/// [0, 1 mm)). A negative count is told a whole number is wanted, not that 0 and 1 are (which
+/// `--points` refuses).
+#[test]
+fn options_are_bounded_as_their_scenario_fields() {
+    let out = tmp_path("bounded-as-fields");
+    let o = analyze(&[
+        "operating-range",
+        "--equivalence-ratio",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    refused(
+        &o,
+        &[
+            "--equivalence-ratio = 5: must lie in (0, 3]",
+            "carburettor.equivalence_ratio",
+        ],
+    );
+    for cmd in ["leakage", "operating-range"] {
+        for option in ["--gap", "--gap-bdc"] {
+            let o = analyze(&[cmd, option, "1 mm", "--out", out.to_str().unwrap()]);
+            refused(
+                &o,
+                &[
+                    &format!("{option} = 1 mm: must lie in [0 m, 1 mm)"),
+                    "leakage gaps",
+                ],
+            );
+        }
+    }
+    assert!(!out.exists());
+    // the ends that are allowed run
+    let (o, _) = analyze_out(
+        "bounded-as-fields-ends",
+        &[
+            "operating-range",
+            "--quiet",
+            "--points",
+            "2",
+            "--equivalence-ratio",
+            "3",
+            "--gap",
+            "0.999 mm",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let o = analyze(&["reed-valve", "--points=-3", "--out", "x"]);
+    refused(
+        &o,
+        &["-3 is negative: expected a count, a whole number (e.g. 12)"],
+    );
+    assert!(!text(&o).contains("0, 1, 2"), "{}", text(&o));
 }
