@@ -797,24 +797,33 @@ fn margin_lines(text: &str, rel: f64, file: &Path) -> Vec<String> {
     // a design searched from a `[restart]` state: its margins are from that state too; whether
     // it starts from rest is one more run
     if d.restart.is_some() {
-        let mut rest = d.clone();
-        rest.restart = None;
-        let from_rest = freepiston::evaluate::evaluate(&freepiston::Scenario::Hcci(rest));
-        let line = match from_rest {
-            Ok(e) if e.metrics.get("converged").copied() == Some(1.0) => {
-                "note: the search and the margin below started every run from the base's [restart] state; from rest (without [restart] and [restart.state]) the design also reaches its limit cycle".to_string()
-            }
-            Ok(e) => format!(
-                "warning: the search and the margin below started every run from the base's [restart] state; from rest (without [restart] and [restart.state]) the design does not reach its limit cycle ({}), so it needs a start like that state's",
-                e.failure.unwrap_or_else(|| "no converged limit cycle".into())
-            ),
-            Err(e) => format!("warning: the design from rest could not be run: {e}"),
-        };
+        let line = from_rest_line(
+            &d,
+            "the search and the margin below started every run from the base's [restart] state",
+        );
         let mut v = margin_lines_from(failed, failing, &d, pct, file);
         v.insert(0, line);
         return v;
     }
     margin_lines_from(failed, failing, &d, pct, file)
+}
+
+/// Whether the design `d`, found from a `[restart]` state (`how`: how the search started its
+/// runs), reaches its limit cycle from rest too: one more run without the state, told as a
+/// note when it does and as a warning when it does not (with why).
+pub(crate) fn from_rest_line(d: &HcciScenario, how: &str) -> String {
+    let mut rest = d.clone();
+    rest.restart = None;
+    match freepiston::evaluate::evaluate(&freepiston::Scenario::Hcci(Box::new(rest))) {
+        Ok(e) if e.metrics.get("converged").copied() == Some(1.0) => format!(
+            "note: {how}; from rest (without [restart] and [restart.state]) the design also reaches its limit cycle"
+        ),
+        Ok(e) => format!(
+            "warning: {how}; from rest (without [restart] and [restart.state]) the design does not reach its limit cycle ({}), so it needs a start like that state's",
+            e.failure.unwrap_or_else(|| "no converged limit cycle".into())
+        ),
+        Err(e) => format!("warning: the design from rest could not be run: {e}"),
+    }
 }
 
 /// The margin's lines from its failed neighbours (see [`margin_lines`]).

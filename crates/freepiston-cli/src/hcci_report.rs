@@ -1141,26 +1141,28 @@ fn cycle_lines(s: &Value) -> String {
         num("compression_ratio_actual", 1.0, 1),
         num("peak_pressure", 1e-6, 2)
     );
-    // A cycle without a next TDC (the engine stopped after it, or the run ended) has no power,
-    // and its efficiencies, those of a cycle the engine did not repeat, print as "–" with them
-    // (a stalled start-up read "= – W, efficiency -4.1 %"; summary.json keeps them)
+    // A cycle without a next TDC (the engine stopped after it, or the run ended) has no power;
+    // its efficiencies are printed as summary.json holds them, said to be of a cycle the
+    // engine did not repeat (a stalled start-up read "= – W, efficiency -4.1 %" with nothing
+    // to say why; then "–" where summary.json held a number)
     let repeated = s["frequency_hz"].as_f64().is_some_and(f64::is_finite);
+    let unrepeated = if repeated {
+        ""
+    } else {
+        " (of a cycle the engine did not repeat)"
+    };
     let _ = writeln!(
         o,
-        "  indicated {} J/cycle = {} W{}, efficiency {} %{}",
+        "  indicated {} J/cycle = {} W{}, efficiency {} %{}{unrepeated}",
         num("indicated_work", 1.0, 4),
         num("indicated_power", 1.0, 1),
         paper("30 W"),
-        if repeated {
-            num("indicated_efficiency", 100.0, 1)
-        } else {
-            "–".to_string()
-        },
+        num("indicated_efficiency", 100.0, 1),
         paper("24.4 %")
     );
     let pair = |k: &str, scale: f64| {
         let one = |q: &str| match s[k][q].as_f64() {
-            Some(v) if v.is_finite() && repeated => format!("{:.2}", v * scale),
+            Some(v) if v.is_finite() => format!("{:.2}", v * scale),
             _ => "–".to_string(),
         };
         (one("tian"), one("riofrio_eq5"))
@@ -1172,8 +1174,9 @@ fn cycle_lines(s: &Value) -> String {
         .map_or(String::new(), |p| format!(" into {:.1} kPa", p * 1e-3));
     let _ = writeln!(
         o,
-        "  air power {air_t} W (Tian) / {air_e} W (Eq. 5){at}; overall efficiency {eff_t} % (Tian{}) / {eff_e} % (Eq. 5)",
-        if quote_paper { ", paper 5.9 %" } else { "" }
+        "  air power {air_t} W (Tian) / {air_e} W (Eq. 5){at}; overall efficiency {eff_t} % (Tian{}) / {eff_e} % (Eq. 5){}",
+        if quote_paper { ", paper 5.9 %" } else { "" },
+        if eff_t == "–" { "" } else { unrepeated }
     );
     let _ = writeln!(
         o,

@@ -433,6 +433,11 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     // (every input checked on the base as given, then its limit cycle: its fields that set the
     // documented start are refused again, as for any base with a [restart] state)
     let sweep = if a.warm_start {
+        // (an --out that cannot be used is refused before the base runs, as before any case)
+        if !(a.resume && a.out.symlink_metadata().is_err()) {
+            crate::out_folder_probe(&a.out)?;
+        }
+        freepiston_sweep::run::check_folder(&a.out, a.resume).map_err(fail)?;
         let warm = warm_base(sweep.base.clone(), &sweep.vars, a.quiet)?;
         Sweep::new(warm, sweep.vars, sweep.sampling).map_err(warm_fail)?
     } else {
@@ -581,13 +586,56 @@ fn print_best(sweep: &Sweep, results: &[freepiston_sweep::CaseResult]) {
     let n_unconverged = ran.clone().filter(|r| unconverged(r)).count();
     let all_unconverged = n_unconverged == ran.count();
     if n_unconverged > 0 {
+        // a piston that strikes its head or end stop in (nearly) every cycle never converges:
+        // a cycle with an impact does not count, so more cycles do not help (`simulate` says
+        // so of one run; here the impact counts against the cycles tell it)
+        let strikes = |r: &freepiston_sweep::CaseResult| {
+            let n = r.metric("cycles").unwrap_or(0.0);
+            let most = |k: &str| r.metric(k).is_some_and(|c| n >= 2.0 && c >= 0.9 * n);
+            most("head_impact_count") || most("end_impact_count")
+        };
+        let n_strikes = results
+            .iter()
+            .filter(|r| r.status == Status::Ok && unconverged(r) && strikes(r))
+            .count();
+        let why = match (n_strikes, n_unconverged - n_strikes) {
+            (0, _) => "raise simulation.max_cycles, or simulation.end_time".to_string(),
+            (k, 0) => format!(
+                "{} in (nearly) every cycle, and a cycle with an impact never counts as \
+                 converged, so more cycles do not help (head_impact_count, end_impact_count; \
+                 `simulate` of one says which stop)",
+                if k == 1 {
+                    "it strikes the head or the end stop"
+                } else {
+                    "they strike the head or the end stop"
+                }
+            ),
+            (k, m) => format!(
+                "{k} of them strike the head or the end stop in (nearly) every cycle, and a \
+                 cycle with an impact never counts as converged (head_impact_count, \
+                 end_impact_count); the other {m} may with a higher simulation.max_cycles or \
+                 simulation.end_time"
+            ),
+        };
         println!(
-            "  note: {n_unconverged} case(s) did not converge (converged = 0 in results.csv): their metrics are of a cycle still changing, not of a limit cycle (raise simulation.max_cycles){}",
+            "  note: {n_unconverged} case(s) did not converge (converged = 0 in results.csv): their metrics are of a cycle still changing, not of a limit cycle ({why}){}",
             if all_unconverged {
                 ""
             } else {
                 "; the ranges below leave them out"
             }
+        );
+    }
+    // skip-fire: the piston turns back short of the ports after a firing and recompresses
+    // the burned charge; the cycle spans several of its oscillations (`simulate` warns of it)
+    let skip_fire = results
+        .iter()
+        .filter(|r| r.status == Status::Ok)
+        .filter(|r| r.metric("oscillations_per_cycle").is_some_and(|n| n > 1.0))
+        .count();
+    if skip_fire > 0 {
+        println!(
+            "  note: {skip_fire} case(s) skip-fire (oscillations_per_cycle above 1 in results.csv): the piston oscillates several times per fired cycle, and their frequency_hz and powers are of the whole cycle, not of the piston's oscillation"
         );
     }
     for k in plot::DEFAULT_METRICS
@@ -1130,6 +1178,32 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), Failure> {
                     .collect::<Vec<_>>()
                     .join(", ")
             );
+        }
+        // the optimum's own run's warnings (its summary.json), which the search's lines do
+        // not show
+        let warnings: Vec<String> = std::fs::read_to_string(run_dir.join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["warnings"].as_array().cloned())
+            .unwrap_or_default()
+            .iter()
+            .filter_map(|w| w.as_str().map(str::to_string))
+            .collect();
+        for w in &warnings {
+            println!("  warning (the optimum's run, optimum/summary.json): {w}");
+        }
+        // a search from the base's limit cycle: whether its optimum starts from rest too
+        if a.warm_start {
+            if let Ok(freepiston::Scenario::Hcci(h)) = freepiston::Scenario::from_toml(&text) {
+                println!(
+                    "  {}",
+                    crate::design::from_rest_line(
+                        &h,
+                        "every run of the search started from the base's limit cycle \
+                         (--warm-start)"
+                    )
+                );
+            }
         }
         println!(
             "wrote {}/history.csv (its units in history_units.json), optimum.toml, optimum.json and the optimum's run in optimum/",

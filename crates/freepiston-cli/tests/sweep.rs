@@ -1806,3 +1806,67 @@ fn a_warm_start_runs_the_cases_from_the_base_limit_cycle() {
         text(&o)
     );
 }
+
+/// What a warm-started sweep says of its cases: one that strikes its stop in every cycle
+/// (an 8 mm compressor absorbs too little of the expansion: the end stop) is told that more
+/// cycles do not help, not to raise `simulation.max_cycles`; a skip-fire case (a 1400 N/m
+/// spring: three oscillations per fired cycle) is named; a folder the sweep cannot use is
+/// refused before the base runs; and a warm sweep resumed without the flag is told to add it.
+#[test]
+fn a_warm_sweep_tells_its_stop_strikers_skip_fire_and_resume() {
+    let d = TempDir::new("warm-notes");
+    let warm = |vary: &str, out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "--preset",
+            "tian2009",
+            "--warm-start",
+            "--vary",
+            vary,
+            "--out",
+            s(out),
+            "--no-plots",
+        ];
+        args.extend(extra);
+        run(&args)
+    };
+    let o = warm("compressor.bore=8mm..10mm:2", &d.join("bore"), &[]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("1 case(s) did not converge")
+            && t.contains("it strikes the head or the end stop in (nearly) every cycle")
+            && t.contains("more cycles do not help"),
+        "{t}"
+    );
+    assert!(!t.contains("raise simulation.max_cycles"), "{t}");
+    let o = warm(
+        "spring.stiffness=1400N/m..1800N/m:2",
+        &d.join("spring"),
+        &[],
+    );
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("1 case(s) skip-fire"), "{t}");
+    // a file as --out: refused before the base's run
+    let file = d.join("a-file");
+    std::fs::write(&file, "mine").unwrap();
+    let o = warm("piston.mass=5g..5g:1", &file, &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(!text(&o).contains("warm start:"), "{}", text(&o));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+    // a warm sweep resumed without the flag
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "tian2009",
+        "--vary",
+        "cylinder.heat_transfer.mean_piston_speed=3m/s..4.5m/s:2",
+        "--out",
+        s(&d.join("spring")),
+        "--resume",
+        "--no-plots",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("add --warm-start"), "{}", text(&o));
+}

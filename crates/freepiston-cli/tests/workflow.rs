@@ -135,7 +135,9 @@ fn no_annand_no_nominal_frequency_warning_and_a_cycleless_case_fails() {
 /// A spring 6 % softer than the preset's does not start the engine from rest (stalled at
 /// cycle 2): the run says that a failed start is not a design without a limit cycle and
 /// points to a restart, and the console does not print the start-up cycle's efficiencies as
-/// an operating point's (it printed "= – W, efficiency 5.3 %").
+/// an operating point's (it printed "= – W, efficiency 5.3 %"): it prints them as
+/// summary.json holds them, said to be of a cycle the engine did not repeat (it printed "–",
+/// against summary.json's numbers).
 #[test]
 fn a_design_that_does_not_start_says_how_to_start_it() {
     let dir = tmp("no-start");
@@ -156,8 +158,30 @@ fn a_design_that_does_not_start_says_how_to_start_it() {
         "{:?}",
         warnings(&out)
     );
-    assert!(t.contains("= – W, efficiency – %"), "{t}");
-    assert!(t.contains("overall efficiency – % (Tian)"), "{t}");
+    let unrepeated = " % (of a cycle the engine did not repeat)";
+    let line = |start: &str| {
+        t.lines()
+            .find(|l| l.trim_start().starts_with(start))
+            .unwrap_or_default()
+            .to_string()
+    };
+    let (ind, air) = (line("indicated "), line("air power "));
+    assert!(
+        ind.contains("= – W, efficiency ") && ind.ends_with(unrepeated),
+        "{t}"
+    );
+    assert!(
+        air.ends_with("(Eq. 5) (of a cycle the engine did not repeat)"),
+        "{t}"
+    );
+    // the console's numbers are summary.json's
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let eta = s["indicated_efficiency"].as_f64().expect("a number");
+    assert!(
+        ind.contains(&format!("efficiency {:.1}{unrepeated}", eta * 100.0)),
+        "{ind}"
+    );
 }
 
 /// A 9 mm compressor absorbs too little of the first firings' expansion: the piston strikes

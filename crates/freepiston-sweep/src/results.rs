@@ -130,8 +130,21 @@ impl Manifest {
             ));
         }
         if self.scenario_hash != asked.scenario_hash {
+            // a sweep started from its base's limit cycle (`sweep --warm-start`) is named so
+            let warm = |s: &str| s.contains("(warm start from its cycle");
+            let flag = match (warm(&self.scenario), warm(&asked.scenario)) {
+                (true, false) => {
+                    "; the folder's sweep started its cases from the base's limit \
+                                  cycle: add --warm-start"
+                }
+                (false, true) => {
+                    "; the folder's sweep started its cases from rest: drop \
+                                  --warm-start"
+                }
+                _ => "",
+            };
             d.push(format!(
-                "the scenario differs (folder: {} with hash {}, asked: {} with hash {})",
+                "the scenario differs (folder: {} with hash {}, asked: {} with hash {}){flag}",
                 self.scenario, self.scenario_hash, asked.scenario, asked.scenario_hash
             ));
         }

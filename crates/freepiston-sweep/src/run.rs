@@ -262,6 +262,59 @@ pub fn other_run(dir: &Path) -> Option<(OtherRun, Vec<&'static str>)> {
         })
 }
 
+/// Whether a sweep can run into `dir` (resumed or not), as far as can be told without its
+/// manifest: the refusals of [`Sweep::run`] that do not depend on the sweep (nothing to
+/// resume, a sweep there already, another command's files or files of a sweep's names), for a
+/// caller that has work to do before it knows its sweep (`sweep --warm-start` runs its base
+/// first) and should refuse the folder before that work.
+pub fn check_folder(dir: &Path, resume: bool) -> Result<(), SweepError> {
+    match (dir.join(MANIFEST).exists(), resume) {
+        (false, true) => Err(nothing_to_resume(dir)),
+        (true, false) => Err(holds_a_sweep(dir)),
+        (false, false) => others_files(dir).map_or(Ok(()), Err),
+        (true, true) => Ok(()),
+    }
+}
+
+fn nothing_to_resume(dir: &Path) -> SweepError {
+    SweepError::Resume(format!(
+        "nothing to resume in {}: it has no {MANIFEST} (start the sweep without --resume)",
+        dir.display()
+    ))
+}
+
+fn holds_a_sweep(dir: &Path) -> SweepError {
+    SweepError::Resume(format!(
+        "{} already holds a sweep ({MANIFEST}); add --resume to continue it, or choose another --out folder",
+        dir.display()
+    ))
+}
+
+/// A folder without a manifest that holds files of the names a sweep writes (someone's own,
+/// that the sweep would overwrite) or another command's results (the sweep's files would mix
+/// with them).
+fn others_files(dir: &Path) -> Option<SweepError> {
+    let clash: Vec<&str> = [RESULTS_CSV, RESULTS_PARQUET, SCENARIO]
+        .into_iter()
+        .filter(|f| dir.join(f).exists())
+        .collect();
+    if !clash.is_empty() {
+        return Some(SweepError::Resume(format!(
+            "{} already has {} but no {MANIFEST}, so they are not a sweep's: the sweep would overwrite them; choose another --out folder",
+            dir.display(),
+            clash.join(", ")
+        )));
+    }
+    other_run(dir).map(|(kind, files)| {
+        SweepError::Resume(format!(
+            "{} holds {} ({}), not a sweep (no {MANIFEST}): the sweep's tables and plots would mix with its files; choose another --out folder",
+            dir.display(),
+            kind.what(),
+            files.join(", ")
+        ))
+    })
+}
+
 /// A sweep: the base scenario, what is varied and how the cases are chosen.
 #[derive(Clone, Debug)]
 pub struct Sweep {
@@ -444,20 +497,12 @@ impl Sweep {
                 })?;
                 (held, read)
             }
-            (None, true) => {
-                return Err(SweepError::Resume(format!(
-                "nothing to resume in {}: it has no {MANIFEST} (start the sweep without --resume)",
-                dir.display()
-            )))
-            }
+            (None, true) => return Err(nothing_to_resume(dir)),
             (Some(_), false) => {
                 // a sweep still running there (its journal locked) is named as such: the
                 // advice to resume would only meet its lock
                 drop(Journal::open(dir)?);
-                return Err(SweepError::Resume(format!(
-                    "{} already holds a sweep ({MANIFEST}); add --resume to continue it, or choose another --out folder",
-                    dir.display()
-                )));
+                return Err(holds_a_sweep(dir));
             }
             (None, false) => {
                 if dir.join(crate::results::JOURNAL).exists() {
@@ -468,27 +513,8 @@ impl Sweep {
                         dir.display()
                     )));
                 }
-                // files of the names a sweep writes, which no sweep made here (there is no
-                // manifest): someone's own, that the sweep would overwrite
-                let clash: Vec<&str> = [RESULTS_CSV, RESULTS_PARQUET, SCENARIO]
-                    .into_iter()
-                    .filter(|f| dir.join(f).exists())
-                    .collect();
-                if !clash.is_empty() {
-                    return Err(SweepError::Resume(format!(
-                        "{} already has {} but no {MANIFEST}, so they are not a sweep's: the sweep would overwrite them; choose another --out folder",
-                        dir.display(),
-                        clash.join(", ")
-                    )));
-                }
-                // another command's results: the sweep's files would mix with them
-                if let Some((kind, files)) = other_run(dir) {
-                    return Err(SweepError::Resume(format!(
-                        "{} holds {} ({}), not a sweep (no {MANIFEST}): the sweep's tables and plots would mix with its files; choose another --out folder",
-                        dir.display(),
-                        kind.what(),
-                        files.join(", ")
-                    )));
+                if let Some(e) = others_files(dir) {
+                    return Err(e);
                 }
                 // the journal first, created and locked, so that of two sweeps started into
                 // this folder at once only one writes its manifest
