@@ -381,12 +381,38 @@ fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &Prepared<'_>) -
     let body = if hm.title.trim().is_empty() {
         root.clone()
     } else {
-        let style = text_style(32.0 * s);
+        // A title wider than the figure (a long scenario name and a count of missing cells)
+        // was cut off at both edges: it shrinks to fit, down to two thirds of its size, and
+        // beyond that goes onto two lines, broken at the space nearest its middle.
+        let room = 0.96 * f64::from(w);
+        let full = 32.0 * s;
+        let (tw, _) = root.estimate_text_size(&hm.title, &text_style(full))?;
+        let size = (full * room / f64::from(tw).max(1.0)).clamp(full * 2.0 / 3.0, full);
+        let style = text_style(size);
+        let lines: Vec<&str> = if f64::from(root.estimate_text_size(&hm.title, &style)?.0) > room {
+            let mid = hm.title.len() / 2;
+            match hm
+                .title
+                .char_indices()
+                .filter(|&(_, c)| c == ' ')
+                .min_by_key(|&(i, _)| i.abs_diff(mid))
+            {
+                Some((i, _)) => vec![&hm.title[..i], &hm.title[i + 1..]],
+                None => vec![hm.title.as_str()],
+            }
+        } else {
+            vec![hm.title.as_str()]
+        };
         let (_, th) = root.estimate_text_size(&hm.title, &style)?;
-        let band = (f64::from(th) + 36.0 * s).round() as u32;
+        let line_h = f64::from(th) * 1.2;
+        let band = (line_h * lines.len() as f64 + 36.0 * s).round() as u32;
         let (top, rest) = root.split_vertically(band.min(h / 3));
         let centred = style.pos(Pos::new(HPos::Center, VPos::Center));
-        top.draw_text(&hm.title, &centred, ((w / 2) as i32, (band / 2) as i32))?;
+        let first = f64::from(band) / 2.0 - line_h * (lines.len() as f64 - 1.0) / 2.0;
+        for (k, line) in lines.iter().enumerate() {
+            let y = (first + line_h * k as f64).round() as i32;
+            top.draw_text(line, &centred, ((w / 2) as i32, y))?;
+        }
         rest
     };
     let (bw, _) = body.dim_in_pixel();
@@ -644,6 +670,29 @@ fn draw_colour_bar<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A title too long for the figure at its size is drawn smaller or on two lines, and the
+    /// figure is still written (it was cut off at both edges).
+    #[test]
+    fn a_long_title_is_written() {
+        let dir = std::env::temp_dir().join(format!("fp-heatmap-title-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for words in [12, 40] {
+            let title = vec!["sweep"; words].join(" ");
+            let hm = HeatMap::new(
+                title,
+                "x",
+                "y",
+                "z",
+                vec![0.0, 1.0],
+                vec![0.0, 1.0],
+                vec![0.0, 1.0, 1.0, 2.0],
+            );
+            let files = write_heatmap(&hm, &dir.join(format!("t{words}"))).unwrap();
+            assert!(files.iter().all(|f| f.metadata().unwrap().len() > 0));
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
 
     #[test]
     fn viridis_ends() {
