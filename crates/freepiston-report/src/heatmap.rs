@@ -372,6 +372,26 @@ fn axis_ticks(lo: f64, hi: f64, log: bool, n: usize) -> (Vec<f64>, TickFormat) {
     }
 }
 
+/// The title's font size \[px\]: `full` where its width at that size, `width`, fits in
+/// `room`, else shrunk in proportion to fit, but to no less than two thirds of `full` (beyond
+/// that the title goes onto two lines, [`split_near_middle`]).
+fn title_size(full: f64, width: f64, room: f64) -> f64 {
+    (full * room / width.max(1.0)).clamp(full * 2.0 / 3.0, full)
+}
+
+/// `title` as two lines, broken at the space nearest its middle (one line if it has none).
+fn split_near_middle(title: &str) -> Vec<&str> {
+    let mid = title.len() / 2;
+    match title
+        .char_indices()
+        .filter(|&(_, c)| c == ' ')
+        .min_by_key(|&(i, _)| i.abs_diff(mid))
+    {
+        Some((i, _)) => vec![&title[..i], &title[i + 1..]],
+        None => vec![title],
+    }
+}
+
 fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &Prepared<'_>) -> DrawResult<DB> {
     let hm = p.hm;
     let (w, h) = root.dim_in_pixel();
@@ -387,19 +407,10 @@ fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &Prepared<'_>) -
         let room = 0.96 * f64::from(w);
         let full = 32.0 * s;
         let (tw, _) = root.estimate_text_size(&hm.title, &text_style(full))?;
-        let size = (full * room / f64::from(tw).max(1.0)).clamp(full * 2.0 / 3.0, full);
+        let size = title_size(full, f64::from(tw), room);
         let style = text_style(size);
         let lines: Vec<&str> = if f64::from(root.estimate_text_size(&hm.title, &style)?.0) > room {
-            let mid = hm.title.len() / 2;
-            match hm
-                .title
-                .char_indices()
-                .filter(|&(_, c)| c == ' ')
-                .min_by_key(|&(i, _)| i.abs_diff(mid))
-            {
-                Some((i, _)) => vec![&hm.title[..i], &hm.title[i + 1..]],
-                None => vec![hm.title.as_str()],
-            }
+            split_near_middle(&hm.title)
         } else {
             vec![hm.title.as_str()]
         };
@@ -671,10 +682,16 @@ fn draw_colour_bar<DB: DrawingBackend>(
 mod tests {
     use super::*;
 
-    /// A title too long for the figure at its size is drawn smaller or on two lines, and the
-    /// figure is still written (it was cut off at both edges).
+    /// A title too long for the figure at its size is drawn smaller, down to two thirds of its
+    /// size, then on two lines broken near the middle (it was cut off at both edges); the
+    /// figure is still written.
     #[test]
-    fn a_long_title_is_written() {
+    fn a_long_title_shrinks_then_breaks_and_is_written() {
+        assert_eq!(title_size(32.0, 1000.0, 1536.0), 32.0);
+        assert!((title_size(32.0, 1920.0, 1536.0) - 25.6).abs() < 1e-12);
+        assert!((title_size(32.0, 5000.0, 1536.0) - 32.0 * 2.0 / 3.0).abs() < 1e-12);
+        assert_eq!(split_near_middle("aa bb cc dd"), ["aa bb", "cc dd"]);
+        assert_eq!(split_near_middle("one"), ["one"]);
         let dir = std::env::temp_dir().join(format!("fp-heatmap-title-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         for words in [12, 40] {
